@@ -1,0 +1,1 @@
+//! Adaptive Runge-Kutta with dense output and events (being written).

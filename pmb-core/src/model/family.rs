@@ -1,0 +1,123 @@
+//! The trait every stance-path family implements: the macro's output (design.md "The data's
+//! way through") and the hand-written references in `crate::handwritten` alike.
+
+use super::{FitError, Model, TouchDown};
+
+/// How a stance along the family's path ends.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StanceEnd {
+    /// At the mirror point `x = -x0` (even paths only, model.md "Planning a PMB stance").
+    MirrorPoint,
+    /// When the leg force falls back to zero.
+    ForceZero,
+    /// At a given horizontal position, m.
+    AtX(f64),
+}
+
+/// How the coefficients are fitted from the boundary conditions (decided by the macro).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FitKind {
+    /// Conditions linear in the unknowns: one fixed-size solve.
+    Linear,
+    /// Nonlinear conditions: damped Newton with the generated Jacobian.
+    Newton,
+}
+
+/// The path `y = p(x)` and its x-derivatives at one `x`.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct PathDerivs {
+    pub y: f64,
+    pub dy: f64,
+    pub d2y: f64,
+    pub d3y: f64,
+    pub d4y: f64,
+}
+
+/// The hot path of the stance ODE: horizontal dynamics and leg force at `(x, xd)`.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Dynamics {
+    /// `p(x)`, m.
+    pub y: f64,
+    /// `p'(x)`.
+    pub dy: f64,
+    /// The moment-free denominator `p - x p'`, m; the path is singular where it is 0.
+    pub denom: f64,
+    /// `xdd = x (g + p'' xd^2) / (p - x p')`, m/s^2.
+    pub xdd: f64,
+    /// Leg force `F = m r (g + p'' xd^2) / (p - x p')`, N.
+    pub force: f64,
+}
+
+/// Dynamics with the partial derivatives the event and metric code needs
+/// (`dF/dt = F_x xd + F_xd xdd`, and `d2F/dt2` from the second partials).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct DynamicsPartials {
+    pub y: f64,
+    pub dy: f64,
+    pub denom: f64,
+    pub xdd: f64,
+    pub xdd_x: f64,
+    pub xdd_xd: f64,
+    pub force: f64,
+    pub force_x: f64,
+    pub force_xd: f64,
+    pub force_xx: f64,
+    pub force_xxd: f64,
+    pub force_xdxd: f64,
+}
+
+impl DynamicsPartials {
+    /// `dF/dt` along the motion, N/s.
+    pub fn force_rate(&self, xd: f64) -> f64 {
+        self.force_x * xd + self.force_xd * self.xdd
+    }
+
+    /// `d2F/dt2` along the motion, N/s^2.
+    pub fn force_accel(&self, xd: f64) -> f64 {
+        let xddd = self.xdd_x * xd + self.xdd_xd * self.xdd;
+        self.force_xx * xd * xd
+            + 2.0 * self.force_xxd * xd * self.xdd
+            + self.force_xdxd * self.xdd * self.xdd
+            + self.force_x * self.xdd
+            + self.force_xd * xddd
+    }
+}
+
+/// A family of stance paths with fitted coefficients (unknowns) and free design parameters.
+///
+/// Slices returned or filled have the lengths of `UNKNOWNS` and `PARAMS`; sensitivities are
+/// row-major `UNKNOWNS.len() x PARAMS.len()`.
+pub trait Family: Copy + core::fmt::Debug + Send + Sync + 'static {
+    /// The declared type name.
+    const NAME: &'static str;
+    /// The path expression as declared.
+    const PATH: &'static str;
+    const UNKNOWNS: &'static [&'static str];
+    const PARAMS: &'static [&'static str];
+    const PARAM_DEFAULTS: &'static [f64];
+    /// Whether `p(-x) = p(x)` (decided symbolically by the macro).
+    const EVEN: bool;
+    const END: StanceEnd;
+    const FIT_KIND: FitKind;
+
+    /// Fits the unknowns to the boundary conditions at this touch-down.
+    fn fit(td: &TouchDown, model: &Model, params: &[f64]) -> Result<Self, FitError>;
+    fn coefficients(&self) -> &[f64];
+    fn params(&self) -> &[f64];
+    /// `p` and its first four x-derivatives.
+    fn path(&self, x: f64) -> PathDerivs;
+    fn dynamics(&self, x: f64, xd: f64, model: &Model) -> Dynamics;
+    fn dynamics_partials(&self, x: f64, xd: f64, model: &Model) -> DynamicsPartials;
+    /// `d xdd / d coef_i` and `d F / d coef_i` at `(x, xd)`.
+    fn coef_partials(&self, x: f64, xd: f64, model: &Model, d_xdd: &mut [f64], d_force: &mut [f64]);
+    /// The boundary-condition residuals at these coefficients (0 at a successful fit).
+    fn residuals(&self, td: &TouchDown, model: &Model, out: &mut [f64]);
+    /// `d coef / d param = -J^-1 dR/dparam` at the fit, row-major.
+    fn coef_sensitivity(&self, td: &TouchDown, model: &Model, out: &mut [f64])
+    -> Result<(), FitError>;
+
+    /// The default parameter values as a fit argument.
+    fn default_params() -> &'static [f64] {
+        Self::PARAM_DEFAULTS
+    }
+}

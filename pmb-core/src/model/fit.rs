@@ -1,0 +1,240 @@
+//! Solvers the generated `fit` calls (design.md "The data's way through": linear conditions
+//! -> one fixed-size solve; nonlinear -> damped Newton with the generated Jacobian).
+
+use nalgebra::{SMatrix, SVector};
+
+/// Why a family's coefficients could not be fitted. Every variant names the family.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum FitError {
+    #[error("{family}: expected {expected} parameter value(s) ({names}), got {got}")]
+    ParamCount {
+        family: &'static str,
+        names: String,
+        expected: usize,
+        got: usize,
+    },
+    #[error("{family}: parameter {name} = {value} is not a finite number")]
+    NonFiniteParam {
+        family: &'static str,
+        name: &'static str,
+        value: f64,
+    },
+    #[error(
+        "{family}: the boundary conditions do not determine the coefficients at this touch-down (singular system)"
+    )]
+    Singular { family: &'static str },
+    #[error(
+        "{family}: Newton solve of the boundary conditions did not converge in {iterations} iterations (residual {residual:e})"
+    )]
+    NoConvergence {
+        family: &'static str,
+        iterations: usize,
+        residual: f64,
+    },
+    #[error("{family}: the fitted coefficients violate the declared constraint `{constraint}`")]
+    Constraint {
+        family: &'static str,
+        constraint: &'static str,
+    },
+    #[error("{family}: the fitted coefficients are not finite")]
+    NonFinite { family: &'static str },
+}
+
+/// Checks the number and finiteness of parameter values handed to `fit`.
+pub fn check_params(
+    family: &'static str,
+    names: &'static [&'static str],
+    params: &[f64],
+) -> Result<(), FitError> {
+    if params.len() != names.len() {
+        return Err(FitError::ParamCount {
+            family,
+            names: if names.is_empty() {
+                "none".to_string()
+            } else {
+                names.join(", ")
+            },
+            expected: names.len(),
+            got: params.len(),
+        });
+    }
+    for (name, &value) in names.iter().zip(params) {
+        if !value.is_finite() {
+            return Err(FitError::NonFiniteParam {
+                family,
+                name,
+                value,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Relative pivot below which a row-equilibrated system counts as singular.
+const SINGULAR_PIVOT: f64 = 1e-12;
+
+/// Solves `a z = b` by pivoted elimination after equilibrating rows, refusing singular systems.
+pub fn linear_solve<const N: usize>(
+    family: &'static str,
+    mut a: SMatrix<f64, N, N>,
+    mut b: SVector<f64, N>,
+) -> Result<SVector<f64, N>, FitError> {
+    // Conditions mix scales (positions, slopes, curvatures): equilibrate rows first.
+    for i in 0..N {
+        let scale = a.row(i).amax();
+        if !(scale.is_finite() && scale > 0.0) {
+            return Err(FitError::Singular { family });
+        }
+        a.row_mut(i).scale_mut(1.0 / scale);
+        b[i] /= scale;
+    }
+    // Gaussian elimination with partial pivoting, written out because nalgebra's LU needs
+    // type-level dimension bounds that a `const N` cannot satisfy on stable Rust.
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+    for k in 0..N {
+        let piv = (k..N)
+            .max_by(|&i, &j| a[(i, k)].abs().total_cmp(&a[(j, k)].abs()))
+            .unwrap_or(k);
+        if piv != k {
+            a.swap_rows(k, piv);
+            b.swap_rows(k, piv);
+        }
+        let p = a[(k, k)];
+        lo = lo.min(p.abs());
+        hi = hi.max(p.abs());
+        if !(p.abs() > 0.0) || !(lo > SINGULAR_PIVOT * hi) {
+            return Err(FitError::Singular { family });
+        }
+        for i in k + 1..N {
+            let f = a[(i, k)] / p;
+            for j in k..N {
+                a[(i, j)] -= f * a[(k, j)];
+            }
+            b[i] -= f * b[k];
+        }
+    }
+    let mut z = b;
+    for k in (0..N).rev() {
+        let mut s = z[k];
+        for j in k + 1..N {
+            s -= a[(k, j)] * z[j];
+        }
+        z[k] = s / a[(k, k)];
+    }
+    if z.iter().all(|v| v.is_finite()) {
+        Ok(z)
+    } else {
+        Err(FitError::NonFinite { family })
+    }
+}
+
+/// Damped Newton on `R(z) = 0`: `eval` returns the residual and its Jacobian, or `None` where
+/// `R` is not defined (outside the path's domain); steps are halved until the residual norm
+/// decreases and stays defined.
+pub fn damped_newton<const N: usize>(
+    family: &'static str,
+    mut eval: impl FnMut(&SVector<f64, N>) -> Option<(SVector<f64, N>, SMatrix<f64, N, N>)>,
+    guess: SVector<f64, N>,
+) -> Result<SVector<f64, N>, FitError> {
+    const MAX_ITER: usize = 100;
+    const MAX_HALVINGS: usize = 60;
+    let mut z = guess;
+    let (mut r, mut j) = eval(&z).ok_or(FitError::NonFinite { family })?;
+    let mut norm = r.norm();
+    for _ in 0..MAX_ITER {
+        let scale = 1.0 + z.amax();
+        if norm <= 1e-14 * scale {
+            return Ok(z);
+        }
+        let step = linear_solve(family, j, -r)?;
+        let mut lambda = 1.0;
+        let mut accepted = false;
+        for _ in 0..MAX_HALVINGS {
+            let trial = z + step * lambda;
+            if let Some((rt, jt)) = eval(&trial)
+                && rt.iter().all(|v| v.is_finite())
+                && rt.norm() < norm
+            {
+                z = trial;
+                r = rt;
+                j = jt;
+                norm = r.norm();
+                accepted = true;
+                break;
+            }
+            lambda *= 0.5;
+        }
+        if !accepted {
+            // No decrease along the Newton direction: at a root to rounding, or stuck.
+            if norm <= 1e-10 * scale {
+                return Ok(z);
+            }
+            return Err(FitError::NoConvergence {
+                family,
+                iterations: MAX_ITER,
+                residual: norm,
+            });
+        }
+        if step.amax() * lambda <= 1e-15 * scale && norm <= 1e-10 * scale {
+            return Ok(z);
+        }
+    }
+    Err(FitError::NoConvergence {
+        family,
+        iterations: MAX_ITER,
+        residual: norm,
+    })
+}
+
+/// `d z / d param = -J^-1 dR/dparam`, written row-major into `out` (`N x P`).
+pub fn sensitivity<const N: usize, const P: usize>(
+    family: &'static str,
+    jacobian: SMatrix<f64, N, N>,
+    d_residual_d_param: SMatrix<f64, N, P>,
+    out: &mut [f64],
+) -> Result<(), FitError> {
+    for p in 0..P {
+        let col = linear_solve(family, jacobian, -d_residual_d_param.column(p).into_owned())?;
+        for i in 0..N {
+            out[i * P + p] = col[i];
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn linear_solve_known_answer_and_singular() {
+        let a = SMatrix::<f64, 2, 2>::new(2.0, 1.0, 1.0, 3.0);
+        let b = SVector::<f64, 2>::new(3.0, 5.0);
+        let z = linear_solve("T", a, b).unwrap();
+        assert!((z[0] - 0.8).abs() < 1e-15 && (z[1] - 1.4).abs() < 1e-15);
+        let s = SMatrix::<f64, 2, 2>::new(1.0, 2.0, 2.0, 4.0);
+        assert_eq!(
+            linear_solve("T", s, b),
+            Err(FitError::Singular { family: "T" })
+        );
+    }
+
+    #[test]
+    fn newton_finds_sqrt2_and_reports_failure() {
+        let f = |z: &SVector<f64, 1>| {
+            Some((
+                SVector::<f64, 1>::new(z[0] * z[0] - 2.0),
+                SMatrix::<f64, 1, 1>::new(2.0 * z[0]),
+            ))
+        };
+        let z = damped_newton("T", f, SVector::<f64, 1>::new(1.0)).unwrap();
+        assert!((z[0] - 2f64.sqrt()).abs() < 1e-14);
+        let no_root = |z: &SVector<f64, 1>| {
+            Some((
+                SVector::<f64, 1>::new(z[0] * z[0] + 1.0),
+                SMatrix::<f64, 1, 1>::new(2.0 * z[0]),
+            ))
+        };
+        assert!(damped_newton("T", no_root, SVector::<f64, 1>::new(1.0)).is_err());
+    }
+}

@@ -1,0 +1,7 @@
+//! pmb: trajectory families compiled from declarations, and the verified gait pipeline.
+//! This facade re-exports the core numerics, the `family!` macro and the paper's families.
+
+pub use pmb_core as core;
+pub use pmb_core::*;
+pub use pmb_generated as families;
+pub use pmb_macros::family;

@@ -1,0 +1,1 @@
+//! The workspace's whole-system tests, in one binary (design.md "Layout").
