@@ -1,1 +1,5 @@
-//! The workspace's whole-system tests, in one binary (design.md "Layout").
+//! The workspace's whole-system tests, in one binary (design.md "Layout": every extra test
+//! binary links nalgebra again on a 2-core machine).
+
+mod codegen;
+mod pipeline;

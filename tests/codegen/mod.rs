@@ -1,0 +1,1 @@
+//! Macro output against independent references: snapshots, UI errors, derivatives, fits.
