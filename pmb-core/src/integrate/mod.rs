@@ -12,8 +12,43 @@
 //!   reported. A zero that is touched but not crossed is not an event. Terminal events found
 //!   within `TIE_WINDOW` of the earliest terminal one count as simultaneous and the lowest
 //!   index wins (the stance lists the mirror point first so that it wins ties).
+//!
+//! Files: `dopri5.rs` (tableau, step attempt, error norm, controller, initial step), `dense.rs`
+//! (continuous extension and its lookup: the methods of `DenseStep` and `DenseOutput`),
+//! `events.rs` (crossings and Brent root location), `solve.rs` (the step loop), `tests.rs`.
+//!
+//! Semantics fixed here beyond the contract:
+//! - `t_end <= t0` (or `t_end` NaN) is not an error: `solve` returns `(t0, y0)` at once, with a
+//!   dense output of one zero-length step holding `y0`, no events and no evaluations.
+//!   `t_end = +inf` is allowed (integrate until a terminal event or `TooManySteps`).
+//! - A non-finite `t0` or `y0`, or a non-finite `f(t0, y0)`, is `NonFinite` at once; a step
+//!   whose stages are not finite is retried with a 4x smaller step (up to 12 times in a row)
+//!   before `NonFinite`.
+//! - `TooManySteps` counts step attempts (accepted and rejected), default
+//!   [`DEFAULT_MAX_STEPS`].
+//! - Events (details in `events.rs`): an event exactly 0 at `t0` takes its reference sign from
+//!   the end of the first step; a located crossing within `2e-12 (1 + |t0|)` of `t0` is a root
+//!   at the start and is ignored. The reported time is the end of the final root bracket on
+//!   the far side of the crossing (`g` has reached or passed zero there), within 1e-12 s of
+//!   the root of `g(t, dense(t))`; `EventHit::y` is the dense state there. A terminal event
+//!   ends the solve at its time: `Outcome::{t, y}` are the hit's, the dense output ends
+//!   there, and non-terminal crossings after it (in the same step) are dropped.
+//! - An event whose value at a step end is NaN has no sign there (no crossing into or out of
+//!   it). Two sign changes inside one step that leave the end signs equal are not seen; cap
+//!   the step with [`Dopri5::with_max_step_size`] if that matters.
+//! - After an error the dense output and events hold what was accepted before it.
+
+mod dense;
+mod dopri5;
+mod events;
+mod solve;
+#[cfg(test)]
+mod tests;
 
 use nalgebra::SVector;
+
+/// Default cap on step attempts per solve.
+pub const DEFAULT_MAX_STEPS: usize = 1_000_000;
 
 /// Terminal events closer than this (s, relative to `1 + |t|`) count as simultaneous.
 pub const TIE_WINDOW: f64 = 1e-9;
@@ -86,58 +121,85 @@ pub enum IntegrateError {
     NonFinite { t: f64 },
 }
 
-/// One accepted step's continuous extension.
+/// One accepted step's continuous extension (methods in `dense.rs`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DenseStep<const N: usize> {
     pub t0: f64,
     pub h: f64,
     // implementation private: interpolation coefficients
+    /// End of the valid range (`t0 + h`, or the terminal event time).
+    end: f64,
+    /// State at `t0`.
+    y0: SVector<f64, N>,
+    /// State at `t0 + h`.
+    y1: SVector<f64, N>,
+    /// Hairer's `rcont3..rcont5`.
+    q: [SVector<f64, N>; 3],
 }
 
-impl<const N: usize> DenseStep<N> {
-    pub fn t1(&self) -> f64 {
-        self.t0 + self.h
-    }
-    /// The interpolated state at `t` in `[t0, t0 + h]`.
-    pub fn eval(&self, t: f64) -> SVector<f64, N> {
-        let _ = t;
-        todo!()
-    }
-}
-
-/// The dense output of the last solve: continuous over `[t_start, t_end]`.
+/// The dense output of the last solve: continuous over `[t_start, t_end]` (methods in
+/// `dense.rs`: `t_start`, `t_end`, `eval`, `eval_derivative`).
 #[derive(Clone, Copy, Debug)]
 pub struct DenseOutput<'a, const N: usize> {
     pub steps: &'a [DenseStep<N>],
 }
 
-impl<const N: usize> DenseOutput<'_, N> {
-    pub fn t_start(&self) -> f64 {
-        todo!()
-    }
-    pub fn t_end(&self) -> f64 {
-        todo!()
-    }
-    /// The state at `t` (clamped to the solved interval); binary search over steps.
-    pub fn eval(&self, t: f64) -> SVector<f64, N> {
-        let _ = t;
-        todo!()
-    }
-}
-
 /// DOPRI5 with its workspace.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct Dopri5<const N: usize> {
     // implementation private: Vec<DenseStep<N>>, Vec<EventHit<N>>, Stats, ...
+    steps: Vec<DenseStep<N>>,
+    hits: Vec<EventHit<N>>,
+    stats: Stats,
+    max_steps: usize,
+    max_step_size: f64,
+    initial_step: Option<f64>,
+}
+
+impl<const N: usize> Default for Dopri5<N> {
+    fn default() -> Self {
+        Self::new()
+    }
 }
 
 impl<const N: usize> Dopri5<N> {
+    /// An empty workspace with [`DEFAULT_MAX_STEPS`], no step-size cap and the automatic
+    /// initial step.
     pub fn new() -> Self {
-        todo!()
+        Dopri5 {
+            steps: Vec::new(),
+            hits: Vec::new(),
+            stats: Stats::default(),
+            max_steps: DEFAULT_MAX_STEPS,
+            max_step_size: f64::INFINITY,
+            initial_step: None,
+        }
+    }
+
+    /// Caps the number of step attempts per solve (beyond it: `TooManySteps`).
+    pub fn with_max_steps(mut self, max_steps: usize) -> Self {
+        self.max_steps = max_steps;
+        self
+    }
+
+    /// Caps the step size (s); `inf` (the default) for none. Non-positive or NaN values are
+    /// ignored.
+    pub fn with_max_step_size(mut self, h_max: f64) -> Self {
+        if h_max > 0.0 {
+            self.max_step_size = h_max;
+        }
+        self
+    }
+
+    /// Fixes the first step size (`None`, the default: Hairer's automatic estimate, one extra
+    /// evaluation). A non-positive or non-finite value means automatic.
+    pub fn set_initial_step(&mut self, h0: Option<f64>) {
+        self.initial_step = h0;
     }
 
     /// Integrates `y' = f(t, y)` from `(t0, y0)` until `t_end` or the first terminal event.
     #[allow(clippy::too_many_arguments)]
+    #[inline]
     pub fn solve<F, G, const M: usize>(
         &mut self,
         tol: Tolerance,
@@ -152,21 +214,29 @@ impl<const N: usize> Dopri5<N> {
         F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
         G: FnMut(f64, &SVector<f64, N>) -> [f64; M],
     {
-        let _ = (tol, f, t0, y0, t_end, events, specs);
-        todo!()
+        self.run(tol, f, t0, y0, t_end, events, specs)
     }
 
     /// The last solve's dense output.
+    #[inline]
     pub fn dense(&self) -> DenseOutput<'_, N> {
-        todo!()
+        DenseOutput { steps: &self.steps }
     }
 
     /// Every event located in the last solve (non-terminal ones and the terminal one), in time order.
+    #[inline]
     pub fn events(&self) -> &[EventHit<N>] {
-        todo!()
+        &self.hits
     }
 
+    #[inline]
     pub fn stats(&self) -> Stats {
-        todo!()
+        self.stats
+    }
+
+    /// Capacities of the workspace vectors `(dense steps, event hits)`: unchanged by a solve
+    /// that needs no more room than an earlier one (no allocation).
+    pub fn capacity(&self) -> (usize, usize) {
+        (self.steps.capacity(), self.hits.capacity())
     }
 }

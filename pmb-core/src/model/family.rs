@@ -113,8 +113,12 @@ pub trait Family: Copy + core::fmt::Debug + Send + Sync + 'static {
     /// The boundary-condition residuals at these coefficients (0 at a successful fit).
     fn residuals(&self, td: &TouchDown, model: &Model, out: &mut [f64]);
     /// `d coef / d param = -J^-1 dR/dparam` at the fit, row-major.
-    fn coef_sensitivity(&self, td: &TouchDown, model: &Model, out: &mut [f64])
-    -> Result<(), FitError>;
+    fn coef_sensitivity(
+        &self,
+        td: &TouchDown,
+        model: &Model,
+        out: &mut [f64],
+    ) -> Result<(), FitError>;
 
     /// The default parameter values as a fit argument.
     fn default_params() -> &'static [f64] {

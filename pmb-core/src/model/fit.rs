@@ -102,7 +102,9 @@ pub fn linear_solve<const N: usize>(
         let p = a[(k, k)];
         lo = lo.min(p.abs());
         hi = hi.max(p.abs());
-        if !(p.abs() > 0.0) || !(lo > SINGULAR_PIVOT * hi) {
+        // NaN pivots fail this test too.
+        let usable = p.abs() > 0.0 && lo > SINGULAR_PIVOT * hi;
+        if !usable {
             return Err(FitError::Singular { family });
         }
         for i in k + 1..N {

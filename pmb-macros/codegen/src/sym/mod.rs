@@ -7,6 +7,40 @@
 //!   `(-a)^even = a^even`), so structurally equal expressions get the same `NodeId`.
 //! - `sub`, `div`, `neg` are sugar over `add`, `mul`, `powi(_, -1)`, `mul(num(-1), _)`.
 //! - Symbols are identified by name (`x`, `xd`, `g`, `m`, coefficient and parameter names...).
+//!
+//! Layout, one concern a file:
+//! - `simplify.rs`: the canonical forms every constructor goes through (sums, products,
+//!   functions), the only place that creates nodes.
+//! - `diff.rs`: derivative and substitution, both one pass over the DAG in id order.
+//! - `eval.rs`: the interpreter and the compiled [`Tape`].
+//! - `lower.rs`: DAG -> straight-line instructions (shared by `emit` and [`Tape`]).
+//! - `emit.rs`: instructions -> Rust tokens; `display.rs`: infix text for messages.
+//!
+//! Canonical form (what makes equal expressions share an id):
+//! - `Num` holds a finite constant (or a non-finite literal the user wrote); folding only
+//!   ever produces finite values, anything else stays symbolic (`1/0`, `ln(0)`, `sqrt(-1)`).
+//! - `Add(c, terms)`: `c + sum k_i t_i`, terms sorted by id, each `t_i` neither a constant
+//!   nor a sum nor a product with a coefficient other than 1; `k_i != 0`.
+//! - `Mul(k, factors)`: `k * prod b_i^e_i`, bases sorted by id, never a product, never a
+//!   foldable constant; `e_i != 0`. A sum used as a base has a positive leading term (the
+//!   sign goes into `k`), so `(x-y)^2 = (y-x)^2`. A constant times a single sum is
+//!   distributed (`2(a+b) = 2a+2b`).
+//! - `sin`/`cos` of a negated argument pull the sign out, so evenness is structural.
+//!
+//! Children always have smaller ids than their parents (a node can only refer to nodes that
+//! already exist), so ascending id order is a topological order: every pass over the DAG is
+//! a loop, never a recursion.
+
+mod diff;
+mod display;
+mod emit;
+mod eval;
+mod lower;
+mod simplify;
+#[cfg(test)]
+mod tests;
+
+pub use eval::Tape;
 
 use proc_macro2::TokenStream;
 use std::collections::HashMap;
@@ -25,87 +59,154 @@ pub enum Func {
     Ln,
 }
 
+impl Func {
+    /// The name used in display and as the Rust method name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Func::Sqrt => "sqrt",
+            Func::Sin => "sin",
+            Func::Cos => "cos",
+            Func::Exp => "exp",
+            Func::Ln => "ln",
+        }
+    }
+
+    /// The function applied to a number.
+    pub fn apply(self, v: f64) -> f64 {
+        match self {
+            Func::Sqrt => v.sqrt(),
+            Func::Sin => v.sin(),
+            Func::Cos => v.cos(),
+            Func::Exp => v.exp(),
+            Func::Ln => v.ln(),
+        }
+    }
+}
+
+/// An f64 compared and hashed by its bits (`-0.0` is stored as `0.0`), so nodes holding
+/// numbers can be hash-consed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Real(u64);
+
+impl Real {
+    pub fn new(v: f64) -> Self {
+        // `v + 0.0` turns -0.0 into 0.0 and leaves everything else alone.
+        Real((v + 0.0).to_bits())
+    }
+    pub fn get(self) -> f64 {
+        f64::from_bits(self.0)
+    }
+}
+
+/// One node of the DAG, in canonical form (see the module docs); a read-only view for
+/// callers that want to walk the graph ([`Graph::node`]).
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub enum Node {
+    /// A constant.
+    Num(Real),
+    /// A named symbol.
+    Sym(String),
+    /// `c + sum k_i t_i`.
+    Add(Real, Vec<(NodeId, Real)>),
+    /// `k * prod b_i^e_i`.
+    Mul(Real, Vec<(NodeId, i32)>),
+    /// `f(a)`.
+    Func(Func, NodeId),
+}
+
+impl Node {
+    /// The child ids (for a sum its terms, for a product its bases).
+    pub fn children(&self) -> Vec<NodeId> {
+        match self {
+            Node::Num(_) | Node::Sym(_) => Vec::new(),
+            Node::Add(_, t) => t.iter().map(|&(n, _)| n).collect(),
+            Node::Mul(_, f) => f.iter().map(|&(n, _)| n).collect(),
+            Node::Func(_, a) => vec![*a],
+        }
+    }
+}
+
 /// The hash-consed expression DAG.
-#[derive(Default)]
+#[derive(Clone, Debug, Default)]
 pub struct Graph {
-    // implementation private
+    nodes: Vec<Node>,
+    index: HashMap<Node, NodeId>,
 }
 
 impl Graph {
     pub fn new() -> Self {
-        todo!()
+        Self::default()
     }
     pub fn num(&mut self, v: f64) -> NodeId {
-        let _ = v;
-        todo!()
+        self.intern(Node::Num(Real::new(v)))
     }
     pub fn var(&mut self, name: &str) -> NodeId {
-        let _ = name;
-        todo!()
+        self.intern(Node::Sym(name.to_string()))
     }
     pub fn add(&mut self, a: NodeId, b: NodeId) -> NodeId {
-        let _ = (a, b);
-        todo!()
+        self.build_sum(0.0, [(a, 1.0), (b, 1.0)])
     }
     pub fn sub(&mut self, a: NodeId, b: NodeId) -> NodeId {
-        let _ = (a, b);
-        todo!()
+        self.build_sum(0.0, [(a, 1.0), (b, -1.0)])
     }
     pub fn mul(&mut self, a: NodeId, b: NodeId) -> NodeId {
-        let _ = (a, b);
-        todo!()
+        self.build_prod(1.0, [(a, 1), (b, 1)])
     }
     pub fn div(&mut self, a: NodeId, b: NodeId) -> NodeId {
-        let _ = (a, b);
-        todo!()
+        self.build_prod(1.0, [(a, 1), (b, -1)])
     }
     pub fn neg(&mut self, a: NodeId) -> NodeId {
-        let _ = a;
-        todo!()
+        self.build_prod(-1.0, [(a, 1)])
     }
     /// `a^n` for an integer `n` (negative allowed).
     pub fn powi(&mut self, a: NodeId, n: i32) -> NodeId {
-        let _ = (a, n);
-        todo!()
+        self.build_prod(1.0, [(a, n)])
     }
     pub fn func(&mut self, f: Func, a: NodeId) -> NodeId {
-        let _ = (f, a);
-        todo!()
+        self.build_func(f, a)
     }
     /// Exact derivative of `e` in the symbol `var`, simplified.
     pub fn diff(&mut self, e: NodeId, var: &str) -> NodeId {
-        let _ = (e, var);
-        todo!()
+        self.diff_impl(e, var)
     }
     /// `e` with every occurrence of the symbol `var` replaced by `with`, simplified.
     pub fn subst(&mut self, e: NodeId, var: &str, with: NodeId) -> NodeId {
-        let _ = (e, var, with);
-        todo!()
+        self.subst_all(e, &[(var, with)])
     }
     /// `Some(v)` when `e` is a constant.
     pub fn as_const(&self, e: NodeId) -> Option<f64> {
-        let _ = e;
-        todo!()
+        match self.node(e) {
+            Node::Num(v) => Some(v.get()),
+            _ => None,
+        }
     }
     /// Whether the symbol `var` occurs in `e`.
     pub fn depends_on(&self, e: NodeId, var: &str) -> bool {
-        let _ = (e, var);
-        todo!()
+        self.reachable(&[e])
+            .into_iter()
+            .any(|n| matches!(self.node(n), Node::Sym(s) if s == var))
     }
     /// The symbols occurring in `e`, sorted by name.
     pub fn symbols(&self, e: NodeId) -> Vec<String> {
-        let _ = e;
-        todo!()
+        let mut out: Vec<String> = self
+            .reachable(&[e])
+            .into_iter()
+            .filter_map(|n| match self.node(n) {
+                Node::Sym(s) => Some(s.clone()),
+                _ => None,
+            })
+            .collect();
+        out.sort();
+        out.dedup();
+        out
     }
     /// The interpreter: evaluates `e` with symbol values from `env` (a missing symbol -> NaN).
     pub fn eval(&self, e: NodeId, env: &HashMap<String, f64>) -> f64 {
-        let _ = (e, env);
-        todo!()
+        self.eval_impl(e, env)
     }
     /// Human-readable infix form (for messages and tests), e.g. `4*a*x^3 + 2*b*x`.
     pub fn display(&self, e: NodeId) -> String {
-        let _ = e;
-        todo!()
+        self.display_impl(e)
     }
     /// Straight-line Rust for several roots with shared subexpressions (CSE): returns the
     /// `let` statements (names `{prefix}{k}`) and one f64 expression per root, in order.
@@ -113,13 +214,101 @@ impl Graph {
     /// `a` -> `self.coef[0]`, `g` -> `model.gravity`); a symbol missing from the map is a
     /// bug in the caller and panics. Integer powers are emitted as multiplications (square
     /// and multiply; negative powers as one division), never as `powi`/`powf`.
+    ///
+    /// Each root is a complete expression meant for a `let` initialiser, a tuple element or
+    /// a function argument; wrap it in parentheses before using it as an operand.
     pub fn emit(
         &self,
         roots: &[NodeId],
         symbols: &HashMap<String, TokenStream>,
         prefix: &str,
     ) -> (Vec<TokenStream>, Vec<TokenStream>) {
-        let _ = (roots, symbols, prefix);
-        todo!()
+        self.emit_impl(roots, symbols, prefix)
+    }
+}
+
+/// Additions to the contract: views and conveniences for the planner and the benchmarks.
+impl Graph {
+    /// Number of nodes created so far.
+    pub fn len(&self) -> usize {
+        self.nodes.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.nodes.is_empty()
+    }
+    /// The canonical node behind an id.
+    pub fn node(&self, e: NodeId) -> &Node {
+        &self.nodes[e.0 as usize]
+    }
+    /// Whether `e` is the constant 0 (how "linear in a coefficient" is decided:
+    /// the second derivative in it is 0).
+    pub fn is_zero(&self, e: NodeId) -> bool {
+        self.as_const(e) == Some(0.0)
+    }
+    /// `sqrt(a)`, `sin(a)`, ... spelled out.
+    pub fn sqrt(&mut self, a: NodeId) -> NodeId {
+        self.func(Func::Sqrt, a)
+    }
+    pub fn sin(&mut self, a: NodeId) -> NodeId {
+        self.func(Func::Sin, a)
+    }
+    pub fn cos(&mut self, a: NodeId) -> NodeId {
+        self.func(Func::Cos, a)
+    }
+    pub fn exp(&mut self, a: NodeId) -> NodeId {
+        self.func(Func::Exp, a)
+    }
+    pub fn ln(&mut self, a: NodeId) -> NodeId {
+        self.func(Func::Ln, a)
+    }
+    /// The `n`-th derivative of `e` in `var` (`n = 0` gives `e`).
+    pub fn diff_n(&mut self, e: NodeId, var: &str, n: usize) -> NodeId {
+        (0..n).fold(e, |d, _| self.diff(d, var))
+    }
+    /// Several substitutions at once (simultaneous: a replacement is not substituted again).
+    pub fn subst_all(&mut self, e: NodeId, with: &[(&str, NodeId)]) -> NodeId {
+        self.subst_impl(e, with)
+    }
+    /// Whether `e` is unchanged by `var -> -var` (structural, thanks to the canonical form).
+    pub fn is_even_in(&mut self, e: NodeId, var: &str) -> bool {
+        let v = self.var(var);
+        let m = self.neg(v);
+        self.subst(e, var, m) == e
+    }
+    /// Compiles `roots` to a flat instruction list reading the symbols in `symbol_order`
+    /// (the input slice of [`Tape::eval`]); a symbol not in the list reads as NaN.
+    pub fn compile(&self, roots: &[NodeId], symbol_order: &[&str]) -> Tape {
+        Tape::new(self, roots, symbol_order)
+    }
+
+    /// Nodes reachable from `roots`, ascending (= topological) order; iterative.
+    pub(crate) fn reachable(&self, roots: &[NodeId]) -> Vec<NodeId> {
+        let Some(max) = roots.iter().map(|r| r.0 as usize).max() else {
+            return Vec::new();
+        };
+        let mut seen = vec![false; max + 1];
+        let mut stack: Vec<NodeId> = roots.to_vec();
+        while let Some(n) = stack.pop() {
+            let i = n.0 as usize;
+            if seen[i] {
+                continue;
+            }
+            seen[i] = true;
+            stack.extend(self.node(n).children());
+        }
+        (0..=max)
+            .filter(|&i| seen[i])
+            .map(|i| NodeId(i as u32))
+            .collect()
+    }
+
+    fn intern(&mut self, n: Node) -> NodeId {
+        if let Some(&id) = self.index.get(&n) {
+            return id;
+        }
+        let id = NodeId(u32::try_from(self.nodes.len()).expect("expression graph too large"));
+        self.nodes.push(n.clone());
+        self.index.insert(n, id);
+        id
     }
 }

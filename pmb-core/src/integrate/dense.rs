@@ -1,0 +1,163 @@
+//! Dense output: the 4th-order continuous extension of DOPRI5 and its lookup over a solve.
+//!
+//! Reference: Hairer, Norsett & Wanner, "Solving ODEs I", 2nd ed., Section II.6 ("Dense
+//! Output", the Dormand-Prince continuous extension) and the Fortran DOPRI5's `CONTD5`: with
+//! `theta = (t - t0) / h` and `theta1 = 1 - theta`,
+//!
+//! ```text
+//! y(t) = r1 + theta (r2 + theta1 (r3 + theta (r4 + theta1 r5)))
+//! r1 = y0, r2 = y1 - y0, r3 = h k1 - r2, r4 = r2 - h k7 - r3,
+//! r5 = h (d1 k1 + d3 k3 + d4 k4 + d5 k5 + d6 k6 + d7 k7).
+//! ```
+//!
+//! It is stored here as `theta1 y0 + theta y1 + theta theta1 (r3 + theta (r4 + theta1 r5))`
+//! (the same polynomial), which returns `y0` and `y1` bit for bit at `theta = 0` and `1`, so the
+//! interpolant is exact at both step ends and continuous across steps.
+
+use nalgebra::SVector;
+
+use super::dopri5::{Attempt, D1, D3, D4, D5, D6, D7};
+use super::{DenseOutput, DenseStep};
+
+impl<const N: usize> DenseStep<N> {
+    /// The continuous extension of the accepted step `(t0, y0) -> (t1, y1)`; `k1 = f(t0, y0)`.
+    #[inline]
+    pub(super) fn new(
+        t0: f64,
+        t1: f64,
+        y0: &SVector<f64, N>,
+        k1: &SVector<f64, N>,
+        a: &Attempt<N>,
+    ) -> Self {
+        let h = t1 - t0;
+        let r2 = a.y_new - y0;
+        let r3 = k1 * h - r2;
+        let r4 = r2 - a.k7 * h - r3;
+        let r5 = (k1 * D1 + a.k3 * D3 + a.k4 * D4 + a.k5 * D5 + a.k6 * D6 + a.k7 * D7) * h;
+        DenseStep {
+            t0,
+            h,
+            end: t1,
+            y0: *y0,
+            y1: a.y_new,
+            q: [r3, r4, r5],
+        }
+    }
+
+    /// A zero-length step holding the single state `y0` (a solve with `t_end <= t0`).
+    pub(super) fn point(t0: f64, y0: &SVector<f64, N>) -> Self {
+        DenseStep {
+            t0,
+            h: 0.0,
+            end: t0,
+            y0: *y0,
+            y1: *y0,
+            q: [SVector::zeros(); 3],
+        }
+    }
+
+    /// Truncates the valid range to `[t0, t_stop]` (a terminal event inside the step); the
+    /// polynomial, and so `h`, is unchanged.
+    #[inline]
+    pub(super) fn truncate(&mut self, t_stop: f64) {
+        self.end = t_stop;
+    }
+
+    #[inline]
+    fn theta(&self, t: f64) -> f64 {
+        if self.h != 0.0 {
+            (t - self.t0) / self.h
+        } else {
+            0.0
+        }
+    }
+
+    /// Evaluates the interpolant at `theta = (t - t0) / h`, also outside `[0, 1]`.
+    #[inline]
+    pub(super) fn eval_theta(&self, theta: f64) -> SVector<f64, N> {
+        let theta1 = 1.0 - theta;
+        let [r3, r4, r5] = &self.q;
+        let inner = r3 + (r4 + r5 * theta1) * theta;
+        self.y0 * theta1 + self.y1 * theta + inner * (theta * theta1)
+    }
+
+    /// End of the step's valid range: `t0 + h`, except for the last step of a solve stopped by
+    /// a terminal event, which ends at the event time.
+    #[inline]
+    pub fn t1(&self) -> f64 {
+        self.end
+    }
+
+    /// The interpolated state at `t` in `[t0, t1()]` (not clamped: outside, the polynomial is
+    /// extrapolated).
+    #[inline]
+    pub fn eval(&self, t: f64) -> SVector<f64, N> {
+        self.eval_theta(self.theta(t))
+    }
+
+    /// The time derivative of the interpolant at `t` (a 3rd-order approximation of `f(t, y)`,
+    /// exact `f` at both step ends). `NaN` for a zero-length step.
+    #[inline]
+    pub fn eval_derivative(&self, t: f64) -> SVector<f64, N> {
+        if self.h == 0.0 {
+            return SVector::from_element(f64::NAN);
+        }
+        let theta = self.theta(t);
+        let theta1 = 1.0 - theta;
+        let [r3, r4, r5] = &self.q;
+        let s = 1.0 - 2.0 * theta;
+        let q = r3 + (r4 + r5 * theta1) * theta;
+        let dq = r4 + r5 * s;
+        (self.y1 - self.y0 + q * s + dq * (theta * theta1)) / self.h
+    }
+}
+
+impl<const N: usize> DenseOutput<'_, N> {
+    /// The index of the step whose range holds `t` (the later one at a shared end point).
+    #[inline]
+    fn locate(&self, t: f64) -> usize {
+        self.steps.partition_point(|s| s.t0 <= t).saturating_sub(1)
+    }
+
+    /// The step holding `t` after clamping, or `None` for an empty output.
+    #[inline]
+    fn step_at(&self, t: f64) -> Option<(&DenseStep<N>, f64)> {
+        let (first, last) = (self.steps.first()?, self.steps.last()?);
+        let t = t.clamp(first.t0, last.t1());
+        Some((&self.steps[self.locate(t)], t))
+    }
+}
+
+impl<const N: usize> DenseOutput<'_, N> {
+    /// Start of the solved interval (`NaN` before any solve).
+    #[inline]
+    pub fn t_start(&self) -> f64 {
+        self.steps.first().map_or(f64::NAN, |s| s.t0)
+    }
+
+    /// End of the solved interval: `t_end`, the terminal event time, or the last accepted step
+    /// end of a failed solve (`NaN` before any solve).
+    #[inline]
+    pub fn t_end(&self) -> f64 {
+        self.steps.last().map_or(f64::NAN, |s| s.t1())
+    }
+
+    /// The state at `t` (clamped to the solved interval); binary search over steps. All `NaN`
+    /// for an empty output.
+    #[inline]
+    pub fn eval(&self, t: f64) -> SVector<f64, N> {
+        match self.step_at(t) {
+            Some((step, t)) => step.eval(t),
+            None => SVector::from_element(f64::NAN),
+        }
+    }
+
+    /// The derivative of the interpolant at `t` (clamped like [`DenseOutput::eval`]).
+    #[inline]
+    pub fn eval_derivative(&self, t: f64) -> SVector<f64, N> {
+        match self.step_at(t) {
+            Some((step, t)) => step.eval_derivative(t),
+            None => SVector::from_element(f64::NAN),
+        }
+    }
+}

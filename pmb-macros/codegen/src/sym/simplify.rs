@@ -1,0 +1,258 @@
+//! Canonical forms (module docs of `sym`): every node is created here, already simplified.
+//!
+//! Folding rule: a constant result is kept only when it is finite and came from finite
+//! inputs; otherwise the operation stays symbolic. So `1/0`, `ln(0)`, `sqrt(-1)` stay
+//! visible in the expression (and evaluate to inf/NaN at run time like the Rust they
+//! become), and no NaN/inf constant ever appears from folding. When a coefficient product
+//! would overflow, the operand is kept unflattened (correct value, merely less canonical).
+
+use super::{Func, Graph, Node, NodeId, Real};
+
+/// `k * v` when both and the result are finite.
+fn fold_mul(k: f64, v: f64) -> Option<f64> {
+    let p = k * v;
+    (k.is_finite() && v.is_finite() && p.is_finite()).then_some(p)
+}
+
+fn fold_add(a: f64, b: f64) -> Option<f64> {
+    let s = a + b;
+    (a.is_finite() && b.is_finite() && s.is_finite()).then_some(s)
+}
+
+/// `v^e` when finite.
+fn fold_pow(v: f64, e: i32) -> Option<f64> {
+    let p = v.powi(e);
+    (v.is_finite() && p.is_finite()).then_some(p)
+}
+
+impl Graph {
+    /// `c0 + sum k_i n_i` in canonical form.
+    pub(crate) fn build_sum(
+        &mut self,
+        c0: f64,
+        items: impl IntoIterator<Item = (NodeId, f64)>,
+    ) -> NodeId {
+        let mut c = c0;
+        let mut terms: Vec<(NodeId, f64)> = Vec::new();
+        let mut work: Vec<(NodeId, f64)> = items.into_iter().collect();
+        // Flatten nested sums and pull coefficients out of products.
+        while let Some((n, k)) = work.pop() {
+            if k == 0.0 {
+                continue;
+            }
+            match self.node(n) {
+                Node::Num(v) => match fold_mul(k, v.get()).and_then(|p| fold_add(c, p)) {
+                    Some(s) => c = s,
+                    None => terms.push((n, k)),
+                },
+                Node::Add(c2, t2) => {
+                    let scaled: Option<Vec<(NodeId, f64)>> = t2
+                        .iter()
+                        .map(|&(t, k2)| fold_mul(k, k2.get()).map(|p| (t, p)))
+                        .collect();
+                    match (scaled, fold_mul(k, c2.get()).and_then(|p| fold_add(c, p))) {
+                        (Some(s), Some(cc)) => {
+                            c = cc;
+                            // Terms of a canonical sum are never sums: no further work.
+                            terms.extend(s);
+                        }
+                        _ => terms.push((n, k)),
+                    }
+                }
+                Node::Mul(m, fs) => match fold_mul(k, m.get()) {
+                    Some(km) if m.get() != 1.0 => {
+                        let fs = fs.clone();
+                        let core = self.core_of(fs);
+                        if matches!(self.node(core), Node::Add(..)) {
+                            work.push((core, km));
+                        } else {
+                            terms.push((core, km));
+                        }
+                    }
+                    _ => terms.push((n, k)),
+                },
+                _ => terms.push((n, k)),
+            }
+        }
+        // Collect like terms.
+        terms.sort_by_key(|&(n, _)| n);
+        let mut merged: Vec<(NodeId, f64)> = Vec::with_capacity(terms.len());
+        for (n, k) in terms {
+            if let Some(last) = merged.last_mut()
+                && last.0 == n
+                && let Some(s) = fold_add(last.1, k)
+            {
+                last.1 = s;
+                continue;
+            }
+            merged.push((n, k));
+        }
+        merged.retain(|&(_, k)| k != 0.0);
+        match merged.as_slice() {
+            [] => self.num(c),
+            &[(t, k)] if c == 0.0 => self.build_prod(k, [(t, 1)]),
+            _ => self.intern(Node::Add(
+                Real::new(c),
+                merged.into_iter().map(|(n, k)| (n, Real::new(k))).collect(),
+            )),
+        }
+    }
+
+    /// The coefficient-1 product of canonical factors (a lone `b^1` is `b` itself).
+    fn core_of(&mut self, fs: Vec<(NodeId, i32)>) -> NodeId {
+        match fs.as_slice() {
+            &[(b, 1)] => b,
+            _ => self.intern(Node::Mul(Real::new(1.0), fs)),
+        }
+    }
+
+    /// `k0 * prod n_i^e_i` in canonical form.
+    pub(crate) fn build_prod(
+        &mut self,
+        k0: f64,
+        items: impl IntoIterator<Item = (NodeId, i32)>,
+    ) -> NodeId {
+        let mut k = k0;
+        let mut fs: Vec<(NodeId, i32)> = Vec::new();
+        for (n, e) in items {
+            if e == 0 {
+                continue;
+            }
+            match self.node(n).clone() {
+                Node::Num(v) => match fold_pow(v.get(), e).and_then(|p| fold_mul(k, p)) {
+                    Some(p) => k = p,
+                    None => fs.push((n, e)),
+                },
+                Node::Mul(m, f2) => {
+                    match fold_pow(m.get(), e).and_then(|p| fold_mul(k, p)) {
+                        Some(p) => k = p,
+                        None => {
+                            let mn = self.num(m.get());
+                            fs.push((mn, e));
+                        }
+                    }
+                    for (b, e2) in f2 {
+                        fs.push((b, e2.checked_mul(e).expect("exponent overflow")));
+                    }
+                }
+                Node::Add(..) => match self.negated_sum(n) {
+                    // Sign normalisation: `(-u)^e = (-1)^e u^e`.
+                    Some(m) => {
+                        if e % 2 != 0 {
+                            k = -k;
+                        }
+                        fs.push((m, e));
+                    }
+                    None => fs.push((n, e)),
+                },
+                _ => fs.push((n, e)),
+            }
+        }
+        if k == 0.0 {
+            return self.num(0.0);
+        }
+        // Collect powers of the same base.
+        fs.sort_by_key(|&(b, _)| b);
+        let mut merged: Vec<(NodeId, i32)> = Vec::with_capacity(fs.len());
+        for (b, e) in fs {
+            match merged.last_mut() {
+                Some(last) if last.0 == b => {
+                    last.1 = last.1.checked_add(e).expect("exponent overflow")
+                }
+                _ => merged.push((b, e)),
+            }
+        }
+        merged.retain(|&(_, e)| e != 0);
+        // Opaque constants may fold now that their exponents are combined.
+        let mut i = 0;
+        while i < merged.len() {
+            let (b, e) = merged[i];
+            if let Node::Num(v) = self.node(b)
+                && let Some(p) = fold_pow(v.get(), e).and_then(|p| fold_mul(k, p))
+            {
+                k = p;
+                merged.remove(i);
+                continue;
+            }
+            i += 1;
+        }
+        if k == 0.0 {
+            return self.num(0.0);
+        }
+        match merged.as_slice() {
+            [] => self.num(k),
+            &[(b, 1)] if k == 1.0 => b,
+            &[(b, 1)] => {
+                if let Node::Add(c, t) = self.node(b) {
+                    // Distribute a constant over a single sum: `2(a+b) = 2a + 2b`.
+                    let c = fold_mul(k, c.get());
+                    let t: Option<Vec<(NodeId, f64)>> = t
+                        .iter()
+                        .map(|&(n, kt)| fold_mul(k, kt.get()).map(|p| (n, p)))
+                        .collect();
+                    if let (Some(c), Some(t)) = (c, t) {
+                        return self.build_sum(c, t);
+                    }
+                }
+                self.intern(Node::Mul(Real::new(k), merged))
+            }
+            _ => self.intern(Node::Mul(Real::new(k), merged)),
+        }
+    }
+
+    /// For a sum whose leading term has a negative coefficient, the negated sum.
+    fn negated_sum(&mut self, n: NodeId) -> Option<NodeId> {
+        let Node::Add(c, t) = self.node(n) else {
+            return None;
+        };
+        if t.first().is_none_or(|&(_, k)| k.get() >= 0.0) {
+            return None;
+        }
+        let neg = Node::Add(
+            Real::new(-c.get()),
+            t.iter().map(|&(n, k)| (n, Real::new(-k.get()))).collect(),
+        );
+        Some(self.intern(neg))
+    }
+
+    /// `Some(u)` when `a = -u` structurally: a product with a negative coefficient or a sum
+    /// with a negative leading term. Used to make `sin`/`cos` parity structural.
+    pub(crate) fn negated(&mut self, a: NodeId) -> Option<NodeId> {
+        match self.node(a).clone() {
+            Node::Mul(k, fs) if k.get() < 0.0 => Some(self.build_prod(-k.get(), fs)),
+            Node::Add(..) => self.negated_sum(a),
+            _ => None,
+        }
+    }
+
+    pub(crate) fn build_func(&mut self, f: Func, a: NodeId) -> NodeId {
+        if let Some(v) = self.as_const(a) {
+            let r = f.apply(v);
+            if v.is_finite() && r.is_finite() {
+                return self.num(r);
+            }
+            return self.intern(Node::Func(f, a));
+        }
+        match f {
+            // ln(exp(u)) = u holds for every real u; exp(ln(u)) = u only for u > 0: not done.
+            Func::Ln => {
+                if let Node::Func(Func::Exp, u) = *self.node(a) {
+                    return u;
+                }
+            }
+            Func::Sin => {
+                if let Some(u) = self.negated(a) {
+                    let s = self.build_func(Func::Sin, u);
+                    return self.neg(s);
+                }
+            }
+            Func::Cos => {
+                if let Some(u) = self.negated(a) {
+                    return self.build_func(Func::Cos, u);
+                }
+            }
+            Func::Sqrt | Func::Exp => {}
+        }
+        self.intern(Node::Func(f, a))
+    }
+}
