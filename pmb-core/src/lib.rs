@@ -1,8 +1,17 @@
 //! pmb-core: the numerics generated stance-path families plug into (design.md "Layout").
 
+pub mod flight;
+pub mod gait;
 pub mod handwritten;
 pub mod integrate;
+pub mod metrics;
 pub mod model;
+pub mod optimize;
+pub mod slip;
+pub mod stance;
+#[cfg(test)]
+pub(crate) mod test_support;
+pub mod verify;
 
 pub use model::{
     Dynamics, DynamicsPartials, Family, FitError, FitKind, Model, PathDerivs, StanceEnd, TouchDown,

@@ -8,6 +8,9 @@ use crate::model::{
 };
 use nalgebra::{SMatrix, SVector};
 
+mod circle;
+pub use circle::{CircleError, CircleStance, HandCircle, circle_params, circle_stance};
+
 /// `xdd` and `F` from the path's derivatives, written out by hand.
 #[inline]
 pub fn dynamics_from_path(x: f64, xd: f64, p: &PathDerivs, model: &Model) -> Dynamics {
@@ -39,8 +42,8 @@ pub fn partials_from_path(x: f64, xd: f64, p: &PathDerivs, model: &Model) -> Dyn
     let q = n / d;
     let q_x = n_x / d - n * d_x / (d * d);
     let q_xd = n_xd / d;
-    let q_xx =
-        n_xx / d - 2.0 * n_x * d_x / (d * d) - n * d_xx / (d * d) + 2.0 * n * d_x * d_x / (d * d * d);
+    let q_xx = n_xx / d - 2.0 * n_x * d_x / (d * d) - n * d_xx / (d * d)
+        + 2.0 * n * d_x * d_x / (d * d * d);
     let q_xxd = n_xxd / d - n_xd * d_x / (d * d);
     let q_xdxd = n_xdxd / d;
     let r = (x * x + p.y * p.y).sqrt();
@@ -102,11 +105,7 @@ impl Family for HandTunedQuartic {
             4.0 * x3,   2.0 * x0, 0.0,
             12.0 * x2,  2.0,      0.0,
         );
-        let b = SVector::<f64, 3>::new(
-            td.y0,
-            td.vy0 / td.vx0,
-            -model.gravity / (td.vx0 * td.vx0),
-        );
+        let b = SVector::<f64, 3>::new(td.y0, td.vy0 / td.vx0, -model.gravity / (td.vx0 * td.vx0));
         let z = linear_solve(Self::NAME, a, b)?;
         Ok(HandTunedQuartic {
             coef: [z[0], z[1], z[2]],
@@ -158,7 +157,14 @@ impl Family for HandTunedQuartic {
         partials_from_path(x, xd, &self.path(x), model)
     }
 
-    fn coef_partials(&self, x: f64, xd: f64, model: &Model, d_xdd: &mut [f64], d_force: &mut [f64]) {
+    fn coef_partials(
+        &self,
+        x: f64,
+        xd: f64,
+        model: &Model,
+        d_xdd: &mut [f64],
+        d_force: &mut [f64],
+    ) {
         let p = self.path(x);
         let n = model.gravity + p.d2y * xd * xd;
         let d = p.y - x * p.dy;
@@ -196,7 +202,10 @@ mod tests {
 
     fn reference() -> (TouchDown, Model) {
         let model = Model::PAPER;
-        (TouchDown::new(17.83f64.to_radians(), 3.0, -0.5, &model).unwrap(), model)
+        (
+            TouchDown::new(17.83f64.to_radians(), 3.0, -0.5, &model).unwrap(),
+            model,
+        )
     }
 
     #[test]
@@ -224,12 +233,24 @@ mod tests {
         let fd = |a: f64, b: f64| (a - b) / (2.0 * h);
         let close = |u: f64, v: f64| (u - v).abs() <= 1e-6 * (1.0 + v.abs());
         assert!(close(p.force_x, fd(f(x + h, xd).force, f(x - h, xd).force)));
-        assert!(close(p.force_xd, fd(f(x, xd + h).force, f(x, xd - h).force)));
+        assert!(close(
+            p.force_xd,
+            fd(f(x, xd + h).force, f(x, xd - h).force)
+        ));
         assert!(close(p.xdd_x, fd(f(x + h, xd).xdd, f(x - h, xd).xdd)));
         assert!(close(p.xdd_xd, fd(f(x, xd + h).xdd, f(x, xd - h).xdd)));
-        assert!(close(p.force_xx, fd(f(x + h, xd).force_x, f(x - h, xd).force_x)));
-        assert!(close(p.force_xxd, fd(f(x, xd + h).force_x, f(x, xd - h).force_x)));
-        assert!(close(p.force_xdxd, fd(f(x, xd + h).force_xd, f(x, xd - h).force_xd)));
+        assert!(close(
+            p.force_xx,
+            fd(f(x + h, xd).force_x, f(x - h, xd).force_x)
+        ));
+        assert!(close(
+            p.force_xxd,
+            fd(f(x, xd + h).force_x, f(x, xd - h).force_x)
+        ));
+        assert!(close(
+            p.force_xdxd,
+            fd(f(x, xd + h).force_xd, f(x, xd - h).force_xd)
+        ));
         let fast = fam.dynamics(x, xd, &model);
         assert!((fast.force - p.force).abs() < 1e-10 && (fast.xdd - p.xdd).abs() < 1e-12);
         let (mut dx, mut dfc) = ([0.0; 3], [0.0; 3]);

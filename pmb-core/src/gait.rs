@@ -1,0 +1,352 @@
+//! One measured, verified running step as a plain report (model.md "Flight, step and cost of
+//! transport", "Verification", "What the paper reports").
+
+use crate::flight::{self, FlightError, TakeOff};
+use crate::integrate::IntegrateError;
+use crate::metrics::{Profile, StanceMetrics, cost_of_transport};
+use crate::model::{Family, FitError, Model, TouchDown};
+use crate::optimize::OptimizeError;
+use crate::slip::{SlipError, periodic_tolerance, slip_stance};
+use crate::stance::{
+    Sampling, SeriesRow, StanceError, StanceOptions, Workspace, check_inputs, plan_stance,
+};
+
+/// Accuracy, limits, and what to compute beyond the metrics.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GaitOptions {
+    /// Integrator tolerance (relative and absolute) and time limit of the stance; the
+    /// verification runs at the same tolerance.
+    pub stance: StanceOptions,
+    /// Replay the planned force through the forward dynamics (doubles the cost).
+    pub verify: bool,
+    /// Keep the stance time series in [`Gait::series`], sampled as given.
+    pub series: Option<Sampling>,
+}
+
+impl Default for GaitOptions {
+    fn default() -> Self {
+        GaitOptions {
+            stance: StanceOptions::default(),
+            verify: true,
+            series: None,
+        }
+    }
+}
+
+impl GaitOptions {
+    /// The defaults at tolerance `rtol`.
+    pub fn new(rtol: f64) -> Self {
+        GaitOptions {
+            stance: StanceOptions {
+                rtol,
+                ..StanceOptions::default()
+            },
+            ..GaitOptions::default()
+        }
+    }
+}
+
+/// A measured step. SI units; forces in N, times in s, lengths in m.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Gait {
+    /// The family's name (`Family::NAME`), or `"SLIP"`.
+    pub family: String,
+    pub touchdown: TouchDown,
+    /// Fitted coefficients by name (for SLIP: the stiffness `K`).
+    pub coefficients: Vec<(String, f64)>,
+    /// Design parameters by name.
+    pub params: Vec<(String, f64)>,
+    pub start_force_n: f64,
+    /// At mid-stance, `x = 0`.
+    pub mid_force_n: f64,
+    pub max_force_n: f64,
+    pub max_force_time_s: f64,
+    pub end_force_n: f64,
+    pub stance_time_s: f64,
+    /// `W / (m g L)` by its definition (model.md: the paper prints the zero-start-force rows
+    /// 0.6-2.4% lower).
+    pub cot: f64,
+    /// `W = ∫|F rd| dt`, J.
+    pub work_j: f64,
+    /// `∫F rd dt`, J.
+    pub signed_work_j: f64,
+    pub step_length_m: f64,
+    pub flight_time_s: f64,
+    /// `L / (T + tf)`, m/s.
+    pub average_speed_mps: f64,
+    pub humps: usize,
+    pub profile: Profile,
+    pub peak_power_w: f64,
+    pub max_friction_ratio: f64,
+    /// Largest distance between forward-simulated and planned COM, m (`None` for SLIP, or
+    /// when verification was not asked for).
+    pub verification_error_m: Option<f64>,
+    /// Whether take-off mirrors touch-down (a symmetric, periodic step).
+    pub periodic: bool,
+    pub rtol: f64,
+    pub takeoff: TakeOff,
+    /// Leg impulse over the stance `∫F y/r dt`, `∫F x/r dt`, N s.
+    pub vertical_impulse_ns: f64,
+    pub horizontal_impulse_ns: f64,
+    /// Rows `t, x, y, xd, yd, F, Fx, Fy, power` at the integrator's steps, when asked for.
+    pub series: Option<Vec<SeriesRow>>,
+}
+
+/// Why a gait could not be produced.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum GaitError {
+    #[error(transparent)]
+    Fit(#[from] FitError),
+    #[error(transparent)]
+    Stance(#[from] StanceError),
+    #[error(transparent)]
+    Slip(#[from] SlipError),
+    #[error("integration failed: {0}")]
+    Integrate(#[from] IntegrateError),
+    #[error(transparent)]
+    Flight(#[from] FlightError),
+    #[error("optimisation failed: {0}")]
+    Optimize(#[from] OptimizeError),
+    #[error(transparent)]
+    TouchDown(#[from] crate::TouchDownError),
+}
+
+impl GaitError {
+    /// The failure in the fixed vocabulary of [`StanceError::kind`] (plus `no-touch-down`
+    /// for a flight that never lands and SLIP's own kinds).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            GaitError::Fit(_) => "fit-failed",
+            GaitError::Stance(e) => e.kind(),
+            GaitError::Slip(e) => e.kind(),
+            GaitError::Integrate(_) => "integration-failed",
+            GaitError::Flight(_) => "no-touch-down",
+            GaitError::Optimize(_) => "optimize-failed",
+            GaitError::TouchDown(_) => "invalid-input",
+        }
+    }
+
+    /// Stance time at which it happened, s.
+    pub fn t_s(&self) -> Option<f64> {
+        match self {
+            GaitError::Stance(e) => e.t_s(),
+            GaitError::Slip(e) => e.t_s(),
+            GaitError::Integrate(e) => Some(crate::stance::integrate_error_time(e)),
+            GaitError::Fit(_)
+            | GaitError::Flight(_)
+            | GaitError::Optimize(_)
+            | GaitError::TouchDown(_) => None,
+        }
+    }
+}
+
+fn named(names: &[&str], values: &[f64]) -> Vec<(String, f64)> {
+    names
+        .iter()
+        .zip(values)
+        .map(|(n, &v)| (n.to_string(), v))
+        .collect()
+}
+
+#[allow(clippy::too_many_arguments)]
+fn assemble(
+    family: String,
+    td: &TouchDown,
+    model: &Model,
+    coefficients: Vec<(String, f64)>,
+    params: Vec<(String, f64)>,
+    m: &StanceMetrics,
+    verification_error_m: Option<f64>,
+    periodic: bool,
+    rtol: f64,
+    series: Option<Vec<SeriesRow>>,
+) -> Result<Gait, GaitError> {
+    let fl = if periodic {
+        flight::symmetric(td, model)
+    } else {
+        flight::from_takeoff(&m.takeoff, td, model)?
+    };
+    Ok(Gait {
+        family,
+        touchdown: *td,
+        coefficients,
+        params,
+        start_force_n: m.start_force_n,
+        mid_force_n: m.mid_force_n,
+        max_force_n: m.max_force_n,
+        max_force_time_s: m.max_force_time_s,
+        end_force_n: m.end_force_n,
+        stance_time_s: m.stance_time_s,
+        cot: cost_of_transport(m.work_j, model, fl.step_length_m),
+        work_j: m.work_j,
+        signed_work_j: m.signed_work_j,
+        step_length_m: fl.step_length_m,
+        flight_time_s: fl.time_s,
+        average_speed_mps: fl.step_length_m / (m.stance_time_s + fl.time_s),
+        humps: m.humps,
+        profile: m.profile,
+        peak_power_w: m.peak_power_w,
+        max_friction_ratio: m.max_friction_ratio,
+        verification_error_m,
+        periodic,
+        rtol,
+        takeoff: m.takeoff,
+        vertical_impulse_ns: m.vertical_impulse_ns,
+        horizontal_impulse_ns: m.horizontal_impulse_ns,
+        series,
+    })
+}
+
+/// Fits `F` at the touch-down, plans and measures the stance, verifies it (if asked) and
+/// completes the step with its flight.
+pub fn pmb_gait<F: Family>(
+    td: &TouchDown,
+    model: &Model,
+    params: &[f64],
+    opts: &GaitOptions,
+    ws: &mut Workspace,
+) -> Result<Gait, GaitError> {
+    check_inputs(td, model)?;
+    let family = F::fit(td, model, params)?;
+    let mut stance = plan_stance(&family, td, model, &opts.stance, ws)?;
+    let metrics = stance.metrics();
+    let verification = if opts.verify {
+        Some(stance.verify()?.max_error_m)
+    } else {
+        None
+    };
+    let series = opts.series.map(|sampling| stance.series(sampling));
+    let rtol = opts.stance.rtol;
+    let periodic = metrics.takeoff.mirrors(td, periodic_tolerance(rtol));
+    assemble(
+        F::NAME.to_string(),
+        td,
+        model,
+        named(F::UNKNOWNS, family.coefficients()),
+        named(F::PARAMS, family.params()),
+        &metrics,
+        verification,
+        periodic,
+        rtol,
+        series,
+    )
+}
+
+/// The force-actuated SLIP step at this touch-down (periodic only at its periodic angle).
+pub fn slip_gait(td: &TouchDown, model: &Model, opts: &GaitOptions) -> Result<Gait, GaitError> {
+    slip_gait_in(td, model, opts, &mut Workspace::new())
+}
+
+/// [`slip_gait`] in a given workspace.
+pub fn slip_gait_in(
+    td: &TouchDown,
+    model: &Model,
+    opts: &GaitOptions,
+    ws: &mut Workspace,
+) -> Result<Gait, GaitError> {
+    let mut stance = slip_stance(td, model, &opts.stance, ws)?;
+    let metrics = stance.metrics()?;
+    let periodic = stance.periodic();
+    let series = opts.series.map(|sampling| stance.series(sampling));
+    assemble(
+        "SLIP".to_string(),
+        td,
+        model,
+        vec![("K".to_string(), model.stiffness)],
+        Vec::new(),
+        &metrics,
+        None,
+        periodic,
+        opts.stance.rtol,
+        series,
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::handwritten::{HandCircle, HandTunedQuartic};
+    use crate::test_support::{reference, rel};
+
+    #[test]
+    fn tuned_quartic_gait_report() {
+        let (td, model) = reference();
+        let mut ws = Workspace::new();
+        let g = pmb_gait::<HandTunedQuartic>(&td, &model, &[], &GaitOptions::default(), &mut ws)
+            .unwrap();
+        assert_eq!(g.family, "HandTunedQuartic");
+        let names: Vec<_> = g.coefficients.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(names, ["a", "b", "c"]);
+        assert!(g.params.is_empty());
+        assert!(g.periodic);
+        assert!(rel(g.mid_force_n, 1295.0) < 5e-3 && rel(g.stance_time_s, 0.2007) < 5e-3);
+        assert!(g.verification_error_m.unwrap() <= 1e-6, "{g:?}");
+        // COT by its definition: W / (m g L) with the symmetric flight.
+        let fl = crate::flight::symmetric(&td, &model);
+        assert_eq!(g.flight_time_s, fl.time_s);
+        assert!(rel(g.cot, g.work_j / (model.weight() * fl.step_length_m)) < 1e-15);
+        assert!(
+            rel(
+                g.average_speed_mps,
+                fl.step_length_m / (g.stance_time_s + fl.time_s)
+            ) < 1e-15
+        );
+        // model.md: the definition gives ~1% more than the 0.2454 printed for this row.
+        assert!(g.cot > 0.2454 && g.cot < 0.2454 * 1.024, "{}", g.cot);
+        assert!(
+            rel(
+                g.vertical_impulse_ns,
+                model.weight() * (g.stance_time_s + g.flight_time_s)
+            ) < 1e-8
+        );
+        assert_eq!(g.profile.as_str(), "single-hump");
+    }
+
+    #[test]
+    fn slip_gait_report() {
+        let (td, model) = reference();
+        let g = slip_gait(&td, &model, &GaitOptions::default()).unwrap();
+        assert_eq!((g.family.as_str(), g.verification_error_m), ("SLIP", None));
+        assert!(g.periodic);
+        assert!(rel(g.max_force_n, 1463.0) < 5e-3 && rel(g.stance_time_s, 0.1999) < 5e-3);
+        assert!(rel(g.work_j, g.max_force_n.powi(2) / model.stiffness) < 1e-8);
+        // model.md: by its definition the SLIP COT is about 0.2480 (printed 0.2422).
+        assert!((g.cot - 0.2480).abs() < 5e-4, "{}", g.cot);
+        // A non-periodic angle flies from its own take-off.
+        let off = TouchDown::new(0.35, 3.0, -0.5, &model).unwrap();
+        let opts = GaitOptions {
+            series: true,
+            ..GaitOptions::new(1e-8)
+        };
+        let g = slip_gait(&off, &model, &opts).unwrap();
+        assert!(!g.periodic && g.flight_time_s > 0.0, "{g:?}");
+        let rows = g.series.unwrap();
+        assert_eq!((rows[0].t, rows[rows.len() - 1].t), (0.0, g.stance_time_s));
+    }
+
+    #[test]
+    fn gait_errors_carry_kind_and_time() {
+        let model = Model::PAPER;
+        let mut ws = Workspace::new();
+        let slow = TouchDown::new(30f64.to_radians(), 0.5, -0.5, &model).unwrap();
+        let e = pmb_gait::<HandTunedQuartic>(&slow, &model, &[], &GaitOptions::default(), &mut ws)
+            .unwrap_err();
+        assert_eq!(e.kind(), "stops-before-mid-stance");
+        assert!(e.t_s().unwrap() > 0.0);
+        let flat = TouchDown::new(0.3, 3.0, 0.0, &model).unwrap();
+        let e = pmb_gait::<HandCircle>(&flat, &model, &[], &GaitOptions::default(), &mut ws)
+            .unwrap_err();
+        assert_eq!((e.kind(), e.t_s()), ("fit-failed", None));
+        let e =
+            pmb_gait::<HandTunedQuartic>(&flat, &model, &[1.0], &GaitOptions::default(), &mut ws)
+                .unwrap_err();
+        assert_eq!(e.kind(), "fit-failed", "{e}");
+        let bad = TouchDown {
+            vx0: f64::INFINITY,
+            ..flat
+        };
+        let e = pmb_gait::<HandTunedQuartic>(&bad, &model, &[], &GaitOptions::default(), &mut ws)
+            .unwrap_err();
+        assert_eq!(e.kind(), "invalid-input");
+    }
+}

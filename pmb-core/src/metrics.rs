@@ -1,0 +1,573 @@
+//! Gait metrics from a stance's dense output, located by root finding on the interpolant
+//! rather than read off samples (model.md "Flight, step and cost of transport", "Events and
+//! metrics: the traps").
+//!
+//! - Maximum force: the largest of the end values and the interior roots of `dF/dt`, found by
+//!   a scan of every integrator step at [`SCAN_PER_STEP`] points followed by Brent on each
+//!   sign change.
+//! - Humps: interior local maxima of `F(t)` that stand more than [`HUMP_THRESHOLD`] `m g`
+//!   above the deepest dip between them and their neighbour ([`count_humps`]).
+//! - Peak leg power `max |F rd|` and the friction ratio `|x| / y`: sampled the same way and
+//!   refined by bounded Brent maximisation around every local maximum of the samples.
+//! - Work, signed work and impulses: the quadrature states of the stance ODE.
+
+use crate::flight::TakeOff;
+use crate::integrate::DenseStep;
+use crate::model::{Family, Model};
+use crate::optimize::{brent_root_with, maximize_bounded};
+use crate::stance::{IJX, IJY, IW, IWS, IXD, Stance, StancePoint, Workspace, energy};
+
+/// Scan points per integrator step for sign changes of `dF/dt` and for local maxima.
+pub const SCAN_PER_STEP: usize = 16;
+/// A hump must stand this far (times `m g`) above the dip that separates it from its
+/// neighbour (model.md: near the free sextic's single/double threshold the dip is under a
+/// millinewton deep).
+pub const HUMP_THRESHOLD: f64 = 1e-6;
+
+/// Root tolerance in time for located extrema, s.
+const ROOT_XTOL: f64 = 1e-13;
+
+/// The shape of the leg-force profile over the stance.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Profile {
+    /// No interior hump: the force peaks at touch-down and take-off.
+    EndPeaked,
+    SingleHump,
+    DoubleHump,
+    /// More than two humps (not seen in the paper's families).
+    MultiHump,
+}
+
+impl Profile {
+    pub fn from_humps(humps: usize) -> Self {
+        match humps {
+            0 => Profile::EndPeaked,
+            1 => Profile::SingleHump,
+            2 => Profile::DoubleHump,
+            _ => Profile::MultiHump,
+        }
+    }
+
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Profile::EndPeaked => "end-peaked",
+            Profile::SingleHump => "single-hump",
+            Profile::DoubleHump => "double-hump",
+            Profile::MultiHump => "multi-hump",
+        }
+    }
+}
+
+impl core::fmt::Display for Profile {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// An interior extremum of the leg force (a root of `dF/dt`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Extremum {
+    pub t: f64,
+    pub force: f64,
+    /// A maximum (`dF/dt` falls through 0) or a minimum.
+    pub is_max: bool,
+}
+
+/// Counts the humps of a force profile given its end values and its interior extrema in time
+/// order (alternating maxima and minima). Extrema that differ from their neighbour (or from
+/// the adjacent end value) by at most `threshold` are removed in pairs, the shallowest first
+/// (a 1-D persistence simplification): a maximum separated from the next one by a dip shallower
+/// than `threshold` merges with it. `interior` is consumed as scratch.
+pub fn count_humps(start: f64, interior: &mut Vec<Extremum>, end: f64, threshold: f64) -> usize {
+    loop {
+        // The shallowest removable feature: an end-adjacent extremum or an adjacent pair.
+        let mut best: Option<(f64, usize, bool)> = None; // (depth, index, pair?)
+        let mut consider = |depth: f64, index: usize, pair: bool| {
+            if depth <= threshold && best.is_none_or(|(b, _, _)| depth < b) {
+                best = Some((depth, index, pair));
+            }
+        };
+        let n = interior.len();
+        if n == 0 {
+            break;
+        }
+        consider((interior[0].force - start).abs(), 0, false);
+        consider((interior[n - 1].force - end).abs(), n - 1, false);
+        for i in 0..n.saturating_sub(1) {
+            consider((interior[i].force - interior[i + 1].force).abs(), i, true);
+        }
+        match best {
+            Some((_, i, true)) => {
+                interior.remove(i + 1);
+                interior.remove(i);
+            }
+            Some((_, i, false)) => {
+                interior.remove(i);
+            }
+            None => break,
+        }
+    }
+    interior.iter().filter(|e| e.is_max).count()
+}
+
+/// The scan times: the start, then `SCAN_PER_STEP` points across every step ending on the
+/// step's end (so each bracket between consecutive scan times lies in one step).
+pub(crate) fn sample_times<const N: usize>(
+    steps: &[DenseStep<N>],
+) -> impl Iterator<Item = f64> + '_ {
+    steps
+        .first()
+        .map(|s| s.t0)
+        .into_iter()
+        .chain(steps.iter().filter(|s| s.t1() > s.t0).flat_map(|s| {
+            (1..=SCAN_PER_STEP).map(move |k| {
+                if k == SCAN_PER_STEP {
+                    s.t1()
+                } else {
+                    s.t0 + (s.t1() - s.t0) * (k as f64 / SCAN_PER_STEP as f64)
+                }
+            })
+        }))
+}
+
+fn span<const N: usize>(steps: &[DenseStep<N>]) -> (f64, f64) {
+    match (steps.first(), steps.last()) {
+        (Some(a), Some(b)) => (a.t0, b.t1()),
+        _ => (0.0, 0.0),
+    }
+}
+
+/// Interior roots of `g` over the steps' span: every sign change between scan points,
+/// located by Brent to [`ROOT_XTOL`]; `on_root(t, falling)` with `falling` when `g` goes from
+/// positive to negative. Roots within `1e-12 (1 + T)` of either end are not interior.
+pub(crate) fn scan_roots<const N: usize>(
+    steps: &[DenseStep<N>],
+    mut g: impl FnMut(f64) -> f64,
+    mut on_root: impl FnMut(f64, bool),
+) {
+    let (t_start, t_end) = span(steps);
+    let edge = 1e-12 * (1.0 + t_end.abs());
+    let mut prev: Option<(f64, f64)> = None;
+    for t in sample_times(steps) {
+        let v = g(t);
+        if !v.is_finite() || v == 0.0 {
+            continue;
+        }
+        if let Some((tp, vp)) = prev
+            && (vp > 0.0) != (v > 0.0)
+        {
+            let root =
+                brent_root_with(&mut g, tp, vp, t, v, ROOT_XTOL).map_or(0.5 * (tp + t), |r| r.x);
+            if root > t_start + edge && root < t_end - edge {
+                on_root(root, vp > 0.0);
+            }
+        }
+        prev = Some((t, v));
+    }
+}
+
+/// The maximum of `g` over the steps' span: the largest scan value, refined by bounded Brent
+/// maximisation between the neighbours of every interior local maximum of the scan (the ends
+/// are candidates as they are). Returns `(t, g)`.
+pub(crate) fn scan_max<const N: usize>(
+    steps: &[DenseStep<N>],
+    mut g: impl FnMut(f64) -> f64,
+) -> (f64, f64) {
+    let mut best = (span(steps).0, f64::NEG_INFINITY);
+    let mut w: [Option<(f64, f64)>; 2] = [None, None];
+    for t in sample_times(steps) {
+        let v = g(t);
+        if v.is_finite() && v > best.1 {
+            best = (t, v);
+        }
+        if let [Some((ta, va)), Some((tb, vb))] = w
+            && vb >= va
+            && vb >= v
+            && tb > ta
+            && t > tb
+            && let Ok(m) = maximize_bounded(&mut g, ta, t, 1e-12 * (1.0 + t.abs()))
+            && m.f.is_finite()
+            && m.f > best.1
+        {
+            best = (m.x, m.f);
+        }
+        w = [w[1], Some((t, v))];
+    }
+    best
+}
+
+/// The leg force's ends, maximum and humps.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct ForceAnalysis {
+    pub start: f64,
+    pub end: f64,
+    pub max: f64,
+    pub max_t: f64,
+    pub humps: usize,
+}
+
+/// Analyses `force(t)` with its time derivative `rate(t)` over the steps' span.
+pub(crate) fn analyze_force<const N: usize>(
+    steps: &[DenseStep<N>],
+    mut force: impl FnMut(f64) -> f64,
+    mut rate: impl FnMut(f64) -> f64,
+    weight: f64,
+    extrema: &mut Vec<Extremum>,
+) -> ForceAnalysis {
+    let (t0, t1) = span(steps);
+    let (start, end) = (force(t0), force(t1));
+    extrema.clear();
+    scan_roots(steps, &mut rate, |t, falling| {
+        extrema.push(Extremum {
+            t,
+            force: force(t),
+            is_max: falling,
+        })
+    });
+    let (mut max, mut max_t) = if end > start { (end, t1) } else { (start, t0) };
+    for e in extrema.iter() {
+        if e.is_max && e.force > max {
+            (max, max_t) = (e.force, e.t);
+        }
+    }
+    let humps = count_humps(start, extrema, end, HUMP_THRESHOLD * weight);
+    ForceAnalysis {
+        start,
+        end,
+        max,
+        max_t,
+        humps,
+    }
+}
+
+/// Everything measured on one stance, in the same vocabulary for PMB and SLIP. SI units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StanceMetrics {
+    pub stance_time_s: f64,
+    /// Leg force at touch-down, N.
+    pub start_force_n: f64,
+    /// Leg force at mid-stance (`x = 0`), N.
+    pub mid_force_n: f64,
+    pub mid_time_s: f64,
+    /// Leg force at take-off, N.
+    pub end_force_n: f64,
+    /// The largest leg force over the stance, N, and when it occurs.
+    pub max_force_n: f64,
+    pub max_force_time_s: f64,
+    pub humps: usize,
+    pub profile: Profile,
+    /// Positive work of the leg `W = ∫|F rd| dt`, J: the sum of `|ΔWs|` over the intervals
+    /// between the located sign changes of the power `F rd` (smooth integrands only, so as
+    /// accurate as the integrator's tolerance).
+    pub work_j: f64,
+    /// The same `W` read off the `∫|F rd| dt` quadrature state (its integrand has a kink at
+    /// every sign change of the power, which costs accuracy at loose tolerances).
+    pub work_quadrature_j: f64,
+    /// Net work `∫F rd dt`, J.
+    pub signed_work_j: f64,
+    /// `max |F rd|`, W, and when it occurs.
+    pub peak_power_w: f64,
+    pub peak_power_time_s: f64,
+    /// `max |Fx / Fy| = max |x| / y` over the stance (at the ends, where the force may vanish,
+    /// its limit).
+    pub max_friction_ratio: f64,
+    /// Leg impulse `∫F y/r dt` and `∫F x/r dt`, N s.
+    pub vertical_impulse_ns: f64,
+    pub horizontal_impulse_ns: f64,
+    /// Mechanical energy `m (xd^2 + yd^2)/2 + m g y` at touch-down, mid-stance and take-off, J.
+    pub energy_start_j: f64,
+    pub energy_mid_j: f64,
+    pub energy_end_j: f64,
+    pub takeoff: TakeOff,
+}
+
+/// Cost of transport `W / (m g L)`.
+pub fn cost_of_transport(work_j: f64, model: &Model, step_length_m: f64) -> f64 {
+    work_j / (model.weight() * step_length_m)
+}
+
+/// Energy-based closed form of the work for a symmetric path with `F >= 0`: the leg shortens
+/// until mid-stance and lengthens after, so `W = 2 (E0 - Emid)`.
+pub fn symmetric_work_closed_form(energy_start_j: f64, energy_mid_j: f64) -> f64 {
+    2.0 * (energy_start_j - energy_mid_j)
+}
+
+/// `W = ∫|P| dt` as `Σ |Ws(t_{i+1}) - Ws(t_i)|` over the intervals between the interior sign
+/// changes `t_i` of the power `P` (located on the dense output), with `Ws = ∫P dt` the signed
+/// work read at those times.
+pub(crate) fn split_work<const N: usize>(
+    steps: &[DenseStep<N>],
+    power: impl FnMut(f64) -> f64,
+    signed_work_at: impl Fn(f64) -> f64,
+    signed_work_end: f64,
+) -> f64 {
+    let (t0, _) = span(steps);
+    let mut total = 0.0;
+    let mut last = signed_work_at(t0);
+    scan_roots(steps, power, |t, _| {
+        let w = signed_work_at(t);
+        total += (w - last).abs();
+        last = w;
+    });
+    total + (signed_work_end - last).abs()
+}
+
+/// The quadrature states and the points at the ends and mid-stance, assembled.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn assemble(
+    model: &Model,
+    stance_time_s: f64,
+    start: &StancePoint,
+    mid: &StancePoint,
+    end: &StancePoint,
+    force: &ForceAnalysis,
+    quadrature: [f64; 4],
+    work: f64,
+    peak_power: (f64, f64),
+    friction: f64,
+) -> StanceMetrics {
+    let [w, ws, jy, jx] = quadrature;
+    StanceMetrics {
+        stance_time_s,
+        start_force_n: force.start,
+        mid_force_n: mid.force,
+        mid_time_s: mid.t,
+        end_force_n: force.end,
+        max_force_n: force.max,
+        max_force_time_s: force.max_t,
+        humps: force.humps,
+        profile: Profile::from_humps(force.humps),
+        work_j: work,
+        work_quadrature_j: w,
+        signed_work_j: ws,
+        peak_power_w: peak_power.1,
+        peak_power_time_s: peak_power.0,
+        max_friction_ratio: friction,
+        vertical_impulse_ns: jy,
+        horizontal_impulse_ns: jx,
+        energy_start_j: energy(model, start.y, start.xd, start.yd),
+        energy_mid_j: energy(model, mid.y, mid.xd, mid.yd),
+        energy_end_j: energy(model, end.y, end.xd, end.yd),
+        takeoff: TakeOff {
+            t: end.t,
+            x: end.x,
+            y: end.y,
+            vx: end.xd,
+            vy: end.yd,
+        },
+    }
+}
+
+impl<F: Family> Stance<'_, F> {
+    /// Measures the stance (allocates nothing once the workspace has grown).
+    pub fn metrics(&mut self) -> StanceMetrics {
+        let (fam, m) = (self.family, self.model);
+        let Workspace {
+            stance, extrema, ..
+        } = &mut *self.ws;
+        let dense = stance.dense();
+        let steps = dense.steps;
+        let at = |t: f64| dense.eval(t);
+        let force = analyze_force(
+            steps,
+            |t| {
+                let s = at(t);
+                fam.dynamics(s[0], s[IXD], &m).force
+            },
+            |t| {
+                let s = at(t);
+                fam.dynamics_partials(s[0], s[IXD], &m).force_rate(s[IXD])
+            },
+            m.weight(),
+            extrema,
+        );
+        let point = |t: f64, s: &crate::stance::State| {
+            let d = fam.dynamics(s[0], s[IXD], &m);
+            StancePoint::new(t, s[0], d.y, s[IXD], d.dy * s[IXD], d.force)
+        };
+        let peak = scan_max(steps, |t| point(t, &at(t)).power.abs());
+        let friction = scan_max(steps, |t| {
+            let s = at(t);
+            s[0].abs() / fam.path(s[0]).y
+        })
+        .1;
+        let e = &self.end;
+        let work = split_work(steps, |t| point(t, &at(t)).power, |t| at(t)[IWS], e[IWS]);
+        let start = point(0.0, &at(0.0));
+        let mid = point(self.t_mid, &self.mid);
+        let end = point(self.t_end, &self.end);
+        assemble(
+            &m,
+            self.t_end,
+            &start,
+            &mid,
+            &end,
+            &force,
+            [e[IW], e[IWS], e[IJY], e[IJX]],
+            work,
+            peak,
+            friction,
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::flight;
+    use crate::handwritten::HandTunedQuartic;
+    use crate::integrate::{Dopri5, EventSpec, Tolerance};
+    use crate::stance::{StanceOptions, plan_stance};
+    use crate::test_support::{reference, rel};
+    use nalgebra::Vector1;
+
+    fn ext(force: f64, is_max: bool) -> Extremum {
+        Extremum {
+            t: 0.0,
+            force,
+            is_max,
+        }
+    }
+
+    #[test]
+    fn hump_counter_on_extremum_lists() {
+        let thr = HUMP_THRESHOLD * Model::PAPER.weight(); // 0.6 mN
+        let humps = |start: f64, v: &[(f64, bool)], end: f64| {
+            let mut v: Vec<_> = v.iter().map(|&(f, m)| ext(f, m)).collect();
+            count_humps(start, &mut v, end, thr)
+        };
+        assert_eq!(humps(0.0, &[(1295.0, true)], 0.0), 1);
+        assert_eq!(humps(1038.0, &[(872.2, false)], 1038.0), 0);
+        assert_eq!(humps(0.0, &[], 0.0), 0);
+        // Double hump with a 1 mN dip: two humps; with a 0.1 mN dip: one.
+        let dh = |dip: f64| [(1092.4, true), (1092.4 - dip, false), (1092.4 + 1e-6, true)];
+        assert_eq!(humps(0.0, &dh(1e-3), 0.0), 2);
+        assert_eq!(humps(0.0, &dh(1e-4), 0.0), 1);
+        // Rounding noise at an end and a shoulder next to an end peak do not count.
+        assert_eq!(
+            humps(0.0, &[(-1e-12, false), (1295.0, true), (1e-13, false)], 0.0),
+            1
+        );
+        assert_eq!(
+            humps(1000.0, &[(1000.0 + 1e-5, true), (600.0, false)], 1000.0),
+            0
+        );
+        // Three clear humps.
+        let three = [
+            (10.0, true),
+            (5.0, false),
+            (10.0, true),
+            (5.0, false),
+            (10.0, true),
+        ];
+        assert_eq!(humps(0.0, &three, 0.0), 3);
+        assert_eq!(Profile::from_humps(3).as_str(), "multi-hump");
+    }
+
+    /// A time grid over [0, 1] from the integrator (steps of at most 0.01 s).
+    fn grid() -> Dopri5<1> {
+        let mut s = Dopri5::<1>::new().with_max_step_size(0.01);
+        let specs: [EventSpec; 0] = [];
+        s.solve(
+            Tolerance::new(1e-10),
+            |_, _| Vector1::new(1.0),
+            0.0,
+            Vector1::new(0.0),
+            1.0,
+            |_, _| [],
+            &specs,
+        )
+        .unwrap();
+        s
+    }
+
+    #[test]
+    fn hump_counter_on_a_synthetic_profile() {
+        // F(t) = P - q (u^2 - w^2)^2, u = t - 1/2: maxima P at u = +-w, a dip of q w^4 at u = 0.
+        let g = grid();
+        let steps = g.dense().steps;
+        let weight = Model::PAPER.weight();
+        let (p, w) = (1092.4f64, 0.2f64);
+        let mut extrema = Vec::new();
+        let mut run = |dip: f64| {
+            let q = dip / w.powi(4);
+            let f = |t: f64| {
+                let u: f64 = t - 0.5;
+                p - q * (u * u - w * w).powi(2)
+            };
+            let df = |t: f64| {
+                let u: f64 = t - 0.5;
+                -4.0 * q * u * (u * u - w * w)
+            };
+            analyze_force(steps, f, df, weight, &mut extrema)
+        };
+        let deep = run(1e-3);
+        assert_eq!(deep.humps, 2, "{deep:?}");
+        assert!(rel(deep.max, p) < 1e-14, "{deep:?}");
+        assert!((deep.max_t - 0.3).abs() < 1e-6 || (deep.max_t - 0.7).abs() < 1e-6);
+        assert_eq!(run(1e-4).humps, 1);
+        // End-peaked: F = 1000 + 100 u^2 peaks at both ends.
+        let ends = analyze_force(
+            steps,
+            |t| 1000.0 + 100.0 * (t - 0.5).powi(2),
+            |t| 200.0 * (t - 0.5),
+            weight,
+            &mut extrema,
+        );
+        assert_eq!((ends.humps, ends.max), (0, 1025.0));
+        // scan_max on a smooth peak between scan points.
+        let (t, v) = scan_max(steps, |t| -(t - 0.123_456_7f64).powi(2));
+        assert!((t - 0.123_456_7).abs() < 1e-7 && v > -1e-14, "{t} {v}");
+    }
+
+    #[test]
+    fn tuned_quartic_reference_gait() {
+        let (td, model) = reference();
+        let fam = HandTunedQuartic::fit(&td, &model, &[]).unwrap();
+        let mut ws = Workspace::new();
+        let mut st = plan_stance(&fam, &td, &model, &StanceOptions::default(), &mut ws).unwrap();
+        let m = st.metrics();
+        // Table 1, a x^4 + b x^2 + c: 0 N, 1295 N, 0.2007 s (within 0.5%).
+        assert!(m.start_force_n.abs() < 1e-9 * model.weight(), "{m:?}");
+        assert!(m.end_force_n.abs() < 1e-6 * model.weight(), "{m:?}");
+        assert!(rel(m.mid_force_n, 1295.0) < 5e-3, "{m:?}");
+        assert!(rel(m.stance_time_s, 0.2007) < 5e-3, "{m:?}");
+        assert_eq!(m.profile, Profile::SingleHump);
+        assert!(rel(m.max_force_n, m.mid_force_n) < 1e-12);
+        // W = 2 (E0 - Emid) for a symmetric path with F >= 0; the net work is the energy change.
+        let w = symmetric_work_closed_form(m.energy_start_j, m.energy_mid_j);
+        assert!(rel(m.work_j, w) < 1e-8, "{} vs {w}", m.work_j);
+        assert!(
+            rel(m.work_quadrature_j, w) < 1e-8,
+            "{} vs {w}",
+            m.work_quadrature_j
+        );
+        assert!((m.signed_work_j - (m.energy_end_j - m.energy_start_j)).abs() < 1e-8 * w);
+        // Impulses over the step: vertical m g (T + tf), horizontal 0.
+        let fl = flight::symmetric(&td, &model);
+        let jy = model.weight() * (m.stance_time_s + fl.time_s);
+        assert!(
+            rel(m.vertical_impulse_ns, jy) < 1e-8,
+            "{} vs {jy}",
+            m.vertical_impulse_ns
+        );
+        assert!(
+            m.horizontal_impulse_ns.abs() < 1e-8 * jy,
+            "{}",
+            m.horizontal_impulse_ns
+        );
+        // The friction ratio is largest at the ends: tan(theta0).
+        assert!(rel(m.max_friction_ratio, td.theta0.tan()) < 1e-9);
+        // Maximum force and peak power against brute-force sampling of the dense output.
+        let (mut f_max, mut p_max) = (0.0f64, 0.0f64);
+        for k in 0..=20_000 {
+            let p = st.point(m.stance_time_s * k as f64 / 20_000.0);
+            f_max = f_max.max(p.force);
+            p_max = p_max.max(p.power.abs());
+        }
+        assert!(m.max_force_n >= f_max && rel(m.max_force_n, f_max) < 1e-9);
+        assert!(m.peak_power_w >= p_max && rel(m.peak_power_w, p_max) < 1e-7);
+        let at = st.point(m.peak_power_time_s);
+        assert!(rel(at.power.abs(), m.peak_power_w) < 1e-12);
+    }
+}

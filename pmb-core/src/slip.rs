@@ -1,0 +1,505 @@
+//! The spring-loaded inverted pendulum beside the PMB: a stance with `F = K (r0 - r)` from the
+//! touch-down until the leg is back at its free length, its periodic attack angle, and the
+//! "force-actuated SLIP" metrics in the PMB's vocabulary (model.md "SLIP and its periodic
+//! gait", "Flight, step and cost of transport").
+//!
+//! State `[x, y, vx, vy, W, Ws, Jy, Jx]` (Cartesian COM, then the quadrature states of
+//! `crate::stance`). Events: 0 take-off `r = r0` rising (terminal; the root at `t = 0` is
+//! ignored), 1 the COM reaches the ground `y = 0` (terminal), 2 mid-stance `x = 0` rising.
+
+use crate::flight::TakeOff;
+use crate::integrate::{DenseOutput, Direction, EventSpec, IntegrateError, Stats, Tolerance};
+use crate::metrics::{StanceMetrics, analyze_force, assemble, scan_max, split_work};
+use crate::model::{Model, TouchDown};
+use crate::optimize::try_brent_root;
+use crate::stance::{
+    SLIP_STATE, Sampling, SeriesRow, StanceError, StanceOptions, StancePoint, Workspace,
+    check_inputs, integrate_error_time, series_times,
+};
+use nalgebra::SVector;
+
+/// The SLIP stance state.
+pub type SlipState = SVector<f64, SLIP_STATE>;
+
+/// First attack angle of the upward bracketing scan for the periodic gait, deg.
+pub const SCAN_START_DEG: f64 = 1.0;
+/// Step of that scan, deg.
+pub const SCAN_STEP_DEG: f64 = 0.5;
+/// Last attack angle tried, deg.
+pub const SCAN_END_DEG: f64 = 89.0;
+/// Attack-angle tolerance of the periodic solve, rad.
+pub const ANGLE_XTOL: f64 = 1e-12;
+
+/// The tolerance (relative to `1 + |value|`) within which a take-off counts as mirroring the
+/// touch-down at integrator tolerance `rtol`.
+pub fn periodic_tolerance(rtol: f64) -> f64 {
+    (100.0 * rtol).max(1e-6)
+}
+
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SlipError {
+    #[error("invalid input: {what} = {value}")]
+    InvalidInput { what: &'static str, value: f64 },
+    #[error(
+        "no periodic SLIP gait with forward take-off for touch-down velocity ({vx0_mps}, {vy0_mps}) m/s at attack angles {SCAN_START_DEG}..{SCAN_END_DEG} deg"
+    )]
+    NoPeriodicGait { vx0_mps: f64, vy0_mps: f64 },
+    #[error("infeasible: the SLIP's centre of mass reaches the ground at t = {t_s:.4} s")]
+    HitsGround { t_s: f64 },
+    #[error("the SLIP leg does not return to its free length before t = {t_s} s (max_time_s)")]
+    NoTakeOff { t_s: f64 },
+    #[error(
+        "infeasible: the SLIP takes off at t = {t_s:.4} s at x = {x_m:.4} m, before mid-stance (it bounces back)"
+    )]
+    NoMidStance { t_s: f64, x_m: f64 },
+    #[error("integration failed: {source}")]
+    IntegrationFailed {
+        t_s: f64,
+        #[source]
+        source: IntegrateError,
+    },
+}
+
+impl SlipError {
+    /// The failure in the vocabulary of [`StanceError::kind`] where it applies.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            SlipError::InvalidInput { .. } => "invalid-input",
+            SlipError::NoPeriodicGait { .. } => "no-periodic-gait",
+            SlipError::HitsGround { .. } => "com-hits-ground",
+            SlipError::NoTakeOff { .. } => "no-stance-end",
+            SlipError::NoMidStance { .. } => "stops-before-mid-stance",
+            SlipError::IntegrationFailed { .. } => "integration-failed",
+        }
+    }
+
+    pub fn t_s(&self) -> Option<f64> {
+        match *self {
+            SlipError::InvalidInput { .. } | SlipError::NoPeriodicGait { .. } => None,
+            SlipError::HitsGround { t_s }
+            | SlipError::NoTakeOff { t_s }
+            | SlipError::NoMidStance { t_s, .. }
+            | SlipError::IntegrationFailed { t_s, .. } => Some(t_s),
+        }
+    }
+}
+
+/// The input checks shared with the PMB stance return only `InvalidInput`.
+fn from_stance_error(e: StanceError) -> SlipError {
+    match e {
+        StanceError::InvalidInput { what, value } => SlipError::InvalidInput { what, value },
+        _ => SlipError::InvalidInput {
+            what: "input",
+            value: 0.0,
+        },
+    }
+}
+
+/// A SLIP stance solved into the workspace.
+pub struct SlipStance<'a> {
+    model: Model,
+    td: TouchDown,
+    rtol: f64,
+    t_end: f64,
+    end: SlipState,
+    mid: Option<(f64, SlipState)>,
+    ws: &'a mut Workspace,
+}
+
+impl core::fmt::Debug for SlipStance<'_> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("SlipStance")
+            .field("td", &self.td)
+            .field("rtol", &self.rtol)
+            .field("t_end", &self.t_end)
+            .field("steps", &self.ws.slip.dense().steps.len())
+            .finish_non_exhaustive()
+    }
+}
+
+/// Integrates the SLIP stance from the touch-down until take-off (`r` back to `r0`).
+pub fn slip_stance<'a>(
+    td: &TouchDown,
+    model: &Model,
+    opts: &StanceOptions,
+    ws: &'a mut Workspace,
+) -> Result<SlipStance<'a>, SlipError> {
+    check_inputs(td, model).map_err(from_stance_error)?;
+    opts.check().map_err(from_stance_error)?;
+    let m = *model;
+    let (k, r0, mass, g) = (m.stiffness, m.leg_length, m.mass, m.gravity);
+    let rhs = move |_t: f64, s: &SlipState| -> SlipState {
+        let (x, y, vx, vy) = (s[0], s[1], s[2], s[3]);
+        let r = (x * x + y * y).sqrt();
+        let fr = k * (r0 - r) / r;
+        let power = fr * (x * vx + y * vy);
+        SlipState::from([
+            vx,
+            vy,
+            fr * x / mass,
+            fr * y / mass - g,
+            power.abs(),
+            power,
+            fr * y,
+            fr * x,
+        ])
+    };
+    let events = move |_t: f64, s: &SlipState| -> [f64; 3] {
+        let r = (s[0] * s[0] + s[1] * s[1]).sqrt();
+        [r - r0, s[1], s[0]]
+    };
+    let specs = [
+        EventSpec {
+            direction: Direction::Rising,
+            terminal: true,
+        },
+        EventSpec {
+            direction: Direction::Falling,
+            terminal: true,
+        },
+        EventSpec {
+            direction: Direction::Rising,
+            terminal: false,
+        },
+    ];
+    let y0 = SlipState::from([td.x0, td.y0, td.vx0, td.vy0, 0.0, 0.0, 0.0, 0.0]);
+    let out = ws
+        .slip
+        .solve(
+            Tolerance::new(opts.rtol),
+            rhs,
+            0.0,
+            y0,
+            opts.max_time_s,
+            events,
+            &specs,
+        )
+        .map_err(|source| SlipError::IntegrationFailed {
+            t_s: integrate_error_time(&source),
+            source,
+        })?;
+    let Some(hit) = out.terminal else {
+        return Err(SlipError::NoTakeOff { t_s: out.t });
+    };
+    if hit.index == 1 {
+        return Err(SlipError::HitsGround { t_s: hit.t });
+    }
+    let mid = ws
+        .slip
+        .events()
+        .iter()
+        .find(|h| h.index == 2)
+        .map(|h| (h.t, h.y));
+    Ok(SlipStance {
+        model: m,
+        td: *td,
+        rtol: opts.rtol,
+        t_end: hit.t,
+        end: hit.y,
+        mid,
+        ws,
+    })
+}
+
+impl SlipStance<'_> {
+    pub fn touchdown(&self) -> &TouchDown {
+        &self.td
+    }
+
+    pub fn stance_time_s(&self) -> f64 {
+        self.t_end
+    }
+
+    /// The dense output of `[x, y, vx, vy, W, Ws, Jy, Jx]` over `[0, T]`.
+    pub fn dense(&self) -> DenseOutput<'_, SLIP_STATE> {
+        self.ws.slip.dense()
+    }
+
+    pub fn stats(&self) -> Stats {
+        self.ws.slip.stats()
+    }
+
+    pub fn end_state(&self) -> SlipState {
+        self.end
+    }
+
+    fn point_from_state(&self, t: f64, s: &SlipState) -> StancePoint {
+        slip_point(&self.model, t, s)
+    }
+
+    /// The COM and spring force at `t` (clamped to `[0, T]`).
+    pub fn point(&self, t: f64) -> StancePoint {
+        let t = t.clamp(0.0, self.t_end);
+        self.point_from_state(t, &self.dense().eval(t))
+    }
+
+    pub fn takeoff(&self) -> TakeOff {
+        let s = &self.end;
+        TakeOff {
+            t: self.t_end,
+            x: s[0],
+            y: s[1],
+            vx: s[2],
+            vy: s[3],
+        }
+    }
+
+    /// Whether the take-off mirrors the touch-down (the periodic gait) to
+    /// [`periodic_tolerance`].
+    pub fn periodic(&self) -> bool {
+        self.takeoff()
+            .mirrors(&self.td, periodic_tolerance(self.rtol))
+    }
+
+    /// Force-actuated SLIP metrics in the PMB's vocabulary.
+    pub fn metrics(&mut self) -> Result<StanceMetrics, SlipError> {
+        let Some((t_mid, mid_state)) = self.mid else {
+            return Err(SlipError::NoMidStance {
+                t_s: self.t_end,
+                x_m: self.end[0],
+            });
+        };
+        let m = self.model;
+        let (k, r0) = (m.stiffness, m.leg_length);
+        let Workspace { slip, extrema, .. } = &mut *self.ws;
+        let dense = slip.dense();
+        let steps = dense.steps;
+        let at = |t: f64| dense.eval(t);
+        let force = analyze_force(
+            steps,
+            |t| {
+                let s = at(t);
+                k * (r0 - s[0].hypot(s[1]))
+            },
+            |t| {
+                let s = at(t);
+                -k * (s[0] * s[2] + s[1] * s[3]) / s[0].hypot(s[1])
+            },
+            m.weight(),
+            extrema,
+        );
+        let peak = scan_max(steps, |t| slip_point(&m, t, &at(t)).power.abs());
+        let friction = scan_max(steps, |t| {
+            let s = at(t);
+            s[0].abs() / s[1]
+        })
+        .1;
+        let e = &self.end;
+        let work = split_work(
+            steps,
+            |t| slip_point(&m, t, &at(t)).power,
+            |t| at(t)[5],
+            e[5],
+        );
+        let start = slip_point(&m, 0.0, &at(0.0));
+        let mid = slip_point(&m, t_mid, &mid_state);
+        let end = slip_point(&m, self.t_end, &self.end);
+        Ok(assemble(
+            &m,
+            self.t_end,
+            &start,
+            &mid,
+            &end,
+            &force,
+            [e[4], e[5], e[6], e[7]],
+            work,
+            peak,
+            friction,
+        ))
+    }
+
+    /// Rows `t, x, y, xd, yd, F, Fx, Fy, power` at the integrator's steps or a given spacing.
+    pub fn series(&self, sampling: Sampling) -> Vec<SeriesRow> {
+        let dense = self.dense();
+        let mut rows = Vec::with_capacity(dense.steps.len() + 1);
+        series_times(&dense, sampling, |t| {
+            rows.push(self.point_from_state(t, &dense.eval(t)).into())
+        });
+        rows
+    }
+}
+
+fn slip_point(model: &Model, t: f64, s: &SlipState) -> StancePoint {
+    let r = s[0].hypot(s[1]);
+    StancePoint::new(
+        t,
+        s[0],
+        s[1],
+        s[2],
+        s[3],
+        model.stiffness * (model.leg_length - r),
+    )
+}
+
+/// The periodic (symmetric) SLIP attack angle for a touch-down velocity, rad: the first root,
+/// scanning upward from [`SCAN_START_DEG`] in [`SCAN_STEP_DEG`] steps, of `vy(take-off) + vy0`
+/// among angles whose take-off is forward (`vx > 0`, `x > 0`), refined by Brent to
+/// [`ANGLE_XTOL`] and accepted only when the take-off mirrors the touch-down.
+pub fn periodic_attack_angle(
+    vx0: f64,
+    vy0: f64,
+    model: &Model,
+    opts: &StanceOptions,
+) -> Result<f64, SlipError> {
+    periodic_attack_angle_in(vx0, vy0, model, opts, &mut Workspace::new())
+}
+
+/// [`periodic_attack_angle`] in a given workspace.
+pub fn periodic_attack_angle_in(
+    vx0: f64,
+    vy0: f64,
+    model: &Model,
+    opts: &StanceOptions,
+    ws: &mut Workspace,
+) -> Result<f64, SlipError> {
+    for (what, value) in [("vx0", vx0), ("vy0", vy0)] {
+        if !value.is_finite() {
+            return Err(SlipError::InvalidInput { what, value });
+        }
+    }
+    // vy(take-off) + vy0 where the take-off is forward; None elsewhere or on failure.
+    let mut residual = |theta: f64| -> Option<(f64, bool)> {
+        let td = TouchDown::new(theta, vx0, vy0, model).ok()?;
+        let st = slip_stance(&td, model, opts, ws).ok()?;
+        let to = st.takeoff();
+        (to.vx > 0.0 && to.x > 0.0).then(|| (to.vy + vy0, st.periodic()))
+    };
+    let n = ((SCAN_END_DEG - SCAN_START_DEG) / SCAN_STEP_DEG).round() as usize;
+    let mut prev: Option<(f64, f64)> = None;
+    for i in 0..=n {
+        let theta = (SCAN_START_DEG + i as f64 * SCAN_STEP_DEG).to_radians();
+        let Some((h, _)) = residual(theta) else {
+            prev = None;
+            continue;
+        };
+        if let Some((ta, ha)) = prev
+            && (ha > 0.0) != (h > 0.0)
+        {
+            let root = try_brent_root(
+                |t| residual(t).map(|(h, _)| h).ok_or(()),
+                ta,
+                theta,
+                ANGLE_XTOL,
+            );
+            if let Ok(root) = root
+                && let Some((_, true)) = residual(root.x)
+            {
+                return Ok(root.x);
+            }
+        }
+        prev = Some((theta, h));
+    }
+    Err(SlipError::NoPeriodicGait {
+        vx0_mps: vx0,
+        vy0_mps: vy0,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_support::{reference, rel};
+
+    /// Total SLIP energy: kinetic + gravitational + spring, J.
+    fn slip_energy(model: &Model, p: &StancePoint) -> f64 {
+        let spring = model.stiffness * (model.leg_length - p.r).powi(2) / 2.0;
+        crate::stance::energy(model, p.y, p.xd, p.yd) + spring
+    }
+
+    #[test]
+    fn periodic_gait_matches_table_1_and_its_closed_forms() {
+        let (td, model) = reference();
+        // model.md: theta0 ~= 17.83 deg.
+        assert!(
+            (td.theta0.to_degrees() - 17.83).abs() < 5e-3,
+            "{}",
+            td.theta0.to_degrees()
+        );
+        let mut ws = Workspace::new();
+        let mut st = slip_stance(&td, &model, &StanceOptions::default(), &mut ws).unwrap();
+        assert!(st.periodic());
+        let to = st.takeoff();
+        assert!(to.mirrors(&td, 1e-9), "{to:?}");
+        let m = st.metrics().unwrap();
+        // Table 1, force-actuated SLIP: 0 N, 1463 N, 0.1999 s.
+        assert!(m.start_force_n.abs() < 1e-9, "{m:?}");
+        assert!(rel(m.max_force_n, 1463.0) < 5e-3, "{m:?}");
+        assert!(rel(m.stance_time_s, 0.1999) < 5e-3, "{m:?}");
+        // Symmetric: the maximum is at mid-stance.
+        assert!(rel(m.mid_force_n, m.max_force_n) < 1e-12, "{m:?}");
+        assert!((m.mid_time_s - m.max_force_time_s).abs() < 1e-9);
+        assert!((2.0 * m.mid_time_s - m.stance_time_s).abs() < 1e-9);
+        assert_eq!(m.profile, crate::metrics::Profile::SingleHump);
+        // Spring energy in and out: W = Fmax^2 / K.
+        let w = m.max_force_n.powi(2) / model.stiffness;
+        assert!(rel(m.work_j, w) < 1e-8, "{} vs {w}", m.work_j);
+        assert!(
+            rel(m.work_quadrature_j, w) < 1e-8,
+            "{} vs {w}",
+            m.work_quadrature_j
+        );
+        assert!(m.signed_work_j.abs() < 1e-8 * m.work_j);
+    }
+
+    #[test]
+    fn slip_conserves_energy() {
+        let (td, model) = reference();
+        let mut ws = Workspace::new();
+        for theta in [td.theta0, 0.25, 0.4] {
+            let td = TouchDown::new(theta, 3.0, -0.5, &model).unwrap();
+            let st = slip_stance(&td, &model, &StanceOptions::default(), &mut ws).unwrap();
+            let e0 = slip_energy(&model, &st.point(0.0));
+            let t_end = st.stance_time_s();
+            for k in 1..=20 {
+                let e = slip_energy(&model, &st.point(t_end * k as f64 / 20.0));
+                assert!(rel(e, e0) < 1e-9, "theta {theta}: {e} vs {e0}");
+            }
+            let to = st.takeoff();
+            let e_to = crate::stance::energy(&model, to.y, to.vx, to.vy);
+            assert!(rel(e_to, e0) < 1e-9);
+        }
+    }
+
+    #[test]
+    fn other_angles_are_not_periodic_and_fly_from_their_takeoff() {
+        let (_, model) = reference();
+        let td = TouchDown::new(20f64.to_radians(), 3.0, -0.5, &model).unwrap();
+        let mut ws = Workspace::new();
+        let mut st = slip_stance(&td, &model, &StanceOptions::default(), &mut ws).unwrap();
+        assert!(!st.periodic());
+        let m = st.metrics().unwrap();
+        assert!(rel(m.work_j, m.max_force_n.powi(2) / model.stiffness) < 1e-8);
+        let to = st.takeoff();
+        let fl = crate::flight::from_takeoff(&to, &td, &model).unwrap();
+        assert!(fl.time_s > 0.0 && fl.step_length_m > 0.0, "{fl:?}");
+    }
+
+    #[test]
+    fn the_backward_root_is_not_the_periodic_gait() {
+        let (td, model) = reference();
+        // Near 65 deg vy(take-off) + vy0 vanishes too, but the body bounces backwards.
+        let mut ws = Workspace::new();
+        let opts = StanceOptions::default();
+        let lo = TouchDown::new(64f64.to_radians(), 3.0, -0.5, &model).unwrap();
+        let hi = TouchDown::new(67f64.to_radians(), 3.0, -0.5, &model).unwrap();
+        let h_lo = slip_stance(&lo, &model, &opts, &mut ws).unwrap().takeoff();
+        let h_hi = slip_stance(&hi, &model, &opts, &mut ws).unwrap().takeoff();
+        assert!((h_lo.vy - 0.5) * (h_hi.vy - 0.5) < 0.0 && h_lo.vx < 0.0 && h_hi.vx < 0.0);
+        let theta = periodic_attack_angle(3.0, -0.5, &model, &opts).unwrap();
+        assert_eq!(theta, td.theta0);
+    }
+
+    #[test]
+    fn no_periodic_gait_on_a_soft_spring() {
+        // m g / K > r0: the body sinks to the ground at every attack angle.
+        let model = Model {
+            stiffness: 300.0,
+            ..Model::PAPER
+        };
+        let e = periodic_attack_angle(3.0, -0.5, &model, &StanceOptions::default()).unwrap_err();
+        assert_eq!(e.kind(), "no-periodic-gait", "{e}");
+        assert!(e.to_string().contains("(3, -0.5) m/s"), "{e}");
+        let e = periodic_attack_angle(f64::NAN, -0.5, &model, &StanceOptions::default());
+        assert_eq!(e.unwrap_err().kind(), "invalid-input");
+    }
+}

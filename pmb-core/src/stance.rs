@@ -1,0 +1,960 @@
+//! Planning a PMB stance along a family's path: the horizontal dynamics `xdd(x, xd)` with the
+//! work and impulse integrals as quadrature states, and the stance events (model.md "Planning
+//! a PMB stance along a path", "Flight, step and cost of transport", "Events and metrics: the
+//! traps").
+//!
+//! State `[x, xd, W, Ws, Jy, Jx]`: `W = ∫|F rd| dt` (the positive work of the leg, for the
+//! COT), `Ws = ∫F rd dt` (signed work), `Jy = ∫F y/r dt` and `Jx = ∫F x/r dt` (the leg's
+//! impulse, for the closed-form momentum checks).
+//!
+//! Events, evaluated together (index order decides ties, so the end of stance is first):
+//! 0. end of stance: the mirror point `x = -x0`, or the family's `END` (force back to zero,
+//!    or a given `x`);
+//! 1. `xd` falls to 0: the body stops (before mid-stance) or falls back;
+//! 2. `p - x p'` reaches 0: the path is singular;
+//! 3. `F` falls below `-max(1e-9, 10 rtol) m g`: the foot would lift (a naive `F < 0` flags
+//!    feasible gaits whose force starts or ends at 0 to rounding, or, at loose tolerances, to
+//!    the integration error);
+//! 4. `r` exceeds `r0 (1 + 1e-9)`: the leg is over-length (`r = r0` exactly at both ends);
+//! 5. `x` rises through 0: mid-stance (not terminal).
+//!
+//! Roots at `t = 0` (where `F = 0` and `r = r0` for the acceleration-fitted families) are
+//! ignored by the integrator.
+
+use crate::flight::TakeOff;
+use crate::integrate::{
+    DenseOutput, Direction, Dopri5, EventSpec, IntegrateError, Stats, Tolerance,
+};
+use crate::metrics::Extremum;
+use crate::model::{Family, FitError, Model, StanceEnd, TouchDown};
+use nalgebra::SVector;
+
+/// Width of the stance state `[x, xd, W, Ws, Jy, Jx]`.
+pub const STATE: usize = 6;
+/// The stance state.
+pub type State = SVector<f64, STATE>;
+
+pub(crate) const IX: usize = 0;
+pub(crate) const IXD: usize = 1;
+pub(crate) const IW: usize = 2;
+pub(crate) const IWS: usize = 3;
+pub(crate) const IJY: usize = 4;
+pub(crate) const IJX: usize = 5;
+
+/// The leg force counts as negative (infeasible) only below `-FORCE_NEGATIVE_THRESHOLD m g`
+/// (at tight tolerances; see [`force_negative_threshold`]).
+pub const FORCE_NEGATIVE_THRESHOLD: f64 = 1e-9;
+/// At loose tolerances the force near the ends of an acceleration-fitted stance, where the true
+/// force is 0, is known only to about `2 m g δxd / vx0` with `δxd` the global error in `xd`:
+/// the threshold grows as `FORCE_NEGATIVE_PER_RTOL rtol m g`.
+pub const FORCE_NEGATIVE_PER_RTOL: f64 = 10.0;
+
+/// The leg-force threshold below which the foot would lift, N (positive):
+/// `max(FORCE_NEGATIVE_THRESHOLD, FORCE_NEGATIVE_PER_RTOL rtol) m g`.
+pub fn force_negative_threshold(rtol: f64, model: &Model) -> f64 {
+    FORCE_NEGATIVE_THRESHOLD.max(FORCE_NEGATIVE_PER_RTOL * rtol) * model.weight()
+}
+/// The leg counts as over-length only beyond `r0 (1 + OVER_LENGTH_TOLERANCE)`.
+pub const OVER_LENGTH_TOLERANCE: f64 = 1e-9;
+
+/// Width of the SLIP state `[x, y, vx, vy, W, Ws, Jy, Jx]` (see `crate::slip`).
+pub(crate) const SLIP_STATE: usize = 8;
+
+/// Accuracy and limits of a stance solve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StanceOptions {
+    /// Relative (and absolute) tolerance of the integrator.
+    pub rtol: f64,
+    /// Give up when no stance end is found by this time, s.
+    pub max_time_s: f64,
+}
+
+impl Default for StanceOptions {
+    fn default() -> Self {
+        StanceOptions {
+            rtol: 1e-10,
+            max_time_s: 5.0,
+        }
+    }
+}
+
+impl StanceOptions {
+    pub(crate) fn check(&self) -> Result<(), StanceError> {
+        if !(self.rtol.is_finite() && (1e-14..=0.1).contains(&self.rtol)) {
+            return Err(StanceError::InvalidInput {
+                what: "rtol (must lie in [1e-14, 0.1])",
+                value: self.rtol,
+            });
+        }
+        if !(self.max_time_s.is_finite() && self.max_time_s > 0.0) {
+            return Err(StanceError::InvalidInput {
+                what: "max_time_s (must be positive and finite)",
+                value: self.max_time_s,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Why a stance could not be planned. `kind()` is one of a fixed vocabulary.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum StanceError {
+    #[error("fit failed: {0}")]
+    Fit(#[from] FitError),
+    #[error("invalid input: {what} = {value}")]
+    InvalidInput { what: &'static str, value: f64 },
+    #[error(
+        "infeasible: horizontal velocity reaches 0 at t = {t_s:.4} s, {}",
+        if *past_mid { "after mid-stance (the body falls back)" } else { "before mid-stance" }
+    )]
+    StopsBeforeMidStance { t_s: f64, x_m: f64, past_mid: bool },
+    #[error("infeasible: the stance ends at t = {t_s:.4} s at x = {x_m:.4} m, before mid-stance")]
+    EndsBeforeMidStance { t_s: f64, x_m: f64 },
+    #[error(
+        "infeasible: the leg force falls below zero ({force_n:.3e} N) at t = {t_s:.4} s: the foot would lift"
+    )]
+    LegForceNegative { t_s: f64, force_n: f64 },
+    #[error("infeasible: the path is singular (p - x p' = 0) at t = {t_s:.4} s, x = {x_m:.4} m")]
+    SingularPath { t_s: f64, x_m: f64 },
+    #[error(
+        "infeasible: the leg is longer than its free length ({length_m:.6} m > {r0_m} m) at t = {t_s:.4} s"
+    )]
+    LegOverLength { t_s: f64, length_m: f64, r0_m: f64 },
+    #[error("no end of stance before t = {t_s} s (max_time_s)")]
+    NoStanceEnd { t_s: f64 },
+    #[error("integration failed: {source}")]
+    IntegrationFailed {
+        t_s: f64,
+        #[source]
+        source: IntegrateError,
+    },
+}
+
+impl StanceError {
+    /// The failure in a fixed vocabulary (for tables and sweep maps).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            StanceError::Fit(_) => "fit-failed",
+            StanceError::InvalidInput { .. } => "invalid-input",
+            StanceError::StopsBeforeMidStance { .. } | StanceError::EndsBeforeMidStance { .. } => {
+                "stops-before-mid-stance"
+            }
+            StanceError::LegForceNegative { .. } => "leg-force-negative",
+            StanceError::SingularPath { .. } => "singular-path",
+            StanceError::LegOverLength { .. } => "leg-over-length",
+            StanceError::NoStanceEnd { .. } => "no-stance-end",
+            StanceError::IntegrationFailed { .. } => "integration-failed",
+        }
+    }
+
+    /// Stance time at which it happened, s (`None` for fit failures and invalid input).
+    pub fn t_s(&self) -> Option<f64> {
+        match *self {
+            StanceError::Fit(_) | StanceError::InvalidInput { .. } => None,
+            StanceError::StopsBeforeMidStance { t_s, .. }
+            | StanceError::EndsBeforeMidStance { t_s, .. }
+            | StanceError::LegForceNegative { t_s, .. }
+            | StanceError::SingularPath { t_s, .. }
+            | StanceError::LegOverLength { t_s, .. }
+            | StanceError::NoStanceEnd { t_s }
+            | StanceError::IntegrationFailed { t_s, .. } => Some(t_s),
+        }
+    }
+}
+
+/// The time at which an integrator error happened.
+pub(crate) fn integrate_error_time(e: &IntegrateError) -> f64 {
+    match *e {
+        IntegrateError::StepTooSmall { t }
+        | IntegrateError::TooManySteps { t, .. }
+        | IntegrateError::NonFinite { t } => t,
+        IntegrateError::BadTolerance { .. } => 0.0,
+    }
+}
+
+/// Reusable buffers for stance, SLIP, verification and metrics: after the first gait, a gait
+/// of similar length allocates nothing.
+#[derive(Clone, Debug, Default)]
+pub struct Workspace {
+    pub(crate) stance: Dopri5<STATE>,
+    pub(crate) forward: Dopri5<4>,
+    pub(crate) slip: Dopri5<SLIP_STATE>,
+    pub(crate) extrema: Vec<Extremum>,
+}
+
+/// Capacities of a workspace's buffers (a reuse check: unchanged by a gait that needs no more
+/// room than an earlier one).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Capacities {
+    pub stance: (usize, usize),
+    pub forward: (usize, usize),
+    pub slip: (usize, usize),
+    pub extrema: usize,
+}
+
+impl Workspace {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    pub fn capacities(&self) -> Capacities {
+        Capacities {
+            stance: self.stance.capacity(),
+            forward: self.forward.capacity(),
+            slip: self.slip.capacity(),
+            extrema: self.extrema.capacity(),
+        }
+    }
+}
+
+/// The COM, its velocity and the leg force at one stance time (everything in the stance
+/// frame, SI units).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct StancePoint {
+    pub t: f64,
+    pub x: f64,
+    pub y: f64,
+    pub xd: f64,
+    pub yd: f64,
+    /// Leg length, m.
+    pub r: f64,
+    /// Leg length rate, m/s.
+    pub rd: f64,
+    /// Leg force, N.
+    pub force: f64,
+    /// Its horizontal and vertical components `F x / r`, `F y / r`, N.
+    pub force_x: f64,
+    pub force_y: f64,
+    /// Leg power `F rd`, W.
+    pub power: f64,
+}
+
+impl StancePoint {
+    /// From the COM state and the leg force.
+    pub(crate) fn new(t: f64, x: f64, y: f64, xd: f64, yd: f64, force: f64) -> Self {
+        let r = (x * x + y * y).sqrt();
+        let rd = (x * xd + y * yd) / r;
+        StancePoint {
+            t,
+            x,
+            y,
+            xd,
+            yd,
+            r,
+            rd,
+            force,
+            force_x: force * x / r,
+            force_y: force * y / r,
+            power: force * rd,
+        }
+    }
+
+    /// Mechanical energy `m (xd^2 + yd^2) / 2 + m g y`, J.
+    pub fn energy(&self, model: &Model) -> f64 {
+        energy(model, self.y, self.xd, self.yd)
+    }
+}
+
+/// Mechanical energy of the point mass `m (vx^2 + vy^2) / 2 + m g y`, J.
+pub fn energy(model: &Model, y: f64, vx: f64, vy: f64) -> f64 {
+    model.mass * (0.5 * (vx * vx + vy * vy) + model.gravity * y)
+}
+
+/// One row of a stance time series.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct SeriesRow {
+    pub t: f64,
+    pub x: f64,
+    pub y: f64,
+    pub xd: f64,
+    pub yd: f64,
+    pub force: f64,
+    /// `F x / r`, `F y / r`, N.
+    pub fx: f64,
+    pub fy: f64,
+    pub power: f64,
+}
+
+impl From<StancePoint> for SeriesRow {
+    fn from(p: StancePoint) -> Self {
+        SeriesRow {
+            t: p.t,
+            x: p.x,
+            y: p.y,
+            xd: p.xd,
+            yd: p.yd,
+            force: p.force,
+            fx: p.force_x,
+            fy: p.force_y,
+            power: p.power,
+        }
+    }
+}
+
+/// Where the time-series rows are taken.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Sampling {
+    /// At the start and every accepted integrator step end.
+    Steps,
+    /// Every `dt` seconds from 0, plus the end of stance.
+    Spacing(f64),
+}
+
+/// Sample times for a series over a dense output.
+pub(crate) fn series_times<const N: usize>(
+    dense: &DenseOutput<'_, N>,
+    sampling: Sampling,
+    mut visit: impl FnMut(f64),
+) {
+    let (t0, t1) = (dense.t_start(), dense.t_end());
+    match sampling {
+        Sampling::Steps => {
+            visit(t0);
+            for s in dense.steps {
+                if s.t1() > t0 {
+                    visit(s.t1());
+                }
+            }
+        }
+        Sampling::Spacing(dt) => {
+            let dt = if dt.is_finite() && dt > 0.0 {
+                dt
+            } else {
+                t1 - t0
+            };
+            let n = ((t1 - t0) / dt).floor() as usize;
+            for k in 0..=n {
+                let t = t0 + k as f64 * dt;
+                if t < t1 - 1e-12 * (1.0 + t1.abs()) {
+                    visit(t);
+                }
+            }
+            visit(t1);
+        }
+    }
+}
+
+/// A planned stance: the family, the touch-down and the dense output in the workspace.
+pub struct Stance<'a, F: Family> {
+    pub(crate) family: F,
+    pub(crate) model: Model,
+    pub(crate) td: TouchDown,
+    pub(crate) rtol: f64,
+    pub(crate) t_end: f64,
+    pub(crate) end: State,
+    pub(crate) t_mid: f64,
+    pub(crate) mid: State,
+    pub(crate) ws: &'a mut Workspace,
+}
+
+impl<F: Family> core::fmt::Debug for Stance<'_, F> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("Stance")
+            .field("family", &self.family)
+            .field("td", &self.td)
+            .field("rtol", &self.rtol)
+            .field("t_end", &self.t_end)
+            .field("t_mid", &self.t_mid)
+            .field("steps", &self.ws.stance.dense().steps.len())
+            .finish_non_exhaustive()
+    }
+}
+
+fn check_finite(what: &'static str, value: f64) -> Result<(), StanceError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(StanceError::InvalidInput { what, value })
+    }
+}
+
+/// Refuses a touch-down and model that would make the solve meaningless (non-finite numbers,
+/// a non-positive `vx0`).
+pub(crate) fn check_inputs(td: &TouchDown, model: &Model) -> Result<(), StanceError> {
+    for (what, value) in [
+        ("theta0", td.theta0),
+        ("x0", td.x0),
+        ("y0", td.y0),
+        ("vx0", td.vx0),
+        ("vy0", td.vy0),
+    ] {
+        check_finite(what, value)?;
+    }
+    if let Err(e) = model.validate() {
+        return Err(StanceError::InvalidInput {
+            what: e.name,
+            value: e.value,
+        });
+    }
+    if td.vx0 <= 0.0 {
+        return Err(StanceError::InvalidInput {
+            what: "vx0 (must be positive)",
+            value: td.vx0,
+        });
+    }
+    if td.y0 <= 0.0 {
+        return Err(StanceError::InvalidInput {
+            what: "y0 (must be positive)",
+            value: td.y0,
+        });
+    }
+    Ok(())
+}
+
+/// Integrates the stance along `family`'s path from the touch-down to its end.
+pub fn plan_stance<'a, F: Family>(
+    family: &F,
+    td: &TouchDown,
+    model: &Model,
+    opts: &StanceOptions,
+    ws: &'a mut Workspace,
+) -> Result<Stance<'a, F>, StanceError> {
+    check_inputs(td, model)?;
+    opts.check()?;
+    for &c in family.coefficients() {
+        check_finite("coefficient", c)?;
+    }
+    let fam = *family;
+    let m = *model;
+    let x0 = td.x0;
+    let r_max = m.leg_length * (1.0 + OVER_LENGTH_TOLERANCE);
+    let f_min = -force_negative_threshold(opts.rtol, &m);
+
+    // Checks at t = 0, where the event functions may sit exactly on their roots.
+    let d0 = fam.dynamics_partials(x0, td.vx0, &m);
+    if !(d0.denom.is_finite() && d0.force.is_finite()) || d0.denom <= 0.0 {
+        return Err(StanceError::SingularPath { t_s: 0.0, x_m: x0 });
+    }
+    if d0.force < f_min {
+        return Err(StanceError::LegForceNegative {
+            t_s: 0.0,
+            force_n: d0.force,
+        });
+    }
+    let r_start = x0.hypot(d0.y);
+    if r_start > r_max {
+        return Err(StanceError::LegOverLength {
+            t_s: 0.0,
+            length_m: r_start,
+            r0_m: m.leg_length,
+        });
+    }
+    if F::END == StanceEnd::ForceZero && d0.force <= -f_min && d0.force_rate(td.vx0) < 0.0 {
+        // Starting at F = 0 and falling: negative at once (the end event would fire at t = 0+).
+        return Err(StanceError::LegForceNegative {
+            t_s: 0.0,
+            force_n: d0.force,
+        });
+    }
+
+    let rhs = move |_t: f64, s: &State| -> State {
+        let (x, xd) = (s[IX], s[IXD]);
+        let d = fam.dynamics(x, xd, &m);
+        let yd = d.dy * xd;
+        let r = (x * x + d.y * d.y).sqrt();
+        let fr = d.force / r;
+        let power = fr * (x * xd + d.y * yd);
+        State::from([xd, d.xdd, power.abs(), power, fr * d.y, fr * x])
+    };
+    let end_spec = match F::END {
+        StanceEnd::ForceZero => Direction::Falling,
+        StanceEnd::MirrorPoint | StanceEnd::AtX(_) => Direction::Rising,
+    };
+    let events = move |_t: f64, s: &State| -> [f64; 6] {
+        let (x, xd) = (s[IX], s[IXD]);
+        let d = fam.dynamics(x, xd, &m);
+        let end = match F::END {
+            StanceEnd::MirrorPoint => x + x0,
+            StanceEnd::ForceZero => d.force,
+            StanceEnd::AtX(xe) => x - xe,
+        };
+        let r = (x * x + d.y * d.y).sqrt();
+        [end, xd, d.denom, d.force - f_min, r - r_max, x]
+    };
+    let terminal = |direction| EventSpec {
+        direction,
+        terminal: true,
+    };
+    let specs = [
+        terminal(end_spec),
+        terminal(Direction::Falling),
+        terminal(Direction::Either),
+        terminal(Direction::Falling),
+        terminal(Direction::Rising),
+        EventSpec {
+            direction: Direction::Rising,
+            terminal: false,
+        },
+    ];
+    let y0 = State::from([x0, td.vx0, 0.0, 0.0, 0.0, 0.0]);
+    let out = ws
+        .stance
+        .solve(
+            Tolerance::new(opts.rtol),
+            rhs,
+            0.0,
+            y0,
+            opts.max_time_s,
+            events,
+            &specs,
+        )
+        .map_err(|source| StanceError::IntegrationFailed {
+            t_s: integrate_error_time(&source),
+            source,
+        })?;
+    let Some(hit) = out.terminal else {
+        return Err(StanceError::NoStanceEnd { t_s: out.t });
+    };
+    let (t, x) = (hit.t, hit.y[IX]);
+    match hit.index {
+        0 => {}
+        1 => {
+            return Err(StanceError::StopsBeforeMidStance {
+                t_s: t,
+                x_m: x,
+                past_mid: x > 0.0,
+            });
+        }
+        2 => return Err(StanceError::SingularPath { t_s: t, x_m: x }),
+        3 => {
+            return Err(StanceError::LegForceNegative {
+                t_s: t,
+                force_n: fam.dynamics(x, hit.y[IXD], &m).force,
+            });
+        }
+        _ => {
+            let y = fam.path(x).y;
+            return Err(StanceError::LegOverLength {
+                t_s: t,
+                length_m: x.hypot(y),
+                r0_m: m.leg_length,
+            });
+        }
+    }
+    let Some(mid) = ws.stance.events().iter().find(|h| h.index == 5).copied() else {
+        return Err(StanceError::EndsBeforeMidStance { t_s: t, x_m: x });
+    };
+    Ok(Stance {
+        family: fam,
+        model: m,
+        td: *td,
+        rtol: opts.rtol,
+        t_end: t,
+        end: hit.y,
+        t_mid: mid.t,
+        mid: mid.y,
+        ws,
+    })
+}
+
+impl<F: Family> Stance<'_, F> {
+    pub fn family(&self) -> &F {
+        &self.family
+    }
+
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    pub fn touchdown(&self) -> &TouchDown {
+        &self.td
+    }
+
+    pub fn rtol(&self) -> f64 {
+        self.rtol
+    }
+
+    /// Stance time `T`, s.
+    pub fn stance_time_s(&self) -> f64 {
+        self.t_end
+    }
+
+    /// The time of mid-stance (`x = 0`), s.
+    pub fn mid_time_s(&self) -> f64 {
+        self.t_mid
+    }
+
+    /// The dense output of `[x, xd, W, Ws, Jy, Jx]` over `[0, T]`.
+    pub fn dense(&self) -> DenseOutput<'_, STATE> {
+        self.ws.stance.dense()
+    }
+
+    /// The integrator's work counters.
+    pub fn stats(&self) -> Stats {
+        self.ws.stance.stats()
+    }
+
+    /// The full state at the end of stance (the located event).
+    pub fn end_state(&self) -> State {
+        self.end
+    }
+
+    /// The full state at mid-stance (the located event).
+    pub fn mid_state(&self) -> State {
+        self.mid
+    }
+
+    /// The COM and leg force from a stance state.
+    pub fn point_from_state(&self, t: f64, s: &State) -> StancePoint {
+        let (x, xd) = (s[IX], s[IXD]);
+        let d = self.family.dynamics(x, xd, &self.model);
+        StancePoint::new(t, x, d.y, xd, d.dy * xd, d.force)
+    }
+
+    /// The COM and leg force at time `t` (clamped to `[0, T]`).
+    pub fn point(&self, t: f64) -> StancePoint {
+        let t = t.clamp(0.0, self.t_end);
+        self.point_from_state(t, &self.dense().eval(t))
+    }
+
+    /// The take-off state (at the located end of stance).
+    pub fn takeoff(&self) -> TakeOff {
+        let p = self.point_from_state(self.t_end, &self.end);
+        TakeOff {
+            t: self.t_end,
+            x: p.x,
+            y: p.y,
+            vx: p.xd,
+            vy: p.yd,
+        }
+    }
+
+    /// Rows `t, x, y, xd, yd, F, Fx, Fy, power` at the integrator's steps or a given spacing.
+    pub fn series(&self, sampling: Sampling) -> Vec<SeriesRow> {
+        let dense = self.dense();
+        let mut rows = Vec::with_capacity(dense.steps.len() + 1);
+        series_times(&dense, sampling, |t| {
+            rows.push(self.point_from_state(t, &dense.eval(t)).into())
+        });
+        rows
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::handwritten::{HandTunedQuartic, dynamics_from_path, partials_from_path};
+    use crate::model::{Dynamics, DynamicsPartials, FitKind, PathDerivs};
+    use crate::test_support::{allocations, reference};
+
+    fn quartic_error(theta_deg: f64, vx0: f64, vy0: f64) -> StanceError {
+        let model = Model::PAPER;
+        let td = TouchDown::new(theta_deg.to_radians(), vx0, vy0, &model).unwrap();
+        let fam = HandTunedQuartic::fit(&td, &model, &[]).unwrap();
+        let mut ws = Workspace::new();
+        plan_stance(&fam, &td, &model, &StanceOptions::default(), &mut ws).unwrap_err()
+    }
+
+    /// `y = c + a x^2 + d x^4` with given coefficients (no fit): a path that bends down
+    /// faster than free fall around mid-stance, so the leg would have to pull.
+    #[derive(Clone, Copy, Debug)]
+    struct Hump {
+        coef: [f64; 3],
+    }
+
+    impl Family for Hump {
+        const NAME: &'static str = "Hump";
+        const PATH: &'static str = "c + a*x^2 + d*x^4";
+        const UNKNOWNS: &'static [&'static str] = &["c", "a", "d"];
+        const PARAMS: &'static [&'static str] = &[];
+        const PARAM_DEFAULTS: &'static [f64] = &[];
+        const EVEN: bool = true;
+        const END: StanceEnd = StanceEnd::MirrorPoint;
+        const FIT_KIND: FitKind = FitKind::Linear;
+        fn fit(_: &TouchDown, _: &Model, _: &[f64]) -> Result<Self, FitError> {
+            Err(FitError::Singular { family: "Hump" })
+        }
+        fn coefficients(&self) -> &[f64] {
+            &self.coef
+        }
+        fn params(&self) -> &[f64] {
+            &[]
+        }
+        fn path(&self, x: f64) -> PathDerivs {
+            let [c, a, d] = self.coef;
+            PathDerivs {
+                y: c + a * x * x + d * x.powi(4),
+                dy: 2.0 * a * x + 4.0 * d * x.powi(3),
+                d2y: 2.0 * a + 12.0 * d * x * x,
+                d3y: 24.0 * d * x,
+                d4y: 24.0 * d,
+            }
+        }
+        fn dynamics(&self, x: f64, xd: f64, model: &Model) -> Dynamics {
+            dynamics_from_path(x, xd, &self.path(x), model)
+        }
+        fn dynamics_partials(&self, x: f64, xd: f64, model: &Model) -> DynamicsPartials {
+            partials_from_path(x, xd, &self.path(x), model)
+        }
+        fn coef_partials(&self, _: f64, _: f64, _: &Model, _: &mut [f64], _: &mut [f64]) {}
+        fn residuals(&self, _: &TouchDown, _: &Model, _: &mut [f64]) {}
+        fn coef_sensitivity(
+            &self,
+            _: &TouchDown,
+            _: &Model,
+            _: &mut [f64],
+        ) -> Result<(), FitError> {
+            Ok(())
+        }
+    }
+
+    /// The tuned quartic with another declared end of stance.
+    #[derive(Clone, Copy, Debug)]
+    struct Ending<const FORCE_ZERO: bool>(HandTunedQuartic);
+
+    impl<const FORCE_ZERO: bool> Family for Ending<FORCE_ZERO> {
+        const NAME: &'static str = "Ending";
+        const PATH: &'static str = HandTunedQuartic::PATH;
+        const UNKNOWNS: &'static [&'static str] = HandTunedQuartic::UNKNOWNS;
+        const PARAMS: &'static [&'static str] = &[];
+        const PARAM_DEFAULTS: &'static [f64] = &[];
+        const EVEN: bool = false;
+        // The reference touch-down's mirror point, for AtX.
+        const END: StanceEnd = if FORCE_ZERO {
+            StanceEnd::ForceZero
+        } else {
+            StanceEnd::AtX(0.290_880_113_717_523)
+        };
+        const FIT_KIND: FitKind = FitKind::Linear;
+        fn fit(td: &TouchDown, model: &Model, params: &[f64]) -> Result<Self, FitError> {
+            HandTunedQuartic::fit(td, model, params).map(Ending)
+        }
+        fn coefficients(&self) -> &[f64] {
+            self.0.coefficients()
+        }
+        fn params(&self) -> &[f64] {
+            &[]
+        }
+        fn path(&self, x: f64) -> PathDerivs {
+            self.0.path(x)
+        }
+        fn dynamics(&self, x: f64, xd: f64, model: &Model) -> Dynamics {
+            self.0.dynamics(x, xd, model)
+        }
+        fn dynamics_partials(&self, x: f64, xd: f64, model: &Model) -> DynamicsPartials {
+            self.0.dynamics_partials(x, xd, model)
+        }
+        fn coef_partials(&self, x: f64, xd: f64, m: &Model, a: &mut [f64], b: &mut [f64]) {
+            self.0.coef_partials(x, xd, m, a, b)
+        }
+        fn residuals(&self, td: &TouchDown, model: &Model, out: &mut [f64]) {
+            self.0.residuals(td, model, out)
+        }
+        fn coef_sensitivity(
+            &self,
+            _: &TouchDown,
+            _: &Model,
+            _: &mut [f64],
+        ) -> Result<(), FitError> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn force_zero_and_at_x_ends_agree_with_the_mirror_point() {
+        // F = 0 at touch-down (ignored: a root at t = 0) and again at the mirror point.
+        let (td, model) = reference();
+        let StanceEnd::AtX(xe) = Ending::<false>::END else {
+            unreachable!()
+        };
+        assert!((xe + td.x0).abs() < 1e-11, "{xe} vs {}", -td.x0);
+        let opts = StanceOptions::default();
+        let mut ws = Workspace::new();
+        let mirror = {
+            let fam = HandTunedQuartic::fit(&td, &model, &[]).unwrap();
+            plan_stance(&fam, &td, &model, &opts, &mut ws)
+                .unwrap()
+                .stance_time_s()
+        };
+        let fz = Ending::<true>::fit(&td, &model, &[]).unwrap();
+        let st = plan_stance(&fz, &td, &model, &opts, &mut ws).unwrap();
+        assert!(
+            (st.stance_time_s() - mirror).abs() < 1e-8,
+            "{st:?} vs {mirror}"
+        );
+        let ax = Ending::<false>::fit(&td, &model, &[]).unwrap();
+        let st = plan_stance(&ax, &td, &model, &opts, &mut ws).unwrap();
+        assert!(
+            (st.stance_time_s() - mirror).abs() < 1e-12,
+            "{st:?} vs {mirror}"
+        );
+    }
+
+    #[test]
+    fn slow_steep_touchdown_stops_before_mid_stance() {
+        let e = quartic_error(30.0, 0.5, -0.5);
+        assert_eq!(e.kind(), "stops-before-mid-stance");
+        let t = e.t_s().unwrap();
+        assert!(t.is_finite() && t > 0.0 && t < 0.2, "{e}");
+        let msg = e.to_string();
+        assert!(
+            msg.contains("before mid-stance") && !msg.contains("NaN"),
+            "{msg}"
+        );
+        assert!(
+            msg.starts_with("infeasible: horizontal velocity reaches 0 at t = 0.03"),
+            "{msg}"
+        );
+    }
+
+    #[test]
+    fn loose_tolerances_do_not_mark_feasible_gaits_infeasible() {
+        // model.md "the traps": at the ends of the tuned quartic's stance F = 0, and at loose
+        // tolerances the integration error alone pushes it a little below 0 before the mirror
+        // point (with a fixed -1e-9 m g threshold 206 of these 1156 cells failed at 1e-6).
+        let model = Model::PAPER;
+        let mut ws = Workspace::new();
+        for rtol in [1e-4, 1e-6, 1e-8] {
+            let opts = StanceOptions {
+                rtol,
+                ..Default::default()
+            };
+            for th in 1..=34 {
+                for be in 1..=34 {
+                    let (th, be) = (f64::from(th).to_radians(), f64::from(be).to_radians());
+                    let td = TouchDown::from_speed(th, 3.0, be, &model).unwrap();
+                    let fam = HandTunedQuartic::fit(&td, &model, &[]).unwrap();
+                    if let Err(e) = plan_stance(&fam, &td, &model, &opts, &mut ws) {
+                        assert_ne!(e.kind(), "leg-force-negative", "rtol {rtol}: {e}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn singular_path_at_touchdown() {
+        // theta0 + beta0 > 90 deg: p - x p' < 0 already at touch-down.
+        let e = quartic_error(60.0, 2.3, -1.93);
+        assert_eq!((e.kind(), e.t_s()), ("singular-path", Some(0.0)), "{e}");
+    }
+
+    /// A `Hump` through the touch-down with the touch-down slope and `p''(0) = 2 a`.
+    fn hump(td: &TouchDown, a: f64) -> Hump {
+        let (x0, s) = (td.x0, td.vy0 / td.vx0);
+        let d = (s - 2.0 * a * x0) / (4.0 * x0.powi(3));
+        Hump {
+            coef: [td.y0 - a * x0 * x0 - d * x0.powi(4), a, d],
+        }
+    }
+
+    #[test]
+    fn pulling_leg_is_infeasible_inside_the_stance() {
+        let model = Model::PAPER;
+        let td = TouchDown::new(17.0f64.to_radians(), 3.0, -0.5, &model).unwrap();
+        // p''(0) xd^2 ~ -22 m/s^2 < -g around mid-stance.
+        let fam = hump(&td, -1.25);
+        assert!(fam.dynamics(td.x0, td.vx0, &model).force > 0.0);
+        let mut ws = Workspace::new();
+        let e = plan_stance(&fam, &td, &model, &StanceOptions::default(), &mut ws).unwrap_err();
+        assert_eq!(e.kind(), "leg-force-negative", "{e}");
+        let t = e.t_s().unwrap();
+        assert!(t > 0.0 && t < 0.1, "{e}");
+        let StanceError::LegForceNegative { force_n, .. } = e else {
+            unreachable!()
+        };
+        let thr = force_negative_threshold(1e-10, &model);
+        assert!((force_n + thr).abs() < 1e-6, "{force_n}");
+    }
+
+    #[test]
+    fn leg_over_length_is_reported() {
+        // A path that climbs above the leg's reach before mid-stance, with F > 0.
+        let model = Model::PAPER;
+        let td = TouchDown::new(17.0f64.to_radians(), 1.6, -0.1, &model).unwrap();
+        let fam = hump(&td, -1.5);
+        assert!(fam.path(0.0).y > model.leg_length);
+        let mut ws = Workspace::new();
+        let e = plan_stance(&fam, &td, &model, &StanceOptions::default(), &mut ws).unwrap_err();
+        assert_eq!(e.kind(), "leg-over-length", "{e}");
+        let t = e.t_s().unwrap();
+        assert!(t > 0.01 && t < 0.2, "{e}");
+    }
+
+    #[test]
+    fn non_finite_inputs_are_refused() {
+        let (td, model) = reference();
+        let fam = HandTunedQuartic::fit(&td, &model, &[]).unwrap();
+        let mut ws = Workspace::new();
+        let bad = TouchDown {
+            vy0: f64::NAN,
+            ..td
+        };
+        let e = plan_stance(&fam, &bad, &model, &StanceOptions::default(), &mut ws).unwrap_err();
+        assert_eq!((e.kind(), e.t_s()), ("invalid-input", None));
+        let opts = StanceOptions {
+            rtol: f64::NAN,
+            ..Default::default()
+        };
+        let e = plan_stance(&fam, &td, &model, &opts, &mut ws).unwrap_err();
+        assert_eq!(e.kind(), "invalid-input");
+        let heavy = Model {
+            mass: f64::INFINITY,
+            ..model
+        };
+        let e = plan_stance(&fam, &td, &heavy, &StanceOptions::default(), &mut ws).unwrap_err();
+        assert_eq!(e.kind(), "invalid-input");
+    }
+
+    #[test]
+    fn max_time_gives_no_stance_end() {
+        let (td, model) = reference();
+        let fam = HandTunedQuartic::fit(&td, &model, &[]).unwrap();
+        let mut ws = Workspace::new();
+        let opts = StanceOptions {
+            max_time_s: 0.05,
+            ..Default::default()
+        };
+        let e = plan_stance(&fam, &td, &model, &opts, &mut ws).unwrap_err();
+        assert_eq!((e.kind(), e.t_s()), ("no-stance-end", Some(0.05)), "{e}");
+    }
+
+    #[test]
+    fn second_gait_on_a_workspace_allocates_nothing() {
+        let (td, model) = reference();
+        let opts = StanceOptions::default();
+        let mut ws = Workspace::new();
+        let run = |td: &TouchDown, ws: &mut Workspace| {
+            let fam = HandTunedQuartic::fit(td, &model, &[]).unwrap();
+            let mut st = plan_stance(&fam, td, &model, &opts, ws).unwrap();
+            let m = st.metrics();
+            let v = st.verify().unwrap();
+            (m, v)
+        };
+        let first = run(&td, &mut ws);
+        let caps = ws.capacities();
+        assert!(
+            caps.stance.0 > 0 && caps.forward.0 > 0 && caps.extrema > 0,
+            "{caps:?}"
+        );
+        let before = allocations();
+        let again = run(&td, &mut ws);
+        assert_eq!(allocations(), before, "a second gait allocated");
+        assert_eq!(ws.capacities(), caps);
+        assert_eq!(first, again);
+    }
+
+    #[test]
+    fn series_rows_follow_the_path() {
+        let (td, model) = reference();
+        let fam = HandTunedQuartic::fit(&td, &model, &[]).unwrap();
+        let mut ws = Workspace::new();
+        let st = plan_stance(&fam, &td, &model, &StanceOptions::default(), &mut ws).unwrap();
+        let rows = st.series(Sampling::Steps);
+        assert_eq!(rows.len(), st.dense().steps.len() + 1);
+        let (first, last) = (rows[0], rows[rows.len() - 1]);
+        assert_eq!((first.t, first.x, first.xd), (0.0, td.x0, td.vx0));
+        assert!((first.y - td.y0).abs() < 1e-14 && (first.yd - td.vy0).abs() < 1e-12);
+        assert_eq!(last.t, st.stance_time_s());
+        assert!((last.x + td.x0).abs() < 1e-10);
+        for r in &rows {
+            assert!((r.fx.hypot(r.fy) - r.force.abs()).abs() < 1e-9 * (1.0 + r.force));
+            assert!((r.y - fam.path(r.x).y).abs() < 1e-15);
+        }
+        let spaced = st.series(Sampling::Spacing(0.01));
+        // 0, 0.01, ..., 0.20 and the end 0.2007.
+        assert_eq!(spaced.len(), 22, "T = {}", st.stance_time_s());
+        assert!(spaced.windows(2).all(|w| w[1].t > w[0].t));
+        assert!((spaced[5].t - 0.05).abs() < 1e-15);
+    }
+}
