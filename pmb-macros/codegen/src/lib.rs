@@ -1,11 +1,276 @@
 //! pmb-codegen: the `family!` macro's work on proc_macro2 tokens (design.md "Layout").
+//!
+//! tokens -> [`parse`] (a declaration with spans) -> [`check`] (every error at once) ->
+//! [`sym`] via [`plan`] (path derivatives, dynamics, force, residuals, Jacobians) ->
+//! [`emit`] (a struct implementing `pmb_core::Family`). [`runtime`] interprets the same plan
+//! without compiling it (a reference for tests and benchmarks).
+//!
+//! # Declaration syntax
+//! ```text
+//! family! {
+//!     /// Doc comment (kept on the struct).
+//!     pub Circle {
+//!         path: y = c - sqrt(R^2 - x^2),          // required: `y = <expr in x, unknowns, params>`
+//!         unknowns: c, R,                         // required
+//!         params: k = 0.0,                        // optional: NAME = <number> (defaults)
+//!         fit: position, velocity,                // required: one condition per unknown
+//!         guess: c = y0 + 2*sqrt(x0^2 + y0^2),    // required iff the conditions are nonlinear
+//!                R = 2*sqrt(x0^2 + y0^2),
+//!         require: R > 0,                         // optional: checked on the fitted root
+//!         end: mirror,                            // optional: mirror | force_zero | x = <number>
+//!     }
+//! }
+//! ```
+//! Conditions are `position` (`y(x0) = y0`), `velocity` (`dy(x0) = vy0/vx0`),
+//! `acceleration` (`d2y(x0) = -g/vx0^2`) or equations `<expr> = <expr>` over `x0, y0, vx0,
+//! vy0, g`, the parameters, the unknowns, numbers and `y(..)`, `dy(..)` ... `d4y(..)` at a
+//! point. Expressions: `+ -` < `* /` < unary minus < `^` (integer exponents, right-assoc),
+//! parentheses, numbers, names and `sqrt, sin, cos, exp, ln`.
 
+pub mod check;
+pub mod emit;
+pub mod parse;
+pub mod plan;
+pub mod runtime;
 pub mod sym;
 
 use proc_macro2::TokenStream;
 
-/// Expands one `family!` declaration (stub until the parser and emitter land).
+pub use plan::Plan;
+/// Re-exported so tests and tools can build declarations without their own dependency.
+pub use proc_macro2;
+pub use runtime::RuntimeFamily;
+
+/// Expands one `family!` declaration: the family's struct and its `pmb_core::Family` impl,
+/// or, on errors, a stub `struct Name;` and one `compile_error!` per error.
 pub fn expand(input: TokenStream) -> TokenStream {
-    let _ = input;
-    quote::quote! { compile_error!("family! is not implemented yet"); }
+    let decl: parse::Declaration = match syn::parse2(input) {
+        Ok(d) => d,
+        Err(e) => return e.into_compile_error(),
+    };
+    match Plan::from_declaration(&decl) {
+        Ok(plan) => emit::emit(&plan),
+        Err(e) => {
+            let mut out = emit::stub(&decl);
+            out.extend(e.into_compile_error());
+            out
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use quote::quote;
+
+    fn circle() -> TokenStream {
+        quote! {
+            /// Circle.
+            pub Circle {
+                path: y = c - sqrt(R^2 - x^2),
+                unknowns: c, R,
+                fit: position, velocity,
+                guess: c = y0 + 2*sqrt(x0^2 + y0^2), R = 2*sqrt(x0^2 + y0^2),
+                require: R > 0,
+            }
+        }
+    }
+
+    #[test]
+    fn plans_decide_linearity_and_evenness() {
+        let p = Plan::from_tokens(circle()).unwrap();
+        assert!(!p.linear && p.even);
+        assert_eq!(p.unknowns, ["c", "R"]);
+        assert_eq!(p.path_text, "c - sqrt(R^2 - x^2)");
+        let p = Plan::from_tokens(quote! { pub Q { path: y = a*x^4 + b*x^2 + c,
+        unknowns: a, b, c, fit: position, velocity, acceleration } })
+        .unwrap();
+        assert!(p.linear && p.even);
+        let p = Plan::from_tokens(quote! { pub C { path: y = a*x^3 + b*x^2 + c,
+        unknowns: a, b, c, fit: position, velocity, acceleration, end: force_zero } })
+        .unwrap();
+        assert!(p.linear && !p.even);
+        let p = Plan::from_tokens(quote! { pub K { path: y = c - h*cos(k*x),
+        unknowns: c, h, params: k = 2.0, fit: position, velocity } })
+        .unwrap();
+        assert!(p.linear && p.even, "cos(-kx) = cos(kx)");
+    }
+
+    #[test]
+    fn plan_rules() {
+        let err = |ts: TokenStream| Plan::from_tokens(ts).err().expect("an error").to_string();
+        let e =
+            err(quote! { pub Q { path: y = a*x^2 + b, unknowns: a, b, fit: position, position } });
+        assert!(e.contains("do not determine the unknowns (a, b)"), "{e}");
+        assert!(e.contains("rank 1 of 2"), "{e}");
+        assert!(e.contains("conditions 1 and 2 are the same"), "{e}");
+        let e = err(quote! { pub Q { path: y = a*x^2 + b, unknowns: a, b,
+        fit: y(x0) = y0, 2*y(x0) = 2*y0 + 1 } });
+        assert!(e.contains("depend on the others"), "{e}");
+        let e = err(quote! { pub Q { path: y = a*x^2 + b, unknowns: a, b,
+        fit: position, d3y(x0) = 0 } });
+        assert!(
+            e.contains("condition 2 does not involve the unknowns"),
+            "{e}"
+        );
+        let e = err(
+            quote! { pub C { path: y = c - sqrt(R^2 - x^2), unknowns: c, R,
+            fit: position, velocity } },
+        );
+        assert!(e.contains("not linear in the unknowns (c, R)"), "{e}");
+        assert!(e.contains("guess: c = ..., R = ..."), "{e}");
+        let e = err(
+            quote! { pub C { path: y = c - sqrt(R^2 - x^2), unknowns: c, R,
+            fit: position, velocity, guess: c = 1 } },
+        );
+        assert!(e.contains("missing initial guess for `R`"), "{e}");
+        let e =
+            err(quote! { pub C { path: y = a*x^3 + b, unknowns: a, b, fit: position, velocity } });
+        assert!(e.contains("is not even in x"), "{e}");
+        assert!(e.contains("end: force_zero"), "{e}");
+        let e = err(quote! { pub C { path: y = a*x^3 + b, unknowns: a, b,
+        fit: position, velocity, end: mirror } });
+        assert!(e.contains("`end: mirror` needs a path even in x"), "{e}");
+        assert!(
+            Plan::from_tokens(quote! { pub C { path: y = a*x^3 + b, unknowns: a, b,
+            fit: position, velocity, end: x = 0.3 } })
+            .is_ok()
+        );
+    }
+
+    #[test]
+    fn expand_emits_the_family_or_a_stub_with_errors() {
+        let ok = expand(circle()).to_string();
+        assert!(ok.contains("impl :: pmb_core :: Family for Circle"), "{ok}");
+        assert!(!ok.contains("compile_error"));
+        let bad = expand(quote! { /// Doc.
+        pub Broken { path: y = a*x^2 + q, unknowns: a, b, fit: position } })
+        .to_string();
+        assert!(
+            bad.starts_with("# [doc = r\" Doc.\"] pub struct Broken ;"),
+            "{bad}"
+        );
+        assert_eq!(bad.matches("compile_error").count(), 3, "{bad}");
+        let hopeless = expand(quote! { 42 }).to_string();
+        assert!(hopeless.contains("compile_error"), "{hopeless}");
+    }
+
+    #[test]
+    fn runtime_reproduces_the_tuned_quartic_closed_form() {
+        let rt = RuntimeFamily::from_tokens(quote! { pub Q { path: y = a*x^4 + b*x^2 + c,
+        unknowns: a, b, c, fit: position, velocity, acceleration } })
+        .unwrap();
+        let (x0, y0, vx0, vy0, g): (f64, f64, f64, f64, f64) = (-0.29, 0.9, 3.0, -0.5, 9.807);
+        let (s, k) = (vy0 / vx0, -g / (vx0 * vx0));
+        let a = (k * x0 - s) / (8.0 * x0 * x0 * x0);
+        let b = (k - 12.0 * a * x0 * x0) / 2.0;
+        let c = y0 - a * x0.powi(4) - b * x0 * x0;
+        let td = runtime::RuntimeTouchDown { x0, y0, vx0, vy0 };
+        let r = rt.residuals(&[a, b, c], &[], &td, g);
+        assert!(r.iter().all(|v| v.abs() < 1e-14), "{r:?}");
+        let (xdd, f) = rt.dynamics(&[a, b, c], &[], x0, vx0, 61.9, g);
+        assert!(xdd.abs() < 1e-12 && f.abs() < 1e-9, "{xdd} {f}");
+        let j = rt.jacobian(&[a, b, c], &[], &td, g);
+        assert_eq!(j[2], [12.0 * x0 * x0, 2.0, 0.0]);
+    }
+
+    /// Mutated declarations (tokens deleted, inserted, replaced) never panic the macro:
+    /// every outcome is an expansion or compile errors.
+    #[test]
+    fn mutated_declarations_never_panic() {
+        use proptest::prelude::*;
+        use proptest::test_runner::{Config, TestRunner};
+        const BASE: &[&str] = &[
+            "pub Circle { path: y = c - sqrt(R^2 - x^2), unknowns: c, R, fit: position, velocity, guess: c = y0 + 2*sqrt(x0^2 + y0^2), R = 2*sqrt(x0^2 + y0^2), require: R > 0, }",
+            "pub FreeSextic { path: y = a*x^6 + b*x^4 + c*x^2 + d, unknowns: b, c, d, params: a = 0.0, fit: position, velocity, acceleration, }",
+            "pub Odd { path: y = a*x^3 + b*sin(x) + c*exp(x), unknowns: a, b, c, fit: y(x0) = y0, dy(x0) = vy0/vx0, d2y(0) = -g, end: x = 0.3, }",
+        ];
+        const VOCAB: &[&str] = &[
+            "path",
+            "unknowns",
+            "params",
+            "fit",
+            "guess",
+            "require",
+            "end",
+            ":",
+            ",",
+            "=",
+            "y",
+            "x",
+            "a",
+            "b",
+            "c",
+            "R",
+            "x0",
+            "y0",
+            "vx0",
+            "g",
+            "+",
+            "-",
+            "*",
+            "/",
+            "^",
+            "2",
+            "0",
+            "0.5",
+            "1e300",
+            "sqrt",
+            "ln",
+            "cos",
+            "position",
+            "velocity",
+            "dy",
+            "d4y",
+            ">",
+            "<=",
+            "mirror",
+            "force_zero",
+            "%",
+            "==",
+            "(x)",
+            "(0)",
+            "[1]",
+            "tan(x)",
+            "(-x)",
+            "1/0",
+        ];
+        let strategy = (
+            0..BASE.len(),
+            proptest::collection::vec((0..3u8, any::<prop::sample::Index>(), 0..VOCAB.len()), 1..4),
+        );
+        let config = Config {
+            cases: 256,
+            failure_persistence: None,
+            ..Config::default()
+        };
+        TestRunner::new(config)
+            .run(&strategy, |(base, edits)| {
+                let mut toks: Vec<String> = Vec::new();
+                for t in BASE[base]
+                    .replace('{', " { ")
+                    .replace('}', " } ")
+                    .split_whitespace()
+                {
+                    toks.push(t.to_string());
+                }
+                for (kind, at, word) in edits {
+                    let i = at.index(toks.len());
+                    match kind {
+                        0 => {
+                            toks.remove(i);
+                        }
+                        1 => toks.insert(i, VOCAB[word].to_string()),
+                        _ => toks[i] = VOCAB[word].to_string(),
+                    }
+                }
+                let src = toks.join(" ");
+                if let Ok(ts) = src.parse::<TokenStream>() {
+                    let out = std::panic::catch_unwind(|| expand(ts).to_string());
+                    prop_assert!(out.is_ok(), "expand panicked on: {src}");
+                }
+                Ok(())
+            })
+            .unwrap();
+    }
 }

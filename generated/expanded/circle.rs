@@ -1,0 +1,315 @@
+// @generated from generated/src/circle.rs by pmb_codegen::expand + prettyplease; refresh: UPDATE=1 cargo test --test system codegen::snapshots
+/// Circular arc `y = c - sqrt(R^2 - x^2)`, tangent to the touch-down velocity with its
+/// centre `(0, c)` above the foot; fitted by position and velocity (Newton, root `R > 0`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Circle {
+    coef: [f64; 2],
+    params: [f64; 0],
+}
+#[allow(dead_code)]
+impl Circle {
+    /// The family with these coefficient and parameter values, without fitting.
+    #[must_use]
+    pub const fn from_parts(coef: [f64; 2], params: [f64; 0]) -> Self {
+        Self { coef, params }
+    }
+    /// The fitted coefficient `c` of `y = c - sqrt(R^2 - x^2)`.
+    #[must_use]
+    pub fn c(&self) -> f64 {
+        self.coef[0]
+    }
+    /// The fitted coefficient `R` of `y = c - sqrt(R^2 - x^2)`.
+    #[allow(non_snake_case)]
+    #[must_use]
+    pub fn R(&self) -> f64 {
+        self.coef[1]
+    }
+}
+#[allow(
+    unused_variables,
+    clippy::too_many_lines,
+    clippy::unreadable_literal,
+    clippy::excessive_precision
+)]
+impl ::pmb_core::Family for Circle {
+    const NAME: &'static str = "Circle";
+    const PATH: &'static str = "c - sqrt(R^2 - x^2)";
+    const UNKNOWNS: &'static [&'static str] = &["c", "R"];
+    const PARAMS: &'static [&'static str] = &[];
+    const PARAM_DEFAULTS: &'static [f64] = &[];
+    const EVEN: bool = true;
+    const END: ::pmb_core::StanceEnd = ::pmb_core::StanceEnd::MirrorPoint;
+    const FIT_KIND: ::pmb_core::FitKind = ::pmb_core::FitKind::Newton;
+    fn fit(
+        td: &::pmb_core::TouchDown,
+        model: &::pmb_core::Model,
+        params: &[f64],
+    ) -> ::core::result::Result<Self, ::pmb_core::FitError> {
+        ::pmb_core::model::fit::check_params(Self::NAME, Self::PARAMS, params)?;
+        let __pmb_g0: f64 = 2.0 * (td.x0 * td.x0 + td.y0 * td.y0).sqrt();
+        let __pmb_guess0: f64 = td.y0 + __pmb_g0;
+        let __pmb_guess1: f64 = __pmb_g0;
+        let __pmb_guess = ::pmb_core::nalgebra::SVector::<
+            f64,
+            2,
+        >::from_column_slice(&[__pmb_guess0, __pmb_guess1]);
+        let __pmb_z = ::pmb_core::model::fit::damped_newton::<
+            2,
+        >(
+            Self::NAME,
+            |__pmb_z: &::pmb_core::nalgebra::SVector<f64, 2>| {
+                let __pmb_t0: f64 = (__pmb_z[1] * __pmb_z[1] - td.x0 * td.x0).sqrt();
+                let __pmb_t1: f64 = -__pmb_z[1];
+                let __pmb_r0: f64 = __pmb_z[0] - td.y0 - __pmb_t0;
+                let __pmb_r1: f64 = td.x0 / __pmb_t0 - td.vy0 / td.vx0;
+                let __pmb_j0: f64 = 1.0;
+                let __pmb_j1: f64 = __pmb_t1 / __pmb_t0;
+                let __pmb_j2: f64 = 0.0;
+                let __pmb_j3: f64 = __pmb_t1 * td.x0 / (__pmb_t0 * __pmb_t0 * __pmb_t0);
+                let __pmb_r = ::pmb_core::nalgebra::SVector::<
+                    f64,
+                    2,
+                >::from_column_slice(&[__pmb_r0, __pmb_r1]);
+                let __pmb_j = ::pmb_core::nalgebra::SMatrix::<
+                    f64,
+                    2,
+                    2,
+                >::from_row_slice(&[__pmb_j0, __pmb_j1, __pmb_j2, __pmb_j3]);
+                if __pmb_r
+                    .iter()
+                    .chain(__pmb_j.iter())
+                    .all(|__pmb_v| __pmb_v.is_finite())
+                {
+                    ::core::option::Option::Some((__pmb_r, __pmb_j))
+                } else {
+                    ::core::option::Option::None
+                }
+            },
+            __pmb_guess,
+        )?;
+        let __pmb_s0: f64 = (__pmb_z[1] * __pmb_z[1] - td.x0 * td.x0).sqrt();
+        let __pmb_side0: f64 = __pmb_z[0] - __pmb_s0;
+        let __pmb_side1: f64 = td.y0;
+        let __pmb_side2: f64 = td.x0 / __pmb_s0;
+        let __pmb_side3: f64 = td.vy0 / td.vx0;
+        let __pmb_sides: [(f64, f64); 2] = [
+            (__pmb_side0, __pmb_side1),
+            (__pmb_side2, __pmb_side3),
+        ];
+        if !__pmb_sides
+            .iter()
+            .all(|&(__pmb_l, __pmb_r)| {
+                (__pmb_l - __pmb_r).abs()
+                    <= 1e-10 * (1.0 + __pmb_l.abs() + __pmb_r.abs())
+            })
+        {
+            let __pmb_residual = __pmb_sides
+                .iter()
+                .map(|&(__pmb_l, __pmb_r)| (__pmb_l - __pmb_r) * (__pmb_l - __pmb_r))
+                .sum::<f64>()
+                .sqrt();
+            return ::core::result::Result::Err(::pmb_core::FitError::NoConvergence {
+                family: Self::NAME,
+                iterations: 100,
+                residual: __pmb_residual,
+            });
+        }
+        let __pmb_coef: [f64; 2] = [__pmb_z[0], __pmb_z[1]];
+        let __pmb_params: [f64; 0] = [];
+        let __pmb_lhs0: f64 = __pmb_coef[1];
+        let __pmb_rhs0: f64 = 0.0;
+        if !matches!(
+            __pmb_lhs0.partial_cmp(& __pmb_rhs0),
+            ::core::option::Option::Some(::core::cmp::Ordering::Greater)
+        ) {
+            return ::core::result::Result::Err(::pmb_core::FitError::Constraint {
+                family: Self::NAME,
+                constraint: "R > 0",
+            });
+        }
+        if !__pmb_coef.iter().all(|__pmb_v| __pmb_v.is_finite()) {
+            return ::core::result::Result::Err(::pmb_core::FitError::NonFinite {
+                family: Self::NAME,
+            });
+        }
+        ::core::result::Result::Ok(Self {
+            coef: __pmb_coef,
+            params: __pmb_params,
+        })
+    }
+    #[inline]
+    fn coefficients(&self) -> &[f64] {
+        &self.coef
+    }
+    #[inline]
+    fn params(&self) -> &[f64] {
+        &self.params
+    }
+    #[inline]
+    fn path(&self, x: f64) -> ::pmb_core::PathDerivs {
+        let __pmb_t0: f64 = x * x;
+        let __pmb_t1: f64 = (self.coef[1] * self.coef[1] - __pmb_t0).sqrt();
+        let __pmb_t2: f64 = __pmb_t1 * __pmb_t1;
+        let __pmb_t3: f64 = __pmb_t2 * __pmb_t1;
+        let __pmb_t4: f64 = __pmb_t2 * __pmb_t2 * __pmb_t1;
+        ::pmb_core::PathDerivs {
+            y: self.coef[0] - __pmb_t1,
+            dy: x / __pmb_t1,
+            d2y: 1.0 / __pmb_t1 + __pmb_t0 / __pmb_t3,
+            d3y: 3.0 * x / __pmb_t3 + 3.0 * (__pmb_t0 * x) / __pmb_t4,
+            d4y: 3.0 / __pmb_t3 + 18.0 * __pmb_t0 / __pmb_t4
+                + 15.0 * (__pmb_t0 * __pmb_t0) / (__pmb_t3 * __pmb_t3 * __pmb_t1),
+        }
+    }
+    #[inline]
+    fn dynamics(
+        &self,
+        x: f64,
+        xd: f64,
+        model: &::pmb_core::Model,
+    ) -> ::pmb_core::Dynamics {
+        let __pmb_t0: f64 = x * x;
+        let __pmb_t1: f64 = (self.coef[1] * self.coef[1] - __pmb_t0).sqrt();
+        let __pmb_t2: f64 = self.coef[0] - __pmb_t1;
+        let __pmb_t3: f64 = __pmb_t2 - __pmb_t0 / __pmb_t1;
+        let __pmb_t4: f64 = model.gravity
+            + xd * xd * (1.0 / __pmb_t1 + __pmb_t0 / (__pmb_t1 * __pmb_t1 * __pmb_t1));
+        ::pmb_core::Dynamics {
+            y: __pmb_t2,
+            dy: x / __pmb_t1,
+            denom: __pmb_t3,
+            xdd: x * __pmb_t4 / __pmb_t3,
+            force: model.mass * __pmb_t4 * (__pmb_t0 + __pmb_t2 * __pmb_t2).sqrt()
+                / __pmb_t3,
+        }
+    }
+    #[inline]
+    fn dynamics_partials(
+        &self,
+        x: f64,
+        xd: f64,
+        model: &::pmb_core::Model,
+    ) -> ::pmb_core::DynamicsPartials {
+        let __pmb_t0: f64 = x * x;
+        let __pmb_t1: f64 = (self.coef[1] * self.coef[1] - __pmb_t0).sqrt();
+        let __pmb_t2: f64 = self.coef[0] - __pmb_t1;
+        let __pmb_t3: f64 = x / __pmb_t1;
+        let __pmb_t4: f64 = 1.0 / __pmb_t1;
+        let __pmb_t5: f64 = __pmb_t1 * __pmb_t1;
+        let __pmb_t6: f64 = __pmb_t5 * __pmb_t1;
+        let __pmb_t7: f64 = __pmb_t4 + __pmb_t0 / __pmb_t6;
+        let __pmb_t8: f64 = __pmb_t0 * x;
+        let __pmb_t9: f64 = __pmb_t5 * __pmb_t5 * __pmb_t1;
+        let __pmb_t10: f64 = 3.0 * x / __pmb_t6 + 3.0 * __pmb_t8 / __pmb_t9;
+        let __pmb_t11: f64 = __pmb_t0 * __pmb_t0;
+        let __pmb_t12: f64 = __pmb_t2 - __pmb_t0 / __pmb_t1;
+        let __pmb_t13: f64 = xd * xd;
+        let __pmb_t14: f64 = model.gravity + __pmb_t13 * __pmb_t7;
+        let __pmb_t15: f64 = x * __pmb_t14;
+        let __pmb_t16: f64 = (__pmb_t0 + __pmb_t2 * __pmb_t2).sqrt();
+        let __pmb_t17: f64 = model.mass * __pmb_t14;
+        let __pmb_t18: f64 = __pmb_t17 * __pmb_t16;
+        let __pmb_t19: f64 = __pmb_t3 + __pmb_t8 / __pmb_t6;
+        let __pmb_t20: f64 = __pmb_t12 * __pmb_t12;
+        let __pmb_t21: f64 = 2.0 * x;
+        let __pmb_t22: f64 = __pmb_t21 + __pmb_t21 * __pmb_t2 / __pmb_t1;
+        let __pmb_t23: f64 = __pmb_t13 * model.mass;
+        let __pmb_t24: f64 = __pmb_t23 * __pmb_t10;
+        let __pmb_t25: f64 = __pmb_t12 * __pmb_t16;
+        let __pmb_t26: f64 = 0.5 * model.mass * __pmb_t14;
+        let __pmb_t27: f64 = 2.0 * xd * model.mass;
+        let __pmb_t28: f64 = __pmb_t27 * __pmb_t7 * __pmb_t16;
+        let __pmb_t29: f64 = 2.0 * __pmb_t0;
+        let __pmb_t30: f64 = __pmb_t23
+            * (3.0 / __pmb_t6 + 18.0 * __pmb_t0 / __pmb_t9
+                + 15.0 * __pmb_t11 / (__pmb_t6 * __pmb_t6 * __pmb_t1)) * __pmb_t16
+            / __pmb_t12;
+        let __pmb_t31: f64 = 2.0 * __pmb_t13 * model.mass * __pmb_t10 * __pmb_t16
+            * __pmb_t19 / __pmb_t20
+            + __pmb_t18
+                * (__pmb_t4 + 4.0 * __pmb_t0 / __pmb_t6 + 3.0 * __pmb_t11 / __pmb_t9)
+                / __pmb_t20;
+        let __pmb_t32: f64 = 2.0 * model.mass;
+        let __pmb_t33: f64 = __pmb_t31
+            + __pmb_t17 * __pmb_t19 * __pmb_t22 / (__pmb_t20 * __pmb_t16)
+            + __pmb_t32 * __pmb_t14 * __pmb_t16 * (__pmb_t19 * __pmb_t19)
+                / (__pmb_t20 * __pmb_t12) + __pmb_t30
+            + __pmb_t24 * __pmb_t22 / __pmb_t25;
+        let __pmb_t34: f64 = __pmb_t26
+            * (2.0 * __pmb_t2 / __pmb_t1 + __pmb_t29 * __pmb_t2 / __pmb_t6
+                + __pmb_t29 / __pmb_t5 + 2.0) / __pmb_t25;
+        ::pmb_core::DynamicsPartials {
+            y: __pmb_t2,
+            dy: __pmb_t3,
+            denom: __pmb_t12,
+            xdd: __pmb_t15 / __pmb_t12,
+            xdd_x: __pmb_t14 / __pmb_t12 + __pmb_t15 * __pmb_t19 / __pmb_t20
+                + x * __pmb_t13 * __pmb_t10 / __pmb_t12,
+            xdd_xd: __pmb_t21 * xd * __pmb_t7 / __pmb_t12,
+            force: __pmb_t18 / __pmb_t12,
+            force_x: __pmb_t18 * __pmb_t19 / __pmb_t20
+                + __pmb_t24 * __pmb_t16 / __pmb_t12 + __pmb_t26 * __pmb_t22 / __pmb_t25,
+            force_xd: __pmb_t28 / __pmb_t12,
+            force_xx: __pmb_t33 + __pmb_t34
+                - 0.25 * model.mass * __pmb_t14 * (__pmb_t22 * __pmb_t22)
+                    / (__pmb_t12 * (__pmb_t16 * __pmb_t16 * __pmb_t16)),
+            force_xxd: __pmb_t28 * __pmb_t19 / __pmb_t20
+                + __pmb_t27 * __pmb_t10 * __pmb_t16 / __pmb_t12
+                + xd * model.mass * __pmb_t7 * __pmb_t22 / __pmb_t25,
+            force_xdxd: __pmb_t32 * __pmb_t7 * __pmb_t16 / __pmb_t12,
+        }
+    }
+    #[inline]
+    fn coef_partials(
+        &self,
+        x: f64,
+        xd: f64,
+        model: &::pmb_core::Model,
+        d_xdd: &mut [f64],
+        d_force: &mut [f64],
+    ) {
+        let __pmb_t0: f64 = x * x;
+        let __pmb_t1: f64 = (self.coef[1] * self.coef[1] - __pmb_t0).sqrt();
+        let __pmb_t2: f64 = self.coef[0] - __pmb_t1;
+        let __pmb_t3: f64 = __pmb_t1 * __pmb_t1;
+        let __pmb_t4: f64 = __pmb_t3 * __pmb_t1;
+        let __pmb_t5: f64 = __pmb_t2 - __pmb_t0 / __pmb_t1;
+        let __pmb_t6: f64 = xd * xd;
+        let __pmb_t7: f64 = model.gravity
+            + __pmb_t6 * (1.0 / __pmb_t1 + __pmb_t0 / __pmb_t4);
+        let __pmb_t8: f64 = (__pmb_t0 + __pmb_t2 * __pmb_t2).sqrt();
+        let __pmb_t9: f64 = __pmb_t5 * __pmb_t5;
+        let __pmb_t10: f64 = self.coef[1] / __pmb_t4
+            + 3.0 * __pmb_t0 * self.coef[1] / (__pmb_t3 * __pmb_t3 * __pmb_t1);
+        let __pmb_t11: f64 = self.coef[1] / __pmb_t1
+            - __pmb_t0 * self.coef[1] / __pmb_t4;
+        let __pmb_t12: f64 = model.mass * __pmb_t7 * __pmb_t8;
+        d_xdd[0] = -x * __pmb_t7 / __pmb_t9;
+        d_xdd[1] = x * __pmb_t7 * __pmb_t11 / __pmb_t9
+            - x * __pmb_t6 * __pmb_t10 / __pmb_t5;
+        d_force[0] = 0.5 * model.mass * __pmb_t7 * (2.0 * self.coef[0] - 2.0 * __pmb_t1)
+            / (__pmb_t5 * __pmb_t8) - __pmb_t12 / __pmb_t9;
+        d_force[1] = __pmb_t12 * __pmb_t11 / __pmb_t9
+            - model.mass * self.coef[1] * __pmb_t2 * __pmb_t7
+                / (__pmb_t1 * __pmb_t5 * __pmb_t8)
+            - __pmb_t6 * model.mass * __pmb_t8 * __pmb_t10 / __pmb_t5;
+    }
+    fn residuals(
+        &self,
+        td: &::pmb_core::TouchDown,
+        model: &::pmb_core::Model,
+        out: &mut [f64],
+    ) {
+        let __pmb_t0: f64 = (self.coef[1] * self.coef[1] - td.x0 * td.x0).sqrt();
+        out[0] = self.coef[0] - td.y0 - __pmb_t0;
+        out[1] = td.x0 / __pmb_t0 - td.vy0 / td.vx0;
+    }
+    fn coef_sensitivity(
+        &self,
+        _td: &::pmb_core::TouchDown,
+        _model: &::pmb_core::Model,
+        _out: &mut [f64],
+    ) -> ::core::result::Result<(), ::pmb_core::FitError> {
+        ::core::result::Result::Ok(())
+    }
+}

@@ -1,0 +1,576 @@
+//! The Rust tokens of a planned family (design.md "The data's way through": `emit`).
+//!
+//! A struct `Name { coef: [f64; N], params: [f64; P] }` with accessors, and an
+//! `impl ::pmb_core::Family` whose methods are straight-line code from `Graph::emit`, one
+//! call per method so all outputs of a method share their subexpressions. Local names are
+//! prefixed `__pmb_`; every path into the core is absolute (`::pmb_core::...`).
+
+use crate::check::End;
+use crate::parse::{Cmp, Declaration};
+use crate::plan::Plan;
+use crate::sym::NodeId;
+use proc_macro2::{Literal, Span, TokenStream};
+use quote::{format_ident, quote, quote_spanned};
+use std::collections::HashMap;
+
+fn lit_usize(n: usize) -> Literal {
+    Literal::usize_unsuffixed(n)
+}
+
+/// An `f64` literal expression (a leading `-` as its own token).
+fn lit_f64(v: f64) -> TokenStream {
+    let l = Literal::f64_unsuffixed(v.abs());
+    if v.is_sign_negative() {
+        quote!(-#l)
+    } else {
+        quote!(#l)
+    }
+}
+
+/// Which tokens read each symbol inside one generated method.
+struct Symbols {
+    map: HashMap<String, TokenStream>,
+}
+
+impl Symbols {
+    fn new(
+        plan: &Plan,
+        coef: impl Fn(Literal) -> TokenStream,
+        param: impl Fn(Literal) -> TokenStream,
+    ) -> Self {
+        let mut map = HashMap::new();
+        for (i, u) in plan.unknowns.iter().enumerate() {
+            map.insert(u.clone(), coef(lit_usize(i)));
+        }
+        for (j, p) in plan.params.iter().enumerate() {
+            map.insert(p.clone(), param(lit_usize(j)));
+        }
+        Symbols { map }
+    }
+
+    fn with(mut self, name: &str, tokens: TokenStream) -> Self {
+        self.map.insert(name.to_string(), tokens);
+        self
+    }
+
+    /// `x`, `xd`, `m`, `g` as the dynamics methods read them.
+    fn dynamics(self) -> Self {
+        self.with("x", quote!(x))
+            .with("xd", quote!(xd))
+            .with("m", quote!(model.mass))
+            .with("g", quote!(model.gravity))
+    }
+
+    /// The touch-down quantities and gravity as `fit`, `residuals`... read them.
+    fn touchdown(self) -> Self {
+        self.with("x0", quote!(td.x0))
+            .with("y0", quote!(td.y0))
+            .with("vx0", quote!(td.vx0))
+            .with("vy0", quote!(td.vy0))
+            .with("g", quote!(model.gravity))
+    }
+
+    fn emit(
+        &self,
+        plan: &Plan,
+        roots: &[NodeId],
+        prefix: &str,
+    ) -> (Vec<TokenStream>, Vec<TokenStream>) {
+        plan.graph.emit(roots, &self.map, prefix)
+    }
+}
+
+/// The stub emitted next to the errors of a declaration, so one mistake does not cascade.
+pub fn stub(decl: &Declaration) -> TokenStream {
+    let docs = decl.attrs.iter().filter(|a| a.path().is_ident("doc"));
+    let (vis, name) = (&decl.vis, &decl.name);
+    quote! {
+        #(#docs)*
+        #vis struct #name;
+    }
+}
+
+/// The whole expansion of a checked and planned family.
+pub fn emit(plan: &Plan) -> TokenStream {
+    let d = &plan.decl;
+    let name = &d.name;
+    let vis = &d.vis;
+    let n = lit_usize(plan.unknowns.len());
+    let np = lit_usize(plan.params.len());
+    let mut attrs: Vec<TokenStream> = d.attrs.clone();
+    if !d.has_doc {
+        let doc = format!(
+            " Stance-path family `y = {}` (declared with `family!`).",
+            plan.path_text
+        );
+        attrs.push(quote!(#[doc = #doc]));
+    }
+
+    let accessors = d
+        .unknowns
+        .iter()
+        .enumerate()
+        .map(|(i, u)| {
+            let i = lit_usize(i);
+            let doc = format!(" The fitted coefficient `{u}` of `y = {}`.", plan.path_text);
+            let allow = snake_allow(&u.to_string(), u.span());
+            quote_spanned! {u.span()=>
+                #[doc = #doc]
+                #allow
+                #[must_use]
+                #vis fn #u(&self) -> f64 {
+                    self.coef[#i]
+                }
+            }
+        })
+        .chain(d.params.iter().enumerate().map(|(j, p)| {
+            let j = lit_usize(j);
+            let id = &p.name;
+            let doc = format!(" The design parameter `{id}` (default {}).", p.value);
+            let allow = snake_allow(&id.to_string(), id.span());
+            quote_spanned! {id.span()=>
+                #[doc = #doc]
+                #allow
+                #[must_use]
+                #vis fn #id(&self) -> f64 {
+                    self.params[#j]
+                }
+            }
+        }));
+
+    let consts = consts(plan);
+    let fit = fit(plan);
+    let methods = methods(plan);
+
+    quote! {
+        #(#attrs)*
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        #vis struct #name {
+            coef: [f64; #n],
+            params: [f64; #np],
+        }
+
+        #[allow(dead_code)]
+        impl #name {
+            /// The family with these coefficient and parameter values, without fitting.
+            #[must_use]
+            #vis const fn from_parts(coef: [f64; #n], params: [f64; #np]) -> Self {
+                Self { coef, params }
+            }
+
+            #(#accessors)*
+        }
+
+        #[allow(
+            unused_variables,
+            clippy::too_many_lines,
+            clippy::unreadable_literal,
+            clippy::excessive_precision
+        )]
+        impl ::pmb_core::Family for #name {
+            #consts
+            #fit
+            #methods
+        }
+    }
+}
+
+fn snake_allow(name: &str, span: Span) -> TokenStream {
+    if name.chars().any(char::is_uppercase) {
+        quote_spanned!(span=> #[allow(non_snake_case)])
+    } else {
+        TokenStream::new()
+    }
+}
+
+fn consts(plan: &Plan) -> TokenStream {
+    let name = plan.name.as_str();
+    let path = plan.path_text.as_str();
+    let unknowns = &plan.unknowns;
+    let params = &plan.params;
+    let defaults = plan.param_defaults.iter().map(|&v| lit_f64(v));
+    let even = plan.even;
+    let end = match plan.end {
+        End::Mirror(_) => quote!(::pmb_core::StanceEnd::MirrorPoint),
+        End::ForceZero => quote!(::pmb_core::StanceEnd::ForceZero),
+        End::AtX(v) => {
+            let v = lit_f64(v);
+            quote!(::pmb_core::StanceEnd::AtX(#v))
+        }
+    };
+    let kind = if plan.linear {
+        quote!(::pmb_core::FitKind::Linear)
+    } else {
+        quote!(::pmb_core::FitKind::Newton)
+    };
+    quote! {
+        const NAME: &'static str = #name;
+        const PATH: &'static str = #path;
+        const UNKNOWNS: &'static [&'static str] = &[#(#unknowns),*];
+        const PARAMS: &'static [&'static str] = &[#(#params),*];
+        const PARAM_DEFAULTS: &'static [f64] = &[#(#defaults),*];
+        const EVEN: bool = #even;
+        const END: ::pmb_core::StanceEnd = #end;
+        const FIT_KIND: ::pmb_core::FitKind = #kind;
+    }
+}
+
+/// Binds each expression to a `let` (array literals then hold plain names: clippy's
+/// `possible_missing_comma` misreads binary expressions whose spans are all the macro's).
+fn bind(exprs: &[TokenStream], prefix: &str) -> (TokenStream, Vec<proc_macro2::Ident>) {
+    let names: Vec<proc_macro2::Ident> = (0..exprs.len())
+        .map(|k| format_ident!("{}{}", prefix, k))
+        .collect();
+    let lets = quote! { #(let #names: f64 = #exprs;)* };
+    (lets, names)
+}
+
+/// The nodes of a row-major matrix, flattened.
+fn flat(rows: &[Vec<NodeId>]) -> Vec<NodeId> {
+    rows.iter().flatten().copied().collect()
+}
+
+fn fit(plan: &Plan) -> TokenStream {
+    let nu = plan.unknowns.len();
+    let n = lit_usize(nu);
+    let np = lit_usize(plan.params.len());
+    let params_syms = |j: Literal| quote!(params[#j]);
+    let solve = if plan.linear {
+        let syms = Symbols::new(plan, |_| quote!(0.0), params_syms).touchdown();
+        let mut roots = flat(&plan.jacobian);
+        roots.extend(&plan.lin_b);
+        let (lets, exprs) = syms.emit(plan, &roots, "__pmb_t");
+        let (a, b) = exprs.split_at(nu * nu);
+        let (alets, a) = bind(a, "__pmb_a");
+        let (blets, b) = bind(b, "__pmb_b");
+        quote! {
+            #(#lets)*
+            #alets
+            #blets
+            let __pmb_a = ::pmb_core::nalgebra::SMatrix::<f64, #n, #n>::from_row_slice(&[#(#a),*]);
+            let __pmb_b = ::pmb_core::nalgebra::SVector::<f64, #n>::from_column_slice(&[#(#b),*]);
+            let __pmb_z = ::pmb_core::model::fit::linear_solve::<#n>(Self::NAME, __pmb_a, __pmb_b)?;
+        }
+    } else {
+        let guess = plan
+            .guess
+            .as_ref()
+            .expect("a nonlinear family passed the checks with a guess");
+        let gsyms = Symbols::new(plan, |_| quote!(0.0), params_syms).touchdown();
+        let (glets, gexprs) = gsyms.emit(plan, guess, "__pmb_g");
+        let (gbind, gexprs) = bind(&gexprs, "__pmb_guess");
+        let syms = Symbols::new(plan, |i| quote!(__pmb_z[#i]), params_syms).touchdown();
+        let mut roots = plan.residuals.clone();
+        roots.extend(flat(&plan.jacobian));
+        let (lets, exprs) = syms.emit(plan, &roots, "__pmb_t");
+        let (r, j) = exprs.split_at(nu);
+        let (rlets, r) = bind(r, "__pmb_r");
+        let accept = accept_root(plan);
+        let (jlets, j) = bind(j, "__pmb_j");
+        quote! {
+            #(#glets)*
+            #gbind
+            let __pmb_guess = ::pmb_core::nalgebra::SVector::<f64, #n>::from_column_slice(&[#(#gexprs),*]);
+            let __pmb_z = ::pmb_core::model::fit::damped_newton::<#n>(
+                Self::NAME,
+                |__pmb_z: &::pmb_core::nalgebra::SVector<f64, #n>| {
+                    #(#lets)*
+                    #rlets
+                    #jlets
+                    let __pmb_r = ::pmb_core::nalgebra::SVector::<f64, #n>::from_column_slice(&[#(#r),*]);
+                    let __pmb_j = ::pmb_core::nalgebra::SMatrix::<f64, #n, #n>::from_row_slice(&[#(#j),*]);
+                    if __pmb_r.iter().chain(__pmb_j.iter()).all(|__pmb_v| __pmb_v.is_finite()) {
+                        ::core::option::Option::Some((__pmb_r, __pmb_j))
+                    } else {
+                        ::core::option::Option::None
+                    }
+                },
+                __pmb_guess,
+            )?;
+            #accept
+        }
+    };
+    let coef_idx = (0..nu).map(lit_usize);
+    let param_idx = (0..plan.params.len()).map(lit_usize);
+    let constraints = if plan.require.is_empty() {
+        TokenStream::new()
+    } else {
+        let syms = Symbols::new(
+            plan,
+            |i| quote!(__pmb_coef[#i]),
+            |j| quote!(__pmb_params[#j]),
+        )
+        .touchdown();
+        let roots: Vec<NodeId> = plan.require.iter().flat_map(|c| [c.lhs, c.rhs]).collect();
+        let (lets, exprs) = syms.emit(plan, &roots, "__pmb_c");
+        let checks = plan.require.iter().enumerate().map(|(k, c)| {
+            let (l, r) = (&exprs[2 * k], &exprs[2 * k + 1]);
+            let lname = format_ident!("__pmb_lhs{}", k);
+            let rname = format_ident!("__pmb_rhs{}", k);
+            let ord = match c.cmp {
+                Cmp::Gt => quote!(::core::cmp::Ordering::Greater),
+                Cmp::Ge => quote!(::core::cmp::Ordering::Greater | ::core::cmp::Ordering::Equal),
+                Cmp::Lt => quote!(::core::cmp::Ordering::Less),
+                Cmp::Le => quote!(::core::cmp::Ordering::Less | ::core::cmp::Ordering::Equal),
+            };
+            let text = c.text.as_str();
+            quote! {
+                let #lname: f64 = #l;
+                let #rname: f64 = #r;
+                if !matches!(#lname.partial_cmp(&#rname), ::core::option::Option::Some(#ord)) {
+                    return ::core::result::Result::Err(::pmb_core::FitError::Constraint {
+                        family: Self::NAME,
+                        constraint: #text,
+                    });
+                }
+            }
+        });
+        quote! {
+            #(#lets)*
+            #(#checks)*
+        }
+    };
+    quote! {
+        fn fit(
+            td: &::pmb_core::TouchDown,
+            model: &::pmb_core::Model,
+            params: &[f64],
+        ) -> ::core::result::Result<Self, ::pmb_core::FitError> {
+            ::pmb_core::model::fit::check_params(Self::NAME, Self::PARAMS, params)?;
+            #solve
+            let __pmb_coef: [f64; #n] = [#(__pmb_z[#coef_idx]),*];
+            let __pmb_params: [f64; #np] = [#(params[#param_idx]),*];
+            #constraints
+            if !__pmb_coef.iter().all(|__pmb_v| __pmb_v.is_finite()) {
+                return ::core::result::Result::Err(::pmb_core::FitError::NonFinite {
+                    family: Self::NAME,
+                });
+            }
+            ::core::result::Result::Ok(Self {
+                coef: __pmb_coef,
+                params: __pmb_params,
+            })
+        }
+    }
+}
+
+/// The damped Newton stops on a residual small relative to the size of the root, which
+/// accepts spurious roots at infinity (the circle with `vy0 = 0`): check each condition on
+/// the returned root against the size of its own sides.
+fn accept_root(plan: &Plan) -> TokenStream {
+    let syms = Symbols::new(plan, |i| quote!(__pmb_z[#i]), |j| quote!(params[#j])).touchdown();
+    let roots: Vec<NodeId> = plan.sides.iter().flat_map(|&(l, r)| [l, r]).collect();
+    let (lets, exprs) = syms.emit(plan, &roots, "__pmb_s");
+    let (blets, names) = bind(&exprs, "__pmb_side");
+    let pairs = names.chunks(2).map(|lr| {
+        let (l, r) = (&lr[0], &lr[1]);
+        quote!((#l, #r))
+    });
+    let n = lit_usize(plan.sides.len());
+    quote! {
+        #(#lets)*
+        #blets
+        let __pmb_sides: [(f64, f64); #n] = [#(#pairs),*];
+        if !__pmb_sides.iter().all(|&(__pmb_l, __pmb_r)| {
+            (__pmb_l - __pmb_r).abs() <= 1e-10 * (1.0 + __pmb_l.abs() + __pmb_r.abs())
+        }) {
+            let __pmb_residual = __pmb_sides
+                .iter()
+                .map(|&(__pmb_l, __pmb_r)| (__pmb_l - __pmb_r) * (__pmb_l - __pmb_r))
+                .sum::<f64>()
+                .sqrt();
+            // 100: the iteration cap of `damped_newton`.
+            return ::core::result::Result::Err(::pmb_core::FitError::NoConvergence {
+                family: Self::NAME,
+                iterations: 100,
+                residual: __pmb_residual,
+            });
+        }
+    }
+}
+
+fn methods(plan: &Plan) -> TokenStream {
+    let nu = plan.unknowns.len();
+    let n = lit_usize(nu);
+    let npar = plan.params.len();
+    let np = lit_usize(npar);
+    let own = || Symbols::new(plan, |i| quote!(self.coef[#i]), |j| quote!(self.params[#j]));
+
+    // path
+    let (lets, e) = own().with("x", quote!(x)).emit(plan, &plan.p, "__pmb_t");
+    let [y, dy, d2y, d3y, d4y] = <[TokenStream; 5]>::try_from(e).expect("five roots");
+    let path = quote! {
+        #[inline]
+        fn path(&self, x: f64) -> ::pmb_core::PathDerivs {
+            #(#lets)*
+            ::pmb_core::PathDerivs {
+                y: #y,
+                dy: #dy,
+                d2y: #d2y,
+                d3y: #d3y,
+                d4y: #d4y,
+            }
+        }
+    };
+
+    // dynamics: only what it needs.
+    let roots = [plan.p[0], plan.p[1], plan.denom, plan.xdd, plan.force];
+    let (lets, e) = own().dynamics().emit(plan, &roots, "__pmb_t");
+    let [y, dy, denom, xdd, force] = <[TokenStream; 5]>::try_from(e).expect("five roots");
+    let dynamics = quote! {
+        #[inline]
+        fn dynamics(&self, x: f64, xd: f64, model: &::pmb_core::Model) -> ::pmb_core::Dynamics {
+            #(#lets)*
+            ::pmb_core::Dynamics {
+                y: #y,
+                dy: #dy,
+                denom: #denom,
+                xdd: #xdd,
+                force: #force,
+            }
+        }
+    };
+
+    // dynamics_partials
+    let roots = [
+        plan.p[0],
+        plan.p[1],
+        plan.denom,
+        plan.xdd,
+        plan.xdd_x,
+        plan.xdd_xd,
+        plan.force,
+        plan.force_x,
+        plan.force_xd,
+        plan.force_xx,
+        plan.force_xxd,
+        plan.force_xdxd,
+    ];
+    let (lets, e) = own().dynamics().emit(plan, &roots, "__pmb_t");
+    let [
+        y,
+        dy,
+        denom,
+        xdd,
+        xdd_x,
+        xdd_xd,
+        force,
+        force_x,
+        force_xd,
+        force_xx,
+        force_xxd,
+        force_xdxd,
+    ] = <[TokenStream; 12]>::try_from(e).expect("twelve roots");
+    let partials = quote! {
+        #[inline]
+        fn dynamics_partials(
+            &self,
+            x: f64,
+            xd: f64,
+            model: &::pmb_core::Model,
+        ) -> ::pmb_core::DynamicsPartials {
+            #(#lets)*
+            ::pmb_core::DynamicsPartials {
+                y: #y,
+                dy: #dy,
+                denom: #denom,
+                xdd: #xdd,
+                xdd_x: #xdd_x,
+                xdd_xd: #xdd_xd,
+                force: #force,
+                force_x: #force_x,
+                force_xd: #force_xd,
+                force_xx: #force_xx,
+                force_xxd: #force_xxd,
+                force_xdxd: #force_xdxd,
+            }
+        }
+    };
+
+    // coef_partials
+    let mut roots = plan.d_xdd_dcoef.clone();
+    roots.extend(&plan.d_force_dcoef);
+    let (lets, e) = own().dynamics().emit(plan, &roots, "__pmb_t");
+    let (dx, df) = e.split_at(nu);
+    let idx: Vec<Literal> = (0..nu).map(lit_usize).collect();
+    let coef_partials = quote! {
+        #[inline]
+        fn coef_partials(
+            &self,
+            x: f64,
+            xd: f64,
+            model: &::pmb_core::Model,
+            d_xdd: &mut [f64],
+            d_force: &mut [f64],
+        ) {
+            #(#lets)*
+            #(d_xdd[#idx] = #dx;)*
+            #(d_force[#idx] = #df;)*
+        }
+    };
+
+    // residuals
+    let (lets, e) = own().touchdown().emit(plan, &plan.residuals, "__pmb_t");
+    let ridx = (0..plan.residuals.len()).map(lit_usize);
+    let residuals = quote! {
+        fn residuals(&self, td: &::pmb_core::TouchDown, model: &::pmb_core::Model, out: &mut [f64]) {
+            #(#lets)*
+            #(out[#ridx] = #e;)*
+        }
+    };
+
+    // coef_sensitivity
+    let sensitivity = if npar == 0 {
+        quote! {
+            fn coef_sensitivity(
+                &self,
+                _td: &::pmb_core::TouchDown,
+                _model: &::pmb_core::Model,
+                _out: &mut [f64],
+            ) -> ::core::result::Result<(), ::pmb_core::FitError> {
+                ::core::result::Result::Ok(())
+            }
+        }
+    } else {
+        let mut roots = flat(&plan.jacobian);
+        roots.extend(flat(&plan.d_res_dparam));
+        let (lets, e) = own().touchdown().emit(plan, &roots, "__pmb_t");
+        let (j, dp) = e.split_at(nu * nu);
+        let (jlets, j) = bind(j, "__pmb_j");
+        let (dlets, dp) = bind(dp, "__pmb_dp");
+        quote! {
+            fn coef_sensitivity(
+                &self,
+                td: &::pmb_core::TouchDown,
+                model: &::pmb_core::Model,
+                out: &mut [f64],
+            ) -> ::core::result::Result<(), ::pmb_core::FitError> {
+                #(#lets)*
+                #jlets
+                #dlets
+                let __pmb_j = ::pmb_core::nalgebra::SMatrix::<f64, #n, #n>::from_row_slice(&[#(#j),*]);
+                let __pmb_dp = ::pmb_core::nalgebra::SMatrix::<f64, #n, #np>::from_row_slice(&[#(#dp),*]);
+                ::pmb_core::model::fit::sensitivity::<#n, #np>(Self::NAME, __pmb_j, __pmb_dp, out)
+            }
+        }
+    };
+
+    quote! {
+        #[inline]
+        fn coefficients(&self) -> &[f64] {
+            &self.coef
+        }
+
+        #[inline]
+        fn params(&self) -> &[f64] {
+            &self.params
+        }
+
+        #path
+        #dynamics
+        #partials
+        #coef_partials
+        #residuals
+        #sensitivity
+    }
+}

@@ -1,0 +1,338 @@
+//! What to emit, on the symbolic graph (design.md "The data's way through": `sym` -> `plan`).
+//!
+//! From the path `p(x; coef, param)` (model.md "Planning a PMB stance along a path"):
+//! `p1..p4` = d/dx, `denom = p - x p1`, `N = g + p2 xd^2`, `xdd = x N / denom`,
+//! `r = sqrt(x^2 + p^2)`, `F = m r N / denom`, their partials in `x`, `xd` and the
+//! coefficients; the conditions' residuals `R_k = lhs - rhs` (model.md "Boundary conditions"
+//! for the shorthands), their Jacobian in the unknowns and derivative in the parameters.
+//! Symbols: `x`, `xd`, `m`, `g`, the touch-down `x0, y0, vx0, vy0`, the coefficient and
+//! parameter names.
+
+use crate::check::{self, Checked, End, Errors};
+use crate::parse::{AddOp, Cmp, Condition, Declaration, Expr, ExprKind, MulOp};
+use crate::sym::{Func, Graph, NodeId};
+use proc_macro2::TokenStream;
+use std::collections::HashMap;
+
+/// A `require` constraint on the symbolic graph.
+#[derive(Clone, Debug)]
+pub struct PlannedConstraint {
+    pub lhs: NodeId,
+    pub cmp: Cmp,
+    pub rhs: NodeId,
+    /// Source text, e.g. `R > 0`.
+    pub text: String,
+}
+
+/// The IR of one family: every expression the emitter writes out, on one graph.
+pub struct Plan {
+    pub graph: Graph,
+    /// The checked declaration (names with their spans, attributes, visibility).
+    pub decl: Checked,
+    pub name: String,
+    pub path_text: String,
+    /// Unknown (fitted coefficient) names, in declaration order.
+    pub unknowns: Vec<String>,
+    pub params: Vec<String>,
+    pub param_defaults: Vec<f64>,
+    /// `p, p', p'', p''', p''''` in `x`.
+    pub p: [NodeId; 5],
+    /// `p - x p'`.
+    pub denom: NodeId,
+    /// `g + p'' xd^2`.
+    pub n: NodeId,
+    pub xdd: NodeId,
+    pub r: NodeId,
+    pub force: NodeId,
+    pub xdd_x: NodeId,
+    pub xdd_xd: NodeId,
+    pub force_x: NodeId,
+    pub force_xd: NodeId,
+    pub force_xx: NodeId,
+    pub force_xxd: NodeId,
+    pub force_xdxd: NodeId,
+    /// `d xdd / d coef_i`.
+    pub d_xdd_dcoef: Vec<NodeId>,
+    /// `d F / d coef_i`.
+    pub d_force_dcoef: Vec<NodeId>,
+    /// `R_k = lhs - rhs` of each condition.
+    pub residuals: Vec<NodeId>,
+    /// `(lhs, rhs)` of each condition (their sizes scale the acceptance of a Newton root).
+    pub sides: Vec<(NodeId, NodeId)>,
+    /// `dR_k / dcoef_i`, indexed `[k][i]`.
+    pub jacobian: Vec<Vec<NodeId>>,
+    /// `dR_k / dparam_j`, indexed `[k][j]`.
+    pub d_res_dparam: Vec<Vec<NodeId>>,
+    /// Every `dR/dcoef` is free of the unknowns: one linear solve `J z = lin_b`.
+    pub linear: bool,
+    /// `-R` at unknowns = 0 (the right-hand side of the linear fit).
+    pub lin_b: Vec<NodeId>,
+    /// `p(-x) == p(x)` symbolically.
+    pub even: bool,
+    /// The declared initial guess per unknown (declaration order), when declared completely.
+    pub guess: Option<Vec<NodeId>>,
+    pub require: Vec<PlannedConstraint>,
+    pub end: End,
+}
+
+impl Plan {
+    /// Parse, check and plan one declaration: the IR of `family! { <tokens> }`.
+    pub fn from_tokens(tokens: TokenStream) -> syn::Result<Plan> {
+        let decl: Declaration = syn::parse2(tokens)?;
+        Plan::from_declaration(&decl)
+    }
+
+    /// Check and plan a parsed declaration; every error of it combined.
+    pub fn from_declaration(decl: &Declaration) -> syn::Result<Plan> {
+        let mut errs = Errors::new();
+        let checked = check::check(decl, &mut errs);
+        let checked = match checked {
+            Some(c) if errs.is_empty() => c,
+            _ => {
+                errs.finish()?;
+                unreachable!("a declaration without errors is checked")
+            }
+        };
+        let plan = Plan::build(checked);
+        check::check_plan(&plan.decl, &plan, &mut errs);
+        errs.finish()?;
+        Ok(plan)
+    }
+
+    fn build(decl: Checked) -> Plan {
+        let mut g = Graph::new();
+        let unknowns: Vec<String> = decl.unknowns.iter().map(ToString::to_string).collect();
+        let params: Vec<String> = decl.params.iter().map(|p| p.name.to_string()).collect();
+        let param_defaults: Vec<f64> = decl.params.iter().map(|p| p.value).collect();
+
+        let x = g.var("x");
+        let xd = g.var("xd");
+        let m = g.var("m");
+        let grav = g.var("g");
+
+        // Path and its x-derivatives.
+        let p0 = lower(&mut g, &decl.path, None);
+        let p1 = g.diff(p0, "x");
+        let p2 = g.diff(p1, "x");
+        let p3 = g.diff(p2, "x");
+        let p4 = g.diff(p3, "x");
+        let p = [p0, p1, p2, p3, p4];
+
+        // Dynamics and force (model.md).
+        let x_p1 = g.mul(x, p1);
+        let denom = g.sub(p0, x_p1);
+        let xd2 = g.powi(xd, 2);
+        let p2_xd2 = g.mul(p2, xd2);
+        let n = g.add(grav, p2_xd2);
+        let x_n = g.mul(x, n);
+        let xdd = g.div(x_n, denom);
+        let x2 = g.powi(x, 2);
+        let pp = g.powi(p0, 2);
+        let r2 = g.add(x2, pp);
+        let r = g.func(Func::Sqrt, r2);
+        let m_r = g.mul(m, r);
+        let m_r_n = g.mul(m_r, n);
+        let force = g.div(m_r_n, denom);
+
+        let xdd_x = g.diff(xdd, "x");
+        let xdd_xd = g.diff(xdd, "xd");
+        let force_x = g.diff(force, "x");
+        let force_xd = g.diff(force, "xd");
+        let force_xx = g.diff(force_x, "x");
+        let force_xxd = g.diff(force_x, "xd");
+        let force_xdxd = g.diff(force_xd, "xd");
+
+        let d_xdd_dcoef: Vec<NodeId> = unknowns.iter().map(|u| g.diff(xdd, u)).collect();
+        let d_force_dcoef: Vec<NodeId> = unknowns.iter().map(|u| g.diff(force, u)).collect();
+
+        // Residuals of the conditions.
+        let x0 = g.var("x0");
+        let y0 = g.var("y0");
+        let vx0 = g.var("vx0");
+        let vy0 = g.var("vy0");
+        let sides: Vec<(NodeId, NodeId)> = decl
+            .conditions
+            .iter()
+            .map(|c| match c {
+                Condition::Position(_) => (g.subst(p0, "x", x0), y0),
+                Condition::Velocity(_) => {
+                    let at = g.subst(p1, "x", x0);
+                    (at, g.div(vy0, vx0))
+                }
+                Condition::Acceleration(_) => {
+                    let at = g.subst(p2, "x", x0);
+                    let v2 = g.powi(vx0, 2);
+                    let k = g.div(grav, v2);
+                    (at, g.neg(k))
+                }
+                Condition::Equation { lhs, rhs } => {
+                    let l = lower(&mut g, lhs, Some(&p));
+                    let r = lower(&mut g, rhs, Some(&p));
+                    (l, r)
+                }
+            })
+            .collect();
+        let residuals: Vec<NodeId> = sides.iter().map(|&(l, r)| g.sub(l, r)).collect();
+        let jacobian: Vec<Vec<NodeId>> = residuals
+            .iter()
+            .map(|&rk| unknowns.iter().map(|u| g.diff(rk, u)).collect())
+            .collect();
+        let d_res_dparam: Vec<Vec<NodeId>> = residuals
+            .iter()
+            .map(|&rk| params.iter().map(|q| g.diff(rk, q)).collect())
+            .collect();
+        let linear = jacobian
+            .iter()
+            .flatten()
+            .all(|&e| unknowns.iter().all(|u| !g.depends_on(e, u)));
+        let zero = g.num(0.0);
+        let lin_b: Vec<NodeId> = residuals
+            .iter()
+            .map(|&rk| {
+                let mut e = rk;
+                for u in &unknowns {
+                    e = g.subst(e, u, zero);
+                }
+                g.neg(e)
+            })
+            .collect();
+
+        // Evenness: p(-x) is p(x) as a node.
+        let minus_x = g.neg(x);
+        let mirrored = g.subst(p0, "x", minus_x);
+        let even = mirrored == p0;
+
+        let guess = if unknowns
+            .iter()
+            .all(|u| decl.guess.iter().any(|gd| gd.name == u))
+        {
+            Some(
+                unknowns
+                    .iter()
+                    .map(|u| {
+                        let gd = decl
+                            .guess
+                            .iter()
+                            .find(|gd| gd.name == u)
+                            .expect("checked above");
+                        lower(&mut g, &gd.expr, None)
+                    })
+                    .collect(),
+            )
+        } else {
+            None
+        };
+        let require = decl
+            .require
+            .iter()
+            .map(|c| PlannedConstraint {
+                lhs: lower(&mut g, &c.lhs, None),
+                cmp: c.cmp,
+                rhs: lower(&mut g, &c.rhs, None),
+                text: c.text.clone(),
+            })
+            .collect();
+
+        Plan {
+            graph: g,
+            name: decl.name.to_string(),
+            path_text: decl.path_text.clone(),
+            end: decl.end.clone(),
+            decl,
+            unknowns,
+            params,
+            param_defaults,
+            p,
+            denom,
+            n,
+            xdd,
+            r,
+            force,
+            xdd_x,
+            xdd_xd,
+            force_x,
+            force_xd,
+            force_xx,
+            force_xxd,
+            force_xdxd,
+            d_xdd_dcoef,
+            d_force_dcoef,
+            residuals,
+            sides,
+            jacobian,
+            d_res_dparam,
+            linear,
+            lin_b,
+            even,
+            guess,
+            require,
+        }
+    }
+
+    /// An evaluation environment with the parameters at their defaults.
+    pub fn base_env(&self) -> HashMap<String, f64> {
+        self.params
+            .iter()
+            .cloned()
+            .zip(self.param_defaults.iter().copied())
+            .collect()
+    }
+}
+
+/// Lowers an expression to the graph; `derivs` = `[p, p', ...]` for `y(..)`, `dy(..)`...
+fn lower(g: &mut Graph, e: &Expr, derivs: Option<&[NodeId; 5]>) -> NodeId {
+    match &e.kind {
+        ExprKind::Num { value, .. } => g.num(*value),
+        ExprKind::Var(id) => g.var(&id.to_string()),
+        ExprKind::Neg(a) => {
+            let a = lower(g, a, derivs);
+            g.neg(a)
+        }
+        ExprKind::Paren(a) => lower(g, a, derivs),
+        ExprKind::Sum(first, rest) => {
+            let mut acc = lower(g, first, derivs);
+            for (op, t) in rest {
+                let t = lower(g, t, derivs);
+                acc = match op {
+                    AddOp::Add => g.add(acc, t),
+                    AddOp::Sub => g.sub(acc, t),
+                };
+            }
+            acc
+        }
+        ExprKind::Product(first, rest) => {
+            let mut acc = lower(g, first, derivs);
+            for (op, t) in rest {
+                let t = lower(g, t, derivs);
+                acc = match op {
+                    MulOp::Mul => g.mul(acc, t),
+                    MulOp::Div => g.div(acc, t),
+                };
+            }
+            acc
+        }
+        ExprKind::Pow { base, exp, .. } => {
+            let b = lower(g, base, derivs);
+            g.powi(b, *exp)
+        }
+        ExprKind::Call { func, args } => {
+            let a = lower(g, &args[0], derivs);
+            let f = func.to_string();
+            let k = check::DERIVATIVES.iter().position(|d| *d == f);
+            match (k, derivs) {
+                (Some(k), Some(d)) => g.subst(d[k], "x", a),
+                _ => {
+                    let func = match f.as_str() {
+                        "sqrt" => Func::Sqrt,
+                        "sin" => Func::Sin,
+                        "cos" => Func::Cos,
+                        "exp" => Func::Exp,
+                        "ln" => Func::Ln,
+                        other => unreachable!("function `{other}` passed the checks"),
+                    };
+                    g.func(func, a)
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,242 @@
+//! Generated fits against model.md's closed forms, the zero start force of the
+//! acceleration-fitted families, residuals at the fit, the free sextic's sensitivity, the
+//! constants, and the fit's errors.
+
+use super::support::{others, reference};
+use pmb_core::handwritten::HandTunedQuartic;
+use pmb_core::{Family, FitError, FitKind, Model, StanceEnd, TouchDown};
+use pmb_generated::{Circle, FreeSextic, Quadratic, Quartic, Sextic, TunedQuartic};
+
+fn touchdowns() -> Vec<TouchDown> {
+    let mut v = vec![reference().0];
+    v.extend(others());
+    v
+}
+
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol * a.abs().max(b.abs()).max(1e-300)
+}
+
+/// `a x^n + b` by position and velocity, by hand: `a = s / (n x0^(n-1))`, `b = y0 - a x0^n`.
+fn two_coefficient<F: Family>(n: i32) {
+    let model = Model::PAPER;
+    let mut worst = 0.0f64;
+    for td in touchdowns() {
+        let s = td.vy0 / td.vx0;
+        let a = s / (f64::from(n) * td.x0.powi(n - 1));
+        let b = td.y0 - a * td.x0.powi(n);
+        let fam = F::fit(&td, &model, &[]).unwrap();
+        let c = fam.coefficients();
+        for (u, v) in c.iter().zip([a, b]) {
+            worst = worst.max((u - v).abs() / v.abs());
+            assert!(close(*u, v, 1e-12), "{}: {u} vs {v} at {td:?}", F::NAME);
+        }
+        let mut r = [0.0; 2];
+        fam.residuals(&td, &model, &mut r);
+        assert!(
+            r.iter().all(|v| v.abs() < 1e-13),
+            "{}: residuals {r:?}",
+            F::NAME
+        );
+    }
+    eprintln!(
+        "{}: worst relative difference to the closed form {worst:.2e}",
+        F::NAME
+    );
+}
+
+#[test]
+fn quadratic_quartic_sextic_closed_forms() {
+    two_coefficient::<Quadratic>(2);
+    two_coefficient::<Quartic>(4);
+    two_coefficient::<Sextic>(6);
+}
+
+#[test]
+fn circle_closed_form() {
+    let model = Model::PAPER;
+    for td in touchdowns() {
+        let c = td.y0 + td.x0 * td.vx0 / td.vy0;
+        let radius = (td.x0 / td.vy0) * td.speed();
+        let fam = Circle::fit(&td, &model, &[]).unwrap();
+        assert!(close(fam.c(), c, 1e-12), "c {} vs {c}", fam.c());
+        assert!(close(fam.R(), radius, 1e-12), "R {} vs {radius}", fam.R());
+        assert!(fam.R() > td.x0.abs(), "R^2 > x^2 over the stance");
+        let mut r = [0.0; 2];
+        fam.residuals(&td, &model, &mut r);
+        assert!(r.iter().all(|v| v.abs() < 1e-13), "residuals {r:?}");
+    }
+}
+
+#[test]
+fn circle_without_vertical_velocity_fails_naming_the_family() {
+    let model = Model::PAPER;
+    let td = TouchDown::new(17.83f64.to_radians(), 3.0, 0.0, &model).unwrap();
+    let err = Circle::fit(&td, &model, &[]).unwrap_err();
+    assert!(err.to_string().starts_with("Circle:"), "{err}");
+}
+
+#[test]
+fn tuned_quartic_closed_form_and_zero_start_force() {
+    let model = Model::PAPER;
+    for td in touchdowns() {
+        let fam = TunedQuartic::fit(&td, &model, &[]).unwrap();
+        let hand = HandTunedQuartic::closed_form(&td, &model);
+        for (u, v) in fam.coefficients().iter().zip(hand.coefficients()) {
+            assert!(close(*u, *v, 1e-12), "{u} vs {v}");
+        }
+        let f0 = fam.dynamics(td.x0, td.vx0, &model).force;
+        assert!(f0.abs() < 1e-9 * model.weight(), "start force {f0}");
+        let mut r = [0.0; 3];
+        fam.residuals(&td, &model, &mut r);
+        assert!(r.iter().all(|v| v.abs() < 1e-12), "residuals {r:?}");
+    }
+}
+
+#[test]
+fn free_sextic_zero_start_force_for_any_a() {
+    let model = Model::PAPER;
+    for td in touchdowns() {
+        for a in [-30.0, -12.5, -3.0, 0.0, 2.0, 10.0] {
+            let fam = FreeSextic::fit(&td, &model, &[a]).unwrap();
+            assert_eq!(fam.a(), a);
+            let f0 = fam.dynamics(td.x0, td.vx0, &model).force;
+            assert!(
+                f0.abs() < 1e-9 * model.weight(),
+                "a = {a}: start force {f0}"
+            );
+            let mut r = [0.0; 3];
+            fam.residuals(&td, &model, &mut r);
+            assert!(
+                r.iter().all(|v| v.abs() < 1e-12),
+                "a = {a}: residuals {r:?}"
+            );
+        }
+        // a = 0 is the tuned quartic's family.
+        let fs = FreeSextic::fit(&td, &model, &[0.0]).unwrap();
+        let tq = TunedQuartic::fit(&td, &model, &[]).unwrap();
+        for (u, v) in fs.coefficients().iter().zip(tq.coefficients()) {
+            assert!(close(*u, *v, 1e-12), "{u} vs {v}");
+        }
+    }
+}
+
+#[test]
+fn free_sextic_sensitivity_against_differences_of_the_fit() {
+    let model = Model::PAPER;
+    let mut worst = 0.0f64;
+    for td in touchdowns() {
+        for a in [-20.0, -5.0, 0.0, 7.0] {
+            let fam = FreeSextic::fit(&td, &model, &[a]).unwrap();
+            let mut s = [0.0; 3];
+            fam.coef_sensitivity(&td, &model, &mut s).unwrap();
+            let h = 1e-3;
+            let up = FreeSextic::fit(&td, &model, &[a + h]).unwrap();
+            let dn = FreeSextic::fit(&td, &model, &[a - h]).unwrap();
+            for (i, si) in s.iter().enumerate() {
+                let fd = (up.coefficients()[i] - dn.coefficients()[i]) / (2.0 * h);
+                let rel = (si - fd).abs() / fd.abs().max(1e-12);
+                worst = worst.max(rel);
+                // The coefficients are linear in a: differences are exact to rounding.
+                assert!(rel < 1e-7, "a = {a}: d coef{i}/da {si} vs {fd}");
+            }
+        }
+    }
+    eprintln!("FreeSextic: coef_sensitivity vs differences of the fit, worst {worst:.2e}");
+    let (td, model) = reference();
+    let fam = TunedQuartic::fit(&td, &model, &[]).unwrap();
+    assert_eq!(fam.coef_sensitivity(&td, &model, &mut []), Ok(()));
+}
+
+#[test]
+fn constants() {
+    // Decided symbolically by the macro: p(-x) = p(x) for all six.
+    const {
+        assert!(Circle::EVEN && Quadratic::EVEN && Quartic::EVEN && Sextic::EVEN);
+        assert!(TunedQuartic::EVEN && FreeSextic::EVEN);
+    }
+    assert_eq!(Circle::FIT_KIND, FitKind::Newton);
+    for kind in [
+        Quadratic::FIT_KIND,
+        Quartic::FIT_KIND,
+        Sextic::FIT_KIND,
+        TunedQuartic::FIT_KIND,
+        FreeSextic::FIT_KIND,
+    ] {
+        assert_eq!(kind, FitKind::Linear);
+    }
+    assert_eq!(TunedQuartic::END, StanceEnd::MirrorPoint);
+    assert_eq!(TunedQuartic::NAME, "TunedQuartic");
+    assert_eq!(TunedQuartic::PATH, "a*x^4 + b*x^2 + c");
+    assert_eq!(Circle::PATH, "c - sqrt(R^2 - x^2)");
+    assert_eq!(FreeSextic::PATH, "a*x^6 + b*x^4 + c*x^2 + d");
+    assert_eq!(TunedQuartic::UNKNOWNS, ["a", "b", "c"]);
+    assert_eq!(FreeSextic::UNKNOWNS, ["b", "c", "d"]);
+    assert_eq!(FreeSextic::PARAMS, ["a"]);
+    assert_eq!(FreeSextic::PARAM_DEFAULTS, [0.0]);
+    assert_eq!(FreeSextic::default_params(), [0.0]);
+    assert!(Quadratic::PARAMS.is_empty() && Quadratic::PARAM_DEFAULTS.is_empty());
+}
+
+#[test]
+fn fit_refuses_bad_parameters() {
+    let (td, model) = reference();
+    let err = FreeSextic::fit(&td, &model, &[]).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            FitError::ParamCount {
+                family: "FreeSextic",
+                expected: 1,
+                got: 0,
+                ..
+            }
+        ),
+        "{err:?}"
+    );
+    let err = FreeSextic::fit(&td, &model, &[f64::NAN]).unwrap_err();
+    assert!(
+        matches!(err, FitError::NonFiniteParam { name: "a", .. }),
+        "{err:?}"
+    );
+    let err = Quadratic::fit(&td, &model, &[1.0]).unwrap_err();
+    assert!(matches!(err, FitError::ParamCount { .. }), "{err:?}");
+}
+
+pmb_macros::family! {
+    /// The circle started from the negative radius: Newton lands on the root `R < 0`.
+    NegativeCircle {
+        path: y = c - sqrt(R^2 - x^2),
+        unknowns: c, R,
+        fit: position, velocity,
+        guess: c = y0 + 2*sqrt(x0^2 + y0^2), R = -2*sqrt(x0^2 + y0^2),
+        require: R > 0,
+    }
+}
+
+pmb_macros::family! {
+    /// A nonlinear family without constraints, fitted by equations written out.
+    WrittenCircle {
+        path: y = c - sqrt(R^2 - x^2),
+        unknowns: c, R,
+        fit: y(x0) = y0, dy(x0) = vy0/vx0,
+        guess: c = y0 + 2*sqrt(x0^2 + y0^2), R = -2*sqrt(x0^2 + y0^2),
+    }
+}
+
+#[test]
+fn require_rejects_the_wrong_root() {
+    let (td, model) = reference();
+    let err = NegativeCircle::fit(&td, &model, &[]).unwrap_err();
+    assert_eq!(
+        err,
+        FitError::Constraint {
+            family: "NegativeCircle",
+            constraint: "R > 0"
+        }
+    );
+    // Without the constraint the other root is found: the same circle, R < 0.
+    let fam = WrittenCircle::fit(&td, &model, &[]).unwrap();
+    let good = Circle::fit(&td, &model, &[]).unwrap();
+    assert!(close(fam.R(), -good.R(), 1e-12) && close(fam.c(), good.c(), 1e-12));
+}

@@ -1,0 +1,10 @@
+pmb_macros::family! {
+    pub Quadratic {
+        path: y = a*x^2 + b,
+        unknowns: a, b,
+        fit: position,
+        fit: velocity,
+    }
+}
+
+fn main() {}

@@ -1,0 +1,9 @@
+pmb_macros::family! {
+    pub Quadratic {
+        path: y = a*x^2 == b,
+        unknowns: a, b,
+        fit: position, velocity,
+    }
+}
+
+fn main() {}
