@@ -1,0 +1,106 @@
+//! The families the `pmb` command knows by name, and run-time dispatch to the generic,
+//! statically-dispatched pipeline (one `match`, then no dynamic dispatch).
+
+use pmb_core::Family;
+use pmb_core::gait::{Gait, GaitError, GaitOptions, pmb_gait, slip_gait};
+use pmb_core::stance::Workspace;
+use pmb_core::{Model, TouchDown};
+use pmb_generated::{Circle, FreeSextic, Quadratic, Quartic, Sextic, TunedQuartic};
+
+/// A family as named on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum FamilyName {
+    Circle,
+    Quadratic,
+    Quartic,
+    Sextic,
+    TunedQuartic,
+    FreeSextic,
+    Slip,
+}
+
+impl FamilyName {
+    /// Every family, in the order of model.md's Table 1.
+    pub const ALL: [FamilyName; 7] = [
+        FamilyName::Circle,
+        FamilyName::Quadratic,
+        FamilyName::Quartic,
+        FamilyName::Sextic,
+        FamilyName::TunedQuartic,
+        FamilyName::FreeSextic,
+        FamilyName::Slip,
+    ];
+
+    /// The name as typed on the command line.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            FamilyName::Circle => "circle",
+            FamilyName::Quadratic => "quadratic",
+            FamilyName::Quartic => "quartic",
+            FamilyName::Sextic => "sextic",
+            FamilyName::TunedQuartic => "tuned-quartic",
+            FamilyName::FreeSextic => "free-sextic",
+            FamilyName::Slip => "slip",
+        }
+    }
+
+    /// The path as model.md's Table 1 writes it.
+    pub fn paper_label(self) -> &'static str {
+        match self {
+            FamilyName::Circle => "circular arc",
+            FamilyName::Quadratic => "a x^2 + b",
+            FamilyName::Quartic => "a x^4 + b",
+            FamilyName::Sextic => "a x^6 + b",
+            FamilyName::TunedQuartic => "a x^4 + b x^2 + c",
+            FamilyName::FreeSextic => "free sextic (a minimising max force)",
+            FamilyName::Slip => "force-actuated SLIP",
+        }
+    }
+
+    pub fn parse(name: &str) -> Option<FamilyName> {
+        FamilyName::ALL.into_iter().find(|f| f.as_str() == name)
+    }
+
+    /// Comma-separated list of every name, for error messages.
+    pub fn all_names() -> String {
+        FamilyName::ALL.map(FamilyName::as_str).join(", ")
+    }
+
+    /// The family's free design parameters and their defaults.
+    pub fn params(self) -> (&'static [&'static str], &'static [f64]) {
+        fn of<F: Family>() -> (&'static [&'static str], &'static [f64]) {
+            (F::PARAMS, F::PARAM_DEFAULTS)
+        }
+        match self {
+            FamilyName::Circle => of::<Circle>(),
+            FamilyName::Quadratic => of::<Quadratic>(),
+            FamilyName::Quartic => of::<Quartic>(),
+            FamilyName::Sextic => of::<Sextic>(),
+            FamilyName::TunedQuartic => of::<TunedQuartic>(),
+            FamilyName::FreeSextic => of::<FreeSextic>(),
+            FamilyName::Slip => (&[], &[]),
+        }
+    }
+
+    /// One measured, verified step of this family (model.md throughout).
+    pub fn gait(
+        self,
+        td: &TouchDown,
+        model: &Model,
+        params: &[f64],
+        opts: &GaitOptions,
+        ws: &mut Workspace,
+    ) -> Result<Gait, GaitError> {
+        let mut gait = match self {
+            FamilyName::Circle => pmb_gait::<Circle>(td, model, params, opts, ws),
+            FamilyName::Quadratic => pmb_gait::<Quadratic>(td, model, params, opts, ws),
+            FamilyName::Quartic => pmb_gait::<Quartic>(td, model, params, opts, ws),
+            FamilyName::Sextic => pmb_gait::<Sextic>(td, model, params, opts, ws),
+            FamilyName::TunedQuartic => pmb_gait::<TunedQuartic>(td, model, params, opts, ws),
+            FamilyName::FreeSextic => pmb_gait::<FreeSextic>(td, model, params, opts, ws),
+            FamilyName::Slip => slip_gait(td, model, opts),
+        }?;
+        gait.family = self.as_str().to_string();
+        Ok(gait)
+    }
+}

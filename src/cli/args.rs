@@ -1,0 +1,193 @@
+//! Command-line arguments shared by every command that integrates (the README's contract).
+
+use clap::Args;
+use pmb_core::{Model, TouchDown};
+
+use super::UsageError;
+
+/// The paper's reference touch-down velocity (model.md "Touch-down"), m/s.
+pub const DEFAULT_VX: f64 = 3.0;
+pub const DEFAULT_VY: f64 = -0.5;
+
+/// Parses a finite number; NaN and infinities are refused at the boundary.
+pub fn finite(s: &str) -> Result<f64, String> {
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a number"))?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(format!("`{s}` is not a finite number"))
+    }
+}
+
+/// The touch-down: attack angle and velocity, either Cartesian or speed + angle.
+#[derive(Args, Clone, Debug, Default)]
+pub struct TouchDownArgs {
+    /// Attack angle from the vertical, deg (default: the SLIP periodic angle for the velocity).
+    #[arg(long, value_name = "D", value_parser = finite, allow_negative_numbers = true)]
+    pub theta0_deg: Option<f64>,
+    /// Touch-down speed, m/s (with --beta0-deg; default 3.0414).
+    #[arg(long, value_name = "V", value_parser = finite, allow_negative_numbers = true)]
+    pub speed: Option<f64>,
+    /// Velocity angle below the horizontal, deg (with --speed; default 9.4623).
+    #[arg(long, value_name = "B", value_parser = finite, allow_negative_numbers = true)]
+    pub beta0_deg: Option<f64>,
+    /// Horizontal touch-down velocity, m/s (with --vy; default 3).
+    #[arg(long, value_name = "VX", value_parser = finite, allow_negative_numbers = true)]
+    pub vx: Option<f64>,
+    /// Vertical touch-down velocity, m/s, negative = downward (with --vx; default -0.5).
+    #[arg(long, value_name = "VY", value_parser = finite, allow_negative_numbers = true)]
+    pub vy: Option<f64>,
+}
+
+impl TouchDownArgs {
+    /// The touch-down velocity `(vx0, vy0)` in m/s, refusing a mix of the two forms.
+    pub fn velocity(&self) -> Result<(f64, f64), UsageError> {
+        let cartesian = self.vx.is_some() || self.vy.is_some();
+        let polar = self.speed.is_some() || self.beta0_deg.is_some();
+        if cartesian && polar {
+            return Err(UsageError(
+                "give the touch-down velocity either as --vx/--vy or as --speed/--beta0-deg, not both"
+                    .into(),
+            ));
+        }
+        if polar {
+            let speed = self.speed.unwrap_or(DEFAULT_VX.hypot(DEFAULT_VY));
+            let beta0_deg = self
+                .beta0_deg
+                .unwrap_or((-DEFAULT_VY).atan2(DEFAULT_VX).to_degrees());
+            if speed <= 0.0 {
+                return Err(UsageError(format!(
+                    "--speed must be a positive number of m/s, got {speed}"
+                )));
+            }
+            if !(0.0..90.0).contains(&beta0_deg) {
+                return Err(UsageError(format!(
+                    "--beta0-deg must lie in [0, 90) deg below the horizontal, got {beta0_deg}"
+                )));
+            }
+            let beta0 = beta0_deg.to_radians();
+            return Ok((speed * beta0.cos(), -speed * beta0.sin()));
+        }
+        let vx = self.vx.unwrap_or(DEFAULT_VX);
+        let vy = self.vy.unwrap_or(DEFAULT_VY);
+        if vx <= 0.0 {
+            return Err(UsageError(format!(
+                "--vx must be a positive number of m/s (forward running), got {vx}"
+            )));
+        }
+        if vy > 0.0 {
+            return Err(UsageError(format!(
+                "--vy must be <= 0 m/s (touch-down moves down or level), got {vy}"
+            )));
+        }
+        Ok((vx, vy))
+    }
+
+    /// The given attack angle in rad, validated; `None` means "use the SLIP periodic angle".
+    pub fn theta0(&self) -> Result<Option<f64>, UsageError> {
+        match self.theta0_deg {
+            None => Ok(None),
+            Some(d) if d > 0.0 && d < 90.0 => Ok(Some(d.to_radians())),
+            Some(d) => Err(UsageError(format!(
+                "--theta0-deg must lie strictly between 0 and 90 deg, got {d}"
+            ))),
+        }
+    }
+}
+
+/// The biped's physical parameters (defaults: model.md's ATRIAS-equivalent SLIP).
+#[derive(Args, Clone, Debug, Default)]
+pub struct ModelArgs {
+    /// Body mass, kg (default 61.9).
+    #[arg(long, value_name = "KG", value_parser = finite, allow_negative_numbers = true)]
+    pub mass: Option<f64>,
+    /// Free leg length r0, m (default 0.95).
+    #[arg(long, value_name = "M", value_parser = finite, allow_negative_numbers = true)]
+    pub leg_length: Option<f64>,
+    /// SLIP leg stiffness, N/m (default 16000).
+    #[arg(long, value_name = "N_PER_M", value_parser = finite, allow_negative_numbers = true)]
+    pub stiffness: Option<f64>,
+    /// Gravity, m/s^2 (default 9.807).
+    #[arg(long, value_name = "MPS2", value_parser = finite, allow_negative_numbers = true)]
+    pub gravity: Option<f64>,
+}
+
+impl ModelArgs {
+    pub fn model(&self) -> Result<Model, UsageError> {
+        let p = Model::PAPER;
+        let model = Model {
+            mass: self.mass.unwrap_or(p.mass),
+            leg_length: self.leg_length.unwrap_or(p.leg_length),
+            stiffness: self.stiffness.unwrap_or(p.stiffness),
+            gravity: self.gravity.unwrap_or(p.gravity),
+        };
+        model.validate().map_err(|e| {
+            let flag = match e.name {
+                "leg_length" => "leg-length",
+                other => other,
+            };
+            UsageError(format!(
+                "--{flag} must be a positive number of {}, got {}",
+                e.unit, e.value
+            ))
+        })?;
+        Ok(model)
+    }
+}
+
+/// Integration tolerance (relative and absolute), default 1e-10.
+#[derive(Args, Clone, Debug)]
+pub struct TolArgs {
+    /// Relative (and absolute) integration tolerance.
+    #[arg(long, value_name = "R", default_value_t = 1e-10, value_parser = finite, allow_negative_numbers = true)]
+    pub rtol: f64,
+}
+
+impl TolArgs {
+    pub fn rtol(&self) -> Result<f64, UsageError> {
+        if self.rtol >= 1e-14 && self.rtol <= 1e-2 {
+            Ok(self.rtol)
+        } else {
+            Err(UsageError(format!(
+                "--rtol must lie in [1e-14, 1e-2], got {:e}",
+                self.rtol
+            )))
+        }
+    }
+}
+
+/// Parses `NAME=VALUE` into the family's parameter vector (defaults for the rest).
+pub fn family_params(
+    family: &str,
+    names: &[&str],
+    defaults: &[f64],
+    given: &[String],
+) -> Result<Vec<f64>, UsageError> {
+    let mut values = defaults.to_vec();
+    for item in given {
+        let (name, value) = item
+            .split_once('=')
+            .ok_or_else(|| UsageError(format!("--param takes NAME=VALUE, got `{item}`")))?;
+        let name = name.trim();
+        let Some(i) = names.iter().position(|n| *n == name) else {
+            return Err(UsageError(if names.is_empty() {
+                format!("--param {name}: family {family} has no free parameters")
+            } else {
+                format!(
+                    "--param {name}: family {family} has no parameter `{name}` (it has: {})",
+                    names.join(", ")
+                )
+            }));
+        };
+        values[i] = finite(value).map_err(|e| UsageError(format!("--param {name}: {e}")))?;
+    }
+    Ok(values)
+}
+
+/// Builds the touch-down once the attack angle is known.
+pub fn touchdown(theta0: f64, vx: f64, vy: f64, model: &Model) -> Result<TouchDown, UsageError> {
+    TouchDown::new(theta0, vx, vy, model).map_err(|e| UsageError(e.to_string()))
+}

@@ -1,0 +1,148 @@
+//! `pmb gait`: one planned, verified, measured step.
+
+use clap::Args;
+use std::path::PathBuf;
+
+use super::args::{ModelArgs, TolArgs, TouchDownArgs, family_params, touchdown};
+use super::output::{gait_json, gait_table, series_csv, write_atomic};
+use super::{CliError, UsageError};
+use pmb::catalog::FamilyName;
+use pmb_core::gait::{Gait, GaitOptions};
+use pmb_core::stance::{Sampling, Workspace};
+use pmb_core::{Model, TouchDown};
+
+#[derive(Args, Debug)]
+pub struct GaitArgs {
+    /// Family: circle, quadratic, quartic, sextic, tuned-quartic, free-sextic, slip.
+    #[arg(long, value_name = "NAME")]
+    pub family: String,
+    #[command(flatten)]
+    pub touchdown: TouchDownArgs,
+    /// A free design parameter of the family, NAME=VALUE (repeatable).
+    #[arg(long = "param", value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    pub params: Vec<String>,
+    #[command(flatten)]
+    pub model: ModelArgs,
+    #[command(flatten)]
+    pub tol: TolArgs,
+    /// Write the stance time series (t, x, y, xd, yd, F, Fx, Fy, power) to this CSV file.
+    #[arg(long, value_name = "FILE.csv")]
+    pub series: Option<PathBuf>,
+    /// Sample the series every DT seconds instead of at the integrator's steps.
+    #[arg(long, value_name = "DT", requires = "series", value_parser = super::args::finite)]
+    pub series_dt: Option<f64>,
+    /// Print one JSON object instead of the readable table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Where the attack angle came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Theta0Source {
+    SlipPeriodic,
+    Given,
+}
+
+impl Theta0Source {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Theta0Source::SlipPeriodic => "slip-periodic",
+            Theta0Source::Given => "given",
+        }
+    }
+}
+
+/// Everything a gait computation needs, resolved and validated from the arguments.
+pub struct Setup {
+    pub family: FamilyName,
+    pub touchdown: TouchDown,
+    pub theta0_source: Theta0Source,
+    pub model: Model,
+    pub params: Vec<f64>,
+    pub options: GaitOptions,
+}
+
+pub fn parse_family(name: &str) -> Result<FamilyName, UsageError> {
+    FamilyName::parse(name).ok_or_else(|| {
+        UsageError(format!(
+            "--family: unknown family `{name}` (known: {})",
+            FamilyName::all_names()
+        ))
+    })
+}
+
+/// Validates the arguments, then finds the SLIP periodic attack angle when none is given.
+pub fn setup(
+    family: FamilyName,
+    td: &TouchDownArgs,
+    model: &ModelArgs,
+    tol: &TolArgs,
+    params: &[String],
+) -> Result<Setup, CliError> {
+    let (vx, vy) = td.velocity()?;
+    let model = model.model()?;
+    let rtol = tol.rtol()?;
+    let (names, defaults) = family.params();
+    let params = family_params(family.as_str(), names, defaults, params)?;
+    let theta0 = td.theta0()?;
+    let options = GaitOptions::new(rtol);
+    let (theta0, theta0_source) = match theta0 {
+        Some(t) => (t, Theta0Source::Given),
+        None => (
+            pmb_core::slip::periodic_attack_angle(vx, vy, &model, &options.stance)
+                .map_err(pmb_core::gait::GaitError::from)?,
+            Theta0Source::SlipPeriodic,
+        ),
+    };
+    Ok(Setup {
+        family,
+        touchdown: touchdown(theta0, vx, vy, &model)?,
+        theta0_source,
+        model,
+        params,
+        options,
+    })
+}
+
+impl Setup {
+    pub fn gait(&self, ws: &mut Workspace) -> Result<Gait, CliError> {
+        Ok(self.family.gait(
+            &self.touchdown,
+            &self.model,
+            &self.params,
+            &self.options,
+            ws,
+        )?)
+    }
+}
+
+pub fn run(a: GaitArgs) -> Result<(), CliError> {
+    let family = parse_family(&a.family)?;
+    if let Some(path) = &a.series {
+        super::output::check_writable(path, "--series")?;
+    }
+    let sampling = match a.series_dt {
+        None => Sampling::Steps,
+        Some(dt) if dt > 0.0 => Sampling::Spacing(dt),
+        Some(dt) => {
+            return Err(UsageError(format!(
+                "--series-dt must be a positive number of s, got {dt}"
+            ))
+            .into());
+        }
+    };
+    let mut s = setup(family, &a.touchdown, &a.model, &a.tol, &a.params)?;
+    s.options.series = a.series.as_ref().map(|_| sampling);
+    let mut ws = Workspace::new();
+    let gait = s.gait(&mut ws)?;
+    if let Some(path) = &a.series {
+        write_atomic(path, series_csv(&gait).as_bytes())
+            .map_err(|e| UsageError(format!("--series {}: {e}", path.display())))?;
+    }
+    if a.json {
+        println!("{}", gait_json(&gait, s.theta0_source, &s.model));
+    } else {
+        print!("{}", gait_table(&gait, s.theta0_source, &s.model));
+    }
+    Ok(())
+}

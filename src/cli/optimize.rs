@@ -1,0 +1,216 @@
+//! `pmb optimize`: the design parameters of a family that minimise its maximum leg force or
+//! its cost of transport at one touch-down.
+
+use clap::Args;
+use serde_json::{Value, json};
+
+use super::args::{ModelArgs, TolArgs, TouchDownArgs};
+use super::gait::{parse_family, setup};
+use super::output::{gait_table, gait_value};
+use super::{CliError, Failure, UsageError};
+use pmb::studies::optimize::{
+    FreeParam, Objective, OptimizeSettings, OptimizeStudyError, optimize_named,
+};
+use pmb::studies::range::parse_bracket;
+use pmb_core::stance::Workspace;
+
+#[derive(Args, Debug)]
+pub struct OptimizeArgs {
+    /// Family with free design parameters (free-sextic among the built-in ones).
+    #[arg(long, value_name = "NAME")]
+    pub family: String,
+    #[command(flatten)]
+    pub touchdown: TouchDownArgs,
+    /// A parameter to optimise over a bracket, NAME=LO:HI, or one held fixed, NAME=VALUE
+    /// (repeatable; at least one bracket).
+    #[arg(long = "param", value_name = "NAME=LO:HI", allow_hyphen_values = true)]
+    pub params: Vec<String>,
+    /// What to minimise: max-force or cot.
+    #[arg(long, value_name = "max-force|cot")]
+    pub minimize: String,
+    /// Grid points per parameter scanned before the local refinement (default 41 for one
+    /// parameter, 9 per axis for several).
+    #[arg(long, value_name = "N")]
+    pub grid: Option<usize>,
+    #[command(flatten)]
+    pub model: ModelArgs,
+    #[command(flatten)]
+    pub tol: TolArgs,
+    /// Print one JSON object instead of the readable summary.
+    #[arg(long)]
+    pub json: bool,
+}
+
+impl From<OptimizeStudyError> for CliError {
+    fn from(e: OptimizeStudyError) -> Self {
+        match e {
+            OptimizeStudyError::Setup(m) => CliError::Usage(UsageError(m)),
+            OptimizeStudyError::Gait(g) => g.into(),
+            other => CliError::Failure(Failure {
+                kind: other.kind().to_string(),
+                message: other.to_string(),
+                t_s: None,
+            }),
+        }
+    }
+}
+
+pub fn run(a: OptimizeArgs) -> Result<(), CliError> {
+    let family = parse_family(&a.family)?;
+    let objective = Objective::parse(&a.minimize).ok_or_else(|| {
+        UsageError(format!(
+            "--minimize: `{}` is not an objective (use max-force or cot)",
+            a.minimize
+        ))
+    })?;
+    let (names, _) = family.params();
+    let mut fixed = Vec::new();
+    let mut free = Vec::new();
+    for item in &a.params {
+        let Some((name, value)) = item.split_once('=') else {
+            return Err(UsageError(format!(
+                "--param takes NAME=LO:HI (or NAME=VALUE to hold it fixed), got `{item}`"
+            ))
+            .into());
+        };
+        let name = name.trim();
+        if !value.contains(':') {
+            fixed.push(item.clone());
+            continue;
+        }
+        let Some(index) = names.iter().position(|n| *n == name) else {
+            return Err(UsageError(if names.is_empty() {
+                format!(
+                    "--param {name}: family {} has no free parameters to optimise",
+                    family.as_str()
+                )
+            } else {
+                format!(
+                    "--param {name}: family {} has no parameter `{name}` (it has: {})",
+                    family.as_str(),
+                    names.join(", ")
+                )
+            })
+            .into());
+        };
+        let bracket =
+            parse_bracket(value).map_err(|e| UsageError(format!("--param {name} {e}")))?;
+        if free.iter().any(|p: &FreeParam| p.index == index) {
+            return Err(UsageError(format!("--param {name}: given twice")).into());
+        }
+        free.push(FreeParam { index, bracket });
+    }
+    if free.is_empty() {
+        return Err(UsageError(if names.is_empty() {
+            format!(
+                "--param: family {} has no free parameters to optimise",
+                family.as_str()
+            )
+        } else {
+            format!(
+                "--param: give at least one NAME=LO:HI to optimise (family {} has: {})",
+                family.as_str(),
+                names.join(", ")
+            )
+        })
+        .into());
+    }
+    let s = setup(family, &a.touchdown, &a.model, &a.tol, &fixed)?;
+    let mut settings = OptimizeSettings::for_params(free.len());
+    if let Some(g) = a.grid {
+        if g < 2 {
+            return Err(UsageError(format!("--grid must be at least 2, got {g}")).into());
+        }
+        settings.grid = g;
+    }
+    let mut ws = Workspace::new();
+    let opt = optimize_named(
+        family,
+        &s.touchdown,
+        &s.model,
+        &s.options,
+        &s.params,
+        &free,
+        objective,
+        &settings,
+        &mut ws,
+    )?;
+    let g = &opt.gait;
+    let brackets: serde_json::Map<String, Value> = free
+        .iter()
+        .map(|p| {
+            (
+                names[p.index].to_string(),
+                json!([p.bracket.lo, p.bracket.hi]),
+            )
+        })
+        .collect();
+    let at_bound: serde_json::Map<String, Value> = free
+        .iter()
+        .zip(&opt.at_bound)
+        .map(|(p, b)| (names[p.index].to_string(), json!(b)))
+        .collect();
+    if a.json {
+        let mut v = json!({
+            "family": family.as_str(),
+            "objective": objective.as_str(),
+            "max_force_n": super::output::num(g.max_force_n),
+            "cot": super::output::num(g.cot),
+            "bracket": brackets,
+            "at_bound": at_bound,
+            "method": opt.method,
+            "xtol": settings.xtol,
+            "grid": settings.grid,
+            "evaluations": opt.evaluations,
+            "infeasible_grid_points": opt.infeasible_grid_points,
+            "gait": gait_value(g, s.theta0_source, &s.model),
+        });
+        if let [p] = free.as_slice() {
+            v["param"] = json!(names[p.index]);
+            v["value"] = super::output::num(opt.params[p.index]);
+        } else {
+            let params: serde_json::Map<String, Value> = free
+                .iter()
+                .map(|p| {
+                    (
+                        names[p.index].to_string(),
+                        super::output::num(opt.params[p.index]),
+                    )
+                })
+                .collect();
+            v["params"] = Value::Object(params);
+        }
+        println!("{v}");
+        return Ok(());
+    }
+    let mut out = format!(
+        "optimize {}: minimise {} ({}, xtol {:e}, {} grid points per parameter, {} gaits)\n",
+        family.as_str(),
+        objective.as_str(),
+        opt.method,
+        settings.xtol,
+        settings.grid,
+        opt.evaluations
+    );
+    for (p, b) in free.iter().zip(&opt.at_bound) {
+        out.push_str(&format!(
+            "  {} = {:.6} in [{}, {}]{}\n",
+            names[p.index],
+            opt.params[p.index],
+            p.bracket.lo,
+            p.bracket.hi,
+            if *b {
+                " (at a bound of the bracket)"
+            } else {
+                ""
+            }
+        ));
+    }
+    out.push_str(&format!(
+        "  max force {:.3} N, COT {:.5}\n\n",
+        g.max_force_n, g.cot
+    ));
+    out.push_str(&gait_table(g, s.theta0_source, &s.model));
+    print!("{out}");
+    Ok(())
+}

@@ -1,0 +1,179 @@
+//! What reaches the user: JSON objects, readable tables with units, CSV files written
+//! atomically (temporary file, then rename) so an interrupted run leaves no half file.
+
+use serde_json::{Value, json};
+use std::io::Write;
+use std::path::Path;
+
+use super::gait::Theta0Source;
+use super::{Failure, UsageError};
+use pmb_core::Model;
+use pmb_core::gait::Gait;
+
+/// A JSON number, or `null` for a value that is not finite (never NaN in output).
+pub fn num(v: f64) -> Value {
+    if v.is_finite() { json!(v) } else { Value::Null }
+}
+
+fn named(pairs: &[(String, f64)]) -> Value {
+    Value::Object(pairs.iter().map(|(k, v)| (k.clone(), num(*v))).collect())
+}
+
+/// The gait object of the CLI contract (README "Command line").
+pub fn gait_value(g: &Gait, source: Theta0Source, model: &Model) -> Value {
+    let td = &g.touchdown;
+    json!({
+        "family": g.family,
+        "theta0_deg": num(td.theta0.to_degrees()),
+        "theta0_source": source.as_str(),
+        "vx0_mps": num(td.vx0),
+        "vy0_mps": num(td.vy0),
+        "speed_mps": num(td.speed()),
+        "beta0_deg": num(td.beta0().to_degrees()),
+        "start_force_n": num(g.start_force_n),
+        "mid_force_n": num(g.mid_force_n),
+        "max_force_n": num(g.max_force_n),
+        "stance_time_s": num(g.stance_time_s),
+        "cot": num(g.cot),
+        "work_j": num(g.work_j),
+        "step_length_m": num(g.step_length_m),
+        "flight_time_s": num(g.flight_time_s),
+        "average_speed_mps": num(g.average_speed_mps),
+        "humps": g.humps,
+        "profile": g.profile.as_str(),
+        "peak_power_w": num(g.peak_power_w),
+        "max_friction_ratio": num(g.max_friction_ratio),
+        "verification_error_m": g.verification_error_m.map_or(Value::Null, num),
+        "periodic": g.periodic,
+        "rtol": num(g.rtol),
+        "coefficients": named(&g.coefficients),
+        "params": named(&g.params),
+        "model": {
+            "mass_kg": num(model.mass),
+            "leg_length_m": num(model.leg_length),
+            "stiffness_n_per_m": num(model.stiffness),
+            "gravity_mps2": num(model.gravity),
+        },
+    })
+}
+
+pub fn gait_json(g: &Gait, source: Theta0Source, model: &Model) -> String {
+    gait_value(g, source, model).to_string()
+}
+
+/// `{"error": {"kind", "message", "t_s"}}`, printed on stdout with `--json`.
+pub fn failure_json(f: &Failure) -> String {
+    json!({"error": {"kind": f.kind, "message": f.message, "t_s": f.t_s.map_or(Value::Null, num)}})
+        .to_string()
+}
+
+/// The readable form of one gait, with units and the tolerance that produced it.
+pub fn gait_table(g: &Gait, source: Theta0Source, model: &Model) -> String {
+    let td = &g.touchdown;
+    let mut s = String::new();
+    let mut row = |label: &str, value: String| s.push_str(&format!("  {label:<28} {value}\n"));
+    row("family", g.family.clone());
+    row(
+        "attack angle theta0",
+        format!("{:.4} deg ({})", td.theta0.to_degrees(), source.as_str()),
+    );
+    row(
+        "touch-down velocity",
+        format!(
+            "vx0 {:.4} m/s, vy0 {:.4} m/s (speed {:.4} m/s, {:.4} deg below horizontal)",
+            td.vx0,
+            td.vy0,
+            td.speed(),
+            td.beta0().to_degrees()
+        ),
+    );
+    for (k, v) in g.coefficients.iter().chain(&g.params) {
+        row(&format!("coefficient {k}"), format!("{v:.9e}"));
+    }
+    row("start force", format!("{:.2} N", g.start_force_n));
+    row("mid-stance force", format!("{:.2} N", g.mid_force_n));
+    row("max force", format!("{:.2} N", g.max_force_n));
+    row(
+        "force profile",
+        format!("{} ({} hump(s))", g.profile.as_str(), g.humps),
+    );
+    row("stance time", format!("{:.5} s", g.stance_time_s));
+    row("flight time", format!("{:.5} s", g.flight_time_s));
+    row("step length", format!("{:.5} m", g.step_length_m));
+    row("average speed", format!("{:.4} m/s", g.average_speed_mps));
+    row("work |F rd| over stance", format!("{:.4} J", g.work_j));
+    row("cost of transport", format!("{:.5}", g.cot));
+    row("peak leg power", format!("{:.1} W", g.peak_power_w));
+    row(
+        "max friction ratio |Fx/Fy|",
+        format!("{:.4}", g.max_friction_ratio),
+    );
+    row(
+        "verification error",
+        match g.verification_error_m {
+            Some(e) => format!("{e:.3e} m (max COM distance, forward vs planned)"),
+            None => "n/a (SLIP is forward dynamics already)".into(),
+        },
+    );
+    row("periodic", g.periodic.to_string());
+    row(
+        "model",
+        format!(
+            "m {} kg, r0 {} m, K {} N/m, g {} m/s^2",
+            model.mass, model.leg_length, model.stiffness, model.gravity
+        ),
+    );
+    row(
+        "integration tolerance",
+        format!("rtol = atol = {:e}", g.rtol),
+    );
+    s
+}
+
+/// The stance time series as CSV (SI units in the header).
+pub fn series_csv(g: &Gait) -> String {
+    let mut s = String::from("t_s,x_m,y_m,xd_mps,yd_mps,force_n,fx_n,fy_n,power_w\n");
+    for r in g.series.iter().flatten() {
+        s.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{}\n",
+            r.t, r.x, r.y, r.xd, r.yd, r.force, r.fx, r.fy, r.power
+        ));
+    }
+    s
+}
+
+/// Refuses, before any work, an output path whose folder does not exist or is not writable.
+pub fn check_writable(path: &Path, flag: &str) -> Result<(), UsageError> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let probe = dir.join(format!(".pmb-write-probe-{}", std::process::id()));
+    match std::fs::File::create(&probe) {
+        Ok(_) => {
+            let _ = std::fs::remove_file(&probe);
+            Ok(())
+        }
+        Err(e) => Err(UsageError(format!(
+            "{flag} {}: cannot write there ({e})",
+            path.display()
+        ))),
+    }
+}
+
+/// Writes `bytes` to a temporary file beside `path`, then renames it into place.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".into());
+    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+    {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+    }
+    std::fs::rename(&tmp, path).inspect_err(|_| {
+        let _ = std::fs::remove_file(&tmp);
+    })
+}

@@ -1,0 +1,41 @@
+//! `pmb report --out DIR`: the main job (README's first command).
+
+use clap::Args;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use super::{CliError, Failure, UsageError};
+
+#[derive(Args, Debug)]
+pub struct ReportArgs {
+    /// Folder for report.md, report.html and the SVG figures (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+pub fn run(a: ReportArgs) -> Result<(), CliError> {
+    std::fs::create_dir_all(&a.out).map_err(|e| {
+        UsageError(format!(
+            "--out {}: cannot create the folder ({e})",
+            a.out.display()
+        ))
+    })?;
+    super::output::check_writable(&a.out.join("report.md"), "--out")?;
+    let start = Instant::now();
+    let mut progress = |stage: &str| {
+        eprintln!("[{:>6.2} s] {stage}", start.elapsed().as_secs_f64());
+    };
+    let files = pmb::report::write_report(&a.out, &mut progress).map_err(|e| Failure {
+        kind: "report-failed".into(),
+        message: e.to_string(),
+        t_s: None,
+    })?;
+    eprintln!(
+        "[{:>6.2} s] wrote {}, {} and {} figures",
+        start.elapsed().as_secs_f64(),
+        files.markdown.display(),
+        files.html.display(),
+        files.figures.len()
+    );
+    Ok(())
+}

@@ -1,0 +1,234 @@
+//! `pmb sweep`: a family over a grid of attack and velocity angles at one speed
+//! (model.md "Other studies the paper makes").
+
+use clap::Args;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+use super::args::{ModelArgs, TolArgs, family_params, finite};
+use super::gait::parse_family;
+use super::output::{check_writable, write_atomic};
+use super::{CliError, UsageError};
+use pmb::catalog::FamilyName;
+use pmb::studies::range::parse_grid;
+use pmb::studies::sweep::{self, PAPER_SPEED_MPS, SweepOptimum, SweepSpec, run_sweep};
+use pmb_core::gait::GaitOptions;
+
+#[derive(Args, Debug)]
+pub struct SweepArgs {
+    /// Family: circle, quadratic, quartic, sextic, tuned-quartic, free-sextic (not slip).
+    #[arg(long, value_name = "NAME")]
+    pub family: String,
+    /// Attack angles from the vertical, deg, as A:B:STEP (both ends included).
+    #[arg(long, value_name = "A:B:STEP", allow_hyphen_values = true)]
+    pub theta0_deg: String,
+    /// Velocity angles below the horizontal, deg, as A:B:STEP (both ends included).
+    #[arg(long, value_name = "A:B:STEP", allow_hyphen_values = true)]
+    pub beta0_deg: String,
+    /// Touch-down speed, m/s (the paper's sweep runs at 3).
+    #[arg(long, value_name = "V", default_value_t = PAPER_SPEED_MPS, value_parser = finite, allow_negative_numbers = true)]
+    pub speed: f64,
+    /// A free design parameter of the family, NAME=VALUE (repeatable).
+    #[arg(long = "param", value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    pub params: Vec<String>,
+    #[command(flatten)]
+    pub model: ModelArgs,
+    #[command(flatten)]
+    pub tol: TolArgs,
+    /// Output folder (created if missing): sweep.csv, summary.json and the figures.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Do not draw the COT and max-force maps.
+    #[arg(long)]
+    pub no_figures: bool,
+    /// Replay every cell through the forward dynamics (doubles the cost; off by default).
+    #[arg(long)]
+    pub verify: bool,
+    /// Print summary.json on stdout instead of the readable summary.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Creates `dir` if needed and proves it writable, before any work.
+fn prepare_out(dir: &Path) -> Result<(), UsageError> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(UsageError(format!(
+            "--out {}: exists and is not a folder",
+            dir.display()
+        )));
+    }
+    std::fs::create_dir_all(dir).map_err(|e| {
+        UsageError(format!(
+            "--out {}: cannot create the folder ({e})",
+            dir.display()
+        ))
+    })?;
+    check_writable(&dir.join("sweep.csv"), "--out")
+}
+
+fn optimum_line(label: &str, o: &Option<SweepOptimum>) -> String {
+    match o {
+        None => format!("  {label:<14} none (no feasible cell)\n"),
+        Some(o) => format!(
+            "  {label:<14} theta0 {:>7.3} deg, beta0 {:>7.3} deg: COT {:.5}, max force {:.2} N, NI {:.4}{}{}\n",
+            o.theta0_deg,
+            o.beta0_deg,
+            o.cot,
+            o.max_force_n,
+            o.ni,
+            if o.on_boundary {
+                " [on the grid's edge]"
+            } else {
+                ""
+            },
+            if o.next_to_infeasible {
+                " [next to an infeasible cell]"
+            } else {
+                ""
+            },
+        ),
+    }
+}
+
+pub fn run(a: SweepArgs) -> Result<(), CliError> {
+    let family = parse_family(&a.family)?;
+    if family == FamilyName::Slip {
+        return Err(UsageError(
+            "--family slip: SLIP has no free attack angle (its gait is periodic at one angle only); sweep a PMB family".into(),
+        )
+        .into());
+    }
+    let theta = parse_grid(&a.theta0_deg).map_err(|e| UsageError(format!("--theta0-deg {e}")))?;
+    let beta = parse_grid(&a.beta0_deg).map_err(|e| UsageError(format!("--beta0-deg {e}")))?;
+    if !(theta.start > 0.0 && theta.value(theta.len() - 1) < 90.0) {
+        return Err(UsageError(format!(
+            "--theta0-deg {theta}: attack angles must lie strictly between 0 and 90 deg"
+        ))
+        .into());
+    }
+    if !(beta.start >= 0.0 && beta.value(beta.len() - 1) < 90.0) {
+        return Err(UsageError(format!(
+            "--beta0-deg {beta}: velocity angles must lie in [0, 90) deg below the horizontal"
+        ))
+        .into());
+    }
+    if a.speed <= 0.0 {
+        return Err(UsageError(format!(
+            "--speed must be a positive number of m/s, got {}",
+            a.speed
+        ))
+        .into());
+    }
+    let model = a.model.model()?;
+    let rtol = a.tol.rtol()?;
+    let (names, defaults) = family.params();
+    let params = family_params(family.as_str(), names, defaults, &a.params)?;
+    prepare_out(&a.out)?;
+
+    let spec = SweepSpec {
+        family,
+        params,
+        speed_mps: a.speed,
+        theta0_deg: theta,
+        beta0_deg: beta,
+        model,
+        options: GaitOptions {
+            verify: a.verify,
+            ..GaitOptions::new(rtol)
+        },
+    };
+    let n = (theta.len() * beta.len()) as u64;
+    let bar = if std::io::stderr().is_terminal() {
+        let bar = indicatif::ProgressBar::new(n);
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "{prefix} [{bar:40}] {pos}/{len} cells, {elapsed} elapsed, eta {eta}",
+        ) {
+            bar.set_style(style.progress_chars("=> "));
+        }
+        bar.set_prefix(format!("sweep {}", family.as_str()));
+        bar
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let result = run_sweep(&spec, &|| bar.inc(1)).map_err(|e| UsageError(e.to_string()))?;
+    bar.finish_and_clear();
+
+    let write = |name: &str, bytes: &[u8]| -> Result<PathBuf, CliError> {
+        let path = a.out.join(name);
+        write_atomic(&path, bytes).map_err(|e| {
+            CliError::Failure(super::Failure {
+                kind: "io-error".into(),
+                message: format!("cannot write {}: {e}", path.display()),
+                t_s: None,
+            })
+        })?;
+        Ok(path)
+    };
+    let mut written = vec![write("sweep.csv", result.csv().as_bytes())?];
+    let summary = result.summary_value();
+    written.push(write(
+        "summary.json",
+        format!(
+            "{}\n",
+            serde_json::to_string_pretty(&summary).unwrap_or_default()
+        )
+        .as_bytes(),
+    )?);
+    if !a.no_figures {
+        // todo(lead): figures — `write_figures` is to draw DIR/cot.svg and DIR/max_force.svg.
+        let figs = sweep::write_figures(&result, &a.out).map_err(|e| {
+            CliError::Failure(super::Failure {
+                kind: "io-error".into(),
+                message: format!("cannot write the figures in {}: {e}", a.out.display()),
+                t_s: None,
+            })
+        })?;
+        written.extend(figs);
+    }
+
+    if a.json {
+        println!("{summary}");
+        return Ok(());
+    }
+    let s = result.summary();
+    let mut out = format!(
+        "sweep {}: {} x {} cells (theta0 {} deg, beta0 {} deg), V = {} m/s, rtol {:e}, {}\n",
+        family.as_str(),
+        result.theta0_deg.len(),
+        result.beta0_deg.len(),
+        theta,
+        beta,
+        a.speed,
+        rtol,
+        if a.verify {
+            "verified against forward dynamics"
+        } else {
+            "not verified (pass --verify)"
+        }
+    );
+    let reasons: Vec<String> = s
+        .infeasible
+        .iter()
+        .map(|(k, v)| format!("{k} {v}"))
+        .collect();
+    out.push_str(&format!(
+        "  feasible {}, infeasible {}{}\n",
+        s.feasible,
+        result.cells.len() - s.feasible,
+        if reasons.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", reasons.join(", "))
+        }
+    ));
+    out.push_str(&optimum_line("min COT", &s.min_cot));
+    out.push_str(&optimum_line("min max force", &s.min_max_force));
+    out.push_str(&optimum_line("min NI", &s.min_ni));
+    out.push_str(&format!("  NI = {}\n", sweep::NI_DEFINITION));
+    for p in &written {
+        out.push_str(&format!("  wrote {}\n", p.display()));
+    }
+    out.push_str(&format!("  wall time {:.2} s\n", result.wall_time_s));
+    print!("{out}");
+    Ok(())
+}

@@ -1,0 +1,41 @@
+//! model.md "What the paper reports (Table 1)": the published numbers we compare against.
+
+use crate::catalog::FamilyName;
+
+/// One published row. `mid_force_n` is the free sextic's maximum force (model.md says so).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PaperRow {
+    pub family: FamilyName,
+    pub start_force_n: f64,
+    pub mid_force_n: f64,
+    pub stance_time_s: f64,
+    pub cot: f64,
+}
+
+const fn row(family: FamilyName, start: f64, mid: f64, t: f64, cot: f64) -> PaperRow {
+    PaperRow {
+        family,
+        start_force_n: start,
+        mid_force_n: mid,
+        stance_time_s: t,
+        cot,
+    }
+}
+
+/// Table 1 at touch-down 3 / -0.5 m/s with the SLIP periodic attack angle.
+pub const TABLE1: [PaperRow; 7] = [
+    row(FamilyName::Circle, 1038.0, 872.2, 0.2054, 0.2463),
+    row(FamilyName::Quadratic, 1024.0, 876.0, 0.2053, 0.2463),
+    row(FamilyName::Quartic, 1737.0, 607.1, 0.2085, 0.2440),
+    row(FamilyName::Sextic, 2445.0, 607.1, 0.2098, 0.2432),
+    row(FamilyName::TunedQuartic, 0.0, 1295.0, 0.2007, 0.2454),
+    row(FamilyName::FreeSextic, 0.0, 1092.4, 0.2024, 0.2459),
+    row(FamilyName::Slip, 0.0, 1463.0, 0.1999, 0.2422),
+];
+
+impl PaperRow {
+    /// Whether the paper's second force column is the maximum rather than the mid-stance value.
+    pub fn force_is_max(&self) -> bool {
+        self.family == FamilyName::FreeSextic
+    }
+}
