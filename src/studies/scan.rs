@@ -1,0 +1,237 @@
+//! One design parameter over a grid (model.md "Other studies the paper makes": the free
+//! sextic over `a` in [-30, 10], single-hump force profiles for larger `a`, double-hump below
+//! a threshold), and the threshold itself located by root finding rather than read off the
+//! grid.
+//!
+//! The root function is `d2F/dt2` at mid-stance, from the family's generated second partials
+//! (`DynamicsPartials::force_accel`) at the located mid-stance state. A symmetric stance has
+//! `dF/dt = 0` there; the mid-stance is the single hump's top where `d2F/dt2 < 0` and the dip
+//! between two humps where `d2F/dt2 > 0`, so the profile turns from single- to double-hump
+//! where `d2F/dt2` changes sign. Brent's method (`pmb_core::optimize::try_brent_root`) refines
+//! every sign change between neighbouring feasible grid points.
+//!
+//! The hump counter (model.md "Events and metrics: the traps") counts a hump only where it
+//! stands more than `1e-6 m g` above the dip between it and its neighbour, so just past the
+//! root, where the dip is shallower than that, the count still says single-hump: the counted
+//! flip lies a little beyond the located threshold, on the double-hump side.
+
+use super::range::Grid;
+use super::sweep::CellFailure;
+use super::{StepMetrics, named_step_metrics, with_family};
+use crate::catalog::FamilyName;
+use pmb_core::gait::{GaitError, GaitOptions};
+use pmb_core::optimize::{TryOptimizeError, try_brent_root};
+use pmb_core::stance::{Workspace, plan_stance};
+use pmb_core::{Family, Model, TouchDown};
+
+/// Tolerance of the threshold in the parameter.
+pub const THRESHOLD_XTOL: f64 = 1e-9;
+/// The method as reported.
+pub const THRESHOLD_METHOD: &str = "Brent root of d2F/dt2 at mid-stance (generated second partials at the located mid-stance state)";
+
+/// One grid point of a scan.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ScanRow {
+    pub value: f64,
+    pub outcome: Result<StepMetrics, CellFailure>,
+    /// `d2F/dt2` at mid-stance, N/s^2 (`None` where the stance is infeasible).
+    pub mid_force_accel: Option<f64>,
+}
+
+/// Where the profile turns between single and double hump.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HumpThreshold {
+    pub value: f64,
+    /// The neighbouring grid points that bracket it.
+    pub bracket: (f64, f64),
+    /// Whether the double-hump side is below the threshold (the free sextic's case).
+    pub double_below: bool,
+    pub evaluations: usize,
+}
+
+/// A scan and its transitions.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScanResult {
+    pub family: FamilyName,
+    pub param_index: usize,
+    pub param_name: &'static str,
+    /// The family's parameters as given (the scanned one replaced by the grid's values).
+    pub params: Vec<f64>,
+    pub grid: Grid,
+    pub rows: Vec<ScanRow>,
+    /// Every located sign change of `d2F/dt2` at mid-stance, in grid order.
+    pub transitions: Vec<HumpThreshold>,
+    /// Why no transition was found, when there is none.
+    pub no_transition_reason: Option<String>,
+}
+
+impl ScanResult {
+    /// The first transition (the paper's threshold for the free sextic).
+    pub fn threshold(&self) -> Option<&HumpThreshold> {
+        self.transitions.first()
+    }
+}
+
+/// Why a scan could not run.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ScanError {
+    #[error("family {family} has no parameter `{name}` ({})", if names.is_empty() { "it has none".to_string() } else { format!("it has: {}", names.join(", ")) })]
+    UnknownParam {
+        family: &'static str,
+        name: String,
+        names: Vec<&'static str>,
+    },
+    #[error("family {family} takes {expected} parameter value(s), got {got}")]
+    ParamCount {
+        family: &'static str,
+        expected: usize,
+        got: usize,
+    },
+    #[error("locating the threshold failed: {0}")]
+    Root(String),
+}
+
+/// `d2F/dt2` at mid-stance for the family `F` at these parameters, N/s^2.
+pub fn mid_force_accel<F: Family>(
+    td: &TouchDown,
+    model: &Model,
+    params: &[f64],
+    opts: &GaitOptions,
+    ws: &mut Workspace,
+) -> Result<f64, GaitError> {
+    let fam = F::fit(td, model, params)?;
+    let stance = plan_stance(&fam, td, model, &opts.stance, ws)?;
+    // The stance state is `[x, xd, W, Ws, Jy, Jx]` (pmb_core::stance).
+    let s = stance.mid_state();
+    let (x, xd) = (s[0], s[1]);
+    Ok(fam.dynamics_partials(x, xd, model).force_accel(xd))
+}
+
+/// [`mid_force_accel`] for a built-in family (SLIP: `invalid-input`).
+pub fn named_mid_force_accel(
+    family: FamilyName,
+    td: &TouchDown,
+    model: &Model,
+    params: &[f64],
+    opts: &GaitOptions,
+    ws: &mut Workspace,
+) -> Result<f64, GaitError> {
+    with_family!(family, F => mid_force_accel::<F>(td, model, params, opts, ws),
+    slip => Err(GaitError::Stance(pmb_core::stance::StanceError::InvalidInput {
+        what: "family (slip has no path to differentiate)",
+        value: 0.0,
+    })))
+}
+
+/// Scans parameter `name` of `family` over `grid` (the other parameters as in `params`, the
+/// family's whole vector) and locates every single/double-hump transition.
+#[allow(clippy::too_many_arguments)]
+pub fn scan_param(
+    family: FamilyName,
+    td: &TouchDown,
+    model: &Model,
+    opts: &GaitOptions,
+    params: &[f64],
+    name: &str,
+    grid: &Grid,
+    ws: &mut Workspace,
+) -> Result<ScanResult, ScanError> {
+    let (names, _) = family.params();
+    let Some(index) = names.iter().position(|n| *n == name) else {
+        return Err(ScanError::UnknownParam {
+            family: family.as_str(),
+            name: name.to_string(),
+            names: names.to_vec(),
+        });
+    };
+    if params.len() != names.len() {
+        return Err(ScanError::ParamCount {
+            family: family.as_str(),
+            expected: names.len(),
+            got: params.len(),
+        });
+    }
+    let mut p = params.to_vec();
+    let mut rows = Vec::with_capacity(grid.len());
+    for value in grid.values() {
+        p[index] = value;
+        let outcome =
+            named_step_metrics(family, td, model, &p, opts, ws).map_err(|e| CellFailure::from(&e));
+        let mid_force_accel = match outcome {
+            Ok(_) => named_mid_force_accel(family, td, model, &p, opts, ws)
+                .ok()
+                .filter(|v| v.is_finite()),
+            Err(_) => None,
+        };
+        rows.push(ScanRow {
+            value,
+            outcome,
+            mid_force_accel,
+        });
+    }
+    let mut transitions = Vec::new();
+    for w in rows.windows(2) {
+        let (Some(ga), Some(gb)) = (w[0].mid_force_accel, w[1].mid_force_accel) else {
+            continue;
+        };
+        if (ga > 0.0) == (gb > 0.0) {
+            continue;
+        }
+        let mut evaluations = 0;
+        let root = try_brent_root(
+            |v| {
+                evaluations += 1;
+                p[index] = v;
+                named_mid_force_accel(family, td, model, &p, opts, ws)
+            },
+            w[0].value,
+            w[1].value,
+            THRESHOLD_XTOL,
+        )
+        .map_err(|e| match e {
+            TryOptimizeError::Optimize(e) => ScanError::Root(e.to_string()),
+            TryOptimizeError::Objective { x, source } => {
+                ScanError::Root(format!("at {name} = {x}: {source}"))
+            }
+        })?;
+        transitions.push(HumpThreshold {
+            value: root.x,
+            bracket: (w[0].value, w[1].value),
+            double_below: ga > 0.0,
+            evaluations,
+        });
+    }
+    let no_transition_reason = transitions.is_empty().then(|| {
+        let feasible: Vec<&ScanRow> = rows
+            .iter()
+            .filter(|r| r.mid_force_accel.is_some())
+            .collect();
+        match feasible.as_slice() {
+            [] => "no feasible gait on the grid".to_string(),
+            [_] => "only one feasible grid point".to_string(),
+            f => format!(
+                "d2F/dt2 at mid-stance keeps its sign ({}) between neighbouring feasible grid points: the profile stays {} over {} = {}..{}",
+                if f[0].mid_force_accel.unwrap_or(0.0) > 0.0 { "positive" } else { "negative" },
+                if f[0].mid_force_accel.unwrap_or(0.0) > 0.0 {
+                    "with a dip at mid-stance (double-hump or end-peaked)"
+                } else {
+                    "peaked at mid-stance (single-hump)"
+                },
+                name,
+                f[0].value,
+                f[f.len() - 1].value
+            ),
+        }
+    });
+    p[index] = params[index];
+    Ok(ScanResult {
+        family,
+        param_index: index,
+        param_name: names[index],
+        params: p,
+        grid: *grid,
+        rows,
+        transitions,
+        no_transition_reason,
+    })
+}

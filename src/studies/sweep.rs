@@ -1,0 +1,477 @@
+//! A family swept over a grid of attack angles `theta0` and velocity angles `beta0` at one
+//! touch-down speed (model.md "Other studies the paper makes": the tuned quartic at
+//! `V = 3 m/s`, both angles 1..34 deg, with COT and max-force maps and the trade-off index
+//! `NI = COT / 0.2454 + Fmax / 1295` minimised over the grid).
+//!
+//! The grid runs in parallel (rayon, one [`Workspace`] per worker through `map_init`); a cell
+//! keeps [`StepMetrics`] or the failure's kind from the fixed vocabulary of
+//! [`GaitError::kind`], so an infeasible cell is a result, never a stop.
+
+use std::collections::BTreeMap;
+use std::io;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use rayon::prelude::*;
+use serde_json::{Value, json};
+
+use super::range::Grid;
+use super::{StepMetrics, csv_num, named_step_metrics, num};
+use crate::catalog::FamilyName;
+use pmb_core::Model;
+use pmb_core::TouchDown;
+use pmb_core::gait::{GaitError, GaitOptions};
+use pmb_core::stance::Workspace;
+
+/// NI's COT normaliser: the tuned quartic's COT in the paper's Table 1.
+pub const NI_COT_REF: f64 = 0.2454;
+/// NI's force normaliser, N: the tuned quartic's (maximum = mid-stance) force in Table 1.
+pub const NI_FORCE_REF_N: f64 = 1295.0;
+/// NI as written into `summary.json`.
+pub const NI_DEFINITION: &str = "COT/0.2454 + max_force_n/1295";
+/// The touch-down speed of the paper's sweep, m/s.
+pub const PAPER_SPEED_MPS: f64 = 3.0;
+
+/// The trade-off index `NI = COT / 0.2454 + Fmax / 1295` (model.md).
+pub fn ni(cot: f64, max_force_n: f64) -> f64 {
+    cot / NI_COT_REF + max_force_n / NI_FORCE_REF_N
+}
+
+/// What to sweep.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepSpec {
+    /// A PMB family (SLIP has no free attack angle: its gait is periodic at one angle only).
+    pub family: FamilyName,
+    /// The family's design parameters (its defaults when empty is not allowed: give them all).
+    pub params: Vec<f64>,
+    /// Touch-down speed `V`, m/s.
+    pub speed_mps: f64,
+    /// Attack angles, deg, each in (0, 90).
+    pub theta0_deg: Grid,
+    /// Velocity angles below the horizontal, deg, each in [0, 90).
+    pub beta0_deg: Grid,
+    pub model: Model,
+    /// `verify` is usually false for sweeps (forward dynamics doubles the cost).
+    pub options: GaitOptions,
+}
+
+impl SweepSpec {
+    /// The paper's sweep of `family` at tolerance `rtol`: `V = 3 m/s`, both angles 1..34 deg
+    /// in 1 deg steps, the paper's model, no verification.
+    pub fn paper(family: FamilyName, rtol: f64) -> SweepSpec {
+        let grid = Grid::new(1.0, 34.0, 1.0).expect("a valid grid");
+        SweepSpec {
+            family,
+            params: family.params().1.to_vec(),
+            speed_mps: PAPER_SPEED_MPS,
+            theta0_deg: grid,
+            beta0_deg: grid,
+            model: Model::PAPER,
+            options: GaitOptions {
+                verify: false,
+                ..GaitOptions::new(rtol)
+            },
+        }
+    }
+}
+
+/// Why a sweep could not start (checked before any cell runs).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SweepError {
+    #[error(
+        "family slip cannot be swept over the attack angle: its gait is periodic at one angle only (the SLIP fixed point); sweep a PMB family"
+    )]
+    Slip,
+    #[error("family {family} takes {expected} parameter value(s), got {got}")]
+    ParamCount {
+        family: &'static str,
+        expected: usize,
+        got: usize,
+    },
+    #[error("touch-down speed must be a positive finite number of m/s, got {0}")]
+    Speed(f64),
+    #[error("attack angles must lie strictly between 0 and 90 deg, the grid {0} does not")]
+    Theta0(Grid),
+    #[error("velocity angles must lie in [0, 90) deg below the horizontal, the grid {0} does not")]
+    Beta0(Grid),
+}
+
+/// A cell that produced no gait: the reason in the fixed vocabulary of [`GaitError::kind`]
+/// and the stance time at which it happened.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CellFailure {
+    pub kind: &'static str,
+    pub t_s: Option<f64>,
+}
+
+impl From<&GaitError> for CellFailure {
+    fn from(e: &GaitError) -> Self {
+        CellFailure {
+            kind: e.kind(),
+            t_s: e.t_s(),
+        }
+    }
+}
+
+/// One grid point's outcome.
+pub type Cell = Result<StepMetrics, CellFailure>;
+
+/// The reason given when a gait came out with a non-finite number (never seen; kept so that
+/// no NaN can reach a file).
+pub const NON_FINITE: &str = "non-finite-result";
+
+/// A finished sweep: the axes and one outcome per cell.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepResult {
+    pub spec: SweepSpec,
+    /// The attack-angle axis, deg (rows).
+    pub theta0_deg: Vec<f64>,
+    /// The velocity-angle axis, deg (columns).
+    pub beta0_deg: Vec<f64>,
+    /// Row-major: cell `(i, j)` at `i * beta0_deg.len() + j` is `(theta0_deg[i], beta0_deg[j])`.
+    pub cells: Vec<Cell>,
+    /// Wall time of the grid, s.
+    pub wall_time_s: f64,
+}
+
+/// A grid cell that minimises a quantity.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SweepOptimum {
+    pub i: usize,
+    pub j: usize,
+    pub theta0_deg: f64,
+    pub beta0_deg: f64,
+    pub cot: f64,
+    pub max_force_n: f64,
+    pub ni: f64,
+    /// On the edge of the swept grid: the true optimum may lie outside the range.
+    pub on_boundary: bool,
+    /// A neighbouring cell (of the 8) is infeasible: the optimum sits on the feasible
+    /// region's edge.
+    pub next_to_infeasible: bool,
+}
+
+/// The grid's optima and counts.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepSummary {
+    pub min_cot: Option<SweepOptimum>,
+    pub min_max_force: Option<SweepOptimum>,
+    pub min_ni: Option<SweepOptimum>,
+    pub feasible: usize,
+    /// Infeasible cells by reason.
+    pub infeasible: BTreeMap<&'static str, usize>,
+}
+
+/// Evaluates one cell.
+pub fn sweep_cell(spec: &SweepSpec, theta0_deg: f64, beta0_deg: f64, ws: &mut Workspace) -> Cell {
+    let td = match TouchDown::from_speed(
+        theta0_deg.to_radians(),
+        spec.speed_mps,
+        beta0_deg.to_radians(),
+        &spec.model,
+    ) {
+        Ok(td) => td,
+        Err(_) => {
+            return Err(CellFailure {
+                kind: "invalid-input",
+                t_s: None,
+            });
+        }
+    };
+    match named_step_metrics(
+        spec.family,
+        &td,
+        &spec.model,
+        &spec.params,
+        &spec.options,
+        ws,
+    ) {
+        Ok(m) if m.is_finite() => Ok(m),
+        Ok(_) => Err(CellFailure {
+            kind: NON_FINITE,
+            t_s: None,
+        }),
+        Err(e) => Err(CellFailure::from(&e)),
+    }
+}
+
+/// Checks a spec before any cell runs.
+pub fn check_spec(spec: &SweepSpec) -> Result<(), SweepError> {
+    if spec.family == FamilyName::Slip {
+        return Err(SweepError::Slip);
+    }
+    let expected = spec.family.params().0.len();
+    if spec.params.len() != expected {
+        return Err(SweepError::ParamCount {
+            family: spec.family.as_str(),
+            expected,
+            got: spec.params.len(),
+        });
+    }
+    if !(spec.speed_mps.is_finite() && spec.speed_mps > 0.0) {
+        return Err(SweepError::Speed(spec.speed_mps));
+    }
+    let t = &spec.theta0_deg;
+    if !(t.start > 0.0 && t.value(t.len() - 1) < 90.0) {
+        return Err(SweepError::Theta0(*t));
+    }
+    let b = &spec.beta0_deg;
+    if !(b.start >= 0.0 && b.value(b.len() - 1) < 90.0) {
+        return Err(SweepError::Beta0(*b));
+    }
+    Ok(())
+}
+
+/// Runs the grid in parallel; `on_cell` is called once per finished cell (a progress bar).
+pub fn run_sweep(spec: &SweepSpec, on_cell: &(dyn Fn() + Sync)) -> Result<SweepResult, SweepError> {
+    check_spec(spec)?;
+    let theta = spec.theta0_deg.values();
+    let beta = spec.beta0_deg.values();
+    let nb = beta.len();
+    let start = Instant::now();
+    let cells: Vec<Cell> = (0..theta.len() * nb)
+        .into_par_iter()
+        .map_init(Workspace::new, |ws, k| {
+            let cell = sweep_cell(spec, theta[k / nb], beta[k % nb], ws);
+            on_cell();
+            cell
+        })
+        .collect();
+    Ok(SweepResult {
+        spec: spec.clone(),
+        theta0_deg: theta,
+        beta0_deg: beta,
+        cells,
+        wall_time_s: start.elapsed().as_secs_f64(),
+    })
+}
+
+impl SweepResult {
+    /// The outcome at `(theta0_deg[i], beta0_deg[j])`.
+    pub fn cell(&self, i: usize, j: usize) -> &Cell {
+        &self.cells[i * self.beta0_deg.len() + j]
+    }
+
+    /// A quantity over the grid, `None` where the cell is infeasible (row-major like
+    /// [`SweepResult::cells`]), for contour maps.
+    pub fn field(&self, f: impl Fn(&StepMetrics) -> f64) -> Vec<Option<f64>> {
+        self.cells
+            .iter()
+            .map(|c| c.as_ref().ok().map(&f).filter(|v| v.is_finite()))
+            .collect()
+    }
+
+    fn optimum(&self, key: impl Fn(&StepMetrics) -> f64) -> Option<SweepOptimum> {
+        let (nt, nb) = (self.theta0_deg.len(), self.beta0_deg.len());
+        let mut best: Option<(usize, usize, StepMetrics, f64)> = None;
+        for i in 0..nt {
+            for j in 0..nb {
+                if let Ok(m) = self.cell(i, j) {
+                    let v = key(m);
+                    if v.is_finite() && best.as_ref().is_none_or(|b| v < b.3) {
+                        best = Some((i, j, *m, v));
+                    }
+                }
+            }
+        }
+        let (i, j, m, _) = best?;
+        let mut next_to_infeasible = false;
+        for di in -1i64..=1 {
+            for dj in -1i64..=1 {
+                let (a, b) = (i as i64 + di, j as i64 + dj);
+                if (0..nt as i64).contains(&a)
+                    && (0..nb as i64).contains(&b)
+                    && self.cell(a as usize, b as usize).is_err()
+                {
+                    next_to_infeasible = true;
+                }
+            }
+        }
+        Some(SweepOptimum {
+            i,
+            j,
+            theta0_deg: self.theta0_deg[i],
+            beta0_deg: self.beta0_deg[j],
+            cot: m.cot,
+            max_force_n: m.max_force_n,
+            ni: ni(m.cot, m.max_force_n),
+            on_boundary: i == 0 || j == 0 || i + 1 == nt || j + 1 == nb,
+            next_to_infeasible,
+        })
+    }
+
+    pub fn summary(&self) -> SweepSummary {
+        let mut infeasible = BTreeMap::new();
+        let mut feasible = 0;
+        for c in &self.cells {
+            match c {
+                Ok(_) => feasible += 1,
+                Err(f) => *infeasible.entry(f.kind).or_insert(0) += 1,
+            }
+        }
+        SweepSummary {
+            min_cot: self.optimum(|m| m.cot),
+            min_max_force: self.optimum(|m| m.max_force_n),
+            min_ni: self.optimum(|m| ni(m.cot, m.max_force_n)),
+            feasible,
+            infeasible,
+        }
+    }
+
+    /// `sweep.csv`: one header row, one row per cell (theta0 outer, beta0 inner); infeasible
+    /// cells keep their row with `feasible=false`, the reason and empty numbers. No NaN.
+    pub fn csv(&self) -> String {
+        let mut s = String::from(
+            "theta0_deg,beta0_deg,feasible,reason,cot,max_force_n,stance_time_s,step_length_m,humps,profile,start_force_n,mid_force_n,work_j,ni,periodic,verification_error_m,failure_t_s\n",
+        );
+        let nb = self.beta0_deg.len();
+        for (k, c) in self.cells.iter().enumerate() {
+            let (t, b) = (self.theta0_deg[k / nb], self.beta0_deg[k % nb]);
+            match c {
+                Ok(m) => s.push_str(&format!(
+                    "{},{},true,,{},{},{},{},{},{},{},{},{},{},{},{},\n",
+                    csv_num(t),
+                    csv_num(b),
+                    csv_num(m.cot),
+                    csv_num(m.max_force_n),
+                    csv_num(m.stance_time_s),
+                    csv_num(m.step_length_m),
+                    m.humps,
+                    m.profile.as_str(),
+                    csv_num(m.start_force_n),
+                    csv_num(m.mid_force_n),
+                    csv_num(m.work_j),
+                    csv_num(ni(m.cot, m.max_force_n)),
+                    m.periodic,
+                    m.verification_error_m.map_or(String::new(), csv_num),
+                )),
+                Err(f) => s.push_str(&format!(
+                    "{},{},false,{},,,,,,,,,,,,,{}\n",
+                    csv_num(t),
+                    csv_num(b),
+                    f.kind,
+                    f.t_s.map_or(String::new(), csv_num),
+                )),
+            }
+        }
+        s
+    }
+
+    /// `summary.json`: the optima, the counts and everything that produced them.
+    pub fn summary_value(&self) -> Value {
+        let sum = self.summary();
+        let opt = |o: &Option<SweepOptimum>| match o {
+            None => Value::Null,
+            Some(o) => json!({
+                "theta0_deg": num(o.theta0_deg),
+                "beta0_deg": num(o.beta0_deg),
+                "cot": num(o.cot),
+                "max_force_n": num(o.max_force_n),
+                "ni": num(o.ni),
+                "on_boundary": o.on_boundary,
+                "next_to_infeasible": o.next_to_infeasible,
+            }),
+        };
+        let grid = |g: &Grid, values: &[f64]| json!({"start": num(g.start), "stop": num(g.stop), "step": num(g.step), "n": values.len()});
+        let spec = &self.spec;
+        let names = spec.family.params().0;
+        let params: serde_json::Map<String, Value> = names
+            .iter()
+            .zip(&spec.params)
+            .map(|(n, v)| (n.to_string(), num(*v)))
+            .collect();
+        let m = &spec.model;
+        json!({
+            "family": spec.family.as_str(),
+            "params": params,
+            "speed_mps": num(spec.speed_mps),
+            "theta0_deg": grid(&spec.theta0_deg, &self.theta0_deg),
+            "beta0_deg": grid(&spec.beta0_deg, &self.beta0_deg),
+            "rtol": num(spec.options.stance.rtol),
+            "verified": spec.options.verify,
+            "verification_note": if spec.options.verify {
+                "every feasible cell was replayed through the forward dynamics (verification_error_m in sweep.csv)"
+            } else {
+                "cells were not verified against forward dynamics (GaitOptions.verify = false; pass --verify to do so)"
+            },
+            "model": {
+                "mass_kg": num(m.mass),
+                "leg_length_m": num(m.leg_length),
+                "stiffness_n_per_m": num(m.stiffness),
+                "gravity_mps2": num(m.gravity),
+            },
+            "cells": self.cells.len(),
+            "feasible": sum.feasible,
+            "infeasible": self.cells.len() - sum.feasible,
+            "infeasible_by_reason": sum.infeasible,
+            "ni_definition": NI_DEFINITION,
+            "min_cot": opt(&sum.min_cot),
+            "min_max_force": opt(&sum.min_max_force),
+            "min_ni": opt(&sum.min_ni),
+            "wall_time_s": num(self.wall_time_s),
+        })
+    }
+}
+
+/// A contour map of one sweep quantity over (attack angle, velocity angle), as SVG.
+pub fn contour_svg(
+    result: &SweepResult,
+    title: &str,
+    value_label: &str,
+    value: impl Fn(&StepMetrics) -> f64,
+    marker: Option<&SweepOptimum>,
+) -> Result<String, crate::plot::PlotError> {
+    let (nt, nb) = (result.theta0_deg.len(), result.beta0_deg.len());
+    let field = result.field(value);
+    // The sweep stores theta0 outer; the plot grid wants y (beta0) outer.
+    let values = (0..nb)
+        .flat_map(|j| (0..nt).map(move |i| (i, j)))
+        .map(|(i, j)| field[i * nb + j])
+        .collect();
+    let grid = crate::plot::Grid {
+        xs: result.theta0_deg.clone(),
+        ys: result.beta0_deg.clone(),
+        values,
+    };
+    let mut map = crate::plot::ContourMap::new(
+        title,
+        "attack angle theta0 (deg)",
+        "velocity angle beta0 below horizontal (deg)",
+        value_label,
+        grid,
+    );
+    if let Some(m) = marker {
+        map = map.with_marker(m.theta0_deg, m.beta0_deg, format!("min NI {:.3}", m.ni));
+    }
+    crate::plot::contour_map_svg(&map, 900, 640)
+}
+
+/// Writes the sweep's contour maps (`cot.svg`, `max_force.svg`) into `dir`, atomically.
+pub fn write_figures(result: &SweepResult, dir: &Path) -> io::Result<Vec<PathBuf>> {
+    let summary = result.summary();
+    let name = result.spec.family.as_str();
+    let speed = result.spec.speed_mps;
+    let figures = [
+        (
+            "cot.svg",
+            format!("{name}: cost of transport (V = {speed} m/s)"),
+            "cost of transport (1)",
+            &(|m: &StepMetrics| m.cot) as &dyn Fn(&StepMetrics) -> f64,
+        ),
+        (
+            "max_force.svg",
+            format!("{name}: maximum leg force (V = {speed} m/s)"),
+            "maximum leg force (N)",
+            &|m: &StepMetrics| m.max_force_n,
+        ),
+    ];
+    let mut written = Vec::new();
+    for (file, title, label, value) in figures {
+        let svg = contour_svg(result, &title, label, value, summary.min_ni.as_ref())
+            .map_err(|e| io::Error::other(format!("figure {file}: {e}")))?;
+        let path = dir.join(file);
+        crate::report::write_atomic(&path, svg.as_bytes())?;
+        written.push(path);
+    }
+    Ok(written)
+}
