@@ -1,0 +1,515 @@
+//! `pmb report`: every study of the paper with its settings, written as `report.md` and
+//! `report.html` with SVG figures (issue "Studies and the report", item 5).
+
+mod doc;
+mod figures;
+
+use std::path::{Path, PathBuf};
+
+use crate::catalog::FamilyName;
+use crate::paper::TABLE1;
+use doc::Doc;
+use pmb_core::Model;
+use pmb_core::TouchDown;
+use pmb_core::gait::{Gait, GaitError, GaitOptions};
+use pmb_core::stance::{Sampling, Workspace};
+
+/// Why the report could not be written.
+#[derive(Debug)]
+pub enum ReportError {
+    Gait(&'static str, GaitError),
+    Plot(String, crate::plot::PlotError),
+    Io(PathBuf, std::io::Error),
+    Study(&'static str, String),
+}
+
+impl std::fmt::Display for ReportError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ReportError::Gait(what, e) => write!(f, "report: {what}: {e}"),
+            ReportError::Plot(file, e) => write!(f, "report: figure {file}: {e}"),
+            ReportError::Io(p, e) => write!(f, "report: cannot write {}: {e}", p.display()),
+            ReportError::Study(what, e) => write!(f, "report: {what}: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for ReportError {}
+
+/// What the report wrote.
+pub struct ReportFiles {
+    pub markdown: PathBuf,
+    pub html: PathBuf,
+    pub figures: Vec<PathBuf>,
+}
+
+/// The paper's integration tolerance for every study of the report.
+pub const RTOL: f64 = 1e-10;
+/// Spacing of the time series behind the figures, s.
+const SERIES_DT: f64 = 5e-4;
+
+/// Writes a file atomically (temporary file, then rename).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".into());
+    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+    std::fs::write(&tmp, bytes)?;
+    std::fs::rename(&tmp, path).inspect_err(|_| {
+        let _ = std::fs::remove_file(&tmp);
+    })
+}
+
+struct Writer<'a> {
+    dir: &'a Path,
+    figures: Vec<PathBuf>,
+}
+
+impl Writer<'_> {
+    fn figure(
+        &mut self,
+        doc: &mut Doc,
+        file: &str,
+        caption: &str,
+        svg: Result<String, crate::plot::PlotError>,
+    ) -> Result<(), ReportError> {
+        let svg = svg.map_err(|e| ReportError::Plot(file.to_string(), e))?;
+        let path = self.dir.join(file);
+        write_atomic(&path, svg.as_bytes()).map_err(|e| ReportError::Io(path.clone(), e))?;
+        self.figures.push(path);
+        doc.figure(file, caption);
+        Ok(())
+    }
+}
+
+fn commit() -> String {
+    std::process::Command::new("git")
+        .args(["rev-parse", "--short=12", "HEAD"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+        .unwrap_or_else(|| "unknown (not built from a git checkout)".into())
+}
+
+fn pct(ours: f64, paper: f64) -> String {
+    if paper == 0.0 {
+        format!("{:+.2} N", ours - paper)
+    } else {
+        format!("{:+.2}%", 100.0 * (ours - paper) / paper)
+    }
+}
+
+/// Runs every study and writes the report into `dir` (created if missing).
+/// `progress` receives one line per stage.
+pub fn write_report(
+    dir: &Path,
+    progress: &mut dyn FnMut(&str),
+) -> Result<ReportFiles, ReportError> {
+    std::fs::create_dir_all(dir).map_err(|e| ReportError::Io(dir.to_path_buf(), e))?;
+    let model = Model::PAPER;
+    let mut opts = GaitOptions::new(RTOL);
+    opts.series = Some(Sampling::Spacing(SERIES_DT));
+    let mut ws = Workspace::new();
+    let mut w = Writer {
+        dir,
+        figures: Vec::new(),
+    };
+    let mut doc = Doc {
+        title:
+            "Symmetric running gaits of a point-mass biped: the paper's study, reproduced by pmb"
+                .into(),
+        ..Doc::default()
+    };
+
+    progress("SLIP periodic attack angle");
+    let theta0 = pmb_core::slip::periodic_attack_angle(3.0, -0.5, &model, &opts.stance)
+        .map_err(|e| ReportError::Gait("SLIP periodic attack angle", e.into()))?;
+    let td = TouchDown::new(theta0, 3.0, -0.5, &model)
+        .map_err(|e| ReportError::Gait("touch-down", GaitError::from(e)))?;
+
+    progress("Table 1 (seven gaits, free sextic optimised over a)");
+    let rows = crate::studies::table1(&td, &model, &opts, &mut ws)
+        .map_err(|e| ReportError::Gait("Table 1", e))?;
+    table1_section(&mut doc, &rows, &td);
+
+    progress("figures of the seven gaits");
+    let labelled: Vec<(String, &Gait)> = rows
+        .iter()
+        .zip(TABLE1.iter())
+        .map(|(g, p)| (p.family.paper_label().to_string(), g))
+        .collect();
+    doc.h(1, "One step of every gait");
+    w.figure(
+        &mut doc,
+        "com_paths.svg",
+        "COM path of every family through one step: stance along the planned path, then ballistic flight to the next touch-down.",
+        figures::com_paths(&labelled, &model),
+    )?;
+    w.figure(
+        &mut doc,
+        "leg_force.svg",
+        "Leg force against time in stance for every family.",
+        figures::against_time("Leg force in stance", "leg force F (N)", &labelled, |r| {
+            r.force
+        }),
+    )?;
+    w.figure(
+        &mut doc,
+        "horizontal_velocity.svg",
+        "Horizontal velocity of the COM in stance.",
+        figures::against_time(
+            "Horizontal velocity in stance",
+            "horizontal velocity xd (m/s)",
+            &labelled,
+            |r| r.xd,
+        ),
+    )?;
+    w.figure(
+        &mut doc,
+        "ground_reaction.svg",
+        "Ground-reaction components: SLIP (spring leg) against the tuned quartic (force starts at zero).",
+        figures::ground_reaction(&rows[6], &rows[4]),
+    )?;
+
+    progress("free sextic over a in [-30, 10]");
+    free_sextic_section(&mut doc, &mut w, &td, &model, &opts, &rows[5], &mut ws)?;
+
+    progress("tuned quartic swept over attack and velocity angle (34 x 34)");
+    sweep_section(&mut doc, &mut w)?;
+
+    progress("tuned quartic against the SLIP path");
+    slip_path_section(&mut doc, &td, &model, &opts, &mut ws)?;
+
+    model_section(&mut doc, &model, &td);
+
+    progress("writing report.md and report.html");
+    let markdown = dir.join("report.md");
+    let html = dir.join("report.html");
+    write_atomic(&markdown, doc.markdown().as_bytes())
+        .map_err(|e| ReportError::Io(markdown.clone(), e))?;
+    write_atomic(&html, doc.html().as_bytes()).map_err(|e| ReportError::Io(html.clone(), e))?;
+    Ok(ReportFiles {
+        markdown,
+        html,
+        figures: w.figures,
+    })
+}
+
+fn table1_section(doc: &mut Doc, rows: &[Gait], td: &TouchDown) {
+    doc.h(1, "Table 1: ours beside the paper's");
+    doc.p(format!(
+        "Touch-down vx0 = 3 m/s, vy0 = -0.5 m/s (speed {:.4} m/s, {:.4} deg below the horizontal), attack angle theta0 = {:.4} deg from the SLIP periodic gait; every gait integrated at rtol = atol = {RTOL:e}. Forces in N, stance time in s; differences are ours minus the paper's (relative, or in N where the paper's value is 0).",
+        td.speed(),
+        td.beta0().to_degrees(),
+        td.theta0.to_degrees()
+    ));
+    let mut body = Vec::new();
+    for (g, p) in rows.iter().zip(TABLE1.iter()) {
+        let (second, label) = if p.force_is_max() {
+            (
+                g.max_force_n,
+                format!("{} (max force)", p.family.paper_label()),
+            )
+        } else {
+            (g.mid_force_n, p.family.paper_label().to_string())
+        };
+        body.push(vec![
+            label,
+            format!("{:.1}", g.start_force_n),
+            format!("{:.1}", p.start_force_n),
+            pct(g.start_force_n, p.start_force_n),
+            format!("{second:.1}"),
+            format!("{:.1}", p.mid_force_n),
+            pct(second, p.mid_force_n),
+            format!("{:.4}", g.stance_time_s),
+            format!("{:.4}", p.stance_time_s),
+            pct(g.stance_time_s, p.stance_time_s),
+            format!("{:.4}", g.cot),
+            format!("{:.4}", p.cot),
+            pct(g.cot, p.cot),
+        ]);
+    }
+    doc.table(
+        &[
+            "path",
+            "start F ours",
+            "paper",
+            "diff",
+            "mid F ours",
+            "paper",
+            "diff",
+            "T ours",
+            "paper",
+            "diff",
+            "COT ours",
+            "paper",
+            "diff",
+        ],
+        body,
+    );
+    doc.p(
+        "COT follows model.md's definition W / (m g L) with W the integral of |F rd| over stance. The four rows whose force starts above zero match the paper to 4 digits; the three that start at zero force (tuned quartic, free sextic, SLIP) are printed 0.6-2.4% lower in the paper than this definition gives, and the SLIP identity W = Fmax^2 / K (checked by the tests to 1e-8) shows the definition is right. The quadratic's start force comes out 0.4% above the table, as model.md predicts.",
+    );
+    doc.h(2, "Verification and other measures");
+    doc.p("Each PMB gait's planned leg force F(t) drives the polar forward dynamics from the touch-down; the verification error is the largest distance between the simulated and planned COM over the stance (SLIP is forward dynamics already).");
+    let body = rows
+        .iter()
+        .zip(TABLE1.iter())
+        .map(|(g, p)| {
+            vec![
+                p.family.paper_label().to_string(),
+                g.verification_error_m
+                    .map_or("n/a".into(), |e| format!("{e:.2e}")),
+                format!("{:.1}", g.max_force_n),
+                format!("{} ({})", g.profile.as_str(), g.humps),
+                format!("{:.4}", g.step_length_m),
+                format!("{:.4}", g.flight_time_s),
+                format!("{:.1}", g.peak_power_w),
+                format!("{:.4}", g.max_friction_ratio),
+                g.coefficients
+                    .iter()
+                    .chain(&g.params)
+                    .map(|(k, v)| format!("{k} = {v:.6}"))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            ]
+        })
+        .collect();
+    doc.table(
+        &[
+            "path",
+            "verification error (m)",
+            "max F (N)",
+            "profile (humps)",
+            "step length (m)",
+            "flight time (s)",
+            "peak leg power (W)",
+            "max |Fx/Fy|",
+            "coefficients",
+        ],
+        body,
+    );
+}
+
+#[allow(clippy::too_many_arguments)]
+fn free_sextic_section(
+    doc: &mut Doc,
+    w: &mut Writer<'_>,
+    td: &TouchDown,
+    model: &Model,
+    opts: &GaitOptions,
+    optimum: &Gait,
+    ws: &mut Workspace,
+) -> Result<(), ReportError> {
+    let fam = FamilyName::FreeSextic;
+    let a_opt = optimum.params[0].1;
+    doc.h(1, "Free sextic: the free coefficient a");
+    let (lo, hi) = crate::studies::FREE_SEXTIC_A_RANGE;
+    let mut curve = Vec::new();
+    let mut no_series = *opts;
+    no_series.series = None;
+    no_series.verify = false;
+    let n = 160;
+    for k in 0..=n {
+        let a = lo + (hi - lo) * f64::from(k) / f64::from(n);
+        if let Ok(g) = fam.gait(td, model, &[a], &no_series, ws) {
+            curve.push((a, g.max_force_n));
+        }
+    }
+    let grid = crate::studies::range::Grid::new(lo, hi, 1.0).expect("a valid grid");
+    let scan = crate::studies::scan::scan_param(fam, td, model, &no_series, &[0.0], "a", &grid, ws)
+        .map_err(|e| ReportError::Study("hump scan", e.to_string()))?;
+    let threshold = scan.threshold().map(|t| t.value);
+    w.figure(
+        doc,
+        "free_sextic_max_force.svg",
+        "Maximum leg force of the free sextic against a, with the minimum found by Brent's method.",
+        figures::max_force_against_a(&curve, (a_opt, optimum.max_force_n), threshold),
+    )?;
+    let mut profiles: Vec<(String, Gait)> = Vec::new();
+    for a in [-30.0, -20.0, a_opt, -5.0, 0.0, 5.0, 10.0] {
+        let g = fam
+            .gait(td, model, &[a], opts, ws)
+            .map_err(|e| ReportError::Gait("free sextic profile", e))?;
+        let label = if a == a_opt {
+            format!("a = {a:.3} (min max force)")
+        } else {
+            format!("a = {a}")
+        };
+        profiles.push((label, g));
+    }
+    let labelled: Vec<(String, &Gait)> = profiles.iter().map(|(l, g)| (l.clone(), g)).collect();
+    w.figure(
+        doc,
+        "free_sextic_profiles.svg",
+        "Leg force profiles of the free sextic for a from -30 to 10: single hump for larger a, double hump below the threshold.",
+        figures::against_time(
+            "Free sextic leg force profiles",
+            "leg force F (N)",
+            &labelled,
+            |r| r.force,
+        ),
+    )?;
+    doc.p(format!(
+        "The maximum leg force is smallest at a = {a_opt:.4} 1/m^5 (grid of 41 values over [{lo}, {hi}], then Brent's bounded minimiser to 1e-4 in a): {:.1} N (paper: 1092.4 N), a {} profile, stance time {:.4} s, COT {:.4}.",
+        optimum.max_force_n,
+        optimum.profile.as_str(),
+        optimum.stance_time_s,
+        optimum.cot
+    ));
+    match scan.threshold() {
+        Some(t) => doc.p(format!(
+            "The force profile turns from single-hump to double-hump at a = {:.6} 1/m^5 ({} below it): the root of d2F/dt2 at mid-stance, located by Brent's method between the grid points {} and {} of a scan with step 1, not read off the grid.",
+            t.value,
+            if t.double_below { "double hump" } else { "single hump" },
+            t.bracket.0,
+            t.bracket.1
+        )),
+        None => doc.p(format!(
+            "No single/double-hump transition in [{lo}, {hi}]: {}",
+            scan.no_transition_reason.as_deref().unwrap_or("none found")
+        )),
+    }
+    Ok(())
+}
+
+fn sweep_section(doc: &mut Doc, w: &mut Writer<'_>) -> Result<(), ReportError> {
+    use crate::studies::sweep::{SweepSpec, contour_svg, run_sweep};
+    let spec = SweepSpec::paper(FamilyName::TunedQuartic, RTOL);
+    let result = run_sweep(&spec, &|| {}).map_err(|e| ReportError::Study("sweep", e.to_string()))?;
+    let summary = result.summary();
+    doc.h(1, "Tuned quartic over attack and velocity angle");
+    let infeasible: Vec<String> = summary
+        .infeasible
+        .iter()
+        .map(|(k, n)| format!("{n} {k}"))
+        .collect();
+    doc.p(format!(
+        "Attack angle theta0 and velocity angle beta0 each 1..34 deg in steps of 1 deg at touch-down speed V = {} m/s, r0 = {} m, rtol = {RTOL:e} (cells not verified against forward dynamics; the Table 1 gaits are). Feasible cells: {} of {}; infeasible: {}. The trade-off index is NI = COT/0.2454 + Fmax/1295 (model.md).",
+        spec.speed_mps,
+        spec.model.leg_length,
+        summary.feasible,
+        result.cells.len(),
+        if infeasible.is_empty() { "none".to_string() } else { infeasible.join(", ") }
+    ));
+    let rows = [
+        ("min COT", &summary.min_cot),
+        ("min max force", &summary.min_max_force),
+        ("min NI", &summary.min_ni),
+    ]
+    .into_iter()
+    .filter_map(|(what, o)| {
+        o.as_ref().map(|o| {
+            vec![
+                what.to_string(),
+                format!("{:.0}", o.theta0_deg),
+                format!("{:.0}", o.beta0_deg),
+                format!("{:.4}", o.cot),
+                format!("{:.1}", o.max_force_n),
+                format!("{:.4}", o.ni),
+                if o.on_boundary { "yes".into() } else { "no".into() },
+            ]
+        })
+    })
+    .collect();
+    doc.table(
+        &["optimum", "theta0 (deg)", "beta0 (deg)", "COT", "max force (N)", "NI", "on the grid's edge"],
+        rows,
+    );
+    let on_edge: Vec<&str> = [
+        ("min COT", &summary.min_cot),
+        ("min max force", &summary.min_max_force),
+        ("min NI", &summary.min_ni),
+    ]
+    .into_iter()
+    .filter(|(_, o)| o.as_ref().is_some_and(|o| o.on_boundary))
+    .map(|(what, _)| what)
+    .collect();
+    if !on_edge.is_empty() {
+        doc.p(format!(
+            "On the grid's edge: {}. There the true optimum may lie outside the swept range.",
+            on_edge.join(", ")
+        ));
+    }
+    let min_ni = summary.min_ni.as_ref();
+    w.figure(
+        doc,
+        "cot_map.svg",
+        "Cost of transport of the tuned quartic over attack and velocity angle (grey: infeasible), with the NI optimum marked.",
+        contour_svg(&result, "Tuned quartic: cost of transport (V = 3 m/s)", "cost of transport (1)", |m| m.cot, min_ni),
+    )?;
+    w.figure(
+        doc,
+        "max_force_map.svg",
+        "Maximum leg force of the tuned quartic over attack and velocity angle, with the NI optimum marked.",
+        contour_svg(&result, "Tuned quartic: maximum leg force (V = 3 m/s)", "maximum leg force (N)", |m| m.max_force_n, min_ni),
+    )?;
+    Ok(())
+}
+
+fn slip_path_section(
+    doc: &mut Doc,
+    td: &TouchDown,
+    model: &Model,
+    opts: &GaitOptions,
+    ws: &mut Workspace,
+) -> Result<(), ReportError> {
+    let cmp = crate::studies::fit_path::tuned_quartic_vs_slip(td, model, &opts.stance, ws)
+        .map_err(|e| ReportError::Study("SLIP path comparison", e.to_string()))?;
+    doc.h(1, "How close the tuned quartic lies to SLIP");
+    doc.p(format!(
+        "Vertical distance between each path and the SLIP stance COM path, sampled at {} points evenly spaced in x: tuned quartic RMS {:.3} mm, max {:.3} mm; the free sextic with a fitted by least squares (Levenberg-Marquardt, faer QR) to a = {:.4} 1/m^5: RMS {:.4} mm, max {:.4} mm{}.",
+        cmp.tuned_quartic.samples,
+        cmp.tuned_quartic.rms_m * 1e3,
+        cmp.tuned_quartic.max_m * 1e3,
+        cmp.free_sextic_a,
+        cmp.free_sextic.rms_m * 1e3,
+        cmp.free_sextic.max_m * 1e3,
+        if cmp.converged { "" } else { " (the fit did not converge to its tolerance)" }
+    ));
+    Ok(())
+}
+
+fn model_section(doc: &mut Doc, model: &Model, td: &TouchDown) {
+    doc.h(1, "Settings and provenance");
+    doc.table(
+        &["quantity", "value"],
+        vec![
+            vec!["mass m".into(), format!("{} kg", model.mass)],
+            vec![
+                "free leg length r0".into(),
+                format!("{} m", model.leg_length),
+            ],
+            vec![
+                "SLIP stiffness K".into(),
+                format!("{} N/m", model.stiffness),
+            ],
+            vec!["gravity g".into(), format!("{} m/s^2", model.gravity)],
+            vec![
+                "touch-down velocity".into(),
+                format!("vx0 = {} m/s, vy0 = {} m/s", td.vx0, td.vy0),
+            ],
+            vec![
+                "attack angle (SLIP periodic)".into(),
+                format!("{:.6} deg", td.theta0.to_degrees()),
+            ],
+            vec![
+                "integration tolerance".into(),
+                format!("rtol = atol = {RTOL:e} (DOPRI5, events located to 1e-12 s)"),
+            ],
+            vec![
+                "leg-force feasibility threshold".into(),
+                "F >= -1e-9 m g (model.md traps)".into(),
+            ],
+            vec![
+                "hump prominence".into(),
+                "1e-6 m g above the deepest dip between neighbours".into(),
+            ],
+            vec!["pmb version".into(), env!("CARGO_PKG_VERSION").into()],
+            vec!["commit".into(), commit()],
+        ],
+    );
+}
