@@ -95,6 +95,16 @@ pub fn render(rows: &[Gait], theta0_deg: f64, rtol: f64) -> String {
             diff(g.cot, p.cot),
         ));
     }
+    if let Some((_, a)) = rows
+        .iter()
+        .find(|g| g.family == FamilyName::FreeSextic.as_str())
+        .and_then(|g| g.params.first())
+    {
+        let (lo, hi) = pmb::studies::FREE_SEXTIC_A_RANGE;
+        s.push_str(&format!(
+            "\nfree sextic: a = {a:.4} 1/m^5 minimises the maximum leg force over a in [{lo}, {hi}] (to 1e-4)\n"
+        ));
+    }
     s.push_str(
         "\nCOT follows model.md's definition W / (m g L) with W = integral |F rd| dt. The three rows that\n\
          start at zero force are printed 0.6-2.4% lower in the paper than this definition gives; the SLIP\n\
