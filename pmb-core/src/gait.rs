@@ -315,7 +315,7 @@ mod tests {
         // A non-periodic angle flies from its own take-off.
         let off = TouchDown::new(0.35, 3.0, -0.5, &model).unwrap();
         let opts = GaitOptions {
-            series: true,
+            series: Some(Sampling::Steps),
             ..GaitOptions::new(1e-8)
         };
         let g = slip_gait(&off, &model, &opts).unwrap();

@@ -25,7 +25,7 @@ use crate::flight::TakeOff;
 use crate::integrate::{
     DenseOutput, Direction, Dopri5, EventSpec, IntegrateError, Stats, Tolerance,
 };
-use crate::metrics::Extremum;
+use crate::metrics::{EndSample, Extremum};
 use crate::model::{Family, FitError, Model, StanceEnd, TouchDown};
 use nalgebra::SVector;
 
@@ -180,6 +180,8 @@ pub struct Workspace {
     pub(crate) forward: Dopri5<4>,
     pub(crate) slip: Dopri5<SLIP_STATE>,
     pub(crate) extrema: Vec<Extremum>,
+    /// One sample per stance step end for the metrics.
+    pub(crate) samples: Vec<EndSample>,
 }
 
 /// Capacities of a workspace's buffers (a reuse check: unchanged by a gait that needs no more
@@ -190,6 +192,7 @@ pub struct Capacities {
     pub forward: (usize, usize),
     pub slip: (usize, usize),
     pub extrema: usize,
+    pub samples: usize,
 }
 
 impl Workspace {
@@ -203,6 +206,7 @@ impl Workspace {
             forward: self.forward.capacity(),
             slip: self.slip.capacity(),
             extrema: self.extrema.capacity(),
+            samples: self.samples.capacity(),
         }
     }
 }

@@ -9,7 +9,9 @@ use crate::model::{
 use nalgebra::{SMatrix, SVector};
 
 mod circle;
+mod sextic;
 pub use circle::{CircleError, CircleStance, HandCircle, circle_params, circle_stance};
+pub use sextic::HandFreeSextic;
 
 /// `xdd` and `F` from the path's derivatives, written out by hand.
 #[inline]

@@ -1,0 +1,486 @@
+//! Generated code against hand-written, runtime-evaluated and dual-number evaluators, and the
+//! pipeline's speed (benches/RESULTS.md has the figures and the commands).
+//!
+//! `cargo bench --bench evaluators` (a few minutes); `-- leg_force` etc. for one group;
+//! `python3 scripts/bench_ratios.py` reads the estimates of the last run and prints the ratios
+//! against the targets.
+//!
+//! Groups (ids `KIND/family`, so criterion files them under `GROUP/KIND/family/`):
+//! - `leg_force`: `F` and `xdd` over a fixed batch of 1024 `(x, xd)` points, for KIND in
+//!   `generated` (the macro's code), `hand_written` (`pmb_core::handwritten`), `runtime` (the
+//!   IR interpreter `Graph::eval`, via `RuntimeFamily`), `runtime_tape` (the IR compiled to a
+//!   flat `Tape`), `runtime_exmex` (the path parsed and differentiated at run time by exmex)
+//!   and `dual` (the path's derivatives by num-dual's second-order dual numbers), for the
+//!   tuned quartic, the free sextic (`a = -10`) and the circle;
+//! - `stance`: one whole tuned-quartic gait (fit, stance with events, metrics) at rtol 1e-10
+//!   from the reference touch-down (3 / -0.5 m/s at the SLIP-periodic attack angle) on a
+//!   reused workspace, `generated` against `hand_written` (`HandTunedQuartic` on the same
+//!   pipeline, integrator and tolerance); `generated_verified` adds the verification replay
+//!   and builds the `Gait` report (`pmb_gait`);
+//! - `integrator`: the tuned-quartic stance ODE (6 states, no events) over the stance time at
+//!   rtol = atol = 1e-10, our DOPRI5 (`ours`) against ode_solvers' DOPRI5 (`ode_solvers`);
+//! - `expand`: `pmb_codegen::expand` on the six declarations of `generated/src`.
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use exmex::prelude::*;
+use num_dual::{Dual2_64, DualNum, second_derivative};
+use pmb::core::handwritten::{HandCircle, HandFreeSextic, HandTunedQuartic};
+use pmb::core::integrate::{Dopri5, EventSpec, Tolerance};
+use pmb::core::slip::periodic_attack_angle;
+use pmb::core::stance::{StanceOptions, State, Workspace, plan_stance};
+use pmb::families::{Circle, FreeSextic, TunedQuartic};
+use pmb::gait::{GaitOptions, pmb_gait};
+use pmb::{Family, Model, TouchDown};
+use pmb_codegen::proc_macro2::TokenStream;
+use pmb_codegen::{Plan, RuntimeFamily};
+use std::hint::black_box;
+use std::path::PathBuf;
+use std::time::Duration;
+
+/// The free sextic's design parameter in the benchmarks (inside the paper's sweep [-30, 10]).
+const SEXTIC_A: f64 = -10.0;
+const BATCH: usize = 1024;
+
+fn reference() -> (TouchDown, Model) {
+    let model = Model::PAPER;
+    let theta0 = periodic_attack_angle(3.0, -0.5, &model, &StanceOptions::default()).unwrap();
+    (TouchDown::new(theta0, 3.0, -0.5, &model).unwrap(), model)
+}
+
+/// 1024 `(x, xd)` points across the reference stance (x from x0 to -x0).
+fn batch(td: &TouchDown) -> Vec<(f64, f64)> {
+    (0..BATCH)
+        .map(|k| {
+            let u = k as f64 / (BATCH - 1) as f64;
+            let w = 2.0 * u - 1.0;
+            (td.x0 * -w, td.vx0 * (0.85 + 0.15 * w * w))
+        })
+        .collect()
+}
+
+/// `(xdd, F)` from the path's value and first two derivatives (model.md "Planning a PMB
+/// stance"), for the evaluators that produce only those.
+#[inline]
+fn from_path(x: f64, xd: f64, p: f64, dp: f64, d2p: f64, m: &Model) -> (f64, f64) {
+    let q = (m.gravity + d2p * xd * xd) / (p - x * dp);
+    (x * q, m.mass * (x * x + p * p).sqrt() * q)
+}
+
+fn sum_family<F: Family>(fam: &F, pts: &[(f64, f64)], m: &Model) -> f64 {
+    let mut acc = 0.0;
+    for &(x, xd) in pts {
+        let d = fam.dynamics(x, xd, m);
+        acc += d.xdd + d.force;
+    }
+    acc
+}
+
+/// The workspace root (the nearest ancestor holding `generated/src`).
+fn root() -> PathBuf {
+    let mut dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    while !dir.join("generated/src/lib.rs").exists() {
+        assert!(dir.pop(), "no workspace root");
+    }
+    dir
+}
+
+/// The tokens inside the one `family!` invocation of `generated/src/<module>.rs`.
+fn declaration(module: &str) -> TokenStream {
+    let path = root().join("generated/src").join(format!("{module}.rs"));
+    let src = std::fs::read_to_string(&path).unwrap();
+    let file = syn::parse_file(&src).unwrap();
+    file.items
+        .iter()
+        .find_map(|item| match item {
+            syn::Item::Macro(m)
+                if m.mac
+                    .path
+                    .segments
+                    .last()
+                    .is_some_and(|s| s.ident == "family") =>
+            {
+                Some(m.mac.tokens.clone())
+            }
+            _ => None,
+        })
+        .unwrap_or_else(|| panic!("no family! in {}", path.display()))
+}
+
+/// One family's contenders, all at the same coefficients (the generated fit's).
+struct Contenders {
+    label: &'static str,
+    coef: Vec<f64>,
+    params: Vec<f64>,
+    runtime: RuntimeFamily,
+    tape: pmb_codegen::sym::Tape,
+    /// The tape's inputs: `x, xd, m, g`, then the coefficients and parameters.
+    tape_inputs: Vec<f64>,
+    /// exmex: `p, p', p''` and, per expression, where each of its variables comes from in
+    /// `[x, coef.., params..]`.
+    exmex: Vec<(FlatEx<f64>, Vec<usize>)>,
+}
+
+impl Contenders {
+    fn new<F: Family>(label: &'static str, module: &str, fam: &F, m: &Model) -> Self {
+        let plan = Plan::from_tokens(declaration(module)).unwrap();
+        let names: Vec<String> = plan
+            .unknowns
+            .iter()
+            .chain(plan.params.iter())
+            .cloned()
+            .collect();
+        let mut order: Vec<&str> = vec!["x", "xd", "m", "g"];
+        order.extend(names.iter().map(String::as_str));
+        let tape = plan.graph.compile(&[plan.xdd, plan.force], &order);
+        let coef = fam.coefficients().to_vec();
+        let params = fam.params().to_vec();
+        let mut tape_inputs = vec![0.0, 0.0, m.mass, m.gravity];
+        tape_inputs.extend(coef.iter().chain(params.iter()));
+
+        // exmex on the declared path text, differentiated at run time.
+        let p = exmex::parse::<f64>(F::PATH).unwrap();
+        let x_idx = p.var_names().iter().position(|v| v == "x").unwrap();
+        let dp = p.clone().partial(x_idx).unwrap();
+        let d2p = dp.clone().partial(x_idx).unwrap();
+        let slot = |e: &FlatEx<f64>| -> Vec<usize> {
+            e.var_names()
+                .iter()
+                .map(|v| {
+                    if v == "x" {
+                        0
+                    } else {
+                        1 + names.iter().position(|n| n == v).unwrap()
+                    }
+                })
+                .collect()
+        };
+        let exmex = [p, dp, d2p]
+            .into_iter()
+            .map(|e| {
+                let s = slot(&e);
+                (e, s)
+            })
+            .collect();
+        Contenders {
+            label,
+            coef,
+            params,
+            runtime: RuntimeFamily::from_plan(plan),
+            tape,
+            tape_inputs,
+            exmex,
+        }
+    }
+
+    fn sum_runtime(&self, pts: &[(f64, f64)], m: &Model) -> f64 {
+        let mut acc = 0.0;
+        for &(x, xd) in pts {
+            let (xdd, f) =
+                self.runtime
+                    .dynamics(&self.coef, &self.params, x, xd, m.mass, m.gravity);
+            acc += xdd + f;
+        }
+        acc
+    }
+
+    fn sum_tape(&self, pts: &[(f64, f64)], inputs: &mut [f64], regs: &mut Vec<f64>) -> f64 {
+        let mut acc = 0.0;
+        let mut out = [0.0; 2];
+        for &(x, xd) in pts {
+            inputs[0] = x;
+            inputs[1] = xd;
+            self.tape.eval_with(inputs, &mut out, regs);
+            acc += out[0] + out[1];
+        }
+        acc
+    }
+
+    fn sum_exmex(&self, pts: &[(f64, f64)], m: &Model) -> f64 {
+        let mut vals = [0.0f64; 8];
+        vals[1..1 + self.coef.len()].copy_from_slice(&self.coef);
+        let np = self.coef.len() + 1;
+        vals[np..np + self.params.len()].copy_from_slice(&self.params);
+        let mut args = [0.0f64; 8];
+        let mut acc = 0.0;
+        for &(x, xd) in pts {
+            vals[0] = x;
+            let mut d = [0.0; 3];
+            for (k, (e, slots)) in self.exmex.iter().enumerate() {
+                for (a, &s) in args.iter_mut().zip(slots) {
+                    *a = vals[s];
+                }
+                d[k] = e.eval(&args[..slots.len()]).unwrap();
+            }
+            let (xdd, f) = from_path(x, xd, d[0], d[1], d[2], m);
+            acc += xdd + f;
+        }
+        acc
+    }
+}
+
+/// The paths as generic functions of a dual number (num-dual).
+fn dual_path(label: &str, coef: &[f64], params: &[f64], x: Dual2_64) -> Dual2_64 {
+    match label {
+        "tuned-quartic" => x.powi(4) * coef[0] + x.powi(2) * coef[1] + coef[2],
+        "free-sextic" => {
+            x.powi(6) * params[0] + x.powi(4) * coef[0] + x.powi(2) * coef[1] + coef[2]
+        }
+        "circle" => -(-(x * x) + coef[1] * coef[1]).sqrt() + coef[0],
+        _ => unreachable!(),
+    }
+}
+
+fn sum_dual(label: &str, coef: &[f64], params: &[f64], pts: &[(f64, f64)], m: &Model) -> f64 {
+    let mut acc = 0.0;
+    for &(x, xd) in pts {
+        let (p, dp, d2p) = second_derivative(|z| dual_path(label, coef, params, z), x);
+        let (xdd, f) = from_path(x, xd, p, dp, d2p, m);
+        acc += xdd + f;
+    }
+    acc
+}
+
+fn leg_force(c: &mut Criterion) {
+    let (td, m) = reference();
+    let pts = batch(&td);
+    let mut group = c.benchmark_group("leg_force");
+    group.throughput(Throughput::Elements(BATCH as u64));
+
+    let q = TunedQuartic::fit(&td, &m, &[]).unwrap();
+    let s = FreeSextic::fit(&td, &m, &[SEXTIC_A]).unwrap();
+    let ci = Circle::fit(&td, &m, &[]).unwrap();
+    let hq = HandTunedQuartic::fit(&td, &m, &[]).unwrap();
+    let hs = HandFreeSextic::fit(&td, &m, &[SEXTIC_A]).unwrap();
+    let hc = HandCircle::fit(&td, &m, &[]).unwrap();
+
+    // Same numbers from every contender (so the same work is timed).
+    let contenders = [
+        Contenders::new("tuned-quartic", "tuned_quartic", &q, &m),
+        Contenders::new("free-sextic", "free_sextic", &s, &m),
+        Contenders::new("circle", "circle", &ci, &m),
+    ];
+    let generated = [
+        sum_family(&q, &pts, &m),
+        sum_family(&s, &pts, &m),
+        sum_family(&ci, &pts, &m),
+    ];
+    let hand = [
+        sum_family(&hq, &pts, &m),
+        sum_family(&hs, &pts, &m),
+        sum_family(&hc, &pts, &m),
+    ];
+    for (k, ct) in contenders.iter().enumerate() {
+        let mut inputs = ct.tape_inputs.clone();
+        let mut regs = Vec::new();
+        let others = [
+            hand[k],
+            ct.sum_runtime(&pts, &m),
+            ct.sum_tape(&pts, &mut inputs, &mut regs),
+            ct.sum_exmex(&pts, &m),
+            sum_dual(ct.label, &ct.coef, &ct.params, &pts, &m),
+        ];
+        for v in others {
+            let rel = (v - generated[k]).abs() / generated[k].abs();
+            assert!(
+                rel < 1e-9,
+                "{}: {v} vs generated {}",
+                ct.label,
+                generated[k]
+            );
+        }
+    }
+
+    macro_rules! family_bench {
+        ($label:expr, $fam:expr) => {
+            group.bench_function(BenchmarkId::new("generated", $label), |b| {
+                b.iter(|| sum_family(black_box(&$fam), black_box(&pts), &m))
+            });
+        };
+    }
+    macro_rules! hand_bench {
+        ($label:expr, $fam:expr) => {
+            group.bench_function(BenchmarkId::new("hand_written", $label), |b| {
+                b.iter(|| sum_family(black_box(&$fam), black_box(&pts), &m))
+            });
+        };
+    }
+    family_bench!("tuned-quartic", q);
+    hand_bench!("tuned-quartic", hq);
+    family_bench!("free-sextic", s);
+    hand_bench!("free-sextic", hs);
+    family_bench!("circle", ci);
+    hand_bench!("circle", hc);
+
+    for ct in &contenders {
+        group.bench_function(BenchmarkId::new("runtime", ct.label), |b| {
+            b.iter(|| ct.sum_runtime(black_box(&pts), &m))
+        });
+        let mut inputs = ct.tape_inputs.clone();
+        let mut regs = Vec::new();
+        group.bench_function(BenchmarkId::new("runtime_tape", ct.label), |b| {
+            b.iter(|| ct.sum_tape(black_box(&pts), &mut inputs, &mut regs))
+        });
+        group.bench_function(BenchmarkId::new("runtime_exmex", ct.label), |b| {
+            b.iter(|| ct.sum_exmex(black_box(&pts), &m))
+        });
+        group.bench_function(BenchmarkId::new("dual", ct.label), |b| {
+            b.iter(|| sum_dual(ct.label, &ct.coef, &ct.params, black_box(&pts), &m))
+        });
+    }
+    group.finish();
+}
+
+/// One gait without the report: fit, stance with events, metrics (on a reused workspace).
+fn gait<F: Family>(td: &TouchDown, m: &Model, ws: &mut Workspace) -> f64 {
+    let fam = F::fit(td, m, F::default_params()).unwrap();
+    let mut st = plan_stance(&fam, td, m, &StanceOptions::default(), ws).unwrap();
+    let met = st.metrics();
+    met.work_j + met.max_force_n
+}
+
+fn stance(c: &mut Criterion) {
+    let (td, m) = reference();
+    let mut group = c.benchmark_group("stance");
+    let mut ws = Workspace::new();
+    let (g, h) = (
+        gait::<TunedQuartic>(&td, &m, &mut ws),
+        gait::<HandTunedQuartic>(&td, &m, &mut ws),
+    );
+    assert!((g - h).abs() < 1e-9 * g, "{g} vs {h}");
+    group.bench_function(BenchmarkId::new("generated", "tuned-quartic"), |b| {
+        b.iter(|| gait::<TunedQuartic>(black_box(&td), &m, &mut ws))
+    });
+    group.bench_function(BenchmarkId::new("hand_written", "tuned-quartic"), |b| {
+        b.iter(|| gait::<HandTunedQuartic>(black_box(&td), &m, &mut ws))
+    });
+    let opts = GaitOptions::default();
+    group.bench_function(
+        BenchmarkId::new("generated_verified", "tuned-quartic"),
+        |b| b.iter(|| pmb_gait::<TunedQuartic>(black_box(&td), &m, &[], &opts, &mut ws).unwrap()),
+    );
+    group.finish();
+}
+
+/// The stance right-hand side `[x, xd, W, Ws, Jy, Jx]'` (as in `plan_stance`).
+#[inline]
+fn stance_rhs<F: Family>(fam: &F, m: &Model, s: &[f64; 6]) -> [f64; 6] {
+    let (x, xd) = (s[0], s[1]);
+    let d = fam.dynamics(x, xd, m);
+    let yd = d.dy * xd;
+    let r = (x * x + d.y * d.y).sqrt();
+    let fr = d.force / r;
+    let power = fr * (x * xd + d.y * yd);
+    [xd, d.xdd, power.abs(), power, fr * d.y, fr * x]
+}
+
+struct OdeSystem {
+    fam: TunedQuartic,
+    model: Model,
+}
+
+impl ode_solvers::System<f64, ode_solvers::Vector6<f64>> for OdeSystem {
+    fn system(&self, _t: f64, y: &ode_solvers::Vector6<f64>, dy: &mut ode_solvers::Vector6<f64>) {
+        let s = [y[0], y[1], y[2], y[3], y[4], y[5]];
+        let f = stance_rhs(&self.fam, &self.model, &s);
+        for (d, v) in dy.iter_mut().zip(f) {
+            *d = v;
+        }
+    }
+}
+
+fn integrator(c: &mut Criterion) {
+    let (td, m) = reference();
+    let fam = TunedQuartic::fit(&td, &m, &[]).unwrap();
+    let mut ws = Workspace::new();
+    let t_end = plan_stance(&fam, &td, &m, &StanceOptions::default(), &mut ws)
+        .unwrap()
+        .stance_time_s();
+    let y0 = [td.x0, td.vx0, 0.0, 0.0, 0.0, 0.0];
+    let rtol = 1e-10;
+    let specs: [EventSpec; 0] = [];
+    let mut ours = Dopri5::<6>::new();
+    let run_ours = |ours: &mut Dopri5<6>| {
+        let out = ours
+            .solve(
+                Tolerance::new(rtol),
+                |_t, s: &State| State::from(stance_rhs(&fam, &m, &(*s).into())),
+                0.0,
+                State::from(y0),
+                t_end,
+                |_, _| [],
+                &specs,
+            )
+            .unwrap();
+        out.y[0]
+    };
+    let run_theirs = || {
+        let sys = OdeSystem { fam, model: m };
+        let mut solver = ode_solvers::Dopri5::new(
+            sys,
+            0.0,
+            t_end,
+            0.0,
+            ode_solvers::Vector6::from_row_slice(&y0),
+            rtol,
+            rtol,
+        );
+        solver.set_output(ode_solvers::OutputType::Sparse);
+        solver.integrate().unwrap();
+        solver.y_out().last().unwrap()[0]
+    };
+    // The same problem: both land on the mirror point.
+    let (a, b) = (run_ours(&mut ours), run_theirs());
+    assert!(
+        (a + td.x0).abs() < 1e-8 && (b + td.x0).abs() < 1e-8,
+        "{a} {b}"
+    );
+    let mut group = c.benchmark_group("integrator");
+    group.bench_function(BenchmarkId::new("ours", "tuned-quartic"), |bch| {
+        bch.iter(|| run_ours(black_box(&mut ours)))
+    });
+    group.bench_function(BenchmarkId::new("ode_solvers", "tuned-quartic"), |bch| {
+        bch.iter(run_theirs)
+    });
+    group.finish();
+}
+
+fn expand(c: &mut Criterion) {
+    let modules = [
+        "circle",
+        "quadratic",
+        "quartic",
+        "sextic",
+        "tuned_quartic",
+        "free_sextic",
+    ];
+    let decls: Vec<TokenStream> = modules.iter().map(|m| declaration(m)).collect();
+    let mut group = c.benchmark_group("expand");
+    group.sample_size(10);
+    group.bench_function(BenchmarkId::new("expand", "all-six"), |b| {
+        b.iter(|| {
+            decls
+                .iter()
+                .map(|d| {
+                    pmb_codegen::expand(black_box(d.clone()))
+                        .into_iter()
+                        .count()
+                })
+                .sum::<usize>()
+        })
+    });
+    group.finish();
+}
+
+fn config() -> Criterion {
+    Criterion::default()
+        .sample_size(30)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(2))
+}
+
+criterion_group! {
+    name = benches;
+    config = config();
+    targets = leg_force, stance, integrator, expand
+}
+criterion_main!(benches);

@@ -1,0 +1,123 @@
+//! A fixed amount of work for profilers (`perf record`, `valgrind --tool=callgrind`; see
+//! `scripts/callgrind.sh`): `cargo run --release --example profile_gait -- ARGS`.
+//!
+//! `eval KIND FAMILY N`: N passes of `F` and `xdd` over the benchmarks' 1024-point batch, KIND
+//! `generated` or `hand`, FAMILY `tuned-quartic`, `free-sextic` (a = -10) or `circle`;
+//! `gait KIND N`: N tuned-quartic gaits (fit, stance with events, metrics, at rtol 1e-10 from
+//! the reference touch-down; KIND `generated`, `hand`, or `verified` for `pmb_gait` with the
+//! verification replay); `none`: the setup only (to subtract).
+
+use pmb::core::handwritten::{HandCircle, HandFreeSextic, HandTunedQuartic};
+use pmb::core::slip::periodic_attack_angle;
+use pmb::core::stance::{StanceOptions, Workspace, plan_stance};
+use pmb::families::{Circle, FreeSextic, TunedQuartic};
+use pmb::{Family, Model, TouchDown};
+use std::hint::black_box;
+
+/// The benchmarks' batch: 1024 `(x, xd)` points across the reference stance.
+fn batch(td: &TouchDown) -> Vec<(f64, f64)> {
+    (0..1024)
+        .map(|k| {
+            let u = k as f64 / 1023.0;
+            (
+                td.x0 * (1.0 - 2.0 * u),
+                td.vx0 * (0.85 + 0.15 * (2.0 * u - 1.0).powi(2)),
+            )
+        })
+        .collect()
+}
+
+fn eval_batch<F: Family>(fam: &F, pts: &[(f64, f64)], model: &Model) -> f64 {
+    let mut acc = 0.0;
+    for &(x, xd) in pts {
+        let d = fam.dynamics(black_box(x), black_box(xd), model);
+        acc += d.force + d.xdd;
+    }
+    acc
+}
+
+fn gait<F: Family>(td: &TouchDown, model: &Model, ws: &mut Workspace) -> f64 {
+    let fam = F::fit(td, model, F::default_params()).unwrap();
+    let mut st = plan_stance(&fam, td, model, &StanceOptions::default(), ws).unwrap();
+    st.metrics().work_j
+}
+
+fn eval_kind(kind: &str, family: &str, td: &TouchDown, m: &Model, n: usize) -> f64 {
+    let pts = batch(td);
+    let mut acc = 0.0;
+    macro_rules! run {
+        ($fam:ty, $params:expr) => {{
+            let fam = <$fam>::fit(td, m, $params).unwrap();
+            for _ in 0..n {
+                acc += eval_batch(black_box(&fam), &pts, m);
+            }
+        }};
+    }
+    match (kind, family) {
+        ("generated", "tuned-quartic") => run!(TunedQuartic, &[]),
+        ("generated", "free-sextic") => run!(FreeSextic, &[SEXTIC_A]),
+        ("generated", "circle") => run!(Circle, &[]),
+        ("hand", "tuned-quartic") => run!(HandTunedQuartic, &[]),
+        ("hand", "free-sextic") => run!(HandFreeSextic, &[SEXTIC_A]),
+        ("hand", "circle") => run!(HandCircle, &[]),
+        _ => {
+            eprintln!("unknown kind/family {kind} {family}");
+            std::process::exit(2);
+        }
+    }
+    acc
+}
+
+/// The free sextic's design parameter (as in the benchmarks).
+const SEXTIC_A: f64 = -10.0;
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let arg = |i: usize, d: &str| args.get(i).cloned().unwrap_or_else(|| d.to_string());
+    let model = Model::PAPER;
+    let theta0 = periodic_attack_angle(3.0, -0.5, &model, &StanceOptions::default()).unwrap();
+    let td = TouchDown::new(theta0, 3.0, -0.5, &model).unwrap();
+    let mut ws = Workspace::new();
+    let what = arg(0, "gait");
+    let acc = match what.as_str() {
+        // eval KIND FAMILY N
+        "eval" => {
+            let n = arg(3, "100").parse().unwrap();
+            eval_kind(
+                &arg(1, "generated"),
+                &arg(2, "tuned-quartic"),
+                &td,
+                &model,
+                n,
+            )
+        }
+        // gait KIND N
+        "gait" => {
+            let n: usize = arg(2, "100").parse().unwrap();
+            let mut acc = 0.0;
+            for _ in 0..n {
+                acc += match arg(1, "generated").as_str() {
+                    "generated" => gait::<TunedQuartic>(black_box(&td), &model, &mut ws),
+                    "hand" => gait::<HandTunedQuartic>(black_box(&td), &model, &mut ws),
+                    "verified" => {
+                        let opts = pmb::gait::GaitOptions::default();
+                        pmb::gait::pmb_gait::<TunedQuartic>(&td, &model, &[], &opts, &mut ws)
+                            .unwrap()
+                            .work_j
+                    }
+                    k => {
+                        eprintln!("unknown kind {k}");
+                        std::process::exit(2);
+                    }
+                };
+            }
+            acc
+        }
+        "none" => 0.0,
+        other => {
+            eprintln!("unknown mode {other}");
+            std::process::exit(2);
+        }
+    };
+    println!("{args:?}: {acc}");
+}
