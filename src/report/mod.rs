@@ -379,7 +379,8 @@ fn free_sextic_section(
 fn sweep_section(doc: &mut Doc, w: &mut Writer<'_>) -> Result<(), ReportError> {
     use crate::studies::sweep::{SweepSpec, contour_svg, run_sweep};
     let spec = SweepSpec::paper(FamilyName::TunedQuartic, RTOL);
-    let result = run_sweep(&spec, &|| {}).map_err(|e| ReportError::Study("sweep", e.to_string()))?;
+    let result =
+        run_sweep(&spec, &|| {}).map_err(|e| ReportError::Study("sweep", e.to_string()))?;
     let summary = result.summary();
     doc.h(1, "Tuned quartic over attack and velocity angle");
     let infeasible: Vec<String> = summary
@@ -410,13 +411,25 @@ fn sweep_section(doc: &mut Doc, w: &mut Writer<'_>) -> Result<(), ReportError> {
                 format!("{:.4}", o.cot),
                 format!("{:.1}", o.max_force_n),
                 format!("{:.4}", o.ni),
-                if o.on_boundary { "yes".into() } else { "no".into() },
+                if o.on_boundary {
+                    "yes".into()
+                } else {
+                    "no".into()
+                },
             ]
         })
     })
     .collect();
     doc.table(
-        &["optimum", "theta0 (deg)", "beta0 (deg)", "COT", "max force (N)", "NI", "on the grid's edge"],
+        &[
+            "optimum",
+            "theta0 (deg)",
+            "beta0 (deg)",
+            "COT",
+            "max force (N)",
+            "NI",
+            "on the grid's edge",
+        ],
         rows,
     );
     let on_edge: Vec<&str> = [
