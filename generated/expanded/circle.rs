@@ -48,24 +48,22 @@ impl ::pmb_core::Family for Circle {
         ::pmb_core::model::fit::check_params(Self::NAME, Self::PARAMS, params)?;
         let __pmb_g0: f64 = 2.0 * (td.x0 * td.x0 + td.y0 * td.y0).sqrt();
         let __pmb_guess0: f64 = td.y0 + __pmb_g0;
-        let __pmb_guess1: f64 = __pmb_g0;
         let __pmb_guess = ::pmb_core::nalgebra::SVector::<
             f64,
             2,
-        >::from_column_slice(&[__pmb_guess0, __pmb_guess1]);
+        >::from_column_slice(&[__pmb_guess0, __pmb_g0]);
         let __pmb_z = ::pmb_core::model::fit::damped_newton::<
             2,
         >(
             Self::NAME,
             |__pmb_z: &::pmb_core::nalgebra::SVector<f64, 2>| {
-                let __pmb_t0: f64 = (__pmb_z[1] * __pmb_z[1] - td.x0 * td.x0).sqrt();
-                let __pmb_t1: f64 = -__pmb_z[1];
-                let __pmb_r0: f64 = __pmb_z[0] - td.y0 - __pmb_t0;
-                let __pmb_r1: f64 = td.x0 / __pmb_t0 - td.vy0 / td.vx0;
-                let __pmb_j0: f64 = 1.0;
-                let __pmb_j1: f64 = __pmb_t1 / __pmb_t0;
-                let __pmb_j2: f64 = 0.0;
-                let __pmb_j3: f64 = __pmb_t1 * td.x0 / (__pmb_t0 * __pmb_t0 * __pmb_t0);
+                let __pmb_t0: f64 = __pmb_z[1] * __pmb_z[1] - td.x0 * td.x0;
+                let __pmb_t1: f64 = __pmb_t0.sqrt();
+                let __pmb_t2: f64 = -__pmb_z[1];
+                let __pmb_r0: f64 = __pmb_z[0] - td.y0 - __pmb_t1;
+                let __pmb_r1: f64 = td.x0 / __pmb_t1 - td.vy0 / td.vx0;
+                let __pmb_j1: f64 = __pmb_t2 / __pmb_t1;
+                let __pmb_j3: f64 = __pmb_t2 * td.x0 / (__pmb_t0 * __pmb_t1);
                 let __pmb_r = ::pmb_core::nalgebra::SVector::<
                     f64,
                     2,
@@ -74,7 +72,7 @@ impl ::pmb_core::Family for Circle {
                     f64,
                     2,
                     2,
-                >::from_row_slice(&[__pmb_j0, __pmb_j1, __pmb_j2, __pmb_j3]);
+                >::from_row_slice(&[1.0, __pmb_j1, 0.0, __pmb_j3]);
                 if __pmb_r
                     .iter()
                     .chain(__pmb_j.iter())
@@ -89,11 +87,10 @@ impl ::pmb_core::Family for Circle {
         )?;
         let __pmb_s0: f64 = (__pmb_z[1] * __pmb_z[1] - td.x0 * td.x0).sqrt();
         let __pmb_side0: f64 = __pmb_z[0] - __pmb_s0;
-        let __pmb_side1: f64 = td.y0;
         let __pmb_side2: f64 = td.x0 / __pmb_s0;
         let __pmb_side3: f64 = td.vy0 / td.vx0;
         let __pmb_sides: [(f64, f64); 2] = [
-            (__pmb_side0, __pmb_side1),
+            (__pmb_side0, td.y0),
             (__pmb_side2, __pmb_side3),
         ];
         if !__pmb_sides
@@ -147,18 +144,19 @@ impl ::pmb_core::Family for Circle {
     }
     #[inline]
     fn path(&self, x: f64) -> ::pmb_core::PathDerivs {
-        let __pmb_t0: f64 = x * x;
-        let __pmb_t1: f64 = (self.coef[1] * self.coef[1] - __pmb_t0).sqrt();
-        let __pmb_t2: f64 = __pmb_t1 * __pmb_t1;
-        let __pmb_t3: f64 = __pmb_t2 * __pmb_t1;
-        let __pmb_t4: f64 = __pmb_t2 * __pmb_t2 * __pmb_t1;
+        let __pmb_t0: f64 = self.coef[1] * self.coef[1];
+        let __pmb_t1: f64 = x * x;
+        let __pmb_t2: f64 = __pmb_t0 - __pmb_t1;
+        let __pmb_t3: f64 = __pmb_t2.sqrt();
+        let __pmb_t4: f64 = __pmb_t2 * __pmb_t2;
+        let __pmb_t5: f64 = __pmb_t4 * __pmb_t3;
         ::pmb_core::PathDerivs {
-            y: self.coef[0] - __pmb_t1,
-            dy: x / __pmb_t1,
-            d2y: 1.0 / __pmb_t1 + __pmb_t0 / __pmb_t3,
-            d3y: 3.0 * x / __pmb_t3 + 3.0 * (__pmb_t0 * x) / __pmb_t4,
-            d4y: 3.0 / __pmb_t3 + 18.0 * __pmb_t0 / __pmb_t4
-                + 15.0 * (__pmb_t0 * __pmb_t0) / (__pmb_t3 * __pmb_t3 * __pmb_t1),
+            y: self.coef[0] - __pmb_t3,
+            dy: x / __pmb_t3,
+            d2y: __pmb_t0 / (__pmb_t2 * __pmb_t3),
+            d3y: 3.0 * x * __pmb_t0 / __pmb_t5,
+            d4y: (15.0 * __pmb_t1 / (__pmb_t4 * __pmb_t2 * __pmb_t3) + 3.0 / __pmb_t5)
+                * __pmb_t0,
         }
     }
     #[inline]
@@ -168,19 +166,21 @@ impl ::pmb_core::Family for Circle {
         xd: f64,
         model: &::pmb_core::Model,
     ) -> ::pmb_core::Dynamics {
-        let __pmb_t0: f64 = x * x;
-        let __pmb_t1: f64 = (self.coef[1] * self.coef[1] - __pmb_t0).sqrt();
-        let __pmb_t2: f64 = self.coef[0] - __pmb_t1;
-        let __pmb_t3: f64 = __pmb_t2 - __pmb_t0 / __pmb_t1;
-        let __pmb_t4: f64 = model.gravity
-            + xd * xd * (1.0 / __pmb_t1 + __pmb_t0 / (__pmb_t1 * __pmb_t1 * __pmb_t1));
+        let __pmb_t0: f64 = self.coef[1] * self.coef[1];
+        let __pmb_t1: f64 = x * x;
+        let __pmb_t2: f64 = __pmb_t0 - __pmb_t1;
+        let __pmb_t3: f64 = __pmb_t2.sqrt();
+        let __pmb_t4: f64 = self.coef[0] - __pmb_t3;
+        let __pmb_t5: f64 = x / __pmb_t3;
+        let __pmb_denom: f64 = __pmb_t4 - x * __pmb_t5;
+        let __pmb_n: f64 = model.gravity + xd * xd * __pmb_t0 / (__pmb_t2 * __pmb_t3);
+        let __pmb_q: f64 = __pmb_n / __pmb_denom;
         ::pmb_core::Dynamics {
-            y: __pmb_t2,
-            dy: x / __pmb_t1,
-            denom: __pmb_t3,
-            xdd: x * __pmb_t4 / __pmb_t3,
-            force: model.mass * __pmb_t4 * (__pmb_t0 + __pmb_t2 * __pmb_t2).sqrt()
-                / __pmb_t3,
+            y: __pmb_t4,
+            dy: __pmb_t5,
+            denom: __pmb_denom,
+            xdd: x * __pmb_q,
+            force: model.mass * (__pmb_t1 + __pmb_t4 * __pmb_t4).sqrt() * __pmb_q,
         }
     }
     #[inline]
@@ -190,73 +190,66 @@ impl ::pmb_core::Family for Circle {
         xd: f64,
         model: &::pmb_core::Model,
     ) -> ::pmb_core::DynamicsPartials {
-        let __pmb_t0: f64 = x * x;
-        let __pmb_t1: f64 = (self.coef[1] * self.coef[1] - __pmb_t0).sqrt();
-        let __pmb_t2: f64 = self.coef[0] - __pmb_t1;
-        let __pmb_t3: f64 = x / __pmb_t1;
-        let __pmb_t4: f64 = 1.0 / __pmb_t1;
-        let __pmb_t5: f64 = __pmb_t1 * __pmb_t1;
-        let __pmb_t6: f64 = __pmb_t5 * __pmb_t1;
-        let __pmb_t7: f64 = __pmb_t4 + __pmb_t0 / __pmb_t6;
-        let __pmb_t8: f64 = __pmb_t0 * x;
-        let __pmb_t9: f64 = __pmb_t5 * __pmb_t5 * __pmb_t1;
-        let __pmb_t10: f64 = 3.0 * x / __pmb_t6 + 3.0 * __pmb_t8 / __pmb_t9;
-        let __pmb_t11: f64 = __pmb_t0 * __pmb_t0;
-        let __pmb_t12: f64 = __pmb_t2 - __pmb_t0 / __pmb_t1;
-        let __pmb_t13: f64 = xd * xd;
-        let __pmb_t14: f64 = model.gravity + __pmb_t13 * __pmb_t7;
-        let __pmb_t15: f64 = x * __pmb_t14;
-        let __pmb_t16: f64 = (__pmb_t0 + __pmb_t2 * __pmb_t2).sqrt();
-        let __pmb_t17: f64 = model.mass * __pmb_t14;
-        let __pmb_t18: f64 = __pmb_t17 * __pmb_t16;
-        let __pmb_t19: f64 = __pmb_t3 + __pmb_t8 / __pmb_t6;
-        let __pmb_t20: f64 = __pmb_t12 * __pmb_t12;
-        let __pmb_t21: f64 = 2.0 * x;
-        let __pmb_t22: f64 = __pmb_t21 + __pmb_t21 * __pmb_t2 / __pmb_t1;
-        let __pmb_t23: f64 = __pmb_t13 * model.mass;
-        let __pmb_t24: f64 = __pmb_t23 * __pmb_t10;
-        let __pmb_t25: f64 = __pmb_t12 * __pmb_t16;
-        let __pmb_t26: f64 = 0.5 * model.mass * __pmb_t14;
-        let __pmb_t27: f64 = 2.0 * xd * model.mass;
-        let __pmb_t28: f64 = __pmb_t27 * __pmb_t7 * __pmb_t16;
-        let __pmb_t29: f64 = 2.0 * __pmb_t0;
-        let __pmb_t30: f64 = __pmb_t23
-            * (3.0 / __pmb_t6 + 18.0 * __pmb_t0 / __pmb_t9
-                + 15.0 * __pmb_t11 / (__pmb_t6 * __pmb_t6 * __pmb_t1)) * __pmb_t16
-            / __pmb_t12;
-        let __pmb_t31: f64 = 2.0 * __pmb_t13 * model.mass * __pmb_t10 * __pmb_t16
-            * __pmb_t19 / __pmb_t20
-            + __pmb_t18
-                * (__pmb_t4 + 4.0 * __pmb_t0 / __pmb_t6 + 3.0 * __pmb_t11 / __pmb_t9)
-                / __pmb_t20;
-        let __pmb_t32: f64 = 2.0 * model.mass;
-        let __pmb_t33: f64 = __pmb_t31
-            + __pmb_t17 * __pmb_t19 * __pmb_t22 / (__pmb_t20 * __pmb_t16)
-            + __pmb_t32 * __pmb_t14 * __pmb_t16 * (__pmb_t19 * __pmb_t19)
-                / (__pmb_t20 * __pmb_t12) + __pmb_t30
-            + __pmb_t24 * __pmb_t22 / __pmb_t25;
-        let __pmb_t34: f64 = __pmb_t26
-            * (2.0 * __pmb_t2 / __pmb_t1 + __pmb_t29 * __pmb_t2 / __pmb_t6
-                + __pmb_t29 / __pmb_t5 + 2.0) / __pmb_t25;
+        let __pmb_t0: f64 = self.coef[1] * self.coef[1];
+        let __pmb_t1: f64 = x * x;
+        let __pmb_t2: f64 = __pmb_t0 - __pmb_t1;
+        let __pmb_t3: f64 = __pmb_t2.sqrt();
+        let __pmb_t4: f64 = self.coef[0] - __pmb_t3;
+        let __pmb_t5: f64 = x / __pmb_t3;
+        let __pmb_t6: f64 = 1.0 / __pmb_t3;
+        let __pmb_t7: f64 = __pmb_t2 * __pmb_t3;
+        let __pmb_t8: f64 = __pmb_t4 - x * __pmb_t5;
+        let __pmb_t9: f64 = xd * xd;
+        let __pmb_t10: f64 = model.gravity + __pmb_t9 * __pmb_t0 / __pmb_t7;
+        let __pmb_t11: f64 = __pmb_t1 + __pmb_t4 * __pmb_t4;
+        let __pmb_t12: f64 = __pmb_t11.sqrt();
+        let __pmb_t13: f64 = (1.0 / __pmb_t7 * __pmb_t1 + __pmb_t6) * x;
+        let __pmb_t14: f64 = __pmb_t8 * __pmb_t8;
+        let __pmb_t15: f64 = __pmb_t2 * __pmb_t2;
+        let __pmb_t16: f64 = __pmb_t15 * __pmb_t3;
+        let __pmb_t17: f64 = __pmb_t16 * __pmb_t8;
+        let __pmb_t18: f64 = __pmb_t10 * __pmb_t13;
+        let __pmb_t19: f64 = __pmb_t7 * __pmb_t8;
+        let __pmb_t20: f64 = 2.0 * __pmb_t4;
+        let __pmb_t21: f64 = (2.0 + __pmb_t20 * __pmb_t6) * x;
+        let __pmb_t22: f64 = __pmb_t8 * __pmb_t12;
+        let __pmb_t23: f64 = __pmb_t10 * __pmb_t12;
+        let __pmb_t24: f64 = 0.5 * __pmb_t10;
+        let __pmb_t25: f64 = (15.0 * __pmb_t12
+            / (__pmb_t15 * __pmb_t2 * __pmb_t3 * __pmb_t8) * x
+            + (6.0 * __pmb_t12 * __pmb_t13 / (__pmb_t16 * __pmb_t14)
+                + 3.0 * __pmb_t21 / (__pmb_t17 * __pmb_t12))) * x;
+        let __pmb_t26: f64 = __pmb_t23
+            * ((3.0 / __pmb_t16 * __pmb_t1 + 4.0 / __pmb_t7) * __pmb_t1 + __pmb_t6)
+            / __pmb_t14;
+        let __pmb_t27: f64 = __pmb_t26 + __pmb_t18 * __pmb_t21 / (__pmb_t14 * __pmb_t12)
+            + 2.0 * __pmb_t10 * __pmb_t12 * (__pmb_t13 * __pmb_t13)
+                / (__pmb_t14 * __pmb_t8)
+            + __pmb_t24
+                * ((__pmb_t20 / __pmb_t7 + 2.0 / __pmb_t2) * __pmb_t1
+                    + (2.0 * (__pmb_t4 * __pmb_t6) + 2.0)) / __pmb_t22;
+        let __pmb_t28: f64 = (2.0 * __pmb_t12 * __pmb_t13 / (__pmb_t7 * __pmb_t14)
+            + __pmb_t21 / (__pmb_t19 * __pmb_t12) + 6.0 * x * __pmb_t12 / __pmb_t17)
+            * __pmb_t0 * model.mass;
         ::pmb_core::DynamicsPartials {
-            y: __pmb_t2,
-            dy: __pmb_t3,
-            denom: __pmb_t12,
-            xdd: __pmb_t15 / __pmb_t12,
-            xdd_x: __pmb_t14 / __pmb_t12 + __pmb_t15 * __pmb_t19 / __pmb_t20
-                + x * __pmb_t13 * __pmb_t10 / __pmb_t12,
-            xdd_xd: __pmb_t21 * xd * __pmb_t7 / __pmb_t12,
-            force: __pmb_t18 / __pmb_t12,
-            force_x: __pmb_t18 * __pmb_t19 / __pmb_t20
-                + __pmb_t24 * __pmb_t16 / __pmb_t12 + __pmb_t26 * __pmb_t22 / __pmb_t25,
-            force_xd: __pmb_t28 / __pmb_t12,
-            force_xx: __pmb_t33 + __pmb_t34
-                - 0.25 * model.mass * __pmb_t14 * (__pmb_t22 * __pmb_t22)
-                    / (__pmb_t12 * (__pmb_t16 * __pmb_t16 * __pmb_t16)),
-            force_xxd: __pmb_t28 * __pmb_t19 / __pmb_t20
-                + __pmb_t27 * __pmb_t10 * __pmb_t16 / __pmb_t12
-                + xd * model.mass * __pmb_t7 * __pmb_t22 / __pmb_t25,
-            force_xdxd: __pmb_t32 * __pmb_t7 * __pmb_t16 / __pmb_t12,
+            y: __pmb_t4,
+            dy: __pmb_t5,
+            denom: __pmb_t8,
+            xdd: x * __pmb_t10 / __pmb_t8,
+            xdd_x: (3.0 * __pmb_t9 * __pmb_t0 / __pmb_t17 * x + __pmb_t18 / __pmb_t14)
+                * x + __pmb_t10 / __pmb_t8,
+            xdd_xd: 2.0 * x * xd * __pmb_t0 / __pmb_t19,
+            force: model.mass * __pmb_t10 * __pmb_t12 / __pmb_t8,
+            force_x: (__pmb_t23 * __pmb_t13 / __pmb_t14
+                + __pmb_t24 * __pmb_t21 / __pmb_t22
+                + 3.0 * x * __pmb_t9 * __pmb_t0 * __pmb_t12 / __pmb_t17) * model.mass,
+            force_xd: 2.0 * xd * model.mass * __pmb_t0 * __pmb_t12 / __pmb_t19,
+            force_xx: ((__pmb_t25 + 3.0 * __pmb_t12 / __pmb_t17) * __pmb_t0 * __pmb_t9
+                + (__pmb_t27
+                    - 0.25 * __pmb_t10 * (__pmb_t21 * __pmb_t21)
+                        / (__pmb_t8 * __pmb_t11 * __pmb_t12))) * model.mass,
+            force_xxd: __pmb_t28 * xd,
+            force_xdxd: 2.0 * model.mass * __pmb_t0 * __pmb_t12 / __pmb_t19,
         }
     }
     #[inline]
@@ -268,31 +261,28 @@ impl ::pmb_core::Family for Circle {
         d_xdd: &mut [f64],
         d_force: &mut [f64],
     ) {
-        let __pmb_t0: f64 = x * x;
-        let __pmb_t1: f64 = (self.coef[1] * self.coef[1] - __pmb_t0).sqrt();
-        let __pmb_t2: f64 = self.coef[0] - __pmb_t1;
-        let __pmb_t3: f64 = __pmb_t1 * __pmb_t1;
-        let __pmb_t4: f64 = __pmb_t3 * __pmb_t1;
-        let __pmb_t5: f64 = __pmb_t2 - __pmb_t0 / __pmb_t1;
+        let __pmb_t0: f64 = self.coef[1] * self.coef[1];
+        let __pmb_t1: f64 = x * x;
+        let __pmb_t2: f64 = __pmb_t0 - __pmb_t1;
+        let __pmb_t3: f64 = __pmb_t2.sqrt();
+        let __pmb_t4: f64 = self.coef[0] - __pmb_t3;
+        let __pmb_t5: f64 = __pmb_t4 - __pmb_t1 / __pmb_t3;
         let __pmb_t6: f64 = xd * xd;
-        let __pmb_t7: f64 = model.gravity
-            + __pmb_t6 * (1.0 / __pmb_t1 + __pmb_t0 / __pmb_t4);
-        let __pmb_t8: f64 = (__pmb_t0 + __pmb_t2 * __pmb_t2).sqrt();
-        let __pmb_t9: f64 = __pmb_t5 * __pmb_t5;
-        let __pmb_t10: f64 = self.coef[1] / __pmb_t4
-            + 3.0 * __pmb_t0 * self.coef[1] / (__pmb_t3 * __pmb_t3 * __pmb_t1);
-        let __pmb_t11: f64 = self.coef[1] / __pmb_t1
-            - __pmb_t0 * self.coef[1] / __pmb_t4;
-        let __pmb_t12: f64 = model.mass * __pmb_t7 * __pmb_t8;
-        d_xdd[0] = -x * __pmb_t7 / __pmb_t9;
-        d_xdd[1] = x * __pmb_t7 * __pmb_t11 / __pmb_t9
-            - x * __pmb_t6 * __pmb_t10 / __pmb_t5;
-        d_force[0] = 0.5 * model.mass * __pmb_t7 * (2.0 * self.coef[0] - 2.0 * __pmb_t1)
-            / (__pmb_t5 * __pmb_t8) - __pmb_t12 / __pmb_t9;
-        d_force[1] = __pmb_t12 * __pmb_t11 / __pmb_t9
-            - model.mass * self.coef[1] * __pmb_t2 * __pmb_t7
-                / (__pmb_t1 * __pmb_t5 * __pmb_t8)
-            - __pmb_t6 * model.mass * __pmb_t8 * __pmb_t10 / __pmb_t5;
+        let __pmb_t7: f64 = __pmb_t2 * __pmb_t3;
+        let __pmb_t8: f64 = model.gravity + __pmb_t6 * __pmb_t0 / __pmb_t7;
+        let __pmb_t9: f64 = (__pmb_t1 + __pmb_t4 * __pmb_t4).sqrt();
+        let __pmb_t10: f64 = __pmb_t5 * __pmb_t5;
+        let __pmb_t11: f64 = (1.0 / __pmb_t3 - __pmb_t1 / __pmb_t7) * self.coef[1];
+        let __pmb_t12: f64 = (3.0 / (__pmb_t2 * __pmb_t2 * __pmb_t3) * __pmb_t0
+            - 2.0 / __pmb_t7) * self.coef[1] * __pmb_t6;
+        let __pmb_t13: f64 = __pmb_t8 * __pmb_t9;
+        d_xdd[0] = -x * __pmb_t8 / __pmb_t10;
+        d_xdd[1] = (__pmb_t8 * __pmb_t11 / __pmb_t10 - __pmb_t12 / __pmb_t5) * x;
+        d_force[0] = (0.5 * __pmb_t8 * (2.0 * __pmb_t4) / (__pmb_t5 * __pmb_t9)
+            - __pmb_t13 / __pmb_t10) * model.mass;
+        d_force[1] = (__pmb_t13 * __pmb_t11 / __pmb_t10
+            - self.coef[1] * __pmb_t4 * __pmb_t8 / (__pmb_t3 * __pmb_t5 * __pmb_t9)
+            - __pmb_t9 * __pmb_t12 / __pmb_t5) * model.mass;
     }
     fn residuals(
         &self,

@@ -59,15 +59,9 @@ impl ::pmb_core::Family for FreeSextic {
         let __pmb_t0: f64 = td.x0 * td.x0;
         let __pmb_t1: f64 = __pmb_t0 * td.x0;
         let __pmb_t2: f64 = __pmb_t0 * __pmb_t0;
-        let __pmb_a0: f64 = __pmb_t2;
-        let __pmb_a1: f64 = __pmb_t0;
-        let __pmb_a2: f64 = 1.0;
         let __pmb_a3: f64 = 4.0 * __pmb_t1;
         let __pmb_a4: f64 = 2.0 * td.x0;
-        let __pmb_a5: f64 = 0.0;
         let __pmb_a6: f64 = 12.0 * __pmb_t0;
-        let __pmb_a7: f64 = 2.0;
-        let __pmb_a8: f64 = 0.0;
         let __pmb_b0: f64 = td.y0 - params[0] * (__pmb_t1 * __pmb_t1);
         let __pmb_b1: f64 = td.vy0 / td.vx0 - 6.0 * params[0] * (__pmb_t2 * td.x0);
         let __pmb_b2: f64 = -30.0 * params[0] * __pmb_t2
@@ -77,17 +71,7 @@ impl ::pmb_core::Family for FreeSextic {
             3,
             3,
         >::from_row_slice(
-            &[
-                __pmb_a0,
-                __pmb_a1,
-                __pmb_a2,
-                __pmb_a3,
-                __pmb_a4,
-                __pmb_a5,
-                __pmb_a6,
-                __pmb_a7,
-                __pmb_a8,
-            ],
+            &[__pmb_t2, __pmb_t0, 1.0, __pmb_a3, __pmb_a4, 0.0, __pmb_a6, 2.0, 0.0],
         );
         let __pmb_b = ::pmb_core::nalgebra::SVector::<
             f64,
@@ -119,17 +103,17 @@ impl ::pmb_core::Family for FreeSextic {
     #[inline]
     fn path(&self, x: f64) -> ::pmb_core::PathDerivs {
         let __pmb_t0: f64 = x * x;
-        let __pmb_t1: f64 = __pmb_t0 * x;
-        let __pmb_t2: f64 = __pmb_t0 * __pmb_t0;
+        let __pmb_t1: f64 = 2.0 * self.coef[1];
+        let __pmb_t2: f64 = 24.0 * self.coef[0];
         ::pmb_core::PathDerivs {
-            y: __pmb_t1 * __pmb_t1 * self.params[0] + __pmb_t2 * self.coef[0]
-                + __pmb_t0 * self.coef[1] + self.coef[2],
-            dy: 6.0 * (__pmb_t2 * x) * self.params[0] + 4.0 * __pmb_t1 * self.coef[0]
-                + 2.0 * x * self.coef[1],
-            d2y: 2.0 * self.coef[1] + 30.0 * __pmb_t2 * self.params[0]
-                + 12.0 * __pmb_t0 * self.coef[0],
-            d3y: 120.0 * __pmb_t1 * self.params[0] + 24.0 * x * self.coef[0],
-            d4y: 24.0 * self.coef[0] + 360.0 * __pmb_t0 * self.params[0],
+            y: ((self.params[0] * __pmb_t0 + self.coef[0]) * __pmb_t0 + self.coef[1])
+                * __pmb_t0 + self.coef[2],
+            dy: ((6.0 * self.params[0] * __pmb_t0 + 4.0 * self.coef[0]) * __pmb_t0
+                + __pmb_t1) * x,
+            d2y: (30.0 * self.params[0] * __pmb_t0 + 12.0 * self.coef[0]) * __pmb_t0
+                + __pmb_t1,
+            d3y: (120.0 * self.params[0] * __pmb_t0 + __pmb_t2) * x,
+            d4y: __pmb_t2 + 360.0 * __pmb_t0 * self.params[0],
         }
     }
     #[inline]
@@ -140,24 +124,23 @@ impl ::pmb_core::Family for FreeSextic {
         model: &::pmb_core::Model,
     ) -> ::pmb_core::Dynamics {
         let __pmb_t0: f64 = x * x;
-        let __pmb_t1: f64 = __pmb_t0 * x;
-        let __pmb_t2: f64 = __pmb_t0 * __pmb_t0;
-        let __pmb_t3: f64 = __pmb_t1 * __pmb_t1 * self.params[0]
-            + __pmb_t2 * self.coef[0] + __pmb_t0 * self.coef[1] + self.coef[2];
-        let __pmb_t4: f64 = 6.0 * (__pmb_t2 * x) * self.params[0]
-            + 4.0 * __pmb_t1 * self.coef[0] + 2.0 * x * self.coef[1];
-        let __pmb_t5: f64 = __pmb_t3 - x * __pmb_t4;
-        let __pmb_t6: f64 = model.gravity
+        let __pmb_t1: f64 = ((self.params[0] * __pmb_t0 + self.coef[0]) * __pmb_t0
+            + self.coef[1]) * __pmb_t0 + self.coef[2];
+        let __pmb_t2: f64 = 2.0 * self.coef[1];
+        let __pmb_t3: f64 = ((6.0 * self.params[0] * __pmb_t0 + 4.0 * self.coef[0])
+            * __pmb_t0 + __pmb_t2) * x;
+        let __pmb_denom: f64 = __pmb_t1 - x * __pmb_t3;
+        let __pmb_n: f64 = model.gravity
             + xd * xd
-                * (2.0 * self.coef[1] + 30.0 * __pmb_t2 * self.params[0]
-                    + 12.0 * __pmb_t0 * self.coef[0]);
+                * ((30.0 * self.params[0] * __pmb_t0 + 12.0 * self.coef[0]) * __pmb_t0
+                    + __pmb_t2);
+        let __pmb_q: f64 = __pmb_n / __pmb_denom;
         ::pmb_core::Dynamics {
-            y: __pmb_t3,
-            dy: __pmb_t4,
-            denom: __pmb_t5,
-            xdd: x * __pmb_t6 / __pmb_t5,
-            force: model.mass * __pmb_t6 * (__pmb_t0 + __pmb_t3 * __pmb_t3).sqrt()
-                / __pmb_t5,
+            y: __pmb_t1,
+            dy: __pmb_t3,
+            denom: __pmb_denom,
+            xdd: x * __pmb_q,
+            force: model.mass * (__pmb_t0 + __pmb_t1 * __pmb_t1).sqrt() * __pmb_q,
         }
     }
     #[inline]
@@ -168,64 +151,61 @@ impl ::pmb_core::Family for FreeSextic {
         model: &::pmb_core::Model,
     ) -> ::pmb_core::DynamicsPartials {
         let __pmb_t0: f64 = x * x;
-        let __pmb_t1: f64 = __pmb_t0 * x;
-        let __pmb_t2: f64 = __pmb_t0 * __pmb_t0;
-        let __pmb_t3: f64 = __pmb_t1 * __pmb_t1 * self.params[0]
-            + __pmb_t2 * self.coef[0] + __pmb_t0 * self.coef[1] + self.coef[2];
-        let __pmb_t4: f64 = 2.0 * x;
-        let __pmb_t5: f64 = 6.0 * (__pmb_t2 * x) * self.params[0]
-            + 4.0 * __pmb_t1 * self.coef[0] + __pmb_t4 * self.coef[1];
-        let __pmb_t6: f64 = 2.0 * self.coef[1] + 30.0 * __pmb_t2 * self.params[0]
-            + 12.0 * __pmb_t0 * self.coef[0];
-        let __pmb_t7: f64 = 120.0 * __pmb_t1 * self.params[0] + 24.0 * x * self.coef[0];
-        let __pmb_t8: f64 = __pmb_t3 - x * __pmb_t5;
-        let __pmb_t9: f64 = xd * xd;
-        let __pmb_t10: f64 = model.gravity + __pmb_t9 * __pmb_t6;
-        let __pmb_t11: f64 = (__pmb_t0 + __pmb_t3 * __pmb_t3).sqrt();
-        let __pmb_t12: f64 = __pmb_t8 * __pmb_t8;
-        let __pmb_t13: f64 = __pmb_t4 * xd;
-        let __pmb_t14: f64 = 2.0 * __pmb_t3;
-        let __pmb_t15: f64 = __pmb_t4 + __pmb_t14 * __pmb_t5;
-        let __pmb_t16: f64 = x * model.mass;
-        let __pmb_t17: f64 = __pmb_t16 * __pmb_t6 * __pmb_t10;
-        let __pmb_t18: f64 = __pmb_t9 * model.mass;
-        let __pmb_t19: f64 = __pmb_t18 * __pmb_t7;
-        let __pmb_t20: f64 = __pmb_t8 * __pmb_t11;
-        let __pmb_t21: f64 = 0.5 * model.mass * __pmb_t10;
-        let __pmb_t22: f64 = 2.0 * xd * model.mass;
-        let __pmb_t23: f64 = __pmb_t6 * __pmb_t6;
-        let __pmb_t24: f64 = model.mass * __pmb_t6 * __pmb_t10 * __pmb_t11 / __pmb_t12
-            + __pmb_t16 * __pmb_t7 * __pmb_t10 * __pmb_t11 / __pmb_t12
-            + __pmb_t4 * __pmb_t9 * model.mass * __pmb_t6 * __pmb_t7 * __pmb_t11
-                / __pmb_t12;
-        let __pmb_t25: f64 = __pmb_t24 + __pmb_t17 * __pmb_t15 / (__pmb_t12 * __pmb_t11)
-            + 2.0 * __pmb_t0 * model.mass * __pmb_t23 * __pmb_t10 * __pmb_t11
-                / (__pmb_t12 * __pmb_t8);
-        let __pmb_t26: f64 = __pmb_t25
-            + __pmb_t18 * (24.0 * self.coef[0] + 360.0 * __pmb_t0 * self.params[0])
-                * __pmb_t11 / __pmb_t8;
-        let __pmb_t27: f64 = __pmb_t26 + __pmb_t19 * __pmb_t15 / __pmb_t20
-            + __pmb_t21 * (2.0 * (__pmb_t5 * __pmb_t5) + __pmb_t14 * __pmb_t6 + 2.0)
-                / __pmb_t20;
+        let __pmb_t1: f64 = ((self.params[0] * __pmb_t0 + self.coef[0]) * __pmb_t0
+            + self.coef[1]) * __pmb_t0 + self.coef[2];
+        let __pmb_t2: f64 = 2.0 * self.coef[1];
+        let __pmb_t3: f64 = ((6.0 * self.params[0] * __pmb_t0 + 4.0 * self.coef[0])
+            * __pmb_t0 + __pmb_t2) * x;
+        let __pmb_t4: f64 = (30.0 * self.params[0] * __pmb_t0 + 12.0 * self.coef[0])
+            * __pmb_t0 + __pmb_t2;
+        let __pmb_t5: f64 = 24.0 * self.coef[0];
+        let __pmb_t6: f64 = (120.0 * self.params[0] * __pmb_t0 + __pmb_t5) * x;
+        let __pmb_t7: f64 = __pmb_t1 - x * __pmb_t3;
+        let __pmb_t8: f64 = xd * xd;
+        let __pmb_t9: f64 = model.gravity + __pmb_t8 * __pmb_t4;
+        let __pmb_t10: f64 = __pmb_t0 + __pmb_t1 * __pmb_t1;
+        let __pmb_t11: f64 = __pmb_t10.sqrt();
+        let __pmb_t12: f64 = __pmb_t7 * __pmb_t7;
+        let __pmb_t13: f64 = __pmb_t4 * __pmb_t9;
+        let __pmb_t14: f64 = __pmb_t8 * __pmb_t6;
+        let __pmb_t15: f64 = 2.0 * x;
+        let __pmb_t16: f64 = 2.0 * __pmb_t1;
+        let __pmb_t17: f64 = __pmb_t15 + __pmb_t16 * __pmb_t3;
+        let __pmb_t18: f64 = __pmb_t7 * __pmb_t11;
+        let __pmb_t19: f64 = 0.5 * __pmb_t9;
+        let __pmb_t20: f64 = __pmb_t4 * __pmb_t4;
+        let __pmb_t21: f64 = __pmb_t6 * __pmb_t9 * __pmb_t11 / __pmb_t12
+            + 2.0 * __pmb_t8 * __pmb_t4 * __pmb_t6 * __pmb_t11 / __pmb_t12
+            + __pmb_t13 * __pmb_t17 / (__pmb_t12 * __pmb_t11);
+        let __pmb_t22: f64 = (2.0 * __pmb_t20 * __pmb_t9 * __pmb_t11
+            / (__pmb_t12 * __pmb_t7) * x + __pmb_t21) * x;
+        let __pmb_t23: f64 = ((__pmb_t5 + 360.0 * __pmb_t0 * self.params[0]) * __pmb_t11
+            / __pmb_t7 + __pmb_t6 * __pmb_t17 / __pmb_t18) * __pmb_t8;
+        let __pmb_t24: f64 = __pmb_t13 * __pmb_t11 / __pmb_t12
+            + __pmb_t19 * (2.0 * (__pmb_t3 * __pmb_t3) + __pmb_t16 * __pmb_t4 + 2.0)
+                / __pmb_t18;
         ::pmb_core::DynamicsPartials {
-            y: __pmb_t3,
-            dy: __pmb_t5,
-            denom: __pmb_t8,
-            xdd: x * __pmb_t10 / __pmb_t8,
-            xdd_x: __pmb_t10 / __pmb_t8 + __pmb_t0 * __pmb_t6 * __pmb_t10 / __pmb_t12
-                + x * __pmb_t9 * __pmb_t7 / __pmb_t8,
-            xdd_xd: __pmb_t13 * __pmb_t6 / __pmb_t8,
-            force: model.mass * __pmb_t10 * __pmb_t11 / __pmb_t8,
-            force_x: __pmb_t17 * __pmb_t11 / __pmb_t12 + __pmb_t19 * __pmb_t11 / __pmb_t8
-                + __pmb_t21 * __pmb_t15 / __pmb_t20,
-            force_xd: __pmb_t22 * __pmb_t6 * __pmb_t11 / __pmb_t8,
-            force_xx: __pmb_t27
-                - 0.25 * model.mass * __pmb_t10 * (__pmb_t15 * __pmb_t15)
-                    / (__pmb_t8 * (__pmb_t11 * __pmb_t11 * __pmb_t11)),
-            force_xxd: __pmb_t13 * model.mass * __pmb_t23 * __pmb_t11 / __pmb_t12
-                + __pmb_t22 * __pmb_t7 * __pmb_t11 / __pmb_t8
-                + xd * model.mass * __pmb_t6 * __pmb_t15 / __pmb_t20,
-            force_xdxd: 2.0 * model.mass * __pmb_t6 * __pmb_t11 / __pmb_t8,
+            y: __pmb_t1,
+            dy: __pmb_t3,
+            denom: __pmb_t7,
+            xdd: x * __pmb_t9 / __pmb_t7,
+            xdd_x: (__pmb_t13 / __pmb_t12 * x + __pmb_t14 / __pmb_t7) * x
+                + __pmb_t9 / __pmb_t7,
+            xdd_xd: __pmb_t15 * xd * __pmb_t4 / __pmb_t7,
+            force: model.mass * __pmb_t9 * __pmb_t11 / __pmb_t7,
+            force_x: (x * __pmb_t4 * __pmb_t9 * __pmb_t11 / __pmb_t12
+                + __pmb_t14 * __pmb_t11 / __pmb_t7 + __pmb_t19 * __pmb_t17 / __pmb_t18)
+                * model.mass,
+            force_xd: 2.0 * xd * model.mass * __pmb_t4 * __pmb_t11 / __pmb_t7,
+            force_xx: (__pmb_t22
+                + (__pmb_t23
+                    + (__pmb_t24
+                        - 0.25 * __pmb_t9 * (__pmb_t17 * __pmb_t17)
+                            / (__pmb_t7 * __pmb_t10 * __pmb_t11)))) * model.mass,
+            force_xxd: (__pmb_t15 * __pmb_t20 * __pmb_t11 / __pmb_t12
+                + 2.0 * __pmb_t6 * __pmb_t11 / __pmb_t7
+                + __pmb_t4 * __pmb_t17 / __pmb_t18) * model.mass * xd,
+            force_xdxd: 2.0 * model.mass * __pmb_t4 * __pmb_t11 / __pmb_t7,
         }
     }
     #[inline]
@@ -238,41 +218,36 @@ impl ::pmb_core::Family for FreeSextic {
         d_force: &mut [f64],
     ) {
         let __pmb_t0: f64 = x * x;
-        let __pmb_t1: f64 = __pmb_t0 * x;
-        let __pmb_t2: f64 = __pmb_t1 * __pmb_t1;
-        let __pmb_t3: f64 = __pmb_t0 * __pmb_t0;
-        let __pmb_t4: f64 = __pmb_t2 * self.params[0] + __pmb_t3 * self.coef[0]
-            + __pmb_t0 * self.coef[1] + self.coef[2];
-        let __pmb_t5: f64 = __pmb_t3 * x;
-        let __pmb_t6: f64 = 2.0 * x;
-        let __pmb_t7: f64 = 12.0 * __pmb_t0;
-        let __pmb_t8: f64 = __pmb_t4
-            - x
-                * (6.0 * __pmb_t5 * self.params[0] + 4.0 * __pmb_t1 * self.coef[0]
-                    + __pmb_t6 * self.coef[1]);
-        let __pmb_t9: f64 = xd * xd;
-        let __pmb_t10: f64 = model.gravity
-            + __pmb_t9
-                * (2.0 * self.coef[1] + 30.0 * __pmb_t3 * self.params[0]
-                    + __pmb_t7 * self.coef[0]);
-        let __pmb_t11: f64 = (__pmb_t0 + __pmb_t4 * __pmb_t4).sqrt();
-        let __pmb_t12: f64 = __pmb_t8 * __pmb_t8;
-        let __pmb_t13: f64 = __pmb_t8 * __pmb_t11;
-        let __pmb_t14: f64 = __pmb_t0 * model.mass;
-        let __pmb_t15: f64 = 0.5 * model.mass * __pmb_t10
-            * (2.0 * __pmb_t2 * self.params[0] + 2.0 * __pmb_t3 * self.coef[0]
-                + 2.0 * __pmb_t0 * self.coef[1] + 2.0 * self.coef[2]) / __pmb_t13;
-        d_xdd[0] = 12.0 * __pmb_t1 * __pmb_t9 / __pmb_t8
-            + 3.0 * __pmb_t5 * __pmb_t10 / __pmb_t12;
-        d_xdd[1] = __pmb_t1 * __pmb_t10 / __pmb_t12 + __pmb_t6 * __pmb_t9 / __pmb_t8;
-        d_xdd[2] = -x * __pmb_t10 / __pmb_t12;
-        d_force[0] = __pmb_t3 * model.mass * __pmb_t4 * __pmb_t10 / __pmb_t13
-            + __pmb_t7 * __pmb_t9 * model.mass * __pmb_t11 / __pmb_t8
-            + 3.0 * __pmb_t3 * model.mass * __pmb_t10 * __pmb_t11 / __pmb_t12;
-        d_force[1] = __pmb_t14 * __pmb_t10 * __pmb_t11 / __pmb_t12
-            + __pmb_t14 * __pmb_t4 * __pmb_t10 / __pmb_t13
-            + 2.0 * __pmb_t9 * model.mass * __pmb_t11 / __pmb_t8;
-        d_force[2] = __pmb_t15 - model.mass * __pmb_t10 * __pmb_t11 / __pmb_t12;
+        let __pmb_t1: f64 = ((self.params[0] * __pmb_t0 + self.coef[0]) * __pmb_t0
+            + self.coef[1]) * __pmb_t0 + self.coef[2];
+        let __pmb_t2: f64 = 2.0 * self.coef[1];
+        let __pmb_t3: f64 = x
+            * (((6.0 * self.params[0] * __pmb_t0 + 4.0 * self.coef[0]) * __pmb_t0
+                + __pmb_t2) * x);
+        let __pmb_t4: f64 = __pmb_t1 - __pmb_t3;
+        let __pmb_t5: f64 = xd * xd;
+        let __pmb_t6: f64 = model.gravity
+            + __pmb_t5
+                * ((30.0 * self.params[0] * __pmb_t0 + 12.0 * self.coef[0]) * __pmb_t0
+                    + __pmb_t2);
+        let __pmb_t7: f64 = (__pmb_t0 + __pmb_t1 * __pmb_t1).sqrt();
+        let __pmb_t8: f64 = __pmb_t4 * __pmb_t4;
+        let __pmb_t9: f64 = 3.0 * __pmb_t6;
+        let __pmb_t10: f64 = 12.0 * __pmb_t5;
+        let __pmb_t11: f64 = 2.0 * __pmb_t5;
+        let __pmb_t12: f64 = __pmb_t4 * __pmb_t7;
+        let __pmb_t13: f64 = __pmb_t1 * __pmb_t6 / __pmb_t12;
+        let __pmb_t14: f64 = __pmb_t6 * __pmb_t7 / __pmb_t8;
+        d_xdd[0] = (__pmb_t9 / __pmb_t8 * __pmb_t0 + __pmb_t10 / __pmb_t4)
+            * (__pmb_t0 * x);
+        d_xdd[1] = (__pmb_t6 / __pmb_t8 * __pmb_t0 + __pmb_t11 / __pmb_t4) * x;
+        d_xdd[2] = -x * __pmb_t6 / __pmb_t8;
+        d_force[0] = ((__pmb_t13 + __pmb_t9 * __pmb_t7 / __pmb_t8) * model.mass
+            * __pmb_t0 + __pmb_t10 * model.mass * __pmb_t7 / __pmb_t4) * __pmb_t0;
+        d_force[1] = ((__pmb_t14 + __pmb_t13) * __pmb_t0
+            + __pmb_t11 * __pmb_t7 / __pmb_t4) * model.mass;
+        d_force[2] = (0.5 * __pmb_t6 * (2.0 * __pmb_t1) / __pmb_t12 - __pmb_t14)
+            * model.mass;
     }
     fn residuals(
         &self,
@@ -281,15 +256,13 @@ impl ::pmb_core::Family for FreeSextic {
         out: &mut [f64],
     ) {
         let __pmb_t0: f64 = td.x0 * td.x0;
-        let __pmb_t1: f64 = __pmb_t0 * td.x0;
-        let __pmb_t2: f64 = __pmb_t0 * __pmb_t0;
-        let __pmb_t3: f64 = 2.0 * self.coef[1];
-        out[0] = self.coef[2] + self.params[0] * (__pmb_t1 * __pmb_t1)
-            + self.coef[0] * __pmb_t2 + self.coef[1] * __pmb_t0 - td.y0;
-        out[1] = 6.0 * self.params[0] * (__pmb_t2 * td.x0)
-            + 4.0 * self.coef[0] * __pmb_t1 + __pmb_t3 * td.x0 - td.vy0 / td.vx0;
-        out[2] = __pmb_t3 + 30.0 * self.params[0] * __pmb_t2
-            + 12.0 * self.coef[0] * __pmb_t0 + model.gravity / (td.vx0 * td.vx0);
+        let __pmb_t1: f64 = 2.0 * self.coef[1];
+        out[0] = ((self.params[0] * __pmb_t0 + self.coef[0]) * __pmb_t0 + self.coef[1])
+            * __pmb_t0 + (self.coef[2] - td.y0);
+        out[1] = ((6.0 * self.params[0] * __pmb_t0 + 4.0 * self.coef[0]) * __pmb_t0
+            + __pmb_t1) * td.x0 - td.vy0 / td.vx0;
+        out[2] = (30.0 * self.params[0] * __pmb_t0 + 12.0 * self.coef[0]) * __pmb_t0
+            + (__pmb_t1 + model.gravity / (td.vx0 * td.vx0));
     }
     fn coef_sensitivity(
         &self,
@@ -300,15 +273,9 @@ impl ::pmb_core::Family for FreeSextic {
         let __pmb_t0: f64 = td.x0 * td.x0;
         let __pmb_t1: f64 = __pmb_t0 * __pmb_t0;
         let __pmb_t2: f64 = __pmb_t0 * td.x0;
-        let __pmb_j0: f64 = __pmb_t1;
-        let __pmb_j1: f64 = __pmb_t0;
-        let __pmb_j2: f64 = 1.0;
         let __pmb_j3: f64 = 4.0 * __pmb_t2;
         let __pmb_j4: f64 = 2.0 * td.x0;
-        let __pmb_j5: f64 = 0.0;
         let __pmb_j6: f64 = 12.0 * __pmb_t0;
-        let __pmb_j7: f64 = 2.0;
-        let __pmb_j8: f64 = 0.0;
         let __pmb_dp0: f64 = __pmb_t2 * __pmb_t2;
         let __pmb_dp1: f64 = 6.0 * (__pmb_t1 * td.x0);
         let __pmb_dp2: f64 = 30.0 * __pmb_t1;
@@ -317,17 +284,7 @@ impl ::pmb_core::Family for FreeSextic {
             3,
             3,
         >::from_row_slice(
-            &[
-                __pmb_j0,
-                __pmb_j1,
-                __pmb_j2,
-                __pmb_j3,
-                __pmb_j4,
-                __pmb_j5,
-                __pmb_j6,
-                __pmb_j7,
-                __pmb_j8,
-            ],
+            &[__pmb_t1, __pmb_t0, 1.0, __pmb_j3, __pmb_j4, 0.0, __pmb_j6, 2.0, 0.0],
         );
         let __pmb_dp = ::pmb_core::nalgebra::SMatrix::<
             f64,

@@ -45,20 +45,17 @@ impl ::pmb_core::Family for Quadratic {
     ) -> ::core::result::Result<Self, ::pmb_core::FitError> {
         ::pmb_core::model::fit::check_params(Self::NAME, Self::PARAMS, params)?;
         let __pmb_a0: f64 = td.x0 * td.x0;
-        let __pmb_a1: f64 = 1.0;
         let __pmb_a2: f64 = 2.0 * td.x0;
-        let __pmb_a3: f64 = 0.0;
-        let __pmb_b0: f64 = td.y0;
         let __pmb_b1: f64 = td.vy0 / td.vx0;
         let __pmb_a = ::pmb_core::nalgebra::SMatrix::<
             f64,
             2,
             2,
-        >::from_row_slice(&[__pmb_a0, __pmb_a1, __pmb_a2, __pmb_a3]);
+        >::from_row_slice(&[__pmb_a0, 1.0, __pmb_a2, 0.0]);
         let __pmb_b = ::pmb_core::nalgebra::SVector::<
             f64,
             2,
-        >::from_column_slice(&[__pmb_b0, __pmb_b1]);
+        >::from_column_slice(&[td.y0, __pmb_b1]);
         let __pmb_z = ::pmb_core::model::fit::linear_solve::<
             2,
         >(Self::NAME, __pmb_a, __pmb_b)?;
@@ -102,15 +99,15 @@ impl ::pmb_core::Family for Quadratic {
         let __pmb_t0: f64 = x * x;
         let __pmb_t1: f64 = __pmb_t0 * self.coef[0];
         let __pmb_t2: f64 = __pmb_t1 + self.coef[1];
-        let __pmb_t3: f64 = model.gravity + 2.0 * (xd * xd) * self.coef[0];
-        let __pmb_t4: f64 = __pmb_t1 - self.coef[1];
+        let __pmb_denom: f64 = self.coef[1] - __pmb_t1;
+        let __pmb_n: f64 = model.gravity + 2.0 * (xd * xd) * self.coef[0];
+        let __pmb_q: f64 = __pmb_n / __pmb_denom;
         ::pmb_core::Dynamics {
             y: __pmb_t2,
             dy: 2.0 * x * self.coef[0],
-            denom: self.coef[1] - __pmb_t1,
-            xdd: -x * __pmb_t3 / __pmb_t4,
-            force: -model.mass * __pmb_t3 * (__pmb_t0 + __pmb_t2 * __pmb_t2).sqrt()
-                / __pmb_t4,
+            denom: __pmb_denom,
+            xdd: x * __pmb_q,
+            force: model.mass * (__pmb_t0 + __pmb_t2 * __pmb_t2).sqrt() * __pmb_q,
         }
     }
     #[inline]
@@ -124,39 +121,41 @@ impl ::pmb_core::Family for Quadratic {
         let __pmb_t1: f64 = __pmb_t0 * self.coef[0];
         let __pmb_t2: f64 = __pmb_t1 + self.coef[1];
         let __pmb_t3: f64 = 2.0 * x;
-        let __pmb_t4: f64 = model.gravity + 2.0 * (xd * xd) * self.coef[0];
-        let __pmb_t5: f64 = __pmb_t1 - self.coef[1];
-        let __pmb_t6: f64 = (__pmb_t0 + __pmb_t2 * __pmb_t2).sqrt();
-        let __pmb_t7: f64 = __pmb_t5 * __pmb_t5;
-        let __pmb_t8: f64 = __pmb_t3 + 4.0 * x * self.coef[0] * __pmb_t2;
-        let __pmb_t9: f64 = __pmb_t5 * __pmb_t6;
-        let __pmb_t10: f64 = __pmb_t3 * model.mass * self.coef[0] * __pmb_t4;
-        let __pmb_t11: f64 = 0.5 * model.mass * __pmb_t4;
-        let __pmb_t12: f64 = self.coef[0] * self.coef[0];
-        let __pmb_t13: f64 = 8.0 * __pmb_t0;
-        let __pmb_t14: f64 = 0.25 * model.mass * __pmb_t4 * (__pmb_t8 * __pmb_t8)
-            / (__pmb_t5 * (__pmb_t6 * __pmb_t6 * __pmb_t6))
-            + __pmb_t10 * __pmb_t8 / (__pmb_t7 * __pmb_t6)
-            + 2.0 * model.mass * self.coef[0] * __pmb_t4 * __pmb_t6 / __pmb_t7
-            - __pmb_t11 * (4.0 * self.coef[0] * __pmb_t2 + __pmb_t13 * __pmb_t12 + 2.0)
-                / __pmb_t9;
+        let __pmb_t4: f64 = __pmb_t3 * self.coef[0];
+        let __pmb_t5: f64 = self.coef[1] - __pmb_t1;
+        let __pmb_t6: f64 = model.gravity + 2.0 * (xd * xd) * self.coef[0];
+        let __pmb_t7: f64 = -__pmb_t5;
+        let __pmb_t8: f64 = __pmb_t0 + __pmb_t2 * __pmb_t2;
+        let __pmb_t9: f64 = __pmb_t8.sqrt();
+        let __pmb_t10: f64 = __pmb_t7 * __pmb_t7;
+        let __pmb_t11: f64 = (2.0 + 4.0 * self.coef[0] * __pmb_t2) * x;
+        let __pmb_t12: f64 = __pmb_t7 * __pmb_t9;
+        let __pmb_t13: f64 = 0.5 * __pmb_t6;
+        let __pmb_t14: f64 = (-8.0 * __pmb_t0 * __pmb_t6 * __pmb_t9
+            / (__pmb_t10 * __pmb_t7) * self.coef[0]
+            + (__pmb_t3 * __pmb_t6 * __pmb_t11 / (__pmb_t10 * __pmb_t9)
+                + 2.0 * __pmb_t6 * __pmb_t9 / __pmb_t10)) * self.coef[0];
+        let __pmb_t15: f64 = __pmb_t13
+            * ((8.0 * __pmb_t0 * self.coef[0] + 4.0 * __pmb_t2) * self.coef[0] + 2.0)
+            / __pmb_t12;
+        let __pmb_t16: f64 = (8.0 * x * __pmb_t9 / __pmb_t10 * self.coef[0]
+            - 2.0 * __pmb_t11 / __pmb_t12) * self.coef[0] * model.mass;
         ::pmb_core::DynamicsPartials {
             y: __pmb_t2,
-            dy: __pmb_t3 * self.coef[0],
-            denom: self.coef[1] - __pmb_t1,
-            xdd: -x * __pmb_t4 / __pmb_t5,
-            xdd_x: 2.0 * __pmb_t0 * self.coef[0] * __pmb_t4 / __pmb_t7
-                - __pmb_t4 / __pmb_t5,
-            xdd_xd: -4.0 * x * xd * self.coef[0] / __pmb_t5,
-            force: -model.mass * __pmb_t4 * __pmb_t6 / __pmb_t5,
-            force_x: __pmb_t10 * __pmb_t6 / __pmb_t7 - __pmb_t11 * __pmb_t8 / __pmb_t9,
-            force_xd: -4.0 * xd * model.mass * self.coef[0] * __pmb_t6 / __pmb_t5,
-            force_xx: __pmb_t14
-                - __pmb_t13 * model.mass * __pmb_t12 * __pmb_t4 * __pmb_t6
-                    / (__pmb_t7 * __pmb_t5),
-            force_xxd: 8.0 * x * xd * model.mass * __pmb_t12 * __pmb_t6 / __pmb_t7
-                - 2.0 * xd * model.mass * self.coef[0] * __pmb_t8 / __pmb_t9,
-            force_xdxd: -4.0 * model.mass * self.coef[0] * __pmb_t6 / __pmb_t5,
+            dy: __pmb_t4,
+            denom: __pmb_t5,
+            xdd: -x * __pmb_t6 / __pmb_t7,
+            xdd_x: 2.0 * (__pmb_t1 * __pmb_t6 / __pmb_t10) - __pmb_t6 / __pmb_t7,
+            xdd_xd: -4.0 * x * xd * self.coef[0] / __pmb_t7,
+            force: -model.mass * __pmb_t6 * __pmb_t9 / __pmb_t7,
+            force_x: (__pmb_t4 * __pmb_t6 * __pmb_t9 / __pmb_t10
+                - __pmb_t13 * __pmb_t11 / __pmb_t12) * model.mass,
+            force_xd: -4.0 * xd * model.mass * self.coef[0] * __pmb_t9 / __pmb_t7,
+            force_xx: (__pmb_t14
+                + (0.25 * __pmb_t6 * (__pmb_t11 * __pmb_t11)
+                    / (__pmb_t7 * __pmb_t8 * __pmb_t9) - __pmb_t15)) * model.mass,
+            force_xxd: __pmb_t16 * xd,
+            force_xdxd: -4.0 * model.mass * self.coef[0] * __pmb_t9 / __pmb_t7,
         }
     }
     #[inline]
@@ -171,22 +170,19 @@ impl ::pmb_core::Family for Quadratic {
         let __pmb_t0: f64 = x * x;
         let __pmb_t1: f64 = __pmb_t0 * self.coef[0];
         let __pmb_t2: f64 = __pmb_t1 + self.coef[1];
-        let __pmb_t3: f64 = xd * xd;
-        let __pmb_t4: f64 = 2.0 * __pmb_t3;
-        let __pmb_t5: f64 = model.gravity + __pmb_t4 * self.coef[0];
-        let __pmb_t6: f64 = __pmb_t1 - self.coef[1];
-        let __pmb_t7: f64 = (__pmb_t0 + __pmb_t2 * __pmb_t2).sqrt();
-        let __pmb_t8: f64 = __pmb_t6 * __pmb_t6;
-        let __pmb_t9: f64 = __pmb_t0 * model.mass;
-        let __pmb_t10: f64 = __pmb_t6 * __pmb_t7;
-        d_xdd[0] = __pmb_t0 * x * __pmb_t5 / __pmb_t8 - 2.0 * x * __pmb_t3 / __pmb_t6;
-        d_xdd[1] = -x * __pmb_t5 / __pmb_t8;
-        d_force[0] = __pmb_t9 * __pmb_t5 * __pmb_t7 / __pmb_t8
-            - __pmb_t9 * __pmb_t2 * __pmb_t5 / __pmb_t10
-            - __pmb_t4 * model.mass * __pmb_t7 / __pmb_t6;
-        d_force[1] = -0.5 * model.mass * __pmb_t5
-            * (2.0 * __pmb_t0 * self.coef[0] + 2.0 * self.coef[1]) / __pmb_t10
-            - model.mass * __pmb_t5 * __pmb_t7 / __pmb_t8;
+        let __pmb_t3: f64 = 2.0 * (xd * xd);
+        let __pmb_t4: f64 = model.gravity + __pmb_t3 * self.coef[0];
+        let __pmb_t5: f64 = __pmb_t1 - self.coef[1];
+        let __pmb_t6: f64 = (__pmb_t0 + __pmb_t2 * __pmb_t2).sqrt();
+        let __pmb_t7: f64 = __pmb_t5 * __pmb_t5;
+        let __pmb_t8: f64 = __pmb_t5 * __pmb_t6;
+        let __pmb_t9: f64 = __pmb_t4 * __pmb_t6 / __pmb_t7;
+        d_xdd[0] = (__pmb_t4 / __pmb_t7 * __pmb_t0 - __pmb_t3 / __pmb_t5) * x;
+        d_xdd[1] = -x * __pmb_t4 / __pmb_t7;
+        d_force[0] = ((__pmb_t9 - __pmb_t2 * __pmb_t4 / __pmb_t8) * __pmb_t0
+            - __pmb_t3 * __pmb_t6 / __pmb_t5) * model.mass;
+        d_force[1] = (-0.5 * __pmb_t4 * (2.0 * __pmb_t2) / __pmb_t8 - __pmb_t9)
+            * model.mass;
     }
     fn residuals(
         &self,

@@ -46,20 +46,17 @@ impl ::pmb_core::Family for Quartic {
         ::pmb_core::model::fit::check_params(Self::NAME, Self::PARAMS, params)?;
         let __pmb_t0: f64 = td.x0 * td.x0;
         let __pmb_a0: f64 = __pmb_t0 * __pmb_t0;
-        let __pmb_a1: f64 = 1.0;
         let __pmb_a2: f64 = 4.0 * (__pmb_t0 * td.x0);
-        let __pmb_a3: f64 = 0.0;
-        let __pmb_b0: f64 = td.y0;
         let __pmb_b1: f64 = td.vy0 / td.vx0;
         let __pmb_a = ::pmb_core::nalgebra::SMatrix::<
             f64,
             2,
             2,
-        >::from_row_slice(&[__pmb_a0, __pmb_a1, __pmb_a2, __pmb_a3]);
+        >::from_row_slice(&[__pmb_a0, 1.0, __pmb_a2, 0.0]);
         let __pmb_b = ::pmb_core::nalgebra::SVector::<
             f64,
             2,
-        >::from_column_slice(&[__pmb_b0, __pmb_b1]);
+        >::from_column_slice(&[td.y0, __pmb_b1]);
         let __pmb_z = ::pmb_core::model::fit::linear_solve::<
             2,
         >(Self::NAME, __pmb_a, __pmb_b)?;
@@ -104,16 +101,15 @@ impl ::pmb_core::Family for Quartic {
         let __pmb_t0: f64 = x * x;
         let __pmb_t1: f64 = __pmb_t0 * __pmb_t0;
         let __pmb_t2: f64 = __pmb_t1 * self.coef[0] + self.coef[1];
-        let __pmb_t3: f64 = 3.0 * __pmb_t1 * self.coef[0];
-        let __pmb_t4: f64 = model.gravity + 12.0 * __pmb_t0 * (xd * xd) * self.coef[0];
-        let __pmb_t5: f64 = __pmb_t3 - self.coef[1];
+        let __pmb_denom: f64 = self.coef[1] - 3.0 * __pmb_t1 * self.coef[0];
+        let __pmb_n: f64 = model.gravity + 12.0 * __pmb_t0 * (xd * xd) * self.coef[0];
+        let __pmb_q: f64 = __pmb_n / __pmb_denom;
         ::pmb_core::Dynamics {
             y: __pmb_t2,
             dy: 4.0 * (__pmb_t0 * x) * self.coef[0],
-            denom: self.coef[1] - __pmb_t3,
-            xdd: -x * __pmb_t4 / __pmb_t5,
-            force: -model.mass * __pmb_t4 * (__pmb_t0 + __pmb_t2 * __pmb_t2).sqrt()
-                / __pmb_t5,
+            denom: __pmb_denom,
+            xdd: x * __pmb_q,
+            force: model.mass * (__pmb_t0 + __pmb_t2 * __pmb_t2).sqrt() * __pmb_q,
         }
     }
     #[inline]
@@ -127,57 +123,52 @@ impl ::pmb_core::Family for Quartic {
         let __pmb_t1: f64 = __pmb_t0 * __pmb_t0;
         let __pmb_t2: f64 = __pmb_t1 * self.coef[0] + self.coef[1];
         let __pmb_t3: f64 = __pmb_t0 * x;
-        let __pmb_t4: f64 = 3.0 * __pmb_t1 * self.coef[0];
+        let __pmb_t4: f64 = self.coef[1] - 3.0 * __pmb_t1 * self.coef[0];
         let __pmb_t5: f64 = xd * xd;
-        let __pmb_t6: f64 = 12.0 * __pmb_t0;
-        let __pmb_t7: f64 = model.gravity + __pmb_t6 * __pmb_t5 * self.coef[0];
-        let __pmb_t8: f64 = __pmb_t4 - self.coef[1];
-        let __pmb_t9: f64 = (__pmb_t0 + __pmb_t2 * __pmb_t2).sqrt();
-        let __pmb_t10: f64 = __pmb_t8 * __pmb_t8;
-        let __pmb_t11: f64 = 24.0 * __pmb_t0;
-        let __pmb_t12: f64 = 2.0 * x + 8.0 * __pmb_t3 * self.coef[0] * __pmb_t2;
-        let __pmb_t13: f64 = __pmb_t8 * __pmb_t9;
-        let __pmb_t14: f64 = 12.0 * __pmb_t3 * model.mass * self.coef[0] * __pmb_t7;
-        let __pmb_t15: f64 = 0.5 * model.mass * __pmb_t7;
-        let __pmb_t16: f64 = 24.0 * x * __pmb_t5 * model.mass * self.coef[0];
+        let __pmb_t6: f64 = model.gravity + 12.0 * __pmb_t0 * __pmb_t5 * self.coef[0];
+        let __pmb_t7: f64 = -__pmb_t4;
+        let __pmb_t8: f64 = __pmb_t0 + __pmb_t2 * __pmb_t2;
+        let __pmb_t9: f64 = __pmb_t8.sqrt();
+        let __pmb_t10: f64 = __pmb_t7 * __pmb_t7;
+        let __pmb_t11: f64 = 12.0 * self.coef[0] * __pmb_t6;
+        let __pmb_t12: f64 = 24.0 * __pmb_t5;
+        let __pmb_t13: f64 = __pmb_t12 * self.coef[0];
+        let __pmb_t14: f64 = (8.0 * self.coef[0] * __pmb_t2 * __pmb_t0 + 2.0) * x;
+        let __pmb_t15: f64 = __pmb_t7 * __pmb_t9;
+        let __pmb_t16: f64 = 0.5 * __pmb_t6;
         let __pmb_t17: f64 = -24.0 * __pmb_t0;
-        let __pmb_t18: f64 = __pmb_t3 * __pmb_t3;
-        let __pmb_t19: f64 = self.coef[0] * self.coef[0];
-        let __pmb_t20: f64 = 0.25 * model.mass * __pmb_t7 * (__pmb_t12 * __pmb_t12)
-            / (__pmb_t8 * (__pmb_t9 * __pmb_t9 * __pmb_t9))
-            + __pmb_t14 * __pmb_t12 / (__pmb_t10 * __pmb_t9)
-            + 576.0 * __pmb_t1 * __pmb_t5 * model.mass * __pmb_t19 * __pmb_t9
-                / __pmb_t10;
-        let __pmb_t21: f64 = __pmb_t20
-            + 36.0 * __pmb_t0 * model.mass * self.coef[0] * __pmb_t7 * __pmb_t9
-                / __pmb_t10;
-        let __pmb_t22: f64 = __pmb_t21
-            - __pmb_t15
-                * (32.0 * __pmb_t18 * __pmb_t19 + __pmb_t11 * self.coef[0] * __pmb_t2
-                    + 2.0) / __pmb_t13;
-        let __pmb_t23: f64 = __pmb_t22 - __pmb_t16 * __pmb_t12 / __pmb_t13
-            - 288.0 * __pmb_t18 * model.mass * __pmb_t19 * __pmb_t7 * __pmb_t9
-                / (__pmb_t10 * __pmb_t8);
-        let __pmb_t24: f64 = 288.0 * (__pmb_t1 * x) * xd * model.mass * __pmb_t19
-            * __pmb_t9 / __pmb_t10;
+        let __pmb_t18: f64 = self.coef[0] * self.coef[0];
+        let __pmb_t19: f64 = (-288.0 * __pmb_t6 * __pmb_t9 / (__pmb_t10 * __pmb_t7)
+            * __pmb_t0 + 576.0 * __pmb_t5 * __pmb_t9 / __pmb_t10) * __pmb_t1
+            * self.coef[0];
+        let __pmb_t20: f64 = (12.0 * __pmb_t6 * __pmb_t14 / (__pmb_t10 * __pmb_t9) * x
+            + 36.0 * __pmb_t6 * __pmb_t9 / __pmb_t10) * x
+            - __pmb_t12 * __pmb_t14 / __pmb_t15;
+        let __pmb_t21: f64 = __pmb_t16
+            * ((32.0 * __pmb_t18 * __pmb_t1 + 24.0 * self.coef[0] * __pmb_t2) * __pmb_t0
+                + 2.0) / __pmb_t15;
+        let __pmb_t22: f64 = 288.0 * xd * model.mass * __pmb_t18 * __pmb_t9 / __pmb_t10
+            * __pmb_t3 - 12.0 * xd * model.mass * self.coef[0] * __pmb_t14 / __pmb_t15;
         ::pmb_core::DynamicsPartials {
             y: __pmb_t2,
             dy: 4.0 * __pmb_t3 * self.coef[0],
-            denom: self.coef[1] - __pmb_t4,
-            xdd: -x * __pmb_t7 / __pmb_t8,
-            xdd_x: 12.0 * __pmb_t1 * self.coef[0] * __pmb_t7 / __pmb_t10
-                - __pmb_t11 * __pmb_t5 * self.coef[0] / __pmb_t8 - __pmb_t7 / __pmb_t8,
-            xdd_xd: -24.0 * __pmb_t3 * xd * self.coef[0] / __pmb_t8,
-            force: -model.mass * __pmb_t7 * __pmb_t9 / __pmb_t8,
-            force_x: __pmb_t14 * __pmb_t9 / __pmb_t10 - __pmb_t15 * __pmb_t12 / __pmb_t13
-                - __pmb_t16 * __pmb_t9 / __pmb_t8,
-            force_xd: __pmb_t17 * xd * model.mass * self.coef[0] * __pmb_t9 / __pmb_t8,
-            force_xx: __pmb_t23
-                - 24.0 * __pmb_t5 * model.mass * self.coef[0] * __pmb_t9 / __pmb_t8,
-            force_xxd: __pmb_t24
-                - __pmb_t6 * xd * model.mass * self.coef[0] * __pmb_t12 / __pmb_t13
-                - 48.0 * x * xd * model.mass * self.coef[0] * __pmb_t9 / __pmb_t8,
-            force_xdxd: __pmb_t17 * model.mass * self.coef[0] * __pmb_t9 / __pmb_t8,
+            denom: __pmb_t4,
+            xdd: -x * __pmb_t6 / __pmb_t7,
+            xdd_x: (__pmb_t11 / __pmb_t10 * __pmb_t0 - __pmb_t13 / __pmb_t7) * __pmb_t0
+                - __pmb_t6 / __pmb_t7,
+            xdd_xd: -24.0 * __pmb_t3 * xd * self.coef[0] / __pmb_t7,
+            force: -model.mass * __pmb_t6 * __pmb_t9 / __pmb_t7,
+            force_x: ((__pmb_t11 * __pmb_t9 / __pmb_t10 * __pmb_t0
+                - __pmb_t13 * __pmb_t9 / __pmb_t7) * x
+                - __pmb_t16 * __pmb_t14 / __pmb_t15) * model.mass,
+            force_xd: __pmb_t17 * xd * model.mass * self.coef[0] * __pmb_t9 / __pmb_t7,
+            force_xx: ((__pmb_t19 + (__pmb_t20 * x - __pmb_t12 * __pmb_t9 / __pmb_t7))
+                * self.coef[0]
+                + (0.25 * __pmb_t6 * (__pmb_t14 * __pmb_t14)
+                    / (__pmb_t7 * __pmb_t8 * __pmb_t9) - __pmb_t21)) * model.mass,
+            force_xxd: (__pmb_t22 * x
+                - 48.0 * xd * model.mass * self.coef[0] * __pmb_t9 / __pmb_t7) * x,
+            force_xdxd: __pmb_t17 * model.mass * self.coef[0] * __pmb_t9 / __pmb_t7,
         }
     }
     #[inline]
@@ -193,22 +184,21 @@ impl ::pmb_core::Family for Quartic {
         let __pmb_t1: f64 = __pmb_t0 * __pmb_t0;
         let __pmb_t2: f64 = __pmb_t1 * self.coef[0] + self.coef[1];
         let __pmb_t3: f64 = xd * xd;
-        let __pmb_t4: f64 = 12.0 * __pmb_t0 * __pmb_t3;
-        let __pmb_t5: f64 = model.gravity + __pmb_t4 * self.coef[0];
-        let __pmb_t6: f64 = 3.0 * __pmb_t1;
-        let __pmb_t7: f64 = __pmb_t6 * self.coef[0] - self.coef[1];
-        let __pmb_t8: f64 = (__pmb_t0 + __pmb_t2 * __pmb_t2).sqrt();
-        let __pmb_t9: f64 = __pmb_t7 * __pmb_t7;
-        let __pmb_t10: f64 = __pmb_t7 * __pmb_t8;
-        d_xdd[0] = 3.0 * (__pmb_t1 * x) * __pmb_t5 / __pmb_t9
-            - 12.0 * (__pmb_t0 * x) * __pmb_t3 / __pmb_t7;
-        d_xdd[1] = -x * __pmb_t5 / __pmb_t9;
-        d_force[0] = __pmb_t6 * model.mass * __pmb_t5 * __pmb_t8 / __pmb_t9
-            - __pmb_t1 * model.mass * __pmb_t2 * __pmb_t5 / __pmb_t10
-            - __pmb_t4 * model.mass * __pmb_t8 / __pmb_t7;
-        d_force[1] = -0.5 * model.mass * __pmb_t5
-            * (2.0 * __pmb_t1 * self.coef[0] + 2.0 * self.coef[1]) / __pmb_t10
-            - model.mass * __pmb_t5 * __pmb_t8 / __pmb_t9;
+        let __pmb_t4: f64 = model.gravity + 12.0 * __pmb_t0 * __pmb_t3 * self.coef[0];
+        let __pmb_t5: f64 = 3.0 * __pmb_t1 * self.coef[0] - self.coef[1];
+        let __pmb_t6: f64 = (__pmb_t0 + __pmb_t2 * __pmb_t2).sqrt();
+        let __pmb_t7: f64 = __pmb_t5 * __pmb_t5;
+        let __pmb_t8: f64 = 3.0 * __pmb_t4;
+        let __pmb_t9: f64 = 12.0 * __pmb_t3;
+        let __pmb_t10: f64 = __pmb_t5 * __pmb_t6;
+        d_xdd[0] = (__pmb_t8 / __pmb_t7 * __pmb_t0 - __pmb_t9 / __pmb_t5)
+            * (__pmb_t0 * x);
+        d_xdd[1] = -x * __pmb_t4 / __pmb_t7;
+        d_force[0] = ((__pmb_t8 * __pmb_t6 / __pmb_t7 - __pmb_t2 * __pmb_t4 / __pmb_t10)
+            * model.mass * __pmb_t0 - __pmb_t9 * model.mass * __pmb_t6 / __pmb_t5)
+            * __pmb_t0;
+        d_force[1] = (-0.5 * __pmb_t4 * (2.0 * __pmb_t2) / __pmb_t10
+            - __pmb_t4 * __pmb_t6 / __pmb_t7) * model.mass;
     }
     fn residuals(
         &self,

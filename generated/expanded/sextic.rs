@@ -47,20 +47,17 @@ impl ::pmb_core::Family for Sextic {
         let __pmb_t0: f64 = td.x0 * td.x0;
         let __pmb_t1: f64 = __pmb_t0 * td.x0;
         let __pmb_a0: f64 = __pmb_t1 * __pmb_t1;
-        let __pmb_a1: f64 = 1.0;
         let __pmb_a2: f64 = 6.0 * (__pmb_t0 * __pmb_t0 * td.x0);
-        let __pmb_a3: f64 = 0.0;
-        let __pmb_b0: f64 = td.y0;
         let __pmb_b1: f64 = td.vy0 / td.vx0;
         let __pmb_a = ::pmb_core::nalgebra::SMatrix::<
             f64,
             2,
             2,
-        >::from_row_slice(&[__pmb_a0, __pmb_a1, __pmb_a2, __pmb_a3]);
+        >::from_row_slice(&[__pmb_a0, 1.0, __pmb_a2, 0.0]);
         let __pmb_b = ::pmb_core::nalgebra::SVector::<
             f64,
             2,
-        >::from_column_slice(&[__pmb_b0, __pmb_b1]);
+        >::from_column_slice(&[td.y0, __pmb_b1]);
         let __pmb_z = ::pmb_core::model::fit::linear_solve::<
             2,
         >(Self::NAME, __pmb_a, __pmb_b)?;
@@ -109,16 +106,15 @@ impl ::pmb_core::Family for Sextic {
         let __pmb_t2: f64 = __pmb_t1 * __pmb_t1;
         let __pmb_t3: f64 = __pmb_t2 * self.coef[0] + self.coef[1];
         let __pmb_t4: f64 = __pmb_t0 * __pmb_t0;
-        let __pmb_t5: f64 = 5.0 * __pmb_t2 * self.coef[0];
-        let __pmb_t6: f64 = model.gravity + 30.0 * __pmb_t4 * (xd * xd) * self.coef[0];
-        let __pmb_t7: f64 = __pmb_t5 - self.coef[1];
+        let __pmb_denom: f64 = self.coef[1] - 5.0 * __pmb_t2 * self.coef[0];
+        let __pmb_n: f64 = model.gravity + 30.0 * __pmb_t4 * (xd * xd) * self.coef[0];
+        let __pmb_q: f64 = __pmb_n / __pmb_denom;
         ::pmb_core::Dynamics {
             y: __pmb_t3,
             dy: 6.0 * (__pmb_t4 * x) * self.coef[0],
-            denom: self.coef[1] - __pmb_t5,
-            xdd: -x * __pmb_t6 / __pmb_t7,
-            force: -model.mass * __pmb_t6 * (__pmb_t0 + __pmb_t3 * __pmb_t3).sqrt()
-                / __pmb_t7,
+            denom: __pmb_denom,
+            xdd: x * __pmb_q,
+            force: model.mass * (__pmb_t0 + __pmb_t3 * __pmb_t3).sqrt() * __pmb_q,
         }
     }
     #[inline]
@@ -134,59 +130,54 @@ impl ::pmb_core::Family for Sextic {
         let __pmb_t3: f64 = __pmb_t2 * self.coef[0] + self.coef[1];
         let __pmb_t4: f64 = __pmb_t0 * __pmb_t0;
         let __pmb_t5: f64 = __pmb_t4 * x;
-        let __pmb_t6: f64 = 5.0 * __pmb_t2 * self.coef[0];
+        let __pmb_t6: f64 = self.coef[1] - 5.0 * __pmb_t2 * self.coef[0];
         let __pmb_t7: f64 = xd * xd;
-        let __pmb_t8: f64 = 30.0 * __pmb_t4;
-        let __pmb_t9: f64 = model.gravity + __pmb_t8 * __pmb_t7 * self.coef[0];
-        let __pmb_t10: f64 = __pmb_t6 - self.coef[1];
-        let __pmb_t11: f64 = (__pmb_t0 + __pmb_t3 * __pmb_t3).sqrt();
-        let __pmb_t12: f64 = __pmb_t10 * __pmb_t10;
-        let __pmb_t13: f64 = 2.0 * x + 12.0 * __pmb_t5 * self.coef[0] * __pmb_t3;
-        let __pmb_t14: f64 = __pmb_t10 * __pmb_t11;
-        let __pmb_t15: f64 = 30.0 * __pmb_t5 * model.mass * self.coef[0] * __pmb_t9;
-        let __pmb_t16: f64 = 0.5 * model.mass * __pmb_t9;
-        let __pmb_t17: f64 = 120.0 * __pmb_t1 * __pmb_t7 * model.mass * self.coef[0];
+        let __pmb_t8: f64 = model.gravity + 30.0 * __pmb_t4 * __pmb_t7 * self.coef[0];
+        let __pmb_t9: f64 = -__pmb_t6;
+        let __pmb_t10: f64 = __pmb_t0 + __pmb_t3 * __pmb_t3;
+        let __pmb_t11: f64 = __pmb_t10.sqrt();
+        let __pmb_t12: f64 = __pmb_t9 * __pmb_t9;
+        let __pmb_t13: f64 = 30.0 * self.coef[0] * __pmb_t8;
+        let __pmb_t14: f64 = 120.0 * __pmb_t7 * self.coef[0];
+        let __pmb_t15: f64 = (12.0 * self.coef[0] * __pmb_t3 * __pmb_t4 + 2.0) * x;
+        let __pmb_t16: f64 = __pmb_t9 * __pmb_t11;
+        let __pmb_t17: f64 = 0.5 * __pmb_t8;
         let __pmb_t18: f64 = -60.0 * __pmb_t4;
-        let __pmb_t19: f64 = __pmb_t5 * __pmb_t5;
-        let __pmb_t20: f64 = self.coef[0] * self.coef[0];
-        let __pmb_t21: f64 = __pmb_t4 * __pmb_t4;
-        let __pmb_t22: f64 = 0.25 * model.mass * __pmb_t9 * (__pmb_t13 * __pmb_t13)
-            / (__pmb_t10 * (__pmb_t11 * __pmb_t11 * __pmb_t11))
-            + __pmb_t15 * __pmb_t13 / (__pmb_t12 * __pmb_t11)
-            + 7200.0 * __pmb_t21 * __pmb_t7 * model.mass * __pmb_t20 * __pmb_t11
-                / __pmb_t12;
-        let __pmb_t23: f64 = __pmb_t22
-            + 150.0 * __pmb_t4 * model.mass * self.coef[0] * __pmb_t9 * __pmb_t11
-                / __pmb_t12;
-        let __pmb_t24: f64 = __pmb_t16
-            * (72.0 * __pmb_t19 * __pmb_t20 + 60.0 * __pmb_t4 * self.coef[0] * __pmb_t3
-                + 2.0) / __pmb_t14;
-        let __pmb_t25: f64 = __pmb_t23 - __pmb_t24 - __pmb_t17 * __pmb_t13 / __pmb_t14
-            - 1800.0 * __pmb_t19 * model.mass * __pmb_t20 * __pmb_t9 * __pmb_t11
-                / (__pmb_t12 * __pmb_t10);
-        let __pmb_t26: f64 = 1800.0 * (__pmb_t21 * x) * xd * model.mass * __pmb_t20
-            * __pmb_t11 / __pmb_t12;
+        let __pmb_t19: f64 = self.coef[0] * self.coef[0];
+        let __pmb_t20: f64 = (-1800.0 * __pmb_t19 * __pmb_t8 * __pmb_t11
+            / (__pmb_t12 * __pmb_t9) * __pmb_t0
+            + 7200.0 * __pmb_t7 * __pmb_t19 * __pmb_t11 / __pmb_t12) * __pmb_t1;
+        let __pmb_t21: f64 = ((__pmb_t20
+            + __pmb_t13 * __pmb_t15 / (__pmb_t12 * __pmb_t11)) * x
+            + 150.0 * self.coef[0] * __pmb_t8 * __pmb_t11 / __pmb_t12) * x
+            - __pmb_t14 * __pmb_t15 / __pmb_t16;
+        let __pmb_t22: f64 = __pmb_t17
+            * ((72.0 * __pmb_t19 * __pmb_t2 + 60.0 * self.coef[0] * __pmb_t3) * __pmb_t4
+                + 2.0) / __pmb_t16;
+        let __pmb_t23: f64 = (__pmb_t21 * x
+            - 360.0 * __pmb_t7 * self.coef[0] * __pmb_t11 / __pmb_t9) * __pmb_t0
+            + (0.25 * __pmb_t8 * (__pmb_t15 * __pmb_t15)
+                / (__pmb_t9 * __pmb_t10 * __pmb_t11) - __pmb_t22);
+        let __pmb_t24: f64 = 1800.0 * xd * model.mass * __pmb_t19 * __pmb_t11 / __pmb_t12
+            * __pmb_t5 - 30.0 * xd * model.mass * self.coef[0] * __pmb_t15 / __pmb_t16;
         ::pmb_core::DynamicsPartials {
             y: __pmb_t3,
             dy: 6.0 * __pmb_t5 * self.coef[0],
-            denom: self.coef[1] - __pmb_t6,
-            xdd: -x * __pmb_t9 / __pmb_t10,
-            xdd_x: 30.0 * __pmb_t2 * self.coef[0] * __pmb_t9 / __pmb_t12
-                - 120.0 * __pmb_t4 * __pmb_t7 * self.coef[0] / __pmb_t10
-                - __pmb_t9 / __pmb_t10,
-            xdd_xd: -60.0 * __pmb_t5 * xd * self.coef[0] / __pmb_t10,
-            force: -model.mass * __pmb_t9 * __pmb_t11 / __pmb_t10,
-            force_x: __pmb_t15 * __pmb_t11 / __pmb_t12
-                - __pmb_t16 * __pmb_t13 / __pmb_t14 - __pmb_t17 * __pmb_t11 / __pmb_t10,
-            force_xd: __pmb_t18 * xd * model.mass * self.coef[0] * __pmb_t11 / __pmb_t10,
-            force_xx: __pmb_t25
-                - 360.0 * __pmb_t0 * __pmb_t7 * model.mass * self.coef[0] * __pmb_t11
-                    / __pmb_t10,
-            force_xxd: __pmb_t26
-                - __pmb_t8 * xd * model.mass * self.coef[0] * __pmb_t13 / __pmb_t14
-                - 240.0 * __pmb_t1 * xd * model.mass * self.coef[0] * __pmb_t11
-                    / __pmb_t10,
-            force_xdxd: __pmb_t18 * model.mass * self.coef[0] * __pmb_t11 / __pmb_t10,
+            denom: __pmb_t6,
+            xdd: -x * __pmb_t8 / __pmb_t9,
+            xdd_x: (__pmb_t13 / __pmb_t12 * __pmb_t0 - __pmb_t14 / __pmb_t9) * __pmb_t4
+                - __pmb_t8 / __pmb_t9,
+            xdd_xd: -60.0 * __pmb_t5 * xd * self.coef[0] / __pmb_t9,
+            force: -model.mass * __pmb_t8 * __pmb_t11 / __pmb_t9,
+            force_x: ((__pmb_t13 * __pmb_t11 / __pmb_t12 * __pmb_t0
+                - __pmb_t14 * __pmb_t11 / __pmb_t9) * __pmb_t1
+                - __pmb_t17 * __pmb_t15 / __pmb_t16) * model.mass,
+            force_xd: __pmb_t18 * xd * model.mass * self.coef[0] * __pmb_t11 / __pmb_t9,
+            force_xx: __pmb_t23 * model.mass,
+            force_xxd: (__pmb_t24 * x
+                - 240.0 * xd * model.mass * self.coef[0] * __pmb_t11 / __pmb_t9)
+                * __pmb_t1,
+            force_xdxd: __pmb_t18 * model.mass * self.coef[0] * __pmb_t11 / __pmb_t9,
         }
     }
     #[inline]
@@ -204,22 +195,21 @@ impl ::pmb_core::Family for Sextic {
         let __pmb_t3: f64 = __pmb_t2 * self.coef[0] + self.coef[1];
         let __pmb_t4: f64 = __pmb_t0 * __pmb_t0;
         let __pmb_t5: f64 = xd * xd;
-        let __pmb_t6: f64 = 30.0 * __pmb_t4 * __pmb_t5;
-        let __pmb_t7: f64 = model.gravity + __pmb_t6 * self.coef[0];
-        let __pmb_t8: f64 = 5.0 * __pmb_t2;
-        let __pmb_t9: f64 = __pmb_t8 * self.coef[0] - self.coef[1];
-        let __pmb_t10: f64 = (__pmb_t0 + __pmb_t3 * __pmb_t3).sqrt();
-        let __pmb_t11: f64 = __pmb_t9 * __pmb_t9;
-        let __pmb_t12: f64 = __pmb_t9 * __pmb_t10;
-        d_xdd[0] = 5.0 * (__pmb_t2 * x) * __pmb_t7 / __pmb_t11
-            - 30.0 * (__pmb_t4 * x) * __pmb_t5 / __pmb_t9;
-        d_xdd[1] = -x * __pmb_t7 / __pmb_t11;
-        d_force[0] = __pmb_t8 * model.mass * __pmb_t7 * __pmb_t10 / __pmb_t11
-            - __pmb_t2 * model.mass * __pmb_t3 * __pmb_t7 / __pmb_t12
-            - __pmb_t6 * model.mass * __pmb_t10 / __pmb_t9;
-        d_force[1] = -0.5 * model.mass * __pmb_t7
-            * (2.0 * __pmb_t2 * self.coef[0] + 2.0 * self.coef[1]) / __pmb_t12
-            - model.mass * __pmb_t7 * __pmb_t10 / __pmb_t11;
+        let __pmb_t6: f64 = model.gravity + 30.0 * __pmb_t4 * __pmb_t5 * self.coef[0];
+        let __pmb_t7: f64 = 5.0 * __pmb_t2 * self.coef[0] - self.coef[1];
+        let __pmb_t8: f64 = (__pmb_t0 + __pmb_t3 * __pmb_t3).sqrt();
+        let __pmb_t9: f64 = __pmb_t7 * __pmb_t7;
+        let __pmb_t10: f64 = 5.0 * __pmb_t6;
+        let __pmb_t11: f64 = 30.0 * __pmb_t5;
+        let __pmb_t12: f64 = __pmb_t7 * __pmb_t8;
+        d_xdd[0] = (__pmb_t10 / __pmb_t9 * __pmb_t0 - __pmb_t11 / __pmb_t7)
+            * (__pmb_t4 * x);
+        d_xdd[1] = -x * __pmb_t6 / __pmb_t9;
+        d_force[0] = ((__pmb_t10 * __pmb_t8 / __pmb_t9 - __pmb_t3 * __pmb_t6 / __pmb_t12)
+            * model.mass * __pmb_t0 - __pmb_t11 * model.mass * __pmb_t8 / __pmb_t7)
+            * __pmb_t4;
+        d_force[1] = (-0.5 * __pmb_t6 * (2.0 * __pmb_t3) / __pmb_t12
+            - __pmb_t6 * __pmb_t8 / __pmb_t9) * model.mass;
     }
     fn residuals(
         &self,

@@ -52,15 +52,9 @@ impl ::pmb_core::Family for TunedQuartic {
         ::pmb_core::model::fit::check_params(Self::NAME, Self::PARAMS, params)?;
         let __pmb_t0: f64 = td.x0 * td.x0;
         let __pmb_a0: f64 = __pmb_t0 * __pmb_t0;
-        let __pmb_a1: f64 = __pmb_t0;
-        let __pmb_a2: f64 = 1.0;
         let __pmb_a3: f64 = 4.0 * (__pmb_t0 * td.x0);
         let __pmb_a4: f64 = 2.0 * td.x0;
-        let __pmb_a5: f64 = 0.0;
         let __pmb_a6: f64 = 12.0 * __pmb_t0;
-        let __pmb_a7: f64 = 2.0;
-        let __pmb_a8: f64 = 0.0;
-        let __pmb_b0: f64 = td.y0;
         let __pmb_b1: f64 = td.vy0 / td.vx0;
         let __pmb_b2: f64 = -model.gravity / (td.vx0 * td.vx0);
         let __pmb_a = ::pmb_core::nalgebra::SMatrix::<
@@ -68,22 +62,12 @@ impl ::pmb_core::Family for TunedQuartic {
             3,
             3,
         >::from_row_slice(
-            &[
-                __pmb_a0,
-                __pmb_a1,
-                __pmb_a2,
-                __pmb_a3,
-                __pmb_a4,
-                __pmb_a5,
-                __pmb_a6,
-                __pmb_a7,
-                __pmb_a8,
-            ],
+            &[__pmb_a0, __pmb_t0, 1.0, __pmb_a3, __pmb_a4, 0.0, __pmb_a6, 2.0, 0.0],
         );
         let __pmb_b = ::pmb_core::nalgebra::SVector::<
             f64,
             3,
-        >::from_column_slice(&[__pmb_b0, __pmb_b1, __pmb_b2]);
+        >::from_column_slice(&[td.y0, __pmb_b1, __pmb_b2]);
         let __pmb_z = ::pmb_core::model::fit::linear_solve::<
             3,
         >(Self::NAME, __pmb_a, __pmb_b)?;
@@ -110,11 +94,11 @@ impl ::pmb_core::Family for TunedQuartic {
     #[inline]
     fn path(&self, x: f64) -> ::pmb_core::PathDerivs {
         let __pmb_t0: f64 = x * x;
+        let __pmb_t1: f64 = 2.0 * self.coef[1];
         ::pmb_core::PathDerivs {
-            y: __pmb_t0 * __pmb_t0 * self.coef[0] + __pmb_t0 * self.coef[1]
-                + self.coef[2],
-            dy: 4.0 * (__pmb_t0 * x) * self.coef[0] + 2.0 * x * self.coef[1],
-            d2y: 2.0 * self.coef[1] + 12.0 * __pmb_t0 * self.coef[0],
+            y: (self.coef[0] * __pmb_t0 + self.coef[1]) * __pmb_t0 + self.coef[2],
+            dy: (4.0 * self.coef[0] * __pmb_t0 + __pmb_t1) * x,
+            d2y: __pmb_t1 + 12.0 * __pmb_t0 * self.coef[0],
             d3y: 24.0 * x * self.coef[0],
             d4y: 24.0 * self.coef[0],
         }
@@ -127,19 +111,20 @@ impl ::pmb_core::Family for TunedQuartic {
         model: &::pmb_core::Model,
     ) -> ::pmb_core::Dynamics {
         let __pmb_t0: f64 = x * x;
-        let __pmb_t1: f64 = __pmb_t0 * __pmb_t0 * self.coef[0] + __pmb_t0 * self.coef[1]
+        let __pmb_t1: f64 = (self.coef[0] * __pmb_t0 + self.coef[1]) * __pmb_t0
             + self.coef[2];
-        let __pmb_t2: f64 = 4.0 * (__pmb_t0 * x) * self.coef[0] + 2.0 * x * self.coef[1];
-        let __pmb_t3: f64 = __pmb_t1 - x * __pmb_t2;
-        let __pmb_t4: f64 = model.gravity
-            + xd * xd * (2.0 * self.coef[1] + 12.0 * __pmb_t0 * self.coef[0]);
+        let __pmb_t2: f64 = 2.0 * self.coef[1];
+        let __pmb_t3: f64 = (4.0 * self.coef[0] * __pmb_t0 + __pmb_t2) * x;
+        let __pmb_denom: f64 = __pmb_t1 - x * __pmb_t3;
+        let __pmb_n: f64 = model.gravity
+            + xd * xd * (__pmb_t2 + 12.0 * __pmb_t0 * self.coef[0]);
+        let __pmb_q: f64 = __pmb_n / __pmb_denom;
         ::pmb_core::Dynamics {
             y: __pmb_t1,
-            dy: __pmb_t2,
-            denom: __pmb_t3,
-            xdd: x * __pmb_t4 / __pmb_t3,
-            force: model.mass * __pmb_t4 * (__pmb_t0 + __pmb_t1 * __pmb_t1).sqrt()
-                / __pmb_t3,
+            dy: __pmb_t3,
+            denom: __pmb_denom,
+            xdd: x * __pmb_q,
+            force: model.mass * (__pmb_t0 + __pmb_t1 * __pmb_t1).sqrt() * __pmb_q,
         }
     }
     #[inline]
@@ -150,56 +135,56 @@ impl ::pmb_core::Family for TunedQuartic {
         model: &::pmb_core::Model,
     ) -> ::pmb_core::DynamicsPartials {
         let __pmb_t0: f64 = x * x;
-        let __pmb_t1: f64 = __pmb_t0 * __pmb_t0 * self.coef[0] + __pmb_t0 * self.coef[1]
+        let __pmb_t1: f64 = (self.coef[0] * __pmb_t0 + self.coef[1]) * __pmb_t0
             + self.coef[2];
-        let __pmb_t2: f64 = 2.0 * x;
-        let __pmb_t3: f64 = 4.0 * (__pmb_t0 * x) * self.coef[0]
-            + __pmb_t2 * self.coef[1];
-        let __pmb_t4: f64 = 2.0 * self.coef[1] + 12.0 * __pmb_t0 * self.coef[0];
+        let __pmb_t2: f64 = 2.0 * self.coef[1];
+        let __pmb_t3: f64 = (4.0 * self.coef[0] * __pmb_t0 + __pmb_t2) * x;
+        let __pmb_t4: f64 = __pmb_t2 + 12.0 * __pmb_t0 * self.coef[0];
         let __pmb_t5: f64 = __pmb_t1 - x * __pmb_t3;
         let __pmb_t6: f64 = xd * xd;
         let __pmb_t7: f64 = model.gravity + __pmb_t6 * __pmb_t4;
-        let __pmb_t8: f64 = (__pmb_t0 + __pmb_t1 * __pmb_t1).sqrt();
-        let __pmb_t9: f64 = __pmb_t5 * __pmb_t5;
-        let __pmb_t10: f64 = 24.0 * __pmb_t0;
-        let __pmb_t11: f64 = __pmb_t2 * xd;
-        let __pmb_t12: f64 = 2.0 * __pmb_t1;
-        let __pmb_t13: f64 = __pmb_t2 + __pmb_t12 * __pmb_t3;
-        let __pmb_t14: f64 = x * model.mass * __pmb_t4 * __pmb_t7;
-        let __pmb_t15: f64 = __pmb_t5 * __pmb_t8;
-        let __pmb_t16: f64 = 0.5 * model.mass * __pmb_t7;
-        let __pmb_t17: f64 = 24.0 * x * __pmb_t6 * model.mass * self.coef[0];
-        let __pmb_t18: f64 = __pmb_t4 * __pmb_t4;
-        let __pmb_t19: f64 = 48.0 * __pmb_t0 * __pmb_t6 * model.mass * self.coef[0]
-            * __pmb_t4 * __pmb_t8 / __pmb_t9;
-        let __pmb_t20: f64 = model.mass * __pmb_t4 * __pmb_t7 * __pmb_t8 / __pmb_t9
-            + __pmb_t14 * __pmb_t13 / (__pmb_t9 * __pmb_t8) + __pmb_t19
-            + 2.0 * __pmb_t0 * model.mass * __pmb_t18 * __pmb_t7 * __pmb_t8
-                / (__pmb_t9 * __pmb_t5);
-        let __pmb_t21: f64 = __pmb_t20
-            + __pmb_t10 * model.mass * self.coef[0] * __pmb_t7 * __pmb_t8 / __pmb_t9
-            + __pmb_t16 * (2.0 * (__pmb_t3 * __pmb_t3) + __pmb_t12 * __pmb_t4 + 2.0)
-                / __pmb_t15;
+        let __pmb_t8: f64 = __pmb_t0 + __pmb_t1 * __pmb_t1;
+        let __pmb_t9: f64 = __pmb_t8.sqrt();
+        let __pmb_t10: f64 = __pmb_t5 * __pmb_t5;
+        let __pmb_t11: f64 = __pmb_t4 * __pmb_t7;
+        let __pmb_t12: f64 = 24.0 * __pmb_t6 * self.coef[0];
+        let __pmb_t13: f64 = 2.0 * x;
+        let __pmb_t14: f64 = 2.0 * __pmb_t1;
+        let __pmb_t15: f64 = __pmb_t13 + __pmb_t14 * __pmb_t3;
+        let __pmb_t16: f64 = __pmb_t5 * __pmb_t9;
+        let __pmb_t17: f64 = __pmb_t11 * __pmb_t9 / __pmb_t10;
+        let __pmb_t18: f64 = __pmb_t12 * __pmb_t9 / __pmb_t5;
+        let __pmb_t19: f64 = 0.5 * __pmb_t7;
+        let __pmb_t20: f64 = 2.0 * (__pmb_t4 * __pmb_t4);
+        let __pmb_t21: f64 = (48.0 * __pmb_t6 * __pmb_t4 * __pmb_t9 / __pmb_t10
+            + 24.0 * __pmb_t7 * __pmb_t9 / __pmb_t10) * self.coef[0]
+            + __pmb_t20 * __pmb_t7 * __pmb_t9 / (__pmb_t10 * __pmb_t5);
+        let __pmb_t22: f64 = __pmb_t17
+            + __pmb_t19 * (2.0 * (__pmb_t3 * __pmb_t3) + __pmb_t14 * __pmb_t4 + 2.0)
+                / __pmb_t16;
+        let __pmb_t23: f64 = ((__pmb_t20 * __pmb_t9 / __pmb_t10
+            + 48.0 * self.coef[0] * __pmb_t9 / __pmb_t5) * x
+            + __pmb_t4 * __pmb_t15 / __pmb_t16) * model.mass;
         ::pmb_core::DynamicsPartials {
             y: __pmb_t1,
             dy: __pmb_t3,
             denom: __pmb_t5,
             xdd: x * __pmb_t7 / __pmb_t5,
-            xdd_x: __pmb_t7 / __pmb_t5 + __pmb_t0 * __pmb_t4 * __pmb_t7 / __pmb_t9
-                + __pmb_t10 * __pmb_t6 * self.coef[0] / __pmb_t5,
-            xdd_xd: __pmb_t11 * __pmb_t4 / __pmb_t5,
-            force: model.mass * __pmb_t7 * __pmb_t8 / __pmb_t5,
-            force_x: __pmb_t14 * __pmb_t8 / __pmb_t9 + __pmb_t16 * __pmb_t13 / __pmb_t15
-                + __pmb_t17 * __pmb_t8 / __pmb_t5,
-            force_xd: 2.0 * xd * model.mass * __pmb_t4 * __pmb_t8 / __pmb_t5,
-            force_xx: __pmb_t21 + __pmb_t17 * __pmb_t13 / __pmb_t15
-                + 24.0 * __pmb_t6 * model.mass * self.coef[0] * __pmb_t8 / __pmb_t5
-                - 0.25 * model.mass * __pmb_t7 * (__pmb_t13 * __pmb_t13)
-                    / (__pmb_t5 * (__pmb_t8 * __pmb_t8 * __pmb_t8)),
-            force_xxd: __pmb_t11 * model.mass * __pmb_t18 * __pmb_t8 / __pmb_t9
-                + xd * model.mass * __pmb_t4 * __pmb_t13 / __pmb_t15
-                + 48.0 * x * xd * model.mass * self.coef[0] * __pmb_t8 / __pmb_t5,
-            force_xdxd: 2.0 * model.mass * __pmb_t4 * __pmb_t8 / __pmb_t5,
+            xdd_x: (__pmb_t11 / __pmb_t10 + __pmb_t12 / __pmb_t5) * __pmb_t0
+                + __pmb_t7 / __pmb_t5,
+            xdd_xd: __pmb_t13 * xd * __pmb_t4 / __pmb_t5,
+            force: model.mass * __pmb_t7 * __pmb_t9 / __pmb_t5,
+            force_x: ((__pmb_t17 + __pmb_t18) * x + __pmb_t19 * __pmb_t15 / __pmb_t16)
+                * model.mass,
+            force_xd: 2.0 * xd * model.mass * __pmb_t4 * __pmb_t9 / __pmb_t5,
+            force_xx: ((__pmb_t21 * x
+                + (__pmb_t11 * __pmb_t15 / (__pmb_t10 * __pmb_t9)
+                    + __pmb_t12 * __pmb_t15 / __pmb_t16)) * x
+                + (__pmb_t22 + __pmb_t18
+                    - 0.25 * __pmb_t7 * (__pmb_t15 * __pmb_t15)
+                        / (__pmb_t5 * __pmb_t8 * __pmb_t9))) * model.mass,
+            force_xxd: __pmb_t23 * xd,
+            force_xdxd: 2.0 * model.mass * __pmb_t4 * __pmb_t9 / __pmb_t5,
         }
     }
     #[inline]
@@ -212,35 +197,32 @@ impl ::pmb_core::Family for TunedQuartic {
         d_force: &mut [f64],
     ) {
         let __pmb_t0: f64 = x * x;
-        let __pmb_t1: f64 = __pmb_t0 * __pmb_t0;
-        let __pmb_t2: f64 = __pmb_t1 * self.coef[0] + __pmb_t0 * self.coef[1]
+        let __pmb_t1: f64 = (self.coef[0] * __pmb_t0 + self.coef[1]) * __pmb_t0
             + self.coef[2];
-        let __pmb_t3: f64 = __pmb_t0 * x;
-        let __pmb_t4: f64 = 2.0 * x;
-        let __pmb_t5: f64 = 12.0 * __pmb_t0;
-        let __pmb_t6: f64 = __pmb_t2
-            - x * (4.0 * __pmb_t3 * self.coef[0] + __pmb_t4 * self.coef[1]);
-        let __pmb_t7: f64 = xd * xd;
-        let __pmb_t8: f64 = model.gravity
-            + __pmb_t7 * (2.0 * self.coef[1] + __pmb_t5 * self.coef[0]);
-        let __pmb_t9: f64 = (__pmb_t0 + __pmb_t2 * __pmb_t2).sqrt();
-        let __pmb_t10: f64 = __pmb_t6 * __pmb_t6;
-        let __pmb_t11: f64 = __pmb_t6 * __pmb_t9;
-        let __pmb_t12: f64 = __pmb_t0 * model.mass;
-        d_xdd[0] = 12.0 * __pmb_t3 * __pmb_t7 / __pmb_t6
-            + 3.0 * (__pmb_t1 * x) * __pmb_t8 / __pmb_t10;
-        d_xdd[1] = __pmb_t3 * __pmb_t8 / __pmb_t10 + __pmb_t4 * __pmb_t7 / __pmb_t6;
-        d_xdd[2] = -x * __pmb_t8 / __pmb_t10;
-        d_force[0] = __pmb_t1 * model.mass * __pmb_t2 * __pmb_t8 / __pmb_t11
-            + __pmb_t5 * __pmb_t7 * model.mass * __pmb_t9 / __pmb_t6
-            + 3.0 * __pmb_t1 * model.mass * __pmb_t8 * __pmb_t9 / __pmb_t10;
-        d_force[1] = __pmb_t12 * __pmb_t8 * __pmb_t9 / __pmb_t10
-            + __pmb_t12 * __pmb_t2 * __pmb_t8 / __pmb_t11
-            + 2.0 * __pmb_t7 * model.mass * __pmb_t9 / __pmb_t6;
-        d_force[2] = 0.5 * model.mass * __pmb_t8
-            * (2.0 * __pmb_t1 * self.coef[0] + 2.0 * __pmb_t0 * self.coef[1]
-                + 2.0 * self.coef[2]) / __pmb_t11
-            - model.mass * __pmb_t8 * __pmb_t9 / __pmb_t10;
+        let __pmb_t2: f64 = 2.0 * self.coef[1];
+        let __pmb_t3: f64 = __pmb_t1
+            - x * ((4.0 * self.coef[0] * __pmb_t0 + __pmb_t2) * x);
+        let __pmb_t4: f64 = xd * xd;
+        let __pmb_t5: f64 = model.gravity
+            + __pmb_t4 * (__pmb_t2 + 12.0 * __pmb_t0 * self.coef[0]);
+        let __pmb_t6: f64 = (__pmb_t0 + __pmb_t1 * __pmb_t1).sqrt();
+        let __pmb_t7: f64 = __pmb_t3 * __pmb_t3;
+        let __pmb_t8: f64 = 3.0 * __pmb_t5;
+        let __pmb_t9: f64 = 12.0 * __pmb_t4;
+        let __pmb_t10: f64 = 2.0 * __pmb_t4;
+        let __pmb_t11: f64 = __pmb_t3 * __pmb_t6;
+        let __pmb_t12: f64 = __pmb_t1 * __pmb_t5 / __pmb_t11;
+        let __pmb_t13: f64 = __pmb_t5 * __pmb_t6 / __pmb_t7;
+        d_xdd[0] = (__pmb_t8 / __pmb_t7 * __pmb_t0 + __pmb_t9 / __pmb_t3)
+            * (__pmb_t0 * x);
+        d_xdd[1] = (__pmb_t5 / __pmb_t7 * __pmb_t0 + __pmb_t10 / __pmb_t3) * x;
+        d_xdd[2] = -x * __pmb_t5 / __pmb_t7;
+        d_force[0] = ((__pmb_t12 + __pmb_t8 * __pmb_t6 / __pmb_t7) * model.mass
+            * __pmb_t0 + __pmb_t9 * model.mass * __pmb_t6 / __pmb_t3) * __pmb_t0;
+        d_force[1] = ((__pmb_t13 + __pmb_t12) * __pmb_t0
+            + __pmb_t10 * __pmb_t6 / __pmb_t3) * model.mass;
+        d_force[2] = (0.5 * __pmb_t5 * (2.0 * __pmb_t1) / __pmb_t11 - __pmb_t13)
+            * model.mass;
     }
     fn residuals(
         &self,
@@ -250,10 +232,9 @@ impl ::pmb_core::Family for TunedQuartic {
     ) {
         let __pmb_t0: f64 = td.x0 * td.x0;
         let __pmb_t1: f64 = 2.0 * self.coef[1];
-        out[0] = self.coef[2] + self.coef[0] * (__pmb_t0 * __pmb_t0)
-            + self.coef[1] * __pmb_t0 - td.y0;
-        out[1] = 4.0 * self.coef[0] * (__pmb_t0 * td.x0) + __pmb_t1 * td.x0
-            - td.vy0 / td.vx0;
+        out[0] = (self.coef[0] * __pmb_t0 + self.coef[1]) * __pmb_t0
+            + (self.coef[2] - td.y0);
+        out[1] = (4.0 * self.coef[0] * __pmb_t0 + __pmb_t1) * td.x0 - td.vy0 / td.vx0;
         out[2] = __pmb_t1 + 12.0 * self.coef[0] * __pmb_t0
             + model.gravity / (td.vx0 * td.vx0);
     }

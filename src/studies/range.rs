@@ -2,17 +2,20 @@
 //! `LO:HI`.
 //!
 //! A grid runs `A, A + STEP, A + 2 STEP, ...` up to `B`: `A <= B`, `STEP > 0`, decimal values
-//! allowed. Both ends are included when `B` lies on the grid; "on the grid" allows for the
-//! rounding of decimal steps (`0.1:0.3:0.1` has 3 points and ends exactly at 0.3), but a `B`
-//! that falls between two grid points is not a grid point: `1:2:0.3` is `1, 1.3, 1.6, 1.9`.
-//! Points are computed as `A + k STEP` (no accumulated rounding), rounded to 15 significant
-//! digits (so decimal grids print as typed), and the last one is snapped to `B` when it lies
-//! on it.
+//! allowed. Both ends are included: the last grid point at or below `B` is replaced by `B`
+//! when `B` lies within half a step of it (the rule), so `1:2:0.3` is
+//! `1, 1.3, 1.6, 2` and `0.1:0.3:0.1` ends exactly at 0.3 despite decimal rounding. A `B`
+//! further than half a step beyond the last point is not a grid point: `1:2.1:0.4` is
+//! `1, 1.4, 1.8`. Points are computed as `A + k STEP` (no accumulated rounding), rounded to
+//! 15 significant digits (so decimal grids print as typed).
 
 use core::fmt;
+use pmb_core::numfmt::Num;
 
 /// Points within this fraction of a step of `B` count as `B` (decimal rounding only).
 pub const ON_GRID_TOLERANCE: f64 = 1e-9;
+/// The last point is replaced by `B` when `B` lies within this fraction of a step above it.
+pub const SNAP_TO_B: f64 = 0.5;
 /// The most points a grid may have (a typo such as `0:1:1e-9` is refused, not run).
 pub const MAX_POINTS: usize = 1_000_000;
 
@@ -40,7 +43,7 @@ pub struct Grid {
 impl Grid {
     /// A validated grid from its three numbers.
     pub fn new(start: f64, stop: f64, step: f64) -> Result<Grid, RangeError> {
-        let shown = format!("{start}:{stop}:{step}");
+        let shown = format!("{}:{}:{}", Num(start), Num(stop), Num(step));
         if !(start.is_finite() && stop.is_finite() && step.is_finite()) {
             return Err(RangeError(format!(
                 "`{shown}`: A, B and STEP must be finite numbers"
@@ -79,12 +82,12 @@ impl Grid {
         false
     }
 
-    /// The `k`-th point, `A + k STEP` (the last one exactly `B` when `B` is on the grid).
+    /// The `k`-th point, `A + k STEP` (the last one `B` when `B` lies within half a step).
     pub fn value(&self, k: usize) -> f64 {
         // Rounded to 15 significant digits: `-7.4 + 18 * 0.01` is -7.22, not -7.220000000000001.
         let v = self.start + k as f64 * self.step;
         let v = format!("{v:.14e}").parse().unwrap_or(v);
-        if k + 1 == self.len && (v - self.stop).abs() <= ON_GRID_TOLERANCE * self.step {
+        if k + 1 == self.len && (self.stop - v).abs() <= SNAP_TO_B * self.step {
             self.stop
         } else {
             v.min(self.stop)
@@ -99,7 +102,13 @@ impl Grid {
 
 impl fmt::Display for Grid {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}:{}:{}", self.start, self.stop, self.step)
+        write!(
+            f,
+            "{}:{}:{}",
+            Num(self.start),
+            Num(self.stop),
+            Num(self.step)
+        )
     }
 }
 
@@ -136,7 +145,7 @@ impl Bracket {
 
 impl fmt::Display for Bracket {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}:{}", self.lo, self.hi)
+        write!(f, "{}:{}", Num(self.lo), Num(self.hi))
     }
 }
 
@@ -198,7 +207,11 @@ mod tests {
     fn grids() {
         assert_eq!(parse_grid("1:34:1").unwrap().len(), 34);
         assert_eq!(parse_grid("0.5:1:0.25").unwrap().values(), [0.5, 0.75, 1.0]);
-        assert_eq!(parse_grid("1:2:0.3").unwrap().len(), 4);
+        assert_eq!(
+            parse_grid("1:2:0.3").unwrap().values(),
+            [1.0, 1.3, 1.6, 2.0]
+        );
+        assert_eq!(parse_grid("1:2.1:0.4").unwrap().values(), [1.0, 1.4, 1.8]);
         assert_eq!(parse_grid("0.1:0.3:0.1").unwrap().values()[2], 0.3);
         assert_eq!(parse_grid("2:2:1").unwrap().values(), [2.0]);
         assert!(parse_grid("2:1:1").is_err());

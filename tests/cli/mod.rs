@@ -1,5 +1,7 @@
 //! The `pmb` binary's contract (README "Command line"): outputs, exit codes, error shapes.
 
+mod errors;
+
 use serde_json::Value;
 use std::process::{Command, Output};
 
@@ -156,4 +158,52 @@ fn bad_arguments_exit_2_with_one_line() {
         assert!(err.starts_with("error:"), "{args:?}: {err}");
         assert!(!err.contains("panicked"), "{args:?}: {err}");
     }
+}
+
+#[test]
+fn report_writes_markdown_html_and_figures_naming_every_family() {
+    let dir = std::env::temp_dir().join(format!("pmb-report-test-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = pmb(&["report", "--out", dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let md = std::fs::read_to_string(dir.join("report.md")).expect("report.md");
+    let html = std::fs::read_to_string(dir.join("report.html")).expect("report.html");
+    for fam in pmb::catalog::FamilyName::ALL {
+        let label = fam.paper_label();
+        assert!(md.contains(label), "report.md does not name {label}");
+        assert!(
+            html.contains(&label.replace('>', "&gt;")),
+            "report.html does not name {label}"
+        );
+    }
+    let figures: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".svg"))
+        .collect();
+    assert!(figures.len() >= 6, "figures: {figures:?}");
+    for f in &figures {
+        assert!(
+            md.contains(&format!("]({f})")),
+            "report.md does not show {f}"
+        );
+        assert!(
+            html.contains(&format!("src=\"{f}\"")),
+            "report.html does not show {f}"
+        );
+        let svg = std::fs::read_to_string(dir.join(f)).unwrap();
+        assert!(
+            svg.contains("<svg") && !svg.contains("NaN"),
+            "{f} is not a clean SVG"
+        );
+    }
+    for needle in ["Table 1", "verification error", "NI", "commit", "rtol"] {
+        assert!(md.contains(needle), "report.md lacks {needle}");
+    }
+    assert!(
+        !md.contains("NaN") && !md.contains("inf "),
+        "non-finite numbers in report.md"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }

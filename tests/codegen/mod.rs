@@ -3,6 +3,6 @@
 mod custom_family;
 mod derivatives;
 mod fits;
+mod fuzz;
 mod snapshots;
 mod support;
-mod ui;

@@ -3,15 +3,17 @@
 use pmb::studies::range::{parse_bracket, parse_grid};
 
 #[test]
-fn grids_include_both_ends_when_on_the_grid() {
+fn grids_include_b_within_half_a_step() {
     let g = parse_grid("1:34:1").unwrap();
     assert_eq!(g.len(), 34);
     assert_eq!((g.value(0), g.value(33)), (1.0, 34.0));
     assert_eq!(parse_grid("0.5:1:0.25").unwrap().values(), [0.5, 0.75, 1.0]);
-    // 2 is not on the grid 1, 1.3, 1.6, 1.9 (and 2.2 would overshoot).
+    // B = 2 lies within half a step of 1.9, so it ends the grid; 2.1 is 0.3 beyond 1.8
+    // (more than half of 0.4), so it is not a grid point.
     let g = parse_grid("1:2:0.3").unwrap();
-    assert_eq!(g.len(), 4);
-    assert!((g.value(3) - 1.9).abs() < 1e-12, "{g:?}");
+    assert_eq!(g.values(), [1.0, 1.3, 1.6, 2.0]);
+    let g = parse_grid("1:2.1:0.4").unwrap();
+    assert_eq!(g.values(), [1.0, 1.4, 1.8]);
     // Decimal steps that do not add up exactly still end at B.
     let g = parse_grid("0.1:0.7:0.1").unwrap();
     assert_eq!((g.len(), g.value(6)), (7, 0.7));
