@@ -46,12 +46,11 @@ impl ::pmb_core::Family for Circle {
         params: &[f64],
     ) -> ::core::result::Result<Self, ::pmb_core::FitError> {
         ::pmb_core::model::fit::check_params(Self::NAME, Self::PARAMS, params)?;
-        let __pmb_g0: f64 = 2.0 * (td.x0 * td.x0 + td.y0 * td.y0).sqrt();
-        let __pmb_guess0: f64 = td.y0 + __pmb_g0;
+        let __pmb_guess1: f64 = -1.01 * td.x0;
         let __pmb_guess = ::pmb_core::nalgebra::SVector::<
             f64,
             2,
-        >::from_column_slice(&[__pmb_guess0, __pmb_g0]);
+        >::from_column_slice(&[td.y0, __pmb_guess1]);
         let __pmb_z = ::pmb_core::model::fit::damped_newton::<
             2,
         >(

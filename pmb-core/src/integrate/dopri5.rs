@@ -95,9 +95,11 @@ pub(super) fn all_finite<const N: usize>(v: &SVector<f64, N>) -> bool {
 /// One DOPRI5 step attempt. `k1 = f(t, y)`; `t_new` is `t + h` (passed so that the last step
 /// lands exactly on `t_end`).
 #[inline]
+#[allow(clippy::too_many_arguments)]
 pub(super) fn attempt<F, const N: usize>(
     f: &mut F,
     tol: Tolerance,
+    mask: &[bool; N],
     t: f64,
     y: &SVector<f64, N>,
     k1: &SVector<f64, N>,
@@ -122,7 +124,7 @@ where
     let k7 = f(t_new, &y_new);
     let err_vec = (k1 * E1 + k3 * E3 + k4 * E4 + k5 * E5 + k6 * E6 + k7 * E7) * h;
     let err = if all_finite(&y_new) && all_finite(&k7) {
-        error_norm(tol, &err_vec, y, &y_new)
+        error_norm(tol, mask, &err_vec, y, &y_new)
     } else {
         f64::NAN
     };
@@ -137,23 +139,29 @@ where
     }
 }
 
-/// `sqrt(mean((e_i / (atol + rtol max(|y_i|, |y_new_i|)))^2))`.
+/// `sqrt(mean((e_i / (atol + rtol max(|y_i|, |y_new_i|)))^2))` over the components `i` with
+/// `mask[i]` (all of them by default: [`super::Dopri5::set_error_mask`]).
 #[inline]
 pub(super) fn error_norm<const N: usize>(
     tol: Tolerance,
+    mask: &[bool; N],
     e: &SVector<f64, N>,
     y: &SVector<f64, N>,
     y_new: &SVector<f64, N>,
 ) -> f64 {
-    if N == 0 {
+    let mut sum = 0.0;
+    let mut n = 0usize;
+    for (((e, a), b), &m) in e.iter().zip(y.iter()).zip(y_new.iter()).zip(mask) {
+        if m {
+            let r = e / (tol.atol + tol.rtol * a.abs().max(b.abs()));
+            sum += r * r;
+            n += 1;
+        }
+    }
+    if n == 0 {
         return 0.0;
     }
-    let mut sum = 0.0;
-    for ((e, a), b) in e.iter().zip(y.iter()).zip(y_new.iter()) {
-        let r = e / (tol.atol + tol.rtol * a.abs().max(b.abs()));
-        sum += r * r;
-    }
-    (sum / N as f64).sqrt()
+    (sum / n as f64).sqrt()
 }
 
 /// Step-size controller of Hairer's DOPCOR (PI with beta = 0.04):
@@ -209,9 +217,11 @@ impl Controller {
 
 /// Hairer's HINIT: a first step from the sizes of `y0`, `f0` and an estimate of the second
 /// derivative (one extra evaluation of `f`). `f0 = f(t0, y0)`; the result is capped by `h_max`.
+/// The norms run over the error-controlled components (`mask`) only.
 pub(super) fn initial_step<F, const N: usize>(
     f: &mut F,
     tol: Tolerance,
+    mask: &[bool; N],
     t0: f64,
     y0: &SVector<f64, N>,
     f0: &SVector<f64, N>,
@@ -223,7 +233,7 @@ where
     const ORDER: f64 = 5.0;
     let mut dnf = 0.0;
     let mut dny = 0.0;
-    for (y, d) in y0.iter().zip(f0.iter()) {
+    for ((y, d), _) in y0.iter().zip(f0.iter()).zip(mask).filter(|c| *c.1) {
         let sk = tol.atol + tol.rtol * y.abs();
         dnf += (d / sk) * (d / sk);
         dny += (y / sk) * (y / sk);
@@ -238,7 +248,13 @@ where
     let y1 = y0 + f0 * h;
     let f1 = f(t0 + h, &y1);
     let mut der2 = 0.0;
-    for ((a, b), y) in f1.iter().zip(f0.iter()).zip(y0.iter()) {
+    for (((a, b), y), _) in f1
+        .iter()
+        .zip(f0.iter())
+        .zip(y0.iter())
+        .zip(mask)
+        .filter(|c| *c.1)
+    {
         let sk = tol.atol + tol.rtol * y.abs();
         der2 += ((a - b) / sk) * ((a - b) / sk);
     }

@@ -53,7 +53,8 @@ pub const DEFAULT_MAX_STEPS: usize = 1_000_000;
 /// Terminal events closer than this (s, relative to `1 + |t|`) count as simultaneous.
 pub const TIE_WINDOW: f64 = 1e-9;
 
-/// Error control: `err_i <= atol + rtol * max(|y_i|, |y_new_i|)` per component (RMS norm).
+/// Error control: `err_i <= atol + rtol * max(|y_i|, |y_new_i|)` per component (RMS norm over
+/// the components of [`Dopri5::set_error_mask`], by default all).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Tolerance {
     pub rtol: f64,
@@ -111,13 +112,23 @@ pub struct Stats {
 
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum IntegrateError {
-    #[error("tolerance rtol = {rtol}, atol = {atol} must be positive and finite (rtol >= 1e-14)")]
+    #[error(
+        "tolerance rtol = {}, atol = {} must be positive and finite (rtol >= 1e-14)",
+        crate::numfmt::Num(*rtol),
+        crate::numfmt::Num(*atol)
+    )]
     BadTolerance { rtol: f64, atol: f64 },
-    #[error("step size underflow at t = {t} s")]
+    #[error(
+        "step size underflow at t = {} s (the motion is too fast or too stiff to follow)",
+        crate::numfmt::Num(*t)
+    )]
     StepTooSmall { t: f64 },
-    #[error("more than {max} steps before t = {t} s")]
+    #[error("more than {max} steps before t = {} s", crate::numfmt::Num(*t))]
     TooManySteps { t: f64, max: usize },
-    #[error("the right-hand side is not finite at t = {t} s")]
+    #[error(
+        "the equations of motion are not finite at t = {} s (an input is out of range)",
+        crate::numfmt::Num(*t)
+    )]
     NonFinite { t: f64 },
 }
 
@@ -154,6 +165,8 @@ pub struct Dopri5<const N: usize> {
     max_steps: usize,
     max_step_size: f64,
     initial_step: Option<f64>,
+    /// Components in the error norm ([`Dopri5::set_error_mask`]).
+    error_mask: [bool; N],
 }
 
 impl<const N: usize> Default for Dopri5<N> {
@@ -173,6 +186,7 @@ impl<const N: usize> Dopri5<N> {
             max_steps: DEFAULT_MAX_STEPS,
             max_step_size: f64::INFINITY,
             initial_step: None,
+            error_mask: [true; N],
         }
     }
 
@@ -195,6 +209,17 @@ impl<const N: usize> Dopri5<N> {
     /// evaluation). A non-positive or non-finite value means automatic.
     pub fn set_initial_step(&mut self, h0: Option<f64>) {
         self.initial_step = h0;
+    }
+
+    /// Which components the step-size control sees: `mask[i] = false` leaves component `i`
+    /// out of the error norm (and of the initial-step estimate), like a quadrature state with
+    /// SUNDIALS' quadrature error control off. Such a component is still integrated by the
+    /// same steps with the same 5th-order formula and dense output, but its error is not
+    /// bounded by the tolerance. The norm is the RMS over the controlled components; all
+    /// `true` (the default) is the plain norm of the module docs, and all `false` accepts
+    /// every finite step (the step size then grows by the controller's maximum ratio).
+    pub fn set_error_mask(&mut self, mask: [bool; N]) {
+        self.error_mask = mask;
     }
 
     /// Integrates `y' = f(t, y)` from `(t0, y0)` until `t_end` or the first terminal event.

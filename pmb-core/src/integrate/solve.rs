@@ -66,7 +66,7 @@ impl<const N: usize> Dopri5<N> {
             Some(h) if h > 0.0 && h.is_finite() => h.min(h_max),
             _ => {
                 self.stats.evaluations += 1;
-                dopri5::initial_step(&mut f, tol, t0, &y0, &k1, h_max)
+                dopri5::initial_step(&mut f, tol, &self.error_mask, t0, &y0, &k1, h_max)
             }
         };
 
@@ -96,7 +96,7 @@ impl<const N: usize> Dopri5<N> {
             let t_new = if last { t_end } else { t + h };
             attempts += 1;
 
-            let a = dopri5::attempt(&mut f, tol, t, &y, &k1, h, t_new);
+            let a = dopri5::attempt(&mut f, tol, &self.error_mask, t, &y, &k1, h, t_new);
             self.stats.evaluations += EVALS_PER_STEP;
 
             if !a.err.is_finite() {

@@ -80,7 +80,7 @@ fn single_step_orders() {
     let tol = Tolerance::new(1e-6);
     let step = |h: f64| -> Attempt<1> {
         let y = Vector1::new(1.0);
-        attempt(&mut decay, tol, 0.0, &y, &decay(0.0, &y), h, h)
+        attempt(&mut decay, tol, &[true], 0.0, &y, &decay(0.0, &y), h, h)
     };
     let local = |h: f64| (step(h).y_new[0] - (-h).exp()).abs();
     let (h1, h2) = (0.2, 0.1);
@@ -759,4 +759,57 @@ fn timing() {
         .t
     });
     println!("{without:.2} us per solve without events ({:?})", s.stats());
+}
+
+// ---------------------------------------------------------------------------------------------
+// Error mask
+
+/// The oscillator with a quadrature `q' = |v|`, whose integrand has a kink at every turning
+/// point. Left out of the error norm, the quadrature does not change the steps (they are the
+/// oscillator's alone, rejections included) and is still integrated by them; in the norm its
+/// kinks cost rejected steps.
+#[test]
+fn error_mask_leaves_a_quadrature_out_of_the_step_control() {
+    use nalgebra::Vector3;
+    let rtol = 1e-10;
+    let t_end = 1.3;
+    let with_q = |_: f64, y: &Vector3<f64>| Vector3::new(y[1], -W * W * y[0], y[1].abs());
+    let y0 = Vector3::new(1.0, 0.0, 0.0);
+    let mut alone = Dopri5::<2>::new();
+    let ref_out = solve_oscillator(&mut alone, rtol, t_end);
+
+    let mut masked = Dopri5::<3>::new();
+    masked.set_error_mask([true, true, false]);
+    let out = masked
+        .solve(Tolerance::new(rtol), with_q, 0.0, y0, t_end, no_events, &[])
+        .unwrap();
+    let (s, r) = (masked.stats(), alone.stats());
+    assert_eq!((s.accepted, s.rejected), (r.accepted, r.rejected));
+    for (a, b) in masked.dense().steps.iter().zip(alone.dense().steps) {
+        assert_eq!((a.t0, a.h), (b.t0, b.h));
+    }
+    assert_eq!((out.y[0], out.y[1]), (ref_out.y[0], ref_out.y[1]));
+    // q(1.3) = ∫|v| dt, the total variation of x = cos(2 pi t): 2 per half period over the
+    // first second, then 1 - cos(0.6 pi) from x = 1 at t = 1 down to x(1.3).
+    let q_exact = 5.0 - (W * 0.3).cos();
+    let q_err = (out.y[2] - q_exact).abs();
+    assert!(
+        q_err < 1e-5,
+        "uncontrolled quadrature {} vs {q_exact}",
+        out.y[2]
+    );
+
+    let mut full = Dopri5::<3>::new();
+    let out_full = full
+        .solve(Tolerance::new(rtol), with_q, 0.0, y0, t_end, no_events, &[])
+        .unwrap();
+    let f = full.stats();
+    assert!(f.rejected > s.rejected, "{f:?} vs {s:?}");
+    assert!((out_full.y[2] - q_exact).abs() < q_err);
+    // Everything left out: every finite step is accepted.
+    let mut none = Dopri5::<3>::new();
+    none.set_error_mask([false; 3]);
+    none.solve(Tolerance::new(rtol), with_q, 0.0, y0, t_end, no_events, &[])
+        .unwrap();
+    assert_eq!(none.stats().rejected, 0);
 }

@@ -215,14 +215,39 @@ fn consts(plan: &Plan) -> TokenStream {
     }
 }
 
-/// Binds each expression to a `let` (array literals then hold plain names: clippy's
-/// `possible_missing_comma` misreads binary expressions whose spans are all the macro's).
-fn bind(exprs: &[TokenStream], prefix: &str) -> (TokenStream, Vec<proc_macro2::Ident>) {
-    let names: Vec<proc_macro2::Ident> = (0..exprs.len())
-        .map(|k| format_ident!("{}{}", prefix, k))
-        .collect();
-    let lets = quote! { #(let #names: f64 = #exprs;)* };
-    (lets, names)
+/// Whether an emitted expression is a single operand already (a name, a literal, a field
+/// or index, a method call): usable as is, no `let` copy needed.
+fn is_atom(e: &TokenStream) -> bool {
+    matches!(
+        syn::parse2::<syn::Expr>(e.clone()),
+        Ok(syn::Expr::Path(_)
+            | syn::Expr::Lit(_)
+            | syn::Expr::Field(_)
+            | syn::Expr::Index(_)
+            | syn::Expr::MethodCall(_))
+    )
+}
+
+/// An expression as an operand: itself when atomic, else bound to a `let` named `name`.
+fn operand(e: TokenStream, name: &str) -> (TokenStream, TokenStream) {
+    if is_atom(&e) {
+        (TokenStream::new(), e)
+    } else {
+        let id = format_ident!("{}", name);
+        (quote!(let #id: f64 = #e;), quote!(#id))
+    }
+}
+
+/// Binds each compound expression to a `let` (array literals then hold plain names: clippy's
+/// `possible_missing_comma` misreads binary expressions whose spans are all the macro's);
+/// atoms (names, literals) are used as they are, without a copy.
+fn bind(exprs: &[TokenStream], prefix: &str) -> (TokenStream, Vec<TokenStream>) {
+    let (lets, names): (Vec<TokenStream>, Vec<TokenStream>) = exprs
+        .iter()
+        .enumerate()
+        .map(|(k, e)| operand(e.clone(), &format!("{prefix}{k}")))
+        .unzip();
+    (quote! { #(#lets)* }, names)
 }
 
 /// The nodes of a row-major matrix, flattened.
@@ -413,20 +438,27 @@ fn methods(plan: &Plan) -> TokenStream {
         }
     };
 
-    // dynamics: only what it needs.
-    let roots = [plan.p[0], plan.p[1], plan.denom, plan.xdd, plan.force];
+    // dynamics: model.md's structure, `q = N / denom` once, `xdd = x q`, `F = m r q`.
+    let roots = [plan.p[0], plan.p[1], plan.denom, plan.n, plan.r];
     let (lets, e) = own().dynamics().emit(plan, &roots, "__pmb_t");
-    let [y, dy, denom, xdd, force] = <[TokenStream; 5]>::try_from(e).expect("five roots");
+    let [y, dy, denom, num, r] = <[TokenStream; 5]>::try_from(e).expect("five roots");
+    let (denom_let, denom) = operand(denom, "__pmb_denom");
+    let (num_let, num) = operand(num, "__pmb_n");
+    let (r_let, r) = operand(r, "__pmb_r");
     let dynamics = quote! {
         #[inline]
         fn dynamics(&self, x: f64, xd: f64, model: &::pmb_core::Model) -> ::pmb_core::Dynamics {
             #(#lets)*
+            #denom_let
+            #num_let
+            #r_let
+            let __pmb_q: f64 = #num / #denom;
             ::pmb_core::Dynamics {
                 y: #y,
                 dy: #dy,
                 denom: #denom,
-                xdd: #xdd,
-                force: #force,
+                xdd: x * __pmb_q,
+                force: model.mass * #r * __pmb_q,
             }
         }
     };

@@ -112,10 +112,15 @@ impl Plan {
 
         // Path and its x-derivatives.
         let p0 = lower(&mut g, &decl.path, None);
+        // Each over its common denominator where that cancels terms (fewer divisions).
         let p1 = g.diff(p0, "x");
+        let p1 = g.combine_fractions(p1);
         let p2 = g.diff(p1, "x");
+        let p2 = g.combine_fractions(p2);
         let p3 = g.diff(p2, "x");
+        let p3 = g.combine_fractions(p3);
         let p4 = g.diff(p3, "x");
+        let p4 = g.combine_fractions(p4);
         let p = [p0, p1, p2, p3, p4];
 
         // Dynamics and force (model.md).

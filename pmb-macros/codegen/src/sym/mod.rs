@@ -245,6 +245,13 @@ impl Graph {
     pub fn is_zero(&self, e: NodeId) -> bool {
         self.as_const(e) == Some(0.0)
     }
+    /// `e` over the common denominator of its terms when that cancels terms of the
+    /// numerator (`1/s + x^2/s^3 = R^2/s^3` for `s = sqrt(R^2 - x^2)`), else `e` itself.
+    /// Not part of the canonical form (a rewrite the planner asks for, on the path's
+    /// derivatives): fewer divisions in the emitted code.
+    pub fn combine_fractions(&mut self, e: NodeId) -> NodeId {
+        self.combine_fractions_impl(e)
+    }
     /// `sqrt(a)`, `sin(a)`, ... spelled out.
     pub fn sqrt(&mut self, a: NodeId) -> NodeId {
         self.func(Func::Sqrt, a)

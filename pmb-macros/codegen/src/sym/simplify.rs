@@ -114,11 +114,21 @@ impl Graph {
     ) -> NodeId {
         let mut k = k0;
         let mut fs: Vec<(NodeId, i32)> = Vec::new();
-        for (n, e) in items {
+        let mut work: Vec<(NodeId, i32)> = items.into_iter().collect();
+        while let Some((n, e)) = work.pop() {
             if e == 0 {
                 continue;
             }
             match self.node(n).clone() {
+                // `sqrt(u)^(2q + r) = u^q sqrt(u)^r` (`r` in -1..=1), valid wherever the
+                // square root is real (the domain of a path that uses it).
+                Node::Func(Func::Sqrt, u) if e.abs() >= 2 && self.as_const(u).is_none() => {
+                    let (q, r) = (e / 2, e % 2);
+                    work.push((u, q));
+                    if r != 0 {
+                        fs.push((n, r));
+                    }
+                }
                 Node::Num(v) => match fold_pow(v.get(), e).and_then(|p| fold_mul(k, p)) {
                     Some(p) => k = p,
                     None => fs.push((n, e)),
@@ -132,7 +142,7 @@ impl Graph {
                         }
                     }
                     for (b, e2) in f2 {
-                        fs.push((b, e2.checked_mul(e).expect("exponent overflow")));
+                        work.push((b, e2.checked_mul(e).expect("exponent overflow")));
                     }
                 }
                 Node::Add(..) => match self.negated_sum(n) {
@@ -163,6 +173,13 @@ impl Graph {
             }
         }
         merged.retain(|&(_, e)| e != 0);
+        // Powers combined into `sqrt(u)^2` or beyond: once more through the rule above.
+        if merged.iter().any(|&(b, e)| {
+            e.abs() >= 2
+                && matches!(*self.node(b), Node::Func(Func::Sqrt, u) if self.as_const(u).is_none())
+        }) {
+            return self.build_prod(k, merged);
+        }
         // Opaque constants may fold now that their exponents are combined.
         let mut i = 0;
         while i < merged.len() {
@@ -197,6 +214,46 @@ impl Graph {
                 self.intern(Node::Mul(Real::new(k), merged))
             }
             _ => self.intern(Node::Mul(Real::new(k), merged)),
+        }
+    }
+
+    /// A sum whose terms carry negative powers, over their common denominator `D` (each base
+    /// at its most negative power) when the numerator `sum * D` simplifies to fewer terms:
+    /// `1/s + x^2/s^3` with `s = sqrt(u)`, `u = R^2 - x^2` is `(u + x^2)/(u s) = R^2/(u s)`.
+    /// Anything else (no negative powers, no cancellation) is returned unchanged.
+    pub(crate) fn combine_fractions_impl(&mut self, e: NodeId) -> NodeId {
+        let Node::Add(c, terms) = self.node(e).clone() else {
+            return e;
+        };
+        let mut den: Vec<(NodeId, i32)> = Vec::new();
+        for &(t, _) in &terms {
+            if let Node::Mul(_, fs) = self.node(t) {
+                for &(b, x) in fs.iter().filter(|f| f.1 < 0) {
+                    match den.iter_mut().find(|d| d.0 == b) {
+                        Some(d) => d.1 = d.1.max(-x),
+                        None => den.push((b, -x)),
+                    }
+                }
+            }
+        }
+        if den.is_empty() {
+            return e;
+        }
+        let d = self.build_prod(1.0, den);
+        let mut items: Vec<(NodeId, f64)> = Vec::with_capacity(terms.len() + 1);
+        for &(t, k) in &terms {
+            items.push((self.build_prod(1.0, [(t, 1), (d, 1)]), k.get()));
+        }
+        items.push((d, c.get()));
+        let num = self.build_sum(0.0, items);
+        let count = |g: &Graph, n: NodeId| match g.node(n) {
+            Node::Add(c, t) => t.len() + usize::from(c.get() != 0.0),
+            _ => 1,
+        };
+        if count(self, num) < count(self, e) {
+            self.build_prod(1.0, [(num, 1), (d, -1)])
+        } else {
+            e
         }
     }
 
