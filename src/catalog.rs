@@ -82,6 +82,19 @@ impl FamilyName {
         }
     }
 
+    /// Refuses, before any fit, a touch-down at which the family's path cannot exist
+    /// (model.md: "with `vy0 = 0` the circle does not exist (say so)").
+    pub fn precheck(self, td: &TouchDown) -> Result<(), GaitError> {
+        if self == FamilyName::Circle && td.vy0 == 0.0 {
+            return Err(GaitError::Fit(pmb_core::FitError::NoSolution {
+                family: Circle::NAME,
+                reason: "no circle exists for a horizontal touch-down velocity (vy0 = 0 m/s): \
+                         the tangent circle would have an infinite radius",
+            }));
+        }
+        Ok(())
+    }
+
     /// One measured, verified step of this family (model.md throughout).
     pub fn gait(
         self,
@@ -91,6 +104,7 @@ impl FamilyName {
         opts: &GaitOptions,
         ws: &mut Workspace,
     ) -> Result<Gait, GaitError> {
+        self.precheck(td)?;
         let mut gait = match self {
             FamilyName::Circle => pmb_gait::<Circle>(td, model, params, opts, ws),
             FamilyName::Quadratic => pmb_gait::<Quadratic>(td, model, params, opts, ws),

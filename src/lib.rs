@@ -3,6 +3,7 @@
 //! and holds what the `pmb` command and the studies share.
 
 pub mod catalog;
+pub mod output;
 pub mod paper;
 pub mod plot;
 pub mod report;

@@ -4,4 +4,5 @@
 mod cli;
 mod codegen;
 mod pipeline;
+mod properties;
 mod studies;

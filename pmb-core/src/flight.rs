@@ -43,7 +43,7 @@ pub struct Flight {
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum FlightError {
     #[error(
-        "the flight never comes back down to the touch-down height {height_m:.4} m (take-off at y = {y_m:.4} m, vy = {vy_mps:.4} m/s)"
+        "infeasible: the flight never comes back down to the touch-down height {height_m:.4} m (take-off at y = {y_m:.4} m, vy = {vy_mps:.4} m/s)"
     )]
     NoTouchDown {
         height_m: f64,

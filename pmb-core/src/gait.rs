@@ -95,7 +95,7 @@ pub struct Gait {
 /// Why a gait could not be produced.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum GaitError {
-    #[error(transparent)]
+    #[error("fit failed: {0}")]
     Fit(#[from] FitError),
     #[error(transparent)]
     Stance(#[from] StanceError),

@@ -6,6 +6,7 @@ pub mod handwritten;
 pub mod integrate;
 pub mod metrics;
 pub mod model;
+pub mod numfmt;
 pub mod optimize;
 pub mod slip;
 pub mod stance;

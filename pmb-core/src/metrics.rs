@@ -261,8 +261,9 @@ pub struct StanceMetrics {
     /// between the located sign changes of the power `F rd` (smooth integrands only, so as
     /// accurate as the integrator's tolerance).
     pub work_j: f64,
-    /// The same `W` read off the `∫|F rd| dt` quadrature state (its integrand has a kink at
-    /// every sign change of the power, which costs accuracy at loose tolerances).
+    /// The same `W` read off the `∫|F rd| dt` quadrature state: not error-controlled (it is
+    /// left out of the integrator's error norm, since its integrand has a kink at every sign
+    /// change of the power; it rides on the steps of the other states), a cross-check only.
     pub work_quadrature_j: f64,
     /// Net work `∫F rd dt`, J.
     pub signed_work_j: f64,
@@ -810,11 +811,9 @@ mod tests {
         // W = 2 (E0 - Emid) for a symmetric path with F >= 0; the net work is the energy change.
         let w = symmetric_work_closed_form(m.energy_start_j, m.energy_mid_j);
         assert!(rel(m.work_j, w) < 1e-8, "{} vs {w}", m.work_j);
-        assert!(
-            rel(m.work_quadrature_j, w) < 1e-8,
-            "{} vs {w}",
-            m.work_quadrature_j
-        );
+        // `work_quadrature_j` (the `∫|F rd|` state) is not error-controlled in the PMB stance
+        // (left out of the error norm for its kink at mid-stance): no accuracy to pin here;
+        // the reported `work_j` above carries this check.
         assert!((m.signed_work_j - (m.energy_end_j - m.energy_start_j)).abs() < 1e-8 * w);
         // Impulses over the step: vertical m g (T + tf), horizontal 0.
         let fl = flight::symmetric(&td, &model);

@@ -38,18 +38,27 @@ pub fn periodic_tolerance(rtol: f64) -> f64 {
 
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum SlipError {
-    #[error("invalid input: {what} = {value}")]
+    #[error("invalid input: {what} = {}", crate::numfmt::Num(*value))]
     InvalidInput { what: &'static str, value: f64 },
     #[error(
-        "no periodic SLIP gait with forward take-off for touch-down velocity ({vx0_mps}, {vy0_mps}) m/s at attack angles {SCAN_START_DEG}..{SCAN_END_DEG} deg"
+        "no periodic SLIP gait with forward take-off for touch-down velocity ({}, {}) m/s at attack angles {SCAN_START_DEG}..{SCAN_END_DEG} deg",
+        crate::numfmt::Num(*vx0_mps),
+        crate::numfmt::Num(*vy0_mps)
     )]
     NoPeriodicGait { vx0_mps: f64, vy0_mps: f64 },
-    #[error("infeasible: the SLIP's centre of mass reaches the ground at t = {t_s:.4} s")]
+    #[error(
+        "infeasible: the SLIP's centre of mass reaches the ground at t = {} s",
+        crate::numfmt::Fixed4(*t_s)
+    )]
     HitsGround { t_s: f64 },
-    #[error("the SLIP leg does not return to its free length before t = {t_s} s (max_time_s)")]
+    #[error(
+        "the SLIP leg does not return to its free length before t = {} s (max_time_s)",
+        crate::numfmt::Num(*t_s)
+    )]
     NoTakeOff { t_s: f64 },
     #[error(
-        "infeasible: the SLIP takes off at t = {t_s:.4} s at x = {x_m:.4} m, before mid-stance (it bounces back)"
+        "infeasible: the SLIP takes off at t = {} s at x = {x_m:.4} m, before mid-stance (it bounces back)",
+        crate::numfmt::Fixed4(*t_s)
     )]
     NoMidStance { t_s: f64, x_m: f64 },
     #[error("integration failed: {source}")]
@@ -357,6 +366,26 @@ pub fn periodic_attack_angle_in(
             return Err(SlipError::InvalidInput { what, value });
         }
     }
+    // Refuse bad input here rather than report "no periodic gait" for it.
+    if vx0 <= 0.0 {
+        return Err(SlipError::InvalidInput {
+            what: "vx0 (must be positive)",
+            value: vx0,
+        });
+    }
+    if vy0 > 0.0 {
+        return Err(SlipError::InvalidInput {
+            what: "vy0 (must not be upward, <= 0)",
+            value: vy0,
+        });
+    }
+    if let Err(e) = model.validate() {
+        return Err(SlipError::InvalidInput {
+            what: e.name,
+            value: e.value,
+        });
+    }
+    opts.check().map_err(from_stance_error)?;
     // vy(take-off) + vy0 where the take-off is forward; None elsewhere or on failure.
     let mut residual = |theta: f64| -> Option<(f64, bool)> {
         let td = TouchDown::new(theta, vx0, vy0, model).ok()?;

@@ -3,8 +3,8 @@
 //! a PMB stance along a path", "Flight, step and cost of transport", "Events and metrics: the
 //! traps").
 //!
-//! State `[x, xd, W, Ws, Jy, Jx]`: `W = ∫|F rd| dt` (the positive work of the leg, for the
-//! COT), `Ws = ∫F rd dt` (signed work), `Jy = ∫F y/r dt` and `Jx = ∫F x/r dt` (the leg's
+//! State `[x, xd, W, Ws, Jy, Jx]`: `W = ∫|F rd| dt` (the positive work of the leg, a
+//! quadrature state left out of the step-size control: `Dopri5::set_error_mask`), `Ws = ∫F rd dt` (signed work), `Jy = ∫F y/r dt` and `Jx = ∫F x/r dt` (the leg's
 //! impulse, for the closed-form momentum checks).
 //!
 //! Events, evaluated together (index order decides ties, so the end of stance is first):
@@ -101,26 +101,40 @@ impl StanceOptions {
 pub enum StanceError {
     #[error("fit failed: {0}")]
     Fit(#[from] FitError),
-    #[error("invalid input: {what} = {value}")]
+    #[error("invalid input: {what} = {}", crate::numfmt::Num(*value))]
     InvalidInput { what: &'static str, value: f64 },
     #[error(
-        "infeasible: horizontal velocity reaches 0 at t = {t_s:.4} s, {}",
+        "infeasible: horizontal velocity reaches 0 at t = {} s, {}",
+        crate::numfmt::Fixed4(*t_s),
         if *past_mid { "after mid-stance (the body falls back)" } else { "before mid-stance" }
     )]
     StopsBeforeMidStance { t_s: f64, x_m: f64, past_mid: bool },
-    #[error("infeasible: the stance ends at t = {t_s:.4} s at x = {x_m:.4} m, before mid-stance")]
+    #[error(
+        "infeasible: the stance ends at t = {} s at x = {x_m:.4} m, before mid-stance",
+        crate::numfmt::Fixed4(*t_s)
+    )]
     EndsBeforeMidStance { t_s: f64, x_m: f64 },
     #[error(
-        "infeasible: the leg force falls below zero ({force_n:.3e} N) at t = {t_s:.4} s: the foot would lift"
+        "infeasible: the leg force falls below zero ({force_n:.3e} N) at t = {} s: the foot would lift",
+        crate::numfmt::Fixed4(*t_s)
     )]
     LegForceNegative { t_s: f64, force_n: f64 },
-    #[error("infeasible: the path is singular (p - x p' = 0) at t = {t_s:.4} s, x = {x_m:.4} m")]
+    #[error(
+        "infeasible: the path is singular (p - x p' = 0) at t = {} s, x = {x_m:.4} m",
+        crate::numfmt::Fixed4(*t_s)
+    )]
     SingularPath { t_s: f64, x_m: f64 },
     #[error(
-        "infeasible: the leg is longer than its free length ({length_m:.6} m > {r0_m} m) at t = {t_s:.4} s"
+        "infeasible: the leg is longer than its free length ({} m > {} m) at t = {} s",
+        crate::numfmt::Num(*length_m),
+        crate::numfmt::Num(*r0_m),
+        crate::numfmt::Fixed4(*t_s)
     )]
     LegOverLength { t_s: f64, length_m: f64, r0_m: f64 },
-    #[error("no end of stance before t = {t_s} s (max_time_s)")]
+    #[error(
+        "no end of stance before t = {} s (max_time_s): the body neither reaches the end of the path nor stops",
+        crate::numfmt::Num(*t_s)
+    )]
     NoStanceEnd { t_s: f64 },
     #[error("integration failed: {source}")]
     IntegrationFailed {
@@ -426,6 +440,13 @@ pub fn plan_stance<'a, F: Family>(
 
     // Checks at t = 0, where the event functions may sit exactly on their roots.
     let d0 = fam.dynamics_partials(x0, td.vx0, &m);
+    if d0.denom.is_finite() && d0.denom > 0.0 && !d0.force.is_finite() {
+        // The path is regular; the numbers overflow (a huge speed, mass or gravity).
+        return Err(StanceError::IntegrationFailed {
+            t_s: 0.0,
+            source: IntegrateError::NonFinite { t: 0.0 },
+        });
+    }
     if !(d0.denom.is_finite() && d0.force.is_finite()) || d0.denom <= 0.0 {
         return Err(StanceError::SingularPath { t_s: 0.0, x_m: x0 });
     }
@@ -491,6 +512,12 @@ pub fn plan_stance<'a, F: Family>(
         },
     ];
     let y0 = State::from([x0, td.vx0, 0.0, 0.0, 0.0, 0.0]);
+    // `|F rd|` has a kink at every sign change of the power: `W` is a quadrature state
+    // outside the error control (the reported work is the signed work split at the located
+    // sign changes, metrics.rs), so the kink costs no rejected steps.
+    let mut mask = [true; STATE];
+    mask[IW] = false;
+    ws.stance.set_error_mask(mask);
     let out = ws
         .stance
         .solve(

@@ -1,6 +1,7 @@
 //! Command-line arguments shared by every command that integrates (the README's contract).
 
 use clap::Args;
+use pmb_core::numfmt::Num;
 use pmb_core::{Model, TouchDown};
 
 use super::UsageError;
@@ -26,19 +27,19 @@ pub fn finite(s: &str) -> Result<f64, String> {
 #[derive(Args, Clone, Debug, Default)]
 pub struct TouchDownArgs {
     /// Attack angle from the vertical, deg (default: the SLIP periodic angle for the velocity).
-    #[arg(long, value_name = "D", value_parser = finite, allow_negative_numbers = true)]
+    #[arg(long, value_name = "D", value_parser = finite, allow_hyphen_values = true)]
     pub theta0_deg: Option<f64>,
     /// Touch-down speed, m/s (with --beta0-deg; default 3.0414).
-    #[arg(long, value_name = "V", value_parser = finite, allow_negative_numbers = true)]
+    #[arg(long, value_name = "V", value_parser = finite, allow_hyphen_values = true)]
     pub speed: Option<f64>,
     /// Velocity angle below the horizontal, deg (with --speed; default 9.4623).
-    #[arg(long, value_name = "B", value_parser = finite, allow_negative_numbers = true)]
+    #[arg(long, value_name = "B", value_parser = finite, allow_hyphen_values = true)]
     pub beta0_deg: Option<f64>,
     /// Horizontal touch-down velocity, m/s (with --vy; default 3).
-    #[arg(long, value_name = "VX", value_parser = finite, allow_negative_numbers = true)]
+    #[arg(long, value_name = "VX", value_parser = finite, allow_hyphen_values = true)]
     pub vx: Option<f64>,
     /// Vertical touch-down velocity, m/s, negative = downward (with --vx; default -0.5).
-    #[arg(long, value_name = "VY", value_parser = finite, allow_negative_numbers = true)]
+    #[arg(long, value_name = "VY", value_parser = finite, allow_hyphen_values = true)]
     pub vy: Option<f64>,
 }
 
@@ -60,12 +61,14 @@ impl TouchDownArgs {
                 .unwrap_or((-DEFAULT_VY).atan2(DEFAULT_VX).to_degrees());
             if speed <= 0.0 {
                 return Err(UsageError(format!(
-                    "--speed must be a positive number of m/s, got {speed}"
+                    "--speed must be a positive number of m/s, got {}",
+                    Num(speed)
                 )));
             }
             if !(0.0..90.0).contains(&beta0_deg) {
                 return Err(UsageError(format!(
-                    "--beta0-deg must lie in [0, 90) deg below the horizontal, got {beta0_deg}"
+                    "--beta0-deg must lie in [0, 90) deg below the horizontal, got {}",
+                    Num(beta0_deg)
                 )));
             }
             let beta0 = beta0_deg.to_radians();
@@ -75,12 +78,14 @@ impl TouchDownArgs {
         let vy = self.vy.unwrap_or(DEFAULT_VY);
         if vx <= 0.0 {
             return Err(UsageError(format!(
-                "--vx must be a positive number of m/s (forward running), got {vx}"
+                "--vx must be a positive number of m/s (forward running), got {}",
+                Num(vx)
             )));
         }
         if vy > 0.0 {
             return Err(UsageError(format!(
-                "--vy must be <= 0 m/s (touch-down moves down or level), got {vy}"
+                "--vy must be <= 0 m/s (touch-down moves down or level), got {}",
+                Num(vy)
             )));
         }
         Ok((vx, vy))
@@ -92,7 +97,8 @@ impl TouchDownArgs {
             None => Ok(None),
             Some(d) if d > 0.0 && d < 90.0 => Ok(Some(d.to_radians())),
             Some(d) => Err(UsageError(format!(
-                "--theta0-deg must lie strictly between 0 and 90 deg, got {d}"
+                "--theta0-deg must lie strictly between 0 and 90 deg, got {}",
+                Num(d)
             ))),
         }
     }
@@ -102,16 +108,16 @@ impl TouchDownArgs {
 #[derive(Args, Clone, Debug, Default)]
 pub struct ModelArgs {
     /// Body mass, kg (default 61.9).
-    #[arg(long, value_name = "KG", value_parser = finite, allow_negative_numbers = true)]
+    #[arg(long, value_name = "KG", value_parser = finite, allow_hyphen_values = true)]
     pub mass: Option<f64>,
     /// Free leg length r0, m (default 0.95).
-    #[arg(long, value_name = "M", value_parser = finite, allow_negative_numbers = true)]
+    #[arg(long, value_name = "M", value_parser = finite, allow_hyphen_values = true)]
     pub leg_length: Option<f64>,
     /// SLIP leg stiffness, N/m (default 16000).
-    #[arg(long, value_name = "N_PER_M", value_parser = finite, allow_negative_numbers = true)]
+    #[arg(long, value_name = "N_PER_M", value_parser = finite, allow_hyphen_values = true)]
     pub stiffness: Option<f64>,
     /// Gravity, m/s^2 (default 9.807).
-    #[arg(long, value_name = "MPS2", value_parser = finite, allow_negative_numbers = true)]
+    #[arg(long, value_name = "MPS2", value_parser = finite, allow_hyphen_values = true)]
     pub gravity: Option<f64>,
 }
 
@@ -131,7 +137,8 @@ impl ModelArgs {
             };
             UsageError(format!(
                 "--{flag} must be a positive number of {}, got {}",
-                e.unit, e.value
+                e.unit,
+                Num(e.value)
             ))
         })?;
         Ok(model)
@@ -142,7 +149,7 @@ impl ModelArgs {
 #[derive(Args, Clone, Debug)]
 pub struct TolArgs {
     /// Relative (and absolute) integration tolerance.
-    #[arg(long, value_name = "R", default_value_t = 1e-10, value_parser = finite, allow_negative_numbers = true)]
+    #[arg(long, value_name = "R", default_value_t = 1e-10, value_parser = finite, allow_hyphen_values = true)]
     pub rtol: f64,
 }
 
@@ -152,8 +159,8 @@ impl TolArgs {
             Ok(self.rtol)
         } else {
             Err(UsageError(format!(
-                "--rtol must lie in [1e-14, 1e-2], got {:e}",
-                self.rtol
+                "--rtol must lie in [1e-14, 1e-2], got {}",
+                Num(self.rtol)
             )))
         }
     }
@@ -167,6 +174,7 @@ pub fn family_params(
     given: &[String],
 ) -> Result<Vec<f64>, UsageError> {
     let mut values = defaults.to_vec();
+    let mut seen: Vec<usize> = Vec::new();
     for item in given {
         let (name, value) = item
             .split_once('=')
@@ -182,6 +190,10 @@ pub fn family_params(
                 )
             }));
         };
+        if seen.contains(&i) {
+            return Err(UsageError(format!("--param {name}: given twice")));
+        }
+        seen.push(i);
         values[i] = finite(value).map_err(|e| UsageError(format!("--param {name}: {e}")))?;
     }
     Ok(values)

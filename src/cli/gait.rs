@@ -29,12 +29,18 @@ pub struct GaitArgs {
     #[arg(long, value_name = "FILE.csv")]
     pub series: Option<PathBuf>,
     /// Sample the series every DT seconds instead of at the integrator's steps.
-    #[arg(long, value_name = "DT", requires = "series", value_parser = super::args::finite)]
+    #[arg(long, value_name = "DT", requires = "series", value_parser = super::args::finite, allow_hyphen_values = true)]
     pub series_dt: Option<f64>,
     /// Print one JSON object instead of the readable table.
     #[arg(long)]
     pub json: bool,
 }
+
+/// The finest `--series-dt`, s: a stance lasts well under a second, so at most about a
+/// million rows (a typo such as `1e-12` would otherwise fill the memory).
+pub const SERIES_DT_MIN: f64 = 1e-6;
+/// The coarsest `--series-dt`, s.
+pub const SERIES_DT_MAX: f64 = 1.0;
 
 /// Where the attack angle came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -89,8 +95,17 @@ pub fn setup(
     let (theta0, theta0_source) = match theta0 {
         Some(t) => (t, Theta0Source::Given),
         None => (
-            pmb_core::slip::periodic_attack_angle(vx, vy, &model, &options.stance)
-                .map_err(pmb_core::gait::GaitError::from)?,
+            pmb_core::slip::periodic_attack_angle(vx, vy, &model, &options.stance).map_err(
+                |e| {
+                    let mut f = super::Failure::from(pmb_core::gait::GaitError::from(e));
+                    if f.kind == "no-periodic-gait" {
+                        f.message.push_str(
+                            " (the default attack angle is the SLIP's periodic one: give --theta0-deg)",
+                        );
+                    }
+                    f
+                },
+            )?,
             Theta0Source::SlipPeriodic,
         ),
     };
@@ -123,10 +138,11 @@ pub fn run(a: GaitArgs) -> Result<(), CliError> {
     }
     let sampling = match a.series_dt {
         None => Sampling::Steps,
-        Some(dt) if dt > 0.0 => Sampling::Spacing(dt),
+        Some(dt) if (SERIES_DT_MIN..=SERIES_DT_MAX).contains(&dt) => Sampling::Spacing(dt),
         Some(dt) => {
             return Err(UsageError(format!(
-                "--series-dt must be a positive number of s, got {dt}"
+                "--series-dt must lie in [{SERIES_DT_MIN:e}, {SERIES_DT_MAX}] s, got {}",
+                pmb_core::numfmt::Num(dt)
             ))
             .into());
         }

@@ -30,7 +30,7 @@ pub struct OptimizeArgs {
     pub minimize: String,
     /// Grid points per parameter scanned before the local refinement (default 41 for one
     /// parameter, 9 per axis for several).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = grid_points)]
     pub grid: Option<usize>,
     #[command(flatten)]
     pub model: ModelArgs,
@@ -39,6 +39,16 @@ pub struct OptimizeArgs {
     /// Print one JSON object instead of the readable summary.
     #[arg(long)]
     pub json: bool,
+}
+
+/// A whole number of grid points, at least 2.
+fn grid_points(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<usize>() {
+        Ok(n) if n >= 2 => Ok(n),
+        _ => Err(format!(
+            "`{s}`: expected a whole number of grid points, at least 2"
+        )),
+    }
 }
 
 impl From<OptimizeStudyError> for CliError {
@@ -66,6 +76,7 @@ pub fn run(a: OptimizeArgs) -> Result<(), CliError> {
     let (names, _) = family.params();
     let mut fixed = Vec::new();
     let mut free = Vec::new();
+    let mut seen: Vec<&str> = Vec::new();
     for item in &a.params {
         let Some((name, value)) = item.split_once('=') else {
             return Err(UsageError(format!(
@@ -74,6 +85,10 @@ pub fn run(a: OptimizeArgs) -> Result<(), CliError> {
             .into());
         };
         let name = name.trim();
+        if seen.contains(&name) {
+            return Err(UsageError(format!("--param {name}: given twice")).into());
+        }
+        seen.push(name);
         if !value.contains(':') {
             fixed.push(item.clone());
             continue;
@@ -95,9 +110,6 @@ pub fn run(a: OptimizeArgs) -> Result<(), CliError> {
         };
         let bracket =
             parse_bracket(value).map_err(|e| UsageError(format!("--param {name} {e}")))?;
-        if free.iter().any(|p: &FreeParam| p.index == index) {
-            return Err(UsageError(format!("--param {name}: given twice")).into());
-        }
         free.push(FreeParam { index, bracket });
     }
     if free.is_empty() {
@@ -197,8 +209,8 @@ pub fn run(a: OptimizeArgs) -> Result<(), CliError> {
             "  {} = {:.6} in [{}, {}]{}\n",
             names[p.index],
             opt.params[p.index],
-            p.bracket.lo,
-            p.bracket.hi,
+            pmb_core::numfmt::Num(p.bracket.lo),
+            pmb_core::numfmt::Num(p.bracket.hi),
             if *b {
                 " (at a bound of the bracket)"
             } else {

@@ -2,7 +2,6 @@
 //! atomically (temporary file, then rename) so an interrupted run leaves no half file.
 
 use serde_json::{Value, json};
-use std::io::Write;
 use std::path::Path;
 
 use super::gait::Theta0Source;
@@ -144,6 +143,12 @@ pub fn series_csv(g: &Gait) -> String {
 
 /// Refuses, before any work, an output path whose folder does not exist or is not writable.
 pub fn check_writable(path: &Path, flag: &str) -> Result<(), UsageError> {
+    if path.is_dir() {
+        return Err(UsageError(format!(
+            "{flag} {}: is a folder (give a file name)",
+            path.display()
+        )));
+    }
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
@@ -161,19 +166,4 @@ pub fn check_writable(path: &Path, flag: &str) -> Result<(), UsageError> {
     }
 }
 
-/// Writes `bytes` to a temporary file beside `path`, then renames it into place.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out".into());
-    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
-    {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-    }
-    std::fs::rename(&tmp, path).inspect_err(|_| {
-        let _ = std::fs::remove_file(&tmp);
-    })
-}
+pub use pmb::output::write_atomic;

@@ -13,6 +13,7 @@ use pmb::catalog::FamilyName;
 use pmb::studies::range::parse_grid;
 use pmb::studies::sweep::{self, PAPER_SPEED_MPS, SweepOptimum, SweepSpec, run_sweep};
 use pmb_core::gait::GaitOptions;
+use pmb_core::numfmt::Num;
 
 #[derive(Args, Debug)]
 pub struct SweepArgs {
@@ -26,7 +27,7 @@ pub struct SweepArgs {
     #[arg(long, value_name = "A:B:STEP", allow_hyphen_values = true)]
     pub beta0_deg: String,
     /// Touch-down speed, m/s (the paper's sweep runs at 3).
-    #[arg(long, value_name = "V", default_value_t = PAPER_SPEED_MPS, value_parser = finite, allow_negative_numbers = true)]
+    #[arg(long, value_name = "V", default_value_t = PAPER_SPEED_MPS, value_parser = finite, allow_hyphen_values = true)]
     pub speed: f64,
     /// A free design parameter of the family, NAME=VALUE (repeatable).
     #[arg(long = "param", value_name = "NAME=VALUE", allow_hyphen_values = true)]
@@ -115,7 +116,7 @@ pub fn run(a: SweepArgs) -> Result<(), CliError> {
     if a.speed <= 0.0 {
         return Err(UsageError(format!(
             "--speed must be a positive number of m/s, got {}",
-            a.speed
+            Num(a.speed)
         ))
         .into());
     }
@@ -174,6 +175,7 @@ pub fn run(a: SweepArgs) -> Result<(), CliError> {
         )
         .as_bytes(),
     )?);
+    let mut no_figures_note = None;
     if !a.no_figures {
         // todo(lead): figures — `write_figures` is to draw DIR/cot.svg and DIR/max_force.svg.
         let figs = sweep::write_figures(&result, &a.out).map_err(|e| {
@@ -183,6 +185,9 @@ pub fn run(a: SweepArgs) -> Result<(), CliError> {
                 t_s: None,
             })
         })?;
+        if figs.is_empty() {
+            no_figures_note = Some("  figures: none drawn (no feasible cell to map)\n");
+        }
         written.extend(figs);
     }
 
@@ -198,7 +203,7 @@ pub fn run(a: SweepArgs) -> Result<(), CliError> {
         result.beta0_deg.len(),
         theta,
         beta,
-        a.speed,
+        Num(a.speed),
         rtol,
         if a.verify {
             "verified against forward dynamics"
@@ -227,6 +232,9 @@ pub fn run(a: SweepArgs) -> Result<(), CliError> {
     out.push_str(&format!("  NI = {}\n", sweep::NI_DEFINITION));
     for p in &written {
         out.push_str(&format!("  wrote {}\n", p.display()));
+    }
+    if let Some(note) = no_figures_note {
+        out.push_str(note);
     }
     out.push_str(&format!("  wall time {:.2} s\n", result.wall_time_s));
     print!("{out}");

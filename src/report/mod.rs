@@ -48,18 +48,8 @@ pub const RTOL: f64 = 1e-10;
 /// Spacing of the time series behind the figures, s.
 const SERIES_DT: f64 = 5e-4;
 
-/// Writes a file atomically (temporary file, then rename).
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out".into());
-    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
-    std::fs::write(&tmp, bytes)?;
-    std::fs::rename(&tmp, path).inspect_err(|_| {
-        let _ = std::fs::remove_file(&tmp);
-    })
-}
+/// Writes a file atomically (temporary file, then rename); see [`crate::output`].
+pub use crate::output::write_atomic;
 
 struct Writer<'a> {
     dir: &'a Path,

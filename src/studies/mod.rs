@@ -170,6 +170,7 @@ pub fn named_step_metrics(
     opts: &GaitOptions,
     ws: &mut Workspace,
 ) -> Result<StepMetrics, GaitError> {
+    family.precheck(td)?;
     with_family!(family, F => step_metrics::<F>(td, model, params, opts, ws),
         slip => slip_gait_in(td, model, opts, ws).map(|g| StepMetrics::of_gait(&g)))
 }

@@ -447,10 +447,15 @@ pub fn contour_svg(
 }
 
 /// Writes the sweep's contour maps (`cot.svg`, `max_force.svg`) into `dir`, atomically.
+/// A sweep with no feasible cell has nothing to map: no figure, and no error (a sweep never
+/// fails on its infeasible points).
 pub fn write_figures(result: &SweepResult, dir: &Path) -> io::Result<Vec<PathBuf>> {
     let summary = result.summary();
+    if summary.feasible == 0 {
+        return Ok(Vec::new());
+    }
     let name = result.spec.family.as_str();
-    let speed = result.spec.speed_mps;
+    let speed = pmb_core::numfmt::Num(result.spec.speed_mps);
     let figures = [
         (
             "cot.svg",

@@ -13,7 +13,10 @@ pub enum FitError {
         expected: usize,
         got: usize,
     },
-    #[error("{family}: parameter {name} = {value} is not a finite number")]
+    #[error(
+        "{family}: parameter {name} = {} is not a finite number",
+        crate::numfmt::Num(*value)
+    )]
     NonFiniteParam {
         family: &'static str,
         name: &'static str,
@@ -38,6 +41,13 @@ pub enum FitError {
     },
     #[error("{family}: the fitted coefficients are not finite")]
     NonFinite { family: &'static str },
+    /// The conditions have no solution in this family at this touch-down (said by a check
+    /// that knows the family, e.g. no circle is tangent to a horizontal velocity).
+    #[error("{family}: {reason}")]
+    NoSolution {
+        family: &'static str,
+        reason: &'static str,
+    },
 }
 
 /// Checks the number and finiteness of parameter values handed to `fit`.

@@ -24,7 +24,10 @@ pub struct Model {
 
 /// A model parameter that is not a positive finite number.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[error("model parameter {name} = {value} must be a positive finite number ({unit})")]
+#[error(
+    "model parameter {name} = {} must be a positive finite number ({unit})",
+    crate::numfmt::Num(*value)
+)]
 pub struct ModelError {
     pub name: &'static str,
     pub value: f64,

@@ -18,15 +18,15 @@ pub struct TouchDown {
 /// A touch-down that is not physically meaningful.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum TouchDownError {
-    #[error("attack angle {deg} deg must lie strictly between 0 and 90 deg")]
+    #[error("attack angle {} deg must lie strictly between 0 and 90 deg", crate::numfmt::Num(*deg))]
     AttackAngle { deg: f64 },
-    #[error("horizontal touch-down velocity vx0 = {vx0} m/s must be positive and finite")]
+    #[error("horizontal touch-down velocity vx0 = {} m/s must be positive and finite", crate::numfmt::Num(*vx0))]
     HorizontalVelocity { vx0: f64 },
-    #[error("vertical touch-down velocity vy0 = {vy0} m/s must be finite and not upward (<= 0)")]
+    #[error("vertical touch-down velocity vy0 = {} m/s must be finite and not upward (<= 0)", crate::numfmt::Num(*vy0))]
     VerticalVelocity { vy0: f64 },
-    #[error("touch-down speed {speed} m/s must be positive and finite")]
+    #[error("touch-down speed {} m/s must be positive and finite", crate::numfmt::Num(*speed))]
     Speed { speed: f64 },
-    #[error("velocity angle {deg} deg must lie in [0, 90) deg below the horizontal")]
+    #[error("velocity angle {} deg must lie in [0, 90) deg below the horizontal", crate::numfmt::Num(*deg))]
     VelocityAngle { deg: f64 },
     #[error(transparent)]
     Model(#[from] super::ModelError),

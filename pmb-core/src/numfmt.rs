@@ -1,0 +1,60 @@
+//! Numbers in messages: readable at every magnitude (never 300 digits for `1e300`), and the
+//! time of an event with enough digits to place it (`t = 0.0831 s`, `t = 3.316e-7 s`).
+
+use core::fmt;
+
+/// A value as the user would type it: the shortest round-trip decimal between `1e-4` and
+/// `1e15` in magnitude, exponent notation outside (`1e308`, `-2.5e-12`), `0` for zero.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Num(pub f64);
+
+impl fmt::Display for Num {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let v = self.0;
+        let a = v.abs();
+        if v == 0.0 {
+            f.write_str("0")
+        } else if !v.is_finite() || (1e-4..1e15).contains(&a) {
+            write!(f, "{v}")
+        } else {
+            write!(f, "{v:e}")
+        }
+    }
+}
+
+/// A time (or any quantity of order one) to four decimals, or to four significant digits
+/// when it is smaller than `1e-3` or at least `1e6` in magnitude; `0` for zero.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Fixed4(pub f64);
+
+impl fmt::Display for Fixed4 {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let v = self.0;
+        let a = v.abs();
+        if v == 0.0 {
+            f.write_str("0")
+        } else if !v.is_finite() || (1e-3..1e6).contains(&a) {
+            write!(f, "{v:.4}")
+        } else {
+            write!(f, "{v:.3e}")
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn magnitudes_stay_short() {
+        assert_eq!(Num(1e308).to_string(), "1e308");
+        assert_eq!(Num(-1e-300).to_string(), "-1e-300");
+        assert_eq!(Num(3.0).to_string(), "3");
+        assert_eq!(Num(-0.5).to_string(), "-0.5");
+        assert_eq!(Num(0.0).to_string(), "0");
+        assert_eq!(Fixed4(0.0831234).to_string(), "0.0831");
+        assert_eq!(Fixed4(3.3161e-7).to_string(), "3.316e-7");
+        assert_eq!(Fixed4(0.0).to_string(), "0");
+        assert_eq!(Fixed4(-0.3249).to_string(), "-0.3249");
+    }
+}
