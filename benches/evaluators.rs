@@ -25,7 +25,7 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 use exmex::prelude::*;
 use num_dual::{Dual2_64, DualNum, second_derivative};
 use pmb::core::handwritten::{HandCircle, HandFreeSextic, HandTunedQuartic};
-use pmb::core::integrate::{Dopri5, EventSpec, Tolerance};
+use pmb::core::integrate::{EventSpec, RungeKutta, Tolerance};
 use pmb::core::slip::periodic_attack_angle;
 use pmb::core::stance::{StanceOptions, State, Workspace, plan_stance};
 use pmb::families::{Circle, FreeSextic, TunedQuartic};
@@ -398,8 +398,8 @@ fn integrator(c: &mut Criterion) {
     let y0 = [td.x0, td.vx0, 0.0, 0.0, 0.0, 0.0];
     let rtol = 1e-10;
     let specs: [EventSpec; 0] = [];
-    let mut ours = Dopri5::<6>::new();
-    let run_ours = |ours: &mut Dopri5<6>| {
+    let mut ours = RungeKutta::<6>::new();
+    let run_ours = |ours: &mut RungeKutta<6>| {
         let out = ours
             .solve(
                 Tolerance::new(rtol),

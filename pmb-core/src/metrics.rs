@@ -690,7 +690,7 @@ mod tests {
     use super::*;
     use crate::flight;
     use crate::handwritten::HandTunedQuartic;
-    use crate::integrate::{Dopri5, EventSpec, Tolerance};
+    use crate::integrate::{EventSpec, RungeKutta, Tolerance};
     use crate::stance::{StanceOptions, plan_stance};
     use crate::test_support::{reference, rel};
     use nalgebra::Vector1;
@@ -739,8 +739,8 @@ mod tests {
     }
 
     /// A time grid over [0, 1] from the integrator (steps of at most 0.01 s).
-    fn grid() -> Dopri5<1> {
-        let mut s = Dopri5::<1>::new().with_max_step_size(0.01);
+    fn grid() -> RungeKutta<1> {
+        let mut s = RungeKutta::<1>::new().with_max_step_size(0.01);
         let specs: [EventSpec; 0] = [];
         s.solve(
             Tolerance::new(1e-10),

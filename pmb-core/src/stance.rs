@@ -4,7 +4,7 @@
 //! traps").
 //!
 //! State `[x, xd, W, Ws, Jy, Jx]`: `W = ∫|F rd| dt` (the positive work of the leg, a
-//! quadrature state left out of the step-size control: `Dopri5::set_error_mask`), `Ws = ∫F rd dt` (signed work), `Jy = ∫F y/r dt` and `Jx = ∫F x/r dt` (the leg's
+//! quadrature state left out of the step-size control: `RungeKutta::set_error_mask`), `Ws = ∫F rd dt` (signed work), `Jy = ∫F y/r dt` and `Jx = ∫F x/r dt` (the leg's
 //! impulse, for the closed-form momentum checks).
 //!
 //! Events, evaluated together (index order decides ties, so the end of stance is first):
@@ -23,7 +23,7 @@
 
 use crate::flight::TakeOff;
 use crate::integrate::{
-    DenseOutput, Direction, Dopri5, EventSpec, IntegrateError, Stats, Tolerance,
+    DenseOutput, Direction, EventSpec, IntegrateError, Method, RungeKutta, Stats, Tolerance,
 };
 use crate::metrics::{EndSample, Extremum};
 use crate::model::{Family, FitError, Model, StanceEnd, TouchDown};
@@ -48,6 +48,22 @@ pub const FORCE_NEGATIVE_THRESHOLD: f64 = 1e-9;
 /// force is 0, is known only to about `2 m g δxd / vx0` with `δxd` the global error in `xd`:
 /// the threshold grows as `FORCE_NEGATIVE_PER_RTOL rtol m g`.
 pub const FORCE_NEGATIVE_PER_RTOL: f64 = 10.0;
+
+/// Tolerances at or below this use DOP853 for the stance; looser ones DOPRI5 (the
+/// verification replay stays on DOPRI5). On the reference gait at rtol 1e-10 DOP853 takes
+/// 17 + 6 steps and 329 evaluations against DOPRI5's 81 + 0 and 488; at loose tolerances its
+/// long steps leave a larger error in the force near the stance ends than
+/// [`force_negative_threshold`] (calibrated on DOPRI5) allows.
+pub const DOP853_MAX_RTOL: f64 = 1e-9;
+
+/// The integration method of the stance at `rtol` (see [`DOP853_MAX_RTOL`]).
+pub fn stance_method(rtol: f64) -> Method {
+    if rtol <= DOP853_MAX_RTOL {
+        Method::Dop853
+    } else {
+        Method::Dopri5
+    }
+}
 
 /// The leg-force threshold below which the foot would lift, N (positive):
 /// `max(FORCE_NEGATIVE_THRESHOLD, FORCE_NEGATIVE_PER_RTOL rtol) m g`.
@@ -190,9 +206,9 @@ pub(crate) fn integrate_error_time(e: &IntegrateError) -> f64 {
 /// of similar length allocates nothing.
 #[derive(Clone, Debug, Default)]
 pub struct Workspace {
-    pub(crate) stance: Dopri5<STATE>,
-    pub(crate) forward: Dopri5<4>,
-    pub(crate) slip: Dopri5<SLIP_STATE>,
+    pub(crate) stance: RungeKutta<STATE>,
+    pub(crate) forward: RungeKutta<4>,
+    pub(crate) slip: RungeKutta<SLIP_STATE>,
     pub(crate) extrema: Vec<Extremum>,
     /// One sample per stance step end for the metrics.
     pub(crate) samples: Vec<EndSample>,
@@ -518,6 +534,7 @@ pub fn plan_stance<'a, F: Family>(
     let mut mask = [true; STATE];
     mask[IW] = false;
     ws.stance.set_error_mask(mask);
+    ws.stance.set_method(stance_method(opts.rtol));
     let out = ws
         .stance
         .solve(

@@ -12,7 +12,7 @@
 //! circle tangent to the touch-down velocity with its centre above the foot; `R > 0`).
 
 use super::partials_from_path;
-use crate::integrate::{Direction, Dopri5, EventSpec, IntegrateError, Stats, Tolerance};
+use crate::integrate::{Direction, EventSpec, IntegrateError, RungeKutta, Stats, Tolerance};
 use crate::metrics::{Extremum, analyze_force};
 use crate::model::fit::check_params;
 use crate::model::{
@@ -133,7 +133,7 @@ pub fn circle_stance(
         spec(Direction::Falling, true),
         spec(Direction::Rising, false),
     ];
-    let mut solver = Dopri5::<2>::new();
+    let mut solver = RungeKutta::<2>::new();
     let out = solver
         .solve(
             Tolerance::new(rtol),

@@ -1,18 +1,22 @@
-//! Dense output: the 4th-order continuous extension of DOPRI5 and its lookup over a solve.
+//! Dense output: the continuous extensions of DOPRI5 (4th order) and DOP853 (7th order) and
+//! their lookup over a solve.
 //!
 //! Reference: Hairer, Norsett & Wanner, "Solving ODEs I", 2nd ed., Section II.6 ("Dense
-//! Output", the Dormand-Prince continuous extension) and the Fortran DOPRI5's `CONTD5`: with
-//! `theta = (t - t0) / h` and `theta1 = 1 - theta`,
+//! Output", the Dormand-Prince continuous extensions) and the Fortran codes' `CONTD5`
+//! (DOPRI5) and `CONTD8` (DOP853): with `theta = (t - t0) / h` and `theta1 = 1 - theta`,
 //!
 //! ```text
-//! y(t) = r1 + theta (r2 + theta1 (r3 + theta (r4 + theta1 r5)))
-//! r1 = y0, r2 = y1 - y0, r3 = h k1 - r2, r4 = r2 - h k7 - r3,
-//! r5 = h (d1 k1 + d3 k3 + d4 k4 + d5 k5 + d6 k6 + d7 k7).
+//! CONTD8: y(t) = r1 + theta (r2 + theta1 (r3 + theta (r4 + theta1 c)))
+//!         c    = r5 + theta (r6 + theta1 (r7 + theta r8))
+//! r1 = y0, r2 = y1 - y0, r3 = h k1 - r2, r4 = r2 - h f(t1, y1) - r3,
+//! DOPRI5: r5 = h (d1 k1 + d3 k3 + d4 k4 + d5 k5 + d6 k6 + d7 k7), r6 = r7 = r8 = 0 (CONTD5);
+//! DOP853: r5..r8 from the d4j..d7j weights of all 16 stages (`dop853.rs`).
 //! ```
 //!
-//! It is stored here as `theta1 y0 + theta y1 + theta theta1 (r3 + theta (r4 + theta1 r5))`
+//! It is stored here as `theta1 y0 + theta y1 + theta theta1 (r3 + theta (r4 + theta1 c))`
 //! (the same polynomial), which returns `y0` and `y1` bit for bit at `theta = 0` and `1`, so the
-//! interpolant is exact at both step ends and continuous across steps.
+//! interpolant is exact at both step ends and continuous across steps. With `r6..r8 = 0`,
+//! `c = r5` exactly, so DOPRI5's values are those of `CONTD5` bit for bit.
 
 use nalgebra::SVector;
 
@@ -40,7 +44,33 @@ impl<const N: usize> DenseStep<N> {
             end: t1,
             y0: *y0,
             y1: a.y_new,
-            q: [r3, r4, r5],
+            q: [
+                r3,
+                r4,
+                r5,
+                SVector::zeros(),
+                SVector::zeros(),
+                SVector::zeros(),
+            ],
+        }
+    }
+
+    /// A step from its `CONTD8` coefficients `r3..r8` (DOP853).
+    #[inline]
+    pub(super) fn from_coefficients(
+        t0: f64,
+        t1: f64,
+        y0: &SVector<f64, N>,
+        y1: &SVector<f64, N>,
+        q: [SVector<f64, N>; 6],
+    ) -> Self {
+        DenseStep {
+            t0,
+            h: t1 - t0,
+            end: t1,
+            y0: *y0,
+            y1: *y1,
+            q,
         }
     }
 
@@ -52,7 +82,7 @@ impl<const N: usize> DenseStep<N> {
             end: t0,
             y0: *y0,
             y1: *y0,
-            q: [SVector::zeros(); 3],
+            q: [SVector::zeros(); 6],
         }
     }
 
@@ -76,8 +106,9 @@ impl<const N: usize> DenseStep<N> {
     #[inline]
     pub(super) fn eval_theta(&self, theta: f64) -> SVector<f64, N> {
         let theta1 = 1.0 - theta;
-        let [r3, r4, r5] = &self.q;
-        let inner = r3 + (r4 + r5 * theta1) * theta;
+        let [r3, r4, r5, r6, r7, r8] = &self.q;
+        let c = r5 + (r6 + (r7 + r8 * theta) * theta1) * theta;
+        let inner = r3 + (r4 + c * theta1) * theta;
         self.y0 * theta1 + self.y1 * theta + inner * (theta * theta1)
     }
 
@@ -95,8 +126,9 @@ impl<const N: usize> DenseStep<N> {
         self.eval_theta(self.theta(t))
     }
 
-    /// The time derivative of the interpolant at `t` (a 3rd-order approximation of `f(t, y)`,
-    /// exact `f` at both step ends). `NaN` for a zero-length step.
+    /// The time derivative of the interpolant at `t` (a 3rd-order approximation of `f(t, y)`
+    /// for DOPRI5, 6th-order for DOP853; exact `f` at both step ends). `NaN` for a zero-length
+    /// step.
     #[inline]
     pub fn eval_derivative(&self, t: f64) -> SVector<f64, N> {
         if self.h == 0.0 {
@@ -104,11 +136,17 @@ impl<const N: usize> DenseStep<N> {
         }
         let theta = self.theta(t);
         let theta1 = 1.0 - theta;
-        let [r3, r4, r5] = &self.q;
+        let [r3, r4, r5, r6, r7, r8] = &self.q;
         let s = 1.0 - 2.0 * theta;
-        let q = r3 + (r4 + r5 * theta1) * theta;
-        let dq = r4 + r5 * s;
-        (self.y1 - self.y0 + q * s + dq * (theta * theta1)) / self.h
+        let tt1 = theta * theta1;
+        // c = r5 + theta d, d = r6 + theta1 e, e = r7 + theta r8.
+        let e = r7 + r8 * theta;
+        let d = r6 + e * theta1;
+        let c = r5 + d * theta;
+        let dc = d + (r8 * theta1 - e) * theta;
+        let q = r3 + (r4 + c * theta1) * theta;
+        let dq = r4 + c * s + dc * tt1;
+        (self.y1 - self.y0 + q * s + dq * tt1) / self.h
     }
 }
 

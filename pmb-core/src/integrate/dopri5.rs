@@ -10,7 +10,8 @@
 
 use nalgebra::SVector;
 
-use super::Tolerance;
+use super::solve::Stepper;
+use super::{DenseStep, Tolerance};
 
 // Nodes.
 const C2: f64 = 1.0 / 5.0;
@@ -70,6 +71,63 @@ const EXPO1: f64 = 0.2 - BETA * 0.75;
 
 /// Number of right-hand-side evaluations of one step attempt (FSAL: 7 stages, the first reused).
 pub(super) const EVALS_PER_STEP: usize = 6;
+
+/// DOPRI5 as a [`Stepper`] of the shared step loop (`solve.rs`).
+pub(super) struct Scheme;
+
+impl<const N: usize> Stepper<N> for Scheme {
+    type Attempt = Attempt<N>;
+    const ATTEMPT_EVALS: usize = EVALS_PER_STEP;
+    const ACCEPT_EVALS: usize = 0;
+    const ORDER: f64 = 5.0;
+
+    #[inline]
+    fn controller() -> Controller {
+        Controller::new()
+    }
+
+    #[inline]
+    fn attempt<F>(
+        f: &mut F,
+        tol: Tolerance,
+        mask: &[bool; N],
+        t: f64,
+        y: &SVector<f64, N>,
+        k1: &SVector<f64, N>,
+        h: f64,
+        t_new: f64,
+    ) -> Attempt<N>
+    where
+        F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
+    {
+        attempt(f, tol, mask, t, y, k1, h, t_new)
+    }
+
+    #[inline]
+    fn err(a: &Attempt<N>) -> f64 {
+        a.err
+    }
+
+    #[inline]
+    fn y_new(a: &Attempt<N>) -> SVector<f64, N> {
+        a.y_new
+    }
+
+    #[inline]
+    fn accept<F>(
+        _f: &mut F,
+        t: f64,
+        t_new: f64,
+        y: &SVector<f64, N>,
+        k1: &SVector<f64, N>,
+        a: &Attempt<N>,
+    ) -> Option<(DenseStep<N>, SVector<f64, N>)>
+    where
+        F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
+    {
+        Some((DenseStep::new(t, t_new, y, k1, a), a.k7))
+    }
+}
 
 /// The stages of one attempted step from `(t, y)` with step `h`.
 #[derive(Clone, Copy, Debug)]
@@ -140,7 +198,7 @@ where
 }
 
 /// `sqrt(mean((e_i / (atol + rtol max(|y_i|, |y_new_i|)))^2))` over the components `i` with
-/// `mask[i]` (all of them by default: [`super::Dopri5::set_error_mask`]).
+/// `mask[i]` (all of them by default: [`super::RungeKutta::set_error_mask`]).
 #[inline]
 pub(super) fn error_norm<const N: usize>(
     tol: Tolerance,
@@ -168,11 +226,18 @@ pub(super) fn error_norm<const N: usize>(
 /// `fac = err^(0.2 - 0.75 beta) / facold^beta / safety`, `h_new = h / fac` limited to
 /// `[0.2 h, 10 h]`; after a rejection `h_new = h / min(5, err^(0.2 - 0.75 beta) / safety)`.
 /// Computed in logarithms: one `ln` and one `exp` per step instead of two `powf`.
+/// [`Controller::with`] gives the same controller with other constants (DOP853's DP86CO).
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Controller {
     /// `ln(max(err, 1e-4))` of the last accepted step.
     ln_facold: f64,
     rejected_last: bool,
+    /// Exponent on the current error.
+    expo1: f64,
+    beta: f64,
+    /// `1 / FAC_MAX` and `1 / FAC_MIN`.
+    inv_fac_max: f64,
+    inv_fac_min: f64,
 }
 
 /// `ln(1e-4)`: the floor of `facold`, and its initial value.
@@ -180,9 +245,19 @@ const LN_FACOLD_MIN: f64 = -9.210_340_371_976_184;
 
 impl Controller {
     pub fn new() -> Self {
+        Self::with(EXPO1, BETA, FAC_MIN, FAC_MAX)
+    }
+
+    /// The controller with exponent `expo1` on the error, PI constant `beta` and the step ratio
+    /// limited to `[fac_min, fac_max]` (safety 0.9 in both codes).
+    pub fn with(expo1: f64, beta: f64, fac_min: f64, fac_max: f64) -> Self {
         Controller {
             ln_facold: LN_FACOLD_MIN,
             rejected_last: false,
+            expo1,
+            beta,
+            inv_fac_max: 1.0 / fac_max,
+            inv_fac_min: 1.0 / fac_min,
         }
     }
 
@@ -192,8 +267,8 @@ impl Controller {
     pub fn decide(&mut self, err: f64, h: f64) -> (bool, f64) {
         let ln_err = err.ln();
         if err <= 1.0 {
-            let fac = (EXPO1 * ln_err - BETA * self.ln_facold).exp() / SAFETY;
-            let mut h_new = h / fac.clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
+            let fac = (self.expo1 * ln_err - self.beta * self.ln_facold).exp() / SAFETY;
+            let mut h_new = h / fac.clamp(self.inv_fac_max, self.inv_fac_min);
             if self.rejected_last {
                 h_new = h_new.min(h);
             }
@@ -202,8 +277,8 @@ impl Controller {
             (true, h_new)
         } else {
             self.rejected_last = true;
-            let fac11 = (EXPO1 * ln_err).exp();
-            (false, h / (fac11 / SAFETY).min(1.0 / FAC_MIN))
+            let fac11 = (self.expo1 * ln_err).exp();
+            (false, h / (fac11 / SAFETY).min(self.inv_fac_min))
         }
     }
 
@@ -217,7 +292,9 @@ impl Controller {
 
 /// Hairer's HINIT: a first step from the sizes of `y0`, `f0` and an estimate of the second
 /// derivative (one extra evaluation of `f`). `f0 = f(t0, y0)`; the result is capped by `h_max`.
-/// The norms run over the error-controlled components (`mask`) only.
+/// The norms run over the error-controlled components (`mask`) only; `order` is the method's
+/// order (5 for DOPRI5, 8 for DOP853: Hairer's `IORD`).
+#[allow(clippy::too_many_arguments)]
 pub(super) fn initial_step<F, const N: usize>(
     f: &mut F,
     tol: Tolerance,
@@ -226,11 +303,11 @@ pub(super) fn initial_step<F, const N: usize>(
     y0: &SVector<f64, N>,
     f0: &SVector<f64, N>,
     h_max: f64,
+    order: f64,
 ) -> f64
 where
     F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
 {
-    const ORDER: f64 = 5.0;
     let mut dnf = 0.0;
     let mut dny = 0.0;
     for ((y, d), _) in y0.iter().zip(f0.iter()).zip(mask).filter(|c| *c.1) {
@@ -264,7 +341,7 @@ where
     let h1 = if der12 <= 1e-15 {
         (h.abs() * 1e-3).max(1e-6)
     } else {
-        (0.01 / der12).powf(1.0 / ORDER)
+        (0.01 / der12).powf(1.0 / order)
     };
     let h = (100.0 * h.abs()).min(h1).min(h_max);
     if h > 0.0 && h.is_finite() {

@@ -1,9 +1,10 @@
 //! Adaptive explicit Runge-Kutta with dense output and event location (design.md
 //! "integrate/"). Reference: Hairer, Norsett & Wanner, "Solving ODEs I", DOPRI5 (5(4) with
-//! the 4th-order continuous extension).
+//! the 4th-order continuous extension) and DOP853 (8(5,3) with the 7th-order continuous
+//! extension `CONTD8`), selected by [`Method`] on the same workspace type.
 //!
 //! API CONTRACT (stance, SLIP, verification are written against it; keep these signatures):
-//! - `Dopri5<N>` owns a reusable workspace: the dense output of the last solve and its event
+//! - `RungeKutta<N>` owns a reusable workspace: the dense output of the last solve and its event
 //!   hits. `solve` clears and refills it (keeping capacity: a second solve of similar length
 //!   allocates nothing).
 //! - Events: `events(t, &y) -> [f64; M]` evaluates all M event functions at once (so they can
@@ -13,9 +14,12 @@
 //!   within `TIE_WINDOW` of the earliest terminal one count as simultaneous and the lowest
 //!   index wins (the stance lists the mirror point first so that it wins ties).
 //!
-//! Files: `dopri5.rs` (tableau, step attempt, error norm, controller, initial step), `dense.rs`
-//! (continuous extension and its lookup: the methods of `DenseStep` and `DenseOutput`),
-//! `events.rs` (crossings and Brent root location), `solve.rs` (the step loop), `tests.rs`.
+//! Files: `dopri5.rs` (tableau, step attempt, error norm, controller, initial step),
+//! `dop853.rs` (the DOP853 tableau, step attempt, error norm and dense coefficients),
+//! `dense.rs` (continuous extension and its lookup: the methods of `DenseStep` and
+//! `DenseOutput`; one polynomial form holds both methods' interpolants), `events.rs`
+//! (crossings and Brent root location), `solve.rs` (the step loop, generic over the method),
+//! `tests.rs`.
 //!
 //! Semantics fixed here beyond the contract:
 //! - `t_end <= t0` (or `t_end` NaN) is not an error: `solve` returns `(t0, y0)` at once, with a
@@ -35,15 +39,18 @@
 //!   there, and non-terminal crossings after it (in the same step) are dropped.
 //! - An event whose value at a step end is NaN has no sign there (no crossing into or out of
 //!   it). Two sign changes inside one step that leave the end signs equal are not seen; cap
-//!   the step with [`Dopri5::with_max_step_size`] if that matters.
+//!   the step with [`RungeKutta::with_max_step_size`] if that matters.
 //! - After an error the dense output and events hold what was accepted before it.
 
 mod dense;
+mod dop853;
 mod dopri5;
 mod events;
 mod solve;
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_dop853;
 
 use nalgebra::SVector;
 
@@ -54,7 +61,7 @@ pub const DEFAULT_MAX_STEPS: usize = 1_000_000;
 pub const TIE_WINDOW: f64 = 1e-9;
 
 /// Error control: `err_i <= atol + rtol * max(|y_i|, |y_new_i|)` per component (RMS norm over
-/// the components of [`Dopri5::set_error_mask`], by default all).
+/// the components of [`RungeKutta::set_error_mask`], by default all).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Tolerance {
     pub rtol: f64,
@@ -66,6 +73,19 @@ impl Tolerance {
     pub fn new(rtol: f64) -> Self {
         Tolerance { rtol, atol: rtol }
     }
+}
+
+/// The Runge-Kutta pair of a [`RungeKutta`] workspace. Everything else (events, dense output
+/// lookup, error mask, workspace reuse, stats) is shared; the dense output and the event
+/// location use the method's own continuous extension.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Method {
+    /// Dormand-Prince 5(4), 4th-order dense output: 6 evaluations per step attempt (FSAL).
+    #[default]
+    Dopri5,
+    /// Dormand-Prince 8(5,3), 7th-order dense output: 12 evaluations per step attempt (FSAL:
+    /// the 13th stage is the next step's first), plus 3 per accepted step for the dense output.
+    Dop853,
 }
 
 /// Which sign changes of an event function count.
@@ -144,8 +164,9 @@ pub struct DenseStep<const N: usize> {
     y0: SVector<f64, N>,
     /// State at `t0 + h`.
     y1: SVector<f64, N>,
-    /// Hairer's `rcont3..rcont5`.
-    q: [SVector<f64, N>; 3],
+    /// Hairer's `rcont3..rcont8` (DOP853 `CONTD8`); DOPRI5's `CONTD5` is the same polynomial
+    /// with `rcont6..rcont8 = 0`.
+    q: [SVector<f64, N>; 6],
 }
 
 /// The dense output of the last solve: continuous over `[t_start, t_end]` (methods in
@@ -155,9 +176,10 @@ pub struct DenseOutput<'a, const N: usize> {
     pub steps: &'a [DenseStep<N>],
 }
 
-/// DOPRI5 with its workspace.
+/// An explicit Runge-Kutta solver ([`Method::Dopri5`] by default, or [`Method::Dop853`])
+/// with its workspace.
 #[derive(Clone, Debug)]
-pub struct Dopri5<const N: usize> {
+pub struct RungeKutta<const N: usize> {
     // implementation private: Vec<DenseStep<N>>, Vec<EventHit<N>>, Stats, ...
     steps: Vec<DenseStep<N>>,
     hits: Vec<EventHit<N>>,
@@ -165,21 +187,22 @@ pub struct Dopri5<const N: usize> {
     max_steps: usize,
     max_step_size: f64,
     initial_step: Option<f64>,
-    /// Components in the error norm ([`Dopri5::set_error_mask`]).
+    /// Components in the error norm ([`RungeKutta::set_error_mask`]).
     error_mask: [bool; N],
+    method: Method,
 }
 
-impl<const N: usize> Default for Dopri5<N> {
+impl<const N: usize> Default for RungeKutta<N> {
     fn default() -> Self {
         Self::new()
     }
 }
 
-impl<const N: usize> Dopri5<N> {
+impl<const N: usize> RungeKutta<N> {
     /// An empty workspace with [`DEFAULT_MAX_STEPS`], no step-size cap and the automatic
     /// initial step.
     pub fn new() -> Self {
-        Dopri5 {
+        RungeKutta {
             steps: Vec::new(),
             hits: Vec::new(),
             stats: Stats::default(),
@@ -187,7 +210,28 @@ impl<const N: usize> Dopri5<N> {
             max_step_size: f64::INFINITY,
             initial_step: None,
             error_mask: [true; N],
+            method: Method::Dopri5,
         }
+    }
+
+    /// A DOP853 workspace (`new().with_method(Method::Dop853)`).
+    pub fn dop853() -> Self {
+        Self::new().with_method(Method::Dop853)
+    }
+
+    /// Selects the Runge-Kutta pair.
+    pub fn with_method(mut self, method: Method) -> Self {
+        self.method = method;
+        self
+    }
+
+    /// Selects the Runge-Kutta pair (keeps the workspace's buffers).
+    pub fn set_method(&mut self, method: Method) {
+        self.method = method;
+    }
+
+    pub fn method(&self) -> Method {
+        self.method
     }
 
     /// Caps the number of step attempts per solve (beyond it: `TooManySteps`).
@@ -214,7 +258,7 @@ impl<const N: usize> Dopri5<N> {
     /// Which components the step-size control sees: `mask[i] = false` leaves component `i`
     /// out of the error norm (and of the initial-step estimate), like a quadrature state with
     /// SUNDIALS' quadrature error control off. Such a component is still integrated by the
-    /// same steps with the same 5th-order formula and dense output, but its error is not
+    /// same steps with the same formula and dense output, but its error is not
     /// bounded by the tolerance. The norm is the RMS over the controlled components; all
     /// `true` (the default) is the plain norm of the module docs, and all `false` accepts
     /// every finite step (the step size then grows by the controller's maximum ratio).
@@ -239,7 +283,14 @@ impl<const N: usize> Dopri5<N> {
         F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
         G: FnMut(f64, &SVector<f64, N>) -> [f64; M],
     {
-        self.run(tol, f, t0, y0, t_end, events, specs)
+        match self.method {
+            Method::Dopri5 => {
+                self.run::<dopri5::Scheme, F, G, M>(tol, f, t0, y0, t_end, events, specs)
+            }
+            Method::Dop853 => {
+                self.run::<dop853::Scheme, F, G, M>(tol, f, t0, y0, t_end, events, specs)
+            }
+        }
     }
 
     /// The last solve's dense output.

@@ -1,24 +1,74 @@
-//! The driver loop of `Dopri5::solve`: validation, initial step, step attempts with error
-//! control, dense output recording and event handling.
+//! The driver loop of `RungeKutta::solve`, generic over the method ([`Stepper`]: DOPRI5 or
+//! DOP853): validation, initial step, step attempts with error control, dense output
+//! recording and event handling.
 //!
-//! Reference: the step loop of Hairer's Fortran DOPRI5 (routine DOPCOR), in Hairer, Norsett &
-//! Wanner, "Solving ODEs I", 2nd ed., Section II.4 and the appendix codes. Differences: every
-//! rejected attempt is counted (DOPCOR skips rejections before the first accepted step), and
-//! a step whose stages are not finite is retried with a quarter of the step size.
+//! Reference: the step loops of Hairer's Fortran DOPRI5 and DOP853 (routines DOPCOR and
+//! DP86CO), in Hairer, Norsett & Wanner, "Solving ODEs I", 2nd ed., Section II.4 and the
+//! appendix codes. Differences: every rejected attempt is counted (the codes skip rejections
+//! before the first accepted step), a step whose stages are not finite is retried with a
+//! quarter of the step size, and DOP853 evaluates its FSAL stage in every attempt (so that a
+//! non-finite end state rejects the step, as in DOPRI5).
 
 use nalgebra::SVector;
 
-use super::dopri5::{self, Controller, EVALS_PER_STEP, all_finite};
+use super::dopri5::{self, Controller, all_finite};
 use super::events::{START_WINDOW, process_step};
-use super::{DenseStep, Dopri5, EventSpec, IntegrateError, Outcome, Stats, Tolerance};
+use super::{DenseStep, EventSpec, IntegrateError, Outcome, RungeKutta, Stats, Tolerance};
+
+/// One Runge-Kutta pair with its continuous extension, as the step loop uses it.
+pub(super) trait Stepper<const N: usize> {
+    /// The stages of one attempt.
+    type Attempt;
+    /// Evaluations of `f` per attempt (the first stage comes from the previous step: FSAL).
+    const ATTEMPT_EVALS: usize;
+    /// Extra evaluations of an accepted step (dense-output stages).
+    const ACCEPT_EVALS: usize;
+    /// Order of the method (the initial-step estimate).
+    const ORDER: f64;
+
+    fn controller() -> Controller;
+
+    /// One step attempt from `(t, y)`, `k1 = f(t, y)`, step `h`, ending at `t_new`.
+    #[allow(clippy::too_many_arguments)]
+    fn attempt<F>(
+        f: &mut F,
+        tol: Tolerance,
+        mask: &[bool; N],
+        t: f64,
+        y: &SVector<f64, N>,
+        k1: &SVector<f64, N>,
+        h: f64,
+        t_new: f64,
+    ) -> Self::Attempt
+    where
+        F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>;
+
+    /// Error norm in units of the tolerance; not finite when a stage is not.
+    fn err(a: &Self::Attempt) -> f64;
+
+    fn y_new(a: &Self::Attempt) -> SVector<f64, N>;
+
+    /// The accepted step's dense output and `f(t_new, y_new)` (the next `k1`); `None` when a
+    /// dense-output stage is not finite.
+    fn accept<F>(
+        f: &mut F,
+        t: f64,
+        t_new: f64,
+        y: &SVector<f64, N>,
+        k1: &SVector<f64, N>,
+        a: &Self::Attempt,
+    ) -> Option<(DenseStep<N>, SVector<f64, N>)>
+    where
+        F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>;
+}
 
 /// Consecutive non-finite attempts (each shrinking the step fourfold) before `NonFinite`.
 const MAX_NON_FINITE_RETRIES: usize = 12;
 
-impl<const N: usize> Dopri5<N> {
+impl<const N: usize> RungeKutta<N> {
     #[allow(clippy::too_many_arguments)]
     #[inline]
-    pub(super) fn run<F, G, const M: usize>(
+    pub(super) fn run<S, F, G, const M: usize>(
         &mut self,
         tol: Tolerance,
         mut f: F,
@@ -29,6 +79,7 @@ impl<const N: usize> Dopri5<N> {
         specs: &[EventSpec; M],
     ) -> Result<Outcome<N>, IntegrateError>
     where
+        S: Stepper<N>,
         F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
         G: FnMut(f64, &SVector<f64, N>) -> [f64; M],
     {
@@ -66,11 +117,11 @@ impl<const N: usize> Dopri5<N> {
             Some(h) if h > 0.0 && h.is_finite() => h.min(h_max),
             _ => {
                 self.stats.evaluations += 1;
-                dopri5::initial_step(&mut f, tol, &self.error_mask, t0, &y0, &k1, h_max)
+                dopri5::initial_step(&mut f, tol, &self.error_mask, t0, &y0, &k1, h_max, S::ORDER)
             }
         };
 
-        let mut controller = Controller::new();
+        let mut controller = S::controller();
         let mut t = t0;
         let mut y = y0;
         let mut attempts = 0usize;
@@ -96,10 +147,11 @@ impl<const N: usize> Dopri5<N> {
             let t_new = if last { t_end } else { t + h };
             attempts += 1;
 
-            let a = dopri5::attempt(&mut f, tol, &self.error_mask, t, &y, &k1, h, t_new);
-            self.stats.evaluations += EVALS_PER_STEP;
+            let a = S::attempt(&mut f, tol, &self.error_mask, t, &y, &k1, h, t_new);
+            self.stats.evaluations += S::ATTEMPT_EVALS;
+            let err = S::err(&a);
 
-            if !a.err.is_finite() {
+            if !err.is_finite() {
                 self.stats.rejected += 1;
                 non_finite += 1;
                 if non_finite > MAX_NON_FINITE_RETRIES {
@@ -108,20 +160,30 @@ impl<const N: usize> Dopri5<N> {
                 h = controller.reject_non_finite(h);
                 continue;
             }
-            let (accepted, h_next) = controller.decide(a.err, h);
+            let (accepted, h_next) = controller.decide(err, h);
             if !accepted {
                 self.stats.rejected += 1;
                 h = h_next;
                 continue;
             }
+            self.stats.evaluations += S::ACCEPT_EVALS;
+            let Some((step, k_next)) = S::accept(&mut f, t, t_new, &y, &k1, &a) else {
+                // A dense-output stage is not finite: retry like a non-finite attempt.
+                self.stats.rejected += 1;
+                non_finite += 1;
+                if non_finite > MAX_NON_FINITE_RETRIES {
+                    return Err(IntegrateError::NonFinite { t });
+                }
+                h = controller.reject_non_finite(h);
+                continue;
+            };
             non_finite = 0;
             self.stats.accepted += 1;
-
-            let step = DenseStep::new(t, t_new, &y, &k1, &a);
+            let y_new = S::y_new(&a);
             self.steps.push(step);
 
             if M > 0 {
-                let g_new = events(t_new, &a.y_new);
+                let g_new = events(t_new, &y_new);
                 if let Some(hit) = process_step(
                     &mut events,
                     specs,
@@ -145,8 +207,8 @@ impl<const N: usize> Dopri5<N> {
             }
 
             t = t_new;
-            y = a.y_new;
-            k1 = a.k7;
+            y = y_new;
+            k1 = k_next;
             if last {
                 return Ok(Outcome {
                     t,

@@ -45,7 +45,7 @@ fn spec(direction: Direction, terminal: bool) -> EventSpec {
     }
 }
 
-fn solve_decay(s: &mut Dopri5<1>, rtol: f64, t_end: f64) -> Outcome<1> {
+fn solve_decay(s: &mut RungeKutta<1>, rtol: f64, t_end: f64) -> Outcome<1> {
     s.solve(
         Tolerance::new(rtol),
         decay,
@@ -58,7 +58,7 @@ fn solve_decay(s: &mut Dopri5<1>, rtol: f64, t_end: f64) -> Outcome<1> {
     .unwrap()
 }
 
-fn solve_oscillator(s: &mut Dopri5<2>, rtol: f64, t_end: f64) -> Outcome<2> {
+fn solve_oscillator(s: &mut RungeKutta<2>, rtol: f64, t_end: f64) -> Outcome<2> {
     s.solve(
         Tolerance::new(rtol),
         oscillator,
@@ -101,7 +101,7 @@ fn single_step_orders() {
 /// `atol + rtol |y(5)|` (about rtol): within a small factor, and falling with rtol.
 #[test]
 fn decay_global_error_tracks_tolerance() {
-    let mut s = Dopri5::new();
+    let mut s = RungeKutta::new();
     let mut previous = f64::INFINITY;
     for (rtol, max_ratio) in [(1e-6, 0.5), (1e-8, 0.5), (1e-10, 0.5)] {
         let out = solve_decay(&mut s, rtol, 5.0);
@@ -138,7 +138,7 @@ fn decay_global_error_tracks_tolerance() {
 /// 2.1e-8 rad, step ends within 7.3e-8 (1 + t).
 #[test]
 fn oscillator_energy_and_phase() {
-    let mut s = Dopri5::new();
+    let mut s = RungeKutta::new();
     let out = solve_oscillator(&mut s, 1e-8, 10.0);
     let exact = oscillator_exact(10.0);
     let err = (out.y - exact).norm();
@@ -175,7 +175,7 @@ fn oscillator_energy_and_phase() {
 /// interpolation error alone is 1.1e-8 (about the tolerance). Exact at the step ends.
 #[test]
 fn dense_output_between_steps() {
-    let mut s = Dopri5::new();
+    let mut s = RungeKutta::new();
     solve_oscillator(&mut s, 1e-8, 3.0);
     let dense = s.dense();
     assert_eq!(dense.t_start(), 0.0);
@@ -238,7 +238,7 @@ fn dense_output_between_steps() {
 /// Dropped from 1 m at 2 m/s upward: lands at `(v + sqrt(v^2 + 2 g h)) / g`.
 #[test]
 fn projectile_lands_at_known_time() {
-    let mut s = Dopri5::new();
+    let mut s = RungeKutta::new();
     let (h0, v0) = (1.0, 2.0);
     let out = s
         .solve(
@@ -273,7 +273,7 @@ fn projectile_lands_at_known_time() {
 /// Also when the event is a hair below zero at the start (a root 1e-16 s after t0).
 #[test]
 fn root_at_start_is_ignored() {
-    let mut s = Dopri5::new();
+    let mut s = RungeKutta::new();
     let v0 = 3.0;
     let t_land = 2.0 * v0 / G;
     for offset in [0.0, 3e-16] {
@@ -304,7 +304,7 @@ fn root_at_start_is_ignored() {
 /// velocity of a projectile at its apex.
 #[test]
 fn touching_zero_is_not_an_event() {
-    let mut s = Dopri5::new();
+    let mut s = RungeKutta::new();
     let specs = [spec(Direction::Either, true), spec(Direction::Either, true)];
     let out = s
         .solve(
@@ -325,7 +325,7 @@ fn touching_zero_is_not_an_event() {
 /// Two thresholds crossed inside one step are both found, in time order (not index order).
 #[test]
 fn two_events_in_one_step() {
-    let mut s = Dopri5::new();
+    let mut s = RungeKutta::new();
     let (a, b) = (0.5, 0.4999);
     let specs = [
         spec(Direction::Falling, false),
@@ -364,13 +364,13 @@ fn two_events_in_one_step() {
 /// it is located a little later; outside the window the earliest wins.
 #[test]
 fn terminal_tie_goes_to_lowest_index() {
-    let mut s = Dopri5::new();
+    let mut s = RungeKutta::new();
     let specs = [
         spec(Direction::Falling, true),
         spec(Direction::Falling, true),
     ];
     let t_half = std::f64::consts::LN_2;
-    let run = |s: &mut Dopri5<1>, shift0: f64, shift1: f64| {
+    let run = |s: &mut RungeKutta<1>, shift0: f64, shift1: f64| {
         s.solve(
             Tolerance::new(1e-10),
             decay,
@@ -415,7 +415,7 @@ fn terminal_tie_goes_to_lowest_index() {
 /// 0 still wins, at its own time; outside (d = 1e-9, 2d > 1.5e-9) index 1 does.
 #[test]
 fn terminal_tie_across_a_step_end() {
-    let mut s = Dopri5::<1>::new().with_max_step_size(0.1);
+    let mut s = RungeKutta::<1>::new().with_max_step_size(0.1);
     s.set_initial_step(Some(0.1));
     let specs = [spec(Direction::Rising, true), spec(Direction::Rising, true)];
     for (d, index) in [(1e-10, 0), (1e-9, 1)] {
@@ -451,7 +451,7 @@ fn terminal_tie_across_a_step_end() {
 /// in order; non-terminal events before a terminal one are kept, later ones are not.
 #[test]
 fn direction_filtering() {
-    let mut s = Dopri5::new();
+    let mut s = RungeKutta::new();
     let tol = Tolerance::new(1e-12);
     let x0 = Vector2::new(1.0, 0.0);
     let specs = [
@@ -510,7 +510,7 @@ fn direction_filtering() {
 
 #[test]
 fn bad_tolerances_are_refused() {
-    let mut s = Dopri5::<1>::new();
+    let mut s = RungeKutta::<1>::new();
     for (rtol, atol) in [
         (1e-15, 1e-8),
         (0.0, 1e-8),
@@ -550,7 +550,7 @@ fn bad_tolerances_are_refused() {
 
 #[test]
 fn empty_interval_returns_the_initial_point() {
-    let mut s = Dopri5::<1>::new();
+    let mut s = RungeKutta::<1>::new();
     for t_end in [0.0, -1.0, f64::NAN] {
         let out = s
             .solve(
@@ -572,7 +572,7 @@ fn empty_interval_returns_the_initial_point() {
 
 #[test]
 fn too_many_steps_and_non_finite() {
-    let mut s = Dopri5::<2>::new().with_max_steps(50);
+    let mut s = RungeKutta::<2>::new().with_max_steps(50);
     let r = s.solve(
         Tolerance::new(1e-8),
         oscillator,
@@ -589,7 +589,7 @@ fn too_many_steps_and_non_finite() {
     assert_eq!(s.stats().accepted + s.stats().rejected, 50);
 
     // f is NaN from t = 0.5 on: retried with smaller steps, then NonFinite near 0.5.
-    let mut s = Dopri5::<1>::new();
+    let mut s = RungeKutta::<1>::new();
     let r = s.solve(
         Tolerance::new(1e-8),
         |t, y: &Vector1<f64>| if t < 0.5 { -y } else { Vector1::new(f64::NAN) },
@@ -623,7 +623,7 @@ fn too_many_steps_and_non_finite() {
 /// A step-size cap and a fixed first step are honoured.
 #[test]
 fn step_size_options() {
-    let mut s = Dopri5::<1>::new().with_max_step_size(0.01);
+    let mut s = RungeKutta::<1>::new().with_max_step_size(0.01);
     s.set_initial_step(Some(1e-3));
     solve_decay(&mut s, 1e-6, 1.0);
     let steps = s.dense().steps;
@@ -644,14 +644,14 @@ fn step_size_options() {
 #[test]
 fn work_counts_snapshot() {
     let count = |st: Stats| (st.accepted, st.rejected, st.evaluations);
-    let mut s = Dopri5::new();
+    let mut s = RungeKutta::new();
     let mut got = Vec::new();
     for rtol in [1e-6, 1e-8, 1e-10] {
         solve_decay(&mut s, rtol, 5.0);
         got.push(count(s.stats()));
     }
     assert_eq!(got, [(18, 0, 110), (39, 0, 236), (91, 0, 548)]);
-    let mut s = Dopri5::new();
+    let mut s = RungeKutta::new();
     let mut got = Vec::new();
     for rtol in [1e-6, 1e-8, 1e-10] {
         solve_oscillator(&mut s, rtol, 10.0);
@@ -668,12 +668,12 @@ fn work_counts_snapshot() {
 
 #[test]
 fn second_solve_reuses_the_workspace() {
-    let mut s = Dopri5::new();
+    let mut s = RungeKutta::new();
     let specs = [
         spec(Direction::Either, false),
         spec(Direction::Rising, true),
     ];
-    let run = |s: &mut Dopri5<2>, t_end: f64| {
+    let run = |s: &mut RungeKutta<2>, t_end: f64| {
         s.solve(
             Tolerance::new(1e-8),
             oscillator,
@@ -707,13 +707,13 @@ fn second_solve_reuses_the_workspace() {
 #[test]
 #[ignore = "timing, run by hand in release"]
 fn timing() {
-    let mut s = Dopri5::new();
+    let mut s = RungeKutta::new();
     let specs = [
         spec(Direction::Falling, false),
         spec(Direction::Rising, true),
     ];
     let n = 2_000;
-    let best = |s: &mut Dopri5<2>, run: &dyn Fn(&mut Dopri5<2>, f64) -> f64| {
+    let best = |s: &mut RungeKutta<2>, run: &dyn Fn(&mut RungeKutta<2>, f64) -> f64| {
         let mut best = f64::INFINITY;
         for _ in 0..20 {
             let start = std::time::Instant::now();
@@ -775,10 +775,10 @@ fn error_mask_leaves_a_quadrature_out_of_the_step_control() {
     let t_end = 1.3;
     let with_q = |_: f64, y: &Vector3<f64>| Vector3::new(y[1], -W * W * y[0], y[1].abs());
     let y0 = Vector3::new(1.0, 0.0, 0.0);
-    let mut alone = Dopri5::<2>::new();
+    let mut alone = RungeKutta::<2>::new();
     let ref_out = solve_oscillator(&mut alone, rtol, t_end);
 
-    let mut masked = Dopri5::<3>::new();
+    let mut masked = RungeKutta::<3>::new();
     masked.set_error_mask([true, true, false]);
     let out = masked
         .solve(Tolerance::new(rtol), with_q, 0.0, y0, t_end, no_events, &[])
@@ -799,7 +799,7 @@ fn error_mask_leaves_a_quadrature_out_of_the_step_control() {
         out.y[2]
     );
 
-    let mut full = Dopri5::<3>::new();
+    let mut full = RungeKutta::<3>::new();
     let out_full = full
         .solve(Tolerance::new(rtol), with_q, 0.0, y0, t_end, no_events, &[])
         .unwrap();
@@ -807,7 +807,7 @@ fn error_mask_leaves_a_quadrature_out_of_the_step_control() {
     assert!(f.rejected > s.rejected, "{f:?} vs {s:?}");
     assert!((out_full.y[2] - q_exact).abs() < q_err);
     // Everything left out: every finite step is accepted.
-    let mut none = Dopri5::<3>::new();
+    let mut none = RungeKutta::<3>::new();
     none.set_error_mask([false; 3]);
     none.solve(Tolerance::new(rtol), with_q, 0.0, y0, t_end, no_events, &[])
         .unwrap();
