@@ -48,6 +48,8 @@ mod dopri5;
 mod events;
 mod solve;
 #[cfg(test)]
+mod test_problems;
+#[cfg(test)]
 mod tests;
 #[cfg(test)]
 mod tests_dop853;

@@ -4,72 +4,13 @@
 //! oscillator at rtol = atol = 1e-8, about 2.2x more steps per 100x tighter tolerance, i.e.
 //! the 1/5 power law of a 5th-order method).
 
-use std::f64::consts::PI;
-
-use nalgebra::{SVector, Vector1, Vector2};
+use nalgebra::{Vector1, Vector2};
 
 use super::dopri5::{Attempt, attempt};
 use super::*;
 use crate::test_support::allocations;
 
-const G: f64 = 9.807;
-const W: f64 = 2.0 * PI;
-
-fn no_events<const N: usize>(_: f64, _: &SVector<f64, N>) -> [f64; 0] {
-    []
-}
-
-/// y' = -y, y(0) = 1.
-fn decay(_: f64, y: &Vector1<f64>) -> Vector1<f64> {
-    -y
-}
-
-/// x'' = -w^2 x with w = 2 pi (period 1 s); state (x, v), x(0) = 1, v(0) = 0.
-fn oscillator(_: f64, y: &Vector2<f64>) -> Vector2<f64> {
-    Vector2::new(y[1], -W * W * y[0])
-}
-
-fn oscillator_exact(t: f64) -> Vector2<f64> {
-    Vector2::new((W * t).cos(), -W * (W * t).sin())
-}
-
-/// y'' = -g; state (height, vertical velocity).
-fn projectile(_: f64, y: &Vector2<f64>) -> Vector2<f64> {
-    Vector2::new(y[1], -G)
-}
-
-fn spec(direction: Direction, terminal: bool) -> EventSpec {
-    EventSpec {
-        direction,
-        terminal,
-    }
-}
-
-fn solve_decay(s: &mut RungeKutta<1>, rtol: f64, t_end: f64) -> Outcome<1> {
-    s.solve(
-        Tolerance::new(rtol),
-        decay,
-        0.0,
-        Vector1::new(1.0),
-        t_end,
-        no_events,
-        &[],
-    )
-    .unwrap()
-}
-
-fn solve_oscillator(s: &mut RungeKutta<2>, rtol: f64, t_end: f64) -> Outcome<2> {
-    s.solve(
-        Tolerance::new(rtol),
-        oscillator,
-        0.0,
-        Vector2::new(1.0, 0.0),
-        t_end,
-        no_events,
-        &[],
-    )
-    .unwrap()
-}
+use super::test_problems::*;
 
 // ---------------------------------------------------------------------------------------------
 // The stepper itself
@@ -236,9 +177,8 @@ fn dense_output_between_steps() {
 // Events
 
 /// Dropped from 1 m at 2 m/s upward: lands at `(v + sqrt(v^2 + 2 g h)) / g`.
-#[test]
-fn projectile_lands_at_known_time() {
-    let mut s = RungeKutta::new();
+fn projectile_lands_at_known_time(method: Method) {
+    let mut s = RungeKutta::new().with_method(method);
     let (h0, v0) = (1.0, 2.0);
     let out = s
         .solve(
@@ -271,9 +211,8 @@ fn projectile_lands_at_known_time() {
 
 /// On the ground moving up: the root at t = 0 is ignored, the landing at 2 v / g is found.
 /// Also when the event is a hair below zero at the start (a root 1e-16 s after t0).
-#[test]
-fn root_at_start_is_ignored() {
-    let mut s = RungeKutta::new();
+fn root_at_start_is_ignored(method: Method) {
+    let mut s = RungeKutta::new().with_method(method);
     let v0 = 3.0;
     let t_land = 2.0 * v0 / G;
     for offset in [0.0, 3e-16] {
@@ -302,9 +241,8 @@ fn root_at_start_is_ignored() {
 
 /// A zero touched but not crossed is not an event: `(t - 1)^2`, and the squared vertical
 /// velocity of a projectile at its apex.
-#[test]
-fn touching_zero_is_not_an_event() {
-    let mut s = RungeKutta::new();
+fn touching_zero_is_not_an_event(method: Method) {
+    let mut s = RungeKutta::new().with_method(method);
     let specs = [spec(Direction::Either, true), spec(Direction::Either, true)];
     let out = s
         .solve(
@@ -323,9 +261,8 @@ fn touching_zero_is_not_an_event() {
 }
 
 /// Two thresholds crossed inside one step are both found, in time order (not index order).
-#[test]
-fn two_events_in_one_step() {
-    let mut s = RungeKutta::new();
+fn two_events_in_one_step(method: Method) {
+    let mut s = RungeKutta::new().with_method(method);
     let (a, b) = (0.5, 0.4999);
     let specs = [
         spec(Direction::Falling, false),
@@ -362,9 +299,8 @@ fn two_events_in_one_step() {
 
 /// Terminal events at the same time (within `TIE_WINDOW`): the lowest index wins, even when
 /// it is located a little later; outside the window the earliest wins.
-#[test]
-fn terminal_tie_goes_to_lowest_index() {
-    let mut s = RungeKutta::new();
+fn terminal_tie_goes_to_lowest_index(method: Method) {
+    let mut s = RungeKutta::new().with_method(method);
     let specs = [
         spec(Direction::Falling, true),
         spec(Direction::Falling, true),
@@ -413,9 +349,10 @@ fn terminal_tie_goes_to_lowest_index() {
 /// A tie split by a step end: y = t with steps of 0.1 s, so a step ends at t = 0.5 between
 /// the roots of index 1 (0.5 - d) and index 0 (0.5 + d). Within the window (d = 1e-10) index
 /// 0 still wins, at its own time; outside (d = 1e-9, 2d > 1.5e-9) index 1 does.
-#[test]
-fn terminal_tie_across_a_step_end() {
-    let mut s = RungeKutta::<1>::new().with_max_step_size(0.1);
+fn terminal_tie_across_a_step_end(method: Method) {
+    let mut s = RungeKutta::<1>::new()
+        .with_method(method)
+        .with_max_step_size(0.1);
     s.set_initial_step(Some(0.1));
     let specs = [spec(Direction::Rising, true), spec(Direction::Rising, true)];
     for (d, index) in [(1e-10, 0), (1e-9, 1)] {
@@ -449,9 +386,8 @@ fn terminal_tie_across_a_step_end() {
 
 /// x = cos(2 pi t) over [0, 3]: Falling roots at 0.25 + k, Rising at 0.75 + k, Either all six
 /// in order; non-terminal events before a terminal one are kept, later ones are not.
-#[test]
-fn direction_filtering() {
-    let mut s = RungeKutta::new();
+fn direction_filtering(method: Method) {
+    let mut s = RungeKutta::new().with_method(method);
     let tol = Tolerance::new(1e-12);
     let x0 = Vector2::new(1.0, 0.0);
     let specs = [
@@ -504,6 +440,34 @@ fn direction_filtering() {
     assert_eq!(s.events()[0].index, 0);
     assert!((s.events()[0].t - 0.25).abs() < 1e-10);
 }
+
+/// The event rules above hold for both methods: each runs once on DOPRI5 and once on DOP853.
+macro_rules! for_both_methods {
+    ($($rule:ident),* $(,)?) => {
+        mod dopri5_events {
+            $(#[test]
+            fn $rule() {
+                super::$rule(super::Method::Dopri5)
+            })*
+        }
+        mod dop853_events {
+            $(#[test]
+            fn $rule() {
+                super::$rule(super::Method::Dop853)
+            })*
+        }
+    };
+}
+
+for_both_methods!(
+    projectile_lands_at_known_time,
+    root_at_start_is_ignored,
+    touching_zero_is_not_an_event,
+    two_events_in_one_step,
+    terminal_tie_goes_to_lowest_index,
+    terminal_tie_across_a_step_end,
+    direction_filtering,
+);
 
 // ---------------------------------------------------------------------------------------------
 // Errors and edge cases

@@ -1,76 +1,21 @@
 //! DOP853 (`Method::Dop853`) against the same reference problems as `tests.rs`: order
 //! conditions of the step and its error estimate, global errors against analytic solutions,
-//! the 7th-order dense output, the event rules, workspace reuse and pinned work counts.
+//! the 7th-order dense output, workspace reuse and pinned work counts (the event rules run for
+//! both methods in `tests.rs`).
 //! Reference: Hairer, Norsett & Wanner, "Solving ODEs I", 2nd ed., Section II.10 (DOP853:
 //! order 8, embedded 5th- and 3rd-order estimates, 7th-order continuous extension).
 
-use std::f64::consts::PI;
-
-use nalgebra::{SVector, Vector1, Vector2};
+use nalgebra::{Vector1, Vector2};
 
 use super::dop853::Scheme;
 use super::solve::Stepper;
 use super::*;
 use crate::test_support::allocations;
 
-const G: f64 = 9.807;
-const W: f64 = 2.0 * PI;
-
-fn no_events<const N: usize>(_: f64, _: &SVector<f64, N>) -> [f64; 0] {
-    []
-}
-
-fn decay(_: f64, y: &Vector1<f64>) -> Vector1<f64> {
-    -y
-}
-
-fn oscillator(_: f64, y: &Vector2<f64>) -> Vector2<f64> {
-    Vector2::new(y[1], -W * W * y[0])
-}
-
-fn oscillator_exact(t: f64) -> Vector2<f64> {
-    Vector2::new((W * t).cos(), -W * (W * t).sin())
-}
-
-fn projectile(_: f64, y: &Vector2<f64>) -> Vector2<f64> {
-    Vector2::new(y[1], -G)
-}
-
-fn spec(direction: Direction, terminal: bool) -> EventSpec {
-    EventSpec {
-        direction,
-        terminal,
-    }
-}
+use super::test_problems::*;
 
 fn solver<const N: usize>() -> RungeKutta<N> {
     RungeKutta::dop853()
-}
-
-fn solve_decay(s: &mut RungeKutta<1>, rtol: f64, t_end: f64) -> Outcome<1> {
-    s.solve(
-        Tolerance::new(rtol),
-        decay,
-        0.0,
-        Vector1::new(1.0),
-        t_end,
-        no_events,
-        &[],
-    )
-    .unwrap()
-}
-
-fn solve_oscillator(s: &mut RungeKutta<2>, rtol: f64, t_end: f64) -> Outcome<2> {
-    s.solve(
-        Tolerance::new(rtol),
-        oscillator,
-        0.0,
-        Vector2::new(1.0, 0.0),
-        t_end,
-        no_events,
-        &[],
-    )
-    .unwrap()
 }
 
 /// One step of y' = -y from y = 1: local error O(h^9) (order 8). The error norm is
@@ -232,207 +177,6 @@ fn dense_output_order() {
     };
     let order = (mid_error(&mut s, 0.8) / mid_error(&mut s, 0.4)).log2();
     assert!((order - 8.0).abs() < 0.5, "dense order {order}");
-}
-
-#[test]
-fn projectile_lands_at_known_time() {
-    let mut s = solver();
-    let (h0, v0) = (1.0, 2.0);
-    let out = s
-        .solve(
-            Tolerance::new(1e-8),
-            projectile,
-            0.0,
-            Vector2::new(h0, v0),
-            10.0,
-            |_, y| [y[0]],
-            &[spec(Direction::Falling, true)],
-        )
-        .unwrap();
-    let t_land = (v0 + (v0 * v0 + 2.0 * G * h0).sqrt()) / G;
-    let hit = out.terminal.expect("lands");
-    assert_eq!(hit.index, 0);
-    assert!((hit.t - t_land).abs() < 1e-10, "dt = {:e}", hit.t - t_land);
-    assert_eq!((out.t, out.y), (hit.t, hit.y));
-    assert!(
-        out.y[0] <= 0.0 && out.y[0] > -1e-10,
-        "height {:e}",
-        out.y[0]
-    );
-    assert_eq!(s.events(), &[hit]);
-    assert_eq!(s.dense().t_end(), hit.t);
-    assert_eq!(s.dense().eval(hit.t), out.y);
-}
-
-#[test]
-fn root_at_start_is_ignored() {
-    let mut s = solver();
-    let v0 = 3.0;
-    let t_land = 2.0 * v0 / G;
-    for offset in [0.0, 3e-16] {
-        let out = s
-            .solve(
-                Tolerance::new(1e-8),
-                projectile,
-                0.0,
-                Vector2::new(0.0, v0),
-                10.0,
-                |_, y| [y[0] - offset],
-                &[spec(Direction::Either, true)],
-            )
-            .unwrap();
-        let hit = out.terminal.expect("lands");
-        assert!(
-            (hit.t - t_land).abs() < 1e-10,
-            "offset {offset:e}: {}",
-            hit.t
-        );
-        assert_eq!(s.events().len(), 1);
-    }
-}
-
-#[test]
-fn touching_zero_is_not_an_event() {
-    let mut s = solver();
-    let specs = [spec(Direction::Either, true), spec(Direction::Either, true)];
-    let out = s
-        .solve(
-            Tolerance::new(1e-8),
-            projectile,
-            0.0,
-            Vector2::new(0.0, G),
-            1.9,
-            |t, y| [(t - 1.0) * (t - 1.0), y[1] * y[1]],
-            &specs,
-        )
-        .unwrap();
-    assert_eq!((out.terminal, out.t), (None, 1.9));
-    assert!(s.events().is_empty());
-}
-
-#[test]
-fn two_events_in_one_step() {
-    let mut s = solver();
-    let (a, b) = (0.5, 0.4999);
-    let specs = [
-        spec(Direction::Falling, false),
-        spec(Direction::Falling, false),
-    ];
-    s.solve(
-        Tolerance::new(1e-10),
-        decay,
-        0.0,
-        Vector1::new(1.0),
-        2.0,
-        |_, y| [y[0] - b, y[0] - a],
-        &specs,
-    )
-    .unwrap();
-    let hits = s.events();
-    assert_eq!(hits.len(), 2);
-    assert_eq!((hits[0].index, hits[1].index), (1, 0));
-    let (ta, tb) = (-f64::ln(a), -f64::ln(b));
-    assert!((hits[0].t - ta).abs() < 1e-10 && (hits[1].t - tb).abs() < 1e-10);
-    let d = s.dense();
-    let step = |t: f64| d.steps.iter().position(|st| st.t0 <= t && t <= st.t1());
-    assert_eq!(step(ta), step(tb));
-}
-
-#[test]
-fn terminal_tie_goes_to_lowest_index() {
-    let mut s = solver();
-    let specs = [
-        spec(Direction::Falling, true),
-        spec(Direction::Falling, true),
-    ];
-    let t_half = std::f64::consts::LN_2;
-    let run = |s: &mut RungeKutta<1>, shift0: f64| {
-        s.solve(
-            Tolerance::new(1e-10),
-            decay,
-            0.0,
-            Vector1::new(1.0),
-            2.0,
-            |_, y| [y[0] - 0.5 * (1.0 - shift0), 2.0 * (y[0] - 0.5)],
-            &specs,
-        )
-        .unwrap()
-        .terminal
-        .expect("terminal")
-    };
-    let hit = run(&mut s, 0.0);
-    assert_eq!(hit.index, 0);
-    assert!((hit.t - t_half).abs() < 1e-10);
-    let hit = run(&mut s, 3e-10);
-    assert_eq!(hit.index, 0);
-    assert!((hit.t - (t_half + 3e-10)).abs() < 5e-11);
-    assert_eq!(s.events().len(), 1);
-    let hit = run(&mut s, 1e-6);
-    assert_eq!(hit.index, 1);
-    assert!((hit.t - t_half).abs() < 1e-10);
-}
-
-#[test]
-fn terminal_tie_across_a_step_end() {
-    let mut s = solver::<1>().with_max_step_size(0.1);
-    s.set_initial_step(Some(0.1));
-    let specs = [spec(Direction::Rising, true), spec(Direction::Rising, true)];
-    for (d, index) in [(1e-10, 0), (1e-9, 1)] {
-        let out = s
-            .solve(
-                Tolerance::new(1e-8),
-                |_, _| Vector1::new(1.0),
-                0.0,
-                Vector1::new(0.0),
-                2.0,
-                |_, y| [y[0] - (0.5 + d), y[0] - (0.5 - d)],
-                &specs,
-            )
-            .unwrap();
-        let hit = out.terminal.expect("terminal");
-        let t_expected = if index == 0 { 0.5 + d } else { 0.5 - d };
-        assert_eq!(hit.index, index, "d = {d:e}");
-        assert!((hit.t - t_expected).abs() < 1e-12, "d = {d:e}");
-        let ends: Vec<f64> = s.dense().steps.iter().map(|st| st.t0 + st.h).collect();
-        assert!(ends.iter().any(|&e| (e - 0.5).abs() < 1e-15), "{ends:?}");
-    }
-}
-
-#[test]
-fn direction_filtering() {
-    let mut s = solver();
-    let x0 = Vector2::new(1.0, 0.0);
-    let specs = [
-        spec(Direction::Rising, false),
-        spec(Direction::Falling, false),
-        spec(Direction::Either, false),
-    ];
-    s.solve(
-        Tolerance::new(1e-12),
-        oscillator,
-        0.0,
-        x0,
-        3.0,
-        |_, y| [y[0]; 3],
-        &specs,
-    )
-    .unwrap();
-    let times = |i: usize| -> Vec<f64> {
-        s.events()
-            .iter()
-            .filter(|h| h.index == i)
-            .map(|h| h.t)
-            .collect()
-    };
-    let close = |got: Vec<f64>, want: &[f64]| {
-        assert_eq!(got.len(), want.len(), "{got:?} vs {want:?}");
-        for (g, w) in got.iter().zip(want) {
-            assert!((g - w).abs() < 1e-10, "{g} vs {w}");
-        }
-    };
-    close(times(0), &[0.75, 1.75, 2.75]);
-    close(times(1), &[0.25, 1.25, 2.25]);
-    close(times(2), &[0.25, 0.75, 1.25, 1.75, 2.25, 2.75]);
 }
 
 /// Non-finite stages are retried and reported like DOPRI5's.
