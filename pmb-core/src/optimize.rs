@@ -52,6 +52,9 @@ pub struct Root {
     pub x: f64,
     /// `f(x)`.
     pub f: f64,
+    /// The other end of the final bracket (where `f` has the sign opposite to `f(x)`); `x`
+    /// itself when `f(x) = 0`. Event location reports the end past the crossing.
+    pub other_end: f64,
     pub evaluations: usize,
 }
 
@@ -133,6 +136,7 @@ fn try_brent_root_with<E>(
         return Ok(Root {
             x: a,
             f: fa,
+            other_end: a,
             evaluations,
         });
     }
@@ -140,6 +144,7 @@ fn try_brent_root_with<E>(
         return Ok(Root {
             x: b,
             f: fb,
+            other_end: b,
             evaluations,
         });
     }
@@ -172,6 +177,7 @@ fn try_brent_root_with<E>(
             return Ok(Root {
                 x: b,
                 f: fb,
+                other_end: if fb == 0.0 { b } else { c },
                 evaluations,
             });
         }

@@ -29,9 +29,6 @@ pub(super) const LOCATE_TOL: f64 = 1e-12;
 /// Crossings this close (relative to `1 + |t0|`) to the start time are roots at the start.
 pub(super) const START_WINDOW: f64 = 2e-12;
 
-/// Iteration cap of the root finder (Brent needs at most ~ log2(h / tol)^2; typically < 15).
-const MAX_ITER: usize = 1000;
-
 /// Does `g` change sign from `g_prev` to `g_new` in the direction that counts?
 #[inline]
 pub(super) fn crosses(direction: Direction, g_prev: f64, g_new: f64) -> bool {
@@ -44,84 +41,16 @@ pub(super) fn crosses(direction: Direction, g_prev: f64, g_new: f64) -> bool {
     }
 }
 
-/// Brent's `zeroin` on `[a, b]` with `fa = g(a) != 0` and `fb = g(b)` of the other sign (or 0).
-/// Returns the end of the final bracket on the side of `b` (`g * fa <= 0` there), within
-/// `tol` (plus `4 eps |t|`) of a root.
-pub(super) fn brent<G: FnMut(f64) -> f64>(
-    mut g: G,
-    a: f64,
-    fa: f64,
-    b: f64,
-    fb: f64,
-    tol: f64,
-) -> f64 {
-    let sign_before = fa;
-    let (mut a, mut fa, mut b, mut fb) = (a, fa, b, fb);
-    if fb == 0.0 {
-        return b;
-    }
-    let (mut c, mut fc) = (a, fa);
-    let mut d = b - a;
-    let mut e = d;
-    for _ in 0..MAX_ITER {
-        if (fb > 0.0) == (fc > 0.0) && fb != 0.0 && fc != 0.0 {
-            // b and c on the same side: restore the bracket [b, c] with a.
-            c = a;
-            fc = fa;
-            d = b - a;
-            e = d;
-        }
-        if fc.abs() < fb.abs() {
-            a = b;
-            b = c;
-            c = a;
-            fa = fb;
-            fb = fc;
-            fc = fa;
-        }
-        let tol1 = 2.0 * f64::EPSILON * b.abs() + 0.5 * tol;
-        let xm = 0.5 * (c - b);
-        if xm.abs() <= tol1 || fb == 0.0 {
-            break;
-        }
-        if e.abs() >= tol1 && fa.abs() > fb.abs() {
-            // Interpolate: secant if only two distinct points, else inverse quadratic.
-            let s = fb / fa;
-            let (mut p, mut q);
-            if a == c {
-                p = 2.0 * xm * s;
-                q = 1.0 - s;
-            } else {
-                let qq = fa / fc;
-                let r = fb / fc;
-                p = s * (2.0 * xm * qq * (qq - r) - (b - a) * (r - 1.0));
-                q = (qq - 1.0) * (r - 1.0) * (s - 1.0);
-            }
-            if p > 0.0 {
-                q = -q;
-            }
-            p = p.abs();
-            if 2.0 * p < 3.0 * xm * q - (tol1 * q).abs() && p < (0.5 * e * q).abs() {
-                e = d;
-                d = p / q;
-            } else {
-                d = xm;
-                e = d;
-            }
-        } else {
-            d = xm;
-            e = d;
-        }
-        a = b;
-        fa = fb;
-        b += if d.abs() > tol1 { d } else { tol1.copysign(xm) };
-        fb = g(b);
-    }
-    // The bracket is [b, c] (or b is an exact zero): report its far-side end.
-    if fb == 0.0 || fb * sign_before < 0.0 || fb.is_nan() {
-        b
-    } else {
-        c
+/// Brent's `zeroin` (the one in [`crate::optimize`]) on `[a, b]` with `fa = g(a) != 0` and
+/// `fb = g(b)` of the other sign (or 0). Returns the end of the final bracket on the side of
+/// `b` (`g * fa <= 0` there), within `tol` (plus `4 eps |t|`) of a root.
+pub(super) fn brent<G: FnMut(f64) -> f64>(g: G, a: f64, fa: f64, b: f64, fb: f64, tol: f64) -> f64 {
+    match crate::optimize::brent_root_with(g, a, fa, b, fb, tol) {
+        Ok(r) if r.f == 0.0 || r.f * fa < 0.0 => r.x,
+        Ok(r) => r.other_end,
+        // A non-finite value inside the bracket, or no convergence: b is still past the
+        // crossing, only less precisely located.
+        Err(_) => b,
     }
 }
 
