@@ -147,15 +147,16 @@ impl ::pmb_core::Family for Circle {
         let __pmb_t1: f64 = x * x;
         let __pmb_t2: f64 = __pmb_t0 - __pmb_t1;
         let __pmb_t3: f64 = __pmb_t2.sqrt();
-        let __pmb_t4: f64 = __pmb_t2 * __pmb_t2;
-        let __pmb_t5: f64 = __pmb_t4 * __pmb_t3;
+        let __pmb_t4: f64 = 1.0 / __pmb_t3;
+        let __pmb_t5: f64 = 1.0 / __pmb_t2;
+        let __pmb_t6: f64 = __pmb_t5 * __pmb_t5;
         ::pmb_core::PathDerivs {
             y: self.coef[0] - __pmb_t3,
-            dy: x / __pmb_t3,
-            d2y: __pmb_t0 / (__pmb_t2 * __pmb_t3),
-            d3y: 3.0 * x * __pmb_t0 / __pmb_t5,
-            d4y: (15.0 * __pmb_t1 / (__pmb_t4 * __pmb_t2 * __pmb_t3) + 3.0 / __pmb_t5)
-                * __pmb_t0,
+            dy: x * __pmb_t4,
+            d2y: __pmb_t0 * __pmb_t5 * __pmb_t4,
+            d3y: 3.0 * x * __pmb_t0 * __pmb_t6 * __pmb_t4,
+            d4y: (15.0 * __pmb_t1 * (__pmb_t6 * __pmb_t5) * __pmb_t4
+                + 3.0 * __pmb_t6 * __pmb_t4) * __pmb_t0,
         }
     }
     #[inline]
@@ -180,6 +181,7 @@ impl ::pmb_core::Family for Circle {
             denom: __pmb_denom,
             xdd: x * __pmb_q,
             force: model.mass * (__pmb_t1 + __pmb_t4 * __pmb_t4).sqrt() * __pmb_q,
+            force_per_length: model.mass * __pmb_q,
         }
     }
     #[inline]
@@ -194,61 +196,69 @@ impl ::pmb_core::Family for Circle {
         let __pmb_t2: f64 = __pmb_t0 - __pmb_t1;
         let __pmb_t3: f64 = __pmb_t2.sqrt();
         let __pmb_t4: f64 = self.coef[0] - __pmb_t3;
-        let __pmb_t5: f64 = x / __pmb_t3;
-        let __pmb_t6: f64 = 1.0 / __pmb_t3;
-        let __pmb_t7: f64 = __pmb_t2 * __pmb_t3;
-        let __pmb_t8: f64 = __pmb_t4 - x * __pmb_t5;
+        let __pmb_t5: f64 = 1.0 / __pmb_t3;
+        let __pmb_t6: f64 = x * __pmb_t5;
+        let __pmb_t7: f64 = 1.0 / __pmb_t2;
+        let __pmb_t8: f64 = __pmb_t4 - x * __pmb_t6;
         let __pmb_t9: f64 = xd * xd;
-        let __pmb_t10: f64 = model.gravity + __pmb_t9 * __pmb_t0 / __pmb_t7;
-        let __pmb_t11: f64 = __pmb_t1 + __pmb_t4 * __pmb_t4;
-        let __pmb_t12: f64 = __pmb_t11.sqrt();
-        let __pmb_t13: f64 = (1.0 / __pmb_t7 * __pmb_t1 + __pmb_t6) * x;
-        let __pmb_t14: f64 = __pmb_t8 * __pmb_t8;
-        let __pmb_t15: f64 = __pmb_t2 * __pmb_t2;
-        let __pmb_t16: f64 = __pmb_t15 * __pmb_t3;
-        let __pmb_t17: f64 = __pmb_t16 * __pmb_t8;
-        let __pmb_t18: f64 = __pmb_t10 * __pmb_t13;
-        let __pmb_t19: f64 = __pmb_t7 * __pmb_t8;
-        let __pmb_t20: f64 = 2.0 * __pmb_t4;
-        let __pmb_t21: f64 = (2.0 + __pmb_t20 * __pmb_t6) * x;
-        let __pmb_t22: f64 = __pmb_t8 * __pmb_t12;
-        let __pmb_t23: f64 = __pmb_t10 * __pmb_t12;
-        let __pmb_t24: f64 = 0.5 * __pmb_t10;
-        let __pmb_t25: f64 = (15.0 * __pmb_t12
-            / (__pmb_t15 * __pmb_t2 * __pmb_t3 * __pmb_t8) * x
-            + (6.0 * __pmb_t12 * __pmb_t13 / (__pmb_t16 * __pmb_t14)
-                + 3.0 * __pmb_t21 / (__pmb_t17 * __pmb_t12))) * x;
-        let __pmb_t26: f64 = __pmb_t23
-            * ((3.0 / __pmb_t16 * __pmb_t1 + 4.0 / __pmb_t7) * __pmb_t1 + __pmb_t6)
-            / __pmb_t14;
-        let __pmb_t27: f64 = __pmb_t26 + __pmb_t18 * __pmb_t21 / (__pmb_t14 * __pmb_t12)
-            + 2.0 * __pmb_t10 * __pmb_t12 * (__pmb_t13 * __pmb_t13)
-                / (__pmb_t14 * __pmb_t8)
-            + __pmb_t24
-                * ((__pmb_t20 / __pmb_t7 + 2.0 / __pmb_t2) * __pmb_t1
-                    + (2.0 * (__pmb_t4 * __pmb_t6) + 2.0)) / __pmb_t22;
-        let __pmb_t28: f64 = (2.0 * __pmb_t12 * __pmb_t13 / (__pmb_t7 * __pmb_t14)
-            + __pmb_t21 / (__pmb_t19 * __pmb_t12) + 6.0 * x * __pmb_t12 / __pmb_t17)
-            * __pmb_t0 * model.mass;
+        let __pmb_t10: f64 = model.gravity + __pmb_t9 * __pmb_t0 * __pmb_t7 * __pmb_t5;
+        let __pmb_t11: f64 = 1.0 / __pmb_t8;
+        let __pmb_t12: f64 = __pmb_t1 + __pmb_t4 * __pmb_t4;
+        let __pmb_t13: f64 = __pmb_t12.sqrt();
+        let __pmb_t14: f64 = __pmb_t7 * __pmb_t5;
+        let __pmb_t15: f64 = (__pmb_t14 * __pmb_t1 + __pmb_t5) * x;
+        let __pmb_t16: f64 = __pmb_t11 * __pmb_t11;
+        let __pmb_t17: f64 = __pmb_t7 * __pmb_t7;
+        let __pmb_t18: f64 = __pmb_t16 * __pmb_t10;
+        let __pmb_t19: f64 = 3.0 * __pmb_t9 * __pmb_t0 * __pmb_t17 * __pmb_t5 * __pmb_t11
+            * x + __pmb_t18 * __pmb_t15;
+        let __pmb_t20: f64 = (2.0 + 2.0 * __pmb_t4 * __pmb_t5) * x;
+        let __pmb_t21: f64 = 1.0 / __pmb_t13;
+        let __pmb_t22: f64 = __pmb_t18 * __pmb_t13;
+        let __pmb_t23: f64 = 0.5 * __pmb_t11 * __pmb_t10 * __pmb_t21;
+        let __pmb_t24: f64 = 3.0 * x * __pmb_t9 * __pmb_t0 * __pmb_t17 * __pmb_t5
+            * __pmb_t11 * __pmb_t13;
+        let __pmb_t25: f64 = 3.0 * __pmb_t17 * __pmb_t5;
+        let __pmb_t26: f64 = 2.0 * __pmb_t7;
+        let __pmb_t27: f64 = __pmb_t26 * __pmb_t5;
+        let __pmb_t28: f64 = __pmb_t25 * __pmb_t11;
+        let __pmb_t29: f64 = 15.0 * (__pmb_t17 * __pmb_t7) * __pmb_t5 * __pmb_t11
+            * __pmb_t13 * x
+            + (6.0 * __pmb_t17 * __pmb_t5 * __pmb_t16 * __pmb_t13 * __pmb_t15
+                + __pmb_t28 * __pmb_t21 * __pmb_t20);
+        let __pmb_t30: f64 = __pmb_t22
+            * ((__pmb_t25 * __pmb_t1 + 4.0 * __pmb_t7 * __pmb_t5) * __pmb_t1 + __pmb_t5)
+            + __pmb_t18 * __pmb_t21 * __pmb_t15 * __pmb_t20;
+        let __pmb_t31: f64 = __pmb_t30
+            + 2.0 * (__pmb_t16 * __pmb_t11) * __pmb_t10 * __pmb_t13
+                * (__pmb_t15 * __pmb_t15)
+            + __pmb_t23
+                * ((__pmb_t27 * __pmb_t4 + __pmb_t26) * __pmb_t1
+                    + (2.0 * (__pmb_t4 * __pmb_t5) + 2.0));
+        let __pmb_t32: f64 = (__pmb_t29 * x + __pmb_t28 * __pmb_t13) * __pmb_t0
+            * __pmb_t9
+            + (__pmb_t31
+                - 0.25 * __pmb_t11 * __pmb_t10 * __pmb_t21 * (__pmb_t20 * __pmb_t20)
+                    / __pmb_t12);
+        let __pmb_t33: f64 = (__pmb_t27 * __pmb_t16 * __pmb_t13 * __pmb_t15
+            + __pmb_t14 * __pmb_t11 * __pmb_t21 * __pmb_t20
+            + 6.0 * x * __pmb_t17 * __pmb_t5 * __pmb_t11 * __pmb_t13) * __pmb_t0;
         ::pmb_core::DynamicsPartials {
             y: __pmb_t4,
-            dy: __pmb_t5,
+            dy: __pmb_t6,
             denom: __pmb_t8,
-            xdd: x * __pmb_t10 / __pmb_t8,
-            xdd_x: (3.0 * __pmb_t9 * __pmb_t0 / __pmb_t17 * x + __pmb_t18 / __pmb_t14)
-                * x + __pmb_t10 / __pmb_t8,
-            xdd_xd: 2.0 * x * xd * __pmb_t0 / __pmb_t19,
-            force: model.mass * __pmb_t10 * __pmb_t12 / __pmb_t8,
-            force_x: (__pmb_t23 * __pmb_t13 / __pmb_t14
-                + __pmb_t24 * __pmb_t21 / __pmb_t22
-                + 3.0 * x * __pmb_t9 * __pmb_t0 * __pmb_t12 / __pmb_t17) * model.mass,
-            force_xd: 2.0 * xd * model.mass * __pmb_t0 * __pmb_t12 / __pmb_t19,
-            force_xx: ((__pmb_t25 + 3.0 * __pmb_t12 / __pmb_t17) * __pmb_t0 * __pmb_t9
-                + (__pmb_t27
-                    - 0.25 * __pmb_t10 * (__pmb_t21 * __pmb_t21)
-                        / (__pmb_t8 * __pmb_t11 * __pmb_t12))) * model.mass,
-            force_xxd: __pmb_t28 * xd,
-            force_xdxd: 2.0 * model.mass * __pmb_t0 * __pmb_t12 / __pmb_t19,
+            xdd: x * __pmb_t11 * __pmb_t10,
+            xdd_x: __pmb_t19 * x + __pmb_t11 * __pmb_t10,
+            xdd_xd: 2.0 * x * xd * __pmb_t0 * __pmb_t7 * __pmb_t5 * __pmb_t11,
+            force: model.mass * __pmb_t11 * __pmb_t10 * __pmb_t13,
+            force_x: (__pmb_t22 * __pmb_t15 + __pmb_t23 * __pmb_t20 + __pmb_t24)
+                * model.mass,
+            force_xd: 2.0 * xd * model.mass * __pmb_t0 * __pmb_t7 * __pmb_t5 * __pmb_t11
+                * __pmb_t13,
+            force_xx: __pmb_t32 * model.mass,
+            force_xxd: __pmb_t33 * model.mass * xd,
+            force_xdxd: 2.0 * model.mass * __pmb_t0 * __pmb_t7 * __pmb_t5 * __pmb_t11
+                * __pmb_t13,
         }
     }
     #[inline]
@@ -265,23 +275,27 @@ impl ::pmb_core::Family for Circle {
         let __pmb_t2: f64 = __pmb_t0 - __pmb_t1;
         let __pmb_t3: f64 = __pmb_t2.sqrt();
         let __pmb_t4: f64 = self.coef[0] - __pmb_t3;
-        let __pmb_t5: f64 = __pmb_t4 - __pmb_t1 / __pmb_t3;
+        let __pmb_t5: f64 = 1.0 / __pmb_t3;
         let __pmb_t6: f64 = xd * xd;
-        let __pmb_t7: f64 = __pmb_t2 * __pmb_t3;
-        let __pmb_t8: f64 = model.gravity + __pmb_t6 * __pmb_t0 / __pmb_t7;
+        let __pmb_t7: f64 = 1.0 / __pmb_t2;
+        let __pmb_t8: f64 = model.gravity + __pmb_t6 * __pmb_t0 * __pmb_t7 * __pmb_t5;
         let __pmb_t9: f64 = (__pmb_t1 + __pmb_t4 * __pmb_t4).sqrt();
-        let __pmb_t10: f64 = __pmb_t5 * __pmb_t5;
-        let __pmb_t11: f64 = (1.0 / __pmb_t3 - __pmb_t1 / __pmb_t7) * self.coef[1];
-        let __pmb_t12: f64 = (3.0 / (__pmb_t2 * __pmb_t2 * __pmb_t3) * __pmb_t0
-            - 2.0 / __pmb_t7) * self.coef[1] * __pmb_t6;
-        let __pmb_t13: f64 = __pmb_t8 * __pmb_t9;
-        d_xdd[0] = -x * __pmb_t8 / __pmb_t10;
-        d_xdd[1] = (__pmb_t8 * __pmb_t11 / __pmb_t10 - __pmb_t12 / __pmb_t5) * x;
-        d_force[0] = (0.5 * __pmb_t8 * (2.0 * __pmb_t4) / (__pmb_t5 * __pmb_t9)
-            - __pmb_t13 / __pmb_t10) * model.mass;
-        d_force[1] = (__pmb_t13 * __pmb_t11 / __pmb_t10
-            - self.coef[1] * __pmb_t4 * __pmb_t8 / (__pmb_t3 * __pmb_t5 * __pmb_t9)
-            - __pmb_t9 * __pmb_t12 / __pmb_t5) * model.mass;
+        let __pmb_t10: f64 = 1.0 / (__pmb_t4 - __pmb_t1 * __pmb_t5);
+        let __pmb_t11: f64 = __pmb_t10 * __pmb_t10;
+        let __pmb_t12: f64 = (__pmb_t5 - __pmb_t1 * __pmb_t7 * __pmb_t5) * self.coef[1];
+        let __pmb_t13: f64 = (3.0 * (__pmb_t7 * __pmb_t7) * __pmb_t5 * __pmb_t0
+            - 2.0 * __pmb_t7 * __pmb_t5) * self.coef[1] * __pmb_t6;
+        let __pmb_t14: f64 = __pmb_t11 * __pmb_t8;
+        let __pmb_t15: f64 = 1.0 / __pmb_t9;
+        let __pmb_t16: f64 = __pmb_t14 * __pmb_t9;
+        let __pmb_t17: f64 = __pmb_t16 * __pmb_t12
+            - self.coef[1] * __pmb_t5 * __pmb_t4 * __pmb_t10 * __pmb_t8 * __pmb_t15
+            - __pmb_t10 * __pmb_t9 * __pmb_t13;
+        d_xdd[0] = -x * __pmb_t11 * __pmb_t8;
+        d_xdd[1] = (__pmb_t14 * __pmb_t12 - __pmb_t10 * __pmb_t13) * x;
+        d_force[0] = (0.5 * __pmb_t10 * __pmb_t8 * __pmb_t15 * (2.0 * __pmb_t4)
+            - __pmb_t16) * model.mass;
+        d_force[1] = __pmb_t17 * model.mass;
     }
     fn residuals(
         &self,

@@ -108,6 +108,7 @@ impl ::pmb_core::Family for Quadratic {
             denom: __pmb_denom,
             xdd: x * __pmb_q,
             force: model.mass * (__pmb_t0 + __pmb_t2 * __pmb_t2).sqrt() * __pmb_q,
+            force_per_length: model.mass * __pmb_q,
         }
     }
     #[inline]
@@ -124,38 +125,38 @@ impl ::pmb_core::Family for Quadratic {
         let __pmb_t4: f64 = __pmb_t3 * self.coef[0];
         let __pmb_t5: f64 = self.coef[1] - __pmb_t1;
         let __pmb_t6: f64 = model.gravity + 2.0 * (xd * xd) * self.coef[0];
-        let __pmb_t7: f64 = -__pmb_t5;
+        let __pmb_t7: f64 = 1.0 / -__pmb_t5;
         let __pmb_t8: f64 = __pmb_t0 + __pmb_t2 * __pmb_t2;
         let __pmb_t9: f64 = __pmb_t8.sqrt();
         let __pmb_t10: f64 = __pmb_t7 * __pmb_t7;
         let __pmb_t11: f64 = (2.0 + 4.0 * self.coef[0] * __pmb_t2) * x;
-        let __pmb_t12: f64 = __pmb_t7 * __pmb_t9;
-        let __pmb_t13: f64 = 0.5 * __pmb_t6;
-        let __pmb_t14: f64 = (-8.0 * __pmb_t0 * __pmb_t6 * __pmb_t9
-            / (__pmb_t10 * __pmb_t7) * self.coef[0]
-            + (__pmb_t3 * __pmb_t6 * __pmb_t11 / (__pmb_t10 * __pmb_t9)
-                + 2.0 * __pmb_t6 * __pmb_t9 / __pmb_t10)) * self.coef[0];
-        let __pmb_t15: f64 = __pmb_t13
-            * ((8.0 * __pmb_t0 * self.coef[0] + 4.0 * __pmb_t2) * self.coef[0] + 2.0)
-            / __pmb_t12;
-        let __pmb_t16: f64 = (8.0 * x * __pmb_t9 / __pmb_t10 * self.coef[0]
-            - 2.0 * __pmb_t11 / __pmb_t12) * self.coef[0] * model.mass;
+        let __pmb_t12: f64 = 1.0 / __pmb_t9;
+        let __pmb_t13: f64 = 0.5 * __pmb_t6 * __pmb_t7 * __pmb_t12;
+        let __pmb_t14: f64 = (-8.0 * __pmb_t0 * __pmb_t6 * (__pmb_t10 * __pmb_t7)
+            * __pmb_t9 * self.coef[0]
+            + (__pmb_t3 * __pmb_t6 * __pmb_t10 * __pmb_t12 * __pmb_t11
+                + 2.0 * __pmb_t6 * __pmb_t10 * __pmb_t9)) * self.coef[0];
+        let __pmb_t15: f64 = 0.25 * __pmb_t6 * __pmb_t7 * __pmb_t12
+            * (__pmb_t11 * __pmb_t11) / __pmb_t8
+            - __pmb_t13
+                * ((8.0 * __pmb_t0 * self.coef[0] + 4.0 * __pmb_t2) * self.coef[0]
+                    + 2.0);
+        let __pmb_t16: f64 = (8.0 * x * __pmb_t10 * __pmb_t9 * self.coef[0]
+            - 2.0 * __pmb_t7 * __pmb_t12 * __pmb_t11) * self.coef[0] * model.mass;
         ::pmb_core::DynamicsPartials {
             y: __pmb_t2,
             dy: __pmb_t4,
             denom: __pmb_t5,
-            xdd: -x * __pmb_t6 / __pmb_t7,
-            xdd_x: 2.0 * (__pmb_t1 * __pmb_t6 / __pmb_t10) - __pmb_t6 / __pmb_t7,
-            xdd_xd: -4.0 * x * xd * self.coef[0] / __pmb_t7,
-            force: -model.mass * __pmb_t6 * __pmb_t9 / __pmb_t7,
-            force_x: (__pmb_t4 * __pmb_t6 * __pmb_t9 / __pmb_t10
-                - __pmb_t13 * __pmb_t11 / __pmb_t12) * model.mass,
-            force_xd: -4.0 * xd * model.mass * self.coef[0] * __pmb_t9 / __pmb_t7,
-            force_xx: (__pmb_t14
-                + (0.25 * __pmb_t6 * (__pmb_t11 * __pmb_t11)
-                    / (__pmb_t7 * __pmb_t8 * __pmb_t9) - __pmb_t15)) * model.mass,
+            xdd: -x * __pmb_t6 * __pmb_t7,
+            xdd_x: 2.0 * (__pmb_t1 * __pmb_t6 * __pmb_t10) - __pmb_t6 * __pmb_t7,
+            xdd_xd: -4.0 * x * xd * self.coef[0] * __pmb_t7,
+            force: -model.mass * __pmb_t6 * __pmb_t7 * __pmb_t9,
+            force_x: (__pmb_t4 * __pmb_t6 * __pmb_t10 * __pmb_t9 - __pmb_t13 * __pmb_t11)
+                * model.mass,
+            force_xd: -4.0 * xd * model.mass * self.coef[0] * __pmb_t7 * __pmb_t9,
+            force_xx: (__pmb_t14 + __pmb_t15) * model.mass,
             force_xxd: __pmb_t16 * xd,
-            force_xdxd: -4.0 * model.mass * self.coef[0] * __pmb_t9 / __pmb_t7,
+            force_xdxd: -4.0 * model.mass * self.coef[0] * __pmb_t7 * __pmb_t9,
         }
     }
     #[inline]
@@ -172,17 +173,18 @@ impl ::pmb_core::Family for Quadratic {
         let __pmb_t2: f64 = __pmb_t1 + self.coef[1];
         let __pmb_t3: f64 = 2.0 * (xd * xd);
         let __pmb_t4: f64 = model.gravity + __pmb_t3 * self.coef[0];
-        let __pmb_t5: f64 = __pmb_t1 - self.coef[1];
-        let __pmb_t6: f64 = (__pmb_t0 + __pmb_t2 * __pmb_t2).sqrt();
-        let __pmb_t7: f64 = __pmb_t5 * __pmb_t5;
-        let __pmb_t8: f64 = __pmb_t5 * __pmb_t6;
-        let __pmb_t9: f64 = __pmb_t4 * __pmb_t6 / __pmb_t7;
-        d_xdd[0] = (__pmb_t4 / __pmb_t7 * __pmb_t0 - __pmb_t3 / __pmb_t5) * x;
-        d_xdd[1] = -x * __pmb_t4 / __pmb_t7;
-        d_force[0] = ((__pmb_t9 - __pmb_t2 * __pmb_t4 / __pmb_t8) * __pmb_t0
-            - __pmb_t3 * __pmb_t6 / __pmb_t5) * model.mass;
-        d_force[1] = (-0.5 * __pmb_t4 * (2.0 * __pmb_t2) / __pmb_t8 - __pmb_t9)
-            * model.mass;
+        let __pmb_t5: f64 = (__pmb_t0 + __pmb_t2 * __pmb_t2).sqrt();
+        let __pmb_t6: f64 = 1.0 / (__pmb_t1 - self.coef[1]);
+        let __pmb_t7: f64 = __pmb_t6 * __pmb_t6;
+        let __pmb_t8: f64 = __pmb_t4 * __pmb_t7;
+        let __pmb_t9: f64 = __pmb_t3 * __pmb_t6;
+        let __pmb_t10: f64 = __pmb_t8 * __pmb_t5;
+        d_xdd[0] = (__pmb_t8 * __pmb_t0 - __pmb_t9) * x;
+        d_xdd[1] = -x * __pmb_t4 * __pmb_t7;
+        d_force[0] = ((__pmb_t10 - __pmb_t2 * __pmb_t4 * __pmb_t6 / __pmb_t5) * __pmb_t0
+            - __pmb_t9 * __pmb_t5) * model.mass;
+        d_force[1] = (-0.5 * __pmb_t4 * __pmb_t6 * (2.0 * __pmb_t2) / __pmb_t5
+            - __pmb_t10) * model.mass;
     }
     fn residuals(
         &self,

@@ -115,6 +115,7 @@ impl ::pmb_core::Family for Sextic {
             denom: __pmb_denom,
             xdd: x * __pmb_q,
             force: model.mass * (__pmb_t0 + __pmb_t3 * __pmb_t3).sqrt() * __pmb_q,
+            force_per_length: model.mass * __pmb_q,
         }
     }
     #[inline]
@@ -133,51 +134,50 @@ impl ::pmb_core::Family for Sextic {
         let __pmb_t6: f64 = self.coef[1] - 5.0 * __pmb_t2 * self.coef[0];
         let __pmb_t7: f64 = xd * xd;
         let __pmb_t8: f64 = model.gravity + 30.0 * __pmb_t4 * __pmb_t7 * self.coef[0];
-        let __pmb_t9: f64 = -__pmb_t6;
+        let __pmb_t9: f64 = 1.0 / -__pmb_t6;
         let __pmb_t10: f64 = __pmb_t0 + __pmb_t3 * __pmb_t3;
         let __pmb_t11: f64 = __pmb_t10.sqrt();
         let __pmb_t12: f64 = __pmb_t9 * __pmb_t9;
-        let __pmb_t13: f64 = 30.0 * self.coef[0] * __pmb_t8;
-        let __pmb_t14: f64 = 120.0 * __pmb_t7 * self.coef[0];
+        let __pmb_t13: f64 = 30.0 * self.coef[0] * __pmb_t8 * __pmb_t12;
+        let __pmb_t14: f64 = 120.0 * __pmb_t7 * self.coef[0] * __pmb_t9;
         let __pmb_t15: f64 = (12.0 * self.coef[0] * __pmb_t3 * __pmb_t4 + 2.0) * x;
-        let __pmb_t16: f64 = __pmb_t9 * __pmb_t11;
-        let __pmb_t17: f64 = 0.5 * __pmb_t8;
+        let __pmb_t16: f64 = 1.0 / __pmb_t11;
+        let __pmb_t17: f64 = 0.5 * __pmb_t8 * __pmb_t9 * __pmb_t16;
         let __pmb_t18: f64 = -60.0 * __pmb_t4;
         let __pmb_t19: f64 = self.coef[0] * self.coef[0];
-        let __pmb_t20: f64 = (-1800.0 * __pmb_t19 * __pmb_t8 * __pmb_t11
-            / (__pmb_t12 * __pmb_t9) * __pmb_t0
-            + 7200.0 * __pmb_t7 * __pmb_t19 * __pmb_t11 / __pmb_t12) * __pmb_t1;
-        let __pmb_t21: f64 = ((__pmb_t20
-            + __pmb_t13 * __pmb_t15 / (__pmb_t12 * __pmb_t11)) * x
-            + 150.0 * self.coef[0] * __pmb_t8 * __pmb_t11 / __pmb_t12) * x
-            - __pmb_t14 * __pmb_t15 / __pmb_t16;
-        let __pmb_t22: f64 = __pmb_t17
-            * ((72.0 * __pmb_t19 * __pmb_t2 + 60.0 * self.coef[0] * __pmb_t3) * __pmb_t4
-                + 2.0) / __pmb_t16;
+        let __pmb_t20: f64 = (-1800.0 * __pmb_t19 * __pmb_t8 * (__pmb_t12 * __pmb_t9)
+            * __pmb_t11 * __pmb_t0
+            + 7200.0 * __pmb_t7 * __pmb_t19 * __pmb_t12 * __pmb_t11) * __pmb_t1;
+        let __pmb_t21: f64 = ((__pmb_t20 + __pmb_t13 * __pmb_t16 * __pmb_t15) * x
+            + 150.0 * self.coef[0] * __pmb_t8 * __pmb_t12 * __pmb_t11) * x
+            - __pmb_t14 * __pmb_t16 * __pmb_t15;
+        let __pmb_t22: f64 = 0.25 * __pmb_t8 * __pmb_t9 * __pmb_t16
+            * (__pmb_t15 * __pmb_t15) / __pmb_t10
+            - __pmb_t17
+                * ((72.0 * __pmb_t19 * __pmb_t2 + 60.0 * self.coef[0] * __pmb_t3)
+                    * __pmb_t4 + 2.0);
         let __pmb_t23: f64 = (__pmb_t21 * x
-            - 360.0 * __pmb_t7 * self.coef[0] * __pmb_t11 / __pmb_t9) * __pmb_t0
-            + (0.25 * __pmb_t8 * (__pmb_t15 * __pmb_t15)
-                / (__pmb_t9 * __pmb_t10 * __pmb_t11) - __pmb_t22);
-        let __pmb_t24: f64 = 1800.0 * xd * model.mass * __pmb_t19 * __pmb_t11 / __pmb_t12
-            * __pmb_t5 - 30.0 * xd * model.mass * self.coef[0] * __pmb_t15 / __pmb_t16;
+            - 360.0 * __pmb_t7 * self.coef[0] * __pmb_t9 * __pmb_t11) * __pmb_t0
+            + __pmb_t22;
+        let __pmb_t24: f64 = 1800.0 * xd * model.mass * __pmb_t19 * __pmb_t12 * __pmb_t11
+            * __pmb_t5
+            - 30.0 * xd * model.mass * self.coef[0] * __pmb_t9 * __pmb_t16 * __pmb_t15;
         ::pmb_core::DynamicsPartials {
             y: __pmb_t3,
             dy: 6.0 * __pmb_t5 * self.coef[0],
             denom: __pmb_t6,
-            xdd: -x * __pmb_t8 / __pmb_t9,
-            xdd_x: (__pmb_t13 / __pmb_t12 * __pmb_t0 - __pmb_t14 / __pmb_t9) * __pmb_t4
-                - __pmb_t8 / __pmb_t9,
-            xdd_xd: -60.0 * __pmb_t5 * xd * self.coef[0] / __pmb_t9,
-            force: -model.mass * __pmb_t8 * __pmb_t11 / __pmb_t9,
-            force_x: ((__pmb_t13 * __pmb_t11 / __pmb_t12 * __pmb_t0
-                - __pmb_t14 * __pmb_t11 / __pmb_t9) * __pmb_t1
-                - __pmb_t17 * __pmb_t15 / __pmb_t16) * model.mass,
-            force_xd: __pmb_t18 * xd * model.mass * self.coef[0] * __pmb_t11 / __pmb_t9,
+            xdd: -x * __pmb_t8 * __pmb_t9,
+            xdd_x: (__pmb_t13 * __pmb_t0 - __pmb_t14) * __pmb_t4 - __pmb_t8 * __pmb_t9,
+            xdd_xd: -60.0 * __pmb_t5 * xd * self.coef[0] * __pmb_t9,
+            force: -model.mass * __pmb_t8 * __pmb_t9 * __pmb_t11,
+            force_x: ((__pmb_t13 * __pmb_t11 * __pmb_t0 - __pmb_t14 * __pmb_t11)
+                * __pmb_t1 - __pmb_t17 * __pmb_t15) * model.mass,
+            force_xd: __pmb_t18 * xd * model.mass * self.coef[0] * __pmb_t9 * __pmb_t11,
             force_xx: __pmb_t23 * model.mass,
             force_xxd: (__pmb_t24 * x
-                - 240.0 * xd * model.mass * self.coef[0] * __pmb_t11 / __pmb_t9)
+                - 240.0 * xd * model.mass * self.coef[0] * __pmb_t9 * __pmb_t11)
                 * __pmb_t1,
-            force_xdxd: __pmb_t18 * model.mass * self.coef[0] * __pmb_t11 / __pmb_t9,
+            force_xdxd: __pmb_t18 * model.mass * self.coef[0] * __pmb_t9 * __pmb_t11,
         }
     }
     #[inline]
@@ -196,20 +196,19 @@ impl ::pmb_core::Family for Sextic {
         let __pmb_t4: f64 = __pmb_t0 * __pmb_t0;
         let __pmb_t5: f64 = xd * xd;
         let __pmb_t6: f64 = model.gravity + 30.0 * __pmb_t4 * __pmb_t5 * self.coef[0];
-        let __pmb_t7: f64 = 5.0 * __pmb_t2 * self.coef[0] - self.coef[1];
-        let __pmb_t8: f64 = (__pmb_t0 + __pmb_t3 * __pmb_t3).sqrt();
-        let __pmb_t9: f64 = __pmb_t7 * __pmb_t7;
-        let __pmb_t10: f64 = 5.0 * __pmb_t6;
+        let __pmb_t7: f64 = (__pmb_t0 + __pmb_t3 * __pmb_t3).sqrt();
+        let __pmb_t8: f64 = 1.0 / (5.0 * __pmb_t2 * self.coef[0] - self.coef[1]);
+        let __pmb_t9: f64 = __pmb_t8 * __pmb_t8;
+        let __pmb_t10: f64 = 5.0 * __pmb_t6 * __pmb_t9;
         let __pmb_t11: f64 = 30.0 * __pmb_t5;
-        let __pmb_t12: f64 = __pmb_t7 * __pmb_t8;
-        d_xdd[0] = (__pmb_t10 / __pmb_t9 * __pmb_t0 - __pmb_t11 / __pmb_t7)
-            * (__pmb_t4 * x);
-        d_xdd[1] = -x * __pmb_t6 / __pmb_t9;
-        d_force[0] = ((__pmb_t10 * __pmb_t8 / __pmb_t9 - __pmb_t3 * __pmb_t6 / __pmb_t12)
-            * model.mass * __pmb_t0 - __pmb_t11 * model.mass * __pmb_t8 / __pmb_t7)
-            * __pmb_t4;
-        d_force[1] = (-0.5 * __pmb_t6 * (2.0 * __pmb_t3) / __pmb_t12
-            - __pmb_t6 * __pmb_t8 / __pmb_t9) * model.mass;
+        let __pmb_t12: f64 = (__pmb_t10 * __pmb_t7
+            - __pmb_t3 * __pmb_t6 * __pmb_t8 / __pmb_t7) * model.mass * __pmb_t0
+            - __pmb_t11 * model.mass * __pmb_t8 * __pmb_t7;
+        d_xdd[0] = (__pmb_t10 * __pmb_t0 - __pmb_t11 * __pmb_t8) * (__pmb_t4 * x);
+        d_xdd[1] = -x * __pmb_t6 * __pmb_t9;
+        d_force[0] = __pmb_t12 * __pmb_t4;
+        d_force[1] = (-0.5 * __pmb_t6 * __pmb_t8 * (2.0 * __pmb_t3) / __pmb_t7
+            - __pmb_t6 * __pmb_t9 * __pmb_t7) * model.mass;
     }
     fn residuals(
         &self,

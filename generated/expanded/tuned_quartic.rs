@@ -50,19 +50,20 @@ impl ::pmb_core::Family for TunedQuartic {
         params: &[f64],
     ) -> ::core::result::Result<Self, ::pmb_core::FitError> {
         ::pmb_core::model::fit::check_params(Self::NAME, Self::PARAMS, params)?;
-        let __pmb_t0: f64 = td.x0 * td.x0;
-        let __pmb_a0: f64 = __pmb_t0 * __pmb_t0;
-        let __pmb_a3: f64 = 4.0 * (__pmb_t0 * td.x0);
+        let __pmb_t0: f64 = 1.0 / td.vx0;
+        let __pmb_t1: f64 = td.x0 * td.x0;
+        let __pmb_a0: f64 = __pmb_t1 * __pmb_t1;
+        let __pmb_a3: f64 = 4.0 * (__pmb_t1 * td.x0);
         let __pmb_a4: f64 = 2.0 * td.x0;
-        let __pmb_a6: f64 = 12.0 * __pmb_t0;
-        let __pmb_b1: f64 = td.vy0 / td.vx0;
-        let __pmb_b2: f64 = -model.gravity / (td.vx0 * td.vx0);
+        let __pmb_a6: f64 = 12.0 * __pmb_t1;
+        let __pmb_b1: f64 = __pmb_t0 * td.vy0;
+        let __pmb_b2: f64 = -model.gravity * (__pmb_t0 * __pmb_t0);
         let __pmb_a = ::pmb_core::nalgebra::SMatrix::<
             f64,
             3,
             3,
         >::from_row_slice(
-            &[__pmb_a0, __pmb_t0, 1.0, __pmb_a3, __pmb_a4, 0.0, __pmb_a6, 2.0, 0.0],
+            &[__pmb_a0, __pmb_t1, 1.0, __pmb_a3, __pmb_a4, 0.0, __pmb_a6, 2.0, 0.0],
         );
         let __pmb_b = ::pmb_core::nalgebra::SVector::<
             f64,
@@ -114,17 +115,18 @@ impl ::pmb_core::Family for TunedQuartic {
         let __pmb_t1: f64 = (self.coef[0] * __pmb_t0 + self.coef[1]) * __pmb_t0
             + self.coef[2];
         let __pmb_t2: f64 = 2.0 * self.coef[1];
-        let __pmb_t3: f64 = (4.0 * self.coef[0] * __pmb_t0 + __pmb_t2) * x;
-        let __pmb_denom: f64 = __pmb_t1 - x * __pmb_t3;
+        let __pmb_denom: f64 = (-3.0 * self.coef[0] * __pmb_t0 - self.coef[1]) * __pmb_t0
+            + self.coef[2];
         let __pmb_n: f64 = model.gravity
             + xd * xd * (__pmb_t2 + 12.0 * __pmb_t0 * self.coef[0]);
         let __pmb_q: f64 = __pmb_n / __pmb_denom;
         ::pmb_core::Dynamics {
             y: __pmb_t1,
-            dy: __pmb_t3,
+            dy: (4.0 * self.coef[0] * __pmb_t0 + __pmb_t2) * x,
             denom: __pmb_denom,
             xdd: x * __pmb_q,
             force: model.mass * (__pmb_t0 + __pmb_t1 * __pmb_t1).sqrt() * __pmb_q,
+            force_per_length: model.mass * __pmb_q,
         }
     }
     #[inline]
@@ -140,51 +142,53 @@ impl ::pmb_core::Family for TunedQuartic {
         let __pmb_t2: f64 = 2.0 * self.coef[1];
         let __pmb_t3: f64 = (4.0 * self.coef[0] * __pmb_t0 + __pmb_t2) * x;
         let __pmb_t4: f64 = __pmb_t2 + 12.0 * __pmb_t0 * self.coef[0];
-        let __pmb_t5: f64 = __pmb_t1 - x * __pmb_t3;
+        let __pmb_t5: f64 = (-3.0 * self.coef[0] * __pmb_t0 - self.coef[1]) * __pmb_t0
+            + self.coef[2];
         let __pmb_t6: f64 = xd * xd;
         let __pmb_t7: f64 = model.gravity + __pmb_t6 * __pmb_t4;
-        let __pmb_t8: f64 = __pmb_t0 + __pmb_t1 * __pmb_t1;
-        let __pmb_t9: f64 = __pmb_t8.sqrt();
-        let __pmb_t10: f64 = __pmb_t5 * __pmb_t5;
-        let __pmb_t11: f64 = __pmb_t4 * __pmb_t7;
-        let __pmb_t12: f64 = 24.0 * __pmb_t6 * self.coef[0];
-        let __pmb_t13: f64 = 2.0 * x;
+        let __pmb_t8: f64 = 1.0 / -__pmb_t5;
+        let __pmb_t9: f64 = __pmb_t0 + __pmb_t1 * __pmb_t1;
+        let __pmb_t10: f64 = __pmb_t9.sqrt();
+        let __pmb_t11: f64 = (12.0 * self.coef[0] * __pmb_t0 + __pmb_t2) * x;
+        let __pmb_t12: f64 = __pmb_t8 * __pmb_t8;
+        let __pmb_t13: f64 = __pmb_t7 * __pmb_t12;
         let __pmb_t14: f64 = 2.0 * __pmb_t1;
-        let __pmb_t15: f64 = __pmb_t13 + __pmb_t14 * __pmb_t3;
-        let __pmb_t16: f64 = __pmb_t5 * __pmb_t9;
-        let __pmb_t17: f64 = __pmb_t11 * __pmb_t9 / __pmb_t10;
-        let __pmb_t18: f64 = __pmb_t12 * __pmb_t9 / __pmb_t5;
-        let __pmb_t19: f64 = 0.5 * __pmb_t7;
-        let __pmb_t20: f64 = 2.0 * (__pmb_t4 * __pmb_t4);
-        let __pmb_t21: f64 = (48.0 * __pmb_t6 * __pmb_t4 * __pmb_t9 / __pmb_t10
-            + 24.0 * __pmb_t7 * __pmb_t9 / __pmb_t10) * self.coef[0]
-            + __pmb_t20 * __pmb_t7 * __pmb_t9 / (__pmb_t10 * __pmb_t5);
-        let __pmb_t22: f64 = __pmb_t17
-            + __pmb_t19 * (2.0 * (__pmb_t3 * __pmb_t3) + __pmb_t14 * __pmb_t4 + 2.0)
-                / __pmb_t16;
-        let __pmb_t23: f64 = ((__pmb_t20 * __pmb_t9 / __pmb_t10
-            + 48.0 * self.coef[0] * __pmb_t9 / __pmb_t5) * x
-            + __pmb_t4 * __pmb_t15 / __pmb_t16) * model.mass;
+        let __pmb_t15: f64 = 2.0 * x + __pmb_t14 * __pmb_t3;
+        let __pmb_t16: f64 = 1.0 / __pmb_t10;
+        let __pmb_t17: f64 = __pmb_t13 * __pmb_t10;
+        let __pmb_t18: f64 = 0.5 * __pmb_t7 * __pmb_t8 * __pmb_t16;
+        let __pmb_t19: f64 = 24.0 * __pmb_t8;
+        let __pmb_t20: f64 = ((48.0 * __pmb_t12 * __pmb_t10 * __pmb_t11
+            - __pmb_t19 * __pmb_t16 * __pmb_t15) * x - __pmb_t19 * __pmb_t10)
+            * self.coef[0];
+        let __pmb_t21: f64 = __pmb_t17 * (__pmb_t2 + 36.0 * __pmb_t0 * self.coef[0])
+            + __pmb_t13 * __pmb_t16 * __pmb_t11 * __pmb_t15
+            + 0.25 * __pmb_t7 * __pmb_t8 * __pmb_t16 * (__pmb_t15 * __pmb_t15) / __pmb_t9
+            - 2.0 * __pmb_t7 * (__pmb_t12 * __pmb_t8) * __pmb_t10
+                * (__pmb_t11 * __pmb_t11);
+        let __pmb_t22: f64 = __pmb_t20 * __pmb_t6
+            + (__pmb_t21
+                - __pmb_t18
+                    * (2.0 * (__pmb_t3 * __pmb_t3) + __pmb_t14 * __pmb_t4 + 2.0));
+        let __pmb_t23: f64 = (2.0 * __pmb_t4 * __pmb_t12 * __pmb_t10 * __pmb_t11
+            - __pmb_t4 * __pmb_t8 * __pmb_t16 * __pmb_t15
+            - 48.0 * x * self.coef[0] * __pmb_t8 * __pmb_t10) * model.mass;
         ::pmb_core::DynamicsPartials {
             y: __pmb_t1,
             dy: __pmb_t3,
             denom: __pmb_t5,
-            xdd: x * __pmb_t7 / __pmb_t5,
-            xdd_x: (__pmb_t11 / __pmb_t10 + __pmb_t12 / __pmb_t5) * __pmb_t0
-                + __pmb_t7 / __pmb_t5,
-            xdd_xd: __pmb_t13 * xd * __pmb_t4 / __pmb_t5,
-            force: model.mass * __pmb_t7 * __pmb_t9 / __pmb_t5,
-            force_x: ((__pmb_t17 + __pmb_t18) * x + __pmb_t19 * __pmb_t15 / __pmb_t16)
+            xdd: -x * __pmb_t7 * __pmb_t8,
+            xdd_x: (-24.0 * __pmb_t6 * self.coef[0] * __pmb_t8 * x
+                + __pmb_t13 * __pmb_t11) * x - __pmb_t7 * __pmb_t8,
+            xdd_xd: -2.0 * x * xd * __pmb_t4 * __pmb_t8,
+            force: -model.mass * __pmb_t7 * __pmb_t8 * __pmb_t10,
+            force_x: (__pmb_t17 * __pmb_t11 - __pmb_t18 * __pmb_t15
+                - 24.0 * x * __pmb_t6 * self.coef[0] * __pmb_t8 * __pmb_t10)
                 * model.mass,
-            force_xd: 2.0 * xd * model.mass * __pmb_t4 * __pmb_t9 / __pmb_t5,
-            force_xx: ((__pmb_t21 * x
-                + (__pmb_t11 * __pmb_t15 / (__pmb_t10 * __pmb_t9)
-                    + __pmb_t12 * __pmb_t15 / __pmb_t16)) * x
-                + (__pmb_t22 + __pmb_t18
-                    - 0.25 * __pmb_t7 * (__pmb_t15 * __pmb_t15)
-                        / (__pmb_t5 * __pmb_t8 * __pmb_t9))) * model.mass,
+            force_xd: -2.0 * xd * model.mass * __pmb_t4 * __pmb_t8 * __pmb_t10,
+            force_xx: __pmb_t22 * model.mass,
             force_xxd: __pmb_t23 * xd,
-            force_xdxd: 2.0 * model.mass * __pmb_t4 * __pmb_t9 / __pmb_t5,
+            force_xdxd: -2.0 * model.mass * __pmb_t4 * __pmb_t8 * __pmb_t10,
         }
     }
     #[inline]
@@ -199,30 +203,28 @@ impl ::pmb_core::Family for TunedQuartic {
         let __pmb_t0: f64 = x * x;
         let __pmb_t1: f64 = (self.coef[0] * __pmb_t0 + self.coef[1]) * __pmb_t0
             + self.coef[2];
-        let __pmb_t2: f64 = 2.0 * self.coef[1];
-        let __pmb_t3: f64 = __pmb_t1
-            - x * ((4.0 * self.coef[0] * __pmb_t0 + __pmb_t2) * x);
-        let __pmb_t4: f64 = xd * xd;
-        let __pmb_t5: f64 = model.gravity
-            + __pmb_t4 * (__pmb_t2 + 12.0 * __pmb_t0 * self.coef[0]);
-        let __pmb_t6: f64 = (__pmb_t0 + __pmb_t1 * __pmb_t1).sqrt();
-        let __pmb_t7: f64 = __pmb_t3 * __pmb_t3;
-        let __pmb_t8: f64 = 3.0 * __pmb_t5;
-        let __pmb_t9: f64 = 12.0 * __pmb_t4;
-        let __pmb_t10: f64 = 2.0 * __pmb_t4;
-        let __pmb_t11: f64 = __pmb_t3 * __pmb_t6;
-        let __pmb_t12: f64 = __pmb_t1 * __pmb_t5 / __pmb_t11;
-        let __pmb_t13: f64 = __pmb_t5 * __pmb_t6 / __pmb_t7;
-        d_xdd[0] = (__pmb_t8 / __pmb_t7 * __pmb_t0 + __pmb_t9 / __pmb_t3)
-            * (__pmb_t0 * x);
-        d_xdd[1] = (__pmb_t5 / __pmb_t7 * __pmb_t0 + __pmb_t10 / __pmb_t3) * x;
-        d_xdd[2] = -x * __pmb_t5 / __pmb_t7;
-        d_force[0] = ((__pmb_t12 + __pmb_t8 * __pmb_t6 / __pmb_t7) * model.mass
-            * __pmb_t0 + __pmb_t9 * model.mass * __pmb_t6 / __pmb_t3) * __pmb_t0;
-        d_force[1] = ((__pmb_t13 + __pmb_t12) * __pmb_t0
-            + __pmb_t10 * __pmb_t6 / __pmb_t3) * model.mass;
-        d_force[2] = (0.5 * __pmb_t5 * (2.0 * __pmb_t1) / __pmb_t11 - __pmb_t13)
+        let __pmb_t2: f64 = xd * xd;
+        let __pmb_t3: f64 = model.gravity
+            + __pmb_t2 * (2.0 * self.coef[1] + 12.0 * __pmb_t0 * self.coef[0]);
+        let __pmb_t4: f64 = (__pmb_t0 + __pmb_t1 * __pmb_t1).sqrt();
+        let __pmb_t5: f64 = 1.0
+            / ((3.0 * self.coef[0] * __pmb_t0 + self.coef[1]) * __pmb_t0 - self.coef[2]);
+        let __pmb_t6: f64 = __pmb_t5 * __pmb_t5;
+        let __pmb_t7: f64 = 3.0 * __pmb_t3 * __pmb_t6;
+        let __pmb_t8: f64 = 12.0 * __pmb_t2;
+        let __pmb_t9: f64 = __pmb_t3 * __pmb_t6;
+        let __pmb_t10: f64 = 2.0 * __pmb_t2 * __pmb_t5;
+        let __pmb_t11: f64 = __pmb_t1 * __pmb_t3 * __pmb_t5 / __pmb_t4;
+        let __pmb_t12: f64 = __pmb_t9 * __pmb_t4;
+        d_xdd[0] = (__pmb_t7 * __pmb_t0 - __pmb_t8 * __pmb_t5) * (__pmb_t0 * x);
+        d_xdd[1] = (__pmb_t9 * __pmb_t0 - __pmb_t10) * x;
+        d_xdd[2] = -x * __pmb_t3 * __pmb_t6;
+        d_force[0] = ((__pmb_t7 * __pmb_t4 - __pmb_t11) * model.mass * __pmb_t0
+            - __pmb_t8 * model.mass * __pmb_t5 * __pmb_t4) * __pmb_t0;
+        d_force[1] = ((__pmb_t12 - __pmb_t11) * __pmb_t0 - __pmb_t10 * __pmb_t4)
             * model.mass;
+        d_force[2] = (-0.5 * __pmb_t3 * __pmb_t5 * (2.0 * __pmb_t1) / __pmb_t4
+            - __pmb_t12) * model.mass;
     }
     fn residuals(
         &self,
@@ -231,12 +233,13 @@ impl ::pmb_core::Family for TunedQuartic {
         out: &mut [f64],
     ) {
         let __pmb_t0: f64 = td.x0 * td.x0;
-        let __pmb_t1: f64 = 2.0 * self.coef[1];
+        let __pmb_t1: f64 = 1.0 / td.vx0;
+        let __pmb_t2: f64 = 2.0 * self.coef[1];
         out[0] = (self.coef[0] * __pmb_t0 + self.coef[1]) * __pmb_t0
             + (self.coef[2] - td.y0);
-        out[1] = (4.0 * self.coef[0] * __pmb_t0 + __pmb_t1) * td.x0 - td.vy0 / td.vx0;
-        out[2] = __pmb_t1 + 12.0 * self.coef[0] * __pmb_t0
-            + model.gravity / (td.vx0 * td.vx0);
+        out[1] = (4.0 * self.coef[0] * __pmb_t0 + __pmb_t2) * td.x0 - __pmb_t1 * td.vy0;
+        out[2] = __pmb_t2 + 12.0 * self.coef[0] * __pmb_t0
+            + model.gravity * (__pmb_t1 * __pmb_t1);
     }
     fn coef_sensitivity(
         &self,

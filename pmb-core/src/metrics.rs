@@ -837,8 +837,15 @@ mod tests {
             f_max = f_max.max(p.force);
             p_max = p_max.max(p.power.abs());
         }
-        assert!(m.max_force_n >= f_max && rel(m.max_force_n, f_max) < 1e-9);
-        assert!(m.peak_power_w >= p_max && rel(m.peak_power_w, p_max) < 1e-7);
+        // Located maxima are at least the sampled ones, up to rounding (a few ulps: the
+        // force at the located root of dF/dt and at a sample next to it may differ by one).
+        let ulps = |v: f64| 4.0 * f64::EPSILON * v;
+        assert!(
+            m.max_force_n >= f_max - ulps(f_max) && rel(m.max_force_n, f_max) < 1e-9,
+            "{} vs {f_max}",
+            m.max_force_n
+        );
+        assert!(m.peak_power_w >= p_max - ulps(p_max) && rel(m.peak_power_w, p_max) < 1e-7);
         let at = st.point(m.peak_power_time_s);
         assert!(rel(at.power.abs(), m.peak_power_w) < 1e-12);
     }

@@ -491,10 +491,9 @@ pub fn plan_stance<'a, F: Family>(
     let rhs = move |_t: f64, s: &State| -> State {
         let (x, xd) = (s[IX], s[IXD]);
         let d = fam.dynamics(x, xd, &m);
-        let yd = d.dy * xd;
-        let r = (x * x + d.y * d.y).sqrt();
-        let fr = d.force / r;
-        let power = fr * (x * xd + d.y * yd);
+        // F rd = (F / r) (x xd + y yd): no square root in the right-hand side.
+        let fr = d.force_per_length;
+        let power = fr * (x * xd + d.y * d.dy * xd);
         State::from([xd, d.xdd, power.abs(), power, fr * d.y, fr * x])
     };
     let end_spec = match F::END {

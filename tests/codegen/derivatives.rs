@@ -138,6 +138,11 @@ pub(super) fn check_point<F: Family>(
         ("dynamics.denom", d.denom, dp.denom),
         ("dynamics.xdd", d.xdd, dp.xdd),
         ("dynamics.force", d.force, dp.force),
+        (
+            "dynamics.force_per_length",
+            d.force_per_length,
+            dp.force / x.hypot(dp.y),
+        ),
     ] {
         let fl = floor(&name["dynamics.".len()..], model);
         m.interp.check(&at(name), a, b, fl).map_err(fail)?;
@@ -404,6 +409,13 @@ fn against_hand<G: Family, H: Family>(
                 &ctx("dynamics.force"),
                 fg.force,
                 fh.force,
+                floor("force", &model),
+            )
+            .map_err(fail)?;
+            m.check(
+                &ctx("dynamics.force_per_length"),
+                fg.force_per_length,
+                fh.force_per_length,
                 floor("force", &model),
             )
             .map_err(fail)?;

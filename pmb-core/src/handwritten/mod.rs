@@ -26,6 +26,7 @@ pub fn dynamics_from_path(x: f64, xd: f64, p: &PathDerivs, model: &Model) -> Dyn
         denom,
         xdd: x * q,
         force: model.mass * r * q,
+        force_per_length: model.mass * q,
     }
 }
 
@@ -152,6 +153,7 @@ impl Family for HandTunedQuartic {
             denom,
             xdd: x * q,
             force: model.mass * (x2 + y * y).sqrt() * q,
+            force_per_length: model.mass * q,
         }
     }
 

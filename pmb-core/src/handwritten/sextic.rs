@@ -96,6 +96,7 @@ impl Family for HandFreeSextic {
             denom,
             xdd: x * q,
             force: model.mass * (x2 + y * y).sqrt() * q,
+            force_per_length: model.mass * q,
         }
     }
 

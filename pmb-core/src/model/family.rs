@@ -46,6 +46,10 @@ pub struct Dynamics {
     pub xdd: f64,
     /// Leg force `F = m r (g + p'' xd^2) / (p - x p')`, N.
     pub force: f64,
+    /// `F / r = m (g + p'' xd^2) / (p - x p')`, N/m: the force per metre of leg, so the
+    /// stance's power and impulse integrands (`F rd`, `F y / r`, `F x / r`) need no square
+    /// root or second division.
+    pub force_per_length: f64,
 }
 
 /// Dynamics with the partial derivatives the event and metric code needs

@@ -459,6 +459,7 @@ fn methods(plan: &Plan) -> TokenStream {
                 denom: #denom,
                 xdd: x * __pmb_q,
                 force: model.mass * #r * __pmb_q,
+                force_per_length: model.mass * __pmb_q,
             }
         }
     };

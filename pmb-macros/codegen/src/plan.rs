@@ -10,7 +10,7 @@
 
 use crate::check::{self, Checked, End, Errors};
 use crate::parse::{AddOp, Cmp, Condition, Declaration, Expr, ExprKind, MulOp};
-use crate::sym::{Func, Graph, NodeId};
+use crate::sym::{Func, Graph, Node, NodeId};
 use proc_macro2::TokenStream;
 use std::collections::HashMap;
 
@@ -123,8 +123,11 @@ impl Plan {
         let p4 = g.combine_fractions(p4);
         let p = [p0, p1, p2, p3, p4];
 
-        // Dynamics and force (model.md).
-        let x_p1 = g.mul(x, p1);
+        // Dynamics and force (model.md). `p - x p'` with `x` multiplied into the terms of `p'`,
+        // so like terms cancel (`c - b x^2 - 3 a x^4` for the quartic): the denominator is then
+        // lowered on its own rather than from `p` and `p'`, which keeps the chain to the one
+        // division of the stance's right-hand side short.
+        let x_p1 = distribute(&mut g, x, p1);
         let denom = g.sub(p0, x_p1);
         let xd2 = g.powi(xd, 2);
         let p2_xd2 = g.mul(p2, xd2);
@@ -282,6 +285,22 @@ impl Plan {
             .zip(self.param_defaults.iter().copied())
             .collect()
     }
+}
+
+/// `f e` with the factor `f` multiplied into each term when `e` is a sum.
+fn distribute(g: &mut Graph, f: NodeId, e: NodeId) -> NodeId {
+    let Node::Add(c, terms) = g.node(e).clone() else {
+        return g.mul(f, e);
+    };
+    let c = g.num(c.get());
+    let mut acc = g.mul(c, f);
+    for (t, k) in terms {
+        let k = g.num(k.get());
+        let ft = g.mul(f, t);
+        let kft = g.mul(k, ft);
+        acc = g.add(acc, kft);
+    }
+    acc
 }
 
 /// Lowers an expression to the graph; `derivs` = `[p, p', ...]` for `y(..)`, `dy(..)`...

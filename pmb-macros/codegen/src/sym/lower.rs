@@ -1,12 +1,15 @@
 //! DAG -> straight-line instructions, the one lowering behind both `emit` and [`Tape`]:
 //! integer powers by square and multiply, negative exponents as one division, `-1`
-//! coefficients as negation, negative terms as subtraction. Instructions are hash-consed
-//! too, so `x*x` is computed once for `x^2` and `x^4`; dead ones are dropped at the end.
+//! coefficients as negation, negative terms as subtraction. A base that is a denominator of
+//! two or more products is inverted once (`1/d`) and multiplied in: a division costs several
+//! multiplications' latency and rustc may not make this rewrite itself (it changes rounding by
+//! an ulp). Instructions are hash-consed too, so `x*x` is computed once for `x^2` and `x^4`;
+//! dead ones are dropped at the end.
 //!
 //! [`Tape`]: super::Tape
 
 use super::{Func, Graph, Node, NodeId, Real};
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 /// One instruction; operands are indices of earlier instructions.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
@@ -64,6 +67,8 @@ struct Builder<'g> {
     sums: Vec<NodeId>,
     /// The products with a denominator lowered so far ([`Builder::contained_quotient`]).
     quotients: Vec<NodeId>,
+    /// Bases in the denominators of two or more products: multiplied in as `1/b`.
+    shared_denominators: HashSet<NodeId>,
 }
 
 impl Builder<'_> {
@@ -156,8 +161,15 @@ impl Builder<'_> {
         let mut den: Option<usize> = None;
         let mut first = true;
         for &(b, e) in fs {
-            let p = self.pow(self.reg[&b], e.unsigned_abs());
-            if e > 0 {
+            let shared = e < 0 && self.shared_denominators.contains(&b);
+            let base = if shared {
+                let one = self.konst(1.0);
+                self.push(Ins::Div(one, self.reg[&b]))
+            } else {
+                self.reg[&b]
+            };
+            let p = self.pow(base, e.unsigned_abs());
+            if e > 0 || shared {
                 let p = if first && k == -1.0 {
                     self.push(Ins::Neg(p))
                 } else {
@@ -405,7 +417,52 @@ impl Builder<'_> {
     }
 }
 
+/// The denominator bases worth inverting once, among the products in `nodes`: a denominator
+/// whose bases are all inverted needs no division, so inverting the set `S` costs `|S|`
+/// divisions plus one per distinct denominator with a base outside `S` (products with the
+/// same denominator share one quotient, [`Builder::contained_quotient`]). Start from the bases
+/// of two or more distinct denominators and drop any whose inversion removes at most one
+/// division (`x/s` and `y/(u s)` keep dividing: inverting `s` alone would not save one).
+fn shared_denominators(g: &Graph, nodes: &[NodeId]) -> HashSet<NodeId> {
+    let mut dens: Vec<Vec<(NodeId, i32)>> = nodes
+        .iter()
+        .filter_map(|&n| match g.node(n) {
+            Node::Mul(_, fs) => Some(fs.iter().filter(|f| f.1 < 0).copied().collect()),
+            _ => None,
+        })
+        .filter(|d: &Vec<(NodeId, i32)>| !d.is_empty())
+        .collect();
+    dens.sort();
+    dens.dedup();
+    let dens: Vec<Vec<NodeId>> = dens
+        .into_iter()
+        .map(|d| d.into_iter().map(|f| f.0).collect())
+        .collect();
+    let mut set: Vec<NodeId> = Vec::new();
+    for d in &dens {
+        for &b in d {
+            if !set.contains(&b) && dens.iter().filter(|o| o.contains(&b)).count() >= 2 {
+                set.push(b);
+            }
+        }
+    }
+    set.sort();
+    loop {
+        let saved = |b: NodeId, set: &[NodeId]| {
+            dens.iter()
+                .filter(|d| d.contains(&b) && d.iter().all(|x| set.contains(x)))
+                .count()
+        };
+        let Some(i) = (0..set.len()).find(|&i| saved(set[i], &set) <= 1) else {
+            break;
+        };
+        set.remove(i);
+    }
+    set.into_iter().collect()
+}
+
 pub(crate) fn lower(g: &Graph, roots: &[NodeId]) -> Lowered {
+    let nodes = g.reachable(roots);
     let mut b = Builder {
         g,
         ins: Vec::new(),
@@ -413,8 +470,9 @@ pub(crate) fn lower(g: &Graph, roots: &[NodeId]) -> Lowered {
         reg: HashMap::new(),
         sums: Vec::new(),
         quotients: Vec::new(),
+        shared_denominators: shared_denominators(g, &nodes),
     };
-    for n in g.reachable(roots) {
+    for &n in &nodes {
         let r = match g.node(n) {
             Node::Num(v) => b.push(Ins::Const(*v)),
             Node::Sym(s) => b.push(Ins::Sym(s.clone())),

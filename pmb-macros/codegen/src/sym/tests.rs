@@ -464,6 +464,41 @@ fn emission_shapes() {
 }
 
 #[test]
+fn shared_denominators_are_inverted_once() {
+    let mut g = Graph::new();
+    let (a, b, d, u, s) = (g.var("a"), g.var("b"), g.var("d"), g.var("u"), g.var("s"));
+    // a/d, b/d^2, a b/d^3: three distinct denominators over one base -> one division.
+    let dm1 = g.powi(d, -1);
+    let dm2 = g.powi(d, -2);
+    let dm3 = g.powi(d, -3);
+    let e1 = g.mul(a, dm1);
+    let e2 = g.mul(b, dm2);
+    let ab = g.mul(a, b);
+    let e3 = g.mul(ab, dm3);
+    let out = emitted(&g, &[e1, e2, e3], &["a", "b", "d"]);
+    assert_eq!(out.matches(" / ").count(), 1, "{out}");
+    assert!(out.contains("1.0 / d"), "{out}");
+    // a/s and b/(u s): inverting s alone would not save a division, so both divide.
+    let sm1 = g.powi(s, -1);
+    let um1 = g.powi(u, -1);
+    let f1 = g.mul(a, sm1);
+    let bs = g.mul(b, sm1);
+    let f2 = g.mul(bs, um1);
+    let out = emitted(&g, &[f1, f2], &["a", "b", "u", "s"]);
+    assert_eq!(out.matches(" / ").count(), 2, "{out}");
+    assert!(!out.contains("1.0 /"), "{out}");
+    // The values agree with the interpreter (the reciprocal form rounds differently).
+    let vars = env(&[("a", 1.3), ("b", -0.7), ("d", 0.37), ("u", 2.1), ("s", 0.9)]);
+    let (lets, rs) = g.emit(&[e1, e2, e3], &syms(&["a", "b", "d"]), "t");
+    let block: syn::Block = syn::parse2(quote! {{ #(#lets)* (#(#rs),*) }}).unwrap();
+    let got = eval_block(&block, &vars);
+    for (v, e) in got.iter().zip([e1, e2, e3]) {
+        let want = g.eval(e, &vars);
+        assert!(close(*v, want, 1e-15), "{v} vs {want}");
+    }
+}
+
+#[test]
 #[should_panic(expected = "no tokens for the symbol")]
 fn emit_panics_on_unmapped_symbol() {
     let mut g = Graph::new();
