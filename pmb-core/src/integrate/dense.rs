@@ -126,6 +126,35 @@ impl<const N: usize> DenseStep<N> {
         self.eval_theta(self.theta(t))
     }
 
+    /// Component `i` of [`DenseStep::eval`] (the same operations, so the same value), for
+    /// callers that need one or two components of a large state.
+    #[inline]
+    pub fn eval_component(&self, t: f64, i: usize) -> f64 {
+        let theta = self.theta(t);
+        let theta1 = 1.0 - theta;
+        let [r3, r4, r5, r6, r7, r8] = &self.q;
+        let c = r5[i] + (r6[i] + (r7[i] + r8[i] * theta) * theta1) * theta;
+        let inner = r3[i] + (r4[i] + c * theta1) * theta;
+        self.y0[i] * theta1 + self.y1[i] * theta + inner * (theta * theta1)
+    }
+
+    /// The state at `t0` (stored: no evaluation).
+    #[inline]
+    pub fn start_state(&self) -> SVector<f64, N> {
+        self.y0
+    }
+
+    /// The state at [`DenseStep::t1`]: the stored end state unless a terminal event truncated
+    /// the step (then the polynomial at the event time).
+    #[inline]
+    pub fn end_state(&self) -> SVector<f64, N> {
+        if self.end == self.t0 + self.h {
+            self.y1
+        } else {
+            self.eval(self.end)
+        }
+    }
+
     /// The time derivative of the interpolant at `t` (a 3rd-order approximation of `f(t, y)`
     /// for DOPRI5, 6th-order for DOP853; exact `f` at both step ends). `NaN` for a zero-length
     /// step.

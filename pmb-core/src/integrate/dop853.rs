@@ -191,17 +191,19 @@ const FAC_MAX: f64 = 6.0;
 const BETA: f64 = 0.0;
 const EXPO1: f64 = 1.0 / 8.0 - BETA * 0.2;
 
-/// Evaluations of one attempt: stages 2..12 and the FSAL stage `f(t + h, y_new)`.
-const EVALS_PER_STEP: usize = 12;
-/// Extra evaluations of an accepted step for the dense output (stages 14..16).
-const EVALS_DENSE: usize = 3;
+/// Evaluations of one attempt: stages 2..12 (a rejected attempt costs no more).
+const EVALS_PER_STEP: usize = 11;
+/// Extra evaluations of an accepted step: the FSAL stage `f(t + h, y_new)` and the dense
+/// output's stages 14..16.
+const EVALS_DENSE: usize = 4;
 
-/// The stages of one attempted step (`k[0]` = `k1` ... `k[12]` = `f(t + h, y_new)`).
+/// The stages of one attempted step (`k1` is the caller's; `f(t + h, y_new)`, the FSAL stage,
+/// is evaluated only once the step is accepted, as in DP86CO).
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Attempt<const N: usize> {
     pub y_new: SVector<f64, N>,
-    /// `k2..k13` (`k[i]` is stage `i + 2`; `k1` is the caller's).
-    pub k: [SVector<f64, N>; 12],
+    /// `k2..k12` (`k[i]` is stage `i + 2`).
+    pub k: [SVector<f64, N>; 11],
     pub err: f64,
 }
 
@@ -222,8 +224,9 @@ fn error_norm<const N: usize>(
     let (mut err, mut err2, mut n) = (0.0, 0.0, 0usize);
     for i in 0..N {
         if mask[i] {
-            let sk = tol.atol + tol.rtol * y[i].abs().max(y_new[i].abs());
-            let (a, b) = (e5[i] / sk, e3[i] / sk);
+            // One division per component, not two.
+            let inv_sk = 1.0 / (tol.atol + tol.rtol * y[i].abs().max(y_new[i].abs()));
+            let (a, b) = (e5[i] * inv_sk, e3[i] * inv_sk);
             err += a * a;
             err2 += b * b;
             n += 1;
@@ -320,7 +323,6 @@ impl<const N: usize> Stepper<N> for Scheme {
         let sum =
             k1 * B1 + k6 * B6 + k7 * B7 + k8 * B8 + k9 * B9 + k10 * B10 + k11 * B11 + k12 * B12;
         let y_new = y + sum * h;
-        let k13 = f(t_new, &y_new);
         let e5 = k1 * ER1
             + k6 * ER6
             + k7 * ER7
@@ -330,14 +332,14 @@ impl<const N: usize> Stepper<N> for Scheme {
             + k11 * ER11
             + k12 * ER12;
         let e3 = sum - k1 * BHH1 - k9 * BHH2 - k12 * BHH3;
-        let err = if all_finite(&y_new) && all_finite(&k13) {
+        let err = if all_finite(&y_new) {
             error_norm(tol, mask, h, &e5, &e3, y, &y_new)
         } else {
             f64::NAN
         };
         Attempt {
             y_new,
-            k: [k2, k3, k4, k5, k6, k7, k8, k9, k10, k11, k12, k13],
+            k: [k2, k3, k4, k5, k6, k7, k8, k9, k10, k11, k12],
             err,
         }
     }
@@ -352,8 +354,8 @@ impl<const N: usize> Stepper<N> for Scheme {
         a.y_new
     }
 
-    /// The three extra stages and the `CONTD8` coefficients (DP86CO after acceptance); `None`
-    /// when an extra stage is not finite.
+    /// The FSAL stage, the three extra stages and the `CONTD8` coefficients (DP86CO after
+    /// acceptance); `None` when one of them is not finite.
     #[inline]
     fn accept<F>(
         f: &mut F,
@@ -367,7 +369,12 @@ impl<const N: usize> Stepper<N> for Scheme {
         F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
     {
         let h = t_new - t;
-        let [_, _, _, _, k6, k7, k8, k9, k10, k11, k12, k13] = &a.k;
+        let [_, _, _, _, k6, k7, k8, k9, k10, k11, k12] = &a.k;
+        // The FSAL stage (the next step's `k1`), then the three dense-output stages.
+        let k13 = &f(t_new, &a.y_new);
+        if !all_finite(k13) {
+            return None;
+        }
         let k14 = f(
             t + C14 * h,
             &(y + (k1 * A14_1

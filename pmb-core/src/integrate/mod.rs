@@ -85,8 +85,9 @@ pub enum Method {
     /// Dormand-Prince 5(4), 4th-order dense output: 6 evaluations per step attempt (FSAL).
     #[default]
     Dopri5,
-    /// Dormand-Prince 8(5,3), 7th-order dense output: 12 evaluations per step attempt (FSAL:
-    /// the 13th stage is the next step's first), plus 3 per accepted step for the dense output.
+    /// Dormand-Prince 8(5,3), 7th-order dense output: 11 evaluations per step attempt, plus 4
+    /// per accepted step (the FSAL stage, which is the next step's first, and 3 for the dense
+    /// output).
     Dop853,
 }
 

@@ -5,9 +5,9 @@
 //! Reference: the step loops of Hairer's Fortran DOPRI5 and DOP853 (routines DOPCOR and
 //! DP86CO), in Hairer, Norsett & Wanner, "Solving ODEs I", 2nd ed., Section II.4 and the
 //! appendix codes. Differences: every rejected attempt is counted (the codes skip rejections
-//! before the first accepted step), a step whose stages are not finite is retried with a
-//! quarter of the step size, and DOP853 evaluates its FSAL stage in every attempt (so that a
-//! non-finite end state rejects the step, as in DOPRI5).
+//! before the first accepted step), and a step whose stages are not finite is retried with a
+//! quarter of the step size (for DOP853 also when its FSAL stage, evaluated after acceptance
+//! as in DP86CO, is not finite).
 
 use nalgebra::SVector;
 
@@ -21,7 +21,7 @@ pub(super) trait Stepper<const N: usize> {
     type Attempt;
     /// Evaluations of `f` per attempt (the first stage comes from the previous step: FSAL).
     const ATTEMPT_EVALS: usize;
-    /// Extra evaluations of an accepted step (dense-output stages).
+    /// Extra evaluations of an accepted step (dense-output stages, and DOP853's FSAL stage).
     const ACCEPT_EVALS: usize;
     /// Order of the method (the initial-step estimate).
     const ORDER: f64;

@@ -35,9 +35,10 @@ fn single_step_orders() {
     assert!((order_local - 9.0).abs() < 0.3, "local order {order_local}");
     let order_est = (step(h1).err / step(h2).err).log2();
     assert!((order_est - 8.0).abs() < 0.3, "estimate order {order_est}");
-    // FSAL: the 13th stage is f at the new state.
+    // FSAL: evaluated once the step is accepted, the next step's k1 is f at the new state.
     let a = step(h1);
-    assert_eq!(a.k[11], decay(h1, &a.y_new));
+    let (_, k_next) = <Scheme as Stepper<1>>::accept(&mut decay, 0.0, h1, &y, &k1, &a).unwrap();
+    assert_eq!(k_next, decay(h1, &a.y_new));
     // The stage sums: the 5th-order estimate sum(er_i k_i) is O(h^5) in y' = -y (the
     // combination of stages, before the factor h: local error of the 5th-order solution
     // h * O(h^5)), and the 8th-order solution is exact to order 8 on every polynomial
