@@ -467,7 +467,7 @@ fn may_hide_roots(g0: f64, m0: f64, g1: f64, m1: f64) -> bool {
 /// carry no sign; roots within `1e-12 (1 + T)` of either end are not interior. With
 /// `falling_only`, only crossings from positive to negative are located. A non-finite slope
 /// skips the hidden-root check.
-fn roots_from_ends<const N: usize, G: FnMut(f64, &SVector<f64, N>) -> f64>(
+fn roots_from_ends<const N: usize, G: FnMut(f64, f64, f64) -> f64>(
     dense: &DenseOutput<'_, N>,
     falling_only: bool,
     ends: impl Fn(usize) -> (f64, f64, f64),
@@ -493,8 +493,27 @@ fn roots_from_ends<const N: usize, G: FnMut(f64, &SVector<f64, N>) -> f64>(
                     dense.eval(s)
                 }
             };
-            let root = brent_root_with(|s| g(s, &at(s)), tp, vp, t, v, ROOT_XTOL)
-                .map_or(0.5 * (tp + t), |r| r.x);
+            // Brent needs only `x` and `xd` from the dense output.
+            let x_xd = |s: f64| {
+                if s >= step.t0 && s <= step.t1() {
+                    (step.eval_component(s, 0), step.eval_component(s, IXD))
+                } else {
+                    let y = dense.eval(s);
+                    (y[0], y[IXD])
+                }
+            };
+            let root = brent_root_with(
+                |s| {
+                    let (x, xd) = x_xd(s);
+                    g(s, x, xd)
+                },
+                tp,
+                vp,
+                t,
+                v,
+                ROOT_XTOL,
+            )
+            .map_or(0.5 * (tp + t), |r| r.x);
             if root > t_start + edge && root < t_end - edge {
                 on_root(root, &at(root), vp > 0.0);
             }
@@ -512,7 +531,7 @@ fn roots_from_ends<const N: usize, G: FnMut(f64, &SVector<f64, N>) -> f64>(
         if sa.is_finite() && sb.is_finite() && may_hide_roots(ga, sa * h, gb, sb * h) {
             for k in 1..SCAN_PER_STEP {
                 let t = ta + h * (k as f64 / SCAN_PER_STEP as f64);
-                let v = g(t, &step.eval(t));
+                let v = g(t, step.eval_component(t, 0), step.eval_component(t, IXD));
                 visit(&mut g, step, t, v);
             }
         }
@@ -571,10 +590,10 @@ impl<F: Family> Stance<'_, F> {
         let steps = dense.steps;
         samples.clear();
         if let Some(first) = steps.first() {
-            samples.push(end_sample(&fam, &m, first.t0, &first.eval(first.t0)));
+            samples.push(end_sample(&fam, &m, first.t0, &first.start_state()));
         }
         for s in steps.iter().filter(|s| s.t1() > s.t0) {
-            samples.push(end_sample(&fam, &m, s.t1(), &s.eval(s.t1())));
+            samples.push(end_sample(&fam, &m, s.t1(), &s.end_state()));
         }
         let samples = &samples[..];
         let n = samples.len();
@@ -587,7 +606,7 @@ impl<F: Family> Stance<'_, F> {
             &dense,
             false,
             |j| (samples[j].t, samples[j].rate, samples[j].accel),
-            |_, s| fam.dynamics_partials(s[0], s[IXD], &m).force_rate(s[IXD]),
+            |_, x, xd| fam.dynamics_partials(x, xd, &m).force_rate(xd),
             |t, s, falling| {
                 extrema.push(Extremum {
                     t,
@@ -619,6 +638,11 @@ impl<F: Family> Stance<'_, F> {
             let d = fam.dynamics(s[0], s[IXD], &m);
             StancePoint::new(t, s[0], d.y, s[IXD], d.dy * s[IXD], d.force)
         };
+        // The power `F rd = (F / r)(x xd + y yd)`, W, for root finding (no square root).
+        let power_at = |x: f64, xd: f64| {
+            let d = fam.dynamics(x, xd, &m);
+            d.force_per_length * (x * xd + d.y * d.dy * xd)
+        };
         // Peak |P|: the largest end value and every interior maximum of |P| (a root of
         // d|P|/dt = sgn(P) dP/dt falling through 0).
         let mut peak = (t0, f64::NEG_INFINITY);
@@ -634,10 +658,10 @@ impl<F: Family> Stance<'_, F> {
                 let e = &samples[j];
                 (e.t, e.power.signum() * e.power_rate, f64::NAN)
             },
-            |t, s| {
-                let (x, xd) = (s[0], s[IXD]);
+            |t, x, xd| {
                 let p = fam.dynamics_partials(x, xd, &m);
-                end_sample_from(&p, &m, t, x, xd).power_rate * point(t, s).power.signum()
+                let e = end_sample_from(&p, &m, t, x, xd);
+                e.power_rate * e.power.signum()
             },
             |t, s, falling| {
                 let v = point(t, s).power.abs();
@@ -660,7 +684,7 @@ impl<F: Family> Stance<'_, F> {
             &dense,
             false,
             |j| (samples[j].t, samples[j].power, samples[j].power_rate),
-            |t, s| point(t, s).power,
+            |_, x, xd| power_at(x, xd),
             |_, s, _| {
                 work += (s[IWS] - last).abs();
                 last = s[IWS];

@@ -49,9 +49,11 @@ pub const FORCE_NEGATIVE_THRESHOLD: f64 = 1e-9;
 /// the threshold grows as `FORCE_NEGATIVE_PER_RTOL rtol m g`.
 pub const FORCE_NEGATIVE_PER_RTOL: f64 = 10.0;
 
-/// Tolerances at or below this use DOP853 for the stance; looser ones DOPRI5 (the
-/// verification replay stays on DOPRI5). On the reference gait at rtol 1e-10 DOP853 takes
-/// 17 + 6 steps and 329 evaluations against DOPRI5's 81 + 0 and 488; at loose tolerances its
+/// Tolerances at or below this use DOP853 for the stance; looser ones DOPRI5. The
+/// verification replay stays on DOPRI5: with DOP853 it took 12 + 4 steps on the reference gait
+/// but needed 32 check points per step instead of 4 and cost 17% more instructions in all. On
+/// the reference gait at rtol 1e-10 DOP853 takes 17 + 6 steps and 323 evaluations against
+/// DOPRI5's 81 + 0 and 488; at loose tolerances its
 /// long steps leave a larger error in the force near the stance ends than
 /// [`force_negative_threshold`] (calibrated on DOPRI5) allows.
 pub const DOP853_MAX_RTOL: f64 = 1e-9;
