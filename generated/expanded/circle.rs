@@ -59,7 +59,7 @@ impl ::pmb_core::Family for Circle {
                 let __pmb_t0: f64 = __pmb_z[1] * __pmb_z[1] - td.x0 * td.x0;
                 let __pmb_t1: f64 = __pmb_t0.sqrt();
                 let __pmb_t2: f64 = -__pmb_z[1];
-                let __pmb_r0: f64 = __pmb_z[0] - td.y0 - __pmb_t1;
+                let __pmb_r0: f64 = __pmb_z[0] - (td.y0 + __pmb_t1);
                 let __pmb_r1: f64 = td.x0 / __pmb_t1 - td.vy0 / td.vx0;
                 let __pmb_j1: f64 = __pmb_t2 / __pmb_t1;
                 let __pmb_j3: f64 = __pmb_t2 * td.x0 / (__pmb_t0 * __pmb_t1);
@@ -287,15 +287,14 @@ impl ::pmb_core::Family for Circle {
             - 2.0 * __pmb_t7 * __pmb_t5) * self.coef[1] * __pmb_t6;
         let __pmb_t14: f64 = __pmb_t11 * __pmb_t8;
         let __pmb_t15: f64 = 1.0 / __pmb_t9;
-        let __pmb_t16: f64 = __pmb_t14 * __pmb_t9;
-        let __pmb_t17: f64 = __pmb_t16 * __pmb_t12
-            - self.coef[1] * __pmb_t5 * __pmb_t4 * __pmb_t10 * __pmb_t8 * __pmb_t15
-            - __pmb_t10 * __pmb_t9 * __pmb_t13;
+        let __pmb_t16: f64 = (self.coef[1] * __pmb_t5 * __pmb_t4 * __pmb_t10 * __pmb_t8
+            * __pmb_t15 + __pmb_t10 * __pmb_t9 * __pmb_t13) * model.mass;
         d_xdd[0] = -x * __pmb_t11 * __pmb_t8;
         d_xdd[1] = (__pmb_t14 * __pmb_t12 - __pmb_t10 * __pmb_t13) * x;
         d_force[0] = (0.5 * __pmb_t10 * __pmb_t8 * __pmb_t15 * (2.0 * __pmb_t4)
-            - __pmb_t16) * model.mass;
-        d_force[1] = __pmb_t17 * model.mass;
+            - __pmb_t14 * __pmb_t9) * model.mass;
+        d_force[1] = __pmb_t12 * (model.mass * __pmb_t11 * __pmb_t8 * __pmb_t9)
+            - __pmb_t16;
     }
     fn residuals(
         &self,
@@ -304,7 +303,7 @@ impl ::pmb_core::Family for Circle {
         out: &mut [f64],
     ) {
         let __pmb_t0: f64 = (self.coef[1] * self.coef[1] - td.x0 * td.x0).sqrt();
-        out[0] = self.coef[0] - td.y0 - __pmb_t0;
+        out[0] = self.coef[0] - (td.y0 + __pmb_t0);
         out[1] = td.x0 / __pmb_t0 - td.vy0 / td.vx0;
     }
     fn coef_sensitivity(

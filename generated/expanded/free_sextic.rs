@@ -128,8 +128,9 @@ impl ::pmb_core::Family for FreeSextic {
         let __pmb_t1: f64 = ((self.params[0] * __pmb_t0 + self.coef[0]) * __pmb_t0
             + self.coef[1]) * __pmb_t0 + self.coef[2];
         let __pmb_t2: f64 = 2.0 * self.coef[1];
-        let __pmb_denom: f64 = ((-5.0 * self.params[0] * __pmb_t0 - 3.0 * self.coef[0])
-            * __pmb_t0 - self.coef[1]) * __pmb_t0 + self.coef[2];
+        let __pmb_denom: f64 = self.coef[2]
+            - ((5.0 * self.params[0] * __pmb_t0 + 3.0 * self.coef[0]) * __pmb_t0
+                + self.coef[1]) * __pmb_t0;
         let __pmb_n: f64 = model.gravity
             + xd * xd
                 * ((30.0 * self.params[0] * __pmb_t0 + 12.0 * self.coef[0]) * __pmb_t0
@@ -162,8 +163,9 @@ impl ::pmb_core::Family for FreeSextic {
             * __pmb_t0 + __pmb_t2;
         let __pmb_t5: f64 = 24.0 * self.coef[0];
         let __pmb_t6: f64 = (120.0 * self.params[0] * __pmb_t0 + __pmb_t5) * x;
-        let __pmb_t7: f64 = ((-5.0 * self.params[0] * __pmb_t0 - 3.0 * self.coef[0])
-            * __pmb_t0 - self.coef[1]) * __pmb_t0 + self.coef[2];
+        let __pmb_t7: f64 = self.coef[2]
+            - ((5.0 * self.params[0] * __pmb_t0 + 3.0 * self.coef[0]) * __pmb_t0
+                + self.coef[1]) * __pmb_t0;
         let __pmb_t8: f64 = xd * xd;
         let __pmb_t9: f64 = model.gravity + __pmb_t8 * __pmb_t4;
         let __pmb_t10: f64 = 1.0 / -__pmb_t7;
@@ -171,46 +173,46 @@ impl ::pmb_core::Family for FreeSextic {
         let __pmb_t12: f64 = __pmb_t11.sqrt();
         let __pmb_t13: f64 = __pmb_t4 * x;
         let __pmb_t14: f64 = __pmb_t10 * __pmb_t10;
-        let __pmb_t15: f64 = __pmb_t9 * __pmb_t14;
-        let __pmb_t16: f64 = __pmb_t8 * __pmb_t6 * __pmb_t10;
-        let __pmb_t17: f64 = 2.0 * __pmb_t1;
-        let __pmb_t18: f64 = 2.0 * x + __pmb_t17 * __pmb_t3;
-        let __pmb_t19: f64 = 1.0 / __pmb_t12;
-        let __pmb_t20: f64 = __pmb_t15 * __pmb_t12;
-        let __pmb_t21: f64 = 0.5 * __pmb_t9 * __pmb_t10 * __pmb_t19;
-        let __pmb_t22: f64 = 2.0 * __pmb_t6;
-        let __pmb_t23: f64 = (__pmb_t22 * __pmb_t14 * __pmb_t12 * __pmb_t13
-            - __pmb_t6 * __pmb_t10 * __pmb_t19 * __pmb_t18
+        let __pmb_t15: f64 = 2.0 * __pmb_t1;
+        let __pmb_t16: f64 = 2.0 * x + __pmb_t15 * __pmb_t3;
+        let __pmb_t17: f64 = 1.0 / __pmb_t12;
+        let __pmb_t18: f64 = 0.5 * __pmb_t9 * __pmb_t10 * __pmb_t17;
+        let __pmb_t19: f64 = 2.0 * __pmb_t6;
+        let __pmb_t20: f64 = (__pmb_t19 * __pmb_t14 * __pmb_t12 * __pmb_t13
+            - __pmb_t6 * __pmb_t10 * __pmb_t17 * __pmb_t16
             - (__pmb_t5 + 360.0 * __pmb_t0 * self.params[0]) * __pmb_t10 * __pmb_t12)
             * __pmb_t8;
-        let __pmb_t24: f64 = __pmb_t20
+        let __pmb_t21: f64 = __pmb_t9 * __pmb_t14;
+        let __pmb_t22: f64 = __pmb_t21 * __pmb_t12
             * ((150.0 * self.params[0] * __pmb_t0 + 36.0 * self.coef[0]) * __pmb_t0
-                + __pmb_t2) + __pmb_t15 * __pmb_t19 * __pmb_t13 * __pmb_t18;
-        let __pmb_t25: f64 = __pmb_t24
-            + 0.25 * __pmb_t9 * __pmb_t10 * __pmb_t19 * (__pmb_t18 * __pmb_t18)
+                + __pmb_t2) + __pmb_t21 * __pmb_t17 * __pmb_t13 * __pmb_t16;
+        let __pmb_t23: f64 = __pmb_t22
+            + 0.25 * __pmb_t9 * __pmb_t10 * __pmb_t17 * (__pmb_t16 * __pmb_t16)
                 / __pmb_t11
             - 2.0 * __pmb_t9 * (__pmb_t14 * __pmb_t10) * __pmb_t12
                 * (__pmb_t13 * __pmb_t13);
-        let __pmb_t26: f64 = __pmb_t23
-            + (__pmb_t25
-                - __pmb_t21
-                    * (2.0 * (__pmb_t3 * __pmb_t3) + __pmb_t17 * __pmb_t4 + 2.0));
-        let __pmb_t27: f64 = (2.0 * __pmb_t4 * __pmb_t14 * __pmb_t12 * __pmb_t13
-            - __pmb_t4 * __pmb_t10 * __pmb_t19 * __pmb_t18
-            - __pmb_t22 * __pmb_t10 * __pmb_t12) * model.mass;
+        let __pmb_t24: f64 = __pmb_t20
+            + (__pmb_t23
+                - __pmb_t18
+                    * (2.0 * (__pmb_t3 * __pmb_t3) + __pmb_t15 * __pmb_t4 + 2.0));
         ::pmb_core::DynamicsPartials {
             y: __pmb_t1,
             dy: __pmb_t3,
             denom: __pmb_t7,
             xdd: -x * __pmb_t9 * __pmb_t10,
-            xdd_x: (__pmb_t15 * __pmb_t13 - __pmb_t16) * x - __pmb_t9 * __pmb_t10,
+            xdd_x: x * __pmb_t9 * __pmb_t14 * __pmb_t13
+                - (x * __pmb_t8 * __pmb_t6 * __pmb_t10 + __pmb_t9 * __pmb_t10),
             xdd_xd: -2.0 * x * xd * __pmb_t4 * __pmb_t10,
             force: -model.mass * __pmb_t9 * __pmb_t10 * __pmb_t12,
-            force_x: (__pmb_t20 * __pmb_t13 - __pmb_t21 * __pmb_t18
-                - __pmb_t16 * __pmb_t12) * model.mass,
+            force_x: model.mass * __pmb_t9 * __pmb_t14 * __pmb_t12 * __pmb_t13
+                - (__pmb_t18 * __pmb_t16 + __pmb_t8 * __pmb_t6 * __pmb_t10 * __pmb_t12)
+                    * model.mass,
             force_xd: -2.0 * xd * model.mass * __pmb_t4 * __pmb_t10 * __pmb_t12,
-            force_xx: __pmb_t26 * model.mass,
-            force_xxd: __pmb_t27 * xd,
+            force_xx: __pmb_t24 * model.mass,
+            force_xxd: 2.0
+                * (xd * model.mass * __pmb_t4 * __pmb_t14 * __pmb_t12 * __pmb_t13)
+                - (__pmb_t4 * __pmb_t10 * __pmb_t17 * __pmb_t16
+                    + __pmb_t19 * __pmb_t10 * __pmb_t12) * model.mass * xd,
             force_xdxd: -2.0 * model.mass * __pmb_t4 * __pmb_t10 * __pmb_t12,
         }
     }
@@ -224,33 +226,37 @@ impl ::pmb_core::Family for FreeSextic {
         d_force: &mut [f64],
     ) {
         let __pmb_t0: f64 = x * x;
-        let __pmb_t1: f64 = ((self.params[0] * __pmb_t0 + self.coef[0]) * __pmb_t0
+        let __pmb_t1: f64 = __pmb_t0 * x;
+        let __pmb_t2: f64 = ((self.params[0] * __pmb_t0 + self.coef[0]) * __pmb_t0
             + self.coef[1]) * __pmb_t0 + self.coef[2];
-        let __pmb_t2: f64 = xd * xd;
-        let __pmb_t3: f64 = model.gravity
-            + __pmb_t2
+        let __pmb_t3: f64 = xd * xd;
+        let __pmb_t4: f64 = model.gravity
+            + __pmb_t3
                 * ((30.0 * self.params[0] * __pmb_t0 + 12.0 * self.coef[0]) * __pmb_t0
                     + 2.0 * self.coef[1]);
-        let __pmb_t4: f64 = ((5.0 * self.params[0] * __pmb_t0 + 3.0 * self.coef[0])
+        let __pmb_t5: f64 = ((5.0 * self.params[0] * __pmb_t0 + 3.0 * self.coef[0])
             * __pmb_t0 + self.coef[1]) * __pmb_t0 - self.coef[2];
-        let __pmb_t5: f64 = (__pmb_t0 + __pmb_t1 * __pmb_t1).sqrt();
-        let __pmb_t6: f64 = 1.0 / __pmb_t4;
-        let __pmb_t7: f64 = __pmb_t6 * __pmb_t6;
-        let __pmb_t8: f64 = 3.0 * __pmb_t3 * __pmb_t7;
-        let __pmb_t9: f64 = 12.0 * __pmb_t2;
-        let __pmb_t10: f64 = __pmb_t3 * __pmb_t7;
-        let __pmb_t11: f64 = 2.0 * __pmb_t2 * __pmb_t6;
-        let __pmb_t12: f64 = __pmb_t1 * __pmb_t3 * __pmb_t6 / __pmb_t5;
-        let __pmb_t13: f64 = __pmb_t10 * __pmb_t5;
-        d_xdd[0] = (__pmb_t8 * __pmb_t0 - __pmb_t9 * __pmb_t6) * (__pmb_t0 * x);
+        let __pmb_t6: f64 = (__pmb_t0 + __pmb_t2 * __pmb_t2).sqrt();
+        let __pmb_t7: f64 = 1.0 / __pmb_t5;
+        let __pmb_t8: f64 = __pmb_t7 * __pmb_t7;
+        let __pmb_t9: f64 = 12.0 * __pmb_t3;
+        let __pmb_t10: f64 = __pmb_t4 * __pmb_t8;
+        let __pmb_t11: f64 = 2.0 * __pmb_t3 * __pmb_t7;
+        let __pmb_t12: f64 = -x;
+        let __pmb_t13: f64 = __pmb_t12 * __pmb_t4 * __pmb_t8;
+        let __pmb_t14: f64 = (model.mass * __pmb_t2 * __pmb_t4 * __pmb_t7 / __pmb_t6
+            * __pmb_t0 + __pmb_t9 * model.mass * __pmb_t7 * __pmb_t6) * __pmb_t0;
+        d_xdd[0] = (3.0 * __pmb_t4 * __pmb_t8 * __pmb_t0 - __pmb_t9 * __pmb_t7)
+            * __pmb_t1;
         d_xdd[1] = (__pmb_t10 * __pmb_t0 - __pmb_t11) * x;
-        d_xdd[2] = -x * __pmb_t3 * __pmb_t7;
-        d_force[0] = ((__pmb_t8 * __pmb_t5 - __pmb_t12) * model.mass * __pmb_t0
-            - __pmb_t9 * model.mass * __pmb_t6 * __pmb_t5) * __pmb_t0;
-        d_force[1] = ((__pmb_t13 - __pmb_t12) * __pmb_t0 - __pmb_t11 * __pmb_t5)
-            * model.mass;
-        d_force[2] = (-0.5 * __pmb_t3 * __pmb_t6 * (2.0 * __pmb_t1) / __pmb_t5
-            - __pmb_t13) * model.mass;
+        d_xdd[2] = __pmb_t13;
+        d_force[0] = 3.0 * (x * model.mass * __pmb_t6 * (__pmb_t1 * __pmb_t4 * __pmb_t8))
+            - __pmb_t14;
+        d_force[1] = __pmb_t12 * model.mass * __pmb_t6 * __pmb_t13
+            - (__pmb_t0 * __pmb_t2 * __pmb_t4 * __pmb_t7 / __pmb_t6
+                + __pmb_t11 * __pmb_t6) * model.mass;
+        d_force[2] = (-0.5 * __pmb_t4 * __pmb_t7 * (2.0 * __pmb_t2) / __pmb_t6
+            - __pmb_t10 * __pmb_t6) * model.mass;
     }
     fn residuals(
         &self,

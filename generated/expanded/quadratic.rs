@@ -178,13 +178,15 @@ impl ::pmb_core::Family for Quadratic {
         let __pmb_t7: f64 = __pmb_t6 * __pmb_t6;
         let __pmb_t8: f64 = __pmb_t4 * __pmb_t7;
         let __pmb_t9: f64 = __pmb_t3 * __pmb_t6;
-        let __pmb_t10: f64 = __pmb_t8 * __pmb_t5;
+        let __pmb_t10: f64 = -x;
+        let __pmb_t11: f64 = __pmb_t10 * __pmb_t4 * __pmb_t7;
         d_xdd[0] = (__pmb_t8 * __pmb_t0 - __pmb_t9) * x;
-        d_xdd[1] = -x * __pmb_t4 * __pmb_t7;
-        d_force[0] = ((__pmb_t10 - __pmb_t2 * __pmb_t4 * __pmb_t6 / __pmb_t5) * __pmb_t0
-            - __pmb_t9 * __pmb_t5) * model.mass;
+        d_xdd[1] = __pmb_t11;
+        d_force[0] = __pmb_t10 * model.mass * __pmb_t5 * __pmb_t11
+            - (__pmb_t0 * __pmb_t2 * __pmb_t4 * __pmb_t6 / __pmb_t5
+                + __pmb_t9 * __pmb_t5) * model.mass;
         d_force[1] = (-0.5 * __pmb_t4 * __pmb_t6 * (2.0 * __pmb_t2) / __pmb_t5
-            - __pmb_t10) * model.mass;
+            - __pmb_t8 * __pmb_t5) * model.mass;
     }
     fn residuals(
         &self,

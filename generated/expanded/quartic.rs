@@ -122,55 +122,60 @@ impl ::pmb_core::Family for Quartic {
     ) -> ::pmb_core::DynamicsPartials {
         let __pmb_t0: f64 = x * x;
         let __pmb_t1: f64 = __pmb_t0 * __pmb_t0;
-        let __pmb_t2: f64 = __pmb_t1 * self.coef[0] + self.coef[1];
-        let __pmb_t3: f64 = __pmb_t0 * x;
-        let __pmb_t4: f64 = self.coef[1] - 3.0 * __pmb_t1 * self.coef[0];
-        let __pmb_t5: f64 = xd * xd;
-        let __pmb_t6: f64 = model.gravity + 12.0 * __pmb_t0 * __pmb_t5 * self.coef[0];
-        let __pmb_t7: f64 = 1.0 / -__pmb_t4;
-        let __pmb_t8: f64 = __pmb_t0 + __pmb_t2 * __pmb_t2;
-        let __pmb_t9: f64 = __pmb_t8.sqrt();
-        let __pmb_t10: f64 = __pmb_t7 * __pmb_t7;
-        let __pmb_t11: f64 = 12.0 * self.coef[0] * __pmb_t6 * __pmb_t10;
-        let __pmb_t12: f64 = 24.0 * __pmb_t5;
-        let __pmb_t13: f64 = __pmb_t12 * self.coef[0] * __pmb_t7;
-        let __pmb_t14: f64 = (8.0 * self.coef[0] * __pmb_t2 * __pmb_t0 + 2.0) * x;
-        let __pmb_t15: f64 = 1.0 / __pmb_t9;
-        let __pmb_t16: f64 = 0.5 * __pmb_t6 * __pmb_t7 * __pmb_t15;
-        let __pmb_t17: f64 = -24.0 * __pmb_t0;
-        let __pmb_t18: f64 = self.coef[0] * self.coef[0];
-        let __pmb_t19: f64 = (-288.0 * __pmb_t6 * (__pmb_t10 * __pmb_t7) * __pmb_t9
-            * __pmb_t0 + 576.0 * __pmb_t5 * __pmb_t10 * __pmb_t9) * __pmb_t1
+        let __pmb_t2: f64 = __pmb_t1 * self.coef[0];
+        let __pmb_t3: f64 = __pmb_t2 + self.coef[1];
+        let __pmb_t4: f64 = __pmb_t0 * x;
+        let __pmb_t5: f64 = self.coef[1] - 3.0 * __pmb_t1 * self.coef[0];
+        let __pmb_t6: f64 = xd * xd;
+        let __pmb_t7: f64 = model.gravity + 12.0 * __pmb_t0 * __pmb_t6 * self.coef[0];
+        let __pmb_t8: f64 = 1.0 / -__pmb_t5;
+        let __pmb_t9: f64 = __pmb_t0 + __pmb_t3 * __pmb_t3;
+        let __pmb_t10: f64 = __pmb_t9.sqrt();
+        let __pmb_t11: f64 = __pmb_t8 * __pmb_t8;
+        let __pmb_t12: f64 = (8.0 * self.coef[0] * __pmb_t3 * __pmb_t0 + 2.0) * x;
+        let __pmb_t13: f64 = 1.0 / __pmb_t10;
+        let __pmb_t14: f64 = 0.5 * __pmb_t7 * __pmb_t8 * __pmb_t13;
+        let __pmb_t15: f64 = (__pmb_t14 * __pmb_t12
+            + 24.0 * x * __pmb_t6 * self.coef[0] * __pmb_t8 * __pmb_t10) * model.mass;
+        let __pmb_t16: f64 = -24.0 * __pmb_t0;
+        let __pmb_t17: f64 = self.coef[0] * self.coef[0];
+        let __pmb_t18: f64 = (-288.0 * __pmb_t7 * (__pmb_t11 * __pmb_t8) * __pmb_t10
+            * __pmb_t0 + 576.0 * __pmb_t6 * __pmb_t11 * __pmb_t10) * __pmb_t1
             * self.coef[0];
-        let __pmb_t20: f64 = (12.0 * __pmb_t6 * __pmb_t10 * __pmb_t15 * __pmb_t14 * x
-            + 36.0 * __pmb_t6 * __pmb_t10 * __pmb_t9) * x;
-        let __pmb_t21: f64 = __pmb_t12 * __pmb_t7;
-        let __pmb_t22: f64 = (__pmb_t19
-            + ((__pmb_t20 - __pmb_t21 * __pmb_t15 * __pmb_t14) * x
-                - __pmb_t21 * __pmb_t9)) * self.coef[0];
-        let __pmb_t23: f64 = 0.25 * __pmb_t6 * __pmb_t7 * __pmb_t15
-            * (__pmb_t14 * __pmb_t14) / __pmb_t8
-            - __pmb_t16
-                * ((32.0 * __pmb_t18 * __pmb_t1 + 24.0 * self.coef[0] * __pmb_t2)
+        let __pmb_t19: f64 = (12.0 * __pmb_t7 * __pmb_t11 * __pmb_t13 * __pmb_t12 * x
+            + 36.0 * __pmb_t7 * __pmb_t11 * __pmb_t10) * x;
+        let __pmb_t20: f64 = 24.0 * __pmb_t6 * __pmb_t8;
+        let __pmb_t21: f64 = (__pmb_t18
+            + ((__pmb_t19 - __pmb_t20 * __pmb_t13 * __pmb_t12) * x
+                - __pmb_t20 * __pmb_t10)) * self.coef[0];
+        let __pmb_t22: f64 = 0.25 * __pmb_t7 * __pmb_t8 * __pmb_t13
+            * (__pmb_t12 * __pmb_t12) / __pmb_t9
+            - __pmb_t14
+                * ((32.0 * __pmb_t17 * __pmb_t1 + 24.0 * self.coef[0] * __pmb_t3)
                     * __pmb_t0 + 2.0);
-        let __pmb_t24: f64 = 288.0 * xd * model.mass * __pmb_t18 * __pmb_t10 * __pmb_t9
-            * __pmb_t3
-            - 12.0 * xd * model.mass * self.coef[0] * __pmb_t7 * __pmb_t15 * __pmb_t14;
+        let __pmb_t23: f64 = 288.0
+            * (__pmb_t1 * x * xd * model.mass * __pmb_t17 * __pmb_t11 * __pmb_t10);
+        let __pmb_t24: f64 = 12.0 * xd * model.mass * self.coef[0] * __pmb_t8 * __pmb_t13
+            * __pmb_t12 * x;
+        let __pmb_t25: f64 = (__pmb_t24
+            + 48.0 * xd * model.mass * self.coef[0] * __pmb_t8 * __pmb_t10) * x;
         ::pmb_core::DynamicsPartials {
-            y: __pmb_t2,
-            dy: 4.0 * __pmb_t3 * self.coef[0],
-            denom: __pmb_t4,
-            xdd: -x * __pmb_t6 * __pmb_t7,
-            xdd_x: (__pmb_t11 * __pmb_t0 - __pmb_t13) * __pmb_t0 - __pmb_t6 * __pmb_t7,
-            xdd_xd: -24.0 * __pmb_t3 * xd * self.coef[0] * __pmb_t7,
-            force: -model.mass * __pmb_t6 * __pmb_t7 * __pmb_t9,
-            force_x: ((__pmb_t11 * __pmb_t9 * __pmb_t0 - __pmb_t13 * __pmb_t9) * x
-                - __pmb_t16 * __pmb_t14) * model.mass,
-            force_xd: __pmb_t17 * xd * model.mass * self.coef[0] * __pmb_t7 * __pmb_t9,
-            force_xx: (__pmb_t22 + __pmb_t23) * model.mass,
-            force_xxd: (__pmb_t24 * x
-                - 48.0 * xd * model.mass * self.coef[0] * __pmb_t7 * __pmb_t9) * x,
-            force_xdxd: __pmb_t17 * model.mass * self.coef[0] * __pmb_t7 * __pmb_t9,
+            y: __pmb_t3,
+            dy: 4.0 * __pmb_t4 * self.coef[0],
+            denom: __pmb_t5,
+            xdd: -x * __pmb_t7 * __pmb_t8,
+            xdd_x: 12.0 * (__pmb_t2 * __pmb_t7 * __pmb_t11)
+                - (24.0 * (__pmb_t0 * __pmb_t6 * self.coef[0] * __pmb_t8)
+                    + __pmb_t7 * __pmb_t8),
+            xdd_xd: -24.0 * __pmb_t4 * xd * self.coef[0] * __pmb_t8,
+            force: -model.mass * __pmb_t7 * __pmb_t8 * __pmb_t10,
+            force_x: 12.0
+                * (__pmb_t4 * model.mass * self.coef[0] * __pmb_t7 * __pmb_t11
+                    * __pmb_t10) - __pmb_t15,
+            force_xd: __pmb_t16 * xd * model.mass * self.coef[0] * __pmb_t8 * __pmb_t10,
+            force_xx: (__pmb_t21 + __pmb_t22) * model.mass,
+            force_xxd: __pmb_t23 - __pmb_t25,
+            force_xdxd: __pmb_t16 * model.mass * self.coef[0] * __pmb_t8 * __pmb_t10,
         }
     }
     #[inline]
@@ -190,14 +195,15 @@ impl ::pmb_core::Family for Quartic {
         let __pmb_t5: f64 = (__pmb_t0 + __pmb_t2 * __pmb_t2).sqrt();
         let __pmb_t6: f64 = 1.0 / (3.0 * __pmb_t1 * self.coef[0] - self.coef[1]);
         let __pmb_t7: f64 = __pmb_t6 * __pmb_t6;
-        let __pmb_t8: f64 = 3.0 * __pmb_t4 * __pmb_t7;
+        let __pmb_t8: f64 = __pmb_t0 * x;
         let __pmb_t9: f64 = 12.0 * __pmb_t3;
-        let __pmb_t10: f64 = (__pmb_t8 * __pmb_t5
-            - __pmb_t2 * __pmb_t4 * __pmb_t6 / __pmb_t5) * model.mass * __pmb_t0
-            - __pmb_t9 * model.mass * __pmb_t6 * __pmb_t5;
-        d_xdd[0] = (__pmb_t8 * __pmb_t0 - __pmb_t9 * __pmb_t6) * (__pmb_t0 * x);
-        d_xdd[1] = -x * __pmb_t4 * __pmb_t7;
-        d_force[0] = __pmb_t10 * __pmb_t0;
+        let __pmb_t10: f64 = -x * __pmb_t4 * __pmb_t7;
+        let __pmb_t11: f64 = (model.mass * __pmb_t2 * __pmb_t4 * __pmb_t6 / __pmb_t5
+            * __pmb_t0 + __pmb_t9 * model.mass * __pmb_t6 * __pmb_t5) * __pmb_t0;
+        d_xdd[0] = (3.0 * __pmb_t4 * __pmb_t7 * __pmb_t0 - __pmb_t9 * __pmb_t6)
+            * __pmb_t8;
+        d_xdd[1] = __pmb_t10;
+        d_force[0] = 3.0 * (-__pmb_t8 * model.mass * __pmb_t5 * __pmb_t10) - __pmb_t11;
         d_force[1] = (-0.5 * __pmb_t4 * __pmb_t6 * (2.0 * __pmb_t2) / __pmb_t5
             - __pmb_t4 * __pmb_t7 * __pmb_t5) * model.mass;
     }

@@ -128,56 +128,64 @@ impl ::pmb_core::Family for Sextic {
         let __pmb_t0: f64 = x * x;
         let __pmb_t1: f64 = __pmb_t0 * x;
         let __pmb_t2: f64 = __pmb_t1 * __pmb_t1;
-        let __pmb_t3: f64 = __pmb_t2 * self.coef[0] + self.coef[1];
-        let __pmb_t4: f64 = __pmb_t0 * __pmb_t0;
-        let __pmb_t5: f64 = __pmb_t4 * x;
-        let __pmb_t6: f64 = self.coef[1] - 5.0 * __pmb_t2 * self.coef[0];
-        let __pmb_t7: f64 = xd * xd;
-        let __pmb_t8: f64 = model.gravity + 30.0 * __pmb_t4 * __pmb_t7 * self.coef[0];
-        let __pmb_t9: f64 = 1.0 / -__pmb_t6;
-        let __pmb_t10: f64 = __pmb_t0 + __pmb_t3 * __pmb_t3;
-        let __pmb_t11: f64 = __pmb_t10.sqrt();
-        let __pmb_t12: f64 = __pmb_t9 * __pmb_t9;
-        let __pmb_t13: f64 = 30.0 * self.coef[0] * __pmb_t8 * __pmb_t12;
-        let __pmb_t14: f64 = 120.0 * __pmb_t7 * self.coef[0] * __pmb_t9;
-        let __pmb_t15: f64 = (12.0 * self.coef[0] * __pmb_t3 * __pmb_t4 + 2.0) * x;
-        let __pmb_t16: f64 = 1.0 / __pmb_t11;
-        let __pmb_t17: f64 = 0.5 * __pmb_t8 * __pmb_t9 * __pmb_t16;
-        let __pmb_t18: f64 = -60.0 * __pmb_t4;
+        let __pmb_t3: f64 = __pmb_t2 * self.coef[0];
+        let __pmb_t4: f64 = __pmb_t3 + self.coef[1];
+        let __pmb_t5: f64 = __pmb_t0 * __pmb_t0;
+        let __pmb_t6: f64 = __pmb_t5 * x;
+        let __pmb_t7: f64 = self.coef[1] - 5.0 * __pmb_t2 * self.coef[0];
+        let __pmb_t8: f64 = xd * xd;
+        let __pmb_t9: f64 = model.gravity + 30.0 * __pmb_t5 * __pmb_t8 * self.coef[0];
+        let __pmb_t10: f64 = 1.0 / -__pmb_t7;
+        let __pmb_t11: f64 = __pmb_t0 + __pmb_t4 * __pmb_t4;
+        let __pmb_t12: f64 = __pmb_t11.sqrt();
+        let __pmb_t13: f64 = __pmb_t10 * __pmb_t10;
+        let __pmb_t14: f64 = (12.0 * self.coef[0] * __pmb_t4 * __pmb_t5 + 2.0) * x;
+        let __pmb_t15: f64 = 1.0 / __pmb_t12;
+        let __pmb_t16: f64 = 0.5 * __pmb_t9 * __pmb_t10 * __pmb_t15;
+        let __pmb_t17: f64 = (__pmb_t16 * __pmb_t14
+            + 120.0 * __pmb_t1 * __pmb_t8 * self.coef[0] * __pmb_t10 * __pmb_t12)
+            * model.mass;
+        let __pmb_t18: f64 = -60.0 * __pmb_t5;
         let __pmb_t19: f64 = self.coef[0] * self.coef[0];
-        let __pmb_t20: f64 = (-1800.0 * __pmb_t19 * __pmb_t8 * (__pmb_t12 * __pmb_t9)
-            * __pmb_t11 * __pmb_t0
-            + 7200.0 * __pmb_t7 * __pmb_t19 * __pmb_t12 * __pmb_t11) * __pmb_t1;
-        let __pmb_t21: f64 = ((__pmb_t20 + __pmb_t13 * __pmb_t16 * __pmb_t15) * x
-            + 150.0 * self.coef[0] * __pmb_t8 * __pmb_t12 * __pmb_t11) * x
-            - __pmb_t14 * __pmb_t16 * __pmb_t15;
-        let __pmb_t22: f64 = 0.25 * __pmb_t8 * __pmb_t9 * __pmb_t16
-            * (__pmb_t15 * __pmb_t15) / __pmb_t10
-            - __pmb_t17
-                * ((72.0 * __pmb_t19 * __pmb_t2 + 60.0 * self.coef[0] * __pmb_t3)
-                    * __pmb_t4 + 2.0);
-        let __pmb_t23: f64 = (__pmb_t21 * x
-            - 360.0 * __pmb_t7 * self.coef[0] * __pmb_t9 * __pmb_t11) * __pmb_t0
-            + __pmb_t22;
-        let __pmb_t24: f64 = 1800.0 * xd * model.mass * __pmb_t19 * __pmb_t12 * __pmb_t11
-            * __pmb_t5
-            - 30.0 * xd * model.mass * self.coef[0] * __pmb_t9 * __pmb_t16 * __pmb_t15;
+        let __pmb_t20: f64 = (-1800.0 * __pmb_t19 * __pmb_t9 * (__pmb_t13 * __pmb_t10)
+            * __pmb_t12 * __pmb_t0
+            + 7200.0 * __pmb_t8 * __pmb_t19 * __pmb_t13 * __pmb_t12) * __pmb_t1;
+        let __pmb_t21: f64 = (__pmb_t20
+            + 30.0 * self.coef[0] * __pmb_t9 * __pmb_t13 * __pmb_t15 * __pmb_t14) * x;
+        let __pmb_t22: f64 = (__pmb_t21
+            + 150.0 * self.coef[0] * __pmb_t9 * __pmb_t13 * __pmb_t12) * x
+            - 120.0 * __pmb_t8 * self.coef[0] * __pmb_t10 * __pmb_t15 * __pmb_t14;
+        let __pmb_t23: f64 = 0.25 * __pmb_t9 * __pmb_t10 * __pmb_t15
+            * (__pmb_t14 * __pmb_t14) / __pmb_t11
+            - __pmb_t16
+                * ((72.0 * __pmb_t19 * __pmb_t2 + 60.0 * self.coef[0] * __pmb_t4)
+                    * __pmb_t5 + 2.0);
+        let __pmb_t24: f64 = (__pmb_t22 * x
+            - 360.0 * __pmb_t8 * self.coef[0] * __pmb_t10 * __pmb_t12) * __pmb_t0
+            + __pmb_t23;
+        let __pmb_t25: f64 = __pmb_t5 * __pmb_t5 * x * xd * model.mass * __pmb_t19
+            * __pmb_t13 * __pmb_t12;
+        let __pmb_t26: f64 = 30.0 * xd * model.mass * self.coef[0] * __pmb_t10
+            * __pmb_t15 * __pmb_t14 * x;
+        let __pmb_t27: f64 = (__pmb_t26
+            + 240.0 * xd * model.mass * self.coef[0] * __pmb_t10 * __pmb_t12) * __pmb_t1;
         ::pmb_core::DynamicsPartials {
-            y: __pmb_t3,
-            dy: 6.0 * __pmb_t5 * self.coef[0],
-            denom: __pmb_t6,
-            xdd: -x * __pmb_t8 * __pmb_t9,
-            xdd_x: (__pmb_t13 * __pmb_t0 - __pmb_t14) * __pmb_t4 - __pmb_t8 * __pmb_t9,
-            xdd_xd: -60.0 * __pmb_t5 * xd * self.coef[0] * __pmb_t9,
-            force: -model.mass * __pmb_t8 * __pmb_t9 * __pmb_t11,
-            force_x: ((__pmb_t13 * __pmb_t11 * __pmb_t0 - __pmb_t14 * __pmb_t11)
-                * __pmb_t1 - __pmb_t17 * __pmb_t15) * model.mass,
-            force_xd: __pmb_t18 * xd * model.mass * self.coef[0] * __pmb_t9 * __pmb_t11,
-            force_xx: __pmb_t23 * model.mass,
-            force_xxd: (__pmb_t24 * x
-                - 240.0 * xd * model.mass * self.coef[0] * __pmb_t9 * __pmb_t11)
-                * __pmb_t1,
-            force_xdxd: __pmb_t18 * model.mass * self.coef[0] * __pmb_t9 * __pmb_t11,
+            y: __pmb_t4,
+            dy: 6.0 * __pmb_t6 * self.coef[0],
+            denom: __pmb_t7,
+            xdd: -x * __pmb_t9 * __pmb_t10,
+            xdd_x: 30.0 * (__pmb_t3 * __pmb_t9 * __pmb_t13)
+                - (120.0 * (__pmb_t5 * __pmb_t8 * self.coef[0] * __pmb_t10)
+                    + __pmb_t9 * __pmb_t10),
+            xdd_xd: -60.0 * __pmb_t6 * xd * self.coef[0] * __pmb_t10,
+            force: -model.mass * __pmb_t9 * __pmb_t10 * __pmb_t12,
+            force_x: 30.0
+                * (__pmb_t6 * model.mass * self.coef[0] * __pmb_t9 * __pmb_t13
+                    * __pmb_t12) - __pmb_t17,
+            force_xd: __pmb_t18 * xd * model.mass * self.coef[0] * __pmb_t10 * __pmb_t12,
+            force_xx: __pmb_t24 * model.mass,
+            force_xxd: 1800.0 * __pmb_t25 - __pmb_t27,
+            force_xdxd: __pmb_t18 * model.mass * self.coef[0] * __pmb_t10 * __pmb_t12,
         }
     }
     #[inline]
@@ -199,14 +207,15 @@ impl ::pmb_core::Family for Sextic {
         let __pmb_t7: f64 = (__pmb_t0 + __pmb_t3 * __pmb_t3).sqrt();
         let __pmb_t8: f64 = 1.0 / (5.0 * __pmb_t2 * self.coef[0] - self.coef[1]);
         let __pmb_t9: f64 = __pmb_t8 * __pmb_t8;
-        let __pmb_t10: f64 = 5.0 * __pmb_t6 * __pmb_t9;
+        let __pmb_t10: f64 = __pmb_t4 * x;
         let __pmb_t11: f64 = 30.0 * __pmb_t5;
-        let __pmb_t12: f64 = (__pmb_t10 * __pmb_t7
-            - __pmb_t3 * __pmb_t6 * __pmb_t8 / __pmb_t7) * model.mass * __pmb_t0
-            - __pmb_t11 * model.mass * __pmb_t8 * __pmb_t7;
-        d_xdd[0] = (__pmb_t10 * __pmb_t0 - __pmb_t11 * __pmb_t8) * (__pmb_t4 * x);
-        d_xdd[1] = -x * __pmb_t6 * __pmb_t9;
-        d_force[0] = __pmb_t12 * __pmb_t4;
+        let __pmb_t12: f64 = -x * __pmb_t6 * __pmb_t9;
+        let __pmb_t13: f64 = (model.mass * __pmb_t3 * __pmb_t6 * __pmb_t8 / __pmb_t7
+            * __pmb_t0 + __pmb_t11 * model.mass * __pmb_t8 * __pmb_t7) * __pmb_t4;
+        d_xdd[0] = (5.0 * __pmb_t6 * __pmb_t9 * __pmb_t0 - __pmb_t11 * __pmb_t8)
+            * __pmb_t10;
+        d_xdd[1] = __pmb_t12;
+        d_force[0] = 5.0 * (-__pmb_t10 * model.mass * __pmb_t7 * __pmb_t12) - __pmb_t13;
         d_force[1] = (-0.5 * __pmb_t6 * __pmb_t8 * (2.0 * __pmb_t3) / __pmb_t7
             - __pmb_t6 * __pmb_t9 * __pmb_t7) * model.mass;
     }

@@ -115,8 +115,8 @@ impl ::pmb_core::Family for TunedQuartic {
         let __pmb_t1: f64 = (self.coef[0] * __pmb_t0 + self.coef[1]) * __pmb_t0
             + self.coef[2];
         let __pmb_t2: f64 = 2.0 * self.coef[1];
-        let __pmb_denom: f64 = (-3.0 * self.coef[0] * __pmb_t0 - self.coef[1]) * __pmb_t0
-            + self.coef[2];
+        let __pmb_denom: f64 = self.coef[2]
+            - (3.0 * self.coef[0] * __pmb_t0 + self.coef[1]) * __pmb_t0;
         let __pmb_n: f64 = model.gravity
             + xd * xd * (__pmb_t2 + 12.0 * __pmb_t0 * self.coef[0]);
         let __pmb_q: f64 = __pmb_n / __pmb_denom;
@@ -142,8 +142,8 @@ impl ::pmb_core::Family for TunedQuartic {
         let __pmb_t2: f64 = 2.0 * self.coef[1];
         let __pmb_t3: f64 = (4.0 * self.coef[0] * __pmb_t0 + __pmb_t2) * x;
         let __pmb_t4: f64 = __pmb_t2 + 12.0 * __pmb_t0 * self.coef[0];
-        let __pmb_t5: f64 = (-3.0 * self.coef[0] * __pmb_t0 - self.coef[1]) * __pmb_t0
-            + self.coef[2];
+        let __pmb_t5: f64 = self.coef[2]
+            - (3.0 * self.coef[0] * __pmb_t0 + self.coef[1]) * __pmb_t0;
         let __pmb_t6: f64 = xd * xd;
         let __pmb_t7: f64 = model.gravity + __pmb_t6 * __pmb_t4;
         let __pmb_t8: f64 = 1.0 / -__pmb_t5;
@@ -151,43 +151,46 @@ impl ::pmb_core::Family for TunedQuartic {
         let __pmb_t10: f64 = __pmb_t9.sqrt();
         let __pmb_t11: f64 = (12.0 * self.coef[0] * __pmb_t0 + __pmb_t2) * x;
         let __pmb_t12: f64 = __pmb_t8 * __pmb_t8;
-        let __pmb_t13: f64 = __pmb_t7 * __pmb_t12;
-        let __pmb_t14: f64 = 2.0 * __pmb_t1;
-        let __pmb_t15: f64 = 2.0 * x + __pmb_t14 * __pmb_t3;
-        let __pmb_t16: f64 = 1.0 / __pmb_t10;
-        let __pmb_t17: f64 = __pmb_t13 * __pmb_t10;
-        let __pmb_t18: f64 = 0.5 * __pmb_t7 * __pmb_t8 * __pmb_t16;
-        let __pmb_t19: f64 = 24.0 * __pmb_t8;
-        let __pmb_t20: f64 = ((48.0 * __pmb_t12 * __pmb_t10 * __pmb_t11
-            - __pmb_t19 * __pmb_t16 * __pmb_t15) * x - __pmb_t19 * __pmb_t10)
+        let __pmb_t13: f64 = 2.0 * __pmb_t1;
+        let __pmb_t14: f64 = 2.0 * x + __pmb_t13 * __pmb_t3;
+        let __pmb_t15: f64 = 1.0 / __pmb_t10;
+        let __pmb_t16: f64 = 0.5 * __pmb_t7 * __pmb_t8 * __pmb_t15;
+        let __pmb_t17: f64 = (__pmb_t16 * __pmb_t14
+            + 24.0 * x * __pmb_t6 * self.coef[0] * __pmb_t8 * __pmb_t10) * model.mass;
+        let __pmb_t18: f64 = 24.0 * __pmb_t8;
+        let __pmb_t19: f64 = ((48.0 * __pmb_t12 * __pmb_t10 * __pmb_t11
+            - __pmb_t18 * __pmb_t15 * __pmb_t14) * x - __pmb_t18 * __pmb_t10)
             * self.coef[0];
-        let __pmb_t21: f64 = __pmb_t17 * (__pmb_t2 + 36.0 * __pmb_t0 * self.coef[0])
-            + __pmb_t13 * __pmb_t16 * __pmb_t11 * __pmb_t15
-            + 0.25 * __pmb_t7 * __pmb_t8 * __pmb_t16 * (__pmb_t15 * __pmb_t15) / __pmb_t9
+        let __pmb_t20: f64 = __pmb_t7 * __pmb_t12;
+        let __pmb_t21: f64 = __pmb_t20 * __pmb_t10
+            * (__pmb_t2 + 36.0 * __pmb_t0 * self.coef[0])
+            + __pmb_t20 * __pmb_t15 * __pmb_t11 * __pmb_t14
+            + 0.25 * __pmb_t7 * __pmb_t8 * __pmb_t15 * (__pmb_t14 * __pmb_t14) / __pmb_t9
             - 2.0 * __pmb_t7 * (__pmb_t12 * __pmb_t8) * __pmb_t10
                 * (__pmb_t11 * __pmb_t11);
-        let __pmb_t22: f64 = __pmb_t20 * __pmb_t6
+        let __pmb_t22: f64 = __pmb_t19 * __pmb_t6
             + (__pmb_t21
-                - __pmb_t18
-                    * (2.0 * (__pmb_t3 * __pmb_t3) + __pmb_t14 * __pmb_t4 + 2.0));
-        let __pmb_t23: f64 = (2.0 * __pmb_t4 * __pmb_t12 * __pmb_t10 * __pmb_t11
-            - __pmb_t4 * __pmb_t8 * __pmb_t16 * __pmb_t15
-            - 48.0 * x * self.coef[0] * __pmb_t8 * __pmb_t10) * model.mass;
+                - __pmb_t16
+                    * (2.0 * (__pmb_t3 * __pmb_t3) + __pmb_t13 * __pmb_t4 + 2.0));
+        let __pmb_t23: f64 = (__pmb_t4 * __pmb_t8 * __pmb_t15 * __pmb_t14
+            + 48.0 * x * self.coef[0] * __pmb_t8 * __pmb_t10) * model.mass * xd;
         ::pmb_core::DynamicsPartials {
             y: __pmb_t1,
             dy: __pmb_t3,
             denom: __pmb_t5,
             xdd: -x * __pmb_t7 * __pmb_t8,
-            xdd_x: (-24.0 * __pmb_t6 * self.coef[0] * __pmb_t8 * x
-                + __pmb_t13 * __pmb_t11) * x - __pmb_t7 * __pmb_t8,
+            xdd_x: x * __pmb_t7 * __pmb_t12 * __pmb_t11
+                - (24.0 * (__pmb_t0 * __pmb_t6 * self.coef[0] * __pmb_t8)
+                    + __pmb_t7 * __pmb_t8),
             xdd_xd: -2.0 * x * xd * __pmb_t4 * __pmb_t8,
             force: -model.mass * __pmb_t7 * __pmb_t8 * __pmb_t10,
-            force_x: (__pmb_t17 * __pmb_t11 - __pmb_t18 * __pmb_t15
-                - 24.0 * x * __pmb_t6 * self.coef[0] * __pmb_t8 * __pmb_t10)
-                * model.mass,
+            force_x: model.mass * __pmb_t7 * __pmb_t12 * __pmb_t10 * __pmb_t11
+                - __pmb_t17,
             force_xd: -2.0 * xd * model.mass * __pmb_t4 * __pmb_t8 * __pmb_t10,
             force_xx: __pmb_t22 * model.mass,
-            force_xxd: __pmb_t23 * xd,
+            force_xxd: 2.0
+                * (xd * model.mass * __pmb_t4 * __pmb_t12 * __pmb_t10 * __pmb_t11)
+                - __pmb_t23,
             force_xdxd: -2.0 * model.mass * __pmb_t4 * __pmb_t8 * __pmb_t10,
         }
     }
@@ -210,21 +213,25 @@ impl ::pmb_core::Family for TunedQuartic {
         let __pmb_t5: f64 = 1.0
             / ((3.0 * self.coef[0] * __pmb_t0 + self.coef[1]) * __pmb_t0 - self.coef[2]);
         let __pmb_t6: f64 = __pmb_t5 * __pmb_t5;
-        let __pmb_t7: f64 = 3.0 * __pmb_t3 * __pmb_t6;
+        let __pmb_t7: f64 = __pmb_t0 * x;
         let __pmb_t8: f64 = 12.0 * __pmb_t2;
         let __pmb_t9: f64 = __pmb_t3 * __pmb_t6;
         let __pmb_t10: f64 = 2.0 * __pmb_t2 * __pmb_t5;
-        let __pmb_t11: f64 = __pmb_t1 * __pmb_t3 * __pmb_t5 / __pmb_t4;
-        let __pmb_t12: f64 = __pmb_t9 * __pmb_t4;
-        d_xdd[0] = (__pmb_t7 * __pmb_t0 - __pmb_t8 * __pmb_t5) * (__pmb_t0 * x);
+        let __pmb_t11: f64 = -x;
+        let __pmb_t12: f64 = __pmb_t11 * __pmb_t3 * __pmb_t6;
+        let __pmb_t13: f64 = (model.mass * __pmb_t1 * __pmb_t3 * __pmb_t5 / __pmb_t4
+            * __pmb_t0 + __pmb_t8 * model.mass * __pmb_t5 * __pmb_t4) * __pmb_t0;
+        d_xdd[0] = (3.0 * __pmb_t3 * __pmb_t6 * __pmb_t0 - __pmb_t8 * __pmb_t5)
+            * __pmb_t7;
         d_xdd[1] = (__pmb_t9 * __pmb_t0 - __pmb_t10) * x;
-        d_xdd[2] = -x * __pmb_t3 * __pmb_t6;
-        d_force[0] = ((__pmb_t7 * __pmb_t4 - __pmb_t11) * model.mass * __pmb_t0
-            - __pmb_t8 * model.mass * __pmb_t5 * __pmb_t4) * __pmb_t0;
-        d_force[1] = ((__pmb_t12 - __pmb_t11) * __pmb_t0 - __pmb_t10 * __pmb_t4)
-            * model.mass;
+        d_xdd[2] = __pmb_t12;
+        d_force[0] = 3.0 * (x * model.mass * __pmb_t4 * (__pmb_t7 * __pmb_t3 * __pmb_t6))
+            - __pmb_t13;
+        d_force[1] = __pmb_t11 * model.mass * __pmb_t4 * __pmb_t12
+            - (__pmb_t0 * __pmb_t1 * __pmb_t3 * __pmb_t5 / __pmb_t4
+                + __pmb_t10 * __pmb_t4) * model.mass;
         d_force[2] = (-0.5 * __pmb_t3 * __pmb_t5 * (2.0 * __pmb_t1) / __pmb_t4
-            - __pmb_t12) * model.mass;
+            - __pmb_t9 * __pmb_t4) * model.mass;
     }
     fn residuals(
         &self,

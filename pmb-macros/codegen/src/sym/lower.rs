@@ -209,6 +209,28 @@ impl Builder<'_> {
             c -= scale * ca;
             parts.push((self.reg[&a], scale));
         }
+        // One positive part (the constant or a term) and two or more negative terms:
+        // `d - (a + b ...)`, so the inner Horner chain only adds, as one writes
+        // `d - ((5a x^2 + 3b) x^2 + c) x^2` by hand (alternating signs made LLVM pack two
+        // such chains into vectors with add/sub blends).
+        let negative = rest.iter().filter(|r| r.1 < 0.0).count();
+        let positive = rest.len() - negative + usize::from(c > 0.0);
+        if parts.is_empty() && c >= 0.0 && negative >= 2 && positive == 1 {
+            let pos = match rest.iter().find(|r| r.1 > 0.0) {
+                Some(&(t, k)) => {
+                    let fs = self.factors(t);
+                    self.mono(k, &fs)
+                }
+                None => self.konst(c),
+            };
+            let items = rest
+                .iter()
+                .filter(|r| r.1 < 0.0)
+                .map(|&(t, k)| (-k, self.factors(t)))
+                .collect();
+            let r = self.poly(0.0, items);
+            return self.push(Ins::Sub(pos, r));
+        }
         if !rest.is_empty() || c != 0.0 || parts.is_empty() {
             // After shared sums, an all-negative rest is subtracted: `p - x p'`.
             let sign = if !parts.is_empty() && c <= 0.0 && rest.iter().all(|r| r.1 < 0.0) {

@@ -464,6 +464,22 @@ fn emission_shapes() {
 }
 
 #[test]
+fn one_positive_part_minus_a_sum_of_the_rest() {
+    // d - a x^2 - b x^4: `d - (b x^2 + a) x^2`, the inner chain all additions.
+    let mut g = Graph::new();
+    let (a, b, d, x) = (g.var("a"), g.var("b"), g.var("d"), g.var("x"));
+    let x2 = g.powi(x, 2);
+    let x4 = g.powi(x, 4);
+    let ax2 = g.mul(a, x2);
+    let bx4 = g.mul(b, x4);
+    let e = g.sub(d, ax2);
+    let e = g.sub(e, bx4);
+    let out = emitted(&g, &[e], &["a", "b", "d", "x"]);
+    assert_eq!(out.matches(" - ").count(), 1, "{out}");
+    assert!(out.contains("(d - "), "{out}");
+}
+
+#[test]
 fn shared_denominators_are_inverted_once() {
     let mut g = Graph::new();
     let (a, b, d, u, s) = (g.var("a"), g.var("b"), g.var("d"), g.var("u"), g.var("s"));
