@@ -486,8 +486,10 @@ fn roots_from_ends<const N: usize, G: FnMut(f64, f64, f64) -> f64>(
             && (vp > 0.0) != (v > 0.0)
             && (vp > 0.0 || !falling_only)
         {
+            // The step's own polynomial inside it (a bracket can reach back past skipped zeros).
+            let in_step = |s: f64| s >= step.t0 && s <= step.t1();
             let at = |s: f64| {
-                if s >= step.t0 && s <= step.t1() {
+                if in_step(s) {
                     step.eval(s)
                 } else {
                     dense.eval(s)
@@ -495,7 +497,7 @@ fn roots_from_ends<const N: usize, G: FnMut(f64, f64, f64) -> f64>(
             };
             // Brent needs only `x` and `xd` from the dense output.
             let x_xd = |s: f64| {
-                if s >= step.t0 && s <= step.t1() {
+                if in_step(s) {
                     (step.eval_component(s, 0), step.eval_component(s, IXD))
                 } else {
                     let y = dense.eval(s);

@@ -147,9 +147,7 @@ pub(super) struct Attempt<const N: usize> {
 /// `true` when every component of `v` is finite.
 #[inline]
 pub(super) fn all_finite<const N: usize>(v: &SVector<f64, N>) -> bool {
-    // `x * 0` is 0 for finite `x` and NaN for an infinity or NaN: one branch-free sum instead
-    // of a test per component.
-    v.iter().fold(0.0, |acc, x| acc + x * 0.0) == 0.0
+    v.iter().all(|x| x.is_finite())
 }
 
 /// One DOPRI5 step attempt. `k1 = f(t, y)`; `t_new` is `t + h` (passed so that the last step

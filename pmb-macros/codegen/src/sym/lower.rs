@@ -1,10 +1,11 @@
 //! DAG -> straight-line instructions, the one lowering behind both `emit` and [`Tape`]:
 //! integer powers by square and multiply, negative exponents as one division, `-1`
-//! coefficients as negation, negative terms as subtraction. A base that is a denominator of
-//! two or more products is inverted once (`1/d`) and multiplied in: a division costs several
-//! multiplications' latency and rustc may not make this rewrite itself (it changes rounding by
-//! an ulp). Instructions are hash-consed too, so `x*x` is computed once for `x^2` and `x^4`;
-//! dead ones are dropped at the end.
+//! coefficients as negation, negative terms as subtraction. A base shared by several
+//! denominators is inverted once (`1/d`) and multiplied in where that saves divisions
+//! ([`shared_denominators`]): a division costs several multiplications' latency, and rustc
+//! does not make this rewrite itself (it changes rounding by an ulp). Instructions are
+//! hash-consed too, so `x*x` is computed once for `x^2` and `x^4`; dead ones are dropped at the
+//! end.
 //!
 //! [`Tape`]: super::Tape
 
@@ -67,7 +68,7 @@ struct Builder<'g> {
     sums: Vec<NodeId>,
     /// The products with a denominator lowered so far ([`Builder::contained_quotient`]).
     quotients: Vec<NodeId>,
-    /// Bases in the denominators of two or more products: multiplied in as `1/b`.
+    /// Denominator bases multiplied in as `1/b` ([`shared_denominators`]).
     shared_denominators: HashSet<NodeId>,
 }
 
