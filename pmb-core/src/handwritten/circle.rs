@@ -266,11 +266,7 @@ impl Family for HandCircle {
         d_force: &mut [f64],
     ) {
         let [_, rr] = self.coef;
-        let p = self.path(x);
         let s = (rr * rr - x * x).sqrt();
-        let n = model.gravity + p.d2y * xd * xd;
-        let d = p.y - x * p.dy;
-        let r = (x * x + p.y * p.y).sqrt();
         // (dp, dp'', d(p - x p')) per coefficient: c, then R (ds/dR = R / s).
         let s3 = s * s * s;
         let parts = [
@@ -281,11 +277,7 @@ impl Family for HandCircle {
                 -rr / s + x * x * rr / s3,
             ),
         ];
-        for (i, (dp, dp2, dd)) in parts.into_iter().enumerate() {
-            let dq = dp2 * xd * xd / d - n * dd / (d * d);
-            d_xdd[i] = x * dq;
-            d_force[i] = model.mass * (p.y * dp / r * (n / d) + r * dq);
-        }
+        super::coef_partials_from_parts(x, xd, &self.path(x), model, &parts, d_xdd, d_force);
     }
 
     fn residuals(&self, td: &TouchDown, _model: &Model, out: &mut [f64]) {

@@ -69,6 +69,39 @@ pub fn partials_from_path(x: f64, xd: f64, p: &PathDerivs, model: &Model) -> Dyn
     }
 }
 
+/// `d xdd / dk` and `dF / dk` for each fitted coefficient `k`, from its
+/// `(dp/dk, dp''/dk, d(p - x p')/dk)` in `parts`: the chain rule through `q = N / (p - x p')`
+/// and `r` (model.md "Planning a PMB stance").
+pub(crate) fn coef_partials_from_parts(
+    x: f64,
+    xd: f64,
+    p: &PathDerivs,
+    model: &Model,
+    parts: &[(f64, f64, f64)],
+    d_xdd: &mut [f64],
+    d_force: &mut [f64],
+) {
+    let n = model.gravity + p.d2y * xd * xd;
+    let d = p.y - x * p.dy;
+    let r = (x * x + p.y * p.y).sqrt();
+    for (i, &(dp, dp2, dd)) in parts.iter().enumerate() {
+        let dq = dp2 * xd * xd / d - n * dd / (d * d);
+        d_xdd[i] = x * dq;
+        d_force[i] = model.mass * (p.y * dp / r * (n / d) + r * dq);
+    }
+}
+
+/// `parts` for coefficients of `x^4`, `x^2` and `1` (the tuned quartic's `a, b, c`, the free
+/// sextic's fitted `b, c, d`).
+pub(crate) fn even_quartic_parts(x: f64) -> [(f64, f64, f64); 3] {
+    let x2 = x * x;
+    [
+        (x2 * x2, 12.0 * x2, -3.0 * x2 * x2),
+        (x2, 2.0, -x2),
+        (1.0, 0.0, 1.0),
+    ]
+}
+
 /// The tuned quartic `y = a x^4 + b x^2 + c` fitted by position, velocity and acceleration
 /// (model.md "The paper's families"), by hand.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -169,23 +202,8 @@ impl Family for HandTunedQuartic {
         d_xdd: &mut [f64],
         d_force: &mut [f64],
     ) {
-        let p = self.path(x);
-        let n = model.gravity + p.d2y * xd * xd;
-        let d = p.y - x * p.dy;
-        let r = (x * x + p.y * p.y).sqrt();
-        let x2 = x * x;
-        // (dp/dcoef, dp''/dcoef, d(p - x p')/dcoef) for a, b, c
-        let parts = [
-            (x2 * x2, 12.0 * x2, -3.0 * x2 * x2),
-            (x2, 2.0, -x2),
-            (1.0, 0.0, 1.0),
-        ];
-        for (i, (dp, dp2, dd)) in parts.into_iter().enumerate() {
-            let dn = dp2 * xd * xd;
-            let dq = dn / d - n * dd / (d * d);
-            d_xdd[i] = x * dq;
-            d_force[i] = model.mass * (p.y * dp / r * (n / d) + r * dq);
-        }
+        let parts = even_quartic_parts(x);
+        coef_partials_from_parts(x, xd, &self.path(x), model, &parts, d_xdd, d_force);
     }
 
     fn residuals(&self, td: &TouchDown, model: &Model, out: &mut [f64]) {

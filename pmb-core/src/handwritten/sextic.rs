@@ -112,22 +112,9 @@ impl Family for HandFreeSextic {
         d_xdd: &mut [f64],
         d_force: &mut [f64],
     ) {
-        let p = self.path(x);
-        let n = model.gravity + p.d2y * xd * xd;
-        let den = p.y - x * p.dy;
-        let r = (x * x + p.y * p.y).sqrt();
-        let x2 = x * x;
-        // (dp/dcoef, dp''/dcoef, d(p - x p')/dcoef) for b, c, d
-        let parts = [
-            (x2 * x2, 12.0 * x2, -3.0 * x2 * x2),
-            (x2, 2.0, -x2),
-            (1.0, 0.0, 1.0),
-        ];
-        for (i, (dp, dp2, dd)) in parts.into_iter().enumerate() {
-            let dq = dp2 * xd * xd / den - n * dd / (den * den);
-            d_xdd[i] = x * dq;
-            d_force[i] = model.mass * (p.y * dp / r * (n / den) + r * dq);
-        }
+        // The fitted b, c, d multiply x^4, x^2 and 1, as the tuned quartic's a, b, c do.
+        let parts = super::even_quartic_parts(x);
+        super::coef_partials_from_parts(x, xd, &self.path(x), model, &parts, d_xdd, d_force);
     }
 
     fn residuals(&self, td: &TouchDown, model: &Model, out: &mut [f64]) {
