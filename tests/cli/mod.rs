@@ -5,14 +5,15 @@ mod errors;
 use serde_json::Value;
 use std::process::{Command, Output};
 
-fn pmb(args: &[&str]) -> Output {
+/// Runs the built `pmb` binary (shared with `studies::cli`).
+pub(crate) fn pmb(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_pmb"))
         .args(args)
         .output()
         .expect("the pmb binary runs")
 }
 
-fn json(out: &Output) -> Value {
+pub(crate) fn json(out: &Output) -> Value {
     serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
         panic!(
             "stdout is not JSON ({e}): {}",
@@ -21,7 +22,7 @@ fn json(out: &Output) -> Value {
     })
 }
 
-fn stderr(out: &Output) -> String {
+pub(crate) fn stderr(out: &Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
 }
 

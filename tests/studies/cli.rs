@@ -1,28 +1,8 @@
 //! `pmb sweep`, `pmb optimize` and `pmb scan` through the binary: outputs and exit codes.
 
+use crate::cli::{json as stdout_json, pmb, stderr};
 use serde_json::Value;
 use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn pmb(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pmb"))
-        .args(args)
-        .output()
-        .expect("the pmb binary runs")
-}
-
-fn stdout_json(out: &Output) -> Value {
-    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
-        panic!(
-            "stdout is not JSON ({e}): {}",
-            String::from_utf8_lossy(&out.stdout)
-        )
-    })
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
 
 /// A fresh folder under the system's temporary folder.
 fn scratch(name: &str) -> PathBuf {
