@@ -58,7 +58,7 @@ fn batch(td: &TouchDown) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// `(xdd, F)` from the path's value and first two derivatives (model.md "Planning a PMB
+/// `(xdd, F)` from the path's value and first two derivatives (docs/model.md "Planning a PMB
 /// stance"), for the evaluators that produce only those.
 #[inline]
 fn from_path(x: f64, xd: f64, p: f64, dp: f64, d2p: f64, m: &Model) -> (f64, f64) {

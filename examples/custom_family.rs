@@ -2,9 +2,9 @@
 //!
 //! The even octic `y = a x^8 + b x^6 + c x^4 + d x^2 + e` has two free design parameters
 //! `a`, `b` and three unknowns `c, d, e` fitted at touch-down by position, velocity and
-//! acceleration (model.md "Boundary conditions"), so its leg force starts at zero like the
+//! acceleration (docs/model.md "Boundary conditions"), so its leg force starts at zero like the
 //! tuned quartic's (which it is for `a = b = 0`). The macro differentiates the path, derives
-//! `xdd` and the leg force `F` (model.md "Planning a PMB stance along a path") and the
+//! `xdd` and the leg force `F` (docs/model.md "Planning a PMB stance along a path") and the
 //! fit's 3x3 linear system, and emits plain Rust implementing `pmb::Family`.
 //!
 //! Run: `cargo run --example custom_family`.

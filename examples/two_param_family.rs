@@ -1,5 +1,5 @@
 //! A family with two free design parameters, optimised by the bounded Nelder–Mead of
-//! `pmb::studies::optimize` (model.md "Other studies the paper makes" extended to two
+//! `pmb::studies::optimize` (docs/model.md "Other studies the paper makes" extended to two
 //! parameters).
 //!
 //! `y = a x^8 + e x^6 + b x^4 + c x^2 + d` with `b, c, d` fitted at touch-down by position,

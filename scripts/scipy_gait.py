@@ -8,7 +8,7 @@ velocity and acceleration conditions, the stance by solve_ivp (DOP853, rtol = at
 with the work, signed work and impulses as quadrature states, terminal events for the mirror
 point and the infeasibilities (xd = 0, singular path, leg force below -1e-9 m g, leg over
 length), a non-terminal mid-stance event, and the metrics (maximum force, peak power) from the
-dense output. Checked against model.md's Table 1 row `a x^4 + b x^2 + c`, so it is the same
+dense output. Checked against docs/model.md's Table 1 row `a x^4 + b x^2 + c`, so it is the same
 gait.
 
 Not part of CI. Needs numpy and scipy: `pip install numpy scipy`, then

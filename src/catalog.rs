@@ -20,7 +20,7 @@ pub enum FamilyName {
 }
 
 impl FamilyName {
-    /// Every family, in the order of model.md's Table 1.
+    /// Every family, in the order of docs/model.md's Table 1.
     pub const ALL: [FamilyName; 7] = [
         FamilyName::Circle,
         FamilyName::Quadratic,
@@ -44,7 +44,7 @@ impl FamilyName {
         }
     }
 
-    /// The path as model.md's Table 1 writes it.
+    /// The path as docs/model.md's Table 1 writes it.
     pub fn paper_label(self) -> &'static str {
         match self {
             FamilyName::Circle => "circular arc",
@@ -83,7 +83,7 @@ impl FamilyName {
     }
 
     /// Refuses, before any fit, a touch-down at which the family's path cannot exist
-    /// (model.md: "with `vy0 = 0` the circle does not exist (say so)").
+    /// (docs/model.md: "with `vy0 = 0` the circle does not exist (say so)").
     pub fn precheck(self, td: &TouchDown) -> Result<(), GaitError> {
         if self == FamilyName::Circle && td.vy0 == 0.0 {
             return Err(GaitError::Fit(pmb_core::FitError::NoSolution {
@@ -95,7 +95,7 @@ impl FamilyName {
         Ok(())
     }
 
-    /// One measured, verified step of this family (model.md throughout).
+    /// One measured, verified step of this family (docs/model.md throughout).
     pub fn gait(
         self,
         td: &TouchDown,

@@ -1,8 +1,8 @@
-//! model.md "What the paper reports (Table 1)": the published numbers we compare against.
+//! docs/model.md "What the paper reports (Table 1)": the published numbers we compare against.
 
 use crate::catalog::FamilyName;
 
-/// One published row. `mid_force_n` is the free sextic's maximum force (model.md says so).
+/// One published row. `mid_force_n` is the free sextic's maximum force (docs/model.md says so).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PaperRow {
     pub family: FamilyName,

@@ -1,4 +1,4 @@
-//! The workspace's whole-system tests, in one binary (design.md "Layout": every extra test
+//! The workspace's whole-system tests, in one binary (docs/design.md "Layout": every extra test
 //! binary links nalgebra again on a 2-core machine).
 
 mod cli;

@@ -1,4 +1,4 @@
-//! The free sextic (model.md "The paper's families"): `a` is a free design parameter, the
+//! The free sextic (docs/model.md "The paper's families"): `a` is a free design parameter, the
 //! rest is fitted like the tuned quartic.
 
 pmb_macros::family! {

@@ -1,4 +1,4 @@
-//! The paper's stance-path families (model.md "The paper's families"), declared with the macro.
+//! The paper's stance-path families (docs/model.md "The paper's families"), declared with the macro.
 //!
 //! One module per family, each holding exactly one `family!` declaration; the formatted
 //! expansion of each is kept in `generated/expanded/<module>.rs` by a snapshot test

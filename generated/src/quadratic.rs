@@ -1,4 +1,4 @@
-//! The quadratic path (model.md "The paper's families").
+//! The quadratic path (docs/model.md "The paper's families").
 
 pmb_macros::family! {
     /// Quadratic path `y = a x^2 + b`, fitted by position and velocity at touch-down.

@@ -1,4 +1,4 @@
-//! The quartic path (model.md "The paper's families").
+//! The quartic path (docs/model.md "The paper's families").
 
 pmb_macros::family! {
     /// Quartic path `y = a x^4 + b`, fitted by position and velocity at touch-down.

@@ -1,4 +1,4 @@
-//! The sextic path (model.md "The paper's families").
+//! The sextic path (docs/model.md "The paper's families").
 
 pmb_macros::family! {
     /// Sextic path `y = a x^6 + b`, fitted by position and velocity at touch-down.

@@ -1,4 +1,4 @@
-//! The tuned quartic (model.md "The paper's families"): the acceleration condition makes the
+//! The tuned quartic (docs/model.md "The paper's families"): the acceleration condition makes the
 //! leg force start at zero.
 
 pmb_macros::family! {

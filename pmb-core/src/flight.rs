@@ -1,4 +1,4 @@
-//! Ballistic flight between take-off and the next touch-down (model.md "Flight, step and cost
+//! Ballistic flight between take-off and the next touch-down (docs/model.md "Flight, step and cost
 //! of transport", "SLIP and its periodic gait": a non-periodic step flies from its actual
 //! take-off state).
 
@@ -17,7 +17,7 @@ pub struct TakeOff {
 
 impl TakeOff {
     /// Whether this take-off mirrors the touch-down (`x = -x0`, `vx = vx0`, `vy = -vy0`, the
-    /// symmetric gait of model.md) to `tol` (m and m/s, relative to `1 + |value|`).
+    /// symmetric gait of docs/model.md) to `tol` (m and m/s, relative to `1 + |value|`).
     pub fn mirrors(&self, td: &TouchDown, tol: f64) -> bool {
         let close = |a: f64, b: f64| (a - b).abs() <= tol * (1.0 + b.abs());
         close(self.x, -td.x0)

@@ -1,4 +1,4 @@
-//! One measured, verified running step as a plain report (model.md "Flight, step and cost of
+//! One measured, verified running step as a plain report (docs/model.md "Flight, step and cost of
 //! transport", "Verification", "What the paper reports").
 
 use crate::flight::{self, FlightError, TakeOff};
@@ -63,7 +63,7 @@ pub struct Gait {
     pub max_force_time_s: f64,
     pub end_force_n: f64,
     pub stance_time_s: f64,
-    /// `W / (m g L)` by its definition (model.md: the paper prints the zero-start-force rows
+    /// `W / (m g L)` by its definition (docs/model.md: the paper prints the zero-start-force rows
     /// 0.6-2.4% lower).
     pub cot: f64,
     /// `W = ∫|F rd| dt`, J.
@@ -291,7 +291,7 @@ mod tests {
                 fl.step_length_m / (g.stance_time_s + fl.time_s)
             ) < 1e-15
         );
-        // model.md: the definition gives ~1% more than the 0.2454 printed for this row.
+        // docs/model.md: the definition gives ~1% more than the 0.2454 printed for this row.
         assert!(g.cot > 0.2454 && g.cot < 0.2454 * 1.024, "{}", g.cot);
         assert!(
             rel(
@@ -310,7 +310,7 @@ mod tests {
         assert!(g.periodic);
         assert!(rel(g.max_force_n, 1463.0) < 5e-3 && rel(g.stance_time_s, 0.1999) < 5e-3);
         assert!(rel(g.work_j, g.max_force_n.powi(2) / model.stiffness) < 1e-8);
-        // model.md: by its definition the SLIP COT is about 0.2480 (printed 0.2422).
+        // docs/model.md: by its definition the SLIP COT is about 0.2480 (printed 0.2422).
         assert!((g.cot - 0.2480).abs() < 5e-4, "{}", g.cot);
         // A non-periodic angle flies from its own take-off.
         let off = TouchDown::new(0.35, 3.0, -0.5, &model).unwrap();

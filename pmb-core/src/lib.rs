@@ -1,4 +1,4 @@
-//! pmb-core: the numerics generated stance-path families plug into (design.md "Layout").
+//! pmb-core: the numerics generated stance-path families plug into (docs/design.md "Layout").
 
 pub mod flight;
 pub mod gait;

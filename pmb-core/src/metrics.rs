@@ -1,5 +1,5 @@
 //! Gait metrics from a stance's dense output, located by root finding on the interpolant
-//! rather than read off samples (model.md "Flight, step and cost of transport", "Events and
+//! rather than read off samples (docs/model.md "Flight, step and cost of transport", "Events and
 //! metrics: the traps").
 //!
 //! - Maximum force: the largest of the end values and the interior roots of `dF/dt`, found by
@@ -21,7 +21,7 @@ use nalgebra::SVector;
 /// Scan points per integrator step for sign changes of `dF/dt` and for local maxima.
 pub const SCAN_PER_STEP: usize = 16;
 /// A hump must stand this far (times `m g`) above the dip that separates it from its
-/// neighbour (model.md: near the free sextic's single/double threshold the dip is under a
+/// neighbour (docs/model.md: near the free sextic's single/double threshold the dip is under a
 /// millinewton deep).
 pub const HUMP_THRESHOLD: f64 = 1e-6;
 

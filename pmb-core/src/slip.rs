@@ -1,6 +1,6 @@
 //! The spring-loaded inverted pendulum beside the PMB: a stance with `F = K (r0 - r)` from the
 //! touch-down until the leg is back at its free length, its periodic attack angle, and the
-//! "force-actuated SLIP" metrics in the PMB's vocabulary (model.md "SLIP and its periodic
+//! "force-actuated SLIP" metrics in the PMB's vocabulary (docs/model.md "SLIP and its periodic
 //! gait", "Flight, step and cost of transport").
 //!
 //! State `[x, y, vx, vy, W, Ws, Jy, Jx]` (Cartesian COM, then the quadrature states of
@@ -438,7 +438,7 @@ mod tests {
     #[test]
     fn periodic_gait_matches_table_1_and_its_closed_forms() {
         let (td, model) = reference();
-        // model.md: theta0 ~= 17.83 deg.
+        // docs/model.md: theta0 ~= 17.83 deg.
         assert!(
             (td.theta0.to_degrees() - 17.83).abs() < 5e-3,
             "{}",

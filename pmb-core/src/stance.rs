@@ -1,5 +1,5 @@
 //! Planning a PMB stance along a family's path: the horizontal dynamics `xdd(x, xd)` with the
-//! work and impulse integrals as quadrature states, and the stance events (model.md "Planning
+//! work and impulse integrals as quadrature states, and the stance events (docs/model.md "Planning
 //! a PMB stance along a path", "Flight, step and cost of transport", "Events and metrics: the
 //! traps").
 //!
@@ -848,7 +848,7 @@ mod tests {
 
     #[test]
     fn loose_tolerances_do_not_mark_feasible_gaits_infeasible() {
-        // model.md "the traps": at the ends of the tuned quartic's stance F = 0, and at loose
+        // docs/model.md "the traps": at the ends of the tuned quartic's stance F = 0, and at loose
         // tolerances the integration error alone pushes it a little below 0 before the mirror
         // point (with a fixed -1e-9 m g threshold 206 of these 1156 cells failed at 1e-6).
         let model = Model::PAPER;

@@ -8,7 +8,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::OnceLock;
 
-/// The reference touch-down of model.md: `vx0 = 3`, `vy0 = -0.5` m/s at the SLIP periodic
+/// The reference touch-down of docs/model.md: `vx0 = 3`, `vy0 = -0.5` m/s at the SLIP periodic
 /// attack angle (solved once per test binary), with the paper's model.
 pub fn reference() -> (TouchDown, Model) {
     static THETA0: OnceLock<f64> = OnceLock::new();

@@ -1,12 +1,12 @@
-//! The pipeline's proof (model.md "Verification"): the planned leg force as a function of
+//! The pipeline's proof (docs/model.md "Verification"): the planned leg force as a function of
 //! time, `F(t)` (the family's force at the stance's dense-output state), drives the polar
-//! forward dynamics (model.md "Equations of motion in stance")
+//! forward dynamics (docs/model.md "Equations of motion in stance")
 //!
 //! ```text
 //! rdd = r thetad^2 + F/m - g cos(theta),   thetadd = (g sin(theta) - 2 rd thetad) / r
 //! ```
 //!
-//! from the touch-down state in polar form (model.md "Touch-down") over the stance time. The
+//! from the touch-down state in polar form (docs/model.md "Touch-down") over the stance time. The
 //! reported error is the largest distance between the simulated COM `(r sin θ, r cos θ)` and
 //! the planned one `(x(t), p(x(t)))`, checked at every forward step end and
 //! [`CHECKS_PER_STEP`]` - 1` interpolated points inside every step.
@@ -32,7 +32,7 @@ pub struct Verification {
     pub stats: Stats,
 }
 
-/// The touch-down state in polar form `[r, theta, rd, thetad]` (model.md "Touch-down").
+/// The touch-down state in polar form `[r, theta, rd, thetad]` (docs/model.md "Touch-down").
 pub fn polar_touchdown(td: &TouchDown) -> SVector<f64, 4> {
     let r0 = td.x0.hypot(td.y0);
     SVector::<f64, 4>::new(

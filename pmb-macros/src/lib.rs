@@ -1,4 +1,4 @@
-//! Proc-macro shim: one line per macro; the work is in `pmb-codegen` (design.md "Layout").
+//! Proc-macro shim: one line per macro; the work is in `pmb-codegen` (docs/design.md "Layout").
 
 /// Declares a family of stance paths; see the README and `pmb_codegen::expand`.
 #[proc_macro]

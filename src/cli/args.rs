@@ -6,7 +6,7 @@ use pmb_core::{Model, TouchDown};
 
 use super::UsageError;
 
-/// The paper's reference touch-down velocity (model.md "Touch-down"), m/s.
+/// The paper's reference touch-down velocity (docs/model.md "Touch-down"), m/s.
 pub const DEFAULT_VX: f64 = 3.0;
 pub const DEFAULT_VY: f64 = -0.5;
 
@@ -104,7 +104,7 @@ impl TouchDownArgs {
     }
 }
 
-/// The biped's physical parameters (defaults: model.md's ATRIAS-equivalent SLIP).
+/// The biped's physical parameters (defaults: docs/model.md's ATRIAS-equivalent SLIP).
 #[derive(Args, Clone, Debug, Default)]
 pub struct ModelArgs {
     /// Body mass, kg (default 61.9).

@@ -75,7 +75,7 @@ pub struct Cli {
 pub enum Command {
     /// Plan, verify and measure one step of a family.
     Gait(gait::GaitArgs),
-    /// Reproduce model.md's Table 1 (touch-down 3 / -0.5 m/s, SLIP attack angle).
+    /// Reproduce docs/model.md's Table 1 (touch-down 3 / -0.5 m/s, SLIP attack angle).
     Table1(table1::Table1Args),
     /// Run every study of the paper and write report.md, report.html and figures (main job).
     Report(report::ReportArgs),

@@ -1,5 +1,5 @@
 //! `pmb sweep`: a family over a grid of attack and velocity angles at one speed
-//! (model.md "Other studies the paper makes").
+//! (docs/model.md "Other studies the paper makes").
 
 use clap::Args;
 use std::io::IsTerminal;

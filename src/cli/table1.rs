@@ -1,4 +1,4 @@
-//! `pmb table1`: model.md's Table 1 from generated code, beside the paper's numbers.
+//! `pmb table1`: docs/model.md's Table 1 from generated code, beside the paper's numbers.
 
 use clap::Args;
 
@@ -106,9 +106,9 @@ pub fn render(rows: &[Gait], theta0_deg: f64, rtol: f64) -> String {
         ));
     }
     s.push_str(
-        "\nCOT follows model.md's definition W / (m g L) with W = integral |F rd| dt. The three rows that\n\
+        "\nCOT follows docs/model.md's definition W / (m g L) with W = integral |F rd| dt. The three rows that\n\
          start at zero force are printed 0.6-2.4% lower in the paper than this definition gives; the SLIP\n\
-         identity W = Fmax^2 / K confirms the definition (model.md \"Notes on matching it\").\n",
+         identity W = Fmax^2 / K confirms the definition (docs/model.md \"Notes on matching it\").\n",
     );
     s
 }

@@ -241,7 +241,7 @@ fn table1_section(doc: &mut Doc, rows: &[Gait], td: &TouchDown) {
         body,
     );
     doc.p(
-        "COT follows model.md's definition W / (m g L) with W the integral of |F rd| over stance. The four rows whose force starts above zero match the paper to 4 digits; the three that start at zero force (tuned quartic, free sextic, SLIP) are printed 0.6-2.4% lower in the paper than this definition gives, and the SLIP identity W = Fmax^2 / K (checked by the tests to 1e-8) shows the definition is right. The quadratic's start force comes out 0.4% above the table, as model.md predicts.",
+        "COT follows docs/model.md's definition W / (m g L) with W the integral of |F rd| over stance. The four rows whose force starts above zero match the paper to 4 digits; the three that start at zero force (tuned quartic, free sextic, SLIP) are printed 0.6-2.4% lower in the paper than this definition gives, and the SLIP identity W = Fmax^2 / K (checked by the tests to 1e-8) shows the definition is right. The quadratic's start force comes out 0.4% above the table, as docs/model.md predicts.",
     );
     doc.h(2, "Verification and other measures");
     doc.p("Each PMB gait's planned leg force F(t) drives the polar forward dynamics from the touch-down; the verification error is the largest distance between the simulated and planned COM over the stance (SLIP is forward dynamics already).");
@@ -379,7 +379,7 @@ fn sweep_section(doc: &mut Doc, w: &mut Writer<'_>) -> Result<(), ReportError> {
         .map(|(k, n)| format!("{n} {k}"))
         .collect();
     doc.p(format!(
-        "Attack angle theta0 and velocity angle beta0 each 1..34 deg in steps of 1 deg at touch-down speed V = {} m/s, r0 = {} m, rtol = {RTOL:e} (cells not verified against forward dynamics; the Table 1 gaits are). Feasible cells: {} of {}; infeasible: {}. The trade-off index is NI = COT/0.2454 + Fmax/1295 (model.md).",
+        "Attack angle theta0 and velocity angle beta0 each 1..34 deg in steps of 1 deg at touch-down speed V = {} m/s, r0 = {} m, rtol = {RTOL:e} (cells not verified against forward dynamics; the Table 1 gaits are). Feasible cells: {} of {}; infeasible: {}. The trade-off index is NI = COT/0.2454 + Fmax/1295 (docs/model.md).",
         spec.speed_mps,
         spec.model.leg_length,
         summary.feasible,
@@ -505,7 +505,7 @@ fn model_section(doc: &mut Doc, model: &Model, td: &TouchDown) {
             ],
             vec![
                 "leg-force feasibility threshold".into(),
-                "F >= -1e-9 m g (model.md traps)".into(),
+                "F >= -1e-9 m g (docs/model.md traps)".into(),
             ],
             vec![
                 "hump prominence".into(),

@@ -1,5 +1,5 @@
 //! A family's free design parameters fitted by least squares so that its path follows a
-//! sampled reference COM path, here the SLIP stance at the same touch-down (model.md: the
+//! sampled reference COM path, here the SLIP stance at the same touch-down (docs/model.md: the
 //! paper observes that the tuned quartic lies close to the SLIP path; this makes it a number).
 //!
 //! The residuals are the vertical distances `p(x_i; params) - y_i` at the reference samples,

@@ -1,5 +1,5 @@
 //! The paper's studies as library calls shared by the CLI, the report and the tests
-//! (model.md "Other studies the paper makes"):
+//! (docs/model.md "Other studies the paper makes"):
 //!
 //! - [`sweep`]: a family over a grid of attack and velocity angles (COT and max-force maps,
 //!   the trade-off index NI);
@@ -73,7 +73,7 @@ pub struct StepMetrics {
     pub mid_force_n: f64,
     pub max_force_n: f64,
     pub stance_time_s: f64,
-    /// `W / (m g L)` by its definition (model.md).
+    /// `W / (m g L)` by its definition (docs/model.md).
     pub cot: f64,
     pub work_j: f64,
     pub step_length_m: f64,
@@ -194,7 +194,7 @@ pub(crate) fn csv_num(v: f64) -> String {
     }
 }
 
-/// The free sextic's `a` bracket studied by the paper (model.md, last section).
+/// The free sextic's `a` bracket studied by the paper (docs/model.md, last section).
 pub const FREE_SEXTIC_A_RANGE: (f64, f64) = (-30.0, 10.0);
 
 /// The `a` that minimises the free sextic's maximum leg force, with its gait.
@@ -238,7 +238,7 @@ pub fn free_sextic_min_max_force(
     Ok((min.x, gait))
 }
 
-/// model.md's Table 1: the seven rows at one touch-down, in the paper's order.
+/// docs/model.md's Table 1: the seven rows at one touch-down, in the paper's order.
 pub fn table1(
     td: &TouchDown,
     model: &Model,

@@ -1,4 +1,4 @@
-//! One design parameter over a grid (model.md "Other studies the paper makes": the free
+//! One design parameter over a grid (docs/model.md "Other studies the paper makes": the free
 //! sextic over `a` in [-30, 10], single-hump force profiles for larger `a`, double-hump below
 //! a threshold), and the threshold itself located by root finding rather than read off the
 //! grid.
@@ -10,7 +10,7 @@
 //! where `d2F/dt2` changes sign. Brent's method (`pmb_core::optimize::try_brent_root`) refines
 //! every sign change between neighbouring feasible grid points.
 //!
-//! The hump counter (model.md "Events and metrics: the traps") counts a hump only where it
+//! The hump counter (docs/model.md "Events and metrics: the traps") counts a hump only where it
 //! stands more than `1e-6 m g` above the dip between it and its neighbour, so just past the
 //! root, where the dip is shallower than that, the count still says single-hump: the counted
 //! flip lies a little beyond the located threshold, on the double-hump side.

@@ -1,5 +1,5 @@
 //! A family swept over a grid of attack angles `theta0` and velocity angles `beta0` at one
-//! touch-down speed (model.md "Other studies the paper makes": the tuned quartic at
+//! touch-down speed (docs/model.md "Other studies the paper makes": the tuned quartic at
 //! `V = 3 m/s`, both angles 1..34 deg, with COT and max-force maps and the trade-off index
 //! `NI = COT / 0.2454 + Fmax / 1295` minimised over the grid).
 //!
@@ -32,7 +32,7 @@ pub const NI_DEFINITION: &str = "COT/0.2454 + max_force_n/1295";
 /// The touch-down speed of the paper's sweep, m/s.
 pub const PAPER_SPEED_MPS: f64 = 3.0;
 
-/// The trade-off index `NI = COT / 0.2454 + Fmax / 1295` (model.md).
+/// The trade-off index `NI = COT / 0.2454 + Fmax / 1295` (docs/model.md).
 pub fn ni(cot: f64, max_force_n: f64) -> f64 {
     cot / NI_COT_REF + max_force_n / NI_FORCE_REF_N
 }

@@ -19,7 +19,7 @@ const CASES: u32 = 64;
 
 /// Generated vs interpreter: the same expressions, evaluated in another order.
 const TOL_INTERP: f64 = 1e-11;
-/// Generated vs the hand-written chain rule of model.md.
+/// Generated vs the hand-written chain rule of docs/model.md.
 const TOL_HAND: f64 = 1e-10;
 /// Generated vs central differences (step 1e-5 relative).
 const TOL_FD: f64 = 2e-6;

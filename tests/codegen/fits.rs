@@ -1,4 +1,4 @@
-//! Generated fits against model.md's closed forms, the zero start force of the
+//! Generated fits against docs/model.md's closed forms, the zero start force of the
 //! acceleration-fitted families, residuals at the fit, the free sextic's sensitivity, the
 //! constants, and the fit's errors.
 

@@ -1,5 +1,5 @@
 //! Each paper family's expansion, formatted, against `generated/expanded/<module>.rs`
-//! (design.md "Layout"). `UPDATE=1 cargo test --test system codegen::snapshots` rewrites them.
+//! (docs/design.md "Layout"). `UPDATE=1 cargo test --test system codegen::snapshots` rewrites them.
 
 use std::path::PathBuf;
 

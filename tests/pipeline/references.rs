@@ -6,7 +6,7 @@ use pmb_core::handwritten::{HandTunedQuartic, circle_stance};
 use pmb_core::stance::{StanceOptions, Workspace, plan_stance};
 use pmb_generated::{Circle, TunedQuartic};
 
-/// model.md: the paper's circle solver in the angle about the centre is the natural reference
+/// docs/model.md: the paper's circle solver in the angle about the centre is the natural reference
 /// for the generic, generated one (issue: agreement to 1e-9).
 #[test]
 fn generated_circle_agrees_with_the_hand_written_angle_solver() {

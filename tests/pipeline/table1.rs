@@ -1,4 +1,4 @@
-//! model.md "What the paper reports (Table 1)" within its stated tolerances, from the
+//! docs/model.md "What the paper reports (Table 1)" within its stated tolerances, from the
 //! macro-generated families, plus the closed forms that need no integrator.
 
 use super::{PMB_FAMILIES, reference, rel};
@@ -24,7 +24,7 @@ fn table1_forces_times_and_cot_match_the_paper() {
     for (g, p) in rows.iter().zip(TABLE1.iter()) {
         let name = p.family.as_str();
         assert_eq!(g.family, name);
-        // Forces and stance times within 0.5% (model.md "Notes on matching it").
+        // Forces and stance times within 0.5% (docs/model.md "Notes on matching it").
         if p.start_force_n == 0.0 {
             assert!(
                 g.start_force_n.abs() < 1e-6 * model.weight(),
@@ -89,7 +89,7 @@ fn table1_forces_times_and_cot_match_the_paper() {
     assert!(fs.params[0].1 < 0.0, "a = {}", fs.params[0].1);
 }
 
-/// `W = 2 (E0 - Emid)` for a symmetric path with F >= 0 (model.md "Flight, step and COT").
+/// `W = 2 (E0 - Emid)` for a symmetric path with F >= 0 (docs/model.md "Flight, step and COT").
 fn work_matches_energy_closed_form<F: Family>(td: &TouchDown, model: &Model, params: &[f64]) {
     let fam = F::fit(td, model, params).unwrap();
     let mut ws = Workspace::new();
@@ -124,7 +124,7 @@ fn work_equals_the_closed_forms_for_every_row() {
         "SLIP W {} J vs Fmax^2/K {closed} J",
         slip.work_j
     );
-    // The COT definition then sits 2.4% above the paper's printed SLIP value (model.md).
+    // The COT definition then sits 2.4% above the paper's printed SLIP value (docs/model.md).
     assert!((slip.cot - 0.2480).abs() < 5e-4, "SLIP COT {}", slip.cot);
 }
 

@@ -14,7 +14,7 @@ use super::runner;
 
 const CASES: u32 = 48;
 const RTOL: f64 = 1e-10;
-/// model.md "Verification": the simulated COM follows the planned path to 1e-6 m.
+/// docs/model.md "Verification": the simulated COM follows the planned path to 1e-6 m.
 const VERIFY_TOL_M: f64 = 1e-6;
 /// Total SLIP energy conserved to this fraction of its touch-down value.
 const SLIP_ENERGY_TOL: f64 = 1e-9;

@@ -158,7 +158,7 @@ fn one_parameter_optimum_matches_a_fine_brute_force_scan() {
         "optimiser a = {a_opt}, brute force a = {a_best}"
     );
     assert!(opt.value <= f_best + 1e-6, "{} vs {f_best}", opt.value);
-    // model.md: the paper's free sextic peaks at 1092.4 N.
+    // docs/model.md: the paper's free sextic peaks at 1092.4 N.
     assert!((opt.value - 1092.4).abs() < 0.005 * 1092.4, "{}", opt.value);
     assert_eq!(opt.gait.max_force_n, opt.value);
     assert!(opt.gait.verification_error_m.unwrap() < 1e-6);
@@ -283,7 +283,7 @@ fn hump_threshold_matches_the_hump_counts_on_a_fine_grid() {
     let t = *r.threshold().unwrap();
     assert!(t.double_below);
     assert!(t.bracket.0 <= t.value && t.value <= t.bracket.1);
-    // Below the threshold double-hump, above single-hump (model.md).
+    // Below the threshold double-hump, above single-hump (docs/model.md).
     let first = r.rows.first().unwrap().outcome.unwrap();
     let last = r.rows.last().unwrap().outcome.unwrap();
     assert_eq!((first.humps, last.humps), (2, 1));

@@ -1,4 +1,4 @@
-//! The circular-arc path by hand, twice (model.md "The paper's families", the circle paragraph):
+//! The circular-arc path by hand, twice (docs/model.md "The paper's families", the circle paragraph):
 //!
 //! - [`circle_stance`]: the paper's own solver in the angle `t1` of the COM about the centre
 //!   `C = (0, c)`, COM `= (R sin t1, c - R cos t1)`,
@@ -374,7 +374,7 @@ mod tests {
             rel(angle.mid_time_s, m.mid_time_s) < 1e-9,
             "{angle:?} {m:?}"
         );
-        // model.md Table 1, circular arc: 1038 N, 872.2 N, 0.2054 s (within 0.5%).
+        // docs/model.md Table 1, circular arc: 1038 N, 872.2 N, 0.2054 s (within 0.5%).
         assert!(rel(angle.start_force_n, 1038.0) < 5e-3, "{angle:?}");
         assert!(rel(angle.mid_force_n, 872.2) < 5e-3, "{angle:?}");
         assert!(rel(angle.stance_time_s, 0.2054) < 5e-3, "{angle:?}");

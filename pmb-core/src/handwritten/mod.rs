@@ -1,5 +1,5 @@
 //! Hand-written reference families: the independent check for generated code (tests) and its
-//! baseline (benchmarks). Derivatives worked out by hand from model.md "Planning a PMB stance
+//! baseline (benchmarks). Derivatives worked out by hand from docs/model.md "Planning a PMB stance
 //! along a path"; nothing here is produced by the macro.
 
 use crate::model::fit::{check_params, linear_solve};
@@ -71,7 +71,7 @@ pub fn partials_from_path(x: f64, xd: f64, p: &PathDerivs, model: &Model) -> Dyn
 
 /// `d xdd / dk` and `dF / dk` for each fitted coefficient `k`, from its
 /// `(dp/dk, dp''/dk, d(p - x p')/dk)` in `parts`: the chain rule through `q = N / (p - x p')`
-/// and `r` (model.md "Planning a PMB stance").
+/// and `r` (docs/model.md "Planning a PMB stance").
 pub(crate) fn coef_partials_from_parts(
     x: f64,
     xd: f64,
@@ -103,7 +103,7 @@ pub(crate) fn even_quartic_parts(x: f64) -> [(f64, f64, f64); 3] {
 }
 
 /// The tuned quartic `y = a x^4 + b x^2 + c` fitted by position, velocity and acceleration
-/// (model.md "The paper's families"), by hand.
+/// (docs/model.md "The paper's families"), by hand.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HandTunedQuartic {
     coef: [f64; 3],

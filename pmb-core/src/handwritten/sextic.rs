@@ -1,4 +1,4 @@
-//! The free sextic `y = a x^6 + b x^4 + c x^2 + d` by hand (model.md "The paper's families"):
+//! The free sextic `y = a x^6 + b x^4 + c x^2 + d` by hand (docs/model.md "The paper's families"):
 //! `a` is a free design parameter, `b, c, d` are fitted by position, velocity and acceleration
 //! at touch-down, so the leg force starts at zero for every `a`.
 //!

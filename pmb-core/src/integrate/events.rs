@@ -6,7 +6,7 @@
 //! on the continuous extension as in Hairer, Norsett & Wanner, "Solving ODEs I", 2nd ed.,
 //! Section II.6 ("Dense Output ... Event Location").
 //!
-//! Rules (mod.rs and model.md "Events and metrics: the traps"):
+//! Rules (mod.rs and docs/model.md "Events and metrics: the traps"):
 //! - a crossing is `g_prev < 0 <= g_new` (Rising) or `g_prev > 0 >= g_new` (Falling) between
 //!   consecutive accepted step ends; a function that is exactly zero at a step end has no sign
 //!   there, so a root at the start time never opens a crossing and its reference sign comes

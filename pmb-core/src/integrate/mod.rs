@@ -1,4 +1,4 @@
-//! Adaptive explicit Runge-Kutta with dense output and event location (design.md
+//! Adaptive explicit Runge-Kutta with dense output and event location (docs/design.md
 //! "integrate/"). Reference: Hairer, Norsett & Wanner, "Solving ODEs I", DOPRI5 (5(4) with
 //! the 4th-order continuous extension) and DOP853 (8(5,3) with the 7th-order continuous
 //! extension `CONTD8`), selected by [`Method`] on the same workspace type.

@@ -1,4 +1,4 @@
-//! The trait every stance-path family implements: the macro's output (design.md "The data's
+//! The trait every stance-path family implements: the macro's output (docs/design.md "The data's
 //! way through") and the hand-written references in `crate::handwritten` alike.
 
 use super::{FitError, Model, TouchDown};
@@ -6,7 +6,7 @@ use super::{FitError, Model, TouchDown};
 /// How a stance along the family's path ends.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum StanceEnd {
-    /// At the mirror point `x = -x0` (even paths only, model.md "Planning a PMB stance").
+    /// At the mirror point `x = -x0` (even paths only, docs/model.md "Planning a PMB stance").
     MirrorPoint,
     /// When the leg force falls back to zero.
     ForceZero,

@@ -1,4 +1,4 @@
-//! Solvers the generated `fit` calls (design.md "The data's way through": linear conditions
+//! Solvers the generated `fit` calls (docs/design.md "The data's way through": linear conditions
 //! -> one fixed-size solve; nonlinear -> damped Newton with the generated Jacobian).
 
 use nalgebra::{SMatrix, SVector};

@@ -1,5 +1,5 @@
 //! Bodies, touch-down states and the family trait that generated code implements.
-//! Science: model.md "Bodies and frames", "Touch-down", "Planning a PMB stance along a path".
+//! Science: docs/model.md "Bodies and frames", "Touch-down", "Planning a PMB stance along a path".
 
 mod family;
 pub mod fit;
@@ -9,7 +9,7 @@ pub use family::{Dynamics, DynamicsPartials, Family, FitKind, PathDerivs, Stance
 pub use fit::FitError;
 pub use touchdown::{TouchDown, TouchDownError};
 
-/// Physical parameters of the biped (model.md "Bodies and frames"). SI units.
+/// Physical parameters of the biped (docs/model.md "Bodies and frames"). SI units.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Model {
     /// Point mass `m`, kg.
@@ -35,7 +35,7 @@ pub struct ModelError {
 }
 
 impl Model {
-    /// The equivalent SLIP of the ATRIAS robot (model.md "Bodies and frames").
+    /// The equivalent SLIP of the ATRIAS robot (docs/model.md "Bodies and frames").
     pub const PAPER: Model = Model {
         mass: 61.9,
         leg_length: 0.95,

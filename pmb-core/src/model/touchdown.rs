@@ -1,4 +1,4 @@
-//! The stance initial condition (model.md "Touch-down").
+//! The stance initial condition (docs/model.md "Touch-down").
 
 use super::Model;
 

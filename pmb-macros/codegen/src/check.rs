@@ -1,4 +1,4 @@
-//! Rules across the declaration (design.md "The data's way through": `check`, every error at
+//! Rules across the declaration (docs/design.md "The data's way through": `check`, every error at
 //! once, each pointing at the user's tokens).
 //!
 //! [`check`] applies the rules that need only the declaration (sections, names, symbols,

@@ -1,4 +1,4 @@
-//! The Rust tokens of a planned family (design.md "The data's way through": `emit`).
+//! The Rust tokens of a planned family (docs/design.md "The data's way through": `emit`).
 //!
 //! A struct `Name { coef: [f64; N], params: [f64; P] }` with accessors, and an
 //! `impl ::pmb_core::Family` whose methods are straight-line code from `Graph::emit`, one
@@ -438,7 +438,7 @@ fn methods(plan: &Plan) -> TokenStream {
         }
     };
 
-    // dynamics: model.md's structure, `q = N / denom` once, `xdd = x q`, `F = m r q`.
+    // dynamics: docs/model.md's structure, `q = N / denom` once, `xdd = x q`, `F = m r q`.
     let roots = [plan.p[0], plan.p[1], plan.denom, plan.n, plan.r];
     let (lets, e) = own().dynamics().emit(plan, &roots, "__pmb_t");
     let [y, dy, denom, num, r] = <[TokenStream; 5]>::try_from(e).expect("five roots");

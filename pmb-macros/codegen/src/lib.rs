@@ -1,4 +1,4 @@
-//! pmb-codegen: the `family!` macro's work on proc_macro2 tokens (design.md "Layout").
+//! pmb-codegen: the `family!` macro's work on proc_macro2 tokens (docs/design.md "Layout").
 //!
 //! tokens -> [`parse`] (a declaration with spans) -> [`check`] (every error at once) ->
 //! [`sym`] via [`plan`] (path derivatives, dynamics, force, residuals, Jacobians) ->

@@ -1,4 +1,4 @@
-//! Tokens -> declaration (design.md "The data's way through": `parse`, spans kept).
+//! Tokens -> declaration (docs/design.md "The data's way through": `parse`, spans kept).
 //!
 //! The declaration body is split into sections (`name: items,`) and each section's items
 //! are parsed on their own, so one malformed item is reported without hiding the others:

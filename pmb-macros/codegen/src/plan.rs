@@ -1,9 +1,9 @@
-//! What to emit, on the symbolic graph (design.md "The data's way through": `sym` -> `plan`).
+//! What to emit, on the symbolic graph (docs/design.md "The data's way through": `sym` -> `plan`).
 //!
-//! From the path `p(x; coef, param)` (model.md "Planning a PMB stance along a path"):
+//! From the path `p(x; coef, param)` (docs/model.md "Planning a PMB stance along a path"):
 //! `p1..p4` = d/dx, `denom = p - x p1`, `N = g + p2 xd^2`, `xdd = x N / denom`,
 //! `r = sqrt(x^2 + p^2)`, `F = m r N / denom`, their partials in `x`, `xd` and the
-//! coefficients; the conditions' residuals `R_k = lhs - rhs` (model.md "Boundary conditions"
+//! coefficients; the conditions' residuals `R_k = lhs - rhs` (docs/model.md "Boundary conditions"
 //! for the shorthands), their Jacobian in the unknowns and derivative in the parameters.
 //! Symbols: `x`, `xd`, `m`, `g`, the touch-down `x0, y0, vx0, vy0`, the coefficient and
 //! parameter names.
@@ -123,7 +123,7 @@ impl Plan {
         let p4 = g.combine_fractions(p4);
         let p = [p0, p1, p2, p3, p4];
 
-        // Dynamics and force (model.md). `p - x p'` with `x` multiplied into the terms of `p'`,
+        // Dynamics and force (docs/model.md). `p - x p'` with `x` multiplied into the terms of `p'`,
         // so like terms cancel (`c - b x^2 - 3 a x^4` for the quartic): the denominator is then
         // lowered on its own rather than from `p` and `p'`, which keeps the chain to the one
         // division of the stance's right-hand side short.

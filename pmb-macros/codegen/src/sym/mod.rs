@@ -1,4 +1,4 @@
-//! The symbolic engine: an expression DAG with hash-consed nodes (design.md "sym/").
+//! The symbolic engine: an expression DAG with hash-consed nodes (docs/design.md "sym/").
 //!
 //! API CONTRACT (parse/check/plan/emit are written against it; keep these signatures):
 //! - Every constructor simplifies as it builds (constant folding, identities `0+a`, `1*a`,

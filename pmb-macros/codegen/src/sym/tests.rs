@@ -851,7 +851,7 @@ fn dump_emitted() {
         src.push_str(&f.to_string());
         src.push('\n');
     }
-    // The paper's pipeline on two families: xdd and F along the path (model.md).
+    // The paper's pipeline on two families: xdd and F along the path (docs/model.md).
     for (k, p) in [0, 1].into_iter().map(|k| {
         let mut g = Graph::new();
         let x = g.var("x");
