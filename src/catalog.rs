@@ -2,7 +2,7 @@
 //! statically-dispatched pipeline (one `match`, then no dynamic dispatch).
 
 use pmb_core::Family;
-use pmb_core::gait::{Gait, GaitError, GaitOptions, pmb_gait, slip_gait};
+use pmb_core::gait::{Gait, GaitError, GaitOptions, pmb_gait, slip_gait_in};
 use pmb_core::stance::Workspace;
 use pmb_core::{Model, TouchDown};
 use pmb_generated::{Circle, FreeSextic, Quadratic, Quartic, Sextic, TunedQuartic};
@@ -112,7 +112,7 @@ impl FamilyName {
             FamilyName::Sextic => pmb_gait::<Sextic>(td, model, params, opts, ws),
             FamilyName::TunedQuartic => pmb_gait::<TunedQuartic>(td, model, params, opts, ws),
             FamilyName::FreeSextic => pmb_gait::<FreeSextic>(td, model, params, opts, ws),
-            FamilyName::Slip => slip_gait(td, model, opts),
+            FamilyName::Slip => slip_gait_in(td, model, opts, ws),
         }?;
         gait.family = self.as_str().to_string();
         Ok(gait)

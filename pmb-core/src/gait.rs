@@ -1,15 +1,48 @@
 //! One measured, verified running step as a plain report (docs/model.md "Flight, step and cost of
 //! transport", "Verification", "What the paper reports").
 
-use crate::flight::{self, FlightError, TakeOff};
+use crate::flight::{self, Flight, FlightError, TakeOff};
 use crate::integrate::IntegrateError;
 use crate::metrics::{Profile, StanceMetrics, cost_of_transport};
 use crate::model::{Family, FitError, Model, TouchDown};
 use crate::optimize::OptimizeError;
 use crate::slip::{SlipError, periodic_tolerance, slip_stance};
+use crate::stance::spectral::{Fallback, plan_spectral};
 use crate::stance::{
     Sampling, SeriesRow, StanceError, StanceOptions, Workspace, check_inputs, plan_stance,
 };
+
+/// Which planner solves a path family's stance (docs/model.md "The stance in x").
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Planner {
+    /// In x, spectrally ([`crate::stance::spectral`]); the time planner takes over where it
+    /// cannot vouch for the answer (see [`Fallback`]).
+    Spectral,
+    /// In time with DOP853/DOPRI5 and events ([`crate::stance::plan_stance`]): the general
+    /// method and the reference. SLIP always uses it.
+    Time,
+}
+
+impl Planner {
+    pub const ALL: [Planner; 2] = [Planner::Spectral, Planner::Time];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Planner::Spectral => "spectral",
+            Planner::Time => "time",
+        }
+    }
+
+    pub fn parse(name: &str) -> Option<Planner> {
+        Planner::ALL.into_iter().find(|p| p.as_str() == name)
+    }
+}
+
+impl core::fmt::Display for Planner {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
 
 /// Accuracy, limits, and what to compute beyond the metrics.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -21,6 +54,8 @@ pub struct GaitOptions {
     pub verify: bool,
     /// Keep the stance time series in [`Gait::series`], sampled as given.
     pub series: Option<Sampling>,
+    /// The stance planner for path families (SLIP always plans in time).
+    pub planner: Planner,
 }
 
 impl Default for GaitOptions {
@@ -29,6 +64,7 @@ impl Default for GaitOptions {
             stance: StanceOptions::default(),
             verify: true,
             series: None,
+            planner: Planner::Spectral,
         }
     }
 }
@@ -90,6 +126,12 @@ pub struct Gait {
     pub horizontal_impulse_ns: f64,
     /// Rows `t, x, y, xd, yd, F, Fx, Fy, power` at the integrator's steps, when asked for.
     pub series: Option<Vec<SeriesRow>>,
+    /// The planner that produced these numbers.
+    pub planner: Planner,
+    /// The spectral solve's degree (`None` when the time planner ran).
+    pub spectral_degree: Option<usize>,
+    /// Why the spectral planner handed over to the time planner, when it did.
+    pub fallback: Option<Fallback>,
 }
 
 /// Why a gait could not be produced.
@@ -148,25 +190,116 @@ fn named(names: &[&str], values: &[f64]) -> Vec<(String, f64)> {
         .collect()
 }
 
-#[allow(clippy::too_many_arguments)]
-fn assemble(
-    family: String,
+/// One step's numbers without names: what [`run`] reports, and what a study keeps per grid
+/// point (no allocation once the workspace has grown, unless a series is asked for).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Measured {
+    pub metrics: StanceMetrics,
+    /// Largest distance between forward-simulated and planned COM, m, when verified.
+    pub verification_error_m: Option<f64>,
+    /// Whether take-off mirrors touch-down (a symmetric, periodic step).
+    pub periodic: bool,
+    pub flight: Flight,
+    /// `W / (m g L)`.
+    pub cot: f64,
+    pub planner: Planner,
+    pub spectral_degree: Option<usize>,
+    pub fallback: Option<Fallback>,
+    pub series: Option<Vec<SeriesRow>>,
+}
+
+/// The flight that completes a step: symmetric when periodic, else from the take-off.
+fn complete(
+    metrics: StanceMetrics,
     td: &TouchDown,
     model: &Model,
-    coefficients: Vec<(String, f64)>,
-    params: Vec<(String, f64)>,
-    m: &StanceMetrics,
-    verification_error_m: Option<f64>,
     periodic: bool,
-    rtol: f64,
-    series: Option<Vec<SeriesRow>>,
-) -> Result<Gait, GaitError> {
+) -> Result<(Flight, f64), GaitError> {
     let fl = if periodic {
         flight::symmetric(td, model)
     } else {
-        flight::from_takeoff(&m.takeoff, td, model)?
+        flight::from_takeoff(&metrics.takeoff, td, model)?
     };
-    Ok(Gait {
+    Ok((
+        fl,
+        cost_of_transport(metrics.work_j, model, fl.step_length_m),
+    ))
+}
+
+/// Plans, measures, verifies (if asked) and flies one step of a fitted family: the pipeline,
+/// composed once for the CLI, the studies and the report.
+pub fn measure<F: Family>(
+    family: &F,
+    td: &TouchDown,
+    model: &Model,
+    opts: &GaitOptions,
+    ws: &mut Workspace,
+) -> Result<Measured, GaitError> {
+    check_inputs(td, model)?;
+    let rtol = opts.stance.rtol;
+    let mut fallback = None;
+    if opts.planner == Planner::Spectral {
+        match plan_spectral(family, td, model, &opts.stance, ws) {
+            Ok(mut stance) => {
+                let metrics = stance.metrics();
+                let verification_error_m = if opts.verify {
+                    Some(stance.verify()?.max_error_m)
+                } else {
+                    None
+                };
+                let series = opts.series.map(|sampling| stance.series(sampling));
+                let periodic = metrics.takeoff.mirrors(td, periodic_tolerance(rtol));
+                let (flight, cot) = complete(metrics, td, model, periodic)?;
+                return Ok(Measured {
+                    metrics,
+                    verification_error_m,
+                    periodic,
+                    flight,
+                    cot,
+                    planner: Planner::Spectral,
+                    spectral_degree: Some(stance.degree()),
+                    fallback: None,
+                    series,
+                });
+            }
+            Err(why) => fallback = Some(why),
+        }
+    }
+    let mut stance = plan_stance(family, td, model, &opts.stance, ws)?;
+    let metrics = stance.metrics();
+    let verification_error_m = if opts.verify {
+        Some(stance.verify()?.max_error_m)
+    } else {
+        None
+    };
+    let series = opts.series.map(|sampling| stance.series(sampling));
+    let periodic = metrics.takeoff.mirrors(td, periodic_tolerance(rtol));
+    let (flight, cot) = complete(metrics, td, model, periodic)?;
+    Ok(Measured {
+        metrics,
+        verification_error_m,
+        periodic,
+        flight,
+        cot,
+        planner: Planner::Time,
+        spectral_degree: None,
+        fallback,
+        series,
+    })
+}
+
+/// The named report of a measured step.
+fn report(
+    family: String,
+    td: &TouchDown,
+    coefficients: Vec<(String, f64)>,
+    params: Vec<(String, f64)>,
+    rtol: f64,
+    s: Measured,
+) -> Gait {
+    let m = &s.metrics;
+    let fl = &s.flight;
+    Gait {
         family,
         touchdown: *td,
         coefficients,
@@ -177,7 +310,7 @@ fn assemble(
         max_force_time_s: m.max_force_time_s,
         end_force_n: m.end_force_n,
         stance_time_s: m.stance_time_s,
-        cot: cost_of_transport(m.work_j, model, fl.step_length_m),
+        cot: s.cot,
         work_j: m.work_j,
         signed_work_j: m.signed_work_j,
         step_length_m: fl.step_length_m,
@@ -187,18 +320,39 @@ fn assemble(
         profile: m.profile,
         peak_power_w: m.peak_power_w,
         max_friction_ratio: m.max_friction_ratio,
-        verification_error_m,
-        periodic,
+        verification_error_m: s.verification_error_m,
+        periodic: s.periodic,
         rtol,
         takeoff: m.takeoff,
         vertical_impulse_ns: m.vertical_impulse_ns,
         horizontal_impulse_ns: m.horizontal_impulse_ns,
-        series,
-    })
+        series: s.series,
+        planner: s.planner,
+        spectral_degree: s.spectral_degree,
+        fallback: s.fallback,
+    }
 }
 
-/// Fits `F` at the touch-down, plans and measures the stance, verifies it (if asked) and
-/// completes the step with its flight.
+/// One measured, verified step of a fitted family ([`measure`], with names).
+pub fn run<F: Family>(
+    family: &F,
+    td: &TouchDown,
+    model: &Model,
+    opts: &GaitOptions,
+    ws: &mut Workspace,
+) -> Result<Gait, GaitError> {
+    let s = measure(family, td, model, opts, ws)?;
+    Ok(report(
+        F::NAME.to_string(),
+        td,
+        named(F::UNKNOWNS, family.coefficients()),
+        named(F::PARAMS, family.params()),
+        opts.stance.rtol,
+        s,
+    ))
+}
+
+/// Fits `F` at the touch-down and [`run`]s it.
 pub fn pmb_gait<F: Family>(
     td: &TouchDown,
     model: &Model,
@@ -208,28 +362,7 @@ pub fn pmb_gait<F: Family>(
 ) -> Result<Gait, GaitError> {
     check_inputs(td, model)?;
     let family = F::fit(td, model, params)?;
-    let mut stance = plan_stance(&family, td, model, &opts.stance, ws)?;
-    let metrics = stance.metrics();
-    let verification = if opts.verify {
-        Some(stance.verify()?.max_error_m)
-    } else {
-        None
-    };
-    let series = opts.series.map(|sampling| stance.series(sampling));
-    let rtol = opts.stance.rtol;
-    let periodic = metrics.takeoff.mirrors(td, periodic_tolerance(rtol));
-    assemble(
-        F::NAME.to_string(),
-        td,
-        model,
-        named(F::UNKNOWNS, family.coefficients()),
-        named(F::PARAMS, family.params()),
-        &metrics,
-        verification,
-        periodic,
-        rtol,
-        series,
-    )
+    run(&family, td, model, opts, ws)
 }
 
 /// The force-actuated SLIP step at this touch-down (periodic only at its periodic angle).
@@ -248,18 +381,26 @@ pub fn slip_gait_in(
     let metrics = stance.metrics()?;
     let periodic = stance.periodic();
     let series = opts.series.map(|sampling| stance.series(sampling));
-    assemble(
+    let (flight, cot) = complete(metrics, td, model, periodic)?;
+    let s = Measured {
+        metrics,
+        verification_error_m: None,
+        periodic,
+        flight,
+        cot,
+        planner: Planner::Time,
+        spectral_degree: None,
+        fallback: None,
+        series,
+    };
+    Ok(report(
         "SLIP".to_string(),
         td,
-        model,
         vec![("K".to_string(), model.stiffness)],
         Vec::new(),
-        &metrics,
-        None,
-        periodic,
         opts.stance.rtol,
-        series,
-    )
+        s,
+    ))
 }
 
 #[cfg(test)]

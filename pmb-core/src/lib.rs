@@ -1,5 +1,6 @@
 //! pmb-core: the numerics generated stance-path families plug into (docs/design.md "Layout").
 
+pub mod cheb;
 pub mod flight;
 pub mod gait;
 pub mod handwritten;

@@ -11,8 +11,8 @@
 //! the planned one `(x(t), p(x(t)))`, checked at every forward step end and
 //! [`CHECKS_PER_STEP`]` - 1` interpolated points inside every step.
 
-use crate::integrate::{EventSpec, Stats, Tolerance};
-use crate::model::{Family, TouchDown};
+use crate::integrate::{EventSpec, RungeKutta, Stats, Tolerance};
+use crate::model::{Family, Model, TouchDown};
 use crate::stance::{IXD, Stance, StanceError, Workspace, integrate_error_time};
 use nalgebra::SVector;
 
@@ -52,68 +52,92 @@ impl<F: Family> Stance<'_, F> {
             stance, forward, ..
         } = &mut *self.ws;
         let plan = stance.dense();
-        let force = |t: f64| {
+        let planned = |t: f64| {
             let s = plan.eval(t);
-            fam.dynamics(s[0], s[IXD], &m).force
-        };
-        let (g, mass) = (m.gravity, m.mass);
-        let rhs = |t: f64, s: &SVector<f64, 4>| {
-            let (r, th, rd, thd) = (s[0], s[1], s[2], s[3]);
-            SVector::<f64, 4>::new(
-                rd,
-                thd,
-                r * thd * thd + force(t) / mass - g * th.cos(),
-                (g * th.sin() - 2.0 * rd * thd) / r,
-            )
-        };
-        let no_events = |_: f64, _: &SVector<f64, 4>| -> [f64; 0] { [] };
-        let specs: [EventSpec; 0] = [];
-        forward
-            .solve(
-                Tolerance::new(self.rtol),
-                rhs,
-                0.0,
-                polar_touchdown(&self.td),
-                t_end,
-                no_events,
-                &specs,
-            )
-            .map_err(|source| StanceError::IntegrationFailed {
-                t_s: integrate_error_time(&source),
-                source,
-            })?;
-        let sim = forward.dense();
-        let mut worst = (0.0f64, 0.0f64);
-        let mut checks = 0usize;
-        let mut check = |t: f64, s: &SVector<f64, 4>| {
-            let p = plan.eval(t);
-            let (x, y) = (p[0], fam.path(p[0]).y);
-            let (sx, sy) = (s[0] * s[1].sin(), s[0] * s[1].cos());
-            let e = (sx - x).hypot(sy - y);
-            checks += 1;
-            // NaN counts as the worst possible error.
-            if e.is_nan() || e > worst.0 {
-                worst = (if e.is_nan() { f64::INFINITY } else { e }, t);
+            let d = fam.dynamics(s[0], s[IXD], &m);
+            Planned {
+                x: s[0],
+                y: d.y,
+                force: d.force,
             }
         };
-        for step in sim.steps {
-            let span = step.t1() - step.t0;
-            for k in 1..=CHECKS_PER_STEP {
-                let t = if k == CHECKS_PER_STEP {
-                    step.t1()
-                } else {
-                    step.t0 + span * (k as f64 / CHECKS_PER_STEP as f64)
-                };
-                check(t, &step.eval(t));
-            }
-        }
-        Ok(Verification {
-            max_error_m: worst.0,
-            at_t_s: worst.1,
-            checks,
-            stats: forward.stats(),
-        })
+        replay(forward, &self.td, &m, self.rtol, t_end, planned)
     }
+}
+
+/// The planned COM and leg force at one stance time (whatever planner produced them).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Planned {
+    pub x: f64,
+    pub y: f64,
+    pub force: f64,
+}
+
+/// The replay shared by both planners: `planned(t)` gives the planned COM and force.
+pub(crate) fn replay(
+    forward: &mut RungeKutta<4>,
+    td: &TouchDown,
+    m: &Model,
+    rtol: f64,
+    t_end: f64,
+    planned: impl Fn(f64) -> Planned,
+) -> Result<Verification, StanceError> {
+    let (g, mass) = (m.gravity, m.mass);
+    let rhs = |t: f64, s: &SVector<f64, 4>| {
+        let (r, th, rd, thd) = (s[0], s[1], s[2], s[3]);
+        SVector::<f64, 4>::new(
+            rd,
+            thd,
+            r * thd * thd + planned(t).force / mass - g * th.cos(),
+            (g * th.sin() - 2.0 * rd * thd) / r,
+        )
+    };
+    let no_events = |_: f64, _: &SVector<f64, 4>| -> [f64; 0] { [] };
+    let specs: [EventSpec; 0] = [];
+    forward
+        .solve(
+            Tolerance::new(rtol),
+            rhs,
+            0.0,
+            polar_touchdown(td),
+            t_end,
+            no_events,
+            &specs,
+        )
+        .map_err(|source| StanceError::IntegrationFailed {
+            t_s: integrate_error_time(&source),
+            source,
+        })?;
+    let sim = forward.dense();
+    let mut worst = (0.0f64, 0.0f64);
+    let mut checks = 0usize;
+    let mut check = |t: f64, s: &SVector<f64, 4>| {
+        let p = planned(t);
+        let (sx, sy) = (s[0] * s[1].sin(), s[0] * s[1].cos());
+        let e = (sx - p.x).hypot(sy - p.y);
+        checks += 1;
+        // NaN counts as the worst possible error.
+        if e.is_nan() || e > worst.0 {
+            worst = (if e.is_nan() { f64::INFINITY } else { e }, t);
+        }
+    };
+    for step in sim.steps {
+        let span = step.t1() - step.t0;
+        for k in 1..=CHECKS_PER_STEP {
+            let t = if k == CHECKS_PER_STEP {
+                step.t1()
+            } else {
+                step.t0 + span * (k as f64 / CHECKS_PER_STEP as f64)
+            };
+            check(t, &step.eval(t));
+        }
+    }
+    Ok(Verification {
+        max_error_m: worst.0,
+        at_t_s: worst.1,
+        checks,
+        stats: forward.stats(),
+    })
 }
 
 #[cfg(test)]

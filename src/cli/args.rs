@@ -1,6 +1,8 @@
 //! Command-line arguments shared by every command that integrates (the README's contract).
 
 use clap::Args;
+use pmb::catalog::FamilyName;
+use pmb_core::gait::Planner;
 use pmb_core::numfmt::Num;
 use pmb_core::{Model, TouchDown};
 
@@ -151,9 +153,28 @@ pub struct TolArgs {
     /// Relative (and absolute) integration tolerance.
     #[arg(long, value_name = "R", default_value_t = 1e-10, value_parser = finite, allow_hyphen_values = true)]
     pub rtol: f64,
+    /// Stance planner for path families: `spectral` (in x, the default) or `time` (DOP853
+    /// with events); SLIP is always planned in time.
+    #[arg(long, value_name = "METHOD", value_parser = planner)]
+    pub method: Option<Planner>,
+}
+
+fn planner(s: &str) -> Result<Planner, String> {
+    Planner::parse(s).ok_or_else(|| format!("unknown method `{s}` (known: spectral, time)"))
 }
 
 impl TolArgs {
+    /// The planner asked for (default spectral), refused for SLIP when spectral is asked.
+    pub fn planner_for(&self, family: FamilyName) -> Result<Planner, UsageError> {
+        match (self.method, family) {
+            (Some(Planner::Spectral), FamilyName::Slip) => Err(UsageError(
+                "--method spectral: SLIP has no declared path to solve in x; its stance is planned in time (give --method time or leave --method out)".into(),
+            )),
+            (Some(p), _) => Ok(p),
+            (None, _) => Ok(Planner::Spectral),
+        }
+    }
+
     pub fn rtol(&self) -> Result<f64, UsageError> {
         if self.rtol >= 1e-14 && self.rtol <= 1e-2 {
             Ok(self.rtol)

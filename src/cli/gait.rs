@@ -91,7 +91,10 @@ pub fn setup(
     let (names, defaults) = family.params();
     let params = family_params(family.as_str(), names, defaults, params)?;
     let theta0 = td.theta0()?;
-    let options = GaitOptions::new(rtol);
+    let options = GaitOptions {
+        planner: tol.planner_for(family)?,
+        ..GaitOptions::new(rtol)
+    };
     let (theta0, theta0_source) = match theta0 {
         Some(t) => (t, Theta0Source::Given),
         None => (

@@ -45,6 +45,9 @@ pub fn gait_value(g: &Gait, source: Theta0Source, model: &Model) -> Value {
         "verification_error_m": g.verification_error_m.map_or(Value::Null, num),
         "periodic": g.periodic,
         "rtol": num(g.rtol),
+        "method": g.planner.as_str(),
+        "spectral_degree": g.spectral_degree,
+        "spectral_fallback": g.fallback.map(|f| f.as_str()),
         "coefficients": named(&g.coefficients),
         "params": named(&g.params),
         "model": {
@@ -121,6 +124,17 @@ pub fn gait_table(g: &Gait, source: Theta0Source, model: &Model) -> String {
             "m {} kg, r0 {} m, K {} N/m, g {} m/s^2",
             model.mass, model.leg_length, model.stiffness, model.gravity
         ),
+    );
+    row(
+        "stance planner",
+        match (g.spectral_degree, g.fallback) {
+            (Some(n), _) => format!("spectral in x (Chebyshev degree {n}), rtol {:e}", g.rtol),
+            (None, Some(why)) => format!(
+                "time (DOP853/DOPRI5 with events; the spectral planner handed over: {})",
+                why.as_str()
+            ),
+            (None, None) => "time (DOP853/DOPRI5 with events)".into(),
+        },
     );
     row(
         "integration tolerance",

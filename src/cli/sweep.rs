@@ -122,6 +122,7 @@ pub fn run(a: SweepArgs) -> Result<(), CliError> {
     }
     let model = a.model.model()?;
     let rtol = a.tol.rtol()?;
+    let planner = a.tol.planner_for(family)?;
     let (names, defaults) = family.params();
     let params = family_params(family.as_str(), names, defaults, &a.params)?;
     prepare_out(&a.out)?;
@@ -135,6 +136,7 @@ pub fn run(a: SweepArgs) -> Result<(), CliError> {
         model,
         options: GaitOptions {
             verify: a.verify,
+            planner,
             ..GaitOptions::new(rtol)
         },
     };

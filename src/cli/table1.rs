@@ -8,7 +8,7 @@ use super::gait::{Theta0Source, setup};
 use super::output::gait_value;
 use pmb::catalog::FamilyName;
 use pmb::paper::TABLE1;
-use pmb_core::gait::Gait;
+use pmb_core::gait::{Gait, Planner};
 use pmb_core::stance::Workspace;
 
 #[derive(Args, Debug)]
@@ -26,7 +26,13 @@ pub fn run(a: Table1Args) -> Result<(), CliError> {
         vy: Some(DEFAULT_VY),
         ..TouchDownArgs::default()
     };
-    let s = setup(FamilyName::Slip, &td, &ModelArgs::default(), &a.tol, &[])?;
+    // The attack angle comes from SLIP; the planner applies to the path families.
+    let slip_tol = TolArgs {
+        method: None,
+        ..a.tol.clone()
+    };
+    let mut s = setup(FamilyName::Slip, &td, &ModelArgs::default(), &slip_tol, &[])?;
+    s.options.planner = a.tol.method.unwrap_or(Planner::Spectral);
     let mut ws = Workspace::new();
     let rows = pmb::studies::table1(&s.touchdown, &s.model, &s.options, &mut ws)?;
     if a.json {

@@ -20,12 +20,10 @@ pub mod scan;
 pub mod sweep;
 
 use crate::catalog::FamilyName;
-use pmb_core::flight;
-use pmb_core::gait::{Gait, GaitError, GaitOptions, slip_gait_in};
-use pmb_core::metrics::{Profile, cost_of_transport};
+use pmb_core::gait::{Gait, GaitError, GaitOptions, measure, slip_gait_in};
+use pmb_core::metrics::Profile;
 use pmb_core::optimize::{TryOptimizeError, try_minimize_bounded};
-use pmb_core::slip::periodic_tolerance;
-use pmb_core::stance::{Workspace, plan_stance};
+use pmb_core::stance::Workspace;
 use pmb_core::{Family, Model, TouchDown};
 
 /// Runs `$body` with the type alias `$F` bound to the generated family behind a
@@ -123,7 +121,7 @@ impl StepMetrics {
 }
 
 /// [`pmb_core::gait::pmb_gait`]'s numbers without building the [`Gait`] report (no
-/// allocation once `ws` has grown): fit, plan, measure, verify if asked, fly.
+/// allocation once `ws` has grown): fit, then [`pmb_core::gait::measure`].
 pub fn step_metrics<F: Family>(
     td: &TouchDown,
     model: &Model,
@@ -132,32 +130,21 @@ pub fn step_metrics<F: Family>(
     ws: &mut Workspace,
 ) -> Result<StepMetrics, GaitError> {
     let family = F::fit(td, model, params)?;
-    let mut stance = plan_stance(&family, td, model, &opts.stance, ws)?;
-    let m = stance.metrics();
-    let verification_error_m = if opts.verify {
-        Some(stance.verify()?.max_error_m)
-    } else {
-        None
-    };
-    let periodic = m.takeoff.mirrors(td, periodic_tolerance(opts.stance.rtol));
-    let fl = if periodic {
-        flight::symmetric(td, model)
-    } else {
-        flight::from_takeoff(&m.takeoff, td, model)?
-    };
+    let s = measure(&family, td, model, opts, ws)?;
+    let m = &s.metrics;
     Ok(StepMetrics {
         start_force_n: m.start_force_n,
         mid_force_n: m.mid_force_n,
         max_force_n: m.max_force_n,
         stance_time_s: m.stance_time_s,
-        cot: cost_of_transport(m.work_j, model, fl.step_length_m),
+        cot: s.cot,
         work_j: m.work_j,
-        step_length_m: fl.step_length_m,
-        flight_time_s: fl.time_s,
+        step_length_m: s.flight.step_length_m,
+        flight_time_s: s.flight.time_s,
         humps: m.humps,
         profile: m.profile,
-        periodic,
-        verification_error_m,
+        periodic: s.periodic,
+        verification_error_m: s.verification_error_m,
     })
 }
 
@@ -194,7 +181,7 @@ pub(crate) fn csv_num(v: f64) -> String {
     }
 }
 
-/// The free sextic's `a` bracket studied by the paper (docs/model.md, last section).
+/// The free sextic's `a` bracket studied by the paper (docs/model.md "Other studies the paper makes").
 pub const FREE_SEXTIC_A_RANGE: (f64, f64) = (-30.0, 10.0);
 
 /// The `a` that minimises the free sextic's maximum leg force, with its gait.

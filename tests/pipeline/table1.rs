@@ -89,7 +89,7 @@ fn table1_forces_times_and_cot_match_the_paper() {
     assert!(fs.params[0].1 < 0.0, "a = {}", fs.params[0].1);
 }
 
-/// `W = 2 (E0 - Emid)` for a symmetric path with F >= 0 (docs/model.md "Flight, step and COT").
+/// `W = 2 (E0 - Emid)` for a symmetric path with F >= 0 (docs/model.md "Flight, step and cost of transport").
 fn work_matches_energy_closed_form<F: Family>(td: &TouchDown, model: &Model, params: &[f64]) {
     let fam = F::fit(td, model, params).unwrap();
     let mut ws = Workspace::new();

@@ -21,6 +21,8 @@
 //! Roots at `t = 0` (where `F = 0` and `r = r0` for the acceleration-fitted families) are
 //! ignored by the integrator.
 
+pub mod spectral;
+
 use crate::flight::TakeOff;
 use crate::integrate::{
     DenseOutput, Direction, EventSpec, IntegrateError, Method, RungeKutta, Stats, Tolerance,
@@ -214,6 +216,8 @@ pub struct Workspace {
     pub(crate) extrema: Vec<Extremum>,
     /// One sample per stance step end for the metrics.
     pub(crate) samples: Vec<EndSample>,
+    /// The spectral planner's buffers.
+    pub(crate) spectral: spectral::SpectralBuffers,
 }
 
 /// Capacities of a workspace's buffers (a reuse check: unchanged by a gait that needs no more
@@ -225,6 +229,7 @@ pub struct Capacities {
     pub slip: (usize, usize),
     pub extrema: usize,
     pub samples: usize,
+    pub spectral: usize,
 }
 
 impl Workspace {
@@ -239,6 +244,7 @@ impl Workspace {
             slip: self.slip.capacity(),
             extrema: self.extrema.capacity(),
             samples: self.samples.capacity(),
+            spectral: self.spectral.capacity(),
         }
     }
 }

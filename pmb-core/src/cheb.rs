@@ -1,0 +1,278 @@
+//! Chebyshev interpolation on a fixed interval, for the stance solved in x (docs/model.md
+//! "The stance in x", "Solving it spectrally").
+//!
+//! Values live at the Chebyshev points of the second kind, ordered from the left end:
+//! `s_j = -cos(j π / n)`, `j = 0..=n`, mapped onto `[a, b]`. Each degree's matrices are built
+//! once per process (Trefethen, *Approximation Theory and Approximation Practice*, ch. 2-3, 5,
+//! 19; the chebfun `cumsum` construction):
+//! - `coefficients`: values -> Chebyshev coefficients `c_k` (the discrete cosine transform of
+//!   the second-kind points, as a matrix);
+//! - `cumulative`: values -> values of the indefinite integral from the left end (coefficients,
+//!   integrated term by term to degree `n + 1`, evaluated back at the points);
+//! - Clenshaw-Curtis weights (its last row) and barycentric weights for evaluation anywhere.
+
+use std::sync::OnceLock;
+
+/// The degrees tried, smallest first; the last is the cap.
+pub const DEGREES: [usize; 4] = [16, 32, 64, 128];
+
+/// One degree's points and matrices on `[-1, 1]`.
+#[derive(Debug)]
+pub struct Grid {
+    /// The degree `n`; there are `n + 1` points.
+    pub n: usize,
+    /// `s_j = -cos(j π / n)`, ascending from -1 to 1.
+    pub points: Vec<f64>,
+    /// Barycentric weights `(-1)^j`, halved at both ends.
+    bary: Vec<f64>,
+    /// Row-major `(n + 1) x (n + 1)`: coefficients = `coefficients * values`.
+    coefficients: Vec<f64>,
+    /// Row-major `(n + 1) x (n + 1)`: `∫_{-1}^{s_i} f ds` = `cumulative * values`.
+    cumulative: Vec<f64>,
+}
+
+impl Grid {
+    fn build(n: usize) -> Grid {
+        let np = n + 1;
+        let pi = core::f64::consts::PI;
+        // θ_j with s_j = cos(θ_j): θ_j = π (n - j) / n.
+        let theta: Vec<f64> = (0..np).map(|j| pi * (n - j) as f64 / n as f64).collect();
+        // Exactly symmetric about 0 (the mirror point of a symmetric stance is the middle one).
+        let mut points = vec![0.0; np];
+        for j in 0..np {
+            if 2 * j < n {
+                points[j] = -(pi * j as f64 / n as f64).cos();
+                points[n - j] = -points[j];
+            }
+        }
+        let bary = (0..np)
+            .map(|j| {
+                let w = if j % 2 == 0 { 1.0 } else { -1.0 };
+                if j == 0 || j == n { 0.5 * w } else { w }
+            })
+            .collect();
+        // c_k = (2 / n) Σ_j'' f_j cos(k θ_j), the first and last terms halved, c_0 and c_n halved.
+        let mut coefficients = vec![0.0; np * np];
+        for k in 0..np {
+            for j in 0..np {
+                let mut w = 2.0 / n as f64 * (k as f64 * theta[j]).cos();
+                if j == 0 || j == n {
+                    w *= 0.5;
+                }
+                if k == 0 || k == n {
+                    w *= 0.5;
+                }
+                coefficients[k * np + j] = w;
+            }
+        }
+        // Integral coefficients of each Lagrange basis function (column j), degree n + 1:
+        // ∫T_0 = T_1, ∫T_1 = T_2 / 4, ∫T_k = T_{k+1} / (2(k+1)) - T_{k-1} / (2(k-1)), then the
+        // constant that makes the integral vanish at s = -1 (T_k(-1) = (-1)^k).
+        let mut cumulative = vec![0.0; np * np];
+        let mut integ = vec![0.0; np + 1];
+        for j in 0..np {
+            integ.iter_mut().for_each(|v| *v = 0.0);
+            for k in 0..np {
+                let c = coefficients[k * np + j];
+                match k {
+                    0 => integ[1] += c,
+                    1 => integ[2] += c / 4.0,
+                    _ => {
+                        integ[k + 1] += c / (2.0 * (k + 1) as f64);
+                        integ[k - 1] -= c / (2.0 * (k - 1) as f64);
+                    }
+                }
+            }
+            let at_left: f64 = integ
+                .iter()
+                .enumerate()
+                .skip(1)
+                .map(|(k, v)| if k % 2 == 0 { *v } else { -*v })
+                .sum();
+            integ[0] = -at_left;
+            for i in 0..np {
+                // T_k(s_i) = cos(k θ_i).
+                cumulative[i * np + j] = integ
+                    .iter()
+                    .enumerate()
+                    .map(|(k, v)| v * (k as f64 * theta[i]).cos())
+                    .sum();
+            }
+        }
+        for v in &mut cumulative[..np] {
+            *v = 0.0; // the integral from -1 to -1
+        }
+        Grid {
+            n,
+            points,
+            bary,
+            coefficients,
+            cumulative,
+        }
+    }
+
+    /// The number of points, `n + 1`.
+    pub fn len(&self) -> usize {
+        self.n + 1
+    }
+
+    /// Never empty (kept for the `len` convention).
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// Chebyshev coefficients of the interpolant through `values`.
+    pub fn coefficients_into(&self, values: &[f64], out: &mut [f64]) {
+        matvec(&self.coefficients, values, out);
+    }
+
+    /// The indefinite integral from the left end at every point, on `[-1, 1]` (scale by the
+    /// interval's half-length for `[a, b]`).
+    pub fn cumulative_into(&self, values: &[f64], out: &mut [f64]) {
+        matvec(&self.cumulative, values, out);
+    }
+
+    /// `∫_{-1}^{1} f ds` by Clenshaw-Curtis (the cumulative integral's last row).
+    pub fn integrate(&self, values: &[f64]) -> f64 {
+        let np = self.len();
+        dot(&self.cumulative[(np - 1) * np..], values)
+    }
+
+    /// The interpolant through `values` at `s` in `[-1, 1]` (barycentric formula of the
+    /// second kind: stable, exact at the points).
+    pub fn eval(&self, values: &[f64], s: f64) -> f64 {
+        let (mut num, mut den) = (0.0, 0.0);
+        for ((&p, &w), &v) in self.points.iter().zip(&self.bary).zip(values) {
+            let d = s - p;
+            if d == 0.0 {
+                return v;
+            }
+            let q = w / d;
+            num += q * v;
+            den += q;
+        }
+        num / den
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+fn matvec(m: &[f64], v: &[f64], out: &mut [f64]) {
+    let n = v.len();
+    for (row, o) in m.chunks_exact(n).zip(out.iter_mut()) {
+        *o = dot(row, v);
+    }
+}
+
+/// The grid of `DEGREES[level]`, built on first use.
+pub fn grid(level: usize) -> &'static Grid {
+    static GRIDS: [OnceLock<Grid>; DEGREES.len()] = [const { OnceLock::new() }; DEGREES.len()];
+    GRIDS[level].get_or_init(|| Grid::build(DEGREES[level]))
+}
+
+/// Whether a Chebyshev series is resolved to `tol` relative to its largest coefficient: its
+/// last three coefficients (three, so that an even or odd function's zero coefficients cannot
+/// pass alone) all lie below `tol * max |c_k|` (a simplified form of chebfun's `standardChop`).
+pub fn resolved(coefficients: &[f64], tol: f64) -> bool {
+    let scale = coefficients.iter().fold(0.0f64, |m, c| m.max(c.abs()));
+    let n = coefficients.len();
+    scale.is_finite() && coefficients[n - 3..].iter().all(|c| c.abs() <= tol * scale)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample(g: &Grid, f: impl Fn(f64) -> f64) -> Vec<f64> {
+        g.points.iter().map(|&s| f(s)).collect()
+    }
+
+    #[test]
+    fn points_are_ascending_and_symmetric() {
+        for level in 0..DEGREES.len() {
+            let g = grid(level);
+            assert_eq!(
+                (g.points[0], g.points[g.n], g.points[g.n / 2]),
+                (-1.0, 1.0, 0.0)
+            );
+            for j in 0..g.n {
+                assert!(g.points[j] < g.points[j + 1]);
+                assert_eq!(g.points[j], -g.points[g.n - j]);
+            }
+        }
+    }
+
+    #[test]
+    fn coefficients_of_known_polynomials() {
+        let g = grid(0);
+        let mut c = vec![0.0; g.len()];
+        // 2 s^2 - 1 = T_2; 4 s^3 - 3 s = T_3.
+        g.coefficients_into(&sample(g, |s| 3.0 * (2.0 * s * s - 1.0) + 0.5), &mut c);
+        for (k, v) in c.iter().enumerate() {
+            let want = match k {
+                0 => 0.5,
+                2 => 3.0,
+                _ => 0.0,
+            };
+            assert!((v - want).abs() < 1e-14, "c_{k} = {v}");
+        }
+        g.coefficients_into(&sample(g, |s| 4.0 * s * s * s - 3.0 * s), &mut c);
+        assert!((c[3] - 1.0).abs() < 1e-14 && c.iter().map(|v| v.abs()).sum::<f64>() < 1.0 + 1e-13);
+    }
+
+    #[test]
+    fn cumulative_integral_of_exp_and_a_runge_function() {
+        // ∫_{-1}^{s} e^t dt = e^s - e^-1 to rounding at degree 16.
+        let g = grid(0);
+        let mut out = vec![0.0; g.len()];
+        g.cumulative_into(&sample(g, f64::exp), &mut out);
+        for (s, v) in g.points.iter().zip(&out) {
+            assert!((v - (s.exp() - (-1f64).exp())).abs() < 1e-14, "{s} {v}");
+        }
+        // 1 / (1 + 25 s^2): ∫ = (atan(5 s) + atan 5) / 5; geometric convergence with the
+        // degree (Bernstein ellipse parameter ρ = 1.22): degree 128 gives ~1e-11.
+        let f = |s: f64| 1.0 / (1.0 + 25.0 * s * s);
+        let exact = |s: f64| ((5.0 * s).atan() + 5f64.atan()) / 5.0;
+        let mut errors = Vec::new();
+        for level in 0..DEGREES.len() {
+            let g = grid(level);
+            let mut out = vec![0.0; g.len()];
+            g.cumulative_into(&sample(g, f), &mut out);
+            let e = g
+                .points
+                .iter()
+                .zip(&out)
+                .map(|(&s, v)| (v - exact(s)).abs())
+                .fold(0.0, f64::max);
+            assert!((g.integrate(&sample(g, f)) - exact(1.0)).abs() <= e + 1e-15);
+            errors.push(e);
+        }
+        assert!(errors[3] < 1e-10 && errors[0] > 1e-4, "{errors:?}");
+        assert!(errors.windows(2).all(|w| w[1] < w[0] * 1e-2), "{errors:?}");
+    }
+
+    #[test]
+    fn barycentric_evaluation_between_points() {
+        let g = grid(1);
+        let v = sample(g, |s| (3.0 * s).sin());
+        for s in [-0.999, -0.3, 0.123_456, 0.77] {
+            assert!((g.eval(&v, s) - (3.0 * s).sin()).abs() < 1e-14);
+        }
+        assert_eq!(g.eval(&v, g.points[5]), v[5]);
+    }
+
+    #[test]
+    fn resolution_test_needs_the_tail_to_decay() {
+        let g = grid(0);
+        let mut c = vec![0.0; g.len()];
+        g.coefficients_into(&sample(g, f64::exp), &mut c);
+        assert!(resolved(&c, 1e-14));
+        g.coefficients_into(&sample(g, |s| 1.0 / (1.0 + 25.0 * s * s)), &mut c);
+        assert!(!resolved(&c, 1e-6));
+        // An even function: zero odd coefficients alone do not pass.
+        g.coefficients_into(&sample(g, |s| (s * s * 30.0).cos()), &mut c);
+        assert!(!resolved(&c, 1e-10));
+    }
+}

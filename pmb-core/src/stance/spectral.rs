@@ -1,0 +1,868 @@
+//! The stance solved in x (docs/model.md "The stance in x", "Solving it spectrally").
+//!
+//! Along `y = p(x)`, `u = xd^2 / 2` obeys the linear ODE `u' = a(x) + b(x) u` with
+//! `a = g x / D`, `b = 2 x p'' / D`, `D = p - x p'`, on the fixed interval from `x0` to the end
+//! of stance. With the integrating factor `B = ∫ b dx`,
+//!
+//! ```text
+//! u(x) = e^{B(x)} (u0 + ∫_{x0}^{x} a e^{-B} dx)
+//! ```
+//!
+//! so a solve is two cumulative integrals on Chebyshev points (no linear system: the
+//! integration matrices are well conditioned, and a solve costs `O(n^2)`). The degree doubles
+//! from 16 until the trailing Chebyshev coefficients of `u` and of the time integrand
+//! `1 / xd` fall below the tolerance ([`chop_tolerance`]); the time is their cumulative integral.
+//! Everything else is a function of `x` and `u`, located on the interpolant by root finding:
+//! the extrema of `F` (roots of the exact `dF/dx`), the sign changes of the power (roots of
+//! `x + p p'`), the peak power and friction ratio (bounded maximisation).
+//!
+//! The planner only claims what it can check: when the path or the dynamics leave the
+//! feasible set anywhere on the interval (singular path, over-length leg, the body stops, the
+//! leg pulls), the end is not a fixed `x`, or the degree cap is reached unresolved, it returns
+//! a [`Fallback`] and the time-domain planner decides (its error, kind and time stand).
+
+use super::{
+    OVER_LENGTH_TOLERANCE, SeriesRow, StanceOptions, StancePoint, Workspace, check_inputs, energy,
+    force_negative_threshold,
+};
+use crate::cheb::{self, DEGREES, Grid};
+use crate::flight::TakeOff;
+use crate::metrics::{Extremum, HUMP_THRESHOLD, Profile, StanceMetrics, count_humps};
+use crate::model::{Family, Model, PathDerivs, StanceEnd, TouchDown};
+use crate::optimize::{brent_root_with, maximize_bounded, minimize_bounded};
+use crate::stance::Sampling;
+use crate::verify::{Planned, Verification, replay};
+
+/// Why the spectral planner handed the stance to the time-domain planner.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Fallback {
+    /// The family's stance does not end at a fixed `x` (for example when the force returns
+    /// to zero).
+    EndNotFixed,
+    /// The inputs or the fitted coefficients are not usable (the time planner says why).
+    InvalidInput,
+    /// The stance ends before mid-stance (`x = 0` not inside the interval).
+    EndsBeforeMidStance,
+    /// `p - x p'` is not positive somewhere on the interval.
+    SingularPath,
+    /// The leg is longer than `r0 (1 + 1e-9)` somewhere.
+    LegOverLength,
+    /// `u = xd^2 / 2` reaches 0 (the body stops) or the solution is not finite.
+    BodyStops,
+    /// The leg force falls below the threshold somewhere.
+    LegForceNegative,
+    /// The coefficients had not decayed at the largest degree.
+    Unresolved,
+}
+
+impl Fallback {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Fallback::EndNotFixed => "end-not-fixed",
+            Fallback::InvalidInput => "invalid-input",
+            Fallback::EndsBeforeMidStance => "ends-before-mid-stance",
+            Fallback::SingularPath => "singular-path",
+            Fallback::LegOverLength => "leg-over-length",
+            Fallback::BodyStops => "body-stops",
+            Fallback::LegForceNegative => "leg-force-negative",
+            Fallback::Unresolved => "unresolved",
+        }
+    }
+}
+
+/// The relative size below which the trailing Chebyshev coefficients count as resolved:
+/// a tenth of the requested tolerance, but no less than `1e-14` (rounding: coefficients
+/// plateau near `1e-16` times the largest, amplified by the degree).
+pub fn chop_tolerance(rtol: f64) -> f64 {
+    (0.1 * rtol).max(1e-14)
+}
+
+/// Buffers of the spectral planner (grown once, reused).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct SpectralBuffers {
+    path: Vec<PathDerivs>,
+    /// `b`, then `a e^{-B}` at the points.
+    work: Vec<f64>,
+    /// `B`, then `∫ a e^{-B}`.
+    integral: Vec<f64>,
+    u: Vec<f64>,
+    /// `1 / xd`, then (after the time integral) unused.
+    inv_xd: Vec<f64>,
+    t: Vec<f64>,
+    coefficients: Vec<f64>,
+    /// The scan points (the solve's points): x, and one value per point.
+    scan_x: Vec<f64>,
+    scan_v: Vec<f64>,
+    extrema: Vec<Extremum>,
+}
+
+impl SpectralBuffers {
+    fn resize(&mut self, n: usize) {
+        for v in [
+            &mut self.work,
+            &mut self.integral,
+            &mut self.u,
+            &mut self.inv_xd,
+            &mut self.t,
+            &mut self.coefficients,
+        ] {
+            v.resize(n, 0.0);
+        }
+        self.path.resize(n, PathDerivs::default());
+        self.scan_x.resize(n, 0.0);
+        self.scan_v.resize(n, 0.0);
+    }
+
+    pub(crate) fn capacity(&self) -> usize {
+        self.u.capacity() + self.scan_x.capacity() + self.extrema.capacity()
+    }
+}
+
+/// A stance planned in x: the interpolants of `u(x)` and `t(x)` on the chosen grid.
+pub struct SpectralStance<'a, F: Family> {
+    family: F,
+    model: Model,
+    td: TouchDown,
+    rtol: f64,
+    /// The interval `[x0, x1]`.
+    x0: f64,
+    x1: f64,
+    level: usize,
+    /// Set by [`plan_spectral`] (the analysis decides feasibility).
+    metrics: Option<StanceMetrics>,
+    ws: &'a mut Workspace,
+}
+
+impl<F: Family> core::fmt::Debug for SpectralStance<'_, F> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("SpectralStance")
+            .field("family", &self.family)
+            .field("interval", &(self.x0, self.x1))
+            .field("degree", &self.degree())
+            .finish_non_exhaustive()
+    }
+}
+
+/// Everything the metrics read at one `x`, from the path there and `u`.
+#[derive(Clone, Copy, Debug)]
+struct Local {
+    x: f64,
+    p: PathDerivs,
+    u: f64,
+    xd: f64,
+    r: f64,
+    /// `q = (g + 2 p'' u) / D = F / (m r)`, 1/s^2.
+    q: f64,
+    force: f64,
+}
+
+impl Local {
+    fn new(x: f64, p: PathDerivs, u: f64, m: &Model) -> Local {
+        let denom = p.y - x * p.dy;
+        let q = (m.gravity + 2.0 * p.d2y * u) / denom;
+        let r = x.hypot(p.y);
+        Local {
+            x,
+            p,
+            u,
+            xd: (2.0 * u).sqrt(),
+            r,
+            q,
+            force: m.mass * r * q,
+        }
+    }
+
+    fn denom(&self) -> f64 {
+        self.p.y - self.x * self.p.dy
+    }
+
+    /// `dF/dx` exactly: `F = m r q`, `r' = (x + p p') / r`, `u' = x q`,
+    /// `q' = (2 p''' u + 2 p'' u' + x p'' q) / D` (`D' = -x p''`).
+    fn force_dx(&self, m: &Model) -> f64 {
+        let (x, p) = (self.x, &self.p);
+        let dr = (x + p.y * p.dy) / self.r;
+        m.mass * (dr * self.q + self.r * self.dq())
+    }
+
+    /// `dq/dx = (2 p''' u + 2 p'' u' + x p'' q) / D` with `u' = x q` (`D' = -x p''`).
+    fn dq(&self) -> f64 {
+        let (x, p) = (self.x, &self.p);
+        (2.0 * p.d3y * self.u + 2.0 * p.d2y * x * self.q + x * p.d2y * self.q) / self.denom()
+    }
+
+    /// `dP/dx` with `P = m q xd w`, `w = x + p p'`: `xd' = x q / xd`, `w' = 1 + p'^2 + p p''`.
+    fn power_dx(&self, m: &Model) -> f64 {
+        let (x, p) = (self.x, &self.p);
+        let w = x + p.y * p.dy;
+        let dw = 1.0 + p.dy * p.dy + p.y * p.d2y;
+        let dxd = x * self.q / self.xd;
+        m.mass * (self.dq() * self.xd * w + self.q * dxd * w + self.q * self.xd * dw)
+    }
+
+    /// The leg power `F rd = m q xd (x + p p')`, W.
+    fn power(&self, m: &Model) -> f64 {
+        m.mass * self.q * self.xd * (self.x + self.p.y * self.p.dy)
+    }
+
+    /// `m (xd^2 + yd^2) / 2 + m g y = m (u (1 + p'^2) + g p)`, J.
+    fn energy(&self, m: &Model) -> f64 {
+        energy(m, self.p.y, self.xd, self.p.dy * self.xd)
+    }
+
+    fn point(&self, t: f64) -> StancePoint {
+        StancePoint::new(
+            t,
+            self.x,
+            self.p.y,
+            self.xd,
+            self.p.dy * self.xd,
+            self.force,
+        )
+    }
+}
+
+/// The interval's end for a family, or why it has none.
+fn interval_end<F: Family>(td: &TouchDown) -> Result<f64, Fallback> {
+    match F::END {
+        StanceEnd::MirrorPoint => Ok(-td.x0),
+        StanceEnd::AtX(x) => Ok(x),
+        StanceEnd::ForceZero => Err(Fallback::EndNotFixed),
+    }
+}
+
+/// Plans the stance along `family`'s path in x, or says why the time-domain planner must.
+pub fn plan_spectral<'a, F: Family>(
+    family: &F,
+    td: &TouchDown,
+    model: &Model,
+    opts: &StanceOptions,
+    ws: &'a mut Workspace,
+) -> Result<SpectralStance<'a, F>, Fallback> {
+    check_inputs(td, model).map_err(|_| Fallback::InvalidInput)?;
+    opts.check().map_err(|_| Fallback::InvalidInput)?;
+    if !family.coefficients().iter().all(|c| c.is_finite()) {
+        return Err(Fallback::InvalidInput);
+    }
+    let (x0, x1) = (td.x0, interval_end::<F>(td)?);
+    if !(x0 < 0.0 && x1 > 0.0) {
+        return Err(Fallback::EndsBeforeMidStance);
+    }
+    let tol = chop_tolerance(opts.rtol);
+    let mut level = 0;
+    loop {
+        match solve_level(family, td, model, x0, x1, level, tol, &mut ws.spectral) {
+            Ok(()) => break,
+            Err(Fallback::Unresolved) if level + 1 < DEGREES.len() => level += 1,
+            Err(e) => return Err(e),
+        }
+    }
+    let mut stance = SpectralStance {
+        family: *family,
+        model: *model,
+        td: *td,
+        rtol: opts.rtol,
+        x0,
+        x1,
+        level,
+        metrics: None,
+        ws,
+    };
+    stance.metrics = Some(stance.analyse()?);
+    Ok(stance)
+}
+
+/// One solve at `DEGREES[level]`: `u` and `t` at the points, or why not.
+#[allow(clippy::too_many_arguments)]
+fn solve_level<F: Family>(
+    fam: &F,
+    td: &TouchDown,
+    m: &Model,
+    x0: f64,
+    x1: f64,
+    level: usize,
+    tol: f64,
+    b: &mut SpectralBuffers,
+) -> Result<(), Fallback> {
+    let grid = cheb::grid(level);
+    let n = grid.len();
+    b.resize(n);
+    let half = 0.5 * (x1 - x0);
+    let g = m.gravity;
+    for (j, &s) in grid.points.iter().enumerate() {
+        let x = x0 + half * (s + 1.0);
+        let p = fam.path(x);
+        let denom = p.y - x * p.dy;
+        if !(denom > 0.0 && denom.is_finite()) {
+            return Err(Fallback::SingularPath);
+        }
+        b.path[j] = p;
+        b.work[j] = 2.0 * x * p.d2y / denom;
+    }
+    // B = ∫ b dx, then a e^{-B} and its integral; u = e^B (u0 + ∫ a e^{-B}).
+    grid.cumulative_into(&b.work, &mut b.integral);
+    for (j, &s) in grid.points.iter().enumerate() {
+        let x = x0 + half * (s + 1.0);
+        let p = &b.path[j];
+        let e = (-half * b.integral[j]).exp();
+        b.u[j] = e; // e^{-B}, for the next line
+        b.work[j] = g * x / (p.y - x * p.dy) * e;
+    }
+    grid.cumulative_into(&b.work, &mut b.integral);
+    let u0 = 0.5 * td.vx0 * td.vx0;
+    for j in 0..n {
+        let u = (u0 + half * b.integral[j]) / b.u[j];
+        if !(u > 0.0 && u.is_finite()) {
+            return Err(Fallback::BodyStops);
+        }
+        b.u[j] = u;
+        b.inv_xd[j] = 1.0 / (2.0 * u).sqrt();
+    }
+    b.u[0] = u0;
+    grid.coefficients_into(&b.u, &mut b.coefficients);
+    if !cheb::resolved(&b.coefficients, tol) {
+        return Err(Fallback::Unresolved);
+    }
+    grid.coefficients_into(&b.inv_xd, &mut b.coefficients);
+    if !cheb::resolved(&b.coefficients, tol) {
+        return Err(Fallback::Unresolved);
+    }
+    grid.cumulative_into(&b.inv_xd, &mut b.t);
+    for t in &mut b.t {
+        *t *= half;
+    }
+    Ok(())
+}
+
+/// Root tolerance in x for located extrema and sign changes, m.
+const ROOT_XTOL: f64 = 1e-13;
+
+/// Calls `visit(x, falling)` at every root of `f` on `[xs[0], xs[last]]` in ascending order:
+/// sign changes between scan points (Brent), and pairs of roots hidden between them, looked
+/// for where `|f|` has a local minimum at a scan point without a sign change (bounded
+/// minimisation of `sign · f` over the two neighbouring intervals).
+fn for_each_root(
+    xs: &[f64],
+    vs: &[f64],
+    mut f: impl FnMut(f64) -> f64,
+    mut visit: impl FnMut(f64, bool),
+) {
+    let n = xs.len();
+    for k in 0..n - 1 {
+        let (a, b, fa, fb) = (xs[k], xs[k + 1], vs[k], vs[k + 1]);
+        if fa == 0.0 && k > 0 {
+            // A root exactly at an interior point: falling if the neighbours say so.
+            visit(
+                a,
+                vs[k - 1] > 0.0 && fb < 0.0 || vs[k - 1] > 0.0 && fb <= 0.0,
+            );
+            continue;
+        }
+        if fa * fb < 0.0 {
+            if let Ok(r) = brent_root_with(&mut f, a, fa, b, fb, ROOT_XTOL) {
+                visit(r.x, fa > 0.0);
+            }
+            continue;
+        }
+        // A hidden pair between k-1 and k+1 around an interior minimum of |f| at k + 1.
+        if k + 2 < n {
+            let (fc, c) = (vs[k + 2], xs[k + 2]);
+            let sign = fb.signum();
+            let dips = fa * fb > 0.0 && fb * fc > 0.0 && fb.abs() < fa.abs() && fb.abs() < fc.abs();
+            if dips
+                && let Ok(min) = minimize_bounded(|x| sign * f(x), a, c, ROOT_XTOL)
+                && min.f < 0.0
+            {
+                let (fa_, fc_) = (fa, fc);
+                if let (Ok(r1), Ok(r2)) = (
+                    brent_root_with(&mut f, a, fa_, min.x, sign * min.f, ROOT_XTOL),
+                    brent_root_with(&mut f, min.x, sign * min.f, c, fc_, ROOT_XTOL),
+                ) {
+                    visit(r1.x, fa > 0.0);
+                    visit(r2.x, fa < 0.0);
+                }
+            }
+        }
+    }
+}
+
+/// The largest value of `f` over the scan points and the interior local maxima refined by
+/// bounded maximisation: `(x, f(x))`.
+fn max_on_grid(xs: &[f64], vs: &[f64], mut f: impl FnMut(f64) -> f64) -> (f64, f64) {
+    let mut best = (xs[0], vs[0]);
+    for (k, (&x, &v)) in xs.iter().zip(vs).enumerate() {
+        if v > best.1 {
+            best = (x, v);
+        }
+        if k > 0
+            && k + 1 < xs.len()
+            && v >= vs[k - 1]
+            && v >= vs[k + 1]
+            && let Ok(m) = maximize_bounded(&mut f, xs[k - 1], xs[k + 1], ROOT_XTOL)
+            && m.f.is_finite()
+            && m.f > best.1
+        {
+            best = (m.x, m.f);
+        }
+    }
+    best
+}
+
+impl<F: Family> SpectralStance<'_, F> {
+    fn grid(&self) -> &'static Grid {
+        cheb::grid(self.level)
+    }
+
+    /// The degree of the interpolant (`n + 1` points).
+    pub fn degree(&self) -> usize {
+        DEGREES[self.level]
+    }
+
+    pub fn family(&self) -> &F {
+        &self.family
+    }
+
+    /// `[x0, x1]`, m.
+    pub fn interval(&self) -> (f64, f64) {
+        (self.x0, self.x1)
+    }
+
+    fn to_s(&self, x: f64) -> f64 {
+        ((x - self.x0) / (0.5 * (self.x1 - self.x0)) - 1.0).clamp(-1.0, 1.0)
+    }
+
+    fn to_x(&self, s: f64) -> f64 {
+        self.x0 + 0.5 * (self.x1 - self.x0) * (s + 1.0)
+    }
+
+    /// `u = xd^2 / 2` at `x`, m^2/s^2 (the interpolant; exact at the points).
+    pub fn u_at(&self, x: f64) -> f64 {
+        self.grid().eval(&self.ws.spectral.u, self.to_s(x))
+    }
+
+    /// The stance time at which the COM passes `x`, s.
+    pub fn time_at(&self, x: f64) -> f64 {
+        self.grid().eval(&self.ws.spectral.t, self.to_s(x))
+    }
+
+    /// Stance time `T`, s.
+    pub fn stance_time_s(&self) -> f64 {
+        *self.ws.spectral.t.last().expect("solved")
+    }
+
+    fn local(&self, x: f64) -> Local {
+        Local::new(x, self.family.path(x), self.u_at(x), &self.model)
+    }
+
+    /// The `x` the COM passes at time `t` (clamped to the stance): `t(x)` is increasing,
+    /// inverted by Newton's method (`dt/dx = 1 / xd`) safeguarded by bisection.
+    pub fn x_at_time(&self, t: f64) -> f64 {
+        let ts = &self.ws.spectral.t;
+        let t = t.clamp(0.0, self.stance_time_s());
+        let pts = &self.grid().points;
+        // Start from linear interpolation between the bracketing points.
+        let j = ts.partition_point(|&v| v <= t).clamp(1, ts.len() - 1);
+        let (lo_s, hi_s) = (pts[j - 1], pts[j]);
+        let w = if ts[j] > ts[j - 1] {
+            (t - ts[j - 1]) / (ts[j] - ts[j - 1])
+        } else {
+            0.0
+        };
+        let (mut lo, mut hi) = (self.to_x(lo_s), self.to_x(hi_s));
+        let mut x = lo + w * (hi - lo);
+        for _ in 0..100 {
+            let e = self.time_at(x) - t;
+            if e == 0.0 {
+                return x;
+            }
+            if e > 0.0 {
+                hi = x;
+            } else {
+                lo = x;
+            }
+            let newton = x - e * (2.0 * self.u_at(x)).sqrt();
+            let next = if newton > lo && newton < hi {
+                newton
+            } else {
+                0.5 * (lo + hi)
+            };
+            if (next - x).abs() <= 2.0 * f64::EPSILON * x.abs().max(1e-300) || hi - lo <= 0.0 {
+                return next;
+            }
+            x = next;
+        }
+        x
+    }
+
+    /// Fills the scan values with `f` at the solve's points (their local state from the
+    /// stored path and `u`; no interpolation).
+    fn scan(&mut self, mut f: impl FnMut(&Self, &Local) -> f64) {
+        let mut xs = core::mem::take(&mut self.ws.spectral.scan_x);
+        let mut vs = core::mem::take(&mut self.ws.spectral.scan_v);
+        for j in 0..xs.len() {
+            let l = self.node(j);
+            xs[j] = l.x;
+            vs[j] = f(self, &l);
+        }
+        self.ws.spectral.scan_x = xs;
+        self.ws.spectral.scan_v = vs;
+    }
+
+    /// The local state at solve point `j`, from the stored path and `u`.
+    fn node(&self, j: usize) -> Local {
+        let n = self.grid().n;
+        let x = if j == n {
+            self.x1
+        } else {
+            self.to_x(self.grid().points[j])
+        };
+        let b = &self.ws.spectral;
+        Local::new(x, b.path[j], b.u[j], &self.model)
+    }
+
+    /// The analysis of the solved stance (docs/model.md "The stance in x", "Events and
+    /// metrics: the traps"): feasibility on the scan grid and at the located extrema, then the
+    /// metrics. An infeasible stance is a [`Fallback`]: the time planner reports it.
+    fn analyse(&mut self) -> Result<StanceMetrics, Fallback> {
+        let m = self.model;
+        let r_max = m.leg_length * (1.0 + OVER_LENGTH_TOLERANCE);
+        let f_min = -force_negative_threshold(self.rtol, &m);
+        let fam = self.family;
+        let n = self.grid().n;
+
+        // Feasibility at the scan points (the path, the body, the leg), with dF/dx kept.
+        let mut bad = None;
+        self.scan(|_, l| {
+            if !(l.denom() > 0.0) {
+                bad.get_or_insert(Fallback::SingularPath);
+            } else if !(l.u > 0.0 && l.force.is_finite()) {
+                bad.get_or_insert(Fallback::BodyStops);
+            } else if l.force < f_min {
+                bad.get_or_insert(Fallback::LegForceNegative);
+            } else if l.r > r_max {
+                bad.get_or_insert(Fallback::LegOverLength);
+            }
+            l.force_dx(&m)
+        });
+        if let Some(e) = bad {
+            return Err(e);
+        }
+        let xs = core::mem::take(&mut self.ws.spectral.scan_x);
+        let mut vs = core::mem::take(&mut self.ws.spectral.scan_v);
+        let mut extrema = core::mem::take(&mut self.ws.spectral.extrema);
+        extrema.clear();
+        let start = self.node(0);
+        let end = self.node(n);
+        let mid = self.local(0.0);
+
+        // Extrema of F: the roots of dF/dx (xd > 0, so the same as those of dF/dt).
+        let this = &*self;
+        for_each_root(
+            &xs,
+            &vs,
+            |x| this.local(x).force_dx(&m),
+            |x, falling| {
+                extrema.push(Extremum {
+                    t: this.time_at(x),
+                    force: this.local(x).force,
+                    is_max: falling,
+                })
+            },
+        );
+        let (mut max, mut max_t) = if end.force > start.force {
+            (end.force, self.stance_time_s())
+        } else {
+            (start.force, 0.0)
+        };
+        let mut min = start.force.min(end.force);
+        for e in &extrema {
+            if e.is_max && e.force > max {
+                (max, max_t) = (e.force, e.t);
+            }
+            min = min.min(e.force);
+        }
+        let restore = |st: &mut Self, xs, vs, extrema| {
+            st.ws.spectral.scan_x = xs;
+            st.ws.spectral.scan_v = vs;
+            st.ws.spectral.extrema = extrema;
+        };
+        if min < f_min || !max.is_finite() {
+            restore(self, xs, vs, extrema);
+            return Err(Fallback::LegForceNegative);
+        }
+        let humps = count_humps(
+            start.force,
+            &mut extrema,
+            end.force,
+            HUMP_THRESHOLD * m.weight(),
+        );
+
+        // The leg length between the scan points.
+        for (v, &x) in vs.iter_mut().zip(&xs) {
+            *v = x.hypot(fam.path(x).y);
+        }
+        let (_, r) = max_on_grid(&xs, &vs, |x| x.hypot(fam.path(x).y));
+        if r > r_max {
+            restore(self, xs, vs, extrema);
+            return Err(Fallback::LegOverLength);
+        }
+        // Friction ratio |x| / p: a property of the path.
+        for (v, &x) in vs.iter_mut().zip(&xs) {
+            *v = x.abs() / fam.path(x).y;
+        }
+        let (_, friction) = max_on_grid(&xs, &vs, |x| x.abs() / fam.path(x).y);
+        // Peak |P|, P = F rd: the end values and the maxima of |P|, roots of
+        // sign(P) dP/dx falling through 0.
+        let this = &*self;
+        for (v, &x) in vs.iter_mut().zip(&xs) {
+            let l = this.local(x);
+            *v = l.power(&m).signum() * l.power_dx(&m);
+        }
+        let (mut peak_x, mut peak) = (start.x, start.power(&m).abs());
+        if end.power(&m).abs() > peak {
+            (peak_x, peak) = (end.x, end.power(&m).abs());
+        }
+        for_each_root(
+            &xs,
+            &vs,
+            |x| {
+                let l = this.local(x);
+                l.power(&m).signum() * l.power_dx(&m)
+            },
+            |x, falling| {
+                let v = this.local(x).power(&m).abs();
+                if falling && v > peak {
+                    (peak_x, peak) = (x, v);
+                }
+            },
+        );
+        // Work: the power's sign is that of x + p p' (F >= 0, xd > 0); between its roots the
+        // leg's work is the change of mechanical energy (work-energy theorem).
+        let lever = |x: f64| {
+            let p = fam.path(x);
+            x + p.y * p.dy
+        };
+        for (v, &x) in vs.iter_mut().zip(&xs) {
+            *v = lever(x);
+        }
+        let mut work = 0.0;
+        let mut last = start.energy(&m);
+        for_each_root(&xs, &vs, lever, |x, _| {
+            let e = this.local(x).energy(&m);
+            work += (e - last).abs();
+            last = e;
+        });
+        let (e0, e1) = (start.energy(&m), end.energy(&m));
+        work += (e1 - last).abs();
+        restore(self, xs, vs, extrema);
+
+        // Impulses ∫F y/(r xd) dx, ∫F x/(r xd) dx and the unsplit ∫|F rd| dt by
+        // Clenshaw-Curtis at the solve points (smooth integrands but the last).
+        let grid = self.grid();
+        let half = 0.5 * (self.x1 - self.x0);
+        let b = &mut self.ws.spectral;
+        let mut quad = [0.0; 3];
+        for (k, q) in quad.iter_mut().enumerate() {
+            for (j, &s) in grid.points.iter().enumerate() {
+                let x = if j == n {
+                    self.x1
+                } else {
+                    self.x0 + half * (s + 1.0)
+                };
+                let l = Local::new(x, b.path[j], b.u[j], &m);
+                let fr = m.mass * l.q;
+                b.work[j] = match k {
+                    0 => fr * l.p.y / l.xd,
+                    1 => fr * x / l.xd,
+                    _ => (fr * (x + l.p.y * l.p.dy)).abs(),
+                };
+            }
+            *q = half * grid.integrate(&b.work);
+        }
+        let t_end = self.stance_time_s();
+        Ok(StanceMetrics {
+            stance_time_s: t_end,
+            start_force_n: start.force,
+            mid_force_n: mid.force,
+            mid_time_s: self.time_at(0.0),
+            end_force_n: end.force,
+            max_force_n: max,
+            max_force_time_s: max_t,
+            humps,
+            profile: Profile::from_humps(humps),
+            work_j: work,
+            work_quadrature_j: quad[2],
+            signed_work_j: e1 - e0,
+            peak_power_w: peak,
+            peak_power_time_s: self.time_at(peak_x),
+            max_friction_ratio: friction,
+            vertical_impulse_ns: quad[0],
+            horizontal_impulse_ns: quad[1],
+            energy_start_j: e0,
+            energy_mid_j: mid.energy(&m),
+            energy_end_j: e1,
+            takeoff: TakeOff {
+                t: t_end,
+                x: end.x,
+                y: end.p.y,
+                vx: end.xd,
+                vy: end.p.dy * end.xd,
+            },
+        })
+    }
+
+    /// The metrics (computed when the stance was planned).
+    pub fn metrics(&self) -> StanceMetrics {
+        self.metrics
+            .expect("plan_spectral analyses every stance it returns")
+    }
+
+    /// The take-off state.
+    pub fn takeoff(&self) -> TakeOff {
+        self.metrics().takeoff
+    }
+
+    /// The COM and leg force at time `t` (clamped to `[0, T]`).
+    pub fn point(&self, t: f64) -> StancePoint {
+        let t = t.clamp(0.0, self.stance_time_s());
+        self.local(self.x_at_time(t)).point(t)
+    }
+
+    /// Rows `t, x, y, xd, yd, F, Fx, Fy, power` at the solve's points
+    /// ([`Sampling::Steps`]) or every `dt` seconds plus the end.
+    pub fn series(&self, sampling: Sampling) -> Vec<SeriesRow> {
+        let b = &self.ws.spectral;
+        match sampling {
+            Sampling::Steps => {
+                let n = self.grid().n;
+                (0..=n)
+                    .map(|j| {
+                        let x = if j == n {
+                            self.x1
+                        } else {
+                            self.to_x(self.grid().points[j])
+                        };
+                        Local::new(x, b.path[j], b.u[j], &self.model)
+                            .point(b.t[j])
+                            .into()
+                    })
+                    .collect()
+            }
+            Sampling::Spacing(dt) => {
+                let t1 = self.stance_time_s();
+                let dt = if dt.is_finite() && dt > 0.0 { dt } else { t1 };
+                let count = (t1 / dt).floor() as usize;
+                let mut rows: Vec<SeriesRow> = (0..=count)
+                    .map(|k| k as f64 * dt)
+                    .filter(|&t| t < t1 - 1e-12 * (1.0 + t1))
+                    .map(|t| self.point(t).into())
+                    .collect();
+                rows.push(self.point(t1).into());
+                rows
+            }
+        }
+    }
+
+    /// Replays the planned force `F(t) = F(x(t))` through the polar forward dynamics
+    /// (`crate::verify`), at the stance's tolerance.
+    pub fn verify(&mut self) -> Result<Verification, super::StanceError> {
+        let t_end = self.stance_time_s();
+        let (td, m, rtol) = (self.td, self.model, self.rtol);
+        let mut forward = core::mem::take(&mut self.ws.forward);
+        let this = &*self;
+        let planned = |t: f64| {
+            let l = this.local(this.x_at_time(t));
+            Planned {
+                x: l.x,
+                y: l.p.y,
+                force: l.force,
+            }
+        };
+        let out = replay(&mut forward, &td, &m, rtol, t_end, planned);
+        self.ws.forward = forward;
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::handwritten::{HandCircle, HandFreeSextic, HandTunedQuartic};
+    use crate::stance::plan_stance;
+    use crate::test_support::reference;
+
+    fn compare<F: Family>(params: &[f64]) -> (usize, f64) {
+        let (td, model) = reference();
+        let fam = F::fit(&td, &model, params).unwrap();
+        let opts = StanceOptions::default();
+        let mut ws = Workspace::new();
+        let mut ws2 = Workspace::new();
+        let mut time = plan_stance(&fam, &td, &model, &opts, &mut ws).unwrap();
+        let mt = time.metrics();
+        let sp = plan_spectral(&fam, &td, &model, &opts, &mut ws2).unwrap();
+        let ms = sp.metrics();
+        let pairs = [
+            ("stance_time", mt.stance_time_s, ms.stance_time_s),
+            ("start_force", mt.start_force_n, ms.start_force_n),
+            ("mid_force", mt.mid_force_n, ms.mid_force_n),
+            ("mid_time", mt.mid_time_s, ms.mid_time_s),
+            ("end_force", mt.end_force_n, ms.end_force_n),
+            ("max_force", mt.max_force_n, ms.max_force_n),
+            ("max_force_time", mt.max_force_time_s, ms.max_force_time_s),
+            ("work", mt.work_j, ms.work_j),
+            ("signed_work", mt.signed_work_j, ms.signed_work_j),
+            ("peak_power", mt.peak_power_w, ms.peak_power_w),
+            (
+                "peak_power_time",
+                mt.peak_power_time_s,
+                ms.peak_power_time_s,
+            ),
+            ("friction", mt.max_friction_ratio, ms.max_friction_ratio),
+            ("jy", mt.vertical_impulse_ns, ms.vertical_impulse_ns),
+            ("jx", mt.horizontal_impulse_ns, ms.horizontal_impulse_ns),
+            ("e_mid", mt.energy_mid_j, ms.energy_mid_j),
+            ("to_vx", mt.takeoff.vx, ms.takeoff.vx),
+            ("to_vy", mt.takeoff.vy, ms.takeoff.vy),
+        ];
+        let mut worst = 0.0f64;
+        for (name, a, b) in pairs {
+            let scale = a.abs().max(b.abs()).max(match name {
+                "start_force" | "end_force" | "jx" => model.weight(),
+                "signed_work" => mt.work_j,
+                "max_force_time" | "peak_power_time" => mt.stance_time_s,
+                _ => 0.0,
+            });
+            // Equal maxima (the two humps, or the two ends, of a symmetric gait) may be
+            // taken at either of two mirrored times: compare with the nearer one.
+            let b = match name {
+                "max_force_time" | "peak_power_time"
+                    if (mt.stance_time_s - b - a).abs() < (a - b).abs() =>
+                {
+                    mt.stance_time_s - b
+                }
+                _ => b,
+            };
+            let e = if scale == 0.0 {
+                0.0
+            } else {
+                (a - b).abs() / scale
+            };
+            eprintln!("{name:16} {a:.15e} {b:.15e} {e:.2e}");
+            worst = worst.max(e);
+        }
+        assert_eq!(mt.humps, ms.humps);
+        eprintln!("degree {} worst {worst:.2e}", sp.degree());
+        (sp.degree(), worst)
+    }
+
+    #[test]
+    fn agrees_with_the_time_planner() {
+        for (d, w) in [
+            compare::<HandTunedQuartic>(&[]),
+            compare::<HandFreeSextic>(&[-12.24]),
+            compare::<HandFreeSextic>(&[5.0]),
+            compare::<HandCircle>(&[]),
+        ] {
+            assert!(w < 1e-9 && d <= 64, "{d} {w}");
+        }
+    }
+}
