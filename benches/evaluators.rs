@@ -12,11 +12,14 @@
 //!   flat `Tape`), `runtime_exmex` (the path parsed and differentiated at run time by exmex)
 //!   and `dual` (the path's derivatives by num-dual's second-order dual numbers), for the
 //!   tuned quartic, the free sextic (`a = -10`) and the circle;
-//! - `stance`: one whole tuned-quartic gait (fit, stance with events, metrics) at rtol 1e-10
-//!   from the reference touch-down (3 / -0.5 m/s at the SLIP-periodic attack angle) on a
-//!   reused workspace, `generated` against `hand_written` (`HandTunedQuartic` on the same
-//!   pipeline, integrator and tolerance); `generated_verified` adds the verification replay
-//!   and builds the `Gait` report (`pmb_gait`);
+//! - `stance`: one whole gait without verification (fit, stance, metrics, flight:
+//!   `gait::measure`) at rtol 1e-10 from the reference touch-down (3 / -0.5 m/s at the
+//!   SLIP-periodic attack angle) on a reused workspace, ids `KIND/FAMILY` with KIND in
+//!   `spectral`, `spectral_hand_written`, `time`, `time_hand_written` (the planner in x or in
+//!   time; the generated family or its hand-written twin in `pmb_core::handwritten` through
+//!   the same planner) and FAMILY in `tuned-quartic`, `free-sextic` (a = -12.24... default of
+//!   the declaration), `circle`;
+//! - `sweep`: `spectral/tuned-quartic-34x34`, the paper's grid in process (rayon, no files);
 //! - `integrator`: the tuned-quartic stance ODE (6 states, no events) over the stance time at
 //!   rtol = atol = 1e-10, our DOPRI5 (`ours`) against ode_solvers' DOPRI5 (`ode_solvers`);
 //! - `expand`: `pmb_codegen::expand` on the six declarations of `generated/src`.
@@ -24,12 +27,14 @@
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use exmex::prelude::*;
 use num_dual::{Dual2_64, DualNum, second_derivative};
+use pmb::catalog::FamilyName;
 use pmb::core::handwritten::{HandCircle, HandFreeSextic, HandTunedQuartic};
 use pmb::core::integrate::{EventSpec, RungeKutta, Tolerance};
 use pmb::core::slip::periodic_attack_angle;
 use pmb::core::stance::{StanceOptions, State, Workspace, plan_stance};
 use pmb::families::{Circle, FreeSextic, TunedQuartic};
-use pmb::gait::{GaitOptions, pmb_gait};
+use pmb::gait::{GaitOptions, Planner, measure};
+use pmb::studies::sweep::{SweepSpec, run_sweep};
 use pmb::{Family, Model, TouchDown};
 use pmb_codegen::proc_macro2::TokenStream;
 use pmb_codegen::{Plan, RuntimeFamily};
@@ -330,34 +335,59 @@ fn leg_force(c: &mut Criterion) {
     group.finish();
 }
 
-/// One gait without the report: fit, stance with events, metrics (on a reused workspace).
-fn gait<F: Family>(td: &TouchDown, m: &Model, ws: &mut Workspace) -> f64 {
+/// One gait without the report or verification: fit, stance, metrics, flight (on a reused
+/// workspace), with the given planner. Panics if the spectral planner handed over, so a
+/// `spectral` figure is never a time-domain one.
+fn gait<F: Family>(td: &TouchDown, m: &Model, planner: Planner, ws: &mut Workspace) -> f64 {
+    let opts = GaitOptions {
+        verify: false,
+        planner,
+        ..GaitOptions::default()
+    };
     let fam = F::fit(td, m, F::default_params()).unwrap();
-    let mut st = plan_stance(&fam, td, m, &StanceOptions::default(), ws).unwrap();
-    let met = st.metrics();
-    met.work_j + met.max_force_n
+    let s = measure(&fam, td, m, &opts, ws).unwrap();
+    assert_eq!(s.planner, planner, "{:?}", s.fallback);
+    s.metrics.work_j + s.metrics.max_force_n
 }
 
 fn stance(c: &mut Criterion) {
     let (td, m) = reference();
     let mut group = c.benchmark_group("stance");
     let mut ws = Workspace::new();
-    let (g, h) = (
-        gait::<TunedQuartic>(&td, &m, &mut ws),
-        gait::<HandTunedQuartic>(&td, &m, &mut ws),
-    );
-    assert!((g - h).abs() < 1e-9 * g, "{g} vs {h}");
-    group.bench_function(BenchmarkId::new("generated", "tuned-quartic"), |b| {
-        b.iter(|| gait::<TunedQuartic>(black_box(&td), &m, &mut ws))
+    macro_rules! pair {
+        ($label:expr, $gen:ty, $hand:ty) => {
+            for planner in [Planner::Spectral, Planner::Time] {
+                let (g, h) = (
+                    gait::<$gen>(&td, &m, planner, &mut ws),
+                    gait::<$hand>(&td, &m, planner, &mut ws),
+                );
+                assert!((g - h).abs() < 1e-9 * g, "{g} vs {h}");
+                let kind = planner.as_str();
+                group.bench_function(BenchmarkId::new(kind, $label), |b| {
+                    b.iter(|| gait::<$gen>(black_box(&td), &m, planner, &mut ws))
+                });
+                let hand = format!("{kind}_hand_written");
+                group.bench_function(BenchmarkId::new(hand, $label), |b| {
+                    b.iter(|| gait::<$hand>(black_box(&td), &m, planner, &mut ws))
+                });
+            }
+        };
+    }
+    pair!("tuned-quartic", TunedQuartic, HandTunedQuartic);
+    pair!("free-sextic", FreeSextic, HandFreeSextic);
+    pair!("circle", Circle, HandCircle);
+    group.finish();
+}
+
+/// The paper's 34 x 34 tuned-quartic sweep in process (no files), spectral planner.
+fn sweep(c: &mut Criterion) {
+    let mut group = c.benchmark_group("sweep");
+    group.sample_size(10);
+    let spec = SweepSpec::paper(FamilyName::TunedQuartic, 1e-10);
+    assert_eq!(spec.options.planner, Planner::Spectral);
+    group.bench_function(BenchmarkId::new("spectral", "tuned-quartic-34x34"), |b| {
+        b.iter(|| run_sweep(black_box(&spec), &|| {}).unwrap().cells.len())
     });
-    group.bench_function(BenchmarkId::new("hand_written", "tuned-quartic"), |b| {
-        b.iter(|| gait::<HandTunedQuartic>(black_box(&td), &m, &mut ws))
-    });
-    let opts = GaitOptions::default();
-    group.bench_function(
-        BenchmarkId::new("generated_verified", "tuned-quartic"),
-        |b| b.iter(|| pmb_gait::<TunedQuartic>(black_box(&td), &m, &[], &opts, &mut ws).unwrap()),
-    );
     group.finish();
 }
 
@@ -481,6 +511,6 @@ fn config() -> Criterion {
 criterion_group! {
     name = benches;
     config = config();
-    targets = leg_force, stance, integrator, expand
+    targets = leg_force, stance, sweep, integrator, expand
 }
 criterion_main!(benches);

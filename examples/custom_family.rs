@@ -7,8 +7,10 @@
 //! `xdd` and the leg force `F` (docs/model.md "Planning a PMB stance along a path") and the
 //! fit's 3x3 linear system, and emits plain Rust implementing `pmb::Family`.
 //!
-//! Run: `cargo run --example custom_family`.
+//! Run: `cargo run --release --example custom_family`.
 
+use pmb::gait::{GaitOptions, run};
+use pmb::stance::Workspace;
 use pmb::{Family, Model, TouchDown};
 
 pmb::family! {
@@ -20,24 +22,6 @@ pmb::family! {
         params: a = 0.0, b = 0.0,
         fit: position, velocity, acceleration,
     }
-}
-
-/// Horizontal speed at mid-stance (`x = 0`), from the stance ODE written in `x`:
-/// `d(xd)/dx = xdd(x, xd) / xd`, classical RK4 from `(x0, vx0)`.
-fn mid_stance_speed(fam: &Octic, td: &TouchDown, model: &Model) -> f64 {
-    let steps = 4000;
-    let h = -td.x0 / f64::from(steps);
-    let f = |x: f64, v: f64| fam.dynamics(x, v, model).xdd / v;
-    let (mut x, mut v) = (td.x0, td.vx0);
-    for _ in 0..steps {
-        let k1 = f(x, v);
-        let k2 = f(x + h / 2.0, v + h / 2.0 * k1);
-        let k3 = f(x + h / 2.0, v + h / 2.0 * k2);
-        let k4 = f(x + h, v + h * k3);
-        v += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-        x += h;
-    }
-    v
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -53,11 +37,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         td.vy0,
         model.weight()
     );
+    let opts = GaitOptions::default(); // spectral planner, verified, rtol 1e-10
+    let mut ws = Workspace::new();
     for params in [[0.0, 0.0], [0.0, -20.0], [150.0, -40.0]] {
         let fam = Octic::fit(&td, &model, &params)?;
-        let start = fam.dynamics(td.x0, td.vx0, &model).force;
-        let v_mid = mid_stance_speed(&fam, &td, &model);
-        let mid = fam.dynamics(0.0, v_mid, &model).force;
+        // The whole pipeline on the fitted family: stance, metrics, verification, flight.
+        let g = run(&fam, &td, &model, &opts, &mut ws)?;
         println!();
         println!("a = {} 1/m^7, b = {} 1/m^5:", fam.a(), fam.b());
         println!(
@@ -66,10 +51,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             fam.d(),
             fam.e()
         );
-        println!("  leg force at touch-down F = {start:.3e} N");
         println!(
-            "  mid-stance: xd = {v_mid:.4} m/s, leg force F = {mid:.1} N ({:.3} m g)",
-            mid / model.weight()
+            "  leg force: start {:.3e} N, mid-stance {:.1} N ({:.3} m g), max {:.1} N, {}",
+            g.start_force_n,
+            g.mid_force_n,
+            g.mid_force_n / model.weight(),
+            g.max_force_n,
+            g.profile
+        );
+        println!(
+            "  stance {:.5} s, COT {:.5}, verification error {} ({}, rtol {:e})",
+            g.stance_time_s,
+            g.cot,
+            g.verification_error_m
+                .map_or("n/a".to_string(), |e| format!("{e:.2e} m")),
+            g.planner,
+            g.rtol
         );
     }
     Ok(())

@@ -15,9 +15,12 @@ pub mod stance;
 pub(crate) mod test_support;
 pub mod verify;
 
+pub use gait::{Gait, GaitError, GaitOptions, Measured, Planner};
 pub use model::{
     Dynamics, DynamicsPartials, Family, FitError, FitKind, Model, PathDerivs, StanceEnd, TouchDown,
     TouchDownError,
 };
 /// Re-exported so generated code needs only `::pmb_core`.
 pub use nalgebra;
+pub use stance::Workspace;
+pub use stance::spectral::Fallback;

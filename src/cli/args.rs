@@ -155,11 +155,11 @@ pub struct TolArgs {
     pub rtol: f64,
     /// Stance planner for path families: `spectral` (in x, the default) or `time` (DOP853
     /// with events); SLIP is always planned in time.
-    #[arg(long, value_name = "METHOD", value_parser = planner)]
+    #[arg(long, value_name = "METHOD", value_parser = parse_planner)]
     pub method: Option<Planner>,
 }
 
-fn planner(s: &str) -> Result<Planner, String> {
+pub fn parse_planner(s: &str) -> Result<Planner, String> {
     Planner::parse(s).ok_or_else(|| format!("unknown method `{s}` (known: spectral, time)"))
 }
 

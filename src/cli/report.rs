@@ -11,6 +11,9 @@ pub struct ReportArgs {
     /// Folder for report.md, report.html and the SVG figures (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    /// Stance planner for the path families: `spectral` (default) or `time`.
+    #[arg(long, value_name = "METHOD", value_parser = super::args::parse_planner)]
+    pub method: Option<pmb_core::gait::Planner>,
 }
 
 pub fn run(a: ReportArgs) -> Result<(), CliError> {
@@ -25,7 +28,12 @@ pub fn run(a: ReportArgs) -> Result<(), CliError> {
     let mut progress = |stage: &str| {
         eprintln!("[{:>6.2} s] {stage}", start.elapsed().as_secs_f64());
     };
-    let files = pmb::report::write_report(&a.out, &mut progress).map_err(|e| Failure {
+    let files = pmb::report::write_report(
+        &a.out,
+        a.method.unwrap_or(pmb_core::gait::Planner::Spectral),
+        &mut progress,
+    )
+    .map_err(|e| Failure {
         kind: "report-failed".into(),
         message: e.to_string(),
         t_s: None,

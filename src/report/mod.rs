@@ -11,7 +11,7 @@ use crate::paper::TABLE1;
 use doc::Doc;
 use pmb_core::Model;
 use pmb_core::TouchDown;
-use pmb_core::gait::{Gait, GaitError, GaitOptions};
+use pmb_core::gait::{Gait, GaitError, GaitOptions, Planner};
 use pmb_core::stance::{Sampling, Workspace};
 
 /// Why the report could not be written.
@@ -96,11 +96,13 @@ fn pct(ours: f64, paper: f64) -> String {
 /// `progress` receives one line per stage.
 pub fn write_report(
     dir: &Path,
+    planner: Planner,
     progress: &mut dyn FnMut(&str),
 ) -> Result<ReportFiles, ReportError> {
     std::fs::create_dir_all(dir).map_err(|e| ReportError::Io(dir.to_path_buf(), e))?;
     let model = Model::PAPER;
     let mut opts = GaitOptions::new(RTOL);
+    opts.planner = planner;
     opts.series = Some(Sampling::Spacing(SERIES_DT));
     let mut ws = Workspace::new();
     let mut w = Writer {
@@ -253,6 +255,10 @@ fn table1_section(doc: &mut Doc, rows: &[Gait], td: &TouchDown) {
                 p.family.paper_label().to_string(),
                 g.verification_error_m
                     .map_or("n/a".into(), |e| format!("{e:.2e}")),
+                match g.spectral_degree {
+                    Some(n) => format!("spectral in x, degree {n}"),
+                    None => "time (events)".into(),
+                },
                 format!("{:.1}", g.max_force_n),
                 format!("{} ({})", g.profile.as_str(), g.humps),
                 format!("{:.4}", g.step_length_m),
@@ -272,12 +278,13 @@ fn table1_section(doc: &mut Doc, rows: &[Gait], td: &TouchDown) {
         &[
             "path",
             "verification error (m)",
+            "stance planner",
             "max F (N)",
             "profile (humps)",
             "step length (m)",
             "flight time (s)",
             "peak leg power (W)",
-            "max |Fx/Fy|",
+            "max Fx/Fy ratio",
             "coefficients",
         ],
         body,
@@ -501,11 +508,16 @@ fn model_section(doc: &mut Doc, model: &Model, td: &TouchDown) {
             ],
             vec![
                 "integration tolerance".into(),
-                format!("rtol = atol = {RTOL:e} (DOPRI5, events located to 1e-12 s)"),
+                format!(
+                    "rtol = {RTOL:e}: the stance spectral in x where resolved (trailing Chebyshev coefficients below max(0.1 rtol, 1e-14)), else DOP853 with events located to 1e-13 s; verification replay DOPRI5 at rtol = atol = {RTOL:e}"
+                ),
             ],
             vec![
                 "leg-force feasibility threshold".into(),
-                "F >= -1e-9 m g (docs/model.md traps)".into(),
+                format!(
+                    "F >= -max(1e-9, 10 rtol) m g = {:.3e} N (docs/model.md \"Events and metrics: the traps\")",
+                    -pmb_core::stance::force_negative_threshold(RTOL, &model)
+                ),
             ],
             vec![
                 "hump prominence".into(),

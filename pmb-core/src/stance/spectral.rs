@@ -238,6 +238,34 @@ pub fn plan_spectral<'a, F: Family>(
     opts: &StanceOptions,
     ws: &'a mut Workspace,
 ) -> Result<SpectralStance<'a, F>, Fallback> {
+    plan_levels(family, td, model, opts, 0..DEGREES.len(), ws)
+}
+
+/// [`plan_spectral`] at one degree of [`DEGREES`] only (a convergence check: the adaptive
+/// answer against the next degree's).
+pub fn plan_spectral_at_degree<'a, F: Family>(
+    family: &F,
+    td: &TouchDown,
+    model: &Model,
+    opts: &StanceOptions,
+    degree: usize,
+    ws: &'a mut Workspace,
+) -> Result<SpectralStance<'a, F>, Fallback> {
+    let level = DEGREES
+        .iter()
+        .position(|&d| d == degree)
+        .ok_or(Fallback::InvalidInput)?;
+    plan_levels(family, td, model, opts, level..level + 1, ws)
+}
+
+fn plan_levels<'a, F: Family>(
+    family: &F,
+    td: &TouchDown,
+    model: &Model,
+    opts: &StanceOptions,
+    levels: core::ops::Range<usize>,
+    ws: &'a mut Workspace,
+) -> Result<SpectralStance<'a, F>, Fallback> {
     check_inputs(td, model).map_err(|_| Fallback::InvalidInput)?;
     opts.check().map_err(|_| Fallback::InvalidInput)?;
     if !family.coefficients().iter().all(|c| c.is_finite()) {
@@ -248,11 +276,11 @@ pub fn plan_spectral<'a, F: Family>(
         return Err(Fallback::EndsBeforeMidStance);
     }
     let tol = chop_tolerance(opts.rtol);
-    let mut level = 0;
+    let mut level = levels.start;
     loop {
         match solve_level(family, td, model, x0, x1, level, tol, &mut ws.spectral) {
             Ok(()) => break,
-            Err(Fallback::Unresolved) if level + 1 < DEGREES.len() => level += 1,
+            Err(Fallback::Unresolved) if level + 1 < levels.end => level += 1,
             Err(e) => return Err(e),
         }
     }
@@ -340,6 +368,10 @@ const ROOT_XTOL: f64 = 1e-13;
 /// sign changes between scan points (Brent), and pairs of roots hidden between them, looked
 /// for where `|f|` has a local minimum at a scan point without a sign change (bounded
 /// minimisation of `sign · f` over the two neighbouring intervals).
+///
+/// A scan value that is exactly 0 at an interior point (the mid-stance of a symmetric gait,
+/// where `dF/dx` and `x + p p'` vanish by symmetry) is replaced by two points a hair to either
+/// side, so the sign on each side, and any roots between it and its neighbours, are seen.
 fn for_each_root(
     xs: &[f64],
     vs: &[f64],
@@ -347,40 +379,50 @@ fn for_each_root(
     mut visit: impl FnMut(f64, bool),
 ) {
     let n = xs.len();
-    for k in 0..n - 1 {
-        let (a, b, fa, fb) = (xs[k], xs[k + 1], vs[k], vs[k + 1]);
-        if fa == 0.0 && k > 0 {
-            // A root exactly at an interior point: falling if the neighbours say so.
-            visit(
-                a,
-                vs[k - 1] > 0.0 && fb < 0.0 || vs[k - 1] > 0.0 && fb <= 0.0,
-            );
-            continue;
-        }
-        if fa * fb < 0.0 {
-            if let Ok(r) = brent_root_with(&mut f, a, fa, b, fb, ROOT_XTOL) {
-                visit(r.x, fa > 0.0);
-            }
-            continue;
-        }
-        // A hidden pair between k-1 and k+1 around an interior minimum of |f| at k + 1.
-        if k + 2 < n {
-            let (fc, c) = (vs[k + 2], xs[k + 2]);
-            let sign = fb.signum();
-            let dips = fa * fb > 0.0 && fb * fc > 0.0 && fb.abs() < fa.abs() && fb.abs() < fc.abs();
-            if dips
-                && let Ok(min) = minimize_bounded(|x| sign * f(x), a, c, ROOT_XTOL)
-                && min.f < 0.0
-            {
-                let (fa_, fc_) = (fa, fc);
-                if let (Ok(r1), Ok(r2)) = (
-                    brent_root_with(&mut f, a, fa_, min.x, sign * min.f, ROOT_XTOL),
-                    brent_root_with(&mut f, min.x, sign * min.f, c, fc_, ROOT_XTOL),
-                ) {
-                    visit(r1.x, fa > 0.0);
-                    visit(r2.x, fa < 0.0);
+    // The last two points of the stream, and the new one.
+    let mut window: [(f64, f64); 2] = [(f64::NAN, f64::NAN); 2];
+    let mut seen = 0usize;
+    let mut push = |q: (f64, f64), f: &mut dyn FnMut(f64) -> f64| {
+        if seen >= 1 {
+            let p = window[1];
+            if p.1 * q.1 < 0.0 {
+                if let Ok(r) = brent_root_with(&mut *f, p.0, p.1, q.0, q.1, ROOT_XTOL) {
+                    visit(r.x, p.1 > 0.0);
+                }
+            } else if seen >= 2 {
+                let o = window[0];
+                let sign = p.1.signum();
+                let dips = o.1 * p.1 > 0.0
+                    && p.1 * q.1 > 0.0
+                    && p.1.abs() < o.1.abs()
+                    && p.1.abs() < q.1.abs();
+                if dips
+                    && let Ok(min) = minimize_bounded(|x| sign * f(x), o.0, q.0, ROOT_XTOL)
+                    && min.f < 0.0
+                {
+                    let fm = sign * min.f;
+                    if let (Ok(r1), Ok(r2)) = (
+                        brent_root_with(&mut *f, o.0, o.1, min.x, fm, ROOT_XTOL),
+                        brent_root_with(&mut *f, min.x, fm, q.0, q.1, ROOT_XTOL),
+                    ) {
+                        visit(r1.x, o.1 > 0.0);
+                        visit(r2.x, o.1 < 0.0);
+                    }
                 }
             }
+        }
+        window = [window[1], q];
+        seen += 1;
+    };
+    for k in 0..n {
+        if vs[k] == 0.0 && k > 0 && k + 1 < n {
+            let delta = 1e-4 * (xs[k] - xs[k - 1]).min(xs[k + 1] - xs[k]);
+            let (l, r) = (xs[k] - delta, xs[k] + delta);
+            let (fl, fr) = (f(l), f(r));
+            push((l, fl), &mut f);
+            push((r, fr), &mut f);
+        } else {
+            push((xs[k], vs[k]), &mut f);
         }
     }
 }
