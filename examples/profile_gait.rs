@@ -4,11 +4,12 @@
 //! `eval KIND FAMILY N`: N passes of `F` and `xdd` over the benchmarks' 1024-point batch, KIND
 //! `generated` or `hand`, FAMILY `tuned-quartic`, `free-sextic` (a = -10) or `circle`;
 //! `gait KIND N`: N tuned-quartic gaits (fit, stance with events, metrics, at rtol 1e-10 from
-//! the reference touch-down; KIND `generated`, `hand`, or `verified` for `pmb_gait` with the
-//! verification replay); `none`: the setup only (to subtract).
+//! the reference touch-down; KIND `generated`, `hand`, `spectral` (the planner in x), or
+//! `verified` for `pmb_gait` with the verification replay); `none`: the setup only (to subtract).
 
 use pmb::core::handwritten::{HandCircle, HandFreeSextic, HandTunedQuartic};
 use pmb::core::slip::periodic_attack_angle;
+use pmb::core::stance::spectral::plan_spectral;
 use pmb::core::stance::{StanceOptions, Workspace, plan_stance};
 use pmb::families::{Circle, FreeSextic, TunedQuartic};
 use pmb::{Family, Model, TouchDown};
@@ -99,6 +100,18 @@ fn main() {
                 acc += match arg(1, "generated").as_str() {
                     "generated" => gait::<TunedQuartic>(black_box(&td), &model, &mut ws),
                     "hand" => gait::<HandTunedQuartic>(black_box(&td), &model, &mut ws),
+                    "spectral" => {
+                        let fam = TunedQuartic::fit(&td, &model, &[]).unwrap();
+                        let st = plan_spectral(
+                            &fam,
+                            black_box(&td),
+                            &model,
+                            &StanceOptions::default(),
+                            &mut ws,
+                        )
+                        .unwrap();
+                        st.metrics().work_j
+                    }
                     "verified" => {
                         let opts = pmb::gait::GaitOptions::default();
                         pmb::gait::pmb_gait::<TunedQuartic>(&td, &model, &[], &opts, &mut ws)

@@ -13,8 +13,9 @@
 
 use std::sync::OnceLock;
 
-/// The degrees tried, smallest first; the last is the cap.
-pub const DEGREES: [usize; 4] = [16, 32, 64, 128];
+/// The degrees tried, smallest first; the last is the cap. Steps of 1.5 and 4/3 rather than
+/// doubling: a solve costs `O(n^2)`, and the paper's gaits at rtol 1e-10 resolve at 24 or 32.
+pub const DEGREES: [usize; 7] = [16, 24, 32, 48, 64, 96, 128];
 
 /// One degree's points and matrices on `[-1, 1]`.
 #[derive(Debug)]
@@ -25,10 +26,14 @@ pub struct Grid {
     pub points: Vec<f64>,
     /// Barycentric weights `(-1)^j`, halved at both ends.
     bary: Vec<f64>,
-    /// Row-major `(n + 1) x (n + 1)`: coefficients = `coefficients * values`.
+    /// `(n + 1) x (n + 1)`, stored by columns: coefficients = `coefficients * values`.
     coefficients: Vec<f64>,
-    /// Row-major `(n + 1) x (n + 1)`: `∫_{-1}^{s_i} f ds` = `cumulative * values`.
+    /// `(n + 1) x (n + 1)`, stored by columns: `∫_{-1}^{s_i} f ds` = `cumulative * values`.
     cumulative: Vec<f64>,
+    /// Clenshaw-Curtis weights on `[-1, 1]` (the cumulative integral's last row).
+    clenshaw_curtis: Vec<f64>,
+    /// Rows 0, n-2, n-1, n of `coefficients`, row-major: what the resolution test reads.
+    chop_rows: Vec<f64>,
 }
 
 impl Grid {
@@ -102,12 +107,19 @@ impl Grid {
         for v in &mut cumulative[..np] {
             *v = 0.0; // the integral from -1 to -1
         }
+        let clenshaw_curtis = cumulative[(np - 1) * np..].to_vec();
+        let chop_rows = [0, n - 2, n - 1, n]
+            .iter()
+            .flat_map(|&k| coefficients[k * np..(k + 1) * np].iter().copied())
+            .collect();
         Grid {
+            chop_rows,
+            clenshaw_curtis,
+            coefficients: transpose(&coefficients, np),
+            cumulative: transpose(&cumulative, np),
             n,
             points,
             bary,
-            coefficients,
-            cumulative,
         }
     }
 
@@ -134,8 +146,35 @@ impl Grid {
 
     /// `∫_{-1}^{1} f ds` by Clenshaw-Curtis (the cumulative integral's last row).
     pub fn integrate(&self, values: &[f64]) -> f64 {
+        dot(&self.clenshaw_curtis, values)
+    }
+
+    /// Whether the interpolant through `values` of a positive function is resolved to `tol`:
+    /// its last three Chebyshev coefficients lie below `tol c_0`. For `f > 0`,
+    /// `|c_k| <= 2 c_0` (`c_k = (2/π) ∫ f(cos θ) cos kθ dθ`), so this is [`resolved`] up to a
+    /// factor of at most 2 in the tolerance, at the cost of four rows instead of the whole
+    /// transform.
+    pub fn positive_resolved(&self, values: &[f64], tol: f64) -> bool {
         let np = self.len();
-        dot(&self.cumulative[(np - 1) * np..], values)
+        let c: [f64; 4] =
+            core::array::from_fn(|k| dot(&self.chop_rows[k * np..(k + 1) * np], values));
+        c[0] > 0.0 && c[0].is_finite() && c[1..].iter().all(|v| v.abs() <= tol * c[0])
+    }
+
+    /// The interpolants through `a` and `b` at one `s` (sharing the barycentric weights).
+    pub fn eval2(&self, a: &[f64], b: &[f64], s: f64) -> (f64, f64) {
+        let (mut na, mut nb, mut den) = (0.0, 0.0, 0.0);
+        for (j, (&p, &w)) in self.points.iter().zip(&self.bary).enumerate() {
+            let d = s - p;
+            if d == 0.0 {
+                return (a[j], b[j]);
+            }
+            let q = w / d;
+            na += q * a[j];
+            nb += q * b[j];
+            den += q;
+        }
+        (na / den, nb / den)
     }
 
     /// The interpolant through `values` at `s` in `[-1, 1]` (barycentric formula of the
@@ -155,14 +194,24 @@ impl Grid {
     }
 }
 
+/// The transpose of a row-major `n x n` matrix.
+fn transpose(m: &[f64], n: usize) -> Vec<f64> {
+    (0..n * n).map(|k| m[(k % n) * n + k / n]).collect()
+}
+
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
-fn matvec(m: &[f64], v: &[f64], out: &mut [f64]) {
+/// `out = M v` with `M` stored column by column: a sum of scaled columns, so each column's
+/// update is independent across rows (vectorises; no chain of dependent additions).
+fn matvec(m_columns: &[f64], v: &[f64], out: &mut [f64]) {
     let n = v.len();
-    for (row, o) in m.chunks_exact(n).zip(out.iter_mut()) {
-        *o = dot(row, v);
+    out.iter_mut().for_each(|o| *o = 0.0);
+    for (col, &vj) in m_columns.chunks_exact(n).zip(v) {
+        for (o, &c) in out.iter_mut().zip(col) {
+            *o += c * vj;
+        }
     }
 }
 
@@ -232,9 +281,8 @@ mod tests {
             assert!((v - (s.exp() - (-1f64).exp())).abs() < 1e-14, "{s} {v}");
         }
         // 1 / (1 + 25 s^2): ∫ = (atan(5 s) + atan 5) / 5; geometric convergence with the
-        // degree (poles at ±i/5, Bernstein ellipse parameter ρ = 1.22, so each doubling of
-        // the degree gains at least ρ^16 ≈ 24x, more as the degree grows): measured 4.8e-3,
-        // 5.2e-5, 4.5e-8, 6.7e-14 at degrees 16 to 128.
+        // degree (poles at ±i/5, Bernstein ellipse parameter ρ = 1.22: measured 4.8e-3,
+        // 5.2e-5, 4.5e-8, 6.7e-14 at degrees 16, 32, 64, 128).
         let f = |s: f64| 1.0 / (1.0 + 25.0 * s * s);
         let exact = |s: f64| ((5.0 * s).atan() + 5f64.atan()) / 5.0;
         let mut errors = Vec::new();
@@ -251,8 +299,13 @@ mod tests {
             assert!((g.integrate(&sample(g, f)) - exact(1.0)).abs() <= e + 1e-15);
             errors.push(e);
         }
-        assert!(errors[3] < 1e-10 && errors[0] > 1e-4, "{errors:?}");
-        assert!(errors.windows(2).all(|w| w[1] < w[0] / 50.0), "{errors:?}");
+        let last = errors.len() - 1;
+        assert!(errors[last] < 1e-10 && errors[0] > 1e-4, "{errors:?}");
+        // Each step of the degree gains at least ρ^(Δn).
+        for (k, w) in errors.windows(2).enumerate() {
+            let gain = 1.22f64.powi((DEGREES[k + 1] - DEGREES[k]) as i32);
+            assert!(w[1] < w[0] / gain, "{errors:?}");
+        }
     }
 
     #[test]
@@ -263,6 +316,28 @@ mod tests {
             assert!((g.eval(&v, s) - (3.0 * s).sin()).abs() < 1e-14);
         }
         assert_eq!(g.eval(&v, g.points[5]), v[5]);
+    }
+
+    #[test]
+    fn positive_resolution_matches_the_full_test() {
+        let g = grid(0);
+        let mut c = vec![0.0; g.len()];
+        for (f, tol) in [
+            (&(|s: f64| (2.0 + s).ln()) as &dyn Fn(f64) -> f64, 1e-12),
+            (&|s: f64| 1.0 + 0.5 * (4.0 * s).sin(), 1e-10),
+            (&|s: f64| 1.0 / (1.0 + 25.0 * s * s), 1e-6),
+        ] {
+            let v = sample(g, f);
+            g.coefficients_into(&v, &mut c);
+            // Stricter by at most 2x: passing the new test implies passing the full one.
+            if g.positive_resolved(&v, tol) {
+                assert!(resolved(&c, tol));
+            }
+        }
+        assert!(g.positive_resolved(&sample(g, |s: f64| (0.5 * s).exp()), 1e-13));
+        assert!(!g.positive_resolved(&sample(g, |s| 1.0 / (1.0 + 25.0 * s * s)), 1e-6));
+        let (a, b) = g.eval2(&sample(g, f64::exp), &sample(g, f64::sin), 0.3);
+        assert!((a - 0.3f64.exp()).abs() < 1e-14 && (b - 0.3f64.sin()).abs() < 1e-14);
     }
 
     #[test]

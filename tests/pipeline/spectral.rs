@@ -7,6 +7,7 @@ use super::{PMB_FAMILIES, reference};
 use pmb::catalog::FamilyName;
 use pmb::studies::sweep::{SweepSpec, run_sweep};
 use pmb_core::Family;
+use pmb_core::cheb::DEGREES;
 use pmb_core::gait::{Gait, GaitOptions, Planner};
 use pmb_core::stance::spectral::{Fallback, plan_spectral, plan_spectral_at_degree};
 use pmb_core::stance::{StanceOptions, Workspace};
@@ -244,7 +245,7 @@ fn sweep_grid_has_the_same_feasibility_and_numbers() {
 /// The adaptive degree does not stop early: the answer at the chosen degree agrees with the
 /// one at twice that degree to a tenth of the tolerance (so a looser chop rule that stopped at
 /// a degree whose error is still at the tolerance's level would fail here), and the degree
-/// below the chosen one is reported unresolved.
+/// tried before the chosen one is reported unresolved.
 #[test]
 fn the_adaptive_degree_has_converged() {
     let (td, model, opts) = reference();
@@ -295,9 +296,10 @@ fn check_converged<F: Family>(
             2 * n
         );
     }
-    if n > 16 {
+    let k = DEGREES.iter().position(|&d| d == n).unwrap();
+    if k > 0 {
         let mut ws3 = Workspace::new();
-        let coarse = plan_spectral_at_degree(fam, td, model, opts, n / 2, &mut ws3);
+        let coarse = plan_spectral_at_degree(fam, td, model, opts, DEGREES[k - 1], &mut ws3);
         assert_eq!(coarse.unwrap_err(), Fallback::Unresolved, "{family:?}");
     }
 }

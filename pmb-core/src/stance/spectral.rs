@@ -89,7 +89,6 @@ pub(crate) struct SpectralBuffers {
     /// `1 / xd`, then (after the time integral) unused.
     inv_xd: Vec<f64>,
     t: Vec<f64>,
-    coefficients: Vec<f64>,
     /// The scan points (the solve's points): x, and one value per point.
     scan_x: Vec<f64>,
     scan_v: Vec<f64>,
@@ -104,7 +103,6 @@ impl SpectralBuffers {
             &mut self.u,
             &mut self.inv_xd,
             &mut self.t,
-            &mut self.coefficients,
         ] {
             v.resize(n, 0.0);
         }
@@ -128,6 +126,7 @@ pub struct SpectralStance<'a, F: Family> {
     x0: f64,
     x1: f64,
     level: usize,
+    grid: &'static Grid,
     /// Set by [`plan_spectral`] (the analysis decides feasibility).
     metrics: Option<StanceMetrics>,
     ws: &'a mut Workspace,
@@ -160,7 +159,8 @@ impl Local {
     fn new(x: f64, p: PathDerivs, u: f64, m: &Model) -> Local {
         let denom = p.y - x * p.dy;
         let q = (m.gravity + 2.0 * p.d2y * u) / denom;
-        let r = x.hypot(p.y);
+        // No overflow to guard against at a leg's scale: the plain root is 5x cheaper than hypot.
+        let r = (x * x + p.y * p.y).sqrt();
         Local {
             x,
             p,
@@ -292,6 +292,7 @@ fn plan_levels<'a, F: Family>(
         x0,
         x1,
         level,
+        grid: cheb::grid(level),
         metrics: None,
         ws,
     };
@@ -346,12 +347,8 @@ fn solve_level<F: Family>(
         b.inv_xd[j] = 1.0 / (2.0 * u).sqrt();
     }
     b.u[0] = u0;
-    grid.coefficients_into(&b.u, &mut b.coefficients);
-    if !cheb::resolved(&b.coefficients, tol) {
-        return Err(Fallback::Unresolved);
-    }
-    grid.coefficients_into(&b.inv_xd, &mut b.coefficients);
-    if !cheb::resolved(&b.coefficients, tol) {
+    // Both are positive: the resolution test needs four rows of the transform, not all.
+    if !(grid.positive_resolved(&b.u, tol) && grid.positive_resolved(&b.inv_xd, tol)) {
         return Err(Fallback::Unresolved);
     }
     grid.cumulative_into(&b.inv_xd, &mut b.t);
@@ -451,7 +448,7 @@ fn max_on_grid(xs: &[f64], vs: &[f64], mut f: impl FnMut(f64) -> f64) -> (f64, f
 
 impl<F: Family> SpectralStance<'_, F> {
     fn grid(&self) -> &'static Grid {
-        cheb::grid(self.level)
+        self.grid
     }
 
     /// The degree of the interpolant (`n + 1` points).
@@ -493,6 +490,13 @@ impl<F: Family> SpectralStance<'_, F> {
 
     fn local(&self, x: f64) -> Local {
         Local::new(x, self.family.path(x), self.u_at(x), &self.model)
+    }
+
+    /// [`Self::local`] and the time at `x`, from one set of barycentric weights.
+    fn local_and_time(&self, x: f64) -> (Local, f64) {
+        let b = &self.ws.spectral;
+        let (u, t) = self.grid().eval2(&b.u, &b.t, self.to_s(x));
+        (Local::new(x, self.family.path(x), u, &self.model), t)
     }
 
     /// The `x` the COM passes at time `t` (clamped to the stance): `t(x)` is increasing,
@@ -603,9 +607,10 @@ impl<F: Family> SpectralStance<'_, F> {
             &vs,
             |x| this.local(x).force_dx(&m),
             |x, falling| {
+                let (l, t) = this.local_and_time(x);
                 extrema.push(Extremum {
-                    t: this.time_at(x),
-                    force: this.local(x).force,
+                    t,
+                    force: l.force,
                     is_max: falling,
                 })
             },
@@ -652,12 +657,12 @@ impl<F: Family> SpectralStance<'_, F> {
             *v = x.abs() / fam.path(x).y;
         }
         let (_, friction) = max_on_grid(&xs, &vs, |x| x.abs() / fam.path(x).y);
-        // Peak |P|, P = F rd: the end values and the maxima of |P|, roots of
-        // sign(P) dP/dx falling through 0.
+        // Peak |P|, P = F rd: the end values and the extrema of P (roots of dP/dx, a
+        // continuous function, unlike the derivative of |P|) that are maxima of |P|: maxima of
+        // P where P > 0, minima where P < 0.
         let this = &*self;
-        for (v, &x) in vs.iter_mut().zip(&xs) {
-            let l = this.local(x);
-            *v = l.power(&m).signum() * l.power_dx(&m);
+        for (j, v) in vs.iter_mut().enumerate() {
+            *v = this.node(j).power_dx(&m);
         }
         let (mut peak_x, mut peak) = (start.x, start.power(&m).abs());
         if end.power(&m).abs() > peak {
@@ -666,14 +671,11 @@ impl<F: Family> SpectralStance<'_, F> {
         for_each_root(
             &xs,
             &vs,
-            |x| {
-                let l = this.local(x);
-                l.power(&m).signum() * l.power_dx(&m)
-            },
+            |x| this.local(x).power_dx(&m),
             |x, falling| {
-                let v = this.local(x).power(&m).abs();
-                if falling && v > peak {
-                    (peak_x, peak) = (x, v);
+                let p = this.local(x).power(&m);
+                if (falling == (p > 0.0)) && p.abs() > peak {
+                    (peak_x, peak) = (x, p.abs());
                 }
             },
         );
