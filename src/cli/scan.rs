@@ -77,7 +77,7 @@ fn scan_json(r: &ScanResult, theta0_deg: f64, source: &str) -> Value {
     json!({
         "family": r.family.as_str(),
         "param": name,
-        "range": {"start": num(r.grid.start), "stop": num(r.grid.stop), "step": num(r.grid.step), "n": r.rows.len()},
+        "range": {"start": num(r.grid.start), "stop": num(r.grid.stop), "step": num(r.grid.step), "n": r.rows.len(), "rule": pmb::studies::range::GRID_RULE},
         "theta0_deg": num(theta0_deg),
         "theta0_source": source,
         "rows": rows,

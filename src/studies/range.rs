@@ -1,21 +1,22 @@
 //! Ranges as the studies take them on the command line: a grid `A:B:STEP` and a bracket
 //! `LO:HI`.
 //!
-//! A grid runs `A, A + STEP, A + 2 STEP, ...` up to `B`: `A <= B`, `STEP > 0`, decimal values
-//! allowed. Both ends are included: the last grid point at or below `B` is replaced by `B`
-//! when `B` lies within half a step of it (the rule), so `1:2:0.3` is
-//! `1, 1.3, 1.6, 2` and `0.1:0.3:0.1` ends exactly at 0.3 despite decimal rounding. A `B`
-//! further than half a step beyond the last point is not a grid point: `1:2.1:0.4` is
-//! `1, 1.4, 1.8`. Points are computed as `A + k STEP` (no accumulated rounding), rounded to
-//! 15 significant digits (so decimal grids print as typed).
+//! A grid `A:B:STEP` (`A <= B`, `STEP > 0`, decimal values allowed) keeps both ends whatever
+//! the step ([`GRID_RULE`]): `A` first, then `A + k STEP` while it lies below `B` by more
+//! than `1e-9 STEP`, then `B` itself. A last step that falls short of `B` still ends at `B`
+//! (`1:2:0.6` is `1, 1.6, 2`; `1:2:0.3` is `1, 1.3, 1.6, 1.9, 2`; `-30:10:100` is `-30, 10`),
+//! and a grid point within `1e-9 STEP` of `B` is `B` exactly (`0.1:0.3:0.1` ends at 0.3
+//! despite decimal rounding; `1:34:1` is 34 points). Points are computed as `A + k STEP` (no
+//! accumulated rounding), rounded to 15 significant digits (so decimal grids print as typed).
 
 use core::fmt;
 use pmb_core::numfmt::Num;
 
 /// Points within this fraction of a step of `B` count as `B` (decimal rounding only).
 pub const ON_GRID_TOLERANCE: f64 = 1e-9;
-/// The last point is replaced by `B` when `B` lies within this fraction of a step above it.
-pub const SNAP_TO_B: f64 = 0.5;
+/// The rule in words, as README "Command line" and `summary.json` state it.
+pub const GRID_RULE: &str =
+    "A, then A + k STEP while below B by more than 1e-9 STEP, then B: both ends always included";
 /// The most points a grid may have (a typo such as `0:1:1e-9` is refused, not run).
 pub const MAX_POINTS: usize = 1_000_000;
 
@@ -58,17 +59,19 @@ impl Grid {
             return Err(RangeError(format!("`{shown}`: STEP must be positive")));
         }
         let span = (stop - start) / step;
-        if span + 1.0 > MAX_POINTS as f64 {
+        // `A + k STEP` for every k below `span - tol`, then `B`; `A` alone when `A = B`.
+        let inner = (span - ON_GRID_TOLERANCE).ceil().max(0.0);
+        if !(inner < MAX_POINTS as f64) {
             return Err(RangeError(format!(
                 "`{shown}`: more than {MAX_POINTS} points (use a larger STEP)"
             )));
         }
-        let last = (span + ON_GRID_TOLERANCE).floor() as usize;
+        let len = inner as usize + 1;
         Ok(Grid {
             start,
             stop,
             step,
-            len: last + 1,
+            len,
         })
     }
 
@@ -82,16 +85,15 @@ impl Grid {
         false
     }
 
-    /// The `k`-th point, `A + k STEP` (the last one `B` when `B` lies within half a step).
+    /// The `k`-th point: `A + k STEP`, and `B` for the last one.
     pub fn value(&self, k: usize) -> f64 {
+        if k + 1 == self.len {
+            return self.stop;
+        }
         // Rounded to 15 significant digits: `-7.4 + 18 * 0.01` is -7.22, not -7.220000000000001.
         let v = self.start + k as f64 * self.step;
         let v = format!("{v:.14e}").parse().unwrap_or(v);
-        if k + 1 == self.len && (self.stop - v).abs() <= SNAP_TO_B * self.step {
-            self.stop
-        } else {
-            v.min(self.stop)
-        }
+        v.min(self.stop)
     }
 
     /// Every point, in order.
@@ -209,9 +211,14 @@ mod tests {
         assert_eq!(parse_grid("0.5:1:0.25").unwrap().values(), [0.5, 0.75, 1.0]);
         assert_eq!(
             parse_grid("1:2:0.3").unwrap().values(),
-            [1.0, 1.3, 1.6, 2.0]
+            [1.0, 1.3, 1.6, 1.9, 2.0]
         );
-        assert_eq!(parse_grid("1:2.1:0.4").unwrap().values(), [1.0, 1.4, 1.8]);
+        assert_eq!(
+            parse_grid("1:2.1:0.4").unwrap().values(),
+            [1.0, 1.4, 1.8, 2.1]
+        );
+        assert_eq!(parse_grid("1:2:0.6").unwrap().values(), [1.0, 1.6, 2.0]);
+        assert_eq!(parse_grid("-30:10:100").unwrap().values(), [-30.0, 10.0]);
         assert_eq!(parse_grid("0.1:0.3:0.1").unwrap().values()[2], 0.3);
         assert_eq!(parse_grid("2:2:1").unwrap().values(), [2.0]);
         assert!(parse_grid("2:1:1").is_err());

@@ -372,7 +372,7 @@ impl SweepResult {
                 "next_to_infeasible": o.next_to_infeasible,
             }),
         };
-        let grid = |g: &Grid, values: &[f64]| json!({"start": num(g.start), "stop": num(g.stop), "step": num(g.step), "n": values.len()});
+        let grid = |g: &Grid, values: &[f64]| json!({"start": num(g.start), "stop": num(g.stop), "step": num(g.step), "n": values.len(), "rule": super::range::GRID_RULE});
         let spec = &self.spec;
         let names = spec.family.params().0;
         let params: serde_json::Map<String, Value> = names

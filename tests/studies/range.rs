@@ -3,17 +3,30 @@
 use pmb::studies::range::{parse_bracket, parse_grid};
 
 #[test]
-fn grids_include_b_within_half_a_step() {
+fn grids_keep_both_ends_whatever_the_step() {
     let g = parse_grid("1:34:1").unwrap();
     assert_eq!(g.len(), 34);
     assert_eq!((g.value(0), g.value(33)), (1.0, 34.0));
     assert_eq!(parse_grid("0.5:1:0.25").unwrap().values(), [0.5, 0.75, 1.0]);
-    // B = 2 lies within half a step of 1.9, so it ends the grid; 2.1 is 0.3 beyond 1.8
-    // (more than half of 0.4), so it is not a grid point.
+    // A last step that falls short of B is followed by B itself (the old rule replaced the
+    // last point by B within half a step, and dropped a B further away).
     let g = parse_grid("1:2:0.3").unwrap();
-    assert_eq!(g.values(), [1.0, 1.3, 1.6, 2.0]);
+    assert_eq!(g.values(), [1.0, 1.3, 1.6, 1.9, 2.0]);
     let g = parse_grid("1:2.1:0.4").unwrap();
-    assert_eq!(g.values(), [1.0, 1.4, 1.8]);
+    assert_eq!(g.values(), [1.0, 1.4, 1.8, 2.1]);
+    assert_eq!(parse_grid("1:2:0.6").unwrap().values(), [1.0, 1.6, 2.0]);
+    assert_eq!(
+        parse_grid("-30:10:25").unwrap().values(),
+        [-30.0, -5.0, 10.0]
+    );
+    assert_eq!(parse_grid("-30:10:100").unwrap().values(), [-30.0, 10.0]);
+    // A point within 1e-9 STEP of B is B, not a second point beside it.
+    assert_eq!(parse_grid("0:1:0.1").unwrap().len(), 11);
+    assert_eq!(parse_grid("0:1:0.333").unwrap().len(), 5);
+    assert_eq!(
+        parse_grid("0:1:0.33333333333333").unwrap().values(),
+        [0.0, 0.33333333333333, 0.66666666666666, 1.0]
+    );
     // Decimal steps that do not add up exactly still end at B.
     let g = parse_grid("0.1:0.7:0.1").unwrap();
     assert_eq!((g.len(), g.value(6)), (7, 0.7));
