@@ -61,7 +61,7 @@ impl Grid {
         let span = (stop - start) / step;
         // `A + k STEP` for every k below `span - tol`, then `B`; `A` alone when `A = B`.
         let inner = (span - ON_GRID_TOLERANCE).ceil().max(0.0);
-        if !(inner < MAX_POINTS as f64) {
+        if inner >= MAX_POINTS as f64 {
             return Err(RangeError(format!(
                 "`{shown}`: more than {MAX_POINTS} points (use a larger STEP)"
             )));
