@@ -1,5 +1,8 @@
 //! The `pmb` binary: parse, run, map errors to exit codes (see `cli`).
 
+// Printing goes through `cli::io`, which never panics on a closed pipe or a full disk.
+#![deny(clippy::print_stdout, clippy::print_stderr)]
+
 mod cli;
 
 use clap::Parser;
@@ -49,21 +52,30 @@ fn main() -> ExitCode {
                 let _ = e.print();
                 return ExitCode::SUCCESS;
             }
-            eprintln!("error: {}", one_line(&e));
+            cli::io::err_line(&format!("error: {}", one_line(&e)));
             return ExitCode::from(2);
         }
     };
     match cli::run(parsed) {
         Ok(()) => ExitCode::SUCCESS,
         Err((cli::CliError::Usage(u), _)) => {
-            eprintln!("error: {}", u.0);
+            cli::io::err_line(&format!("error: {}", u.0));
             ExitCode::from(2)
         }
         Err((cli::CliError::Failure(f), json)) => {
-            eprintln!("{}", f.message);
+            cli::io::err_line(&f.message);
             if json {
-                println!("{}", cli::failure_json(&f));
+                // Exit 1 either way: a stdout that cannot take the object changes nothing.
+                let _ = cli::io::out_line(&cli::failure_json(&f));
             }
+            ExitCode::from(1)
+        }
+        // The reader of a pipe left: stop quietly (stderr may be the same pipe).
+        Err((cli::CliError::Stdout(e), _)) if e.kind() == std::io::ErrorKind::BrokenPipe => {
+            ExitCode::from(1)
+        }
+        Err((cli::CliError::Stdout(e), _)) => {
+            cli::io::err_line(&format!("error: cannot write to standard output: {e}"));
             ExitCode::from(1)
         }
     }

@@ -159,9 +159,9 @@ pub fn run(a: GaitArgs) -> Result<(), CliError> {
             .map_err(|e| UsageError(format!("--series {}: {e}", path.display())))?;
     }
     if a.json {
-        println!("{}", gait_json(&gait, s.theta0_source, &s.model));
+        super::io::out_line(&gait_json(&gait, s.theta0_source, &s.model))?;
     } else {
-        print!("{}", gait_table(&gait, s.theta0_source, &s.model));
+        super::io::out(&gait_table(&gait, s.theta0_source, &s.model))?;
     }
     Ok(())
 }

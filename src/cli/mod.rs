@@ -3,6 +3,7 @@
 
 mod args;
 mod gait;
+pub mod io;
 mod optimize;
 mod output;
 mod report;
@@ -39,6 +40,8 @@ impl From<pmb_core::gait::GaitError> for Failure {
 pub enum CliError {
     Usage(UsageError),
     Failure(Failure),
+    /// Standard output could not be written (a closed pipe, a full disk): exit code 1.
+    Stdout(std::io::Error),
 }
 
 impl From<UsageError> for CliError {

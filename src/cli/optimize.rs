@@ -192,7 +192,7 @@ pub fn run(a: OptimizeArgs) -> Result<(), CliError> {
                 .collect();
             v["params"] = Value::Object(params);
         }
-        println!("{v}");
+        super::io::out_line(&v.to_string())?;
         return Ok(());
     }
     let mut out = format!(
@@ -223,6 +223,6 @@ pub fn run(a: OptimizeArgs) -> Result<(), CliError> {
         g.max_force_n, g.cot
     ));
     out.push_str(&gait_table(g, s.theta0_source, &s.model));
-    print!("{out}");
+    super::io::out(&out)?;
     Ok(())
 }

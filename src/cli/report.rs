@@ -23,19 +23,22 @@ pub fn run(a: ReportArgs) -> Result<(), CliError> {
     super::output::check_writable(&a.out.join("report.md"), "--out")?;
     let start = Instant::now();
     let mut progress = |stage: &str| {
-        eprintln!("[{:>6.2} s] {stage}", start.elapsed().as_secs_f64());
+        super::io::err_line(&format!(
+            "[{:>6.2} s] {stage}",
+            start.elapsed().as_secs_f64()
+        ));
     };
     let files = pmb::report::write_report(&a.out, &mut progress).map_err(|e| Failure {
         kind: "report-failed".into(),
         message: e.to_string(),
         t_s: None,
     })?;
-    eprintln!(
+    super::io::err_line(&format!(
         "[{:>6.2} s] wrote {}, {} and {} figures",
         start.elapsed().as_secs_f64(),
         files.markdown.display(),
         files.html.display(),
         files.figures.len()
-    );
+    ));
     Ok(())
 }

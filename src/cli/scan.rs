@@ -175,7 +175,7 @@ pub fn run(a: ScanArgs) -> Result<(), CliError> {
     })?;
     let theta0_deg = s.touchdown.theta0.to_degrees();
     if a.json {
-        println!("{}", scan_json(&r, theta0_deg, s.theta0_source.as_str()));
+        super::io::out_line(&scan_json(&r, theta0_deg, s.theta0_source.as_str()).to_string())?;
     } else {
         let td = &s.touchdown;
         let header = format!(
@@ -190,7 +190,7 @@ pub fn run(a: ScanArgs) -> Result<(), CliError> {
             td.vy0,
             s.options.stance.rtol
         );
-        print!("{}", scan_table(&r, &header));
+        super::io::out(&scan_table(&r, &header))?;
     }
     Ok(())
 }

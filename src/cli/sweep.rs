@@ -194,7 +194,7 @@ pub fn run(a: SweepArgs) -> Result<(), CliError> {
     }
 
     if a.json {
-        println!("{summary}");
+        super::io::out_line(&summary.to_string())?;
         return Ok(());
     }
     let s = result.summary();
@@ -239,6 +239,6 @@ pub fn run(a: SweepArgs) -> Result<(), CliError> {
         out.push_str(note);
     }
     out.push_str(&format!("  wall time {:.2} s\n", result.wall_time_s));
-    print!("{out}");
+    super::io::out(&out)?;
     Ok(())
 }

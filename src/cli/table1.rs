@@ -40,16 +40,13 @@ pub fn run(a: Table1Args) -> Result<(), CliError> {
             .iter()
             .map(|g| gait_value(g, Theta0Source::SlipPeriodic, &s.model))
             .collect();
-        println!("{}", serde_json::Value::Array(arr));
+        super::io::out_line(&serde_json::Value::Array(arr).to_string())?;
     } else {
-        print!(
-            "{}",
-            render(
-                &rows,
-                s.touchdown.theta0.to_degrees(),
-                s.options.stance.rtol
-            )
-        );
+        super::io::out(&render(
+            &rows,
+            s.touchdown.theta0.to_degrees(),
+            s.options.stance.rtol,
+        ))?;
     }
     Ok(())
 }

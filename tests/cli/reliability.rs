@@ -3,7 +3,9 @@
 //! that keep both ends.
 
 use super::{json, pmb, stderr};
+use std::io::Read;
 use std::path::PathBuf;
+use std::process::{Command, Stdio};
 
 /// A fresh folder under the system's temporary folder.
 fn scratch(name: &str) -> PathBuf {
@@ -73,5 +75,133 @@ fn ranges_keep_both_ends_in_scan_and_sweep() {
     betas.dedup();
     assert_eq!(thetas, [10.0, 16.0, 20.0]);
     assert_eq!(betas, [5.0, 10.0]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The commands of item 1, each quick and printing on stdout.
+const PRINTING: [&[&str]; 6] = [
+    &["table1"],
+    &["table1", "--json"],
+    &["gait", "--family", "quartic"],
+    &["gait", "--family", "quartic", "--json"],
+    &[
+        "scan",
+        "--family",
+        "free-sextic",
+        "--param",
+        "a",
+        "--range",
+        "-30:10:10",
+    ],
+    &[
+        "optimize",
+        "--family",
+        "free-sextic",
+        "--param",
+        "a=-30:10",
+        "--minimize",
+        "max-force",
+    ],
+];
+
+fn spawn(args: &[&str], stdout: Stdio, stderr: Stdio) -> std::process::Child {
+    Command::new(env!("CARGO_BIN_EXE_pmb"))
+        .args(args)
+        .stdout(stdout)
+        .stderr(stderr)
+        .spawn()
+        .expect("the pmb binary runs")
+}
+
+fn dev_full() -> Stdio {
+    Stdio::from(
+        std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .expect("/dev/full opens"),
+    )
+}
+
+#[test]
+fn a_full_stdout_is_exit_1_with_one_line() {
+    for args in PRINTING {
+        let out = spawn(args, dev_full(), Stdio::piped())
+            .wait_with_output()
+            .unwrap();
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+        assert!(
+            err.starts_with("error: cannot write to standard output: ")
+                && err.contains("No space left"),
+            "{args:?}: {err}"
+        );
+    }
+}
+
+#[test]
+fn a_closed_pipe_ends_quietly_without_a_panic() {
+    // The read end closed before the command prints: it stops quietly (exit 1, or 0 when it
+    // happened to print first), nothing on stderr.
+    for args in PRINTING {
+        let mut child = spawn(args, Stdio::piped(), Stdio::piped());
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        let err = stderr(&out);
+        assert!(
+            matches!(out.status.code(), Some(0 | 1)),
+            "{args:?}: {:?} {err}",
+            out.status
+        );
+        assert!(err.is_empty(), "{args:?}: {err}");
+    }
+    // `| head -c 1` on an output larger than the pipe holds: the write meets the closed
+    // pipe for sure (exit 1, silent).
+    let mut child = spawn(
+        &[
+            "scan",
+            "--family",
+            "free-sextic",
+            "--param",
+            "a",
+            "--range",
+            "-30:10:0.1",
+            "--json",
+        ],
+        Stdio::piped(),
+        Stdio::piped(),
+    );
+    let mut first = [0u8; 1];
+    child
+        .stdout
+        .as_mut()
+        .unwrap()
+        .read_exact(&mut first)
+        .unwrap();
+    assert_eq!(&first, b"{");
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.is_empty(), "{err}");
+}
+
+#[test]
+fn a_full_stderr_does_not_panic_the_report() {
+    let dir = scratch("report-stderr");
+    let out = spawn(
+        &["report", "--out", dir.to_str().unwrap()],
+        Stdio::piped(),
+        dev_full(),
+    )
+    .wait_with_output()
+    .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    assert!(dir.join("report.html").is_file());
+    // A bad argument with stderr full: still exit 2, not a panic.
+    let out = spawn(&["gait", "--family", "ellipse"], Stdio::piped(), dev_full())
+        .wait_with_output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
     let _ = std::fs::remove_dir_all(&dir);
 }
