@@ -41,12 +41,15 @@ pub struct OptimizeArgs {
     pub json: bool,
 }
 
-/// A whole number of grid points, at least 2.
+/// The most `--grid` points per parameter (a one-parameter scan costs one gait per point).
+pub const MAX_GRID: usize = 10_000;
+
+/// A whole number of grid points, from 2 to [`MAX_GRID`].
 fn grid_points(s: &str) -> Result<usize, String> {
     match s.trim().parse::<usize>() {
-        Ok(n) if n >= 2 => Ok(n),
+        Ok(n) if (2..=MAX_GRID).contains(&n) => Ok(n),
         _ => Err(format!(
-            "`{s}`: expected a whole number of grid points, at least 2"
+            "`{s}`: expected a whole number of grid points from 2 to {MAX_GRID}"
         )),
     }
 }
@@ -130,8 +133,11 @@ pub fn run(a: OptimizeArgs) -> Result<(), CliError> {
     let s = setup(family, &a.touchdown, &a.model, &a.tol, &fixed)?;
     let mut settings = OptimizeSettings::for_params(free.len());
     if let Some(g) = a.grid {
-        if g < 2 {
-            return Err(UsageError(format!("--grid must be at least 2, got {g}")).into());
+        if !(2..=MAX_GRID).contains(&g) {
+            return Err(UsageError(format!(
+                "--grid must lie in [2, {MAX_GRID}] points per parameter, got {g}"
+            ))
+            .into());
         }
         settings.grid = g;
     }

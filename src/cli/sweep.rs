@@ -113,6 +113,8 @@ pub fn run(a: SweepArgs) -> Result<(), CliError> {
         ))
         .into());
     }
+    sweep::check_cells(&theta, &beta)
+        .map_err(|e| UsageError(format!("--theta0-deg {theta} --beta0-deg {beta}: {e}")))?;
     if a.speed <= 0.0 {
         return Err(UsageError(format!(
             "--speed must be a positive number of m/s, got {}",

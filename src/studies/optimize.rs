@@ -472,7 +472,7 @@ fn search(
     let n = free.len();
     let per_axis = {
         let mut g = settings.grid.max(2);
-        while g > 2 && g.pow(n as u32) > MAX_GRID_POINTS {
+        while g > 2 && g.checked_pow(n as u32).is_none_or(|t| t > MAX_GRID_POINTS) {
             g -= 1;
         }
         g

@@ -82,6 +82,14 @@ pub enum SweepError {
         "family slip cannot be swept over the attack angle: its gait is periodic at one angle only (the SLIP fixed point); sweep a PMB family"
     )]
     Slip,
+    #[error(
+        "the grid has {theta0} attack angles x {beta0} velocity angles = {cells} cells, more than {MAX_CELLS} (use larger steps)"
+    )]
+    TooManyCells {
+        theta0: usize,
+        beta0: usize,
+        cells: u128,
+    },
     #[error("family {family} takes {expected} parameter value(s), got {got}")]
     ParamCount {
         family: &'static str,
@@ -196,6 +204,23 @@ pub fn sweep_cell(spec: &SweepSpec, theta0_deg: f64, beta0_deg: f64, ws: &mut Wo
 }
 
 /// Checks a spec before any cell runs.
+/// The most cells a sweep may have: the product of the axes' point counts (each axis alone
+/// is bounded by [`super::range::MAX_POINTS`]).
+pub const MAX_CELLS: usize = 1_000_000;
+
+/// Refuses a grid of more than [`MAX_CELLS`] cells, naming both counts and the product.
+pub fn check_cells(theta0: &Grid, beta0: &Grid) -> Result<(), SweepError> {
+    let (nt, nb) = (theta0.len(), beta0.len());
+    match nt.checked_mul(nb) {
+        Some(n) if n <= MAX_CELLS => Ok(()),
+        _ => Err(SweepError::TooManyCells {
+            theta0: nt,
+            beta0: nb,
+            cells: nt as u128 * nb as u128,
+        }),
+    }
+}
+
 pub fn check_spec(spec: &SweepSpec) -> Result<(), SweepError> {
     if spec.family == FamilyName::Slip {
         return Err(SweepError::Slip);
@@ -211,6 +236,7 @@ pub fn check_spec(spec: &SweepSpec) -> Result<(), SweepError> {
     if !(spec.speed_mps.is_finite() && spec.speed_mps > 0.0) {
         return Err(SweepError::Speed(spec.speed_mps));
     }
+    check_cells(&spec.theta0_deg, &spec.beta0_deg)?;
     let t = &spec.theta0_deg;
     if !(t.start > 0.0 && t.value(t.len() - 1) < 90.0) {
         return Err(SweepError::Theta0(*t));

@@ -205,3 +205,70 @@ fn a_full_stderr_does_not_panic_the_report() {
     assert_eq!(out.status.code(), Some(2));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Exit 2 with one stderr line `error: ...` containing every one of `names`; nothing on
+/// stdout.
+fn assert_usage(args: &[&str], names: &[&str]) {
+    let out = pmb(args);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+    assert!(err.starts_with("error: "), "{args:?}: {err}");
+    for n in names {
+        assert!(err.contains(n), "{args:?}: `{n}` not named in: {err}");
+    }
+    assert!(out.stdout.is_empty(), "{args:?}");
+}
+
+#[test]
+fn the_grid_limit_is_on_the_product_of_the_axes_and_grid_is_bounded() {
+    let dir = scratch("cells");
+    let d = dir.to_str().unwrap();
+    // 8801 x 8801 = 77 457 601 cells: each axis is under the per-axis limit, the product not.
+    assert_usage(
+        &[
+            "sweep",
+            "--family",
+            "quartic",
+            "--theta0-deg",
+            "1:89:0.01",
+            "--beta0-deg",
+            "1:89:0.01",
+            "--out",
+            d,
+        ],
+        &["8801", "77457601", "--theta0-deg", "--beta0-deg"],
+    );
+    // 881 x 1761 = 1 551 441, just over a million.
+    assert_usage(
+        &[
+            "sweep",
+            "--family",
+            "quartic",
+            "--theta0-deg",
+            "1:89:0.1",
+            "--beta0-deg",
+            "1:89:0.05",
+            "--out",
+            d,
+        ],
+        &["881", "1761", "1551441"],
+    );
+    assert!(!dir.exists(), "nothing is written for a refused grid");
+    for g in ["18446744073709551615", "10001", "1", "0", "-3", "1e3"] {
+        assert_usage(
+            &[
+                "optimize",
+                "--family",
+                "free-sextic",
+                "--param",
+                "a=-30:10",
+                "--minimize",
+                "cot",
+                "--grid",
+                g,
+            ],
+            &["--grid", "10000"],
+        );
+    }
+}
