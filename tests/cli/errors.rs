@@ -688,7 +688,7 @@ fn an_all_infeasible_sweep_completes_and_an_infeasible_gait_keeps_the_old_series
     ]);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
     let s: Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(s["cells"], 12 * 9);
+    assert_eq!(s["cells"], 12 * 10); // 0:89:11 is 0, 11, ..., 88, 89 (B kept)
     assert!(s["infeasible"].as_u64().unwrap() > 0 && s["feasible"].as_u64().unwrap() > 0);
     assert_no_nan(
         "sweep.csv",
