@@ -155,7 +155,9 @@ pub fn series_csv(g: &Gait) -> String {
     s
 }
 
-/// Refuses, before any work, an output path whose folder does not exist or is not writable.
+/// Refuses, before any work, an output path that is a folder or whose folder does not exist
+/// or is not writable. A symlink is judged by its target; a device, FIFO or socket is written
+/// in place (`write_atomic`), so only its folder is not probed.
 pub fn check_writable(path: &Path, flag: &str) -> Result<(), UsageError> {
     if path.is_dir() {
         return Err(UsageError(format!(
@@ -163,7 +165,12 @@ pub fn check_writable(path: &Path, flag: &str) -> Result<(), UsageError> {
             path.display()
         )));
     }
-    let dir = match path.parent() {
+    let target = pmb::output::resolve(path)
+        .map_err(|e| UsageError(format!("{flag} {}: {e}", path.display())))?;
+    if pmb::output::is_special(&target) {
+        return Ok(());
+    }
+    let dir = match target.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };

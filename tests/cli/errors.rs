@@ -728,13 +728,15 @@ fn an_all_infeasible_sweep_completes_and_an_infeasible_gait_keeps_the_old_series
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// No `.NAME.tmp-*` file left in `dir`.
+/// No temporary file (`.NAME.pmb-tmp-*`, or the older `.NAME.tmp-*`) left in `dir`.
 pub fn assert_no_leftovers(dir: &Path) {
     let left: Vec<_> = std::fs::read_dir(dir)
         .unwrap()
         .filter_map(|e| e.ok())
         .map(|e| e.file_name().to_string_lossy().into_owned())
-        .filter(|n| n.contains(".tmp-") || n.starts_with(".pmb-write-probe"))
+        .filter(|n| {
+            n.contains(".tmp-") || n.contains(".pmb-tmp-") || n.starts_with(".pmb-write-probe")
+        })
         .collect();
     assert!(left.is_empty(), "left behind: {left:?}");
 }

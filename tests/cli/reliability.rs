@@ -4,7 +4,7 @@
 
 use super::{json, pmb, stderr};
 use std::io::Read;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
 /// A fresh folder under the system's temporary folder.
@@ -271,4 +271,123 @@ fn the_grid_limit_is_on_the_product_of_the_axes_and_grid_is_bounded() {
             &["--grid", "10000"],
         );
     }
+}
+
+#[test]
+fn a_special_file_output_is_written_in_place_never_replaced() {
+    use std::os::unix::fs::FileTypeExt;
+    let out = pmb(&["gait", "--family", "quartic", "--series", "/dev/null"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let t = std::fs::symlink_metadata("/dev/null").unwrap().file_type();
+    assert!(t.is_char_device(), "/dev/null is no longer a device: {t:?}");
+    pmb::output::write_atomic(std::path::Path::new("/dev/null"), b"x").unwrap();
+    let t = std::fs::symlink_metadata("/dev/null").unwrap().file_type();
+    assert!(t.is_char_device(), "/dev/null is no longer a device: {t:?}");
+    // A folder is still refused.
+    let dir = scratch("special");
+    std::fs::create_dir_all(&dir).unwrap();
+    assert!(pmb::output::write_atomic(&dir, b"x").is_err());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_symlink_output_keeps_the_link_and_replaces_its_target() {
+    let dir = scratch("symlink");
+    std::fs::create_dir_all(dir.join("data")).unwrap();
+    let real = dir.join("data/real.csv");
+    std::fs::write(&real, b"old\n").unwrap();
+    let link = dir.join("link.csv");
+    std::os::unix::fs::symlink("data/real.csv", &link).unwrap();
+    let out = pmb(&[
+        "gait",
+        "--family",
+        "quartic",
+        "--series",
+        link.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(
+        std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    assert_eq!(
+        std::fs::read_link(&link).unwrap(),
+        Path::new("data/real.csv")
+    );
+    let new = std::fs::read_to_string(&real).unwrap();
+    assert!(new.starts_with("t_s,x_m,y_m"), "{new}");
+    // A link to a file not yet there: the file is created where the link points.
+    let dangling = dir.join("later.csv");
+    std::os::unix::fs::symlink("data/later-target.csv", &dangling).unwrap();
+    pmb::output::write_atomic(&dangling, b"new\n").unwrap();
+    assert!(
+        std::fs::symlink_metadata(&dangling)
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    assert_eq!(
+        std::fs::read(dir.join("data/later-target.csv")).unwrap(),
+        b"new\n"
+    );
+    super::errors::assert_no_leftovers(&dir);
+    super::errors::assert_no_leftovers(&dir.join("data"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_250_byte_output_name_works() {
+    let dir = scratch("long-name");
+    std::fs::create_dir_all(&dir).unwrap();
+    let name = format!("{}.csv", "s".repeat(246));
+    assert_eq!(name.len(), 250);
+    let path = dir.join(&name);
+    let out = pmb(&[
+        "gait",
+        "--family",
+        "quartic",
+        "--series",
+        path.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(std::fs::read_to_string(&path).unwrap().starts_with("t_s,"));
+    // A 255-byte name (the limit) too, through the library.
+    let longest = dir.join("n".repeat(255));
+    pmb::output::write_atomic(&longest, b"x").unwrap();
+    assert_eq!(std::fs::read(&longest).unwrap(), b"x");
+    super::errors::assert_no_leftovers(&dir);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn stale_temporaries_of_a_dead_run_are_removed_by_the_next_write() {
+    let dir = scratch("stale");
+    std::fs::create_dir_all(&dir).unwrap();
+    // A process that has ended: its pid names a killed run's temporary.
+    let mut child = Command::new("true").spawn().unwrap();
+    let dead = child.id();
+    child.wait().unwrap();
+    assert!(!Path::new(&format!("/proc/{dead}")).exists());
+    let stale = dir.join(format!(".out.csv.pmb-tmp-{dead}-0"));
+    std::fs::write(&stale, b"half").unwrap();
+    // One of a process still running (this test) stays: that run may still rename it.
+    let live = dir.join(format!(".out.csv.pmb-tmp-{}-3", std::process::id()));
+    std::fs::write(&live, b"busy").unwrap();
+    // Another output's temporary is not this write's business.
+    let other = dir.join(format!(".other.csv.pmb-tmp-{dead}-0"));
+    std::fs::write(&other, b"half").unwrap();
+    let out = pmb(&[
+        "gait",
+        "--family",
+        "quartic",
+        "--series",
+        dir.join("out.csv").to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(!stale.exists(), "the dead run's temporary is still there");
+    assert!(live.exists() && other.exists());
+    assert!(dir.join("out.csv").is_file());
+    let _ = std::fs::remove_dir_all(&dir);
 }
