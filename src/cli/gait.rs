@@ -155,8 +155,9 @@ pub fn run(a: GaitArgs) -> Result<(), CliError> {
     let mut ws = Workspace::new();
     let gait = s.gait(&mut ws)?;
     if let Some(path) = &a.series {
+        // After the work: exit 1 with the io-error object (2 means nothing was computed).
         write_atomic(path, series_csv(&gait).as_bytes())
-            .map_err(|e| UsageError(format!("--series {}: {e}", path.display())))?;
+            .map_err(|e| super::output::io_failure(path, &e))?;
     }
     if a.json {
         super::io::out_line(&gait_json(&gait, s.theta0_source, &s.model))?;

@@ -187,4 +187,27 @@ pub fn check_writable(path: &Path, flag: &str) -> Result<(), UsageError> {
     }
 }
 
+/// Refuses, before any work, an output folder `dir` in which one of the files the command
+/// will write (`names`) exists as a folder: nothing would be written over it, and the
+/// failure would come after the work.
+pub fn check_outputs(dir: &Path, names: &[&str]) -> Result<(), UsageError> {
+    match names.iter().map(|n| dir.join(n)).find(|p| p.is_dir()) {
+        Some(p) => Err(UsageError(format!(
+            "--out {}: {} is a folder where the command writes a file (move it away)",
+            dir.display(),
+            p.display()
+        ))),
+        None => Ok(()),
+    }
+}
+
+/// A file that could not be written after the work: exit 1, kind `io-error`.
+pub fn io_failure(path: &Path, e: &std::io::Error) -> Failure {
+    Failure {
+        kind: "io-error".into(),
+        message: format!("cannot write {}: {e}", path.display()),
+        t_s: None,
+    }
+}
+
 pub use pmb::output::write_atomic;

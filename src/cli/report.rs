@@ -14,6 +14,7 @@ pub struct ReportArgs {
 }
 
 pub fn run(a: ReportArgs) -> Result<(), CliError> {
+    super::output::check_outputs(&a.out, &pmb::report::FILES)?;
     std::fs::create_dir_all(&a.out).map_err(|e| {
         UsageError(format!(
             "--out {}: cannot create the folder ({e})",
@@ -29,7 +30,11 @@ pub fn run(a: ReportArgs) -> Result<(), CliError> {
         ));
     };
     let files = pmb::report::write_report(&a.out, &mut progress).map_err(|e| Failure {
-        kind: "report-failed".into(),
+        kind: match e {
+            pmb::report::ReportError::Io(..) => "io-error",
+            _ => "report-failed",
+        }
+        .into(),
         message: e.to_string(),
         t_s: None,
     })?;

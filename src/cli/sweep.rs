@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use super::args::{ModelArgs, TolArgs, family_params, finite};
 use super::gait::parse_family;
-use super::output::{check_writable, write_atomic};
+use super::output::{check_outputs, check_writable, io_failure, write_atomic};
 use super::{CliError, UsageError};
 use pmb::catalog::FamilyName;
 use pmb::studies::range::parse_grid;
@@ -50,8 +50,14 @@ pub struct SweepArgs {
     pub json: bool,
 }
 
-/// Creates `dir` if needed and proves it writable, before any work.
-fn prepare_out(dir: &Path) -> Result<(), UsageError> {
+/// Creates `dir` if needed and proves it writable, before any work: no file the sweep will
+/// write may exist as a folder.
+fn prepare_out(dir: &Path, figures: bool) -> Result<(), UsageError> {
+    let mut names = sweep::TABLES.to_vec();
+    if figures {
+        names.extend(sweep::FIGURES);
+    }
+    check_outputs(dir, &names)?;
     if dir.exists() && !dir.is_dir() {
         return Err(UsageError(format!(
             "--out {}: exists and is not a folder",
@@ -127,7 +133,7 @@ pub fn run(a: SweepArgs) -> Result<(), CliError> {
     let planner = a.tol.planner_for(family)?;
     let (names, defaults) = family.params();
     let params = family_params(family.as_str(), names, defaults, &a.params)?;
-    prepare_out(&a.out)?;
+    prepare_out(&a.out, !a.no_figures)?;
 
     let spec = SweepSpec {
         family,
@@ -160,13 +166,7 @@ pub fn run(a: SweepArgs) -> Result<(), CliError> {
 
     let write = |name: &str, bytes: &[u8]| -> Result<PathBuf, CliError> {
         let path = a.out.join(name);
-        write_atomic(&path, bytes).map_err(|e| {
-            CliError::Failure(super::Failure {
-                kind: "io-error".into(),
-                message: format!("cannot write {}: {e}", path.display()),
-                t_s: None,
-            })
-        })?;
+        write_atomic(&path, bytes).map_err(|e| CliError::Failure(io_failure(&path, &e)))?;
         Ok(path)
     };
     let mut written = vec![write("sweep.csv", result.csv().as_bytes())?];
@@ -181,7 +181,6 @@ pub fn run(a: SweepArgs) -> Result<(), CliError> {
     )?);
     let mut no_figures_note = None;
     if !a.no_figures {
-        // todo(lead): figures — `write_figures` is to draw DIR/cot.svg and DIR/max_force.svg.
         let figs = sweep::write_figures(&result, &a.out).map_err(|e| {
             CliError::Failure(super::Failure {
                 kind: "io-error".into(),

@@ -36,6 +36,20 @@ impl std::fmt::Display for ReportError {
 
 impl std::error::Error for ReportError {}
 
+/// Every file [`write_report`] writes into its folder: the figures, then the documents.
+pub const FILES: [&str; 10] = [
+    "com_paths.svg",
+    "leg_force.svg",
+    "horizontal_velocity.svg",
+    "ground_reaction.svg",
+    "free_sextic_max_force.svg",
+    "free_sextic_profiles.svg",
+    "cot_map.svg",
+    "max_force_map.svg",
+    "report.md",
+    "report.html",
+];
+
 /// What the report wrote.
 pub struct ReportFiles {
     pub markdown: PathBuf,
@@ -64,6 +78,10 @@ impl Writer<'_> {
         caption: &str,
         svg: Result<String, crate::plot::PlotError>,
     ) -> Result<(), ReportError> {
+        debug_assert!(
+            FILES.contains(&file),
+            "{file} is missing from report::FILES"
+        );
         let svg = svg.map_err(|e| ReportError::Plot(file.to_string(), e))?;
         let path = self.dir.join(file);
         write_atomic(&path, svg.as_bytes()).map_err(|e| ReportError::Io(path.clone(), e))?;

@@ -472,25 +472,98 @@ pub fn contour_svg(
     crate::plot::contour_map_svg(&map, 900, 640)
 }
 
-/// Writes the sweep's contour maps (`cot.svg`, `max_force.svg`) into `dir`, atomically.
-/// A sweep with no feasible cell has nothing to map: no figure, and no error (a sweep never
-/// fails on its infeasible points).
+/// The tables a sweep writes into its folder.
+pub const TABLES: [&str; 2] = ["sweep.csv", "summary.json"];
+/// The figures [`write_figures`] writes into the sweep's folder.
+pub const FIGURES: [&str; 2] = ["cot.svg", "max_force.svg"];
+
+/// A sweep with one attack angle or one velocity angle (1 x N, N x 1) has no area to map:
+/// one sweep quantity against the angle that varies, as a line chart in SVG. Infeasible
+/// cells leave gaps in the line.
+pub fn line_svg(
+    result: &SweepResult,
+    title: &str,
+    value_label: &str,
+    value: impl Fn(&StepMetrics) -> f64,
+    marker: Option<&SweepOptimum>,
+) -> Result<String, crate::plot::PlotError> {
+    use crate::plot::{LineChart, Series, palette};
+    let field = result.field(value);
+    let (theta, beta) = (&result.theta0_deg, &result.beta0_deg);
+    let along_theta = beta.len() == 1 && theta.len() > 1;
+    let (xs, x_label, held) = if along_theta {
+        (
+            theta,
+            "attack angle theta0 (deg)",
+            format!("beta0 = {} deg", pmb_core::numfmt::Num(beta[0])),
+        )
+    } else {
+        (
+            beta,
+            "velocity angle beta0 below horizontal (deg)",
+            format!("theta0 = {} deg", pmb_core::numfmt::Num(theta[0])),
+        )
+    };
+    let mut chart = LineChart::new(title, x_label, value_label);
+    let mut run: Vec<(f64, f64)> = Vec::new();
+    let flush = |run: &mut Vec<(f64, f64)>, chart: &mut LineChart| {
+        if !run.is_empty() {
+            let label = if chart.series.is_empty() {
+                held.clone()
+            } else {
+                String::new()
+            };
+            chart
+                .series
+                .push(Series::new(label, std::mem::take(run)).with_color(palette(0)));
+        }
+    };
+    for (x, v) in xs.iter().zip(&field) {
+        match v {
+            Some(v) => run.push((*x, *v)),
+            None => flush(&mut run, &mut chart),
+        }
+    }
+    flush(&mut run, &mut chart);
+    if let Some(m) = marker {
+        let x = if along_theta {
+            m.theta0_deg
+        } else {
+            m.beta0_deg
+        };
+        if let Some(y) = xs
+            .iter()
+            .zip(&field)
+            .find(|(xi, _)| **xi == x)
+            .and_then(|(_, v)| *v)
+        {
+            chart = chart.with_marker(x, y, format!("min NI {:.3}", m.ni));
+        }
+    }
+    crate::plot::line_chart_svg(&chart, 900, 640)
+}
+
+/// Writes the sweep's figures ([`FIGURES`]: `cot.svg`, `max_force.svg`) into `dir`,
+/// atomically: contour maps over both angles, or line charts against the varying angle for
+/// a 1 x N or N x 1 sweep. A sweep with no feasible cell has nothing to draw: no figure, and
+/// no error (a sweep never fails on its infeasible points).
 pub fn write_figures(result: &SweepResult, dir: &Path) -> io::Result<Vec<PathBuf>> {
     let summary = result.summary();
     if summary.feasible == 0 {
         return Ok(Vec::new());
     }
+    let one_axis = result.theta0_deg.len() == 1 || result.beta0_deg.len() == 1;
     let name = result.spec.family.as_str();
     let speed = pmb_core::numfmt::Num(result.spec.speed_mps);
     let figures = [
         (
-            "cot.svg",
+            FIGURES[0],
             format!("{name}: cost of transport (V = {speed} m/s)"),
             "cost of transport (1)",
             &(|m: &StepMetrics| m.cot) as &dyn Fn(&StepMetrics) -> f64,
         ),
         (
-            "max_force.svg",
+            FIGURES[1],
             format!("{name}: maximum leg force (V = {speed} m/s)"),
             "maximum leg force (N)",
             &|m: &StepMetrics| m.max_force_n,
@@ -498,8 +571,12 @@ pub fn write_figures(result: &SweepResult, dir: &Path) -> io::Result<Vec<PathBuf
     ];
     let mut written = Vec::new();
     for (file, title, label, value) in figures {
-        let svg = contour_svg(result, &title, label, value, summary.min_ni.as_ref())
-            .map_err(|e| io::Error::other(format!("figure {file}: {e}")))?;
+        let svg = if one_axis {
+            line_svg(result, &title, label, value, summary.min_ni.as_ref())
+        } else {
+            contour_svg(result, &title, label, value, summary.min_ni.as_ref())
+        }
+        .map_err(|e| io::Error::other(format!("figure {file}: {e}")))?;
         let path = dir.join(file);
         crate::report::write_atomic(&path, svg.as_bytes())?;
         written.push(path);

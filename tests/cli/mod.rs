@@ -185,6 +185,16 @@ fn report_writes_markdown_html_and_figures_naming_every_family() {
         .filter(|n| n.ends_with(".svg"))
         .collect();
     assert!(figures.len() >= 6, "figures: {figures:?}");
+    // Every figure is in the list `report` checks before its work (and nothing else is).
+    let mut listed: Vec<&str> = pmb::report::FILES
+        .iter()
+        .copied()
+        .filter(|f| f.ends_with(".svg"))
+        .collect();
+    let mut drawn: Vec<&str> = figures.iter().map(String::as_str).collect();
+    listed.sort_unstable();
+    drawn.sort_unstable();
+    assert_eq!(drawn, listed);
     for f in &figures {
         assert!(
             md.contains(&format!("]({f})")),

@@ -391,3 +391,169 @@ fn stale_temporaries_of_a_dead_run_are_removed_by_the_next_write() {
     assert!(dir.join("out.csv").is_file());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn an_output_that_exists_as_a_folder_is_refused_before_any_work() {
+    for name in ["report.html", "cot_map.svg", "report.md"] {
+        let dir = scratch("report-folder");
+        std::fs::create_dir_all(dir.join(name)).unwrap();
+        assert_usage(
+            &["report", "--out", dir.to_str().unwrap()],
+            &[name, "folder"],
+        );
+        let left: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
+        assert_eq!(left.len(), 1, "written before the refusal: {left:?}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+    let sweep = |d: &str, extra: &[&'static str]| -> Vec<String> {
+        let mut v: Vec<String> = [
+            "sweep",
+            "--family",
+            "quartic",
+            "--theta0-deg",
+            "10:20:5",
+            "--beta0-deg",
+            "5:10:5",
+            "--out",
+            d,
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        v.extend(extra.iter().map(|s| s.to_string()));
+        v
+    };
+    for name in ["max_force.svg", "cot.svg", "summary.json", "sweep.csv"] {
+        let dir = scratch("sweep-folder");
+        std::fs::create_dir_all(dir.join(name)).unwrap();
+        let args = sweep(dir.to_str().unwrap(), &[]);
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        assert_usage(&args, &[name, "folder"]);
+        let left: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
+        assert_eq!(left.len(), 1, "written before the refusal: {left:?}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+    // Without figures, a folder named like a figure is not in the way.
+    let dir = scratch("sweep-no-figures");
+    std::fs::create_dir_all(dir.join("cot.svg")).unwrap();
+    let args = sweep(dir.to_str().unwrap(), &["--no-figures"]);
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let out = pmb(&args);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Exit 1 with one stderr line naming the file, and with `--json` the io-error object.
+fn assert_io_failure(args: &[&str], json_too: bool, names: &str) {
+    let out = pmb(args);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+    assert!(
+        err.contains("cannot write") && err.contains(names),
+        "{args:?}: {err}"
+    );
+    if json_too {
+        let v = json(&out);
+        assert_eq!(v["error"]["kind"], "io-error", "{v}");
+        assert_eq!(v["error"]["message"].as_str().unwrap(), err.trim_end());
+    }
+}
+
+#[test]
+fn a_write_failure_after_the_work_is_exit_1_with_the_io_error() {
+    // /dev/full takes the write in place and fails it: after the gait was computed.
+    assert_io_failure(
+        &[
+            "gait",
+            "--family",
+            "quartic",
+            "--series",
+            "/dev/full",
+            "--json",
+        ],
+        true,
+        "/dev/full",
+    );
+    assert_io_failure(
+        &["gait", "--family", "quartic", "--series", "/dev/full"],
+        false,
+        "/dev/full",
+    );
+    let dir = scratch("full-sweep");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::os::unix::fs::symlink("/dev/full", dir.join("summary.json")).unwrap();
+    assert_io_failure(
+        &[
+            "sweep",
+            "--family",
+            "quartic",
+            "--theta0-deg",
+            "10:20:5",
+            "--beta0-deg",
+            "5:10:5",
+            "--out",
+            dir.to_str().unwrap(),
+            "--json",
+        ],
+        true,
+        "summary.json",
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+    let dir = scratch("full-report");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::os::unix::fs::symlink("/dev/full", dir.join("report.md")).unwrap();
+    // The report prints its progress first; its last line is the failure.
+    let out = pmb(&["report", "--out", dir.to_str().unwrap()]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    let last = err.trim_end().lines().last().unwrap();
+    assert!(
+        last.contains("cannot write") && last.contains("report.md"),
+        "{err}"
+    );
+    assert!(
+        std::fs::symlink_metadata(dir.join("report.md"))
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn one_by_n_and_n_by_one_sweeps_draw_line_charts() {
+    for (theta, beta, axis) in [
+        ("10:10:1", "1:34:1", "velocity angle beta0"),
+        ("10:30:1", "5:5:1", "attack angle theta0"),
+        ("17:17:1", "9:9:1", "velocity angle beta0"),
+    ] {
+        let dir = scratch("one-axis");
+        let out = pmb(&[
+            "sweep",
+            "--family",
+            "tuned-quartic",
+            "--theta0-deg",
+            theta,
+            "--beta0-deg",
+            beta,
+            "--out",
+            dir.to_str().unwrap(),
+        ]);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{theta} {beta}: {}",
+            stderr(&out)
+        );
+        for f in ["cot.svg", "max_force.svg"] {
+            let svg = std::fs::read_to_string(dir.join(f)).unwrap();
+            assert!(
+                svg.contains("<svg") && svg.contains(axis),
+                "{theta} {beta}: {f}"
+            );
+            assert!(!svg.contains("NaN"), "{theta} {beta}: {f}");
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
