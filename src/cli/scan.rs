@@ -77,7 +77,7 @@ fn scan_json(r: &ScanResult, theta0_deg: f64, source: &str) -> Value {
     json!({
         "family": r.family.as_str(),
         "param": name,
-        "range": {"start": num(r.grid.start), "stop": num(r.grid.stop), "step": num(r.grid.step), "n": r.rows.len()},
+        "range": {"start": num(r.grid.start), "stop": num(r.grid.stop), "step": num(r.grid.step), "n": r.rows.len(), "rule": pmb::studies::range::GRID_RULE},
         "theta0_deg": num(theta0_deg),
         "theta0_source": source,
         "rows": rows,
@@ -175,7 +175,7 @@ pub fn run(a: ScanArgs) -> Result<(), CliError> {
     })?;
     let theta0_deg = s.touchdown.theta0.to_degrees();
     if a.json {
-        println!("{}", scan_json(&r, theta0_deg, s.theta0_source.as_str()));
+        super::io::out_line(&scan_json(&r, theta0_deg, s.theta0_source.as_str()).to_string())?;
     } else {
         let td = &s.touchdown;
         let header = format!(
@@ -190,7 +190,7 @@ pub fn run(a: ScanArgs) -> Result<(), CliError> {
             td.vy0,
             s.options.stance.rtol
         );
-        print!("{}", scan_table(&r, &header));
+        super::io::out(&scan_table(&r, &header))?;
     }
     Ok(())
 }

@@ -688,7 +688,7 @@ fn an_all_infeasible_sweep_completes_and_an_infeasible_gait_keeps_the_old_series
     ]);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
     let s: Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(s["cells"], 12 * 9);
+    assert_eq!(s["cells"], 12 * 10); // 0:89:11 is 0, 11, ..., 88, 89 (B kept)
     assert!(s["infeasible"].as_u64().unwrap() > 0 && s["feasible"].as_u64().unwrap() > 0);
     assert_no_nan(
         "sweep.csv",
@@ -728,13 +728,15 @@ fn an_all_infeasible_sweep_completes_and_an_infeasible_gait_keeps_the_old_series
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// No `.NAME.tmp-*` file left in `dir`.
+/// No temporary file (`.NAME.pmb-tmp-*`, or the older `.NAME.tmp-*`) left in `dir`.
 pub fn assert_no_leftovers(dir: &Path) {
     let left: Vec<_> = std::fs::read_dir(dir)
         .unwrap()
         .filter_map(|e| e.ok())
         .map(|e| e.file_name().to_string_lossy().into_owned())
-        .filter(|n| n.contains(".tmp-") || n.starts_with(".pmb-write-probe"))
+        .filter(|n| {
+            n.contains(".tmp-") || n.contains(".pmb-tmp-") || n.starts_with(".pmb-write-probe")
+        })
         .collect();
     assert!(left.is_empty(), "left behind: {left:?}");
 }
