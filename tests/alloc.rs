@@ -2,7 +2,8 @@
 //! other test's allocations are counted), a second gait on a reused workspace allocates
 //! nothing.
 //!
-//! The allocation-free path is the core of a gait: fit, `plan_stance` (stance with events),
+//! The allocation-free path is the core of a gait: fit, `plan_stance` (stance with events) and
+//! `plan_spectral` (the stance in x),
 //! `metrics` and `verify`, for the generated and the hand-written tuned quartic and the
 //! generated free sextic and circle. `pmb_gait` allocates by design: its `Gait` report owns
 //! `String`s and `Vec`s (family name, coefficient and parameter names); the test pins that
@@ -10,6 +11,7 @@
 
 use pmb::core::handwritten::HandTunedQuartic;
 use pmb::core::slip::periodic_attack_angle;
+use pmb::core::stance::spectral::plan_spectral;
 use pmb::core::stance::{StanceOptions, Workspace, plan_stance};
 use pmb::families::{Circle, FreeSextic, TunedQuartic};
 use pmb::gait::{GaitOptions, pmb_gait};
@@ -64,14 +66,29 @@ fn reference() -> (TouchDown, Model) {
     (TouchDown::new(theta0, 3.0, -0.5, &model).unwrap(), model)
 }
 
-/// Fit, stance with events, metrics and verification; returns numbers to compare.
-fn core_gait<F: Family>(td: &TouchDown, model: &Model, ws: &mut Workspace) -> [f64; 4] {
+/// Fit, stance (with events in time, then spectral in x), metrics and verification;
+/// returns numbers to compare.
+fn core_gait<F: Family>(td: &TouchDown, model: &Model, ws: &mut Workspace) -> [f64; 8] {
     let fam = F::fit(td, model, F::default_params()).unwrap();
-    let mut st = plan_stance(&fam, td, model, &StanceOptions::default(), ws).unwrap();
+    let opts = StanceOptions::default();
+    let mut st = plan_stance(&fam, td, model, &opts, ws).unwrap();
     let m = st.metrics();
     let v = st.verify().unwrap();
     assert!(v.max_error_m <= 1e-6, "{v:?}");
-    [m.stance_time_s, m.max_force_n, m.work_j, v.max_error_m]
+    let mut sp = plan_spectral(&fam, td, model, &opts, ws).unwrap();
+    let ms = sp.metrics();
+    let vs = sp.verify().unwrap();
+    assert!(vs.max_error_m <= 1e-6, "{vs:?}");
+    [
+        m.stance_time_s,
+        m.max_force_n,
+        m.work_j,
+        v.max_error_m,
+        ms.stance_time_s,
+        ms.max_force_n,
+        ms.work_j,
+        vs.max_error_m,
+    ]
 }
 
 /// Allocations made by a second gait on the workspace of the first.

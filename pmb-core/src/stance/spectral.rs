@@ -302,6 +302,7 @@ fn plan_levels<'a, F: Family>(
 
 /// One solve at `DEGREES[level]`: `u` and `t` at the points, or why not.
 #[allow(clippy::too_many_arguments)]
+#[inline(never)] // once per degree tried; kept out of line so profiles attribute its cost
 fn solve_level<F: Family>(
     fam: &F,
     td: &TouchDown,
@@ -317,8 +318,10 @@ fn solve_level<F: Family>(
     b.resize(n);
     let half = 0.5 * (x1 - x0);
     let g = m.gravity;
+    let last = grid.n;
     for (j, &s) in grid.points.iter().enumerate() {
-        let x = x0 + half * (s + 1.0);
+        // The last point is the interval's end exactly (its path is stored for the metrics).
+        let x = if j == last { x1 } else { x0 + half * (s + 1.0) };
         let p = fam.path(x);
         let denom = p.y - x * p.dy;
         if !(denom > 0.0 && denom.is_finite()) {
@@ -330,7 +333,7 @@ fn solve_level<F: Family>(
     // B = ∫ b dx, then a e^{-B} and its integral; u = e^B (u0 + ∫ a e^{-B}).
     grid.cumulative_into(&b.work, &mut b.integral);
     for (j, &s) in grid.points.iter().enumerate() {
-        let x = x0 + half * (s + 1.0);
+        let x = if j == last { x1 } else { x0 + half * (s + 1.0) };
         let p = &b.path[j];
         let e = (-half * b.integral[j]).exp();
         b.u[j] = e; // e^{-B}, for the next line
@@ -379,11 +382,14 @@ fn for_each_root(
     // The last two points of the stream, and the new one.
     let mut window: [(f64, f64); 2] = [(f64::NAN, f64::NAN); 2];
     let mut seen = 0usize;
-    let mut push = |q: (f64, f64), f: &mut dyn FnMut(f64) -> f64| {
+    // `known`: the root between the last point and `q` is known exactly (an exact zero).
+    let mut push = |q: (f64, f64), known: Option<f64>, f: &mut dyn FnMut(f64) -> f64| {
         if seen >= 1 {
             let p = window[1];
             if p.1 * q.1 < 0.0 {
-                if let Ok(r) = brent_root_with(&mut *f, p.0, p.1, q.0, q.1, ROOT_XTOL) {
+                if let Some(x) = known {
+                    visit(x, p.1 > 0.0);
+                } else if let Ok(r) = brent_root_with(&mut *f, p.0, p.1, q.0, q.1, ROOT_XTOL) {
                     visit(r.x, p.1 > 0.0);
                 }
             } else if seen >= 2 {
@@ -416,10 +422,10 @@ fn for_each_root(
             let delta = 1e-4 * (xs[k] - xs[k - 1]).min(xs[k + 1] - xs[k]);
             let (l, r) = (xs[k] - delta, xs[k] + delta);
             let (fl, fr) = (f(l), f(r));
-            push((l, fl), &mut f);
-            push((r, fr), &mut f);
+            push((l, fl), None, &mut f);
+            push((r, fr), Some(xs[k]), &mut f);
         } else {
-            push((xs[k], vs[k]), &mut f);
+            push((xs[k], vs[k]), None, &mut f);
         }
     }
 }
@@ -568,6 +574,7 @@ impl<F: Family> SpectralStance<'_, F> {
     /// The analysis of the solved stance (docs/model.md "The stance in x", "Events and
     /// metrics: the traps"): feasibility on the scan grid and at the located extrema, then the
     /// metrics. An infeasible stance is a [`Fallback`]: the time planner reports it.
+    #[inline(never)] // once per stance; kept out of line so profiles attribute its cost
     fn analyse(&mut self) -> Result<StanceMetrics, Fallback> {
         let m = self.model;
         let r_max = m.leg_length * (1.0 + OVER_LENGTH_TOLERANCE);
@@ -643,18 +650,20 @@ impl<F: Family> SpectralStance<'_, F> {
             HUMP_THRESHOLD * m.weight(),
         );
 
-        // The leg length between the scan points.
-        for (v, &x) in vs.iter_mut().zip(&xs) {
-            *v = x.hypot(fam.path(x).y);
+        // The leg length between the scan points (the stored path at the points).
+        let leg = |x: f64, y: f64| (x * x + y * y).sqrt();
+        let path = &self.ws.spectral.path;
+        for ((v, &x), p) in vs.iter_mut().zip(&xs).zip(path) {
+            *v = leg(x, p.y);
         }
-        let (_, r) = max_on_grid(&xs, &vs, |x| x.hypot(fam.path(x).y));
+        let (_, r) = max_on_grid(&xs, &vs, |x| leg(x, fam.path(x).y));
         if r > r_max {
             restore(self, xs, vs, extrema);
             return Err(Fallback::LegOverLength);
         }
         // Friction ratio |x| / p: a property of the path.
-        for (v, &x) in vs.iter_mut().zip(&xs) {
-            *v = x.abs() / fam.path(x).y;
+        for ((v, &x), p) in vs.iter_mut().zip(&xs).zip(path) {
+            *v = x.abs() / p.y;
         }
         let (_, friction) = max_on_grid(&xs, &vs, |x| x.abs() / fam.path(x).y);
         // Peak |P|, P = F rd: the end values and the extrema of P (roots of dP/dx, a
@@ -685,8 +694,8 @@ impl<F: Family> SpectralStance<'_, F> {
             let p = fam.path(x);
             x + p.y * p.dy
         };
-        for (v, &x) in vs.iter_mut().zip(&xs) {
-            *v = lever(x);
+        for ((v, &x), p) in vs.iter_mut().zip(&xs).zip(&self.ws.spectral.path) {
+            *v = x + p.y * p.dy;
         }
         let mut work = 0.0;
         let mut last = start.energy(&m);
