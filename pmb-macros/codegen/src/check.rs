@@ -1,64 +1,26 @@
-//! Rules across the declaration (docs/design.md "The data's way through": `check`, every error at
-//! once, each pointing at the user's tokens).
+//! Rules across the declaration (docs/design.md "The data's way through": `check`, every
+//! error at once, each pointing at the user's tokens).
 //!
-//! [`check`] applies the rules that need only the declaration (sections, names, symbols,
-//! functions, counts); [`check_plan`] the ones that need the symbolic plan (linearity and the
-//! guess, evenness and the stance end, whether the conditions determine the unknowns).
+//! [`check`] reads only the parsed [`Declaration`] and applies one function per rule, in a
+//! fixed order (the order of the messages): sections once each, required sections present,
+//! at least one unknown, names valid and unique, the path's symbols and functions, every
+//! unknown in the path, one condition per unknown, the conditions' symbols, the guesses,
+//! the constraints, a parsable end. The rules that need the symbolic plan are `validate`'s.
 
+use crate::errors::Accumulator;
+use crate::functions::{DERIVATIVES, Func};
 use crate::parse::{
-    Condition, Constraint, Declaration, EndDecl, Expr, ExprKind, GuessDecl, ParamDecl, SectionBody,
+    Callee, Condition, Constraint, Declaration, EndDecl, Expr, ExprKind, GuessDecl, Header,
+    ParamDecl, PathDecl, SectionBody,
 };
-use crate::plan::Plan;
 use proc_macro2::{Ident, TokenStream, TokenTree};
-use quote::ToTokens;
 use std::collections::HashMap;
 
-/// Collects every error of a declaration (serde_derive's `Ctxt`).
-#[derive(Default)]
-pub struct Errors {
-    errors: Vec<syn::Error>,
-}
-
-impl Errors {
-    pub fn new() -> Self {
-        Errors::default()
-    }
-
-    pub fn push(&mut self, e: syn::Error) {
-        self.errors.push(e);
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.errors.is_empty()
-    }
-
-    pub fn len(&self) -> usize {
-        self.errors.len()
-    }
-
-    /// All errors combined into one, or `Ok` when there are none.
-    pub fn finish(self) -> syn::Result<()> {
-        let mut it = self.errors.into_iter();
-        match it.next() {
-            None => Ok(()),
-            Some(mut first) => {
-                for e in it {
-                    first.combine(e);
-                }
-                Err(first)
-            }
-        }
-    }
-}
-
-/// The functions an expression may call.
-pub const FUNCTIONS: &[&str] = &["sqrt", "sin", "cos", "exp", "ln"];
-/// The path and its derivatives at a point, usable in `fit:` conditions.
-pub const DERIVATIVES: &[&str] = &["y", "dy", "d2y", "d3y", "d4y"];
 /// The touch-down quantities and gravity, usable in conditions, guesses and constraints.
 pub const TOUCHDOWN: &[&str] = &["x0", "y0", "vx0", "vy0", "g"];
 
-/// Names a parameter or unknown may not take, and why.
+/// Names a parameter or unknown may not take, and why (besides the functions and path
+/// derivatives of `crate::functions`).
 pub const RESERVED: &[(&str, &str)] = &[
     ("x", "the horizontal position along the path"),
     ("y", "the path's height"),
@@ -70,15 +32,6 @@ pub const RESERVED: &[(&str, &str)] = &[
     ("m", "the body mass"),
     ("xd", "the horizontal velocity"),
     ("r0", "the free leg length"),
-    ("sqrt", "a function"),
-    ("sin", "a function"),
-    ("cos", "a function"),
-    ("exp", "a function"),
-    ("ln", "a function"),
-    ("dy", "a path derivative"),
-    ("d2y", "a path derivative"),
-    ("d3y", "a path derivative"),
-    ("d4y", "a path derivative"),
     ("fit", "a method of the generated family"),
     ("coefficients", "a method of the generated family"),
     ("params", "a method of the generated family"),
@@ -92,24 +45,10 @@ pub const RESERVED: &[(&str, &str)] = &[
     ("from_parts", "a method of the generated family"),
 ];
 
-/// How the stance ends, after defaults.
-#[derive(Clone, Debug)]
-pub enum End {
-    /// At the mirror point; `Some` when declared explicitly.
-    Mirror(Option<Ident>),
-    ForceZero,
-    AtX(f64),
-}
-
-/// A declaration that passed the declaration-level rules.
+/// A declaration that passed the declaration-level rules: every part present and parsed.
 #[derive(Clone, Debug)]
 pub struct Checked {
-    /// The outer attributes as written (doc comments among them).
-    pub attrs: Vec<TokenStream>,
-    /// Whether a doc comment is among them.
-    pub has_doc: bool,
-    pub vis: TokenStream,
-    pub name: Ident,
+    pub header: Header,
     pub path: Expr,
     pub path_text: String,
     pub unknowns: Vec<Ident>,
@@ -119,7 +58,8 @@ pub struct Checked {
     pub guess_kw: Option<Ident>,
     pub guess: Vec<GuessDecl>,
     pub require: Vec<Constraint>,
-    pub end: End,
+    /// The declared stance end (`None`: not declared; the plan defaults it).
+    pub end: Option<EndDecl>,
 }
 
 /// Where an expression stands, which decides the symbols and functions it may use.
@@ -131,6 +71,30 @@ enum Ctx {
     Point,
     Guess,
     Require,
+}
+
+/// The sections of a declaration, each taken once (the first of duplicates).
+#[derive(Default)]
+struct Sections<'a> {
+    seen: HashMap<String, &'a Ident>,
+    path_seen: bool,
+    path: Option<&'a PathDecl>,
+    unknowns: Option<&'a [Ident]>,
+    params: &'a [ParamDecl],
+    fit: Option<(&'a Ident, &'a [Option<Condition>])>,
+    guess: Option<(&'a Ident, &'a [GuessDecl])>,
+    require: &'a [Constraint],
+    end_seen: bool,
+    end: Option<&'a EndDecl>,
+    /// Section names that are not known ones (reported by the parser).
+    misspelt: Vec<String>,
+    repeated: Vec<String>,
+}
+
+impl Sections<'_> {
+    fn unknowns(&self) -> &[Ident] {
+        self.unknowns.unwrap_or(&[])
+    }
 }
 
 struct Names<'a> {
@@ -162,233 +126,247 @@ fn list(it: impl Iterator<Item = String>) -> String {
     }
 }
 
-/// The declaration-level rules; `None` when a required part is missing or unparsable.
-pub fn check(decl: &Declaration, errs: &mut Errors) -> Option<Checked> {
-    for e in &decl.errors {
-        errs.push(e.clone());
-    }
-    // Sections: each at most once.
-    let mut seen: HashMap<String, &Ident> = HashMap::new();
-    let mut path = None;
-    let mut path_seen = false;
-    let mut unknowns: Option<&Vec<Ident>> = None;
-    let mut params: &[ParamDecl] = &[];
-    let mut fit: Option<(&Ident, &Vec<Option<Condition>>)> = None;
-    let mut guess: Option<(&Ident, &Vec<GuessDecl>)> = None;
-    let mut require: &[Constraint] = &[];
-    let mut end_decl: Option<&EndDecl> = None;
-    let mut end_seen = false;
-    let mut misspelt: Vec<String> = Vec::new();
-    let mut repeated: Vec<String> = Vec::new();
-    for s in &decl.sections {
-        if matches!(s.body, SectionBody::Unknown) {
-            misspelt.push(s.keyword.to_string());
+/// The declaration-level rules, one function each; `None` when a required part is missing
+/// or did not parse (its error is in `acc`).
+pub fn check(decl: &Declaration, acc: &mut Accumulator) -> Option<Checked> {
+    let s = sections_once(decl, acc);
+    required_sections(decl, &s, acc);
+    unknowns_not_empty(&s, acc);
+    let bad_names = names_valid_and_unique(&s, acc);
+    let names = Names {
+        unknowns: s.unknowns(),
+        params: s.params,
+    };
+    path_symbols(&s, &names, acc);
+    unknowns_in_path(&s, &bad_names, acc);
+    one_condition_per_unknown(&s, &names, acc);
+    condition_symbols(&s, &names, acc);
+    guesses_for_unknowns(&s, &names, acc);
+    constraint_symbols(&s, &names, acc);
+    checked(decl, &s)
+}
+
+/// Each section at most once; the sections by name.
+fn sections_once<'a>(decl: &'a Declaration, acc: &mut Accumulator) -> Sections<'a> {
+    let mut s = Sections::default();
+    for sec in &decl.sections {
+        if matches!(sec.body, SectionBody::Unknown) {
+            s.misspelt.push(sec.keyword.to_string());
             continue; // reported by the parser
         }
-        let kw = s.keyword.to_string();
-        if seen.contains_key(&kw) {
-            repeated.push(kw.clone());
-            errs.push(syn::Error::new(
-                s.keyword.span(),
+        let kw = sec.keyword.to_string();
+        if s.seen.contains_key(&kw) {
+            s.repeated.push(kw.clone());
+            acc.push(syn::Error::new(
+                sec.keyword.span(),
                 format!("duplicate section `{kw}`: each section may appear once"),
             ));
             continue;
         }
-        seen.insert(kw, &s.keyword);
-        match &s.body {
+        s.seen.insert(kw, &sec.keyword);
+        match &sec.body {
             SectionBody::Path(p) => {
-                path_seen = true;
-                path = p.as_ref();
+                s.path_seen = true;
+                s.path = p.as_ref();
             }
-            SectionBody::Unknowns(u) => unknowns = Some(u),
-            SectionBody::Params(p) => params = p,
-            SectionBody::Fit(c) => fit = Some((&s.keyword, c)),
-            SectionBody::Guess(g) => guess = Some((&s.keyword, g)),
-            SectionBody::Require(r) => require = r,
+            SectionBody::Unknowns(u) => s.unknowns = Some(u),
+            SectionBody::Params(p) => s.params = p,
+            SectionBody::Fit(c) => s.fit = Some((&sec.keyword, c)),
+            SectionBody::Guess(g) => s.guess = Some((&sec.keyword, g)),
+            SectionBody::Require(r) => s.require = r,
             SectionBody::End(e) => {
-                end_seen = true;
-                end_decl = e.as_ref();
+                s.end_seen = true;
+                s.end = e.as_ref();
             }
             SectionBody::Unknown => {}
         }
     }
-    // A missing section that was only misspelt is reported once, as the misspelling.
-    for (name, present, example) in [
-        ("path", path_seen, "the path, e.g. `path: y = a*x^2 + b,`"),
+    s
+}
+
+/// `path`, `unknowns` and `fit` are present; one that was only misspelt is reported once,
+/// as the misspelling.
+fn required_sections(decl: &Declaration, s: &Sections, acc: &mut Accumulator) {
+    let name = &decl.header.name;
+    for (section, present, example) in [
+        ("path", s.path_seen, "the path, e.g. `path: y = a*x^2 + b,`"),
         (
             "unknowns",
-            unknowns.is_some(),
+            s.unknowns.is_some(),
             "the coefficients fitted at touch-down, e.g. `unknowns: a, b,`",
         ),
         (
             "fit",
-            fit.is_some(),
+            s.fit.is_some(),
             "one boundary condition per unknown, e.g. `fit: position, velocity,`",
         ),
     ] {
-        if !present && !misspelt.iter().any(|m| crate::parse::similar(name, m)) {
-            errs.push(syn::Error::new(
-                decl.name.span(),
-                format!(
-                    "missing section `{name}:` in family `{}` ({example})",
-                    decl.name
-                ),
+        if !present && !s.misspelt.iter().any(|m| crate::parse::similar(section, m)) {
+            acc.push(syn::Error::new(
+                name.span(),
+                format!("missing section `{section}:` in family `{name}` ({example})"),
             ));
         }
     }
-    let empty = Vec::new();
-    let unknowns_list = unknowns.unwrap_or(&empty);
-    if let Some(u) = unknowns
+}
+
+/// `unknowns:` names at least one coefficient.
+fn unknowns_not_empty(s: &Sections, acc: &mut Accumulator) {
+    if let Some(u) = s.unknowns
         && u.is_empty()
     {
-        let kw = seen.get("unknowns").expect("section seen");
-        errs.push(syn::Error::new(
+        let kw = s.seen.get("unknowns").expect("section seen");
+        acc.push(syn::Error::new(
             kw.span(),
             "expected at least one unknown coefficient after `unknowns:`",
         ));
     }
+}
 
-    // Names: valid, not reserved, unique across unknowns and parameters.
+/// Unknown and parameter names are valid, not reserved and unique across both; the names
+/// refused as invalid or reserved.
+fn names_valid_and_unique(s: &Sections, acc: &mut Accumulator) -> Vec<String> {
     let mut declared: HashMap<String, &'static str> = HashMap::new();
     let mut bad_names: Vec<String> = Vec::new();
-    let named = unknowns_list
+    let named = s
+        .unknowns()
         .iter()
         .map(|u| (u, "an unknown"))
-        .chain(params.iter().map(|p| (&p.name, "a parameter")));
+        .chain(s.params.iter().map(|p| (&p.name, "a parameter")));
     for (id, role) in named {
-        let s = id.to_string();
+        let name = id.to_string();
         if let Some(e) = name_error(id, role) {
-            errs.push(e);
-            bad_names.push(s.clone());
-        } else if let Some(prev) = declared.get(&s) {
-            errs.push(syn::Error::new(
+            acc.push(e);
+            bad_names.push(name.clone());
+        } else if let Some(prev) = declared.get(&name) {
+            acc.push(syn::Error::new(
                 id.span(),
-                format!("duplicate name `{s}`: already declared as {prev}"),
+                format!("duplicate name `{name}`: already declared as {prev}"),
             ));
         }
-        declared.entry(s).or_insert(role);
+        declared.entry(name).or_insert(role);
     }
+    bad_names
+}
 
-    let names = Names {
-        unknowns: unknowns_list,
-        params,
-    };
-
-    // The path: symbols and functions; every unknown must occur in it.
-    if let Some(p) = path {
-        // Without an `unknowns:` section every coefficient would be reported: skip.
-        if unknowns.is_some() {
-            check_expr(&p.expr, Ctx::Path, &names, errs);
-        }
-        let mut used = Vec::new();
-        p.expr.visit(&mut |e| {
-            if let ExprKind::Var(id) = &e.kind {
-                used.push(id.to_string());
-            }
-        });
-        for u in unknowns_list {
-            if !used.iter().any(|s| u == s) && !bad_names.iter().any(|s| u == s) {
-                errs.push(syn::Error::new(
-                    u.span(),
-                    format!(
-                        "unknown `{u}` does not occur in the path `y = {}`: no condition could determine it",
-                        p.text
-                    ),
-                ));
-            }
-        }
+/// The path uses `x`, the unknowns, the parameters and the functions only.
+fn path_symbols(s: &Sections, names: &Names, acc: &mut Accumulator) {
+    // Without an `unknowns:` section every coefficient would be reported: skip.
+    if let Some(p) = s.path
+        && s.unknowns.is_some()
+    {
+        check_expr(&p.expr, Ctx::Path, names, acc);
     }
+}
 
-    // Conditions: one per unknown, symbols and functions.
-    let mut conditions = Vec::new();
-    if let Some((kw, conds)) = fit {
-        let split = repeated.iter().any(|r| r == "fit" || r == "unknowns");
-        if !split && !unknowns_list.is_empty() && conds.len() != unknowns_list.len() {
-            errs.push(syn::Error::new(
-                kw.span(),
+/// Every unknown occurs in the path (else no condition could determine it).
+fn unknowns_in_path(s: &Sections, bad_names: &[String], acc: &mut Accumulator) {
+    let Some(p) = s.path else { return };
+    let mut used = Vec::new();
+    p.expr.visit(&mut |e| {
+        if let ExprKind::Var(id) = &e.kind {
+            used.push(id.to_string());
+        }
+    });
+    for u in s.unknowns() {
+        if !used.iter().any(|v| u == v) && !bad_names.iter().any(|b| u == b) {
+            acc.push(syn::Error::new(
+                u.span(),
                 format!(
-                    "expected {} boundary condition{} in `fit:`, one per unknown ({}); found {}",
-                    unknowns_list.len(),
-                    if unknowns_list.len() == 1 { "" } else { "s" },
-                    names.list_unknowns(),
-                    conds.len()
+                    "unknown `{u}` does not occur in the path `y = {}`: no condition could determine it",
+                    p.text
                 ),
             ));
         }
-        for c in conds.iter().flatten() {
-            if let Condition::Equation { lhs, rhs } = c {
-                check_expr(lhs, Ctx::Condition, &names, errs);
-                check_expr(rhs, Ctx::Condition, &names, errs);
-            }
-            conditions.push(c.clone());
+    }
+}
+
+/// `fit:` has one condition per unknown (not judged when either section is repeated).
+fn one_condition_per_unknown(s: &Sections, names: &Names, acc: &mut Accumulator) {
+    let Some((kw, conds)) = s.fit else { return };
+    let unknowns = s.unknowns();
+    let split = s.repeated.iter().any(|r| r == "fit" || r == "unknowns");
+    if !split && !unknowns.is_empty() && conds.len() != unknowns.len() {
+        acc.push(syn::Error::new(
+            kw.span(),
+            format!(
+                "expected {} boundary condition{} in `fit:`, one per unknown ({}); found {}",
+                unknowns.len(),
+                if unknowns.len() == 1 { "" } else { "s" },
+                names.list_unknowns(),
+                conds.len()
+            ),
+        ));
+    }
+}
+
+/// The equations of `fit:` use the touch-down, the unknowns, the parameters, the functions
+/// and the path at a point.
+fn condition_symbols(s: &Sections, names: &Names, acc: &mut Accumulator) {
+    let Some((_, conds)) = s.fit else { return };
+    for c in conds.iter().flatten() {
+        if let Condition::Equation { lhs, rhs } = c {
+            check_expr(lhs, Ctx::Condition, names, acc);
+            check_expr(rhs, Ctx::Condition, names, acc);
         }
     }
+}
 
-    // Guesses: for unknowns only, once each.
-    let mut guesses = Vec::new();
-    if let Some((_, gs)) = guess {
-        let mut seen_guess: Vec<String> = Vec::new();
-        for g in gs {
-            let s = g.name.to_string();
-            if !names.is_unknown(&s) {
-                errs.push(syn::Error::new(
-                    g.name.span(),
-                    format!(
-                        "`{s}` is not an unknown: `guess:` gives initial values for the unknowns ({})",
-                        names.list_unknowns()
-                    ),
-                ));
-            } else if seen_guess.contains(&s) {
-                errs.push(syn::Error::new(
-                    g.name.span(),
-                    format!("duplicate guess for `{s}`"),
-                ));
-            } else {
-                seen_guess.push(s);
-            }
-            check_expr(&g.expr, Ctx::Guess, &names, errs);
-            guesses.push(g.clone());
+/// Guesses are for unknowns only, once each, in the touch-down and the parameters.
+fn guesses_for_unknowns(s: &Sections, names: &Names, acc: &mut Accumulator) {
+    let Some((_, gs)) = s.guess else { return };
+    let mut seen: Vec<String> = Vec::new();
+    for g in gs {
+        let name = g.name.to_string();
+        if !names.is_unknown(&name) {
+            acc.push(syn::Error::new(
+                g.name.span(),
+                format!(
+                    "`{name}` is not an unknown: `guess:` gives initial values for the unknowns ({})",
+                    names.list_unknowns()
+                ),
+            ));
+        } else if seen.contains(&name) {
+            acc.push(syn::Error::new(
+                g.name.span(),
+                format!("duplicate guess for `{name}`"),
+            ));
+        } else {
+            seen.push(name);
         }
+        check_expr(&g.expr, Ctx::Guess, names, acc);
     }
+}
 
-    for c in require {
-        check_expr(&c.lhs, Ctx::Require, &names, errs);
-        check_expr(&c.rhs, Ctx::Require, &names, errs);
+/// Constraints use the touch-down, the unknowns, the parameters and the functions.
+fn constraint_symbols(s: &Sections, names: &Names, acc: &mut Accumulator) {
+    for c in s.require {
+        check_expr(&c.lhs, Ctx::Require, names, acc);
+        check_expr(&c.rhs, Ctx::Require, names, acc);
     }
+}
 
-    let end = match end_decl {
-        None => {
-            if end_seen {
-                return None; // unparsable, reported
-            }
-            End::Mirror(None)
-        }
-        Some(EndDecl::Mirror(id)) => End::Mirror(Some(id.clone())),
-        Some(EndDecl::ForceZero(_)) => End::ForceZero,
-        Some(EndDecl::AtX(v, _)) => End::AtX(*v),
-    };
-
-    let path = path?;
-    let (fit_kw, conds) = fit?;
-    unknowns?;
-    if conds.iter().any(Option::is_none) {
-        return None;
+/// The checked declaration, when every required part is present and parsed.
+fn checked(decl: &Declaration, s: &Sections) -> Option<Checked> {
+    if s.end_seen && s.end.is_none() {
+        return None; // unparsable, reported
     }
+    let path = s.path?;
+    let (fit_kw, conds) = s.fit?;
+    let unknowns = s.unknowns?;
+    let conditions = conds.iter().cloned().collect::<Option<Vec<Condition>>>()?;
     Some(Checked {
-        attrs: decl.attrs.iter().map(ToTokens::to_token_stream).collect(),
-        has_doc: decl.attrs.iter().any(|a| a.path().is_ident("doc")),
-        vis: decl.vis.to_token_stream(),
-        name: decl.name.clone(),
+        header: decl.header.clone(),
         path: path.expr.clone(),
         path_text: path.text.clone(),
-        unknowns: unknowns_list.clone(),
-        params: params.to_vec(),
+        unknowns: unknowns.to_vec(),
+        params: s.params.to_vec(),
         fit_kw: fit_kw.clone(),
         conditions,
-        guess_kw: guess.map(|(kw, _)| kw.clone()),
-        guess: guesses,
-        require: require.to_vec(),
-        end,
+        guess_kw: s.guess.map(|(kw, _)| kw.clone()),
+        guess: s.guess.map(|(_, g)| g.to_vec()).unwrap_or_default(),
+        require: s.require.to_vec(),
+        end: s.end.cloned(),
     })
 }
 
@@ -410,7 +388,17 @@ fn name_error(id: &Ident, role: &str) -> Option<syn::Error> {
             format!("`{s}` is a Rust keyword and cannot name {role}"),
         ));
     }
-    if let Some((_, why)) = RESERVED.iter().find(|(r, _)| *r == s) {
+    let why = RESERVED
+        .iter()
+        .find(|(r, _)| *r == s)
+        .map(|(_, why)| *why)
+        .or_else(|| Func::from_name(&s).map(|_| "a function"))
+        .or_else(|| {
+            DERIVATIVES
+                .contains(&s.as_str())
+                .then_some("a path derivative")
+        });
+    if let Some(why) = why {
         return Some(syn::Error::new(
             id.span(),
             format!("`{s}` is reserved ({why}) and cannot name {role}; choose another name"),
@@ -427,51 +415,54 @@ fn name_error(id: &Ident, role: &str) -> Option<syn::Error> {
     None
 }
 
-fn check_expr(e: &Expr, ctx: Ctx, names: &Names, errs: &mut Errors) {
+fn check_expr(e: &Expr, ctx: Ctx, names: &Names, acc: &mut Accumulator) {
     match &e.kind {
         ExprKind::Num { .. } => {}
         ExprKind::Var(id) => {
             if let Some(msg) = symbol_error(&id.to_string(), ctx, names) {
-                errs.push(syn::Error::new(id.span(), msg));
+                acc.push(syn::Error::new(id.span(), msg));
             }
         }
-        ExprKind::Neg(a) | ExprKind::Paren(a) => check_expr(a, ctx, names, errs),
-        ExprKind::Pow { base, .. } => check_expr(base, ctx, names, errs),
+        ExprKind::Neg(a) | ExprKind::Paren(a) => check_expr(a, ctx, names, acc),
+        ExprKind::Pow { base, .. } => check_expr(base, ctx, names, acc),
         ExprKind::Sum(first, rest) => {
-            check_expr(first, ctx, names, errs);
+            check_expr(first, ctx, names, acc);
             for (_, t) in rest {
-                check_expr(t, ctx, names, errs);
+                check_expr(t, ctx, names, acc);
             }
         }
         ExprKind::Product(first, rest) => {
-            check_expr(first, ctx, names, errs);
+            check_expr(first, ctx, names, acc);
             for (_, t) in rest {
-                check_expr(t, ctx, names, errs);
+                check_expr(t, ctx, names, acc);
             }
         }
-        ExprKind::Call { func, args } => {
+        ExprKind::Call { func, callee, args } => {
             let f = func.to_string();
-            let is_fn = FUNCTIONS.contains(&f.as_str());
-            let is_deriv = DERIVATIVES.contains(&f.as_str());
-            if is_fn || (is_deriv && ctx == Ctx::Condition) {
+            let allowed = match callee {
+                Callee::Func(_) => Some(ctx),
+                Callee::Deriv(_) if ctx == Ctx::Condition => Some(Ctx::Point),
+                Callee::Deriv(_) | Callee::Other => None,
+            };
+            if let Some(inner) = allowed {
                 if args.len() != 1 {
-                    errs.push(
-                        e.sp.error(format!("`{f}` takes one argument, found {}", args.len())),
-                    );
+                    acc.push(e.sp.error(format!("`{f}` takes one argument, found {}", args.len())));
                 }
-                let inner = if is_deriv { Ctx::Point } else { ctx };
                 for a in args {
-                    check_expr(a, inner, names, errs);
+                    check_expr(a, inner, names, acc);
                 }
             } else {
-                errs.push(syn::Error::new(func.span(), function_error(&f, ctx)));
+                acc.push(syn::Error::new(
+                    func.span(),
+                    function_error(&f, *callee, ctx),
+                ));
             }
         }
     }
 }
 
-fn function_error(f: &str, ctx: Ctx) -> String {
-    let supported = FUNCTIONS.join(", ");
+fn function_error(f: &str, callee: Callee, ctx: Ctx) -> String {
+    let supported = Func::list();
     let hint = match f {
         "tan" => " (write sin(u)/cos(u))",
         "abs" => " (a path must be smooth; abs is not differentiable at 0)",
@@ -480,7 +471,7 @@ fn function_error(f: &str, ctx: Ctx) -> String {
         "atan2" | "atan" | "asin" | "acos" => " (no inverse trigonometric functions)",
         _ => "",
     };
-    if DERIVATIVES.contains(&f) {
+    if let Callee::Deriv(_) = callee {
         let place = match ctx {
             Ctx::Point => "inside the point of another path evaluation",
             Ctx::Path => "in the path itself",
@@ -569,190 +560,6 @@ fn symbol_error(s: &str, ctx: Ctx, names: &Names) -> Option<String> {
     ))
 }
 
-/// Deterministic pseudo-random numbers in [0, 1) (SplitMix64).
-pub(crate) struct Samples(u64);
-
-impl Samples {
-    pub(crate) fn new(seed: u64) -> Self {
-        Samples(seed)
-    }
-    pub(crate) fn next_f64(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
-/// Numerical rank of a square matrix after row equilibration (relative pivot tolerance).
-pub(crate) fn rank(mut a: Vec<Vec<f64>>) -> usize {
-    let n = a.len();
-    for row in &mut a {
-        let s = row.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        if s > 0.0 {
-            for v in row.iter_mut() {
-                *v /= s;
-            }
-        }
-    }
-    let cols = a.first().map_or(0, Vec::len);
-    let mut r = 0;
-    for c in 0..cols {
-        if r == n {
-            break;
-        }
-        let piv = (r..n)
-            .max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))
-            .expect("rows left");
-        if a[piv][c].abs() <= 1e-9 {
-            continue;
-        }
-        a.swap(r, piv);
-        let (top, below) = a.split_at_mut(r + 1);
-        let pivot_row = &top[r];
-        for row in below {
-            let f = row[c] / pivot_row[c];
-            for (v, p) in row[c..].iter_mut().zip(&pivot_row[c..]) {
-                *v -= f * p;
-            }
-        }
-        r += 1;
-    }
-    r
-}
-
-/// Number of sample touch-downs the rank test evaluates.
-pub const RANK_SAMPLES: usize = 8;
-
-/// The rules that need the symbolic plan.
-pub fn check_plan(c: &Checked, plan: &Plan, errs: &mut Errors) {
-    // Evenness against the declared end.
-    if !plan.even {
-        match &c.end {
-            End::Mirror(None) => errs.push(c.path.sp.error(format!(
-                "the path `y = {}` is not even in x (p(-x) != p(x)), so stance cannot end at the mirror point x = -x0: declare `end: force_zero` or `end: x = <number>`",
-                c.path_text
-            ))),
-            End::Mirror(Some(id)) => errs.push(syn::Error::new(
-                id.span(),
-                format!(
-                    "`end: mirror` needs a path even in x, but `y = {}` is not (p(-x) != p(x)): declare `end: force_zero` or `end: x = <number>`",
-                    c.path_text
-                ),
-            )),
-            End::ForceZero | End::AtX(_) => {}
-        }
-    }
-    // Newton needs a guess for every unknown.
-    let names: Vec<String> = c.unknowns.iter().map(ToString::to_string).collect();
-    let mut guess_ok = true;
-    if !plan.linear {
-        match &c.guess_kw {
-            None => {
-                guess_ok = false;
-                let example: Vec<String> = names.iter().map(|n| format!("{n} = ...")).collect();
-                errs.push(syn::Error::new(
-                    c.fit_kw.span(),
-                    format!(
-                        "the conditions are not linear in the unknowns ({}), so they are solved by Newton's method from an initial guess: declare `guess: {}` (expressions in x0, y0, vx0, vy0, g and the parameters)",
-                        names.join(", "),
-                        example.join(", ")
-                    ),
-                ));
-            }
-            Some(kw) => {
-                let missing: Vec<&String> = names
-                    .iter()
-                    .filter(|n| !c.guess.iter().any(|g| g.name == n.as_str()))
-                    .collect();
-                if !missing.is_empty() {
-                    guess_ok = false;
-                    errs.push(syn::Error::new(
-                        kw.span(),
-                        format!(
-                            "missing initial guess for {}: the conditions are not linear, so Newton's method needs a guess for every unknown ({})",
-                            missing
-                                .iter()
-                                .map(|s| format!("`{s}`"))
-                                .collect::<Vec<_>>()
-                                .join(", "),
-                            names.join(", ")
-                        ),
-                    ));
-                }
-            }
-        }
-    }
-    if !guess_ok || plan.residuals.len() != plan.unknowns.len() {
-        return;
-    }
-    // Do the conditions determine the unknowns? Rank of dR/dcoef at sample touch-downs.
-    let n = plan.unknowns.len();
-    let mut rng = Samples::new(0x5EED_0F7E_57AB_CDEF);
-    let mut finite = 0;
-    let mut best = 0;
-    for _ in 0..RANK_SAMPLES {
-        let mut env = plan.base_env();
-        env.insert("x0".into(), -0.6 + 0.5 * rng.next_f64());
-        env.insert("y0".into(), 0.7 + 0.25 * rng.next_f64());
-        env.insert("vx0".into(), 1.0 + 4.0 * rng.next_f64());
-        env.insert("vy0".into(), -1.5 + 1.4 * rng.next_f64());
-        env.insert("g".into(), 9.81);
-        for (i, u) in plan.unknowns.iter().enumerate() {
-            let v = match &plan.guess {
-                Some(g) if !plan.linear => plan.graph.eval(g[i], &env),
-                _ => 0.3 + 0.1 * i as f64,
-            };
-            env.insert(u.clone(), v);
-        }
-        let j: Vec<Vec<f64>> = plan
-            .jacobian
-            .iter()
-            .map(|row| row.iter().map(|&e| plan.graph.eval(e, &env)).collect())
-            .collect();
-        if !j.iter().flatten().all(|v| v.is_finite()) {
-            continue;
-        }
-        finite += 1;
-        best = best.max(rank(j));
-        if best == n {
-            return;
-        }
-    }
-    if finite == 0 {
-        return; // cannot be decided here; the run-time fit reports it
-    }
-    let mut why = String::new();
-    'dup: for k in 0..plan.residuals.len() {
-        for l in k + 1..plan.residuals.len() {
-            if plan.residuals[k] == plan.residuals[l] {
-                why = format!(": conditions {} and {} are the same", k + 1, l + 1);
-                break 'dup;
-            }
-        }
-    }
-    if why.is_empty()
-        && let Some(k) = plan
-            .jacobian
-            .iter()
-            .position(|row| row.iter().all(|&e| plan.graph.as_const(e) == Some(0.0)))
-    {
-        why = format!(": condition {} does not involve the unknowns", k + 1);
-    }
-    if why.is_empty() {
-        why = ": some conditions depend on the others".to_string();
-    }
-    errs.push(syn::Error::new(
-        c.fit_kw.span(),
-        format!(
-            "the boundary conditions do not determine the unknowns ({}): their Jacobian in the unknowns is singular (rank {best} of {n}) at every sample touch-down{why}",
-            names.join(", ")
-        ),
-    ));
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -760,10 +567,10 @@ mod tests {
 
     /// The declaration-level errors of a declaration (no symbolic engine needed).
     fn errors(ts: TokenStream) -> Vec<String> {
-        let d: Declaration = syn::parse2(ts).expect("declaration parses");
-        let mut errs = Errors::new();
-        let _ = check(&d, &mut errs);
-        match errs.finish() {
+        let mut acc = Accumulator::new();
+        let d = crate::parse::parse(ts, &mut acc).expect("declaration parses");
+        let _ = check(&d, &mut acc);
+        match acc.finish() {
             Ok(()) => Vec::new(),
             Err(e) => e.into_iter().map(|e| e.to_string()).collect(),
         }
@@ -953,20 +760,5 @@ mod tests {
             colour: red,
         } });
         assert_eq!(e.len(), 7, "{e:#?}");
-    }
-
-    #[test]
-    fn rank_of_small_matrices() {
-        assert_eq!(rank(vec![vec![1.0, 2.0], vec![2.0, 4.0]]), 1);
-        assert_eq!(rank(vec![vec![1.0, 2.0], vec![2.0, 4.1]]), 2);
-        assert_eq!(rank(vec![vec![0.0, 0.0], vec![0.0, 1e-30]]), 1);
-        assert_eq!(
-            rank(vec![
-                vec![1e-8, 1.0, 0.0],
-                vec![1.0, 0.0, 0.0],
-                vec![0.0, 0.0, 5.0]
-            ]),
-            3
-        );
     }
 }

@@ -5,9 +5,8 @@
 //! call per method so all outputs of a method share their subexpressions. Local names are
 //! prefixed `__pmb_`; every path into the core is absolute (`::pmb_core::...`).
 
-use crate::check::End;
-use crate::parse::{Cmp, Declaration};
-use crate::plan::Plan;
+use crate::parse::{Cmp, Header};
+use crate::plan::{End, Plan};
 use crate::sym::NodeId;
 use proc_macro2::{Literal, Span, TokenStream};
 use quote::{format_ident, quote, quote_spanned};
@@ -81,9 +80,9 @@ impl Symbols {
 }
 
 /// The stub emitted next to the errors of a declaration, so one mistake does not cascade.
-pub fn stub(decl: &Declaration) -> TokenStream {
-    let docs = decl.attrs.iter().filter(|a| a.path().is_ident("doc"));
-    let (vis, name) = (&decl.vis, &decl.name);
+pub fn stub(header: &Header) -> TokenStream {
+    let docs = &header.docs;
+    let (vis, name) = (&header.vis, &header.name);
     quote! {
         #(#docs)*
         #vis struct #name;
@@ -93,12 +92,12 @@ pub fn stub(decl: &Declaration) -> TokenStream {
 /// The whole expansion of a checked and planned family.
 pub fn emit(plan: &Plan) -> TokenStream {
     let d = &plan.decl;
-    let name = &d.name;
-    let vis = &d.vis;
+    let name = &d.header.name;
+    let vis = &d.header.vis;
     let n = lit_usize(plan.unknowns.len());
     let np = lit_usize(plan.params.len());
-    let mut attrs: Vec<TokenStream> = d.attrs.clone();
-    if !d.has_doc {
+    let mut attrs: Vec<TokenStream> = d.header.attrs.clone();
+    if !d.header.has_doc() {
         let doc = format!(
             " Stance-path family `y = {}` (declared with `family!`).",
             plan.path_text

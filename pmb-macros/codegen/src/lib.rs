@@ -1,9 +1,12 @@
 //! pmb-codegen: the `family!` macro's work on proc_macro2 tokens (docs/design.md "Layout").
 //!
-//! tokens -> [`parse`] (a declaration with spans) -> [`check`] (every error at once) ->
-//! [`sym`] via [`plan`] (path derivatives, dynamics, force, residuals, Jacobians) ->
-//! [`emit`] (a struct implementing `pmb_core::Family`). [`runtime`] interprets the same plan
-//! without compiling it (a reference for tests and benchmarks).
+//! One driver, [`front_end`]: tokens -> [`parse`] (a declaration with spans) -> [`check`]
+//! (the declaration's rules) -> [`plan`] (the IR on a [`sym`] graph: path derivatives,
+//! dynamics, force, residuals, Jacobians) -> [`validate`] (the rules that need the plan);
+//! parse, check and validate report into one [`errors::Accumulator`], so every error comes
+//! at once. Then a back end: [`emit`] (a struct implementing `Family`, called by
+//! [`expand`]) or [`runtime`], which interprets the same plan without compiling it.
+//! [`functions`] is the one table of what an expression may call.
 //!
 //! # Declaration syntax
 //! ```text
@@ -29,11 +32,15 @@
 
 pub mod check;
 pub mod emit;
+pub mod errors;
+pub mod functions;
 pub mod parse;
 pub mod plan;
 pub mod runtime;
 pub mod sym;
+pub mod validate;
 
+use errors::Accumulator;
 use proc_macro2::TokenStream;
 
 pub use plan::Plan;
@@ -41,20 +48,70 @@ pub use plan::Plan;
 pub use proc_macro2;
 pub use runtime::RuntimeFamily;
 
-/// Expands one `family!` declaration: the family's struct and its `pmb_core::Family` impl,
-/// or, on errors, a stub `struct Name;` and one `compile_error!` per error.
-pub fn expand(input: TokenStream) -> TokenStream {
-    let decl: parse::Declaration = match syn::parse2(input) {
-        Ok(d) => d,
-        Err(e) => return e.into_compile_error(),
+/// A declaration the front end refused: its header when that much parsed (the fallback
+/// expansion still declares the type), and every error, combined in the order found.
+#[derive(Debug)]
+pub struct Rejected {
+    pub header: Option<Box<parse::Header>>,
+    pub errors: syn::Error,
+}
+
+/// The front end, driven from here and nowhere else: parse -> check -> plan -> validate,
+/// each stage reading only the output of the one before, parse and check (and validate)
+/// reporting into one [`Accumulator`]. A stage runs only on a clean result of the one
+/// before, so every error the user sees is about their own tokens.
+pub fn front_end(input: TokenStream) -> Result<Plan, Rejected> {
+    let mut acc = Accumulator::new();
+    let Some(decl) = parse::parse(input, &mut acc) else {
+        return Err(rejected(None, acc));
     };
-    match Plan::from_declaration(&decl) {
+    let checked = check::check(&decl, &mut acc);
+    let checked = match checked {
+        Some(c) if acc.is_empty() => c,
+        _ => return Err(rejected(Some(decl.header), acc)),
+    };
+    let plan = plan::plan(checked);
+    validate::validate(&plan, &mut acc);
+    if !acc.is_empty() {
+        return Err(rejected(Some(plan.decl.header.clone()), acc));
+    }
+    Ok(plan)
+}
+
+fn rejected(header: Option<parse::Header>, acc: Accumulator) -> Rejected {
+    let errors = match acc.finish() {
+        Err(e) => e,
+        // A stage stopped without saying why: a bug here, reported rather than panicking.
+        Ok(()) => syn::Error::new(
+            proc_macro2::Span::call_site(),
+            "internal error in family!: a declaration was refused without an error",
+        ),
+    };
+    Rejected {
+        header: header.map(Box::new),
+        errors,
+    }
+}
+
+/// Expands one `family!` declaration: the front end, then the back end `emit` (the
+/// family's struct and its `Family` impl); on errors, the fallback item and one
+/// `compile_error!` per error.
+pub fn expand(input: TokenStream) -> TokenStream {
+    match front_end(input) {
         Ok(plan) => emit::emit(&plan),
-        Err(e) => {
-            let mut out = emit::stub(&decl);
-            out.extend(e.into_compile_error());
+        Err(Rejected { header, errors }) => {
+            let mut out = header.as_deref().map(emit::stub).unwrap_or_default();
+            out.extend(errors.into_compile_error());
             out
         }
+    }
+}
+
+impl Plan {
+    /// Parse, check, plan and validate one declaration: the IR of `family! { <tokens> }`
+    /// ([`front_end`] without the header of a refused declaration).
+    pub fn from_tokens(tokens: TokenStream) -> syn::Result<Plan> {
+        front_end(tokens).map_err(|r| r.errors)
     }
 }
 

@@ -1,4 +1,5 @@
-//! What to emit, on the symbolic graph (docs/design.md "The data's way through": `sym` -> `plan`).
+//! What to emit, on the symbolic graph (docs/design.md "The data's way through": `plan`).
+//! Reads only the [`Checked`] declaration; builds the IR with `sym`.
 //!
 //! From the path `p(x; coef, param)` (docs/model.md "Planning a PMB stance along a path"):
 //! `p1..p4` = d/dx, `denom = p - x p1`, `N = g + p2 xd^2`, `xdd = x N / denom`,
@@ -8,11 +9,32 @@
 //! Symbols: `x`, `xd`, `m`, `g`, the touch-down `x0, y0, vx0, vy0`, the coefficient and
 //! parameter names.
 
-use crate::check::{self, Checked, End, Errors};
-use crate::parse::{AddOp, Cmp, Condition, Declaration, Expr, ExprKind, MulOp};
+use crate::check::Checked;
+use crate::parse::{AddOp, Callee, Cmp, Condition, EndDecl, Expr, ExprKind, MulOp};
 use crate::sym::{Func, Graph, Node, NodeId};
-use proc_macro2::TokenStream;
+use proc_macro2::Ident;
 use std::collections::HashMap;
+
+/// How the stance ends, after defaults.
+#[derive(Clone, Debug)]
+pub enum End {
+    /// At the mirror point; `Some` when declared explicitly.
+    Mirror(Option<Ident>),
+    ForceZero,
+    AtX(f64),
+}
+
+impl End {
+    /// The declared end, or the mirror point by default.
+    pub fn of(decl: Option<&EndDecl>) -> End {
+        match decl {
+            None => End::Mirror(None),
+            Some(EndDecl::Mirror(id)) => End::Mirror(Some(id.clone())),
+            Some(EndDecl::ForceZero(_)) => End::ForceZero,
+            Some(EndDecl::AtX(v, _)) => End::AtX(*v),
+        }
+    }
+}
 
 /// A `require` constraint on the symbolic graph.
 #[derive(Clone, Debug)]
@@ -75,30 +97,14 @@ pub struct Plan {
     pub end: End,
 }
 
+/// Plans a checked declaration: every expression the emitter and the interpreter need, on
+/// one graph. Infallible: what the plan decides (linearity, evenness, rank) is judged by
+/// `validate`.
+pub fn plan(decl: Checked) -> Plan {
+    Plan::build(decl)
+}
+
 impl Plan {
-    /// Parse, check and plan one declaration: the IR of `family! { <tokens> }`.
-    pub fn from_tokens(tokens: TokenStream) -> syn::Result<Plan> {
-        let decl: Declaration = syn::parse2(tokens)?;
-        Plan::from_declaration(&decl)
-    }
-
-    /// Check and plan a parsed declaration; every error of it combined.
-    pub fn from_declaration(decl: &Declaration) -> syn::Result<Plan> {
-        let mut errs = Errors::new();
-        let checked = check::check(decl, &mut errs);
-        let checked = match checked {
-            Some(c) if errs.is_empty() => c,
-            _ => {
-                errs.finish()?;
-                unreachable!("a declaration without errors is checked")
-            }
-        };
-        let plan = Plan::build(checked);
-        check::check_plan(&plan.decl, &plan, &mut errs);
-        errs.finish()?;
-        Ok(plan)
-    }
-
     fn build(decl: Checked) -> Plan {
         let mut g = Graph::new();
         let unknowns: Vec<String> = decl.unknowns.iter().map(ToString::to_string).collect();
@@ -243,9 +249,9 @@ impl Plan {
 
         Plan {
             graph: g,
-            name: decl.name.to_string(),
+            name: decl.header.name.to_string(),
             path_text: decl.path_text.clone(),
-            end: decl.end.clone(),
+            end: End::of(decl.end.as_ref()),
             decl,
             unknowns,
             params,
@@ -339,23 +345,12 @@ fn lower(g: &mut Graph, e: &Expr, derivs: Option<&[NodeId; 5]>) -> NodeId {
             let b = lower(g, base, derivs);
             g.powi(b, *exp)
         }
-        ExprKind::Call { func, args } => {
+        ExprKind::Call { callee, args, .. } => {
             let a = lower(g, &args[0], derivs);
-            let f = func.to_string();
-            let k = check::DERIVATIVES.iter().position(|d| *d == f);
-            match (k, derivs) {
-                (Some(k), Some(d)) => g.subst(d[k], "x", a),
-                _ => {
-                    let func = match f.as_str() {
-                        "sqrt" => Func::Sqrt,
-                        "sin" => Func::Sin,
-                        "cos" => Func::Cos,
-                        "exp" => Func::Exp,
-                        "ln" => Func::Ln,
-                        other => unreachable!("function `{other}` passed the checks"),
-                    };
-                    g.func(func, a)
-                }
+            match (callee, derivs) {
+                (Callee::Deriv(k), Some(d)) => g.subst(d[*k], "x", a),
+                (Callee::Func(f), _) => g.func(*f, a),
+                (other, _) => unreachable!("call of {other:?} passed the checks"),
             }
         }
     }

@@ -40,6 +40,7 @@ mod simplify;
 #[cfg(test)]
 mod tests;
 
+pub use crate::functions::Func;
 pub use eval::Tape;
 
 use proc_macro2::TokenStream;
@@ -48,40 +49,6 @@ use std::collections::HashMap;
 /// Handle to a node of a [`Graph`]. Equal ids mean structurally equal expressions.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct NodeId(pub u32);
-
-/// The elementary functions a path may use.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Func {
-    Sqrt,
-    Sin,
-    Cos,
-    Exp,
-    Ln,
-}
-
-impl Func {
-    /// The name used in display and as the Rust method name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Func::Sqrt => "sqrt",
-            Func::Sin => "sin",
-            Func::Cos => "cos",
-            Func::Exp => "exp",
-            Func::Ln => "ln",
-        }
-    }
-
-    /// The function applied to a number.
-    pub fn apply(self, v: f64) -> f64 {
-        match self {
-            Func::Sqrt => v.sqrt(),
-            Func::Sin => v.sin(),
-            Func::Cos => v.cos(),
-            Func::Exp => v.exp(),
-            Func::Ln => v.ln(),
-        }
-    }
-}
 
 /// An f64 compared and hashed by its bits (`-0.0` is stored as `0.0`), so nodes holding
 /// numbers can be hash-consed.
