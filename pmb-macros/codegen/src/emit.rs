@@ -1,9 +1,10 @@
 //! The Rust tokens of a planned family (docs/design.md "The data's way through": `emit`).
 //!
 //! A struct `Name { coef: [f64; N], params: [f64; P] }` with accessors, and an
-//! `impl ::pmb_core::Family` whose methods are straight-line code from `Graph::emit`, one
+//! `impl <crate>::Family` whose methods are straight-line code from `Graph::emit`, one
 //! call per method so all outputs of a method share their subexpressions. Local names are
-//! prefixed `__pmb_`; every path into the core is absolute (`::pmb_core::...`).
+//! prefixed `__pmb_`; every path into the core starts with the declaration's crate path
+//! (`::pmb_core` unless `crate = <path>;` says otherwise, `$crate::core` through `pmb::family!`).
 
 use crate::parse::{Cmp, Header};
 use crate::plan::{End, Plan};
@@ -79,18 +80,88 @@ impl Symbols {
     }
 }
 
-/// The stub emitted next to the errors of a declaration, so one mistake does not cascade.
-pub fn stub(header: &Header) -> TokenStream {
-    let docs = &header.docs;
-    let (vis, name) = (&header.vis, &header.name);
+/// What a declaration with errors still expands to, next to its `compile_error!`s
+/// (thiserror's fallback): the struct, and an `impl Family` whose constants are
+/// placeholders and whose methods are `unreachable!()`, so every later use of the type
+/// (passed to a generic `F: Family`, its `NAME` read, `fit` called) still type-checks and
+/// the only errors the user sees are the declaration's own. Never run: the crate does not
+/// compile.
+pub fn fallback(header: &Header) -> TokenStream {
+    let (docs, vis, name, krate) = (&header.docs, &header.vis, &header.name, &header.krate);
+    let name_str = name.to_string();
+    let why = format!("`{name}` has errors in its `family!` declaration");
+    let body = quote!(::core::unreachable!(#why));
     quote! {
         #(#docs)*
+        #[derive(Clone, Copy, Debug, PartialEq)]
         #vis struct #name;
+
+        #[allow(unused_variables, clippy::all)]
+        impl #krate::Family for #name {
+            const NAME: &'static str = #name_str;
+            const PATH: &'static str = "";
+            const UNKNOWNS: &'static [&'static str] = &[];
+            const PARAMS: &'static [&'static str] = &[];
+            const PARAM_DEFAULTS: &'static [f64] = &[];
+            const EVEN: bool = false;
+            const END: #krate::StanceEnd = #krate::StanceEnd::ForceZero;
+            const FIT_KIND: #krate::FitKind = #krate::FitKind::Linear;
+
+            fn fit(
+                td: &#krate::TouchDown,
+                model: &#krate::Model,
+                params: &[f64],
+            ) -> ::core::result::Result<Self, #krate::FitError> {
+                #body
+            }
+            fn coefficients(&self) -> &[f64] {
+                #body
+            }
+            fn params(&self) -> &[f64] {
+                #body
+            }
+            fn path(&self, x: f64) -> #krate::PathDerivs {
+                #body
+            }
+            fn dynamics(&self, x: f64, xd: f64, model: &#krate::Model) -> #krate::Dynamics {
+                #body
+            }
+            fn dynamics_partials(
+                &self,
+                x: f64,
+                xd: f64,
+                model: &#krate::Model,
+            ) -> #krate::DynamicsPartials {
+                #body
+            }
+            fn coef_partials(
+                &self,
+                x: f64,
+                xd: f64,
+                model: &#krate::Model,
+                d_xdd: &mut [f64],
+                d_force: &mut [f64],
+            ) {
+                #body
+            }
+            fn residuals(&self, td: &#krate::TouchDown, model: &#krate::Model, out: &mut [f64]) {
+                #body
+            }
+            fn coef_sensitivity(
+                &self,
+                td: &#krate::TouchDown,
+                model: &#krate::Model,
+                out: &mut [f64],
+            ) -> ::core::result::Result<(), #krate::FitError> {
+                #body
+            }
+        }
     }
 }
 
 /// The whole expansion of a checked and planned family.
 pub fn emit(plan: &Plan) -> TokenStream {
+    let krate = &plan.decl.header.krate;
     let d = &plan.decl;
     let name = &d.header.name;
     let vis = &d.header.vis;
@@ -166,7 +237,7 @@ pub fn emit(plan: &Plan) -> TokenStream {
             clippy::unreadable_literal,
             clippy::excessive_precision
         )]
-        impl ::pmb_core::Family for #name {
+        impl #krate::Family for #name {
             #consts
             #fit
             #methods
@@ -183,6 +254,7 @@ fn snake_allow(name: &str, span: Span) -> TokenStream {
 }
 
 fn consts(plan: &Plan) -> TokenStream {
+    let krate = &plan.decl.header.krate;
     let name = plan.name.as_str();
     let path = plan.path_text.as_str();
     let unknowns = &plan.unknowns;
@@ -190,17 +262,17 @@ fn consts(plan: &Plan) -> TokenStream {
     let defaults = plan.param_defaults.iter().map(|&v| lit_f64(v));
     let even = plan.even;
     let end = match plan.end {
-        End::Mirror(_) => quote!(::pmb_core::StanceEnd::MirrorPoint),
-        End::ForceZero => quote!(::pmb_core::StanceEnd::ForceZero),
+        End::Mirror(_) => quote!(#krate::StanceEnd::MirrorPoint),
+        End::ForceZero => quote!(#krate::StanceEnd::ForceZero),
         End::AtX(v) => {
             let v = lit_f64(v);
-            quote!(::pmb_core::StanceEnd::AtX(#v))
+            quote!(#krate::StanceEnd::AtX(#v))
         }
     };
     let kind = if plan.linear {
-        quote!(::pmb_core::FitKind::Linear)
+        quote!(#krate::FitKind::Linear)
     } else {
-        quote!(::pmb_core::FitKind::Newton)
+        quote!(#krate::FitKind::Newton)
     };
     quote! {
         const NAME: &'static str = #name;
@@ -209,8 +281,8 @@ fn consts(plan: &Plan) -> TokenStream {
         const PARAMS: &'static [&'static str] = &[#(#params),*];
         const PARAM_DEFAULTS: &'static [f64] = &[#(#defaults),*];
         const EVEN: bool = #even;
-        const END: ::pmb_core::StanceEnd = #end;
-        const FIT_KIND: ::pmb_core::FitKind = #kind;
+        const END: #krate::StanceEnd = #end;
+        const FIT_KIND: #krate::FitKind = #kind;
     }
 }
 
@@ -255,6 +327,7 @@ fn flat(rows: &[Vec<NodeId>]) -> Vec<NodeId> {
 }
 
 fn fit(plan: &Plan) -> TokenStream {
+    let krate = &plan.decl.header.krate;
     let nu = plan.unknowns.len();
     let n = lit_usize(nu);
     let np = lit_usize(plan.params.len());
@@ -271,9 +344,9 @@ fn fit(plan: &Plan) -> TokenStream {
             #(#lets)*
             #alets
             #blets
-            let __pmb_a = ::pmb_core::nalgebra::SMatrix::<f64, #n, #n>::from_row_slice(&[#(#a),*]);
-            let __pmb_b = ::pmb_core::nalgebra::SVector::<f64, #n>::from_column_slice(&[#(#b),*]);
-            let __pmb_z = ::pmb_core::model::fit::linear_solve::<#n>(Self::NAME, __pmb_a, __pmb_b)?;
+            let __pmb_a = #krate::nalgebra::SMatrix::<f64, #n, #n>::from_row_slice(&[#(#a),*]);
+            let __pmb_b = #krate::nalgebra::SVector::<f64, #n>::from_column_slice(&[#(#b),*]);
+            let __pmb_z = #krate::model::fit::linear_solve::<#n>(Self::NAME, __pmb_a, __pmb_b)?;
         }
     } else {
         let guess = plan
@@ -294,15 +367,15 @@ fn fit(plan: &Plan) -> TokenStream {
         quote! {
             #(#glets)*
             #gbind
-            let __pmb_guess = ::pmb_core::nalgebra::SVector::<f64, #n>::from_column_slice(&[#(#gexprs),*]);
-            let __pmb_z = ::pmb_core::model::fit::damped_newton::<#n>(
+            let __pmb_guess = #krate::nalgebra::SVector::<f64, #n>::from_column_slice(&[#(#gexprs),*]);
+            let __pmb_z = #krate::model::fit::damped_newton::<#n>(
                 Self::NAME,
-                |__pmb_z: &::pmb_core::nalgebra::SVector<f64, #n>| {
+                |__pmb_z: &#krate::nalgebra::SVector<f64, #n>| {
                     #(#lets)*
                     #rlets
                     #jlets
-                    let __pmb_r = ::pmb_core::nalgebra::SVector::<f64, #n>::from_column_slice(&[#(#r),*]);
-                    let __pmb_j = ::pmb_core::nalgebra::SMatrix::<f64, #n, #n>::from_row_slice(&[#(#j),*]);
+                    let __pmb_r = #krate::nalgebra::SVector::<f64, #n>::from_column_slice(&[#(#r),*]);
+                    let __pmb_j = #krate::nalgebra::SMatrix::<f64, #n, #n>::from_row_slice(&[#(#j),*]);
                     if __pmb_r.iter().chain(__pmb_j.iter()).all(|__pmb_v| __pmb_v.is_finite()) {
                         ::core::option::Option::Some((__pmb_r, __pmb_j))
                     } else {
@@ -342,7 +415,7 @@ fn fit(plan: &Plan) -> TokenStream {
                 let #lname: f64 = #l;
                 let #rname: f64 = #r;
                 if !matches!(#lname.partial_cmp(&#rname), ::core::option::Option::Some(#ord)) {
-                    return ::core::result::Result::Err(::pmb_core::FitError::Constraint {
+                    return ::core::result::Result::Err(#krate::FitError::Constraint {
                         family: Self::NAME,
                         constraint: #text,
                     });
@@ -356,17 +429,17 @@ fn fit(plan: &Plan) -> TokenStream {
     };
     quote! {
         fn fit(
-            td: &::pmb_core::TouchDown,
-            model: &::pmb_core::Model,
+            td: &#krate::TouchDown,
+            model: &#krate::Model,
             params: &[f64],
-        ) -> ::core::result::Result<Self, ::pmb_core::FitError> {
-            ::pmb_core::model::fit::check_params(Self::NAME, Self::PARAMS, params)?;
+        ) -> ::core::result::Result<Self, #krate::FitError> {
+            #krate::model::fit::check_params(Self::NAME, Self::PARAMS, params)?;
             #solve
             let __pmb_coef: [f64; #n] = [#(__pmb_z[#coef_idx]),*];
             let __pmb_params: [f64; #np] = [#(params[#param_idx]),*];
             #constraints
             if !__pmb_coef.iter().all(|__pmb_v| __pmb_v.is_finite()) {
-                return ::core::result::Result::Err(::pmb_core::FitError::NonFinite {
+                return ::core::result::Result::Err(#krate::FitError::NonFinite {
                     family: Self::NAME,
                 });
             }
@@ -382,6 +455,7 @@ fn fit(plan: &Plan) -> TokenStream {
 /// accepts spurious roots at infinity (the circle with `vy0 = 0`): check each condition on
 /// the returned root against the size of its own sides.
 fn accept_root(plan: &Plan) -> TokenStream {
+    let krate = &plan.decl.header.krate;
     let syms = Symbols::new(plan, |i| quote!(__pmb_z[#i]), |j| quote!(params[#j])).touchdown();
     let roots: Vec<NodeId> = plan.sides.iter().flat_map(|&(l, r)| [l, r]).collect();
     let (lets, exprs) = syms.emit(plan, &roots, "__pmb_s");
@@ -404,7 +478,7 @@ fn accept_root(plan: &Plan) -> TokenStream {
                 .sum::<f64>()
                 .sqrt();
             // 100: the iteration cap of `damped_newton`.
-            return ::core::result::Result::Err(::pmb_core::FitError::NoConvergence {
+            return ::core::result::Result::Err(#krate::FitError::NoConvergence {
                 family: Self::NAME,
                 iterations: 100,
                 residual: __pmb_residual,
@@ -414,6 +488,7 @@ fn accept_root(plan: &Plan) -> TokenStream {
 }
 
 fn methods(plan: &Plan) -> TokenStream {
+    let krate = &plan.decl.header.krate;
     let nu = plan.unknowns.len();
     let n = lit_usize(nu);
     let npar = plan.params.len();
@@ -425,9 +500,9 @@ fn methods(plan: &Plan) -> TokenStream {
     let [y, dy, d2y, d3y, d4y] = <[TokenStream; 5]>::try_from(e).expect("five roots");
     let path = quote! {
         #[inline]
-        fn path(&self, x: f64) -> ::pmb_core::PathDerivs {
+        fn path(&self, x: f64) -> #krate::PathDerivs {
             #(#lets)*
-            ::pmb_core::PathDerivs {
+            #krate::PathDerivs {
                 y: #y,
                 dy: #dy,
                 d2y: #d2y,
@@ -446,13 +521,13 @@ fn methods(plan: &Plan) -> TokenStream {
     let (r_let, r) = operand(r, "__pmb_r");
     let dynamics = quote! {
         #[inline]
-        fn dynamics(&self, x: f64, xd: f64, model: &::pmb_core::Model) -> ::pmb_core::Dynamics {
+        fn dynamics(&self, x: f64, xd: f64, model: &#krate::Model) -> #krate::Dynamics {
             #(#lets)*
             #denom_let
             #num_let
             #r_let
             let __pmb_q: f64 = #num / #denom;
-            ::pmb_core::Dynamics {
+            #krate::Dynamics {
                 y: #y,
                 dy: #dy,
                 denom: #denom,
@@ -499,10 +574,10 @@ fn methods(plan: &Plan) -> TokenStream {
             &self,
             x: f64,
             xd: f64,
-            model: &::pmb_core::Model,
-        ) -> ::pmb_core::DynamicsPartials {
+            model: &#krate::Model,
+        ) -> #krate::DynamicsPartials {
             #(#lets)*
-            ::pmb_core::DynamicsPartials {
+            #krate::DynamicsPartials {
                 y: #y,
                 dy: #dy,
                 denom: #denom,
@@ -531,7 +606,7 @@ fn methods(plan: &Plan) -> TokenStream {
             &self,
             x: f64,
             xd: f64,
-            model: &::pmb_core::Model,
+            model: &#krate::Model,
             d_xdd: &mut [f64],
             d_force: &mut [f64],
         ) {
@@ -545,7 +620,7 @@ fn methods(plan: &Plan) -> TokenStream {
     let (lets, e) = own().touchdown().emit(plan, &plan.residuals, "__pmb_t");
     let ridx = (0..plan.residuals.len()).map(lit_usize);
     let residuals = quote! {
-        fn residuals(&self, td: &::pmb_core::TouchDown, model: &::pmb_core::Model, out: &mut [f64]) {
+        fn residuals(&self, td: &#krate::TouchDown, model: &#krate::Model, out: &mut [f64]) {
             #(#lets)*
             #(out[#ridx] = #e;)*
         }
@@ -556,10 +631,10 @@ fn methods(plan: &Plan) -> TokenStream {
         quote! {
             fn coef_sensitivity(
                 &self,
-                _td: &::pmb_core::TouchDown,
-                _model: &::pmb_core::Model,
+                _td: &#krate::TouchDown,
+                _model: &#krate::Model,
                 _out: &mut [f64],
-            ) -> ::core::result::Result<(), ::pmb_core::FitError> {
+            ) -> ::core::result::Result<(), #krate::FitError> {
                 ::core::result::Result::Ok(())
             }
         }
@@ -573,16 +648,16 @@ fn methods(plan: &Plan) -> TokenStream {
         quote! {
             fn coef_sensitivity(
                 &self,
-                td: &::pmb_core::TouchDown,
-                model: &::pmb_core::Model,
+                td: &#krate::TouchDown,
+                model: &#krate::Model,
                 out: &mut [f64],
-            ) -> ::core::result::Result<(), ::pmb_core::FitError> {
+            ) -> ::core::result::Result<(), #krate::FitError> {
                 #(#lets)*
                 #jlets
                 #dlets
-                let __pmb_j = ::pmb_core::nalgebra::SMatrix::<f64, #n, #n>::from_row_slice(&[#(#j),*]);
-                let __pmb_dp = ::pmb_core::nalgebra::SMatrix::<f64, #n, #np>::from_row_slice(&[#(#dp),*]);
-                ::pmb_core::model::fit::sensitivity::<#n, #np>(Self::NAME, __pmb_j, __pmb_dp, out)
+                let __pmb_j = #krate::nalgebra::SMatrix::<f64, #n, #n>::from_row_slice(&[#(#j),*]);
+                let __pmb_dp = #krate::nalgebra::SMatrix::<f64, #n, #np>::from_row_slice(&[#(#dp),*]);
+                #krate::model::fit::sensitivity::<#n, #np>(Self::NAME, __pmb_j, __pmb_dp, out)
             }
         }
     };

@@ -94,13 +94,14 @@ fn rejected(header: Option<parse::Header>, acc: Accumulator) -> Rejected {
 }
 
 /// Expands one `family!` declaration: the front end, then the back end `emit` (the
-/// family's struct and its `Family` impl); on errors, the fallback item and one
+/// family's struct and its `Family` impl); on errors, [`emit::fallback`] (the struct and
+/// an `impl Family` of `unreachable!()` bodies, so uses of the type add no errors) and one
 /// `compile_error!` per error.
 pub fn expand(input: TokenStream) -> TokenStream {
     match front_end(input) {
         Ok(plan) => emit::emit(&plan),
         Err(Rejected { header, errors }) => {
-            let mut out = header.as_deref().map(emit::stub).unwrap_or_default();
+            let mut out = header.as_deref().map(emit::fallback).unwrap_or_default();
             out.extend(errors.into_compile_error());
             out
         }
@@ -196,20 +197,73 @@ mod tests {
     }
 
     #[test]
-    fn expand_emits_the_family_or_a_stub_with_errors() {
+    fn expand_emits_the_family_or_a_fallback_with_errors() {
         let ok = expand(circle()).to_string();
         assert!(ok.contains("impl :: pmb_core :: Family for Circle"), "{ok}");
         assert!(!ok.contains("compile_error"));
         let bad = expand(quote! { /// Doc.
         pub Broken { path: y = a*x^2 + q, unknowns: a, b, fit: position } })
         .to_string();
+        assert!(bad.starts_with("# [doc = r\" Doc.\"]"), "{bad}");
+        assert!(bad.contains("pub struct Broken ;"), "{bad}");
         assert!(
-            bad.starts_with("# [doc = r\" Doc.\"] pub struct Broken ;"),
+            bad.contains("impl :: pmb_core :: Family for Broken"),
             "{bad}"
         );
+        assert!(
+            bad.contains("const NAME : & 'static str = \"Broken\""),
+            "{bad}"
+        );
+        // The nine required methods, each `unreachable!()`.
+        assert_eq!(bad.matches(":: core :: unreachable !").count(), 9, "{bad}");
         assert_eq!(bad.matches("compile_error").count(), 3, "{bad}");
+        // A rule of `validate` (the plan's) gets the same fallback.
+        let odd = expand(quote! { pub Odd { path: y = a*x^3 + b, unknowns: a, b,
+        fit: position, velocity } })
+        .to_string();
+        assert!(odd.contains("impl :: pmb_core :: Family for Odd"), "{odd}");
+        assert_eq!(odd.matches("compile_error").count(), 1, "{odd}");
+        // The crate option reaches the fallback too.
+        let via = expand(quote! { crate = ::pmb::core; pub B { path: y = q } }).to_string();
+        assert!(via.contains("impl :: pmb :: core :: Family for B"), "{via}");
         let hopeless = expand(quote! { 42 }).to_string();
         assert!(hopeless.contains("compile_error"), "{hopeless}");
+        assert!(!hopeless.contains("struct"), "{hopeless}");
+    }
+
+    #[test]
+    fn crate_option_names_every_core_path() {
+        let decl = |krate: TokenStream| {
+            quote! {
+                #krate
+                pub Circle {
+                    path: y = c - sqrt(R^2 - x^2),
+                    unknowns: c, R,
+                    params: k = 1.0,
+                    fit: position, velocity,
+                    guess: c = y0, R = -1.01*x0,
+                    require: R > k,
+                }
+            }
+        };
+        let default = expand(decl(TokenStream::new())).to_string();
+        let via = expand(decl(quote!(crate = ::pmb::core;))).to_string();
+        assert!(!via.contains("compile_error"), "{via}");
+        assert!(!via.contains("pmb_core"), "{via}");
+        assert!(
+            via.contains("impl :: pmb :: core :: Family for Circle"),
+            "{via}"
+        );
+        assert!(
+            via.contains(":: pmb :: core :: nalgebra :: SVector"),
+            "{via}"
+        );
+        // The same expansion with one path swapped for the other, nothing else.
+        assert_eq!(via.replace(":: pmb :: core ::", ":: pmb_core ::"), default);
+        assert_eq!(
+            via.matches(":: pmb :: core ::").count(),
+            default.matches(":: pmb_core ::").count()
+        );
     }
 
     #[test]
