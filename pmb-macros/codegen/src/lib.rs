@@ -11,6 +11,7 @@
 //! # Declaration syntax
 //! ```text
 //! family! {
+//!     crate = ::pmb::core;                        // optional: the core crate's path (default ::pmb_core)
 //!     /// Doc comment (kept on the struct).
 //!     pub Circle {
 //!         path: y = c - sqrt(R^2 - x^2),          // required: `y = <expr in x, unknowns, params>`
