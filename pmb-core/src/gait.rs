@@ -151,6 +151,17 @@ pub enum GaitError {
     Optimize(#[from] OptimizeError),
     #[error(transparent)]
     TouchDown(#[from] crate::TouchDownError),
+    #[error(
+        "the {what} overflows or is undefined (not a finite number): the inputs are outside what the model can represent"
+    )]
+    NonFinite { what: &'static str, value: f64 },
+    #[error(
+        "verification failed: the forward replay of the planned force leaves the planned path by {} m at t = {} s (allowed {} m at this rtol)",
+        crate::numfmt::Num(*error_m),
+        crate::numfmt::Fixed4(*t_s),
+        crate::numfmt::Num(*tol_m)
+    )]
+    VerificationFailed { error_m: f64, tol_m: f64, t_s: f64 },
 }
 
 impl GaitError {
@@ -161,10 +172,12 @@ impl GaitError {
             GaitError::Fit(_) => "fit-failed",
             GaitError::Stance(e) => e.kind(),
             GaitError::Slip(e) => e.kind(),
-            GaitError::Integrate(_) => "integration-failed",
+            GaitError::Integrate(e) => crate::stance::integrate_kind(e),
             GaitError::Flight(_) => "no-touch-down",
             GaitError::Optimize(_) => "optimize-failed",
             GaitError::TouchDown(_) => "invalid-input",
+            GaitError::NonFinite { .. } => "non-finite-result",
+            GaitError::VerificationFailed { .. } => "verification-failed",
         }
     }
 
@@ -174,10 +187,12 @@ impl GaitError {
             GaitError::Stance(e) => e.t_s(),
             GaitError::Slip(e) => e.t_s(),
             GaitError::Integrate(e) => Some(crate::stance::integrate_error_time(e)),
+            GaitError::VerificationFailed { t_s, .. } => Some(*t_s),
             GaitError::Fit(_)
             | GaitError::Flight(_)
             | GaitError::Optimize(_)
-            | GaitError::TouchDown(_) => None,
+            | GaitError::TouchDown(_)
+            | GaitError::NonFinite { .. } => None,
         }
     }
 }
@@ -220,10 +235,62 @@ fn complete(
     } else {
         flight::from_takeoff(&metrics.takeoff, td, model)?
     };
-    Ok((
-        fl,
-        cost_of_transport(metrics.work_j, model, fl.step_length_m),
-    ))
+    let cot = cost_of_transport(metrics.work_j, model, fl.step_length_m);
+    check_finite(&metrics, &fl, cot)?;
+    Ok((fl, cot))
+}
+
+/// Nothing non-finite reaches a user: the first derived number that is not finite, by name.
+fn check_finite(m: &StanceMetrics, fl: &Flight, cot: f64) -> Result<(), GaitError> {
+    let t = &m.takeoff;
+    let named = [
+        ("stance time", m.stance_time_s),
+        ("start force", m.start_force_n),
+        ("mid-stance force", m.mid_force_n),
+        ("end force", m.end_force_n),
+        ("max force", m.max_force_n),
+        ("work", m.work_j),
+        ("signed work", m.signed_work_j),
+        ("peak power", m.peak_power_w),
+        ("friction ratio", m.max_friction_ratio),
+        ("vertical impulse", m.vertical_impulse_ns),
+        ("horizontal impulse", m.horizontal_impulse_ns),
+        ("take-off state", t.x + t.y + t.vx + t.vy),
+        ("flight time", fl.time_s),
+        ("step length", fl.step_length_m),
+        (
+            "average speed",
+            fl.step_length_m / (m.stance_time_s + fl.time_s),
+        ),
+        ("cost of transport", cot),
+    ];
+    match named.iter().find(|(_, v)| !v.is_finite()) {
+        Some(&(what, value)) => Err(GaitError::NonFinite { what, value }),
+        None => Ok(()),
+    }
+}
+
+/// The verification's verdict: the replay's largest distance from the plan, refused beyond
+/// [`verification_tolerance`].
+fn verified(v: crate::verify::Verification, model: &Model, rtol: f64) -> Result<f64, GaitError> {
+    let tol_m = verification_tolerance(rtol, model);
+    if v.max_error_m.is_finite() && v.max_error_m <= tol_m {
+        Ok(v.max_error_m)
+    } else {
+        Err(GaitError::VerificationFailed {
+            error_m: v.max_error_m,
+            tol_m,
+            t_s: v.at_t_s,
+        })
+    }
+}
+
+/// How far the forward replay may leave the planned path, m: `1000 rtol r0`, at least
+/// `1e-12 r0`. Measured on the paper's families at rtol 1e-4 to 1e-14, both planners: the
+/// replay stays within `0.4 rtol r0`, so a gait beyond 2500 times that is not the plan the
+/// forces produce (at the default 1e-10: 95 nm, inside docs/model.md's 1e-6 m).
+pub fn verification_tolerance(rtol: f64, model: &Model) -> f64 {
+    (1e3 * rtol).max(1e-12) * model.leg_length
 }
 
 /// Plans, measures, verifies (if asked) and flies one step of a fitted family: the pipeline,
@@ -243,7 +310,7 @@ pub fn measure<F: Family>(
             Ok(mut stance) => {
                 let metrics = stance.metrics();
                 let verification_error_m = if opts.verify {
-                    Some(stance.verify()?.max_error_m)
+                    Some(verified(stance.verify()?, model, rtol)?)
                 } else {
                     None
                 };
@@ -268,7 +335,7 @@ pub fn measure<F: Family>(
     let mut stance = plan_stance(family, td, model, &opts.stance, ws)?;
     let metrics = stance.metrics();
     let verification_error_m = if opts.verify {
-        Some(stance.verify()?.max_error_m)
+        Some(verified(stance.verify()?, model, rtol)?)
     } else {
         None
     };

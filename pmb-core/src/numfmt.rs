@@ -41,6 +41,25 @@ impl fmt::Display for Fixed4 {
     }
 }
 
+/// A value with a fixed number of decimals (`Dec(1294.9106, 2)` is `1294.91`, `Dec(1e-13, 2)`
+/// is `0.00`), in exponent form with four significant digits from `1e9` in magnitude up, so
+/// that no number is printed wider than its decimals plus ten characters (`Dec(1e80, 2)` is
+/// `1.000e80`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Dec(pub f64, pub usize);
+
+impl fmt::Display for Dec {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let (v, d) = (self.0, self.1);
+        let a = v.abs();
+        if !v.is_finite() || a < 1e9 {
+            write!(f, "{v:.d$}")
+        } else {
+            write!(f, "{v:.3e}")
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -56,5 +75,10 @@ mod tests {
         assert_eq!(Fixed4(3.3161e-7).to_string(), "3.316e-7");
         assert_eq!(Fixed4(0.0).to_string(), "0");
         assert_eq!(Fixed4(-0.3249).to_string(), "-0.3249");
+        assert_eq!(Dec(1294.91059, 2).to_string(), "1294.91");
+        assert_eq!(Dec(0.0, 2).to_string(), "0.00");
+        assert_eq!(Dec(1e80, 2).to_string(), "1.000e80");
+        assert_eq!(Dec(-2.5e-12, 5).to_string(), "-0.00000");
+        assert_eq!(Dec(-3.2e12, 1).to_string(), "-3.200e12");
     }
 }

@@ -78,7 +78,7 @@ impl SlipError {
             SlipError::HitsGround { .. } => "com-hits-ground",
             SlipError::NoTakeOff { .. } => "no-stance-end",
             SlipError::NoMidStance { .. } => "stops-before-mid-stance",
-            SlipError::IntegrationFailed { .. } => "integration-failed",
+            SlipError::IntegrationFailed { source, .. } => crate::stance::integrate_kind(source),
         }
     }
 
@@ -386,10 +386,23 @@ pub fn periodic_attack_angle_in(
         });
     }
     opts.check().map_err(from_stance_error)?;
-    // vy(take-off) + vy0 where the take-off is forward; None elsewhere or on failure.
+    // vy(take-off) + vy0 where the take-off is forward; None elsewhere or on failure. A spent
+    // step budget ends the search (the same budget would be spent at the next angles).
+    let mut spent = None;
     let mut residual = |theta: f64| -> Option<(f64, bool)> {
+        if spent.is_some() {
+            return None;
+        }
         let td = TouchDown::new(theta, vx0, vy0, model).ok()?;
-        let st = slip_stance(&td, model, opts, ws).ok()?;
+        let st = match slip_stance(&td, model, opts, ws) {
+            Ok(st) => st,
+            Err(e) => {
+                if e.kind() == "step-budget-exhausted" {
+                    spent = Some(e);
+                }
+                return None;
+            }
+        };
         let to = st.takeoff();
         (to.vx > 0.0 && to.x > 0.0).then(|| (to.vy + vy0, st.periodic()))
     };
@@ -417,6 +430,9 @@ pub fn periodic_attack_angle_in(
             }
         }
         prev = Some((theta, h));
+    }
+    if let Some(e) = spent {
+        return Err(e);
     }
     Err(SlipError::NoPeriodicGait {
         vx0_mps: vx0,

@@ -101,6 +101,11 @@ pub fn setup(
             pmb_core::slip::periodic_attack_angle(vx, vy, &model, &options.stance).map_err(
                 |e| {
                     let mut f = super::Failure::from(pmb_core::gait::GaitError::from(e));
+                    if f.kind == "step-budget-exhausted" {
+                        f.message.push_str(
+                            " while finding the SLIP's periodic attack angle (the default): give --theta0-deg",
+                        );
+                    }
                     if f.kind == "no-periodic-gait" {
                         f.message.push_str(
                             " (the default attack angle is the SLIP's periodic one: give --theta0-deg)",

@@ -8,6 +8,7 @@ use super::gait::Theta0Source;
 use super::{Failure, UsageError};
 use pmb_core::Model;
 use pmb_core::gait::Gait;
+use pmb_core::numfmt::{Dec, Num};
 
 /// A JSON number, or `null` for a value that is not finite (never NaN in output).
 pub fn num(v: f64) -> Value {
@@ -92,23 +93,26 @@ pub fn gait_table(g: &Gait, source: Theta0Source, model: &Model) -> String {
     for (k, v) in g.coefficients.iter().chain(&g.params) {
         row(&format!("coefficient {k}"), format!("{v:.9e}"));
     }
-    row("start force", format!("{:.2} N", g.start_force_n));
-    row("mid-stance force", format!("{:.2} N", g.mid_force_n));
-    row("max force", format!("{:.2} N", g.max_force_n));
+    row("start force", format!("{} N", Dec(g.start_force_n, 2)));
+    row("mid-stance force", format!("{} N", Dec(g.mid_force_n, 2)));
+    row("max force", format!("{} N", Dec(g.max_force_n, 2)));
     row(
         "force profile",
         format!("{} ({} hump(s))", g.profile.as_str(), g.humps),
     );
-    row("stance time", format!("{:.5} s", g.stance_time_s));
-    row("flight time", format!("{:.5} s", g.flight_time_s));
-    row("step length", format!("{:.5} m", g.step_length_m));
-    row("average speed", format!("{:.4} m/s", g.average_speed_mps));
-    row("work |F rd| over stance", format!("{:.4} J", g.work_j));
-    row("cost of transport", format!("{:.5}", g.cot));
-    row("peak leg power", format!("{:.1} W", g.peak_power_w));
+    row("stance time", format!("{} s", Dec(g.stance_time_s, 5)));
+    row("flight time", format!("{} s", Dec(g.flight_time_s, 5)));
+    row("step length", format!("{} m", Dec(g.step_length_m, 5)));
+    row(
+        "average speed",
+        format!("{} m/s", Dec(g.average_speed_mps, 4)),
+    );
+    row("work |F rd| over stance", format!("{} J", Dec(g.work_j, 4)));
+    row("cost of transport", format!("{}", Dec(g.cot, 5)));
+    row("peak leg power", format!("{} W", Dec(g.peak_power_w, 1)));
     row(
         "max friction ratio |Fx/Fy|",
-        format!("{:.4}", g.max_friction_ratio),
+        format!("{}", Dec(g.max_friction_ratio, 4)),
     );
     row(
         "verification error",
@@ -122,7 +126,10 @@ pub fn gait_table(g: &Gait, source: Theta0Source, model: &Model) -> String {
         "model",
         format!(
             "m {} kg, r0 {} m, K {} N/m, g {} m/s^2",
-            model.mass, model.leg_length, model.stiffness, model.gravity
+            Num(model.mass),
+            Num(model.leg_length),
+            Num(model.stiffness),
+            Num(model.gravity)
         ),
     );
     row(

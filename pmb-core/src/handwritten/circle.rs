@@ -18,7 +18,7 @@ use crate::model::fit::check_params;
 use crate::model::{
     Dynamics, DynamicsPartials, Family, FitError, FitKind, Model, PathDerivs, StanceEnd, TouchDown,
 };
-use crate::stance::{force_negative_threshold, integrate_error_time};
+use crate::stance::{force_threshold_at, integrate_error_time};
 use nalgebra::Vector2;
 
 /// Why the hand-written circle stance failed.
@@ -116,7 +116,7 @@ pub fn circle_stance(
     let m = *model;
     let t10 = (td.x0 / rr).asin();
     let w0 = td.speed() / rr;
-    let f_min = -force_negative_threshold(rtol, &m);
+    let f_min = -force_threshold_at(rtol, &m, td);
     let rhs = |_t: f64, s: &Vector2<f64>| Vector2::new(s[1], circle_force(c, rr, s[0], s[1], &m).2);
     let events = |_t: f64, s: &Vector2<f64>| {
         let f = circle_force(c, rr, s[0], s[1], &m).0;

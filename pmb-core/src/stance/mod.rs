@@ -74,6 +74,15 @@ pub fn stance_method(rtol: f64) -> Method {
 pub fn force_negative_threshold(rtol: f64, model: &Model) -> f64 {
     FORCE_NEGATIVE_THRESHOLD.max(FORCE_NEGATIVE_PER_RTOL * rtol) * model.weight()
 }
+
+/// [`force_negative_threshold`] plus the rounding of the force itself at this touch-down:
+/// `64 ε m V^2 / r0`, the force scale of the motion times a few dozen ulps (at high speed the
+/// force at touch-down, 0 in exact arithmetic for the acceleration-fitted families, comes out
+/// at `1e-16` of `m V^2 / r0`: 4e-5 N at 1e5 m/s; at the paper's 3 m/s the term is 9e-12 N).
+pub fn force_threshold_at(rtol: f64, model: &Model, td: &TouchDown) -> f64 {
+    let v2 = td.vx0 * td.vx0 + td.vy0 * td.vy0;
+    force_negative_threshold(rtol, model) + 64.0 * f64::EPSILON * model.mass * v2 / model.leg_length
+}
 /// The leg counts as over-length only beyond `r0 (1 + OVER_LENGTH_TOLERANCE)`.
 pub const OVER_LENGTH_TOLERANCE: f64 = 1e-9;
 
@@ -177,7 +186,7 @@ impl StanceError {
             StanceError::SingularPath { .. } => "singular-path",
             StanceError::LegOverLength { .. } => "leg-over-length",
             StanceError::NoStanceEnd { .. } => "no-stance-end",
-            StanceError::IntegrationFailed { .. } => "integration-failed",
+            StanceError::IntegrationFailed { source, .. } => integrate_kind(source),
         }
     }
 
@@ -196,6 +205,14 @@ impl StanceError {
     }
 }
 
+/// The kind of an integrator failure: a spent step budget has its own.
+pub(crate) fn integrate_kind(e: &IntegrateError) -> &'static str {
+    match e {
+        IntegrateError::TooManySteps { .. } => "step-budget-exhausted",
+        _ => "integration-failed",
+    }
+}
+
 /// The time at which an integrator error happened.
 pub(crate) fn integrate_error_time(e: &IntegrateError) -> f64 {
     match *e {
@@ -206,9 +223,15 @@ pub(crate) fn integrate_error_time(e: &IntegrateError) -> f64 {
     }
 }
 
+/// The step budget of every stance, SLIP and verification solve (step attempts). The paper's
+/// gaits take 20-400 steps at any tolerance the planners accept; a stance that needs more than
+/// this is one the model cannot describe at these inputs (for example a mass of 1e-38 kg on a
+/// 16 kN/m spring), and stopping early keeps the work bounded whatever the magnitudes.
+pub const STANCE_MAX_STEPS: usize = 100_000;
+
 /// Reusable buffers for stance, SLIP, verification and metrics: after the first gait, a gait
 /// of similar length allocates nothing.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct Workspace {
     pub(crate) stance: RungeKutta<STATE>,
     pub(crate) forward: RungeKutta<4>,
@@ -230,6 +253,19 @@ pub struct Capacities {
     pub extrema: usize,
     pub samples: usize,
     pub spectral: usize,
+}
+
+impl Default for Workspace {
+    fn default() -> Self {
+        Workspace {
+            stance: RungeKutta::new().with_max_steps(STANCE_MAX_STEPS),
+            forward: RungeKutta::new().with_max_steps(STANCE_MAX_STEPS),
+            slip: RungeKutta::new().with_max_steps(STANCE_MAX_STEPS),
+            extrema: Vec::new(),
+            samples: Vec::new(),
+            spectral: spectral::SpectralBuffers::default(),
+        }
+    }
 }
 
 impl Workspace {
@@ -460,7 +496,7 @@ pub fn plan_stance<'a, F: Family>(
     let m = *model;
     let x0 = td.x0;
     let r_max = m.leg_length * (1.0 + OVER_LENGTH_TOLERANCE);
-    let f_min = -force_negative_threshold(opts.rtol, &m);
+    let f_min = -force_threshold_at(opts.rtol, &m, td);
 
     // Checks at t = 0, where the event functions may sit exactly on their roots.
     let d0 = fam.dynamics_partials(x0, td.vx0, &m);

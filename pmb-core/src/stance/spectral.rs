@@ -23,7 +23,7 @@
 
 use super::{
     OVER_LENGTH_TOLERANCE, SeriesRow, StanceOptions, StancePoint, Workspace, check_inputs, energy,
-    force_negative_threshold,
+    force_threshold_at,
 };
 use crate::cheb::{self, DEGREES, Grid};
 use crate::flight::TakeOff;
@@ -578,7 +578,7 @@ impl<F: Family> SpectralStance<'_, F> {
     fn analyse(&mut self) -> Result<StanceMetrics, Fallback> {
         let m = self.model;
         let r_max = m.leg_length * (1.0 + OVER_LENGTH_TOLERANCE);
-        let f_min = -force_negative_threshold(self.rtol, &m);
+        let f_min = -force_threshold_at(self.rtol, &m, &self.td);
         let fam = self.family;
         let n = self.grid().n;
 
