@@ -73,6 +73,13 @@ impl Grid {
         // Integral coefficients of each Lagrange basis function (column j), degree n + 1:
         // ∫T_0 = T_1, ∫T_1 = T_2 / 4, ∫T_k = T_{k+1} / (2(k+1)) - T_{k-1} / (2(k-1)), then the
         // constant that makes the integral vanish at s = -1 (T_k(-1) = (-1)^k).
+        // T_k(s_i) = cos(k θ_i) for k up to n + 1, once (the triple loop below only multiplies).
+        let cheb_at: Vec<f64> = (0..np)
+            .flat_map(|i| {
+                let th = theta[i];
+                (0..=np).map(move |k| (k as f64 * th).cos())
+            })
+            .collect();
         let mut cumulative = vec![0.0; np * np];
         let mut integ = vec![0.0; np + 1];
         for j in 0..np {
@@ -96,12 +103,8 @@ impl Grid {
                 .sum();
             integ[0] = -at_left;
             for i in 0..np {
-                // T_k(s_i) = cos(k θ_i).
-                cumulative[i * np + j] = integ
-                    .iter()
-                    .enumerate()
-                    .map(|(k, v)| v * (k as f64 * theta[i]).cos())
-                    .sum();
+                let t = &cheb_at[i * (np + 1)..(i + 1) * (np + 1)];
+                cumulative[i * np + j] = integ.iter().zip(t).map(|(v, c)| v * c).sum();
             }
         }
         for v in &mut cumulative[..np] {
