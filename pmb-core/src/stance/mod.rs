@@ -31,6 +31,14 @@ use crate::metrics::{EndSample, Extremum};
 use crate::model::{Family, FitError, Model, StanceEnd, TouchDown};
 use nalgebra::SVector;
 
+/// The stance events by index (the order decides ties: the end of stance first).
+pub(crate) const EV_END: usize = 0;
+pub(crate) const EV_STOPS: usize = 1;
+pub(crate) const EV_SINGULAR: usize = 2;
+pub(crate) const EV_FORCE_NEGATIVE: usize = 3;
+pub(crate) const EV_OVER_LENGTH: usize = 4;
+pub(crate) const EV_MID_STANCE: usize = 5;
+
 /// Width of the stance state `[x, xd, W, Ws, Jy, Jx]`.
 pub const STATE: usize = 6;
 /// The stance state.
@@ -553,6 +561,7 @@ pub fn plan_stance<'a, F: Family>(
             StanceEnd::AtX(xe) => x - xe,
         };
         let r = (x * x + d.y * d.y).sqrt();
+        // In the order of the EV_* indices.
         [end, xd, d.denom, d.force - f_min, r - r_max, x]
     };
     let terminal = |direction| EventSpec {
@@ -598,22 +607,23 @@ pub fn plan_stance<'a, F: Family>(
     };
     let (t, x) = (hit.t, hit.y[IX]);
     match hit.index {
-        0 => {}
-        1 => {
+        EV_END => {}
+        EV_STOPS => {
             return Err(StanceError::StopsBeforeMidStance {
                 t_s: t,
                 x_m: x,
                 past_mid: x > 0.0,
             });
         }
-        2 => return Err(StanceError::SingularPath { t_s: t, x_m: x }),
-        3 => {
+        EV_SINGULAR => return Err(StanceError::SingularPath { t_s: t, x_m: x }),
+        EV_FORCE_NEGATIVE => {
             return Err(StanceError::LegForceNegative {
                 t_s: t,
                 force_n: fam.dynamics(x, hit.y[IXD], &m).force,
             });
         }
         _ => {
+            debug_assert_eq!(hit.index, EV_OVER_LENGTH);
             let y = fam.path(x).y;
             return Err(StanceError::LegOverLength {
                 t_s: t,
@@ -622,7 +632,13 @@ pub fn plan_stance<'a, F: Family>(
             });
         }
     }
-    let Some(mid) = ws.stance.events().iter().find(|h| h.index == 5).copied() else {
+    let Some(mid) = ws
+        .stance
+        .events()
+        .iter()
+        .find(|h| h.index == EV_MID_STANCE)
+        .copied()
+    else {
         return Err(StanceError::EndsBeforeMidStance { t_s: t, x_m: x });
     };
     Ok(Stance {
