@@ -1,7 +1,10 @@
 //! Generated code against hand-written, runtime-evaluated and dual-number evaluators, and the
 //! pipeline's speed (benches/RESULTS.md has the figures and the commands).
 //!
-//! `cargo bench --bench evaluators` (a few minutes); `-- leg_force` etc. for one group;
+//! The one benchmark target of the workspace member `pmb-bench` (benches/Cargo.toml, whose
+//! dev-dependencies are the peers measured here: `cargo test --workspace` builds none of them).
+//! `cargo bench -p pmb-bench` (a few minutes); `cargo bench -p pmb-bench -- leg_force` etc. for
+//! one group;
 //! `python3 scripts/bench_ratios.py` reads the estimates of the last run and prints the ratios
 //! against the targets.
 //!

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Ratios from the last `cargo bench --bench evaluators` run (criterion's median estimates in
+"""Ratios from the last `cargo bench -p pmb-bench` run (criterion's median estimates in
 target/criterion/), against the targets of benches/RESULTS.md. Not part of CI.
 
 Usage: python3 scripts/bench_ratios.py [TARGET_DIR]

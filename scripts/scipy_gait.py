@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """The SciPy workflow pmb replaces, timed per gait (benches/RESULTS.md, target: >= 1000x the
-`stance/generated` median of `cargo bench --bench evaluators`).
+`stance/generated` median of `cargo bench -p pmb-bench`).
 
 The same tuned-quartic gait as the benchmark: touch-down 3 / -0.5 m/s at the SLIP-periodic
 attack angle (solved here once, untimed), coefficients by numpy's linear solve of the position,

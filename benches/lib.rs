@@ -1,0 +1,2 @@
+//! Empty: the package exists for its benchmark target `evaluators` (`evaluators.rs`;
+//! `cargo bench -p pmb-bench`).
