@@ -516,7 +516,7 @@ fn model_section(doc: &mut Doc, model: &Model, td: &TouchDown) {
                 "leg-force feasibility threshold".into(),
                 format!(
                     "F >= -max(1e-9, 10 rtol) m g = {:.3e} N (docs/model.md \"Events and metrics: the traps\")",
-                    -pmb_core::stance::force_negative_threshold(RTOL, &model)
+                    -pmb_core::stance::force_negative_threshold(RTOL, model)
                 ),
             ],
             vec![

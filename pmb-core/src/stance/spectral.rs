@@ -574,7 +574,7 @@ impl<F: Family> SpectralStance<'_, F> {
         // Feasibility at the scan points (the path, the body, the leg), with dF/dx kept.
         let mut bad = None;
         self.scan(|_, l| {
-            if !(l.denom() > 0.0) {
+            if l.denom().is_nan() || l.denom() <= 0.0 {
                 bad.get_or_insert(Fallback::SingularPath);
             } else if !(l.u > 0.0 && l.force.is_finite()) {
                 bad.get_or_insert(Fallback::BodyStops);
