@@ -89,8 +89,11 @@ pub fn gait_table(g: &Gait, source: Theta0Source, model: &Model) -> String {
             td.beta0().to_degrees()
         ),
     );
-    for (k, v) in g.coefficients.iter().chain(&g.params) {
+    for (k, v) in &g.coefficients {
         row(&format!("coefficient {k}"), format!("{v:.9e}"));
+    }
+    for (k, v) in &g.params {
+        row(&format!("parameter {k}"), format!("{v:.9e}"));
     }
     row("start force", format!("{:.2} N", g.start_force_n));
     row("mid-stance force", format!("{:.2} N", g.mid_force_n));
@@ -149,10 +152,27 @@ pub fn series_csv(g: &Gait) -> String {
     for r in g.series.iter().flatten() {
         s.push_str(&format!(
             "{},{},{},{},{},{},{},{},{}\n",
-            r.t, r.x, r.y, r.xd, r.yd, r.force, r.fx, r.fy, r.power
+            csv_num(r.t),
+            csv_num(r.x),
+            csv_num(r.y),
+            csv_num(r.xd),
+            csv_num(r.yd),
+            csv_num(r.force),
+            csv_num(r.fx),
+            csv_num(r.fy),
+            csv_num(r.power)
         ));
     }
     s
+}
+
+/// A CSV number in its shortest form that reads back to the same `f64`: `{}` (Rust's shortest
+/// round-trip digits) where that is short, else `{:e}` (also shortest round-trip), so
+/// `2.440930940203324e-13` rather than `0.0000000000002440930940203324`.
+pub fn csv_num(v: f64) -> String {
+    let plain = format!("{v}");
+    let sci = format!("{v:e}");
+    if sci.len() < plain.len() { sci } else { plain }
 }
 
 /// Refuses, before any work, an output path whose folder does not exist or is not writable.

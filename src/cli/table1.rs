@@ -108,7 +108,7 @@ pub fn render(rows: &[Gait], theta0_deg: f64, rtol: f64) -> String {
     {
         let (lo, hi) = pmb::studies::FREE_SEXTIC_A_RANGE;
         s.push_str(&format!(
-            "\nfree sextic: a = {a:.4} 1/m^5 minimises the maximum leg force over a in [{lo}, {hi}] (to 1e-4)\n"
+            "\nfree sextic: a = {a:.4} 1/m^5 minimises the maximum leg force over a in [{lo}, {hi}] (to 1e-4);\n[max]: its mid-stance force columns hold that maximum force, as the paper's row does\n"
         ));
     }
     s.push_str(
