@@ -10,12 +10,19 @@ use pmb_generated::{Circle, FreeSextic, Quadratic, Quartic, Sextic, TunedQuartic
 /// A family as named on the command line.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum FamilyName {
+    /// `circle`: circular arc tangent to the touch-down velocity.
     Circle,
+    /// `quadratic`: `a x^2 + b`.
     Quadratic,
+    /// `quartic`: `a x^4 + b`.
     Quartic,
+    /// `sextic`: `a x^6 + b`.
     Sextic,
+    /// `tuned-quartic`: `a x^4 + b x^2 + c`, zero force at touch-down.
     TunedQuartic,
+    /// `free-sextic`: `a x^6 + b x^4 + c x^2 + d` with `a` free.
     FreeSextic,
+    /// `slip`: the force-actuated spring-mass model.
     Slip,
 }
 
@@ -57,6 +64,7 @@ impl FamilyName {
         }
     }
 
+    /// The family with this command-line name, if any.
     pub fn parse(name: &str) -> Option<FamilyName> {
         FamilyName::ALL.into_iter().find(|f| f.as_str() == name)
     }

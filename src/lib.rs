@@ -1,10 +1,95 @@
+#![warn(missing_docs)]
 //! pmb: trajectory families compiled from declarations, and the verified gait pipeline.
 //! This facade re-exports the core numerics, the `family!` macro and the paper's families,
 //! and holds what the `pmb` command and the studies share.
+//!
+//! # Quick start
+//!
+//! Declare a family, fit it at a touch-down, run one gait and read its metrics, then sweep
+//! the attack angle. The crate using [`family!`] depends on `pmb-core` as well as `pmb` (the
+//! expansion names `::pmb_core` paths); the sections are documented on [`family!`].
+//!
+//! ```
+//! use pmb::catalog::FamilyName;
+//! use pmb::gait::{GaitOptions, pmb_gait, run};
+//! use pmb::stance::Workspace;
+//! use pmb::studies::range::Grid;
+//! use pmb::studies::sweep::{SweepSpec, run_sweep};
+//! use pmb::{Family, Model, TouchDown};
+//!
+//! pmb::family! {
+//!     /// `y = k x^6 + a x^4 + b x^2 + c`: `k` free (1/m^5), `a, b, c` fitted at touch-down
+//!     /// so that the leg force starts at zero.
+//!     pub SexticQuartic {
+//!         path: y = k*x^6 + a*x^4 + b*x^2 + c,
+//!         unknowns: a, b, c,
+//!         params: k = 0.0,
+//!         fit: position, velocity, acceleration,
+//!     }
+//! }
+//!
+//! fn main() -> Result<(), Box<dyn std::error::Error>> {
+//!     let model = Model::PAPER; // 61.9 kg, leg 0.95 m, 16000 N/m, g 9.807 m/s^2
+//!     // Touch-down: attack angle 17.83 deg, vx0 = 3 m/s, vy0 = -0.5 m/s.
+//!     let td = TouchDown::new(17.83f64.to_radians(), 3.0, -0.5, &model)?;
+//!
+//!     // Fit: a, b, c from the boundary conditions, for k = -5 1/m^5.
+//!     let fam = SexticQuartic::fit(&td, &model, &[-5.0])?;
+//!     println!("k = {}, fitted a = {:.4}, b = {:.4}, c = {:.4}", fam.k(), fam.a(), fam.b(), fam.c());
+//!
+//!     // One gait: stance (planned in x), metrics, forward-dynamics verification, flight.
+//!     let opts = GaitOptions::default(); // rtol 1e-10, spectral planner, verified
+//!     let mut ws = Workspace::new(); // reused buffers: no allocation on later gaits
+//!     let g = run(&fam, &td, &model, &opts, &mut ws)?;
+//!     println!(
+//!         "max force {:.1} N, stance {:.4} s, step {:.4} m, COT {:.4}, {}",
+//!         g.max_force_n, g.stance_time_s, g.step_length_m, g.cot, g.profile
+//!     );
+//!     assert!(g.start_force_n.abs() < 1e-6); // `acceleration`: zero force at touch-down
+//!     assert!(g.verification_error_m.is_some_and(|e| e < 1e-6));
+//!
+//!     // Fit and run in one call.
+//!     let same = pmb_gait::<SexticQuartic>(&td, &model, &[-5.0], &opts, &mut ws)?;
+//!     assert_eq!(same.max_force_n, g.max_force_n);
+//!
+//!     // A sweep over your own family: `SweepSpec` names a built-in family (`FamilyName`),
+//!     // so loop over a `Grid` yourself; an infeasible cell is an `Err` with a `kind()`.
+//!     let fast = GaitOptions { verify: false, ..GaitOptions::default() };
+//!     let mut best: Option<(f64, f64)> = None; // (theta0 deg, COT)
+//!     for theta0 in Grid::new(15.0, 21.0, 2.0)?.values() {
+//!         let td = TouchDown::from_speed(theta0.to_radians(), 3.0, 9.0f64.to_radians(), &model)?;
+//!         match pmb_gait::<SexticQuartic>(&td, &model, &[-5.0], &fast, &mut ws) {
+//!             Ok(g) if best.is_none_or(|(_, cot)| g.cot < cot) => best = Some((theta0, g.cot)),
+//!             Ok(_) => {}
+//!             Err(e) => println!("theta0 {theta0} deg: {} ({e})", e.kind()),
+//!         }
+//!     }
+//!     println!("lowest COT at theta0 = {:?} deg", best.map(|b| b.0));
+//!
+//!     // A built-in family through the parallel sweep (`pmb sweep`): a 4 x 3 grid.
+//!     let spec = SweepSpec {
+//!         theta0_deg: Grid::new(15.0, 18.0, 1.0)?,
+//!         beta0_deg: Grid::new(8.0, 10.0, 1.0)?,
+//!         ..SweepSpec::paper(FamilyName::TunedQuartic, 1e-8)
+//!     };
+//!     let result = run_sweep(&spec, &|| {})?;
+//!     let summary = result.summary();
+//!     if let Some(o) = summary.min_cot {
+//!         println!("min COT {:.4} at theta0 {} deg, beta0 {} deg", o.cot, o.theta0_deg, o.beta0_deg);
+//!     }
+//!     assert_eq!(result.cells.len(), 12);
+//!     Ok(())
+//! }
+//! ```
+//!
+//! The same declaration as a runnable program: `examples/custom_family.rs`; the science behind
+//! every number: docs/model.md.
 
 pub mod catalog;
 pub mod output;
 pub mod paper;
+// The figures are being reworked (issue 14 item 2): their docs come with that work.
+#[allow(missing_docs)]
 pub mod plot;
 pub mod report;
 pub mod studies;

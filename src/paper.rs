@@ -5,10 +5,15 @@ use crate::catalog::FamilyName;
 /// One published row. `mid_force_n` is the free sextic's maximum force (docs/model.md says so).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PaperRow {
+    /// The row's family.
     pub family: FamilyName,
+    /// Leg force at touch-down, N.
     pub start_force_n: f64,
+    /// Leg force at mid-stance (the maximum for the free sextic), N.
     pub mid_force_n: f64,
+    /// Stance duration, s.
     pub stance_time_s: f64,
+    /// Cost of transport (dimensionless).
     pub cot: f64,
 }
 

@@ -9,9 +9,13 @@ use crate::model::{Model, TouchDown};
 pub struct TakeOff {
     /// Stance time at take-off, s.
     pub t: f64,
+    /// Horizontal COM position from the foot, m.
     pub x: f64,
+    /// COM height above the foot, m.
     pub y: f64,
+    /// Horizontal velocity, m/s.
     pub vx: f64,
+    /// Vertical velocity (positive up), m/s.
     pub vy: f64,
 }
 
@@ -36,6 +40,7 @@ pub struct Flight {
     pub step_length_m: f64,
     /// The COM velocity at the next touch-down, m/s.
     pub vx_touchdown: f64,
+    /// Vertical COM velocity at the next touch-down (positive up), m/s.
     pub vy_touchdown: f64,
 }
 
@@ -45,12 +50,17 @@ pub enum FlightError {
     #[error(
         "infeasible: the flight never comes back down to the touch-down height {height_m:.4} m (take-off at y = {y_m:.4} m, vy = {vy_mps:.4} m/s)"
     )]
+    /// The COM does not come back down to `height_m` (it rises, or is already below it).
     NoTouchDown {
+        /// The touch-down height to reach, m.
         height_m: f64,
+        /// COM height at take-off, m.
         y_m: f64,
+        /// Vertical velocity at take-off (positive up), m/s.
         vy_mps: f64,
     },
     #[error("the take-off state is not finite")]
+    /// A take-off coordinate is NaN or infinite.
     NonFinite,
 }
 

@@ -1,7 +1,11 @@
+#![warn(missing_docs)]
 //! pmb-core: the numerics generated stance-path families plug into (docs/design.md "Layout").
 
 pub mod cheb;
 pub mod flight;
+// Docs of gait.rs and stance/ are filled after the stance/gait rework in flight there lands
+// (issue 14 item 4); every other module is held to `missing_docs`.
+#[allow(missing_docs)]
 pub mod gait;
 pub mod handwritten;
 pub mod integrate;
@@ -10,6 +14,7 @@ pub mod model;
 pub mod numfmt;
 pub mod optimize;
 pub mod slip;
+#[allow(missing_docs)]
 pub mod stance;
 #[cfg(test)]
 pub(crate) mod test_support;

@@ -33,13 +33,16 @@ const ROOT_XTOL: f64 = 1e-13;
 pub enum Profile {
     /// No interior hump: the force peaks at touch-down and take-off.
     EndPeaked,
+    /// One interior maximum.
     SingleHump,
+    /// Two interior maxima (the free sextic for `a` below its threshold).
     DoubleHump,
     /// More than two humps (not seen in the paper's families).
     MultiHump,
 }
 
 impl Profile {
+    /// The profile with this many interior maxima of the force.
     pub fn from_humps(humps: usize) -> Self {
         match humps {
             0 => Profile::EndPeaked,
@@ -49,6 +52,7 @@ impl Profile {
         }
     }
 
+    /// The name printed and written to JSON (`end-peaked`, `single-hump`, ...).
     pub fn as_str(&self) -> &'static str {
         match self {
             Profile::EndPeaked => "end-peaked",
@@ -68,7 +72,9 @@ impl core::fmt::Display for Profile {
 /// An interior extremum of the leg force (a root of `dF/dt`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Extremum {
+    /// Stance time of the extremum, s.
     pub t: f64,
+    /// Leg force there, N.
     pub force: f64,
     /// A maximum (`dF/dt` falls through 0) or a minimum.
     pub is_max: bool,
@@ -244,18 +250,23 @@ pub(crate) fn analyze_force<const N: usize>(
 /// Everything measured on one stance, in the same vocabulary for PMB and SLIP. SI units.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StanceMetrics {
+    /// Stance duration, touch-down to take-off, s.
     pub stance_time_s: f64,
     /// Leg force at touch-down, N.
     pub start_force_n: f64,
     /// Leg force at mid-stance (`x = 0`), N.
     pub mid_force_n: f64,
+    /// Time of mid-stance (`x = 0`), s.
     pub mid_time_s: f64,
     /// Leg force at take-off, N.
     pub end_force_n: f64,
     /// The largest leg force over the stance, N, and when it occurs.
     pub max_force_n: f64,
+    /// Time of the largest force, s.
     pub max_force_time_s: f64,
+    /// Number of interior maxima of the force (roots of `dF/dt` where it falls through 0).
     pub humps: usize,
+    /// The force profile's shape, from `humps`.
     pub profile: Profile,
     /// Positive work of the leg `W = ∫|F rd| dt`, J: the sum of `|ΔWs|` over the intervals
     /// between the located sign changes of the power `F rd` (smooth integrands only, so as
@@ -269,17 +280,22 @@ pub struct StanceMetrics {
     pub signed_work_j: f64,
     /// `max |F rd|`, W, and when it occurs.
     pub peak_power_w: f64,
+    /// Time of the peak power, s.
     pub peak_power_time_s: f64,
     /// `max |Fx / Fy| = max |x| / y` over the stance (at the ends, where the force may vanish,
     /// its limit).
     pub max_friction_ratio: f64,
     /// Leg impulse `∫F y/r dt` and `∫F x/r dt`, N s.
     pub vertical_impulse_ns: f64,
+    /// Horizontal leg impulse `∫F x/r dt`, N s.
     pub horizontal_impulse_ns: f64,
     /// Mechanical energy `m (xd^2 + yd^2)/2 + m g y` at touch-down, mid-stance and take-off, J.
     pub energy_start_j: f64,
+    /// Mechanical energy at mid-stance, J.
     pub energy_mid_j: f64,
+    /// Mechanical energy at take-off, J.
     pub energy_end_j: f64,
+    /// The COM state at take-off.
     pub takeoff: TakeOff,
 }
 

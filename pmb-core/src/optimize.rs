@@ -17,24 +17,63 @@ pub enum OptimizeError {
     #[error(
         "no sign change on the bracket [{a}, {b}]: f(a) = {fa:e}, f(b) = {fb:e} (a root needs opposite signs)"
     )]
-    NoSignChange { a: f64, b: f64, fa: f64, fb: f64 },
+    /// The bracket's ends have the same sign.
+    NoSignChange {
+        /// Lower end.
+        a: f64,
+        /// Upper end.
+        b: f64,
+        /// `f(a)`.
+        fa: f64,
+        /// `f(b)`.
+        fb: f64,
+    },
     #[error("interval [{a}, {b}] must be finite with a < b")]
-    BadInterval { a: f64, b: f64 },
+    /// The interval is not finite or not increasing.
+    BadInterval {
+        /// Lower end.
+        a: f64,
+        /// Upper end.
+        b: f64,
+    },
     #[error("tolerance {xtol} must be positive and finite")]
-    BadTolerance { xtol: f64 },
+    /// The tolerance is not positive and finite.
+    BadTolerance {
+        /// The tolerance given (in `x`'s units).
+        xtol: f64,
+    },
     #[error("the objective is not finite at x = {x} (f = {f})")]
-    NonFinite { x: f64, f: f64 },
+    /// The objective returned NaN or infinity.
+    NonFinite {
+        /// Where.
+        x: f64,
+        /// The value returned.
+        f: f64,
+    },
     #[error("no convergence in {iterations} iterations (interval width {width:e})")]
-    NoConvergence { iterations: usize, width: f64 },
+    /// The iteration cap was reached.
+    NoConvergence {
+        /// Iterations taken.
+        iterations: usize,
+        /// The final interval's width.
+        width: f64,
+    },
 }
 
 /// A failure of the search itself or of one objective evaluation.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum TryOptimizeError<E> {
+    /// The search failed.
     #[error(transparent)]
     Optimize(#[from] OptimizeError),
     #[error("objective failed at x = {x}: {source}")]
-    Objective { x: f64, source: E },
+    /// An objective evaluation failed.
+    Objective {
+        /// Where.
+        x: f64,
+        /// The objective's error.
+        source: E,
+    },
 }
 
 impl TryOptimizeError<Infallible> {
@@ -49,21 +88,25 @@ impl TryOptimizeError<Infallible> {
 /// A located root.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Root {
+    /// The root's location.
     pub x: f64,
     /// `f(x)`.
     pub f: f64,
     /// The other end of the final bracket (where `f` has the sign opposite to `f(x)`); `x`
     /// itself when `f(x) = 0`. Event location reports the end past the crossing.
     pub other_end: f64,
+    /// Objective evaluations used.
     pub evaluations: usize,
 }
 
 /// A located minimum.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Minimum {
+    /// The minimum's location.
     pub x: f64,
     /// `f(x)`.
     pub f: f64,
+    /// Objective evaluations used.
     pub evaluations: usize,
 }
 

@@ -36,34 +36,64 @@ pub fn periodic_tolerance(rtol: f64) -> f64 {
     (100.0 * rtol).max(1e-6)
 }
 
+/// Why a SLIP stance or its periodic attack angle failed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum SlipError {
     #[error("invalid input: {what} = {}", crate::numfmt::Num(*value))]
-    InvalidInput { what: &'static str, value: f64 },
+    /// An input is NaN, infinite or out of range.
+    InvalidInput {
+        /// Which input.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+    },
     #[error(
         "no periodic SLIP gait with forward take-off for touch-down velocity ({}, {}) m/s at attack angles {SCAN_START_DEG}..{SCAN_END_DEG} deg",
         crate::numfmt::Num(*vx0_mps),
         crate::numfmt::Num(*vy0_mps)
     )]
-    NoPeriodicGait { vx0_mps: f64, vy0_mps: f64 },
+    /// No attack angle in the scanned range gives a mirrored take-off.
+    NoPeriodicGait {
+        /// Horizontal touch-down velocity, m/s.
+        vx0_mps: f64,
+        /// Vertical touch-down velocity, m/s.
+        vy0_mps: f64,
+    },
     #[error(
         "infeasible: the SLIP's centre of mass reaches the ground at t = {} s",
         crate::numfmt::Fixed4(*t_s)
     )]
-    HitsGround { t_s: f64 },
+    /// The COM reaches `y = 0`.
+    HitsGround {
+        /// Stance time, s.
+        t_s: f64,
+    },
     #[error(
         "the SLIP leg does not return to its free length before t = {} s (max_time_s)",
         crate::numfmt::Num(*t_s)
     )]
-    NoTakeOff { t_s: f64 },
+    /// The leg does not return to its free length within the time limit.
+    NoTakeOff {
+        /// The time limit, s.
+        t_s: f64,
+    },
     #[error(
         "infeasible: the SLIP takes off at t = {} s at x = {x_m:.4} m, before mid-stance (it bounces back)",
         crate::numfmt::Fixed4(*t_s)
     )]
-    NoMidStance { t_s: f64, x_m: f64 },
-    #[error("integration failed: {source}")]
-    IntegrationFailed {
+    /// The SLIP takes off before passing over the foot.
+    NoMidStance {
+        /// Take-off time, s.
         t_s: f64,
+        /// Horizontal COM position at take-off, m.
+        x_m: f64,
+    },
+    #[error("integration failed: {source}")]
+    /// The integrator failed.
+    IntegrationFailed {
+        /// Stance time, s.
+        t_s: f64,
+        /// The integrator's error.
         #[source]
         source: IntegrateError,
     },
@@ -82,6 +112,7 @@ impl SlipError {
         }
     }
 
+    /// When in the stance it happened, s (none for input and periodic-angle failures).
     pub fn t_s(&self) -> Option<f64> {
         match *self {
             SlipError::InvalidInput { .. } | SlipError::NoPeriodicGait { .. } => None,
@@ -211,10 +242,12 @@ pub fn slip_stance<'a>(
 }
 
 impl SlipStance<'_> {
+    /// The touch-down this stance started from.
     pub fn touchdown(&self) -> &TouchDown {
         &self.td
     }
 
+    /// Stance duration (touch-down to the leg's return to free length), s.
     pub fn stance_time_s(&self) -> f64 {
         self.t_end
     }
@@ -224,10 +257,12 @@ impl SlipStance<'_> {
         self.ws.slip.dense()
     }
 
+    /// The integrator's work counters.
     pub fn stats(&self) -> Stats {
         self.ws.slip.stats()
     }
 
+    /// The state at take-off, `[x, y, vx, vy, W, Ws, Jy, Jx]`.
     pub fn end_state(&self) -> SlipState {
         self.end
     }
@@ -242,6 +277,7 @@ impl SlipStance<'_> {
         self.point_from_state(t, &self.dense().eval(t))
     }
 
+    /// The COM state at take-off.
     pub fn takeoff(&self) -> TakeOff {
         let s = &self.end;
         TakeOff {

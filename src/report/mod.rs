@@ -17,9 +17,13 @@ use pmb_core::stance::{Sampling, Workspace};
 /// Why the report could not be written.
 #[derive(Debug)]
 pub enum ReportError {
+    /// A gait of the study failed (which one, and why).
     Gait(&'static str, GaitError),
+    /// A figure could not be drawn (its file name, and why).
     Plot(String, crate::plot::PlotError),
+    /// A file could not be written.
     Io(PathBuf, std::io::Error),
+    /// A study failed (which one, and why).
     Study(&'static str, String),
 }
 
@@ -38,8 +42,11 @@ impl std::error::Error for ReportError {}
 
 /// What the report wrote.
 pub struct ReportFiles {
+    /// `report.md`.
     pub markdown: PathBuf,
+    /// `report.html`.
     pub html: PathBuf,
+    /// The SVG figures, in the order the report shows them.
     pub figures: Vec<PathBuf>,
 }
 
@@ -201,10 +208,7 @@ fn table1_section(doc: &mut Doc, rows: &[Gait], td: &TouchDown) {
     let mut body = Vec::new();
     for (g, p) in rows.iter().zip(TABLE1.iter()) {
         let (second, label) = if p.force_is_max() {
-            (
-                g.max_force_n,
-                format!("{} [max]", p.family.paper_label()),
-            )
+            (g.max_force_n, format!("{} [max]", p.family.paper_label()))
         } else {
             (g.mid_force_n, p.family.paper_label().to_string())
         };

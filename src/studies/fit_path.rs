@@ -27,7 +27,9 @@ use pmb_generated::{FreeSextic, TunedQuartic};
 /// A sampled reference COM path.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ReferencePath {
+    /// Horizontal COM positions, m, increasing.
     pub x: Vec<f64>,
+    /// COM heights at `x`, m.
     pub y: Vec<f64>,
 }
 
@@ -69,10 +71,13 @@ pub fn slip_reference(
 /// The vertical distance between a path and a reference, m.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PathDistance {
+    /// Root mean square of the distance, m.
     pub rms_m: f64,
+    /// Largest distance, m.
     pub max_m: f64,
     /// Where the largest distance occurs, m.
     pub max_at_x_m: f64,
+    /// Number of reference samples compared.
     pub samples: usize,
 }
 
@@ -101,16 +106,20 @@ pub fn path_distance<F: Family>(family: &F, reference: &ReferencePath) -> PathDi
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum FitPathError {
     #[error("{0}")]
+    /// The settings or the parameter choice are invalid (the message says which).
     Setup(String),
     #[error("the family cannot be fitted at the start values: {0}")]
+    /// The family could not be fitted at the start values.
     Fit(#[from] FitError),
     #[error(transparent)]
+    /// The reference gait failed.
     Gait(#[from] GaitError),
 }
 
 /// Limits of the Levenberg–Marquardt iteration.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LeastSquaresSettings {
+    /// Iteration cap.
     pub max_iterations: usize,
     /// Stop when every parameter's step is below `xtol (1 + |param|)`.
     pub xtol: f64,
@@ -134,10 +143,13 @@ pub struct PathFit<F: Family> {
     pub params: Vec<f64>,
     /// Indices of the fitted parameters.
     pub free: Vec<usize>,
+    /// The fitted path's distance from the reference.
     pub distance: PathDistance,
+    /// Levenberg-Marquardt iterations taken.
     pub iterations: usize,
     /// Residual evaluations (family fits).
     pub evaluations: usize,
+    /// Whether the step tolerance was met within the iteration cap.
     pub converged: bool,
 }
 
@@ -294,10 +306,15 @@ pub fn fit_to_path<F: Family>(
 /// path at the same touch-down, and the free sextic's `a` that follows it best.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SlipComparison {
+    /// The SLIP stance's COM path, sampled evenly in `x`.
     pub reference: ReferencePath,
+    /// The tuned quartic's distance from it.
     pub tuned_quartic: PathDistance,
+    /// The free sextic's `a` fitted to it by least squares, 1/m^5.
     pub free_sextic_a: f64,
+    /// That free sextic's distance from it.
     pub free_sextic: PathDistance,
+    /// Whether the least-squares fit converged.
     pub converged: bool,
 }
 

@@ -66,18 +66,29 @@ pub(crate) use with_family;
 /// grown. SI units.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepMetrics {
+    /// Leg force at touch-down, N.
     pub start_force_n: f64,
     /// At mid-stance, `x = 0`.
     pub mid_force_n: f64,
+    /// Largest leg force over the stance, N.
     pub max_force_n: f64,
+    /// Stance duration, s.
     pub stance_time_s: f64,
     /// `W / (m g L)` by its definition (docs/model.md).
     pub cot: f64,
+    /// Positive leg work `∫
+    /// F rd
+    ///  dt`, J.
     pub work_j: f64,
+    /// Step length, foot to next foot, m.
     pub step_length_m: f64,
+    /// Flight time, s.
     pub flight_time_s: f64,
+    /// Number of interior maxima of the leg force.
     pub humps: usize,
+    /// The force profile's shape.
     pub profile: Profile,
+    /// Whether the take-off mirrors the touch-down (a periodic step).
     pub periodic: bool,
     /// `None` when verification was not asked for (and for SLIP).
     pub verification_error_m: Option<f64>,

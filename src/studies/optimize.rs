@@ -41,8 +41,10 @@ pub enum Objective {
 }
 
 impl Objective {
+    /// Every objective, in the order of `--minimize`'s help.
     pub const ALL: [Objective; 2] = [Objective::MaxForce, Objective::Cot];
 
+    /// The command-line name (`max-force`, `cot`).
     pub fn as_str(self) -> &'static str {
         match self {
             Objective::MaxForce => "max-force",
@@ -50,6 +52,7 @@ impl Objective {
         }
     }
 
+    /// The objective with this command-line name, if any.
     pub fn parse(s: &str) -> Option<Objective> {
         Objective::ALL.into_iter().find(|o| o.as_str() == s)
     }
@@ -66,7 +69,9 @@ impl Objective {
 /// A free parameter: its index in the family's parameter vector and its bracket.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FreeParam {
+    /// Index into the family's parameter vector.
     pub index: usize,
+    /// The interval searched.
     pub bracket: Bracket,
 }
 
@@ -109,14 +114,23 @@ impl OptimizeSettings {
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum OptimizeStudyError {
     #[error("{0}")]
+    /// The request is invalid (the message says why).
     Setup(String),
     #[error(
         "no feasible gait at any of the {points} grid points of the bracket(s) (last failure: {last})"
     )]
-    NoFeasiblePoint { points: usize, last: GaitError },
+    /// Every grid point of the bracket(s) was infeasible.
+    NoFeasiblePoint {
+        /// Grid points tried.
+        points: usize,
+        /// The last point's failure.
+        last: GaitError,
+    },
     #[error("the search failed: {0}")]
+    /// The minimiser itself failed.
     Search(String),
     #[error(transparent)]
+    /// The gait at the optimum failed.
     Gait(#[from] GaitError),
 }
 
@@ -135,6 +149,7 @@ impl OptimizeStudyError {
 /// A located optimum.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Optimum {
+    /// What was minimised.
     pub objective: Objective,
     /// The family's whole parameter vector at the optimum.
     pub params: Vec<f64>,
@@ -150,15 +165,20 @@ pub struct Optimum {
     pub evaluations: usize,
     /// Grid points where no gait existed.
     pub infeasible_grid_points: usize,
+    /// The search used, in words (grid + Brent in one dimension, grid + Nelder-Mead in several).
     pub method: &'static str,
 }
 
 /// A one-dimensional minimum found by [`grid_then_brent`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Min1 {
+    /// Where the minimum lies.
     pub x: f64,
+    /// The objective there.
     pub f: f64,
+    /// Objective evaluations spent.
     pub evaluations: usize,
+    /// Grid points where no gait existed.
     pub infeasible_grid_points: usize,
 }
 
@@ -253,6 +273,7 @@ pub struct NelderMeadOptions {
     pub step: Vec<f64>,
     /// Stop when every vertex lies within `xtol` of the best one in every coordinate.
     pub xtol: f64,
+    /// Evaluation cap.
     pub max_evaluations: usize,
     /// Restarts from the answer with a fresh simplex (stops early when a restart moves the
     /// answer by less than `xtol`).
@@ -262,9 +283,13 @@ pub struct NelderMeadOptions {
 /// The answer of [`nelder_mead_bounded`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct NelderMeadResult {
+    /// The best vertex.
     pub x: Vec<f64>,
+    /// The objective there.
     pub f: f64,
+    /// Objective evaluations spent.
     pub evaluations: usize,
+    /// Simplex iterations.
     pub iterations: usize,
     /// The simplex shrank below `xtol` (rather than running out of evaluations).
     pub converged: bool,

@@ -34,8 +34,11 @@ impl std::error::Error for RangeError {}
 /// An inclusive grid `A:B:STEP`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Grid {
+    /// First value `A`.
     pub start: f64,
+    /// Last value `B` (included).
     pub stop: f64,
+    /// Step, `> 0`.
     pub step: f64,
     len: usize,
 }
@@ -115,11 +118,14 @@ impl fmt::Display for Grid {
 /// A bracket `LO:HI` with `LO < HI`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Bracket {
+    /// Lower end.
     pub lo: f64,
+    /// Upper end.
     pub hi: f64,
 }
 
 impl Bracket {
+    /// A validated bracket: finite, `lo < hi`.
     pub fn new(lo: f64, hi: f64) -> Result<Bracket, RangeError> {
         if !(lo.is_finite() && hi.is_finite()) {
             return Err(RangeError(format!(
@@ -134,10 +140,12 @@ impl Bracket {
         Ok(Bracket { lo, hi })
     }
 
+    /// `hi - lo`.
     pub fn width(&self) -> f64 {
         self.hi - self.lo
     }
 
+    /// Whether `lo <= x <= hi`.
     pub fn contains(&self, x: f64) -> bool {
         (self.lo..=self.hi).contains(&x)
     }

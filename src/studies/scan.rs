@@ -32,7 +32,9 @@ pub const THRESHOLD_METHOD: &str = "Brent root of d2F/dt2 at mid-stance (generat
 /// One grid point of a scan.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ScanRow {
+    /// The scanned parameter's value.
     pub value: f64,
+    /// The step there, or why there is none.
     pub outcome: Result<StepMetrics, CellFailure>,
     /// `d2F/dt2` at mid-stance, N/s^2 (`None` where the stance is infeasible).
     pub mid_force_accel: Option<f64>,
@@ -41,23 +43,30 @@ pub struct ScanRow {
 /// Where the profile turns between single and double hump.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HumpThreshold {
+    /// The parameter value where `d2F/dt2` at mid-stance is zero.
     pub value: f64,
     /// The neighbouring grid points that bracket it.
     pub bracket: (f64, f64),
     /// Whether the double-hump side is below the threshold (the free sextic's case).
     pub double_below: bool,
+    /// Gaits spent locating it.
     pub evaluations: usize,
 }
 
 /// A scan and its transitions.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ScanResult {
+    /// The family scanned.
     pub family: FamilyName,
+    /// Index of the scanned parameter in the family's parameter vector.
     pub param_index: usize,
+    /// Its name.
     pub param_name: &'static str,
     /// The family's parameters as given (the scanned one replaced by the grid's values).
     pub params: Vec<f64>,
+    /// The values scanned.
     pub grid: Grid,
+    /// One row per grid value, in order.
     pub rows: Vec<ScanRow>,
     /// Every located sign change of `d2F/dt2` at mid-stance, in grid order.
     pub transitions: Vec<HumpThreshold>,
@@ -76,18 +85,27 @@ impl ScanResult {
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum ScanError {
     #[error("family {family} has no parameter `{name}` ({})", if names.is_empty() { "it has none".to_string() } else { format!("it has: {}", names.join(", ")) })]
+    /// The family has no parameter of that name.
     UnknownParam {
+        /// The family.
         family: &'static str,
+        /// The name asked for.
         name: String,
+        /// The family's parameters.
         names: Vec<&'static str>,
     },
     #[error("family {family} takes {expected} parameter value(s), got {got}")]
+    /// The wrong number of parameter values was given.
     ParamCount {
+        /// The family.
         family: &'static str,
+        /// How many it has.
         expected: usize,
+        /// How many were given.
         got: usize,
     },
     #[error("locating the threshold failed: {0}")]
+    /// The threshold's root search failed.
     Root(String),
 }
 

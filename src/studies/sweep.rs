@@ -50,6 +50,7 @@ pub struct SweepSpec {
     pub theta0_deg: Grid,
     /// Velocity angles below the horizontal, deg, each in [0, 90).
     pub beta0_deg: Grid,
+    /// Body mass, leg length, stiffness, gravity.
     pub model: Model,
     /// `verify` is usually false for sweeps (forward dynamics doubles the cost).
     pub options: GaitOptions,
@@ -81,18 +82,26 @@ pub enum SweepError {
     #[error(
         "family slip cannot be swept over the attack angle: its gait is periodic at one angle only (the SLIP fixed point); sweep a PMB family"
     )]
+    /// SLIP was asked for.
     Slip,
     #[error("family {family} takes {expected} parameter value(s), got {got}")]
+    /// The wrong number of parameter values.
     ParamCount {
+        /// The family.
         family: &'static str,
+        /// How many it has.
         expected: usize,
+        /// How many were given.
         got: usize,
     },
     #[error("touch-down speed must be a positive finite number of m/s, got {0}")]
+    /// The speed is not positive and finite (m/s).
     Speed(f64),
     #[error("attack angles must lie strictly between 0 and 90 deg, the grid {0} does not")]
+    /// Some attack angle of the grid lies outside (0, 90) deg.
     Theta0(Grid),
     #[error("velocity angles must lie in [0, 90) deg below the horizontal, the grid {0} does not")]
+    /// Some velocity angle of the grid lies outside [0, 90) deg.
     Beta0(Grid),
 }
 
@@ -100,7 +109,9 @@ pub enum SweepError {
 /// and the stance time at which it happened.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CellFailure {
+    /// Why, in the vocabulary of `GaitError::kind`.
     pub kind: &'static str,
+    /// Stance time of the failure, s, where it has one.
     pub t_s: Option<f64>,
 }
 
@@ -123,6 +134,7 @@ pub const NON_FINITE: &str = "non-finite-result";
 /// A finished sweep: the axes and one outcome per cell.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SweepResult {
+    /// The spec that was run.
     pub spec: SweepSpec,
     /// The attack-angle axis, deg (rows).
     pub theta0_deg: Vec<f64>,
@@ -137,12 +149,19 @@ pub struct SweepResult {
 /// A grid cell that minimises a quantity.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SweepOptimum {
+    /// Row index (attack angle).
     pub i: usize,
+    /// Column index (velocity angle).
     pub j: usize,
+    /// Attack angle, deg.
     pub theta0_deg: f64,
+    /// Velocity angle below the horizontal, deg.
     pub beta0_deg: f64,
+    /// Cost of transport there.
     pub cot: f64,
+    /// Max leg force there, N.
     pub max_force_n: f64,
+    /// `NI = COT / 0.2454 + Fmax / 1295` there.
     pub ni: f64,
     /// On the edge of the swept grid: the true optimum may lie outside the range.
     pub on_boundary: bool,
@@ -154,9 +173,13 @@ pub struct SweepOptimum {
 /// The grid's optima and counts.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SweepSummary {
+    /// The cell of least cost of transport.
     pub min_cot: Option<SweepOptimum>,
+    /// The cell of least max force.
     pub min_max_force: Option<SweepOptimum>,
+    /// The cell of least NI.
     pub min_ni: Option<SweepOptimum>,
+    /// Number of feasible cells.
     pub feasible: usize,
     /// Infeasible cells by reason.
     pub infeasible: BTreeMap<&'static str, usize>,
@@ -300,6 +323,7 @@ impl SweepResult {
         })
     }
 
+    /// The optima and the counts of feasible and infeasible cells.
     pub fn summary(&self) -> SweepSummary {
         let mut infeasible = BTreeMap::new();
         let mut feasible = 0;

@@ -27,20 +27,49 @@ pub enum CircleError {
     #[error(
         "no circle: with vy0 = {vy0} m/s the touch-down velocity is horizontal (the circle does not exist)"
     )]
-    NoCircle { vy0: f64 },
+    /// A horizontal touch-down velocity (or a radius that does not exceed `|x0|`).
+    NoCircle {
+        /// Vertical touch-down velocity, m/s.
+        vy0: f64,
+    },
     #[error("invalid input: {what} = {value}")]
-    InvalidInput { what: &'static str, value: f64 },
+    /// A touch-down quantity is NaN or infinite.
+    InvalidInput {
+        /// Which quantity (`x0`, `y0`, `vx0`, `vy0`).
+        what: &'static str,
+        /// Its value.
+        value: f64,
+    },
     #[error("infeasible: angular velocity reaches 0 at t = {t_s:.4} s")]
-    Stops { t_s: f64 },
-    #[error("infeasible: the circle path is singular (c cos t1 = R) at t = {t_s:.4} s")]
-    Singular { t_s: f64 },
-    #[error("infeasible: the leg force falls below zero at t = {t_s:.4} s")]
-    ForceNegative { t_s: f64 },
-    #[error("no end of stance before t = {t_s} s")]
-    NoEnd { t_s: f64 },
-    #[error("integration failed: {source}")]
-    Integrate {
+    /// The body stops on the arc.
+    Stops {
+        /// Stance time, s.
         t_s: f64,
+    },
+    #[error("infeasible: the circle path is singular (c cos t1 = R) at t = {t_s:.4} s")]
+    /// The arc is singular for the leg (`c cos t1 = R`).
+    Singular {
+        /// Stance time, s.
+        t_s: f64,
+    },
+    #[error("infeasible: the leg force falls below zero at t = {t_s:.4} s")]
+    /// The leg would have to pull.
+    ForceNegative {
+        /// Stance time, s.
+        t_s: f64,
+    },
+    #[error("no end of stance before t = {t_s} s")]
+    /// No end of stance within the time limit.
+    NoEnd {
+        /// The time limit, s.
+        t_s: f64,
+    },
+    #[error("integration failed: {source}")]
+    /// The integrator failed.
+    Integrate {
+        /// Stance time of the failure, s.
+        t_s: f64,
+        /// The integrator's error.
         #[source]
         source: IntegrateError,
     },
@@ -72,15 +101,21 @@ pub fn circle_params(td: &TouchDown) -> Result<(f64, f64), CircleError> {
 /// Results of the hand-written circle stance. SI units.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CircleStance {
+    /// Height of the circle's centre above the foot, m.
     pub c: f64,
+    /// Radius `R`, m.
     pub radius: f64,
+    /// Stance duration, s.
     pub stance_time_s: f64,
+    /// Leg force at touch-down, N.
     pub start_force_n: f64,
     /// At `t1 = 0` (mid-stance, `x = 0`).
     pub mid_force_n: f64,
+    /// Time of mid-stance, s.
     pub mid_time_s: f64,
     /// Largest of the end values and the interior maxima (roots of `dF/dt`).
     pub max_force_n: f64,
+    /// The integrator's step counts.
     pub stats: Stats,
 }
 
@@ -200,6 +235,7 @@ pub struct HandCircle {
 }
 
 impl HandCircle {
+    /// The circle with centre height `c` (m) and radius `radius` (m), as [`circle_params`] gives.
     pub fn new(c: f64, radius: f64) -> Self {
         HandCircle { coef: [c, radius] }
     }

@@ -66,7 +66,9 @@ pub const TIE_WINDOW: f64 = 1e-9;
 /// the components of [`RungeKutta::set_error_mask`], by default all).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Tolerance {
+    /// Relative tolerance.
     pub rtol: f64,
+    /// Absolute tolerance (in the state's units).
     pub atol: f64,
 }
 
@@ -98,12 +100,16 @@ pub enum Direction {
     Rising,
     /// From positive to non-positive.
     Falling,
+    /// Either sign change.
     Either,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// An event function's trigger: which crossings count, and whether one stops the solve.
 pub struct EventSpec {
+    /// Which sign changes count.
     pub direction: Direction,
+    /// Whether a hit stops the solve (else it is recorded and the solve goes on).
     pub terminal: bool,
 }
 
@@ -112,14 +118,18 @@ pub struct EventSpec {
 pub struct EventHit<const N: usize> {
     /// Index into the `specs` array.
     pub index: usize,
+    /// Time of the crossing, located on the dense output.
     pub t: f64,
+    /// State at `t`.
     pub y: SVector<f64, N>,
 }
 
 /// How a solve ended.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Outcome<const N: usize> {
+    /// Time the solve stopped: `t_end` or the terminal event's time.
     pub t: f64,
+    /// State at `t`.
     pub y: SVector<f64, N>,
     /// The terminal event that stopped the solve; `None` when `t_end` was reached.
     pub terminal: Option<EventHit<N>>,
@@ -128,37 +138,63 @@ pub struct Outcome<const N: usize> {
 /// Work counters of the last solve.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Stats {
+    /// Accepted steps.
     pub accepted: usize,
+    /// Rejected step attempts.
     pub rejected: usize,
+    /// Right-hand-side evaluations.
     pub evaluations: usize,
 }
 
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
+/// Why a solve failed.
 pub enum IntegrateError {
     #[error(
         "tolerance rtol = {}, atol = {} must be positive and finite (rtol >= 1e-14)",
         crate::numfmt::Num(*rtol),
         crate::numfmt::Num(*atol)
     )]
-    BadTolerance { rtol: f64, atol: f64 },
+    /// A tolerance that is not positive and finite, or `rtol < 1e-14`.
+    BadTolerance {
+        /// The relative tolerance given.
+        rtol: f64,
+        /// The absolute tolerance given.
+        atol: f64,
+    },
     #[error(
         "step size underflow at t = {} s (the motion is too fast or too stiff to follow)",
         crate::numfmt::Num(*t)
     )]
-    StepTooSmall { t: f64 },
+    /// The step size fell below what `t`'s precision resolves.
+    StepTooSmall {
+        /// Time of the failure, s.
+        t: f64,
+    },
     #[error("more than {max} steps before t = {} s", crate::numfmt::Num(*t))]
-    TooManySteps { t: f64, max: usize },
+    /// The step-attempt cap was reached.
+    TooManySteps {
+        /// Time reached, s.
+        t: f64,
+        /// The cap.
+        max: usize,
+    },
     #[error(
         "the equations of motion are not finite at t = {} s (an input is out of range)",
         crate::numfmt::Num(*t)
     )]
-    NonFinite { t: f64 },
+    /// The right-hand side returned NaN or infinity.
+    NonFinite {
+        /// Time of the failure, s.
+        t: f64,
+    },
 }
 
 /// One accepted step's continuous extension (methods in `dense.rs`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DenseStep<const N: usize> {
+    /// Start of the step.
     pub t0: f64,
+    /// Step size (`t0 + h` is its nominal end).
     pub h: f64,
     // implementation private: interpolation coefficients
     /// End of the valid range (`t0 + h`, or the terminal event time).
@@ -176,6 +212,7 @@ pub struct DenseStep<const N: usize> {
 /// `dense.rs`: `t_start`, `t_end`, `eval`, `eval_derivative`).
 #[derive(Clone, Copy, Debug)]
 pub struct DenseOutput<'a, const N: usize> {
+    /// The accepted steps in time order.
     pub steps: &'a [DenseStep<N>],
 }
 
@@ -233,6 +270,7 @@ impl<const N: usize> RungeKutta<N> {
         self.method = method;
     }
 
+    /// The Runge-Kutta pair in use.
     pub fn method(&self) -> Method {
         self.method
     }
@@ -309,6 +347,7 @@ impl<const N: usize> RungeKutta<N> {
     }
 
     #[inline]
+    /// Work counters of the last solve.
     pub fn stats(&self) -> Stats {
         self.stats
     }

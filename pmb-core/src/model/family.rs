@@ -26,10 +26,15 @@ pub enum FitKind {
 /// The path `y = p(x)` and its x-derivatives at one `x`.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct PathDerivs {
+    /// `p(x)`, m.
     pub y: f64,
+    /// `p'(x)` (dimensionless).
     pub dy: f64,
+    /// `p''(x)`, 1/m.
     pub d2y: f64,
+    /// `p'''(x)`, 1/m^2.
     pub d3y: f64,
+    /// `p''''(x)`, 1/m^3.
     pub d4y: f64,
 }
 
@@ -56,17 +61,29 @@ pub struct Dynamics {
 /// (`dF/dt = F_x xd + F_xd xdd`, and `d2F/dt2` from the second partials).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct DynamicsPartials {
+    /// `p(x)`, m.
     pub y: f64,
+    /// `p'(x)`.
     pub dy: f64,
+    /// `p - x p'`, m.
     pub denom: f64,
+    /// `xdd`, m/s^2.
     pub xdd: f64,
+    /// `d xdd / dx`, 1/s^2.
     pub xdd_x: f64,
+    /// `d xdd / d xd`, 1/s.
     pub xdd_xd: f64,
+    /// Leg force `F`, N.
     pub force: f64,
+    /// `dF/dx`, N/m.
     pub force_x: f64,
+    /// `dF/d xd`, N s/m.
     pub force_xd: f64,
+    /// `d2F/dx2`, N/m^2.
     pub force_xx: f64,
+    /// `d2F/(dx d xd)`, N s/m^2.
     pub force_xxd: f64,
+    /// `d2F/d xd2`, N s^2/m^2.
     pub force_xdxd: f64,
 }
 
@@ -96,21 +113,30 @@ pub trait Family: Copy + core::fmt::Debug + Send + Sync + 'static {
     const NAME: &'static str;
     /// The path expression as declared.
     const PATH: &'static str;
+    /// The unknowns' names, in declaration order (the order of [`Family::coefficients`]).
     const UNKNOWNS: &'static [&'static str];
+    /// The design parameters' names, in declaration order (the order of `fit`'s `params`).
     const PARAMS: &'static [&'static str];
+    /// The parameters' declared defaults.
     const PARAM_DEFAULTS: &'static [f64];
     /// Whether `p(-x) = p(x)` (decided symbolically by the macro).
     const EVEN: bool;
+    /// How the stance ends (`end:`, or mirror for an even path).
     const END: StanceEnd;
+    /// Whether the fit is a linear solve or Newton's method.
     const FIT_KIND: FitKind;
 
     /// Fits the unknowns to the boundary conditions at this touch-down.
     fn fit(td: &TouchDown, model: &Model, params: &[f64]) -> Result<Self, FitError>;
+    /// The fitted unknowns, in the order of `UNKNOWNS`.
     fn coefficients(&self) -> &[f64];
+    /// The design parameters the family was fitted with, in the order of `PARAMS`.
     fn params(&self) -> &[f64];
     /// `p` and its first four x-derivatives.
     fn path(&self, x: f64) -> PathDerivs;
+    /// `xdd` and the leg force at `(x, xd)`: the stance ODE's right-hand side.
     fn dynamics(&self, x: f64, xd: f64, model: &Model) -> Dynamics;
+    /// [`Family::dynamics`] with the first and second partials in `x` and `xd`.
     fn dynamics_partials(&self, x: f64, xd: f64, model: &Model) -> DynamicsPartials;
     /// `d xdd / d coef_i` and `d F / d coef_i` at `(x, xd)`.
     fn coef_partials(&self, x: f64, xd: f64, model: &Model, d_xdd: &mut [f64], d_force: &mut [f64]);

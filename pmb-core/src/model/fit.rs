@@ -7,45 +7,71 @@ use nalgebra::{SMatrix, SVector};
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum FitError {
     #[error("{family}: expected {expected} parameter value(s) ({names}), got {got}")]
+    /// `fit` was given the wrong number of parameter values.
     ParamCount {
+        /// The family's declared name.
         family: &'static str,
+        /// The parameters' names, comma-separated.
         names: String,
+        /// How many the family has.
         expected: usize,
+        /// How many were given.
         got: usize,
     },
     #[error(
         "{family}: parameter {name} = {} is not a finite number",
         crate::numfmt::Num(*value)
     )]
+    /// A parameter value is NaN or infinite.
     NonFiniteParam {
+        /// The family's declared name.
         family: &'static str,
+        /// The parameter.
         name: &'static str,
+        /// Its value.
         value: f64,
     },
     #[error(
         "{family}: the boundary conditions do not determine the coefficients at this touch-down (singular system)"
     )]
-    Singular { family: &'static str },
+    /// The linear system (or Newton's Jacobian) is singular.
+    Singular {
+        /// The family's declared name.
+        family: &'static str,
+    },
     #[error(
         "{family}: Newton solve of the boundary conditions did not converge in {iterations} iterations (residual {residual:e})"
     )]
+    /// Newton's method did not converge.
     NoConvergence {
+        /// The family's declared name.
         family: &'static str,
+        /// Iterations taken.
         iterations: usize,
+        /// The residual's norm at the last iterate.
         residual: f64,
     },
     #[error("{family}: the fitted coefficients violate the declared constraint `{constraint}`")]
+    /// A `require:` constraint fails at the fitted coefficients.
     Constraint {
+        /// The family's declared name.
         family: &'static str,
+        /// The constraint as declared.
         constraint: &'static str,
     },
     #[error("{family}: the fitted coefficients are not finite")]
-    NonFinite { family: &'static str },
+    /// The fit produced NaN or infinite coefficients.
+    NonFinite {
+        /// The family's declared name.
+        family: &'static str,
+    },
     /// The conditions have no solution in this family at this touch-down (said by a check
     /// that knows the family, e.g. no circle is tangent to a horizontal velocity).
     #[error("{family}: {reason}")]
     NoSolution {
+        /// The family's declared name.
         family: &'static str,
+        /// Why, in words.
         reason: &'static str,
     },
 }

@@ -29,8 +29,11 @@ pub struct Model {
     crate::numfmt::Num(*value)
 )]
 pub struct ModelError {
+    /// The parameter's name (`mass`, `leg_length`, `stiffness`, `gravity`).
     pub name: &'static str,
+    /// The value given.
     pub value: f64,
+    /// Its unit (`kg`, `m`, `N/m`, `m/s^2`).
     pub unit: &'static str,
 }
 

@@ -9,9 +9,11 @@ pub struct TouchDown {
     pub theta0: f64,
     /// COM position at touch-down, m (`x0 < 0`: behind the foot).
     pub x0: f64,
+    /// COM height at touch-down, m (`y0 > 0`).
     pub y0: f64,
     /// COM velocity at touch-down, m/s (`vy0 < 0`: downward).
     pub vx0: f64,
+    /// Vertical COM velocity at touch-down, m/s (`<= 0`).
     pub vy0: f64,
 }
 
@@ -19,15 +21,36 @@ pub struct TouchDown {
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum TouchDownError {
     #[error("attack angle {} deg must lie strictly between 0 and 90 deg", crate::numfmt::Num(*deg))]
-    AttackAngle { deg: f64 },
+    /// An attack angle outside (0, 90) deg, or not finite.
+    AttackAngle {
+        /// The angle given, deg.
+        deg: f64,
+    },
     #[error("horizontal touch-down velocity vx0 = {} m/s must be positive and finite", crate::numfmt::Num(*vx0))]
-    HorizontalVelocity { vx0: f64 },
+    /// `vx0` not positive and finite.
+    HorizontalVelocity {
+        /// The value given, m/s.
+        vx0: f64,
+    },
     #[error("vertical touch-down velocity vy0 = {} m/s must be finite and not upward (<= 0)", crate::numfmt::Num(*vy0))]
-    VerticalVelocity { vy0: f64 },
+    /// `vy0` upward or not finite.
+    VerticalVelocity {
+        /// The value given, m/s.
+        vy0: f64,
+    },
     #[error("touch-down speed {} m/s must be positive and finite", crate::numfmt::Num(*speed))]
-    Speed { speed: f64 },
+    /// A speed that is not positive and finite.
+    Speed {
+        /// The value given, m/s.
+        speed: f64,
+    },
     #[error("velocity angle {} deg must lie in [0, 90) deg below the horizontal", crate::numfmt::Num(*deg))]
-    VelocityAngle { deg: f64 },
+    /// A velocity angle outside [0, 90) deg below the horizontal.
+    VelocityAngle {
+        /// The angle given, deg.
+        deg: f64,
+    },
+    /// The model is invalid.
     #[error(transparent)]
     Model(#[from] super::ModelError),
 }
