@@ -24,7 +24,16 @@ pmb::family! {
     }
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+/// Prints an error's `Display` form (the library's one-line message) and exits 1, as the
+/// `pmb` command does, rather than `main`'s `Debug` of a returned error.
+fn main() {
+    if let Err(e) = try_main() {
+        eprintln!("error: {e}");
+        std::process::exit(1);
+    }
+}
+
+fn try_main() -> Result<(), Box<dyn std::error::Error>> {
     let model = Model::PAPER;
     // The paper's reference touch-down: theta0 = 17.83 deg, vx0 = 3 m/s, vy0 = -0.5 m/s.
     let td = TouchDown::new(17.83f64.to_radians(), 3.0, -0.5, &model)?;

@@ -27,7 +27,16 @@ pmb::family! {
     }
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+/// Prints an error's `Display` form (the library's one-line message) and exits 1, as the
+/// `pmb` command does, rather than `main`'s `Debug` of a returned error.
+fn main() {
+    if let Err(e) = try_main() {
+        eprintln!("error: {e}");
+        std::process::exit(1);
+    }
+}
+
+fn try_main() -> Result<(), Box<dyn std::error::Error>> {
     let model = Model::PAPER;
     let opts = GaitOptions::new(1e-10);
     let theta0 = pmb::slip::periodic_attack_angle(3.0, -0.5, &model, &opts.stance)?;
