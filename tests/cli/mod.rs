@@ -1,6 +1,8 @@
 //! The `pmb` binary's contract (README "Command line"): outputs, exit codes, error shapes.
 
 mod errors;
+mod readme;
+mod series;
 
 use serde_json::Value;
 use std::process::{Command, Output};

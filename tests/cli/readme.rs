@@ -1,0 +1,125 @@
+//! The README's shown outputs are what the commands print (the readable `pmb gait --family
+//! tuned-quartic` and `pmb table1`, line for line), and its library quick start is the crate
+//! doctest of `src/lib.rs`. `UPDATE=1 cargo test --test system cli::readme` rewrites those
+//! README blocks (read the diff before committing).
+
+use super::{pmb, stderr};
+use std::path::PathBuf;
+use std::sync::Mutex;
+
+/// The two tests run on parallel threads; UPDATE=1 rewrites one file.
+static README: Mutex<()> = Mutex::new(());
+
+fn readme_path() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("README.md")
+}
+
+/// The byte range of the body of the first fenced block after the line containing `marker`.
+fn block_after(readme: &str, marker: &str) -> std::ops::Range<usize> {
+    let at = readme
+        .find(marker)
+        .unwrap_or_else(|| panic!("README has no line with `{marker}`"));
+    let open = at + readme[at..].find("\n```").expect("a fenced block follows") + 1;
+    let start = open + readme[open..].find('\n').expect("the fence line ends") + 1;
+    let end = start + readme[start..].find("```\n").expect("the block closes");
+    start..end
+}
+
+/// Compares (or with UPDATE=1 rewrites) the README block after `marker` with `pmb args`.
+fn check(marker: &str, args: &[&str]) {
+    let out = pmb(args);
+    assert!(out.status.success(), "pmb {args:?}: {}", stderr(&out));
+    let printed = String::from_utf8(out.stdout).expect("UTF-8 output");
+    let path = readme_path();
+    let _guard = README.lock().unwrap_or_else(|e| e.into_inner());
+    let readme = std::fs::read_to_string(&path).expect("README.md reads");
+    let range = block_after(&readme, marker);
+    if std::env::var_os("UPDATE").is_some() {
+        let mut new = readme.clone();
+        new.replace_range(range, &printed);
+        if new != readme {
+            std::fs::write(&path, new).expect("README.md writes");
+        }
+        return;
+    }
+    let shown: Vec<&str> = readme[range].lines().collect();
+    let got: Vec<&str> = printed.lines().collect();
+    let mut diffs = Vec::new();
+    for i in 0..shown.len().max(got.len()) {
+        let (s, g) = (shown.get(i), got.get(i));
+        if s != g {
+            diffs.push(format!(
+                "line {}:\n  README: {}\n  prints: {}",
+                i + 1,
+                s.map_or("(none)", |v| v),
+                g.map_or("(none)", |v| v)
+            ));
+        }
+    }
+    assert!(
+        diffs.is_empty(),
+        "README block after `{marker}` differs from `pmb {}` (UPDATE=1 cargo test --test system cli::readme rewrites it):\n{}",
+        args.join(" "),
+        diffs.join("\n")
+    );
+}
+
+#[test]
+fn readme_gait_block_is_what_gait_prints() {
+    check(
+        "One gait, readable form (`cargo run --release -- gait --family tuned-quartic`)",
+        &["gait", "--family", "tuned-quartic"],
+    );
+}
+
+#[test]
+fn readme_table1_block_is_what_table1_prints() {
+    check("`cargo run --release -- table1` reproduces", &["table1"]);
+}
+
+/// The code of the first doctest in `src/lib.rs`'s crate documentation.
+fn lib_quick_start() -> String {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("src/lib.rs");
+    let src = std::fs::read_to_string(path).expect("src/lib.rs reads");
+    let mut code = String::new();
+    let mut inside = false;
+    for line in src
+        .lines()
+        .skip_while(|l| !l.starts_with("//!"))
+        .take_while(|l| l.starts_with("//!"))
+    {
+        let text = line.strip_prefix("//! ").unwrap_or(&line[3..]);
+        if text.starts_with("```") {
+            if inside {
+                return code;
+            }
+            inside = true;
+        } else if inside {
+            code.push_str(text);
+            code.push('\n');
+        }
+    }
+    panic!("src/lib.rs's crate docs have no closed code block")
+}
+
+#[test]
+fn readme_quick_start_is_the_crate_doctest() {
+    let path = readme_path();
+    let _guard = README.lock().unwrap_or_else(|e| e.into_inner());
+    let readme = std::fs::read_to_string(&path).expect("README.md reads");
+    let range = block_after(&readme, "## Library quick start");
+    let code = lib_quick_start();
+    if std::env::var_os("UPDATE").is_some() {
+        let mut new = readme.clone();
+        new.replace_range(range, &code);
+        if new != readme {
+            std::fs::write(&path, new).expect("README.md writes");
+        }
+        return;
+    }
+    assert_eq!(
+        readme[range].lines().collect::<Vec<_>>(),
+        code.lines().collect::<Vec<_>>(),
+        "README's quick start differs from src/lib.rs's doctest (UPDATE=1 cargo test --test system cli::readme copies it)"
+    );
+}
