@@ -17,9 +17,13 @@ use pmb_core::stance::{Sampling, Workspace};
 /// Why the report could not be written.
 #[derive(Debug)]
 pub enum ReportError {
+    /// A gait of the study failed (which one, and why).
     Gait(&'static str, GaitError),
+    /// A figure could not be drawn (its file name, and why).
     Plot(String, crate::plot::PlotError),
+    /// A file could not be written.
     Io(PathBuf, std::io::Error),
+    /// A study failed (which one, and why).
     Study(&'static str, String),
 }
 
@@ -52,8 +56,11 @@ pub const FILES: [&str; 10] = [
 
 /// What the report wrote.
 pub struct ReportFiles {
+    /// `report.md`.
     pub markdown: PathBuf,
+    /// `report.html`.
     pub html: PathBuf,
+    /// The SVG figures, in the order the report shows them.
     pub figures: Vec<PathBuf>,
 }
 
@@ -219,10 +226,7 @@ fn table1_section(doc: &mut Doc, rows: &[Gait], td: &TouchDown) {
     let mut body = Vec::new();
     for (g, p) in rows.iter().zip(TABLE1.iter()) {
         let (second, label) = if p.force_is_max() {
-            (
-                g.max_force_n,
-                format!("{} (max force)", p.family.paper_label()),
-            )
+            (g.max_force_n, format!("{} [max]", p.family.paper_label()))
         } else {
             (g.mid_force_n, p.family.paper_label().to_string())
         };
@@ -261,7 +265,7 @@ fn table1_section(doc: &mut Doc, rows: &[Gait], td: &TouchDown) {
         body,
     );
     doc.p(
-        "COT follows docs/model.md's definition W / (m g L) with W the integral of |F rd| over stance. The four rows whose force starts above zero match the paper to 4 digits; the three that start at zero force (tuned quartic, free sextic, SLIP) are printed 0.6-2.4% lower in the paper than this definition gives, and the SLIP identity W = Fmax^2 / K (checked by the tests to 1e-8) shows the definition is right. The quadratic's start force comes out 0.4% above the table, as docs/model.md predicts.",
+        "COT follows docs/model.md's definition W / (m g L) with W the integral of |F rd| over stance. The four rows whose force starts above zero match the paper to 4 digits; the three that start at zero force (tuned quartic, free sextic, SLIP) are printed 0.6-2.4% lower in the paper than this definition gives, and the SLIP identity W = Fmax^2 / K (checked by the tests to 1e-8) shows the definition is right. The quadratic's start force comes out 0.4% above the table, as docs/model.md predicts. [max]: that row's mid F columns hold its maximum leg force (the paper's table gives the maximum for it).",
     );
     doc.h(2, "Verification and other measures");
     doc.p("Each PMB gait's planned leg force F(t) drives the polar forward dynamics from the touch-down; the verification error is the largest distance between the simulated and planned COM over the stance (SLIP is forward dynamics already).");

@@ -2,7 +2,9 @@
 
 mod errors;
 mod extremes;
+mod readme;
 mod reliability;
+mod series;
 
 use serde_json::Value;
 use std::process::{Command, Output};
