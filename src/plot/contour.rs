@@ -6,6 +6,7 @@ use std::collections::{HashMap, VecDeque};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
+use super::layer::{Layers, PxMap, along, halo_text, polyline};
 use super::line::{draw_marker, draw_title, x_ticks};
 use super::style::{
     self, DESC_SIZE, FONT, INFEASIBLE, TICK_SIZE, TITLE_BAND, TickAxis, format_tick, nice_ticks,
@@ -93,9 +94,12 @@ pub struct ContourMap {
     /// The colour bar's description, with its unit, e.g. `"max leg force (N)"`.
     pub value_label: String,
     pub grid: Grid,
-    /// How many iso-lines: at `levels` values evenly spaced strictly inside the feasible
-    /// values' range (0: none).
+    /// At most how many iso-lines: at round values (1-2-5 steps, or 1-2-5 per decade on a
+    /// log scale) strictly inside the feasible values' range, each labelled with its value
+    /// (0: none).
     pub levels: usize,
+    /// How values map to colours.
+    pub scale: ColorScale,
     /// A marked point `(x, y, label)`, e.g. the optimum.
     pub marker: Option<(f64, f64, String)>,
 }
@@ -116,6 +120,7 @@ impl ContourMap {
             value_label: value_label.into(),
             grid,
             levels: 8,
+            scale: ColorScale::Auto,
             marker: None,
         }
     }
@@ -125,15 +130,74 @@ impl ContourMap {
         self
     }
 
-    /// The iso-line values: `levels` evenly spaced strictly between `lo` and `hi`.
+    /// The scale [`ColorScale::Auto`] resolves to for feasible values in `[lo, hi]`.
+    pub fn resolved_scale(&self, lo: f64, hi: f64) -> ColorScale {
+        match self.scale {
+            ColorScale::Auto if lo > 0.0 && hi > 10.0 * lo => ColorScale::Log,
+            ColorScale::Auto => ColorScale::Linear,
+            s => s,
+        }
+    }
+
+    /// The iso-line values: at most `levels` round values strictly between `lo` and `hi`
+    /// (1-2-5 steps on a linear scale; 1, 2, 5 times a power of ten on a log scale, thinned to
+    /// 1 and 3, then 1, where too many), with the decimals that print them.
     pub fn level_values(&self, lo: f64, hi: f64) -> Vec<f64> {
-        if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
+        if self.levels == 0 || hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
             return Vec::new();
         }
-        let n = self.levels;
-        (1..=n)
-            .map(|k| lo + (hi - lo) * k as f64 / (n + 1) as f64)
-            .collect()
+        let inside = |v: &f64| *v > lo && *v < hi;
+        match self.resolved_scale(lo, hi) {
+            ColorScale::Log if lo > 0.0 => {
+                let (k0, k1) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
+                for mantissas in [&[1.0, 2.0, 5.0][..], &[1.0, 3.0], &[1.0]] {
+                    let v: Vec<f64> = (k0..=k1)
+                        .flat_map(|k| mantissas.iter().map(move |m| m * 10f64.powi(k)))
+                        .filter(inside)
+                        .collect();
+                    if v.len() <= self.levels {
+                        return v;
+                    }
+                }
+                Vec::new()
+            }
+            _ => {
+                let mut n = self.levels + 2;
+                loop {
+                    let v: Vec<f64> = nice_ticks(lo, hi, n).0.into_iter().filter(inside).collect();
+                    if v.len() <= self.levels || n <= 2 {
+                        return v;
+                    }
+                    n -= 1;
+                }
+            }
+        }
+    }
+}
+
+/// How a contour map's values map to colours.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum ColorScale {
+    /// Log where the feasible values are positive and span more than a decade, else linear.
+    #[default]
+    Auto,
+    Linear,
+    /// Colour by the logarithm of the value (positive values only).
+    Log,
+}
+
+/// A value label with about three significant digits.
+fn value_label(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let mag = v.abs().log10().floor() as i32;
+    let decimals = (2 - mag).clamp(0, 9) as usize;
+    let s = format!("{v:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
     }
 }
 
@@ -285,11 +349,31 @@ pub fn contour_map_svg(map: &ContourMap, width: u32, height: u32) -> Result<Stri
         (vmin - d, vmax + d)
     };
     let bar_height = f64::from(height.saturating_sub(TITLE_BAND + 80));
-    let c_ticks = nice_ticks(c0, c1, ((bar_height / 45.0) as usize).clamp(2, 10));
-    let c_tick_width = c_ticks
-        .0
+    let max_ticks = ((bar_height / 45.0) as usize).clamp(2, 10);
+    let log = map.resolved_scale(vmin, vmax) == ColorScale::Log && vmin > 0.0;
+    // Colours (and the bar's axis) are linear in `tr(v)`: v itself, or log10 v.
+    let tr = |v: f64| if log { v.log10() } else { v };
+    let (c_ticks, c_labels): (Vec<f64>, Vec<String>) = if log {
+        let mut probe = map.clone();
+        probe.scale = ColorScale::Log;
+        probe.levels = max_ticks;
+        let ends = [c0, c1];
+        let mut v = probe.level_values(c0 * (1.0 - 1e-12), c1 * (1.0 + 1e-12));
+        if v.len() < 2 {
+            v = ends.to_vec();
+        }
+        (
+            v.iter().map(|&v| v.log10()).collect(),
+            v.iter().map(|&v| value_label(v)).collect(),
+        )
+    } else {
+        let (t, d) = nice_ticks(c0, c1, max_ticks);
+        let labels = t.iter().map(|&v| format_tick(v, d)).collect();
+        (t, labels)
+    };
+    let c_tick_width = c_labels
         .iter()
-        .map(|&v| text_width(&format_tick(v, c_ticks.1), TICK_SIZE))
+        .map(|l| text_width(l, TICK_SIZE))
         .max()
         .unwrap_or(0)
         .max(0) as u32;
@@ -323,21 +407,27 @@ pub fn contour_map_svg(map: &ContourMap, width: u32, height: u32) -> Result<Stri
     let levels = map.level_values(vmin, vmax);
     let t_of = |v: f64| {
         if vmax > vmin {
-            (v - vmin) / (vmax - vmin)
+            (tr(v) - tr(vmin)) / (tr(vmax) - tr(vmin))
         } else {
             0.5
         }
     };
+    let value_desc = if log {
+        format!("{}, log scale", map.value_label)
+    } else {
+        map.value_label.clone()
+    };
     // Iso-lines in black over the light part of the ramp, white over the dark part.
     let line_color = |v: f64| {
         if viridis(t_of(v)).luminance() > 0.45 {
-            BLACK.mix(0.8)
+            (super::style::Rgb(0, 0, 0), 0.8)
         } else {
-            WHITE.mix(0.9)
+            (super::style::Rgb(255, 255, 255), 0.9)
         }
     };
 
     let mut svg = String::new();
+    let mut layers = Layers::default();
     {
         let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
         root.fill(&WHITE)?;
@@ -381,12 +471,39 @@ pub fn contour_map_svg(map: &ContourMap, width: u32, height: u32) -> Result<Stri
                 )
             })
         }))?;
+        // Iso-lines with sub-pixel coordinates (see `layer`), each labelled with its value
+        // at the middle of its longer pieces.
+        let pxmap = PxMap::new(
+            x,
+            y,
+            cc.backend_coord(&(x.0, y.0)),
+            cc.backend_coord(&(x.1, y.1)),
+        );
+        let mut lines_svg = String::new();
+        let mut labels_svg = String::new();
         for &level in &levels {
-            let color = line_color(level);
-            for line in iso_lines(grid, level) {
-                cc.draw_series(LineSeries::new(line, color.stroke_width(2)))?;
+            let (color, opacity) = line_color(level);
+            let mut pieces: Vec<Vec<(f64, f64)>> = iso_lines(grid, level)
+                .into_iter()
+                .map(|l| l.into_iter().map(|p| pxmap.pixel(p)).collect())
+                .collect();
+            for p in &pieces {
+                polyline(&mut lines_svg, p, color, 1.6, opacity, "");
+            }
+            let length = |p: &Vec<(f64, f64)>| {
+                p.windows(2)
+                    .map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1))
+                    .sum::<f64>()
+            };
+            pieces.sort_by(|a, b| length(b).total_cmp(&length(a)));
+            for p in pieces.iter().take(2).filter(|p| length(p) > 90.0) {
+                if let Some(&at) = along(p, 1, 0.5).first() {
+                    halo_text(&mut labels_svg, &value_label(level), at, 12.0);
+                }
             }
         }
+        lines_svg.push_str(&labels_svg);
+        layers.add(&root, lines_svg)?;
         let (xr, yr) = cc.plotting_area().get_pixel_range();
         // Frame the heat map.
         root.draw(&Rectangle::new(
@@ -401,34 +518,43 @@ pub fn contour_map_svg(map: &ContourMap, width: u32, height: u32) -> Result<Stri
         }
 
         // The colour bar, as tall as the plotting area.
-        let cd = c_ticks.1;
         let mut bar = ChartBuilder::on(&side)
             .margin_top(frame.margin_top)
             .margin_bottom(frame.margin_bottom + frame.x_area)
             .margin_left(14)
             .margin_right(bar_area - 14 - BAR - bar_labels)
             .set_label_area_size(LabelAreaPosition::Right, bar_labels)
-            .build_cartesian_2d(0.0..1.0, TickAxis::new(c0, c1, c_ticks.0.clone()))?;
+            .build_cartesian_2d(0.0..1.0, TickAxis::new(tr(c0), tr(c1), c_ticks.clone()))?;
+        let tick_label = |v: &f64| {
+            c_ticks
+                .iter()
+                .position(|t| (t - v).abs() <= 1e-12 * (1.0 + t.abs()))
+                .map_or_else(String::new, |k| c_labels[k].clone())
+        };
         bar.configure_mesh()
             .disable_mesh()
             .disable_x_axis()
-            .y_desc(map.value_label.as_str())
+            .y_desc(value_desc.as_str())
             .label_style((FONT, px(TICK_SIZE)))
             .axis_desc_style((FONT, px(DESC_SIZE)))
-            .y_label_formatter(&|v| format_tick(*v, cd))
+            .y_label_formatter(&tick_label)
             .axis_style(BLACK.mix(0.75))
             .draw()?;
         let steps = 128;
         bar.draw_series((0..steps).map(|k| {
             let (a, b) = (k as f64 / steps as f64, (k + 1) as f64 / steps as f64);
-            let v = |s: f64| c0 + (c1 - c0) * s;
-            let color = viridis(t_of(v(0.5 * (a + b))));
-            Rectangle::new([(0.0, v(a)), (1.0, v(b))], color.to_plotters().filled())
+            let v = |s: f64| tr(c0) + (tr(c1) - tr(c0)) * s;
+            let t = if vmax > vmin { 0.5 * (a + b) } else { 0.5 };
+            Rectangle::new(
+                [(0.0, v(a)), (1.0, v(b))],
+                viridis(t).to_plotters().filled(),
+            )
         }))?;
         for &level in &levels {
+            let (color, opacity) = line_color(level);
             bar.draw_series(std::iter::once(PathElement::new(
-                vec![(0.0, level), (1.0, level)],
-                line_color(level).stroke_width(2),
+                vec![(0.0, tr(level)), (1.0, tr(level))],
+                color.to_plotters().mix(opacity).stroke_width(2),
             )))?;
         }
         let (bx, by) = bar.plotting_area().get_pixel_range();
@@ -454,7 +580,7 @@ pub fn contour_map_svg(map: &ContourMap, width: u32, height: u32) -> Result<Stri
         }
         root.present()?;
     }
-    Ok(svg)
+    layers.splice(svg)
 }
 
 #[cfg(test)]
@@ -554,11 +680,24 @@ mod tests {
     }
 
     #[test]
-    fn level_values_are_interior_and_even() {
+    fn level_values_are_interior_and_round() {
         let mut map = ContourMap::new("t", "x", "y", "v", Grid::default());
         map.levels = 3;
         assert_eq!(map.level_values(0.0, 4.0), vec![1.0, 2.0, 3.0]);
         assert!(map.level_values(1.0, 1.0).is_empty());
+        let v = map.level_values(0.1, 0.5);
+        assert_eq!(v.len(), 3);
+        assert!((v[1] - 0.3).abs() < 1e-12, "{v:?}");
+        map.levels = 8;
+        // More than a decade: a log scale, 1-2-5 per decade.
+        assert_eq!(map.resolved_scale(833.0, 25_000.0), ColorScale::Log);
+        assert_eq!(
+            map.level_values(833.0, 25_000.0),
+            vec![1000.0, 2000.0, 5000.0, 10_000.0, 20_000.0]
+        );
+        assert_eq!(map.resolved_scale(-1.0, 25_000.0), ColorScale::Linear);
+        assert_eq!(value_label(0.0440), "0.044");
+        assert_eq!(value_label(1128.2), "1128");
     }
 
     #[test]

@@ -4,6 +4,7 @@
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
+use super::layer::{Layers, PxMap, Shape, along, marker, polyline};
 use super::style::{
     self, FONT, LEGEND_SIZE, LineStyle, Rgb, TICK_SIZE, TITLE_BAND, TickAxis, format_tick,
     nice_ticks, px, text_width,
@@ -19,6 +20,9 @@ pub struct Series {
     pub style: LineStyle,
     /// The line's colour; `None` takes the palette's colour at the series' index.
     pub color: Option<Rgb>,
+    /// Markers along the line (a few, spread evenly along its length and staggered between
+    /// series), so that curves lying on top of each other stay distinguishable.
+    pub marker: Option<Shape>,
 }
 
 impl Series {
@@ -29,7 +33,13 @@ impl Series {
             points,
             style: LineStyle::Solid,
             color: None,
+            marker: None,
         }
+    }
+
+    pub fn with_marker(mut self, shape: Shape) -> Self {
+        self.marker = Some(shape);
+        self
     }
 
     pub fn with_style(mut self, style: LineStyle) -> Self {
@@ -81,7 +91,24 @@ impl LineChart {
         self.markers.push((x, y, label.into()));
         self
     }
+
+    /// Gives the `k`-th series the palette's `k`-th colour, the `k`-th line style and the
+    /// `k`-th marker shape (each cycling), so that overlapping curves can be told apart by
+    /// more than colour.
+    pub fn distinguish(mut self) -> Self {
+        for (k, s) in self.series.iter_mut().enumerate() {
+            s.color = Some(style::palette(k));
+            s.style = LineStyle::ALL[k % LineStyle::ALL.len()];
+            s.marker = Some(Shape::ALL[k % Shape::ALL.len()]);
+        }
+        self
+    }
 }
+
+/// Markers per series drawn by [`Series::marker`].
+const MARKERS_PER_SERIES: usize = 6;
+/// A marker's radius in pixels.
+const MARKER_RADIUS: f64 = 4.5;
 
 /// Draws `chart` as an SVG image of `width` x `height` pixels.
 ///
@@ -348,6 +375,7 @@ fn best_corner(
 fn render(chart: &LineChart, plan: &Plan) -> Result<String, PlotError> {
     let frame = plan.frame;
     let mut svg = String::new();
+    let mut layers = Layers::default();
     {
         let root =
             SVGBackend::with_string(&mut svg, (frame.width, frame.height)).into_drawing_area();
@@ -377,27 +405,31 @@ fn render(chart: &LineChart, plan: &Plan) -> Result<String, PlotError> {
             .axis_style(BLACK.mix(0.75))
             .draw()?;
 
+        // The curves, with sub-pixel coordinates (see `layer`).
+        let map = PxMap::new(
+            plan.x,
+            plan.y,
+            cc.backend_coord(&(plan.x.0, plan.y.0)),
+            cc.backend_coord(&(plan.x.1, plan.y.1)),
+        );
+        let n_series = chart.series.len().max(1) as f64;
+        let mut curves = String::new();
+        let mut marks = String::new();
         for (k, s) in chart.series.iter().enumerate() {
-            let color = s.color.unwrap_or_else(|| style::palette(k)).to_plotters();
-            let stroke = color.stroke_width(2);
-            let pts = s.points.iter().copied();
-            match s.style {
-                LineStyle::Solid => {
-                    cc.draw_series(LineSeries::new(pts, stroke))?;
+            let color = s.color.unwrap_or_else(|| style::palette(k));
+            let pts: Vec<(f64, f64)> = s.points.iter().map(|&p| map.pixel(p)).collect();
+            polyline(&mut curves, &pts, color, 2.0, 1.0, s.style.dash_array());
+            if pts.len() == 1 {
+                marker(&mut marks, Shape::Circle, pts[0], 4.0, color);
+            } else if let Some(shape) = s.marker {
+                let phase = (k as f64 + 0.5) / n_series;
+                for p in along(&pts, MARKERS_PER_SERIES, phase) {
+                    marker(&mut marks, shape, p, MARKER_RADIUS, color);
                 }
-                LineStyle::Dashed => {
-                    cc.draw_series(DashedLineSeries::new(pts, 10, 6, stroke))?;
-                }
-                LineStyle::Dotted => {
-                    cc.draw_series(DottedLineSeries::new(pts, 0, 6, move |c| {
-                        Circle::new(c, 2, color.filled())
-                    }))?;
-                }
-            }
-            if s.points.len() == 1 {
-                cc.draw_series(std::iter::once(Circle::new(s.points[0], 4, color.filled())))?;
             }
         }
+        curves.push_str(&marks);
+        layers.add(&root, curves)?;
 
         let (xr, yr) = cc.plotting_area().get_pixel_range();
         let plot_rect = (xr.start, yr.start, xr.end, yr.end);
@@ -448,11 +480,11 @@ fn render(chart: &LineChart, plan: &Plan) -> Result<String, PlotError> {
             taken.extend(placed);
         }
         if let Some(r) = legend_rect {
-            draw_legend(&root, chart, (r.0, r.1), r.2 - r.0)?;
+            draw_legend(&root, chart, (r.0, r.1), r.2 - r.0, &mut layers)?;
         }
         root.present()?;
     }
-    Ok(svg)
+    layers.splice(svg)
 }
 
 type Area<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;
@@ -477,6 +509,7 @@ fn draw_legend(
     chart: &LineChart,
     (x0, y0): (i32, i32),
     w: i32,
+    layers: &mut Layers,
 ) -> Result<(), PlotError> {
     let rows: Vec<(usize, &Series)> = chart
         .series
@@ -497,26 +530,35 @@ fn draw_legend(
         .into_font()
         .color(&BLACK)
         .pos(Pos::new(HPos::Left, VPos::Center));
+    let mut samples = String::new();
     for (row, (k, s)) in rows.into_iter().enumerate() {
         let cy = y0 + 5 + row as i32 * LEGEND_ROW + LEGEND_ROW / 2;
         let (a, b) = ((x0 + 10, cy), (x0 + 10 + LEGEND_SAMPLE, cy));
-        let color = s.color.unwrap_or_else(|| style::palette(k)).to_plotters();
-        match s.style {
-            LineStyle::Solid => root.draw(&PathElement::new(vec![a, b], color.stroke_width(2)))?,
-            LineStyle::Dashed => root.draw(&plotters::element::DashedPathElement::new(
-                vec![a, b],
-                10,
-                6,
-                color.stroke_width(2),
-            ))?,
-            LineStyle::Dotted => {
-                for x in (a.0..=b.0).step_by(6) {
-                    root.draw(&Circle::new((x, cy), 2, color.filled()))?;
-                }
-            }
+        let color = s.color.unwrap_or_else(|| style::palette(k));
+        let (fa, fb) = (
+            (f64::from(a.0), f64::from(a.1)),
+            (f64::from(b.0), f64::from(b.1)),
+        );
+        polyline(
+            &mut samples,
+            &[fa, fb],
+            color,
+            2.0,
+            1.0,
+            s.style.dash_array(),
+        );
+        if let Some(shape) = s.marker {
+            marker(
+                &mut samples,
+                shape,
+                (0.5 * (fa.0 + fb.0), fa.1),
+                MARKER_RADIUS,
+                color,
+            );
         }
         root.draw_text(&s.label, &font, (b.0 + 8, cy))?;
     }
+    layers.add(root, samples)?;
     Ok(())
 }
 

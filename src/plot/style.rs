@@ -26,6 +26,30 @@ pub enum LineStyle {
     Solid,
     Dashed,
     Dotted,
+    DashDot,
+    LongDash,
+}
+
+impl LineStyle {
+    /// The styles in the order [`crate::plot::LineChart::distinguish`] hands them out.
+    pub const ALL: [LineStyle; 5] = [
+        LineStyle::Solid,
+        LineStyle::Dashed,
+        LineStyle::Dotted,
+        LineStyle::DashDot,
+        LineStyle::LongDash,
+    ];
+
+    /// The SVG dash array (empty for a solid line).
+    pub fn dash_array(self) -> &'static str {
+        match self {
+            LineStyle::Solid => "",
+            LineStyle::Dashed => "10 6",
+            LineStyle::Dotted => "2 4",
+            LineStyle::DashDot => "12 4 2 4",
+            LineStyle::LongDash => "22 6",
+        }
+    }
 }
 
 /// The Okabe–Ito colour-blind-friendly palette, ordered for contrast on white
