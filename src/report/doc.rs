@@ -43,10 +43,10 @@ impl Doc {
                     let _ = writeln!(s, "{t}\n");
                 }
                 Block::Table(h, rows) => {
-                    let _ = writeln!(s, "| {} |", h.join(" | "));
+                    let _ = writeln!(s, "| {} |", md_cells(h));
                     let _ = writeln!(s, "|{}", "---|".repeat(h.len()));
                     for r in rows {
-                        let _ = writeln!(s, "| {} |", r.join(" | "));
+                        let _ = writeln!(s, "| {} |", md_cells(r));
                     }
                     s.push('\n');
                 }
@@ -106,6 +106,15 @@ impl Doc {
         s.push_str("</body></html>\n");
         s
     }
+}
+
+/// A table row's cells for GFM: a pipe inside a cell is escaped (it would end the cell).
+fn md_cells(cells: &[String]) -> String {
+    cells
+        .iter()
+        .map(|c| c.replace('|', "\\|"))
+        .collect::<Vec<_>>()
+        .join(" | ")
 }
 
 fn esc(t: &str) -> String {

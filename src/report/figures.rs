@@ -17,9 +17,10 @@ pub fn com_paths(gaits: &[(String, &Gait)], model: &Model) -> Result<String, Plo
     let mut chart = LineChart::new(
         "COM path through one step (stance, then flight)",
         "horizontal position x (m), stance foot at 0",
-        "height y (m)",
+        "height y (m), vertical scale exaggerated",
     );
-    chart.aspect_equal = true;
+    // Fitted to the data, not to scale: to scale, the 4 cm between the paths would be a few
+    // pixels under a metre of horizontal travel.
     for (label, g) in gaits {
         let mut pts: Vec<(f64, f64)> = rows(g).iter().map(|r| (r.x, r.y)).collect();
         let to = g.takeoff;
@@ -33,7 +34,7 @@ pub fn com_paths(gaits: &[(String, &Gait)], model: &Model) -> Result<String, Plo
         }
         chart.series.push(Series::new(label.clone(), pts));
     }
-    line_chart_svg(&chart, WIDTH, HEIGHT)
+    line_chart_svg(&chart.distinguish(), WIDTH, HEIGHT)
 }
 
 /// One stance quantity against time for several gaits.
@@ -48,7 +49,7 @@ pub fn against_time(
         let pts = rows(g).iter().map(|r| (r.t, value(r))).collect();
         chart.series.push(Series::new(label.clone(), pts));
     }
-    line_chart_svg(&chart, WIDTH, HEIGHT)
+    line_chart_svg(&chart.distinguish(), WIDTH, HEIGHT)
 }
 
 /// Ground-reaction components of SLIP against the tuned quartic.
@@ -104,4 +105,41 @@ pub fn max_force_against_a(
         chart = chart.with_marker(a, f, format!("single/double hump at a = {a:.3}"));
     }
     line_chart_svg(&chart, WIDTH, HEIGHT)
+}
+
+/// The stance COM paths of SLIP and of the PMB paths compared with it (`paths`: label and
+/// height at each of the reference's x), and their vertical gaps to SLIP in mm.
+pub fn slip_paths(
+    reference: &crate::studies::fit_path::ReferencePath,
+    paths: &[(String, Vec<f64>)],
+) -> (Result<String, PlotError>, Result<String, PlotError>) {
+    let xy = |y: &[f64]| reference.x.iter().copied().zip(y.iter().copied()).collect();
+    let mut chart = LineChart::new(
+        "Stance COM path: SLIP and the PMB paths beside it",
+        "horizontal position x (m), stance foot at 0",
+        "height y (m)",
+    )
+    .with_series(Series::new("SLIP (spring leg)", xy(&reference.y)));
+    let mut gap = LineChart::new(
+        "Height of each path above the SLIP path",
+        "horizontal position x (m), stance foot at 0",
+        "y - y_SLIP (mm)",
+    )
+    .with_series(Series::new(
+        "SLIP (zero)",
+        xy(&vec![0.0; reference.x.len()]),
+    ));
+    for (label, y) in paths {
+        chart.series.push(Series::new(label.clone(), xy(y)));
+        let d: Vec<f64> = y
+            .iter()
+            .zip(&reference.y)
+            .map(|(a, b)| 1e3 * (a - b))
+            .collect();
+        gap.series.push(Series::new(label.clone(), xy(&d)));
+    }
+    (
+        line_chart_svg(&chart.distinguish(), WIDTH, HEIGHT),
+        line_chart_svg(&gap.distinguish(), WIDTH, HEIGHT),
+    )
 }

@@ -37,7 +37,7 @@ impl std::fmt::Display for ReportError {
 impl std::error::Error for ReportError {}
 
 /// Every file [`write_report`] writes into its folder: the figures, then the documents.
-pub const FILES: [&str; 10] = [
+pub const FILES: [&str; 13] = [
     "com_paths.svg",
     "leg_force.svg",
     "horizontal_velocity.svg",
@@ -46,6 +46,9 @@ pub const FILES: [&str; 10] = [
     "free_sextic_profiles.svg",
     "cot_map.svg",
     "max_force_map.svg",
+    "ni_map.svg",
+    "slip_path.svg",
+    "slip_path_gap.svg",
     "report.md",
     "report.html",
 ];
@@ -191,7 +194,7 @@ pub fn write_report(
     sweep_section(&mut doc, &mut w)?;
 
     progress("tuned quartic against the SLIP path");
-    slip_path_section(&mut doc, &td, &model, &opts, &mut ws)?;
+    slip_path_section(&mut doc, &mut w, &td, &model, &opts, &mut ws)?;
 
     model_section(&mut doc, &model, &td);
 
@@ -475,11 +478,19 @@ fn sweep_section(doc: &mut Doc, w: &mut Writer<'_>) -> Result<(), ReportError> {
         "Maximum leg force of the tuned quartic over attack and velocity angle, with the NI optimum marked.",
         contour_svg(&result, "Tuned quartic: maximum leg force (V = 3 m/s)", "maximum leg force (N)", |m| m.max_force_n, min_ni),
     )?;
+    w.figure(
+        doc,
+        "ni_map.svg",
+        "Trade-off index NI = COT/0.2454 + Fmax/1295 of the tuned quartic over attack and velocity angle, with its minimum marked.",
+        contour_svg(&result, "Tuned quartic: trade-off index NI (V = 3 m/s)", "NI = COT/0.2454 + Fmax/1295", |m| crate::studies::sweep::ni(m.cot, m.max_force_n), min_ni),
+    )?;
+    doc.p("The colour scales of maps whose values span more than a decade (all three here) are logarithmic, as each colour bar says; the iso-lines sit at round values, written on them.");
     Ok(())
 }
 
 fn slip_path_section(
     doc: &mut Doc,
+    w: &mut Writer<'_>,
     td: &TouchDown,
     model: &Model,
     opts: &GaitOptions,
@@ -498,6 +509,35 @@ fn slip_path_section(
         cmp.free_sextic.max_m * 1e3,
         if cmp.converged { "" } else { " (the fit did not converge to its tolerance)" }
     ));
+    use pmb_core::Family;
+    let heights = |f: &dyn Fn(f64) -> f64| cmp.reference.x.iter().map(|&x| f(x)).collect();
+    let tq = pmb_generated::TunedQuartic::fit(td, model, &[])
+        .map_err(|e| ReportError::Gait("tuned quartic path", e.into()))?;
+    let fs = pmb_generated::FreeSextic::fit(td, model, &[cmp.free_sextic_a])
+        .map_err(|e| ReportError::Gait("fitted free sextic path", e.into()))?;
+    let paths = [
+        (
+            FamilyName::TunedQuartic.paper_label().to_string(),
+            heights(&|x| tq.path(x).y),
+        ),
+        (
+            format!("free sextic, a = {:.4} (fitted)", cmp.free_sextic_a),
+            heights(&|x| fs.path(x).y),
+        ),
+    ];
+    let (paths_svg, gap_svg) = figures::slip_paths(&cmp.reference, &paths);
+    w.figure(
+        doc,
+        "slip_path.svg",
+        "Stance COM paths at the reference touch-down: the SLIP stance, the tuned quartic and the free sextic fitted to SLIP (vertical scale exaggerated).",
+        paths_svg,
+    )?;
+    w.figure(
+        doc,
+        "slip_path_gap.svg",
+        "Height of the tuned quartic's and the fitted free sextic's paths above the SLIP path, in mm, over the stance.",
+        gap_svg,
+    )?;
     Ok(())
 }
 

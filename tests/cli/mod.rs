@@ -1,6 +1,7 @@
 //! The `pmb` binary's contract (README "Command line"): outputs, exit codes, error shapes.
 
 mod errors;
+mod figures;
 mod reliability;
 
 use serde_json::Value;

@@ -1,0 +1,176 @@
+//! The report as its readers' tools see it: every SVG rendered by a pure-Rust renderer
+//! (resvg), and `report.md`'s tables parsed as GitHub Markdown (pulldown-cmark with tables).
+
+use super::{pmb, stderr};
+use std::path::{Path, PathBuf};
+
+fn report_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("pmb-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = pmb(&["report", "--out", dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    dir
+}
+
+/// The value of `name="..."` in one SVG start tag.
+fn attr(tag: &str, name: &str) -> Option<f64> {
+    let key = format!(" {name}=\"");
+    let start = tag.find(&key)? + key.len();
+    let end = start + tag[start..].find('"')?;
+    tag[start..end].parse().ok()
+}
+
+/// Horizontal text: its estimated extent (0.6 em per character, as the charts lay out) from
+/// its anchor lies inside the canvas. usvg without fonts drops text, so it is checked here.
+fn check_text(svg: &str, file: &str, (w, h): (f64, f64)) {
+    for chunk in svg.split("<text").skip(1) {
+        let tag = &chunk[..chunk.find('>').unwrap()];
+        let body = &chunk[chunk.find('>').unwrap() + 1..chunk.find("</text>").unwrap()];
+        let (x, y) = (attr(tag, "x").unwrap(), attr(tag, "y").unwrap());
+        assert!(
+            (0.0..=w).contains(&x) && (0.0..=h).contains(&y),
+            "{file}: text `{}` anchored at ({x}, {y}) outside {w} x {h}",
+            body.trim()
+        );
+        if tag.contains("transform=") {
+            continue;
+        }
+        let size = attr(tag, "font-size").unwrap_or(12.0);
+        let width = 0.6 * size * body.trim().chars().count() as f64;
+        let (x0, x1) = if tag.contains("text-anchor=\"middle\"") {
+            (x - 0.5 * width, x + 0.5 * width)
+        } else if tag.contains("text-anchor=\"end\"") {
+            (x - width, x)
+        } else {
+            (x, x + width)
+        };
+        assert!(
+            x0 >= -1.0 && x1 <= w + 1.0,
+            "{file}: text `{}` spans x {x0:.0}..{x1:.0}, outside 0..{w}",
+            body.trim()
+        );
+    }
+}
+
+fn check_svg(path: &Path) {
+    let file = path.file_name().unwrap().to_string_lossy().into_owned();
+    let svg = std::fs::read_to_string(path).unwrap();
+    let tree = resvg::usvg::Tree::from_str(&svg, &resvg::usvg::Options::default())
+        .unwrap_or_else(|e| panic!("{file}: usvg cannot parse it: {e}"));
+    let size = tree.size();
+    let (w, h) = (size.width(), size.height());
+    assert!(w >= 100.0 && h >= 100.0, "{file}: canvas {w} x {h}");
+    let b = tree.root().abs_stroke_bounding_box();
+    assert!(
+        b.left() >= -0.5 && b.top() >= -0.5 && b.right() <= w + 0.5 && b.bottom() <= h + 0.5,
+        "{file}: content {b:?} outside the canvas {w} x {h}"
+    );
+    check_text(&svg, &file, (f64::from(w), f64::from(h)));
+    let mut pixmap = resvg::tiny_skia::Pixmap::new(w.ceil() as u32, h.ceil() as u32).unwrap();
+    resvg::render(
+        &tree,
+        resvg::tiny_skia::Transform::default(),
+        &mut pixmap.as_mut(),
+    );
+    let drawn = pixmap
+        .pixels()
+        .iter()
+        .filter(|p| p.alpha() > 0 && (p.red(), p.green(), p.blue()) != (255, 255, 255))
+        .count();
+    let share = drawn as f64 / (pixmap.width() * pixmap.height()) as f64;
+    assert!(share > 0.01, "{file}: only {drawn} non-background pixels");
+    // PMB_FIGURE_PNG=DIR keeps the renderings, to look at them.
+    if let Some(dir) = std::env::var_os("PMB_FIGURE_PNG") {
+        let png = Path::new(&dir).join(file.replace(".svg", ".png"));
+        pixmap.save_png(&png).unwrap();
+    }
+}
+
+#[test]
+fn every_report_figure_renders_inside_its_canvas() {
+    let dir = report_dir("figures");
+    let mut n = 0;
+    for f in pmb::report::FILES.iter().filter(|f| f.ends_with(".svg")) {
+        check_svg(&dir.join(f));
+        n += 1;
+    }
+    assert!(n >= 11, "{n} figures");
+    // Curves carry sub-pixel coordinates (plotters alone rounds them to whole pixels).
+    let svg = std::fs::read_to_string(dir.join("leg_force.svg")).unwrap();
+    let points = svg.split("points=\"").nth(5).unwrap_or("");
+    assert!(
+        points.split(' ').take(50).any(|p| p.contains('.')),
+        "leg_force.svg: curves at whole pixels"
+    );
+    // The max-force map spans more than a decade: a log colour scale, said on the figure,
+    // and labelled iso-lines.
+    let map = std::fs::read_to_string(dir.join("max_force_map.svg")).unwrap();
+    assert!(map.contains("log scale"), "max_force_map.svg: no log scale");
+    assert!(
+        map.contains(">1000</text>"),
+        "max_force_map.svg: no labelled line"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The cells of one GFM table row as written (unescaped pipes split cells).
+fn raw_cells(line: &str) -> usize {
+    let line = line.trim();
+    let inner = line.strip_prefix('|').unwrap_or(line);
+    let inner = inner.strip_suffix('|').unwrap_or(inner);
+    let mut cells = 1;
+    let mut escaped = false;
+    for c in inner.chars() {
+        match c {
+            '\\' if !escaped => escaped = true,
+            '|' if !escaped => cells += 1,
+            _ => escaped = false,
+        }
+    }
+    cells
+}
+
+#[test]
+fn report_markdown_tables_are_gfm_tables() {
+    use pulldown_cmark::{Event, Options, Parser, Tag, TagEnd};
+    let dir = report_dir("tables");
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    // Every block of `|` lines must be one table to the parser.
+    let mut blocks = 0;
+    let mut in_block = false;
+    for line in md.lines() {
+        let t = line.trim_start().starts_with('|');
+        if t && !in_block {
+            blocks += 1;
+        }
+        in_block = t;
+    }
+    let mut tables = 0;
+    let mut columns = 0;
+    let mut cells = 0;
+    for (event, range) in Parser::new_ext(&md, Options::ENABLE_TABLES).into_offset_iter() {
+        match event {
+            Event::Start(Tag::Table(align)) => {
+                tables += 1;
+                columns = align.len();
+            }
+            Event::Start(Tag::TableHead) | Event::Start(Tag::TableRow) => {
+                cells = 0;
+                let line = md[range.start..].lines().next().unwrap();
+                assert_eq!(
+                    raw_cells(line),
+                    columns,
+                    "row `{line}` has a different number of cells from its header"
+                );
+            }
+            Event::Start(Tag::TableCell) => cells += 1,
+            Event::End(TagEnd::TableHead) | Event::End(TagEnd::TableRow) => {
+                assert_eq!(cells, columns, "a row of table {tables}");
+            }
+            _ => {}
+        }
+    }
+    assert_eq!(tables, blocks, "every `|` block parses as a table");
+    assert!(tables >= 4, "{tables} tables");
+}
