@@ -25,6 +25,18 @@ pub fn finite(s: &str) -> Result<f64, String> {
     }
 }
 
+/// Parses a step frequency limit: a positive finite number of Hz.
+pub fn step_frequency(s: &str) -> Result<f64, String> {
+    let v = finite(s)?;
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(format!(
+            "`{s}`: a step frequency limit must be a positive number of Hz"
+        ))
+    }
+}
+
 /// The touch-down: attack angle and velocity, either Cartesian or speed + angle.
 #[derive(Args, Clone, Debug, Default)]
 pub struct TouchDownArgs {

@@ -4,7 +4,7 @@
 use clap::Args;
 use serde_json::{Value, json};
 
-use super::args::{ModelArgs, TolArgs, TouchDownArgs};
+use super::args::{ModelArgs, TolArgs, TouchDownArgs, step_frequency};
 use super::gait::{parse_family, setup};
 use super::output::{gait_table, gait_value};
 use super::{CliError, Failure, UsageError};
@@ -32,6 +32,10 @@ pub struct OptimizeArgs {
     /// parameter, 9 per axis for several).
     #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = grid_points)]
     pub grid: Option<usize>,
+    /// Treat a gait whose step frequency 1 / (stance time + flight time) exceeds HZ as
+    /// infeasible for the objective.
+    #[arg(long, value_name = "HZ", value_parser = step_frequency, allow_hyphen_values = true)]
+    pub max_step_frequency: Option<f64>,
     #[command(flatten)]
     pub model: ModelArgs,
     #[command(flatten)]
@@ -141,6 +145,7 @@ pub fn run(a: OptimizeArgs) -> Result<(), CliError> {
         }
         settings.grid = g;
     }
+    settings.max_step_frequency_hz = a.max_step_frequency;
     let mut ws = Workspace::new();
     let opt = optimize_named(
         family,
@@ -168,6 +173,11 @@ pub fn run(a: OptimizeArgs) -> Result<(), CliError> {
         .zip(&opt.at_bound)
         .map(|(p, b)| (names[p.index].to_string(), json!(b)))
         .collect();
+    let step_frequency_hz = 1.0 / (g.stance_time_s + g.flight_time_s);
+    // The constraint is active when the optimum's frequency is within 0.5% of the limit.
+    let at_limit = a
+        .max_step_frequency
+        .map(|hz| step_frequency_hz >= 0.995 * hz);
     if a.json {
         let mut v = json!({
             "family": family.as_str(),
@@ -181,6 +191,9 @@ pub fn run(a: OptimizeArgs) -> Result<(), CliError> {
             "grid": settings.grid,
             "evaluations": opt.evaluations,
             "infeasible_grid_points": opt.infeasible_grid_points,
+            "step_frequency_hz": super::output::num(step_frequency_hz),
+            "max_step_frequency_hz": a.max_step_frequency.map_or(Value::Null, super::output::num),
+            "at_step_frequency_limit": at_limit,
             "gait": gait_value(g, s.theta0_source, &s.model),
         });
         if let [p] = free.as_slice() {
@@ -225,8 +238,16 @@ pub fn run(a: OptimizeArgs) -> Result<(), CliError> {
         ));
     }
     out.push_str(&format!(
-        "  max force {:.3} N, COT {:.5}\n\n",
-        g.max_force_n, g.cot
+        "  max force {:.3} N, COT {:.5}, step frequency {:.3} Hz{}\n\n",
+        g.max_force_n,
+        g.cot,
+        step_frequency_hz,
+        match (a.max_step_frequency, at_limit) {
+            (Some(hz), Some(true)) =>
+                format!(" (on the limit of {} Hz)", pmb_core::numfmt::Num(hz)),
+            (Some(hz), _) => format!(" (within the limit of {} Hz)", pmb_core::numfmt::Num(hz)),
+            _ => String::new(),
+        }
     ));
     out.push_str(&gait_table(g, s.theta0_source, &s.model));
     super::io::out(&out)?;

@@ -5,7 +5,7 @@ use clap::Args;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
-use super::args::{ModelArgs, TolArgs, family_params, finite};
+use super::args::{ModelArgs, TolArgs, family_params, finite, step_frequency};
 use super::gait::parse_family;
 use super::output::{check_outputs, check_writable, io_failure, write_atomic};
 use super::{CliError, UsageError};
@@ -45,6 +45,10 @@ pub struct SweepArgs {
     /// Replay every cell through the forward dynamics (doubles the cost; off by default).
     #[arg(long)]
     pub verify: bool,
+    /// Leave cells whose step frequency 1 / (stance time + flight time) exceeds HZ out of the
+    /// optima (they stay in sweep.csv, marked in within_step_frequency_limit).
+    #[arg(long, value_name = "HZ", value_parser = step_frequency, allow_hyphen_values = true)]
+    pub max_step_frequency: Option<f64>,
     /// Print summary.json on stdout instead of the readable summary.
     #[arg(long)]
     pub json: bool,
@@ -77,7 +81,7 @@ fn optimum_line(label: &str, o: &Option<SweepOptimum>) -> String {
     match o {
         None => format!("  {label:<14} none (no feasible cell)\n"),
         Some(o) => format!(
-            "  {label:<14} theta0 {:>7.3} deg, beta0 {:>7.3} deg: COT {:.5}, max force {:.2} N, NI {:.4}{}{}\n",
+            "  {label:<14} theta0 {:>7.3} deg, beta0 {:>7.3} deg: COT {:.5}, max force {:.2} N, NI {:.4}{}{}{}\n",
             o.theta0_deg,
             o.beta0_deg,
             o.cot,
@@ -92,6 +96,14 @@ fn optimum_line(label: &str, o: &Option<SweepOptimum>) -> String {
                 " [next to an infeasible cell]"
             } else {
                 ""
+            },
+            if o.next_to_step_frequency_limit {
+                format!(
+                    " [on the step frequency limit: {:.3} Hz]",
+                    o.step_frequency_hz
+                )
+            } else {
+                String::new()
             },
         ),
     }
@@ -147,6 +159,7 @@ pub fn run(a: SweepArgs) -> Result<(), CliError> {
             planner,
             ..GaitOptions::new(rtol)
         },
+        max_step_frequency_hz: a.max_step_frequency,
     };
     let n = (theta.len() * beta.len()) as u64;
     let bar = if std::io::stderr().is_terminal() {
@@ -229,6 +242,13 @@ pub fn run(a: SweepArgs) -> Result<(), CliError> {
             format!(" ({})", reasons.join(", "))
         }
     ));
+    if let Some(hz) = a.max_step_frequency {
+        out.push_str(&format!(
+            "  step frequency limit {} Hz: {} feasible cells above it, left out of the optima\n",
+            Num(hz),
+            s.above_step_frequency_limit
+        ));
+    }
     out.push_str(&optimum_line("min COT", &s.min_cot));
     out.push_str(&optimum_line("min max force", &s.min_max_force));
     out.push_str(&optimum_line("min NI", &s.min_ni));

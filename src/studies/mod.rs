@@ -102,6 +102,11 @@ impl StepMetrics {
         }
     }
 
+    /// Steps per second, `1 / (stance time + flight time)`, Hz.
+    pub fn step_frequency_hz(&self) -> f64 {
+        1.0 / (self.stance_time_s + self.flight_time_s)
+    }
+
     /// Whether every number is finite (a study never writes NaN).
     pub fn is_finite(&self) -> bool {
         [

@@ -80,6 +80,9 @@ pub struct OptimizeSettings {
     pub xtol: f64,
     /// Objective evaluations allowed to one Nelder–Mead run.
     pub max_evaluations: usize,
+    /// The highest step frequency `1 / (stance time + flight time)` a candidate may have, Hz:
+    /// a gait above it is infeasible for the objective. `None`: no limit.
+    pub max_step_frequency_hz: Option<f64>,
 }
 
 /// The most grid points a multi-parameter pre-scan visits.
@@ -91,6 +94,7 @@ impl Default for OptimizeSettings {
             grid: 41,
             xtol: 1e-4,
             max_evaluations: 2000,
+            max_step_frequency_hz: None,
         }
     }
 }
@@ -114,6 +118,10 @@ pub enum OptimizeStudyError {
         "no feasible gait at any of the {points} grid points of the bracket(s) (last failure: {last})"
     )]
     NoFeasiblePoint { points: usize, last: GaitError },
+    #[error(
+        "no gait at any of the {points} grid points of the bracket(s) is both feasible and within the step frequency limit of {limit_hz} Hz"
+    )]
+    AboveStepFrequencyLimit { points: usize, limit_hz: f64 },
     #[error("the search failed: {0}")]
     Search(String),
     #[error(transparent)]
@@ -125,7 +133,8 @@ impl OptimizeStudyError {
     pub fn kind(&self) -> &'static str {
         match self {
             OptimizeStudyError::Setup(_) => "invalid-input",
-            OptimizeStudyError::NoFeasiblePoint { .. } => "no-feasible-point",
+            OptimizeStudyError::NoFeasiblePoint { .. }
+            | OptimizeStudyError::AboveStepFrequencyLimit { .. } => "no-feasible-point",
             OptimizeStudyError::Search(_) => "optimize-failed",
             OptimizeStudyError::Gait(e) => e.kind(),
         }
@@ -439,17 +448,32 @@ fn search(
     settings: &OptimizeSettings,
 ) -> Result<(Vec<f64>, f64, usize, usize, &'static str), OptimizeStudyError> {
     let mut params = base.to_vec();
+    let limit = settings.max_step_frequency_hz;
+    // A gait above the step frequency limit is infeasible for the objective.
+    let value = |m: &StepMetrics| {
+        if limit.is_some_and(|hz| m.step_frequency_hz().is_nan() || m.step_frequency_hz() > hz) {
+            f64::INFINITY
+        } else {
+            objective.of(m)
+        }
+    };
+    let above_limit = |points: usize| {
+        limit.map(|limit_hz| OptimizeStudyError::AboveStepFrequencyLimit { points, limit_hz })
+    };
     if let [p] = free {
         let min = grid_then_brent(
             |x| {
                 params[p.index] = x;
-                eval(&params).map(|m| objective.of(&m))
+                eval(&params).map(|m| value(&m))
             },
             p.bracket,
             settings.grid,
             settings.xtol,
         )
         .map_err(|e| match e {
+            Min1Error::NoFeasiblePoint(_) if limit.is_some() => {
+                above_limit(settings.grid.max(2)).expect("a limit")
+            }
             Min1Error::NoFeasiblePoint(Some(last)) => OptimizeStudyError::NoFeasiblePoint {
                 points: settings.grid.max(2),
                 last,
@@ -491,7 +515,7 @@ fn search(
             params[p.index] = p.bracket.lo + t * p.bracket.width();
         }
         evaluations += 1;
-        match eval(&params).map(|m| objective.of(&m)) {
+        match eval(&params).map(|m| value(&m)) {
             Ok(v) if v.is_finite() => {
                 if best.as_ref().is_none_or(|(_, fb)| v < *fb) {
                     best = Some((params.clone(), v));
@@ -505,6 +529,9 @@ fn search(
         }
     }
     let Some((start, _)) = best else {
+        if let Some(e) = above_limit(total) {
+            return Err(e);
+        }
         return Err(match last_err {
             Some(last) => OptimizeStudyError::NoFeasiblePoint {
                 points: total,
@@ -526,7 +553,7 @@ fn search(
                 params[p.index] = *v;
             }
             match eval(&params) {
-                Ok(m) => objective.of(&m),
+                Ok(m) => value(&m),
                 Err(_) => f64::INFINITY,
             }
         },
@@ -616,6 +643,13 @@ pub fn optimize_family<F: Family>(
         )));
     }
     check_free(free, base.len())?;
+    if let Some(hz) = settings.max_step_frequency_hz
+        && !(hz.is_finite() && hz > 0.0)
+    {
+        return Err(OptimizeStudyError::Setup(format!(
+            "the step frequency limit must be a positive finite number of Hz, got {hz}"
+        )));
+    }
     let quick = search_options(opts);
     let found = search(
         |p| step_metrics::<F>(td, model, p, &quick, ws),

@@ -53,7 +53,14 @@ pub struct SweepSpec {
     pub model: Model,
     /// `verify` is usually false for sweeps (forward dynamics doubles the cost).
     pub options: GaitOptions,
+    /// The highest step frequency `1 / (stance time + flight time)` an optimum may have, Hz:
+    /// cells above it stay in the results (and the CSV, marked) but not in the optima.
+    /// `None`: no limit.
+    pub max_step_frequency_hz: Option<f64>,
 }
+
+/// The step frequency as written into `summary.json`.
+pub const STEP_FREQUENCY_DEFINITION: &str = "1/(stance_time_s + flight_time_s)";
 
 impl SweepSpec {
     /// The paper's sweep of `family` at tolerance `rtol`: `V = 3 m/s`, both angles 1..34 deg
@@ -71,6 +78,7 @@ impl SweepSpec {
                 verify: false,
                 ..GaitOptions::new(rtol)
             },
+            max_step_frequency_hz: None,
         }
     }
 }
@@ -102,6 +110,8 @@ pub enum SweepError {
     Theta0(Grid),
     #[error("velocity angles must lie in [0, 90) deg below the horizontal, the grid {0} does not")]
     Beta0(Grid),
+    #[error("the step frequency limit must be a positive finite number of Hz, got {0}")]
+    StepFrequency(f64),
 }
 
 /// A cell that produced no gait: the reason in the fixed vocabulary of [`GaitError::kind`]
@@ -157,6 +167,11 @@ pub struct SweepOptimum {
     /// A neighbouring cell (of the 8) is infeasible: the optimum sits on the feasible
     /// region's edge.
     pub next_to_infeasible: bool,
+    /// Steps per second of the optimum's gait, Hz.
+    pub step_frequency_hz: f64,
+    /// A neighbouring feasible cell (of the 8) lies above the step frequency limit: the
+    /// optimum sits on the limit rather than inside the allowed region.
+    pub next_to_step_frequency_limit: bool,
 }
 
 /// The grid's optima and counts.
@@ -168,6 +183,8 @@ pub struct SweepSummary {
     pub feasible: usize,
     /// Infeasible cells by reason.
     pub infeasible: BTreeMap<&'static str, usize>,
+    /// Feasible cells above the step frequency limit (left out of the optima).
+    pub above_step_frequency_limit: usize,
 }
 
 /// Evaluates one cell.
@@ -236,6 +253,11 @@ pub fn check_spec(spec: &SweepSpec) -> Result<(), SweepError> {
     if !(spec.speed_mps.is_finite() && spec.speed_mps > 0.0) {
         return Err(SweepError::Speed(spec.speed_mps));
     }
+    if let Some(hz) = spec.max_step_frequency_hz
+        && !(hz.is_finite() && hz > 0.0)
+    {
+        return Err(SweepError::StepFrequency(hz));
+    }
     check_cells(&spec.theta0_deg, &spec.beta0_deg)?;
     let t = &spec.theta0_deg;
     if !(t.start > 0.0 && t.value(t.len() - 1) < 90.0) {
@@ -287,12 +309,22 @@ impl SweepResult {
             .collect()
     }
 
+    /// Whether a feasible cell's gait lies within the spec's step frequency limit (always,
+    /// without a limit).
+    pub fn within_step_frequency_limit(&self, m: &StepMetrics) -> bool {
+        self.spec
+            .max_step_frequency_hz
+            .is_none_or(|hz| m.step_frequency_hz() <= hz)
+    }
+
     fn optimum(&self, key: impl Fn(&StepMetrics) -> f64) -> Option<SweepOptimum> {
         let (nt, nb) = (self.theta0_deg.len(), self.beta0_deg.len());
         let mut best: Option<(usize, usize, StepMetrics, f64)> = None;
         for i in 0..nt {
             for j in 0..nb {
-                if let Ok(m) = self.cell(i, j) {
+                if let Ok(m) = self.cell(i, j)
+                    && self.within_step_frequency_limit(m)
+                {
                     let v = key(m);
                     if v.is_finite() && best.as_ref().is_none_or(|b| v < b.3) {
                         best = Some((i, j, *m, v));
@@ -302,14 +334,18 @@ impl SweepResult {
         }
         let (i, j, m, _) = best?;
         let mut next_to_infeasible = false;
+        let mut next_to_step_frequency_limit = false;
         for di in -1i64..=1 {
             for dj in -1i64..=1 {
                 let (a, b) = (i as i64 + di, j as i64 + dj);
-                if (0..nt as i64).contains(&a)
-                    && (0..nb as i64).contains(&b)
-                    && self.cell(a as usize, b as usize).is_err()
-                {
-                    next_to_infeasible = true;
+                if (0..nt as i64).contains(&a) && (0..nb as i64).contains(&b) {
+                    match self.cell(a as usize, b as usize) {
+                        Err(_) => next_to_infeasible = true,
+                        Ok(n) if !self.within_step_frequency_limit(n) => {
+                            next_to_step_frequency_limit = true;
+                        }
+                        Ok(_) => {}
+                    }
                 }
             }
         }
@@ -323,15 +359,23 @@ impl SweepResult {
             ni: ni(m.cot, m.max_force_n),
             on_boundary: i == 0 || j == 0 || i + 1 == nt || j + 1 == nb,
             next_to_infeasible,
+            step_frequency_hz: m.step_frequency_hz(),
+            next_to_step_frequency_limit,
         })
     }
 
     pub fn summary(&self) -> SweepSummary {
         let mut infeasible = BTreeMap::new();
         let mut feasible = 0;
+        let mut above_step_frequency_limit = 0;
         for c in &self.cells {
             match c {
-                Ok(_) => feasible += 1,
+                Ok(m) => {
+                    feasible += 1;
+                    if !self.within_step_frequency_limit(m) {
+                        above_step_frequency_limit += 1;
+                    }
+                }
                 Err(f) => *infeasible.entry(f.kind).or_insert(0) += 1,
             }
         }
@@ -341,21 +385,24 @@ impl SweepResult {
             min_ni: self.optimum(|m| ni(m.cot, m.max_force_n)),
             feasible,
             infeasible,
+            above_step_frequency_limit,
         }
     }
 
     /// `sweep.csv`: one header row, one row per cell (theta0 outer, beta0 inner); infeasible
     /// cells keep their row with `feasible=false`, the reason and empty numbers. No NaN.
+    /// `within_step_frequency_limit` says whether a feasible cell may be an optimum (true
+    /// everywhere without a limit).
     pub fn csv(&self) -> String {
         let mut s = String::from(
-            "theta0_deg,beta0_deg,feasible,reason,cot,max_force_n,stance_time_s,step_length_m,humps,profile,start_force_n,mid_force_n,work_j,ni,periodic,verification_error_m,failure_t_s\n",
+            "theta0_deg,beta0_deg,feasible,reason,cot,max_force_n,stance_time_s,step_length_m,humps,profile,start_force_n,mid_force_n,work_j,ni,periodic,verification_error_m,failure_t_s,step_frequency_hz,within_step_frequency_limit\n",
         );
         let nb = self.beta0_deg.len();
         for (k, c) in self.cells.iter().enumerate() {
             let (t, b) = (self.theta0_deg[k / nb], self.beta0_deg[k % nb]);
             match c {
                 Ok(m) => s.push_str(&format!(
-                    "{},{},true,,{},{},{},{},{},{},{},{},{},{},{},{},\n",
+                    "{},{},true,,{},{},{},{},{},{},{},{},{},{},{},{},,{},{}\n",
                     csv_num(t),
                     csv_num(b),
                     csv_num(m.cot),
@@ -370,9 +417,11 @@ impl SweepResult {
                     csv_num(ni(m.cot, m.max_force_n)),
                     m.periodic,
                     m.verification_error_m.map_or(String::new(), csv_num),
+                    csv_num(m.step_frequency_hz()),
+                    self.within_step_frequency_limit(m),
                 )),
                 Err(f) => s.push_str(&format!(
-                    "{},{},false,{},,,,,,,,,,,,,{}\n",
+                    "{},{},false,{},,,,,,,,,,,,,{},,\n",
                     csv_num(t),
                     csv_num(b),
                     f.kind,
@@ -396,6 +445,8 @@ impl SweepResult {
                 "ni": num(o.ni),
                 "on_boundary": o.on_boundary,
                 "next_to_infeasible": o.next_to_infeasible,
+                "step_frequency_hz": num(o.step_frequency_hz),
+                "next_to_step_frequency_limit": o.next_to_step_frequency_limit,
             }),
         };
         let grid = |g: &Grid, values: &[f64]| json!({"start": num(g.start), "stop": num(g.stop), "step": num(g.step), "n": values.len(), "rule": super::range::GRID_RULE});
@@ -431,6 +482,9 @@ impl SweepResult {
             "infeasible": self.cells.len() - sum.feasible,
             "infeasible_by_reason": sum.infeasible,
             "ni_definition": NI_DEFINITION,
+            "max_step_frequency_hz": spec.max_step_frequency_hz.map_or(Value::Null, num),
+            "step_frequency_definition": STEP_FREQUENCY_DEFINITION,
+            "above_step_frequency_limit": sum.above_step_frequency_limit,
             "min_cot": opt(&sum.min_cot),
             "min_max_force": opt(&sum.min_max_force),
             "min_ni": opt(&sum.min_ni),

@@ -6,3 +6,4 @@
 mod cli;
 mod library;
 mod range;
+mod step_frequency;
