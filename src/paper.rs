@@ -39,3 +39,42 @@ impl PaperRow {
         self.family == FamilyName::FreeSextic
     }
 }
+
+/// One optimum of the paper's Table 2 (docs/model.md "Table 2"): the tuned quartic swept over
+/// `theta0` and `beta0`, both 1..34 deg, at `V = 3 m/s`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PaperOptimum {
+    /// What is minimised: "COT", "Fmax" or "NI".
+    pub minimised: &'static str,
+    pub theta0_deg: f64,
+    pub beta0_deg: f64,
+    pub cot: f64,
+    pub max_force_n: f64,
+    pub ni: f64,
+}
+
+const fn optimum(
+    minimised: &'static str,
+    theta0_deg: f64,
+    beta0_deg: f64,
+    cot: f64,
+    max_force_n: f64,
+    ni: f64,
+) -> PaperOptimum {
+    PaperOptimum {
+        minimised,
+        theta0_deg,
+        beta0_deg,
+        cot,
+        max_force_n,
+        ni,
+    }
+}
+
+/// Table 2 as printed, but for the minimum-NI force: the text's 1228.2 N is a misprint for
+/// 1128.2 N (NI = 1.0505 is only reached with 1128 N; docs/model.md says so).
+pub const TABLE2: [PaperOptimum; 3] = [
+    optimum("COT", 1.0, 1.0, 0.0176, 1789.8, 1.4536),
+    optimum("Fmax", 34.0, 1.0, 0.346, 833.4, 2.0540),
+    optimum("NI", 4.0, 1.0, 0.0440, 1128.2, 1.0505),
+];

@@ -7,7 +7,7 @@ mod figures;
 use std::path::{Path, PathBuf};
 
 use crate::catalog::FamilyName;
-use crate::paper::TABLE1;
+use crate::paper::{TABLE1, TABLE2};
 use doc::Doc;
 use pmb_core::Model;
 use pmb_core::TouchDown;
@@ -414,51 +414,77 @@ fn sweep_section(doc: &mut Doc, w: &mut Writer<'_>) -> Result<(), ReportError> {
         result.cells.len(),
         if infeasible.is_empty() { "none".to_string() } else { infeasible.join(", ") }
     ));
-    let rows = [
-        ("min COT", &summary.min_cot),
-        ("min max force", &summary.min_max_force),
-        ("min NI", &summary.min_ni),
-    ]
-    .into_iter()
-    .filter_map(|(what, o)| {
-        o.as_ref().map(|o| {
-            vec![
-                what.to_string(),
-                format!("{:.0}", o.theta0_deg),
-                format!("{:.0}", o.beta0_deg),
-                format!("{:.4}", o.cot),
-                format!("{:.1}", o.max_force_n),
-                format!("{:.4}", o.ni),
-                if o.on_boundary {
-                    "yes".into()
-                } else {
-                    "no".into()
-                },
-            ]
+    let optima = [
+        ("min COT", &summary.min_cot, &TABLE2[0]),
+        ("min max force", &summary.min_max_force, &TABLE2[1]),
+        ("min NI", &summary.min_ni, &TABLE2[2]),
+    ];
+    let rows = optima
+        .iter()
+        .filter_map(|(what, o, p)| {
+            o.as_ref().map(|o| {
+                vec![
+                    what.to_string(),
+                    format!("{:.0}", o.theta0_deg),
+                    format!("{:.0}", p.theta0_deg),
+                    format!("{:.0}", o.beta0_deg),
+                    format!("{:.0}", p.beta0_deg),
+                    format!("{:.4}", o.cot),
+                    format!("{}", p.cot),
+                    pct(o.cot, p.cot),
+                    format!("{:.1}", o.max_force_n),
+                    format!("{:.1}", p.max_force_n),
+                    pct(o.max_force_n, p.max_force_n),
+                    format!("{:.4}", o.ni),
+                    format!("{:.4}", p.ni),
+                    pct(o.ni, p.ni),
+                    if o.on_boundary {
+                        "yes".into()
+                    } else {
+                        "no".into()
+                    },
+                ]
+            })
         })
-    })
-    .collect();
+        .collect();
+    doc.h(2, "Table 2: the optima, ours beside the paper's");
     doc.table(
         &[
             "optimum",
-            "theta0 (deg)",
-            "beta0 (deg)",
-            "COT",
-            "max force (N)",
-            "NI",
+            "theta0 ours (deg)",
+            "paper",
+            "beta0 ours (deg)",
+            "paper",
+            "COT ours",
+            "paper",
+            "diff",
+            "max F ours (N)",
+            "paper",
+            "diff",
+            "NI ours",
+            "paper",
+            "diff",
             "on the grid's edge",
         ],
         rows,
     );
-    let on_edge: Vec<&str> = [
-        ("min COT", &summary.min_cot),
-        ("min max force", &summary.min_max_force),
-        ("min NI", &summary.min_ni),
-    ]
-    .into_iter()
-    .filter(|(_, o)| o.as_ref().is_some_and(|o| o.on_boundary))
-    .map(|(what, _)| what)
-    .collect();
+    let same_cells = optima.iter().all(|(_, o, p)| {
+        o.as_ref()
+            .is_some_and(|o| o.theta0_deg == p.theta0_deg && o.beta0_deg == p.beta0_deg)
+    });
+    doc.p(format!(
+        "Differences are ours minus the paper's, relative. The paper's minimum-NI force is printed 1228.2 N in its text, a misprint for 1128.2 N (NI = 1.0505 is only reached with 1128 N; docs/model.md), which is the value used here. {}",
+        if same_cells {
+            "Every optimum falls on the same cell as the paper's."
+        } else {
+            "Not every optimum falls on the paper's cell."
+        }
+    ));
+    let on_edge: Vec<&str> = optima
+        .iter()
+        .filter(|(_, o, _)| o.as_ref().is_some_and(|o| o.on_boundary))
+        .map(|(what, _, _)| *what)
+        .collect();
     if !on_edge.is_empty() {
         doc.p(format!(
             "On the grid's edge: {}. There the true optimum may lie outside the swept range.",
@@ -485,7 +511,102 @@ fn sweep_section(doc: &mut Doc, w: &mut Writer<'_>) -> Result<(), ReportError> {
         contour_svg(&result, "Tuned quartic: trade-off index NI (V = 3 m/s)", "NI = COT/0.2454 + Fmax/1295", |m| crate::studies::sweep::ni(m.cot, m.max_force_n), min_ni),
     )?;
     doc.p("The colour scales of maps whose values span more than a decade (all three here) are logarithmic, as each colour bar says; the iso-lines sit at round values, written on them.");
+    step_frequency_section(doc, &result);
     Ok(())
+}
+
+/// The report's step frequency limit, Hz: about the step frequency of human runners at the
+/// sweep's 3 m/s (160-180 steps a minute).
+pub const STEP_FREQUENCY_LIMIT_HZ: f64 = 3.0;
+
+/// The paper's caveat as a study: the optima of the same grid without the cells whose step
+/// frequency exceeds [`STEP_FREQUENCY_LIMIT_HZ`].
+fn step_frequency_section(doc: &mut Doc, result: &crate::studies::sweep::SweepResult) {
+    let hz = STEP_FREQUENCY_LIMIT_HZ;
+    let mut limited = result.clone();
+    limited.spec.max_step_frequency_hz = Some(hz);
+    let s = limited.summary();
+    doc.h(2, "The optima at a step frequency a runner can sustain");
+    doc.p(format!(
+        "The paper remarks that attack angles as small as its optima's mean step frequencies beyond what robot motors or animal muscles can keep up with, so that a larger attack angle is the sensible choice in practice. Here that remark is a constraint: the step frequency f = 1 / (stance time + flight time) may not exceed {hz} Hz, about the step frequency of human runners at 3 m/s (160-180 steps a minute, 2.7-3 Hz). The unconstrained NI optimum steps at {}; {} of the {} feasible cells lie above the limit and are left out (`pmb sweep --max-step-frequency {hz}` does the same and marks them in sweep.csv).",
+        result
+            .summary()
+            .min_ni
+            .map_or("n/a".into(), |o| format!("{:.2} Hz", o.step_frequency_hz)),
+        s.above_step_frequency_limit,
+        s.feasible,
+    ));
+    let optima = [
+        ("min COT", &s.min_cot),
+        ("min max force", &s.min_max_force),
+        ("min NI", &s.min_ni),
+    ];
+    let yes_no = |b: bool| {
+        if b {
+            "yes".to_string()
+        } else {
+            "no".to_string()
+        }
+    };
+    let rows = optima
+        .iter()
+        .filter_map(|(what, o)| {
+            o.as_ref().map(|o| {
+                vec![
+                    format!("{what}, f <= {hz} Hz"),
+                    format!("{:.0}", o.theta0_deg),
+                    format!("{:.0}", o.beta0_deg),
+                    format!("{:.4}", o.cot),
+                    format!("{:.1}", o.max_force_n),
+                    format!("{:.4}", o.ni),
+                    format!("{:.3}", o.step_frequency_hz),
+                    yes_no(o.next_to_step_frequency_limit),
+                    yes_no(o.on_boundary),
+                ]
+            })
+        })
+        .collect();
+    doc.table(
+        &[
+            "optimum",
+            "theta0 (deg)",
+            "beta0 (deg)",
+            "COT",
+            "max force (N)",
+            "NI",
+            "step frequency (Hz)",
+            "on the limit",
+            "on the grid's edge",
+        ],
+        rows,
+    );
+    match &s.min_ni {
+        None => doc.p(format!("No feasible cell steps at {hz} Hz or less.")),
+        Some(o) => {
+            let place = if o.next_to_step_frequency_limit {
+                "on the limit, not inside the allowed region: some of its neighbouring cells step faster than the limit allows, so the limit, not the index alone, places the optimum"
+            } else {
+                "inside the allowed region: no neighbouring cell is above the limit"
+            };
+            let edge = if o.on_boundary {
+                format!(
+                    " It also lies on the grid's edge (theta0 = {:.0} deg, beta0 = {:.0} deg; the grid spans {:.0}..{:.0} and {:.0}..{:.0} deg), so an angle outside the swept range may do better still.",
+                    o.theta0_deg,
+                    o.beta0_deg,
+                    result.theta0_deg[0],
+                    result.theta0_deg[result.theta0_deg.len() - 1],
+                    result.beta0_deg[0],
+                    result.beta0_deg[result.beta0_deg.len() - 1],
+                )
+            } else {
+                " It lies inside the grid.".to_string()
+            };
+            doc.p(format!(
+                "At f <= {hz} Hz the NI optimum is theta0 = {:.0} deg, beta0 = {:.0} deg: COT {:.4}, max force {:.1} N, NI {:.4}, {:.3} Hz. It lies {place}.{edge}",
+                o.theta0_deg, o.beta0_deg, o.cot, o.max_force_n, o.ni, o.step_frequency_hz
+            ));
+        }
+    }
 }
 
 fn slip_path_section(

@@ -172,5 +172,12 @@ fn report_markdown_tables_are_gfm_tables() {
         }
     }
     assert_eq!(tables, blocks, "every `|` block parses as a table");
+    // Table 2 beside the paper's, and the NI optimum at a stated step frequency limit.
+    assert!(md.contains("Table 2: the optima, ours beside the paper's"));
+    assert!(
+        md.contains("| min NI, f <= 3 Hz |"),
+        "no constrained NI optimum"
+    );
+    assert!(md.contains("At f <= 3 Hz the NI optimum is"));
     assert!(tables >= 4, "{tables} tables");
 }
