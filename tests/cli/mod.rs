@@ -2,6 +2,7 @@
 
 mod errors;
 mod extremes;
+mod figures;
 mod readme;
 mod reliability;
 mod series;
