@@ -51,10 +51,15 @@ impl PaperRow {
 pub struct PaperOptimum {
     /// What is minimised: "COT", "Fmax" or "NI".
     pub minimised: &'static str,
+    /// Attack angle of the optimum cell, deg.
     pub theta0_deg: f64,
+    /// Velocity angle below the horizontal of the optimum cell, deg.
     pub beta0_deg: f64,
+    /// Cost of transport there, as printed.
     pub cot: f64,
+    /// Maximum leg force there, N, as printed.
     pub max_force_n: f64,
+    /// Trade-off index `NI = COT / 0.2454 + Fmax / 1295` there, as printed.
     pub ni: f64,
 }
 

@@ -95,9 +95,13 @@ pub enum SweepError {
     #[error(
         "the grid has {theta0} attack angles x {beta0} velocity angles = {cells} cells, more than {MAX_CELLS} (use larger steps)"
     )]
+    /// The grid has more cells than [`MAX_CELLS`].
     TooManyCells {
+        /// Attack angles in the grid.
         theta0: usize,
+        /// Velocity angles in the grid.
         beta0: usize,
+        /// Their product.
         cells: u128,
     },
     #[error("family {family} takes {expected} parameter value(s), got {got}")]
@@ -120,6 +124,7 @@ pub enum SweepError {
     /// Some velocity angle of the grid lies outside [0, 90) deg.
     Beta0(Grid),
     #[error("the step frequency limit must be a positive finite number of Hz, got {0}")]
+    /// The step frequency limit is not a positive finite number (Hz).
     StepFrequency(f64),
 }
 
@@ -261,6 +266,7 @@ pub fn check_cells(theta0: &Grid, beta0: &Grid) -> Result<(), SweepError> {
     }
 }
 
+/// Checks a spec before any cell runs.
 pub fn check_spec(spec: &SweepSpec) -> Result<(), SweepError> {
     if spec.family == FamilyName::Slip {
         return Err(SweepError::Slip);

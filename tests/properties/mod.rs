@@ -4,9 +4,11 @@
 //!   an error, never a panic or a NaN result;
 //! - `physics`: on random feasible touch-downs every paper family verifies to 1e-6 m, SLIP
 //!   conserves its total energy, and the PMB's leg work equals its energy change at every
-//!   time in stance.
+//!   time in stance;
+//! - `extremes`: extreme magnitudes end within a budget, finite or with a known kind.
 
 mod boundary;
+mod extremes;
 mod physics;
 
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
