@@ -159,8 +159,42 @@ pub fn fallback(header: &Header) -> TokenStream {
     }
 }
 
-/// The whole expansion of a checked and planned family.
-pub fn emit(plan: &Plan) -> TokenStream {
+/// The most tokens an expansion may have (counting each group's delimiters as one): sixteen
+/// times the largest family in the workspace (3185 tokens), and more than a plan within
+/// [`crate::plan::GRAPH_LIMIT`] has been seen to emit (about 1.2 tokens per unit of graph
+/// size): a backstop, so no accepted declaration hands rustc more than some 300 kB of code.
+pub const EMIT_LIMIT: usize = 50_000;
+
+/// The number of tokens in `ts`, a group counting one plus its contents.
+pub fn token_count(ts: &TokenStream) -> usize {
+    ts.clone()
+        .into_iter()
+        .map(|t| match t {
+            proc_macro2::TokenTree::Group(g) => 1 + token_count(&g.stream()),
+            _ => 1,
+        })
+        .sum()
+}
+
+/// The whole expansion of a checked and planned family, or an error at the path when it
+/// has more than [`EMIT_LIMIT`] tokens.
+pub fn emit(plan: &Plan) -> syn::Result<TokenStream> {
+    emit_within(plan, EMIT_LIMIT)
+}
+
+/// [`emit`] with the limit as a parameter (tests).
+pub fn emit_within(plan: &Plan, limit: usize) -> syn::Result<TokenStream> {
+    let out = emit_unbounded(plan);
+    let n = token_count(&out);
+    if n > limit {
+        return Err(plan.decl.path.sp.error(format!(
+            "this path is too large to compile: the generated code would have {n} tokens, more than the limit of {limit}; write the path with fewer factors or less nesting"
+        )));
+    }
+    Ok(out)
+}
+
+fn emit_unbounded(plan: &Plan) -> TokenStream {
     let krate = &plan.decl.header.krate;
     let d = &plan.decl;
     let name = &d.header.name;

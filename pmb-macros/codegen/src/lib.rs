@@ -3,9 +3,13 @@
 //! One driver, [`front_end`]: tokens -> [`parse`] (a declaration with spans) -> [`check`]
 //! (the declaration's rules) -> [`plan`] (the IR on a [`sym`] graph: path derivatives,
 //! dynamics, force, residuals, Jacobians) -> [`validate`] (the rules that need the plan);
-//! parse, check and validate report into one [`errors::Accumulator`], so every error comes
-//! at once. Then a back end: [`emit`] (a struct implementing `Family`, called by
+//! parse, check, plan and validate report into one [`errors::Accumulator`], so every error
+//! comes at once. Then a back end: [`emit`] (a struct implementing `Family`, called by
 //! [`expand`]) or [`runtime`], which interprets the same plan without compiling it.
+//!
+//! Bounded expansions: the plan's graph is limited to [`plan::GRAPH_LIMIT`] (checked while
+//! it is built, so a blow-up stops early) and the emitted code to [`emit::EMIT_LIMIT`]
+//! tokens; either limit is an error at the path naming the limit and the measured size.
 //! [`functions`] is the one table of what an expression may call.
 //!
 //! # Declaration syntax
@@ -71,7 +75,10 @@ pub fn front_end(input: TokenStream) -> Result<Plan, Rejected> {
         Some(c) if acc.is_empty() => c,
         _ => return Err(rejected(Some(decl.header), acc)),
     };
-    let plan = plan::plan(checked);
+    let header = checked.header.clone();
+    let Some(plan) = plan::plan(checked, &mut acc) else {
+        return Err(rejected(Some(header), acc));
+    };
     validate::validate(&plan, &mut acc);
     if !acc.is_empty() {
         return Err(rejected(Some(plan.decl.header.clone()), acc));
@@ -99,14 +106,20 @@ fn rejected(header: Option<parse::Header>, acc: Accumulator) -> Rejected {
 /// an `impl Family` of `unreachable!()` bodies, so uses of the type add no errors) and one
 /// `compile_error!` per error.
 pub fn expand(input: TokenStream) -> TokenStream {
-    match front_end(input) {
-        Ok(plan) => emit::emit(&plan),
-        Err(Rejected { header, errors }) => {
-            let mut out = header.as_deref().map(emit::fallback).unwrap_or_default();
-            out.extend(errors.into_compile_error());
-            out
-        }
-    }
+    let Rejected { header, errors } = match front_end(input) {
+        Ok(plan) => match emit::emit(&plan) {
+            Ok(out) => return out,
+            // More code than `emit::EMIT_LIMIT`: refused like a front-end error.
+            Err(errors) => Rejected {
+                header: Some(Box::new(plan.decl.header.clone())),
+                errors,
+            },
+        },
+        Err(r) => r,
+    };
+    let mut out = header.as_deref().map(emit::fallback).unwrap_or_default();
+    out.extend(errors.into_compile_error());
+    out
 }
 
 impl Plan {
@@ -265,6 +278,138 @@ mod tests {
             via.matches(":: pmb :: core ::").count(),
             default.matches(":: pmb_core ::").count()
         );
+    }
+
+    /// The shapes that blew the expansion up (issue 15: 45.8 MB in 51 s for 40 factors) are
+    /// refused at the path, naming the limit, long before they are built.
+    #[test]
+    fn blow_ups_are_refused_quickly_with_the_limit() {
+        let nest =
+            |n: usize, f: &dyn Fn(String) -> String| (0..n).fold("x^2".to_string(), |e, _| f(e));
+        let factors: Vec<String> = (0..40).map(|i| format!("(x^2 + p{i})")).collect();
+        let params: Vec<String> = (0..40).map(|i| format!("p{i} = 1.0")).collect();
+        let shapes = [
+            format!(
+                "pub F {{ path: y = a*{} + b, unknowns: a, b, params: {}, fit: position, velocity }}",
+                factors.join("*"),
+                params.join(", ")
+            ),
+            format!(
+                "pub F {{ path: y = a*{} + b, unknowns: a, b, fit: position, velocity }}",
+                nest(30, &|e| format!("sin({e})"))
+            ),
+            format!(
+                "pub F {{ path: y = a*{} + b, unknowns: a, b, fit: position, velocity }}",
+                nest(60, &|e| format!("exp({e})"))
+            ),
+            format!(
+                "pub F {{ path: y = a*{} + b, unknowns: a, b, fit: position, velocity }}",
+                nest(30, &|e| format!("sqrt(1 + {e})"))
+            ),
+        ];
+        let limit = format!("the limit of {} nodes and operands", plan::GRAPH_LIMIT);
+        for src in shapes {
+            let ts: TokenStream = src.parse().unwrap();
+            let t = std::time::Instant::now();
+            let out = expand(ts).to_string();
+            let took = t.elapsed();
+            assert!(took.as_secs_f64() < 2.0, "{took:?} for {src}");
+            assert_eq!(out.matches("compile_error").count(), 1, "{out}");
+            assert!(out.contains("this path is too large to compile"), "{out}");
+            assert!(out.contains(&limit), "{out}");
+            assert!(out.contains("measured size"), "{out}");
+            assert!(
+                out.contains("impl :: pmb_core :: Family for F"),
+                "fallback: {out}"
+            );
+        }
+        // Just below the limit: nine factors are accepted.
+        let src = format!(
+            "pub F {{ path: y = a*{} + b, unknowns: a, b, params: {}, fit: position, velocity }}",
+            factors[..9].join("*"),
+            params[..9].join(", ")
+        );
+        let p = Plan::from_tokens(src.parse().unwrap()).expect("within the limit");
+        assert!(p.graph.size() <= plan::GRAPH_LIMIT);
+    }
+
+    /// `0/0` and `0*ln(-1)` used to fold to 0 silently: a constant that is not finite, or a
+    /// division by a constant zero, is an error at its own tokens.
+    #[test]
+    fn non_finite_constants_are_errors_at_their_span() {
+        let err = |path: &str| {
+            let src = format!(
+                "pub F {{ path: y = a*x^2 + b + {path}, unknowns: a, b, fit: position, velocity }}"
+            );
+            let e = Plan::from_tokens(src.parse().unwrap())
+                .err()
+                .expect("refused");
+            e.into_iter().map(|e| e.to_string()).collect::<Vec<_>>()
+        };
+        for (path, want) in [
+            ("0/0", "division by zero: the divisor `0` is the constant 0"),
+            (
+                "x/(x - x)",
+                "division by zero: the divisor `0` is the constant 0",
+            ),
+            (
+                "(x - x)^-2",
+                "division by zero: `0` is the constant 0, raised to the negative power -2",
+            ),
+            (
+                "0*ln(-1)",
+                "`ln(-1)` is a constant that is not a finite number (NaN)",
+            ),
+            (
+                "0*sqrt(-2)*x",
+                "`sqrt(-2)` is a constant that is not a finite number (NaN)",
+            ),
+            (
+                "ln(0)",
+                "`ln(0)` is a constant that is not a finite number (-inf)",
+            ),
+            (
+                "0*1e300^2",
+                "is a constant that is not a finite number (inf)",
+            ),
+        ] {
+            let e = err(path);
+            assert_eq!(e.len(), 1, "{path}: {e:#?}");
+            assert!(e[0].contains(want), "{path}: {}", e[0]);
+        }
+        // In conditions, guesses and constraints too; every one at once.
+        let e = Plan::from_tokens(
+            quote! { pub C { path: y = c - sqrt(R^2 - x^2), unknowns: c, R,
+            fit: y(x0) = y0/0, velocity, guess: c = ln(-1), R = 1, require: R > sqrt(-1) } },
+        )
+        .err()
+        .expect("refused");
+        assert_eq!(e.into_iter().count(), 3);
+        // Zero at some x only is the run time's business: `1/x` stays.
+        assert!(
+            Plan::from_tokens(
+                quote! { pub F { path: y = a*x^2 + b + 0*ln(x), unknowns: a, b,
+                fit: position, velocity } }
+            )
+            .is_ok()
+        );
+    }
+
+    /// The emitted code has its own limit (a backstop behind the graph's).
+    #[test]
+    fn emitted_code_over_its_limit_is_refused_at_the_path() {
+        let p = Plan::from_tokens(circle()).unwrap();
+        let n = emit::token_count(&emit::emit(&p).unwrap());
+        assert!(n < emit::EMIT_LIMIT / 10, "{n}");
+        let e = emit::emit_within(&p, n - 1).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            format!(
+                "this path is too large to compile: the generated code would have {n} tokens, more than the limit of {}; write the path with fewer factors or less nesting",
+                n - 1
+            )
+        );
+        assert!(emit::emit_within(&p, n).is_ok());
     }
 
     #[test]

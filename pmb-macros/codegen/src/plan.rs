@@ -10,6 +10,7 @@
 //! parameter names.
 
 use crate::check::Checked;
+use crate::errors::Accumulator;
 use crate::parse::{AddOp, Callee, Cmp, Condition, EndDecl, Expr, ExprKind, MulOp};
 use crate::sym::{Func, Graph, Node, NodeId};
 use proc_macro2::Ident;
@@ -97,16 +98,56 @@ pub struct Plan {
     pub end: End,
 }
 
+/// The most [`Graph::size`] a plan may reach (nodes plus their operands: the path, its four
+/// derivatives, the dynamics and force, their partials, the residuals, the Jacobian, the
+/// sensitivities, the guesses and constraints). The largest declarations in the workspace
+/// (the degree-8 polynomials of `examples/` and the tests, size 851; the circle 789, the
+/// free sextic 764) use under a twentieth of it. The budget is checked as the graph is
+/// built, so a blow-up (40 factors `(x^2 + p_i)`, 30 nested `sin`) stops within
+/// milliseconds; within it a plan and its expansion take a fraction of a second and emit at
+/// most some 25 000 tokens (the backstop is [`crate::emit::EMIT_LIMIT`]).
+pub const GRAPH_LIMIT: usize = 20_000;
+
 /// Plans a checked declaration: every expression the emitter and the interpreter need, on
-/// one graph. Infallible: what the plan decides (linearity, evenness, rank) is judged by
-/// `validate`.
-pub fn plan(decl: Checked) -> Plan {
-    Plan::build(decl)
+/// one graph. What the plan decides (linearity, evenness, rank) is judged by `validate`;
+/// the plan itself refuses (errors in `acc`, `None`) a constant that is not finite or a
+/// division by a constant zero (at its span), and a graph that would pass
+/// [`GRAPH_LIMIT`] (at the path: the building stops at the stage that passed it).
+pub fn plan(decl: Checked, acc: &mut Accumulator) -> Option<Plan> {
+    match Plan::build(decl, GRAPH_LIMIT) {
+        Ok(p) => Some(p),
+        Err(errs) => {
+            for e in errs {
+                acc.push(e);
+            }
+            None
+        }
+    }
+}
+
+/// The error of a graph that passed `limit` while building `stage` (at the path).
+fn over_limit(decl: &Checked, g: &Graph, limit: usize, stage: &str) -> syn::Error {
+    decl.path.sp.error(format!(
+        "this path is too large to compile: its symbolic graph (the path, its derivatives, the dynamics, their partials, the residuals, the Jacobian and the sensitivities) would pass the limit of {limit} nodes and operands while building {stage} (measured size {} in {} nodes when building stopped); write the path with fewer factors or less nesting",
+        g.size(),
+        g.len(),
+    ))
 }
 
 impl Plan {
-    fn build(decl: Checked) -> Plan {
-        let mut g = Graph::new();
+    /// The plan on a graph bounded by `limit` ([`Graph::size`]); every error of the
+    /// declaration's constants, or the one error of the limit.
+    pub fn build(decl: Checked, limit: usize) -> Result<Plan, Vec<syn::Error>> {
+        let mut g = Graph::with_budget(limit);
+        let mut errs: Vec<syn::Error> = Vec::new();
+        macro_rules! within_limit {
+            ($stage:expr) => {
+                if g.exhausted() {
+                    errs.push(over_limit(&decl, &g, limit, $stage));
+                    return Err(errs);
+                }
+            };
+        }
         let unknowns: Vec<String> = decl.unknowns.iter().map(ToString::to_string).collect();
         let params: Vec<String> = decl.params.iter().map(|p| p.name.to_string()).collect();
         let param_defaults: Vec<f64> = decl.params.iter().map(|p| p.value).collect();
@@ -117,16 +158,21 @@ impl Plan {
         let grav = g.var("g");
 
         // Path and its x-derivatives.
-        let p0 = lower(&mut g, &decl.path, None);
+        let p0 = lower(&mut g, &decl.path, None, &mut errs);
+        within_limit!("the path");
         // Each over its common denominator where that cancels terms (fewer divisions).
         let p1 = g.diff(p0, "x");
         let p1 = g.combine_fractions(p1);
+        within_limit!("its first derivative");
         let p2 = g.diff(p1, "x");
         let p2 = g.combine_fractions(p2);
+        within_limit!("its second derivative");
         let p3 = g.diff(p2, "x");
         let p3 = g.combine_fractions(p3);
+        within_limit!("its third derivative");
         let p4 = g.diff(p3, "x");
         let p4 = g.combine_fractions(p4);
+        within_limit!("its fourth derivative");
         let p = [p0, p1, p2, p3, p4];
 
         // Dynamics and force (docs/model.md). `p - x p'` with `x` multiplied into the terms of `p'`,
@@ -147,6 +193,7 @@ impl Plan {
         let m_r = g.mul(m, r);
         let m_r_n = g.mul(m_r, n);
         let force = g.div(m_r_n, denom);
+        within_limit!("the dynamics and the leg force");
 
         let xdd_x = g.diff(xdd, "x");
         let xdd_xd = g.diff(xdd, "xd");
@@ -155,9 +202,11 @@ impl Plan {
         let force_xx = g.diff(force_x, "x");
         let force_xxd = g.diff(force_x, "xd");
         let force_xdxd = g.diff(force_xd, "xd");
+        within_limit!("the partials of the dynamics and the force");
 
         let d_xdd_dcoef: Vec<NodeId> = unknowns.iter().map(|u| g.diff(xdd, u)).collect();
         let d_force_dcoef: Vec<NodeId> = unknowns.iter().map(|u| g.diff(force, u)).collect();
+        within_limit!("the partials in the unknowns");
 
         // Residuals of the conditions.
         let x0 = g.var("x0");
@@ -180,8 +229,8 @@ impl Plan {
                     (at, g.neg(k))
                 }
                 Condition::Equation { lhs, rhs } => {
-                    let l = lower(&mut g, lhs, Some(&p));
-                    let r = lower(&mut g, rhs, Some(&p));
+                    let l = lower(&mut g, lhs, Some(&p), &mut errs);
+                    let r = lower(&mut g, rhs, Some(&p), &mut errs);
                     (l, r)
                 }
             })
@@ -195,6 +244,7 @@ impl Plan {
             .iter()
             .map(|&rk| params.iter().map(|q| g.diff(rk, q)).collect())
             .collect();
+        within_limit!("the residuals, their Jacobian and sensitivities");
         let linear = jacobian
             .iter()
             .flatten()
@@ -229,7 +279,7 @@ impl Plan {
                             .iter()
                             .find(|gd| gd.name == u)
                             .expect("checked above");
-                        lower(&mut g, &gd.expr, None)
+                        lower(&mut g, &gd.expr, None, &mut errs)
                     })
                     .collect(),
             )
@@ -240,14 +290,18 @@ impl Plan {
             .require
             .iter()
             .map(|c| PlannedConstraint {
-                lhs: lower(&mut g, &c.lhs, None),
+                lhs: lower(&mut g, &c.lhs, None, &mut errs),
                 cmp: c.cmp,
-                rhs: lower(&mut g, &c.rhs, None),
+                rhs: lower(&mut g, &c.rhs, None, &mut errs),
                 text: c.text.clone(),
             })
             .collect();
+        within_limit!("the guesses and constraints");
+        if !errs.is_empty() {
+            return Err(errs);
+        }
 
-        Plan {
+        Ok(Plan {
             graph: g,
             name: decl.header.name.to_string(),
             path_text: decl.path_text.clone(),
@@ -280,7 +334,7 @@ impl Plan {
             even,
             guess,
             require,
-        }
+        })
     }
 
     /// An evaluation environment with the parameters at their defaults.
@@ -310,19 +364,57 @@ fn distribute(g: &mut Graph, f: NodeId, e: NodeId) -> NodeId {
 }
 
 /// Lowers an expression to the graph; `derivs` = `[p, p', ...]` for `y(..)`, `dy(..)`...
-fn lower(g: &mut Graph, e: &Expr, derivs: Option<&[NodeId; 5]>) -> NodeId {
+///
+/// A subexpression that is a constant (no symbols) but not a finite number (`ln(-1)`,
+/// `sqrt(-2)`, `1e300^2`), and a division by a constant zero (`0/0`, `x/(x - x)`), is an
+/// error in `errs` at its span: the innermost one only, since what contains it is then
+/// meaningless too. Without this rule `0/0` and `0*ln(-1)` would fold to 0 silently.
+fn lower(
+    g: &mut Graph,
+    e: &Expr,
+    derivs: Option<&[NodeId; 5]>,
+    errs: &mut Vec<syn::Error>,
+) -> NodeId {
+    let before = errs.len();
+    let r = lower_kind(g, e, derivs, errs);
+    if errs.len() == before
+        && let Some(v) = constant_value(g, r)
+        && !v.is_finite()
+    {
+        errs.push(e.sp.error(format!(
+            "`{}` is a constant that is not a finite number ({v}): a declaration may not contain a division by zero, `ln` of a number <= 0, `sqrt` of a negative number or a number beyond f64",
+            g.display(r)
+        )));
+    }
+    r
+}
+
+/// The value of `e` when it is a constant expression (no symbols), folded or not.
+fn constant_value(g: &Graph, e: NodeId) -> Option<f64> {
+    if let Some(v) = g.as_const(e) {
+        return Some(v);
+    }
+    g.symbols(e).is_empty().then(|| g.eval(e, &HashMap::new()))
+}
+
+fn lower_kind(
+    g: &mut Graph,
+    e: &Expr,
+    derivs: Option<&[NodeId; 5]>,
+    errs: &mut Vec<syn::Error>,
+) -> NodeId {
     match &e.kind {
         ExprKind::Num { value, .. } => g.num(*value),
         ExprKind::Var(id) => g.var(&id.to_string()),
         ExprKind::Neg(a) => {
-            let a = lower(g, a, derivs);
+            let a = lower(g, a, derivs, errs);
             g.neg(a)
         }
-        ExprKind::Paren(a) => lower(g, a, derivs),
+        ExprKind::Paren(a) => lower(g, a, derivs, errs),
         ExprKind::Sum(first, rest) => {
-            let mut acc = lower(g, first, derivs);
+            let mut acc = lower(g, first, derivs, errs);
             for (op, t) in rest {
-                let t = lower(g, t, derivs);
+                let t = lower(g, t, derivs, errs);
                 acc = match op {
                     AddOp::Add => g.add(acc, t),
                     AddOp::Sub => g.sub(acc, t),
@@ -331,22 +423,38 @@ fn lower(g: &mut Graph, e: &Expr, derivs: Option<&[NodeId; 5]>) -> NodeId {
             acc
         }
         ExprKind::Product(first, rest) => {
-            let mut acc = lower(g, first, derivs);
+            let mut acc = lower(g, first, derivs, errs);
             for (op, t) in rest {
-                let t = lower(g, t, derivs);
+                let before = errs.len();
+                let tn = lower(g, t, derivs, errs);
                 acc = match op {
-                    MulOp::Mul => g.mul(acc, t),
-                    MulOp::Div => g.div(acc, t),
+                    MulOp::Mul => g.mul(acc, tn),
+                    MulOp::Div => {
+                        if errs.len() == before && g.is_zero(tn) {
+                            errs.push(t.sp.error(format!(
+                                "division by zero: the divisor `{}` is the constant 0",
+                                g.display(tn)
+                            )));
+                        }
+                        g.div(acc, tn)
+                    }
                 };
             }
             acc
         }
         ExprKind::Pow { base, exp, .. } => {
-            let b = lower(g, base, derivs);
+            let before = errs.len();
+            let b = lower(g, base, derivs, errs);
+            if *exp < 0 && errs.len() == before && g.is_zero(b) {
+                errs.push(base.sp.error(format!(
+                    "division by zero: `{}` is the constant 0, raised to the negative power {exp}",
+                    g.display(b)
+                )));
+            }
             g.powi(b, *exp)
         }
         ExprKind::Call { callee, args, .. } => {
-            let a = lower(g, &args[0], derivs);
+            let a = lower(g, &args[0], derivs, errs);
             match (callee, derivs) {
                 (Callee::Deriv(k), Some(d)) => g.subst(d[*k], "x", a),
                 (Callee::Func(f), _) => g.func(*f, a),

@@ -82,6 +82,16 @@ pub enum Node {
 }
 
 impl Node {
+    /// The number of children (what [`Graph::size`] counts besides the node itself).
+    pub fn arity(&self) -> usize {
+        match self {
+            Node::Num(_) | Node::Sym(_) => 0,
+            Node::Add(_, t) => t.len(),
+            Node::Mul(_, f) => f.len(),
+            Node::Func(..) => 1,
+        }
+    }
+
     /// The child ids (for a sum its terms, for a product its bases).
     pub fn children(&self) -> Vec<NodeId> {
         match self {
@@ -98,11 +108,32 @@ impl Node {
 pub struct Graph {
     nodes: Vec<Node>,
     index: HashMap<Node, NodeId>,
+    /// [`Graph::size`] so far.
+    size: usize,
+    /// The most [`Graph::size`] may reach ([`Graph::with_budget`]); `None`: unbounded.
+    budget: Option<usize>,
+    /// Set once a new node would have passed the budget: the one node every constructor
+    /// returns from then on ([`Graph::exhausted`]).
+    poison: Option<NodeId>,
 }
+
+/// The symbol standing for everything built after the budget ran out (never emitted: a
+/// plan whose graph is [`Graph::exhausted`] is refused).
+const POISON: &str = "__pmb_over_budget";
 
 impl Graph {
     pub fn new() -> Self {
         Self::default()
+    }
+    /// A graph whose [`Graph::size`] stays within `budget`: once a new node would pass it,
+    /// the graph is [`Graph::exhausted`] and every constructor returns one placeholder node
+    /// instead of building, so a blow-up (a derivative of a long product, deep nesting)
+    /// stops where it happens, in time proportional to the budget.
+    pub fn with_budget(budget: usize) -> Self {
+        Graph {
+            budget: Some(budget),
+            ..Self::default()
+        }
     }
     pub fn num(&mut self, v: f64) -> NodeId {
         self.intern(Node::Num(Real::new(v)))
@@ -200,6 +231,16 @@ impl Graph {
     pub fn len(&self) -> usize {
         self.nodes.len()
     }
+    /// The graph's size: each node counts 1 plus its number of children (a product of 40
+    /// factors costs 41), which is what building, differentiating and lowering it costs.
+    pub fn size(&self) -> usize {
+        self.size
+    }
+    /// Whether a constructor was refused a new node by the budget ([`Graph::with_budget`]):
+    /// every result built since is meaningless.
+    pub fn exhausted(&self) -> bool {
+        self.poison.is_some()
+    }
     pub fn is_empty(&self) -> bool {
         self.nodes.is_empty()
     }
@@ -280,6 +321,20 @@ impl Graph {
         if let Some(&id) = self.index.get(&n) {
             return id;
         }
+        if let Some(p) = self.poison {
+            return p;
+        }
+        let cost = 1 + n.arity();
+        if self.budget.is_some_and(|b| self.size + cost > b) {
+            let p = self.push(Node::Sym(POISON.to_string()));
+            self.poison = Some(p);
+            return p;
+        }
+        self.size += cost;
+        self.push(n)
+    }
+
+    fn push(&mut self, n: Node) -> NodeId {
         let id = NodeId(u32::try_from(self.nodes.len()).expect("expression graph too large"));
         self.nodes.push(n.clone());
         self.index.insert(n, id);

@@ -5,6 +5,12 @@
 //! visible in the expression (and evaluate to inf/NaN at run time like the Rust they
 //! become), and no NaN/inf constant ever appears from folding. When a coefficient product
 //! would overflow, the operand is kept unflattened (correct value, merely less canonical).
+//!
+//! `0 * u` is 0 whatever `u` (so are `u - u` and `u/u = 1`): the value wherever `u` is
+//! finite, which is the domain of a path that uses it. A *constant* `u` that is not finite
+//! (`ln(-1)`, `1/0`) would make that silently wrong, so a declaration containing one is
+//! refused at its span before it reaches the graph (`plan::lower`); symbolic `u` such as
+//! `0*ln(x)` folds, and what `ln(x)` does at `x <= 0` is no part of the family.
 
 use super::{Func, Graph, Node, NodeId, Real};
 
