@@ -395,6 +395,28 @@ mod tests {
         );
     }
 
+    /// A bad default is the one error: the parameter is still declared, so its uses in
+    /// the path are not "unknown symbol"s as well.
+    #[test]
+    fn a_bad_param_default_is_the_only_error() {
+        for params in [
+            quote!(k = foo),
+            quote!(k = ),
+            quote!(k = 1 + 2),
+            quote!(k = x0),
+        ] {
+            let e: Vec<String> = Plan::from_tokens(quote! { pub F { path: y = a*x^2 + k*x^4 + b,
+            unknowns: a, b, params: #params, fit: position, velocity } })
+            .err()
+            .expect("refused")
+            .into_iter()
+            .map(|e| e.to_string())
+            .collect();
+            assert_eq!(e.len(), 1, "{params}: {e:#?}");
+            assert!(e[0].contains("as the default of parameter `k`"), "{e:#?}");
+        }
+    }
+
     /// The emitted code has its own limit (a backstop behind the graph's).
     #[test]
     fn emitted_code_over_its_limit_is_refused_at_the_path() {

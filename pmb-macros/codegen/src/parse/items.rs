@@ -134,7 +134,24 @@ fn parse_section(keyword: &Ident, items: &[&[Tok]], acc: &mut Accumulator) -> Se
         "params" => {
             let mut params = Vec::new();
             for item in items {
-                params.extend(acc.handle(parse_param(item)));
+                match parse_param(item) {
+                    Ok(p) => params.push(p),
+                    Err(e) => {
+                        acc.push(e);
+                        // `NAME = <bad default>` still declares NAME (with a NaN default
+                        // that is never used: the declaration is refused), so its uses
+                        // add no spurious "unknown symbol" errors.
+                        if let [Tok::Ident(name), eq, ..] = item
+                            && eq.is_op("=")
+                        {
+                            params.push(ParamDecl {
+                                name: name.clone(),
+                                value: f64::NAN,
+                                sp: items_sp(item),
+                            });
+                        }
+                    }
+                }
             }
             SectionBody::Params(params)
         }

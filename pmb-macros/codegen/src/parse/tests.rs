@@ -183,8 +183,11 @@ fn item_errors_are_collected() {
     let SectionBody::Params(p) = &d.sections[2].body else {
         panic!()
     };
-    assert_eq!(p[0].name, "h");
-    assert_eq!(p[0].value, -0.5);
+    // The parameter with a bad default is still declared (no spurious "unknown symbol").
+    assert_eq!(p[0].name, "k");
+    assert!(p[0].value.is_nan());
+    assert_eq!(p[1].name, "h");
+    assert_eq!(p[1].value, -0.5);
 }
 
 #[test]
