@@ -45,6 +45,28 @@ pub const RESERVED: &[(&str, &str)] = &[
     ("from_parts", "a method of the generated family"),
 ];
 
+/// Rust's primitive types: a family named after one would shadow it in the declaring
+/// module, so the generated code (its `f64` fields, `&'static str` and `bool` constants)
+/// and everything else there would stop compiling, with errors at no span of the user's.
+pub const PRIMITIVE_TYPES: &[&str] = &[
+    "bool", "char", "str", "f32", "f64", "i8", "i16", "i32", "i64", "i128", "isize", "u8", "u16",
+    "u32", "u64", "u128", "usize",
+];
+
+/// Why `name` cannot name a family, if it cannot (a primitive type). Keywords (`Self`,
+/// `fn`) are refused by the parser already.
+pub fn type_name_error(name: &Ident) -> Option<syn::Error> {
+    let s = name.to_string();
+    PRIMITIVE_TYPES.contains(&s.as_str()).then(|| {
+        syn::Error::new(
+            name.span(),
+            format!(
+                "`{s}` is a primitive type and cannot name a family: the struct would shadow `{s}` where it is declared; choose another name"
+            ),
+        )
+    })
+}
+
 /// A declaration that passed the declaration-level rules: every part present and parsed.
 #[derive(Clone, Debug)]
 pub struct Checked {
@@ -129,6 +151,7 @@ fn list(it: impl Iterator<Item = String>) -> String {
 /// The declaration-level rules, one function each; `None` when a required part is missing
 /// or did not parse (its error is in `acc`).
 pub fn check(decl: &Declaration, acc: &mut Accumulator) -> Option<Checked> {
+    family_name_valid(decl, acc);
     let s = sections_once(decl, acc);
     required_sections(decl, &s, acc);
     unknowns_not_empty(&s, acc);
@@ -144,6 +167,13 @@ pub fn check(decl: &Declaration, acc: &mut Accumulator) -> Option<Checked> {
     guesses_for_unknowns(&s, &names, acc);
     constraint_symbols(&s, &names, acc);
     checked(decl, &s)
+}
+
+/// The family's type name is not a primitive type.
+fn family_name_valid(decl: &Declaration, acc: &mut Accumulator) {
+    if let Some(e) = type_name_error(&decl.header.name) {
+        acc.push(e);
+    }
 }
 
 /// Each section at most once; the sections by name.
@@ -724,6 +754,24 @@ mod tests {
             fit: position, velocity } },
         );
         assert!(e.contains("reserved for generated code"), "{e}");
+    }
+
+    #[test]
+    fn primitive_type_names_are_refused_for_the_family() {
+        for name in PRIMITIVE_TYPES {
+            let id = proc_macro2::Ident::new(name, proc_macro2::Span::call_site());
+            let e = one(quote! { pub #id { path: y = a*x^2 + b, unknowns: a, b,
+            fit: position, velocity } });
+            assert_eq!(
+                e,
+                format!(
+                    "`{name}` is a primitive type and cannot name a family: the struct would shadow `{name}` where it is declared; choose another name"
+                )
+            );
+        }
+        assert!(
+            errors(quote! { pub F64 { path: y = a*x^2, unknowns: a, fit: position } }).is_empty()
+        );
     }
 
     #[test]

@@ -117,7 +117,12 @@ pub fn expand(input: TokenStream) -> TokenStream {
         },
         Err(r) => r,
     };
-    let mut out = header.as_deref().map(emit::fallback).unwrap_or_default();
+    // No fallback struct under a name that cannot be one (it would shadow `f64`).
+    let mut out = header
+        .as_deref()
+        .filter(|h| check::type_name_error(&h.name).is_none())
+        .map(emit::fallback)
+        .unwrap_or_default();
     out.extend(errors.into_compile_error());
     out
 }
@@ -240,6 +245,29 @@ mod tests {
         // The crate option reaches the fallback too.
         let via = expand(quote! { crate = ::pmb::core; pub B { path: y = q } }).to_string();
         assert!(via.contains("impl :: pmb :: core :: Family for B"), "{via}");
+        // A family named after a primitive type: the error alone, no struct shadowing it.
+        let f64_named = expand(quote! { pub f64 { path: y = a*x^2 + b, unknowns: a, b,
+        fit: position, velocity } })
+        .to_string();
+        assert_eq!(f64_named.matches("compile_error").count(), 1, "{f64_named}");
+        assert!(
+            f64_named.contains("`f64` is a primitive type"),
+            "{f64_named}"
+        );
+        assert!(!f64_named.contains("pub struct"), "{f64_named}");
+        let self_named = expand(quote! { pub Self { path: y = a*x^2 + b, unknowns: a, b,
+        fit: position, velocity } })
+        .to_string();
+        assert_eq!(
+            self_named.matches("compile_error").count(),
+            1,
+            "{self_named}"
+        );
+        assert!(
+            self_named.contains("`Self` is a Rust keyword and cannot name a family"),
+            "{self_named}"
+        );
+        assert!(!self_named.contains("pub struct"), "{self_named}");
         let hopeless = expand(quote! { 42 }).to_string();
         assert!(hopeless.contains("compile_error"), "{hopeless}");
         assert!(!hopeless.contains("struct"), "{hopeless}");

@@ -25,6 +25,7 @@ pub use lexer::MAX_DEPTH;
 use crate::errors::Accumulator;
 use proc_macro2::{Ident, TokenStream};
 use quote::ToTokens;
+use syn::ext::IdentExt;
 use syn::parse::{ParseStream, Parser};
 use syn::{Attribute, Token, Visibility};
 
@@ -65,6 +66,13 @@ fn head(input: ParseStream) -> syn::Result<(Header, TokenStream, Sp)> {
     let attrs = input.call(Attribute::parse_outer)?;
     let vis: Visibility = input.parse()?;
     let lookahead = input.lookahead1();
+    if !lookahead.peek(syn::Ident) && input.peek(Ident::peek_any) {
+        let kw = input.call(Ident::parse_any)?;
+        return Err(syn::Error::new(
+            kw.span(),
+            format!("`{kw}` is a Rust keyword and cannot name a family; choose another name"),
+        ));
+    }
     if !lookahead.peek(syn::Ident) {
         return Err(
             input.error("expected the family's type name, as in `pub TunedQuartic { path: ..., }`")
