@@ -80,7 +80,12 @@ pub fn check_params(
     Ok(())
 }
 
-/// Relative pivot below which a row-equilibrated system counts as singular.
+/// Pivot below which a system counts as singular, relative to the largest entry of its
+/// column in the row-equilibrated matrix. Column-relative, so an unknown that only enters
+/// through small numbers (the `x^11` coefficient at `|x| < 1`) is not mistaken for a
+/// missing one: twelve distinct `y(pt)` conditions on a degree-11 polynomial are solved
+/// (their smallest relative pivot is about 1e-7 to 1e-9), while dependent conditions leave
+/// rounding noise (below 1e-15) or an exact 0.
 const SINGULAR_PIVOT: f64 = 1e-12;
 
 /// Solves `a z = b` by pivoted elimination after equilibrating rows, refusing singular systems.
@@ -98,9 +103,10 @@ pub fn linear_solve<const N: usize>(
         a.row_mut(i).scale_mut(1.0 / scale);
         b[i] /= scale;
     }
+    // The scale of each unknown's column, which its pivot is judged against.
+    let col_scale: [f64; N] = std::array::from_fn(|k| a.column(k).amax());
     // Gaussian elimination with partial pivoting, written out because nalgebra's LU needs
     // type-level dimension bounds that a `const N` cannot satisfy on stable Rust.
-    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
     for k in 0..N {
         let piv = (k..N)
             .max_by(|&i, &j| a[(i, k)].abs().total_cmp(&a[(j, k)].abs()))
@@ -110,10 +116,8 @@ pub fn linear_solve<const N: usize>(
             b.swap_rows(k, piv);
         }
         let p = a[(k, k)];
-        lo = lo.min(p.abs());
-        hi = hi.max(p.abs());
-        // NaN pivots fail this test too.
-        let usable = p.abs() > 0.0 && lo > SINGULAR_PIVOT * hi;
+        // NaN pivots fail this test too; so does a column of zeros.
+        let usable = p.abs() > 0.0 && p.abs() > SINGULAR_PIVOT * col_scale[k];
         if !usable {
             return Err(FitError::Singular { family });
         }
@@ -229,6 +233,40 @@ mod tests {
             linear_solve("T", s, b),
             Err(FitError::Singular { family: "T" })
         );
+    }
+
+    /// Twelve distinct `y(pt)` conditions on a degree-11 polynomial: ill-conditioned but
+    /// independent, so solved; a repeated point or a combination of rows is still singular.
+    #[test]
+    fn ill_conditioned_independent_conditions_are_solved_dependent_refused() {
+        let pts: [f64; 12] = std::array::from_fn(|k| -0.55 + 0.05 * k as f64);
+        let vandermonde =
+            |pts: &[f64; 12]| SMatrix::<f64, 12, 12>::from_fn(|i, k| pts[i].powi(k as i32));
+        let a = vandermonde(&pts);
+        let want = SVector::<f64, 12>::from_fn(|k, _| 1.0 + 0.5 * k as f64);
+        let b = a * want;
+        let z = linear_solve("T", a, b).expect("independent conditions");
+        let residual = (a * z - b).amax();
+        assert!(residual < 1e-12, "{residual:e}");
+        let mut dup = pts;
+        dup[11] = dup[3];
+        assert_eq!(
+            linear_solve("T", vandermonde(&dup), b),
+            Err(FitError::Singular { family: "T" })
+        );
+        let mut comb = a;
+        for j in 0..12 {
+            comb[(11, j)] = 2.0 * a[(3, j)] - 0.7 * a[(5, j)] + 0.3 * a[(8, j)];
+        }
+        assert_eq!(
+            linear_solve("T", comb, b),
+            Err(FitError::Singular { family: "T" })
+        );
+        // The old criterion (smallest pivot over the largest, 1e-12) refused 12 points
+        // 0.02 apart; they are independent too.
+        let close: [f64; 12] = std::array::from_fn(|k| -0.3 + 0.02 * k as f64);
+        let a = vandermonde(&close);
+        assert!(linear_solve("T", a, a * want).is_ok());
     }
 
     #[test]
