@@ -7,6 +7,47 @@ use pmb_core::handwritten::HandTunedQuartic;
 use pmb_core::{Family, FitError, FitKind, Model, StanceEnd, TouchDown};
 use pmb_generated::{Circle, FreeSextic, Quadratic, Quartic, Sextic, TunedQuartic};
 
+pmb_macros::family! {
+    /// A degree-11 polynomial through twelve points 0.05 apart: ill-conditioned but
+    /// independent conditions (issue 15: once refused as singular, at compile time and by
+    /// the run-time solve).
+    pub Undecic {
+        path: y = a0*x^0 + a1*x^1 + a2*x^2 + a3*x^3 + a4*x^4 + a5*x^5 + a6*x^6 + a7*x^7 + a8*x^8 + a9*x^9 + a10*x^10 + a11*x^11,
+        unknowns: a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11,
+        fit: y(-0.55) = 0.90,
+            y(-0.5) = 0.91,
+            y(-0.45) = 0.92,
+            y(-0.4) = 0.93,
+            y(-0.35) = 0.94,
+            y(-0.3) = 0.95,
+            y(-0.25) = 0.96,
+            y(-0.2) = 0.97,
+            y(-0.15) = 0.98,
+            y(-0.1) = 0.99,
+            y(-0.05) = 1.00,
+            y(0.0) = 1.01,
+        end: force_zero,
+    }
+}
+
+#[test]
+fn twelve_distinct_points_fit_a_degree_11_polynomial() {
+    let model = Model::PAPER;
+    let td = reference().0;
+    let fam = Undecic::fit(&td, &model, &[]).expect("independent conditions are solved");
+    let mut r = [0.0; 12];
+    fam.residuals(&td, &model, &mut r);
+    assert!(r.iter().all(|v| v.abs() < 1e-9), "residuals {r:?}");
+    for k in 0..12 {
+        let x = -0.55 + 0.05 * f64::from(k);
+        let y = fam.path(x).y;
+        assert!(
+            (y - (0.9 + 0.01 * f64::from(k))).abs() < 1e-9,
+            "y({x}) = {y}"
+        );
+    }
+}
+
 fn touchdowns() -> Vec<TouchDown> {
     let mut v = vec![reference().0];
     v.extend(others());

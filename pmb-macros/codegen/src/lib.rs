@@ -445,6 +445,32 @@ mod tests {
         }
     }
 
+    /// Twelve distinct `y(pt)` conditions on a degree-11 polynomial are ill-conditioned
+    /// but independent: planned; one point twice is still refused as singular.
+    #[test]
+    fn ill_conditioned_independent_conditions_are_accepted() {
+        let decl = |pts: &[f64]| {
+            let unknowns: Vec<String> = (0..12).map(|k| format!("a{k}")).collect();
+            let conds: Vec<String> = pts.iter().map(|p| format!("y({p:?}) = 1")).collect();
+            format!(
+                "pub V {{ path: y = a0*x^0 + a1*x^1 + a2*x^2 + a3*x^3 + a4*x^4 + a5*x^5 + a6*x^6 + a7*x^7 + a8*x^8 + a9*x^9 + a10*x^10 + a11*x^11, unknowns: {}, fit: {}, end: force_zero }}",
+                unknowns.join(", "),
+                conds.join(", ")
+            )
+            .parse::<TokenStream>()
+            .unwrap()
+        };
+        let mut pts: Vec<f64> = (0..12).map(|k| -0.55 + 0.05 * f64::from(k)).collect();
+        let p = Plan::from_tokens(decl(&pts)).expect("independent conditions");
+        assert!(p.linear);
+        pts[11] = pts[3];
+        let e = Plan::from_tokens(decl(&pts))
+            .err()
+            .expect("refused")
+            .to_string();
+        assert!(e.contains("singular (rank 11 of 12)"), "{e}");
+    }
+
     /// The emitted code has its own limit (a backstop behind the graph's).
     #[test]
     fn emitted_code_over_its_limit_is_refused_at_the_path() {

@@ -23,7 +23,15 @@ impl Samples {
     }
 }
 
-/// Numerical rank of a square matrix after row equilibration (relative pivot tolerance).
+/// A pivot at most this fraction of its column's largest entry (after row equilibration)
+/// counts as zero: the run-time solver's criterion (`pmb_core::model::fit`), so the
+/// conditions refused here are the ones it could never solve. Twelve distinct `y(pt)`
+/// conditions on a degree-11 polynomial have relative pivots of 1e-7 to 1e-9 and pass;
+/// dependent conditions leave rounding noise below 1e-15.
+pub(crate) const RANK_PIVOT: f64 = 1e-12;
+
+/// Numerical rank of a square matrix after row equilibration (pivots relative to their
+/// column's scale, [`RANK_PIVOT`]).
 pub(crate) fn rank(mut a: Vec<Vec<f64>>) -> usize {
     let n = a.len();
     for row in &mut a {
@@ -35,6 +43,9 @@ pub(crate) fn rank(mut a: Vec<Vec<f64>>) -> usize {
         }
     }
     let cols = a.first().map_or(0, Vec::len);
+    let col_scale: Vec<f64> = (0..cols)
+        .map(|c| a.iter().fold(0.0f64, |m, row| m.max(row[c].abs())))
+        .collect();
     let mut r = 0;
     for c in 0..cols {
         if r == n {
@@ -43,7 +54,9 @@ pub(crate) fn rank(mut a: Vec<Vec<f64>>) -> usize {
         let piv = (r..n)
             .max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))
             .expect("rows left");
-        if a[piv][c].abs() <= 1e-9 {
+        // NaN pivots count as zero too.
+        let usable = a[piv][c].abs() > RANK_PIVOT * col_scale[c];
+        if !usable {
             continue;
         }
         a.swap(r, piv);
@@ -227,5 +240,9 @@ mod tests {
             ]),
             3
         );
+        // Column-relative: an unknown entering through small numbers is still determined.
+        assert_eq!(rank(vec![vec![1.0, 1e-10], vec![1.0, 2e-10]]), 2);
+        assert_eq!(rank(vec![vec![1.0, 1e-10], vec![2.0, 2e-10]]), 1);
+        assert_eq!(rank(vec![vec![f64::NAN, 1.0], vec![1.0, 1.0]]), 1);
     }
 }
