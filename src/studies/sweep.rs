@@ -248,7 +248,6 @@ pub fn sweep_cell(spec: &SweepSpec, theta0_deg: f64, beta0_deg: f64, ws: &mut Wo
     }
 }
 
-/// Checks a spec before any cell runs.
 /// The most cells a sweep may have: the product of the axes' point counts (each axis alone
 /// is bounded by [`super::range::MAX_POINTS`]).
 pub const MAX_CELLS: usize = 1_000_000;
