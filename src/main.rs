@@ -43,7 +43,24 @@ fn one_line(e: &clap::Error) -> String {
     line.strip_prefix("error: ").unwrap_or(&line).to_string()
 }
 
+/// A usage error (exit 2): one line on stderr and, when `--json` was asked for, the error
+/// object on stdout with kind `usage` (nothing was computed, so `t_s` is null).
+fn usage(message: &str, json: bool) -> ExitCode {
+    cli::io::err_line(&format!("error: {message}"));
+    if json {
+        let f = cli::Failure {
+            kind: "usage".into(),
+            message: message.to_string(),
+            t_s: None,
+        };
+        let _ = cli::io::out_line(&cli::failure_json(&f));
+    }
+    ExitCode::from(2)
+}
+
 fn main() -> ExitCode {
+    // Whether the user asked for JSON, read off the raw arguments (the parse may fail).
+    let wants_json = std::env::args_os().any(|a| a == "--json");
     let parsed = match cli::Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {
@@ -52,16 +69,12 @@ fn main() -> ExitCode {
                 let _ = e.print();
                 return ExitCode::SUCCESS;
             }
-            cli::io::err_line(&format!("error: {}", one_line(&e)));
-            return ExitCode::from(2);
+            return usage(&one_line(&e), wants_json);
         }
     };
     match cli::run(parsed) {
         Ok(()) => ExitCode::SUCCESS,
-        Err((cli::CliError::Usage(u), _)) => {
-            cli::io::err_line(&format!("error: {}", u.0));
-            ExitCode::from(2)
-        }
+        Err((cli::CliError::Usage(u), json)) => usage(&u.0, json || wants_json),
         Err((cli::CliError::Failure(f), json)) => {
             cli::io::err_line(&f.message);
             if json {

@@ -48,11 +48,24 @@ fn assert_usage(args: &[&str], names: &str) {
         "{args:?}: `{names}` not named in: {err}"
     );
     assert!(!err.contains("panicked"), "{args:?}: {err}");
-    assert!(
-        out.stdout.is_empty(),
-        "{args:?}: stdout {}",
-        text(&out.stdout)
-    );
+    if args.contains(&"--json") {
+        // With --json the same message as an error object of kind `usage` on stdout.
+        let v: Value = serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
+            panic!("{args:?}: stdout is not JSON ({e}): {}", text(&out.stdout))
+        });
+        assert_eq!(v["error"]["kind"], "usage", "{args:?}: {v}");
+        assert_eq!(
+            v["error"]["message"].as_str(),
+            err.trim_end().strip_prefix("error: "),
+            "{args:?}"
+        );
+    } else {
+        assert!(
+            out.stdout.is_empty(),
+            "{args:?}: stdout {}",
+            text(&out.stdout)
+        );
+    }
 }
 
 #[test]

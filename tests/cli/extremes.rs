@@ -146,3 +146,30 @@ fn readable_numbers_keep_a_bounded_width() {
         assert!(!line.contains("000000000000"), "{line}");
     }
 }
+
+#[test]
+fn usage_errors_with_json_print_the_error_object() {
+    for args in [
+        &["gait", "--family", "nope", "--json"][..],
+        &[
+            "gait",
+            "--family",
+            "circle",
+            "--theta0-deg",
+            "abc",
+            "--json",
+        ],
+        &["sweep", "--json"],
+    ] {
+        let out = pmb(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let v = json(&out);
+        assert_eq!(v["error"]["kind"], "usage", "{args:?}: {v}");
+        let line = stderr(&out);
+        assert_eq!(
+            v["error"]["message"].as_str(),
+            line.trim_end().strip_prefix("error: "),
+            "{args:?}"
+        );
+    }
+}
