@@ -3,7 +3,7 @@
 //! error object with `--json`); nothing panics (exit 101) and no output holds NaN or inf.
 
 use serde_json::Value;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
 fn pmb(args: &[&str]) -> Output {
@@ -17,11 +17,8 @@ fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
 }
 
-/// A fresh folder under the system's temporary folder.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("pmb-errors-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+fn scratch(name: &str) -> std::path::PathBuf {
+    crate::scratch_dir("errors", name)
 }
 
 /// No NaN or infinity spelled out anywhere (JSON has no such literals; tables must not).

@@ -2,13 +2,9 @@
 
 use crate::cli::{json as stdout_json, pmb, stderr};
 use serde_json::Value;
-use std::path::PathBuf;
 
-/// A fresh folder under the system's temporary folder.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("pmb-studies-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+fn scratch(name: &str) -> std::path::PathBuf {
+    crate::scratch_dir("studies", name)
 }
 
 #[test]

@@ -5,9 +5,7 @@ use crate::cli::{json as stdout_json, pmb, stderr};
 use serde_json::Value;
 
 fn scratch(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("pmb-stepfreq-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+    crate::scratch_dir("stepfreq", name)
 }
 
 fn sweep(dir: &std::path::Path, limit: Option<&str>) -> Value {
