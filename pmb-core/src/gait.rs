@@ -304,30 +304,39 @@ pub fn measure<F: Family>(
 ) -> Result<Measured, GaitError> {
     check_inputs(td, model)?;
     let rtol = opts.stance.rtol;
+    // What follows either planner: the periodicity test, the flight and the report.
+    let finish =
+        |metrics: StanceMetrics,
+         verification_error_m: Option<f64>,
+         series: Option<Vec<SeriesRow>>,
+         (planner, spectral_degree, fallback): (Planner, Option<usize>, Option<Fallback>)|
+         -> Result<Measured, GaitError> {
+            let periodic = metrics.takeoff.mirrors(td, periodic_tolerance(rtol));
+            let (flight, cot) = complete(metrics, td, model, periodic)?;
+            Ok(Measured {
+                metrics,
+                verification_error_m,
+                periodic,
+                flight,
+                cot,
+                planner,
+                spectral_degree,
+                fallback,
+                series,
+            })
+        };
     let mut fallback = None;
     if opts.planner == Planner::Spectral {
         match plan_spectral(family, td, model, &opts.stance, ws) {
             Ok(mut stance) => {
-                let metrics = stance.metrics();
                 let verification_error_m = if opts.verify {
                     Some(verified(stance.verify()?, model, rtol)?)
                 } else {
                     None
                 };
                 let series = opts.series.map(|sampling| stance.series(sampling));
-                let periodic = metrics.takeoff.mirrors(td, periodic_tolerance(rtol));
-                let (flight, cot) = complete(metrics, td, model, periodic)?;
-                return Ok(Measured {
-                    metrics,
-                    verification_error_m,
-                    periodic,
-                    flight,
-                    cot,
-                    planner: Planner::Spectral,
-                    spectral_degree: Some(stance.degree()),
-                    fallback: None,
-                    series,
-                });
+                let planned = (Planner::Spectral, Some(stance.degree()), None);
+                return finish(stance.metrics(), verification_error_m, series, planned);
             }
             Err(why) => fallback = Some(why),
         }
@@ -340,19 +349,12 @@ pub fn measure<F: Family>(
         None
     };
     let series = opts.series.map(|sampling| stance.series(sampling));
-    let periodic = metrics.takeoff.mirrors(td, periodic_tolerance(rtol));
-    let (flight, cot) = complete(metrics, td, model, periodic)?;
-    Ok(Measured {
+    finish(
         metrics,
         verification_error_m,
-        periodic,
-        flight,
-        cot,
-        planner: Planner::Time,
-        spectral_degree: None,
-        fallback,
         series,
-    })
+        (Planner::Time, None, fallback),
+    )
 }
 
 /// The named report of a measured step.
