@@ -86,6 +86,7 @@
 //! every number: docs/model.md.
 
 pub mod catalog;
+pub mod cli;
 pub mod output;
 pub mod paper;
 // The figures are being reworked (issue 14 item 2): their docs come with that work.

@@ -1,7 +1,7 @@
 //! Command-line arguments shared by every command that integrates (the README's contract).
 
+use crate::catalog::FamilyName;
 use clap::Args;
-use pmb::catalog::FamilyName;
 use pmb_core::gait::Planner;
 use pmb_core::numfmt::Num;
 use pmb_core::{Model, TouchDown};

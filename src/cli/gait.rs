@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use super::args::{ModelArgs, TolArgs, TouchDownArgs, family_params, touchdown};
 use super::output::{gait_json, gait_table, series_csv, write_atomic};
 use super::{CliError, UsageError};
-use pmb::catalog::FamilyName;
+use crate::catalog::FamilyName;
 use pmb_core::gait::{Gait, GaitOptions};
 use pmb_core::stance::{Sampling, Workspace};
 use pmb_core::{Model, TouchDown};

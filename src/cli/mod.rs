@@ -1,9 +1,12 @@
 //! The `pmb` command: a stable interface that scripts rely on (README "Command line").
 //! Exit codes: 0 success, 1 infeasible gait or failed computation, 2 bad arguments.
 
+// Printing goes through `io`, which never panics on a closed pipe or a full disk.
+#![deny(clippy::print_stdout, clippy::print_stderr)]
+
 mod args;
 mod gait;
-pub mod io;
+pub(crate) mod io;
 mod optimize;
 mod output;
 mod report;
@@ -11,9 +14,11 @@ mod scan;
 mod sweep;
 mod table1;
 
-pub use output::failure_json;
+pub(crate) use output::failure_json;
 
+use clap::error::ErrorKind;
 use clap::{Parser, Subcommand};
+use std::process::ExitCode;
 
 /// A bad argument: printed as one line, exit code 2.
 #[derive(Debug)]
@@ -22,8 +27,11 @@ pub struct UsageError(pub String);
 /// A computation that failed (an infeasible gait, a fit that does not exist): exit code 1.
 #[derive(Debug)]
 pub struct Failure {
+    /// The machine-readable cause (`GaitError::kind`'s vocabulary, `usage`, `io-error`).
     pub kind: String,
+    /// The line printed on stderr.
     pub message: String,
+    /// The stance time reached when the gait failed, s, where there is one.
     pub t_s: Option<f64>,
 }
 
@@ -37,8 +45,11 @@ impl From<pmb_core::gait::GaitError> for Failure {
     }
 }
 
+/// Why a command stopped, and so its exit code.
 pub enum CliError {
+    /// A bad argument: exit code 2.
     Usage(UsageError),
+    /// A failed computation: exit code 1.
     Failure(Failure),
     /// Standard output could not be written (a closed pipe, a full disk): exit code 1.
     Stdout(std::io::Error),
@@ -69,11 +80,14 @@ impl From<pmb_core::gait::GaitError> for CliError {
     about = "Point-mass biped running gaits from declared stance paths, verified against forward dynamics",
     long_about = None
 )]
+/// The parsed command line.
 pub struct Cli {
+    /// The command to run.
     #[command(subcommand)]
     pub command: Command,
 }
 
+/// The commands (README "Command line").
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Plan, verify and measure one step of a family.
@@ -113,6 +127,93 @@ pub fn run(cli: Cli) -> Result<(), (CliError, bool)> {
         Command::Scan(a) => {
             let json = a.json;
             scan::run(a).map_err(|e| (e, json))
+        }
+    }
+}
+
+/// Clap's error as one line: its message and tips, without the usage block and the
+/// "For more information" footer (README "Errors": every bad argument is one line).
+fn one_line(e: &clap::Error) -> String {
+    if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
+        return "a command is required: gait, table1, report, sweep, optimize or scan (see pmb --help)"
+            .into();
+    }
+    let text = e.render().to_string();
+    let mut parts: Vec<String> = Vec::new();
+    for para in text.split("\n\n") {
+        let para = para.trim();
+        if para.is_empty() || para.starts_with("Usage:") || para.starts_with("For more information")
+        {
+            continue;
+        }
+        let joined = para
+            .lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty())
+            .collect::<Vec<_>>()
+            .join(" ");
+        parts.push(joined);
+    }
+    let mut line = parts.join("; ");
+    if matches!(
+        e.kind(),
+        ErrorKind::UnknownArgument | ErrorKind::InvalidSubcommand
+    ) && !line.contains("tip:")
+    {
+        line.push_str(" (see --help for what is allowed)");
+    }
+    line.strip_prefix("error: ").unwrap_or(&line).to_string()
+}
+
+/// A usage error (exit 2): one line on stderr and, when `--json` was asked for, the error
+/// object on stdout with kind `usage` (nothing was computed, so `t_s` is null).
+fn usage(message: &str, json: bool) -> ExitCode {
+    io::err_line(&format!("error: {message}"));
+    if json {
+        let f = Failure {
+            kind: "usage".into(),
+            message: message.to_string(),
+            t_s: None,
+        };
+        let _ = io::out_line(&failure_json(&f));
+    }
+    ExitCode::from(2)
+}
+
+/// The `pmb` command: parses the process arguments, runs, and maps the outcome to an exit
+/// code (0 success, 1 failed computation, 2 bad arguments; README "Command line").
+pub fn main() -> ExitCode {
+    // Whether the user asked for JSON, read off the raw arguments (the parse may fail).
+    let wants_json = std::env::args_os().any(|a| a == "--json");
+    let parsed = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            // --help and --version are not errors; everything else is a usage error (exit 2).
+            if !e.use_stderr() {
+                let _ = e.print();
+                return ExitCode::SUCCESS;
+            }
+            return usage(&one_line(&e), wants_json);
+        }
+    };
+    match run(parsed) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err((CliError::Usage(u), json)) => usage(&u.0, json || wants_json),
+        Err((CliError::Failure(f), json)) => {
+            io::err_line(&f.message);
+            if json {
+                // Exit 1 either way: a stdout that cannot take the object changes nothing.
+                let _ = io::out_line(&failure_json(&f));
+            }
+            ExitCode::from(1)
+        }
+        // The reader of a pipe left: stop quietly (stderr may be the same pipe).
+        Err((CliError::Stdout(e), _)) if e.kind() == std::io::ErrorKind::BrokenPipe => {
+            ExitCode::from(1)
+        }
+        Err((CliError::Stdout(e), _)) => {
+            io::err_line(&format!("error: cannot write to standard output: {e}"));
+            ExitCode::from(1)
         }
     }
 }

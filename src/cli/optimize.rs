@@ -8,10 +8,10 @@ use super::args::{ModelArgs, TolArgs, TouchDownArgs, step_frequency};
 use super::gait::{parse_family, setup};
 use super::output::{gait_table, gait_value};
 use super::{CliError, Failure, UsageError};
-use pmb::studies::optimize::{
+use crate::studies::optimize::{
     FreeParam, Objective, OptimizeSettings, OptimizeStudyError, optimize_named,
 };
-use pmb::studies::range::parse_bracket;
+use crate::studies::range::parse_bracket;
 use pmb_core::stance::Workspace;
 
 #[derive(Args, Debug)]

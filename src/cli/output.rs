@@ -192,9 +192,9 @@ pub fn check_writable(path: &Path, flag: &str) -> Result<(), UsageError> {
             path.display()
         )));
     }
-    let target = pmb::output::resolve(path)
+    let target = crate::output::resolve(path)
         .map_err(|e| UsageError(format!("{flag} {}: {e}", path.display())))?;
-    if pmb::output::is_special(&target) {
+    if crate::output::is_special(&target) {
         return Ok(());
     }
     let dir = match target.parent() {
@@ -237,4 +237,4 @@ pub fn io_failure(path: &Path, e: &std::io::Error) -> Failure {
     }
 }
 
-pub use pmb::output::write_atomic;
+pub use crate::output::write_atomic;

@@ -17,7 +17,7 @@ pub struct ReportArgs {
 }
 
 pub fn run(a: ReportArgs) -> Result<(), CliError> {
-    super::output::check_outputs(&a.out, &pmb::report::FILES)?;
+    super::output::check_outputs(&a.out, &crate::report::FILES)?;
     std::fs::create_dir_all(&a.out).map_err(|e| {
         UsageError(format!(
             "--out {}: cannot create the folder ({e})",
@@ -32,14 +32,14 @@ pub fn run(a: ReportArgs) -> Result<(), CliError> {
             start.elapsed().as_secs_f64()
         ));
     };
-    let files = pmb::report::write_report(
+    let files = crate::report::write_report(
         &a.out,
         a.method.unwrap_or(pmb_core::gait::Planner::Spectral),
         &mut progress,
     )
     .map_err(|e| Failure {
         kind: match e {
-            pmb::report::ReportError::Io(..) => "io-error",
+            crate::report::ReportError::Io(..) => "io-error",
             _ => "report-failed",
         }
         .into(),

@@ -8,8 +8,8 @@ use super::args::{ModelArgs, TolArgs, TouchDownArgs};
 use super::gait::{parse_family, setup};
 use super::output::num;
 use super::{CliError, UsageError};
-use pmb::studies::range::parse_grid;
-use pmb::studies::scan::{HumpThreshold, ScanError, ScanResult, THRESHOLD_METHOD, scan_param};
+use crate::studies::range::parse_grid;
+use crate::studies::scan::{HumpThreshold, ScanError, ScanResult, THRESHOLD_METHOD, scan_param};
 use pmb_core::stance::Workspace;
 
 #[derive(Args, Debug)]
@@ -77,7 +77,7 @@ fn scan_json(r: &ScanResult, theta0_deg: f64, source: &str) -> Value {
     json!({
         "family": r.family.as_str(),
         "param": name,
-        "range": {"start": num(r.grid.start), "stop": num(r.grid.stop), "step": num(r.grid.step), "n": r.rows.len(), "rule": pmb::studies::range::GRID_RULE},
+        "range": {"start": num(r.grid.start), "stop": num(r.grid.stop), "step": num(r.grid.step), "n": r.rows.len(), "rule": crate::studies::range::GRID_RULE},
         "theta0_deg": num(theta0_deg),
         "theta0_source": source,
         "rows": rows,

@@ -9,9 +9,9 @@ use super::args::{ModelArgs, TolArgs, family_params, finite, step_frequency};
 use super::gait::parse_family;
 use super::output::{check_outputs, check_writable, io_failure, write_atomic};
 use super::{CliError, UsageError};
-use pmb::catalog::FamilyName;
-use pmb::studies::range::parse_grid;
-use pmb::studies::sweep::{self, PAPER_SPEED_MPS, SweepOptimum, SweepSpec, run_sweep};
+use crate::catalog::FamilyName;
+use crate::studies::range::parse_grid;
+use crate::studies::sweep::{self, PAPER_SPEED_MPS, SweepOptimum, SweepSpec, run_sweep};
 use pmb_core::gait::GaitOptions;
 use pmb_core::numfmt::Num;
 

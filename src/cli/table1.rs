@@ -6,8 +6,8 @@ use super::CliError;
 use super::args::{DEFAULT_VX, DEFAULT_VY, ModelArgs, TolArgs, TouchDownArgs};
 use super::gait::{Theta0Source, setup};
 use super::output::gait_value;
-use pmb::catalog::FamilyName;
-use pmb::paper::TABLE1;
+use crate::catalog::FamilyName;
+use crate::paper::TABLE1;
 use pmb_core::gait::{Gait, Planner};
 use pmb_core::stance::Workspace;
 
@@ -34,7 +34,7 @@ pub fn run(a: Table1Args) -> Result<(), CliError> {
     let mut s = setup(FamilyName::Slip, &td, &ModelArgs::default(), &slip_tol, &[])?;
     s.options.planner = a.tol.method.unwrap_or(Planner::Spectral);
     let mut ws = Workspace::new();
-    let rows = pmb::studies::table1(&s.touchdown, &s.model, &s.options, &mut ws)?;
+    let rows = crate::studies::table1(&s.touchdown, &s.model, &s.options, &mut ws)?;
     if a.json {
         let arr: Vec<_> = rows
             .iter()
@@ -103,7 +103,7 @@ pub fn render(rows: &[Gait], theta0_deg: f64, rtol: f64) -> String {
         .find(|g| g.family == FamilyName::FreeSextic.as_str())
         .and_then(|g| g.params.first())
     {
-        let (lo, hi) = pmb::studies::FREE_SEXTIC_A_RANGE;
+        let (lo, hi) = crate::studies::FREE_SEXTIC_A_RANGE;
         s.push_str(&format!(
             "\nfree sextic: a = {a:.4} 1/m^5 minimises the maximum leg force over a in [{lo}, {hi}] (to 1e-4);\n[max]: its mid-stance force columns hold that maximum force, as the paper's row does\n"
         ));
