@@ -49,8 +49,7 @@ fn try_main() -> Result<(), Box<dyn std::error::Error>> {
     );
 
     // The free sextic's one-parameter optimum, for comparison.
-    let sextic = pmb::studies::optimize::optimize_named(
-        FamilyName::FreeSextic,
+    let sextic = FamilyName::FreeSextic.entry().optimize(
         &td,
         &model,
         &opts,

@@ -1,14 +1,19 @@
-//! The families the `pmb` command knows by name, and run-time dispatch to the generic,
-//! statically-dispatched pipeline (one `match`, then no dynamic dispatch).
+//! The families the `pmb` command knows by name: the paper's built-in ones ([`FamilyName`])
+//! and the list a command runs with ([`Catalog`]), built-in plus a user's own, each a
+//! [`FamilyRef`] handle into the statically dispatched pipeline of its type.
 
+use std::sync::OnceLock;
+
+use crate::studies::family::{FamilyRef, Slip};
 use pmb_core::Family;
-use pmb_core::gait::{Gait, GaitError, GaitOptions, pmb_gait, slip_gait_in};
+use pmb_core::gait::{Gait, GaitError, GaitOptions};
 use pmb_core::stance::Workspace;
 use pmb_core::{Model, TouchDown};
 use pmb_generated::{Circle, FreeSextic, Quadratic, Quartic, Sextic, TunedQuartic};
 
 /// A family as named on the command line.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[repr(usize)]
 pub enum FamilyName {
     /// `circle`: circular arc tangent to the touch-down velocity.
     Circle,
@@ -76,31 +81,12 @@ impl FamilyName {
 
     /// The family's free design parameters and their defaults.
     pub fn params(self) -> (&'static [&'static str], &'static [f64]) {
-        fn of<F: Family>() -> (&'static [&'static str], &'static [f64]) {
-            (F::PARAMS, F::PARAM_DEFAULTS)
-        }
-        match self {
-            FamilyName::Circle => of::<Circle>(),
-            FamilyName::Quadratic => of::<Quadratic>(),
-            FamilyName::Quartic => of::<Quartic>(),
-            FamilyName::Sextic => of::<Sextic>(),
-            FamilyName::TunedQuartic => of::<TunedQuartic>(),
-            FamilyName::FreeSextic => of::<FreeSextic>(),
-            FamilyName::Slip => (&[], &[]),
-        }
+        self.entry().params()
     }
 
-    /// Refuses, before any fit, a touch-down at which the family's path cannot exist
-    /// (docs/model.md: "with `vy0 = 0` the circle does not exist (say so)").
+    /// Refuses, before any fit, a touch-down at which the family's path cannot exist.
     pub fn precheck(self, td: &TouchDown) -> Result<(), GaitError> {
-        if self == FamilyName::Circle && td.vy0 == 0.0 {
-            return Err(GaitError::Fit(pmb_core::FitError::NoSolution {
-                family: Circle::NAME,
-                reason: "no circle exists for a horizontal touch-down velocity (vy0 = 0 m/s): \
-                         the tangent circle would have an infinite radius",
-            }));
-        }
-        Ok(())
+        self.entry().precheck(td)
     }
 
     /// One measured, verified step of this family (docs/model.md throughout).
@@ -112,17 +98,175 @@ impl FamilyName {
         opts: &GaitOptions,
         ws: &mut Workspace,
     ) -> Result<Gait, GaitError> {
-        self.precheck(td)?;
-        let mut gait = match self {
-            FamilyName::Circle => pmb_gait::<Circle>(td, model, params, opts, ws),
-            FamilyName::Quadratic => pmb_gait::<Quadratic>(td, model, params, opts, ws),
-            FamilyName::Quartic => pmb_gait::<Quartic>(td, model, params, opts, ws),
-            FamilyName::Sextic => pmb_gait::<Sextic>(td, model, params, opts, ws),
-            FamilyName::TunedQuartic => pmb_gait::<TunedQuartic>(td, model, params, opts, ws),
-            FamilyName::FreeSextic => pmb_gait::<FreeSextic>(td, model, params, opts, ws),
-            FamilyName::Slip => slip_gait_in(td, model, opts, ws),
-        }?;
-        gait.family = self.as_str().to_string();
-        Ok(gait)
+        self.entry().gait(td, model, params, opts, ws)
+    }
+
+    /// This family's handle (built once per process).
+    pub fn entry(self) -> FamilyRef {
+        static BUILTIN: OnceLock<Vec<FamilyRef>> = OnceLock::new();
+        let all = BUILTIN.get_or_init(|| FamilyName::ALL.map(FamilyName::make_entry).to_vec());
+        all[self as usize].clone()
+    }
+
+    fn make_entry(self) -> FamilyRef {
+        let (name, label) = (self.as_str(), self.paper_label());
+        match self {
+            FamilyName::Circle => {
+                FamilyRef::compiled_with_precheck::<Circle>(name, label, circle_precheck)
+            }
+            FamilyName::Quadratic => FamilyRef::compiled::<Quadratic>(name, label),
+            FamilyName::Quartic => FamilyRef::compiled::<Quartic>(name, label),
+            FamilyName::Sextic => FamilyRef::compiled::<Sextic>(name, label),
+            FamilyName::TunedQuartic => FamilyRef::compiled::<TunedQuartic>(name, label),
+            FamilyName::FreeSextic => FamilyRef::compiled::<FreeSextic>(name, label),
+            FamilyName::Slip => FamilyRef::new(Slip),
+        }
+    }
+}
+
+/// docs/model.md: "with `vy0 = 0` the circle does not exist (say so)".
+fn circle_precheck(td: &TouchDown) -> Result<(), GaitError> {
+    if td.vy0 == 0.0 {
+        return Err(GaitError::Fit(pmb_core::FitError::NoSolution {
+            family: Circle::NAME,
+            reason: "no circle exists for a horizontal touch-down velocity (vy0 = 0 m/s): \
+                     the tangent circle would have an infinite radius",
+        }));
+    }
+    Ok(())
+}
+
+impl From<FamilyName> for FamilyRef {
+    fn from(f: FamilyName) -> FamilyRef {
+        f.entry()
+    }
+}
+
+impl PartialEq<FamilyName> for FamilyRef {
+    fn eq(&self, other: &FamilyName) -> bool {
+        self.as_str() == other.as_str()
+    }
+}
+
+/// The families a command knows by name: the built-in ones, plus any a user's binary adds
+/// (`pmb::cli::main_with`).
+#[derive(Clone, Debug)]
+pub struct Catalog {
+    families: Vec<FamilyRef>,
+    problems: Vec<String>,
+}
+
+impl Catalog {
+    /// The paper's six path families and SLIP, in Table 1's order.
+    pub fn builtin() -> Catalog {
+        Catalog {
+            families: FamilyName::ALL.map(FamilyName::entry).to_vec(),
+            problems: Vec::new(),
+        }
+    }
+
+    /// No family at all (add them with [`Catalog::with_entry`]).
+    pub fn empty() -> Catalog {
+        Catalog {
+            families: Vec::new(),
+            problems: Vec::new(),
+        }
+    }
+
+    /// Adds a `family!` type under the command-line name `name` with a short label.
+    pub fn with<F: Family>(self, name: &'static str, label: &'static str) -> Catalog {
+        self.with_entry(FamilyRef::compiled::<F>(name, label))
+    }
+
+    /// Adds a family handle. A name that is empty, is not lower-case letters, digits and
+    /// `-`, or is taken, is recorded as a problem: [`Catalog::check`] reports it (the
+    /// command refuses to start with exit code 2) instead of a panic here.
+    pub fn with_entry(mut self, family: FamilyRef) -> Catalog {
+        let name = family.as_str();
+        let well_formed = !name.is_empty()
+            && name
+                .chars()
+                .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-');
+        if !well_formed {
+            self.problems.push(format!(
+                "family name `{name}` is not lower-case letters, digits and `-`"
+            ));
+        } else if self.get(name).is_some() {
+            self.problems
+                .push(format!("family name `{name}` is given twice"));
+        } else {
+            self.families.push(family);
+        }
+        self
+    }
+
+    /// Every problem met while building the list, as one line; `Ok` when there is none.
+    pub fn check(&self) -> Result<(), String> {
+        match self.problems.as_slice() {
+            [] if self.families.is_empty() => Err("the family list is empty".into()),
+            [] => Ok(()),
+            p => Err(p.join("; ")),
+        }
+    }
+
+    /// The family with this command-line name.
+    pub fn get(&self, name: &str) -> Option<FamilyRef> {
+        self.families.iter().find(|f| f.as_str() == name).cloned()
+    }
+
+    /// Every family, in the order they were added.
+    pub fn families(&self) -> &[FamilyRef] {
+        &self.families
+    }
+
+    /// Comma-separated list of every name, for error messages.
+    pub fn names(&self) -> String {
+        self.families
+            .iter()
+            .map(FamilyRef::as_str)
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
+
+impl Default for Catalog {
+    fn default() -> Self {
+        Catalog::builtin()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn builtin_handles_match_their_names() {
+        let catalog = Catalog::builtin();
+        assert!(catalog.check().is_ok());
+        for f in FamilyName::ALL {
+            let e = catalog.get(f.as_str()).expect("every built-in name is listed");
+            assert_eq!(e, f);
+            assert_eq!(e.params(), f.params());
+            assert_eq!(e.is_slip(), f == FamilyName::Slip);
+        }
+        assert_eq!(catalog.names(), FamilyName::all_names());
+    }
+
+    #[test]
+    fn bad_lists_are_reported_not_panicked() {
+        let dup = Catalog::builtin().with::<TunedQuartic>("tuned-quartic", "again");
+        assert_eq!(
+            dup.check().unwrap_err(),
+            "family name `tuned-quartic` is given twice"
+        );
+        let bad = Catalog::empty()
+            .with::<Quartic>("My Quartic", "x")
+            .with::<Quartic>("", "x");
+        let err = bad.check().unwrap_err();
+        assert!(err.contains("`My Quartic`") && err.contains("``"), "{err}");
+        assert_eq!(Catalog::empty().check().unwrap_err(), "the family list is empty");
+        let ok = Catalog::empty().with::<Quartic>("q4", "a x^4 + b");
+        assert!(ok.check().is_ok());
+        assert_eq!(ok.get("q4").unwrap().params().0.len(), 0);
     }
 }

@@ -6,13 +6,15 @@
 //! # Quick start
 //!
 //! Declare a family, fit it at a touch-down, run one gait and read its metrics, then sweep
-//! the attack angle. The crate using [`family!`] depends on `pmb-core` as well as `pmb` (the
-//! expansion names `::pmb_core` paths); the sections are documented on [`family!`].
+//! the attack angle. A crate using [`family!`] needs only `pmb` as a dependency; the sections
+//! of a declaration are documented on [`family!`]. To give your families the whole `pmb`
+//! command, see [`cli::main_with`].
 //!
 //! ```
 //! use pmb::catalog::FamilyName;
 //! use pmb::gait::{GaitOptions, pmb_gait, run};
 //! use pmb::stance::Workspace;
+//! use pmb::studies::family::FamilyRef;
 //! use pmb::studies::range::Grid;
 //! use pmb::studies::sweep::{SweepSpec, run_sweep};
 //! use pmb::{Family, Model, TouchDown};
@@ -52,21 +54,24 @@
 //!     let same = pmb_gait::<SexticQuartic>(&td, &model, &[-5.0], &opts, &mut ws)?;
 //!     assert_eq!(same.max_force_n, g.max_force_n);
 //!
-//!     // A sweep over your own family: `SweepSpec` names a built-in family (`FamilyName`),
-//!     // so loop over a `Grid` yourself; an infeasible cell is an `Err` with a `kind()`.
-//!     let fast = GaitOptions { verify: false, ..GaitOptions::default() };
-//!     let mut best: Option<(f64, f64)> = None; // (theta0 deg, COT)
-//!     for theta0 in Grid::new(15.0, 21.0, 2.0)?.values() {
-//!         let td = TouchDown::from_speed(theta0.to_radians(), 3.0, 9.0f64.to_radians(), &model)?;
-//!         match pmb_gait::<SexticQuartic>(&td, &model, &[-5.0], &fast, &mut ws) {
-//!             Ok(g) if best.is_none_or(|(_, cot)| g.cot < cot) => best = Some((theta0, g.cot)),
-//!             Ok(_) => {}
-//!             Err(e) => println!("theta0 {theta0} deg: {} ({e})", e.kind()),
+//!     // Your family through the parallel sweep (what `pmb sweep` runs): a 4 x 3 grid. A
+//!     // `FamilyRef` is the handle every study takes; an infeasible cell keeps its `kind`.
+//!     let mine = FamilyRef::compiled::<SexticQuartic>("sextic-quartic", "k x^6 + a x^4 + b x^2 + c");
+//!     let spec = SweepSpec {
+//!         params: vec![-5.0],
+//!         theta0_deg: Grid::new(15.0, 18.0, 1.0)?,
+//!         beta0_deg: Grid::new(8.0, 10.0, 1.0)?,
+//!         ..SweepSpec::paper(mine, 1e-8)
+//!     };
+//!     let result = run_sweep(&spec, &|| {})?;
+//!     for (k, cell) in result.cells.iter().enumerate() {
+//!         if let Err(f) = cell {
+//!             println!("cell {k}: {}", f.kind);
 //!         }
 //!     }
-//!     println!("lowest COT at theta0 = {:?} deg", best.map(|b| b.0));
+//!     assert!(result.cells.iter().any(|c| c.is_ok()));
 //!
-//!     // A built-in family through the parallel sweep (`pmb sweep`): a 4 x 3 grid.
+//!     // A built-in family by name.
 //!     let spec = SweepSpec {
 //!         theta0_deg: Grid::new(15.0, 18.0, 1.0)?,
 //!         beta0_deg: Grid::new(8.0, 10.0, 1.0)?,

@@ -1,6 +1,6 @@
 //! Command-line arguments shared by every command that integrates (the README's contract).
 
-use crate::catalog::FamilyName;
+use crate::studies::family::FamilyRef;
 use clap::Args;
 use pmb_core::gait::Planner;
 use pmb_core::numfmt::Num;
@@ -177,9 +177,9 @@ pub fn parse_planner(s: &str) -> Result<Planner, String> {
 
 impl TolArgs {
     /// The planner asked for (default spectral), refused for SLIP when spectral is asked.
-    pub fn planner_for(&self, family: FamilyName) -> Result<Planner, UsageError> {
-        match (self.method, family) {
-            (Some(Planner::Spectral), FamilyName::Slip) => Err(UsageError(
+    pub fn planner_for(&self, family: &FamilyRef) -> Result<Planner, UsageError> {
+        match (self.method, family.is_slip()) {
+            (Some(Planner::Spectral), true) => Err(UsageError(
                 "--method spectral: SLIP has no declared path to solve in x; its stance is planned in time (give --method time or leave --method out)".into(),
             )),
             (Some(p), _) => Ok(p),

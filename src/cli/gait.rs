@@ -6,7 +6,8 @@ use std::path::PathBuf;
 use super::args::{ModelArgs, TolArgs, TouchDownArgs, family_params, touchdown};
 use super::output::{gait_json, gait_table, series_csv, write_atomic};
 use super::{CliError, UsageError};
-use crate::catalog::FamilyName;
+use crate::catalog::Catalog;
+use crate::studies::family::FamilyRef;
 use pmb_core::gait::{Gait, GaitOptions};
 use pmb_core::stance::{Sampling, Workspace};
 use pmb_core::{Model, TouchDown};
@@ -60,7 +61,7 @@ impl Theta0Source {
 
 /// Everything a gait computation needs, resolved and validated from the arguments.
 pub struct Setup {
-    pub family: FamilyName,
+    pub family: FamilyRef,
     pub touchdown: TouchDown,
     pub theta0_source: Theta0Source,
     pub model: Model,
@@ -68,18 +69,18 @@ pub struct Setup {
     pub options: GaitOptions,
 }
 
-pub fn parse_family(name: &str) -> Result<FamilyName, UsageError> {
-    FamilyName::parse(name).ok_or_else(|| {
+pub fn parse_family(name: &str, catalog: &Catalog) -> Result<FamilyRef, UsageError> {
+    catalog.get(name).ok_or_else(|| {
         UsageError(format!(
             "--family: unknown family `{name}` (known: {})",
-            FamilyName::all_names()
+            catalog.names()
         ))
     })
 }
 
 /// Validates the arguments, then finds the SLIP periodic attack angle when none is given.
 pub fn setup(
-    family: FamilyName,
+    family: FamilyRef,
     td: &TouchDownArgs,
     model: &ModelArgs,
     tol: &TolArgs,
@@ -92,7 +93,7 @@ pub fn setup(
     let params = family_params(family.as_str(), names, defaults, params)?;
     let theta0 = td.theta0()?;
     let options = GaitOptions {
-        planner: tol.planner_for(family)?,
+        planner: tol.planner_for(&family)?,
         ..GaitOptions::new(rtol)
     };
     let (theta0, theta0_source) = match theta0 {
@@ -139,8 +140,8 @@ impl Setup {
     }
 }
 
-pub fn run(a: GaitArgs) -> Result<(), CliError> {
-    let family = parse_family(&a.family)?;
+pub fn run(a: GaitArgs, catalog: &Catalog) -> Result<(), CliError> {
+    let family = parse_family(&a.family, catalog)?;
     if let Some(path) = &a.series {
         super::output::check_writable(path, "--series")?;
     }

@@ -5,6 +5,7 @@
 #![deny(clippy::print_stdout, clippy::print_stderr)]
 
 mod args;
+mod families;
 mod gait;
 pub(crate) mod io;
 mod optimize;
@@ -19,6 +20,8 @@ pub(crate) use output::failure_json;
 use clap::error::ErrorKind;
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
+
+use crate::catalog::Catalog;
 
 /// A bad argument: printed as one line, exit code 2.
 #[derive(Debug)]
@@ -102,14 +105,16 @@ pub enum Command {
     Optimize(optimize::OptimizeArgs),
     /// Scan one design parameter; locate the single/double-hump threshold.
     Scan(scan::ScanArgs),
+    /// List the families this command knows, with their parameters and defaults.
+    Families(families::FamiliesArgs),
 }
 
 /// Runs the parsed command; `json` tells how a failure is reported on stdout.
-pub fn run(cli: Cli) -> Result<(), (CliError, bool)> {
+pub fn run(cli: Cli, catalog: &Catalog) -> Result<(), (CliError, bool)> {
     match cli.command {
         Command::Gait(a) => {
             let json = a.json;
-            gait::run(a).map_err(|e| (e, json))
+            gait::run(a, catalog).map_err(|e| (e, json))
         }
         Command::Table1(a) => {
             let json = a.json;
@@ -118,15 +123,19 @@ pub fn run(cli: Cli) -> Result<(), (CliError, bool)> {
         Command::Report(a) => report::run(a).map_err(|e| (e, false)),
         Command::Sweep(a) => {
             let json = a.json;
-            sweep::run(a).map_err(|e| (e, json))
+            sweep::run(a, catalog).map_err(|e| (e, json))
         }
         Command::Optimize(a) => {
             let json = a.json;
-            optimize::run(a).map_err(|e| (e, json))
+            optimize::run(a, catalog).map_err(|e| (e, json))
         }
         Command::Scan(a) => {
             let json = a.json;
-            scan::run(a).map_err(|e| (e, json))
+            scan::run(a, catalog).map_err(|e| (e, json))
+        }
+        Command::Families(a) => {
+            let json = a.json;
+            families::run(a, catalog).map_err(|e| (e, json))
         }
     }
 }
@@ -135,7 +144,7 @@ pub fn run(cli: Cli) -> Result<(), (CliError, bool)> {
 /// "For more information" footer (README "Errors": every bad argument is one line).
 fn one_line(e: &clap::Error) -> String {
     if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
-        return "a command is required: gait, table1, report, sweep, optimize or scan (see pmb --help)"
+        return "a command is required: gait, table1, report, sweep, optimize, scan or families (see pmb --help)"
             .into();
     }
     let text = e.render().to_string();
@@ -180,11 +189,40 @@ fn usage(message: &str, json: bool) -> ExitCode {
     ExitCode::from(2)
 }
 
-/// The `pmb` command: parses the process arguments, runs, and maps the outcome to an exit
-/// code (0 success, 1 failed computation, 2 bad arguments; README "Command line").
+/// The `pmb` command over the built-in families: parses the process arguments, runs, and
+/// maps the outcome to an exit code (0 success, 1 failed computation, 2 bad arguments;
+/// README "Command line").
 pub fn main() -> ExitCode {
+    main_with(Catalog::builtin())
+}
+
+/// The `pmb` command over `families`: a user's binary gets `gait`, `sweep`, `optimize`,
+/// `scan` (and the paper's `table1` and `report`) for its own `family!` types, with the same
+/// arguments, outputs and exit codes as `pmb`.
+///
+/// ```no_run
+/// pmb::family! {
+///     /// `y = a x^8 + b x^4 + c`, zero force at touch-down.
+///     pub Octic {
+///         path: y = a*x^8 + b*x^4 + c,
+///         unknowns: a, b, c,
+///         fit: position, velocity, acceleration,
+///     }
+/// }
+///
+/// fn main() -> std::process::ExitCode {
+///     let families = pmb::catalog::Catalog::builtin().with::<Octic>("octic", "a x^8 + b x^4 + c");
+///     pmb::cli::main_with(families)
+/// }
+/// ```
+///
+/// A family list with a bad or repeated name, or none, is refused with exit code 2.
+pub fn main_with(families: Catalog) -> ExitCode {
     // Whether the user asked for JSON, read off the raw arguments (the parse may fail).
     let wants_json = std::env::args_os().any(|a| a == "--json");
+    if let Err(problem) = families.check() {
+        return usage(&format!("the command's family list: {problem}"), wants_json);
+    }
     let parsed = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {
@@ -196,7 +234,7 @@ pub fn main() -> ExitCode {
             return usage(&one_line(&e), wants_json);
         }
     };
-    match run(parsed) {
+    match run(parsed, &families) {
         Ok(()) => ExitCode::SUCCESS,
         Err((CliError::Usage(u), json)) => usage(&u.0, json || wants_json),
         Err((CliError::Failure(f), json)) => {

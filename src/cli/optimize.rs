@@ -8,9 +8,8 @@ use super::args::{ModelArgs, TolArgs, TouchDownArgs, step_frequency};
 use super::gait::{parse_family, setup};
 use super::output::{gait_table, gait_value};
 use super::{CliError, Failure, UsageError};
-use crate::studies::optimize::{
-    FreeParam, Objective, OptimizeSettings, OptimizeStudyError, optimize_named,
-};
+use crate::catalog::Catalog;
+use crate::studies::optimize::{FreeParam, Objective, OptimizeSettings, OptimizeStudyError};
 use crate::studies::range::parse_bracket;
 use pmb_core::stance::Workspace;
 
@@ -72,8 +71,8 @@ impl From<OptimizeStudyError> for CliError {
     }
 }
 
-pub fn run(a: OptimizeArgs) -> Result<(), CliError> {
-    let family = parse_family(&a.family)?;
+pub fn run(a: OptimizeArgs, catalog: &Catalog) -> Result<(), CliError> {
+    let family = parse_family(&a.family, catalog)?;
     let objective = Objective::parse(&a.minimize).ok_or_else(|| {
         UsageError(format!(
             "--minimize: `{}` is not an objective (use max-force or cot)",
@@ -134,7 +133,7 @@ pub fn run(a: OptimizeArgs) -> Result<(), CliError> {
         })
         .into());
     }
-    let s = setup(family, &a.touchdown, &a.model, &a.tol, &fixed)?;
+    let s = setup(family.clone(), &a.touchdown, &a.model, &a.tol, &fixed)?;
     let mut settings = OptimizeSettings::for_params(free.len());
     if let Some(g) = a.grid {
         if !(2..=MAX_GRID).contains(&g) {
@@ -147,8 +146,7 @@ pub fn run(a: OptimizeArgs) -> Result<(), CliError> {
     }
     settings.max_step_frequency_hz = a.max_step_frequency;
     let mut ws = Workspace::new();
-    let opt = optimize_named(
-        family,
+    let opt = family.optimize(
         &s.touchdown,
         &s.model,
         &s.options,

@@ -8,6 +8,7 @@ use super::args::{ModelArgs, TolArgs, TouchDownArgs};
 use super::gait::{parse_family, setup};
 use super::output::num;
 use super::{CliError, UsageError};
+use crate::catalog::Catalog;
 use crate::studies::range::parse_grid;
 use crate::studies::scan::{HumpThreshold, ScanError, ScanResult, THRESHOLD_METHOD, scan_param};
 use pmb_core::stance::Workspace;
@@ -130,8 +131,8 @@ fn scan_table(r: &ScanResult, header: &str) -> String {
     s
 }
 
-pub fn run(a: ScanArgs) -> Result<(), CliError> {
-    let family = parse_family(&a.family)?;
+pub fn run(a: ScanArgs, catalog: &Catalog) -> Result<(), CliError> {
+    let family = parse_family(&a.family, catalog)?;
     let grid = parse_grid(&a.range).map_err(|e| UsageError(format!("--range {e}")))?;
     let (names, _) = family.params();
     if !names.contains(&a.param.as_str()) {
@@ -152,11 +153,11 @@ pub fn run(a: ScanArgs) -> Result<(), CliError> {
         })
         .into());
     }
-    let mut s = setup(family, &a.touchdown, &a.model, &a.tol, &[])?;
+    let mut s = setup(family.clone(), &a.touchdown, &a.model, &a.tol, &[])?;
     s.options.verify = a.verify;
     let mut ws = Workspace::new();
     let r = scan_param(
-        family,
+        &family,
         &s.touchdown,
         &s.model,
         &s.options,

@@ -9,7 +9,7 @@ use super::args::{ModelArgs, TolArgs, family_params, finite, step_frequency};
 use super::gait::parse_family;
 use super::output::{check_outputs, check_writable, io_failure, write_atomic};
 use super::{CliError, UsageError};
-use crate::catalog::FamilyName;
+use crate::catalog::Catalog;
 use crate::studies::range::parse_grid;
 use crate::studies::sweep::{self, PAPER_SPEED_MPS, SweepOptimum, SweepSpec, run_sweep};
 use pmb_core::gait::GaitOptions;
@@ -109,9 +109,9 @@ fn optimum_line(label: &str, o: &Option<SweepOptimum>) -> String {
     }
 }
 
-pub fn run(a: SweepArgs) -> Result<(), CliError> {
-    let family = parse_family(&a.family)?;
-    if family == FamilyName::Slip {
+pub fn run(a: SweepArgs, catalog: &Catalog) -> Result<(), CliError> {
+    let family = parse_family(&a.family, catalog)?;
+    if family.is_slip() {
         return Err(UsageError(
             "--family slip: SLIP has no free attack angle (its gait is periodic at one angle only); sweep a PMB family".into(),
         )
@@ -142,13 +142,13 @@ pub fn run(a: SweepArgs) -> Result<(), CliError> {
     }
     let model = a.model.model()?;
     let rtol = a.tol.rtol()?;
-    let planner = a.tol.planner_for(family)?;
+    let planner = a.tol.planner_for(&family)?;
     let (names, defaults) = family.params();
     let params = family_params(family.as_str(), names, defaults, &a.params)?;
     prepare_out(&a.out, !a.no_figures)?;
 
     let spec = SweepSpec {
-        family,
+        family: family.clone(),
         params,
         speed_mps: a.speed,
         theta0_deg: theta,

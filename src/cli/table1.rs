@@ -31,7 +31,13 @@ pub fn run(a: Table1Args) -> Result<(), CliError> {
         method: None,
         ..a.tol.clone()
     };
-    let mut s = setup(FamilyName::Slip, &td, &ModelArgs::default(), &slip_tol, &[])?;
+    let mut s = setup(
+        FamilyName::Slip.entry(),
+        &td,
+        &ModelArgs::default(),
+        &slip_tol,
+        &[],
+    )?;
     s.options.planner = a.tol.method.unwrap_or(Planner::Spectral);
     let mut ws = Workspace::new();
     let rows = crate::studies::table1(&s.touchdown, &s.model, &s.options, &mut ws)?;

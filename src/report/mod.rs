@@ -342,8 +342,17 @@ fn free_sextic_section(
         }
     }
     let grid = crate::studies::range::Grid::new(lo, hi, 1.0).expect("a valid grid");
-    let scan = crate::studies::scan::scan_param(fam, td, model, &no_series, &[0.0], "a", &grid, ws)
-        .map_err(|e| ReportError::Study("hump scan", e.to_string()))?;
+    let scan = crate::studies::scan::scan_param(
+        &fam.entry(),
+        td,
+        model,
+        &no_series,
+        &[0.0],
+        "a",
+        &grid,
+        ws,
+    )
+    .map_err(|e| ReportError::Study("hump scan", e.to_string()))?;
     let threshold = scan.threshold().map(|t| t.value);
     w.figure(
         doc,

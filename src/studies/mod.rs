@@ -7,12 +7,14 @@
 //!   for one parameter, bounded Nelder–Mead for several);
 //! - [`scan`]: one design parameter over a grid, with the single/double-hump threshold
 //!   located by root finding;
+//! - [`family`]: the family handle every study takes (compiled types, SLIP);
 //! - [`fit_path`]: design parameters fitted by least squares to a reference COM path (the
 //!   SLIP stance);
 //! - [`range`]: the `A:B:STEP` grids and `LO:HI` brackets they take;
 //! - here: Table 1, the free sextic's min-max-force `a`, and the allocation-free
 //!   [`StepMetrics`] every grid point keeps.
 
+pub mod family;
 pub mod fit_path;
 pub mod optimize;
 pub mod range;
@@ -20,46 +22,11 @@ pub mod scan;
 pub mod sweep;
 
 use crate::catalog::FamilyName;
-use pmb_core::gait::{Gait, GaitError, GaitOptions, measure, slip_gait_in};
+use pmb_core::gait::{Gait, GaitError, GaitOptions, measure};
 use pmb_core::metrics::Profile;
 use pmb_core::optimize::{TryOptimizeError, try_minimize_bounded};
 use pmb_core::stance::Workspace;
 use pmb_core::{Family, Model, TouchDown};
-
-/// Runs `$body` with the type alias `$F` bound to the generated family behind a
-/// [`FamilyName`]; `$slip` for SLIP, which has no path (one `match`, then static dispatch).
-macro_rules! with_family {
-    ($name:expr, $F:ident => $body:expr, slip => $slip:expr) => {
-        match $name {
-            $crate::catalog::FamilyName::Circle => {
-                type $F = ::pmb_generated::Circle;
-                $body
-            }
-            $crate::catalog::FamilyName::Quadratic => {
-                type $F = ::pmb_generated::Quadratic;
-                $body
-            }
-            $crate::catalog::FamilyName::Quartic => {
-                type $F = ::pmb_generated::Quartic;
-                $body
-            }
-            $crate::catalog::FamilyName::Sextic => {
-                type $F = ::pmb_generated::Sextic;
-                $body
-            }
-            $crate::catalog::FamilyName::TunedQuartic => {
-                type $F = ::pmb_generated::TunedQuartic;
-                $body
-            }
-            $crate::catalog::FamilyName::FreeSextic => {
-                type $F = ::pmb_generated::FreeSextic;
-                $body
-            }
-            $crate::catalog::FamilyName::Slip => $slip,
-        }
-    };
-}
-pub(crate) use with_family;
 
 /// What a grid point of a study keeps of one step: the numbers of [`Gait`] without its names,
 /// coefficients and series, so that a sweep cell allocates nothing once its workspace has
@@ -162,20 +129,6 @@ pub fn step_metrics<F: Family>(
         periodic: s.periodic,
         verification_error_m: s.verification_error_m,
     })
-}
-
-/// [`step_metrics`] for a family known by name (SLIP through its own stance).
-pub fn named_step_metrics(
-    family: FamilyName,
-    td: &TouchDown,
-    model: &Model,
-    params: &[f64],
-    opts: &GaitOptions,
-    ws: &mut Workspace,
-) -> Result<StepMetrics, GaitError> {
-    family.precheck(td)?;
-    with_family!(family, F => step_metrics::<F>(td, model, params, opts, ws),
-        slip => slip_gait_in(td, model, opts, ws).map(|g| StepMetrics::of_gait(&g)))
 }
 
 /// A JSON number, or `null` for a value that is not finite (never NaN in output).

@@ -24,8 +24,7 @@
 //! not depend on it); the returned optimum's gait is computed with the options as given.
 
 use super::range::Bracket;
-use super::{StepMetrics, step_metrics, with_family};
-use crate::catalog::FamilyName;
+use super::{StepMetrics, step_metrics};
 use pmb_core::gait::{Gait, GaitError, GaitOptions, pmb_gait};
 use pmb_core::optimize::{TryOptimizeError, try_minimize_bounded};
 use pmb_core::stance::Workspace;
@@ -692,28 +691,6 @@ pub fn optimize_family<F: Family>(
     finish(found, free, objective, settings, |p| {
         pmb_gait::<F>(td, model, p, opts, ws)
     })
-}
-
-/// [`optimize_family`] for a built-in family known by name (not SLIP: it has no parameters).
-#[allow(clippy::too_many_arguments)]
-pub fn optimize_named(
-    family: FamilyName,
-    td: &TouchDown,
-    model: &Model,
-    opts: &GaitOptions,
-    base: &[f64],
-    free: &[FreeParam],
-    objective: Objective,
-    settings: &OptimizeSettings,
-    ws: &mut Workspace,
-) -> Result<Optimum, OptimizeStudyError> {
-    let mut optimum = with_family!(family,
-    F => optimize_family::<F>(td, model, opts, base, free, objective, settings, ws),
-    slip => Err(OptimizeStudyError::Setup(
-        "family slip has no free parameters to optimise".into(),
-    )))?;
-    optimum.gait.family = family.as_str().to_string();
-    Ok(optimum)
 }
 
 #[cfg(test)]

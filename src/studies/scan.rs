@@ -15,10 +15,10 @@
 //! root, where the dip is shallower than that, the count still says single-hump: the counted
 //! flip lies a little beyond the located threshold, on the double-hump side.
 
+use super::StepMetrics;
+use super::family::FamilyRef;
 use super::range::Grid;
 use super::sweep::CellFailure;
-use super::{StepMetrics, named_step_metrics, with_family};
-use crate::catalog::FamilyName;
 use pmb_core::gait::{GaitError, GaitOptions};
 use pmb_core::optimize::{TryOptimizeError, try_brent_root};
 use pmb_core::stance::{Workspace, plan_stance};
@@ -57,7 +57,7 @@ pub struct HumpThreshold {
 #[derive(Clone, Debug, PartialEq)]
 pub struct ScanResult {
     /// The family scanned.
-    pub family: FamilyName,
+    pub family: FamilyRef,
     /// Index of the scanned parameter in the family's parameter vector.
     pub param_index: usize,
     /// Its name.
@@ -88,7 +88,7 @@ pub enum ScanError {
     /// The family has no parameter of that name.
     UnknownParam {
         /// The family.
-        family: &'static str,
+        family: String,
         /// The name asked for.
         name: String,
         /// The family's parameters.
@@ -98,7 +98,7 @@ pub enum ScanError {
     /// The wrong number of parameter values was given.
     ParamCount {
         /// The family.
-        family: &'static str,
+        family: String,
         /// How many it has.
         expected: usize,
         /// How many were given.
@@ -125,27 +125,11 @@ pub fn mid_force_accel<F: Family>(
     Ok(fam.dynamics_partials(x, xd, model).force_accel(xd))
 }
 
-/// [`mid_force_accel`] for a built-in family (SLIP: `invalid-input`).
-pub fn named_mid_force_accel(
-    family: FamilyName,
-    td: &TouchDown,
-    model: &Model,
-    params: &[f64],
-    opts: &GaitOptions,
-    ws: &mut Workspace,
-) -> Result<f64, GaitError> {
-    with_family!(family, F => mid_force_accel::<F>(td, model, params, opts, ws),
-    slip => Err(GaitError::Stance(pmb_core::stance::StanceError::InvalidInput {
-        what: "family (slip has no path to differentiate)",
-        value: 0.0,
-    })))
-}
-
 /// Scans parameter `name` of `family` over `grid` (the other parameters as in `params`, the
 /// family's whole vector) and locates every single/double-hump transition.
 #[allow(clippy::too_many_arguments)]
 pub fn scan_param(
-    family: FamilyName,
+    family: &FamilyRef,
     td: &TouchDown,
     model: &Model,
     opts: &GaitOptions,
@@ -157,14 +141,14 @@ pub fn scan_param(
     let (names, _) = family.params();
     let Some(index) = names.iter().position(|n| *n == name) else {
         return Err(ScanError::UnknownParam {
-            family: family.as_str(),
+            family: family.as_str().to_string(),
             name: name.to_string(),
             names: names.to_vec(),
         });
     };
     if params.len() != names.len() {
         return Err(ScanError::ParamCount {
-            family: family.as_str(),
+            family: family.as_str().to_string(),
             expected: names.len(),
             got: params.len(),
         });
@@ -173,10 +157,12 @@ pub fn scan_param(
     let mut rows = Vec::with_capacity(grid.len());
     for value in grid.values() {
         p[index] = value;
-        let outcome =
-            named_step_metrics(family, td, model, &p, opts, ws).map_err(|e| CellFailure::from(&e));
+        let outcome = family
+            .step_metrics(td, model, &p, opts, ws)
+            .map_err(|e| CellFailure::from(&e));
         let mid_force_accel = match outcome {
-            Ok(_) => named_mid_force_accel(family, td, model, &p, opts, ws)
+            Ok(_) => family
+                .mid_force_accel(td, model, &p, opts, ws)
                 .ok()
                 .filter(|v| v.is_finite()),
             Err(_) => None,
@@ -200,7 +186,7 @@ pub fn scan_param(
             |v| {
                 evaluations += 1;
                 p[index] = v;
-                named_mid_force_accel(family, td, model, &p, opts, ws)
+                family.mid_force_accel(td, model, &p, opts, ws)
             },
             w[0].value,
             w[1].value,
@@ -243,7 +229,7 @@ pub fn scan_param(
     });
     p[index] = params[index];
     Ok(ScanResult {
-        family,
+        family: family.clone(),
         param_index: index,
         param_name: names[index],
         params: p,

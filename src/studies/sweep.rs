@@ -15,9 +15,9 @@ use std::time::Instant;
 use rayon::prelude::*;
 use serde_json::{Value, json};
 
+use super::family::FamilyRef;
 use super::range::Grid;
-use super::{StepMetrics, csv_num, named_step_metrics, num};
-use crate::catalog::FamilyName;
+use super::{StepMetrics, csv_num, num};
 use pmb_core::Model;
 use pmb_core::TouchDown;
 use pmb_core::gait::{GaitError, GaitOptions};
@@ -41,7 +41,7 @@ pub fn ni(cot: f64, max_force_n: f64) -> f64 {
 #[derive(Clone, Debug, PartialEq)]
 pub struct SweepSpec {
     /// A PMB family (SLIP has no free attack angle: its gait is periodic at one angle only).
-    pub family: FamilyName,
+    pub family: FamilyRef,
     /// The family's design parameters (its defaults when empty is not allowed: give them all).
     pub params: Vec<f64>,
     /// Touch-down speed `V`, m/s.
@@ -66,11 +66,12 @@ pub const STEP_FREQUENCY_DEFINITION: &str = "1/(stance_time_s + flight_time_s)";
 impl SweepSpec {
     /// The paper's sweep of `family` at tolerance `rtol`: `V = 3 m/s`, both angles 1..34 deg
     /// in 1 deg steps, the paper's model, no verification.
-    pub fn paper(family: FamilyName, rtol: f64) -> SweepSpec {
+    pub fn paper(family: impl Into<FamilyRef>, rtol: f64) -> SweepSpec {
+        let family = family.into();
         let grid = Grid::new(1.0, 34.0, 1.0).expect("a valid grid");
         SweepSpec {
-            family,
             params: family.params().1.to_vec(),
+            family,
             speed_mps: PAPER_SPEED_MPS,
             theta0_deg: grid,
             beta0_deg: grid,
@@ -108,7 +109,7 @@ pub enum SweepError {
     /// The wrong number of parameter values.
     ParamCount {
         /// The family.
-        family: &'static str,
+        family: String,
         /// How many it has.
         expected: usize,
         /// How many were given.
@@ -231,14 +232,10 @@ pub fn sweep_cell(spec: &SweepSpec, theta0_deg: f64, beta0_deg: f64, ws: &mut Wo
             });
         }
     };
-    match named_step_metrics(
-        spec.family,
-        &td,
-        &spec.model,
-        &spec.params,
-        &spec.options,
-        ws,
-    ) {
+    match spec
+        .family
+        .step_metrics(&td, &spec.model, &spec.params, &spec.options, ws)
+    {
         Ok(m) if m.is_finite() => Ok(m),
         Ok(_) => Err(CellFailure {
             kind: NON_FINITE,
@@ -267,13 +264,13 @@ pub fn check_cells(theta0: &Grid, beta0: &Grid) -> Result<(), SweepError> {
 
 /// Checks a spec before any cell runs.
 pub fn check_spec(spec: &SweepSpec) -> Result<(), SweepError> {
-    if spec.family == FamilyName::Slip {
+    if spec.family.is_slip() {
         return Err(SweepError::Slip);
     }
     let expected = spec.family.params().0.len();
     if spec.params.len() != expected {
         return Err(SweepError::ParamCount {
-            family: spec.family.as_str(),
+            family: spec.family.as_str().to_string(),
             expected,
             got: spec.params.len(),
         });

@@ -3,17 +3,15 @@
 use pmb::catalog::FamilyName;
 use pmb::gait::{GaitOptions, pmb_gait};
 use pmb::stance::Workspace;
+use pmb::studies::StepMetrics;
 use pmb::studies::fit_path::{
     DEFAULT_SAMPLES, LeastSquaresSettings, fit_to_path, path_distance, slip_reference,
     tuned_quartic_vs_slip,
 };
-use pmb::studies::optimize::{
-    FreeParam, Objective, OptimizeSettings, optimize_family, optimize_named,
-};
+use pmb::studies::optimize::{FreeParam, Objective, OptimizeSettings, optimize_family};
 use pmb::studies::range::{Bracket, Grid};
 use pmb::studies::scan::scan_param;
 use pmb::studies::sweep::{SweepSpec, ni, run_sweep};
-use pmb::studies::{StepMetrics, named_step_metrics};
 use pmb::{Family, Model, TouchDown};
 use pmb_generated::FreeSextic;
 
@@ -119,22 +117,25 @@ fn one_parameter_optimum_matches_a_fine_brute_force_scan() {
     let (td, model) = paper_touchdown();
     let mut ws = Workspace::new();
     let bracket = Bracket::new(-30.0, 10.0).unwrap();
-    let opt = optimize_named(
-        FamilyName::FreeSextic,
-        &td,
-        &model,
-        &GaitOptions::new(1e-10),
-        &[0.0],
-        &[FreeParam { index: 0, bracket }],
-        Objective::MaxForce,
-        &OptimizeSettings::for_params(1),
-        &mut ws,
-    )
-    .unwrap();
+    let opt = FamilyName::FreeSextic
+        .entry()
+        .optimize(
+            &td,
+            &model,
+            &GaitOptions::new(1e-10),
+            &[0.0],
+            &[FreeParam { index: 0, bracket }],
+            Objective::MaxForce,
+            &OptimizeSettings::for_params(1),
+            &mut ws,
+        )
+        .unwrap();
     let a_opt = opt.params[0];
     // Brute force: the whole bracket every 0.05, then every 0.0005 around the best point.
     let mut f = |a: f64| {
-        named_step_metrics(FamilyName::FreeSextic, &td, &model, &[a], &quick(), &mut ws)
+        FamilyName::FreeSextic
+            .entry()
+            .step_metrics(&td, &model, &[a], &quick(), &mut ws)
             .map(|m| m.max_force_n)
             .unwrap_or(f64::INFINITY)
     };
@@ -202,21 +203,22 @@ fn two_parameter_optimum_beats_its_one_parameter_subfamily_and_a_grid() {
     )
     .unwrap();
     // At a = 0 the family is the free sextic: the free sextic's optimum is a feasible point.
-    let sextic = optimize_named(
-        FamilyName::FreeSextic,
-        &td,
-        &model,
-        &GaitOptions::new(1e-10),
-        &[0.0],
-        &[FreeParam {
-            index: 0,
-            bracket: Bracket::new(-30.0, 10.0).unwrap(),
-        }],
-        Objective::MaxForce,
-        &OptimizeSettings::for_params(1),
-        &mut ws,
-    )
-    .unwrap();
+    let sextic = FamilyName::FreeSextic
+        .entry()
+        .optimize(
+            &td,
+            &model,
+            &GaitOptions::new(1e-10),
+            &[0.0],
+            &[FreeParam {
+                index: 0,
+                bracket: Bracket::new(-30.0, 10.0).unwrap(),
+            }],
+            Objective::MaxForce,
+            &OptimizeSettings::for_params(1),
+            &mut ws,
+        )
+        .unwrap();
     let at_sextic = pmb::studies::step_metrics::<OcticSextic>(
         &td,
         &model,
@@ -269,7 +271,7 @@ fn hump_threshold_matches_the_hump_counts_on_a_fine_grid() {
     let (td, model) = paper_touchdown();
     let mut ws = Workspace::new();
     let r = scan_param(
-        FamilyName::FreeSextic,
+        &FamilyName::FreeSextic.entry(),
         &td,
         &model,
         &quick(),
@@ -295,7 +297,9 @@ fn hump_threshold_matches_the_hump_counts_on_a_fine_grid() {
     let humps: Vec<usize> = grid
         .iter()
         .map(|&a| {
-            named_step_metrics(FamilyName::FreeSextic, &td, &model, &[a], &quick(), &mut ws)
+            FamilyName::FreeSextic
+                .entry()
+                .step_metrics(&td, &model, &[a], &quick(), &mut ws)
                 .unwrap()
                 .humps
         })
@@ -319,7 +323,7 @@ fn scan_without_transition_says_why() {
     let (td, model) = paper_touchdown();
     let mut ws = Workspace::new();
     let r = scan_param(
-        FamilyName::FreeSextic,
+        &FamilyName::FreeSextic.entry(),
         &td,
         &model,
         &quick(),
@@ -333,7 +337,7 @@ fn scan_without_transition_says_why() {
     assert!(r.no_transition_reason.unwrap().contains("single-hump"));
     assert!(
         scan_param(
-            FamilyName::FreeSextic,
+            &FamilyName::FreeSextic.entry(),
             &td,
             &model,
             &quick(),

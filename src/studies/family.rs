@@ -1,0 +1,357 @@
+//! A family as the studies and the `pmb` command hold it: a cloneable handle over what they
+//! need of it (a gait, a grid point's numbers, the mid-stance force curvature, an
+//! optimisation), so that one list can hold the paper's families, a user's `family!` types
+//! and SLIP, each still run through the statically dispatched pipeline of its own type
+//! (one virtual call per gait, then none).
+
+use std::fmt;
+use std::sync::Arc;
+
+use super::StepMetrics;
+use super::optimize::{FreeParam, Objective, OptimizeSettings, OptimizeStudyError, Optimum};
+use pmb_core::gait::{Gait, GaitError, GaitOptions, pmb_gait, slip_gait_in};
+use pmb_core::stance::Workspace;
+use pmb_core::{Family, Model, TouchDown};
+
+/// What a family must do to be swept, optimised, scanned and run from the command line.
+/// Implemented for every `family!` type by [`FamilyRef::compiled`]; implement it yourself
+/// only for a family that is not a path (SLIP is the one such family here).
+pub trait FamilyOps: Send + Sync {
+    /// The name as typed after `--family`.
+    fn name(&self) -> &'static str;
+    /// A short description of the path (the README's and the report's label).
+    fn label(&self) -> &'static str;
+    /// The free design parameters' names, in the order of a parameter vector.
+    fn param_names(&self) -> &'static [&'static str];
+    /// The parameters' defaults, in the same order.
+    fn param_defaults(&self) -> &'static [f64];
+    /// Whether this is the SLIP model (no path: no spectral planner, no attack-angle sweep).
+    fn is_slip(&self) -> bool {
+        false
+    }
+    /// Refuses, before any fit, a touch-down at which the path cannot exist.
+    fn precheck(&self, _td: &TouchDown) -> Result<(), GaitError> {
+        Ok(())
+    }
+    /// One measured step (verified when `opts.verify`).
+    fn gait(
+        &self,
+        td: &TouchDown,
+        model: &Model,
+        params: &[f64],
+        opts: &GaitOptions,
+        ws: &mut Workspace,
+    ) -> Result<Gait, GaitError>;
+    /// The numbers a grid point keeps, without building the [`Gait`] report.
+    fn step_metrics(
+        &self,
+        td: &TouchDown,
+        model: &Model,
+        params: &[f64],
+        opts: &GaitOptions,
+        ws: &mut Workspace,
+    ) -> Result<StepMetrics, GaitError>;
+    /// `d2F/dt2` at mid-stance, N/s^2 (the single/double-hump indicator of `scan`).
+    fn mid_force_accel(
+        &self,
+        td: &TouchDown,
+        model: &Model,
+        params: &[f64],
+        opts: &GaitOptions,
+        ws: &mut Workspace,
+    ) -> Result<f64, GaitError>;
+    /// Minimises `objective` over the `free` parameters, the others as in `base`.
+    #[allow(clippy::too_many_arguments)]
+    fn optimize(
+        &self,
+        td: &TouchDown,
+        model: &Model,
+        opts: &GaitOptions,
+        base: &[f64],
+        free: &[FreeParam],
+        objective: Objective,
+        settings: &OptimizeSettings,
+        ws: &mut Workspace,
+    ) -> Result<Optimum, OptimizeStudyError>;
+}
+
+/// A family handle: cheap to clone, equal when the names are.
+#[derive(Clone)]
+pub struct FamilyRef(Arc<dyn FamilyOps>);
+
+impl FamilyRef {
+    /// Wraps any implementation of [`FamilyOps`].
+    pub fn new(ops: impl FamilyOps + 'static) -> FamilyRef {
+        FamilyRef(Arc::new(ops))
+    }
+
+    /// A `family!` type under the name `name` (typed after `--family`) with a short label.
+    pub fn compiled<F: Family>(name: &'static str, label: &'static str) -> FamilyRef {
+        FamilyRef::new(Compiled::<F> {
+            name,
+            label,
+            precheck: |_| Ok(()),
+            family: std::marker::PhantomData,
+        })
+    }
+
+    /// [`FamilyRef::compiled`] with a check run before every fit (a touch-down at which
+    /// the path cannot exist gets a clear error instead of a failed fit).
+    pub fn compiled_with_precheck<F: Family>(
+        name: &'static str,
+        label: &'static str,
+        precheck: fn(&TouchDown) -> Result<(), GaitError>,
+    ) -> FamilyRef {
+        FamilyRef::new(Compiled::<F> {
+            name,
+            label,
+            precheck,
+            family: std::marker::PhantomData,
+        })
+    }
+
+    /// The name as typed after `--family`.
+    pub fn as_str(&self) -> &'static str {
+        self.0.name()
+    }
+
+    /// A short description of the path.
+    pub fn label(&self) -> &'static str {
+        self.0.label()
+    }
+
+    /// The free design parameters' names and defaults.
+    pub fn params(&self) -> (&'static [&'static str], &'static [f64]) {
+        (self.0.param_names(), self.0.param_defaults())
+    }
+
+    /// Whether this is the SLIP model.
+    pub fn is_slip(&self) -> bool {
+        self.0.is_slip()
+    }
+
+    /// Refuses a touch-down at which the path cannot exist.
+    pub fn precheck(&self, td: &TouchDown) -> Result<(), GaitError> {
+        self.0.precheck(td)
+    }
+
+    /// One measured, verified step (docs/model.md throughout), named after this handle.
+    pub fn gait(
+        &self,
+        td: &TouchDown,
+        model: &Model,
+        params: &[f64],
+        opts: &GaitOptions,
+        ws: &mut Workspace,
+    ) -> Result<Gait, GaitError> {
+        self.0.precheck(td)?;
+        let mut gait = self.0.gait(td, model, params, opts, ws)?;
+        gait.family = self.as_str().to_string();
+        Ok(gait)
+    }
+
+    /// A grid point's numbers (no report built, no allocation once `ws` has grown).
+    pub fn step_metrics(
+        &self,
+        td: &TouchDown,
+        model: &Model,
+        params: &[f64],
+        opts: &GaitOptions,
+        ws: &mut Workspace,
+    ) -> Result<StepMetrics, GaitError> {
+        self.0.precheck(td)?;
+        self.0.step_metrics(td, model, params, opts, ws)
+    }
+
+    /// `d2F/dt2` at mid-stance, N/s^2.
+    pub fn mid_force_accel(
+        &self,
+        td: &TouchDown,
+        model: &Model,
+        params: &[f64],
+        opts: &GaitOptions,
+        ws: &mut Workspace,
+    ) -> Result<f64, GaitError> {
+        self.0.precheck(td)?;
+        self.0.mid_force_accel(td, model, params, opts, ws)
+    }
+
+    /// The optimum of `objective` over the `free` parameters; its gait named after this handle.
+    #[allow(clippy::too_many_arguments)]
+    pub fn optimize(
+        &self,
+        td: &TouchDown,
+        model: &Model,
+        opts: &GaitOptions,
+        base: &[f64],
+        free: &[FreeParam],
+        objective: Objective,
+        settings: &OptimizeSettings,
+        ws: &mut Workspace,
+    ) -> Result<Optimum, OptimizeStudyError> {
+        self.0.precheck(td).map_err(OptimizeStudyError::Gait)?;
+        let mut optimum = self
+            .0
+            .optimize(td, model, opts, base, free, objective, settings, ws)?;
+        optimum.gait.family = self.as_str().to_string();
+        Ok(optimum)
+    }
+}
+
+impl PartialEq for FamilyRef {
+    fn eq(&self, other: &Self) -> bool {
+        self.as_str() == other.as_str()
+    }
+}
+
+impl fmt::Debug for FamilyRef {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "FamilyRef({})", self.as_str())
+    }
+}
+
+impl fmt::Display for FamilyRef {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// A `family!` type behind a handle.
+struct Compiled<F> {
+    name: &'static str,
+    label: &'static str,
+    precheck: fn(&TouchDown) -> Result<(), GaitError>,
+    family: std::marker::PhantomData<fn() -> F>,
+}
+
+impl<F: Family> FamilyOps for Compiled<F> {
+    fn name(&self) -> &'static str {
+        self.name
+    }
+    fn label(&self) -> &'static str {
+        self.label
+    }
+    fn param_names(&self) -> &'static [&'static str] {
+        F::PARAMS
+    }
+    fn param_defaults(&self) -> &'static [f64] {
+        F::PARAM_DEFAULTS
+    }
+    fn precheck(&self, td: &TouchDown) -> Result<(), GaitError> {
+        (self.precheck)(td)
+    }
+    fn gait(
+        &self,
+        td: &TouchDown,
+        model: &Model,
+        params: &[f64],
+        opts: &GaitOptions,
+        ws: &mut Workspace,
+    ) -> Result<Gait, GaitError> {
+        pmb_gait::<F>(td, model, params, opts, ws)
+    }
+    fn step_metrics(
+        &self,
+        td: &TouchDown,
+        model: &Model,
+        params: &[f64],
+        opts: &GaitOptions,
+        ws: &mut Workspace,
+    ) -> Result<StepMetrics, GaitError> {
+        super::step_metrics::<F>(td, model, params, opts, ws)
+    }
+    fn mid_force_accel(
+        &self,
+        td: &TouchDown,
+        model: &Model,
+        params: &[f64],
+        opts: &GaitOptions,
+        ws: &mut Workspace,
+    ) -> Result<f64, GaitError> {
+        super::scan::mid_force_accel::<F>(td, model, params, opts, ws)
+    }
+    fn optimize(
+        &self,
+        td: &TouchDown,
+        model: &Model,
+        opts: &GaitOptions,
+        base: &[f64],
+        free: &[FreeParam],
+        objective: Objective,
+        settings: &OptimizeSettings,
+        ws: &mut Workspace,
+    ) -> Result<Optimum, OptimizeStudyError> {
+        super::optimize::optimize_family::<F>(td, model, opts, base, free, objective, settings, ws)
+    }
+}
+
+/// The force-actuated SLIP (docs/model.md "SLIP"): its own stance, no path, no parameters.
+pub struct Slip;
+
+impl FamilyOps for Slip {
+    fn name(&self) -> &'static str {
+        "slip"
+    }
+    fn label(&self) -> &'static str {
+        "force-actuated SLIP"
+    }
+    fn param_names(&self) -> &'static [&'static str] {
+        &[]
+    }
+    fn param_defaults(&self) -> &'static [f64] {
+        &[]
+    }
+    fn is_slip(&self) -> bool {
+        true
+    }
+    fn gait(
+        &self,
+        td: &TouchDown,
+        model: &Model,
+        _params: &[f64],
+        opts: &GaitOptions,
+        ws: &mut Workspace,
+    ) -> Result<Gait, GaitError> {
+        slip_gait_in(td, model, opts, ws)
+    }
+    fn step_metrics(
+        &self,
+        td: &TouchDown,
+        model: &Model,
+        _params: &[f64],
+        opts: &GaitOptions,
+        ws: &mut Workspace,
+    ) -> Result<StepMetrics, GaitError> {
+        slip_gait_in(td, model, opts, ws).map(|g| StepMetrics::of_gait(&g))
+    }
+    fn mid_force_accel(
+        &self,
+        _td: &TouchDown,
+        _model: &Model,
+        _params: &[f64],
+        _opts: &GaitOptions,
+        _ws: &mut Workspace,
+    ) -> Result<f64, GaitError> {
+        Err(GaitError::Stance(
+            pmb_core::stance::StanceError::InvalidInput {
+                what: "family (slip has no path to differentiate)",
+                value: 0.0,
+            },
+        ))
+    }
+    fn optimize(
+        &self,
+        _td: &TouchDown,
+        _model: &Model,
+        _opts: &GaitOptions,
+        _base: &[f64],
+        _free: &[FreeParam],
+        _objective: Objective,
+        _settings: &OptimizeSettings,
+        _ws: &mut Workspace,
+    ) -> Result<Optimum, OptimizeStudyError> {
+        Err(OptimizeStudyError::Setup(
+            "family slip has no free parameters to optimise".into(),
+        ))
+    }
+}
