@@ -244,7 +244,9 @@ mod tests {
         let catalog = Catalog::builtin();
         assert!(catalog.check().is_ok());
         for f in FamilyName::ALL {
-            let e = catalog.get(f.as_str()).expect("every built-in name is listed");
+            let e = catalog
+                .get(f.as_str())
+                .expect("every built-in name is listed");
             assert_eq!(e, f);
             assert_eq!(e.params(), f.params());
             assert_eq!(e.is_slip(), f == FamilyName::Slip);
@@ -264,7 +266,10 @@ mod tests {
             .with::<Quartic>("", "x");
         let err = bad.check().unwrap_err();
         assert!(err.contains("`My Quartic`") && err.contains("``"), "{err}");
-        assert_eq!(Catalog::empty().check().unwrap_err(), "the family list is empty");
+        assert_eq!(
+            Catalog::empty().check().unwrap_err(),
+            "the family list is empty"
+        );
         let ok = Catalog::empty().with::<Quartic>("q4", "a x^4 + b");
         assert!(ok.check().is_ok());
         assert_eq!(ok.get("q4").unwrap().params().0.len(), 0);

@@ -4,7 +4,7 @@
 use crate::flight::{self, Flight, FlightError, TakeOff};
 use crate::integrate::IntegrateError;
 use crate::metrics::{Profile, StanceMetrics, cost_of_transport};
-use crate::model::{Family, FitError, Model, TouchDown};
+use crate::model::{Family, FitError, FittedPath, Model, TouchDown};
 use crate::optimize::OptimizeError;
 use crate::slip::{SlipError, periodic_tolerance, slip_stance};
 use crate::stance::spectral::{Fallback, plan_spectral};
@@ -295,7 +295,7 @@ pub fn verification_tolerance(rtol: f64, model: &Model) -> f64 {
 
 /// Plans, measures, verifies (if asked) and flies one step of a fitted family: the pipeline,
 /// composed once for the CLI, the studies and the report.
-pub fn measure<F: Family>(
+pub fn measure<F: FittedPath>(
     family: &F,
     td: &TouchDown,
     model: &Model,
@@ -403,7 +403,7 @@ fn report(
 }
 
 /// One measured, verified step of a fitted family ([`measure`], with names).
-pub fn run<F: Family>(
+pub fn run<F: FittedPath>(
     family: &F,
     td: &TouchDown,
     model: &Model,
@@ -412,10 +412,10 @@ pub fn run<F: Family>(
 ) -> Result<Gait, GaitError> {
     let s = measure(family, td, model, opts, ws)?;
     Ok(report(
-        F::NAME.to_string(),
+        family.name().to_string(),
         td,
-        named(F::UNKNOWNS, family.coefficients()),
-        named(F::PARAMS, family.params()),
+        named(family.unknown_names(), family.coefficients()),
+        named(family.param_names(), family.params()),
         opts.stance.rtol,
         s,
     ))

@@ -13,7 +13,7 @@
 
 use crate::flight::TakeOff;
 use crate::integrate::{DenseOutput, DenseStep};
-use crate::model::{DynamicsPartials, Family, Model};
+use crate::model::{DynamicsPartials, FittedPath, Model};
 use crate::optimize::{brent_root_with, maximize_bounded};
 use crate::stance::{IJX, IJY, IW, IWS, IXD, Stance, StancePoint, State, Workspace, energy};
 use nalgebra::SVector;
@@ -394,7 +394,7 @@ pub(crate) struct EndSample {
     friction: f64,
 }
 
-fn end_sample<F: Family>(fam: &F, m: &Model, t: f64, s: &State) -> EndSample {
+fn end_sample<F: FittedPath>(fam: &F, m: &Model, t: f64, s: &State) -> EndSample {
     let (x, xd) = (s[0], s[IXD]);
     end_sample_from(&fam.dynamics_partials(x, xd, m), m, t, x, xd)
 }
@@ -589,7 +589,7 @@ fn max_from_ends<const N: usize>(
     best
 }
 
-impl<F: Family> Stance<'_, F> {
+impl<F: FittedPath> Stance<'_, F> {
     /// Measures the stance (allocates nothing once the workspace has grown).
     ///
     /// Everything is read from one sample per step end (force, its rates, power and its rate,
@@ -733,6 +733,7 @@ mod tests {
     use crate::flight;
     use crate::handwritten::HandTunedQuartic;
     use crate::integrate::{EventSpec, RungeKutta, Tolerance};
+    use crate::model::Family;
     use crate::stance::{StanceOptions, plan_stance};
     use crate::test_support::{reference, rel};
     use nalgebra::Vector1;

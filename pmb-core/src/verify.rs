@@ -12,7 +12,7 @@
 //! [`CHECKS_PER_STEP`]` - 1` interpolated points inside every step.
 
 use crate::integrate::{EventSpec, RungeKutta, Stats, Tolerance};
-use crate::model::{Family, Model, TouchDown};
+use crate::model::{FittedPath, Model, TouchDown};
 use crate::stance::{IXD, Stance, StanceError, Workspace, integrate_error_time};
 use nalgebra::SVector;
 
@@ -43,7 +43,7 @@ pub fn polar_touchdown(td: &TouchDown) -> SVector<f64, 4> {
     )
 }
 
-impl<F: Family> Stance<'_, F> {
+impl<F: FittedPath> Stance<'_, F> {
     /// Replays the planned force through the polar forward dynamics (same tolerance as the
     /// stance) and measures how far the simulated COM strays from the planned path.
     pub fn verify(&mut self) -> Result<Verification, StanceError> {

@@ -104,6 +104,68 @@ impl DynamicsPartials {
     }
 }
 
+/// A fitted stance path as the planners, the metrics and the verification read it: the
+/// instance half of [`Family`], without the compile-time constants and the fit, so that a
+/// family known only at run time (declared in a file) runs through the same pipeline.
+/// Every [`Family`] is one (blanket impl). `Copy`: the planners keep the fitted path by value
+/// in their right-hand sides (a run-time family is a reference to its declaration plus
+/// fixed-size arrays).
+pub trait FittedPath: Copy + core::fmt::Debug + Send + Sync + 'static {
+    /// The declared name.
+    fn name(&self) -> &'static str;
+    /// The unknowns' names, in the order of [`FittedPath::coefficients`].
+    fn unknown_names(&self) -> &'static [&'static str];
+    /// The design parameters' names, in the order of [`FittedPath::params`].
+    fn param_names(&self) -> &'static [&'static str];
+    /// How the stance ends.
+    fn end(&self) -> StanceEnd;
+    /// The fitted unknowns.
+    fn coefficients(&self) -> &[f64];
+    /// The design parameters of the fit.
+    fn params(&self) -> &[f64];
+    /// `p` and its first four x-derivatives.
+    fn path(&self, x: f64) -> PathDerivs;
+    /// `xdd` and the leg force at `(x, xd)`.
+    fn dynamics(&self, x: f64, xd: f64, model: &Model) -> Dynamics;
+    /// [`FittedPath::dynamics`] with the first and second partials in `x` and `xd`.
+    fn dynamics_partials(&self, x: f64, xd: f64, model: &Model) -> DynamicsPartials;
+}
+
+impl<F: Family> FittedPath for F {
+    fn name(&self) -> &'static str {
+        F::NAME
+    }
+    fn unknown_names(&self) -> &'static [&'static str] {
+        F::UNKNOWNS
+    }
+    fn param_names(&self) -> &'static [&'static str] {
+        F::PARAMS
+    }
+    fn end(&self) -> StanceEnd {
+        F::END
+    }
+    #[inline]
+    fn coefficients(&self) -> &[f64] {
+        Family::coefficients(self)
+    }
+    #[inline]
+    fn params(&self) -> &[f64] {
+        Family::params(self)
+    }
+    #[inline(always)]
+    fn path(&self, x: f64) -> PathDerivs {
+        Family::path(self, x)
+    }
+    #[inline(always)]
+    fn dynamics(&self, x: f64, xd: f64, model: &Model) -> Dynamics {
+        Family::dynamics(self, x, xd, model)
+    }
+    #[inline(always)]
+    fn dynamics_partials(&self, x: f64, xd: f64, model: &Model) -> DynamicsPartials {
+        Family::dynamics_partials(self, x, xd, model)
+    }
+}
+
 /// A family of stance paths with fitted coefficients (unknowns) and free design parameters.
 ///
 /// Slices returned or filled have the lengths of `UNKNOWNS` and `PARAMS`; sensitivities are

@@ -5,7 +5,7 @@ mod family;
 pub mod fit;
 mod touchdown;
 
-pub use family::{Dynamics, DynamicsPartials, Family, FitKind, PathDerivs, StanceEnd};
+pub use family::{Dynamics, DynamicsPartials, Family, FitKind, FittedPath, PathDerivs, StanceEnd};
 pub use fit::FitError;
 pub use touchdown::{TouchDown, TouchDownError};
 

@@ -28,7 +28,7 @@ use crate::integrate::{
     DenseOutput, Direction, EventSpec, IntegrateError, Method, RungeKutta, Stats, Tolerance,
 };
 use crate::metrics::{EndSample, Extremum};
-use crate::model::{Family, FitError, Model, StanceEnd, TouchDown};
+use crate::model::{FitError, Model, StanceEnd, TouchDown};
 use nalgebra::SVector;
 
 /// The stance events by index (the order decides ties: the end of stance first).
@@ -421,7 +421,7 @@ pub(crate) fn series_times<const N: usize>(
 }
 
 /// A planned stance: the family, the touch-down and the dense output in the workspace.
-pub struct Stance<'a, F: Family> {
+pub struct Stance<'a, F: crate::model::FittedPath> {
     pub(crate) family: F,
     pub(crate) model: Model,
     pub(crate) td: TouchDown,
@@ -433,7 +433,7 @@ pub struct Stance<'a, F: Family> {
     pub(crate) ws: &'a mut Workspace,
 }
 
-impl<F: Family> core::fmt::Debug for Stance<'_, F> {
+impl<F: crate::model::FittedPath> core::fmt::Debug for Stance<'_, F> {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.debug_struct("Stance")
             .field("family", &self.family)
@@ -488,7 +488,7 @@ pub(crate) fn check_inputs(td: &TouchDown, model: &Model) -> Result<(), StanceEr
 }
 
 /// Integrates the stance along `family`'s path from the touch-down to its end.
-pub fn plan_stance<'a, F: Family>(
+pub fn plan_stance<'a, F: crate::model::FittedPath>(
     family: &F,
     td: &TouchDown,
     model: &Model,
@@ -501,6 +501,7 @@ pub fn plan_stance<'a, F: Family>(
         check_finite("coefficient", c)?;
     }
     let fam = *family;
+    let end_kind = fam.end();
     let m = *model;
     let x0 = td.x0;
     let r_max = m.leg_length * (1.0 + OVER_LENGTH_TOLERANCE);
@@ -532,7 +533,7 @@ pub fn plan_stance<'a, F: Family>(
             r0_m: m.leg_length,
         });
     }
-    if F::END == StanceEnd::ForceZero && d0.force <= -f_min && d0.force_rate(td.vx0) < 0.0 {
+    if end_kind == StanceEnd::ForceZero && d0.force <= -f_min && d0.force_rate(td.vx0) < 0.0 {
         // Starting at F = 0 and falling: negative at once (the end event would fire at t = 0+).
         return Err(StanceError::LegForceNegative {
             t_s: 0.0,
@@ -548,14 +549,14 @@ pub fn plan_stance<'a, F: Family>(
         let power = fr * (x * xd + d.y * d.dy * xd);
         State::from([xd, d.xdd, power.abs(), power, fr * d.y, fr * x])
     };
-    let end_spec = match F::END {
+    let end_spec = match end_kind {
         StanceEnd::ForceZero => Direction::Falling,
         StanceEnd::MirrorPoint | StanceEnd::AtX(_) => Direction::Rising,
     };
     let events = move |_t: f64, s: &State| -> [f64; 6] {
         let (x, xd) = (s[IX], s[IXD]);
         let d = fam.dynamics(x, xd, &m);
-        let end = match F::END {
+        let end = match end_kind {
             StanceEnd::MirrorPoint => x + x0,
             StanceEnd::ForceZero => d.force,
             StanceEnd::AtX(xe) => x - xe,
@@ -654,7 +655,7 @@ pub fn plan_stance<'a, F: Family>(
     })
 }
 
-impl<F: Family> Stance<'_, F> {
+impl<F: crate::model::FittedPath> Stance<'_, F> {
     pub fn family(&self) -> &F {
         &self.family
     }
@@ -741,7 +742,7 @@ impl<F: Family> Stance<'_, F> {
 mod tests {
     use super::*;
     use crate::handwritten::{HandTunedQuartic, dynamics_from_path, partials_from_path};
-    use crate::model::{Dynamics, DynamicsPartials, FitKind, PathDerivs};
+    use crate::model::{Dynamics, DynamicsPartials, Family, FitKind, PathDerivs};
     use crate::test_support::{allocations, reference};
 
     fn quartic_error(theta_deg: f64, vx0: f64, vy0: f64) -> StanceError {
@@ -788,10 +789,10 @@ mod tests {
             }
         }
         fn dynamics(&self, x: f64, xd: f64, model: &Model) -> Dynamics {
-            dynamics_from_path(x, xd, &self.path(x), model)
+            dynamics_from_path(x, xd, &Family::path(self, x), model)
         }
         fn dynamics_partials(&self, x: f64, xd: f64, model: &Model) -> DynamicsPartials {
-            partials_from_path(x, xd, &self.path(x), model)
+            partials_from_path(x, xd, &Family::path(self, x), model)
         }
         fn coef_partials(&self, _: f64, _: f64, _: &Model, _: &mut [f64], _: &mut [f64]) {}
         fn residuals(&self, _: &TouchDown, _: &Model, _: &mut [f64]) {}
@@ -827,7 +828,7 @@ mod tests {
             HandTunedQuartic::fit(td, model, params).map(Ending)
         }
         fn coefficients(&self) -> &[f64] {
-            self.0.coefficients()
+            Family::coefficients(&self.0)
         }
         fn params(&self) -> &[f64] {
             &[]

@@ -28,7 +28,7 @@ use super::{
 use crate::cheb::{self, DEGREES, Grid};
 use crate::flight::TakeOff;
 use crate::metrics::{Extremum, HUMP_THRESHOLD, Profile, StanceMetrics, count_humps};
-use crate::model::{Family, Model, PathDerivs, StanceEnd, TouchDown};
+use crate::model::{FittedPath, Model, PathDerivs, StanceEnd, TouchDown};
 use crate::optimize::{brent_root_with, maximize_bounded, minimize_bounded};
 use crate::stance::Sampling;
 use crate::verify::{Planned, Verification, replay};
@@ -117,7 +117,7 @@ impl SpectralBuffers {
 }
 
 /// A stance planned in x: the interpolants of `u(x)` and `t(x)` on the chosen grid.
-pub struct SpectralStance<'a, F: Family> {
+pub struct SpectralStance<'a, F: FittedPath> {
     family: F,
     model: Model,
     td: TouchDown,
@@ -132,7 +132,7 @@ pub struct SpectralStance<'a, F: Family> {
     ws: &'a mut Workspace,
 }
 
-impl<F: Family> core::fmt::Debug for SpectralStance<'_, F> {
+impl<F: FittedPath> core::fmt::Debug for SpectralStance<'_, F> {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.debug_struct("SpectralStance")
             .field("family", &self.family)
@@ -222,8 +222,8 @@ impl Local {
 }
 
 /// The interval's end for a family, or why it has none.
-fn interval_end<F: Family>(td: &TouchDown) -> Result<f64, Fallback> {
-    match F::END {
+fn interval_end<F: FittedPath>(family: &F, td: &TouchDown) -> Result<f64, Fallback> {
+    match family.end() {
         StanceEnd::MirrorPoint => Ok(-td.x0),
         StanceEnd::AtX(x) => Ok(x),
         StanceEnd::ForceZero => Err(Fallback::EndNotFixed),
@@ -231,7 +231,7 @@ fn interval_end<F: Family>(td: &TouchDown) -> Result<f64, Fallback> {
 }
 
 /// Plans the stance along `family`'s path in x, or says why the time-domain planner must.
-pub fn plan_spectral<'a, F: Family>(
+pub fn plan_spectral<'a, F: FittedPath>(
     family: &F,
     td: &TouchDown,
     model: &Model,
@@ -243,7 +243,7 @@ pub fn plan_spectral<'a, F: Family>(
 
 /// [`plan_spectral`] at one degree of [`DEGREES`] only (a convergence check: the adaptive
 /// answer against the next degree's).
-pub fn plan_spectral_at_degree<'a, F: Family>(
+pub fn plan_spectral_at_degree<'a, F: FittedPath>(
     family: &F,
     td: &TouchDown,
     model: &Model,
@@ -258,7 +258,7 @@ pub fn plan_spectral_at_degree<'a, F: Family>(
     plan_levels(family, td, model, opts, level..level + 1, ws)
 }
 
-fn plan_levels<'a, F: Family>(
+fn plan_levels<'a, F: FittedPath>(
     family: &F,
     td: &TouchDown,
     model: &Model,
@@ -271,7 +271,7 @@ fn plan_levels<'a, F: Family>(
     if !family.coefficients().iter().all(|c| c.is_finite()) {
         return Err(Fallback::InvalidInput);
     }
-    let (x0, x1) = (td.x0, interval_end::<F>(td)?);
+    let (x0, x1) = (td.x0, interval_end(family, td)?);
     if !(x0 < 0.0 && x1 > 0.0) {
         return Err(Fallback::EndsBeforeMidStance);
     }
@@ -303,7 +303,7 @@ fn plan_levels<'a, F: Family>(
 /// One solve at `DEGREES[level]`: `u` and `t` at the points, or why not.
 #[allow(clippy::too_many_arguments)]
 #[inline(never)] // once per degree tried; kept out of line so profiles attribute its cost
-fn solve_level<F: Family>(
+fn solve_level<F: FittedPath>(
     fam: &F,
     td: &TouchDown,
     m: &Model,
@@ -452,7 +452,7 @@ fn max_on_grid(xs: &[f64], vs: &[f64], mut f: impl FnMut(f64) -> f64) -> (f64, f
     best
 }
 
-impl<F: Family> SpectralStance<'_, F> {
+impl<F: FittedPath> SpectralStance<'_, F> {
     fn grid(&self) -> &'static Grid {
         self.grid
     }
@@ -843,7 +843,7 @@ mod tests {
     use crate::stance::plan_stance;
     use crate::test_support::reference;
 
-    fn compare<F: Family>(params: &[f64]) -> (usize, f64) {
+    fn compare<F: crate::model::Family>(params: &[f64]) -> (usize, f64) {
         let (td, model) = reference();
         let fam = F::fit(&td, &model, params).unwrap();
         let opts = StanceOptions::default();
