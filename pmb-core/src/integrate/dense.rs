@@ -20,42 +20,10 @@
 
 use nalgebra::SVector;
 
-use super::dopri5::{Attempt, D1, D3, D4, D5, D6, D7};
 use super::{DenseOutput, DenseStep};
 
 impl<const N: usize> DenseStep<N> {
-    /// The continuous extension of the accepted step `(t0, y0) -> (t1, y1)`; `k1 = f(t0, y0)`.
-    #[inline]
-    pub(super) fn new(
-        t0: f64,
-        t1: f64,
-        y0: &SVector<f64, N>,
-        k1: &SVector<f64, N>,
-        a: &Attempt<N>,
-    ) -> Self {
-        let h = t1 - t0;
-        let r2 = a.y_new - y0;
-        let r3 = k1 * h - r2;
-        let r4 = r2 - a.k7 * h - r3;
-        let r5 = (k1 * D1 + a.k3 * D3 + a.k4 * D4 + a.k5 * D5 + a.k6 * D6 + a.k7 * D7) * h;
-        DenseStep {
-            t0,
-            h,
-            end: t1,
-            y0: *y0,
-            y1: a.y_new,
-            q: [
-                r3,
-                r4,
-                r5,
-                SVector::zeros(),
-                SVector::zeros(),
-                SVector::zeros(),
-            ],
-        }
-    }
-
-    /// A step from its `CONTD8` coefficients `r3..r8` (DOP853).
+    /// A step from its `CONTD8` coefficients `r3..r8` (DOPRI5: `r6..r8 = 0`, i.e. `CONTD5`).
     #[inline]
     pub(super) fn from_coefficients(
         t0: f64,

@@ -15,8 +15,8 @@
 
 use nalgebra::SVector;
 
-use super::dopri5::{Controller, all_finite};
-use super::solve::Stepper;
+use super::controller::{Controller, all_finite};
+use super::stepper::Stepper;
 use super::{DenseStep, Tolerance};
 
 // Nodes c2..c16 (c12 = c13 = 1: the 12th stage and the FSAL stage are at `t + h`).

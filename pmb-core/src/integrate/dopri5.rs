@@ -10,7 +10,8 @@
 
 use nalgebra::SVector;
 
-use super::solve::Stepper;
+use super::controller::{Controller, all_finite};
+use super::stepper::Stepper;
 use super::{DenseStep, Tolerance};
 
 // Nodes.
@@ -51,15 +52,13 @@ const E6: f64 = 22.0 / 525.0;
 const E7: f64 = -1.0 / 40.0;
 
 /// Coefficients of the 4th-order continuous extension (Hairer's `D1..D7`, routine DOPCOR).
-pub(super) const D1: f64 = -12715105075.0 / 11282082432.0;
-pub(super) const D3: f64 = 87487479700.0 / 32700410799.0;
-pub(super) const D4: f64 = -10690763975.0 / 1880347072.0;
-pub(super) const D5: f64 = 701980252875.0 / 199316789632.0;
-pub(super) const D6: f64 = -1453857185.0 / 822651844.0;
-pub(super) const D7: f64 = 69997945.0 / 29380423.0;
+const D1: f64 = -12715105075.0 / 11282082432.0;
+const D3: f64 = 87487479700.0 / 32700410799.0;
+const D4: f64 = -10690763975.0 / 1880347072.0;
+const D5: f64 = 701980252875.0 / 199316789632.0;
+const D6: f64 = -1453857185.0 / 822651844.0;
+const D7: f64 = 69997945.0 / 29380423.0;
 
-/// Safety factor of the step-size prediction.
-const SAFETY: f64 = 0.9;
 /// Smallest ratio `h_new / h`.
 const FAC_MIN: f64 = 0.2;
 /// Largest ratio `h_new / h`.
@@ -83,7 +82,7 @@ impl<const N: usize> Stepper<N> for Scheme {
 
     #[inline]
     fn controller() -> Controller {
-        Controller::new()
+        Controller::with(EXPO1, BETA, FAC_MIN, FAC_MAX)
     }
 
     #[inline]
@@ -125,7 +124,15 @@ impl<const N: usize> Stepper<N> for Scheme {
     where
         F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
     {
-        Some((DenseStep::new(t, t_new, y, k1, a), a.k7))
+        // CONTD5's coefficients (dense.rs): r3, r4 from the step ends, r5 from the stages.
+        let h = t_new - t;
+        let r2 = a.y_new - y;
+        let r3 = k1 * h - r2;
+        let r4 = r2 - a.k7 * h - r3;
+        let r5 = (k1 * D1 + a.k3 * D3 + a.k4 * D4 + a.k5 * D5 + a.k6 * D6 + a.k7 * D7) * h;
+        let z = SVector::zeros();
+        let q = [r3, r4, r5, z, z, z];
+        Some((DenseStep::from_coefficients(t, t_new, y, &a.y_new, q), a.k7))
     }
 }
 
@@ -142,12 +149,6 @@ pub(super) struct Attempt<const N: usize> {
     /// RMS error norm in units of the tolerance (accept when `<= 1`); `NaN`/`inf` when any
     /// stage or the new state is not finite.
     pub err: f64,
-}
-
-/// `true` when every component of `v` is finite.
-#[inline]
-pub(super) fn all_finite<const N: usize>(v: &SVector<f64, N>) -> bool {
-    v.iter().all(|x| x.is_finite())
 }
 
 /// One DOPRI5 step attempt. `k1 = f(t, y)`; `t_new` is `t + h` (passed so that the last step
@@ -220,133 +221,4 @@ pub(super) fn error_norm<const N: usize>(
         return 0.0;
     }
     (sum / n as f64).sqrt()
-}
-
-/// Step-size controller of Hairer's DOPCOR (PI with beta = 0.04):
-/// `fac = err^(0.2 - 0.75 beta) / facold^beta / safety`, `h_new = h / fac` limited to
-/// `[0.2 h, 10 h]`; after a rejection `h_new = h / min(5, err^(0.2 - 0.75 beta) / safety)`.
-/// Computed in logarithms: one `ln` and one `exp` per step instead of two `powf`.
-/// [`Controller::with`] gives the same controller with other constants (DOP853's DP86CO).
-#[derive(Clone, Copy, Debug)]
-pub(super) struct Controller {
-    /// `ln(max(err, 1e-4))` of the last accepted step.
-    ln_facold: f64,
-    rejected_last: bool,
-    /// Exponent on the current error.
-    expo1: f64,
-    beta: f64,
-    /// `1 / FAC_MAX` and `1 / FAC_MIN`.
-    inv_fac_max: f64,
-    inv_fac_min: f64,
-}
-
-/// `ln(1e-4)`: the floor of `facold`, and its initial value.
-const LN_FACOLD_MIN: f64 = -9.210_340_371_976_184;
-
-impl Controller {
-    pub fn new() -> Self {
-        Self::with(EXPO1, BETA, FAC_MIN, FAC_MAX)
-    }
-
-    /// The controller with exponent `expo1` on the error, PI constant `beta` and the step ratio
-    /// limited to `[fac_min, fac_max]` (safety 0.9 in both codes).
-    pub fn with(expo1: f64, beta: f64, fac_min: f64, fac_max: f64) -> Self {
-        Controller {
-            ln_facold: LN_FACOLD_MIN,
-            rejected_last: false,
-            expo1,
-            beta,
-            inv_fac_max: 1.0 / fac_max,
-            inv_fac_min: 1.0 / fac_min,
-        }
-    }
-
-    /// Accept or reject a step of size `h` with error norm `err` (finite); returns the decision
-    /// and the next step size. After a rejection the next accepted step may not grow.
-    #[inline]
-    pub fn decide(&mut self, err: f64, h: f64) -> (bool, f64) {
-        let ln_err = err.ln();
-        if err <= 1.0 {
-            let fac = (self.expo1 * ln_err - self.beta * self.ln_facold).exp() / SAFETY;
-            let mut h_new = h / fac.clamp(self.inv_fac_max, self.inv_fac_min);
-            if self.rejected_last {
-                h_new = h_new.min(h);
-            }
-            self.ln_facold = ln_err.max(LN_FACOLD_MIN);
-            self.rejected_last = false;
-            (true, h_new)
-        } else {
-            self.rejected_last = true;
-            let fac11 = (self.expo1 * ln_err).exp();
-            (false, h / (fac11 / SAFETY).min(self.inv_fac_min))
-        }
-    }
-
-    /// A step whose stages were not finite: shrink hard and forbid growth on the next accept.
-    #[inline]
-    pub fn reject_non_finite(&mut self, h: f64) -> f64 {
-        self.rejected_last = true;
-        h * 0.25
-    }
-}
-
-/// Hairer's HINIT: a first step from the sizes of `y0`, `f0` and an estimate of the second
-/// derivative (one extra evaluation of `f`). `f0 = f(t0, y0)`; the result is capped by `h_max`.
-/// The norms run over the error-controlled components (`mask`) only; `order` is the method's
-/// order (5 for DOPRI5, 8 for DOP853: Hairer's `IORD`).
-#[allow(clippy::too_many_arguments)]
-pub(super) fn initial_step<F, const N: usize>(
-    f: &mut F,
-    tol: Tolerance,
-    mask: &[bool; N],
-    t0: f64,
-    y0: &SVector<f64, N>,
-    f0: &SVector<f64, N>,
-    h_max: f64,
-    order: f64,
-) -> f64
-where
-    F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
-{
-    let mut dnf = 0.0;
-    let mut dny = 0.0;
-    for ((y, d), _) in y0.iter().zip(f0.iter()).zip(mask).filter(|c| *c.1) {
-        let sk = tol.atol + tol.rtol * y.abs();
-        dnf += (d / sk) * (d / sk);
-        dny += (y / sk) * (y / sk);
-    }
-    let mut h = if dnf <= 1e-10 || dny <= 1e-10 {
-        1e-6
-    } else {
-        (dny / dnf).sqrt() * 0.01
-    };
-    h = h.min(h_max);
-    // Explicit Euler step to estimate the second derivative.
-    let y1 = y0 + f0 * h;
-    let f1 = f(t0 + h, &y1);
-    let mut der2 = 0.0;
-    for (((a, b), y), _) in f1
-        .iter()
-        .zip(f0.iter())
-        .zip(y0.iter())
-        .zip(mask)
-        .filter(|c| *c.1)
-    {
-        let sk = tol.atol + tol.rtol * y.abs();
-        der2 += ((a - b) / sk) * ((a - b) / sk);
-    }
-    let der2 = der2.sqrt() / h;
-    // `max` ignores a NaN `der2` (non-finite f1): fall back on the first derivative alone.
-    let der12 = der2.abs().max(dnf.sqrt());
-    let h1 = if der12 <= 1e-15 {
-        (h.abs() * 1e-3).max(1e-6)
-    } else {
-        (0.01 / der12).powf(1.0 / order)
-    };
-    let h = (100.0 * h.abs()).min(h1).min(h_max);
-    if h > 0.0 && h.is_finite() {
-        h
-    } else {
-        1e-6_f64.min(h_max)
-    }
 }

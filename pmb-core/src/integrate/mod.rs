@@ -42,11 +42,17 @@
 //!   the step with [`RungeKutta::with_max_step_size`] if that matters.
 //! - After an error the dense output and events hold what was accepted before it.
 
+// Layers, each using only those above it: `controller` (PI step control, HINIT) and
+// `stepper` (what a method gives the loop); the methods `dopri5`, `dop853`; `dense` (the
+// continuous extension's evaluation) and `events` (crossings located on it); `solve` (the
+// driver loop over any method).
+mod controller;
 mod dense;
 mod dop853;
 mod dopri5;
 mod events;
 mod solve;
+mod stepper;
 #[cfg(test)]
 mod test_problems;
 #[cfg(test)]

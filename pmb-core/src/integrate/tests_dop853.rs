@@ -8,7 +8,7 @@
 use nalgebra::{Vector1, Vector2};
 
 use super::dop853::Scheme;
-use super::solve::Stepper;
+use super::stepper::Stepper;
 use super::*;
 use crate::test_support::allocations;
 
