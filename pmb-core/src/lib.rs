@@ -1,5 +1,19 @@
 #![warn(missing_docs)]
 //! pmb-core: the numerics generated stance-path families plug into (docs/design.md "Layout").
+//!
+//! Layers, each module using only those of the layers before it (a unit test, `layers.rs`,
+//! reads the sources and holds this):
+//!
+//! 1. `numfmt`, `cheb`, `optimize` (roots and minima of scalar functions): no other module;
+//! 2. `model` (touch-down, families, fits);
+//! 3. `integrate` (its own layers inside: controller and stepper, the methods, dense output
+//!    and events, the driver), `flight`;
+//! 4. `metrics`: the analysis of a solution (roots, extrema, humps, work);
+//! 5. the time planner `stance` (with its `analysis`);
+//! 6. `verify` (the forward-dynamics replay of a plan) and `slip`;
+//! 7. the spectral planner `stance::spectral` (it hands over to the time planner and is
+//!    replayed by `verify`);
+//! 8. `gait`, then `handwritten` (the independent references, which use everything).
 
 pub mod cheb;
 pub mod flight;
@@ -9,6 +23,8 @@ pub mod flight;
 pub mod gait;
 pub mod handwritten;
 pub mod integrate;
+#[cfg(test)]
+mod layers;
 pub mod metrics;
 pub mod model;
 pub mod numfmt;

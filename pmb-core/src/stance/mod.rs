@@ -21,14 +21,17 @@
 //! Roots at `t = 0` (where `F = 0` and `r = r0` for the acceleration-fitted families) are
 //! ignored by the integrator.
 
+mod analysis;
 pub mod spectral;
 
 use crate::flight::TakeOff;
 use crate::integrate::{
     DenseOutput, Direction, EventSpec, IntegrateError, Method, RungeKutta, Stats, Tolerance,
 };
-use crate::metrics::{EndSample, Extremum};
+use crate::metrics::Extremum;
+pub use crate::metrics::{StancePoint, energy};
 use crate::model::{FitError, Model, StanceEnd, TouchDown};
+use analysis::EndSample;
 use nalgebra::SVector;
 
 /// The stance events by index (the order decides ties: the end of stance first).
@@ -291,59 +294,6 @@ impl Workspace {
             spectral: self.spectral.capacity(),
         }
     }
-}
-
-/// The COM, its velocity and the leg force at one stance time (everything in the stance
-/// frame, SI units).
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
-pub struct StancePoint {
-    pub t: f64,
-    pub x: f64,
-    pub y: f64,
-    pub xd: f64,
-    pub yd: f64,
-    /// Leg length, m.
-    pub r: f64,
-    /// Leg length rate, m/s.
-    pub rd: f64,
-    /// Leg force, N.
-    pub force: f64,
-    /// Its horizontal and vertical components `F x / r`, `F y / r`, N.
-    pub force_x: f64,
-    pub force_y: f64,
-    /// Leg power `F rd`, W.
-    pub power: f64,
-}
-
-impl StancePoint {
-    /// From the COM state and the leg force.
-    pub(crate) fn new(t: f64, x: f64, y: f64, xd: f64, yd: f64, force: f64) -> Self {
-        let r = (x * x + y * y).sqrt();
-        let rd = (x * xd + y * yd) / r;
-        StancePoint {
-            t,
-            x,
-            y,
-            xd,
-            yd,
-            r,
-            rd,
-            force,
-            force_x: force * x / r,
-            force_y: force * y / r,
-            power: force * rd,
-        }
-    }
-
-    /// Mechanical energy `m (xd^2 + yd^2) / 2 + m g y`, J.
-    pub fn energy(&self, model: &Model) -> f64 {
-        energy(model, self.y, self.xd, self.yd)
-    }
-}
-
-/// Mechanical energy of the point mass `m (vx^2 + vy^2) / 2 + m g y`, J.
-pub fn energy(model: &Model, y: f64, vx: f64, vy: f64) -> f64 {
-    model.mass * (0.5 * (vx * vx + vy * vy) + model.gravity * y)
 }
 
 /// One row of a stance time series.
