@@ -7,6 +7,8 @@
 //! keeps [`StepMetrics`] or the failure's kind from the fixed vocabulary of
 //! [`GaitError::kind`], so an infeasible cell is a result, never a stop.
 
+pub mod shard;
+
 use std::collections::BTreeMap;
 use std::io;
 use std::path::{Path, PathBuf};
@@ -298,21 +300,39 @@ pub fn check_spec(spec: &SweepSpec) -> Result<(), SweepError> {
     Ok(())
 }
 
-/// Runs the grid in parallel; `on_cell` is called once per finished cell (a progress bar).
-pub fn run_sweep(spec: &SweepSpec, on_cell: &(dyn Fn() + Sync)) -> Result<SweepResult, SweepError> {
-    check_spec(spec)?;
-    let theta = spec.theta0_deg.values();
-    let beta = spec.beta0_deg.values();
+/// The cells at row-major `indices` of the grid `theta x beta`, in parallel and in the order
+/// of `indices`: the one code path of [`run_sweep`] and of a shard ([`shard::run_shard`]), so
+/// that a sharded sweep computes every cell exactly as the unsharded one does.
+fn evaluate(
+    spec: &SweepSpec,
+    theta: &[f64],
+    beta: &[f64],
+    indices: impl IndexedParallelIterator<Item = usize>,
+    on_cell: &(dyn Fn() + Sync),
+) -> Vec<Cell> {
     let nb = beta.len();
-    let start = Instant::now();
-    let cells: Vec<Cell> = (0..theta.len() * nb)
-        .into_par_iter()
+    indices
         .map_init(Workspace::new, |ws, k| {
             let cell = sweep_cell(spec, theta[k / nb], beta[k % nb], ws);
             on_cell();
             cell
         })
-        .collect();
+        .collect()
+}
+
+/// Runs the grid in parallel; `on_cell` is called once per finished cell (a progress bar).
+pub fn run_sweep(spec: &SweepSpec, on_cell: &(dyn Fn() + Sync)) -> Result<SweepResult, SweepError> {
+    check_spec(spec)?;
+    let theta = spec.theta0_deg.values();
+    let beta = spec.beta0_deg.values();
+    let start = Instant::now();
+    let cells = evaluate(
+        spec,
+        &theta,
+        &beta,
+        (0..theta.len() * beta.len()).into_par_iter(),
+        on_cell,
+    );
     Ok(SweepResult {
         spec: spec.clone(),
         theta0_deg: theta,

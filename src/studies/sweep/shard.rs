@@ -1,0 +1,814 @@
+//! Sweeps split across machines (README "Sweeps on a cluster"): shard `K` of `N` computes
+//! only its share of the grid ([`Shard::cells`]) and keeps it as a [`Part`], written to a
+//! self-describing JSON file ([`Part::file_name`], `part-K-of-N.json`); [`merge`] checks
+//! that a set of parts is exactly one sweep's `N` shards and rebuilds the [`SweepResult`]
+//! one unsharded [`run_sweep`](super::run_sweep) would have produced, cell for cell and bit
+//! for bit (the wall time excepted: the merge reports the sum of the shards' wall times).
+//!
+//! # The part file (format `pmb-sweep-part`, version [`PART_VERSION`])
+//!
+//! One JSON object, one cell per line:
+//!
+//! - `format` (`"pmb-sweep-part"`), `version` (1);
+//! - `shard`: `{"k": K, "n": N}`;
+//! - `spec`: everything that reproduces the sweep: `family` (its name), `params` (a list of
+//!   `{"name", "value"}` in the family's order), `speed_mps`, `theta0_deg` and `beta0_deg`
+//!   (`{"start", "stop", "step"}`), `model` (`mass_kg`, `leg_length_m`, `stiffness_n_per_m`,
+//!   `gravity_mps2`), `rtol`, `max_time_s`, `planner` (`spectral` | `time`), `verify` and
+//!   `max_step_frequency_hz` (null for none);
+//! - `cells_total`: the grid's cell count; `wall_time_s`: the shard's wall time;
+//! - `cells`: the shard's cells in increasing row-major `index` (cell `(i, j)` is
+//!   `i * beta0 points + j`), each `{"index", "feasible": true}` with every [`StepMetrics`]
+//!   field, or `{"index", "feasible": false, "kind", "t_s"}` for an infeasible cell.
+//!
+//! Numbers are JSON numbers in Rust's shortest round-trip form, read back exactly (serde_json
+//! with `float_roundtrip`): a merged `sweep.csv` is byte-identical to the unsharded one. A
+//! number that is not finite (never seen: a sweep never keeps one) is the string `"NaN"`,
+//! `"inf"` or `"-inf"`, so that no value is lost either.
+
+use std::fmt;
+use std::io;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::Instant;
+
+use rayon::prelude::*;
+use serde_json::{Value, json};
+
+use super::{Cell, CellFailure, SweepError, SweepResult, SweepSpec, check_spec, evaluate};
+use crate::catalog::FamilyName;
+use crate::studies::StepMetrics;
+use crate::studies::range::Grid;
+use pmb_core::Model;
+use pmb_core::gait::{GaitOptions, Planner};
+use pmb_core::metrics::Profile;
+
+/// The `format` of a part file.
+pub const PART_FORMAT: &str = "pmb-sweep-part";
+/// The part-file format this build writes and reads (a change of the layout bumps it).
+pub const PART_VERSION: u64 = 1;
+
+/// Shard `k` of `n` (`k` from 0 to `n - 1`).
+///
+/// The share is strided: cell `index` of the row-major grid belongs to shard `index mod n`.
+/// A cell's cost depends on where it lies (an infeasible corner fails within a few steps, a
+/// feasible region integrates whole stances), and neighbouring cells cost alike; striding
+/// deals every region out over all shards, so the shards finish together, where contiguous
+/// blocks would hand whole rows of cheap or costly cells to one shard.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Shard {
+    /// This shard's number, `0..n`.
+    pub k: usize,
+    /// The number of shards, at least 1.
+    pub n: usize,
+}
+
+impl Shard {
+    /// Shard `k` of `n`, refusing `n = 0` and `k >= n`.
+    pub fn new(k: usize, n: usize) -> Result<Shard, String> {
+        if n == 0 {
+            return Err("N must be at least 1 (shard K of N shards, K from 0 to N-1)".into());
+        }
+        if k >= n {
+            return Err(format!(
+                "K must be less than N: shards are numbered 0 to N-1, so {n} shards are 0/{n} to {}/{n}",
+                n - 1
+            ));
+        }
+        Ok(Shard { k, n })
+    }
+
+    /// Parses `K/N` (decimal integers, `0 <= K < N`); the message says what is allowed.
+    pub fn parse(s: &str) -> Result<Shard, String> {
+        let usage =
+            || format!("`{s}`: give K/N, shard K of N shards with K from 0 to N-1 (e.g. 0/8)");
+        let (k, n) = s.split_once('/').ok_or_else(usage)?;
+        let int = |t: &str| -> Result<usize, String> {
+            if t.is_empty() || !t.bytes().all(|b| b.is_ascii_digit()) {
+                return Err(usage());
+            }
+            t.parse()
+                .map_err(|_| format!("`{s}`: {t} is too large a shard number"))
+        };
+        Shard::new(int(k)?, int(n)?).map_err(|e| format!("`{s}`: {e}"))
+    }
+
+    /// The row-major indices of this shard's cells in a grid of `total` cells, in order.
+    pub fn cells(&self, total: usize) -> impl Iterator<Item = usize> + use<> {
+        (self.k..total).step_by(self.n)
+    }
+
+    /// How many cells of a grid of `total` cells are this shard's (0 when `k >= total`).
+    pub fn count(&self, total: usize) -> usize {
+        if self.k >= total {
+            0
+        } else {
+            (total - self.k - 1) / self.n + 1
+        }
+    }
+
+    /// The part file's name, `part-K-of-N.json`: the parts of one sweep may share a folder.
+    pub fn file_name(&self) -> String {
+        format!("part-{}-of-{}.json", self.k, self.n)
+    }
+
+    /// The shard a part file's name stands for, if it has the form `part-K-of-N.json`.
+    pub fn of_file_name(name: &str) -> Option<Shard> {
+        let (k, n) = name
+            .strip_prefix("part-")?
+            .strip_suffix(".json")?
+            .split_once("-of-")?;
+        Shard::parse(&format!("{k}/{n}")).ok()
+    }
+}
+
+impl fmt::Display for Shard {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}/{}", self.k, self.n)
+    }
+}
+
+/// One shard's share of a sweep: the spec, which shard, and its cells with their indices.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Part {
+    shard: Shard,
+    spec: SweepSpec,
+    cells_total: usize,
+    cells: Vec<(usize, Cell)>,
+    wall_time_s: f64,
+}
+
+/// Runs only `shard`'s cells of `spec`'s grid ([`Shard::cells`]), in parallel, through the
+/// same code as [`run_sweep`](super::run_sweep); `on_cell` is called once per finished cell.
+/// A shard with no cell (more shards than cells) is a valid, empty part.
+pub fn run_shard(
+    spec: &SweepSpec,
+    shard: Shard,
+    on_cell: &(dyn Fn() + Sync),
+) -> Result<Part, SweepError> {
+    check_spec(spec)?;
+    let theta = spec.theta0_deg.values();
+    let beta = spec.beta0_deg.values();
+    let total = theta.len() * beta.len();
+    let indices: Vec<usize> = shard.cells(total).collect();
+    let start = Instant::now();
+    let cells = evaluate(spec, &theta, &beta, indices.par_iter().copied(), on_cell);
+    Ok(Part {
+        shard,
+        spec: spec.clone(),
+        cells_total: total,
+        cells: indices.into_iter().zip(cells).collect(),
+        wall_time_s: start.elapsed().as_secs_f64(),
+    })
+}
+
+impl Part {
+    /// Which shard this is.
+    pub fn shard(&self) -> Shard {
+        self.shard
+    }
+
+    /// The sweep this is a part of (`options.series` is always `None`: a sweep keeps none).
+    pub fn spec(&self) -> &SweepSpec {
+        &self.spec
+    }
+
+    /// The number of cells of the whole grid.
+    pub fn cells_total(&self) -> usize {
+        self.cells_total
+    }
+
+    /// This shard's cells with their row-major indices, in increasing order.
+    pub fn cells(&self) -> &[(usize, Cell)] {
+        &self.cells
+    }
+
+    /// Wall time of this shard's cells, s.
+    pub fn wall_time_s(&self) -> f64 {
+        self.wall_time_s
+    }
+
+    /// The part file's name ([`Shard::file_name`]).
+    pub fn file_name(&self) -> String {
+        self.shard.file_name()
+    }
+
+    /// The part file's text (the module documentation gives its layout).
+    pub fn to_json(&self) -> String {
+        let header = [
+            ("format", json!(PART_FORMAT)),
+            ("version", json!(PART_VERSION)),
+            ("shard", json!({"k": self.shard.k, "n": self.shard.n})),
+            ("spec", spec_value(&self.spec)),
+            ("cells_total", json!(self.cells_total)),
+            ("wall_time_s", number(self.wall_time_s)),
+        ];
+        let mut s = String::from("{\n");
+        for (key, value) in header {
+            s.push_str(&format!("  \"{key}\": {value},\n"));
+        }
+        s.push_str("  \"cells\": [");
+        for (n, (index, cell)) in self.cells.iter().enumerate() {
+            s.push_str(if n == 0 { "\n    " } else { ",\n    " });
+            // The index first, where a reader looks for it (the keys after it are sorted).
+            let body = cell_value(cell).to_string();
+            s.push_str(&format!("{{\"index\":{index},{}", &body[1..]));
+        }
+        s.push_str(if self.cells.is_empty() {
+            "]\n}\n"
+        } else {
+            "\n  ]\n}\n"
+        });
+        s
+    }
+
+    /// Reads a part file's text, checking the format, the version, the spec and that the
+    /// cells are exactly the shard's share. The message says what is wrong.
+    pub fn from_json(text: &str) -> Result<Part, String> {
+        let v: Value = serde_json::from_str(text).map_err(|e| format!("not JSON ({e})"))?;
+        let format = v.get("format").and_then(Value::as_str);
+        if format != Some(PART_FORMAT) {
+            return Err(format!(
+                "not a pmb sweep part (no \"format\": \"{PART_FORMAT}\")"
+            ));
+        }
+        let version = v.get("version").and_then(Value::as_u64);
+        if version != Some(PART_VERSION) {
+            return Err(format!(
+                "part format version {}, this pmb reads version {PART_VERSION} (merge with the pmb that wrote it, or rerun the shard)",
+                v.get("version").map_or("(none)".into(), Value::to_string)
+            ));
+        }
+        let shard_v = field(&v, "shard")?;
+        let shard = Shard::new(
+            uint(field(shard_v, "k")?, "shard.k")?,
+            uint(field(shard_v, "n")?, "shard.n")?,
+        )
+        .map_err(|e| format!("shard: {e}"))?;
+        let spec = spec_of(field(&v, "spec")?).map_err(|e| format!("spec: {e}"))?;
+        let total = spec.theta0_deg.len() * spec.beta0_deg.len();
+        let cells_total = uint(field(&v, "cells_total")?, "cells_total")?;
+        if cells_total != total {
+            return Err(format!(
+                "cells_total {cells_total}, but the spec's grid has {total} cells"
+            ));
+        }
+        let wall_time_s = float(field(&v, "wall_time_s")?, "wall_time_s")?;
+        let list = field(&v, "cells")?.as_array().ok_or("cells: not a list")?;
+        let mut cells = Vec::with_capacity(list.len());
+        let mut expected = shard.cells(total);
+        for c in list {
+            let (index, cell) = cell_of(c)?;
+            match expected.next() {
+                Some(k) if k == index => cells.push((index, cell)),
+                _ => {
+                    return Err(format!(
+                        "cell {index} is not the next cell of shard {shard} (cells k with k mod {} = {}, in order)",
+                        shard.n, shard.k
+                    ));
+                }
+            }
+        }
+        if let Some(k) = expected.next() {
+            return Err(format!(
+                "{} of shard {shard}'s {} cells, the first missing one is cell {k} (a truncated file?)",
+                cells.len(),
+                shard.count(total)
+            ));
+        }
+        Ok(Part {
+            shard,
+            spec,
+            cells_total,
+            cells,
+            wall_time_s,
+        })
+    }
+
+    /// Writes the part file into `dir` (atomically), returning its path.
+    pub fn write(&self, dir: &Path) -> io::Result<PathBuf> {
+        let path = dir.join(self.file_name());
+        crate::output::write_atomic(&path, self.to_json().as_bytes())?;
+        Ok(path)
+    }
+}
+
+/// Why a set of parts could not be read or merged. Every message names the file(s).
+#[derive(Debug, thiserror::Error)]
+pub enum MergeError {
+    /// A path that could not be read (missing, not a file or folder, no permission).
+    #[error("part {}: cannot read it ({source})", path.display())]
+    Read {
+        /// The path given.
+        path: PathBuf,
+        /// Why.
+        source: io::Error,
+    },
+    /// A folder without a part file.
+    #[error("part {}: no part file (part-K-of-N.json) in this folder", dir.display())]
+    NoPart {
+        /// The folder.
+        dir: PathBuf,
+    },
+    /// A file that is not a part of this format and version, or is inconsistent.
+    #[error("part {}: {why}", path.display())]
+    Corrupt {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        why: String,
+    },
+    /// No part was given.
+    #[error("no part given")]
+    Empty,
+    /// Parts of splits into different numbers of shards.
+    #[error(
+        "part {} is shard {} but {} is shard {}: parts of splits into different numbers of shards",
+        path.display(), shard, first.display(), first_shard
+    )]
+    DifferentN {
+        /// The first part.
+        first: PathBuf,
+        /// Its shard.
+        first_shard: Shard,
+        /// The part that disagrees.
+        path: PathBuf,
+        /// Its shard.
+        shard: Shard,
+    },
+    /// Parts of different sweeps.
+    #[error(
+        "parts {} and {} are from different sweeps: spec.{key} is {there} in the first, {here} in the second",
+        first.display(), path.display()
+    )]
+    DifferentSweep {
+        /// The first part.
+        first: PathBuf,
+        /// The part that disagrees.
+        path: PathBuf,
+        /// The first spec field that differs.
+        key: String,
+        /// Its value in `path` (JSON).
+        here: String,
+        /// Its value in `first` (JSON).
+        there: String,
+    },
+    /// One shard given twice.
+    #[error("shard {shard} is given twice: {} and {}", first.display(), path.display())]
+    Duplicate {
+        /// The shard.
+        shard: Shard,
+        /// Its first file.
+        first: PathBuf,
+        /// Its second file.
+        path: PathBuf,
+    },
+    /// Some shards missing.
+    #[error("{} of the {n} shards missing: K = {} (a merge needs every shard, 0 to {})", missing.len(), list(missing), n - 1)]
+    Missing {
+        /// The number of shards.
+        n: usize,
+        /// The missing shards' numbers, in order.
+        missing: Vec<usize>,
+    },
+}
+
+/// At most 20 numbers, then how many more.
+fn list(ks: &[usize]) -> String {
+    const SHOWN: usize = 20;
+    let mut s: Vec<String> = ks.iter().take(SHOWN).map(usize::to_string).collect();
+    if ks.len() > SHOWN {
+        s.push(format!("and {} more", ks.len() - SHOWN));
+    }
+    s.join(", ")
+}
+
+/// A part as read, with the file it came from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PartFile {
+    /// The file.
+    pub path: PathBuf,
+    /// Its part.
+    pub part: Part,
+}
+
+/// Reads one part file; a file named `part-K-of-N.json` must hold shard `K/N`.
+pub fn read_part(path: &Path) -> Result<PartFile, MergeError> {
+    let text = std::fs::read_to_string(path).map_err(|source| MergeError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let corrupt = |why: String| MergeError::Corrupt {
+        path: path.to_path_buf(),
+        why,
+    };
+    let part = Part::from_json(&text).map_err(corrupt)?;
+    let named = path
+        .file_name()
+        .and_then(|n| n.to_str())
+        .and_then(Shard::of_file_name);
+    if let Some(named) = named
+        && named != part.shard
+    {
+        return Err(corrupt(format!(
+            "holds shard {}, but its name says {named} (renamed?)",
+            part.shard
+        )));
+    }
+    Ok(PartFile {
+        path: path.to_path_buf(),
+        part,
+    })
+}
+
+/// The parts at `path`: every `part-K-of-N.json` in a folder (a shard's `--out`; several
+/// shards may share one), in name order, or the part file `path` itself.
+pub fn read_parts(path: &Path) -> Result<Vec<PartFile>, MergeError> {
+    if !path.is_dir() {
+        return Ok(vec![read_part(path)?]);
+    }
+    let read_err = |source| MergeError::Read {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut names = Vec::new();
+    for entry in std::fs::read_dir(path).map_err(read_err)? {
+        let name = entry.map_err(read_err)?.file_name();
+        if let Some(shard) = name.to_str().and_then(Shard::of_file_name) {
+            names.push((shard, name));
+        }
+    }
+    if names.is_empty() {
+        return Err(MergeError::NoPart {
+            dir: path.to_path_buf(),
+        });
+    }
+    names.sort();
+    names
+        .into_iter()
+        .map(|(_, name)| read_part(&path.join(name)))
+        .collect()
+}
+
+/// Merges one sweep's `N` parts (in any order) into the [`SweepResult`] the unsharded sweep
+/// gives: the same spec, axes and cells; `wall_time_s` is the sum of the shards' wall times
+/// (the compute spent, not the elapsed time). Refuses parts of different sweeps or splits,
+/// a shard given twice and missing shards.
+pub fn merge(parts: &[PartFile]) -> Result<SweepResult, MergeError> {
+    let first = parts.first().ok_or(MergeError::Empty)?;
+    let n = first.part.shard.n;
+    let first_spec = spec_value(&first.part.spec);
+    for p in parts {
+        if p.part.shard.n != n {
+            return Err(MergeError::DifferentN {
+                first: first.path.clone(),
+                first_shard: first.part.shard,
+                path: p.path.clone(),
+                shard: p.part.shard,
+            });
+        }
+        let spec = spec_value(&p.part.spec);
+        if let Some(key) = SPEC_KEYS.iter().find(|k| spec[**k] != first_spec[**k]) {
+            return Err(MergeError::DifferentSweep {
+                first: first.path.clone(),
+                path: p.path.clone(),
+                key: key.to_string(),
+                here: spec[*key].to_string(),
+                there: first_spec[*key].to_string(),
+            });
+        }
+    }
+    let mut seen = std::collections::BTreeMap::new();
+    for p in parts {
+        if let Some(prev) = seen.insert(p.part.shard.k, p) {
+            return Err(MergeError::Duplicate {
+                shard: p.part.shard,
+                first: prev.path.clone(),
+                path: p.path.clone(),
+            });
+        }
+    }
+    if seen.len() != n {
+        let missing = (0..n).filter(|k| !seen.contains_key(k)).collect();
+        return Err(MergeError::Missing { n, missing });
+    }
+    let spec = first.part.spec.clone();
+    let theta = spec.theta0_deg.values();
+    let beta = spec.beta0_deg.values();
+    let total = first.part.cells_total;
+    // Every part holds exactly its share (checked on reading), so every slot is filled once.
+    let mut cells: Vec<Option<Cell>> = vec![None; total];
+    let mut wall_time_s = 0.0;
+    for p in seen.values() {
+        for (index, cell) in &p.part.cells {
+            cells[*index] = Some(*cell);
+        }
+        wall_time_s += p.part.wall_time_s;
+    }
+    let cells = cells
+        .into_iter()
+        .enumerate()
+        .map(|(k, c)| {
+            c.ok_or_else(|| MergeError::Corrupt {
+                path: first.path.clone(),
+                why: format!("no part holds cell {k}"),
+            })
+        })
+        .collect::<Result<Vec<Cell>, MergeError>>()?;
+    Ok(SweepResult {
+        spec,
+        theta0_deg: theta,
+        beta0_deg: beta,
+        cells,
+        wall_time_s,
+    })
+}
+
+/// The spec's fields as the part file names them (and as [`merge`] compares them).
+const SPEC_KEYS: [&str; 12] = [
+    "family",
+    "params",
+    "speed_mps",
+    "theta0_deg",
+    "beta0_deg",
+    "model",
+    "rtol",
+    "max_time_s",
+    "planner",
+    "verify",
+    "max_step_frequency_hz",
+    "series",
+];
+
+/// A number in the part file: exact when finite, else its name as a string (never lost).
+fn number(v: f64) -> Value {
+    if v.is_finite() {
+        json!(v)
+    } else if v.is_nan() {
+        json!("NaN")
+    } else if v > 0.0 {
+        json!("inf")
+    } else {
+        json!("-inf")
+    }
+}
+
+fn field<'a>(v: &'a Value, key: &str) -> Result<&'a Value, String> {
+    v.get(key).ok_or_else(|| format!("no `{key}`"))
+}
+
+fn float(v: &Value, what: &str) -> Result<f64, String> {
+    match v {
+        Value::Number(n) => n.as_f64(),
+        Value::String(s) => match s.as_str() {
+            "NaN" => Some(f64::NAN),
+            "inf" => Some(f64::INFINITY),
+            "-inf" => Some(f64::NEG_INFINITY),
+            _ => None,
+        },
+        _ => None,
+    }
+    .ok_or_else(|| format!("{what}: not a number ({v})"))
+}
+
+fn opt_float(v: &Value, what: &str) -> Result<Option<f64>, String> {
+    if v.is_null() {
+        Ok(None)
+    } else {
+        float(v, what).map(Some)
+    }
+}
+
+fn uint(v: &Value, what: &str) -> Result<usize, String> {
+    v.as_u64()
+        .and_then(|n| usize::try_from(n).ok())
+        .ok_or_else(|| format!("{what}: not a count ({v})"))
+}
+
+fn boolean(v: &Value, what: &str) -> Result<bool, String> {
+    v.as_bool()
+        .ok_or_else(|| format!("{what}: not true or false ({v})"))
+}
+
+fn text<'a>(v: &'a Value, what: &str) -> Result<&'a str, String> {
+    v.as_str()
+        .ok_or_else(|| format!("{what}: not a string ({v})"))
+}
+
+/// The family a part names: the one place a part's family name is resolved.
+fn family_by_name(name: &str) -> Result<FamilyName, String> {
+    FamilyName::parse(name).ok_or_else(|| {
+        format!(
+            "unknown family `{name}` (known: {})",
+            FamilyName::all_names()
+        )
+    })
+}
+
+fn grid_value(g: &Grid) -> Value {
+    json!({"start": number(g.start), "stop": number(g.stop), "step": number(g.step)})
+}
+
+fn grid_of(v: &Value, what: &str) -> Result<Grid, String> {
+    let f = |k: &str| float(field(v, k)?, &format!("{what}.{k}"));
+    Grid::new(f("start")?, f("stop")?, f("step")?).map_err(|e| format!("{what}: {e}"))
+}
+
+/// The spec as the part file holds it. The family travels as its name and its parameters
+/// as name/value pairs, so a reader needs nothing but the name to find the family again.
+fn spec_value(spec: &SweepSpec) -> Value {
+    let names = spec.family.params().0;
+    let params: Vec<Value> = spec
+        .params
+        .iter()
+        .enumerate()
+        .map(|(i, v)| json!({"name": names.get(i), "value": number(*v)}))
+        .collect();
+    let m = &spec.model;
+    let o = &spec.options;
+    json!({
+        "family": spec.family.as_str(),
+        "params": params,
+        "speed_mps": number(spec.speed_mps),
+        "theta0_deg": grid_value(&spec.theta0_deg),
+        "beta0_deg": grid_value(&spec.beta0_deg),
+        "model": {
+            "mass_kg": number(m.mass),
+            "leg_length_m": number(m.leg_length),
+            "stiffness_n_per_m": number(m.stiffness),
+            "gravity_mps2": number(m.gravity),
+        },
+        "rtol": number(o.stance.rtol),
+        "max_time_s": number(o.stance.max_time_s),
+        "planner": o.planner.as_str(),
+        "verify": o.verify,
+        "max_step_frequency_hz": spec.max_step_frequency_hz.map_or(Value::Null, number),
+        // A sweep keeps no time series ([`super::sweep_cell`] measures only); recorded so
+        // that a spec asking for one does not pass for one that does not.
+        "series": o.series.is_some(),
+    })
+}
+
+fn spec_of(v: &Value) -> Result<SweepSpec, String> {
+    let obj = v.as_object().ok_or("not an object")?;
+    if let Some(k) = obj.keys().find(|k| !SPEC_KEYS.contains(&k.as_str())) {
+        return Err(format!("unknown field `{k}`"));
+    }
+    let family = family_by_name(text(field(v, "family")?, "family")?)?;
+    let names = family.params().0;
+    let given = field(v, "params")?.as_array().ok_or("params: not a list")?;
+    if given.len() != names.len() {
+        return Err(format!(
+            "params: family {} takes {} parameter(s), the part gives {}",
+            family.as_str(),
+            names.len(),
+            given.len()
+        ));
+    }
+    let mut params = Vec::with_capacity(names.len());
+    for (name, p) in names.iter().zip(given) {
+        let got = text(field(p, "name")?, "params.name")?;
+        if got != *name {
+            return Err(format!(
+                "params: `{got}` where family {} has `{name}`",
+                family.as_str()
+            ));
+        }
+        params.push(float(field(p, "value")?, &format!("params.{name}"))?);
+    }
+    let m = field(v, "model")?;
+    let mf = |k: &str| float(field(m, k)?, &format!("model.{k}"));
+    let model = Model {
+        mass: mf("mass_kg")?,
+        leg_length: mf("leg_length_m")?,
+        stiffness: mf("stiffness_n_per_m")?,
+        gravity: mf("gravity_mps2")?,
+    };
+    model.validate().map_err(|e| e.to_string())?;
+    let planner_name = text(field(v, "planner")?, "planner")?;
+    let planner = Planner::parse(planner_name)
+        .ok_or_else(|| format!("planner: unknown planner `{planner_name}`"))?;
+    if boolean(field(v, "series")?, "series")? {
+        return Err("series: a sweep keeps no time series".into());
+    }
+    let mut options = GaitOptions::new(float(field(v, "rtol")?, "rtol")?);
+    options.stance.max_time_s = float(field(v, "max_time_s")?, "max_time_s")?;
+    options.verify = boolean(field(v, "verify")?, "verify")?;
+    options.planner = planner;
+    options.series = None;
+    let spec = SweepSpec {
+        family,
+        params,
+        speed_mps: float(field(v, "speed_mps")?, "speed_mps")?,
+        theta0_deg: grid_of(field(v, "theta0_deg")?, "theta0_deg")?,
+        beta0_deg: grid_of(field(v, "beta0_deg")?, "beta0_deg")?,
+        model,
+        options,
+        max_step_frequency_hz: opt_float(
+            field(v, "max_step_frequency_hz")?,
+            "max_step_frequency_hz",
+        )?,
+    };
+    check_spec(&spec).map_err(|e| e.to_string())?;
+    Ok(spec)
+}
+
+/// A cell's fields but its index (which [`Part::to_json`] writes first).
+fn cell_value(cell: &Cell) -> Value {
+    // Every field of StepMetrics (a new field fails to compile in `cell_of` below).
+    match cell {
+        Ok(m) => json!({
+            "feasible": true,
+            "start_force_n": number(m.start_force_n),
+            "mid_force_n": number(m.mid_force_n),
+            "max_force_n": number(m.max_force_n),
+            "stance_time_s": number(m.stance_time_s),
+            "cot": number(m.cot),
+            "work_j": number(m.work_j),
+            "step_length_m": number(m.step_length_m),
+            "flight_time_s": number(m.flight_time_s),
+            "humps": m.humps,
+            "profile": m.profile.as_str(),
+            "periodic": m.periodic,
+            "verification_error_m": m.verification_error_m.map_or(Value::Null, number),
+        }),
+        Err(f) => json!({
+            "feasible": false,
+            "kind": f.kind,
+            "t_s": f.t_s.map_or(Value::Null, number),
+        }),
+    }
+}
+
+const PROFILES: [Profile; 4] = [
+    Profile::EndPeaked,
+    Profile::SingleHump,
+    Profile::DoubleHump,
+    Profile::MultiHump,
+];
+
+fn cell_of(v: &Value) -> Result<(usize, Cell), String> {
+    let index = uint(field(v, "index")?, "cell index")?;
+    let at = |k: &str| -> Result<&Value, String> {
+        v.get(k).ok_or_else(|| format!("cell {index}: no `{k}`"))
+    };
+    let f = |k: &str| float(at(k)?, &format!("cell {index}: {k}"));
+    if !boolean(at("feasible")?, &format!("cell {index}: feasible"))? {
+        let kind = text(at("kind")?, &format!("cell {index}: kind"))?;
+        let t_s = opt_float(at("t_s")?, &format!("cell {index}: t_s"))?;
+        return Ok((
+            index,
+            Err(CellFailure {
+                kind: intern_kind(kind).ok_or_else(|| {
+                    format!("cell {index}: kind `{kind}` is not a failure kind (a-z, 0-9 and -)")
+                })?,
+                t_s,
+            }),
+        ));
+    }
+    let profile_name = text(at("profile")?, &format!("cell {index}: profile"))?;
+    let profile = PROFILES
+        .into_iter()
+        .find(|p| p.as_str() == profile_name)
+        .ok_or_else(|| format!("cell {index}: unknown profile `{profile_name}`"))?;
+    let m = StepMetrics {
+        start_force_n: f("start_force_n")?,
+        mid_force_n: f("mid_force_n")?,
+        max_force_n: f("max_force_n")?,
+        stance_time_s: f("stance_time_s")?,
+        cot: f("cot")?,
+        work_j: f("work_j")?,
+        step_length_m: f("step_length_m")?,
+        flight_time_s: f("flight_time_s")?,
+        humps: uint(at("humps")?, &format!("cell {index}: humps"))?,
+        profile,
+        periodic: boolean(at("periodic")?, &format!("cell {index}: periodic"))?,
+        verification_error_m: opt_float(
+            at("verification_error_m")?,
+            &format!("cell {index}: verification_error_m"),
+        )?,
+    };
+    Ok((index, Ok(m)))
+}
+
+/// A failure kind read from a part, as the `&'static str` a [`CellFailure`] keeps: the
+/// kinds are a small fixed vocabulary (`GaitError::kind`), so each distinct one is leaked
+/// once and reused. `None` for text that cannot be a kind (it would reach `sweep.csv`).
+fn intern_kind(kind: &str) -> Option<&'static str> {
+    static KINDS: Mutex<Vec<&'static str>> = Mutex::new(Vec::new());
+    let valid = !kind.is_empty()
+        && kind.len() <= 64
+        && kind
+            .bytes()
+            .all(|b| b.is_ascii_lowercase() || b.is_ascii_digit() || b == b'-');
+    if !valid {
+        return None;
+    }
+    let mut known = KINDS.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(k) = known.iter().find(|k| **k == kind) {
+        return Some(k);
+    }
+    let k: &'static str = Box::leak(kind.to_owned().into_boxed_str());
+    known.push(k);
+    Some(k)
+}
