@@ -7,6 +7,7 @@
 mod args;
 mod gait;
 pub(crate) mod io;
+mod merge;
 mod optimize;
 mod output;
 mod report;
@@ -98,6 +99,8 @@ pub enum Command {
     Report(report::ReportArgs),
     /// Sweep a family over attack and velocity angles: sweep.csv, summary.json, maps.
     Sweep(sweep::SweepArgs),
+    /// Join the parts of a sweep run as shards (`sweep --shard K/N`) into its outputs.
+    Merge(merge::MergeArgs),
     /// Design parameters minimising the max leg force or the COT at one touch-down.
     Optimize(optimize::OptimizeArgs),
     /// Scan one design parameter; locate the single/double-hump threshold.
@@ -120,6 +123,10 @@ pub fn run(cli: Cli) -> Result<(), (CliError, bool)> {
             let json = a.json;
             sweep::run(a).map_err(|e| (e, json))
         }
+        Command::Merge(a) => {
+            let json = a.json;
+            merge::run(a).map_err(|e| (e, json))
+        }
         Command::Optimize(a) => {
             let json = a.json;
             optimize::run(a).map_err(|e| (e, json))
@@ -135,7 +142,7 @@ pub fn run(cli: Cli) -> Result<(), (CliError, bool)> {
 /// "For more information" footer (README "Errors": every bad argument is one line).
 fn one_line(e: &clap::Error) -> String {
     if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
-        return "a command is required: gait, table1, report, sweep, optimize or scan (see pmb --help)"
+        return "a command is required: gait, table1, report, sweep, merge, optimize or scan (see pmb --help)"
             .into();
     }
     let text = e.render().to_string();

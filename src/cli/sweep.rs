@@ -11,7 +11,10 @@ use super::output::{check_outputs, check_writable, io_failure, write_atomic};
 use super::{CliError, UsageError};
 use crate::catalog::FamilyName;
 use crate::studies::range::parse_grid;
-use crate::studies::sweep::{self, PAPER_SPEED_MPS, SweepOptimum, SweepSpec, run_sweep};
+use crate::studies::sweep::shard::{self, Shard};
+use crate::studies::sweep::{
+    self, PAPER_SPEED_MPS, SweepOptimum, SweepResult, SweepSpec, run_sweep,
+};
 use pmb_core::gait::GaitOptions;
 use pmb_core::numfmt::Num;
 
@@ -36,9 +39,14 @@ pub struct SweepArgs {
     pub model: ModelArgs,
     #[command(flatten)]
     pub tol: TolArgs,
-    /// Output folder (created if missing): sweep.csv, summary.json and the figures.
+    /// Output folder (created if missing): sweep.csv, summary.json and the figures; with
+    /// --shard only the part file part-K-of-N.json.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    /// Compute only shard K of N (K from 0 to N-1: every N-th cell of the grid) and write
+    /// its part file; `pmb merge` joins the N parts into the unsharded sweep's outputs.
+    #[arg(long, value_name = "K/N", value_parser = Shard::parse, allow_hyphen_values = true)]
+    pub shard: Option<Shard>,
     /// Do not draw the COT and max-force maps.
     #[arg(long)]
     pub no_figures: bool,
@@ -56,12 +64,18 @@ pub struct SweepArgs {
 
 /// Creates `dir` if needed and proves it writable, before any work: no file the sweep will
 /// write may exist as a folder.
-fn prepare_out(dir: &Path, figures: bool) -> Result<(), UsageError> {
+pub(super) fn prepare_out(dir: &Path, figures: bool) -> Result<(), UsageError> {
     let mut names = sweep::TABLES.to_vec();
     if figures {
         names.extend(sweep::FIGURES);
     }
-    check_outputs(dir, &names)?;
+    prepare_folder(dir, &names, "sweep.csv")
+}
+
+/// Creates `dir` if needed and proves `probe` writable in it; none of `names` may exist
+/// there as a folder.
+fn prepare_folder(dir: &Path, names: &[&str], probe: &str) -> Result<(), UsageError> {
+    check_outputs(dir, names)?;
     if dir.exists() && !dir.is_dir() {
         return Err(UsageError(format!(
             "--out {}: exists and is not a folder",
@@ -74,7 +88,7 @@ fn prepare_out(dir: &Path, figures: bool) -> Result<(), UsageError> {
             dir.display()
         ))
     })?;
-    check_writable(&dir.join("sweep.csv"), "--out")
+    check_writable(&dir.join(probe), "--out")
 }
 
 fn optimum_line(label: &str, o: &Option<SweepOptimum>) -> String {
@@ -145,7 +159,13 @@ pub fn run(a: SweepArgs) -> Result<(), CliError> {
     let planner = a.tol.planner_for(family)?;
     let (names, defaults) = family.params();
     let params = family_params(family.as_str(), names, defaults, &a.params)?;
-    prepare_out(&a.out, !a.no_figures)?;
+    match a.shard {
+        Some(shard) => {
+            let name = shard.file_name();
+            prepare_folder(&a.out, &[&name], &name)?;
+        }
+        None => prepare_out(&a.out, !a.no_figures)?,
+    }
 
     let spec = SweepSpec {
         family,
@@ -161,7 +181,8 @@ pub fn run(a: SweepArgs) -> Result<(), CliError> {
         },
         max_step_frequency_hz: a.max_step_frequency,
     };
-    let n = (theta.len() * beta.len()) as u64;
+    let total = theta.len() * beta.len();
+    let n = a.shard.map_or(total, |s| s.count(total)) as u64;
     let bar = if std::io::stderr().is_terminal() {
         let bar = indicatif::ProgressBar::new(n);
         if let Ok(style) = indicatif::ProgressStyle::with_template(
@@ -169,21 +190,104 @@ pub fn run(a: SweepArgs) -> Result<(), CliError> {
         ) {
             bar.set_style(style.progress_chars("=> "));
         }
-        bar.set_prefix(format!("sweep {}", family.as_str()));
+        bar.set_prefix(match a.shard {
+            Some(s) => format!("sweep {} shard {s}", family.as_str()),
+            None => format!("sweep {}", family.as_str()),
+        });
         bar
     } else {
         indicatif::ProgressBar::hidden()
     };
+    if let Some(shard) = a.shard {
+        let part = shard::run_shard(&spec, shard, &|| bar.inc(1))
+            .map_err(|e| UsageError(e.to_string()))?;
+        bar.finish_and_clear();
+        return write_part(&part, &a.out, a.json);
+    }
     let result = run_sweep(&spec, &|| bar.inc(1)).map_err(|e| UsageError(e.to_string()))?;
     bar.finish_and_clear();
+    write_sweep(&result, &a.out, !a.no_figures, a.json, None)
+}
 
+/// The first line of the readable summary: the family, the grid and the settings.
+fn heading(spec: &SweepSpec, what: &str) -> String {
+    format!(
+        "sweep {}{what} (theta0 {} deg, beta0 {} deg), V = {} m/s, rtol {:e}, {}\n",
+        spec.family.as_str(),
+        spec.theta0_deg,
+        spec.beta0_deg,
+        Num(spec.speed_mps),
+        spec.options.stance.rtol,
+        if spec.options.verify {
+            "verified against forward dynamics"
+        } else {
+            "not verified (pass --verify)"
+        }
+    )
+}
+
+/// A shard's output: its part file only (the tables and maps need every cell: `pmb merge`).
+fn write_part(part: &shard::Part, out: &Path, json: bool) -> Result<(), CliError> {
+    let path = part
+        .write(out)
+        .map_err(|e| CliError::Failure(io_failure(&out.join(part.file_name()), &e)))?;
+    let feasible = part.cells().iter().filter(|(_, c)| c.is_ok()).count();
+    let (s, total) = (part.shard(), part.cells_total());
+    let note = "a shard writes only its part file (no sweep.csv, summary.json or figures): once every shard is done, pmb merge --out DIR PART... writes them";
+    if json {
+        let v = serde_json::json!({
+            "shard": {"k": s.k, "n": s.n},
+            "part": path.display().to_string(),
+            "cells": part.cells().len(),
+            "cells_total": total,
+            "feasible": feasible,
+            "infeasible": part.cells().len() - feasible,
+            "note": note,
+            "wall_time_s": crate::studies::num(part.wall_time_s()),
+        });
+        super::io::out_line(&v.to_string())?;
+        return Ok(());
+    }
+    let spec = part.spec();
+    let mut text = heading(
+        spec,
+        &format!(
+            " shard {s}: {} of the {} x {} = {total} cells",
+            part.cells().len(),
+            spec.theta0_deg.len(),
+            spec.beta0_deg.len()
+        ),
+    );
+    text.push_str(&format!(
+        "  feasible {feasible}, infeasible {}\n",
+        part.cells().len() - feasible
+    ));
+    text.push_str(&format!("  wrote {}\n", path.display()));
+    text.push_str(&format!("  {note}\n"));
+    text.push_str(&format!("  wall time {:.2} s\n", part.wall_time_s()));
+    super::io::out(&text)?;
+    Ok(())
+}
+
+/// Writes a finished sweep into `out` and prints its summary: `pmb sweep` and `pmb merge`
+/// (which passes `wall_time_note`, saying what its `wall_time_s` adds up) alike.
+pub(super) fn write_sweep(
+    result: &SweepResult,
+    out: &Path,
+    figures: bool,
+    json: bool,
+    wall_time_note: Option<&str>,
+) -> Result<(), CliError> {
     let write = |name: &str, bytes: &[u8]| -> Result<PathBuf, CliError> {
-        let path = a.out.join(name);
+        let path = out.join(name);
         write_atomic(&path, bytes).map_err(|e| CliError::Failure(io_failure(&path, &e)))?;
         Ok(path)
     };
     let mut written = vec![write("sweep.csv", result.csv().as_bytes())?];
-    let summary = result.summary_value();
+    let mut summary = result.summary_value();
+    if let (Some(note), Some(obj)) = (wall_time_note, summary.as_object_mut()) {
+        obj.insert("wall_time_note".into(), note.into());
+    }
     written.push(write(
         "summary.json",
         format!(
@@ -193,11 +297,11 @@ pub fn run(a: SweepArgs) -> Result<(), CliError> {
         .as_bytes(),
     )?);
     let mut no_figures_note = None;
-    if !a.no_figures {
-        let figs = sweep::write_figures(&result, &a.out).map_err(|e| {
+    if figures {
+        let figs = sweep::write_figures(result, out).map_err(|e| {
             CliError::Failure(super::Failure {
                 kind: "io-error".into(),
-                message: format!("cannot write the figures in {}: {e}", a.out.display()),
+                message: format!("cannot write the figures in {}: {e}", out.display()),
                 t_s: None,
             })
         })?;
@@ -207,25 +311,18 @@ pub fn run(a: SweepArgs) -> Result<(), CliError> {
         written.extend(figs);
     }
 
-    if a.json {
+    if json {
         super::io::out_line(&summary.to_string())?;
         return Ok(());
     }
     let s = result.summary();
-    let mut out = format!(
-        "sweep {}: {} x {} cells (theta0 {} deg, beta0 {} deg), V = {} m/s, rtol {:e}, {}\n",
-        family.as_str(),
-        result.theta0_deg.len(),
-        result.beta0_deg.len(),
-        theta,
-        beta,
-        Num(a.speed),
-        rtol,
-        if a.verify {
-            "verified against forward dynamics"
-        } else {
-            "not verified (pass --verify)"
-        }
+    let mut out = heading(
+        &result.spec,
+        &format!(
+            ": {} x {} cells",
+            result.theta0_deg.len(),
+            result.beta0_deg.len()
+        ),
     );
     let reasons: Vec<String> = s
         .infeasible
@@ -242,7 +339,7 @@ pub fn run(a: SweepArgs) -> Result<(), CliError> {
             format!(" ({})", reasons.join(", "))
         }
     ));
-    if let Some(hz) = a.max_step_frequency {
+    if let Some(hz) = result.spec.max_step_frequency_hz {
         out.push_str(&format!(
             "  step frequency limit {} Hz: {} feasible cells above it, left out of the optima\n",
             Num(hz),
@@ -259,7 +356,15 @@ pub fn run(a: SweepArgs) -> Result<(), CliError> {
     if let Some(note) = no_figures_note {
         out.push_str(note);
     }
-    out.push_str(&format!("  wall time {:.2} s\n", result.wall_time_s));
+    out.push_str(&format!(
+        "  wall time {:.2} s{}\n",
+        result.wall_time_s,
+        if wall_time_note.is_some() {
+            " (the shards' wall times added up)"
+        } else {
+            ""
+        }
+    ));
     super::io::out(&out)?;
     Ok(())
 }
