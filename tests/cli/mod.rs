@@ -6,6 +6,7 @@ mod figures;
 mod readme;
 mod reliability;
 mod series;
+mod shard;
 
 use serde_json::Value;
 use std::process::{Command, Output};
