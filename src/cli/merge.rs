@@ -28,7 +28,7 @@ pub struct MergeArgs {
 
 /// What `wall_time_s` of a merged summary is.
 pub const WALL_TIME_NOTE: &str =
-    "wall_time_s is the sum of the shards' wall times (compute spent, not elapsed time)";
+    "wall_time_s is the sum of the shards' wall times, not the elapsed time of the whole sweep";
 
 pub fn run(a: MergeArgs) -> Result<(), CliError> {
     let mut parts = Vec::new();

@@ -5,7 +5,9 @@
 //!
 //! The grid runs in parallel (rayon, one [`Workspace`] per worker through `map_init`); a cell
 //! keeps [`StepMetrics`] or the failure's kind from the fixed vocabulary of
-//! [`GaitError::kind`], so an infeasible cell is a result, never a stop.
+//! [`GaitError::kind`], so an infeasible cell is a result, never a stop. [`shard`] splits a
+//! sweep across machines: each shard runs its share of the cells through the same code, and
+//! merging the parts gives this module's [`SweepResult`] again.
 
 pub mod shard;
 

@@ -381,6 +381,16 @@ fn merge_refuses_parts_that_are_not_one_whole_sweep() {
     let empty = dir.join("empty");
     std::fs::create_dir_all(&empty).unwrap();
     with(empty, "no part file (part-K-of-N.json) in this folder");
+    // With --json the refusal is also the error object on stdout.
+    let o = pmb(&["merge", "--json", "--out", s(&out), s(&parts[3])]);
+    assert_eq!(o.status.code(), Some(2));
+    let v = json(&o);
+    assert_eq!(v["error"]["kind"], "usage", "{v}");
+    assert_eq!(
+        v["error"]["message"].as_str(),
+        stderr(&o).trim_end().strip_prefix("error: ")
+    );
+    assert!(!out.exists());
     // The good parts still merge.
     assert!(merge(&dir.join("whole"), &parts, &[]).status.success());
     let _ = std::fs::remove_dir_all(&dir);
@@ -393,7 +403,11 @@ fn part_files_read_numbers_back_bit_for_bit() {
     // serde_json without `float_roundtrip` reads about one such number in ten off by an ulp.
     let spec = SweepSpec::paper(pmb::catalog::FamilyName::TunedQuartic, 1e-10);
     let part = run_shard(&spec, Shard::new(0, 1).unwrap(), &|| {}).unwrap();
-    assert_eq!(Part::from_json(&part.to_json()), Ok(part.clone()));
+    // (Not assert_eq: a failure would print the whole part.)
+    assert!(
+        Part::from_json(&part.to_json()).as_ref() == Ok(&part),
+        "the part does not read back as written"
+    );
     let mut v: Value = serde_json::from_str(&part.to_json()).unwrap();
     let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
     let mut wanted = Vec::new();
@@ -434,5 +448,10 @@ fn part_files_read_numbers_back_bit_for_bit() {
         .map(f64::to_bits)
         .collect();
     assert!(wanted.len() > 1000, "{}", wanted.len());
-    assert_eq!(got, wanted);
+    let differ = got.iter().zip(&wanted).filter(|(g, w)| g != w).count();
+    assert!(
+        got.len() == wanted.len() && differ == 0,
+        "{differ} of {} numbers read back differently",
+        wanted.len()
+    );
 }

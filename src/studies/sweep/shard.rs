@@ -452,7 +452,7 @@ pub fn read_parts(path: &Path) -> Result<Vec<PartFile>, MergeError> {
 
 /// Merges one sweep's `N` parts (in any order) into the [`SweepResult`] the unsharded sweep
 /// gives: the same spec, axes and cells; `wall_time_s` is the sum of the shards' wall times
-/// (the compute spent, not the elapsed time). Refuses parts of different sweeps or splits,
+/// (not the elapsed time of the whole). Refuses parts of different sweeps or splits,
 /// a shard given twice and missing shards.
 pub fn merge(parts: &[PartFile]) -> Result<SweepResult, MergeError> {
     let first = parts.first().ok_or(MergeError::Empty)?;
