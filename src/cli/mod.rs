@@ -8,6 +8,7 @@ mod args;
 mod families;
 mod gait;
 pub(crate) mod io;
+mod merge;
 mod optimize;
 mod output;
 mod report;
@@ -101,6 +102,8 @@ pub enum Command {
     Report(report::ReportArgs),
     /// Sweep a family over attack and velocity angles: sweep.csv, summary.json, maps.
     Sweep(sweep::SweepArgs),
+    /// Join the parts of a sweep run as shards (`sweep --shard K/N`) into its outputs.
+    Merge(merge::MergeArgs),
     /// Design parameters minimising the max leg force or the COT at one touch-down.
     Optimize(optimize::OptimizeArgs),
     /// Scan one design parameter; locate the single/double-hump threshold.
@@ -125,6 +128,10 @@ pub fn run(cli: Cli, catalog: &Catalog) -> Result<(), (CliError, bool)> {
             let json = a.json;
             sweep::run(a, catalog).map_err(|e| (e, json))
         }
+        Command::Merge(a) => {
+            let json = a.json;
+            merge::run(a, catalog).map_err(|e| (e, json))
+        }
         Command::Optimize(a) => {
             let json = a.json;
             optimize::run(a, catalog).map_err(|e| (e, json))
@@ -144,7 +151,7 @@ pub fn run(cli: Cli, catalog: &Catalog) -> Result<(), (CliError, bool)> {
 /// "For more information" footer (README "Errors": every bad argument is one line).
 fn one_line(e: &clap::Error) -> String {
     if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
-        return "a command is required: gait, table1, report, sweep, optimize, scan or families (see pmb --help)"
+        return "a command is required: gait, table1, report, sweep, merge, optimize, scan or families (see pmb --help)"
             .into();
     }
     let text = e.render().to_string();

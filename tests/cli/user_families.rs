@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use std::process::{Command, Output};
 
 /// The example binary, built next to `pmb` (`cargo test` builds the examples; a run of this
-/// binary alone builds it once with the same cargo).
+/// test binary alone, or an example older than `pmb`, builds it with the same cargo).
 fn my_pmb_path() -> PathBuf {
     let pmb = PathBuf::from(env!("CARGO_BIN_EXE_pmb"));
     let exe = pmb
@@ -16,7 +16,8 @@ fn my_pmb_path() -> PathBuf {
         .expect("pmb lives in a folder")
         .join("examples")
         .join(format!("my_pmb{}", std::env::consts::EXE_SUFFIX));
-    if !exe.exists() {
+    let modified = |p: &std::path::Path| std::fs::metadata(p).and_then(|m| m.modified()).ok();
+    if modified(&exe) < modified(&pmb) {
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
         let status = Command::new(cargo)
             .args(["build", "--example", "my_pmb"])
@@ -238,4 +239,63 @@ fn cosine_bump_runs_a_verified_gait() {
     // quadratic's does (docs/model.md Table 1, the paths without the acceleration condition).
     assert_eq!(v["profile"], "end-peaked");
     assert!(v["start_force_n"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn user_families_shard_and_merge_like_the_built_in_ones() {
+    let dir = crate::scratch_dir("user-families", "shards");
+    let grid = [
+        "--family",
+        "octic",
+        "--param",
+        "k=-10",
+        "--theta0-deg",
+        "10:30:5",
+        "--beta0-deg",
+        "2:14:4",
+    ];
+    let whole = dir.join("whole");
+    let out = my_pmb(
+        &[
+            &["sweep", "--no-figures", "--out", whole.to_str().unwrap()],
+            &grid[..],
+        ]
+        .concat(),
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let mut parts = Vec::new();
+    for k in 0..3 {
+        let p = dir.join(format!("part{k}"));
+        let shard = format!("{k}/3");
+        let out = my_pmb(
+            &[
+                &["sweep", "--shard", &shard, "--out", p.to_str().unwrap()],
+                &grid[..],
+            ]
+            .concat(),
+        );
+        assert!(out.status.success(), "{}", stderr(&out));
+        parts.push(p.to_str().unwrap().to_string());
+    }
+    let merged = dir.join("merged");
+    let mut args = vec!["merge", "--no-figures", "--out", merged.to_str().unwrap()];
+    args.extend(parts.iter().map(String::as_str));
+    let out = my_pmb(&args);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let read = |d: &std::path::Path| std::fs::read(d.join("sweep.csv")).unwrap();
+    assert_eq!(read(&whole), read(&merged));
+    // The built-in command cannot read the user's parts: it does not know the family.
+    let out = pmb(&[
+        "merge",
+        "--out",
+        dir.join("refused").to_str().unwrap(),
+        &parts[0],
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("unknown family `octic`"),
+        "{}",
+        stderr(&out)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }
