@@ -207,11 +207,25 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// `out = M v` with `M` stored column by column: a sum of scaled columns, so each column's
-/// update is independent across rows (vectorises; no chain of dependent additions).
+/// update is independent across rows (vectorises; no chain of dependent additions). Four
+/// columns per pass over `out`: a quarter of the loads and stores of `out` (measured with
+/// callgrind on the tuned-quartic gait: 4.1 instructions per multiply-add with one column
+/// per pass).
 fn matvec(m_columns: &[f64], v: &[f64], out: &mut [f64]) {
     let n = v.len();
     out.iter_mut().for_each(|o| *o = 0.0);
-    for (col, &vj) in m_columns.chunks_exact(n).zip(v) {
+    let mut quads = m_columns.chunks_exact(4 * n);
+    let mut vq = v.chunks_exact(4);
+    for (cols, w) in (&mut quads).zip(&mut vq) {
+        let (c0, rest) = cols.split_at(n);
+        let (c1, rest) = rest.split_at(n);
+        let (c2, c3) = rest.split_at(n);
+        let (w0, w1, w2, w3) = (w[0], w[1], w[2], w[3]);
+        for ((((o, &a), &b), &c), &d) in out.iter_mut().zip(c0).zip(c1).zip(c2).zip(c3) {
+            *o += (a * w0 + b * w1) + (c * w2 + d * w3);
+        }
+    }
+    for (col, &vj) in quads.remainder().chunks_exact(n).zip(vq.remainder()) {
         for (o, &c) in out.iter_mut().zip(col) {
             *o += c * vj;
         }

@@ -9,7 +9,7 @@ use pmb::studies::sweep::{SweepSpec, run_sweep};
 use pmb_core::Family;
 use pmb_core::cheb::DEGREES;
 use pmb_core::gait::{Gait, GaitOptions, Planner};
-use pmb_core::stance::spectral::{Fallback, plan_spectral, plan_spectral_at_degree};
+use pmb_core::stance::spectral::{Fallback, first_degree, plan_spectral, plan_spectral_at_degree};
 use pmb_core::stance::{StanceOptions, Workspace};
 use pmb_core::{Model, TouchDown};
 use proptest::prelude::*;
@@ -245,7 +245,8 @@ fn sweep_grid_has_the_same_feasibility_and_numbers() {
 /// The adaptive degree does not stop early: the answer at the chosen degree agrees with the
 /// one at twice that degree to a tenth of the tolerance (so a looser chop rule that stopped at
 /// a degree whose error is still at the tolerance's level would fail here), and the degree
-/// tried before the chosen one is reported unresolved.
+/// tried before the chosen one (when there is one: the solve starts at `first_degree`) is
+/// reported unresolved.
 #[test]
 fn the_adaptive_degree_has_converged() {
     let (td, model, opts) = reference();
@@ -297,7 +298,8 @@ fn check_converged<F: Family>(
         );
     }
     let k = DEGREES.iter().position(|&d| d == n).unwrap();
-    if k > 0 {
+    assert!(n >= first_degree(opts.rtol));
+    if n > first_degree(opts.rtol) {
         let mut ws3 = Workspace::new();
         let coarse = plan_spectral_at_degree(fam, td, model, opts, DEGREES[k - 1], &mut ws3);
         assert_eq!(coarse.unwrap_err(), Fallback::Unresolved, "{family:?}");

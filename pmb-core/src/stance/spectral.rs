@@ -77,6 +77,15 @@ pub fn chop_tolerance(rtol: f64) -> f64 {
     (0.1 * rtol).max(1e-14)
 }
 
+/// The degree the adaptive solve starts from: the lowest, 16, for tolerances down to 1e-9,
+/// 24 below. A function of the tolerance only, so that a gait's answer never depends on the
+/// gaits planned before it. Measured on the paper's 34 x 34 tuned-quartic grid: at rtol
+/// 1e-10 the degree-16 interpolant is resolved in 118 of 1156 cells (at 1e-12 in 37), so
+/// starting there costs the other 90% a solve that is thrown away; at 1e-8 it resolves 301.
+pub fn first_degree(rtol: f64) -> usize {
+    if rtol < 1e-9 { DEGREES[1] } else { DEGREES[0] }
+}
+
 /// Buffers of the spectral planner (grown once, reused).
 #[derive(Clone, Debug, Default)]
 pub(crate) struct SpectralBuffers {
@@ -238,7 +247,11 @@ pub fn plan_spectral<'a, F: FittedPath>(
     opts: &StanceOptions,
     ws: &'a mut Workspace,
 ) -> Result<SpectralStance<'a, F>, Fallback> {
-    plan_levels(family, td, model, opts, 0..DEGREES.len(), ws)
+    let first = DEGREES
+        .iter()
+        .position(|&d| d == first_degree(opts.rtol))
+        .unwrap_or(0);
+    plan_levels(family, td, model, opts, first..DEGREES.len(), ws)
 }
 
 /// [`plan_spectral`] at one degree of [`DEGREES`] only (a convergence check: the adaptive
