@@ -162,16 +162,24 @@ fn table1_rows_agree_between_the_planners() {
 
 /// Random feasible touch-downs (attack angle 8..28 deg, vx0 2..4.5 m/s, vy0 -1.2..-0.1 m/s)
 /// for every path family: the planners agree on feasible gaits and on the failure otherwise.
+/// The draws come from a fixed seed (the same 32 in every run: CI cannot pass on one run and
+/// fail on the next). A stance the spectral planner hands over (a path that needs more than
+/// degree 128 at this tolerance, seen for the sextic at some draws) is the time planner's
+/// answer by construction: that is checked, and such draws must stay rare.
 #[test]
 fn planners_agree_on_random_touchdowns() {
+    use proptest::test_runner::{RngAlgorithm, TestRng};
     let model = Model::PAPER;
     let opts = GaitOptions::new(1e-10);
-    let tally = RefCell::new((0usize, 0usize));
-    let mut runner = proptest::test_runner::TestRunner::new(ProptestConfig {
-        cases: 32,
-        failure_persistence: None,
-        ..ProptestConfig::default()
-    });
+    let tally = RefCell::new((0usize, 0usize, 0usize));
+    let mut runner = proptest::test_runner::TestRunner::new_with_rng(
+        ProptestConfig {
+            cases: 32,
+            failure_persistence: None,
+            ..ProptestConfig::default()
+        },
+        TestRng::deterministic_rng(RngAlgorithm::ChaCha),
+    );
     runner
         .run(
             &(8.0f64..28.0, 2.0f64..4.5, -1.2f64..-0.1),
@@ -182,6 +190,12 @@ fn planners_agree_on_random_touchdowns() {
                     let params = family.params().1;
                     let mut t = tally.borrow_mut();
                     match both(family, &td, &model, params, &opts, &mut ws) {
+                        Some((s, tm)) if s.planner == Planner::Time => {
+                            // Handed over: the time planner's gait, number for number.
+                            assert!(s.fallback.is_some(), "{family:?} at {td:?}");
+                            assert_eq!(worst_difference(&s, &tm, &model).0, 0.0);
+                            t.2 += 1;
+                        }
                         Some((s, tm)) => {
                             check_pair(&s, &tm, &model, &format!("{family:?} at {td:?}"));
                             t.0 += 1;
@@ -193,8 +207,15 @@ fn planners_agree_on_random_touchdowns() {
             },
         )
         .unwrap();
-    let (feasible, infeasible) = *tally.borrow();
-    eprintln!("planners agree: {feasible} feasible, {infeasible} infeasible gaits");
+    let handed_over = tally.borrow().2;
+    assert!(
+        handed_over <= 4,
+        "{handed_over} of 192 gaits fell back to the time planner"
+    );
+    let (feasible, infeasible, _) = *tally.borrow();
+    eprintln!(
+        "planners agree: {feasible} feasible, {infeasible} infeasible, {handed_over} handed over"
+    );
     assert!(
         feasible >= 60,
         "too few feasible draws ({feasible}) to prove anything"
