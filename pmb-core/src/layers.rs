@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 /// The layer of each top-level module (crate docs, "Layers").
-const LAYERS: [(&str, usize); 14] = [
+const LAYERS: [(&str, usize); 15] = [
     ("numfmt", 1),
     ("cheb", 1),
     ("optimize", 1),
@@ -19,6 +19,7 @@ const LAYERS: [(&str, usize); 14] = [
     ("stance::spectral", 7),
     ("gait", 8),
     ("handwritten", 9),
+    ("steps", 9),
     ("test_support", 10),
 ];
 

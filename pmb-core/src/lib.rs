@@ -13,7 +13,8 @@
 //! 6. `verify` (the forward-dynamics replay of a plan) and `slip`;
 //! 7. the spectral planner `stance::spectral` (it hands over to the time planner and is
 //!    replayed by `verify`);
-//! 8. `gait`, then `handwritten` (the independent references, which use everything).
+//! 8. `gait`, then `handwritten` (the independent references, which use everything) and
+//!    `steps` (many steps and the apex return map, over `gait`).
 
 pub mod cheb;
 pub mod flight;
@@ -32,6 +33,7 @@ pub mod optimize;
 pub mod slip;
 #[allow(missing_docs)]
 pub mod stance;
+pub mod steps;
 #[cfg(test)]
 pub(crate) mod test_support;
 pub mod verify;

@@ -13,6 +13,8 @@ mod optimize;
 mod output;
 mod report;
 mod scan;
+mod stability;
+mod steps;
 mod sweep;
 mod table1;
 
@@ -110,6 +112,10 @@ pub enum Command {
     Scan(scan::ScanArgs),
     /// List the families this command knows, with their parameters and defaults.
     Families(families::FamiliesArgs),
+    /// Many steps from a periodic gait over ground changes and pushes, per policy.
+    Steps(steps::StepsArgs),
+    /// Floquet multipliers of a policy's apex return map at the periodic gait.
+    Stability(stability::StabilityArgs),
 }
 
 /// Runs the parsed command; `json` tells how a failure is reported on stdout.
@@ -144,6 +150,14 @@ pub fn run(cli: Cli, catalog: &Catalog) -> Result<(), (CliError, bool)> {
             let json = a.json;
             families::run(a, catalog).map_err(|e| (e, json))
         }
+        Command::Steps(a) => {
+            let json = a.json;
+            steps::run(a, catalog).map_err(|e| (e, json))
+        }
+        Command::Stability(a) => {
+            let json = a.json;
+            stability::run(a, catalog).map_err(|e| (e, json))
+        }
     }
 }
 
@@ -151,7 +165,7 @@ pub fn run(cli: Cli, catalog: &Catalog) -> Result<(), (CliError, bool)> {
 /// "For more information" footer (README "Errors": every bad argument is one line).
 fn one_line(e: &clap::Error) -> String {
     if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
-        return "a command is required: gait, table1, report, sweep, merge, optimize, scan or families (see pmb --help)"
+        return "a command is required: gait, table1, report, sweep, merge, optimize, scan, families, steps or stability (see pmb --help)"
             .into();
     }
     let text = e.render().to_string();

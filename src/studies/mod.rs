@@ -10,6 +10,7 @@
 //! - [`family`]: the family handle every study takes (compiled types, SLIP);
 //! - [`fit_path`]: design parameters fitted by least squares to a reference COM path (the
 //!   SLIP stance);
+//! - [`steps`]: many steps and the apex map's multipliers per policy (beyond the paper);
 //! - [`range`]: the `A:B:STEP` grids and `LO:HI` brackets they take;
 //! - here: Table 1, the free sextic's min-max-force `a`, and the allocation-free
 //!   [`StepMetrics`] every grid point keeps.
@@ -19,6 +20,7 @@ pub mod fit_path;
 pub mod optimize;
 pub mod range;
 pub mod scan;
+pub mod steps;
 pub mod sweep;
 
 use crate::catalog::FamilyName;

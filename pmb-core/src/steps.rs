@@ -1,0 +1,716 @@
+//! Many steps and the apex return map (docs/model.md "Running many steps"): ballistic flights
+//! over ground height changes, touch-down pushes, a stance per step planned by a policy, and
+//! the Floquet multipliers of a policy's apex map at a periodic gait.
+//!
+//! A run starts from the take-off of the periodic gait at a touch-down (its mirror image:
+//! `x1 = -x0`, `y1 = y0`, `vx1 = vx0`, `vy1 = -vy0`), so that with no disturbance its first
+//! touch-down is that touch-down. Step `k` (counted from 1) then
+//!
+//! 1. flies from the previous take-off to the touch-down at the fixed attack angle over the
+//!    ground rise `h_k` under its foot ([`flight_to_touchdown`], closed form);
+//! 2. adds the push `dvx_k` to the touch-down's horizontal velocity;
+//! 3. plans its stance with the policy (the caller's stance function: a family's gait, or
+//!    the SLIP stance) and takes off;
+//! 4. flies to the next touch-down (over `h_(k+1)`, level after the last disturbance), which
+//!    gives the step length, so the step's COT `W / (m g L)`, and the apex of that flight.
+//!
+//! The first step that fails (a stance that is infeasible, a flight that never lands) ends the
+//! run with its cause in [`GaitError::kind`]'s vocabulary: that is a result, not an error.
+//!
+//! Apex heights are measured from the ground the preceding take-off stood on; `ground_m` of a
+//! step is the height of the ground under its foot above the ground of the first step.
+
+use crate::flight::{FlightError, TakeOff};
+use crate::gait::{Gait, GaitError};
+use crate::model::{Model, TouchDown};
+
+/// The state of a flight at its apex (the vertex of the ballistic parabola). SI units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Apex {
+    /// COM height at the apex above the ground of the preceding take-off, m.
+    pub height_m: f64,
+    /// Horizontal COM velocity, m/s (constant in flight).
+    pub vx_mps: f64,
+}
+
+impl Apex {
+    /// The vertex of the flight from a take-off: `y1 + vy1^2 / (2 g)`, `vx1`. With `vy1 < 0`
+    /// the vertex lies before the take-off on the same parabola (the flight is then the
+    /// descending branch only).
+    pub fn of_takeoff(to: &TakeOff, model: &Model) -> Apex {
+        Apex {
+            height_m: to.y + to.vy * to.vy / (2.0 * model.gravity),
+            vx_mps: to.vx,
+        }
+    }
+
+    /// The apex of the flight that ends at a touch-down: `y0 + vy0^2 / (2 g)`, `vx0` (for a
+    /// periodic gait, also the apex after its take-off).
+    pub fn of_touchdown(td: &TouchDown, model: &Model) -> Apex {
+        Apex {
+            height_m: td.y0 + td.vy0 * td.vy0 / (2.0 * model.gravity),
+            vx_mps: td.vx0,
+        }
+    }
+
+    /// The touch-down at attack angle `theta0` on the ground `rise_m` above the ground this
+    /// apex is measured from, falling from the apex: `vy0 = -sqrt(2 g (H - r0 cos(theta0) - h))`.
+    /// An apex not above the touch-down height is `no-touch-down`.
+    pub fn touchdown(
+        &self,
+        theta0: f64,
+        rise_m: f64,
+        model: &Model,
+    ) -> Result<TouchDown, GaitError> {
+        let height = model.leg_length * theta0.cos() + rise_m;
+        let drop = self.height_m - height;
+        if drop.is_nan() || drop < 0.0 {
+            return Err(GaitError::Flight(FlightError::NoTouchDown {
+                height_m: height,
+                y_m: self.height_m,
+                vy_mps: 0.0,
+            }));
+        }
+        let vy0 = -(2.0 * model.gravity * drop).sqrt();
+        Ok(TouchDown::new(theta0, self.vx_mps, vy0, model)?)
+    }
+}
+
+/// The ballistic flight from a take-off to the next touch-down. SI units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepFlight {
+    /// Flight time, s.
+    pub time_s: f64,
+    /// The COM's horizontal travel in flight, m.
+    pub distance_m: f64,
+    /// Horizontal COM velocity at the touch-down, m/s (before any push).
+    pub vx_mps: f64,
+    /// Vertical COM velocity at the touch-down (positive up), m/s.
+    pub vy_mps: f64,
+    /// The flight's apex.
+    pub apex: Apex,
+}
+
+/// The flight from a take-off `to` (stance frame of its foot) to the touch-down at attack
+/// angle `theta0` on ground `rise_m` higher than the take-off's ground (docs/model.md "Running
+/// many steps"): the COM descends through `y = r0 cos(theta0) + h` at
+/// `tf = (vy1 + sqrt(vy1^2 + 2 g (y1 - r0 cos(theta0) - h))) / g` and arrives with
+/// `(vx1, vy1 - g tf)`. A negative discriminant (the apex is below that height) or `tf < 0`
+/// (taking off below it, falling) is [`FlightError::NoTouchDown`].
+pub fn flight_to_touchdown(
+    to: &TakeOff,
+    theta0: f64,
+    rise_m: f64,
+    model: &Model,
+) -> Result<StepFlight, FlightError> {
+    if ![to.x, to.y, to.vx, to.vy, rise_m]
+        .iter()
+        .all(|v| v.is_finite())
+    {
+        return Err(FlightError::NonFinite);
+    }
+    let g = model.gravity;
+    let height = model.leg_length * theta0.cos() + rise_m;
+    let no = FlightError::NoTouchDown {
+        height_m: height,
+        y_m: to.y,
+        vy_mps: to.vy,
+    };
+    let disc = to.vy * to.vy + 2.0 * g * (to.y - height);
+    if disc < 0.0 {
+        return Err(no);
+    }
+    let tf = (to.vy + disc.sqrt()) / g;
+    if tf.is_nan() || tf < 0.0 {
+        return Err(no);
+    }
+    Ok(StepFlight {
+        time_s: tf,
+        distance_m: to.vx * tf,
+        vx_mps: to.vx,
+        vy_mps: to.vy - g * tf,
+        apex: Apex::of_takeoff(to, model),
+    })
+}
+
+/// How each stance of a run is planned (docs/model.md "Running many steps").
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Policy {
+    /// Fixed attack angle; the family fitted to the actual touch-down, take-off its mirror.
+    Symmetric,
+    /// Each stance planned to leave at the target gait's take-off: needs the asymmetric
+    /// stance, not implemented ([`StepsError::NotImplemented`]).
+    Deadbeat,
+    /// The passive SLIP at a fixed attack angle.
+    Slip,
+}
+
+impl Policy {
+    /// Every policy, in the order the command line lists them.
+    pub const ALL: [Policy; 3] = [Policy::Symmetric, Policy::Deadbeat, Policy::Slip];
+
+    /// The name as typed after `--policy`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Policy::Symmetric => "symmetric",
+            Policy::Deadbeat => "deadbeat",
+            Policy::Slip => "slip",
+        }
+    }
+
+    /// The policy called `name`.
+    pub fn parse(name: &str) -> Option<Policy> {
+        Policy::ALL.into_iter().find(|p| p.as_str() == name)
+    }
+
+    /// Refuses the policies that cannot be run yet.
+    pub fn check(self) -> Result<(), StepsError> {
+        match self {
+            Policy::Deadbeat => Err(StepsError::NotImplemented { policy: self }),
+            _ => Ok(()),
+        }
+    }
+}
+
+/// Why a run or a stability analysis could not start.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum StepsError {
+    /// The policy needs what pmb does not have yet.
+    #[error(
+        "policy {}: needs the asymmetric take-off stance (docs/model.md \"Asymmetric stance\"), not implemented yet",
+        policy.as_str()
+    )]
+    NotImplemented {
+        /// The policy asked for.
+        policy: Policy,
+    },
+    /// A disturbance refers to a step outside the run, or is not finite.
+    #[error("{0}")]
+    InvalidPlan(String),
+    /// The gait at the fixed point failed, or the map could not be evaluated near it.
+    #[error(transparent)]
+    Gait(#[from] GaitError),
+    /// The touch-down is not a periodic gait of the policy (its take-off does not mirror it).
+    #[error(
+        "the gait at this touch-down is not periodic for policy {}: its apex map moves the apex by {} m, {} m/s (for SLIP, leave the attack angle at its periodic value)",
+        policy.as_str(), crate::numfmt::Num(*dh_m), crate::numfmt::Num(*dvx_mps)
+    )]
+    NotPeriodic {
+        /// The policy.
+        policy: Policy,
+        /// Change of apex height over one step, m.
+        dh_m: f64,
+        /// Change of apex speed over one step, m/s.
+        dvx_mps: f64,
+    },
+}
+
+impl StepsError {
+    /// The cause in [`GaitError::kind`]'s vocabulary (plus `not-implemented`,
+    /// `invalid-input` and `no-periodic-gait`).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            StepsError::NotImplemented { .. } => "not-implemented",
+            StepsError::InvalidPlan(_) => "invalid-input",
+            StepsError::Gait(e) => e.kind(),
+            StepsError::NotPeriodic { .. } => "no-periodic-gait",
+        }
+    }
+}
+
+/// A disturbance at one step: the ground under its foot rises by `rise_m` (negative: a step
+/// down) relative to the previous step's, and its touch-down `vx` changes by `push_mps`.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Disturbance {
+    /// The step it acts at, counted from 1.
+    pub step: usize,
+    /// Ground height change under this step's foot, m.
+    pub rise_m: f64,
+    /// Touch-down horizontal velocity change, m/s.
+    pub push_mps: f64,
+}
+
+/// What a run is asked to do.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct StepsPlan {
+    /// The number of steps.
+    pub steps: usize,
+    /// Disturbances (several at one step add up).
+    pub disturbances: Vec<Disturbance>,
+}
+
+impl StepsPlan {
+    /// Refuses a disturbance outside steps `1..=steps` or one that is not finite.
+    pub fn check(&self) -> Result<(), StepsError> {
+        if self.steps == 0 {
+            return Err(StepsError::InvalidPlan(
+                "a run needs at least one step".into(),
+            ));
+        }
+        for d in &self.disturbances {
+            if d.step == 0 || d.step > self.steps {
+                return Err(StepsError::InvalidPlan(format!(
+                    "a disturbance at step {} lies outside the run's steps 1..{}",
+                    d.step, self.steps
+                )));
+            }
+            if !(d.rise_m.is_finite() && d.push_mps.is_finite()) {
+                return Err(StepsError::InvalidPlan(format!(
+                    "the disturbance at step {} is not finite",
+                    d.step
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// The ground rise and the push at `step` (zero where none is given).
+    pub fn at(&self, step: usize) -> (f64, f64) {
+        self.disturbances
+            .iter()
+            .filter(|d| d.step == step)
+            .fold((0.0, 0.0), |(h, p), d| (h + d.rise_m, p + d.push_mps))
+    }
+}
+
+/// Why a step failed: [`GaitError::kind`]'s cause and its message.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepFailure {
+    /// The cause, e.g. `force-negative`, `no-touch-down`.
+    pub kind: &'static str,
+    /// A readable sentence.
+    pub message: String,
+}
+
+impl From<&GaitError> for StepFailure {
+    fn from(e: &GaitError) -> Self {
+        StepFailure {
+            kind: e.kind(),
+            message: e.to_string(),
+        }
+    }
+}
+
+/// The stance of one step. SI units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepStance {
+    /// The take-off state, in the frame of this step's foot.
+    pub takeoff: TakeOff,
+    /// Largest leg force, N.
+    pub max_force_n: f64,
+    /// Stance duration, s.
+    pub stance_time_s: f64,
+    /// Positive leg work `W`, J.
+    pub work_j: f64,
+    /// Signed leg work, J (the change of mechanical energy over the stance).
+    pub signed_work_j: f64,
+}
+
+/// One step of a run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepRecord {
+    /// Counted from 1.
+    pub step: usize,
+    /// Height of the ground under this step's foot above the first step's ground, m.
+    pub ground_m: f64,
+    /// The push applied at this touch-down, m/s.
+    pub push_mps: f64,
+    /// The apex of the flight before this step (above the previous step's ground).
+    pub apex_before: Apex,
+    /// The flight that brought the body to this touch-down.
+    pub flight_before: StepFlight,
+    /// The touch-down after the push (`None` when the push leaves no valid touch-down).
+    pub touchdown: Option<TouchDown>,
+    /// The stance, when it was feasible.
+    pub stance: Option<StepStance>,
+    /// The flight to the next touch-down, when it lands.
+    pub flight_after: Option<StepFlight>,
+    /// Foot to next foot, m: `x1 + vx1 tf + r0 sin(theta0)`.
+    pub step_length_m: Option<f64>,
+    /// `W / (m g L)` over this step.
+    pub cot: Option<f64>,
+    /// Why this step failed (the run ends here).
+    pub failure: Option<StepFailure>,
+}
+
+impl StepRecord {
+    /// Whether the step completed: stance feasible and the next touch-down reached.
+    pub fn feasible(&self) -> bool {
+        self.failure.is_none()
+    }
+}
+
+/// A run of many steps.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepsRun {
+    /// The policy that planned the stances.
+    pub policy: Policy,
+    /// The fixed attack angle, rad.
+    pub theta0: f64,
+    /// The touch-down of the periodic gait the run started from.
+    pub start: TouchDown,
+    /// The apex of the periodic gait (before step 1, on level ground).
+    pub start_apex: Apex,
+    /// The steps taken; the last one carries the failure when the run stopped early.
+    pub steps: Vec<StepRecord>,
+}
+
+impl StepsRun {
+    /// Whether every step asked for completed.
+    pub fn completed(&self, plan: &StepsPlan) -> bool {
+        self.steps.len() == plan.steps && self.steps.iter().all(StepRecord::feasible)
+    }
+}
+
+/// Runs `plan.steps` steps from the periodic gait at `start` (fixed attack angle
+/// `start.theta0`), each stance planned by `stance` (the policy's planner: e.g.
+/// `|td| pmb_gait::<F>(td, model, params, opts, ws)` for [`Policy::Symmetric`],
+/// `|td| slip_gait_in(td, model, opts, ws)` for [`Policy::Slip`]).
+pub fn run_steps(
+    policy: Policy,
+    start: &TouchDown,
+    plan: &StepsPlan,
+    model: &Model,
+    mut stance: impl FnMut(&TouchDown) -> Result<Gait, GaitError>,
+) -> Result<StepsRun, StepsError> {
+    policy.check()?;
+    plan.check()?;
+    let theta0 = start.theta0;
+    // The periodic gait's take-off: the mirror of its touch-down.
+    let mut takeoff = TakeOff {
+        t: 0.0,
+        x: -start.x0,
+        y: start.y0,
+        vx: start.vx0,
+        vy: -start.vy0,
+    };
+    let mut ground = 0.0;
+    let mut steps = Vec::with_capacity(plan.steps);
+    // The flight before step 1, on level ground (a disturbance at step 1 is in `at(1)`).
+    let (rise1, _) = plan.at(1);
+    let mut flight = match flight_to_touchdown(&takeoff, theta0, rise1, model) {
+        Ok(f) => f,
+        Err(e) => return Err(StepsError::Gait(e.into())),
+    };
+    for k in 1..=plan.steps {
+        let (rise, push) = plan.at(k);
+        ground += rise;
+        let mut rec = StepRecord {
+            step: k,
+            ground_m: ground,
+            push_mps: push,
+            apex_before: flight.apex,
+            flight_before: flight,
+            touchdown: None,
+            stance: None,
+            flight_after: None,
+            step_length_m: None,
+            cot: None,
+            failure: None,
+        };
+        let td = match TouchDown::new(theta0, flight.vx_mps + push, flight.vy_mps, model) {
+            Ok(td) => td,
+            Err(e) => {
+                rec.failure = Some((&GaitError::from(e)).into());
+                steps.push(rec);
+                break;
+            }
+        };
+        rec.touchdown = Some(td);
+        let gait = match stance(&td) {
+            Ok(g) => g,
+            Err(e) => {
+                rec.failure = Some((&e).into());
+                steps.push(rec);
+                break;
+            }
+        };
+        takeoff = gait.takeoff;
+        rec.stance = Some(StepStance {
+            takeoff,
+            max_force_n: gait.max_force_n,
+            stance_time_s: gait.stance_time_s,
+            work_j: gait.work_j,
+            signed_work_j: gait.signed_work_j,
+        });
+        let (next_rise, _) = plan.at(k + 1);
+        match flight_to_touchdown(&takeoff, theta0, next_rise, model) {
+            Ok(f) => {
+                let length = takeoff.x + f.distance_m + model.leg_length * theta0.sin();
+                rec.flight_after = Some(f);
+                rec.step_length_m = Some(length);
+                rec.cot = Some(gait.work_j / (model.weight() * length));
+                flight = f;
+                steps.push(rec);
+            }
+            Err(e) => {
+                rec.failure = Some((&GaitError::from(e)).into());
+                steps.push(rec);
+                break;
+            }
+        }
+    }
+    Ok(StepsRun {
+        policy,
+        theta0,
+        start: *start,
+        start_apex: Apex::of_touchdown(start, model),
+        steps,
+    })
+}
+
+/// The apex return map on level ground at attack angle `theta0`: from the apex `(h, vx)`
+/// fall to the touch-down, plan the stance with `stance`, take off, and return the next
+/// flight's apex (docs/model.md "Running many steps").
+pub fn apex_map(
+    apex: Apex,
+    theta0: f64,
+    model: &Model,
+    stance: &mut impl FnMut(&TouchDown) -> Result<Gait, GaitError>,
+) -> Result<Apex, GaitError> {
+    let td = apex.touchdown(theta0, 0.0, model)?;
+    let gait = stance(&td)?;
+    Ok(Apex::of_takeoff(&gait.takeoff, model))
+}
+
+/// A complex number `[re, im]`.
+pub type Complex = [f64; 2];
+
+/// The eigenvalues of a 2x2 matrix `[[a, b], [c, d]]` in closed form (a complex pair when
+/// the discriminant is negative), sorted by modulus, largest first.
+pub fn eigenvalues_2x2(m: [[f64; 2]; 2]) -> [Complex; 2] {
+    let half_tr = 0.5 * (m[0][0] + m[1][1]);
+    let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+    // disc = (a - d)^2 / 4 + b c, without the cancellation of tr^2 / 4 - det.
+    let disc = 0.25 * (m[0][0] - m[1][1]).powi(2) + m[0][1] * m[1][0];
+    let mut out = if disc >= 0.0 {
+        let s = disc.sqrt();
+        // The larger root without cancellation, the other from the determinant.
+        let big = half_tr + s.copysign(half_tr);
+        let small = if big != 0.0 { det / big } else { half_tr - s };
+        [[big, 0.0], [small, 0.0]]
+    } else {
+        let s = (-disc).sqrt();
+        [[half_tr, s], [half_tr, -s]]
+    };
+    let modulus = |z: &Complex| z[0].hypot(z[1]);
+    if modulus(&out[1]) > modulus(&out[0]) {
+        out.swap(0, 1);
+    }
+    out
+}
+
+/// The relative step of the central differences at solve tolerance `rtol`: `cbrt(rtol)`
+/// balances the truncation error (`~ delta^2`) against the solve's error (`~ rtol / delta`).
+pub fn difference_step(rtol: f64) -> f64 {
+    rtol.cbrt()
+}
+
+/// The apex map's Jacobian and Floquet multipliers at a periodic gait.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Stability {
+    /// The policy.
+    pub policy: Policy,
+    /// The fixed point: the periodic gait's apex.
+    pub apex: Apex,
+    /// `|P(z*) - z*|` in height (m) and speed (m/s): how periodic the gait is.
+    pub fixed_point_residual: [f64; 2],
+    /// `d(h', vx') / d(h, vx)` by central differences at steps `delta_h_m`, `delta_vx_mps`
+    /// halved (row `i` is output `i`; columns `h`, `vx`).
+    pub jacobian: [[f64; 2]; 2],
+    /// The steps of the coarser difference, m and m/s.
+    pub delta: [f64; 2],
+    /// The largest entry change of the Jacobian between steps `delta` and `delta / 2`: the
+    /// estimated error of [`Stability::jacobian`] (a bound for its truncation error, which
+    /// falls 4 times with the step halved, and of the order of the solve's noise / step).
+    pub jacobian_error: f64,
+    /// The eigenvalues `[re, im]`, sorted by modulus, largest first.
+    pub multipliers: [Complex; 2],
+    /// The largest change of a multiplier between the two steps: their estimated error.
+    pub multiplier_error: f64,
+    /// Indices of the multipliers within [`Stability::neutral_tolerance`] of 1: held there
+    /// by a conserved quantity (SLIP's energy; the symmetric re-plan's energy and `vx`).
+    pub neutral: Vec<usize>,
+    /// `max(10 multiplier_error, 1e-6)`: the distance from 1 within which a multiplier is
+    /// counted as neutral.
+    pub neutral_tolerance: f64,
+    /// Every multiplier that is not neutral lies inside the unit circle.
+    pub stable: bool,
+}
+
+/// Linearises `map` at the fixed point `apex` by central differences with relative step
+/// `rel_step` (of `h` and of `vx`), and again with the steps halved; the finer Jacobian is
+/// kept and the change between the two is its estimated error.
+pub fn stability(
+    policy: Policy,
+    apex: Apex,
+    rel_step: f64,
+    mut map: impl FnMut(Apex) -> Result<Apex, GaitError>,
+) -> Result<Stability, StepsError> {
+    policy.check()?;
+    let image = map(apex)?;
+    let residual = [
+        (image.height_m - apex.height_m).abs(),
+        (image.vx_mps - apex.vx_mps).abs(),
+    ];
+    let delta = [
+        rel_step * apex.height_m.abs().max(1.0),
+        rel_step * apex.vx_mps.abs().max(1.0),
+    ];
+    let mut jacobian_at = |scale: f64| -> Result<[[f64; 2]; 2], GaitError> {
+        let mut j = [[0.0; 2]; 2];
+        for (col, d) in delta.iter().enumerate() {
+            let d = d * scale;
+            let shift = |s: f64| {
+                let mut a = apex;
+                if col == 0 {
+                    a.height_m += s;
+                } else {
+                    a.vx_mps += s;
+                }
+                a
+            };
+            let plus = map(shift(d))?;
+            let minus = map(shift(-d))?;
+            j[0][col] = (plus.height_m - minus.height_m) / (2.0 * d);
+            j[1][col] = (plus.vx_mps - minus.vx_mps) / (2.0 * d);
+        }
+        Ok(j)
+    };
+    let coarse = jacobian_at(1.0)?;
+    let fine = jacobian_at(0.5)?;
+    let jacobian_error = (0..4)
+        .map(|i| (coarse[i / 2][i % 2] - fine[i / 2][i % 2]).abs())
+        .fold(0.0, f64::max);
+    let multipliers = eigenvalues_2x2(fine);
+    let other = eigenvalues_2x2(coarse);
+    let multiplier_error = (0..2)
+        .map(|i| (multipliers[i][0] - other[i][0]).hypot(multipliers[i][1] - other[i][1]))
+        .fold(0.0, f64::max);
+    let neutral_tolerance = (10.0 * multiplier_error).max(1e-6);
+    let neutral: Vec<usize> = (0..2)
+        .filter(|&i| (multipliers[i][0] - 1.0).hypot(multipliers[i][1]) <= neutral_tolerance)
+        .collect();
+    let stable = (0..2)
+        .filter(|i| !neutral.contains(i))
+        .all(|i| multipliers[i][0].hypot(multipliers[i][1]) < 1.0);
+    Ok(Stability {
+        policy,
+        apex,
+        fixed_point_residual: residual,
+        jacobian: fine,
+        delta,
+        jacobian_error,
+        multipliers,
+        multiplier_error,
+        neutral,
+        neutral_tolerance,
+        stable,
+    })
+}
+
+/// [`stability`] of `policy`'s apex map at the periodic gait at `td`, at the step
+/// [`difference_step`]`(rtol)`; refuses (`no-periodic-gait`) a gait whose apex map moves its
+/// apex by more than `max(1e3 rtol, 1e-6)` (relative to `1 + |value|`).
+pub fn stability_at(
+    policy: Policy,
+    td: &TouchDown,
+    model: &Model,
+    rtol: f64,
+    mut stance: impl FnMut(&TouchDown) -> Result<Gait, GaitError>,
+) -> Result<Stability, StepsError> {
+    policy.check()?;
+    let apex = Apex::of_touchdown(td, model);
+    let theta0 = td.theta0;
+    let s = stability(policy, apex, difference_step(rtol), |a| {
+        apex_map(a, theta0, model, &mut stance)
+    })?;
+    let tol = (1e3 * rtol).max(1e-6);
+    let [dh, dv] = s.fixed_point_residual;
+    if dh > tol * (1.0 + apex.height_m.abs()) || dv > tol * (1.0 + apex.vx_mps.abs()) {
+        return Err(StepsError::NotPeriodic {
+            policy,
+            dh_m: dh,
+            dvx_mps: dv,
+        });
+    }
+    Ok(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gait::{GaitOptions, pmb_gait, slip_gait_in};
+    use crate::handwritten::HandTunedQuartic;
+    use crate::stance::Workspace;
+    use crate::test_support::reference;
+
+    #[test]
+    fn eigenvalues_of_known_matrices() {
+        let e = eigenvalues_2x2([[2.0, 0.0], [0.0, 0.5]]);
+        assert_eq!(e, [[2.0, 0.0], [0.5, 0.0]]);
+        // A rotation by 30 deg scaled by 0.9: 0.9 e^(+-i pi/6).
+        let (c, s) = (
+            0.9 * (30f64).to_radians().cos(),
+            0.9 * (30f64).to_radians().sin(),
+        );
+        let e = eigenvalues_2x2([[c, -s], [s, c]]);
+        assert!((e[0][0] - c).abs() < 1e-15 && (e[0][1].abs() - s).abs() < 1e-15);
+        assert_eq!(e[0][1], -e[1][1]);
+        // Negative and positive real: sorted by modulus.
+        let e = eigenvalues_2x2([[0.3, 0.0], [0.0, -1.5]]);
+        assert_eq!(e, [[-1.5, 0.0], [0.3, 0.0]]);
+    }
+
+    #[test]
+    fn apex_touchdown_and_flight_are_ballistic() {
+        let (td, model) = reference();
+        let apex = Apex::of_touchdown(&td, &model);
+        let back = apex.touchdown(td.theta0, 0.0, &model).unwrap();
+        assert!((back.vy0 - td.vy0).abs() < 1e-14 && back.vx0 == td.vx0);
+        let low = Apex {
+            height_m: 0.5,
+            ..apex
+        };
+        assert_eq!(
+            low.touchdown(td.theta0, 0.0, &model).unwrap_err().kind(),
+            "no-touch-down"
+        );
+        let to = TakeOff {
+            t: 0.2,
+            x: -td.x0,
+            y: td.y0,
+            vx: td.vx0,
+            vy: -td.vy0,
+        };
+        let f = flight_to_touchdown(&to, td.theta0, 0.0, &model).unwrap();
+        assert!((f.time_s - 2.0 * 0.5 / model.gravity).abs() < 1e-15);
+        assert!((f.vy_mps - td.vy0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn symmetric_run_repeats_on_level_ground_and_deadbeat_is_refused() {
+        let (td, model) = reference();
+        let mut ws = Workspace::new();
+        let opts = GaitOptions::default();
+        let plan = StepsPlan {
+            steps: 3,
+            disturbances: vec![],
+        };
+        let run = run_steps(Policy::Symmetric, &td, &plan, &model, |t| {
+            pmb_gait::<HandTunedQuartic>(t, &model, &[], &opts, &mut ws)
+        })
+        .unwrap();
+        assert!(run.completed(&plan));
+        for s in &run.steps {
+            let a = s.flight_after.unwrap().apex;
+            assert!((a.height_m - run.start_apex.height_m).abs() < 1e-9, "{s:?}");
+            assert!((a.vx_mps - run.start_apex.vx_mps).abs() < 1e-9, "{s:?}");
+        }
+        let e = run_steps(Policy::Deadbeat, &td, &plan, &model, |t| {
+            slip_gait_in(t, &model, &opts, &mut ws)
+        })
+        .unwrap_err();
+        assert_eq!(e.kind(), "not-implemented");
+    }
+}

@@ -1,0 +1,186 @@
+//! `pmb stability`: the Floquet multipliers of a policy's apex return map at the periodic
+//! gait (docs/model.md "Running many steps"), by central differences.
+
+use clap::Args;
+use serde_json::{Value, json};
+
+use super::CliError;
+use super::args::{ModelArgs, TolArgs, TouchDownArgs};
+use super::gait::{Setup, setup};
+use super::output::num;
+use super::steps::{family_for, parse_policy, steps_failure};
+use crate::catalog::Catalog;
+use crate::studies::family::FamilyRef;
+use crate::studies::steps as study;
+use pmb_core::numfmt::Num;
+use pmb_core::steps::{Policy, Stability};
+
+#[derive(Args, Debug)]
+pub struct StabilityArgs {
+    /// Family: a path family for the symmetric re-plan, or slip.
+    #[arg(long, value_name = "NAME")]
+    pub family: Option<String>,
+    /// symmetric (default for a path family), slip (default for --family slip), or deadbeat
+    /// (not implemented yet).
+    #[arg(long, value_name = "POLICY", value_parser = parse_policy)]
+    pub policy: Option<Policy>,
+    #[command(flatten)]
+    pub touchdown: TouchDownArgs,
+    /// A free design parameter of the family, NAME=VALUE (repeatable).
+    #[arg(long = "param", value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    pub params: Vec<String>,
+    #[command(flatten)]
+    pub model: ModelArgs,
+    #[command(flatten)]
+    pub tol: TolArgs,
+    /// Print one JSON object instead of the readable summary.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `"neutral"` when every multiplier is held at 1, else `"stable"` or `"unstable"`.
+pub fn verdict(s: &Stability) -> &'static str {
+    if s.neutral.len() == s.multipliers.len() {
+        "neutral"
+    } else if s.stable {
+        "stable"
+    } else {
+        "unstable"
+    }
+}
+
+/// The JSON of the CLI contract.
+pub fn stability_value(family: &FamilyRef, setup: &Setup, s: &Stability) -> Value {
+    let td = &setup.touchdown;
+    let pair = |z: [f64; 2]| json!([num(z[0]), num(z[1])]);
+    json!({
+        "policy": s.policy.as_str(),
+        "family": family.as_str(),
+        "theta0_deg": num(td.theta0.to_degrees()),
+        "theta0_source": setup.theta0_source.as_str(),
+        "vx0_mps": num(td.vx0),
+        "vy0_mps": num(td.vy0),
+        "apex": {"height_m": num(s.apex.height_m), "vx_mps": num(s.apex.vx_mps)},
+        "state": ["apex_height_m", "apex_vx_mps"],
+        "fixed_point_residual": {"height_m": num(s.fixed_point_residual[0]), "vx_mps": num(s.fixed_point_residual[1])},
+        "method": "central differences at steps delta and delta/2 (delta = cbrt(rtol) times max(1, |value|)); the delta/2 Jacobian is reported, the change between the two is the error estimate",
+        "delta": {"height_m": num(s.delta[0]), "vx_mps": num(s.delta[1])},
+        "jacobian": [pair(s.jacobian[0]), pair(s.jacobian[1])],
+        "jacobian_error": num(s.jacobian_error),
+        "multipliers": [pair(s.multipliers[0]), pair(s.multipliers[1])],
+        "moduli": s.multipliers.iter().map(|z| num(z[0].hypot(z[1]))).collect::<Vec<_>>(),
+        "multiplier_error": num(s.multiplier_error),
+        "neutral": s.neutral,
+        "neutral_tolerance": num(s.neutral_tolerance),
+        "neutral_reason": if family.is_slip() {
+            "energy conservation holds one multiplier at 1"
+        } else {
+            "the mirrored stance returns the touch-down speed and vx: apex height and vx are both conserved"
+        },
+        "stable": s.stable,
+        "verdict": verdict(s),
+        "rtol": num(setup.options.stance.rtol),
+        "model": {
+            "mass_kg": num(setup.model.mass),
+            "leg_length_m": num(setup.model.leg_length),
+            "stiffness_n_per_m": num(setup.model.stiffness),
+            "gravity_mps2": num(setup.model.gravity),
+        },
+    })
+}
+
+/// The readable summary, with units.
+pub fn stability_table(family: &FamilyRef, setup: &Setup, s: &Stability) -> String {
+    let td = &setup.touchdown;
+    let mut t = String::new();
+    let mut row = |label: &str, value: String| t.push_str(&format!("  {label:<28} {value}\n"));
+    row(
+        "policy",
+        format!("{} ({})", s.policy.as_str(), family.as_str()),
+    );
+    row(
+        "attack angle theta0",
+        format!(
+            "{:.4} deg ({})",
+            td.theta0.to_degrees(),
+            setup.theta0_source.as_str()
+        ),
+    );
+    row(
+        "periodic gait",
+        format!(
+            "touch-down vx0 = {} m/s, vy0 = {} m/s; apex {:.6} m, {:.6} m/s",
+            Num(td.vx0),
+            Num(td.vy0),
+            s.apex.height_m,
+            s.apex.vx_mps
+        ),
+    );
+    row(
+        "apex map J = d(h', vx')/d(h, vx)",
+        format!(
+            "[[{:.6}, {:.6} s], [{:.6} 1/s, {:.6}]]",
+            s.jacobian[0][0], s.jacobian[0][1], s.jacobian[1][0], s.jacobian[1][1]
+        ),
+    );
+    row(
+        "central differences",
+        format!(
+            "steps {:.3e} m, {:.3e} m/s and their halves; J error <= {:.1e}",
+            s.delta[0], s.delta[1], s.jacobian_error
+        ),
+    );
+    for (i, z) in s.multipliers.iter().enumerate() {
+        let tag = if s.neutral.contains(&i) {
+            " (neutral: held at 1 by a conserved quantity)"
+        } else {
+            ""
+        };
+        row(
+            &format!("multiplier {}", i + 1),
+            format!(
+                "{:.6} {} {:.6} i, |.| = {:.6}{tag}",
+                z[0],
+                if z[1] < 0.0 { '-' } else { '+' },
+                z[1].abs(),
+                z[0].hypot(z[1])
+            ),
+        );
+    }
+    row(
+        "multiplier error",
+        format!("{:.1e} (estimated)", s.multiplier_error),
+    );
+    row("verdict", verdict(s).to_string());
+    row(
+        "integration tolerance",
+        format!("rtol = atol = {:e}", setup.options.stance.rtol),
+    );
+    t
+}
+
+pub fn run(a: StabilityArgs, catalog: &Catalog) -> Result<(), CliError> {
+    let policy = match (a.policy, a.family.as_deref()) {
+        (Some(p), _) => p,
+        (None, Some("slip")) => Policy::Slip,
+        (None, _) => Policy::Symmetric,
+    };
+    let family = family_for(policy, a.family.as_deref(), catalog)?;
+    policy.check().map_err(steps_failure)?;
+    let s = setup(family.clone(), &a.touchdown, &a.model, &a.tol, &a.params)?;
+    let result = study::stability(
+        &family,
+        policy,
+        &s.touchdown,
+        &s.model,
+        &s.params,
+        &s.options,
+    )
+    .map_err(steps_failure)?;
+    if a.json {
+        super::io::out_line(&stability_value(&family, &s, &result).to_string())?;
+    } else {
+        super::io::out(&stability_table(&family, &s, &result))?;
+    }
+    Ok(())
+}

@@ -1,0 +1,393 @@
+//! `pmb steps`: many steps from a periodic gait over ground height changes and touch-down
+//! pushes, each stance planned by a policy (docs/model.md "Running many steps"). A step that
+//! fails ends the run with its cause: that is a result (exit 0, `completed: false`).
+
+use clap::Args;
+use serde_json::{Value, json};
+use std::path::{Path, PathBuf};
+
+use super::args::{ModelArgs, TolArgs, TouchDownArgs, finite};
+use super::gait::{Setup, parse_family, setup};
+use super::output::{check_outputs, check_writable, io_failure, num, write_atomic};
+use super::{CliError, Failure, UsageError};
+use crate::catalog::Catalog;
+use crate::studies::family::FamilyRef;
+use crate::studies::steps as study;
+use pmb_core::numfmt::Num;
+use pmb_core::steps::{Apex, Disturbance, Policy, StepsError, StepsPlan, StepsRun};
+
+/// The most steps one run takes.
+pub const MAX_STEPS: usize = 10_000;
+
+/// What the figure and the JSON say of the policy that cannot run yet.
+pub const DEADBEAT_NOTE: &str =
+    "deadbeat not yet available: it needs the asymmetric take-off stance";
+
+#[derive(Args, Debug)]
+pub struct StepsArgs {
+    /// Family the symmetric policy re-plans (any path family); `--policy slip` implies slip.
+    #[arg(long, value_name = "NAME")]
+    pub family: Option<String>,
+    /// How each stance is planned: symmetric, slip, or deadbeat (not implemented yet).
+    #[arg(long, value_name = "POLICY", value_parser = parse_policy)]
+    pub policy: Option<Policy>,
+    /// Run the symmetric re-plan of --family and the passive SLIP on the same disturbances
+    /// (deadbeat is noted as not yet available); `apex.svg` draws both.
+    #[arg(long, conflicts_with = "policy")]
+    pub compare: bool,
+    /// Number of steps, 1..10000.
+    #[arg(long, value_name = "N", value_parser = parse_steps)]
+    pub steps: usize,
+    /// At step K (from 1) the ground under the foot is DH metres higher than under the
+    /// previous step's (negative: a step down); repeatable.
+    #[arg(long, value_name = "K:DH", value_parser = parse_terrain, allow_hyphen_values = true)]
+    pub terrain: Vec<(usize, f64)>,
+    /// At step K the touch-down horizontal velocity changes by DVX m/s; repeatable.
+    #[arg(long, value_name = "K:DVX", value_parser = parse_push, allow_hyphen_values = true)]
+    pub push: Vec<(usize, f64)>,
+    #[command(flatten)]
+    pub touchdown: TouchDownArgs,
+    /// A free design parameter of the family, NAME=VALUE (repeatable).
+    #[arg(long = "param", value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    pub params: Vec<String>,
+    #[command(flatten)]
+    pub model: ModelArgs,
+    #[command(flatten)]
+    pub tol: TolArgs,
+    /// Write steps.csv and apex.svg (apex height and speed against step) into DIR.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Print one JSON object instead of the readable table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Parses a policy name.
+pub fn parse_policy(s: &str) -> Result<Policy, String> {
+    Policy::parse(s)
+        .ok_or_else(|| format!("unknown policy `{s}` (known: symmetric, deadbeat, slip)"))
+}
+
+fn parse_steps(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<usize>() {
+        Ok(n) if (1..=MAX_STEPS).contains(&n) => Ok(n),
+        _ => Err(format!(
+            "`{s}`: the number of steps must be a whole number in 1..{MAX_STEPS}"
+        )),
+    }
+}
+
+fn parse_pair(s: &str, what: &str, unit: &str) -> Result<(usize, f64), String> {
+    let (k, v) = s
+        .split_once(':')
+        .ok_or_else(|| format!("`{s}`: give K:{what} (step K from 1, {what} in {unit})"))?;
+    let k = k
+        .trim()
+        .parse::<usize>()
+        .ok()
+        .filter(|k| *k >= 1)
+        .ok_or_else(|| format!("`{s}`: the step K must be a whole number from 1"))?;
+    Ok((k, finite(v).map_err(|e| format!("`{s}`: {e}"))?))
+}
+
+fn parse_terrain(s: &str) -> Result<(usize, f64), String> {
+    parse_pair(s, "DH", "m")
+}
+
+fn parse_push(s: &str) -> Result<(usize, f64), String> {
+    parse_pair(s, "DVX", "m/s")
+}
+
+/// The family a policy runs: slip for `--policy slip`, else the given path family.
+pub fn family_for(
+    policy: Policy,
+    family: Option<&str>,
+    catalog: &Catalog,
+) -> Result<FamilyRef, UsageError> {
+    let family = match (policy, family) {
+        (Policy::Slip, None) => "slip",
+        (_, Some(name)) => name,
+        (_, None) => {
+            return Err(UsageError(format!(
+                "--policy {} needs --family NAME (the path family it re-plans; known: {})",
+                policy.as_str(),
+                catalog.names()
+            )));
+        }
+    };
+    let f = parse_family(family, catalog)?;
+    study::check_policy(&f, policy).map_err(UsageError)?;
+    Ok(f)
+}
+
+/// A failure before or outside the steps (deadbeat, a fit at the start) as exit 1.
+pub fn steps_failure(e: StepsError) -> CliError {
+    match e {
+        StepsError::Gait(g) => g.into(),
+        StepsError::InvalidPlan(m) => CliError::Usage(UsageError(m)),
+        other => CliError::Failure(Failure {
+            kind: other.kind().to_string(),
+            message: format!("error: {other}"),
+            t_s: None,
+        }),
+    }
+}
+
+fn apex_value(a: &Apex) -> Value {
+    json!({"height_m": num(a.height_m), "vx_mps": num(a.vx_mps)})
+}
+
+/// One run as the JSON of the CLI contract.
+pub fn run_value(family: &FamilyRef, s: &Setup, run: &StepsRun, plan: &StepsPlan) -> Value {
+    let steps: Vec<Value> = run
+        .steps
+        .iter()
+        .map(|r| {
+            let td = r.touchdown.as_ref();
+            let st = r.stance.as_ref();
+            json!({
+                "step": r.step,
+                "ground_m": num(r.ground_m),
+                "push_mps": num(r.push_mps),
+                "apex_before": apex_value(&r.apex_before),
+                "flight_time_s": num(r.flight_before.time_s),
+                "touchdown": td.map(|t| json!({
+                    "theta0_deg": num(t.theta0.to_degrees()),
+                    "vx0_mps": num(t.vx0),
+                    "vy0_mps": num(t.vy0),
+                    "ground_m": num(r.ground_m),
+                })),
+                "takeoff": st.map(|s| json!({
+                    "x1_m": num(s.takeoff.x),
+                    "y1_m": num(s.takeoff.y),
+                    "vx1_mps": num(s.takeoff.vx),
+                    "vy1_mps": num(s.takeoff.vy),
+                })),
+                "max_force_n": st.map(|s| num(s.max_force_n)),
+                "stance_time_s": st.map(|s| num(s.stance_time_s)),
+                "work_j": st.map(|s| num(s.work_j)),
+                "signed_work_j": st.map(|s| num(s.signed_work_j)),
+                "step_length_m": r.step_length_m.map(num),
+                "cot": r.cot.map(num),
+                "apex_after": r.flight_after.map(|f| apex_value(&f.apex)),
+                "feasible": r.feasible(),
+                "failure": r.failure.as_ref().map(|f| json!({"kind": f.kind, "message": f.message})),
+            })
+        })
+        .collect();
+    let failure = run
+        .steps
+        .iter()
+        .find_map(|r| r.failure.as_ref().map(|f| (r.step, f)));
+    json!({
+        "policy": run.policy.as_str(),
+        "family": family.as_str(),
+        "theta0_deg": num(run.theta0.to_degrees()),
+        "theta0_source": s.theta0_source.as_str(),
+        "start": {
+            "vx0_mps": num(run.start.vx0),
+            "vy0_mps": num(run.start.vy0),
+            "apex": apex_value(&run.start_apex),
+        },
+        "steps_asked": plan.steps,
+        "completed": run.completed(plan),
+        "failure": failure.map(|(k, f)| json!({"step": k, "kind": f.kind, "message": f.message})),
+        "steps": steps,
+        "rtol": num(s.options.stance.rtol),
+        "method": if family.is_slip() { "time" } else { s.options.planner.as_str() },
+        "model": {
+            "mass_kg": num(s.model.mass),
+            "leg_length_m": num(s.model.leg_length),
+            "stiffness_n_per_m": num(s.model.stiffness),
+            "gravity_mps2": num(s.model.gravity),
+        },
+    })
+}
+
+fn opt(v: Option<f64>, width: usize, prec: usize) -> String {
+    v.map_or(format!("{:>width$}", "-"), |v| format!("{v:>width$.prec$}"))
+}
+
+/// The readable form of one run, one line per step, with units.
+pub fn run_table(family: &FamilyRef, s: &Setup, run: &StepsRun, plan: &StepsPlan) -> String {
+    let mut t = format!(
+        "policy {} ({}), attack angle theta0 = {:.4} deg ({}), start: touch-down vx0 = {} m/s, vy0 = {} m/s, apex {:.4} m\n",
+        run.policy.as_str(),
+        family.as_str(),
+        run.theta0.to_degrees(),
+        s.theta0_source.as_str(),
+        Num(run.start.vx0),
+        Num(run.start.vy0),
+        run.start_apex.height_m,
+    );
+    t.push_str("  step  ground  push    apex h  apex vx  vy0      vx1     vy1     max F    COT     status\n");
+    t.push_str("        m       m/s     m       m/s      m/s      m/s     m/s     N\n");
+    for r in &run.steps {
+        let td = r.touchdown.as_ref();
+        let st = r.stance.as_ref();
+        let status = r.failure.as_ref().map_or("ok", |f| f.kind);
+        t.push_str(&format!(
+            "  {:>4}  {:>6.3}  {:>6.3}  {:>6.4}  {:>7.4}  {}  {}  {}  {}  {}  {}\n",
+            r.step,
+            r.ground_m,
+            r.push_mps,
+            r.apex_before.height_m,
+            r.apex_before.vx_mps,
+            opt(td.map(|t| t.vy0), 7, 4),
+            opt(st.map(|s| s.takeoff.vx), 6, 4),
+            opt(st.map(|s| s.takeoff.vy), 6, 4),
+            opt(st.map(|s| s.max_force_n), 7, 1),
+            opt(r.cot, 6, 4),
+            status,
+        ));
+    }
+    let done = run.completed(plan);
+    t.push_str(&format!(
+        "  {} of {} steps completed{}\n",
+        run.steps.iter().filter(|r| r.feasible()).count(),
+        plan.steps,
+        match run
+            .steps
+            .last()
+            .and_then(|r| r.failure.as_ref().map(|f| (r.step, f)))
+        {
+            Some((k, f)) if !done => format!("; stopped at step {k}: {}", f.message),
+            _ => String::new(),
+        }
+    ));
+    t
+}
+
+/// The files `--out` writes.
+pub const FILES: [&str; 2] = ["steps.csv", "apex.svg"];
+
+fn prepare_out(dir: &Path) -> Result<(), UsageError> {
+    check_outputs(dir, &FILES)?;
+    if dir.exists() && !dir.is_dir() {
+        return Err(UsageError(format!(
+            "--out {}: exists and is not a folder",
+            dir.display()
+        )));
+    }
+    std::fs::create_dir_all(dir).map_err(|e| {
+        UsageError(format!(
+            "--out {}: cannot create the folder ({e})",
+            dir.display()
+        ))
+    })?;
+    check_writable(&dir.join("steps.csv"), "--out")
+}
+
+fn plan_of(a: &StepsArgs) -> Result<StepsPlan, UsageError> {
+    let mut disturbances = Vec::new();
+    for &(step, rise_m) in &a.terrain {
+        disturbances.push(Disturbance {
+            step,
+            rise_m,
+            push_mps: 0.0,
+        });
+    }
+    for &(step, push_mps) in &a.push {
+        disturbances.push(Disturbance {
+            step,
+            rise_m: 0.0,
+            push_mps,
+        });
+    }
+    let plan = StepsPlan {
+        steps: a.steps,
+        disturbances,
+    };
+    if let Some(d) = plan.disturbances.iter().find(|d| d.step > plan.steps) {
+        return Err(UsageError(format!(
+            "a --terrain or --push at step {} lies beyond --steps {}",
+            d.step, plan.steps
+        )));
+    }
+    Ok(plan)
+}
+
+pub fn run(a: StepsArgs, catalog: &Catalog) -> Result<(), CliError> {
+    let plan = plan_of(&a)?;
+    let policies: Vec<Policy> = if a.compare {
+        vec![Policy::Symmetric, Policy::Slip]
+    } else {
+        vec![a.policy.unwrap_or(Policy::Symmetric)]
+    };
+    let mut families = Vec::new();
+    for &p in &policies {
+        let family = if a.compare && p == Policy::Slip {
+            parse_family("slip", catalog)?
+        } else {
+            family_for(p, a.family.as_deref(), catalog)?
+        };
+        families.push(family);
+    }
+    if let Some(dir) = &a.out {
+        prepare_out(dir)?;
+    }
+    let mut runs = Vec::new();
+    for (&p, family) in policies.iter().zip(&families) {
+        p.check().map_err(steps_failure)?;
+        // SLIP beside a path family under --compare: --method applies to the path family.
+        let tol = if family.is_slip() {
+            TolArgs {
+                method: None,
+                ..a.tol.clone()
+            }
+        } else {
+            a.tol.clone()
+        };
+        let s = setup(family.clone(), &a.touchdown, &a.model, &tol, &a.params)?;
+        let run = study::run(
+            family,
+            p,
+            &s.touchdown,
+            &plan,
+            &s.model,
+            &s.params,
+            &s.options,
+        )
+        .map_err(steps_failure)?;
+        runs.push((family.clone(), s, run));
+    }
+    let pairs: Vec<(FamilyRef, StepsRun)> = runs
+        .iter()
+        .map(|(f, _, r)| (f.clone(), r.clone()))
+        .collect();
+    if let Some(dir) = &a.out {
+        let csv = dir.join("steps.csv");
+        write_atomic(&csv, study::steps_csv(&pairs).as_bytes())
+            .map_err(|e| io_failure(&csv, &e))?;
+        let note = if a.compare { DEADBEAT_NOTE } else { "" };
+        let svg = study::apex_svg(&pairs, note).map_err(|e| Failure {
+            kind: "plot-failed".into(),
+            message: format!("apex.svg: {e:?}"),
+            t_s: None,
+        })?;
+        let path = dir.join("apex.svg");
+        write_atomic(&path, svg.as_bytes()).map_err(|e| io_failure(&path, &e))?;
+    }
+    if a.json {
+        let values: Vec<Value> = runs
+            .iter()
+            .map(|(f, s, r)| run_value(f, s, r, &plan))
+            .collect();
+        let v = if a.compare {
+            json!({"runs": values, "deadbeat": DEADBEAT_NOTE})
+        } else {
+            values.into_iter().next().unwrap_or(Value::Null)
+        };
+        super::io::out_line(&v.to_string())?;
+    } else {
+        let mut text = String::new();
+        for (f, s, r) in &runs {
+            text.push_str(&run_table(f, s, r, &plan));
+        }
+        if a.compare {
+            text.push_str(&format!("  ({DEADBEAT_NOTE})\n"));
+        }
+        super::io::out(&text)?;
+    }
+    Ok(())
+}
