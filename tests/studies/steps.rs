@@ -189,9 +189,9 @@ fn slip_multipliers_agree_with_a_tighter_jacobian() {
             s.multiplier_error
         );
     }
-    for i in 0..2 {
-        for k in 0..2 {
-            assert!((s.jacobian[i][k] - j[i][k]).abs() <= s.jacobian_error);
+    for (row, ref_row) in s.jacobian.iter().zip(&j) {
+        for (a, b) in row.iter().zip(ref_row) {
+            assert!((a - b).abs() <= s.jacobian_error, "{a} vs {b}");
         }
     }
     // Energy conservation holds one multiplier at 1: the neutral one is found.
