@@ -77,6 +77,31 @@ fn readme_table1_block_is_what_table1_prints() {
     check("`cargo run --release -- table1` reproduces", &["table1"]);
 }
 
+#[test]
+fn readme_steps_block_is_what_steps_prints() {
+    check(
+        "`cargo run --release -- steps --compare --family tuned-quartic --steps 6 --terrain 3:-0.05`",
+        &[
+            "steps",
+            "--compare",
+            "--family",
+            "tuned-quartic",
+            "--steps",
+            "6",
+            "--terrain",
+            "3:-0.05",
+        ],
+    );
+}
+
+#[test]
+fn readme_stability_block_is_what_stability_prints() {
+    check(
+        "`cargo run --release -- stability --policy slip`",
+        &["stability", "--policy", "slip"],
+    );
+}
+
 /// The code of the first doctest in `src/lib.rs`'s crate documentation.
 fn lib_quick_start() -> String {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("src/lib.rs");

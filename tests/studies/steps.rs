@@ -396,6 +396,12 @@ fn steps_out_writes_a_csv_and_a_figure_that_renders() {
         .filter(|p| p.alpha() > 0 && p.red() < 250)
         .count();
     assert!(drawn > 1000, "{drawn} drawn pixels");
+    // PMB_FIGURE_PNG=DIR keeps the rendering, to look at it (as tests/cli/figures.rs).
+    if let Some(png) = std::env::var_os("PMB_FIGURE_PNG") {
+        pixmap
+            .save_png(std::path::Path::new(&png).join("apex.png"))
+            .unwrap();
+    }
     assert!(svg.contains("passive SLIP") && svg.contains("symmetric re-plan"));
     let _ = std::fs::remove_dir_all(&dir);
 }
