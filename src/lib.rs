@@ -98,6 +98,7 @@ pub mod paper;
 #[allow(missing_docs)]
 pub mod plot;
 pub mod report;
+pub mod runtime;
 pub mod studies;
 
 pub use pmb_core as core;

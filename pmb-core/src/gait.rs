@@ -429,8 +429,20 @@ pub fn pmb_gait<F: Family>(
     opts: &GaitOptions,
     ws: &mut Workspace,
 ) -> Result<Gait, GaitError> {
+    gait_with(td, model, || F::fit(td, model, params), opts, ws)
+}
+
+/// [`pmb_gait`] for a family fitted by `fit` (a family known only at run time, whose fit is
+/// a method rather than `Family::fit`): the inputs checked, then the fit, then [`run`].
+pub fn gait_with<P: FittedPath>(
+    td: &TouchDown,
+    model: &Model,
+    fit: impl FnOnce() -> Result<P, crate::FitError>,
+    opts: &GaitOptions,
+    ws: &mut Workspace,
+) -> Result<Gait, GaitError> {
     check_inputs(td, model)?;
-    let family = F::fit(td, model, params)?;
+    let family = fit()?;
     run(&family, td, model, opts, ws)
 }
 

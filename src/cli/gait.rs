@@ -15,8 +15,11 @@ use pmb_core::{Model, TouchDown};
 #[derive(Args, Debug)]
 pub struct GaitArgs {
     /// Family: circle, quadratic, quartic, sextic, tuned-quartic, free-sextic, slip.
-    #[arg(long, value_name = "NAME")]
-    pub family: String,
+    #[arg(long, value_name = "NAME", required_unless_present = "family_file")]
+    pub family: Option<String>,
+    /// A family declared in FILE (the text of a `family!` declaration) instead of --family.
+    #[arg(long, value_name = "FILE", conflicts_with = "family")]
+    pub family_file: Option<std::path::PathBuf>,
     #[command(flatten)]
     pub touchdown: TouchDownArgs,
     /// A free design parameter of the family, NAME=VALUE (repeatable).
@@ -141,7 +144,8 @@ impl Setup {
 }
 
 pub fn run(a: GaitArgs, catalog: &Catalog) -> Result<(), CliError> {
-    let family = parse_family(&a.family, catalog)?;
+    let family =
+        super::family_file::resolve(a.family.as_deref(), a.family_file.as_deref(), catalog)?;
     if let Some(path) = &a.series {
         super::output::check_writable(path, "--series")?;
     }

@@ -6,6 +6,7 @@
 
 mod args;
 mod families;
+mod family_file;
 mod gait;
 pub(crate) mod io;
 mod optimize;
@@ -56,6 +57,8 @@ pub enum CliError {
     Failure(Failure),
     /// Standard output could not be written (a closed pipe, a full disk): exit code 1.
     Stdout(std::io::Error),
+    /// A `--family-file` that does not declare a family: rustc-style diagnostics, exit code 2.
+    Diagnostics(crate::runtime::Diagnostics),
 }
 
 impl From<UsageError> for CliError {
@@ -237,6 +240,20 @@ pub fn main_with(families: Catalog) -> ExitCode {
     match run(parsed, &families) {
         Ok(()) => ExitCode::SUCCESS,
         Err((CliError::Usage(u), json)) => usage(&u.0, json || wants_json),
+        Err((CliError::Diagnostics(d), json)) => {
+            // The rendered diagnostics on stderr (each starts `error: `), the usage object
+            // with one `FILE:LINE:COL: message` per error on stdout when JSON was asked for.
+            io::err_line(&d.to_string());
+            if json || wants_json {
+                let f = Failure {
+                    kind: "usage".into(),
+                    message: d.summary(),
+                    t_s: None,
+                };
+                let _ = io::out_line(&failure_json(&f));
+            }
+            ExitCode::from(2)
+        }
         Err((CliError::Failure(f), json)) => {
             io::err_line(&f.message);
             if json {

@@ -5,7 +5,7 @@ use clap::Args;
 use serde_json::{Value, json};
 
 use super::args::{ModelArgs, TolArgs, TouchDownArgs, step_frequency};
-use super::gait::{parse_family, setup};
+use super::gait::setup;
 use super::output::{gait_table, gait_value};
 use super::{CliError, Failure, UsageError};
 use crate::catalog::Catalog;
@@ -16,8 +16,11 @@ use pmb_core::stance::Workspace;
 #[derive(Args, Debug)]
 pub struct OptimizeArgs {
     /// Family with free design parameters (free-sextic among the built-in ones).
-    #[arg(long, value_name = "NAME")]
-    pub family: String,
+    #[arg(long, value_name = "NAME", required_unless_present = "family_file")]
+    pub family: Option<String>,
+    /// A family declared in FILE (the text of a `family!` declaration) instead of --family.
+    #[arg(long, value_name = "FILE", conflicts_with = "family")]
+    pub family_file: Option<std::path::PathBuf>,
     #[command(flatten)]
     pub touchdown: TouchDownArgs,
     /// A parameter to optimise over a bracket, NAME=LO:HI, or one held fixed, NAME=VALUE
@@ -72,7 +75,8 @@ impl From<OptimizeStudyError> for CliError {
 }
 
 pub fn run(a: OptimizeArgs, catalog: &Catalog) -> Result<(), CliError> {
-    let family = parse_family(&a.family, catalog)?;
+    let family =
+        super::family_file::resolve(a.family.as_deref(), a.family_file.as_deref(), catalog)?;
     let objective = Objective::parse(&a.minimize).ok_or_else(|| {
         UsageError(format!(
             "--minimize: `{}` is not an objective (use max-force or cot)",

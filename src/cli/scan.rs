@@ -5,7 +5,7 @@ use clap::Args;
 use serde_json::{Value, json};
 
 use super::args::{ModelArgs, TolArgs, TouchDownArgs};
-use super::gait::{parse_family, setup};
+use super::gait::setup;
 use super::output::num;
 use super::{CliError, UsageError};
 use crate::catalog::Catalog;
@@ -16,8 +16,11 @@ use pmb_core::stance::Workspace;
 #[derive(Args, Debug)]
 pub struct ScanArgs {
     /// Family with a free design parameter (free-sextic among the built-in ones).
-    #[arg(long, value_name = "NAME")]
-    pub family: String,
+    #[arg(long, value_name = "NAME", required_unless_present = "family_file")]
+    pub family: Option<String>,
+    /// A family declared in FILE (the text of a `family!` declaration) instead of --family.
+    #[arg(long, value_name = "FILE", conflicts_with = "family")]
+    pub family_file: Option<std::path::PathBuf>,
     #[command(flatten)]
     pub touchdown: TouchDownArgs,
     /// The parameter to scan, by name (e.g. a).
@@ -132,7 +135,8 @@ fn scan_table(r: &ScanResult, header: &str) -> String {
 }
 
 pub fn run(a: ScanArgs, catalog: &Catalog) -> Result<(), CliError> {
-    let family = parse_family(&a.family, catalog)?;
+    let family =
+        super::family_file::resolve(a.family.as_deref(), a.family_file.as_deref(), catalog)?;
     let grid = parse_grid(&a.range).map_err(|e| UsageError(format!("--range {e}")))?;
     let (names, _) = family.params();
     if !names.contains(&a.param.as_str()) {

@@ -6,7 +6,6 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use super::args::{ModelArgs, TolArgs, family_params, finite, step_frequency};
-use super::gait::parse_family;
 use super::output::{check_outputs, check_writable, io_failure, write_atomic};
 use super::{CliError, UsageError};
 use crate::catalog::Catalog;
@@ -18,8 +17,11 @@ use pmb_core::numfmt::Num;
 #[derive(Args, Debug)]
 pub struct SweepArgs {
     /// Family: circle, quadratic, quartic, sextic, tuned-quartic, free-sextic (not slip).
-    #[arg(long, value_name = "NAME")]
-    pub family: String,
+    #[arg(long, value_name = "NAME", required_unless_present = "family_file")]
+    pub family: Option<String>,
+    /// A family declared in FILE (the text of a `family!` declaration) instead of --family.
+    #[arg(long, value_name = "FILE", conflicts_with = "family")]
+    pub family_file: Option<std::path::PathBuf>,
     /// Attack angles from the vertical, deg, as A:B:STEP (both ends included).
     #[arg(long, value_name = "A:B:STEP", allow_hyphen_values = true)]
     pub theta0_deg: String,
@@ -110,7 +112,8 @@ fn optimum_line(label: &str, o: &Option<SweepOptimum>) -> String {
 }
 
 pub fn run(a: SweepArgs, catalog: &Catalog) -> Result<(), CliError> {
-    let family = parse_family(&a.family, catalog)?;
+    let family =
+        super::family_file::resolve(a.family.as_deref(), a.family_file.as_deref(), catalog)?;
     if family.is_slip() {
         return Err(UsageError(
             "--family slip: SLIP has no free attack angle (its gait is periodic at one angle only); sweep a PMB family".into(),

@@ -24,6 +24,7 @@ pub mod sweep;
 use crate::catalog::FamilyName;
 use pmb_core::gait::{Gait, GaitError, GaitOptions, measure};
 use pmb_core::metrics::Profile;
+use pmb_core::model::FittedPath;
 use pmb_core::optimize::{TryOptimizeError, try_minimize_bounded};
 use pmb_core::stance::Workspace;
 use pmb_core::{Family, Model, TouchDown};
@@ -113,7 +114,19 @@ pub fn step_metrics<F: Family>(
     ws: &mut Workspace,
 ) -> Result<StepMetrics, GaitError> {
     let family = F::fit(td, model, params)?;
-    let s = measure(&family, td, model, opts, ws)?;
+    step_metrics_of(&family, td, model, opts, ws)
+}
+
+/// [`step_metrics`] of a family already fitted (a compiled one or a run-time
+/// [`crate::runtime::RuntimeFitted`]).
+pub fn step_metrics_of<P: FittedPath>(
+    family: &P,
+    td: &TouchDown,
+    model: &Model,
+    opts: &GaitOptions,
+    ws: &mut Workspace,
+) -> Result<StepMetrics, GaitError> {
+    let s = measure(family, td, model, opts, ws)?;
     let m = &s.metrics;
     Ok(StepMetrics {
         start_force_n: m.start_force_n,

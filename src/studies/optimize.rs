@@ -24,11 +24,12 @@
 //! not depend on it); the returned optimum's gait is computed with the options as given.
 
 use super::range::Bracket;
-use super::{StepMetrics, step_metrics};
-use pmb_core::gait::{Gait, GaitError, GaitOptions, pmb_gait};
+use super::{StepMetrics, step_metrics_of};
+use pmb_core::gait::{Gait, GaitError, GaitOptions, gait_with};
+use pmb_core::model::FittedPath;
 use pmb_core::optimize::{TryOptimizeError, try_minimize_bounded};
 use pmb_core::stance::Workspace;
-use pmb_core::{Family, Model, TouchDown};
+use pmb_core::{Family, FitError, Model, TouchDown};
 
 /// What to minimise.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -664,11 +665,40 @@ pub fn optimize_family<F: Family>(
     settings: &OptimizeSettings,
     ws: &mut Workspace,
 ) -> Result<Optimum, OptimizeStudyError> {
-    if base.len() != F::PARAMS.len() {
+    optimize_fitted(
+        F::NAME,
+        F::PARAMS.len(),
+        |p| F::fit(td, model, p),
+        td,
+        model,
+        opts,
+        base,
+        free,
+        objective,
+        settings,
+        ws,
+    )
+}
+
+/// [`optimize_family`] for a family fitted by `fit` (a run-time family), named `name`, with
+/// `n_params` parameters.
+#[allow(clippy::too_many_arguments)]
+pub fn optimize_fitted<P: FittedPath>(
+    name: &str,
+    n_params: usize,
+    fit: impl Fn(&[f64]) -> Result<P, FitError>,
+    td: &TouchDown,
+    model: &Model,
+    opts: &GaitOptions,
+    base: &[f64],
+    free: &[FreeParam],
+    objective: Objective,
+    settings: &OptimizeSettings,
+    ws: &mut Workspace,
+) -> Result<Optimum, OptimizeStudyError> {
+    if base.len() != n_params {
         return Err(OptimizeStudyError::Setup(format!(
-            "{} takes {} parameter value(s), got {}",
-            F::NAME,
-            F::PARAMS.len(),
+            "{name} takes {n_params} parameter value(s), got {}",
             base.len()
         )));
     }
@@ -682,14 +712,14 @@ pub fn optimize_family<F: Family>(
     }
     let quick = search_options(opts);
     let found = search(
-        |p| step_metrics::<F>(td, model, p, &quick, ws),
+        |p| step_metrics_of(&fit(p)?, td, model, &quick, ws),
         base,
         free,
         objective,
         settings,
     )?;
     finish(found, free, objective, settings, |p| {
-        pmb_gait::<F>(td, model, p, opts, ws)
+        gait_with(td, model, || fit(p), opts, ws)
     })
 }
 

@@ -20,6 +20,7 @@ use super::family::FamilyRef;
 use super::range::Grid;
 use super::sweep::CellFailure;
 use pmb_core::gait::{GaitError, GaitOptions};
+use pmb_core::model::FittedPath;
 use pmb_core::optimize::{TryOptimizeError, try_brent_root};
 use pmb_core::stance::{Workspace, plan_stance};
 use pmb_core::{Family, Model, TouchDown};
@@ -118,7 +119,18 @@ pub fn mid_force_accel<F: Family>(
     ws: &mut Workspace,
 ) -> Result<f64, GaitError> {
     let fam = F::fit(td, model, params)?;
-    let stance = plan_stance(&fam, td, model, &opts.stance, ws)?;
+    mid_force_accel_of(&fam, td, model, opts, ws)
+}
+
+/// [`mid_force_accel`] of a family already fitted (compiled or run-time).
+pub fn mid_force_accel_of<P: FittedPath>(
+    fam: &P,
+    td: &TouchDown,
+    model: &Model,
+    opts: &GaitOptions,
+    ws: &mut Workspace,
+) -> Result<f64, GaitError> {
+    let stance = plan_stance(fam, td, model, &opts.stance, ws)?;
     // The stance state is `[x, xd, W, Ws, Jy, Jx]` (pmb_core::stance).
     let s = stance.mid_state();
     let (x, xd) = (s[0], s[1]);

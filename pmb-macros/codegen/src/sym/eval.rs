@@ -78,11 +78,32 @@ impl Tape {
                 },
             })
             .collect();
-        Tape {
+        let tape = Tape {
             ops,
             outputs: low.roots.iter().map(|&i| r(i)).collect(),
             n_inputs: symbol_order.len(),
-        }
+        };
+        debug_assert!(tape.is_well_formed());
+        tape
+    }
+
+    /// Every operand reads an earlier register, every input is within `n_inputs`, every
+    /// output is a register: what [`Tape::eval_in`] relies on (true by construction).
+    fn is_well_formed(&self) -> bool {
+        let ops_ok = self.ops.iter().enumerate().all(|(i, op)| {
+            let earlier = |a: u32| (a as usize) < i;
+            match *op {
+                Op::Const(_) => true,
+                Op::Input(k) => (k as usize) < self.n_inputs,
+                Op::Add(a, b) | Op::Sub(a, b) | Op::Mul(a, b) | Op::Div(a, b) => {
+                    earlier(a) && earlier(b)
+                }
+                Op::Neg(a) | Op::Sqrt(a) | Op::Sin(a) | Op::Cos(a) | Op::Exp(a) | Op::Ln(a) => {
+                    earlier(a)
+                }
+            }
+        });
+        ops_ok && self.outputs.iter().all(|&o| (o as usize) < self.ops.len())
     }
 
     /// Number of instructions.
@@ -104,6 +125,47 @@ impl Tape {
     pub fn eval(&self, inputs: &[f64], out: &mut [f64]) {
         let mut regs = Vec::new();
         self.eval_with(inputs, out, &mut regs);
+    }
+
+    /// [`Tape::eval`] into caller-owned registers, `regs.len() >= self.len()`: no allocation
+    /// and no growth, so a run-time family can evaluate on a fixed scratch buffer. The
+    /// arithmetic is the lowering's, operation for operation, so the values are the ones the
+    /// emitted code computes (the same roots through `Graph::emit`), to the last bit.
+    #[inline]
+    pub fn eval_in(&self, inputs: &[f64], regs: &mut [f64], out: &mut [f64]) {
+        assert!(
+            inputs.len() >= self.n_inputs,
+            "Tape::eval_in: too few inputs"
+        );
+        assert!(
+            regs.len() >= self.ops.len(),
+            "Tape::eval_in: too few registers"
+        );
+        assert!(
+            out.len() >= self.outputs.len(),
+            "Tape::eval_in: output too short"
+        );
+        let regs = &mut regs[..self.ops.len()];
+        for i in 0..regs.len() {
+            let x = match self.ops[i] {
+                Op::Const(c) => c,
+                Op::Input(k) => inputs[k as usize],
+                Op::Add(a, b) => regs[a as usize] + regs[b as usize],
+                Op::Sub(a, b) => regs[a as usize] - regs[b as usize],
+                Op::Mul(a, b) => regs[a as usize] * regs[b as usize],
+                Op::Div(a, b) => regs[a as usize] / regs[b as usize],
+                Op::Neg(a) => -regs[a as usize],
+                Op::Sqrt(a) => regs[a as usize].sqrt(),
+                Op::Sin(a) => regs[a as usize].sin(),
+                Op::Cos(a) => regs[a as usize].cos(),
+                Op::Exp(a) => regs[a as usize].exp(),
+                Op::Ln(a) => regs[a as usize].ln(),
+            };
+            regs[i] = x;
+        }
+        for (o, &r) in out.iter_mut().zip(&self.outputs) {
+            *o = regs[r as usize];
+        }
     }
 
     /// [`Tape::eval`] with caller-owned registers (reused across calls).

@@ -1,0 +1,659 @@
+//! Run-time families: a `family!` declaration read from text (a file) at run time, through
+//! the macro's own front end (`pmb_codegen::front_end`: the same parser, checks, symbolic
+//! derivatives, plan and validation, so the same errors), fitted by the same solvers as the
+//! generated `fit` (`pmb_core::model::fit`: the same acceptance rules), and evaluated by the
+//! plan's flat interpreter (`pmb_codegen::sym::Tape`, the lowering the emitter writes out,
+//! operation for operation, so a run-time family and its compiled twin compute the same
+//! numbers to the last bit).
+//!
+//! ```
+//! use pmb::gait::{GaitOptions, run};
+//! use pmb::stance::Workspace;
+//! use pmb::{Model, TouchDown};
+//!
+//! let octic = pmb::runtime::Family::parse(
+//!     "pub Octic { path: y = k*x^8 + a*x^4 + b*x^2 + c, unknowns: a, b, c,
+//!                  params: k = 0.0, fit: position, velocity, acceleration }",
+//! )?;
+//! let model = Model::PAPER;
+//! let td = TouchDown::new(17.83f64.to_radians(), 3.0, -0.5, &model)?;
+//! let fitted = octic.fit(&td, &model, &[-40.0])?; // a FittedPath: every planner takes it
+//! let g = run(&fitted, &td, &model, &GaitOptions::default(), &mut Workspace::new())?;
+//! assert!(g.start_force_n.abs() < 1e-6 && g.verification_error_m.is_some_and(|e| e < 1e-6));
+//! // The handle every study and command takes (sweep, optimize, scan, the report).
+//! let handle = octic.handle();
+//! assert_eq!(handle.as_str(), "octic");
+//!
+//! // A bad declaration: every error at once, rendered like rustc's.
+//! let e = pmb::runtime::Family::parse("pub Bad { path: y = a*x^2 + q, unknowns: a, fit: position }")
+//!     .unwrap_err();
+//! assert_eq!(e.items()[0].line, 1);
+//! assert!(e.to_string().starts_with("error: unknown symbol `q` in the path"));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! # Why not `impl pmb::Family`
+//!
+//! [`pmb_core::Family`] is a compile-time interface: its constants (`NAME`, `UNKNOWNS`, ...)
+//! and its static `fit` belong to a type, and a family read at run time is a value, not a
+//! type. Its instance half, [`pmb_core::FittedPath`] (name, unknowns, end, path, dynamics
+//! and partials), is what the planners (`plan_stance`, `plan_spectral`), the metrics, the
+//! verification and `gait::{measure, run}` take; only the fit needs `Family`. So a run-time
+//! family is a [`Family`] value here (its [`Family::fit`] plays the static `fit`) whose fit
+//! returns a [`RuntimeFitted`], a `Copy` type implementing `FittedPath`, and its
+//! [`Family::handle`] is a [`FamilyRef`] like the compiled families' (the studies' helpers
+//! are written over `FittedPath`, so both run the same code).
+//!
+//! # Sizes and memory
+//!
+//! At most [`MAX_UNKNOWNS`] unknowns and [`MAX_PARAMS`] parameters (a declaration above
+//! them is refused with a diagnostic at the first name past the limit): the fitted value
+//! keeps fixed-size arrays, so it is `Copy` and allocation-free. The declaration (its
+//! names and its tapes) is leaked once per distinct text: parsing a text again returns the
+//! same declaration from an intern table (keyed by the text) without parsing or leaking
+//! anything, so a process that reads a handful of files leaks a handful of declarations.
+
+mod diagnostics;
+mod ops;
+
+pub use diagnostics::{Diagnostic, Diagnostics};
+
+use std::collections::HashMap;
+use std::path::Path;
+use std::sync::{Mutex, OnceLock};
+
+use crate::studies::family::FamilyRef;
+use pmb_codegen::Plan;
+use pmb_codegen::parse::Cmp;
+use pmb_codegen::plan::End;
+use pmb_codegen::sym::Tape;
+use pmb_core::model::FittedPath;
+use pmb_core::model::fit::{check_params, damped_newton, linear_solve};
+use pmb_core::nalgebra::{SMatrix, SVector};
+use pmb_core::{
+    Dynamics, DynamicsPartials, FitError, FitKind, Model, PathDerivs, StanceEnd, TouchDown,
+};
+
+/// The most unknowns a run-time family may have.
+pub const MAX_UNKNOWNS: usize = 8;
+/// The most design parameters a run-time family may have.
+pub const MAX_PARAMS: usize = 8;
+
+/// The inputs before the unknowns in the dynamics layout: `x, xd, m, g`.
+const DYN_LEAD: usize = 4;
+/// The inputs before the unknowns in the touch-down layout: `x0, y0, vx0, vy0, g`.
+const TD_LEAD: usize = 5;
+const DYN_INPUTS: usize = DYN_LEAD + MAX_UNKNOWNS + MAX_PARAMS;
+const TD_INPUTS: usize = TD_LEAD + MAX_UNKNOWNS + MAX_PARAMS;
+
+/// How the coefficients are solved for (docs/model.md "Boundary conditions that fit a
+/// path's coefficients at touch-down"), as the generated `fit` does.
+enum Solve {
+    /// `J z = b`: the tape gives the row-major Jacobian, then `b = -R(0)`.
+    Linear(Tape),
+    /// Damped Newton: the guess (unknowns read as 0), the residuals then the Jacobian at
+    /// `z`, and each condition's two sides at `z` (the acceptance test).
+    Newton {
+        guess: Tape,
+        system: Tape,
+        sides: Tape,
+    },
+}
+
+/// A declaration read at run time, planned and compiled to tapes; leaked once per text.
+struct RuntimeDecl {
+    name: &'static str,
+    cli_name: &'static str,
+    path: &'static str,
+    label: &'static str,
+    unknowns: &'static [&'static str],
+    params: &'static [&'static str],
+    defaults: &'static [f64],
+    even: bool,
+    end: StanceEnd,
+    kind: FitKind,
+    /// `x, coef, params -> p .. p''''`, in the dynamics layout.
+    path_tape: Tape,
+    /// `-> p, p', p - x p', g + p'' xd^2, r` (the emitted `dynamics` finishes from these).
+    dyn_tape: Tape,
+    /// `-> y, dy, denom, xdd, xdd_x, xdd_xd, F, F_x, F_xd, F_xx, F_xxd, F_xdxd`.
+    partials_tape: Tape,
+    solve: Solve,
+    /// `lhs, rhs` of each `require:` constraint, in the touch-down layout.
+    constraints: Option<(Tape, &'static [(Cmp, &'static str)])>,
+}
+
+impl std::fmt::Debug for RuntimeDecl {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} {{ path: y = {} }}", self.name, self.path)
+    }
+}
+
+/// A family declared at run time: the text of a `family!` declaration (what stands inside
+/// `family! { ... }`), parsed, checked and planned by the macro's front end. Cheap to copy.
+/// See the [module documentation](self) for an example and for why this is not an
+/// `impl pmb::Family`.
+#[derive(Clone, Copy, Debug)]
+pub struct Family {
+    decl: &'static RuntimeDecl,
+}
+
+impl PartialEq for Family {
+    fn eq(&self, other: &Self) -> bool {
+        std::ptr::eq(self.decl, other.decl)
+    }
+}
+
+/// The declarations parsed so far, by text (see "Sizes and memory" in the module docs).
+fn interned() -> &'static Mutex<HashMap<String, &'static RuntimeDecl>> {
+    static TABLE: OnceLock<Mutex<HashMap<String, &'static RuntimeDecl>>> = OnceLock::new();
+    TABLE.get_or_init(|| Mutex::new(HashMap::new()))
+}
+
+impl Family {
+    /// Parses a declaration from text; diagnostics name the origin `<text>`.
+    pub fn parse(text: &str) -> Result<Family, Diagnostics> {
+        Family::parse_named(text, "<text>")
+    }
+
+    /// Parses a declaration from text whose diagnostics name `origin` (a file name).
+    pub fn parse_named(text: &str, origin: &str) -> Result<Family, Diagnostics> {
+        if let Some(&decl) = interned()
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .get(text)
+        {
+            return Ok(Family { decl });
+        }
+        let plan = diagnostics::front_end_text(text, origin)?;
+        let decl: &'static RuntimeDecl = Box::leak(Box::new(RuntimeDecl::from_plan(&plan)));
+        let mut table = interned()
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        // Another thread may have won the race: keep its declaration (this one stays leaked,
+        // once, which the race makes rare).
+        let decl = *table.entry(text.to_string()).or_insert(decl);
+        Ok(Family { decl })
+    }
+
+    /// Reads and parses a declaration file (UTF-8). A file that cannot be read, is not
+    /// UTF-8 or is empty gets a diagnostic like any other error, naming the file.
+    pub fn from_file(path: &Path) -> Result<Family, Diagnostics> {
+        let text = diagnostics::read_file(path)?;
+        Family::parse_named(&text, &path.display().to_string())
+    }
+
+    /// The declared type name, as written (`Octic`).
+    pub fn name(&self) -> &'static str {
+        self.decl.name
+    }
+
+    /// The name the command line and the outputs use: the declared name in the CLI's
+    /// style, lower-case words joined by `-` (`TunedQuartic` -> `tuned-quartic`).
+    pub fn cli_name(&self) -> &'static str {
+        self.decl.cli_name
+    }
+
+    /// The path expression as declared.
+    pub fn path_text(&self) -> &'static str {
+        self.decl.path
+    }
+
+    /// The unknowns' names, in declaration order.
+    pub fn unknown_names(&self) -> &'static [&'static str] {
+        self.decl.unknowns
+    }
+
+    /// The design parameters' names, in declaration order.
+    pub fn param_names(&self) -> &'static [&'static str] {
+        self.decl.params
+    }
+
+    /// The parameters' declared defaults.
+    pub fn param_defaults(&self) -> &'static [f64] {
+        self.decl.defaults
+    }
+
+    /// Whether `p(-x) = p(x)` (decided symbolically).
+    pub fn is_even(&self) -> bool {
+        self.decl.even
+    }
+
+    /// How the stance ends.
+    pub fn end(&self) -> StanceEnd {
+        self.decl.end
+    }
+
+    /// A linear solve or Newton's method.
+    pub fn fit_kind(&self) -> FitKind {
+        self.decl.kind
+    }
+
+    /// Fits the unknowns at this touch-down, as the generated `fit` would: the same
+    /// parameter checks, the same solver (one row-equilibrated solve, or damped Newton from
+    /// the declared guess), the same acceptance of a Newton root, the same `require:`
+    /// checks, the same errors.
+    pub fn fit(
+        &self,
+        td: &TouchDown,
+        model: &Model,
+        params: &[f64],
+    ) -> Result<RuntimeFitted, FitError> {
+        let d = self.decl;
+        check_params(d.name, d.params, params)?;
+        let mut td_in = [0.0; TD_INPUTS];
+        td_in[..TD_LEAD].copy_from_slice(&[td.x0, td.y0, td.vx0, td.vy0, model.gravity]);
+        let p0 = TD_LEAD + d.unknowns.len();
+        td_in[p0..p0 + params.len()].copy_from_slice(params);
+        let coef = match d.unknowns.len() {
+            1 => solve_n::<1>(d, &mut td_in),
+            2 => solve_n::<2>(d, &mut td_in),
+            3 => solve_n::<3>(d, &mut td_in),
+            4 => solve_n::<4>(d, &mut td_in),
+            5 => solve_n::<5>(d, &mut td_in),
+            6 => solve_n::<6>(d, &mut td_in),
+            7 => solve_n::<7>(d, &mut td_in),
+            8 => solve_n::<8>(d, &mut td_in),
+            n => unreachable!("{n} unknowns passed the run-time limit of {MAX_UNKNOWNS}"),
+        }?;
+        let nu = d.unknowns.len();
+        td_in[TD_LEAD..TD_LEAD + nu].copy_from_slice(&coef[..nu]);
+        if let Some((tape, checks)) = &d.constraints {
+            let mut sides = [0.0; 2 * 16];
+            let mut big = Vec::new();
+            let out: &mut [f64] = if 2 * checks.len() <= sides.len() {
+                &mut sides[..2 * checks.len()]
+            } else {
+                big.resize(2 * checks.len(), 0.0);
+                &mut big
+            };
+            run_tape(tape, &td_in, out);
+            for (k, &(cmp, text)) in checks.iter().enumerate() {
+                let (l, r) = (out[2 * k], out[2 * k + 1]);
+                let ok = match cmp {
+                    Cmp::Gt => l > r,
+                    Cmp::Ge => l >= r,
+                    Cmp::Lt => l < r,
+                    Cmp::Le => l <= r,
+                };
+                if !ok {
+                    return Err(FitError::Constraint {
+                        family: d.name,
+                        constraint: text,
+                    });
+                }
+            }
+        }
+        if !coef[..nu].iter().all(|v| v.is_finite()) {
+            return Err(FitError::NonFinite { family: d.name });
+        }
+        let mut inputs = [0.0; DYN_INPUTS];
+        inputs[DYN_LEAD..DYN_LEAD + nu].copy_from_slice(&coef[..nu]);
+        inputs[DYN_LEAD + nu..DYN_LEAD + nu + params.len()].copy_from_slice(params);
+        Ok(RuntimeFitted { decl: d, inputs })
+    }
+
+    /// This family as a handle for the studies and the commands (named [`Family::cli_name`]).
+    pub fn handle(&self) -> FamilyRef {
+        FamilyRef::new(ops::RuntimeOps(*self))
+    }
+}
+
+impl From<Family> for FamilyRef {
+    fn from(f: Family) -> FamilyRef {
+        f.handle()
+    }
+}
+
+/// The unknowns of a linear or Newton fit with `N` unknowns (`td_in` in the touch-down
+/// layout, the unknowns' slots used as scratch): the generated `fit`'s solve, step by step.
+fn solve_n<const N: usize>(
+    d: &'static RuntimeDecl,
+    td_in: &mut [f64; TD_INPUTS],
+) -> Result<[f64; MAX_UNKNOWNS], FitError> {
+    let z = match &d.solve {
+        Solve::Linear(tape) => {
+            let mut out = [0.0; MAX_UNKNOWNS * (MAX_UNKNOWNS + 1)];
+            td_in[TD_LEAD..TD_LEAD + N].fill(0.0);
+            run_tape(tape, td_in, &mut out[..N * N + N]);
+            let a = SMatrix::<f64, N, N>::from_row_slice(&out[..N * N]);
+            let b = SVector::<f64, N>::from_column_slice(&out[N * N..N * N + N]);
+            linear_solve::<N>(d.name, a, b)?
+        }
+        Solve::Newton {
+            guess,
+            system,
+            sides,
+        } => {
+            td_in[TD_LEAD..TD_LEAD + N].fill(0.0);
+            let mut g = [0.0; MAX_UNKNOWNS];
+            run_tape(guess, td_in, &mut g[..N]);
+            let start = SVector::<f64, N>::from_column_slice(&g[..N]);
+            let base = *td_in;
+            let z = damped_newton::<N>(
+                d.name,
+                |z: &SVector<f64, N>| {
+                    let mut input = base;
+                    input[TD_LEAD..TD_LEAD + N].copy_from_slice(z.as_slice());
+                    let mut out = [0.0; MAX_UNKNOWNS * (MAX_UNKNOWNS + 1)];
+                    run_tape(system, &input, &mut out[..N + N * N]);
+                    let r = SVector::<f64, N>::from_column_slice(&out[..N]);
+                    let j = SMatrix::<f64, N, N>::from_row_slice(&out[N..N + N * N]);
+                    if r.iter().chain(j.iter()).all(|v| v.is_finite()) {
+                        Some((r, j))
+                    } else {
+                        None
+                    }
+                },
+                start,
+            )?;
+            // The damped Newton stops on a residual small relative to the root's size,
+            // which accepts spurious roots at infinity: each condition against its sides.
+            td_in[TD_LEAD..TD_LEAD + N].copy_from_slice(z.as_slice());
+            let mut s = [0.0; 2 * MAX_UNKNOWNS];
+            run_tape(sides, td_in, &mut s[..2 * N]);
+            let pairs = s[..2 * N].chunks(2).map(|lr| (lr[0], lr[1]));
+            if !pairs
+                .clone()
+                .all(|(l, r)| (l - r).abs() <= 1e-10 * (1.0 + l.abs() + r.abs()))
+            {
+                let residual = pairs.map(|(l, r)| (l - r) * (l - r)).sum::<f64>().sqrt();
+                // 100: the iteration cap of `damped_newton`.
+                return Err(FitError::NoConvergence {
+                    family: d.name,
+                    iterations: 100,
+                    residual,
+                });
+            }
+            z
+        }
+    };
+    let mut coef = [0.0; MAX_UNKNOWNS];
+    coef[..N].copy_from_slice(z.as_slice());
+    Ok(coef)
+}
+
+/// Runs a tape on registers of the stack when it is short (every hot tape of the paper's
+/// families is), or on this thread's scratch buffer (grown once, then reused: no
+/// allocation per call).
+#[inline]
+fn run_tape(tape: &Tape, inputs: &[f64], out: &mut [f64]) {
+    #[inline(always)]
+    fn on_stack<const R: usize>(tape: &Tape, inputs: &[f64], out: &mut [f64]) {
+        let mut regs = [0.0; R];
+        tape.eval_in(inputs, &mut regs, out);
+    }
+    thread_local! {
+        static SCRATCH: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
+    }
+    match tape.len() {
+        0..=32 => on_stack::<32>(tape, inputs, out),
+        33..=64 => on_stack::<64>(tape, inputs, out),
+        65..=128 => on_stack::<128>(tape, inputs, out),
+        129..=256 => on_stack::<256>(tape, inputs, out),
+        n => SCRATCH.with(|s| {
+            let mut regs = s.borrow_mut();
+            if regs.len() < n {
+                regs.resize(n, 0.0);
+            }
+            tape.eval_in(inputs, &mut regs, out);
+        }),
+    }
+}
+
+/// A run-time family with fitted coefficients: what the planners, metrics and
+/// verification take ([`FittedPath`]). `Copy`, no allocation: a reference to the leaked
+/// declaration and the tapes' input vector with the coefficients and parameters in place.
+#[derive(Clone, Copy, Debug)]
+pub struct RuntimeFitted {
+    decl: &'static RuntimeDecl,
+    /// `[x, xd, m, g, coef.., params..]` with the leading four filled per call.
+    inputs: [f64; DYN_INPUTS],
+}
+
+impl RuntimeFitted {
+    /// The family this was fitted from.
+    pub fn family(&self) -> Family {
+        Family { decl: self.decl }
+    }
+
+    #[inline(always)]
+    fn inputs(&self, x: f64, xd: f64, model: &Model) -> [f64; DYN_INPUTS] {
+        let mut i = self.inputs;
+        i[0] = x;
+        i[1] = xd;
+        i[2] = model.mass;
+        i[3] = model.gravity;
+        i
+    }
+}
+
+impl FittedPath for RuntimeFitted {
+    fn name(&self) -> &'static str {
+        self.decl.name
+    }
+    fn unknown_names(&self) -> &'static [&'static str] {
+        self.decl.unknowns
+    }
+    fn param_names(&self) -> &'static [&'static str] {
+        self.decl.params
+    }
+    fn end(&self) -> StanceEnd {
+        self.decl.end
+    }
+    fn coefficients(&self) -> &[f64] {
+        &self.inputs[DYN_LEAD..DYN_LEAD + self.decl.unknowns.len()]
+    }
+    fn params(&self) -> &[f64] {
+        let p0 = DYN_LEAD + self.decl.unknowns.len();
+        &self.inputs[p0..p0 + self.decl.params.len()]
+    }
+    #[inline]
+    fn path(&self, x: f64) -> PathDerivs {
+        let mut i = self.inputs;
+        i[0] = x;
+        let mut o = [0.0; 5];
+        run_tape(&self.decl.path_tape, &i, &mut o);
+        PathDerivs {
+            y: o[0],
+            dy: o[1],
+            d2y: o[2],
+            d3y: o[3],
+            d4y: o[4],
+        }
+    }
+    #[inline]
+    fn dynamics(&self, x: f64, xd: f64, model: &Model) -> Dynamics {
+        let mut o = [0.0; 5];
+        run_tape(&self.decl.dyn_tape, &self.inputs(x, xd, model), &mut o);
+        let [y, dy, denom, n, r] = o;
+        // As the emitted `dynamics`: `q = N / denom` once, `xdd = x q`, `F = m r q`.
+        let q = n / denom;
+        Dynamics {
+            y,
+            dy,
+            denom,
+            xdd: x * q,
+            force: model.mass * r * q,
+            force_per_length: model.mass * q,
+        }
+    }
+    #[inline]
+    fn dynamics_partials(&self, x: f64, xd: f64, model: &Model) -> DynamicsPartials {
+        let mut o = [0.0; 12];
+        run_tape(&self.decl.partials_tape, &self.inputs(x, xd, model), &mut o);
+        DynamicsPartials {
+            y: o[0],
+            dy: o[1],
+            denom: o[2],
+            xdd: o[3],
+            xdd_x: o[4],
+            xdd_xd: o[5],
+            force: o[6],
+            force_x: o[7],
+            force_xd: o[8],
+            force_xx: o[9],
+            force_xxd: o[10],
+            force_xdxd: o[11],
+        }
+    }
+}
+
+/// `TunedQuartic` -> `tuned-quartic`: lower-case words joined by `-` (a capital after a
+/// lower-case letter or a digit starts a word; `_` is a `-`).
+pub(crate) fn kebab(name: &str) -> String {
+    let mut out = String::new();
+    let mut prev_lower = false;
+    for c in name.chars() {
+        if c == '_' {
+            if !out.is_empty() && !out.ends_with('-') {
+                out.push('-');
+            }
+            prev_lower = false;
+            continue;
+        }
+        if c.is_uppercase() && prev_lower && !out.ends_with('-') {
+            out.push('-');
+        }
+        prev_lower = c.is_lowercase() || c.is_ascii_digit();
+        out.extend(c.to_lowercase());
+    }
+    out.trim_end_matches('-').to_string()
+}
+
+fn leak_str(s: String) -> &'static str {
+    Box::leak(s.into_boxed_str())
+}
+
+fn leak_strs(v: &[String]) -> &'static [&'static str] {
+    Box::leak(
+        v.iter()
+            .map(|s| leak_str(s.clone()))
+            .collect::<Vec<_>>()
+            .into_boxed_slice(),
+    )
+}
+
+impl RuntimeDecl {
+    /// The tapes of a plan within the run-time limits (checked by the front end here).
+    fn from_plan(plan: &Plan) -> RuntimeDecl {
+        let nu = plan.unknowns.len();
+        let names = |lead: &[&'static str]| -> Vec<String> {
+            lead.iter()
+                .map(ToString::to_string)
+                .chain(plan.unknowns.iter().cloned())
+                .chain(plan.params.iter().cloned())
+                .collect()
+        };
+        let dyn_names = names(&["x", "xd", "m", "g"]);
+        let td_names = names(&["x0", "y0", "vx0", "vy0", "g"]);
+        let dyn_order: Vec<&str> = dyn_names.iter().map(String::as_str).collect();
+        let td_order: Vec<&str> = td_names.iter().map(String::as_str).collect();
+        let g = &plan.graph;
+        let flat = |rows: &[Vec<pmb_codegen::sym::NodeId>]| -> Vec<pmb_codegen::sym::NodeId> {
+            rows.iter().flatten().copied().collect()
+        };
+        let path_tape = g.compile(&plan.p, &dyn_order);
+        let dyn_tape = g.compile(
+            &[plan.p[0], plan.p[1], plan.denom, plan.n, plan.r],
+            &dyn_order,
+        );
+        let partials_tape = g.compile(
+            &[
+                plan.p[0],
+                plan.p[1],
+                plan.denom,
+                plan.xdd,
+                plan.xdd_x,
+                plan.xdd_xd,
+                plan.force,
+                plan.force_x,
+                plan.force_xd,
+                plan.force_xx,
+                plan.force_xxd,
+                plan.force_xdxd,
+            ],
+            &dyn_order,
+        );
+        let solve = if plan.linear {
+            let mut roots = flat(&plan.jacobian);
+            roots.extend(&plan.lin_b);
+            Solve::Linear(g.compile(&roots, &td_order))
+        } else {
+            let guess = plan
+                .guess
+                .as_ref()
+                .expect("a nonlinear family passed the checks with a guess");
+            let mut system = plan.residuals.clone();
+            system.extend(flat(&plan.jacobian));
+            let sides: Vec<_> = plan.sides.iter().flat_map(|&(l, r)| [l, r]).collect();
+            Solve::Newton {
+                guess: g.compile(guess, &td_order),
+                system: g.compile(&system, &td_order),
+                sides: g.compile(&sides, &td_order),
+            }
+        };
+        let constraints = (!plan.require.is_empty()).then(|| {
+            let roots: Vec<_> = plan.require.iter().flat_map(|c| [c.lhs, c.rhs]).collect();
+            let checks: Vec<(Cmp, &'static str)> = plan
+                .require
+                .iter()
+                .map(|c| (c.cmp, leak_str(c.text.clone())))
+                .collect();
+            (
+                g.compile(&roots, &td_order),
+                &*Box::leak(checks.into_boxed_slice()),
+            )
+        });
+        debug_assert!(nu <= MAX_UNKNOWNS && plan.params.len() <= MAX_PARAMS);
+        RuntimeDecl {
+            name: leak_str(plan.name.clone()),
+            cli_name: leak_str(kebab(&plan.name)),
+            path: leak_str(plan.path_text.clone()),
+            label: leak_str(format!("y = {}", plan.path_text)),
+            unknowns: leak_strs(&plan.unknowns),
+            params: leak_strs(&plan.params),
+            defaults: Box::leak(plan.param_defaults.clone().into_boxed_slice()),
+            even: plan.even,
+            end: match plan.end {
+                End::Mirror(_) => StanceEnd::MirrorPoint,
+                End::ForceZero => StanceEnd::ForceZero,
+                End::AtX(x) => StanceEnd::AtX(x),
+            },
+            kind: if plan.linear {
+                FitKind::Linear
+            } else {
+                FitKind::Newton
+            },
+            path_tape,
+            dyn_tape,
+            partials_tape,
+            solve,
+            constraints,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn kebab_names() {
+        assert_eq!(kebab("TunedQuartic"), "tuned-quartic");
+        assert_eq!(kebab("Octic"), "octic");
+        assert_eq!(kebab("FreeSextic"), "free-sextic");
+        assert_eq!(kebab("Cos2Path"), "cos2-path");
+        assert_eq!(kebab("my_path"), "my-path");
+        assert_eq!(kebab("ABC"), "abc");
+    }
+
+    #[test]
+    fn a_text_is_parsed_once() {
+        let text = "pub Once { path: y = a*x^2 + b, unknowns: a, b, fit: position, velocity }";
+        let a = Family::parse(text).unwrap();
+        let b = Family::parse_named(text, "other.family").unwrap();
+        assert_eq!(a, b);
+        assert_eq!(a.cli_name(), "once");
+    }
+}
