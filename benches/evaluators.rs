@@ -21,7 +21,9 @@
 //!   `spectral`, `spectral_hand_written`, `time`, `time_hand_written` (the planner in x or in
 //!   time; the generated family or its hand-written twin in `pmb_core::handwritten` through
 //!   the same planner) and FAMILY in `tuned-quartic`, `free-sextic` (a = -12.24... default of
-//!   the declaration), `circle`;
+//!   the declaration), `circle`; and `runtime/FAMILY`, `runtime_time/FAMILY` for the first two:
+//!   the same declaration read at run time from `examples/families/FAMILY.family`
+//!   (`pmb::runtime`, evaluated by its tapes) through the same spectral (time) planner;
 //! - `sweep`: `spectral/tuned-quartic-34x34`, the paper's grid in process (rayon, no files);
 //! - `integrator`: the tuned-quartic stance ODE (6 states, no events) over the stance time at
 //!   rtol = atol = 1e-10, our DOPRI5 (`ours`) against ode_solvers' DOPRI5 (`ode_solvers`);
@@ -353,6 +355,33 @@ fn gait<F: Family>(td: &TouchDown, m: &Model, planner: Planner, ws: &mut Workspa
     s.metrics.work_j + s.metrics.max_force_n
 }
 
+/// The declaration of `examples/families/LABEL.family`, read at run time.
+fn runtime_family(label: &str) -> pmb::runtime::Family {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .join(format!("examples/families/{label}.family"));
+    pmb::runtime::Family::from_file(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// [`gait`] for a run-time family: its fit, then the same `measure`.
+fn runtime_gait(
+    fam: pmb::runtime::Family,
+    td: &TouchDown,
+    m: &Model,
+    planner: Planner,
+    ws: &mut Workspace,
+) -> f64 {
+    let opts = GaitOptions {
+        verify: false,
+        planner,
+        ..GaitOptions::default()
+    };
+    let fitted = fam.fit(td, m, fam.param_defaults()).unwrap();
+    let s = measure(&fitted, td, m, &opts, ws).unwrap();
+    assert_eq!(s.planner, planner, "{:?}", s.fallback);
+    s.metrics.work_j + s.metrics.max_force_n
+}
+
 fn stance(c: &mut Criterion) {
     let (td, m) = reference();
     let mut group = c.benchmark_group("stance");
@@ -379,6 +408,32 @@ fn stance(c: &mut Criterion) {
     pair!("tuned-quartic", TunedQuartic, HandTunedQuartic);
     pair!("free-sextic", FreeSextic, HandFreeSextic);
     pair!("circle", Circle, HandCircle);
+    // The run-time twins of the first two, through the same planners.
+    for (label, compiled) in [
+        (
+            "tuned-quartic",
+            gait::<TunedQuartic> as fn(&TouchDown, &Model, Planner, &mut Workspace) -> f64,
+        ),
+        ("free-sextic", gait::<FreeSextic>),
+    ] {
+        let fam = runtime_family(label);
+        for (kind, planner) in [
+            ("runtime", Planner::Spectral),
+            ("runtime_time", Planner::Time),
+        ] {
+            let (r, g) = (
+                runtime_gait(fam, &td, &m, planner, &mut ws),
+                compiled(&td, &m, planner, &mut ws),
+            );
+            assert_eq!(
+                r, g,
+                "{label}: the run-time family computes the compiled numbers"
+            );
+            group.bench_function(BenchmarkId::new(kind, label), |b| {
+                b.iter(|| runtime_gait(fam, black_box(&td), &m, planner, &mut ws))
+            });
+        }
+    }
     group.finish();
 }
 

@@ -192,6 +192,15 @@ pub(super) fn front_end_text(text: &str, origin: &str) -> Result<Plan, Diagnosti
         Ok(t) => t,
         Err(e) => return Err(fail(vec![lex_error(&lines, e.span())])),
     };
+    if let Some(open) = too_deep(&tokens) {
+        return Err(fail(vec![at(
+            &lines,
+            open,
+            format!(
+                "the declaration is nested too deeply: more than {MAX_GROUP_DEPTH} levels of brackets"
+            ),
+        )]));
+    }
     let plan = match pmb_codegen::front_end(tokens) {
         Ok(p) => p,
         Err(r) => {
@@ -232,6 +241,33 @@ pub(super) fn front_end_text(text: &str, origin: &str) -> Result<Plan, Diagnosti
     } else {
         Err(fail(items))
     }
+}
+
+/// The deepest nesting of brackets handed to the front end: the macro's parser refuses
+/// expressions deeper than `pmb_codegen::parse::MAX_DEPTH` (64) with its own error, but
+/// `syn` walks the whole token tree recursively before that, so a text nested thousands
+/// deep (which rustc's parser would never hand a macro) is refused here first.
+pub const MAX_GROUP_DEPTH: usize = 4 * pmb_codegen::parse::MAX_DEPTH;
+
+/// The opening span of the first group nested deeper than [`MAX_GROUP_DEPTH`] (walked
+/// without recursion).
+fn too_deep(tokens: &TokenStream) -> Option<Span> {
+    let mut stack = vec![tokens.clone().into_iter()];
+    while let Some(top) = stack.last_mut() {
+        match top.next() {
+            Some(proc_macro2::TokenTree::Group(g)) => {
+                if stack.len() >= MAX_GROUP_DEPTH {
+                    return Some(g.span_open());
+                }
+                stack.push(g.stream().into_iter());
+            }
+            Some(_) => {}
+            None => {
+                stack.pop();
+            }
+        }
+    }
+    None
 }
 
 /// Text that is not Rust tokens: an unbalanced delimiter (said as rustc says it), or a

@@ -2,6 +2,7 @@
 
 mod errors;
 mod extremes;
+mod family_file;
 mod figures;
 mod readme;
 mod reliability;

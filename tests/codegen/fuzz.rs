@@ -373,3 +373,139 @@ fn deep_nesting_is_refused_before_it_overflows_a_small_stack() {
         }
     }
 }
+
+// ---------------------------------------------------------------- the text path
+
+/// The run-time front end on `src` (`pmb::runtime::Family::parse`: lexing, the macro's front
+/// end, the diagnostics and their rendering): a family or diagnostics, never a panic, and
+/// within a bounded time. `true` when it was accepted.
+fn parse_text(src: &str) -> bool {
+    let t = std::time::Instant::now();
+    let outcome = catch_unwind(AssertUnwindSafe(|| {
+        pmb::runtime::Family::parse(src).map_err(|d| {
+            let rendered = d.to_string();
+            assert!(rendered.starts_with("error: "), "{rendered}");
+            assert!(!d.items().is_empty());
+            for item in d.items() {
+                assert!(item.bytes.start <= item.bytes.end && item.bytes.end <= src.len());
+            }
+        })
+    }));
+    let took = t.elapsed();
+    assert!(took.as_secs_f64() < 5.0, "{took:?} for:\n{src}");
+    match outcome {
+        Ok(r) => r.is_ok(),
+        Err(_) => panic!("pmb::runtime::Family::parse panicked on:\n{src}"),
+    }
+}
+
+#[test]
+fn random_texts_give_diagnostics_never_panics() {
+    runner(128)
+        .run(&declaration(), |src| {
+            parse_text(&src);
+            Ok(())
+        })
+        .unwrap();
+    assert!(parse_text(
+        "pub Fuzzed { path: y = a*x^4 + b*x^2 + c, unknowns: a, b, c, \
+         fit: position, velocity, acceleration, }"
+    ));
+}
+
+/// Character-level edits of the paper's declaration files: what only a text has (unbalanced
+/// delimiters, broken literals and comments, stray non-ASCII) reaches the lexer too.
+#[test]
+fn mutated_family_files_give_diagnostics_never_panics() {
+    let root = super::snapshots::root().join("examples/families");
+    let bases: Vec<String> = [
+        "circle",
+        "quadratic",
+        "quartic",
+        "sextic",
+        "tuned-quartic",
+        "free-sextic",
+        "octic",
+        "cosine-bump",
+    ]
+    .iter()
+    .map(|n| std::fs::read_to_string(root.join(format!("{n}.family"))).unwrap())
+    .collect();
+    for b in &bases {
+        assert!(parse_text(b), "{b}");
+    }
+    const INSERTS: &[&str] = &[
+        "(", ")", "{", "}", "[", "]", "\"", "'", "/*", "*/", "//", "\n", "é", "∂", "1e", "0x",
+        "1.2.3", "r#", "b'", "\\", "#", "!", "^", "=", ",", ":", "x", "\u{0}",
+    ];
+    let edit = (0..3u8, any::<prop::sample::Index>(), 0..INSERTS.len());
+    let strategy = (0..bases.len(), proptest::collection::vec(edit, 1..5));
+    runner(192)
+        .run(&strategy, |(base, edits)| {
+            let mut chars: Vec<char> = bases[base].chars().collect();
+            for (kind, at, ins) in edits {
+                if chars.is_empty() {
+                    break;
+                }
+                let i = at.index(chars.len());
+                match kind {
+                    0 => {
+                        chars.remove(i);
+                    }
+                    1 => {
+                        let c = chars[i];
+                        chars.insert(i, c);
+                    }
+                    _ => {
+                        for (k, c) in INSERTS[ins].chars().enumerate() {
+                            chars.insert(i + k, c);
+                        }
+                    }
+                }
+            }
+            parse_text(&chars.iter().collect::<String>());
+            Ok(())
+        })
+        .unwrap();
+}
+
+/// Deep nesting as text, up to far beyond anything the lexer could recurse on: refused with
+/// a diagnostic on a small stack.
+#[test]
+fn deep_nesting_in_a_text_is_refused_on_a_small_stack() {
+    let results = on_small_stack(|| {
+        let mut out = Vec::new();
+        for depth in [MAX_DEPTH + 8, 1_000, 100_000] {
+            for (open, close) in [
+                ("(", ")"),
+                ("sqrt(", ")"),
+                ("-", ""),
+                ("[", "]"),
+                ("{", "}"),
+            ] {
+                let e = format!("{}x{}", open.repeat(depth), close.repeat(depth));
+                let src = format!(
+                    "pub Deep {{ path: y = a*x^2 + b + 0*{e}, unknowns: a, b, fit: position, velocity }}"
+                );
+                let r = catch_unwind(AssertUnwindSafe(|| {
+                    pmb::runtime::Family::parse(&src)
+                        .map(|_| ())
+                        .map_err(|d| d.to_string())
+                }));
+                out.push((depth, open, r.ok()));
+            }
+        }
+        out
+    });
+    for (depth, open, r) in results {
+        let r = r.unwrap_or_else(|| panic!("depth {depth} `{open}`: panic"));
+        let e = r.expect_err("refused");
+        assert!(e.starts_with("error: "), "{e}");
+        if open == "(" || open == "sqrt(" || open == "-" {
+            assert!(
+                e.contains("nested too deeply"),
+                "depth {depth} `{open}`: {e}"
+            );
+        }
+    }
+}

@@ -4,5 +4,6 @@ mod custom_family;
 mod derivatives;
 mod fits;
 mod fuzz;
+mod runtime_messages;
 mod snapshots;
 mod support;

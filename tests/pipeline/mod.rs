@@ -1,6 +1,7 @@
 //! The gait pipeline: Table 1, hand-written references, closed-form checks.
 
 mod references;
+mod runtime;
 mod spectral;
 mod table1;
 

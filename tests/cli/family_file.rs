@@ -1,0 +1,256 @@
+//! `--family-file FILE` (README "Declare a family at run time"): a family declared in a file
+//! on `gait`, `sweep`, `optimize` and `scan`, named in the output by its declared name in the
+//! CLI's style; a bad file gets rustc-style diagnostics and exit code 2, never a panic.
+
+use super::{json, pmb, stderr};
+use crate::scratch_dir;
+use std::path::PathBuf;
+
+fn example(name: &str) -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join(format!("examples/families/{name}.family"))
+        .display()
+        .to_string()
+}
+
+#[test]
+fn gait_from_the_octic_file_is_verified_and_named() {
+    let octic = example("octic");
+    let out = pmb(&[
+        "gait",
+        "--family-file",
+        &octic,
+        "--param",
+        "k=-40",
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let v = json(&out);
+    assert_eq!(v["family"], "octic");
+    assert_eq!(v["params"]["k"], -40.0);
+    assert!(v["verification_error_m"].as_f64().unwrap() < 1e-6, "{v}");
+    assert!(v["start_force_n"].as_f64().unwrap().abs() < 1e-6, "{v}");
+    // The readable table too.
+    let out = pmb(&["gait", "--family-file", &octic]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("octic"));
+}
+
+#[test]
+fn a_paper_file_prints_its_compiled_twins_gait() {
+    for name in ["circle", "free-sextic"] {
+        let file = pmb(&["gait", "--family-file", &example(name), "--json"]);
+        let compiled = pmb(&["gait", "--family", name, "--json"]);
+        assert!(file.status.success(), "{}", stderr(&file));
+        assert_eq!(file.stdout, compiled.stdout, "{name}");
+    }
+}
+
+#[test]
+fn sweep_optimize_and_scan_take_a_family_file() {
+    let octic = example("octic");
+    let dir = scratch_dir("cli", "family-file-sweep");
+    let d = dir.display().to_string();
+    let out = pmb(&[
+        "sweep",
+        "--family-file",
+        &octic,
+        "--theta0-deg",
+        "16:18:1",
+        "--beta0-deg",
+        "9:10:1",
+        "--rtol",
+        "1e-8",
+        "--out",
+        &d,
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let csv = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 6, "{csv}");
+    let _ = std::fs::remove_dir_all(&dir);
+
+    let out = pmb(&[
+        "optimize",
+        "--family-file",
+        &octic,
+        "--param",
+        "k=-60:20",
+        "--minimize",
+        "max-force",
+        "--rtol",
+        "1e-8",
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let v = json(&out);
+    assert_eq!(v["family"], "octic", "{v}");
+
+    let out = pmb(&[
+        "scan",
+        "--family-file",
+        &octic,
+        "--param",
+        "k",
+        "--range",
+        "-40:0:20",
+        "--rtol",
+        "1e-8",
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let v = json(&out);
+    assert_eq!(v["family"], "octic", "{v}");
+}
+
+#[test]
+fn family_and_family_file_are_exclusive_and_one_is_required() {
+    let out = pmb(&[
+        "gait",
+        "--family",
+        "quartic",
+        "--family-file",
+        &example("octic"),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let e = stderr(&out);
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(e.contains("cannot be used with"), "{e}");
+    let out = pmb(&["gait"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("--family"), "{}", stderr(&out));
+}
+
+/// Writes `bytes` to a scratch file and runs `gait --family-file` on it.
+fn gait_on(name: &str, bytes: &[u8], json: bool) -> std::process::Output {
+    let dir = scratch_dir("cli", &format!("family-file-{name}"));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(format!("{name}.family"));
+    std::fs::write(&path, bytes).unwrap();
+    let p = path.display().to_string();
+    let mut args = vec!["gait", "--family-file", p.as_str()];
+    if json {
+        args.push("--json");
+    }
+    let out = pmb(&args);
+    let _ = std::fs::remove_dir_all(&dir);
+    out
+}
+
+#[test]
+fn a_bad_file_gets_rustc_style_diagnostics_line_by_line() {
+    let text = "/// Two mistakes.\npub Bad {\n    path: y = a*x^2 + q,\n    unknowns: a, b,\n    fit: position, velocity,\n}\n";
+    let out = gait_on("unknown-symbol", text.as_bytes(), false);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty());
+    let e = stderr(&out);
+    let file = scratch_dir("cli", "family-file-unknown-symbol")
+        .join("unknown-symbol.family")
+        .display()
+        .to_string();
+    let want = format!(
+        "error: unknown symbol `q` in the path: it may use `x`, the unknowns (a, b) and the parameters (none)
+ --> {file}:3:23
+  |
+3 |     path: y = a*x^2 + q,
+  |                       ^
+
+error: unknown `b` does not occur in the path `y = a*x^2 + q`: no condition could determine it
+ --> {file}:4:18
+  |
+4 |     unknowns: a, b,
+  |                  ^
+"
+    );
+    assert_eq!(e, want);
+    // --json: the usage object, one `FILE:LINE:COL: message` per error.
+    let out = gait_on("unknown-symbol", text.as_bytes(), true);
+    assert_eq!(out.status.code(), Some(2));
+    let v = json(&out);
+    assert_eq!(v["error"]["kind"], "usage");
+    let m = v["error"]["message"].as_str().unwrap();
+    assert!(m.contains(":3:23: unknown symbol `q`"), "{m}");
+    assert!(m.contains(":4:18: unknown `b`"), "{m}");
+}
+
+#[test]
+fn every_bad_file_is_exit_2_with_a_diagnostic_never_a_panic() {
+    let deep = format!(
+        "pub Deep {{ path: y = a*{}x{} + b, unknowns: a, b, fit: position, velocity }}",
+        "(".repeat(100_000),
+        ")".repeat(100_000)
+    );
+    let cases: Vec<(&str, Vec<u8>, &str)> = vec![
+        (
+            "syntax",
+            b"pub A { path: y = a*x^^2 + b, unknowns: a, b, fit: position, velocity }".to_vec(),
+            "error: ",
+        ),
+        (
+            "unclosed",
+            b"pub A { path: y = (a*x^2 + b, unknowns: a, b }".to_vec(),
+            "mismatched closing delimiter: `}`",
+        ),
+        (
+            "unopened",
+            b"pub A { path: y = a*x^2 + b) }".to_vec(),
+            "mismatched closing delimiter: `)`",
+        ),
+        (
+            "open-at-end",
+            b"pub A { path: y = a*x^2 + b".to_vec(),
+            "unclosed delimiter: `{`",
+        ),
+        (
+            "bad-literal",
+            b"pub A { path: y = a*x^2 + 'b, unknowns: a }".to_vec(),
+            "error: ",
+        ),
+        (
+            "unknown-section",
+            b"pub A { path: y = a*x^2 + b, unknown: a, b, fit: position, velocity }".to_vec(),
+            "error: ",
+        ),
+        (
+            "not-utf8",
+            b"pub A { path: y = a*x^2 + b, \xff\xfe unknowns: a, b }".to_vec(),
+            "not valid UTF-8",
+        ),
+        ("empty", b"".to_vec(), "is empty"),
+        ("blank", b"  \n\n  ".to_vec(), "is empty"),
+        ("only-a-name", b"pub A".to_vec(), "error: "),
+        (
+            "two-declarations",
+            b"pub A { path: y = a*x^2 + b, unknowns: a, b, fit: position, velocity } pub B {}"
+                .to_vec(),
+            "error: ",
+        ),
+        ("huge-nesting", deep.into_bytes(), "nested too deeply"),
+        ("too-large", vec![b' '; 2 << 20], "larger than"),
+    ];
+    for (name, bytes, want) in cases {
+        let out = gait_on(name, &bytes, false);
+        let e = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{name}: {e}");
+        assert!(e.starts_with("error: "), "{name}: {e}");
+        assert!(e.contains(want), "{name}: {e}");
+        assert!(!e.contains("panicked"), "{name}: {e}");
+        // A located error names the file, line and column.
+        if !matches!(name, "empty" | "blank" | "too-large") {
+            assert!(e.contains(".family:1:"), "{name}: {e}");
+        }
+    }
+    // A missing file and a directory.
+    for (path, want) in [
+        ("/nonexistent/x.family", "No such file"),
+        ("/", "it is a directory"),
+    ] {
+        let out = pmb(&["gait", "--family-file", path]);
+        assert_eq!(out.status.code(), Some(2));
+        let e = stderr(&out);
+        assert!(
+            e.starts_with("error: cannot read the family file") && e.contains(want),
+            "{e}"
+        );
+    }
+}

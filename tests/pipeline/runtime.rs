@@ -1,0 +1,259 @@
+//! Run-time families against their compiled twins: each of the paper's six declarations read
+//! from `examples/families/*.family` gives its Table 1 row to 1e-12 relative (the same
+//! lowering, so in fact to the bit), and families not in the paper (`examples/my_pmb.rs`'s
+//! octic and cosine bump) declared both ways agree over a range of parameters and touch-downs.
+
+use super::{PMB_FAMILIES, reference};
+use pmb::gait::{Gait, GaitOptions, run};
+use pmb::runtime::Family as RuntimeFamily;
+use pmb_core::Family;
+use pmb_core::model::FittedPath;
+use pmb_core::stance::Workspace;
+use pmb_core::{Model, TouchDown};
+use std::path::PathBuf;
+
+pmb::family! {
+    /// `y = k x^8 + a x^4 + b x^2 + c`: `k` free (1/m^7), `a, b, c` fitted by position, velocity
+    /// and acceleration (zero leg force at touch-down); the tuned quartic at `k = 0`.
+    pub Octic {
+        path: y = k*x^8 + a*x^4 + b*x^2 + c,
+        unknowns: a, b, c,
+        params: k = 0.0,
+        fit: position, velocity, acceleration,
+    }
+}
+
+pmb::family! {
+    /// `y = c - h cos(w x)`, even in x: the wave number `w` free (1/m), `c, h` fitted by position
+    /// and velocity.
+    pub CosineBump {
+        path: y = c - h*cos(w*x),
+        unknowns: c, h,
+        params: w = 2.0,
+        fit: position, velocity,
+    }
+}
+
+fn family_file(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("examples/families/{name}.family"))
+}
+
+fn runtime(name: &str) -> RuntimeFamily {
+    RuntimeFamily::from_file(&family_file(name)).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Every number of a gait report, named.
+fn numbers(g: &Gait) -> Vec<(String, f64)> {
+    let mut v: Vec<(String, f64)> = [
+        ("start_force_n", g.start_force_n),
+        ("mid_force_n", g.mid_force_n),
+        ("max_force_n", g.max_force_n),
+        ("max_force_time_s", g.max_force_time_s),
+        ("end_force_n", g.end_force_n),
+        ("stance_time_s", g.stance_time_s),
+        ("cot", g.cot),
+        ("work_j", g.work_j),
+        ("signed_work_j", g.signed_work_j),
+        ("step_length_m", g.step_length_m),
+        ("flight_time_s", g.flight_time_s),
+        ("average_speed_mps", g.average_speed_mps),
+        ("peak_power_w", g.peak_power_w),
+        ("max_friction_ratio", g.max_friction_ratio),
+        ("vertical_impulse_ns", g.vertical_impulse_ns),
+        ("horizontal_impulse_ns", g.horizontal_impulse_ns),
+        ("humps", g.humps as f64),
+        (
+            "verification_error_m",
+            g.verification_error_m.unwrap_or(-1.0),
+        ),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v))
+    .collect();
+    v.extend(g.coefficients.iter().cloned());
+    v.extend(g.params.iter().cloned());
+    v
+}
+
+/// The two reports agree to `tol` relative in every number (absolutely near zero).
+fn assert_same(what: &str, a: &Gait, b: &Gait, tol: f64) {
+    let (na, nb) = (numbers(a), numbers(b));
+    assert_eq!(na.len(), nb.len(), "{what}");
+    for ((ka, va), (kb, vb)) in na.iter().zip(&nb) {
+        assert_eq!(ka, kb, "{what}");
+        let scale = va.abs().max(vb.abs()).max(1e-300);
+        assert!(
+            (va - vb).abs() <= tol * scale || (va - vb).abs() < 1e-300,
+            "{what}: {ka} {va:e} vs {vb:e} (rel {:e})",
+            (va - vb).abs() / scale
+        );
+    }
+    assert_eq!(a.profile, b.profile, "{what}");
+    assert_eq!(a.periodic, b.periodic, "{what}");
+    assert_eq!(a.planner, b.planner, "{what}");
+}
+
+#[test]
+fn each_paper_file_gives_its_compiled_twins_table1_row() {
+    let (td, model, opts) = reference();
+    let mut ws = Workspace::new();
+    let rows = pmb::studies::table1(&td, &model, &opts, &mut ws).unwrap();
+    for (fam, row) in PMB_FAMILIES.iter().zip(&rows) {
+        let name = fam.as_str();
+        let rt = runtime(name);
+        assert_eq!(rt.cli_name(), name);
+        // The row's parameters (the free sextic's min-max-force `a`; none for the others).
+        let params: Vec<f64> = row.params.iter().map(|(_, v)| *v).collect();
+        let g = rt
+            .handle()
+            .gait(&td, &model, &params, &opts, &mut ws)
+            .unwrap();
+        assert_same(name, &g, row, 1e-12);
+        assert_eq!(g.family, row.family);
+        // And in time, the other planner.
+        let time = GaitOptions {
+            planner: pmb::gait::Planner::Time,
+            ..opts.clone()
+        };
+        let a = fam.gait(&td, &model, &params, &time, &mut ws).unwrap();
+        let b = rt
+            .handle()
+            .gait(&td, &model, &params, &time, &mut ws)
+            .unwrap();
+        assert_same(&format!("{name} (time)"), &b, &a, 1e-12);
+    }
+}
+
+/// Fits, paths and dynamics at a spread of points: the run-time values are the compiled
+/// ones to the last bit (the same lowering, operation for operation).
+fn assert_bitwise<F: Family>(rt: RuntimeFamily, params: &[f64], td: &TouchDown, model: &Model) {
+    let c = F::fit(td, model, params).unwrap();
+    let r = rt.fit(td, model, params).unwrap();
+    assert_eq!(
+        FittedPath::coefficients(&c),
+        r.coefficients(),
+        "{}",
+        F::NAME
+    );
+    assert_eq!(FittedPath::params(&c), r.params());
+    for k in 0..=20 {
+        let x = td.x0 * (1.0 - 0.1 * f64::from(k));
+        let xd = td.vx0 * (1.0 + 0.01 * f64::from(k));
+        assert_eq!(
+            FittedPath::path(&c, x),
+            r.path(x),
+            "{} path at {x}",
+            F::NAME
+        );
+        assert_eq!(
+            FittedPath::dynamics(&c, x, xd, model),
+            r.dynamics(x, xd, model)
+        );
+        assert_eq!(
+            FittedPath::dynamics_partials(&c, x, xd, model),
+            r.dynamics_partials(x, xd, model)
+        );
+    }
+}
+
+#[test]
+fn families_not_in_the_paper_agree_declared_both_ways() {
+    let (td, model, opts) = reference();
+    let others = [
+        TouchDown::new(14f64.to_radians(), 2.5, -0.3, &model).unwrap(),
+        TouchDown::new(22f64.to_radians(), 4.0, -0.8, &model).unwrap(),
+    ];
+    let (octic, cosine) = (runtime("octic"), runtime("cosine-bump"));
+    assert_eq!(
+        (octic.name(), octic.cli_name(), octic.param_names()),
+        ("Octic", "octic", &["k"][..])
+    );
+    let mut ws = Workspace::new();
+    for t in std::iter::once(&td).chain(&others) {
+        for k in [0.0, -40.0, 25.0] {
+            assert_bitwise::<Octic>(octic, &[k], t, &model);
+            let c = run(
+                &Octic::fit(t, &model, &[k]).unwrap(),
+                t,
+                &model,
+                &opts,
+                &mut ws,
+            );
+            let r = run(
+                &octic.fit(t, &model, &[k]).unwrap(),
+                t,
+                &model,
+                &opts,
+                &mut ws,
+            );
+            match (c, r) {
+                (Ok(c), Ok(r)) => assert_same(&format!("octic k={k}"), &r, &c, 1e-12),
+                (Err(c), Err(r)) => assert_eq!(c.to_string(), r.to_string()),
+                (c, r) => panic!("octic k={k}: {c:?} vs {r:?}"),
+            }
+        }
+        for w in [2.0, 0.5, 3.0] {
+            assert_bitwise::<CosineBump>(cosine, &[w], t, &model);
+        }
+    }
+    // The octic at k = 0 is the tuned quartic.
+    let q = runtime("tuned-quartic").fit(&td, &model, &[]).unwrap();
+    let o = octic.fit(&td, &model, &[0.0]).unwrap();
+    assert_eq!(q.coefficients(), o.coefficients());
+    // The cosine bump's gait through the handle, verified.
+    let g = cosine
+        .handle()
+        .gait(&td, &model, &[2.0], &opts, &mut ws)
+        .unwrap();
+    assert!(g.verification_error_m.is_some_and(|e| e < 1e-6), "{g:?}");
+    assert_eq!(g.family, "cosine-bump");
+}
+
+#[test]
+fn fit_errors_are_the_generated_fits() {
+    let model = Model::PAPER;
+    let circle = runtime("circle");
+    // A horizontal touch-down velocity: no tangent circle; the same error both ways.
+    let td = TouchDown::new(0.3, 3.0, 0.0, &model).unwrap();
+    let c = pmb_generated::Circle::fit(&td, &model, &[]).unwrap_err();
+    let r = circle.fit(&td, &model, &[]).unwrap_err();
+    assert_eq!(c, r);
+    // Parameter checks.
+    let octic = runtime("octic");
+    assert_eq!(
+        octic.fit(&td, &model, &[]).unwrap_err(),
+        Octic::fit(&td, &model, &[]).unwrap_err()
+    );
+    assert_eq!(
+        octic.fit(&td, &model, &[f64::INFINITY]).unwrap_err(),
+        Octic::fit(&td, &model, &[f64::INFINITY]).unwrap_err()
+    );
+}
+
+#[test]
+fn declarations_over_the_run_time_limits_are_refused_at_the_name() {
+    let names: Vec<String> = (0..9).map(|k| format!("a{k}")).collect();
+    let terms: Vec<String> = names
+        .iter()
+        .enumerate()
+        .map(|(k, n)| format!("{n}*x^{k}"))
+        .collect();
+    let text = format!(
+        "pub Big {{ path: y = {}, unknowns: {}, fit: {}, end: force_zero }}",
+        terms.join(" + "),
+        names.join(", "),
+        (0..9)
+            .map(|k| format!("y({:?}) = 1", -0.5 + 0.1 * f64::from(k)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let e = RuntimeFamily::parse(&text).unwrap_err();
+    assert_eq!(e.items().len(), 1, "{e}");
+    assert!(
+        e.items()[0]
+            .message
+            .starts_with("a run-time family may have at most 8 unknowns"),
+        "{e}"
+    );
+    assert_eq!(&text[e.items()[0].bytes.clone()], "a8");
+}
