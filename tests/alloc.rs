@@ -10,6 +10,7 @@
 //! down too (a small, fixed number of allocations per call, none of them in the numerics).
 
 use pmb::core::handwritten::HandTunedQuartic;
+use pmb::core::model::FittedPath;
 use pmb::core::slip::periodic_attack_angle;
 use pmb::core::stance::spectral::plan_spectral;
 use pmb::core::stance::{StanceOptions, Workspace, plan_stance};
@@ -70,12 +71,22 @@ fn reference() -> (TouchDown, Model) {
 /// returns numbers to compare.
 fn core_gait<F: Family>(td: &TouchDown, model: &Model, ws: &mut Workspace) -> [f64; 8] {
     let fam = F::fit(td, model, F::default_params()).unwrap();
+    core_gait_of(&fam, td, model, ws)
+}
+
+/// [`core_gait`] of a fitted path (compiled or run-time).
+fn core_gait_of<P: FittedPath>(
+    fam: &P,
+    td: &TouchDown,
+    model: &Model,
+    ws: &mut Workspace,
+) -> [f64; 8] {
     let opts = StanceOptions::default();
-    let mut st = plan_stance(&fam, td, model, &opts, ws).unwrap();
+    let mut st = plan_stance(fam, td, model, &opts, ws).unwrap();
     let m = st.metrics();
     let v = st.verify().unwrap();
     assert!(v.max_error_m <= 1e-6, "{v:?}");
-    let mut sp = plan_spectral(&fam, td, model, &opts, ws).unwrap();
+    let mut sp = plan_spectral(fam, td, model, &opts, ws).unwrap();
     let ms = sp.metrics();
     let vs = sp.verify().unwrap();
     assert!(vs.max_error_m <= 1e-6, "{vs:?}");
@@ -115,6 +126,28 @@ fn second_core_gait_allocates_nothing() {
     );
     assert_eq!(second_gait_allocations::<FreeSextic>(), 0, "FreeSextic");
     assert_eq!(second_gait_allocations::<Circle>(), 0, "Circle");
+}
+
+/// The run-time families (`pmb::runtime`, the paper's files): the fit and the tapes allocate
+/// nothing either, once the first gait has grown the workspace (and, for a tape longer than
+/// the stack registers, this thread's scratch buffer).
+#[test]
+fn second_runtime_gait_allocates_nothing() {
+    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/families");
+    let (td, model) = reference();
+    for name in ["tuned-quartic", "free-sextic", "circle"] {
+        let fam = pmb::runtime::Family::from_file(&root.join(format!("{name}.family"))).unwrap();
+        let mut ws = Workspace::new();
+        let gait = |ws: &mut Workspace| {
+            let fitted = fam.fit(&td, &model, fam.param_defaults()).unwrap();
+            core_gait_of(&fitted, &td, &model, ws)
+        };
+        let first = gait(&mut ws);
+        let before = allocations();
+        let again = gait(&mut ws);
+        assert_eq!(allocations() - before, 0, "{name}");
+        assert_eq!(first, again, "{name}");
+    }
 }
 
 #[test]

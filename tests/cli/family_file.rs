@@ -254,3 +254,26 @@ fn every_bad_file_is_exit_2_with_a_diagnostic_never_a_panic() {
         );
     }
 }
+
+/// The README's rendered diagnostic is what `pmb` prints for `examples/families/broken.family`.
+#[test]
+fn readme_diagnostic_is_what_pmb_prints() {
+    let readme =
+        std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("README.md"))
+            .unwrap();
+    let at = readme
+        .find("A bad file gets every error at once")
+        .expect("the README section");
+    let block = &readme[at..];
+    let start = block.find("```\n").unwrap() + 4;
+    let end = start + block[start..].find("```\n").unwrap();
+    let (command, shown) = block[start..end].split_once('\n').unwrap();
+    let args: Vec<&str> = command.strip_prefix("$ pmb ").unwrap().split(' ').collect();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_pmb"))
+        .args(&args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(stderr(&out), shown);
+}
