@@ -5,7 +5,11 @@
 //! `generated` or `hand`, FAMILY `tuned-quartic`, `free-sextic` (a = -10) or `circle`;
 //! `gait KIND N`: N tuned-quartic gaits (fit, stance with events, metrics, at rtol 1e-10 from
 //! the reference touch-down; KIND `generated`, `hand`, `spectral` (the planner in x), or
-//! `verified` for `pmb_gait` with the verification replay); `none`: the setup only (to subtract).
+//! `verified` for `pmb_gait` with the verification replay); `twin PLANNER KIND FAMILY N`: N
+//! gaits through `gait::measure` (no verification, as the `stance` bench group) with PLANNER
+//! `spectral` or `time`, KIND `compiled` or `runtime` (the same declaration read at run time
+//! from `examples/families/FAMILY.family`), FAMILY `tuned-quartic` or `free-sextic`; `none`:
+//! the setup only (to subtract).
 
 use pmb::core::handwritten::{HandCircle, HandFreeSextic, HandTunedQuartic};
 use pmb::core::slip::periodic_attack_angle;
@@ -41,6 +45,68 @@ fn gait<F: Family>(td: &TouchDown, model: &Model, ws: &mut Workspace) -> f64 {
     let fam = F::fit(td, model, F::default_params()).unwrap();
     let mut st = plan_stance(&fam, td, model, &StanceOptions::default(), ws).unwrap();
     st.metrics().work_j
+}
+
+/// One gait of a fitted path through `measure` with this planner, no verification.
+fn twin_gait<P: pmb::core::model::FittedPath>(
+    fam: &P,
+    td: &TouchDown,
+    model: &Model,
+    planner: pmb::gait::Planner,
+    ws: &mut Workspace,
+) -> f64 {
+    let opts = pmb::gait::GaitOptions {
+        verify: false,
+        planner,
+        ..pmb::gait::GaitOptions::default()
+    };
+    let s = pmb::gait::measure(fam, td, model, &opts, ws).unwrap();
+    s.metrics.work_j + s.metrics.max_force_n
+}
+
+fn twin(args: &[String], td: &TouchDown, model: &Model, ws: &mut Workspace) -> f64 {
+    let planner = match args.first().map(String::as_str) {
+        Some("time") => pmb::gait::Planner::Time,
+        _ => pmb::gait::Planner::Spectral,
+    };
+    let kind = args.get(1).map_or("compiled", String::as_str);
+    let family = args.get(2).map_or("tuned-quartic", String::as_str);
+    let n: usize = args.get(3).map_or(Ok(100), |a| a.parse()).unwrap();
+    let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join(format!("examples/families/{family}.family"));
+    let rt = pmb::runtime::Family::from_file(&path).unwrap_or_else(|e| panic!("{e}"));
+    let mut acc = 0.0;
+    for _ in 0..n {
+        let td = black_box(td);
+        acc += match (kind, family) {
+            ("compiled", "tuned-quartic") => twin_gait(
+                &TunedQuartic::fit(td, model, &[]).unwrap(),
+                td,
+                model,
+                planner,
+                ws,
+            ),
+            ("compiled", "free-sextic") => {
+                let p = FreeSextic::default_params();
+                twin_gait(
+                    &FreeSextic::fit(td, model, p).unwrap(),
+                    td,
+                    model,
+                    planner,
+                    ws,
+                )
+            }
+            ("runtime", _) => {
+                let fitted = rt.fit(td, model, rt.param_defaults()).unwrap();
+                twin_gait(&fitted, td, model, planner, ws)
+            }
+            _ => {
+                eprintln!("unknown kind/family {kind} {family}");
+                std::process::exit(2);
+            }
+        };
+    }
+    acc
 }
 
 fn eval_kind(kind: &str, family: &str, td: &TouchDown, m: &Model, n: usize) -> f64 {
@@ -126,6 +192,7 @@ fn main() {
             }
             acc
         }
+        "twin" => twin(&args[1..], &td, &model, &mut ws),
         "none" => 0.0,
         other => {
             eprintln!("unknown mode {other}");

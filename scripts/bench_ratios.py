@@ -41,3 +41,11 @@ o, t = median_ns("integrator", "ours", "tuned-quartic"), median_ns("integrator",
 line("integrator: ode_solvers / ours", f"{t / o:.2f}x", "(info)", True)
 e = median_ns("expand", "expand", "all-six")
 line("expand all six declarations", f"{e / 1e6:.1f} ms", "< 100 ms", e < 1e8)
+# Run-time families (`pmb::runtime`, `--family-file`) against their compiled twins, same planner.
+for f in ["tuned-quartic", "free-sextic"]:
+    for kind, compiled in [("runtime", "spectral"), ("runtime_time", "time")]:
+        try:
+            r = median_ns("stance", kind, f) / median_ns("stance", compiled, f)
+        except FileNotFoundError:
+            continue
+        line(f"stance {f}: {kind} / {compiled}", f"{r:.2f}x", "<= 3", r <= 3)

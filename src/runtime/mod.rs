@@ -378,15 +378,17 @@ fn solve_n<const N: usize>(
 /// allocation per call).
 #[inline]
 fn run_tape(tape: &Tape, inputs: &[f64], out: &mut [f64]) {
+    use std::mem::MaybeUninit;
     #[inline(always)]
     fn on_stack<const R: usize>(tape: &Tape, inputs: &[f64], out: &mut [f64]) {
-        let mut regs = [0.0; R];
-        tape.eval_in(inputs, &mut regs, out);
+        // Uninitialised: the tape writes each register before it reads it.
+        let mut regs = [MaybeUninit::<f64>::uninit(); R];
+        tape.eval_uninit(inputs, &mut regs, out);
     }
     thread_local! {
-        static SCRATCH: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
+        static SCRATCH: std::cell::RefCell<Vec<MaybeUninit<f64>>> = const { std::cell::RefCell::new(Vec::new()) };
     }
-    match tape.len() {
+    match tape.registers() {
         0..=32 => on_stack::<32>(tape, inputs, out),
         33..=64 => on_stack::<64>(tape, inputs, out),
         65..=128 => on_stack::<128>(tape, inputs, out),
@@ -394,9 +396,9 @@ fn run_tape(tape: &Tape, inputs: &[f64], out: &mut [f64]) {
         n => SCRATCH.with(|s| {
             let mut regs = s.borrow_mut();
             if regs.len() < n {
-                regs.resize(n, 0.0);
+                regs.resize(n, MaybeUninit::uninit());
             }
-            tape.eval_in(inputs, &mut regs, out);
+            tape.eval_uninit(inputs, &mut regs, out);
         }),
     }
 }

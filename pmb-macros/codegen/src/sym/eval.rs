@@ -49,13 +49,125 @@ pub struct Tape {
     ops: Vec<Op>,
     outputs: Vec<u32>,
     n_inputs: usize,
+    flat: Flat,
+}
+
+/// The form [`Tape::eval_uninit`] runs: the inputs a tape reads and its constants (each
+/// once) preloaded into the first registers, so the loop dispatches on arithmetic only
+/// (about a third of a dynamics tape's instructions are constants and inputs).
+#[derive(Clone, Debug)]
+struct Flat {
+    /// The input index held by each of the first `inputs.len()` registers.
+    inputs: Vec<u32>,
+    /// The constants, in the registers after the inputs.
+    consts: Vec<f64>,
+    /// The arithmetic, in the registers after the constants (no `Const`, no `Input`).
+    code: Vec<Op>,
+    outputs: Vec<u32>,
+}
+
+impl Flat {
+    fn new(ops: &[Op], outputs: &[u32]) -> Flat {
+        let (mut inputs, mut consts): (Vec<u32>, Vec<f64>) = (Vec::new(), Vec::new());
+        // Where each instruction's value lives: an input slot, a constant slot (offset by
+        // the input count once known), or a code register (offset by both).
+        enum Slot {
+            Input(u32),
+            Const(u32),
+            Code(u32),
+        }
+        let mut slots = Vec::with_capacity(ops.len());
+        let mut n_code = 0u32;
+        for op in ops {
+            slots.push(match *op {
+                Op::Input(k) => Slot::Input(match inputs.iter().position(|&i| i == k) {
+                    Some(p) => p as u32,
+                    None => {
+                        inputs.push(k);
+                        inputs.len() as u32 - 1
+                    }
+                }),
+                Op::Const(c) => Slot::Const(
+                    match consts.iter().position(|v| v.to_bits() == c.to_bits()) {
+                        Some(p) => p as u32,
+                        None => {
+                            consts.push(c);
+                            consts.len() as u32 - 1
+                        }
+                    },
+                ),
+                _ => {
+                    n_code += 1;
+                    Slot::Code(n_code - 1)
+                }
+            });
+        }
+        let (n_in, n_pre) = (inputs.len() as u32, (inputs.len() + consts.len()) as u32);
+        let reg = |i: u32| match slots[i as usize] {
+            Slot::Input(p) => p,
+            Slot::Const(p) => n_in + p,
+            Slot::Code(p) => n_pre + p,
+        };
+        let code = ops
+            .iter()
+            .filter_map(|op| {
+                Some(match *op {
+                    Op::Const(_) | Op::Input(_) => return None,
+                    Op::Add(a, b) => Op::Add(reg(a), reg(b)),
+                    Op::Sub(a, b) => Op::Sub(reg(a), reg(b)),
+                    Op::Mul(a, b) => Op::Mul(reg(a), reg(b)),
+                    Op::Div(a, b) => Op::Div(reg(a), reg(b)),
+                    Op::Neg(a) => Op::Neg(reg(a)),
+                    Op::Sqrt(a) => Op::Sqrt(reg(a)),
+                    Op::Sin(a) => Op::Sin(reg(a)),
+                    Op::Cos(a) => Op::Cos(reg(a)),
+                    Op::Exp(a) => Op::Exp(reg(a)),
+                    Op::Ln(a) => Op::Ln(reg(a)),
+                })
+            })
+            .collect();
+        Flat {
+            inputs,
+            consts,
+            code,
+            outputs: outputs.iter().map(|&o| reg(o)).collect(),
+        }
+    }
+
+    fn registers(&self) -> usize {
+        self.inputs.len() + self.consts.len() + self.code.len()
+    }
+
+    /// Every operand of code register `j` is below `n_pre + j`, every input below
+    /// `n_inputs`, every output a register: what `eval_uninit` relies on.
+    fn is_well_formed(&self, n_inputs: usize) -> bool {
+        let n_pre = self.inputs.len() + self.consts.len();
+        let code_ok = self.code.iter().enumerate().all(|(j, op)| {
+            let earlier = |a: u32| (a as usize) < n_pre + j;
+            match *op {
+                Op::Const(_) | Op::Input(_) => false,
+                Op::Add(a, b) | Op::Sub(a, b) | Op::Mul(a, b) | Op::Div(a, b) => {
+                    earlier(a) && earlier(b)
+                }
+                Op::Neg(a) | Op::Sqrt(a) | Op::Sin(a) | Op::Cos(a) | Op::Exp(a) | Op::Ln(a) => {
+                    earlier(a)
+                }
+            }
+        });
+        code_ok
+            && self.inputs.iter().all(|&k| (k as usize) < n_inputs)
+            && self
+                .outputs
+                .iter()
+                .all(|&o| (o as usize) < self.registers())
+    }
 }
 
 impl Tape {
     pub(crate) fn new(g: &Graph, roots: &[NodeId], symbol_order: &[&str]) -> Tape {
         let low = lower(g, roots);
         let r = |i: usize| i as u32;
-        let ops = low
+        let ops: Vec<Op> = low
             .ins
             .iter()
             .map(|i| match *i {
@@ -78,12 +190,19 @@ impl Tape {
                 },
             })
             .collect();
+        let outputs: Vec<u32> = low.roots.iter().map(|&i| r(i)).collect();
+        let flat = Flat::new(&ops, &outputs);
         let tape = Tape {
             ops,
-            outputs: low.roots.iter().map(|&i| r(i)).collect(),
+            outputs,
             n_inputs: symbol_order.len(),
+            flat,
         };
-        debug_assert!(tape.is_well_formed());
+        // Checked on every tape, not only in debug builds: `eval_uninit` relies on it.
+        assert!(
+            tape.is_well_formed() && tape.flat.is_well_formed(tape.n_inputs),
+            "a malformed tape: {tape:?}"
+        );
         tape
     }
 
@@ -109,6 +228,10 @@ impl Tape {
     /// Number of instructions.
     pub fn len(&self) -> usize {
         self.ops.len()
+    }
+    /// The registers [`Tape::eval_uninit`] needs (at most [`Tape::len`]).
+    pub fn registers(&self) -> usize {
+        self.flat.registers()
     }
     pub fn is_empty(&self) -> bool {
         self.ops.is_empty()
@@ -165,6 +288,70 @@ impl Tape {
         }
         for (o, &r) in out.iter_mut().zip(&self.outputs) {
             *o = regs[r as usize];
+        }
+    }
+
+    /// [`Tape::eval_in`] on registers that need no initialising (`regs.len() >= self.len()`),
+    /// without bounds checks in the loop: the run-time families' hot path (`pmb::runtime`),
+    /// where the tape's interpretation, not its arithmetic, is the cost.
+    #[inline]
+    pub fn eval_uninit(
+        &self,
+        inputs: &[f64],
+        regs: &mut [std::mem::MaybeUninit<f64>],
+        out: &mut [f64],
+    ) {
+        let f = &self.flat;
+        assert!(
+            inputs.len() >= self.n_inputs,
+            "Tape::eval_uninit: too few inputs"
+        );
+        assert!(
+            regs.len() >= f.registers(),
+            "Tape::eval_uninit: too few registers"
+        );
+        assert!(
+            out.len() >= f.outputs.len(),
+            "Tape::eval_uninit: output too short"
+        );
+        let n_in = f.inputs.len();
+        let n_pre = n_in + f.consts.len();
+        for (r, &k) in regs.iter_mut().zip(&f.inputs) {
+            r.write(inputs[k as usize]);
+        }
+        for (r, &c) in regs[n_in..n_pre].iter_mut().zip(&f.consts) {
+            r.write(c);
+        }
+        let base = regs.as_mut_ptr();
+        for (j, op) in f.code.iter().enumerate() {
+            // SAFETY: the flat form is well formed (asserted in `Tape::new`; the fields are
+            // private and never changed after): every operand of code register `j` is below
+            // `n_pre + j`, so it is in bounds (`n_pre + j < registers() <= regs.len()`) and
+            // was written before, as an input, a constant or an earlier code register.
+            let x = unsafe {
+                let v = |a: u32| (*base.add(a as usize)).assume_init();
+                match *op {
+                    Op::Add(a, b) => v(a) + v(b),
+                    Op::Sub(a, b) => v(a) - v(b),
+                    Op::Mul(a, b) => v(a) * v(b),
+                    Op::Div(a, b) => v(a) / v(b),
+                    Op::Neg(a) => -v(a),
+                    Op::Sqrt(a) => v(a).sqrt(),
+                    Op::Sin(a) => v(a).sin(),
+                    Op::Cos(a) => v(a).cos(),
+                    Op::Exp(a) => v(a).exp(),
+                    Op::Ln(a) => v(a).ln(),
+                    // Never in the flat code (`Flat::is_well_formed` refuses them).
+                    Op::Const(c) => c,
+                    Op::Input(_) => f64::NAN,
+                }
+            };
+            // SAFETY: `n_pre + j < registers() <= regs.len()`.
+            unsafe { (*base.add(n_pre + j)).write(x) };
+        }
+        for (o, &r) in out.iter_mut().zip(&f.outputs) {
+            // SAFETY: every output is a register below `registers()`, all written above.
+            *o = unsafe { regs[r as usize].assume_init() };
         }
     }
 

@@ -769,6 +769,13 @@ proptest! {
         let tape = g.compile(&roots, &["x", "y"]);
         let mut out = [0.0; 3];
         tape.eval(&[x, y], &mut out);
+        // The allocation-free forms compute the same bits.
+        let (mut o2, mut o3) = ([0.0; 3], [0.0; 3]);
+        tape.eval_in(&[x, y], &mut vec![0.0; tape.len()], &mut o2);
+        tape.eval_uninit(&[x, y], &mut vec![std::mem::MaybeUninit::uninit(); tape.len()], &mut o3);
+        for k in 0..3 {
+            prop_assert!(out[k].to_bits() == o2[k].to_bits() && out[k].to_bits() == o3[k].to_bits());
+        }
         let (lets, rs) = g.emit(&roots, &syms(&["x", "y"]), "t");
         let block = quote! {{ #(#lets)* (#(#rs),*) }};
         prop_assert!(!block.to_string().contains("pow"));
