@@ -40,6 +40,15 @@ enum Op {
     Cos(u32),
     Exp(u32),
     Ln(u32),
+    /// `a * b + c` (two roundings, as written: never a fused multiply-add). The fused
+    /// forms below occur only in [`Flat`] code.
+    MulAdd(u32, u32, u32),
+    /// `a * b - c`.
+    MulSub(u32, u32, u32),
+    /// `c - a * b`.
+    SubMul(u32, u32, u32),
+    /// `a * b * c`, as `(a * b) * c`.
+    MulMul(u32, u32, u32),
 }
 
 /// A compiled evaluator for several roots: one register per instruction, no allocation
@@ -64,6 +73,85 @@ struct Flat {
     /// The arithmetic, in the registers after the constants (no `Const`, no `Input`).
     code: Vec<Op>,
     outputs: Vec<u32>,
+}
+
+/// Fuses a product read only by the next instruction, a sum, difference or product, into
+/// one instruction (`MulAdd`, `MulSub`, `SubMul`, `MulMul`): the same two operations with the
+/// same roundings, one dispatch instead of two. Registers are renumbered (`n_pre` of them
+/// come before the code).
+fn fuse(code: Vec<Op>, outputs: Vec<u32>, n_pre: u32) -> (Vec<Op>, Vec<u32>) {
+    let operands = |op: &Op| -> [Option<u32>; 3] {
+        match *op {
+            Op::Add(a, b) | Op::Sub(a, b) | Op::Mul(a, b) | Op::Div(a, b) => {
+                [Some(a), Some(b), None]
+            }
+            Op::Neg(a) | Op::Sqrt(a) | Op::Sin(a) | Op::Cos(a) | Op::Exp(a) | Op::Ln(a) => {
+                [Some(a), None, None]
+            }
+            Op::MulAdd(a, b, c)
+            | Op::MulSub(a, b, c)
+            | Op::SubMul(a, b, c)
+            | Op::MulMul(a, b, c) => [Some(a), Some(b), Some(c)],
+            Op::Const(_) | Op::Input(_) => [None, None, None],
+        }
+    };
+    let total = n_pre as usize + code.len();
+    let mut uses = vec![0u32; total];
+    for op in &code {
+        for a in operands(op).into_iter().flatten() {
+            uses[a as usize] += 1;
+        }
+    }
+    for &o in &outputs {
+        uses[o as usize] += 1;
+    }
+    // New register of each old one (a fused product has none).
+    let mut new_reg: Vec<u32> = (0..n_pre).collect();
+    new_reg.resize(total, u32::MAX);
+    let mut out: Vec<Op> = Vec::with_capacity(code.len());
+    let mut j = 0;
+    while j < code.len() {
+        let me = n_pre + j as u32;
+        let r = |a: u32| new_reg[a as usize];
+        let fused = match (code[j], code.get(j + 1)) {
+            (Op::Mul(a, b), Some(&next)) if uses[me as usize] == 1 => match next {
+                Op::Add(x, c) | Op::Add(c, x) if x == me && c != me => {
+                    Some(Op::MulAdd(r(a), r(b), r(c)))
+                }
+                Op::Sub(x, c) if x == me && c != me => Some(Op::MulSub(r(a), r(b), r(c))),
+                Op::Sub(c, x) if x == me && c != me => Some(Op::SubMul(r(a), r(b), r(c))),
+                Op::Mul(x, c) | Op::Mul(c, x) if x == me && c != me => {
+                    Some(Op::MulMul(r(a), r(b), r(c)))
+                }
+                _ => None,
+            },
+            _ => None,
+        };
+        let at = n_pre + out.len() as u32;
+        if let Some(f) = fused {
+            out.push(f);
+            new_reg[me as usize + 1] = at;
+            j += 2;
+        } else {
+            out.push(match code[j] {
+                Op::Add(a, b) => Op::Add(r(a), r(b)),
+                Op::Sub(a, b) => Op::Sub(r(a), r(b)),
+                Op::Mul(a, b) => Op::Mul(r(a), r(b)),
+                Op::Div(a, b) => Op::Div(r(a), r(b)),
+                Op::Neg(a) => Op::Neg(r(a)),
+                Op::Sqrt(a) => Op::Sqrt(r(a)),
+                Op::Sin(a) => Op::Sin(r(a)),
+                Op::Cos(a) => Op::Cos(r(a)),
+                Op::Exp(a) => Op::Exp(r(a)),
+                Op::Ln(a) => Op::Ln(r(a)),
+                other => other,
+            });
+            new_reg[me as usize] = at;
+            j += 1;
+        }
+    }
+    let outputs = outputs.iter().map(|&o| new_reg[o as usize]).collect();
+    (out, outputs)
 }
 
 impl Flat {
@@ -108,11 +196,16 @@ impl Flat {
             Slot::Const(p) => n_in + p,
             Slot::Code(p) => n_pre + p,
         };
-        let code = ops
+        let code: Vec<Op> = ops
             .iter()
             .filter_map(|op| {
                 Some(match *op {
-                    Op::Const(_) | Op::Input(_) => return None,
+                    Op::Const(_)
+                    | Op::Input(_)
+                    | Op::MulAdd(..)
+                    | Op::MulSub(..)
+                    | Op::SubMul(..)
+                    | Op::MulMul(..) => return None,
                     Op::Add(a, b) => Op::Add(reg(a), reg(b)),
                     Op::Sub(a, b) => Op::Sub(reg(a), reg(b)),
                     Op::Mul(a, b) => Op::Mul(reg(a), reg(b)),
@@ -126,11 +219,13 @@ impl Flat {
                 })
             })
             .collect();
+        let outputs: Vec<u32> = outputs.iter().map(|&o| reg(o)).collect();
+        let (code, outputs) = fuse(code, outputs, n_pre);
         Flat {
             inputs,
             consts,
             code,
-            outputs: outputs.iter().map(|&o| reg(o)).collect(),
+            outputs,
         }
     }
 
@@ -152,6 +247,10 @@ impl Flat {
                 Op::Neg(a) | Op::Sqrt(a) | Op::Sin(a) | Op::Cos(a) | Op::Exp(a) | Op::Ln(a) => {
                     earlier(a)
                 }
+                Op::MulAdd(a, b, c)
+                | Op::MulSub(a, b, c)
+                | Op::SubMul(a, b, c)
+                | Op::MulMul(a, b, c) => earlier(a) && earlier(b) && earlier(c),
             }
         });
         code_ok
@@ -220,6 +319,7 @@ impl Tape {
                 Op::Neg(a) | Op::Sqrt(a) | Op::Sin(a) | Op::Cos(a) | Op::Exp(a) | Op::Ln(a) => {
                     earlier(a)
                 }
+                Op::MulAdd(..) | Op::MulSub(..) | Op::SubMul(..) | Op::MulMul(..) => false,
             }
         });
         ops_ok && self.outputs.iter().all(|&o| (o as usize) < self.ops.len())
@@ -283,6 +383,10 @@ impl Tape {
                 Op::Cos(a) => regs[a as usize].cos(),
                 Op::Exp(a) => regs[a as usize].exp(),
                 Op::Ln(a) => regs[a as usize].ln(),
+                Op::MulAdd(a, b, c) => regs[a as usize] * regs[b as usize] + regs[c as usize],
+                Op::MulSub(a, b, c) => regs[a as usize] * regs[b as usize] - regs[c as usize],
+                Op::SubMul(a, b, c) => regs[c as usize] - regs[a as usize] * regs[b as usize],
+                Op::MulMul(a, b, c) => regs[a as usize] * regs[b as usize] * regs[c as usize],
             };
             regs[i] = x;
         }
@@ -341,6 +445,10 @@ impl Tape {
                     Op::Cos(a) => v(a).cos(),
                     Op::Exp(a) => v(a).exp(),
                     Op::Ln(a) => v(a).ln(),
+                    Op::MulAdd(a, b, c) => v(a) * v(b) + v(c),
+                    Op::MulSub(a, b, c) => v(a) * v(b) - v(c),
+                    Op::SubMul(a, b, c) => v(c) - v(a) * v(b),
+                    Op::MulMul(a, b, c) => v(a) * v(b) * v(c),
                     // Never in the flat code (`Flat::is_well_formed` refuses them).
                     Op::Const(c) => c,
                     Op::Input(_) => f64::NAN,
@@ -379,6 +487,10 @@ impl Tape {
                 Op::Cos(a) => v(a).cos(),
                 Op::Exp(a) => v(a).exp(),
                 Op::Ln(a) => v(a).ln(),
+                Op::MulAdd(a, b, c) => v(a) * v(b) + v(c),
+                Op::MulSub(a, b, c) => v(a) * v(b) - v(c),
+                Op::SubMul(a, b, c) => v(c) - v(a) * v(b),
+                Op::MulMul(a, b, c) => v(a) * v(b) * v(c),
             };
             regs.push(x);
         }

@@ -393,6 +393,28 @@ fn tape_known_answers() {
     assert!(out[1].is_nan(), "w is not an input");
 }
 
+/// The flat form fuses a product into its one reader (`a*b + c`, `c - a*b`, `a*b*c`) with the
+/// same two roundings: the values are `eval`'s to the bit, in fewer registers.
+#[test]
+fn tape_fuses_products_into_their_reader() {
+    use std::mem::MaybeUninit;
+    let mut g = Graph::new();
+    let (a, b, c) = (g.var("a"), g.var("b"), g.var("c"));
+    let ab = g.mul(a, b);
+    let sum = g.add(ab, c);
+    let t = g.compile(&[sum], &["a", "b", "c"]);
+    assert!(t.registers() < t.len(), "{} vs {}", t.registers(), t.len());
+    // (1 + 2^-30)(1 - 2^-30) = 1 - 2^-60 rounds to 1: `a*b + c` is 0, a fused one -2^-60.
+    let e = 2f64.powi(-30);
+    let inputs = [1.0 + e, 1.0 - e, -1.0];
+    let (mut want, mut got) = ([0.0], [0.0]);
+    t.eval(&inputs, &mut want);
+    t.eval_uninit(&inputs, &mut [MaybeUninit::uninit(); 8], &mut got);
+    assert_eq!(want[0].to_bits(), got[0].to_bits());
+    assert_eq!(got[0], 0.0, "two roundings, not a fused multiply-add");
+    assert_eq!((1.0 + e).mul_add(1.0 - e, -1.0), -2f64.powi(-60));
+}
+
 // ---------------------------------------------------------------- emission
 
 fn syms(names: &[&str]) -> HashMap<String, TokenStream> {
