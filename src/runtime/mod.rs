@@ -93,11 +93,14 @@ enum Solve {
     Linear(Tape),
     /// Damped Newton: the guess (unknowns read as 0), the residuals then the Jacobian at
     /// `z`, and each condition's two sides at `z` (the acceptance test).
-    Newton {
-        guess: Tape,
-        system: Tape,
-        sides: Tape,
-    },
+    Newton(Box<NewtonTapes>),
+}
+
+/// The tapes of a Newton fit.
+struct NewtonTapes {
+    guess: Tape,
+    system: Tape,
+    sides: Tape,
 }
 
 /// A declaration read at run time, planned and compiled to tapes; leaked once per text.
@@ -320,11 +323,12 @@ fn solve_n<const N: usize>(
             let b = SVector::<f64, N>::from_column_slice(&out[N * N..N * N + N]);
             linear_solve::<N>(d.name, a, b)?
         }
-        Solve::Newton {
-            guess,
-            system,
-            sides,
-        } => {
+        Solve::Newton(tapes) => {
+            let NewtonTapes {
+                guess,
+                system,
+                sides,
+            } = &**tapes;
             td_in[TD_LEAD..TD_LEAD + N].fill(0.0);
             let mut g = [0.0; MAX_UNKNOWNS];
             run_tape(guess, td_in, &mut g[..N]);
@@ -589,11 +593,11 @@ impl RuntimeDecl {
             let mut system = plan.residuals.clone();
             system.extend(flat(&plan.jacobian));
             let sides: Vec<_> = plan.sides.iter().flat_map(|&(l, r)| [l, r]).collect();
-            Solve::Newton {
+            Solve::Newton(Box::new(NewtonTapes {
                 guess: g.compile(guess, &td_order),
                 system: g.compile(&system, &td_order),
                 sides: g.compile(&sides, &td_order),
-            }
+            }))
         };
         let constraints = (!plan.require.is_empty()).then(|| {
             let roots: Vec<_> = plan.require.iter().flat_map(|c| [c.lhs, c.rhs]).collect();

@@ -113,7 +113,7 @@ fn each_paper_file_gives_its_compiled_twins_table1_row() {
         // And in time, the other planner.
         let time = GaitOptions {
             planner: pmb::gait::Planner::Time,
-            ..opts.clone()
+            ..opts
         };
         let a = fam.gait(&td, &model, &params, &time, &mut ws).unwrap();
         let b = rt
