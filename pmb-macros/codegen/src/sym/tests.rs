@@ -393,6 +393,28 @@ fn tape_known_answers() {
     assert!(out[1].is_nan(), "w is not an input");
 }
 
+/// The flat form fuses a product into its one reader (`a*b + c`, `c - a*b`, `a*b*c`) with the
+/// same two roundings: the values are `eval`'s to the bit, in fewer registers.
+#[test]
+fn tape_fuses_products_into_their_reader() {
+    use std::mem::MaybeUninit;
+    let mut g = Graph::new();
+    let (a, b, c) = (g.var("a"), g.var("b"), g.var("c"));
+    let ab = g.mul(a, b);
+    let sum = g.add(ab, c);
+    let t = g.compile(&[sum], &["a", "b", "c"]);
+    assert!(t.registers() < t.len(), "{} vs {}", t.registers(), t.len());
+    // (1 + 2^-30)(1 - 2^-30) = 1 - 2^-60 rounds to 1: `a*b + c` is 0, a fused one -2^-60.
+    let e = 2f64.powi(-30);
+    let inputs = [1.0 + e, 1.0 - e, -1.0];
+    let (mut want, mut got) = ([0.0], [0.0]);
+    t.eval(&inputs, &mut want);
+    t.eval_uninit(&inputs, &mut [MaybeUninit::uninit(); 8], &mut got);
+    assert_eq!(want[0].to_bits(), got[0].to_bits());
+    assert_eq!(got[0], 0.0, "two roundings, not a fused multiply-add");
+    assert_eq!((1.0 + e).mul_add(1.0 - e, -1.0), -2f64.powi(-60));
+}
+
 // ---------------------------------------------------------------- emission
 
 fn syms(names: &[&str]) -> HashMap<String, TokenStream> {
@@ -769,6 +791,13 @@ proptest! {
         let tape = g.compile(&roots, &["x", "y"]);
         let mut out = [0.0; 3];
         tape.eval(&[x, y], &mut out);
+        // The allocation-free forms compute the same bits.
+        let (mut o2, mut o3) = ([0.0; 3], [0.0; 3]);
+        tape.eval_in(&[x, y], &mut vec![0.0; tape.len()], &mut o2);
+        tape.eval_uninit(&[x, y], &mut vec![std::mem::MaybeUninit::uninit(); tape.len()], &mut o3);
+        for k in 0..3 {
+            prop_assert!(out[k].to_bits() == o2[k].to_bits() && out[k].to_bits() == o3[k].to_bits());
+        }
         let (lets, rs) = g.emit(&roots, &syms(&["x", "y"]), "t");
         let block = quote! {{ #(#lets)* (#(#rs),*) }};
         prop_assert!(!block.to_string().contains("pow"));
