@@ -209,6 +209,14 @@ impl Catalog {
         }
     }
 
+    /// [`Catalog::check`] without its refusal of an empty list.
+    pub fn check_names(&self) -> Result<(), String> {
+        match self.problems.as_slice() {
+            [] => Ok(()),
+            p => Err(p.join("; ")),
+        }
+    }
+
     /// The family with this command-line name.
     pub fn get(&self, name: &str) -> Option<FamilyRef> {
         self.families.iter().find(|f| f.as_str() == name).cloned()

@@ -19,6 +19,10 @@ pub struct MergeArgs {
     /// part-K-of-N.json in it) or a part file. Every shard 0 to N-1 must be given once.
     #[arg(value_name = "PART", required = true)]
     pub parts: Vec<PathBuf>,
+    /// The declaration of a run-time family the parts were swept with (`sweep
+    /// --family-file FILE`), repeatable: the parts name the family, the file declares it.
+    #[arg(long = "family-file", value_name = "FILE")]
+    pub family_files: Vec<PathBuf>,
     /// Do not draw the COT and max-force maps.
     #[arg(long)]
     pub no_figures: bool,
@@ -32,9 +36,24 @@ pub const WALL_TIME_NOTE: &str =
     "wall_time_s is the sum of the shards' wall times, not the elapsed time of the whole sweep";
 
 pub fn run(a: MergeArgs, catalog: &Catalog) -> Result<(), CliError> {
+    // The declared families first (a file may redeclare a built-in name: the file's stands),
+    // then the command's own.
+    let mut families = Catalog::empty();
+    for file in &a.family_files {
+        let family = crate::runtime::Family::from_file(file).map_err(CliError::Diagnostics)?;
+        families = families.with_entry(family.handle());
+    }
+    families
+        .check_names()
+        .map_err(|e| UsageError(format!("--family-file: {e}")))?;
+    for f in catalog.families() {
+        if families.get(f.as_str()).is_none() {
+            families = families.with_entry(f.clone());
+        }
+    }
     let mut parts = Vec::new();
     for p in &a.parts {
-        parts.extend(shard::read_parts(p, catalog).map_err(|e| UsageError(e.to_string()))?);
+        parts.extend(shard::read_parts(p, &families).map_err(|e| UsageError(e.to_string()))?);
     }
     let result = shard::merge(&parts).map_err(|e| UsageError(e.to_string()))?;
     // Only once the parts are known good: a refused merge writes nothing.

@@ -277,3 +277,68 @@ fn readme_diagnostic_is_what_pmb_prints() {
     assert_eq!(out.status.code(), Some(2));
     assert_eq!(stderr(&out), shown);
 }
+
+/// A run-time family's sweep split into shards merges to the unsharded sweep when `merge`
+/// is given the declaration too; without it the parts name a family `merge` cannot know.
+#[test]
+fn sharded_sweeps_of_a_family_file_merge_with_its_declaration() {
+    let dir = scratch_dir("cli", "family-file-shards");
+    let file = example("octic");
+    let sweep = |extra: &[&str]| {
+        let mut args = vec![
+            "sweep",
+            "--family-file",
+            &file,
+            "--param",
+            "k=-20",
+            "--theta0-deg",
+            "12:24:4",
+            "--beta0-deg",
+            "4:12:4",
+            "--no-figures",
+        ];
+        args.extend_from_slice(extra);
+        pmb(&args)
+    };
+    let whole = dir.join("whole");
+    let out = sweep(&["--out", whole.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let parts: Vec<String> = (0..2)
+        .map(|k| {
+            let p = dir.join(format!("part{k}"));
+            let out = sweep(&["--shard", &format!("{k}/2"), "--out", p.to_str().unwrap()]);
+            assert!(out.status.success(), "{}", stderr(&out));
+            p.to_str().unwrap().to_string()
+        })
+        .collect();
+    let merged = dir.join("merged");
+    let mut args = vec![
+        "merge",
+        "--no-figures",
+        "--family-file",
+        &file,
+        "--out",
+        merged.to_str().unwrap(),
+    ];
+    args.extend(parts.iter().map(String::as_str));
+    let out = pmb(&args);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(
+        std::fs::read(whole.join("sweep.csv")).unwrap(),
+        std::fs::read(merged.join("sweep.csv")).unwrap()
+    );
+    let out = pmb(&[
+        "merge",
+        "--out",
+        dir.join("refused").to_str().unwrap(),
+        &parts[0],
+        &parts[1],
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("unknown family `octic`"),
+        "{}",
+        stderr(&out)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
