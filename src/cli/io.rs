@@ -8,7 +8,28 @@
 
 use std::io::{self, Write};
 
+use serde_json::Value;
+
 use super::CliError;
+
+/// What a command prints, computed before anything is printed: its JSON value (`--json`)
+/// or its readable text. [`crate::cli::embed`] takes the value instead of printing it.
+pub enum Output {
+    /// The command's JSON value, printed on one line.
+    Json(Value),
+    /// The readable form, printed as it is.
+    Text(String),
+}
+
+impl Output {
+    /// Writes the output to standard output.
+    pub fn print(self) -> Result<(), CliError> {
+        match self {
+            Output::Json(v) => out_line(&v.to_string()),
+            Output::Text(s) => out(&s),
+        }
+    }
+}
 
 /// Writes `text` to standard output and flushes it.
 pub fn out(text: &str) -> Result<(), CliError> {

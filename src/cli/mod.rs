@@ -5,6 +5,7 @@
 #![deny(clippy::print_stdout, clippy::print_stderr)]
 
 mod args;
+pub mod embed;
 mod gait;
 pub(crate) mod io;
 mod optimize;

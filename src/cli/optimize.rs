@@ -6,6 +6,7 @@ use serde_json::{Value, json};
 
 use super::args::{ModelArgs, TolArgs, TouchDownArgs, step_frequency};
 use super::gait::{parse_family, setup};
+use super::io::Output;
 use super::output::{gait_table, gait_value};
 use super::{CliError, Failure, UsageError};
 use crate::studies::optimize::{
@@ -73,6 +74,11 @@ impl From<OptimizeStudyError> for CliError {
 }
 
 pub fn run(a: OptimizeArgs) -> Result<(), CliError> {
+    output(&a)?.print()
+}
+
+/// The command's output, printed by [`run`] and returned by [`super::embed::optimize`].
+pub fn output(a: &OptimizeArgs) -> Result<Output, CliError> {
     let family = parse_family(&a.family)?;
     let objective = Objective::parse(&a.minimize).ok_or_else(|| {
         UsageError(format!(
@@ -211,8 +217,7 @@ pub fn run(a: OptimizeArgs) -> Result<(), CliError> {
                 .collect();
             v["params"] = Value::Object(params);
         }
-        super::io::out_line(&v.to_string())?;
-        return Ok(());
+        return Ok(Output::Json(v));
     }
     let mut out = format!(
         "optimize {}: minimise {} ({}, xtol {:e}, {} grid points per parameter, {} gaits)\n",
@@ -250,6 +255,5 @@ pub fn run(a: OptimizeArgs) -> Result<(), CliError> {
         }
     ));
     out.push_str(&gait_table(g, s.theta0_source, &s.model));
-    super::io::out(&out)?;
-    Ok(())
+    Ok(Output::Text(out))
 }

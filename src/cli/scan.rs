@@ -6,6 +6,7 @@ use serde_json::{Value, json};
 
 use super::args::{ModelArgs, TolArgs, TouchDownArgs};
 use super::gait::{parse_family, setup};
+use super::io::Output;
 use super::output::num;
 use super::{CliError, UsageError};
 use crate::studies::range::parse_grid;
@@ -131,6 +132,11 @@ fn scan_table(r: &ScanResult, header: &str) -> String {
 }
 
 pub fn run(a: ScanArgs) -> Result<(), CliError> {
+    output(&a)?.print()
+}
+
+/// The command's output, printed by [`run`] and returned by [`super::embed::scan`].
+pub fn output(a: &ScanArgs) -> Result<Output, CliError> {
     let family = parse_family(&a.family)?;
     let grid = parse_grid(&a.range).map_err(|e| UsageError(format!("--range {e}")))?;
     let (names, _) = family.params();
@@ -175,7 +181,11 @@ pub fn run(a: ScanArgs) -> Result<(), CliError> {
     })?;
     let theta0_deg = s.touchdown.theta0.to_degrees();
     if a.json {
-        super::io::out_line(&scan_json(&r, theta0_deg, s.theta0_source.as_str()).to_string())?;
+        Ok(Output::Json(scan_json(
+            &r,
+            theta0_deg,
+            s.theta0_source.as_str(),
+        )))
     } else {
         let td = &s.touchdown;
         let header = format!(
@@ -190,7 +200,6 @@ pub fn run(a: ScanArgs) -> Result<(), CliError> {
             td.vy0,
             s.options.stance.rtol
         );
-        super::io::out(&scan_table(&r, &header))?;
+        Ok(Output::Text(scan_table(&r, &header)))
     }
-    Ok(())
 }

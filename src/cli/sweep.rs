@@ -109,7 +109,9 @@ fn optimum_line(label: &str, o: &Option<SweepOptimum>) -> String {
     }
 }
 
-pub fn run(a: SweepArgs) -> Result<(), CliError> {
+/// The sweep the arguments ask for, validated (every usage error of the command but those of
+/// `--out`, which [`run`] checks next); [`super::embed::sweep`] runs it without writing files.
+pub fn spec(a: &SweepArgs) -> Result<SweepSpec, CliError> {
     let family = parse_family(&a.family)?;
     if family == FamilyName::Slip {
         return Err(UsageError(
@@ -145,9 +147,7 @@ pub fn run(a: SweepArgs) -> Result<(), CliError> {
     let planner = a.tol.planner_for(family)?;
     let (names, defaults) = family.params();
     let params = family_params(family.as_str(), names, defaults, &a.params)?;
-    prepare_out(&a.out, !a.no_figures)?;
-
-    let spec = SweepSpec {
+    Ok(SweepSpec {
         family,
         params,
         speed_mps: a.speed,
@@ -160,7 +160,15 @@ pub fn run(a: SweepArgs) -> Result<(), CliError> {
             ..GaitOptions::new(rtol)
         },
         max_step_frequency_hz: a.max_step_frequency,
-    };
+    })
+}
+
+pub fn run(a: SweepArgs) -> Result<(), CliError> {
+    let spec = spec(&a)?;
+    prepare_out(&a.out, !a.no_figures)?;
+    // What the readable summary names, as the spec holds it.
+    let (family, theta, beta) = (&spec.family, spec.theta0_deg, spec.beta0_deg);
+    let rtol = spec.options.stance.rtol;
     let n = (theta.len() * beta.len()) as u64;
     let bar = if std::io::stderr().is_terminal() {
         let bar = indicatif::ProgressBar::new(n);

@@ -5,6 +5,7 @@ use clap::Args;
 use super::CliError;
 use super::args::{DEFAULT_VX, DEFAULT_VY, ModelArgs, TolArgs, TouchDownArgs};
 use super::gait::{Theta0Source, setup};
+use super::io::Output;
 use super::output::gait_value;
 use crate::catalog::FamilyName;
 use crate::paper::TABLE1;
@@ -21,6 +22,11 @@ pub struct Table1Args {
 }
 
 pub fn run(a: Table1Args) -> Result<(), CliError> {
+    output(&a)?.print()
+}
+
+/// The command's output, printed by [`run`] and returned by [`super::embed::table1`].
+pub fn output(a: &Table1Args) -> Result<Output, CliError> {
     let td = TouchDownArgs {
         vx: Some(DEFAULT_VX),
         vy: Some(DEFAULT_VY),
@@ -40,15 +46,14 @@ pub fn run(a: Table1Args) -> Result<(), CliError> {
             .iter()
             .map(|g| gait_value(g, Theta0Source::SlipPeriodic, &s.model))
             .collect();
-        super::io::out_line(&serde_json::Value::Array(arr).to_string())?;
+        Ok(Output::Json(serde_json::Value::Array(arr)))
     } else {
-        super::io::out(&render(
+        Ok(Output::Text(render(
             &rows,
             s.touchdown.theta0.to_degrees(),
             s.options.stance.rtol,
-        ))?;
+        )))
     }
-    Ok(())
 }
 
 fn diff(ours: f64, paper: f64) -> String {

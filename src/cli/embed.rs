@@ -1,0 +1,350 @@
+//! The commands as functions that return their JSON value instead of printing it, for
+//! programs that embed pmb (the Python package in `pmb-python/`).
+//!
+//! A request holds a command's arguments as values, `None` (or `false`) leaving the flag out
+//! so that the command's default applies. It is written out as the command's own argument
+//! list and parsed and validated by the CLI's own code (clap's value parsers, `setup`, the
+//! argument structs' methods), so a bad argument is refused with the very message `pmb`
+//! prints ([`CliError::Usage`]) and a failed computation gives the same kind, message and
+//! time ([`CliError::Failure`]). The values are those of `--json` (README "Command line").
+//! Nothing is printed and no file is written.
+//!
+//! ```
+//! use pmb::cli::embed::{GaitRequest, gait};
+//!
+//! let req = GaitRequest {
+//!     family: "tuned-quartic".into(),
+//!     ..GaitRequest::default()
+//! };
+//! let (g, value) = gait(&req).ok().expect("the paper's reference gait");
+//! assert_eq!(value["max_force_n"], g.max_force_n);
+//! assert_eq!(value["theta0_source"], "slip-periodic");
+//! ```
+
+use std::cell::RefCell;
+use std::sync::{LazyLock, Mutex, PoisonError};
+
+use serde_json::Value;
+
+use super::io::Output;
+use super::{Cli, CliError, Command, UsageError};
+use crate::studies::sweep::{SweepResult, run_sweep};
+use clap::{CommandFactory, FromArgMatches};
+use pmb_core::gait::Gait;
+use pmb_core::stance::{Sampling, Workspace};
+
+/// The touch-down flags: either `vx`/`vy` or `speed`/`beta0_deg` (`pmb gait --help`).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TouchDownRequest {
+    /// `--theta0-deg`: attack angle from the vertical, deg (`None`: the SLIP periodic one).
+    pub theta0_deg: Option<f64>,
+    /// `--vx`: horizontal touch-down velocity, m/s.
+    pub vx: Option<f64>,
+    /// `--vy`: vertical touch-down velocity, m/s (negative: downward).
+    pub vy: Option<f64>,
+    /// `--speed`: touch-down speed, m/s.
+    pub speed: Option<f64>,
+    /// `--beta0-deg`: velocity angle below the horizontal, deg.
+    pub beta0_deg: Option<f64>,
+}
+
+/// The model flags (docs/model.md's ATRIAS-equivalent SLIP where `None`).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ModelRequest {
+    /// `--mass`, kg.
+    pub mass: Option<f64>,
+    /// `--leg-length`: free leg length r0, m.
+    pub leg_length: Option<f64>,
+    /// `--stiffness`: SLIP leg stiffness, N/m.
+    pub stiffness: Option<f64>,
+    /// `--gravity`, m/s^2.
+    pub gravity: Option<f64>,
+}
+
+/// The tolerance flags.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TolRequest {
+    /// `--rtol`: relative (and absolute) integration tolerance (`None`: 1e-10).
+    pub rtol: Option<f64>,
+    /// `--method`: `spectral` or `time` (`None`: spectral for path families).
+    pub method: Option<String>,
+}
+
+/// `pmb gait`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct GaitRequest {
+    /// `--family`.
+    pub family: String,
+    /// The touch-down.
+    pub touchdown: TouchDownRequest,
+    /// `--param NAME=VALUE`, in order.
+    pub params: Vec<(String, f64)>,
+    /// The model.
+    pub model: ModelRequest,
+    /// The tolerance and planner.
+    pub tol: TolRequest,
+    /// Record the stance series at the integrator's steps (`--series` without
+    /// `--series-dt`) into [`Gait::series`].
+    pub series: bool,
+}
+
+/// `pmb table1`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Table1Request {
+    /// The tolerance and the path families' planner.
+    pub tol: TolRequest,
+}
+
+/// `pmb sweep`, without its output folder.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SweepRequest {
+    /// `--family`.
+    pub family: String,
+    /// `--theta0-deg A:B:STEP`: attack angles, deg.
+    pub theta0_deg: String,
+    /// `--beta0-deg A:B:STEP`: velocity angles below the horizontal, deg.
+    pub beta0_deg: String,
+    /// `--speed`: touch-down speed, m/s (`None`: 3).
+    pub speed: Option<f64>,
+    /// `--param NAME=VALUE`, in order.
+    pub params: Vec<(String, f64)>,
+    /// The model.
+    pub model: ModelRequest,
+    /// The tolerance and planner.
+    pub tol: TolRequest,
+    /// `--verify`: replay every cell through the forward dynamics.
+    pub verify: bool,
+    /// `--max-step-frequency`, Hz.
+    pub max_step_frequency: Option<f64>,
+}
+
+/// One `--param` of `pmb optimize`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum OptimizeParam {
+    /// `NAME=VALUE`: held at this value.
+    Fixed(f64),
+    /// `NAME=LO:HI`: optimised over this bracket.
+    Bracket(f64, f64),
+}
+
+/// `pmb optimize`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct OptimizeRequest {
+    /// `--family`.
+    pub family: String,
+    /// The touch-down.
+    pub touchdown: TouchDownRequest,
+    /// `--param`, in order.
+    pub params: Vec<(String, OptimizeParam)>,
+    /// `--minimize`: `max-force` or `cot`.
+    pub minimize: String,
+    /// `--grid`: grid points per parameter before the local refinement.
+    pub grid: Option<i64>,
+    /// `--max-step-frequency`, Hz.
+    pub max_step_frequency: Option<f64>,
+    /// The model.
+    pub model: ModelRequest,
+    /// The tolerance and planner.
+    pub tol: TolRequest,
+}
+
+/// `pmb scan`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ScanRequest {
+    /// `--family`.
+    pub family: String,
+    /// The touch-down.
+    pub touchdown: TouchDownRequest,
+    /// `--param`: the parameter to scan.
+    pub param: String,
+    /// `--range LO:HI:STEP`.
+    pub range: String,
+    /// The model.
+    pub model: ModelRequest,
+    /// The tolerance and planner.
+    pub tol: TolRequest,
+    /// `--verify`.
+    pub verify: bool,
+}
+
+/// A command line being written: every value as `--flag=VALUE`, one argument, so that no
+/// value (a family name starting with `-`, say) can be read as another flag.
+struct Argv(Vec<String>);
+
+impl Argv {
+    fn new(command: &str) -> Argv {
+        Argv(vec!["pmb".into(), command.into()])
+    }
+
+    fn text(&mut self, flag: &str, value: &str) {
+        self.0.push(format!("--{flag}={value}"));
+    }
+
+    /// `{:?}` is the shortest text that reads back to the same `f64` (and `NaN`, `inf` for
+    /// the values the CLI refuses), so the command sees the caller's number exactly.
+    fn num(&mut self, flag: &str, value: Option<f64>) {
+        if let Some(v) = value {
+            self.text(flag, &format!("{v:?}"));
+        }
+    }
+
+    fn switch(&mut self, flag: &str, on: bool) {
+        if on {
+            self.0.push(format!("--{flag}"));
+        }
+    }
+
+    fn params(&mut self, params: &[(String, f64)]) {
+        for (name, v) in params {
+            self.text("param", &format!("{name}={v:?}"));
+        }
+    }
+
+    fn touchdown(&mut self, td: &TouchDownRequest) {
+        self.num("theta0-deg", td.theta0_deg);
+        self.num("vx", td.vx);
+        self.num("vy", td.vy);
+        self.num("speed", td.speed);
+        self.num("beta0-deg", td.beta0_deg);
+    }
+
+    fn model(&mut self, m: &ModelRequest) {
+        self.num("mass", m.mass);
+        self.num("leg-length", m.leg_length);
+        self.num("stiffness", m.stiffness);
+        self.num("gravity", m.gravity);
+    }
+
+    fn tol(&mut self, t: &TolRequest) {
+        self.num("rtol", t.rtol);
+        if let Some(m) = &t.method {
+            self.text("method", m);
+        }
+    }
+
+    /// The command, parsed as `pmb` parses its arguments; a refusal is the line `pmb` prints.
+    fn parse(self) -> Result<Command, UsageError> {
+        // Building clap's command tree costs more than parsing with it (tens of microseconds,
+        // a tenth of a gait): build it once, parse with it under a lock.
+        static CLI: LazyLock<Mutex<clap::Command>> = LazyLock::new(|| Mutex::new(Cli::command()));
+        let matches = CLI
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .try_get_matches_from_mut(self.0);
+        matches
+            .and_then(|m| Cli::from_arg_matches(&m))
+            .map(|c| c.command)
+            .map_err(|e| UsageError(super::one_line(&e)))
+    }
+}
+
+thread_local! {
+    /// One workspace per thread, reused: later gaits allocate nothing in the stance solve.
+    static WORKSPACE: RefCell<Workspace> = RefCell::new(Workspace::new());
+}
+
+/// `pmb gait --json`: the gait and its JSON value.
+pub fn gait(req: &GaitRequest) -> Result<(Gait, Value), CliError> {
+    let mut argv = Argv::new("gait");
+    argv.text("family", &req.family);
+    argv.touchdown(&req.touchdown);
+    argv.params(&req.params);
+    argv.model(&req.model);
+    argv.tol(&req.tol);
+    let Command::Gait(a) = argv.parse()? else {
+        unreachable!("the argument list names the gait command")
+    };
+    let family = super::gait::parse_family(&a.family)?;
+    let mut s = super::gait::setup(family, &a.touchdown, &a.model, &a.tol, &a.params)?;
+    if req.series {
+        s.options.series = Some(Sampling::Steps);
+    }
+    let g = WORKSPACE.with_borrow_mut(|ws| s.gait(ws))?;
+    let value = super::output::gait_value(&g, s.theta0_source, &s.model);
+    Ok((g, value))
+}
+
+/// The JSON value of a command run with `--json`.
+fn json(out: Output) -> Value {
+    match out {
+        Output::Json(v) => v,
+        Output::Text(_) => unreachable!("the command was given --json"),
+    }
+}
+
+/// `pmb table1 --json`: the array of the seven gait objects.
+pub fn table1(req: &Table1Request) -> Result<Value, CliError> {
+    let mut argv = Argv::new("table1");
+    argv.tol(&req.tol);
+    argv.switch("json", true);
+    let Command::Table1(a) = argv.parse()? else {
+        unreachable!("the argument list names the table1 command")
+    };
+    Ok(json(super::table1::output(&a)?))
+}
+
+/// `pmb sweep`: every cell, and `summary.json`'s value (what `--json` prints).
+pub fn sweep(req: &SweepRequest) -> Result<(SweepResult, Value), CliError> {
+    let mut argv = Argv::new("sweep");
+    argv.text("family", &req.family);
+    argv.text("theta0-deg", &req.theta0_deg);
+    argv.text("beta0-deg", &req.beta0_deg);
+    argv.num("speed", req.speed);
+    argv.params(&req.params);
+    argv.model(&req.model);
+    argv.tol(&req.tol);
+    argv.switch("verify", req.verify);
+    argv.num("max-step-frequency", req.max_step_frequency);
+    // Required by the command line; `spec` does not read it and nothing is written.
+    argv.text("out", ".");
+    argv.switch("no-figures", true);
+    let Command::Sweep(a) = argv.parse()? else {
+        unreachable!("the argument list names the sweep command")
+    };
+    let spec = super::sweep::spec(&a)?;
+    let result = run_sweep(&spec, &|| {}).map_err(|e| UsageError(e.to_string()))?;
+    let summary = result.summary_value();
+    Ok((result, summary))
+}
+
+/// `pmb optimize --json`.
+pub fn optimize(req: &OptimizeRequest) -> Result<Value, CliError> {
+    let mut argv = Argv::new("optimize");
+    argv.text("family", &req.family);
+    argv.touchdown(&req.touchdown);
+    for (name, p) in &req.params {
+        match p {
+            OptimizeParam::Fixed(v) => argv.text("param", &format!("{name}={v:?}")),
+            OptimizeParam::Bracket(lo, hi) => argv.text("param", &format!("{name}={lo:?}:{hi:?}")),
+        }
+    }
+    argv.text("minimize", &req.minimize);
+    if let Some(n) = req.grid {
+        argv.text("grid", &n.to_string());
+    }
+    argv.num("max-step-frequency", req.max_step_frequency);
+    argv.model(&req.model);
+    argv.tol(&req.tol);
+    argv.switch("json", true);
+    let Command::Optimize(a) = argv.parse()? else {
+        unreachable!("the argument list names the optimize command")
+    };
+    Ok(json(super::optimize::output(&a)?))
+}
+
+/// `pmb scan --json`.
+pub fn scan(req: &ScanRequest) -> Result<Value, CliError> {
+    let mut argv = Argv::new("scan");
+    argv.text("family", &req.family);
+    argv.touchdown(&req.touchdown);
+    argv.text("param", &req.param);
+    argv.text("range", &req.range);
+    argv.model(&req.model);
+    argv.tol(&req.tol);
+    argv.switch("verify", req.verify);
+    argv.switch("json", true);
+    let Command::Scan(a) = argv.parse()? else {
+        unreachable!("the argument list names the scan command")
+    };
+    Ok(json(super::scan::output(&a)?))
+}
