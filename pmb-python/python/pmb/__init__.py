@@ -1,0 +1,446 @@
+"""pmb: running gaits of a point-mass biped (PMB) and SLIP, planned from declared stance
+paths and verified against forward dynamics -- the `pmb` command of this repository as
+Python functions.
+
+    >>> import pmb
+    >>> g = pmb.gait("tuned-quartic")   # the paper's touch-down: vx0 3 m/s, vy0 -0.5 m/s
+    >>> round(g.max_force_n, 1), g.profile
+    (1294.9, 'single-hump')
+    >>> s = g.series()                  # NumPy arrays: s["t_s"], s["force_n"], ...
+
+Every result's attributes are the fields of the command's JSON (`pmb gait --json` and so
+on): the same names, the same SI units, None where the JSON has null. The science (model,
+families, metrics, the paper's studies) is in the repository's docs/model.md.
+
+Errors: a bad argument raises ValueError with the message the CLI prints; valid arguments
+for which no gait exists raise InfeasibleError (`.kind`, `.t_s`); an argument of the wrong
+type raises TypeError. Sweeps, optimisation, scans and gaits release the GIL.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _pmb
+from ._pmb import InfeasibleError
+
+__version__: str = _pmb.__version__
+
+__all__ = [
+    "Gait",
+    "InfeasibleError",
+    "OptimizeResult",
+    "SERIES_COLUMNS",
+    "ScanResult",
+    "SweepResult",
+    "gait",
+    "optimize",
+    "scan",
+    "sweep",
+    "table1",
+]
+
+#: The columns of `Gait.series()`: the header of the CLI's `--series` CSV (SI units).
+SERIES_COLUMNS: Tuple[str, ...] = (
+    "t_s",
+    "x_m",
+    "y_m",
+    "xd_mps",
+    "yd_mps",
+    "force_n",
+    "fx_n",
+    "fy_n",
+    "power_w",
+)
+
+Grid = Union[str, Sequence[float]]
+"""An `A:B:STEP` grid (both ends included): that text, or `(start, stop, step)`."""
+
+
+class _Default(float):
+    """A default that reads as its number (in `help()` and signatures) and is still told
+    apart from the same number given: `vx=3.0` by default must not clash with `speed=`."""
+
+    __slots__ = ()
+
+    def __repr__(self) -> str:
+        return float.__repr__(self)
+
+
+_VX = _Default(3.0)
+_VY = _Default(-0.5)
+
+# `model=` keys: the names of the JSON's `model` object, so `g.model` can be passed back.
+_MODEL_KEYS = {
+    "mass_kg": "mass",
+    "leg_length_m": "leg_length",
+    "stiffness_n_per_m": "stiffness",
+    "gravity_mps2": "gravity",
+}
+
+
+def _touchdown(theta0_deg, vx, vy, speed, beta0_deg) -> Dict[str, Any]:
+    return {
+        "theta0_deg": theta0_deg,
+        "vx": None if vx is _VX else vx,
+        "vy": None if vy is _VY else vy,
+        "speed": speed,
+        "beta0_deg": beta0_deg,
+    }
+
+
+def _model(model: Optional[Mapping]) -> Dict[str, Any]:
+    if model is None:
+        return {}
+    if not isinstance(model, Mapping):
+        raise TypeError(f"model: expected a dict such as Gait.model, got {type(model).__name__}")
+    out = {}
+    for key, value in model.items():
+        if key not in _MODEL_KEYS:
+            raise ValueError(
+                f"model: unknown key {key!r} (known: {', '.join(_MODEL_KEYS)})"
+            )
+        out[_MODEL_KEYS[key]] = value
+    return out
+
+
+def _params(params: Optional[Mapping]) -> List[Tuple[Any, Any]]:
+    if params is None:
+        return []
+    if not isinstance(params, Mapping):
+        raise TypeError(f"params: expected a dict NAME -> value, got {type(params).__name__}")
+    return list(params.items())
+
+
+def _floats(data: bytes) -> np.ndarray:
+    # The native side sends native-endian f64; copy so the array is writable.
+    return np.frombuffer(data, dtype=np.float64).copy()
+
+
+class _Record:
+    """A JSON object of the CLI as attributes; `to_dict()` gives the object back."""
+
+    def __init__(self, fields: Dict[str, Any]):
+        self._fields = fields
+        self.__dict__.update(fields)
+
+    def to_dict(self) -> Dict[str, Any]:
+        """The command's JSON object (a copy), as `json.loads` of `--json` gives it."""
+        return dict(self._fields)
+
+    def __repr__(self) -> str:
+        shown = ", ".join(f"{k}={self._fields[k]!r}" for k in self._shown if k in self._fields)
+        return f"pmb.{type(self).__name__}({shown})"
+
+    _shown: Tuple[str, ...] = ()
+
+
+class Gait(_Record):
+    """One planned, verified, measured step: the fields of `pmb gait --json`.
+
+    Forces in N, times in s, lengths in m, speeds in m/s, angles in deg, work in J, power
+    in W; `cot` is W / (m g L) (docs/model.md). `coefficients` and `params` map names to
+    values; `model` has mass_kg, leg_length_m, stiffness_n_per_m, gravity_mps2 (and can be
+    passed back as `model=`).
+    """
+
+    family: str
+    theta0_deg: float
+    theta0_source: str
+    vx0_mps: float
+    vy0_mps: float
+    speed_mps: float
+    beta0_deg: float
+    start_force_n: float
+    mid_force_n: float
+    max_force_n: float
+    stance_time_s: float
+    cot: float
+    work_j: float
+    step_length_m: float
+    flight_time_s: float
+    average_speed_mps: float
+    humps: int
+    profile: str
+    peak_power_w: float
+    max_friction_ratio: float
+    verification_error_m: Optional[float]
+    periodic: bool
+    rtol: float
+    method: str
+    spectral_degree: Optional[int]
+    spectral_fallback: Optional[str]
+    coefficients: Dict[str, float]
+    params: Dict[str, float]
+    model: Dict[str, float]
+
+    _shown = ("family", "theta0_deg", "max_force_n", "stance_time_s", "cot", "profile")
+
+    def __init__(self, fields: Dict[str, Any], series: Optional[bytes] = None):
+        super().__init__(fields)
+        self._series = series
+
+    def series(self) -> Dict[str, np.ndarray]:
+        """The stance time series at the integrator's steps, as `pmb gait --series` writes
+        it: one float64 array per column of `SERIES_COLUMNS` (t_s, x_m, y_m, xd_mps,
+        yd_mps, force_n, fx_n, fy_n, power_w), time increasing from 0 to `stance_time_s`.
+
+        Recorded by `pmb.gait` only: the gaits inside `table1()` and `optimize()` results
+        have none (ValueError); run `pmb.gait` with their arguments for it.
+        """
+        if self._series is None:
+            raise ValueError(
+                "this gait has no series: pmb.gait records one "
+                f"(e.g. pmb.gait({self.family!r}, ...) with this gait's arguments)"
+            )
+        rows = _floats(self._series).reshape(-1, len(SERIES_COLUMNS))
+        return {name: rows[:, k].copy() for k, name in enumerate(SERIES_COLUMNS)}
+
+
+class OptimizeResult(_Record):
+    """The fields of `pmb optimize --json`; `gait` is the optimum's `Gait`.
+
+    One free parameter: `param` and `value`; several: `params` (name -> value).
+    """
+
+    family: str
+    objective: str
+    max_force_n: float
+    cot: float
+    bracket: Dict[str, List[float]]
+    at_bound: Dict[str, bool]
+    method: str
+    xtol: float
+    grid: int
+    evaluations: int
+    infeasible_grid_points: int
+    step_frequency_hz: float
+    max_step_frequency_hz: Optional[float]
+    at_step_frequency_limit: Optional[bool]
+    gait: Gait
+
+    _shown = ("family", "objective", "param", "value", "params", "max_force_n", "cot")
+
+    def __init__(self, fields: Dict[str, Any]):
+        super().__init__(fields)
+        self.gait = Gait(fields["gait"])
+
+
+class ScanResult(_Record):
+    """The fields of `pmb scan --json`: `rows` (one dict per grid value, `feasible` or the
+    `reason`), `threshold` (the single/double-hump transition located by root finding, or
+    None with `threshold_reason`) and every `transitions`.
+    """
+
+    family: str
+    param: str
+    range: Dict[str, Any]
+    theta0_deg: float
+    theta0_source: str
+    rows: List[Dict[str, Any]]
+    threshold: Optional[Dict[str, Any]]
+    threshold_reason: Optional[str]
+    transitions: List[Dict[str, Any]]
+
+    _shown = ("family", "param", "threshold")
+
+
+class SweepResult:
+    """A sweep over attack angles `theta0_deg` (rows) and velocity angles `beta0_deg`
+    (columns), as NumPy arrays of shape (len(theta0_deg), len(beta0_deg)).
+
+    `cot`, `max_force_n` (N): NaN where the cell is infeasible; `feasible` (bool); `reason`
+    (str: the failure's kind, "" where feasible); `failure_t_s` (s, NaN where none).
+    `summary` is the dict of the CLI's summary.json (the optima, counts by reason, NI).
+    For Matplotlib's contourf(x, y, z) over (theta0, beta0), pass `z = cot.T`.
+    """
+
+    theta0_deg: np.ndarray
+    beta0_deg: np.ndarray
+    cot: np.ndarray
+    max_force_n: np.ndarray
+    feasible: np.ndarray
+    reason: np.ndarray
+    failure_t_s: np.ndarray
+    summary: Dict[str, Any]
+
+    def __init__(self, raw: Dict[str, Any]):
+        self.theta0_deg = _floats(raw["theta0_deg"])
+        self.beta0_deg = _floats(raw["beta0_deg"])
+        shape = (len(self.theta0_deg), len(self.beta0_deg))
+        self.cot = _floats(raw["cot"]).reshape(shape)
+        self.max_force_n = _floats(raw["max_force_n"]).reshape(shape)
+        self.failure_t_s = _floats(raw["failure_t_s"]).reshape(shape)
+        self.feasible = np.array(raw["feasible"], dtype=bool).reshape(shape)
+        self.reason = np.array(raw["reason"], dtype=str).reshape(shape)
+        self.summary = raw["summary"]
+
+    def __repr__(self) -> str:
+        s = self.summary
+        return (
+            f"pmb.SweepResult(family={s['family']!r}, shape={self.cot.shape}, "
+            f"feasible={s['feasible']}, infeasible={s['infeasible']})"
+        )
+
+
+def gait(
+    family: str,
+    *,
+    theta0_deg: Optional[float] = None,
+    vx: float = _VX,
+    vy: float = _VY,
+    speed: Optional[float] = None,
+    beta0_deg: Optional[float] = None,
+    params: Optional[Mapping[str, float]] = None,
+    model: Optional[Mapping[str, float]] = None,
+    rtol: float = 1e-10,
+    method: Optional[str] = None,
+) -> Gait:
+    """Plans, verifies and measures one step: `pmb gait --json`.
+
+    family: circle, quadratic, quartic, sextic, tuned-quartic, free-sextic or slip.
+    theta0_deg: attack angle from the vertical, deg; None: the SLIP periodic angle for the
+        touch-down velocity (docs/model.md "Touch-down").
+    vx, vy: touch-down velocity, m/s (vy <= 0: downward) -- or instead
+    speed, beta0_deg: its speed, m/s, and angle below the horizontal, deg.
+    params: the family's free design parameters, e.g. {"a": -5.0} for free-sextic.
+    model: any of mass_kg, leg_length_m, stiffness_n_per_m, gravity_mps2 (the paper's
+        ATRIAS-equivalent SLIP for the rest).
+    rtol: relative (and absolute) integration tolerance, in [1e-14, 1e-2].
+    method: stance planner, "spectral" (the default for path families) or "time".
+
+    The result's series (`Gait.series()`) is recorded in the same run.
+    Raises ValueError (bad argument), InfeasibleError (no gait), TypeError.
+    """
+    fields, series = _pmb.gait(
+        family,
+        **_touchdown(theta0_deg, vx, vy, speed, beta0_deg),
+        params=_params(params),
+        **_model(model),
+        rtol=rtol,
+        method=method,
+        series=True,
+    )
+    return Gait(fields, series)
+
+
+def table1(*, rtol: float = 1e-10, method: Optional[str] = None) -> List[Gait]:
+    """docs/model.md's Table 1: the seven families' gaits at vx0 3 m/s, vy0 -0.5 m/s and the
+    SLIP periodic attack angle, in the paper's order (`pmb table1 --json`). `method` is the
+    path families' planner (SLIP is planned in time)."""
+    return [Gait(row) for row in _pmb.table1(rtol=rtol, method=method)]
+
+
+def sweep(
+    family: str,
+    *,
+    theta0_deg: Grid = (1.0, 34.0, 1.0),
+    beta0_deg: Grid = (1.0, 34.0, 1.0),
+    speed: float = 3.0,
+    params: Optional[Mapping[str, float]] = None,
+    model: Optional[Mapping[str, float]] = None,
+    rtol: float = 1e-10,
+    method: Optional[str] = None,
+    verify: bool = False,
+    max_step_frequency: Optional[float] = None,
+) -> SweepResult:
+    """Sweeps a path family over attack angles x velocity angles at one touch-down speed, in
+    parallel (`pmb sweep`; docs/model.md "Other studies the paper makes"). The defaults are
+    the paper's grid: both angles 1..34 deg in 1 deg steps at 3 m/s.
+
+    theta0_deg, beta0_deg: (start, stop, step) in deg, or "A:B:STEP"; both ends included.
+    verify: replay every cell through the forward dynamics (doubles the cost).
+    max_step_frequency: leave cells above this step frequency, Hz, out of the optima.
+    Other arguments as for `gait`. An infeasible cell is a result, not an error.
+    """
+    raw = _pmb.sweep(
+        family,
+        theta0_deg=theta0_deg,
+        beta0_deg=beta0_deg,
+        speed=speed,
+        params=_params(params),
+        **_model(model),
+        rtol=rtol,
+        method=method,
+        verify=verify,
+        max_step_frequency=max_step_frequency,
+    )
+    return SweepResult(raw)
+
+
+def optimize(
+    family: str,
+    params: Mapping[str, Union[float, Tuple[float, float]]],
+    *,
+    minimize: str = "max-force",
+    theta0_deg: Optional[float] = None,
+    vx: float = _VX,
+    vy: float = _VY,
+    speed: Optional[float] = None,
+    beta0_deg: Optional[float] = None,
+    grid: Optional[int] = None,
+    max_step_frequency: Optional[float] = None,
+    model: Optional[Mapping[str, float]] = None,
+    rtol: float = 1e-10,
+    method: Optional[str] = None,
+) -> OptimizeResult:
+    """The design parameters that minimise the max leg force or the COT at one touch-down
+    (`pmb optimize --json`).
+
+    params: name -> (lo, hi) to optimise over that bracket, or name -> value to hold it,
+        e.g. {"a": (-20.0, 5.0)} for free-sextic.
+    minimize: "max-force" or "cot".
+    grid: points per parameter scanned before the local refinement (default 41 for one
+        parameter, 9 per axis for several).
+    max_step_frequency: a gait above this step frequency, Hz, counts as infeasible.
+    Other arguments as for `gait`.
+    """
+    if not isinstance(params, Mapping):
+        raise TypeError(f"params: expected a dict NAME -> (lo, hi) or value, got {type(params).__name__}")
+    fields = _pmb.optimize(
+        family,
+        params=list(params.items()),
+        minimize=minimize,
+        **_touchdown(theta0_deg, vx, vy, speed, beta0_deg),
+        grid=grid,
+        max_step_frequency=max_step_frequency,
+        **_model(model),
+        rtol=rtol,
+        method=method,
+    )
+    return OptimizeResult(fields)
+
+
+def scan(
+    family: str,
+    param: str,
+    range: Grid,
+    *,
+    theta0_deg: Optional[float] = None,
+    vx: float = _VX,
+    vy: float = _VY,
+    speed: Optional[float] = None,
+    beta0_deg: Optional[float] = None,
+    model: Optional[Mapping[str, float]] = None,
+    rtol: float = 1e-10,
+    method: Optional[str] = None,
+    verify: bool = False,
+) -> ScanResult:
+    """Scans one design parameter over `range` ((lo, hi, step) or "LO:HI:STEP", both ends
+    included) and locates where the leg-force profile turns from single- to double-hump
+    (`pmb scan --json`). Other arguments as for `gait`; `verify` replays every gait.
+    """
+    fields = _pmb.scan(
+        family,
+        param=param,
+        range=range,
+        **_touchdown(theta0_deg, vx, vy, speed, beta0_deg),
+        **_model(model),
+        rtol=rtol,
+        method=method,
+        verify=verify,
+    )
+    return ScanResult(fields)

@@ -1,0 +1,502 @@
+//! `pmb._pmb`: the native half of the Python package `pmb` (README "Python").
+//!
+//! Each function turns its Python arguments into a request of `pmb::cli::embed`, runs the
+//! command with the GIL released, and hands back the command's JSON value as Python objects
+//! (plus, for gaits and sweeps, `bytes` of native-endian `f64` that the Python layer reads as
+//! NumPy arrays). The pure-Python layer `pmb/__init__.py` holds the documented API.
+//!
+//! Errors: a bad argument is a `ValueError` with the CLI's message, a failed computation a
+//! `pmb.InfeasibleError` (kind, message and stance time of the CLI's error object), an
+//! argument of the wrong type a `TypeError` (PyO3's extraction). No panic reaches Python: each
+//! entry catches it and raises `RuntimeError("internal error: ...")` instead of PyO3's
+//! `PanicException` (a `BaseException`, which `except Exception` would not catch).
+
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
+use pmb::cli::embed::{
+    GaitRequest, ModelRequest, OptimizeParam, OptimizeRequest, ScanRequest, SweepRequest,
+    Table1Request, TolRequest, TouchDownRequest,
+};
+use pmb::cli::{CliError, Failure};
+use pyo3::create_exception;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyBytes, PyDict, PyList, PyString};
+use serde_json::Value;
+
+create_exception!(
+    pmb,
+    InfeasibleError,
+    PyRuntimeError,
+    "No gait (or no optimum) for valid arguments: the CLI's exit 1. `kind` is the CLI's error \
+     kind (e.g. `stops-before-mid-stance`), `t_s` the stance time of the failure in s, or None."
+);
+
+/// The Python exception for a command's error.
+fn py_err(py: Python<'_>, e: CliError) -> PyErr {
+    match e {
+        CliError::Usage(u) => PyValueError::new_err(u.0),
+        CliError::Failure(Failure { kind, message, t_s }) => {
+            let err = InfeasibleError::new_err(message);
+            let v = err.value(py);
+            // Setting an attribute on a fresh exception instance cannot fail; if it ever did,
+            // that error is the one to see.
+            if let Err(e) = v.setattr("kind", kind).and_then(|()| v.setattr("t_s", t_s)) {
+                return e;
+            }
+            err
+        }
+        // embed prints nothing, so standard output cannot fail it.
+        CliError::Stdout(e) => PyRuntimeError::new_err(format!("internal error: {e}")),
+    }
+}
+
+/// Runs one entry point: a panic anywhere in it becomes `RuntimeError("internal error: ...")`.
+fn guarded<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
+    catch_unwind(AssertUnwindSafe(f)).unwrap_or_else(|panic| {
+        let what = panic
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| panic.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "a panic without a message".into());
+        Err(PyRuntimeError::new_err(format!(
+            "internal error: {what} (a bug in pmb; please report it with the call)"
+        )))
+    })
+}
+
+/// Runs a command with the GIL released (other Python threads run meanwhile).
+fn detached<T: Send>(
+    py: Python<'_>,
+    f: impl FnOnce() -> Result<T, CliError> + Send,
+) -> PyResult<T> {
+    py.detach(f).map_err(|e| py_err(py, e))
+}
+
+/// A JSON value as the Python object `json.loads` would give for it (floats stay floats).
+fn to_py<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match v {
+        Value::Null => py.None().into_bound(py),
+        Value::Bool(b) => PyBool::new(py, *b).to_owned().into_any(),
+        Value::Number(n) => match (n.as_i64(), n.as_u64(), n.as_f64()) {
+            (Some(i), _, _) => i.into_pyobject(py)?.into_any(),
+            (None, Some(u), _) => u.into_pyobject(py)?.into_any(),
+            (None, None, f) => f.unwrap_or(f64::NAN).into_pyobject(py)?.into_any(),
+        },
+        Value::String(s) => PyString::new(py, s).into_any(),
+        Value::Array(a) => {
+            let items = a
+                .iter()
+                .map(|x| to_py(py, x))
+                .collect::<PyResult<Vec<_>>>()?;
+            PyList::new(py, items)?.into_any()
+        }
+        Value::Object(m) => {
+            let d = PyDict::new(py);
+            for (k, x) in m {
+                d.set_item(k, to_py(py, x)?)?;
+            }
+            d.into_any()
+        }
+    })
+}
+
+/// `f64`s as native-endian bytes, for `numpy.frombuffer` (one copy, no parsing).
+fn f64_bytes<'py>(py: Python<'py>, values: impl Iterator<Item = f64>) -> Bound<'py, PyBytes> {
+    let bytes: Vec<u8> = values.flat_map(f64::to_ne_bytes).collect();
+    PyBytes::new(py, &bytes)
+}
+
+/// An `A:B:STEP` grid given as that text or as three numbers.
+#[derive(FromPyObject)]
+enum GridArg {
+    Text(String),
+    Numbers(Vec<f64>),
+}
+
+impl GridArg {
+    /// The grid as the CLI reads it (`{:?}` reads back to the same `f64`).
+    fn text(self, name: &str) -> PyResult<String> {
+        match self {
+            GridArg::Text(s) => Ok(s),
+            GridArg::Numbers(v) => match v.as_slice() {
+                [a, b, step] => Ok(format!("{a:?}:{b:?}:{step:?}")),
+                _ => Err(PyValueError::new_err(format!(
+                    "{name}: give (start, stop, step) or the text A:B:STEP, got {} numbers",
+                    v.len()
+                ))),
+            },
+        }
+    }
+}
+
+/// One parameter of `optimize`: a value held fixed, or a `(lo, hi)` bracket.
+#[derive(FromPyObject)]
+enum OptimizeParamArg {
+    Fixed(f64),
+    Bracket(f64, f64),
+}
+
+fn touchdown(
+    theta0_deg: Option<f64>,
+    vx: Option<f64>,
+    vy: Option<f64>,
+    speed: Option<f64>,
+    beta0_deg: Option<f64>,
+) -> TouchDownRequest {
+    TouchDownRequest {
+        theta0_deg,
+        vx,
+        vy,
+        speed,
+        beta0_deg,
+    }
+}
+
+/// `pmb gait`: `(fields, series)`, `series` the stance rows `t, x, y, xd, yd, F, Fx, Fy,
+/// power` at the integrator's steps as bytes of `f64` (None unless asked for).
+#[pyfunction]
+#[pyo3(signature = (
+    family, *, theta0_deg=None, vx=None, vy=None, speed=None, beta0_deg=None, params=Vec::new(),
+    mass=None, leg_length=None, stiffness=None, gravity=None, rtol=None, method=None, series=false,
+))]
+#[allow(clippy::too_many_arguments)]
+fn gait<'py>(
+    py: Python<'py>,
+    family: String,
+    theta0_deg: Option<f64>,
+    vx: Option<f64>,
+    vy: Option<f64>,
+    speed: Option<f64>,
+    beta0_deg: Option<f64>,
+    params: Vec<(String, f64)>,
+    mass: Option<f64>,
+    leg_length: Option<f64>,
+    stiffness: Option<f64>,
+    gravity: Option<f64>,
+    rtol: Option<f64>,
+    method: Option<String>,
+    series: bool,
+) -> PyResult<(Bound<'py, PyAny>, Option<Bound<'py, PyBytes>>)> {
+    guarded(|| {
+        let req = GaitRequest {
+            family,
+            touchdown: touchdown(theta0_deg, vx, vy, speed, beta0_deg),
+            params,
+            model: ModelRequest {
+                mass,
+                leg_length,
+                stiffness,
+                gravity,
+            },
+            tol: TolRequest { rtol, method },
+            series,
+        };
+        let (g, value) = detached(py, || pmb::cli::embed::gait(&req))?;
+        let rows = g.series.map(|rows| {
+            f64_bytes(
+                py,
+                rows.iter()
+                    .flat_map(|r| [r.t, r.x, r.y, r.xd, r.yd, r.force, r.fx, r.fy, r.power]),
+            )
+        });
+        Ok((to_py(py, &value)?, rows))
+    })
+}
+
+/// `pmb table1 --json`: the list of the seven gait objects.
+#[pyfunction]
+#[pyo3(signature = (*, rtol=None, method=None))]
+fn table1(py: Python<'_>, rtol: Option<f64>, method: Option<String>) -> PyResult<Bound<'_, PyAny>> {
+    guarded(|| {
+        let req = Table1Request {
+            tol: TolRequest { rtol, method },
+        };
+        let value = detached(py, || pmb::cli::embed::table1(&req))?;
+        to_py(py, &value)
+    })
+}
+
+/// `pmb sweep`: a dict of the axes, the per-cell fields (row-major, theta0 outer; floats as
+/// bytes of `f64`, NaN where the cell is infeasible) and `summary` (summary.json).
+#[pyfunction]
+#[pyo3(signature = (
+    family, *, theta0_deg, beta0_deg, speed=None, params=Vec::new(), mass=None,
+    leg_length=None, stiffness=None, gravity=None, rtol=None, method=None, verify=false,
+    max_step_frequency=None,
+))]
+#[allow(clippy::too_many_arguments)]
+fn sweep<'py>(
+    py: Python<'py>,
+    family: String,
+    theta0_deg: GridArg,
+    beta0_deg: GridArg,
+    speed: Option<f64>,
+    params: Vec<(String, f64)>,
+    mass: Option<f64>,
+    leg_length: Option<f64>,
+    stiffness: Option<f64>,
+    gravity: Option<f64>,
+    rtol: Option<f64>,
+    method: Option<String>,
+    verify: bool,
+    max_step_frequency: Option<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    guarded(|| {
+        let req = SweepRequest {
+            family,
+            theta0_deg: theta0_deg.text("theta0_deg")?,
+            beta0_deg: beta0_deg.text("beta0_deg")?,
+            speed,
+            params,
+            model: ModelRequest {
+                mass,
+                leg_length,
+                stiffness,
+                gravity,
+            },
+            tol: TolRequest { rtol, method },
+            verify,
+            max_step_frequency,
+        };
+        let (r, summary) = detached(py, || pmb::cli::embed::sweep(&req))?;
+        let field = |f: fn(&pmb::studies::StepMetrics) -> f64| {
+            f64_bytes(
+                py,
+                r.cells.iter().map(move |c| c.as_ref().map_or(f64::NAN, f)),
+            )
+        };
+        let out = PyDict::new(py);
+        out.set_item("theta0_deg", f64_bytes(py, r.theta0_deg.iter().copied()))?;
+        out.set_item("beta0_deg", f64_bytes(py, r.beta0_deg.iter().copied()))?;
+        out.set_item("cot", field(|m| m.cot))?;
+        out.set_item("max_force_n", field(|m| m.max_force_n))?;
+        out.set_item(
+            "feasible",
+            r.cells.iter().map(|c| c.is_ok()).collect::<Vec<bool>>(),
+        )?;
+        out.set_item(
+            "reason",
+            r.cells
+                .iter()
+                .map(|c| c.as_ref().err().map_or("", |f| f.kind))
+                .collect::<Vec<&str>>(),
+        )?;
+        out.set_item(
+            "failure_t_s",
+            f64_bytes(
+                py,
+                r.cells
+                    .iter()
+                    .map(|c| c.as_ref().err().and_then(|f| f.t_s).unwrap_or(f64::NAN)),
+            ),
+        )?;
+        out.set_item("summary", to_py(py, &summary)?)?;
+        Ok(out)
+    })
+}
+
+/// `pmb optimize --json`.
+#[pyfunction]
+#[pyo3(signature = (
+    family, *, params, minimize, theta0_deg=None, vx=None, vy=None, speed=None, beta0_deg=None,
+    grid=None, max_step_frequency=None, mass=None, leg_length=None, stiffness=None,
+    gravity=None, rtol=None, method=None,
+))]
+#[allow(clippy::too_many_arguments)]
+fn optimize<'py>(
+    py: Python<'py>,
+    family: String,
+    params: Vec<(String, OptimizeParamArg)>,
+    minimize: String,
+    theta0_deg: Option<f64>,
+    vx: Option<f64>,
+    vy: Option<f64>,
+    speed: Option<f64>,
+    beta0_deg: Option<f64>,
+    grid: Option<i64>,
+    max_step_frequency: Option<f64>,
+    mass: Option<f64>,
+    leg_length: Option<f64>,
+    stiffness: Option<f64>,
+    gravity: Option<f64>,
+    rtol: Option<f64>,
+    method: Option<String>,
+) -> PyResult<Bound<'py, PyAny>> {
+    guarded(|| {
+        let req = OptimizeRequest {
+            family,
+            touchdown: touchdown(theta0_deg, vx, vy, speed, beta0_deg),
+            params: params
+                .into_iter()
+                .map(|(name, p)| {
+                    let p = match p {
+                        OptimizeParamArg::Fixed(v) => OptimizeParam::Fixed(v),
+                        OptimizeParamArg::Bracket(lo, hi) => OptimizeParam::Bracket(lo, hi),
+                    };
+                    (name, p)
+                })
+                .collect(),
+            minimize,
+            grid,
+            max_step_frequency,
+            model: ModelRequest {
+                mass,
+                leg_length,
+                stiffness,
+                gravity,
+            },
+            tol: TolRequest { rtol, method },
+        };
+        let value = detached(py, || pmb::cli::embed::optimize(&req))?;
+        to_py(py, &value)
+    })
+}
+
+/// `pmb scan --json`.
+#[pyfunction]
+#[pyo3(signature = (
+    family, *, param, range, theta0_deg=None, vx=None, vy=None, speed=None, beta0_deg=None,
+    mass=None, leg_length=None, stiffness=None, gravity=None, rtol=None, method=None,
+    verify=false,
+))]
+#[allow(clippy::too_many_arguments)]
+fn scan<'py>(
+    py: Python<'py>,
+    family: String,
+    param: String,
+    range: GridArg,
+    theta0_deg: Option<f64>,
+    vx: Option<f64>,
+    vy: Option<f64>,
+    speed: Option<f64>,
+    beta0_deg: Option<f64>,
+    mass: Option<f64>,
+    leg_length: Option<f64>,
+    stiffness: Option<f64>,
+    gravity: Option<f64>,
+    rtol: Option<f64>,
+    method: Option<String>,
+    verify: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    guarded(|| {
+        let req = ScanRequest {
+            family,
+            touchdown: touchdown(theta0_deg, vx, vy, speed, beta0_deg),
+            param,
+            range: range.text("range")?,
+            model: ModelRequest {
+                mass,
+                leg_length,
+                stiffness,
+                gravity,
+            },
+            tol: TolRequest { rtol, method },
+            verify,
+        };
+        let value = detached(py, || pmb::cli::embed::scan(&req))?;
+        to_py(py, &value)
+    })
+}
+
+/// Microseconds per call of `number` calls of the Rust side of `pmb.gait("tuned-quartic",
+/// theta0_deg=...)`, timed in Rust (bench/gait_call.py sets them beside the Python call's):
+/// `embed`, what `pmb.gait` runs (argument checks, the SLIP periodic angle when no theta0 is
+/// given, the verified gait with its series, the JSON value), or the bare library call (the
+/// SLIP angle when needed, then `FamilyName::gait` on a reused workspace).
+#[pyfunction]
+#[pyo3(signature = (number, *, theta0_deg=None, library=false))]
+fn _rust_gait_us(
+    py: Python<'_>,
+    number: u32,
+    theta0_deg: Option<f64>,
+    library: bool,
+) -> PyResult<f64> {
+    use pmb::catalog::FamilyName;
+    use pmb::gait::GaitOptions;
+    use pmb::stance::{Sampling, Workspace};
+    use pmb::{Model, TouchDown};
+    use std::hint::black_box;
+
+    guarded(|| {
+        detached(py, || {
+            let req = GaitRequest {
+                family: "tuned-quartic".into(),
+                touchdown: touchdown(theta0_deg, None, None, None, None),
+                tol: TolRequest {
+                    rtol: Some(1e-10),
+                    method: None,
+                },
+                series: true,
+                ..GaitRequest::default()
+            };
+            let (model, opts) = (
+                Model::PAPER,
+                GaitOptions {
+                    series: Some(Sampling::Steps),
+                    ..GaitOptions::new(1e-10)
+                },
+            );
+            let mut ws = Workspace::new();
+            let mut call = || -> Result<(), CliError> {
+                if !library {
+                    black_box(pmb::cli::embed::gait(black_box(&req))?);
+                    return Ok(());
+                }
+                let theta0 = match theta0_deg {
+                    Some(d) => d.to_radians(),
+                    None => pmb::slip::periodic_attack_angle_in(
+                        3.0,
+                        -0.5,
+                        &model,
+                        &opts.stance,
+                        &mut ws,
+                    )
+                    .map_err(pmb::gait::GaitError::from)?,
+                };
+                let td = TouchDown::new(theta0, 3.0, -0.5, &model)
+                    .map_err(pmb::gait::GaitError::from)?;
+                black_box(FamilyName::TunedQuartic.gait(
+                    black_box(&td),
+                    &model,
+                    &[],
+                    &opts,
+                    &mut ws,
+                )?);
+                Ok(())
+            };
+            call()?;
+            let start = std::time::Instant::now();
+            for _ in 0..number {
+                call()?;
+            }
+            Ok(start.elapsed().as_secs_f64() * 1e6 / f64::from(number.max(1)))
+        })
+    })
+}
+
+/// Panics on purpose, inside the guard: lets the tests see that a panic reaches Python as
+/// `RuntimeError("internal error: ...")` and never as `PanicException`.
+#[pyfunction]
+fn _panic_for_tests(py: Python<'_>) -> PyResult<()> {
+    guarded(|| {
+        detached(py, || -> Result<(), CliError> {
+            panic!("a deliberate test panic")
+        })
+    })
+}
+
+/// Native half of the `pmb` package: use `pmb` itself (its functions are documented there).
+#[pymodule]
+mod _pmb {
+    #[pymodule_export]
+    use super::{
+        _panic_for_tests, _rust_gait_us, InfeasibleError, gait, optimize, scan, sweep, table1,
+    };
+
+    #[pymodule_init]
+    fn init(m: &pyo3::Bound<'_, pyo3::types::PyModule>) -> pyo3::PyResult<()> {
+        use pyo3::types::PyModuleMethods;
+        m.add("__version__", env!("CARGO_PKG_VERSION"))
+    }
+}
