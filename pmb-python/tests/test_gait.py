@@ -1,0 +1,116 @@
+"""`pmb.gait` and `pmb.table1` against the Rust CLI's JSON, field by field, to 1e-12."""
+
+from __future__ import annotations
+
+import csv
+import typing
+
+import numpy as np
+import pytest
+
+import pmb
+from conftest import assert_close
+
+# (Python keyword arguments, the same gait on the command line)
+CASES = [
+    ({}, []),
+    ({"theta0_deg": 18.5}, ["--theta0-deg", "18.5"]),
+    ({"speed": 3.2, "beta0_deg": 7.0}, ["--speed", "3.2", "--beta0-deg", "7"]),
+    ({"vx": 2.5, "vy": -0.3, "method": "time"}, ["--vx", "2.5", "--vy", "-0.3", "--method", "time"]),
+    ({"model": {"mass_kg": 70.0, "stiffness_n_per_m": 15000.0}}, ["--mass", "70", "--stiffness", "15000"]),
+    ({"rtol": 1e-8}, ["--rtol", "1e-8"]),
+]
+
+
+def test_the_issue_example_runs():
+    assert 1290 < pmb.gait("tuned-quartic").max_force_n < 1300
+
+
+@pytest.mark.parametrize("kwargs, flags", CASES)
+def test_tuned_quartic_matches_the_cli(cli, kwargs, flags):
+    g = pmb.gait("tuned-quartic", **kwargs)
+    assert_close(g.to_dict(), cli.ok("gait", "--family", "tuned-quartic", *flags))
+
+
+@pytest.mark.parametrize(
+    "family, kwargs, flags",
+    [
+        ("slip", {}, []),
+        ("circle", {"theta0_deg": 17.0}, ["--theta0-deg", "17"]),
+        ("quadratic", {}, []),
+        ("sextic", {"vy": -0.2}, ["--vy", "-0.2"]),
+        ("free-sextic", {"params": {"a": -5.0}}, ["--param", "a=-5"]),
+    ],
+)
+def test_other_families_match_the_cli(cli, family, kwargs, flags):
+    assert_close(pmb.gait(family, **kwargs).to_dict(), cli.ok("gait", "--family", family, *flags))
+
+
+def test_attributes_are_the_json_fields_and_the_declared_ones():
+    g = pmb.gait("tuned-quartic")
+    fields = g.to_dict()
+    declared = [k for k in typing.get_type_hints(pmb.Gait) if not k.startswith("_")]
+    assert sorted(declared) == sorted(fields), "Gait's annotations drifted from gait_value"
+    for name, value in fields.items():
+        assert getattr(g, name) == value
+    assert g.theta0_source == "slip-periodic" and g.model["mass_kg"] == 61.9
+    assert "max_force_n=" in repr(g)
+
+
+def test_the_model_of_a_gait_can_be_passed_back():
+    g = pmb.gait("tuned-quartic", model={"gravity_mps2": 9.81})
+    again = pmb.gait("tuned-quartic", model=g.model)
+    assert again.to_dict() == g.to_dict()
+
+
+def test_default_velocity_does_not_clash_with_speed_and_angle():
+    g = pmb.gait("tuned-quartic", speed=3.0, beta0_deg=10.0)
+    assert g.speed_mps == pytest.approx(3.0, rel=1e-15)
+    # Given explicitly, vx with speed is the CLI's "not both" error.
+    with pytest.raises(ValueError, match="either as --vx/--vy or as --speed/--beta0-deg"):
+        pmb.gait("tuned-quartic", vx=3.0, speed=3.0)
+
+
+def test_series_arrays_match_the_cli_csv(cli, tmp_path):
+    g = pmb.gait("tuned-quartic")
+    s = g.series()
+    assert tuple(s) == pmb.SERIES_COLUMNS
+    n = len(s["t_s"])
+    assert n > 10
+    for name, column in s.items():
+        assert column.shape == (n,) and column.dtype == np.float64, name
+        assert np.all(np.isfinite(column)), name
+    t = s["t_s"]
+    assert t[0] == 0.0 and np.all(np.diff(t) > 0)
+    assert t[-1] == pytest.approx(g.stance_time_s, rel=1e-12)
+    path = tmp_path / "series.csv"
+    out = cli.run("gait", "--family", "tuned-quartic", "--series", str(path))
+    assert out.returncode == 0, out.stderr
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    assert tuple(rows[0]) == pmb.SERIES_COLUMNS
+    theirs = np.array(rows[1:], dtype=float)
+    ours = np.column_stack([s[c] for c in pmb.SERIES_COLUMNS])
+    assert ours.shape == theirs.shape
+    np.testing.assert_allclose(ours, theirs, rtol=1e-12, atol=0.0)
+
+
+def test_table1_matches_the_cli(cli):
+    rows = pmb.table1()
+    theirs = cli.ok("table1")
+    assert [g.family for g in rows] == [
+        "circle", "quadratic", "quartic", "sextic", "tuned-quartic", "free-sextic", "slip"
+    ]
+    assert_close([g.to_dict() for g in rows], theirs)
+
+
+def test_table1_with_the_time_planner_matches_the_cli(cli):
+    assert_close(
+        [g.to_dict() for g in pmb.table1(method="time", rtol=1e-9)],
+        cli.ok("table1", "--method", "time", "--rtol", "1e-9"),
+    )
+
+
+def test_gaits_inside_results_say_they_have_no_series():
+    with pytest.raises(ValueError, match="no series"):
+        pmb.table1()[0].series()

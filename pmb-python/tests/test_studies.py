@@ -1,0 +1,126 @@
+"""`pmb.sweep`, `pmb.optimize` and `pmb.scan` on small cases against the Rust CLI."""
+
+from __future__ import annotations
+
+import csv
+import threading
+import time
+import typing
+
+import numpy as np
+import pytest
+
+import pmb
+from conftest import assert_close
+
+# 5 x 4 cells, with infeasible ones (steep attack and velocity angles stop before mid-stance).
+THETA, BETA = "14:34:5", "4:34:10"
+
+
+@pytest.fixture(scope="module")
+def swept():
+    return pmb.sweep("tuned-quartic", theta0_deg=(14, 34, 5), beta0_deg=BETA)
+
+
+def test_sweep_arrays(swept):
+    r = swept
+    np.testing.assert_array_equal(r.theta0_deg, [14, 19, 24, 29, 34])
+    np.testing.assert_array_equal(r.beta0_deg, [4, 14, 24, 34])
+    for a in (r.cot, r.max_force_n, r.feasible, r.reason, r.failure_t_s):
+        assert a.shape == (5, 4)
+    assert r.feasible.dtype == bool
+    assert np.array_equal(np.isfinite(r.cot), r.feasible)
+    assert np.array_equal(np.isfinite(r.max_force_n), r.feasible)
+    assert np.all(r.reason[r.feasible] == "") and np.all(r.reason[~r.feasible] != "")
+    assert 0 < r.feasible.sum() < r.feasible.size
+    s = r.summary
+    assert s["feasible"] == r.feasible.sum() and s["cells"] == 20
+    reasons, counts = np.unique(r.reason[~r.feasible], return_counts=True)
+    assert dict(zip(reasons.tolist(), counts.tolist())) == s["infeasible_by_reason"]
+    assert "shape=(5, 4)" in repr(r)
+
+
+def test_sweep_matches_the_cli(cli, swept, tmp_path):
+    theirs = cli.ok(
+        "sweep", "--family", "tuned-quartic", "--theta0-deg", THETA, "--beta0-deg", BETA,
+        "--out", str(tmp_path), "--no-figures",
+    )
+    ours = dict(swept.summary)
+    # The wall time is the only field that differs from run to run.
+    assert ours.pop("wall_time_s") > 0
+    theirs.pop("wall_time_s")
+    assert_close(ours, theirs)
+    with open(tmp_path / "sweep.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 20
+    for k, row in enumerate(rows):
+        i, j = divmod(k, 4)
+        assert float(row["theta0_deg"]) == swept.theta0_deg[i]
+        assert float(row["beta0_deg"]) == swept.beta0_deg[j]
+        assert (row["feasible"] == "true") == swept.feasible[i, j]
+        assert row["reason"] == swept.reason[i, j]
+        if swept.feasible[i, j]:
+            assert float(row["cot"]) == pytest.approx(swept.cot[i, j], rel=1e-12)
+            assert float(row["max_force_n"]) == pytest.approx(swept.max_force_n[i, j], rel=1e-12)
+        elif row["failure_t_s"]:
+            assert float(row["failure_t_s"]) == pytest.approx(swept.failure_t_s[i, j], rel=1e-12)
+
+
+def test_sweep_takes_the_grid_as_text_or_numbers(swept):
+    again = pmb.sweep("tuned-quartic", theta0_deg=THETA, beta0_deg=[4.0, 34.0, 10.0])
+    np.testing.assert_array_equal(again.cot, swept.cot)
+
+
+def test_sweep_releases_the_gil():
+    """Another Python thread runs while a sweep computes: with the GIL held, this loop would
+    not get a single turn until the sweep returned."""
+    done = threading.Event()
+    result = []
+
+    def work():
+        # About 20 000 cells: a few tenths of a second.
+        result.append(pmb.sweep("tuned-quartic", theta0_deg=(2, 33, 0.1), beta0_deg=(1, 33, 0.5)))
+        done.set()
+
+    t = threading.Thread(target=work)
+    t.start()
+    ticks = 0
+    while not done.is_set():
+        ticks += 1
+        time.sleep(0.001)
+    t.join()
+    assert result[0].cot.shape == (311, 65)
+    assert ticks >= 10, ticks
+
+
+def test_optimize_matches_the_cli(cli):
+    ours = pmb.optimize("free-sextic", {"a": (-20.0, 5.0)}, theta0_deg=18.0)
+    theirs = cli.ok(
+        "optimize", "--family", "free-sextic", "--param", "a=-20:5", "--minimize", "max-force",
+        "--theta0-deg", "18",
+    )
+    assert_close(ours.to_dict(), theirs)
+    assert isinstance(ours.gait, pmb.Gait) and ours.gait.params["a"] == ours.value
+    assert ours.param == "a" and ours.objective == "max-force"
+    declared = {k for k in typing.get_type_hints(pmb.OptimizeResult) if not k.startswith("_")}
+    # One free parameter adds `param` and `value` (several: `params`).
+    assert declared | {"param", "value"} == set(theirs)
+
+
+def test_optimize_cot_with_a_grid_matches_the_cli(cli):
+    ours = pmb.optimize("free-sextic", {"a": (-10, 0)}, minimize="cot", grid=11)
+    theirs = cli.ok(
+        "optimize", "--family", "free-sextic", "--param", "a=-10:0", "--minimize", "cot",
+        "--grid", "11",
+    )
+    assert_close(ours.to_dict(), theirs)
+
+
+def test_scan_matches_the_cli(cli):
+    ours = pmb.scan("free-sextic", "a", (-12.0, 2.0, 2.0))
+    theirs = cli.ok("scan", "--family", "free-sextic", "--param", "a", "--range", "-12:2:2")
+    assert_close(ours.to_dict(), theirs)
+    assert len(ours.rows) == 8
+    assert ours.threshold is None or "value" in ours.threshold
+    declared = {k for k in typing.get_type_hints(pmb.ScanResult) if not k.startswith("_")}
+    assert declared == set(theirs)
