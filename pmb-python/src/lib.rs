@@ -137,19 +137,64 @@ enum OptimizeParamArg {
     Bracket(f64, f64),
 }
 
-fn touchdown(
+/// The touch-down arguments as a dict of all five keys (None: the CLI's default).
+#[derive(FromPyObject, Default)]
+#[pyo3(from_item_all)]
+struct TouchDownArg {
     theta0_deg: Option<f64>,
     vx: Option<f64>,
     vy: Option<f64>,
     speed: Option<f64>,
     beta0_deg: Option<f64>,
-) -> TouchDownRequest {
-    TouchDownRequest {
-        theta0_deg,
-        vx,
-        vy,
-        speed,
-        beta0_deg,
+}
+
+impl From<TouchDownArg> for TouchDownRequest {
+    fn from(a: TouchDownArg) -> Self {
+        TouchDownRequest {
+            theta0_deg: a.theta0_deg,
+            vx: a.vx,
+            vy: a.vy,
+            speed: a.speed,
+            beta0_deg: a.beta0_deg,
+        }
+    }
+}
+
+/// The model as a dict of the four keys of the JSON's `model` object (None: the default).
+#[derive(FromPyObject, Default)]
+#[pyo3(from_item_all)]
+struct ModelArg {
+    mass_kg: Option<f64>,
+    leg_length_m: Option<f64>,
+    stiffness_n_per_m: Option<f64>,
+    gravity_mps2: Option<f64>,
+}
+
+impl From<ModelArg> for ModelRequest {
+    fn from(a: ModelArg) -> Self {
+        ModelRequest {
+            mass: a.mass_kg,
+            leg_length: a.leg_length_m,
+            stiffness: a.stiffness_n_per_m,
+            gravity: a.gravity_mps2,
+        }
+    }
+}
+
+/// The tolerance and planner as a dict `{"rtol", "method"}` (None: the default).
+#[derive(FromPyObject, Default)]
+#[pyo3(from_item_all)]
+struct TolArg {
+    rtol: Option<f64>,
+    method: Option<String>,
+}
+
+impl From<TolArg> for TolRequest {
+    fn from(a: TolArg) -> Self {
+        TolRequest {
+            rtol: a.rtol,
+            method: a.method,
+        }
     }
 }
 
@@ -157,39 +202,25 @@ fn touchdown(
 /// power` at the integrator's steps as bytes of `f64` (None unless asked for).
 #[pyfunction]
 #[pyo3(signature = (
-    family, *, theta0_deg=None, vx=None, vy=None, speed=None, beta0_deg=None, params=Vec::new(),
-    mass=None, leg_length=None, stiffness=None, gravity=None, rtol=None, method=None, series=false,
+    family, *, touchdown=TouchDownArg::default(), params=Vec::new(), model=ModelArg::default(),
+    tol=TolArg::default(), series=false,
 ))]
-#[allow(clippy::too_many_arguments)]
 fn gait<'py>(
     py: Python<'py>,
     family: String,
-    theta0_deg: Option<f64>,
-    vx: Option<f64>,
-    vy: Option<f64>,
-    speed: Option<f64>,
-    beta0_deg: Option<f64>,
+    touchdown: TouchDownArg,
     params: Vec<(String, f64)>,
-    mass: Option<f64>,
-    leg_length: Option<f64>,
-    stiffness: Option<f64>,
-    gravity: Option<f64>,
-    rtol: Option<f64>,
-    method: Option<String>,
+    model: ModelArg,
+    tol: TolArg,
     series: bool,
 ) -> PyResult<(Bound<'py, PyAny>, Option<Bound<'py, PyBytes>>)> {
     guarded(|| {
         let req = GaitRequest {
             family,
-            touchdown: touchdown(theta0_deg, vx, vy, speed, beta0_deg),
+            touchdown: touchdown.into(),
             params,
-            model: ModelRequest {
-                mass,
-                leg_length,
-                stiffness,
-                gravity,
-            },
-            tol: TolRequest { rtol, method },
+            model: model.into(),
+            tol: tol.into(),
             series,
         };
         let (g, value) = detached(py, || pmb::cli::embed::gait(&req))?;
@@ -206,12 +237,10 @@ fn gait<'py>(
 
 /// `pmb table1 --json`: the list of the seven gait objects.
 #[pyfunction]
-#[pyo3(signature = (*, rtol=None, method=None))]
-fn table1(py: Python<'_>, rtol: Option<f64>, method: Option<String>) -> PyResult<Bound<'_, PyAny>> {
+#[pyo3(signature = (*, tol=TolArg::default()))]
+fn table1(py: Python<'_>, tol: TolArg) -> PyResult<Bound<'_, PyAny>> {
     guarded(|| {
-        let req = Table1Request {
-            tol: TolRequest { rtol, method },
-        };
+        let req = Table1Request { tol: tol.into() };
         let value = detached(py, || pmb::cli::embed::table1(&req))?;
         to_py(py, &value)
     })
@@ -221,9 +250,8 @@ fn table1(py: Python<'_>, rtol: Option<f64>, method: Option<String>) -> PyResult
 /// bytes of `f64`, NaN where the cell is infeasible) and `summary` (summary.json).
 #[pyfunction]
 #[pyo3(signature = (
-    family, *, theta0_deg, beta0_deg, speed=None, params=Vec::new(), mass=None,
-    leg_length=None, stiffness=None, gravity=None, rtol=None, method=None, verify=false,
-    max_step_frequency=None,
+    family, *, theta0_deg, beta0_deg, speed=None, params=Vec::new(), model=ModelArg::default(),
+    tol=TolArg::default(), verify=false, max_step_frequency=None,
 ))]
 #[allow(clippy::too_many_arguments)]
 fn sweep<'py>(
@@ -233,12 +261,8 @@ fn sweep<'py>(
     beta0_deg: GridArg,
     speed: Option<f64>,
     params: Vec<(String, f64)>,
-    mass: Option<f64>,
-    leg_length: Option<f64>,
-    stiffness: Option<f64>,
-    gravity: Option<f64>,
-    rtol: Option<f64>,
-    method: Option<String>,
+    model: ModelArg,
+    tol: TolArg,
     verify: bool,
     max_step_frequency: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
@@ -249,13 +273,8 @@ fn sweep<'py>(
             beta0_deg: beta0_deg.text("beta0_deg")?,
             speed,
             params,
-            model: ModelRequest {
-                mass,
-                leg_length,
-                stiffness,
-                gravity,
-            },
-            tol: TolRequest { rtol, method },
+            model: model.into(),
+            tol: tol.into(),
             verify,
             max_step_frequency,
         };
@@ -299,9 +318,8 @@ fn sweep<'py>(
 /// `pmb optimize --json`.
 #[pyfunction]
 #[pyo3(signature = (
-    family, *, params, minimize, theta0_deg=None, vx=None, vy=None, speed=None, beta0_deg=None,
-    grid=None, max_step_frequency=None, mass=None, leg_length=None, stiffness=None,
-    gravity=None, rtol=None, method=None,
+    family, *, params, minimize, touchdown=TouchDownArg::default(), grid=None,
+    max_step_frequency=None, model=ModelArg::default(), tol=TolArg::default(),
 ))]
 #[allow(clippy::too_many_arguments)]
 fn optimize<'py>(
@@ -309,44 +327,29 @@ fn optimize<'py>(
     family: String,
     params: Vec<(String, OptimizeParamArg)>,
     minimize: String,
-    theta0_deg: Option<f64>,
-    vx: Option<f64>,
-    vy: Option<f64>,
-    speed: Option<f64>,
-    beta0_deg: Option<f64>,
+    touchdown: TouchDownArg,
     grid: Option<i64>,
     max_step_frequency: Option<f64>,
-    mass: Option<f64>,
-    leg_length: Option<f64>,
-    stiffness: Option<f64>,
-    gravity: Option<f64>,
-    rtol: Option<f64>,
-    method: Option<String>,
+    model: ModelArg,
+    tol: TolArg,
 ) -> PyResult<Bound<'py, PyAny>> {
     guarded(|| {
+        let params = params.into_iter().map(|(name, p)| {
+            let p = match p {
+                OptimizeParamArg::Fixed(v) => OptimizeParam::Fixed(v),
+                OptimizeParamArg::Bracket(lo, hi) => OptimizeParam::Bracket(lo, hi),
+            };
+            (name, p)
+        });
         let req = OptimizeRequest {
             family,
-            touchdown: touchdown(theta0_deg, vx, vy, speed, beta0_deg),
-            params: params
-                .into_iter()
-                .map(|(name, p)| {
-                    let p = match p {
-                        OptimizeParamArg::Fixed(v) => OptimizeParam::Fixed(v),
-                        OptimizeParamArg::Bracket(lo, hi) => OptimizeParam::Bracket(lo, hi),
-                    };
-                    (name, p)
-                })
-                .collect(),
+            touchdown: touchdown.into(),
+            params: params.collect(),
             minimize,
             grid,
             max_step_frequency,
-            model: ModelRequest {
-                mass,
-                leg_length,
-                stiffness,
-                gravity,
-            },
-            tol: TolRequest { rtol, method },
+            model: model.into(),
+            tol: tol.into(),
         };
         let value = detached(py, || pmb::cli::embed::optimize(&req))?;
         to_py(py, &value)
@@ -356,9 +359,8 @@ fn optimize<'py>(
 /// `pmb scan --json`.
 #[pyfunction]
 #[pyo3(signature = (
-    family, *, param, range, theta0_deg=None, vx=None, vy=None, speed=None, beta0_deg=None,
-    mass=None, leg_length=None, stiffness=None, gravity=None, rtol=None, method=None,
-    verify=false,
+    family, *, param, range, touchdown=TouchDownArg::default(), model=ModelArg::default(),
+    tol=TolArg::default(), verify=false,
 ))]
 #[allow(clippy::too_many_arguments)]
 fn scan<'py>(
@@ -366,32 +368,19 @@ fn scan<'py>(
     family: String,
     param: String,
     range: GridArg,
-    theta0_deg: Option<f64>,
-    vx: Option<f64>,
-    vy: Option<f64>,
-    speed: Option<f64>,
-    beta0_deg: Option<f64>,
-    mass: Option<f64>,
-    leg_length: Option<f64>,
-    stiffness: Option<f64>,
-    gravity: Option<f64>,
-    rtol: Option<f64>,
-    method: Option<String>,
+    touchdown: TouchDownArg,
+    model: ModelArg,
+    tol: TolArg,
     verify: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
     guarded(|| {
         let req = ScanRequest {
             family,
-            touchdown: touchdown(theta0_deg, vx, vy, speed, beta0_deg),
+            touchdown: touchdown.into(),
             param,
             range: range.text("range")?,
-            model: ModelRequest {
-                mass,
-                leg_length,
-                stiffness,
-                gravity,
-            },
-            tol: TolRequest { rtol, method },
+            model: model.into(),
+            tol: tol.into(),
             verify,
         };
         let value = detached(py, || pmb::cli::embed::scan(&req))?;
@@ -422,7 +411,10 @@ fn _rust_gait_us(
         detached(py, || {
             let req = GaitRequest {
                 family: "tuned-quartic".into(),
-                touchdown: touchdown(theta0_deg, None, None, None, None),
+                touchdown: TouchDownRequest {
+                    theta0_deg,
+                    ..TouchDownRequest::default()
+                },
                 tol: TolRequest {
                     rtol: Some(1e-10),
                     method: None,

@@ -74,12 +74,7 @@ _VX = _Default(3.0)
 _VY = _Default(-0.5)
 
 # `model=` keys: the names of the JSON's `model` object, so `g.model` can be passed back.
-_MODEL_KEYS = {
-    "mass_kg": "mass",
-    "leg_length_m": "leg_length",
-    "stiffness_n_per_m": "stiffness",
-    "gravity_mps2": "gravity",
-}
+_MODEL_KEYS = ("mass_kg", "leg_length_m", "stiffness_n_per_m", "gravity_mps2")
 
 
 def _touchdown(theta0_deg, vx, vy, speed, beta0_deg) -> Dict[str, Any]:
@@ -94,17 +89,17 @@ def _touchdown(theta0_deg, vx, vy, speed, beta0_deg) -> Dict[str, Any]:
 
 def _model(model: Optional[Mapping]) -> Dict[str, Any]:
     if model is None:
-        return {}
+        model = {}
     if not isinstance(model, Mapping):
         raise TypeError(f"model: expected a dict such as Gait.model, got {type(model).__name__}")
-    out = {}
-    for key, value in model.items():
+    for key in model:
         if key not in _MODEL_KEYS:
-            raise ValueError(
-                f"model: unknown key {key!r} (known: {', '.join(_MODEL_KEYS)})"
-            )
-        out[_MODEL_KEYS[key]] = value
-    return out
+            raise ValueError(f"model: unknown key {key!r} (known: {', '.join(_MODEL_KEYS)})")
+    return {key: model.get(key) for key in _MODEL_KEYS}
+
+
+def _tol(rtol, method) -> Dict[str, Any]:
+    return {"rtol": rtol, "method": method}
 
 
 def _params(params: Optional[Mapping]) -> List[Tuple[Any, Any]]:
@@ -317,11 +312,10 @@ def gait(
     """
     fields, series = _pmb.gait(
         family,
-        **_touchdown(theta0_deg, vx, vy, speed, beta0_deg),
+        touchdown=_touchdown(theta0_deg, vx, vy, speed, beta0_deg),
         params=_params(params),
-        **_model(model),
-        rtol=rtol,
-        method=method,
+        model=_model(model),
+        tol=_tol(rtol, method),
         series=True,
     )
     return Gait(fields, series)
@@ -331,7 +325,7 @@ def table1(*, rtol: float = 1e-10, method: Optional[str] = None) -> List[Gait]:
     """docs/model.md's Table 1: the seven families' gaits at vx0 3 m/s, vy0 -0.5 m/s and the
     SLIP periodic attack angle, in the paper's order (`pmb table1 --json`). `method` is the
     path families' planner (SLIP is planned in time)."""
-    return [Gait(row) for row in _pmb.table1(rtol=rtol, method=method)]
+    return [Gait(row) for row in _pmb.table1(tol=_tol(rtol, method))]
 
 
 def sweep(
@@ -362,9 +356,8 @@ def sweep(
         beta0_deg=beta0_deg,
         speed=speed,
         params=_params(params),
-        **_model(model),
-        rtol=rtol,
-        method=method,
+        model=_model(model),
+        tol=_tol(rtol, method),
         verify=verify,
         max_step_frequency=max_step_frequency,
     )
@@ -404,12 +397,11 @@ def optimize(
         family,
         params=list(params.items()),
         minimize=minimize,
-        **_touchdown(theta0_deg, vx, vy, speed, beta0_deg),
+        touchdown=_touchdown(theta0_deg, vx, vy, speed, beta0_deg),
         grid=grid,
         max_step_frequency=max_step_frequency,
-        **_model(model),
-        rtol=rtol,
-        method=method,
+        model=_model(model),
+        tol=_tol(rtol, method),
     )
     return OptimizeResult(fields)
 
@@ -437,10 +429,9 @@ def scan(
         family,
         param=param,
         range=range,
-        **_touchdown(theta0_deg, vx, vy, speed, beta0_deg),
-        **_model(model),
-        rtol=rtol,
-        method=method,
+        touchdown=_touchdown(theta0_deg, vx, vy, speed, beta0_deg),
+        model=_model(model),
+        tol=_tol(rtol, method),
         verify=verify,
     )
     return ScanResult(fields)

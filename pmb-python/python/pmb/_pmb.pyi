@@ -1,7 +1,7 @@
 """Type stubs of the native module `pmb._pmb` (pmb-python/src/lib.rs). Use `pmb` itself: its
 functions wrap these and are documented there."""
 
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Optional, Sequence, Tuple, TypedDict, Union
 
 __version__: str
 
@@ -15,24 +15,37 @@ class InfeasibleError(RuntimeError):
     t_s: Optional[float]
     """Stance time of the failure, s; None where there is none."""
 
+class _TouchDown(TypedDict):
+    """None: the CLI's default."""
+
+    theta0_deg: Optional[float]
+    vx: Optional[float]
+    vy: Optional[float]
+    speed: Optional[float]
+    beta0_deg: Optional[float]
+
+class _Model(TypedDict):
+    """The keys of the JSON's `model` object; None: the default."""
+
+    mass_kg: Optional[float]
+    leg_length_m: Optional[float]
+    stiffness_n_per_m: Optional[float]
+    gravity_mps2: Optional[float]
+
+class _Tol(TypedDict):
+    rtol: Optional[float]
+    method: Optional[str]
+
 def gait(
     family: str,
     *,
-    theta0_deg: Optional[float] = None,
-    vx: Optional[float] = None,
-    vy: Optional[float] = None,
-    speed: Optional[float] = None,
-    beta0_deg: Optional[float] = None,
+    touchdown: _TouchDown = ...,
     params: Sequence[Tuple[str, float]] = ...,
-    mass: Optional[float] = None,
-    leg_length: Optional[float] = None,
-    stiffness: Optional[float] = None,
-    gravity: Optional[float] = None,
-    rtol: Optional[float] = None,
-    method: Optional[str] = None,
+    model: _Model = ...,
+    tol: _Tol = ...,
     series: bool = False,
 ) -> Tuple[Dict[str, Any], Optional[bytes]]: ...
-def table1(*, rtol: Optional[float] = None, method: Optional[str] = None) -> List[Dict[str, Any]]: ...
+def table1(*, tol: _Tol = ...) -> List[Dict[str, Any]]: ...
 def sweep(
     family: str,
     *,
@@ -40,12 +53,8 @@ def sweep(
     beta0_deg: _Grid,
     speed: Optional[float] = None,
     params: Sequence[Tuple[str, float]] = ...,
-    mass: Optional[float] = None,
-    leg_length: Optional[float] = None,
-    stiffness: Optional[float] = None,
-    gravity: Optional[float] = None,
-    rtol: Optional[float] = None,
-    method: Optional[str] = None,
+    model: _Model = ...,
+    tol: _Tol = ...,
     verify: bool = False,
     max_step_frequency: Optional[float] = None,
 ) -> Dict[str, Any]: ...
@@ -54,36 +63,20 @@ def optimize(
     *,
     params: Sequence[Tuple[str, Union[float, Tuple[float, float]]]],
     minimize: str,
-    theta0_deg: Optional[float] = None,
-    vx: Optional[float] = None,
-    vy: Optional[float] = None,
-    speed: Optional[float] = None,
-    beta0_deg: Optional[float] = None,
+    touchdown: _TouchDown = ...,
     grid: Optional[int] = None,
     max_step_frequency: Optional[float] = None,
-    mass: Optional[float] = None,
-    leg_length: Optional[float] = None,
-    stiffness: Optional[float] = None,
-    gravity: Optional[float] = None,
-    rtol: Optional[float] = None,
-    method: Optional[str] = None,
+    model: _Model = ...,
+    tol: _Tol = ...,
 ) -> Dict[str, Any]: ...
 def scan(
     family: str,
     *,
     param: str,
     range: _Grid,
-    theta0_deg: Optional[float] = None,
-    vx: Optional[float] = None,
-    vy: Optional[float] = None,
-    speed: Optional[float] = None,
-    beta0_deg: Optional[float] = None,
-    mass: Optional[float] = None,
-    leg_length: Optional[float] = None,
-    stiffness: Optional[float] = None,
-    gravity: Optional[float] = None,
-    rtol: Optional[float] = None,
-    method: Optional[str] = None,
+    touchdown: _TouchDown = ...,
+    model: _Model = ...,
+    tol: _Tol = ...,
     verify: bool = False,
 ) -> Dict[str, Any]: ...
 def _rust_gait_us(number: int, *, theta0_deg: Optional[float] = None, library: bool = False) -> float: ...
