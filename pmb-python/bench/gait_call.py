@@ -10,7 +10,7 @@ it prints the best of `repeat` runs of `number` calls in microseconds per call:
   embed    its Rust side alone, timed in Rust: pmb::cli::embed::gait (the CLI's argument
            checks, the gait, the JSON value), no Python;
   library  the bare library call timed in Rust: the SLIP angle where needed, then
-           FamilyName::gait on a reused workspace;
+           pmb_gait::<TunedQuartic> on a reused workspace;
 and the ratios python / library and python / embed.
 """
 

@@ -392,7 +392,7 @@ fn scan<'py>(
 /// theta0_deg=...)`, timed in Rust (bench/gait_call.py sets them beside the Python call's):
 /// `embed`, what `pmb.gait` runs (argument checks, the SLIP periodic angle when no theta0 is
 /// given, the verified gait with its series, the JSON value), or the bare library call (the
-/// SLIP angle when needed, then `FamilyName::gait` on a reused workspace).
+/// SLIP angle when needed, then `pmb_gait::<TunedQuartic>` on a reused workspace).
 #[pyfunction]
 #[pyo3(signature = (number, *, theta0_deg=None, library=false))]
 fn _rust_gait_us(
@@ -401,8 +401,8 @@ fn _rust_gait_us(
     theta0_deg: Option<f64>,
     library: bool,
 ) -> PyResult<f64> {
-    use pmb::catalog::FamilyName;
-    use pmb::gait::GaitOptions;
+    use pmb::families::TunedQuartic;
+    use pmb::gait::{GaitOptions, pmb_gait};
     use pmb::stance::{Sampling, Workspace};
     use pmb::{Model, TouchDown};
     use std::hint::black_box;
@@ -448,7 +448,7 @@ fn _rust_gait_us(
                 };
                 let td = TouchDown::new(theta0, 3.0, -0.5, &model)
                     .map_err(pmb::gait::GaitError::from)?;
-                black_box(FamilyName::TunedQuartic.gait(
+                black_box(pmb_gait::<TunedQuartic>(
                     black_box(&td),
                     &model,
                     &[],
