@@ -6,6 +6,7 @@ use serde_json::{Value, json};
 
 use super::args::{ModelArgs, TolArgs, TouchDownArgs, step_frequency};
 use super::gait::setup;
+use super::io::Output;
 use super::output::{gait_table, gait_value};
 use super::{CliError, Failure, UsageError};
 use crate::catalog::Catalog;
@@ -75,6 +76,11 @@ impl From<OptimizeStudyError> for CliError {
 }
 
 pub fn run(a: OptimizeArgs, catalog: &Catalog) -> Result<(), CliError> {
+    output(&a, catalog)?.print()
+}
+
+/// The command's output, printed by [`run`] and returned by [`super::embed::optimize`].
+pub fn output(a: &OptimizeArgs, catalog: &Catalog) -> Result<Output, CliError> {
     let family =
         super::family_file::resolve(a.family.as_deref(), a.family_file.as_deref(), catalog)?;
     let objective = Objective::parse(&a.minimize).ok_or_else(|| {
@@ -213,8 +219,7 @@ pub fn run(a: OptimizeArgs, catalog: &Catalog) -> Result<(), CliError> {
                 .collect();
             v["params"] = Value::Object(params);
         }
-        super::io::out_line(&v.to_string())?;
-        return Ok(());
+        return Ok(Output::Json(v));
     }
     let mut out = format!(
         "optimize {}: minimise {} ({}, xtol {:e}, {} grid points per parameter, {} gaits)\n",
@@ -252,6 +257,5 @@ pub fn run(a: OptimizeArgs, catalog: &Catalog) -> Result<(), CliError> {
         }
     ));
     out.push_str(&gait_table(g, s.theta0_source, &s.model));
-    super::io::out(&out)?;
-    Ok(())
+    Ok(Output::Text(out))
 }

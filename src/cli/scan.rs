@@ -6,6 +6,7 @@ use serde_json::{Value, json};
 
 use super::args::{ModelArgs, TolArgs, TouchDownArgs};
 use super::gait::setup;
+use super::io::Output;
 use super::output::num;
 use super::{CliError, UsageError};
 use crate::catalog::Catalog;
@@ -135,6 +136,11 @@ fn scan_table(r: &ScanResult, header: &str) -> String {
 }
 
 pub fn run(a: ScanArgs, catalog: &Catalog) -> Result<(), CliError> {
+    output(&a, catalog)?.print()
+}
+
+/// The command's output, printed by [`run`] and returned by [`super::embed::scan`].
+pub fn output(a: &ScanArgs, catalog: &Catalog) -> Result<Output, CliError> {
     let family =
         super::family_file::resolve(a.family.as_deref(), a.family_file.as_deref(), catalog)?;
     let grid = parse_grid(&a.range).map_err(|e| UsageError(format!("--range {e}")))?;
@@ -180,7 +186,11 @@ pub fn run(a: ScanArgs, catalog: &Catalog) -> Result<(), CliError> {
     })?;
     let theta0_deg = s.touchdown.theta0.to_degrees();
     if a.json {
-        super::io::out_line(&scan_json(&r, theta0_deg, s.theta0_source.as_str()).to_string())?;
+        Ok(Output::Json(scan_json(
+            &r,
+            theta0_deg,
+            s.theta0_source.as_str(),
+        )))
     } else {
         let td = &s.touchdown;
         let header = format!(
@@ -195,7 +205,6 @@ pub fn run(a: ScanArgs, catalog: &Catalog) -> Result<(), CliError> {
             td.vy0,
             s.options.stance.rtol
         );
-        super::io::out(&scan_table(&r, &header))?;
+        Ok(Output::Text(scan_table(&r, &header)))
     }
-    Ok(())
 }

@@ -125,7 +125,9 @@ fn optimum_line(label: &str, o: &Option<SweepOptimum>) -> String {
     }
 }
 
-pub fn run(a: SweepArgs, catalog: &Catalog) -> Result<(), CliError> {
+/// The sweep the arguments ask for, validated (every usage error of the command but those of
+/// `--out`, which [`run`] checks next); [`super::embed::sweep`] runs it without writing files.
+pub fn spec(a: &SweepArgs, catalog: &Catalog) -> Result<SweepSpec, CliError> {
     let family =
         super::family_file::resolve(a.family.as_deref(), a.family_file.as_deref(), catalog)?;
     if family.is_slip() {
@@ -162,16 +164,8 @@ pub fn run(a: SweepArgs, catalog: &Catalog) -> Result<(), CliError> {
     let planner = a.tol.planner_for(&family)?;
     let (names, defaults) = family.params();
     let params = family_params(family.as_str(), names, defaults, &a.params)?;
-    match a.shard {
-        Some(shard) => {
-            let name = shard.file_name();
-            prepare_folder(&a.out, &[&name], &name)?;
-        }
-        None => prepare_out(&a.out, !a.no_figures)?,
-    }
-
-    let spec = SweepSpec {
-        family: family.clone(),
+    Ok(SweepSpec {
+        family,
         params,
         speed_mps: a.speed,
         theta0_deg: theta,
@@ -183,7 +177,19 @@ pub fn run(a: SweepArgs, catalog: &Catalog) -> Result<(), CliError> {
             ..GaitOptions::new(rtol)
         },
         max_step_frequency_hz: a.max_step_frequency,
-    };
+    })
+}
+
+pub fn run(a: SweepArgs, catalog: &Catalog) -> Result<(), CliError> {
+    let spec = spec(&a, catalog)?;
+    let (family, theta, beta) = (spec.family.clone(), spec.theta0_deg, spec.beta0_deg);
+    match a.shard {
+        Some(shard) => {
+            let name = shard.file_name();
+            prepare_folder(&a.out, &[&name], &name)?;
+        }
+        None => prepare_out(&a.out, !a.no_figures)?,
+    }
     let total = theta.len() * beta.len();
     let n = a.shard.map_or(total, |s| s.count(total)) as u64;
     let bar = if std::io::stderr().is_terminal() {

@@ -1,0 +1,84 @@
+"""Type stubs of the native module `pmb._pmb` (pmb-python/src/lib.rs). Use `pmb` itself: its
+functions wrap these and are documented there."""
+
+from typing import Any, Dict, List, Optional, Sequence, Tuple, TypedDict, Union
+
+__version__: str
+
+_Grid = Union[str, Sequence[float]]
+
+class InfeasibleError(RuntimeError):
+    """No gait (or no optimum) for valid arguments: the CLI's exit 1."""
+
+    kind: str
+    """The CLI's error kind, e.g. "stops-before-mid-stance", "leg-force-negative"."""
+    t_s: Optional[float]
+    """Stance time of the failure, s; None where there is none."""
+
+class _TouchDown(TypedDict):
+    """None: the CLI's default."""
+
+    theta0_deg: Optional[float]
+    vx: Optional[float]
+    vy: Optional[float]
+    speed: Optional[float]
+    beta0_deg: Optional[float]
+
+class _Model(TypedDict):
+    """The keys of the JSON's `model` object; None: the default."""
+
+    mass_kg: Optional[float]
+    leg_length_m: Optional[float]
+    stiffness_n_per_m: Optional[float]
+    gravity_mps2: Optional[float]
+
+class _Tol(TypedDict):
+    rtol: Optional[float]
+    method: Optional[str]
+
+def gait(
+    family: str,
+    *,
+    touchdown: _TouchDown = ...,
+    params: Sequence[Tuple[str, float]] = ...,
+    model: _Model = ...,
+    tol: _Tol = ...,
+    series: bool = False,
+) -> Tuple[Dict[str, Any], Optional[bytes]]: ...
+def declare(text: str) -> str: ...
+def table1(*, tol: _Tol = ...) -> List[Dict[str, Any]]: ...
+def sweep(
+    family: str,
+    *,
+    theta0_deg: _Grid,
+    beta0_deg: _Grid,
+    speed: Optional[float] = None,
+    params: Sequence[Tuple[str, float]] = ...,
+    model: _Model = ...,
+    tol: _Tol = ...,
+    verify: bool = False,
+    max_step_frequency: Optional[float] = None,
+) -> Dict[str, Any]: ...
+def optimize(
+    family: str,
+    *,
+    params: Sequence[Tuple[str, Union[float, Tuple[float, float]]]],
+    minimize: str,
+    touchdown: _TouchDown = ...,
+    grid: Optional[int] = None,
+    max_step_frequency: Optional[float] = None,
+    model: _Model = ...,
+    tol: _Tol = ...,
+) -> Dict[str, Any]: ...
+def scan(
+    family: str,
+    *,
+    param: str,
+    range: _Grid,
+    touchdown: _TouchDown = ...,
+    model: _Model = ...,
+    tol: _Tol = ...,
+    verify: bool = False,
+) -> Dict[str, Any]: ...
+def _rust_gait_us(number: int, *, theta0_deg: Optional[float] = None, library: bool = False) -> float: ...
+def _panic_for_tests() -> None: ...
