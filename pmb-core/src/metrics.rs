@@ -346,6 +346,10 @@ pub struct StanceMetrics {
     pub vertical_impulse_ns: f64,
     /// Horizontal leg impulse `∫F x/r dt`, N s.
     pub horizontal_impulse_ns: f64,
+    /// `∫x dt` over the stance, m s: gravity's torque about the foot integrated, so that the
+    /// angular momentum about the foot changes by `-m g ∫x dt` (docs/model.md "Asymmetric
+    /// stance"; 0 for a symmetric stance, up to rounding).
+    pub x_time_integral_m_s: f64,
     /// Mechanical energy `m (xd^2 + yd^2)/2 + m g y` at touch-down, mid-stance and take-off, J.
     pub energy_start_j: f64,
     /// Mechanical energy at mid-stance, J.
@@ -354,6 +358,29 @@ pub struct StanceMetrics {
     pub energy_end_j: f64,
     /// The COM state at take-off.
     pub takeoff: TakeOff,
+}
+
+/// The angular momentum about the foot `H = m (x yd - y xd)` of the COM at `(x, y)` with
+/// velocity `(vx, vy)`, kg m^2/s (docs/model.md "Asymmetric stance").
+pub fn angular_momentum(model: &Model, x: f64, y: f64, vx: f64, vy: f64) -> f64 {
+    model.mass * (x * vy - y * vx)
+}
+
+impl StanceMetrics {
+    /// `E1 - E0`, the change of mechanical energy over the stance, J (equal to the signed work
+    /// of the leg).
+    pub fn energy_change_j(&self) -> f64 {
+        self.energy_end_j - self.energy_start_j
+    }
+
+    /// `H1 - H0`, the change of the angular momentum about the foot over the stance from the
+    /// touch-down `td`, kg m^2/s (equal to `-m g ∫x dt`: the leg force has no moment about
+    /// the foot).
+    pub fn angular_momentum_change(&self, td: &crate::model::TouchDown, model: &Model) -> f64 {
+        let t = &self.takeoff;
+        angular_momentum(model, t.x, t.y, t.vx, t.vy)
+            - angular_momentum(model, td.x0, td.y0, td.vx0, td.vy0)
+    }
 }
 
 /// Cost of transport `W / (m g L)`.
@@ -396,12 +423,12 @@ pub(crate) fn assemble(
     mid: &StancePoint,
     end: &StancePoint,
     force: &ForceAnalysis,
-    quadrature: [f64; 4],
+    quadrature: [f64; 5],
     work: f64,
     peak_power: (f64, f64),
     friction: f64,
 ) -> StanceMetrics {
-    let [w, ws, jy, jx] = quadrature;
+    let [w, ws, jy, jx, ix] = quadrature;
     StanceMetrics {
         stance_time_s,
         start_force_n: force.start,
@@ -420,6 +447,7 @@ pub(crate) fn assemble(
         max_friction_ratio: friction,
         vertical_impulse_ns: jy,
         horizontal_impulse_ns: jx,
+        x_time_integral_m_s: ix,
         energy_start_j: energy(model, start.y, start.xd, start.yd),
         energy_mid_j: energy(model, mid.y, mid.xd, mid.yd),
         energy_end_j: energy(model, end.y, end.xd, end.yd),

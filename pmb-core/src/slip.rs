@@ -182,6 +182,7 @@ pub fn slip_stance<'a>(
             power,
             fr * y,
             fr * x,
+            x,
         ])
     };
     let events = move |_t: f64, s: &SlipState| -> [f64; 3] {
@@ -202,7 +203,12 @@ pub fn slip_stance<'a>(
             terminal: false,
         },
     ];
-    let y0 = SlipState::from([td.x0, td.y0, td.vx0, td.vy0, 0.0, 0.0, 0.0, 0.0]);
+    let y0 = SlipState::from([td.x0, td.y0, td.vx0, td.vy0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    // `∫x dt` (the last state) rides on the steps of the others, outside the error norm, so
+    // it changes no step.
+    let mut mask = [true; SLIP_STATE];
+    mask[SLIP_STATE - 1] = false;
+    ws.slip.set_error_mask(mask);
     let out = ws
         .slip
         .solve(
@@ -346,7 +352,7 @@ impl SlipStance<'_> {
             &mid,
             &end,
             &force,
-            [e[4], e[5], e[6], e[7]],
+            [e[4], e[5], e[6], e[7], e[8]],
             work,
             peak,
             friction,

@@ -12,6 +12,13 @@ pub enum StanceEnd {
     ForceZero,
     /// At a given horizontal position, m.
     AtX(f64),
+    /// At a horizontal position the fit computes from the touch-down and the parameters
+    /// (`end: x = <expression>`, docs/model.md "Asymmetric stance"). Only the compile-time
+    /// [`Family::END`] of such a family says this: a fitted instance's
+    /// [`Family::stance_end`] (and so [`FittedPath::end`], which the planners read) gives the
+    /// position as [`StanceEnd::AtX`]. A planner handed this variant refuses the stance as
+    /// invalid input.
+    AtFittedX,
 }
 
 /// How the coefficients are fitted from the boundary conditions (decided by the macro).
@@ -142,7 +149,7 @@ impl<F: Family> FittedPath for F {
         F::PARAMS
     }
     fn end(&self) -> StanceEnd {
-        F::END
+        Family::stance_end(self)
     }
     #[inline]
     fn coefficients(&self) -> &[f64] {
@@ -183,7 +190,8 @@ pub trait Family: Copy + core::fmt::Debug + Send + Sync + 'static {
     const PARAM_DEFAULTS: &'static [f64];
     /// Whether `p(-x) = p(x)` (decided symbolically by the macro).
     const EVEN: bool;
-    /// How the stance ends (`end:`, or mirror for an even path).
+    /// How the stance ends (`end:`, or mirror for an even path); [`StanceEnd::AtFittedX`]
+    /// when the fit computes the end (then [`Family::stance_end`] gives it).
     const END: StanceEnd;
     /// Whether the fit is a linear solve or Newton's method.
     const FIT_KIND: FitKind;
@@ -211,6 +219,13 @@ pub trait Family: Copy + core::fmt::Debug + Send + Sync + 'static {
         model: &Model,
         out: &mut [f64],
     ) -> Result<(), FitError>;
+
+    /// How this fitted instance's stance ends: [`Family::END`], except for a family whose end
+    /// the fit computes ([`StanceEnd::AtFittedX`]), which overrides this to return the fitted
+    /// position as [`StanceEnd::AtX`].
+    fn stance_end(&self) -> StanceEnd {
+        Self::END
+    }
 
     /// The default parameter values as a fit argument.
     fn default_params() -> &'static [f64] {

@@ -2,7 +2,7 @@
 //! work) read off this stance's dense output, with the step-end samples the root searches
 //! start from (docs/model.md "Events and metrics: the traps").
 
-use super::{IJX, IJY, IW, IWS, IXD, Stance, StancePoint, State, Workspace};
+use super::{IJX, IJY, IW, IWS, IXD, IXT, Stance, StancePoint, State, Workspace};
 use crate::integrate::{DenseOutput, DenseStep};
 use crate::metrics::*;
 use crate::model::{DynamicsPartials, FittedPath, Model};
@@ -352,7 +352,7 @@ impl<F: FittedPath> Stance<'_, F> {
             &mid,
             &end,
             &force,
-            [e[IW], e[IWS], e[IJY], e[IJX]],
+            [e[IW], e[IWS], e[IJY], e[IJX], e[IXT]],
             work,
             peak,
             friction,

@@ -42,8 +42,9 @@ pub(crate) const EV_FORCE_NEGATIVE: usize = 3;
 pub(crate) const EV_OVER_LENGTH: usize = 4;
 pub(crate) const EV_MID_STANCE: usize = 5;
 
-/// Width of the stance state `[x, xd, W, Ws, Jy, Jx]`.
-pub const STATE: usize = 6;
+/// Width of the stance state `[x, xd, W, Ws, Jy, Jx, Ix]` (`Ix = ∫x dt`, for the angular
+/// momentum identity of an asymmetric stance, docs/model.md "Asymmetric stance").
+pub const STATE: usize = 7;
 /// The stance state.
 pub type State = SVector<f64, STATE>;
 
@@ -53,6 +54,7 @@ pub(crate) const IW: usize = 2;
 pub(crate) const IWS: usize = 3;
 pub(crate) const IJY: usize = 4;
 pub(crate) const IJX: usize = 5;
+pub(crate) const IXT: usize = 6;
 
 /// The leg force counts as negative (infeasible) only below `-FORCE_NEGATIVE_THRESHOLD m g`
 /// (at tight tolerances; see [`force_negative_threshold`]).
@@ -97,8 +99,8 @@ pub fn force_threshold_at(rtol: f64, model: &Model, td: &TouchDown) -> f64 {
 /// The leg counts as over-length only beyond `r0 (1 + OVER_LENGTH_TOLERANCE)`.
 pub const OVER_LENGTH_TOLERANCE: f64 = 1e-9;
 
-/// Width of the SLIP state `[x, y, vx, vy, W, Ws, Jy, Jx]` (see `crate::slip`).
-pub(crate) const SLIP_STATE: usize = 8;
+/// Width of the SLIP state `[x, y, vx, vy, W, Ws, Jy, Jx, Ix]` (see `crate::slip`).
+pub(crate) const SLIP_STATE: usize = 9;
 
 /// Accuracy and limits of a stance solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -497,19 +499,34 @@ pub fn plan_stance<'a, F: crate::model::FittedPath>(
         // F rd = (F / r) (x xd + y yd): no square root in the right-hand side.
         let fr = d.force_per_length;
         let power = fr * (x * xd + d.y * d.dy * xd);
-        State::from([xd, d.xdd, power.abs(), power, fr * d.y, fr * x])
+        State::from([xd, d.xdd, power.abs(), power, fr * d.y, fr * x, x])
     };
-    let end_spec = match end_kind {
-        StanceEnd::ForceZero => Direction::Falling,
-        StanceEnd::MirrorPoint | StanceEnd::AtX(_) => Direction::Rising,
+    // The end position, or `None` when the force's return to zero ends the stance.
+    let end_at = match end_kind {
+        StanceEnd::MirrorPoint => Some(-x0),
+        StanceEnd::AtX(xe) => Some(xe),
+        StanceEnd::ForceZero => None,
+        StanceEnd::AtFittedX => {
+            return Err(StanceError::InvalidInput {
+                what: "stance end (AtFittedX: the fitted family's stance_end must give the position)",
+                value: f64::NAN,
+            });
+        }
+    };
+    if let Some(xe) = end_at {
+        check_finite("stance end x", xe)?;
+    }
+    let end_spec = match end_at {
+        None => Direction::Falling,
+        Some(_) => Direction::Rising,
     };
     let events = move |_t: f64, s: &State| -> [f64; 6] {
         let (x, xd) = (s[IX], s[IXD]);
         let d = fam.dynamics(x, xd, &m);
-        let end = match end_kind {
-            StanceEnd::MirrorPoint => x + x0,
-            StanceEnd::ForceZero => d.force,
-            StanceEnd::AtX(xe) => x - xe,
+        // `x - (-x0)` is `x + x0` exactly.
+        let end = match end_at {
+            Some(xe) => x - xe,
+            None => d.force,
         };
         let r = (x * x + d.y * d.y).sqrt();
         // In the order of the EV_* indices.
@@ -530,12 +547,15 @@ pub fn plan_stance<'a, F: crate::model::FittedPath>(
             terminal: false,
         },
     ];
-    let y0 = State::from([x0, td.vx0, 0.0, 0.0, 0.0, 0.0]);
+    let y0 = State::from([x0, td.vx0, 0.0, 0.0, 0.0, 0.0, 0.0]);
     // `|F rd|` has a kink at every sign change of the power: `W` is a quadrature state
     // outside the error control (the reported work is the signed work split at the located
     // sign changes, metrics.rs), so the kink costs no rejected steps.
     let mut mask = [true; STATE];
     mask[IW] = false;
+    // `∫x dt` is a smooth quadrature riding on the steps of the others; left out of the error
+    // norm, it leaves every step (and so every other number) as it was without it.
+    mask[IXT] = false;
     ws.stance.set_error_mask(mask);
     ws.stance.set_method(stance_method(opts.rtol));
     let out = ws

@@ -236,6 +236,8 @@ fn interval_end<F: FittedPath>(family: &F, td: &TouchDown) -> Result<f64, Fallba
         StanceEnd::MirrorPoint => Ok(-td.x0),
         StanceEnd::AtX(x) => Ok(x),
         StanceEnd::ForceZero => Err(Fallback::EndNotFixed),
+        // Unresolved (a `Family::stance_end` that did not give the fitted position).
+        StanceEnd::AtFittedX => Err(Fallback::InvalidInput),
     }
 }
 
@@ -311,6 +313,45 @@ fn plan_levels<'a, F: FittedPath>(
     };
     stance.metrics = Some(stance.analyse()?);
     Ok(stance)
+}
+
+/// The horizontal speed at the end of the interval, `xd(x1) = sqrt(2 u(x1))`, m/s, from the
+/// solve in x alone: none of [`plan_spectral`]'s feasibility analysis beyond `p - x p' > 0`
+/// and `u > 0` on the interval. The residual of the shooting for a take-off angle
+/// (`crate::takeoff`), which must be defined on both sides of its root: on one side the leg
+/// force at take-off is negative, and a planned stance would be refused there.
+pub fn end_speed<F: FittedPath>(
+    family: &F,
+    td: &TouchDown,
+    model: &Model,
+    opts: &StanceOptions,
+    ws: &mut Workspace,
+) -> Result<f64, Fallback> {
+    check_inputs(td, model).map_err(|_| Fallback::InvalidInput)?;
+    opts.check().map_err(|_| Fallback::InvalidInput)?;
+    if !family.coefficients().iter().all(|c| c.is_finite()) {
+        return Err(Fallback::InvalidInput);
+    }
+    let (x0, x1) = (td.x0, interval_end(family, td)?);
+    if !(x0 < 0.0 && x1 > 0.0) {
+        return Err(Fallback::EndsBeforeMidStance);
+    }
+    let tol = chop_tolerance(opts.rtol);
+    let first = DEGREES
+        .iter()
+        .position(|&d| d == first_degree(opts.rtol))
+        .unwrap_or(0);
+    for level in first..DEGREES.len() {
+        match solve_level(family, td, model, x0, x1, level, tol, &mut ws.spectral) {
+            Ok(()) => {
+                let last = cheb::grid(level).n;
+                return Ok((2.0 * ws.spectral.u[last]).sqrt());
+            }
+            Err(Fallback::Unresolved) => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Err(Fallback::Unresolved)
 }
 
 /// One solve at `DEGREES[level]`: `u` and `t` at the points, or why not.
@@ -721,12 +762,12 @@ impl<F: FittedPath> SpectralStance<'_, F> {
         work += (e1 - last).abs();
         restore(self, xs, vs, extrema);
 
-        // Impulses ∫F y/(r xd) dx, ∫F x/(r xd) dx and the unsplit ∫|F rd| dt by
-        // Clenshaw-Curtis at the solve points (smooth integrands but the last).
+        // Impulses ∫F y/(r xd) dx, ∫F x/(r xd) dx, the unsplit ∫|F rd| dt and ∫x dt =
+        // ∫x / xd dx by Clenshaw-Curtis at the solve points (smooth integrands but the third).
         let grid = self.grid();
         let half = 0.5 * (self.x1 - self.x0);
         let b = &mut self.ws.spectral;
-        let mut quad = [0.0; 3];
+        let mut quad = [0.0; 4];
         for (k, q) in quad.iter_mut().enumerate() {
             for (j, &s) in grid.points.iter().enumerate() {
                 let x = if j == n {
@@ -739,7 +780,8 @@ impl<F: FittedPath> SpectralStance<'_, F> {
                 b.work[j] = match k {
                     0 => fr * l.p.y / l.xd,
                     1 => fr * x / l.xd,
-                    _ => (fr * (x + l.p.y * l.p.dy)).abs(),
+                    2 => (fr * (x + l.p.y * l.p.dy)).abs(),
+                    _ => x / l.xd,
                 };
             }
             *q = half * grid.integrate(&b.work);
@@ -763,6 +805,7 @@ impl<F: FittedPath> SpectralStance<'_, F> {
             max_friction_ratio: friction,
             vertical_impulse_ns: quad[0],
             horizontal_impulse_ns: quad[1],
+            x_time_integral_m_s: quad[3],
             energy_start_j: e0,
             energy_mid_j: mid.energy(&m),
             energy_end_j: e1,
