@@ -93,6 +93,8 @@ enum Ctx {
     Point,
     Guess,
     Require,
+    /// The position of `end: x = <expression>`.
+    End,
 }
 
 /// The sections of a declaration, each taken once (the first of duplicates).
@@ -166,6 +168,7 @@ pub fn check(decl: &Declaration, acc: &mut Accumulator) -> Option<Checked> {
     condition_symbols(&s, &names, acc);
     guesses_for_unknowns(&s, &names, acc);
     constraint_symbols(&s, &names, acc);
+    end_symbols(&s, &names, acc);
     checked(decl, &s)
 }
 
@@ -376,6 +379,14 @@ fn constraint_symbols(s: &Sections, names: &Names, acc: &mut Accumulator) {
     }
 }
 
+/// An end `x = <expression>` uses the touch-down, the parameters and the functions (the
+/// fit evaluates it, before the stance exists: no unknowns, no `x`, no path evaluations).
+fn end_symbols(s: &Sections, names: &Names, acc: &mut Accumulator) {
+    if let Some(EndDecl::AtExpr(e)) = s.end {
+        check_expr(e, Ctx::End, names, acc);
+    }
+}
+
 /// The checked declaration, when every required part is present and parsed.
 fn checked(decl: &Declaration, s: &Sections) -> Option<Checked> {
     if s.end_seen && s.end.is_none() {
@@ -507,6 +518,7 @@ fn function_error(f: &str, callee: Callee, ctx: Ctx) -> String {
             Ctx::Path => "in the path itself",
             Ctx::Guess => "in a guess",
             Ctx::Require => "in a constraint",
+            Ctx::End => "in the stance end",
             Ctx::Condition => unreachable!("allowed in conditions"),
         };
         return format!(
@@ -526,7 +538,7 @@ fn symbol_error(s: &str, ctx: Ctx, names: &Names) -> Option<String> {
     let ok = match ctx {
         Ctx::Path => s == "x" || names.is_unknown(s) || names.is_param(s),
         Ctx::Condition | Ctx::Require => is_td || names.is_param(s) || names.is_unknown(s),
-        Ctx::Point | Ctx::Guess => is_td || names.is_param(s),
+        Ctx::Point | Ctx::Guess | Ctx::End => is_td || names.is_param(s),
     };
     if ok {
         return None;
@@ -562,6 +574,13 @@ fn symbol_error(s: &str, ctx: Ctx, names: &Names) -> Option<String> {
                 names.list_params()
             ),
         ),
+        Ctx::End => (
+            "the stance end `x = ..`",
+            format!(
+                "x0, y0, vx0, vy0, g, the parameters ({}) and numbers",
+                names.list_params()
+            ),
+        ),
         Ctx::Require => (
             "a constraint",
             format!(
@@ -580,6 +599,9 @@ fn symbol_error(s: &str, ctx: Ctx, names: &Names) -> Option<String> {
             "; evaluate the path at a point instead, e.g. `y(x0)` or `dy(0)`".to_string()
         }
         (Ctx::Condition, "y") => "; `y` is the path: evaluate it at a point, `y(x0)`".to_string(),
+        (Ctx::End, _) if names.is_unknown(s) => {
+            format!("; `{s}` is an unknown: the end is computed before the coefficients are fitted")
+        }
         (Ctx::Guess | Ctx::Point, _) if names.is_unknown(s) => {
             format!("; `{s}` is an unknown and has no value here")
         }

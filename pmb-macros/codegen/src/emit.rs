@@ -246,21 +246,51 @@ fn emit_unbounded(plan: &Plan) -> TokenStream {
     let fit = fit(plan);
     let methods = methods(plan);
 
+    // A fitted end (`end: x = <expression>`) is a third field, set by the fit.
+    let fitted_end = matches!(plan.end, End::AtExpr(_));
+    let (end_field, from_parts) = if fitted_end {
+        (
+            quote!(end_x: f64,),
+            quote! {
+                /// The family with these coefficient and parameter values and this end of
+                /// stance (m), without fitting.
+                #[must_use]
+                #vis const fn from_parts(coef: [f64; #n], params: [f64; #np], end_x: f64) -> Self {
+                    Self { coef, params, end_x }
+                }
+
+                /// Where the stance ends, m: the declared `end: x = ..` at the fit's touch-down.
+                #[must_use]
+                #vis fn end_x(&self) -> f64 {
+                    self.end_x
+                }
+            },
+        )
+    } else {
+        (
+            TokenStream::new(),
+            quote! {
+                /// The family with these coefficient and parameter values, without fitting.
+                #[must_use]
+                #vis const fn from_parts(coef: [f64; #n], params: [f64; #np]) -> Self {
+                    Self { coef, params }
+                }
+            },
+        )
+    };
+
     quote! {
         #(#attrs)*
         #[derive(Clone, Copy, Debug, PartialEq)]
         #vis struct #name {
             coef: [f64; #n],
             params: [f64; #np],
+            #end_field
         }
 
         #[allow(dead_code)]
         impl #name {
-            /// The family with these coefficient and parameter values, without fitting.
-            #[must_use]
-            #vis const fn from_parts(coef: [f64; #n], params: [f64; #np]) -> Self {
-                Self { coef, params }
-            }
+            #from_parts
 
             #(#accessors)*
         }
@@ -302,6 +332,7 @@ fn consts(plan: &Plan) -> TokenStream {
             let v = lit_f64(v);
             quote!(#krate::StanceEnd::AtX(#v))
         }
+        End::AtExpr(_) => quote!(#krate::StanceEnd::AtFittedX),
     };
     let kind = if plan.linear {
         quote!(#krate::FitKind::Linear)
@@ -461,6 +492,24 @@ fn fit(plan: &Plan) -> TokenStream {
             #(#checks)*
         }
     };
+    // `end: x = <expression>`: evaluated at this touch-down with these parameters.
+    let (end_let, end_chain, end_field) = match plan.end {
+        End::AtExpr(e) => {
+            let syms =
+                Symbols::new(plan, |_| quote!(0.0), |j| quote!(__pmb_params[#j])).touchdown();
+            let (lets, exprs) = syms.emit(plan, &[e], "__pmb_e");
+            let x = &exprs[0];
+            (
+                quote! {
+                    #(#lets)*
+                    let __pmb_end_x: f64 = #x;
+                },
+                quote!(.chain(::core::iter::once(&__pmb_end_x))),
+                quote!(end_x: __pmb_end_x,),
+            )
+        }
+        _ => (TokenStream::new(), TokenStream::new(), TokenStream::new()),
+    };
     quote! {
         fn fit(
             td: &#krate::TouchDown,
@@ -472,7 +521,8 @@ fn fit(plan: &Plan) -> TokenStream {
             let __pmb_coef: [f64; #n] = [#(__pmb_z[#coef_idx]),*];
             let __pmb_params: [f64; #np] = [#(params[#param_idx]),*];
             #constraints
-            if !__pmb_coef.iter().all(|__pmb_v| __pmb_v.is_finite()) {
+            #end_let
+            if !__pmb_coef.iter()#end_chain.all(|__pmb_v| __pmb_v.is_finite()) {
                 return ::core::result::Result::Err(#krate::FitError::NonFinite {
                     family: Self::NAME,
                 });
@@ -480,6 +530,7 @@ fn fit(plan: &Plan) -> TokenStream {
             ::core::result::Result::Ok(Self {
                 coef: __pmb_coef,
                 params: __pmb_params,
+                #end_field
             })
         }
     }
@@ -696,7 +747,20 @@ fn methods(plan: &Plan) -> TokenStream {
         }
     };
 
+    let stance_end = if matches!(plan.end, End::AtExpr(_)) {
+        quote! {
+            #[inline]
+            fn stance_end(&self) -> #krate::StanceEnd {
+                #krate::StanceEnd::AtX(self.end_x)
+            }
+        }
+    } else {
+        TokenStream::new()
+    };
+
     quote! {
+        #stance_end
+
         #[inline]
         fn coefficients(&self) -> &[f64] {
             &self.coef

@@ -25,7 +25,7 @@
 //!         guess: c = y0 + 2*sqrt(x0^2 + y0^2),    // required iff the conditions are nonlinear
 //!                R = 2*sqrt(x0^2 + y0^2),
 //!         require: R > 0,                         // optional: checked on the fitted root
-//!         end: mirror,                            // optional: mirror | force_zero | x = <number>
+//!         end: mirror,                            // optional: mirror | force_zero | x = <expr>
 //!     }
 //! }
 //! ```

@@ -23,16 +23,21 @@ pub enum End {
     Mirror(Option<Ident>),
     ForceZero,
     AtX(f64),
+    /// `x = <expression>`: the expression on the graph, over the touch-down and the
+    /// parameters (the fit evaluates it).
+    AtExpr(NodeId),
 }
 
 impl End {
-    /// The declared end, or the mirror point by default.
-    pub fn of(decl: Option<&EndDecl>) -> End {
+    /// The declared end, or the mirror point by default; an expression end lowered by
+    /// `at_expr`.
+    pub fn of(decl: Option<&EndDecl>, at_expr: impl FnOnce(&Expr) -> NodeId) -> End {
         match decl {
             None => End::Mirror(None),
             Some(EndDecl::Mirror(id)) => End::Mirror(Some(id.clone())),
             Some(EndDecl::ForceZero(_)) => End::ForceZero,
             Some(EndDecl::AtX(v, _)) => End::AtX(*v),
+            Some(EndDecl::AtExpr(e)) => End::AtExpr(at_expr(e)),
         }
     }
 }
@@ -296,6 +301,7 @@ impl Plan {
                 text: c.text.clone(),
             })
             .collect();
+        let end = End::of(decl.end.as_ref(), |e| lower(&mut g, e, None, &mut errs));
         within_limit!("the guesses and constraints");
         if !errs.is_empty() {
             return Err(errs);
@@ -305,7 +311,7 @@ impl Plan {
             graph: g,
             name: decl.header.name.to_string(),
             path_text: decl.path_text.clone(),
-            end: End::of(decl.end.as_ref()),
+            end,
             decl,
             unknowns,
             params,

@@ -100,7 +100,7 @@ fn end_matches_evenness(plan: &Plan, acc: &mut Accumulator) {
                     c.path_text
                 ),
             )),
-            End::ForceZero | End::AtX(_) => {}
+            End::ForceZero | End::AtX(_) | End::AtExpr(_) => {}
         }
     }
 }

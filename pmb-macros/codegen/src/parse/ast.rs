@@ -314,6 +314,9 @@ pub enum EndDecl {
     Mirror(Ident),
     ForceZero(Ident),
     AtX(f64, Sp),
+    /// `x = <expression>` over the touch-down and the parameters (not a number literal): the
+    /// fit evaluates it.
+    AtExpr(Expr),
 }
 
 /// A section's parsed items (`None`/missing entries: an item that failed to parse; its

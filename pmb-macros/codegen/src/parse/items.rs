@@ -180,13 +180,13 @@ fn parse_section(keyword: &Ident, items: &[&[Tok]], acc: &mut Accumulator) -> Se
             if items.is_empty() {
                 acc.push(syn::Error::new(
                     keyword.span(),
-                    "expected `mirror`, `force_zero` or `x = <number>` after `end:`",
+                    "expected `mirror`, `force_zero` or `x = <expression>` after `end:`",
                 ));
                 return SectionBody::End(None);
             }
             if items.len() > 1 {
                 acc.push(items_sp(items[1]).error(
-                    "expected one stance end (`mirror`, `force_zero` or `x = <number>`); found a second item",
+                    "expected one stance end (`mirror`, `force_zero` or `x = <expression>`); found a second item",
                 ));
             }
             SectionBody::End(acc.handle(parse_end(items[0])))
@@ -416,18 +416,19 @@ fn parse_end(item: &[Tok]) -> syn::Result<EndDecl> {
             let (neg, lit) = match rest {
                 [m, Tok::Lit(l)] if m.is_op("-") => (true, l),
                 [Tok::Lit(l)] => (false, l),
-                _ => {
-                    return Err(sp.error(format!(
-                        "expected a number literal after `x =` (the horizontal position where stance ends, m), found {}",
-                        describe_item(rest)
-                    )));
+                [] => {
+                    return Err(sp.error(
+                        "expected a number or an expression after `x =` (the horizontal position where stance ends, m), found nothing",
+                    ));
                 }
+                // An expression over the touch-down and the parameters, evaluated by the fit.
+                _ => return Ok(EndDecl::AtExpr(parse_expr(rest, eq.sp())?)),
             };
             let (v, _) = number(lit)?;
             Ok(EndDecl::AtX(if neg { -v } else { v }, sp))
         }
         _ => Err(items_sp(item).error(format!(
-            "expected the stance end `mirror`, `force_zero` or `x = <number>`, found {}",
+            "expected the stance end `mirror`, `force_zero` or `x = <expression>`, found {}",
             describe_item(item)
         ))),
     }
