@@ -1,4 +1,4 @@
-//! Each paper family's expansion, formatted, against `generated/expanded/<module>.rs`
+//! Each generated family's expansion, formatted, against `generated/expanded/<module>.rs`
 //! (docs/design.md "Layout"). `UPDATE=1 cargo test --test system codegen::snapshots` rewrites them.
 
 use std::path::PathBuf;
@@ -10,6 +10,7 @@ const MODULES: &[&str] = &[
     "sextic",
     "tuned_quartic",
     "free_sextic",
+    "takeoff_quintic",
 ];
 
 /// The workspace root (the nearest ancestor of this package holding `generated/src`).
