@@ -106,6 +106,14 @@ pub struct Gait {
     pub work_j: f64,
     /// `∫F rd dt`, J.
     pub signed_work_j: f64,
+    /// `E1 - E0`, the stance's change of mechanical energy `m (xd^2 + yd^2) / 2 + m g y`, J
+    /// (equal to `signed_work_j`).
+    pub energy_change_j: f64,
+    /// `H1 - H0`, the stance's change of angular momentum about the foot
+    /// `H = m (x yd - y xd)`, kg m^2/s (equal to `-m g ∫x dt`; 0 for a symmetric stance).
+    pub angular_momentum_change: f64,
+    /// `∫x dt` over the stance, m s.
+    pub x_time_integral_m_s: f64,
     pub step_length_m: f64,
     pub flight_time_s: f64,
     /// `L / (T + tf)`, m/s.
@@ -162,6 +170,41 @@ pub enum GaitError {
         crate::numfmt::Num(*tol_m)
     )]
     VerificationFailed { error_m: f64, tol_m: f64, t_s: f64 },
+    /// No take-off leg angle in the searched range gives a feasible stance that leaves at
+    /// the target horizontal speed (`crate::takeoff`).
+    #[error(
+        "no take-off angle in [{}, {}] deg reaches the take-off speed vx1 = {} m/s: {}",
+        crate::numfmt::Num(*lo_deg),
+        crate::numfmt::Num(*hi_deg),
+        crate::numfmt::Num(*vx1_mps),
+        match reached_mps {
+            Some((a, b)) => format!(
+                "the feasible stances there take off at {} to {} m/s",
+                crate::numfmt::Fixed4(*a),
+                crate::numfmt::Fixed4(*b)
+            ),
+            None => "no stance there is feasible".to_string(),
+        }
+    )]
+    NoTakeoffAngle {
+        vx1_mps: f64,
+        lo_deg: f64,
+        hi_deg: f64,
+        /// The slowest and fastest take-off of the feasible stances met, m/s.
+        reached_mps: Option<(f64, f64)>,
+    },
+    /// The take-off angles that would reach the target speed give infeasible stances: the
+    /// first one met toward the target, and why (its kind is the stance's).
+    #[error(
+        "no feasible take-off angle reaches the take-off speed vx1 = {} m/s: toward it, at theta1 = {} deg, {source}",
+        crate::numfmt::Num(*vx1_mps),
+        crate::numfmt::Fixed4(*theta1_deg)
+    )]
+    TakeoffInfeasible {
+        vx1_mps: f64,
+        theta1_deg: f64,
+        source: Box<GaitError>,
+    },
 }
 
 impl GaitError {
@@ -178,6 +221,8 @@ impl GaitError {
             GaitError::TouchDown(_) => "invalid-input",
             GaitError::NonFinite { .. } => "non-finite-result",
             GaitError::VerificationFailed { .. } => "verification-failed",
+            GaitError::NoTakeoffAngle { .. } => "no-takeoff-angle",
+            GaitError::TakeoffInfeasible { source, .. } => source.kind(),
         }
     }
 
@@ -192,7 +237,9 @@ impl GaitError {
             | GaitError::Flight(_)
             | GaitError::Optimize(_)
             | GaitError::TouchDown(_)
-            | GaitError::NonFinite { .. } => None,
+            | GaitError::NonFinite { .. }
+            | GaitError::NoTakeoffAngle { .. }
+            | GaitError::TakeoffInfeasible { .. } => None,
         }
     }
 }
@@ -361,6 +408,7 @@ pub fn measure<F: FittedPath>(
 fn report(
     family: String,
     td: &TouchDown,
+    model: &Model,
     coefficients: Vec<(String, f64)>,
     params: Vec<(String, f64)>,
     rtol: f64,
@@ -382,6 +430,9 @@ fn report(
         cot: s.cot,
         work_j: m.work_j,
         signed_work_j: m.signed_work_j,
+        energy_change_j: m.energy_change_j(),
+        angular_momentum_change: m.angular_momentum_change(td, model),
+        x_time_integral_m_s: m.x_time_integral_m_s,
         step_length_m: fl.step_length_m,
         flight_time_s: fl.time_s,
         average_speed_mps: fl.step_length_m / (m.stance_time_s + fl.time_s),
@@ -414,6 +465,7 @@ pub fn run<F: FittedPath>(
     Ok(report(
         family.name().to_string(),
         td,
+        model,
         named(family.unknown_names(), family.coefficients()),
         named(family.param_names(), family.params()),
         opts.stance.rtol,
@@ -465,6 +517,7 @@ pub fn slip_gait_in(
     Ok(report(
         "SLIP".to_string(),
         td,
+        model,
         vec![("K".to_string(), model.stiffness)],
         Vec::new(),
         opts.stance.rtol,

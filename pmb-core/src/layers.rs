@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 /// The layer of each top-level module (crate docs, "Layers").
-const LAYERS: [(&str, usize); 15] = [
+const LAYERS: [(&str, usize); 16] = [
     ("numfmt", 1),
     ("cheb", 1),
     ("optimize", 1),
@@ -20,6 +20,7 @@ const LAYERS: [(&str, usize); 15] = [
     ("gait", 8),
     ("handwritten", 9),
     ("steps", 9),
+    ("takeoff", 9),
     ("test_support", 10),
 ];
 

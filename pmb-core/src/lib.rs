@@ -13,8 +13,9 @@
 //! 6. `verify` (the forward-dynamics replay of a plan) and `slip`;
 //! 7. the spectral planner `stance::spectral` (it hands over to the time planner and is
 //!    replayed by `verify`);
-//! 8. `gait`, then `handwritten` (the independent references, which use everything) and
-//!    `steps` (many steps and the apex return map, over `gait`).
+//! 8. `gait`, then `handwritten` (the independent references, which use everything),
+//!    `steps` (many steps and the apex return map, over `gait`) and `takeoff` (the take-off
+//!    angle of an asymmetric stance by shooting, over `gait`).
 
 pub mod cheb;
 pub mod flight;
@@ -34,6 +35,7 @@ pub mod slip;
 #[allow(missing_docs)]
 pub mod stance;
 pub mod steps;
+pub mod takeoff;
 #[cfg(test)]
 pub(crate) mod test_support;
 pub mod verify;

@@ -3,6 +3,7 @@
 mod references;
 mod spectral;
 mod table1;
+mod takeoff;
 
 use pmb::catalog::FamilyName;
 use pmb_core::gait::GaitOptions;
