@@ -4,7 +4,7 @@
 
 use std::sync::OnceLock;
 
-use crate::studies::family::{FamilyRef, Slip};
+use crate::studies::family::{FamilyRef, Slip, TakeoffQuinticOps};
 use pmb_core::Family;
 use pmb_core::gait::{Gait, GaitError, GaitOptions};
 use pmb_core::stance::Workspace;
@@ -124,6 +124,15 @@ impl FamilyName {
     }
 }
 
+/// `takeoff-quintic`: the take-off quintic with its take-off angle solved for a take-off
+/// velocity (built once per process).
+pub fn takeoff_quintic() -> FamilyRef {
+    static ENTRY: OnceLock<FamilyRef> = OnceLock::new();
+    ENTRY
+        .get_or_init(|| FamilyRef::new(TakeoffQuinticOps))
+        .clone()
+}
+
 /// docs/model.md: "with `vy0 = 0` the circle does not exist (say so)".
 fn circle_precheck(td: &TouchDown) -> Result<(), GaitError> {
     if td.vy0 == 0.0 {
@@ -157,10 +166,13 @@ pub struct Catalog {
 }
 
 impl Catalog {
-    /// The paper's six path families and SLIP, in Table 1's order.
+    /// The paper's six path families and SLIP, in Table 1's order, then the take-off
+    /// quintic (docs/model.md "Asymmetric stance"; `pmb gait` only).
     pub fn builtin() -> Catalog {
+        let mut families = FamilyName::ALL.map(FamilyName::entry).to_vec();
+        families.push(takeoff_quintic());
         Catalog {
-            families: FamilyName::ALL.map(FamilyName::entry).to_vec(),
+            families,
             problems: Vec::new(),
         }
     }
@@ -251,7 +263,11 @@ mod tests {
             assert_eq!(e.params(), f.params());
             assert_eq!(e.is_slip(), f == FamilyName::Slip);
         }
-        assert_eq!(catalog.names(), FamilyName::all_names());
+        assert_eq!(
+            catalog.names(),
+            format!("{}, takeoff-quintic", FamilyName::all_names())
+        );
+        assert!(catalog.get("takeoff-quintic").unwrap().gait_only());
     }
 
     #[test]

@@ -4,7 +4,9 @@ use clap::Args;
 use std::path::PathBuf;
 
 use super::args::{ModelArgs, TolArgs, TouchDownArgs, family_params, touchdown};
-use super::output::{gait_json, gait_table, series_csv, write_atomic};
+use super::output::{
+    add_takeoff_fields, gait_table, gait_value, series_csv, takeoff_table, write_atomic,
+};
 use super::{CliError, UsageError};
 use crate::catalog::Catalog;
 use crate::studies::family::FamilyRef;
@@ -14,7 +16,8 @@ use pmb_core::{Model, TouchDown};
 
 #[derive(Args, Debug)]
 pub struct GaitArgs {
-    /// Family: circle, quadratic, quartic, sextic, tuned-quartic, free-sextic, slip.
+    /// Family: circle, quadratic, quartic, sextic, tuned-quartic, free-sextic, slip,
+    /// takeoff-quintic.
     #[arg(long, value_name = "NAME")]
     pub family: String,
     #[command(flatten)]
@@ -35,6 +38,13 @@ pub struct GaitArgs {
     /// Print one JSON object instead of the readable table.
     #[arg(long)]
     pub json: bool,
+    /// takeoff-quintic only: the horizontal take-off velocity to reach, m/s (default: vx0).
+    #[arg(long, value_name = "V", value_parser = super::args::finite, allow_hyphen_values = true)]
+    pub takeoff_vx: Option<f64>,
+    /// takeoff-quintic only: the vertical take-off velocity, m/s, positive = upward (default:
+    /// -vy0, the mirror image of the touch-down).
+    #[arg(long, value_name = "V", value_parser = super::args::finite, allow_hyphen_values = true)]
+    pub takeoff_vy: Option<f64>,
 }
 
 /// The finest `--series-dt`, s: a stance lasts well under a second, so at most about a
@@ -142,6 +152,8 @@ impl Setup {
 
 pub fn run(a: GaitArgs, catalog: &Catalog) -> Result<(), CliError> {
     let family = parse_family(&a.family, catalog)?;
+    let takeoff = family == crate::catalog::takeoff_quintic();
+    takeoff_flags(&a, takeoff)?;
     if let Some(path) = &a.series {
         super::output::check_writable(path, "--series")?;
     }
@@ -157,6 +169,14 @@ pub fn run(a: GaitArgs, catalog: &Catalog) -> Result<(), CliError> {
         }
     };
     let mut s = setup(family, &a.touchdown, &a.model, &a.tol, &a.params)?;
+    if takeoff {
+        // The target take-off velocity, by default the mirror image of the touch-down's.
+        let td = &s.touchdown;
+        s.params = vec![
+            a.takeoff_vx.unwrap_or(td.vx0),
+            a.takeoff_vy.unwrap_or(-td.vy0),
+        ];
+    }
     s.options.series = a.series.as_ref().map(|_| sampling);
     let mut ws = Workspace::new();
     let gait = s.gait(&mut ws)?;
@@ -166,9 +186,57 @@ pub fn run(a: GaitArgs, catalog: &Catalog) -> Result<(), CliError> {
             .map_err(|e| super::output::io_failure(path, &e))?;
     }
     if a.json {
-        super::io::out_line(&gait_json(&gait, s.theta0_source, &s.model))?;
+        let mut v = gait_value(&gait, s.theta0_source, &s.model);
+        if takeoff {
+            add_takeoff_fields(&mut v, &gait);
+        }
+        super::io::out_line(&v.to_string())?;
     } else {
-        super::io::out(&gait_table(&gait, s.theta0_source, &s.model))?;
+        let mut text = gait_table(&gait, s.theta0_source, &s.model);
+        if takeoff {
+            text.push_str(&takeoff_table(&gait));
+        }
+        super::io::out(&text)?;
+    }
+    Ok(())
+}
+
+/// `--takeoff-vx`/`--takeoff-vy` belong to the take-off quintic, whose take-off velocity they
+/// set (then `--param` does not: its `theta1` is solved); every other family takes off at the
+/// mirror image of its touch-down.
+fn takeoff_flags(a: &GaitArgs, takeoff: bool) -> Result<(), UsageError> {
+    let given = match (a.takeoff_vx, a.takeoff_vy) {
+        (Some(_), _) => Some("--takeoff-vx"),
+        (None, Some(_)) => Some("--takeoff-vy"),
+        (None, None) => None,
+    };
+    match (takeoff, given) {
+        (false, Some(flag)) => Err(UsageError(format!(
+            "{flag}: only for --family takeoff-quintic (family {} takes off at the mirror image of its touch-down)",
+            a.family
+        ))),
+        (true, _) if !a.params.is_empty() => Err(UsageError(
+            "--param: family takeoff-quintic takes its take-off velocity from --takeoff-vx/--takeoff-vy, and its take-off angle theta1 is solved".into(),
+        )),
+        (true, _) => match a.takeoff_vx {
+            Some(v) if v <= 0.0 => Err(UsageError(format!(
+                "--takeoff-vx must be a positive number of m/s, got {}",
+                pmb_core::numfmt::Num(v)
+            ))),
+            _ => Ok(()),
+        },
+        (false, None) => Ok(()),
+    }
+}
+
+/// Refuses a family only `pmb gait` runs (the take-off quintic) for another command.
+pub fn refuse_gait_only(family: &FamilyRef, command: &str) -> Result<(), UsageError> {
+    if family.gait_only() {
+        return Err(UsageError(format!(
+            "--family {}: `pmb {command}` does not run it (its take-off angle is solved per step); use `pmb gait --family {}`",
+            family.as_str(),
+            family.as_str()
+        )));
     }
     Ok(())
 }

@@ -79,6 +79,7 @@ pub fn run(a: OptimizeArgs, catalog: &Catalog) -> Result<(), CliError> {
             a.minimize
         ))
     })?;
+    super::gait::refuse_gait_only(&family, "optimize")?;
     let (names, _) = family.params();
     let mut fixed = Vec::new();
     let mut free = Vec::new();

@@ -60,8 +60,61 @@ pub fn gait_value(g: &Gait, source: Theta0Source, model: &Model) -> Value {
     })
 }
 
-pub fn gait_json(g: &Gait, source: Theta0Source, model: &Model) -> String {
-    gait_value(g, source, model).to_string()
+/// The take-off quintic's fields (README "Command line"): the solved take-off leg angle, the
+/// take-off velocity reached, and the identities of an asymmetric stance.
+pub fn add_takeoff_fields(v: &mut Value, g: &Gait) {
+    let theta1 = g
+        .params
+        .iter()
+        .find(|(n, _)| n == "theta1")
+        .map_or(f64::NAN, |(_, t)| *t);
+    if let Value::Object(o) = v {
+        for (k, x) in [
+            ("theta1_deg", theta1.to_degrees()),
+            ("takeoff_vx_mps", g.takeoff.vx),
+            ("takeoff_vy_mps", g.takeoff.vy),
+            ("signed_work_j", g.signed_work_j),
+            ("energy_change_j", g.energy_change_j),
+            ("angular_momentum_change", g.angular_momentum_change),
+        ] {
+            o.insert(k.to_string(), num(x));
+        }
+    }
+}
+
+/// The take-off quintic's readable lines, after [`gait_table`]'s.
+pub fn takeoff_table(g: &Gait) -> String {
+    let theta1 = g
+        .params
+        .iter()
+        .find(|(n, _)| n == "theta1")
+        .map_or(f64::NAN, |(_, t)| *t);
+    let mut s = String::new();
+    let mut row = |label: &str, value: String| s.push_str(&format!("  {label:<28} {value}\n"));
+    row(
+        "take-off leg angle theta1",
+        format!("{:.4} deg (solved)", theta1.to_degrees()),
+    );
+    row(
+        "take-off velocity",
+        format!("vx1 {:.4} m/s, vy1 {:.4} m/s", g.takeoff.vx, g.takeoff.vy),
+    );
+    row(
+        "signed work, energy change",
+        format!(
+            "{} J, {} J",
+            Dec(g.signed_work_j, 4),
+            Dec(g.energy_change_j, 4)
+        ),
+    );
+    row(
+        "angular momentum change",
+        format!(
+            "{} kg m^2/s (about the foot)",
+            Dec(g.angular_momentum_change, 5)
+        ),
+    );
+    s
 }
 
 /// `{"error": {"kind", "message", "t_s"}}`, printed on stdout with `--json`.

@@ -134,6 +134,7 @@ fn scan_table(r: &ScanResult, header: &str) -> String {
 pub fn run(a: ScanArgs, catalog: &Catalog) -> Result<(), CliError> {
     let family = parse_family(&a.family, catalog)?;
     let grid = parse_grid(&a.range).map_err(|e| UsageError(format!("--range {e}")))?;
+    super::gait::refuse_gait_only(&family, "scan")?;
     let (names, _) = family.params();
     if !names.contains(&a.param.as_str()) {
         return Err(UsageError(if names.is_empty() {

@@ -116,6 +116,7 @@ pub fn family_for(
         }
     };
     let f = parse_family(family, catalog)?;
+    super::gait::refuse_gait_only(&f, "steps/stability")?;
     study::check_policy(&f, policy).map_err(UsageError)?;
     Ok(f)
 }

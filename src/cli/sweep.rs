@@ -131,6 +131,7 @@ pub fn run(a: SweepArgs, catalog: &Catalog) -> Result<(), CliError> {
         )
         .into());
     }
+    super::gait::refuse_gait_only(&family, "sweep")?;
     let theta = parse_grid(&a.theta0_deg).map_err(|e| UsageError(format!("--theta0-deg {e}")))?;
     let beta = parse_grid(&a.beta0_deg).map_err(|e| UsageError(format!("--beta0-deg {e}")))?;
     if !(theta.start > 0.0 && theta.value(theta.len() - 1) < 90.0) {

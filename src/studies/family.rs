@@ -29,6 +29,11 @@ pub trait FamilyOps: Send + Sync {
     fn is_slip(&self) -> bool {
         false
     }
+    /// Whether only `pmb gait` runs this family (the take-off quintic, whose take-off angle is
+    /// solved per step: the sweeps, scans, optimisations and many-step runs refuse it).
+    fn gait_only(&self) -> bool {
+        false
+    }
     /// Refuses, before any fit, a touch-down at which the path cannot exist.
     fn precheck(&self, _td: &TouchDown) -> Result<(), GaitError> {
         Ok(())
@@ -128,6 +133,11 @@ impl FamilyRef {
     /// Whether this is the SLIP model.
     pub fn is_slip(&self) -> bool {
         self.0.is_slip()
+    }
+
+    /// Whether only `pmb gait` runs this family ([`FamilyOps::gait_only`]).
+    pub fn gait_only(&self) -> bool {
+        self.0.gait_only()
     }
 
     /// Refuses a touch-down at which the path cannot exist.
@@ -352,6 +362,103 @@ impl FamilyOps for Slip {
     ) -> Result<Optimum, OptimizeStudyError> {
         Err(OptimizeStudyError::Setup(
             "family slip has no free parameters to optimise".into(),
+        ))
+    }
+}
+
+/// The take-off quintic (docs/model.md "Asymmetric stance") with its take-off angle solved
+/// (`pmb_core::takeoff`): the parameters are the target take-off velocity `vx1`, `vy1` (m/s);
+/// the gait's own `params` hold the solved `theta1` (rad) with them.
+pub struct TakeoffQuinticOps;
+
+impl TakeoffQuinticOps {
+    /// The handle's parameters.
+    pub const PARAMS: [&'static str; 2] = ["vx1", "vy1"];
+    /// Their defaults, m/s (the mirror image of the reference touch-down; `pmb gait` uses the
+    /// mirror image of the given touch-down instead).
+    pub const DEFAULTS: [f64; 2] = [3.0, 0.5];
+
+    fn solve(
+        td: &TouchDown,
+        model: &Model,
+        params: &[f64],
+        opts: &GaitOptions,
+        ws: &mut Workspace,
+    ) -> Result<Gait, GaitError> {
+        let target = pmb_core::takeoff::TakeoffTarget {
+            vx_mps: params[0],
+            vy_mps: params[1],
+        };
+        pmb_core::takeoff::takeoff_gait::<pmb_generated::TakeoffQuintic>(
+            td, model, target, opts, ws,
+        )
+    }
+}
+
+impl FamilyOps for TakeoffQuinticOps {
+    fn name(&self) -> &'static str {
+        "takeoff-quintic"
+    }
+    fn label(&self) -> &'static str {
+        "take-off quintic (theta1 solved for the take-off speed)"
+    }
+    fn param_names(&self) -> &'static [&'static str] {
+        &Self::PARAMS
+    }
+    fn param_defaults(&self) -> &'static [f64] {
+        &Self::DEFAULTS
+    }
+    fn gait_only(&self) -> bool {
+        true
+    }
+    fn gait(
+        &self,
+        td: &TouchDown,
+        model: &Model,
+        params: &[f64],
+        opts: &GaitOptions,
+        ws: &mut Workspace,
+    ) -> Result<Gait, GaitError> {
+        Self::solve(td, model, params, opts, ws)
+    }
+    fn step_metrics(
+        &self,
+        td: &TouchDown,
+        model: &Model,
+        params: &[f64],
+        opts: &GaitOptions,
+        ws: &mut Workspace,
+    ) -> Result<StepMetrics, GaitError> {
+        Self::solve(td, model, params, opts, ws).map(|g| StepMetrics::of_gait(&g))
+    }
+    fn mid_force_accel(
+        &self,
+        _td: &TouchDown,
+        _model: &Model,
+        _params: &[f64],
+        _opts: &GaitOptions,
+        _ws: &mut Workspace,
+    ) -> Result<f64, GaitError> {
+        Err(GaitError::Stance(
+            pmb_core::stance::StanceError::InvalidInput {
+                what: "family (takeoff-quintic is run by `pmb gait` only)",
+                value: 0.0,
+            },
+        ))
+    }
+    fn optimize(
+        &self,
+        _td: &TouchDown,
+        _model: &Model,
+        _opts: &GaitOptions,
+        _base: &[f64],
+        _free: &[FreeParam],
+        _objective: Objective,
+        _settings: &OptimizeSettings,
+        _ws: &mut Workspace,
+    ) -> Result<Optimum, OptimizeStudyError> {
+        Err(OptimizeStudyError::Setup(
+            "family takeoff-quintic has its take-off angle solved, not optimised; run it with `pmb gait`".into(),
         ))
     }
 }
