@@ -739,6 +739,29 @@ mod tests {
     }
 
     #[test]
+    fn end_expression_symbols() {
+        let base = |end: TokenStream| {
+            quote! { pub T { path: y = a*x^3 + b*x^2 + c, unknowns: a, b, c, params: t1 = 0.3,
+            fit: position, velocity, y(0) = 1, end: x = #end } }
+        };
+        assert!(
+            errors(base(quote!(
+                sqrt(x0 ^ 2 + y0 ^ 2) * sin(t1) + vx0 * g - vy0
+            )))
+            .is_empty()
+        );
+        let e = one(base(quote!(a * x0)));
+        assert!(e.contains("unknown symbol `a` in the stance end"), "{e}");
+        assert!(e.contains("before the coefficients are fitted"), "{e}");
+        let e = one(base(quote!(x + 1)));
+        assert!(e.contains("unknown symbol `x` in the stance end"), "{e}");
+        let e = one(base(quote!(dy(0))));
+        assert!(e.contains("cannot be used in the stance end"), "{e}");
+        let e = one(base(quote!(tan(t1))));
+        assert!(e.contains("unsupported function `tan`"), "{e}");
+    }
+
+    #[test]
     fn names() {
         let e =
             one(quote! { pub F { path: y = g*x^2 + b, unknowns: g, b, fit: position, velocity } });

@@ -216,6 +216,41 @@ mod tests {
     }
 
     #[test]
+    fn an_end_expression_is_planned_and_emitted_as_a_fitted_end() {
+        let p = Plan::from_tokens(quote! { pub T { path: y = a*x^3 + b*x^2 + c,
+        unknowns: a, b, c, params: t1 = 0.3, fit: position, velocity, y(0) = 1,
+        end: x = sqrt(x0^2 + y0^2)*sin(t1) } })
+        .expect("plans");
+        let plan::End::AtExpr(e) = p.end else {
+            panic!("{:?}", p.end)
+        };
+        let env: std::collections::HashMap<String, f64> = [("x0", -0.3), ("y0", 0.4), ("t1", 0.25)]
+            .map(|(k, v)| (k.to_string(), v))
+            .into();
+        assert!((p.graph.eval(e, &env) - 0.5 * 0.25f64.sin()).abs() < 1e-15);
+        let out = expand(quote! { pub T { path: y = a*x^3 + b*x^2 + c,
+        unknowns: a, b, c, params: t1 = 0.3, fit: position, velocity, y(0) = 1,
+        end: x = sqrt(x0^2 + y0^2)*sin(t1) } })
+        .to_string();
+        for piece in [
+            "end_x : f64",
+            "StanceEnd :: AtFittedX",
+            "fn stance_end (& self)",
+            "StanceEnd :: AtX (self . end_x)",
+        ] {
+            assert!(out.contains(piece), "{piece}: {out}");
+        }
+        // A number stays a constant end, with no field.
+        let out = expand(quote! { pub T { path: y = a*x^3 + b, unknowns: a, b,
+        fit: position, velocity, end: x = 0.3 } })
+        .to_string();
+        assert!(
+            out.contains("StanceEnd :: AtX (0.3)") && !out.contains("end_x"),
+            "{out}"
+        );
+    }
+
+    #[test]
     fn expand_emits_the_family_or_a_fallback_with_errors() {
         let ok = expand(circle()).to_string();
         assert!(ok.contains("impl :: pmb_core :: Family for Circle"), "{ok}");

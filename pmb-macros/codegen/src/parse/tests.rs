@@ -169,7 +169,7 @@ fn item_errors_are_collected() {
             unknowns: a, b + 1,
             params: k = x, h = -0.5,
             fit: position, speed, dy(x0) == 0,
-            end: x = q,
+            end: x = ,
         }
     });
     let msgs: Vec<String> = d.errors.iter().map(ToString::to_string).collect();
@@ -188,6 +188,25 @@ fn item_errors_are_collected() {
     assert!(p[0].value.is_nan());
     assert_eq!(p[1].name, "h");
     assert_eq!(p[1].value, -0.5);
+}
+
+#[test]
+fn end_is_a_number_or_an_expression() {
+    let end = |ts| {
+        let d = decl(ts);
+        assert!(d.errors.is_empty(), "{:?}", d.errors);
+        match &d.sections[0].body {
+            SectionBody::End(Some(e)) => e.clone(),
+            other => panic!("{other:?}"),
+        }
+    };
+    assert!(matches!(end(quote! { pub F { end: x = -0.3 } }), EndDecl::AtX(v, _) if v == -0.3));
+    match end(quote! { pub F { end: x = sqrt(x0^2 + y0^2)*sin(t1) } }) {
+        EndDecl::AtExpr(e) => assert_eq!(e.text(), "sqrt(x0^2 + y0^2)*sin(t1)"),
+        other => panic!("{other:?}"),
+    }
+    let d = decl(quote! { pub F { end: x = 2 * } });
+    assert_eq!(d.errors.len(), 1, "{:?}", d.errors);
 }
 
 #[test]
