@@ -7,6 +7,7 @@ mod readme;
 mod reliability;
 mod series;
 mod shard;
+mod takeoff;
 mod user_families;
 
 use serde_json::Value;

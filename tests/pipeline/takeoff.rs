@@ -123,9 +123,18 @@ fn the_mirrored_takeoff_is_the_tuned_quartic() {
 fn unreachable_takeoff_speeds_are_refused_with_a_kind() {
     let (td, model, opts) = reference();
     let mut ws = Workspace::new();
-    for vx in [6.0, 1.0] {
-        let e = takeoff_gait::<TakeoffQuintic>(&td, &model, target(vx, 0.5), &opts, &mut ws)
-            .unwrap_err();
-        eprintln!("{vx}: {} {e}", e.kind());
-    }
+    // Slower than any take-off angle in range can give: no angle.
+    let e =
+        takeoff_gait::<TakeoffQuintic>(&td, &model, target(1.0, 0.5), &opts, &mut ws).unwrap_err();
+    assert_eq!(e.kind(), "no-takeoff-angle", "{e}");
+    assert!(e.to_string().contains("vx1 = 1 m/s"), "{e}");
+    // Far faster: the angle that reaches it makes the leg pull just after touch-down.
+    let e =
+        takeoff_gait::<TakeoffQuintic>(&td, &model, target(6.0, 0.5), &opts, &mut ws).unwrap_err();
+    assert_eq!(e.kind(), "leg-force-negative", "{e}");
+    assert!(e.to_string().contains("that reaches it"), "{e}");
+    // A target that is not a forward take-off.
+    let e =
+        takeoff_gait::<TakeoffQuintic>(&td, &model, target(-3.0, 0.5), &opts, &mut ws).unwrap_err();
+    assert_eq!(e.kind(), "invalid-input", "{e}");
 }
