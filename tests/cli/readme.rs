@@ -1,5 +1,5 @@
 //! The README's shown outputs are what the commands print (the readable `pmb gait --family
-//! tuned-quartic` and `pmb table1`, line for line), and its library quick start is the crate
+//! tuned-quartic`, the take-off quintic's and `pmb table1`, line for line), and its library quick start is the crate
 //! doctest of `src/lib.rs`. `UPDATE=1 cargo test --test system cli::readme` rewrites those
 //! README blocks (read the diff before committing).
 
@@ -69,6 +69,22 @@ fn readme_gait_block_is_what_gait_prints() {
     check(
         "One gait, readable form (`cargo run --release -- gait --family tuned-quartic`)",
         &["gait", "--family", "tuned-quartic"],
+    );
+}
+
+#[test]
+fn readme_takeoff_block_is_what_gait_prints() {
+    check(
+        "`cargo run --release -- gait --family takeoff-quintic --takeoff-vx 3.05 --takeoff-vy 0.55`",
+        &[
+            "gait",
+            "--family",
+            "takeoff-quintic",
+            "--takeoff-vx",
+            "3.05",
+            "--takeoff-vy",
+            "0.55",
+        ],
     );
 }
 
