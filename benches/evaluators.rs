@@ -34,7 +34,7 @@ use pmb::catalog::FamilyName;
 use pmb::core::handwritten::{HandCircle, HandFreeSextic, HandTunedQuartic};
 use pmb::core::integrate::{EventSpec, RungeKutta, Tolerance};
 use pmb::core::slip::periodic_attack_angle;
-use pmb::core::stance::{StanceOptions, State, Workspace, plan_stance};
+use pmb::core::stance::{StanceOptions, Workspace, plan_stance};
 use pmb::families::{Circle, FreeSextic, TunedQuartic};
 use pmb::gait::{GaitOptions, Planner, measure};
 use pmb::studies::sweep::{SweepSpec, run_sweep};
@@ -395,6 +395,10 @@ fn sweep(c: &mut Criterion) {
 }
 
 /// The stance right-hand side `[x, xd, W, Ws, Jy, Jx]'` (as in `plan_stance`).
+/// The six-component stance state `[x, xd, W, Ws, Jy, Jx]` both integrators solve here
+/// (the planner's own state also carries `∫x dt`).
+type State = pmb::nalgebra::SVector<f64, 6>;
+
 #[inline]
 fn stance_rhs<F: Family>(fam: &F, m: &Model, s: &[f64; 6]) -> [f64; 6] {
     let (x, xd) = (s[0], s[1]);
