@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use super::args::{ModelArgs, TolArgs, TouchDownArgs, family_params, touchdown};
 use super::output::{
-    add_takeoff_fields, gait_table, gait_value, series_csv, takeoff_table, write_atomic,
+    add_takeoff_fields, gait_json, gait_table, gait_value, series_csv, takeoff_table, write_atomic,
 };
 use super::{CliError, UsageError};
 use crate::catalog::Catalog;
@@ -153,7 +153,7 @@ impl Setup {
 pub fn run(a: GaitArgs, catalog: &Catalog) -> Result<(), CliError> {
     let family = parse_family(&a.family, catalog)?;
     let takeoff = family == crate::catalog::takeoff_quintic();
-    takeoff_flags(&a, takeoff)?;
+    takeoff_flags(&a, &family, takeoff)?;
     if let Some(path) = &a.series {
         super::output::check_writable(path, "--series")?;
     }
@@ -185,12 +185,12 @@ pub fn run(a: GaitArgs, catalog: &Catalog) -> Result<(), CliError> {
         write_atomic(path, series_csv(&gait).as_bytes())
             .map_err(|e| super::output::io_failure(path, &e))?;
     }
-    if a.json {
+    if a.json && takeoff {
         let mut v = gait_value(&gait, s.theta0_source, &s.model);
-        if takeoff {
-            add_takeoff_fields(&mut v, &gait);
-        }
+        add_takeoff_fields(&mut v, &gait);
         super::io::out_line(&v.to_string())?;
+    } else if a.json {
+        super::io::out_line(&gait_json(&gait, s.theta0_source, &s.model))?;
     } else {
         let mut text = gait_table(&gait, s.theta0_source, &s.model);
         if takeoff {
@@ -204,7 +204,7 @@ pub fn run(a: GaitArgs, catalog: &Catalog) -> Result<(), CliError> {
 /// `--takeoff-vx`/`--takeoff-vy` belong to the take-off quintic, whose take-off velocity they
 /// set (then `--param` does not: its `theta1` is solved); every other family takes off at the
 /// mirror image of its touch-down.
-fn takeoff_flags(a: &GaitArgs, takeoff: bool) -> Result<(), UsageError> {
+fn takeoff_flags(a: &GaitArgs, family: &FamilyRef, takeoff: bool) -> Result<(), UsageError> {
     let given = match (a.takeoff_vx, a.takeoff_vy) {
         (Some(_), _) => Some("--takeoff-vx"),
         (None, Some(_)) => Some("--takeoff-vy"),
@@ -213,7 +213,7 @@ fn takeoff_flags(a: &GaitArgs, takeoff: bool) -> Result<(), UsageError> {
     match (takeoff, given) {
         (false, Some(flag)) => Err(UsageError(format!(
             "{flag}: only for --family takeoff-quintic (family {} takes off at the mirror image of its touch-down)",
-            a.family
+            family.as_str()
         ))),
         (true, _) if !a.params.is_empty() => Err(UsageError(
             "--param: family takeoff-quintic takes its take-off velocity from --takeoff-vx/--takeoff-vy, and its take-off angle theta1 is solved".into(),
