@@ -170,8 +170,8 @@ pub enum GaitError {
         crate::numfmt::Num(*tol_m)
     )]
     VerificationFailed { error_m: f64, tol_m: f64, t_s: f64 },
-    /// No take-off leg angle in the searched range gives a feasible stance that leaves at
-    /// the target horizontal speed (`crate::takeoff`).
+    /// No take-off leg angle in the searched range gives a stance that reaches the take-off
+    /// point at the target horizontal speed (`crate::takeoff`).
     #[error(
         "no take-off angle in [{}, {}] deg reaches the take-off speed vx1 = {} m/s: {}",
         crate::numfmt::Num(*lo_deg),
@@ -179,30 +179,33 @@ pub enum GaitError {
         crate::numfmt::Num(*vx1_mps),
         match reached_mps {
             Some((a, b)) => format!(
-                "the feasible stances there take off at {} to {} m/s",
+                "its stances there reach the take-off point at {} to {} m/s",
                 crate::numfmt::Fixed4(*a),
                 crate::numfmt::Fixed4(*b)
             ),
-            None => "no stance there is feasible".to_string(),
+            None => "no stance there could be solved".to_string(),
         }
     )]
     NoTakeoffAngle {
         vx1_mps: f64,
         lo_deg: f64,
         hi_deg: f64,
-        /// The slowest and fastest take-off of the feasible stances met, m/s.
+        /// The slowest and fastest take-off of the stances solved in the scan, m/s.
         reached_mps: Option<(f64, f64)>,
     },
-    /// The take-off angles that would reach the target speed give infeasible stances: the
-    /// first one met toward the target, and why (its kind is the stance's).
+    /// The take-off angle that reaches the target speed (`solved`), or the first one met
+    /// toward it, gives an infeasible step, and why (its kind is the step's own).
     #[error(
-        "no feasible take-off angle reaches the take-off speed vx1 = {} m/s: toward it, at theta1 = {} deg, {source}",
+        "cannot take off at vx1 = {} m/s: at the take-off angle theta1 = {} deg {}, {source}",
         crate::numfmt::Num(*vx1_mps),
-        crate::numfmt::Fixed4(*theta1_deg)
+        crate::numfmt::Fixed4(*theta1_deg),
+        if *solved { "that reaches it" } else { "toward it" }
     )]
     TakeoffInfeasible {
         vx1_mps: f64,
         theta1_deg: f64,
+        /// Whether `theta1_deg` is the solved angle (else a scan point toward the target).
+        solved: bool,
         source: Box<GaitError>,
     },
 }

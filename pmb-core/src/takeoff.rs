@@ -193,6 +193,7 @@ pub fn solve_theta1<F: Family>(
                 TryOptimizeError::Objective { x, source } => GaitError::TakeoffInfeasible {
                     vx1_mps: target.vx_mps,
                     theta1_deg: x.to_degrees(),
+                    solved: false,
                     source: Box::new(source),
                 },
                 TryOptimizeError::Optimize(o) => GaitError::Optimize(o),
@@ -261,6 +262,7 @@ fn no_angle(
         return GaitError::TakeoffInfeasible {
             vx1_mps: target.vx_mps,
             theta1_deg: theta.to_degrees(),
+            solved: false,
             source: Box::new(e),
         };
     }
@@ -291,5 +293,10 @@ pub fn takeoff_gait<F: Family>(
     ws: &mut Workspace,
 ) -> Result<Gait, GaitError> {
     let s = solve_theta1::<F>(td, model, target, opts, ws)?;
-    gait::run(&s.family, td, model, opts, ws)
+    gait::run(&s.family, td, model, opts, ws).map_err(|e| GaitError::TakeoffInfeasible {
+        vx1_mps: target.vx_mps,
+        theta1_deg: s.theta1_rad.to_degrees(),
+        solved: true,
+        source: Box::new(e),
+    })
 }
