@@ -89,6 +89,7 @@ pub fn output(a: &OptimizeArgs, catalog: &Catalog) -> Result<Output, CliError> {
             a.minimize
         ))
     })?;
+    super::gait::refuse_gait_only(&family, "optimize")?;
     let (names, _) = family.params();
     let mut fixed = Vec::new();
     let mut free = Vec::new();

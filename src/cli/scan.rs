@@ -144,6 +144,7 @@ pub fn output(a: &ScanArgs, catalog: &Catalog) -> Result<Output, CliError> {
     let family =
         super::family_file::resolve(a.family.as_deref(), a.family_file.as_deref(), catalog)?;
     let grid = parse_grid(&a.range).map_err(|e| UsageError(format!("--range {e}")))?;
+    super::gait::refuse_gait_only(&family, "scan")?;
     let (names, _) = family.params();
     if !names.contains(&a.param.as_str()) {
         return Err(UsageError(if names.is_empty() {

@@ -136,6 +136,7 @@ pub fn spec(a: &SweepArgs, catalog: &Catalog) -> Result<SweepSpec, CliError> {
         )
         .into());
     }
+    super::gait::refuse_gait_only(&family, "sweep")?;
     let theta = parse_grid(&a.theta0_deg).map_err(|e| UsageError(format!("--theta0-deg {e}")))?;
     let beta = parse_grid(&a.beta0_deg).map_err(|e| UsageError(format!("--beta0-deg {e}")))?;
     if !(theta.start > 0.0 && theta.value(theta.len() - 1) < 90.0) {

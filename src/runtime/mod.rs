@@ -625,6 +625,9 @@ impl RuntimeDecl {
                 End::Mirror(_) => StanceEnd::MirrorPoint,
                 End::ForceZero => StanceEnd::ForceZero,
                 End::AtX(x) => StanceEnd::AtX(x),
+                // todo: evaluate the end expression at fit time as the generated code does;
+                // until then the planners refuse this end as invalid input.
+                End::AtExpr(_) => StanceEnd::AtFittedX,
             },
             kind: if plan.linear {
                 FitKind::Linear

@@ -8,6 +8,7 @@ mod readme;
 mod reliability;
 mod series;
 mod shard;
+mod takeoff;
 mod user_families;
 
 use serde_json::Value;

@@ -4,6 +4,7 @@ mod references;
 mod runtime;
 mod spectral;
 mod table1;
+mod takeoff;
 
 use pmb::catalog::FamilyName;
 use pmb_core::gait::GaitOptions;
