@@ -221,6 +221,19 @@ impl Catalog {
         }
     }
 
+    /// `declared` first, then the families of this list whose names it does not take: a
+    /// family declared at run time shadows one of the same name (`pmb merge --family-file`,
+    /// `pmb.Family` in Python).
+    pub fn shadowed_by(&self, declared: Catalog) -> Catalog {
+        let mut c = declared;
+        for f in &self.families {
+            if c.get(f.as_str()).is_none() {
+                c = c.with_entry(f.clone());
+            }
+        }
+        c
+    }
+
     /// [`Catalog::check`] without its refusal of an empty list.
     pub fn check_names(&self) -> Result<(), String> {
         match self.problems.as_slice() {
@@ -294,6 +307,12 @@ mod tests {
             Catalog::empty().check().unwrap_err(),
             "the family list is empty"
         );
+        let declared =
+            Catalog::empty().with::<Quartic>("tuned-quartic", "a quartic under that name");
+        let both = Catalog::builtin().shadowed_by(declared);
+        assert!(both.check().is_ok());
+        assert_eq!(both.families().len(), Catalog::builtin().families().len());
+        assert_eq!(both.families()[0].label(), "a quartic under that name");
         let ok = Catalog::empty().with::<Quartic>("q4", "a x^4 + b");
         assert!(ok.check().is_ok());
         assert_eq!(ok.get("q4").unwrap().params().0.len(), 0);

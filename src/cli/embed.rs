@@ -264,16 +264,12 @@ pub fn declare(text: &str) -> Result<String, CliError> {
 /// The declared families, then the built-in ones not shadowed by a declaration.
 fn families() -> crate::catalog::Catalog {
     let declared = DECLARED.lock().unwrap_or_else(PoisonError::into_inner);
-    let mut c = crate::catalog::Catalog::empty();
-    for f in declared.iter() {
-        c = c.with_entry(f.clone());
-    }
-    for f in crate::catalog::Catalog::builtin().families() {
-        if c.get(f.as_str()).is_none() {
-            c = c.with_entry(f.clone());
-        }
-    }
-    c
+    let c = declared
+        .iter()
+        .fold(crate::catalog::Catalog::empty(), |c, f| {
+            c.with_entry(f.clone())
+        });
+    crate::catalog::Catalog::builtin().shadowed_by(c)
 }
 
 /// `pmb gait --json`: the gait and its JSON value.

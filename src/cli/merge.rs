@@ -46,11 +46,7 @@ pub fn run(a: MergeArgs, catalog: &Catalog) -> Result<(), CliError> {
     families
         .check_names()
         .map_err(|e| UsageError(format!("--family-file: {e}")))?;
-    for f in catalog.families() {
-        if families.get(f.as_str()).is_none() {
-            families = families.with_entry(f.clone());
-        }
-    }
+    let families = catalog.shadowed_by(families);
     let mut parts = Vec::new();
     for p in &a.parts {
         parts.extend(shard::read_parts(p, &families).map_err(|e| UsageError(e.to_string()))?);
