@@ -201,11 +201,13 @@ impl From<TolArg> for TolRequest {
 }
 
 /// `pmb gait`: `(fields, series)`, `series` the stance rows `t, x, y, xd, yd, F, Fx, Fy,
-/// power` at the integrator's steps as bytes of `f64` (None unless asked for).
+/// power` as bytes of `f64` (None unless asked for), at the integrator's steps or every
+/// `series_dt` seconds (`--series-dt`).
 #[pyfunction]
+#[allow(clippy::too_many_arguments)] // Python's keyword arguments, one each
 #[pyo3(signature = (
     family, *, touchdown=TouchDownArg::default(), params=Vec::new(), model=ModelArg::default(),
-    tol=TolArg::default(), series=false,
+    tol=TolArg::default(), series=false, series_dt=None,
 ))]
 fn gait<'py>(
     py: Python<'py>,
@@ -215,6 +217,7 @@ fn gait<'py>(
     model: ModelArg,
     tol: TolArg,
     series: bool,
+    series_dt: Option<f64>,
 ) -> PyResult<(Bound<'py, PyAny>, Option<Bound<'py, PyBytes>>)> {
     guarded(|| {
         let req = GaitRequest {
@@ -224,6 +227,7 @@ fn gait<'py>(
             model: model.into(),
             tol: tol.into(),
             series,
+            series_dt,
         };
         let (g, value) = detached(py, || pmb::cli::embed::gait(&req))?;
         let rows = g.series.map(|rows| {

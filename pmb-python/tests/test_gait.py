@@ -95,6 +95,41 @@ def test_series_arrays_match_the_cli_csv(cli, tmp_path):
     np.testing.assert_allclose(ours, theirs, rtol=1e-12, atol=0.0)
 
 
+def test_series_dt_matches_the_cli_csv(cli, tmp_path):
+    dt = 0.01
+    g = pmb.gait("tuned-quartic", series_dt=dt)
+    s = g.series()
+    t = s["t_s"]
+    # Every dt from 0, then the take-off (docs/model.md "Events and metrics").
+    assert t[0] == 0.0 and np.all(np.diff(t) > 0)
+    np.testing.assert_allclose(np.diff(t[:-1]), dt, rtol=1e-9)
+    assert t[-1] == pytest.approx(g.stance_time_s, rel=1e-12)
+    assert g.stance_time_s - t[-2] <= dt * (1 + 1e-9)
+    path = tmp_path / "series.csv"
+    out = cli.run(
+        "gait", "--family", "tuned-quartic", "--series", str(path), "--series-dt", str(dt)
+    )
+    assert out.returncode == 0, out.stderr
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    theirs = np.array(rows[1:], dtype=float)
+    ours = np.column_stack([s[c] for c in pmb.SERIES_COLUMNS])
+    assert ours.shape == theirs.shape
+    np.testing.assert_allclose(ours, theirs, rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("dt", [0.0, -0.01, 1e-9, 2.0])
+def test_series_dt_out_of_range_is_the_clis_usage_error(cli, tmp_path, dt):
+    expected = cli.error(
+        "gait", "--family", "tuned-quartic", "--series", str(tmp_path / "s.csv"),
+        "--series-dt", str(dt),
+    )
+    assert expected["kind"] == "usage"
+    with pytest.raises(ValueError) as info:
+        pmb.gait("tuned-quartic", series_dt=dt)
+    assert str(info.value) == expected["message"]
+
+
 def test_table1_matches_the_cli(cli):
     rows = pmb.table1()
     theirs = cli.ok("table1")

@@ -31,7 +31,7 @@ use super::{Cli, CliError, Command, UsageError};
 use crate::studies::sweep::{SweepResult, run_sweep};
 use clap::{CommandFactory, FromArgMatches};
 use pmb_core::gait::Gait;
-use pmb_core::stance::{Sampling, Workspace};
+use pmb_core::stance::Workspace;
 
 /// The touch-down flags: either `vx`/`vy` or `speed`/`beta0_deg` (`pmb gait --help`).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -83,9 +83,12 @@ pub struct GaitRequest {
     pub model: ModelRequest,
     /// The tolerance and planner.
     pub tol: TolRequest,
-    /// Record the stance series at the integrator's steps (`--series` without
-    /// `--series-dt`) into [`Gait::series`].
+    /// Record the stance series into [`Gait::series`]: at the integrator's steps, or every
+    /// [`Self::series_dt`] seconds.
     pub series: bool,
+    /// `--series-dt`: sample the series every this many seconds (`None`: the integrator's
+    /// steps); ignored without [`Self::series`].
+    pub series_dt: Option<f64>,
 }
 
 /// `pmb table1`.
@@ -286,7 +289,7 @@ pub fn gait(req: &GaitRequest) -> Result<(Gait, Value), CliError> {
     let family = super::family_file::resolve(a.family.as_deref(), None, &families())?;
     let mut s = super::gait::setup(family, &a.touchdown, &a.model, &a.tol, &a.params)?;
     if req.series {
-        s.options.series = Some(Sampling::Steps);
+        s.options.series = Some(super::gait::series_sampling(req.series_dt)?);
     }
     let g = WORKSPACE.with_borrow_mut(|ws| s.gait(ws))?;
     let value = super::output::gait_value(&g, s.theta0_source, &s.model);

@@ -153,6 +153,20 @@ impl Setup {
     }
 }
 
+/// The series' sampling for `--series-dt`: the integrator's steps without it, else every `dt`
+/// seconds with `dt` in [[`SERIES_DT_MIN`], [`SERIES_DT_MAX`]] (a usage error outside).
+pub fn series_sampling(dt: Option<f64>) -> Result<Sampling, CliError> {
+    match dt {
+        None => Ok(Sampling::Steps),
+        Some(dt) if (SERIES_DT_MIN..=SERIES_DT_MAX).contains(&dt) => Ok(Sampling::Spacing(dt)),
+        Some(dt) => Err(UsageError(format!(
+            "--series-dt must lie in [{SERIES_DT_MIN:e}, {SERIES_DT_MAX}] s, got {}",
+            pmb_core::numfmt::Num(dt)
+        ))
+        .into()),
+    }
+}
+
 pub fn run(a: GaitArgs, catalog: &Catalog) -> Result<(), CliError> {
     let family =
         super::family_file::resolve(a.family.as_deref(), a.family_file.as_deref(), catalog)?;
@@ -161,17 +175,7 @@ pub fn run(a: GaitArgs, catalog: &Catalog) -> Result<(), CliError> {
     if let Some(path) = &a.series {
         super::output::check_writable(path, "--series")?;
     }
-    let sampling = match a.series_dt {
-        None => Sampling::Steps,
-        Some(dt) if (SERIES_DT_MIN..=SERIES_DT_MAX).contains(&dt) => Sampling::Spacing(dt),
-        Some(dt) => {
-            return Err(UsageError(format!(
-                "--series-dt must lie in [{SERIES_DT_MIN:e}, {SERIES_DT_MAX}] s, got {}",
-                pmb_core::numfmt::Num(dt)
-            ))
-            .into());
-        }
-    };
+    let sampling = series_sampling(a.series_dt)?;
     let mut s = setup(family, &a.touchdown, &a.model, &a.tol, &a.params)?;
     if takeoff {
         // The target take-off velocity, by default the mirror image of the touch-down's.

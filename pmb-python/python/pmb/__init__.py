@@ -181,8 +181,9 @@ class Gait(_Record):
         self._series = series
 
     def series(self) -> Dict[str, np.ndarray]:
-        """The stance time series at the integrator's steps, as `pmb gait --series` writes
-        it: one float64 array per column of `SERIES_COLUMNS` (t_s, x_m, y_m, xd_mps,
+        """The stance time series, as `pmb gait --series` writes it (at the integrator's
+        steps, or every `series_dt` seconds if `pmb.gait` was given one): one float64 array
+        per column of `SERIES_COLUMNS` (t_s, x_m, y_m, xd_mps,
         yd_mps, force_n, fx_n, fy_n, power_w), time increasing from 0 to `stance_time_s`.
 
         Recorded by `pmb.gait` only: the gaits inside `table1()` and `optimize()` results
@@ -329,6 +330,7 @@ def gait(
     model: Optional[Mapping[str, float]] = None,
     rtol: float = 1e-10,
     method: Optional[str] = None,
+    series_dt: Optional[float] = None,
 ) -> Gait:
     """Plans, verifies and measures one step: `pmb gait --json`.
 
@@ -342,6 +344,8 @@ def gait(
         ATRIAS-equivalent SLIP for the rest).
     rtol: relative (and absolute) integration tolerance, in [1e-14, 1e-2].
     method: stance planner, "spectral" (the default for path families) or "time".
+    series_dt: sample `Gait.series()` every this many seconds, in [1e-6, 1] s
+        (`--series-dt`); None: at the integrator's steps.
 
     The result's series (`Gait.series()`) is recorded in the same run.
     Raises ValueError (bad argument), InfeasibleError (no gait), TypeError.
@@ -353,6 +357,7 @@ def gait(
         model=_model(model),
         tol=_tol(rtol, method),
         series=True,
+        series_dt=series_dt,
     )
     return Gait(fields, series)
 
