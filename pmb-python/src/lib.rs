@@ -14,8 +14,8 @@
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use pmb::cli::embed::{
-    GaitRequest, ModelRequest, OptimizeParam, OptimizeRequest, ScanRequest, SweepRequest,
-    Table1Request, TolRequest, TouchDownRequest,
+    GaitRequest, ModelRequest, OptimizeParam, OptimizeRequest, ReportRequest, ScanRequest,
+    SweepRequest, Table1Request, TolRequest, TouchDownRequest,
 };
 use pmb::cli::{CliError, Failure};
 use pyo3::create_exception;
@@ -238,6 +238,18 @@ fn gait<'py>(
             )
         });
         Ok((to_py(py, &value)?, rows))
+    })
+}
+
+/// `pmb report --out OUT [--method M]`: writes the paper's report into `out`, returns
+/// `{"markdown", "html", "figures"}` (the paths written).
+#[pyfunction]
+#[pyo3(signature = (out, *, method=None))]
+fn report(py: Python<'_>, out: String, method: Option<String>) -> PyResult<Bound<'_, PyAny>> {
+    guarded(|| {
+        let req = ReportRequest { out, method };
+        let value = detached(py, || pmb::cli::embed::report(&req))?;
+        to_py(py, &value)
     })
 }
 
@@ -495,8 +507,8 @@ fn _panic_for_tests(py: Python<'_>) -> PyResult<()> {
 mod _pmb {
     #[pymodule_export]
     use super::{
-        _panic_for_tests, _rust_gait_us, InfeasibleError, declare, gait, optimize, scan, sweep,
-        table1,
+        _panic_for_tests, _rust_gait_us, InfeasibleError, declare, gait, optimize, report, scan,
+        sweep, table1,
     };
 
     #[pymodule_init]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import os
 import threading
 import time
 import typing
@@ -124,3 +125,42 @@ def test_scan_matches_the_cli(cli):
     assert ours.threshold is None or "value" in ours.threshold
     declared = {k for k in typing.get_type_hints(pmb.ScanResult) if not k.startswith("_")}
     assert declared == set(theirs)
+
+
+def _without_commit(text: str) -> str:
+    """The report's text without its commit line (the wheel and the binary may be built
+    from different checkouts of the same tree)."""
+    return "\n".join(line for line in text.splitlines() if "commit" not in line)
+
+
+def test_report_writes_the_clis_files(cli, tmp_path):
+    ours = pmb.report(tmp_path / "py")
+    out = cli.run("report", "--out", str(tmp_path / "cli"))
+    assert out.returncode == 0, out.stderr
+    assert set(ours) == {"markdown", "html", "figures"}
+    names = sorted(p.name for p in (tmp_path / "cli").iterdir())
+    written = [ours["markdown"], ours["html"], *ours["figures"]]
+    assert sorted(os.path.basename(p) for p in written) == names
+    assert len(ours["figures"]) >= 10
+    for name in names:
+        theirs = (tmp_path / "cli" / name).read_text()
+        mine = (tmp_path / "py" / name).read_text()
+        if name.endswith(".svg"):
+            assert mine == theirs, name
+        else:
+            assert _without_commit(mine) == _without_commit(theirs), name
+
+
+def test_report_refuses_what_the_cli_refuses(cli, tmp_path):
+    # `pmb report` has no --json: its usage line is on stderr, exit 2.
+    blocked = tmp_path / "file"
+    blocked.write_text("not a folder")
+    for out, kwargs, flags in [
+        (tmp_path / "r", {"method": "euler"}, ["--method", "euler"]),
+        (blocked, {}, []),
+    ]:
+        run = cli.run("report", "--out", str(out), *flags)
+        assert run.returncode == 2, run.stderr
+        with pytest.raises(ValueError) as info:
+            pmb.report(out, **kwargs)
+        assert str(info.value) and str(info.value) in run.stderr

@@ -130,6 +130,15 @@ pub enum OptimizeParam {
     Bracket(f64, f64),
 }
 
+/// `pmb report`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ReportRequest {
+    /// `--out`: the folder for report.md, report.html and the figures.
+    pub out: String,
+    /// `--method`: the path families' planner (`None`: spectral).
+    pub method: Option<String>,
+}
+
 /// `pmb optimize`.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct OptimizeRequest {
@@ -302,6 +311,26 @@ fn json(out: Output) -> Value {
         Output::Json(v) => v,
         Output::Text(_) => unreachable!("the command was given --json"),
     }
+}
+
+/// `pmb report --out DIR`, without its progress lines: the paths it wrote, as
+/// `{"markdown": ..., "html": ..., "figures": [...]}`.
+pub fn report(req: &ReportRequest) -> Result<Value, CliError> {
+    let mut argv = Argv::new("report");
+    argv.text("out", &req.out);
+    if let Some(m) = &req.method {
+        argv.text("method", m);
+    }
+    let Command::Report(a) = argv.parse()? else {
+        unreachable!("the argument list names the report command")
+    };
+    let files = super::report::write(&a, &mut |_| {})?;
+    let path = |p: &std::path::Path| Value::from(p.display().to_string());
+    Ok(serde_json::json!({
+        "markdown": path(&files.markdown),
+        "html": path(&files.html),
+        "figures": files.figures.iter().map(|f| path(f)).collect::<Vec<_>>(),
+    }))
 }
 
 /// `pmb table1 --json`: the array of the seven gait objects.

@@ -17,34 +17,12 @@ pub struct ReportArgs {
 }
 
 pub fn run(a: ReportArgs) -> Result<(), CliError> {
-    super::output::check_outputs(&a.out, &crate::report::FILES)?;
-    std::fs::create_dir_all(&a.out).map_err(|e| {
-        UsageError(format!(
-            "--out {}: cannot create the folder ({e})",
-            a.out.display()
-        ))
-    })?;
-    super::output::check_writable(&a.out.join("report.md"), "--out")?;
     let start = Instant::now();
-    let mut progress = |stage: &str| {
+    let files = write(&a, &mut |stage: &str| {
         super::io::err_line(&format!(
             "[{:>6.2} s] {stage}",
             start.elapsed().as_secs_f64()
         ));
-    };
-    let files = crate::report::write_report(
-        &a.out,
-        a.method.unwrap_or(pmb_core::gait::Planner::Spectral),
-        &mut progress,
-    )
-    .map_err(|e| Failure {
-        kind: match e {
-            crate::report::ReportError::Io(..) => "io-error",
-            _ => "report-failed",
-        }
-        .into(),
-        message: e.to_string(),
-        t_s: None,
     })?;
     super::io::err_line(&format!(
         "[{:>6.2} s] wrote {}, {} and {} figures",
@@ -54,4 +32,37 @@ pub fn run(a: ReportArgs) -> Result<(), CliError> {
         files.figures.len()
     ));
     Ok(())
+}
+
+/// Checks the folder, then writes the report into it, calling `progress` at each stage (the
+/// command prints it; `embed::report` keeps quiet).
+pub fn write(
+    a: &ReportArgs,
+    progress: &mut dyn FnMut(&str),
+) -> Result<crate::report::ReportFiles, CliError> {
+    super::output::check_outputs(&a.out, &crate::report::FILES)?;
+    std::fs::create_dir_all(&a.out).map_err(|e| {
+        UsageError(format!(
+            "--out {}: cannot create the folder ({e})",
+            a.out.display()
+        ))
+    })?;
+    super::output::check_writable(&a.out.join("report.md"), "--out")?;
+    crate::report::write_report(
+        &a.out,
+        a.method.unwrap_or(pmb_core::gait::Planner::Spectral),
+        progress,
+    )
+    .map_err(|e| {
+        Failure {
+            kind: match e {
+                crate::report::ReportError::Io(..) => "io-error",
+                _ => "report-failed",
+            }
+            .into(),
+            message: e.to_string(),
+            t_s: None,
+        }
+        .into()
+    })
 }

@@ -40,6 +40,7 @@ __all__ = [
     "SweepResult",
     "gait",
     "optimize",
+    "report",
     "scan",
     "sweep",
     "table1",
@@ -367,6 +368,15 @@ def table1(*, rtol: float = 1e-10, method: Optional[str] = None) -> List[Gait]:
     SLIP periodic attack angle, in the paper's order (`pmb table1 --json`). `method` is the
     path families' planner (SLIP is planned in time)."""
     return [Gait(row) for row in _pmb.table1(tol=_tol(rtol, method))]
+
+
+def report(out: Union[str, "os.PathLike[str]"], *, method: Optional[str] = None) -> Dict[str, Any]:
+    """Writes the paper's study (`pmb report --out OUT`, README's main job) into the folder
+    `out`: report.md, report.html and the SVG figures. Returns the paths written, as
+    `{"markdown": str, "html": str, "figures": [str, ...]}`. `method` is the path families'
+    planner ("spectral", the default, or "time"). Takes seconds; releases the GIL.
+    Raises ValueError (a bad folder or method) or InfeasibleError (a study failed)."""
+    return _pmb.report(os.fspath(out), method=method)
 
 
 def sweep(
