@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 /// The layer of each top-level module (crate docs, "Layers").
-const LAYERS: [(&str, usize); 16] = [
+const LAYERS: [(&str, usize); 17] = [
     ("numfmt", 1),
     ("cheb", 1),
     ("optimize", 1),
@@ -21,7 +21,8 @@ const LAYERS: [(&str, usize); 16] = [
     ("handwritten", 9),
     ("steps", 9),
     ("takeoff", 9),
-    ("test_support", 10),
+    ("transition", 10),
+    ("test_support", 11),
 ];
 
 /// The table's name for a path `a::b...`: `a::b` when the table has it, else `a`.

@@ -15,7 +15,9 @@
 //!    replayed by `verify`);
 //! 8. `gait`, then `handwritten` (the independent references, which use everything),
 //!    `steps` (many steps and the apex return map, over `gait`) and `takeoff` (the take-off
-//!    angle of an asymmetric stance by shooting, over `gait`).
+//!    angle of an asymmetric stance by shooting, over `gait`);
+//! 9. `transition`: the deadbeat policy and transitions between periodic gaits, over `steps`
+//!    and `takeoff`.
 
 pub mod cheb;
 pub mod flight;
@@ -38,6 +40,7 @@ pub mod steps;
 pub mod takeoff;
 #[cfg(test)]
 pub(crate) mod test_support;
+pub mod transition;
 pub mod verify;
 
 pub use gait::{Gait, GaitError, GaitOptions, Measured, Planner};

@@ -138,8 +138,8 @@ pub fn flight_to_touchdown(
 pub enum Policy {
     /// Fixed attack angle; the family fitted to the actual touch-down, take-off its mirror.
     Symmetric,
-    /// Each stance planned to leave at the target gait's take-off: needs the asymmetric
-    /// stance, not implemented ([`StepsError::NotImplemented`]).
+    /// Each stance planned to take off toward the target gait's apex (an asymmetric stance,
+    /// `crate::transition`), so the target is back after one feasible step.
     Deadbeat,
     /// The passive SLIP at a fixed attack angle.
     Slip,
@@ -163,27 +163,16 @@ impl Policy {
         Policy::ALL.into_iter().find(|p| p.as_str() == name)
     }
 
-    /// Refuses the policies that cannot be run yet.
+    /// Refuses the policies that cannot be run yet (none since the deadbeat policy landed;
+    /// kept so that callers keep one place to ask).
     pub fn check(self) -> Result<(), StepsError> {
-        match self {
-            Policy::Deadbeat => Err(StepsError::NotImplemented { policy: self }),
-            _ => Ok(()),
-        }
+        Ok(())
     }
 }
 
 /// Why a run or a stability analysis could not start.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum StepsError {
-    /// The policy needs what pmb does not have yet.
-    #[error(
-        "policy {}: needs the asymmetric take-off stance (docs/model.md \"Asymmetric stance\"), not implemented yet",
-        policy.as_str()
-    )]
-    NotImplemented {
-        /// The policy asked for.
-        policy: Policy,
-    },
     /// A disturbance refers to a step outside the run, or is not finite.
     #[error("{0}")]
     InvalidPlan(String),
@@ -206,11 +195,10 @@ pub enum StepsError {
 }
 
 impl StepsError {
-    /// The cause in [`GaitError::kind`]'s vocabulary (plus `not-implemented`,
-    /// `invalid-input` and `no-periodic-gait`).
+    /// The cause in [`GaitError::kind`]'s vocabulary (plus `invalid-input` and
+    /// `no-periodic-gait`).
     pub fn kind(&self) -> &'static str {
         match self {
-            StepsError::NotImplemented { .. } => "not-implemented",
             StepsError::InvalidPlan(_) => "invalid-input",
             StepsError::Gait(e) => e.kind(),
             StepsError::NotPeriodic { .. } => "no-periodic-gait",
@@ -325,7 +313,7 @@ pub struct StepRecord {
     pub stance: Option<StepStance>,
     /// The flight to the next touch-down, when it lands.
     pub flight_after: Option<StepFlight>,
-    /// Foot to next foot, m: `x1 + vx1 tf + r0 sin(theta0)`.
+    /// Foot to next foot, m: `x1 + vx1 tf + r0 sin(theta0')`, `theta0'` the next attack angle.
     pub step_length_m: Option<f64>,
     /// `W / (m g L)` over this step.
     pub cot: Option<f64>,
@@ -345,7 +333,8 @@ impl StepRecord {
 pub struct StepsRun {
     /// The policy that planned the stances.
     pub policy: Policy,
-    /// The fixed attack angle, rad.
+    /// The attack angle of step 1 (the start gait's), rad; fixed throughout for the
+    /// symmetric and SLIP policies (each step's own is in its touch-down).
     pub theta0: f64,
     /// The touch-down of the periodic gait the run started from.
     pub start: TouchDown,
@@ -373,9 +362,31 @@ pub fn run_steps(
     model: &Model,
     mut stance: impl FnMut(&TouchDown) -> Result<Gait, GaitError>,
 ) -> Result<StepsRun, StepsError> {
+    let theta0 = start.theta0;
+    run_steps_with(
+        policy,
+        start,
+        plan,
+        model,
+        |_| theta0,
+        |_, td| stance(td).map_err(|e| (&e).into()),
+    )
+}
+
+/// [`run_steps`] with the attack angle chosen per step: `attack(k)` is the angle of step
+/// `k`'s touch-down (`k` from 1; `attack(1)` should be `start.theta0`, where the start gait
+/// lands, and `attack(plan.steps + 1)` closes the last flight), and `stance(k, td)` plans step
+/// `k` (the deadbeat policy and the transitions of `crate::transition` steer both).
+pub fn run_steps_with(
+    policy: Policy,
+    start: &TouchDown,
+    plan: &StepsPlan,
+    model: &Model,
+    mut attack: impl FnMut(usize) -> f64,
+    mut stance: impl FnMut(usize, &TouchDown) -> Result<Gait, StepFailure>,
+) -> Result<StepsRun, StepsError> {
     policy.check()?;
     plan.check()?;
-    let theta0 = start.theta0;
     // The periodic gait's take-off: the mirror of its touch-down.
     let mut takeoff = TakeOff {
         t: 0.0,
@@ -388,7 +399,8 @@ pub fn run_steps(
     let mut steps = Vec::with_capacity(plan.steps);
     // The flight before step 1, on level ground (a disturbance at step 1 is in `at(1)`).
     let (rise1, _) = plan.at(1);
-    let mut flight = match flight_to_touchdown(&takeoff, theta0, rise1, model) {
+    let mut theta = attack(1);
+    let mut flight = match flight_to_touchdown(&takeoff, theta, rise1, model) {
         Ok(f) => f,
         Err(e) => return Err(StepsError::Gait(e.into())),
     };
@@ -408,7 +420,7 @@ pub fn run_steps(
             cot: None,
             failure: None,
         };
-        let td = match TouchDown::new(theta0, flight.vx_mps + push, flight.vy_mps, model) {
+        let td = match TouchDown::new(theta, flight.vx_mps + push, flight.vy_mps, model) {
             Ok(td) => td,
             Err(e) => {
                 rec.failure = Some((&GaitError::from(e)).into());
@@ -417,10 +429,10 @@ pub fn run_steps(
             }
         };
         rec.touchdown = Some(td);
-        let gait = match stance(&td) {
+        let gait = match stance(k, &td) {
             Ok(g) => g,
             Err(e) => {
-                rec.failure = Some((&e).into());
+                rec.failure = Some(e);
                 steps.push(rec);
                 break;
             }
@@ -434,9 +446,10 @@ pub fn run_steps(
             signed_work_j: gait.signed_work_j,
         });
         let (next_rise, _) = plan.at(k + 1);
-        match flight_to_touchdown(&takeoff, theta0, next_rise, model) {
+        theta = attack(k + 1);
+        match flight_to_touchdown(&takeoff, theta, next_rise, model) {
             Ok(f) => {
-                let length = takeoff.x + f.distance_m + model.leg_length * theta0.sin();
+                let length = takeoff.x + f.distance_m + model.leg_length * theta.sin();
                 rec.flight_after = Some(f);
                 rec.step_length_m = Some(length);
                 rec.cot = Some(gait.work_j / (model.weight() * length));
@@ -452,7 +465,7 @@ pub fn run_steps(
     }
     Ok(StepsRun {
         policy,
-        theta0,
+        theta0: start.theta0,
         start: *start,
         start_apex: Apex::of_touchdown(start, model),
         steps,
@@ -640,7 +653,7 @@ pub fn stability_at(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::gait::{GaitOptions, pmb_gait, slip_gait_in};
+    use crate::gait::{GaitOptions, pmb_gait};
     use crate::handwritten::HandTunedQuartic;
     use crate::stance::Workspace;
     use crate::test_support::reference;
@@ -689,7 +702,7 @@ mod tests {
     }
 
     #[test]
-    fn symmetric_run_repeats_on_level_ground_and_deadbeat_is_refused() {
+    fn symmetric_run_repeats_on_level_ground() {
         let (td, model) = reference();
         let mut ws = Workspace::new();
         let opts = GaitOptions::default();
@@ -707,10 +720,5 @@ mod tests {
             assert!((a.height_m - run.start_apex.height_m).abs() < 1e-9, "{s:?}");
             assert!((a.vx_mps - run.start_apex.vx_mps).abs() < 1e-9, "{s:?}");
         }
-        let e = run_steps(Policy::Deadbeat, &td, &plan, &model, |t| {
-            slip_gait_in(t, &model, &opts, &mut ws)
-        })
-        .unwrap_err();
-        assert_eq!(e.kind(), "not-implemented");
     }
 }

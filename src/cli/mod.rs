@@ -19,6 +19,7 @@ mod stability;
 mod steps;
 mod sweep;
 mod table1;
+mod transition;
 
 pub(crate) use output::failure_json;
 
@@ -120,6 +121,8 @@ pub enum Command {
     Steps(steps::StepsArgs),
     /// Floquet multipliers of a policy's apex return map at the periodic gait.
     Stability(stability::StabilityArgs),
+    /// The fewest asymmetric steps from the periodic gait at one speed to another's.
+    Transition(transition::TransitionArgs),
 }
 
 /// Runs the parsed command; `json` tells how a failure is reported on stdout.
@@ -162,6 +165,10 @@ pub fn run(cli: Cli, catalog: &Catalog) -> Result<(), (CliError, bool)> {
             let json = a.json;
             stability::run(a, catalog).map_err(|e| (e, json))
         }
+        Command::Transition(a) => {
+            let json = a.json;
+            transition::run(a).map_err(|e| (e, json))
+        }
     }
 }
 
@@ -169,7 +176,7 @@ pub fn run(cli: Cli, catalog: &Catalog) -> Result<(), (CliError, bool)> {
 /// "For more information" footer (README "Errors": every bad argument is one line).
 fn one_line(e: &clap::Error) -> String {
     if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
-        return "a command is required: gait, table1, report, sweep, merge, optimize, scan, families, steps or stability (see pmb --help)"
+        return "a command is required: gait, table1, report, sweep, merge, optimize, scan, families, steps, stability or transition (see pmb --help)"
             .into();
     }
     let text = e.render().to_string();

@@ -21,7 +21,8 @@ pub struct StabilityArgs {
     #[arg(long, value_name = "NAME")]
     pub family: Option<String>,
     /// symmetric (default for a path family), slip (default for --family slip), or deadbeat
-    /// (not implemented yet).
+    /// (default for --family takeoff-quintic; every stance a take-off quintic aimed back at
+    /// the periodic gait's apex).
     #[arg(long, value_name = "POLICY", value_parser = parse_policy)]
     pub policy: Option<Policy>,
     #[command(flatten)]
@@ -72,10 +73,10 @@ pub fn stability_value(family: &FamilyRef, setup: &Setup, s: &Stability) -> Valu
         "multiplier_error": num(s.multiplier_error),
         "neutral": s.neutral,
         "neutral_tolerance": num(s.neutral_tolerance),
-        "neutral_reason": if family.is_slip() {
-            "energy conservation holds one multiplier at 1"
-        } else {
-            "the mirrored stance returns the touch-down speed and vx: apex height and vx are both conserved"
+        "neutral_reason": match s.policy {
+            Policy::Slip => "energy conservation holds one multiplier at 1",
+            Policy::Symmetric => "the mirrored stance returns the touch-down speed and vx: apex height and vx are both conserved",
+            Policy::Deadbeat => "none: every stance is planned back to the periodic gait's apex, so the map is constant near it and both multipliers are 0 to the error estimate",
         },
         "stable": s.stable,
         "verdict": verdict(s),
@@ -163,9 +164,16 @@ pub fn run(a: StabilityArgs, catalog: &Catalog) -> Result<(), CliError> {
     let policy = match (a.policy, a.family.as_deref()) {
         (Some(p), _) => p,
         (None, Some("slip")) => Policy::Slip,
+        (None, Some("takeoff-quintic")) => Policy::Deadbeat,
         (None, _) => Policy::Symmetric,
     };
     let family = family_for(policy, a.family.as_deref(), catalog)?;
+    if policy == Policy::Deadbeat && !a.params.is_empty() {
+        return Err(super::UsageError(
+            "--param: the deadbeat policy's take-off quintic has its take-off velocity set by the periodic gait and its angle solved".into(),
+        )
+        .into());
+    }
     policy.check().map_err(steps_failure)?;
     let s = setup(family.clone(), &a.touchdown, &a.model, &a.tol, &a.params)?;
     let result = study::stability(

@@ -13,28 +13,30 @@ use super::{CliError, Failure, UsageError};
 use crate::catalog::Catalog;
 use crate::studies::family::FamilyRef;
 use crate::studies::steps as study;
+use pmb_core::TouchDown;
 use pmb_core::numfmt::Num;
 use pmb_core::steps::{Apex, Disturbance, Policy, StepsError, StepsPlan, StepsRun};
 
 /// The most steps one run takes.
 pub const MAX_STEPS: usize = 10_000;
 
-/// What the figure and the JSON say of the policy that cannot run yet.
-pub const DEADBEAT_NOTE: &str =
-    "deadbeat not yet available: it needs the asymmetric take-off stance";
-
 #[derive(Args, Debug)]
 pub struct StepsArgs {
-    /// Family the symmetric policy re-plans (any path family); `--policy slip` implies slip.
+    /// Family the symmetric policy re-plans (any path family); `--policy slip` implies slip,
+    /// `--policy deadbeat` the take-off quintic.
     #[arg(long, value_name = "NAME")]
     pub family: Option<String>,
-    /// How each stance is planned: symmetric, slip, or deadbeat (not implemented yet).
+    /// How each stance is planned: symmetric, deadbeat or slip.
     #[arg(long, value_name = "POLICY", value_parser = parse_policy)]
     pub policy: Option<Policy>,
-    /// Run the symmetric re-plan of --family and the passive SLIP on the same disturbances
-    /// (deadbeat is noted as not yet available); `apex.svg` draws both.
+    /// Run the symmetric re-plan of --family, the deadbeat policy and the passive SLIP on the
+    /// same disturbances; `apex.svg` draws all three.
     #[arg(long, conflicts_with = "policy")]
     pub compare: bool,
+    /// --policy deadbeat only: plan toward the periodic gait at touch-down vx = V m/s (same
+    /// vy; attack angle the SLIP periodic one, or --theta0-deg) instead of the start gait.
+    #[arg(long, value_name = "V", value_parser = finite, allow_hyphen_values = true)]
+    pub target_speed: Option<f64>,
     /// Number of steps, 1..10000.
     #[arg(long, value_name = "N", value_parser = parse_steps)]
     pub steps: usize,
@@ -104,6 +106,14 @@ pub fn family_for(
     family: Option<&str>,
     catalog: &Catalog,
 ) -> Result<FamilyRef, UsageError> {
+    if policy == Policy::Deadbeat {
+        // Every deadbeat stance is a take-off quintic (docs/model.md "Asymmetric stance").
+        let f = crate::catalog::takeoff_quintic();
+        if let Some(name) = family {
+            study::check_policy(&parse_family(name, catalog)?, policy).map_err(UsageError)?;
+        }
+        return Ok(f);
+    }
     let family = match (policy, family) {
         (Policy::Slip, None) => "slip",
         (_, Some(name)) => name,
@@ -121,7 +131,8 @@ pub fn family_for(
     Ok(f)
 }
 
-/// A failure before or outside the steps (deadbeat, a fit at the start) as exit 1.
+/// A failure before or outside the steps (a fit at the start, a gait that is not periodic)
+/// as exit 1.
 pub fn steps_failure(e: StepsError) -> CliError {
     match e {
         StepsError::Gait(g) => g.into(),
@@ -139,7 +150,13 @@ fn apex_value(a: &Apex) -> Value {
 }
 
 /// One run as the JSON of the CLI contract.
-pub fn run_value(family: &FamilyRef, s: &Setup, run: &StepsRun, plan: &StepsPlan) -> Value {
+pub fn run_value(
+    family: &FamilyRef,
+    s: &Setup,
+    run: &StepsRun,
+    plan: &StepsPlan,
+    target: Option<&TouchDown>,
+) -> Value {
     let steps: Vec<Value> = run
         .steps
         .iter()
@@ -163,6 +180,7 @@ pub fn run_value(family: &FamilyRef, s: &Setup, run: &StepsRun, plan: &StepsPlan
                     "y1_m": num(s.takeoff.y),
                     "vx1_mps": num(s.takeoff.vx),
                     "vy1_mps": num(s.takeoff.vy),
+                    "theta1_deg": num(s.takeoff.x.atan2(s.takeoff.y).to_degrees()),
                 })),
                 "max_force_n": st.map(|s| num(s.max_force_n)),
                 "stance_time_s": st.map(|s| num(s.stance_time_s)),
@@ -180,7 +198,7 @@ pub fn run_value(family: &FamilyRef, s: &Setup, run: &StepsRun, plan: &StepsPlan
         .steps
         .iter()
         .find_map(|r| r.failure.as_ref().map(|f| (r.step, f)));
-    json!({
+    let mut v = json!({
         "policy": run.policy.as_str(),
         "family": family.as_str(),
         "theta0_deg": num(run.theta0.to_degrees()),
@@ -202,6 +220,20 @@ pub fn run_value(family: &FamilyRef, s: &Setup, run: &StepsRun, plan: &StepsPlan
             "stiffness_n_per_m": num(s.model.stiffness),
             "gravity_mps2": num(s.model.gravity),
         },
+    });
+    if let (Some(t), Value::Object(o)) = (target, &mut v) {
+        o.insert("target".into(), target_value(t, &s.model));
+    }
+    v
+}
+
+/// The deadbeat target: the periodic gait's touch-down and its apex.
+fn target_value(t: &TouchDown, model: &pmb_core::Model) -> Value {
+    json!({
+        "vx0_mps": num(t.vx0),
+        "vy0_mps": num(t.vy0),
+        "theta0_deg": num(t.theta0.to_degrees()),
+        "apex": apex_value(&Apex::of_touchdown(t, model)),
     })
 }
 
@@ -210,7 +242,13 @@ fn opt(v: Option<f64>, width: usize, prec: usize) -> String {
 }
 
 /// The readable form of one run, one line per step, with units.
-pub fn run_table(family: &FamilyRef, s: &Setup, run: &StepsRun, plan: &StepsPlan) -> String {
+pub fn run_table(
+    family: &FamilyRef,
+    s: &Setup,
+    run: &StepsRun,
+    plan: &StepsPlan,
+    target: Option<&TouchDown>,
+) -> String {
     let mut t = format!(
         "policy {} ({}), attack angle theta0 = {:.4} deg ({}), start: touch-down vx0 = {} m/s, vy0 = {} m/s, apex {:.4} m\n",
         run.policy.as_str(),
@@ -221,6 +259,15 @@ pub fn run_table(family: &FamilyRef, s: &Setup, run: &StepsRun, plan: &StepsPlan
         Num(run.start.vy0),
         run.start_apex.height_m,
     );
+    if let Some(g) = target {
+        t.push_str(&format!(
+            "  deadbeat target: the periodic gait at vx0 = {} m/s, vy0 = {} m/s, theta0 = {:.4} deg, apex {:.4} m (each stance a take-off quintic aimed at that apex)\n",
+            Num(g.vx0),
+            Num(g.vy0),
+            g.theta0.to_degrees(),
+            Apex::of_touchdown(g, &s.model).height_m
+        ));
+    }
     t.push_str("  step  ground  push    apex h  apex vx  vy0      vx1     vy1     max F    COT     status\n");
     t.push_str("        m       m/s     m       m/s      m/s      m/s     m/s     N\n");
     for r in &run.steps {
@@ -308,20 +355,66 @@ fn plan_of(a: &StepsArgs) -> Result<StepsPlan, UsageError> {
     Ok(plan)
 }
 
+/// The deadbeat policy's target: the periodic gait at touch-down vx = `--target-speed` (the
+/// start's vy; attack angle `--theta0-deg` or the SLIP periodic one), else the start gait.
+fn deadbeat_target(a: &StepsArgs, s: &Setup) -> Result<TouchDown, CliError> {
+    let Some(v) = a.target_speed else {
+        return Ok(s.touchdown);
+    };
+    let vy = s.touchdown.vy0;
+    let theta0 = match s.theta0_source {
+        super::gait::Theta0Source::Given => s.touchdown.theta0,
+        super::gait::Theta0Source::SlipPeriodic => {
+            pmb_core::slip::periodic_attack_angle(v, vy, &s.model, &s.options.stance).map_err(
+                |e| {
+                    let mut f = Failure::from(pmb_core::gait::GaitError::from(e));
+                    f.message.push_str(&format!(
+                        " (the SLIP periodic attack angle of the --target-speed {} m/s gait; give --theta0-deg)",
+                        Num(v)
+                    ));
+                    f
+                },
+            )?
+        }
+    };
+    Ok(super::args::touchdown(theta0, v, vy, &s.model)?)
+}
+
 pub fn run(a: StepsArgs, catalog: &Catalog) -> Result<(), CliError> {
     let plan = plan_of(&a)?;
     let policies: Vec<Policy> = if a.compare {
-        vec![Policy::Symmetric, Policy::Slip]
+        Policy::ALL.to_vec()
     } else {
         vec![a.policy.unwrap_or(Policy::Symmetric)]
     };
+    if let Some(v) = a.target_speed {
+        if policies != [Policy::Deadbeat] {
+            return Err(UsageError(
+                "--target-speed: only for --policy deadbeat (the other policies hold the start gait's attack angle and plan no target)".into(),
+            )
+            .into());
+        }
+        if v <= 0.0 {
+            return Err(UsageError(format!(
+                "--target-speed must be a positive number of m/s, got {}",
+                Num(v)
+            ))
+            .into());
+        }
+    }
     let mut families = Vec::new();
     for &p in &policies {
-        let family = if a.compare && p == Policy::Slip {
-            parse_family("slip", catalog)?
-        } else {
-            family_for(p, a.family.as_deref(), catalog)?
+        let family = match (a.compare, p) {
+            (true, Policy::Slip) => parse_family("slip", catalog)?,
+            (true, Policy::Deadbeat) => crate::catalog::takeoff_quintic(),
+            _ => family_for(p, a.family.as_deref(), catalog)?,
         };
+        if p == Policy::Deadbeat && !a.params.is_empty() {
+            return Err(UsageError(
+                "--param: the deadbeat policy's take-off quintic has its take-off velocity set by the target and its angle solved".into(),
+            )
+            .into());
+        }
         families.push(family);
     }
     if let Some(dir) = &a.out {
@@ -339,29 +432,41 @@ pub fn run(a: StepsArgs, catalog: &Catalog) -> Result<(), CliError> {
         } else {
             a.tol.clone()
         };
-        let s = setup(family.clone(), &a.touchdown, &a.model, &tol, &a.params)?;
-        let run = study::run(
-            family,
-            p,
-            &s.touchdown,
-            &plan,
-            &s.model,
-            &s.params,
-            &s.options,
-        )
-        .map_err(steps_failure)?;
-        runs.push((family.clone(), s, run));
+        let params: &[String] = if p == Policy::Deadbeat {
+            &[]
+        } else {
+            &a.params
+        };
+        let s = setup(family.clone(), &a.touchdown, &a.model, &tol, params)?;
+        let (run, target) = if p == Policy::Deadbeat {
+            let target = deadbeat_target(&a, &s)?;
+            let run = study::run_deadbeat(&s.touchdown, &target, &plan, &s.model, &s.options)
+                .map_err(steps_failure)?;
+            (run, Some(target))
+        } else {
+            let run = study::run(
+                family,
+                p,
+                &s.touchdown,
+                &plan,
+                &s.model,
+                &s.params,
+                &s.options,
+            )
+            .map_err(steps_failure)?;
+            (run, None)
+        };
+        runs.push((family.clone(), s, run, target));
     }
     let pairs: Vec<(FamilyRef, StepsRun)> = runs
         .iter()
-        .map(|(f, _, r)| (f.clone(), r.clone()))
+        .map(|(f, _, r, _)| (f.clone(), r.clone()))
         .collect();
     if let Some(dir) = &a.out {
         let csv = dir.join("steps.csv");
         write_atomic(&csv, study::steps_csv(&pairs).as_bytes())
             .map_err(|e| io_failure(&csv, &e))?;
-        let note = if a.compare { DEADBEAT_NOTE } else { "" };
-        let svg = study::apex_svg(&pairs, note).map_err(|e| Failure {
+        let svg = study::apex_svg(&pairs, "").map_err(|e| Failure {
             kind: "plot-failed".into(),
             message: format!("apex.svg: {e:?}"),
             t_s: None,
@@ -372,21 +477,18 @@ pub fn run(a: StepsArgs, catalog: &Catalog) -> Result<(), CliError> {
     if a.json {
         let values: Vec<Value> = runs
             .iter()
-            .map(|(f, s, r)| run_value(f, s, r, &plan))
+            .map(|(f, s, r, t)| run_value(f, s, r, &plan, t.as_ref()))
             .collect();
         let v = if a.compare {
-            json!({"runs": values, "deadbeat": DEADBEAT_NOTE})
+            json!({ "runs": values })
         } else {
             values.into_iter().next().unwrap_or(Value::Null)
         };
         super::io::out_line(&v.to_string())?;
     } else {
         let mut text = String::new();
-        for (f, s, r) in &runs {
-            text.push_str(&run_table(f, s, r, &plan));
-        }
-        if a.compare {
-            text.push_str(&format!("  ({DEADBEAT_NOTE})\n"));
+        for (f, s, r, t) in &runs {
+            text.push_str(&run_table(f, s, r, &plan, t.as_ref()));
         }
         super::io::out(&text)?;
     }

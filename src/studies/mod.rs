@@ -22,6 +22,7 @@ pub mod range;
 pub mod scan;
 pub mod steps;
 pub mod sweep;
+pub mod transition;
 
 use crate::catalog::FamilyName;
 use pmb_core::gait::{Gait, GaitError, GaitOptions, measure};

@@ -11,9 +11,11 @@ use pmb_core::steps::{
 };
 use pmb_core::{Model, TouchDown};
 
-/// Refuses a policy the family cannot run: SLIP runs only the `slip` policy, a path family
-/// only `symmetric` (and, once it exists, `deadbeat`).
+/// Refuses a policy the family cannot run: SLIP runs only the `slip` policy, the take-off
+/// quintic only `deadbeat` (whose every stance it plans), another path family only
+/// `symmetric`.
 pub fn check_policy(family: &FamilyRef, policy: Policy) -> Result<(), String> {
+    let takeoff = *family == crate::catalog::takeoff_quintic();
     match (policy, family.is_slip()) {
         (Policy::Slip, false) => Err(format!(
             "--policy slip runs the passive SLIP: leave --family out or give --family slip (not {family})"
@@ -22,12 +24,19 @@ pub fn check_policy(family: &FamilyRef, policy: Policy) -> Result<(), String> {
             "--policy {}: SLIP has no path to re-plan; give a path family (e.g. --family tuned-quartic) or --policy slip",
             policy.as_str()
         )),
+        (Policy::Deadbeat, false) if !takeoff => Err(format!(
+            "--policy deadbeat plans every stance with the take-off quintic: leave --family out or give --family takeoff-quintic (not {family})"
+        )),
+        (Policy::Symmetric, false) if takeoff => Err(
+            "--policy symmetric: the take-off quintic is the deadbeat policy's stance; give a symmetric path family (e.g. --family tuned-quartic)".into(),
+        ),
         _ => Ok(()),
     }
 }
 
 /// `plan.steps` steps of `family` under `policy` from its periodic gait at `td` (fixed attack
-/// angle `td.theta0`): each stance is the family's gait at the touch-down that occurs.
+/// angle `td.theta0`): each stance is the family's gait at the touch-down that occurs; for
+/// the deadbeat policy, [`run_deadbeat`] back to the gait at `td`.
 pub fn run(
     family: &FamilyRef,
     policy: Policy,
@@ -38,10 +47,30 @@ pub fn run(
     opts: &GaitOptions,
 ) -> Result<StepsRun, StepsError> {
     check_policy(family, policy).map_err(StepsError::InvalidPlan)?;
+    if policy == Policy::Deadbeat {
+        return run_deadbeat(td, td, plan, model, opts);
+    }
     let mut ws = Workspace::new();
     run_steps(policy, td, plan, model, |t| {
         family.gait(t, model, params, opts, &mut ws)
     })
+}
+
+/// The deadbeat policy from the periodic gait at `start` toward the one at `target`
+/// (docs/model.md "Running many steps"): every stance a take-off quintic planned so that the
+/// apex after it is `target`'s, the touch-downs after the first at `target`'s attack angle
+/// (`pmb_core::transition::run_deadbeat`).
+pub fn run_deadbeat(
+    start: &TouchDown,
+    target: &TouchDown,
+    plan: &StepsPlan,
+    model: &Model,
+    opts: &GaitOptions,
+) -> Result<StepsRun, StepsError> {
+    let mut ws = Workspace::new();
+    pmb_core::transition::run_deadbeat::<pmb_generated::TakeoffQuintic>(
+        start, target, plan, model, opts, &mut ws,
+    )
 }
 
 /// The Floquet multipliers of `policy`'s apex map at the periodic gait of `family` at `td`
@@ -62,6 +91,11 @@ pub fn stability(
         ..*opts
     };
     let mut ws = Workspace::new();
+    if policy == Policy::Deadbeat {
+        return pmb_core::transition::deadbeat_stability::<pmb_generated::TakeoffQuintic>(
+            td, model, &opts, &mut ws,
+        );
+    }
     stability_at(policy, td, model, opts.stance.rtol, |t| {
         family.gait(t, model, params, &opts, &mut ws)
     })
@@ -74,8 +108,8 @@ fn cell(v: Option<f64>) -> String {
     v.map_or(String::new(), |v| format!("{v}"))
 }
 
-/// One row per step of each run (apex: the one before the step; empty cells where a failed
-/// step has no value).
+/// One row per step of each run (apex: the one before the step; `theta0_deg` the step's own
+/// attack angle; empty cells where a failed step has no value).
 pub fn steps_csv(runs: &[(FamilyRef, StepsRun)]) -> String {
     let mut s = format!("{CSV_HEADER}\n");
     for (family, run) in runs {
@@ -91,7 +125,7 @@ pub fn steps_csv(runs: &[(FamilyRef, StepsRun)]) -> String {
                 format!("{}", r.push_mps),
                 format!("{}", r.apex_before.height_m),
                 format!("{}", r.apex_before.vx_mps),
-                format!("{}", run.theta0.to_degrees()),
+                format!("{}", td.map_or(run.theta0, |t| t.theta0).to_degrees()),
                 cell(td.map(|t| t.vx0)),
                 cell(td.map(|t| t.vy0)),
                 cell(to.map(|t| t.x)),
@@ -129,12 +163,13 @@ pub fn apex_points(run: &StepsRun) -> Vec<(usize, pmb_core::steps::Apex)> {
 pub const PANEL: (u32, u32) = (900, 520);
 
 /// `apex.svg`: the apex height (above the ground it was left from) and the apex speed against
-/// the step, one line per run, as two panels one above the other. `note` (e.g. that
-/// deadbeat is not available) goes into the titles.
+/// the step, one line per run, as two panels one above the other. `note` (e.g. the
+/// disturbance) goes into the titles.
 pub fn apex_svg(runs: &[(FamilyRef, StepsRun)], note: &str) -> Result<String, PlotError> {
     let label = |f: &FamilyRef, r: &StepsRun| match r.policy {
         Policy::Slip => "passive SLIP".to_string(),
-        p => format!("{} re-plan ({f})", p.as_str()),
+        Policy::Deadbeat => format!("deadbeat ({f})"),
+        Policy::Symmetric => format!("symmetric re-plan ({f})"),
     };
     let panel = |title: &str, y_label: &str, value: fn(&pmb_core::steps::Apex) -> f64| {
         let mut chart = LineChart::new(title, "step", y_label);

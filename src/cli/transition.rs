@@ -1,0 +1,305 @@
+//! `pmb transition`: the fewest asymmetric (take-off quintic) steps from the periodic gait at
+//! one touch-down speed to the one at another within a leg-force limit (docs/model.md
+//! "Running many steps"). No transition up to `--max-steps` is exit 1 with kind
+//! `no-transition`.
+
+use clap::Args;
+use serde_json::{Value, json};
+use std::path::{Path, PathBuf};
+
+use super::args::{ModelArgs, TolArgs, finite};
+use super::gait::Theta0Source;
+use super::output::{
+    add_takeoff_fields, check_outputs, check_writable, gait_value, io_failure, num, write_atomic,
+};
+use super::{CliError, Failure, UsageError};
+use crate::studies::transition::{
+    self as study, DEFAULT_FORCE_MARGIN, TransitionSpec, TransitionStudy,
+};
+use pmb_core::gait::GaitOptions;
+use pmb_core::numfmt::Num;
+use pmb_core::transition::{MAX_TRANSITION_STEPS, TransitionAttempt, TransitionStep};
+
+#[derive(Args, Debug)]
+pub struct TransitionArgs {
+    /// The start gait's horizontal touch-down speed, m/s (a periodic gait).
+    #[arg(long, value_name = "A", value_parser = finite, allow_hyphen_values = true)]
+    pub from_speed: f64,
+    /// The end gait's horizontal touch-down speed, m/s.
+    #[arg(long, value_name = "B", value_parser = finite, allow_hyphen_values = true)]
+    pub to_speed: f64,
+    /// Both periodic gaits' vertical touch-down velocity, m/s, negative = downward (default
+    /// -0.5); their attack angles are SLIP's periodic ones, as `pmb gait` chooses them.
+    #[arg(long, value_name = "VY", default_value_t = -0.5, value_parser = finite, allow_hyphen_values = true)]
+    pub vy: f64,
+    /// The leg-force limit every step must keep, N (default: 1.1 times the larger of the
+    /// two periodic gaits' largest forces).
+    #[arg(long, value_name = "N", value_parser = finite, allow_hyphen_values = true)]
+    pub max_force: Option<f64>,
+    /// The most steps tried, 1..1000 (default 50).
+    #[arg(long, value_name = "K", default_value_t = MAX_TRANSITION_STEPS)]
+    pub max_steps: usize,
+    #[command(flatten)]
+    pub model: ModelArgs,
+    #[command(flatten)]
+    pub tol: TolArgs,
+    /// Write forces.svg (each step's leg force in stance) and apex.svg (apex speed against
+    /// step) into DIR.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Print one JSON object instead of the readable table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The files `--out` writes.
+pub const FILES: [&str; 2] = ["forces.svg", "apex.svg"];
+
+/// The cap on `--max-steps`.
+pub const MAX_STEPS_CAP: usize = 1000;
+
+/// How the intermediate take-off states are chosen, as the JSON says it.
+pub const SCHEME: &str = "k take-off quintic stances; stance j (1..k) takes off at vx1 = the j-th target apex speed with the vy1 that puts the apex at the j-th target height, the targets (apex height, apex speed, next attack angle) stepping linearly in j/k from the start gait's to the end gait's; k is the smallest that keeps every stance feasible and within the force limit";
+
+fn spec_of(a: &TransitionArgs) -> Result<TransitionSpec, UsageError> {
+    for (flag, v) in [("--from-speed", a.from_speed), ("--to-speed", a.to_speed)] {
+        if v <= 0.0 {
+            return Err(UsageError(format!(
+                "{flag} must be a positive number of m/s (forward running), got {}",
+                Num(v)
+            )));
+        }
+    }
+    if a.vy >= 0.0 {
+        return Err(UsageError(format!(
+            "--vy must be < 0 m/s (a periodic gait lands moving down), got {}",
+            Num(a.vy)
+        )));
+    }
+    if let Some(n) = a.max_force
+        && n <= 0.0
+    {
+        return Err(UsageError(format!(
+            "--max-force must be a positive number of N, got {}",
+            Num(n)
+        )));
+    }
+    if !(1..=MAX_STEPS_CAP).contains(&a.max_steps) {
+        return Err(UsageError(format!(
+            "--max-steps must lie in 1..{MAX_STEPS_CAP}, got {}",
+            a.max_steps
+        )));
+    }
+    Ok(TransitionSpec {
+        from_speed_mps: a.from_speed,
+        to_speed_mps: a.to_speed,
+        vy_mps: a.vy,
+        max_force_n: a.max_force,
+        max_steps: a.max_steps,
+    })
+}
+
+fn step_value(s: &TransitionStep, model: &pmb_core::Model) -> Value {
+    let mut v = gait_value(&s.stance.gait, Theta0Source::Given, model);
+    add_takeoff_fields(&mut v, &s.stance.gait);
+    if let Value::Object(o) = &mut v {
+        o.insert("step".into(), json!(s.step));
+        o.insert(
+            "target".into(),
+            json!({
+                "apex_height_m": num(s.target.apex.height_m),
+                "apex_vx_mps": num(s.target.apex.vx_mps),
+                "next_theta0_deg": num(s.target.theta0.to_degrees()),
+            }),
+        );
+        o.insert(
+            "apex_after".into(),
+            json!({"height_m": num(s.flight.apex.height_m), "vx_mps": num(s.flight.apex.vx_mps)}),
+        );
+        o.insert(
+            "apex_error_m".into(),
+            num(s.flight.apex.height_m - s.target.apex.height_m),
+        );
+        // The gait's own flight lands at its touch-down angle; the transition's at the next.
+        o.insert("step_length_m".into(), num(s.step_length_m));
+        o.insert("flight_time_s".into(), num(s.flight.time_s));
+        o.insert("cot".into(), num(s.cot));
+        o.insert("outer_iterations".into(), json!(s.stance.iterations));
+    }
+    v
+}
+
+fn attempt_failure(a: &TransitionAttempt) -> Value {
+    match &a.failure {
+        None => Value::Null,
+        Some(f) => json!({
+            "steps": a.steps_asked,
+            "step": f.step,
+            "kind": f.kind,
+            "message": f.message,
+            "max_force_n": f.max_force_n.map(num),
+        }),
+    }
+}
+
+/// The JSON of the CLI contract: `{"steps": [...], ...}`.
+pub fn transition_value(
+    study: &TransitionStudy,
+    opts: &GaitOptions,
+    model: &pmb_core::Model,
+) -> Value {
+    let t = &study.transition;
+    let end = |td: &pmb_core::TouchDown, f: f64| {
+        json!({
+            "vx0_mps": num(td.vx0),
+            "vy0_mps": num(td.vy0),
+            "theta0_deg": num(td.theta0.to_degrees()),
+            "theta0_source": "slip-periodic",
+            "apex_height_m": num(pmb_core::steps::Apex::of_touchdown(td, model).height_m),
+            "max_force_n": num(f),
+        })
+    };
+    json!({
+        "from": end(&study.from, study.periodic_max_force_n[0]),
+        "to": end(&study.to, study.periodic_max_force_n[1]),
+        "steps_needed": t.steps_needed,
+        "max_force_n": num(study.max_force_n),
+        "max_force_source": if study.default_limit {
+            format!("default: {DEFAULT_FORCE_MARGIN} x the larger periodic gait's max force")
+        } else {
+            "given".to_string()
+        },
+        "scheme": SCHEME,
+        "one_fewer": t.one_fewer.as_ref().map(attempt_failure),
+        "steps": t.plan.steps.iter().map(|s| step_value(s, model)).collect::<Vec<_>>(),
+        "rtol": num(opts.stance.rtol),
+        "vy1_tolerance_mps": num(pmb_core::transition::VY1_TOL),
+        "model": {
+            "mass_kg": num(model.mass),
+            "leg_length_m": num(model.leg_length),
+            "stiffness_n_per_m": num(model.stiffness),
+            "gravity_mps2": num(model.gravity),
+        },
+    })
+}
+
+/// The readable form, with units.
+pub fn transition_table(study: &TransitionStudy, opts: &GaitOptions) -> String {
+    let t = &study.transition;
+    let mut s = format!(
+        "transition from the periodic gait at vx0 = {} m/s (theta0 = {:.4} deg, max F {:.1} N) to vx0 = {} m/s (theta0 = {:.4} deg, max F {:.1} N), vy0 = {} m/s\n",
+        Num(study.from.vx0),
+        study.from.theta0.to_degrees(),
+        study.periodic_max_force_n[0],
+        Num(study.to.vx0),
+        study.to.theta0.to_degrees(),
+        study.periodic_max_force_n[1],
+        Num(study.from.vy0),
+    );
+    s.push_str(&format!(
+        "  force limit {:.1} N ({}); steps needed: {}\n",
+        study.max_force_n,
+        if study.default_limit {
+            format!("default: {DEFAULT_FORCE_MARGIN} x the larger periodic max force")
+        } else {
+            "given".into()
+        },
+        t.steps_needed
+    ));
+    s.push_str("  step  theta0   vx0     vy0      theta1   vx1     vy1     max F    COT     apex h  apex vx  verif\n");
+    s.push_str("        deg      m/s     m/s      deg      m/s     m/s     N               m       m/s      m\n");
+    for st in &t.plan.steps {
+        let g = &st.stance.gait;
+        s.push_str(&format!(
+            "  {:>4}  {:>7.4}  {:>6.4}  {:>7.4}  {:>7.4}  {:>6.4}  {:>6.4}  {:>7.1}  {:>6.4}  {:>6.4}  {:>7.4}  {}\n",
+            st.step,
+            g.touchdown.theta0.to_degrees(),
+            g.touchdown.vx0,
+            g.touchdown.vy0,
+            st.stance.theta1_rad.to_degrees(),
+            g.takeoff.vx,
+            g.takeoff.vy,
+            g.max_force_n,
+            st.cot,
+            st.flight.apex.height_m,
+            st.flight.apex.vx_mps,
+            g.verification_error_m
+                .map_or("-".to_string(), |e| format!("{e:.1e}")),
+        ));
+    }
+    if let Some(f) = t
+        .one_fewer
+        .as_ref()
+        .and_then(|a| a.failure.as_ref().map(|f| (a, f)))
+    {
+        s.push_str(&format!(
+            "  with {} steps: step {} fails ({}): {}\n",
+            f.0.steps_asked, f.1.step, f.1.kind, f.1.message
+        ));
+    }
+    s.push_str(&format!(
+        "  rtol = atol = {:e}; take-off vy1 solved to {:e} m/s\n",
+        opts.stance.rtol,
+        pmb_core::transition::VY1_TOL
+    ));
+    s
+}
+
+fn prepare_out(dir: &Path) -> Result<(), UsageError> {
+    check_outputs(dir, &FILES)?;
+    if dir.exists() && !dir.is_dir() {
+        return Err(UsageError(format!(
+            "--out {}: exists and is not a folder",
+            dir.display()
+        )));
+    }
+    std::fs::create_dir_all(dir).map_err(|e| {
+        UsageError(format!(
+            "--out {}: cannot create the folder ({e})",
+            dir.display()
+        ))
+    })?;
+    check_writable(&dir.join("forces.svg"), "--out")
+}
+
+pub fn run(a: TransitionArgs) -> Result<(), CliError> {
+    let spec = spec_of(&a)?;
+    let model = a.model.model()?;
+    let rtol = a.tol.rtol()?;
+    let planner = a.tol.planner_for(&crate::catalog::takeoff_quintic())?;
+    if let Some(dir) = &a.out {
+        prepare_out(dir)?;
+    }
+    let mut opts = GaitOptions {
+        planner,
+        ..GaitOptions::new(rtol)
+    };
+    if a.out.is_some() {
+        opts = study::figure_options(&opts);
+    }
+    let result = study::transition(&spec, &model, &opts).map_err(|e| Failure {
+        kind: e.kind().to_string(),
+        message: format!("error: {e}"),
+        t_s: None,
+    })?;
+    if let Some(dir) = &a.out {
+        for (name, svg) in [
+            ("forces.svg", study::forces_svg(&result)),
+            ("apex.svg", study::apex_svg(&result)),
+        ] {
+            let svg = svg.map_err(|e| Failure {
+                kind: "plot-failed".into(),
+                message: format!("{name}: {e:?}"),
+                t_s: None,
+            })?;
+            let path = dir.join(name);
+            write_atomic(&path, svg.as_bytes()).map_err(|e| io_failure(&path, &e))?;
+        }
+    }
+    if a.json {
+        super::io::out_line(&transition_value(&result, &opts, &model).to_string())?;
+    } else {
+        super::io::out(&transition_table(&result, &opts))?;
+    }
+    Ok(())
+}
