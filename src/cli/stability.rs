@@ -90,6 +90,15 @@ pub fn stability_value(family: &FamilyRef, setup: &Setup, s: &Stability) -> Valu
     })
 }
 
+/// A number with 6 decimals, or in exponent form below 1e-4 (a deadbeat map's entries).
+fn f6(v: f64) -> String {
+    if v != 0.0 && v.abs() < 1e-4 {
+        format!("{v:.3e}")
+    } else {
+        format!("{v:.6}")
+    }
+}
+
 /// The readable summary, with units.
 pub fn stability_table(family: &FamilyRef, setup: &Setup, s: &Stability) -> String {
     let td = &setup.touchdown;
@@ -120,8 +129,11 @@ pub fn stability_table(family: &FamilyRef, setup: &Setup, s: &Stability) -> Stri
     row(
         "apex map J = d(h', vx')/d(h, vx)",
         format!(
-            "[[{:.6}, {:.6} s], [{:.6} 1/s, {:.6}]]",
-            s.jacobian[0][0], s.jacobian[0][1], s.jacobian[1][0], s.jacobian[1][1]
+            "[[{}, {} s], [{} 1/s, {}]]",
+            f6(s.jacobian[0][0]),
+            f6(s.jacobian[0][1]),
+            f6(s.jacobian[1][0]),
+            f6(s.jacobian[1][1])
         ),
     );
     row(
@@ -140,11 +152,11 @@ pub fn stability_table(family: &FamilyRef, setup: &Setup, s: &Stability) -> Stri
         row(
             &format!("multiplier {}", i + 1),
             format!(
-                "{:.6} {} {:.6} i, |.| = {:.6}{tag}",
-                z[0],
+                "{} {} {} i, |.| = {}{tag}",
+                f6(z[0]),
                 if z[1] < 0.0 { '-' } else { '+' },
-                z[1].abs(),
-                z[0].hypot(z[1])
+                f6(z[1].abs()),
+                f6(z[0].hypot(z[1]))
             ),
         );
     }

@@ -111,6 +111,36 @@ fn readme_steps_block_is_what_steps_prints() {
 }
 
 #[test]
+fn readme_deadbeat_blocks_are_what_steps_and_stability_print() {
+    check(
+        "`cargo run --release -- steps --policy deadbeat --steps 5 --push 2:0.1 --terrain 4:-0.05`",
+        &[
+            "steps",
+            "--policy",
+            "deadbeat",
+            "--steps",
+            "5",
+            "--push",
+            "2:0.1",
+            "--terrain",
+            "4:-0.05",
+        ],
+    );
+    check(
+        "`cargo run --release -- stability --policy deadbeat`",
+        &["stability", "--policy", "deadbeat"],
+    );
+}
+
+#[test]
+fn readme_transition_block_is_what_transition_prints() {
+    check(
+        "`cargo run --release -- transition --from-speed 3 --to-speed 3.5`",
+        &["transition", "--from-speed", "3", "--to-speed", "3.5"],
+    );
+}
+
+#[test]
 fn readme_stability_block_is_what_stability_prints() {
     check(
         "`cargo run --release -- stability --policy slip`",

@@ -9,3 +9,4 @@ mod library;
 mod range;
 mod step_frequency;
 mod steps;
+mod transition;

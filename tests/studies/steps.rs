@@ -302,12 +302,7 @@ fn steps_and_stability_commands_keep_their_contract() {
     assert_eq!(v["completed"], false);
     assert_eq!(v["failure"]["kind"], "no-touch-down");
     assert_eq!(v["failure"]["step"], 2);
-    // Deadbeat is refused (exit 1), bad flags are usage errors (exit 2, one line).
-    let out = pmb(&[
-        "steps", "--policy", "deadbeat", "--family", "quartic", "--steps", "3", "--json",
-    ]);
-    assert_eq!(out.status.code(), Some(1));
-    assert_eq!(stdout_json(&out)["error"]["kind"], "not-implemented");
+    // Bad flags are usage errors (exit 2, one line).
     for bad in [
         vec![
             "steps",
@@ -370,7 +365,7 @@ fn steps_out_writes_a_csv_and_a_figure_that_renders() {
     assert!(out.status.success(), "{}", stderr(&out));
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(
-        text.contains("policy slip") && text.contains("deadbeat not yet available"),
+        text.contains("policy slip") && text.contains("policy deadbeat"),
         "{text}"
     );
     let csv = std::fs::read_to_string(dir.join("steps.csv")).unwrap();
@@ -381,6 +376,7 @@ fn steps_out_writes_a_csv_and_a_figure_that_renders() {
     assert!(
         lines.iter().any(|l| l.starts_with("slip,"))
             && lines.iter().any(|l| l.starts_with("symmetric,"))
+            && lines.iter().any(|l| l.starts_with("deadbeat,"))
     );
     let svg = std::fs::read_to_string(dir.join("apex.svg")).unwrap();
     let tree = resvg::usvg::Tree::from_str(&svg, &resvg::usvg::Options::default())
@@ -402,6 +398,10 @@ fn steps_out_writes_a_csv_and_a_figure_that_renders() {
             .save_png(std::path::Path::new(&png).join("apex.png"))
             .unwrap();
     }
-    assert!(svg.contains("passive SLIP") && svg.contains("symmetric re-plan"));
+    assert!(
+        svg.contains("passive SLIP")
+            && svg.contains("symmetric re-plan")
+            && svg.contains("deadbeat")
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
