@@ -167,7 +167,7 @@ pub const SIZE: (u32, u32) = (900, 520);
 pub fn forces_svg(study: &TransitionStudy) -> Result<String, PlotError> {
     let t = &study.transition;
     let mut chart = LineChart::new(
-        &format!(
+        format!(
             "Leg force of each transition step, {} to {} m/s in {} steps (limit {:.0} N)",
             study.from.vx0, study.to.vx0, t.steps_needed, study.max_force_n
         ),
@@ -213,7 +213,7 @@ pub fn apex_svg(study: &TransitionStudy) -> Result<String, PlotError> {
             .map(|s| (s.step as f64, s.target.apex.vx_mps)),
     );
     let chart = LineChart::new(
-        &format!(
+        format!(
             "Apex speed over the transition, {} to {} m/s",
             study.from.vx0, study.to.vx0
         ),

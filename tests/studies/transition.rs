@@ -362,3 +362,40 @@ fn transition_and_deadbeat_commands_keep_their_contract() {
         assert_eq!(stdout_json(&out)["error"]["kind"], "usage", "{bad:?}");
     }
 }
+
+#[test]
+fn transition_out_writes_figures_that_render() {
+    let dir = crate::scratch_dir("studies", "transition-out");
+    let out = pmb(&[
+        "transition",
+        "--from-speed",
+        "3",
+        "--to-speed",
+        "3.5",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    for (name, series) in [("forces.svg", "step 3"), ("apex.svg", "target")] {
+        let svg = std::fs::read_to_string(dir.join(name)).unwrap();
+        assert!(svg.contains(series), "{name}");
+        let tree = resvg::usvg::Tree::from_str(&svg, &resvg::usvg::Options::default())
+            .unwrap_or_else(|e| panic!("{name} parses: {e}"));
+        let size = tree.size();
+        let mut pixmap =
+            resvg::tiny_skia::Pixmap::new(size.width() as u32, size.height() as u32).unwrap();
+        resvg::render(&tree, Default::default(), &mut pixmap.as_mut());
+        let drawn = pixmap
+            .pixels()
+            .iter()
+            .filter(|p| p.alpha() > 0 && p.red() < 250)
+            .count();
+        assert!(drawn > 1000, "{name}: {drawn} drawn pixels");
+        if let Some(png) = std::env::var_os("PMB_FIGURE_PNG") {
+            pixmap
+                .save_png(std::path::Path::new(&png).join(name.replace(".svg", ".png")))
+                .unwrap();
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
