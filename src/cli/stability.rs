@@ -21,7 +21,8 @@ pub struct StabilityArgs {
     #[arg(long, value_name = "NAME")]
     pub family: Option<String>,
     /// symmetric (default for a path family), slip (default for --family slip), or deadbeat
-    /// (not implemented yet).
+    /// (default for --family takeoff-quintic; every stance a take-off quintic aimed back at
+    /// the periodic gait's apex).
     #[arg(long, value_name = "POLICY", value_parser = parse_policy)]
     pub policy: Option<Policy>,
     #[command(flatten)]
@@ -72,10 +73,10 @@ pub fn stability_value(family: &FamilyRef, setup: &Setup, s: &Stability) -> Valu
         "multiplier_error": num(s.multiplier_error),
         "neutral": s.neutral,
         "neutral_tolerance": num(s.neutral_tolerance),
-        "neutral_reason": if family.is_slip() {
-            "energy conservation holds one multiplier at 1"
-        } else {
-            "the mirrored stance returns the touch-down speed and vx: apex height and vx are both conserved"
+        "neutral_reason": match s.policy {
+            Policy::Slip => "energy conservation holds one multiplier at 1",
+            Policy::Symmetric => "the mirrored stance returns the touch-down speed and vx: apex height and vx are both conserved",
+            Policy::Deadbeat => "none: every stance is planned back to the periodic gait's apex, so the map is constant near it and both multipliers are 0 to the error estimate",
         },
         "stable": s.stable,
         "verdict": verdict(s),
@@ -87,6 +88,15 @@ pub fn stability_value(family: &FamilyRef, setup: &Setup, s: &Stability) -> Valu
             "gravity_mps2": num(setup.model.gravity),
         },
     })
+}
+
+/// A number with 6 decimals, or in exponent form below 1e-4 (a deadbeat map's entries).
+fn f6(v: f64) -> String {
+    if v != 0.0 && v.abs() < 1e-4 {
+        format!("{v:.3e}")
+    } else {
+        format!("{v:.6}")
+    }
 }
 
 /// The readable summary, with units.
@@ -119,8 +129,11 @@ pub fn stability_table(family: &FamilyRef, setup: &Setup, s: &Stability) -> Stri
     row(
         "apex map J = d(h', vx')/d(h, vx)",
         format!(
-            "[[{:.6}, {:.6} s], [{:.6} 1/s, {:.6}]]",
-            s.jacobian[0][0], s.jacobian[0][1], s.jacobian[1][0], s.jacobian[1][1]
+            "[[{}, {} s], [{} 1/s, {}]]",
+            f6(s.jacobian[0][0]),
+            f6(s.jacobian[0][1]),
+            f6(s.jacobian[1][0]),
+            f6(s.jacobian[1][1])
         ),
     );
     row(
@@ -139,11 +152,11 @@ pub fn stability_table(family: &FamilyRef, setup: &Setup, s: &Stability) -> Stri
         row(
             &format!("multiplier {}", i + 1),
             format!(
-                "{:.6} {} {:.6} i, |.| = {:.6}{tag}",
-                z[0],
+                "{} {} {} i, |.| = {}{tag}",
+                f6(z[0]),
                 if z[1] < 0.0 { '-' } else { '+' },
-                z[1].abs(),
-                z[0].hypot(z[1])
+                f6(z[1].abs()),
+                f6(z[0].hypot(z[1]))
             ),
         );
     }
@@ -163,9 +176,16 @@ pub fn run(a: StabilityArgs, catalog: &Catalog) -> Result<(), CliError> {
     let policy = match (a.policy, a.family.as_deref()) {
         (Some(p), _) => p,
         (None, Some("slip")) => Policy::Slip,
+        (None, Some("takeoff-quintic")) => Policy::Deadbeat,
         (None, _) => Policy::Symmetric,
     };
     let family = family_for(policy, a.family.as_deref(), catalog)?;
+    if policy == Policy::Deadbeat && !a.params.is_empty() {
+        return Err(super::UsageError(
+            "--param: the deadbeat policy's take-off quintic has its take-off velocity set by the periodic gait and its angle solved".into(),
+        )
+        .into());
+    }
     policy.check().map_err(steps_failure)?;
     let s = setup(family.clone(), &a.touchdown, &a.model, &a.tol, &a.params)?;
     let result = study::stability(
