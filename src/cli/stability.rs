@@ -90,12 +90,28 @@ pub fn stability_value(family: &FamilyRef, setup: &Setup, s: &Stability) -> Valu
     })
 }
 
-/// A number with 6 decimals, or in exponent form below 1e-4 (a deadbeat map's entries).
+/// Magnitudes below this are shown as a bound in the readable table (the JSON keeps them):
+/// they are round-off of the solves at any rtol the CLI accepts (the deadbeat map's entries
+/// come out near 1e-12), so their digits would change with the planner's arithmetic.
+const SHOWN_FLOOR: f64 = 1e-9;
+
+/// A number with 6 decimals, in exponent form below 1e-4, or `~0` below [`SHOWN_FLOOR`].
 fn f6(v: f64) -> String {
-    if v != 0.0 && v.abs() < 1e-4 {
+    if v != 0.0 && v.abs() < SHOWN_FLOOR {
+        "~0".into()
+    } else if v != 0.0 && v.abs() < 1e-4 {
         format!("{v:.3e}")
     } else {
         format!("{v:.6}")
+    }
+}
+
+/// An error estimate with one digit, or `< 1e-9` (see [`SHOWN_FLOOR`]).
+fn error_bound(e: f64) -> String {
+    if e < SHOWN_FLOOR {
+        format!("< {SHOWN_FLOOR:e}")
+    } else {
+        format!("<= {e:.1e}")
     }
 }
 
@@ -126,21 +142,29 @@ pub fn stability_table(family: &FamilyRef, setup: &Setup, s: &Stability) -> Stri
             s.apex.vx_mps
         ),
     );
+    let tiny = |v: f64| v != 0.0 && v.abs() < SHOWN_FLOOR;
     row(
         "apex map J = d(h', vx')/d(h, vx)",
         format!(
-            "[[{}, {} s], [{} 1/s, {}]]",
+            "[[{}, {} s], [{} 1/s, {}]]{}",
             f6(s.jacobian[0][0]),
             f6(s.jacobian[0][1]),
             f6(s.jacobian[1][0]),
-            f6(s.jacobian[1][1])
+            f6(s.jacobian[1][1]),
+            if s.jacobian.iter().flatten().any(|&v| tiny(v)) {
+                format!(" (~0: |.| < {SHOWN_FLOOR:e})")
+            } else {
+                String::new()
+            }
         ),
     );
     row(
         "central differences",
         format!(
-            "steps {:.3e} m, {:.3e} m/s and their halves; J error <= {:.1e}",
-            s.delta[0], s.delta[1], s.jacobian_error
+            "steps {:.3e} m, {:.3e} m/s and their halves; J error {}",
+            s.delta[0],
+            s.delta[1],
+            error_bound(s.jacobian_error)
         ),
     );
     for (i, z) in s.multipliers.iter().enumerate() {
@@ -149,20 +173,23 @@ pub fn stability_table(family: &FamilyRef, setup: &Setup, s: &Stability) -> Stri
         } else {
             ""
         };
-        row(
-            &format!("multiplier {}", i + 1),
+        let modulus = z[0].hypot(z[1]);
+        let value = if tiny(modulus) {
+            format!("|.| < {SHOWN_FLOOR:e} (0 to round-off){tag}")
+        } else {
             format!(
                 "{} {} {} i, |.| = {}{tag}",
                 f6(z[0]),
                 if z[1] < 0.0 { '-' } else { '+' },
                 f6(z[1].abs()),
-                f6(z[0].hypot(z[1]))
-            ),
-        );
+                f6(modulus)
+            )
+        };
+        row(&format!("multiplier {}", i + 1), value);
     }
     row(
         "multiplier error",
-        format!("{:.1e} (estimated)", s.multiplier_error),
+        format!("{} (estimated)", error_bound(s.multiplier_error)),
     );
     row("verdict", verdict(s).to_string());
     row(
