@@ -1,6 +1,7 @@
 //! `pmb report`: every study of the paper with its settings, written as `report.md` and
 //! `report.html` with SVG figures (issue "Studies and the report", item 5).
 
+pub mod beyond;
 mod doc;
 mod figures;
 
@@ -41,7 +42,7 @@ impl std::fmt::Display for ReportError {
 impl std::error::Error for ReportError {}
 
 /// Every file [`write_report`] writes into its folder: the figures, then the documents.
-pub const FILES: [&str; 13] = [
+pub const FILES: [&str; 14] = [
     "com_paths.svg",
     "leg_force.svg",
     "horizontal_velocity.svg",
@@ -53,6 +54,7 @@ pub const FILES: [&str; 13] = [
     "ni_map.svg",
     "slip_path.svg",
     "slip_path_gap.svg",
+    beyond::STEP_DOWN_FIGURE,
     "report.md",
     "report.html",
 ];
@@ -202,6 +204,16 @@ pub fn write_report(
 
     progress("tuned quartic against the SLIP path");
     slip_path_section(&mut doc, &mut w, &td, &model, &opts, &mut ws)?;
+
+    beyond::section(
+        &mut doc,
+        &mut w,
+        &td,
+        &model,
+        &opts,
+        rows[5].params[0].1,
+        progress,
+    )?;
 
     model_section(&mut doc, &model, &td);
 

@@ -4,6 +4,7 @@
 //! steps and the apex map's multipliers against ballistics and tighter Jacobians, and the
 //! three commands through the binary.
 
+mod beyond;
 mod cli;
 mod library;
 mod range;
