@@ -156,7 +156,9 @@ impl Setup {
 pub fn run(a: GaitArgs, catalog: &Catalog) -> Result<(), CliError> {
     let family =
         super::family_file::resolve(a.family.as_deref(), a.family_file.as_deref(), catalog)?;
-    let takeoff = family == crate::catalog::takeoff_quintic();
+    // The built-in handle (theta1 solved), not a declared family of the same name: a
+    // `--family-file` take-off quintic takes theta1, vx1, vy1 as `--param`s.
+    let takeoff = family == crate::catalog::takeoff_quintic() && family.gait_only();
     takeoff_flags(&a, &family, takeoff)?;
     if let Some(path) = &a.series {
         super::output::check_writable(path, "--series")?;

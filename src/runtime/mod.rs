@@ -124,6 +124,9 @@ struct RuntimeDecl {
     solve: Solve,
     /// `lhs, rhs` of each `require:` constraint, in the touch-down layout.
     constraints: Option<(Tape, &'static [(Cmp, &'static str)])>,
+    /// `end: x = <expr>`: the expression in the touch-down layout (the fit evaluates it, as
+    /// the generated `fit` does), and the error's reason when it is not finite.
+    end_expr: Option<(Tape, &'static str)>,
 }
 
 impl std::fmt::Debug for RuntimeDecl {
@@ -222,7 +225,9 @@ impl Family {
         self.decl.even
     }
 
-    /// How the stance ends.
+    /// How the stance ends: [`StanceEnd::AtFittedX`] for an `end: x = <expr>` (as the compiled
+    /// `Family::END`), whose position each fit evaluates (`FittedPath::end` of the fitted
+    /// value is [`StanceEnd::AtX`]).
     pub fn end(&self) -> StanceEnd {
         self.decl.end
     }
@@ -290,10 +295,30 @@ impl Family {
         if !coef[..nu].iter().all(|v| v.is_finite()) {
             return Err(FitError::NonFinite { family: d.name });
         }
+        // `end: x = <expr>` at this touch-down and these parameters, as the generated `fit`
+        // evaluates it (docs/model.md "Asymmetric stance"); the planners read `AtX`.
+        let end = match &d.end_expr {
+            None => d.end,
+            Some((tape, reason)) => {
+                let mut x = [0.0];
+                run_tape(tape, &td_in, &mut x);
+                if !x[0].is_finite() {
+                    return Err(FitError::NoSolution {
+                        family: d.name,
+                        reason,
+                    });
+                }
+                StanceEnd::AtX(x[0])
+            }
+        };
         let mut inputs = [0.0; DYN_INPUTS];
         inputs[DYN_LEAD..DYN_LEAD + nu].copy_from_slice(&coef[..nu]);
         inputs[DYN_LEAD + nu..DYN_LEAD + nu + params.len()].copy_from_slice(params);
-        Ok(RuntimeFitted { decl: d, inputs })
+        Ok(RuntimeFitted {
+            decl: d,
+            inputs,
+            end,
+        })
     }
 
     /// This family as a handle for the studies and the commands (named [`Family::cli_name`]).
@@ -415,6 +440,8 @@ pub struct RuntimeFitted {
     decl: &'static RuntimeDecl,
     /// `[x, xd, m, g, coef.., params..]` with the leading four filled per call.
     inputs: [f64; DYN_INPUTS],
+    /// Where the stance ends: the declaration's end, an `end: x = <expr>` evaluated by the fit.
+    end: StanceEnd,
 }
 
 impl RuntimeFitted {
@@ -445,7 +472,7 @@ impl FittedPath for RuntimeFitted {
         self.decl.params
     }
     fn end(&self) -> StanceEnd {
-        self.decl.end
+        self.end
     }
     fn coefficients(&self) -> &[f64] {
         &self.inputs[DYN_LEAD..DYN_LEAD + self.decl.unknowns.len()]
@@ -611,6 +638,16 @@ impl RuntimeDecl {
                 &*Box::leak(checks.into_boxed_slice()),
             )
         });
+        let end_expr = match plan.end {
+            End::AtExpr(e) => Some((
+                g.compile(&[e], &td_order),
+                leak_str(format!(
+                    "the stance end `x = {}` is not finite at this touch-down with these parameters",
+                    g.display(e)
+                )),
+            )),
+            _ => None,
+        };
         debug_assert!(nu <= MAX_UNKNOWNS && plan.params.len() <= MAX_PARAMS);
         RuntimeDecl {
             name: leak_str(plan.name.clone()),
@@ -625,8 +662,7 @@ impl RuntimeDecl {
                 End::Mirror(_) => StanceEnd::MirrorPoint,
                 End::ForceZero => StanceEnd::ForceZero,
                 End::AtX(x) => StanceEnd::AtX(x),
-                // todo: evaluate the end expression at fit time as the generated code does;
-                // until then the planners refuse this end as invalid input.
+                // The family's constant, as `Family::END`; each fit evaluates `end_expr`.
                 End::AtExpr(_) => StanceEnd::AtFittedX,
             },
             kind: if plan.linear {
@@ -639,6 +675,7 @@ impl RuntimeDecl {
             partials_tape,
             solve,
             constraints,
+            end_expr,
         }
     }
 }

@@ -342,3 +342,71 @@ fn sharded_sweeps_of_a_family_file_merge_with_its_declaration() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The take-off quintic's file (`end: x = <expr>`) runs as a declared family with its three
+/// parameters given (not as the built-in handle that solves theta1, though it has its name):
+/// at the built-in's solved theta1 it gives the built-in's gait.
+#[test]
+fn the_takeoff_quintic_file_takes_theta1_as_a_parameter() {
+    let builtin = pmb(&[
+        "gait",
+        "--family",
+        "takeoff-quintic",
+        "--takeoff-vx",
+        "3.05",
+        "--takeoff-vy",
+        "0.55",
+        "--json",
+    ]);
+    assert!(builtin.status.success(), "{}", stderr(&builtin));
+    let b = json(&builtin);
+    // JSON numbers round-trip exactly, and so does `{:?}`.
+    let theta1 = b["params"]["theta1"].as_f64().unwrap();
+    let file = pmb(&[
+        "gait",
+        "--family-file",
+        &example("takeoff-quintic"),
+        "--param",
+        &format!("theta1={theta1:?}"),
+        "--param",
+        "vx1=3.05",
+        "--param",
+        "vy1=0.55",
+        "--json",
+    ]);
+    assert!(file.status.success(), "{}", stderr(&file));
+    let v = json(&file);
+    assert_eq!(v["family"], "takeoff-quintic");
+    let close = |a: &serde_json::Value, b: &serde_json::Value| {
+        let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
+        (a - b).abs() <= 1e-12 * a.abs().max(b.abs()).max(1e-300)
+    };
+    for k in ["c0", "c1", "c2", "c3", "c4", "c5"] {
+        assert!(
+            close(&v["coefficients"][k], &b["coefficients"][k]),
+            "{k}: {v} vs {b}"
+        );
+    }
+    for k in [
+        "max_force_n",
+        "stance_time_s",
+        "work_j",
+        "cot",
+        "step_length_m",
+    ] {
+        assert!(close(&v[k], &b[k]), "{k}: {v} vs {b}");
+    }
+    let out = pmb(&[
+        "gait",
+        "--family-file",
+        &example("takeoff-quintic"),
+        "--takeoff-vx",
+        "3.05",
+    ]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("--takeoff-vx: only for --family takeoff-quintic"),
+        "{}",
+        stderr(&out)
+    );
+}

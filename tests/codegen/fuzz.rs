@@ -427,6 +427,7 @@ fn mutated_family_files_give_diagnostics_never_panics() {
         "free-sextic",
         "octic",
         "cosine-bump",
+        "takeoff-quintic",
     ]
     .iter()
     .map(|n| std::fs::read_to_string(root.join(format!("{n}.family"))).unwrap())

@@ -257,3 +257,93 @@ fn declarations_over_the_run_time_limits_are_refused_at_the_name() {
     );
     assert_eq!(&text[e.items()[0].bytes.clone()], "a8");
 }
+
+/// The take-off quintic read from its file (`end: x = <expr>`): each fit evaluates the end as
+/// the compiled fit does, so the planners get `StanceEnd::AtX(r0 sin(theta1))` and both give
+/// the compiled family's gait, at the mirrored take-off and at two solved asymmetric ones.
+#[test]
+fn an_expression_end_is_evaluated_by_the_fit_as_compiled() {
+    use pmb::families::TakeoffQuintic;
+    use pmb::gait::Planner;
+    use pmb::takeoff::{TakeoffTarget, solve_theta1};
+    use pmb_core::StanceEnd;
+    let (td, model, opts) = reference();
+    let rt = runtime("takeoff-quintic");
+    assert_eq!(rt.end(), TakeoffQuintic::END);
+    assert_eq!(rt.param_names(), TakeoffQuintic::PARAMS);
+    let mut ws = Workspace::new();
+    let mut solved = |vx_mps: f64, vy_mps: f64| {
+        let target = TakeoffTarget { vx_mps, vy_mps };
+        let s = solve_theta1::<TakeoffQuintic>(&td, &model, target, &opts, &mut ws).unwrap();
+        [s.theta1_rad, vx_mps, vy_mps]
+    };
+    let cases = [
+        [td.theta0, td.vx0, -td.vy0],
+        solved(3.05, 0.55),
+        solved(2.9, 0.45),
+    ];
+    for params in cases {
+        let c = TakeoffQuintic::fit(&td, &model, &params).unwrap();
+        let r = rt.fit(&td, &model, &params).unwrap();
+        assert_eq!(r.end(), FittedPath::end(&c), "{params:?}");
+        // Closed form: at touch-down sqrt(x0^2 + y0^2) is the leg length r0.
+        let StanceEnd::AtX(x1) = r.end() else {
+            panic!("{:?}", r.end())
+        };
+        assert!(
+            (x1 - model.leg_length * params[0].sin()).abs() < 1e-14,
+            "{x1}"
+        );
+        assert_bitwise::<TakeoffQuintic>(rt, &params, &td, &model);
+        for planner in Planner::ALL {
+            let o = GaitOptions { planner, ..opts };
+            let a = run(&c, &td, &model, &o, &mut ws).unwrap();
+            let b = run(&r, &td, &model, &o, &mut ws).unwrap();
+            assert_same(&format!("{params:?} {}", planner.as_str()), &b, &a, 1e-12);
+            assert_eq!(b.takeoff, a.takeoff);
+        }
+    }
+    // Through the handle, as `--family-file` runs it.
+    let g = rt
+        .handle()
+        .gait(&td, &model, &cases[1], &opts, &mut ws)
+        .unwrap();
+    assert!((g.takeoff.vx - 3.05).abs() < 1e-9 && (g.takeoff.vy - 0.55).abs() < 1e-9);
+}
+
+/// An end expression that is not finite at the fit is a fit error naming the expression; one
+/// that reads an unknown is refused when the text is parsed.
+#[test]
+fn a_bad_end_expression_is_a_clear_error() {
+    let (td, model, _) = reference();
+    let fam = RuntimeFamily::parse(
+        "pub LnEnd { path: y = a*x^3 + b*x^2 + c, unknowns: a, b, c, params: k = 1.3, \
+         fit: position, velocity, acceleration, end: x = ln(k) }",
+    )
+    .unwrap();
+    let ok = fam.fit(&td, &model, &[1.3]).unwrap();
+    assert_eq!(ok.end(), pmb_core::StanceEnd::AtX(1.3f64.ln()));
+    for k in [-1.0, 0.0] {
+        let e = fam.fit(&td, &model, &[k]).unwrap_err();
+        let text = e.to_string();
+        assert!(
+            text.starts_with("LnEnd: the stance end `x = ln(k)` is not finite"),
+            "{text}"
+        );
+        let g = fam.handle().gait(
+            &td,
+            &model,
+            &[k],
+            &GaitOptions::default(),
+            &mut Workspace::new(),
+        );
+        assert_eq!(g.unwrap_err().kind(), pmb::gait::GaitError::from(e).kind());
+    }
+    let e = RuntimeFamily::parse(
+        "pub UnknownEnd { path: y = a*x^3 + b*x^2 + c, unknowns: a, b, c, \
+         fit: position, velocity, acceleration, end: x = a + 0.1 }",
+    )
+    .unwrap_err();
+    assert_eq!(e.items().len(), 1, "{e}");
+    assert!(e.items()[0].message.contains('a'), "{e}");
+}
