@@ -3,16 +3,15 @@
 //! quintic (docs/model.md "Running many steps", "Asymmetric stance").
 //!
 //! The studies are plain functions returning their results ([`multipliers`], [`step_down`],
-//! [`asymmetric`]), so a test can compare them with the library called directly; the
-//! section renders them. Hooks for what is not built yet: [`step_down`] and [`multipliers`]
-//! take a list of policies (deadbeat is in [`STEP_DOWN_POLICIES`] and shows as "not yet in
-//! this build" while `run_steps` refuses it), and `transition_section` is where the speed
-//! transition goes.
+//! [`asymmetric`], [`speed_transition`]), so a test can compare them with the library called
+//! directly; the section renders them. [`step_down`] and [`multipliers`] take a list of
+//! policies ([`step_down_policies`]: the symmetric re-plan, deadbeat and the passive SLIP).
 
 use super::doc::Doc;
 use super::{ReportError, Writer};
 use crate::catalog::FamilyName;
 use crate::studies::family::FamilyRef;
+use crate::studies::transition::{TransitionSpec, TransitionStudy, TransitionStudyError};
 use pmb_core::gait::{Gait, GaitError, GaitOptions, Planner};
 use pmb_core::steps::{
     Apex, Disturbance, Policy, Stability, StepsError, StepsPlan, StepsRun, difference_step,
@@ -22,6 +21,19 @@ use pmb_core::{Model, TouchDown};
 
 /// The figure of the step-down runs.
 pub const STEP_DOWN_FIGURE: &str = "beyond_step_down_apex.svg";
+/// The figures of the speed transition: each step's leg force, and the apex speeds.
+pub const TRANSITION_FIGURES: [&str; 2] =
+    ["beyond_transition_forces.svg", "beyond_transition_apex.svg"];
+
+/// The speed transition of the report: 3 to 3.5 m/s at vy0 = -0.5 m/s, the default force
+/// limit (`pmb transition --from-speed 3 --to-speed 3.5`).
+pub fn transition_spec() -> TransitionSpec {
+    TransitionSpec {
+        from_speed_mps: 3.0,
+        to_speed_mps: 3.5,
+        ..TransitionSpec::default()
+    }
+}
 
 /// The step down: 5 cm lower ground from step 3 on, over a run of 10 steps.
 pub const STEP_DOWN: Disturbance = Disturbance {
@@ -39,13 +51,15 @@ pub const RECOVERY_TOL_M: f64 = 1e-3;
 /// ... and this speed, m/s.
 pub const RECOVERY_TOL_MPS: f64 = 1e-3;
 
-/// The policies of the step-down runs and which family each re-plans (the hook: deadbeat is
-/// listed and reported as not built while `run_steps` refuses it with `not-implemented`).
-pub const STEP_DOWN_POLICIES: [(FamilyName, Policy); 3] = [
-    (FamilyName::TunedQuartic, Policy::Symmetric),
-    (FamilyName::TunedQuartic, Policy::Deadbeat),
-    (FamilyName::Slip, Policy::Slip),
-];
+/// The policies of the step-down runs and the family each plans with: the symmetric re-plan
+/// of the tuned quartic, deadbeat (every stance a take-off quintic) and the passive SLIP.
+pub fn step_down_policies() -> Vec<(FamilyRef, Policy)> {
+    vec![
+        (FamilyName::TunedQuartic.entry(), Policy::Symmetric),
+        (crate::catalog::takeoff_quintic(), Policy::Deadbeat),
+        (FamilyName::Slip.entry(), Policy::Slip),
+    ]
+}
 
 /// The asymmetric stances: take-off velocities (vx1, vy1) in m/s from the 3 / -0.5 m/s
 /// touch-down. At vy1 = 0.5 m/s the faster take-off leaves too low to come back down to the
@@ -291,7 +305,7 @@ pub(super) fn section(
         cases.push((f.entry(), Policy::Symmetric, params));
     }
     cases.push((
-        FamilyName::TunedQuartic.entry(),
+        crate::catalog::takeoff_quintic(),
         Policy::Deadbeat,
         Vec::new(),
     ));
@@ -299,11 +313,7 @@ pub(super) fn section(
     multipliers_table(doc, &rows, opts.stance.rtol);
 
     progress("beyond the paper: a step down under each policy");
-    let policies: Vec<(FamilyRef, Policy)> = STEP_DOWN_POLICIES
-        .iter()
-        .map(|(f, p)| (f.entry(), *p))
-        .collect();
-    let runs = step_down(&policies, &step_down_plan(), td, model, opts);
+    let runs = step_down(&step_down_policies(), &step_down_plan(), td, model, opts);
     step_down_part(doc, w, &runs, &rows)?;
 
     progress("beyond the paper: an asymmetric stance");
@@ -313,7 +323,8 @@ pub(super) fn section(
         .collect();
     asymmetric_part(doc, &asymmetric(&targets, td, model, opts), td, model);
 
-    transition_section(doc);
+    progress("beyond the paper: a speed transition");
+    transition_section(doc, w, &speed_transition(model, opts))?;
     Ok(())
 }
 
@@ -351,9 +362,6 @@ fn multipliers_table(doc: &mut Doc, rows: &[MultiplierRow], rtol: f64) {
                         s.delta[0], s.delta[1], s.multiplier_error
                     ),
                 ],
-                Err(StepsError::NotImplemented { .. }) => {
-                    vec!["not yet in this build".into(), "-".into(), "-".into()]
-                }
                 Err(e) => vec![format!("not computed: {e}"), e.kind().into(), "-".into()],
             };
             head.into_iter().chain(tail).collect()
@@ -425,18 +433,6 @@ fn step_down_part(
         let label = policy_label(&r.family, r.policy);
         let run = match &r.result {
             Ok(run) => run,
-            Err(StepsError::NotImplemented { .. }) => {
-                body.push(vec![
-                    label,
-                    "not yet in this build".into(),
-                    "-".into(),
-                    "-".into(),
-                    "-".into(),
-                    "-".into(),
-                    "-".into(),
-                ]);
-                continue;
-            }
             Err(e) => {
                 body.push(vec![
                     label,
@@ -647,11 +643,108 @@ fn asymmetric_part(doc: &mut Doc, rows: &[TakeoffRow], td: &TouchDown, model: &M
     }
 }
 
-/// The speed transition (issue 12's "speed transition"): the hook for the transition planner.
-/// This build has no transition API (`pmb_core::transition`), so the section says so; when it
-/// lands, plan the transition from the report's gait here and render it like [`step_down`]'s
-/// runs.
-pub(super) fn transition_section(doc: &mut Doc) {
-    doc.h(2, "Speed transitions");
-    doc.p("Speed transitions: not yet in this build.");
+/// The report's speed transition ([`transition_spec`]), its gaits verified and their force
+/// series kept for the figure.
+pub fn speed_transition(
+    model: &Model,
+    opts: &GaitOptions,
+) -> Result<TransitionStudy, TransitionStudyError> {
+    crate::studies::transition::transition(
+        &transition_spec(),
+        model,
+        &crate::studies::transition::figure_options(opts),
+    )
+}
+
+/// The speed transition: how the intermediate targets are chosen, the steps, why one step
+/// fewer fails, and the figures.
+fn transition_section(
+    doc: &mut Doc,
+    w: &mut Writer<'_>,
+    study: &Result<TransitionStudy, TransitionStudyError>,
+) -> Result<(), ReportError> {
+    let spec = transition_spec();
+    doc.h(2, "A speed transition");
+    doc.p(format!(
+        "From the periodic gait at {} m/s to the one at {} m/s (touch-downs at vy0 = {} m/s, each at its SLIP periodic attack angle) in the fewest asymmetric steps whose leg force stays within [0, limit]. For k steps, step j aims at the apex height, apex speed and next attack angle interpolated linearly at j/k between the two gaits', the last at the end gait's; each stance is a take-off quintic from the touch-down that occurs, its take-off speed solved so that the next apex is the target (the deadbeat stance, docs/model.md \"Running many steps\"). k = 1, 2, ... is tried until every step is feasible. `pmb transition --from-speed {} --to-speed {}` gives the same.",
+        spec.from_speed_mps, spec.to_speed_mps, spec.vy_mps, spec.from_speed_mps, spec.to_speed_mps
+    ));
+    let study = match study {
+        Ok(s) => s,
+        Err(e) => {
+            doc.p(format!("No transition ({}): {e}.", e.kind()));
+            return Ok(());
+        }
+    };
+    let t = &study.transition;
+    doc.p(format!(
+        "Force limit {:.1} N ({}; the periodic gaits' largest forces are {:.1} N and {:.1} N). Steps needed: {}.{}",
+        study.max_force_n,
+        if study.default_limit {
+            format!(
+                "{} x the larger periodic gait's largest force",
+                crate::studies::transition::DEFAULT_FORCE_MARGIN
+            )
+        } else {
+            "given".to_string()
+        },
+        study.periodic_max_force_n[0],
+        study.periodic_max_force_n[1],
+        t.steps_needed,
+        match t.one_fewer.as_ref().and_then(|a| a.failure.as_ref()) {
+            Some(f) => format!(" With one step fewer: {} ({}).", f.message, f.kind),
+            None => String::new(),
+        }
+    ));
+    let body = t
+        .plan
+        .steps
+        .iter()
+        .map(|s| {
+            let g = &s.stance.gait;
+            vec![
+                s.step.to_string(),
+                format!("{:.4}", g.touchdown.vx0),
+                format!("{:.4}", g.takeoff.vx),
+                format!("{:.4}", g.takeoff.vy),
+                format!("{:.4}", s.stance.theta1_rad.to_degrees()),
+                format!("{:.1}", g.max_force_n),
+                format!("{:.4}, {:.4}", s.flight.apex.height_m, s.flight.apex.vx_mps),
+                format!("{:.1e}", s.stance.apex_error_m.abs()),
+                g.verification_error_m
+                    .map_or("-".into(), |e| format!("{e:.1e}")),
+            ]
+        })
+        .collect();
+    doc.table(
+        &[
+            "step",
+            "touch-down vx0 (m/s)",
+            "take-off vx1 (m/s)",
+            "take-off vy1 (m/s)",
+            "theta1 (deg)",
+            "max force (N)",
+            "next apex (m, m/s)",
+            "apex error (m)",
+            "verification error (m)",
+        ],
+        body,
+    );
+    doc.p(format!(
+        "Every stance at rtol = {:e}; theta1 by Brent's method to {THETA1_XTOL:e} rad; the apex error is the planned take-off's apex minus its target; the verification replays each stance through the forward dynamics.",
+        crate::report::RTOL
+    ));
+    w.figure(
+        doc,
+        TRANSITION_FIGURES[0],
+        "Leg force of each transition step against the time in its stance (the series every 1 ms).",
+        crate::studies::transition::forces_svg(study),
+    )?;
+    w.figure(
+        doc,
+        TRANSITION_FIGURES[1],
+        "Apex speed after each step's take-off, and its target.",
+        crate::studies::transition::apex_svg(study),
+    )?;
+    Ok(())
 }

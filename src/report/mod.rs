@@ -42,7 +42,7 @@ impl std::fmt::Display for ReportError {
 impl std::error::Error for ReportError {}
 
 /// Every file [`write_report`] writes into its folder: the figures, then the documents.
-pub const FILES: [&str; 14] = [
+pub const FILES: [&str; 16] = [
     "com_paths.svg",
     "leg_force.svg",
     "horizontal_velocity.svg",
@@ -55,6 +55,8 @@ pub const FILES: [&str; 14] = [
     "slip_path.svg",
     "slip_path_gap.svg",
     beyond::STEP_DOWN_FIGURE,
+    beyond::TRANSITION_FIGURES[0],
+    beyond::TRANSITION_FIGURES[1],
     "report.md",
     "report.html",
 ];

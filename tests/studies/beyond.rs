@@ -72,11 +72,33 @@ fn beyond_the_paper_agrees_with_the_library() {
     // SLIP at this gait is unstable, the re-plan neutral (docs/model.md "Running many steps").
     assert_eq!(row(section, &["force-actuated SLIP", "slip"])[3], "no");
     assert!(row(section, &["a x^4 + b x^2 + c", "symmetric"])[3].starts_with("neutral"));
-    let deadbeat = row(section, &["a x^4 + b x^2 + c", "deadbeat"]);
-    assert_eq!(
-        deadbeat[2] == "not yet in this build",
-        Policy::Deadbeat.check().is_err()
+    // Deadbeat: every stance aimed back at the periodic apex, so the map is constant near it.
+    let deadbeat = pmb::studies::steps::stability(
+        &pmb::catalog::takeoff_quintic(),
+        Policy::Deadbeat,
+        &td,
+        &model,
+        &[],
+        &opts,
+    )
+    .unwrap();
+    let cells = row(
+        section,
+        &[
+            "take-off quintic (theta1 solved for the take-off speed)",
+            "deadbeat",
+        ],
     );
+    assert_eq!(
+        cells[2],
+        format!(
+            "{}, {}",
+            multiplier_text(&deadbeat.multipliers[0]),
+            multiplier_text(&deadbeat.multipliers[1])
+        )
+    );
+    assert!(deadbeat.multipliers.iter().all(|z| z[0].hypot(z[1]) < 1e-8));
+    assert_eq!(cells[3], "yes");
 
     // The step down, run here with the stances written out.
     let plan = StepsPlan {
@@ -186,7 +208,79 @@ fn beyond_the_paper_agrees_with_the_library() {
             format!("none: {}", e.kind())
         );
     }
-    assert!(section.contains("Speed transitions: not yet in this build."));
+    // Deadbeat undoes the step down in the step that meets it: the apex after step 3 is the
+    // start apex above the lower ground (closed form: the periodic gait's).
+    let cells = row(section, &["deadbeat re-plan (takeoff-quintic)"]);
+    assert_eq!(cells[6], "yes, from step 3");
+    assert_eq!(
+        cells[3],
+        format!("{:.4} m, {:.4} m/s (step 10)", apex0, td.vx0)
+    );
+
+    // The speed transition, found here by trying k = 1, 2, ... with the library's steps and
+    // the limit from the periodic gaits computed independently: each periodic gait's own
+    // deadbeat stance is the mirrored take-off quintic, i.e. the tuned quartic
+    // (docs/model.md "Asymmetric stance").
+    let ends: Vec<TouchDown> = [3.0, 3.5]
+        .iter()
+        .map(|&vx| {
+            let th = pmb::slip::periodic_attack_angle(vx, -0.5, &model, &opts.stance).unwrap();
+            TouchDown::new(th, vx, -0.5, &model).unwrap()
+        })
+        .collect();
+    let forces: Vec<f64> = ends
+        .iter()
+        .map(|e| {
+            pmb_gait::<TunedQuartic>(e, &model, &[], &opts, &mut ws)
+                .unwrap()
+                .max_force_n
+        })
+        .collect();
+    let limit = 1.1 * forces[0].max(forces[1]);
+    assert!(section.contains(&format!("Force limit {limit:.1} N")));
+    let attempt = |k| {
+        pmb::transition::transition_steps::<TakeoffQuintic>(
+            &ends[0],
+            &ends[1],
+            k,
+            limit,
+            &model,
+            &opts,
+            &mut Workspace::new(),
+        )
+    };
+    let k = (1..=20)
+        .find(|&k| attempt(k).feasible())
+        .expect("a transition");
+    assert!(section.contains(&format!("Steps needed: {k}.")));
+    assert!(
+        k > 1,
+        "3 to 3.5 m/s needs more than one step within {limit} N"
+    );
+    let fewer = attempt(k - 1);
+    let why = fewer.failure.as_ref().expect("one step fewer fails");
+    assert!(section.contains(&format!(
+        "With one step fewer: {} ({}).",
+        why.message, why.kind
+    )));
+    let plan = attempt(k);
+    for s in &plan.steps {
+        let g = &s.stance.gait;
+        let cells = row(section, &[&s.step.to_string()]);
+        assert_eq!(cells[2], format!("{:.4}", g.takeoff.vx));
+        assert_eq!(cells[5], format!("{:.1}", g.max_force_n));
+        assert!(g.max_force_n <= limit);
+        assert!(g.verification_error_m.unwrap() <= 1e-6);
+    }
+    // The last apex is the 3.5 m/s gait's, in closed form.
+    let last = plan.steps.last().unwrap().flight.apex;
+    assert!((last.vx_mps - 3.5).abs() < 1e-8);
+    let h = ends[1].y0 + ends[1].vy0.powi(2) / (2.0 * model.gravity);
+    assert!((last.height_m - h).abs() < 1e-8);
+    for f in pmb::report::beyond::TRANSITION_FIGURES {
+        assert!(section.contains(&format!("]({f})")));
+        assert!(dir.join(f).exists());
+    }
     let words = section.split(|c: char| !c.is_alphanumeric());
     assert!(
         !words.into_iter().any(|w| w == "NaN" || w == "inf"),
