@@ -62,6 +62,15 @@ pub enum FlightError {
     #[error("the take-off state is not finite")]
     /// A take-off coordinate is NaN or infinite.
     NonFinite,
+    /// The next touch-down's attack angle is not in (0, 90) deg.
+    #[error(
+        "the next touch-down's attack angle {} deg is not in (0, 90) deg",
+        crate::numfmt::Num(theta0_rad.to_degrees())
+    )]
+    AttackAngle {
+        /// The angle given, rad.
+        theta0_rad: f64,
+    },
 }
 
 /// The symmetric (periodic) step: `tf = 2 |vy0| / g`, `L = 2 r0 sin(theta0) + vx0 tf`.
@@ -79,12 +88,21 @@ pub fn symmetric(td: &TouchDown, model: &Model) -> Flight {
 /// (COM height `r0 cos(theta0)`, descending); the step length is measured from the stance
 /// foot at the origin to the next foot, `x_to + vx tf + r0 sin(theta0)`.
 pub fn from_takeoff(to: &TakeOff, td: &TouchDown, model: &Model) -> Result<Flight, FlightError> {
+    from_takeoff_to(to, td.theta0, model)
+}
+
+/// [`from_takeoff`] to a next touch-down at attack angle `theta0` (rad), which a policy may
+/// change from step to step (docs/model.md "Running many steps").
+pub fn from_takeoff_to(to: &TakeOff, theta0: f64, model: &Model) -> Result<Flight, FlightError> {
     if ![to.x, to.y, to.vx, to.vy].iter().all(|v| v.is_finite()) {
         return Err(FlightError::NonFinite);
     }
+    if !(theta0 > 0.0 && theta0 < core::f64::consts::FRAC_PI_2) {
+        return Err(FlightError::AttackAngle { theta0_rad: theta0 });
+    }
     let g = model.gravity;
     let r0 = model.leg_length;
-    let height = r0 * td.theta0.cos();
+    let height = r0 * theta0.cos();
     // y(t) = y_to + vy t - g t^2 / 2 = height: the later (descending) root.
     let disc = to.vy * to.vy + 2.0 * g * (to.y - height);
     let no = FlightError::NoTouchDown {
@@ -101,7 +119,7 @@ pub fn from_takeoff(to: &TakeOff, td: &TouchDown, model: &Model) -> Result<Fligh
     }
     Ok(Flight {
         time_s: tf,
-        step_length_m: to.x + to.vx * tf + r0 * td.theta0.sin(),
+        step_length_m: to.x + to.vx * tf + r0 * theta0.sin(),
         vx_touchdown: to.vx,
         vy_touchdown: to.vy - g * tf,
     })

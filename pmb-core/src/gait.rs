@@ -56,6 +56,11 @@ pub struct GaitOptions {
     pub series: Option<Sampling>,
     /// The stance planner for path families (SLIP always plans in time).
     pub planner: Planner,
+    /// The attack angle of the next touch-down, rad, where the flight that completes the
+    /// step lands (`None`: this touch-down's, as on a periodic run). A policy that changes
+    /// the angle from step to step (deadbeat toward another gait, a transition) sets it, so
+    /// the step's flight, length and cost of transport are those of the landing that occurs.
+    pub next_theta0: Option<f64>,
 }
 
 impl Default for GaitOptions {
@@ -65,6 +70,7 @@ impl Default for GaitOptions {
             verify: true,
             series: None,
             planner: Planner::Spectral,
+            next_theta0: None,
         }
     }
 }
@@ -219,6 +225,7 @@ impl GaitError {
             GaitError::Stance(e) => e.kind(),
             GaitError::Slip(e) => e.kind(),
             GaitError::Integrate(e) => crate::stance::integrate_kind(e),
+            GaitError::Flight(FlightError::AttackAngle { .. }) => "invalid-input",
             GaitError::Flight(_) => "no-touch-down",
             GaitError::Optimize(_) => "optimize-failed",
             GaitError::TouchDown(_) => "invalid-input",
@@ -273,17 +280,20 @@ pub struct Measured {
     pub series: Option<Vec<SeriesRow>>,
 }
 
-/// The flight that completes a step: symmetric when periodic, else from the take-off.
+/// The flight that completes a step: symmetric when periodic and landing at the same angle,
+/// else from the take-off to the next touch-down's angle (`next_theta0`, default `td`'s).
 fn complete(
     metrics: StanceMetrics,
     td: &TouchDown,
     model: &Model,
     periodic: bool,
+    next_theta0: Option<f64>,
 ) -> Result<(Flight, f64), GaitError> {
-    let fl = if periodic {
+    let theta0 = next_theta0.unwrap_or(td.theta0);
+    let fl = if periodic && theta0 == td.theta0 {
         flight::symmetric(td, model)
     } else {
-        flight::from_takeoff(&metrics.takeoff, td, model)?
+        flight::from_takeoff_to(&metrics.takeoff, theta0, model)?
     };
     let cot = cost_of_transport(metrics.work_j, model, fl.step_length_m);
     check_finite(&metrics, &fl, cot)?;
@@ -362,7 +372,7 @@ pub fn measure<F: FittedPath>(
          (planner, spectral_degree, fallback): (Planner, Option<usize>, Option<Fallback>)|
          -> Result<Measured, GaitError> {
             let periodic = metrics.takeoff.mirrors(td, periodic_tolerance(rtol));
-            let (flight, cot) = complete(metrics, td, model, periodic)?;
+            let (flight, cot) = complete(metrics, td, model, periodic, opts.next_theta0)?;
             Ok(Measured {
                 metrics,
                 verification_error_m,
@@ -517,7 +527,7 @@ pub fn slip_gait_in(
     let metrics = stance.metrics()?;
     let periodic = stance.periodic();
     let series = opts.series.map(|sampling| stance.series(sampling));
-    let (flight, cot) = complete(metrics, td, model, periodic)?;
+    let (flight, cot) = complete(metrics, td, model, periodic, opts.next_theta0)?;
     let s = Measured {
         metrics,
         verification_error_m: None,
@@ -578,6 +588,43 @@ mod tests {
             ) < 1e-8
         );
         assert_eq!(g.profile.as_str(), "single-hump");
+    }
+
+    #[test]
+    fn the_next_attack_angle_sets_the_landing() {
+        let (td, model) = reference();
+        let mut ws = Workspace::new();
+        let mut run = |next| {
+            let o = GaitOptions {
+                next_theta0: next,
+                ..GaitOptions::default()
+            };
+            pmb_gait::<HandTunedQuartic>(&td, &model, &[], &o, &mut ws)
+        };
+        let same = run(None).unwrap();
+        assert_eq!(run(Some(td.theta0)).unwrap(), same);
+        // Closed-form ballistics from the mirrored take-off down to r0 cos(theta0'), lower
+        // for a larger angle: a longer flight, and the next foot r0 sin(theta0') ahead.
+        let next = td.theta0 + 3f64.to_radians();
+        let g = run(Some(next)).unwrap();
+        let (gr, r0) = (model.gravity, model.leg_length);
+        let (vy, drop) = (-td.vy0, td.y0 - r0 * next.cos());
+        let tf = (vy + (vy * vy + 2.0 * gr * drop).sqrt()) / gr;
+        assert!(rel(g.flight_time_s, tf) < 1e-12 && g.flight_time_s > same.flight_time_s);
+        let length = -td.x0 + td.vx0 * tf + r0 * next.sin();
+        assert!(
+            rel(g.step_length_m, length) < 1e-9,
+            "{} vs {length}",
+            g.step_length_m
+        );
+        assert!(rel(g.cot, g.work_j / (model.weight() * length)) < 1e-15);
+        assert_eq!(
+            (g.max_force_n, g.stance_time_s),
+            (same.max_force_n, same.stance_time_s)
+        );
+        for bad in [0.0, -0.1, 1.6, f64::NAN] {
+            assert_eq!(run(Some(bad)).unwrap_err().kind(), "invalid-input");
+        }
     }
 
     #[test]

@@ -231,6 +231,11 @@ pub fn run_deadbeat<F: Family>(
     ws: &mut Workspace,
 ) -> Result<StepsRun, StepsError> {
     let aim = GaitTarget::periodic(target, model);
+    // Every flight after a deadbeat stance lands at the target's attack angle.
+    let opts = &GaitOptions {
+        next_theta0: Some(aim.theta0),
+        ..*opts
+    };
     run_steps_with(
         Policy::Deadbeat,
         start,
@@ -368,7 +373,11 @@ pub fn transition_steps<F: Family>(
             message,
             max_force_n: force,
         };
-        let stance = match deadbeat_gait::<F>(&td, target.apex, model, opts, ws) {
+        let o = GaitOptions {
+            next_theta0: Some(target.theta0),
+            ..*opts
+        };
+        let stance = match deadbeat_gait::<F>(&td, target.apex, model, &o, ws) {
             Ok(s) => s,
             Err(e) => {
                 attempt.failure = Some(fail(e.kind(), e.to_string(), None));

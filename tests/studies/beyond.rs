@@ -271,6 +271,9 @@ fn beyond_the_paper_agrees_with_the_library() {
         assert_eq!(cells[5], format!("{:.1}", g.max_force_n));
         assert!(g.max_force_n <= limit);
         assert!(g.verification_error_m.unwrap() <= 1e-6);
+        // The stance's own step lands where the next touch-down occurs (its target's angle).
+        assert!((g.step_length_m - s.step_length_m).abs() <= 1e-12 * s.step_length_m);
+        assert!((g.flight_time_s - s.flight.time_s).abs() <= 1e-12);
     }
     // The last apex is the 3.5 m/s gait's, in closed form.
     let last = plan.steps.last().unwrap().flight.apex;
