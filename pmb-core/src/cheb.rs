@@ -152,6 +152,12 @@ impl Grid {
         dot(&self.clenshaw_curtis, values)
     }
 
+    /// The Clenshaw-Curtis weights on `[-1, 1]`, one per point ([`Self::integrate`] is their
+    /// dot product with the values).
+    pub fn clenshaw_curtis(&self) -> &[f64] {
+        &self.clenshaw_curtis
+    }
+
     /// Whether the interpolant through `values` of a positive function is resolved to `tol`:
     /// its last three Chebyshev coefficients lie below `tol c_0`. For `f > 0`,
     /// `|c_k| <= 2 c_0` (`c_k = (2/π) ∫ f(cos θ) cos kθ dθ`), so this is [`resolved`] up to a

@@ -95,13 +95,28 @@ pub(crate) struct SpectralBuffers {
     /// `B`, then `∫ a e^{-B}`.
     integral: Vec<f64>,
     u: Vec<f64>,
-    /// `1 / xd`, then (after the time integral) unused.
+    /// `1 / xd` (the time integrand; the analysis reads it again).
     inv_xd: Vec<f64>,
     t: Vec<f64>,
-    /// The scan points (the solve's points): x, and one value per point.
-    scan_x: Vec<f64>,
-    scan_v: Vec<f64>,
+    scan: Scan,
     extrema: Vec<Extremum>,
+}
+
+/// What the analysis reads at the solve's points, filled in one pass (one local state per
+/// point): the functions whose roots or maxima it locates.
+#[derive(Clone, Debug, Default)]
+struct Scan {
+    x: Vec<f64>,
+    /// `dF/dx`, N/m.
+    dforce: Vec<f64>,
+    /// `dP/dx`, W/m.
+    dpower: Vec<f64>,
+    /// `x + p p'` (the sign of the leg's power), m.
+    lever: Vec<f64>,
+    /// The leg length `r`, m.
+    leg: Vec<f64>,
+    /// `|x| / p`.
+    friction: Vec<f64>,
 }
 
 impl SpectralBuffers {
@@ -112,16 +127,20 @@ impl SpectralBuffers {
             &mut self.u,
             &mut self.inv_xd,
             &mut self.t,
+            &mut self.scan.x,
+            &mut self.scan.dforce,
+            &mut self.scan.dpower,
+            &mut self.scan.lever,
+            &mut self.scan.leg,
+            &mut self.scan.friction,
         ] {
             v.resize(n, 0.0);
         }
         self.path.resize(n, PathDerivs::default());
-        self.scan_x.resize(n, 0.0);
-        self.scan_v.resize(n, 0.0);
     }
 
     pub(crate) fn capacity(&self) -> usize {
-        self.u.capacity() + self.scan_x.capacity() + self.extrema.capacity()
+        self.u.capacity() + self.scan.x.capacity() + self.extrema.capacity()
     }
 }
 
@@ -159,6 +178,8 @@ struct Local {
     u: f64,
     xd: f64,
     r: f64,
+    /// `1 / D`, `D = p - x p'`.
+    inv_denom: f64,
     /// `q = (g + 2 p'' u) / D = F / (m r)`, 1/s^2.
     q: f64,
     force: f64,
@@ -166,8 +187,8 @@ struct Local {
 
 impl Local {
     fn new(x: f64, p: PathDerivs, u: f64, m: &Model) -> Local {
-        let denom = p.y - x * p.dy;
-        let q = (m.gravity + 2.0 * p.d2y * u) / denom;
+        let inv_denom = 1.0 / (p.y - x * p.dy);
+        let q = (m.gravity + 2.0 * p.d2y * u) * inv_denom;
         // No overflow to guard against at a leg's scale: the plain root is 5x cheaper than hypot.
         let r = (x * x + p.y * p.y).sqrt();
         Local {
@@ -176,6 +197,7 @@ impl Local {
             u,
             xd: (2.0 * u).sqrt(),
             r,
+            inv_denom,
             q,
             force: m.mass * r * q,
         }
@@ -185,27 +207,39 @@ impl Local {
         self.p.y - self.x * self.p.dy
     }
 
-    /// `dF/dx` exactly: `F = m r q`, `r' = (x + p p') / r`, `u' = x q`,
-    /// `q' = (2 p''' u + 2 p'' u' + x p'' q) / D` (`D' = -x p''`).
-    fn force_dx(&self, m: &Model) -> f64 {
-        let (x, p) = (self.x, &self.p);
-        let dr = (x + p.y * p.dy) / self.r;
-        m.mass * (dr * self.q + self.r * self.dq())
+    /// `x + p p'` (`r r'`; its sign is the leg power's), m.
+    fn lever(&self) -> f64 {
+        self.x + self.p.y * self.p.dy
     }
 
-    /// `dq/dx = (2 p''' u + 2 p'' u' + x p'' q) / D` with `u' = x q` (`D' = -x p''`).
+    /// `dF/dx` exactly: `F = m r q`, `r' = (x + p p') / r`, `u' = x q`, and `q'` ([`Self::dq`]).
+    fn force_dx(&self, m: &Model) -> f64 {
+        self.force_dx_with(m, self.dq())
+    }
+
+    fn force_dx_with(&self, m: &Model, dq: f64) -> f64 {
+        let dr = self.lever() / self.r;
+        m.mass * (dr * self.q + self.r * dq)
+    }
+
+    /// `dq/dx = (2 p''' u + 2 p'' u' + x p'' q) / D` with `u' = x q` (`D' = -x p''`), so
+    /// `(2 p''' u + 3 x p'' q) / D`.
     fn dq(&self) -> f64 {
         let (x, p) = (self.x, &self.p);
-        (2.0 * p.d3y * self.u + 2.0 * p.d2y * x * self.q + x * p.d2y * self.q) / self.denom()
+        (2.0 * p.d3y * self.u + 3.0 * x * p.d2y * self.q) * self.inv_denom
     }
 
     /// `dP/dx` with `P = m q xd w`, `w = x + p p'`: `xd' = x q / xd`, `w' = 1 + p'^2 + p p''`.
     fn power_dx(&self, m: &Model) -> f64 {
-        let (x, p) = (self.x, &self.p);
-        let w = x + p.y * p.dy;
+        self.power_dx_with(m, self.dq(), 1.0 / self.xd)
+    }
+
+    fn power_dx_with(&self, m: &Model, dq: f64, inv_xd: f64) -> f64 {
+        let p = &self.p;
+        let w = self.lever();
         let dw = 1.0 + p.dy * p.dy + p.y * p.d2y;
-        let dxd = x * self.q / self.xd;
-        m.mass * (self.dq() * self.xd * w + self.q * dxd * w + self.q * self.xd * dw)
+        let dxd = self.x * self.q * inv_xd;
+        m.mass * ((dq * self.xd + self.q * dxd) * w + self.q * self.xd * dw)
     }
 
     /// The leg power `F rd = m q xd (x + p p')`, W.
@@ -599,30 +633,19 @@ impl<F: FittedPath> SpectralStance<'_, F> {
         x
     }
 
-    /// Fills the scan values with `f` at the solve's points (their local state from the
-    /// stored path and `u`; no interpolation).
-    fn scan(&mut self, mut f: impl FnMut(&Self, &Local) -> f64) {
-        let mut xs = core::mem::take(&mut self.ws.spectral.scan_x);
-        let mut vs = core::mem::take(&mut self.ws.spectral.scan_v);
-        for j in 0..xs.len() {
-            let l = self.node(j);
-            xs[j] = l.x;
-            vs[j] = f(self, &l);
-        }
-        self.ws.spectral.scan_x = xs;
-        self.ws.spectral.scan_v = vs;
-    }
-
     /// The local state at solve point `j`, from the stored path and `u`.
     fn node(&self, j: usize) -> Local {
-        let n = self.grid().n;
-        let x = if j == n {
+        let b = &self.ws.spectral;
+        Local::new(self.node_x(j), b.path[j], b.u[j], &self.model)
+    }
+
+    /// The `x` of solve point `j` (the last is the interval's end exactly).
+    fn node_x(&self, j: usize) -> f64 {
+        if j == self.grid().n {
             self.x1
         } else {
             self.to_x(self.grid().points[j])
-        };
-        let b = &self.ws.spectral;
-        Local::new(x, b.path[j], b.u[j], &self.model)
+        }
     }
 
     /// The analysis of the solved stance (docs/model.md "The stance in x", "Events and
@@ -630,45 +653,74 @@ impl<F: FittedPath> SpectralStance<'_, F> {
     /// metrics. An infeasible stance is a [`Fallback`]: the time planner reports it.
     #[inline(never)] // once per stance; kept out of line so profiles attribute its cost
     fn analyse(&mut self) -> Result<StanceMetrics, Fallback> {
+        let mut scan = core::mem::take(&mut self.ws.spectral.scan);
+        let mut extrema = core::mem::take(&mut self.ws.spectral.extrema);
+        let out = self.analyse_with(&mut scan, &mut extrema);
+        self.ws.spectral.scan = scan;
+        self.ws.spectral.extrema = extrema;
+        out
+    }
+
+    fn analyse_with(
+        &self,
+        scan: &mut Scan,
+        extrema: &mut Vec<Extremum>,
+    ) -> Result<StanceMetrics, Fallback> {
         let m = self.model;
         let r_max = m.leg_length * (1.0 + OVER_LENGTH_TOLERANCE);
         let f_min = -force_threshold_at(self.rtol, &m, &self.td);
         let fam = self.family;
-        let n = self.grid().n;
+        let grid = self.grid();
+        let n = grid.n;
+        let half = 0.5 * (self.x1 - self.x0);
+        let inv_xd = &self.ws.spectral.inv_xd;
 
-        // Feasibility at the scan points (the path, the body, the leg), with dF/dx kept.
-        let mut bad = None;
-        self.scan(|_, l| {
+        // One pass over the solve points: feasibility (the path, the body, the leg), the
+        // functions whose roots and maxima are located below, and the quadratures: the
+        // impulses ∫F y/(r xd) dx, ∫F x/(r xd) dx, the unsplit ∫|F rd| dt = ∫|m q w| dx and
+        // ∫x dt = ∫x / xd dx by Clenshaw-Curtis (smooth integrands but the third).
+        let cc = grid.clenshaw_curtis();
+        let mut quad = [0.0; 4];
+        for j in 0..=n {
+            let l = self.node(j);
             if l.denom().is_nan() || l.denom() <= 0.0 {
-                bad.get_or_insert(Fallback::SingularPath);
+                return Err(Fallback::SingularPath);
             } else if !(l.u > 0.0 && l.force.is_finite()) {
-                bad.get_or_insert(Fallback::BodyStops);
+                return Err(Fallback::BodyStops);
             } else if l.force < f_min {
-                bad.get_or_insert(Fallback::LegForceNegative);
+                return Err(Fallback::LegForceNegative);
             } else if l.r > r_max {
-                bad.get_or_insert(Fallback::LegOverLength);
+                return Err(Fallback::LegOverLength);
             }
-            l.force_dx(&m)
-        });
-        if let Some(e) = bad {
-            return Err(e);
+            let dq = l.dq();
+            let w = l.lever();
+            let ixd = inv_xd[j];
+            scan.x[j] = l.x;
+            scan.dforce[j] = l.force_dx_with(&m, dq);
+            scan.dpower[j] = l.power_dx_with(&m, dq, ixd);
+            scan.lever[j] = w;
+            scan.leg[j] = l.r;
+            scan.friction[j] = l.x.abs() / l.p.y;
+            let fr = m.mass * l.q;
+            let c = cc[j];
+            quad[0] += c * (fr * l.p.y * ixd);
+            quad[1] += c * (fr * l.x * ixd);
+            quad[2] += c * (fr * w).abs();
+            quad[3] += c * (l.x * ixd);
         }
-        let xs = core::mem::take(&mut self.ws.spectral.scan_x);
-        let mut vs = core::mem::take(&mut self.ws.spectral.scan_v);
-        let mut extrema = core::mem::take(&mut self.ws.spectral.extrema);
+        let xs = &scan.x[..];
         extrema.clear();
         let start = self.node(0);
         let end = self.node(n);
         let mid = self.local(0.0);
 
         // Extrema of F: the roots of dF/dx (xd > 0, so the same as those of dF/dt).
-        let this = &*self;
         for_each_root(
-            &xs,
-            &vs,
-            |x| this.local(x).force_dx(&m),
+            xs,
+            &scan.dforce,
+            |x| self.local(x).force_dx(&m),
             |x, falling| {
-                let (l, t) = this.local_and_time(x);
+                let (l, t) = self.local_and_time(x);
                 extrema.push(Extremum {
                     t,
                     force: l.force,
@@ -682,61 +734,40 @@ impl<F: FittedPath> SpectralStance<'_, F> {
             (start.force, 0.0)
         };
         let mut min = start.force.min(end.force);
-        for e in &extrema {
+        for e in extrema.iter() {
             if e.is_max && e.force > max {
                 (max, max_t) = (e.force, e.t);
             }
             min = min.min(e.force);
         }
-        let restore = |st: &mut Self, xs, vs, extrema| {
-            st.ws.spectral.scan_x = xs;
-            st.ws.spectral.scan_v = vs;
-            st.ws.spectral.extrema = extrema;
-        };
         if min < f_min || !max.is_finite() {
-            restore(self, xs, vs, extrema);
             return Err(Fallback::LegForceNegative);
         }
-        let humps = count_humps(
-            start.force,
-            &mut extrema,
-            end.force,
-            HUMP_THRESHOLD * m.weight(),
-        );
+        let humps = count_humps(start.force, extrema, end.force, HUMP_THRESHOLD * m.weight());
 
         // The leg length between the scan points (the stored path at the points).
-        let leg = |x: f64, y: f64| (x * x + y * y).sqrt();
-        let path = &self.ws.spectral.path;
-        for ((v, &x), p) in vs.iter_mut().zip(&xs).zip(path) {
-            *v = leg(x, p.y);
-        }
-        let (_, r) = max_on_grid(&xs, &vs, |x| leg(x, fam.path(x).y));
+        let (_, r) = max_on_grid(xs, &scan.leg, |x| {
+            let y = fam.path(x).y;
+            (x * x + y * y).sqrt()
+        });
         if r > r_max {
-            restore(self, xs, vs, extrema);
             return Err(Fallback::LegOverLength);
         }
         // Friction ratio |x| / p: a property of the path.
-        for ((v, &x), p) in vs.iter_mut().zip(&xs).zip(path) {
-            *v = x.abs() / p.y;
-        }
-        let (_, friction) = max_on_grid(&xs, &vs, |x| x.abs() / fam.path(x).y);
+        let (_, friction) = max_on_grid(xs, &scan.friction, |x| x.abs() / fam.path(x).y);
         // Peak |P|, P = F rd: the end values and the extrema of P (roots of dP/dx, a
         // continuous function, unlike the derivative of |P|) that are maxima of |P|: maxima of
         // P where P > 0, minima where P < 0.
-        let this = &*self;
-        for (j, v) in vs.iter_mut().enumerate() {
-            *v = this.node(j).power_dx(&m);
-        }
         let (mut peak_x, mut peak) = (start.x, start.power(&m).abs());
         if end.power(&m).abs() > peak {
             (peak_x, peak) = (end.x, end.power(&m).abs());
         }
         for_each_root(
-            &xs,
-            &vs,
-            |x| this.local(x).power_dx(&m),
+            xs,
+            &scan.dpower,
+            |x| self.local(x).power_dx(&m),
             |x, falling| {
-                let p = this.local(x).power(&m);
+                let p = self.local(x).power(&m);
                 if (falling == (p > 0.0)) && p.abs() > peak {
                     (peak_x, peak) = (x, p.abs());
                 }
@@ -748,44 +779,16 @@ impl<F: FittedPath> SpectralStance<'_, F> {
             let p = fam.path(x);
             x + p.y * p.dy
         };
-        for ((v, &x), p) in vs.iter_mut().zip(&xs).zip(&self.ws.spectral.path) {
-            *v = x + p.y * p.dy;
-        }
         let mut work = 0.0;
         let mut last = start.energy(&m);
-        for_each_root(&xs, &vs, lever, |x, _| {
-            let e = this.local(x).energy(&m);
+        for_each_root(xs, &scan.lever, lever, |x, _| {
+            let e = self.local(x).energy(&m);
             work += (e - last).abs();
             last = e;
         });
         let (e0, e1) = (start.energy(&m), end.energy(&m));
         work += (e1 - last).abs();
-        restore(self, xs, vs, extrema);
-
-        // Impulses ∫F y/(r xd) dx, ∫F x/(r xd) dx, the unsplit ∫|F rd| dt and ∫x dt =
-        // ∫x / xd dx by Clenshaw-Curtis at the solve points (smooth integrands but the third).
-        let grid = self.grid();
-        let half = 0.5 * (self.x1 - self.x0);
-        let b = &mut self.ws.spectral;
-        let mut quad = [0.0; 4];
-        for (k, q) in quad.iter_mut().enumerate() {
-            for (j, &s) in grid.points.iter().enumerate() {
-                let x = if j == n {
-                    self.x1
-                } else {
-                    self.x0 + half * (s + 1.0)
-                };
-                let l = Local::new(x, b.path[j], b.u[j], &m);
-                let fr = m.mass * l.q;
-                b.work[j] = match k {
-                    0 => fr * l.p.y / l.xd,
-                    1 => fr * x / l.xd,
-                    2 => (fr * (x + l.p.y * l.p.dy)).abs(),
-                    _ => x / l.xd,
-                };
-            }
-            *q = half * grid.integrate(&b.work);
-        }
+        let quad = quad.map(|q| half * q);
         let t_end = self.stance_time_s();
         Ok(StanceMetrics {
             stance_time_s: t_end,
@@ -843,18 +846,7 @@ impl<F: FittedPath> SpectralStance<'_, F> {
         match sampling {
             Sampling::Steps => {
                 let n = self.grid().n;
-                (0..=n)
-                    .map(|j| {
-                        let x = if j == n {
-                            self.x1
-                        } else {
-                            self.to_x(self.grid().points[j])
-                        };
-                        Local::new(x, b.path[j], b.u[j], &self.model)
-                            .point(b.t[j])
-                            .into()
-                    })
-                    .collect()
+                (0..=n).map(|j| self.node(j).point(b.t[j]).into()).collect()
             }
             Sampling::Spacing(dt) => {
                 let t1 = self.stance_time_s();
