@@ -30,6 +30,11 @@ pub struct Grid {
     coefficients: Vec<f64>,
     /// `(n + 1) x (n + 1)`, stored by columns: `∫_{-1}^{s_i} f ds` = `cumulative * values`.
     cumulative: Vec<f64>,
+    /// The cumulative integral's rows `0..=n/2` folded by the points' symmetry, stored by
+    /// columns of `n/2 + 1` rows: columns `j < n/2` hold `Q[i][j] + Q[i][n-j]` (they act on the
+    /// values' even part), column `n/2` holds `Q[i][n/2]`, and the last `n/2` columns hold
+    /// `Q[i][j] - Q[i][n-j]` (on the odd part). See [`Self::cumulative_into`].
+    cumulative_folded: Vec<f64>,
     /// Clenshaw-Curtis weights on `[-1, 1]` (the cumulative integral's last row).
     clenshaw_curtis: Vec<f64>,
     /// Rows 0, n-2, n-1, n of `coefficients`, row-major: what the resolution test reads.
@@ -111,6 +116,18 @@ impl Grid {
             *v = 0.0; // the integral from -1 to -1
         }
         let clenshaw_curtis = cumulative[(np - 1) * np..].to_vec();
+        let h = n / 2;
+        let mut cumulative_folded = Vec::with_capacity((h + 1) * (2 * h + 1));
+        for j in 0..=2 * h {
+            for i in 0..=h {
+                let q = |c: usize| cumulative[i * np + c];
+                cumulative_folded.push(match j {
+                    _ if j < h => q(j) + q(n - j),
+                    _ if j == h => q(h),
+                    _ => q(j - h - 1) - q(n - (j - h - 1)),
+                });
+            }
+        }
         let chop_rows = [0, n - 2, n - 1, n]
             .iter()
             .flat_map(|&k| coefficients[k * np..(k + 1) * np].iter().copied())
@@ -118,6 +135,7 @@ impl Grid {
         Grid {
             chop_rows,
             clenshaw_curtis,
+            cumulative_folded,
             coefficients: transpose(&coefficients, np),
             cumulative: transpose(&cumulative, np),
             n,
@@ -143,8 +161,59 @@ impl Grid {
 
     /// The indefinite integral from the left end at every point, on `[-1, 1]` (scale by the
     /// interval's half-length for `[a, b]`).
+    ///
+    /// By the points' symmetry (`s_{n-j} = -s_j`) the integral of the values' even part `e`
+    /// satisfies `(Q e)_{n-i} = ∫_{-1}^{1} e - (Q e)_i` and that of the odd part `o`
+    /// `(Q o)_{n-i} = (Q o)_i`: half the rows on half the columns each, a little over half the
+    /// multiply-adds of the plain product (`n` is even for every degree of [`DEGREES`]).
     pub fn cumulative_into(&self, values: &[f64], out: &mut [f64]) {
-        matvec(&self.cumulative, values, out);
+        // Sizes known at compile time: the scratch is exactly as long as needed, and the
+        // loops have fixed trip counts.
+        match self.n {
+            16 => self.cumulative_folded::<9>(values, out),
+            24 => self.cumulative_folded::<13>(values, out),
+            32 => self.cumulative_folded::<17>(values, out),
+            48 => self.cumulative_folded::<25>(values, out),
+            64 => self.cumulative_folded::<33>(values, out),
+            96 => self.cumulative_folded::<49>(values, out),
+            128 => self.cumulative_folded::<65>(values, out),
+            _ => matvec(&self.cumulative, values, out),
+        }
+    }
+
+    /// [`Self::cumulative_into`] for `n = 2 (H1 - 1)`.
+    fn cumulative_folded<const H1: usize>(&self, values: &[f64], out: &mut [f64]) {
+        let h = H1 - 1;
+        let n = 2 * h;
+        let (values, out) = (&values[..=n], &mut out[..=n]);
+        // The even part e_j = (v_j + v_{n-j}) / 2 for j <= h (e_h = v_h) and the odd part
+        // o_j = (v_j - v_{n-j}) / 2 for j < h (o_h = 0).
+        let (mut e, mut o) = ([0.0; H1], [0.0; H1]);
+        for j in 0..h {
+            let (a, b) = (values[j], values[n - j]);
+            e[j] = 0.5 * (a + b);
+            o[j] = 0.5 * (a - b);
+        }
+        e[h] = values[h];
+        let (mut even, mut odd) = ([0.0; H1], [0.0; H1]);
+        let (m_even, m_odd) = self.cumulative_folded.split_at(H1 * H1);
+        for (col, &ej) in m_even.chunks_exact(H1).zip(&e) {
+            for (acc, &c) in even.iter_mut().zip(col) {
+                *acc += c * ej;
+            }
+        }
+        for (col, &oj) in m_odd.chunks_exact(H1).zip(&o[..h]) {
+            for (acc, &c) in odd.iter_mut().zip(col) {
+                *acc += c * oj;
+            }
+        }
+        let total = self.integrate(values);
+        for i in 0..H1 {
+            out[i] = even[i] + odd[i];
+        }
+        for i in 0..h {
+            out[n - i] = (total - even[i]) + odd[i];
+        }
     }
 
     /// `∫_{-1}^{1} f ds` by Clenshaw-Curtis (the cumulative integral's last row).
@@ -328,6 +397,21 @@ mod tests {
         for (k, w) in errors.windows(2).enumerate() {
             let gain = 1.22f64.powi((DEGREES[k + 1] - DEGREES[k]) as i32);
             assert!(w[1] < w[0] / gain, "{errors:?}");
+        }
+    }
+
+    #[test]
+    fn folded_cumulative_integral_is_the_plain_product() {
+        // The symmetry-folded product against the plain one, on values with no symmetry.
+        for level in 0..DEGREES.len() {
+            let g = grid(level);
+            let v = sample(g, |s| (2.0 * s + 0.3).exp() + (7.0 * s).sin());
+            let (mut folded, mut plain) = (vec![0.0; g.len()], vec![0.0; g.len()]);
+            g.cumulative_into(&v, &mut folded);
+            matvec(&g.cumulative, &v, &mut plain);
+            for (a, b) in folded.iter().zip(&plain) {
+                assert!((a - b).abs() <= 1e-14 * (1.0 + b.abs()), "{level}: {a} {b}");
+            }
         }
     }
 

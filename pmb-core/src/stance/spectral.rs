@@ -453,8 +453,8 @@ fn solve_level<F: FittedPath>(
 const ROOT_XTOL: f64 = 1e-13;
 
 /// Calls `visit(x, falling)` at every root of `f` on `[xs[0], xs[last]]` in ascending order:
-/// sign changes between scan points (Brent), and pairs of roots hidden between them, looked
-/// for where `|f|` has a local minimum at a scan point without a sign change (bounded
+/// sign changes between scan points ([`locate_root`]), and pairs of roots hidden between them,
+/// looked for where `|f|` has a local minimum at a scan point without a sign change (bounded
 /// minimisation of `sign · f` over the two neighbouring intervals).
 ///
 /// A scan value that is exactly 0 at an interior point (the mid-stance of a symmetric gait,
@@ -467,55 +467,178 @@ fn for_each_root(
     mut visit: impl FnMut(f64, bool),
 ) {
     let n = xs.len();
-    // The last two points of the stream, and the new one.
-    let mut window: [(f64, f64); 2] = [(f64::NAN, f64::NAN); 2];
-    let mut seen = 0usize;
-    // `known`: the root between the last point and `q` is known exactly (an exact zero).
-    let mut push = |q: (f64, f64), known: Option<f64>, f: &mut dyn FnMut(f64) -> f64| {
-        if seen >= 1 {
-            let p = window[1];
-            if p.1 * q.1 < 0.0 {
-                if let Some(x) = known {
-                    visit(x, p.1 > 0.0);
-                } else if let Ok(r) = brent_root_with(&mut *f, p.0, p.1, q.0, q.1, ROOT_XTOL) {
-                    visit(r.x, p.1 > 0.0);
+    // Without exact zeros inside, the stream is the scan itself: the same tests on the arrays,
+    // without the window's bookkeeping (the common case; 25 points per function).
+    if !vs[1..n - 1].contains(&0.0) {
+        for k in 1..n {
+            let (p, q) = (vs[k - 1], vs[k]);
+            if p * q < 0.0 {
+                if let Some(x) = locate_root(&mut f, xs, vs, k - 1) {
+                    visit(x, p > 0.0);
                 }
-            } else if seen >= 2 {
-                let o = window[0];
-                let sign = p.1.signum();
-                let dips = o.1 * p.1 > 0.0
-                    && p.1 * q.1 > 0.0
-                    && p.1.abs() < o.1.abs()
-                    && p.1.abs() < q.1.abs();
-                if dips
-                    && let Ok(min) = minimize_bounded(|x| sign * f(x), o.0, q.0, ROOT_XTOL)
-                    && min.f < 0.0
-                {
-                    let fm = sign * min.f;
-                    if let (Ok(r1), Ok(r2)) = (
-                        brent_root_with(&mut *f, o.0, o.1, min.x, fm, ROOT_XTOL),
-                        brent_root_with(&mut *f, min.x, fm, q.0, q.1, ROOT_XTOL),
-                    ) {
-                        visit(r1.x, o.1 > 0.0);
-                        visit(r2.x, o.1 < 0.0);
-                    }
+            } else if k >= 2 {
+                let o = vs[k - 2];
+                if o * p > 0.0 && p * q > 0.0 && p.abs() < o.abs() && p.abs() < q.abs() {
+                    hidden_pair(&mut f, (xs[k - 2], o), (xs[k], q), &mut visit);
                 }
             }
         }
-        window = [window[1], q];
-        seen += 1;
-    };
+        return;
+    }
+    // The last two points of the stream (with their scan index, `None` for the points a hair
+    // beside an exact zero), and the new one.
+    let mut window: [(f64, f64, Option<usize>); 2] = [(f64::NAN, f64::NAN, None); 2];
+    let mut seen = 0usize;
+    // `known`: the root between the last point and `q` is known exactly (an exact zero).
+    let mut push =
+        |q: (f64, f64, Option<usize>), known: Option<f64>, f: &mut dyn FnMut(f64) -> f64| {
+            if seen >= 1 {
+                let p = window[1];
+                if p.1 * q.1 < 0.0 {
+                    let root = match (known, p.2, q.2) {
+                        (Some(x), _, _) => Some(x),
+                        (None, Some(i), Some(k)) if k == i + 1 => locate_root(&mut *f, xs, vs, i),
+                        _ => brent_root_with(&mut *f, p.0, p.1, q.0, q.1, ROOT_XTOL)
+                            .ok()
+                            .map(|r| r.x),
+                    };
+                    if let Some(x) = root {
+                        visit(x, p.1 > 0.0);
+                    }
+                } else if seen >= 2 {
+                    let o = window[0];
+                    let dips = o.1 * p.1 > 0.0
+                        && p.1 * q.1 > 0.0
+                        && p.1.abs() < o.1.abs()
+                        && p.1.abs() < q.1.abs();
+                    if dips {
+                        hidden_pair(&mut *f, (o.0, o.1), (q.0, q.1), &mut visit);
+                    }
+                }
+            }
+            window = [window[1], q];
+            seen += 1;
+        };
     for k in 0..n {
         if vs[k] == 0.0 && k > 0 && k + 1 < n {
             let delta = 1e-4 * (xs[k] - xs[k - 1]).min(xs[k + 1] - xs[k]);
             let (l, r) = (xs[k] - delta, xs[k] + delta);
             let (fl, fr) = (f(l), f(r));
-            push((l, fl), None, &mut f);
-            push((r, fr), Some(xs[k]), &mut f);
+            push((l, fl, None), None, &mut f);
+            push((r, fr, None), Some(xs[k]), &mut f);
         } else {
-            push((xs[k], vs[k]), None, &mut f);
+            push((xs[k], vs[k], Some(k)), None, &mut f);
         }
     }
+}
+
+/// The pair of roots of `f` that a dip of `|f|` at a scan point (between `o` and `q`, all
+/// three of one sign, the middle one smallest) may hide: the minimum of `sign · f` on
+/// `[o, q]`; if it crosses zero, the roots on either side of it, visited in order.
+fn hidden_pair(
+    f: &mut dyn FnMut(f64) -> f64,
+    o: (f64, f64),
+    q: (f64, f64),
+    visit: &mut dyn FnMut(f64, bool),
+) {
+    let sign = o.1.signum();
+    if let Ok(min) = minimize_bounded(|x| sign * f(x), o.0, q.0, ROOT_XTOL)
+        && min.f < 0.0
+    {
+        let fm = sign * min.f;
+        if let (Ok(r1), Ok(r2)) = (
+            brent_root_with(&mut *f, o.0, o.1, min.x, fm, ROOT_XTOL),
+            brent_root_with(&mut *f, min.x, fm, q.0, q.1, ROOT_XTOL),
+        ) {
+            visit(r1.x, o.1 > 0.0);
+            visit(r2.x, o.1 < 0.0);
+        }
+    }
+}
+
+/// The root of `f` between scan points `i` and `i + 1` (values of opposite signs), to
+/// [`ROOT_XTOL`]: started from the root of the cubic through the four scan points around the
+/// interval (good to about `h^4` for a smooth `f`, `h` the spacing), one Newton step with that
+/// cubic's slope, then secant steps on `f`, each kept inside the bracket that the evaluations
+/// shrink; it stops when a step is below `ROOT_XTOL / 2` (superlinear convergence: the error
+/// after that step is far below it). Brent's method on the bracket is the safeguard when a
+/// step leaves the bracket, a value is not finite, or eight steps were not enough. About
+/// three evaluations per root instead of Brent's six from the scan interval alone.
+fn locate_root(f: &mut dyn FnMut(f64) -> f64, xs: &[f64], vs: &[f64], i: usize) -> Option<f64> {
+    let (mut lo, mut flo, mut hi, mut fhi) = (xs[i], vs[i], xs[i + 1], vs[i + 1]);
+    let (mut x, slope) = cubic_root_guess(xs, vs, i);
+    let (mut x_prev, mut f_prev) = (f64::NAN, f64::NAN);
+    for step_no in 0..8 {
+        let fx = f(x);
+        if !fx.is_finite() {
+            break;
+        }
+        if fx == 0.0 {
+            return Some(x);
+        }
+        if (fx > 0.0) == (flo > 0.0) {
+            (lo, flo) = (x, fx);
+        } else {
+            (hi, fhi) = (x, fx);
+        }
+        let step = if step_no == 0 {
+            -fx / slope
+        } else {
+            -fx * (x - x_prev) / (fx - f_prev)
+        };
+        if step.abs() <= 0.5 * ROOT_XTOL {
+            return Some((x + step).clamp(lo, hi));
+        }
+        let next = x + step;
+        if !(next > lo && next < hi) {
+            break;
+        }
+        (x_prev, f_prev, x) = (x, fx, next);
+    }
+    brent_root_with(f, lo, flo, hi, fhi, ROOT_XTOL)
+        .ok()
+        .map(|r| r.x)
+}
+
+/// The root in `(xs[i], xs[i + 1])` of the cubic through four neighbouring scan points
+/// (Newton's divided differences; Newton's method on the cubic safeguarded by bisection), and
+/// the cubic's slope there.
+fn cubic_root_guess(xs: &[f64], vs: &[f64], i: usize) -> (f64, f64) {
+    let j = i.saturating_sub(1).min(xs.len() - 4);
+    let (z, v) = (&xs[j..j + 4], &vs[j..j + 4]);
+    let d01 = (v[1] - v[0]) / (z[1] - z[0]);
+    let d12 = (v[2] - v[1]) / (z[2] - z[1]);
+    let d23 = (v[3] - v[2]) / (z[3] - z[2]);
+    let d012 = (d12 - d01) / (z[2] - z[0]);
+    let d123 = (d23 - d12) / (z[3] - z[1]);
+    let d0123 = (d123 - d012) / (z[3] - z[0]);
+    let cubic = |x: f64| {
+        let a2 = d012 + (x - z[2]) * d0123;
+        let a1 = d01 + (x - z[1]) * a2;
+        let slope = a1 + (x - z[0]) * (a2 + (x - z[1]) * d0123);
+        (v[0] + (x - z[0]) * a1, slope)
+    };
+    let (mut lo, mut hi, flo) = (xs[i], xs[i + 1], vs[i]);
+    let mut x = lo - flo * (hi - lo) / (vs[i + 1] - flo);
+    for _ in 0..6 {
+        let (c, s) = cubic(x);
+        if (c > 0.0) == (flo > 0.0) {
+            lo = x;
+        } else {
+            hi = x;
+        }
+        let next = x - c / s;
+        x = if next > lo && next < hi {
+            next
+        } else {
+            0.5 * (lo + hi)
+        };
+    }
+    let slope = cubic(x).1;
+    // A slope of the wrong sign or zero would send the first step away: the secant of the
+    // scan interval instead.
+    let secant = (vs[i + 1] - flo) / (xs[i + 1] - xs[i]);
+    (x, if slope * secant > 0.0 { slope } else { secant })
 }
 
 /// The largest value of `f` over the scan points and the interior local maxima refined by
