@@ -241,6 +241,11 @@ impl Grid {
 
     /// The interpolants through `a` and `b` at one `s` (sharing the barycentric weights).
     pub fn eval2(&self, a: &[f64], b: &[f64], s: f64) -> (f64, f64) {
+        // The middle point (mid-stance of a mirror-symmetric stance), found without the loop.
+        let mid = self.n / 2;
+        if s == self.points[mid] {
+            return (a[mid], b[mid]);
+        }
         let (mut na, mut nb, mut den) = (0.0, 0.0, 0.0);
         for (j, (&p, &w)) in self.points.iter().zip(&self.bary).enumerate() {
             let d = s - p;
@@ -258,6 +263,10 @@ impl Grid {
     /// The interpolant through `values` at `s` in `[-1, 1]` (barycentric formula of the
     /// second kind: stable, exact at the points).
     pub fn eval(&self, values: &[f64], s: f64) -> f64 {
+        let mid = self.n / 2;
+        if s == self.points[mid] {
+            return values[mid];
+        }
         let (mut num, mut den) = (0.0, 0.0);
         for ((&p, &w), &v) in self.points.iter().zip(&self.bary).zip(values) {
             let d = s - p;

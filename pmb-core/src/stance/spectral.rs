@@ -95,6 +95,9 @@ pub(crate) struct SpectralBuffers {
     /// `B`, then `∫ a e^{-B}`.
     integral: Vec<f64>,
     u: Vec<f64>,
+    /// `1 / (p - x p')` and `xd = sqrt(2 u)` at the points (the analysis reads them again).
+    inv_denom: Vec<f64>,
+    xd: Vec<f64>,
     /// `1 / xd` (the time integrand; the analysis reads it again).
     inv_xd: Vec<f64>,
     t: Vec<f64>,
@@ -125,6 +128,8 @@ impl SpectralBuffers {
             &mut self.work,
             &mut self.integral,
             &mut self.u,
+            &mut self.inv_denom,
+            &mut self.xd,
             &mut self.inv_xd,
             &mut self.t,
             &mut self.scan.x,
@@ -187,7 +192,12 @@ struct Local {
 
 impl Local {
     fn new(x: f64, p: PathDerivs, u: f64, m: &Model) -> Local {
-        let inv_denom = 1.0 / (p.y - x * p.dy);
+        Local::from_parts(x, p, u, (2.0 * u).sqrt(), 1.0 / (p.y - x * p.dy), m)
+    }
+
+    /// [`Self::new`] with `xd = sqrt(2 u)` and `1 / (p - x p')` already known (at the solve's
+    /// points).
+    fn from_parts(x: f64, p: PathDerivs, u: f64, xd: f64, inv_denom: f64, m: &Model) -> Local {
         let q = (m.gravity + 2.0 * p.d2y * u) * inv_denom;
         // No overflow to guard against at a leg's scale: the plain root is 5x cheaper than hypot.
         let r = (x * x + p.y * p.y).sqrt();
@@ -195,7 +205,7 @@ impl Local {
             x,
             p,
             u,
-            xd: (2.0 * u).sqrt(),
+            xd,
             r,
             inv_denom,
             q,
@@ -415,17 +425,18 @@ fn solve_level<F: FittedPath>(
         if !(denom > 0.0 && denom.is_finite()) {
             return Err(Fallback::SingularPath);
         }
+        let inv_denom = 1.0 / denom;
         b.path[j] = p;
-        b.work[j] = 2.0 * x * p.d2y / denom;
+        b.inv_denom[j] = inv_denom;
+        b.work[j] = 2.0 * x * p.d2y * inv_denom;
     }
     // B = ∫ b dx, then a e^{-B} and its integral; u = e^B (u0 + ∫ a e^{-B}).
     grid.cumulative_into(&b.work, &mut b.integral);
     for (j, &s) in grid.points.iter().enumerate() {
         let x = if j == last { x1 } else { x0 + half * (s + 1.0) };
-        let p = &b.path[j];
         let e = (-half * b.integral[j]).exp();
         b.u[j] = e; // e^{-B}, for the next line
-        b.work[j] = g * x / (p.y - x * p.dy) * e;
+        b.work[j] = g * x * b.inv_denom[j] * e;
     }
     grid.cumulative_into(&b.work, &mut b.integral);
     let u0 = 0.5 * td.vx0 * td.vx0;
@@ -434,10 +445,11 @@ fn solve_level<F: FittedPath>(
         if !(u > 0.0 && u.is_finite()) {
             return Err(Fallback::BodyStops);
         }
+        let xd = (2.0 * u).sqrt();
         b.u[j] = u;
-        b.inv_xd[j] = 1.0 / (2.0 * u).sqrt();
+        b.xd[j] = xd;
+        b.inv_xd[j] = 1.0 / xd;
     }
-    b.u[0] = u0;
     // Both are positive: the resolution test needs four rows of the transform, not all.
     if !(grid.positive_resolved(&b.u, tol) && grid.positive_resolved(&b.inv_xd, tol)) {
         return Err(Fallback::Unresolved);
@@ -451,6 +463,9 @@ fn solve_level<F: FittedPath>(
 
 /// Root tolerance in x for located extrema and sign changes, m.
 const ROOT_XTOL: f64 = 1e-13;
+
+/// How far from a located extremum of a function a value of it may be taken, m (see its use).
+const FLAT_XTOL: f64 = 1e-9;
 
 /// Calls `visit(x, falling)` at every root of `f` on `[xs[0], xs[last]]` in ascending order:
 /// sign changes between scan points ([`locate_root`]), and pairs of roots hidden between them,
@@ -568,6 +583,8 @@ fn locate_root(f: &mut dyn FnMut(f64) -> f64, xs: &[f64], vs: &[f64], i: usize) 
     let (mut lo, mut flo, mut hi, mut fhi) = (xs[i], vs[i], xs[i + 1], vs[i + 1]);
     let (mut x, slope) = cubic_root_guess(xs, vs, i);
     let (mut x_prev, mut f_prev) = (f64::NAN, f64::NAN);
+    // The secant slope of the previous step, for the error estimate.
+    let (mut slope_prev, mut x_before) = (f64::NAN, f64::NAN);
     for step_no in 0..8 {
         let fx = f(x);
         if !fx.is_finite() {
@@ -581,18 +598,27 @@ fn locate_root(f: &mut dyn FnMut(f64) -> f64, xs: &[f64], vs: &[f64], i: usize) 
         } else {
             (hi, fhi) = (x, fx);
         }
-        let step = if step_no == 0 {
-            -fx / slope
-        } else {
-            -fx * (x - x_prev) / (fx - f_prev)
-        };
-        if step.abs() <= 0.5 * ROOT_XTOL {
-            return Some((x + step).clamp(lo, hi));
-        }
+        let secant = (fx - f_prev) / (x - x_prev);
+        let step = -fx / if step_no == 0 { slope } else { secant };
         let next = x + step;
+        if step.abs() <= 0.5 * ROOT_XTOL {
+            return Some(next.clamp(lo, hi));
+        }
+        // The secant step's error is about `C e_k e_{k-1}` with `C = f'' / (2 f')` (order
+        // 1.618): estimated from the last three evaluations' divided differences, with a
+        // safety factor of 10, it lets the step be the last one without evaluating there.
+        if step_no >= 2 {
+            let curvature = (secant - slope_prev) / (x - x_before);
+            let error = (curvature / secant).abs() * step.abs() * (x_prev - next).abs();
+            if 10.0 * error <= 0.5 * ROOT_XTOL && next > lo && next < hi {
+                return Some(next);
+            }
+        }
         if !(next > lo && next < hi) {
             break;
         }
+        x_before = x_prev;
+        slope_prev = secant;
         (x_prev, f_prev, x) = (x, fx, next);
     }
     brent_root_with(f, lo, flo, hi, fhi, ROOT_XTOL)
@@ -759,7 +785,14 @@ impl<F: FittedPath> SpectralStance<'_, F> {
     /// The local state at solve point `j`, from the stored path and `u`.
     fn node(&self, j: usize) -> Local {
         let b = &self.ws.spectral;
-        Local::new(self.node_x(j), b.path[j], b.u[j], &self.model)
+        Local::from_parts(
+            self.node_x(j),
+            b.path[j],
+            b.u[j],
+            b.xd[j],
+            b.inv_denom[j],
+            &self.model,
+        )
     }
 
     /// The `x` of solve point `j` (the last is the interval's end exactly).
@@ -885,12 +918,24 @@ impl<F: FittedPath> SpectralStance<'_, F> {
         if end.power(&m).abs() > peak {
             (peak_x, peak) = (end.x, end.power(&m).abs());
         }
+        // The power at the last point the root search evaluated, when that is within
+        // `FLAT_XTOL` of the located extremum: P is flat there (P' = 0), so its value differs
+        // by about P'' d^2 / 2, below 1e-16 relative for d = 1e-9 m on a stance 0.1 m and more
+        // long (|P''| ~ |P| / L^2).
+        let last = core::cell::Cell::new((f64::NAN, 0.0));
         for_each_root(
             xs,
             &scan.dpower,
-            |x| self.local(x).power_dx(&m),
+            |x| {
+                let l = self.local(x);
+                last.set((x, l.power(&m)));
+                l.power_dx(&m)
+            },
             |x, falling| {
-                let p = self.local(x).power(&m);
+                let p = match last.get() {
+                    (at, p) if (at - x).abs() <= FLAT_XTOL => p,
+                    _ => self.local(x).power(&m),
+                };
                 if (falling == (p > 0.0)) && p.abs() > peak {
                     (peak_x, peak) = (x, p.abs());
                 }
