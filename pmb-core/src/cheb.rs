@@ -232,10 +232,33 @@ impl Grid {
     /// `|c_k| <= 2 c_0` (`c_k = (2/π) ∫ f(cos θ) cos kθ dθ`), so this is [`resolved`] up to a
     /// factor of at most 2 in the tolerance, at the cost of four rows instead of the whole
     /// transform.
+    ///
+    /// The rows are folded by the points' symmetry: `T_k(s_{n-j}) = (-1)^k T_k(s_j)`, so the
+    /// even rows `0, n-2, n` act on `v_j + v_{n-j}` and the odd row `n-1` on `v_j - v_{n-j}`,
+    /// half the columns each (`n` is even for every degree of [`DEGREES`]), four independent
+    /// sums in one pass.
     pub fn positive_resolved(&self, values: &[f64], tol: f64) -> bool {
-        let np = self.len();
-        let c: [f64; 4] =
-            core::array::from_fn(|k| dot(&self.chop_rows[k * np..(k + 1) * np], values));
+        let (n, np) = (self.n, self.len());
+        let c: [f64; 4] = if n % 2 == 0 {
+            let h = n / 2;
+            let v = &values[..np];
+            let r = &self.chop_rows[..4 * np];
+            let (r0, r1, r2, r3) = (&r[..np], &r[np..2 * np], &r[2 * np..3 * np], &r[3 * np..]);
+            let mut c = [0.0; 4];
+            for j in 0..h {
+                let (e, o) = (v[j] + v[n - j], v[j] - v[n - j]);
+                c[0] += r0[j] * e;
+                c[1] += r1[j] * e;
+                c[2] += r2[j] * o;
+                c[3] += r3[j] * e;
+            }
+            for (c, row) in c.iter_mut().zip([r0, r1, r2, r3]) {
+                *c += row[h] * v[h];
+            }
+            c
+        } else {
+            core::array::from_fn(|k| dot(&self.chop_rows[k * np..(k + 1) * np], values))
+        };
         c[0] > 0.0 && c[0].is_finite() && c[1..].iter().all(|v| v.abs() <= tol * c[0])
     }
 

@@ -500,49 +500,41 @@ fn for_each_root(
         }
         return;
     }
-    // The last two points of the stream (with their scan index, `None` for the points a hair
-    // beside an exact zero), and the new one.
-    let mut window: [(f64, f64, Option<usize>); 2] = [(f64::NAN, f64::NAN, None); 2];
-    let mut seen = 0usize;
-    // `known`: the root between the last point and `q` is known exactly (an exact zero).
-    let mut push =
-        |q: (f64, f64, Option<usize>), known: Option<f64>, f: &mut dyn FnMut(f64) -> f64| {
-            if seen >= 1 {
-                let p = window[1];
-                if p.1 * q.1 < 0.0 {
-                    let root = match (known, p.2, q.2) {
-                        (Some(x), _, _) => Some(x),
-                        (None, Some(i), Some(k)) if k == i + 1 => locate_root(&mut *f, xs, vs, i),
-                        _ => brent_root_with(&mut *f, p.0, p.1, q.0, q.1, ROOT_XTOL)
-                            .ok()
-                            .map(|r| r.x),
-                    };
-                    if let Some(x) = root {
-                        visit(x, p.1 > 0.0);
-                    }
-                } else if seen >= 2 {
-                    let o = window[0];
-                    let dips = o.1 * p.1 > 0.0
-                        && p.1 * q.1 > 0.0
-                        && p.1.abs() < o.1.abs()
-                        && p.1.abs() < q.1.abs();
-                    if dips {
-                        hidden_pair(&mut *f, (o.0, o.1), (q.0, q.1), &mut visit);
-                    }
-                }
-            }
-            window = [window[1], q];
-            seen += 1;
-        };
+    // The stream: the scan with each interior exact zero replaced by the two points beside
+    // it (scan index `None`; the second carries the zero as the known root before it).
+    let mut o: (f64, f64) = (f64::NAN, f64::NAN);
+    let mut p: (f64, f64, Option<usize>) = (f64::NAN, f64::NAN, None);
     for k in 0..n {
-        if vs[k] == 0.0 && k > 0 && k + 1 < n {
+        let zero = vs[k] == 0.0 && k > 0 && k + 1 < n;
+        let mut points = [((xs[k], vs[k], Some(k)), None); 2];
+        let count = if zero {
             let delta = 1e-4 * (xs[k] - xs[k - 1]).min(xs[k + 1] - xs[k]);
             let (l, r) = (xs[k] - delta, xs[k] + delta);
-            let (fl, fr) = (f(l), f(r));
-            push((l, fl, None), None, &mut f);
-            push((r, fr, None), Some(xs[k]), &mut f);
+            points = [((l, f(l), None), None), ((r, f(r), None), Some(xs[k]))];
+            2
         } else {
-            push((xs[k], vs[k], Some(k)), None, &mut f);
+            1
+        };
+        for &(q, known) in &points[..count] {
+            if p.1 * q.1 < 0.0 {
+                let root = match (known, p.2, q.2) {
+                    (Some(x), _, _) => Some(x),
+                    (None, Some(i), Some(j)) if j == i + 1 => locate_root(&mut f, xs, vs, i),
+                    _ => brent_root_with(&mut f, p.0, p.1, q.0, q.1, ROOT_XTOL)
+                        .ok()
+                        .map(|r| r.x),
+                };
+                if let Some(x) = root {
+                    visit(x, p.1 > 0.0);
+                }
+            } else if o.1 * p.1 > 0.0
+                && p.1 * q.1 > 0.0
+                && p.1.abs() < o.1.abs()
+                && p.1.abs() < q.1.abs()
+            {
+                hidden_pair(&mut f, o, (q.0, q.1), &mut visit);
+            }
+            (o, p) = ((p.0, p.1), q);
         }
     }
 }
