@@ -269,38 +269,65 @@ impl Grid {
         if s == self.points[mid] {
             return (a[mid], b[mid]);
         }
-        let (mut na, mut nb, mut den) = (0.0, 0.0, 0.0);
-        for (j, (&p, &w)) in self.points.iter().zip(&self.bary).enumerate() {
-            let d = s - p;
-            if d == 0.0 {
-                return (a[j], b[j]);
-            }
-            let q = w / d;
-            na += q * a[j];
-            nb += q * b[j];
-            den += q;
+        let np = self.len();
+        let (p, w, a, b) = (&self.points[..np], &self.bary[..np], &a[..np], &b[..np]);
+        let (mut na, mut nb, mut den) = ([0.0; 2], [0.0; 2], [0.0; 2]);
+        for j in 0..np / 2 {
+            let (k0, k1) = (2 * j, 2 * j + 1);
+            let q = [w[k0] / (s - p[k0]), w[k1] / (s - p[k1])];
+            na[0] += q[0] * a[k0];
+            na[1] += q[1] * a[k1];
+            nb[0] += q[0] * b[k0];
+            nb[1] += q[1] * b[k1];
+            den[0] += q[0];
+            den[1] += q[1];
         }
-        (na / den, nb / den)
+        if np % 2 == 1 {
+            let q = w[np - 1] / (s - p[np - 1]);
+            na[0] += q * a[np - 1];
+            nb[0] += q * b[np - 1];
+            den[0] += q;
+        }
+        let d = den[0] + den[1];
+        let r = ((na[0] + na[1]) / d, (nb[0] + nb[1]) / d);
+        if r.0.is_finite() && r.1.is_finite() {
+            return r;
+        }
+        p.iter().position(|&pj| pj == s).map_or(r, |j| (a[j], b[j]))
     }
 
     /// The interpolant through `values` at `s` in `[-1, 1]` (barycentric formula of the
     /// second kind: stable, exact at the points).
+    ///
+    /// The sums run in two interleaved lanes without a test per point (the divisions, which
+    /// bound the cost, pair up and overlap); `s` on a point makes a term infinite and the
+    /// result not finite, and only then are the points searched for it.
     pub fn eval(&self, values: &[f64], s: f64) -> f64 {
         let mid = self.n / 2;
         if s == self.points[mid] {
             return values[mid];
         }
-        let (mut num, mut den) = (0.0, 0.0);
-        for ((&p, &w), &v) in self.points.iter().zip(&self.bary).zip(values) {
-            let d = s - p;
-            if d == 0.0 {
-                return v;
-            }
-            let q = w / d;
-            num += q * v;
-            den += q;
+        let np = self.len();
+        let (p, w, v) = (&self.points[..np], &self.bary[..np], &values[..np]);
+        let (mut num, mut den) = ([0.0; 2], [0.0; 2]);
+        let pairs = np / 2;
+        for j in 0..pairs {
+            let q = [w[2 * j] / (s - p[2 * j]), w[2 * j + 1] / (s - p[2 * j + 1])];
+            num[0] += q[0] * v[2 * j];
+            num[1] += q[1] * v[2 * j + 1];
+            den[0] += q[0];
+            den[1] += q[1];
         }
-        num / den
+        if np % 2 == 1 {
+            let q = w[np - 1] / (s - p[np - 1]);
+            num[0] += q * v[np - 1];
+            den[0] += q;
+        }
+        let r = (num[0] + num[1]) / (den[0] + den[1]);
+        if r.is_finite() {
+            return r;
+        }
+        p.iter().position(|&pj| pj == s).map_or(r, |j| v[j])
     }
 }
 

@@ -197,6 +197,7 @@ impl Local {
 
     /// [`Self::new`] with `xd = sqrt(2 u)` and `1 / (p - x p')` already known (at the solve's
     /// points).
+    #[inline(always)]
     fn from_parts(x: f64, p: PathDerivs, u: f64, xd: f64, inv_denom: f64, m: &Model) -> Local {
         let q = (m.gravity + 2.0 * p.d2y * u) * inv_denom;
         // No overflow to guard against at a leg's scale: the plain root is 5x cheaper than hypot.
@@ -775,6 +776,7 @@ impl<F: FittedPath> SpectralStance<'_, F> {
     }
 
     /// The local state at solve point `j`, from the stored path and `u`.
+    #[inline(always)] // in the analysis' pass over the points, so their latencies overlap
     fn node(&self, j: usize) -> Local {
         let b = &self.ws.spectral;
         Local::from_parts(
