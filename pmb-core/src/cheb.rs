@@ -30,6 +30,11 @@ pub struct Grid {
     coefficients: Vec<f64>,
     /// `(n + 1) x (n + 1)`, stored by columns: `∫_{-1}^{s_i} f ds` = `cumulative * values`.
     cumulative: Vec<f64>,
+    /// The cumulative integral's rows `0..=n/2` folded by the points' symmetry, stored by
+    /// columns of `n/2 + 1` rows: columns `j < n/2` hold `Q[i][j] + Q[i][n-j]` (they act on the
+    /// values' even part), column `n/2` holds `Q[i][n/2]`, and the last `n/2` columns hold
+    /// `Q[i][j] - Q[i][n-j]` (on the odd part). See [`Self::cumulative_into`].
+    cumulative_folded: Vec<f64>,
     /// Clenshaw-Curtis weights on `[-1, 1]` (the cumulative integral's last row).
     clenshaw_curtis: Vec<f64>,
     /// Rows 0, n-2, n-1, n of `coefficients`, row-major: what the resolution test reads.
@@ -111,6 +116,18 @@ impl Grid {
             *v = 0.0; // the integral from -1 to -1
         }
         let clenshaw_curtis = cumulative[(np - 1) * np..].to_vec();
+        let h = n / 2;
+        let mut cumulative_folded = Vec::with_capacity((h + 1) * (2 * h + 1));
+        for j in 0..=2 * h {
+            for i in 0..=h {
+                let q = |c: usize| cumulative[i * np + c];
+                cumulative_folded.push(match j {
+                    _ if j < h => q(j) + q(n - j),
+                    _ if j == h => q(h),
+                    _ => q(j - h - 1) - q(n - (j - h - 1)),
+                });
+            }
+        }
         let chop_rows = [0, n - 2, n - 1, n]
             .iter()
             .flat_map(|&k| coefficients[k * np..(k + 1) * np].iter().copied())
@@ -118,6 +135,7 @@ impl Grid {
         Grid {
             chop_rows,
             clenshaw_curtis,
+            cumulative_folded,
             coefficients: transpose(&coefficients, np),
             cumulative: transpose(&cumulative, np),
             n,
@@ -143,8 +161,59 @@ impl Grid {
 
     /// The indefinite integral from the left end at every point, on `[-1, 1]` (scale by the
     /// interval's half-length for `[a, b]`).
+    ///
+    /// By the points' symmetry (`s_{n-j} = -s_j`) the integral of the values' even part `e`
+    /// satisfies `(Q e)_{n-i} = ∫_{-1}^{1} e - (Q e)_i` and that of the odd part `o`
+    /// `(Q o)_{n-i} = (Q o)_i`: half the rows on half the columns each, a little over half the
+    /// multiply-adds of the plain product (`n` is even for every degree of [`DEGREES`]).
     pub fn cumulative_into(&self, values: &[f64], out: &mut [f64]) {
-        matvec(&self.cumulative, values, out);
+        // Sizes known at compile time: the scratch is exactly as long as needed, and the
+        // loops have fixed trip counts.
+        match self.n {
+            16 => self.cumulative_folded::<9>(values, out),
+            24 => self.cumulative_folded::<13>(values, out),
+            32 => self.cumulative_folded::<17>(values, out),
+            48 => self.cumulative_folded::<25>(values, out),
+            64 => self.cumulative_folded::<33>(values, out),
+            96 => self.cumulative_folded::<49>(values, out),
+            128 => self.cumulative_folded::<65>(values, out),
+            _ => matvec(&self.cumulative, values, out),
+        }
+    }
+
+    /// [`Self::cumulative_into`] for `n = 2 (H1 - 1)`.
+    fn cumulative_folded<const H1: usize>(&self, values: &[f64], out: &mut [f64]) {
+        let h = H1 - 1;
+        let n = 2 * h;
+        let (values, out) = (&values[..=n], &mut out[..=n]);
+        // The even part e_j = (v_j + v_{n-j}) / 2 for j <= h (e_h = v_h) and the odd part
+        // o_j = (v_j - v_{n-j}) / 2 for j < h (o_h = 0).
+        let (mut e, mut o) = ([0.0; H1], [0.0; H1]);
+        for j in 0..h {
+            let (a, b) = (values[j], values[n - j]);
+            e[j] = 0.5 * (a + b);
+            o[j] = 0.5 * (a - b);
+        }
+        e[h] = values[h];
+        let (mut even, mut odd) = ([0.0; H1], [0.0; H1]);
+        let (m_even, m_odd) = self.cumulative_folded.split_at(H1 * H1);
+        for (col, &ej) in m_even.chunks_exact(H1).zip(&e) {
+            for (acc, &c) in even.iter_mut().zip(col) {
+                *acc += c * ej;
+            }
+        }
+        for (col, &oj) in m_odd.chunks_exact(H1).zip(&o[..h]) {
+            for (acc, &c) in odd.iter_mut().zip(col) {
+                *acc += c * oj;
+            }
+        }
+        let total = self.integrate(values);
+        for i in 0..H1 {
+            out[i] = even[i] + odd[i];
+        }
+        for i in 0..h {
+            out[n - i] = (total - even[i]) + odd[i];
+        }
     }
 
     /// `∫_{-1}^{1} f ds` by Clenshaw-Curtis (the cumulative integral's last row).
@@ -152,48 +221,113 @@ impl Grid {
         dot(&self.clenshaw_curtis, values)
     }
 
+    /// The Clenshaw-Curtis weights on `[-1, 1]`, one per point ([`Self::integrate`] is their
+    /// dot product with the values).
+    pub fn clenshaw_curtis(&self) -> &[f64] {
+        &self.clenshaw_curtis
+    }
+
     /// Whether the interpolant through `values` of a positive function is resolved to `tol`:
     /// its last three Chebyshev coefficients lie below `tol c_0`. For `f > 0`,
     /// `|c_k| <= 2 c_0` (`c_k = (2/π) ∫ f(cos θ) cos kθ dθ`), so this is [`resolved`] up to a
     /// factor of at most 2 in the tolerance, at the cost of four rows instead of the whole
     /// transform.
+    ///
+    /// The rows are folded by the points' symmetry: `T_k(s_{n-j}) = (-1)^k T_k(s_j)`, so the
+    /// even rows `0, n-2, n` act on `v_j + v_{n-j}` and the odd row `n-1` on `v_j - v_{n-j}`,
+    /// half the columns each (`n` is even for every degree of [`DEGREES`]), four independent
+    /// sums in one pass.
     pub fn positive_resolved(&self, values: &[f64], tol: f64) -> bool {
-        let np = self.len();
-        let c: [f64; 4] =
-            core::array::from_fn(|k| dot(&self.chop_rows[k * np..(k + 1) * np], values));
+        let (n, np) = (self.n, self.len());
+        let c: [f64; 4] = if n % 2 == 0 {
+            let h = n / 2;
+            let v = &values[..np];
+            let r = &self.chop_rows[..4 * np];
+            let (r0, r1, r2, r3) = (&r[..np], &r[np..2 * np], &r[2 * np..3 * np], &r[3 * np..]);
+            let mut c = [0.0; 4];
+            for j in 0..h {
+                let (e, o) = (v[j] + v[n - j], v[j] - v[n - j]);
+                c[0] += r0[j] * e;
+                c[1] += r1[j] * e;
+                c[2] += r2[j] * o;
+                c[3] += r3[j] * e;
+            }
+            for (c, row) in c.iter_mut().zip([r0, r1, r2, r3]) {
+                *c += row[h] * v[h];
+            }
+            c
+        } else {
+            core::array::from_fn(|k| dot(&self.chop_rows[k * np..(k + 1) * np], values))
+        };
         c[0] > 0.0 && c[0].is_finite() && c[1..].iter().all(|v| v.abs() <= tol * c[0])
     }
 
     /// The interpolants through `a` and `b` at one `s` (sharing the barycentric weights).
     pub fn eval2(&self, a: &[f64], b: &[f64], s: f64) -> (f64, f64) {
-        let (mut na, mut nb, mut den) = (0.0, 0.0, 0.0);
-        for (j, (&p, &w)) in self.points.iter().zip(&self.bary).enumerate() {
-            let d = s - p;
-            if d == 0.0 {
-                return (a[j], b[j]);
-            }
-            let q = w / d;
-            na += q * a[j];
-            nb += q * b[j];
-            den += q;
+        // The middle point (mid-stance of a mirror-symmetric stance), found without the loop.
+        let mid = self.n / 2;
+        if s == self.points[mid] {
+            return (a[mid], b[mid]);
         }
-        (na / den, nb / den)
+        let np = self.len();
+        let (p, w, a, b) = (&self.points[..np], &self.bary[..np], &a[..np], &b[..np]);
+        let (mut na, mut nb, mut den) = ([0.0; 2], [0.0; 2], [0.0; 2]);
+        for j in 0..np / 2 {
+            let (k0, k1) = (2 * j, 2 * j + 1);
+            let q = [w[k0] / (s - p[k0]), w[k1] / (s - p[k1])];
+            na[0] += q[0] * a[k0];
+            na[1] += q[1] * a[k1];
+            nb[0] += q[0] * b[k0];
+            nb[1] += q[1] * b[k1];
+            den[0] += q[0];
+            den[1] += q[1];
+        }
+        if np % 2 == 1 {
+            let q = w[np - 1] / (s - p[np - 1]);
+            na[0] += q * a[np - 1];
+            nb[0] += q * b[np - 1];
+            den[0] += q;
+        }
+        let d = den[0] + den[1];
+        let r = ((na[0] + na[1]) / d, (nb[0] + nb[1]) / d);
+        if r.0.is_finite() && r.1.is_finite() {
+            return r;
+        }
+        p.iter().position(|&pj| pj == s).map_or(r, |j| (a[j], b[j]))
     }
 
     /// The interpolant through `values` at `s` in `[-1, 1]` (barycentric formula of the
     /// second kind: stable, exact at the points).
+    ///
+    /// The sums run in two interleaved lanes without a test per point (the divisions, which
+    /// bound the cost, pair up and overlap); `s` on a point makes a term infinite and the
+    /// result not finite, and only then are the points searched for it.
     pub fn eval(&self, values: &[f64], s: f64) -> f64 {
-        let (mut num, mut den) = (0.0, 0.0);
-        for ((&p, &w), &v) in self.points.iter().zip(&self.bary).zip(values) {
-            let d = s - p;
-            if d == 0.0 {
-                return v;
-            }
-            let q = w / d;
-            num += q * v;
-            den += q;
+        let mid = self.n / 2;
+        if s == self.points[mid] {
+            return values[mid];
         }
-        num / den
+        let np = self.len();
+        let (p, w, v) = (&self.points[..np], &self.bary[..np], &values[..np]);
+        let (mut num, mut den) = ([0.0; 2], [0.0; 2]);
+        let pairs = np / 2;
+        for j in 0..pairs {
+            let q = [w[2 * j] / (s - p[2 * j]), w[2 * j + 1] / (s - p[2 * j + 1])];
+            num[0] += q[0] * v[2 * j];
+            num[1] += q[1] * v[2 * j + 1];
+            den[0] += q[0];
+            den[1] += q[1];
+        }
+        if np % 2 == 1 {
+            let q = w[np - 1] / (s - p[np - 1]);
+            num[0] += q * v[np - 1];
+            den[0] += q;
+        }
+        let r = (num[0] + num[1]) / (den[0] + den[1]);
+        if r.is_finite() {
+            return r;
+        }
+        p.iter().position(|&pj| pj == s).map_or(r, |j| v[j])
     }
 }
 
@@ -322,6 +456,21 @@ mod tests {
         for (k, w) in errors.windows(2).enumerate() {
             let gain = 1.22f64.powi((DEGREES[k + 1] - DEGREES[k]) as i32);
             assert!(w[1] < w[0] / gain, "{errors:?}");
+        }
+    }
+
+    #[test]
+    fn folded_cumulative_integral_is_the_plain_product() {
+        // The symmetry-folded product against the plain one, on values with no symmetry.
+        for level in 0..DEGREES.len() {
+            let g = grid(level);
+            let v = sample(g, |s| (2.0 * s + 0.3).exp() + (7.0 * s).sin());
+            let (mut folded, mut plain) = (vec![0.0; g.len()], vec![0.0; g.len()]);
+            g.cumulative_into(&v, &mut folded);
+            matvec(&g.cumulative, &v, &mut plain);
+            for (a, b) in folded.iter().zip(&plain) {
+                assert!((a - b).abs() <= 1e-14 * (1.0 + b.abs()), "{level}: {a} {b}");
+            }
         }
     }
 

@@ -95,13 +95,31 @@ pub(crate) struct SpectralBuffers {
     /// `B`, then `∫ a e^{-B}`.
     integral: Vec<f64>,
     u: Vec<f64>,
-    /// `1 / xd`, then (after the time integral) unused.
+    /// `1 / (p - x p')` and `xd = sqrt(2 u)` at the points (the analysis reads them again).
+    inv_denom: Vec<f64>,
+    xd: Vec<f64>,
+    /// `1 / xd` (the time integrand; the analysis reads it again).
     inv_xd: Vec<f64>,
     t: Vec<f64>,
-    /// The scan points (the solve's points): x, and one value per point.
-    scan_x: Vec<f64>,
-    scan_v: Vec<f64>,
+    scan: Scan,
     extrema: Vec<Extremum>,
+}
+
+/// What the analysis reads at the solve's points, filled in one pass (one local state per
+/// point): the functions whose roots or maxima it locates.
+#[derive(Clone, Debug, Default)]
+struct Scan {
+    x: Vec<f64>,
+    /// `dF/dx`, N/m.
+    dforce: Vec<f64>,
+    /// `dP/dx`, W/m.
+    dpower: Vec<f64>,
+    /// `x + p p'` (the sign of the leg's power), m.
+    lever: Vec<f64>,
+    /// The leg length `r`, m.
+    leg: Vec<f64>,
+    /// `|x| / p`.
+    friction: Vec<f64>,
 }
 
 impl SpectralBuffers {
@@ -110,18 +128,24 @@ impl SpectralBuffers {
             &mut self.work,
             &mut self.integral,
             &mut self.u,
+            &mut self.inv_denom,
+            &mut self.xd,
             &mut self.inv_xd,
             &mut self.t,
+            &mut self.scan.x,
+            &mut self.scan.dforce,
+            &mut self.scan.dpower,
+            &mut self.scan.lever,
+            &mut self.scan.leg,
+            &mut self.scan.friction,
         ] {
             v.resize(n, 0.0);
         }
         self.path.resize(n, PathDerivs::default());
-        self.scan_x.resize(n, 0.0);
-        self.scan_v.resize(n, 0.0);
     }
 
     pub(crate) fn capacity(&self) -> usize {
-        self.u.capacity() + self.scan_x.capacity() + self.extrema.capacity()
+        self.u.capacity() + self.scan.x.capacity() + self.extrema.capacity()
     }
 }
 
@@ -159,6 +183,8 @@ struct Local {
     u: f64,
     xd: f64,
     r: f64,
+    /// `1 / D`, `D = p - x p'`.
+    inv_denom: f64,
     /// `q = (g + 2 p'' u) / D = F / (m r)`, 1/s^2.
     q: f64,
     force: f64,
@@ -166,16 +192,23 @@ struct Local {
 
 impl Local {
     fn new(x: f64, p: PathDerivs, u: f64, m: &Model) -> Local {
-        let denom = p.y - x * p.dy;
-        let q = (m.gravity + 2.0 * p.d2y * u) / denom;
+        Local::from_parts(x, p, u, (2.0 * u).sqrt(), 1.0 / (p.y - x * p.dy), m)
+    }
+
+    /// [`Self::new`] with `xd = sqrt(2 u)` and `1 / (p - x p')` already known (at the solve's
+    /// points).
+    #[inline(always)]
+    fn from_parts(x: f64, p: PathDerivs, u: f64, xd: f64, inv_denom: f64, m: &Model) -> Local {
+        let q = (m.gravity + 2.0 * p.d2y * u) * inv_denom;
         // No overflow to guard against at a leg's scale: the plain root is 5x cheaper than hypot.
         let r = (x * x + p.y * p.y).sqrt();
         Local {
             x,
             p,
             u,
-            xd: (2.0 * u).sqrt(),
+            xd,
             r,
+            inv_denom,
             q,
             force: m.mass * r * q,
         }
@@ -185,27 +218,39 @@ impl Local {
         self.p.y - self.x * self.p.dy
     }
 
-    /// `dF/dx` exactly: `F = m r q`, `r' = (x + p p') / r`, `u' = x q`,
-    /// `q' = (2 p''' u + 2 p'' u' + x p'' q) / D` (`D' = -x p''`).
-    fn force_dx(&self, m: &Model) -> f64 {
-        let (x, p) = (self.x, &self.p);
-        let dr = (x + p.y * p.dy) / self.r;
-        m.mass * (dr * self.q + self.r * self.dq())
+    /// `x + p p'` (`r r'`; its sign is the leg power's), m.
+    fn lever(&self) -> f64 {
+        self.x + self.p.y * self.p.dy
     }
 
-    /// `dq/dx = (2 p''' u + 2 p'' u' + x p'' q) / D` with `u' = x q` (`D' = -x p''`).
+    /// `dF/dx` exactly: `F = m r q`, `r' = (x + p p') / r`, `u' = x q`, and `q'` ([`Self::dq`]).
+    fn force_dx(&self, m: &Model) -> f64 {
+        self.force_dx_with(m, self.dq())
+    }
+
+    fn force_dx_with(&self, m: &Model, dq: f64) -> f64 {
+        let dr = self.lever() / self.r;
+        m.mass * (dr * self.q + self.r * dq)
+    }
+
+    /// `dq/dx = (2 p''' u + 2 p'' u' + x p'' q) / D` with `u' = x q` (`D' = -x p''`), so
+    /// `(2 p''' u + 3 x p'' q) / D`.
     fn dq(&self) -> f64 {
         let (x, p) = (self.x, &self.p);
-        (2.0 * p.d3y * self.u + 2.0 * p.d2y * x * self.q + x * p.d2y * self.q) / self.denom()
+        (2.0 * p.d3y * self.u + 3.0 * x * p.d2y * self.q) * self.inv_denom
     }
 
     /// `dP/dx` with `P = m q xd w`, `w = x + p p'`: `xd' = x q / xd`, `w' = 1 + p'^2 + p p''`.
     fn power_dx(&self, m: &Model) -> f64 {
-        let (x, p) = (self.x, &self.p);
-        let w = x + p.y * p.dy;
+        self.power_dx_with(m, self.dq(), 1.0 / self.xd)
+    }
+
+    fn power_dx_with(&self, m: &Model, dq: f64, inv_xd: f64) -> f64 {
+        let p = &self.p;
+        let w = self.lever();
         let dw = 1.0 + p.dy * p.dy + p.y * p.d2y;
-        let dxd = x * self.q / self.xd;
-        m.mass * (self.dq() * self.xd * w + self.q * dxd * w + self.q * self.xd * dw)
+        let dxd = self.x * self.q * inv_xd;
+        m.mass * ((dq * self.xd + self.q * dxd) * w + self.q * self.xd * dw)
     }
 
     /// The leg power `F rd = m q xd (x + p p')`, W.
@@ -381,17 +426,18 @@ fn solve_level<F: FittedPath>(
         if !(denom > 0.0 && denom.is_finite()) {
             return Err(Fallback::SingularPath);
         }
+        let inv_denom = 1.0 / denom;
         b.path[j] = p;
-        b.work[j] = 2.0 * x * p.d2y / denom;
+        b.inv_denom[j] = inv_denom;
+        b.work[j] = 2.0 * x * p.d2y * inv_denom;
     }
     // B = ∫ b dx, then a e^{-B} and its integral; u = e^B (u0 + ∫ a e^{-B}).
     grid.cumulative_into(&b.work, &mut b.integral);
     for (j, &s) in grid.points.iter().enumerate() {
         let x = if j == last { x1 } else { x0 + half * (s + 1.0) };
-        let p = &b.path[j];
         let e = (-half * b.integral[j]).exp();
         b.u[j] = e; // e^{-B}, for the next line
-        b.work[j] = g * x / (p.y - x * p.dy) * e;
+        b.work[j] = g * x * b.inv_denom[j] * e;
     }
     grid.cumulative_into(&b.work, &mut b.integral);
     let u0 = 0.5 * td.vx0 * td.vx0;
@@ -400,10 +446,11 @@ fn solve_level<F: FittedPath>(
         if !(u > 0.0 && u.is_finite()) {
             return Err(Fallback::BodyStops);
         }
+        let xd = (2.0 * u).sqrt();
         b.u[j] = u;
-        b.inv_xd[j] = 1.0 / (2.0 * u).sqrt();
+        b.xd[j] = xd;
+        b.inv_xd[j] = 1.0 / xd;
     }
-    b.u[0] = u0;
     // Both are positive: the resolution test needs four rows of the transform, not all.
     if !(grid.positive_resolved(&b.u, tol) && grid.positive_resolved(&b.inv_xd, tol)) {
         return Err(Fallback::Unresolved);
@@ -418,9 +465,12 @@ fn solve_level<F: FittedPath>(
 /// Root tolerance in x for located extrema and sign changes, m.
 const ROOT_XTOL: f64 = 1e-13;
 
+/// How far from a located extremum of a function a value of it may be taken, m (see its use).
+const FLAT_XTOL: f64 = 1e-9;
+
 /// Calls `visit(x, falling)` at every root of `f` on `[xs[0], xs[last]]` in ascending order:
-/// sign changes between scan points (Brent), and pairs of roots hidden between them, looked
-/// for where `|f|` has a local minimum at a scan point without a sign change (bounded
+/// sign changes between scan points ([`locate_root`]), and pairs of roots hidden between them,
+/// looked for where `|f|` has a local minimum at a scan point without a sign change (bounded
 /// minimisation of `sign · f` over the two neighbouring intervals).
 ///
 /// A scan value that is exactly 0 at an interior point (the mid-stance of a symmetric gait,
@@ -433,55 +483,181 @@ fn for_each_root(
     mut visit: impl FnMut(f64, bool),
 ) {
     let n = xs.len();
-    // The last two points of the stream, and the new one.
-    let mut window: [(f64, f64); 2] = [(f64::NAN, f64::NAN); 2];
-    let mut seen = 0usize;
-    // `known`: the root between the last point and `q` is known exactly (an exact zero).
-    let mut push = |q: (f64, f64), known: Option<f64>, f: &mut dyn FnMut(f64) -> f64| {
-        if seen >= 1 {
-            let p = window[1];
-            if p.1 * q.1 < 0.0 {
-                if let Some(x) = known {
-                    visit(x, p.1 > 0.0);
-                } else if let Ok(r) = brent_root_with(&mut *f, p.0, p.1, q.0, q.1, ROOT_XTOL) {
-                    visit(r.x, p.1 > 0.0);
+    // Without exact zeros inside, the stream is the scan itself: the same tests on the arrays,
+    // without the window's bookkeeping (the common case; 25 points per function).
+    if !vs[1..n - 1].contains(&0.0) {
+        for k in 1..n {
+            let (p, q) = (vs[k - 1], vs[k]);
+            if p * q < 0.0 {
+                if let Some(x) = locate_root(&mut f, xs, vs, k - 1) {
+                    visit(x, p > 0.0);
                 }
-            } else if seen >= 2 {
-                let o = window[0];
-                let sign = p.1.signum();
-                let dips = o.1 * p.1 > 0.0
-                    && p.1 * q.1 > 0.0
-                    && p.1.abs() < o.1.abs()
-                    && p.1.abs() < q.1.abs();
-                if dips
-                    && let Ok(min) = minimize_bounded(|x| sign * f(x), o.0, q.0, ROOT_XTOL)
-                    && min.f < 0.0
-                {
-                    let fm = sign * min.f;
-                    if let (Ok(r1), Ok(r2)) = (
-                        brent_root_with(&mut *f, o.0, o.1, min.x, fm, ROOT_XTOL),
-                        brent_root_with(&mut *f, min.x, fm, q.0, q.1, ROOT_XTOL),
-                    ) {
-                        visit(r1.x, o.1 > 0.0);
-                        visit(r2.x, o.1 < 0.0);
-                    }
+            } else if k >= 2 {
+                let o = vs[k - 2];
+                if o * p > 0.0 && p * q > 0.0 && p.abs() < o.abs() && p.abs() < q.abs() {
+                    hidden_pair(&mut f, (xs[k - 2], o), (xs[k], q), &mut visit);
                 }
             }
         }
-        window = [window[1], q];
-        seen += 1;
-    };
+        return;
+    }
+    // The stream: the scan with each interior exact zero replaced by the two points beside
+    // it (scan index `None`; the second carries the zero as the known root before it).
+    let mut o: (f64, f64) = (f64::NAN, f64::NAN);
+    let mut p: (f64, f64, Option<usize>) = (f64::NAN, f64::NAN, None);
     for k in 0..n {
-        if vs[k] == 0.0 && k > 0 && k + 1 < n {
+        let zero = vs[k] == 0.0 && k > 0 && k + 1 < n;
+        let mut points = [((xs[k], vs[k], Some(k)), None); 2];
+        let count = if zero {
             let delta = 1e-4 * (xs[k] - xs[k - 1]).min(xs[k + 1] - xs[k]);
             let (l, r) = (xs[k] - delta, xs[k] + delta);
-            let (fl, fr) = (f(l), f(r));
-            push((l, fl), None, &mut f);
-            push((r, fr), Some(xs[k]), &mut f);
+            points = [((l, f(l), None), None), ((r, f(r), None), Some(xs[k]))];
+            2
         } else {
-            push((xs[k], vs[k]), None, &mut f);
+            1
+        };
+        for &(q, known) in &points[..count] {
+            if p.1 * q.1 < 0.0 {
+                let root = match (known, p.2, q.2) {
+                    (Some(x), _, _) => Some(x),
+                    (None, Some(i), Some(j)) if j == i + 1 => locate_root(&mut f, xs, vs, i),
+                    _ => brent_root_with(&mut f, p.0, p.1, q.0, q.1, ROOT_XTOL)
+                        .ok()
+                        .map(|r| r.x),
+                };
+                if let Some(x) = root {
+                    visit(x, p.1 > 0.0);
+                }
+            } else if o.1 * p.1 > 0.0
+                && p.1 * q.1 > 0.0
+                && p.1.abs() < o.1.abs()
+                && p.1.abs() < q.1.abs()
+            {
+                hidden_pair(&mut f, o, (q.0, q.1), &mut visit);
+            }
+            (o, p) = ((p.0, p.1), q);
         }
     }
+}
+
+/// The pair of roots of `f` that a dip of `|f|` at a scan point (between `o` and `q`, all
+/// three of one sign, the middle one smallest) may hide: the minimum of `sign · f` on
+/// `[o, q]`; if it crosses zero, the roots on either side of it, visited in order.
+fn hidden_pair(
+    f: &mut dyn FnMut(f64) -> f64,
+    o: (f64, f64),
+    q: (f64, f64),
+    visit: &mut dyn FnMut(f64, bool),
+) {
+    let sign = o.1.signum();
+    if let Ok(min) = minimize_bounded(|x| sign * f(x), o.0, q.0, ROOT_XTOL)
+        && min.f < 0.0
+    {
+        let fm = sign * min.f;
+        if let (Ok(r1), Ok(r2)) = (
+            brent_root_with(&mut *f, o.0, o.1, min.x, fm, ROOT_XTOL),
+            brent_root_with(&mut *f, min.x, fm, q.0, q.1, ROOT_XTOL),
+        ) {
+            visit(r1.x, o.1 > 0.0);
+            visit(r2.x, o.1 < 0.0);
+        }
+    }
+}
+
+/// The root of `f` between scan points `i` and `i + 1` (values of opposite signs), to
+/// [`ROOT_XTOL`]: started from the root of the cubic through the four scan points around the
+/// interval (good to about `h^4` for a smooth `f`, `h` the spacing), one Newton step with that
+/// cubic's slope, then secant steps on `f`, each kept inside the bracket that the evaluations
+/// shrink; it stops when a step is below `ROOT_XTOL / 2` (superlinear convergence: the error
+/// after that step is far below it). Brent's method on the bracket is the safeguard when a
+/// step leaves the bracket, a value is not finite, or eight steps were not enough. About
+/// three evaluations per root instead of Brent's six from the scan interval alone.
+fn locate_root(f: &mut dyn FnMut(f64) -> f64, xs: &[f64], vs: &[f64], i: usize) -> Option<f64> {
+    let (mut lo, mut flo, mut hi, mut fhi) = (xs[i], vs[i], xs[i + 1], vs[i + 1]);
+    let (mut x, slope) = cubic_root_guess(xs, vs, i);
+    let (mut x_prev, mut f_prev) = (f64::NAN, f64::NAN);
+    // The secant slope of the previous step, for the error estimate.
+    let (mut slope_prev, mut x_before) = (f64::NAN, f64::NAN);
+    for step_no in 0..8 {
+        let fx = f(x);
+        if !fx.is_finite() {
+            break;
+        }
+        if fx == 0.0 {
+            return Some(x);
+        }
+        if (fx > 0.0) == (flo > 0.0) {
+            (lo, flo) = (x, fx);
+        } else {
+            (hi, fhi) = (x, fx);
+        }
+        let secant = (fx - f_prev) / (x - x_prev);
+        let step = -fx / if step_no == 0 { slope } else { secant };
+        let next = x + step;
+        if step.abs() <= 0.5 * ROOT_XTOL {
+            return Some(next.clamp(lo, hi));
+        }
+        // The secant step's error is about `C e_k e_{k-1}` with `C = f'' / (2 f')` (order
+        // 1.618): estimated from the last three evaluations' divided differences, with a
+        // safety factor of 10, it lets the step be the last one without evaluating there.
+        if step_no >= 2 {
+            let curvature = (secant - slope_prev) / (x - x_before);
+            let error = (curvature / secant).abs() * step.abs() * (x_prev - next).abs();
+            if 10.0 * error <= 0.5 * ROOT_XTOL && next > lo && next < hi {
+                return Some(next);
+            }
+        }
+        if !(next > lo && next < hi) {
+            break;
+        }
+        x_before = x_prev;
+        slope_prev = secant;
+        (x_prev, f_prev, x) = (x, fx, next);
+    }
+    brent_root_with(f, lo, flo, hi, fhi, ROOT_XTOL)
+        .ok()
+        .map(|r| r.x)
+}
+
+/// The root in `(xs[i], xs[i + 1])` of the cubic through four neighbouring scan points
+/// (Newton's divided differences; Newton's method on the cubic safeguarded by bisection), and
+/// the cubic's slope there.
+fn cubic_root_guess(xs: &[f64], vs: &[f64], i: usize) -> (f64, f64) {
+    let j = i.saturating_sub(1).min(xs.len() - 4);
+    let (z, v) = (&xs[j..j + 4], &vs[j..j + 4]);
+    let d01 = (v[1] - v[0]) / (z[1] - z[0]);
+    let d12 = (v[2] - v[1]) / (z[2] - z[1]);
+    let d23 = (v[3] - v[2]) / (z[3] - z[2]);
+    let d012 = (d12 - d01) / (z[2] - z[0]);
+    let d123 = (d23 - d12) / (z[3] - z[1]);
+    let d0123 = (d123 - d012) / (z[3] - z[0]);
+    let cubic = |x: f64| {
+        let a2 = d012 + (x - z[2]) * d0123;
+        let a1 = d01 + (x - z[1]) * a2;
+        let slope = a1 + (x - z[0]) * (a2 + (x - z[1]) * d0123);
+        (v[0] + (x - z[0]) * a1, slope)
+    };
+    let (mut lo, mut hi, flo) = (xs[i], xs[i + 1], vs[i]);
+    let mut x = lo - flo * (hi - lo) / (vs[i + 1] - flo);
+    for _ in 0..6 {
+        let (c, s) = cubic(x);
+        if (c > 0.0) == (flo > 0.0) {
+            lo = x;
+        } else {
+            hi = x;
+        }
+        let next = x - c / s;
+        x = if next > lo && next < hi {
+            next
+        } else {
+            0.5 * (lo + hi)
+        };
+    }
+    let slope = cubic(x).1;
+    // A slope of the wrong sign or zero would send the first step away: the secant of the
+    // scan interval instead.
+    let secant = (vs[i + 1] - flo) / (xs[i + 1] - xs[i]);
+    (x, if slope * secant > 0.0 { slope } else { secant })
 }
 
 /// The largest value of `f` over the scan points and the interior local maxima refined by
@@ -599,30 +775,27 @@ impl<F: FittedPath> SpectralStance<'_, F> {
         x
     }
 
-    /// Fills the scan values with `f` at the solve's points (their local state from the
-    /// stored path and `u`; no interpolation).
-    fn scan(&mut self, mut f: impl FnMut(&Self, &Local) -> f64) {
-        let mut xs = core::mem::take(&mut self.ws.spectral.scan_x);
-        let mut vs = core::mem::take(&mut self.ws.spectral.scan_v);
-        for j in 0..xs.len() {
-            let l = self.node(j);
-            xs[j] = l.x;
-            vs[j] = f(self, &l);
-        }
-        self.ws.spectral.scan_x = xs;
-        self.ws.spectral.scan_v = vs;
+    /// The local state at solve point `j`, from the stored path and `u`.
+    #[inline(always)] // in the analysis' pass over the points, so their latencies overlap
+    fn node(&self, j: usize) -> Local {
+        let b = &self.ws.spectral;
+        Local::from_parts(
+            self.node_x(j),
+            b.path[j],
+            b.u[j],
+            b.xd[j],
+            b.inv_denom[j],
+            &self.model,
+        )
     }
 
-    /// The local state at solve point `j`, from the stored path and `u`.
-    fn node(&self, j: usize) -> Local {
-        let n = self.grid().n;
-        let x = if j == n {
+    /// The `x` of solve point `j` (the last is the interval's end exactly).
+    fn node_x(&self, j: usize) -> f64 {
+        if j == self.grid().n {
             self.x1
         } else {
             self.to_x(self.grid().points[j])
-        };
-        let b = &self.ws.spectral;
-        Local::new(x, b.path[j], b.u[j], &self.model)
+        }
     }
 
     /// The analysis of the solved stance (docs/model.md "The stance in x", "Events and
@@ -630,45 +803,74 @@ impl<F: FittedPath> SpectralStance<'_, F> {
     /// metrics. An infeasible stance is a [`Fallback`]: the time planner reports it.
     #[inline(never)] // once per stance; kept out of line so profiles attribute its cost
     fn analyse(&mut self) -> Result<StanceMetrics, Fallback> {
+        let mut scan = core::mem::take(&mut self.ws.spectral.scan);
+        let mut extrema = core::mem::take(&mut self.ws.spectral.extrema);
+        let out = self.analyse_with(&mut scan, &mut extrema);
+        self.ws.spectral.scan = scan;
+        self.ws.spectral.extrema = extrema;
+        out
+    }
+
+    fn analyse_with(
+        &self,
+        scan: &mut Scan,
+        extrema: &mut Vec<Extremum>,
+    ) -> Result<StanceMetrics, Fallback> {
         let m = self.model;
         let r_max = m.leg_length * (1.0 + OVER_LENGTH_TOLERANCE);
         let f_min = -force_threshold_at(self.rtol, &m, &self.td);
         let fam = self.family;
-        let n = self.grid().n;
+        let grid = self.grid();
+        let n = grid.n;
+        let half = 0.5 * (self.x1 - self.x0);
+        let inv_xd = &self.ws.spectral.inv_xd;
 
-        // Feasibility at the scan points (the path, the body, the leg), with dF/dx kept.
-        let mut bad = None;
-        self.scan(|_, l| {
+        // One pass over the solve points: feasibility (the path, the body, the leg), the
+        // functions whose roots and maxima are located below, and the quadratures: the
+        // impulses ∫F y/(r xd) dx, ∫F x/(r xd) dx, the unsplit ∫|F rd| dt = ∫|m q w| dx and
+        // ∫x dt = ∫x / xd dx by Clenshaw-Curtis (smooth integrands but the third).
+        let cc = grid.clenshaw_curtis();
+        let mut quad = [0.0; 4];
+        for j in 0..=n {
+            let l = self.node(j);
             if l.denom().is_nan() || l.denom() <= 0.0 {
-                bad.get_or_insert(Fallback::SingularPath);
+                return Err(Fallback::SingularPath);
             } else if !(l.u > 0.0 && l.force.is_finite()) {
-                bad.get_or_insert(Fallback::BodyStops);
+                return Err(Fallback::BodyStops);
             } else if l.force < f_min {
-                bad.get_or_insert(Fallback::LegForceNegative);
+                return Err(Fallback::LegForceNegative);
             } else if l.r > r_max {
-                bad.get_or_insert(Fallback::LegOverLength);
+                return Err(Fallback::LegOverLength);
             }
-            l.force_dx(&m)
-        });
-        if let Some(e) = bad {
-            return Err(e);
+            let dq = l.dq();
+            let w = l.lever();
+            let ixd = inv_xd[j];
+            scan.x[j] = l.x;
+            scan.dforce[j] = l.force_dx_with(&m, dq);
+            scan.dpower[j] = l.power_dx_with(&m, dq, ixd);
+            scan.lever[j] = w;
+            scan.leg[j] = l.r;
+            scan.friction[j] = l.x.abs() / l.p.y;
+            let fr = m.mass * l.q;
+            let c = cc[j];
+            quad[0] += c * (fr * l.p.y * ixd);
+            quad[1] += c * (fr * l.x * ixd);
+            quad[2] += c * (fr * w).abs();
+            quad[3] += c * (l.x * ixd);
         }
-        let xs = core::mem::take(&mut self.ws.spectral.scan_x);
-        let mut vs = core::mem::take(&mut self.ws.spectral.scan_v);
-        let mut extrema = core::mem::take(&mut self.ws.spectral.extrema);
+        let xs = &scan.x[..];
         extrema.clear();
         let start = self.node(0);
         let end = self.node(n);
         let mid = self.local(0.0);
 
         // Extrema of F: the roots of dF/dx (xd > 0, so the same as those of dF/dt).
-        let this = &*self;
         for_each_root(
-            &xs,
-            &vs,
-            |x| this.local(x).force_dx(&m),
+            xs,
+            &scan.dforce,
+            |x| self.local(x).force_dx(&m),
             |x, falling| {
-                let (l, t) = this.local_and_time(x);
+                let (l, t) = self.local_and_time(x);
                 extrema.push(Extremum {
                     t,
                     force: l.force,
@@ -682,61 +884,52 @@ impl<F: FittedPath> SpectralStance<'_, F> {
             (start.force, 0.0)
         };
         let mut min = start.force.min(end.force);
-        for e in &extrema {
+        for e in extrema.iter() {
             if e.is_max && e.force > max {
                 (max, max_t) = (e.force, e.t);
             }
             min = min.min(e.force);
         }
-        let restore = |st: &mut Self, xs, vs, extrema| {
-            st.ws.spectral.scan_x = xs;
-            st.ws.spectral.scan_v = vs;
-            st.ws.spectral.extrema = extrema;
-        };
         if min < f_min || !max.is_finite() {
-            restore(self, xs, vs, extrema);
             return Err(Fallback::LegForceNegative);
         }
-        let humps = count_humps(
-            start.force,
-            &mut extrema,
-            end.force,
-            HUMP_THRESHOLD * m.weight(),
-        );
+        let humps = count_humps(start.force, extrema, end.force, HUMP_THRESHOLD * m.weight());
 
         // The leg length between the scan points (the stored path at the points).
-        let leg = |x: f64, y: f64| (x * x + y * y).sqrt();
-        let path = &self.ws.spectral.path;
-        for ((v, &x), p) in vs.iter_mut().zip(&xs).zip(path) {
-            *v = leg(x, p.y);
-        }
-        let (_, r) = max_on_grid(&xs, &vs, |x| leg(x, fam.path(x).y));
+        let (_, r) = max_on_grid(xs, &scan.leg, |x| {
+            let y = fam.path(x).y;
+            (x * x + y * y).sqrt()
+        });
         if r > r_max {
-            restore(self, xs, vs, extrema);
             return Err(Fallback::LegOverLength);
         }
         // Friction ratio |x| / p: a property of the path.
-        for ((v, &x), p) in vs.iter_mut().zip(&xs).zip(path) {
-            *v = x.abs() / p.y;
-        }
-        let (_, friction) = max_on_grid(&xs, &vs, |x| x.abs() / fam.path(x).y);
+        let (_, friction) = max_on_grid(xs, &scan.friction, |x| x.abs() / fam.path(x).y);
         // Peak |P|, P = F rd: the end values and the extrema of P (roots of dP/dx, a
         // continuous function, unlike the derivative of |P|) that are maxima of |P|: maxima of
         // P where P > 0, minima where P < 0.
-        let this = &*self;
-        for (j, v) in vs.iter_mut().enumerate() {
-            *v = this.node(j).power_dx(&m);
-        }
         let (mut peak_x, mut peak) = (start.x, start.power(&m).abs());
         if end.power(&m).abs() > peak {
             (peak_x, peak) = (end.x, end.power(&m).abs());
         }
+        // The power at the last point the root search evaluated, when that is within
+        // `FLAT_XTOL` of the located extremum: P is flat there (P' = 0), so its value differs
+        // by about P'' d^2 / 2, below 1e-16 relative for d = 1e-9 m on a stance 0.1 m and more
+        // long (|P''| ~ |P| / L^2).
+        let last = core::cell::Cell::new((f64::NAN, 0.0));
         for_each_root(
-            &xs,
-            &vs,
-            |x| this.local(x).power_dx(&m),
+            xs,
+            &scan.dpower,
+            |x| {
+                let l = self.local(x);
+                last.set((x, l.power(&m)));
+                l.power_dx(&m)
+            },
             |x, falling| {
-                let p = this.local(x).power(&m);
+                let p = match last.get() {
+                    (at, p) if (at - x).abs() <= FLAT_XTOL => p,
+                    _ => self.local(x).power(&m),
+                };
                 if (falling == (p > 0.0)) && p.abs() > peak {
                     (peak_x, peak) = (x, p.abs());
                 }
@@ -748,44 +941,16 @@ impl<F: FittedPath> SpectralStance<'_, F> {
             let p = fam.path(x);
             x + p.y * p.dy
         };
-        for ((v, &x), p) in vs.iter_mut().zip(&xs).zip(&self.ws.spectral.path) {
-            *v = x + p.y * p.dy;
-        }
         let mut work = 0.0;
         let mut last = start.energy(&m);
-        for_each_root(&xs, &vs, lever, |x, _| {
-            let e = this.local(x).energy(&m);
+        for_each_root(xs, &scan.lever, lever, |x, _| {
+            let e = self.local(x).energy(&m);
             work += (e - last).abs();
             last = e;
         });
         let (e0, e1) = (start.energy(&m), end.energy(&m));
         work += (e1 - last).abs();
-        restore(self, xs, vs, extrema);
-
-        // Impulses ∫F y/(r xd) dx, ∫F x/(r xd) dx, the unsplit ∫|F rd| dt and ∫x dt =
-        // ∫x / xd dx by Clenshaw-Curtis at the solve points (smooth integrands but the third).
-        let grid = self.grid();
-        let half = 0.5 * (self.x1 - self.x0);
-        let b = &mut self.ws.spectral;
-        let mut quad = [0.0; 4];
-        for (k, q) in quad.iter_mut().enumerate() {
-            for (j, &s) in grid.points.iter().enumerate() {
-                let x = if j == n {
-                    self.x1
-                } else {
-                    self.x0 + half * (s + 1.0)
-                };
-                let l = Local::new(x, b.path[j], b.u[j], &m);
-                let fr = m.mass * l.q;
-                b.work[j] = match k {
-                    0 => fr * l.p.y / l.xd,
-                    1 => fr * x / l.xd,
-                    2 => (fr * (x + l.p.y * l.p.dy)).abs(),
-                    _ => x / l.xd,
-                };
-            }
-            *q = half * grid.integrate(&b.work);
-        }
+        let quad = quad.map(|q| half * q);
         let t_end = self.stance_time_s();
         Ok(StanceMetrics {
             stance_time_s: t_end,
@@ -843,18 +1008,7 @@ impl<F: FittedPath> SpectralStance<'_, F> {
         match sampling {
             Sampling::Steps => {
                 let n = self.grid().n;
-                (0..=n)
-                    .map(|j| {
-                        let x = if j == n {
-                            self.x1
-                        } else {
-                            self.to_x(self.grid().points[j])
-                        };
-                        Local::new(x, b.path[j], b.u[j], &self.model)
-                            .point(b.t[j])
-                            .into()
-                    })
-                    .collect()
+                (0..=n).map(|j| self.node(j).point(b.t[j]).into()).collect()
             }
             Sampling::Spacing(dt) => {
                 let t1 = self.stance_time_s();
