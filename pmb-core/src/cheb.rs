@@ -45,8 +45,7 @@ impl Grid {
     fn build(n: usize) -> Grid {
         let np = n + 1;
         let pi = core::f64::consts::PI;
-        // θ_j with s_j = cos(θ_j): θ_j = π (n - j) / n.
-        let theta: Vec<f64> = (0..np).map(|j| pi * (n - j) as f64 / n as f64).collect();
+        // θ_j = π (n - j) / n, so that s_j = cos(θ_j).
         // Exactly symmetric about 0 (the mirror point of a symmetric stance is the middle one).
         let mut points = vec![0.0; np];
         for j in 0..np {
@@ -61,11 +60,18 @@ impl Grid {
                 if j == 0 || j == n { 0.5 * w } else { w }
             })
             .collect();
+        // cos(k θ_j) = cos(π m / n) with m = k (n - j) mod 2n: one table of 2n cosines instead
+        // of a cosine per matrix entry (building the largest grid took most of a sweep
+        // process's start), and each entry from its exactly reduced angle.
+        let cos_table: Vec<f64> = (0..2 * n)
+            .map(|m| (pi * m as f64 / n as f64).cos())
+            .collect();
+        let cos_k_theta = |k: usize, j: usize| cos_table[(k * (n - j)) % (2 * n)];
         // c_k = (2 / n) Σ_j'' f_j cos(k θ_j), the first and last terms halved, c_0 and c_n halved.
         let mut coefficients = vec![0.0; np * np];
         for k in 0..np {
             for j in 0..np {
-                let mut w = 2.0 / n as f64 * (k as f64 * theta[j]).cos();
+                let mut w = 2.0 / n as f64 * cos_k_theta(k, j);
                 if j == 0 || j == n {
                     w *= 0.5;
                 }
@@ -80,36 +86,53 @@ impl Grid {
         // constant that makes the integral vanish at s = -1 (T_k(-1) = (-1)^k).
         // T_k(s_i) = cos(k θ_i) for k up to n + 1, once (the triple loop below only multiplies).
         let cheb_at: Vec<f64> = (0..np)
-            .flat_map(|i| {
-                let th = theta[i];
-                (0..=np).map(move |k| (k as f64 * th).cos())
-            })
+            .flat_map(|i| (0..=np).map(move |k| cos_k_theta(k, i)))
             .collect();
-        let mut cumulative = vec![0.0; np * np];
-        let mut integ = vec![0.0; np + 1];
+        // integ[k * np + j]: the coefficient of T_k in the integral of basis function j.
+        let mut integ = vec![0.0; (np + 1) * np];
         for j in 0..np {
-            integ.iter_mut().for_each(|v| *v = 0.0);
+            let mut col = vec![0.0; np + 1];
             for k in 0..np {
                 let c = coefficients[k * np + j];
                 match k {
-                    0 => integ[1] += c,
-                    1 => integ[2] += c / 4.0,
+                    0 => col[1] += c,
+                    1 => col[2] += c / 4.0,
                     _ => {
-                        integ[k + 1] += c / (2.0 * (k + 1) as f64);
-                        integ[k - 1] -= c / (2.0 * (k - 1) as f64);
+                        col[k + 1] += c / (2.0 * (k + 1) as f64);
+                        col[k - 1] -= c / (2.0 * (k - 1) as f64);
                     }
                 }
             }
-            let at_left: f64 = integ
+            let at_left: f64 = col
                 .iter()
                 .enumerate()
                 .skip(1)
                 .map(|(k, v)| if k % 2 == 0 { *v } else { -*v })
                 .sum();
-            integ[0] = -at_left;
-            for i in 0..np {
-                let t = &cheb_at[i * (np + 1)..(i + 1) * (np + 1)];
-                cumulative[i * np + j] = integ.iter().zip(t).map(|(v, c)| v * c).sum();
+            col[0] = -at_left;
+            for (k, v) in col.into_iter().enumerate() {
+                integ[k * np + j] = v;
+            }
+        }
+        // cumulative[i][j] = Σ_k T_k(s_i) integ[k][j], as scaled row additions (the inner loop
+        // over j is contiguous, so it vectorises), folded by the points' symmetry:
+        // T_k(s_{n-i}) = (-1)^k T_k(s_i), so the even-k and odd-k sums of row i give rows i
+        // and n - i (half the multiply-adds of this, the build's only cubic, loop).
+        let mut cumulative = vec![0.0; np * np];
+        let (mut even, mut odd) = (vec![0.0; np], vec![0.0; np]);
+        for i in 0..=n / 2 {
+            even.iter_mut().for_each(|v| *v = 0.0);
+            odd.iter_mut().for_each(|v| *v = 0.0);
+            let t = &cheb_at[i * (np + 1)..(i + 1) * (np + 1)];
+            for (k, (&tk, integ_k)) in t.iter().zip(integ.chunks_exact(np)).enumerate() {
+                let acc = if k % 2 == 0 { &mut even } else { &mut odd };
+                for (r, &v) in acc.iter_mut().zip(integ_k) {
+                    *r += tk * v;
+                }
+            }
+            for j in 0..np {
+                cumulative[i * np + j] = even[j] + odd[j];
+                cumulative[(n - i) * np + j] = even[j] - odd[j];
             }
         }
         for v in &mut cumulative[..np] {
