@@ -143,15 +143,24 @@ pub fn stability_table(family: &FamilyRef, setup: &Setup, s: &Stability) -> Stri
         ),
     );
     let tiny = |v: f64| v != 0.0 && v.abs() < SHOWN_FLOOR;
+    // An entry below the floor, exact zeros included (a difference of two equal gaits is 0
+    // or round-off, by chance), is `~0`.
+    let entry = |v: f64| {
+        if v.abs() < SHOWN_FLOOR {
+            "~0".to_string()
+        } else {
+            f6(v)
+        }
+    };
     row(
         "apex map J = d(h', vx')/d(h, vx)",
         format!(
             "[[{}, {} s], [{} 1/s, {}]]{}",
-            f6(s.jacobian[0][0]),
-            f6(s.jacobian[0][1]),
-            f6(s.jacobian[1][0]),
-            f6(s.jacobian[1][1]),
-            if s.jacobian.iter().flatten().any(|&v| tiny(v)) {
+            entry(s.jacobian[0][0]),
+            entry(s.jacobian[0][1]),
+            entry(s.jacobian[1][0]),
+            entry(s.jacobian[1][1]),
+            if s.jacobian.iter().flatten().any(|&v| v.abs() < SHOWN_FLOOR) {
                 format!(" (~0: |.| < {SHOWN_FLOOR:e})")
             } else {
                 String::new()
