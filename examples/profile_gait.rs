@@ -7,8 +7,9 @@
 //! the reference touch-down; KIND `generated`, `hand`, `spectral` (the planner in x), or
 //! `verified` for `pmb_gait` with the verification replay); `twin PLANNER KIND FAMILY N`: N
 //! gaits through `gait::measure` (no verification, as the `stance` bench group) with PLANNER
-//! `spectral` or `time`, KIND `compiled` or `runtime` (the same declaration read at run time
-//! from `examples/families/FAMILY.family`), FAMILY `tuned-quartic` or `free-sextic`; `none`:
+//! `spectral` or `time`, KIND `compiled`, `hand` (the hand-written twin: tuned quartic,
+//! circle) or `runtime` (the same declaration read at run time from
+//! `examples/families/FAMILY.family`), FAMILY `tuned-quartic`, `free-sextic` or `circle`; `none`:
 //! the setup only (to subtract).
 
 use pmb::core::handwritten::{HandCircle, HandFreeSextic, HandTunedQuartic};
@@ -96,6 +97,27 @@ fn twin(args: &[String], td: &TouchDown, model: &Model, ws: &mut Workspace) -> f
                     ws,
                 )
             }
+            ("compiled", "circle") => twin_gait(
+                &Circle::fit(td, model, &[]).unwrap(),
+                td,
+                model,
+                planner,
+                ws,
+            ),
+            ("hand", "circle") => twin_gait(
+                &HandCircle::fit(td, model, &[]).unwrap(),
+                td,
+                model,
+                planner,
+                ws,
+            ),
+            ("hand", "tuned-quartic") => twin_gait(
+                &HandTunedQuartic::fit(td, model, &[]).unwrap(),
+                td,
+                model,
+                planner,
+                ws,
+            ),
             ("runtime", _) => {
                 let fitted = rt.fit(td, model, rt.param_defaults()).unwrap();
                 twin_gait(&fitted, td, model, planner, ws)
