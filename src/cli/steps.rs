@@ -139,7 +139,7 @@ pub fn steps_failure(e: StepsError) -> CliError {
         StepsError::InvalidPlan(m) => CliError::Usage(UsageError(m)),
         other => CliError::Failure(Failure {
             kind: other.kind().to_string(),
-            message: format!("error: {other}"),
+            message: other.to_string(),
             t_s: None,
         }),
     }

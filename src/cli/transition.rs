@@ -279,7 +279,7 @@ pub fn run(a: TransitionArgs) -> Result<(), CliError> {
     }
     let result = study::transition(&spec, &model, &opts).map_err(|e| Failure {
         kind: e.kind().to_string(),
-        message: format!("error: {e}"),
+        message: e.to_string(),
         t_s: None,
     })?;
     if let Some(dir) = &a.out {

@@ -266,6 +266,17 @@ fn transition_and_deadbeat_commands_keep_their_contract() {
     ]);
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
     assert_eq!(stdout_json(&out)["error"]["kind"], "no-transition");
+    // As every failure (README "Failures (exit 1)"): the message alone, on stderr as in the
+    // JSON; the `error: ` prefix is the usage errors' (exit 2).
+    let message = stdout_json(&out)["error"]["message"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    assert!(
+        message.starts_with("no transition within 3 steps: "),
+        "{message}"
+    );
+    assert_eq!(stderr(&out).trim_end(), message);
     // Deadbeat toward another speed: every apex after step 1 is the target's.
     let out = pmb(&[
         "steps",
