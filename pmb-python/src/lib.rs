@@ -15,7 +15,7 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use pmb::cli::embed::{
     GaitRequest, ModelRequest, OptimizeParam, OptimizeRequest, ReportRequest, ScanRequest,
-    SweepRequest, Table1Request, TolRequest, TouchDownRequest,
+    SweepRequest, Table1Request, TolRequest, TouchDownRequest, TransitionRequest,
 };
 use pmb::cli::{CliError, Failure};
 use pyo3::create_exception;
@@ -380,6 +380,38 @@ fn optimize<'py>(
     })
 }
 
+/// `pmb transition --json`.
+#[pyfunction]
+#[pyo3(signature = (
+    from_speed, to_speed, *, vy=None, max_force=None, max_steps=None, model=ModelArg::default(),
+    tol=TolArg::default(),
+))]
+#[allow(clippy::too_many_arguments)] // Python's keyword arguments, one each
+fn transition<'py>(
+    py: Python<'py>,
+    from_speed: f64,
+    to_speed: f64,
+    vy: Option<f64>,
+    max_force: Option<f64>,
+    max_steps: Option<usize>,
+    model: ModelArg,
+    tol: TolArg,
+) -> PyResult<Bound<'py, PyAny>> {
+    guarded(|| {
+        let req = TransitionRequest {
+            from_speed,
+            to_speed,
+            vy,
+            max_force,
+            max_steps,
+            model: model.into(),
+            tol: tol.into(),
+        };
+        let value = detached(py, || pmb::cli::embed::transition(&req))?;
+        to_py(py, &value)
+    })
+}
+
 /// `pmb scan --json`.
 #[pyfunction]
 #[pyo3(signature = (
@@ -508,7 +540,7 @@ mod _pmb {
     #[pymodule_export]
     use super::{
         _panic_for_tests, _rust_gait_us, InfeasibleError, declare, gait, optimize, report, scan,
-        sweep, table1,
+        sweep, table1, transition,
     };
 
     #[pymodule_init]

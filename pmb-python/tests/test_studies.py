@@ -164,3 +164,33 @@ def test_report_refuses_what_the_cli_refuses(cli, tmp_path):
         with pytest.raises(ValueError) as info:
             pmb.report(out, **kwargs)
         assert str(info.value) and str(info.value) in run.stderr
+
+
+def test_transition_matches_the_cli(cli):
+    r = pmb.transition(3.0, 3.5)
+    theirs = cli.ok("transition", "--from-speed", "3", "--to-speed", "3.5")
+    assert_close(r.to_dict(), theirs)
+    assert r.steps_needed == len(r.steps) >= 2
+    assert r.one_fewer is not None and r.one_fewer["kind"] == "max-force-exceeded"
+    for s in r.steps:
+        assert s["max_force_n"] <= r.max_force_n
+        assert s["verification_error_m"] <= 1e-6
+    # The last step takes off toward the end gait's apex speed.
+    assert r.steps[-1]["takeoff_vx_mps"] == pytest.approx(3.5, rel=1e-12)
+    given = pmb.transition(3.0, 3.5, max_force=1600.0, vy=-0.5)
+    assert given.max_force_n == 1600.0 and given.steps_needed <= r.steps_needed
+
+
+def test_transition_errors_are_the_clis(cli):
+    expected = cli.error("transition", "--from-speed", "3", "--to-speed", "4",
+                         "--max-force", "1450", "--max-steps", "3")
+    with pytest.raises(pmb.InfeasibleError) as info:
+        pmb.transition(3.0, 4.0, max_force=1450.0, max_steps=3)
+    assert info.value.kind == expected["kind"] == "no-transition"
+    assert str(info.value) == expected["message"]
+    expected = cli.error("transition", "--from-speed", "3", "--to-speed", "3.5",
+                         "--max-steps", "0")
+    assert expected["kind"] == "usage"
+    with pytest.raises(ValueError) as info:
+        pmb.transition(3.0, 3.5, max_steps=0)
+    assert str(info.value) == expected["message"]

@@ -130,6 +130,25 @@ pub enum OptimizeParam {
     Bracket(f64, f64),
 }
 
+/// `pmb transition`, without its output folder.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TransitionRequest {
+    /// `--from-speed`: the start gait's horizontal touch-down speed, m/s.
+    pub from_speed: f64,
+    /// `--to-speed`: the end gait's, m/s.
+    pub to_speed: f64,
+    /// `--vy`: both gaits' vertical touch-down velocity, m/s (`None`: -0.5).
+    pub vy: Option<f64>,
+    /// `--max-force`, N (`None`: 1.1 x the larger periodic gait's largest force).
+    pub max_force: Option<f64>,
+    /// `--max-steps` (`None`: 50).
+    pub max_steps: Option<usize>,
+    /// The model.
+    pub model: ModelRequest,
+    /// The tolerance and planner.
+    pub tol: TolRequest,
+}
+
 /// `pmb report`.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct ReportRequest {
@@ -311,6 +330,26 @@ fn json(out: Output) -> Value {
         Output::Json(v) => v,
         Output::Text(_) => unreachable!("the command was given --json"),
     }
+}
+
+/// `pmb transition --json`: the fewest-step transition's value.
+pub fn transition(req: &TransitionRequest) -> Result<Value, CliError> {
+    let mut argv = Argv::new("transition");
+    argv.num("from-speed", Some(req.from_speed));
+    argv.num("to-speed", Some(req.to_speed));
+    argv.num("vy", req.vy);
+    argv.num("max-force", req.max_force);
+    if let Some(k) = req.max_steps {
+        argv.text("max-steps", &k.to_string());
+    }
+    argv.model(&req.model);
+    argv.tol(&req.tol);
+    argv.switch("json", true);
+    let Command::Transition(a) = argv.parse()? else {
+        unreachable!("the argument list names the transition command")
+    };
+    let (study, opts, model) = super::transition::plan(&a)?;
+    Ok(super::transition::transition_value(&study, &opts, &model))
 }
 
 /// `pmb report --out DIR`, without its progress lines: the paths it wrote, as

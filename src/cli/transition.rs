@@ -16,6 +16,7 @@ use super::{CliError, Failure, UsageError};
 use crate::studies::transition::{
     self as study, DEFAULT_FORCE_MARGIN, TransitionSpec, TransitionStudy,
 };
+use pmb_core::Model;
 use pmb_core::gait::GaitOptions;
 use pmb_core::numfmt::Num;
 use pmb_core::transition::{MAX_TRANSITION_STEPS, TransitionAttempt, TransitionStep};
@@ -262,8 +263,11 @@ fn prepare_out(dir: &Path) -> Result<(), UsageError> {
     check_writable(&dir.join("forces.svg"), "--out")
 }
 
-pub fn run(a: TransitionArgs) -> Result<(), CliError> {
-    let spec = spec_of(&a)?;
+/// The arguments checked (and `--out` prepared), then the transition: the study, the options
+/// it was planned with (with the figures' series when `--out` is given) and the model; what
+/// `--json` prints is [`transition_value`] of them.
+pub fn plan(a: &TransitionArgs) -> Result<(TransitionStudy, GaitOptions, Model), CliError> {
+    let spec = spec_of(a)?;
     let model = a.model.model()?;
     let rtol = a.tol.rtol()?;
     let planner = a.tol.planner_for(&crate::catalog::takeoff_quintic())?;
@@ -282,6 +286,11 @@ pub fn run(a: TransitionArgs) -> Result<(), CliError> {
         message: e.to_string(),
         t_s: None,
     })?;
+    Ok((result, opts, model))
+}
+
+pub fn run(a: TransitionArgs) -> Result<(), CliError> {
+    let (result, opts, model) = plan(&a)?;
     if let Some(dir) = &a.out {
         for (name, svg) in [
             ("forces.svg", study::forces_svg(&result)),

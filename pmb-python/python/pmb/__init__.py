@@ -38,12 +38,14 @@ __all__ = [
     "SERIES_COLUMNS",
     "ScanResult",
     "SweepResult",
+    "TransitionResult",
     "gait",
     "optimize",
     "report",
     "scan",
     "sweep",
     "table1",
+    "transition",
 ]
 
 #: The columns of `Gait.series()`: the header of the CLI's `--series` CSV (SI units).
@@ -247,6 +249,26 @@ class ScanResult(_Record):
     _shown = ("family", "param", "threshold")
 
 
+class TransitionResult(_Record):
+    """The fields of `pmb transition --json`: `steps` (one dict per step with the gait's
+    fields, `takeoff_vx_mps`, `takeoff_vy_mps`, `theta1_deg`, its `target` and the apex after
+    it), `steps_needed`, the force limit `max_force_n` and `max_force_source`, `scheme` (how
+    the intermediate targets are chosen), `one_fewer` (why one step fewer fails, or None),
+    the two periodic gaits `from` and `to` (read it as `getattr(r, "from")` or
+    `r.to_dict()["from"]`).
+    """
+
+    steps: List[Dict[str, Any]]
+    steps_needed: int
+    max_force_n: float
+    max_force_source: str
+    scheme: str
+    one_fewer: Optional[Dict[str, Any]]
+    to: Dict[str, Any]
+
+    _shown = ("steps_needed", "max_force_n")
+
+
 class SweepResult:
     """A sweep over attack angles `theta0_deg` (rows) and velocity angles `beta0_deg`
     (columns), as NumPy arrays of shape (len(theta0_deg), len(beta0_deg)).
@@ -377,6 +399,36 @@ def report(out: Union[str, "os.PathLike[str]"], *, method: Optional[str] = None)
     planner ("spectral", the default, or "time"). Takes seconds; releases the GIL.
     Raises ValueError (a bad folder or method) or InfeasibleError (a study failed)."""
     return _pmb.report(os.fspath(out), method=method)
+
+
+def transition(
+    from_speed: float,
+    to_speed: float,
+    *,
+    vy: float = -0.5,
+    max_force: Optional[float] = None,
+    max_steps: int = 50,
+    model: Optional[Mapping[str, float]] = None,
+    rtol: float = 1e-10,
+    method: Optional[str] = None,
+) -> TransitionResult:
+    """The fewest asymmetric steps from the periodic gait at touch-down speed `from_speed`
+    to the one at `to_speed` (m/s, both touching down with `vy`, at their SLIP periodic
+    attack angles) with every step's leg force within [0, max_force] N (None: 1.1 x the
+    larger periodic gait's largest force): `pmb transition --json`. Every step is verified.
+    Raises ValueError (bad argument) or InfeasibleError (kind `no-transition` when no number
+    of steps up to `max_steps` works).
+    """
+    fields = _pmb.transition(
+        from_speed,
+        to_speed,
+        vy=vy,
+        max_force=max_force,
+        max_steps=max_steps,
+        model=_model(model),
+        tol=_tol(rtol, method),
+    )
+    return TransitionResult(fields)
 
 
 def sweep(

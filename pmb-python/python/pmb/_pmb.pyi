@@ -49,6 +49,16 @@ def gait(
 def declare(text: str) -> str: ...
 def table1(*, tol: _Tol = ...) -> List[Dict[str, Any]]: ...
 def report(out: str, *, method: Optional[str] = None) -> Dict[str, Any]: ...
+def transition(
+    from_speed: float,
+    to_speed: float,
+    *,
+    vy: Optional[float] = None,
+    max_force: Optional[float] = None,
+    max_steps: Optional[int] = None,
+    model: _Model = ...,
+    tol: _Tol = ...,
+) -> Dict[str, Any]: ...
 def sweep(
     family: str,
     *,
