@@ -47,7 +47,8 @@ pub trait FamilyOps: Send + Sync {
         opts: &GaitOptions,
         ws: &mut Workspace,
     ) -> Result<Gait, GaitError>;
-    /// The numbers a grid point keeps, without building the [`Gait`] report.
+    /// The numbers a grid point keeps; a family that can skip building the [`Gait`] report
+    /// overrides this (the default reads them off [`Self::gait`]).
     fn step_metrics(
         &self,
         td: &TouchDown,
@@ -55,7 +56,10 @@ pub trait FamilyOps: Send + Sync {
         params: &[f64],
         opts: &GaitOptions,
         ws: &mut Workspace,
-    ) -> Result<StepMetrics, GaitError>;
+    ) -> Result<StepMetrics, GaitError> {
+        self.gait(td, model, params, opts, ws)
+            .map(|g| StepMetrics::of_gait(&g))
+    }
     /// `d2F/dt2` at mid-stance, N/s^2 (the single/double-hump indicator of `scan`).
     fn mid_force_accel(
         &self,
@@ -324,16 +328,6 @@ impl FamilyOps for Slip {
     ) -> Result<Gait, GaitError> {
         slip_gait_in(td, model, opts, ws)
     }
-    fn step_metrics(
-        &self,
-        td: &TouchDown,
-        model: &Model,
-        _params: &[f64],
-        opts: &GaitOptions,
-        ws: &mut Workspace,
-    ) -> Result<StepMetrics, GaitError> {
-        slip_gait_in(td, model, opts, ws).map(|g| StepMetrics::of_gait(&g))
-    }
     fn mid_force_accel(
         &self,
         _td: &TouchDown,
@@ -420,16 +414,6 @@ impl FamilyOps for TakeoffQuinticOps {
         ws: &mut Workspace,
     ) -> Result<Gait, GaitError> {
         Self::solve(td, model, params, opts, ws)
-    }
-    fn step_metrics(
-        &self,
-        td: &TouchDown,
-        model: &Model,
-        params: &[f64],
-        opts: &GaitOptions,
-        ws: &mut Workspace,
-    ) -> Result<StepMetrics, GaitError> {
-        Self::solve(td, model, params, opts, ws).map(|g| StepMetrics::of_gait(&g))
     }
     fn mid_force_accel(
         &self,
