@@ -483,59 +483,159 @@ fn for_each_root(
     mut visit: impl FnMut(f64, bool),
 ) {
     let n = xs.len();
-    // Without exact zeros inside, the stream is the scan itself: the same tests on the arrays,
-    // without the window's bookkeeping (the common case; 25 points per function).
-    if !vs[1..n - 1].contains(&0.0) {
-        for k in 1..n {
-            let (p, q) = (vs[k - 1], vs[k]);
-            if p * q < 0.0 {
-                if let Some(x) = locate_root(&mut f, xs, vs, k - 1) {
-                    visit(x, p > 0.0);
-                }
-            } else if k >= 2 {
-                let o = vs[k - 2];
-                if o * p > 0.0 && p * q > 0.0 && p.abs() < o.abs() && p.abs() < q.abs() {
-                    hidden_pair(&mut f, (xs[k - 2], o), (xs[k], q), &mut visit);
-                }
+    let interior = &vs[1..n - 1];
+    match interior.iter().position(|&v| v == 0.0) {
+        // Without exact zeros inside, the stream is the scan itself (the common case).
+        None => scan_steps(xs, vs, 1..n, &mut f, &mut visit),
+        // One zero (the mid-stance of a symmetric gait), not next to another: the scan's own
+        // steps up to it and after it, the stream's items only around it.
+        Some(i) if !interior[i + 1..].contains(&0.0) => {
+            let k = i + 1;
+            scan_steps(xs, vs, 1..k, &mut f, &mut visit);
+            let (l, r) = beside_zero(xs, k, &mut f);
+            let o = (k >= 2).then(|| Item::scan(xs, vs, k - 2));
+            let items = [Item::scan(xs, vs, k - 1), l, r, Item::scan(xs, vs, k + 1)];
+            let mut prev = o;
+            for w in 1..items.len() {
+                stream_step(xs, vs, prev, items[w - 1], items[w], &mut f, &mut visit);
+                prev = Some(items[w - 1]);
+            }
+            if k + 2 < n {
+                let q = Item::scan(xs, vs, k + 2);
+                stream_step(xs, vs, Some(r), items[3], q, &mut f, &mut visit);
+                scan_steps(xs, vs, k + 3..n, &mut f, &mut visit);
             }
         }
-        return;
+        Some(_) => stream_roots(xs, vs, &mut f, &mut visit),
     }
-    // The stream: the scan with each interior exact zero replaced by the two points beside
-    // it (scan index `None`; the second carries the zero as the known root before it).
-    let mut o: (f64, f64) = (f64::NAN, f64::NAN);
-    let mut p: (f64, f64, Option<usize>) = (f64::NAN, f64::NAN, None);
+}
+
+/// The steps of the root search at scan points `ks` when the two points before each are
+/// scan points too: a sign change between `k - 1` and `k` is a root; otherwise a dip of
+/// `|f|` at `k - 1` may hide a pair ([`hidden_pair`]).
+#[inline(always)] // the common case: 25 points per function, three functions per stance
+fn scan_steps(
+    xs: &[f64],
+    vs: &[f64],
+    ks: core::ops::Range<usize>,
+    f: &mut impl FnMut(f64) -> f64,
+    visit: &mut impl FnMut(f64, bool),
+) {
+    for k in ks {
+        let (p, q) = (vs[k - 1], vs[k]);
+        if p * q < 0.0 {
+            if let Some(x) = locate_root(f, xs, vs, k - 1) {
+                visit(x, p > 0.0);
+            }
+        } else if k >= 2 {
+            let o = vs[k - 2];
+            if o * p > 0.0 && p * q > 0.0 && p.abs() < o.abs() && p.abs() < q.abs() {
+                hidden_pair(f, (xs[k - 2], o), (xs[k], q), visit);
+            }
+        }
+    }
+}
+
+/// One point of the root search's stream: a scan point, or one of the two points beside an
+/// interior exact zero (the second carries the zero as the known root before it).
+#[derive(Clone, Copy, Debug)]
+struct Item {
+    x: f64,
+    v: f64,
+    scan: Option<usize>,
+    known: Option<f64>,
+}
+
+impl Item {
+    fn scan(xs: &[f64], vs: &[f64], k: usize) -> Item {
+        Item {
+            x: xs[k],
+            v: vs[k],
+            scan: Some(k),
+            known: None,
+        }
+    }
+}
+
+/// The two points a hair to either side of the interior scan point `k` (where the scan value
+/// is exactly 0), so the sign on each side, and any roots between it and its neighbours, are
+/// seen.
+fn beside_zero(xs: &[f64], k: usize, f: &mut impl FnMut(f64) -> f64) -> (Item, Item) {
+    let delta = 1e-4 * (xs[k] - xs[k - 1]).min(xs[k + 1] - xs[k]);
+    let (l, r) = (xs[k] - delta, xs[k] + delta);
+    let (fl, fr) = (f(l), f(r));
+    (
+        Item {
+            x: l,
+            v: fl,
+            scan: None,
+            known: None,
+        },
+        Item {
+            x: r,
+            v: fr,
+            scan: None,
+            known: Some(xs[k]),
+        },
+    )
+}
+
+/// One step of the stream at `q` after `p` (and `o` before it, if any): [`scan_steps`]'
+/// tests, with the root of a sign change known (the zero), located on the scan (adjacent
+/// scan points) or by Brent's method on the bracket otherwise.
+fn stream_step(
+    xs: &[f64],
+    vs: &[f64],
+    o: Option<Item>,
+    p: Item,
+    q: Item,
+    f: &mut impl FnMut(f64) -> f64,
+    visit: &mut impl FnMut(f64, bool),
+) {
+    if p.v * q.v < 0.0 {
+        let root = match (q.known, p.scan, q.scan) {
+            (Some(x), _, _) => Some(x),
+            (None, Some(i), Some(j)) if j == i + 1 => locate_root(f, xs, vs, i),
+            _ => brent_root_with(&mut *f, p.x, p.v, q.x, q.v, ROOT_XTOL)
+                .ok()
+                .map(|r| r.x),
+        };
+        if let Some(x) = root {
+            visit(x, p.v > 0.0);
+        }
+    } else if let Some(o) = o
+        && o.v * p.v > 0.0
+        && p.v * q.v > 0.0
+        && p.v.abs() < o.v.abs()
+        && p.v.abs() < q.v.abs()
+    {
+        hidden_pair(f, (o.x, o.v), (q.x, q.v), visit);
+    }
+}
+
+/// [`for_each_root`] for any number of interior zeros: the stream item by item (also the
+/// reference the one-zero case is tested against).
+fn stream_roots(
+    xs: &[f64],
+    vs: &[f64],
+    f: &mut impl FnMut(f64) -> f64,
+    visit: &mut impl FnMut(f64, bool),
+) {
+    let n = xs.len();
+    let (mut o, mut p): (Option<Item>, Option<Item>) = (None, None);
     for k in 0..n {
         let zero = vs[k] == 0.0 && k > 0 && k + 1 < n;
-        let mut points = [((xs[k], vs[k], Some(k)), None); 2];
-        let count = if zero {
-            let delta = 1e-4 * (xs[k] - xs[k - 1]).min(xs[k + 1] - xs[k]);
-            let (l, r) = (xs[k] - delta, xs[k] + delta);
-            points = [((l, f(l), None), None), ((r, f(r), None), Some(xs[k]))];
-            2
+        let (first, second) = if zero {
+            let (l, r) = beside_zero(xs, k, f);
+            (l, Some(r))
         } else {
-            1
+            (Item::scan(xs, vs, k), None)
         };
-        for &(q, known) in &points[..count] {
-            if p.1 * q.1 < 0.0 {
-                let root = match (known, p.2, q.2) {
-                    (Some(x), _, _) => Some(x),
-                    (None, Some(i), Some(j)) if j == i + 1 => locate_root(&mut f, xs, vs, i),
-                    _ => brent_root_with(&mut f, p.0, p.1, q.0, q.1, ROOT_XTOL)
-                        .ok()
-                        .map(|r| r.x),
-                };
-                if let Some(x) = root {
-                    visit(x, p.1 > 0.0);
-                }
-            } else if o.1 * p.1 > 0.0
-                && p.1 * q.1 > 0.0
-                && p.1.abs() < o.1.abs()
-                && p.1.abs() < q.1.abs()
-            {
-                hidden_pair(&mut f, o, (q.0, q.1), &mut visit);
+        for q in core::iter::once(first).chain(second) {
+            if let Some(p) = p {
+                stream_step(xs, vs, o, p, q, f, visit);
             }
-            (o, p) = ((p.0, p.1), q);
+            (o, p) = (p, Some(q));
         }
     }
 }
@@ -1115,6 +1215,39 @@ mod tests {
         assert_eq!(mt.humps, ms.humps);
         eprintln!("degree {} worst {worst:.2e}", sp.degree());
         (sp.degree(), worst)
+    }
+
+    /// The roots [`for_each_root`] visits (one interior zero: the scan's own steps around the
+    /// stream's) against [`stream_roots`] (the stream item by item), bit for bit, on
+    /// functions with a simple zero, a double zero and a nearby sign change at each interior
+    /// point, and with a second root hidden between scan points.
+    #[test]
+    fn one_zero_roots_are_the_streams() {
+        let g = cheb::grid(1);
+        let xs: Vec<f64> = g.points.iter().map(|&s| 0.3 * s).collect();
+        let n = xs.len();
+        let mut cases = 0;
+        for k in 1..n - 1 {
+            let z = xs[k];
+            let fs: [&dyn Fn(f64) -> f64; 4] = [
+                &|x| (x - z) * (1.0 + x),
+                &|x| -(x - z) * (x - z) * (2.0 - x),
+                &|x| (x - z) * (x - z - 0.01) * (x + 0.9),
+                &|x| (x - z) * ((x - 0.1).powi(2) - 1e-6),
+            ];
+            for (i, f) in fs.into_iter().enumerate() {
+                let vs: Vec<f64> = xs.iter().map(|&x| f(x)).collect();
+                assert_eq!(vs[k], 0.0);
+                let (mut a, mut b) = (Vec::new(), Vec::new());
+                for_each_root(&xs, &vs, f, |x, falling| a.push((x, falling)));
+                stream_roots(&xs, &vs, &mut |x| f(x), &mut |x, falling| b.push((x, falling)));
+                // A simple zero is a root (the double zero of the second touches 0 only).
+                assert!(i == 1 || a.iter().any(|&(x, _)| x == z), "{k}: {a:?}");
+                assert_eq!(a, b, "zero at {k}");
+                cases += 1;
+            }
+        }
+        assert_eq!(cases, 4 * (n - 2));
     }
 
     #[test]
