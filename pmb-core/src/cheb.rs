@@ -204,8 +204,27 @@ impl Grid {
         }
     }
 
-    /// [`Self::cumulative_into`] for `n = 2 (H1 - 1)`.
+    /// [`Self::cumulative_into`] for `n = 2 (H1 - 1)`: with AVX2 where the processor has it
+    /// (four rows per instruction instead of two; the same operations in the same order, so
+    /// the same bits).
     fn cumulative_folded<const H1: usize>(&self, values: &[f64], out: &mut [f64]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2 (checked on the line above).
+            return unsafe { self.cumulative_folded_avx2::<H1>(values, out) };
+        }
+        self.cumulative_folded_body::<H1>(values, out)
+    }
+
+    /// [`Self::cumulative_folded_body`] compiled for AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn cumulative_folded_avx2<const H1: usize>(&self, values: &[f64], out: &mut [f64]) {
+        self.cumulative_folded_body::<H1>(values, out)
+    }
+
+    #[inline(always)] // into each instruction set's copy
+    fn cumulative_folded_body<const H1: usize>(&self, values: &[f64], out: &mut [f64]) {
         let h = H1 - 1;
         let n = 2 * h;
         let (values, out) = (&values[..=n], &mut out[..=n]);
@@ -292,65 +311,136 @@ impl Grid {
         if s == self.points[mid] {
             return (a[mid], b[mid]);
         }
+        let [ra, rb] = self.barycentric([a, b], s);
+        if ra.is_finite() && rb.is_finite() {
+            return (ra, rb);
+        }
         let np = self.len();
-        let (p, w, a, b) = (&self.points[..np], &self.bary[..np], &a[..np], &b[..np]);
-        let (mut na, mut nb, mut den) = ([0.0; 2], [0.0; 2], [0.0; 2]);
-        for j in 0..np / 2 {
-            let (k0, k1) = (2 * j, 2 * j + 1);
-            let q = [w[k0] / (s - p[k0]), w[k1] / (s - p[k1])];
-            na[0] += q[0] * a[k0];
-            na[1] += q[1] * a[k1];
-            nb[0] += q[0] * b[k0];
-            nb[1] += q[1] * b[k1];
-            den[0] += q[0];
-            den[1] += q[1];
-        }
-        if np % 2 == 1 {
-            let q = w[np - 1] / (s - p[np - 1]);
-            na[0] += q * a[np - 1];
-            nb[0] += q * b[np - 1];
-            den[0] += q;
-        }
-        let d = den[0] + den[1];
-        let r = ((na[0] + na[1]) / d, (nb[0] + nb[1]) / d);
-        if r.0.is_finite() && r.1.is_finite() {
-            return r;
-        }
-        p.iter().position(|&pj| pj == s).map_or(r, |j| (a[j], b[j]))
+        self.points[..np]
+            .iter()
+            .position(|&pj| pj == s)
+            .map_or((ra, rb), |j| (a[j], b[j]))
     }
 
     /// The interpolant through `values` at `s` in `[-1, 1]` (barycentric formula of the
     /// second kind: stable, exact at the points).
     ///
-    /// The sums run in two interleaved lanes without a test per point (the divisions, which
-    /// bound the cost, pair up and overlap); `s` on a point makes a term infinite and the
-    /// result not finite, and only then are the points searched for it.
+    /// `s` on a point makes a term infinite and the result not finite, and only then are the
+    /// points searched for it (no test per point).
     pub fn eval(&self, values: &[f64], s: f64) -> f64 {
         let mid = self.n / 2;
         if s == self.points[mid] {
             return values[mid];
         }
-        let np = self.len();
-        let (p, w, v) = (&self.points[..np], &self.bary[..np], &values[..np]);
-        let (mut num, mut den) = ([0.0; 2], [0.0; 2]);
-        let pairs = np / 2;
-        for j in 0..pairs {
-            let q = [w[2 * j] / (s - p[2 * j]), w[2 * j + 1] / (s - p[2 * j + 1])];
-            num[0] += q[0] * v[2 * j];
-            num[1] += q[1] * v[2 * j + 1];
-            den[0] += q[0];
-            den[1] += q[1];
-        }
-        if np % 2 == 1 {
-            let q = w[np - 1] / (s - p[np - 1]);
-            num[0] += q * v[np - 1];
-            den[0] += q;
-        }
-        let r = (num[0] + num[1]) / (den[0] + den[1]);
+        let [r] = self.barycentric([values], s);
         if r.is_finite() {
             return r;
         }
-        p.iter().position(|&pj| pj == s).map_or(r, |j| v[j])
+        let np = self.len();
+        self.points[..np]
+            .iter()
+            .position(|&pj| pj == s)
+            .map_or(r, |j| values[j])
+    }
+
+    /// The barycentric sums for `K` sets of values at one `s`: with AVX2 where the processor
+    /// has it (the same operations in the same order, so the same bits).
+    fn barycentric<const K: usize>(&self, values: [&[f64]; K], s: f64) -> [f64; K] {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2 (checked on the line above).
+            return unsafe { self.barycentric_avx2(values, s) };
+        }
+        self.barycentric_body(values, s)
+    }
+
+    /// [`Self::barycentric_body`] with AVX2 vectors: lane `l` of each vector is lane `l` of
+    /// the portable version, and each lane's operations are the same (subtract, divide,
+    /// multiply, add; no fused multiply-add), so the results are the same bits.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn barycentric_avx2<const K: usize>(&self, values: [&[f64]; K], s: f64) -> [f64; K] {
+        use core::arch::x86_64::{
+            __m256d, _mm256_add_pd, _mm256_div_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd,
+            _mm256_setzero_pd, _mm256_storeu_pd, _mm256_sub_pd,
+        };
+        const L: usize = 4;
+        let np = self.len();
+        let (p, w) = (&self.points[..np], &self.bary[..np]);
+        let values = values.map(|v| &v[..np]);
+        let full = np / L * L;
+        let sv = _mm256_set1_pd(s);
+        let mut num: [__m256d; K] = [_mm256_setzero_pd(); K];
+        let mut den = _mm256_setzero_pd();
+        for j in (0..full).step_by(L) {
+            let pc: &[f64; L] = p[j..j + L].try_into().expect("L points");
+            let wc: &[f64; L] = w[j..j + L].try_into().expect("L weights");
+            // SAFETY: each load reads the four f64 of an array of four.
+            let q = unsafe {
+                _mm256_div_pd(
+                    _mm256_loadu_pd(wc.as_ptr()),
+                    _mm256_sub_pd(sv, _mm256_loadu_pd(pc.as_ptr())),
+                )
+            };
+            for (nk, v) in num.iter_mut().zip(&values) {
+                let vc: &[f64; L] = v[j..j + L].try_into().expect("L values");
+                // SAFETY: as above.
+                let vv = unsafe { _mm256_loadu_pd(vc.as_ptr()) };
+                *nk = _mm256_add_pd(*nk, _mm256_mul_pd(q, vv));
+            }
+            den = _mm256_add_pd(den, q);
+        }
+        let lanes = |v: __m256d| {
+            let mut out = [0.0; L];
+            // SAFETY: stores four f64 into an array of four.
+            unsafe { _mm256_storeu_pd(out.as_mut_ptr(), v) };
+            out
+        };
+        let (mut num, mut den) = (num.map(lanes), lanes(den));
+        for j in full..np {
+            let q = w[j] / (s - p[j]);
+            for (nk, v) in num.iter_mut().zip(&values) {
+                nk[0] += q * v[j];
+            }
+            den[0] += q;
+        }
+        let d = (den[0] + den[1]) + (den[2] + den[3]);
+        num.map(|nk| ((nk[0] + nk[1]) + (nk[2] + nk[3])) / d)
+    }
+
+    /// `Σ q_j v_j / Σ q_j`, `q_j = w_j / (s - s_j)`, in four interleaved lanes: the
+    /// divisions, which bound the cost, are independent and fill a vector register.
+    #[inline(always)] // into each instruction set's copy
+    fn barycentric_body<const K: usize>(&self, values: [&[f64]; K], s: f64) -> [f64; K] {
+        const L: usize = 4;
+        let np = self.len();
+        let (p, w) = (&self.points[..np], &self.bary[..np]);
+        let values = values.map(|v| &v[..np]);
+        let (mut num, mut den) = ([[0.0; L]; K], [0.0; L]);
+        let full = np / L * L;
+        for j in (0..full).step_by(L) {
+            let pc: &[f64; L] = p[j..j + L].try_into().expect("L points");
+            let wc: &[f64; L] = w[j..j + L].try_into().expect("L weights");
+            let q: [f64; L] = core::array::from_fn(|l| wc[l] / (s - pc[l]));
+            for (nk, v) in num.iter_mut().zip(&values) {
+                let vc: &[f64; L] = v[j..j + L].try_into().expect("L values");
+                for l in 0..L {
+                    nk[l] += q[l] * vc[l];
+                }
+            }
+            for l in 0..L {
+                den[l] += q[l];
+            }
+        }
+        for j in full..np {
+            let q = w[j] / (s - p[j]);
+            for (nk, v) in num.iter_mut().zip(&values) {
+                nk[0] += q * v[j];
+            }
+            den[0] += q;
+        }
+        let d = (den[0] + den[1]) + (den[2] + den[3]);
+        num.map(|nk| ((nk[0] + nk[1]) + (nk[2] + nk[3])) / d)
     }
 }
 
@@ -479,6 +569,41 @@ mod tests {
         for (k, w) in errors.windows(2).enumerate() {
             let gain = 1.22f64.powi((DEGREES[k + 1] - DEGREES[k]) as i32);
             assert!(w[1] < w[0] / gain, "{errors:?}");
+        }
+    }
+
+    /// The AVX2 copies (taken on processors that have it) give the portable code's bits: the
+    /// barycentric sums between and at the points, and the folded cumulative integral at
+    /// every degree with a compile-time size. On a processor without AVX2 both sides are the
+    /// portable code and the test says so.
+    #[test]
+    fn vector_copies_give_the_portable_bits() {
+        #[cfg(target_arch = "x86_64")]
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            eprintln!("no AVX2 here: the dispatch takes the portable code");
+        }
+        for level in 0..DEGREES.len() {
+            let g = grid(level);
+            let a = sample(g, |s| (2.0 * s + 0.3).exp() + (7.0 * s).sin());
+            let b = sample(g, |s| 1.0 / (1.2 - s));
+            for k in 0..200 {
+                let s = -1.0 + 2.0 * (k as f64 + 0.37) / 200.0;
+                assert_eq!(g.barycentric([&a, &b], s), g.barycentric_body([&a, &b], s));
+                assert_eq!(g.barycentric([&b], s), g.barycentric_body([&b], s));
+            }
+            let (mut fast, mut portable) = (vec![0.0; g.len()], vec![0.0; g.len()]);
+            g.cumulative_into(&a, &mut fast);
+            match g.n {
+                16 => g.cumulative_folded_body::<9>(&a, &mut portable),
+                24 => g.cumulative_folded_body::<13>(&a, &mut portable),
+                32 => g.cumulative_folded_body::<17>(&a, &mut portable),
+                48 => g.cumulative_folded_body::<25>(&a, &mut portable),
+                64 => g.cumulative_folded_body::<33>(&a, &mut portable),
+                96 => g.cumulative_folded_body::<49>(&a, &mut portable),
+                128 => g.cumulative_folded_body::<65>(&a, &mut portable),
+                n => panic!("degree {n} has no folded product"),
+            }
+            assert_eq!(fast, portable, "degree {}", g.n);
         }
     }
 

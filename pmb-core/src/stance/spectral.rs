@@ -89,6 +89,8 @@ pub fn first_degree(rtol: f64) -> usize {
 /// Buffers of the spectral planner (grown once, reused).
 #[derive(Clone, Debug, Default)]
 pub(crate) struct SpectralBuffers {
+    /// The points' `x`, m (the last is the interval's end exactly).
+    x: Vec<f64>,
     path: Vec<PathDerivs>,
     /// `b`, then `a e^{-B}` at the points.
     work: Vec<f64>,
@@ -109,7 +111,6 @@ pub(crate) struct SpectralBuffers {
 /// point): the functions whose roots or maxima it locates.
 #[derive(Clone, Debug, Default)]
 struct Scan {
-    x: Vec<f64>,
     /// `dF/dx`, N/m.
     dforce: Vec<f64>,
     /// `dP/dx`, W/m.
@@ -120,6 +121,8 @@ struct Scan {
     leg: Vec<f64>,
     /// `|x| / p`.
     friction: Vec<f64>,
+    /// The quadratures' integrands in x ([`SpectralStance::analyse_with`]).
+    integrands: [Vec<f64>; 4],
 }
 
 impl SpectralBuffers {
@@ -132,7 +135,7 @@ impl SpectralBuffers {
             &mut self.xd,
             &mut self.inv_xd,
             &mut self.t,
-            &mut self.scan.x,
+            &mut self.x,
             &mut self.scan.dforce,
             &mut self.scan.dpower,
             &mut self.scan.lever,
@@ -141,11 +144,14 @@ impl SpectralBuffers {
         ] {
             v.resize(n, 0.0);
         }
+        for v in &mut self.scan.integrands {
+            v.resize(n, 0.0);
+        }
         self.path.resize(n, PathDerivs::default());
     }
 
     pub(crate) fn capacity(&self) -> usize {
-        self.u.capacity() + self.scan.x.capacity() + self.extrema.capacity()
+        self.u.capacity() + self.x.capacity() + self.extrema.capacity()
     }
 }
 
@@ -412,44 +418,109 @@ fn solve_level<F: FittedPath>(
     tol: f64,
     b: &mut SpectralBuffers,
 ) -> Result<(), Fallback> {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor has AVX2 (checked on the line above).
+        return unsafe { solve_level_avx2(fam, td, m, x0, x1, level, tol, b) };
+    }
+    solve_level_body(fam, td, m, x0, x1, level, tol, b)
+}
+
+#[allow(clippy::too_many_arguments)]
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn solve_level_avx2<F: FittedPath>(
+    fam: &F,
+    td: &TouchDown,
+    m: &Model,
+    x0: f64,
+    x1: f64,
+    level: usize,
+    tol: f64,
+    b: &mut SpectralBuffers,
+) -> Result<(), Fallback> {
+    solve_level_body(fam, td, m, x0, x1, level, tol, b)
+}
+
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn solve_level_body<F: FittedPath>(
+    fam: &F,
+    td: &TouchDown,
+    m: &Model,
+    x0: f64,
+    x1: f64,
+    level: usize,
+    tol: f64,
+    b: &mut SpectralBuffers,
+) -> Result<(), Fallback> {
     let grid = cheb::grid(level);
     let n = grid.len();
     b.resize(n);
     let half = 0.5 * (x1 - x0);
     let g = m.gravity;
     let last = grid.n;
-    for (j, &s) in grid.points.iter().enumerate() {
-        // The last point is the interval's end exactly (its path is stored for the metrics).
-        let x = if j == last { x1 } else { x0 + half * (s + 1.0) };
-        let p = fam.path(x);
-        let denom = p.y - x * p.dy;
-        if !(denom > 0.0 && denom.is_finite()) {
-            return Err(Fallback::SingularPath);
-        }
-        let inv_denom = 1.0 / denom;
-        b.path[j] = p;
-        b.inv_denom[j] = inv_denom;
-        b.work[j] = 2.0 * x * p.d2y * inv_denom;
+    // The loops test every point and decide after them (no exit per point: they vectorise).
+    let mut ok = true;
+    let mut at =
+        |x: f64, xj: &mut f64, path: &mut PathDerivs, inv_denom: &mut f64, work: &mut f64| {
+            *xj = x;
+            let p = fam.path(x);
+            let denom = p.y - x * p.dy;
+            ok &= denom > 0.0 && denom.is_finite();
+            *path = p;
+            *inv_denom = 1.0 / denom;
+            *work = 2.0 * x * p.d2y * *inv_denom;
+        };
+    let (xs, paths) = (&mut b.x[..n], &mut b.path[..n]);
+    let (inv_denoms, works) = (&mut b.inv_denom[..n], &mut b.work[..n]);
+    for ((((&s, xj), path), inv_denom), work) in grid.points[..last]
+        .iter()
+        .zip(xs.iter_mut())
+        .zip(paths.iter_mut())
+        .zip(inv_denoms.iter_mut())
+        .zip(works.iter_mut())
+    {
+        at(x0 + half * (s + 1.0), xj, path, inv_denom, work);
+    }
+    // The last point is the interval's end exactly (its path is stored for the metrics).
+    at(
+        x1,
+        &mut xs[last],
+        &mut paths[last],
+        &mut inv_denoms[last],
+        &mut works[last],
+    );
+    if !ok {
+        return Err(Fallback::SingularPath);
     }
     // B = ∫ b dx, then a e^{-B} and its integral; u = e^B (u0 + ∫ a e^{-B}).
     grid.cumulative_into(&b.work, &mut b.integral);
-    for (j, &s) in grid.points.iter().enumerate() {
-        let x = if j == last { x1 } else { x0 + half * (s + 1.0) };
-        let e = (-half * b.integral[j]).exp();
-        b.u[j] = e; // e^{-B}, for the next line
-        b.work[j] = g * x * b.inv_denom[j] * e;
+    for (e, &integral) in b.u[..n].iter_mut().zip(&b.integral[..n]) {
+        *e = (-half * integral).exp(); // e^{-B}, for the next lines
+    }
+    let (works, xs) = (&mut b.work[..n], &b.x[..n]);
+    for (((work, &x), &inv_denom), &e) in works
+        .iter_mut()
+        .zip(xs)
+        .zip(&b.inv_denom[..n])
+        .zip(&b.u[..n])
+    {
+        *work = g * x * inv_denom * e;
     }
     grid.cumulative_into(&b.work, &mut b.integral);
     let u0 = 0.5 * td.vx0 * td.vx0;
-    for j in 0..n {
-        let u = (u0 + half * b.integral[j]) / b.u[j];
-        if !(u > 0.0 && u.is_finite()) {
-            return Err(Fallback::BodyStops);
-        }
-        let xd = (2.0 * u).sqrt();
-        b.u[j] = u;
-        b.xd[j] = xd;
-        b.inv_xd[j] = 1.0 / xd;
+    let (us, xds) = (&mut b.u[..n], &mut b.xd[..n]);
+    let (inv_xds, integral) = (&mut b.inv_xd[..n], &b.integral[..n]);
+    for (((u, xd), inv_xd), &i) in us.iter_mut().zip(xds).zip(inv_xds).zip(integral) {
+        let v = (u0 + half * i) / *u;
+        ok &= v > 0.0 && v.is_finite();
+        *u = v;
+        *xd = (2.0 * v).sqrt();
+        *inv_xd = 1.0 / *xd;
+    }
+    if !ok {
+        return Err(Fallback::BodyStops);
     }
     // Both are positive: the resolution test needs four rows of the transform, not all.
     if !(grid.positive_resolved(&b.u, tol) && grid.positive_resolved(&b.inv_xd, tol)) {
@@ -782,6 +853,23 @@ fn max_on_grid(xs: &[f64], vs: &[f64], mut f: impl FnMut(f64) -> f64) -> (f64, f
     best
 }
 
+/// `Σ w_j v_j` in four interleaved lanes (independent additions: the loop vectorises).
+fn weighted_sum(w: &[f64], v: &[f64]) -> f64 {
+    let (w, v) = (&w[..v.len()], v);
+    let mut lanes = [0.0; 4];
+    let (wc, vc) = (w.chunks_exact(4), v.chunks_exact(4));
+    let (wr, vr) = (wc.remainder(), vc.remainder());
+    for (a, b) in wc.zip(vc) {
+        for l in 0..4 {
+            lanes[l] += a[l] * b[l];
+        }
+    }
+    for (l, (a, b)) in wr.iter().zip(vr).enumerate() {
+        lanes[l] += a * b;
+    }
+    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3])
+}
+
 impl<F: FittedPath> SpectralStance<'_, F> {
     fn grid(&self) -> &'static Grid {
         self.grid
@@ -891,11 +979,25 @@ impl<F: FittedPath> SpectralStance<'_, F> {
 
     /// The `x` of solve point `j` (the last is the interval's end exactly).
     fn node_x(&self, j: usize) -> f64 {
-        if j == self.grid().n {
-            self.x1
-        } else {
-            self.to_x(self.grid().points[j])
+        self.ws.spectral.x[j]
+    }
+
+    /// Why the solve points are infeasible: the first failing point's reason, tested in the
+    /// analysis' order (the path, the body, the leg's pull, the leg's length).
+    fn first_infeasible(&self, f_min: f64, r_max: f64) -> Fallback {
+        for j in 0..=self.grid().n {
+            let l = self.node(j);
+            if l.denom().is_nan() || l.denom() <= 0.0 {
+                return Fallback::SingularPath;
+            } else if !(l.u > 0.0 && l.force.is_finite()) {
+                return Fallback::BodyStops;
+            } else if l.force < f_min {
+                return Fallback::LegForceNegative;
+            } else if l.r > r_max {
+                return Fallback::LegOverLength;
+            }
         }
+        unreachable!("called only when a point failed a test")
     }
 
     /// The analysis of the solved stance (docs/model.md "The stance in x", "Events and
@@ -930,35 +1032,47 @@ impl<F: FittedPath> SpectralStance<'_, F> {
         // impulses ∫F y/(r xd) dx, ∫F x/(r xd) dx, the unsplit ∫|F rd| dt = ∫|m q w| dx and
         // ∫x dt = ∫x / xd dx by Clenshaw-Curtis (smooth integrands but the third).
         let cc = grid.clenshaw_curtis();
-        let mut quad = [0.0; 4];
-        for j in 0..=n {
-            let l = self.node(j);
-            if l.denom().is_nan() || l.denom() <= 0.0 {
-                return Err(Fallback::SingularPath);
-            } else if !(l.u > 0.0 && l.force.is_finite()) {
-                return Err(Fallback::BodyStops);
-            } else if l.force < f_min {
-                return Err(Fallback::LegForceNegative);
-            } else if l.r > r_max {
-                return Err(Fallback::LegOverLength);
-            }
+        let np = n + 1;
+        let b = &self.ws.spectral;
+        let (xs, paths, us) = (&b.x[..np], &b.path[..np], &b.u[..np]);
+        let (xds, inv_ds, inv_xd) = (&b.xd[..np], &b.inv_denom[..np], &inv_xd[..np]);
+        let (dforce, dpower, lever) = (
+            &mut scan.dforce[..np],
+            &mut scan.dpower[..np],
+            &mut scan.lever[..np],
+        );
+        let (leg, friction) = (&mut scan.leg[..np], &mut scan.friction[..np]);
+        let [i0, i1, i2, i3] = &mut scan.integrands;
+        let (i0, i1, i2, i3) = (&mut i0[..np], &mut i1[..np], &mut i2[..np], &mut i3[..np]);
+        // Every point is tested and the verdict taken after the loop (no exit per point: the
+        // loop vectorises); an infeasible stance is then searched for its first failing point.
+        let mut bad = false;
+        for j in 0..np {
+            let l = Local::from_parts(xs[j], paths[j], us[j], xds[j], inv_ds[j], &m);
+            let d = l.denom();
+            bad |= d.is_nan()
+                | (d <= 0.0)
+                | !(l.u > 0.0 && l.force.is_finite())
+                | (l.force < f_min)
+                | (l.r > r_max);
             let dq = l.dq();
             let w = l.lever();
             let ixd = inv_xd[j];
-            scan.x[j] = l.x;
-            scan.dforce[j] = l.force_dx_with(&m, dq);
-            scan.dpower[j] = l.power_dx_with(&m, dq, ixd);
-            scan.lever[j] = w;
-            scan.leg[j] = l.r;
-            scan.friction[j] = l.x.abs() / l.p.y;
+            dforce[j] = l.force_dx_with(&m, dq);
+            dpower[j] = l.power_dx_with(&m, dq, ixd);
+            lever[j] = w;
+            leg[j] = l.r;
+            friction[j] = l.x.abs() / l.p.y;
             let fr = m.mass * l.q;
-            let c = cc[j];
-            quad[0] += c * (fr * l.p.y * ixd);
-            quad[1] += c * (fr * l.x * ixd);
-            quad[2] += c * (fr * w).abs();
-            quad[3] += c * (l.x * ixd);
+            i0[j] = fr * l.p.y * ixd;
+            i1[j] = fr * l.x * ixd;
+            i2[j] = (fr * w).abs();
+            i3[j] = l.x * ixd;
         }
-        let xs = &scan.x[..];
+        if bad {
+            return Err(self.first_infeasible(f_min, r_max));
+        }
+        let quad = [&*i0, &*i1, &*i2, &*i3].map(|v| half * weighted_sum(cc, v));
         extrema.clear();
         let start = self.node(0);
         let end = self.node(n);
@@ -1050,7 +1164,6 @@ impl<F: FittedPath> SpectralStance<'_, F> {
         });
         let (e0, e1) = (start.energy(&m), end.energy(&m));
         work += (e1 - last).abs();
-        let quad = quad.map(|q| half * q);
         let t_end = self.stance_time_s();
         Ok(StanceMetrics {
             stance_time_s: t_end,
@@ -1240,7 +1353,9 @@ mod tests {
                 assert_eq!(vs[k], 0.0);
                 let (mut a, mut b) = (Vec::new(), Vec::new());
                 for_each_root(&xs, &vs, f, |x, falling| a.push((x, falling)));
-                stream_roots(&xs, &vs, &mut |x| f(x), &mut |x, falling| b.push((x, falling)));
+                stream_roots(&xs, &vs, &mut |x| f(x), &mut |x, falling| {
+                    b.push((x, falling))
+                });
                 // A simple zero is a root (the double zero of the second touches 0 only).
                 assert!(i == 1 || a.iter().any(|&(x, _)| x == z), "{k}: {a:?}");
                 assert_eq!(a, b, "zero at {k}");
@@ -1248,6 +1363,35 @@ mod tests {
             }
         }
         assert_eq!(cases, 4 * (n - 2));
+    }
+
+    /// The solve's AVX2 copy (taken on processors that have it) gives the portable code's
+    /// bits at every degree: the points' `u`, `1 / xd` and `t`.
+    #[test]
+    fn the_vector_solve_gives_the_portable_bits() {
+        let (td, model) = reference();
+        let fam = <HandFreeSextic as crate::model::Family>::fit(&td, &model, &[-12.24]).unwrap();
+        let (x0, x1) = (td.x0, -td.x0);
+        for level in 0..DEGREES.len() {
+            let (mut a, mut b) = (SpectralBuffers::default(), SpectralBuffers::default());
+            let ra = solve_level(&fam, &td, &model, x0, x1, level, 0.0, &mut a);
+            let rb = solve_level_body(&fam, &td, &model, x0, x1, level, 0.0, &mut b);
+            // Tolerance 0: never resolved, but every buffer is filled first.
+            assert_eq!(
+                (ra, rb),
+                (Err(Fallback::Unresolved), Err(Fallback::Unresolved))
+            );
+            assert_eq!(
+                (&a.u, &a.inv_xd, &a.x),
+                (&b.u, &b.inv_xd, &b.x),
+                "level {level}"
+            );
+        }
+        let (mut a, mut b) = (SpectralBuffers::default(), SpectralBuffers::default());
+        let tol = chop_tolerance(1e-10);
+        solve_level(&fam, &td, &model, x0, x1, 2, tol, &mut a).unwrap();
+        solve_level_body(&fam, &td, &model, x0, x1, 2, tol, &mut b).unwrap();
+        assert_eq!(a.t, b.t);
     }
 
     #[test]
