@@ -13,6 +13,7 @@
 //!   functions), the only place that creates nodes.
 //! - `diff.rs`: derivative and substitution, both one pass over the DAG in id order.
 //! - `eval.rs`: the interpreter and the compiled [`Tape`].
+//! - `isolate.rs`: solving `e = 0` for a symbol occurring once (the closed-form fit).
 //! - `lower.rs`: DAG -> straight-line instructions (shared by `emit` and [`Tape`]).
 //! - `emit.rs`: instructions -> Rust tokens; `display.rs`: infix text for messages.
 //!
@@ -35,6 +36,7 @@ mod diff;
 mod display;
 mod emit;
 mod eval;
+mod isolate;
 mod lower;
 mod simplify;
 #[cfg(test)]
@@ -42,6 +44,7 @@ mod tests;
 
 pub use crate::functions::Func;
 pub use eval::Tape;
+pub use isolate::{Branch, MAX_BRANCHES};
 
 use proc_macro2::TokenStream;
 use std::collections::HashMap;
