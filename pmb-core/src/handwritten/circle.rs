@@ -249,7 +249,7 @@ impl Family for HandCircle {
     const PARAM_DEFAULTS: &'static [f64] = &[];
     const EVEN: bool = true;
     const END: StanceEnd = StanceEnd::MirrorPoint;
-    const FIT_KIND: FitKind = FitKind::Newton;
+    const FIT_KIND: FitKind = FitKind::ClosedForm;
 
     fn fit(td: &TouchDown, _model: &Model, params: &[f64]) -> Result<Self, FitError> {
         check_params(Self::NAME, Self::PARAMS, params)?;

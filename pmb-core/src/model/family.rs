@@ -28,6 +28,12 @@ pub enum FitKind {
     Linear,
     /// Nonlinear conditions: damped Newton with the generated Jacobian.
     Newton,
+    /// Nonlinear conditions that can be solved one unknown at a time (each in turn holds
+    /// one unknown not yet solved, once): a few closed-form candidate roots, the one nearest
+    /// the declared guess that meets every condition and `require:` taken; damped Newton
+    /// from the guess when none does (docs/model.md "Boundary conditions that fit a path's
+    /// coefficients at touch-down").
+    ClosedForm,
 }
 
 /// The path `y = p(x)` and its x-derivatives at one `x`.

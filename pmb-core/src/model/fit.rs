@@ -228,6 +228,42 @@ pub fn damped_newton<const N: usize>(
     })
 }
 
+/// The most candidate roots [`closed_form_root`] takes.
+pub const MAX_CANDIDATES: usize = 4;
+
+/// The closed-form fit's choice (docs/model.md "Boundary conditions that fit a path's
+/// coefficients at touch-down"): the first of `candidates`, nearest to `guess` first
+/// (Euclidean distance, ties in the given order), that is finite and that `accept` takes
+/// (every condition holds, every `require:` constraint); `None` when none is, and the
+/// caller falls back to damped Newton from the guess. At most [`MAX_CANDIDATES`].
+#[inline]
+pub fn closed_form_root<const N: usize>(
+    candidates: &[[f64; N]],
+    guess: &[f64; N],
+    mut accept: impl FnMut(&[f64; N]) -> bool,
+) -> Option<[f64; N]> {
+    assert!(candidates.len() <= MAX_CANDIDATES, "too many candidates");
+    let dist = |c: &[f64; N]| {
+        let d: f64 = c.iter().zip(guess).map(|(a, b)| (a - b) * (a - b)).sum();
+        if d.is_nan() { f64::INFINITY } else { d }
+    };
+    let mut order = [0usize, 1, 2, 3];
+    let order = &mut order[..candidates.len()];
+    // Insertion sort, stable: at most four entries.
+    for i in 1..order.len() {
+        let mut j = i;
+        while j > 0 && dist(&candidates[order[j]]) < dist(&candidates[order[j - 1]]) {
+            order.swap(j, j - 1);
+            j -= 1;
+        }
+    }
+    order
+        .iter()
+        .map(|&k| &candidates[k])
+        .find(|c| c.iter().all(|v| v.is_finite()) && accept(c))
+        .copied()
+}
+
 /// `d z / d param = -J^-1 dR/dparam`, written row-major into `out` (`N x P`).
 pub fn sensitivity<const N: usize, const P: usize>(
     family: &'static str,
@@ -312,5 +348,35 @@ mod tests {
             ))
         };
         assert!(damped_newton("T", no_root, SVector::<f64, 1>::new(1.0)).is_err());
+    }
+
+    #[test]
+    fn closed_form_root_takes_the_nearest_acceptable_candidate() {
+        let cands = [[1.0, 5.0], [1.0, -5.0], [f64::NAN, 0.0], [1.0, 4.0]];
+        // Nearest the guess (1, -4.5) first.
+        assert_eq!(
+            closed_form_root(&cands, &[1.0, -4.5], |_| true),
+            Some([1.0, -5.0])
+        );
+        // Refused ones are skipped in order of distance: [1, 4] before [1, 5].
+        let mut seen = Vec::new();
+        let got = closed_form_root(&cands, &[1.0, -4.5], |c| {
+            seen.push(*c);
+            c[1] > 0.0
+        });
+        assert_eq!(got, Some([1.0, 4.0]));
+        assert_eq!(seen, [[1.0, -5.0], [1.0, 4.0]]);
+        // A non-finite candidate is never offered; a non-finite guess keeps the given order.
+        assert_eq!(
+            closed_form_root(&cands, &[f64::NAN, 0.0], |_| true),
+            Some([1.0, 5.0])
+        );
+        assert_eq!(closed_form_root(&cands[2..3], &[0.0, 0.0], |_| true), None);
+        assert_eq!(closed_form_root(&cands, &[0.0, 0.0], |_| false), None);
+        // Ties keep the given order.
+        assert_eq!(
+            closed_form_root(&cands[..2], &[1.0, 0.0], |_| true),
+            Some([1.0, 5.0])
+        );
     }
 }
