@@ -101,6 +101,110 @@ pub struct Plan {
     pub guess: Option<Vec<NodeId>>,
     pub require: Vec<PlannedConstraint>,
     pub end: End,
+    /// The nonlinear conditions solved in closed form, one unknown at a time, when they are
+    /// triangular (see [`ClosedForm`]); `None` for a linear family and for conditions
+    /// that are not (those are fitted by damped Newton only).
+    pub closed_form: Option<ClosedForm>,
+}
+
+/// The most candidate roots a closed-form fit may have (the product of its `±` choices).
+pub const MAX_CANDIDATES: usize = 4;
+
+/// A closed-form fit (docs/model.md "Boundary conditions that fit a path's coefficients at
+/// touch-down"): the conditions taken in an order where each holds exactly one unknown not
+/// yet solved, occurring once, which `Graph::isolate` solves for; the unknowns solved before
+/// are substituted, so each candidate is an expression over the touch-down and the
+/// parameters only. The fit tries the candidates nearest the guess first and accepts one
+/// as it accepts a Newton root; damped Newton from the guess remains the fallback.
+#[derive(Clone, Debug)]
+pub struct ClosedForm {
+    /// The candidate roots, at most [`MAX_CANDIDATES`].
+    pub candidates: Vec<Candidate>,
+    /// `(condition, unknown)` indices in the order they were solved.
+    pub order: Vec<(usize, usize)>,
+}
+
+/// One candidate root of a [`ClosedForm`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Candidate {
+    /// Each unknown's value, in declaration order, over the touch-down and the parameters.
+    pub values: Vec<NodeId>,
+    /// Nodes that must be `>= 0` for this to be a root (square roots undone on the way).
+    pub nonneg: Vec<NodeId>,
+}
+
+/// The closed form of the conditions `residuals = 0` in `unknowns`, when there is one (see
+/// [`ClosedForm`]): conditions are taken in declaration order among those that qualify.
+pub fn closed_form(g: &mut Graph, residuals: &[NodeId], unknowns: &[String]) -> Option<ClosedForm> {
+    let n = unknowns.len();
+    if residuals.len() != n || n == 0 {
+        return None;
+    }
+    let (mut used, mut solved) = (vec![false; n], vec![false; n]);
+    let mut cands = vec![Candidate {
+        values: Vec::new(),
+        nonneg: Vec::new(),
+    }];
+    // The solved unknowns' values per candidate (declaration order), `None` until solved.
+    let mut vals: Vec<Vec<Option<NodeId>>> = vec![vec![None; n]];
+    let mut order = Vec::with_capacity(n);
+    for _ in 0..n {
+        let (k, i) = (0..n).filter(|&k| !used[k]).find_map(|k| {
+            let mut occ = (0..n)
+                .filter(|&i| !solved[i])
+                .map(|i| (i, g.occurrences(residuals[k], &unknowns[i])))
+                .filter(|&(_, c)| c > 0);
+            match (occ.next(), occ.next()) {
+                (Some((i, 1)), None) => Some((k, i)),
+                _ => None,
+            }
+        })?;
+        let branches = g.isolate(residuals[k], &unknowns[i])?;
+        let (mut next_c, mut next_v) = (Vec::new(), Vec::new());
+        for (c, v) in cands.iter().zip(&vals) {
+            let subs: Vec<(&str, NodeId)> = (0..n)
+                .filter_map(|j| v[j].map(|e| (unknowns[j].as_str(), e)))
+                .collect();
+            for b in &branches {
+                let value = g.subst_all(b.value, &subs);
+                let mut nonneg = c.nonneg.clone();
+                for &q in &b.nonneg {
+                    let q = g.subst_all(q, &subs);
+                    // A constant guard that holds is dropped; one that fails (or is NaN) stays.
+                    let holds = g.as_const(q).is_some_and(|v| v >= 0.0);
+                    if !nonneg.contains(&q) && !holds {
+                        nonneg.push(q);
+                    }
+                }
+                let mut v = v.clone();
+                v[i] = Some(value);
+                if !next_v.contains(&v) {
+                    next_v.push(v);
+                    next_c.push(Candidate {
+                        values: Vec::new(),
+                        nonneg,
+                    });
+                }
+            }
+        }
+        if next_c.len() > MAX_CANDIDATES {
+            return None;
+        }
+        (cands, vals) = (next_c, next_v);
+        used[k] = true;
+        solved[i] = true;
+        order.push((k, i));
+    }
+    for (c, v) in cands.iter_mut().zip(vals) {
+        c.values = v
+            .into_iter()
+            .map(|e| e.expect("every unknown solved"))
+            .collect();
+    }
+    Some(ClosedForm {
+        candidates: cands,
+        order,
+    })
 }
 
 /// The most [`Graph::size`] a plan may reach (nodes plus their operands: the path, its four
@@ -306,6 +410,21 @@ impl Plan {
         if !errs.is_empty() {
             return Err(errs);
         }
+        // On a copy of the graph: a family without a closed form keeps its graph (and its
+        // expansion) exactly as before, and one whose closed form would pass the budget
+        // stays a Newton family rather than an error.
+        let closed_form = if linear {
+            None
+        } else {
+            let mut trial = g.clone();
+            match closed_form(&mut trial, &residuals, &unknowns) {
+                Some(cf) if !trial.exhausted() => {
+                    g = trial;
+                    Some(cf)
+                }
+                _ => None,
+            }
+        };
 
         Ok(Plan {
             graph: g,
@@ -340,6 +459,7 @@ impl Plan {
             even,
             guess,
             require,
+            closed_form,
         })
     }
 
@@ -467,5 +587,153 @@ fn lower_kind(
                 (other, _) => unreachable!("call of {other:?} passed the checks"),
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use quote::quote;
+
+    fn plan_of(tokens: proc_macro2::TokenStream) -> Plan {
+        crate::front_end(tokens).unwrap_or_else(|r| panic!("{}", r.errors))
+    }
+
+    /// `(x0, y0, vx0, vy0, g)` of a touch-down 17.83 deg from the vertical at 3, -0.5 m/s.
+    fn touchdown(plan: &Plan) -> HashMap<String, f64> {
+        let th = 17.83f64.to_radians();
+        let mut env = plan.base_env();
+        for (k, v) in [
+            ("x0", -th.sin()),
+            ("y0", th.cos()),
+            ("vx0", 3.0),
+            ("vy0", -0.5),
+            ("g", 9.81),
+        ] {
+            env.insert(k.to_string(), v);
+        }
+        env
+    }
+
+    #[test]
+    fn the_circle_is_solved_in_closed_form_velocity_first() {
+        let plan = plan_of(quote! {
+            Circle {
+                path: y = c - sqrt(R^2 - x^2),
+                unknowns: c, R,
+                fit: position, velocity,
+                guess: c = y0, R = -1.01*x0,
+                require: R > 0,
+            }
+        });
+        let cf = plan.closed_form.as_ref().expect("triangular");
+        // Velocity (condition 1) gives R, then position (condition 0) gives c.
+        assert_eq!(cf.order, [(1, 1), (0, 0)]);
+        assert_eq!(cf.candidates.len(), 2);
+        let env = touchdown(&plan);
+        let (x0, y0, vx0, vy0) = (env["x0"], env["y0"], env["vx0"], env["vy0"]);
+        // docs/model.md "The paper's families": c = y0 + x0 vx0 / vy0, R = (x0 / vy0) V.
+        let c = y0 + x0 * vx0 / vy0;
+        let r = (x0 / vy0) * vx0.hypot(vy0);
+        for (cand, sign) in cf.candidates.iter().zip([1.0, -1.0]) {
+            let v: Vec<f64> = cand
+                .values
+                .iter()
+                .map(|&e| plan.graph.eval(e, &env))
+                .collect();
+            assert!(
+                (v[0] - c).abs() < 1e-15 * c && (v[1] - sign * r).abs() < 1e-15 * r,
+                "{v:?}"
+            );
+            assert!(cand.nonneg.iter().all(|&q| plan.graph.eval(q, &env) >= 0.0));
+            // The residuals vanish at the candidate.
+            let mut at = env.clone();
+            at.insert("c".into(), v[0]);
+            at.insert("R".into(), v[1]);
+            for &res in &plan.residuals {
+                assert!(plan.graph.eval(res, &at).abs() < 1e-14);
+            }
+        }
+    }
+
+    #[test]
+    fn conditions_without_a_triangular_order_have_no_closed_form() {
+        // Each condition holds both unknowns.
+        let coupled = plan_of(quote! {
+            Coupled {
+                path: y = c - sqrt(R^2 - x^2),
+                unknowns: c, R,
+                fit: y(x0) = y0, y(x0) + dy(x0) = y0 + vy0/vx0,
+                guess: c = y0, R = -1.01*x0,
+            }
+        });
+        assert!(!coupled.linear && coupled.closed_form.is_none());
+        // One unknown twice (a sum of two of its functions).
+        let twice = plan_of(quote! {
+            Twice {
+                path: y = c + exp(k*x) + k*x^2,
+                unknowns: c, k,
+                fit: position, velocity,
+                guess: c = y0, k = 1,
+                end: force_zero,
+            }
+        });
+        assert!(twice.closed_form.is_none());
+        // Inside a cosine.
+        let trig = plan_of(quote! {
+            Trig {
+                path: y = c - h*cos(w*x),
+                unknowns: c, w,
+                params: h = 0.1,
+                fit: position, velocity,
+                guess: c = y0, w = 1,
+            }
+        });
+        assert!(trig.closed_form.is_none());
+        // A linear family is the linear solve, never a closed form.
+        let linear = plan_of(quote! {
+            Quad { path: y = a*x^2 + c, unknowns: a, c, fit: position, velocity }
+        });
+        assert!(linear.linear && linear.closed_form.is_none());
+    }
+
+    #[test]
+    fn a_logarithm_is_inverted_and_a_repeated_unknown_is_not() {
+        let plan = plan_of(quote! {
+            ExpoK {
+                path: y = c + exp(k*x),
+                unknowns: c, k,
+                fit: position, d2y(x0) = -g/vx0^2,
+                guess: c = y0, k = 1,
+                end: force_zero,
+            }
+        });
+        // d2y = k^2 exp(k x0): k twice. No closed form.
+        assert!(plan.closed_form.is_none());
+        let plan = plan_of(quote! {
+            LnPath {
+                path: y = c + ln(a - x),
+                unknowns: c, a,
+                fit: position, velocity,
+                guess: c = y0, a = 1,
+                end: force_zero,
+            }
+        });
+        // velocity: -1/(a - x0) = vy0/vx0 holds a once; position then c once.
+        let cf = plan.closed_form.as_ref().expect("triangular");
+        assert_eq!(cf.candidates.len(), 1);
+        let env = touchdown(&plan);
+        let (x0, y0, vx0, vy0) = (env["x0"], env["y0"], env["vx0"], env["vy0"]);
+        let a = x0 - vx0 / vy0;
+        let c = y0 - (a - x0).ln();
+        let v: Vec<f64> = cf.candidates[0]
+            .values
+            .iter()
+            .map(|&e| plan.graph.eval(e, &env))
+            .collect();
+        assert!(
+            (v[0] - c).abs() < 1e-15 * (1.0 + c.abs()) && (v[1] - a).abs() < 1e-15 * a.abs(),
+            "{v:?} vs {c}, {a}"
+        );
     }
 }
