@@ -1,6 +1,6 @@
 // @generated from generated/src/circle.rs by pmb_codegen::expand + prettyplease; refresh: UPDATE=1 cargo test --test system codegen::snapshots
 /// Circular arc `y = c - sqrt(R^2 - x^2)`, tangent to the touch-down velocity with its
-/// centre `(0, c)` above the foot; fitted by position and velocity (Newton, root `R > 0`).
+/// centre `(0, c)` above the foot; fitted by position and velocity (closed form, root `R > 0`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Circle {
     coef: [f64; 2],
@@ -39,77 +39,122 @@ impl ::pmb_core::Family for Circle {
     const PARAM_DEFAULTS: &'static [f64] = &[];
     const EVEN: bool = true;
     const END: ::pmb_core::StanceEnd = ::pmb_core::StanceEnd::MirrorPoint;
-    const FIT_KIND: ::pmb_core::FitKind = ::pmb_core::FitKind::Newton;
+    const FIT_KIND: ::pmb_core::FitKind = ::pmb_core::FitKind::ClosedForm;
     fn fit(
         td: &::pmb_core::TouchDown,
         model: &::pmb_core::Model,
         params: &[f64],
     ) -> ::core::result::Result<Self, ::pmb_core::FitError> {
         ::pmb_core::model::fit::check_params(Self::NAME, Self::PARAMS, params)?;
-        let __pmb_guess1: f64 = -1.01 * td.x0;
-        let __pmb_guess = ::pmb_core::nalgebra::SVector::<
-            f64,
-            2,
-        >::from_column_slice(&[td.y0, __pmb_guess1]);
-        let __pmb_z = ::pmb_core::model::fit::damped_newton::<
+        let __pmb_g0: f64 = td.x0 * td.x0;
+        let __pmb_g1: f64 = 1.0 / td.vy0;
+        let __pmb_g2: f64 = td.x0 * td.vx0 * __pmb_g1;
+        let __pmb_g3: f64 = td.vx0 * td.vx0;
+        let __pmb_g4: f64 = __pmb_g1 * __pmb_g1;
+        let __pmb_g5: f64 = ((1.0 + __pmb_g3 * __pmb_g4) * __pmb_g0).sqrt();
+        let __pmb_g6: f64 = td.y0 + (__pmb_g0 * __pmb_g3 * __pmb_g4).sqrt();
+        let __pmb_cf1: f64 = -1.01 * td.x0;
+        let __pmb_cf6: f64 = -__pmb_g5;
+        let __pmb_start: [f64; 2] = [td.y0, __pmb_cf1];
+        let __pmb_candidates: [[f64; 2]; 2] = [
+            if __pmb_g2 >= 0.0 { [__pmb_g6, __pmb_g5] } else { [f64::NAN; 2] },
+            if __pmb_g2 >= 0.0 { [__pmb_g6, __pmb_cf6] } else { [f64::NAN; 2] },
+        ];
+        let __pmb_closed = ::pmb_core::model::fit::closed_form_root::<
             2,
         >(
-            Self::NAME,
-            |__pmb_z: &::pmb_core::nalgebra::SVector<f64, 2>| {
-                let __pmb_t0: f64 = __pmb_z[1] * __pmb_z[1] - td.x0 * td.x0;
-                let __pmb_t1: f64 = __pmb_t0.sqrt();
-                let __pmb_t2: f64 = -__pmb_z[1];
-                let __pmb_r0: f64 = __pmb_z[0] - (td.y0 + __pmb_t1);
-                let __pmb_r1: f64 = td.x0 / __pmb_t1 - td.vy0 / td.vx0;
-                let __pmb_j1: f64 = __pmb_t2 / __pmb_t1;
-                let __pmb_j3: f64 = __pmb_t2 * td.x0 / (__pmb_t0 * __pmb_t1);
-                let __pmb_r = ::pmb_core::nalgebra::SVector::<
-                    f64,
-                    2,
-                >::from_column_slice(&[__pmb_r0, __pmb_r1]);
-                let __pmb_j = ::pmb_core::nalgebra::SMatrix::<
-                    f64,
-                    2,
-                    2,
-                >::from_row_slice(&[1.0, __pmb_j1, 0.0, __pmb_j3]);
-                if __pmb_r
+            &__pmb_candidates,
+            &__pmb_start,
+            |__pmb_z: &[f64; 2]| {
+                let __pmb_s0: f64 = (__pmb_z[1] * __pmb_z[1] - td.x0 * td.x0).sqrt();
+                let __pmb_side0: f64 = __pmb_z[0] - __pmb_s0;
+                let __pmb_side2: f64 = td.x0 / __pmb_s0;
+                let __pmb_side3: f64 = td.vy0 / td.vx0;
+                let __pmb_sides: [(f64, f64); 2] = [
+                    (__pmb_side0, td.y0),
+                    (__pmb_side2, __pmb_side3),
+                ];
+                __pmb_sides
                     .iter()
-                    .chain(__pmb_j.iter())
-                    .all(|__pmb_v| __pmb_v.is_finite())
-                {
-                    ::core::option::Option::Some((__pmb_r, __pmb_j))
-                } else {
-                    ::core::option::Option::None
-                }
+                    .all(|&(__pmb_l, __pmb_r)| {
+                        (__pmb_l - __pmb_r).abs()
+                            <= 1e-10 * (1.0 + __pmb_l.abs() + __pmb_r.abs())
+                    }) && __pmb_z[1] > 0.0
             },
-            __pmb_guess,
-        )?;
-        let __pmb_s0: f64 = (__pmb_z[1] * __pmb_z[1] - td.x0 * td.x0).sqrt();
-        let __pmb_side0: f64 = __pmb_z[0] - __pmb_s0;
-        let __pmb_side2: f64 = td.x0 / __pmb_s0;
-        let __pmb_side3: f64 = td.vy0 / td.vx0;
-        let __pmb_sides: [(f64, f64); 2] = [
-            (__pmb_side0, td.y0),
-            (__pmb_side2, __pmb_side3),
-        ];
-        if !__pmb_sides
-            .iter()
-            .all(|&(__pmb_l, __pmb_r)| {
-                (__pmb_l - __pmb_r).abs()
-                    <= 1e-10 * (1.0 + __pmb_l.abs() + __pmb_r.abs())
-            })
-        {
-            let __pmb_residual = __pmb_sides
-                .iter()
-                .map(|&(__pmb_l, __pmb_r)| (__pmb_l - __pmb_r) * (__pmb_l - __pmb_r))
-                .sum::<f64>()
-                .sqrt();
-            return ::core::result::Result::Err(::pmb_core::FitError::NoConvergence {
-                family: Self::NAME,
-                iterations: 100,
-                residual: __pmb_residual,
-            });
-        }
+        );
+        let __pmb_z = match __pmb_closed {
+            ::core::option::Option::Some(__pmb_z) => {
+                ::pmb_core::nalgebra::SVector::<f64, 2>::from_column_slice(&__pmb_z)
+            }
+            ::core::option::Option::None => {
+                let __pmb_guess = ::pmb_core::nalgebra::SVector::<
+                    f64,
+                    2,
+                >::from_column_slice(&__pmb_start);
+                let __pmb_z = ::pmb_core::model::fit::damped_newton::<
+                    2,
+                >(
+                    Self::NAME,
+                    |__pmb_z: &::pmb_core::nalgebra::SVector<f64, 2>| {
+                        let __pmb_t0: f64 = __pmb_z[1] * __pmb_z[1] - td.x0 * td.x0;
+                        let __pmb_t1: f64 = __pmb_t0.sqrt();
+                        let __pmb_t2: f64 = -__pmb_z[1];
+                        let __pmb_r0: f64 = __pmb_z[0] - (td.y0 + __pmb_t1);
+                        let __pmb_r1: f64 = td.x0 / __pmb_t1 - td.vy0 / td.vx0;
+                        let __pmb_j1: f64 = __pmb_t2 / __pmb_t1;
+                        let __pmb_j3: f64 = __pmb_t2 * td.x0 / (__pmb_t0 * __pmb_t1);
+                        let __pmb_r = ::pmb_core::nalgebra::SVector::<
+                            f64,
+                            2,
+                        >::from_column_slice(&[__pmb_r0, __pmb_r1]);
+                        let __pmb_j = ::pmb_core::nalgebra::SMatrix::<
+                            f64,
+                            2,
+                            2,
+                        >::from_row_slice(&[1.0, __pmb_j1, 0.0, __pmb_j3]);
+                        if __pmb_r
+                            .iter()
+                            .chain(__pmb_j.iter())
+                            .all(|__pmb_v| __pmb_v.is_finite())
+                        {
+                            ::core::option::Option::Some((__pmb_r, __pmb_j))
+                        } else {
+                            ::core::option::Option::None
+                        }
+                    },
+                    __pmb_guess,
+                )?;
+                let __pmb_s0: f64 = (__pmb_z[1] * __pmb_z[1] - td.x0 * td.x0).sqrt();
+                let __pmb_side0: f64 = __pmb_z[0] - __pmb_s0;
+                let __pmb_side2: f64 = td.x0 / __pmb_s0;
+                let __pmb_side3: f64 = td.vy0 / td.vx0;
+                let __pmb_sides: [(f64, f64); 2] = [
+                    (__pmb_side0, td.y0),
+                    (__pmb_side2, __pmb_side3),
+                ];
+                if !__pmb_sides
+                    .iter()
+                    .all(|&(__pmb_l, __pmb_r)| {
+                        (__pmb_l - __pmb_r).abs()
+                            <= 1e-10 * (1.0 + __pmb_l.abs() + __pmb_r.abs())
+                    })
+                {
+                    let __pmb_residual = __pmb_sides
+                        .iter()
+                        .map(|&(__pmb_l, __pmb_r)| {
+                            (__pmb_l - __pmb_r) * (__pmb_l - __pmb_r)
+                        })
+                        .sum::<f64>()
+                        .sqrt();
+                    return ::core::result::Result::Err(::pmb_core::FitError::NoConvergence {
+                        family: Self::NAME,
+                        iterations: 100,
+                        residual: __pmb_residual,
+                    });
+                }
+                __pmb_z
+            }
+        };
         let __pmb_coef: [f64; 2] = [__pmb_z[0], __pmb_z[1]];
         let __pmb_params: [f64; 0] = [];
         let __pmb_lhs0: f64 = __pmb_coef[1];

@@ -196,7 +196,9 @@ fn constants() {
         assert!(Circle::EVEN && Quadratic::EVEN && Quartic::EVEN && Sextic::EVEN);
         assert!(TunedQuartic::EVEN && FreeSextic::EVEN);
     }
-    assert_eq!(Circle::FIT_KIND, FitKind::Newton);
+    // The circle's conditions are triangular (velocity holds R once, then position c once).
+    assert_eq!(Circle::FIT_KIND, FitKind::ClosedForm);
+    assert_eq!(CoupledCircle::FIT_KIND, FitKind::Newton);
     for kind in [
         Quadratic::FIT_KIND,
         Quartic::FIT_KIND,
@@ -245,7 +247,9 @@ fn fit_refuses_bad_parameters() {
 }
 
 pmb_macros::family! {
-    /// The circle started from the negative radius: Newton lands on the root `R < 0`.
+    /// The circle started from the negative radius: of the closed form's two roots
+    /// `R = ±(x0 / vy0) V` the guess prefers `R < 0`, which `require` refuses, so the other is
+    /// taken.
     NegativeCircle {
         path: y = c - sqrt(R^2 - x^2),
         unknowns: c, R,
@@ -265,19 +269,153 @@ pmb_macros::family! {
     }
 }
 
+pmb_macros::family! {
+    /// [`WrittenCircle`] guessed from the positive radius.
+    PositiveWrittenCircle {
+        path: y = c - sqrt(R^2 - x^2),
+        unknowns: c, R,
+        fit: y(x0) = y0, dy(x0) = vy0/vx0,
+        guess: c = y0 + 2*sqrt(x0^2 + y0^2), R = 2*sqrt(x0^2 + y0^2),
+    }
+}
+
+pmb_macros::family! {
+    /// The circle's conditions, coupled so that neither holds one unknown alone (the second
+    /// is the sum of position and velocity): not triangular, so damped Newton only. From
+    /// the negative guess it lands on `R < 0`, which `require` refuses.
+    CoupledCircle {
+        path: y = c - sqrt(R^2 - x^2),
+        unknowns: c, R,
+        fit: y(x0) = y0, y(x0) + dy(x0) = y0 + vy0/vx0,
+        guess: c = y0 + 2*sqrt(x0^2 + y0^2), R = -2*sqrt(x0^2 + y0^2),
+        require: R > 0,
+    }
+}
+
+pmb_macros::family! {
+    /// [`CoupledCircle`] from the positive guess (Newton's only way to the `R > 0` root).
+    CoupledPositiveCircle {
+        path: y = c - sqrt(R^2 - x^2),
+        unknowns: c, R,
+        fit: y(x0) = y0, y(x0) + dy(x0) = y0 + vy0/vx0,
+        guess: c = y0, R = -1.01*x0,
+        require: R > 0,
+    }
+}
+
 #[test]
-fn require_rejects_the_wrong_root() {
+fn the_guess_selects_the_closed_form_branch_and_require_refuses_the_wrong_one() {
     let (td, model) = reference();
-    let err = NegativeCircle::fit(&td, &model, &[]).unwrap_err();
+    let good = Circle::fit(&td, &model, &[]).unwrap();
+    // Nearest the negative guess is R < 0; refused by `require`, the other root is taken.
+    let fam = NegativeCircle::fit(&td, &model, &[]).unwrap();
+    assert_eq!(NegativeCircle::FIT_KIND, FitKind::ClosedForm);
+    assert_eq!((fam.c(), fam.R()), (good.c(), good.R()));
+    // Without the constraint the root nearest the guess is found: the same circle, R < 0.
+    let fam = WrittenCircle::fit(&td, &model, &[]).unwrap();
+    assert_eq!(WrittenCircle::FIT_KIND, FitKind::ClosedForm);
+    assert!(close(fam.R(), -good.R(), 1e-14) && close(fam.c(), good.c(), 1e-14));
+    // From the positive guess, R > 0.
+    let fam = PositiveWrittenCircle::fit(&td, &model, &[]).unwrap();
+    assert!(close(fam.R(), good.R(), 1e-14) && close(fam.c(), good.c(), 1e-14));
+    // Newton from the negative guess (what the closed form's ordering follows) lands on
+    // R < 0 too: the coupled declaration, Newton only, refuses it by `require`.
+    let err = CoupledCircle::fit(&td, &model, &[]).unwrap_err();
     assert_eq!(
         err,
         FitError::Constraint {
-            family: "NegativeCircle",
+            family: "CoupledCircle",
             constraint: "R > 0"
         }
     );
-    // Without the constraint the other root is found: the same circle, R < 0.
-    let fam = WrittenCircle::fit(&td, &model, &[]).unwrap();
-    let good = Circle::fit(&td, &model, &[]).unwrap();
-    assert!(close(fam.R(), -good.R(), 1e-12) && close(fam.c(), good.c(), 1e-12));
+}
+
+pmb_macros::family! {
+    /// The circle with its centre height written `q^2`: two sign choices, four candidates
+    /// `(±sqrt(c), ±R)`; the guess picks `q < 0`, `require` picks `R > 0`.
+    SquaredCircle {
+        path: y = q^2 - sqrt(R^2 - x^2),
+        unknowns: q, R,
+        fit: position, velocity,
+        guess: q = -sqrt(y0), R = 1.01*x0,
+        require: R > 0,
+    }
+}
+
+#[test]
+fn four_candidates_the_guess_and_require_choose() {
+    const {
+        assert!(matches!(SquaredCircle::FIT_KIND, FitKind::ClosedForm));
+    }
+    for td in std::iter::once(reference().0).chain(others()) {
+        let model = Model::PAPER;
+        let fam = SquaredCircle::fit(&td, &model, &[]).unwrap();
+        let circle = Circle::fit(&td, &model, &[]).unwrap();
+        assert!(
+            close(fam.q(), -circle.c().sqrt(), 1e-14) && close(fam.R(), circle.R(), 1e-14),
+            "{td:?}: {:?} vs c = {}, R = {}",
+            fam.coefficients(),
+            circle.c(),
+            circle.R()
+        );
+    }
+}
+
+#[test]
+fn conditions_that_are_not_triangular_stay_newton() {
+    const {
+        assert!(matches!(CoupledPositiveCircle::FIT_KIND, FitKind::Newton));
+    }
+    // The same circle by Newton on the coupled conditions, against the closed form.
+    for td in std::iter::once(reference().0).chain(others()) {
+        let model = Model::PAPER;
+        let newton = CoupledPositiveCircle::fit(&td, &model, &[]).unwrap();
+        let closed = Circle::fit(&td, &model, &[]).unwrap();
+        assert!(
+            close(newton.R(), closed.R(), 1e-12) && close(newton.c(), closed.c(), 1e-12),
+            "{td:?}: Newton {:?}, closed form {:?}",
+            newton.coefficients(),
+            closed.coefficients()
+        );
+    }
+}
+
+#[test]
+fn the_closed_form_circle_is_the_hand_written_circle() {
+    use pmb_core::handwritten::circle_params;
+    let model = Model::PAPER;
+    let mut worst = 0.0f64;
+    let mut steepest = f64::INFINITY;
+    // Attack angles 5-40 deg, vx0 1-6 m/s, vy0 from -0.05 to -4 m/s (down to a velocity
+    // 76 deg below the horizontal, where R - |x0| is under 3% of |x0|) and one at -40 m/s
+    // (R - |x0| about 0.03% of |x0|).
+    let vys = [-0.05, -0.2, -0.5, -1.0, -2.0, -4.0];
+    for deg in [5.0, 12.0, 17.83, 25.0, 40.0] {
+        for vx0 in [1.0, 3.0, 6.0] {
+            for &vy0 in vys.iter().chain([-40.0].iter()) {
+                let td = TouchDown::new(f64::to_radians(deg), vx0, vy0, &model).unwrap();
+                let (c, r) = circle_params(&td).unwrap();
+                let fam = Circle::fit(&td, &model, &[]).unwrap();
+                for (got, want) in [(fam.c(), c), (fam.R(), r)] {
+                    let rel = (got - want).abs() / want.abs();
+                    worst = worst.max(rel);
+                    assert!(rel <= 1e-14, "{td:?}: {got} vs {want} ({rel:.1e})");
+                }
+                steepest = steepest.min((r - td.x0.abs()) / td.x0.abs());
+            }
+        }
+    }
+    eprintln!(
+        "closed-form circle vs circle_params: worst {worst:.1e}, smallest (R - |x0|)/|x0| {steepest:.1e}"
+    );
+    assert!(steepest < 1e-3);
+    // A horizontal touch-down velocity: no circle. The candidates are not finite, the
+    // Newton fallback finds no root: a clear fit error, as before the closed form.
+    let td = TouchDown::new(0.3, 3.0, 0.0, &model).unwrap();
+    assert!(circle_params(&td).is_err());
+    let err = Circle::fit(&td, &model, &[]).unwrap_err();
+    assert!(
+        matches!(err, FitError::NoConvergence { family: "Circle", residual, .. } if residual.is_finite()),
+        "{err:?}"
+    );
 }

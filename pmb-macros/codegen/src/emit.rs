@@ -7,7 +7,7 @@
 //! (`::pmb_core` unless `crate = <path>;` says otherwise, `$crate::core` through `pmb::family!`).
 
 use crate::parse::{Cmp, Header};
-use crate::plan::{End, Plan};
+use crate::plan::{ClosedForm, End, Plan};
 use crate::sym::NodeId;
 use proc_macro2::{Literal, Span, TokenStream};
 use quote::{format_ident, quote, quote_spanned};
@@ -336,6 +336,8 @@ fn consts(plan: &Plan) -> TokenStream {
     };
     let kind = if plan.linear {
         quote!(#krate::FitKind::Linear)
+    } else if plan.closed_form.is_some() {
+        quote!(#krate::FitKind::ClosedForm)
     } else {
         quote!(#krate::FitKind::Newton)
     };
@@ -429,10 +431,7 @@ fn fit(plan: &Plan) -> TokenStream {
         let (rlets, r) = bind(r, "__pmb_r");
         let accept = accept_root(plan);
         let (jlets, j) = bind(j, "__pmb_j");
-        quote! {
-            #(#glets)*
-            #gbind
-            let __pmb_guess = #krate::nalgebra::SVector::<f64, #n>::from_column_slice(&[#(#gexprs),*]);
+        let newton = quote! {
             let __pmb_z = #krate::model::fit::damped_newton::<#n>(
                 Self::NAME,
                 |__pmb_z: &#krate::nalgebra::SVector<f64, #n>| {
@@ -450,6 +449,16 @@ fn fit(plan: &Plan) -> TokenStream {
                 __pmb_guess,
             )?;
             #accept
+        };
+        if let Some(cf) = &plan.closed_form {
+            closed_form_solve(plan, cf, newton)
+        } else {
+            quote! {
+                #(#glets)*
+                #gbind
+                let __pmb_guess = #krate::nalgebra::SVector::<f64, #n>::from_column_slice(&[#(#gexprs),*]);
+                #newton
+            }
         }
     };
     let coef_idx = (0..nu).map(lit_usize);
@@ -533,6 +542,94 @@ fn fit(plan: &Plan) -> TokenStream {
                 #end_field
             })
         }
+    }
+}
+
+/// The solve of a closed-form family (docs/model.md "Boundary conditions that fit a path's
+/// coefficients at touch-down"): the guess and every candidate in one straight-line block
+/// (a candidate whose square roots were undone where that is invalid is NaN), the first
+/// candidate nearest the guess whose conditions hold as [`accept_root`] judges a Newton root
+/// and whose `require:` constraints hold; `newton` (damped Newton from `__pmb_guess`, then
+/// [`accept_root`]) when none does.
+fn closed_form_solve(plan: &Plan, cf: &ClosedForm, newton: TokenStream) -> TokenStream {
+    let krate = &plan.decl.header.krate;
+    let nu = plan.unknowns.len();
+    let n = lit_usize(nu);
+    let guess = plan
+        .guess
+        .as_ref()
+        .expect("a nonlinear family passed the checks with a guess");
+    // Guess, then each candidate's values and guards.
+    let mut roots = guess.clone();
+    for c in &cf.candidates {
+        roots.extend(&c.values);
+        roots.extend(&c.nonneg);
+    }
+    let syms = Symbols::new(plan, |_| quote!(0.0), |j| quote!(params[#j])).touchdown();
+    let (lets, exprs) = syms.emit(plan, &roots, "__pmb_g");
+    let (blets, names) = bind(&exprs, "__pmb_cf");
+    let (gnames, mut rest) = names.split_at(nu);
+    let cands = cf.candidates.iter().map(|c| {
+        let (vals, tail) = rest.split_at(nu);
+        let (guards, tail) = tail.split_at(c.nonneg.len());
+        rest = tail;
+        if guards.is_empty() {
+            quote!([#(#vals),*])
+        } else {
+            quote! {
+                if #(#guards >= 0.0)&&* { [#(#vals),*] } else { [f64::NAN; #n] }
+            }
+        }
+    });
+    let k = lit_usize(cf.candidates.len());
+    // The acceptance of a candidate `__pmb_z`: each condition's sides, then `require:`.
+    let syms = Symbols::new(plan, |i| quote!(__pmb_z[#i]), |j| quote!(params[#j])).touchdown();
+    let mut roots: Vec<NodeId> = plan.sides.iter().flat_map(|&(l, r)| [l, r]).collect();
+    roots.extend(plan.require.iter().flat_map(|c| [c.lhs, c.rhs]));
+    let (alets, aexprs) = syms.emit(plan, &roots, "__pmb_s");
+    let (ablets, anames) = bind(&aexprs, "__pmb_side");
+    let (sides, reqs) = anames.split_at(2 * plan.sides.len());
+    let pairs = sides.chunks(2).map(|lr| {
+        let (l, r) = (&lr[0], &lr[1]);
+        quote!((#l, #r))
+    });
+    let ns = lit_usize(plan.sides.len());
+    let reqs = plan.require.iter().zip(reqs.chunks(2)).map(|(c, lr)| {
+        let (l, r) = (&lr[0], &lr[1]);
+        match c.cmp {
+            Cmp::Gt => quote!(#l > #r),
+            Cmp::Ge => quote!(#l >= #r),
+            Cmp::Lt => quote!(#l < #r),
+            Cmp::Le => quote!(#l <= #r),
+        }
+    });
+    quote! {
+        #(#lets)*
+        #blets
+        let __pmb_start: [f64; #n] = [#(#gnames),*];
+        let __pmb_candidates: [[f64; #n]; #k] = [#(#cands),*];
+        let __pmb_closed = #krate::model::fit::closed_form_root::<#n>(
+            &__pmb_candidates,
+            &__pmb_start,
+            |__pmb_z: &[f64; #n]| {
+                #(#alets)*
+                #ablets
+                let __pmb_sides: [(f64, f64); #ns] = [#(#pairs),*];
+                __pmb_sides.iter().all(|&(__pmb_l, __pmb_r)| {
+                    (__pmb_l - __pmb_r).abs() <= 1e-10 * (1.0 + __pmb_l.abs() + __pmb_r.abs())
+                }) #(&& #reqs)*
+            },
+        );
+        let __pmb_z = match __pmb_closed {
+            ::core::option::Option::Some(__pmb_z) => {
+                #krate::nalgebra::SVector::<f64, #n>::from_column_slice(&__pmb_z)
+            }
+            ::core::option::Option::None => {
+                let __pmb_guess = #krate::nalgebra::SVector::<f64, #n>::from_column_slice(&__pmb_start);
+                #newton
+                __pmb_z
+            }
+        };
     }
 }
 
