@@ -68,7 +68,9 @@ use pmb_codegen::parse::Cmp;
 use pmb_codegen::plan::End;
 use pmb_codegen::sym::Tape;
 use pmb_core::model::FittedPath;
-use pmb_core::model::fit::{check_params, damped_newton, linear_solve};
+use pmb_core::model::fit::{
+    MAX_CANDIDATES, check_params, closed_form_root, damped_newton, linear_solve,
+};
 use pmb_core::nalgebra::{SMatrix, SVector};
 use pmb_core::{
     Dynamics, DynamicsPartials, FitError, FitKind, Model, PathDerivs, StanceEnd, TouchDown,
@@ -94,6 +96,20 @@ enum Solve {
     /// Damped Newton: the guess (unknowns read as 0), the residuals then the Jacobian at
     /// `z`, and each condition's two sides at `z` (the acceptance test).
     Newton(Box<NewtonTapes>),
+    /// The closed form (as the generated `fit`): the guess then each candidate's values
+    /// and guards in one tape, each candidate judged by the sides tape and the
+    /// constraints; Newton from the guess when none is taken.
+    ClosedForm(Box<ClosedTapes>),
+}
+
+/// The tapes of a closed-form fit.
+struct ClosedTapes {
+    /// `-> guess, then per candidate its values and its guards` (unknowns read as 0).
+    candidates: Tape,
+    /// The number of guards of each candidate (`>= 0` for it to be a root).
+    guards: Vec<usize>,
+    /// The fallback.
+    newton: NewtonTapes,
 }
 
 /// The tapes of a Newton fit.
@@ -232,15 +248,15 @@ impl Family {
         self.decl.end
     }
 
-    /// A linear solve or Newton's method.
+    /// A linear solve, Newton's method, or the closed form with Newton as its fallback.
     pub fn fit_kind(&self) -> FitKind {
         self.decl.kind
     }
 
     /// Fits the unknowns at this touch-down, as the generated `fit` would: the same
-    /// parameter checks, the same solver (one row-equilibrated solve, or damped Newton from
-    /// the declared guess), the same acceptance of a Newton root, the same `require:`
-    /// checks, the same errors.
+    /// parameter checks, the same solver (one row-equilibrated solve, the closed form's
+    /// candidates, or damped Newton from the declared guess), the same acceptance of a root,
+    /// the same `require:` checks, the same errors.
     pub fn fit(
         &self,
         td: &TouchDown,
@@ -266,31 +282,11 @@ impl Family {
         }?;
         let nu = d.unknowns.len();
         td_in[TD_LEAD..TD_LEAD + nu].copy_from_slice(&coef[..nu]);
-        if let Some((tape, checks)) = &d.constraints {
-            let mut sides = [0.0; 2 * 16];
-            let mut big = Vec::new();
-            let out: &mut [f64] = if 2 * checks.len() <= sides.len() {
-                &mut sides[..2 * checks.len()]
-            } else {
-                big.resize(2 * checks.len(), 0.0);
-                &mut big
-            };
-            run_tape(tape, &td_in, out);
-            for (k, &(cmp, text)) in checks.iter().enumerate() {
-                let (l, r) = (out[2 * k], out[2 * k + 1]);
-                let ok = match cmp {
-                    Cmp::Gt => l > r,
-                    Cmp::Ge => l >= r,
-                    Cmp::Lt => l < r,
-                    Cmp::Le => l <= r,
-                };
-                if !ok {
-                    return Err(FitError::Constraint {
-                        family: d.name,
-                        constraint: text,
-                    });
-                }
-            }
+        if let Some(constraint) = failed_constraint(d, &td_in) {
+            return Err(FitError::Constraint {
+                family: d.name,
+                constraint,
+            });
         }
         if !coef[..nu].iter().all(|v| v.is_finite()) {
             return Err(FitError::NonFinite { family: d.name });
@@ -333,7 +329,7 @@ impl From<Family> for FamilyRef {
     }
 }
 
-/// The unknowns of a linear or Newton fit with `N` unknowns (`td_in` in the touch-down
+/// The unknowns of a linear, Newton or closed-form fit with `N` unknowns (`td_in` in the touch-down
 /// layout, the unknowns' slots used as scratch): the generated `fit`'s solve, step by step.
 fn solve_n<const N: usize>(
     d: &'static RuntimeDecl,
@@ -349,57 +345,137 @@ fn solve_n<const N: usize>(
             linear_solve::<N>(d.name, a, b)?
         }
         Solve::Newton(tapes) => {
-            let NewtonTapes {
-                guess,
-                system,
-                sides,
-            } = &**tapes;
             td_in[TD_LEAD..TD_LEAD + N].fill(0.0);
             let mut g = [0.0; MAX_UNKNOWNS];
-            run_tape(guess, td_in, &mut g[..N]);
-            let start = SVector::<f64, N>::from_column_slice(&g[..N]);
-            let base = *td_in;
-            let z = damped_newton::<N>(
-                d.name,
-                |z: &SVector<f64, N>| {
-                    let mut input = base;
-                    input[TD_LEAD..TD_LEAD + N].copy_from_slice(z.as_slice());
-                    let mut out = [0.0; MAX_UNKNOWNS * (MAX_UNKNOWNS + 1)];
-                    run_tape(system, &input, &mut out[..N + N * N]);
-                    let r = SVector::<f64, N>::from_column_slice(&out[..N]);
-                    let j = SMatrix::<f64, N, N>::from_row_slice(&out[N..N + N * N]);
-                    if r.iter().chain(j.iter()).all(|v| v.is_finite()) {
-                        Some((r, j))
-                    } else {
-                        None
-                    }
-                },
-                start,
-            )?;
-            // The damped Newton stops on a residual small relative to the root's size,
-            // which accepts spurious roots at infinity: each condition against its sides.
-            td_in[TD_LEAD..TD_LEAD + N].copy_from_slice(z.as_slice());
-            let mut s = [0.0; 2 * MAX_UNKNOWNS];
-            run_tape(sides, td_in, &mut s[..2 * N]);
-            let pairs = s[..2 * N].chunks(2).map(|lr| (lr[0], lr[1]));
-            if !pairs
-                .clone()
-                .all(|(l, r)| (l - r).abs() <= 1e-10 * (1.0 + l.abs() + r.abs()))
-            {
-                let residual = pairs.map(|(l, r)| (l - r) * (l - r)).sum::<f64>().sqrt();
-                // 100: the iteration cap of `damped_newton`.
-                return Err(FitError::NoConvergence {
-                    family: d.name,
-                    iterations: 100,
-                    residual,
-                });
+            run_tape(&tapes.guess, td_in, &mut g[..N]);
+            newton_n::<N>(d, tapes, td_in, &g[..N])?
+        }
+        Solve::ClosedForm(cf) => {
+            td_in[TD_LEAD..TD_LEAD + N].fill(0.0);
+            let total = N + cf.guards.iter().map(|g| N + g).sum::<usize>();
+            let mut small = [0.0; 64];
+            let mut big = Vec::new();
+            let out: &mut [f64] = if total <= small.len() {
+                &mut small[..total]
+            } else {
+                big.resize(total, 0.0);
+                &mut big
+            };
+            run_tape(&cf.candidates, td_in, out);
+            let start: [f64; N] = std::array::from_fn(|i| out[i]);
+            let mut cands = [[f64::NAN; N]; MAX_CANDIDATES];
+            let mut at = N;
+            for (c, &ng) in cands.iter_mut().zip(&cf.guards) {
+                let (vals, guards) = out[at..at + N + ng].split_at(N);
+                if guards.iter().all(|&q| q >= 0.0) {
+                    c.copy_from_slice(vals);
+                }
+                at += N + ng;
             }
-            z
+            let chosen = closed_form_root::<N>(&cands[..cf.guards.len()], &start, |z| {
+                td_in[TD_LEAD..TD_LEAD + N].copy_from_slice(z);
+                sides_hold(&cf.newton.sides, td_in, N) && constraints_hold(d, td_in)
+            });
+            match chosen {
+                Some(z) => SVector::<f64, N>::from_column_slice(&z),
+                None => {
+                    td_in[TD_LEAD..TD_LEAD + N].fill(0.0);
+                    newton_n::<N>(d, &cf.newton, td_in, &start)?
+                }
+            }
         }
     };
     let mut coef = [0.0; MAX_UNKNOWNS];
     coef[..N].copy_from_slice(z.as_slice());
     Ok(coef)
+}
+
+/// Damped Newton from `start` and the acceptance of its root (the generated `fit`'s
+/// Newton solve, step by step; `td_in` in the touch-down layout).
+fn newton_n<const N: usize>(
+    d: &'static RuntimeDecl,
+    tapes: &NewtonTapes,
+    td_in: &mut [f64; TD_INPUTS],
+    start: &[f64],
+) -> Result<SVector<f64, N>, FitError> {
+    let NewtonTapes { system, sides, .. } = tapes;
+    let start = SVector::<f64, N>::from_column_slice(start);
+    let base = *td_in;
+    let z = damped_newton::<N>(
+        d.name,
+        |z: &SVector<f64, N>| {
+            let mut input = base;
+            input[TD_LEAD..TD_LEAD + N].copy_from_slice(z.as_slice());
+            let mut out = [0.0; MAX_UNKNOWNS * (MAX_UNKNOWNS + 1)];
+            run_tape(system, &input, &mut out[..N + N * N]);
+            let r = SVector::<f64, N>::from_column_slice(&out[..N]);
+            let j = SMatrix::<f64, N, N>::from_row_slice(&out[N..N + N * N]);
+            if r.iter().chain(j.iter()).all(|v| v.is_finite()) {
+                Some((r, j))
+            } else {
+                None
+            }
+        },
+        start,
+    )?;
+    // The damped Newton stops on a residual small relative to the root's size,
+    // which accepts spurious roots at infinity: each condition against its sides.
+    td_in[TD_LEAD..TD_LEAD + N].copy_from_slice(z.as_slice());
+    let mut s = [0.0; 2 * MAX_UNKNOWNS];
+    run_tape(sides, td_in, &mut s[..2 * N]);
+    let pairs = s[..2 * N].chunks(2).map(|lr| (lr[0], lr[1]));
+    if !pairs
+        .clone()
+        .all(|(l, r)| (l - r).abs() <= 1e-10 * (1.0 + l.abs() + r.abs()))
+    {
+        let residual = pairs.map(|(l, r)| (l - r) * (l - r)).sum::<f64>().sqrt();
+        // 100: the iteration cap of `damped_newton`.
+        return Err(FitError::NoConvergence {
+            family: d.name,
+            iterations: 100,
+            residual,
+        });
+    }
+    Ok(z)
+}
+
+/// Whether each of the `n` conditions holds at the unknowns in `td_in`, as a Newton root is
+/// accepted: `|l - r| <= 1e-10 (1 + |l| + |r|)`.
+fn sides_hold(sides: &Tape, td_in: &[f64; TD_INPUTS], n: usize) -> bool {
+    let mut s = [0.0; 2 * MAX_UNKNOWNS];
+    run_tape(sides, td_in, &mut s[..2 * n]);
+    s[..2 * n]
+        .chunks(2)
+        .all(|lr| (lr[0] - lr[1]).abs() <= 1e-10 * (1.0 + lr[0].abs() + lr[1].abs()))
+}
+
+/// The first `require:` constraint that fails at the unknowns in `td_in`, if any.
+fn failed_constraint(d: &RuntimeDecl, td_in: &[f64; TD_INPUTS]) -> Option<&'static str> {
+    let (tape, checks) = d.constraints.as_ref()?;
+    let mut sides = [0.0; 2 * 16];
+    let mut big = Vec::new();
+    let out: &mut [f64] = if 2 * checks.len() <= sides.len() {
+        &mut sides[..2 * checks.len()]
+    } else {
+        big.resize(2 * checks.len(), 0.0);
+        &mut big
+    };
+    run_tape(tape, td_in, out);
+    checks.iter().enumerate().find_map(|(k, &(cmp, text))| {
+        let (l, r) = (out[2 * k], out[2 * k + 1]);
+        let ok = match cmp {
+            Cmp::Gt => l > r,
+            Cmp::Ge => l >= r,
+            Cmp::Lt => l < r,
+            Cmp::Le => l <= r,
+        };
+        (!ok).then_some(text)
+    })
+}
+
+/// Whether every `require:` constraint holds at the unknowns in `td_in`.
+fn constraints_hold(d: &RuntimeDecl, td_in: &[f64; TD_INPUTS]) -> bool {
+    failed_constraint(d, td_in).is_none()
 }
 
 /// Runs a tape on registers of the stack when it is short (every hot tape of the paper's
@@ -620,11 +696,26 @@ impl RuntimeDecl {
             let mut system = plan.residuals.clone();
             system.extend(flat(&plan.jacobian));
             let sides: Vec<_> = plan.sides.iter().flat_map(|&(l, r)| [l, r]).collect();
-            Solve::Newton(Box::new(NewtonTapes {
+            let newton = NewtonTapes {
                 guess: g.compile(guess, &td_order),
                 system: g.compile(&system, &td_order),
                 sides: g.compile(&sides, &td_order),
-            }))
+            };
+            match &plan.closed_form {
+                None => Solve::Newton(Box::new(newton)),
+                Some(cf) => {
+                    let mut roots = guess.clone();
+                    for c in &cf.candidates {
+                        roots.extend(&c.values);
+                        roots.extend(&c.nonneg);
+                    }
+                    Solve::ClosedForm(Box::new(ClosedTapes {
+                        candidates: g.compile(&roots, &td_order),
+                        guards: cf.candidates.iter().map(|c| c.nonneg.len()).collect(),
+                        newton,
+                    }))
+                }
+            }
         };
         let constraints = (!plan.require.is_empty()).then(|| {
             let roots: Vec<_> = plan.require.iter().flat_map(|c| [c.lhs, c.rhs]).collect();
@@ -667,6 +758,8 @@ impl RuntimeDecl {
             },
             kind: if plan.linear {
                 FitKind::Linear
+            } else if plan.closed_form.is_some() {
+                FitKind::ClosedForm
             } else {
                 FitKind::Newton
             },

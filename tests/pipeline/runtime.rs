@@ -347,3 +347,53 @@ fn a_bad_end_expression_is_a_clear_error() {
     assert_eq!(e.items().len(), 1, "{e}");
     assert!(e.items()[0].message.contains('a'), "{e}");
 }
+
+#[test]
+fn the_run_time_circle_fits_in_closed_form_as_compiled() {
+    use pmb_core::FitKind;
+    let model = Model::PAPER;
+    let circle = runtime("circle");
+    assert_eq!(circle.fit_kind(), FitKind::ClosedForm);
+    assert_eq!(pmb_generated::Circle::FIT_KIND, FitKind::ClosedForm);
+    // The same tapes' lowering as the emitted code: the same coefficients to the bit, and
+    // so the same paths and dynamics, over a spread of touch-downs (steep ones included).
+    for (deg, vx0, vy0) in [
+        (17.83, 3.0, -0.5),
+        (5.0, 1.0, -4.0),
+        (40.0, 6.0, -0.05),
+        (25.0, 3.0, -40.0),
+    ] {
+        let td = TouchDown::new(f64::to_radians(deg), vx0, vy0, &model).unwrap();
+        assert_bitwise::<pmb_generated::Circle>(circle, &[], &td, &model);
+    }
+    // The guess orders the roots and `require` refuses the wrong one, at run time too.
+    let negative = RuntimeFamily::parse(
+        "NegativeCircle { path: y = c - sqrt(R^2 - x^2), unknowns: c, R, fit: position, velocity, \
+         guess: c = y0 + 2*sqrt(x0^2 + y0^2), R = -2*sqrt(x0^2 + y0^2), require: R > 0 }",
+    )
+    .unwrap();
+    let free = RuntimeFamily::parse(
+        "FreeCircle { path: y = c - sqrt(R^2 - x^2), unknowns: c, R, fit: position, velocity, \
+         guess: c = y0 + 2*sqrt(x0^2 + y0^2), R = -2*sqrt(x0^2 + y0^2) }",
+    )
+    .unwrap();
+    let coupled = RuntimeFamily::parse(
+        "CoupledCircle { path: y = c - sqrt(R^2 - x^2), unknowns: c, R, \
+         fit: y(x0) = y0, y(x0) + dy(x0) = y0 + vy0/vx0, guess: c = y0, R = -1.01*x0, require: R > 0 }",
+    )
+    .unwrap();
+    assert_eq!(coupled.fit_kind(), FitKind::Newton);
+    let td = reference().0;
+    let good = pmb_generated::Circle::fit(&td, &model, &[]).unwrap();
+    let good = FittedPath::coefficients(&good).to_vec();
+    assert_eq!(negative.fit(&td, &model, &[]).unwrap().coefficients(), good);
+    let r = free.fit(&td, &model, &[]).unwrap();
+    assert_eq!(r.coefficients(), [good[0], -good[1]]);
+    let r = coupled.fit(&td, &model, &[]).unwrap();
+    for (a, b) in r.coefficients().iter().zip(&good) {
+        assert!(
+            (a - b).abs() <= 1e-12 * b.abs(),
+            "Newton {a} vs closed form {b}"
+        );
+    }
+}
