@@ -348,6 +348,44 @@ fn a_bad_end_expression_is_a_clear_error() {
     assert!(e.items()[0].message.contains('a'), "{e}");
 }
 
+pmb::family! {
+    /// The circle's arc scaled by `k` in height, `y = c - k sqrt(R^2 - x^2)`: still
+    /// triangular (velocity holds `R` once, then position `c`), with a parameter in the
+    /// candidates.
+    pub ScaledArc {
+        path: y = c - k*sqrt(R^2 - x^2),
+        unknowns: c, R,
+        params: k = 1.0,
+        fit: position, velocity,
+        guess: c = y0, R = -1.01*x0,
+        require: R > 0,
+    }
+}
+
+const SCALED_ARC: &str = "ScaledArc { path: y = c - k*sqrt(R^2 - x^2), unknowns: c, R, params: k = 1.0, \
+    fit: position, velocity, guess: c = y0, R = -1.01*x0, require: R > 0 }";
+
+#[test]
+fn a_closed_form_family_with_a_parameter_agrees_declared_both_ways() {
+    use pmb_core::FitKind;
+    let model = Model::PAPER;
+    let rt = RuntimeFamily::parse(SCALED_ARC).unwrap();
+    assert_eq!(rt.fit_kind(), FitKind::ClosedForm);
+    assert_eq!(ScaledArc::FIT_KIND, FitKind::ClosedForm);
+    let td = reference().0;
+    for k in [0.5, 1.0, 2.0] {
+        assert_bitwise::<ScaledArc>(rt, &[k], &td, &model);
+        // The closed form by hand: k x0 / s = vy0 / vx0 with s = sqrt(R^2 - x0^2).
+        let s = k * td.x0 * td.vx0 / td.vy0;
+        let fam = ScaledArc::fit(&td, &model, &[k]).unwrap();
+        let (c, r) = (td.y0 + k * s, (s * s + td.x0 * td.x0).sqrt());
+        assert!((fam.c() - c).abs() <= 1e-15 * c && (fam.R() - r).abs() <= 1e-15 * r);
+        let mut res = [0.0; 2];
+        fam.residuals(&td, &model, &mut res);
+        assert!(res.iter().all(|v| v.abs() < 1e-14), "{res:?}");
+    }
+}
+
 #[test]
 fn the_run_time_circle_fits_in_closed_form_as_compiled() {
     use pmb_core::FitKind;
