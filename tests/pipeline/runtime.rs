@@ -347,3 +347,91 @@ fn a_bad_end_expression_is_a_clear_error() {
     assert_eq!(e.items().len(), 1, "{e}");
     assert!(e.items()[0].message.contains('a'), "{e}");
 }
+
+pmb::family! {
+    /// The circle's arc scaled by `k` in height, `y = c - k sqrt(R^2 - x^2)`: still
+    /// triangular (velocity holds `R` once, then position `c`), with a parameter in the
+    /// candidates.
+    pub ScaledArc {
+        path: y = c - k*sqrt(R^2 - x^2),
+        unknowns: c, R,
+        params: k = 1.0,
+        fit: position, velocity,
+        guess: c = y0, R = -1.01*x0,
+        require: R > 0,
+    }
+}
+
+const SCALED_ARC: &str = "ScaledArc { path: y = c - k*sqrt(R^2 - x^2), unknowns: c, R, params: k = 1.0, \
+    fit: position, velocity, guess: c = y0, R = -1.01*x0, require: R > 0 }";
+
+#[test]
+fn a_closed_form_family_with_a_parameter_agrees_declared_both_ways() {
+    use pmb_core::FitKind;
+    let model = Model::PAPER;
+    let rt = RuntimeFamily::parse(SCALED_ARC).unwrap();
+    assert_eq!(rt.fit_kind(), FitKind::ClosedForm);
+    assert_eq!(ScaledArc::FIT_KIND, FitKind::ClosedForm);
+    let td = reference().0;
+    for k in [0.5, 1.0, 2.0] {
+        assert_bitwise::<ScaledArc>(rt, &[k], &td, &model);
+        // The closed form by hand: k x0 / s = vy0 / vx0 with s = sqrt(R^2 - x0^2).
+        let s = k * td.x0 * td.vx0 / td.vy0;
+        let fam = ScaledArc::fit(&td, &model, &[k]).unwrap();
+        let (c, r) = (td.y0 + k * s, (s * s + td.x0 * td.x0).sqrt());
+        assert!((fam.c() - c).abs() <= 1e-15 * c && (fam.R() - r).abs() <= 1e-15 * r);
+        let mut res = [0.0; 2];
+        fam.residuals(&td, &model, &mut res);
+        assert!(res.iter().all(|v| v.abs() < 1e-14), "{res:?}");
+    }
+}
+
+#[test]
+fn the_run_time_circle_fits_in_closed_form_as_compiled() {
+    use pmb_core::FitKind;
+    let model = Model::PAPER;
+    let circle = runtime("circle");
+    assert_eq!(circle.fit_kind(), FitKind::ClosedForm);
+    assert_eq!(pmb_generated::Circle::FIT_KIND, FitKind::ClosedForm);
+    // The same tapes' lowering as the emitted code: the same coefficients to the bit, and
+    // so the same paths and dynamics, over a spread of touch-downs (steep ones included).
+    for (deg, vx0, vy0) in [
+        (17.83, 3.0, -0.5),
+        (5.0, 1.0, -4.0),
+        (40.0, 6.0, -0.05),
+        (25.0, 3.0, -40.0),
+    ] {
+        let td = TouchDown::new(f64::to_radians(deg), vx0, vy0, &model).unwrap();
+        assert_bitwise::<pmb_generated::Circle>(circle, &[], &td, &model);
+    }
+    // The guess orders the roots and `require` refuses the wrong one, at run time too.
+    let negative = RuntimeFamily::parse(
+        "NegativeCircle { path: y = c - sqrt(R^2 - x^2), unknowns: c, R, fit: position, velocity, \
+         guess: c = y0 + 2*sqrt(x0^2 + y0^2), R = -2*sqrt(x0^2 + y0^2), require: R > 0 }",
+    )
+    .unwrap();
+    let free = RuntimeFamily::parse(
+        "FreeCircle { path: y = c - sqrt(R^2 - x^2), unknowns: c, R, fit: position, velocity, \
+         guess: c = y0 + 2*sqrt(x0^2 + y0^2), R = -2*sqrt(x0^2 + y0^2) }",
+    )
+    .unwrap();
+    let coupled = RuntimeFamily::parse(
+        "CoupledCircle { path: y = c - sqrt(R^2 - x^2), unknowns: c, R, \
+         fit: y(x0) = y0, y(x0) + dy(x0) = y0 + vy0/vx0, guess: c = y0, R = -1.01*x0, require: R > 0 }",
+    )
+    .unwrap();
+    assert_eq!(coupled.fit_kind(), FitKind::Newton);
+    let td = reference().0;
+    let good = pmb_generated::Circle::fit(&td, &model, &[]).unwrap();
+    let good = FittedPath::coefficients(&good).to_vec();
+    assert_eq!(negative.fit(&td, &model, &[]).unwrap().coefficients(), good);
+    let r = free.fit(&td, &model, &[]).unwrap();
+    assert_eq!(r.coefficients(), [good[0], -good[1]]);
+    let r = coupled.fit(&td, &model, &[]).unwrap();
+    for (a, b) in r.coefficients().iter().zip(&good) {
+        assert!(
+            (a - b).abs() <= 1e-12 * b.abs(),
+            "Newton {a} vs closed form {b}"
+        );
+    }
+}
