@@ -230,10 +230,6 @@ impl Local {
     }
 
     /// `dF/dx` exactly: `F = m r q`, `r' = (x + p p') / r`, `u' = x q`, and `q'` ([`Self::dq`]).
-    fn force_dx(&self, m: &Model) -> f64 {
-        self.force_dx_with(m, self.dq())
-    }
-
     fn force_dx_with(&self, m: &Model, dq: f64) -> f64 {
         let dr = self.lever() / self.r;
         m.mass * (dr * self.q + self.r * dq)
@@ -247,16 +243,48 @@ impl Local {
     }
 
     /// `dP/dx` with `P = m q xd w`, `w = x + p p'`: `xd' = x q / xd`, `w' = 1 + p'^2 + p p''`.
-    fn power_dx(&self, m: &Model) -> f64 {
-        self.power_dx_with(m, self.dq(), 1.0 / self.xd)
-    }
-
     fn power_dx_with(&self, m: &Model, dq: f64, inv_xd: f64) -> f64 {
         let p = &self.p;
         let w = self.lever();
         let dw = 1.0 + p.dy * p.dy + p.y * p.d2y;
         let dxd = self.x * self.q * inv_xd;
         m.mass * ((dq * self.xd + self.q * dxd) * w + self.q * self.xd * dw)
+    }
+
+    /// `d^2q/dx^2`: with `M = 2 p''' u + 3 x p'' q` (so `q' = M / D`),
+    /// `q'' = (M' + x p'' q') / D = (2 p'''' u + 5 x p''' q + 3 p'' q + 4 x p'' q') / D`.
+    fn d2q(&self, dq: f64) -> f64 {
+        let (x, p, q) = (self.x, &self.p, self.q);
+        (2.0 * p.d4y * self.u + 5.0 * x * p.d3y * q + 3.0 * p.d2y * q + 4.0 * x * p.d2y * dq)
+            * self.inv_denom
+    }
+
+    /// `d^2F/dx^2 = m (r'' q + 2 r' q' + r q'')`, `r' = w / r`, `r'' = (w' - r'^2) / r`
+    /// (`w = x + p p'`), N/m^2: the slope of `dF/dx` for Newton's method on its roots.
+    fn force_d2x(&self, m: &Model, dq: f64) -> f64 {
+        let p = &self.p;
+        let dr = self.lever() / self.r;
+        let dw = 1.0 + p.dy * p.dy + p.y * p.d2y;
+        let d2r = (dw - dr * dr) / self.r;
+        m.mass * (d2r * self.q + 2.0 * dr * dq + self.r * self.d2q(dq))
+    }
+
+    /// `d^2P/dx^2` for `P = m q xd w`: the product rule on three factors, with
+    /// `xd' = x q / xd`, `xd'' = (u'' - xd'^2) / xd`, `u'' = q + x q'`, `w' = 1 + p'^2 + p p''`,
+    /// `w'' = 3 p' p'' + p p'''`, W/m^2: the slope of `dP/dx` for Newton's method on its roots.
+    fn power_d2x(&self, m: &Model, dq: f64, inv_xd: f64) -> f64 {
+        let (p, q, xd) = (&self.p, self.q, self.xd);
+        let w = self.lever();
+        let dw = 1.0 + p.dy * p.dy + p.y * p.d2y;
+        let d2w = 3.0 * p.dy * p.d2y + p.y * p.d3y;
+        let dxd = self.x * q * inv_xd;
+        let d2xd = (q + self.x * dq - dxd * dxd) * inv_xd;
+        let d2q = self.d2q(dq);
+        m.mass
+            * (d2q * xd * w
+                + q * d2xd * w
+                + q * xd * d2w
+                + 2.0 * (dq * dxd * w + dq * xd * dw + q * dxd * dw))
     }
 
     /// The leg power `F rd = m q xd (x + p p')`, W.
@@ -536,8 +564,9 @@ fn solve_level_body<F: FittedPath>(
 /// Root tolerance in x for located extrema and sign changes, m.
 const ROOT_XTOL: f64 = 1e-13;
 
-/// How far from a located extremum of a function a value of it may be taken, m (see its use).
-const FLAT_XTOL: f64 = 1e-9;
+/// How far from a located extremum of a function a value of it may be taken, corrected by
+/// half its slope times the distance, m (see its use).
+const FLAT_XTOL: f64 = 1e-6;
 
 /// Calls `visit(x, falling)` at every root of `f` on `[xs[0], xs[last]]` in ascending order:
 /// sign changes between scan points ([`locate_root`]), and pairs of roots hidden between them,
@@ -550,7 +579,7 @@ const FLAT_XTOL: f64 = 1e-9;
 fn for_each_root(
     xs: &[f64],
     vs: &[f64],
-    mut f: impl FnMut(f64) -> f64,
+    mut f: impl FnMut(f64) -> (f64, f64),
     mut visit: impl FnMut(f64, bool),
 ) {
     let n = xs.len();
@@ -589,7 +618,7 @@ fn scan_steps(
     xs: &[f64],
     vs: &[f64],
     ks: core::ops::Range<usize>,
-    f: &mut impl FnMut(f64) -> f64,
+    f: &mut impl FnMut(f64) -> (f64, f64),
     visit: &mut impl FnMut(f64, bool),
 ) {
     for k in ks {
@@ -631,10 +660,10 @@ impl Item {
 /// The two points a hair to either side of the interior scan point `k` (where the scan value
 /// is exactly 0), so the sign on each side, and any roots between it and its neighbours, are
 /// seen.
-fn beside_zero(xs: &[f64], k: usize, f: &mut impl FnMut(f64) -> f64) -> (Item, Item) {
+fn beside_zero(xs: &[f64], k: usize, f: &mut impl FnMut(f64) -> (f64, f64)) -> (Item, Item) {
     let delta = 1e-4 * (xs[k] - xs[k - 1]).min(xs[k + 1] - xs[k]);
     let (l, r) = (xs[k] - delta, xs[k] + delta);
-    let (fl, fr) = (f(l), f(r));
+    let (fl, fr) = (f(l).0, f(r).0);
     (
         Item {
             x: l,
@@ -660,14 +689,14 @@ fn stream_step(
     o: Option<Item>,
     p: Item,
     q: Item,
-    f: &mut impl FnMut(f64) -> f64,
+    f: &mut impl FnMut(f64) -> (f64, f64),
     visit: &mut impl FnMut(f64, bool),
 ) {
     if p.v * q.v < 0.0 {
         let root = match (q.known, p.scan, q.scan) {
             (Some(x), _, _) => Some(x),
             (None, Some(i), Some(j)) if j == i + 1 => locate_root(f, xs, vs, i),
-            _ => brent_root_with(&mut *f, p.x, p.v, q.x, q.v, ROOT_XTOL)
+            _ => brent_root_with(&mut |x| f(x).0, p.x, p.v, q.x, q.v, ROOT_XTOL)
                 .ok()
                 .map(|r| r.x),
         };
@@ -689,7 +718,7 @@ fn stream_step(
 fn stream_roots(
     xs: &[f64],
     vs: &[f64],
-    f: &mut impl FnMut(f64) -> f64,
+    f: &mut impl FnMut(f64) -> (f64, f64),
     visit: &mut impl FnMut(f64, bool),
 ) {
     let n = xs.len();
@@ -715,19 +744,20 @@ fn stream_roots(
 /// three of one sign, the middle one smallest) may hide: the minimum of `sign · f` on
 /// `[o, q]`; if it crosses zero, the roots on either side of it, visited in order.
 fn hidden_pair(
-    f: &mut dyn FnMut(f64) -> f64,
+    f: &mut dyn FnMut(f64) -> (f64, f64),
     o: (f64, f64),
     q: (f64, f64),
     visit: &mut dyn FnMut(f64, bool),
 ) {
     let sign = o.1.signum();
+    let mut f = |x| f(x).0;
     if let Ok(min) = minimize_bounded(|x| sign * f(x), o.0, q.0, ROOT_XTOL)
         && min.f < 0.0
     {
         let fm = sign * min.f;
         if let (Ok(r1), Ok(r2)) = (
-            brent_root_with(&mut *f, o.0, o.1, min.x, fm, ROOT_XTOL),
-            brent_root_with(&mut *f, min.x, fm, q.0, q.1, ROOT_XTOL),
+            brent_root_with(&mut f, o.0, o.1, min.x, fm, ROOT_XTOL),
+            brent_root_with(&mut f, min.x, fm, q.0, q.1, ROOT_XTOL),
         ) {
             visit(r1.x, o.1 > 0.0);
             visit(r2.x, o.1 < 0.0);
@@ -736,22 +766,27 @@ fn hidden_pair(
 }
 
 /// The root of `f` between scan points `i` and `i + 1` (values of opposite signs), to
-/// [`ROOT_XTOL`]: started from the root of the cubic through the four scan points around the
-/// interval (good to about `h^4` for a smooth `f`, `h` the spacing), one Newton step with that
-/// cubic's slope, then secant steps on `f`, each kept inside the bracket that the evaluations
-/// shrink; it stops when a step is below `ROOT_XTOL / 2` (superlinear convergence: the error
-/// after that step is far below it). Brent's method on the bracket is the safeguard when a
-/// step leaves the bracket, a value is not finite, or eight steps were not enough. About
-/// three evaluations per root instead of Brent's six from the scan interval alone.
-fn locate_root(f: &mut dyn FnMut(f64) -> f64, xs: &[f64], vs: &[f64], i: usize) -> Option<f64> {
+/// [`ROOT_XTOL`], by Newton's method with the exact slope (`fd` gives `f` and `f'`): started
+/// from the root of the cubic through the four scan points around the interval (good to about
+/// `h^4` for a smooth `f`, `h` the spacing), each step kept inside the bracket that the
+/// evaluations shrink. It stops when a step is below `ROOT_XTOL / 2`, or when the error after
+/// the step, about `|f'' / (2 f')| step^2` with `f''` from the last two slopes, is below it
+/// with a safety factor of 10 (quadratic convergence: from the cubic's guess, usually two
+/// evaluations). Brent's method on the bracket is the safeguard when a step leaves the
+/// bracket, a value is not finite, or eight steps were not enough.
+fn locate_root(
+    fd: &mut dyn FnMut(f64) -> (f64, f64),
+    xs: &[f64],
+    vs: &[f64],
+    i: usize,
+) -> Option<f64> {
     let (mut lo, mut flo, mut hi, mut fhi) = (xs[i], vs[i], xs[i + 1], vs[i + 1]);
-    let (mut x, slope) = cubic_root_guess(xs, vs, i);
-    let (mut x_prev, mut f_prev) = (f64::NAN, f64::NAN);
-    // The secant slope of the previous step, for the error estimate.
-    let (mut slope_prev, mut x_before) = (f64::NAN, f64::NAN);
-    for step_no in 0..8 {
-        let fx = f(x);
-        if !fx.is_finite() {
+    let mut x = cubic_root_guess(xs, vs, i);
+    // The previous point and slope, for the curvature in the error estimate.
+    let mut prev: Option<(f64, f64)> = None;
+    for _ in 0..8 {
+        let (fx, dfx) = fd(x);
+        if !(fx.is_finite() && dfx.is_finite()) || dfx == 0.0 {
             break;
         }
         if fx == 0.0 {
@@ -762,18 +797,14 @@ fn locate_root(f: &mut dyn FnMut(f64) -> f64, xs: &[f64], vs: &[f64], i: usize) 
         } else {
             (hi, fhi) = (x, fx);
         }
-        let secant = (fx - f_prev) / (x - x_prev);
-        let step = -fx / if step_no == 0 { slope } else { secant };
+        let step = -fx / dfx;
         let next = x + step;
         if step.abs() <= 0.5 * ROOT_XTOL {
             return Some(next.clamp(lo, hi));
         }
-        // The secant step's error is about `C e_k e_{k-1}` with `C = f'' / (2 f')` (order
-        // 1.618): estimated from the last three evaluations' divided differences, with a
-        // safety factor of 10, it lets the step be the last one without evaluating there.
-        if step_no >= 2 {
-            let curvature = (secant - slope_prev) / (x - x_before);
-            let error = (curvature / secant).abs() * step.abs() * (x_prev - next).abs();
+        if let Some((xp, dp)) = prev {
+            let curvature = (dfx - dp) / (x - xp);
+            let error = (curvature / (2.0 * dfx)).abs() * step * step;
             if 10.0 * error <= 0.5 * ROOT_XTOL && next > lo && next < hi {
                 return Some(next);
             }
@@ -781,19 +812,17 @@ fn locate_root(f: &mut dyn FnMut(f64) -> f64, xs: &[f64], vs: &[f64], i: usize) 
         if !(next > lo && next < hi) {
             break;
         }
-        x_before = x_prev;
-        slope_prev = secant;
-        (x_prev, f_prev, x) = (x, fx, next);
+        prev = Some((x, dfx));
+        x = next;
     }
-    brent_root_with(f, lo, flo, hi, fhi, ROOT_XTOL)
+    brent_root_with(&mut |x| fd(x).0, lo, flo, hi, fhi, ROOT_XTOL)
         .ok()
         .map(|r| r.x)
 }
 
 /// The root in `(xs[i], xs[i + 1])` of the cubic through four neighbouring scan points
-/// (Newton's divided differences; Newton's method on the cubic safeguarded by bisection), and
-/// the cubic's slope there.
-fn cubic_root_guess(xs: &[f64], vs: &[f64], i: usize) -> (f64, f64) {
+/// (Newton's divided differences; Newton's method on the cubic safeguarded by bisection).
+fn cubic_root_guess(xs: &[f64], vs: &[f64], i: usize) -> f64 {
     let j = i.saturating_sub(1).min(xs.len() - 4);
     let (z, v) = (&xs[j..j + 4], &vs[j..j + 4]);
     let d01 = (v[1] - v[0]) / (z[1] - z[0]);
@@ -824,11 +853,7 @@ fn cubic_root_guess(xs: &[f64], vs: &[f64], i: usize) -> (f64, f64) {
             0.5 * (lo + hi)
         };
     }
-    let slope = cubic(x).1;
-    // A slope of the wrong sign or zero would send the first step away: the secant of the
-    // scan interval instead.
-    let secant = (vs[i + 1] - flo) / (xs[i + 1] - xs[i]);
-    (x, if slope * secant > 0.0 { slope } else { secant })
+    x
 }
 
 /// The largest value of `f` over the scan points and the interior local maxima refined by
@@ -1082,7 +1107,11 @@ impl<F: FittedPath> SpectralStance<'_, F> {
         for_each_root(
             xs,
             &scan.dforce,
-            |x| self.local(x).force_dx(&m),
+            |x| {
+                let l = self.local(x);
+                let dq = l.dq();
+                (l.force_dx_with(&m, dq), l.force_d2x(&m, dq))
+            },
             |x, falling| {
                 let (l, t) = self.local_and_time(x);
                 extrema.push(Extremum {
@@ -1127,21 +1156,24 @@ impl<F: FittedPath> SpectralStance<'_, F> {
             (peak_x, peak) = (end.x, end.power(&m).abs());
         }
         // The power at the last point the root search evaluated, when that is within
-        // `FLAT_XTOL` of the located extremum: P is flat there (P' = 0), so its value differs
-        // by about P'' d^2 / 2, below 1e-16 relative for d = 1e-9 m on a stance 0.1 m and more
-        // long (|P''| ~ |P| / L^2).
-        let last = core::cell::Cell::new((f64::NAN, 0.0));
+        // `FLAT_XTOL` of the located extremum `x`: with `d = x - x_last`, P(x) = P_last +
+        // P'_last d + P'' d^2 / 2 + O(d^3), and P'(x) = 0 gives P'' d = -P'_last + O(d^2), so
+        // P(x) = P_last + P'_last d / 2 + O(P''' d^3), below 1e-16 relative for d = 1e-6 m on
+        // a stance 0.1 m and more long (|P'''| ~ |P| / L^3).
+        let last = core::cell::Cell::new((f64::NAN, 0.0, 0.0));
         for_each_root(
             xs,
             &scan.dpower,
             |x| {
                 let l = self.local(x);
-                last.set((x, l.power(&m)));
-                l.power_dx(&m)
+                let (dq, inv_xd) = (l.dq(), 1.0 / l.xd);
+                let dp = l.power_dx_with(&m, dq, inv_xd);
+                last.set((x, l.power(&m), dp));
+                (dp, l.power_d2x(&m, dq, inv_xd))
             },
             |x, falling| {
                 let p = match last.get() {
-                    (at, p) if (at - x).abs() <= FLAT_XTOL => p,
+                    (at, p, dp) if (x - at).abs() <= FLAT_XTOL => p + 0.5 * dp * (x - at),
                     _ => self.local(x).power(&m),
                 };
                 if (falling == (p > 0.0)) && p.abs() > peak {
@@ -1153,7 +1185,7 @@ impl<F: FittedPath> SpectralStance<'_, F> {
         // leg's work is the change of mechanical energy (work-energy theorem).
         let lever = |x: f64| {
             let p = fam.path(x);
-            x + p.y * p.dy
+            (x + p.y * p.dy, 1.0 + p.dy * p.dy + p.y * p.d2y)
         };
         let mut work = 0.0;
         let mut last = start.energy(&m);
@@ -1351,11 +1383,12 @@ mod tests {
             for (i, f) in fs.into_iter().enumerate() {
                 let vs: Vec<f64> = xs.iter().map(|&x| f(x)).collect();
                 assert_eq!(vs[k], 0.0);
+                // The slope by central differences: it steers Newton's steps only, and both
+                // searches get the same one.
+                let mut fd = |x: f64| (f(x), (f(x + 1e-7) - f(x - 1e-7)) / 2e-7);
                 let (mut a, mut b) = (Vec::new(), Vec::new());
-                for_each_root(&xs, &vs, f, |x, falling| a.push((x, falling)));
-                stream_roots(&xs, &vs, &mut |x| f(x), &mut |x, falling| {
-                    b.push((x, falling))
-                });
+                for_each_root(&xs, &vs, fd, |x, falling| a.push((x, falling)));
+                stream_roots(&xs, &vs, &mut fd, &mut |x, falling| b.push((x, falling)));
                 // A simple zero is a root (the double zero of the second touches 0 only).
                 assert!(i == 1 || a.iter().any(|&(x, _)| x == z), "{k}: {a:?}");
                 assert_eq!(a, b, "zero at {k}");
@@ -1392,6 +1425,45 @@ mod tests {
         solve_level(&fam, &td, &model, x0, x1, 2, tol, &mut a).unwrap();
         solve_level_body(&fam, &td, &model, x0, x1, 2, tol, &mut b).unwrap();
         assert_eq!(a.t, b.t);
+    }
+
+    /// The second derivatives that give Newton's method its slopes, against central
+    /// differences of the first derivatives along solved stances (the interpolant of `u`;
+    /// `u' = x q` is the ODE's, exact to its resolution), to 1e-6 of their scale.
+    #[test]
+    fn second_derivatives_are_the_slopes_of_the_first() {
+        let (td, model) = reference();
+        let m = model;
+        for a in [-12.24, 5.0] {
+            let fam = <HandFreeSextic as crate::model::Family>::fit(&td, &model, &[a]).unwrap();
+            let mut ws = Workspace::new();
+            let st = plan_spectral(&fam, &td, &model, &StanceOptions::default(), &mut ws).unwrap();
+            let (x0, x1) = st.interval();
+            let h = 1e-5;
+            let dforce = |x: f64| {
+                let l = st.local(x);
+                l.force_dx_with(&m, l.dq())
+            };
+            let dpower = |x: f64| {
+                let l = st.local(x);
+                l.power_dx_with(&m, l.dq(), 1.0 / l.xd)
+            };
+            let mut worst = [0.0f64; 4]; // errors and scales of F'' and P''
+            for k in 1..40 {
+                let x = x0 + (x1 - x0) * k as f64 / 40.0;
+                let l = st.local(x);
+                let dq = l.dq();
+                let (f2, p2) = (l.force_d2x(&m, dq), l.power_d2x(&m, dq, 1.0 / l.xd));
+                let fd_f = (dforce(x + h) - dforce(x - h)) / (2.0 * h);
+                let fd_p = (dpower(x + h) - dpower(x - h)) / (2.0 * h);
+                worst[0] = worst[0].max((f2 - fd_f).abs());
+                worst[1] = worst[1].max((p2 - fd_p).abs());
+                worst[2] = worst[2].max(f2.abs());
+                worst[3] = worst[3].max(p2.abs());
+            }
+            assert!(worst[0] <= 1e-6 * worst[2], "a = {a}: F'' {worst:?}");
+            assert!(worst[1] <= 1e-6 * worst[3], "a = {a}: P'' {worst:?}");
+        }
     }
 
     #[test]
