@@ -91,7 +91,8 @@ pub fn first_degree(rtol: f64) -> usize {
 pub(crate) struct SpectralBuffers {
     /// The points' `x`, m (the last is the interval's end exactly).
     x: Vec<f64>,
-    path: Vec<PathDerivs>,
+    /// The path and its derivatives at the points, by columns (the point loops vectorise).
+    path: PathColumns,
     /// `b`, then `a e^{-B}` at the points.
     work: Vec<f64>,
     /// `B`, then `∫ a e^{-B}`.
@@ -125,6 +126,29 @@ struct Scan {
     integrands: [Vec<f64>; 4],
 }
 
+/// [`PathDerivs`] at many points, one vector per derivative.
+#[derive(Clone, Debug, Default)]
+struct PathColumns {
+    y: Vec<f64>,
+    dy: Vec<f64>,
+    d2y: Vec<f64>,
+    d3y: Vec<f64>,
+    d4y: Vec<f64>,
+}
+
+impl PathColumns {
+    #[inline(always)]
+    fn get(&self, j: usize) -> PathDerivs {
+        PathDerivs {
+            y: self.y[j],
+            dy: self.dy[j],
+            d2y: self.d2y[j],
+            d3y: self.d3y[j],
+            d4y: self.d4y[j],
+        }
+    }
+}
+
 impl SpectralBuffers {
     fn resize(&mut self, n: usize) {
         for v in [
@@ -147,7 +171,16 @@ impl SpectralBuffers {
         for v in &mut self.scan.integrands {
             v.resize(n, 0.0);
         }
-        self.path.resize(n, PathDerivs::default());
+        let PathColumns {
+            y,
+            dy,
+            d2y,
+            d3y,
+            d4y,
+        } = &mut self.path;
+        for v in [y, dy, d2y, d3y, d4y] {
+            v.resize(n, 0.0);
+        }
     }
 
     pub(crate) fn capacity(&self) -> usize {
@@ -490,35 +523,32 @@ fn solve_level_body<F: FittedPath>(
     let last = grid.n;
     // The loops test every point and decide after them (no exit per point: they vectorise).
     let mut ok = true;
-    let mut at =
-        |x: f64, xj: &mut f64, path: &mut PathDerivs, inv_denom: &mut f64, work: &mut f64| {
-            *xj = x;
-            let p = fam.path(x);
-            let denom = p.y - x * p.dy;
-            ok &= denom > 0.0 && denom.is_finite();
-            *path = p;
-            *inv_denom = 1.0 / denom;
-            *work = 2.0 * x * p.d2y * *inv_denom;
+    let pts = &grid.points[..n];
+    let (xs, inv_denoms, works) = (&mut b.x[..n], &mut b.inv_denom[..n], &mut b.work[..n]);
+    let PathColumns {
+        y,
+        dy,
+        d2y,
+        d3y,
+        d4y,
+    } = &mut b.path;
+    let (ys, dys, d2ys) = (&mut y[..n], &mut dy[..n], &mut d2y[..n]);
+    let (d3ys, d4ys) = (&mut d3y[..n], &mut d4y[..n]);
+    for j in 0..n {
+        // The last point is the interval's end exactly (its path is stored for the metrics).
+        let x = if j == last {
+            x1
+        } else {
+            x0 + half * (pts[j] + 1.0)
         };
-    let (xs, paths) = (&mut b.x[..n], &mut b.path[..n]);
-    let (inv_denoms, works) = (&mut b.inv_denom[..n], &mut b.work[..n]);
-    for ((((&s, xj), path), inv_denom), work) in grid.points[..last]
-        .iter()
-        .zip(xs.iter_mut())
-        .zip(paths.iter_mut())
-        .zip(inv_denoms.iter_mut())
-        .zip(works.iter_mut())
-    {
-        at(x0 + half * (s + 1.0), xj, path, inv_denom, work);
+        let p = fam.path(x);
+        let denom = p.y - x * p.dy;
+        ok &= denom > 0.0 && denom.is_finite();
+        xs[j] = x;
+        (ys[j], dys[j], d2ys[j], d3ys[j], d4ys[j]) = (p.y, p.dy, p.d2y, p.d3y, p.d4y);
+        inv_denoms[j] = 1.0 / denom;
+        works[j] = 2.0 * x * p.d2y * inv_denoms[j];
     }
-    // The last point is the interval's end exactly (its path is stored for the metrics).
-    at(
-        x1,
-        &mut xs[last],
-        &mut paths[last],
-        &mut inv_denoms[last],
-        &mut works[last],
-    );
     if !ok {
         return Err(Fallback::SingularPath);
     }
@@ -994,7 +1024,7 @@ impl<F: FittedPath> SpectralStance<'_, F> {
         let b = &self.ws.spectral;
         Local::from_parts(
             self.node_x(j),
-            b.path[j],
+            b.path.get(j),
             b.u[j],
             b.xd[j],
             b.inv_denom[j],
@@ -1059,7 +1089,10 @@ impl<F: FittedPath> SpectralStance<'_, F> {
         let cc = grid.clenshaw_curtis();
         let np = n + 1;
         let b = &self.ws.spectral;
-        let (xs, paths, us) = (&b.x[..np], &b.path[..np], &b.u[..np]);
+        let (xs, us) = (&b.x[..np], &b.u[..np]);
+        let pc = &b.path;
+        let (ys, dys, d2ys) = (&pc.y[..np], &pc.dy[..np], &pc.d2y[..np]);
+        let (d3ys, d4ys) = (&pc.d3y[..np], &pc.d4y[..np]);
         let (xds, inv_ds, inv_xd) = (&b.xd[..np], &b.inv_denom[..np], &inv_xd[..np]);
         let (dforce, dpower, lever) = (
             &mut scan.dforce[..np],
@@ -1073,7 +1106,14 @@ impl<F: FittedPath> SpectralStance<'_, F> {
         // loop vectorises); an infeasible stance is then searched for its first failing point.
         let mut bad = false;
         for j in 0..np {
-            let l = Local::from_parts(xs[j], paths[j], us[j], xds[j], inv_ds[j], &m);
+            let p = PathDerivs {
+                y: ys[j],
+                dy: dys[j],
+                d2y: d2ys[j],
+                d3y: d3ys[j],
+                d4y: d4ys[j],
+            };
+            let l = Local::from_parts(xs[j], p, us[j], xds[j], inv_ds[j], &m);
             let d = l.denom();
             bad |= d.is_nan()
                 | (d <= 0.0)
