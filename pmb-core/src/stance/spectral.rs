@@ -868,6 +868,9 @@ fn cubic_root_guess(xs: &[f64], vs: &[f64], i: usize) -> f64 {
         (v[0] + (x - z[0]) * a1, slope)
     };
     let (mut lo, mut hi, flo) = (xs[i], xs[i + 1], vs[i]);
+    // The cubic's root is a guess good to about 1e-3 of the spacing: finding it to 1e-8 of the
+    // spacing is plenty (Newton's method on the cubic converges quadratically from the secant).
+    let close = 1e-8 * (hi - lo);
     let mut x = lo - flo * (hi - lo) / (vs[i + 1] - flo);
     for _ in 0..6 {
         let (c, s) = cubic(x);
@@ -877,11 +880,15 @@ fn cubic_root_guess(xs: &[f64], vs: &[f64], i: usize) -> f64 {
             hi = x;
         }
         let next = x - c / s;
-        x = if next > lo && next < hi {
-            next
+        if next > lo && next < hi {
+            let step = next - x;
+            x = next;
+            if step.abs() <= close {
+                break;
+            }
         } else {
-            0.5 * (lo + hi)
-        };
+            x = 0.5 * (lo + hi);
+        }
     }
     x
 }
