@@ -111,6 +111,16 @@ fn twin(args: &[String], td: &TouchDown, model: &Model, ws: &mut Workspace) -> f
                 planner,
                 ws,
             ),
+            ("hand", "free-sextic") => {
+                let p = FreeSextic::default_params();
+                twin_gait(
+                    &HandFreeSextic::fit(td, model, p).unwrap(),
+                    td,
+                    model,
+                    planner,
+                    ws,
+                )
+            }
             ("hand", "tuned-quartic") => twin_gait(
                 &HandTunedQuartic::fit(td, model, &[]).unwrap(),
                 td,
