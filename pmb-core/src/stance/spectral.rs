@@ -622,7 +622,7 @@ fn for_each_root(
         Some(i) if !interior[i + 1..].contains(&0.0) => {
             let k = i + 1;
             scan_steps(xs, vs, 1..k, &mut f, &mut visit);
-            let (l, r) = beside_zero(xs, k, &mut f);
+            let (l, r) = beside_zero(xs, vs, k, &mut f);
             let o = (k >= 2).then(|| Item::scan(xs, vs, k - 2));
             let items = [Item::scan(xs, vs, k - 1), l, r, Item::scan(xs, vs, k + 1)];
             let mut prev = o;
@@ -690,10 +690,29 @@ impl Item {
 /// The two points a hair to either side of the interior scan point `k` (where the scan value
 /// is exactly 0), so the sign on each side, and any roots between it and its neighbours, are
 /// seen.
-fn beside_zero(xs: &[f64], k: usize, f: &mut impl FnMut(f64) -> (f64, f64)) -> (Item, Item) {
-    let delta = 1e-4 * (xs[k] - xs[k - 1]).min(xs[k + 1] - xs[k]);
+///
+/// Their values come from the slope at the zero itself (cheap at a solve point: no
+/// interpolation), `f(x_k ± δ) = ±δ f' + c δ^2 / 2` with `c` the second difference through the
+/// neighbours, where the function is close to linear across them (`|c| h <= 10 |f'|`, so the
+/// quadratic term is below 5e-4 of the linear one at `δ = 1e-4 h`); otherwise (a zero that is
+/// nearly double, or `f` not exactly 0 there) from evaluations at both points.
+fn beside_zero(
+    xs: &[f64],
+    vs: &[f64],
+    k: usize,
+    f: &mut impl FnMut(f64) -> (f64, f64),
+) -> (Item, Item) {
+    let (hl, hr) = (xs[k] - xs[k - 1], xs[k + 1] - xs[k]);
+    let delta = 1e-4 * hl.min(hr);
     let (l, r) = (xs[k] - delta, xs[k] + delta);
-    let (fl, fr) = (f(l).0, f(r).0);
+    let (v0, d0) = f(xs[k]);
+    let c = 2.0 * (vs[k + 1] / hr + vs[k - 1] / hl) / (hl + hr);
+    let (fl, fr) = if v0 == 0.0 && d0 != 0.0 && (c * hl.max(hr)).abs() <= 10.0 * d0.abs() {
+        let bend = 0.5 * c * delta * delta;
+        (bend - delta * d0, bend + delta * d0)
+    } else {
+        (f(l).0, f(r).0)
+    };
     (
         Item {
             x: l,
@@ -756,7 +775,7 @@ fn stream_roots(
     for k in 0..n {
         let zero = vs[k] == 0.0 && k > 0 && k + 1 < n;
         let (first, second) = if zero {
-            let (l, r) = beside_zero(xs, k, f);
+            let (l, r) = beside_zero(xs, vs, k, f);
             (l, Some(r))
         } else {
             (Item::scan(xs, vs, k), None)
@@ -1472,6 +1491,34 @@ mod tests {
         solve_level(&fam, &td, &model, x0, x1, 2, tol, &mut a).unwrap();
         solve_level_body(&fam, &td, &model, x0, x1, 2, tol, &mut b).unwrap();
         assert_eq!(a.t, b.t);
+    }
+
+    /// Beside a simple zero, the values from the slope are the function's to 1e-3 of
+    /// themselves (and of its signs); beside a nearly double zero they are the function's own.
+    #[test]
+    fn beside_a_zero_the_slope_gives_the_values() {
+        let g = cheb::grid(1);
+        let xs: Vec<f64> = g.points.iter().map(|&s| 0.3 * s).collect();
+        for k in 1..xs.len() - 1 {
+            let z = xs[k];
+            let simple = |x: f64| ((x - z) * (1.0 + 3.0 * x), 1.0 + 3.0 * x + 3.0 * (x - z));
+            // A second root 1% of the spacing away: nearly double.
+            let e = 0.01 * (xs[k + 1] - xs[k]);
+            let double = |x: f64| ((x - z) * (x - z - e), 2.0 * (x - z) - e);
+            let vs: Vec<f64> = xs.iter().map(|&x| simple(x).0).collect();
+            let (l, r) = beside_zero(&xs, &vs, k, &mut { simple });
+            for it in [l, r] {
+                let exact = simple(it.x).0;
+                assert!(
+                    (it.v - exact).abs() <= 1e-3 * exact.abs(),
+                    "{k}: {} {exact}",
+                    it.v
+                );
+            }
+            let vs: Vec<f64> = xs.iter().map(|&x| double(x).0).collect();
+            let (l, r) = beside_zero(&xs, &vs, k, &mut { double });
+            assert_eq!((l.v, r.v), (double(l.x).0, double(r.x).0));
+        }
     }
 
     /// The second derivatives that give Newton's method its slopes, against central
