@@ -9,9 +9,10 @@
 //! ```
 //!
 //! so a solve is two cumulative integrals on Chebyshev points (no linear system: the
-//! integration matrices are well conditioned, and a solve costs `O(n^2)`). The degree doubles
-//! from 16 until the trailing Chebyshev coefficients of `u` and of the time integrand
-//! `1 / xd` fall below the tolerance ([`chop_tolerance`]); the time is their cumulative integral.
+//! integration matrices are well conditioned, and a solve costs `O(n^2)`). The degree climbs
+//! [`DEGREES`] from [`first_degree`] until the trailing Chebyshev coefficients of `u` and of the
+//! time integrand `1 / xd` fall below the tolerance ([`chop_tolerance`]); the time is their
+//! cumulative integral.
 //! Everything else is a function of `x` and `u`, located on the interpolant by root finding:
 //! the extrema of `F` (roots of the exact `dF/dx`), the sign changes of the power (roots of
 //! `x + p p'`), the peak power and friction ratio (bounded maximisation).
