@@ -573,7 +573,7 @@ mod tests {
     }
 
     /// The AVX2 copies (taken on processors that have it) give the portable code's bits: the
-    /// barycentric sums between and at the points, and the folded cumulative integral at
+    /// barycentric sums at 200 points between the nodes, and the folded cumulative integral at
     /// every degree with a compile-time size. On a processor without AVX2 both sides are the
     /// portable code and the test says so.
     #[test]

@@ -488,6 +488,8 @@ fn solve_level<F: FittedPath>(
     solve_level_body(fam, td, m, x0, x1, level, tol, b)
 }
 
+/// [`solve_level_body`] compiled for AVX2 (its point loops four wide; the same operations in
+/// the same order, so the same bits: `the_vector_solve_gives_the_portable_bits`).
 #[allow(clippy::too_many_arguments)]
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
@@ -505,7 +507,7 @@ fn solve_level_avx2<F: FittedPath>(
 }
 
 #[allow(clippy::too_many_arguments)]
-#[inline(always)]
+#[inline(always)] // into each instruction set's copy
 fn solve_level_body<F: FittedPath>(
     fam: &F,
     td: &TouchDown,
@@ -599,14 +601,16 @@ const ROOT_XTOL: f64 = 1e-13;
 /// half its slope times the distance, m (see its use).
 const FLAT_XTOL: f64 = 1e-6;
 
-/// Calls `visit(x, falling)` at every root of `f` on `[xs[0], xs[last]]` in ascending order:
-/// sign changes between scan points ([`locate_root`]), and pairs of roots hidden between them,
+/// Calls `visit(x, falling)` at every root of a function on `[xs[0], xs[last]]` in ascending
+/// order (`f(x)` gives its value and slope; `vs` are its values at `xs`): sign changes between
+/// scan points ([`locate_root`]), and pairs of roots hidden between them,
 /// looked for where `|f|` has a local minimum at a scan point without a sign change (bounded
 /// minimisation of `sign · f` over the two neighbouring intervals).
 ///
 /// A scan value that is exactly 0 at an interior point (the mid-stance of a symmetric gait,
 /// where `dF/dx` and `x + p p'` vanish by symmetry) is replaced by two points a hair to either
-/// side, so the sign on each side, and any roots between it and its neighbours, are seen.
+/// side ([`beside_zero`]), so the sign on each side, and any roots between it and its
+/// neighbours, are seen.
 fn for_each_root(
     xs: &[f64],
     vs: &[f64],
