@@ -396,16 +396,7 @@ impl Grid {
             unsafe { _mm256_storeu_pd(out.as_mut_ptr(), v) };
             out
         };
-        let (mut num, mut den) = (num.map(lanes), lanes(den));
-        for j in full..np {
-            let q = w[j] / (s - p[j]);
-            for (nk, v) in num.iter_mut().zip(&values) {
-                nk[0] += q * v[j];
-            }
-            den[0] += q;
-        }
-        let d = (den[0] + den[1]) + (den[2] + den[3]);
-        num.map(|nk| ((nk[0] + nk[1]) + (nk[2] + nk[3])) / d)
+        barycentric_finish(num.map(lanes), lanes(den), p, w, values, full, s)
     }
 
     /// `Σ q_j v_j / Σ q_j`, `q_j = w_j / (s - s_j)`, in four interleaved lanes: the
@@ -432,16 +423,31 @@ impl Grid {
                 den[l] += q[l];
             }
         }
-        for j in full..np {
-            let q = w[j] / (s - p[j]);
-            for (nk, v) in num.iter_mut().zip(&values) {
-                nk[0] += q * v[j];
-            }
-            den[0] += q;
-        }
-        let d = (den[0] + den[1]) + (den[2] + den[3]);
-        num.map(|nk| ((nk[0] + nk[1]) + (nk[2] + nk[3])) / d)
+        barycentric_finish(num, den, p, w, values, full, s)
     }
+}
+
+/// The barycentric sums' points from `full` on, added to lane 0, then the lanes summed and
+/// divided (shared by the portable and the AVX2 sums, so both end alike).
+#[inline(always)]
+fn barycentric_finish<const K: usize>(
+    mut num: [[f64; 4]; K],
+    mut den: [f64; 4],
+    p: &[f64],
+    w: &[f64],
+    values: [&[f64]; K],
+    full: usize,
+    s: f64,
+) -> [f64; K] {
+    for j in full..p.len() {
+        let q = w[j] / (s - p[j]);
+        for (nk, v) in num.iter_mut().zip(&values) {
+            nk[0] += q * v[j];
+        }
+        den[0] += q;
+    }
+    let d = (den[0] + den[1]) + (den[2] + den[3]);
+    num.map(|nk| ((nk[0] + nk[1]) + (nk[2] + nk[3])) / d)
 }
 
 /// The transpose of a row-major `n x n` matrix.
