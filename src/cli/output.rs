@@ -285,6 +285,25 @@ pub fn check_outputs(dir: &Path, names: &[&str]) -> Result<(), UsageError> {
     }
 }
 
+/// Creates the `--out` folder `dir` if needed and proves `probe` writable in it; none of
+/// `names` (the files the command writes there) may exist as a folder.
+pub fn prepare_folder(dir: &Path, names: &[&str], probe: &str) -> Result<(), UsageError> {
+    check_outputs(dir, names)?;
+    if dir.exists() && !dir.is_dir() {
+        return Err(UsageError(format!(
+            "--out {}: exists and is not a folder",
+            dir.display()
+        )));
+    }
+    std::fs::create_dir_all(dir).map_err(|e| {
+        UsageError(format!(
+            "--out {}: cannot create the folder ({e})",
+            dir.display()
+        ))
+    })?;
+    check_writable(&dir.join(probe), "--out")
+}
+
 /// A file that could not be written after the work: exit 1, kind `io-error`.
 pub fn io_failure(path: &Path, e: &std::io::Error) -> Failure {
     Failure {

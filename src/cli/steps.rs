@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use super::args::{ModelArgs, TolArgs, TouchDownArgs, finite};
 use super::gait::{Setup, parse_family, setup};
-use super::output::{check_outputs, check_writable, io_failure, num, write_atomic};
+use super::output::{io_failure, num, prepare_folder, write_atomic};
 use super::{CliError, Failure, UsageError};
 use crate::catalog::Catalog;
 use crate::studies::family::FamilyRef;
@@ -310,20 +310,7 @@ pub fn run_table(
 pub const FILES: [&str; 2] = ["steps.csv", "apex.svg"];
 
 fn prepare_out(dir: &Path) -> Result<(), UsageError> {
-    check_outputs(dir, &FILES)?;
-    if dir.exists() && !dir.is_dir() {
-        return Err(UsageError(format!(
-            "--out {}: exists and is not a folder",
-            dir.display()
-        )));
-    }
-    std::fs::create_dir_all(dir).map_err(|e| {
-        UsageError(format!(
-            "--out {}: cannot create the folder ({e})",
-            dir.display()
-        ))
-    })?;
-    check_writable(&dir.join("steps.csv"), "--out")
+    prepare_folder(dir, &FILES, "steps.csv")
 }
 
 fn plan_of(a: &StepsArgs) -> Result<StepsPlan, UsageError> {

@@ -6,7 +6,7 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use super::args::{ModelArgs, TolArgs, family_params, finite, step_frequency};
-use super::output::{check_outputs, check_writable, io_failure, write_atomic};
+use super::output::{io_failure, prepare_folder, write_atomic};
 use super::{CliError, UsageError};
 use crate::catalog::Catalog;
 use crate::studies::range::parse_grid;
@@ -72,25 +72,6 @@ pub(super) fn prepare_out(dir: &Path, figures: bool) -> Result<(), UsageError> {
         names.extend(sweep::FIGURES);
     }
     prepare_folder(dir, &names, "sweep.csv")
-}
-
-/// Creates `dir` if needed and proves `probe` writable in it; none of `names` may exist
-/// there as a folder.
-fn prepare_folder(dir: &Path, names: &[&str], probe: &str) -> Result<(), UsageError> {
-    check_outputs(dir, names)?;
-    if dir.exists() && !dir.is_dir() {
-        return Err(UsageError(format!(
-            "--out {}: exists and is not a folder",
-            dir.display()
-        )));
-    }
-    std::fs::create_dir_all(dir).map_err(|e| {
-        UsageError(format!(
-            "--out {}: cannot create the folder ({e})",
-            dir.display()
-        ))
-    })?;
-    check_writable(&dir.join(probe), "--out")
 }
 
 fn optimum_line(label: &str, o: &Option<SweepOptimum>) -> String {

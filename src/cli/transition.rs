@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use super::args::{ModelArgs, TolArgs, finite};
 use super::gait::Theta0Source;
 use super::output::{
-    add_takeoff_fields, check_outputs, check_writable, gait_value, io_failure, num, write_atomic,
+    add_takeoff_fields, gait_value, io_failure, num, prepare_folder, write_atomic,
 };
 use super::{CliError, Failure, UsageError};
 use crate::studies::transition::{
@@ -247,20 +247,7 @@ pub fn transition_table(study: &TransitionStudy, opts: &GaitOptions) -> String {
 }
 
 fn prepare_out(dir: &Path) -> Result<(), UsageError> {
-    check_outputs(dir, &FILES)?;
-    if dir.exists() && !dir.is_dir() {
-        return Err(UsageError(format!(
-            "--out {}: exists and is not a folder",
-            dir.display()
-        )));
-    }
-    std::fs::create_dir_all(dir).map_err(|e| {
-        UsageError(format!(
-            "--out {}: cannot create the folder ({e})",
-            dir.display()
-        ))
-    })?;
-    check_writable(&dir.join("forces.svg"), "--out")
+    prepare_folder(dir, &FILES, "forces.svg")
 }
 
 /// The arguments checked (and `--out` prepared), then the transition: the study, the options
