@@ -52,7 +52,10 @@ fn check_text(svg: &str, file: &str, (w, h): (f64, f64)) {
     }
 }
 
-fn check_svg(path: &Path) {
+/// Parses, bounds and renders a figure: the canvas at least 100 x 100, the content and the
+/// text inside it, more than 1% of the pixels drawn; `PMB_FIGURE_PNG=DIR` keeps the
+/// rendering. Returns it, for the caller's own checks.
+pub(crate) fn check_svg(path: &Path) -> resvg::tiny_skia::Pixmap {
     let file = path.file_name().unwrap().to_string_lossy().into_owned();
     let svg = std::fs::read_to_string(path).unwrap();
     let tree = resvg::usvg::Tree::from_str(&svg, &resvg::usvg::Options::default())
@@ -84,6 +87,7 @@ fn check_svg(path: &Path) {
         let png = Path::new(&dir).join(file.replace(".svg", ".png"));
         pixmap.save_png(&png).unwrap();
     }
+    pixmap
 }
 
 #[test]

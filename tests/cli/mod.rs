@@ -3,7 +3,7 @@
 mod errors;
 mod extremes;
 mod family_file;
-mod figures;
+pub(crate) mod figures;
 mod readme;
 mod reliability;
 mod series;

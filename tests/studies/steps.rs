@@ -378,26 +378,15 @@ fn steps_out_writes_a_csv_and_a_figure_that_renders() {
             && lines.iter().any(|l| l.starts_with("symmetric,"))
             && lines.iter().any(|l| l.starts_with("deadbeat,"))
     );
-    let svg = std::fs::read_to_string(dir.join("apex.svg")).unwrap();
-    let tree = resvg::usvg::Tree::from_str(&svg, &resvg::usvg::Options::default())
-        .expect("apex.svg parses");
-    let size = tree.size();
-    assert!(size.width() >= 800.0 && size.height() >= 1000.0);
-    let mut pixmap =
-        resvg::tiny_skia::Pixmap::new(size.width() as u32, size.height() as u32).unwrap();
-    resvg::render(&tree, Default::default(), &mut pixmap.as_mut());
+    let pixmap = crate::cli::figures::check_svg(&dir.join("apex.svg"));
+    assert!(pixmap.width() >= 800 && pixmap.height() >= 1000);
     let drawn = pixmap
         .pixels()
         .iter()
         .filter(|p| p.alpha() > 0 && p.red() < 250)
         .count();
     assert!(drawn > 1000, "{drawn} drawn pixels");
-    // PMB_FIGURE_PNG=DIR keeps the rendering, to look at it (as tests/cli/figures.rs).
-    if let Some(png) = std::env::var_os("PMB_FIGURE_PNG") {
-        pixmap
-            .save_png(std::path::Path::new(&png).join("apex.png"))
-            .unwrap();
-    }
+    let svg = std::fs::read_to_string(dir.join("apex.svg")).unwrap();
     assert!(
         svg.contains("passive SLIP")
             && svg.contains("symmetric re-plan")

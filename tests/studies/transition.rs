@@ -390,23 +390,13 @@ fn transition_out_writes_figures_that_render() {
     for (name, series) in [("forces.svg", "step 3"), ("apex.svg", "target")] {
         let svg = std::fs::read_to_string(dir.join(name)).unwrap();
         assert!(svg.contains(series), "{name}");
-        let tree = resvg::usvg::Tree::from_str(&svg, &resvg::usvg::Options::default())
-            .unwrap_or_else(|e| panic!("{name} parses: {e}"));
-        let size = tree.size();
-        let mut pixmap =
-            resvg::tiny_skia::Pixmap::new(size.width() as u32, size.height() as u32).unwrap();
-        resvg::render(&tree, Default::default(), &mut pixmap.as_mut());
+        let pixmap = crate::cli::figures::check_svg(&dir.join(name));
         let drawn = pixmap
             .pixels()
             .iter()
             .filter(|p| p.alpha() > 0 && p.red() < 250)
             .count();
         assert!(drawn > 1000, "{name}: {drawn} drawn pixels");
-        if let Some(png) = std::env::var_os("PMB_FIGURE_PNG") {
-            pixmap
-                .save_png(std::path::Path::new(&png).join(name.replace(".svg", ".png")))
-                .unwrap();
-        }
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
