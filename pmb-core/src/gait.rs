@@ -4,7 +4,7 @@
 use crate::flight::{self, Flight, FlightError, TakeOff};
 use crate::integrate::IntegrateError;
 use crate::metrics::{Profile, StanceMetrics, cost_of_transport};
-use crate::model::{Family, FitError, FittedPath, Model, TouchDown};
+use crate::model::{Family, FitError, FittedPath, Model, StanceEnd, TouchDown};
 use crate::optimize::OptimizeError;
 use crate::slip::{SlipError, periodic_tolerance, slip_stance};
 use crate::stance::spectral::{Fallback, plan_spectral};
@@ -165,6 +165,8 @@ pub enum GaitError {
     Optimize(#[from] OptimizeError),
     #[error(transparent)]
     TouchDown(#[from] crate::TouchDownError),
+    #[error(transparent)]
+    Unresolved(#[from] crate::identities::Unresolved),
     #[error(
         "the {what} overflows or is undefined (not a finite number): the inputs are outside what the model can represent"
     )]
@@ -230,6 +232,7 @@ impl GaitError {
             GaitError::Optimize(_) => "optimize-failed",
             GaitError::TouchDown(_) => "invalid-input",
             GaitError::NonFinite { .. } => "non-finite-result",
+            GaitError::Unresolved(_) => "unresolved",
             GaitError::VerificationFailed { .. } => "verification-failed",
             GaitError::NoTakeoffAngle { .. } => "no-takeoff-angle",
             GaitError::TakeoffInfeasible { source, .. } => source.kind(),
@@ -248,6 +251,7 @@ impl GaitError {
             | GaitError::Optimize(_)
             | GaitError::TouchDown(_)
             | GaitError::NonFinite { .. }
+            | GaitError::Unresolved(_)
             | GaitError::NoTakeoffAngle { .. }
             | GaitError::TakeoffInfeasible { .. } => None,
         }
@@ -298,6 +302,33 @@ fn complete(
     let cot = cost_of_transport(metrics.work_j, model, fl.step_length_m);
     check_finite(&metrics, &fl, cot)?;
     Ok((fl, cot))
+}
+
+/// What every stance must satisfy before it is reported, whichever planner made it: no
+/// reported force below the feasibility threshold (a planner that stepped over a dip would
+/// otherwise report it as a value) and the identities of [`crate::identities`].
+fn accept(
+    m: &StanceMetrics,
+    td: &TouchDown,
+    model: &Model,
+    rtol: f64,
+    mirror: bool,
+    periodic: bool,
+) -> Result<(), GaitError> {
+    // The identities first: a stance the planner did not resolve (its events located to an
+    // absolute time far from a microsecond stance's scale) is unresolved, not infeasible.
+    crate::identities::check(m, td, model, rtol, mirror, periodic)?;
+    let f_min = -crate::stance::force_threshold_at(rtol, model, td);
+    // The interior values: the planners test the ends themselves (touch-down from the exact
+    // state, take-off at the located end, whose force carries the location's error).
+    let forces = [
+        (m.mid_time_s, m.mid_force_n),
+        (m.max_force_time_s, m.max_force_n),
+    ];
+    if let Some(&(t_s, force_n)) = forces.iter().find(|(_, f)| *f < f_min) {
+        return Err(StanceError::LegForceNegative { t_s, force_n }.into());
+    }
+    Ok(())
 }
 
 /// Nothing non-finite reaches a user: the first derived number that is not finite, by name.
@@ -372,6 +403,8 @@ pub fn measure<F: FittedPath>(
          (planner, spectral_degree, fallback): (Planner, Option<usize>, Option<Fallback>)|
          -> Result<Measured, GaitError> {
             let periodic = metrics.takeoff.mirrors(td, periodic_tolerance(rtol));
+            let mirror = family.end() == StanceEnd::MirrorPoint;
+            accept(&metrics, td, model, rtol, mirror, periodic)?;
             let (flight, cot) = complete(metrics, td, model, periodic, opts.next_theta0)?;
             Ok(Measured {
                 metrics,
@@ -526,6 +559,7 @@ pub fn slip_gait_in(
     let mut stance = slip_stance(td, model, &opts.stance, ws)?;
     let metrics = stance.metrics()?;
     let periodic = stance.periodic();
+    accept(&metrics, td, model, opts.stance.rtol, false, periodic)?;
     let series = opts.series.map(|sampling| stance.series(sampling));
     let (flight, cot) = complete(metrics, td, model, periodic, opts.next_theta0)?;
     let s = Measured {

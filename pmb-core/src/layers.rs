@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 /// The layer of each top-level module (crate docs, "Layers").
-const LAYERS: [(&str, usize); 17] = [
+const LAYERS: [(&str, usize); 18] = [
     ("numfmt", 1),
     ("cheb", 1),
     ("optimize", 1),
@@ -17,6 +17,7 @@ const LAYERS: [(&str, usize); 17] = [
     ("verify", 6),
     ("slip", 6),
     ("stance::spectral", 7),
+    ("identities", 7),
     ("gait", 8),
     ("handwritten", 9),
     ("steps", 9),

@@ -26,6 +26,7 @@ pub mod flight;
 #[allow(missing_docs)]
 pub mod gait;
 pub mod handwritten;
+pub mod identities;
 pub mod integrate;
 #[cfg(test)]
 mod layers;

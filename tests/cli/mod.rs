@@ -4,6 +4,7 @@ mod errors;
 mod extremes;
 mod family_file;
 pub(crate) mod figures;
+mod identities;
 mod readme;
 mod reliability;
 mod series;

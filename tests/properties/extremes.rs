@@ -17,7 +17,7 @@ use super::runner;
 
 const CASES: u32 = 24;
 const BUDGET: Duration = Duration::from_secs(20);
-const KINDS: [&str; 16] = [
+const KINDS: [&str; 18] = [
     "stops-before-mid-stance",
     "leg-force-negative",
     "singular-path",
@@ -34,6 +34,9 @@ const KINDS: [&str; 16] = [
     "invalid-input",
     "optimize-failed",
     "no-feasible-point",
+    // docs/model.md "Checks that hold on every gait".
+    "unresolved",
+    "path-undefined",
 ];
 
 fn decade(lo: f64, hi: f64) -> impl Strategy<Value = f64> {

@@ -167,6 +167,11 @@ pub enum StanceError {
     )]
     SingularPath { t_s: f64, x_m: f64 },
     #[error(
+        "the path is undefined at x = {} m: the path or one of its first four derivatives is not a finite number there (0/0, a logarithm or a power of 0, an overflow). pmb evaluates a path as written and does not take limits of removable singularities (sin(x)/x at 0): write the path without the singular expression there, e.g. as its series",
+        crate::numfmt::Num(*x_m)
+    )]
+    PathUndefined { x_m: f64 },
+    #[error(
         "infeasible: the leg is longer than its free length ({} m > {} m) at t = {} s",
         crate::numfmt::Num(*length_m),
         crate::numfmt::Num(*r0_m),
@@ -197,6 +202,7 @@ impl StanceError {
             }
             StanceError::LegForceNegative { .. } => "leg-force-negative",
             StanceError::SingularPath { .. } => "singular-path",
+            StanceError::PathUndefined { .. } => "path-undefined",
             StanceError::LegOverLength { .. } => "leg-over-length",
             StanceError::NoStanceEnd { .. } => "no-stance-end",
             StanceError::IntegrationFailed { source, .. } => integrate_kind(source),
@@ -206,7 +212,9 @@ impl StanceError {
     /// Stance time at which it happened, s (`None` for fit failures and invalid input).
     pub fn t_s(&self) -> Option<f64> {
         match *self {
-            StanceError::Fit(_) | StanceError::InvalidInput { .. } => None,
+            StanceError::Fit(_)
+            | StanceError::InvalidInput { .. }
+            | StanceError::PathUndefined { .. } => None,
             StanceError::StopsBeforeMidStance { t_s, .. }
             | StanceError::EndsBeforeMidStance { t_s, .. }
             | StanceError::LegForceNegative { t_s, .. }
@@ -439,6 +447,34 @@ pub(crate) fn check_inputs(td: &TouchDown, model: &Model) -> Result<(), StanceEr
     Ok(())
 }
 
+/// The path and its derivatives at the points a stance must pass where an expression written
+/// in `x` is most often 0/0 or singular: the touch-down, mid-stance `x = 0` exactly (even paths
+/// such as `sin(x)/x` or `ln(x^2)`) and the end, when it is a fixed `x`. The integrator never
+/// lands on `x = 0` exactly, so without this a removable singularity there would be stepped
+/// over and its neighbourhood's rounding reported (docs/model.md "Checks that hold on every
+/// gait").
+pub(crate) fn check_path_defined<F: crate::model::FittedPath>(
+    fam: &F,
+    x0: f64,
+    end: StanceEnd,
+) -> Result<(), StanceError> {
+    let x1 = match end {
+        StanceEnd::MirrorPoint => -x0,
+        StanceEnd::AtX(x) => x,
+        StanceEnd::ForceZero | StanceEnd::AtFittedX => 0.0,
+    };
+    for x in [x0, 0.0, x1] {
+        let p = fam.path(x);
+        if ![p.y, p.dy, p.d2y, p.d3y, p.d4y]
+            .iter()
+            .all(|v| v.is_finite())
+        {
+            return Err(StanceError::PathUndefined { x_m: x });
+        }
+    }
+    Ok(())
+}
+
 /// Integrates the stance along `family`'s path from the touch-down to its end.
 pub fn plan_stance<'a, F: crate::model::FittedPath>(
     family: &F,
@@ -454,6 +490,7 @@ pub fn plan_stance<'a, F: crate::model::FittedPath>(
     }
     let fam = *family;
     let end_kind = fam.end();
+    check_path_defined(&fam, td.x0, end_kind)?;
     let m = *model;
     let x0 = td.x0;
     let r_max = m.leg_length * (1.0 + OVER_LENGTH_TOLERANCE);
