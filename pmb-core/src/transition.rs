@@ -480,9 +480,15 @@ impl TransitionError {
 
 /// The fewest steps `k` (1..=`max_steps`) for which [`transition_steps`] from the periodic gait
 /// at `from` to the one at `to` is feasible with every step's leg force within
-/// `[0, max_force_n]`, tried in increasing `k`; the attempt with `k - 1` steps is kept to say
-/// why it failed. The two periodic gaits are checked first (each is the target's own deadbeat
-/// stance, a symmetric one).
+/// `[0, max_force_n]`; the attempt with `k - 1` steps is kept to say why it failed. The two
+/// periodic gaits are checked first (each is the target's own deadbeat stance, a symmetric one).
+///
+/// The search doubles `k` (1, 2, 4, ...; `max_steps` last) until an attempt is feasible, then
+/// bisects between the last infeasible and the first feasible `k`: about `2 K + K log2 K` stances
+/// for an answer `K` instead of the `K^2 / 2` of trying every `k` in turn (1000 steps: 419 s
+/// before). It assumes that more steps do not make a feasible transition infeasible (smaller
+/// changes per step bring each stance closer to a periodic one; docs/model.md "Transitions"),
+/// which [`fewest_steps_in_turn`] checks where a test wants it.
 pub fn plan_transition<F: Family>(
     from: &TouchDown,
     to: &TouchDown,
@@ -529,20 +535,56 @@ pub fn plan_transition<F: Family>(
             Ok(_) => {}
         }
     }
-    let mut previous: Option<TransitionAttempt> = None;
-    for k in 1..=max_steps {
-        let attempt = transition_steps::<F>(from, to, k, max_force_n, model, opts, ws);
-        if attempt.feasible() {
-            return Ok(Transition {
-                steps_needed: k,
-                plan: attempt,
-                one_fewer: previous,
+    let mut attempt = |k| transition_steps::<F>(from, to, k, max_force_n, model, opts, ws);
+    // Doubling: `below` is the largest k known infeasible (with its attempt), `above` the
+    // first known feasible.
+    let mut below: Option<TransitionAttempt> = None;
+    let mut k = 1;
+    let mut above = loop {
+        let a = attempt(k);
+        if a.feasible() {
+            break a;
+        }
+        if k == max_steps {
+            return Err(TransitionError::NoTransition {
+                max_steps,
+                last: Box::new(a),
             });
         }
-        previous = Some(attempt);
+        below = Some(a);
+        k = (2 * k).min(max_steps);
+    };
+    // Bisection between them.
+    loop {
+        let lo = below.as_ref().map_or(0, |b| b.steps_asked);
+        if above.steps_asked - lo <= 1 {
+            return Ok(Transition {
+                steps_needed: above.steps_asked,
+                plan: above,
+                one_fewer: below,
+            });
+        }
+        let a = attempt(lo + (above.steps_asked - lo) / 2);
+        if a.feasible() {
+            above = a;
+        } else {
+            below = Some(a);
+        }
     }
-    Err(TransitionError::NoTransition {
-        max_steps,
-        last: Box::new(previous.expect("max_steps >= 1")),
-    })
+}
+
+/// [`plan_transition`]'s answer by trying every `k` from 1 in turn (`K^2 / 2` stances): the
+/// reference that checks its doubling and bisection where feasibility is not known to grow
+/// with `k`. `None` when no `k` up to `max_steps` is feasible.
+pub fn fewest_steps_in_turn<F: Family>(
+    from: &TouchDown,
+    to: &TouchDown,
+    max_force_n: f64,
+    max_steps: usize,
+    model: &Model,
+    opts: &GaitOptions,
+    ws: &mut Workspace,
+) -> Option<usize> {
+    (1..=max_steps)
+        .find(|&k| transition_steps::<F>(from, to, k, max_force_n, model, opts, ws).feasible())
 }

@@ -400,3 +400,53 @@ fn transition_out_writes_figures_that_render() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_doubling_search_finds_what_trying_every_count_finds() {
+    // The README's transitions (3 -> 3.5 m/s, 3 -> 4 m/s at 1600 N and 1450 N, 3.5 -> 3 m/s):
+    // the planner's doubling and bisection against trying k = 1, 2, 3, ... in turn, and
+    // against a cap below the answer (no transition, the capped attempt's reason).
+    let opts = GaitOptions {
+        verify: false,
+        ..GaitOptions::new(1e-10)
+    };
+    let model = Model::PAPER;
+    let cases = [
+        (3.0, 3.5, None),
+        (3.0, 4.0, Some(1600.0)),
+        (3.0, 4.0, Some(1450.0)),
+        (3.5, 3.0, None),
+    ];
+    for (from, to, limit) in cases {
+        let spec = TransitionSpec {
+            from_speed_mps: from,
+            to_speed_mps: to,
+            max_force_n: limit,
+            ..TransitionSpec::default()
+        };
+        let study = transition(&spec, &model, &opts).unwrap();
+        let k = study.transition.steps_needed;
+        let mut ws = Workspace::new();
+        let in_turn = pmb::transition::fewest_steps_in_turn::<TakeoffQuintic>(
+            &study.from,
+            &study.to,
+            study.max_force_n,
+            k + 2,
+            &model,
+            &opts,
+            &mut ws,
+        );
+        assert_eq!(in_turn, Some(k), "{from} -> {to} at {limit:?}");
+        if k > 1 {
+            let capped = TransitionSpec {
+                max_steps: k - 1,
+                ..spec
+            };
+            let e = transition(&capped, &model, &opts).unwrap_err();
+            assert!(
+                e.to_string().contains(&format!("within {} steps", k - 1)),
+                "{e}"
+            );
+        }
+    }
+}
