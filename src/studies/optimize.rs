@@ -193,8 +193,10 @@ pub struct Min1 {
     pub f: f64,
     /// Objective evaluations spent.
     pub evaluations: usize,
-    /// Grid points where no gait existed.
+    /// Points of the last grid where no gait existed.
     pub infeasible_grid_points: usize,
+    /// Grids laid (1: the bracket's only; more: laid again over the feasible points' span).
+    pub grid_rounds: usize,
 }
 
 /// Why [`grid_then_brent`] found no minimum.
@@ -211,6 +213,12 @@ pub enum Min1Error<E> {
 /// refines the best point with Brent's bounded minimiser on its two neighbouring cells to
 /// `xtol` in `x`. Points where `f` fails are skipped on the grid; inside the refinement they
 /// count as a value above every feasible grid value (so the search turns away from them).
+///
+/// Where fewer than a quarter of the grid's points are feasible, the grid is laid again over
+/// the feasible points' span (one cell beyond each end), at most [`MAX_GRID_ROUNDS`] times
+/// while that span is at most half the bracket: a wide bracket whose feasible set is one cell
+/// (`a = -1e6:1e6` for the free sextic: 40 of 41 points infeasible, the one left a = 0 at
+/// 1294.9 N against the 1092.4 N of the optimum) is searched where the gaits exist.
 pub fn grid_then_brent<E>(
     mut f: impl FnMut(f64) -> Result<f64, E>,
     bracket: Bracket,
@@ -218,40 +226,57 @@ pub fn grid_then_brent<E>(
     xtol: f64,
 ) -> Result<Min1, Min1Error<E>> {
     let n = grid.max(2);
-    let step = bracket.width() / (n - 1) as f64;
-    let mut best: Option<(f64, f64)> = None;
-    let mut worst = f64::NEG_INFINITY;
-    let mut last_err = None;
+    let mut within = bracket;
+    let mut evaluations = 0;
+    let mut rounds = 0;
     let mut infeasible = 0;
-    for i in 0..n {
-        let x = if i + 1 == n {
-            bracket.hi
-        } else {
-            bracket.lo + step * i as f64
-        };
-        match f(x) {
-            Ok(v) if v.is_finite() => {
-                worst = worst.max(v);
-                if best.is_none_or(|(_, fb)| v < fb) {
-                    best = Some((x, v));
+    let (step, x_grid, f_grid, worst) = loop {
+        rounds += 1;
+        let step = within.width() / (n - 1) as f64;
+        let mut best: Option<(f64, f64)> = None;
+        let mut worst = f64::NEG_INFINITY;
+        let mut last_err = None;
+        let mut feasible = (f64::INFINITY, f64::NEG_INFINITY, 0usize);
+        infeasible = 0;
+        for i in 0..n {
+            let x = if i + 1 == n {
+                within.hi
+            } else {
+                within.lo + step * i as f64
+            };
+            evaluations += 1;
+            match f(x) {
+                Ok(v) if v.is_finite() => {
+                    worst = worst.max(v);
+                    feasible = (feasible.0.min(x), feasible.1.max(x), feasible.2 + 1);
+                    if best.is_none_or(|(_, fb)| v < fb) {
+                        best = Some((x, v));
+                    }
+                }
+                Ok(_) => infeasible += 1,
+                Err(e) => {
+                    infeasible += 1;
+                    last_err = Some(e);
                 }
             }
-            Ok(_) => infeasible += 1,
-            Err(e) => {
-                infeasible += 1;
-                last_err = Some(e);
-            }
         }
-    }
-    let Some((x_grid, f_grid)) = best else {
-        return Err(Min1Error::NoFeasiblePoint(last_err));
+        let Some((x_grid, f_grid)) = best else {
+            return Err(Min1Error::NoFeasiblePoint(last_err));
+        };
+        let span = Bracket {
+            lo: (feasible.0 - step).max(within.lo),
+            hi: (feasible.1 + step).min(within.hi),
+        };
+        if 4 * feasible.2 >= n || rounds == MAX_GRID_ROUNDS || span.width() > 0.5 * within.width() {
+            break (step, x_grid, f_grid, worst);
+        }
+        within = span;
     };
     let penalty = worst + (worst.abs() + 1.0);
     let (a, b) = (
-        (x_grid - step).max(bracket.lo),
-        (x_grid + step).min(bracket.hi),
+        (x_grid - step).max(within.lo),
+        (x_grid + step).min(within.hi),
     );
-    let mut evaluations = n;
     let min = try_minimize_bounded(
         |x| {
             evaluations += 1;
@@ -278,8 +303,14 @@ pub fn grid_then_brent<E>(
         f: fx,
         evaluations,
         infeasible_grid_points: infeasible,
+        grid_rounds: rounds,
     })
 }
+
+/// How many times [`grid_then_brent`] lays its grid at most (the first included): each round
+/// at least halves the bracket, so ten reach 1/512 of it (1e6 wide to under 2000 wide at
+/// worst, while a one-cell feasible set shrinks by 20 a round on a 41-point grid).
+pub const MAX_GRID_ROUNDS: usize = 10;
 
 /// Options of [`nelder_mead_bounded`].
 #[derive(Clone, Debug, PartialEq)]
@@ -520,7 +551,11 @@ fn search(
             min.f,
             min.evaluations,
             min.infeasible_grid_points,
-            "grid + Brent bounded minimisation",
+            if min.grid_rounds > 1 {
+                "grid, laid again over its feasible points' span (most of the bracket has no gait), + Brent bounded minimisation"
+            } else {
+                "grid + Brent bounded minimisation"
+            },
         ));
     }
     // Coarse grid over the box (capped), then bounded Nelder–Mead from its best point.
@@ -748,6 +783,26 @@ mod tests {
             (r.x[0] - 0.5).abs() < 1e-6 && (r.x[1] - 0.25).abs() < 1e-4,
             "{r:?}"
         );
+    }
+
+    #[test]
+    fn a_bracket_mostly_without_gaits_is_searched_where_they_exist() {
+        // Feasible only on [-2, 1] inside [-1e6, 1e6] (one grid point of 41, at 0), minimum at
+        // x = -1.5: the first grid alone would answer 0.
+        let f = |x: f64| {
+            if (-2.0..=1.0).contains(&x) {
+                Ok((x + 1.5) * (x + 1.5))
+            } else {
+                Err("infeasible")
+            }
+        };
+        let m = grid_then_brent(f, Bracket::new(-1e6, 1e6).unwrap(), 41, 1e-8).unwrap();
+        assert!((m.x + 1.5).abs() < 1e-6, "{m:?}");
+        assert!(m.grid_rounds > 1, "{m:?}");
+        // A bracket with gaits almost everywhere is gridded once, as before.
+        let g = |x: f64| Ok::<_, &str>((x - 0.3) * (x - 0.3));
+        let m = grid_then_brent(g, Bracket::new(-4.0, 4.0).unwrap(), 41, 1e-8).unwrap();
+        assert_eq!((m.grid_rounds, m.evaluations > 41), (1, true));
     }
 
     #[test]

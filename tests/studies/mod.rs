@@ -11,3 +11,4 @@ mod range;
 mod step_frequency;
 mod steps;
 mod transition;
+mod wide_bracket;
