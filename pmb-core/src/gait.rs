@@ -61,6 +61,11 @@ pub struct GaitOptions {
     /// the angle from step to step (deadbeat toward another gait, a transition) sets it, so
     /// the step's flight, length and cost of transport are those of the landing that occurs.
     pub next_theta0: Option<f64>,
+    /// Whether a step whose flight cannot come down to the next touch-down is a failure
+    /// (`true`, the default: sweeps, optimisers and many steps need the step's length and COT)
+    /// or the stance is reported with the landing's numbers NaN and [`Gait::no_landing`] saying
+    /// why (`pmb gait`: the stance is what was asked, the landing what follows it).
+    pub landing_required: bool,
 }
 
 impl Default for GaitOptions {
@@ -71,6 +76,7 @@ impl Default for GaitOptions {
             series: None,
             planner: Planner::Spectral,
             next_theta0: None,
+            landing_required: true,
         }
     }
 }
@@ -146,6 +152,10 @@ pub struct Gait {
     pub spectral_degree: Option<usize>,
     /// Why the spectral planner handed over to the time planner, when it did.
     pub fallback: Option<Fallback>,
+    /// Why the flight after this stance does not come down to the next touch-down, when
+    /// [`GaitOptions::landing_required`] is off and it does not: then the step length, flight
+    /// time, average speed and COT are NaN (`null` in JSON).
+    pub no_landing: Option<FlightError>,
 }
 
 /// Why a gait could not be produced.
@@ -282,26 +292,43 @@ pub struct Measured {
     pub spectral_degree: Option<usize>,
     pub fallback: Option<Fallback>,
     pub series: Option<Vec<SeriesRow>>,
+    /// Why the step does not land (only with [`GaitOptions::landing_required`] off).
+    pub no_landing: Option<FlightError>,
 }
 
 /// The flight that completes a step: symmetric when periodic and landing at the same angle,
-/// else from the take-off to the next touch-down's angle (`next_theta0`, default `td`'s).
+/// else from the take-off to the next touch-down's angle (`next_theta0`, default `td`'s). A
+/// flight that does not come down is the step's failure, or with `landing_required` off the
+/// reason beside a flight and COT of NaN.
 fn complete(
     metrics: StanceMetrics,
     td: &TouchDown,
     model: &Model,
     periodic: bool,
-    next_theta0: Option<f64>,
-) -> Result<(Flight, f64), GaitError> {
-    let theta0 = next_theta0.unwrap_or(td.theta0);
+    opts: &GaitOptions,
+) -> Result<(Flight, f64, Option<FlightError>), GaitError> {
+    let theta0 = opts.next_theta0.unwrap_or(td.theta0);
     let fl = if periodic && theta0 == td.theta0 {
         flight::symmetric(td, model)
     } else {
-        flight::from_takeoff_to(&metrics.takeoff, theta0, model)?
+        match flight::from_takeoff_to(&metrics.takeoff, theta0, model) {
+            Ok(fl) => fl,
+            Err(e @ FlightError::NoTouchDown { .. }) if !opts.landing_required => {
+                check_finite(&metrics, None, f64::NAN)?;
+                let none = Flight {
+                    time_s: f64::NAN,
+                    step_length_m: f64::NAN,
+                    vx_touchdown: f64::NAN,
+                    vy_touchdown: f64::NAN,
+                };
+                return Ok((none, f64::NAN, Some(e)));
+            }
+            Err(e) => return Err(e.into()),
+        }
     };
     let cot = cost_of_transport(metrics.work_j, model, fl.step_length_m);
-    check_finite(&metrics, &fl, cot)?;
-    Ok((fl, cot))
+    check_finite(&metrics, Some(&fl), cot)?;
+    Ok((fl, cot, None))
 }
 
 /// What every stance must satisfy before it is reported, whichever planner made it: no
@@ -331,10 +358,11 @@ fn accept(
     Ok(())
 }
 
-/// Nothing non-finite reaches a user: the first derived number that is not finite, by name.
-fn check_finite(m: &StanceMetrics, fl: &Flight, cot: f64) -> Result<(), GaitError> {
+/// Nothing non-finite reaches a user: the first derived number that is not finite, by name
+/// (the landing's only when there is one).
+fn check_finite(m: &StanceMetrics, fl: Option<&Flight>, cot: f64) -> Result<(), GaitError> {
     let t = &m.takeoff;
-    let named = [
+    let stance = [
         ("stance time", m.stance_time_s),
         ("start force", m.start_force_n),
         ("mid-stance force", m.mid_force_n),
@@ -347,15 +375,20 @@ fn check_finite(m: &StanceMetrics, fl: &Flight, cot: f64) -> Result<(), GaitErro
         ("vertical impulse", m.vertical_impulse_ns),
         ("horizontal impulse", m.horizontal_impulse_ns),
         ("take-off state", t.x + t.y + t.vx + t.vy),
-        ("flight time", fl.time_s),
-        ("step length", fl.step_length_m),
-        (
-            "average speed",
-            fl.step_length_m / (m.stance_time_s + fl.time_s),
-        ),
-        ("cost of transport", cot),
     ];
-    match named.iter().find(|(_, v)| !v.is_finite()) {
+    let landing = fl.map(|fl| {
+        [
+            ("flight time", fl.time_s),
+            ("step length", fl.step_length_m),
+            (
+                "average speed",
+                fl.step_length_m / (m.stance_time_s + fl.time_s),
+            ),
+            ("cost of transport", cot),
+        ]
+    });
+    let mut named = stance.iter().chain(landing.iter().flatten());
+    match named.find(|(_, v)| !v.is_finite()) {
         Some(&(what, value)) => Err(GaitError::NonFinite { what, value }),
         None => Ok(()),
     }
@@ -405,7 +438,7 @@ pub fn measure<F: FittedPath>(
             let periodic = metrics.takeoff.mirrors(td, periodic_tolerance(rtol));
             let mirror = family.end() == StanceEnd::MirrorPoint;
             accept(&metrics, td, model, rtol, mirror, periodic)?;
-            let (flight, cot) = complete(metrics, td, model, periodic, opts.next_theta0)?;
+            let (flight, cot, no_landing) = complete(metrics, td, model, periodic, opts)?;
             Ok(Measured {
                 metrics,
                 verification_error_m,
@@ -416,6 +449,7 @@ pub fn measure<F: FittedPath>(
                 spectral_degree,
                 fallback,
                 series,
+                no_landing,
             })
         };
     let mut fallback = None;
@@ -496,6 +530,7 @@ fn report(
         planner: s.planner,
         spectral_degree: s.spectral_degree,
         fallback: s.fallback,
+        no_landing: s.no_landing,
     }
 }
 
@@ -561,7 +596,7 @@ pub fn slip_gait_in(
     let periodic = stance.periodic();
     accept(&metrics, td, model, opts.stance.rtol, false, periodic)?;
     let series = opts.series.map(|sampling| stance.series(sampling));
-    let (flight, cot) = complete(metrics, td, model, periodic, opts.next_theta0)?;
+    let (flight, cot, no_landing) = complete(metrics, td, model, periodic, opts)?;
     let s = Measured {
         metrics,
         verification_error_m: None,
@@ -572,6 +607,7 @@ pub fn slip_gait_in(
         spectral_degree: None,
         fallback: None,
         series,
+        no_landing,
     };
     Ok(report(
         "SLIP".to_string(),

@@ -229,15 +229,14 @@ pub fn grid_then_brent<E>(
     let mut within = bracket;
     let mut evaluations = 0;
     let mut rounds = 0;
-    let mut infeasible = 0;
-    let (step, x_grid, f_grid, worst) = loop {
+    let (step, x_grid, f_grid, worst, infeasible) = loop {
         rounds += 1;
         let step = within.width() / (n - 1) as f64;
         let mut best: Option<(f64, f64)> = None;
         let mut worst = f64::NEG_INFINITY;
         let mut last_err = None;
         let mut feasible = (f64::INFINITY, f64::NEG_INFINITY, 0usize);
-        infeasible = 0;
+        let mut infeasible = 0;
         for i in 0..n {
             let x = if i + 1 == n {
                 within.hi
@@ -268,7 +267,7 @@ pub fn grid_then_brent<E>(
             hi: (feasible.1 + step).min(within.hi),
         };
         if 4 * feasible.2 >= n || rounds == MAX_GRID_ROUNDS || span.width() > 0.5 * within.width() {
-            break (step, x_grid, f_grid, worst);
+            break (step, x_grid, f_grid, worst, infeasible);
         }
         within = span;
     };
