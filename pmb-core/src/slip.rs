@@ -386,21 +386,78 @@ fn slip_point(model: &Model, t: f64, s: &SlipState) -> StancePoint {
 /// scanning upward from [`SCAN_START_DEG`] in [`SCAN_STEP_DEG`] steps, of `vy(take-off) + vy0`
 /// among angles whose take-off is forward (`vx > 0`, `x > 0`), refined by Brent to
 /// [`ANGLE_XTOL`] and accepted only when the take-off mirrors the touch-down.
+///
+/// The answer is kept per process for the last [`ANGLE_CACHE`] inputs (a notebook's loop or a
+/// sweep at one speed solves it once), and the scan runs at a loose tolerance
+/// ([`SCAN_RTOL`]) where the residual's sign is beyond doubt; see [`periodic_attack_angle_in`].
 pub fn periodic_attack_angle(
     vx0: f64,
     vy0: f64,
     model: &Model,
     opts: &StanceOptions,
 ) -> Result<f64, SlipError> {
-    periodic_attack_angle_in(vx0, vy0, model, opts, &mut Workspace::new())
+    let key = [
+        vx0,
+        vy0,
+        model.mass,
+        model.leg_length,
+        model.stiffness,
+        model.gravity,
+        opts.rtol,
+        opts.max_time_s,
+    ]
+    .map(f64::to_bits);
+    static CACHE: std::sync::Mutex<Vec<([u64; 8], Result<f64, SlipError>)>> =
+        std::sync::Mutex::new(Vec::new());
+    let cached = |key: &[u64; 8]| {
+        let cache = CACHE.lock().unwrap_or_else(|e| e.into_inner());
+        cache.iter().find(|(k, _)| k == key).map(|(_, v)| v.clone())
+    };
+    if let Some(answer) = cached(&key) {
+        return answer;
+    }
+    let answer = periodic_attack_angle_in(vx0, vy0, model, opts, &mut Workspace::new());
+    let mut cache = CACHE.lock().unwrap_or_else(|e| e.into_inner());
+    if cache.len() == ANGLE_CACHE {
+        let _oldest = cache.remove(0);
+    }
+    cache.push((key, answer.clone()));
+    answer
 }
 
-/// [`periodic_attack_angle`] in a given workspace.
+/// How many inputs [`periodic_attack_angle`] remembers (each 100 bytes).
+pub const ANGLE_CACHE: usize = 256;
+
+/// The tolerance of the periodic solve's scan: its stances (DOPRI5) only decide the residual's
+/// sign at the scan points, and a sign is taken from them only where the residual exceeds
+/// [`SCAN_SIGN_MARGIN`] m/s (thousands of times their error); nearer zero, and for the Brent
+/// refinement, the stances run at the caller's tolerance.
+pub const SCAN_RTOL: f64 = 1e-6;
+/// See [`SCAN_RTOL`], m/s.
+pub const SCAN_SIGN_MARGIN: f64 = 1e-3;
+
+/// [`periodic_attack_angle`] in a given workspace, without the cache. The scan's cells and the
+/// refinement's bracket are those of a scan at the caller's tolerance: a loose stance decides a
+/// scan point's sign only where the residual is at least [`SCAN_SIGN_MARGIN`] from zero and
+/// the take-off at least that far from backward (a tight one otherwise), so the bracketing
+/// cell, and with it the root Brent finds from its ends at the caller's tolerance, are the
+/// same bit for bit (a test compares them with [`SCAN_RTOL`] set to the caller's tolerance).
 pub fn periodic_attack_angle_in(
     vx0: f64,
     vy0: f64,
     model: &Model,
     opts: &StanceOptions,
+    ws: &mut Workspace,
+) -> Result<f64, SlipError> {
+    periodic_attack_angle_scanned(vx0, vy0, model, opts, SCAN_RTOL.max(opts.rtol), ws)
+}
+
+fn periodic_attack_angle_scanned(
+    vx0: f64,
+    vy0: f64,
+    model: &Model,
+    opts: &StanceOptions,
+    scan_rtol: f64,
     ws: &mut Workspace,
 ) -> Result<f64, SlipError> {
     for (what, value) in [("vx0", vx0), ("vy0", vy0)] {
@@ -428,31 +485,53 @@ pub fn periodic_attack_angle_in(
         });
     }
     opts.check().map_err(from_stance_error)?;
-    // vy(take-off) + vy0 where the take-off is forward; None elsewhere or on failure. A spent
-    // step budget ends the search (the same budget would be spent at the next angles).
-    let mut spent = None;
-    let mut residual = |theta: f64| -> Option<(f64, bool)> {
-        if spent.is_some() {
-            return None;
-        }
-        let td = TouchDown::new(theta, vx0, vy0, model).ok()?;
-        let st = match slip_stance(&td, model, opts, ws) {
-            Ok(st) => st,
-            Err(e) => {
-                if e.kind() == "step-budget-exhausted" {
-                    spent = Some(e);
-                }
-                return None;
-            }
-        };
-        let to = st.takeoff();
-        (to.vx > 0.0 && to.x > 0.0).then(|| (to.vy + vy0, st.periodic()))
+    let loose = StanceOptions {
+        rtol: scan_rtol,
+        ..*opts
     };
+    // vy(take-off) + vy0 where the take-off is forward; None elsewhere or on failure. A spent
+    // step budget ends the search (the same budget would be spent at the next angles). With
+    // `margin`, a value nearer than it to a sign change (of the residual, or of the take-off's
+    // direction) is `Err(())`: not to be trusted at that tolerance.
+    let mut spent = None;
+    let mut residual =
+        |theta: f64, o: &StanceOptions, margin: f64| -> Result<Option<(f64, bool)>, ()> {
+            if spent.is_some() {
+                return Ok(None);
+            }
+            let Ok(td) = TouchDown::new(theta, vx0, vy0, model) else {
+                return Ok(None);
+            };
+            let st = match slip_stance(&td, model, o, ws) {
+                Ok(st) => st,
+                Err(_) if margin > 0.0 => return Err(()),
+                Err(e) => {
+                    if e.kind() == "step-budget-exhausted" {
+                        spent = Some(e);
+                    }
+                    return Ok(None);
+                }
+            };
+            let to = st.takeoff();
+            let h = to.vy + vy0;
+            if margin > 0.0
+                && (h.abs() < margin || to.vx.abs() < margin || to.x.abs() < margin * 1e-3)
+            {
+                return Err(());
+            }
+            Ok((to.vx > 0.0 && to.x > 0.0).then(|| (h, st.periodic())))
+        };
     let n = ((SCAN_END_DEG - SCAN_START_DEG) / SCAN_STEP_DEG).round() as usize;
     let mut prev: Option<(f64, f64)> = None;
     for i in 0..=n {
         let theta = (SCAN_START_DEG + i as f64 * SCAN_STEP_DEG).to_radians();
-        let Some((h, _)) = residual(theta) else {
+        // The loose stance where its answer is beyond doubt, else the caller's.
+        let sign = match (scan_rtol > opts.rtol).then(|| residual(theta, &loose, SCAN_SIGN_MARGIN))
+        {
+            Some(Ok(v)) => v,
+            _ => residual(theta, opts, 0.0).unwrap_or(None),
+        };
+        let Some((h, _)) = sign else {
             prev = None;
             continue;
         };
@@ -460,13 +539,19 @@ pub fn periodic_attack_angle_in(
             && (ha > 0.0) != (h > 0.0)
         {
             let root = try_brent_root(
-                |t| residual(t).map(|(h, _)| h).ok_or(()),
+                |t| {
+                    residual(t, opts, 0.0)
+                        .ok()
+                        .flatten()
+                        .map(|(h, _)| h)
+                        .ok_or(())
+                },
                 ta,
                 theta,
                 ANGLE_XTOL,
             );
             if let Ok(root) = root
-                && let Some((_, true)) = residual(root.x)
+                && let Ok(Some((_, true))) = residual(root.x, opts, 0.0)
             {
                 return Ok(root.x);
             }
@@ -486,6 +571,44 @@ pub fn periodic_attack_angle_in(
 mod tests {
     use super::*;
     use crate::test_support::{reference, rel};
+
+    #[test]
+    fn the_loose_scan_finds_the_tight_scans_angle_bit_for_bit() {
+        // Touch-down velocities across the paper's range and beyond, at two tolerances: the
+        // scan at the caller's tolerance everywhere (the reference) and the loose scan give
+        // the same bracket, so the same root; failures agree in kind.
+        let model = Model::PAPER;
+        for rtol in [1e-10, 1e-8] {
+            let opts = StanceOptions {
+                rtol,
+                ..StanceOptions::default()
+            };
+            for (vx, vy) in [
+                (3.0, -0.5),
+                (1.0, -0.2),
+                (5.0, -1.0),
+                (2.0, -0.05),
+                (6.0, -2.0),
+                (0.3, -1.5),
+            ] {
+                let mut ws = Workspace::new();
+                let tight = periodic_attack_angle_scanned(vx, vy, &model, &opts, rtol, &mut ws);
+                let fast = periodic_attack_angle_in(vx, vy, &model, &opts, &mut ws);
+                match (&tight, &fast) {
+                    (Ok(a), Ok(b)) => {
+                        assert_eq!(a.to_bits(), b.to_bits(), "{vx}, {vy}: {a} vs {b}")
+                    }
+                    (Err(a), Err(b)) => assert_eq!(a.kind(), b.kind(), "{vx}, {vy}"),
+                    _ => panic!("{vx}, {vy} at {rtol}: {tight:?} vs {fast:?}"),
+                }
+                // And through the cache, twice.
+                for _ in 0..2 {
+                    let cached = periodic_attack_angle(vx, vy, &model, &opts);
+                    assert_eq!(format!("{cached:?}"), format!("{fast:?}"));
+                }
+            }
+        }
+    }
 
     /// Total SLIP energy: kinetic + gravitational + spring, J.
     fn slip_energy(model: &Model, p: &StancePoint) -> f64 {
