@@ -8,20 +8,28 @@
 //! - a symlink is followed to its final target, which is replaced as above; the link stays;
 //! - a device, FIFO or socket (e.g. `/dev/null`) is opened and written in place, never
 //!   replaced (a FIFO waits for its reader, as a shell redirection does);
-//! - a folder is an error, and nothing is written.
+//! - a folder is an error, and nothing is written;
+//! - a read-only regular file is an error, and it stays as it was.
 //!
 //! Temporary names are `.NAME.pmb-tmp-PID-N`, with `NAME` the target's file name cut to
-//! [`NAME_KEPT`] bytes, so they stay within the 255-byte file-name limit. A run killed
+//! [`NAME_KEPT`] bytes, so they stay within the 255-byte file-name limit, and `N` an
+//! unpredictable 64-bit number ([`unpredictable`]). A temporary (and the write probe,
+//! [`probe_folder`]) is opened create-new (`O_CREAT | O_EXCL`, which never follows a final
+//! symlink), with a fresh name on a collision: a link or file planted in the folder under any
+//! name is never opened, so its target is never truncated or overwritten. An existing
+//! read-only regular file is not replaced ([`write_atomic`] refuses it). A run killed
 //! between the write and the rename leaves its temporary behind: the next write of the same
 //! target removes every `.NAME.pmb-tmp-PID-*` whose process `PID` no longer runs (Linux:
 //! `/proc/PID` is gone; where there is no `/proc`, nothing is removed).
 
+use std::collections::hash_map::RandomState;
 use std::fs;
+use std::hash::{BuildHasher, Hasher};
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
-/// Distinguishes temporary files of one process (threads may write side by side).
+/// Mixed into every [`unpredictable`] number, so that two calls never hash the same input.
 static COUNTER: AtomicU64 = AtomicU64::new(0);
 
 /// The most bytes of the target's file name kept in a temporary name (255-byte limit: the
@@ -30,6 +38,10 @@ pub const NAME_KEPT: usize = 200;
 
 /// Marks a temporary name, between the target's name and the pid.
 pub const TEMPORARY_MARK: &str = ".pmb-tmp-";
+
+/// How many fresh names [`create_new_in`] tries before giving up (a collision of two
+/// unpredictable 64-bit names is a planted file or an attack, never chance).
+const CREATE_TRIES: usize = 64;
 
 /// The most symlinks followed from an output path (as the kernel's limit).
 const MAX_LINKS: usize = 40;
@@ -85,6 +97,72 @@ fn temporary_prefix(target: &Path) -> String {
     format!(".{}{TEMPORARY_MARK}", &name[..end])
 }
 
+/// A number nobody else can predict: std's per-process random hash keys (seeded from the
+/// operating system) over the pid, a counter, the time and an address.
+pub fn unpredictable() -> u64 {
+    let mut h = RandomState::new().build_hasher();
+    h.write_u32(std::process::id());
+    h.write_u64(COUNTER.fetch_add(1, Ordering::Relaxed));
+    let now = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos());
+    h.write_u128(now);
+    let local = 0u8;
+    h.write_usize(std::ptr::addr_of!(local) as usize);
+    h.finish()
+}
+
+/// Creates a new file `dir/NAME` with `NAME = name(n)` for an [`unpredictable`] `n`, never
+/// opening an existing file or following a symlink (create-new); a name that exists already
+/// is replaced by a fresh one, up to [`CREATE_TRIES`] times.
+fn create_new_in(dir: &Path, name: &dyn Fn(u64) -> String) -> io::Result<(fs::File, PathBuf)> {
+    let mut last = None;
+    for _ in 0..CREATE_TRIES {
+        let path = dir.join(name(unpredictable()));
+        match fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&path)
+        {
+            Ok(f) => return Ok((f, path)),
+            Err(e) if e.kind() == io::ErrorKind::AlreadyExists => last = Some(e),
+            Err(e) => return Err(e),
+        }
+    }
+    Err(io::Error::new(
+        io::ErrorKind::AlreadyExists,
+        format!(
+            "{}: {CREATE_TRIES} fresh temporary names all exist already ({})",
+            dir.display(),
+            last.map_or_else(String::new, |e| e.to_string())
+        ),
+    ))
+}
+
+/// Proves that a file can be created in `dir`: creates (create-new, an unpredictable name
+/// `.pmb-write-probe-PID-N`) and removes a probe file.
+pub fn probe_folder(dir: &Path) -> io::Result<()> {
+    let pid = std::process::id();
+    let (f, path) = create_new_in(dir, &|n| format!(".pmb-write-probe-{pid}-{n}"))?;
+    drop(f);
+    fs::remove_file(path)
+}
+
+/// Refuses an existing regular file that is read-only (no write permission bit): a write
+/// does not replace what its owner protected. `target` is the resolved path.
+pub fn check_not_read_only(target: &Path) -> io::Result<()> {
+    match fs::metadata(target) {
+        Ok(m) if m.is_file() && m.permissions().readonly() => Err(io::Error::new(
+            io::ErrorKind::PermissionDenied,
+            format!(
+                "{} is read-only: not replaced (make it writable or write elsewhere)",
+                target.display()
+            ),
+        )),
+        _ => Ok(()),
+    }
+}
+
 /// Whether process `pid` runs; `None` when this system cannot tell (no `/proc`).
 fn alive(pid: u32) -> Option<bool> {
     if !Path::new("/proc/self").exists() {
@@ -133,12 +211,12 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
         f.write_all(bytes)?;
         return f.flush();
     }
+    check_not_read_only(&target)?;
     let prefix = temporary_prefix(&target);
     remove_stale(&target, &prefix);
-    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-    let tmp = folder_of(&target).join(format!("{prefix}{}-{n}", std::process::id()));
+    let pid = std::process::id();
+    let (mut f, tmp) = create_new_in(folder_of(&target), &|n| format!("{prefix}{pid}-{n}"))?;
     let written = (|| {
-        let mut f = fs::File::create(&tmp)?;
         f.write_all(bytes)?;
         if let Some(m) = existing.as_ref().filter(|m| m.is_file()) {
             f.set_permissions(m.permissions())?;

@@ -239,8 +239,8 @@ pub fn csv_num(v: f64) -> String {
     if sci.len() < plain.len() { sci } else { plain }
 }
 
-/// Refuses, before any work, an output path that is a folder or whose folder does not exist
-/// or is not writable. A symlink is judged by its target; a device, FIFO or socket is written
+/// Refuses, before any work, an output path that is a folder or a read-only file, or whose
+/// folder does not exist or is not writable. A symlink is judged by its target; a device, FIFO or socket is written
 /// in place (`write_atomic`), so only its folder is not probed.
 pub fn check_writable(path: &Path, flag: &str) -> Result<(), UsageError> {
     if path.is_dir() {
@@ -258,31 +258,42 @@ pub fn check_writable(path: &Path, flag: &str) -> Result<(), UsageError> {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let probe = dir.join(format!(".pmb-write-probe-{}", std::process::id()));
-    match std::fs::File::create(&probe) {
-        Ok(_) => {
-            let _ = std::fs::remove_file(&probe);
-            Ok(())
-        }
-        Err(e) => Err(UsageError(format!(
+    if let Err(e) = crate::output::check_not_read_only(&target) {
+        return Err(UsageError(format!("{flag} {}: {e}", path.display())));
+    }
+    crate::output::probe_folder(dir).map_err(|e| {
+        UsageError(format!(
             "{flag} {}: cannot write there ({e})",
             path.display()
-        ))),
-    }
+        ))
+    })
 }
 
 /// Refuses, before any work, an output folder `dir` in which one of the files the command
-/// will write (`names`) exists as a folder: nothing would be written over it, and the
-/// failure would come after the work.
+/// will write (`names`) exists as a folder (nothing would be written over it, and the
+/// failure would come after the work) or as a read-only file (not replaced).
 pub fn check_outputs(dir: &Path, names: &[&str]) -> Result<(), UsageError> {
-    match names.iter().map(|n| dir.join(n)).find(|p| p.is_dir()) {
-        Some(p) => Err(UsageError(format!(
+    if let Some(p) = names.iter().map(|n| dir.join(n)).find(|p| p.is_dir()) {
+        return Err(UsageError(format!(
             "--out {}: {} is a folder where the command writes a file (move it away)",
             dir.display(),
             p.display()
-        ))),
-        None => Ok(()),
+        )));
     }
+    check_none_read_only(dir, names)
+}
+
+/// Refuses, before any work, an output folder `dir` in which one of `names` is a read-only
+/// file (after its symlinks): a command neither replaces nor removes it.
+pub fn check_none_read_only(dir: &Path, names: &[&str]) -> Result<(), UsageError> {
+    for name in names {
+        if let Err(e) = crate::output::resolve(&dir.join(name))
+            .and_then(|t| crate::output::check_not_read_only(&t))
+        {
+            return Err(UsageError(format!("--out {}: {e}", dir.display())));
+        }
+    }
+    Ok(())
 }
 
 /// Creates the `--out` folder `dir` if needed and proves `probe` writable in it; none of
@@ -302,6 +313,25 @@ pub fn prepare_folder(dir: &Path, names: &[&str], probe: &str) -> Result<(), Usa
         ))
     })?;
     check_writable(&dir.join(probe), "--out")
+}
+
+/// Removes the regular files `names` of an earlier run from `dir`, before a command writes
+/// its new set there: a run killed (or failing) part-way through the writes leaves some new
+/// files and none of the old set, never a mix of two runs (README "Files"). A symlink or a
+/// special file is left: it is written through, as always.
+pub fn remove_old_set(dir: &Path, names: &[&str]) -> Result<(), Failure> {
+    for name in names {
+        let path = dir.join(name);
+        let is_file = std::fs::symlink_metadata(&path).is_ok_and(|m| m.file_type().is_file());
+        if is_file && let Err(e) = std::fs::remove_file(&path) {
+            return Err(Failure {
+                kind: "io-error".into(),
+                message: format!("cannot remove the earlier run's {}: {e}", path.display()),
+                t_s: None,
+            });
+        }
+    }
+    Ok(())
 }
 
 /// A file that could not be written after the work: exit 1, kind `io-error`.

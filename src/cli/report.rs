@@ -48,6 +48,9 @@ pub fn write(
         ))
     })?;
     super::output::check_writable(&a.out.join("report.md"), "--out")?;
+    // The earlier report's files go first: an interrupted report leaves part of the new
+    // set, never a mix of two runs (README "Files").
+    super::output::remove_old_set(&a.out, &crate::report::FILES)?;
     crate::report::write_report(
         &a.out,
         a.method.unwrap_or(pmb_core::gait::Planner::Spectral),

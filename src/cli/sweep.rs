@@ -6,7 +6,7 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use super::args::{ModelArgs, TolArgs, family_params, finite, step_frequency};
-use super::output::{io_failure, prepare_folder, write_atomic};
+use super::output::{io_failure, prepare_folder, remove_old_set, write_atomic};
 use super::{CliError, UsageError};
 use crate::catalog::Catalog;
 use crate::studies::range::parse_grid;
@@ -71,6 +71,8 @@ pub(super) fn prepare_out(dir: &Path, figures: bool) -> Result<(), UsageError> {
     if figures {
         names.extend(sweep::FIGURES);
     }
+    // The earlier run's maps are removed even with --no-figures ([`write_sweep`]).
+    super::output::check_none_read_only(dir, &sweep::FIGURES)?;
     prepare_folder(dir, &names, "sweep.csv")
 }
 
@@ -269,6 +271,11 @@ pub(super) fn write_sweep(
     json: bool,
     wall_time_note: Option<&str>,
 ) -> Result<(), CliError> {
+    // The earlier run's set first, figures too (with --no-figures, stale maps would pass for
+    // this run's): an interruption leaves part of the new set, never a mix.
+    let mut old = sweep::TABLES.to_vec();
+    old.extend(sweep::FIGURES);
+    remove_old_set(out, &old)?;
     let write = |name: &str, bytes: &[u8]| -> Result<PathBuf, CliError> {
         let path = out.join(name);
         write_atomic(&path, bytes).map_err(|e| CliError::Failure(io_failure(&path, &e)))?;

@@ -554,3 +554,87 @@ fn one_by_n_and_n_by_one_sweeps_draw_line_charts() {
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
+
+/// `sh -c 'SETUP; exec pmb ARGS'`: the shell's `$$` is the pid `pmb` runs under, so SETUP
+/// can plant files at the names a pid-derived scheme would choose.
+fn exec_pmb_after(setup: &str, args: &[&str]) -> std::process::Output {
+    let mut script = format!("{setup}; exec \"$0\"");
+    for k in 1..=args.len() {
+        script.push_str(&format!(" \"${{{k}}}\""));
+    }
+    Command::new("sh")
+        .arg("-c")
+        .arg(script)
+        .arg(env!("CARGO_BIN_EXE_pmb"))
+        .args(args)
+        .output()
+        .expect("sh runs")
+}
+
+#[test]
+fn links_planted_at_the_probe_and_temporary_names_leave_their_targets_untouched() {
+    let dir = scratch("planted");
+    std::fs::create_dir_all(&dir).unwrap();
+    let victim = dir.join("victim.txt");
+    std::fs::write(&victim, "precious\n").unwrap();
+    let (d, v) = (dir.to_str().unwrap(), victim.to_str().unwrap());
+    // Every name the old scheme could pick: the probe `.pmb-write-probe-PID` and the
+    // temporaries `.NAME.pmb-tmp-PID-N` for the first 64 counters.
+    let setup = format!(
+        "ln -s '{v}' '{d}/.pmb-write-probe-'$$ && n=0 && while [ $n -lt 64 ]; do \
+         ln -s '{v}' '{d}/.out.csv.pmb-tmp-'$$-$n; n=$((n+1)); done"
+    );
+    let series = dir.join("out.csv");
+    let out = exec_pmb_after(
+        &setup,
+        &[
+            "gait",
+            "--family",
+            "tuned-quartic",
+            "--series",
+            series.to_str().unwrap(),
+        ],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(std::fs::read_to_string(&victim).unwrap(), "precious\n");
+    let csv = std::fs::read_to_string(&series).unwrap();
+    assert!(csv.starts_with("t_s,x_m,"), "{csv}");
+    assert!(
+        !std::fs::symlink_metadata(&series)
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    // The planted links stay links (nothing was written through or over them).
+    let links = std::fs::read_dir(&dir)
+        .unwrap()
+        .flatten()
+        .filter(|e| e.file_type().unwrap().is_symlink())
+        .count();
+    assert_eq!(links, 65);
+}
+
+#[test]
+fn a_read_only_output_is_refused_not_replaced() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = scratch("read-only");
+    std::fs::create_dir_all(&dir).unwrap();
+    let series = dir.join("kept.csv");
+    std::fs::write(&series, "mine\n").unwrap();
+    std::fs::set_permissions(&series, std::fs::Permissions::from_mode(0o444)).unwrap();
+    let out = pmb(&[
+        "gait",
+        "--family",
+        "quartic",
+        "--series",
+        series.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("read-only"), "{}", stderr(&out));
+    assert!(out.stdout.is_empty());
+    assert_eq!(std::fs::read_to_string(&series).unwrap(), "mine\n");
+    // In the library too: write_atomic refuses it and leaves it as it was.
+    let e = pmb::output::write_atomic(&series, b"theirs\n").unwrap_err();
+    assert_eq!(e.kind(), std::io::ErrorKind::PermissionDenied);
+    assert_eq!(std::fs::read_to_string(&series).unwrap(), "mine\n");
+}

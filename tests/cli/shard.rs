@@ -261,6 +261,10 @@ fn bad_shard_values_exit_2_with_one_line() {
         ("3/3", "K must be less than N"),
         ("7/3", "0/3 to 2/3"),
         ("0/0", "N must be at least 1"),
+        (
+            "1/1",
+            "K must be less than N: shards are numbered 0 to N-1, so the only shard is 0/1",
+        ),
         ("-1/3", "give K/N"),
         ("1", "give K/N"),
         ("a/3", "give K/N"),
@@ -454,4 +458,216 @@ fn part_files_read_numbers_back_bit_for_bit() {
         "{differ} of {} numbers read back differently",
         wanted.len()
     );
+}
+
+/// `text` with field `key` of its first feasible cell set to `value` (JSON text).
+fn edit_feasible_cell(text: &str, key: &str, value: &str) -> String {
+    let line = text
+        .lines()
+        .find(|l| l.contains("\"feasible\":true"))
+        .expect("a feasible cell");
+    let at = line.find(&format!("\"{key}\":")).expect("the field") + key.len() + 3;
+    let end = at + line[at..].find([',', '}']).unwrap();
+    let edited = format!("{}{value}{}", &line[..at], &line[end..]);
+    text.replacen(line, &edited, 1)
+}
+
+#[test]
+fn huge_splits_are_refused_and_a_merge_names_the_first_missing_shards() {
+    let dir = scratch("huge-split");
+    let out = dir.join("out");
+    // N is bounded by the most cells a sweep may have (more shards only add empty parts).
+    let mut args = vec!["sweep"];
+    args.extend_from_slice(TUNED);
+    args.extend_from_slice(&["--shard", "0/1000001", "--out", s(&out)]);
+    assert_refused(&args, "N must be at most 1000000", &out);
+    let at = args.len() - 3;
+    args[at] = "0/1000000000000";
+    assert_refused(&args, "N must be at most 1000000", &out);
+    // The largest split is allowed; merging one of its parts names the first missing ones.
+    let part = dir.join("part");
+    sweep(TUNED, &["--shard", "3/1000000"], &part);
+    let o = pmb(&["merge", "--out", s(&out), s(&part)]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains(
+            "999999 of the 1000000 shards missing: K = 0, 1, 2, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, and 999979 more"
+        ),
+        "{}",
+        stderr(&o)
+    );
+    // A part edited to claim a split of 10^12 shards is refused as it is read (the merge
+    // used to build a list of every missing shard until memory ran out).
+    let text = String::from_utf8(read(&part.join("part-3-of-1000000.json"))).unwrap();
+    let edited = dir.join("edited.json");
+    std::fs::write(
+        &edited,
+        text.replace("\"n\":1000000}", "\"n\":1000000000000}"),
+    )
+    .unwrap();
+    assert_refused(
+        &["merge", "--out", s(&out), s(&edited)],
+        "N must be at most 1000000",
+        &out,
+    );
+    assert!(!out.exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_part_must_be_a_regular_file_of_bounded_size() {
+    let dir = scratch("part-file");
+    let out = dir.join("out");
+    std::fs::create_dir_all(&dir).unwrap();
+    assert_refused(
+        &["merge", "--out", s(&out), "/dev/zero"],
+        "part /dev/zero: not a regular file",
+        &out,
+    );
+    // A folder's part-K-of-N.json that links to a device.
+    let linked = dir.join("linked");
+    std::fs::create_dir_all(&linked).unwrap();
+    std::os::unix::fs::symlink("/dev/zero", linked.join("part-0-of-1.json")).unwrap();
+    assert_refused(
+        &["merge", "--out", s(&out), s(&linked)],
+        "not a regular file",
+        &out,
+    );
+    // A (sparse) file one byte above the largest part a sweep can write is not read.
+    let cap = pmb::studies::sweep::shard::MAX_PART_BYTES;
+    assert_eq!(cap, 1_000_000 * 512 + (64 << 20));
+    let big = dir.join("big.json");
+    std::fs::File::create(&big)
+        .unwrap()
+        .set_len(cap + 1)
+        .unwrap();
+    assert_refused(
+        &["merge", "--out", s(&out), s(&big)],
+        &format!("larger than {cap} bytes"),
+        &out,
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn merge_refuses_cell_values_no_sweep_writes_naming_part_and_cell() {
+    let dir = scratch("cell-values");
+    let parts = shards(TUNED, 2, &dir);
+    let out = dir.join("out");
+    let file = parts[1].join("part-1-of-2.json");
+    let good = String::from_utf8(read(&file)).unwrap();
+    let index = {
+        let line = good
+            .lines()
+            .find(|l| l.contains("\"feasible\":true"))
+            .unwrap();
+        let rest = line.split("\"index\":").nth(1).unwrap();
+        rest[..rest.find(',').unwrap()].to_string()
+    };
+    let bad = dir.join("bad");
+    std::fs::create_dir_all(&bad).unwrap();
+    for (n, (key, value, names)) in [
+        ("max_force_n", "\"NaN\"", "max_force_n = NaN"),
+        ("mid_force_n", "-1e308", "mid_force_n = -1e308"),
+        ("start_force_n", "-5.0", "start_force_n = -5"),
+        ("cot", "\"inf\"", "cot = inf"),
+        ("stance_time_s", "0", "stance_time_s = 0"),
+        ("work_j", "-1", "work_j = -1"),
+        (
+            "humps",
+            "18446744073709551615",
+            "humps = 18446744073709551615",
+        ),
+        ("humps", "2", "with profile single-hump"),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let edited = bad.join(format!("edited-{n}.json"));
+        std::fs::write(&edited, edit_feasible_cell(&good, key, value)).unwrap();
+        let given = format!("part {}: cell {index}: ", edited.display());
+        let o = pmb(&["merge", "--out", s(&out), s(&parts[0]), s(&edited)]);
+        assert_eq!(o.status.code(), Some(2), "{key}={value}: {}", stderr(&o));
+        assert!(stderr(&o).contains(&given), "{given}: {}", stderr(&o));
+        assert!(stderr(&o).contains(names), "{names}: {}", stderr(&o));
+        assert!(!out.exists());
+    }
+    // The unedited parts merge.
+    assert!(merge(&out, &parts, &[]).status.success());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_merge_removes_the_earlier_set_first_so_no_mix_of_runs_is_left() {
+    let dir = scratch("old-set");
+    let parts = shards(TUNED, 2, &dir);
+    let out = dir.join("out");
+    let merged = |extra: &[&str]| merge(&out, &parts, extra);
+    merged(&[]);
+    assert!(out.join("cot.svg").exists() && out.join("max_force.svg").exists());
+    // --no-figures: the earlier run's maps do not stay to pass for this run's.
+    merged(&["--no-figures"]);
+    for f in ["cot.svg", "max_force.svg"] {
+        assert!(!out.join(f).exists(), "{f} of the earlier merge left");
+    }
+    assert!(out.join("sweep.csv").exists() && out.join("summary.json").exists());
+    // A merge that fails part-way through its writes (summary.json on a full device)
+    // leaves the new sweep.csv and none of the earlier run's files.
+    merged(&[]);
+    std::fs::remove_file(out.join("summary.json")).unwrap();
+    std::os::unix::fs::symlink("/dev/full", out.join("summary.json")).unwrap();
+    std::fs::write(out.join("sweep.csv"), "an earlier run\n").unwrap();
+    let mut args = vec!["merge", "--out", s(&out)];
+    args.extend(parts.iter().map(|p| s(p)));
+    let o = pmb(&args);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("summary.json"), "{}", stderr(&o));
+    assert!(
+        String::from_utf8(read(&out.join("sweep.csv")))
+            .unwrap()
+            .starts_with("theta0_deg,")
+    );
+    for f in ["cot.svg", "max_force.svg"] {
+        assert!(
+            !out.join(f).exists(),
+            "{f} of the earlier merge left beside the new sweep.csv"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_longest_cell_line_fits_the_bound() {
+    let dir = scratch("longest-line");
+    let mut grid = TUNED.to_vec();
+    grid.extend_from_slice(&["--verify"]);
+    sweep(&grid, &["--shard", "0/1"], &dir);
+    let text = String::from_utf8(read(&dir.join("part-0-of-1.json"))).unwrap();
+    let line = text
+        .lines()
+        .find(|l| l.contains("\"feasible\":true"))
+        .unwrap()
+        .trim_start();
+    let mut longest = String::new();
+    for field in line
+        .trim_end_matches(',')
+        .trim_matches(['{', '}'])
+        .split(',')
+    {
+        let (key, value) = field.split_once(':').unwrap();
+        let value = match key {
+            "\"index\"" => "999999".to_string(), // MAX_CELLS - 1
+            "\"humps\"" => "100000".to_string(), // STANCE_MAX_STEPS
+            "\"profile\"" => "\"single-hump\"".to_string(),
+            "\"periodic\"" => "false".to_string(),
+            _ if value.parse::<f64>().is_ok() => "-2.2250738585072014e-308".to_string(),
+            _ => value.to_string(),
+        };
+        longest.push_str(&format!(",{key}:{value}"));
+    }
+    // Every number at its longest, the separator ",\n    " of the next line included.
+    let bytes = format!("{{{}}},\n    ", &longest[1..]).len();
+    assert_eq!(bytes, 449, "{longest}");
+    assert!(bytes as u64 <= pmb::studies::sweep::shard::MAX_CELL_BYTES);
+    let _ = std::fs::remove_dir_all(&dir);
 }

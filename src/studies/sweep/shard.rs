@@ -43,11 +43,35 @@ use crate::studies::range::Grid;
 use pmb_core::Model;
 use pmb_core::gait::{GaitOptions, Planner};
 use pmb_core::metrics::Profile;
+use pmb_core::numfmt::Num;
+use pmb_core::stance::{STANCE_MAX_STEPS, force_negative_threshold};
 
 /// The `format` of a part file.
 pub const PART_FORMAT: &str = "pmb-sweep-part";
 /// The part-file format this build writes and reads (a change of the layout bumps it).
 pub const PART_VERSION: u64 = 1;
+
+/// The most shards a sweep may be split into: [`super::MAX_CELLS`], the most cells a sweep
+/// may have. More shards than cells only adds empty parts, so no useful split is refused,
+/// and a merge's bookkeeping (one slot per shard) stays bounded.
+pub const MAX_SHARDS: usize = super::MAX_CELLS;
+
+/// The most bytes of one cell's line in a part file. The longest line is a feasible cell
+/// with every number at its longest (24 characters, e.g. `-2.2250738585072014e-308`), a
+/// 6-digit index and humps count and the longest profile name: 449 bytes with the line's
+/// separator (the test `the_longest_cell_line_fits_the_bound` builds it); 512 leaves room.
+pub const MAX_CELL_BYTES: u64 = 512;
+
+/// The most bytes of a part file's header (format, shard, spec): a few hundred bytes for a
+/// built-in family; a run-time family's name and parameters come from a declaration of at
+/// most 1 MB (README "Declare a family at run time"), and each parameter costs its name and
+/// at most 40 bytes of JSON around it in the spec, so 64 MiB is far above any real header.
+pub const MAX_HEADER_BYTES: u64 = 64 << 20;
+
+/// The largest part file [`read_part`] reads: the largest legal part, shard 0 of 1 of a
+/// [`super::MAX_CELLS`]-cell sweep (1 000 000 lines of at most [`MAX_CELL_BYTES`]), plus its
+/// header: 576 MiB. A larger file (or `/dev/zero`) is refused before it is read.
+pub const MAX_PART_BYTES: u64 = super::MAX_CELLS as u64 * MAX_CELL_BYTES + MAX_HEADER_BYTES;
 
 /// Shard `k` of `n` (`k` from 0 to `n - 1`).
 ///
@@ -65,15 +89,24 @@ pub struct Shard {
 }
 
 impl Shard {
-    /// Shard `k` of `n`, refusing `n = 0` and `k >= n`.
+    /// Shard `k` of `n`, refusing `n = 0`, `n > MAX_SHARDS` and `k >= n`.
     pub fn new(k: usize, n: usize) -> Result<Shard, String> {
         if n == 0 {
             return Err("N must be at least 1 (shard K of N shards, K from 0 to N-1)".into());
         }
+        if n > MAX_SHARDS {
+            return Err(format!(
+                "N must be at most {MAX_SHARDS}, the most cells a sweep may have (more shards than cells only write empty parts), got {n}"
+            ));
+        }
         if k >= n {
             return Err(format!(
-                "K must be less than N: shards are numbered 0 to N-1, so {n} shards are 0/{n} to {}/{n}",
-                n - 1
+                "K must be less than N: shards are numbered 0 to N-1, so {}",
+                if n == 1 {
+                    "the only shard is 0/1".to_string()
+                } else {
+                    format!("{n} shards are 0/{n} to {}/{n}", n - 1)
+                }
             ));
         }
         Ok(Shard { k, n })
@@ -255,11 +288,17 @@ impl Part {
             ));
         }
         let wall_time_s = float(field(&v, "wall_time_s")?, "wall_time_s")?;
+        if !(wall_time_s.is_finite() && wall_time_s >= 0.0) {
+            return Err(format!(
+                "wall_time_s {wall_time_s} is not a duration (finite, at least 0 s)"
+            ));
+        }
         let list = field(&v, "cells")?.as_array().ok_or("cells: not a list")?;
         let mut cells = Vec::with_capacity(list.len());
         let mut expected = shard.cells(total);
         for c in list {
             let (index, cell) = cell_of(c)?;
+            check_cell(index, &cell, &spec)?;
             match expected.next() {
                 Some(k) if k == index => cells.push((index, cell)),
                 _ => {
@@ -365,21 +404,25 @@ pub enum MergeError {
         path: PathBuf,
     },
     /// Some shards missing.
-    #[error("{} of the {n} shards missing: K = {} (a merge needs every shard, 0 to {})", missing.len(), list(missing), n - 1)]
+    #[error("{count} of the {n} shards missing: K = {} (a merge needs every shard, 0 to {})", list(first, *count), n - 1)]
     Missing {
         /// The number of shards.
         n: usize,
-        /// The missing shards' numbers, in order.
-        missing: Vec<usize>,
+        /// How many are missing.
+        count: usize,
+        /// The first [`MISSING_SHOWN`] missing shards' numbers, in order.
+        first: Vec<usize>,
     },
 }
 
-/// At most 20 numbers, then how many more.
-fn list(ks: &[usize]) -> String {
-    const SHOWN: usize = 20;
-    let mut s: Vec<String> = ks.iter().take(SHOWN).map(usize::to_string).collect();
-    if ks.len() > SHOWN {
-        s.push(format!("and {} more", ks.len() - SHOWN));
+/// How many missing shards a [`MergeError::Missing`] names.
+pub const MISSING_SHOWN: usize = 20;
+
+/// The numbers `ks`, then how many more of `count` there are.
+fn list(ks: &[usize], count: usize) -> String {
+    let mut s: Vec<String> = ks.iter().map(usize::to_string).collect();
+    if count > ks.len() {
+        s.push(format!("and {} more", count - ks.len()));
     }
     s.join(", ")
 }
@@ -393,16 +436,40 @@ pub struct PartFile {
     pub part: Part,
 }
 
-/// Reads one part file; a file named `part-K-of-N.json` must hold shard `K/N`.
+/// Reads one part file; a file named `part-K-of-N.json` must hold shard `K/N`. It must be a
+/// regular file (a symlink to one is read) of at most [`MAX_PART_BYTES`].
 pub fn read_part(path: &Path, families: &Catalog) -> Result<PartFile, MergeError> {
-    let text = std::fs::read_to_string(path).map_err(|source| MergeError::Read {
-        path: path.to_path_buf(),
-        source,
-    })?;
     let corrupt = |why: String| MergeError::Corrupt {
         path: path.to_path_buf(),
         why,
     };
+    let read_err = |source| MergeError::Read {
+        path: path.to_path_buf(),
+        source,
+    };
+    let file = std::fs::File::open(path).map_err(read_err)?;
+    let meta = file.metadata().map_err(read_err)?;
+    if !meta.is_file() {
+        return Err(corrupt(
+            "not a regular file (a part is the file pmb sweep --shard wrote)".into(),
+        ));
+    }
+    let too_large = || {
+        corrupt(format!(
+            "larger than {MAX_PART_BYTES} bytes, the largest part a sweep can write (one shard of a {}-cell grid): not a part",
+            super::MAX_CELLS
+        ))
+    };
+    if meta.len() > MAX_PART_BYTES {
+        return Err(too_large());
+    }
+    let mut text = String::new();
+    // The file may grow after the check: never read more than the cap and a byte.
+    io::Read::read_to_string(&mut io::Read::take(file, MAX_PART_BYTES + 1), &mut text)
+        .map_err(read_err)?;
+    if text.len() as u64 > MAX_PART_BYTES {
+        return Err(too_large());
+    }
     let part = Part::from_json(&text, families).map_err(corrupt)?;
     let named = path
         .file_name()
@@ -490,8 +557,16 @@ pub fn merge(parts: &[PartFile]) -> Result<SweepResult, MergeError> {
         }
     }
     if seen.len() != n {
-        let missing = (0..n).filter(|k| !seen.contains_key(k)).collect();
-        return Err(MergeError::Missing { n, missing });
+        // n <= MAX_SHARDS (Shard::new), and only the first few are kept.
+        let first = (0..n)
+            .filter(|k| !seen.contains_key(k))
+            .take(MISSING_SHOWN)
+            .collect();
+        return Err(MergeError::Missing {
+            n,
+            count: n - seen.len(),
+            first,
+        });
     }
     let spec = first.part.spec.clone();
     let theta = spec.theta0_deg.values();
@@ -787,6 +862,90 @@ fn cell_of(v: &Value) -> Result<(usize, Cell), String> {
         )?,
     };
     Ok((index, Ok(m)))
+}
+
+/// Refuses a cell value no sweep writes: every number finite; the forces at least the
+/// leg-force-negative threshold (`stance::force_threshold_at` at the sweep's speed, twice
+/// it for rounding: docs/model.md, a feasible stance never pulls); times, work, COT,
+/// step length and verification error not negative (stance time and step length positive);
+/// `humps` at most one per stance step ([`STANCE_MAX_STEPS`]) and matching the profile; a
+/// failure time within the stance time limit. The message names the cell and the field.
+fn check_cell(index: usize, cell: &Cell, spec: &SweepSpec) -> Result<(), String> {
+    let bad = |field: &str, v: f64, rule: &str| {
+        Err(format!(
+            "cell {index}: {field} = {} is not a value a sweep writes ({rule})",
+            Num(v)
+        ))
+    };
+    let limit = spec.options.stance.max_time_s;
+    let m = match cell {
+        Err(f) => {
+            return match f.t_s {
+                // Within twice the stance time limit: a last step may end past the limit.
+                Some(t) if !(t.is_finite() && (0.0..=2.0 * limit).contains(&t)) => bad(
+                    "t_s",
+                    t,
+                    &format!("a failure time lies in [0, 2 x the {limit} s stance time limit]"),
+                ),
+                _ => Ok(()),
+            };
+        }
+        Ok(m) => m,
+    };
+    let model = &spec.model;
+    let v2 = spec.speed_mps * spec.speed_mps;
+    let floor = -2.0
+        * (force_negative_threshold(spec.options.stance.rtol, model)
+            + 64.0 * f64::EPSILON * model.mass * v2 / model.leg_length);
+    for (field, v) in [
+        ("start_force_n", m.start_force_n),
+        ("mid_force_n", m.mid_force_n),
+        ("max_force_n", m.max_force_n),
+    ] {
+        if !(v.is_finite() && v >= floor) {
+            return bad(
+                field,
+                v,
+                &format!(
+                    "a feasible stance's force is finite and at least {} N",
+                    Num(floor)
+                ),
+            );
+        }
+    }
+    for (field, v, positive) in [
+        ("stance_time_s", m.stance_time_s, true),
+        ("step_length_m", m.step_length_m, true),
+        ("cot", m.cot, false),
+        ("work_j", m.work_j, false),
+        ("flight_time_s", m.flight_time_s, false),
+    ] {
+        if !(v.is_finite() && (v > 0.0 || (!positive && v == 0.0))) {
+            return bad(
+                field,
+                v,
+                if positive {
+                    "finite and positive"
+                } else {
+                    "finite and not negative"
+                },
+            );
+        }
+    }
+    if let Some(e) = m.verification_error_m
+        && !(e.is_finite() && e >= 0.0)
+    {
+        return bad("verification_error_m", e, "finite and not negative");
+    }
+    if m.humps > STANCE_MAX_STEPS || Profile::from_humps(m.humps) != m.profile {
+        return Err(format!(
+            "cell {index}: humps = {} with profile {} is not a value a sweep writes (at most {STANCE_MAX_STEPS} humps, and the profile {} for that count)",
+            m.humps,
+            m.profile.as_str(),
+            Profile::from_humps(m.humps.min(STANCE_MAX_STEPS)).as_str()
+        ));
+    }
+    Ok(())
 }
 
 /// A failure kind read from a part, as the `&'static str` a [`CellFailure`] keeps: the
