@@ -305,8 +305,9 @@ pub struct StepRecord {
     pub push_mps: f64,
     /// The apex of the flight before this step (above the previous step's ground).
     pub apex_before: Apex,
-    /// The flight that brought the body to this touch-down.
-    pub flight_before: StepFlight,
+    /// The flight that brought the body to this touch-down (`None` when step 1's flight
+    /// from the start gait never reaches its ground: the run's one step is that failure).
+    pub flight_before: Option<StepFlight>,
     /// The touch-down after the push (`None` when the push leaves no valid touch-down).
     pub touchdown: Option<TouchDown>,
     /// The stance, when it was feasible.
@@ -402,7 +403,30 @@ pub fn run_steps_with(
     let mut theta = attack(1);
     let mut flight = match flight_to_touchdown(&takeoff, theta, rise1, model) {
         Ok(f) => f,
-        Err(e) => return Err(StepsError::Gait(e.into())),
+        Err(e) => {
+            // The start gait is planned; the flight from it to step 1's ground is step 1's,
+            // and its failure is a result as at any other step.
+            steps.push(StepRecord {
+                step: 1,
+                ground_m: rise1,
+                push_mps: plan.at(1).1,
+                apex_before: Apex::of_takeoff(&takeoff, model),
+                flight_before: None,
+                touchdown: None,
+                stance: None,
+                flight_after: None,
+                step_length_m: None,
+                cot: None,
+                failure: Some((&GaitError::from(e)).into()),
+            });
+            return Ok(StepsRun {
+                policy,
+                theta0: start.theta0,
+                start: *start,
+                start_apex: Apex::of_touchdown(start, model),
+                steps,
+            });
+        }
     };
     for k in 1..=plan.steps {
         let (rise, push) = plan.at(k);
@@ -412,7 +436,7 @@ pub fn run_steps_with(
             ground_m: ground,
             push_mps: push,
             apex_before: flight.apex,
-            flight_before: flight,
+            flight_before: Some(flight),
             touchdown: None,
             stance: None,
             flight_after: None,
@@ -420,8 +444,23 @@ pub fn run_steps_with(
             cot: None,
             failure: None,
         };
-        let td = match TouchDown::new(theta, flight.vx_mps + push, flight.vy_mps, model) {
+        let vx0 = flight.vx_mps + push;
+        let td = match TouchDown::new(theta, vx0, flight.vy_mps, model) {
             Ok(td) => td,
+            Err(_) if vx0 <= 0.0 => {
+                // A push that stops the body or sends it backward: valid input, and the
+                // physical cause is that the body cannot pass over the foot.
+                rec.failure = Some(StepFailure {
+                    kind: "stops-before-mid-stance",
+                    message: format!(
+                        "infeasible: the push of {} m/s leaves a horizontal touch-down velocity of {} m/s, so the body never passes over the foot",
+                        crate::numfmt::Num(push),
+                        crate::numfmt::Num(vx0)
+                    ),
+                });
+                steps.push(rec);
+                break;
+            }
             Err(e) => {
                 rec.failure = Some((&GaitError::from(e)).into());
                 steps.push(rec);

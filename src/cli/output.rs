@@ -239,6 +239,9 @@ pub fn csv_num(v: f64) -> String {
     if sci.len() < plain.len() { sci } else { plain }
 }
 
+/// The most bytes of one file name (Linux's `NAME_MAX`, and most file systems').
+const NAME_MAX: usize = 255;
+
 /// Refuses, before any work, an output path that is a folder or a read-only file, or whose
 /// folder does not exist or is not writable. A symlink is judged by its target; a device, FIFO or socket is written
 /// in place (`write_atomic`), so only its folder is not probed.
@@ -251,6 +254,15 @@ pub fn check_writable(path: &Path, flag: &str) -> Result<(), UsageError> {
     }
     let target = crate::output::resolve(path)
         .map_err(|e| UsageError(format!("{flag} {}: {e}", path.display())))?;
+    for p in [path, target.as_path()] {
+        let len = p.file_name().map_or(0, |n| n.len());
+        if len > NAME_MAX {
+            return Err(UsageError(format!(
+                "{flag} {}: the file name is {len} bytes, more than the {NAME_MAX}-byte limit of a file name",
+                path.display()
+            )));
+        }
+    }
     if crate::output::is_special(&target) {
         return Ok(());
     }

@@ -168,7 +168,7 @@ pub fn run_value(
                 "ground_m": num(r.ground_m),
                 "push_mps": num(r.push_mps),
                 "apex_before": apex_value(&r.apex_before),
-                "flight_time_s": num(r.flight_before.time_s),
+                "flight_time_s": r.flight_before.map(|f| num(f.time_s)),
                 "touchdown": td.map(|t| json!({
                     "theta0_deg": num(t.theta0.to_degrees()),
                     "vx0_mps": num(t.vx0),

@@ -96,22 +96,36 @@ pub fn periodic_touchdown(
 }
 
 /// The largest leg force of the periodic gait at `td` (its own deadbeat stance, the mirrored
-/// take-off quintic, i.e. the tuned quartic), N.
-fn periodic_force(td: &TouchDown, model: &Model, opts: &GaitOptions) -> Result<f64, GaitError> {
+/// take-off quintic, i.e. the tuned quartic), N. A deadbeat-only failure keeps its own kind
+/// (`apex-below-takeoff`: the take-off point lies above the apex, e.g. a touch-down so nearly
+/// horizontal that the apex is the touch-down height), as `plan_transition` reports it for
+/// an end gait, never `invalid-input` for valid input.
+fn periodic_force(
+    td: &TouchDown,
+    model: &Model,
+    opts: &GaitOptions,
+) -> Result<f64, TransitionStudyError> {
     let quick = GaitOptions {
         verify: false,
         series: None,
         ..*opts
     };
-    deadbeat_gait::<TakeoffQuintic>(
+    match deadbeat_gait::<TakeoffQuintic>(
         td,
         Apex::of_touchdown(td, model),
         model,
         &quick,
         &mut Workspace::new(),
-    )
-    .map(|s| s.gait.max_force_n)
-    .map_err(DeadbeatError::into_gait)
+    ) {
+        Ok(s) => Ok(s.gait.max_force_n),
+        Err(DeadbeatError::Gait(e)) => Err(e.into()),
+        Err(e) => Err(TransitionError::EndGait {
+            speed_mps: td.vx0,
+            kind: e.kind(),
+            message: e.to_string(),
+        }
+        .into()),
+    }
 }
 
 /// The fewest-step transition of `spec` (the gaits verified and their force series kept when

@@ -774,3 +774,148 @@ fn write_atomic_replaces_a_file_whole_and_leaves_no_temporary() {
     assert!(!dir.join("missing").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `sh -c 'exec pmb ARGS REDIRECT'`: stdout closed (`>&-`) or redirected before pmb starts.
+fn pmb_with_stdout(redirect: &str, args: &[&str]) -> Output {
+    let mut script = String::from("exec \"$0\"");
+    for k in 1..=args.len() {
+        script.push_str(&format!(" \"${{{k}}}\""));
+    }
+    script.push(' ');
+    script.push_str(redirect);
+    Command::new("sh")
+        .arg("-c")
+        .arg(script)
+        .arg(env!("CARGO_BIN_EXE_pmb"))
+        .args(args)
+        .output()
+        .expect("sh runs")
+}
+
+#[test]
+fn a_closed_stdout_is_a_failure_not_a_silent_success() {
+    for args in [
+        &["gait", "--family", "quartic"][..],
+        &["gait", "--family", "quartic", "--json"],
+        &["families", "--json"],
+    ] {
+        let out = pmb_with_stdout(">&-", args);
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?} >&-: {err}");
+        assert!(
+            err.starts_with("error: cannot write to standard output: "),
+            "{args:?}: {err}"
+        );
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        // /dev/null is an open stdout: the output is delivered (and discarded), exit 0.
+        let out = pmb_with_stdout(">/dev/null", args);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{args:?} >/dev/null: {}",
+            text(&out.stderr)
+        );
+    }
+}
+
+/// `pmb steps ARGS --json`, which must exit 0 (a failing step is a result).
+fn steps_result(args: &[&str]) -> Value {
+    let mut all = vec!["steps"];
+    all.extend_from_slice(args);
+    all.push("--json");
+    let out = pmb(&all);
+    assert_eq!(out.status.code(), Some(0), "{all:?}: {}", text(&out.stderr));
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn a_failing_step_is_a_result_at_any_step_with_its_physical_kind() {
+    // A step up too high for the flight: after step 1 (at step 2's ground) and before it
+    // (step 1's own ground) alike, for every policy.
+    for policy in [
+        &["--family", "quartic"][..],
+        &["--policy", "slip"],
+        &["--policy", "deadbeat"],
+    ] {
+        for (terrain, step) in [("2:0.5", 1), ("1:0.5", 1)] {
+            let mut args = vec!["--steps", "3", "--terrain", terrain];
+            args.extend_from_slice(policy);
+            let v = steps_result(&args);
+            assert_eq!(v["completed"], false, "{args:?}: {v}");
+            assert_eq!(v["failure"]["step"], step, "{args:?}: {v}");
+            assert_eq!(v["failure"]["kind"], "no-touch-down", "{args:?}: {v}");
+        }
+        // A push that stops the body at touch-down (3 - 3 = 0 m/s): valid input whose
+        // physical cause is that the body never passes over the foot.
+        for push in ["2:-3", "1:-3", "2:-5"] {
+            let mut args = vec!["--steps", "3", "--push", push];
+            args.extend_from_slice(policy);
+            let v = steps_result(&args);
+            let kind = v["failure"]["kind"].as_str().unwrap().to_string();
+            assert_ne!(kind, "invalid-input", "{args:?}: {v}");
+            assert_eq!(v["completed"], false, "{args:?}: {v}");
+            if kind == "stops-before-mid-stance" {
+                let m = v["failure"]["message"].as_str().unwrap();
+                assert!(m.contains("never passes over the foot"), "{m}");
+            }
+        }
+    }
+    let v = steps_result(&["--steps", "3", "--push", "2:-3", "--family", "quartic"]);
+    assert_eq!(v["failure"]["kind"], "stops-before-mid-stance", "{v}");
+    assert_eq!(v["failure"]["step"], 2, "{v}");
+}
+
+#[test]
+fn a_nearly_horizontal_transition_names_the_physical_cause() {
+    let v = assert_failure(
+        &[
+            "transition",
+            "--from-speed",
+            "3",
+            "--to-speed",
+            "3.5",
+            "--vy",
+            "-1e-9",
+        ],
+        "apex-below-takeoff",
+        "the periodic gait at 3 m/s: infeasible: the take-off point",
+        false,
+    );
+    assert!(
+        v["error"]["message"]
+            .as_str()
+            .unwrap()
+            .contains("above the target apex")
+    );
+}
+
+#[test]
+fn a_series_file_name_over_255_bytes_is_refused_before_any_work() {
+    let dir = scratch("long-series-name");
+    std::fs::create_dir_all(&dir).unwrap();
+    let name = format!("{}.csv", "s".repeat(252));
+    assert_eq!(name.len(), 256);
+    let path = dir.join(&name);
+    assert_usage(
+        &[
+            "gait",
+            "--family",
+            "quartic",
+            "--series",
+            path.to_str().unwrap(),
+        ],
+        "the file name is 256 bytes, more than the 255-byte limit",
+    );
+    // 255 bytes is allowed.
+    let ok = dir.join(format!("{}.csv", "s".repeat(251)));
+    let out = pmb(&[
+        "gait",
+        "--family",
+        "quartic",
+        "--series",
+        ok.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    assert!(ok.exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -60,7 +60,7 @@ fn flights_and_touchdowns_after_a_step_down_are_ballistic() {
     let t_up = to.vy / g;
     let t_down = (2.0 * (apex - land) / g).sqrt();
     assert!((s2.apex_before.height_m - apex).abs() < 1e-9, "{s2:?}");
-    assert!((s2.flight_before.time_s - (t_up + t_down)).abs() < 1e-9);
+    assert!((s2.flight_before.unwrap().time_s - (t_up + t_down)).abs() < 1e-9);
     let td2 = s2.touchdown.unwrap();
     assert!((td2.vy0 - vy_td).abs() < 1e-9 && (td2.vx0 - 3.0).abs() < 1e-9);
     assert!((s2.ground_m + 0.05).abs() < 1e-15 && (td2.y0 - td.y0).abs() < 1e-15);
@@ -68,7 +68,9 @@ fn flights_and_touchdowns_after_a_step_down_are_ballistic() {
     let l1 = to.x + to.vx * (2.0 * to.vy / g) + model.leg_length * td.theta0.sin();
     assert!(
         (s1.step_length_m.unwrap()
-            - (to.x + to.vx * s2.flight_before.time_s + model.leg_length * td.theta0.sin()))
+            - (to.x
+                + to.vx * s2.flight_before.unwrap().time_s
+                + model.leg_length * td.theta0.sin()))
         .abs()
             < 1e-12
     );
