@@ -60,6 +60,27 @@ impl fmt::Display for Dec {
     }
 }
 
+/// A number in a readable table with `.1` decimals (`Fix(v, d)`), as `{:.d$}` prints it, but in exponent
+/// form (four significant digits) where that would mislead: from `1e9` in magnitude up (no
+/// 150-digit `--vx 1e150`), and for a value other than 0 that would print as zero (`--max-force
+/// 1e-300` is not `0.0 N`). Width and alignment (`{:>7}`) apply to the whole.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Fix(pub f64, pub usize);
+
+impl fmt::Display for Fix {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let (v, d) = (self.0, self.1);
+        let a = v.abs();
+        let shown_as_zero = a < 0.5 * 10f64.powi(-(d as i32));
+        let text = if v.is_finite() && v != 0.0 && (a >= 1e9 || shown_as_zero) {
+            format!("{v:.3e}")
+        } else {
+            format!("{v:.d$}")
+        };
+        f.pad(&text)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -80,5 +101,18 @@ mod tests {
         assert_eq!(Dec(1e80, 2).to_string(), "1.000e80");
         assert_eq!(Dec(-2.5e-12, 5).to_string(), "-0.00000");
         assert_eq!(Dec(-3.2e12, 1).to_string(), "-3.200e12");
+    }
+
+    #[test]
+    fn fixed_decimals_never_hide_a_magnitude() {
+        assert_eq!(Fix(1731.8123, 1).to_string(), "1731.8");
+        assert_eq!(Fix(1e-300, 1).to_string(), "1.000e-300");
+        assert_eq!(Fix(0.04, 1).to_string(), "4.000e-2");
+        assert_eq!(Fix(0.05, 1).to_string(), "0.1");
+        assert_eq!(Fix(0.0, 2).to_string(), "0.00");
+        assert_eq!(Fix(1e150, 4).to_string(), "1.000e150");
+        assert_eq!(Fix(-2.5e9, 1).to_string(), "-2.500e9");
+        assert_eq!(format!("{:>9}", Fix(3.25, 2)), "     3.25");
+        assert_eq!(format!("{:>9}", Fix(1e-20, 2)), "1.000e-20");
     }
 }

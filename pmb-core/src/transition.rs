@@ -22,6 +22,7 @@
 
 use crate::gait::{self, Gait, GaitError, GaitOptions};
 use crate::model::{Family, Model, TouchDown};
+use crate::numfmt::Fix;
 use crate::stance::{StanceError, Workspace};
 use crate::steps::{
     Apex, Policy, Stability, StepFailure, StepFlight, StepsError, StepsPlan, StepsRun,
@@ -389,7 +390,9 @@ pub fn transition_steps<F: Family>(
             attempt.failure = Some(fail(
                 "max-force-exceeded",
                 format!(
-                    "step {step}: the leg force reaches {force:.1} N, above the limit {max_force_n:.1} N"
+                    "step {step}: the leg force reaches {} N, above the limit {} N",
+                    Fix(force, 1),
+                    Fix(max_force_n, 1)
                 ),
                 Some(force),
             ));
@@ -521,8 +524,9 @@ pub fn plan_transition<F: Family>(
                 return Err(failed(
                     "max-force-exceeded",
                     format!(
-                        "its leg force reaches {:.1} N, above the limit {max_force_n:.1} N",
-                        s.gait.max_force_n
+                        "its leg force reaches {} N, above the limit {} N",
+                        Fix(s.gait.max_force_n, 1),
+                        Fix(max_force_n, 1)
                     ),
                 ));
             }

@@ -1,6 +1,7 @@
 //! `pmb optimize`: the design parameters of a family that minimise its maximum leg force or
 //! its cost of transport at one touch-down.
 
+use super::output::Fix;
 use clap::Args;
 use serde_json::{Value, json};
 
@@ -233,29 +234,29 @@ pub fn output(a: &OptimizeArgs, catalog: &Catalog) -> Result<Output, CliError> {
     );
     for (p, b) in free.iter().zip(&opt.at_bound) {
         out.push_str(&format!(
-            "  {} = {:.6} in [{}, {}]{}\n",
+            "  {} = {} in [{}, {}]{}\n",
             names[p.index],
-            opt.params[p.index],
+            Fix(opt.params[p.index], 6),
             pmb_core::numfmt::Num(p.bracket.lo),
             pmb_core::numfmt::Num(p.bracket.hi),
             if *b {
                 " (at a bound of the bracket)"
             } else {
                 ""
-            }
+            },
         ));
     }
     out.push_str(&format!(
-        "  max force {:.3} N, COT {:.5}, step frequency {:.3} Hz{}\n\n",
-        g.max_force_n,
-        g.cot,
-        step_frequency_hz,
+        "  max force {} N, COT {}, step frequency {} Hz{}\n\n",
+        Fix(g.max_force_n, 3),
+        Fix(g.cot, 5),
+        Fix(step_frequency_hz, 3),
         match (a.max_step_frequency, at_limit) {
             (Some(hz), Some(true)) =>
                 format!(" (on the limit of {} Hz)", pmb_core::numfmt::Num(hz)),
             (Some(hz), _) => format!(" (within the limit of {} Hz)", pmb_core::numfmt::Num(hz)),
             _ => String::new(),
-        }
+        },
     ));
     out.push_str(&gait_table(g, s.theta0_source, &s.model));
     Ok(Output::Text(out))

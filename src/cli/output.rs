@@ -10,6 +10,8 @@ use pmb_core::Model;
 use pmb_core::gait::Gait;
 use pmb_core::numfmt::{Dec, Num};
 
+pub use pmb_core::numfmt::Fix;
+
 /// A JSON number, or `null` for a value that is not finite (never NaN in output).
 pub fn num(v: f64) -> Value {
     if v.is_finite() { json!(v) } else { Value::Null }
@@ -97,11 +99,15 @@ pub fn takeoff_table(g: &Gait) -> String {
     let mut row = |label: &str, value: String| s.push_str(&format!("  {label:<28} {value}\n"));
     row(
         "take-off leg angle theta1",
-        format!("{:.4} deg (solved)", theta1.to_degrees()),
+        format!("{} deg (solved)", Fix(theta1.to_degrees(), 4)),
     );
     row(
         "take-off velocity",
-        format!("vx1 {:.4} m/s, vy1 {:.4} m/s", g.takeoff.vx, g.takeoff.vy),
+        format!(
+            "vx1 {} m/s, vy1 {} m/s",
+            Fix(g.takeoff.vx, 4),
+            Fix(g.takeoff.vy, 4)
+        ),
     );
     row(
         "signed work, energy change",
@@ -135,16 +141,20 @@ pub fn gait_table(g: &Gait, source: Theta0Source, model: &Model) -> String {
     row("family", g.family.clone());
     row(
         "attack angle theta0",
-        format!("{:.4} deg ({})", td.theta0.to_degrees(), source.as_str()),
+        format!(
+            "{} deg ({})",
+            Fix(td.theta0.to_degrees(), 4),
+            source.as_str()
+        ),
     );
     row(
         "touch-down velocity",
         format!(
-            "vx0 {:.4} m/s, vy0 {:.4} m/s (speed {:.4} m/s, {:.4} deg below horizontal)",
-            td.vx0,
-            td.vy0,
-            td.speed(),
-            td.beta0().to_degrees()
+            "vx0 {} m/s, vy0 {} m/s (speed {} m/s, {} deg below horizontal)",
+            Fix(td.vx0, 4),
+            Fix(td.vy0, 4),
+            Fix(td.speed(), 4),
+            Fix(td.beta0().to_degrees(), 4)
         ),
     );
     for (k, v) in &g.coefficients {

@@ -1,6 +1,7 @@
 //! `pmb scan`: one design parameter over a grid, and where the leg-force profile turns from
 //! single- to double-hump (located by root finding, not read off the grid).
 
+use super::output::Fix;
 use clap::Args;
 use serde_json::{Value, json};
 
@@ -102,15 +103,19 @@ fn scan_table(r: &ScanResult, header: &str) -> String {
     for row in &r.rows {
         match &row.outcome {
             Ok(m) => s.push_str(&format!(
-                "{:>12.4} {:>12.3} {:>12.3} {:>6}  {:<12} {:>9.5}\n",
-                row.value,
-                m.max_force_n,
-                m.mid_force_n,
+                "{:>12} {:>12} {:>12} {:>6}  {:<12} {:>9}\n",
+                Fix(row.value, 4),
+                Fix(m.max_force_n, 3),
+                Fix(m.mid_force_n, 3),
                 m.humps,
                 m.profile.as_str(),
-                m.cot
+                Fix(m.cot, 5),
             )),
-            Err(f) => s.push_str(&format!("{:>12.4}   infeasible: {}\n", row.value, f.kind)),
+            Err(f) => s.push_str(&format!(
+                "{:>12}   infeasible: {}\n",
+                Fix(row.value, 4),
+                f.kind,
+            )),
         }
     }
     s.push('\n');

@@ -1,6 +1,7 @@
 //! `pmb stability`: the Floquet multipliers of a policy's apex return map at the periodic
 //! gait (docs/model.md "Running many steps"), by central differences.
 
+use super::output::Fix;
 use clap::Args;
 use serde_json::{Value, json};
 
@@ -127,19 +128,19 @@ pub fn stability_table(family: &FamilyRef, setup: &Setup, s: &Stability) -> Stri
     row(
         "attack angle theta0",
         format!(
-            "{:.4} deg ({})",
-            td.theta0.to_degrees(),
-            setup.theta0_source.as_str()
+            "{} deg ({})",
+            Fix(td.theta0.to_degrees(), 4),
+            setup.theta0_source.as_str(),
         ),
     );
     row(
         "periodic gait",
         format!(
-            "touch-down vx0 = {} m/s, vy0 = {} m/s; apex {:.6} m, {:.6} m/s",
+            "touch-down vx0 = {} m/s, vy0 = {} m/s; apex {} m, {} m/s",
             Num(td.vx0),
             Num(td.vy0),
-            s.apex.height_m,
-            s.apex.vx_mps
+            Fix(s.apex.height_m, 6),
+            Fix(s.apex.vx_mps, 6),
         ),
     );
     let tiny = |v: f64| v != 0.0 && v.abs() < SHOWN_FLOOR;

@@ -2,6 +2,7 @@
 //! pushes, each stance planned by a policy (docs/model.md "Running many steps"). A step that
 //! fails ends the run with its cause: that is a result (exit 0, `completed: false`).
 
+use super::output::Fix;
 use clap::Args;
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
@@ -238,7 +239,9 @@ fn target_value(t: &TouchDown, model: &pmb_core::Model) -> Value {
 }
 
 fn opt(v: Option<f64>, width: usize, prec: usize) -> String {
-    v.map_or(format!("{:>width$}", "-"), |v| format!("{v:>width$.prec$}"))
+    v.map_or(format!("{:>width$}", "-"), |v| {
+        format!("{:>width$}", Fix(v, prec))
+    })
 }
 
 /// The readable form of one run, one line per step, with units.
@@ -250,23 +253,22 @@ pub fn run_table(
     target: Option<&TouchDown>,
 ) -> String {
     let mut t = format!(
-        "policy {} ({}), attack angle theta0 = {:.4} deg ({}), start: touch-down vx0 = {} m/s, vy0 = {} m/s, apex {:.4} m\n",
+        "policy {} ({}), attack angle theta0 = {} deg ({}), start: touch-down vx0 = {} m/s, vy0 = {} m/s, apex {} m\n",
         run.policy.as_str(),
         family.as_str(),
-        run.theta0.to_degrees(),
+        Fix(run.theta0.to_degrees(), 4),
         s.theta0_source.as_str(),
         Num(run.start.vx0),
         Num(run.start.vy0),
-        run.start_apex.height_m,
+        Fix(run.start_apex.height_m, 4),
     );
     if let Some(g) = target {
         t.push_str(&format!(
-            "  deadbeat target: the periodic gait at vx0 = {} m/s, vy0 = {} m/s, theta0 = {:.4} deg, apex {:.4} m (each stance a take-off quintic aimed at that apex)\n",
-            Num(g.vx0),
-            Num(g.vy0),
-            g.theta0.to_degrees(),
-            Apex::of_touchdown(g, &s.model).height_m
-        ));
+            "  deadbeat target: the periodic gait at vx0 = {} m/s, vy0 = {} m/s, theta0 = {} deg, apex {} m (each stance a take-off quintic aimed at that apex)\n",
+Num(g.vx0),
+Num(g.vy0),
+Fix(g.theta0.to_degrees(), 4),
+Fix(Apex::of_touchdown(g, &s.model).height_m, 4),));
     }
     t.push_str("  step  ground  push    apex h  apex vx  vy0      vx1     vy1     max F    COT     status\n");
     t.push_str("        m       m/s     m       m/s      m/s      m/s     m/s     N\n");
@@ -275,12 +277,12 @@ pub fn run_table(
         let st = r.stance.as_ref();
         let status = r.failure.as_ref().map_or("ok", |f| f.kind);
         t.push_str(&format!(
-            "  {:>4}  {:>6.3}  {:>6.3}  {:>6.4}  {:>7.4}  {}  {}  {}  {}  {}  {}\n",
+            "  {:>4}  {:>6}  {:>6}  {:>6}  {:>7}  {}  {}  {}  {}  {}  {}\n",
             r.step,
-            r.ground_m,
-            r.push_mps,
-            r.apex_before.height_m,
-            r.apex_before.vx_mps,
+            Fix(r.ground_m, 3),
+            Fix(r.push_mps, 3),
+            Fix(r.apex_before.height_m, 4),
+            Fix(r.apex_before.vx_mps, 4),
             opt(td.map(|t| t.vy0), 7, 4),
             opt(st.map(|s| s.takeoff.vx), 6, 4),
             opt(st.map(|s| s.takeoff.vy), 6, 4),

@@ -1,6 +1,7 @@
 //! `pmb sweep`: a family over a grid of attack and velocity angles at one speed
 //! (docs/model.md "Other studies the paper makes").
 
+use super::output::Fix;
 use clap::Args;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -80,12 +81,12 @@ fn optimum_line(label: &str, o: &Option<SweepOptimum>) -> String {
     match o {
         None => format!("  {label:<14} none (no feasible cell)\n"),
         Some(o) => format!(
-            "  {label:<14} theta0 {:>7.3} deg, beta0 {:>7.3} deg: COT {:.5}, max force {:.2} N, NI {:.4}{}{}{}\n",
-            o.theta0_deg,
-            o.beta0_deg,
-            o.cot,
-            o.max_force_n,
-            o.ni,
+            "  {label:<14} theta0 {:>7} deg, beta0 {:>7} deg: COT {}, max force {} N, NI {}{}{}{}\n",
+            Fix(o.theta0_deg, 3),
+            Fix(o.beta0_deg, 3),
+            Fix(o.cot, 5),
+            Fix(o.max_force_n, 2),
+            Fix(o.ni, 4),
             if o.on_boundary {
                 " [on the grid's edge]"
             } else {

@@ -3,6 +3,7 @@
 //! "Running many steps"). No transition up to `--max-steps` is exit 1 with kind
 //! `no-transition`.
 
+use super::output::Fix;
 use clap::Args;
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
@@ -188,42 +189,42 @@ pub fn transition_value(
 pub fn transition_table(study: &TransitionStudy, opts: &GaitOptions) -> String {
     let t = &study.transition;
     let mut s = format!(
-        "transition from the periodic gait at vx0 = {} m/s (theta0 = {:.4} deg, max F {:.1} N) to vx0 = {} m/s (theta0 = {:.4} deg, max F {:.1} N), vy0 = {} m/s\n",
+        "transition from the periodic gait at vx0 = {} m/s (theta0 = {} deg, max F {} N) to vx0 = {} m/s (theta0 = {} deg, max F {} N), vy0 = {} m/s\n",
         Num(study.from.vx0),
-        study.from.theta0.to_degrees(),
-        study.periodic_max_force_n[0],
+        Fix(study.from.theta0.to_degrees(), 4),
+        Fix(study.periodic_max_force_n[0], 1),
         Num(study.to.vx0),
-        study.to.theta0.to_degrees(),
-        study.periodic_max_force_n[1],
+        Fix(study.to.theta0.to_degrees(), 4),
+        Fix(study.periodic_max_force_n[1], 1),
         Num(study.from.vy0),
     );
     s.push_str(&format!(
-        "  force limit {:.1} N ({}); steps needed: {}\n",
-        study.max_force_n,
+        "  force limit {} N ({}); steps needed: {}\n",
+        Fix(study.max_force_n, 1),
         if study.default_limit {
             format!("default: {DEFAULT_FORCE_MARGIN} x the larger periodic max force")
         } else {
             "given".into()
         },
-        t.steps_needed
+        t.steps_needed,
     ));
     s.push_str("  step  theta0   vx0     vy0      theta1   vx1     vy1     max F    COT     apex h  apex vx  verif\n");
     s.push_str("        deg      m/s     m/s      deg      m/s     m/s     N               m       m/s      m\n");
     for st in &t.plan.steps {
         let g = &st.stance.gait;
         s.push_str(&format!(
-            "  {:>4}  {:>7.4}  {:>6.4}  {:>7.4}  {:>7.4}  {:>6.4}  {:>6.4}  {:>7.1}  {:>6.4}  {:>6.4}  {:>7.4}  {}\n",
+            "  {:>4}  {:>7}  {:>6}  {:>7}  {:>7}  {:>6}  {:>6}  {:>7}  {:>6}  {:>6}  {:>7}  {}\n",
             st.step,
-            g.touchdown.theta0.to_degrees(),
-            g.touchdown.vx0,
-            g.touchdown.vy0,
-            st.stance.theta1_rad.to_degrees(),
-            g.takeoff.vx,
-            g.takeoff.vy,
-            g.max_force_n,
-            st.cot,
-            st.flight.apex.height_m,
-            st.flight.apex.vx_mps,
+            Fix(g.touchdown.theta0.to_degrees(), 4),
+            Fix(g.touchdown.vx0, 4),
+            Fix(g.touchdown.vy0, 4),
+            Fix(st.stance.theta1_rad.to_degrees(), 4),
+            Fix(g.takeoff.vx, 4),
+            Fix(g.takeoff.vy, 4),
+            Fix(g.max_force_n, 1),
+            Fix(st.cot, 4),
+            Fix(st.flight.apex.height_m, 4),
+            Fix(st.flight.apex.vx_mps, 4),
             g.verification_error_m
                 .map_or("-".to_string(), |e| format!("{e:.1e}")),
         ));

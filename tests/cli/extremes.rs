@@ -173,3 +173,48 @@ fn usage_errors_with_json_print_the_error_object() {
         );
     }
 }
+
+/// The longest run of digits in `text`.
+fn longest_digit_run(text: &str) -> usize {
+    text.split(|c: char| !c.is_ascii_digit())
+        .map(str::len)
+        .max()
+        .unwrap_or(0)
+}
+
+#[test]
+fn huge_and_tiny_magnitudes_are_readable_not_150_digits_or_zero() {
+    // --vx 1e150: the readable table's velocities in exponent form (the gait itself is
+    // another matter; only the width of what is printed is checked here).
+    let out = pmb(&[
+        "gait",
+        "--family",
+        "quartic",
+        "--vx",
+        "1e150",
+        "--theta0-deg",
+        "17",
+    ]);
+    let text = format!("{}{}", String::from_utf8_lossy(&out.stdout), stderr(&out));
+    assert!(longest_digit_run(&text) <= 20, "{text}");
+    if out.status.success() {
+        assert!(text.contains("vx0 1.000e150 m/s"), "{text}");
+    }
+    // --max-force 1e-300 is not "0.0 N".
+    let out = pmb(&[
+        "transition",
+        "--from-speed",
+        "3",
+        "--to-speed",
+        "3.5",
+        "--max-force",
+        "1e-300",
+    ]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("above the limit 1.000e-300 N"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(!stderr(&out).contains(" 0.0 N"), "{}", stderr(&out));
+}
