@@ -157,6 +157,24 @@ impl PartialEq<FamilyName> for FamilyRef {
     }
 }
 
+/// The one rule for a family's name, in every command, in a user's binary, for a declared
+/// family and in Python: ASCII lower-case letters, digits and `-`, not empty (so that it can
+/// be typed after `--family`, and a sweep part's family is one `merge` can name again).
+/// The error reads after "family", e.g. "name `octé` is not ...".
+pub fn check_family_name(name: &str) -> Result<(), String> {
+    let well_formed = !name.is_empty()
+        && name
+            .chars()
+            .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-');
+    if well_formed {
+        Ok(())
+    } else {
+        Err(format!(
+            "name `{name}` is not lower-case letters, digits and `-`"
+        ))
+    }
+}
+
 /// The families a command knows by name: the built-in ones, plus any a user's binary adds
 /// (`pmb::cli::main_with`).
 #[derive(Clone, Debug)]
@@ -195,14 +213,8 @@ impl Catalog {
     /// command refuses to start with exit code 2) instead of a panic here.
     pub fn with_entry(mut self, family: FamilyRef) -> Catalog {
         let name = family.as_str();
-        let well_formed = !name.is_empty()
-            && name
-                .chars()
-                .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-');
-        if !well_formed {
-            self.problems.push(format!(
-                "family name `{name}` is not lower-case letters, digits and `-`"
-            ));
+        if let Err(e) = check_family_name(name) {
+            self.problems.push(format!("family {e}"));
         } else if self.get(name).is_some() {
             self.problems
                 .push(format!("family name `{name}` is given twice"));

@@ -286,6 +286,10 @@ pub fn declare(text: &str) -> Result<String, CliError> {
     let family = crate::runtime::Family::parse(text).map_err(CliError::Diagnostics)?;
     let handle = family.handle();
     let name = handle.as_str().to_string();
+    // The one family-name rule of every command: a name `gait` would call unknown is
+    // refused here, not accepted and lost.
+    crate::catalog::check_family_name(&name)
+        .map_err(|e| super::UsageError(format!("the declared family's {e}")))?;
     let mut declared = DECLARED.lock().unwrap_or_else(PoisonError::into_inner);
     declared.retain(|f| f.as_str() != name);
     declared.insert(0, handle);

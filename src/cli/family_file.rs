@@ -1,12 +1,29 @@
 //! `--family NAME` or `--family-file FILE` (README "Declare a family at run time"): the family
 //! a command runs, from the catalog by name or declared in a file (a run-time family, named
 //! in the output by its declared name in the CLI's style, `Octic` -> `octic`).
+//!
+//! A declared family never takes a built-in family's name silently: one whose name is a
+//! built-in's (`pub TunedQuartic { path: y = a*x^2 + b, ... }`) runs as `NAME-declared`
+//! (`tuned-quartic-declared`) in every output, with a warning on stderr. It is not refused:
+//! the paper's own declarations (`examples/families/`) are the built-ins' twins and run as
+//! such. Every declared family carries a fingerprint of its text ([`fingerprint`]), which a
+//! sweep part records and `pmb merge` checks.
 
 use std::path::Path;
 
-use super::{CliError, gait::parse_family};
+use super::{CliError, UsageError, gait::parse_family};
 use crate::catalog::Catalog;
-use crate::studies::family::FamilyRef;
+use crate::studies::StepMetrics;
+use crate::studies::family::{FamilyOps, FamilyRef};
+use crate::studies::optimize::{
+    FreeParam, Objective, OptimizeSettings, OptimizeStudyError, Optimum,
+};
+use pmb_core::gait::{Gait, GaitError, GaitOptions};
+use pmb_core::stance::Workspace;
+use pmb_core::{Model, TouchDown};
+
+/// What a declared family that shadows a built-in's name is called: `NAME-declared`.
+pub const SHADOW_SUFFIX: &str = "-declared";
 
 /// The family of `--family` or `--family-file` (clap makes exactly one of them present).
 pub fn resolve(
@@ -15,13 +32,148 @@ pub fn resolve(
     catalog: &Catalog,
 ) -> Result<FamilyRef, CliError> {
     match (name, file) {
-        (_, Some(path)) => crate::runtime::Family::from_file(path)
-            .map(|f| f.handle())
-            .map_err(CliError::Diagnostics),
+        (_, Some(path)) => {
+            let (family, warning) = from_file(path, catalog)?;
+            if let Some(w) = warning {
+                super::io::err_line(&w);
+            }
+            Ok(family)
+        }
         (Some(name), None) => Ok(parse_family(name, catalog)?),
-        (None, None) => Err(super::UsageError(
-            "give the family: --family NAME or --family-file FILE".into(),
-        )
-        .into()),
+        (None, None) => {
+            Err(UsageError("give the family: --family NAME or --family-file FILE".into()).into())
+        }
+    }
+}
+
+/// The family `path` declares, as the commands run it: named by the one family-name rule
+/// ([`crate::catalog::check_family_name`]), renamed `NAME-declared` when `catalog` has a
+/// family of its name (the warning says so), and carrying its declaration's fingerprint.
+pub fn from_file(path: &Path, catalog: &Catalog) -> Result<(FamilyRef, Option<String>), CliError> {
+    let family = crate::runtime::Family::from_file(path).map_err(CliError::Diagnostics)?;
+    // The parse read it whole (at most the declaration cap); read again for the fingerprint.
+    let text = std::fs::read(path).map_err(|e| {
+        UsageError(format!(
+            "--family-file {}: cannot read it ({e})",
+            path.display()
+        ))
+    })?;
+    let inner = family.handle();
+    let declared = inner.as_str();
+    crate::catalog::check_family_name(declared).map_err(|e| {
+        UsageError(format!(
+            "--family-file {}: `{}` declares the family {e}",
+            path.display(),
+            family.name()
+        ))
+    })?;
+    let (name, warning) = if catalog.get(declared).is_some() {
+        let name: &'static str = Box::leak(format!("{declared}{SHADOW_SUFFIX}").into_boxed_str());
+        let warning = format!(
+            "warning: --family-file {}: `{}` is named `{declared}`, like the built-in family; it runs as `{name}` (its outputs say so) and the built-in `{declared}` is unchanged",
+            path.display(),
+            family.name()
+        );
+        (name, Some(warning))
+    } else {
+        (declared, None)
+    };
+    let declaration: &'static str = Box::leak(fingerprint(&text).into_boxed_str());
+    Ok((
+        FamilyRef::new(Declared {
+            inner,
+            name,
+            declaration,
+        }),
+        warning,
+    ))
+}
+
+/// A declaration's fingerprint: `fnv1a64:` and the 64-bit FNV-1a hash of its bytes in hex
+/// (stable across runs, builds and machines, unlike std's seeded hashers).
+pub fn fingerprint(text: &[u8]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text {
+        h ^= u64::from(*b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("fnv1a64:{h:016x}")
+}
+
+/// A run-time family under the name the commands give it, with its declaration's fingerprint.
+struct Declared {
+    inner: FamilyRef,
+    name: &'static str,
+    declaration: &'static str,
+}
+
+impl FamilyOps for Declared {
+    fn name(&self) -> &'static str {
+        self.name
+    }
+    fn label(&self) -> &'static str {
+        self.inner.label()
+    }
+    fn param_names(&self) -> &'static [&'static str] {
+        self.inner.params().0
+    }
+    fn param_defaults(&self) -> &'static [f64] {
+        self.inner.params().1
+    }
+    fn is_slip(&self) -> bool {
+        self.inner.is_slip()
+    }
+    fn gait_only(&self) -> bool {
+        self.inner.gait_only()
+    }
+    fn precheck(&self, td: &TouchDown) -> Result<(), GaitError> {
+        self.inner.precheck(td)
+    }
+    fn declaration(&self) -> Option<&'static str> {
+        Some(self.declaration)
+    }
+    fn gait(
+        &self,
+        td: &TouchDown,
+        model: &Model,
+        params: &[f64],
+        opts: &GaitOptions,
+        ws: &mut Workspace,
+    ) -> Result<Gait, GaitError> {
+        self.inner.gait(td, model, params, opts, ws)
+    }
+    fn step_metrics(
+        &self,
+        td: &TouchDown,
+        model: &Model,
+        params: &[f64],
+        opts: &GaitOptions,
+        ws: &mut Workspace,
+    ) -> Result<StepMetrics, GaitError> {
+        self.inner.step_metrics(td, model, params, opts, ws)
+    }
+    fn mid_force_accel(
+        &self,
+        td: &TouchDown,
+        model: &Model,
+        params: &[f64],
+        opts: &GaitOptions,
+        ws: &mut Workspace,
+    ) -> Result<f64, GaitError> {
+        self.inner.mid_force_accel(td, model, params, opts, ws)
+    }
+    fn optimize(
+        &self,
+        td: &TouchDown,
+        model: &Model,
+        opts: &GaitOptions,
+        base: &[f64],
+        free: &[FreeParam],
+        objective: Objective,
+        settings: &OptimizeSettings,
+        ws: &mut Workspace,
+    ) -> Result<Optimum, OptimizeStudyError> {
+        self.inner
+            .optimize(td, model, opts, base, free, objective, settings, ws)
     }
 }

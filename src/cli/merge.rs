@@ -36,12 +36,15 @@ pub const WALL_TIME_NOTE: &str =
     "wall_time_s is the sum of the shards' wall times, not the elapsed time of the whole sweep";
 
 pub fn run(a: MergeArgs, catalog: &Catalog) -> Result<(), CliError> {
-    // The declared families first (a file may redeclare a built-in name: the file's stands),
-    // then the command's own.
+    // The declared families first, then the command's own. A declaration named like a
+    // built-in runs as `NAME-declared`, as `sweep --family-file` named it in its parts.
     let mut families = Catalog::empty();
     for file in &a.family_files {
-        let family = crate::runtime::Family::from_file(file).map_err(CliError::Diagnostics)?;
-        families = families.with_entry(family.handle());
+        let (family, warning) = super::family_file::from_file(file, catalog)?;
+        if let Some(w) = warning {
+            super::io::err_line(&w);
+        }
+        families = families.with_entry(family);
     }
     families
         .check_names()

@@ -38,6 +38,11 @@ pub trait FamilyOps: Send + Sync {
     fn precheck(&self, _td: &TouchDown) -> Result<(), GaitError> {
         Ok(())
     }
+    /// For a family declared at run time, a fingerprint of its declaration's text (a sweep
+    /// part records it and `pmb merge` checks it); `None` for a compiled family.
+    fn declaration(&self) -> Option<&'static str> {
+        None
+    }
     /// One measured step (verified when `opts.verify`).
     fn gait(
         &self,
@@ -132,6 +137,11 @@ impl FamilyRef {
     /// The free design parameters' names and defaults.
     pub fn params(&self) -> (&'static [&'static str], &'static [f64]) {
         (self.0.param_names(), self.0.param_defaults())
+    }
+
+    /// The fingerprint of a run-time declaration ([`FamilyOps::declaration`]).
+    pub fn declaration(&self) -> Option<&'static str> {
+        self.0.declaration()
     }
 
     /// Whether this is the SLIP model.

@@ -38,11 +38,25 @@ fn gait_from_the_octic_file_is_verified_and_named() {
 
 #[test]
 fn a_paper_file_prints_its_compiled_twins_gait() {
+    // A declaration named like a built-in runs under `NAME-declared`, with a warning, and
+    // gives the built-in's numbers (the same path).
     for name in ["circle", "free-sextic"] {
         let file = pmb(&["gait", "--family-file", &example(name), "--json"]);
         let compiled = pmb(&["gait", "--family", name, "--json"]);
         assert!(file.status.success(), "{}", stderr(&file));
-        assert_eq!(file.stdout, compiled.stdout, "{name}");
+        assert!(
+            stderr(&file).contains(&format!(
+                "is named `{name}`, like the built-in family; it runs as `{name}-declared`"
+            )),
+            "{}",
+            stderr(&file)
+        );
+        let (mut f, mut c) = (json(&file), json(&compiled));
+        assert_eq!(f["family"], format!("{name}-declared"));
+        assert_eq!(c["family"], name);
+        f.as_object_mut().unwrap().remove("family");
+        c.as_object_mut().unwrap().remove("family");
+        assert_eq!(f, c, "{name}");
     }
 }
 
@@ -344,7 +358,8 @@ fn sharded_sweeps_of_a_family_file_merge_with_its_declaration() {
 }
 
 /// The take-off quintic's file (`end: x = <expr>`) runs as a declared family with its three
-/// parameters given (not as the built-in handle that solves theta1, though it has its name):
+/// parameters given (not as the built-in handle that solves theta1: named like it, it runs as
+/// `takeoff-quintic-declared`):
 /// at the built-in's solved theta1 it gives the built-in's gait.
 #[test]
 fn the_takeoff_quintic_file_takes_theta1_as_a_parameter() {
@@ -376,7 +391,7 @@ fn the_takeoff_quintic_file_takes_theta1_as_a_parameter() {
     ]);
     assert!(file.status.success(), "{}", stderr(&file));
     let v = json(&file);
-    assert_eq!(v["family"], "takeoff-quintic");
+    assert_eq!(v["family"], "takeoff-quintic-declared");
     let close = |a: &serde_json::Value, b: &serde_json::Value| {
         let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
         (a - b).abs() <= 1e-12 * a.abs().max(b.abs()).max(1e-300)

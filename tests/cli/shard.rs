@@ -178,7 +178,8 @@ fn merged_shards_equal_the_unsharded_sweep_for_any_split() {
                 let file = p.join(format!("part-{k}-of-{n}.json"));
                 let v: Value = serde_json::from_slice(&read(&file)).unwrap();
                 assert_eq!(v["format"], "pmb-sweep-part");
-                assert_eq!(v["version"], 1);
+                assert_eq!(v["version"], 2);
+                assert_eq!(v["spec"]["declaration"], Value::Null, "a compiled family");
                 assert_eq!(v["cells_total"], 20);
                 let only: Vec<_> = std::fs::read_dir(p).unwrap().collect();
                 assert_eq!(only.len(), 1, "a shard writes its part file only");
@@ -352,9 +353,9 @@ fn merge_refuses_parts_that_are_not_one_whole_sweep() {
     with(
         write(
             "version.json",
-            &good.replace("\"version\": 1", "\"version\": 2"),
+            &good.replace("\"version\": 2", "\"version\": 1"),
         ),
-        "part format version 2, this pmb reads version 1",
+        "part format version 1, this pmb reads version 2",
     );
     with(
         write("format.json", &good.replace("pmb-sweep-part", "something")),
@@ -669,5 +670,127 @@ fn the_longest_cell_line_fits_the_bound() {
     let bytes = format!("{{{}}},\n    ", &longest[1..]).len();
     assert_eq!(bytes, 449, "{longest}");
     assert!(bytes as u64 <= pmb::studies::sweep::shard::MAX_CELL_BYTES);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Writes a declaration `pub NAME { path: y = PATH, ... }` (fitted like the quadratic) to
+/// `dir/FILE` and returns its path.
+fn declaration(dir: &Path, file: &str, name: &str, path: &str) -> PathBuf {
+    std::fs::create_dir_all(dir).unwrap();
+    let p = dir.join(file);
+    std::fs::write(
+        &p,
+        format!("pub {name} {{\n    path: y = {path},\n    unknowns: a, b,\n    fit: position, velocity,\n}}\n"),
+    )
+    .unwrap();
+    p
+}
+
+#[test]
+fn a_declaration_named_like_a_built_in_is_labelled_apart_and_merge_checks_its_text() {
+    let dir = scratch("impostor");
+    let impostor = declaration(&dir, "impostor.family", "TunedQuartic", "a*x^2 + b");
+    let grid = ["--theta0-deg", "10:20:5", "--beta0-deg", "2:8:3"];
+    // gait: the declared quadratic does not print itself as the built-in tuned quartic.
+    let o = pmb(&["gait", "--family-file", s(&impostor), "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = json(&o);
+    assert_eq!(v["family"], "tuned-quartic-declared", "{v}");
+    assert!(
+        stderr(&o).starts_with("warning: --family-file ")
+            && stderr(&o).contains("like the built-in family; it runs as `tuned-quartic-declared`"),
+        "{}",
+        stderr(&o)
+    );
+    let builtin = json(&pmb(&["gait", "--family", "tuned-quartic", "--json"]));
+    assert_eq!(builtin["family"], "tuned-quartic");
+    assert_ne!(builtin["max_force_n"], v["max_force_n"], "another path");
+    // Its shards name it apart and record its declaration's fingerprint.
+    let part = dir.join("part");
+    let mut args = vec!["sweep", "--family-file", s(&impostor)];
+    args.extend_from_slice(&grid);
+    args.extend_from_slice(&["--shard", "0/1", "--out", s(&part)]);
+    ok(&args);
+    let text: Value = serde_json::from_slice(&read(&part.join("part-0-of-1.json"))).unwrap();
+    assert_eq!(text["spec"]["family"], "tuned-quartic-declared");
+    let fingerprint = text["spec"]["declaration"].as_str().unwrap().to_string();
+    assert!(
+        fingerprint.starts_with("fnv1a64:") && fingerprint.len() == 24,
+        "{fingerprint}"
+    );
+    // A merge without the declaration does not take the parts for the built-in.
+    let out = dir.join("out");
+    assert_refused(
+        &["merge", "--out", s(&out), s(&part)],
+        "unknown family `tuned-quartic-declared`",
+        &out,
+    );
+    // With another text under the same name: refused, naming both fingerprints.
+    let other = declaration(&dir, "other.family", "TunedQuartic", "a*x^2 + b + 0*x^4");
+    let o = pmb(&[
+        "merge",
+        "--family-file",
+        s(&other),
+        "--out",
+        s(&out),
+        s(&part),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains(&format!(
+            "swept from a declaration with fingerprint {fingerprint}"
+        )),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!out.exists());
+    // With its own declaration the merge runs and says what it merged.
+    let o = pmb(&[
+        "merge",
+        "--family-file",
+        s(&impostor),
+        "--out",
+        s(&out),
+        s(&part),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = String::from_utf8(read(&out.join("sweep.csv"))).unwrap();
+    assert!(csv.starts_with("theta0_deg,"));
+    let summary: Value = serde_json::from_slice(&read(&out.join("summary.json"))).unwrap();
+    assert_eq!(summary["family"], "tuned-quartic-declared", "{summary}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn one_family_name_rule_in_every_command() {
+    let dir = scratch("name-rule");
+    let accented = declaration(&dir, "accented.family", "Quadé", "a*x^2 + b");
+    let out = dir.join("out");
+    // The sweep refuses before any work the name merge would refuse after it.
+    for cmd in [
+        &["gait"][..],
+        &[
+            "sweep",
+            "--theta0-deg",
+            "10:20:5",
+            "--beta0-deg",
+            "2:8:3",
+            "--out",
+            s(&out),
+        ],
+        &["merge", "--out", s(&out), s(&dir)],
+    ] {
+        let mut args = cmd.to_vec();
+        args.extend_from_slice(&["--family-file", s(&accented)]);
+        let o = pmb(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("name `quadé` is not lower-case letters, digits and `-`"),
+            "{args:?}: {}",
+            stderr(&o)
+        );
+        assert!(!out.exists());
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -9,9 +9,12 @@
 //!
 //! One JSON object, one cell per line:
 //!
-//! - `format` (`"pmb-sweep-part"`), `version` (1);
+//! - `format` (`"pmb-sweep-part"`), `version` (2; version 1 had no `spec.declaration`);
 //! - `shard`: `{"k": K, "n": N}`;
-//! - `spec`: everything that reproduces the sweep: `family` (its name), `params` (a list of
+//! - `spec`: everything that reproduces the sweep: `family` (its name), `declaration` (the
+//!   fingerprint of a run-time family's declaration, `fnv1a64:` and 16 hex digits, or null
+//!   for a compiled one: `merge` refuses a part whose family is not the one it was swept
+//!   with), `params` (a list of
 //!   `{"name", "value"}` in the family's order), `speed_mps`, `theta0_deg` and `beta0_deg`
 //!   (`{"start", "stop", "step"}`), `model` (`mass_kg`, `leg_length_m`, `stiffness_n_per_m`,
 //!   `gravity_mps2`), `rtol`, `max_time_s`, `planner` (`spectral` | `time`), `verify` and
@@ -49,7 +52,7 @@ use pmb_core::stance::{STANCE_MAX_STEPS, force_negative_threshold};
 /// The `format` of a part file.
 pub const PART_FORMAT: &str = "pmb-sweep-part";
 /// The part-file format this build writes and reads (a change of the layout bumps it).
-pub const PART_VERSION: u64 = 1;
+pub const PART_VERSION: u64 = 2;
 
 /// The most shards a sweep may be split into: [`super::MAX_CELLS`], the most cells a sweep
 /// may have. More shards than cells only adds empty parts, so no useful split is refused,
@@ -601,8 +604,9 @@ pub fn merge(parts: &[PartFile]) -> Result<SweepResult, MergeError> {
 }
 
 /// The spec's fields as the part file names them (and as [`merge`] compares them).
-const SPEC_KEYS: [&str; 12] = [
+const SPEC_KEYS: [&str; 13] = [
     "family",
+    "declaration",
     "params",
     "speed_mps",
     "theta0_deg",
@@ -701,6 +705,7 @@ fn spec_value(spec: &SweepSpec) -> Value {
     let o = &spec.options;
     json!({
         "family": spec.family.as_str(),
+        "declaration": spec.family.declaration(),
         "params": params,
         "speed_mps": number(spec.speed_mps),
         "theta0_deg": grid_value(&spec.theta0_deg),
@@ -728,6 +733,35 @@ fn spec_of(v: &Value, families: &Catalog) -> Result<SweepSpec, String> {
         return Err(format!("unknown field `{k}`"));
     }
     let family = family_by_name(text(field(v, "family")?, "family")?, families)?;
+    let recorded = field(v, "declaration")?;
+    let recorded = if recorded.is_null() {
+        None
+    } else {
+        Some(text(recorded, "declaration")?)
+    };
+    match (recorded, family.declaration()) {
+        (None, None) => {}
+        (Some(r), Some(here)) if r == here => {}
+        (Some(r), Some(here)) => {
+            return Err(format!(
+                "family `{}` was swept from a declaration with fingerprint {r}, but the --family-file given declares it with {here} (another text under the same name)",
+                family.as_str()
+            ));
+        }
+        (Some(r), None) => {
+            return Err(format!(
+                "family `{}` was swept from a declaration (fingerprint {r}), but here `{}` is a compiled family: give the --family-file it was swept with",
+                family.as_str(),
+                family.as_str()
+            ));
+        }
+        (None, Some(here)) => {
+            return Err(format!(
+                "family `{}` was swept as a compiled family, but here it is declared by a --family-file (fingerprint {here})",
+                family.as_str()
+            ));
+        }
+    }
     let names = family.params().0;
     let given = field(v, "params")?.as_array().ok_or("params: not a list")?;
     if given.len() != names.len() {
