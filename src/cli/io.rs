@@ -60,8 +60,7 @@ static NOTE_CLOSED_STDOUT: extern "C" fn() = note_closed_stdout;
 /// Writes `text` to standard output and flushes it.
 pub fn out(text: &str) -> Result<(), CliError> {
     if STDOUT_CLOSED_AT_START.load(Ordering::Relaxed) {
-        return Err(CliError::Stdout(io::Error::new(
-            io::ErrorKind::Other,
+        return Err(CliError::Stdout(io::Error::other(
             "standard output is closed (nothing can be delivered)",
         )));
     }
