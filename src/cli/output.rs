@@ -10,6 +10,8 @@ use pmb_core::Model;
 use pmb_core::gait::Gait;
 use pmb_core::numfmt::{Dec, Num};
 
+pub use pmb_core::numfmt::Fix;
+
 /// A JSON number, or `null` for a value that is not finite (never NaN in output).
 pub fn num(v: f64) -> Value {
     if v.is_finite() { json!(v) } else { Value::Null }
@@ -97,11 +99,15 @@ pub fn takeoff_table(g: &Gait) -> String {
     let mut row = |label: &str, value: String| s.push_str(&format!("  {label:<28} {value}\n"));
     row(
         "take-off leg angle theta1",
-        format!("{:.4} deg (solved)", theta1.to_degrees()),
+        format!("{} deg (solved)", Fix(theta1.to_degrees(), 4)),
     );
     row(
         "take-off velocity",
-        format!("vx1 {:.4} m/s, vy1 {:.4} m/s", g.takeoff.vx, g.takeoff.vy),
+        format!(
+            "vx1 {} m/s, vy1 {} m/s",
+            Fix(g.takeoff.vx, 4),
+            Fix(g.takeoff.vy, 4)
+        ),
     );
     row(
         "signed work, energy change",
@@ -135,16 +141,20 @@ pub fn gait_table(g: &Gait, source: Theta0Source, model: &Model) -> String {
     row("family", g.family.clone());
     row(
         "attack angle theta0",
-        format!("{:.4} deg ({})", td.theta0.to_degrees(), source.as_str()),
+        format!(
+            "{} deg ({})",
+            Fix(td.theta0.to_degrees(), 4),
+            source.as_str()
+        ),
     );
     row(
         "touch-down velocity",
         format!(
-            "vx0 {:.4} m/s, vy0 {:.4} m/s (speed {:.4} m/s, {:.4} deg below horizontal)",
-            td.vx0,
-            td.vy0,
-            td.speed(),
-            td.beta0().to_degrees()
+            "vx0 {} m/s, vy0 {} m/s (speed {} m/s, {} deg below horizontal)",
+            Fix(td.vx0, 4),
+            Fix(td.vy0, 4),
+            Fix(td.speed(), 4),
+            Fix(td.beta0().to_degrees(), 4)
         ),
     );
     for (k, v) in &g.coefficients {
@@ -239,8 +249,11 @@ pub fn csv_num(v: f64) -> String {
     if sci.len() < plain.len() { sci } else { plain }
 }
 
-/// Refuses, before any work, an output path that is a folder or whose folder does not exist
-/// or is not writable. A symlink is judged by its target; a device, FIFO or socket is written
+/// The most bytes of one file name (Linux's `NAME_MAX`, and most file systems').
+const NAME_MAX: usize = 255;
+
+/// Refuses, before any work, an output path that is a folder or a read-only file, or whose
+/// folder does not exist or is not writable. A symlink is judged by its target; a device, FIFO or socket is written
 /// in place (`write_atomic`), so only its folder is not probed.
 pub fn check_writable(path: &Path, flag: &str) -> Result<(), UsageError> {
     if path.is_dir() {
@@ -251,6 +264,15 @@ pub fn check_writable(path: &Path, flag: &str) -> Result<(), UsageError> {
     }
     let target = crate::output::resolve(path)
         .map_err(|e| UsageError(format!("{flag} {}: {e}", path.display())))?;
+    for p in [path, target.as_path()] {
+        let len = p.file_name().map_or(0, |n| n.len());
+        if len > NAME_MAX {
+            return Err(UsageError(format!(
+                "{flag} {}: the file name is {len} bytes, more than the {NAME_MAX}-byte limit of a file name",
+                path.display()
+            )));
+        }
+    }
     if crate::output::is_special(&target) {
         return Ok(());
     }
@@ -258,31 +280,42 @@ pub fn check_writable(path: &Path, flag: &str) -> Result<(), UsageError> {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let probe = dir.join(format!(".pmb-write-probe-{}", std::process::id()));
-    match std::fs::File::create(&probe) {
-        Ok(_) => {
-            let _ = std::fs::remove_file(&probe);
-            Ok(())
-        }
-        Err(e) => Err(UsageError(format!(
+    if let Err(e) = crate::output::check_not_read_only(&target) {
+        return Err(UsageError(format!("{flag} {}: {e}", path.display())));
+    }
+    crate::output::probe_folder(dir).map_err(|e| {
+        UsageError(format!(
             "{flag} {}: cannot write there ({e})",
             path.display()
-        ))),
-    }
+        ))
+    })
 }
 
 /// Refuses, before any work, an output folder `dir` in which one of the files the command
-/// will write (`names`) exists as a folder: nothing would be written over it, and the
-/// failure would come after the work.
+/// will write (`names`) exists as a folder (nothing would be written over it, and the
+/// failure would come after the work) or as a read-only file (not replaced).
 pub fn check_outputs(dir: &Path, names: &[&str]) -> Result<(), UsageError> {
-    match names.iter().map(|n| dir.join(n)).find(|p| p.is_dir()) {
-        Some(p) => Err(UsageError(format!(
+    if let Some(p) = names.iter().map(|n| dir.join(n)).find(|p| p.is_dir()) {
+        return Err(UsageError(format!(
             "--out {}: {} is a folder where the command writes a file (move it away)",
             dir.display(),
             p.display()
-        ))),
-        None => Ok(()),
+        )));
     }
+    check_none_read_only(dir, names)
+}
+
+/// Refuses, before any work, an output folder `dir` in which one of `names` is a read-only
+/// file (after its symlinks): a command neither replaces nor removes it.
+pub fn check_none_read_only(dir: &Path, names: &[&str]) -> Result<(), UsageError> {
+    for name in names {
+        if let Err(e) = crate::output::resolve(&dir.join(name))
+            .and_then(|t| crate::output::check_not_read_only(&t))
+        {
+            return Err(UsageError(format!("--out {}: {e}", dir.display())));
+        }
+    }
+    Ok(())
 }
 
 /// Creates the `--out` folder `dir` if needed and proves `probe` writable in it; none of
@@ -302,6 +335,25 @@ pub fn prepare_folder(dir: &Path, names: &[&str], probe: &str) -> Result<(), Usa
         ))
     })?;
     check_writable(&dir.join(probe), "--out")
+}
+
+/// Removes the regular files `names` of an earlier run from `dir`, before a command writes
+/// its new set there: a run killed (or failing) part-way through the writes leaves some new
+/// files and none of the old set, never a mix of two runs (README "Files"). A symlink or a
+/// special file is left: it is written through, as always.
+pub fn remove_old_set(dir: &Path, names: &[&str]) -> Result<(), Failure> {
+    for name in names {
+        let path = dir.join(name);
+        let is_file = std::fs::symlink_metadata(&path).is_ok_and(|m| m.file_type().is_file());
+        if is_file && let Err(e) = std::fs::remove_file(&path) {
+            return Err(Failure {
+                kind: "io-error".into(),
+                message: format!("cannot remove the earlier run's {}: {e}", path.display()),
+                t_s: None,
+            });
+        }
+    }
+    Ok(())
 }
 
 /// A file that could not be written after the work: exit 1, kind `io-error`.

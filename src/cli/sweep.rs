@@ -1,12 +1,13 @@
 //! `pmb sweep`: a family over a grid of attack and velocity angles at one speed
 //! (docs/model.md "Other studies the paper makes").
 
+use super::output::Fix;
 use clap::Args;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use super::args::{ModelArgs, TolArgs, family_params, finite, step_frequency};
-use super::output::{io_failure, prepare_folder, write_atomic};
+use super::output::{io_failure, prepare_folder, remove_old_set, write_atomic};
 use super::{CliError, UsageError};
 use crate::catalog::Catalog;
 use crate::studies::range::parse_grid;
@@ -71,6 +72,8 @@ pub(super) fn prepare_out(dir: &Path, figures: bool) -> Result<(), UsageError> {
     if figures {
         names.extend(sweep::FIGURES);
     }
+    // The earlier run's maps are removed even with --no-figures ([`write_sweep`]).
+    super::output::check_none_read_only(dir, &sweep::FIGURES)?;
     prepare_folder(dir, &names, "sweep.csv")
 }
 
@@ -78,12 +81,12 @@ fn optimum_line(label: &str, o: &Option<SweepOptimum>) -> String {
     match o {
         None => format!("  {label:<14} none (no feasible cell)\n"),
         Some(o) => format!(
-            "  {label:<14} theta0 {:>7.3} deg, beta0 {:>7.3} deg: COT {:.5}, max force {:.2} N, NI {:.4}{}{}{}\n",
-            o.theta0_deg,
-            o.beta0_deg,
-            o.cot,
-            o.max_force_n,
-            o.ni,
+            "  {label:<14} theta0 {:>7} deg, beta0 {:>7} deg: COT {}, max force {} N, NI {}{}{}{}\n",
+            Fix(o.theta0_deg, 3),
+            Fix(o.beta0_deg, 3),
+            Fix(o.cot, 5),
+            Fix(o.max_force_n, 2),
+            Fix(o.ni, 4),
             if o.on_boundary {
                 " [on the grid's edge]"
             } else {
@@ -269,6 +272,11 @@ pub(super) fn write_sweep(
     json: bool,
     wall_time_note: Option<&str>,
 ) -> Result<(), CliError> {
+    // The earlier run's set first, figures too (with --no-figures, stale maps would pass for
+    // this run's): an interruption leaves part of the new set, never a mix.
+    let mut old = sweep::TABLES.to_vec();
+    old.extend(sweep::FIGURES);
+    remove_old_set(out, &old)?;
     let write = |name: &str, bytes: &[u8]| -> Result<PathBuf, CliError> {
         let path = out.join(name);
         write_atomic(&path, bytes).map_err(|e| CliError::Failure(io_failure(&path, &e)))?;
