@@ -458,6 +458,157 @@ mod tests {
         );
     }
 
+    /// Powers that combine past `parse::MAX_EXPONENT` (issue 25: `(((x^1024)^1024)^1024)^1024`
+    /// panicked with "exponent overflow" in `sym`): one spanned error wherever they are
+    /// written (path, conditions, guesses, constraints, end), never a panic.
+    #[test]
+    fn combined_exponents_past_the_limit_are_errors_not_panics() {
+        let hostile = "(((x0^1024)^1024)^1024)^1024";
+        let path_of = |p: &str| {
+            format!("pub H {{ path: y = a*{p} + b, unknowns: a, b, fit: position, velocity }}")
+        };
+        let circle = |fit: &str, guess: &str, require: &str, end: &str| {
+            format!(
+                "pub C {{ path: y = c - sqrt(R^2 - x^2), unknowns: c, R, fit: {fit}, guess: c = {guess}, R = 1, require: R > {require}, end: x = {end} }}"
+            )
+        };
+        let cases = [
+            path_of("(((x^1024)^1024)^1024)^1024"),
+            path_of("x^1000*x^1000"),
+            path_of("x^1000*x^1000*x^1000*x^1000*x^1000*x^1000*x^1000*x^1000*x^1000"),
+            path_of("(x^2 + 1)^1000*(x^2 + 1)^1000"),
+            path_of("(x^32)^33"),
+            path_of("x^-(-2)^63"),
+            circle(
+                &format!("y(x0) = y0 + {hostile}, velocity"),
+                "y0",
+                "0",
+                "0.3",
+            ),
+            circle("position, velocity", hostile, "0", "0.3"),
+            circle("position, velocity", "y0", hostile, "0.3"),
+            circle("position, velocity", "y0", "0", hostile),
+        ];
+        for src in cases {
+            let ts: TokenStream = src.parse().unwrap();
+            let out = std::panic::catch_unwind(|| Plan::from_tokens(ts).err());
+            let e = out.unwrap_or_else(|_| panic!("panicked on {src}"));
+            let e: Vec<String> = e
+                .expect("refused")
+                .into_iter()
+                .map(|e| e.to_string())
+                .collect();
+            assert_eq!(e.len(), 1, "{src}: {e:#?}");
+            assert!(
+                e[0].starts_with("exponent too large") || e[0] == "exponent out of range",
+                "{src}: {e:#?}"
+            );
+        }
+        // (x^32)^33 = x^1056 by hand: the power is named with its exponent.
+        let e = Plan::from_tokens(path_of("(x^32)^33").parse().unwrap())
+            .err()
+            .expect("refused")
+            .to_string();
+        assert!(
+            e.contains("raises `x` to the power 1056, which exceeds the limit of 1024"),
+            "{e}"
+        );
+        let e = Plan::from_tokens(path_of("x^1000*x^1000").parse().unwrap())
+            .err()
+            .expect("refused")
+            .to_string();
+        assert!(e.contains("`x` to the power 2000"), "{e}");
+        // At the limit: accepted (32*32 = 1024 and 512 + 512 = 1024).
+        for p in ["(x^32)^32", "x^512*x^512", "x^1024"] {
+            let ts: TokenStream = path_of(p).parse().unwrap();
+            let plan = Plan::from_tokens(ts).unwrap_or_else(|e| panic!("{p}: {e}"));
+            let env: std::collections::HashMap<String, f64> =
+                [("x", 0.999), ("a", 1.0), ("b", 0.0)]
+                    .map(|(k, v)| (k.to_string(), v))
+                    .into();
+            let want = 0.999f64.powi(1024);
+            assert!(
+                (plan.graph.eval(plan.p[0], &env) - want).abs() < 1e-12 * want,
+                "{p}"
+            );
+        }
+    }
+
+    /// A literal of 200 000 digits took 50 s to read (quadratic in `syn`): it is refused on
+    /// its length, as a number and as an exponent.
+    #[test]
+    fn overlong_literals_are_refused_on_their_length() {
+        let digits = "1".repeat(200_000);
+        for (path, n) in [
+            (format!("a*x^2 + b + {digits}*x^4"), 200_000),
+            (format!("a*x^2 + b + x^{digits}"), 200_000),
+            (format!("a*x^2 + b + {digits}.5e-3*x^4"), 200_005),
+        ] {
+            let src =
+                format!("pub F {{ path: y = {path}, unknowns: a, b, fit: position, velocity }}");
+            let e: Vec<String> = Plan::from_tokens(src.parse().unwrap())
+                .err()
+                .expect("refused")
+                .into_iter()
+                .map(|e| e.to_string())
+                .collect();
+            assert_eq!(
+                e,
+                [format!(
+                    "number literal too long: {n} characters, more than the limit of {} (write it in scientific notation, as in `1.5e300`)",
+                    parse::MAX_LITERAL_CHARS
+                )]
+            );
+        }
+        // At the limit a literal is read (1000 characters: 999 zeros and a 1).
+        let lit = format!("{}1", "0".repeat(parse::MAX_LITERAL_CHARS - 1));
+        let src = format!(
+            "pub F {{ path: y = a*x^2 + b + {lit}*x^4, unknowns: a, b, fit: position, velocity }}"
+        );
+        assert!(Plan::from_tokens(src.parse().unwrap()).is_ok());
+        let src = format!(
+            "pub F {{ path: y = a*x^2 + b, unknowns: a, b, params: k = {digits}, fit: position, velocity }}"
+        );
+        let e = Plan::from_tokens(src.parse().unwrap())
+            .err()
+            .expect("refused")
+            .to_string();
+        assert!(
+            e.starts_with("number literal too long: 200000 characters"),
+            "{e}"
+        );
+    }
+
+    /// `1e308*1e308*x^4` folds to infinity: a non-finite constant at the tokens that make
+    /// it, not "not even in x" (its canonical form kept the two factors apart).
+    #[test]
+    fn constants_that_overflow_when_folded_are_non_finite_errors() {
+        for part in [
+            "1e308*1e308*x^4",
+            "x^4*1e308*1e308",
+            "x^4/1e-308/1e-308",
+            "(1e200*x)^2",
+            "1e308 + 1e308 + x^4",
+            "x^4 + 1e308 + 1e308",
+        ] {
+            let src = format!(
+                "pub F {{ path: y = a*x^2 + b + {part}, unknowns: a, b, fit: position, velocity }}"
+            );
+            let e: Vec<syn::Error> = Plan::from_tokens(src.parse().unwrap())
+                .err()
+                .unwrap_or_else(|| panic!("{part} accepted"))
+                .into_iter()
+                .collect();
+            assert_eq!(e.len(), 1, "{part}: {e:#?}");
+            let msg = e[0].to_string();
+            assert!(
+                msg.contains("finite") && msg.contains("(inf)"),
+                "{part}: {msg}"
+            );
+            assert!(!msg.contains("even"), "{part}: {msg}");
+        }
+    }
+
     /// A bad default is the one error: the parameter is still declared, so its uses in
     /// the path are not "unknown symbol"s as well.
     #[test]

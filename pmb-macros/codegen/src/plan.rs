@@ -11,7 +11,9 @@
 
 use crate::check::Checked;
 use crate::errors::Accumulator;
-use crate::parse::{AddOp, Callee, Cmp, Condition, EndDecl, Expr, ExprKind, MulOp};
+use crate::parse::{
+    AddOp, Callee, Cmp, Condition, EndDecl, Expr, ExprKind, MAX_EXPONENT, MulOp, Sp,
+};
 use crate::sym::{Func, Graph, Node, NodeId};
 use proc_macro2::Ident;
 use std::collections::HashMap;
@@ -407,6 +409,14 @@ impl Plan {
             .collect();
         let end = End::of(decl.end.as_ref(), |e| lower(&mut g, e, None, &mut errs));
         within_limit!("the guesses and constraints");
+        // A backstop: every exponent of the user's tokens is refused past MAX_EXPONENT where
+        // it is written, so nothing after could come near the clamp.
+        if g.exponent_clamped() && errs.is_empty() {
+            errs.push(decl.path.sp.error(format!(
+                "exponent too large: the path's derivatives and the dynamics would hold a power whose exponent exceeds {}",
+                crate::sym::EXPONENT_CAP
+            )));
+        }
         if !errs.is_empty() {
             return Err(errs);
         }
@@ -504,15 +514,99 @@ fn lower(
     let before = errs.len();
     let r = lower_kind(g, e, derivs, errs);
     if errs.len() == before
-        && let Some(v) = constant_value(g, r)
-        && !v.is_finite()
+        && let Some(err) = non_finite_error(g, r, e.sp)
     {
-        errs.push(e.sp.error(format!(
-            "`{}` is a constant that is not a finite number ({v}): a declaration may not contain a division by zero, `ln` of a number <= 0, `sqrt` of a negative number or a number beyond f64",
-            g.display(r)
-        )));
+        errs.push(err);
     }
     r
+}
+
+/// The error of `e` at `sp` when it is a constant that is not finite, or a sum or product
+/// whose constant part is not: folding `1e308*1e308` overflows, so the canonical form keeps
+/// the factors apart (`1e308*1e308*x^4` has the factor `1e308` twice), and the value of the
+/// expression is infinite or NaN wherever it is evaluated.
+fn non_finite_error(g: &Graph, e: NodeId, sp: Sp) -> Option<syn::Error> {
+    const WHY: &str = "a declaration may not contain a division by zero, `ln` of a number <= 0, `sqrt` of a negative number or a number beyond f64";
+    if let Some(v) = constant_value(g, e) {
+        return (!v.is_finite()).then(|| {
+            sp.error(format!(
+                "`{}` is a constant that is not a finite number ({v}): {WHY}",
+                g.display(e)
+            ))
+        });
+    }
+    let (v, what) = match g.node(e) {
+        Node::Mul(k, fs) => {
+            let mut consts = fs
+                .iter()
+                .filter_map(|&(b, n)| g.as_const(b).map(|v| v.powi(n)))
+                .peekable();
+            consts.peek()?;
+            (consts.fold(k.get(), |p, v| p * v), "factors multiply")
+        }
+        Node::Add(c, ts) => {
+            // A constant term, or a sum kept whole because adding its constant overflowed.
+            let mut consts = ts
+                .iter()
+                .filter_map(|&(t, k)| match g.node(t) {
+                    Node::Num(v) => Some(k.get() * v.get()),
+                    Node::Add(c2, _) => Some(k.get() * c2.get()),
+                    _ => None,
+                })
+                .peekable();
+            consts.peek()?;
+            (consts.fold(c.get(), |s, v| s + v), "terms add up")
+        }
+        _ => return None,
+    };
+    (!v.is_finite()).then(|| {
+        sp.error(format!(
+            "the constant {what} to a number that is not finite ({v}) in `{}`: {WHY}",
+            g.display(e)
+        ))
+    })
+}
+
+/// The symbol a refused subexpression lowers to: opaque, so what contains it adds no
+/// errors of its own (a division by it is not by zero, it is not a constant), and the
+/// declaration is refused anyway.
+const REFUSED: &str = "__pmb_refused";
+
+/// The error of a power in `e` (the product itself, or every product reachable from it when
+/// `deep`) whose exponent exceeds [`MAX_EXPONENT`] in size, at `sp`; also when the graph
+/// clamped an exponent while `e` was built (`clamped_before` is the flag before).
+fn exponent_error(
+    g: &Graph,
+    e: NodeId,
+    deep: bool,
+    clamped_before: bool,
+    sp: Sp,
+) -> Option<syn::Error> {
+    let over = g
+        .largest_exponent(e, deep)
+        .filter(|&(_, n)| n.unsigned_abs() > MAX_EXPONENT.unsigned_abs());
+    if over.is_none() && (clamped_before || !g.exponent_clamped()) {
+        return None;
+    }
+    let power = match over {
+        Some((b, n)) => {
+            let base = g.display(b);
+            let base = if matches!(g.node(b), Node::Add(..) | Node::Mul(..)) {
+                format!("({base})")
+            } else {
+                base
+            };
+            if n.unsigned_abs() >= crate::sym::EXPONENT_CAP.unsigned_abs() {
+                format!("`{base}` to a power beyond {}", crate::sym::EXPONENT_CAP)
+            } else {
+                format!("`{base}` to the power {n}")
+            }
+        }
+        None => format!("a power beyond {}", crate::sym::EXPONENT_CAP),
+    };
+    Some(sp.error(format!(
+        "exponent too large: this raises {power}, which exceeds the limit of {MAX_EXPONENT} in size (powers combine: `(u^a)^b` is `u^(a*b)` and `u^a*u^b` is `u^(a+b)`)"
+    )))
 }
 
 /// The value of `e` when it is a constant expression (no symbols), folded or not.
@@ -540,11 +634,19 @@ fn lower_kind(
         ExprKind::Sum(first, rest) => {
             let mut acc = lower(g, first, derivs, errs);
             for (op, t) in rest {
-                let t = lower(g, t, derivs, errs);
+                let before = errs.len();
+                let tn = lower(g, t, derivs, errs);
                 acc = match op {
-                    AddOp::Add => g.add(acc, t),
-                    AddOp::Sub => g.sub(acc, t),
+                    AddOp::Add => g.add(acc, tn),
+                    AddOp::Sub => g.sub(acc, tn),
                 };
+                // Each partial sum, as it is written left to right (`1e308 + 1e308 + x`).
+                if errs.len() == before
+                    && let Some(err) = non_finite_error(g, acc, first.sp.to(t.sp))
+                {
+                    errs.push(err);
+                    return g.var(REFUSED);
+                }
             }
             acc
         }
@@ -552,6 +654,7 @@ fn lower_kind(
             let mut acc = lower(g, first, derivs, errs);
             for (op, t) in rest {
                 let before = errs.len();
+                let clamped = g.exponent_clamped();
                 let tn = lower(g, t, derivs, errs);
                 acc = match op {
                     MulOp::Mul => g.mul(acc, tn),
@@ -565,6 +668,15 @@ fn lower_kind(
                         g.div(acc, tn)
                     }
                 };
+                // Each partial product, as it is written left to right: `x^1000*x^1000` and
+                // `1e308*1e308` are refused at their two factors.
+                if errs.len() == before
+                    && let Some(err) = exponent_error(g, acc, false, clamped, first.sp.to(t.sp))
+                        .or_else(|| non_finite_error(g, acc, first.sp.to(t.sp)))
+                {
+                    errs.push(err);
+                    return g.var(REFUSED);
+                }
             }
             acc
         }
@@ -577,12 +689,32 @@ fn lower_kind(
                     g.display(b)
                 )));
             }
-            g.powi(b, *exp)
+            let clamped = g.exponent_clamped();
+            let r = g.powi(b, *exp);
+            if errs.len() == before
+                && let Some(err) = exponent_error(g, r, false, clamped, e.sp)
+            {
+                errs.push(err);
+                return g.var(REFUSED);
+            }
+            r
         }
         ExprKind::Call { callee, args, .. } => {
+            let before = errs.len();
             let a = lower(g, &args[0], derivs, errs);
             match (callee, derivs) {
-                (Callee::Deriv(k), Some(d)) => g.subst(d[*k], "x", a),
+                (Callee::Deriv(k), Some(d)) => {
+                    // `y(x0^4)` of a path in `x^1000` is `x0^4000`, anywhere in the result.
+                    let clamped = g.exponent_clamped();
+                    let r = g.subst(d[*k], "x", a);
+                    if errs.len() == before
+                        && let Some(err) = exponent_error(g, r, true, clamped, e.sp)
+                    {
+                        errs.push(err);
+                        return g.var(REFUSED);
+                    }
+                    r
+                }
                 (Callee::Func(f), _) => g.func(*f, a),
                 (other, _) => unreachable!("call of {other:?} passed the checks"),
             }

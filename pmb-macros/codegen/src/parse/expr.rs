@@ -4,7 +4,7 @@
 //! Nesting is bounded by [`MAX_DEPTH`].
 
 use super::ast::{AddOp, Callee, Expr, ExprKind, MulOp, Sp};
-use super::lexer::{MAX_DEPTH, Tok, lex, number};
+use super::lexer::{MAX_DEPTH, MAX_EXPONENT, Tok, lex, literal_too_long, number};
 use proc_macro2::{Ident, Span, TokenStream};
 
 /// Parses a whole expression; `before` is the token before it (for "expected ..." errors
@@ -172,10 +172,10 @@ impl ExprParser<'_> {
         let (exp, exp_text, exp_sp) = self.exponent(depth + 1, caret)?;
         let exp = i32::try_from(exp)
             .ok()
-            .filter(|e| e.unsigned_abs() <= 1024)
+            .filter(|e| e.unsigned_abs() <= MAX_EXPONENT.unsigned_abs())
             .ok_or_else(|| {
                 exp_sp.error(format!(
-                    "exponent {exp} is too large: integer exponents up to 1024 in size are supported"
+                    "exponent {exp} is too large: integer exponents up to {MAX_EXPONENT} in size are supported"
                 ))
             })?;
         let sp = base.sp.to(exp_sp);
@@ -204,6 +204,11 @@ impl ExprParser<'_> {
         };
         let start = self.peek().map_or(self.last, Tok::sp);
         let start = if neg { self.last.to(start) } else { start };
+        if let Some(Tok::Lit(lit)) = self.peek()
+            && let Some(e) = literal_too_long(lit)
+        {
+            return Err(e);
+        }
         let (mut value, atom_text) = match self.bump().cloned() {
             None => {
                 return Err(caret.error(
@@ -291,7 +296,10 @@ impl ExprParser<'_> {
             end = rhs_sp;
         }
         if neg {
-            value = -value;
+            // `-(-2)^63` is 2^63, one past i64: out of range like any other.
+            value = value
+                .checked_neg()
+                .ok_or_else(|| start.to(end).error("exponent out of range"))?;
         }
         Ok((value, text, start.to(end)))
     }

@@ -8,6 +8,32 @@ use proc_macro2::{Delimiter, Ident, Literal, TokenStream, TokenTree};
 /// Deepest nesting of parentheses, calls, unary minus and power chains in one expression.
 pub const MAX_DEPTH: usize = 64;
 
+/// The largest integer exponent (in size) of a power: as written (`x^1024`), and as powers
+/// combine (`(x^a)^b` is `x^(a b)`, `x^a*x^b` is `x^(a+b)`, `y(x0^2)` of a path in `x^k` is
+/// `x0^(2k)`). 1024 is where `2^e` leaves f64's range: a larger power of a number that is not
+/// within about 0.1 % of 1 is zero or infinite in f64.
+pub const MAX_EXPONENT: i32 = 1024;
+
+/// The most characters a number literal may have (digits, point, exponent and suffix). Any
+/// f64 is written exactly in under 30 significant digits plus an exponent; the bound keeps a
+/// literal of 200 000 digits from being read at all (`syn` converts an integer literal's
+/// digits in quadratic time).
+pub const MAX_LITERAL_CHARS: usize = 1000;
+
+/// The error of a literal longer than [`MAX_LITERAL_CHARS`], decided on its length alone
+/// (before anything parses its digits).
+pub(crate) fn literal_too_long(lit: &Literal) -> Option<syn::Error> {
+    let n = lit.to_string().chars().count();
+    (n > MAX_LITERAL_CHARS).then(|| {
+        syn::Error::new(
+            lit.span(),
+            format!(
+                "number literal too long: {n} characters, more than the limit of {MAX_LITERAL_CHARS} (write it in scientific notation, as in `1.5e300`)"
+            ),
+        )
+    })
+}
+
 #[derive(Clone, Debug)]
 pub(crate) enum Tok {
     Ident(Ident),
@@ -105,6 +131,9 @@ pub(crate) fn lex(ts: TokenStream, depth: usize) -> Vec<Tok> {
 
 /// A number literal's value and text; suffixes other than `f64` are refused.
 pub(crate) fn number(lit: &Literal) -> syn::Result<(f64, String)> {
+    if let Some(e) = literal_too_long(lit) {
+        return Err(e);
+    }
     match syn::Lit::new(lit.clone()) {
         syn::Lit::Int(i) => {
             if !matches!(i.suffix(), "" | "f64") {

@@ -20,7 +20,7 @@ mod tests;
 pub use ast::*;
 pub use expr::parse_expr_tokens;
 pub(crate) use items::similar;
-pub use lexer::MAX_DEPTH;
+pub use lexer::{MAX_DEPTH, MAX_EXPONENT, MAX_LITERAL_CHARS};
 
 use crate::errors::Accumulator;
 use proc_macro2::{Ident, TokenStream};

@@ -137,7 +137,7 @@ impl Builder<'_> {
             return None;
         }
         let g = self.g;
-        let mut best: Option<(NodeId, f64, Factors, i32)> = None;
+        let mut best: Option<(NodeId, f64, Factors, i64)> = None;
         for &p in &self.quotients {
             let Node::Mul(kp, pfs) = g.node(p) else {
                 continue;
@@ -149,7 +149,7 @@ impl Builder<'_> {
                 .iter()
                 .filter(|f| f.1 > 0)
                 .all(|f| fs.iter().any(|o| o.0 == f.0 && o.1 >= f.1));
-            let size: i32 = pfs.iter().filter(|f| f.1 > 0).map(|f| f.1).sum();
+            let size: i64 = pfs.iter().filter(|f| f.1 > 0).map(|f| i64::from(f.1)).sum();
             if same_den && divides && best.as_ref().is_none_or(|b| b.3 < size) {
                 best = Some((p, kp.get(), pfs.clone(), size));
             }

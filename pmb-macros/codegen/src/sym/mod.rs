@@ -118,7 +118,18 @@ pub struct Graph {
     /// Set once a new node would have passed the budget: the one node every constructor
     /// returns from then on ([`Graph::exhausted`]).
     poison: Option<NodeId>,
+    /// Set once an exponent was clamped to [`EXPONENT_CAP`] ([`Graph::exponent_clamped`]).
+    clamped: bool,
 }
+
+/// The largest exponent (in size) a product in the graph holds. Combining powers
+/// (`(u^a)^b = u^(ab)`, `u^a u^b = u^(a+b)`) is computed exactly and clamped here, with
+/// [`Graph::exponent_clamped`] set, instead of overflowing `i32`. The planner refuses
+/// every exponent past `parse::MAX_EXPONENT` (1024) at the user's tokens, so a plan that
+/// is accepted never comes near this bound (its largest exponents are a few times 1024:
+/// `p^2` in the leg length, the derivatives' `-1` per order); the clamp is the backstop
+/// that keeps the arithmetic of a refused declaration from panicking.
+pub const EXPONENT_CAP: i32 = 1 << 24;
 
 /// The symbol standing for everything built after the budget ran out (never emitted: a
 /// plan whose graph is [`Graph::exhausted`] is refused).
@@ -243,6 +254,23 @@ impl Graph {
     /// every result built since is meaningless.
     pub fn exhausted(&self) -> bool {
         self.poison.is_some()
+    }
+    /// Whether an exponent was ever clamped to [`EXPONENT_CAP`]: some product built since
+    /// has the wrong exponent (the planner refuses the declaration).
+    pub fn exponent_clamped(&self) -> bool {
+        self.clamped
+    }
+    /// The factor with the largest exponent (in size) among the products reachable from
+    /// `e` (`deep`), or of `e` itself when it is a product: `(base, exponent)`.
+    pub fn largest_exponent(&self, e: NodeId, deep: bool) -> Option<(NodeId, i32)> {
+        let nodes = if deep { self.reachable(&[e]) } else { vec![e] };
+        nodes
+            .into_iter()
+            .filter_map(|n| match self.node(n) {
+                Node::Mul(_, fs) => fs.iter().copied().max_by_key(|f| f.1.unsigned_abs()),
+                _ => None,
+            })
+            .max_by_key(|f| f.1.unsigned_abs())
     }
     pub fn is_empty(&self) -> bool {
         self.nodes.is_empty()

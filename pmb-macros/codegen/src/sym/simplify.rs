@@ -12,7 +12,7 @@
 //! refused at its span before it reaches the graph (`plan::lower`); symbolic `u` such as
 //! `0*ln(x)` folds, and what `ln(x)` does at `x <= 0` is no part of the family.
 
-use super::{Func, Graph, Node, NodeId, Real};
+use super::{EXPONENT_CAP, Func, Graph, Node, NodeId, Real};
 
 /// `k * v` when both and the result are finite.
 fn fold_mul(k: f64, v: f64) -> Option<f64> {
@@ -25,6 +25,14 @@ fn fold_add(a: f64, b: f64) -> Option<f64> {
     (a.is_finite() && b.is_finite() && s.is_finite()).then_some(s)
 }
 
+/// `v` within `±EXPONENT_CAP`, and whether it had to be clamped.
+fn clamp_exponent(v: i64) -> (i32, bool) {
+    let cap = i64::from(EXPONENT_CAP);
+    // In range after the clamp, so the conversion cannot fail.
+    let c = i32::try_from(v.clamp(-cap, cap)).unwrap_or(EXPONENT_CAP);
+    (c, v.abs() > cap)
+}
+
 /// `v^e` when finite.
 fn fold_pow(v: f64, e: i32) -> Option<f64> {
     let p = v.powi(e);
@@ -32,6 +40,13 @@ fn fold_pow(v: f64, e: i32) -> Option<f64> {
 }
 
 impl Graph {
+    /// An exponent computed exactly, clamped to `±EXPONENT_CAP` (noted in the graph).
+    fn exponent(&mut self, v: i64) -> i32 {
+        let (e, clamped) = clamp_exponent(v);
+        self.clamped |= clamped;
+        e
+    }
+
     /// `c0 + sum k_i n_i` in canonical form.
     pub(crate) fn build_sum(
         &mut self,
@@ -120,7 +135,11 @@ impl Graph {
     ) -> NodeId {
         let mut k = k0;
         let mut fs: Vec<(NodeId, i32)> = Vec::new();
-        let mut work: Vec<(NodeId, i32)> = items.into_iter().collect();
+        let items: Vec<(NodeId, i32)> = items.into_iter().collect();
+        let mut work: Vec<(NodeId, i32)> = items
+            .into_iter()
+            .map(|(n, e)| (n, self.exponent(i64::from(e))))
+            .collect();
         while let Some((n, e)) = work.pop() {
             if e == 0 {
                 continue;
@@ -148,7 +167,8 @@ impl Graph {
                         }
                     }
                     for (b, e2) in f2 {
-                        work.push((b, e2.checked_mul(e).expect("exponent overflow")));
+                        let be = self.exponent(i64::from(e2) * i64::from(e));
+                        work.push((b, be));
                     }
                 }
                 Node::Add(..) => match self.negated_sum(n) {
@@ -171,9 +191,12 @@ impl Graph {
         fs.sort_by_key(|&(b, _)| b);
         let mut merged: Vec<(NodeId, i32)> = Vec::with_capacity(fs.len());
         for (b, e) in fs {
-            match merged.last_mut() {
-                Some(last) if last.0 == b => {
-                    last.1 = last.1.checked_add(e).expect("exponent overflow")
+            match merged.last().copied() {
+                Some((lb, le)) if lb == b => {
+                    let sum = self.exponent(i64::from(le) + i64::from(e));
+                    if let Some(last) = merged.last_mut() {
+                        last.1 = sum;
+                    }
                 }
                 _ => merged.push((b, e)),
             }
