@@ -200,6 +200,7 @@ impl ::pmb_core::Family for TakeoffQuintic {
                 family: Self::NAME,
             });
         }
+        ::pmb_core::model::fit::check_end_ahead(Self::NAME, __pmb_end_x, td.x0)?;
         ::core::result::Result::Ok(Self {
             coef: __pmb_coef,
             params: __pmb_params,

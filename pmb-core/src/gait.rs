@@ -221,7 +221,7 @@ impl GaitError {
     /// for a flight that never lands and SLIP's own kinds).
     pub fn kind(&self) -> &'static str {
         match self {
-            GaitError::Fit(_) => "fit-failed",
+            GaitError::Fit(e) => e.kind(),
             GaitError::Stance(e) => e.kind(),
             GaitError::Slip(e) => e.kind(),
             GaitError::Integrate(e) => crate::stance::integrate_kind(e),

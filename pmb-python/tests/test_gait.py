@@ -190,3 +190,16 @@ def test_a_bad_declaration_is_a_value_error_with_diagnostics():
     assert "error:" in str(e.value) and "-->" in str(e.value)
     with pytest.raises(TypeError):
         pmb.Family(42)
+
+
+def test_a_declaration_text_over_the_cli_cap_is_a_value_error():
+    # The family file's cap (1 MiB), the same for a text: not parsed, not kept.
+    text = "pub Big { path: y = a*x^2 + b, unknowns: a, b, fit: position, velocity }"
+    with pytest.raises(ValueError, match="larger than 1048576 bytes"):
+        pmb.Family(text + " " * (1 << 20))
+    assert pmb.Family(text).name == "big"
+
+
+def test_a_hostile_declaration_is_a_value_error_not_a_runtime_error():
+    with pytest.raises(ValueError, match="exponent too large"):
+        pmb.Family("pub H { path: y = a*(((x^1024)^1024)^1024)^1024 + b, unknowns: a, b, fit: position, velocity }")

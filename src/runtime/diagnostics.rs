@@ -75,7 +75,7 @@ impl Diagnostics {
     }
 
     /// A diagnostic about the whole file, without a place.
-    fn whole(origin: &str, message: String) -> Diagnostics {
+    pub(super) fn whole(origin: &str, message: String) -> Diagnostics {
         Diagnostics {
             origin: origin.to_string(),
             source: String::new(),

@@ -49,9 +49,14 @@
 //! At most [`MAX_UNKNOWNS`] unknowns and [`MAX_PARAMS`] parameters (a declaration above
 //! them is refused with a diagnostic at the first name past the limit): the fitted value
 //! keeps fixed-size arrays, so it is `Copy` and allocation-free. The declaration (its
-//! names and its tapes) is leaked once per distinct text: parsing a text again returns the
-//! same declaration from an intern table (keyed by the text) without parsing or leaking
-//! anything, so a process that reads a handful of files leaks a handful of declarations.
+//! names and its tapes, some 15 kB) is leaked once per distinct declaration: parsing a text
+//! again returns the same declaration from an intern table (keyed by the text) without
+//! parsing or leaking anything, so a process that
+//! reads a handful of files leaks a handful of declarations. A process keeps at most
+//! [`MAX_DECLARATIONS`] distinct declarations (a program declaring a family per loop
+//! iteration is refused with a diagnostic rather than growing without bound: vary a
+//! `params:` value instead of the text), and a text is at most [`MAX_TEXT_BYTES`], the
+//! command line's cap on a family file.
 
 mod diagnostics;
 mod ops;
@@ -69,7 +74,7 @@ use pmb_codegen::plan::End;
 use pmb_codegen::sym::Tape;
 use pmb_core::model::FittedPath;
 use pmb_core::model::fit::{
-    MAX_CANDIDATES, check_params, closed_form_root, damped_newton, linear_solve,
+    MAX_CANDIDATES, check_end_ahead, check_params, closed_form_root, damped_newton, linear_solve,
 };
 use pmb_core::nalgebra::{SMatrix, SVector};
 use pmb_core::{
@@ -80,6 +85,12 @@ use pmb_core::{
 pub const MAX_UNKNOWNS: usize = 8;
 /// The most design parameters a run-time family may have.
 pub const MAX_PARAMS: usize = 8;
+
+/// The most distinct declarations one process keeps (each stays in memory until the process
+/// ends: [`Family`] and its fitted values are `Copy` references to it).
+pub const MAX_DECLARATIONS: usize = 1024;
+/// The largest declaration text, bytes: the command line's cap on a family file.
+pub const MAX_TEXT_BYTES: u64 = diagnostics::MAX_FILE_BYTES;
 
 /// The inputs before the unknowns in the dynamics layout: `x, xd, m, g`.
 const DYN_LEAD: usize = 4;
@@ -166,10 +177,55 @@ impl PartialEq for Family {
     }
 }
 
-/// The declarations parsed so far, by text (see "Sizes and memory" in the module docs).
-fn interned() -> &'static Mutex<HashMap<String, &'static RuntimeDecl>> {
-    static TABLE: OnceLock<Mutex<HashMap<String, &'static RuntimeDecl>>> = OnceLock::new();
-    TABLE.get_or_init(|| Mutex::new(HashMap::new()))
+/// Declarations by the text of their tokens, at most `cap` of them (see "Sizes and memory"
+/// in the module docs).
+struct Interned {
+    table: HashMap<String, &'static RuntimeDecl>,
+    cap: usize,
+}
+
+impl Interned {
+    fn new(cap: usize) -> Interned {
+        Interned {
+            table: HashMap::new(),
+            cap,
+        }
+    }
+
+    fn get(&self, key: &str) -> Option<&'static RuntimeDecl> {
+        self.table.get(key).copied()
+    }
+
+    /// The declaration of `key`: the one kept, or `make`'s, leaked and kept while there is
+    /// room; `None` when the table is full (nothing is leaked then).
+    fn insert(
+        &mut self,
+        key: String,
+        make: impl FnOnce() -> RuntimeDecl,
+    ) -> Option<&'static RuntimeDecl> {
+        if let Some(d) = self.get(&key) {
+            return Some(d);
+        }
+        if self.table.len() >= self.cap {
+            return None;
+        }
+        let decl: &'static RuntimeDecl = Box::leak(Box::new(make()));
+        self.table.insert(key, decl);
+        Some(decl)
+    }
+
+    fn len(&self) -> usize {
+        self.table.len()
+    }
+}
+
+/// The process's declarations, at most [`MAX_DECLARATIONS`].
+fn interned() -> std::sync::MutexGuard<'static, Interned> {
+    static TABLE: OnceLock<Mutex<Interned>> = OnceLock::new();
+    TABLE
+        .get_or_init(|| Mutex::new(Interned::new(MAX_DECLARATIONS)))
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
 }
 
 impl Family {
@@ -180,22 +236,32 @@ impl Family {
 
     /// Parses a declaration from text whose diagnostics name `origin` (a file name).
     pub fn parse_named(text: &str, origin: &str) -> Result<Family, Diagnostics> {
-        if let Some(&decl) = interned()
-            .lock()
-            .unwrap_or_else(std::sync::PoisonError::into_inner)
-            .get(text)
-        {
+        if text.len() as u64 > MAX_TEXT_BYTES {
+            return Err(Diagnostics::whole(
+                origin,
+                format!(
+                    "the declaration is larger than {MAX_TEXT_BYTES} bytes ({} bytes): a declaration is a few lines",
+                    text.len()
+                ),
+            ));
+        }
+        let key = text.to_string();
+        if let Some(decl) = interned().get(&key) {
             return Ok(Family { decl });
         }
         let plan = diagnostics::front_end_text(text, origin)?;
-        let decl: &'static RuntimeDecl = Box::leak(Box::new(RuntimeDecl::from_plan(&plan)));
-        let mut table = interned()
-            .lock()
-            .unwrap_or_else(std::sync::PoisonError::into_inner);
-        // Another thread may have won the race: keep its declaration (this one stays leaked,
-        // once, which the race makes rare).
-        let decl = *table.entry(text.to_string()).or_insert(decl);
-        Ok(Family { decl })
+        // Another thread may have kept the same declaration meanwhile: `insert` returns it.
+        let mut table = interned();
+        match table.insert(key, || RuntimeDecl::from_plan(&plan)) {
+            Some(decl) => Ok(Family { decl }),
+            None => Err(Diagnostics::whole(
+                origin,
+                format!(
+                    "this process has declared {} distinct families, the most it keeps (each stays in memory until the process ends): declare one family with `params:` and vary their values instead of the text, or start a new process",
+                    table.len()
+                ),
+            )),
+        }
     }
 
     /// Reads and parses a declaration file (UTF-8). A file that cannot be read, is not
@@ -307,6 +373,11 @@ impl Family {
                 StanceEnd::AtX(x[0])
             }
         };
+        // A stance runs forward from x0: an end at or behind it is never reached
+        // (docs/model.md "Asymmetric stance"), as the generated `fit` checks.
+        if let StanceEnd::AtX(xe) = end {
+            check_end_ahead(d.name, xe, td.x0)?;
+        }
         let mut inputs = [0.0; DYN_INPUTS];
         inputs[DYN_LEAD..DYN_LEAD + nu].copy_from_slice(&coef[..nu]);
         inputs[DYN_LEAD + nu..DYN_LEAD + nu + params.len()].copy_from_slice(params);
@@ -785,6 +856,59 @@ mod tests {
         assert_eq!(kebab("Cos2Path"), "cos2-path");
         assert_eq!(kebab("my_path"), "my-path");
         assert_eq!(kebab("ABC"), "abc");
+    }
+
+    /// Issue 25: 20 000 distinct texts grew a process by 293 MB. The table keeps at most its
+    /// cap, refuses the next one without leaking it, and still returns the ones it keeps.
+    #[test]
+    fn the_table_of_declarations_is_bounded() {
+        let text = |k: usize| {
+            format!(
+                "pub B{k} {{ path: y = a*x^2 + b + {k}e-9*x^4, unknowns: a, b, fit: position, velocity }}"
+            )
+        };
+        let decl = |k: usize| {
+            let plan = diagnostics::front_end_text(&text(k), "<text>").unwrap();
+            RuntimeDecl::from_plan(&plan)
+        };
+        let mut t = Interned::new(3);
+        let kept: Vec<_> = (0..3)
+            .map(|k| t.insert(text(k), || decl(k)).expect("room"))
+            .collect();
+        assert_eq!(t.len(), 3);
+        let mut made = false;
+        assert!(
+            t.insert(text(3), || {
+                made = true;
+                decl(3)
+            })
+            .is_none()
+        );
+        assert!(!made, "a declaration past the cap is not even built");
+        assert_eq!(t.len(), 3);
+        // A kept text is still served, from the table.
+        let again = t.insert(text(1), || panic!("not rebuilt")).expect("kept");
+        assert!(std::ptr::eq(again, kept[1]));
+        assert_eq!(t.len(), 3);
+    }
+
+    /// The command line's cap on a family file holds for a text too (Python's `Family`).
+    #[test]
+    fn a_text_larger_than_the_file_cap_is_refused() {
+        let big = format!(
+            "pub Big {{ path: y = a*x^2 + b, unknowns: a, b, fit: position, velocity }}{}",
+            " ".repeat(MAX_TEXT_BYTES as usize)
+        );
+        let e = Family::parse(&big).unwrap_err();
+        assert_eq!(
+            e.messages(),
+            [format!(
+                "the declaration is larger than 1048576 bytes ({} bytes): a declaration is a few lines",
+                big.len()
+            )]
+        );
+        let at_cap = &big[..MAX_TEXT_BYTES as usize];
+        assert!(Family::parse(at_cap).is_ok());
     }
 
     #[test]

@@ -410,3 +410,162 @@ fn the_takeoff_quintic_file_takes_theta1_as_a_parameter() {
         stderr(&out)
     );
 }
+
+/// Issue 25: powers that combine past 1024 panicked (exit 101) in `sym`, `-(-2)^63` as an
+/// exponent overflowed, a 200 000-digit literal took 50 s, and `1e308*1e308*x^4` was "not
+/// even in x". Each is now exit 2 with its diagnostic at the tokens that cause it (the
+/// column is where those tokens start in the text).
+#[test]
+fn hostile_declarations_are_exit_2_at_their_tokens_never_a_panic() {
+    let huge = "(((x^1024)^1024)^1024)^1024";
+    let q = |path: &str| {
+        format!("pub H {{ path: y = a*x^2 + b + {path}, unknowns: a, b, fit: position, velocity }}")
+    };
+    let c = |fit: &str, guess: &str, require: &str, end: &str| {
+        format!(
+            "pub C {{ path: y = c - sqrt(R^2 - x^2), unknowns: c, R, fit: {fit}, guess: c = {guess}, R = 1, require: R > {require}, end: x = {end} }}"
+        )
+    };
+    let x0huge = huge.replace("x^", "x0^");
+    let digits = "7".repeat(200_000);
+    let cases: Vec<(&str, String, &str, String)> = vec![
+        (
+            "path",
+            q(huge),
+            "exponent too large: this raises `x` to the power 1048576, which exceeds the limit of 1024",
+            "(x^1024)^1024".into(),
+        ),
+        (
+            "product",
+            q("x^1000*x^1000*x^1000"),
+            "raises `x` to the power 2000",
+            "x^1000*x^1000".into(),
+        ),
+        (
+            "fit",
+            c(
+                &format!("y(x0) = y0 + {x0huge}, velocity"),
+                "y0",
+                "0",
+                "0.3",
+            ),
+            "raises `x0` to the power 1048576",
+            "(x0^1024)^1024".into(),
+        ),
+        (
+            "guess",
+            c("position, velocity", &x0huge, "0", "0.3"),
+            "exponent too large",
+            "(x0^1024)^1024".into(),
+        ),
+        (
+            "require",
+            c("position, velocity", "y0", &x0huge, "0.3"),
+            "exponent too large",
+            "(x0^1024)^1024".into(),
+        ),
+        (
+            "end",
+            c("position, velocity", "y0", "0", &x0huge),
+            "exponent too large",
+            "(x0^1024)^1024".into(),
+        ),
+        (
+            "negated-exponent",
+            q("x^-(-2)^63"),
+            "exponent out of range",
+            "-(-2)^63".into(),
+        ),
+        (
+            "long-literal",
+            q(&format!("{digits}*x^4")),
+            "number literal too long: 200000 characters, more than the limit of 1000",
+            "777".into(),
+        ),
+        (
+            "overflowing-constant",
+            q("1e308*1e308*x^4"),
+            "is a constant that is not a finite number (inf)",
+            "1e308*1e308".into(),
+        ),
+    ];
+    for (name, text, want, at) in cases {
+        let out = gait_on(&format!("hostile-{name}"), text.as_bytes(), false);
+        let e = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{name}: {e}");
+        assert!(e.starts_with("error: "), "{name}: {e}");
+        assert!(e.contains(want), "{name}: {e}");
+        assert!(
+            !e.contains("panicked") && !e.contains("even in x"),
+            "{name}: {e}"
+        );
+        let col = text.find(&at).expect("the tokens are in the text") + 1;
+        assert!(
+            e.contains(&format!(".family:1:{col}\n")),
+            "{name}: col {col}: {e}"
+        );
+        // One error per declaration: what contains the refused part adds none of its own.
+        assert_eq!(e.matches("error: ").count(), 1, "{name}: {e}");
+    }
+}
+
+/// Issue 25: `end: x = x0` was planned and then reported as a leg over-length. An end that
+/// is the touch-down (or behind it) whatever the touch-down is refused in the declaration;
+/// one that depends on a parameter is checked by the fit: exit 1, kind
+/// `end-behind-touch-down`, at the default touch-down x0 = -r0 sin(theta0) (about -0.29 m).
+#[test]
+fn an_end_at_or_behind_the_touch_down_is_said_to_be_so() {
+    let decl = |end: &str| {
+        format!(
+            "pub E {{ path: y = a*x^4 + b*x^2 + c, unknowns: a, b, c, params: k = 0.0, fit: position, velocity, acceleration, end: x = {end} }}"
+        )
+    };
+    for (name, end, want) in [
+        ("at", "x0", "the stance would end where it starts"),
+        ("behind", "x0 - 0.1", "is 0.1 m behind x0"),
+    ] {
+        let text = decl(end);
+        let out = gait_on(&format!("end-{name}"), text.as_bytes(), false);
+        let e = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{name}: {e}");
+        assert!(e.contains(want) && !e.contains("longer"), "{name}: {e}");
+        let col = text.rfind(end).unwrap() + 1;
+        assert!(e.contains(&format!(".family:1:{col}\n")), "{name}: {e}");
+    }
+    // Behind the touch-down only at some parameters / touch-downs: the fit says so.
+    let dir = scratch_dir("cli", "family-file-end-runtime");
+    std::fs::create_dir_all(&dir).unwrap();
+    let cases = [
+        ("x0 + k", "k=0", "which is the touch-down"),
+        ("x0 + k", "k=-0.05", "behind the touch-down"),
+        ("-0.5 + k", "k=0", "behind the touch-down"),
+    ];
+    for (k, (end, param, want)) in cases.into_iter().enumerate() {
+        let path = dir.join(format!("e{k}.family"));
+        std::fs::write(&path, decl(end)).unwrap();
+        let p = path.display().to_string();
+        let out = pmb(&["gait", "--family-file", &p, "--param", param, "--json"]);
+        assert_eq!(
+            out.status.code(),
+            Some(1),
+            "{end} {param}: {}",
+            stderr(&out)
+        );
+        let v = json(&out);
+        assert_eq!(v["error"]["kind"], "end-behind-touch-down", "{v}");
+        let m = v["error"]["message"].as_str().unwrap();
+        assert!(m.contains(want), "{m}");
+        assert!(m.contains(" m") && m.contains("x0 = -0.29"), "{m}");
+    }
+    // Ahead of it: a gait.
+    let path = dir.join("ahead.family");
+    std::fs::write(&path, decl("-x0 + k")).unwrap();
+    let out = pmb(&[
+        "gait",
+        "--family-file",
+        &path.display().to_string(),
+        "--json",
+    ]);
+    let _ = std::fs::remove_dir_all(&dir);
+    assert!(out.status.success(), "{}", stderr(&out));
+}

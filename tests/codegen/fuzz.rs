@@ -510,3 +510,79 @@ fn deep_nesting_in_a_text_is_refused_on_a_small_stack() {
         }
     }
 }
+
+// ---------------------------------------------------------------- hostile powers
+
+/// Exponents of the power towers: at, under and past `parse::MAX_EXPONENT` (1024) once
+/// combined, of either sign.
+const TOWER_EXPONENTS: &[i64] = &[1024, 1000, 512, 33, 32, 3, 2, -1, -2, -32, -1024];
+
+/// A product of power towers of `x` (`((x^e1)^e2)*x^e3 ...`) with the largest size its
+/// exponent reaches as it is written, computed here in i128 (the towers level by level,
+/// the product factor by factor left to right): the independent account of whether the
+/// declaration passes the limit.
+fn towers() -> impl Strategy<Value = (String, i128)> {
+    let tower = proptest::collection::vec(proptest::sample::select(TOWER_EXPONENTS), 1..5);
+    proptest::collection::vec(tower, 1..5).prop_map(|towers| {
+        let (mut text, mut peak, mut sum) = (Vec::new(), 0i128, 0i128);
+        for exps in towers {
+            let (mut t, mut e) = ("x".to_string(), 1i128);
+            for k in exps {
+                t = format!(
+                    "({t})^{}",
+                    if k < 0 {
+                        format!("({k})")
+                    } else {
+                        k.to_string()
+                    }
+                );
+                e *= i128::from(k);
+                peak = peak.max(e.abs());
+            }
+            sum += e;
+            if !text.is_empty() {
+                peak = peak.max(sum.abs());
+            }
+            text.push(t);
+        }
+        (text.join("*"), peak)
+    })
+}
+
+/// Issue 25: products of powers past the limit panicked in `sym`. Wherever they stand
+/// (path, condition, guess, constraint, end: the touch-down's `x0` standing in for `x`
+/// outside the path), a declaration is refused with "exponent too large" exactly when the
+/// exponent passes 1024 in size somewhere as written, and never panics.
+#[test]
+fn power_towers_are_refused_exactly_past_the_limit() {
+    let strategy = (towers(), 0..5usize);
+    let mut refused = 0;
+    let mut r = runner(96);
+    for _ in 0..96 {
+        let ((p, peak), at) = strategy.new_tree(&mut r).unwrap().current();
+        let q = p.replace('x', "x0");
+        let src = match at {
+            0 => format!(
+                "pub T {{ path: y = a*{p} + b, unknowns: a, b, fit: position, velocity, end: force_zero }}"
+            ),
+            1 => format!(
+                "pub T {{ path: y = a*x^2 + b, unknowns: a, b, fit: position, y(0) = {q} }}"
+            ),
+            2 => format!(
+                "pub T {{ path: y = c - sqrt(R^2 - x^2), unknowns: c, R, fit: position, velocity, guess: c = {q}, R = 1 }}"
+            ),
+            3 => format!(
+                "pub T {{ path: y = a*x^2 + b, unknowns: a, b, fit: position, velocity, require: a < {q} }}"
+            ),
+            _ => format!(
+                "pub T {{ path: y = a*x^3 + b, unknowns: a, b, fit: position, velocity, end: x = 1 + {q} }}"
+            ),
+        };
+        let out = expand_str(&src).expect("balanced");
+        let said = out.contains("exponent too large");
+        assert_eq!(said, peak > 1024, "peak {peak}:\n{src}\n{out}");
+        refused += usize::from(said);
+    }
+    // Both outcomes are exercised.
+    assert!((10..86).contains(&refused), "{refused} of 96 refused");
+}

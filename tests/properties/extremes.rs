@@ -17,7 +17,7 @@ use super::runner;
 
 const CASES: u32 = 24;
 const BUDGET: Duration = Duration::from_secs(20);
-const KINDS: [&str; 16] = [
+const KINDS: [&str; 17] = [
     "stops-before-mid-stance",
     "leg-force-negative",
     "singular-path",
@@ -27,6 +27,7 @@ const KINDS: [&str; 16] = [
     "no-stance-end",
     "no-periodic-gait",
     "fit-failed",
+    "end-behind-touch-down",
     "integration-failed",
     "step-budget-exhausted",
     "verification-failed",

@@ -65,6 +65,23 @@ pub enum FitError {
         /// The family's declared name.
         family: &'static str,
     },
+    /// The stance would end at its touch-down or behind it (an `end: x = ...` at `x <= x0`):
+    /// a stance runs forward from `x0` and would never reach that end (docs/model.md
+    /// "Asymmetric stance").
+    #[error(
+        "{family}: the stance would end at x = {} m, {} the touch-down x0 = {} m: the end of stance must lie ahead of the touch-down (x > x0)",
+        crate::numfmt::Num(*end_x),
+        if end_x == x0 { "which is" } else { "behind" },
+        crate::numfmt::Num(*x0)
+    )]
+    EndBehindTouchDown {
+        /// The family's declared name.
+        family: &'static str,
+        /// Where the declared end is at this touch-down, m.
+        end_x: f64,
+        /// The touch-down position, m.
+        x0: f64,
+    },
     /// The conditions have no solution in this family at this touch-down (said by a check
     /// that knows the family, e.g. no circle is tangent to a horizontal velocity).
     #[error("{family}: {reason}")]
@@ -74,6 +91,27 @@ pub enum FitError {
         /// Why, in words.
         reason: &'static str,
     },
+}
+
+impl FitError {
+    /// The failure in the fixed vocabulary of `StanceError::kind`: `fit-failed`, or
+    /// `end-behind-touch-down` for a stance end at or behind the touch-down.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            FitError::EndBehindTouchDown { .. } => "end-behind-touch-down",
+            _ => "fit-failed",
+        }
+    }
+}
+
+/// A fitted stance end `end_x` (an `end: x = ...`, evaluated at this touch-down) unless it
+/// is at or behind the touch-down `x0` ([`FitError::EndBehindTouchDown`]); a NaN end is
+/// the caller's to report.
+pub fn check_end_ahead(family: &'static str, end_x: f64, x0: f64) -> Result<f64, FitError> {
+    if end_x <= x0 {
+        return Err(FitError::EndBehindTouchDown { family, end_x, x0 });
+    }
+    Ok(end_x)
 }
 
 /// Checks the number and finiteness of parameter values handed to `fit`.

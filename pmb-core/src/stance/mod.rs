@@ -190,7 +190,7 @@ impl StanceError {
     /// The failure in a fixed vocabulary (for tables and sweep maps).
     pub fn kind(&self) -> &'static str {
         match self {
-            StanceError::Fit(_) => "fit-failed",
+            StanceError::Fit(e) => e.kind(),
             StanceError::InvalidInput { .. } => "invalid-input",
             StanceError::StopsBeforeMidStance { .. } | StanceError::EndsBeforeMidStance { .. } => {
                 "stops-before-mid-stance"

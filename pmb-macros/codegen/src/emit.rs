@@ -519,6 +519,20 @@ fn fit(plan: &Plan) -> TokenStream {
         }
         _ => (TokenStream::new(), TokenStream::new(), TokenStream::new()),
     };
+    // A stance runs forward from x0: an end at or behind it is never reached (docs/model.md
+    // "Asymmetric stance"); the run-time fit checks the same.
+    let end_check = match plan.end {
+        End::AtExpr(_) => quote! {
+            #krate::model::fit::check_end_ahead(Self::NAME, __pmb_end_x, td.x0)?;
+        },
+        End::AtX(x) => {
+            let x = lit_f64(x);
+            quote! {
+                #krate::model::fit::check_end_ahead(Self::NAME, #x, td.x0)?;
+            }
+        }
+        End::Mirror(_) | End::ForceZero => TokenStream::new(),
+    };
     quote! {
         fn fit(
             td: &#krate::TouchDown,
@@ -536,6 +550,7 @@ fn fit(plan: &Plan) -> TokenStream {
                     family: Self::NAME,
                 });
             }
+            #end_check
             ::core::result::Result::Ok(Self {
                 coef: __pmb_coef,
                 params: __pmb_params,

@@ -609,6 +609,48 @@ mod tests {
         }
     }
 
+    /// `end: x = x0` (issue 25) was planned and then failed at run time as a leg over-length:
+    /// an end that is the touch-down, or behind it whatever the touch-down, is refused at
+    /// the end's tokens, saying so.
+    #[test]
+    fn an_end_at_or_behind_the_touch_down_is_refused_as_such() {
+        let decl = |end: &str| {
+            format!(
+                "pub T {{ path: y = a*x^3 + b*x^2 + c, unknowns: a, b, c, params: t1 = 0.3, fit: position, velocity, y(0) = 1, end: x = {end} }}"
+            )
+        };
+        for (end, want) in [
+            (
+                "x0",
+                "the stance would end where it starts: `x = x0` is the touch-down position x0 itself",
+            ),
+            ("2*x0 - x0", "the stance would end where it starts"),
+            ("(x0 + y0) - y0", "the stance would end where it starts"),
+            ("x0 - 0.1", "the stance would end behind its touch-down"),
+            (
+                "x0 - 0.1",
+                " is 0.1 m behind x0; the end must lie ahead of the touch-down (x > x0)",
+            ),
+        ] {
+            let e: Vec<String> = Plan::from_tokens(decl(end).parse().unwrap())
+                .err()
+                .unwrap_or_else(|| panic!("{end} accepted"))
+                .into_iter()
+                .map(|e| e.to_string())
+                .collect();
+            assert_eq!(e.len(), 1, "{end}: {e:#?}");
+            assert!(e[0].contains(want), "{end}: {}", e[0]);
+            assert!(!e[0].contains("over"), "{end}: {}", e[0]);
+        }
+        // Ahead of x0, or depending on more than x0 (checked by the fit): planned.
+        for end in ["x0 + 0.1", "-x0", "sqrt(x0^2 + y0^2)*sin(t1)", "x0 + t1"] {
+            assert!(
+                Plan::from_tokens(decl(end).parse().unwrap()).is_ok(),
+                "{end}"
+            );
+        }
+    }
+
     /// A bad default is the one error: the parameter is still declared, so its uses in
     /// the path are not "unknown symbol"s as well.
     #[test]

@@ -409,6 +409,11 @@ impl Plan {
             .collect();
         let end = End::of(decl.end.as_ref(), |e| lower(&mut g, e, None, &mut errs));
         within_limit!("the guesses and constraints");
+        if let (Some(EndDecl::AtExpr(e)), End::AtExpr(at)) = (decl.end.as_ref(), &end)
+            && let Some(err) = end_not_ahead(&g, *at, e.sp)
+        {
+            errs.push(err);
+        }
         // A backstop: every exponent of the user's tokens is refused past MAX_EXPONENT where
         // it is written, so nothing after could come near the clamp.
         if g.exponent_clamped() && errs.is_empty() {
@@ -564,6 +569,32 @@ fn non_finite_error(g: &Graph, e: NodeId, sp: Sp) -> Option<syn::Error> {
             "the constant {what} to a number that is not finite ({v}) in `{}`: {WHY}",
             g.display(e)
         ))
+    })
+}
+
+/// The error of an `end: x = <expr>` that is the touch-down itself or lies behind it
+/// whatever the touch-down and the parameters (`x0`, `x0 - 0.1`): a stance runs from `x0`
+/// forward (docs/model.md "Asymmetric stance"), so it would never reach that end and would
+/// be reported as whatever stopped it later (the leg's over-length, say). An end that
+/// depends on more than `x0` is checked by the fit, at each touch-down.
+fn end_not_ahead(g: &Graph, at: NodeId, sp: Sp) -> Option<syn::Error> {
+    // On a copy: the plan's graph (and so the expansion) stays as it was.
+    let mut t = g.clone();
+    let x0 = t.var("x0");
+    let ahead = t.sub(at, x0);
+    let d = t.as_const(ahead)?;
+    let text = g.display(at);
+    (d <= 0.0).then(|| {
+        if d == 0.0 {
+            sp.error(format!(
+                "the stance would end where it starts: `x = {text}` is the touch-down position x0 itself; the end must lie ahead of the touch-down (x > x0), as `end: mirror` (x = -x0) does"
+            ))
+        } else {
+            sp.error(format!(
+                "the stance would end behind its touch-down: `x = {text}` is {} m behind x0; the end must lie ahead of the touch-down (x > x0), as `end: mirror` (x = -x0) does",
+                -d
+            ))
+        }
     })
 }
 
