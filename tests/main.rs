@@ -3,6 +3,7 @@
 
 mod cli;
 mod codegen;
+mod layers;
 mod pipeline;
 mod properties;
 mod studies;
