@@ -2,16 +2,18 @@
 //! pmb-core: the numerics generated stance-path families plug into (docs/design.md "Layout").
 //!
 //! Layers, each module using only those of the layers before it (a unit test, `layers.rs`,
-//! reads the sources and holds this):
+//! reads the sources and holds this; the facade's test `layers` holds that no source file of
+//! any crate is in an import circle):
 //!
 //! 1. `numfmt`, `cheb`, `optimize` (roots and minima of scalar functions): no other module;
 //! 2. `model` (touch-down, families, fits);
 //! 3. `integrate` (its own layers inside: controller and stepper, the methods, dense output
 //!    and events, the driver), `flight`;
-//! 4. `metrics`: the analysis of a solution (roots, extrema, humps, work);
+//! 4. `metrics`: the analysis of a solution (roots, extrema, humps, work), and `verify` (the
+//!    forward-dynamics replay of a plan, given as a function of time: it knows no planner);
 //! 5. the time planner `stance` (with its `analysis`);
-//! 6. `verify` (the forward-dynamics replay of a plan) and `slip`;
-//! 7. the spectral planner `stance::spectral` (it hands over to the time planner and is
+//! 6. `slip`;
+//! 7. the spectral planner `stance::spectral` (it hands over to the time planner; both are
 //!    replayed by `verify`);
 //! 8. `gait`, then `handwritten` (the independent references, which use everything),
 //!    `steps` (many steps and the apex return map, over `gait`) and `takeoff` (the take-off

@@ -11,9 +11,13 @@
 //! the planned one `(x(t), p(x(t)))`, checked at every forward step end and
 //! [`CHECKS_PER_STEP`]` - 1` interpolated points inside every step.
 
-use crate::integrate::{EventSpec, RungeKutta, Stats, Tolerance};
-use crate::model::{FittedPath, Model, TouchDown};
-use crate::stance::{IXD, Stance, StanceError, Workspace, integrate_error_time};
+//!
+//! A leaf of the planners (docs/design.md "Layers"): the time planner (`Stance::verify` in
+//! `stance`) and the spectral one (`SpectralStance::verify`) hand it their plan as a function
+//! of time and map its integrator failure into their own error.
+
+use crate::integrate::{EventSpec, IntegrateError, RungeKutta, Stats, Tolerance};
+use crate::model::{Model, TouchDown};
 use nalgebra::SVector;
 
 /// Check points per forward step (the step end and evenly spaced interior points).
@@ -43,28 +47,6 @@ pub fn polar_touchdown(td: &TouchDown) -> SVector<f64, 4> {
     )
 }
 
-impl<F: FittedPath> Stance<'_, F> {
-    /// Replays the planned force through the polar forward dynamics (same tolerance as the
-    /// stance) and measures how far the simulated COM strays from the planned path.
-    pub fn verify(&mut self) -> Result<Verification, StanceError> {
-        let (fam, m, t_end) = (self.family, self.model, self.t_end);
-        let Workspace {
-            stance, forward, ..
-        } = &mut *self.ws;
-        let plan = stance.dense();
-        let planned = |t: f64| {
-            let s = plan.eval(t);
-            let d = fam.dynamics(s[0], s[IXD], &m);
-            Planned {
-                x: s[0],
-                y: d.y,
-                force: d.force,
-            }
-        };
-        replay(forward, &self.td, &m, self.rtol, t_end, planned)
-    }
-}
-
 /// The planned COM and leg force at one stance time (whatever planner produced them).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Planned {
@@ -73,7 +55,8 @@ pub(crate) struct Planned {
     pub force: f64,
 }
 
-/// The replay shared by both planners: `planned(t)` gives the planned COM and force.
+/// The replay shared by both planners: `planned(t)` gives the planned COM and force. Fails
+/// only when the forward integration does.
 pub(crate) fn replay(
     forward: &mut RungeKutta<4>,
     td: &TouchDown,
@@ -81,7 +64,7 @@ pub(crate) fn replay(
     rtol: f64,
     t_end: f64,
     planned: impl Fn(f64) -> Planned,
-) -> Result<Verification, StanceError> {
+) -> Result<Verification, IntegrateError> {
     let (g, mass) = (m.gravity, m.mass);
     let rhs = |t: f64, s: &SVector<f64, 4>| {
         let (r, th, rd, thd) = (s[0], s[1], s[2], s[3]);
@@ -94,20 +77,15 @@ pub(crate) fn replay(
     };
     let no_events = |_: f64, _: &SVector<f64, 4>| -> [f64; 0] { [] };
     let specs: [EventSpec; 0] = [];
-    forward
-        .solve(
-            Tolerance::new(rtol),
-            rhs,
-            0.0,
-            polar_touchdown(td),
-            t_end,
-            no_events,
-            &specs,
-        )
-        .map_err(|source| StanceError::IntegrationFailed {
-            t_s: integrate_error_time(&source),
-            source,
-        })?;
+    forward.solve(
+        Tolerance::new(rtol),
+        rhs,
+        0.0,
+        polar_touchdown(td),
+        t_end,
+        no_events,
+        &specs,
+    )?;
     let sim = forward.dense();
     let mut worst = (0.0f64, 0.0f64);
     let mut checks = 0usize;

@@ -31,6 +31,7 @@ use crate::integrate::{
 use crate::metrics::Extremum;
 pub use crate::metrics::{StancePoint, energy};
 use crate::model::{FitError, Model, StanceEnd, TouchDown};
+use crate::verify::{Planned, Verification, replay};
 use analysis::EndSample;
 use nalgebra::SVector;
 
@@ -215,6 +216,14 @@ impl StanceError {
             | StanceError::NoStanceEnd { t_s }
             | StanceError::IntegrationFailed { t_s, .. } => Some(t_s),
         }
+    }
+}
+
+/// A stance's integrator failure (its own or its verification's), at the time it stopped.
+pub(crate) fn integration_failed(source: IntegrateError) -> StanceError {
+    StanceError::IntegrationFailed {
+        t_s: integrate_error_time(&source),
+        source,
     }
 }
 
@@ -569,10 +578,7 @@ pub fn plan_stance<'a, F: crate::model::FittedPath>(
             events,
             &specs,
         )
-        .map_err(|source| StanceError::IntegrationFailed {
-            t_s: integrate_error_time(&source),
-            source,
-        })?;
+        .map_err(integration_failed)?;
     let Some(hit) = out.terminal else {
         return Err(StanceError::NoStanceEnd { t_s: out.t });
     };
@@ -705,6 +711,27 @@ impl<F: crate::model::FittedPath> Stance<'_, F> {
             rows.push(self.point_from_state(t, &dense.eval(t)).into())
         });
         rows
+    }
+
+    /// Replays the planned force through the polar forward dynamics (same tolerance as the
+    /// stance) and measures how far the simulated COM strays from the planned path
+    /// (`crate::verify`, docs/model.md "Verification").
+    pub fn verify(&mut self) -> Result<Verification, StanceError> {
+        let (fam, m, t_end) = (self.family, self.model, self.t_end);
+        let Workspace {
+            stance, forward, ..
+        } = &mut *self.ws;
+        let plan = stance.dense();
+        let planned = |t: f64| {
+            let s = plan.eval(t);
+            let d = fam.dynamics(s[0], s[IXD], &m);
+            Planned {
+                x: s[0],
+                y: d.y,
+                force: d.force,
+            }
+        };
+        replay(forward, &self.td, &m, self.rtol, t_end, planned).map_err(integration_failed)
     }
 }
 

@@ -24,7 +24,7 @@
 
 use super::{
     OVER_LENGTH_TOLERANCE, SeriesRow, StanceOptions, StancePoint, Workspace, check_inputs, energy,
-    force_threshold_at,
+    force_threshold_at, integration_failed,
 };
 use crate::cheb::{self, DEGREES, Grid};
 use crate::flight::TakeOff;
@@ -1356,7 +1356,7 @@ impl<F: FittedPath> SpectralStance<'_, F> {
                 force: l.force,
             }
         };
-        let out = replay(&mut forward, &td, &m, rtol, t_end, planned);
+        let out = replay(&mut forward, &td, &m, rtol, t_end, planned).map_err(integration_failed);
         self.ws.forward = forward;
         out
     }
