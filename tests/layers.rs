@@ -692,10 +692,7 @@ const FOLDER_CIRCLES: [&str; 9] = [
 ];
 
 /// The circles being broken on this branch, one commit each (temporary: empty at its end).
-const OPEN_CIRCLES: [&str; 2] = [
-    "src: circle between catalog, studies, studies/family, studies/optimize, studies/scan, studies/sweep",
-    "src: circle between cli/family_file, cli/gait, cli/output",
-];
+const OPEN_CIRCLES: [&str; 1] = ["src: circle between cli/family_file, cli/gait, cli/output"];
 
 #[test]
 fn no_crate_has_an_import_circle() {

@@ -17,13 +17,13 @@
 
 use super::StepMetrics;
 use super::family::FamilyRef;
+pub use super::measure::{mid_force_accel, mid_force_accel_of};
 use super::range::Grid;
 use super::sweep::CellFailure;
-use pmb_core::gait::{GaitError, GaitOptions};
-use pmb_core::model::FittedPath;
+use pmb_core::gait::GaitOptions;
 use pmb_core::optimize::{TryOptimizeError, try_brent_root};
-use pmb_core::stance::{Workspace, plan_stance};
-use pmb_core::{Family, Model, TouchDown};
+use pmb_core::stance::Workspace;
+use pmb_core::{Model, TouchDown};
 
 /// Tolerance of the threshold in the parameter.
 pub const THRESHOLD_XTOL: f64 = 1e-9;
@@ -108,33 +108,6 @@ pub enum ScanError {
     #[error("locating the threshold failed: {0}")]
     /// The threshold's root search failed.
     Root(String),
-}
-
-/// `d2F/dt2` at mid-stance for the family `F` at these parameters, N/s^2.
-pub fn mid_force_accel<F: Family>(
-    td: &TouchDown,
-    model: &Model,
-    params: &[f64],
-    opts: &GaitOptions,
-    ws: &mut Workspace,
-) -> Result<f64, GaitError> {
-    let fam = F::fit(td, model, params)?;
-    mid_force_accel_of(&fam, td, model, opts, ws)
-}
-
-/// [`mid_force_accel`] of a family already fitted (compiled or run-time).
-pub fn mid_force_accel_of<P: FittedPath>(
-    fam: &P,
-    td: &TouchDown,
-    model: &Model,
-    opts: &GaitOptions,
-    ws: &mut Workspace,
-) -> Result<f64, GaitError> {
-    let stance = plan_stance(fam, td, model, &opts.stance, ws)?;
-    // The stance state is `[x, xd, W, Ws, Jy, Jx]` (pmb_core::stance).
-    let s = stance.mid_state();
-    let (x, xd) = (s[0], s[1]);
-    Ok(fam.dynamics_partials(x, xd, model).force_accel(xd))
 }
 
 /// Scans parameter `name` of `family` over `grid` (the other parameters as in `params`, the
