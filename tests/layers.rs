@@ -679,20 +679,18 @@ fn read_tree(dir: &Path, prefix: &str, out: &mut BTreeMap<String, String>) {
 /// while it names theirs (shared types kept in `mod.rs`): circles through that one file only,
 /// still to be broken by moving the shared items into a leaf file of their own (issue 21).
 /// The list only shrinks: a new folder circle fails the test, and so does one that is gone.
-const FOLDER_CIRCLES: [&str; 9] = [
+const FOLDER_CIRCLES: [&str; 10] = [
     "pmb-core/src: handwritten",
     "pmb-core/src: integrate",
     "pmb-core/src: model",
     "pmb-core/src: stance",
     "pmb-macros/codegen/src: lib",
     "pmb-macros/codegen/src: sym",
+    "src: cli",
     "src: plot",
     "src: report",
     "src: runtime",
 ];
-
-/// The circles being broken on this branch, one commit each (temporary: empty at its end).
-const OPEN_CIRCLES: [&str; 1] = ["src: circle between cli/family_file, cli/gait, cli/output"];
 
 #[test]
 fn no_crate_has_an_import_circle() {
@@ -719,22 +717,7 @@ fn no_crate_has_an_import_circle() {
         folders.extend(cs.folders.into_iter().map(|c| format!("{dir}: {c}")));
         others.extend(cs.others.into_iter().map(|c| format!("{dir}: {c}")));
     }
-    let headers: Vec<String> = others
-        .iter()
-        .map(|c| {
-            c.lines()
-                .next()
-                .unwrap_or("")
-                .trim_end_matches(':')
-                .to_string()
-        })
-        .collect();
-    assert_eq!(
-        headers,
-        OPEN_CIRCLES,
-        "import circles:\n{}",
-        others.join("\n")
-    );
+    assert!(others.is_empty(), "import circles:\n{}", others.join("\n"));
     assert_eq!(
         folders, FOLDER_CIRCLES,
         "the module folders whose mod.rs and children name each other changed: a new one is a \

@@ -37,6 +37,22 @@ pub fn step_frequency(s: &str) -> Result<f64, String> {
     }
 }
 
+/// Where the attack angle came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Theta0Source {
+    SlipPeriodic,
+    Given,
+}
+
+impl Theta0Source {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Theta0Source::SlipPeriodic => "slip-periodic",
+            Theta0Source::Given => "given",
+        }
+    }
+}
+
 /// The touch-down: attack angle and velocity, either Cartesian or speed + angle.
 #[derive(Args, Clone, Debug, Default)]
 pub struct TouchDownArgs {

@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use super::{CliError, gait::parse_family};
+use super::{CliError, UsageError};
 use crate::catalog::Catalog;
 use crate::studies::family::FamilyRef;
 
@@ -19,9 +19,18 @@ pub fn resolve(
             .map(|f| f.handle())
             .map_err(CliError::Diagnostics),
         (Some(name), None) => Ok(parse_family(name, catalog)?),
-        (None, None) => Err(super::UsageError(
-            "give the family: --family NAME or --family-file FILE".into(),
-        )
-        .into()),
+        (None, None) => {
+            Err(UsageError("give the family: --family NAME or --family-file FILE".into()).into())
+        }
     }
+}
+
+/// The catalog's family of `--family NAME`, or a usage error listing the known names.
+pub fn parse_family(name: &str, catalog: &Catalog) -> Result<FamilyRef, UsageError> {
+    catalog.get(name).ok_or_else(|| {
+        UsageError(format!(
+            "--family: unknown family `{name}` (known: {})",
+            catalog.names()
+        ))
+    })
 }

@@ -9,6 +9,10 @@ use super::output::{
 };
 use super::{CliError, UsageError};
 use crate::catalog::Catalog;
+// Kept at their old paths (`gait::Theta0Source`, `gait::parse_family`): moved down to the
+// files that need them, so output.rs and family_file.rs need nothing of this one.
+pub use super::args::Theta0Source;
+pub use super::family_file::parse_family;
 use crate::studies::family::FamilyRef;
 use pmb_core::gait::{Gait, GaitOptions};
 use pmb_core::stance::{Sampling, Workspace};
@@ -56,22 +60,6 @@ pub const SERIES_DT_MIN: f64 = 1e-6;
 /// The coarsest `--series-dt`, s.
 pub const SERIES_DT_MAX: f64 = 1.0;
 
-/// Where the attack angle came from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Theta0Source {
-    SlipPeriodic,
-    Given,
-}
-
-impl Theta0Source {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Theta0Source::SlipPeriodic => "slip-periodic",
-            Theta0Source::Given => "given",
-        }
-    }
-}
-
 /// Everything a gait computation needs, resolved and validated from the arguments.
 pub struct Setup {
     pub family: FamilyRef,
@@ -80,15 +68,6 @@ pub struct Setup {
     pub model: Model,
     pub params: Vec<f64>,
     pub options: GaitOptions,
-}
-
-pub fn parse_family(name: &str, catalog: &Catalog) -> Result<FamilyRef, UsageError> {
-    catalog.get(name).ok_or_else(|| {
-        UsageError(format!(
-            "--family: unknown family `{name}` (known: {})",
-            catalog.names()
-        ))
-    })
 }
 
 /// Validates the arguments, then finds the SLIP periodic attack angle when none is given.

@@ -4,7 +4,7 @@
 use serde_json::{Value, json};
 use std::path::Path;
 
-use super::gait::Theta0Source;
+use super::args::Theta0Source;
 use super::{Failure, UsageError};
 use pmb_core::Model;
 use pmb_core::gait::Gait;
