@@ -76,10 +76,10 @@ impl ::pmb_core::Family for Circle {
                 ];
                 __pmb_sides
                     .iter()
-                    .all(|&(__pmb_l, __pmb_r)| {
-                        (__pmb_l - __pmb_r).abs()
-                            <= 1e-10 * (1.0 + __pmb_l.abs() + __pmb_r.abs())
-                    }) && __pmb_z[1] > 0.0
+                    .all(|&(__pmb_l, __pmb_r)| ::pmb_core::model::fit::sides_agree(
+                        __pmb_l,
+                        __pmb_r,
+                    )) && __pmb_z[1] > 0.0
             },
         );
         let __pmb_z = match __pmb_closed {
@@ -132,26 +132,7 @@ impl ::pmb_core::Family for Circle {
                     (__pmb_side0, td.y0),
                     (__pmb_side2, __pmb_side3),
                 ];
-                if !__pmb_sides
-                    .iter()
-                    .all(|&(__pmb_l, __pmb_r)| {
-                        (__pmb_l - __pmb_r).abs()
-                            <= 1e-10 * (1.0 + __pmb_l.abs() + __pmb_r.abs())
-                    })
-                {
-                    let __pmb_residual = __pmb_sides
-                        .iter()
-                        .map(|&(__pmb_l, __pmb_r)| {
-                            (__pmb_l - __pmb_r) * (__pmb_l - __pmb_r)
-                        })
-                        .sum::<f64>()
-                        .sqrt();
-                    return ::core::result::Result::Err(::pmb_core::FitError::NoConvergence {
-                        family: Self::NAME,
-                        iterations: 100,
-                        residual: __pmb_residual,
-                    });
-                }
+                ::pmb_core::model::fit::accept_root(Self::NAME, __pmb_sides)?;
                 __pmb_z
             }
         };

@@ -69,7 +69,8 @@ use pmb_codegen::plan::End;
 use pmb_codegen::sym::Tape;
 use pmb_core::model::FittedPath;
 use pmb_core::model::fit::{
-    MAX_CANDIDATES, check_params, closed_form_root, damped_newton, linear_solve,
+    MAX_CANDIDATES, accept_root, check_params, closed_form_root, damped_newton, linear_solve,
+    sides_agree,
 };
 use pmb_core::nalgebra::{SMatrix, SVector};
 use pmb_core::{
@@ -423,30 +424,16 @@ fn newton_n<const N: usize>(
     td_in[TD_LEAD..TD_LEAD + N].copy_from_slice(z.as_slice());
     let mut s = [0.0; 2 * MAX_UNKNOWNS];
     run_tape(sides, td_in, &mut s[..2 * N]);
-    let pairs = s[..2 * N].chunks(2).map(|lr| (lr[0], lr[1]));
-    if !pairs
-        .clone()
-        .all(|(l, r)| (l - r).abs() <= 1e-10 * (1.0 + l.abs() + r.abs()))
-    {
-        let residual = pairs.map(|(l, r)| (l - r) * (l - r)).sum::<f64>().sqrt();
-        // 100: the iteration cap of `damped_newton`.
-        return Err(FitError::NoConvergence {
-            family: d.name,
-            iterations: 100,
-            residual,
-        });
-    }
+    accept_root(d.name, s[..2 * N].chunks(2).map(|lr| (lr[0], lr[1])))?;
     Ok(z)
 }
 
 /// Whether each of the `n` conditions holds at the unknowns in `td_in`, as a Newton root is
-/// accepted: `|l - r| <= 1e-10 (1 + |l| + |r|)`.
+/// accepted ([`sides_agree`]).
 fn sides_hold(sides: &Tape, td_in: &[f64; TD_INPUTS], n: usize) -> bool {
     let mut s = [0.0; 2 * MAX_UNKNOWNS];
     run_tape(sides, td_in, &mut s[..2 * n]);
-    s[..2 * n]
-        .chunks(2)
-        .all(|lr| (lr[0] - lr[1]).abs() <= 1e-10 * (1.0 + lr[0].abs() + lr[1].abs()))
+    s[..2 * n].chunks(2).all(|lr| sides_agree(lr[0], lr[1]))
 }
 
 /// The first `require:` constraint that fails at the unknowns in `td_in`, if any.

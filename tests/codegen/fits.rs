@@ -419,3 +419,42 @@ fn the_closed_form_circle_is_the_hand_written_circle() {
         "{err:?}"
     );
 }
+
+/// The fit's acceptance rule and iteration cap are written once, in pmb-core's
+/// `model::fit` (`ROOT_RTOL`, `MAX_ITERATIONS`, `sides_agree`, `accept_root`): the generated
+/// code (`emit.rs`) and the run-time families (`src/runtime`) call them instead of repeating
+/// `1e-10 (1 + |l| + |r|)` and `iterations: 100`.
+#[test]
+fn the_fit_rule_is_written_once() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut copies = Vec::new();
+    for dir in [
+        "pmb-macros/codegen/src",
+        "src/runtime",
+        "pmb-core/src/model",
+    ] {
+        for entry in std::fs::read_dir(root.join(dir)).expect("source folder reads") {
+            let path = entry.expect("entry").path();
+            if path.extension().is_none_or(|e| e != "rs") {
+                continue;
+            }
+            let text = std::fs::read_to_string(&path).expect("source reads");
+            let code = text.split("#[cfg(test)]").next().unwrap_or("");
+            for (n, line) in code.lines().enumerate() {
+                let line = line.split("//").next().unwrap_or("");
+                let rule = line.contains("1e-10") && line.contains("abs()");
+                let cap = line.contains("iterations: 100");
+                let defined = line.contains("pub const ROOT_RTOL");
+                if (rule || cap || line.contains("1e-10 *")) && !defined {
+                    let file = path.strip_prefix(root).unwrap_or(&path).display();
+                    copies.push(format!("{file}:{}: {}", n + 1, line.trim()));
+                }
+            }
+        }
+    }
+    assert!(
+        copies.is_empty(),
+        "the fit's constants written again:\n{}",
+        copies.join("\n")
+    );
+}

@@ -170,6 +170,46 @@ pub fn linear_solve<const N: usize>(
     }
 }
 
+/// The relative tolerance a fit's root is held to: a condition `l = r` holds when
+/// `|l - r| <= ROOT_RTOL (1 + |l| + |r|)` ([`sides_agree`]), and [`damped_newton`] stops on a
+/// residual norm below `ROOT_RTOL (1 + |z|_max)` when no step decreases it (docs/model.md
+/// "Boundary conditions that fit a path's coefficients at touch-down").
+pub const ROOT_RTOL: f64 = 1e-10;
+
+/// The iteration cap of [`damped_newton`], reported by [`FitError::NoConvergence`].
+pub const MAX_ITERATIONS: usize = 100;
+
+/// Whether one condition's sides agree: `|l - r| <= 1e-10 (1 + |l| + |r|)` ([`ROOT_RTOL`]).
+/// The acceptance rule of every fit: the closed-form candidates and the Newton root, in the
+/// generated code and the run-time families alike.
+#[inline]
+pub fn sides_agree(l: f64, r: f64) -> bool {
+    (l - r).abs() <= ROOT_RTOL * (1.0 + l.abs() + r.abs())
+}
+
+/// Accepts a root whose conditions' sides are `sides` (each `(l, r)`) when every one agrees
+/// ([`sides_agree`]). [`damped_newton`] stops on a residual small relative to the size of
+/// the root, which accepts spurious roots at infinity (the circle with `vy0 = 0`), so its
+/// root is checked again here condition by condition; otherwise the error carries the
+/// residual's 2-norm `sqrt(sum (l - r)^2)` and [`MAX_ITERATIONS`].
+#[inline]
+pub fn accept_root<I>(family: &'static str, sides: I) -> Result<(), FitError>
+where
+    I: IntoIterator<Item = (f64, f64)>,
+    I::IntoIter: Clone,
+{
+    let sides = sides.into_iter();
+    if sides.clone().all(|(l, r)| sides_agree(l, r)) {
+        return Ok(());
+    }
+    let residual = sides.map(|(l, r)| (l - r) * (l - r)).sum::<f64>().sqrt();
+    Err(FitError::NoConvergence {
+        family,
+        iterations: MAX_ITERATIONS,
+        residual,
+    })
+}
+
 /// Damped Newton on `R(z) = 0`: `eval` returns the residual and its Jacobian, or `None` where
 /// `R` is not defined (outside the path's domain); steps are halved until the residual norm
 /// decreases and stays defined.
@@ -178,12 +218,11 @@ pub fn damped_newton<const N: usize>(
     mut eval: impl FnMut(&SVector<f64, N>) -> Option<(SVector<f64, N>, SMatrix<f64, N, N>)>,
     guess: SVector<f64, N>,
 ) -> Result<SVector<f64, N>, FitError> {
-    const MAX_ITER: usize = 100;
     const MAX_HALVINGS: usize = 60;
     let mut z = guess;
     let (mut r, mut j) = eval(&z).ok_or(FitError::NonFinite { family })?;
     let mut norm = r.norm();
-    for _ in 0..MAX_ITER {
+    for _ in 0..MAX_ITERATIONS {
         let scale = 1.0 + z.amax();
         if norm <= 1e-14 * scale {
             return Ok(z);
@@ -208,22 +247,22 @@ pub fn damped_newton<const N: usize>(
         }
         if !accepted {
             // No decrease along the Newton direction: at a root to rounding, or stuck.
-            if norm <= 1e-10 * scale {
+            if norm <= ROOT_RTOL * scale {
                 return Ok(z);
             }
             return Err(FitError::NoConvergence {
                 family,
-                iterations: MAX_ITER,
+                iterations: MAX_ITERATIONS,
                 residual: norm,
             });
         }
-        if step.amax() * lambda <= 1e-15 * scale && norm <= 1e-10 * scale {
+        if step.amax() * lambda <= 1e-15 * scale && norm <= ROOT_RTOL * scale {
             return Ok(z);
         }
     }
     Err(FitError::NoConvergence {
         family,
-        iterations: MAX_ITER,
+        iterations: MAX_ITERATIONS,
         residual: norm,
     })
 }
@@ -283,6 +322,37 @@ pub fn sensitivity<const N: usize, const P: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn accept_root_holds_each_condition_to_its_own_size() {
+        // docs/model.md: `|l - r| <= 1e-10 (1 + |l| + |r|)`, written out by hand here.
+        let tol = |l: f64, r: f64| 1e-10 * (1.0 + l.abs() + r.abs());
+        let (l, big) = (1.0, 1e6);
+        let just_in = (l, l + 0.99 * tol(l, l));
+        let just_out = (l, l + 1.01 * tol(l, l));
+        assert!(sides_agree(just_in.0, just_in.1));
+        assert!(!sides_agree(just_out.0, just_out.1));
+        // Relative to the sides' size: a gap of 1e-5 at 1e6 holds, at 1 it does not.
+        assert!(sides_agree(big, big + 1e-5));
+        assert!(accept_root("t", [just_in, (big, big + 1e-5), (0.0, 0.0)]).is_ok());
+        match accept_root("t", [just_in, (2.0, 2.5), (0.0, 1e-3)]) {
+            Err(FitError::NoConvergence {
+                family,
+                iterations,
+                residual,
+            }) => {
+                assert_eq!((family, iterations), ("t", 100));
+                let want = (0.25f64 + 1e-6 + (just_in.1 - just_in.0).powi(2)).sqrt();
+                assert!(
+                    (residual - want).abs() <= 1e-15 * want,
+                    "{residual} vs {want}"
+                );
+            }
+            other => panic!("expected NoConvergence, got {other:?}"),
+        }
+        // A side that is not a number never holds.
+        assert!(accept_root("t", [(f64::NAN, 0.0)]).is_err());
+    }
 
     #[test]
     fn linear_solve_known_answer_and_singular() {

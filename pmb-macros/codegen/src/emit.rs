@@ -615,9 +615,10 @@ fn closed_form_solve(plan: &Plan, cf: &ClosedForm, newton: TokenStream) -> Token
                 #(#alets)*
                 #ablets
                 let __pmb_sides: [(f64, f64); #ns] = [#(#pairs),*];
-                __pmb_sides.iter().all(|&(__pmb_l, __pmb_r)| {
-                    (__pmb_l - __pmb_r).abs() <= 1e-10 * (1.0 + __pmb_l.abs() + __pmb_r.abs())
-                }) #(&& #reqs)*
+                __pmb_sides
+                    .iter()
+                    .all(|&(__pmb_l, __pmb_r)| #krate::model::fit::sides_agree(__pmb_l, __pmb_r))
+                    #(&& #reqs)*
             },
         );
         let __pmb_z = match __pmb_closed {
@@ -635,7 +636,8 @@ fn closed_form_solve(plan: &Plan, cf: &ClosedForm, newton: TokenStream) -> Token
 
 /// The damped Newton stops on a residual small relative to the size of the root, which
 /// accepts spurious roots at infinity (the circle with `vy0 = 0`): check each condition on
-/// the returned root against the size of its own sides.
+/// the returned root against the size of its own sides (pmb-core's `model::fit::accept_root`,
+/// the one place of the rule).
 fn accept_root(plan: &Plan) -> TokenStream {
     let krate = &plan.decl.header.krate;
     let syms = Symbols::new(plan, |i| quote!(__pmb_z[#i]), |j| quote!(params[#j])).touchdown();
@@ -651,21 +653,7 @@ fn accept_root(plan: &Plan) -> TokenStream {
         #(#lets)*
         #blets
         let __pmb_sides: [(f64, f64); #n] = [#(#pairs),*];
-        if !__pmb_sides.iter().all(|&(__pmb_l, __pmb_r)| {
-            (__pmb_l - __pmb_r).abs() <= 1e-10 * (1.0 + __pmb_l.abs() + __pmb_r.abs())
-        }) {
-            let __pmb_residual = __pmb_sides
-                .iter()
-                .map(|&(__pmb_l, __pmb_r)| (__pmb_l - __pmb_r) * (__pmb_l - __pmb_r))
-                .sum::<f64>()
-                .sqrt();
-            // 100: the iteration cap of `damped_newton`.
-            return ::core::result::Result::Err(#krate::FitError::NoConvergence {
-                family: Self::NAME,
-                iterations: 100,
-                residual: __pmb_residual,
-            });
-        }
+        #krate::model::fit::accept_root(Self::NAME, __pmb_sides)?;
     }
 }
 
