@@ -11,7 +11,7 @@
 
 use std::path::Path;
 
-use super::{CliError, UsageError, gait::parse_family};
+use super::{CliError, UsageError};
 use crate::catalog::Catalog;
 use crate::studies::StepMetrics;
 use crate::studies::family::{FamilyOps, FamilyRef};
@@ -176,4 +176,14 @@ impl FamilyOps for Declared {
         self.inner
             .optimize(td, model, opts, base, free, objective, settings, ws)
     }
+}
+
+/// The catalog's family of `--family NAME`, or a usage error listing the known names.
+pub fn parse_family(name: &str, catalog: &Catalog) -> Result<FamilyRef, UsageError> {
+    catalog.get(name).ok_or_else(|| {
+        UsageError(format!(
+            "--family: unknown family `{name}` (known: {})",
+            catalog.names()
+        ))
+    })
 }
