@@ -438,10 +438,13 @@ pub const SCAN_SIGN_MARGIN: f64 = 1e-3;
 
 /// [`periodic_attack_angle`] in a given workspace, without the cache. The scan's cells and the
 /// refinement's bracket are those of a scan at the caller's tolerance: a loose stance decides a
-/// scan point's sign only where the residual is at least [`SCAN_SIGN_MARGIN`] from zero and
-/// the take-off at least that far from backward (a tight one otherwise), so the bracketing
-/// cell, and with it the root Brent finds from its ends at the caller's tolerance, are the
-/// same bit for bit (a test compares them with [`SCAN_RTOL`] set to the caller's tolerance).
+/// scan point's sign only where it takes off forward, its residual at least
+/// [`SCAN_SIGN_MARGIN`] from zero and the take-off at least that far from backward (a stance
+/// at the caller's tolerance decides otherwise), so the bracketing cell, and with it the root
+/// Brent finds from its ends at the caller's tolerance, are the same bit for bit (a test
+/// compares them with the scan at the caller's tolerance). Where the loose scan finds no root,
+/// the scan at the caller's tolerance gives the answer (no periodic gait, or a spent step
+/// budget).
 pub fn periodic_attack_angle_in(
     vx0: f64,
     vy0: f64,
@@ -528,7 +531,7 @@ fn periodic_attack_angle_scanned(
         // The loose stance where its answer is beyond doubt, else the caller's.
         let sign = match (scan_rtol > opts.rtol).then(|| residual(theta, &loose, SCAN_SIGN_MARGIN))
         {
-            Some(Ok(v)) => v,
+            Some(Ok(Some(v))) => Some(v),
             _ => residual(theta, opts, 0.0).unwrap_or(None),
         };
         let Some((h, _)) = sign else {
@@ -560,6 +563,11 @@ fn periodic_attack_angle_scanned(
     }
     if let Some(e) = spent {
         return Err(e);
+    }
+    if scan_rtol > opts.rtol {
+        // No root by the loose scan: the answer (none, or the step budget that the caller's
+        // tolerance spends) is the full scan's at the caller's tolerance.
+        return periodic_attack_angle_scanned(vx0, vy0, model, opts, opts.rtol, ws);
     }
     Err(SlipError::NoPeriodicGait {
         vx0_mps: vx0,
