@@ -320,6 +320,8 @@ pub fn gait(req: &GaitRequest) -> Result<(Gait, Value), CliError> {
     };
     let family = super::family_file::resolve(a.family.as_deref(), None, &families())?;
     let mut s = super::gait::setup(family, &a.touchdown, &a.model, &a.tol, &a.params)?;
+    // As `pmb gait`: the stance is reported when only its landing fails.
+    s.options.landing_required = false;
     if req.series {
         s.options.series = Some(super::gait::series_sampling(req.series_dt)?);
     }

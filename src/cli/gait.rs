@@ -45,6 +45,11 @@ pub struct GaitArgs {
     /// Print one JSON object instead of the readable table.
     #[arg(long)]
     pub json: bool,
+    /// The attack angle of the next touch-down, where this step's flight lands, deg (default:
+    /// this touch-down's). A stance whose flight cannot come down at it is still reported,
+    /// with `landing` saying why and the step's length, flight time and COT null.
+    #[arg(long, value_name = "DEG", value_parser = super::args::finite, allow_hyphen_values = true)]
+    pub next_theta0_deg: Option<f64>,
     /// takeoff-quintic only: the horizontal take-off velocity to reach, m/s (default: vx0).
     #[arg(long, value_name = "V", value_parser = super::args::finite, allow_hyphen_values = true)]
     pub takeoff_vx: Option<f64>,
@@ -167,6 +172,9 @@ pub fn run(a: GaitArgs, catalog: &Catalog) -> Result<(), CliError> {
         ];
     }
     s.options.series = a.series.as_ref().map(|_| sampling);
+    s.options.next_theta0 = next_theta0(a.next_theta0_deg)?;
+    // The stance is what was asked; a landing that cannot follow it is said, not a failure.
+    s.options.landing_required = false;
     let mut ws = Workspace::new();
     let gait = s.gait(&mut ws)?;
     if let Some(path) = &a.series {
@@ -188,6 +196,17 @@ pub fn run(a: GaitArgs, catalog: &Catalog) -> Result<(), CliError> {
         super::io::out(&text)?;
     }
     Ok(())
+}
+
+/// `--next-theta0-deg` in radians, in (0, 90) deg.
+pub fn next_theta0(deg: Option<f64>) -> Result<Option<f64>, UsageError> {
+    match deg {
+        Some(d) if !(d > 0.0 && d < 90.0) => Err(UsageError(format!(
+            "--next-theta0-deg must lie in (0, 90) deg, got {}",
+            pmb_core::numfmt::Num(d)
+        ))),
+        d => Ok(d.map(f64::to_radians)),
+    }
 }
 
 /// `--takeoff-vx`/`--takeoff-vy` belong to the take-off quintic, whose take-off velocity they

@@ -51,6 +51,10 @@ pub fn gait_value(g: &Gait, source: Theta0Source, model: &Model) -> Value {
         "method": g.planner.as_str(),
         "spectral_degree": g.spectral_degree,
         "spectral_fallback": g.fallback.map(|f| f.as_str()),
+        "landing": g.no_landing.as_ref().map_or(Value::Null, |why| json!({
+            "kind": pmb_core::gait::GaitError::from(why.clone()).kind(),
+            "message": why.to_string(),
+        })),
         "coefficients": named(&g.coefficients),
         "params": named(&g.params),
         "model": {
@@ -171,14 +175,26 @@ pub fn gait_table(g: &Gait, source: Theta0Source, model: &Model) -> String {
         format!("{} ({} hump(s))", g.profile.as_str(), g.humps),
     );
     row("stance time", format!("{} s", Dec(g.stance_time_s, 5)));
-    row("flight time", format!("{} s", Dec(g.flight_time_s, 5)));
-    row("step length", format!("{} m", Dec(g.step_length_m, 5)));
-    row(
-        "average speed",
-        format!("{} m/s", Dec(g.average_speed_mps, 4)),
-    );
+    match &g.no_landing {
+        None => {
+            row("flight time", format!("{} s", Dec(g.flight_time_s, 5)));
+            row("step length", format!("{} m", Dec(g.step_length_m, 5)));
+            row(
+                "average speed",
+                format!("{} m/s", Dec(g.average_speed_mps, 4)),
+            );
+        }
+        Some(why) => row(
+            "landing",
+            format!(
+                "none: {why} (flight time, step length, average speed and COT need one; --next-theta0-deg sets the landing's attack angle)"
+            ),
+        ),
+    }
     row("work |F rd| over stance", format!("{} J", Dec(g.work_j, 4)));
-    row("cost of transport", format!("{}", Dec(g.cot, 5)));
+    if g.no_landing.is_none() {
+        row("cost of transport", format!("{}", Dec(g.cot, 5)));
+    }
     row("peak leg power", format!("{} W", Dec(g.peak_power_w, 1)));
     row(
         "max friction ratio |Fx/Fy|",

@@ -445,13 +445,15 @@ fn infeasible_gaits_exit_1_with_cause_and_time() {
         "infeasible: the SLIP takes off",
         true,
     );
-    // SLIP at a shallow angle takes off downward and never lands again.
-    assert_failure(
-        &["gait", "--family", "slip", "--theta0-deg", "5"],
-        "no-touch-down",
-        "infeasible: the flight never comes back down",
-        false,
-    );
+    // SLIP at a shallow angle takes off downward and never lands again: the stance is
+    // reported, the landing's fields null and `landing` saying why (the failure is of what
+    // follows the stance, not of what was asked).
+    let out = pmb(&["gait", "--family", "slip", "--theta0-deg", "5", "--json"]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["landing"]["kind"], "no-touch-down", "{v}");
+    assert!(v["cot"].is_null() && v["step_length_m"].is_null(), "{v}");
+    assert!(v["max_force_n"].as_f64().unwrap() > 0.0, "{v}");
 }
 
 #[test]

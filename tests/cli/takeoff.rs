@@ -88,11 +88,7 @@ fn takeoff_quintic_defaults_to_the_mirrored_takeoff() {
 
 #[test]
 fn infeasible_takeoff_targets_exit_1_with_a_kind() {
-    for (vx, kind) in [
-        ("1", "no-takeoff-angle"),
-        ("6", "leg-force-negative"),
-        ("4", "no-touch-down"),
-    ] {
+    for (vx, kind) in [("1", "no-takeoff-angle"), ("6", "leg-force-negative")] {
         let out = pmb(&[
             "gait",
             "--family",
@@ -169,4 +165,66 @@ fn takeoff_flags_are_for_the_takeoff_quintic_only() {
             "{args:?}: {e}"
         );
     }
+}
+
+#[test]
+fn a_stance_whose_landing_fails_is_reported_with_the_reason() {
+    // vx1 3.5, vy1 0.5 m/s: theta1 is solved and the stance is valid, but its apex
+    // (0.8409 + 0.5^2 / 2g = 0.8536 m) lies below the touch-down height at the same attack
+    // angle (0.95 cos 17.83 deg = 0.9044 m): the landing fields are null, `landing` says why.
+    let base = [
+        "gait",
+        "--family",
+        "takeoff-quintic",
+        "--takeoff-vx",
+        "3.5",
+        "--takeoff-vy",
+        "0.5",
+        "--json",
+    ];
+    let out = pmb(&base);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let v = json(&out);
+    assert_eq!(v["landing"]["kind"], "no-touch-down", "{v}");
+    assert!(
+        v["landing"]["message"]
+            .as_str()
+            .unwrap()
+            .contains("0.9044 m"),
+        "{v}"
+    );
+    for k in ["step_length_m", "flight_time_s", "average_speed_mps", "cot"] {
+        assert!(v[k].is_null(), "{k}: {v}");
+    }
+    let (vx1, vy1) = (
+        v["takeoff_vx_mps"].as_f64().unwrap(),
+        v["takeoff_vy_mps"].as_f64().unwrap(),
+    );
+    assert!((vx1 - 3.5).abs() < 1e-8 && (vy1 - 0.5).abs() < 1e-8, "{v}");
+    // Landing at 30 deg (height 0.95 cos 30 = 0.8227 m, below that apex): the step closes, by
+    // the closed-form ballistics from the take-off state.
+    let mut at = base.to_vec();
+    at.extend(["--next-theta0-deg", "30"]);
+    let out = pmb(&at);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let w = json(&out);
+    assert!(w["landing"].is_null(), "{w}");
+    let g = 9.807;
+    let y1 = 0.95 * w["theta1_deg"].as_f64().unwrap().to_radians().cos();
+    let h = 0.95 * 30f64.to_radians().cos();
+    let tf = (vy1 + (vy1 * vy1 + 2.0 * g * (y1 - h)).sqrt()) / g;
+    assert!(
+        (w["flight_time_s"].as_f64().unwrap() - tf).abs() < 1e-9,
+        "{w} vs {tf}"
+    );
+    // The stance is the same either way.
+    assert_eq!(w["max_force_n"], v["max_force_n"]);
+    let bad = pmb(&[
+        "gait",
+        "--family",
+        "tuned-quartic",
+        "--next-theta0-deg",
+        "90",
+    ]);
+    assert_eq!(bad.status.code(), Some(2), "{}", stderr(&bad));
 }
