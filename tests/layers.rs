@@ -13,11 +13,17 @@
 //! module exists, else to `a`). Declaring a child with `mod x;` is not an edge; a child naming
 //! an item of its parent is one.
 //!
-//! Conservative by design: an item a module re-exports (`pub use c::X` in `a/mod.rs`) is an
-//! edge to that module (`a`), not to the file that defines it; a sibling's name counts even
-//! where only a glob import brings it in. Comments, strings, character literals and the item
-//! after each `#[cfg(test)]` (a whole `mod tests`, say) are not read. An inline `mod x { .. }`
-//! is read as part of its file.
+//! A `use` re-export is followed to the file it comes from (`use super::X` in `a/d.rs`, where
+//! `a/mod.rs` has `pub use c::X`, is an edge to `a/c`, and `a/mod.rs` has one to `a/c` for the
+//! re-export itself); a glob re-export is not followed, so a name it brings in is an edge to
+//! the module holding the glob: conservative. A sibling's name counts even where only a glob
+//! import brings it in, and a name bound by a `use` anywhere in a file counts in the whole
+//! file. Comments, strings, character literals and the item after each `#[cfg(test)]` (a
+//! whole `mod tests`, say) are not read. An inline `mod x { .. }` is read as part of its file.
+//!
+//! Every circle fails the test but one kind, listed by name in [`FOLDER_CIRCLES`]: a folder's
+//! `mod.rs` and its own children that stop being a circle once that `mod.rs` is taken out
+//! (the children name the shared items it defines and it names theirs).
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
@@ -978,5 +984,28 @@ pub fn kept() {}
         );
         assert!(c.folders.is_empty(), "{:?}", c.folders);
         assert_eq!(c.others.len(), 1);
+    }
+
+    #[test]
+    fn a_re_export_leads_to_the_file_it_comes_from() {
+        let files = |reexport: &str| {
+            let m = format!("mod c;\nmod d;\n{reexport}\nfn f() {{ d::g() }}\n");
+            tree(&[
+                ("lib.rs", "mod a;\n"),
+                ("a/mod.rs", &m),
+                ("a/c.rs", "pub struct X;\n"),
+                ("a/d.rs", "use super::X;\npub fn g() {}\n"),
+            ])
+        };
+        let named = Graph::new(&files("pub use c::X;"), "lib.rs").edges();
+        let to = |a: &str| named[a].keys().cloned().collect::<Vec<_>>();
+        assert_eq!(
+            (to("a"), to("a/d")),
+            (vec!["a/c".into(), "a/d".into()], vec!["a/c".into()])
+        );
+        assert!(components(&named).is_empty());
+        // A glob re-export is not followed: `X` counts as the parent's, a folder circle.
+        let glob = Graph::new(&files("pub use c::*;"), "lib.rs").edges();
+        assert_eq!(judge(&glob).folders, ["a"]);
     }
 }
