@@ -58,7 +58,6 @@ def test_bad_arguments_raise_value_error_with_the_cli_message(cli, call, flags):
          "leg-force-negative"),
         ({"family": "quartic", "theta0_deg": 89.9},
          ["--family", "quartic", "--theta0-deg", "89.9"], "singular-path"),
-        ({"family": "slip", "theta0_deg": 5.0}, ["--family", "slip", "--theta0-deg", "5"], "no-touch-down"),
         ({"family": "circle", "vy": 0.0}, ["--family", "circle", "--vy", "0"], "fit-failed"),
     ],
 )
@@ -76,6 +75,17 @@ def test_infeasible_gaits_raise_infeasible_error_with_kind_and_time(cli, kwargs,
     else:
         assert e.t_s == pytest.approx(expected["t_s"], rel=1e-12)
         assert e.t_s >= 0.0
+
+
+def test_a_stance_whose_landing_fails_is_a_result_with_the_reason(cli):
+    # The SLIP at 5 deg takes off downward: the stance is what was asked, the landing what
+    # follows it (as `pmb gait`: exit 0, `landing` says why, the step's fields are None).
+    g = pmb.gait("slip", theta0_deg=5.0)
+    expected = cli.ok("gait", "--family", "slip", "--theta0-deg", "5")
+    assert g.landing == expected["landing"]
+    assert g.landing["kind"] == "no-touch-down"
+    assert g.cot is None and g.step_length_m is None and g.flight_time_s is None
+    assert g.max_force_n == pytest.approx(expected["max_force_n"], rel=1e-12)
 
 
 def test_the_exception_is_the_package_s():

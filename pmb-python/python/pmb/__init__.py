@@ -158,11 +158,11 @@ class Gait(_Record):
     mid_force_n: float
     max_force_n: float
     stance_time_s: float
-    cot: float
+    cot: Optional[float]
     work_j: float
-    step_length_m: float
-    flight_time_s: float
-    average_speed_mps: float
+    step_length_m: Optional[float]
+    flight_time_s: Optional[float]
+    average_speed_mps: Optional[float]
     humps: int
     profile: str
     peak_power_w: float
@@ -173,6 +173,9 @@ class Gait(_Record):
     method: str
     spectral_degree: Optional[int]
     spectral_fallback: Optional[str]
+    # None, or why the flight after the stance does not come down ({"kind", "message"}); then
+    # step_length_m, flight_time_s, average_speed_mps and cot are None.
+    landing: Optional[Dict[str, str]]
     coefficients: Dict[str, float]
     params: Dict[str, float]
     model: Dict[str, float]
