@@ -177,6 +177,20 @@ pub enum GaitError {
     TouchDown(#[from] crate::TouchDownError),
     #[error(transparent)]
     Unresolved(#[from] crate::identities::Unresolved),
+    /// A series spacing that would give more rows than [`MAX_SERIES_ROWS`].
+    #[error(
+        "a series every {} s over this {} s stance is {} rows, more than the {} allowed (about 160 MB): sample every {} s or more",
+        crate::numfmt::Num(*dt_s),
+        crate::numfmt::Fixed4(*stance_time_s),
+        crate::numfmt::Num((stance_time_s / dt_s).ceil()),
+        MAX_SERIES_ROWS,
+        crate::numfmt::Num(*finest_s)
+    )]
+    SeriesTooLong {
+        dt_s: f64,
+        stance_time_s: f64,
+        finest_s: f64,
+    },
     #[error(
         "the {what} overflows or is undefined (not a finite number): the inputs are outside what the model can represent"
     )]
@@ -243,6 +257,7 @@ impl GaitError {
             GaitError::TouchDown(_) => "invalid-input",
             GaitError::NonFinite { .. } => "non-finite-result",
             GaitError::Unresolved(_) => "unresolved",
+            GaitError::SeriesTooLong { .. } => "series-too-long",
             GaitError::VerificationFailed { .. } => "verification-failed",
             GaitError::NoTakeoffAngle { .. } => "no-takeoff-angle",
             GaitError::TakeoffInfeasible { source, .. } => source.kind(),
@@ -262,6 +277,7 @@ impl GaitError {
             | GaitError::TouchDown(_)
             | GaitError::NonFinite { .. }
             | GaitError::Unresolved(_)
+            | GaitError::SeriesTooLong { .. }
             | GaitError::NoTakeoffAngle { .. }
             | GaitError::TakeoffInfeasible { .. } => None,
         }
@@ -356,6 +372,26 @@ fn accept(
         return Err(StanceError::LegForceNegative { t_s, force_n }.into());
     }
     Ok(())
+}
+
+/// The most rows a series sampled every `dt` may have: a million rows of nine numbers are about
+/// 160 MB of CSV, a stance of 1 s at the finest spacing `--series-dt` takes (1e-6 s); a stance
+/// of 5 s at that spacing would be 5 million rows, 818 MB.
+pub const MAX_SERIES_ROWS: f64 = 1e6;
+
+/// Refuses a series spacing that would give more than [`MAX_SERIES_ROWS`] rows over a stance
+/// of `stance_time_s`, before any row is made.
+fn check_series(sampling: Option<Sampling>, stance_time_s: f64) -> Result<(), GaitError> {
+    match sampling {
+        Some(Sampling::Spacing(dt)) if stance_time_s / dt > MAX_SERIES_ROWS => {
+            Err(GaitError::SeriesTooLong {
+                dt_s: dt,
+                stance_time_s,
+                finest_s: stance_time_s / MAX_SERIES_ROWS,
+            })
+        }
+        _ => Ok(()),
+    }
 }
 
 /// Nothing non-finite reaches a user: the first derived number that is not finite, by name
@@ -461,6 +497,7 @@ pub fn measure<F: FittedPath>(
                 } else {
                     None
                 };
+                check_series(opts.series, stance.stance_time_s())?;
                 let series = opts.series.map(|sampling| stance.series(sampling));
                 let planned = (Planner::Spectral, Some(stance.degree()), None);
                 return finish(stance.metrics(), verification_error_m, series, planned);
@@ -475,6 +512,7 @@ pub fn measure<F: FittedPath>(
     } else {
         None
     };
+    check_series(opts.series, stance.stance_time_s())?;
     let series = opts.series.map(|sampling| stance.series(sampling));
     finish(
         metrics,
@@ -595,6 +633,7 @@ pub fn slip_gait_in(
     let metrics = stance.metrics()?;
     let periodic = stance.periodic();
     accept(&metrics, td, model, opts.stance.rtol, false, periodic)?;
+    check_series(opts.series, metrics.stance_time_s)?;
     let series = opts.series.map(|sampling| stance.series(sampling));
     let (flight, cot, no_landing) = complete(metrics, td, model, periodic, opts)?;
     let s = Measured {

@@ -43,3 +43,44 @@ fn series_numbers_are_compact_and_exact() {
         "the touch-down row has forces near 0 (tuned quartic)"
     );
 }
+
+#[test]
+fn a_series_of_more_than_a_million_rows_is_refused_before_a_row_is_written() {
+    // A 10 m leg stands 4.77 s in stance: every 1e-6 s that is 4.8 million rows (818 MB for
+    // a 5 s stance before the bound). Refused with its kind, nothing written; every 1e-5 s
+    // (477 000 rows) is written.
+    let dir = crate::scratch_dir("cli", "series-bound");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("s.csv");
+    let f = file.to_str().unwrap();
+    let args = |dt: &'static str| {
+        vec![
+            "gait",
+            "--family",
+            "tuned-quartic",
+            "--leg-length",
+            "10",
+            "--theta0-deg",
+            "17.83",
+            "--series",
+            f,
+            "--series-dt",
+            dt,
+            "--json",
+        ]
+    };
+    let out = pmb(&args("1e-6"));
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    let v = json(&out);
+    assert_eq!(v["error"]["kind"], "series-too-long", "{v}");
+    assert!(!file.exists());
+    let out = pmb(&args("1e-5"));
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let rows = std::fs::read_to_string(&file).unwrap().lines().count();
+    let t = json(&out)["stance_time_s"].as_f64().unwrap();
+    assert!(
+        (rows as f64 - (t / 1e-5 + 2.0)).abs() <= 2.0,
+        "{rows} rows for {t} s"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
