@@ -504,6 +504,20 @@ mod tests {
                 "{src}: {e:#?}"
             );
         }
+        // A path refused for its exponent is not refused again where a condition reads it.
+        let e: Vec<String> = Plan::from_tokens(
+            "pub H { path: y = a*(((x^1024)^1024)^1024)^1024 + b, unknowns: a, b, fit: position, y(0) = x0^1000*x0^1000 }"
+                .parse()
+                .unwrap(),
+        )
+        .err()
+        .expect("refused")
+        .into_iter()
+        .map(|e| e.to_string())
+        .collect();
+        assert_eq!(e.len(), 2, "{e:#?}");
+        assert!(e[0].contains("raises `x` to the power 1048576"), "{e:#?}");
+        assert!(e[1].contains("raises `x0` to the power 2000"), "{e:#?}");
         // (x^32)^33 = x^1056 by hand: the power is named with its exponent.
         let e = Plan::from_tokens(path_of("(x^32)^33").parse().unwrap())
             .err()
@@ -649,6 +663,32 @@ mod tests {
                 "{end}"
             );
         }
+    }
+
+    /// `1e306*x^1024` is finite, its derivative's coefficient 1.024e309 is not: refused at
+    /// the path (an infinite coefficient times a tiny `x^1023` was an infinite derivative).
+    #[test]
+    fn derivative_coefficients_that_overflow_are_refused() {
+        let decl = |c: &str| {
+            format!(
+                "pub F {{ path: y = a*x^2 + b + {c}*x^1024, unknowns: a, b, fit: position, velocity }}"
+            )
+        };
+        // Against f64::MAX = 1.798e308: 1e306 * 1024 = 1.024e309 (first derivative);
+        // 1e305 * 1024 = 1.024e308, * 1023 = 1.05e311 (second); 1e300 * 1024 * 1023 = 1.05e306,
+        // * 1022 = 1.07e309 (third).
+        for (c, order) in [("1e306", 1), ("1e305", 2), ("1e300", 3)] {
+            let e = Plan::from_tokens(decl(c).parse().unwrap())
+                .err()
+                .unwrap_or_else(|| panic!("{c} accepted"))
+                .to_string();
+            assert!(
+                e.contains(&format!("derivative of order {order} has a coefficient that is not a finite number (inf)")),
+                "{c}: {e}"
+            );
+        }
+        // 1e290 * 1024*1023*1022*1021 = 1.09e302: every derivative finite.
+        assert!(Plan::from_tokens(decl("1e290").parse().unwrap()).is_ok());
     }
 
     /// A bad default is the one error: the parameter is still declared, so its uses in

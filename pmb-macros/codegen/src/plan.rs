@@ -285,6 +285,18 @@ impl Plan {
         let p4 = g.combine_fractions(p4);
         within_limit!("its fourth derivative");
         let p = [p0, p1, p2, p3, p4];
+        // A derivative's coefficients are the path's times its exponents (`1e306*x^1024`
+        // has `1.024e309*x^1023`): one that overflows would make the derivative infinite
+        // where it is tiny. The path itself was checked where it is written.
+        if errs.is_empty()
+            && let Some((k, v)) =
+                (1..5).find_map(|k| non_finite_coefficient(&g, p[k]).map(|v| (k, v)))
+        {
+            errs.push(decl.path.sp.error(format!(
+                "the path's derivative of order {k} has a coefficient that is not a finite number ({v}): the path's constants times its exponents pass f64's range; write the path with smaller constants"
+            )));
+            return Err(errs);
+        }
 
         // Dynamics and force (docs/model.md). `p - x p'` with `x` multiplied into the terms of `p'`,
         // so like terms cancel (`c - b x^2 - 3 a x^4` for the quartic): the denominator is then
@@ -518,9 +530,12 @@ fn lower(
 ) -> NodeId {
     let before = errs.len();
     let r = lower_kind(g, e, derivs, errs);
-    if errs.len() == before
-        && let Some(err) = non_finite_error(g, r, e.sp)
-    {
+    if errs.len() > before {
+        // Refused inside: what contains it is refused with it, and adds no errors of its
+        // own (`y(0)` of a path refused for its exponent is not refused again).
+        return g.var(REFUSED);
+    }
+    if let Some(err) = non_finite_error(g, r, e.sp) {
         errs.push(err);
     }
     r
@@ -638,6 +653,32 @@ fn exponent_error(
     Some(sp.error(format!(
         "exponent too large: this raises {power}, which exceeds the limit of {MAX_EXPONENT} in size (powers combine: `(u^a)^b` is `u^(a*b)` and `u^a*u^b` is `u^(a+b)`)"
     )))
+}
+
+/// The first coefficient of `e` (or of anything it holds) that is not finite: a constant, a
+/// product's coefficient times its constant factors, a sum's constant, or a term's
+/// coefficient times that of its product.
+fn non_finite_coefficient(g: &Graph, e: NodeId) -> Option<f64> {
+    let scale = |n: NodeId| match g.node(n) {
+        Node::Num(v) => v.get(),
+        Node::Mul(k, fs) => fs
+            .iter()
+            .filter_map(|&(b, x)| g.as_const(b).map(|v| v.powi(x)))
+            .fold(k.get(), |p, v| p * v),
+        _ => 1.0,
+    };
+    g.reachable(&[e]).into_iter().find_map(|n| {
+        let v = match g.node(n) {
+            Node::Add(c, ts) => ts
+                .iter()
+                .map(|&(t, k)| k.get() * scale(t))
+                .find(|v| !v.is_finite())
+                .unwrap_or(c.get()),
+            Node::Sym(_) | Node::Func(..) => 0.0,
+            _ => scale(n),
+        };
+        (!v.is_finite()).then_some(v)
+    })
 }
 
 /// The value of `e` when it is a constant expression (no symbols), folded or not.

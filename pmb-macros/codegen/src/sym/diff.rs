@@ -36,7 +36,14 @@ impl Graph {
                         let mut rest = fs.clone();
                         rest[i].1 = ei - 1;
                         rest.push((db, 1));
-                        let term = self.build_prod(k.get() * f64::from(ei), rest);
+                        // `k e_i` folded when finite; else `e_i` stays a factor of its own.
+                        let mut c = k.get() * f64::from(ei);
+                        if !c.is_finite() {
+                            let n = self.num(f64::from(ei));
+                            rest.push((n, 1));
+                            c = k.get();
+                        }
+                        let term = self.build_prod(c, rest);
                         parts.push((term, 1.0));
                     }
                     self.build_sum(0.0, parts)
