@@ -204,11 +204,23 @@ pub(super) fn front_end_text(text: &str, origin: &str) -> Result<Plan, Diagnosti
     let plan = match pmb_codegen::front_end(tokens) {
         Ok(p) => p,
         Err(r) => {
-            let items = r
-                .errors
-                .into_iter()
+            let mut errors = r.errors.into_iter();
+            let mut items: Vec<Diagnostic> = errors
+                .by_ref()
+                .take(MAX_DIAGNOSTICS)
                 .map(|e| at(&lines, e.span(), e.to_string()))
                 .collect();
+            let more = errors.count();
+            if more > 0 {
+                items.push(Diagnostic {
+                    message: format!(
+                        "{more} more error(s) not shown: a declaration's first {MAX_DIAGNOSTICS} errors are"
+                    ),
+                    line: 0,
+                    column: 0,
+                    bytes: 0..0,
+                });
+            }
             return Err(fail(items));
         }
     };
@@ -242,6 +254,11 @@ pub(super) fn front_end_text(text: &str, origin: &str) -> Result<Plan, Diagnosti
         Err(fail(items))
     }
 }
+
+/// The most errors of one declaration that are placed and shown; the rest are counted in
+/// one last line. Placing an error in the text is linear in its line's length, so 100 000
+/// unknowns on one line of a 1 MiB file (an error each) took longer than any timeout.
+pub const MAX_DIAGNOSTICS: usize = 50;
 
 /// The deepest nesting of brackets handed to the front end: the macro's parser refuses
 /// expressions deeper than `pmb_codegen::parse::MAX_DEPTH` (64) with its own error, but

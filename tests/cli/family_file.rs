@@ -569,3 +569,36 @@ fn an_end_at_or_behind_the_touch_down_is_said_to_be_so() {
     let _ = std::fs::remove_dir_all(&dir);
     assert!(out.status.success(), "{}", stderr(&out));
 }
+
+/// 100 000 unknowns on one line (an error each: none is in the path) took longer than any
+/// timeout to place in the text, each error a pass over its 800 kB line: the first 50 are
+/// shown and the rest counted.
+#[test]
+fn a_declaration_with_thousands_of_errors_shows_the_first_fifty() {
+    let names: Vec<String> = (0..100_000).map(|i| format!("u{i}")).collect();
+    let text = format!(
+        "pub H {{ path: y = a*x^2 + b, unknowns: a, b, {}, fit: position, velocity }}",
+        names.join(", ")
+    );
+    let out = gait_on("many-errors", text.as_bytes(), true);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    let v = json(&out);
+    let m = v["error"]["message"].as_str().unwrap();
+    assert_eq!(m.matches("does not occur in the path").count(), 50, "{m}");
+    assert!(
+        m.contains("unknown `u49` does not occur") && !m.contains("`u50`"),
+        "{m}"
+    );
+    // At least the 100 000 unknowns missing from the path, less the 50 shown, are counted.
+    let more: usize = m
+        .rsplit("; ")
+        .next()
+        .and_then(|last| last.split(' ').nth(1))
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no count in the last error: {m}"));
+    assert!(more >= 100_000 - 50, "{m}");
+    assert!(
+        m.ends_with("more error(s) not shown: a declaration's first 50 errors are"),
+        "{m}"
+    );
+}
