@@ -312,7 +312,9 @@ class Family:
     family at run time"), checked, differentiated and fitted as the macro does. Usable
     wherever a family name is (`pmb.gait(Family(text))`). A bad text raises ValueError with
     the rustc-style diagnostics `pmb --family-file` prints. Declaring a family of a name
-    already declared (or built in) replaces it for the rest of the process."""
+    already declared (or built in) replaces it for the rest of the process. A text is at most
+    1 MiB (the family file's cap), and a process keeps at most 1024 distinct declarations
+    (each stays in memory until it ends): vary a `params:` value rather than the text."""
 
     def __init__(self, text: str):
         if not isinstance(text, str):
