@@ -1,7 +1,7 @@
 //! `--series` numbers: the shortest form that reads back to the same `f64` (`{}` or `{:e}`),
 //! so a value near zero is `2.44e-13`-style, not `0.000000000000244...`.
 
-use super::{pmb, stderr};
+use super::{json, pmb, stderr};
 
 #[test]
 fn series_numbers_are_compact_and_exact() {
