@@ -407,8 +407,7 @@ pub fn periodic_attack_angle(
         opts.max_time_s,
     ]
     .map(f64::to_bits);
-    static CACHE: std::sync::Mutex<Vec<([u64; 8], Result<f64, SlipError>)>> =
-        std::sync::Mutex::new(Vec::new());
+    static CACHE: std::sync::Mutex<Vec<AngleEntry>> = std::sync::Mutex::new(Vec::new());
     let cached = |key: &[u64; 8]| {
         let cache = CACHE.lock().unwrap_or_else(|e| e.into_inner());
         cache.iter().find(|(k, _)| k == key).map(|(_, v)| v.clone())
@@ -424,6 +423,9 @@ pub fn periodic_attack_angle(
     cache.push((key, answer.clone()));
     answer
 }
+
+/// One remembered periodic-angle solve: the inputs' bits and the answer.
+type AngleEntry = ([u64; 8], Result<f64, SlipError>);
 
 /// How many inputs [`periodic_attack_angle`] remembers (each 100 bytes).
 pub const ANGLE_CACHE: usize = 256;
