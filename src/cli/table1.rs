@@ -46,7 +46,7 @@ pub fn output(a: &Table1Args) -> Result<Output, CliError> {
     )?;
     s.options.planner = a.tol.method.unwrap_or(Planner::Spectral);
     let mut ws = Workspace::new();
-    let rows = crate::studies::table1(&s.touchdown, &s.model, &s.options, &mut ws)?;
+    let rows = crate::studies::paper::table1(&s.touchdown, &s.model, &s.options, &mut ws)?;
     if a.json {
         let arr: Vec<_> = rows
             .iter()
@@ -114,7 +114,7 @@ pub fn render(rows: &[Gait], theta0_deg: f64, rtol: f64) -> String {
         .find(|g| g.family == FamilyName::FreeSextic.as_str())
         .and_then(|g| g.params.first())
     {
-        let (lo, hi) = crate::studies::FREE_SEXTIC_A_RANGE;
+        let (lo, hi) = crate::studies::paper::FREE_SEXTIC_A_RANGE;
         s.push_str(&format!(
             "\nfree sextic: a = {a:.4} 1/m^5 minimises the maximum leg force over a in [{lo}, {hi}] (to 1e-4);\n[max]: its mid-stance force columns hold that maximum force, as the paper's row does\n"
         ));

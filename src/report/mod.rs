@@ -155,7 +155,7 @@ pub fn write_report(
         .map_err(|e| ReportError::Gait("touch-down", GaitError::from(e)))?;
 
     progress("Table 1 (seven gaits, free sextic optimised over a)");
-    let rows = crate::studies::table1(&td, &model, &opts, &mut ws)
+    let rows = crate::studies::paper::table1(&td, &model, &opts, &mut ws)
         .map_err(|e| ReportError::Gait("Table 1", e))?;
     table1_section(&mut doc, &rows, &td);
 
@@ -343,7 +343,7 @@ fn free_sextic_section(
     let fam = FamilyName::FreeSextic;
     let a_opt = optimum.params[0].1;
     doc.h(1, "Free sextic: the free coefficient a");
-    let (lo, hi) = crate::studies::FREE_SEXTIC_A_RANGE;
+    let (lo, hi) = crate::studies::paper::FREE_SEXTIC_A_RANGE;
     let mut curve = Vec::new();
     let mut no_series = *opts;
     no_series.series = None;

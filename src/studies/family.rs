@@ -7,7 +7,7 @@
 use std::fmt;
 use std::sync::Arc;
 
-use super::StepMetrics;
+use super::measure::StepMetrics;
 use super::optimize::{FreeParam, Objective, OptimizeSettings, OptimizeStudyError, Optimum};
 use pmb_core::gait::{Gait, GaitError, GaitOptions, pmb_gait, slip_gait_in};
 use pmb_core::stance::Workspace;
@@ -282,7 +282,7 @@ impl<F: Family> FamilyOps for Compiled<F> {
         opts: &GaitOptions,
         ws: &mut Workspace,
     ) -> Result<StepMetrics, GaitError> {
-        super::step_metrics::<F>(td, model, params, opts, ws)
+        super::measure::step_metrics::<F>(td, model, params, opts, ws)
     }
     fn mid_force_accel(
         &self,
@@ -292,7 +292,7 @@ impl<F: Family> FamilyOps for Compiled<F> {
         opts: &GaitOptions,
         ws: &mut Workspace,
     ) -> Result<f64, GaitError> {
-        super::scan::mid_force_accel::<F>(td, model, params, opts, ws)
+        super::measure::mid_force_accel::<F>(td, model, params, opts, ws)
     }
     fn optimize(
         &self,

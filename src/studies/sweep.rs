@@ -680,7 +680,7 @@ pub fn write_figures(result: &SweepResult, dir: &Path) -> io::Result<Vec<PathBuf
         }
         .map_err(|e| io::Error::other(format!("figure {file}: {e}")))?;
         let path = dir.join(file);
-        crate::report::write_atomic(&path, svg.as_bytes())?;
+        crate::output::write_atomic(&path, svg.as_bytes())?;
         written.push(path);
     }
     Ok(written)

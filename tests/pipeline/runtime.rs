@@ -97,7 +97,7 @@ fn assert_same(what: &str, a: &Gait, b: &Gait, tol: f64) {
 fn each_paper_file_gives_its_compiled_twins_table1_row() {
     let (td, model, opts) = reference();
     let mut ws = Workspace::new();
-    let rows = pmb::studies::table1(&td, &model, &opts, &mut ws).unwrap();
+    let rows = pmb::studies::paper::table1(&td, &model, &opts, &mut ws).unwrap();
     for (fam, row) in PMB_FAMILIES.iter().zip(&rows) {
         let name = fam.as_str();
         let rt = runtime(name);

@@ -137,9 +137,10 @@ fn check_pair(s: &Gait, t: &Gait, model: &Model, what: &str) {
 fn table1_rows_agree_between_the_planners() {
     let (td, model, opts) = reference();
     let mut ws = Workspace::new();
-    let spectral = pmb::studies::table1(&td, &model, &with(Planner::Spectral, &opts), &mut ws)
-        .expect("Table 1 (spectral)");
-    let time = pmb::studies::table1(&td, &model, &with(Planner::Time, &opts), &mut ws)
+    let spectral =
+        pmb::studies::paper::table1(&td, &model, &with(Planner::Spectral, &opts), &mut ws)
+            .expect("Table 1 (spectral)");
+    let time = pmb::studies::paper::table1(&td, &model, &with(Planner::Time, &opts), &mut ws)
         .expect("Table 1 (time)");
     for (s, t) in spectral.iter().zip(&time) {
         if s.family == "slip" {

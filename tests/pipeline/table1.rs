@@ -19,7 +19,7 @@ fn table1_forces_times_and_cot_match_the_paper() {
         td.theta0.to_degrees()
     );
     let mut ws = Workspace::new();
-    let rows = pmb::studies::table1(&td, &model, &opts, &mut ws).unwrap();
+    let rows = pmb::studies::paper::table1(&td, &model, &opts, &mut ws).unwrap();
     assert_eq!(rows.len(), TABLE1.len());
     for (g, p) in rows.iter().zip(TABLE1.iter()) {
         let name = p.family.as_str();

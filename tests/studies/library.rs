@@ -164,7 +164,7 @@ fn one_parameter_optimum_matches_a_fine_brute_force_scan() {
     assert_eq!(opt.gait.max_force_n, opt.value);
     assert!(opt.gait.verification_error_m.unwrap() < 1e-6);
     // The existing Table 1 helper agrees.
-    let (a_table, _) = pmb::studies::free_sextic_min_max_force(
+    let (a_table, _) = pmb::studies::paper::free_sextic_min_max_force(
         &td,
         &model,
         &GaitOptions::new(1e-10),
