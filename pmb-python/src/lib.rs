@@ -254,9 +254,10 @@ fn report(py: Python<'_>, out: String, method: Option<String>) -> PyResult<Bound
 }
 
 /// `pmb table1 --json`: the list of the seven gait objects.
-/// Declares a run-time family from a `family!` declaration's text; returns its name.
+/// Declares a run-time family from a `family!` declaration's text; returns its name and, when
+/// it is named like a built-in (then it runs as `NAME-declared`), the warning that says so.
 #[pyfunction]
-fn declare(py: Python<'_>, text: String) -> PyResult<String> {
+fn declare(py: Python<'_>, text: String) -> PyResult<(String, Option<String>)> {
     guarded(|| detached(py, || pmb::cli::embed::declare(&text)))
 }
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 import pmb
@@ -162,6 +163,11 @@ def test_huge_grids_are_refused_not_run():
         lambda: pmb.optimize("free-sextic", {"a": (-1, 1)}, grid=4.5),
         lambda: pmb.scan("free-sextic", 1, (0, 1, 1)),
         lambda: pmb.scan("free-sextic", "a", None),
+        # A bool is no speed (True ran as 1.0 m/s), and None is no vx (it ran at the default).
+        lambda: pmb.gait("tuned-quartic", vx=True),
+        lambda: pmb.gait("tuned-quartic", vy=None),
+        lambda: pmb.gait("tuned-quartic", theta0_deg=False),
+        lambda: pmb.optimize("free-sextic", {"a": (-1, 1)}, vx=None),
     ],
 )
 def test_wrong_types_raise_type_error(call):
@@ -185,3 +191,11 @@ def test_a_panic_becomes_runtime_error_not_panic_exception():
     assert not isinstance(info.value, pmb.InfeasibleError)
     # The package still works after it.
     assert math.isfinite(pmb.gait("tuned-quartic").cot)
+
+
+def test_a_wrong_type_is_named_by_its_keyword():
+    with pytest.raises(TypeError, match=r"^vx: expected a number, got bool True$"):
+        pmb.gait("tuned-quartic", vx=True)
+    # numpy numbers are numbers.
+    g = pmb.gait("tuned-quartic", vx=np.float64(3.0), theta0_deg=np.int64(17))
+    assert g.vx0_mps == 3.0

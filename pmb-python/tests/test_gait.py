@@ -203,3 +203,17 @@ def test_a_declaration_text_over_the_cli_cap_is_a_value_error():
 def test_a_hostile_declaration_is_a_value_error_not_a_runtime_error():
     with pytest.raises(ValueError, match="exponent too large"):
         pmb.Family("pub H { path: y = a*(((x^1024)^1024)^1024)^1024 + b, unknowns: a, b, fit: position, velocity }")
+
+
+def test_a_family_named_like_a_built_in_is_labelled_apart_with_a_warning():
+    # As `pmb --family-file`: never the built-in's name silently.
+    text = "pub TunedQuartic { path: y = a*x^2 + b, unknowns: a, b, fit: position, velocity, }"
+    with pytest.warns(UserWarning, match="like the built-in family"):
+        fam = pmb.Family(text)
+    assert fam.name == "tuned-quartic-declared"
+    mine = pmb.gait(fam, theta0_deg=17.83)
+    builtin = pmb.gait("tuned-quartic", theta0_deg=17.83)
+    assert mine.family == "tuned-quartic-declared" and builtin.family == "tuned-quartic"
+    # The built-in is the acceleration-fitted quartic (no force at touch-down); the
+    # declaration is a quadratic (about 1028 N there).
+    assert abs(builtin.start_force_n) < 1e-6 and mine.start_force_n > 1000.0

@@ -282,18 +282,21 @@ static DECLARED: Mutex<Vec<crate::studies::family::FamilyRef>> = Mutex::new(Vec:
 /// the CLI's style, `Octic` -> `octic`). A later declaration of the same name replaces the
 /// earlier one, and shadows a built-in family of that name. A bad text is a
 /// [`CliError::Diagnostics`] with the rustc-style messages.
-pub fn declare(text: &str) -> Result<String, CliError> {
+pub fn declare(text: &str) -> Result<(String, Option<String>), CliError> {
     let family = crate::runtime::Family::parse(text).map_err(CliError::Diagnostics)?;
-    let handle = family.handle();
+    // As `--family-file`: the one family-name rule, and a built-in's name labelled apart
+    // (`NAME-declared`, with the warning) instead of silently taken.
+    let (handle, warning) = super::family_file::declared(
+        &family,
+        text.as_bytes(),
+        &crate::catalog::Catalog::builtin(),
+        "pmb.Family",
+    )?;
     let name = handle.as_str().to_string();
-    // The one family-name rule of every command: a name `gait` would call unknown is
-    // refused here, not accepted and lost.
-    crate::catalog::check_family_name(&name)
-        .map_err(|e| super::UsageError(format!("the declared family's {e}")))?;
     let mut declared = DECLARED.lock().unwrap_or_else(PoisonError::into_inner);
     declared.retain(|f| f.as_str() != name);
     declared.insert(0, handle);
-    Ok(name)
+    Ok((name, warning))
 }
 
 /// The declared families, then the built-in ones not shadowed by a declaration.

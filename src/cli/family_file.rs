@@ -58,27 +58,44 @@ pub fn from_file(path: &Path, catalog: &Catalog) -> Result<(FamilyRef, Option<St
             path.display()
         ))
     })?;
+    declared(
+        &family,
+        &text,
+        catalog,
+        &format!("--family-file {}", path.display()),
+    )
+    .map_err(CliError::from)
+}
+
+/// A run-time `family` declared by `text` as every command (and Python's `pmb.Family`) runs it:
+/// its name checked by the one family-name rule, renamed `NAME-declared` when `catalog` has a
+/// family of that name (the warning, which names `origin`, says so), and carrying the text's
+/// fingerprint.
+pub fn declared(
+    family: &crate::runtime::Family,
+    text: &[u8],
+    catalog: &Catalog,
+    origin: &str,
+) -> Result<(FamilyRef, Option<String>), UsageError> {
     let inner = family.handle();
     let declared = inner.as_str();
     crate::catalog::check_family_name(declared).map_err(|e| {
         UsageError(format!(
-            "--family-file {}: `{}` declares the family {e}",
-            path.display(),
+            "{origin}: `{}` declares the family {e}",
             family.name()
         ))
     })?;
     let (name, warning) = if catalog.get(declared).is_some() {
         let name: &'static str = Box::leak(format!("{declared}{SHADOW_SUFFIX}").into_boxed_str());
         let warning = format!(
-            "warning: --family-file {}: `{}` is named `{declared}`, like the built-in family; it runs as `{name}` (its outputs say so) and the built-in `{declared}` is unchanged",
-            path.display(),
+            "warning: {origin}: `{}` is named `{declared}`, like the built-in family; it runs as `{name}` (its outputs say so) and the built-in `{declared}` is unchanged",
             family.name()
         );
         (name, Some(warning))
     } else {
         (declared, None)
     };
-    let declaration: &'static str = Box::leak(fingerprint(&text).into_boxed_str());
+    let declaration: &'static str = Box::leak(fingerprint(text).into_boxed_str());
     Ok((
         FamilyRef::new(Declared {
             inner,

@@ -19,7 +19,9 @@ type raises TypeError. Sweeps, optimisation, scans and gaits release the GIL.
 
 from __future__ import annotations
 
+import numbers
 import os
+import warnings
 from collections.abc import Mapping
 from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
@@ -82,13 +84,23 @@ _VY = _Default(-0.5)
 _MODEL_KEYS = ("mass_kg", "leg_length_m", "stiffness_n_per_m", "gravity_mps2")
 
 
+def _real(name: str, value, optional: bool = False):
+    """A number given by keyword `name`: a bool is no number (True would run as 1.0), and None
+    only where the keyword's default is None (vx=None would silently run at the default)."""
+    if value is None and optional:
+        return None
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{name}: expected a number, got {type(value).__name__} {value!r}")
+    return value
+
+
 def _touchdown(theta0_deg, vx, vy, speed, beta0_deg) -> Dict[str, Any]:
     return {
-        "theta0_deg": theta0_deg,
-        "vx": None if vx is _VX else vx,
-        "vy": None if vy is _VY else vy,
-        "speed": speed,
-        "beta0_deg": beta0_deg,
+        "theta0_deg": _real("theta0_deg", theta0_deg, optional=True),
+        "vx": None if vx is _VX else _real("vx", vx),
+        "vy": None if vy is _VY else _real("vy", vy),
+        "speed": _real("speed", speed, optional=True),
+        "beta0_deg": _real("beta0_deg", beta0_deg, optional=True),
     }
 
 
@@ -315,7 +327,9 @@ class Family:
     family at run time"), checked, differentiated and fitted as the macro does. Usable
     wherever a family name is (`pmb.gait(Family(text))`). A bad text raises ValueError with
     the rustc-style diagnostics `pmb --family-file` prints. Declaring a family of a name
-    already declared (or built in) replaces it for the rest of the process. A text is at most
+    already declared replaces it for the rest of the process; one named like a built-in runs
+    as `NAME-declared` (a warning says so), as with `pmb --family-file`, and the built-in is
+    unchanged. A text is at most
     1 MiB (the family file's cap), and a process keeps at most 1024 distinct declarations
     (each stays in memory until it ends): vary a `params:` value rather than the text."""
 
@@ -323,8 +337,11 @@ class Family:
         if not isinstance(text, str):
             raise TypeError(f"pmb.Family takes the declaration's text (str), not {type(text).__name__}")
         self.text = text
-        #: The name the functions take for it (the declared name in the CLI's style).
-        self.name: str = _pmb.declare(text)
+        #: The name the functions take for it (the declared name in the CLI's style;
+        #: `NAME-declared` when a built-in has that name, with a warning).
+        self.name, warning = _pmb.declare(text)
+        if warning:
+            warnings.warn(warning, stacklevel=2)
 
     @classmethod
     def from_file(cls, path: Union[str, "os.PathLike[str]"]) -> "Family":
