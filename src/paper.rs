@@ -2,6 +2,9 @@
 
 use crate::catalog::FamilyName;
 
+/// The paper pmb reproduces, cited in full (README, docs/model.md and the report cite it).
+pub const CITATION: &str = "Dadashzadeh B, Esmaeili M, Macnab C (2017) Arbitrary Symmetric Running Gait Generation for an Underactuated Biped Model. PLoS ONE 12(1): e0170122. https://doi.org/10.1371/journal.pone.0170122";
+
 /// One published row. `mid_force_n` is the free sextic's maximum force (docs/model.md says so).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PaperRow {

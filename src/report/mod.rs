@@ -147,6 +147,10 @@ pub fn write_report(
                 .into(),
         ..Doc::default()
     };
+    doc.p(format!(
+        "The study reproduced here, with its Table 1 and its sweeps and optima: {}",
+        crate::paper::CITATION
+    ));
 
     progress("SLIP periodic attack angle");
     let theta0 = pmb_core::slip::periodic_attack_angle(3.0, -0.5, &model, &opts.stance)

@@ -179,6 +179,11 @@ fn report_writes_markdown_html_and_figures_naming_every_family() {
     assert!(out.status.success(), "{}", stderr(&out));
     let md = std::fs::read_to_string(dir.join("report.md")).expect("report.md");
     let html = std::fs::read_to_string(dir.join("report.html")).expect("report.html");
+    // The study it reproduces, cited in full.
+    for doc in [&md, &html] {
+        assert!(doc.contains("Dadashzadeh B, Esmaeili M, Macnab C (2017)"));
+        assert!(doc.contains("https://doi.org/10.1371/journal.pone.0170122"));
+    }
     for fam in pmb::catalog::FamilyName::ALL {
         let label = fam.paper_label();
         assert!(md.contains(label), "report.md does not name {label}");
