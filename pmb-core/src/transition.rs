@@ -501,6 +501,30 @@ pub fn plan_transition<F: Family>(
     opts: &GaitOptions,
     ws: &mut Workspace,
 ) -> Result<Transition, TransitionError> {
+    plan_transition_with::<F>(
+        from,
+        to,
+        max_force_n,
+        max_steps,
+        model,
+        opts,
+        ws,
+        &mut |_, _| {},
+    )
+}
+
+/// [`plan_transition`], calling `attempted(k, feasible)` after each attempt (a progress line).
+#[allow(clippy::too_many_arguments)]
+pub fn plan_transition_with<F: Family>(
+    from: &TouchDown,
+    to: &TouchDown,
+    max_force_n: f64,
+    max_steps: usize,
+    model: &Model,
+    opts: &GaitOptions,
+    ws: &mut Workspace,
+    attempted: &mut dyn FnMut(usize, bool),
+) -> Result<Transition, TransitionError> {
     if max_steps == 0 {
         return Err(TransitionError::InvalidInput(
             "the cap on the number of steps must be at least 1".into(),
@@ -539,7 +563,11 @@ pub fn plan_transition<F: Family>(
             Ok(_) => {}
         }
     }
-    let mut attempt = |k| transition_steps::<F>(from, to, k, max_force_n, model, opts, ws);
+    let mut attempt = |k| {
+        let a = transition_steps::<F>(from, to, k, max_force_n, model, opts, ws);
+        attempted(k, a.feasible());
+        a
+    };
     // Doubling: `below` is the largest k known infeasible (with its attempt), `above` the
     // first known feasible.
     let mut below: Option<TransitionAttempt> = None;

@@ -9,7 +9,7 @@ use pmb_core::stance::{Sampling, Workspace};
 use pmb_core::steps::Apex;
 use pmb_core::transition::{
     DeadbeatError, MAX_TRANSITION_STEPS, Transition, TransitionError, deadbeat_gait,
-    plan_transition,
+    plan_transition_with,
 };
 use pmb_core::{Model, TouchDown};
 use pmb_generated::TakeoffQuintic;
@@ -135,6 +135,16 @@ pub fn transition(
     model: &Model,
     opts: &GaitOptions,
 ) -> Result<TransitionStudy, TransitionStudyError> {
+    transition_with(spec, model, opts, &mut |_, _| {})
+}
+
+/// [`transition`], calling `attempted(k, feasible)` after each number of steps tried.
+pub fn transition_with(
+    spec: &TransitionSpec,
+    model: &Model,
+    opts: &GaitOptions,
+    attempted: &mut dyn FnMut(usize, bool),
+) -> Result<TransitionStudy, TransitionStudyError> {
     let from = periodic_touchdown(spec.from_speed_mps, spec.vy_mps, model, opts)?;
     let to = periodic_touchdown(spec.to_speed_mps, spec.vy_mps, model, opts)?;
     let forces = [
@@ -146,7 +156,7 @@ pub fn transition(
         None => (DEFAULT_FORCE_MARGIN * forces[0].max(forces[1]), true),
     };
     let mut ws = Workspace::new();
-    let transition = plan_transition::<TakeoffQuintic>(
+    let transition = plan_transition_with::<TakeoffQuintic>(
         &from,
         &to,
         max_force_n,
@@ -154,6 +164,7 @@ pub fn transition(
         model,
         opts,
         &mut ws,
+        attempted,
     )?;
     Ok(TransitionStudy {
         from,

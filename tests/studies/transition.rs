@@ -437,6 +437,19 @@ fn the_doubling_search_finds_what_trying_every_count_finds() {
             &mut ws,
         );
         assert_eq!(in_turn, Some(k), "{from} -> {to} at {limit:?}");
+        // The attempts the progress callback sees: doubling to the first feasible count,
+        // then bisection; k - 1 infeasible and k feasible among them, about 2 log2 k in all.
+        let mut seen = Vec::new();
+        let again =
+            pmb::studies::transition::transition_with(&spec, &model, &opts, &mut |n, ok| {
+                seen.push((n, ok))
+            })
+            .unwrap();
+        assert_eq!(again.transition.steps_needed, k);
+        assert!(seen.contains(&(k, true)), "{seen:?}");
+        assert!(k == 1 || seen.contains(&(k - 1, false)), "{seen:?}");
+        let log = (k as f64).log2().ceil() as usize;
+        assert!(seen.len() <= 2 * log + 2, "{k}: {seen:?}");
         if k > 1 {
             let capped = TransitionSpec {
                 max_steps: k - 1,
