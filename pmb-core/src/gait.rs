@@ -492,12 +492,13 @@ pub fn measure<F: FittedPath>(
     if opts.planner == Planner::Spectral {
         match plan_spectral(family, td, model, &opts.stance, ws) {
             Ok(mut stance) => {
+                // The series' size is known from the stance: refused before the replay runs.
+                check_series(opts.series, stance.stance_time_s())?;
                 let verification_error_m = if opts.verify {
                     Some(verified(stance.verify()?, model, rtol)?)
                 } else {
                     None
                 };
-                check_series(opts.series, stance.stance_time_s())?;
                 let series = opts.series.map(|sampling| stance.series(sampling));
                 let planned = (Planner::Spectral, Some(stance.degree()), None);
                 return finish(stance.metrics(), verification_error_m, series, planned);
@@ -507,12 +508,12 @@ pub fn measure<F: FittedPath>(
     }
     let mut stance = plan_stance(family, td, model, &opts.stance, ws)?;
     let metrics = stance.metrics();
+    check_series(opts.series, stance.stance_time_s())?;
     let verification_error_m = if opts.verify {
         Some(verified(stance.verify()?, model, rtol)?)
     } else {
         None
     };
-    check_series(opts.series, stance.stance_time_s())?;
     let series = opts.series.map(|sampling| stance.series(sampling));
     finish(
         metrics,
