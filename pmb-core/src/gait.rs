@@ -3,13 +3,15 @@
 
 use crate::flight::{self, Flight, FlightError, TakeOff};
 use crate::integrate::IntegrateError;
+use crate::leg::{Leg, LegError, LegMetrics, leg_metrics};
 use crate::metrics::{Profile, StanceMetrics, cost_of_transport};
-use crate::model::{Family, FitError, FittedPath, Model, StanceEnd, TouchDown};
+use crate::model::{Family, FitError, FittedPath, Model, TouchDown};
 use crate::optimize::OptimizeError;
 use crate::slip::{SlipError, periodic_tolerance, slip_stance};
 use crate::stance::spectral::{Fallback, plan_spectral};
 use crate::stance::{
-    Sampling, SeriesRow, StanceError, StanceOptions, Workspace, check_inputs, plan_stance,
+    PlannedStance, Sampling, SeriesRow, StanceError, StanceOptions, Workspace, check_inputs,
+    plan_stance,
 };
 
 /// Which planner solves a path family's stance (docs/model.md "The stance in x").
@@ -66,6 +68,9 @@ pub struct GaitOptions {
     /// or the stance is reported with the landing's numbers NaN and [`Gait::no_landing`] saying
     /// why (`pmb gait`: the stance is what was asked, the landing what follows it).
     pub landing_required: bool,
+    /// The leg whose knee is read off the stance ([`Gait::leg`]; `None`: none, the default,
+    /// since sweeps of path families need not pay for it).
+    pub leg: Option<Leg>,
 }
 
 impl Default for GaitOptions {
@@ -77,6 +82,7 @@ impl Default for GaitOptions {
             planner: Planner::Spectral,
             next_theta0: None,
             landing_required: true,
+            leg: None,
         }
     }
 }
@@ -156,6 +162,8 @@ pub struct Gait {
     /// [`GaitOptions::landing_required`] is off and it does not: then the step length, flight
     /// time, average speed and COT are NaN (`null` in JSON).
     pub no_landing: Option<FlightError>,
+    /// The knee of [`GaitOptions::leg`] over this stance, when asked for.
+    pub leg: Option<LegMetrics>,
 }
 
 /// Why a gait could not be produced.
@@ -177,6 +185,8 @@ pub enum GaitError {
     TouchDown(#[from] crate::TouchDownError),
     #[error(transparent)]
     Unresolved(#[from] crate::identities::Unresolved),
+    #[error(transparent)]
+    Leg(#[from] LegError),
     /// A series spacing that would give more rows than [`MAX_SERIES_ROWS`].
     #[error(
         "a series every {} s over this {} s stance is {} rows, more than the {} allowed (about 160 MB): sample every {} s or more",
@@ -242,6 +252,13 @@ pub enum GaitError {
     },
 }
 
+/// The path planners' metrics cannot fail ([`PlannedStance::Error`]).
+impl From<core::convert::Infallible> for GaitError {
+    fn from(never: core::convert::Infallible) -> Self {
+        match never {}
+    }
+}
+
 impl GaitError {
     /// The failure in the fixed vocabulary of [`StanceError::kind`] (plus `no-touch-down`
     /// for a flight that never lands and SLIP's own kinds).
@@ -257,6 +274,7 @@ impl GaitError {
             GaitError::TouchDown(_) => "invalid-input",
             GaitError::NonFinite { .. } => "non-finite-result",
             GaitError::Unresolved(_) => "unresolved",
+            GaitError::Leg(e) => e.kind(),
             GaitError::SeriesTooLong { .. } => "series-too-long",
             GaitError::VerificationFailed { .. } => "verification-failed",
             GaitError::NoTakeoffAngle { .. } => "no-takeoff-angle",
@@ -271,6 +289,7 @@ impl GaitError {
             GaitError::Slip(e) => e.t_s(),
             GaitError::Integrate(e) => Some(crate::stance::integrate_error_time(e)),
             GaitError::VerificationFailed { t_s, .. } => Some(*t_s),
+            GaitError::Leg(e) => e.t_s(),
             GaitError::Fit(_)
             | GaitError::Flight(_)
             | GaitError::Optimize(_)
@@ -310,6 +329,8 @@ pub struct Measured {
     pub series: Option<Vec<SeriesRow>>,
     /// Why the step does not land (only with [`GaitOptions::landing_required`] off).
     pub no_landing: Option<FlightError>,
+    /// The knee of [`GaitOptions::leg`], when asked for.
+    pub leg: Option<LegMetrics>,
 }
 
 /// The flight that completes a step: symmetric when periodic and landing at the same angle,
@@ -463,64 +484,58 @@ pub fn measure<F: FittedPath>(
     ws: &mut Workspace,
 ) -> Result<Measured, GaitError> {
     check_inputs(td, model)?;
-    let rtol = opts.stance.rtol;
-    // What follows either planner: the periodicity test, the flight and the report.
-    let finish =
-        |metrics: StanceMetrics,
-         verification_error_m: Option<f64>,
-         series: Option<Vec<SeriesRow>>,
-         (planner, spectral_degree, fallback): (Planner, Option<usize>, Option<Fallback>)|
-         -> Result<Measured, GaitError> {
-            let periodic = metrics.takeoff.mirrors(td, periodic_tolerance(rtol));
-            let mirror = family.end() == StanceEnd::MirrorPoint;
-            accept(&metrics, td, model, rtol, mirror, periodic)?;
-            let (flight, cot, no_landing) = complete(metrics, td, model, periodic, opts)?;
-            Ok(Measured {
-                metrics,
-                verification_error_m,
-                periodic,
-                flight,
-                cot,
-                planner,
-                spectral_degree,
-                fallback,
-                series,
-                no_landing,
-            })
-        };
     let mut fallback = None;
     if opts.planner == Planner::Spectral {
         match plan_spectral(family, td, model, &opts.stance, ws) {
-            Ok(mut stance) => {
-                // The series' size is known from the stance: refused before the replay runs.
-                check_series(opts.series, stance.stance_time_s())?;
-                let verification_error_m = if opts.verify {
-                    Some(verified(stance.verify()?, model, rtol)?)
-                } else {
-                    None
-                };
-                let series = opts.series.map(|sampling| stance.series(sampling));
-                let planned = (Planner::Spectral, Some(stance.degree()), None);
-                return finish(stance.metrics(), verification_error_m, series, planned);
-            }
+            Ok(mut stance) => return finish(&mut stance, td, model, opts, Planner::Spectral, None),
             Err(why) => fallback = Some(why),
         }
     }
     let mut stance = plan_stance(family, td, model, &opts.stance, ws)?;
-    let metrics = stance.metrics();
+    finish(&mut stance, td, model, opts, Planner::Time, fallback)
+}
+
+/// What follows every planner, once: the metrics, the series' size check (before the replay
+/// costs anything), the verification, the acceptance, the leg, the series and the flight.
+fn finish<S: PlannedStance>(
+    stance: &mut S,
+    td: &TouchDown,
+    model: &Model,
+    opts: &GaitOptions,
+    planner: Planner,
+    fallback: Option<Fallback>,
+) -> Result<Measured, GaitError>
+where
+    GaitError: From<S::Error>,
+{
+    let rtol = opts.stance.rtol;
+    let metrics = stance.metrics()?;
     check_series(opts.series, stance.stance_time_s())?;
-    let verification_error_m = if opts.verify {
-        Some(verified(stance.verify()?, model, rtol)?)
-    } else {
-        None
+    let verification_error_m = match opts.verify.then(|| stance.verify()).flatten() {
+        Some(v) => Some(verified(v?, model, rtol)?),
+        None => None,
+    };
+    let periodic = metrics.takeoff.mirrors(td, periodic_tolerance(rtol));
+    accept(&metrics, td, model, rtol, stance.ends_at_mirror(), periodic)?;
+    let leg = match &opts.leg {
+        Some(leg) => Some(leg_metrics(stance, leg)?),
+        None => None,
     };
     let series = opts.series.map(|sampling| stance.series(sampling));
-    finish(
+    let (flight, cot, no_landing) = complete(metrics, td, model, periodic, opts)?;
+    Ok(Measured {
         metrics,
         verification_error_m,
+        periodic,
+        flight,
+        cot,
+        planner,
+        spectral_degree: stance.spectral_degree(),
+        fallback,
         series,
-        (Planner::Time, None, fallback),
-    )
+        no_landing,
+        leg,
+    })
 }
 
 /// The named report of a measured step.
@@ -570,6 +585,7 @@ fn report(
         spectral_degree: s.spectral_degree,
         fallback: s.fallback,
         no_landing: s.no_landing,
+        leg: s.leg,
     }
 }
 
@@ -631,24 +647,7 @@ pub fn slip_gait_in(
     ws: &mut Workspace,
 ) -> Result<Gait, GaitError> {
     let mut stance = slip_stance(td, model, &opts.stance, ws)?;
-    let metrics = stance.metrics()?;
-    let periodic = stance.periodic();
-    accept(&metrics, td, model, opts.stance.rtol, false, periodic)?;
-    check_series(opts.series, metrics.stance_time_s)?;
-    let series = opts.series.map(|sampling| stance.series(sampling));
-    let (flight, cot, no_landing) = complete(metrics, td, model, periodic, opts)?;
-    let s = Measured {
-        metrics,
-        verification_error_m: None,
-        periodic,
-        flight,
-        cot,
-        planner: Planner::Time,
-        spectral_degree: None,
-        fallback: None,
-        series,
-        no_landing,
-    };
+    let s = finish(&mut stance, td, model, opts, Planner::Time, None)?;
     Ok(report(
         "SLIP".to_string(),
         td,

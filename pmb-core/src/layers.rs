@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 /// The layer of each top-level module (crate docs, "Layers").
-const LAYERS: [(&str, usize); 18] = [
+const LAYERS: [(&str, usize); 19] = [
     ("numfmt", 1),
     ("cheb", 1),
     ("optimize", 1),
@@ -16,6 +16,7 @@ const LAYERS: [(&str, usize); 18] = [
     ("verify", 4),
     ("stance", 5),
     ("slip", 6),
+    ("leg", 6),
     ("stance::spectral", 7),
     ("identities", 7),
     ("gait", 8),

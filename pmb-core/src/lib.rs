@@ -11,8 +11,9 @@
 //!    and events, the driver), `flight`;
 //! 4. `metrics`: the analysis of a solution (roots, extrema, humps, work), and `verify` (the
 //!    forward-dynamics replay of a plan, given as a function of time: it knows no planner);
-//! 5. the time planner `stance` (with its `analysis`);
-//! 6. `slip`;
+//! 5. the time planner `stance` (with its `analysis`, and `PlannedStance`: what the gait needs
+//!    from any planned stance);
+//! 6. `slip`, and `leg` (a two-segment leg's knee read off any planned stance);
 //! 7. the spectral planner `stance::spectral` (it hands over to the time planner; both are
 //!    replayed by `verify`);
 //! 8. `gait`, then `handwritten` (the independent references, which use everything),
@@ -32,6 +33,7 @@ pub mod identities;
 pub mod integrate;
 #[cfg(test)]
 mod layers;
+pub mod leg;
 pub mod metrics;
 pub mod model;
 pub mod numfmt;

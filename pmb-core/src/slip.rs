@@ -370,6 +370,42 @@ impl SlipStance<'_> {
     }
 }
 
+impl crate::stance::PlannedStance for SlipStance<'_> {
+    type Error = SlipError;
+
+    fn stance_time_s(&self) -> f64 {
+        self.t_end
+    }
+
+    fn metrics(&mut self) -> Result<StanceMetrics, SlipError> {
+        SlipStance::metrics(self)
+    }
+
+    fn point(&self, t: f64) -> StancePoint {
+        SlipStance::point(self, t)
+    }
+
+    fn for_each_node(&self, visit: &mut dyn FnMut(StancePoint)) {
+        let dense = self.dense();
+        series_times(&dense, Sampling::Steps, |t| {
+            visit(self.point_from_state(t, &dense.eval(t)))
+        });
+    }
+
+    fn series(&self, sampling: Sampling) -> Vec<SeriesRow> {
+        SlipStance::series(self, sampling)
+    }
+
+    /// SLIP's stance is already the forward dynamics of its spring: nothing to replay.
+    fn verify(&mut self) -> Option<Result<crate::verify::Verification, StanceError>> {
+        None
+    }
+
+    fn ends_at_mirror(&self) -> bool {
+        false
+    }
+}
+
 fn slip_point(model: &Model, t: f64, s: &SlipState) -> StancePoint {
     let r = s[0].hypot(s[1]);
     StancePoint::new(

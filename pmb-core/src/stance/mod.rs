@@ -22,7 +22,10 @@
 //! ignored by the integrator.
 
 mod analysis;
+mod planned;
 pub mod spectral;
+
+pub use planned::PlannedStance;
 
 use crate::flight::TakeOff;
 use crate::integrate::{
@@ -769,6 +772,40 @@ impl<F: crate::model::FittedPath> Stance<'_, F> {
             }
         };
         replay(forward, &self.td, &m, self.rtol, t_end, planned).map_err(integration_failed)
+    }
+}
+
+impl<F: crate::model::FittedPath> PlannedStance for Stance<'_, F> {
+    type Error = core::convert::Infallible;
+
+    fn stance_time_s(&self) -> f64 {
+        self.t_end
+    }
+
+    fn metrics(&mut self) -> Result<crate::metrics::StanceMetrics, Self::Error> {
+        Ok(Stance::metrics(self))
+    }
+
+    fn point(&self, t: f64) -> StancePoint {
+        Stance::point(self, t)
+    }
+
+    fn for_each_node(&self, visit: &mut dyn FnMut(StancePoint)) {
+        series_times(&self.dense(), Sampling::Steps, |t| {
+            visit(self.point_from_state(t, &self.dense().eval(t)))
+        });
+    }
+
+    fn series(&self, sampling: Sampling) -> Vec<SeriesRow> {
+        Stance::series(self, sampling)
+    }
+
+    fn verify(&mut self) -> Option<Result<Verification, StanceError>> {
+        Some(Stance::verify(self))
+    }
+
+    fn ends_at_mirror(&self) -> bool {
+        self.family.end() == StanceEnd::MirrorPoint
     }
 }
 

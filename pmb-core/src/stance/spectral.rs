@@ -1362,6 +1362,45 @@ impl<F: FittedPath> SpectralStance<'_, F> {
     }
 }
 
+impl<F: FittedPath> super::PlannedStance for SpectralStance<'_, F> {
+    type Error = core::convert::Infallible;
+
+    fn stance_time_s(&self) -> f64 {
+        SpectralStance::stance_time_s(self)
+    }
+
+    fn metrics(&mut self) -> Result<StanceMetrics, Self::Error> {
+        Ok(SpectralStance::metrics(self))
+    }
+
+    fn point(&self, t: f64) -> StancePoint {
+        SpectralStance::point(self, t)
+    }
+
+    fn for_each_node(&self, visit: &mut dyn FnMut(StancePoint)) {
+        let t = &self.ws.spectral.t;
+        for j in 0..=self.grid().n {
+            visit(self.node(j).point(t[j]));
+        }
+    }
+
+    fn series(&self, sampling: Sampling) -> Vec<SeriesRow> {
+        SpectralStance::series(self, sampling)
+    }
+
+    fn verify(&mut self) -> Option<Result<Verification, super::StanceError>> {
+        Some(SpectralStance::verify(self))
+    }
+
+    fn ends_at_mirror(&self) -> bool {
+        self.family.end() == crate::model::StanceEnd::MirrorPoint
+    }
+
+    fn spectral_degree(&self) -> Option<usize> {
+        Some(self.degree())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,0 +1,45 @@
+//! What the gait pipeline needs from a planned stance, whichever planner made it: the time
+//! planner ([`super::Stance`]), the spectral one ([`super::spectral::SpectralStance`]) and the
+//! SLIP's ([`crate::slip::SlipStance`]). `gait::measure` is written once over this trait, and
+//! so is everything read off a stance after it is planned (the leg's knee, [`crate::leg`]).
+
+use super::{Sampling, SeriesRow, StanceError};
+use crate::metrics::{StanceMetrics, StancePoint};
+use crate::verify::Verification;
+
+/// A stance planned from one touch-down, ready to be measured.
+pub trait PlannedStance {
+    /// Why [`PlannedStance::metrics`] can fail (the path planners cannot: their events were
+    /// located while planning; SLIP can, when its stance never reaches mid-stance).
+    type Error;
+
+    /// Stance time `T`, s.
+    fn stance_time_s(&self) -> f64;
+
+    /// The stance's metrics (docs/model.md "Events and metrics").
+    fn metrics(&mut self) -> Result<StanceMetrics, Self::Error>;
+
+    /// The COM and leg force at time `t`, clamped to `[0, T]`, as accurate as the plan.
+    fn point(&self, t: f64) -> StancePoint;
+
+    /// Visits the planner's own points in time order, from touch-down to take-off (the
+    /// integrator's step ends, or the spectral solve's nodes): where a quantity read off the
+    /// stance is sampled before its extrema are refined with [`PlannedStance::point`].
+    fn for_each_node(&self, visit: &mut dyn FnMut(StancePoint));
+
+    /// Rows `t, x, y, xd, yd, F, Fx, Fy, power` at the planner's points or a given spacing.
+    fn series(&self, sampling: Sampling) -> Vec<SeriesRow>;
+
+    /// Replays the planned force through the forward dynamics (docs/model.md
+    /// "Verification"); `None` where the stance is itself the forward dynamics (SLIP).
+    fn verify(&mut self) -> Option<Result<Verification, StanceError>>;
+
+    /// Whether the stance is meant to end at the mirror point `x = -x0` (the identities of a
+    /// symmetric stance then apply, `crate::identities`).
+    fn ends_at_mirror(&self) -> bool;
+
+    /// The spectral solve's degree (`None` for the time planners).
+    fn spectral_degree(&self) -> Option<usize> {
+        None
+    }
+}
