@@ -1379,8 +1379,8 @@ impl<F: FittedPath> super::PlannedStance for SpectralStance<'_, F> {
 
     fn for_each_node(&self, visit: &mut dyn FnMut(StancePoint)) {
         let t = &self.ws.spectral.t;
-        for j in 0..=self.grid().n {
-            visit(self.node(j).point(t[j]));
+        for (j, &t) in t.iter().enumerate().take(self.grid().n + 1) {
+            visit(self.node(j).point(t));
         }
     }
 
