@@ -71,6 +71,11 @@ pub struct GaitOptions {
     /// The leg whose knee is read off the stance ([`Gait::leg`]; `None`: none, the default,
     /// since sweeps of path families need not pay for it).
     pub leg: Option<Leg>,
+    /// Whether a stance this leg cannot carry (longer than its reach, shorter than its fold) is
+    /// a failure (`true`, the default: a leg given is a limit) or is reported with
+    /// [`Gait::leg`] `None` and [`Gait::leg_infeasible`] saying why (`pmb gait` with the
+    /// default leg: the stance is what was asked).
+    pub leg_required: bool,
 }
 
 impl Default for GaitOptions {
@@ -83,6 +88,7 @@ impl Default for GaitOptions {
             next_theta0: None,
             landing_required: true,
             leg: None,
+            leg_required: true,
         }
     }
 }
@@ -162,8 +168,11 @@ pub struct Gait {
     /// [`GaitOptions::landing_required`] is off and it does not: then the step length, flight
     /// time, average speed and COT are NaN (`null` in JSON).
     pub no_landing: Option<FlightError>,
-    /// The knee of [`GaitOptions::leg`] over this stance, when asked for.
+    /// The knee of [`GaitOptions::leg`] over this stance, when asked for and carried.
     pub leg: Option<LegMetrics>,
+    /// Why [`GaitOptions::leg`] cannot carry this stance, when [`GaitOptions::leg_required`]
+    /// is off and it cannot.
+    pub leg_infeasible: Option<LegError>,
 }
 
 /// Why a gait could not be produced.
@@ -329,8 +338,10 @@ pub struct Measured {
     pub series: Option<Vec<SeriesRow>>,
     /// Why the step does not land (only with [`GaitOptions::landing_required`] off).
     pub no_landing: Option<FlightError>,
-    /// The knee of [`GaitOptions::leg`], when asked for.
+    /// The knee of [`GaitOptions::leg`], when asked for and carried.
     pub leg: Option<LegMetrics>,
+    /// Why the leg cannot carry the stance (only with [`GaitOptions::leg_required`] off).
+    pub leg_infeasible: Option<LegError>,
 }
 
 /// The flight that completes a step: symmetric when periodic and landing at the same angle,
@@ -517,9 +528,11 @@ where
     };
     let periodic = metrics.takeoff.mirrors(td, periodic_tolerance(rtol));
     accept(&metrics, td, model, rtol, stance.ends_at_mirror(), periodic)?;
-    let leg = match &opts.leg {
-        Some(leg) => Some(leg_metrics(stance, leg)?),
-        None => None,
+    let (leg, leg_infeasible) = match opts.leg.map(|leg| leg_metrics(stance, &leg)) {
+        Some(Ok(knee)) => (Some(knee), None),
+        Some(Err(why)) if !opts.leg_required => (None, Some(why)),
+        Some(Err(why)) => return Err(why.into()),
+        None => (None, None),
     };
     let series = opts.series.map(|sampling| stance.series(sampling));
     let (flight, cot, no_landing) = complete(metrics, td, model, periodic, opts)?;
@@ -535,6 +548,7 @@ where
         series,
         no_landing,
         leg,
+        leg_infeasible,
     })
 }
 
@@ -586,6 +600,7 @@ fn report(
         fallback: s.fallback,
         no_landing: s.no_landing,
         leg: s.leg,
+        leg_infeasible: s.leg_infeasible,
     }
 }
 
