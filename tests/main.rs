@@ -3,6 +3,7 @@
 
 mod cli;
 mod codegen;
+mod design_doc;
 mod layers;
 mod pipeline;
 mod properties;
