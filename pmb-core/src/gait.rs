@@ -3,7 +3,7 @@
 
 use crate::flight::{self, Flight, FlightError, TakeOff};
 use crate::integrate::IntegrateError;
-use crate::leg::{Leg, LegError, LegMetrics, leg_metrics};
+use crate::leg::{Leg, LegReport, leg_metrics};
 use crate::metrics::{Profile, StanceMetrics, cost_of_transport};
 use crate::model::{Family, FitError, FittedPath, Model, TouchDown};
 use crate::optimize::OptimizeError;
@@ -168,11 +168,9 @@ pub struct Gait {
     /// [`GaitOptions::landing_required`] is off and it does not: then the step length, flight
     /// time, average speed and COT are NaN (`null` in JSON).
     pub no_landing: Option<FlightError>,
-    /// The knee of [`GaitOptions::leg`] over this stance, when asked for and carried.
-    pub leg: Option<LegMetrics>,
-    /// Why [`GaitOptions::leg`] cannot carry this stance, when [`GaitOptions::leg_required`]
-    /// is off and it cannot.
-    pub leg_infeasible: Option<LegError>,
+    /// [`GaitOptions::leg`] over this stance, when asked for: its knee's numbers, or (only
+    /// with [`GaitOptions::leg_required`] off) why it cannot carry the stance.
+    pub leg: Option<LegReport>,
 }
 
 /// Why a gait could not be produced.
@@ -195,7 +193,7 @@ pub enum GaitError {
     #[error(transparent)]
     Unresolved(#[from] crate::identities::Unresolved),
     #[error(transparent)]
-    Leg(#[from] LegError),
+    Leg(#[from] crate::leg::LegError),
     /// A series spacing that would give more rows than [`MAX_SERIES_ROWS`].
     #[error(
         "a series every {} s over this {} s stance is {} rows, more than the {} allowed (about 160 MB): sample every {} s or more",
@@ -338,10 +336,8 @@ pub struct Measured {
     pub series: Option<Vec<SeriesRow>>,
     /// Why the step does not land (only with [`GaitOptions::landing_required`] off).
     pub no_landing: Option<FlightError>,
-    /// The knee of [`GaitOptions::leg`], when asked for and carried.
-    pub leg: Option<LegMetrics>,
-    /// Why the leg cannot carry the stance (only with [`GaitOptions::leg_required`] off).
-    pub leg_infeasible: Option<LegError>,
+    /// [`GaitOptions::leg`] over this stance, when asked for.
+    pub leg: Option<LegReport>,
 }
 
 /// The flight that completes a step: symmetric when periodic and landing at the same angle,
@@ -528,11 +524,10 @@ where
     };
     let periodic = metrics.takeoff.mirrors(td, periodic_tolerance(rtol));
     accept(&metrics, td, model, rtol, stance.ends_at_mirror(), periodic)?;
-    let (leg, leg_infeasible) = match opts.leg.map(|leg| leg_metrics(stance, &leg)) {
-        Some(Ok(knee)) => (Some(knee), None),
-        Some(Err(why)) if !opts.leg_required => (None, Some(why)),
-        Some(Err(why)) => return Err(why.into()),
-        None => (None, None),
+    let leg = match opts.leg.map(|leg| (leg, leg_metrics(stance, &leg))) {
+        Some((_, Err(why))) if opts.leg_required => return Err(why.into()),
+        Some((leg, knee)) => Some(LegReport { leg, knee }),
+        None => None,
     };
     let series = opts.series.map(|sampling| stance.series(sampling));
     let (flight, cot, no_landing) = complete(metrics, td, model, periodic, opts)?;
@@ -548,7 +543,6 @@ where
         series,
         no_landing,
         leg,
-        leg_infeasible,
     })
 }
 
@@ -600,7 +594,6 @@ fn report(
         fallback: s.fallback,
         no_landing: s.no_landing,
         leg: s.leg,
-        leg_infeasible: s.leg_infeasible,
     }
 }
 

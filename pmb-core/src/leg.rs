@@ -7,7 +7,7 @@
 use crate::metrics::StancePoint;
 use crate::numfmt::{Fixed4, Num};
 use crate::optimize::maximize_bounded;
-use crate::stance::PlannedStance;
+use crate::stance::{PlannedStance, SeriesRow};
 
 /// A two-segment leg: hip to knee (`thigh_m`), knee to foot (`shank_m`), and the gear ratio
 /// between the knee and its motor (`gear`: motor torque `tau / n`, motor speed `n gamma'`).
@@ -92,6 +92,15 @@ impl Leg {
     }
 }
 
+impl Leg {
+    /// The knee at one row of a stance series.
+    pub fn knee_at_row(&self, row: &SeriesRow) -> Knee {
+        self.knee(&StancePoint::new(
+            row.t, row.x, row.y, row.xd, row.yd, row.force,
+        ))
+    }
+}
+
 /// The knee at one point of a stance. Signs: the torque is positive while the leg pushes
 /// (`F > 0`), the speed negative while the knee flexes (the leg shortens).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -109,8 +118,6 @@ pub struct Knee {
 /// The leg's numbers over one stance: the largest of each and when it occurs.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LegMetrics {
-    /// The leg these are for.
-    pub leg: Leg,
     /// `max tau`, N m.
     pub max_knee_torque_nm: f64,
     /// When the largest knee torque occurs, s.
@@ -130,6 +137,16 @@ pub struct LegMetrics {
     pub max_motor_torque_nm: f64,
     /// `max |n gamma'|`, rad/s.
     pub max_motor_speed_radps: f64,
+}
+
+/// A leg and what it gives over one stance: its knee's numbers, or why it cannot carry the
+/// stance (reported so only where the leg is not a limit, `GaitOptions::leg_required` off).
+#[derive(Clone, Debug, PartialEq)]
+pub struct LegReport {
+    /// The leg asked for.
+    pub leg: Leg,
+    /// Its knee over the stance, or why it cannot carry it.
+    pub knee: Result<LegMetrics, LegError>,
 }
 
 /// Why a leg cannot carry a stance.
@@ -259,7 +276,6 @@ pub fn leg_metrics<S: PlannedStance + ?Sized>(
     let (speed_t, speed) = max_over(stance, &nodes, |p| leg.knee(p).speed_radps.abs());
     let (_, power) = max_over(stance, &nodes, |p| leg.knee(p).power_w.abs());
     Ok(LegMetrics {
-        leg: *leg,
         max_knee_torque_nm: torque,
         max_knee_torque_time_s: torque_t,
         knee_angle_min_rad: leg.knee_angle(r_short),
@@ -277,7 +293,7 @@ mod tests {
     use super::*;
     use crate::gait::{Gait, GaitOptions, Planner, pmb_gait, slip_gait};
     use crate::handwritten::{HandFreeSextic, HandTunedQuartic};
-    use crate::stance::{Sampling, SeriesRow, Workspace};
+    use crate::stance::{Sampling, Workspace};
     use crate::test_support::{reference, rel};
 
     /// The knee of two segments placed in the plane, independently of the formulas above: the
@@ -364,9 +380,10 @@ mod tests {
     /// The located maxima against the series read with the placed segments: never below any
     /// row (to rounding), above the best row by no more than the sampling's curvature error.
     fn check_against_rows(g: &Gait) {
-        let k = g.leg.unwrap();
+        let report = g.leg.clone().unwrap();
+        let (leg, k) = (report.leg, report.knee.unwrap());
         let rows = g.series.as_ref().unwrap();
-        let (torque, angle, speed) = from_rows(&k.leg, rows);
+        let (torque, angle, speed) = from_rows(&leg, rows);
         let t_max = max(&torque);
         assert!(
             k.max_knee_torque_nm >= t_max * (1.0 - 1e-12),
@@ -384,10 +401,10 @@ mod tests {
         assert!(k.max_knee_speed_radps >= s_max * (1.0 - 1e-6));
         // The knee passes on the leg's power: tau gamma' against F rd, two routes.
         assert!(rel(k.peak_knee_power_w, g.peak_power_w) < 1e-9, "{k:?}");
-        assert_eq!(k.max_motor_torque_nm, k.max_knee_torque_nm / k.leg.gear);
-        assert_eq!(k.max_motor_speed_radps, k.max_knee_speed_radps * k.leg.gear);
+        assert_eq!(k.max_motor_torque_nm, k.max_knee_torque_nm / leg.gear);
+        assert_eq!(k.max_motor_speed_radps, k.max_knee_speed_radps * leg.gear);
         // Peak torque is not peak force: the arm grows as the leg shortens (docs/model.md).
-        let at_max_force = g.max_force_n * k.leg.torque_arm_m(r_at(rows, g.max_force_time_s));
+        let at_max_force = g.max_force_n * leg.torque_arm_m(r_at(rows, g.max_force_time_s));
         assert!(k.max_knee_torque_nm >= at_max_force * (1.0 - 1e-9));
     }
 
@@ -426,7 +443,8 @@ mod tests {
             );
             check_against_rows(&spectral);
             check_against_rows(&time);
-            let (a, b) = (spectral.leg.unwrap(), time.leg.unwrap());
+            let knee = |g: &Gait| g.leg.clone().unwrap().knee.unwrap();
+            let (a, b) = (knee(&spectral), knee(&time));
             for (x, y) in [
                 (a.max_knee_torque_nm, b.max_knee_torque_nm),
                 (a.knee_angle_min_rad, b.knee_angle_min_rad),

@@ -14,8 +14,8 @@
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use pmb::cli::embed::{
-    GaitRequest, ModelRequest, OptimizeParam, OptimizeRequest, ReportRequest, ScanRequest,
-    SweepRequest, Table1Request, TolRequest, TouchDownRequest, TransitionRequest,
+    GaitRequest, LegRequest, ModelRequest, OptimizeParam, OptimizeRequest, ReportRequest,
+    ScanRequest, SweepRequest, Table1Request, TolRequest, TouchDownRequest, TransitionRequest,
 };
 use pmb::cli::{CliError, Failure};
 use pyo3::create_exception;
@@ -183,6 +183,25 @@ impl From<ModelArg> for ModelRequest {
     }
 }
 
+/// The leg as a dict `{"thigh_m", "shank_m", "gear"}` (None: the default).
+#[derive(FromPyObject, Default)]
+#[pyo3(from_item_all)]
+struct LegArg {
+    thigh_m: Option<f64>,
+    shank_m: Option<f64>,
+    gear: Option<f64>,
+}
+
+impl From<LegArg> for LegRequest {
+    fn from(a: LegArg) -> Self {
+        LegRequest {
+            thigh: a.thigh_m,
+            shank: a.shank_m,
+            gear: a.gear,
+        }
+    }
+}
+
 /// The tolerance and planner as a dict `{"rtol", "method"}` (None: the default).
 #[derive(FromPyObject, Default)]
 #[pyo3(from_item_all)]
@@ -201,13 +220,14 @@ impl From<TolArg> for TolRequest {
 }
 
 /// `pmb gait`: `(fields, series)`, `series` the stance rows `t, x, y, xd, yd, F, Fx, Fy,
-/// power` as bytes of `f64` (None unless asked for), at the integrator's steps or every
-/// `series_dt` seconds (`--series-dt`).
+/// power` (and the six knee columns of `pmb gait --series` when the leg carries the stance)
+/// as bytes of `f64` (None unless asked for), at the integrator's steps or every `series_dt`
+/// seconds (`--series-dt`).
 #[pyfunction]
 #[allow(clippy::too_many_arguments)] // Python's keyword arguments, one each
 #[pyo3(signature = (
     family, *, touchdown=TouchDownArg::default(), params=Vec::new(), model=ModelArg::default(),
-    tol=TolArg::default(), series=false, series_dt=None,
+    leg=LegArg::default(), tol=TolArg::default(), series=false, series_dt=None,
 ))]
 fn gait<'py>(
     py: Python<'py>,
@@ -215,6 +235,7 @@ fn gait<'py>(
     touchdown: TouchDownArg,
     params: Vec<(String, f64)>,
     model: ModelArg,
+    leg: LegArg,
     tol: TolArg,
     series: bool,
     series_dt: Option<f64>,
@@ -225,16 +246,20 @@ fn gait<'py>(
             touchdown: touchdown.into(),
             params,
             model: model.into(),
+            leg: leg.into(),
             tol: tol.into(),
             series,
             series_dt,
         };
         let (g, value) = detached(py, || pmb::cli::embed::gait(&req))?;
-        let rows = g.series.map(|rows| {
+        let rows = g.series.as_ref().map(|rows| {
             f64_bytes(
                 py,
-                rows.iter()
-                    .flat_map(|r| [r.t, r.x, r.y, r.xd, r.yd, r.force, r.fx, r.fy, r.power]),
+                rows.iter().flat_map(|r| {
+                    let stance = [r.t, r.x, r.y, r.xd, r.yd, r.force, r.fx, r.fy, r.power];
+                    let knee = pmb::cli::embed::knee_row(&g, r);
+                    stance.into_iter().chain(knee.into_iter().flatten())
+                }),
             )
         });
         Ok((to_py(py, &value)?, rows))
@@ -483,6 +508,9 @@ fn _rust_gait_us(
                 Model::PAPER,
                 GaitOptions {
                     series: Some(Sampling::Steps),
+                    // As `pmb.gait`: the default leg's knee, reported where it can carry it.
+                    leg: Some(pmb::leg::Leg::DEFAULT),
+                    leg_required: false,
                     ..GaitOptions::new(1e-10)
                 },
             );

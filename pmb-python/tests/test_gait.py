@@ -19,6 +19,7 @@ CASES = [
     ({"vx": 2.5, "vy": -0.3, "method": "time"}, ["--vx", "2.5", "--vy", "-0.3", "--method", "time"]),
     ({"model": {"mass_kg": 70.0, "stiffness_n_per_m": 15000.0}}, ["--mass", "70", "--stiffness", "15000"]),
     ({"rtol": 1e-8}, ["--rtol", "1e-8"]),
+    ({"leg": {"thigh_m": 0.55, "gear": 9.0}}, ["--thigh", "0.55", "--gear", "9"]),
 ]
 
 
@@ -74,7 +75,8 @@ def test_default_velocity_does_not_clash_with_speed_and_angle():
 def test_series_arrays_match_the_cli_csv(cli, tmp_path):
     g = pmb.gait("tuned-quartic")
     s = g.series()
-    assert tuple(s) == pmb.SERIES_COLUMNS
+    columns = pmb.SERIES_COLUMNS + pmb.KNEE_SERIES_COLUMNS
+    assert tuple(s) == columns
     n = len(s["t_s"])
     assert n > 10
     for name, column in s.items():
@@ -88,11 +90,34 @@ def test_series_arrays_match_the_cli_csv(cli, tmp_path):
     assert out.returncode == 0, out.stderr
     with open(path, newline="") as f:
         rows = list(csv.reader(f))
-    assert tuple(rows[0]) == pmb.SERIES_COLUMNS
+    assert tuple(rows[0]) == columns
     theirs = np.array(rows[1:], dtype=float)
-    ours = np.column_stack([s[c] for c in pmb.SERIES_COLUMNS])
+    ours = np.column_stack([s[c] for c in columns])
     assert ours.shape == theirs.shape
     np.testing.assert_allclose(ours, theirs, rtol=1e-12, atol=0.0)
+
+
+def test_the_leg_is_a_limit_when_given_and_reported_by_default():
+    # docs/model.md: equal segments l carry tau = F sqrt(l^2 - r^2 / 4).
+    g = pmb.gait("tuned-quartic", leg={"thigh_m": 0.5, "shank_m": 0.5})
+    s = g.series()
+    r = np.hypot(s["x_m"], s["y_m"])
+    np.testing.assert_allclose(
+        s["knee_torque_nm"], s["force_n"] * np.sqrt(0.25 - r**2 / 4), rtol=1e-12, atol=1e-9
+    )
+    assert s["knee_torque_nm"].max() <= g.max_knee_torque_nm * (1 + 1e-12)
+    again = pmb.gait("tuned-quartic", leg=g.leg)
+    assert again.to_dict() == g.to_dict()
+    with pytest.raises(pmb.InfeasibleError) as e:
+        pmb.gait("tuned-quartic", leg={"thigh_m": 0.45, "shank_m": 0.45})
+    assert e.value.kind == "knee-overextended"
+    long = pmb.gait("tuned-quartic", model={"leg_length_m": 1.2})
+    assert long.leg["infeasible"]["kind"] == "knee-overextended"
+    assert long.max_knee_torque_nm is None and tuple(long.series()) == pmb.SERIES_COLUMNS
+    with pytest.raises(ValueError, match="unknown key 'knee'"):
+        pmb.gait("tuned-quartic", leg={"knee": 1.0})
+    with pytest.raises(ValueError, match="--gear must be a positive number"):
+        pmb.gait("tuned-quartic", leg={"gear": 0.0})
 
 
 def test_series_dt_matches_the_cli_csv(cli, tmp_path):
@@ -113,7 +138,7 @@ def test_series_dt_matches_the_cli_csv(cli, tmp_path):
     with open(path, newline="") as f:
         rows = list(csv.reader(f))
     theirs = np.array(rows[1:], dtype=float)
-    ours = np.column_stack([s[c] for c in pmb.SERIES_COLUMNS])
+    ours = np.column_stack([s[c] for c in pmb.SERIES_COLUMNS + pmb.KNEE_SERIES_COLUMNS])
     assert ours.shape == theirs.shape
     np.testing.assert_allclose(ours, theirs, rtol=1e-12, atol=1e-12)
 

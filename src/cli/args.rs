@@ -3,6 +3,7 @@
 use crate::studies::family::FamilyRef;
 use clap::Args;
 use pmb_core::gait::Planner;
+use pmb_core::leg::{Leg, LegError};
 use pmb_core::numfmt::Num;
 use pmb_core::{Model, TouchDown};
 
@@ -172,6 +173,47 @@ impl ModelArgs {
             ))
         })?;
         Ok(model)
+    }
+}
+
+/// The robot's leg: two segments and a gear (docs/model.md "A robot's leg and its limits").
+#[derive(Args, Clone, Debug, Default)]
+pub struct LegArgs {
+    /// Thigh (hip to knee) length, m (default 0.5).
+    #[arg(long, value_name = "M", value_parser = finite, allow_hyphen_values = true)]
+    pub thigh: Option<f64>,
+    /// Shank (knee to foot) length, m (default 0.5).
+    #[arg(long, value_name = "M", value_parser = finite, allow_hyphen_values = true)]
+    pub shank: Option<f64>,
+    /// Gear ratio between the knee and its motor: motor torque = knee torque / N, motor speed
+    /// = N x knee speed (default 1, a direct drive).
+    #[arg(long, value_name = "N", value_parser = finite, allow_hyphen_values = true)]
+    pub gear: Option<f64>,
+}
+
+impl LegArgs {
+    /// The leg, defaults filled in and refused unless every number is positive.
+    pub fn leg(&self) -> Result<Leg, UsageError> {
+        let d = Leg::DEFAULT;
+        Leg::new(
+            self.thigh.unwrap_or(d.thigh_m),
+            self.shank.unwrap_or(d.shank_m),
+            self.gear.unwrap_or(d.gear),
+        )
+        .map_err(|e| match e {
+            LegError::Invalid { what, value } => UsageError(format!(
+                "--{what} must be a positive number{}, got {}",
+                if what == "gear" { "" } else { " of m" },
+                Num(value)
+            )),
+            other => UsageError(other.to_string()),
+        })
+    }
+
+    /// Whether a segment was given: then the leg is a limit the stance must meet (exit 1 when
+    /// it cannot), else the default leg is reported where it can carry the stance.
+    pub fn given(&self) -> bool {
+        self.thigh.is_some() || self.shank.is_some()
     }
 }
 

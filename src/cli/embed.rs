@@ -27,6 +27,8 @@ use std::sync::{LazyLock, Mutex, PoisonError};
 use serde_json::Value;
 
 use super::io::Output;
+/// The knee's series columns (`pmb gait --series`), for bindings that hand the rows on.
+pub use super::output::{KNEE_COLUMNS, knee_row};
 use super::{Cli, CliError, Command, UsageError};
 use crate::studies::sweep::{SweepResult, run_sweep};
 use clap::{CommandFactory, FromArgMatches};
@@ -61,6 +63,17 @@ pub struct ModelRequest {
     pub gravity: Option<f64>,
 }
 
+/// The leg flags (docs/model.md "A robot's leg and its limits"; the defaults where `None`).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LegRequest {
+    /// `--thigh`, m.
+    pub thigh: Option<f64>,
+    /// `--shank`, m.
+    pub shank: Option<f64>,
+    /// `--gear`: motor turns per knee turn.
+    pub gear: Option<f64>,
+}
+
 /// The tolerance flags.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct TolRequest {
@@ -81,6 +94,8 @@ pub struct GaitRequest {
     pub params: Vec<(String, f64)>,
     /// The model.
     pub model: ModelRequest,
+    /// The leg whose knee is reported.
+    pub leg: LegRequest,
     /// The tolerance and planner.
     pub tol: TolRequest,
     /// Record the stance series into [`Gait::series`]: at the integrator's steps, or every
@@ -246,6 +261,12 @@ impl Argv {
         self.num("gravity", m.gravity);
     }
 
+    fn leg(&mut self, l: &LegRequest) {
+        self.num("thigh", l.thigh);
+        self.num("shank", l.shank);
+        self.num("gear", l.gear);
+    }
+
     fn tol(&mut self, t: &TolRequest) {
         self.num("rtol", t.rtol);
         if let Some(m) = &t.method {
@@ -317,14 +338,15 @@ pub fn gait(req: &GaitRequest) -> Result<(Gait, Value), CliError> {
     argv.touchdown(&req.touchdown);
     argv.params(&req.params);
     argv.model(&req.model);
+    argv.leg(&req.leg);
     argv.tol(&req.tol);
     let Command::Gait(a) = argv.parse()? else {
         unreachable!("the argument list names the gait command")
     };
     let family = super::family_file::resolve(a.family.as_deref(), None, &families())?;
     let mut s = super::gait::setup(family, &a.touchdown, &a.model, &a.tol, &a.params)?;
-    // As `pmb gait`: the stance is reported when only its landing fails.
-    s.options.landing_required = false;
+    // As `pmb gait`: the stance is reported when only its landing (or the default leg) fails.
+    s.as_asked(&a.leg)?;
     if req.series {
         s.options.series = Some(super::gait::series_sampling(req.series_dt)?);
     }

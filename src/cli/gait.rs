@@ -3,7 +3,7 @@
 use clap::Args;
 use std::path::PathBuf;
 
-use super::args::{ModelArgs, TolArgs, TouchDownArgs, family_params, touchdown};
+use super::args::{LegArgs, ModelArgs, TolArgs, TouchDownArgs, family_params, touchdown};
 use super::output::{
     add_takeoff_fields, gait_json, gait_table, gait_value, series_csv, takeoff_table, write_atomic,
 };
@@ -35,8 +35,11 @@ pub struct GaitArgs {
     #[command(flatten)]
     pub model: ModelArgs,
     #[command(flatten)]
+    pub leg: LegArgs,
+    #[command(flatten)]
     pub tol: TolArgs,
-    /// Write the stance time series (t, x, y, xd, yd, F, Fx, Fy, power) to this CSV file.
+    /// Write the stance time series (t, x, y, xd, yd, F, Fx, Fy, power, and the knee's
+    /// angle, torque, speed, power and the motor's torque and speed) to this CSV file.
     #[arg(long, value_name = "FILE.csv")]
     pub series: Option<PathBuf>,
     /// Sample the series every DT seconds instead of at the integrator's steps.
@@ -126,6 +129,16 @@ pub fn setup(
 }
 
 impl Setup {
+    /// What `pmb gait` (and `pmb.gait`) reports beyond the stance: the landing and the leg are
+    /// said, not failures, unless the leg was given (then it is a limit: exit 1 if it cannot
+    /// carry the stance).
+    pub fn as_asked(&mut self, leg: &LegArgs) -> Result<(), UsageError> {
+        self.options.landing_required = false;
+        self.options.leg = Some(leg.leg()?);
+        self.options.leg_required = leg.given();
+        Ok(())
+    }
+
     pub fn gait(&self, ws: &mut Workspace) -> Result<Gait, CliError> {
         Ok(self.family.gait(
             &self.touchdown,
@@ -173,8 +186,7 @@ pub fn run(a: GaitArgs, catalog: &Catalog) -> Result<(), CliError> {
     }
     s.options.series = a.series.as_ref().map(|_| sampling);
     s.options.next_theta0 = next_theta0(a.next_theta0_deg)?;
-    // The stance is what was asked; a landing that cannot follow it is said, not a failure.
-    s.options.landing_required = false;
+    s.as_asked(&a.leg)?;
     let mut ws = Workspace::new();
     let gait = s.gait(&mut ws)?;
     if let Some(path) = &a.series {

@@ -24,7 +24,7 @@ fn named(pairs: &[(String, f64)]) -> Value {
 /// The gait object of the CLI contract (README "Command line").
 pub fn gait_value(g: &Gait, source: Theta0Source, model: &Model) -> Value {
     let td = &g.touchdown;
-    json!({
+    let mut v = json!({
         "family": g.family,
         "theta0_deg": num(td.theta0.to_degrees()),
         "theta0_source": source.as_str(),
@@ -63,7 +63,51 @@ pub fn gait_value(g: &Gait, source: Theta0Source, model: &Model) -> Value {
             "stiffness_n_per_m": num(model.stiffness),
             "gravity_mps2": num(model.gravity),
         },
-    })
+    });
+    add_leg_fields(&mut v, g);
+    v
+}
+
+/// The leg's fields (README "Command line"), on a gait that was asked for its knee: the leg,
+/// whether it carries the stance (`leg.infeasible`: why not), and the knee's and motor's
+/// maxima (null when it cannot carry it).
+fn add_leg_fields(v: &mut Value, g: &Gait) {
+    let Some(report) = &g.leg else { return };
+    let (leg, k) = (report.leg, report.knee.as_ref().ok());
+    let at = |f: fn(&pmb_core::leg::LegMetrics) -> f64| k.map_or(Value::Null, |k| num(f(k)));
+    let Value::Object(o) = v else { return };
+    o.insert(
+        "leg".into(),
+        json!({
+            "thigh_m": num(leg.thigh_m),
+            "shank_m": num(leg.shank_m),
+            "gear": num(leg.gear),
+            "infeasible": report.knee.as_ref().err().map_or(Value::Null, |why| json!({
+                "kind": why.kind(),
+                "message": why.to_string(),
+            })),
+        }),
+    );
+    o.insert("max_knee_torque_nm".into(), at(|k| k.max_knee_torque_nm));
+    o.insert(
+        "knee_angle_range_deg".into(),
+        k.map_or(Value::Null, |k| {
+            json!([
+                num(k.knee_angle_min_rad.to_degrees()),
+                num(k.knee_angle_max_rad.to_degrees())
+            ])
+        }),
+    );
+    o.insert(
+        "max_knee_speed_radps".into(),
+        at(|k| k.max_knee_speed_radps),
+    );
+    o.insert("peak_knee_power_w".into(), at(|k| k.peak_knee_power_w));
+    o.insert("max_motor_torque_nm".into(), at(|k| k.max_motor_torque_nm));
+    o.insert(
+        "max_motor_speed_radps".into(),
+        at(|k| k.max_motor_speed_radps),
+    );
 }
 
 pub fn gait_json(g: &Gait, source: Theta0Source, model: &Model) -> String {
@@ -200,6 +244,60 @@ pub fn gait_table(g: &Gait, source: Theta0Source, model: &Model) -> String {
         "max friction ratio |Fx/Fy|",
         format!("{}", Dec(g.max_friction_ratio, 4)),
     );
+    if let Some(report) = &g.leg {
+        let leg = &report.leg;
+        row(
+            "leg",
+            format!(
+                "thigh {} m, shank {} m, gear {} (docs/model.md \"A robot's leg and its limits\")",
+                Num(leg.thigh_m),
+                Num(leg.shank_m),
+                Num(leg.gear)
+            ),
+        );
+        match &report.knee {
+            Ok(k) => {
+                row(
+                    "max knee torque",
+                    format!(
+                        "{} N m at t = {} s",
+                        Dec(k.max_knee_torque_nm, 2),
+                        Dec(k.max_knee_torque_time_s, 5)
+                    ),
+                );
+                row(
+                    "knee angle range",
+                    format!(
+                        "{} to {} deg (180 = straight)",
+                        Dec(k.knee_angle_min_rad.to_degrees(), 3),
+                        Dec(k.knee_angle_max_rad.to_degrees(), 3)
+                    ),
+                );
+                row(
+                    "max knee speed",
+                    format!("{} rad/s", Dec(k.max_knee_speed_radps, 3)),
+                );
+                row(
+                    "peak knee power",
+                    format!("{} W", Dec(k.peak_knee_power_w, 1)),
+                );
+                if leg.gear != 1.0 {
+                    row(
+                        "motor (after the gear)",
+                        format!(
+                            "max torque {} N m, max speed {} rad/s",
+                            Dec(k.max_motor_torque_nm, 3),
+                            Dec(k.max_motor_speed_radps, 2)
+                        ),
+                    );
+                }
+            }
+            Err(why) => row(
+                "knee",
+                format!("none: {why} (give --thigh/--shank for a leg that carries it)"),
+            ),
+        }
+    }
     row(
         "verification error",
         match g.verification_error_m {
@@ -236,12 +334,47 @@ pub fn gait_table(g: &Gait, source: Theta0Source, model: &Model) -> String {
     s
 }
 
-/// The stance time series as CSV (SI units in the header).
+/// The series' knee columns, after the nine of the stance, when the gait has a leg that
+/// carries it.
+pub const KNEE_COLUMNS: [&str; 6] = [
+    "knee_angle_deg",
+    "knee_torque_nm",
+    "knee_speed_radps",
+    "knee_power_w",
+    "motor_torque_nm",
+    "motor_speed_radps",
+];
+
+/// The knee columns of one series row ([`KNEE_COLUMNS`]), or `None` without a leg that
+/// carries the stance.
+pub fn knee_row(g: &Gait, r: &pmb_core::stance::SeriesRow) -> Option<[f64; 6]> {
+    let report = g.leg.as_ref().filter(|l| l.knee.is_ok())?;
+    let (leg, k) = (&report.leg, report.leg.knee_at_row(r));
+    Some([
+        k.angle_rad.to_degrees(),
+        k.torque_nm,
+        k.speed_radps,
+        k.power_w,
+        k.torque_nm / leg.gear,
+        k.speed_radps * leg.gear,
+    ])
+}
+
+/// The stance time series as CSV (SI units in the header), with the knee's columns when the
+/// gait has a leg that carries it.
 pub fn series_csv(g: &Gait) -> String {
-    let mut s = String::from("t_s,x_m,y_m,xd_mps,yd_mps,force_n,fx_n,fy_n,power_w\n");
+    let mut s = String::from("t_s,x_m,y_m,xd_mps,yd_mps,force_n,fx_n,fy_n,power_w");
+    let with_knee = g.leg.as_ref().is_some_and(|l| l.knee.is_ok());
+    if with_knee {
+        for c in KNEE_COLUMNS {
+            s.push(',');
+            s.push_str(c);
+        }
+    }
+    s.push('\n');
     for r in g.series.iter().flatten() {
         s.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{}",
             csv_num(r.t),
             csv_num(r.x),
             csv_num(r.y),
@@ -252,6 +385,11 @@ pub fn series_csv(g: &Gait) -> String {
             csv_num(r.fy),
             csv_num(r.power)
         ));
+        for v in knee_row(g, r).iter().flatten() {
+            s.push(',');
+            s.push_str(&csv_num(*v));
+        }
+        s.push('\n');
     }
     s
 }

@@ -5,6 +5,7 @@ mod extremes;
 mod family_file;
 pub(crate) mod figures;
 mod identities;
+mod leg;
 mod readme;
 mod reliability;
 mod series;

@@ -37,6 +37,7 @@ __all__ = [
     "Gait",
     "InfeasibleError",
     "OptimizeResult",
+    "KNEE_SERIES_COLUMNS",
     "SERIES_COLUMNS",
     "ScanResult",
     "SweepResult",
@@ -61,6 +62,15 @@ SERIES_COLUMNS: Tuple[str, ...] = (
     "fx_n",
     "fy_n",
     "power_w",
+)
+
+KNEE_SERIES_COLUMNS: Tuple[str, ...] = (
+    "knee_angle_deg",
+    "knee_torque_nm",
+    "knee_speed_radps",
+    "knee_power_w",
+    "motor_torque_nm",
+    "motor_speed_radps",
 )
 
 Grid = Union[str, Sequence[float]]
@@ -113,6 +123,21 @@ def _model(model: Optional[Mapping]) -> Dict[str, Any]:
         if key not in _MODEL_KEYS:
             raise ValueError(f"model: unknown key {key!r} (known: {', '.join(_MODEL_KEYS)})")
     return {key: model.get(key) for key in _MODEL_KEYS}
+
+
+# `leg=` keys: those of the JSON's `leg` object (its `infeasible` is an answer, not asked).
+_LEG_KEYS = ("thigh_m", "shank_m", "gear")
+
+
+def _leg(leg: Optional[Mapping]) -> Dict[str, Any]:
+    if leg is None:
+        leg = {}
+    if not isinstance(leg, Mapping):
+        raise TypeError(f"leg: expected a dict such as Gait.leg, got {type(leg).__name__}")
+    for key in leg:
+        if key not in _LEG_KEYS and key != "infeasible":
+            raise ValueError(f"leg: unknown key {key!r} (known: {', '.join(_LEG_KEYS)})")
+    return {key: _real(f"leg[{key!r}]", leg.get(key), optional=True) for key in _LEG_KEYS}
 
 
 def _tol(rtol, method) -> Dict[str, Any]:
@@ -191,6 +216,17 @@ class Gait(_Record):
     coefficients: Dict[str, float]
     params: Dict[str, float]
     model: Dict[str, float]
+    # `pmb.gait` only (docs/model.md "A robot's leg and its limits"): the leg
+    # ({"thigh_m", "shank_m", "gear", "infeasible"}: None, or why the leg cannot carry the
+    # stance, {"kind", "message"}; then the knee fields are None), the knee's maxima in N m,
+    # rad/s and W, its angle range [min, max] in deg (180 = straight), the motor's maxima.
+    leg: Dict[str, Any]
+    max_knee_torque_nm: Optional[float]
+    knee_angle_range_deg: Optional[List[float]]
+    max_knee_speed_radps: Optional[float]
+    peak_knee_power_w: Optional[float]
+    max_motor_torque_nm: Optional[float]
+    max_motor_speed_radps: Optional[float]
 
     _shown = ("family", "theta0_deg", "max_force_n", "stance_time_s", "cot", "profile")
 
@@ -202,7 +238,9 @@ class Gait(_Record):
         """The stance time series, as `pmb gait --series` writes it (at the integrator's
         steps, or every `series_dt` seconds if `pmb.gait` was given one): one float64 array
         per column of `SERIES_COLUMNS` (t_s, x_m, y_m, xd_mps,
-        yd_mps, force_n, fx_n, fy_n, power_w), time increasing from 0 to `stance_time_s`.
+        yd_mps, force_n, fx_n, fy_n, power_w) and, when the gait's leg carries the stance, of
+        `KNEE_SERIES_COLUMNS` (knee angle in deg, torque in N m, speed in rad/s, power in W,
+        the motor's torque and speed), time increasing from 0 to `stance_time_s`.
 
         Recorded by `pmb.gait` only: the gaits inside `table1()` and `optimize()` results
         have none (ValueError); run `pmb.gait` with their arguments for it.
@@ -212,8 +250,12 @@ class Gait(_Record):
                 "this gait has no series: pmb.gait records one "
                 f"(e.g. pmb.gait({self.family!r}, ...) with this gait's arguments)"
             )
-        rows = _floats(self._series).reshape(-1, len(SERIES_COLUMNS))
-        return {name: rows[:, k].copy() for k, name in enumerate(SERIES_COLUMNS)}
+        columns = SERIES_COLUMNS
+        leg = self._fields.get("leg")
+        if leg is not None and leg.get("infeasible") is None:
+            columns = SERIES_COLUMNS + KNEE_SERIES_COLUMNS
+        rows = _floats(self._series).reshape(-1, len(columns))
+        return {name: rows[:, k].copy() for k, name in enumerate(columns)}
 
 
 class OptimizeResult(_Record):
@@ -373,6 +415,7 @@ def gait(
     beta0_deg: Optional[float] = None,
     params: Optional[Mapping[str, float]] = None,
     model: Optional[Mapping[str, float]] = None,
+    leg: Optional[Mapping[str, float]] = None,
     rtol: float = 1e-10,
     method: Optional[str] = None,
     series_dt: Optional[float] = None,
@@ -387,6 +430,11 @@ def gait(
     params: the family's free design parameters, e.g. {"a": -5.0} for free-sextic.
     model: any of mass_kg, leg_length_m, stiffness_n_per_m, gravity_mps2 (the paper's
         ATRIAS-equivalent SLIP for the rest).
+    leg: any of thigh_m, shank_m (m) and gear (motor turns per knee turn) of the two-segment
+        leg whose knee is reported (`--thigh`, `--shank`, `--gear`; defaults 0.5 m, 0.5 m, 1).
+        A leg given by a segment is a limit (InfeasibleError, kind knee-overextended or
+        knee-overfolded, if it cannot carry the stance); the default leg is reported where it
+        can (`Gait.leg["infeasible"]` says why not).
     rtol: relative (and absolute) integration tolerance, in [1e-14, 1e-2].
     method: stance planner, "spectral" (the default for path families) or "time".
     series_dt: sample `Gait.series()` every this many seconds, in [1e-6, 1] s
@@ -400,6 +448,7 @@ def gait(
         touchdown=_touchdown(theta0_deg, vx, vy, speed, beta0_deg),
         params=_params(params),
         model=_model(model),
+        leg=_leg(leg),
         tol=_tol(rtol, method),
         series=True,
         series_dt=series_dt,

@@ -32,6 +32,11 @@ class _Model(TypedDict):
     stiffness_n_per_m: Optional[float]
     gravity_mps2: Optional[float]
 
+class _Leg(TypedDict):
+    thigh_m: Optional[float]
+    shank_m: Optional[float]
+    gear: Optional[float]
+
 class _Tol(TypedDict):
     rtol: Optional[float]
     method: Optional[str]
@@ -42,6 +47,7 @@ def gait(
     touchdown: _TouchDown = ...,
     params: Sequence[Tuple[str, float]] = ...,
     model: _Model = ...,
+    leg: _Leg = ...,
     tol: _Tol = ...,
     series: bool = False,
     series_dt: Optional[float] = None,
