@@ -359,15 +359,17 @@ fn complete(
     let fl = if periodic && theta0 == td.theta0 {
         flight::symmetric(td, model)
     } else {
-        match flight::from_takeoff_to(&metrics.takeoff, theta0, model) {
+        match flight::from_takeoff(&metrics.takeoff, theta0, 0.0, model) {
             Ok(fl) => fl,
             Err(e @ FlightError::NoTouchDown { .. }) if !opts.landing_required => {
                 check_finite(&metrics, None, f64::NAN)?;
                 let none = Flight {
                     time_s: f64::NAN,
                     step_length_m: f64::NAN,
-                    vx_touchdown: f64::NAN,
-                    vy_touchdown: f64::NAN,
+                    distance_m: f64::NAN,
+                    vx_mps: f64::NAN,
+                    vy_mps: f64::NAN,
+                    apex: flight::Apex::of_takeoff(&metrics.takeoff, model),
                 };
                 return Ok((none, f64::NAN, Some(e)));
             }

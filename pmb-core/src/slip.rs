@@ -726,7 +726,7 @@ mod tests {
         let m = st.metrics().unwrap();
         assert!(rel(m.work_j, m.max_force_n.powi(2) / model.stiffness) < 1e-8);
         let to = st.takeoff();
-        let fl = crate::flight::from_takeoff(&to, &td, &model).unwrap();
+        let fl = crate::flight::from_takeoff(&to, td.theta0, 0.0, &model).unwrap();
         assert!(fl.time_s > 0.0 && fl.step_length_m > 0.0, "{fl:?}");
     }
 

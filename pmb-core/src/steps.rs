@@ -7,7 +7,7 @@
 //! touch-down is that touch-down. Step `k` (counted from 1) then
 //!
 //! 1. flies from the previous take-off to the touch-down at the fixed attack angle over the
-//!    ground rise `h_k` under its foot ([`flight_to_touchdown`], closed form);
+//!    ground rise `h_k` under its foot ([`flight::from_takeoff`], closed form);
 //! 2. adds the push `dvx_k` to the touch-down's horizontal velocity;
 //! 3. plans its stance with the policy (the caller's stance function: a family's gait, or
 //!    the SLIP stance) and takes off;
@@ -20,41 +20,15 @@
 //! Apex heights are measured from the ground the preceding take-off stood on; `ground_m` of a
 //! step is the height of the ground under its foot above the ground of the first step.
 
-use crate::flight::{FlightError, TakeOff};
+pub use crate::flight::Apex;
+use crate::flight::{self, Flight, TakeOff};
 use crate::gait::{Gait, GaitError};
 use crate::model::{Model, TouchDown};
 
-/// The state of a flight at its apex (the vertex of the ballistic parabola). SI units.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Apex {
-    /// COM height at the apex above the ground of the preceding take-off, m.
-    pub height_m: f64,
-    /// Horizontal COM velocity, m/s (constant in flight).
-    pub vx_mps: f64,
-}
-
+/// The touch-down after an apex (its vertex and vertical velocity are [`crate::flight`]'s).
 impl Apex {
-    /// The vertex of the flight from a take-off: `y1 + vy1^2 / (2 g)`, `vx1`. With `vy1 < 0`
-    /// the vertex lies before the take-off on the same parabola (the flight is then the
-    /// descending branch only).
-    pub fn of_takeoff(to: &TakeOff, model: &Model) -> Apex {
-        Apex {
-            height_m: to.y + to.vy * to.vy / (2.0 * model.gravity),
-            vx_mps: to.vx,
-        }
-    }
-
-    /// The apex of the flight that ends at a touch-down: `y0 + vy0^2 / (2 g)`, `vx0` (for a
-    /// periodic gait, also the apex after its take-off).
-    pub fn of_touchdown(td: &TouchDown, model: &Model) -> Apex {
-        Apex {
-            height_m: td.y0 + td.vy0 * td.vy0 / (2.0 * model.gravity),
-            vx_mps: td.vx0,
-        }
-    }
-
     /// The touch-down at attack angle `theta0` on the ground `rise_m` above the ground this
-    /// apex is measured from, falling from the apex: `vy0 = -sqrt(2 g (H - r0 cos(theta0) - h))`.
+    /// apex is measured from, falling from the apex: `vy0` of [`Apex::touchdown_vy`].
     /// An apex not above the touch-down height is `no-touch-down`.
     pub fn touchdown(
         &self,
@@ -62,75 +36,9 @@ impl Apex {
         rise_m: f64,
         model: &Model,
     ) -> Result<TouchDown, GaitError> {
-        let height = model.leg_length * theta0.cos() + rise_m;
-        let drop = self.height_m - height;
-        if drop.is_nan() || drop < 0.0 {
-            return Err(GaitError::Flight(FlightError::NoTouchDown {
-                height_m: height,
-                y_m: self.height_m,
-                vy_mps: 0.0,
-            }));
-        }
-        let vy0 = -(2.0 * model.gravity * drop).sqrt();
+        let vy0 = self.touchdown_vy(theta0, rise_m, model)?;
         Ok(TouchDown::new(theta0, self.vx_mps, vy0, model)?)
     }
-}
-
-/// The ballistic flight from a take-off to the next touch-down. SI units.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct StepFlight {
-    /// Flight time, s.
-    pub time_s: f64,
-    /// The COM's horizontal travel in flight, m.
-    pub distance_m: f64,
-    /// Horizontal COM velocity at the touch-down, m/s (before any push).
-    pub vx_mps: f64,
-    /// Vertical COM velocity at the touch-down (positive up), m/s.
-    pub vy_mps: f64,
-    /// The flight's apex.
-    pub apex: Apex,
-}
-
-/// The flight from a take-off `to` (stance frame of its foot) to the touch-down at attack
-/// angle `theta0` on ground `rise_m` higher than the take-off's ground (docs/model.md "Running
-/// many steps"): the COM descends through `y = r0 cos(theta0) + h` at
-/// `tf = (vy1 + sqrt(vy1^2 + 2 g (y1 - r0 cos(theta0) - h))) / g` and arrives with
-/// `(vx1, vy1 - g tf)`. A negative discriminant (the apex is below that height) or `tf < 0`
-/// (taking off below it, falling) is [`FlightError::NoTouchDown`].
-pub fn flight_to_touchdown(
-    to: &TakeOff,
-    theta0: f64,
-    rise_m: f64,
-    model: &Model,
-) -> Result<StepFlight, FlightError> {
-    if ![to.x, to.y, to.vx, to.vy, rise_m]
-        .iter()
-        .all(|v| v.is_finite())
-    {
-        return Err(FlightError::NonFinite);
-    }
-    let g = model.gravity;
-    let height = model.leg_length * theta0.cos() + rise_m;
-    let no = FlightError::NoTouchDown {
-        height_m: height,
-        y_m: to.y,
-        vy_mps: to.vy,
-    };
-    let disc = to.vy * to.vy + 2.0 * g * (to.y - height);
-    if disc < 0.0 {
-        return Err(no);
-    }
-    let tf = (to.vy + disc.sqrt()) / g;
-    if tf.is_nan() || tf < 0.0 {
-        return Err(no);
-    }
-    Ok(StepFlight {
-        time_s: tf,
-        distance_m: to.vx * tf,
-        vx_mps: to.vx,
-        vy_mps: to.vy - g * tf,
-        apex: Apex::of_takeoff(to, model),
-    })
 }
 
 /// How each stance of a run is planned (docs/model.md "Running many steps").
@@ -307,13 +215,13 @@ pub struct StepRecord {
     pub apex_before: Apex,
     /// The flight that brought the body to this touch-down (`None` when step 1's flight
     /// from the start gait never reaches its ground: the run's one step is that failure).
-    pub flight_before: Option<StepFlight>,
+    pub flight_before: Option<Flight>,
     /// The touch-down after the push (`None` when the push leaves no valid touch-down).
     pub touchdown: Option<TouchDown>,
     /// The stance, when it was feasible.
     pub stance: Option<StepStance>,
     /// The flight to the next touch-down, when it lands.
-    pub flight_after: Option<StepFlight>,
+    pub flight_after: Option<Flight>,
     /// Foot to next foot, m: `x1 + vx1 tf + r0 sin(theta0')`, `theta0'` the next attack angle.
     pub step_length_m: Option<f64>,
     /// `W / (m g L)` over this step.
@@ -401,7 +309,7 @@ pub fn run_steps_with(
     // The flight before step 1, on level ground (a disturbance at step 1 is in `at(1)`).
     let (rise1, _) = plan.at(1);
     let mut theta = attack(1);
-    let mut flight = match flight_to_touchdown(&takeoff, theta, rise1, model) {
+    let mut flight = match flight::from_takeoff(&takeoff, theta, rise1, model) {
         Ok(f) => f,
         Err(e) => {
             // The start gait is planned; the flight from it to step 1's ground is step 1's,
@@ -486,9 +394,9 @@ pub fn run_steps_with(
         });
         let (next_rise, _) = plan.at(k + 1);
         theta = attack(k + 1);
-        match flight_to_touchdown(&takeoff, theta, next_rise, model) {
+        match flight::from_takeoff(&takeoff, theta, next_rise, model) {
             Ok(f) => {
-                let length = takeoff.x + f.distance_m + model.leg_length * theta.sin();
+                let length = f.step_length_m;
                 rec.flight_after = Some(f);
                 rec.step_length_m = Some(length);
                 rec.cot = Some(gait.work_j / (model.weight() * length));
@@ -735,7 +643,7 @@ mod tests {
             vx: td.vx0,
             vy: -td.vy0,
         };
-        let f = flight_to_touchdown(&to, td.theta0, 0.0, &model).unwrap();
+        let f = flight::from_takeoff(&to, td.theta0, 0.0, &model).unwrap();
         assert!((f.time_s - 2.0 * 0.5 / model.gravity).abs() < 1e-15);
         assert!((f.vy_mps - td.vy0).abs() < 1e-15);
     }

@@ -20,13 +20,13 @@
 //! index ([`transition_targets`]); [`plan_transition`] returns the fewest `k` for which every
 //! stance is feasible with its largest leg force within the limit.
 
+use crate::flight::{self, Apex, Flight};
 use crate::gait::{self, Gait, GaitError, GaitOptions};
 use crate::model::{Family, Model, TouchDown};
 use crate::numfmt::Fix;
 use crate::stance::{StanceError, Workspace};
 use crate::steps::{
-    Apex, Policy, Stability, StepFailure, StepFlight, StepsError, StepsPlan, StepsRun,
-    flight_to_touchdown, run_steps_with, stability_at,
+    Policy, Stability, StepFailure, StepsError, StepsPlan, StepsRun, run_steps_with, stability_at,
 };
 use crate::takeoff::{TakeoffTarget, solve_theta1};
 
@@ -159,11 +159,10 @@ pub fn deadbeat_gait<F: Family>(
     opts: &GaitOptions,
     ws: &mut Workspace,
 ) -> Result<DeadbeatStance, DeadbeatError> {
-    let g = model.gravity;
     let r0 = model.leg_length;
     let h = target.height_m;
     // A mirrored take-off (theta1 = theta0) leaves at y0: the first guess.
-    let mut v = (2.0 * g * (h - td.y0)).max(0.0).sqrt();
+    let mut v = target.speed_at(td.y0, model).unwrap_or(0.0);
     let mut prev: Option<(f64, f64)> = None;
     let mut change = f64::INFINITY;
     for it in 1..=MAX_OUTER_ITERATIONS {
@@ -173,15 +172,14 @@ pub fn deadbeat_gait<F: Family>(
         };
         let s = solve_theta1::<F>(td, model, aim, opts, ws)?;
         let y1 = r0 * s.theta1_rad.cos();
-        let drop = h - y1;
-        if drop.is_nan() || drop < 0.0 {
+        // The take-off vy1 that reaches the apex from y1 (docs/model.md "Running many steps").
+        let Some(next) = target.speed_at(y1, model) else {
             return Err(DeadbeatError::ApexBelowTakeoff {
                 y1_m: y1,
                 theta1_deg: s.theta1_rad.to_degrees(),
                 apex_m: h,
             });
-        }
-        let next = (2.0 * g * drop).sqrt();
+        };
         let psi = v - next;
         if psi.abs() <= VY1_TOL * (1.0 + v.abs()) {
             let gait = gait::run(&s.family, td, model, opts, ws).map_err(|e| {
@@ -309,7 +307,7 @@ pub struct TransitionStep {
     /// The planned stance (its gait holds the touch-down, the metrics, the verification).
     pub stance: DeadbeatStance,
     /// The flight from its take-off to the next touch-down at `target.theta0`.
-    pub flight: StepFlight,
+    pub flight: Flight,
     /// Foot to next foot, m: `x1 + vx1 tf + r0 sin(target.theta0)`.
     pub step_length_m: f64,
     /// `W / (m g L)` over this step.
@@ -399,7 +397,7 @@ pub fn transition_steps<F: Family>(
             return attempt;
         }
         let to_ = stance.gait.takeoff;
-        let flight = match flight_to_touchdown(&to_, target.theta0, 0.0, model) {
+        let flight = match flight::from_takeoff(&to_, target.theta0, 0.0, model) {
             Ok(f) => f,
             Err(e) => {
                 let e = GaitError::from(e);
@@ -407,7 +405,7 @@ pub fn transition_steps<F: Family>(
                 return attempt;
             }
         };
-        let length = to_.x + flight.distance_m + model.leg_length * target.theta0.sin();
+        let length = flight.step_length_m;
         let next = TouchDown::new(target.theta0, flight.vx_mps, flight.vy_mps, model);
         attempt.steps.push(TransitionStep {
             step,

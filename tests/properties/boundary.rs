@@ -221,7 +221,7 @@ fn flight_optimisers_and_ranges_refuse_non_finite_inputs() {
         let mut bad = to;
         bad.vy = v;
         assert!(matches!(
-            from_takeoff(&bad, &td, &model),
+            from_takeoff(&bad, td.theta0, 0.0, &model),
             Err(FlightError::NonFinite)
         ));
         assert!(brent_root(|x| x - 0.5, v, 1.0, 1e-12).is_err());
