@@ -29,6 +29,15 @@ impl TakeOff {
             && close(self.vx, td.vx0)
             && close(self.vy, -td.vy0)
     }
+
+    /// The COM `(x, y)` in flight `t` s after this take-off (same frame): `(x1 + vx1 t,
+    /// y1 + vy1 t - g t^2 / 2)`, the parabola whose descending root [`from_takeoff`] solves.
+    pub fn position_at(&self, t: f64, model: &Model) -> (f64, f64) {
+        (
+            self.x + self.vx * t,
+            self.y + self.vy * t - 0.5 * model.gravity * t * t,
+        )
+    }
 }
 
 /// The state of a flight at its apex (the vertex of the ballistic parabola). SI units.
@@ -327,6 +336,8 @@ mod tests {
             let top = to.y + to.vy * ta - 0.5 * g * ta * ta;
             assert!((f.apex.height_m - top).abs() <= 1e-15);
             assert_eq!(f.apex.vx_mps, to.vx);
+            let (xe, ye) = to.position_at(f.time_s, &model);
+            assert!((ye - height).abs() <= 1e-12 && (xe - (to.x + f.distance_m)).abs() <= 1e-11);
             let e0 = energy(height, f.vx_mps, f.vy_mps, &model);
             assert!((e0 - e1).abs() <= 1e-12 * e1, "rise {rise}: {e0} vs {e1}");
         }

@@ -27,10 +27,7 @@ pub fn com_paths(gaits: &[(String, &Gait)], model: &Model) -> Result<String, Plo
         let n = 40;
         for k in 1..=n {
             let t = g.flight_time_s * f64::from(k) / f64::from(n);
-            pts.push((
-                to.x + to.vx * t,
-                to.y + to.vy * t - 0.5 * model.gravity * t * t,
-            ));
+            pts.push(to.position_at(t, model));
         }
         chart.series.push(Series::new(label.clone(), pts));
     }
