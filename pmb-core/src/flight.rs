@@ -1,6 +1,8 @@
 //! Ballistic flight between take-off and the next touch-down (docs/model.md "Flight, step and cost
 //! of transport", "SLIP and its periodic gait": a non-periodic step flies from its actual
-//! take-off state).
+//! take-off state; "Running many steps": over a ground rise, and its apex). The one place the
+//! flight's formulas are written: the gait, the runs of many steps and the transitions all fly
+//! with [`from_takeoff`] (or its periodic closed form [`symmetric`]).
 
 use crate::model::{Model, TouchDown};
 
