@@ -43,6 +43,8 @@ pub fn step_frequency(s: &str) -> Result<f64, String> {
 pub enum Theta0Source {
     SlipPeriodic,
     Given,
+    /// A decision variable of `pmb optimize --vary theta0-deg=LO:HI`.
+    Optimized,
 }
 
 impl Theta0Source {
@@ -50,6 +52,7 @@ impl Theta0Source {
         match self {
             Theta0Source::SlipPeriodic => "slip-periodic",
             Theta0Source::Given => "given",
+            Theta0Source::Optimized => "optimized",
         }
     }
 }

@@ -11,6 +11,9 @@ use super::io::Output;
 use super::output::{gait_table, gait_value};
 use super::{CliError, Failure, UsageError};
 use crate::catalog::Catalog;
+use crate::studies::design::{
+    Decision, DesignError, DesignProblem, Limit, Metric, Variable, metric_names,
+};
 use crate::studies::optimize::{FreeParam, Objective, OptimizeSettings, OptimizeStudyError};
 use crate::studies::range::parse_bracket;
 use pmb_core::stance::Workspace;
@@ -29,9 +32,22 @@ pub struct OptimizeArgs {
     /// (repeatable; at least one bracket).
     #[arg(long = "param", value_name = "NAME=LO:HI", allow_hyphen_values = true)]
     pub params: Vec<String>,
-    /// What to minimise: max-force or cot.
-    #[arg(long, value_name = "max-force|cot")]
+    /// What to minimise: max-force or cot (the paper's optimisation), or with --vary /
+    /// --subject-to any of cot, max-force, knee-torque, motor-torque, knee-speed, work,
+    /// peak-power, step-frequency, friction.
+    #[arg(long, value_name = "METRIC")]
     pub minimize: String,
+    /// A touch-down variable to decide as well, NAME=LO:HI: theta0-deg (deg), beta0-deg (deg,
+    /// at the fixed --speed) or vy (m/s, at the fixed --vx) (repeatable).
+    #[arg(long, value_name = "NAME=LO:HI", allow_hyphen_values = true)]
+    pub vary: Vec<String>,
+    /// A limit the design must meet, METRIC<=VALUE or METRIC>=VALUE in the metric's unit,
+    /// e.g. 'knee-torque<=300' (N m), 'step-frequency<=3.2' (Hz), 'friction<=0.35'
+    /// (repeatable).
+    #[arg(long, value_name = "LIMIT", allow_hyphen_values = true)]
+    pub subject_to: Vec<String>,
+    #[command(flatten)]
+    pub leg: super::args::LegArgs,
     /// Grid points per parameter scanned before the local refinement (default 41 for one
     /// parameter, 9 per axis for several).
     #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = grid_points)]
@@ -84,13 +100,20 @@ pub fn run(a: OptimizeArgs, catalog: &Catalog) -> Result<(), CliError> {
 pub fn output(a: &OptimizeArgs, catalog: &Catalog) -> Result<Output, CliError> {
     let family =
         super::family_file::resolve(a.family.as_deref(), a.family_file.as_deref(), catalog)?;
-    let objective = Objective::parse(&a.minimize).ok_or_else(|| {
-        UsageError(format!(
-            "--minimize: `{}` is not an objective (use max-force or cot)",
-            a.minimize
+    let Some(metric) = Metric::parse(&a.minimize) else {
+        return Err(UsageError(format!(
+            "--minimize: `{}` is not a metric (known: {})",
+            a.minimize,
+            metric_names()
         ))
-    })?;
+        .into());
+    };
     super::gait::refuse_gait_only(&family, "optimize")?;
+    let paper = Objective::parse(&a.minimize);
+    let objective = match paper {
+        Some(o) if a.vary.is_empty() && a.subject_to.is_empty() && !a.leg.given() => o,
+        _ => return design(a, family, metric),
+    };
     let (names, _) = family.params();
     let mut fixed = Vec::new();
     let mut free = Vec::new();
@@ -257,6 +280,229 @@ pub fn output(a: &OptimizeArgs, catalog: &Catalog) -> Result<Output, CliError> {
             (Some(hz), _) => format!(" (within the limit of {} Hz)", pmb_core::numfmt::Num(hz)),
             _ => String::new(),
         },
+    ));
+    out.push_str(&gait_table(g, s.theta0_source, &s.model));
+    Ok(Output::Text(out))
+}
+
+impl From<DesignError> for CliError {
+    fn from(e: DesignError) -> Self {
+        match e {
+            DesignError::Setup(m) => CliError::Usage(UsageError(m)),
+            DesignError::Gait(g) => g.into(),
+            other => CliError::Failure(Failure {
+                kind: other.kind().to_string(),
+                message: other.to_string(),
+                t_s: None,
+            }),
+        }
+    }
+}
+
+/// The decision variables of `--param NAME=LO:HI` and `--vary NAME=LO:HI`, and the fixed
+/// `--param NAME=VALUE`s.
+fn decisions(a: &OptimizeArgs, names: &[&str]) -> Result<(Vec<Decision>, Vec<String>), UsageError> {
+    let mut out: Vec<Decision> = Vec::new();
+    let mut fixed = Vec::new();
+    let given = a.params.iter().map(|p| ("--param", p));
+    for (flag, item) in given.chain(a.vary.iter().map(|v| ("--vary", v))) {
+        let Some((name, value)) = item.split_once('=') else {
+            return Err(UsageError(format!("{flag} takes NAME=LO:HI, got `{item}`")));
+        };
+        let name = name.trim();
+        if out.iter().any(|d| d.name == name) {
+            return Err(UsageError(format!("{flag} {name}: given twice")));
+        }
+        if flag == "--param" && !value.contains(':') {
+            fixed.push(item.clone());
+            continue;
+        }
+        let variable = match (flag, name) {
+            ("--vary", "theta0-deg") => Variable::Theta0Deg,
+            ("--vary", "beta0-deg") => Variable::Beta0Deg,
+            ("--vary", "vy") => Variable::Vy,
+            ("--vary", other) => {
+                return Err(UsageError(format!(
+                    "--vary {other}: a touch-down variable is theta0-deg, beta0-deg or vy (a family parameter is --param)"
+                )));
+            }
+            (_, other) => match names.iter().position(|n| *n == other) {
+                Some(i) => Variable::Param(i),
+                None => {
+                    return Err(UsageError(format!(
+                        "--param {other}: no such parameter (the family has: {})",
+                        if names.is_empty() {
+                            "none".to_string()
+                        } else {
+                            names.join(", ")
+                        }
+                    )));
+                }
+            },
+        };
+        let b = parse_bracket(value).map_err(|e| UsageError(format!("{flag} {name} {e}")))?;
+        out.push(Decision {
+            name: name.to_string(),
+            variable,
+            lo: b.lo,
+            hi: b.hi,
+        });
+    }
+    let has = |v: Variable| out.iter().any(|d| d.variable == v);
+    if has(Variable::Beta0Deg) && has(Variable::Vy) {
+        return Err(UsageError(
+            "--vary: beta0-deg (at a fixed speed) and vy (at a fixed vx) set the same velocity: give one".into(),
+        ));
+    }
+    let bad_range = |lo: f64, hi: f64, ok: &dyn Fn(f64) -> bool| !(ok(lo) && ok(hi));
+    for d in &out {
+        let wrong = match d.variable {
+            Variable::Theta0Deg => bad_range(d.lo, d.hi, &|x| x > 0.0 && x < 90.0),
+            Variable::Beta0Deg => bad_range(d.lo, d.hi, &|x| (0.0..90.0).contains(&x)),
+            Variable::Vy => bad_range(d.lo, d.hi, &|x| x <= 0.0),
+            Variable::Param(_) => false,
+        };
+        if wrong {
+            return Err(UsageError(format!(
+                "--vary {}: [{}, {}] leaves the touch-down's range (theta0-deg in (0, 90), beta0-deg in [0, 90), vy <= 0)",
+                d.name,
+                pmb_core::numfmt::Num(d.lo),
+                pmb_core::numfmt::Num(d.hi)
+            )));
+        }
+    }
+    Ok((out, fixed))
+}
+
+/// `pmb optimize` with --vary / --subject-to (or a metric the paper's optimisation does not
+/// take): the constrained design of `crate::studies::design`.
+fn design(
+    a: &OptimizeArgs,
+    family: crate::studies::family::FamilyRef,
+    objective: Metric,
+) -> Result<Output, CliError> {
+    let (names, _) = family.params();
+    let (decisions, fixed) = decisions(a, names)?;
+    let limits = a
+        .subject_to
+        .iter()
+        .map(|t| Limit::parse(t).map_err(|e| UsageError(format!("--subject-to {e}"))))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut s = setup(family.clone(), &a.touchdown, &a.model, &a.tol, &fixed)?;
+    s.options.leg = Some(a.leg.leg()?);
+    let problem = DesignProblem {
+        family: family.clone(),
+        model: s.model,
+        params: s.params.clone(),
+        touchdown: s.touchdown,
+        decisions,
+        objective,
+        limits,
+        options: s.options,
+        grid: a.grid.unwrap_or(match a.vary.len() + a.params.len() {
+            1 => 41,
+            2 => 9,
+            _ => 5,
+        }),
+    };
+    let r = crate::studies::design::solve(&problem, &|_| {})?;
+    let g = &r.gait;
+    let unit = objective.unit();
+    let shown_unit = if unit == "1" {
+        String::new()
+    } else {
+        format!(" {unit}")
+    };
+    if problem
+        .decisions
+        .iter()
+        .any(|d| d.variable == Variable::Theta0Deg)
+    {
+        s.theta0_source = super::args::Theta0Source::Optimized;
+    }
+    if a.json {
+        let optimum: serde_json::Map<String, Value> = r
+            .optimum
+            .iter()
+            .map(|(n, v)| (n.clone(), super::output::num(*v)))
+            .collect();
+        let multipliers: serde_json::Map<String, Value> = r
+            .limits
+            .iter()
+            .filter(|l| l.active)
+            .map(|l| (l.text.clone(), super::output::num(l.multiplier)))
+            .collect();
+        let v = json!({
+            "family": family.as_str(),
+            "optimum": optimum,
+            "minimize": objective.as_str(),
+            "objective": super::output::num(r.objective),
+            "objective_unit": unit,
+            "active": r.limits.iter().filter(|l| l.active).map(|l| l.text.clone()).collect::<Vec<_>>(),
+            "multipliers": multipliers,
+            "limits": r.limits.iter().map(|l| json!({
+                "limit": l.text,
+                "value": super::output::num(l.value),
+                "active": l.active,
+            })).collect::<Vec<_>>(),
+            "at_bound": r.at_bound.iter().map(|(n, b)| (n.clone(), json!(b))).collect::<serde_json::Map<_, _>>(),
+            "kkt_residual": super::output::num(r.kkt_residual),
+            "method": "slsqp",
+            "gradients": "central-differences",
+            "gradient_evaluations": r.gradient_evaluations,
+            "gaits": r.gaits,
+            "starts": r.starts,
+            "grid": problem.grid,
+            "wall_time_s": super::output::num(r.wall_time_s),
+            "gait": gait_value(g, s.theta0_source, &s.model),
+        });
+        return Ok(Output::Json(v));
+    }
+    let mut out = format!(
+        "optimize {}: minimise {} ({}) subject to {} (SLSQP from the best {} of a {}-point grid per variable; gradients by central differences; rtol {:e})\n",
+        family.as_str(),
+        objective.as_str(),
+        unit,
+        if a.subject_to.is_empty() {
+            "the boxes only".to_string()
+        } else {
+            a.subject_to.join(", ")
+        },
+        r.starts,
+        problem.grid,
+        s.options.stance.rtol,
+    );
+    for ((name, v), (_, b)) in r.optimum.iter().zip(&r.at_bound) {
+        out.push_str(&format!(
+            "  {name} = {}{}\n",
+            Fix(*v, 6),
+            if *b { " (at a bound of its box)" } else { "" }
+        ));
+    }
+    out.push_str(&format!(
+        "  {} = {}{shown_unit}\n",
+        objective.as_str(),
+        Fix(r.objective, 6)
+    ));
+    for l in &r.limits {
+        out.push_str(&format!(
+            "  limit {}: {}{}\n",
+            l.text,
+            Fix(l.value, 6),
+            if l.active {
+                format!(
+                    " (active; multiplier {:.4e}: the {} gained per unit the limit is relaxed)",
+                    l.multiplier,
+                    objective.as_str()
+                )
+            } else {
+                " (inactive)".to_string()
+            }
+        ));
+    }
+    out.push_str(&format!(
+        "  KKT residual {:.2e} (relative), {} gradient evaluations, {} gaits, {:.3} s\n\n",
+        r.kkt_residual, r.gradient_evaluations, r.gaits, r.wall_time_s
     ));
     out.push_str(&gait_table(g, s.theta0_source, &s.model));
     Ok(Output::Text(out))

@@ -352,7 +352,9 @@ fn deadbeat_target(a: &StepsArgs, s: &Setup) -> Result<TouchDown, CliError> {
     };
     let vy = s.touchdown.vy0;
     let theta0 = match s.theta0_source {
-        super::gait::Theta0Source::Given => s.touchdown.theta0,
+        super::gait::Theta0Source::Given | super::gait::Theta0Source::Optimized => {
+            s.touchdown.theta0
+        }
         super::gait::Theta0Source::SlipPeriodic => {
             pmb_core::slip::periodic_attack_angle(v, vy, &s.model, &s.options.stance).map_err(
                 |e| {

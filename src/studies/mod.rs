@@ -5,6 +5,8 @@
 //!   the trade-off index NI);
 //! - [`optimize`]: design parameters minimising the max leg force or the COT (grid + Brent
 //!   for one parameter, bounded Nelder–Mead for several);
+//! - [`design`]: a family's parameters and touch-down minimising one metric under limits on
+//!   others (knee torque, step frequency, friction, ...), by SLSQP from a grid;
 //! - [`scan`]: one design parameter over a grid, with the single/double-hump threshold
 //!   located by root finding;
 //! - [`family`]: the family handle every study takes (compiled types, SLIP);
@@ -20,6 +22,7 @@
 //!   families; kept out of this file so that the catalog, which builds family handles from
 //!   [`family`], and the studies are no import circle).
 
+pub mod design;
 pub mod family;
 pub mod fit_path;
 mod measure;

@@ -1,0 +1,754 @@
+//! Constrained design (docs/model.md "A robot's leg and its limits"): a family's free
+//! parameters and the touch-down chosen to minimise one metric subject to limits on others,
+//! by Kraft's SLSQP (the `slsqp` crate) from the best points of a coarse grid.
+//!
+//! Gradients are central differences of the gait's metrics in the box-scaled variables (not
+//! yet the exact sensitivities of the stance: see docs/model.md); the multipliers and the KKT
+//! residual are computed afterwards at the returned point from the same differences, and the
+//! returned point is checked against every limit at `LIMIT_RTOL`.
+
+use std::cell::RefCell;
+use std::time::Instant;
+
+use crate::studies::family::FamilyRef;
+use pmb_core::gait::{Gait, GaitError, GaitOptions};
+use pmb_core::nalgebra::{DMatrix, DVector};
+use pmb_core::numfmt::Num;
+use pmb_core::stance::Workspace;
+use pmb_core::{Model, TouchDown};
+
+/// A gait's number that can be minimised or limited, by the name used on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Metric {
+    /// Cost of transport `W / (m g L)`, 1.
+    Cot,
+    /// The largest leg force, N.
+    MaxForce,
+    /// The largest knee torque of the leg, N m.
+    KneeTorque,
+    /// The largest motor torque (knee torque over the gear), N m.
+    MotorTorque,
+    /// The fastest knee speed, rad/s.
+    KneeSpeed,
+    /// Positive leg work over the stance, J.
+    Work,
+    /// The peak leg power, W.
+    PeakPower,
+    /// Steps per second `1 / (T + tf)`, Hz.
+    StepFrequency,
+    /// The largest `|Fx / Fy|` over the stance, 1.
+    Friction,
+}
+
+impl Metric {
+    /// Every metric, in the order `--help` lists them.
+    pub const ALL: [Metric; 9] = [
+        Metric::Cot,
+        Metric::MaxForce,
+        Metric::KneeTorque,
+        Metric::MotorTorque,
+        Metric::KneeSpeed,
+        Metric::Work,
+        Metric::PeakPower,
+        Metric::StepFrequency,
+        Metric::Friction,
+    ];
+
+    /// The command-line name.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Metric::Cot => "cot",
+            Metric::MaxForce => "max-force",
+            Metric::KneeTorque => "knee-torque",
+            Metric::MotorTorque => "motor-torque",
+            Metric::KneeSpeed => "knee-speed",
+            Metric::Work => "work",
+            Metric::PeakPower => "peak-power",
+            Metric::StepFrequency => "step-frequency",
+            Metric::Friction => "friction",
+        }
+    }
+
+    /// The unit it is given in.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Metric::Cot | Metric::Friction => "1",
+            Metric::MaxForce => "N",
+            Metric::KneeTorque | Metric::MotorTorque => "N m",
+            Metric::KneeSpeed => "rad/s",
+            Metric::Work => "J",
+            Metric::PeakPower => "W",
+            Metric::StepFrequency => "Hz",
+        }
+    }
+
+    /// The metric of a command-line name.
+    pub fn parse(name: &str) -> Option<Metric> {
+        Metric::ALL.into_iter().find(|m| m.as_str() == name.trim())
+    }
+
+    /// Whether it needs the leg's knee.
+    pub fn needs_leg(self) -> bool {
+        matches!(
+            self,
+            Metric::KneeTorque | Metric::MotorTorque | Metric::KneeSpeed
+        )
+    }
+
+    /// Its value on a gait (NaN where the gait has no knee for a knee metric).
+    pub fn of(self, g: &Gait) -> f64 {
+        let knee = g.leg.as_ref().and_then(|l| l.knee.as_ref().ok());
+        match self {
+            Metric::Cot => g.cot,
+            Metric::MaxForce => g.max_force_n,
+            Metric::KneeTorque => knee.map_or(f64::NAN, |k| k.max_knee_torque_nm),
+            Metric::MotorTorque => knee.map_or(f64::NAN, |k| k.max_motor_torque_nm),
+            Metric::KneeSpeed => knee.map_or(f64::NAN, |k| k.max_knee_speed_radps),
+            Metric::Work => g.work_j,
+            Metric::PeakPower => g.peak_power_w,
+            Metric::StepFrequency => 1.0 / (g.stance_time_s + g.flight_time_s),
+            Metric::Friction => g.max_friction_ratio,
+        }
+    }
+}
+
+/// What a decision variable sets.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Variable {
+    /// The family's free parameter of this index.
+    Param(usize),
+    /// The attack angle, deg.
+    Theta0Deg,
+    /// The velocity angle below the horizontal, deg (at the fixed touch-down speed).
+    Beta0Deg,
+    /// The vertical touch-down velocity, m/s (at the fixed horizontal one).
+    Vy,
+}
+
+/// One decision variable and its box.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Decision {
+    /// The name as given (`a`, `theta0-deg`, `beta0-deg`, `vy`): the JSON's key.
+    pub name: String,
+    /// What it sets.
+    pub variable: Variable,
+    /// The box's lower end (the variable's unit: deg, m/s, or the parameter's).
+    pub lo: f64,
+    /// The box's upper end.
+    pub hi: f64,
+}
+
+/// `metric <= value` or `metric >= value`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Limit {
+    /// As written (`knee-torque<=300`).
+    pub text: String,
+    /// The metric limited.
+    pub metric: Metric,
+    /// `true` for `<=`.
+    pub at_most: bool,
+    /// The limit, in the metric's unit.
+    pub value: f64,
+}
+
+impl Limit {
+    /// Parses `NAME<=V` or `NAME>=V`.
+    pub fn parse(text: &str) -> Result<Limit, String> {
+        let (name, at_most, value) = if let Some((n, v)) = text.split_once("<=") {
+            (n, true, v)
+        } else if let Some((n, v)) = text.split_once(">=") {
+            (n, false, v)
+        } else {
+            return Err(format!(
+                "`{text}`: a limit is NAME<=VALUE or NAME>=VALUE (e.g. 'knee-torque<=300')"
+            ));
+        };
+        let metric = Metric::parse(name).ok_or_else(|| {
+            format!(
+                "`{text}`: unknown metric `{}` (known: {})",
+                name.trim(),
+                metric_names()
+            )
+        })?;
+        let value: f64 = value
+            .trim()
+            .parse()
+            .ok()
+            .filter(|v: &f64| v.is_finite())
+            .ok_or_else(|| format!("`{text}`: `{}` is not a finite number", value.trim()))?;
+        if value == 0.0 {
+            return Err(format!(
+                "`{text}`: a limit of 0 cannot be held relative to its size; every metric here is positive"
+            ));
+        }
+        Ok(Limit {
+            text: text.trim().to_string(),
+            metric,
+            at_most,
+            value,
+        })
+    }
+
+    /// The scaled constraint `c <= 0`: the excess over the limit relative to it.
+    fn scaled(&self, v: f64) -> f64 {
+        let excess = if self.at_most {
+            v - self.value
+        } else {
+            self.value - v
+        };
+        excess / self.value.abs()
+    }
+}
+
+/// The metric names, comma-separated.
+pub fn metric_names() -> String {
+    Metric::ALL.map(|m| m.as_str()).join(", ")
+}
+
+/// A design problem: the family, the fixed inputs, the decision variables, the objective and
+/// the limits.
+#[derive(Clone, Debug)]
+pub struct DesignProblem {
+    /// The family designed.
+    pub family: FamilyRef,
+    /// Body, leg length, stiffness, gravity.
+    pub model: Model,
+    /// The family's parameters where not decided (its defaults or `--param NAME=VALUE`).
+    pub params: Vec<f64>,
+    /// The touch-down where not decided: attack angle, rad, and velocity.
+    pub touchdown: TouchDown,
+    /// The decision variables, each in its box.
+    pub decisions: Vec<Decision>,
+    /// What to minimise.
+    pub objective: Metric,
+    /// The limits to meet.
+    pub limits: Vec<Limit>,
+    /// The gait options (the leg among them; verification is run at the optimum only).
+    pub options: GaitOptions,
+    /// Grid points per decision variable of the global phase.
+    pub grid: usize,
+}
+
+/// How well every limit must hold at the returned point, relative to the limit.
+pub const LIMIT_RTOL: f64 = 1e-9;
+/// The central-difference step in the box-scaled variables (each in [0, 1]).
+pub const DIFF_STEP: f64 = 1e-5;
+/// How many grid points start a local solve.
+pub const STARTS: usize = 3;
+/// The local solver's budget of objective evaluations per start.
+pub const MAX_EVALS: usize = 200;
+/// Scaled constraint values within this of 0 count as active.
+pub const ACTIVE_TOL: f64 = 1e-7;
+
+/// A limit at the optimum.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LimitAt {
+    /// The limit as written.
+    pub text: String,
+    /// The metric's value there.
+    pub value: f64,
+    /// Whether it holds with equality at the optimum (scaled within `ACTIVE_TOL`).
+    pub active: bool,
+    /// The objective's decrease per unit the limit is relaxed (objective unit per limit
+    /// unit; 0 for an inactive limit).
+    pub multiplier: f64,
+}
+
+/// The answer.
+#[derive(Clone, Debug)]
+pub struct DesignResult {
+    /// Each decision's value, by name, in the order given.
+    pub optimum: Vec<(String, f64)>,
+    /// The objective's value at the optimum, in its unit.
+    pub objective: f64,
+    /// Each limit at the optimum.
+    pub limits: Vec<LimitAt>,
+    /// Which decisions end on a bound of their box.
+    pub at_bound: Vec<(String, bool)>,
+    /// `|grad L|` over the free coordinates relative to `|grad f|` (box-scaled variables).
+    pub kkt_residual: f64,
+    /// Gradient evaluations (each `2 n` gaits) and gaits run in all.
+    pub gradient_evaluations: usize,
+    /// Gaits run in all.
+    pub gaits: usize,
+    /// Local solves started.
+    pub starts: usize,
+    /// Wall time of the whole solve, s.
+    pub wall_time_s: f64,
+    /// The verified gait at the optimum.
+    pub gait: Gait,
+}
+
+/// Why there is no answer.
+#[derive(Clone, Debug, thiserror::Error)]
+pub enum DesignError {
+    /// The problem as stated cannot be set up.
+    #[error("{0}")]
+    Setup(String),
+    /// No point met every limit: the least-violated one and the limit it misses most.
+    #[error(
+        "no design meets every limit: the least-violated point found ({}) misses `{limit}` ({metric} = {} {unit}); {} gaits tried",
+        point.iter().map(|(n, v)| format!("{n} = {}", Num(*v))).collect::<Vec<_>>().join(", "),
+        Num(*value),
+        gaits
+    )]
+    Infeasible {
+        /// The decision at the least-violated point.
+        point: Vec<(String, f64)>,
+        /// The limit it misses most, as written.
+        limit: String,
+        /// That limit's metric.
+        metric: &'static str,
+        /// Its unit.
+        unit: &'static str,
+        /// The metric's value there.
+        value: f64,
+        /// Gaits run in all.
+        gaits: usize,
+    },
+    /// No gait could be planned anywhere on the grid.
+    #[error(
+        "no gait could be planned at any of the {points} grid points (the last failure: {last})"
+    )]
+    NoGait {
+        /// How many grid points were tried.
+        points: usize,
+        /// The last point's failure.
+        last: GaitError,
+    },
+    /// The optimum's verified gait failed (its kind).
+    #[error(transparent)]
+    Gait(#[from] GaitError),
+}
+
+impl DesignError {
+    /// The failure in the gait's vocabulary (`limits-infeasible` when no point meets the limits).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            DesignError::Setup(_) => "usage",
+            DesignError::Infeasible { .. } => "limits-infeasible",
+            DesignError::NoGait { last, .. } => last.kind(),
+            DesignError::Gait(e) => e.kind(),
+        }
+    }
+}
+
+/// The metrics of one gait: objective first, then each limit's metric.
+type Values = Vec<f64>;
+
+struct Evaluator<'a> {
+    problem: &'a DesignProblem,
+    ws: Workspace,
+    gaits: usize,
+    gradients: usize,
+    /// The last point evaluated with its gradients: `(u, values, d values / d u_i)`.
+    cache: Option<(Vec<f64>, Option<Values>, Vec<Values>)>,
+}
+
+impl<'a> Evaluator<'a> {
+    fn decode(&self, u: &[f64]) -> (TouchDown, Vec<f64>) {
+        let p = self.problem;
+        let mut params = p.params.clone();
+        let td = p.touchdown;
+        let (mut theta0, mut vx, mut vy) = (td.theta0, td.vx0, td.vy0);
+        let speed = td.speed();
+        let mut beta0 = None;
+        for (d, &ui) in p.decisions.iter().zip(u) {
+            let x = d.lo + ui.clamp(0.0, 1.0) * (d.hi - d.lo);
+            match d.variable {
+                Variable::Param(i) => params[i] = x,
+                Variable::Theta0Deg => theta0 = x.to_radians(),
+                Variable::Beta0Deg => beta0 = Some(x.to_radians()),
+                Variable::Vy => vy = x,
+            }
+        }
+        if let Some(b) = beta0 {
+            (vx, vy) = (speed * b.cos(), -speed * b.sin());
+        }
+        let td = TouchDown::new(theta0, vx, vy, &p.model).unwrap_or(TouchDown {
+            theta0: f64::NAN,
+            ..td
+        });
+        (td, params)
+    }
+
+    /// The objective and limits' metrics at `u`, or `None` where no gait is planned.
+    fn values(&mut self, u: &[f64]) -> Result<Values, GaitError> {
+        let (td, params) = self.decode(u);
+        self.gaits += 1;
+        let p = self.problem;
+        let g = p
+            .family
+            .gait(&td, &p.model, &params, &p.options, &mut self.ws)?;
+        let v: Values = std::iter::once(p.objective)
+            .chain(p.limits.iter().map(|l| l.metric))
+            .map(|m| m.of(&g))
+            .collect();
+        Ok(v)
+    }
+
+    /// Values and their central differences at `u` (one-sided at a bound), cached.
+    fn with_gradient(&mut self, u: &[f64]) -> (Option<Values>, Vec<Values>) {
+        if let Some((cu, v, d)) = &self.cache
+            && cu == u
+        {
+            return (v.clone(), d.clone());
+        }
+        self.gradients += 1;
+        let v = self.values(u).ok();
+        let mut grads = Vec::with_capacity(u.len());
+        for i in 0..u.len() {
+            let (mut up, mut down) = (u.to_vec(), u.to_vec());
+            up[i] = (u[i] + DIFF_STEP).min(1.0);
+            down[i] = (u[i] - DIFF_STEP).max(0.0);
+            let h = up[i] - down[i];
+            let d = match (self.values(&up), self.values(&down)) {
+                (Ok(a), Ok(b)) if h > 0.0 => a.iter().zip(&b).map(|(a, b)| (a - b) / h).collect(),
+                _ => vec![f64::NAN; 1 + self.problem.limits.len()],
+            };
+            grads.push(d);
+        }
+        self.cache = Some((u.to_vec(), v.clone(), grads.clone()));
+        (v, grads)
+    }
+}
+
+/// The scaled objective and constraints of a point's values: `f / f_scale`, `c_j <= 0`.
+fn scaled(p: &DesignProblem, v: &[f64], f_scale: f64) -> (f64, Vec<f64>) {
+    let f = v[0] / f_scale;
+    let c = p
+        .limits
+        .iter()
+        .zip(&v[1..])
+        .map(|(l, &x)| l.scaled(x))
+        .collect();
+    (f, c)
+}
+
+/// The largest scaled violation (0 when every limit holds), NaN-safe (NaN counts as +inf).
+fn violation(c: &[f64]) -> f64 {
+    c.iter()
+        .map(|&x| {
+            if x.is_nan() {
+                f64::INFINITY
+            } else {
+                x.max(0.0)
+            }
+        })
+        .fold(0.0, f64::max)
+}
+
+/// What an infeasible trial point returns to the solver: far worse than any feasible one.
+const PENALTY: f64 = 1e3;
+
+/// Solves the design problem: a grid of `grid^n` points (capped at 4096), the best
+/// [`STARTS`] of them (feasible by objective, then by least violation) refined by SLSQP, the
+/// best feasible answer verified and explained (multipliers, KKT residual).
+pub fn solve(
+    problem: &DesignProblem,
+    on_progress: &dyn Fn(usize),
+) -> Result<DesignResult, DesignError> {
+    let started = Instant::now();
+    let n = problem.decisions.len();
+    if n == 0 {
+        return Err(DesignError::Setup(
+            "nothing to decide: give at least one --param NAME=LO:HI or --vary NAME=LO:HI".into(),
+        ));
+    }
+    let needs_leg = std::iter::once(problem.objective)
+        .chain(problem.limits.iter().map(|l| l.metric))
+        .any(Metric::needs_leg);
+    let mut options = problem.options;
+    options.verify = false;
+    options.series = None;
+    if needs_leg && options.leg.is_none() {
+        options.leg = Some(pmb_core::leg::Leg::DEFAULT);
+    }
+    options.leg_required = true;
+    let local = DesignProblem {
+        options,
+        ..problem.clone()
+    };
+    let ev = RefCell::new(Evaluator {
+        problem: &local,
+        ws: Workspace::new(),
+        gaits: 0,
+        gradients: 0,
+        cache: None,
+    });
+
+    // The global phase: a full grid in the box-scaled variables.
+    let per_axis = problem.grid.max(2);
+    let total = per_axis.saturating_pow(n as u32).min(4096);
+    let per_axis = (total as f64).powf(1.0 / n as f64).floor().max(2.0) as usize;
+    let mut points: Vec<(Vec<f64>, Values)> = Vec::new();
+    let mut last_error = None;
+    let mut index = vec![0usize; n];
+    let count = per_axis.pow(n as u32);
+    for k in 0..count {
+        let mut rest = k;
+        for slot in index.iter_mut() {
+            *slot = rest % per_axis;
+            rest /= per_axis;
+        }
+        let u: Vec<f64> = index
+            .iter()
+            .map(|&i| i as f64 / (per_axis - 1) as f64)
+            .collect();
+        match ev.borrow_mut().values(&u) {
+            Ok(v) if v.iter().all(|x| x.is_finite()) => points.push((u, v)),
+            Ok(_) => {}
+            Err(e) => last_error = Some(e),
+        }
+        on_progress(k + 1);
+    }
+    if points.is_empty() {
+        return Err(match last_error {
+            Some(last) => DesignError::NoGait {
+                points: count,
+                last,
+            },
+            None => DesignError::Setup("no grid point gave finite metrics".into()),
+        });
+    }
+    let f_scale = points
+        .iter()
+        .map(|(_, v)| v[0].abs())
+        .fold(0.0, f64::max)
+        .max(f64::MIN_POSITIVE);
+    let rank = |v: &Values| {
+        let (f, c) = scaled(&local, v, f_scale);
+        (violation(&c), f)
+    };
+    points.sort_by(|a, b| {
+        let (ra, rb) = (rank(&a.1), rank(&b.1));
+        ra.0.total_cmp(&rb.0).then(ra.1.total_cmp(&rb.1))
+    });
+
+    // The local phase from the best starts.
+    let bounds = vec![(0.0, 1.0); n];
+    let mut best: Option<(Vec<f64>, Values)> = None;
+    let starts = points.len().min(STARTS);
+    for (u0, _) in points.iter().take(starts) {
+        let objective = |u: &[f64], grad: Option<&mut [f64]>, _: &mut ()| -> f64 {
+            let mut e = ev.borrow_mut();
+            match grad {
+                Some(g) => {
+                    let (v, d) = e.with_gradient(u);
+                    for (gi, di) in g.iter_mut().zip(&d) {
+                        *gi = di[0] / f_scale;
+                        if !gi.is_finite() {
+                            *gi = 0.0;
+                        }
+                    }
+                    v.map_or(PENALTY, |v| v[0] / f_scale)
+                }
+                None => e.values(u).map_or(PENALTY, |v| v[0] / f_scale),
+            }
+        };
+        let constraints: Vec<_> = (0..local.limits.len())
+            .map(|j| {
+                let ev = &ev;
+                let limit = local.limits[j].clone();
+                move |u: &[f64], grad: Option<&mut [f64]>, _: &mut ()| -> f64 {
+                    let mut e = ev.borrow_mut();
+                    let sign = if limit.at_most { 1.0 } else { -1.0 };
+                    match grad {
+                        Some(g) => {
+                            let (v, d) = e.with_gradient(u);
+                            for (gi, di) in g.iter_mut().zip(&d) {
+                                *gi = sign * di[1 + j] / limit.value.abs();
+                                if !gi.is_finite() {
+                                    *gi = 0.0;
+                                }
+                            }
+                            v.map_or(PENALTY, |v| limit.scaled(v[1 + j]))
+                        }
+                        None => e.values(u).map_or(PENALTY, |v| limit.scaled(v[1 + j])),
+                    }
+                }
+            })
+            .collect();
+        let tols = slsqp::StopTols {
+            ftol_rel: 1e-12,
+            xtol_rel: 1e-10,
+            ..slsqp::StopTols::default()
+        };
+        let u = match slsqp::minimize(
+            objective,
+            u0,
+            &bounds,
+            &constraints,
+            (),
+            MAX_EVALS,
+            Some(tols),
+        ) {
+            Ok((_, u, _)) | Err((_, u, _)) => u,
+        };
+        // Keep the better of the start and the refined point.
+        for candidate in [u, u0.clone()] {
+            let Ok(v) = ev.borrow_mut().values(&candidate) else {
+                continue;
+            };
+            let better = match &best {
+                None => true,
+                Some((_, bv)) => {
+                    let (rc, rb) = (rank(&v), rank(bv));
+                    rc.0 < rb.0 || (rc.0 == rb.0 && rc.1 < rb.1)
+                }
+            };
+            if better {
+                best = Some((candidate, v));
+            }
+        }
+    }
+    let (u, v) = best.expect("the grid's best point is a candidate");
+    let (td, params) = ev.borrow().decode(&u);
+    let (_, c) = scaled(&local, &v, f_scale);
+    let gaits = ev.borrow().gaits;
+    let optimum: Vec<(String, f64)> = local
+        .decisions
+        .iter()
+        .zip(&u)
+        .map(|(d, &ui)| (d.name.clone(), d.lo + ui * (d.hi - d.lo)))
+        .collect();
+    if violation(&c) > LIMIT_RTOL {
+        let (j, _) = c
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.total_cmp(b.1))
+            .expect("a violated limit exists");
+        let l = &local.limits[j];
+        return Err(DesignError::Infeasible {
+            point: optimum,
+            limit: l.text.clone(),
+            metric: l.metric.as_str(),
+            unit: l.metric.unit(),
+            value: v[1 + j],
+            gaits,
+        });
+    }
+
+    // Multipliers and the KKT residual at the answer (box-scaled variables).
+    let (_, d) = ev.borrow_mut().with_gradient(&u);
+    let grad_f: Vec<f64> = d.iter().map(|di| di[0] / f_scale).collect();
+    let active: Vec<usize> = (0..local.limits.len())
+        .filter(|&j| c[j] > -ACTIVE_TOL)
+        .collect();
+    let grad_c = |j: usize| -> Vec<f64> {
+        let l = &local.limits[j];
+        let sign = if l.at_most { 1.0 } else { -1.0 };
+        d.iter()
+            .map(|di| sign * di[1 + j] / l.value.abs())
+            .collect()
+    };
+    // A coordinate on its bound is free only in the direction into the box.
+    let at_lower: Vec<bool> = u.iter().map(|&x| x <= 1e-9).collect();
+    let at_upper: Vec<bool> = u.iter().map(|&x| x >= 1.0 - 1e-9).collect();
+    let (lambda, residual) = multipliers(
+        &grad_f,
+        &active.iter().map(|&j| grad_c(j)).collect::<Vec<_>>(),
+        &at_lower,
+        &at_upper,
+    );
+    let norm_f = grad_f.iter().map(|g| g * g).sum::<f64>().sqrt();
+    let kkt_residual = if norm_f > 0.0 {
+        residual / norm_f
+    } else {
+        residual
+    };
+
+    // The verified gait at the optimum, with the leg when one was asked or needed.
+    let mut ws = Workspace::new();
+    let final_options = GaitOptions {
+        verify: problem.options.verify,
+        leg: options.leg,
+        leg_required: true,
+        ..problem.options
+    };
+    let gait = problem
+        .family
+        .gait(&td, &problem.model, &params, &final_options, &mut ws)?;
+    let limits = local
+        .limits
+        .iter()
+        .enumerate()
+        .map(|(j, l)| {
+            let k = active.iter().position(|&a| a == j);
+            LimitAt {
+                text: l.text.clone(),
+                value: l.metric.of(&gait),
+                active: k.is_some(),
+                // d f / d b = -lambda_scaled f_scale / |b| (L = f / s + lambda (g - b) / |b|).
+                multiplier: k.map_or(0.0, |k| lambda[k] * f_scale / l.value.abs()),
+            }
+        })
+        .collect();
+    let e = ev.borrow();
+    Ok(DesignResult {
+        at_bound: local
+            .decisions
+            .iter()
+            .zip(at_lower.iter().zip(&at_upper))
+            .map(|(d, (lo, hi))| (d.name.clone(), *lo || *hi))
+            .collect(),
+        optimum,
+        objective: problem.objective.of(&gait),
+        limits,
+        kkt_residual,
+        gradient_evaluations: e.gradients,
+        gaits: e.gaits + 1,
+        starts,
+        wall_time_s: started.elapsed().as_secs_f64(),
+        gait,
+    })
+}
+
+/// Non-negative multipliers `lambda` minimising `|grad f + sum lambda_j grad c_j|` over the
+/// free coordinates (a coordinate on its lower bound may keep a positive component, one on its
+/// upper bound a negative one), by least squares on the active set, dropping any negative
+/// multiplier and solving again. Returns the multipliers and the residual's norm.
+fn multipliers(
+    grad_f: &[f64],
+    grad_c: &[Vec<f64>],
+    at_lower: &[bool],
+    at_upper: &[bool],
+) -> (Vec<f64>, f64) {
+    let n = grad_f.len();
+    let mut keep: Vec<bool> = vec![true; grad_c.len()];
+    loop {
+        let cols: Vec<usize> = (0..grad_c.len()).filter(|&j| keep[j]).collect();
+        let rows: Vec<usize> = (0..n).filter(|&i| !(at_lower[i] || at_upper[i])).collect();
+        let mut lambda = vec![0.0; grad_c.len()];
+        if !cols.is_empty() && !rows.is_empty() {
+            let a = DMatrix::from_fn(rows.len(), cols.len(), |r, k| grad_c[cols[k]][rows[r]]);
+            let b = DVector::from_iterator(rows.len(), rows.iter().map(|&i| -grad_f[i]));
+            if let Ok(x) = a.clone().svd(true, true).solve(&b, 1e-12) {
+                for (k, &j) in cols.iter().enumerate() {
+                    lambda[j] = x[k];
+                }
+            }
+        }
+        if let Some(j) = (0..grad_c.len()).find(|&j| keep[j] && lambda[j] < 0.0) {
+            keep[j] = false;
+            continue;
+        }
+        let residual = (0..n)
+            .map(|i| {
+                let r = grad_f[i]
+                    + (0..grad_c.len())
+                        .map(|j| lambda[j] * grad_c[j][i])
+                        .sum::<f64>();
+                // On a bound, the component pointing out of the box is the bound's multiplier.
+                if (at_lower[i] && r > 0.0) || (at_upper[i] && r < 0.0) {
+                    0.0
+                } else {
+                    r
+                }
+            })
+            .map(|r| r * r)
+            .sum::<f64>()
+            .sqrt();
+        return (lambda, residual);
+    }
+}
