@@ -213,10 +213,11 @@ impl LegError {
 
 /// How closely the time of a maximum is refined, relative to the stance time: the value is
 /// then exact to `f'' (XTOL T)^2`, far below the plan's own accuracy.
-const XTOL: f64 = 1e-9;
+const XTOL: f64 = 1e-6;
 
 /// The largest `f` over the stance and when: every node that is not below its neighbours
-/// (the ends included) is refined between them on the stance's own points.
+/// (the ends included) is refined between them, in the planner's coordinate, on the stance's
+/// own points.
 fn max_over<S: PlannedStance + ?Sized>(
     stance: &S,
     nodes: &[StancePoint],
@@ -224,7 +225,8 @@ fn max_over<S: PlannedStance + ?Sized>(
 ) -> (f64, f64) {
     let values: Vec<f64> = nodes.iter().map(&f).collect();
     let n = values.len();
-    let xtol = XTOL * stance.stance_time_s();
+    let coord: Vec<f64> = nodes.iter().map(|p| stance.coordinate(p)).collect();
+    let xtol = XTOL * (coord[n - 1] - coord[0]).abs();
     let mut best = (nodes[0].t, values[0]);
     for j in 0..n {
         let (lo, hi) = (j.saturating_sub(1), (j + 1).min(n - 1));
@@ -234,12 +236,12 @@ fn max_over<S: PlannedStance + ?Sized>(
         if values[j] > best.1 {
             best = (nodes[j].t, values[j]);
         }
-        let (a, b) = (nodes[lo].t, nodes[hi].t);
+        let (a, b) = (coord[lo], coord[hi]);
         if b > a
-            && let Ok(m) = maximize_bounded(|t| f(&stance.point(t)), a, b, xtol)
+            && let Ok(m) = maximize_bounded(|c| f(&stance.point_at_coordinate(c)), a, b, xtol)
             && m.f > best.1
         {
-            best = (m.x, m.f);
+            best = (stance.point_at_coordinate(m.x).t, m.f);
         }
     }
     best
@@ -274,6 +276,7 @@ pub fn leg_metrics<S: PlannedStance + ?Sized>(
     }
     let (torque_t, torque) = max_over(stance, &nodes, |p| leg.knee(p).torque_nm);
     let (speed_t, speed) = max_over(stance, &nodes, |p| leg.knee(p).speed_radps.abs());
+    // The knee's power is the leg's (`tau gamma' = F rd`): its peak is the stance's.
     let (_, power) = max_over(stance, &nodes, |p| leg.knee(p).power_w.abs());
     Ok(LegMetrics {
         max_knee_torque_nm: torque,

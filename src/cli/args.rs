@@ -218,6 +218,11 @@ impl LegArgs {
     pub fn given(&self) -> bool {
         self.thigh.is_some() || self.shank.is_some()
     }
+
+    /// Whether any leg flag was given (the gear too).
+    pub fn any(&self) -> bool {
+        self.given() || self.gear.is_some()
+    }
 }
 
 /// Integration tolerance (relative and absolute), default 1e-10.

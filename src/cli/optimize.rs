@@ -111,7 +111,7 @@ pub fn output(a: &OptimizeArgs, catalog: &Catalog) -> Result<Output, CliError> {
     super::gait::refuse_gait_only(&family, "optimize")?;
     let paper = Objective::parse(&a.minimize);
     let objective = match paper {
-        Some(o) if a.vary.is_empty() && a.subject_to.is_empty() && !a.leg.given() => o,
+        Some(o) if a.vary.is_empty() && a.subject_to.is_empty() && !a.leg.any() => o,
         _ => return design(a, family, metric),
     };
     let (names, _) = family.params();
@@ -389,7 +389,12 @@ fn design(
         .map(|t| Limit::parse(t).map_err(|e| UsageError(format!("--subject-to {e}"))))
         .collect::<Result<Vec<_>, _>>()?;
     let mut s = setup(family.clone(), &a.touchdown, &a.model, &a.tol, &fixed)?;
-    s.options.leg = Some(a.leg.leg()?);
+    // The leg's knee is computed where a metric needs it or a leg flag asks for it.
+    s.options.leg = if a.leg.any() {
+        Some(a.leg.leg()?)
+    } else {
+        None
+    };
     let problem = DesignProblem {
         family: family.clone(),
         model: s.model,
@@ -447,6 +452,8 @@ fn design(
             })).collect::<Vec<_>>(),
             "at_bound": r.at_bound.iter().map(|(n, b)| (n.clone(), json!(b))).collect::<serde_json::Map<_, _>>(),
             "kkt_residual": super::output::num(r.kkt_residual),
+            "converged": r.converged,
+            "slsqp_statuses": r.statuses,
             "method": "slsqp",
             "gradients": "central-differences",
             "gradient_evaluations": r.gradient_evaluations,
@@ -501,8 +508,16 @@ fn design(
         ));
     }
     out.push_str(&format!(
-        "  KKT residual {:.2e} (relative), {} gradient evaluations, {} gaits, {:.3} s\n\n",
-        r.kkt_residual, r.gradient_evaluations, r.gaits, r.wall_time_s
+        "  KKT residual {:.2e} (relative){}, {} gradient evaluations, {} gaits, {:.3} s\n\n",
+        r.kkt_residual,
+        if r.converged {
+            ": a local optimum"
+        } else {
+            ": NOT a verified local optimum (the point meets every limit and is the best found, but the optimality conditions do not hold there; a metric may be non-smooth, e.g. where two force humps trade places)"
+        },
+        r.gradient_evaluations,
+        r.gaits,
+        r.wall_time_s
     ));
     out.push_str(&gait_table(g, s.theta0_source, &s.model));
     Ok(Output::Text(out))

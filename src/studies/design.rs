@@ -233,12 +233,18 @@ pub struct DesignProblem {
 pub const LIMIT_RTOL: f64 = 1e-9;
 /// The central-difference step in the box-scaled variables (each in [0, 1]).
 pub const DIFF_STEP: f64 = 1e-5;
-/// How many grid points start a local solve.
+/// Local solves that must end at a KKT point before the search stops.
 pub const STARTS: usize = 3;
+/// The most local solves tried.
+pub const MAX_STARTS: usize = 8;
 /// The local solver's budget of objective evaluations per start.
 pub const MAX_EVALS: usize = 200;
+/// SLSQP runs per start at most (each from where the last stopped).
+pub const POLISH_PASSES: usize = 3;
+/// The relative KKT residual below which the answer is reported as a verified local optimum.
+pub const KKT_TOL: f64 = 1e-4;
 /// Scaled constraint values within this of 0 count as active.
-pub const ACTIVE_TOL: f64 = 1e-7;
+pub const ACTIVE_TOL: f64 = 1e-6;
 
 /// A limit at the optimum.
 #[derive(Clone, Debug, PartialEq)]
@@ -273,6 +279,13 @@ pub struct DesignResult {
     pub gaits: usize,
     /// Local solves started.
     pub starts: usize,
+    /// Whether the KKT conditions hold at the answer to [`KKT_TOL`]: a verified local optimum
+    /// of the stated problem. `false`: the point meets every limit and is the best found, but
+    /// the solver stopped short of the optimality conditions (a metric may be non-smooth
+    /// there, e.g. where two force humps trade places).
+    pub converged: bool,
+    /// SLSQP's termination statuses, one per run.
+    pub statuses: Vec<String>,
     /// Wall time of the whole solve, s.
     pub wall_time_s: f64,
     /// The verified gait at the optimum.
@@ -464,6 +477,7 @@ pub fn solve(
     if needs_leg && options.leg.is_none() {
         options.leg = Some(pmb_core::leg::Leg::DEFAULT);
     }
+    // A leg in the problem is a limit: a point it cannot carry is infeasible.
     options.leg_required = true;
     let local = DesignProblem {
         options,
@@ -528,8 +542,23 @@ pub fn solve(
     // The local phase from the best starts.
     let bounds = vec![(0.0, 1.0); n];
     let mut best: Option<(Vec<f64>, Values)> = None;
-    let starts = points.len().min(STARTS);
-    for (u0, _) in points.iter().take(starts) {
+    let mut statuses: Vec<String> = Vec::new();
+    // Starts in rank order, each away from the earlier starts and answers (a grid spacing in
+    // every coordinate), until STARTS of them end at a KKT point or MAX_STARTS were tried.
+    let spacing = 1.0 / (per_axis - 1) as f64;
+    let far = |a: &[f64], b: &[f64]| a.iter().zip(b).any(|(x, y)| (x - y).abs() > 0.99 * spacing);
+    let mut visited: Vec<Vec<f64>> = Vec::new();
+    let mut best_kkt: Option<Kkt> = None;
+    let (mut starts, mut converged_runs) = (0, 0);
+    for (u0, _) in points.iter() {
+        if starts == MAX_STARTS || converged_runs == STARTS {
+            break;
+        }
+        if !visited.iter().all(|v| far(v, u0)) {
+            continue;
+        }
+        starts += 1;
+        visited.push(u0.clone());
         let objective = |u: &[f64], grad: Option<&mut [f64]>, _: &mut ()| -> f64 {
             let mut e = ev.borrow_mut();
             match grad {
@@ -574,31 +603,55 @@ pub fn solve(
             xtol_rel: 1e-10,
             ..slsqp::StopTols::default()
         };
-        let u = match slsqp::minimize(
-            objective,
-            u0,
-            &bounds,
-            &constraints,
-            (),
-            MAX_EVALS,
-            Some(tols),
-        ) {
-            Ok((_, u, _)) | Err((_, u, _)) => u,
-        };
-        // Keep the better of the start and the refined point.
+        // SLSQP from the start, then again from where it stopped while that still improves
+        // (a restart rebuilds its quasi-Newton Hessian, which a stall near a kink spoils).
+        let mut u = u0.clone();
+        let mut last = f64::INFINITY;
+        for _ in 0..POLISH_PASSES {
+            let (status, next, f) = match slsqp::minimize(
+                &objective,
+                &u,
+                &bounds,
+                &constraints,
+                (),
+                MAX_EVALS,
+                Some(tols.clone()),
+            ) {
+                Ok((s, u, f)) => (format!("{s:?}"), u, f),
+                Err((s, u, f)) => (format!("{s:?}"), u, f),
+            };
+            statuses.push(status);
+            u = next;
+            if !(f < last - 1e-12 * f.abs()) {
+                break;
+            }
+            last = f;
+        }
+        visited.push(u.clone());
+        // Keep the better of the start and the refined point (feasible first, then the
+        // objective; a KKT point wins a tie to 1e-12).
         for candidate in [u, u0.clone()] {
             let Ok(v) = ev.borrow_mut().values(&candidate) else {
                 continue;
             };
-            let better = match &best {
-                None => true,
-                Some((_, bv)) => {
+            let (_, c) = scaled(&local, &v, f_scale);
+            let k = kkt(&mut ev.borrow_mut(), &local, f_scale, &candidate, &c);
+            if k.residual <= KKT_TOL && violation(&c) <= LIMIT_RTOL {
+                converged_runs += 1;
+            }
+            let better = match (&best, &best_kkt) {
+                (Some((_, bv)), Some(bk)) => {
                     let (rc, rb) = (rank(&v), rank(bv));
-                    rc.0 < rb.0 || (rc.0 == rb.0 && rc.1 < rb.1)
+                    let tie = (rc.1 - rb.1).abs() <= 1e-12 * rb.1.abs();
+                    rc.0 < rb.0
+                        || (rc.0 == rb.0 && !tie && rc.1 < rb.1)
+                        || (rc.0 == rb.0 && tie && k.residual < bk.residual)
                 }
+                _ => true,
             };
             if better {
                 best = Some((candidate, v));
+                best_kkt = Some(k);
             }
         }
     }
@@ -629,41 +682,21 @@ pub fn solve(
         });
     }
 
-    // Multipliers and the KKT residual at the answer (box-scaled variables).
-    let (_, d) = ev.borrow_mut().with_gradient(&u);
-    let grad_f: Vec<f64> = d.iter().map(|di| di[0] / f_scale).collect();
-    let active: Vec<usize> = (0..local.limits.len())
-        .filter(|&j| c[j] > -ACTIVE_TOL)
-        .collect();
-    let grad_c = |j: usize| -> Vec<f64> {
-        let l = &local.limits[j];
-        let sign = if l.at_most { 1.0 } else { -1.0 };
-        d.iter()
-            .map(|di| sign * di[1 + j] / l.value.abs())
-            .collect()
-    };
-    // A coordinate on its bound is free only in the direction into the box.
-    let at_lower: Vec<bool> = u.iter().map(|&x| x <= 1e-9).collect();
-    let at_upper: Vec<bool> = u.iter().map(|&x| x >= 1.0 - 1e-9).collect();
-    let (lambda, residual) = multipliers(
-        &grad_f,
-        &active.iter().map(|&j| grad_c(j)).collect::<Vec<_>>(),
-        &at_lower,
-        &at_upper,
-    );
-    let norm_f = grad_f.iter().map(|g| g * g).sum::<f64>().sqrt();
-    let kkt_residual = if norm_f > 0.0 {
-        residual / norm_f
-    } else {
-        residual
-    };
+    let Kkt {
+        active,
+        lambda,
+        residual: kkt_residual,
+        at_lower,
+        at_upper,
+    } = best_kkt.expect("a best point has its KKT check");
 
-    // The verified gait at the optimum, with the leg when one was asked or needed.
+    // The verified gait at the optimum, with its knee: the leg asked for or needed (a limit),
+    // else the default leg where it can carry the stance.
     let mut ws = Workspace::new();
     let final_options = GaitOptions {
         verify: problem.options.verify,
-        leg: options.leg,
-        leg_required: true,
+        leg: Some(options.leg.unwrap_or_default()),
+        leg_required: options.leg.is_some(),
         ..problem.options
     };
     let gait = problem
@@ -680,7 +713,7 @@ pub fn solve(
                 value: l.metric.of(&gait),
                 active: k.is_some(),
                 // d f / d b = -lambda_scaled f_scale / |b| (L = f / s + lambda (g - b) / |b|).
-                multiplier: k.map_or(0.0, |k| lambda[k] * f_scale / l.value.abs()),
+                multiplier: k.map_or(0.0, |_| lambda[j] * f_scale / l.value.abs()),
             }
         })
         .collect();
@@ -699,9 +732,64 @@ pub fn solve(
         gradient_evaluations: e.gradients,
         gaits: e.gaits + 1,
         starts,
+        converged: kkt_residual <= KKT_TOL,
+        statuses,
         wall_time_s: started.elapsed().as_secs_f64(),
         gait,
     })
+}
+
+/// The first-order optimality check at a point (box-scaled variables).
+struct Kkt {
+    /// The limits holding with equality (within [`ACTIVE_TOL`]).
+    active: Vec<usize>,
+    /// Their multipliers (scaled problem), one per limit (0 where inactive).
+    lambda: Vec<f64>,
+    /// `|grad L|` over the free coordinates relative to `|grad f|`.
+    residual: f64,
+    at_lower: Vec<bool>,
+    at_upper: Vec<bool>,
+}
+
+fn kkt(ev: &mut Evaluator<'_>, p: &DesignProblem, f_scale: f64, u: &[f64], c: &[f64]) -> Kkt {
+    let (_, d) = ev.with_gradient(u);
+    let grad_f: Vec<f64> = d.iter().map(|di| di[0] / f_scale).collect();
+    let active: Vec<usize> = (0..p.limits.len())
+        .filter(|&j| c[j] > -ACTIVE_TOL)
+        .collect();
+    let grad_c: Vec<Vec<f64>> = active
+        .iter()
+        .map(|&j| {
+            let l = &p.limits[j];
+            let sign = if l.at_most { 1.0 } else { -1.0 };
+            d.iter()
+                .map(|di| sign * di[1 + j] / l.value.abs())
+                .collect()
+        })
+        .collect();
+    // A coordinate on its bound is free only in the direction into the box.
+    let at_lower: Vec<bool> = u.iter().map(|&x| x <= 1e-9).collect();
+    let at_upper: Vec<bool> = u.iter().map(|&x| x >= 1.0 - 1e-9).collect();
+    let (lambda_active, residual) = multipliers(&grad_f, &grad_c, &at_lower, &at_upper);
+    let mut lambda = vec![0.0; p.limits.len()];
+    for (k, &j) in active.iter().enumerate() {
+        lambda[j] = lambda_active[k];
+    }
+    let norm_f = grad_f.iter().map(|g| g * g).sum::<f64>().sqrt();
+    let residual = if norm_f > 0.0 && residual.is_finite() {
+        residual / norm_f
+    } else if residual.is_finite() {
+        residual
+    } else {
+        f64::INFINITY
+    };
+    Kkt {
+        active,
+        lambda,
+        residual,
+        at_lower,
+        at_upper,
+    }
 }
 
 /// Non-negative multipliers `lambda` minimising `|grad f + sum lambda_j grad c_j|` over the

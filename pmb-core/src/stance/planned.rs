@@ -22,6 +22,19 @@ pub trait PlannedStance {
     /// The COM and leg force at time `t`, clamped to `[0, T]`, as accurate as the plan.
     fn point(&self, t: f64) -> StancePoint;
 
+    /// The planner's own coordinate along the stance at a point, increasing from touch-down to
+    /// take-off: time for the time planners, `x` for the spectral one (whose solution is a
+    /// function of `x`; `xd > 0` throughout a stance). Extrema are refined in it, where a
+    /// point costs least.
+    fn coordinate(&self, p: &StancePoint) -> f64 {
+        p.t
+    }
+
+    /// The point at a value of [`PlannedStance::coordinate`] (clamped to the stance).
+    fn point_at_coordinate(&self, c: f64) -> StancePoint {
+        self.point(c)
+    }
+
     /// Visits the planner's own points in time order, from touch-down to take-off (the
     /// integrator's step ends, or the spectral solve's nodes): where a quantity read off the
     /// stance is sampled before its extrema are refined with [`PlannedStance::point`].

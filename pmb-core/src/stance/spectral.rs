@@ -1399,6 +1399,17 @@ impl<F: FittedPath> super::PlannedStance for SpectralStance<'_, F> {
     fn spectral_degree(&self) -> Option<usize> {
         Some(self.degree())
     }
+
+    fn coordinate(&self, p: &StancePoint) -> f64 {
+        p.x
+    }
+
+    /// The point at `x` from one evaluation of `u(x)` and `t(x)` (no inversion of `t(x)`).
+    fn point_at_coordinate(&self, x: f64) -> StancePoint {
+        let (lo, hi) = self.interval();
+        let (local, t) = self.local_and_time(x.clamp(lo.min(hi), lo.max(hi)));
+        local.point(t)
+    }
 }
 
 #[cfg(test)]
