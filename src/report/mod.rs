@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 
 use crate::catalog::FamilyName;
 use crate::paper::{TABLE1, TABLE2};
+use crate::studies::paper;
 use doc::Doc;
 use pmb_core::Model;
 use pmb_core::TouchDown;
@@ -153,14 +154,14 @@ pub fn write_report(
     ));
 
     progress("SLIP periodic attack angle");
-    let theta0 = pmb_core::slip::periodic_attack_angle(3.0, -0.5, &model, &opts.stance)
-        .map_err(|e| ReportError::Gait("SLIP periodic attack angle", e.into()))?;
-    let td = TouchDown::new(theta0, 3.0, -0.5, &model)
-        .map_err(|e| ReportError::Gait("touch-down", GaitError::from(e)))?;
+    let td = paper::reference_touchdown(&model, &opts.stance).map_err(|e| match e {
+        paper::ReferenceError::AttackAngle(e) => ReportError::Gait("SLIP periodic attack angle", e),
+        paper::ReferenceError::TouchDown(e) => ReportError::Gait("touch-down", e),
+    })?;
 
     progress("Table 1 (seven gaits, free sextic optimised over a)");
-    let rows = crate::studies::paper::table1(&td, &model, &opts, &mut ws)
-        .map_err(|e| ReportError::Gait("Table 1", e))?;
+    let rows =
+        paper::table1(&td, &model, &opts, &mut ws).map_err(|e| ReportError::Gait("Table 1", e))?;
     table1_section(&mut doc, &rows, &td);
 
     progress("figures of the seven gaits");
@@ -203,13 +204,27 @@ pub fn write_report(
     )?;
 
     progress("free sextic over a in [-30, 10]");
-    free_sextic_section(&mut doc, &mut w, &td, &model, &opts, &rows[5], &mut ws)?;
+    let curve = paper::free_sextic_curve(&td, &model, &opts, &mut ws)
+        .map_err(|e| ReportError::Study("hump scan", e.to_string()))?;
+    free_sextic_curve_part(&mut doc, &mut w, &rows[5], &curve)?;
+    let profiles = paper::free_sextic_profiles(&td, &model, &opts, rows[5].params[0].1, &mut ws)
+        .map_err(|e| ReportError::Gait("free sextic profile", e))?;
+    free_sextic_profiles_part(&mut doc, &mut w, &rows[5], &curve.scan, &profiles)?;
 
     progress("tuned quartic swept over attack and velocity angle (34 x 34)");
-    sweep_section(&mut doc, &mut w)?;
+    let sweep =
+        paper::tuned_quartic_sweep(RTOL).map_err(|e| ReportError::Study("sweep", e.to_string()))?;
+    sweep_section(&mut doc, &mut w, &sweep)?;
 
     progress("tuned quartic against the SLIP path");
-    slip_path_section(&mut doc, &mut w, &td, &model, &opts, &mut ws)?;
+    let slip = paper::slip_paths(&td, &model, &opts.stance, &mut ws).map_err(|e| match e {
+        paper::SlipPathsError::Comparison(e) => {
+            ReportError::Study("SLIP path comparison", e.to_string())
+        }
+        paper::SlipPathsError::TunedQuartic(e) => ReportError::Gait("tuned quartic path", e),
+        paper::SlipPathsError::FreeSextic(e) => ReportError::Gait("fitted free sextic path", e),
+    })?;
+    slip_path_section(&mut doc, &mut w, &slip)?;
 
     beyond::section(
         &mut doc,
@@ -334,63 +349,45 @@ fn table1_section(doc: &mut Doc, rows: &[Gait], td: &TouchDown) {
     );
 }
 
-#[allow(clippy::too_many_arguments)]
-fn free_sextic_section(
+/// The free sextic's heading and its maximum force against `a`.
+fn free_sextic_curve_part(
     doc: &mut Doc,
     w: &mut Writer<'_>,
-    td: &TouchDown,
-    model: &Model,
-    opts: &GaitOptions,
     optimum: &Gait,
-    ws: &mut Workspace,
+    curve: &paper::FreeSexticCurve,
 ) -> Result<(), ReportError> {
-    let fam = FamilyName::FreeSextic;
     let a_opt = optimum.params[0].1;
     doc.h(1, "Free sextic: the free coefficient a");
-    let (lo, hi) = crate::studies::paper::FREE_SEXTIC_A_RANGE;
-    let mut curve = Vec::new();
-    let mut no_series = *opts;
-    no_series.series = None;
-    no_series.verify = false;
-    let n = 160;
-    for k in 0..=n {
-        let a = lo + (hi - lo) * f64::from(k) / f64::from(n);
-        if let Ok(g) = fam.gait(td, model, &[a], &no_series, ws) {
-            curve.push((a, g.max_force_n));
-        }
-    }
-    let grid = crate::studies::range::Grid::new(lo, hi, 1.0).expect("a valid grid");
-    let scan = crate::studies::scan::scan_param(
-        &fam.entry(),
-        td,
-        model,
-        &no_series,
-        &[0.0],
-        "a",
-        &grid,
-        ws,
-    )
-    .map_err(|e| ReportError::Study("hump scan", e.to_string()))?;
-    let threshold = scan.threshold().map(|t| t.value);
+    let threshold = curve.scan.threshold().map(|t| t.value);
     w.figure(
         doc,
         "free_sextic_max_force.svg",
         "Maximum leg force of the free sextic against a, with the minimum found by Brent's method.",
-        figures::max_force_against_a(&curve, (a_opt, optimum.max_force_n), threshold),
-    )?;
-    let mut profiles: Vec<(String, Gait)> = Vec::new();
-    for a in [-30.0, -20.0, a_opt, -5.0, 0.0, 5.0, 10.0] {
-        let g = fam
-            .gait(td, model, &[a], opts, ws)
-            .map_err(|e| ReportError::Gait("free sextic profile", e))?;
-        let label = if a == a_opt {
-            format!("a = {a:.3} (min max force)")
-        } else {
-            format!("a = {a}")
-        };
-        profiles.push((label, g));
-    }
-    let labelled: Vec<(String, &Gait)> = profiles.iter().map(|(l, g)| (l.clone(), g)).collect();
+        figures::max_force_against_a(&curve.points, (a_opt, optimum.max_force_n), threshold),
+    )
+}
+
+/// The free sextic's force profiles, its optimum and its hump threshold.
+fn free_sextic_profiles_part(
+    doc: &mut Doc,
+    w: &mut Writer<'_>,
+    optimum: &Gait,
+    scan: &crate::studies::scan::ScanResult,
+    profiles: &[(f64, Gait)],
+) -> Result<(), ReportError> {
+    let a_opt = optimum.params[0].1;
+    let (lo, hi) = paper::FREE_SEXTIC_A_RANGE;
+    let labelled: Vec<(String, &Gait)> = profiles
+        .iter()
+        .map(|(a, g)| {
+            let label = if *a == a_opt {
+                format!("a = {a:.3} (min max force)")
+            } else {
+                format!("a = {a}")
+            };
+            (label, g)
+        })
+        .collect();
     w.figure(
         doc,
         "free_sextic_profiles.svg",
@@ -425,12 +422,14 @@ fn free_sextic_section(
     Ok(())
 }
 
-fn sweep_section(doc: &mut Doc, w: &mut Writer<'_>) -> Result<(), ReportError> {
-    use crate::studies::sweep::{SweepSpec, contour_svg, run_sweep};
-    let spec = SweepSpec::paper(FamilyName::TunedQuartic, RTOL);
-    let result =
-        run_sweep(&spec, &|| {}).map_err(|e| ReportError::Study("sweep", e.to_string()))?;
-    let summary = result.summary();
+fn sweep_section(
+    doc: &mut Doc,
+    w: &mut Writer<'_>,
+    sweep: &paper::TunedQuarticSweep,
+) -> Result<(), ReportError> {
+    use crate::studies::sweep::contour_svg;
+    let (result, summary) = (&sweep.result, &sweep.summary);
+    let spec = &result.spec;
     doc.h(1, "Tuned quartic over attack and velocity angle");
     let infeasible: Vec<String> = summary
         .infeasible
@@ -527,42 +526,37 @@ fn sweep_section(doc: &mut Doc, w: &mut Writer<'_>) -> Result<(), ReportError> {
         doc,
         "cot_map.svg",
         "Cost of transport of the tuned quartic over attack and velocity angle (grey: infeasible), with the NI optimum marked.",
-        contour_svg(&result, "Tuned quartic: cost of transport (V = 3 m/s)", "cost of transport (1)", |m| m.cot, min_ni),
+        contour_svg(result, "Tuned quartic: cost of transport (V = 3 m/s)", "cost of transport (1)", |m| m.cot, min_ni),
     )?;
     w.figure(
         doc,
         "max_force_map.svg",
         "Maximum leg force of the tuned quartic over attack and velocity angle, with the NI optimum marked.",
-        contour_svg(&result, "Tuned quartic: maximum leg force (V = 3 m/s)", "maximum leg force (N)", |m| m.max_force_n, min_ni),
+        contour_svg(result, "Tuned quartic: maximum leg force (V = 3 m/s)", "maximum leg force (N)", |m| m.max_force_n, min_ni),
     )?;
     w.figure(
         doc,
         "ni_map.svg",
         "Trade-off index NI = COT/0.2454 + Fmax/1295 of the tuned quartic over attack and velocity angle, with its minimum marked.",
-        contour_svg(&result, "Tuned quartic: trade-off index NI (V = 3 m/s)", "NI = COT/0.2454 + Fmax/1295", |m| crate::studies::sweep::ni(m.cot, m.max_force_n), min_ni),
+        contour_svg(result, "Tuned quartic: trade-off index NI (V = 3 m/s)", "NI = COT/0.2454 + Fmax/1295", |m| crate::studies::sweep::ni(m.cot, m.max_force_n), min_ni),
     )?;
     doc.p("The colour scales of maps whose values span more than a decade (all three here) are logarithmic, as each colour bar says; the iso-lines sit at round values, written on them.");
-    step_frequency_section(doc, &result);
+    step_frequency_section(doc, sweep);
     Ok(())
 }
 
-/// The report's step frequency limit, Hz: about the step frequency of human runners at the
-/// sweep's 3 m/s (160-180 steps a minute).
-pub const STEP_FREQUENCY_LIMIT_HZ: f64 = 3.0;
-
 /// The paper's caveat as a study: the optima of the same grid without the cells whose step
-/// frequency exceeds [`STEP_FREQUENCY_LIMIT_HZ`].
-fn step_frequency_section(doc: &mut Doc, result: &crate::studies::sweep::SweepResult) {
-    let hz = STEP_FREQUENCY_LIMIT_HZ;
-    let mut limited = result.clone();
-    limited.spec.max_step_frequency_hz = Some(hz);
-    let s = limited.summary();
+/// frequency exceeds `studies::paper::STEP_FREQUENCY_LIMIT_HZ`.
+fn step_frequency_section(doc: &mut Doc, sweep: &paper::TunedQuarticSweep) {
+    let hz = paper::STEP_FREQUENCY_LIMIT_HZ;
+    let (result, s) = (&sweep.result, &sweep.limited);
     doc.h(2, "The optima at a step frequency a runner can sustain");
     doc.p(format!(
         "The paper remarks that attack angles as small as its optima's mean step frequencies beyond what robot motors or animal muscles can keep up with, so that a larger attack angle is the sensible choice in practice. Here that remark is a constraint: the step frequency f = 1 / (stance time + flight time) may not exceed {hz} Hz, about the step frequency of human runners at 3 m/s (160-180 steps a minute, 2.7-3 Hz). The unconstrained NI optimum steps at {}; {} of the {} feasible cells lie above the limit and are left out (`pmb sweep --max-step-frequency {hz}` does the same and marks them in sweep.csv).",
-        result
-            .summary()
+        sweep
+            .summary
             .min_ni
+            .as_ref()
             .map_or("n/a".into(), |o| format!("{:.2} Hz", o.step_frequency_hz)),
         s.above_step_frequency_limit,
         s.feasible,
@@ -643,13 +637,9 @@ fn step_frequency_section(doc: &mut Doc, result: &crate::studies::sweep::SweepRe
 fn slip_path_section(
     doc: &mut Doc,
     w: &mut Writer<'_>,
-    td: &TouchDown,
-    model: &Model,
-    opts: &GaitOptions,
-    ws: &mut Workspace,
+    slip: &paper::SlipPaths,
 ) -> Result<(), ReportError> {
-    let cmp = crate::studies::fit_path::tuned_quartic_vs_slip(td, model, &opts.stance, ws)
-        .map_err(|e| ReportError::Study("SLIP path comparison", e.to_string()))?;
+    let cmp = &slip.comparison;
     doc.h(1, "How close the tuned quartic lies to SLIP");
     doc.p(format!(
         "Vertical distance between each path and the SLIP stance COM path, sampled at {} points evenly spaced in x: tuned quartic RMS {:.3} mm, max {:.3} mm; the free sextic with a fitted by least squares (Levenberg-Marquardt, faer QR) to a = {:.4} 1/m^5: RMS {:.4} mm, max {:.4} mm{}.",
@@ -661,20 +651,14 @@ fn slip_path_section(
         cmp.free_sextic.max_m * 1e3,
         if cmp.converged { "" } else { " (the fit did not converge to its tolerance)" }
     ));
-    use pmb_core::Family;
-    let heights = |f: &dyn Fn(f64) -> f64| cmp.reference.x.iter().map(|&x| f(x)).collect();
-    let tq = pmb_generated::TunedQuartic::fit(td, model, &[])
-        .map_err(|e| ReportError::Gait("tuned quartic path", e.into()))?;
-    let fs = pmb_generated::FreeSextic::fit(td, model, &[cmp.free_sextic_a])
-        .map_err(|e| ReportError::Gait("fitted free sextic path", e.into()))?;
     let paths = [
         (
             FamilyName::TunedQuartic.paper_label().to_string(),
-            heights(&|x| tq.path(x).y),
+            slip.tuned_quartic_y.clone(),
         ),
         (
             format!("free sextic, a = {:.4} (fitted)", cmp.free_sextic_a),
-            heights(&|x| fs.path(x).y),
+            slip.free_sextic_y.clone(),
         ),
     ];
     let (paths_svg, gap_svg) = figures::slip_paths(&cmp.reference, &paths);

@@ -16,10 +16,14 @@
 //!   keeps, the mid-stance `d2F/dt2` the scan and the family handle share, the JSON and CSV
 //!   number forms; a leaf of the studies, so that the family handle and the studies it runs
 //!   are no import circle (docs/design.md "Layers");
-//! - [`paper`]: Table 1 and the free sextic's min-max-force `a` (it names the built-in
-//!   families; kept out of this file so that the catalog, which builds family handles from
-//!   [`family`], and the studies are no import circle).
+//! - [`paper`]: the paper's studies as the report runs them: the reference touch-down, Table
+//!   1, the free sextic over `a` (its min-max-force `a`), the tuned quartic's sweep, the paths
+//!   beside SLIP (it names the built-in families; kept out of this file so that the catalog,
+//!   which builds family handles from [`family`], and the studies are no import circle);
+//! - [`beyond`]: the studies of the report's "Beyond the paper": multipliers, a step down per
+//!   policy, an asymmetric stance, a speed transition, with the report's settings.
 
+pub mod beyond;
 pub mod family;
 pub mod fit_path;
 mod measure;

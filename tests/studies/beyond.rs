@@ -5,11 +5,10 @@
 
 use pmb::families::{TakeoffQuintic, TunedQuartic};
 use pmb::gait::{GaitOptions, Planner, pmb_gait, slip_gait_in};
-use pmb::report::beyond::{
-    RECOVERY_TOL_M, STEP_DOWN, STEP_DOWN_FIGURE, STEP_DOWN_STEPS, multiplier_text,
-};
+use pmb::report::beyond::{STEP_DOWN_FIGURE, multiplier_text};
 use pmb::stance::Workspace;
 use pmb::steps::{Policy, StepsPlan, run_steps};
+use pmb::studies::beyond::{RECOVERY_TOL_M, STEP_DOWN, STEP_DOWN_STEPS};
 use pmb::takeoff::{TakeoffTarget, takeoff_gait};
 use pmb::{Model, TouchDown};
 
