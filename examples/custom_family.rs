@@ -9,9 +9,7 @@
 //!
 //! Run: `cargo run --release --example custom_family`.
 
-use pmb::gait::{GaitOptions, run};
-use pmb::stance::Workspace;
-use pmb::{Family, Model, TouchDown};
+use pmb::prelude::*;
 
 pmb::family! {
     /// Even octic `y = a x^8 + b x^6 + c x^4 + d x^2 + e`: `a`, `b` free, `c, d, e` fitted

@@ -8,12 +8,10 @@
 //!
 //! Run: `cargo run --release --example fit_to_slip`.
 
-use pmb::gait::GaitOptions;
-use pmb::stance::Workspace;
+use pmb::prelude::*;
 use pmb::studies::fit_path::{
     DEFAULT_SAMPLES, LeastSquaresSettings, fit_to_path, slip_reference, tuned_quartic_vs_slip,
 };
-use pmb::{Family, Model, TouchDown};
 
 pmb::family! {
     /// Even octic with two design parameters `a` (x^8) and `e` (x^6).
@@ -41,7 +39,7 @@ fn main() {
 fn try_main() -> Result<(), Box<dyn std::error::Error>> {
     let model = Model::PAPER;
     let opts = GaitOptions::new(1e-10);
-    let theta0 = pmb::slip::periodic_attack_angle(3.0, -0.5, &model, &opts.stance)?;
+    let theta0 = periodic_attack_angle(3.0, -0.5, &model, &opts.stance)?;
     let td = TouchDown::new(theta0, 3.0, -0.5, &model)?;
     let mut ws = Workspace::new();
     let cmp = tuned_quartic_vs_slip(&td, &model, &opts.stance, &mut ws)?;
@@ -85,13 +83,8 @@ fn try_main() -> Result<(), Box<dyn std::error::Error>> {
         mm(fit.distance.max_m),
         fit.iterations
     );
-    let g = pmb::gait::pmb_gait::<pmb::families::FreeSextic>(
-        &td,
-        &model,
-        &[cmp.free_sextic_a],
-        &opts,
-        &mut ws,
-    )?;
+    let g =
+        pmb_gait::<pmb::families::FreeSextic>(&td, &model, &[cmp.free_sextic_a], &opts, &mut ws)?;
     println!(
         "the free sextic at that a: max force {:.2} N, COT {:.5}, {} ({} hump(s))",
         g.max_force_n,

@@ -13,11 +13,10 @@
 //! the setup only (to subtract).
 
 use pmb::core::handwritten::{HandCircle, HandFreeSextic, HandTunedQuartic};
-use pmb::core::slip::periodic_attack_angle;
 use pmb::core::stance::spectral::plan_spectral;
-use pmb::core::stance::{StanceOptions, Workspace, plan_stance};
+use pmb::core::stance::{StanceOptions, plan_stance};
 use pmb::families::{Circle, FreeSextic, TunedQuartic};
-use pmb::{Family, Model, TouchDown};
+use pmb::prelude::*;
 use std::hint::black_box;
 
 /// The benchmarks' batch: 1024 `(x, xd)` points across the reference stance.
@@ -53,13 +52,13 @@ fn twin_gait<P: pmb::core::model::FittedPath>(
     fam: &P,
     td: &TouchDown,
     model: &Model,
-    planner: pmb::gait::Planner,
+    planner: Planner,
     ws: &mut Workspace,
 ) -> f64 {
-    let opts = pmb::gait::GaitOptions {
+    let opts = GaitOptions {
         verify: false,
         planner,
-        ..pmb::gait::GaitOptions::default()
+        ..GaitOptions::default()
     };
     let s = pmb::gait::measure(fam, td, model, &opts, ws).unwrap();
     s.metrics.work_j + s.metrics.max_force_n
@@ -67,8 +66,8 @@ fn twin_gait<P: pmb::core::model::FittedPath>(
 
 fn twin(args: &[String], td: &TouchDown, model: &Model, ws: &mut Workspace) -> f64 {
     let planner = match args.first().map(String::as_str) {
-        Some("time") => pmb::gait::Planner::Time,
-        _ => pmb::gait::Planner::Spectral,
+        Some("time") => Planner::Time,
+        _ => Planner::Spectral,
     };
     let kind = args.get(1).map_or("compiled", String::as_str);
     let family = args.get(2).map_or("tuned-quartic", String::as_str);
@@ -211,8 +210,8 @@ fn main() {
                         st.metrics().work_j
                     }
                     "verified" => {
-                        let opts = pmb::gait::GaitOptions::default();
-                        pmb::gait::pmb_gait::<TunedQuartic>(&td, &model, &[], &opts, &mut ws)
+                        let opts = GaitOptions::default();
+                        pmb_gait::<TunedQuartic>(&td, &model, &[], &opts, &mut ws)
                             .unwrap()
                             .work_j
                     }

@@ -9,12 +9,8 @@
 //!
 //! Run: `cargo run --release --example two_param_family`.
 
-use pmb::catalog::FamilyName;
-use pmb::gait::GaitOptions;
-use pmb::stance::Workspace;
+use pmb::prelude::*;
 use pmb::studies::optimize::{FreeParam, Objective, OptimizeSettings, optimize_family};
-use pmb::studies::range::Bracket;
-use pmb::{Family, Model, TouchDown};
 
 pmb::family! {
     /// Even octic with two design parameters `a` (x^8) and `e` (x^6); `b, c, d` fitted by
@@ -39,7 +35,7 @@ fn main() {
 fn try_main() -> Result<(), Box<dyn std::error::Error>> {
     let model = Model::PAPER;
     let opts = GaitOptions::new(1e-10);
-    let theta0 = pmb::slip::periodic_attack_angle(3.0, -0.5, &model, &opts.stance)?;
+    let theta0 = periodic_attack_angle(3.0, -0.5, &model, &opts.stance)?;
     let td = TouchDown::new(theta0, 3.0, -0.5, &model)?;
     let mut ws = Workspace::new();
     println!("family {}: y = {}", OcticSextic::NAME, OcticSextic::PATH);

@@ -11,13 +11,7 @@
 //! command, see [`cli::main_with`].
 //!
 //! ```
-//! use pmb::catalog::FamilyName;
-//! use pmb::gait::{GaitOptions, pmb_gait, run};
-//! use pmb::stance::Workspace;
-//! use pmb::studies::family::FamilyRef;
-//! use pmb::studies::range::Grid;
-//! use pmb::studies::sweep::{SweepSpec, run_sweep};
-//! use pmb::{Family, Model, TouchDown};
+//! use pmb::prelude::*;
 //!
 //! pmb::family! {
 //!     /// `y = k x^6 + a x^4 + b x^2 + c`: `k` free (1/m^5), `a, b, c` fitted at touch-down
@@ -97,6 +91,7 @@ pub mod paper;
 // The figures are being reworked (issue 14 item 2): their docs come with that work.
 #[allow(missing_docs)]
 pub mod plot;
+pub mod prelude;
 pub mod report;
 pub mod runtime;
 pub mod studies;
