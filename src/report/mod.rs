@@ -1,5 +1,9 @@
 //! `pmb report`: every study of the paper with its settings, written as `report.md` and
 //! `report.html` with SVG figures (issue "Studies and the report", item 5).
+//!
+//! The studies are `crate::studies::paper`'s and `crate::studies::beyond`'s: [`write_report`]
+//! and its section [`beyond`] call each in turn (so the progress lines and a failure's place
+//! keep their order) and render its results; nothing here plans a gait or runs a study itself.
 
 pub mod beyond;
 mod doc;
