@@ -466,7 +466,7 @@ fn design(
         return Ok(Output::Json(v));
     }
     let mut out = format!(
-        "optimize {}: minimise {} ({}) subject to {} (SLSQP from the best {} of a {}-point grid per variable; gradients by central differences; rtol {:e})\n",
+        "optimize {}: minimise {} ({}) subject to {} (SLSQP from {} starts on a {}-point grid per variable; gradients by central differences; rtol {:e})\n",
         family.as_str(),
         objective.as_str(),
         unit,

@@ -609,7 +609,7 @@ pub fn solve(
         let mut last = f64::INFINITY;
         for _ in 0..POLISH_PASSES {
             let (status, next, f) = match slsqp::minimize(
-                &objective,
+                objective,
                 &u,
                 &bounds,
                 &constraints,
@@ -622,7 +622,7 @@ pub fn solve(
             };
             statuses.push(status);
             u = next;
-            if !(f < last - 1e-12 * f.abs()) {
+            if f.is_nan() || f >= last - 1e-12 * f.abs() {
                 break;
             }
             last = f;

@@ -6,6 +6,7 @@
 
 mod beyond;
 mod cli;
+mod design;
 mod library;
 mod range;
 mod step_frequency;

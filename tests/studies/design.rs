@@ -1,0 +1,324 @@
+//! Constrained design (`pmb::studies::design`, docs/model.md "A robot's leg and its limits")
+//! against independent references: the paper's free-sextic optimum found by Brent's method, a
+//! dense grid of the same problem (derivative-free), the KKT conditions checked here with
+//! differences of our own in the physical variables, the multipliers against re-solves with a
+//! relaxed limit, and infeasible limits reported as such.
+
+use pmb::catalog::FamilyName;
+use pmb::gait::{Gait, GaitOptions};
+use pmb::leg::Leg;
+use pmb::stance::Workspace;
+use pmb::studies::design::{
+    Decision, DesignError, DesignProblem, DesignResult, LIMIT_RTOL, Limit, Metric, Variable, solve,
+};
+use pmb::studies::family::FamilyRef;
+use pmb::{Model, TouchDown};
+
+use super::super::cli::{json, pmb, stderr};
+
+fn touchdown() -> (TouchDown, Model) {
+    let model = Model::PAPER;
+    let opts = GaitOptions::new(1e-10);
+    let theta0 = pmb::slip::periodic_attack_angle(3.0, -0.5, &model, &opts.stance).unwrap();
+    (TouchDown::new(theta0, 3.0, -0.5, &model).unwrap(), model)
+}
+
+fn free_sextic() -> FamilyRef {
+    FamilyName::FreeSextic.into()
+}
+
+/// The free sextic over `a` and the attack angle, minimising COT under the given limits.
+fn cot_problem(limits: &[&str]) -> DesignProblem {
+    let (td, model) = touchdown();
+    DesignProblem {
+        family: free_sextic(),
+        model,
+        params: vec![0.0],
+        touchdown: td,
+        decisions: vec![
+            Decision {
+                name: "a".into(),
+                variable: Variable::Param(0),
+                lo: -20.0,
+                hi: 5.0,
+            },
+            Decision {
+                name: "theta0-deg".into(),
+                variable: Variable::Theta0Deg,
+                lo: 10.0,
+                hi: 30.0,
+            },
+        ],
+        objective: Metric::Cot,
+        limits: limits.iter().map(|l| Limit::parse(l).unwrap()).collect(),
+        options: GaitOptions::new(1e-10),
+        grid: 9,
+    }
+}
+
+/// The gait at `(a, theta0_deg)`, with the default leg, unverified: the reference the tests
+/// evaluate the problem with, independently of the solver's own evaluator.
+fn gait_at(a: f64, theta0_deg: f64, ws: &mut Workspace) -> Option<Gait> {
+    let (td, model) = touchdown();
+    let td = TouchDown::new(theta0_deg.to_radians(), td.vx0, td.vy0, &model).ok()?;
+    let opts = GaitOptions {
+        verify: false,
+        leg: Some(Leg::DEFAULT),
+        ..GaitOptions::new(1e-10)
+    };
+    free_sextic().gait(&td, &model, &[a], &opts, ws).ok()
+}
+
+fn value(r: &DesignResult, name: &str) -> f64 {
+    r.optimum.iter().find(|(n, _)| n == name).unwrap().1
+}
+
+#[test]
+fn the_paper_free_sextic_optimum_is_recovered() {
+    let (td, model) = touchdown();
+    let mut ws = Workspace::new();
+    let (a_brent, g_brent) = pmb::studies::paper::free_sextic_min_max_force(
+        &td,
+        &model,
+        &GaitOptions::new(1e-10),
+        (-20.0, 0.0),
+        41,
+        1e-10,
+        &mut ws,
+    )
+    .unwrap();
+    let mut p = cot_problem(&[]);
+    p.objective = Metric::MaxForce;
+    p.decisions.truncate(1);
+    p.decisions[0].hi = 0.0;
+    let r = solve(&p, &|_| {}).unwrap();
+    // docs/model.md: a = -12.24 1/m^4; the max force has a kink there (the humps trade
+    // places), so the location is known to what the flat-bottomed minimum allows.
+    assert!(
+        (value(&r, "a") - a_brent).abs() < 1e-4,
+        "{:?} vs {a_brent}",
+        r.optimum
+    );
+    assert!((value(&r, "a") + 12.24).abs() < 5e-3);
+    assert!(
+        r.objective <= g_brent.max_force_n * (1.0 + 1e-9),
+        "{} vs {}",
+        r.objective,
+        g_brent.max_force_n
+    );
+}
+
+#[test]
+fn a_constrained_design_meets_its_limits_the_kkt_conditions_and_beats_a_dense_grid() {
+    let limits = ["step-frequency<=3.2", "knee-torque<=250"];
+    let r = solve(&cot_problem(&limits), &|_| {}).unwrap();
+    assert!(r.converged, "{:?}", r.kkt_residual);
+    let (a, th) = (value(&r, "a"), value(&r, "theta0-deg"));
+    let mut ws = Workspace::new();
+    let g = gait_at(a, th, &mut ws).unwrap();
+    // Every limit to 1e-9 relative, read off an independent gait at the optimum.
+    let sf = 1.0 / (g.stance_time_s + g.flight_time_s);
+    let torque = g
+        .leg
+        .as_ref()
+        .unwrap()
+        .knee
+        .as_ref()
+        .unwrap()
+        .max_knee_torque_nm;
+    assert!(sf <= 3.2 * (1.0 + LIMIT_RTOL), "{sf}");
+    assert!(torque <= 250.0 * (1.0 + LIMIT_RTOL), "{torque}");
+    assert!((g.cot - r.objective).abs() < 1e-12 * g.cot);
+    // A dense grid of the same problem, derivative-free: no feasible point does better.
+    let mut best = f64::INFINITY;
+    for i in 0..=60 {
+        for j in 0..=60 {
+            let (a, th) = (
+                -20.0 + 25.0 * i as f64 / 60.0,
+                10.0 + 20.0 * j as f64 / 60.0,
+            );
+            let Some(g) = gait_at(a, th, &mut ws) else {
+                continue;
+            };
+            let Some(k) = g.leg.as_ref().and_then(|l| l.knee.as_ref().ok()) else {
+                continue;
+            };
+            let sf = 1.0 / (g.stance_time_s + g.flight_time_s);
+            if sf <= 3.2 && k.max_knee_torque_nm <= 250.0 {
+                best = best.min(g.cot);
+            }
+        }
+    }
+    assert!(best.is_finite());
+    assert!(
+        r.objective <= best * (1.0 + 1e-9),
+        "{} vs the grid's {best}",
+        r.objective
+    );
+    // KKT in the physical variables with differences of our own: grad f + sum mu grad g = 0
+    // on the coordinates inside the box (both limits active here, both multipliers >= 0).
+    let metric = |a: f64, th: f64, ws: &mut Workspace| {
+        let g = gait_at(a, th, ws).unwrap();
+        let k = g
+            .leg
+            .as_ref()
+            .unwrap()
+            .knee
+            .as_ref()
+            .unwrap()
+            .max_knee_torque_nm;
+        [g.cot, 1.0 / (g.stance_time_s + g.flight_time_s), k]
+    };
+    let h = [1e-4, 1e-5];
+    let mut grads = [[0.0; 2]; 3];
+    for (v, hv) in h.iter().enumerate() {
+        let (up, down) = if v == 0 {
+            (metric(a + hv, th, &mut ws), metric(a - hv, th, &mut ws))
+        } else {
+            (metric(a, th + hv, &mut ws), metric(a, th - hv, &mut ws))
+        };
+        for m in 0..3 {
+            grads[m][v] = (up[m] - down[m]) / (2.0 * hv);
+        }
+    }
+    let mu: Vec<f64> = r.limits.iter().map(|l| l.multiplier).collect();
+    assert!(
+        r.limits.iter().all(|l| l.active) && mu.iter().all(|&m| m > 0.0),
+        "{:?}",
+        r.limits
+    );
+    for v in 0..2 {
+        let residual = grads[0][v] + mu[0] * grads[1][v] + mu[1] * grads[2][v];
+        let scale = grads[0][v].abs().max(mu[0] * grads[1][v].abs());
+        assert!(
+            residual.abs() < 1e-3 * scale,
+            "d/d{v}: {residual} (scale {scale})"
+        );
+    }
+}
+
+#[test]
+fn a_multiplier_is_the_optimum_s_sensitivity_to_its_limit() {
+    let solve_at = |sf: &str, torque: &str| {
+        let limits = [
+            format!("step-frequency<={sf}"),
+            format!("knee-torque<={torque}"),
+        ];
+        let limits: Vec<&str> = limits.iter().map(String::as_str).collect();
+        solve(&cot_problem(&limits), &|_| {}).unwrap()
+    };
+    let base = solve_at("3.2", "250");
+    // Central differences of the optimal COT in each limit (the multipliers change by half
+    // over 1 N m here: the steps are small).
+    for (k, (lo, hi, step)) in [
+        (solve_at("3.199", "250"), solve_at("3.201", "250"), 0.002),
+        (solve_at("3.2", "249.99"), solve_at("3.2", "250.01"), 0.02),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        assert!(lo.converged && hi.converged);
+        let sensitivity = (lo.objective - hi.objective) / step;
+        let mu = base.limits[k].multiplier;
+        assert!(
+            (sensitivity - mu).abs() < 0.01 * mu,
+            "{}: {sensitivity} vs {mu}",
+            base.limits[k].text
+        );
+    }
+}
+
+#[test]
+fn limits_no_design_meets_are_reported_with_the_least_violated_point() {
+    let e = solve(
+        &cot_problem(&["step-frequency<=3.2", "knee-torque<=240"]),
+        &|_| {},
+    )
+    .unwrap_err();
+    let DesignError::Infeasible {
+        point,
+        limit,
+        value,
+        ..
+    } = &e
+    else {
+        panic!("{e}")
+    };
+    assert_eq!(
+        (e.kind(), limit.as_str()),
+        ("limits-infeasible", "knee-torque<=240")
+    );
+    // The point named does miss the limit, by the amount named.
+    let mut ws = Workspace::new();
+    let g = gait_at(point[0].1, point[1].1, &mut ws).unwrap();
+    let k = g
+        .leg
+        .as_ref()
+        .unwrap()
+        .knee
+        .as_ref()
+        .unwrap()
+        .max_knee_torque_nm;
+    assert!(k > 240.0 && (k - value).abs() < 1e-9 * k, "{k} vs {value}");
+}
+
+#[test]
+fn the_command_reports_the_design_and_refuses_bad_problems() {
+    let base = [
+        "optimize",
+        "--family",
+        "free-sextic",
+        "--param",
+        "a=-20:5",
+        "--vary",
+        "theta0-deg=10:30",
+        "--minimize",
+        "cot",
+    ];
+    let args = [
+        &base[..],
+        &[
+            "--subject-to",
+            "step-frequency<=3.2",
+            "--subject-to",
+            "knee-torque<=250",
+            "--json",
+        ],
+    ]
+    .concat();
+    let out = pmb(&args);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let v = json(&out);
+    assert!(
+        v["optimum"]["a"].is_f64() && v["optimum"]["theta0-deg"].is_f64(),
+        "{v}"
+    );
+    assert_eq!(v["minimize"], "cot");
+    assert!(v["objective"].is_f64() && v["kkt_residual"].is_f64());
+    assert_eq!(
+        v["active"],
+        serde_json::json!(["step-frequency<=3.2", "knee-torque<=250"])
+    );
+    assert!(v["multipliers"]["knee-torque<=250"].as_f64().unwrap() > 0.0);
+    assert_eq!(v["gait"]["theta0_source"], "optimized");
+    assert!(v["gait"]["max_knee_torque_nm"].as_f64().unwrap() <= 250.0 * (1.0 + 1e-9));
+    // Infeasible limits: exit 1 with their kind.
+    let out = pmb(&[&base[..], &["--subject-to", "knee-torque<=100", "--json"]].concat());
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert_eq!(json(&out)["error"]["kind"], "limits-infeasible");
+    // Bad problems: exit 2 naming what is wrong.
+    for (extra, says) in [
+        (&["--subject-to", "knee<=3"][..], "unknown metric `knee`"),
+        (&["--subject-to", "cot<3"][..], "NAME<=VALUE"),
+        (
+            &["--vary", "beta0-deg=1:5", "--vary", "vy=-1:0"][..],
+            "give one",
+        ),
+        (&["--vary", "speed=1:2"][..], "theta0-deg, beta0-deg or vy"),
+        (&["--vary", "theta0-deg=0:20"][..], "given twice"),
+    ] {
+        let out = pmb(&[&base[..], extra].concat());
+        assert_eq!(out.status.code(), Some(2), "{extra:?}: {}", stderr(&out));
+        assert!(stderr(&out).contains(says), "{extra:?}: {}", stderr(&out));
+    }
+}
