@@ -187,9 +187,10 @@ fn a_constrained_design_meets_its_limits_the_kkt_conditions_and_beats_a_dense_gr
         "{:?}",
         r.limits
     );
+    let [f, sf, torque] = grads;
     for v in 0..2 {
-        let residual = grads[0][v] + mu[0] * grads[1][v] + mu[1] * grads[2][v];
-        let scale = grads[0][v].abs().max(mu[0] * grads[1][v].abs());
+        let residual = f[v] + mu[0] * sf[v] + mu[1] * torque[v];
+        let scale = f[v].abs().max(mu[0] * sf[v].abs());
         assert!(
             residual.abs() < 1e-3 * scale,
             "d/d{v}: {residual} (scale {scale})"
