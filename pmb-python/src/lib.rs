@@ -369,7 +369,8 @@ fn sweep<'py>(
 #[pyfunction]
 #[pyo3(signature = (
     family, *, params, minimize, touchdown=TouchDownArg::default(), grid=None,
-    max_step_frequency=None, model=ModelArg::default(), tol=TolArg::default(),
+    max_step_frequency=None, vary=Vec::new(), subject_to=Vec::new(), leg=LegArg::default(),
+    model=ModelArg::default(), tol=TolArg::default(),
 ))]
 #[allow(clippy::too_many_arguments)]
 fn optimize<'py>(
@@ -380,6 +381,9 @@ fn optimize<'py>(
     touchdown: TouchDownArg,
     grid: Option<i64>,
     max_step_frequency: Option<f64>,
+    vary: Vec<(String, (f64, f64))>,
+    subject_to: Vec<String>,
+    leg: LegArg,
     model: ModelArg,
     tol: TolArg,
 ) -> PyResult<Bound<'py, PyAny>> {
@@ -398,6 +402,12 @@ fn optimize<'py>(
             minimize,
             grid,
             max_step_frequency,
+            vary: vary
+                .into_iter()
+                .map(|(name, (lo, hi))| (name, lo, hi))
+                .collect(),
+            subject_to,
+            leg: leg.into(),
             model: model.into(),
             tol: tol.into(),
         };

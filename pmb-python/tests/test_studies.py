@@ -117,6 +117,40 @@ def test_optimize_cot_with_a_grid_matches_the_cli(cli):
     assert_close(ours.to_dict(), theirs)
 
 
+def test_a_constrained_design_matches_the_cli(cli):
+    limits = ["step-frequency<=3.2", "knee-torque<=250"]
+    ours = pmb.optimize(
+        "free-sextic", {"a": (-20.0, 5.0)}, minimize="cot", vary={"theta0-deg": (10, 30)},
+        subject_to=limits,
+    )
+    theirs = cli.ok(
+        "optimize", "--family", "free-sextic", "--param", "a=-20:5", "--vary",
+        "theta0-deg=10:30", "--minimize", "cot", "--subject-to", limits[0], "--subject-to",
+        limits[1],
+    )
+    assert isinstance(ours, pmb.DesignResult) and isinstance(ours.gait, pmb.Gait)
+    mine, other = ours.to_dict(), dict(theirs)
+    # The wall time is the one number two runs do not share.
+    assert mine.pop("wall_time_s") > 0 and other.pop("wall_time_s") > 0
+    assert_close(mine, other)
+    assert ours.converged and ours.active == limits
+    assert ours.gait.max_knee_torque_nm <= 250 * (1 + 1e-9)
+    declared = {k for k in typing.get_type_hints(pmb.DesignResult) if not k.startswith("_")}
+    assert declared == set(theirs)
+
+
+def test_limits_no_design_meets_raise_infeasible_error():
+    with pytest.raises(pmb.InfeasibleError) as e:
+        pmb.optimize(
+            "free-sextic", {"a": (-20.0, 5.0)}, minimize="cot", subject_to=["knee-torque<=100"]
+        )
+    assert e.value.kind == "limits-infeasible" and "knee-torque<=100" in str(e.value)
+    with pytest.raises(ValueError, match="unknown metric"):
+        pmb.optimize("free-sextic", {"a": (-20.0, 5.0)}, minimize="cot", subject_to=["knee<=1"])
+    with pytest.raises(TypeError, match="subject_to"):
+        pmb.optimize("free-sextic", {"a": (-20.0, 5.0)}, minimize="cot", subject_to="cot<=1")
+
+
 def test_scan_matches_the_cli(cli):
     ours = pmb.scan("free-sextic", "a", (-12.0, 2.0, 2.0))
     theirs = cli.ok("scan", "--family", "free-sextic", "--param", "a", "--range", "-12:2:2")

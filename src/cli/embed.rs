@@ -188,6 +188,12 @@ pub struct OptimizeRequest {
     pub grid: Option<i64>,
     /// `--max-step-frequency`, Hz.
     pub max_step_frequency: Option<f64>,
+    /// `--vary NAME=LO:HI`: touch-down variables decided too (`theta0-deg`, `beta0-deg`, `vy`).
+    pub vary: Vec<(String, f64, f64)>,
+    /// `--subject-to`: limits as written (`knee-torque<=300`).
+    pub subject_to: Vec<String>,
+    /// The leg (`--thigh`, `--shank`, `--gear`).
+    pub leg: LegRequest,
     /// The model.
     pub model: ModelRequest,
     /// The tolerance and planner.
@@ -454,6 +460,13 @@ pub fn optimize(req: &OptimizeRequest) -> Result<Value, CliError> {
         argv.text("grid", &n.to_string());
     }
     argv.num("max-step-frequency", req.max_step_frequency);
+    for (name, lo, hi) in &req.vary {
+        argv.text("vary", &format!("{name}={lo:?}:{hi:?}"));
+    }
+    for limit in &req.subject_to {
+        argv.text("subject-to", limit);
+    }
+    argv.leg(&req.leg);
     argv.model(&req.model);
     argv.tol(&req.tol);
     argv.switch("json", true);

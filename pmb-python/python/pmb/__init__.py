@@ -39,6 +39,7 @@ __all__ = [
     "OptimizeResult",
     "KNEE_SERIES_COLUMNS",
     "SERIES_COLUMNS",
+    "DesignResult",
     "ScanResult",
     "SweepResult",
     "TransitionResult",
@@ -281,6 +282,44 @@ class OptimizeResult(_Record):
     gait: Gait
 
     _shown = ("family", "objective", "param", "value", "params", "max_force_n", "cot")
+
+    def __init__(self, fields: Dict[str, Any]):
+        super().__init__(fields)
+        self.gait = Gait(fields["gait"])
+
+
+class DesignResult(_Record):
+    """The fields of `pmb optimize --json` for a constrained design (`vary=`, `subject_to=`,
+    `leg=`, or a metric the paper's optimisation does not take): `optimum` (name -> value,
+    keyed as given: "a", "theta0-deg", ...), `minimize`, `objective` (its value, in
+    `objective_unit`), `active` (the limits holding with equality, as written), `multipliers`
+    (limit -> the objective gained per unit the limit is relaxed), `limits` (each limit's value
+    at the optimum), `kkt_residual` and `converged` (whether the optimality conditions hold to
+    1e-4: a verified local optimum), the work done, and `gait`, the verified gait there.
+    """
+
+    family: str
+    optimum: Dict[str, float]
+    minimize: str
+    objective: float
+    objective_unit: str
+    active: List[str]
+    multipliers: Dict[str, float]
+    limits: List[Dict[str, Any]]
+    at_bound: Dict[str, bool]
+    kkt_residual: float
+    converged: bool
+    slsqp_statuses: List[str]
+    method: str
+    gradients: str
+    gradient_evaluations: int
+    gaits: int
+    starts: int
+    grid: int
+    wall_time_s: float
+    gait: Gait
+
+    _shown = ("family", "minimize", "objective", "optimum", "active", "converged")
 
     def __init__(self, fields: Dict[str, Any]):
         super().__init__(fields)
@@ -550,10 +589,13 @@ def optimize(
     beta0_deg: Optional[float] = None,
     grid: Optional[int] = None,
     max_step_frequency: Optional[float] = None,
+    vary: Optional[Mapping[str, Tuple[float, float]]] = None,
+    subject_to: Optional[Sequence[str]] = None,
+    leg: Optional[Mapping[str, float]] = None,
     model: Optional[Mapping[str, float]] = None,
     rtol: float = 1e-10,
     method: Optional[str] = None,
-) -> OptimizeResult:
+) -> Union[OptimizeResult, "DesignResult"]:
     """The design parameters that minimise the max leg force or the COT at one touch-down
     (`pmb optimize --json`).
 
@@ -563,10 +605,23 @@ def optimize(
     grid: points per parameter scanned before the local refinement (default 41 for one
         parameter, 9 per axis for several).
     max_step_frequency: a gait above this step frequency, Hz, counts as infeasible.
-    Other arguments as for `gait`.
+    vary: touch-down variables to decide too, name -> (lo, hi): "theta0-deg" (deg),
+        "beta0-deg" (deg, at the fixed speed) or "vy" (m/s, at the fixed vx).
+    subject_to: limits as `pmb optimize --subject-to` writes them, e.g.
+        ["knee-torque<=300", "step-frequency<=3.2", "friction<=0.35"].
+    leg: the two-segment leg as for `gait` (knee metrics use the default leg otherwise).
+    With vary, subject_to or leg, or a minimize other than "max-force" and "cot" (any of
+    cot, max-force, knee-torque, motor-torque, knee-speed, work, peak-power, step-frequency,
+    friction), this is the constrained design and returns a `DesignResult`; a problem no
+    design meets raises InfeasibleError (kind limits-infeasible) naming the least-violated
+    point. Other arguments as for `gait`.
     """
     if not isinstance(params, Mapping):
         raise TypeError(f"params: expected a dict NAME -> (lo, hi) or value, got {type(params).__name__}")
+    if vary is not None and not isinstance(vary, Mapping):
+        raise TypeError(f"vary: expected a dict NAME -> (lo, hi), got {type(vary).__name__}")
+    if isinstance(subject_to, str):
+        raise TypeError("subject_to: expected a list of limits such as ['knee-torque<=300']")
     fields = _pmb.optimize(
         _family(family),
         params=list(params.items()),
@@ -574,9 +629,14 @@ def optimize(
         touchdown=_touchdown(theta0_deg, vx, vy, speed, beta0_deg),
         grid=grid,
         max_step_frequency=max_step_frequency,
+        vary=[(k, (float(lo), float(hi))) for k, (lo, hi) in (vary or {}).items()],
+        subject_to=list(subject_to or []),
+        leg=_leg(leg),
         model=_model(model),
         tol=_tol(rtol, method),
     )
+    if "optimum" in fields:
+        return DesignResult(fields)
     return OptimizeResult(fields)
 
 

@@ -85,6 +85,9 @@ def optimize(
     touchdown: _TouchDown = ...,
     grid: Optional[int] = None,
     max_step_frequency: Optional[float] = None,
+    vary: Sequence[Tuple[str, Tuple[float, float]]] = ...,
+    subject_to: Sequence[str] = ...,
+    leg: _Leg = ...,
     model: _Model = ...,
     tol: _Tol = ...,
 ) -> Dict[str, Any]: ...
