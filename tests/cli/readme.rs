@@ -27,6 +27,12 @@ fn block_after(readme: &str, marker: &str) -> std::ops::Range<usize> {
 
 /// Compares (or with UPDATE=1 rewrites) the README block after `marker` with `pmb args`.
 fn check(marker: &str, args: &[&str]) {
+    check_lines(marker, args, |line| line.to_string());
+}
+
+/// [`check`], both sides read through `same` (which blanks what two runs do not share, such
+/// as a wall time).
+fn check_lines(marker: &str, args: &[&str], same: fn(&str) -> String) {
     let out = pmb(args);
     assert!(out.status.success(), "pmb {args:?}: {}", stderr(&out));
     let printed = String::from_utf8(out.stdout).expect("UTF-8 output");
@@ -42,8 +48,8 @@ fn check(marker: &str, args: &[&str]) {
         }
         return;
     }
-    let shown: Vec<&str> = readme[range].lines().collect();
-    let got: Vec<&str> = printed.lines().collect();
+    let shown: Vec<String> = readme[range].lines().map(same).collect();
+    let got: Vec<String> = printed.lines().map(same).collect();
     let mut diffs = Vec::new();
     for i in 0..shown.len().max(got.len()) {
         let (s, g) = (shown.get(i), got.get(i));
@@ -51,8 +57,8 @@ fn check(marker: &str, args: &[&str]) {
             diffs.push(format!(
                 "line {}:\n  README: {}\n  prints: {}",
                 i + 1,
-                s.map_or("(none)", |v| v),
-                g.map_or("(none)", |v| v)
+                s.map_or("(none)", |v| v.as_str()),
+                g.map_or("(none)", |v| v.as_str())
             ));
         }
     }
@@ -192,5 +198,32 @@ fn readme_quick_start_is_the_crate_doctest() {
         readme[range].lines().collect::<Vec<_>>(),
         code.lines().collect::<Vec<_>>(),
         "README's quick start differs from src/lib.rs's doctest (UPDATE=1 cargo test --test system cli::readme copies it)"
+    );
+}
+
+#[test]
+fn readme_design_block_is_what_optimize_prints() {
+    check_lines(
+        "A design under a knee-torque and a step-frequency limit",
+        &[
+            "optimize",
+            "--family",
+            "free-sextic",
+            "--param",
+            "a=-20:5",
+            "--vary",
+            "theta0-deg=10:30",
+            "--minimize",
+            "cot",
+            "--subject-to",
+            "step-frequency<=3.2",
+            "--subject-to",
+            "knee-torque<=250",
+        ],
+        // The wall time at the end of the work line differs from run to run.
+        |line| match line.rfind(" gaits, ") {
+            Some(at) if line.contains("gradient evaluations") => line[..at].to_string(),
+            _ => line.to_string(),
+        },
     );
 }
