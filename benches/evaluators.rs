@@ -449,6 +449,62 @@ fn sweep(c: &mut Criterion) {
     group.finish();
 }
 
+/// The constrained design of the README (two variables, two limits) beside its baseline, one
+/// unverified gait of the same family with the leg's knee: the ratio is the design's cost in
+/// gaits (issue target: under 50 ms).
+fn optimize(c: &mut Criterion) {
+    use pmb::studies::design::{Decision, DesignProblem, Limit, Metric, Variable, solve};
+    let mut group = c.benchmark_group("optimize");
+    group.sample_size(10);
+    let model = Model::PAPER;
+    let td = TouchDown::new(17.83f64.to_radians(), 3.0, -0.5, &model).unwrap();
+    let family: pmb::studies::family::FamilyRef = FamilyName::FreeSextic.into();
+    let problem = DesignProblem {
+        family: family.clone(),
+        model,
+        params: vec![0.0],
+        touchdown: td,
+        decisions: vec![
+            Decision {
+                name: "a".into(),
+                variable: Variable::Param(0),
+                lo: -20.0,
+                hi: 5.0,
+            },
+            Decision {
+                name: "theta0-deg".into(),
+                variable: Variable::Theta0Deg,
+                lo: 10.0,
+                hi: 30.0,
+            },
+        ],
+        objective: Metric::Cot,
+        limits: ["step-frequency<=3.2", "knee-torque<=250"]
+            .map(|l| Limit::parse(l).unwrap())
+            .to_vec(),
+        options: GaitOptions::new(1e-10),
+        grid: 9,
+    };
+    group.bench_function(BenchmarkId::new("constrained", "free-sextic"), |b| {
+        b.iter(|| solve(black_box(&problem), &|_| {}).unwrap().objective)
+    });
+    let opts = GaitOptions {
+        verify: false,
+        leg: Some(pmb::leg::Leg::DEFAULT),
+        ..GaitOptions::new(1e-10)
+    };
+    let mut ws = Workspace::new();
+    group.bench_function(BenchmarkId::new("gait-with-leg", "free-sextic"), |b| {
+        b.iter(|| {
+            family
+                .gait(black_box(&td), &model, &[-16.0], &opts, &mut ws)
+                .unwrap()
+                .cot
+        })
+    });
+    group.finish();
+}
+
 /// The stance right-hand side `[x, xd, W, Ws, Jy, Jx]'` (as in `plan_stance`).
 /// The six-component stance state `[x, xd, W, Ws, Jy, Jx]` both integrators solve here
 /// (the planner's own state also carries `∫x dt`).
@@ -573,6 +629,6 @@ fn config() -> Criterion {
 criterion_group! {
     name = benches;
     config = config();
-    targets = leg_force, stance, sweep, integrator, expand
+    targets = leg_force, stance, sweep, integrator, expand, optimize
 }
 criterion_main!(benches);
