@@ -40,6 +40,10 @@ pub struct SweepArgs {
     pub params: Vec<String>,
     #[command(flatten)]
     pub model: ModelArgs,
+    /// With any of --thigh/--shank/--gear: each cell's largest knee torque (sweep.csv's last
+    /// column, knee_torque.svg, summary.json's min_max_knee_torque).
+    #[command(flatten)]
+    pub leg: super::args::LegArgs,
     #[command(flatten)]
     pub tol: TolArgs,
     /// Output folder (created if missing): sweep.csv, summary.json and the figures; with
@@ -70,10 +74,10 @@ pub struct SweepArgs {
 pub(super) fn prepare_out(dir: &Path, figures: bool) -> Result<(), UsageError> {
     let mut names = sweep::TABLES.to_vec();
     if figures {
-        names.extend(sweep::FIGURES);
+        names.extend(sweep::ALL_FIGURES);
     }
     // The earlier run's maps are removed even with --no-figures ([`write_sweep`]).
-    super::output::check_none_read_only(dir, &sweep::FIGURES)?;
+    super::output::check_none_read_only(dir, &sweep::ALL_FIGURES)?;
     prepare_folder(dir, &names, "sweep.csv")
 }
 
@@ -159,6 +163,13 @@ pub fn spec(a: &SweepArgs, catalog: &Catalog) -> Result<SweepSpec, CliError> {
         options: GaitOptions {
             verify: a.verify,
             planner,
+            // A leg flag asks for the knee torque in every cell (and its map); a cell the leg
+            // cannot carry is infeasible with its kind.
+            leg: if a.leg.any() {
+                Some(a.leg.leg()?)
+            } else {
+                None
+            },
             ..GaitOptions::new(rtol)
         },
         max_step_frequency_hz: a.max_step_frequency,
@@ -275,7 +286,7 @@ pub(super) fn write_sweep(
     // The earlier run's set first, figures too (with --no-figures, stale maps would pass for
     // this run's): an interruption leaves part of the new set, never a mix.
     let mut old = sweep::TABLES.to_vec();
-    old.extend(sweep::FIGURES);
+    old.extend(sweep::ALL_FIGURES);
     remove_old_set(out, &old)?;
     let write = |name: &str, bytes: &[u8]| -> Result<PathBuf, CliError> {
         let path = out.join(name);
@@ -348,6 +359,15 @@ pub(super) fn write_sweep(
     out.push_str(&optimum_line("min COT", &s.min_cot));
     out.push_str(&optimum_line("min max force", &s.min_max_force));
     out.push_str(&optimum_line("min NI", &s.min_ni));
+    if result.spec.options.leg.is_some() {
+        out.push_str(&optimum_line("min knee torq", &s.min_max_knee_torque));
+        if let Some(o) = &s.min_max_knee_torque
+            && let Ok(m) = result.cell(o.i, o.j)
+            && let Some(t) = m.max_knee_torque_nm
+        {
+            out.push_str(&format!("  {:<14} {} N m there\n", "", Fix(t, 2)));
+        }
+    }
     out.push_str(&format!("  NI = {}\n", sweep::NI_DEFINITION));
     for p in &written {
         out.push_str(&format!("  wrote {}\n", p.display()));

@@ -41,6 +41,9 @@ pub struct StepMetrics {
     pub periodic: bool,
     /// `None` when verification was not asked for (and for SLIP).
     pub verification_error_m: Option<f64>,
+    /// The leg's largest knee torque, N m, when the options asked for a leg
+    /// (`GaitOptions::leg`; docs/model.md "A robot's leg and its limits").
+    pub max_knee_torque_nm: Option<f64>,
 }
 
 impl StepMetrics {
@@ -59,6 +62,7 @@ impl StepMetrics {
             profile: g.profile,
             periodic: g.periodic,
             verification_error_m: g.verification_error_m,
+            max_knee_torque_nm: knee_torque(g.leg.as_ref()),
         }
     }
 
@@ -81,6 +85,7 @@ impl StepMetrics {
         ]
         .iter()
         .chain(self.verification_error_m.as_ref())
+        .chain(self.max_knee_torque_nm.as_ref())
         .all(|v| v.is_finite())
     }
 }
@@ -122,7 +127,14 @@ pub fn step_metrics_of<P: FittedPath>(
         profile: m.profile,
         periodic: s.periodic,
         verification_error_m: s.verification_error_m,
+        max_knee_torque_nm: knee_torque(s.leg.as_ref()),
     })
+}
+
+/// The largest knee torque of a leg report that carries the stance.
+fn knee_torque(leg: Option<&pmb_core::leg::LegReport>) -> Option<f64> {
+    leg.and_then(|l| l.knee.as_ref().ok())
+        .map(|k| k.max_knee_torque_nm)
 }
 
 /// A JSON number, or `null` for a value that is not finite (never NaN in output).

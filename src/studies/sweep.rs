@@ -212,6 +212,8 @@ pub struct SweepSummary {
     pub min_max_force: Option<SweepOptimum>,
     /// The cell of least NI.
     pub min_ni: Option<SweepOptimum>,
+    /// The cell of least knee torque, when the sweep has a leg.
+    pub min_max_knee_torque: Option<SweepOptimum>,
     /// Number of feasible cells.
     pub feasible: usize,
     /// Infeasible cells by reason.
@@ -431,6 +433,7 @@ impl SweepResult {
             min_cot: self.optimum(|m| m.cot),
             min_max_force: self.optimum(|m| m.max_force_n),
             min_ni: self.optimum(|m| ni(m.cot, m.max_force_n)),
+            min_max_knee_torque: self.optimum(|m| m.max_knee_torque_nm.unwrap_or(f64::NAN)),
             feasible,
             infeasible,
             above_step_frequency_limit,
@@ -442,15 +445,18 @@ impl SweepResult {
     /// `within_step_frequency_limit` says whether a feasible cell may be an optimum (true
     /// everywhere without a limit).
     pub fn csv(&self) -> String {
+        // With a leg, the knee torque closes each row (docs/model.md "A robot's leg").
+        let knee = self.spec.options.leg.is_some();
         let mut s = String::from(
-            "theta0_deg,beta0_deg,feasible,reason,cot,max_force_n,stance_time_s,step_length_m,humps,profile,start_force_n,mid_force_n,work_j,ni,periodic,verification_error_m,failure_t_s,step_frequency_hz,within_step_frequency_limit\n",
+            "theta0_deg,beta0_deg,feasible,reason,cot,max_force_n,stance_time_s,step_length_m,humps,profile,start_force_n,mid_force_n,work_j,ni,periodic,verification_error_m,failure_t_s,step_frequency_hz,within_step_frequency_limit",
         );
+        s.push_str(if knee { ",max_knee_torque_nm\n" } else { "\n" });
         let nb = self.beta0_deg.len();
         for (k, c) in self.cells.iter().enumerate() {
             let (t, b) = (self.theta0_deg[k / nb], self.beta0_deg[k % nb]);
             match c {
                 Ok(m) => s.push_str(&format!(
-                    "{},{},true,,{},{},{},{},{},{},{},{},{},{},{},{},,{},{}\n",
+                    "{},{},true,,{},{},{},{},{},{},{},{},{},{},{},{},,{},{}",
                     csv_num(t),
                     csv_num(b),
                     csv_num(m.cot),
@@ -469,13 +475,20 @@ impl SweepResult {
                     self.within_step_frequency_limit(m),
                 )),
                 Err(f) => s.push_str(&format!(
-                    "{},{},false,{},,,,,,,,,,,,,{},,\n",
+                    "{},{},false,{},,,,,,,,,,,,,{},,",
                     csv_num(t),
                     csv_num(b),
                     f.kind,
                     f.t_s.map_or(String::new(), csv_num),
                 )),
             }
+            if knee {
+                s.push(',');
+                if let Ok(m) = c {
+                    s.push_str(&m.max_knee_torque_nm.map_or(String::new(), csv_num));
+                }
+            }
+            s.push('\n');
         }
         s
     }
@@ -506,7 +519,7 @@ impl SweepResult {
             .map(|(n, v)| (n.to_string(), num(*v)))
             .collect();
         let m = &spec.model;
-        json!({
+        let mut v = json!({
             "family": spec.family.as_str(),
             "params": params,
             "speed_mps": num(spec.speed_mps),
@@ -537,7 +550,24 @@ impl SweepResult {
             "min_max_force": opt(&sum.min_max_force),
             "min_ni": opt(&sum.min_ni),
             "wall_time_s": num(self.wall_time_s),
-        })
+        });
+        if let (Some(leg), Value::Object(o)) = (spec.options.leg, &mut v) {
+            o.insert(
+                "leg".into(),
+                json!({"thigh_m": num(leg.thigh_m), "shank_m": num(leg.shank_m), "gear": num(leg.gear)}),
+            );
+            let mut knee = opt(&sum.min_max_knee_torque);
+            if let (Some(best), Value::Object(k)) = (&sum.min_max_knee_torque, &mut knee)
+                && let Ok(m) = self.cell(best.i, best.j)
+            {
+                k.insert(
+                    "max_knee_torque_nm".into(),
+                    m.max_knee_torque_nm.map_or(Value::Null, num),
+                );
+            }
+            o.insert("min_max_knee_torque".into(), knee);
+        }
+        v
     }
 }
 
@@ -578,6 +608,10 @@ pub fn contour_svg(
 pub const TABLES: [&str; 2] = ["sweep.csv", "summary.json"];
 /// The figures [`write_figures`] writes into the sweep's folder.
 pub const FIGURES: [&str; 2] = ["cot.svg", "max_force.svg"];
+/// The knee torque's map, drawn when the sweep has a leg.
+pub const KNEE_FIGURE: &str = "knee_torque.svg";
+/// Every figure a sweep may write (an earlier run's are removed before a new set).
+pub const ALL_FIGURES: [&str; 3] = [FIGURES[0], FIGURES[1], KNEE_FIGURE];
 
 /// A sweep with one attack angle or one velocity angle (1 x N, N x 1) has no area to map:
 /// one sweep quantity against the angle that varies, as a line chart in SVG. Infeasible
@@ -657,26 +691,39 @@ pub fn write_figures(result: &SweepResult, dir: &Path) -> io::Result<Vec<PathBuf
     let one_axis = result.theta0_deg.len() == 1 || result.beta0_deg.len() == 1;
     let name = result.spec.family.as_str();
     let speed = pmb_core::numfmt::Num(result.spec.speed_mps);
-    let figures = [
+    let knee = |m: &StepMetrics| m.max_knee_torque_nm.unwrap_or(f64::NAN);
+    let mut figures = vec![
         (
             FIGURES[0],
             format!("{name}: cost of transport (V = {speed} m/s)"),
-            "cost of transport (1)",
+            "cost of transport (1)".to_string(),
             &(|m: &StepMetrics| m.cot) as &dyn Fn(&StepMetrics) -> f64,
         ),
         (
             FIGURES[1],
             format!("{name}: maximum leg force (V = {speed} m/s)"),
-            "maximum leg force (N)",
+            "maximum leg force (N)".to_string(),
             &|m: &StepMetrics| m.max_force_n,
         ),
     ];
+    if let Some(leg) = result.spec.options.leg {
+        figures.push((
+            KNEE_FIGURE,
+            format!(
+                "{name}: largest knee torque (V = {speed} m/s; thigh {} m, shank {} m)",
+                pmb_core::numfmt::Num(leg.thigh_m),
+                pmb_core::numfmt::Num(leg.shank_m)
+            ),
+            "maximum knee torque (N m)".to_string(),
+            &knee,
+        ));
+    }
     let mut written = Vec::new();
     for (file, title, label, value) in figures {
         let svg = if one_axis {
-            line_svg(result, &title, label, value, summary.min_ni.as_ref())
+            line_svg(result, &title, &label, value, summary.min_ni.as_ref())
         } else {
-            contour_svg(result, &title, label, value, summary.min_ni.as_ref())
+            contour_svg(result, &title, &label, value, summary.min_ni.as_ref())
         }
         .map_err(|e| io::Error::other(format!("figure {file}: {e}")))?;
         let path = dir.join(file);

@@ -126,3 +126,93 @@ fn a_given_leg_is_a_limit_and_the_default_leg_is_reported() {
         assert!(stderr(&out).contains(flag), "{}", stderr(&out));
     }
 }
+
+#[test]
+fn a_sweep_with_a_leg_maps_the_knee_torque_and_shards_carry_it() {
+    let dir = crate::scratch_dir("cli-leg", "sweep");
+    let grid = [
+        "sweep",
+        "--family",
+        "tuned-quartic",
+        "--theta0-deg",
+        "14:22:4",
+        "--beta0-deg",
+        "5:15:5",
+        "--thigh",
+        "0.5",
+        "--shank",
+        "0.55",
+    ];
+    let full = dir.join("full");
+    let out = pmb(&[&grid[..], &["--out", full.to_str().unwrap()]].concat());
+    assert!(out.status.success(), "{}", stderr(&out));
+    let csv = std::fs::read_to_string(full.join("sweep.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert!(lines.next().unwrap().ends_with(",max_knee_torque_nm"));
+    let mut checked = 0;
+    for line in lines {
+        let f: Vec<&str> = line.split(',').collect();
+        if f[2] != "true" {
+            continue;
+        }
+        // The cell's knee torque is the single gait's at the same touch-down.
+        let g = pmb(&[
+            "gait",
+            "--family",
+            "tuned-quartic",
+            "--theta0-deg",
+            f[0],
+            "--speed",
+            "3",
+            "--beta0-deg",
+            f[1],
+            "--thigh",
+            "0.5",
+            "--shank",
+            "0.55",
+            "--json",
+        ]);
+        let want = json(&g)["max_knee_torque_nm"].as_f64().unwrap();
+        let got: f64 = f[f.len() - 1].parse().unwrap();
+        assert!(
+            (got - want).abs() <= 1e-12 * want,
+            "{line}: {got} vs {want}"
+        );
+        checked += 1;
+    }
+    assert!(checked >= 4, "{csv}");
+    assert!(full.join("knee_torque.svg").exists());
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(full.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["leg"]["shank_m"], 0.55);
+    assert!(
+        summary["min_max_knee_torque"]["max_knee_torque_nm"].is_f64(),
+        "{summary}"
+    );
+    // Three shards merged: the same table and knee map.
+    let mut parts = Vec::new();
+    for k in 0..3 {
+        let part = dir.join(format!("part{k}"));
+        let shard = format!("{k}/3");
+        let out = pmb(&[
+            &grid[..],
+            &["--shard", &shard, "--out", part.to_str().unwrap()],
+        ]
+        .concat());
+        assert!(out.status.success(), "{}", stderr(&out));
+        parts.push(part);
+    }
+    let merged = dir.join("merged");
+    let mut args = vec!["merge", "--out", merged.to_str().unwrap()];
+    args.extend(parts.iter().map(|p| p.to_str().unwrap()));
+    let out = pmb(&args);
+    assert!(out.status.success(), "{}", stderr(&out));
+    for f in ["sweep.csv", "knee_torque.svg"] {
+        assert_eq!(
+            std::fs::read(full.join(f)).unwrap(),
+            std::fs::read(merged.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

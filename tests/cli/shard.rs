@@ -641,7 +641,8 @@ fn a_merge_removes_the_earlier_set_first_so_no_mix_of_runs_is_left() {
 fn the_longest_cell_line_fits_the_bound() {
     let dir = scratch("longest-line");
     let mut grid = TUNED.to_vec();
-    grid.extend_from_slice(&["--verify"]);
+    // Verified and with a leg: every field a cell can carry.
+    grid.extend_from_slice(&["--verify", "--thigh", "0.5"]);
     sweep(&grid, &["--shard", "0/1"], &dir);
     let text = String::from_utf8(read(&dir.join("part-0-of-1.json"))).unwrap();
     let line = text
@@ -668,7 +669,8 @@ fn the_longest_cell_line_fits_the_bound() {
     }
     // Every number at its longest, the separator ",\n    " of the next line included.
     let bytes = format!("{{{}}},\n    ", &longest[1..]).len();
-    assert_eq!(bytes, 449, "{longest}");
+    assert!(longest.contains("max_knee_torque_nm"), "{longest}");
+    assert_eq!(bytes, 495, "{longest}");
     assert!(bytes as u64 <= pmb::studies::sweep::shard::MAX_CELL_BYTES);
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -61,8 +61,9 @@ pub const MAX_SHARDS: usize = super::MAX_CELLS;
 
 /// The most bytes of one cell's line in a part file. The longest line is a feasible cell
 /// with every number at its longest (24 characters, e.g. `-2.2250738585072014e-308`), a
-/// 6-digit index and humps count and the longest profile name: 449 bytes with the line's
-/// separator (the test `the_longest_cell_line_fits_the_bound` builds it); 512 leaves room.
+/// 6-digit index and humps count, the longest profile name and a knee torque: 495 bytes with
+/// the line's separator (449 without a leg; the test `the_longest_cell_line_fits_the_bound`
+/// builds it); 512 leaves room.
 pub const MAX_CELL_BYTES: u64 = 512;
 
 /// The most bytes of a part file's header (format, shard, spec): a few hundred bytes for a
@@ -604,7 +605,7 @@ pub fn merge(parts: &[PartFile]) -> Result<SweepResult, MergeError> {
 }
 
 /// The spec's fields as the part file names them (and as [`merge`] compares them).
-const SPEC_KEYS: [&str; 13] = [
+const SPEC_KEYS: [&str; 14] = [
     "family",
     "declaration",
     "params",
@@ -618,6 +619,7 @@ const SPEC_KEYS: [&str; 13] = [
     "verify",
     "max_step_frequency_hz",
     "series",
+    "leg",
 ];
 
 /// A number in the part file: exact when finite, else its name as a string (never lost).
@@ -724,6 +726,12 @@ fn spec_value(spec: &SweepSpec) -> Value {
         // A sweep keeps no time series ([`super::sweep_cell`] measures only); recorded so
         // that a spec asking for one does not pass for one that does not.
         "series": o.series.is_some(),
+        // The leg whose knee torque the cells carry (null: none asked for).
+        "leg": o.leg.map_or(Value::Null, |l| json!({
+            "thigh_m": number(l.thigh_m),
+            "shank_m": number(l.shank_m),
+            "gear": number(l.gear),
+        })),
     })
 }
 
@@ -803,6 +811,17 @@ fn spec_of(v: &Value, families: &Catalog) -> Result<SweepSpec, String> {
     options.verify = boolean(field(v, "verify")?, "verify")?;
     options.planner = planner;
     options.series = None;
+    // Absent from parts written before the leg: none was asked for.
+    options.leg = match v.get("leg") {
+        None | Some(Value::Null) => None,
+        Some(l) => {
+            let lf = |k: &str| float(field(l, k)?, &format!("leg.{k}"));
+            Some(
+                pmb_core::leg::Leg::new(lf("thigh_m")?, lf("shank_m")?, lf("gear")?)
+                    .map_err(|e| e.to_string())?,
+            )
+        }
+    };
     let spec = SweepSpec {
         family,
         params,
@@ -824,7 +843,8 @@ fn spec_of(v: &Value, families: &Catalog) -> Result<SweepSpec, String> {
 fn cell_value(cell: &Cell) -> Value {
     // Every field of StepMetrics (a new field fails to compile in `cell_of` below).
     match cell {
-        Ok(m) => json!({
+        Ok(m) => {
+            let mut v = json!({
             "feasible": true,
             "start_force_n": number(m.start_force_n),
             "mid_force_n": number(m.mid_force_n),
@@ -838,7 +858,13 @@ fn cell_value(cell: &Cell) -> Value {
             "profile": m.profile.as_str(),
             "periodic": m.periodic,
             "verification_error_m": m.verification_error_m.map_or(Value::Null, number),
-        }),
+            });
+            // Only with a leg (a sweep without one writes the parts it always wrote).
+            if let (Some(t), Value::Object(o)) = (m.max_knee_torque_nm, &mut v) {
+                o.insert("max_knee_torque_nm".into(), number(t));
+            }
+            v
+        }
         Err(f) => json!({
             "feasible": false,
             "kind": f.kind,
@@ -894,6 +920,11 @@ fn cell_of(v: &Value) -> Result<(usize, Cell), String> {
             at("verification_error_m")?,
             &format!("cell {index}: verification_error_m"),
         )?,
+        // Absent from parts written before the leg: no knee was asked for there.
+        max_knee_torque_nm: match v.get("max_knee_torque_nm") {
+            None => None,
+            Some(x) => opt_float(x, &format!("cell {index}: max_knee_torque_nm"))?,
+        },
     };
     Ok((index, Ok(m)))
 }
