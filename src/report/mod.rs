@@ -8,6 +8,7 @@
 pub mod beyond;
 mod doc;
 mod figures;
+mod limits;
 
 use std::path::{Path, PathBuf};
 
@@ -47,7 +48,7 @@ impl std::fmt::Display for ReportError {
 impl std::error::Error for ReportError {}
 
 /// Every file [`write_report`] writes into its folder: the figures, then the documents.
-pub const FILES: [&str; 16] = [
+pub const FILES: [&str; 17] = [
     "com_paths.svg",
     "leg_force.svg",
     "horizontal_velocity.svg",
@@ -62,6 +63,7 @@ pub const FILES: [&str; 16] = [
     beyond::STEP_DOWN_FIGURE,
     beyond::TRANSITION_FIGURES[0],
     beyond::TRANSITION_FIGURES[1],
+    limits::KNEE_MAP,
     "report.md",
     "report.html",
 ];
@@ -239,6 +241,11 @@ pub fn write_report(
         rows[5].params[0].1,
         progress,
     )?;
+
+    progress("designing for a robot's limits (the knee, a constrained design, a knee map)");
+    let study = crate::studies::limits::robot_limits(&td, &model, &opts, &mut ws)
+        .map_err(|e| ReportError::Study("robot limits", e.to_string()))?;
+    limits::section(&mut doc, &mut w, &study, RTOL)?;
 
     model_section(&mut doc, &model, &td);
 

@@ -7,6 +7,8 @@
 //!   for one parameter, bounded Nelder–Mead for several);
 //! - [`design`]: a family's parameters and touch-down minimising one metric under limits on
 //!   others (knee torque, step frequency, friction, ...), by SLSQP from a grid;
+//! - [`limits`]: the report's robot-limits study (the knee of the paper's gaits, a design
+//!   under knee and step-frequency limits, the knee-torque map);
 //! - [`scan`]: one design parameter over a grid, with the single/double-hump threshold
 //!   located by root finding;
 //! - [`family`]: the family handle every study takes (compiled types, SLIP);
@@ -29,6 +31,7 @@ pub mod beyond;
 pub mod design;
 pub mod family;
 pub mod fit_path;
+pub mod limits;
 mod measure;
 pub mod optimize;
 pub mod paper;

@@ -323,3 +323,57 @@ fn the_command_reports_the_design_and_refuses_bad_problems() {
         assert!(stderr(&out).contains(says), "{extra:?}: {}", stderr(&out));
     }
 }
+
+#[test]
+fn the_report_s_robot_limits_study_matches_independent_numbers() {
+    let (td, model) = touchdown();
+    let mut ws = Workspace::new();
+    let s =
+        pmb::studies::limits::robot_limits(&td, &model, &GaitOptions::new(1e-10), &mut ws).unwrap();
+    // Table 1's tuned quartic: its knee torque against a fine series read with equal
+    // segments, tau = F sqrt(l^2 - r^2 / 4) (docs/model.md).
+    let tq = s
+        .gaits
+        .iter()
+        .find(|g| g.family == "tuned-quartic")
+        .unwrap();
+    let opts = GaitOptions {
+        series: Some(pmb::stance::Sampling::Spacing(1e-5)),
+        ..GaitOptions::new(1e-10)
+    };
+    let g = FamilyName::TunedQuartic
+        .gait(&tq.touchdown, &model, &[], &opts, &mut ws)
+        .unwrap();
+    let series_max = g
+        .series
+        .unwrap()
+        .iter()
+        .map(|r| r.force * (0.25 - (r.x * r.x + r.y * r.y) / 4.0).sqrt())
+        .fold(0.0, f64::max);
+    let reported = tq
+        .leg
+        .as_ref()
+        .unwrap()
+        .knee
+        .as_ref()
+        .unwrap()
+        .max_knee_torque_nm;
+    assert!(
+        (reported - series_max).abs() < 1e-7 * series_max,
+        "{reported} vs {series_max}"
+    );
+    // The design meets the report's limits at a verified optimum.
+    assert!(s.design.converged);
+    let dg = &s.design.gait;
+    assert!(1.0 / (dg.stance_time_s + dg.flight_time_s) <= 3.2 * (1.0 + LIMIT_RTOL));
+    // The map's least knee torque is the least of its cells.
+    let least = s
+        .sweep
+        .cells
+        .iter()
+        .filter_map(|c| c.as_ref().ok().and_then(|m| m.max_knee_torque_nm))
+        .fold(f64::INFINITY, f64::min);
+    let best = s.sweep.summary().min_max_knee_torque.unwrap();
+    let at = s.sweep.cell(best.i, best.j).as_ref().unwrap();
+    assert_eq!(at.max_knee_torque_nm, Some(least));
+}

@@ -1,0 +1,108 @@
+//! The report's "Designing for a robot's limits" as a study (docs/model.md "A robot's leg and
+//! its limits"): the knee of the paper's gaits with the default leg, the COT design under a
+//! knee-torque and a step-frequency limit beside the paper's free-sextic optimum, and the
+//! tuned quartic's knee torque over the paper's touch-down grid.
+
+use crate::catalog::FamilyName;
+use crate::studies::design::{
+    Decision, DesignError, DesignProblem, DesignResult, Limit, Metric, Variable, solve,
+};
+use crate::studies::paper::table1;
+use crate::studies::sweep::{SweepError, SweepResult, SweepSpec, run_sweep};
+use pmb_core::gait::{Gait, GaitError, GaitOptions};
+use pmb_core::leg::Leg;
+use pmb_core::stance::Workspace;
+use pmb_core::{Model, TouchDown};
+
+/// The limits of the report's design: the paper's 3.2 Hz caveat and a knee torque just under
+/// the free-sextic optimum's.
+pub const DESIGN_LIMITS: [&str; 2] = ["step-frequency<=3.2", "knee-torque<=250"];
+/// The design's boxes: the free sextic's `a` (1/m^4) and the attack angle (deg).
+pub const A_BOX: (f64, f64) = (-20.0, 5.0);
+/// The attack angle's box, deg.
+pub const THETA0_BOX_DEG: (f64, f64) = (10.0, 30.0);
+
+/// What the section shows.
+pub struct LimitsStudy {
+    /// Table 1's seven gaits, each with the default leg's knee.
+    pub gaits: Vec<Gait>,
+    /// The COT design under [`DESIGN_LIMITS`].
+    pub design: DesignResult,
+    /// The tuned quartic over the paper's grid with the default leg.
+    pub sweep: SweepResult,
+}
+
+/// Why the study failed.
+#[derive(Debug)]
+pub enum LimitsError {
+    /// A Table 1 gait with the leg.
+    Gait(GaitError),
+    /// The design.
+    Design(DesignError),
+    /// The sweep.
+    Sweep(SweepError),
+}
+
+impl std::fmt::Display for LimitsError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            LimitsError::Gait(e) => write!(f, "Table 1 with the leg: {e}"),
+            LimitsError::Design(e) => write!(f, "the constrained design: {e}"),
+            LimitsError::Sweep(e) => write!(f, "the knee-torque sweep: {e}"),
+        }
+    }
+}
+
+/// Runs the study at the paper's touch-down `td` and tolerance of `opts`.
+pub fn robot_limits(
+    td: &TouchDown,
+    model: &Model,
+    opts: &GaitOptions,
+    ws: &mut Workspace,
+) -> Result<LimitsStudy, LimitsError> {
+    let with_leg = GaitOptions {
+        leg: Some(Leg::DEFAULT),
+        series: None,
+        ..*opts
+    };
+    let gaits = table1(td, model, &with_leg, ws).map_err(LimitsError::Gait)?;
+    let problem = DesignProblem {
+        family: FamilyName::FreeSextic.into(),
+        model: *model,
+        params: vec![0.0],
+        touchdown: *td,
+        decisions: vec![
+            Decision {
+                name: "a".into(),
+                variable: Variable::Param(0),
+                lo: A_BOX.0,
+                hi: A_BOX.1,
+            },
+            Decision {
+                name: "theta0-deg".into(),
+                variable: Variable::Theta0Deg,
+                lo: THETA0_BOX_DEG.0,
+                hi: THETA0_BOX_DEG.1,
+            },
+        ],
+        objective: Metric::Cot,
+        limits: DESIGN_LIMITS
+            .iter()
+            .map(|l| Limit::parse(l).expect("the report's limits parse"))
+            .collect(),
+        options: GaitOptions {
+            series: None,
+            ..*opts
+        },
+        grid: 9,
+    };
+    let design = solve(&problem, &|_| {}).map_err(LimitsError::Design)?;
+    let mut spec = SweepSpec::paper(FamilyName::TunedQuartic, opts.stance.rtol);
+    spec.options.leg = Some(Leg::DEFAULT);
+    let sweep = run_sweep(&spec, &|| {}).map_err(LimitsError::Sweep)?;
+    Ok(LimitsStudy {
+        gaits,
+        design,
+        sweep,
+    })
+}
