@@ -228,6 +228,7 @@ impl From<TolArg> for TolRequest {
 #[pyo3(signature = (
     family, *, touchdown=TouchDownArg::default(), params=Vec::new(), model=ModelArg::default(),
     leg=LegArg::default(), tol=TolArg::default(), series=false, series_dt=None,
+    takeoff_vx=None, takeoff_vy=None, next_theta0_deg=None,
 ))]
 fn gait<'py>(
     py: Python<'py>,
@@ -239,6 +240,9 @@ fn gait<'py>(
     tol: TolArg,
     series: bool,
     series_dt: Option<f64>,
+    takeoff_vx: Option<f64>,
+    takeoff_vy: Option<f64>,
+    next_theta0_deg: Option<f64>,
 ) -> PyResult<(Bound<'py, PyAny>, Option<Bound<'py, PyBytes>>)> {
     guarded(|| {
         let req = GaitRequest {
@@ -250,6 +254,9 @@ fn gait<'py>(
             tol: tol.into(),
             series,
             series_dt,
+            takeoff_vx,
+            takeoff_vy,
+            next_theta0_deg,
         };
         let (g, value) = detached(py, || pmb::cli::embed::gait(&req))?;
         let rows = g.series.as_ref().map(|rows| {
@@ -301,7 +308,7 @@ fn table1(py: Python<'_>, tol: TolArg) -> PyResult<Bound<'_, PyAny>> {
 #[pyfunction]
 #[pyo3(signature = (
     family, *, theta0_deg, beta0_deg, speed=None, params=Vec::new(), model=ModelArg::default(),
-    tol=TolArg::default(), verify=false, max_step_frequency=None,
+    tol=TolArg::default(), verify=false, max_step_frequency=None, leg=None,
 ))]
 #[allow(clippy::too_many_arguments)]
 fn sweep<'py>(
@@ -315,6 +322,7 @@ fn sweep<'py>(
     tol: TolArg,
     verify: bool,
     max_step_frequency: Option<f64>,
+    leg: Option<LegArg>,
 ) -> PyResult<Bound<'py, PyDict>> {
     guarded(|| {
         let req = SweepRequest {
@@ -327,6 +335,7 @@ fn sweep<'py>(
             tol: tol.into(),
             verify,
             max_step_frequency,
+            leg: leg.map(LegRequest::from).unwrap_or_default(),
         };
         let (r, summary) = detached(py, || pmb::cli::embed::sweep(&req))?;
         let field = |f: fn(&pmb::studies::StepMetrics) -> f64| {
@@ -340,6 +349,10 @@ fn sweep<'py>(
         out.set_item("beta0_deg", f64_bytes(py, r.beta0_deg.iter().copied()))?;
         out.set_item("cot", field(|m| m.cot))?;
         out.set_item("max_force_n", field(|m| m.max_force_n))?;
+        out.set_item(
+            "max_knee_torque_nm",
+            field(|m| m.max_knee_torque_nm.unwrap_or(f64::NAN)),
+        )?;
         out.set_item(
             "feasible",
             r.cells.iter().map(|c| c.is_ok()).collect::<Vec<bool>>(),

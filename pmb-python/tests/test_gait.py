@@ -51,7 +51,13 @@ def test_attributes_are_the_json_fields_and_the_declared_ones():
     g = pmb.gait("tuned-quartic")
     fields = g.to_dict()
     declared = [k for k in typing.get_type_hints(pmb.Gait) if not k.startswith("_")]
-    assert sorted(declared) == sorted(fields), "Gait's annotations drifted from gait_value"
+    takeoff_only = {
+        "theta1_deg", "takeoff_vx_mps", "takeoff_vy_mps", "signed_work_j", "energy_change_j",
+        "angular_momentum_change",
+    }
+    assert sorted(set(declared) - takeoff_only) == sorted(fields), "Gait's annotations drifted"
+    quintic = pmb.gait("takeoff-quintic", takeoff_vx=3.05, takeoff_vy=0.55).to_dict()
+    assert sorted(declared) == sorted(quintic), "the take-off quintic's fields drifted"
     for name, value in fields.items():
         assert getattr(g, name) == value
     assert g.theta0_source == "slip-periodic" and g.model["mass_kg"] == 61.9
@@ -118,6 +124,23 @@ def test_the_leg_is_a_limit_when_given_and_reported_by_default():
         pmb.gait("tuned-quartic", leg={"knee": 1.0})
     with pytest.raises(ValueError, match="--gear must be a positive number"):
         pmb.gait("tuned-quartic", leg={"gear": 0.0})
+
+
+def test_the_takeoff_quintic_matches_the_cli(cli):
+    ours = pmb.gait("takeoff-quintic", takeoff_vx=3.05, takeoff_vy=0.55)
+    theirs = cli.ok(
+        "gait", "--family", "takeoff-quintic", "--takeoff-vx", "3.05", "--takeoff-vy", "0.55"
+    )
+    assert_close(ours.to_dict(), theirs)
+    # docs/model.md "Asymmetric stance": the signed work is the energy change.
+    assert ours.signed_work_j == pytest.approx(ours.energy_change_j, rel=1e-9)
+    assert ours.takeoff_vx_mps == pytest.approx(3.05, rel=1e-9)
+    landed = pmb.gait("tuned-quartic", next_theta0_deg=20.0)
+    assert_close(
+        landed.to_dict(), cli.ok("gait", "--family", "tuned-quartic", "--next-theta0-deg", "20")
+    )
+    with pytest.raises(ValueError, match="--takeoff-vx: only for --family takeoff-quintic"):
+        pmb.gait("tuned-quartic", takeoff_vx=3.0)
 
 
 def test_series_dt_matches_the_cli_csv(cli, tmp_path):

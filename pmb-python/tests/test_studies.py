@@ -117,6 +117,29 @@ def test_optimize_cot_with_a_grid_matches_the_cli(cli):
     assert_close(ours.to_dict(), theirs)
 
 
+def test_a_sweep_with_a_leg_carries_the_knee_torque(cli, swept, tmp_path):
+    assert np.all(np.isnan(swept.max_knee_torque_nm)), "no leg, no knee"
+    ours = pmb.sweep("tuned-quartic", theta0_deg=THETA, beta0_deg=BETA, leg={"shank_m": 0.55})
+    cli.ok(
+        "sweep", "--family", "tuned-quartic", "--theta0-deg", THETA, "--beta0-deg", BETA,
+        "--shank", "0.55", "--out", str(tmp_path), "--no-figures",
+    )
+    with open(tmp_path / "sweep.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    for k, row in enumerate(rows):
+        i, j = divmod(k, 4)
+        if ours.feasible[i, j]:
+            assert float(row["max_knee_torque_nm"]) == pytest.approx(
+                ours.max_knee_torque_nm[i, j], rel=1e-12
+            )
+        else:
+            assert np.isnan(ours.max_knee_torque_nm[i, j])
+    assert ours.summary["leg"]["shank_m"] == 0.55
+    assert np.nanmin(ours.max_knee_torque_nm) == pytest.approx(
+        ours.summary["min_max_knee_torque"]["max_knee_torque_nm"], rel=1e-15
+    )
+
+
 def test_a_constrained_design_matches_the_cli(cli):
     limits = ["step-frequency<=3.2", "knee-torque<=250"]
     ours = pmb.optimize(

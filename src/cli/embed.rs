@@ -104,6 +104,12 @@ pub struct GaitRequest {
     /// `--series-dt`: sample the series every this many seconds (`None`: the integrator's
     /// steps); ignored without [`Self::series`].
     pub series_dt: Option<f64>,
+    /// `--takeoff-vx`, m/s (the take-off quintic only).
+    pub takeoff_vx: Option<f64>,
+    /// `--takeoff-vy`, m/s, positive upward (the take-off quintic only).
+    pub takeoff_vy: Option<f64>,
+    /// `--next-theta0-deg`: the next touch-down's attack angle, deg.
+    pub next_theta0_deg: Option<f64>,
 }
 
 /// `pmb table1`.
@@ -134,6 +140,8 @@ pub struct SweepRequest {
     pub verify: bool,
     /// `--max-step-frequency`, Hz.
     pub max_step_frequency: Option<f64>,
+    /// `--thigh`, `--shank`, `--gear`: with any given, each cell's knee torque.
+    pub leg: LegRequest,
 }
 
 /// One `--param` of `pmb optimize`.
@@ -337,7 +345,7 @@ fn families() -> crate::catalog::Catalog {
     crate::catalog::Catalog::builtin().shadowed_by(c)
 }
 
-/// `pmb gait --json`: the gait and its JSON value.
+/// `pmb gait --json`: the gait and its JSON value (the take-off quintic's fields included).
 pub fn gait(req: &GaitRequest) -> Result<(Gait, Value), CliError> {
     let mut argv = Argv::new("gait");
     argv.text("family", &req.family);
@@ -346,18 +354,20 @@ pub fn gait(req: &GaitRequest) -> Result<(Gait, Value), CliError> {
     argv.model(&req.model);
     argv.leg(&req.leg);
     argv.tol(&req.tol);
+    argv.num("takeoff-vx", req.takeoff_vx);
+    argv.num("takeoff-vy", req.takeoff_vy);
+    argv.num("next-theta0-deg", req.next_theta0_deg);
     let Command::Gait(a) = argv.parse()? else {
         unreachable!("the argument list names the gait command")
     };
-    let family = super::family_file::resolve(a.family.as_deref(), None, &families())?;
-    let mut s = super::gait::setup(family, &a.touchdown, &a.model, &a.tol, &a.params)?;
-    // As `pmb gait`: the stance is reported when only its landing (or the default leg) fails.
-    s.as_asked(&a.leg)?;
+    // As `pmb gait` (the stance is reported when only its landing, or the default leg,
+    // fails), without its files.
+    let (mut s, takeoff) = super::gait::asked(&a, &families())?;
     if req.series {
         s.options.series = Some(super::gait::series_sampling(req.series_dt)?);
     }
     let g = WORKSPACE.with_borrow_mut(|ws| s.gait(ws))?;
-    let value = super::output::gait_value(&g, s.theta0_source, &s.model);
+    let value = super::gait::value_as_asked(&g, &s, takeoff);
     Ok((g, value))
 }
 
@@ -432,6 +442,7 @@ pub fn sweep(req: &SweepRequest) -> Result<(SweepResult, Value), CliError> {
     argv.tol(&req.tol);
     argv.switch("verify", req.verify);
     argv.num("max-step-frequency", req.max_step_frequency);
+    argv.leg(&req.leg);
     // Required by the command line; `spec` does not read it and nothing is written.
     argv.text("out", ".");
     argv.switch("no-figures", true);

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use super::args::{LegArgs, ModelArgs, TolArgs, TouchDownArgs, family_params, touchdown};
 use super::output::{
-    add_takeoff_fields, gait_json, gait_table, gait_value, series_csv, takeoff_table, write_atomic,
+    add_takeoff_fields, gait_table, gait_value, series_csv, takeoff_table, write_atomic,
 };
 use super::{CliError, UsageError};
 use crate::catalog::Catalog;
@@ -164,16 +164,16 @@ pub fn series_sampling(dt: Option<f64>) -> Result<Sampling, CliError> {
     }
 }
 
-pub fn run(a: GaitArgs, catalog: &Catalog) -> Result<(), CliError> {
+/// The gait `pmb gait` plans for these arguments, set up as asked (the family, the take-off
+/// quintic's targets, the landing, the leg; the series sampling), and whether it is the
+/// take-off quintic (whose take-off fields the output adds). Shared with the embedded API.
+pub fn asked(a: &GaitArgs, catalog: &Catalog) -> Result<(Setup, bool), CliError> {
     let family =
         super::family_file::resolve(a.family.as_deref(), a.family_file.as_deref(), catalog)?;
     // The built-in handle (theta1 solved), not a declared family of the same name: a
     // `--family-file` take-off quintic takes theta1, vx1, vy1 as `--param`s.
     let takeoff = family == crate::catalog::takeoff_quintic() && family.gait_only();
-    takeoff_flags(&a, &family, takeoff)?;
-    if let Some(path) = &a.series {
-        super::output::check_writable(path, "--series")?;
-    }
+    takeoff_flags(a, &family, takeoff)?;
     let sampling = series_sampling(a.series_dt)?;
     let mut s = setup(family, &a.touchdown, &a.model, &a.tol, &a.params)?;
     if takeoff {
@@ -187,6 +187,23 @@ pub fn run(a: GaitArgs, catalog: &Catalog) -> Result<(), CliError> {
     s.options.series = a.series.as_ref().map(|_| sampling);
     s.options.next_theta0 = next_theta0(a.next_theta0_deg)?;
     s.as_asked(&a.leg)?;
+    Ok((s, takeoff))
+}
+
+/// The gait's JSON object: [`gait_value`], and the take-off quintic's fields for it.
+pub fn value_as_asked(g: &Gait, s: &Setup, takeoff: bool) -> serde_json::Value {
+    let mut v = gait_value(g, s.theta0_source, &s.model);
+    if takeoff {
+        add_takeoff_fields(&mut v, g);
+    }
+    v
+}
+
+pub fn run(a: GaitArgs, catalog: &Catalog) -> Result<(), CliError> {
+    if let Some(path) = &a.series {
+        super::output::check_writable(path, "--series")?;
+    }
+    let (s, takeoff) = asked(&a, catalog)?;
     let mut ws = Workspace::new();
     let gait = s.gait(&mut ws)?;
     if let Some(path) = &a.series {
@@ -194,12 +211,8 @@ pub fn run(a: GaitArgs, catalog: &Catalog) -> Result<(), CliError> {
         write_atomic(path, series_csv(&gait).as_bytes())
             .map_err(|e| super::output::io_failure(path, &e))?;
     }
-    if a.json && takeoff {
-        let mut v = gait_value(&gait, s.theta0_source, &s.model);
-        add_takeoff_fields(&mut v, &gait);
-        super::io::out_line(&v.to_string())?;
-    } else if a.json {
-        super::io::out_line(&gait_json(&gait, s.theta0_source, &s.model))?;
+    if a.json {
+        super::io::out_line(&value_as_asked(&gait, &s, takeoff).to_string())?;
     } else {
         let mut text = gait_table(&gait, s.theta0_source, &s.model);
         if takeoff {

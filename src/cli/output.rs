@@ -110,10 +110,6 @@ fn add_leg_fields(v: &mut Value, g: &Gait) {
     );
 }
 
-pub fn gait_json(g: &Gait, source: Theta0Source, model: &Model) -> String {
-    gait_value(g, source, model).to_string()
-}
-
 /// The take-off quintic's fields (README "Command line"): the solved take-off leg angle, the
 /// take-off velocity reached, and the identities of an asymmetric stance.
 pub fn add_takeoff_fields(v: &mut Value, g: &Gait) {

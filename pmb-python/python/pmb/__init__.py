@@ -141,6 +141,15 @@ def _leg(leg: Optional[Mapping]) -> Dict[str, Any]:
     return {key: _real(f"leg[{key!r}]", leg.get(key), optional=True) for key in _LEG_KEYS}
 
 
+def _leg_given(leg: Mapping) -> Dict[str, Any]:
+    """A leg asked for (the default one for `{}`): its segments filled in, so the sweep sees a
+    leg flag."""
+    checked = _leg(leg)
+    if all(v is None for v in checked.values()):
+        checked["thigh_m"] = 0.5
+    return checked
+
+
 def _tol(rtol, method) -> Dict[str, Any]:
     return {"rtol": rtol, "method": method}
 
@@ -228,6 +237,15 @@ class Gait(_Record):
     peak_knee_power_w: Optional[float]
     max_motor_torque_nm: Optional[float]
     max_motor_speed_radps: Optional[float]
+    # The take-off quintic only (`pmb gait --family takeoff-quintic --json`): the solved
+    # take-off leg angle, the take-off velocity reached, and an asymmetric stance's identities
+    # (docs/model.md "Asymmetric stance"); absent for every other family.
+    theta1_deg: float
+    takeoff_vx_mps: float
+    takeoff_vy_mps: float
+    signed_work_j: float
+    energy_change_j: float
+    angular_momentum_change: float
 
     _shown = ("family", "theta0_deg", "max_force_n", "stance_time_s", "cot", "profile")
 
@@ -369,7 +387,8 @@ class SweepResult:
     """A sweep over attack angles `theta0_deg` (rows) and velocity angles `beta0_deg`
     (columns), as NumPy arrays of shape (len(theta0_deg), len(beta0_deg)).
 
-    `cot`, `max_force_n` (N): NaN where the cell is infeasible; `feasible` (bool); `reason`
+    `cot`, `max_force_n` (N) and `max_knee_torque_nm` (N m; NaN everywhere unless the sweep
+    was given a `leg`): NaN where the cell is infeasible; `feasible` (bool); `reason`
     (str: the failure's kind, "" where feasible); `failure_t_s` (s, NaN where none).
     `summary` is the dict of the CLI's summary.json (the optima, counts by reason, NI).
     For Matplotlib's contourf(x, y, z) over (theta0, beta0), pass `z = cot.T`.
@@ -379,6 +398,7 @@ class SweepResult:
     beta0_deg: np.ndarray
     cot: np.ndarray
     max_force_n: np.ndarray
+    max_knee_torque_nm: np.ndarray
     feasible: np.ndarray
     reason: np.ndarray
     failure_t_s: np.ndarray
@@ -390,6 +410,7 @@ class SweepResult:
         shape = (len(self.theta0_deg), len(self.beta0_deg))
         self.cot = _floats(raw["cot"]).reshape(shape)
         self.max_force_n = _floats(raw["max_force_n"]).reshape(shape)
+        self.max_knee_torque_nm = _floats(raw["max_knee_torque_nm"]).reshape(shape)
         self.failure_t_s = _floats(raw["failure_t_s"]).reshape(shape)
         self.feasible = np.array(raw["feasible"], dtype=bool).reshape(shape)
         self.reason = np.array(raw["reason"], dtype=str).reshape(shape)
@@ -458,6 +479,9 @@ def gait(
     rtol: float = 1e-10,
     method: Optional[str] = None,
     series_dt: Optional[float] = None,
+    takeoff_vx: Optional[float] = None,
+    takeoff_vy: Optional[float] = None,
+    next_theta0_deg: Optional[float] = None,
 ) -> Gait:
     """Plans, verifies and measures one step: `pmb gait --json`.
 
@@ -478,6 +502,11 @@ def gait(
     method: stance planner, "spectral" (the default for path families) or "time".
     series_dt: sample `Gait.series()` every this many seconds, in [1e-6, 1] s
         (`--series-dt`); None: at the integrator's steps.
+    takeoff_vx, takeoff_vy: the take-off quintic's target take-off velocity, m/s
+        (`--takeoff-vx`, `--takeoff-vy`; default the mirror image of the touch-down's); the
+        result then has the CLI's theta1_deg, takeoff_vx_mps, takeoff_vy_mps, signed_work_j,
+        energy_change_j and angular_momentum_change.
+    next_theta0_deg: the attack angle the step's flight lands at, deg (`--next-theta0-deg`).
 
     The result's series (`Gait.series()`) is recorded in the same run.
     Raises ValueError (bad argument), InfeasibleError (no gait), TypeError.
@@ -491,6 +520,9 @@ def gait(
         tol=_tol(rtol, method),
         series=True,
         series_dt=series_dt,
+        takeoff_vx=_real("takeoff_vx", takeoff_vx, optional=True),
+        takeoff_vy=_real("takeoff_vy", takeoff_vy, optional=True),
+        next_theta0_deg=_real("next_theta0_deg", next_theta0_deg, optional=True),
     )
     return Gait(fields, series)
 
@@ -553,6 +585,7 @@ def sweep(
     method: Optional[str] = None,
     verify: bool = False,
     max_step_frequency: Optional[float] = None,
+    leg: Optional[Mapping[str, float]] = None,
 ) -> SweepResult:
     """Sweeps a path family over attack angles x velocity angles at one touch-down speed, in
     parallel (`pmb sweep`; docs/model.md "Other studies the paper makes"). The defaults are
@@ -561,6 +594,8 @@ def sweep(
     theta0_deg, beta0_deg: (start, stop, step) in deg, or "A:B:STEP"; both ends included.
     verify: replay every cell through the forward dynamics (doubles the cost).
     max_step_frequency: leave cells above this step frequency, Hz, out of the optima.
+    leg: a two-segment leg as for `gait` ({} for the default one): each cell's largest knee
+        torque (`max_knee_torque_nm`; a cell the leg cannot carry is infeasible).
     Other arguments as for `gait`. An infeasible cell is a result, not an error.
     """
     raw = _pmb.sweep(
@@ -573,6 +608,7 @@ def sweep(
         tol=_tol(rtol, method),
         verify=verify,
         max_step_frequency=max_step_frequency,
+        leg=None if leg is None else _leg_given(leg),
     )
     return SweepResult(raw)
 

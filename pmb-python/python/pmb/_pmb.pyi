@@ -51,6 +51,9 @@ def gait(
     tol: _Tol = ...,
     series: bool = False,
     series_dt: Optional[float] = None,
+    takeoff_vx: Optional[float] = None,
+    takeoff_vy: Optional[float] = None,
+    next_theta0_deg: Optional[float] = None,
 ) -> Tuple[Dict[str, Any], Optional[bytes]]: ...
 def declare(text: str) -> Tuple[str, Optional[str]]: ...
 def table1(*, tol: _Tol = ...) -> List[Dict[str, Any]]: ...
@@ -76,6 +79,7 @@ def sweep(
     tol: _Tol = ...,
     verify: bool = False,
     max_step_frequency: Optional[float] = None,
+    leg: Optional[_Leg] = None,
 ) -> Dict[str, Any]: ...
 def optimize(
     family: str,
