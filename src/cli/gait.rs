@@ -39,7 +39,8 @@ pub struct GaitArgs {
     #[command(flatten)]
     pub tol: TolArgs,
     /// Write the stance time series (t, x, y, xd, yd, F, Fx, Fy, power, and the knee's
-    /// angle, torque, speed, power and the motor's torque and speed) to this CSV file.
+    /// angle, torque, speed, power and the motor's torque and speed) to this CSV file (`-`:
+    /// to standard output, and the gait's table or JSON to standard error).
     #[arg(long, value_name = "FILE.csv")]
     pub series: Option<PathBuf>,
     /// Sample the series every DT seconds instead of at the integrator's steps.
@@ -200,24 +201,34 @@ pub fn value_as_asked(g: &Gait, s: &Setup, takeoff: bool) -> serde_json::Value {
 }
 
 pub fn run(a: GaitArgs, catalog: &Catalog) -> Result<(), CliError> {
-    if let Some(path) = &a.series {
+    // `--series -`: the CSV is standard output's only content; the gait's table or JSON goes
+    // to standard error.
+    let to_stdout = a.series.as_deref() == Some(std::path::Path::new("-"));
+    if let Some(path) = a.series.as_ref().filter(|_| !to_stdout) {
         super::output::check_writable(path, "--series")?;
     }
     let (s, takeoff) = asked(&a, catalog)?;
     let mut ws = Workspace::new();
     let gait = s.gait(&mut ws)?;
-    if let Some(path) = &a.series {
+    if to_stdout {
+        super::io::out(&series_csv(&gait))?;
+    } else if let Some(path) = &a.series {
         // After the work: exit 1 with the io-error object (2 means nothing was computed).
         write_atomic(path, series_csv(&gait).as_bytes())
             .map_err(|e| super::output::io_failure(path, &e))?;
     }
-    if a.json {
-        super::io::out_line(&value_as_asked(&gait, &s, takeoff).to_string())?;
+    let text = if a.json {
+        format!("{}\n", value_as_asked(&gait, &s, takeoff))
     } else {
         let mut text = gait_table(&gait, s.theta0_source, &s.model);
         if takeoff {
             text.push_str(&takeoff_table(&gait));
         }
+        text
+    };
+    if to_stdout {
+        super::io::err_line(text.trim_end_matches('\n'));
+    } else {
         super::io::out(&text)?;
     }
     Ok(())

@@ -84,3 +84,36 @@ fn a_series_of_more_than_a_million_rows_is_refused_before_a_row_is_written() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn series_dash_is_standard_output_s_only_content() {
+    let out = pmb(&[
+        "gait",
+        "--family",
+        "tuned-quartic",
+        "--series",
+        "-",
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let csv = String::from_utf8(out.stdout.clone()).unwrap();
+    let mut lines = csv.lines();
+    assert!(lines.next().unwrap().starts_with("t_s,x_m,y_m,"));
+    // Every other line is a row of numbers: nothing else reached standard output.
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|f| f.parse().unwrap()).collect())
+        .collect();
+    assert!(rows.len() > 10 && rows.iter().all(|r| r.len() == 15));
+    // The gait's JSON went to standard error, and its stance time is the series' last time.
+    let v: serde_json::Value = serde_json::from_str(stderr(&out).trim()).unwrap();
+    let t = v["stance_time_s"].as_f64().unwrap();
+    assert!((rows[rows.len() - 1][0] - t).abs() < 1e-12 * t);
+    assert!(!std::path::Path::new("-").exists(), "no file named `-`");
+    // Without --json the table goes to standard error.
+    let out = pmb(&["gait", "--family", "quartic", "--series", "-"]);
+    assert!(out.status.success());
+    assert!(
+        stderr(&out).contains("max force")
+            && !String::from_utf8_lossy(&out.stdout).contains("max force")
+    );
+}
