@@ -13,6 +13,7 @@ pub(crate) mod io;
 mod merge;
 mod optimize;
 mod output;
+mod progress;
 mod report;
 mod scan;
 mod stability;

@@ -48,6 +48,8 @@ pub struct OptimizeArgs {
     pub subject_to: Vec<String>,
     #[command(flatten)]
     pub leg: super::args::LegArgs,
+    #[command(flatten)]
+    pub progress: super::progress::ProgressArgs,
     /// Grid points per parameter scanned before the local refinement (default 41 for one
     /// parameter, 9 per axis for several).
     #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = grid_points)]
@@ -410,7 +412,17 @@ fn design(
             _ => 5,
         }),
     };
-    let r = crate::studies::design::solve(&problem, &|_| {})?;
+    let n = problem.decisions.len() as u32;
+    let points = (problem.grid as u64).saturating_pow(n).min(4096);
+    let bar = super::progress::Progress::counter(
+        a.progress.progress,
+        format!("optimize {} (grid phase)", family.as_str()),
+        points,
+        "grid points",
+    );
+    let r = crate::studies::design::solve(&problem, &|_| bar.inc());
+    bar.finish();
+    let r = r?;
     let g = &r.gait;
     let unit = objective.unit();
     let shown_unit = if unit == "1" {

@@ -3,7 +3,6 @@
 
 use super::output::Fix;
 use clap::Args;
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use super::args::{ModelArgs, TolArgs, family_params, finite, step_frequency};
@@ -67,6 +66,8 @@ pub struct SweepArgs {
     /// Print summary.json on stdout instead of the readable summary.
     #[arg(long)]
     pub json: bool,
+    #[command(flatten)]
+    pub progress: super::progress::ProgressArgs,
 }
 
 /// Creates `dir` if needed and proves it writable, before any work: no file the sweep will
@@ -188,29 +189,23 @@ pub fn run(a: SweepArgs, catalog: &Catalog) -> Result<(), CliError> {
     }
     let total = theta.len() * beta.len();
     let n = a.shard.map_or(total, |s| s.count(total)) as u64;
-    let bar = if std::io::stderr().is_terminal() {
-        let bar = indicatif::ProgressBar::new(n);
-        if let Ok(style) = indicatif::ProgressStyle::with_template(
-            "{prefix} [{bar:40}] {pos}/{len} cells, {elapsed} elapsed, eta {eta}",
-        ) {
-            bar.set_style(style.progress_chars("=> "));
-        }
-        bar.set_prefix(match a.shard {
+    let bar = super::progress::Progress::counter(
+        a.progress.progress,
+        match a.shard {
             Some(s) => format!("sweep {} shard {s}", family.as_str()),
             None => format!("sweep {}", family.as_str()),
-        });
-        bar
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
+        },
+        n,
+        "cells",
+    );
     if let Some(shard) = a.shard {
-        let part = shard::run_shard(&spec, shard, &|| bar.inc(1))
-            .map_err(|e| UsageError(e.to_string()))?;
-        bar.finish_and_clear();
+        let part =
+            shard::run_shard(&spec, shard, &|| bar.inc()).map_err(|e| UsageError(e.to_string()))?;
+        bar.finish();
         return write_part(&part, &a.out, a.json);
     }
-    let result = run_sweep(&spec, &|| bar.inc(1)).map_err(|e| UsageError(e.to_string()))?;
-    bar.finish_and_clear();
+    let result = run_sweep(&spec, &|| bar.inc()).map_err(|e| UsageError(e.to_string()))?;
+    bar.finish();
     write_sweep(&result, &a.out, !a.no_figures, a.json, None)
 }
 

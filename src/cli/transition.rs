@@ -6,7 +6,6 @@
 use super::output::Fix;
 use clap::Args;
 use serde_json::{Value, json};
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use super::args::{ModelArgs, TolArgs, finite};
@@ -53,6 +52,8 @@ pub struct TransitionArgs {
     /// Print one JSON object instead of the readable table.
     #[arg(long)]
     pub json: bool,
+    #[command(flatten)]
+    pub progress: super::progress::ProgressArgs,
 }
 
 /// The files `--out` writes.
@@ -270,29 +271,24 @@ pub fn plan(a: &TransitionArgs) -> Result<(TransitionStudy, GaitOptions, Model),
     if a.out.is_some() {
         opts = study::figure_options(&opts);
     }
-    // On a terminal, a line per number of steps tried (the search doubles, then bisects).
-    let bar = if std::io::stderr().is_terminal() {
-        let bar = indicatif::ProgressBar::new_spinner();
-        bar.set_prefix(format!(
+    // A line per number of steps tried (the search doubles, then bisects): a spinner on a
+    // terminal, lines every few seconds off one.
+    let bar = super::progress::Progress::spinner(
+        a.progress.progress,
+        format!(
             "transition {} -> {} m/s",
             Fix(spec.from_speed_mps, 3),
             Fix(spec.to_speed_mps, 3)
-        ));
-        if let Ok(style) = indicatif::ProgressStyle::with_template("{prefix}: {msg}, {elapsed}") {
-            bar.set_style(style);
-        }
-        bar
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
+        ),
+        "attempts",
+    );
     let result = study::transition_with(&spec, &model, &opts, &mut |k, feasible| {
-        bar.set_message(format!(
+        bar.message(format!(
             "{k} step(s) {}",
             if feasible { "feasible" } else { "infeasible" }
         ));
-        bar.tick();
     });
-    bar.finish_and_clear();
+    bar.finish();
     let result = result.map_err(|e| Failure {
         kind: e.kind().to_string(),
         message: e.to_string(),

@@ -6,6 +6,7 @@ mod family_file;
 pub(crate) mod figures;
 mod identities;
 mod leg;
+mod progress;
 mod readme;
 mod reliability;
 mod series;
