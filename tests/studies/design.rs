@@ -377,3 +377,59 @@ fn the_report_s_robot_limits_study_matches_independent_numbers() {
     let at = s.sweep.cell(best.i, best.j).as_ref().unwrap();
     assert_eq!(at.max_knee_torque_nm, Some(least));
 }
+
+#[test]
+fn touch_down_decisions_set_the_gait_and_friction_binds_at_its_closed_form() {
+    // beta0 at a fixed speed: the gait's touch-down is the decision.
+    let out = pmb(&[
+        "optimize",
+        "--family",
+        "free-sextic",
+        "--param",
+        "a=-20:5",
+        "--vary",
+        "beta0-deg=2:20",
+        "--speed",
+        "3.2",
+        "--minimize",
+        "cot",
+        "--subject-to",
+        "knee-torque<=300",
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let v = json(&out);
+    let g = &v["gait"];
+    let beta = v["optimum"]["beta0-deg"].as_f64().unwrap();
+    assert!((g["beta0_deg"].as_f64().unwrap() - beta).abs() < 1e-12);
+    assert!((g["speed_mps"].as_f64().unwrap() - 3.2).abs() < 1e-12);
+    assert!(g["max_knee_torque_nm"].as_f64().unwrap() <= 300.0 * (1.0 + 1e-9));
+    // vy at a fixed vx, and the attack angle, minimising the max force under a friction
+    // limit: for a radial leg force |Fx/Fy| = |x|/y is largest at touch-down, tan(theta0)
+    // (docs/model.md), so the limit binds at theta0 = atan(0.3).
+    let out = pmb(&[
+        "optimize",
+        "--family",
+        "tuned-quartic",
+        "--vary",
+        "vy=-1:-0.1",
+        "--vary",
+        "theta0-deg=12:24",
+        "--vx",
+        "3.5",
+        "--minimize",
+        "max-force",
+        "--subject-to",
+        "friction<=0.3",
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let v = json(&out);
+    assert_eq!(v["active"], serde_json::json!(["friction<=0.3"]), "{v}");
+    let theta = v["optimum"]["theta0-deg"].as_f64().unwrap();
+    assert!((theta - 0.3f64.atan().to_degrees()).abs() < 1e-6, "{theta}");
+    let g = &v["gait"];
+    assert!((g["vy0_mps"].as_f64().unwrap() - v["optimum"]["vy"].as_f64().unwrap()).abs() < 1e-12);
+    assert_eq!(g["vx0_mps"], 3.5);
+    assert!(g["max_friction_ratio"].as_f64().unwrap() <= 0.3 * (1.0 + 1e-9));
+}
