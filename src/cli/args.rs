@@ -228,8 +228,8 @@ impl LegArgs {
 /// Integration tolerance (relative and absolute), default 1e-10.
 #[derive(Args, Clone, Debug)]
 pub struct TolArgs {
-    /// Relative (and absolute) integration tolerance.
-    #[arg(long, value_name = "R", default_value_t = 1e-10, value_parser = finite, allow_hyphen_values = true)]
+    /// Relative (and absolute) integration tolerance (default 1e-10).
+    #[arg(long, value_name = "R", default_value_t = 1e-10, hide_default_value = true, value_parser = finite, allow_hyphen_values = true)]
     pub rtol: f64,
     /// Stance planner for path families: `spectral` (in x, the default) or `time` (DOP853
     /// with events); SLIP is always planned in time.

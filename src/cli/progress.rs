@@ -26,9 +26,9 @@ pub enum ProgressMode {
 /// `--progress`.
 #[derive(Args, Clone, Copy, Debug, Default)]
 pub struct ProgressArgs {
-    /// Progress on standard error: auto (a bar on a terminal, a line every 5 s off one),
-    /// always (lines, terminal or not), never.
-    #[arg(long, value_enum, value_name = "WHEN", default_value_t = ProgressMode::Auto)]
+    /// Progress on standard error: auto (the default: a bar on a terminal, a line every 5 s
+    /// off one), always (lines, terminal or not), never.
+    #[arg(long, value_enum, value_name = "WHEN", default_value_t = ProgressMode::Auto, hide_default_value = true)]
     pub progress: ProgressMode,
 }
 

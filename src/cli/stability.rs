@@ -216,7 +216,7 @@ pub fn run(a: StabilityArgs, catalog: &Catalog) -> Result<(), CliError> {
         (None, Some("takeoff-quintic")) => Policy::Deadbeat,
         (None, _) => Policy::Symmetric,
     };
-    let family = family_for(policy, a.family.as_deref(), catalog)?;
+    let family = family_for(policy, a.policy.is_some(), a.family.as_deref(), catalog)?;
     if policy == Policy::Deadbeat && !a.params.is_empty() {
         return Err(super::UsageError(
             "--param: the deadbeat policy's take-off quintic has its take-off velocity set by the periodic gait and its angle solved".into(),

@@ -104,6 +104,7 @@ fn parse_push(s: &str) -> Result<(usize, f64), String> {
 /// The family a policy runs: slip for `--policy slip`, else the given path family.
 pub fn family_for(
     policy: Policy,
+    policy_given: bool,
     family: Option<&str>,
     catalog: &Catalog,
 ) -> Result<FamilyRef, UsageError> {
@@ -118,10 +119,16 @@ pub fn family_for(
     let family = match (policy, family) {
         (Policy::Slip, None) => "slip",
         (_, Some(name)) => name,
-        (_, None) => {
+        (_, None) if policy_given => {
             return Err(UsageError(format!(
                 "--policy {} needs --family NAME (the path family it re-plans; known: {})",
                 policy.as_str(),
+                catalog.names()
+            )));
+        }
+        (_, None) => {
+            return Err(UsageError(format!(
+                "no family given: --family NAME (the path family the symmetric policy re-plans; known: {}), or --policy slip or --policy deadbeat",
                 catalog.names()
             )));
         }
@@ -398,7 +405,7 @@ pub fn run(a: StepsArgs, catalog: &Catalog) -> Result<(), CliError> {
         let family = match (a.compare, p) {
             (true, Policy::Slip) => parse_family("slip", catalog)?,
             (true, Policy::Deadbeat) => crate::catalog::takeoff_quintic(),
-            _ => family_for(p, a.family.as_deref(), catalog)?,
+            _ => family_for(p, a.policy.is_some(), a.family.as_deref(), catalog)?,
         };
         if p == Policy::Deadbeat && !a.params.is_empty() {
             return Err(UsageError(

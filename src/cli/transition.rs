@@ -32,14 +32,14 @@ pub struct TransitionArgs {
     pub to_speed: f64,
     /// Both periodic gaits' vertical touch-down velocity, m/s, negative = downward (default
     /// -0.5); their attack angles are SLIP's periodic ones, as `pmb gait` chooses them.
-    #[arg(long, value_name = "VY", default_value_t = -0.5, value_parser = finite, allow_hyphen_values = true)]
+    #[arg(long, value_name = "VY", default_value_t = -0.5, hide_default_value = true, value_parser = finite, allow_hyphen_values = true)]
     pub vy: f64,
     /// The leg-force limit every step must keep, N (default: 1.1 times the larger of the
     /// two periodic gaits' largest forces).
     #[arg(long, value_name = "N", value_parser = finite, allow_hyphen_values = true)]
     pub max_force: Option<f64>,
     /// The most steps tried, 1..1000 (default 50).
-    #[arg(long, value_name = "K", default_value_t = MAX_TRANSITION_STEPS)]
+    #[arg(long, value_name = "K", default_value_t = MAX_TRANSITION_STEPS, hide_default_value = true)]
     pub max_steps: usize,
     #[command(flatten)]
     pub model: ModelArgs,

@@ -921,3 +921,49 @@ fn a_series_file_name_over_255_bytes_is_refused_before_any_work() {
     assert!(ok.exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn help_states_each_default_once_and_tolerances_in_exponent_form() {
+    for cmd in [
+        "gait",
+        "sweep",
+        "optimize",
+        "transition",
+        "steps",
+        "stability",
+        "scan",
+        "table1",
+    ] {
+        let out = pmb(&[cmd, "--help"]);
+        assert!(out.status.success(), "{cmd}");
+        let help = String::from_utf8_lossy(&out.stdout).to_string();
+        assert!(!help.contains("0.0000000001"), "pmb {cmd} --help: {help}");
+        // A default said in the text is not said again by clap.
+        for (i, line) in help.lines().enumerate() {
+            let next = help.lines().nth(i + 1).unwrap_or("");
+            let doubled = (line.contains("(default ") && line.contains("[default:"))
+                || (line.contains("(default ") && next.trim_start().starts_with("[default:"));
+            assert!(
+                !doubled,
+                "pmb {cmd} --help, doubled default: {line} / {next}"
+            );
+        }
+    }
+}
+
+#[test]
+fn steps_and_stability_without_a_family_say_so() {
+    for args in [&["stability"][..], &["steps", "--steps", "3"][..]] {
+        let out = pmb(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr).to_string();
+        assert!(
+            err.contains("no family given: --family NAME")
+                && !err.contains("--policy symmetric needs"),
+            "{args:?}: {err}"
+        );
+    }
+    // A policy given without its family still names the policy.
+    let out = pmb(&["stability", "--policy", "symmetric"]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--policy symmetric needs --family"));
+}
