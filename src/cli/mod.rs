@@ -15,6 +15,7 @@ mod optimize;
 mod output;
 mod progress;
 mod report;
+mod robustness;
 mod scan;
 mod stability;
 mod steps;
@@ -124,6 +125,8 @@ pub enum Command {
     Stability(stability::StabilityArgs),
     /// The fewest asymmetric steps from the periodic gait at one speed to another's.
     Transition(transition::TransitionArgs),
+    /// The largest unseen step up and step down each policy survives (bisection to 1 mm).
+    Robustness(robustness::RobustnessArgs),
 }
 
 /// Runs the parsed command; `json` tells how a failure is reported on stdout.
@@ -170,6 +173,10 @@ pub fn run(cli: Cli, catalog: &Catalog) -> Result<(), (CliError, bool)> {
             let json = a.json;
             transition::run(a).map_err(|e| (e, json))
         }
+        Command::Robustness(a) => {
+            let json = a.json;
+            robustness::run(a, catalog).map_err(|e| (e, json))
+        }
     }
 }
 
@@ -177,7 +184,7 @@ pub fn run(cli: Cli, catalog: &Catalog) -> Result<(), (CliError, bool)> {
 /// "For more information" footer (README "Errors": every bad argument is one line).
 fn one_line(e: &clap::Error) -> String {
     if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
-        return "a command is required: gait, table1, report, sweep, merge, optimize, scan, families, steps, stability or transition (see pmb --help)"
+        return "a command is required: gait, table1, report, sweep, merge, optimize, scan, families, steps, stability, transition or robustness (see pmb --help)"
             .into();
     }
     let text = e.render().to_string();

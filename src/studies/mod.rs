@@ -15,6 +15,7 @@
 //! - [`fit_path`]: design parameters fitted by least squares to a reference COM path (the
 //!   SLIP stance);
 //! - [`steps`]: many steps and the apex map's multipliers per policy (beyond the paper);
+//! - [`robustness`]: the largest unseen step up and down a policy survives, by bisection;
 //! - [`range`]: the `A:B:STEP` grids and `LO:HI` brackets they take;
 //! - `measure.rs` (re-exported here): the allocation-free [`StepMetrics`] every grid point
 //!   keeps, the mid-stance `d2F/dt2` the scan and the family handle share, the JSON and CSV
@@ -36,6 +37,7 @@ mod measure;
 pub mod optimize;
 pub mod paper;
 pub mod range;
+pub mod robustness;
 pub mod scan;
 pub mod steps;
 pub mod sweep;

@@ -9,6 +9,7 @@ mod leg;
 mod progress;
 mod readme;
 mod reliability;
+mod robustness;
 mod series;
 mod shard;
 mod takeoff;

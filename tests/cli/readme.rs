@@ -227,3 +227,8 @@ fn readme_design_block_is_what_optimize_prints() {
         },
     );
 }
+
+#[test]
+fn readme_robustness_block_is_what_robustness_prints() {
+    check("`cargo run --release -- robustness`:", &["robustness"]);
+}

@@ -1,0 +1,91 @@
+//! `pmb robustness` against independent references: the symmetric re-plan's largest step up
+//! is the closed form `vy0^2 / (2 g)` (the apex must clear the raised touch-down height), and
+//! every reported height is reproduced by `pmb steps --terrain 2:DH` (survives at it, fails at
+//! the height named beyond it, with the same cause).
+
+use super::{json, pmb, stderr};
+
+fn steps_at(policy: &str, family: Option<&str>, steps: &str, rise: f64) -> serde_json::Value {
+    let terrain = format!("2:{rise}");
+    let mut args = vec![
+        "steps",
+        "--policy",
+        policy,
+        "--steps",
+        steps,
+        "--terrain",
+        &terrain,
+        "--json",
+    ];
+    if let Some(f) = family {
+        args.extend(["--family", f]);
+    }
+    let out = pmb(&args);
+    assert!(out.status.success(), "{args:?}: {}", stderr(&out));
+    json(&out)
+}
+
+#[test]
+fn robustness_heights_are_reproduced_by_steps_and_match_the_closed_form() {
+    let out = pmb(&["robustness", "--steps", "6", "--json"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let v = json(&out);
+    assert_eq!(
+        (v["steps"].as_u64(), v["max_force_n"].is_null()),
+        (Some(6), true)
+    );
+    let policies = v["policies"].as_array().unwrap();
+    assert_eq!(policies.len(), 3);
+    for p in policies {
+        let policy = p["policy"].as_str().unwrap();
+        let family = (policy == "symmetric").then_some("tuned-quartic");
+        for (dir, sign) in [("step_up", 1.0), ("step_down", -1.0)] {
+            let m = &p[dir];
+            let h = m["max_m"].as_f64().unwrap();
+            let ok = steps_at(policy, family, "6", sign * h);
+            assert_eq!(ok["completed"], true, "{policy} {dir} at {h}: {ok}");
+            if let Some(b) = m["fails_beyond"].as_object() {
+                let beyond = b["height_m"].as_f64().unwrap();
+                assert!(
+                    beyond - h <= 1e-3 + 1e-12 && beyond > h,
+                    "{policy} {dir}: {m}"
+                );
+                let bad = steps_at(policy, family, "6", sign * beyond);
+                assert_eq!(bad["completed"], false, "{policy} {dir} at {beyond}");
+                assert_eq!(bad["failure"]["kind"], b["kind"], "{policy} {dir}");
+            } else {
+                assert_eq!(m["at_search_end"], true);
+            }
+        }
+    }
+    // The symmetric re-plan lands at its touch-down height only while the apex clears it:
+    // the largest step up is vy0^2 / (2 g) (docs/model.md "Flight, step and cost of transport").
+    let symmetric = policies
+        .iter()
+        .find(|p| p["policy"] == "symmetric")
+        .unwrap();
+    let closed = 0.5f64.powi(2) / (2.0 * 9.807);
+    let up = symmetric["max_step_up_m"].as_f64().unwrap();
+    assert!(up <= closed && up > closed - 1e-3, "{up} vs {closed}");
+    // A force limit can only lower a margin; usage errors are exit 2.
+    let limited = json(&pmb(&[
+        "robustness",
+        "--policy",
+        "deadbeat",
+        "--steps",
+        "6",
+        "--max-force",
+        "1500",
+        "--json",
+    ]));
+    let free = policies.iter().find(|p| p["policy"] == "deadbeat").unwrap();
+    let l = &limited["policies"][0];
+    assert!(l["max_step_down_m"].as_f64().unwrap() <= free["max_step_down_m"].as_f64().unwrap());
+    assert_eq!(limited["max_force_n"], 1500.0);
+    for bad in [
+        &["robustness", "--steps", "1"][..],
+        &["robustness", "--max-force", "-3"][..],
+    ] {
+        assert_eq!(pmb(bad).status.code(), Some(2), "{bad:?}");
+    }
+}
