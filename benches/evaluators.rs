@@ -453,38 +453,15 @@ fn sweep(c: &mut Criterion) {
 /// unverified gait of the same family with the leg's knee: the ratio is the design's cost in
 /// gaits (issue target: under 50 ms).
 fn optimize(c: &mut Criterion) {
-    use pmb::studies::design::{Decision, DesignProblem, Limit, Metric, Variable, solve};
+    use pmb::studies::design::solve;
+    use pmb::studies::limits::{DESIGN_LIMITS, free_sextic_design};
     let mut group = c.benchmark_group("optimize");
     group.sample_size(10);
     let model = Model::PAPER;
     let td = TouchDown::new(17.83f64.to_radians(), 3.0, -0.5, &model).unwrap();
     let family: pmb::studies::family::FamilyRef = FamilyName::FreeSextic.into();
-    let problem = DesignProblem {
-        family: family.clone(),
-        model,
-        params: vec![0.0],
-        touchdown: td,
-        decisions: vec![
-            Decision {
-                name: "a".into(),
-                variable: Variable::Param(0),
-                lo: -20.0,
-                hi: 5.0,
-            },
-            Decision {
-                name: "theta0-deg".into(),
-                variable: Variable::Theta0Deg,
-                lo: 10.0,
-                hi: 30.0,
-            },
-        ],
-        objective: Metric::Cot,
-        limits: ["step-frequency<=3.2", "knee-torque<=250"]
-            .map(|l| Limit::parse(l).unwrap())
-            .to_vec(),
-        options: GaitOptions::new(1e-10),
-        grid: 9,
-    };
+    let problem =
+        free_sextic_design(&td, &model, &GaitOptions::new(1e-10), &DESIGN_LIMITS).unwrap();
     group.bench_function(BenchmarkId::new("constrained", "free-sextic"), |b| {
         b.iter(|| solve(black_box(&problem), &|_| {}).unwrap().objective)
     });

@@ -22,6 +22,44 @@ pub const A_BOX: (f64, f64) = (-20.0, 5.0);
 /// The attack angle's box, deg.
 pub const THETA0_BOX_DEG: (f64, f64) = (10.0, 30.0);
 
+/// The report's design problem under other limits: the free sextic's `a` in [`A_BOX`] and
+/// the attack angle in [`THETA0_BOX_DEG`] from the touch-down `td`, minimising the COT
+/// subject to `limits` (as `--subject-to` writes them), on a 9-point grid per variable.
+pub fn free_sextic_design(
+    td: &TouchDown,
+    model: &Model,
+    opts: &GaitOptions,
+    limits: &[&str],
+) -> Result<DesignProblem, String> {
+    Ok(DesignProblem {
+        family: FamilyName::FreeSextic.into(),
+        model: *model,
+        params: vec![0.0],
+        touchdown: *td,
+        decisions: vec![
+            Decision {
+                name: "a".into(),
+                variable: Variable::Param(0),
+                lo: A_BOX.0,
+                hi: A_BOX.1,
+            },
+            Decision {
+                name: "theta0-deg".into(),
+                variable: Variable::Theta0Deg,
+                lo: THETA0_BOX_DEG.0,
+                hi: THETA0_BOX_DEG.1,
+            },
+        ],
+        objective: Metric::Cot,
+        limits: limits
+            .iter()
+            .map(|l| Limit::parse(l))
+            .collect::<Result<Vec<_>, _>>()?,
+        options: *opts,
+        grid: 9,
+    })
+}
+
 /// What the section shows.
 pub struct LimitsStudy {
     /// Table 1's seven gaits, each with the default leg's knee.
@@ -66,36 +104,12 @@ pub fn robot_limits(
         ..*opts
     };
     let gaits = table1(td, model, &with_leg, ws).map_err(LimitsError::Gait)?;
-    let problem = DesignProblem {
-        family: FamilyName::FreeSextic.into(),
-        model: *model,
-        params: vec![0.0],
-        touchdown: *td,
-        decisions: vec![
-            Decision {
-                name: "a".into(),
-                variable: Variable::Param(0),
-                lo: A_BOX.0,
-                hi: A_BOX.1,
-            },
-            Decision {
-                name: "theta0-deg".into(),
-                variable: Variable::Theta0Deg,
-                lo: THETA0_BOX_DEG.0,
-                hi: THETA0_BOX_DEG.1,
-            },
-        ],
-        objective: Metric::Cot,
-        limits: DESIGN_LIMITS
-            .iter()
-            .map(|l| Limit::parse(l).expect("the report's limits parse"))
-            .collect(),
-        options: GaitOptions {
-            series: None,
-            ..*opts
-        },
-        grid: 9,
+    let options = GaitOptions {
+        series: None,
+        ..*opts
     };
+    let problem =
+        free_sextic_design(td, model, &options, &DESIGN_LIMITS).expect("the report's limits parse");
     let design = solve(&problem, &|_| {}).map_err(LimitsError::Design)?;
     let mut spec = SweepSpec::paper(FamilyName::TunedQuartic, opts.stance.rtol);
     spec.options.leg = Some(Leg::DEFAULT);

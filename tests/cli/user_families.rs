@@ -7,8 +7,39 @@ use serde_json::Value;
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
-/// The example binary, built next to `pmb` (`cargo test` builds the examples; a run of this
-/// test binary alone, or an example older than `pmb`, builds it with the same cargo).
+/// The newest modification time of the sources the example is built from (the facade, the
+/// core, the macro, the paper's families and the example itself).
+fn newest_source() -> Option<std::time::SystemTime> {
+    fn walk(dir: &std::path::Path, newest: &mut Option<std::time::SystemTime>) {
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            return;
+        };
+        for e in entries.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                walk(&p, newest);
+            } else if p.extension().is_some_and(|x| x == "rs")
+                && let Ok(t) = e.metadata().and_then(|m| m.modified())
+            {
+                *newest = (*newest).max(Some(t));
+            }
+        }
+    }
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut newest = None;
+    for dir in ["src", "pmb-core/src", "pmb-macros", "generated/src"] {
+        walk(&root.join(dir), &mut newest);
+    }
+    let example = root.join("examples").join("my_pmb.rs");
+    let t = std::fs::metadata(example).and_then(|m| m.modified()).ok();
+    newest.max(t)
+}
+
+/// The example binary, built next to `pmb` (`cargo test` builds the examples). A run of this
+/// test binary alone after a source changed (the example older than the newest source), or
+/// without the example, builds it with the same cargo. (Comparing with the `pmb` binary
+/// instead rebuilt the whole facade in the dev profile on every fresh clone: cargo may link
+/// the example before the binary.)
 fn my_pmb_path() -> PathBuf {
     let pmb = PathBuf::from(env!("CARGO_BIN_EXE_pmb"));
     let exe = pmb
@@ -17,7 +48,7 @@ fn my_pmb_path() -> PathBuf {
         .join("examples")
         .join(format!("my_pmb{}", std::env::consts::EXE_SUFFIX));
     let modified = |p: &std::path::Path| std::fs::metadata(p).and_then(|m| m.modified()).ok();
-    if modified(&exe) < modified(&pmb) {
+    if modified(&exe).is_none() || modified(&exe) < newest_source() {
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
         let status = Command::new(cargo)
             .args(["build", "--example", "my_pmb"])

@@ -8,9 +8,7 @@ use pmb::catalog::FamilyName;
 use pmb::gait::{Gait, GaitOptions};
 use pmb::leg::Leg;
 use pmb::stance::Workspace;
-use pmb::studies::design::{
-    Decision, DesignError, DesignProblem, DesignResult, LIMIT_RTOL, Limit, Metric, Variable, solve,
-};
+use pmb::studies::design::{DesignError, DesignProblem, DesignResult, LIMIT_RTOL, Metric, solve};
 use pmb::studies::family::FamilyRef;
 use pmb::{Model, TouchDown};
 
@@ -27,33 +25,11 @@ fn free_sextic() -> FamilyRef {
     FamilyName::FreeSextic.into()
 }
 
-/// The free sextic over `a` and the attack angle, minimising COT under the given limits.
+/// The free sextic over `a` and the attack angle, minimising COT under the given limits (the
+/// report's problem).
 fn cot_problem(limits: &[&str]) -> DesignProblem {
     let (td, model) = touchdown();
-    DesignProblem {
-        family: free_sextic(),
-        model,
-        params: vec![0.0],
-        touchdown: td,
-        decisions: vec![
-            Decision {
-                name: "a".into(),
-                variable: Variable::Param(0),
-                lo: -20.0,
-                hi: 5.0,
-            },
-            Decision {
-                name: "theta0-deg".into(),
-                variable: Variable::Theta0Deg,
-                lo: 10.0,
-                hi: 30.0,
-            },
-        ],
-        objective: Metric::Cot,
-        limits: limits.iter().map(|l| Limit::parse(l).unwrap()).collect(),
-        options: GaitOptions::new(1e-10),
-        grid: 9,
-    }
+    pmb::studies::limits::free_sextic_design(&td, &model, &GaitOptions::new(1e-10), limits).unwrap()
 }
 
 /// The gait at `(a, theta0_deg)`, with the default leg, unverified: the reference the tests
