@@ -45,6 +45,17 @@ fn gait_at(a: f64, theta0_deg: f64, ws: &mut Workspace) -> Option<Gait> {
     free_sextic().gait(&td, &model, &[a], &opts, ws).ok()
 }
 
+/// The largest knee torque of a gait whose leg carries it, N m.
+fn knee_torque(g: &Gait) -> f64 {
+    g.leg
+        .as_ref()
+        .unwrap()
+        .knee
+        .as_ref()
+        .unwrap()
+        .max_knee_torque_nm
+}
+
 fn value(r: &DesignResult, name: &str) -> f64 {
     r.optimum.iter().find(|(n, _)| n == name).unwrap().1
 }
@@ -94,14 +105,7 @@ fn a_constrained_design_meets_its_limits_the_kkt_conditions_and_beats_a_dense_gr
     let g = gait_at(a, th, &mut ws).unwrap();
     // Every limit to 1e-9 relative, read off an independent gait at the optimum.
     let sf = 1.0 / (g.stance_time_s + g.flight_time_s);
-    let torque = g
-        .leg
-        .as_ref()
-        .unwrap()
-        .knee
-        .as_ref()
-        .unwrap()
-        .max_knee_torque_nm;
+    let torque = knee_torque(&g);
     assert!(sf <= 3.2 * (1.0 + LIMIT_RTOL), "{sf}");
     assert!(torque <= 250.0 * (1.0 + LIMIT_RTOL), "{torque}");
     assert!((g.cot - r.objective).abs() < 1e-12 * g.cot);
@@ -135,14 +139,7 @@ fn a_constrained_design_meets_its_limits_the_kkt_conditions_and_beats_a_dense_gr
     // on the coordinates inside the box (both limits active here, both multipliers >= 0).
     let metric = |a: f64, th: f64, ws: &mut Workspace| {
         let g = gait_at(a, th, ws).unwrap();
-        let k = g
-            .leg
-            .as_ref()
-            .unwrap()
-            .knee
-            .as_ref()
-            .unwrap()
-            .max_knee_torque_nm;
+        let k = knee_torque(&g);
         [g.cot, 1.0 / (g.stance_time_s + g.flight_time_s), k]
     };
     let h = [1e-4, 1e-5];
@@ -228,14 +225,7 @@ fn limits_no_design_meets_are_reported_with_the_least_violated_point() {
     // The point named does miss the limit, by the amount named.
     let mut ws = Workspace::new();
     let g = gait_at(point[0].1, point[1].1, &mut ws).unwrap();
-    let k = g
-        .leg
-        .as_ref()
-        .unwrap()
-        .knee
-        .as_ref()
-        .unwrap()
-        .max_knee_torque_nm;
+    let k = knee_torque(&g);
     assert!(k > 240.0 && (k - value).abs() < 1e-9 * k, "{k} vs {value}");
 }
 
@@ -326,14 +316,7 @@ fn the_report_s_robot_limits_study_matches_independent_numbers() {
         .iter()
         .map(|r| r.force * (0.25 - (r.x * r.x + r.y * r.y) / 4.0).sqrt())
         .fold(0.0, f64::max);
-    let reported = tq
-        .leg
-        .as_ref()
-        .unwrap()
-        .knee
-        .as_ref()
-        .unwrap()
-        .max_knee_torque_nm;
+    let reported = knee_torque(tq);
     assert!(
         (reported - series_max).abs() < 1e-7 * series_max,
         "{reported} vs {series_max}"
