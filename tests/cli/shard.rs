@@ -720,11 +720,14 @@ fn a_declaration_named_like_a_built_in_is_labelled_apart_and_merge_checks_its_te
         fingerprint.starts_with("fnv1a64:") && fingerprint.len() == 24,
         "{fingerprint}"
     );
-    // A merge without the declaration does not take the parts for the built-in.
+    // A merge without the declaration does not take the parts for the built-in, and says
+    // which file it needs.
     let out = dir.join("out");
     assert_refused(
         &["merge", "--out", s(&out), s(&part)],
-        "unknown family `tuned-quartic-declared`",
+        &format!(
+            "family `tuned-quartic-declared` was swept from a declaration (fingerprint {fingerprint}): give the same file to merge with --family-file FILE"
+        ),
         &out,
     );
     // With another text under the same name: refused, naming both fingerprints.

@@ -740,12 +740,22 @@ fn spec_of(v: &Value, families: &Catalog) -> Result<SweepSpec, String> {
     if let Some(k) = obj.keys().find(|k| !SPEC_KEYS.contains(&k.as_str())) {
         return Err(format!("unknown field `{k}`"));
     }
-    let family = family_by_name(text(field(v, "family")?, "family")?, families)?;
     let recorded = field(v, "declaration")?;
     let recorded = if recorded.is_null() {
         None
     } else {
         Some(text(recorded, "declaration")?)
+    };
+    let name = text(field(v, "family")?, "family")?;
+    let family = match (families.get(name), recorded) {
+        (Some(f), _) => f,
+        // A run-time family: its declaration is not in the part, only its fingerprint.
+        (None, Some(r)) => {
+            return Err(format!(
+                "family `{name}` was swept from a declaration (fingerprint {r}): give the same file to merge with --family-file FILE"
+            ));
+        }
+        (None, None) => family_by_name(name, families)?,
     };
     match (recorded, family.declaration()) {
         (None, None) => {}
