@@ -349,8 +349,10 @@ fn sharded_sweeps_of_a_family_file_merge_with_its_declaration() {
         &parts[1],
     ]);
     assert_eq!(out.status.code(), Some(2));
+    // Without its file the merge names the family's fingerprint and the flag it needs.
     assert!(
-        stderr(&out).contains("unknown family `octic`"),
+        stderr(&out).contains("family `octic` was swept from a declaration (fingerprint fnv1a64:")
+            && stderr(&out).contains("give the same file to merge with --family-file FILE"),
         "{}",
         stderr(&out)
     );
