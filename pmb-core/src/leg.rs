@@ -220,25 +220,24 @@ const XTOL: f64 = 1e-6;
 /// own points.
 fn max_over<S: PlannedStance + ?Sized>(
     stance: &S,
-    nodes: &[StancePoint],
+    nodes: &Nodes,
     f: impl Fn(&StancePoint) -> f64,
 ) -> (f64, f64) {
-    let values: Vec<f64> = nodes.iter().map(&f).collect();
+    let (points, coord) = (&nodes.points, &nodes.coord);
+    let values: Vec<f64> = points.iter().map(&f).collect();
     let n = values.len();
-    let coord: Vec<f64> = nodes.iter().map(|p| stance.coordinate(p)).collect();
-    let xtol = XTOL * (coord[n - 1] - coord[0]).abs();
-    let mut best = (nodes[0].t, values[0]);
+    let mut best = (points[0].t, values[0]);
     for j in 0..n {
         let (lo, hi) = (j.saturating_sub(1), (j + 1).min(n - 1));
         if values[j] < values[lo] || values[j] < values[hi] {
             continue;
         }
         if values[j] > best.1 {
-            best = (nodes[j].t, values[j]);
+            best = (points[j].t, values[j]);
         }
         let (a, b) = (coord[lo], coord[hi]);
         if b > a
-            && let Ok(m) = maximize_bounded(|c| f(&stance.point_at_coordinate(c)), a, b, xtol)
+            && let Ok(m) = maximize_bounded(|c| f(&stance.point_at_coordinate(c)), a, b, nodes.xtol)
             && m.f > best.1
         {
             best = (stance.point_at_coordinate(m.x).t, m.f);
@@ -247,15 +246,36 @@ fn max_over<S: PlannedStance + ?Sized>(
     best
 }
 
+/// The planner's points in time order, their coordinates and the refinement's tolerance in
+/// it: read once per stance, shared by every maximum [`leg_metrics`] locates.
+struct Nodes {
+    points: Vec<StancePoint>,
+    coord: Vec<f64>,
+    xtol: f64,
+}
+
+impl Nodes {
+    fn of<S: PlannedStance + ?Sized>(stance: &S) -> Nodes {
+        let mut points = Vec::new();
+        stance.for_each_node(&mut |p| points.push(p));
+        points.sort_by(|a, b| a.t.total_cmp(&b.t));
+        let coord: Vec<f64> = points.iter().map(|p| stance.coordinate(p)).collect();
+        let xtol = XTOL * (coord[coord.len() - 1] - coord[0]).abs();
+        Nodes {
+            points,
+            coord,
+            xtol,
+        }
+    }
+}
+
 /// The leg's numbers over a planned stance, or why the leg cannot carry it (the leg longer than
 /// thigh + shank, or shorter than the knee folds).
 pub fn leg_metrics<S: PlannedStance + ?Sized>(
     stance: &S,
     leg: &Leg,
 ) -> Result<LegMetrics, LegError> {
-    let mut nodes = Vec::new();
-    stance.for_each_node(&mut |p| nodes.push(p));
-    nodes.sort_by(|a, b| a.t.total_cmp(&b.t));
+    let nodes = Nodes::of(stance);
     let (t_long, r_long) = max_over(stance, &nodes, |p| p.r);
     let (t_short, neg_r_short) = max_over(stance, &nodes, |p| -p.r);
     let r_short = -neg_r_short;
