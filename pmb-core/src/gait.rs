@@ -5,9 +5,10 @@ use crate::flight::{self, Flight, FlightError, TakeOff};
 use crate::integrate::IntegrateError;
 use crate::leg::{Leg, LegReport, leg_metrics};
 use crate::metrics::{Profile, StanceMetrics, cost_of_transport};
-use crate::model::{Family, FitError, FittedPath, Model, TouchDown};
+use crate::model::{Family, FitError, FittedPath, Model, StanceEnd, TouchDown};
 use crate::optimize::OptimizeError;
 use crate::slip::{SlipError, periodic_tolerance, slip_stance};
+use crate::space::{Lateral, SpaceError, SpaceReport, SpaceTouchDown};
 use crate::stance::spectral::{Fallback, plan_spectral};
 use crate::stance::{
     PlannedStance, Sampling, SeriesRow, StanceError, StanceOptions, Workspace, check_inputs,
@@ -76,6 +77,10 @@ pub struct GaitOptions {
     /// [`Gait::leg`] `None` and [`Gait::leg_infeasible`] saying why (`pmb gait` with the
     /// default leg: the stance is what was asked).
     pub leg_required: bool,
+    /// A 3D stance (docs/model.md "The stance in 3D"): the lateral touch-down velocity and
+    /// the foot azimuth (`None`: the plane, the default). Only families whose stance ends at
+    /// the mirror point plan in 3D, on the time planner.
+    pub lateral: Option<Lateral>,
 }
 
 impl Default for GaitOptions {
@@ -89,6 +94,7 @@ impl Default for GaitOptions {
             landing_required: true,
             leg: None,
             leg_required: true,
+            lateral: None,
         }
     }
 }
@@ -171,6 +177,10 @@ pub struct Gait {
     /// [`GaitOptions::leg`] over this stance, when asked for: its knee's numbers, or (only
     /// with [`GaitOptions::leg_required`] off) why it cannot carry the stance.
     pub leg: Option<LegReport>,
+    /// The 3D numbers (with [`GaitOptions::lateral`]): then the planar fields read the 3D
+    /// stance (forces, work, `x`/`y` components), `step_length_m` is the COM's horizontal
+    /// displacement between touch-downs, and the COT is over it.
+    pub space: Option<SpaceReport>,
 }
 
 /// Why a gait could not be produced.
@@ -194,6 +204,8 @@ pub enum GaitError {
     Unresolved(#[from] crate::identities::Unresolved),
     #[error(transparent)]
     Leg(#[from] crate::leg::LegError),
+    #[error(transparent)]
+    Space(#[from] SpaceError),
     /// A series spacing that would give more rows than [`MAX_SERIES_ROWS`].
     #[error(
         "a series every {} s over this {} s stance is {} rows, more than the {} allowed (about 160 MB): sample every {} s or more",
@@ -282,6 +294,7 @@ impl GaitError {
             GaitError::NonFinite { .. } => "non-finite-result",
             GaitError::Unresolved(_) => "unresolved",
             GaitError::Leg(e) => e.kind(),
+            GaitError::Space(e) => e.kind(),
             GaitError::SeriesTooLong { .. } => "series-too-long",
             GaitError::VerificationFailed { .. } => "verification-failed",
             GaitError::NoTakeoffAngle { .. } => "no-takeoff-angle",
@@ -304,6 +317,7 @@ impl GaitError {
             | GaitError::NonFinite { .. }
             | GaitError::Unresolved(_)
             | GaitError::SeriesTooLong { .. }
+            | GaitError::Space(_)
             | GaitError::NoTakeoffAngle { .. }
             | GaitError::TakeoffInfeasible { .. } => None,
         }
@@ -596,6 +610,7 @@ fn report(
         fallback: s.fallback,
         no_landing: s.no_landing,
         leg: s.leg,
+        space: None,
     }
 }
 
@@ -627,21 +642,195 @@ pub fn pmb_gait<F: Family>(
     opts: &GaitOptions,
     ws: &mut Workspace,
 ) -> Result<Gait, GaitError> {
-    gait_with(td, model, || F::fit(td, model, params), opts, ws)
+    gait_with(td, model, |td, model| F::fit(td, model, params), opts, ws)
 }
 
 /// [`pmb_gait`] for a family fitted by `fit` (a family known only at run time, whose fit is
-/// a method rather than `Family::fit`): the inputs checked, then the fit, then [`run`].
+/// a method rather than `Family::fit`): the inputs checked, then the fit at the touch-down and
+/// model it is handed, then [`run`]; with [`GaitOptions::lateral`] the fit at the 3D stance's
+/// planar frame ([`SpaceTouchDown::fit_frame`]) and the 3D stance.
 pub fn gait_with<P: FittedPath>(
     td: &TouchDown,
     model: &Model,
-    fit: impl FnOnce() -> Result<P, crate::FitError>,
+    fit: impl FnOnce(&TouchDown, &Model) -> Result<P, crate::FitError>,
     opts: &GaitOptions,
     ws: &mut Workspace,
 ) -> Result<Gait, GaitError> {
     check_inputs(td, model)?;
-    let family = fit()?;
+    if let Some(lateral) = opts.lateral {
+        let std = SpaceTouchDown::new(td, &lateral, model)?;
+        let (fit_td, fit_model) = std.fit_frame(model);
+        let family = fit(&fit_td, &fit_model)?;
+        return space_gait(&family, td, &std, model, opts, ws);
+    }
+    let family = fit(td, model)?;
     run(&family, td, model, opts, ws)
+}
+
+/// One measured, verified 3D step (docs/model.md "The stance in 3D"): the stance planned in
+/// time, its identities (`h` conserved, the energy changed by the signed work), the replay,
+/// the series and the flight to the next touch-down at the same (or `next_theta0`) angle.
+fn space_gait<P: FittedPath>(
+    family: &P,
+    td: &TouchDown,
+    std: &SpaceTouchDown,
+    model: &Model,
+    opts: &GaitOptions,
+    ws: &mut Workspace,
+) -> Result<Gait, GaitError> {
+    if family.end() != StanceEnd::MirrorPoint {
+        return Err(SpaceError::NotIn3d {
+            family: family.name().to_string(),
+        }
+        .into());
+    }
+    let rtol = opts.stance.rtol;
+    let mut stance = crate::space::plan(family, std, model, &opts.stance, ws)?;
+    let m = stance.metrics()?;
+    check_series(opts.series, m.stance_time_s)?;
+    let verification_error_m = match opts.verify {
+        true => Some(verified(stance.verify()?, model, rtol)?),
+        false => None,
+    };
+    space_identities(&m, std, model, rtol)?;
+    let f_min = -crate::stance::force_threshold_at(rtol, model, &std.fit_frame(model).0);
+    if m.max_force_n < f_min || m.mid_force_n < f_min {
+        return Err(StanceError::LegForceNegative {
+            t_s: m.mid_time_s,
+            force_n: m.mid_force_n.min(m.max_force_n),
+        }
+        .into());
+    }
+    let series = opts.series.map(|sampling| stance.series(sampling));
+    let to = m.takeoff;
+    let theta_next = opts.next_theta0.unwrap_or(td.theta0);
+    // The flight: ballistic; the vertical motion alone decides when the swing leg at
+    // `theta_next` meets the ground.
+    let vertical = TakeOff {
+        t: to.t,
+        x: 0.0,
+        y: to.y,
+        vx: to.vx.hypot(to.vz),
+        vy: to.vy,
+    };
+    let (tf, no_landing) = match flight::from_takeoff(&vertical, theta_next, 0.0, model) {
+        Ok(fl) => (fl.time_s, None),
+        Err(e @ FlightError::NoTouchDown { .. }) if !opts.landing_required => (f64::NAN, Some(e)),
+        Err(e) => return Err(e.into()),
+    };
+    let displacement = (to.x - std.x0 + to.vx * tf, to.z - std.z0 + to.vz * tf);
+    let distance = displacement.0.hypot(displacement.1);
+    let cot = cost_of_transport(m.work_j, model, distance);
+    let tol = periodic_tolerance(rtol);
+    let close = |a: f64, b: f64| (a - b).abs() <= tol * (1.0 + b.abs());
+    let periodic = close(to.vx, std.vx0) && close(to.vy, -std.vy0) && close(to.vz, -std.vz0);
+    for (what, value) in [
+        ("stance time", m.stance_time_s),
+        ("max force", m.max_force_n),
+        ("work", m.work_j),
+        ("take-off state", to.x + to.y + to.z + to.vx + to.vy + to.vz),
+    ] {
+        if !value.is_finite() {
+            return Err(GaitError::NonFinite { what, value });
+        }
+    }
+    Ok(Gait {
+        family: family.name().to_string(),
+        touchdown: *td,
+        coefficients: named(family.unknown_names(), family.coefficients()),
+        params: named(family.param_names(), family.params()),
+        start_force_n: m.start_force_n,
+        mid_force_n: m.mid_force_n,
+        max_force_n: m.max_force_n,
+        max_force_time_s: m.max_force_time_s,
+        end_force_n: m.end_force_n,
+        stance_time_s: m.stance_time_s,
+        cot,
+        work_j: m.work_j,
+        signed_work_j: m.signed_work_j,
+        energy_change_j: m.energy_change_j,
+        angular_momentum_change: m.angular_momentum_change,
+        x_time_integral_m_s: m.x_time_integral_m_s,
+        step_length_m: distance,
+        flight_time_s: tf,
+        average_speed_mps: distance / (m.stance_time_s + tf),
+        humps: m.humps,
+        profile: m.profile,
+        peak_power_w: m.peak_power_w,
+        max_friction_ratio: m.max_friction_ratio,
+        verification_error_m,
+        periodic,
+        rtol,
+        takeoff: to.planar(),
+        vertical_impulse_ns: m.vertical_impulse_ns,
+        horizontal_impulse_ns: m.horizontal_impulse_ns,
+        series,
+        planner: Planner::Time,
+        spectral_degree: None,
+        fallback: None,
+        no_landing,
+        leg: None,
+        space: Some(SpaceReport {
+            vz0_mps: std.vz0,
+            foot_azimuth_rad: std.phi0,
+            takeoff: to,
+            dpsi_rad: m.dpsi_rad,
+            rho_min_m: m.rho_min_m,
+            h_m2ps: m.h_m2ps,
+            h_change_m2ps: m.h_change_m2ps,
+            lateral_impulse_ns: m.lateral_impulse_ns,
+            mid_time_s: m.mid_time_s,
+            step_displacement_m: displacement,
+        }),
+    })
+}
+
+/// The identities of a 3D stance (docs/model.md "The stance in 3D", "Checks that hold on
+/// every gait"): `h` conserved and the energy changed by the signed work, each to
+/// [`crate::identities::identity_tolerance`] of its scale.
+fn space_identities(
+    m: &crate::space::SpaceMeasured,
+    std: &SpaceTouchDown,
+    model: &Model,
+    rtol: f64,
+) -> Result<(), GaitError> {
+    let tol = crate::identities::identity_tolerance(rtol);
+    let v2 = std.vx0 * std.vx0 + std.vy0 * std.vy0 + std.vz0 * std.vz0;
+    let energy_scale = model.mass * (0.5 * v2 + model.gravity * model.leg_length);
+    let h_scale = std.rho0 * v2.sqrt();
+    let checks = [
+        (
+            "the change of h = x zd - z xd",
+            "its conservation about the foot",
+            "m^2/s",
+            m.h_change_m2ps,
+            0.0,
+            tol * h_scale,
+        ),
+        (
+            "the energy change",
+            "the signed work",
+            "J",
+            m.energy_change_j,
+            m.signed_work_j,
+            tol * energy_scale,
+        ),
+    ];
+    for (what, identity, unit, value, expected, allowed) in checks {
+        if (value - expected).abs().is_nan() || (value - expected).abs() > allowed {
+            return Err(crate::identities::Unresolved::Identity {
+                what,
+                identity,
+                unit,
+                value,
+                expected,
+                tol: allowed,
+                rtol,
+            }
+            .into());
+        }
+    }
+    Ok(())
 }
 
 /// The force-actuated SLIP step at this touch-down (periodic only at its periodic angle).
@@ -656,6 +845,12 @@ pub fn slip_gait_in(
     opts: &GaitOptions,
     ws: &mut Workspace,
 ) -> Result<Gait, GaitError> {
+    if opts.lateral.is_some() {
+        return Err(SpaceError::NotIn3d {
+            family: "SLIP".to_string(),
+        }
+        .into());
+    }
     let mut stance = slip_stance(td, model, &opts.stance, ws)?;
     let s = finish(&mut stance, td, model, opts, Planner::Time, None)?;
     Ok(report(

@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 /// The layer of each top-level module (crate docs, "Layers").
-const LAYERS: [(&str, usize); 19] = [
+const LAYERS: [(&str, usize); 20] = [
     ("numfmt", 1),
     ("cheb", 1),
     ("optimize", 1),
@@ -19,6 +19,7 @@ const LAYERS: [(&str, usize); 19] = [
     ("leg", 6),
     ("stance::spectral", 7),
     ("identities", 7),
+    ("space", 7),
     ("gait", 8),
     ("handwritten", 9),
     ("steps", 9),

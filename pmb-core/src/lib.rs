@@ -16,6 +16,8 @@
 //! 6. `slip`, and `leg` (a two-segment leg's knee read off any planned stance);
 //! 7. the spectral planner `stance::spectral` (it hands over to the time planner; both are
 //!    replayed by `verify`);
+//! 7. `space`: the stance in 3D (an even family's path read as `p(rho)`, its planner, its
+//!    replay and the periodic foot azimuth), over `stance`;
 //! 8. `gait`, then `handwritten` (the independent references, which use everything),
 //!    `steps` (many steps and the apex return map, over `gait`) and `takeoff` (the take-off
 //!    angle of an asymmetric stance by shooting, over `gait`);
@@ -39,6 +41,7 @@ pub mod model;
 pub mod numfmt;
 pub mod optimize;
 pub mod slip;
+pub mod space;
 #[allow(missing_docs)]
 pub mod stance;
 pub mod steps;

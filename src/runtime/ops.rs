@@ -36,7 +36,13 @@ impl FamilyOps for RuntimeOps {
         opts: &GaitOptions,
         ws: &mut Workspace,
     ) -> Result<Gait, GaitError> {
-        gait_with(td, model, || self.0.fit(td, model, params), opts, ws)
+        gait_with(
+            td,
+            model,
+            |td, model| self.0.fit(td, model, params),
+            opts,
+            ws,
+        )
     }
     fn step_metrics(
         &self,

@@ -737,6 +737,12 @@ pub fn optimize_fitted<P: FittedPath>(
         )));
     }
     check_free(free, base.len())?;
+    if opts.lateral.is_some() {
+        // The fit above is at the planar touch-down; a 3D design is not built.
+        return Err(OptimizeStudyError::Setup(
+            "the optimiser plans in the plane: a 3D gait (GaitOptions::lateral) cannot be optimised".into(),
+        ));
+    }
     if let Some(hz) = settings.max_step_frequency_hz
         && !(hz.is_finite() && hz > 0.0)
     {
@@ -753,7 +759,7 @@ pub fn optimize_fitted<P: FittedPath>(
         settings,
     )?;
     finish(found, free, objective, settings, |p| {
-        gait_with(td, model, || fit(p), opts, ws)
+        gait_with(td, model, |_, _| fit(p), opts, ws)
     })
 }
 

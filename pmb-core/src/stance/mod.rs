@@ -274,7 +274,13 @@ pub struct Workspace {
     pub(crate) samples: Vec<EndSample>,
     /// The spectral planner's buffers.
     pub(crate) spectral: spectral::SpectralBuffers,
+    /// The 3D stance and its replay (`crate::space`).
+    pub(crate) space: RungeKutta<SPACE_STATE>,
+    pub(crate) space_forward: RungeKutta<6>,
 }
+
+/// Width of the 3D stance state (`crate::space`'s planner).
+pub(crate) const SPACE_STATE: usize = 9;
 
 /// Capacities of a workspace's buffers (a reuse check: unchanged by a gait that needs no more
 /// room than an earlier one).
@@ -297,6 +303,8 @@ impl Default for Workspace {
             extrema: Vec::new(),
             samples: Vec::new(),
             spectral: spectral::SpectralBuffers::default(),
+            space: RungeKutta::new().with_max_steps(STANCE_MAX_STEPS),
+            space_forward: RungeKutta::new().with_max_steps(STANCE_MAX_STEPS),
         }
     }
 }
@@ -331,6 +339,11 @@ pub struct SeriesRow {
     pub fx: f64,
     pub fy: f64,
     pub power: f64,
+    /// Lateral COM position and velocity and `F z / r` (a 3D stance; 0 in the plane), m, m/s,
+    /// N.
+    pub z: f64,
+    pub zd: f64,
+    pub fz: f64,
 }
 
 impl From<StancePoint> for SeriesRow {
@@ -345,6 +358,7 @@ impl From<StancePoint> for SeriesRow {
             fx: p.force_x,
             fy: p.force_y,
             power: p.power,
+            ..SeriesRow::default()
         }
     }
 }

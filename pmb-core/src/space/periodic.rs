@@ -1,0 +1,118 @@
+//! Straight running on alternating feet (docs/model.md "The stance in 3D"): the foot azimuth
+//! `phi0` at which a stance touching down with `(vx, vy, vz)` takes off with `(vx, -vy, -vz)`,
+//! so that the next stance, on the other foot, is its mirror image.
+//!
+//! The search runs over `phi0` with the sign of `vz0`: a scan of the open quarter-turn in
+//! [`SCAN_STEPS`] steps for the first sign change of `vz1 + vz0` between two planned stances,
+//! then Brent's method to [`AZIMUTH_XTOL`]. Near 90 deg the stance degenerates (zero stance
+//! time), and where a stance cannot be planned the scan steps over it.
+
+use super::{Lateral, SpaceError, SpaceTouchDown, measure};
+use crate::model::{FitError, FittedPath, Model, TouchDown};
+use crate::optimize::try_brent_root;
+use crate::stance::{StanceError, StanceOptions, Workspace};
+
+/// Steps of the scan over `(0, 90)` deg.
+pub const SCAN_STEPS: usize = 36;
+/// The azimuth's tolerance, rad.
+pub const AZIMUTH_XTOL: f64 = 1e-14;
+
+/// The periodic foot azimuth and how well it closes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PeriodicAzimuth {
+    /// `phi0`, rad.
+    pub foot_azimuth: f64,
+    /// `vz1 + vz0` there, m/s (0 at the exact azimuth).
+    pub residual_mps: f64,
+    /// Stances planned by the search.
+    pub stances: usize,
+}
+
+/// The foot azimuth of the periodic alternating gait at this planar touch-down and lateral
+/// velocity `vz0`, for the family fitted by `fit` (at [`SpaceTouchDown::fit_frame`]). At
+/// `vz0 = 0` it is 0, the plane.
+pub fn periodic_azimuth<P: FittedPath>(
+    td: &TouchDown,
+    vz0: f64,
+    model: &Model,
+    opts: &StanceOptions,
+    fit: impl Fn(&TouchDown, &Model) -> Result<P, FitError>,
+    ws: &mut Workspace,
+) -> Result<PeriodicAzimuth, SpaceError> {
+    if vz0 == 0.0 {
+        return Ok(PeriodicAzimuth {
+            foot_azimuth: 0.0,
+            residual_mps: 0.0,
+            stances: 0,
+        });
+    }
+    let mut stances = 0usize;
+    let mut residual = |phi: f64| -> Result<f64, StanceError> {
+        stances += 1;
+        let lateral = Lateral {
+            vz0,
+            foot_azimuth: phi,
+        };
+        let std =
+            SpaceTouchDown::new(td, &lateral, model).map_err(|e| StanceError::InvalidInput {
+                what: e.kind(),
+                value: phi.to_degrees(),
+            })?;
+        let (ftd, fm) = std.fit_frame(model);
+        let fam = fit(&ftd, &fm)?;
+        Ok(measure(&fam, &std, model, opts, ws)?.takeoff.vz + vz0)
+    };
+    let sign = vz0.signum();
+    let quarter = core::f64::consts::FRAC_PI_2;
+    let mut last: Option<(f64, f64)> = None;
+    let mut failures = Vec::new();
+    for k in 0..SCAN_STEPS {
+        let phi = sign * quarter * k as f64 / SCAN_STEPS as f64;
+        match residual(phi) {
+            Ok(f) => {
+                if let Some((a, fa)) = last
+                    && fa.signum() != f.signum()
+                {
+                    let (lo, hi) = if a < phi { (a, phi) } else { (phi, a) };
+                    return match try_brent_root(&mut residual, lo, hi, AZIMUTH_XTOL) {
+                        Ok(root) => Ok(PeriodicAzimuth {
+                            foot_azimuth: root.x,
+                            residual_mps: root.f,
+                            stances,
+                        }),
+                        Err(e) => Err(SpaceError::NoPeriodicAzimuth {
+                            why: format!(
+                                "the root search between {} and {} deg failed: {e}",
+                                crate::numfmt::Num(lo.to_degrees()),
+                                crate::numfmt::Num(hi.to_degrees())
+                            ),
+                        }),
+                    };
+                }
+                last = Some((phi, f));
+            }
+            Err(e) => {
+                if failures.len() < 3 {
+                    failures.push(format!(
+                        "{} deg: {}",
+                        crate::numfmt::Num(phi.to_degrees()),
+                        e.kind()
+                    ));
+                }
+                last = None;
+            }
+        }
+    }
+    Err(SpaceError::NoPeriodicAzimuth {
+        why: format!(
+            "vz1 + vz0 keeps its sign over the foot azimuths 0 to {} deg in steps of {} deg{}",
+            crate::numfmt::Num(sign * 90.0 * (SCAN_STEPS - 1) as f64 / SCAN_STEPS as f64),
+            crate::numfmt::Num(90.0 / SCAN_STEPS as f64),
+            if failures.is_empty() {
+                String::new()
+            } else {
+                format!(" (not planned at {})", failures.join(", "))
+            }
+        ),
+    })
+}

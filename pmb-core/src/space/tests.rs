@@ -1,0 +1,311 @@
+//! The 3D stance against independent computations (docs/model.md "The stance in 3D"): the
+//! planar pipeline at `vz0 = 0`, `phi0 = 0`; the radial equation in `(rho, psi)` integrated
+//! separately; the conservation of `h`, the stance's reflection symmetry and the periodic
+//! azimuth's take-off.
+
+use super::*;
+use crate::gait::{GaitOptions, Planner, pmb_gait};
+use crate::handwritten::{HandCircle, HandFreeSextic, HandTunedQuartic};
+use crate::integrate::{EventSpec, RungeKutta, Tolerance};
+use crate::model::Family;
+use crate::space::SpaceReport;
+use crate::stance::{StanceOptions, Workspace};
+use crate::test_support::{reference, rel};
+use nalgebra::SVector;
+
+fn lateral(vz0: f64, phi_deg: f64) -> GaitOptions {
+    GaitOptions {
+        lateral: Some(Lateral {
+            vz0,
+            foot_azimuth: phi_deg.to_radians(),
+        }),
+        ..GaitOptions::default()
+    }
+}
+
+fn gait3d<F: Family>(vz0: f64, phi_deg: f64) -> crate::gait::Gait {
+    let (td, model) = reference();
+    pmb_gait::<F>(
+        &td,
+        &model,
+        &[],
+        &lateral(vz0, phi_deg),
+        &mut Workspace::new(),
+    )
+    .unwrap()
+}
+
+#[test]
+fn the_plane_is_the_special_case() {
+    // vz0 = 0, phi0 = 0 against the planar pipeline, both planners, to 1e-9.
+    let (td, model) = reference();
+    fn check<F: Family>(td: &crate::TouchDown, model: &crate::Model, params: &[f64]) {
+        let mut ws = Workspace::new();
+        let space = pmb_gait::<F>(td, model, params, &lateral(0.0, 0.0), &mut ws).unwrap();
+        for planner in [Planner::Time, Planner::Spectral] {
+            let opts = GaitOptions {
+                planner,
+                ..GaitOptions::default()
+            };
+            let plane = pmb_gait::<F>(td, model, params, &opts, &mut ws).unwrap();
+            for (what, a, b) in [
+                ("stance time", space.stance_time_s, plane.stance_time_s),
+                ("max force", space.max_force_n, plane.max_force_n),
+                ("mid force", space.mid_force_n, plane.mid_force_n),
+                ("work", space.work_j, plane.work_j),
+                ("cot", space.cot, plane.cot),
+                ("step length", space.step_length_m, plane.step_length_m),
+                ("take-off vx", space.takeoff.vx, plane.takeoff.vx),
+                ("take-off vy", space.takeoff.vy, plane.takeoff.vy),
+                ("peak power", space.peak_power_w, plane.peak_power_w),
+                (
+                    "friction",
+                    space.max_friction_ratio,
+                    plane.max_friction_ratio,
+                ),
+            ] {
+                assert!(
+                    rel(a, b) < 1e-9,
+                    "{} {planner:?} {what}: 3D {a} plane {b}",
+                    F::NAME
+                );
+            }
+            assert_eq!(space.humps, plane.humps, "{}", F::NAME);
+            assert!(space.periodic && plane.periodic);
+        }
+        let s = space.space.unwrap();
+        assert_eq!(s.h_m2ps, 0.0);
+        assert_eq!(s.dpsi_rad, None);
+        assert!(s.takeoff.z == 0.0 && s.takeoff.vz == 0.0);
+    }
+    check::<HandTunedQuartic>(&td, &model, &[]);
+    check::<HandCircle>(&td, &model, &[]);
+    check::<HandFreeSextic>(&td, &model, &[-12.0]);
+}
+
+/// The radial equation of docs/model.md in `(rho, psi)`, integrated on its own:
+/// `rho'' = [p h^2 / rho^3 + rho (p'' rho'^2 + g)] / (p - rho p')`, `psi' = h / rho^2`, until
+/// `rho` is back at `rho0`. Returns (stance time, psi swept, rho_min, take-off rhod).
+fn radial_reference<F: Family>(fam: &F, td: &SpaceTouchDown, model: &crate::Model) -> [f64; 4] {
+    let h = td.h;
+    let g = model.gravity;
+    let rhs = |_t: f64, s: &SVector<f64, 3>| {
+        let (rho, rhod) = (s[0], s[1]);
+        let p = fam.path(rho);
+        let rhodd =
+            (p.y * h * h / rho.powi(3) + rho * (p.d2y * rhod * rhod + g)) / (p.y - rho * p.dy);
+        SVector::<f64, 3>::new(rhod, rhodd, h / (rho * rho))
+    };
+    let events = |_t: f64, s: &SVector<f64, 3>| [s[0] - td.rho0, s[1]];
+    let specs = [
+        EventSpec {
+            direction: crate::integrate::Direction::Rising,
+            terminal: true,
+        },
+        EventSpec {
+            direction: crate::integrate::Direction::Rising,
+            terminal: false,
+        },
+    ];
+    let mut rk = RungeKutta::<3>::dop853();
+    let out = rk
+        .solve(
+            Tolerance::new(1e-13),
+            rhs,
+            0.0,
+            SVector::<f64, 3>::new(td.rho0, td.rhod0, 0.0),
+            5.0,
+            events,
+            &specs,
+        )
+        .unwrap();
+    let end = out.terminal.unwrap();
+    let closest = rk.events().iter().find(|e| e.index == 1).unwrap();
+    [end.t, end.y[2], closest.y[0], end.y[1]]
+}
+
+#[test]
+fn the_stance_agrees_with_the_radial_equation_integrated_separately() {
+    let (td, model) = reference();
+    for (vz0, phi) in [(0.3, 20.0), (-0.5, -10.0), (0.8, 5.0)] {
+        let lat = Lateral {
+            vz0,
+            foot_azimuth: f64::to_radians(phi),
+        };
+        let std = SpaceTouchDown::new(&td, &lat, &model).unwrap();
+        let (ftd, fm) = std.fit_frame(&model);
+        let fam = HandTunedQuartic::fit(&ftd, &fm, &[]).unwrap();
+        let m = measure(
+            &fam,
+            &std,
+            &model,
+            &StanceOptions::default(),
+            &mut Workspace::new(),
+        )
+        .unwrap();
+        let [t, psi, rho_min, rhod1] = radial_reference(&fam, &std, &model);
+        assert!(
+            rel(m.stance_time_s, t) < 1e-9,
+            "{vz0} {phi}: {} vs {t}",
+            m.stance_time_s
+        );
+        assert!(
+            rel(m.rho_min_m, rho_min) < 1e-9,
+            "{} vs {rho_min}",
+            m.rho_min_m
+        );
+        assert!(
+            rel(m.dpsi_rad.unwrap(), psi) < 1e-9,
+            "{:?} vs {psi}",
+            m.dpsi_rad
+        );
+        // Take-off radial speed: the touch-down's, reversed (the reflection).
+        assert!(rel(rhod1, -std.rhod0) < 1e-9);
+        let to = m.takeoff;
+        let rhod_to = (to.x * to.vx + to.z * to.vz) / to.x.hypot(to.z);
+        assert!(rel(rhod_to, rhod1) < 1e-9, "{rhod_to} vs {rhod1}");
+    }
+}
+
+/// The touch-down COM position relative to the foot, `-rho0 (cos phi0, sin phi0)`.
+fn s_td_x(s: &SpaceReport) -> f64 {
+    let (td, model) = reference();
+    -model.leg_length * td.theta0.sin() * s.foot_azimuth_rad.cos()
+}
+
+fn s_td_z(s: &SpaceReport) -> f64 {
+    let (td, model) = reference();
+    -model.leg_length * td.theta0.sin() * s.foot_azimuth_rad.sin()
+}
+
+#[test]
+fn h_is_conserved_and_the_stance_is_a_reflection() {
+    for (vz0, phi) in [(0.3, 20.0), (-0.5, -10.0), (0.4, -5.0)] {
+        let g = gait3d::<HandTunedQuartic>(vz0, phi);
+        let s = g.space.unwrap();
+        assert!(s.h_change_m2ps.abs() <= 1e-10 * s.h_m2ps.abs(), "{s:?}");
+        let (td, _) = reference();
+        let to = s.takeoff;
+        // Horizontal speed kept, vy1 = -vy0.
+        assert!(rel(to.vx.hypot(to.vz), td.vx0.hypot(vz0)) < 1e-9);
+        assert!(rel(to.vy, -td.vy0) < 1e-9);
+        // The take-off is the touch-down reflected in the vertical plane through the foot and
+        // the closest approach (docs/model.md): that plane is perpendicular to the chord from
+        // the touch-down position to the take-off one (both at rho0), so with n the chord's
+        // perpendicular, v1 = v0 - 2 (v0 . n) n.
+        let (cx, cz) = (s_td_x(&s) - to.x, s_td_z(&s) - to.z);
+        let len = cx.hypot(cz);
+        let (nx, nz) = (-cz / len, cx / len);
+        let dot = td.vx0 * nx + vz0 * nz;
+        let (rx, rz) = (td.vx0 - 2.0 * dot * nx, vz0 - 2.0 * dot * nz);
+        assert!(
+            (to.vx - rx).abs() < 1e-9 && (to.vz - rz).abs() < 1e-9,
+            "{to:?} vs {rx} {rz}"
+        );
+        // The closest approach lies in that plane, half the azimuth swept from touch-down.
+        let psi_mid = s.foot_azimuth_rad + core::f64::consts::PI + s.dpsi_rad.unwrap() / 2.0;
+        assert!((psi_mid.cos() * cx + psi_mid.sin() * cz).abs() < 1e-8 * len);
+        // The energy is kept: the signed work is zero to the tolerance, so is E1 - E0.
+        assert!(g.energy_change_j.abs() < 1e-6, "{}", g.energy_change_j);
+        // The replay of the planned force in (x, y, z).
+        assert!(g.verification_error_m.unwrap() <= 1e-6);
+    }
+}
+
+#[test]
+fn the_periodic_azimuth_takes_off_mirrored() {
+    let (td, model) = reference();
+    // At vx0 = 3 m/s the tuned quartic reverses a lateral speed up to about 0.25 m/s.
+    for vz0 in [0.1, -0.2] {
+        let mut ws = Workspace::new();
+        let found = periodic_azimuth(
+            &td,
+            vz0,
+            &model,
+            &StanceOptions::default(),
+            |td, m| HandTunedQuartic::fit(td, m, &[]),
+            &mut ws,
+        )
+        .unwrap();
+        assert_eq!(found.foot_azimuth.signum(), vz0.signum());
+        let g = pmb_gait::<HandTunedQuartic>(
+            &td,
+            &model,
+            &[],
+            &lateral(vz0, found.foot_azimuth.to_degrees()),
+            &mut ws,
+        )
+        .unwrap();
+        let to = g.space.unwrap().takeoff;
+        assert!((to.vz + vz0).abs() < 1e-9, "{to:?}");
+        assert!((to.vx - td.vx0).abs() < 1e-9, "{to:?}");
+        assert!(g.periodic);
+        // The closest approach lies exactly lateral of the foot.
+        let s = g.space.unwrap();
+        let psi_mid = s.foot_azimuth_rad + core::f64::consts::PI + s.dpsi_rad.unwrap() / 2.0;
+        assert!(psi_mid.cos().abs() < 1e-8, "{}", psi_mid.to_degrees());
+    }
+}
+
+#[test]
+fn families_that_are_not_even_and_slip_are_refused() {
+    let (td, model) = reference();
+    let e = crate::gait::slip_gait(&td, &model, &lateral(0.1, 5.0)).unwrap_err();
+    assert_eq!(e.kind(), "not-in-3d");
+    let behind = pmb_gait::<HandTunedQuartic>(
+        &td,
+        &model,
+        &[],
+        &lateral(-5.0, 80.0),
+        &mut Workspace::new(),
+    )
+    .unwrap_err();
+    assert_eq!(behind.kind(), "foot-behind");
+}
+
+#[test]
+fn the_plane_is_fitted_at_the_planar_touchdown() {
+    let (td, model) = reference();
+    let s = SpaceTouchDown::new(
+        &td,
+        &Lateral {
+            vz0: 0.0,
+            foot_azimuth: 0.0,
+        },
+        &model,
+    )
+    .unwrap();
+    assert_eq!(s.h, 0.0);
+    let (ftd, fm) = s.fit_frame(&model);
+    assert_eq!(fm, model);
+    assert!((ftd.x0 - td.x0).abs() < 1e-16 && ftd.vx0 == td.vx0 && ftd.y0 == td.y0);
+}
+
+#[test]
+fn angular_momentum_and_approach_speed_by_hand() {
+    let (td, model) = reference();
+    let phi = 0.3f64;
+    let s = SpaceTouchDown::new(
+        &td,
+        &Lateral {
+            vz0: 0.4,
+            foot_azimuth: phi,
+        },
+        &model,
+    )
+    .unwrap();
+    // COM at -rho0 (cos phi, sin phi), velocity (vx0, vz0).
+    let (x, z) = (-s.rho0 * phi.cos(), -s.rho0 * phi.sin());
+    assert!((s.h - (x * 0.4 - z * td.vx0)).abs() < 1e-15);
+    assert!((s.rhod0 - (x * td.vx0 + z * 0.4) / s.rho0).abs() < 1e-15);
+    // A foot behind the velocity is refused.
+    let behind = SpaceTouchDown::new(
+        &td,
+        &Lateral {
+            vz0: -4.0,
+            foot_azimuth: 1.5,
+        },
+        &model,
+    );
+    assert_eq!(behind.unwrap_err().kind(), "foot-behind");
+}
