@@ -302,3 +302,68 @@ pub fn family_params(
 pub fn touchdown(theta0: f64, vx: f64, vy: f64, model: &Model) -> Result<TouchDown, UsageError> {
     TouchDown::new(theta0, vx, vy, model).map_err(|e| UsageError(e.to_string()))
 }
+
+/// A 3D stance (docs/model.md "The stance in 3D"): the lateral touch-down velocity and where the
+/// foot is placed, or the foot azimuth of straight running on alternating feet solved.
+#[derive(Args, Clone, Debug, Default)]
+pub struct SpaceArgs {
+    /// Lateral touch-down velocity, m/s (z to the runner's left): plans the stance in 3D, with
+    /// the family's path read as a height over the distance from the foot (default 0).
+    #[arg(long, value_name = "V", value_parser = finite, allow_hyphen_values = true)]
+    pub vz: Option<f64>,
+    /// Foot azimuth, deg: the foot placed at this angle from straight ahead toward the left
+    /// (+z), seen from the COM, in (-90, 90) (default 0).
+    #[arg(long, value_name = "DEG", value_parser = finite, allow_hyphen_values = true)]
+    pub foot_azimuth_deg: Option<f64>,
+    /// Solve the foot azimuth of straight running on alternating feet: the stance that takes
+    /// off with (vx0, -vy0, -vz), the next foot on the other side (needs --vz, not 0).
+    #[arg(long, conflicts_with = "foot_azimuth_deg")]
+    pub periodic_3d: bool,
+}
+
+/// What [`SpaceArgs`] ask: `None` for the plane.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpaceAsked {
+    /// `vz0`, m/s.
+    pub vz0: f64,
+    /// The foot azimuth, rad; `None` when it is to be solved (`--periodic-3d`).
+    pub foot_azimuth: Option<f64>,
+}
+
+impl SpaceArgs {
+    /// The 3D request, checked: `None` when no 3D flag is given.
+    pub fn asked(&self, family: &FamilyRef) -> Result<Option<SpaceAsked>, UsageError> {
+        if self.vz.is_none() && self.foot_azimuth_deg.is_none() && !self.periodic_3d {
+            return Ok(None);
+        }
+        if !family.plans_in_3d() {
+            return Err(UsageError(format!(
+                "--vz/--foot-azimuth-deg/--periodic-3d: family {} does not plan in 3D (only path families whose stance ends at the mirror point, paths even in x, do; there is no 3D SLIP)",
+                family.as_str()
+            )));
+        }
+        let vz0 = self.vz.unwrap_or(0.0);
+        if self.periodic_3d {
+            if vz0 == 0.0 {
+                return Err(UsageError(
+                    "--periodic-3d needs a lateral velocity --vz other than 0 (at --vz 0 the periodic gait is the planar one, foot azimuth 0)".into(),
+                ));
+            }
+            return Ok(Some(SpaceAsked {
+                vz0,
+                foot_azimuth: None,
+            }));
+        }
+        let deg = self.foot_azimuth_deg.unwrap_or(0.0);
+        if !(deg > -90.0 && deg < 90.0) {
+            return Err(UsageError(format!(
+                "--foot-azimuth-deg must lie in (-90, 90) deg, got {}",
+                Num(deg)
+            )));
+        }
+        Ok(Some(SpaceAsked {
+            vz0,
+            foot_azimuth: Some(deg.to_radians()),
+        }))
+    }
+}

@@ -143,6 +143,9 @@ impl FamilyOps for Declared {
     fn gait_only(&self) -> bool {
         self.inner.gait_only()
     }
+    fn plans_in_3d(&self) -> bool {
+        self.inner.plans_in_3d()
+    }
     fn precheck(&self, td: &TouchDown) -> Result<(), GaitError> {
         self.inner.precheck(td)
     }

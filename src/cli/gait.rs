@@ -3,7 +3,9 @@
 use clap::Args;
 use std::path::PathBuf;
 
-use super::args::{LegArgs, ModelArgs, TolArgs, TouchDownArgs, family_params, touchdown};
+use super::args::{
+    LegArgs, ModelArgs, SpaceArgs, SpaceAsked, TolArgs, TouchDownArgs, family_params, touchdown,
+};
 use super::output::{
     add_takeoff_fields, gait_table, gait_value, series_csv, takeoff_table, write_atomic,
 };
@@ -36,6 +38,8 @@ pub struct GaitArgs {
     pub model: ModelArgs,
     #[command(flatten)]
     pub leg: LegArgs,
+    #[command(flatten)]
+    pub space: SpaceArgs,
     #[command(flatten)]
     pub tol: TolArgs,
     /// Write the stance time series (t, x, y, xd, yd, F, Fx, Fy, power, and the knee's
@@ -188,7 +192,55 @@ pub fn asked(a: &GaitArgs, catalog: &Catalog) -> Result<(Setup, bool), CliError>
     s.options.series = a.series.as_ref().map(|_| sampling);
     s.options.next_theta0 = next_theta0(a.next_theta0_deg)?;
     s.as_asked(&a.leg)?;
+    if let Some(space) = a.space.asked(&s.family)? {
+        if a.leg.any() {
+            return Err(UsageError(
+                "--thigh/--shank/--gear: the knee of a 3D stance is not built yet (plan the leg in the plane)".into(),
+            )
+            .into());
+        }
+        s.in_3d(space)?;
+    }
     Ok((s, takeoff))
+}
+
+impl Setup {
+    /// Plans the stance in 3D as asked: with the foot azimuth given, or solved for straight
+    /// running on alternating feet (each trial stance unverified; the reported one verified as
+    /// asked).
+    pub fn in_3d(&mut self, space: SpaceAsked) -> Result<(), CliError> {
+        use pmb_core::space::{Lateral, periodic_azimuth_by};
+        self.options.leg = None;
+        let foot_azimuth = match space.foot_azimuth {
+            Some(phi) => phi,
+            None => {
+                let mut trial = GaitOptions {
+                    verify: false,
+                    series: None,
+                    landing_required: false,
+                    ..self.options
+                };
+                let mut ws = Workspace::new();
+                let found = periodic_azimuth_by(space.vz0, |phi| {
+                    trial.lateral = Some(Lateral {
+                        vz0: space.vz0,
+                        foot_azimuth: phi,
+                    });
+                    self.family
+                        .gait(&self.touchdown, &self.model, &self.params, &trial, &mut ws)
+                        .map(|g| g.space.map_or(f64::NAN, |s| s.takeoff.vz))
+                })
+                .map_err(pmb_core::gait::GaitError::from)
+                .map_err(super::Failure::from)?;
+                found.foot_azimuth
+            }
+        };
+        self.options.lateral = Some(Lateral {
+            vz0: space.vz0,
+            foot_azimuth,
+        });
+        Ok(())
+    }
 }
 
 /// The gait's JSON object: [`gait_value`], and the take-off quintic's fields for it.

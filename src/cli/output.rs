@@ -65,7 +65,37 @@ pub fn gait_value(g: &Gait, source: Theta0Source, model: &Model) -> Value {
         },
     });
     add_leg_fields(&mut v, g);
+    add_space_fields(&mut v, g);
     v
+}
+
+/// A 3D gait's fields (README "Running in 3D"; docs/model.md "The stance in 3D"): the lateral
+/// touch-down, the take-off velocity in full, the azimuth swept about the foot (null where the
+/// COM passes over it), the closest approach and `h`. `mid_force_n` is then the force at the
+/// closest approach and `step_length_m` the COM's horizontal travel between touch-downs.
+fn add_space_fields(v: &mut Value, g: &Gait) {
+    let (Some(s), Value::Object(o)) = (&g.space, v) else {
+        return;
+    };
+    for (k, x) in [
+        ("vz0_mps", num(s.vz0_mps)),
+        ("foot_azimuth_deg", num(s.foot_azimuth_rad.to_degrees())),
+        ("takeoff_vx_mps", num(s.takeoff.vx)),
+        ("takeoff_vy_mps", num(s.takeoff.vy)),
+        ("takeoff_vz_mps", num(s.takeoff.vz)),
+        (
+            "dpsi_deg",
+            s.dpsi_rad.map_or(Value::Null, |d| num(d.to_degrees())),
+        ),
+        ("rho_min_m", num(s.rho_min_m)),
+        ("h_m2ps", num(s.h_m2ps)),
+        (
+            "step_displacement_m",
+            json!([num(s.step_displacement_m.0), num(s.step_displacement_m.1)]),
+        ),
+    ] {
+        o.insert(k.into(), x);
+    }
 }
 
 /// The leg's fields (README "Command line"), on a gait that was asked for its knee: the leg,
@@ -201,6 +231,38 @@ pub fn gait_table(g: &Gait, source: Theta0Source, model: &Model) -> String {
             Fix(td.beta0().to_degrees(), 4)
         ),
     );
+    if let Some(sp) = &g.space {
+        row(
+            "3D: lateral velocity, foot",
+            format!(
+                "vz0 {} m/s, foot azimuth {} deg",
+                Fix(sp.vz0_mps, 4),
+                Fix(sp.foot_azimuth_rad.to_degrees(), 4)
+            ),
+        );
+        row(
+            "3D: take-off velocity",
+            format!(
+                "vx {} m/s, vy {} m/s, vz {} m/s",
+                Fix(sp.takeoff.vx, 4),
+                Fix(sp.takeoff.vy, 4),
+                Fix(sp.takeoff.vz, 4)
+            ),
+        );
+        row(
+            "3D: about the foot",
+            format!(
+                "closest {} m, swept {}, h {} m^2/s",
+                Dec(sp.rho_min_m, 4),
+                sp.dpsi_rad
+                    .map_or("undefined (over the foot)".to_string(), |d| format!(
+                        "{} deg",
+                        Fix(d.to_degrees(), 3)
+                    )),
+                Fix(sp.h_m2ps, 5)
+            ),
+        );
+    }
     for (k, v) in &g.coefficients {
         row(&format!("coefficient {k}"), format!("{v:.9e}"));
     }
@@ -361,6 +423,9 @@ pub fn knee_row(g: &Gait, r: &pmb_core::stance::SeriesRow) -> Option<[f64; 6]> {
 pub fn series_csv(g: &Gait) -> String {
     let mut s = String::from("t_s,x_m,y_m,xd_mps,yd_mps,force_n,fx_n,fy_n,power_w");
     let with_knee = g.leg.as_ref().is_some_and(|l| l.knee.is_ok());
+    if g.space.is_some() {
+        s.push_str(",z_m,zd_mps,fz_n");
+    }
     if with_knee {
         for c in KNEE_COLUMNS {
             s.push(',');
@@ -381,6 +446,12 @@ pub fn series_csv(g: &Gait) -> String {
             csv_num(r.fy),
             csv_num(r.power)
         ));
+        if g.space.is_some() {
+            for v in [r.z, r.zd, r.fz] {
+                s.push(',');
+                s.push_str(&csv_num(v));
+            }
+        }
         for v in knee_row(g, r).iter().flatten() {
             s.push(',');
             s.push_str(&csv_num(*v));

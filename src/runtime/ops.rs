@@ -28,6 +28,9 @@ impl FamilyOps for RuntimeOps {
     fn param_defaults(&self) -> &'static [f64] {
         self.0.param_defaults()
     }
+    fn plans_in_3d(&self) -> bool {
+        self.0.end() == pmb_core::StanceEnd::MirrorPoint
+    }
     fn gait(
         &self,
         td: &TouchDown,

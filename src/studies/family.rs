@@ -34,6 +34,11 @@ pub trait FamilyOps: Send + Sync {
     fn gait_only(&self) -> bool {
         false
     }
+    /// Whether this family plans in 3D (docs/model.md "The stance in 3D"): a path whose stance
+    /// ends at the mirror point, read as `p(rho)`. SLIP and the take-off quintic do not.
+    fn plans_in_3d(&self) -> bool {
+        false
+    }
     /// Refuses, before any fit, a touch-down at which the path cannot exist.
     fn precheck(&self, _td: &TouchDown) -> Result<(), GaitError> {
         Ok(())
@@ -154,6 +159,11 @@ impl FamilyRef {
         self.0.gait_only()
     }
 
+    /// [`FamilyOps::plans_in_3d`].
+    pub fn plans_in_3d(&self) -> bool {
+        self.0.plans_in_3d()
+    }
+
     /// Refuses a touch-down at which the path cannot exist.
     pub fn precheck(&self, td: &TouchDown) -> Result<(), GaitError> {
         self.0.precheck(td)
@@ -263,6 +273,9 @@ impl<F: Family> FamilyOps for Compiled<F> {
     }
     fn precheck(&self, td: &TouchDown) -> Result<(), GaitError> {
         (self.precheck)(td)
+    }
+    fn plans_in_3d(&self) -> bool {
+        F::END == pmb_core::StanceEnd::MirrorPoint
     }
     fn gait(
         &self,

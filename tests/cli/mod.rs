@@ -12,6 +12,7 @@ mod reliability;
 mod robustness;
 mod series;
 mod shard;
+mod space;
 mod takeoff;
 mod user_families;
 

@@ -232,3 +232,18 @@ fn readme_design_block_is_what_optimize_prints() {
 fn readme_robustness_block_is_what_robustness_prints() {
     check("`cargo run --release -- robustness`:", &["robustness"]);
 }
+
+#[test]
+fn readme_3d_block_is_what_gait_prints() {
+    check(
+        "`pmb gait --family tuned-quartic --vz 0.1 --periodic-3d`:",
+        &[
+            "gait",
+            "--family",
+            "tuned-quartic",
+            "--vz",
+            "0.1",
+            "--periodic-3d",
+        ],
+    );
+}

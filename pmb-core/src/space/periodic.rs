@@ -7,7 +7,8 @@
 //! then Brent's method to [`AZIMUTH_XTOL`]. Near 90 deg the stance degenerates (zero stance
 //! time), and where a stance cannot be planned the scan steps over it.
 
-use super::{Lateral, SpaceError, SpaceTouchDown, measure};
+use super::stance::measure;
+use super::touchdown::{Lateral, SpaceError, SpaceTouchDown};
 use crate::model::{FitError, FittedPath, Model, TouchDown};
 use crate::optimize::try_brent_root;
 use crate::stance::{StanceError, StanceOptions, Workspace};
@@ -39,16 +40,7 @@ pub fn periodic_azimuth<P: FittedPath>(
     fit: impl Fn(&TouchDown, &Model) -> Result<P, FitError>,
     ws: &mut Workspace,
 ) -> Result<PeriodicAzimuth, SpaceError> {
-    if vz0 == 0.0 {
-        return Ok(PeriodicAzimuth {
-            foot_azimuth: 0.0,
-            residual_mps: 0.0,
-            stances: 0,
-        });
-    }
-    let mut stances = 0usize;
-    let mut residual = |phi: f64| -> Result<f64, StanceError> {
-        stances += 1;
+    periodic_azimuth_by(vz0, |phi| -> Result<f64, StanceError> {
         let lateral = Lateral {
             vz0,
             foot_azimuth: phi,
@@ -60,7 +52,33 @@ pub fn periodic_azimuth<P: FittedPath>(
             })?;
         let (ftd, fm) = std.fit_frame(model);
         let fam = fit(&ftd, &fm)?;
-        Ok(measure(&fam, &std, model, opts, ws)?.takeoff.vz + vz0)
+        Ok(measure(&fam, &std, model, opts, ws)?.takeoff.vz)
+    })
+}
+
+/// [`periodic_azimuth`] over any way of planning the stance: `vz1_at(phi0)` is the take-off
+/// lateral velocity with the foot at `phi0` (a family handle's gait, say), m/s.
+pub fn periodic_azimuth_by<E: core::fmt::Display>(
+    vz0: f64,
+    mut vz1_at: impl FnMut(f64) -> Result<f64, E>,
+) -> Result<PeriodicAzimuth, SpaceError> {
+    if vz0 == 0.0 {
+        return Ok(PeriodicAzimuth {
+            foot_azimuth: 0.0,
+            residual_mps: 0.0,
+            stances: 0,
+        });
+    }
+    if !vz0.is_finite() {
+        return Err(SpaceError::InvalidInput {
+            what: "vz0, m/s",
+            value: vz0,
+        });
+    }
+    let stances = core::cell::Cell::new(0usize);
+    let mut residual = |phi: f64| -> Result<f64, String> {
+        stances.set(stances.get() + 1);
+        vz1_at(phi).map(|vz1| vz1 + vz0).map_err(|e| e.to_string())
     };
     let sign = vz0.signum();
     let quarter = core::f64::consts::FRAC_PI_2;
@@ -78,7 +96,7 @@ pub fn periodic_azimuth<P: FittedPath>(
                         Ok(root) => Ok(PeriodicAzimuth {
                             foot_azimuth: root.x,
                             residual_mps: root.f,
-                            stances,
+                            stances: stances.get(),
                         }),
                         Err(e) => Err(SpaceError::NoPeriodicAzimuth {
                             why: format!(
@@ -93,11 +111,7 @@ pub fn periodic_azimuth<P: FittedPath>(
             }
             Err(e) => {
                 if failures.len() < 3 {
-                    failures.push(format!(
-                        "{} deg: {}",
-                        crate::numfmt::Num(phi.to_degrees()),
-                        e.kind()
-                    ));
+                    failures.push(format!("{} deg: {e}", crate::numfmt::Num(phi.to_degrees())));
                 }
                 last = None;
             }

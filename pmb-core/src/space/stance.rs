@@ -16,7 +16,7 @@
 //! 4 the closest approach (`x xd + z zd` rising through 0, not terminal), 5 a sign change of
 //! the leg power (not terminal: the positive work `∫|F rd| dt` is the signed work split there).
 
-use super::SpaceTouchDown;
+use super::touchdown::SpaceTouchDown;
 use crate::flight::TakeOff;
 use crate::integrate::{Direction, EventSpec, Tolerance};
 use crate::metrics::{Extremum, HUMP_THRESHOLD, Profile, count_humps};
@@ -625,4 +625,31 @@ impl<F: FittedPath> SpaceStance<'_, F> {
             stats: self.ws.space_forward.stats(),
         })
     }
+}
+
+/// What a 3D gait reports beyond the planar report's fields (`crate::gait::Gait::space`).
+/// SI units, angles in rad.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpaceReport {
+    /// The lateral touch-down velocity, m/s.
+    pub vz0_mps: f64,
+    /// The foot azimuth, rad.
+    pub foot_azimuth_rad: f64,
+    /// The take-off state, foot at the origin.
+    pub takeoff: SpaceTakeOff,
+    /// The azimuth swept about the foot, rad (`None` where `h = 0`).
+    pub dpsi_rad: Option<f64>,
+    /// The closest approach to the foot, m.
+    pub rho_min_m: f64,
+    /// `h`, m^2/s.
+    pub h_m2ps: f64,
+    /// `h1 - h0`, m^2/s.
+    pub h_change_m2ps: f64,
+    /// `∫F z/r dt`, N s.
+    pub lateral_impulse_ns: f64,
+    /// Time of the closest approach, s.
+    pub mid_time_s: f64,
+    /// The COM's horizontal displacement from this touch-down to the next, `(dx, dz)`, m
+    /// (NaN where the flight does not land).
+    pub step_displacement_m: (f64, f64),
 }
