@@ -53,13 +53,7 @@ impl fmt::Display for Dec {
         let (v, d) = (self.0, self.1);
         let a = v.abs();
         if !v.is_finite() || a < 1e9 {
-            let text = format!("{v:.d$}");
-            // A value that rounds to zero is shown without a sign (-1e-13 is `0.00`, not
-            // `-0.00`).
-            match text.strip_prefix('-') {
-                Some(rest) if rest.bytes().all(|b| b == b'0' || b == b'.') => f.write_str(rest),
-                _ => f.write_str(&text),
-            }
+            write!(f, "{v:.d$}")
         } else {
             write!(f, "{v:.3e}")
         }
