@@ -14,6 +14,7 @@ use crate::catalog::Catalog;
 use crate::studies::family::FamilyRef;
 use crate::studies::steps as study;
 use pmb_core::numfmt::Num;
+use pmb_core::space::{HeadingPolicy, HeadingStability, Lateral, heading_stability};
 use pmb_core::steps::{Policy, Stability};
 
 #[derive(Args, Debug)]
@@ -24,8 +25,19 @@ pub struct StabilityArgs {
     /// symmetric (default for a path family), slip (default for --family slip), or deadbeat
     /// (default for --family takeoff-quintic; every stance a take-off quintic aimed back at
     /// the periodic gait's apex).
-    #[arg(long, value_name = "POLICY", value_parser = parse_policy)]
-    pub policy: Option<Policy>,
+    /// With --3d: world (the periodic foot azimuth fixed in the world frame, the default),
+    /// heading (relative to the current heading) or lateral-deadbeat (solved each step for the
+    /// periodic lateral take-off).
+    #[arg(long, value_name = "POLICY", value_parser = parse_any_policy)]
+    pub policy: Option<AnyPolicy>,
+    /// The heading stability of straight running on alternating feet in 3D (docs/model.md
+    /// "The stance in 3D") at the periodic gait with lateral touch-down velocity --vz; the
+    /// family defaults to tuned-quartic.
+    #[arg(long = "3d")]
+    pub three_d: bool,
+    /// With --3d: the periodic gait's lateral touch-down velocity, m/s (not 0).
+    #[arg(long, value_name = "V", requires = "three_d", value_parser = super::args::finite, allow_hyphen_values = true)]
+    pub vz: Option<f64>,
     #[command(flatten)]
     pub touchdown: TouchDownArgs,
     /// A free design parameter of the family, NAME=VALUE (repeatable).
@@ -38,6 +50,24 @@ pub struct StabilityArgs {
     /// Print one JSON object instead of the readable summary.
     #[arg(long)]
     pub json: bool,
+}
+
+/// A planar policy (the apex map) or, with `--3d`, a foot placement policy.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum AnyPolicy {
+    /// `symmetric`, `deadbeat`, `slip`.
+    Planar(Policy),
+    /// `world`, `heading`, `lateral-deadbeat`.
+    Heading(HeadingPolicy),
+}
+
+fn parse_any_policy(s: &str) -> Result<AnyPolicy, String> {
+    match HeadingPolicy::parse(s) {
+        Some(p) => Ok(AnyPolicy::Heading(p)),
+        None => parse_policy(s).map(AnyPolicy::Planar).map_err(|_| {
+            format!("unknown policy `{s}` (known: symmetric, deadbeat, slip; with --3d: world, heading, lateral-deadbeat)")
+        }),
+    }
 }
 
 /// `"neutral"` when every multiplier is held at 1, else `"stable"` or `"unstable"`.
@@ -210,13 +240,27 @@ pub fn stability_table(family: &FamilyRef, setup: &Setup, s: &Stability) -> Stri
 }
 
 pub fn run(a: StabilityArgs, catalog: &Catalog) -> Result<(), CliError> {
-    let policy = match (a.policy, a.family.as_deref()) {
+    if a.three_d {
+        return run_3d(a, catalog);
+    }
+    let given = match a.policy {
+        Some(AnyPolicy::Heading(p)) => {
+            return Err(super::UsageError(format!(
+                "--policy {}: a 3D foot placement policy, for `pmb stability --3d --vz V`",
+                p.as_str()
+            ))
+            .into());
+        }
+        Some(AnyPolicy::Planar(p)) => Some(p),
+        None => None,
+    };
+    let policy = match (given, a.family.as_deref()) {
         (Some(p), _) => p,
         (None, Some("slip")) => Policy::Slip,
         (None, Some("takeoff-quintic")) => Policy::Deadbeat,
         (None, _) => Policy::Symmetric,
     };
-    let family = family_for(policy, a.policy.is_some(), a.family.as_deref(), catalog)?;
+    let family = family_for(policy, given.is_some(), a.family.as_deref(), catalog)?;
     if policy == Policy::Deadbeat && !a.params.is_empty() {
         return Err(super::UsageError(
             "--param: the deadbeat policy's take-off quintic has its take-off velocity set by the periodic gait and its angle solved".into(),
@@ -240,4 +284,194 @@ pub fn run(a: StabilityArgs, catalog: &Catalog) -> Result<(), CliError> {
         super::io::out(&stability_table(&family, &s, &result))?;
     }
     Ok(())
+}
+
+/// `pmb stability --3d`: the heading multiplier of a foot placement policy at the periodic
+/// alternating gait (docs/model.md "The stance in 3D"), with the two multipliers held at 1 by
+/// the kept apex height and horizontal speed.
+fn run_3d(a: StabilityArgs, catalog: &Catalog) -> Result<(), CliError> {
+    let usage = |m: String| CliError::from(super::UsageError(m));
+    let policy = match a.policy {
+        None => HeadingPolicy::World,
+        Some(AnyPolicy::Heading(p)) => p,
+        Some(AnyPolicy::Planar(p)) => {
+            return Err(usage(format!(
+                "--policy {} is a planar policy; with --3d: world, heading, lateral-deadbeat",
+                p.as_str()
+            )));
+        }
+    };
+    let vz = match a.vz {
+        Some(v) if v != 0.0 => v,
+        _ => {
+            return Err(usage(
+                "--3d needs the periodic gait's lateral velocity --vz V, not 0 (at 0 it is the planar gait, whose heading has no lateral motion to correct)".into(),
+            ));
+        }
+    };
+    let name = a.family.as_deref().unwrap_or("tuned-quartic");
+    let family = super::gait::parse_family(name, catalog)?;
+    if !family.plans_in_3d() {
+        return Err(usage(format!(
+            "--3d: family {name} does not plan in 3D (only path families whose stance ends at the mirror point do; there is no 3D SLIP)"
+        )));
+    }
+    let s = setup(family.clone(), &a.touchdown, &a.model, &a.tol, &a.params)?;
+    let mut ws = pmb_core::Workspace::new();
+    let result = heading_stability(policy, s.touchdown.vx0, vz, |vx, vz, phi| {
+        let td = pmb_core::TouchDown::new(s.touchdown.theta0, vx, s.touchdown.vy0, &s.model)?;
+        let opts = pmb_core::GaitOptions {
+            verify: false,
+            landing_required: false,
+            lateral: Some(Lateral {
+                vz0: vz,
+                foot_azimuth: phi,
+            }),
+            ..s.options
+        };
+        let g = family.gait(&td, &s.model, &s.params, &opts, &mut ws)?;
+        let to = g.space.map(|sp| sp.takeoff);
+        Ok::<_, pmb_core::GaitError>(to.map_or((f64::NAN, f64::NAN), |t| (t.vx, t.vz)))
+    })
+    .map_err(pmb_core::GaitError::from)
+    .map_err(super::Failure::from)?;
+    let view = Heading3d::of(&result);
+    if a.json {
+        super::io::out_line(&heading_value(&family, &s, vz, &result, &view).to_string())?;
+    } else {
+        super::io::out(&heading_table(&family, &s, vz, &result, &view))?;
+    }
+    Ok(())
+}
+
+/// The folded map's three multipliers, modulus-descending, and what the verdict reads off them.
+struct Heading3d {
+    /// `[re, im]` of the heading multiplier and the two 1s.
+    multipliers: Vec<[f64; 2]>,
+    /// The indices of the 1s.
+    neutral: Vec<usize>,
+    stable: bool,
+    verdict: &'static str,
+}
+
+impl Heading3d {
+    fn of(r: &HeadingStability) -> Heading3d {
+        let m = r.multiplier;
+        let first = m.abs() >= 1.0;
+        let multipliers = if first {
+            vec![[m, 0.0], [1.0, 0.0], [1.0, 0.0]]
+        } else {
+            vec![[1.0, 0.0], [1.0, 0.0], [m, 0.0]]
+        };
+        let neutral = if first { vec![1, 2] } else { vec![0, 1] };
+        // On the unit circle to the error estimate (at least 1e-6): neutral, not stable.
+        let tol = r.multiplier_error.max(1e-6);
+        let on_circle = (m.abs() - 1.0).abs() <= tol;
+        let stable = m.abs() < 1.0 - tol;
+        Heading3d {
+            multipliers,
+            neutral,
+            stable,
+            verdict: if on_circle {
+                "neutral"
+            } else if stable {
+                "stable"
+            } else {
+                "unstable"
+            },
+        }
+    }
+}
+
+fn heading_value(
+    family: &FamilyRef,
+    setup: &Setup,
+    vz: f64,
+    r: &HeadingStability,
+    v: &Heading3d,
+) -> Value {
+    let td = &setup.touchdown;
+    json!({
+        "policy": r.policy.as_str(),
+        "family": family.as_str(),
+        "theta0_deg": num(td.theta0.to_degrees()),
+        "theta0_source": setup.theta0_source.as_str(),
+        "vx0_mps": num(td.vx0),
+        "vy0_mps": num(td.vy0),
+        "vz0_mps": num(vz),
+        "foot_azimuth_deg": num(r.foot_azimuth.to_degrees()),
+        "heading_deg": num(r.heading.to_degrees()),
+        "state": ["heading_rad", "apex_height_m", "horizontal_speed_mps"],
+        "method": "the step folded by the mirror z -> -z, d alpha'/d alpha by central differences at delta and delta/2 and Richardson's extrapolation; the change from the delta/2 difference is the error estimate",
+        "delta_rad": num(r.delta),
+        "fixed_point_residual_rad": num(r.fixed_point_residual),
+        "multipliers": v.multipliers.iter().map(|z| json!([num(z[0]), num(z[1])])).collect::<Vec<_>>(),
+        "moduli": v.multipliers.iter().map(|z| num(z[0].hypot(z[1]))).collect::<Vec<_>>(),
+        "multiplier_error": num(r.multiplier_error),
+        "neutral": v.neutral,
+        "neutral_reason": "symmetric stances keep the apex height and the horizontal speed: two multipliers are 1",
+        "stable": v.stable,
+        "verdict": v.verdict,
+        "stances": r.stances,
+        "rtol": num(setup.options.stance.rtol),
+        "model": {
+            "mass_kg": num(setup.model.mass),
+            "leg_length_m": num(setup.model.leg_length),
+            "stiffness_n_per_m": num(setup.model.stiffness),
+            "gravity_mps2": num(setup.model.gravity),
+        },
+    })
+}
+
+fn heading_table(
+    family: &FamilyRef,
+    setup: &Setup,
+    vz: f64,
+    r: &HeadingStability,
+    v: &Heading3d,
+) -> String {
+    let td = &setup.touchdown;
+    let mut t = String::new();
+    let mut row = |label: &str, value: String| t.push_str(&format!("  {label:<28} {value}\n"));
+    row(
+        "policy (3D)",
+        format!("{} ({})", r.policy.as_str(), family.as_str()),
+    );
+    row(
+        "attack angle theta0",
+        format!(
+            "{} deg ({})",
+            Fix(td.theta0.to_degrees(), 4),
+            setup.theta0_source.as_str(),
+        ),
+    );
+    row(
+        "periodic alternating gait",
+        format!(
+            "touch-down vx0 = {} m/s, vy0 = {} m/s, vz0 = {} m/s; foot azimuth {} deg",
+            Num(td.vx0),
+            Num(td.vy0),
+            Num(vz),
+            Fix(r.foot_azimuth.to_degrees(), 4)
+        ),
+    );
+    row(
+        "heading multiplier",
+        format!(
+            "d alpha'/d alpha = {} (error {}; Richardson on steps {:.0e} rad and half)",
+            f6(r.multiplier),
+            error_bound(r.multiplier_error),
+            r.delta
+        ),
+    );
+    row(
+        "neutral multipliers",
+        "1, 1 (apex height and horizontal speed kept by symmetric stances)".into(),
+    );
+    row("verdict", v.verdict.to_string());
+    row(
+        "integration tolerance",
+        format!("rtol = atol = {:e}", setup.options.stance.rtol),
+    );
+    t
 }

@@ -247,3 +247,11 @@ fn readme_3d_block_is_what_gait_prints() {
         ],
     );
 }
+
+#[test]
+fn readme_3d_stability_block_is_what_stability_prints() {
+    check(
+        "`cargo run --release -- stability --3d --vz 0.1`:",
+        &["stability", "--3d", "--vz", "0.1"],
+    );
+}

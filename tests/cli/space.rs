@@ -197,3 +197,76 @@ fn what_cannot_plan_in_3d_is_refused() {
         assert!(said.contains(what), "{args:?}: {said}");
     }
 }
+
+#[test]
+fn the_three_foot_placement_policies_multipliers() {
+    let stab = |policy: &str| {
+        let out = pmb(&[
+            "stability",
+            "--3d",
+            "--vz",
+            "0.1",
+            "--policy",
+            policy,
+            "--json",
+        ]);
+        assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+        json(&out)
+    };
+    let heading_multiplier = |v: &serde_json::Value| {
+        let ms = v["multipliers"].as_array().unwrap();
+        assert_eq!(ms.len(), 3);
+        let moduli: Vec<f64> = v["moduli"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|m| m.as_f64().unwrap())
+            .collect();
+        assert!(moduli.windows(2).all(|w| w[0] >= w[1]), "{v}");
+        let neutral: Vec<usize> = v["neutral"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|i| i.as_u64().unwrap() as usize)
+            .collect();
+        assert_eq!(neutral.len(), 2);
+        for &i in &neutral {
+            assert_eq!(ms[i], serde_json::json!([1.0, 0.0]));
+        }
+        let k = (0..3).find(|i| !neutral.contains(i)).unwrap();
+        ms[k][0].as_f64().unwrap()
+    };
+    let world = stab("world");
+    assert!(heading_multiplier(&world) < -1.0, "{world}");
+    assert_eq!(world["stable"], false);
+    assert_eq!(world["verdict"], "unstable");
+    let heading = stab("heading");
+    assert!(
+        (heading_multiplier(&heading) + 1.0).abs() < 1e-6,
+        "{heading}"
+    );
+    assert_eq!(heading["verdict"], "neutral");
+    assert_eq!(heading["stable"], false);
+    let deadbeat = stab("lateral-deadbeat");
+    assert!(heading_multiplier(&deadbeat).abs() < 1e-6, "{deadbeat}");
+    assert_eq!(deadbeat["stable"], true);
+    // The periodic gait is the one `pmb gait --periodic-3d` solves.
+    let g = gait(&["--family", "tuned-quartic", "--vz", "0.1", "--periodic-3d"]);
+    assert!((f(&world, "foot_azimuth_deg") - f(&g, "foot_azimuth_deg")).abs() < 1e-9);
+    for (args, what) in [
+        (&["stability", "--3d"][..], "--vz"),
+        (
+            &["stability", "--3d", "--vz", "0.1", "--policy", "symmetric"][..],
+            "planar policy",
+        ),
+        (&["stability", "--policy", "heading"][..], "--3d"),
+        (
+            &["stability", "--3d", "--vz", "0.1", "--family", "slip"][..],
+            "does not plan in 3D",
+        ),
+    ] {
+        let out = pmb(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(stderr(&out).contains(what), "{args:?}: {}", stderr(&out));
+    }
+}

@@ -7,10 +7,12 @@
 //! fitted in) and the errors; `stance.rs` the planner; `periodic.rs` the foot azimuth of
 //! straight running on alternating feet.
 
+mod heading;
 mod periodic;
 mod stance;
 mod touchdown;
 
+pub use heading::{HEADING_DELTA, HeadingPolicy, HeadingStability, heading_stability};
 pub use periodic::{PeriodicAzimuth, periodic_azimuth, periodic_azimuth_by};
 pub use stance::{SpaceMeasured, SpaceReport, SpaceStance, SpaceTakeOff, measure, plan};
 pub use touchdown::{Lateral, SpaceError, SpaceTouchDown};

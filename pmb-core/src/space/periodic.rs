@@ -60,25 +60,42 @@ pub fn periodic_azimuth<P: FittedPath>(
 /// lateral velocity with the foot at `phi0` (a family handle's gait, say), m/s.
 pub fn periodic_azimuth_by<E: core::fmt::Display>(
     vz0: f64,
-    mut vz1_at: impl FnMut(f64) -> Result<f64, E>,
+    vz1_at: impl FnMut(f64) -> Result<f64, E>,
 ) -> Result<PeriodicAzimuth, SpaceError> {
-    if vz0 == 0.0 {
-        return Ok(PeriodicAzimuth {
-            foot_azimuth: 0.0,
-            residual_mps: 0.0,
-            stances: 0,
-        });
+    let stances = core::cell::Cell::new(0usize);
+    let mut counted = vz1_at;
+    let (foot_azimuth, residual_mps) = solve_azimuth(vz0, -vz0, |phi| {
+        stances.set(stances.get() + 1);
+        counted(phi)
+    })?;
+    Ok(PeriodicAzimuth {
+        foot_azimuth,
+        residual_mps,
+        stances: stances.get(),
+    })
+}
+
+/// The foot azimuth, with the sign of `vz0`, at which the take-off lateral velocity
+/// `vz1_at(phi0)` is `target`, and the residual there: the scan of the quarter-turn and
+/// Brent's method (this file's docs). At `vz0 = 0` and `target = 0` it is 0, the plane.
+pub(crate) fn solve_azimuth<E: core::fmt::Display>(
+    vz0: f64,
+    target: f64,
+    mut vz1_at: impl FnMut(f64) -> Result<f64, E>,
+) -> Result<(f64, f64), SpaceError> {
+    if vz0 == 0.0 && target == 0.0 {
+        return Ok((0.0, 0.0));
     }
-    if !vz0.is_finite() {
+    if !(vz0.is_finite() && target.is_finite()) || vz0 == 0.0 {
         return Err(SpaceError::InvalidInput {
-            what: "vz0, m/s",
+            what: "vz0, m/s (finite, not 0 for a lateral target)",
             value: vz0,
         });
     }
-    let stances = core::cell::Cell::new(0usize);
     let mut residual = |phi: f64| -> Result<f64, String> {
-        stances.set(stances.get() + 1);
-        vz1_at(phi).map(|vz1| vz1 + vz0).map_err(|e| e.to_string())
+        vz1_at(phi)
+            .map(|vz1| vz1 - target)
+            .map_err(|e| e.to_string())
     };
     let sign = vz0.signum();
     let quarter = core::f64::consts::FRAC_PI_2;
@@ -93,11 +110,7 @@ pub fn periodic_azimuth_by<E: core::fmt::Display>(
                 {
                     let (lo, hi) = if a < phi { (a, phi) } else { (phi, a) };
                     return match try_brent_root(&mut residual, lo, hi, AZIMUTH_XTOL) {
-                        Ok(root) => Ok(PeriodicAzimuth {
-                            foot_azimuth: root.x,
-                            residual_mps: root.f,
-                            stances: stances.get(),
-                        }),
+                        Ok(root) => Ok((root.x, root.f)),
                         Err(e) => Err(SpaceError::NoPeriodicAzimuth {
                             why: format!(
                                 "the root search between {} and {} deg failed: {e}",
@@ -119,7 +132,8 @@ pub fn periodic_azimuth_by<E: core::fmt::Display>(
     }
     Err(SpaceError::NoPeriodicAzimuth {
         why: format!(
-            "vz1 + vz0 keeps its sign over the foot azimuths 0 to {} deg in steps of {} deg{}",
+            "the take-off lateral velocity never reaches {} m/s over the foot azimuths 0 to {} deg in steps of {} deg{}",
+            crate::numfmt::Num(target),
             crate::numfmt::Num(sign * 90.0 * (SCAN_STEPS - 1) as f64 / SCAN_STEPS as f64),
             crate::numfmt::Num(90.0 / SCAN_STEPS as f64),
             if failures.is_empty() {

@@ -309,3 +309,57 @@ fn angular_momentum_and_approach_speed_by_hand() {
     );
     assert_eq!(behind.unwrap_err().kind(), "foot-behind");
 }
+
+/// One stance of the tuned quartic by hand with the foot at `phi` (rad), at tolerance `rtol`:
+/// the take-off horizontal velocity.
+fn takeoff_h(vx: f64, vz: f64, phi: f64, rtol: f64) -> Result<(f64, f64), crate::GaitError> {
+    let (td, model) = reference();
+    let td = crate::TouchDown::new(td.theta0, vx, td.vy0, &model)?;
+    let opts = GaitOptions {
+        verify: false,
+        ..GaitOptions::new(rtol)
+    };
+    let opts = GaitOptions {
+        lateral: Some(Lateral {
+            vz0: vz,
+            foot_azimuth: phi,
+        }),
+        ..opts
+    };
+    let g = pmb_gait::<HandTunedQuartic>(&td, &model, &[], &opts, &mut Workspace::new())?;
+    let to = g.space.unwrap().takeoff;
+    Ok((to.vx, to.vz))
+}
+
+#[test]
+fn the_heading_policies_multipliers() {
+    let (vx, vz) = (3.0, 0.1);
+    let stab = |policy| {
+        heading_stability(policy, vx, vz, |vx, vz, phi| takeoff_h(vx, vz, phi, 1e-10)).unwrap()
+    };
+    // A rotation of the whole motion is a motion: the heading policy's multiplier is -1.
+    let heading = stab(HeadingPolicy::Heading);
+    assert!((heading.multiplier + 1.0).abs() < 1e-6, "{heading:?}");
+    assert!(heading.fixed_point_residual.abs() < 1e-9, "{heading:?}");
+    // Each step aims back at the periodic lateral take-off: 0.
+    let deadbeat = stab(HeadingPolicy::LateralDeadbeat);
+    assert!(deadbeat.multiplier.abs() < 1e-6, "{deadbeat:?}");
+    // The world-fixed foot: beyond -1 (unstable, as for the 3D SLIP with fixed leg
+    // placement), held to a plain central difference of the folded map at rtol 1e-12.
+    let world = stab(HeadingPolicy::World);
+    assert!(world.multiplier < -1.0, "{world:?}");
+    let phi = world.foot_azimuth;
+    let speed = vx.hypot(vz);
+    let alpha0 = vz.atan2(vx);
+    let fold = |alpha: f64| {
+        let (vx1, vz1) = takeoff_h(speed * alpha.cos(), speed * alpha.sin(), phi, 1e-12).unwrap();
+        -vz1.atan2(vx1)
+    };
+    let d = 1e-4;
+    let fd = (fold(alpha0 + d) - fold(alpha0 - d)) / (2.0 * d);
+    assert!(
+        (world.multiplier - fd).abs() < 1e-6,
+        "{} vs {fd}",
+        world.multiplier
+    );
+}
