@@ -89,25 +89,36 @@ impl TouchDownArgs {
             ));
         }
         if polar {
-            let speed = self.speed.unwrap_or(DEFAULT_VX.hypot(DEFAULT_VY));
-            let beta0_deg = self
-                .beta0_deg
-                .unwrap_or((-DEFAULT_VY).atan2(DEFAULT_VX).to_degrees());
-            if speed <= 0.0 {
-                return Err(UsageError(format!(
-                    "--speed must be a positive number of m/s, got {}",
-                    Num(speed)
-                )));
-            }
-            if !(0.0..90.0).contains(&beta0_deg) {
-                return Err(UsageError(format!(
-                    "--beta0-deg must lie in [0, 90) deg below the horizontal, got {}",
-                    Num(beta0_deg)
-                )));
-            }
+            let (speed, beta0_deg) = self.polar()?;
             let beta0 = beta0_deg.to_radians();
             return Ok((speed * beta0.cos(), -speed * beta0.sin()));
         }
+        self.cartesian()
+    }
+
+    /// `--speed` and `--beta0-deg` (m/s, deg) with their defaults, validated.
+    pub fn polar(&self) -> Result<(f64, f64), UsageError> {
+        let speed = self.speed.unwrap_or(DEFAULT_VX.hypot(DEFAULT_VY));
+        let beta0_deg = self
+            .beta0_deg
+            .unwrap_or((-DEFAULT_VY).atan2(DEFAULT_VX).to_degrees());
+        if speed <= 0.0 {
+            return Err(UsageError(format!(
+                "--speed must be a positive number of m/s, got {}",
+                Num(speed)
+            )));
+        }
+        if !(0.0..90.0).contains(&beta0_deg) {
+            return Err(UsageError(format!(
+                "--beta0-deg must lie in [0, 90) deg below the horizontal, got {}",
+                Num(beta0_deg)
+            )));
+        }
+        Ok((speed, beta0_deg))
+    }
+
+    /// `--vx` and `--vy` (m/s) with their defaults, validated.
+    pub fn cartesian(&self) -> Result<(f64, f64), UsageError> {
         let vx = self.vx.unwrap_or(DEFAULT_VX);
         let vy = self.vy.unwrap_or(DEFAULT_VY);
         if vx <= 0.0 {

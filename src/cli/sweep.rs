@@ -9,10 +9,11 @@ use super::args::{ModelArgs, TolArgs, family_params, finite, step_frequency};
 use super::output::{io_failure, prepare_folder, remove_old_set, write_atomic};
 use super::{CliError, UsageError};
 use crate::catalog::Catalog;
-use crate::studies::range::parse_grid;
+use crate::studies::range::{Grid, parse_grid};
 use crate::studies::sweep::shard::{self, Shard};
 use crate::studies::sweep::{
-    self, PAPER_SPEED_MPS, SweepOptimum, SweepResult, SweepSpec, run_sweep,
+    self, Axis, AxisValues, Over, PAPER_SPEED_MPS, SweepOptimum, SweepResult, SweepSpec, Variable,
+    Velocity, run_sweep,
 };
 use pmb_core::gait::GaitOptions;
 use pmb_core::numfmt::Num;
@@ -25,15 +26,31 @@ pub struct SweepArgs {
     /// A family declared in FILE (the text of a `family!` declaration) instead of --family.
     #[arg(long, value_name = "FILE", conflicts_with = "family")]
     pub family_file: Option<std::path::PathBuf>,
-    /// Attack angles from the vertical, deg, as A:B:STEP (both ends included).
+    /// Attack angles from the vertical, deg, as A:B:STEP (both ends included); with --over,
+    /// one attack angle D (default: each cell's SLIP periodic angle, as `pmb gait`).
     #[arg(long, value_name = "A:B:STEP", allow_hyphen_values = true)]
-    pub theta0_deg: String,
-    /// Velocity angles below the horizontal, deg, as A:B:STEP (both ends included).
+    pub theta0_deg: Option<String>,
+    /// Velocity angles below the horizontal, deg, as A:B:STEP (both ends included); with
+    /// --over, one velocity angle B (default 9.4623, as `pmb gait`).
     #[arg(long, value_name = "A:B:STEP", allow_hyphen_values = true)]
-    pub beta0_deg: String,
-    /// Touch-down speed, m/s (the paper's sweep runs at 3).
-    #[arg(long, value_name = "V", default_value_t = PAPER_SPEED_MPS, value_parser = finite, allow_hyphen_values = true)]
-    pub speed: f64,
+    pub beta0_deg: Option<String>,
+    /// Touch-down speed, m/s (the two-angle sweep's default is the paper's 3; with --over,
+    /// `pmb gait`'s 3.0414).
+    #[arg(long, value_name = "V", value_parser = finite, allow_hyphen_values = true)]
+    pub speed: Option<f64>,
+    /// With --over: the horizontal touch-down velocity, m/s (with --vy; default 3).
+    #[arg(long, value_name = "VX", value_parser = finite, allow_hyphen_values = true)]
+    pub vx: Option<f64>,
+    /// With --over: the vertical touch-down velocity, m/s, negative = downward (with --vx;
+    /// default -0.5).
+    #[arg(long, value_name = "VY", value_parser = finite, allow_hyphen_values = true)]
+    pub vy: Option<f64>,
+    /// Sweep NAME over SPEC, A:B:STEP (both ends included) or a list v1,v2,... (repeatable:
+    /// one axis each, the first outermost). NAME: theta0-deg, beta0-deg, speed (|v| at the
+    /// fixed beta0), vx, vy, mass, leg-length, stiffness, gravity or param:NAME. Variables
+    /// not swept take `pmb gait`'s flags and defaults.
+    #[arg(long = "over", value_name = "NAME=SPEC", allow_hyphen_values = true)]
+    pub over: Vec<String>,
     /// A free design parameter of the family, NAME=VALUE (repeatable).
     #[arg(long = "param", value_name = "NAME=VALUE", allow_hyphen_values = true)]
     pub params: Vec<String>,
@@ -82,13 +99,25 @@ pub(super) fn prepare_out(dir: &Path, figures: bool) -> Result<(), UsageError> {
     prepare_folder(dir, &names, "sweep.csv")
 }
 
-fn optimum_line(label: &str, o: &Option<SweepOptimum>) -> String {
+fn optimum_line(label: &str, o: &Option<SweepOptimum>, result: &SweepResult) -> String {
     match o {
         None => format!("  {label:<14} none (no feasible cell)\n"),
         Some(o) => format!(
-            "  {label:<14} theta0 {:>7} deg, beta0 {:>7} deg: COT {}, max force {} N, NI {}{}{}{}\n",
-            Fix(o.theta0_deg, 3),
-            Fix(o.beta0_deg, 3),
+            "  {label:<14} {}: COT {}, max force {} N, NI {}{}{}{}\n",
+            match result.spec.over {
+                None => format!(
+                    "theta0 {:>7} deg, beta0 {:>7} deg",
+                    Fix(o.theta0_deg, 3),
+                    Fix(o.beta0_deg, 3)
+                ),
+                Some(_) => result
+                    .axes
+                    .iter()
+                    .zip(result.point(o.index))
+                    .map(|((v, _), x)| format!("{} {}{}", v.name(), Num(x), v.unit()))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            },
             Fix(o.cot, 5),
             Fix(o.max_force_n, 2),
             Fix(o.ni, 4),
@@ -126,40 +155,56 @@ pub fn spec(a: &SweepArgs, catalog: &Catalog) -> Result<SweepSpec, CliError> {
         .into());
     }
     super::gait::refuse_gait_only(&family, "sweep")?;
-    let theta = parse_grid(&a.theta0_deg).map_err(|e| UsageError(format!("--theta0-deg {e}")))?;
-    let beta = parse_grid(&a.beta0_deg).map_err(|e| UsageError(format!("--beta0-deg {e}")))?;
-    if !(theta.start > 0.0 && theta.value(theta.len() - 1) < 90.0) {
-        return Err(UsageError(format!(
-            "--theta0-deg {theta}: attack angles must lie strictly between 0 and 90 deg"
-        ))
-        .into());
-    }
-    if !(beta.start >= 0.0 && beta.value(beta.len() - 1) < 90.0) {
-        return Err(UsageError(format!(
-            "--beta0-deg {beta}: velocity angles must lie in [0, 90) deg below the horizontal"
-        ))
-        .into());
-    }
-    sweep::check_cells(&theta, &beta)
-        .map_err(|e| UsageError(format!("--theta0-deg {theta} --beta0-deg {beta}: {e}")))?;
-    if a.speed <= 0.0 {
-        return Err(UsageError(format!(
-            "--speed must be a positive number of m/s, got {}",
-            Num(a.speed)
-        ))
-        .into());
-    }
+    let (speed_mps, theta, beta, over) = if a.over.is_empty() {
+        let (speed, theta, beta) = two_angles(a)?;
+        (speed, theta, beta, None)
+    } else {
+        match over(a, &family)? {
+            // The two angles over grids at a speed: the two-angle sweep itself.
+            Over {
+                axes,
+                velocity: Velocity::Polar { speed_mps, .. },
+                ..
+            } if matches!(
+                &axes[..],
+                [
+                    Axis {
+                        variable: Variable::Theta0Deg,
+                        values: AxisValues::Grid(_)
+                    },
+                    Axis {
+                        variable: Variable::Beta0Deg,
+                        values: AxisValues::Grid(_)
+                    },
+                ]
+            ) =>
+            {
+                let grid = |k: usize| match axes[k].values {
+                    AxisValues::Grid(g) => g,
+                    AxisValues::List(_) => unreachable!("matched as a grid"),
+                };
+                let (theta, beta) = (grid(0), grid(1));
+                check_angles(&theta, &beta, speed_mps)?;
+                (speed_mps, theta, beta, None)
+            }
+            o => {
+                let g = Grid::new(1.0, 1.0, 1.0).map_err(|e| UsageError(e.to_string()))?;
+                (PAPER_SPEED_MPS, g, g, Some(o))
+            }
+        }
+    };
     let model = a.model.model()?;
     let rtol = a.tol.rtol()?;
     let planner = a.tol.planner_for(&family)?;
     let (names, defaults) = family.params();
     let params = family_params(family.as_str(), names, defaults, &a.params)?;
-    Ok(SweepSpec {
+    let spec = SweepSpec {
         family,
         params,
-        speed_mps: a.speed,
+        speed_mps,
         theta0_deg: theta,
         beta0_deg: beta,
+        over,
         model,
         options: GaitOptions {
             verify: a.verify,
@@ -174,12 +219,203 @@ pub fn spec(a: &SweepArgs, catalog: &Catalog) -> Result<SweepSpec, CliError> {
             ..GaitOptions::new(rtol)
         },
         max_step_frequency_hz: a.max_step_frequency,
+    };
+    if spec.over.is_some() {
+        sweep::check_spec(&spec).map_err(|e| UsageError(format!("--over: {e}")))?;
+    }
+    Ok(spec)
+}
+
+/// The two-angle sweep's grids and speed (`--theta0-deg A:B:STEP --beta0-deg A:B:STEP
+/// [--speed V]`), validated.
+fn two_angles(a: &SweepArgs) -> Result<(f64, Grid, Grid), CliError> {
+    let (Some(theta), Some(beta)) = (&a.theta0_deg, &a.beta0_deg) else {
+        return Err(UsageError(
+            "give --theta0-deg A:B:STEP and --beta0-deg A:B:STEP (the two-angle sweep), or sweep any variable with --over NAME=SPEC".into(),
+        )
+        .into());
+    };
+    if let Some(flag) = [(a.vx, "--vx"), (a.vy, "--vy")]
+        .iter()
+        .find_map(|(v, f)| v.map(|_| *f))
+    {
+        return Err(UsageError(format!(
+            "{flag}: the two-angle sweep runs at --speed; for a Cartesian velocity sweep with --over (e.g. --over vx=2:4:0.5)"
+        ))
+        .into());
+    }
+    let theta = parse_grid(theta).map_err(|e| UsageError(format!("--theta0-deg {e}")))?;
+    let beta = parse_grid(beta).map_err(|e| UsageError(format!("--beta0-deg {e}")))?;
+    let speed = a.speed.unwrap_or(PAPER_SPEED_MPS);
+    check_angles(&theta, &beta, speed)?;
+    Ok((speed, theta, beta))
+}
+
+/// The two-angle sweep's ranges and speed, as every form of it checks them.
+fn check_angles(theta: &Grid, beta: &Grid, speed: f64) -> Result<(), CliError> {
+    if !(theta.start > 0.0 && theta.value(theta.len() - 1) < 90.0) {
+        return Err(UsageError(format!(
+            "--theta0-deg {theta}: attack angles must lie strictly between 0 and 90 deg"
+        ))
+        .into());
+    }
+    if !(beta.start >= 0.0 && beta.value(beta.len() - 1) < 90.0) {
+        return Err(UsageError(format!(
+            "--beta0-deg {beta}: velocity angles must lie in [0, 90) deg below the horizontal"
+        ))
+        .into());
+    }
+    sweep::check_cells(theta, beta)
+        .map_err(|e| UsageError(format!("--theta0-deg {theta} --beta0-deg {beta}: {e}")))?;
+    if speed <= 0.0 {
+        return Err(UsageError(format!(
+            "--speed must be a positive number of m/s, got {}",
+            Num(speed)
+        ))
+        .into());
+    }
+    Ok(())
+}
+
+/// The flag that gives a variable one value (`None` for a parameter: `--param NAME=VALUE`).
+fn flag_of(a: &SweepArgs, v: &Variable) -> Option<(&'static str, bool)> {
+    let m = &a.model;
+    Some(match v {
+        Variable::Theta0Deg => ("--theta0-deg", a.theta0_deg.is_some()),
+        Variable::Beta0Deg => ("--beta0-deg", a.beta0_deg.is_some()),
+        Variable::Speed => ("--speed", a.speed.is_some()),
+        Variable::Vx => ("--vx", a.vx.is_some()),
+        Variable::Vy => ("--vy", a.vy.is_some()),
+        Variable::Mass => ("--mass", m.mass.is_some()),
+        Variable::LegLength => ("--leg-length", m.leg_length.is_some()),
+        Variable::Stiffness => ("--stiffness", m.stiffness.is_some()),
+        Variable::Gravity => ("--gravity", m.gravity.is_some()),
+        Variable::Param(_) => return None,
+    })
+}
+
+/// One angle flag of the general sweep: a single value, deg.
+fn one_value(flag: &str, text: &Option<String>) -> Result<Option<f64>, UsageError> {
+    let Some(t) = text else { return Ok(None) };
+    super::args::finite(t).map(Some).map_err(|e| {
+        UsageError(format!(
+            "{flag} {e}: with --over, {flag} is one value (sweep it with --over {}=A:B:STEP)",
+            flag.trim_start_matches("--")
+        ))
+    })
+}
+
+/// The general sweep's axes (`--over NAME=SPEC`) and its fixed touch-down, from `pmb gait`'s
+/// flags and defaults ([`super::args::TouchDownArgs`]).
+fn over(a: &SweepArgs, family: &crate::studies::family::FamilyRef) -> Result<Over, UsageError> {
+    let names = family.params().0;
+    let mut axes: Vec<Axis> = Vec::new();
+    for item in &a.over {
+        let (name, text) = item.split_once('=').ok_or_else(|| {
+            UsageError(format!(
+                "--over takes NAME=SPEC (SPEC: A:B:STEP or v1,v2,...), got `{item}`"
+            ))
+        })?;
+        let name = name.trim();
+        let variable = Variable::parse(name).ok_or_else(|| {
+            UsageError(format!(
+                "--over {name}: unknown variable `{name}` (known: {})",
+                sweep::VARIABLE_NAMES
+            ))
+        })?;
+        if axes.iter().any(|x| x.variable == variable) {
+            return Err(UsageError(format!("--over {name}: given twice")));
+        }
+        match (&variable, flag_of(a, &variable)) {
+            (Variable::Param(p), _) => {
+                if !names.contains(&p.as_str()) {
+                    return Err(UsageError(if names.is_empty() {
+                        format!(
+                            "--over {name}: family {} has no free parameters",
+                            family.as_str()
+                        )
+                    } else {
+                        format!(
+                            "--over {name}: family {} has no parameter `{p}` (it has: {})",
+                            family.as_str(),
+                            names.join(", ")
+                        )
+                    }));
+                }
+                if a.params
+                    .iter()
+                    .any(|g| g.split_once('=').is_some_and(|(n, _)| n.trim() == p))
+                {
+                    return Err(UsageError(format!(
+                        "--over {name}: also given as --param {p}=VALUE (a swept variable takes its values from --over only)"
+                    )));
+                }
+            }
+            (_, Some((flag, true))) => {
+                return Err(UsageError(format!(
+                    "--over {name}: also given as {flag} (a swept variable takes its values from --over only)"
+                )));
+            }
+            _ => {}
+        }
+        let values = if text.contains(':') {
+            AxisValues::Grid(
+                parse_grid(text).map_err(|e| UsageError(format!("--over {name}={e}")))?,
+            )
+        } else {
+            let mut list = Vec::new();
+            for v in text.split(',') {
+                list.push(super::args::finite(v).map_err(|e| {
+                    UsageError(format!("--over {name}: {e} (SPEC: A:B:STEP or v1,v2,...)"))
+                })?);
+            }
+            AxisValues::List(list)
+        };
+        axes.push(Axis { variable, values });
+    }
+    let swept = |vs: &[Variable]| axes.iter().any(|x| vs.contains(&x.variable));
+    let polar_swept = swept(&[Variable::Speed, Variable::Beta0Deg]);
+    let cartesian_swept = swept(&[Variable::Vx, Variable::Vy]);
+    if polar_swept && cartesian_swept {
+        return Err(UsageError(
+            "--over: speed/beta0-deg and vx/vy cannot both be swept (the touch-down velocity is either its speed and angle or its two components)".into(),
+        ));
+    }
+    let td = super::args::TouchDownArgs {
+        theta0_deg: one_value("--theta0-deg", &a.theta0_deg)?,
+        speed: a.speed,
+        beta0_deg: one_value("--beta0-deg", &a.beta0_deg)?,
+        vx: a.vx,
+        vy: a.vy,
+    };
+    let polar = polar_swept || td.speed.is_some() || td.beta0_deg.is_some();
+    let cartesian = cartesian_swept || td.vx.is_some() || td.vy.is_some();
+    if polar && cartesian {
+        return Err(UsageError(
+            "give the touch-down velocity either as vx/vy or as speed/beta0-deg (flags or --over), not both".into(),
+        ));
+    }
+    let velocity = if polar {
+        let (speed_mps, beta0_deg) = td.polar()?;
+        Velocity::Polar {
+            speed_mps,
+            beta0_deg,
+        }
+    } else {
+        let (vx_mps, vy_mps) = td.cartesian()?;
+        Velocity::Cartesian { vx_mps, vy_mps }
+    };
+    td.theta0()?;
+    Ok(Over {
+        axes,
+        theta0_deg: td.theta0_deg,
+        velocity,
     })
 }
 
 pub fn run(a: SweepArgs, catalog: &Catalog) -> Result<(), CliError> {
     let spec = spec(&a, catalog)?;
-    let (family, theta, beta) = (spec.family.clone(), spec.theta0_deg, spec.beta0_deg);
+    let family = spec.family.clone();
     match a.shard {
         Some(shard) => {
             let name = shard.file_name();
@@ -187,7 +423,7 @@ pub fn run(a: SweepArgs, catalog: &Catalog) -> Result<(), CliError> {
         }
         None => prepare_out(&a.out, !a.no_figures)?,
     }
-    let total = theta.len() * beta.len();
+    let total: usize = spec.axes().iter().map(Axis::len).product();
     let n = a.shard.map_or(total, |s| s.count(total)) as u64;
     let bar = super::progress::Progress::counter(
         a.progress.progress,
@@ -209,14 +445,72 @@ pub fn run(a: SweepArgs, catalog: &Catalog) -> Result<(), CliError> {
     write_sweep(&result, &a.out, !a.no_figures, a.json, None)
 }
 
+/// The axes' point counts, `a x b x ...`.
+fn counts(spec: &SweepSpec) -> String {
+    spec.axes()
+        .iter()
+        .map(|x| x.len().to_string())
+        .collect::<Vec<_>>()
+        .join(" x ")
+}
+
 /// The first line of the readable summary: the family, the grid and the settings.
 fn heading(spec: &SweepSpec, what: &str) -> String {
+    let grid = match &spec.over {
+        None => format!(
+            "(theta0 {} deg, beta0 {} deg), V = {} m/s",
+            spec.theta0_deg,
+            spec.beta0_deg,
+            Num(spec.speed_mps)
+        ),
+        Some(o) => {
+            let swept = |v: &Variable| o.axes.iter().any(|x| x.variable == *v);
+            let mut fixed = Vec::new();
+            if !swept(&Variable::Theta0Deg) {
+                fixed.push(match o.theta0_deg {
+                    Some(t) => format!("theta0 {} deg", Num(t)),
+                    None => "theta0 each cell's SLIP periodic angle".to_string(),
+                });
+            }
+            let components = match o.velocity {
+                Velocity::Polar {
+                    speed_mps,
+                    beta0_deg,
+                } => [
+                    (Variable::Speed, "V =", speed_mps),
+                    (Variable::Beta0Deg, "beta0", beta0_deg),
+                ],
+                Velocity::Cartesian { vx_mps, vy_mps } => {
+                    [(Variable::Vx, "vx0", vx_mps), (Variable::Vy, "vy0", vy_mps)]
+                }
+            };
+            for (v, label, x) in components {
+                if !swept(&v) {
+                    fixed.push(format!("{label} {}{}", Num(x), v.unit()));
+                }
+            }
+            let axes: Vec<String> = o
+                .axes
+                .iter()
+                .map(|x| {
+                    format!(
+                        "{} {}{}",
+                        x.variable.name(),
+                        x.spec_text(),
+                        x.variable.unit()
+                    )
+                })
+                .collect();
+            let mut g = format!("(over {})", axes.join(", "));
+            if !fixed.is_empty() {
+                g.push_str(&format!(", {}", fixed.join(", ")));
+            }
+            g
+        }
+    };
     format!(
-        "sweep {}{what} (theta0 {} deg, beta0 {} deg), V = {} m/s, rtol {:e}, {}\n",
+        "sweep {}{what} {grid}, rtol {:e}, {}\n",
         spec.family.as_str(),
-        spec.theta0_deg,
-        spec.beta0_deg,
-        Num(spec.speed_mps),
         spec.options.stance.rtol,
         if spec.options.verify {
             "verified against forward dynamics"
@@ -252,10 +546,9 @@ fn write_part(part: &shard::Part, out: &Path, json: bool) -> Result<(), CliError
     let mut text = heading(
         spec,
         &format!(
-            " shard {s}: {} of the {} x {} = {total} cells",
+            " shard {s}: {} of the {} = {total} cells",
             part.cells().len(),
-            spec.theta0_deg.len(),
-            spec.beta0_deg.len()
+            counts(spec)
         ),
     );
     text.push_str(&format!(
@@ -302,6 +595,12 @@ pub(super) fn write_sweep(
         .as_bytes(),
     )?);
     let mut no_figures_note = None;
+    let varying = result.varying_axes().len();
+    if figures && varying > 2 {
+        super::io::err_line(&format!(
+            "note: no figures drawn: {varying} axes vary (maps are drawn over two, line charts along one)"
+        ));
+    }
     if figures {
         let figs = sweep::write_figures(result, out).map_err(|e| {
             CliError::Failure(super::Failure {
@@ -310,7 +609,7 @@ pub(super) fn write_sweep(
                 t_s: None,
             })
         })?;
-        if figs.is_empty() {
+        if figs.is_empty() && varying <= 2 {
             no_figures_note = Some("  figures: none drawn (no feasible cell to map)\n");
         }
         written.extend(figs);
@@ -321,14 +620,7 @@ pub(super) fn write_sweep(
         return Ok(());
     }
     let s = result.summary();
-    let mut out = heading(
-        &result.spec,
-        &format!(
-            ": {} x {} cells",
-            result.theta0_deg.len(),
-            result.beta0_deg.len()
-        ),
-    );
+    let mut out = heading(&result.spec, &format!(": {} cells", counts(&result.spec)));
     let reasons: Vec<String> = s
         .infeasible
         .iter()
@@ -351,13 +643,17 @@ pub(super) fn write_sweep(
             s.above_step_frequency_limit
         ));
     }
-    out.push_str(&optimum_line("min COT", &s.min_cot));
-    out.push_str(&optimum_line("min max force", &s.min_max_force));
-    out.push_str(&optimum_line("min NI", &s.min_ni));
+    out.push_str(&optimum_line("min COT", &s.min_cot, result));
+    out.push_str(&optimum_line("min max force", &s.min_max_force, result));
+    out.push_str(&optimum_line("min NI", &s.min_ni, result));
     if result.spec.options.leg.is_some() {
-        out.push_str(&optimum_line("min knee torq", &s.min_max_knee_torque));
+        out.push_str(&optimum_line(
+            "min knee torq",
+            &s.min_max_knee_torque,
+            result,
+        ));
         if let Some(o) = &s.min_max_knee_torque
-            && let Ok(m) = result.cell(o.i, o.j)
+            && let Ok(m) = &result.cells[o.index]
             && let Some(t) = m.max_knee_torque_nm
         {
             out.push_str(&format!("  {:<14} {} N m there\n", "", Fix(t, 2)));

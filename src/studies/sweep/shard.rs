@@ -38,7 +38,10 @@ use std::time::Instant;
 use rayon::prelude::*;
 use serde_json::{Value, json};
 
-use super::{Cell, CellFailure, SweepError, SweepResult, SweepSpec, check_spec, evaluate};
+use super::{
+    Axis, AxisValues, Cell, CellFailure, Over, Plan, SweepError, SweepResult, SweepSpec, Variable,
+    Velocity, check_spec, evaluate,
+};
 use crate::catalog::Catalog;
 use crate::studies::StepMetrics;
 use crate::studies::family::FamilyRef;
@@ -51,8 +54,13 @@ use pmb_core::stance::{STANCE_MAX_STEPS, force_negative_threshold};
 
 /// The `format` of a part file.
 pub const PART_FORMAT: &str = "pmb-sweep-part";
-/// The part-file format this build writes and reads (a change of the layout bumps it).
+/// The part-file format this build writes for the two-angle sweep, and reads (a change of
+/// the layout bumps it).
 pub const PART_VERSION: u64 = 2;
+/// The part-file format of a general sweep (`pmb sweep --over`): version 2 and
+/// `spec.over` (its axes and fixed touch-down) in place of `speed_mps`, `theta0_deg` and
+/// `beta0_deg`. A pmb that reads only version 2 refuses it by its version.
+pub const PART_VERSION_OVER: u64 = 3;
 
 /// The most shards a sweep may be split into: [`super::MAX_CELLS`], the most cells a sweep
 /// may have. More shards than cells only adds empty parts, so no useful split is refused,
@@ -185,12 +193,11 @@ pub fn run_shard(
     on_cell: &(dyn Fn() + Sync),
 ) -> Result<Part, SweepError> {
     check_spec(spec)?;
-    let theta = spec.theta0_deg.values();
-    let beta = spec.beta0_deg.values();
-    let total = theta.len() * beta.len();
+    let plan = Plan::new(spec);
+    let total = plan.total();
     let indices: Vec<usize> = shard.cells(total).collect();
     let start = Instant::now();
-    let cells = evaluate(spec, &theta, &beta, indices.par_iter().copied(), on_cell);
+    let cells = evaluate(spec, &plan, indices.par_iter().copied(), on_cell);
     Ok(Part {
         shard,
         spec: spec.clone(),
@@ -235,7 +242,14 @@ impl Part {
     pub fn to_json(&self) -> String {
         let header = [
             ("format", json!(PART_FORMAT)),
-            ("version", json!(PART_VERSION)),
+            (
+                "version",
+                json!(if self.spec.over.is_some() {
+                    PART_VERSION_OVER
+                } else {
+                    PART_VERSION
+                }),
+            ),
             ("shard", json!({"k": self.shard.k, "n": self.shard.n})),
             ("spec", spec_value(&self.spec)),
             ("cells_total", json!(self.cells_total)),
@@ -271,9 +285,9 @@ impl Part {
             ));
         }
         let version = v.get("version").and_then(Value::as_u64);
-        if version != Some(PART_VERSION) {
+        if version != Some(PART_VERSION) && version != Some(PART_VERSION_OVER) {
             return Err(format!(
-                "part format version {}, this pmb reads version {PART_VERSION} (merge with the pmb that wrote it, or rerun the shard)",
+                "part format version {}, this pmb reads versions {PART_VERSION} and {PART_VERSION_OVER} (merge with the pmb that wrote it, or rerun the shard)",
                 v.get("version").map_or("(none)".into(), Value::to_string)
             ));
         }
@@ -284,7 +298,13 @@ impl Part {
         )
         .map_err(|e| format!("shard: {e}"))?;
         let spec = spec_of(field(&v, "spec")?, families).map_err(|e| format!("spec: {e}"))?;
-        let total = spec.theta0_deg.len() * spec.beta0_deg.len();
+        if spec.over.is_some() != (version == Some(PART_VERSION_OVER)) {
+            return Err(format!(
+                "a version {PART_VERSION} part holds a two-angle sweep (no spec.over), a version {PART_VERSION_OVER} part a general one (spec.over)"
+            ));
+        }
+        let plan = Plan::new(&spec);
+        let total = plan.total();
         let cells_total = uint(field(&v, "cells_total")?, "cells_total")?;
         if cells_total != total {
             return Err(format!(
@@ -302,7 +322,10 @@ impl Part {
         let mut expected = shard.cells(total);
         for c in list {
             let (index, cell) = cell_of(c)?;
-            check_cell(index, &cell, &spec)?;
+            if index < total {
+                let (model, speed) = plan.model_and_speed(&spec, index);
+                check_cell(index, &cell, &spec, &model, speed)?;
+            }
             match expected.next() {
                 Some(k) if k == index => cells.push((index, cell)),
                 _ => {
@@ -573,8 +596,6 @@ pub fn merge(parts: &[PartFile]) -> Result<SweepResult, MergeError> {
         });
     }
     let spec = first.part.spec.clone();
-    let theta = spec.theta0_deg.values();
-    let beta = spec.beta0_deg.values();
     let total = first.part.cells_total;
     // Every part holds exactly its share (checked on reading), so every slot is filled once.
     let mut cells: Vec<Option<Cell>> = vec![None; total];
@@ -595,17 +616,11 @@ pub fn merge(parts: &[PartFile]) -> Result<SweepResult, MergeError> {
             })
         })
         .collect::<Result<Vec<Cell>, MergeError>>()?;
-    Ok(SweepResult {
-        spec,
-        theta0_deg: theta,
-        beta0_deg: beta,
-        cells,
-        wall_time_s,
-    })
+    Ok(SweepResult::new(spec, cells, wall_time_s))
 }
 
 /// The spec's fields as the part file names them (and as [`merge`] compares them).
-const SPEC_KEYS: [&str; 14] = [
+const SPEC_KEYS: [&str; 15] = [
     "family",
     "declaration",
     "params",
@@ -620,6 +635,7 @@ const SPEC_KEYS: [&str; 14] = [
     "max_step_frequency_hz",
     "series",
     "leg",
+    "over",
 ];
 
 /// A number in the part file: exact when finite, else its name as a string (never lost).
@@ -705,7 +721,7 @@ fn spec_value(spec: &SweepSpec) -> Value {
         .collect();
     let m = &spec.model;
     let o = &spec.options;
-    json!({
+    let mut v = json!({
         "family": spec.family.as_str(),
         "declaration": spec.family.declaration(),
         "params": params,
@@ -732,6 +748,83 @@ fn spec_value(spec: &SweepSpec) -> Value {
             "shank_m": number(l.shank_m),
             "gear": number(l.gear),
         })),
+    });
+    // A general sweep: its axes and fixed touch-down in place of the two angles' grids.
+    if let (Some(over), Value::Object(obj)) = (&spec.over, &mut v) {
+        for k in ["speed_mps", "theta0_deg", "beta0_deg"] {
+            obj.remove(k);
+        }
+        obj.insert("over".into(), over_value(over));
+    }
+    v
+}
+
+fn over_value(over: &Over) -> Value {
+    let axes: Vec<Value> = over
+        .axes
+        .iter()
+        .map(|a| match &a.values {
+            AxisValues::Grid(g) => json!({"name": a.variable.name(), "grid": grid_value(g)}),
+            AxisValues::List(v) => json!({
+                "name": a.variable.name(),
+                "values": v.iter().map(|x| number(*x)).collect::<Vec<_>>(),
+            }),
+        })
+        .collect();
+    let velocity = match over.velocity {
+        Velocity::Polar {
+            speed_mps,
+            beta0_deg,
+        } => json!({"speed_mps": number(speed_mps), "beta0_deg": number(beta0_deg)}),
+        Velocity::Cartesian { vx_mps, vy_mps } => {
+            json!({"vx_mps": number(vx_mps), "vy_mps": number(vy_mps)})
+        }
+    };
+    json!({
+        "axes": axes,
+        "theta0_deg": over.theta0_deg.map_or(Value::Null, number),
+        "velocity": velocity,
+    })
+}
+
+fn over_of(v: &Value) -> Result<Over, String> {
+    let list = field(v, "axes")?
+        .as_array()
+        .ok_or("over.axes: not a list")?;
+    let mut axes = Vec::with_capacity(list.len());
+    for a in list {
+        let name = text(field(a, "name")?, "over.axes.name")?;
+        let variable =
+            Variable::parse(name).ok_or_else(|| format!("over.axes: unknown variable `{name}`"))?;
+        let values = match (a.get("grid"), a.get("values")) {
+            (Some(g), None) => AxisValues::Grid(grid_of(g, &format!("over.axes.{name}.grid"))?),
+            (None, Some(Value::Array(xs))) => AxisValues::List(
+                xs.iter()
+                    .map(|x| float(x, &format!("over.axes.{name}.values")))
+                    .collect::<Result<_, _>>()?,
+            ),
+            _ => return Err(format!("over.axes.{name}: give either `grid` or `values`")),
+        };
+        axes.push(Axis { variable, values });
+    }
+    let theta0_deg = opt_float(field(v, "theta0_deg")?, "over.theta0_deg")?;
+    let vel = field(v, "velocity")?;
+    let vf = |k: &str| float(field(vel, k)?, &format!("over.velocity.{k}"));
+    let velocity = if vel.get("speed_mps").is_some() {
+        Velocity::Polar {
+            speed_mps: vf("speed_mps")?,
+            beta0_deg: vf("beta0_deg")?,
+        }
+    } else {
+        Velocity::Cartesian {
+            vx_mps: vf("vx_mps")?,
+            vy_mps: vf("vy_mps")?,
+        }
+    };
+    Ok(Over {
+        axes,
+        theta0_deg,
+        velocity,
     })
 }
 
@@ -832,12 +925,25 @@ fn spec_of(v: &Value, families: &Catalog) -> Result<SweepSpec, String> {
             )
         }
     };
+    // A general sweep's part has `over` in place of the two angles' grids and the speed.
+    let over = v.get("over").map(over_of).transpose()?;
+    let paper = SweepSpec::paper(family.clone(), options.stance.rtol);
     let spec = SweepSpec {
         family,
         params,
-        speed_mps: float(field(v, "speed_mps")?, "speed_mps")?,
-        theta0_deg: grid_of(field(v, "theta0_deg")?, "theta0_deg")?,
-        beta0_deg: grid_of(field(v, "beta0_deg")?, "beta0_deg")?,
+        speed_mps: match over {
+            Some(_) => paper.speed_mps,
+            None => float(field(v, "speed_mps")?, "speed_mps")?,
+        },
+        theta0_deg: match over {
+            Some(_) => paper.theta0_deg,
+            None => grid_of(field(v, "theta0_deg")?, "theta0_deg")?,
+        },
+        beta0_deg: match over {
+            Some(_) => paper.beta0_deg,
+            None => grid_of(field(v, "beta0_deg")?, "beta0_deg")?,
+        },
+        over,
         model,
         options,
         max_step_frequency_hz: opt_float(
@@ -945,7 +1051,13 @@ fn cell_of(v: &Value) -> Result<(usize, Cell), String> {
 /// step length and verification error not negative (stance time and step length positive);
 /// `humps` at most one per stance step ([`STANCE_MAX_STEPS`]) and matching the profile; a
 /// failure time within the stance time limit. The message names the cell and the field.
-fn check_cell(index: usize, cell: &Cell, spec: &SweepSpec) -> Result<(), String> {
+fn check_cell(
+    index: usize,
+    cell: &Cell,
+    spec: &SweepSpec,
+    model: &Model,
+    speed_mps: f64,
+) -> Result<(), String> {
     let bad = |field: &str, v: f64, rule: &str| {
         Err(format!(
             "cell {index}: {field} = {} is not a value a sweep writes ({rule})",
@@ -967,8 +1079,7 @@ fn check_cell(index: usize, cell: &Cell, spec: &SweepSpec) -> Result<(), String>
         }
         Ok(m) => m,
     };
-    let model = &spec.model;
-    let v2 = spec.speed_mps * spec.speed_mps;
+    let v2 = speed_mps * speed_mps;
     let floor = -2.0
         * (force_negative_threshold(spec.options.stance.rtol, model)
             + 64.0 * f64::EPSILON * model.mass * v2 / model.leg_length);
