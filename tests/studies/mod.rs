@@ -8,6 +8,7 @@ mod beyond;
 mod cli;
 mod design;
 mod library;
+mod over;
 mod range;
 mod step_frequency;
 mod steps;

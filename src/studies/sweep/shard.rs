@@ -287,7 +287,7 @@ impl Part {
         let version = v.get("version").and_then(Value::as_u64);
         if version != Some(PART_VERSION) && version != Some(PART_VERSION_OVER) {
             return Err(format!(
-                "part format version {}, this pmb reads versions {PART_VERSION} and {PART_VERSION_OVER} (merge with the pmb that wrote it, or rerun the shard)",
+                "part format version {}, this pmb reads version {PART_VERSION} (version {PART_VERSION_OVER} for a sweep --over) (merge with the pmb that wrote it, or rerun the shard)",
                 v.get("version").map_or("(none)".into(), Value::to_string)
             ));
         }
