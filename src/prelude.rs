@@ -10,7 +10,7 @@ pub use crate::catalog::{Catalog, FamilyName};
 pub use crate::family;
 pub use crate::studies::family::FamilyRef;
 pub use crate::studies::range::{Bracket, Grid};
-pub use crate::studies::sweep::{SweepSpec, run_sweep};
+pub use crate::studies::sweep::{Axis, AxisValues, Over, SweepSpec, Variable, Velocity, run_sweep};
 pub use pmb_core::gait::{Gait, GaitError, GaitOptions, Planner, pmb_gait, run};
 pub use pmb_core::slip::periodic_attack_angle;
 pub use pmb_core::stance::Workspace;

@@ -486,7 +486,12 @@ fn heading(spec: &SweepSpec, what: &str) -> String {
             };
             for (v, label, x) in components {
                 if !swept(&v) {
-                    fixed.push(format!("{label} {}{}", Num(x), v.unit()));
+                    // Four decimals, as `pmb gait`'s table (summary.json has the exact value).
+                    fixed.push(format!(
+                        "{label} {}{}",
+                        Num((x * 1e4).round() / 1e4),
+                        v.unit()
+                    ));
                 }
             }
             let axes: Vec<String> = o

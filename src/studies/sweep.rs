@@ -8,6 +8,11 @@
 //! [`GaitError::kind`], so an infeasible cell is a result, never a stop. [`shard`] splits a
 //! sweep across machines: each shard runs its share of the cells through the same code, and
 //! merging the parts gives this module's [`SweepResult`] again.
+//!
+//! The general sweep ([`Over`], `pmb sweep --over`; docs/model.md "Other studies the paper
+//! makes", general sweeps) runs the same engine over any axes: touch-down variables, the
+//! model and the family's parameters, each cell the gait planned at its point. The two-angle
+//! sweep is its two-dimensional case ([`SweepSpec::axes`]).
 
 pub mod shard;
 
@@ -819,8 +824,9 @@ fn value_rule(variable: &Variable, v: f64, model: &Model) -> Option<String> {
     })
 }
 
-/// Checks a general sweep: at least one axis, none twice, one form of the velocity, every
-/// value one a cell can run at, lists strictly increasing, at most [`MAX_CELLS`] cells.
+/// Checks a general sweep (docs/model.md "Other studies the paper makes", general sweeps):
+/// at least one axis, none twice, one form of the velocity, every value one a cell can run
+/// at, lists strictly increasing, at most [`MAX_CELLS`] cells.
 fn check_over(spec: &SweepSpec, over: &Over) -> Result<(), SweepError> {
     let bad = |s: String| Err(SweepError::Over(s));
     if over.axes.is_empty() {
@@ -1061,7 +1067,7 @@ impl SweepResult {
         let at = self.indices(k);
         let lens: Vec<usize> = self.axes.iter().map(|(_, p)| p.len()).collect();
         // The neighbours: every cell at most one step away along every axis (the 8 around a
-        // cell of a map).
+        // cell of a map; docs/model.md "Other studies the paper makes", general sweeps).
         let mut next_to_infeasible = false;
         let mut next_to_step_frequency_limit = false;
         let strides = self.strides();

@@ -232,3 +232,30 @@ fn readme_design_block_is_what_optimize_prints() {
 fn readme_robustness_block_is_what_robustness_prints() {
     check("`cargo run --release -- robustness`:", &["robustness"]);
 }
+
+#[test]
+fn readme_general_sweep_block_is_what_sweep_over_prints() {
+    let dir = crate::scratch_dir("readme", "over");
+    let out = dir.join("over");
+    check_lines(
+        "--over speed=2:4:1 --over param:a=-20,-12 --out over`):",
+        &[
+            "sweep",
+            "--family",
+            "free-sextic",
+            "--over",
+            "speed=2:4:1",
+            "--over",
+            "param:a=-20,-12",
+            "--out",
+            out.to_str().expect("a UTF-8 scratch path"),
+        ],
+        // The folder and the wall time differ from run to run.
+        |line| match line.strip_prefix("  wrote ") {
+            Some(path) => format!("  wrote {}", path.rsplit('/').next().unwrap_or(path)),
+            None if line.starts_with("  wall time ") => String::new(),
+            None => line.to_string(),
+        },
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
