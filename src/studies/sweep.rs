@@ -871,7 +871,10 @@ fn check_over(spec: &SweepSpec, over: &Over) -> Result<(), SweepError> {
             if v.is_empty() {
                 return bad(format!("axis {name}: no value"));
             }
-            if let Some(w) = v.windows(2).find(|w| !(w[0] < w[1])) {
+            if let Some(w) = v
+                .windows(2)
+                .find(|w| w[0].partial_cmp(&w[1]) != Some(std::cmp::Ordering::Less))
+            {
                 return bad(format!(
                     "axis {name}: the values must increase strictly ({} then {})",
                     Num(w[0]),

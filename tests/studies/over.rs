@@ -195,7 +195,18 @@ fn a_parameter_list_sweep_equals_gaits_with_that_parameter() {
         serde_json::json!([-20.0, -12.0, 0.0])
     );
     assert_eq!(v["theta0_source"], "given");
-    assert_eq!(v["min_cot"]["at"]["param_a"].as_f64().is_some(), true);
+    // The optimum's `at` is the row of least COT.
+    let least = rows
+        .iter()
+        .min_by(|x, y| {
+            let c = |r: &Vec<String>| r[cot].parse::<f64>().unwrap();
+            c(x).total_cmp(&c(y))
+        })
+        .unwrap();
+    assert_eq!(
+        v["min_cot"]["at"]["param_a"].as_f64(),
+        Some(least[0].parse::<f64>().unwrap())
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
