@@ -159,35 +159,27 @@ pub fn spec(a: &SweepArgs, catalog: &Catalog) -> Result<SweepSpec, CliError> {
         let (speed, theta, beta) = two_angles(a)?;
         (speed, theta, beta, None)
     } else {
-        match over(a, &family)? {
+        let o = over(a, &family)?;
+        match (&o.axes[..], o.velocity) {
             // The two angles over grids at a speed: the two-angle sweep itself.
-            Over {
-                axes,
-                velocity: Velocity::Polar { speed_mps, .. },
-                ..
-            } if matches!(
-                &axes[..],
+            (
                 [
                     Axis {
                         variable: Variable::Theta0Deg,
-                        values: AxisValues::Grid(_)
+                        values: AxisValues::Grid(theta),
                     },
                     Axis {
                         variable: Variable::Beta0Deg,
-                        values: AxisValues::Grid(_)
+                        values: AxisValues::Grid(beta),
                     },
-                ]
-            ) =>
-            {
-                let grid = |k: usize| match axes[k].values {
-                    AxisValues::Grid(g) => g,
-                    AxisValues::List(_) => unreachable!("matched as a grid"),
-                };
-                let (theta, beta) = (grid(0), grid(1));
-                check_angles(&theta, &beta, speed_mps)?;
-                (speed_mps, theta, beta, None)
+                ],
+                Velocity::Polar { speed_mps, .. },
+            ) => {
+                check_angles(theta, beta, speed_mps)?;
+                (speed_mps, *theta, *beta, None)
             }
-            o => {
+            _ => {
+                // Not read with `over` (`SweepSpec::over`): a placeholder grid and speed.
                 let g = Grid::new(1.0, 1.0, 1.0).map_err(|e| UsageError(e.to_string()))?;
                 (PAPER_SPEED_MPS, g, g, Some(o))
             }

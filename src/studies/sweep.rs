@@ -1291,7 +1291,7 @@ impl SweepResult {
             );
             let mut knee = opt(&sum.min_max_knee_torque);
             if let (Some(best), Value::Object(k)) = (&sum.min_max_knee_torque, &mut knee)
-                && let Ok(m) = self.cell(best.i, best.j)
+                && let Ok(m) = &self.cells[best.index]
             {
                 k.insert(
                     "max_knee_torque_nm".into(),

@@ -550,3 +550,53 @@ fn a_one_point_axis_is_not_a_grid_edge() {
     );
     assert!(r.summary().min_cot.unwrap().on_boundary);
 }
+
+#[test]
+fn a_three_axis_knee_optimum_reports_its_own_cells_torque() {
+    // The least knee torque lies inside the last axis (theta0 20 deg): the summary's torque
+    // must be that cell's, the least of sweep.csv's column, not another cell's.
+    let dir = scratch("knee");
+    let out = pmb(&[
+        "sweep",
+        "--family",
+        "free-sextic",
+        "--over",
+        "speed=2:3:1",
+        "--over",
+        "param:a=-20,-12",
+        "--over",
+        "theta0-deg=16,20,24",
+        "--thigh",
+        "0.5",
+        "--shank",
+        "0.5",
+        "--json",
+        "--out",
+        s(&dir),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let (header, rows) = rows(&dir);
+    let knee = column(&header, "max_knee_torque_nm");
+    let least = rows
+        .iter()
+        .filter(|r| !r[knee].is_empty())
+        .min_by(|x, y| {
+            let t = |r: &Vec<String>| r[knee].parse::<f64>().unwrap();
+            t(x).total_cmp(&t(y))
+        })
+        .unwrap();
+    let o = &v["min_max_knee_torque"];
+    assert_eq!(
+        o["max_knee_torque_nm"].as_f64(),
+        Some(least[knee].parse::<f64>().unwrap()),
+        "{o}"
+    );
+    for (c, name) in ["speed_mps", "param_a", "theta0_deg"].iter().enumerate() {
+        assert_eq!(
+            o["at"][name].as_f64(),
+            Some(least[c].parse::<f64>().unwrap())
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
