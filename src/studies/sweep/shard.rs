@@ -18,11 +18,17 @@
 //!   `{"name", "value"}` in the family's order), `speed_mps`, `theta0_deg` and `beta0_deg`
 //!   (`{"start", "stop", "step"}`), `model` (`mass_kg`, `leg_length_m`, `stiffness_n_per_m`,
 //!   `gravity_mps2`), `rtol`, `max_time_s`, `planner` (`spectral` | `time`), `verify` and
-//!   `max_step_frequency_hz` (null for none);
+//!   `max_step_frequency_hz` (null for none); a general sweep's part (`version` 3,
+//!   [`PART_VERSION_OVER`]) has instead of `speed_mps`, `theta0_deg` and `beta0_deg` the key
+//!   `over`: `axes` (in order, each `{"name", "grid": {"start", "stop", "step"}}` or
+//!   `{"name", "values": [...]}`, the name as `pmb sweep --over` takes it), `theta0_deg`
+//!   (null: each cell's SLIP periodic angle) and `velocity` (`{"speed_mps", "beta0_deg"}` or
+//!   `{"vx_mps", "vy_mps"}`);
 //! - `cells_total`: the grid's cell count; `wall_time_s`: the shard's wall time;
 //! - `cells`: the shard's cells in increasing row-major `index` (cell `(i, j)` is
-//!   `i * beta0 points + j`), each `{"index", "feasible": true}` with every [`StepMetrics`]
-//!   field, or `{"index", "feasible": false, "kind", "t_s"}` for an infeasible cell.
+//!   `i * beta0 points + j`; over general axes the last one fastest), each
+//!   `{"index", "feasible": true}` with every [`StepMetrics`] field, or
+//!   `{"index", "feasible": false, "kind", "t_s"}` for an infeasible cell.
 //!
 //! Numbers are JSON numbers in Rust's shortest round-trip form, read back exactly (serde_json
 //! with `float_roundtrip`): a merged `sweep.csv` is byte-identical to the unsharded one. A
