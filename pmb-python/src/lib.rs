@@ -304,18 +304,21 @@ fn table1(py: Python<'_>, tol: TolArg) -> PyResult<Bound<'_, PyAny>> {
 }
 
 /// `pmb sweep`: a dict of the axes, the per-cell fields (row-major, theta0 outer; floats as
-/// bytes of `f64`, NaN where the cell is infeasible) and `summary` (summary.json).
+/// bytes of `f64`, NaN where the cell is infeasible) and `summary` (summary.json). With
+/// `over` (`pmb sweep --over NAME=SPEC`, in order), `axes` lists `(name, values)` of every
+/// axis, the first outermost; `theta0_deg`/`beta0_deg` are then one value each (or None).
 #[pyfunction]
 #[pyo3(signature = (
-    family, *, theta0_deg, beta0_deg, speed=None, params=Vec::new(), model=ModelArg::default(),
-    tol=TolArg::default(), verify=false, max_step_frequency=None, leg=None,
+    family, *, theta0_deg=None, beta0_deg=None, speed=None, params=Vec::new(),
+    model=ModelArg::default(), tol=TolArg::default(), verify=false, max_step_frequency=None,
+    leg=None, over=Vec::new(), vx=None, vy=None,
 ))]
 #[allow(clippy::too_many_arguments)]
 fn sweep<'py>(
     py: Python<'py>,
     family: String,
-    theta0_deg: GridArg,
-    beta0_deg: GridArg,
+    theta0_deg: Option<GridArg>,
+    beta0_deg: Option<GridArg>,
     speed: Option<f64>,
     params: Vec<(String, f64)>,
     model: ModelArg,
@@ -323,13 +326,19 @@ fn sweep<'py>(
     verify: bool,
     max_step_frequency: Option<f64>,
     leg: Option<LegArg>,
+    over: Vec<(String, String)>,
+    vx: Option<f64>,
+    vy: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     guarded(|| {
         let req = SweepRequest {
             family,
-            theta0_deg: theta0_deg.text("theta0_deg")?,
-            beta0_deg: beta0_deg.text("beta0_deg")?,
+            theta0_deg: theta0_deg.map(|g| g.text("theta0_deg")).transpose()?,
+            beta0_deg: beta0_deg.map(|g| g.text("beta0_deg")).transpose()?,
             speed,
+            vx,
+            vy,
+            over,
             params,
             model: model.into(),
             tol: tol.into(),
@@ -346,6 +355,11 @@ fn sweep<'py>(
         };
         let out = PyDict::new(py);
         out.set_item("theta0_deg", f64_bytes(py, r.theta0_deg.iter().copied()))?;
+        let axes = PyList::empty(py);
+        for (v, points) in &r.axes {
+            axes.append((v.name(), f64_bytes(py, points.iter().copied())))?;
+        }
+        out.set_item("axes", axes)?;
         out.set_item("beta0_deg", f64_bytes(py, r.beta0_deg.iter().copied()))?;
         out.set_item("cot", field(|m| m.cot))?;
         out.set_item("max_force_n", field(|m| m.max_force_n))?;

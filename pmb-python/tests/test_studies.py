@@ -251,3 +251,44 @@ def test_transition_errors_are_the_clis(cli):
     with pytest.raises(ValueError) as info:
         pmb.transition(3.0, 3.5, max_steps=0)
     assert str(info.value) == expected["message"]
+
+
+def test_a_general_sweep_matches_the_cli(cli, tmp_path):
+    """`over` is `pmb sweep --over`: one array dimension per axis, in order, cell for cell
+    the CLI's sweep.csv and its summary.json (but the wall time)."""
+    ours = pmb.sweep(
+        "free-sextic", over={"speed": "2:4:1", "param:a": [-20, -12]}, theta0_deg=20
+    )
+    theirs = cli.ok(
+        "sweep", "--family", "free-sextic", "--over", "speed=2:4:1", "--over",
+        "param:a=-20,-12", "--theta0-deg", "20", "--out", str(tmp_path), "--no-figures",
+    )
+    assert list(ours.axes) == ["speed", "param:a"]
+    np.testing.assert_array_equal(ours.axes["speed"], [2, 3, 4])
+    np.testing.assert_array_equal(ours.axes["param:a"], [-20, -12])
+    assert ours.cot.shape == (3, 2) and ours.feasible.shape == (3, 2)
+    assert ours.theta0_deg.size == 0 and ours.beta0_deg.size == 0
+    mine = dict(ours.summary)
+    assert mine.pop("wall_time_s") > 0
+    theirs.pop("wall_time_s")
+    assert_close(mine, theirs)
+    with open(tmp_path / "sweep.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 6
+    for k, row in enumerate(rows):
+        i, j = divmod(k, 2)
+        assert float(row["speed_mps"]) == ours.axes["speed"][i]
+        assert float(row["param_a"]) == ours.axes["param:a"][j]
+        assert (row["feasible"] == "true") == ours.feasible[i, j]
+        if ours.feasible[i, j]:
+            # The CSV's numbers are shortest round-trip: the same bits.
+            assert float(row["cot"]) == ours.cot[i, j]
+            assert float(row["max_force_n"]) == ours.max_force_n[i, j]
+    # The two-angle sweep keeps its shape and axes.
+    r = pmb.sweep("tuned-quartic", theta0_deg=THETA, beta0_deg=BETA)
+    assert list(r.axes) == ["theta0-deg", "beta0-deg"] and r.cot.shape == (5, 4)
+
+
+def test_a_general_sweep_refuses_a_mixed_velocity():
+    with pytest.raises(ValueError, match="cannot both be swept"):
+        pmb.sweep("free-sextic", over={"speed": "2:4:1", "vx": [2, 3]})

@@ -124,12 +124,21 @@ pub struct Table1Request {
 pub struct SweepRequest {
     /// `--family`.
     pub family: String,
-    /// `--theta0-deg A:B:STEP`: attack angles, deg.
-    pub theta0_deg: String,
-    /// `--beta0-deg A:B:STEP`: velocity angles below the horizontal, deg.
-    pub beta0_deg: String,
-    /// `--speed`: touch-down speed, m/s (`None`: 3).
+    /// `--theta0-deg A:B:STEP`: attack angles, deg (with `over`: one attack angle, or
+    /// `None` for each cell's SLIP periodic one).
+    pub theta0_deg: Option<String>,
+    /// `--beta0-deg A:B:STEP`: velocity angles below the horizontal, deg (with `over`: one
+    /// angle, or `None` for `pmb gait`'s default).
+    pub beta0_deg: Option<String>,
+    /// `--speed`: touch-down speed, m/s (`None`: 3; with `over`, `pmb gait`'s default).
     pub speed: Option<f64>,
+    /// `--vx`, `--vy` (with `over` only), m/s.
+    pub vx: Option<f64>,
+    /// See `vx`.
+    pub vy: Option<f64>,
+    /// `--over NAME=SPEC`, in order: the general sweep's axes (SPEC `A:B:STEP` or
+    /// `v1,v2,...`); empty: the two-angle sweep.
+    pub over: Vec<(String, String)>,
     /// `--param NAME=VALUE`, in order.
     pub params: Vec<(String, f64)>,
     /// The model.
@@ -434,9 +443,18 @@ pub fn table1(req: &Table1Request) -> Result<Value, CliError> {
 pub fn sweep(req: &SweepRequest) -> Result<(SweepResult, Value), CliError> {
     let mut argv = Argv::new("sweep");
     argv.text("family", &req.family);
-    argv.text("theta0-deg", &req.theta0_deg);
-    argv.text("beta0-deg", &req.beta0_deg);
+    if let Some(t) = &req.theta0_deg {
+        argv.text("theta0-deg", t);
+    }
+    if let Some(b) = &req.beta0_deg {
+        argv.text("beta0-deg", b);
+    }
     argv.num("speed", req.speed);
+    argv.num("vx", req.vx);
+    argv.num("vy", req.vy);
+    for (name, spec) in &req.over {
+        argv.text("over", &format!("{name}={spec}"));
+    }
     argv.params(&req.params);
     argv.model(&req.model);
     argv.tol(&req.tol);

@@ -385,7 +385,12 @@ class TransitionResult(_Record):
 
 class SweepResult:
     """A sweep over attack angles `theta0_deg` (rows) and velocity angles `beta0_deg`
-    (columns), as NumPy arrays of shape (len(theta0_deg), len(beta0_deg)).
+    (columns), as NumPy arrays of shape (len(theta0_deg), len(beta0_deg)); a general sweep
+    (`over`) has one array dimension per axis, in the order given.
+
+    `axes`: name -> the axis' values, for every axis in order (the two-angle sweep's are
+    "theta0-deg" and "beta0-deg"; a general sweep's `theta0_deg`/`beta0_deg` are empty
+    unless swept).
 
     `cot`, `max_force_n` (N) and `max_knee_torque_nm` (N m; NaN everywhere unless the sweep
     was given a `leg`): NaN where the cell is infeasible; `feasible` (bool); `reason`
@@ -396,6 +401,7 @@ class SweepResult:
 
     theta0_deg: np.ndarray
     beta0_deg: np.ndarray
+    axes: Dict[str, np.ndarray]
     cot: np.ndarray
     max_force_n: np.ndarray
     max_knee_torque_nm: np.ndarray
@@ -407,7 +413,8 @@ class SweepResult:
     def __init__(self, raw: Dict[str, Any]):
         self.theta0_deg = _floats(raw["theta0_deg"])
         self.beta0_deg = _floats(raw["beta0_deg"])
-        shape = (len(self.theta0_deg), len(self.beta0_deg))
+        self.axes = {name: _floats(values) for name, values in raw["axes"]}
+        shape = tuple(len(v) for v in self.axes.values())
         self.cot = _floats(raw["cot"]).reshape(shape)
         self.max_force_n = _floats(raw["max_force_n"]).reshape(shape)
         self.max_knee_torque_nm = _floats(raw["max_knee_torque_nm"]).reshape(shape)
@@ -576,9 +583,12 @@ def transition(
 def sweep(
     family: FamilyArg,
     *,
-    theta0_deg: Grid = (1.0, 34.0, 1.0),
-    beta0_deg: Grid = (1.0, 34.0, 1.0),
-    speed: float = 3.0,
+    theta0_deg: Union[Grid, float, None] = None,
+    beta0_deg: Union[Grid, float, None] = None,
+    speed: Optional[float] = None,
+    over: Optional[Mapping[str, Union[str, Sequence[float]]]] = None,
+    vx: Optional[float] = None,
+    vy: Optional[float] = None,
     params: Optional[Mapping[str, float]] = None,
     model: Optional[Mapping[str, float]] = None,
     rtol: float = 1e-10,
@@ -596,13 +606,34 @@ def sweep(
     max_step_frequency: leave cells above this step frequency, Hz, out of the optima.
     leg: a two-segment leg as for `gait` ({} for the default one): each cell's largest knee
         torque (`max_knee_torque_nm`; a cell the leg cannot carry is infeasible).
+    over: the general sweep (`pmb sweep --over`): variable name -> its values, as the text
+        "A:B:STEP" (both ends included) or "v1,v2,..." or a sequence of values, in order (the
+        first outermost), e.g. {"speed": "2:4:1", "param:a": [-20, -12]}; names: theta0-deg,
+        beta0-deg, speed, vx, vy, mass, leg-length, stiffness, gravity, param:NAME. Variables
+        not swept take `gait`'s defaults, or `theta0_deg`, `beta0_deg`, `speed`, `vx`, `vy`
+        (one value each), `params` and `model`.
     Other arguments as for `gait`. An infeasible cell is a result, not an error.
     """
+    axes = []
+    if over is None:
+        # The paper's grid: both angles 1..34 deg in 1 deg steps (at the CLI's 3 m/s).
+        theta0_deg = (1.0, 34.0, 1.0) if theta0_deg is None else theta0_deg
+        beta0_deg = (1.0, 34.0, 1.0) if beta0_deg is None else beta0_deg
+    else:
+        for name, values in over.items():
+            text = values if isinstance(values, str) else ",".join(repr(float(v)) for v in values)
+            axes.append((name, text))
+        # One value each (`repr` reads back to the same float).
+        theta0_deg = None if theta0_deg is None else repr(float(theta0_deg))
+        beta0_deg = None if beta0_deg is None else repr(float(beta0_deg))
     raw = _pmb.sweep(
         _family(family),
         theta0_deg=theta0_deg,
         beta0_deg=beta0_deg,
         speed=speed,
+        over=axes,
+        vx=vx,
+        vy=vy,
         params=_params(params),
         model=_model(model),
         tol=_tol(rtol, method),

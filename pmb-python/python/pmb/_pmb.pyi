@@ -71,8 +71,8 @@ def transition(
 def sweep(
     family: str,
     *,
-    theta0_deg: _Grid,
-    beta0_deg: _Grid,
+    theta0_deg: Optional[_Grid] = None,
+    beta0_deg: Optional[_Grid] = None,
     speed: Optional[float] = None,
     params: Sequence[Tuple[str, float]] = ...,
     model: _Model = ...,
@@ -80,6 +80,9 @@ def sweep(
     verify: bool = False,
     max_step_frequency: Optional[float] = None,
     leg: Optional[_Leg] = None,
+    over: Sequence[Tuple[str, str]] = ...,
+    vx: Optional[float] = None,
+    vy: Optional[float] = None,
 ) -> Dict[str, Any]: ...
 def optimize(
     family: str,
