@@ -466,6 +466,10 @@ fn over_usage_errors_exit_2_naming_what_is_wrong() {
             &["--over", "speed=2:4:1", "--theta0-deg", "95"],
             "--theta0-deg",
         ),
+        (
+            &["--over", "speed=1:1000:1", "--over", "mass=1:1001:1"],
+            "1000 x 1001 points on its axes = 1001000 cells, more than 1000000",
+        ),
         (&["--theta0-deg", "5:10:1"], "--beta0-deg"),
         (
             &[
