@@ -254,4 +254,28 @@ fn readme_3d_stability_block_is_what_stability_prints() {
         "`cargo run --release -- stability --3d --vz 0.1`:",
         &["stability", "--3d", "--vz", "0.1"],
     );
+fn readme_general_sweep_block_is_what_sweep_over_prints() {
+    let dir = crate::scratch_dir("readme", "over");
+    let out = dir.join("over");
+    check_lines(
+        "--over speed=2:4:1 --over param:a=-20,-12 --out over`):",
+        &[
+            "sweep",
+            "--family",
+            "free-sextic",
+            "--over",
+            "speed=2:4:1",
+            "--over",
+            "param:a=-20,-12",
+            "--out",
+            out.to_str().expect("a UTF-8 scratch path"),
+        ],
+        // The folder and the wall time differ from run to run.
+        |line| match line.strip_prefix("  wrote ") {
+            Some(path) => format!("  wrote {}", path.rsplit('/').next().unwrap_or(path)),
+            None if line.starts_with("  wall time ") => String::new(),
+            None => line.to_string(),
+        },
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }
