@@ -43,6 +43,7 @@ pub mod slip;
 pub mod stance;
 pub mod steps;
 pub mod takeoff;
+pub mod terrain;
 #[cfg(test)]
 pub(crate) mod test_support;
 pub mod transition;

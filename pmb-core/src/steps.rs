@@ -24,6 +24,7 @@ pub use crate::flight::Apex;
 use crate::flight::{self, Flight, TakeOff};
 use crate::gait::{Gait, GaitError};
 use crate::model::{Model, TouchDown};
+use crate::terrain::{Ground, NoLanding};
 
 /// The touch-down after an apex (its vertex and vertical velocity are [`crate::flight`]'s).
 impl Apex {
@@ -47,23 +48,45 @@ pub enum Policy {
     /// Fixed attack angle; the family fitted to the actual touch-down, take-off its mirror.
     Symmetric,
     /// Each stance planned to take off toward the target gait's apex (an asymmetric stance,
-    /// `crate::transition`), so the target is back after one feasible step.
+    /// `crate::transition`), so the target is back after one feasible step. Blind to the
+    /// ground: it plans for level ground and learns the height at touch-down.
     Deadbeat,
+    /// The deadbeat policy that sees the ground: each take-off planned for the target's apex
+    /// above the next stance's ground (docs/model.md "The deadbeat policy that sees the
+    /// ground").
+    DeadbeatSeen,
     /// The passive SLIP at a fixed attack angle.
     Slip,
 }
 
 impl Policy {
     /// Every policy, in the order the command line lists them.
-    pub const ALL: [Policy; 3] = [Policy::Symmetric, Policy::Deadbeat, Policy::Slip];
+    pub const ALL: [Policy; 4] = [
+        Policy::Symmetric,
+        Policy::Deadbeat,
+        Policy::DeadbeatSeen,
+        Policy::Slip,
+    ];
 
     /// The name as typed after `--policy`.
     pub fn as_str(self) -> &'static str {
         match self {
             Policy::Symmetric => "symmetric",
             Policy::Deadbeat => "deadbeat",
+            Policy::DeadbeatSeen => "deadbeat-seen",
             Policy::Slip => "slip",
         }
+    }
+
+    /// Whether the policy plans each stance for the next stance's ground (only
+    /// [`Policy::DeadbeatSeen`]); the others take the ground as level until touch-down.
+    pub fn sees_ground(self) -> bool {
+        self == Policy::DeadbeatSeen
+    }
+
+    /// Whether every stance is a deadbeat take-off quintic (blind or seeing).
+    pub fn is_deadbeat(self) -> bool {
+        matches!(self, Policy::Deadbeat | Policy::DeadbeatSeen)
     }
 
     /// The policy called `name`.
@@ -133,6 +156,9 @@ pub struct StepsPlan {
     pub steps: usize,
     /// Disturbances (several at one step add up).
     pub disturbances: Vec<Disturbance>,
+    /// The ground by the foot's position (`None`: level, changed only by the disturbances'
+    /// rises at their steps); with it no disturbance may carry a rise.
+    pub ground: Option<Ground>,
 }
 
 impl StepsPlan {
@@ -153,6 +179,12 @@ impl StepsPlan {
             if !(d.rise_m.is_finite() && d.push_mps.is_finite()) {
                 return Err(StepsError::InvalidPlan(format!(
                     "the disturbance at step {} is not finite",
+                    d.step
+                )));
+            }
+            if self.ground.is_some() && d.rise_m != 0.0 {
+                return Err(StepsError::InvalidPlan(format!(
+                    "a ground rise at step {} and a ground profile by the foot's position: give one of them",
                     d.step
                 )));
             }
@@ -209,6 +241,12 @@ pub struct StepRecord {
     pub step: usize,
     /// Height of the ground under this step's foot above the first step's ground, m.
     pub ground_m: f64,
+    /// The foot's horizontal position in the world frame, m: step 1's foot at 0, each next
+    /// foot a step length further.
+    pub foot_x_m: f64,
+    /// The foot landed on a riser's edge (docs/model.md "Terrain by the foot's position": no
+    /// tread was consistent and the upper one won); always false on the ground by step.
+    pub foot_on_edge: bool,
     /// The push applied at this touch-down, m/s.
     pub push_mps: f64,
     /// The apex of the flight before this step (above the previous step's ground).
@@ -260,6 +298,10 @@ impl StepsRun {
     }
 }
 
+/// The most stances a policy that sees the ground plans for one step on a ground profile
+/// before flying the last (docs/model.md "The deadbeat policy that sees the ground").
+pub const MAX_SEEN_PLANS: usize = 8;
+
 /// Runs `plan.steps` steps from the periodic gait at `start` (fixed attack angle
 /// `start.theta0`), each stance planned by `stance` (the policy's planner: e.g.
 /// `|td| pmb_gait::<F>(td, model, params, opts, ws)` for [`Policy::Symmetric`],
@@ -278,21 +320,57 @@ pub fn run_steps(
         plan,
         model,
         |_| theta0,
-        |_, td| stance(td).map_err(|e| (&e).into()),
+        |_, td, _| stance(td).map_err(|e| (&e).into()),
     )
+}
+
+/// The flight from `takeoff` (its foot at world `foot_x`, on ground `ground`) to step
+/// `next`'s touch-down at `theta`: over the plan's rise at `next`, or onto the plan's ground
+/// profile. Gives the flight, the next ground's height and whether the foot is on an edge;
+/// a failure carries the rise of the ground it could not reach.
+fn land_next(
+    plan: &StepsPlan,
+    takeoff: &TakeOff,
+    foot_x: f64,
+    ground: f64,
+    next: usize,
+    theta: f64,
+    model: &Model,
+) -> Result<(Flight, f64, bool), NoLanding> {
+    match &plan.ground {
+        None => {
+            let rise = plan.at(next).0;
+            flight::from_takeoff(takeoff, theta, rise, model)
+                .map(|f| (f, ground + rise, false))
+                .map_err(|error| NoLanding {
+                    error,
+                    rise_m: rise,
+                })
+        }
+        Some(g) => crate::terrain::land(g, takeoff, foot_x, ground, theta, model)
+            .map(|l| (l.flight, l.tread.height_m, l.on_edge)),
+    }
 }
 
 /// [`run_steps`] with the attack angle chosen per step: `attack(k)` is the angle of step
 /// `k`'s touch-down (`k` from 1; `attack(1)` should be `start.theta0`, where the start gait
-/// lands, and `attack(plan.steps + 1)` closes the last flight), and `stance(k, td)` plans step
-/// `k` (the deadbeat policy and the transitions of `crate::transition` steer both).
+/// lands, and `attack(plan.steps + 1)` closes the last flight), and `stance(k, td, rise)` plans
+/// step `k` (the deadbeat policy and the transitions of `crate::transition` steer both).
+///
+/// `rise` is the height of the next stance's ground above this one's as the policy sees it:
+/// 0 unless [`Policy::sees_ground`]; for a policy that sees, the plan's rise at `k + 1`, or on
+/// a ground profile the rise of the tread the planned flight lands on, found by planning
+/// again (first for the previous step's rise, then for the tread each plan lands on) until a
+/// stance lands on the tread it was planned for; when a plan lands on a tread already planned
+/// for, or after [`MAX_SEEN_PLANS`] plans, the last plan is flown (docs/model.md "The deadbeat
+/// policy that sees the ground").
 pub fn run_steps_with(
     policy: Policy,
     start: &TouchDown,
     plan: &StepsPlan,
     model: &Model,
     mut attack: impl FnMut(usize) -> f64,
-    mut stance: impl FnMut(usize, &TouchDown) -> Result<Gait, StepFailure>,
+    mut stance: impl FnMut(usize, &TouchDown, f64) -> Result<Gait, StepFailure>,
 ) -> Result<StepsRun, StepsError> {
     policy.check()?;
     plan.check()?;
@@ -304,10 +382,13 @@ pub fn run_steps_with(
         vx: start.vx0,
         vy: -start.vy0,
     };
-    let mut ground = 0.0;
     let mut steps = Vec::with_capacity(plan.steps);
-    // The flight before step 1, on level ground (a disturbance at step 1 is in `at(1)`).
+    // The flight before step 1, on level ground (a disturbance at step 1 is in `at(1)`; on a
+    // ground profile step 1's foot is at x = 0 on its reference height 0).
     let (rise1, _) = plan.at(1);
+    let mut ground = rise1;
+    let mut foot_x = 0.0;
+    let mut on_edge = false;
     let mut theta = attack(1);
     let mut flight = match flight::from_takeoff(&takeoff, theta, rise1, model) {
         Ok(f) => f,
@@ -317,6 +398,8 @@ pub fn run_steps_with(
             steps.push(StepRecord {
                 step: 1,
                 ground_m: rise1,
+                foot_x_m: foot_x,
+                foot_on_edge: false,
                 push_mps: plan.at(1).1,
                 apex_before: Apex::of_takeoff(&takeoff, model),
                 flight_before: None,
@@ -336,12 +419,15 @@ pub fn run_steps_with(
             });
         }
     };
-    for k in 1..=plan.steps {
-        let (rise, push) = plan.at(k);
-        ground += rise;
+    // A seeing policy's first guess of the next rise on a profile: the last one landed.
+    let mut guess = 0.0;
+    'steps: for k in 1..=plan.steps {
+        let (_, push) = plan.at(k);
         let mut rec = StepRecord {
             step: k,
             ground_m: ground,
+            foot_x_m: foot_x,
+            foot_on_edge: on_edge,
             push_mps: push,
             apex_before: flight.apex,
             flight_before: Some(flight),
@@ -376,12 +462,43 @@ pub fn run_steps_with(
             }
         };
         rec.touchdown = Some(td);
-        let gait = match stance(k, &td) {
-            Ok(g) => g,
-            Err(e) => {
-                rec.failure = Some(e);
-                steps.push(rec);
-                break;
+        let next_theta = attack(k + 1);
+        let seen_profile = policy.sees_ground() && plan.ground.is_some();
+        let mut tried: Vec<f64> = Vec::new();
+        let (gait, landing) = loop {
+            let aim = match (policy.sees_ground(), &plan.ground) {
+                (false, _) => 0.0,
+                (true, None) => plan.at(k + 1).0,
+                (true, Some(_)) => guess,
+            };
+            let gait = match stance(k, &td, aim) {
+                Ok(g) => g,
+                Err(e) => {
+                    rec.failure = Some(e);
+                    steps.push(rec);
+                    break 'steps;
+                }
+            };
+            let landing = land_next(
+                plan,
+                &gait.takeoff,
+                foot_x,
+                ground,
+                k + 1,
+                next_theta,
+                model,
+            );
+            let landed = match &landing {
+                Ok((_, next_ground, _)) => next_ground - ground,
+                Err(n) => n.rise_m,
+            };
+            tried.push(aim);
+            let settled = landed == aim || tried.contains(&landed);
+            if seen_profile {
+                guess = landed;
+            }
+            if !seen_profile || settled || tried.len() >= MAX_SEEN_PLANS {
+                break (gait, landing);
             }
         };
         takeoff = gait.takeoff;
@@ -392,19 +509,21 @@ pub fn run_steps_with(
             work_j: gait.work_j,
             signed_work_j: gait.signed_work_j,
         });
-        let (next_rise, _) = plan.at(k + 1);
-        theta = attack(k + 1);
-        match flight::from_takeoff(&takeoff, theta, next_rise, model) {
-            Ok(f) => {
+        theta = next_theta;
+        match landing {
+            Ok((f, next_ground, edge)) => {
                 let length = f.step_length_m;
                 rec.flight_after = Some(f);
                 rec.step_length_m = Some(length);
                 rec.cot = Some(gait.work_j / (model.weight() * length));
                 flight = f;
+                foot_x += length;
+                ground = next_ground;
+                on_edge = edge;
                 steps.push(rec);
             }
-            Err(e) => {
-                rec.failure = Some((&GaitError::from(e)).into());
+            Err(n) => {
+                rec.failure = Some((&GaitError::from(n.error)).into());
                 steps.push(rec);
                 break;
             }
@@ -655,6 +774,7 @@ mod tests {
         let opts = GaitOptions::default();
         let plan = StepsPlan {
             steps: 3,
+            ground: None,
             disturbances: vec![],
         };
         let run = run_steps(Policy::Symmetric, &td, &plan, &model, |t| {

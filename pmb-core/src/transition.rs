@@ -229,6 +229,28 @@ pub fn run_deadbeat<F: Family>(
     opts: &GaitOptions,
     ws: &mut Workspace,
 ) -> Result<StepsRun, StepsError> {
+    run_deadbeat_policy::<F>(Policy::Deadbeat, start, target, plan, model, opts, ws)
+}
+
+/// [`run_deadbeat`] blind ([`Policy::Deadbeat`]: every apex aimed at `h*` above the take-off's
+/// ground) or seeing ([`Policy::DeadbeatSeen`]: at `h* + dh` above it, `dh` the rise of the
+/// next stance's ground, so `h*` above that ground; docs/model.md "The deadbeat policy that
+/// sees the ground"). Any other policy is refused (`invalid-input`).
+pub fn run_deadbeat_policy<F: Family>(
+    policy: Policy,
+    start: &TouchDown,
+    target: &TouchDown,
+    plan: &StepsPlan,
+    model: &Model,
+    opts: &GaitOptions,
+    ws: &mut Workspace,
+) -> Result<StepsRun, StepsError> {
+    if !policy.is_deadbeat() {
+        return Err(StepsError::InvalidPlan(format!(
+            "the {} policy is not a deadbeat policy",
+            policy.as_str()
+        )));
+    }
     let aim = GaitTarget::periodic(target, model);
     // Every flight after a deadbeat stance lands at the target's attack angle.
     let opts = &GaitOptions {
@@ -236,13 +258,19 @@ pub fn run_deadbeat<F: Family>(
         ..*opts
     };
     run_steps_with(
-        Policy::Deadbeat,
+        policy,
         start,
         plan,
         model,
         |k| if k == 1 { start.theta0 } else { aim.theta0 },
-        |_, td| {
-            deadbeat_gait::<F>(td, aim.apex, model, opts, ws)
+        |_, td, rise| {
+            // The apex is measured from the take-off's ground: `h*` above the next ground
+            // is `h* + rise` above this one (0 for the blind policy).
+            let apex = Apex {
+                height_m: aim.apex.height_m + rise,
+                ..aim.apex
+            };
+            deadbeat_gait::<F>(td, apex, model, opts, ws)
                 .map(|s| s.gait)
                 .map_err(|e| (&e).into())
         },

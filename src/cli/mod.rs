@@ -21,6 +21,7 @@ mod stability;
 mod steps;
 mod sweep;
 mod table1;
+mod terrain;
 mod transition;
 
 pub(crate) use output::failure_json;

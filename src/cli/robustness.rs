@@ -1,5 +1,6 @@
-//! `pmb robustness`: the largest unseen step up and step down each policy survives
-//! (`crate::studies::robustness`; docs/model.md "Terrain, stairs and viability").
+//! `pmb robustness`: the largest unseen step up and step down, and the largest stair rise,
+//! each policy survives (`crate::studies::robustness`; docs/model.md "Terrain: how large an
+//! unseen step a policy survives").
 
 use clap::Args;
 use serde_json::{Value, json};
@@ -11,14 +12,16 @@ use super::steps::{family_for, parse_policy, steps_failure};
 use super::{CliError, UsageError};
 use crate::catalog::Catalog;
 use crate::studies::robustness::{
-    DISTURBANCE_STEP, HEIGHT_TOL_M, Margin, PolicyRobustness, RobustnessSpec, SEARCH_M, robustness,
+    DISTURBANCE_STEP, HEIGHT_TOL_M, Margin, PolicyRobustness, RobustnessSpec, SEARCH_M,
+    STAIR_RUN_M, robustness,
 };
 use pmb_core::numfmt::Num;
 use pmb_core::steps::Policy;
 
 #[derive(Args, Debug)]
 pub struct RobustnessArgs {
-    /// The policy (default: all three, symmetric with --family, deadbeat and the passive SLIP).
+    /// The policy (default: all four, symmetric with --family, deadbeat, deadbeat-seen and the
+    /// passive SLIP).
     #[arg(long, value_name = "POLICY", value_parser = parse_policy)]
     pub policy: Option<Policy>,
     /// The path family the symmetric policy re-plans (default tuned-quartic).
@@ -36,6 +39,9 @@ pub struct RobustnessArgs {
     /// The leg-force limit every stance must keep, N (default: none).
     #[arg(long, value_name = "N", value_parser = finite, allow_hyphen_values = true)]
     pub max_force: Option<f64>,
+    /// The tread depth of the stairs whose largest rise is measured, m (default 0.3).
+    #[arg(long, value_name = "M", value_parser = finite, allow_hyphen_values = true)]
+    pub stair_run: Option<f64>,
     #[command(flatten)]
     pub touchdown: TouchDownArgs,
     #[command(flatten)]
@@ -91,6 +97,15 @@ pub fn run(a: RobustnessArgs, catalog: &Catalog) -> Result<(), CliError> {
         ))
         .into());
     }
+    let stair_run_m = a.stair_run.unwrap_or(STAIR_RUN_M);
+    if stair_run_m < pmb_core::terrain::MIN_RUN_M {
+        return Err(UsageError(format!(
+            "--stair-run must be a number of m, at least {} m, got {}",
+            pmb_core::terrain::MIN_RUN_M,
+            Num(stair_run_m)
+        ))
+        .into());
+    }
     let policies = match a.policy {
         Some(p) => vec![p],
         None => Policy::ALL.to_vec(),
@@ -98,6 +113,7 @@ pub fn run(a: RobustnessArgs, catalog: &Catalog) -> Result<(), CliError> {
     let spec = RobustnessSpec {
         steps: a.steps,
         max_force_n: a.max_force,
+        stair_run_m,
     };
     let mut results: Vec<PolicyRobustness> = Vec::new();
     let mut speed = f64::NAN;
@@ -130,8 +146,15 @@ pub fn run(a: RobustnessArgs, catalog: &Catalog) -> Result<(), CliError> {
                 "family": r.family,
                 "max_step_up_m": num(r.step_up.max_m),
                 "max_step_down_m": num(r.step_down.max_m),
+                "max_stair_rise_m": num(r.stairs.max_m),
                 "step_up": margin_value(&r.step_up),
                 "step_down": margin_value(&r.step_down),
+                "stairs": margin_value(&r.stairs),
+                "fails_beyond": {
+                    "step_up": margin_value(&r.step_up)["fails_beyond"],
+                    "step_down": margin_value(&r.step_down)["fails_beyond"],
+                    "stairs": margin_value(&r.stairs)["fails_beyond"],
+                },
             })).collect::<Vec<_>>(),
             "steps": a.steps,
             "disturbance_step": DISTURBANCE_STEP,
@@ -139,6 +162,7 @@ pub fn run(a: RobustnessArgs, catalog: &Catalog) -> Result<(), CliError> {
             "max_force_n": a.max_force.map_or(Value::Null, num),
             "height_tol_m": HEIGHT_TOL_M,
             "search_m": SEARCH_M,
+            "stair_run_m": num(stair_run_m),
         });
         return super::io::out_line(&v.to_string());
     }
@@ -153,12 +177,18 @@ pub fn run(a: RobustnessArgs, catalog: &Catalog) -> Result<(), CliError> {
     );
     for r in &results {
         out.push_str(&format!(
-            "  {:<10} ({})\n    step up    {}\n    step down  {}\n",
+            "  {:<10} ({})\n    step up    {}\n    step down  {}\n    stairs up  rise {}\n",
             r.policy.as_str(),
             r.family,
             margin_text(&r.step_up),
-            margin_text(&r.step_down)
+            margin_text(&r.step_down),
+            margin_text(&r.stairs)
         ));
     }
+    out.push_str(&format!(
+        "  (stairs up: from step 1's foot, the first riser {} m ahead of it, a riser every {} m, without end)\n",
+        Num(stair_run_m),
+        Num(stair_run_m)
+    ));
     super::io::out(&out)
 }

@@ -77,7 +77,7 @@ pub fn stability_value(family: &FamilyRef, setup: &Setup, s: &Stability) -> Valu
         "neutral_reason": match s.policy {
             Policy::Slip => "energy conservation holds one multiplier at 1",
             Policy::Symmetric => "the mirrored stance returns the touch-down speed and vx: apex height and vx are both conserved",
-            Policy::Deadbeat => "none: every stance is planned back to the periodic gait's apex, so the map is constant near it and both multipliers are 0 to the error estimate",
+            Policy::Deadbeat | Policy::DeadbeatSeen => "none: every stance is planned back to the periodic gait's apex, so the map is constant near it and both multipliers are 0 to the error estimate",
         },
         "stable": s.stable,
         "verdict": verdict(s),
@@ -216,6 +216,12 @@ pub fn run(a: StabilityArgs, catalog: &Catalog) -> Result<(), CliError> {
         (None, Some("takeoff-quintic")) => Policy::Deadbeat,
         (None, _) => Policy::Symmetric,
     };
+    if policy == Policy::DeadbeatSeen {
+        return Err(super::UsageError(
+            "--policy deadbeat-seen: the apex map is taken on level ground, where the policy that sees the ground is the deadbeat policy; give --policy deadbeat".into(),
+        )
+        .into());
+    }
     let family = family_for(policy, a.policy.is_some(), a.family.as_deref(), catalog)?;
     if policy == Policy::Deadbeat && !a.params.is_empty() {
         return Err(super::UsageError(

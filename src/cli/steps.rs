@@ -1,5 +1,6 @@
-//! `pmb steps`: many steps from a periodic gait over ground height changes and touch-down
-//! pushes, each stance planned by a policy (docs/model.md "Running many steps"). A step that
+//! `pmb steps`: many steps from a periodic gait over ground height changes (by step, or by the
+//! foot's position: stairs, a terrain file) and touch-down pushes, each stance planned by a
+//! policy (docs/model.md "Running many steps", "Terrain by the foot's position"). A step that
 //! fails ends the run with its cause: that is a result (exit 0, `completed: false`).
 
 use super::output::Fix;
@@ -17,24 +18,28 @@ use crate::studies::steps as study;
 use pmb_core::TouchDown;
 use pmb_core::numfmt::Num;
 use pmb_core::steps::{Apex, Disturbance, Policy, StepsError, StepsPlan, StepsRun};
+use pmb_core::terrain::Ground;
 
 /// The most steps one run takes.
 pub const MAX_STEPS: usize = 10_000;
+/// The policies `--compare` runs (the deadbeat policy that sees the ground is asked by name).
+pub const COMPARED: [Policy; 3] = [Policy::Symmetric, Policy::Deadbeat, Policy::Slip];
 
 #[derive(Args, Debug)]
 pub struct StepsArgs {
     /// Family the symmetric policy re-plans (any path family); `--policy slip` implies slip,
-    /// `--policy deadbeat` the take-off quintic.
+    /// `--policy deadbeat` and `deadbeat-seen` the take-off quintic.
     #[arg(long, value_name = "NAME")]
     pub family: Option<String>,
-    /// How each stance is planned: symmetric, deadbeat or slip.
+    /// How each stance is planned: symmetric, deadbeat (blind to the ground), deadbeat-seen
+    /// (each take-off planned for the next stance's ground) or slip.
     #[arg(long, value_name = "POLICY", value_parser = parse_policy)]
     pub policy: Option<Policy>,
     /// Run the symmetric re-plan of --family, the deadbeat policy and the passive SLIP on the
     /// same disturbances; `apex.svg` draws all three.
     #[arg(long, conflicts_with = "policy")]
     pub compare: bool,
-    /// --policy deadbeat only: plan toward the periodic gait at touch-down vx = V m/s (same
+    /// --policy deadbeat or deadbeat-seen only: plan toward the periodic gait at touch-down vx = V m/s (same
     /// vy; attack angle the SLIP periodic one, or --theta0-deg) instead of the start gait.
     #[arg(long, value_name = "V", value_parser = finite, allow_hyphen_values = true)]
     pub target_speed: Option<f64>,
@@ -45,6 +50,21 @@ pub struct StepsArgs {
     /// previous step's (negative: a step down); repeatable.
     #[arg(long, value_name = "K:DH", value_parser = parse_terrain, allow_hyphen_values = true)]
     pub terrain: Vec<(usize, f64)>,
+    /// Stairs by the foot's position: a riser RISE m high (negative: down) every RUN m, the
+    /// first RUN m ahead of step 1's foot, COUNT risers (default: without end).
+    #[arg(
+        long,
+        value_name = "RISE:RUN[:COUNT]",
+        value_parser = super::terrain::parse_stairs,
+        allow_hyphen_values = true,
+        conflicts_with_all = ["terrain", "terrain_file"]
+    )]
+    pub stairs: Option<Ground>,
+    /// The ground by the foot's position from a CSV file: the header `x_m,height_m`, then rows
+    /// sorted by x, each the height from that x on (0 before the first row; x from step 1's
+    /// foot, where the ground must be at 0).
+    #[arg(long, value_name = "FILE", conflicts_with = "terrain")]
+    pub terrain_file: Option<PathBuf>,
     /// At step K the touch-down horizontal velocity changes by DVX m/s; repeatable.
     #[arg(long, value_name = "K:DVX", value_parser = parse_push, allow_hyphen_values = true)]
     pub push: Vec<(usize, f64)>,
@@ -67,8 +87,9 @@ pub struct StepsArgs {
 
 /// Parses a policy name.
 pub fn parse_policy(s: &str) -> Result<Policy, String> {
-    Policy::parse(s)
-        .ok_or_else(|| format!("unknown policy `{s}` (known: symmetric, deadbeat, slip)"))
+    Policy::parse(s).ok_or_else(|| {
+        format!("unknown policy `{s}` (known: symmetric, deadbeat, deadbeat-seen, slip)")
+    })
 }
 
 fn parse_steps(s: &str) -> Result<usize, String> {
@@ -108,7 +129,7 @@ pub fn family_for(
     family: Option<&str>,
     catalog: &Catalog,
 ) -> Result<FamilyRef, UsageError> {
-    if policy == Policy::Deadbeat {
+    if policy.is_deadbeat() {
         // Every deadbeat stance is a take-off quintic (docs/model.md "Asymmetric stance").
         let f = crate::catalog::takeoff_quintic();
         if let Some(name) = family {
@@ -174,6 +195,8 @@ pub fn run_value(
             json!({
                 "step": r.step,
                 "ground_m": num(r.ground_m),
+                "foot_x_m": num(r.foot_x_m),
+                "foot_on_edge": r.foot_on_edge,
                 "push_mps": num(r.push_mps),
                 "apex_before": apex_value(&r.apex_before),
                 "flight_time_s": r.flight_before.map(|f| num(f.time_s)),
@@ -216,6 +239,7 @@ pub fn run_value(
             "vy0_mps": num(run.start.vy0),
             "apex": apex_value(&run.start_apex),
         },
+        "ground": ground_value(plan),
         "steps_asked": plan.steps,
         "completed": run.completed(plan),
         "failure": failure.map(|(k, f)| json!({"step": k, "kind": f.kind, "message": f.message})),
@@ -233,6 +257,21 @@ pub fn run_value(
         o.insert("target".into(), target_value(t, &s.model));
     }
     v
+}
+
+/// The ground of a plan: by step (the `--terrain` rises), stairs, or a table.
+fn ground_value(plan: &StepsPlan) -> Value {
+    match &plan.ground {
+        None => json!({"kind": "by-step"}),
+        Some(Ground::Stairs {
+            rise_m,
+            run_m,
+            count,
+        }) => {
+            json!({"kind": "stairs", "rise_m": num(*rise_m), "run_m": num(*run_m), "count": count})
+        }
+        Some(Ground::Table(rows)) => json!({"kind": "table", "rows": rows.len()}),
+    }
 }
 
 /// The deadbeat target: the periodic gait's touch-down and its apex.
@@ -277,14 +316,32 @@ Num(g.vy0),
 Fix(g.theta0.to_degrees(), 4),
 Fix(Apex::of_touchdown(g, &s.model).height_m, 4),));
     }
-    t.push_str("  step  ground  push    apex h  apex vx  vy0      vx1     vy1     max F    COT     status\n");
-    t.push_str("        m       m/s     m       m/s      m/s      m/s     m/s     N\n");
+    // The foot's position only on a ground by the foot's position (the by-step table is kept).
+    let by_foot = plan.ground.is_some();
+    let (foot_head, foot_unit) = if by_foot {
+        ("  foot x ", "  m      ")
+    } else {
+        ("", "")
+    };
+    t.push_str(&format!("  step  ground{foot_head}  push    apex h  apex vx  vy0      vx1     vy1     max F    COT     status\n"));
+    t.push_str(&format!(
+        "        m     {foot_unit}  m/s     m       m/s      m/s      m/s     m/s     N\n"
+    ));
     for r in &run.steps {
         let td = r.touchdown.as_ref();
         let st = r.stance.as_ref();
         let status = r.failure.as_ref().map_or("ok", |f| f.kind);
+        let foot = if by_foot {
+            format!(
+                "  {:>6}{}",
+                Fix(r.foot_x_m, 3),
+                if r.foot_on_edge { "*" } else { " " }
+            )
+        } else {
+            String::new()
+        };
         t.push_str(&format!(
-            "  {:>4}  {:>6}  {:>6}  {:>6}  {:>7}  {}  {}  {}  {}  {}  {}\n",
+            "  {:>4}  {:>6}{foot}  {:>6}  {:>6}  {:>7}  {}  {}  {}  {}  {}  {}\n",
             r.step,
             Fix(r.ground_m, 3),
             Fix(r.push_mps, 3),
@@ -297,6 +354,11 @@ Fix(Apex::of_touchdown(g, &s.model).height_m, 4),));
             opt(r.cot, 6, 4),
             status,
         ));
+    }
+    if run.steps.iter().any(|r| r.foot_on_edge) {
+        t.push_str(
+            "  * the foot lands on a riser's edge (no tread is consistent: the upper one wins)\n",
+        );
     }
     let done = run.completed(plan);
     t.push_str(&format!(
@@ -338,8 +400,14 @@ fn plan_of(a: &StepsArgs) -> Result<StepsPlan, UsageError> {
             push_mps,
         });
     }
+    let ground = match (&a.stairs, &a.terrain_file) {
+        (Some(g), _) => Some(g.clone()),
+        (None, Some(path)) => Some(super::terrain::read_table(path)?),
+        (None, None) => None,
+    };
     let plan = StepsPlan {
         steps: a.steps,
+        ground,
         disturbances,
     };
     if let Some(d) = plan.disturbances.iter().find(|d| d.step > plan.steps) {
@@ -381,14 +449,14 @@ fn deadbeat_target(a: &StepsArgs, s: &Setup) -> Result<TouchDown, CliError> {
 pub fn run(a: StepsArgs, catalog: &Catalog) -> Result<(), CliError> {
     let plan = plan_of(&a)?;
     let policies: Vec<Policy> = if a.compare {
-        Policy::ALL.to_vec()
+        COMPARED.to_vec()
     } else {
         vec![a.policy.unwrap_or(Policy::Symmetric)]
     };
     if let Some(v) = a.target_speed {
-        if policies != [Policy::Deadbeat] {
+        if !(policies.len() == 1 && policies[0].is_deadbeat()) {
             return Err(UsageError(
-                "--target-speed: only for --policy deadbeat (the other policies hold the start gait's attack angle and plan no target)".into(),
+                "--target-speed: only for --policy deadbeat or deadbeat-seen (the other policies hold the start gait's attack angle and plan no target)".into(),
             )
             .into());
         }
@@ -407,7 +475,7 @@ pub fn run(a: StepsArgs, catalog: &Catalog) -> Result<(), CliError> {
             (true, Policy::Deadbeat) => crate::catalog::takeoff_quintic(),
             _ => family_for(p, a.policy.is_some(), a.family.as_deref(), catalog)?,
         };
-        if p == Policy::Deadbeat && !a.params.is_empty() {
+        if p.is_deadbeat() && !a.params.is_empty() {
             return Err(UsageError(
                 "--param: the deadbeat policy's take-off quintic has its take-off velocity set by the target and its angle solved".into(),
             )
@@ -430,15 +498,11 @@ pub fn run(a: StepsArgs, catalog: &Catalog) -> Result<(), CliError> {
         } else {
             a.tol.clone()
         };
-        let params: &[String] = if p == Policy::Deadbeat {
-            &[]
-        } else {
-            &a.params
-        };
+        let params: &[String] = if p.is_deadbeat() { &[] } else { &a.params };
         let s = setup(family.clone(), &a.touchdown, &a.model, &tol, params)?;
-        let (run, target) = if p == Policy::Deadbeat {
+        let (run, target) = if p.is_deadbeat() {
             let target = deadbeat_target(&a, &s)?;
-            let run = study::run_deadbeat(&s.touchdown, &target, &plan, &s.model, &s.options)
+            let run = study::run_deadbeat(p, &s.touchdown, &target, &plan, &s.model, &s.options)
                 .map_err(steps_failure)?;
             (run, Some(target))
         } else {

@@ -125,6 +125,7 @@ pub fn multipliers(
 pub fn step_down_plan() -> StepsPlan {
     StepsPlan {
         steps: STEP_DOWN_STEPS,
+        ground: None,
         disturbances: vec![STEP_DOWN],
     }
 }

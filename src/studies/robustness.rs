@@ -1,7 +1,9 @@
-//! How large an unseen step in the ground a policy survives (docs/model.md "Terrain, stairs
-//! and viability"): the largest single step up and step down at step 2 after which every one
-//! of `steps` stances completes (within a force limit where one is given), by bisection to
-//! [`HEIGHT_TOL_M`] over a stated search range, with the cause of failure just beyond it.
+//! How large an unseen step in the ground a policy survives (docs/model.md "Terrain: how large
+//! an unseen step a policy survives"): the largest single step up and step down at step 2, and
+//! the largest rise of stairs up by the foot's position at a given run (docs/model.md "Terrain
+//! by the foot's position"), after which every one of `steps` stances completes (within a
+//! force limit where one is given), by bisection to [`HEIGHT_TOL_M`] over a stated search
+//! range, with the cause of failure just beyond it.
 //!
 //! Bisection assumes survival is monotone in the height (a run that survives a higher step
 //! survives a lower one); the two runs that bracket the answer are real runs, one surviving
@@ -12,6 +14,7 @@ use crate::studies::family::FamilyRef;
 use crate::studies::steps::{run, run_deadbeat};
 use pmb_core::gait::GaitOptions;
 use pmb_core::steps::{Disturbance, Policy, StepsError, StepsPlan, StepsRun};
+use pmb_core::terrain::Ground;
 use pmb_core::{Model, TouchDown};
 
 /// The step at which the ground changes.
@@ -20,6 +23,9 @@ pub const DISTURBANCE_STEP: usize = 2;
 pub const HEIGHT_TOL_M: f64 = 1e-3;
 /// The search range of each direction, m: the heights tried lie in `[0, SEARCH_M]`.
 pub const SEARCH_M: f64 = 0.5;
+/// The default stair run, m: a building stair's tread (0.28 to 0.30 m); the 3 m/s reference
+/// gait's step of 0.89 m spans about three of them, so each step climbs about three risers.
+pub const STAIR_RUN_M: f64 = 0.3;
 
 /// Why a run just beyond the answer failed.
 #[derive(Clone, Debug, PartialEq)]
@@ -58,6 +64,8 @@ pub struct PolicyRobustness {
     pub step_up: Margin,
     /// An unseen step down at step 2.
     pub step_down: Margin,
+    /// Stairs up from step 1's foot, the rise of each riser (at [`RobustnessSpec::stair_run_m`]).
+    pub stairs: Margin,
 }
 
 /// What is asked.
@@ -67,6 +75,31 @@ pub struct RobustnessSpec {
     pub steps: usize,
     /// The leg-force limit every stance must keep, N (`None`: none).
     pub max_force_n: Option<f64>,
+    /// The tread depth of the stairs, m.
+    pub stair_run_m: f64,
+}
+
+/// The plan of a robustness run: a single step of `rise` at [`DISTURBANCE_STEP`] (`stairs`
+/// false), or stairs up of that rise at `spec.stair_run_m` without end.
+pub fn plan(spec: &RobustnessSpec, stairs: bool, rise: f64) -> Result<StepsPlan, StepsError> {
+    if stairs {
+        let ground = Ground::stairs(rise, spec.stair_run_m, None)
+            .map_err(|e| StepsError::InvalidPlan(e.to_string()))?;
+        return Ok(StepsPlan {
+            steps: spec.steps,
+            disturbances: vec![],
+            ground: Some(ground),
+        });
+    }
+    Ok(StepsPlan {
+        steps: spec.steps,
+        ground: None,
+        disturbances: vec![Disturbance {
+            step: DISTURBANCE_STEP,
+            rise_m: rise,
+            push_mps: 0.0,
+        }],
+    })
 }
 
 /// Whether the run at `rise` (signed) survives, or why not.
@@ -131,23 +164,16 @@ pub fn robustness(
     opts: &GaitOptions,
     spec: &RobustnessSpec,
 ) -> Result<PolicyRobustness, StepsError> {
-    let try_at = |rise: f64| -> Result<Option<Beyond>, StepsError> {
-        let plan = StepsPlan {
-            steps: spec.steps,
-            disturbances: vec![Disturbance {
-                step: DISTURBANCE_STEP,
-                rise_m: rise,
-                push_mps: 0.0,
-            }],
-        };
-        let run = if policy == Policy::Deadbeat {
-            run_deadbeat(td, td, &plan, model, opts)?
+    let try_at = |stairs: bool, rise: f64| -> Result<Option<Beyond>, StepsError> {
+        let plan = plan(spec, stairs, rise)?;
+        let run = if policy.is_deadbeat() {
+            run_deadbeat(policy, td, td, &plan, model, opts)?
         } else {
             run(family, policy, td, &plan, model, params, opts)?
         };
         Ok(outcome(&run, spec, rise))
     };
-    if let Some(why) = try_at(0.0)? {
+    if let Some(why) = try_at(false, 0.0)? {
         return Err(StepsError::InvalidPlan(format!(
             "the {} policy does not survive level ground for {} steps ({}: {}), so no disturbance can be measured",
             policy.as_str(),
@@ -156,10 +182,10 @@ pub fn robustness(
             why.message
         )));
     }
-    let margin = |sign: f64| -> Result<Margin, StepsError> {
+    let margin = |stairs: bool, sign: f64| -> Result<Margin, StepsError> {
         let mut runs = 1;
         let (mut lo, mut hi) = (0.0, SEARCH_M);
-        let mut beyond = try_at(sign * hi)?;
+        let mut beyond = try_at(stairs, sign * hi)?;
         runs += 1;
         if beyond.is_none() {
             return Ok(Margin {
@@ -171,7 +197,7 @@ pub fn robustness(
         while hi - lo > HEIGHT_TOL_M {
             let mid = 0.5 * (lo + hi);
             runs += 1;
-            match try_at(sign * mid)? {
+            match try_at(stairs, sign * mid)? {
                 None => lo = mid,
                 Some(why) => {
                     hi = mid;
@@ -188,7 +214,8 @@ pub fn robustness(
     Ok(PolicyRobustness {
         policy,
         family: family.as_str().to_string(),
-        step_up: margin(1.0)?,
-        step_down: margin(-1.0)?,
+        step_up: margin(false, 1.0)?,
+        step_down: margin(false, -1.0)?,
+        stairs: margin(true, 1.0)?,
     })
 }

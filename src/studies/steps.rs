@@ -20,12 +20,13 @@ pub fn check_policy(family: &FamilyRef, policy: Policy) -> Result<(), String> {
         (Policy::Slip, false) => Err(format!(
             "--policy slip runs the passive SLIP: leave --family out or give --family slip (not {family})"
         )),
-        (Policy::Symmetric | Policy::Deadbeat, true) => Err(format!(
+        (Policy::Symmetric | Policy::Deadbeat | Policy::DeadbeatSeen, true) => Err(format!(
             "--policy {}: SLIP has no path to re-plan; give a path family (e.g. --family tuned-quartic) or --policy slip",
             policy.as_str()
         )),
-        (Policy::Deadbeat, false) if !takeoff => Err(format!(
-            "--policy deadbeat plans every stance with the take-off quintic: leave --family out or give --family takeoff-quintic (not {family})"
+        (Policy::Deadbeat | Policy::DeadbeatSeen, false) if !takeoff => Err(format!(
+            "--policy {} plans every stance with the take-off quintic: leave --family out or give --family takeoff-quintic (not {family})",
+            policy.as_str()
         )),
         (Policy::Symmetric, false) if takeoff => Err(
             "--policy symmetric: the take-off quintic is the deadbeat policy's stance; give a symmetric path family (e.g. --family tuned-quartic)".into(),
@@ -47,8 +48,8 @@ pub fn run(
     opts: &GaitOptions,
 ) -> Result<StepsRun, StepsError> {
     check_policy(family, policy).map_err(StepsError::InvalidPlan)?;
-    if policy == Policy::Deadbeat {
-        return run_deadbeat(td, td, plan, model, opts);
+    if policy.is_deadbeat() {
+        return run_deadbeat(policy, td, td, plan, model, opts);
     }
     let mut ws = Workspace::new();
     run_steps(policy, td, plan, model, |t| {
@@ -56,11 +57,13 @@ pub fn run(
     })
 }
 
-/// The deadbeat policy from the periodic gait at `start` toward the one at `target`
-/// (docs/model.md "Running many steps"): every stance a take-off quintic planned so that the
-/// apex after it is `target`'s, the touch-downs after the first at `target`'s attack angle
-/// (`pmb_core::transition::run_deadbeat`).
+/// The deadbeat policy (blind, or seeing the ground: `policy`) from the periodic gait at
+/// `start` toward the one at `target` (docs/model.md "Running many steps", "The deadbeat
+/// policy that sees the ground"): every stance a take-off quintic planned so that the apex
+/// after it is `target`'s, the touch-downs after the first at `target`'s attack angle
+/// (`pmb_core::transition::run_deadbeat_policy`).
 pub fn run_deadbeat(
+    policy: Policy,
     start: &TouchDown,
     target: &TouchDown,
     plan: &StepsPlan,
@@ -68,8 +71,8 @@ pub fn run_deadbeat(
     opts: &GaitOptions,
 ) -> Result<StepsRun, StepsError> {
     let mut ws = Workspace::new();
-    pmb_core::transition::run_deadbeat::<pmb_generated::TakeoffQuintic>(
-        start, target, plan, model, opts, &mut ws,
+    pmb_core::transition::run_deadbeat_policy::<pmb_generated::TakeoffQuintic>(
+        policy, start, target, plan, model, opts, &mut ws,
     )
 }
 
@@ -91,7 +94,7 @@ pub fn stability(
         ..*opts
     };
     let mut ws = Workspace::new();
-    if policy == Policy::Deadbeat {
+    if policy.is_deadbeat() {
         return pmb_core::transition::deadbeat_stability::<pmb_generated::TakeoffQuintic>(
             td, model, &opts, &mut ws,
         );
@@ -102,14 +105,15 @@ pub fn stability(
 }
 
 /// The columns of `steps.csv`, SI units in the names.
-pub const CSV_HEADER: &str = "policy,family,step,ground_m,push_mps,apex_height_m,apex_vx_mps,theta0_deg,vx0_mps,vy0_mps,x1_m,y1_m,vx1_mps,vy1_mps,max_force_n,stance_time_s,work_j,step_length_m,cot,feasible,failure";
+pub const CSV_HEADER: &str = "policy,family,step,ground_m,push_mps,apex_height_m,apex_vx_mps,theta0_deg,vx0_mps,vy0_mps,x1_m,y1_m,vx1_mps,vy1_mps,max_force_n,stance_time_s,work_j,step_length_m,cot,feasible,failure,foot_x_m,foot_on_edge";
 
 fn cell(v: Option<f64>) -> String {
     v.map_or(String::new(), |v| format!("{v}"))
 }
 
 /// One row per step of each run (apex: the one before the step; `theta0_deg` the step's own
-/// attack angle; empty cells where a failed step has no value).
+/// attack angle; `foot_x_m` the foot's world position, step 1's at 0; empty cells where a
+/// failed step has no value).
 pub fn steps_csv(runs: &[(FamilyRef, StepsRun)]) -> String {
     let mut s = format!("{CSV_HEADER}\n");
     for (family, run) in runs {
@@ -139,6 +143,8 @@ pub fn steps_csv(runs: &[(FamilyRef, StepsRun)]) -> String {
                 cell(r.cot),
                 r.feasible().to_string(),
                 r.failure.as_ref().map_or("", |f| f.kind).to_string(),
+                format!("{}", r.foot_x_m),
+                r.foot_on_edge.to_string(),
             ];
             s.push_str(&cells.join(","));
             s.push('\n');
@@ -169,6 +175,7 @@ pub fn apex_svg(runs: &[(FamilyRef, StepsRun)], note: &str) -> Result<String, Pl
     let label = |f: &FamilyRef, r: &StepsRun| match r.policy {
         Policy::Slip => "passive SLIP".to_string(),
         Policy::Deadbeat => format!("deadbeat ({f})"),
+        Policy::DeadbeatSeen => format!("deadbeat seeing the ground ({f})"),
         Policy::Symmetric => format!("symmetric re-plan ({f})"),
     };
     let panel = |title: &str, y_label: &str, value: fn(&pmb_core::steps::Apex) -> f64| {

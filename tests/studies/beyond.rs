@@ -102,6 +102,7 @@ fn beyond_the_paper_agrees_with_the_library() {
     // The step down, run here with the stances written out.
     let plan = StepsPlan {
         steps: STEP_DOWN_STEPS,
+        ground: None,
         disturbances: vec![STEP_DOWN],
     };
     let mut ws = Workspace::new();

@@ -33,6 +33,7 @@ fn flights_and_touchdowns_after_a_step_down_are_ballistic() {
     let g = model.gravity;
     let plan = StepsPlan {
         steps: 3,
+        ground: None,
         disturbances: vec![Disturbance {
             step: 2,
             rise_m: -0.05,
@@ -87,6 +88,7 @@ fn symmetric_run_on_level_ground_repeats_its_step() {
     let (td, model, opts) = paper(1e-10);
     let plan = StepsPlan {
         steps: 8,
+        ground: None,
         disturbances: vec![],
     };
     for name in ["tuned-quartic", "quartic", "circle"] {

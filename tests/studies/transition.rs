@@ -65,6 +65,7 @@ fn deadbeat_restores_the_target_after_one_step_from_a_push_and_a_step_down() {
         let (h, vx) = apex_of(&td, model.gravity);
         let plan = StepsPlan {
             steps: 6,
+            ground: None,
             disturbances: vec![
                 Disturbance {
                     step: 2,
@@ -83,7 +84,7 @@ fn deadbeat_restores_the_target_after_one_step_from_a_push_and_a_step_down() {
                 },
             ],
         };
-        let run = run_deadbeat(&td, &td, &plan, &model, &opts).unwrap();
+        let run = run_deadbeat(Policy::Deadbeat, &td, &td, &plan, &model, &opts).unwrap();
         assert!(run.completed(&plan), "{:?}", run.steps.last());
         for s in &run.steps {
             // Every apex after a stance is the target's, whatever the touch-down was.
