@@ -1,21 +1,24 @@
 //! `pmb robustness` against independent references: the symmetric re-plan's largest step up
 //! is the closed form `vy0^2 / (2 g)` (the apex must clear the raised touch-down height), and
 //! every reported height is reproduced by `pmb steps --terrain 2:DH` (survives at it, fails at
-//! the height named beyond it, with the same cause).
+//! the height named beyond it, with the same cause), every stair rise by
+//! `pmb steps --stairs RISE:0.3`.
 
 use super::{json, pmb, stderr};
 
 fn steps_at(policy: &str, family: Option<&str>, steps: &str, rise: f64) -> serde_json::Value {
-    let terrain = format!("2:{rise}");
+    steps_on(policy, family, steps, "--terrain", &format!("2:{rise}"))
+}
+
+fn steps_on(
+    policy: &str,
+    family: Option<&str>,
+    steps: &str,
+    flag: &str,
+    ground: &str,
+) -> serde_json::Value {
     let mut args = vec![
-        "steps",
-        "--policy",
-        policy,
-        "--steps",
-        steps,
-        "--terrain",
-        &terrain,
-        "--json",
+        "steps", "--policy", policy, "--steps", steps, flag, ground, "--json",
     ];
     if let Some(f) = family {
         args.extend(["--family", f]);
@@ -35,7 +38,8 @@ fn robustness_heights_are_reproduced_by_steps_and_match_the_closed_form() {
         (Some(6), true)
     );
     let policies = v["policies"].as_array().unwrap();
-    assert_eq!(policies.len(), 3);
+    assert_eq!(policies.len(), 4);
+    assert_eq!(v["stair_run_m"], 0.3);
     for p in policies {
         let policy = p["policy"].as_str().unwrap();
         let family = (policy == "symmetric").then_some("tuned-quartic");
@@ -57,7 +61,30 @@ fn robustness_heights_are_reproduced_by_steps_and_match_the_closed_form() {
                 assert_eq!(m["at_search_end"], true);
             }
         }
+        // The stairs up at the default run of 0.3 m.
+        let m = &p["stairs"];
+        let h = p["max_stair_rise_m"].as_f64().unwrap();
+        assert_eq!(m["max_m"].as_f64(), Some(h));
+        assert_eq!(p["fails_beyond"]["stairs"], m["fails_beyond"]);
+        let ok = steps_on(policy, family, "6", "--stairs", &format!("{h}:0.3"));
+        assert_eq!(ok["completed"], true, "{policy} stairs at {h}: {ok}");
+        let b = m["fails_beyond"]
+            .as_object()
+            .expect("stairs fail within 0.5 m");
+        let beyond = b["height_m"].as_f64().unwrap();
+        assert!(beyond - h <= 1e-3 + 1e-12 && beyond > h, "{policy}: {m}");
+        let bad = steps_on(policy, family, "6", "--stairs", &format!("{beyond}:0.3"));
+        assert_eq!(bad["completed"], false, "{policy} stairs at {beyond}");
+        assert_eq!(bad["failure"]["kind"], b["kind"], "{policy} stairs");
+        assert_eq!(bad["failure"]["step"], b["step"], "{policy} stairs");
     }
+    // Seeing the ground, the deadbeat policy climbs stairs the blind one cannot.
+    let rise = |name: &str| {
+        policies.iter().find(|p| p["policy"] == name).unwrap()["max_stair_rise_m"]
+            .as_f64()
+            .unwrap()
+    };
+    assert!(rise("deadbeat-seen") > 5.0 * rise("deadbeat"), "{v}");
     // The symmetric re-plan lands at its touch-down height only while the apex clears it:
     // the largest step up is vy0^2 / (2 g) (docs/model.md "Flight, step and cost of transport").
     let symmetric = policies
@@ -85,6 +112,7 @@ fn robustness_heights_are_reproduced_by_steps_and_match_the_closed_form() {
     for bad in [
         &["robustness", "--steps", "1"][..],
         &["robustness", "--max-force", "-3"][..],
+        &["robustness", "--stair-run", "0"][..],
     ] {
         assert_eq!(pmb(bad).status.code(), Some(2), "{bad:?}");
     }

@@ -11,5 +11,6 @@ mod library;
 mod range;
 mod step_frequency;
 mod steps;
+mod terrain;
 mod transition;
 mod wide_bracket;
