@@ -117,6 +117,22 @@ fn readme_steps_block_is_what_steps_prints() {
 }
 
 #[test]
+fn readme_stairs_block_is_what_steps_prints() {
+    check(
+        "`cargo run --release -- steps --policy deadbeat-seen --steps 6 --stairs 0.02:0.3`",
+        &[
+            "steps",
+            "--policy",
+            "deadbeat-seen",
+            "--steps",
+            "6",
+            "--stairs",
+            "0.02:0.3",
+        ],
+    );
+}
+
+#[test]
 fn readme_deadbeat_blocks_are_what_steps_and_stability_print() {
     check(
         "`cargo run --release -- steps --policy deadbeat --steps 5 --push 2:0.1 --terrain 4:-0.05`",
