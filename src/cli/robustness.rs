@@ -4,16 +4,18 @@
 
 use clap::Args;
 use serde_json::{Value, json};
+use std::path::PathBuf;
 
 use super::args::{ModelArgs, TolArgs, TouchDownArgs, finite};
 use super::gait::setup;
-use super::output::{Fix, num};
+use super::output::{Fix, io_failure, num, prepare_folder, write_atomic};
 use super::steps::{family_for, parse_policy, steps_failure};
-use super::{CliError, UsageError};
+use super::{CliError, Failure, UsageError};
 use crate::catalog::Catalog;
+use crate::studies::family::FamilyRef;
 use crate::studies::robustness::{
     DISTURBANCE_STEP, HEIGHT_TOL_M, Margin, PolicyRobustness, RobustnessSpec, SEARCH_M,
-    STAIR_RUN_M, robustness,
+    STAIR_RUN_M, SpeedRow, robustness, robustness_svg,
 };
 use pmb_core::numfmt::Num;
 use pmb_core::steps::Policy;
@@ -42,6 +44,18 @@ pub struct RobustnessArgs {
     /// The tread depth of the stairs whose largest rise is measured, m (default 0.3).
     #[arg(long, value_name = "M", value_parser = finite, allow_hyphen_values = true)]
     pub stair_run: Option<f64>,
+    /// Measure at every touch-down vx of the grid A:B:STEP, m/s (at --vy, default -0.5 m/s,
+    /// and the SLIP periodic attack angle of each, or --theta0-deg): a table over speeds.
+    #[arg(
+        long,
+        value_name = "A:B:STEP",
+        allow_hyphen_values = true,
+        conflicts_with_all = ["speed", "beta0_deg", "vx"]
+    )]
+    pub speeds: Option<String>,
+    /// With --speeds: write robustness.svg (the three heights against vx) into DIR.
+    #[arg(long, value_name = "DIR", requires = "speeds")]
+    pub out: Option<PathBuf>,
     #[command(flatten)]
     pub touchdown: TouchDownArgs,
     #[command(flatten)]
@@ -51,6 +65,69 @@ pub struct RobustnessArgs {
     /// Print one JSON object instead of the readable table.
     #[arg(long)]
     pub json: bool,
+}
+
+/// The files `--out` writes.
+pub const FILES: [&str; 1] = ["robustness.svg"];
+
+/// One policy's margins at the touch-down `td`: the touch-down speed and the margins.
+fn measure(
+    a: &RobustnessArgs,
+    td: &TouchDownArgs,
+    policy: Policy,
+    family: &FamilyRef,
+    spec: &RobustnessSpec,
+) -> Result<(f64, PolicyRobustness), CliError> {
+    let tol = if family.is_slip() {
+        TolArgs {
+            method: None,
+            ..a.tol.clone()
+        }
+    } else {
+        a.tol.clone()
+    };
+    let s = setup(family.clone(), td, &a.model, &tol, &[])?;
+    let mut opts = s.options;
+    opts.verify = false;
+    let r = robustness(
+        family,
+        policy,
+        &s.touchdown,
+        &s.model,
+        &s.params,
+        &opts,
+        spec,
+    )
+    .map_err(steps_failure)?;
+    Ok((s.touchdown.speed(), r))
+}
+
+fn policy_value(r: &PolicyRobustness) -> Value {
+    json!({
+        "policy": r.policy.as_str(),
+        "family": r.family,
+        "max_step_up_m": num(r.step_up.max_m),
+        "max_step_down_m": num(r.step_down.max_m),
+        "max_stair_rise_m": num(r.stairs.max_m),
+        "step_up": margin_value(&r.step_up),
+        "step_down": margin_value(&r.step_down),
+        "stairs": margin_value(&r.stairs),
+        "fails_beyond": {
+            "step_up": margin_value(&r.step_up)["fails_beyond"],
+            "step_down": margin_value(&r.step_down)["fails_beyond"],
+            "stairs": margin_value(&r.stairs)["fails_beyond"],
+        },
+    })
+}
+
+/// A height as the table over speeds writes it: `>=` where the search range's end survived.
+fn cell(m: &Margin) -> String {
+    let v = format!("{}", Fix(m.max_m, 3));
+    if m.beyond.is_none() {
+        format!(">={v}")
+    } else {
+        v
+    }
 }
 
 fn margin_value(m: &Margin) -> Value {
@@ -115,47 +192,27 @@ pub fn run(a: RobustnessArgs, catalog: &Catalog) -> Result<(), CliError> {
         max_force_n: a.max_force,
         stair_run_m,
     };
-    let mut results: Vec<PolicyRobustness> = Vec::new();
-    let mut speed = f64::NAN;
+    let mut families = Vec::new();
     for p in policies {
         let name = match (p, a.family.as_deref()) {
             (Policy::Symmetric, None) => Some("tuned-quartic"),
             (_, given) => given,
         };
-        let family = family_for(p, true, name, catalog)?;
-        let tol = if family.is_slip() {
-            TolArgs {
-                method: None,
-                ..a.tol.clone()
-            }
-        } else {
-            a.tol.clone()
-        };
-        let s = setup(family.clone(), &a.touchdown, &a.model, &tol, &[])?;
-        speed = s.touchdown.speed();
-        let mut opts = s.options;
-        opts.verify = false;
-        let r = robustness(&family, p, &s.touchdown, &s.model, &s.params, &opts, &spec)
-            .map_err(steps_failure)?;
+        families.push((p, family_for(p, true, name, catalog)?));
+    }
+    if let Some(grid) = &a.speeds {
+        return over_speeds(&a, grid, &families, &spec);
+    }
+    let mut results: Vec<PolicyRobustness> = Vec::new();
+    let mut speed = f64::NAN;
+    for (p, family) in &families {
+        let (v, r) = measure(&a, &a.touchdown, *p, family, &spec)?;
+        speed = v;
         results.push(r);
     }
     if a.json {
         let v = json!({
-            "policies": results.iter().map(|r| json!({
-                "policy": r.policy.as_str(),
-                "family": r.family,
-                "max_step_up_m": num(r.step_up.max_m),
-                "max_step_down_m": num(r.step_down.max_m),
-                "max_stair_rise_m": num(r.stairs.max_m),
-                "step_up": margin_value(&r.step_up),
-                "step_down": margin_value(&r.step_down),
-                "stairs": margin_value(&r.stairs),
-                "fails_beyond": {
-                    "step_up": margin_value(&r.step_up)["fails_beyond"],
-                    "step_down": margin_value(&r.step_down)["fails_beyond"],
-                    "stairs": margin_value(&r.stairs)["fails_beyond"],
-                },
-            })).collect::<Vec<_>>(),
+            "policies": results.iter().map(policy_value).collect::<Vec<_>>(),
             "steps": a.steps,
             "disturbance_step": DISTURBANCE_STEP,
             "speed_mps": num(speed),
@@ -190,5 +247,132 @@ pub fn run(a: RobustnessArgs, catalog: &Catalog) -> Result<(), CliError> {
         Num(stair_run_m),
         Num(stair_run_m)
     ));
+    super::io::out(&out)
+}
+
+/// `--speeds`: every policy at every touch-down vx of the grid; a policy that cannot be
+/// measured at a speed (no periodic gait there, level ground not survived) is a row saying
+/// why, not a failure of the command.
+fn over_speeds(
+    a: &RobustnessArgs,
+    grid: &str,
+    families: &[(Policy, FamilyRef)],
+    spec: &RobustnessSpec,
+) -> Result<(), CliError> {
+    let grid =
+        crate::studies::range::parse_grid(grid).map_err(|e| UsageError(format!("--speeds {e}")))?;
+    let vxs = grid.values();
+    if let Some(v) = vxs.iter().find(|v| **v <= 0.0) {
+        return Err(UsageError(format!(
+            "--speeds: every touch-down vx must be a positive number of m/s, got {}",
+            Num(*v)
+        ))
+        .into());
+    }
+    // Arguments that are wrong at every speed are usage errors before any is measured.
+    a.model.model()?;
+    a.tol.rtol()?;
+    a.touchdown.theta0()?;
+    let vy = TouchDownArgs {
+        vx: Some(vxs[0]),
+        ..a.touchdown.clone()
+    }
+    .velocity()?
+    .1;
+    if let Some(dir) = &a.out {
+        prepare_folder(dir, &FILES, "robustness.svg")?;
+    }
+    let mut rows = Vec::new();
+    for &vx in &vxs {
+        let td = TouchDownArgs {
+            vx: Some(vx),
+            ..a.touchdown.clone()
+        };
+        let mut results = Vec::new();
+        for (p, family) in families {
+            results.push(match measure(a, &td, *p, family, spec) {
+                Ok((_, r)) => Ok(r),
+                Err(CliError::Failure(f)) => {
+                    Err((*p, family.as_str().to_string(), f.kind, f.message))
+                }
+                Err(CliError::Usage(u)) => Err((
+                    *p,
+                    family.as_str().to_string(),
+                    "not-measured".to_string(),
+                    u.0,
+                )),
+                Err(other) => return Err(other),
+            });
+        }
+        rows.push(SpeedRow {
+            vx_mps: vx,
+            speed_mps: vx.hypot(vy),
+            results,
+        });
+    }
+    if let Some(dir) = &a.out {
+        let svg = robustness_svg(&rows, spec).map_err(|e| Failure {
+            kind: "plot-failed".into(),
+            message: format!("robustness.svg: {e:?}"),
+            t_s: None,
+        })?;
+        let path = dir.join("robustness.svg");
+        write_atomic(&path, svg.as_bytes()).map_err(|e| io_failure(&path, &e))?;
+    }
+    if a.json {
+        let v = json!({
+            "speeds": rows.iter().map(|row| json!({
+                "vx_mps": num(row.vx_mps),
+                "speed_mps": num(row.speed_mps),
+                "policies": row.results.iter().map(|r| match r {
+                    Ok(r) => policy_value(r),
+                    Err((p, family, kind, message)) => json!({
+                        "policy": p.as_str(),
+                        "family": family,
+                        "error": {"kind": kind, "message": message},
+                    }),
+                }).collect::<Vec<_>>(),
+            })).collect::<Vec<_>>(),
+            "vy_mps": num(vy),
+            "steps": a.steps,
+            "disturbance_step": DISTURBANCE_STEP,
+            "max_force_n": a.max_force.map_or(Value::Null, num),
+            "height_tol_m": HEIGHT_TOL_M,
+            "search_m": SEARCH_M,
+            "stair_run_m": num(spec.stair_run_m),
+        });
+        return super::io::out_line(&v.to_string());
+    }
+    let mut out = format!(
+        "robustness over touch-down vx (vy = {} m/s): the largest unseen step at step {DISTURBANCE_STEP} up and down, and the largest rise of stairs up every {} m, that {} stances survive{} (bisection to {} mm over 0 to {} m; >=: the range's end survived)\n",
+        Num(vy),
+        Num(spec.stair_run_m),
+        a.steps,
+        a.max_force
+            .map_or(String::new(), |f| format!(" within {} N", Num(f))),
+        HEIGHT_TOL_M * 1e3,
+        Num(SEARCH_M)
+    );
+    out.push_str("  vx0     policy         step up  step down  stair rise\n");
+    out.push_str("  m/s                    m        m          m\n");
+    for row in &rows {
+        for r in &row.results {
+            match r {
+                Ok(r) => out.push_str(&format!(
+                    "  {:<6}  {:<13}  {:<7}  {:<9}  {}\n",
+                    Num(row.vx_mps).to_string(),
+                    r.policy.as_str(),
+                    cell(&r.step_up),
+                    cell(&r.step_down),
+                    cell(&r.stairs)
+                )),
+                Err((p, _, kind, _)) => out.push_str(&format!(
+                    "  {:<6}  {:<13}  not measured: {kind}\n",
+                    Num(row.vx_mps).to_string(),
+                    p.as_str()
+                )),
+            }
+        }
+    }
     super::io::out(&out)
 }

@@ -10,6 +10,7 @@
 //! and one failing, so the answer is exact to the tolerance at that bracket, whatever happens
 //! elsewhere in the range.
 
+use crate::plot::{LineChart, PlotError, Series, line_chart_svg};
 use crate::studies::family::FamilyRef;
 use crate::studies::steps::{run, run_deadbeat};
 use pmb_core::gait::GaitOptions;
@@ -218,4 +219,68 @@ pub fn robustness(
         step_down: margin(false, -1.0)?,
         stairs: margin(true, 1.0)?,
     })
+}
+
+/// One touch-down speed of a table over speeds: each policy's margins, or why it could not be
+/// measured there (policy, family, kind, message).
+#[derive(Clone, Debug)]
+pub struct SpeedRow {
+    /// Touch-down horizontal velocity, m/s.
+    pub vx_mps: f64,
+    /// Touch-down speed, m/s.
+    pub speed_mps: f64,
+    /// Per policy.
+    pub results: Vec<Result<PolicyRobustness, (Policy, String, String, String)>>,
+}
+
+/// `robustness.svg`: the largest step up, step down and stair rise against the touch-down
+/// `vx`, one line per policy, three panels one above the other (the points a policy could not
+/// be measured at are left out; a height at the search range's end is drawn at that end).
+pub fn robustness_svg(rows: &[SpeedRow], spec: &RobustnessSpec) -> Result<String, PlotError> {
+    let mut policies: Vec<Policy> = Vec::new();
+    for r in rows.iter().flat_map(|r| r.results.iter()).flatten() {
+        if !policies.contains(&r.policy) {
+            policies.push(r.policy);
+        }
+    }
+    let panel = |title: String, pick: fn(&PolicyRobustness) -> &Margin| {
+        let mut chart = LineChart::new(title, "touch-down vx (m/s)", "height (m)");
+        for &p in &policies {
+            let pts: Vec<(f64, f64)> = rows
+                .iter()
+                .filter_map(|row| {
+                    row.results
+                        .iter()
+                        .flatten()
+                        .find(|r| r.policy == p)
+                        .map(|r| (row.vx_mps, pick(r).max_m))
+                })
+                .collect();
+            chart = chart.with_series(Series::new(p.as_str(), pts));
+        }
+        line_chart_svg(
+            &chart.distinguish(),
+            super::steps::PANEL.0,
+            super::steps::PANEL.1,
+        )
+    };
+    let n = spec.steps;
+    let panels = [
+        panel(
+            format!("Largest unseen step up at step {DISTURBANCE_STEP} ({n} stances)"),
+            |r| &r.step_up,
+        )?,
+        panel(
+            format!("Largest unseen step down at step {DISTURBANCE_STEP} ({n} stances)"),
+            |r| &r.step_down,
+        )?,
+        panel(
+            format!(
+                "Largest rise of stairs up, a riser every {} m ({n} stances)",
+                pmb_core::numfmt::Num(spec.stair_run_m)
+            ),
+            |r| &r.stairs,
+        )?,
+    ];
+    Ok(super::steps::stack_panels(&panels, super::steps::PANEL))
 }

@@ -204,16 +204,24 @@ pub fn apex_svg(runs: &[(FamilyRef, StepsRun)], note: &str) -> Result<String, Pl
         "apex horizontal speed (m/s)",
         |a| a.vx_mps,
     )?;
+    Ok(stack_panels(&[top, bottom], PANEL))
+}
+
+/// Panels of size `panel` (each a whole SVG document) one above the other in one SVG.
+pub fn stack_panels(panels: &[String], panel: (u32, u32)) -> String {
     let inner = |svg: &str, y: u32| {
         let body = svg.find("<svg").map_or(svg, |i| &svg[i..]);
         body.replacen("<svg", &format!("<svg x=\"0\" y=\"{y}\""), 1)
     };
-    let (w, h) = PANEL;
-    Ok(format!(
-        "<svg width=\"{w}\" height=\"{}\" viewBox=\"0 0 {w} {}\" xmlns=\"http://www.w3.org/2000/svg\">\n{}\n{}\n</svg>\n",
-        2 * h,
-        2 * h,
-        inner(&top, 0),
-        inner(&bottom, h)
-    ))
+    let (w, h) = panel;
+    let total = h * panels.len() as u32;
+    let bodies: Vec<String> = panels
+        .iter()
+        .enumerate()
+        .map(|(i, p)| inner(p, h * i as u32))
+        .collect();
+    format!(
+        "<svg width=\"{w}\" height=\"{total}\" viewBox=\"0 0 {w} {total}\" xmlns=\"http://www.w3.org/2000/svg\">\n{}\n</svg>\n",
+        bodies.join("\n")
+    )
 }

@@ -117,3 +117,78 @@ fn robustness_heights_are_reproduced_by_steps_and_match_the_closed_form() {
         assert_eq!(pmb(bad).status.code(), Some(2), "{bad:?}");
     }
 }
+
+#[test]
+fn robustness_over_speeds_is_reproduced_by_steps_at_each_speed() {
+    let dir = crate::scratch_dir("robustness", "speeds");
+    let out = pmb(&[
+        "robustness",
+        "--steps",
+        "4",
+        "--speeds",
+        "3:3.5:0.5",
+        "--out",
+        dir.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let v = json(&out);
+    let speeds = v["speeds"].as_array().unwrap();
+    assert_eq!(speeds.len(), 2);
+    assert_eq!(v["vy_mps"], -0.5);
+    for (row, vx) in speeds.iter().zip(["3", "3.5"]) {
+        assert_eq!(row["vx_mps"].as_f64(), Some(vx.parse().unwrap()));
+        let policies = row["policies"].as_array().unwrap();
+        assert_eq!(policies.len(), 4, "{row}");
+        for p in policies {
+            let policy = p["policy"].as_str().unwrap();
+            assert!(p.get("error").is_none(), "{vx} {policy}: {p}");
+            let family = (policy == "symmetric").then_some("tuned-quartic");
+            // Each height at this speed: `pmb steps --vx V` survives at it, fails beyond it.
+            for (key, flag, ground) in [("step_up", "--terrain", "2:"), ("stairs", "--stairs", "")]
+            {
+                let m = &p[key];
+                let h = m["max_m"].as_f64().unwrap();
+                let tail = if key == "stairs" { ":0.3" } else { "" };
+                let run = |height: f64| {
+                    let g = format!("{ground}{height}{tail}");
+                    let mut args = vec![
+                        "steps", "--policy", policy, "--steps", "4", "--vx", vx, flag, &g, "--json",
+                    ];
+                    if let Some(f) = family {
+                        args.extend(["--family", f]);
+                    }
+                    let out = pmb(&args);
+                    assert!(out.status.success(), "{args:?}: {}", stderr(&out));
+                    json(&out)
+                };
+                assert_eq!(run(h)["completed"], true, "{vx} {policy} {key} at {h}");
+                if let Some(b) = m["fails_beyond"].as_object() {
+                    let beyond = b["height_m"].as_f64().unwrap();
+                    assert!(beyond > h && beyond - h <= 1e-3 + 1e-12);
+                    let bad = run(beyond);
+                    assert_eq!(bad["completed"], false, "{vx} {policy} {key} at {beyond}");
+                    assert_eq!(bad["failure"]["kind"], b["kind"]);
+                }
+            }
+        }
+    }
+    // The figure: three panels, a line per policy in each.
+    let svg = std::fs::read_to_string(dir.join("robustness.svg")).unwrap();
+    assert_eq!(svg.matches("<svg").count(), 4, "one outer and three panels");
+    for title in ["step up", "step down", "stairs up"] {
+        assert!(svg.contains(title), "{title}");
+    }
+    for policy in ["symmetric", "deadbeat-seen", "slip"] {
+        assert_eq!(svg.matches(&format!("\n{policy}\n")).count(), 3, "{policy}");
+    }
+    for bad in [
+        &["robustness", "--speeds", "3:2:0.5"][..],
+        &["robustness", "--speeds", "0:1:0.5"][..],
+        &["robustness", "--speeds", "3:4:0.5", "--vx", "3"][..],
+        &["robustness", "--out", "x"][..],
+    ] {
+        let out = pmb(bad);
+        assert_eq!(out.status.code(), Some(2), "{bad:?}: {}", stderr(&out));
+    }
+}
