@@ -266,12 +266,14 @@ pub fn land(
             rise_m: rise,
         })?;
         let foot = foot_x_m + flight.step_length_m;
-        if (foot < tread.start_m && !first) || foot < tread.end_m {
+        // Short of its start (an edge) or within the tread; on the first tread the foot cannot
+        // be short of it but by rounding (it is past it at the start of the falling branch).
+        if foot < tread.end_m {
             return Ok(Landing {
                 flight,
                 tread,
                 foot_x_m: foot,
-                on_edge: foot < tread.start_m,
+                on_edge: !first && foot < tread.start_m,
             });
         }
         match ground.next_tread(&tread) {
