@@ -5,13 +5,14 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 /// The layer of each top-level module (crate docs, "Layers").
-const LAYERS: [(&str, usize); 19] = [
+const LAYERS: [(&str, usize); 20] = [
     ("numfmt", 1),
     ("cheb", 1),
     ("optimize", 1),
     ("model", 2),
     ("integrate", 3),
     ("flight", 3),
+    ("terrain", 4),
     ("metrics", 4),
     ("verify", 4),
     ("stance", 5),

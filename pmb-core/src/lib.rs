@@ -9,8 +9,10 @@
 //! 2. `model` (touch-down, families, fits);
 //! 3. `integrate` (its own layers inside: controller and stepper, the methods, dense output
 //!    and events, the driver), `flight`;
-//! 4. `metrics`: the analysis of a solution (roots, extrema, humps, work), and `verify` (the
-//!    forward-dynamics replay of a plan, given as a function of time: it knows no planner);
+//! 4. `metrics`: the analysis of a solution (roots, extrema, humps, work), `verify` (the
+//!    forward-dynamics replay of a plan, given as a function of time: it knows no planner),
+//!    and `terrain` (the ground by the foot's position and a flight's touch-down on it, over
+//!    `flight`);
 //! 5. the time planner `stance` (with its `analysis`, and `PlannedStance`: what the gait needs
 //!    from any planned stance);
 //! 6. `slip`, and `leg` (a two-segment leg's knee read off any planned stance);

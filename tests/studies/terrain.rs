@@ -371,3 +371,57 @@ fn the_seeing_policy_lands_as_on_level_ground_where_the_blind_one_does_not() {
         );
     }
 }
+
+#[test]
+fn a_seeing_plan_with_no_consistent_tread_flies_the_last_plan() {
+    // A 5 mm step down placed between where the level plan's foot lands and where the plan
+    // for the lower ground would put its foot at the upper ground's height: planned for the
+    // upper tread the foot passes the edge, planned for the lower one it stops short of it.
+    let (td, _, _) = paper(1e-10);
+    let h_star = td.y0 + 0.25 / (2.0 * G);
+    let d = 0.005;
+    let level = steps_json(&["--policy", "deadbeat-seen", "--steps", "1"]);
+    let x_level = f(&level["steps"][0]["step_length_m"]);
+    let low = steps_json(&[
+        "--policy",
+        "deadbeat-seen",
+        "--steps",
+        "2",
+        "--terrain",
+        &format!("2:-{d}"),
+    ]);
+    let to = &low["steps"][0]["takeoff"];
+    let (x1, y1, vx1, vy1) = (
+        f(&to["x1_m"]),
+        f(&to["y1_m"]),
+        f(&to["vx1_mps"]),
+        f(&to["vy1_mps"]),
+    );
+    let theta = td.theta0;
+    let t_up = (vy1 + (vy1 * vy1 + 2.0 * G * (y1 - R0 * theta.cos())).sqrt()) / G;
+    let x_short = x1 + vx1 * t_up + R0 * theta.sin();
+    assert!(x_short < x_level, "{x_short} {x_level}");
+    let riser = 0.5 * (x_short + x_level);
+    let dir = crate::scratch_dir("terrain", "cycle");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("down.csv");
+    std::fs::write(&path, format!("x_m,height_m\n{riser},-{d}\n")).unwrap();
+    let v = steps_json(&[
+        "--policy",
+        "deadbeat-seen",
+        "--steps",
+        "2",
+        "--terrain-file",
+        path.to_str().unwrap(),
+    ]);
+    assert_eq!(v["completed"], true, "{v}");
+    let s2 = &v["steps"][1];
+    // The last plan (for the lower ground) is flown and lands on the upper tread, short of
+    // the riser: its apex h* - d above that ground, so it lands slower than the target.
+    assert_eq!(f(&s2["ground_m"]), 0.0, "{s2}");
+    assert!((f(&s2["foot_x_m"]) - x_short).abs() <= 1e-9, "{s2}");
+    assert!(f(&s2["foot_x_m"]) < riser);
+    let vy = -(2.0 * G * (h_star - d - td.y0)).sqrt();
+    assert!((f(&s2["touchdown"]["vy0_mps"]) - vy).abs() <= 1e-9, "{s2}");
+    assert!((f(&s2["apex_before"]["height_m"]) - (h_star - d)).abs() <= 1e-9);
+}
