@@ -7,7 +7,9 @@
 //! touch-down is that touch-down. Step `k` (counted from 1) then
 //!
 //! 1. flies from the previous take-off to the touch-down at the fixed attack angle over the
-//!    ground rise `h_k` under its foot ([`flight::from_takeoff`], closed form);
+//!    ground rise `h_k` under its foot ([`flight::from_takeoff`], closed form), or onto the
+//!    tread of a ground profile under its foot ([`crate::terrain::land`], docs/model.md
+//!    "Terrain by the foot's position");
 //! 2. adds the push `dvx_k` to the touch-down's horizontal velocity;
 //! 3. plans its stance with the policy (the caller's stance function: a family's gait, or
 //!    the SLIP stance) and takes off;
