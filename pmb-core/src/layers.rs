@@ -12,6 +12,7 @@ const LAYERS: [(&str, usize); 20] = [
     ("model", 2),
     ("integrate", 3),
     ("flight", 3),
+    ("terrain", 4),
     ("metrics", 4),
     ("verify", 4),
     ("stance", 5),

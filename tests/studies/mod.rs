@@ -12,5 +12,6 @@ mod over;
 mod range;
 mod step_frequency;
 mod steps;
+mod terrain;
 mod transition;
 mod wide_bracket;
