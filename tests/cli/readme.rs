@@ -270,6 +270,9 @@ fn readme_3d_stability_block_is_what_stability_prints() {
         "`cargo run --release -- stability --3d --vz 0.1`:",
         &["stability", "--3d", "--vz", "0.1"],
     );
+}
+
+#[test]
 fn readme_general_sweep_block_is_what_sweep_over_prints() {
     let dir = crate::scratch_dir("readme", "over");
     let out = dir.join("over");
