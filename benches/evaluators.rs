@@ -437,6 +437,36 @@ fn stance(c: &mut Criterion) {
     group.finish();
 }
 
+/// The 3D stance of the tuned quartic at the periodic alternating gait with `vz = 0.1` m/s
+/// (docs/model.md "The stance in 3D"): the fit in the planar frame and the stance planned in
+/// time, unverified, as `stance/time/tuned-quartic` plans the planar one beside it.
+fn stance3d(c: &mut Criterion) {
+    use pmb::core::space::{Lateral, SpaceTouchDown, measure as measure3d, periodic_azimuth};
+    let (td, m) = reference();
+    let mut ws = Workspace::new();
+    let opts = StanceOptions::default();
+    let fit = |td: &TouchDown, m: &Model| TunedQuartic::fit(td, m, &[]);
+    let phi = periodic_azimuth(&td, 0.1, &m, &opts, fit, &mut ws)
+        .unwrap()
+        .foot_azimuth;
+    let lateral = Lateral {
+        vz0: 0.1,
+        foot_azimuth: phi,
+    };
+    let run = |td: &TouchDown, ws: &mut Workspace| {
+        let std = SpaceTouchDown::new(td, &lateral, &m).unwrap();
+        let (ftd, fm) = std.fit_frame(&m);
+        let fam = TunedQuartic::fit(&ftd, &fm, &[]).unwrap();
+        let s = measure3d(&fam, &std, &m, &opts, ws).unwrap();
+        s.work_j + s.max_force_n
+    };
+    let mut group = c.benchmark_group("stance3d");
+    group.bench_function(BenchmarkId::new("time", "tuned-quartic"), |b| {
+        b.iter(|| run(black_box(&td), &mut ws))
+    });
+    group.finish();
+}
+
 /// The paper's 34 x 34 tuned-quartic sweep in process (no files), spectral planner.
 fn sweep(c: &mut Criterion) {
     let mut group = c.benchmark_group("sweep");
@@ -606,6 +636,6 @@ fn config() -> Criterion {
 criterion_group! {
     name = benches;
     config = config();
-    targets = leg_force, stance, sweep, integrator, expand, optimize
+    targets = leg_force, stance, stance3d, sweep, integrator, expand, optimize
 }
 criterion_main!(benches);

@@ -220,7 +220,7 @@ impl From<TolArg> for TolRequest {
 }
 
 /// `pmb gait`: `(fields, series)`, `series` the stance rows `t, x, y, xd, yd, F, Fx, Fy,
-/// power` (and the six knee columns of `pmb gait --series` when the leg carries the stance)
+/// power` (then `z, zd, Fz` for a 3D stance, and the six knee columns of `pmb gait --series` when the leg carries the stance)
 /// as bytes of `f64` (None unless asked for), at the integrator's steps or every `series_dt`
 /// seconds (`--series-dt`).
 #[pyfunction]
@@ -228,7 +228,8 @@ impl From<TolArg> for TolRequest {
 #[pyo3(signature = (
     family, *, touchdown=TouchDownArg::default(), params=Vec::new(), model=ModelArg::default(),
     leg=LegArg::default(), tol=TolArg::default(), series=false, series_dt=None,
-    takeoff_vx=None, takeoff_vy=None, next_theta0_deg=None,
+    takeoff_vx=None, takeoff_vy=None, next_theta0_deg=None, vz=None, foot_azimuth_deg=None,
+    periodic_3d=false,
 ))]
 fn gait<'py>(
     py: Python<'py>,
@@ -243,6 +244,9 @@ fn gait<'py>(
     takeoff_vx: Option<f64>,
     takeoff_vy: Option<f64>,
     next_theta0_deg: Option<f64>,
+    vz: Option<f64>,
+    foot_azimuth_deg: Option<f64>,
+    periodic_3d: bool,
 ) -> PyResult<(Bound<'py, PyAny>, Option<Bound<'py, PyBytes>>)> {
     guarded(|| {
         let req = GaitRequest {
@@ -257,6 +261,9 @@ fn gait<'py>(
             takeoff_vx,
             takeoff_vy,
             next_theta0_deg,
+            vz,
+            foot_azimuth_deg,
+            periodic_3d,
         };
         let (g, value) = detached(py, || pmb::cli::embed::gait(&req))?;
         let rows = g.series.as_ref().map(|rows| {
@@ -264,8 +271,12 @@ fn gait<'py>(
                 py,
                 rows.iter().flat_map(|r| {
                     let stance = [r.t, r.x, r.y, r.xd, r.yd, r.force, r.fx, r.fy, r.power];
+                    let lateral = g.space.map(|_| [r.z, r.zd, r.fz]);
                     let knee = pmb::cli::embed::knee_row(&g, r);
-                    stance.into_iter().chain(knee.into_iter().flatten())
+                    stance
+                        .into_iter()
+                        .chain(lateral.into_iter().flatten())
+                        .chain(knee.into_iter().flatten())
                 }),
             )
         });

@@ -265,3 +265,29 @@ def test_a_family_named_like_a_built_in_is_labelled_apart_with_a_warning():
     # The built-in is the acceleration-fitted quartic (no force at touch-down); the
     # declaration is a quadratic (about 1028 N there).
     assert abs(builtin.start_force_n) < 1e-6 and mine.start_force_n > 1000.0
+
+
+@pytest.mark.parametrize(
+    "kwargs, flags",
+    [
+        ({"vz": 0.2, "foot_azimuth_deg": 10.0}, ["--vz", "0.2", "--foot-azimuth-deg", "10"]),
+        ({"vz": -0.1, "periodic_3d": True}, ["--vz", "-0.1", "--periodic-3d"]),
+    ],
+)
+def test_a_3d_gait_matches_the_cli(cli, kwargs, flags):
+    g = pmb.gait("tuned-quartic", **kwargs)
+    assert_close(g.to_dict(), cli.ok("gait", "--family", "tuned-quartic", *flags))
+    s = g.series()
+    assert set(pmb.SPACE_SERIES_COLUMNS) <= set(s)
+    # The leg force is along the leg: F z / r is the lateral component.
+    r = np.sqrt(s["x_m"] ** 2 + s["y_m"] ** 2 + s["z_m"] ** 2)
+    np.testing.assert_allclose(s["fz_n"] * r, s["force_n"] * s["z_m"], atol=1e-7)
+    if kwargs.get("periodic_3d"):
+        assert abs(g.takeoff_vz_mps + kwargs["vz"]) < 1e-9
+
+
+def test_3d_refusals_are_value_errors():
+    with pytest.raises(ValueError, match="does not plan in 3D"):
+        pmb.gait("slip", vz=0.1)
+    with pytest.raises(ValueError, match="--vz|vz"):
+        pmb.gait("tuned-quartic", periodic_3d=True)

@@ -110,6 +110,12 @@ pub struct GaitRequest {
     pub takeoff_vy: Option<f64>,
     /// `--next-theta0-deg`: the next touch-down's attack angle, deg.
     pub next_theta0_deg: Option<f64>,
+    /// `--vz`: the lateral touch-down velocity of a 3D stance, m/s.
+    pub vz: Option<f64>,
+    /// `--foot-azimuth-deg`: where the foot of a 3D stance is placed, deg.
+    pub foot_azimuth_deg: Option<f64>,
+    /// `--periodic-3d`: solve the foot azimuth of straight running on alternating feet.
+    pub periodic_3d: bool,
 }
 
 /// `pmb table1`.
@@ -366,6 +372,9 @@ pub fn gait(req: &GaitRequest) -> Result<(Gait, Value), CliError> {
     argv.num("takeoff-vx", req.takeoff_vx);
     argv.num("takeoff-vy", req.takeoff_vy);
     argv.num("next-theta0-deg", req.next_theta0_deg);
+    argv.num("vz", req.vz);
+    argv.num("foot-azimuth-deg", req.foot_azimuth_deg);
+    argv.switch("periodic-3d", req.periodic_3d);
     let Command::Gait(a) = argv.parse()? else {
         unreachable!("the argument list names the gait command")
     };

@@ -17,6 +17,7 @@ mod progress;
 mod report;
 mod robustness;
 mod scan;
+mod space_steps;
 mod stability;
 mod steps;
 mod sweep;
@@ -161,6 +162,10 @@ pub fn run(cli: Cli, catalog: &Catalog) -> Result<(), (CliError, bool)> {
         Command::Families(a) => {
             let json = a.json;
             families::run(a, catalog).map_err(|e| (e, json))
+        }
+        Command::Steps(a) if a.three_d => {
+            let json = a.json;
+            space_steps::run(a, catalog).map_err(|e| (e, json))
         }
         Command::Steps(a) => {
             let json = a.json;

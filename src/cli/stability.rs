@@ -9,7 +9,7 @@ use super::CliError;
 use super::args::{ModelArgs, TolArgs, TouchDownArgs};
 use super::gait::{Setup, setup};
 use super::output::num;
-use super::steps::{family_for, parse_policy, steps_failure};
+use super::steps::{AnyPolicy, family_for, parse_any_policy, steps_failure};
 use crate::catalog::Catalog;
 use crate::studies::family::FamilyRef;
 use crate::studies::steps as study;
@@ -50,24 +50,6 @@ pub struct StabilityArgs {
     /// Print one JSON object instead of the readable summary.
     #[arg(long)]
     pub json: bool,
-}
-
-/// A planar policy (the apex map) or, with `--3d`, a foot placement policy.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum AnyPolicy {
-    /// `symmetric`, `deadbeat`, `slip`.
-    Planar(Policy),
-    /// `world`, `heading`, `lateral-deadbeat`.
-    Heading(HeadingPolicy),
-}
-
-fn parse_any_policy(s: &str) -> Result<AnyPolicy, String> {
-    match HeadingPolicy::parse(s) {
-        Some(p) => Ok(AnyPolicy::Heading(p)),
-        None => parse_policy(s).map(AnyPolicy::Planar).map_err(|_| {
-            format!("unknown policy `{s}` (known: symmetric, deadbeat, slip; with --3d: world, heading, lateral-deadbeat)")
-        }),
-    }
 }
 
 /// `"neutral"` when every multiplier is held at 1, else `"stable"` or `"unstable"`.

@@ -17,6 +17,7 @@ use crate::studies::family::FamilyRef;
 use crate::studies::steps as study;
 use pmb_core::TouchDown;
 use pmb_core::numfmt::Num;
+use pmb_core::space::HeadingPolicy;
 use pmb_core::steps::{Apex, Disturbance, Policy, StepsError, StepsPlan, StepsRun};
 use pmb_core::terrain::Ground;
 
@@ -32,9 +33,18 @@ pub struct StepsArgs {
     #[arg(long, value_name = "NAME")]
     pub family: Option<String>,
     /// How each stance is planned: symmetric, deadbeat (blind to the ground), deadbeat-seen
-    /// (each take-off planned for the next stance's ground) or slip.
-    #[arg(long, value_name = "POLICY", value_parser = parse_policy)]
-    pub policy: Option<Policy>,
+    /// (each take-off planned for the next stance's ground) or slip; with --3d the foot
+    /// placement: world (the default), heading or lateral-deadbeat.
+    #[arg(long, value_name = "POLICY", value_parser = parse_any_policy)]
+    pub policy: Option<AnyPolicy>,
+    /// Straight running on alternating feet in 3D (docs/model.md "The stance in 3D"): from the
+    /// periodic alternating gait with lateral velocity --vz, each foot placed by --policy;
+    /// pushes --push K:DVX:DVZ (the family defaults to tuned-quartic).
+    #[arg(long = "3d")]
+    pub three_d: bool,
+    /// With --3d: the periodic gait's lateral touch-down velocity, m/s (not 0).
+    #[arg(long, value_name = "V", requires = "three_d", value_parser = finite, allow_hyphen_values = true)]
+    pub vz: Option<f64>,
     /// Run the symmetric re-plan of --family, the deadbeat policy and the passive SLIP on the
     /// same disturbances; `apex.svg` draws all three.
     #[arg(long, conflicts_with = "policy")]
@@ -65,9 +75,10 @@ pub struct StepsArgs {
     /// foot, where the ground must be at 0).
     #[arg(long, value_name = "FILE", conflicts_with = "terrain")]
     pub terrain_file: Option<PathBuf>,
-    /// At step K the touch-down horizontal velocity changes by DVX m/s; repeatable.
-    #[arg(long, value_name = "K:DVX", value_parser = parse_push, allow_hyphen_values = true)]
-    pub push: Vec<(usize, f64)>,
+    /// At step K the touch-down horizontal velocity changes by DVX m/s (with --3d K:DVX:DVZ,
+    /// DVZ the lateral change); repeatable.
+    #[arg(long, value_name = "K:DVX[:DVZ]", value_parser = parse_push, allow_hyphen_values = true)]
+    pub push: Vec<(usize, f64, Option<f64>)>,
     #[command(flatten)]
     pub touchdown: TouchDownArgs,
     /// A free design parameter of the family, NAME=VALUE (repeatable).
@@ -83,6 +94,24 @@ pub struct StepsArgs {
     /// Print one JSON object instead of the readable table.
     #[arg(long)]
     pub json: bool,
+}
+
+/// A planar policy (the apex map) or, with `--3d`, a foot placement policy.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum AnyPolicy {
+    /// `symmetric`, `deadbeat`, `slip`.
+    Planar(Policy),
+    /// `world`, `heading`, `lateral-deadbeat`.
+    Heading(HeadingPolicy),
+}
+
+pub fn parse_any_policy(s: &str) -> Result<AnyPolicy, String> {
+    match HeadingPolicy::parse(s) {
+        Some(p) => Ok(AnyPolicy::Heading(p)),
+        None => parse_policy(s).map(AnyPolicy::Planar).map_err(|_| {
+            format!("unknown policy `{s}` (known: symmetric, deadbeat, slip; with --3d: world, heading, lateral-deadbeat)")
+        }),
+    }
 }
 
 /// Parses a policy name.
@@ -118,8 +147,15 @@ fn parse_terrain(s: &str) -> Result<(usize, f64), String> {
     parse_pair(s, "DH", "m")
 }
 
-fn parse_push(s: &str) -> Result<(usize, f64), String> {
-    parse_pair(s, "DVX", "m/s")
+fn parse_push(s: &str) -> Result<(usize, f64, Option<f64>), String> {
+    // K:DVX, or K:DVX:DVZ (3D): the lateral change after the last colon.
+    let parts: Vec<&str> = s.split(':').collect();
+    if parts.len() == 3 {
+        let (k, dvx) = parse_pair(&format!("{}:{}", parts[0], parts[1]), "DVX", "m/s")?;
+        let dvz = finite(parts[2]).map_err(|e| format!("`{s}`: DVZ: {e}"))?;
+        return Ok((k, dvx, Some(dvz)));
+    }
+    parse_pair(s, "DVX", "m/s").map(|(k, dvx)| (k, dvx, None))
 }
 
 /// The family a policy runs: slip for `--policy slip`, else the given path family.
@@ -393,7 +429,13 @@ fn plan_of(a: &StepsArgs) -> Result<StepsPlan, UsageError> {
             push_mps: 0.0,
         });
     }
-    for &(step, push_mps) in &a.push {
+    for &(step, push_mps, lateral) in &a.push {
+        if lateral.is_some() {
+            return Err(UsageError(format!(
+                "--push {step}:{}:...: a lateral push needs --3d (a planar step has no z)",
+                Num(push_mps)
+            )));
+        }
         disturbances.push(Disturbance {
             step,
             rise_m: 0.0,
@@ -447,11 +489,23 @@ fn deadbeat_target(a: &StepsArgs, s: &Setup) -> Result<TouchDown, CliError> {
 }
 
 pub fn run(a: StepsArgs, catalog: &Catalog) -> Result<(), CliError> {
+    // `--3d` runs `src/cli/space_steps.rs` (dispatched in `src/cli/mod.rs`).
+    let given = match a.policy {
+        Some(AnyPolicy::Heading(p)) => {
+            return Err(UsageError(format!(
+                "--policy {}: a 3D foot placement policy, for `pmb steps --3d --vz V`",
+                p.as_str()
+            ))
+            .into());
+        }
+        Some(AnyPolicy::Planar(p)) => Some(p),
+        None => None,
+    };
     let plan = plan_of(&a)?;
     let policies: Vec<Policy> = if a.compare {
         COMPARED.to_vec()
     } else {
-        vec![a.policy.unwrap_or(Policy::Symmetric)]
+        vec![given.unwrap_or(Policy::Symmetric)]
     };
     if let Some(v) = a.target_speed {
         if !(policies.len() == 1 && policies[0].is_deadbeat()) {
@@ -473,7 +527,7 @@ pub fn run(a: StepsArgs, catalog: &Catalog) -> Result<(), CliError> {
         let family = match (a.compare, p) {
             (true, Policy::Slip) => parse_family("slip", catalog)?,
             (true, Policy::Deadbeat) => crate::catalog::takeoff_quintic(),
-            _ => family_for(p, a.policy.is_some(), a.family.as_deref(), catalog)?,
+            _ => family_for(p, given.is_some(), a.family.as_deref(), catalog)?,
         };
         if p.is_deadbeat() && !a.params.is_empty() {
             return Err(UsageError(

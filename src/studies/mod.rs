@@ -39,6 +39,7 @@ pub mod paper;
 pub mod range;
 pub mod robustness;
 pub mod scan;
+pub mod space_steps;
 pub mod steps;
 pub mod sweep;
 pub mod transition;

@@ -270,3 +270,165 @@ fn the_three_foot_placement_policies_multipliers() {
         assert!(stderr(&out).contains(what), "{args:?}: {}", stderr(&out));
     }
 }
+
+fn steps3d(args: &[&str]) -> serde_json::Value {
+    let mut all = vec!["steps", "--3d", "--json"];
+    all.extend_from_slice(args);
+    let out = pmb(&all);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    json(&out)
+}
+
+/// The heading of each step's touch-down in the frame folded by the mirror z -> -z (the
+/// second foot's steps mirrored), minus the periodic gait's.
+fn folded_heading_errors(run: &serde_json::Value) -> Vec<f64> {
+    let steps = run["steps"].as_array().unwrap();
+    let alpha_star = f(&steps[0], "heading_deg");
+    steps
+        .iter()
+        .map(|s| {
+            let side = if s["side"] == "first" { 1.0 } else { -1.0 };
+            side * f(s, "heading_deg") - alpha_star
+        })
+        .collect()
+}
+
+#[test]
+fn steps_in_3d_follow_each_policys_multiplier() {
+    // Undisturbed, every policy runs the periodic alternating gait.
+    let calm = steps3d(&["--vz", "0.1", "--steps", "4"]);
+    for s in calm["steps"].as_array().unwrap() {
+        assert!((f(s, "vz_mps").abs() - 0.1).abs() < 1e-9, "{s}");
+        assert!((f(s, "vx_mps") - 3.0).abs() < 1e-9, "{s}");
+    }
+    // A small lateral push at step 2: the heading error then scales by the policy's
+    // multiplier each step (`pmb stability --3d`, an independent route: differences of the
+    // folded map at the periodic gait).
+    for policy in ["world", "heading"] {
+        let m = {
+            let out = pmb(&[
+                "stability",
+                "--3d",
+                "--vz",
+                "0.1",
+                "--policy",
+                policy,
+                "--json",
+            ]);
+            let v = json(&out);
+            let ms = v["multipliers"].as_array().unwrap();
+            let k = (0..3)
+                .find(|i| {
+                    !v["neutral"]
+                        .as_array()
+                        .unwrap()
+                        .contains(&serde_json::json!(i))
+                })
+                .unwrap();
+            ms[k][0].as_f64().unwrap()
+        };
+        let run = steps3d(&[
+            "--vz",
+            "0.1",
+            "--steps",
+            "6",
+            "--policy",
+            policy,
+            "--push",
+            "2:0:0.002",
+        ]);
+        let e = folded_heading_errors(&run);
+        for k in 2..5 {
+            let ratio = e[k + 1] / e[k];
+            assert!(
+                (ratio - m).abs() < 0.02 * m.abs(),
+                "{policy} step {k}: {ratio} vs {m}"
+            );
+        }
+    }
+    // Lateral-deadbeat: back on the periodic lateral speed one step after the push.
+    let run = steps3d(&[
+        "--vz",
+        "0.1",
+        "--steps",
+        "5",
+        "--policy",
+        "lateral-deadbeat",
+        "--push",
+        "2:0.05:0.05",
+    ]);
+    for s in &run["steps"].as_array().unwrap()[2..] {
+        assert!((f(s, "vz_mps").abs() - 0.1).abs() < 1e-9, "{s}");
+    }
+    // The footprints: each foot rho0 from its touch-down COM, at the step's azimuth.
+    let theta0 = f(&run, "theta0_deg").to_radians();
+    for s in run["steps"].as_array().unwrap() {
+        let (com, foot) = (&s["com_m"], &s["foot_m"]);
+        let (dx, dz) = (
+            foot[0].as_f64().unwrap() - com[0].as_f64().unwrap(),
+            foot[1].as_f64().unwrap() - com[1].as_f64().unwrap(),
+        );
+        assert!((dx.hypot(dz) - 0.95 * theta0.sin()).abs() < 1e-12);
+        assert!((dz.atan2(dx).to_degrees() - f(s, "foot_azimuth_deg")).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn steps_in_3d_write_their_files_and_refuse_what_does_not_apply() {
+    let dir = crate::scratch_dir("space", "steps3d");
+    let out = pmb(&[
+        "steps",
+        "--3d",
+        "--vz",
+        "0.1",
+        "--steps",
+        "4",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let csv = std::fs::read_to_string(dir.join("steps.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 5);
+    assert!(
+        std::fs::read_to_string(dir.join("top_view.svg"))
+            .unwrap()
+            .contains("<svg")
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+    for (args, what) in [
+        (&["steps", "--3d", "--steps", "3"][..], "--vz"),
+        (
+            &["steps", "--3d", "--vz", "0.1", "--steps", "3", "--compare"][..],
+            "--compare",
+        ),
+        (
+            &[
+                "steps", "--3d", "--vz", "0.1", "--steps", "3", "--stairs", "0.02:0.3",
+            ][..],
+            "--stairs",
+        ),
+        (
+            &[
+                "steps",
+                "--steps",
+                "3",
+                "--push",
+                "2:0:0.1",
+                "--family",
+                "tuned-quartic",
+            ][..],
+            "--3d",
+        ),
+        (&["steps", "--steps", "3", "--policy", "world"][..], "--3d"),
+        (
+            &[
+                "steps", "--3d", "--vz", "0.1", "--steps", "3", "--family", "slip",
+            ][..],
+            "does not plan in 3D",
+        ),
+    ] {
+        let out = pmb(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", stderr(&out));
+        assert!(stderr(&out).contains(what), "{args:?}: {}", stderr(&out));
+    }
+}

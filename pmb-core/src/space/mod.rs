@@ -13,7 +13,9 @@ mod stance;
 mod touchdown;
 
 pub use heading::{HEADING_DELTA, HeadingPolicy, HeadingStability, heading_stability};
-pub use periodic::{PeriodicAzimuth, periodic_azimuth, periodic_azimuth_by};
+pub use periodic::{
+    PeriodicAzimuth, lateral_takeoff_azimuth, periodic_azimuth, periodic_azimuth_by,
+};
 pub use stance::{SpaceMeasured, SpaceReport, SpaceStance, SpaceTakeOff, measure, plan};
 pub use touchdown::{Lateral, SpaceError, SpaceTouchDown};
 

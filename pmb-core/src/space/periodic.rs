@@ -144,3 +144,14 @@ pub(crate) fn solve_azimuth<E: core::fmt::Display>(
         ),
     })
 }
+
+/// The foot azimuth, with the sign of `vz0`, at which the take-off lateral velocity
+/// `vz1_at(phi0)` is `target` (m/s): the lateral-deadbeat policy's placement (docs/model.md
+/// "The stance in 3D"), by the same scan and root search as the periodic azimuth.
+pub fn lateral_takeoff_azimuth<E: core::fmt::Display>(
+    vz0: f64,
+    target: f64,
+    vz1_at: impl FnMut(f64) -> Result<f64, E>,
+) -> Result<f64, SpaceError> {
+    solve_azimuth(vz0, target, vz1_at).map(|(phi, _)| phi)
+}

@@ -38,6 +38,7 @@ __all__ = [
     "InfeasibleError",
     "OptimizeResult",
     "KNEE_SERIES_COLUMNS",
+    "SPACE_SERIES_COLUMNS",
     "SERIES_COLUMNS",
     "DesignResult",
     "ScanResult",
@@ -64,6 +65,9 @@ SERIES_COLUMNS: Tuple[str, ...] = (
     "fy_n",
     "power_w",
 )
+
+SPACE_SERIES_COLUMNS: Tuple[str, ...] = ("z_m", "zd_mps", "fz_n")
+"""The series' lateral columns of a 3D gait (`pmb.gait(..., vz=...)`), after `SERIES_COLUMNS`."""
 
 KNEE_SERIES_COLUMNS: Tuple[str, ...] = (
     "knee_angle_deg",
@@ -246,6 +250,18 @@ class Gait(_Record):
     signed_work_j: float
     energy_change_j: float
     angular_momentum_change: float
+    # A 3D gait only (`pmb.gait(..., vz=...)`, docs/model.md "The stance in 3D"): the lateral
+    # touch-down velocity (m/s), the foot azimuth (deg), the take-off velocity's lateral
+    # component (takeoff_vx_mps and takeoff_vy_mps as above), the azimuth swept about the foot
+    # (deg; None when the COM passes over it), the closest approach (m), h (m^2/s) and the COM's
+    # horizontal travel to the next touch-down [dx, dz] (m).
+    vz0_mps: float
+    foot_azimuth_deg: float
+    takeoff_vz_mps: float
+    dpsi_deg: Optional[float]
+    rho_min_m: float
+    h_m2ps: float
+    step_displacement_m: List[float]
 
     _shown = ("family", "theta0_deg", "max_force_n", "stance_time_s", "cot", "profile")
 
@@ -270,9 +286,11 @@ class Gait(_Record):
                 f"(e.g. pmb.gait({self.family!r}, ...) with this gait's arguments)"
             )
         columns = SERIES_COLUMNS
+        if self._fields.get("vz0_mps") is not None:
+            columns = columns + SPACE_SERIES_COLUMNS
         leg = self._fields.get("leg")
         if leg is not None and leg.get("infeasible") is None:
-            columns = SERIES_COLUMNS + KNEE_SERIES_COLUMNS
+            columns = columns + KNEE_SERIES_COLUMNS
         rows = _floats(self._series).reshape(-1, len(columns))
         return {name: rows[:, k].copy() for k, name in enumerate(columns)}
 
@@ -489,6 +507,9 @@ def gait(
     takeoff_vx: Optional[float] = None,
     takeoff_vy: Optional[float] = None,
     next_theta0_deg: Optional[float] = None,
+    vz: Optional[float] = None,
+    foot_azimuth_deg: Optional[float] = None,
+    periodic_3d: bool = False,
 ) -> Gait:
     """Plans, verifies and measures one step: `pmb gait --json`.
 
@@ -514,6 +535,12 @@ def gait(
         result then has the CLI's theta1_deg, takeoff_vx_mps, takeoff_vy_mps, signed_work_j,
         energy_change_j and angular_momentum_change.
     next_theta0_deg: the attack angle the step's flight lands at, deg (`--next-theta0-deg`).
+    vz, foot_azimuth_deg: a 3D stance (README "Running in 3D"): the lateral touch-down
+        velocity, m/s, and the foot's azimuth from straight ahead toward the left, deg
+        (`--vz`, `--foot-azimuth-deg`); periodic_3d=True solves the azimuth of straight
+        running on alternating feet (`--periodic-3d`). The result then has vz0_mps,
+        foot_azimuth_deg, takeoff_vx_mps, takeoff_vy_mps, takeoff_vz_mps, dpsi_deg, rho_min_m
+        and h_m2ps, and its series the columns of SPACE_SERIES_COLUMNS.
 
     The result's series (`Gait.series()`) is recorded in the same run.
     Raises ValueError (bad argument), InfeasibleError (no gait), TypeError.
@@ -530,6 +557,9 @@ def gait(
         takeoff_vx=_real("takeoff_vx", takeoff_vx, optional=True),
         takeoff_vy=_real("takeoff_vy", takeoff_vy, optional=True),
         next_theta0_deg=_real("next_theta0_deg", next_theta0_deg, optional=True),
+        vz=_real("vz", vz, optional=True),
+        foot_azimuth_deg=_real("foot_azimuth_deg", foot_azimuth_deg, optional=True),
+        periodic_3d=bool(periodic_3d),
     )
     return Gait(fields, series)
 

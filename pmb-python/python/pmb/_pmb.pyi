@@ -54,6 +54,9 @@ def gait(
     takeoff_vx: Optional[float] = None,
     takeoff_vy: Optional[float] = None,
     next_theta0_deg: Optional[float] = None,
+    vz: Optional[float] = None,
+    foot_azimuth_deg: Optional[float] = None,
+    periodic_3d: bool = False,
 ) -> Tuple[Dict[str, Any], Optional[bytes]]: ...
 def declare(text: str) -> Tuple[str, Optional[str]]: ...
 def table1(*, tol: _Tol = ...) -> List[Dict[str, Any]]: ...
