@@ -22,6 +22,7 @@ mod steps;
 mod sweep;
 mod table1;
 mod transition;
+mod viability;
 
 pub(crate) use output::failure_json;
 
@@ -127,6 +128,8 @@ pub enum Command {
     Transition(transition::TransitionArgs),
     /// The largest unseen step up and step down each policy survives (bisection to 1 mm).
     Robustness(robustness::RobustnessArgs),
+    /// The Q-map of a policy over apex states and actions, its viable set and measure.
+    Viability(viability::ViabilityArgs),
 }
 
 /// Runs the parsed command; `json` tells how a failure is reported on stdout.
@@ -177,6 +180,10 @@ pub fn run(cli: Cli, catalog: &Catalog) -> Result<(), (CliError, bool)> {
             let json = a.json;
             robustness::run(a, catalog).map_err(|e| (e, json))
         }
+        Command::Viability(a) => {
+            let json = a.json;
+            viability::run(a, catalog).map_err(|e| (e, json))
+        }
     }
 }
 
@@ -184,7 +191,7 @@ pub fn run(cli: Cli, catalog: &Catalog) -> Result<(), (CliError, bool)> {
 /// "For more information" footer (README "Errors": every bad argument is one line).
 fn one_line(e: &clap::Error) -> String {
     if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
-        return "a command is required: gait, table1, report, sweep, merge, optimize, scan, families, steps, stability, transition or robustness (see pmb --help)"
+        return "a command is required: gait, table1, report, sweep, merge, optimize, scan, families, steps, stability, transition, robustness or viability (see pmb --help)"
             .into();
     }
     let text = e.render().to_string();

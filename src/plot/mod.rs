@@ -22,7 +22,7 @@ mod layer;
 mod line;
 mod style;
 
-pub use contour::{ContourMap, Grid, contour_map_svg, iso_lines};
+pub use contour::{ColorScale, ContourMap, Grid, contour_map_svg, iso_lines};
 pub use layer::Shape;
 pub use line::{LineChart, Series, line_chart_svg};
 pub use style::{INFEASIBLE, LineStyle, PALETTE, Rgb, palette, viridis};

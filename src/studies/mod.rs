@@ -16,6 +16,7 @@
 //!   SLIP stance);
 //! - [`steps`]: many steps and the apex map's multipliers per policy (beyond the paper);
 //! - [`robustness`]: the largest unseen step up and down a policy survives, by bisection;
+//! - [`viability`]: the Q-map of apex states x actions, its viable set and measure;
 //! - [`range`]: the `A:B:STEP` grids and `LO:HI` brackets they take;
 //! - `measure.rs` (re-exported here): the allocation-free [`StepMetrics`] every grid point
 //!   keeps, the mid-stance `d2F/dt2` the scan and the family handle share, the JSON and CSV
@@ -42,6 +43,7 @@ pub mod scan;
 pub mod steps;
 pub mod sweep;
 pub mod transition;
+pub mod viability;
 
 pub use measure::{StepMetrics, step_metrics, step_metrics_of};
 pub(crate) use measure::{csv_num, num};

@@ -12,4 +12,5 @@ mod range;
 mod step_frequency;
 mod steps;
 mod transition;
+mod viability;
 mod wide_bracket;
