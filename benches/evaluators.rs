@@ -25,6 +25,9 @@
 //!   the same declaration read at run time from `examples/families/FAMILY.family`
 //!   (`pmb::runtime`, evaluated by its tapes) through the same spectral (time) planner;
 //! - `sweep`: `spectral/tuned-quartic-34x34`, the paper's grid in process (rayon, no files);
+//! - `viability`: `tuned-quartic-91x101x91`, the symmetric re-plan's Q-map over 91 apex heights
+//!   (0.95..1.4 m) x 101 speeds (2..7 m/s) x 91 attack angles (5..50 deg), 836 381 steps, no
+//!   verification, with the pruning and the measure (in process, no files);
 //! - `integrator`: the tuned-quartic stance ODE (6 states, no events) over the stance time at
 //!   rtol = atol = 1e-10, our DOPRI5 (`ours`) against ode_solvers' DOPRI5 (`ode_solvers`);
 //! - `expand`: `pmb_codegen::expand` on the six declarations of `generated/src`.
@@ -449,6 +452,41 @@ fn sweep(c: &mut Criterion) {
     group.finish();
 }
 
+/// The issue's viability map in process: 836 381 steps of the tuned quartic's symmetric
+/// re-plan (every apex of the grid lies above every touch-down height, so every cell plans a
+/// stance), then the viable set and the measure.
+fn viability(c: &mut Criterion) {
+    use pmb::steps::Policy;
+    use pmb::studies::range::Grid;
+    use pmb::studies::viability::{ActionAxis, ActionVar, ViabilitySpec, run_qmap};
+    let mut group = c.benchmark_group("viability");
+    group.sample_size(10);
+    let family: pmb::studies::family::FamilyRef = FamilyName::TunedQuartic.into();
+    let spec = ViabilitySpec {
+        family,
+        policy: Policy::Symmetric,
+        params: Vec::new(),
+        height_m: Grid::new(0.95, 1.4, 0.005).unwrap(),
+        speed_mps: Grid::new(2.0, 7.0, 0.05).unwrap(),
+        actions: vec![ActionAxis {
+            var: ActionVar::Theta0Deg,
+            name: "theta0-deg".into(),
+            grid: Grid::new(5.0, 50.0, 0.5).unwrap(),
+        }],
+        model: Model::PAPER,
+        options: GaitOptions::new(1e-10),
+        max_force_n: None,
+    };
+    group.bench_function("tuned-quartic-91x101x91", |b| {
+        b.iter(|| {
+            let q = run_qmap(black_box(&spec), &|| {}).unwrap();
+            assert_eq!(q.cells.len(), 91 * 101 * 91);
+            q.viability().passes
+        })
+    });
+    group.finish();
+}
+
 /// The constrained design of the README (two variables, two limits) beside its baseline, one
 /// unverified gait of the same family with the leg's knee: the ratio is the design's cost in
 /// gaits (issue target: under 50 ms).
@@ -606,6 +644,6 @@ fn config() -> Criterion {
 criterion_group! {
     name = benches;
     config = config();
-    targets = leg_force, stance, sweep, integrator, expand, optimize
+    targets = leg_force, stance, sweep, integrator, expand, optimize, viability
 }
 criterion_main!(benches);

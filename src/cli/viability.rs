@@ -166,13 +166,13 @@ pub fn spec(a: &ViabilityArgs, catalog: &Catalog) -> Result<ViabilitySpec, CliEr
     let actions = actions(&a.action, policy, names)?;
     let height = parse_grid(&a.height).map_err(|e| UsageError(format!("--height {e}")))?;
     let speed = parse_grid(&a.speed).map_err(|e| UsageError(format!("--speed {e}")))?;
-    if !(height.start > 0.0) {
+    if height.start <= 0.0 {
         return Err(UsageError(format!(
             "--height {height}: apex heights must be positive numbers of m"
         ))
         .into());
     }
-    if !(speed.start > 0.0) {
+    if speed.start <= 0.0 {
         return Err(UsageError(format!(
             "--speed {speed}: apex speeds must be positive numbers of m/s (forward running)"
         ))
@@ -341,9 +341,10 @@ pub fn summary_text(q: &QMap, v: &Viability, files: &[PathBuf], no_figure: bool)
     ));
     let viable = v.viable.iter().filter(|&&x| x).count();
     out.push_str(&format!(
-        "  viable states {viable} of {} after {} pruning passes (the last removes nothing); mean measure {}\n",
+        "  viable states {viable} of {} after {} pruning pass{} (the last removes nothing); mean measure {}\n",
         q.states(),
         v.passes,
+        if v.passes == 1 { "" } else { "es" },
         Fix(v.measure.iter().sum::<f64>() / v.measure.len() as f64, 4)
     ));
     for p in files {

@@ -128,12 +128,12 @@ pub fn check_spec(spec: &ViabilitySpec) -> Result<(), ViabilityError> {
         ));
     }
     let (h, v) = (&spec.height_m, &spec.speed_mps);
-    if !(h.start > 0.0) {
+    if h.start <= 0.0 {
         return err(format!(
             "apex heights must be positive numbers of m, the grid {h} is not"
         ));
     }
-    if !(v.start > 0.0) {
+    if v.start <= 0.0 {
         return err(format!(
             "apex speeds must be positive numbers of m/s (forward running), the grid {v} is not"
         ));
@@ -167,12 +167,12 @@ pub fn check_spec(spec: &ViabilitySpec) -> Result<(), ViabilityError> {
                     spec.policy.as_str()
                 ));
             }
-            ActionVar::TargetHeight if !(g.start > 0.0) => {
+            ActionVar::TargetHeight if g.start <= 0.0 => {
                 return err(format!(
                     "action target-height {g}: target apex heights must be positive numbers of m"
                 ));
             }
-            ActionVar::TargetSpeed if !(g.start > 0.0) => {
+            ActionVar::TargetSpeed if g.start <= 0.0 => {
                 return err(format!(
                     "action target-speed {g}: target apex speeds must be positive numbers of m/s"
                 ));
@@ -206,11 +206,12 @@ pub fn check_spec(spec: &ViabilitySpec) -> Result<(), ViabilityError> {
     }
 }
 
-/// The values of action `k` (mixed radix over the axes, the first outermost), into `out`.
-fn action_values(axes: &[ActionAxis], mut k: usize, out: &mut [f64]) {
+/// The values of action `k` (mixed radix over the axes' values, the first outermost), into
+/// `out`.
+fn action_values(axes: &[Vec<f64>], mut k: usize, out: &mut [f64]) {
     for (slot, a) in out.iter_mut().zip(axes).rev() {
-        let n = a.grid.len();
-        *slot = a.grid.value(k % n);
+        let n = a.len();
+        *slot = a[k % n];
         k /= n;
     }
 }
@@ -243,7 +244,7 @@ pub fn q_cell(
     // A touch-down exists only when the apex lies above its height r0 cos(theta0)
     // (docs/model.md "Running many steps"); an apex exactly at it would touch down with no
     // vertical speed, not falling onto the leg.
-    if !(state.height_m > model.leg_length * theta0.cos()) {
+    if state.height_m <= model.leg_length * theta0.cos() {
         return Err("no-touch-down");
     }
     let td = state.touchdown(theta0, 0.0, model).map_err(|e| e.kind())?;
@@ -276,7 +277,7 @@ pub fn q_cell(
     {
         return Err(MAX_FORCE_EXCEEDED);
     }
-    if !(to.vy > 0.0) {
+    if to.vy <= 0.0 {
         return Err(FALLING_TAKEOFF);
     }
     Ok(Apex::of_takeoff(&to, model))
@@ -291,6 +292,8 @@ pub struct QMap {
     pub heights: Vec<f64>,
     /// The speed axis, m/s.
     pub speeds: Vec<f64>,
+    /// Each action axis' values, in the order of `spec.actions`.
+    pub action_axes: Vec<Vec<f64>>,
     /// Actions per state.
     pub actions: usize,
     /// Cell `(state, action)` at `state * actions + action`; state `s` is height
@@ -318,6 +321,8 @@ pub fn run_qmap(spec: &ViabilitySpec, on_cell: &(dyn Fn() + Sync)) -> Result<QMa
     };
     let heights = spec.height_m.values();
     let speeds = spec.speed_mps.values();
+    // The axes' values once (a grid value is rounded through its decimal form).
+    let action_axes: Vec<Vec<f64>> = spec.actions.iter().map(|a| a.grid.values()).collect();
     let actions = actions_of(&spec).unwrap_or(0);
     let total = heights.len() * speeds.len() * actions;
     let start = Instant::now();
@@ -333,7 +338,7 @@ pub fn run_qmap(spec: &ViabilitySpec, on_cell: &(dyn Fn() + Sync)) -> Result<QMa
                     height_m: heights[s / nv],
                     vx_mps: speeds[s % nv],
                 };
-                action_values(&spec.actions, a, action);
+                action_values(&action_axes, a, action);
                 params.copy_from_slice(&spec.params);
                 let cell = q_cell(&spec, state, action, params, ws);
                 on_cell();
@@ -345,6 +350,7 @@ pub fn run_qmap(spec: &ViabilitySpec, on_cell: &(dyn Fn() + Sync)) -> Result<QMa
         spec,
         heights,
         speeds,
+        action_axes,
         actions,
         cells,
         wall_time_s: start.elapsed().as_secs_f64(),
@@ -419,7 +425,7 @@ impl QMap {
     /// The values of action `a`, one per axis of `spec.actions`.
     pub fn action(&self, a: usize) -> Vec<f64> {
         let mut out = vec![0.0; self.spec.actions.len()];
-        action_values(&self.spec.actions, a, &mut out);
+        action_values(&self.action_axes, a, &mut out);
         out
     }
 
@@ -503,7 +509,7 @@ impl QMap {
         for (k, c) in self.cells.iter().enumerate() {
             let (st, a) = (k / self.actions, k % self.actions);
             let apex = self.state(st);
-            action_values(&self.spec.actions, a, &mut action);
+            action_values(&self.action_axes, a, &mut action);
             s.push_str(&super::csv_num(apex.height_m));
             s.push(',');
             s.push_str(&super::csv_num(apex.vx_mps));

@@ -14,6 +14,7 @@ mod series;
 mod shard;
 mod takeoff;
 mod user_families;
+mod viability;
 
 use serde_json::Value;
 use std::process::{Command, Output};

@@ -154,6 +154,31 @@ fn readme_stability_block_is_what_stability_prints() {
     );
 }
 
+#[test]
+fn readme_viability_block_is_what_viability_prints() {
+    check_lines(
+        "`cargo run --release -- viability --family slip --height 0.92:1.07:0.05",
+        &[
+            "viability",
+            "--family",
+            "slip",
+            "--height",
+            "0.92:1.07:0.05",
+            "--speed",
+            "1.5:4.5:1",
+            "--action",
+            "theta0-deg=8:40:8",
+        ],
+        |line| {
+            if line.trim_start().starts_with("wall time") {
+                "  wall time (varies)".to_string()
+            } else {
+                line.to_string()
+            }
+        },
+    );
+}
+
 /// The code of the first doctest in `src/lib.rs`'s crate documentation.
 fn lib_quick_start() -> String {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("src/lib.rs");

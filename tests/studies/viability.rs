@@ -184,6 +184,12 @@ fn slip_qmap_and_viable_set_equal_a_direct_integration() {
                     (a.height_m - b.height_m).abs() < 1e-6 && (a.vx_mps - b.vx_mps).abs() < 1e-6,
                     "cell {k} ({st:?}, {theta} deg): reference {a:?}, map {b:?}"
                 );
+                // The passive SLIP keeps its energy: g h + vx^2 / 2 per unit mass.
+                let (e0, e1) = (
+                    m.gravity * st.height_m + st.vx_mps.powi(2) / 2.0,
+                    m.gravity * b.height_m + b.vx_mps.powi(2) / 2.0,
+                );
+                assert!((e1 - e0).abs() < 1e-8 * e0, "cell {k}: {e0} -> {e1} J/kg");
                 kinds.insert("success");
             }
             (Err(a), Err(b)) => {
@@ -357,6 +363,7 @@ fn pruning_removes_a_chain_one_state_a_pass_and_stops() {
     let q = QMap {
         heights: h.values(),
         speeds: v.values(),
+        action_axes: vec![vec![20.0]],
         actions: 1,
         cells: vec![land(1.2), land(3.0), land(4.4), land(4.6), land(5.51)],
         wall_time_s: 0.0,

@@ -1,0 +1,276 @@
+//! `pmb viability` through the binary (README "Viability"): its files against each other and
+//! against single steps of `pmb gait`, and its usage errors (exit 2, kind `usage`, nothing
+//! written).
+
+use super::{json, pmb, stderr};
+
+const SLIP_MAP: [&str; 9] = [
+    "viability",
+    "--family",
+    "slip",
+    "--height",
+    "0.92:1.07:0.05",
+    "--speed",
+    "1.5:4.5:1",
+    "--action",
+    "theta0-deg=8:40:8",
+];
+
+#[test]
+fn the_files_agree_with_each_other_and_with_single_gaits() {
+    let dir = crate::scratch_dir("cli", "viability-files");
+    let d = dir.to_str().unwrap();
+    let mut args = SLIP_MAP.to_vec();
+    args.extend(["--out", d, "--json"]);
+    let out = pmb(&args);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let v = json(&out);
+    assert_eq!(
+        (
+            v["states"].as_u64(),
+            v["actions_per_state"].as_u64(),
+            v["cells"].as_u64()
+        ),
+        (Some(16), Some(5), Some(80))
+    );
+    assert_eq!(v["verified"], false);
+    assert_eq!(v["rtol"], 1e-10);
+    assert!(v["wall_time_s"].as_f64().unwrap() >= 0.0);
+    let qmap = std::fs::read_to_string(dir.join("qmap.csv")).unwrap();
+    let mut lines = qmap.lines();
+    assert_eq!(
+        lines.next(),
+        Some(
+            "height_m,speed_mps,theta0_deg,success,landing_height_m,landing_speed_mps,failure,viable"
+        )
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 80);
+    // measure.csv: per state the share of its rows marked viable.
+    let measure = std::fs::read_to_string(dir.join("measure.csv")).unwrap();
+    let mrows: Vec<Vec<&str>> = measure
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(mrows.len(), 16);
+    let mut viable_states = 0;
+    for (s, m) in mrows.iter().enumerate() {
+        let mine = &rows[s * 5..(s + 1) * 5];
+        assert!(mine.iter().all(|r| r[0] == m[0] && r[1] == m[1]));
+        let kept = mine.iter().filter(|r| r[7] == "true").count() as f64 / 5.0;
+        assert_eq!(m[2].parse::<f64>().unwrap(), kept);
+        viable_states += usize::from(kept > 0.0);
+    }
+    assert_eq!(v["viable_states"].as_u64(), Some(viable_states as u64));
+    assert!(
+        std::fs::read_to_string(dir.join("viability.svg"))
+            .unwrap()
+            .starts_with("<svg")
+    );
+    // A successful row's landing keeps the passive SLIP's energy, `g h + vx^2 / 2`
+    // (docs/model.md "Viability"); a stance that fails in the map fails in `pmb gait` at its
+    // touch-down (the apex's fall gives vy0 = -sqrt(2 g (h - r0 cos theta0))) with the same
+    // kind, and one that succeeds or falls at take-off is a gait there.
+    let (g, r0) = (9.807f64, 0.95f64);
+    let mut checked = 0;
+    for r in &rows {
+        let (h, vx, th): (f64, f64, f64) = (
+            r[0].parse().unwrap(),
+            r[1].parse().unwrap(),
+            r[2].parse().unwrap(),
+        );
+        let y0 = r0 * th.to_radians().cos();
+        if h <= y0 {
+            assert_eq!((r[3], r[6]), ("false", "no-touch-down"));
+            continue;
+        }
+        let vy = format!("{}", -(2.0 * g * (h - y0)).sqrt());
+        let (vxs, ths) = (format!("{vx}"), format!("{th}"));
+        let out = pmb(&[
+            "gait",
+            "--family",
+            "slip",
+            "--vx",
+            &vxs,
+            "--vy",
+            &vy,
+            "--theta0-deg",
+            &ths,
+            "--json",
+        ]);
+        let gait = json(&out);
+        if r[3] == "true" || r[6] == "falling-takeoff" {
+            assert!(out.status.success(), "{r:?}: {gait}");
+        } else {
+            assert!(!out.status.success(), "{r:?}");
+            assert_eq!(gait["error"]["kind"], r[6], "{r:?}");
+        }
+        if r[3] == "true" {
+            let lh: f64 = r[4].parse().unwrap();
+            let lv: f64 = r[5].parse().unwrap();
+            let (e0, e1) = (g * h + vx * vx / 2.0, g * lh + lv * lv / 2.0);
+            assert!((e1 - e0).abs() < 1e-8 * e0, "{r:?}: {e0} J/kg, {e1} J/kg");
+            checked += 1;
+        }
+    }
+    assert!(checked > 0);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn usage_errors_exit_2_before_any_cell_runs() {
+    let base = ["--height", "0.9:1:0.05", "--speed", "3:3.2:0.1"];
+    let with = |extra: &[&'static str]| {
+        let mut v = vec!["viability"];
+        v.extend(base);
+        v.extend(extra);
+        v
+    };
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (with(&["--action", "theta0-deg=10:20:5"]), "--family"),
+        (
+            with(&["--family", "slip", "--action", "theta1=10:20:5"]),
+            "--action theta1",
+        ),
+        (
+            with(&["--family", "slip", "--action", "target-height=0.9:1:0.1"]),
+            "deadbeat",
+        ),
+        (
+            with(&[
+                "--family",
+                "tuned-quartic",
+                "--action",
+                "target-speed=3:4:1",
+            ]),
+            "deadbeat",
+        ),
+        (
+            with(&["--family", "free-sextic", "--action", "a=-10:0:5"]),
+            "theta0-deg=A:B:STEP is required",
+        ),
+        (
+            with(&["--family", "slip", "--action", "theta0-deg=10:20"]),
+            "--action theta0-deg",
+        ),
+        (
+            with(&["--family", "slip", "--action", "theta0-deg=0:20:5"]),
+            "strictly between 0 and 90",
+        ),
+        (
+            with(&["--family", "slip", "--action", "theta0-deg"]),
+            "NAME=A:B:STEP",
+        ),
+        (
+            with(&[
+                "--family",
+                "slip",
+                "--action",
+                "theta0-deg=10:20:5",
+                "--action",
+                "theta0-deg=5:6:1",
+            ]),
+            "given twice",
+        ),
+        (
+            with(&[
+                "--family",
+                "slip",
+                "--action",
+                "theta0-deg=10:20:5",
+                "--method",
+                "spectral",
+            ]),
+            "--method spectral",
+        ),
+        (
+            with(&[
+                "--family",
+                "slip",
+                "--action",
+                "theta0-deg=10:20:5",
+                "--policy",
+                "symmetric",
+            ]),
+            "SLIP",
+        ),
+        (
+            with(&[
+                "--policy",
+                "deadbeat",
+                "--action",
+                "theta0-deg=10:20:5",
+                "--param",
+                "vx1=3",
+            ]),
+            "--param",
+        ),
+        (
+            with(&[
+                "--family",
+                "slip",
+                "--action",
+                "theta0-deg=10:20:5",
+                "--max-force",
+                "0",
+            ]),
+            "--max-force",
+        ),
+        (
+            with(&["--family", "slip", "--action", "theta0-deg=1:89:0.0001"]),
+            "cells",
+        ),
+        (
+            with(&[
+                "--family",
+                "takeoff-quintic",
+                "--action",
+                "theta0-deg=10:20:5",
+                "--action",
+                "target-height=0:1:0.5",
+            ]),
+            "target-height",
+        ),
+        (
+            vec![
+                "viability",
+                "--family",
+                "slip",
+                "--height",
+                "0:1:0.5",
+                "--speed",
+                "3:3.2:0.1",
+                "--action",
+                "theta0-deg=10:20:5",
+            ],
+            "--height",
+        ),
+        (
+            vec![
+                "viability",
+                "--family",
+                "slip",
+                "--height",
+                "0.9:1:0.05",
+                "--speed",
+                "-1:3:1",
+                "--action",
+                "theta0-deg=10:20:5",
+            ],
+            "--speed",
+        ),
+    ];
+    for (args, needle) in cases {
+        let dir = crate::scratch_dir("cli", "viability-usage");
+        let mut args = args;
+        let d = dir.to_str().unwrap().to_string();
+        args.extend(["--out", &d, "--json"]);
+        let out = pmb(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", stderr(&out));
+        assert!(stderr(&out).contains(needle), "{args:?}: {}", stderr(&out));
+        assert_eq!(json(&out)["error"]["kind"], "usage", "{args:?}");
+        assert!(!dir.join("qmap.csv").exists(), "{args:?}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
