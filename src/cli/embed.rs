@@ -227,6 +227,29 @@ pub struct ScanRequest {
     pub verify: bool,
 }
 
+/// `pmb viability`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ViabilityRequest {
+    /// `--family` (`None`: implied by the policy).
+    pub family: Option<String>,
+    /// `--policy` (`None`: implied by the family).
+    pub policy: Option<String>,
+    /// `--height A:B:STEP`, m.
+    pub height: String,
+    /// `--speed A:B:STEP`, m/s.
+    pub speed: String,
+    /// `--action NAME=A:B:STEP`, as `(NAME, "A:B:STEP")` (theta0-deg required).
+    pub actions: Vec<(String, String)>,
+    /// `--param NAME=VALUE`: parameters held fixed.
+    pub params: Vec<(String, f64)>,
+    /// `--max-force`, N.
+    pub max_force: Option<f64>,
+    /// The model.
+    pub model: ModelRequest,
+    /// The tolerance and planner.
+    pub tol: TolRequest,
+}
+
 /// A command line being written: every value as `--flag=VALUE`, one argument, so that no
 /// value (a family name starting with `-`, say) can be read as another flag.
 struct Argv(Vec<String>);
@@ -453,6 +476,44 @@ pub fn sweep(req: &SweepRequest) -> Result<(SweepResult, Value), CliError> {
     let result = run_sweep(&spec, &|| {}).map_err(|e| UsageError(e.to_string()))?;
     let summary = result.summary_value();
     Ok((result, summary))
+}
+
+/// `pmb viability --json`: the Q-map, its viable set and measure, and the summary's value
+/// (no files written).
+pub fn viability(
+    req: &ViabilityRequest,
+) -> Result<
+    (
+        crate::studies::viability::QMap,
+        crate::studies::viability::Viability,
+        Value,
+    ),
+    CliError,
+> {
+    let mut argv = Argv::new("viability");
+    if let Some(f) = &req.family {
+        argv.text("family", f);
+    }
+    if let Some(p) = &req.policy {
+        argv.text("policy", p);
+    }
+    argv.text("height", &req.height);
+    argv.text("speed", &req.speed);
+    for (name, range) in &req.actions {
+        argv.text("action", &format!("{name}={range}"));
+    }
+    argv.params(&req.params);
+    argv.num("max-force", req.max_force);
+    argv.model(&req.model);
+    argv.tol(&req.tol);
+    let Command::Viability(a) = argv.parse()? else {
+        unreachable!("the argument list names the viability command")
+    };
+    let spec = super::viability::spec(&a, &families())?;
+    let q = crate::studies::viability::run_qmap(&spec, &|| {}).map_err(|e| UsageError(e.0))?;
+    let v = q.viability();
+    let value = super::viability::summary_value(&q, &v, &[]);
+    Ok((q, v, value))
 }
 
 /// `pmb optimize --json`.

@@ -274,3 +274,39 @@ fn usage_errors_exit_2_before_any_cell_runs() {
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
+
+#[test]
+fn the_embedded_command_gives_the_command_line_summary() {
+    use pmb::cli::embed::{ViabilityRequest, viability};
+    let req = ViabilityRequest {
+        family: Some("slip".into()),
+        height: "0.92:1.07:0.05".into(),
+        speed: "1.5:4.5:1".into(),
+        actions: vec![("theta0-deg".into(), "8:40:8".into())],
+        ..ViabilityRequest::default()
+    };
+    let (q, v, mut value) = viability(&req).ok().expect("the README's map");
+    let mut args = SLIP_MAP.to_vec();
+    args.push("--json");
+    let out = pmb(&args);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let mut cli = json(&out);
+    for x in [&mut value, &mut cli] {
+        x.as_object_mut().unwrap().remove("wall_time_s");
+    }
+    assert_eq!(value, cli);
+    assert_eq!((q.cells.len(), v.measure.len()), (80, 16));
+    // A bad argument is the command line's refusal, word for word.
+    let bad = ViabilityRequest {
+        actions: vec![("theta1".into(), "8:40:8".into())],
+        ..req
+    };
+    let Err(pmb::cli::CliError::Usage(e)) = viability(&bad) else {
+        panic!("a usage error")
+    };
+    let mut args = SLIP_MAP[..7].to_vec();
+    args.extend(["--action", "theta1=8:40:8"]);
+    let out = pmb(&args);
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(stderr(&out).trim(), format!("error: {}", e.0));
+}
