@@ -310,3 +310,22 @@ fn the_embedded_command_gives_the_command_line_summary() {
     assert_eq!(out.status.code(), Some(2));
     assert_eq!(stderr(&out).trim(), format!("error: {}", e.0));
 }
+
+#[test]
+fn an_out_that_is_a_file_is_refused_before_any_cell_runs() {
+    let dir = crate::scratch_dir("cli", "viability-out-file");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("not-a-folder");
+    std::fs::write(&file, "keep").unwrap();
+    let mut args = SLIP_MAP.to_vec();
+    args.extend(["--out", file.to_str().unwrap()]);
+    let out = pmb(&args);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("exists and is not a folder"),
+        "{}",
+        stderr(&out)
+    );
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "keep");
+    let _ = std::fs::remove_dir_all(&dir);
+}
