@@ -16,6 +16,7 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use pmb::cli::embed::{
     GaitRequest, LegRequest, ModelRequest, OptimizeParam, OptimizeRequest, ReportRequest,
     ScanRequest, SweepRequest, Table1Request, TolRequest, TouchDownRequest, TransitionRequest,
+    ViabilityRequest,
 };
 use pmb::cli::{CliError, Failure};
 use pyo3::create_exception;
@@ -378,6 +379,82 @@ fn sweep<'py>(
     })
 }
 
+/// `pmb viability`: a dict of the state axes (`bytes` of `f64`), the action axes (name and
+/// values), the per-cell fields (state-major, the actions inner; landing NaN where the step
+/// fails), the per-state `viable` and `measure`, and `summary` (the `--json` value).
+#[pyfunction]
+#[pyo3(signature = (
+    family=None, *, policy=None, height, speed, actions, params=Vec::new(), max_force=None,
+    model=ModelArg::default(), tol=TolArg::default(),
+))]
+#[allow(clippy::too_many_arguments)]
+fn viability<'py>(
+    py: Python<'py>,
+    family: Option<String>,
+    policy: Option<String>,
+    height: GridArg,
+    speed: GridArg,
+    actions: Vec<(String, GridArg)>,
+    params: Vec<(String, f64)>,
+    max_force: Option<f64>,
+    model: ModelArg,
+    tol: TolArg,
+) -> PyResult<Bound<'py, PyDict>> {
+    guarded(|| {
+        let actions = actions
+            .into_iter()
+            .map(|(name, g)| {
+                let text = g.text(&name)?;
+                Ok((name, text))
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        let req = ViabilityRequest {
+            family,
+            policy,
+            height: height.text("height")?,
+            speed: speed.text("speed")?,
+            actions,
+            params,
+            max_force,
+            model: model.into(),
+            tol: tol.into(),
+        };
+        let (q, v, summary) = detached(py, || pmb::cli::embed::viability(&req))?;
+        let landing = |f: fn(&pmb::steps::Apex) -> f64| {
+            f64_bytes(
+                py,
+                q.cells.iter().map(move |c| c.as_ref().map_or(f64::NAN, f)),
+            )
+        };
+        let out = PyDict::new(py);
+        out.set_item("height_m", f64_bytes(py, q.heights.iter().copied()))?;
+        out.set_item("speed_mps", f64_bytes(py, q.speeds.iter().copied()))?;
+        let axes = PyList::empty(py);
+        for (a, values) in q.spec.actions.iter().zip(&q.action_axes) {
+            axes.append((a.name.clone(), f64_bytes(py, values.iter().copied())))?;
+        }
+        out.set_item("actions", axes)?;
+        out.set_item(
+            "success",
+            q.cells.iter().map(|c| c.is_ok()).collect::<Vec<bool>>(),
+        )?;
+        out.set_item("landing_height_m", landing(|a| a.height_m))?;
+        out.set_item("landing_speed_mps", landing(|a| a.vx_mps))?;
+        out.set_item(
+            "failure",
+            q.cells
+                .iter()
+                .map(|c| c.as_ref().err().copied().unwrap_or(""))
+                .collect::<Vec<&str>>(),
+        )?;
+        out.set_item("stays", v.stays.clone())?;
+        out.set_item("viable", v.viable.clone())?;
+        out.set_item("measure", f64_bytes(py, v.measure.iter().copied()))?;
+        out.set_item("summary", to_py(py, &summary)?)?;
+        Ok(out)
+    })
+}
+
 /// `pmb optimize --json`.
 #[pyfunction]
 #[pyo3(signature = (
@@ -592,7 +669,7 @@ mod _pmb {
     #[pymodule_export]
     use super::{
         _panic_for_tests, _rust_gait_us, InfeasibleError, declare, gait, optimize, report, scan,
-        sweep, table1, transition,
+        sweep, table1, transition, viability,
     };
 
     #[pymodule_init]

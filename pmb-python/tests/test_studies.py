@@ -251,3 +251,50 @@ def test_transition_errors_are_the_clis(cli):
     with pytest.raises(ValueError) as info:
         pmb.transition(3.0, 3.5, max_steps=0)
     assert str(info.value) == expected["message"]
+
+
+def test_viability_matches_the_cli(cli, tmp_path):
+    # The README's map: 4 x 4 apex states x 5 attack angles of the passive SLIP.
+    r = pmb.viability(
+        "slip", height=(0.92, 1.07, 0.05), speed="1.5:4.5:1", actions={"theta0-deg": "8:40:8"}
+    )
+    np.testing.assert_array_equal(r.speed_mps, [1.5, 2.5, 3.5, 4.5])
+    np.testing.assert_array_equal(r.actions["theta0-deg"], [8, 16, 24, 32, 40])
+    assert r.success.shape == (4, 4, 5) and r.measure.shape == (4, 4) and r.viable.dtype == bool
+    assert np.array_equal(np.isfinite(r.landing_height_m), r.success)
+    assert np.all(r.failure[r.success] == "") and np.all(r.failure[~r.success] != "")
+    # The measure is the share of a state's actions that stay viable; 0 off the viable set.
+    np.testing.assert_array_equal(r.measure, r.stays.mean(axis=2))
+    assert np.array_equal(r.viable, r.measure > 0)
+    theirs = cli.ok(
+        "viability", "--family", "slip", "--height", "0.92:1.07:0.05", "--speed", "1.5:4.5:1",
+        "--action", "theta0-deg=8:40:8", "--out", str(tmp_path),
+    )
+    ours = dict(r.summary)
+    assert ours.pop("wall_time_s") >= 0
+    theirs.pop("wall_time_s")
+    assert ours.pop("files") == []
+    theirs.pop("files")
+    assert_close(ours, theirs)
+    with open(tmp_path / "qmap.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 80
+    for k, row in enumerate(rows):
+        i, j, a = k // 20, (k // 5) % 4, k % 5
+        assert (row["success"] == "true") == r.success[i, j, a]
+        assert row["failure"] == r.failure[i, j, a]
+        assert (row["viable"] == "true") == r.stays[i, j, a]
+        if r.success[i, j, a]:
+            assert float(row["landing_height_m"]) == r.landing_height_m[i, j, a]
+            assert float(row["landing_speed_mps"]) == r.landing_speed_mps[i, j, a]
+
+
+def test_viability_refuses_what_the_cli_refuses(cli):
+    base = ("viability", "--family", "slip", "--height", "0.9:1:0.05", "--speed", "3:3.2:0.1")
+    for actions, flags in (({}, ()), ({"theta1": "8:40:8"}, ("--action", "theta1=8:40:8"))):
+        with pytest.raises(ValueError) as e:
+            pmb.viability("slip", height="0.9:1:0.05", speed="3:3.2:0.1", actions=actions)
+        err = cli.error(*base, *flags)
+        assert err["kind"] == "usage" and str(e.value) == err["message"]
+    with pytest.raises(TypeError, match="actions"):
+        pmb.viability("slip", height="0.9:1:0.05", speed="3:3.2:0.1", actions=[("theta0-deg", "10:20:5")])

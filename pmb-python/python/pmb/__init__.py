@@ -43,6 +43,7 @@ __all__ = [
     "ScanResult",
     "SweepResult",
     "TransitionResult",
+    "ViabilityResult",
     "gait",
     "optimize",
     "report",
@@ -50,6 +51,7 @@ __all__ = [
     "sweep",
     "table1",
     "transition",
+    "viability",
 ]
 
 #: The columns of `Gait.series()`: the header of the CLI's `--series` CSV (SI units).
@@ -424,6 +426,54 @@ class SweepResult:
         )
 
 
+class ViabilityResult:
+    """A viability map (`pmb viability`; docs/model.md "Viability: the Q-map and its viable
+    set") as NumPy arrays. The states are `height_m` (m, axis 0) x `speed_mps` (m/s, axis 1);
+    `actions` maps each action axis' name (`theta0-deg` first as given, ...) to its values.
+
+    Per cell, shape (heights, speeds, *action axes' lengths): `success` (bool),
+    `landing_height_m` (m) and `landing_speed_mps` (m/s), NaN where the step fails,
+    `failure` (str: the kind, "" where it succeeds), `stays` (bool: it succeeds into the
+    viable set). Per state, shape (heights, speeds): `viable` (bool) and `measure` (the share
+    of its actions that stay viable, 0 to 1). `summary` is the CLI's `--json` summary.
+    """
+
+    height_m: np.ndarray
+    speed_mps: np.ndarray
+    actions: Dict[str, np.ndarray]
+    success: np.ndarray
+    landing_height_m: np.ndarray
+    landing_speed_mps: np.ndarray
+    failure: np.ndarray
+    stays: np.ndarray
+    viable: np.ndarray
+    measure: np.ndarray
+    summary: Dict[str, Any]
+
+    def __init__(self, raw: Dict[str, Any]):
+        self.height_m = _floats(raw["height_m"])
+        self.speed_mps = _floats(raw["speed_mps"])
+        self.actions = {name: _floats(values) for name, values in raw["actions"]}
+        states = (len(self.height_m), len(self.speed_mps))
+        cells = states + tuple(len(v) for v in self.actions.values())
+        self.success = np.array(raw["success"], dtype=bool).reshape(cells)
+        self.landing_height_m = _floats(raw["landing_height_m"]).reshape(cells)
+        self.landing_speed_mps = _floats(raw["landing_speed_mps"]).reshape(cells)
+        self.failure = np.array(raw["failure"], dtype=str).reshape(cells)
+        self.stays = np.array(raw["stays"], dtype=bool).reshape(cells)
+        self.viable = np.array(raw["viable"], dtype=bool).reshape(states)
+        self.measure = _floats(raw["measure"]).reshape(states)
+        self.summary = raw["summary"]
+
+    def __repr__(self) -> str:
+        s = self.summary
+        return (
+            f"pmb.ViabilityResult(policy={s['policy']!r}, family={s['family']!r}, "
+            f"states={s['states']}, actions_per_state={s['actions_per_state']}, "
+            f"viable_states={s['viable_states']})"
+        )
+
+
 class Family:
     """A family declared at run time: the text of a `family!` declaration (README "Declare a
     family at run time"), checked, differentiated and fitted as the macro does. Usable
@@ -705,3 +755,45 @@ def scan(
         verify=verify,
     )
     return ScanResult(fields)
+
+
+def viability(
+    family: Optional[FamilyArg] = None,
+    *,
+    height: Grid,
+    speed: Grid,
+    actions: Mapping[str, Grid],
+    policy: Optional[str] = None,
+    params: Optional[Mapping[str, float]] = None,
+    max_force: Optional[float] = None,
+    model: Optional[Mapping[str, float]] = None,
+    rtol: float = 1e-10,
+    method: Optional[str] = None,
+) -> ViabilityResult:
+    """The Q-map of a policy over apex states x actions, its viable set and the viability
+    measure (`pmb viability`; docs/model.md "Viability: the Q-map and its viable set"), in
+    parallel, without verification.
+
+    family: "slip" (the passive SLIP), a path family (the symmetric re-plan) or
+        "takeoff-quintic" (the deadbeat policy); policy: "slip", "symmetric" or "deadbeat"
+        (default: implied by the family, and the family by "slip" or "deadbeat").
+    height, speed: the apex heights (m) and speeds (m/s), (start, stop, step) or "A:B:STEP".
+    actions: NAME -> grid; "theta0-deg" (deg) is required; for deadbeat "target-height" (m)
+        and "target-speed" (m/s); for symmetric a family parameter by its name.
+    params: parameters held fixed; max_force: the largest leg force a successful step may
+        need, N. Other arguments as for `gait`.
+    """
+    if not isinstance(actions, Mapping):
+        raise TypeError(f"actions: expected a dict NAME -> grid, got {type(actions).__name__}")
+    raw = _pmb.viability(
+        None if family is None else _family(family),
+        policy=policy,
+        height=height,
+        speed=speed,
+        actions=list(actions.items()),
+        params=_params(params),
+        max_force=max_force,
+        model=_model(model),
+        tol=_tol(rtol, method),
+    )
+    return ViabilityResult(raw)

@@ -81,6 +81,18 @@ def sweep(
     max_step_frequency: Optional[float] = None,
     leg: Optional[_Leg] = None,
 ) -> Dict[str, Any]: ...
+def viability(
+    family: Optional[str] = None,
+    *,
+    policy: Optional[str] = None,
+    height: _Grid,
+    speed: _Grid,
+    actions: Sequence[Tuple[str, _Grid]],
+    params: Sequence[Tuple[str, float]] = ...,
+    max_force: Optional[float] = None,
+    model: _Model = ...,
+    tol: _Tol = ...,
+) -> Dict[str, Any]: ...
 def optimize(
     family: str,
     *,
