@@ -15,6 +15,7 @@ mod shard;
 mod space;
 mod takeoff;
 mod user_families;
+mod viability;
 
 use serde_json::Value;
 use std::process::{Command, Output};

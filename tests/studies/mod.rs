@@ -14,4 +14,5 @@ mod step_frequency;
 mod steps;
 mod terrain;
 mod transition;
+mod viability;
 mod wide_bracket;
