@@ -103,7 +103,9 @@ fn actions(
                 _ => {
                     let known = match policy {
                         Policy::Slip => "theta0-deg".to_string(),
-                        Policy::Deadbeat => "theta0-deg, target-height, target-speed".to_string(),
+                        Policy::Deadbeat | Policy::DeadbeatSeen => {
+                            "theta0-deg, target-height, target-speed".to_string()
+                        }
                         Policy::Symmetric if names.is_empty() => "theta0-deg".to_string(),
                         Policy::Symmetric => {
                             format!("theta0-deg or a parameter: {}", names.join(", "))
@@ -154,6 +156,12 @@ pub fn spec(a: &ViabilityArgs, catalog: &Catalog) -> Result<ViabilitySpec, CliEr
             .into());
         }
     };
+    if policy == Policy::DeadbeatSeen {
+        return Err(UsageError(
+            "--policy deadbeat-seen: the map's steps are on level ground, where the policy that sees the ground is the deadbeat policy; give --policy deadbeat".into(),
+        )
+        .into());
+    }
     let family = family_for(policy, a.policy.is_some(), a.family.as_deref(), catalog)?;
     let (names, defaults) = family.params();
     if policy == Policy::Deadbeat && !a.params.is_empty() {

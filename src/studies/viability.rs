@@ -249,13 +249,11 @@ pub fn q_cell(
     }
     let td = state.touchdown(theta0, 0.0, model).map_err(|e| e.kind())?;
     let gait: Gait = match spec.policy {
-        Policy::Deadbeat => pmb_core::transition::deadbeat_gait::<pmb_generated::TakeoffQuintic>(
-            &td,
-            target,
-            model,
-            &spec.options,
-            ws,
-        )
+        // On the map's level ground the deadbeat policy that sees the ground is the deadbeat
+        // policy (docs/model.md "The deadbeat policy that sees the ground").
+        Policy::Deadbeat | Policy::DeadbeatSeen => pmb_core::transition::deadbeat_gait::<
+            pmb_generated::TakeoffQuintic,
+        >(&td, target, model, &spec.options, ws)
         .map(|s| s.gait)
         .map_err(|e| e.kind())?,
         Policy::Symmetric | Policy::Slip => spec
@@ -594,7 +592,7 @@ impl QMap {
 pub fn policy_label(spec: &ViabilitySpec) -> String {
     match spec.policy {
         Policy::Slip => "passive SLIP".into(),
-        Policy::Deadbeat => "deadbeat (takeoff-quintic)".into(),
+        Policy::Deadbeat | Policy::DeadbeatSeen => "deadbeat (takeoff-quintic)".into(),
         Policy::Symmetric => format!("symmetric re-plan ({})", spec.family),
     }
 }
