@@ -55,9 +55,22 @@ def test_attributes_are_the_json_fields_and_the_declared_ones():
         "theta1_deg", "takeoff_vx_mps", "takeoff_vy_mps", "signed_work_j", "energy_change_j",
         "angular_momentum_change",
     }
-    assert sorted(set(declared) - takeoff_only) == sorted(fields), "Gait's annotations drifted"
+    space_only = {
+        "vz0_mps", "foot_azimuth_deg", "takeoff_vz_mps", "dpsi_deg", "rho_min_m", "h_m2ps",
+        "step_displacement_m",
+    }
+    leg_fields = {
+        "leg", "max_knee_torque_nm", "knee_angle_range_deg", "max_knee_speed_radps",
+        "peak_knee_power_w", "max_motor_torque_nm", "max_motor_speed_radps",
+    }
+    planar = set(declared) - takeoff_only - space_only
+    assert sorted(planar) == sorted(fields), "Gait's annotations drifted"
     quintic = pmb.gait("takeoff-quintic", takeoff_vx=3.05, takeoff_vy=0.55).to_dict()
-    assert sorted(declared) == sorted(quintic), "the take-off quintic's fields drifted"
+    assert sorted(planar | takeoff_only) == sorted(quintic), "the take-off quintic's fields drifted"
+    # A 3D gait: the lateral fields and the take-off velocity, no knee (not built in 3D).
+    space = pmb.gait("tuned-quartic", vz=0.1, periodic_3d=True).to_dict()
+    expected = (planar - leg_fields) | space_only | {"takeoff_vx_mps", "takeoff_vy_mps"}
+    assert sorted(expected) == sorted(space), "a 3D gait's fields drifted"
     for name, value in fields.items():
         assert getattr(g, name) == value
     assert g.theta0_source == "slip-periodic" and g.model["mass_kg"] == 61.9
