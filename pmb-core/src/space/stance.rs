@@ -95,6 +95,12 @@ fn kin<F: FittedPath>(fam: &F, m: &Model, s: &State) -> Kin {
     }
 }
 
+/// The kinematics at the metrics' sample times.
+struct Samples {
+    times: Vec<f64>,
+    kin: Vec<Kin>,
+}
+
 /// The take-off (or any) state of a 3D stance, foot at the origin. SI units.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SpaceTakeOff {
@@ -379,34 +385,13 @@ impl<F: FittedPath> SpaceStance<'_, F> {
         kin(&self.fam, &self.model, &self.state(t))
     }
 
-    /// The largest value of `f` over the stance: the best of [`SAMPLES_PER_STEP`] samples per
-    /// step, refined by Brent's method between its neighbours; `(t, value)`.
-    fn maximum(&self, f: impl Fn(&Kin) -> f64) -> (f64, f64) {
-        let times = self.sample_times();
-        let values: Vec<f64> = times.iter().map(|&t| f(&self.kin_at(t))).collect();
-        let (i, _) = values
-            .iter()
-            .enumerate()
-            .fold((0, f64::NEG_INFINITY), |best, (i, &v)| {
-                if v > best.1 { (i, v) } else { best }
-            });
-        let (lo, hi) = (
-            times[i.saturating_sub(1)],
-            times[(i + 1).min(times.len() - 1)],
-        );
-        let best = (times[i], values[i]);
-        if hi - lo <= 0.0 {
-            return best;
-        }
-        match maximize_bounded(|t| f(&self.kin_at(t)), lo, hi, 1e-13 * self.t_end) {
-            Ok(m) if m.f > best.1 => (m.x, m.f),
-            _ => best,
-        }
-    }
-
-    fn sample_times(&self) -> Vec<f64> {
-        let mut times = vec![0.0];
-        for step in self.ws.space.dense().steps {
+    /// The state's kinematics at [`SAMPLES_PER_STEP`] points per integrator step, computed once
+    /// for every maximum and extremum the metrics locate.
+    fn samples(&self) -> Samples {
+        let dense = self.ws.space.dense();
+        let mut times = Vec::with_capacity(1 + SAMPLES_PER_STEP * dense.steps.len());
+        times.push(0.0);
+        for step in dense.steps {
             let span = step.t1() - step.t0;
             for k in 1..=SAMPLES_PER_STEP {
                 times.push(step.t0 + span * (k as f64 / SAMPLES_PER_STEP as f64));
@@ -415,16 +400,41 @@ impl<F: FittedPath> SpaceStance<'_, F> {
         if let Some(last) = times.last_mut() {
             *last = self.t_end;
         }
-        times
+        let kin = times.iter().map(|&t| self.kin_at(t)).collect();
+        Samples { times, kin }
+    }
+
+    /// The largest value of `f` over the stance: the best sample, refined by Brent's method
+    /// between its neighbours; `(t, value)`.
+    fn maximum(&self, s: &Samples, f: impl Fn(&Kin) -> f64) -> (f64, f64) {
+        let (i, best) =
+            s.kin
+                .iter()
+                .map(&f)
+                .enumerate()
+                .fold((0, f64::NEG_INFINITY), |best, (i, v)| {
+                    if v > best.1 { (i, v) } else { best }
+                });
+        let times = &s.times;
+        let (lo, hi) = (
+            times[i.saturating_sub(1)],
+            times[(i + 1).min(times.len() - 1)],
+        );
+        if hi - lo <= 0.0 {
+            return (times[i], best);
+        }
+        match maximize_bounded(|t| f(&self.kin_at(t)), lo, hi, 1e-13 * self.t_end) {
+            Ok(m) if m.f > best => (m.x, m.f),
+            _ => (times[i], best),
+        }
     }
 
     /// The interior extrema of the force, refined on the dense output, in time order.
-    fn force_extrema(&self) -> Vec<Extremum> {
-        let times = self.sample_times();
-        let f: Vec<f64> = times.iter().map(|&t| self.kin_at(t).force).collect();
+    fn force_extrema(&self, s: &Samples) -> Vec<Extremum> {
+        let (times, kin) = (&s.times, &s.kin);
         let mut out = Vec::new();
         for i in 1..times.len().saturating_sub(1) {
-            let (a, b, c) = (f[i - 1], f[i], f[i + 1]);
+            let (a, b, c) = (kin[i - 1].force, kin[i].force, kin[i + 1].force);
             let is_max = b > a && b >= c;
             let is_min = b < a && b <= c;
             if !(is_max || is_min) {
@@ -477,10 +487,11 @@ impl<F: FittedPath> SpaceStance<'_, F> {
         }
         cuts.push((self.t_end, self.end[4]));
         let work_j: f64 = cuts.windows(2).map(|w| (w[1].1 - w[0].1).abs()).sum();
-        let (t_max, max_force) = self.maximum(|k| k.force);
-        let (_, peak_power) = self.maximum(|k| k.power());
-        let (_, friction) = self.maximum(|k| k.rho / k.y);
-        let mut extrema = self.force_extrema();
+        let samples = self.samples();
+        let (t_max, max_force) = self.maximum(&samples, |k| k.force);
+        let (_, peak_power) = self.maximum(&samples, |k| k.power());
+        let (_, friction) = self.maximum(&samples, |k| k.rho / k.y);
+        let mut extrema = self.force_extrema(&samples);
         let humps = count_humps(
             k0.force,
             &mut extrema,
