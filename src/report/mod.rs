@@ -9,6 +9,7 @@ pub mod beyond;
 mod doc;
 mod figures;
 mod limits;
+mod running3d;
 
 use std::path::{Path, PathBuf};
 
@@ -48,7 +49,7 @@ impl std::fmt::Display for ReportError {
 impl std::error::Error for ReportError {}
 
 /// Every file [`write_report`] writes into its folder: the figures, then the documents.
-pub const FILES: [&str; 17] = [
+pub const FILES: [&str; 18] = [
     "com_paths.svg",
     "leg_force.svg",
     "horizontal_velocity.svg",
@@ -64,6 +65,7 @@ pub const FILES: [&str; 17] = [
     beyond::TRANSITION_FIGURES[0],
     beyond::TRANSITION_FIGURES[1],
     limits::KNEE_MAP,
+    running3d::TOP_VIEW,
     "report.md",
     "report.html",
 ];
@@ -246,6 +248,11 @@ pub fn write_report(
     let study = crate::studies::limits::robot_limits(&td, &model, &opts, &mut ws)
         .map_err(|e| ReportError::Study("robot limits", e.to_string()))?;
     limits::section(&mut doc, &mut w, &study, RTOL)?;
+
+    progress("running in 3D (the periodic alternating gait, heading policies, a lateral push)");
+    let study = crate::studies::running3d::running_in_3d(&td, &model, &opts)
+        .map_err(|e| ReportError::Gait("running in 3D", e))?;
+    running3d::section(&mut doc, &mut w, &study, RTOL)?;
 
     model_section(&mut doc, &model, &td);
 

@@ -39,6 +39,7 @@ pub mod optimize;
 pub mod paper;
 pub mod range;
 pub mod robustness;
+pub mod running3d;
 pub mod scan;
 pub mod space_steps;
 pub mod steps;
