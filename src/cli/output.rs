@@ -57,16 +57,21 @@ pub fn gait_value(g: &Gait, source: Theta0Source, model: &Model) -> Value {
         })),
         "coefficients": named(&g.coefficients),
         "params": named(&g.params),
-        "model": {
-            "mass_kg": num(model.mass),
-            "leg_length_m": num(model.leg_length),
-            "stiffness_n_per_m": num(model.stiffness),
-            "gravity_mps2": num(model.gravity),
-        },
+        "model": model_value(model),
     });
     add_leg_fields(&mut v, g);
     add_space_fields(&mut v, g);
     v
+}
+
+/// The model's JSON object, as every command's output carries it.
+pub fn model_value(model: &Model) -> Value {
+    json!({
+        "mass_kg": num(model.mass),
+        "leg_length_m": num(model.leg_length),
+        "stiffness_n_per_m": num(model.stiffness),
+        "gravity_mps2": num(model.gravity),
+    })
 }
 
 /// A 3D gait's fields (README "Running in 3D"; docs/model.md "The stance in 3D"): the lateral

@@ -94,12 +94,7 @@ pub fn stability_value(family: &FamilyRef, setup: &Setup, s: &Stability) -> Valu
         "stable": s.stable,
         "verdict": verdict(s),
         "rtol": num(setup.options.stance.rtol),
-        "model": {
-            "mass_kg": num(setup.model.mass),
-            "leg_length_m": num(setup.model.leg_length),
-            "stiffness_n_per_m": num(setup.model.stiffness),
-            "gravity_mps2": num(setup.model.gravity),
-        },
+        "model": super::output::model_value(&setup.model),
     })
 }
 
@@ -402,12 +397,7 @@ fn heading_value(
         "verdict": v.verdict,
         "stances": r.stances,
         "rtol": num(setup.options.stance.rtol),
-        "model": {
-            "mass_kg": num(setup.model.mass),
-            "leg_length_m": num(setup.model.leg_length),
-            "stiffness_n_per_m": num(setup.model.stiffness),
-            "gravity_mps2": num(setup.model.gravity),
-        },
+        "model": super::output::model_value(&setup.model),
     })
 }
 

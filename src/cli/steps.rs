@@ -282,12 +282,7 @@ pub fn run_value(
         "steps": steps,
         "rtol": num(s.options.stance.rtol),
         "method": if family.is_slip() { "time" } else { s.options.planner.as_str() },
-        "model": {
-            "mass_kg": num(s.model.mass),
-            "leg_length_m": num(s.model.leg_length),
-            "stiffness_n_per_m": num(s.model.stiffness),
-            "gravity_mps2": num(s.model.gravity),
-        },
+        "model": super::output::model_value(&s.model),
     });
     if let (Some(t), Value::Object(o)) = (target, &mut v) {
         o.insert("target".into(), target_value(t, &s.model));

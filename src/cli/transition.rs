@@ -178,12 +178,7 @@ pub fn transition_value(
         "steps": t.plan.steps.iter().map(|s| step_value(s, model)).collect::<Vec<_>>(),
         "rtol": num(opts.stance.rtol),
         "vy1_tolerance_mps": num(pmb_core::transition::VY1_TOL),
-        "model": {
-            "mass_kg": num(model.mass),
-            "leg_length_m": num(model.leg_length),
-            "stiffness_n_per_m": num(model.stiffness),
-            "gravity_mps2": num(model.gravity),
-        },
+        "model": super::output::model_value(model),
     })
 }
 
