@@ -15,8 +15,8 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use pmb::cli::embed::{
     GaitRequest, LegRequest, ModelRequest, OptimizeParam, OptimizeRequest, ReportRequest,
-    ScanRequest, SweepRequest, Table1Request, TolRequest, TouchDownRequest, TransitionRequest,
-    ViabilityRequest,
+    ScanRequest, StabilityRequest, SweepRequest, Table1Request, TolRequest, TouchDownRequest,
+    TransitionRequest, ViabilityRequest,
 };
 use pmb::cli::{CliError, Failure};
 use pyo3::create_exception;
@@ -563,6 +563,40 @@ fn transition<'py>(
     })
 }
 
+/// `pmb stability --json` (with `three_d`, `pmb stability --3d`).
+#[pyfunction]
+#[pyo3(signature = (
+    family=None, *, policy=None, three_d=false, vz=None, touchdown=TouchDownArg::default(),
+    params=Vec::new(), model=ModelArg::default(), tol=TolArg::default(),
+))]
+#[allow(clippy::too_many_arguments)]
+fn stability<'py>(
+    py: Python<'py>,
+    family: Option<String>,
+    policy: Option<String>,
+    three_d: bool,
+    vz: Option<f64>,
+    touchdown: TouchDownArg,
+    params: Vec<(String, f64)>,
+    model: ModelArg,
+    tol: TolArg,
+) -> PyResult<Bound<'py, PyAny>> {
+    guarded(|| {
+        let req = StabilityRequest {
+            family,
+            policy,
+            three_d,
+            vz,
+            touchdown: touchdown.into(),
+            params,
+            model: model.into(),
+            tol: tol.into(),
+        };
+        let value = detached(py, || pmb::cli::embed::stability(&req))?;
+        to_py(py, &value)
+    })
+}
+
 /// `pmb scan --json`.
 #[pyfunction]
 #[pyo3(signature = (
@@ -694,7 +728,7 @@ mod _pmb {
     #[pymodule_export]
     use super::{
         _panic_for_tests, _rust_gait_us, InfeasibleError, declare, gait, optimize, report, scan,
-        sweep, table1, transition, viability,
+        stability, sweep, table1, transition, viability,
     };
 
     #[pymodule_init]

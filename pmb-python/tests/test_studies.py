@@ -339,3 +339,28 @@ def test_viability_refuses_what_the_cli_refuses(cli):
         assert err["kind"] == "usage" and str(e.value) == err["message"]
     with pytest.raises(TypeError, match="actions"):
         pmb.viability("slip", height="0.9:1:0.05", speed="3:3.2:0.1", actions=[("theta0-deg", "10:20:5")])
+
+
+@pytest.mark.parametrize(
+    "kwargs, flags",
+    [
+        ({"family": "tuned-quartic"}, ["--family", "tuned-quartic"]),
+        ({"family": "slip"}, ["--family", "slip"]),
+        ({"three_d": True, "vz": 0.1}, ["--3d", "--vz", "0.1"]),
+        (
+            {"three_d": True, "vz": 0.1, "policy": "heading", "family": "free-sextic"},
+            ["--3d", "--vz", "0.1", "--policy", "heading", "--family", "free-sextic"],
+        ),
+    ],
+)
+def test_stability_matches_the_cli(cli, kwargs, flags):
+    r = pmb.stability(**kwargs)
+    assert_close(r.to_dict(), cli.ok("stability", *flags))
+    assert len(r.multipliers) == len(r.moduli)
+
+
+def test_stability_refusals_are_value_errors():
+    with pytest.raises(ValueError, match="--vz|vz"):
+        pmb.stability(three_d=True)
+    with pytest.raises(ValueError, match="planar policy"):
+        pmb.stability(three_d=True, vz=0.1, policy="symmetric")

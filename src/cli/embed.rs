@@ -187,6 +187,27 @@ pub struct TransitionRequest {
     pub tol: TolRequest,
 }
 
+/// `pmb stability`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct StabilityRequest {
+    /// `--family` (`None`: the policy's default).
+    pub family: Option<String>,
+    /// `--policy` (`None`: the family's default; with `three_d`, world).
+    pub policy: Option<String>,
+    /// `--3d`: the heading stability of straight running on alternating feet.
+    pub three_d: bool,
+    /// `--vz`: the periodic gait's lateral velocity, m/s (with `three_d`).
+    pub vz: Option<f64>,
+    /// The touch-down.
+    pub touchdown: TouchDownRequest,
+    /// `--param NAME=VALUE`, in order.
+    pub params: Vec<(String, f64)>,
+    /// The model.
+    pub model: ModelRequest,
+    /// The tolerance and planner.
+    pub tol: TolRequest,
+}
+
 /// `pmb report`.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct ReportRequest {
@@ -438,6 +459,29 @@ pub fn transition(req: &TransitionRequest) -> Result<Value, CliError> {
     };
     let (study, opts, model) = super::transition::plan(&a)?;
     Ok(super::transition::transition_value(&study, &opts, &model))
+}
+
+/// `pmb stability --json`: the multipliers of a policy's apex map, or with `three_d` the
+/// heading multiplier of a foot placement policy.
+pub fn stability(req: &StabilityRequest) -> Result<Value, CliError> {
+    let mut argv = Argv::new("stability");
+    if let Some(f) = &req.family {
+        argv.text("family", f);
+    }
+    if let Some(p) = &req.policy {
+        argv.text("policy", p);
+    }
+    argv.switch("3d", req.three_d);
+    argv.num("vz", req.vz);
+    argv.touchdown(&req.touchdown);
+    argv.params(&req.params);
+    argv.model(&req.model);
+    argv.tol(&req.tol);
+    argv.switch("json", true);
+    let Command::Stability(a) = argv.parse()? else {
+        unreachable!("the argument list names the stability command")
+    };
+    Ok(super::stability::outputs(&a, &families())?.0)
 }
 
 /// `pmb report --out DIR`, without its progress lines: the paths it wrote, as

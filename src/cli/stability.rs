@@ -217,8 +217,18 @@ pub fn stability_table(family: &FamilyRef, setup: &Setup, s: &Stability) -> Stri
 }
 
 pub fn run(a: StabilityArgs, catalog: &Catalog) -> Result<(), CliError> {
+    let (value, table) = outputs(&a, catalog)?;
+    if a.json {
+        super::io::out_line(&value.to_string())
+    } else {
+        super::io::out(&table)
+    }
+}
+
+/// The command's JSON value and its readable table (shared with the embedded API).
+pub fn outputs(a: &StabilityArgs, catalog: &Catalog) -> Result<(Value, String), CliError> {
     if a.three_d {
-        return run_3d(a, catalog);
+        return outputs_3d(a, catalog);
     }
     let given = match a.policy {
         Some(AnyPolicy::Heading(p)) => {
@@ -261,18 +271,16 @@ pub fn run(a: StabilityArgs, catalog: &Catalog) -> Result<(), CliError> {
         &s.options,
     )
     .map_err(steps_failure)?;
-    if a.json {
-        super::io::out_line(&stability_value(&family, &s, &result).to_string())?;
-    } else {
-        super::io::out(&stability_table(&family, &s, &result))?;
-    }
-    Ok(())
+    Ok((
+        stability_value(&family, &s, &result),
+        stability_table(&family, &s, &result),
+    ))
 }
 
 /// `pmb stability --3d`: the heading multiplier of a foot placement policy at the periodic
 /// alternating gait (docs/model.md "The stance in 3D"), with the two multipliers held at 1 by
 /// the kept apex height and horizontal speed.
-fn run_3d(a: StabilityArgs, catalog: &Catalog) -> Result<(), CliError> {
+fn outputs_3d(a: &StabilityArgs, catalog: &Catalog) -> Result<(Value, String), CliError> {
     let usage = |m: String| CliError::from(super::UsageError(m));
     let policy = match a.policy {
         None => HeadingPolicy::World,
@@ -319,12 +327,10 @@ fn run_3d(a: StabilityArgs, catalog: &Catalog) -> Result<(), CliError> {
     .map_err(pmb_core::GaitError::from)
     .map_err(super::Failure::from)?;
     let view = Heading3d::of(&result);
-    if a.json {
-        super::io::out_line(&heading_value(&family, &s, vz, &result, &view).to_string())?;
-    } else {
-        super::io::out(&heading_table(&family, &s, vz, &result, &view))?;
-    }
-    Ok(())
+    Ok((
+        heading_value(&family, &s, vz, &result, &view),
+        heading_table(&family, &s, vz, &result, &view),
+    ))
 }
 
 /// The folded map's three multipliers, modulus-descending, and what the verdict reads off them.

@@ -42,6 +42,7 @@ __all__ = [
     "SERIES_COLUMNS",
     "DesignResult",
     "ScanResult",
+    "StabilityResult",
     "SweepResult",
     "TransitionResult",
     "ViabilityResult",
@@ -49,6 +50,7 @@ __all__ = [
     "optimize",
     "report",
     "scan",
+    "stability",
     "sweep",
     "table1",
     "transition",
@@ -383,6 +385,26 @@ class ScanResult(_Record):
     _shown = ("family", "param", "threshold")
 
 
+class StabilityResult(_Record):
+    """The fields of `pmb stability --json`: `policy`, `family`, `multipliers` (`[re, im]`
+    pairs, modulus-descending), `moduli`, `multiplier_error`, `neutral` (the indices held at 1
+    by a kept quantity), `stable`, `verdict`, `state` (what the map maps). The apex map's
+    `jacobian` and `apex` in the plane; with `three_d` the periodic alternating gait's
+    `vz0_mps`, `foot_azimuth_deg` and `heading_deg` (docs/model.md "The stance in 3D")."""
+
+    policy: str
+    family: str
+    multipliers: List[List[float]]
+    moduli: List[float]
+    multiplier_error: float
+    neutral: List[int]
+    stable: bool
+    verdict: str
+    state: List[str]
+
+    _shown = ("policy", "family", "moduli", "verdict")
+
+
 class TransitionResult(_Record):
     """The fields of `pmb transition --json`: `steps` (one dict per step with the gait's
     fields, `takeoff_vx_mps`, `takeoff_vy_mps`, `theta1_deg`, its `target` and the apex after
@@ -658,6 +680,44 @@ def transition(
         tol=_tol(rtol, method),
     )
     return TransitionResult(fields)
+
+
+def stability(
+    family: Optional[FamilyArg] = None,
+    *,
+    policy: Optional[str] = None,
+    three_d: bool = False,
+    vz: Optional[float] = None,
+    theta0_deg: Optional[float] = None,
+    vx: float = _VX,
+    vy: float = _VY,
+    speed: Optional[float] = None,
+    beta0_deg: Optional[float] = None,
+    params: Optional[Mapping[str, float]] = None,
+    model: Optional[Mapping[str, float]] = None,
+    rtol: float = 1e-10,
+    method: Optional[str] = None,
+) -> StabilityResult:
+    """Floquet multipliers at the periodic gait: `pmb stability --json`.
+
+    In the plane, of the apex return map of `policy` (symmetric, deadbeat, slip; the family's
+    default when None). With three_d=True, the heading multiplier of straight running on
+    alternating feet with lateral speed `vz` (m/s, not 0) under the foot placement `policy`
+    (world, the default; heading; lateral-deadbeat), the family defaulting to tuned-quartic
+    (`pmb stability --3d`). The touch-down keywords are `pmb.gait`'s.
+    Raises ValueError (bad argument) or InfeasibleError.
+    """
+    fields = _pmb.stability(
+        None if family is None else _family(family),
+        policy=policy,
+        three_d=bool(three_d),
+        vz=_real("vz", vz, optional=True),
+        touchdown=_touchdown(theta0_deg, vx, vy, speed, beta0_deg),
+        params=_params(params),
+        model=_model(model),
+        tol=_tol(rtol, method),
+    )
+    return StabilityResult(fields)
 
 
 def sweep(

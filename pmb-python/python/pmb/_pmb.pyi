@@ -58,6 +58,17 @@ def gait(
     foot_azimuth_deg: Optional[float] = None,
     periodic_3d: bool = False,
 ) -> Tuple[Dict[str, Any], Optional[bytes]]: ...
+def stability(
+    family: Optional[str] = None,
+    *,
+    policy: Optional[str] = None,
+    three_d: bool = False,
+    vz: Optional[float] = None,
+    touchdown: _TouchDown = ...,
+    params: Sequence[Tuple[str, float]] = ...,
+    model: _Model = ...,
+    tol: _Tol = ...,
+) -> Dict[str, Any]: ...
 def declare(text: str) -> Tuple[str, Optional[str]]: ...
 def table1(*, tol: _Tol = ...) -> List[Dict[str, Any]]: ...
 def report(out: str, *, method: Optional[str] = None) -> Dict[str, Any]: ...
