@@ -15,8 +15,8 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use pmb::cli::embed::{
     GaitRequest, LegRequest, ModelRequest, OptimizeParam, OptimizeRequest, ReportRequest,
-    ScanRequest, StabilityRequest, SweepRequest, Table1Request, TolRequest, TouchDownRequest,
-    TransitionRequest, ViabilityRequest,
+    ScanRequest, StabilityRequest, StepsRequest, SweepRequest, Table1Request, TolRequest,
+    TouchDownRequest, TransitionRequest, ViabilityRequest,
 };
 use pmb::cli::{CliError, Failure};
 use pyo3::create_exception;
@@ -563,6 +563,54 @@ fn transition<'py>(
     })
 }
 
+/// `pmb steps --json` (with `three_d`, `pmb steps --3d`), without its output folder.
+#[pyfunction]
+#[pyo3(signature = (
+    family=None, *, steps, policy=None, compare=false, three_d=false, vz=None,
+    terrain=Vec::new(), stairs=None, push=Vec::new(), target_speed=None,
+    touchdown=TouchDownArg::default(), params=Vec::new(), model=ModelArg::default(),
+    tol=TolArg::default(),
+))]
+#[allow(clippy::too_many_arguments)]
+fn steps<'py>(
+    py: Python<'py>,
+    family: Option<String>,
+    steps: usize,
+    policy: Option<String>,
+    compare: bool,
+    three_d: bool,
+    vz: Option<f64>,
+    terrain: Vec<(usize, f64)>,
+    stairs: Option<String>,
+    push: Vec<(usize, f64, Option<f64>)>,
+    target_speed: Option<f64>,
+    touchdown: TouchDownArg,
+    params: Vec<(String, f64)>,
+    model: ModelArg,
+    tol: TolArg,
+) -> PyResult<Bound<'py, PyAny>> {
+    guarded(|| {
+        let req = StepsRequest {
+            family,
+            policy,
+            compare,
+            three_d,
+            vz,
+            steps,
+            terrain,
+            stairs,
+            push,
+            target_speed,
+            touchdown: touchdown.into(),
+            params,
+            model: model.into(),
+            tol: tol.into(),
+        };
+        let value = detached(py, || pmb::cli::embed::steps(&req))?;
+        to_py(py, &value)
+    })
+}
+
 /// `pmb stability --json` (with `three_d`, `pmb stability --3d`).
 #[pyfunction]
 #[pyo3(signature = (
@@ -728,7 +776,7 @@ mod _pmb {
     #[pymodule_export]
     use super::{
         _panic_for_tests, _rust_gait_us, InfeasibleError, declare, gait, optimize, report, scan,
-        stability, sweep, table1, transition, viability,
+        stability, steps, sweep, table1, transition, viability,
     };
 
     #[pymodule_init]

@@ -364,3 +364,30 @@ def test_stability_refusals_are_value_errors():
         pmb.stability(three_d=True)
     with pytest.raises(ValueError, match="planar policy"):
         pmb.stability(three_d=True, vz=0.1, policy="symmetric")
+
+
+@pytest.mark.parametrize(
+    "kwargs, flags",
+    [
+        (
+            {"family": "tuned-quartic", "steps": 4, "terrain": [(2, -0.01)], "push": [(3, 0.1)]},
+            ["--family", "tuned-quartic", "--steps", "4", "--terrain", "2:-0.01", "--push", "3:0.1"],
+        ),
+        ({"policy": "deadbeat", "steps": 3}, ["--policy", "deadbeat", "--steps", "3"]),
+        ({"compare": True, "steps": 2, "family": "circle"}, ["--compare", "--steps", "2", "--family", "circle"]),
+        (
+            {"three_d": True, "vz": 0.1, "steps": 4, "policy": "heading", "push": [(2, 0.0, 0.02)]},
+            ["--3d", "--vz", "0.1", "--steps", "4", "--policy", "heading", "--push", "2:0:0.02"],
+        ),
+    ],
+)
+def test_steps_match_the_cli(cli, kwargs, flags):
+    r = pmb.steps(**kwargs)
+    assert_close(r.to_dict(), cli.ok("steps", *flags))
+
+
+def test_steps_refusals_are_value_errors():
+    with pytest.raises(ValueError, match="--3d"):
+        pmb.steps("tuned-quartic", steps=3, push=[(2, 0.0, 0.1)])
+    with pytest.raises(ValueError, match="push"):
+        pmb.steps("tuned-quartic", steps=3, push=[(2,)])

@@ -187,6 +187,39 @@ pub struct TransitionRequest {
     pub tol: TolRequest,
 }
 
+/// `pmb steps`, without its output folder.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct StepsRequest {
+    /// `--family` (`None`: the policy's default).
+    pub family: Option<String>,
+    /// `--policy` (`None`: symmetric; with `three_d`, world).
+    pub policy: Option<String>,
+    /// `--compare`: the symmetric re-plan, the deadbeat policy and the SLIP side by side.
+    pub compare: bool,
+    /// `--3d`: straight running on alternating feet.
+    pub three_d: bool,
+    /// `--vz`: the periodic gait's lateral velocity, m/s (with `three_d`).
+    pub vz: Option<f64>,
+    /// `--steps`.
+    pub steps: usize,
+    /// `--terrain K:DH`, in order.
+    pub terrain: Vec<(usize, f64)>,
+    /// `--stairs RISE:RUN[:COUNT]` as text.
+    pub stairs: Option<String>,
+    /// `--push K:DVX[:DVZ]`, in order.
+    pub push: Vec<(usize, f64, Option<f64>)>,
+    /// `--target-speed`, m/s.
+    pub target_speed: Option<f64>,
+    /// The touch-down.
+    pub touchdown: TouchDownRequest,
+    /// `--param NAME=VALUE`, in order.
+    pub params: Vec<(String, f64)>,
+    /// The model.
+    pub model: ModelRequest,
+    /// The tolerance and planner.
+    pub tol: TolRequest,
+}
+
 /// `pmb stability`.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct StabilityRequest {
@@ -459,6 +492,50 @@ pub fn transition(req: &TransitionRequest) -> Result<Value, CliError> {
     };
     let (study, opts, model) = super::transition::plan(&a)?;
     Ok(super::transition::transition_value(&study, &opts, &model))
+}
+
+/// `pmb steps --json`: the run's value (with `compare`, `{"runs": [...]}`; with `three_d`,
+/// the 3D run's).
+pub fn steps(req: &StepsRequest) -> Result<Value, CliError> {
+    let mut argv = Argv::new("steps");
+    if let Some(f) = &req.family {
+        argv.text("family", f);
+    }
+    if let Some(p) = &req.policy {
+        argv.text("policy", p);
+    }
+    argv.switch("compare", req.compare);
+    argv.switch("3d", req.three_d);
+    argv.num("vz", req.vz);
+    argv.text("steps", &req.steps.to_string());
+    for (k, dh) in &req.terrain {
+        argv.text("terrain", &format!("{k}:{dh:e}"));
+    }
+    if let Some(stairs) = &req.stairs {
+        argv.text("stairs", stairs);
+    }
+    for (k, dvx, dvz) in &req.push {
+        match dvz {
+            Some(dvz) => argv.text("push", &format!("{k}:{dvx:e}:{dvz:e}")),
+            None => argv.text("push", &format!("{k}:{dvx:e}")),
+        }
+    }
+    argv.num("target-speed", req.target_speed);
+    argv.touchdown(&req.touchdown);
+    argv.params(&req.params);
+    argv.model(&req.model);
+    argv.tol(&req.tol);
+    argv.switch("json", true);
+    let Command::Steps(a) = argv.parse()? else {
+        unreachable!("the argument list names the steps command")
+    };
+    let catalog = families();
+    let (value, _) = if a.three_d {
+        super::space_steps::outputs(&a, &catalog)?
+    } else {
+        super::steps::outputs(&a, &catalog)?
+    };
+    Ok(value)
 }
 
 /// `pmb stability --json`: the multipliers of a policy's apex map, or with `three_d` the

@@ -14,6 +14,17 @@ use crate::studies::space_steps::{Push, SpaceRun, run_space_steps};
 use pmb_core::space::HeadingPolicy;
 
 pub fn run(a: StepsArgs, catalog: &Catalog) -> Result<(), CliError> {
+    let (value, table) = outputs(&a, catalog)?;
+    if a.json {
+        super::io::out_line(&value.to_string())
+    } else {
+        super::io::out(&table)
+    }
+}
+
+/// The command's JSON value and its readable table (and, with `--out`, its files), shared with
+/// the embedded API.
+pub fn outputs(a: &StepsArgs, catalog: &Catalog) -> Result<(Value, String), CliError> {
     let usage = |m: &str| CliError::from(UsageError(m.to_string()));
     let policy = match a.policy {
         None => HeadingPolicy::World,
@@ -98,12 +109,7 @@ pub fn run(a: StepsArgs, catalog: &Catalog) -> Result<(), CliError> {
         })?;
         write_atomic(&svg, text.as_bytes()).map_err(|e| io_failure(&svg, &e))?;
     }
-    if a.json {
-        super::io::out_line(&run_value(&run, name, &s).to_string())?;
-    } else {
-        super::io::out(&run_table(&run, name))?;
-    }
-    Ok(())
+    Ok((run_value(&run, name, &s), run_table(&run, name)))
 }
 
 fn run_value(run: &SpaceRun, family: &str, s: &super::gait::Setup) -> Value {

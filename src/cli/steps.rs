@@ -484,6 +484,17 @@ fn deadbeat_target(a: &StepsArgs, s: &Setup) -> Result<TouchDown, CliError> {
 }
 
 pub fn run(a: StepsArgs, catalog: &Catalog) -> Result<(), CliError> {
+    let (value, table) = outputs(&a, catalog)?;
+    if a.json {
+        super::io::out_line(&value.to_string())
+    } else {
+        super::io::out(&table)
+    }
+}
+
+/// The command's JSON value and its readable table (and, with `--out`, its files), shared with
+/// the embedded API.
+pub fn outputs(a: &StepsArgs, catalog: &Catalog) -> Result<(Value, String), CliError> {
     // `--3d` runs `src/cli/space_steps.rs` (dispatched in `src/cli/mod.rs`).
     let given = match a.policy {
         Some(AnyPolicy::Heading(p)) => {
@@ -496,7 +507,7 @@ pub fn run(a: StepsArgs, catalog: &Catalog) -> Result<(), CliError> {
         Some(AnyPolicy::Planar(p)) => Some(p),
         None => None,
     };
-    let plan = plan_of(&a)?;
+    let plan = plan_of(a)?;
     let policies: Vec<Policy> = if a.compare {
         COMPARED.to_vec()
     } else {
@@ -550,7 +561,7 @@ pub fn run(a: StepsArgs, catalog: &Catalog) -> Result<(), CliError> {
         let params: &[String] = if p.is_deadbeat() { &[] } else { &a.params };
         let s = setup(family.clone(), &a.touchdown, &a.model, &tol, params)?;
         let (run, target) = if p.is_deadbeat() {
-            let target = deadbeat_target(&a, &s)?;
+            let target = deadbeat_target(a, &s)?;
             let run = study::run_deadbeat(p, &s.touchdown, &target, &plan, &s.model, &s.options)
                 .map_err(steps_failure)?;
             (run, Some(target))
@@ -585,23 +596,18 @@ pub fn run(a: StepsArgs, catalog: &Catalog) -> Result<(), CliError> {
         let path = dir.join("apex.svg");
         write_atomic(&path, svg.as_bytes()).map_err(|e| io_failure(&path, &e))?;
     }
-    if a.json {
-        let values: Vec<Value> = runs
-            .iter()
-            .map(|(f, s, r, t)| run_value(f, s, r, &plan, t.as_ref()))
-            .collect();
-        let v = if a.compare {
-            json!({ "runs": values })
-        } else {
-            values.into_iter().next().unwrap_or(Value::Null)
-        };
-        super::io::out_line(&v.to_string())?;
+    let values: Vec<Value> = runs
+        .iter()
+        .map(|(f, s, r, t)| run_value(f, s, r, &plan, t.as_ref()))
+        .collect();
+    let v = if a.compare {
+        json!({ "runs": values })
     } else {
-        let mut text = String::new();
-        for (f, s, r, t) in &runs {
-            text.push_str(&run_table(f, s, r, &plan, t.as_ref()));
-        }
-        super::io::out(&text)?;
+        values.into_iter().next().unwrap_or(Value::Null)
+    };
+    let mut text = String::new();
+    for (f, s, r, t) in &runs {
+        text.push_str(&run_table(f, s, r, &plan, t.as_ref()));
     }
-    Ok(())
+    Ok((v, text))
 }

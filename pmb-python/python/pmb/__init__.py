@@ -43,6 +43,7 @@ __all__ = [
     "DesignResult",
     "ScanResult",
     "StabilityResult",
+    "StepsResult",
     "SweepResult",
     "TransitionResult",
     "ViabilityResult",
@@ -51,6 +52,7 @@ __all__ = [
     "report",
     "scan",
     "stability",
+    "steps",
     "sweep",
     "table1",
     "transition",
@@ -405,6 +407,16 @@ class StabilityResult(_Record):
     _shown = ("policy", "family", "moduli", "verdict")
 
 
+class StepsResult(_Record):
+    """The fields of `pmb steps --json`: `steps` (one dict per stance), `completed`, and
+    `failure` (None, or the step and why it could not be planned); planar runs add the apex
+    per step and the policy's `target`, 3D runs (`three_d=True`) the periodic gait's
+    `vz0_mps` and `periodic_foot_azimuth_deg`, and per step the side, heading, foot azimuth,
+    COM and footprint. With `compare=True` the fields are `runs`, one such object per policy."""
+
+    _shown = ("policy", "family", "completed")
+
+
 class TransitionResult(_Record):
     """The fields of `pmb transition --json`: `steps` (one dict per step with the gait's
     fields, `takeoff_vx_mps`, `takeoff_vy_mps`, `theta1_deg`, its `target` and the apex after
@@ -680,6 +692,61 @@ def transition(
         tol=_tol(rtol, method),
     )
     return TransitionResult(fields)
+
+
+def steps(
+    family: Optional[FamilyArg] = None,
+    *,
+    steps: int = 10,
+    policy: Optional[str] = None,
+    compare: bool = False,
+    three_d: bool = False,
+    vz: Optional[float] = None,
+    terrain: Sequence[Tuple[int, float]] = (),
+    stairs: Optional[str] = None,
+    push: Sequence[Sequence[float]] = (),
+    target_speed: Optional[float] = None,
+    theta0_deg: Optional[float] = None,
+    vx: float = _VX,
+    vy: float = _VY,
+    speed: Optional[float] = None,
+    beta0_deg: Optional[float] = None,
+    params: Optional[Mapping[str, float]] = None,
+    model: Optional[Mapping[str, float]] = None,
+    rtol: float = 1e-10,
+    method: Optional[str] = None,
+) -> StepsResult:
+    """Many steps from the periodic gait: `pmb steps --json` (README "Many steps and
+    stability"). `policy`: symmetric (default), deadbeat, deadbeat-seen, slip; with
+    three_d=True and a lateral speed `vz` (m/s): world (default), heading, lateral-deadbeat
+    (`pmb steps --3d`). `terrain`: (K, DH) pairs (the ground under step K DH m higher);
+    `stairs`: "RISE:RUN[:COUNT]"; `push`: (K, DVX) or, in 3D, (K, DVX, DVZ) at step K's
+    touch-down, m/s. The touch-down keywords are `pmb.gait`'s. A step that cannot be planned
+    ends the run (`completed` False, `failure` says why). Raises ValueError (bad argument) or
+    InfeasibleError (the start gait itself cannot be planned)."""
+    pushes = []
+    for p in push:
+        p = tuple(p)
+        if len(p) not in (2, 3):
+            raise ValueError(f"push: give (K, DVX) or (K, DVX, DVZ), got {p!r}")
+        pushes.append((int(p[0]), float(p[1]), float(p[2]) if len(p) == 3 else None))
+    fields = _pmb.steps(
+        None if family is None else _family(family),
+        steps=int(steps),
+        policy=policy,
+        compare=bool(compare),
+        three_d=bool(three_d),
+        vz=_real("vz", vz, optional=True),
+        terrain=[(int(k), float(dh)) for k, dh in terrain],
+        stairs=stairs,
+        push=pushes,
+        target_speed=_real("target_speed", target_speed, optional=True),
+        touchdown=_touchdown(theta0_deg, vx, vy, speed, beta0_deg),
+        params=_params(params),
+        model=_model(model),
+        tol=_tol(rtol, method),
+    )
+    return StepsResult(fields)
 
 
 def stability(

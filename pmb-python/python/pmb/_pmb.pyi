@@ -58,6 +58,23 @@ def gait(
     foot_azimuth_deg: Optional[float] = None,
     periodic_3d: bool = False,
 ) -> Tuple[Dict[str, Any], Optional[bytes]]: ...
+def steps(
+    family: Optional[str] = None,
+    *,
+    steps: int,
+    policy: Optional[str] = None,
+    compare: bool = False,
+    three_d: bool = False,
+    vz: Optional[float] = None,
+    terrain: Sequence[Tuple[int, float]] = ...,
+    stairs: Optional[str] = None,
+    push: Sequence[Tuple[int, float, Optional[float]]] = ...,
+    target_speed: Optional[float] = None,
+    touchdown: _TouchDown = ...,
+    params: Sequence[Tuple[str, float]] = ...,
+    model: _Model = ...,
+    tol: _Tol = ...,
+) -> Dict[str, Any]: ...
 def stability(
     family: Optional[str] = None,
     *,
