@@ -295,6 +295,12 @@ fn readme_3d_stability_block_is_what_stability_prints() {
         "`cargo run --release -- stability --3d --vz 0.1`:",
         &["stability", "--3d", "--vz", "0.1"],
     );
+    for policy in ["heading", "lateral-deadbeat"] {
+        check(
+            &format!("stability --3d --vz 0.1 --policy {policy}`:"),
+            &["stability", "--3d", "--vz", "0.1", "--policy", policy],
+        );
+    }
 }
 
 #[test]

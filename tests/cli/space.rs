@@ -432,3 +432,29 @@ fn steps_in_3d_write_their_files_and_refuse_what_does_not_apply() {
         assert!(stderr(&out).contains(what), "{args:?}: {}", stderr(&out));
     }
 }
+
+#[test]
+fn table_1s_path_families_in_3d_at_the_plane_are_their_planar_gaits() {
+    // docs/model.md "The stance in 3D": vz0 = 0, phi0 = 0 is the plane; every path family of
+    // Table 1 (all even, all ending at the mirror point) through the 3D planner against its
+    // planar gait on both planners, to 1e-9.
+    for family in ["circle", "quadratic", "quartic", "sextic", "tuned-quartic", "free-sextic"] {
+        let space = gait(&["--family", family, "--vz", "0", "--foot-azimuth-deg", "0"]);
+        for method in ["time", "spectral"] {
+            let plane = gait(&["--family", family, "--method", method]);
+            for key in [
+                "stance_time_s",
+                "max_force_n",
+                "mid_force_n",
+                "work_j",
+                "cot",
+                "step_length_m",
+                "peak_power_w",
+            ] {
+                let (a, b) = (f(&space, key), f(&plane, key));
+                assert!((a - b).abs() <= 1e-9 * b.abs(), "{family} {method} {key}: {a} vs {b}");
+            }
+            assert_eq!(space["humps"], plane["humps"], "{family}");
+        }
+    }
+}
