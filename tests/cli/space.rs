@@ -438,7 +438,14 @@ fn table_1s_path_families_in_3d_at_the_plane_are_their_planar_gaits() {
     // docs/model.md "The stance in 3D": vz0 = 0, phi0 = 0 is the plane; every path family of
     // Table 1 (all even, all ending at the mirror point) through the 3D planner against its
     // planar gait on both planners, to 1e-9.
-    for family in ["circle", "quadratic", "quartic", "sextic", "tuned-quartic", "free-sextic"] {
+    for family in [
+        "circle",
+        "quadratic",
+        "quartic",
+        "sextic",
+        "tuned-quartic",
+        "free-sextic",
+    ] {
         let space = gait(&["--family", family, "--vz", "0", "--foot-azimuth-deg", "0"]);
         for method in ["time", "spectral"] {
             let plane = gait(&["--family", family, "--method", method]);
@@ -452,7 +459,10 @@ fn table_1s_path_families_in_3d_at_the_plane_are_their_planar_gaits() {
                 "peak_power_w",
             ] {
                 let (a, b) = (f(&space, key), f(&plane, key));
-                assert!((a - b).abs() <= 1e-9 * b.abs(), "{family} {method} {key}: {a} vs {b}");
+                assert!(
+                    (a - b).abs() <= 1e-9 * b.abs(),
+                    "{family} {method} {key}: {a} vs {b}"
+                );
             }
             assert_eq!(space["humps"], plane["humps"], "{family}");
         }
