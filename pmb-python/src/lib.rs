@@ -563,6 +563,12 @@ fn transition<'py>(
     })
 }
 
+/// `pmb families --json`: the built-in families and those declared in this process.
+#[pyfunction]
+fn families<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    guarded(|| to_py(py, &pmb::cli::embed::family_list()))
+}
+
 /// `pmb steps --json` (with `three_d`, `pmb steps --3d`), without its output folder.
 #[pyfunction]
 #[pyo3(signature = (
@@ -775,8 +781,8 @@ fn _panic_for_tests(py: Python<'_>) -> PyResult<()> {
 mod _pmb {
     #[pymodule_export]
     use super::{
-        _panic_for_tests, _rust_gait_us, InfeasibleError, declare, gait, optimize, report, scan,
-        stability, steps, sweep, table1, transition, viability,
+        _panic_for_tests, _rust_gait_us, InfeasibleError, declare, families, gait, optimize,
+        report, scan, stability, steps, sweep, table1, transition, viability,
     };
 
     #[pymodule_init]

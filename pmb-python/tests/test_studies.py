@@ -391,3 +391,17 @@ def test_steps_refusals_are_value_errors():
         pmb.steps("tuned-quartic", steps=3, push=[(2, 0.0, 0.1)])
     with pytest.raises(ValueError, match="push"):
         pmb.steps("tuned-quartic", steps=3, push=[(2,)])
+
+
+def test_families_match_the_cli(cli):
+    ours = pmb.families()
+    theirs = cli.ok("families")
+    # The built-ins as the CLI lists them; families other tests declared (pmb.Family) in this
+    # process come on top.
+    for f in theirs:
+        assert f in ours
+    pmb.Family("pub Listed { path: y = a*x^2 + b, unknowns: a, b, fit: position, velocity, }")
+    assert "listed" in [f["family"] for f in pmb.families()]
+    names = [f["family"] for f in ours]
+    assert "tuned-quartic" in names and "slip" in names
+    assert next(f for f in ours if f["family"] == "free-sextic")["params"] == {"a": 0.0}

@@ -494,6 +494,12 @@ pub fn transition(req: &TransitionRequest) -> Result<Value, CliError> {
     Ok(super::transition::transition_value(&study, &opts, &model))
 }
 
+/// `pmb families --json`: the known families (the built-ins and those declared in this
+/// process), each with its label and its parameters' defaults.
+pub fn family_list() -> Value {
+    super::families::value(&families())
+}
+
 /// `pmb steps --json`: the run's value (with `compare`, `{"runs": [...]}`; with `three_d`,
 /// the 3D run's).
 pub fn steps(req: &StepsRequest) -> Result<Value, CliError> {

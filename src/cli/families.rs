@@ -14,22 +14,27 @@ pub struct FamiliesArgs {
     pub json: bool,
 }
 
+/// The JSON array of `pmb families --json` (shared with the embedded API).
+pub fn value(catalog: &Catalog) -> Value {
+    let list: Vec<Value> = catalog
+        .families()
+        .iter()
+        .map(|f| {
+            let (names, defaults) = f.params();
+            let params: serde_json::Map<String, Value> = names
+                .iter()
+                .zip(defaults)
+                .map(|(n, v)| (n.to_string(), num(*v)))
+                .collect();
+            json!({"family": f.as_str(), "label": f.label(), "params": params})
+        })
+        .collect();
+    Value::Array(list)
+}
+
 pub fn run(a: FamiliesArgs, catalog: &Catalog) -> Result<(), CliError> {
     if a.json {
-        let list: Vec<Value> = catalog
-            .families()
-            .iter()
-            .map(|f| {
-                let (names, defaults) = f.params();
-                let params: serde_json::Map<String, Value> = names
-                    .iter()
-                    .zip(defaults)
-                    .map(|(n, v)| (n.to_string(), num(*v)))
-                    .collect();
-                json!({"family": f.as_str(), "label": f.label(), "params": params})
-            })
-            .collect();
-        return super::io::out_line(&Value::Array(list).to_string());
+        return super::io::out_line(&value(catalog).to_string());
     }
     let width = catalog
         .families()

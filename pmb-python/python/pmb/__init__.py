@@ -47,6 +47,7 @@ __all__ = [
     "SweepResult",
     "TransitionResult",
     "ViabilityResult",
+    "families",
     "gait",
     "optimize",
     "report",
@@ -692,6 +693,13 @@ def transition(
         tol=_tol(rtol, method),
     )
     return TransitionResult(fields)
+
+
+def families() -> List[Dict[str, Any]]:
+    """The families `pmb` knows (`pmb families --json`): the built-ins and those declared in
+    this process with `pmb.Family`, each `{"family", "label", "params"}` with the parameters'
+    defaults."""
+    return _pmb.families()
 
 
 def steps(

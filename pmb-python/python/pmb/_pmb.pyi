@@ -58,6 +58,7 @@ def gait(
     foot_azimuth_deg: Optional[float] = None,
     periodic_3d: bool = False,
 ) -> Tuple[Dict[str, Any], Optional[bytes]]: ...
+def families() -> List[Dict[str, Any]]: ...
 def steps(
     family: Optional[str] = None,
     *,
