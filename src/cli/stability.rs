@@ -12,9 +12,10 @@ use super::output::num;
 use super::steps::{AnyPolicy, family_for, parse_any_policy, steps_failure};
 use crate::catalog::Catalog;
 use crate::studies::family::FamilyRef;
+use crate::studies::space_steps::{lateral_gait, takeoff_horizontal};
 use crate::studies::steps as study;
 use pmb_core::numfmt::Num;
-use pmb_core::space::{HeadingPolicy, HeadingStability, Lateral, heading_stability};
+use pmb_core::space::{HeadingPolicy, HeadingStability, heading_stability};
 use pmb_core::steps::{Policy, Stability};
 
 #[derive(Args, Debug)]
@@ -309,20 +310,24 @@ fn outputs_3d(a: &StabilityArgs, catalog: &Catalog) -> Result<(Value, String), C
     }
     let s = setup(family.clone(), &a.touchdown, &a.model, &a.tol, &a.params)?;
     let mut ws = pmb_core::Workspace::new();
+    let step = pmb_core::GaitOptions {
+        verify: false,
+        landing_required: false,
+        ..s.options
+    };
     let result = heading_stability(policy, s.touchdown.vx0, vz, |vx, vz, phi| {
-        let td = pmb_core::TouchDown::new(s.touchdown.theta0, vx, s.touchdown.vy0, &s.model)?;
-        let opts = pmb_core::GaitOptions {
-            verify: false,
-            landing_required: false,
-            lateral: Some(Lateral {
-                vz0: vz,
-                foot_azimuth: phi,
-            }),
-            ..s.options
-        };
-        let g = family.gait(&td, &s.model, &s.params, &opts, &mut ws)?;
-        let to = g.space.map(|sp| sp.takeoff);
-        Ok::<_, pmb_core::GaitError>(to.map_or((f64::NAN, f64::NAN), |t| (t.vx, t.vz)))
+        let (theta0, vy) = (s.touchdown.theta0, s.touchdown.vy0);
+        let g = lateral_gait(
+            &family,
+            &s.model,
+            &s.params,
+            &step,
+            theta0,
+            (vx, vy, vz),
+            phi,
+            &mut ws,
+        )?;
+        Ok::<_, pmb_core::GaitError>(takeoff_horizontal(&g))
     })
     .map_err(pmb_core::GaitError::from)
     .map_err(super::Failure::from)?;

@@ -3,7 +3,7 @@
 //! three foot placement policies, and one lateral push run under each.
 
 use super::family::FamilyRef;
-use super::space_steps::{Push, SpaceRun, run_space_steps};
+use super::space_steps::{Push, SpaceRun, lateral_gait, run_space_steps, takeoff_horizontal};
 use crate::catalog::FamilyName;
 use pmb_core::gait::{Gait, GaitError, GaitOptions};
 use pmb_core::space::{
@@ -78,13 +78,19 @@ pub fn running_in_3d(
     let vz = POLICY_SPEED;
     let mut stability = Vec::new();
     for policy in POLICIES {
+        let step = with(vz, 0.0, false);
         stability.push(heading_stability(policy, td.vx0, vz, |vx, vz, phi| {
-            let td = TouchDown::new(td.theta0, vx, td.vy0, model)?;
-            let g = family.gait(&td, model, &[], &with(vz, phi, false), &mut ws)?;
-            Ok::<_, GaitError>(
-                g.space
-                    .map_or((f64::NAN, f64::NAN), |s| (s.takeoff.vx, s.takeoff.vz)),
-            )
+            let g = lateral_gait(
+                &family,
+                model,
+                &[],
+                &step,
+                td.theta0,
+                (vx, td.vy0, vz),
+                phi,
+                &mut ws,
+            )?;
+            Ok::<_, GaitError>(takeoff_horizontal(&g))
         })?);
     }
     let run_opts = GaitOptions {

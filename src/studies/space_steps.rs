@@ -4,7 +4,7 @@
 //! touch-downs, the COM and the footprints tracked in the world for the top view.
 
 use super::family::FamilyRef;
-use pmb_core::gait::{GaitError, GaitOptions};
+use pmb_core::gait::{Gait, GaitError, GaitOptions};
 use pmb_core::space::{HeadingPolicy, Lateral, lateral_takeoff_azimuth, periodic_azimuth_by};
 use pmb_core::stance::Workspace;
 use pmb_core::{Model, TouchDown};
@@ -64,6 +64,37 @@ pub struct SpaceRun {
     pub failure: Option<(usize, GaitError)>,
 }
 
+/// One 3D stance of `family` at attack angle `theta0`, touch-down velocity `(vx, vy, vz)` and
+/// the foot at azimuth `phi` (rad), with `opts` otherwise (its `lateral` replaced): the stance
+/// every 3D study and command steps with.
+#[allow(clippy::too_many_arguments)]
+pub fn lateral_gait(
+    family: &FamilyRef,
+    model: &Model,
+    params: &[f64],
+    opts: &GaitOptions,
+    theta0: f64,
+    (vx, vy, vz): (f64, f64, f64),
+    phi: f64,
+    ws: &mut Workspace,
+) -> Result<Gait, GaitError> {
+    let td = TouchDown::new(theta0, vx, vy, model)?;
+    let opts = GaitOptions {
+        lateral: Some(Lateral {
+            vz0: vz,
+            foot_azimuth: phi,
+        }),
+        ..*opts
+    };
+    family.gait(&td, model, params, &opts, ws)
+}
+
+/// The take-off horizontal velocity `(vx1, vz1)` of a 3D gait, m/s (NaN for a planar one).
+pub fn takeoff_horizontal(g: &Gait) -> (f64, f64) {
+    g.space
+        .map_or((f64::NAN, f64::NAN), |s| (s.takeoff.vx, s.takeoff.vz))
+}
+
 /// Runs `n` steps of `family` from the periodic alternating gait at `td` with lateral
 /// velocity `vz` (not 0), each stance placed by `policy`, with `pushes` (docs/model.md "The
 /// stance in 3D"). The stances are unverified unless `opts.verify`.
@@ -88,15 +119,16 @@ pub fn run_space_steps(
     };
     // One stance in the folded frame: touch-down velocity (vx, vy, vzf), foot at phif.
     let stance = |vx: f64, vy: f64, vzf: f64, phif: f64, ws: &mut Workspace| {
-        let td = TouchDown::new(td.theta0, vx, vy, model)?;
-        let opts = GaitOptions {
-            lateral: Some(Lateral {
-                vz0: vzf,
-                foot_azimuth: phif,
-            }),
-            ..base
-        };
-        family.gait(&td, model, params, &opts, ws)
+        lateral_gait(
+            family,
+            model,
+            params,
+            &base,
+            td.theta0,
+            (vx, vy, vzf),
+            phif,
+            ws,
+        )
     };
     let phi_star = periodic_azimuth_by(vz, |phi| {
         stance(td.vx0, td.vy0, vz, phi, &mut ws).map(|g| g.space.map_or(f64::NAN, |s| s.takeoff.vz))
