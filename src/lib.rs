@@ -85,13 +85,16 @@
 //! every number: docs/model.md.
 
 pub mod catalog;
+#[cfg(feature = "cli")]
 pub mod cli;
 pub mod output;
 pub mod paper;
 // The figures are being reworked (issue 14 item 2): their docs come with that work.
 #[allow(missing_docs)]
+#[cfg(feature = "plot")]
 pub mod plot;
 pub mod prelude;
+#[cfg(feature = "report")]
 pub mod report;
 pub mod runtime;
 pub mod studies;

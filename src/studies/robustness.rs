@@ -10,6 +10,7 @@
 //! and one failing, so the answer is exact to the tolerance at that bracket, whatever happens
 //! elsewhere in the range.
 
+#[cfg(feature = "plot")]
 use crate::plot::{LineChart, PlotError, Series, line_chart_svg};
 use crate::studies::family::FamilyRef;
 use crate::studies::steps::{run, run_deadbeat};
@@ -236,6 +237,7 @@ pub struct SpeedRow {
 /// `robustness.svg`: the largest step up, step down and stair rise against the touch-down
 /// `vx`, one line per policy, three panels one above the other (the points a policy could not
 /// be measured at are left out; a height at the search range's end is drawn at that end).
+#[cfg(feature = "plot")]
 pub fn robustness_svg(rows: &[SpeedRow], spec: &RobustnessSpec) -> Result<String, PlotError> {
     let mut policies: Vec<Policy> = Vec::new();
     for r in rows.iter().flat_map(|r| r.results.iter()).flatten() {

@@ -3,6 +3,7 @@
 //! per-step CSV, and the figure of apex height and speed against step.
 
 use super::family::FamilyRef;
+#[cfg(feature = "plot")]
 use crate::plot::{LineChart, PlotError, Series, line_chart_svg};
 use pmb_core::gait::GaitOptions;
 use pmb_core::stance::Workspace;
@@ -171,6 +172,7 @@ pub const PANEL: (u32, u32) = (900, 520);
 /// `apex.svg`: the apex height (above the ground it was left from) and the apex speed against
 /// the step, one line per run, as two panels one above the other. `note` (e.g. the
 /// disturbance) goes into the titles.
+#[cfg(feature = "plot")]
 pub fn apex_svg(runs: &[(FamilyRef, StepsRun)], note: &str) -> Result<String, PlotError> {
     let label = |f: &FamilyRef, r: &StepsRun| match r.policy {
         Policy::Slip => "passive SLIP".to_string(),

@@ -17,7 +17,9 @@
 pub mod shard;
 
 use std::collections::BTreeMap;
+#[cfg(feature = "plot")]
 use std::io;
+#[cfg(feature = "plot")]
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -354,7 +356,7 @@ impl SweepSpec {
     }
 
     /// The speed every cell runs at, when it is one (for the figures' titles), m/s.
-    fn fixed_speed(&self) -> Option<f64> {
+    pub fn fixed_speed(&self) -> Option<f64> {
         match (&self.over, self.base().1) {
             (None, _) => Some(self.speed_mps),
             (Some(o), Velocity::Polar { speed_mps, .. })
@@ -1384,6 +1386,7 @@ fn general_summary(over: &Over, o: &mut serde_json::Map<String, Value>) {
 
 /// A contour map of one sweep quantity over the two axes that vary (the two-angle sweep's
 /// attack and velocity angles), as SVG.
+#[cfg(feature = "plot")]
 pub fn contour_svg(
     result: &SweepResult,
     title: &str,
@@ -1436,6 +1439,7 @@ pub const ALL_FIGURES: [&str; 3] = [FIGURES[0], FIGURES[1], KNEE_FIGURE];
 /// one sweep quantity against the angle that varies, as a line chart in SVG (a general
 /// sweep's: against its one axis of more than one point). Infeasible cells leave gaps in
 /// the line.
+#[cfg(feature = "plot")]
 pub fn line_svg(
     result: &SweepResult,
     title: &str,
@@ -1507,6 +1511,7 @@ pub fn line_svg(
 /// line charts against its one). A sweep with no feasible cell has nothing to draw: no
 /// figure, and no error (a sweep never fails on its infeasible points); nor has one with
 /// more than two axes that vary ([`SweepResult::varying_axes`]).
+#[cfg(feature = "plot")]
 pub fn write_figures(result: &SweepResult, dir: &Path) -> io::Result<Vec<PathBuf>> {
     let summary = result.summary();
     if summary.feasible == 0 || result.varying_axes().len() > 2 {

@@ -3,6 +3,7 @@
 //! a leg-force limit (`pmb_core::transition::plan_transition`), and the figures of the force
 //! profiles and the apex speeds.
 
+#[cfg(feature = "plot")]
 use crate::plot::{LineChart, PlotError, Series, line_chart_svg};
 use pmb_core::gait::{GaitError, GaitOptions};
 use pmb_core::stance::{Sampling, Workspace};
@@ -189,6 +190,7 @@ pub const SIZE: (u32, u32) = (900, 520);
 
 /// `forces.svg`: each step's leg force against the time within its stance (one line per step,
 /// from the gaits' series; a gait without a series is left out).
+#[cfg(feature = "plot")]
 pub fn forces_svg(study: &TransitionStudy) -> Result<String, PlotError> {
     let t = &study.transition;
     let mut chart = LineChart::new(
@@ -224,6 +226,7 @@ pub fn apex_speeds(study: &TransitionStudy) -> Vec<(usize, f64)> {
 }
 
 /// `apex.svg`: the apex speed against the step, with the targets.
+#[cfg(feature = "plot")]
 pub fn apex_svg(study: &TransitionStudy) -> Result<String, PlotError> {
     let t = &study.transition;
     let reached = apex_speeds(study)

@@ -558,6 +558,7 @@ impl QMap {
 
     /// The heat map of the measure over speed (x) and height (y), as SVG; `None` when an axis
     /// has a single value (no area to map).
+    #[cfg(feature = "plot")]
     pub fn measure_svg(&self, v: &Viability) -> Option<Result<String, crate::plot::PlotError>> {
         if self.heights.len() < 2 || self.speeds.len() < 2 {
             return None;
