@@ -11,7 +11,7 @@ use super::io::Output;
 use super::output::num;
 use super::{CliError, UsageError};
 use crate::catalog::Catalog;
-use crate::studies::range::parse_grid;
+use crate::studies::range::{Grid, parse_grid};
 use crate::studies::scan::{HumpThreshold, ScanError, ScanResult, THRESHOLD_METHOD, scan_param};
 use pmb_core::stance::Workspace;
 
@@ -25,12 +25,13 @@ pub struct ScanArgs {
     pub family_file: Option<std::path::PathBuf>,
     #[command(flatten)]
     pub touchdown: TouchDownArgs,
-    /// The parameter to scan, by name (e.g. a).
-    #[arg(long, value_name = "NAME")]
+    /// The parameter to scan and its values, NAME=LO:HI:STEP (both ends included), as the
+    /// other commands' `--param NAME=...`; or its name alone with --range.
+    #[arg(long, value_name = "NAME=LO:HI:STEP", allow_hyphen_values = true)]
     pub param: String,
-    /// Its values, LO:HI:STEP (both ends included).
+    /// The values of a --param given by name alone, LO:HI:STEP (both ends included).
     #[arg(long, value_name = "LO:HI:STEP", allow_hyphen_values = true)]
-    pub range: String,
+    pub range: Option<String>,
     #[command(flatten)]
     pub model: ModelArgs,
     #[command(flatten)]
@@ -144,26 +145,49 @@ pub fn run(a: ScanArgs, catalog: &Catalog) -> Result<(), CliError> {
     output(&a, catalog)?.print()
 }
 
+/// The scanned parameter's name and grid: `--param NAME=LO:HI:STEP`, or `--param NAME` with
+/// `--range LO:HI:STEP` (the earlier form), never both ranges.
+fn scanned(a: &ScanArgs) -> Result<(&str, Grid), UsageError> {
+    let (name, range, flag) = match (a.param.split_once('='), &a.range) {
+        (Some(_), Some(_)) => {
+            return Err(UsageError(format!(
+                "--param {}: give the values once, in --param NAME=LO:HI:STEP or in --range",
+                a.param
+            )));
+        }
+        (Some((name, range)), None) => (name.trim(), range, "--param"),
+        (None, Some(range)) => (a.param.trim(), range.as_str(), "--range"),
+        (None, None) => {
+            return Err(UsageError(format!(
+                "--param {}: give its values, --param {}=LO:HI:STEP",
+                a.param, a.param
+            )));
+        }
+    };
+    let grid = parse_grid(range).map_err(|e| UsageError(format!("{flag} {e}")))?;
+    Ok((name, grid))
+}
+
 /// The command's output, printed by [`run`] and returned by [`super::embed::scan`].
 pub fn output(a: &ScanArgs, catalog: &Catalog) -> Result<Output, CliError> {
     let family =
         super::family_file::resolve(a.family.as_deref(), a.family_file.as_deref(), catalog)?;
-    let grid = parse_grid(&a.range).map_err(|e| UsageError(format!("--range {e}")))?;
+    let (param, grid) = scanned(a)?;
     super::gait::refuse_gait_only(&family, "scan")?;
     let (names, _) = family.params();
-    if !names.contains(&a.param.as_str()) {
+    if !names.contains(&param) {
         return Err(UsageError(if names.is_empty() {
             format!(
                 "--param {}: family {} has no free parameters",
-                a.param,
+                param,
                 family.as_str()
             )
         } else {
             format!(
                 "--param {}: family {} has no parameter `{}` (it has: {})",
-                a.param,
+                param,
                 family.as_str(),
-                a.param,
+                param,
                 names.join(", ")
             )
         })
@@ -178,7 +202,7 @@ pub fn output(a: &ScanArgs, catalog: &Catalog) -> Result<Output, CliError> {
         &s.model,
         &s.options,
         &s.params,
-        &a.param,
+        param,
         &grid,
         &mut ws,
     )

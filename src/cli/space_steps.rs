@@ -47,7 +47,7 @@ pub fn outputs(a: &StepsArgs, catalog: &Catalog) -> Result<(Value, String), CliE
     };
     for (given, flag) in [
         (a.compare, "--compare"),
-        (a.target_speed.is_some(), "--target-speed"),
+        (a.target_speed.is_some(), "--target-vx"),
         (!a.terrain.is_empty(), "--terrain"),
         (a.stairs.is_some(), "--stairs"),
         (a.terrain_file.is_some(), "--terrain-file"),

@@ -51,7 +51,8 @@ pub struct StepsArgs {
     pub compare: bool,
     /// --policy deadbeat or deadbeat-seen only: plan toward the periodic gait at touch-down vx = V m/s (same
     /// vy; attack angle the SLIP periodic one, or --theta0-deg) instead of the start gait.
-    #[arg(long, value_name = "V", value_parser = finite, allow_hyphen_values = true)]
+    /// `--target-speed` is the same flag under its earlier name.
+    #[arg(long = "target-vx", visible_alias = "target-speed", value_name = "VX", value_parser = finite, allow_hyphen_values = true)]
     pub target_speed: Option<f64>,
     /// Number of steps, 1..10000.
     #[arg(long, value_name = "N", value_parser = parse_steps)]
@@ -456,7 +457,7 @@ fn plan_of(a: &StepsArgs) -> Result<StepsPlan, UsageError> {
     Ok(plan)
 }
 
-/// The deadbeat policy's target: the periodic gait at touch-down vx = `--target-speed` (the
+/// The deadbeat policy's target: the periodic gait at touch-down vx = `--target-vx` (the
 /// start's vy; attack angle `--theta0-deg` or the SLIP periodic one), else the start gait.
 fn deadbeat_target(a: &StepsArgs, s: &Setup) -> Result<TouchDown, CliError> {
     let Some(v) = a.target_speed else {
@@ -472,7 +473,7 @@ fn deadbeat_target(a: &StepsArgs, s: &Setup) -> Result<TouchDown, CliError> {
                 |e| {
                     let mut f = Failure::from(pmb_core::gait::GaitError::from(e));
                     f.message.push_str(&format!(
-                        " (the SLIP periodic attack angle of the --target-speed {} m/s gait; give --theta0-deg)",
+                        " (the SLIP periodic attack angle of the --target-vx {} m/s gait; give --theta0-deg)",
                         Num(v)
                     ));
                     f
@@ -516,13 +517,13 @@ pub fn outputs(a: &StepsArgs, catalog: &Catalog) -> Result<(Value, String), CliE
     if let Some(v) = a.target_speed {
         if !(policies.len() == 1 && policies[0].is_deadbeat()) {
             return Err(UsageError(
-                "--target-speed: only for --policy deadbeat or deadbeat-seen (the other policies hold the start gait's attack angle and plan no target)".into(),
+                "--target-vx: only for --policy deadbeat or deadbeat-seen (the other policies hold the start gait's attack angle and plan no target)".into(),
             )
             .into());
         }
         if v <= 0.0 {
             return Err(UsageError(format!(
-                "--target-speed must be a positive number of m/s, got {}",
+                "--target-vx must be a positive number of m/s, got {}",
                 Num(v)
             ))
             .into());

@@ -24,11 +24,12 @@ use pmb_core::transition::{MAX_TRANSITION_STEPS, TransitionAttempt, TransitionSt
 
 #[derive(Args, Debug)]
 pub struct TransitionArgs {
-    /// The start gait's horizontal touch-down speed, m/s (a periodic gait).
-    #[arg(long, value_name = "A", value_parser = finite, allow_hyphen_values = true)]
+    /// The start gait's horizontal touch-down velocity vx, m/s (a periodic gait).
+    /// `--from-speed` is the same flag under its earlier name.
+    #[arg(long = "from-vx", visible_alias = "from-speed", value_name = "VX", value_parser = finite, allow_hyphen_values = true)]
     pub from_speed: f64,
-    /// The end gait's horizontal touch-down speed, m/s.
-    #[arg(long, value_name = "B", value_parser = finite, allow_hyphen_values = true)]
+    /// The end gait's horizontal touch-down velocity vx, m/s (`--to-speed`: the same flag).
+    #[arg(long = "to-vx", visible_alias = "to-speed", value_name = "VX", value_parser = finite, allow_hyphen_values = true)]
     pub to_speed: f64,
     /// Both periodic gaits' vertical touch-down velocity, m/s, negative = downward (default
     /// -0.5); their attack angles are SLIP's periodic ones, as `pmb gait` chooses them.
@@ -66,7 +67,7 @@ pub const MAX_STEPS_CAP: usize = 1000;
 pub const SCHEME: &str = "k take-off quintic stances; stance j (1..k) takes off at vx1 = the j-th target apex speed with the vy1 that puts the apex at the j-th target height, the targets (apex height, apex speed, next attack angle) stepping linearly in j/k from the start gait's to the end gait's; k is the smallest that keeps every stance feasible and within the force limit";
 
 fn spec_of(a: &TransitionArgs) -> Result<TransitionSpec, UsageError> {
-    for (flag, v) in [("--from-speed", a.from_speed), ("--to-speed", a.to_speed)] {
+    for (flag, v) in [("--from-vx", a.from_speed), ("--to-vx", a.to_speed)] {
         if v <= 0.0 {
             return Err(UsageError(format!(
                 "{flag} must be a positive number of m/s (forward running), got {}",

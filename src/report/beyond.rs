@@ -403,7 +403,7 @@ fn transition_section(
     let spec = transition_spec();
     doc.h(2, "A speed transition");
     doc.p(format!(
-        "From the periodic gait at {} m/s to the one at {} m/s (touch-downs at vy0 = {} m/s, each at its SLIP periodic attack angle) in the fewest asymmetric steps whose leg force stays within [0, limit]. For k steps, step j aims at the apex height, apex speed and next attack angle interpolated linearly at j/k between the two gaits', the last at the end gait's; each stance is a take-off quintic from the touch-down that occurs, its take-off speed solved so that the next apex is the target (the deadbeat stance, docs/model.md \"Running many steps\"). k = 1, 2, ... is tried until every step is feasible. `pmb transition --from-speed {} --to-speed {}` gives the same.",
+        "From the periodic gait at {} m/s to the one at {} m/s (touch-downs at vy0 = {} m/s, each at its SLIP periodic attack angle) in the fewest asymmetric steps whose leg force stays within [0, limit]. For k steps, step j aims at the apex height, apex speed and next attack angle interpolated linearly at j/k between the two gaits', the last at the end gait's; each stance is a take-off quintic from the touch-down that occurs, its take-off speed solved so that the next apex is the target (the deadbeat stance, docs/model.md \"Running many steps\"). k = 1, 2, ... is tried until every step is feasible. `pmb transition --from-vx {} --to-vx {}` gives the same.",
         spec.from_speed_mps, spec.to_speed_mps, spec.vy_mps, spec.from_speed_mps, spec.to_speed_mps
     ));
     let study = match study {

@@ -4,6 +4,7 @@ mod errors;
 mod extremes;
 mod family_file;
 pub(crate) mod figures;
+mod flag_names;
 mod identities;
 mod leg;
 mod progress;
