@@ -1,22 +1,28 @@
 //! `pmb merge`: the parts written by `pmb sweep --shard K/N` joined into the outputs of the
-//! unsharded sweep (README "Sweeps on a cluster").
+//! unsharded sweep (README "Sweeps on a cluster"), or those of `pmb viability --shard K/N`
+//! into the unsharded map's (README "Viability"); each part file's `format` says which.
 
 use clap::Args;
 use std::path::PathBuf;
 
+use super::output::prepare_folder;
 use super::sweep::{prepare_out, write_sweep};
+use super::viability;
 use super::{CliError, UsageError};
 use crate::catalog::Catalog;
 use crate::studies::sweep::shard;
+use crate::studies::viability_shard;
 
 #[derive(Args, Debug)]
 pub struct MergeArgs {
     /// Output folder (created if missing): sweep.csv, summary.json and the figures, as the
-    /// unsharded `pmb sweep` writes them.
+    /// unsharded `pmb sweep` writes them; for a viability map's parts qmap.csv, measure.csv
+    /// and viability.svg, as `pmb viability` writes them.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
-    /// A shard's output: the folder given to `pmb sweep --shard K/N --out` (every
-    /// part-K-of-N.json in it) or a part file. Every shard 0 to N-1 must be given once.
+    /// A shard's output: the folder given to `pmb sweep --shard K/N --out` or `pmb viability
+    /// --shard K/N --out` (every part-K-of-N.json or viability-part-K-of-N.json in it) or a
+    /// part file. Every shard 0 to N-1 must be given once.
     #[arg(value_name = "PART", required = true)]
     pub parts: Vec<PathBuf>,
     /// The declaration of a run-time family the parts were swept with (`sweep
@@ -50,12 +56,59 @@ pub fn run(a: MergeArgs, catalog: &Catalog) -> Result<(), CliError> {
         .check_names()
         .map_err(|e| UsageError(format!("--family-file: {e}")))?;
     let families = catalog.shadowed_by(families);
-    let mut parts = Vec::new();
+    let mut sweeps = Vec::new();
+    let mut maps = Vec::new();
+    // The first part's file and kind: every part must be of that kind.
+    let mut first: Option<(PathBuf, &str)> = None;
     for p in &a.parts {
-        parts.extend(shard::read_parts(p, &families).map_err(|e| UsageError(e.to_string()))?);
+        let files = if p.is_dir() {
+            shard::part_files(p).map_err(usage)?
+        } else {
+            vec![p.clone()]
+        };
+        for f in files {
+            let v = shard::read_part_value(&f).map_err(usage)?;
+            // The part says what it is: a viability map's, or else a sweep's (whose reader
+            // refuses what is neither).
+            let kind = if shard::format_of(&v) == Some(viability_shard::PART_FORMAT) {
+                maps.push(viability_shard::part_of_value(&f, &v, &families).map_err(usage)?);
+                "viability map"
+            } else {
+                sweeps.push(shard::part_of_value(&f, &v, &families).map_err(usage)?);
+                "sweep"
+            };
+            match &first {
+                None => first = Some((f, kind)),
+                Some((path, there)) if *there != kind => {
+                    return Err(usage(shard::MergeError::DifferentKinds {
+                        first: path.clone(),
+                        path: f,
+                        here: kind.into(),
+                        there: (*there).into(),
+                    }));
+                }
+                Some(_) => {}
+            }
+        }
     }
-    let result = shard::merge(&parts).map_err(|e| UsageError(e.to_string()))?;
+    if !maps.is_empty() {
+        if a.no_figures {
+            return Err(UsageError(
+                "--no-figures: a viability map's merge writes qmap.csv, measure.csv and viability.svg, as pmb viability does".into(),
+            )
+            .into());
+        }
+        let q = viability_shard::merge(&maps).map_err(usage)?;
+        // Only once the parts are known good: a refused merge writes nothing.
+        prepare_folder(&a.out, &viability::FILES, viability::FILES[0])?;
+        return viability::finish(&q, Some(&a.out), a.json, Some(WALL_TIME_NOTE));
+    }
+    let result = shard::merge(&sweeps).map_err(usage)?;
     // Only once the parts are known good: a refused merge writes nothing.
     prepare_out(&a.out, !a.no_figures)?;
     write_sweep(&result, &a.out, !a.no_figures, a.json, Some(WALL_TIME_NOTE))
+}
+
+fn usage(e: shard::MergeError) -> CliError {
+    UsageError(e.to_string()).into()
 }

@@ -14,9 +14,11 @@ use super::steps::{family_for, parse_policy};
 use super::{CliError, Failure, UsageError};
 use crate::catalog::Catalog;
 use crate::studies::range::parse_grid;
+use crate::studies::sweep::shard::Shard;
 use crate::studies::viability::{
     ActionAxis, ActionVar, QMap, Viability, ViabilitySpec, policy_label, run_qmap,
 };
+use crate::studies::viability_shard;
 use pmb_core::gait::GaitOptions;
 use pmb_core::numfmt::Num;
 use pmb_core::steps::Policy;
@@ -64,9 +66,15 @@ pub struct ViabilityArgs {
     pub model: ModelArgs,
     #[command(flatten)]
     pub tol: TolArgs,
-    /// Write qmap.csv, measure.csv and viability.svg into DIR (created if missing).
+    /// Write qmap.csv, measure.csv and viability.svg into DIR (created if missing); with
+    /// --shard only the part file viability-part-K-of-N.json.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Compute only shard K of N (K from 0 to N-1: every N-th cell of the map) and write its
+    /// part file into --out; `pmb merge` joins the N parts into the unsharded map's outputs
+    /// (the viable set and the measure need every cell, so they come from the merge).
+    #[arg(long, value_name = "K/N", value_parser = Shard::parse, allow_hyphen_values = true)]
+    pub shard: Option<Shard>,
     /// Print the summary as one JSON object.
     #[arg(long)]
     pub json: bool,
@@ -288,28 +296,104 @@ fn write_files(q: &QMap, v: &Viability, dir: &Path) -> Result<(Vec<PathBuf>, boo
 
 pub fn run(a: ViabilityArgs, catalog: &Catalog) -> Result<(), CliError> {
     let spec = spec(&a, catalog)?;
+    let total = crate::studies::viability::cells_of(&spec);
+    if let Some(shard) = a.shard {
+        let Some(dir) = &a.out else {
+            return Err(UsageError(
+                "--shard K/N needs --out DIR, the folder its part file is written to".into(),
+            )
+            .into());
+        };
+        let name = viability_shard::file_name(shard);
+        prepare_folder(dir, &[&name], &name)?;
+        let bar = super::progress::Progress::counter(
+            a.progress.progress,
+            format!("viability {} shard {shard}", spec.policy.as_str()),
+            shard.count(total) as u64,
+            "cells",
+        );
+        let part =
+            viability_shard::run_shard(&spec, shard, &|| bar.inc()).map_err(|e| UsageError(e.0))?;
+        bar.finish();
+        return write_part(&part, dir, a.json);
+    }
     if let Some(dir) = &a.out {
         prepare_folder(dir, &FILES, FILES[0])?;
     }
-    let states = spec.height_m.len() * spec.speed_mps.len();
-    let per_state: usize = spec.actions.iter().map(|x| x.grid.len()).product();
     let bar = super::progress::Progress::counter(
         a.progress.progress,
         format!("viability {}", spec.policy.as_str()),
-        (states * per_state) as u64,
+        total as u64,
         "cells",
     );
     let q = run_qmap(&spec, &|| bar.inc()).map_err(|e| UsageError(e.0))?;
     bar.finish();
+    finish(&q, a.out.as_deref(), a.json, None)
+}
+
+/// The viable set and measure of a finished map, its files written into `out` and its
+/// summary printed: `pmb viability` and `pmb merge` (which passes `wall_time_note`, saying
+/// what its `wall_time_s` adds up) alike.
+pub(super) fn finish(
+    q: &QMap,
+    out: Option<&Path>,
+    json: bool,
+    wall_time_note: Option<&str>,
+) -> Result<(), CliError> {
     let v = q.viability();
-    let (files, drawn) = match &a.out {
-        Some(dir) => write_files(&q, &v, dir)?,
+    let (files, drawn) = match out {
+        Some(dir) => write_files(q, &v, dir)?,
         None => (Vec::new(), false),
     };
-    if a.json {
-        return super::io::out_line(&summary_value(&q, &v, &files).to_string());
+    if json {
+        let mut value = summary_value(q, &v, &files);
+        if let (Some(note), Some(obj)) = (wall_time_note, value.as_object_mut()) {
+            obj.insert("wall_time_note".into(), note.into());
+        }
+        return super::io::out_line(&value.to_string());
     }
-    super::io::out(&summary_text(&q, &v, &files, a.out.is_some() && !drawn))
+    let mut text = summary_text(q, &v, &files, out.is_some() && !drawn);
+    if wall_time_note.is_some() {
+        text = format!("{} (the shards' wall times added up)\n", text.trim_end());
+    }
+    super::io::out(&text)
+}
+
+/// What a shard writes: its part file only (the viable set needs every cell: `pmb merge`).
+pub const SHARD_NOTE: &str = "a shard writes only its part file (no qmap.csv, measure.csv or viability.svg: the viable set needs every cell): once every shard is done, pmb merge --out DIR PART... writes them";
+
+fn write_part(
+    part: &viability_shard::ViabilityPart,
+    dir: &Path,
+    json: bool,
+) -> Result<(), CliError> {
+    let path = part
+        .write(dir)
+        .map_err(|e| CliError::Failure(io_failure(&dir.join(part.file_name()), &e)))?;
+    let ok = part.cells().iter().filter(|(_, c)| c.is_ok()).count();
+    let (s, total) = (part.shard(), part.cells_total());
+    if json {
+        let v = json!({
+            "shard": {"k": s.k, "n": s.n},
+            "part": path.display().to_string(),
+            "cells": part.cells().len(),
+            "cells_total": total,
+            "successful_cells": ok,
+            "failed_cells": part.cells().len() - ok,
+            "note": SHARD_NOTE,
+            "wall_time_s": num(part.wall_time_s()),
+        });
+        return super::io::out_line(&v.to_string());
+    }
+    let text = format!(
+        "viability of the {} shard {s}: {} of the {total} cells\n  successful steps {ok}, failed {}\n  wrote {}\n  {SHARD_NOTE}\n  wall time {:.2} s\n",
+        policy_label(part.spec()),
+        part.cells().len(),
+        part.cells().len() - ok,
+        path.display(),
+        part.wall_time_s()
+    );
+    super::io::out(&text)
 }
 
 /// The readable summary.

@@ -17,6 +17,7 @@
 //! - [`steps`]: many steps and the apex map's multipliers per policy (beyond the paper);
 //! - [`robustness`]: the largest unseen step up and down a policy survives, by bisection;
 //! - [`viability`]: the Q-map of apex states x actions, its viable set and measure;
+//! - [`viability_shard`]: a viability map split across machines, its part file and merge;
 //! - [`range`]: the `A:B:STEP` grids and `LO:HI` brackets they take;
 //! - `measure.rs` (re-exported here): the allocation-free [`StepMetrics`] every grid point
 //!   keeps, the mid-stance `d2F/dt2` the scan and the family handle share, the JSON and CSV
@@ -46,6 +47,7 @@ pub mod steps;
 pub mod sweep;
 pub mod transition;
 pub mod viability;
+pub mod viability_shard;
 
 pub use measure::{StepMetrics, step_metrics, step_metrics_of};
 pub(crate) use measure::{csv_num, num};

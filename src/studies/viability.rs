@@ -301,36 +301,48 @@ pub struct QMap {
     pub wall_time_s: f64,
 }
 
-/// Runs every cell in parallel; `on_cell` is called once per finished cell (a progress bar).
-pub fn run_qmap(spec: &ViabilitySpec, on_cell: &(dyn Fn() + Sync)) -> Result<QMap, ViabilityError> {
-    check_spec(spec)?;
+/// The spec as its cells run: verification, the series and the leg off, and no landing
+/// required of a stance (the next touch-down is the next cell's action: a stance is not
+/// refused for the landing at its own attack angle; the rising take-off is checked instead).
+pub(crate) fn as_run(spec: &ViabilitySpec) -> ViabilitySpec {
     let options = GaitOptions {
         verify: false,
         series: None,
         leg: None,
-        // The next touch-down is the next cell's action: a stance is not refused for the
-        // landing at its own attack angle (the rising take-off is checked instead).
         landing_required: false,
         ..spec.options
     };
-    let spec = ViabilitySpec {
+    ViabilitySpec {
         options,
         ..spec.clone()
-    };
+    }
+}
+
+/// The number of cells of a checked spec's map (states x actions).
+pub fn cells_of(spec: &ViabilitySpec) -> usize {
+    states_of(spec) * actions_of(spec).unwrap_or(0)
+}
+
+/// The cells `indices` (row-major: `state * actions + action`) of `spec`'s map ([`as_run`]
+/// applied), in parallel and in the order given; `on_cell` is called once per finished cell.
+/// The one code the unsharded map and every shard run.
+pub(crate) fn run_cells(
+    spec: &ViabilitySpec,
+    indices: &[usize],
+    on_cell: &(dyn Fn() + Sync),
+) -> Vec<QCell> {
     let heights = spec.height_m.values();
     let speeds = spec.speed_mps.values();
     // The axes' values once (a grid value is rounded through its decimal form).
     let action_axes: Vec<Vec<f64>> = spec.actions.iter().map(|a| a.grid.values()).collect();
-    let actions = actions_of(&spec).unwrap_or(0);
-    let total = heights.len() * speeds.len() * actions;
-    let start = Instant::now();
+    let actions = actions_of(spec).unwrap_or(0);
     let nv = speeds.len();
     let n_axes = spec.actions.len();
-    let cells = (0..total)
-        .into_par_iter()
+    indices
+        .par_iter()
         .map_init(
             || (Workspace::new(), spec.params.clone(), vec![0.0; n_axes]),
-            |(ws, params, action), k| {
+            |(ws, params, action), &k| {
                 let (s, a) = (k / actions, k % actions);
                 let state = Apex {
                     height_m: heights[s / nv],
@@ -338,21 +350,22 @@ pub fn run_qmap(spec: &ViabilitySpec, on_cell: &(dyn Fn() + Sync)) -> Result<QMa
                 };
                 action_values(&action_axes, a, action);
                 params.copy_from_slice(&spec.params);
-                let cell = q_cell(&spec, state, action, params, ws);
+                let cell = q_cell(spec, state, action, params, ws);
                 on_cell();
                 cell
             },
         )
-        .collect();
-    Ok(QMap {
-        spec,
-        heights,
-        speeds,
-        action_axes,
-        actions,
-        cells,
-        wall_time_s: start.elapsed().as_secs_f64(),
-    })
+        .collect()
+}
+
+/// Runs every cell in parallel; `on_cell` is called once per finished cell (a progress bar).
+pub fn run_qmap(spec: &ViabilitySpec, on_cell: &(dyn Fn() + Sync)) -> Result<QMap, ViabilityError> {
+    check_spec(spec)?;
+    let spec = as_run(spec);
+    let indices: Vec<usize> = (0..cells_of(&spec)).collect();
+    let start = Instant::now();
+    let cells = run_cells(&spec, &indices, on_cell);
+    Ok(QMap::new(spec, cells, start.elapsed().as_secs_f64()))
 }
 
 /// The grid state nearest to `apex` per coordinate, when it lies inside `[first - d/2,
@@ -406,6 +419,26 @@ pub struct Viability {
 }
 
 impl QMap {
+    /// The map of `spec` ([`as_run`] applied) from its cells in row-major order (all of them:
+    /// [`run_qmap`]'s, or the shards' merged) and their wall time, s.
+    pub fn new(spec: ViabilitySpec, cells: Vec<QCell>, wall_time_s: f64) -> QMap {
+        let spec = as_run(&spec);
+        let heights = spec.height_m.values();
+        let speeds = spec.speed_mps.values();
+        let action_axes: Vec<Vec<f64>> = spec.actions.iter().map(|a| a.grid.values()).collect();
+        let actions = actions_of(&spec).unwrap_or(0);
+        debug_assert_eq!(cells.len(), heights.len() * speeds.len() * actions);
+        QMap {
+            spec,
+            heights,
+            speeds,
+            action_axes,
+            actions,
+            cells,
+            wall_time_s,
+        }
+    }
+
     /// The number of states.
     pub fn states(&self) -> usize {
         self.heights.len() * self.speeds.len()

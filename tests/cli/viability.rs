@@ -329,3 +329,213 @@ fn an_out_that_is_a_file_is_refused_before_any_cell_runs() {
     assert_eq!(std::fs::read_to_string(&file).unwrap(), "keep");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A deadbeat map with both take-off targets as actions (3 x 2 states x 3 x 2 x 2 actions,
+/// 72 cells), and a symmetric one with a design parameter as an action and a force limit.
+const DEADBEAT_MAP: [&str; 14] = [
+    "viability",
+    "--policy",
+    "deadbeat",
+    "--height",
+    "0.95:1.05:0.05",
+    "--speed",
+    "2.5:3.5:1",
+    "--action",
+    "theta0-deg=12:24:6",
+    "--action",
+    "target-height=0.95:1.05:0.1",
+    "--action",
+    "target-speed=2.5:3.5:1",
+    "--json",
+];
+const SYMMETRIC_MAP: [&str; 14] = [
+    "viability",
+    "--family",
+    "free-sextic",
+    "--height",
+    "0.95:1.05:0.05",
+    "--speed",
+    "2.5:3.5:0.5",
+    "--action",
+    "theta0-deg=10:22:4",
+    "--action",
+    "a=-10:0:5",
+    "--max-force",
+    "3000",
+    "--json",
+];
+
+/// `pmb ARGS --out DIR` and its summary without the wall time.
+fn map_into(args: &[&str], dir: &std::path::Path, extra: &[&str]) -> serde_json::Value {
+    let mut a = args.to_vec();
+    a.extend(["--out", dir.to_str().unwrap()]);
+    a.extend_from_slice(extra);
+    let out = pmb(&a);
+    assert!(out.status.success(), "{a:?}: {}", stderr(&out));
+    let mut v = json(&out);
+    v.as_object_mut()
+        .unwrap()
+        .retain(|k, _| !k.starts_with("wall_time") && k != "files");
+    v
+}
+
+#[test]
+fn merged_shards_give_the_unsharded_map_byte_for_byte() {
+    let dir = crate::scratch_dir("cli", "viability-shards");
+    for (name, map) in [("deadbeat", &DEADBEAT_MAP), ("symmetric", &SYMMETRIC_MAP)] {
+        let full = dir.join(name).join("full");
+        let whole = map_into(map, &full, &[]);
+        assert!(whole["cells"].as_u64().unwrap() >= 72, "{whole}");
+        // Splits into one shard, a few, and more shards than a state has actions; the parts
+        // of one split share a folder, and are given as the folder or file by file.
+        for n in [1usize, 3, 7] {
+            let parts = dir.join(name).join(format!("parts-{n}"));
+            let mut files = Vec::new();
+            for k in 0..n {
+                let part = map_into(map, &parts, &["--shard", &format!("{k}/{n}")]);
+                assert_eq!(part["shard"]["k"].as_u64(), Some(k as u64), "{part}");
+                assert_eq!(part["cells_total"], whole["cells"]);
+                let file = parts.join(format!("viability-part-{k}-of-{n}.json"));
+                assert!(file.is_file());
+                files.push(file.to_str().unwrap().to_string());
+            }
+            assert!(
+                !parts.join("qmap.csv").exists(),
+                "a shard writes its part only"
+            );
+            let merged = dir.join(name).join(format!("merged-{n}"));
+            let mut args = vec!["merge", "--json", "--out", merged.to_str().unwrap()];
+            if n == 3 {
+                // File by file, in reverse order.
+                args.extend(files.iter().rev().map(String::as_str));
+            } else {
+                args.push(parts.to_str().unwrap());
+            }
+            let out = pmb(&args);
+            assert!(out.status.success(), "{args:?}: {}", stderr(&out));
+            let mut v = json(&out);
+            assert!(
+                v["wall_time_note"]
+                    .as_str()
+                    .is_some_and(|n| n.contains("sum of the shards' wall times")),
+                "{v}"
+            );
+            v.as_object_mut()
+                .unwrap()
+                .retain(|k, _| !k.starts_with("wall_time") && k != "files");
+            assert_eq!(v, whole, "{name} {n} shards: the summary");
+            for f in ["qmap.csv", "measure.csv", "viability.svg"] {
+                let (a, b) = (
+                    std::fs::read(full.join(f)).unwrap(),
+                    std::fs::read(merged.join(f)).unwrap(),
+                );
+                assert!(
+                    a == b,
+                    "{name}, {n} shards: {f} differs from the unsharded map's"
+                );
+            }
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_merge_refuses_parts_that_are_not_one_maps_shards() {
+    let dir = crate::scratch_dir("cli", "viability-merge-refusals");
+    let parts = dir.join("parts");
+    for k in 0..3 {
+        map_into(&SLIP_MAP, &parts, &["--json", "--shard", &format!("{k}/3")]);
+    }
+    let p = |k: usize| {
+        parts
+            .join(format!("viability-part-{k}-of-3.json"))
+            .to_str()
+            .unwrap()
+            .to_string()
+    };
+    // Another map (other speeds), a sweep's part, another split.
+    let mut other = SLIP_MAP.to_vec();
+    other[6] = "1.5:4.5:1.5";
+    let other_dir = dir.join("other");
+    map_into(&other, &other_dir, &["--json", "--shard", "1/3"]);
+    let sweep_dir = dir.join("sweep");
+    let out = pmb(&[
+        "sweep",
+        "--family",
+        "circle",
+        "--theta0-deg",
+        "10:30:20",
+        "--beta0-deg",
+        "0:20:20",
+        "--shard",
+        "1/3",
+        "--out",
+        sweep_dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    map_into(&SLIP_MAP, &dir.join("split"), &["--json", "--shard", "1/4"]);
+    let file = |d: &str, name: &str| dir.join(d).join(name).to_str().unwrap().to_string();
+    let merged = dir.join("merged");
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (vec![p(0), p(2)], "1 of the 3 shards missing: K = 1"),
+        (vec![p(0), p(1), p(1), p(2)], "shard 1/3 is given twice"),
+        (
+            vec![p(0), file("other", "viability-part-1-of-3.json"), p(2)],
+            "from different viability maps: spec.speed_mps",
+        ),
+        (
+            vec![p(0), file("sweep", "part-1-of-3.json"), p(2)],
+            "is a viability map part but",
+        ),
+        (
+            vec![p(0), file("split", "viability-part-1-of-4.json"), p(2)],
+            "different numbers of shards",
+        ),
+        (
+            vec![p(0), p(1), p(2), "--no-figures".into()],
+            "--no-figures",
+        ),
+    ];
+    for (given, needle) in cases {
+        let mut args = vec!["merge", "--out", merged.to_str().unwrap()];
+        args.extend(given.iter().map(String::as_str));
+        let out = pmb(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", stderr(&out));
+        assert!(stderr(&out).contains(needle), "{args:?}: {}", stderr(&out));
+        assert!(!merged.exists(), "{args:?}: a refused merge writes nothing");
+    }
+    // A renamed part, and a cell the shard does not own.
+    let good = std::fs::read_to_string(p(1)).unwrap();
+    let bad = dir.join("bad");
+    std::fs::create_dir_all(&bad).unwrap();
+    let renamed = bad.join("viability-part-2-of-3.json");
+    std::fs::write(&renamed, &good).unwrap();
+    let moved = bad.join("moved.json");
+    std::fs::write(&moved, good.replacen("{\"index\":1,", "{\"index\":2,", 1)).unwrap();
+    for (f, needle) in [
+        (&renamed, "its name says 2/3"),
+        (&moved, "cell 2 is not the next cell of shard 1/3"),
+    ] {
+        let out = pmb(&[
+            "merge",
+            "--out",
+            merged.to_str().unwrap(),
+            &p(0),
+            f.to_str().unwrap(),
+            &p(2),
+        ]);
+        assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+        assert!(stderr(&out).contains(needle), "{}", stderr(&out));
+    }
+    // --shard writes into a folder it is given.
+    let mut args = SLIP_MAP.to_vec();
+    args.extend(["--shard", "0/2"]);
+    let out = pmb(&args);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("--shard K/N needs --out DIR"),
+        "{}",
+        stderr(&out)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -410,3 +410,51 @@ fn pruning_removes_a_chain_one_state_a_pass_and_stops() {
         None
     );
 }
+
+/// Every split of a map, through the part file's text and back, merges into the unsharded
+/// map's cells exactly (the landing apexes bit for bit), and the merge's viable set is the
+/// unsharded one's.
+#[test]
+fn shards_through_their_part_files_merge_into_the_unsharded_map() {
+    use pmb::studies::sweep::shard::Shard;
+    use pmb::studies::viability_shard::{ViabilityPart, ViabilityPartFile, merge, run_shard};
+    let s = spec(
+        Policy::Symmetric,
+        "tuned-quartic",
+        Grid::new(0.9, 1.05, 0.05).unwrap(),
+        Grid::new(2.5, 3.5, 0.5).unwrap(),
+        vec![theta_axis(10.0, 22.0, 3.0)],
+    );
+    let whole = run_qmap(&s, &|| {}).unwrap();
+    assert!(whole.cells.iter().any(|c| c.is_ok()) && whole.cells.iter().any(|c| c.is_err()));
+    for n in [1, 2, 5, 50] {
+        let parts: Vec<ViabilityPartFile> = (0..n)
+            .map(|k| {
+                let part = run_shard(&s, Shard::new(k, n).unwrap(), &|| {}).unwrap();
+                let text = part.to_json();
+                let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+                ViabilityPartFile {
+                    path: format!("part {k}").into(),
+                    part: ViabilityPart::from_value(&v, &Catalog::builtin()).unwrap(),
+                }
+            })
+            .collect();
+        let merged = merge(&parts).unwrap();
+        assert_eq!(merged.cells.len(), whole.cells.len());
+        for (k, (a, b)) in merged.cells.iter().zip(&whole.cells).enumerate() {
+            match (a, b) {
+                (Ok(a), Ok(b)) => assert!(
+                    a.height_m.to_bits() == b.height_m.to_bits()
+                        && a.vx_mps.to_bits() == b.vx_mps.to_bits(),
+                    "{n} shards, cell {k}: {a:?} != {b:?}"
+                ),
+                _ => assert_eq!(a, b, "{n} shards, cell {k}"),
+            }
+        }
+        assert_eq!(merged.viability(), whole.viability(), "{n} shards");
+        assert_eq!(
+            merged.csv(&merged.viability()),
+            whole.csv(&whole.viability())
+        );
+    }
+}

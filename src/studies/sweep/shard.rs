@@ -172,7 +172,16 @@ impl Shard {
             .split_once("-of-")?;
         Shard::parse(&format!("{k}/{n}")).ok()
     }
+
+    /// The shard a part file's name stands for: `part-K-of-N.json` (a sweep's) or
+    /// `viability-part-K-of-N.json` (a viability map's).
+    pub fn of_any_file_name(name: &str) -> Option<Shard> {
+        Shard::of_file_name(name.strip_prefix(VIABILITY_PREFIX).unwrap_or(name))
+    }
 }
+
+/// What a viability map's part file names start with, before `part-K-of-N.json`.
+pub const VIABILITY_PREFIX: &str = "viability-";
 
 impl fmt::Display for Shard {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -284,10 +293,16 @@ impl Part {
     /// cells are exactly the shard's share. The message says what is wrong.
     pub fn from_json(text: &str, families: &Catalog) -> Result<Part, String> {
         let v: Value = serde_json::from_str(text).map_err(|e| format!("not JSON ({e})"))?;
+        Part::from_value(&v, families)
+    }
+
+    /// [`Part::from_json`] of the parsed text.
+    pub fn from_value(v: &Value, families: &Catalog) -> Result<Part, String> {
+        let v = v;
         let format = v.get("format").and_then(Value::as_str);
         if format != Some(PART_FORMAT) {
             return Err(format!(
-                "not a pmb sweep part (no \"format\": \"{PART_FORMAT}\")"
+                "not a pmb sweep part (no \"format\": \"{PART_FORMAT}\"; a viability map's part has \"pmb-viability-part\")"
             ));
         }
         let version = v.get("version").and_then(Value::as_u64);
@@ -378,7 +393,7 @@ pub enum MergeError {
         source: io::Error,
     },
     /// A folder without a part file.
-    #[error("part {}: no part file (part-K-of-N.json) in this folder", dir.display())]
+    #[error("part {}: no part file (part-K-of-N.json) in this folder (nor a viability map's viability-part-K-of-N.json)", dir.display())]
     NoPart {
         /// The folder.
         dir: PathBuf,
@@ -426,6 +441,38 @@ pub enum MergeError {
         /// Its value in `first` (JSON).
         there: String,
     },
+    /// Parts of different viability maps.
+    #[error(
+        "parts {} and {} are from different viability maps: spec.{key} is {there} in the first, {here} in the second",
+        first.display(), path.display()
+    )]
+    DifferentMap {
+        /// The first part.
+        first: PathBuf,
+        /// The part that disagrees.
+        path: PathBuf,
+        /// The first spec field that differs.
+        key: String,
+        /// Its value in `path` (JSON).
+        here: String,
+        /// Its value in `first` (JSON).
+        there: String,
+    },
+    /// Parts of a sweep and of a viability map given together.
+    #[error(
+        "part {} is a {there} part but {} a {here} part: a merge joins the shards of one run",
+        first.display(), path.display()
+    )]
+    DifferentKinds {
+        /// The first part.
+        first: PathBuf,
+        /// The part that differs.
+        path: PathBuf,
+        /// What `path` is (`sweep`, `viability map`).
+        here: String,
+        /// What `first` is.
+        there: String,
+    },
     /// One shard given twice.
     #[error("shard {shard} is given twice: {} and {}", first.display(), path.display())]
     Duplicate {
@@ -469,9 +516,10 @@ pub struct PartFile {
     pub part: Part,
 }
 
-/// Reads one part file; a file named `part-K-of-N.json` must hold shard `K/N`. It must be a
-/// regular file (a symlink to one is read) of at most [`MAX_PART_BYTES`].
-pub fn read_part(path: &Path, families: &Catalog) -> Result<PartFile, MergeError> {
+/// A part file's JSON: it must be a regular file (a symlink to one is read) of at most
+/// [`MAX_PART_BYTES`] holding JSON. A sweep's and a viability map's parts are read alike
+/// (their `format` says which; `crate::studies::viability_shard`).
+pub fn read_part_value(path: &Path) -> Result<Value, MergeError> {
     let corrupt = |why: String| MergeError::Corrupt {
         path: path.to_path_buf(),
         why,
@@ -503,23 +551,118 @@ pub fn read_part(path: &Path, families: &Catalog) -> Result<PartFile, MergeError
     if text.len() as u64 > MAX_PART_BYTES {
         return Err(too_large());
     }
-    let part = Part::from_json(&text, families).map_err(corrupt)?;
+    serde_json::from_str(&text).map_err(|e| corrupt(format!("not JSON ({e})")))
+}
+
+/// The `format` a part file's JSON names (`None`: none).
+pub fn format_of(v: &Value) -> Option<&str> {
+    v.get("format").and_then(Value::as_str)
+}
+
+/// Refuses a part whose file name `part-K-of-N.json` (or `PREFIX-part-K-of-N.json`, any
+/// prefix) names another shard than the one it holds.
+pub fn check_file_name(path: &Path, holds: Shard) -> Result<(), MergeError> {
     let named = path
         .file_name()
         .and_then(|n| n.to_str())
-        .and_then(Shard::of_file_name);
-    if let Some(named) = named
-        && named != part.shard
-    {
-        return Err(corrupt(format!(
-            "holds shard {}, but its name says {named} (renamed?)",
-            part.shard
-        )));
+        .and_then(Shard::of_any_file_name);
+    match named {
+        Some(named) if named != holds => Err(MergeError::Corrupt {
+            path: path.to_path_buf(),
+            why: format!("holds shard {holds}, but its name says {named} (renamed?)"),
+        }),
+        _ => Ok(()),
     }
+}
+
+/// The sweep part of a part file's JSON `v` read from `path` ([`read_part_value`]).
+pub fn part_of_value(path: &Path, v: &Value, families: &Catalog) -> Result<PartFile, MergeError> {
+    let part = Part::from_value(v, families).map_err(|why| MergeError::Corrupt {
+        path: path.to_path_buf(),
+        why,
+    })?;
+    check_file_name(path, part.shard)?;
     Ok(PartFile {
         path: path.to_path_buf(),
         part,
     })
+}
+
+/// Reads one part file; a file named `part-K-of-N.json` must hold shard `K/N`. It must be a
+/// regular file (a symlink to one is read) of at most [`MAX_PART_BYTES`].
+pub fn read_part(path: &Path, families: &Catalog) -> Result<PartFile, MergeError> {
+    part_of_value(path, &read_part_value(path)?, families)
+}
+
+/// The part files in folder `dir`, in shard order: `part-K-of-N.json` (a sweep's) and
+/// `viability-part-K-of-N.json` (a viability map's); their `format` says what they hold.
+pub fn part_files(dir: &Path) -> Result<Vec<PathBuf>, MergeError> {
+    part_files_named(dir, Shard::of_any_file_name)
+}
+
+/// The files in `dir` whose name `of_name` reads as a shard's, in shard order.
+fn part_files_named(
+    dir: &Path,
+    of_name: fn(&str) -> Option<Shard>,
+) -> Result<Vec<PathBuf>, MergeError> {
+    let read_err = |source| MergeError::Read {
+        path: dir.to_path_buf(),
+        source,
+    };
+    let mut names = Vec::new();
+    for entry in std::fs::read_dir(dir).map_err(read_err)? {
+        let name = entry.map_err(read_err)?.file_name();
+        if let Some(shard) = name.to_str().and_then(of_name) {
+            names.push((shard, name));
+        }
+    }
+    if names.is_empty() {
+        return Err(MergeError::NoPart {
+            dir: dir.to_path_buf(),
+        });
+    }
+    names.sort();
+    Ok(names.into_iter().map(|(_, name)| dir.join(name)).collect())
+}
+
+/// Checks that `shards` (each with its file) are every shard of one split exactly once, all
+/// of splits into the same number: what both merges need once the parts agree on their spec.
+pub fn check_set(shards: &[(&Path, Shard)]) -> Result<(), MergeError> {
+    let Some(&(first_path, first_shard)) = shards.first() else {
+        return Err(MergeError::Empty);
+    };
+    let n = first_shard.n;
+    if let Some(&(path, shard)) = shards.iter().find(|(_, s)| s.n != n) {
+        return Err(MergeError::DifferentN {
+            first: first_path.to_path_buf(),
+            first_shard,
+            path: path.to_path_buf(),
+            shard,
+        });
+    }
+    let mut seen: std::collections::BTreeMap<usize, &Path> = std::collections::BTreeMap::new();
+    for &(path, shard) in shards {
+        if let Some(prev) = seen.insert(shard.k, path) {
+            return Err(MergeError::Duplicate {
+                shard,
+                first: prev.to_path_buf(),
+                path: path.to_path_buf(),
+            });
+        }
+    }
+    if seen.len() != n {
+        // n <= MAX_SHARDS (Shard::new), and only the first few are kept.
+        let first = (0..n)
+            .filter(|k| !seen.contains_key(k))
+            .take(MISSING_SHOWN)
+            .collect();
+        return Err(MergeError::Missing {
+            n,
+            count: n - seen.len(),
+            first,
+        });
+    }
+    Ok(())
 }
 
 /// The parts at `path`: every `part-K-of-N.json` in a folder (a shard's `--out`; several
@@ -528,26 +671,9 @@ pub fn read_parts(path: &Path, families: &Catalog) -> Result<Vec<PartFile>, Merg
     if !path.is_dir() {
         return Ok(vec![read_part(path, families)?]);
     }
-    let read_err = |source| MergeError::Read {
-        path: path.to_path_buf(),
-        source,
-    };
-    let mut names = Vec::new();
-    for entry in std::fs::read_dir(path).map_err(read_err)? {
-        let name = entry.map_err(read_err)?.file_name();
-        if let Some(shard) = name.to_str().and_then(Shard::of_file_name) {
-            names.push((shard, name));
-        }
-    }
-    if names.is_empty() {
-        return Err(MergeError::NoPart {
-            dir: path.to_path_buf(),
-        });
-    }
-    names.sort();
-    names
-        .into_iter()
-        .map(|(_, name)| read_part(&path.join(name), families))
+    part_files_named(path, Shard::of_file_name)?
+        .iter()
+        .map(|p| read_part(p, families))
         .collect()
 }
 
@@ -579,34 +705,20 @@ pub fn merge(parts: &[PartFile]) -> Result<SweepResult, MergeError> {
             });
         }
     }
-    let mut seen = std::collections::BTreeMap::new();
-    for p in parts {
-        if let Some(prev) = seen.insert(p.part.shard.k, p) {
-            return Err(MergeError::Duplicate {
-                shard: p.part.shard,
-                first: prev.path.clone(),
-                path: p.path.clone(),
-            });
-        }
-    }
-    if seen.len() != n {
-        // n <= MAX_SHARDS (Shard::new), and only the first few are kept.
-        let first = (0..n)
-            .filter(|k| !seen.contains_key(k))
-            .take(MISSING_SHOWN)
-            .collect();
-        return Err(MergeError::Missing {
-            n,
-            count: n - seen.len(),
-            first,
-        });
-    }
+    let shards: Vec<(&Path, Shard)> = parts
+        .iter()
+        .map(|p| (p.path.as_path(), p.part.shard))
+        .collect();
+    check_set(&shards)?;
+    // In shard order (the wall times add up in that order).
+    let mut seen: Vec<&PartFile> = parts.iter().collect();
+    seen.sort_by_key(|p| p.part.shard.k);
     let spec = first.part.spec.clone();
     let total = first.part.cells_total;
     // Every part holds exactly its share (checked on reading), so every slot is filled once.
     let mut cells: Vec<Option<Cell>> = vec![None; total];
     let mut wall_time_s = 0.0;
-    for p in seen.values() {
+    for p in &seen {
         for (index, cell) in &p.part.cells {
             cells[*index] = Some(*cell);
         }
@@ -645,7 +757,7 @@ const SPEC_KEYS: [&str; 15] = [
 ];
 
 /// A number in the part file: exact when finite, else its name as a string (never lost).
-fn number(v: f64) -> Value {
+pub(crate) fn number(v: f64) -> Value {
     if v.is_finite() {
         json!(v)
     } else if v.is_nan() {
@@ -657,11 +769,11 @@ fn number(v: f64) -> Value {
     }
 }
 
-fn field<'a>(v: &'a Value, key: &str) -> Result<&'a Value, String> {
+pub(crate) fn field<'a>(v: &'a Value, key: &str) -> Result<&'a Value, String> {
     v.get(key).ok_or_else(|| format!("no `{key}`"))
 }
 
-fn float(v: &Value, what: &str) -> Result<f64, String> {
+pub(crate) fn float(v: &Value, what: &str) -> Result<f64, String> {
     match v {
         Value::Number(n) => n.as_f64(),
         Value::String(s) => match s.as_str() {
@@ -675,7 +787,7 @@ fn float(v: &Value, what: &str) -> Result<f64, String> {
     .ok_or_else(|| format!("{what}: not a number ({v})"))
 }
 
-fn opt_float(v: &Value, what: &str) -> Result<Option<f64>, String> {
+pub(crate) fn opt_float(v: &Value, what: &str) -> Result<Option<f64>, String> {
     if v.is_null() {
         Ok(None)
     } else {
@@ -683,18 +795,18 @@ fn opt_float(v: &Value, what: &str) -> Result<Option<f64>, String> {
     }
 }
 
-fn uint(v: &Value, what: &str) -> Result<usize, String> {
+pub(crate) fn uint(v: &Value, what: &str) -> Result<usize, String> {
     v.as_u64()
         .and_then(|n| usize::try_from(n).ok())
         .ok_or_else(|| format!("{what}: not a count ({v})"))
 }
 
-fn boolean(v: &Value, what: &str) -> Result<bool, String> {
+pub(crate) fn boolean(v: &Value, what: &str) -> Result<bool, String> {
     v.as_bool()
         .ok_or_else(|| format!("{what}: not true or false ({v})"))
 }
 
-fn text<'a>(v: &'a Value, what: &str) -> Result<&'a str, String> {
+pub(crate) fn text<'a>(v: &'a Value, what: &str) -> Result<&'a str, String> {
     v.as_str()
         .ok_or_else(|| format!("{what}: not a string ({v})"))
 }
@@ -706,11 +818,11 @@ fn family_by_name(name: &str, families: &Catalog) -> Result<FamilyRef, String> {
         .ok_or_else(|| format!("unknown family `{name}` (known: {})", families.names()))
 }
 
-fn grid_value(g: &Grid) -> Value {
+pub(crate) fn grid_value(g: &Grid) -> Value {
     json!({"start": number(g.start), "stop": number(g.stop), "step": number(g.step)})
 }
 
-fn grid_of(v: &Value, what: &str) -> Result<Grid, String> {
+pub(crate) fn grid_of(v: &Value, what: &str) -> Result<Grid, String> {
     let f = |k: &str| float(field(v, k)?, &format!("{what}.{k}"));
     Grid::new(f("start")?, f("stop")?, f("step")?).map_err(|e| format!("{what}: {e}"))
 }
@@ -718,14 +830,7 @@ fn grid_of(v: &Value, what: &str) -> Result<Grid, String> {
 /// The spec as the part file holds it. The family travels as its name and its parameters
 /// as name/value pairs, so a reader needs nothing but the name to find the family again.
 fn spec_value(spec: &SweepSpec) -> Value {
-    let names = spec.family.params().0;
-    let params: Vec<Value> = spec
-        .params
-        .iter()
-        .enumerate()
-        .map(|(i, v)| json!({"name": names.get(i), "value": number(*v)}))
-        .collect();
-    let m = &spec.model;
+    let params = params_value(&spec.family, &spec.params);
     let o = &spec.options;
     let mut v = json!({
         "family": spec.family.as_str(),
@@ -734,12 +839,7 @@ fn spec_value(spec: &SweepSpec) -> Value {
         "speed_mps": number(spec.speed_mps),
         "theta0_deg": grid_value(&spec.theta0_deg),
         "beta0_deg": grid_value(&spec.beta0_deg),
-        "model": {
-            "mass_kg": number(m.mass),
-            "leg_length_m": number(m.leg_length),
-            "stiffness_n_per_m": number(m.stiffness),
-            "gravity_mps2": number(m.gravity),
-        },
+        "model": model_value(&spec.model),
         "rtol": number(o.stance.rtol),
         "max_time_s": number(o.stance.max_time_s),
         "planner": o.planner.as_str(),
@@ -839,76 +939,9 @@ fn spec_of(v: &Value, families: &Catalog) -> Result<SweepSpec, String> {
     if let Some(k) = obj.keys().find(|k| !SPEC_KEYS.contains(&k.as_str())) {
         return Err(format!("unknown field `{k}`"));
     }
-    let recorded = field(v, "declaration")?;
-    let recorded = if recorded.is_null() {
-        None
-    } else {
-        Some(text(recorded, "declaration")?)
-    };
-    let name = text(field(v, "family")?, "family")?;
-    let family = match (families.get(name), recorded) {
-        (Some(f), _) => f,
-        // A run-time family: its declaration is not in the part, only its fingerprint.
-        (None, Some(r)) => {
-            return Err(format!(
-                "family `{name}` was swept from a declaration (fingerprint {r}): give the same file to merge with --family-file FILE"
-            ));
-        }
-        (None, None) => family_by_name(name, families)?,
-    };
-    match (recorded, family.declaration()) {
-        (None, None) => {}
-        (Some(r), Some(here)) if r == here => {}
-        (Some(r), Some(here)) => {
-            return Err(format!(
-                "family `{}` was swept from a declaration with fingerprint {r}, but the --family-file given declares it with {here} (another text under the same name)",
-                family.as_str()
-            ));
-        }
-        (Some(r), None) => {
-            return Err(format!(
-                "family `{}` was swept from a declaration (fingerprint {r}), but here `{}` is a compiled family: give the --family-file it was swept with",
-                family.as_str(),
-                family.as_str()
-            ));
-        }
-        (None, Some(here)) => {
-            return Err(format!(
-                "family `{}` was swept as a compiled family, but here it is declared by a --family-file (fingerprint {here})",
-                family.as_str()
-            ));
-        }
-    }
-    let names = family.params().0;
-    let given = field(v, "params")?.as_array().ok_or("params: not a list")?;
-    if given.len() != names.len() {
-        return Err(format!(
-            "params: family {} takes {} parameter(s), the part gives {}",
-            family.as_str(),
-            names.len(),
-            given.len()
-        ));
-    }
-    let mut params = Vec::with_capacity(names.len());
-    for (name, p) in names.iter().zip(given) {
-        let got = text(field(p, "name")?, "params.name")?;
-        if got != *name {
-            return Err(format!(
-                "params: `{got}` where family {} has `{name}`",
-                family.as_str()
-            ));
-        }
-        params.push(float(field(p, "value")?, &format!("params.{name}"))?);
-    }
-    let m = field(v, "model")?;
-    let mf = |k: &str| float(field(m, k)?, &format!("model.{k}"));
-    let model = Model {
-        mass: mf("mass_kg")?,
-        leg_length: mf("leg_length_m")?,
-        stiffness: mf("stiffness_n_per_m")?,
-        gravity: mf("gravity_mps2")?,
-    };
-    model.validate().map_err(|e| e.to_string())?;
+    let family = family_of(v, families, "swept")?;
+    let params = params_of(v, &family)?;
+    let model = model_of(field(v, "model")?)?;
     let planner_name = text(field(v, "planner")?, "planner")?;
     let planner = Planner::parse(planner_name)
         .ok_or_else(|| format!("planner: unknown planner `{planner_name}`"))?;
@@ -959,6 +992,112 @@ fn spec_of(v: &Value, families: &Catalog) -> Result<SweepSpec, String> {
     };
     check_spec(&spec).map_err(|e| e.to_string())?;
     Ok(spec)
+}
+
+/// The family a part's spec `v` names (`family`, `declaration`), checked against the
+/// declaration it was run from: the one place a part's family is resolved (`verb`: what
+/// the run did, `swept` or `mapped`).
+pub(crate) fn family_of(v: &Value, families: &Catalog, verb: &str) -> Result<FamilyRef, String> {
+    let recorded = field(v, "declaration")?;
+    let recorded = if recorded.is_null() {
+        None
+    } else {
+        Some(text(recorded, "declaration")?)
+    };
+    let name = text(field(v, "family")?, "family")?;
+    let family = match (families.get(name), recorded) {
+        (Some(f), _) => f,
+        // A run-time family: its declaration is not in the part, only its fingerprint.
+        (None, Some(r)) => {
+            return Err(format!(
+                "family `{name}` was {verb} from a declaration (fingerprint {r}): give the same file to merge with --family-file FILE"
+            ));
+        }
+        (None, None) => family_by_name(name, families)?,
+    };
+    match (recorded, family.declaration()) {
+        (None, None) => {}
+        (Some(r), Some(here)) if r == here => {}
+        (Some(r), Some(here)) => {
+            return Err(format!(
+                "family `{}` was {verb} from a declaration with fingerprint {r}, but the --family-file given declares it with {here} (another text under the same name)",
+                family.as_str()
+            ));
+        }
+        (Some(r), None) => {
+            return Err(format!(
+                "family `{}` was {verb} from a declaration (fingerprint {r}), but here `{}` is a compiled family: give the --family-file it was {verb} with",
+                family.as_str(),
+                family.as_str()
+            ));
+        }
+        (None, Some(here)) => {
+            return Err(format!(
+                "family `{}` was {verb} as a compiled family, but here it is declared by a --family-file (fingerprint {here})",
+                family.as_str()
+            ));
+        }
+    }
+    Ok(family)
+}
+
+/// The family's parameters of a part's spec `v` (`params`, name/value pairs in its order).
+pub(crate) fn params_of(v: &Value, family: &FamilyRef) -> Result<Vec<f64>, String> {
+    let names = family.params().0;
+    let given = field(v, "params")?.as_array().ok_or("params: not a list")?;
+    if given.len() != names.len() {
+        return Err(format!(
+            "params: family {} takes {} parameter(s), the part gives {}",
+            family.as_str(),
+            names.len(),
+            given.len()
+        ));
+    }
+    let mut params = Vec::with_capacity(names.len());
+    for (name, p) in names.iter().zip(given) {
+        let got = text(field(p, "name")?, "params.name")?;
+        if got != *name {
+            return Err(format!(
+                "params: `{got}` where family {} has `{name}`",
+                family.as_str()
+            ));
+        }
+        params.push(float(field(p, "value")?, &format!("params.{name}"))?);
+    }
+    Ok(params)
+}
+
+/// The model of a part's spec (`model`: mass, leg length, stiffness, gravity), validated.
+pub(crate) fn model_of(m: &Value) -> Result<Model, String> {
+    let mf = |k: &str| float(field(m, k)?, &format!("model.{k}"));
+    let model = Model {
+        mass: mf("mass_kg")?,
+        leg_length: mf("leg_length_m")?,
+        stiffness: mf("stiffness_n_per_m")?,
+        gravity: mf("gravity_mps2")?,
+    };
+    model.validate().map_err(|e| e.to_string())?;
+    Ok(model)
+}
+
+/// The family's parameters as a part holds them, name/value pairs in the family's order.
+pub(crate) fn params_value(family: &FamilyRef, params: &[f64]) -> Value {
+    let names = family.params().0;
+    params
+        .iter()
+        .enumerate()
+        .map(|(i, v)| json!({"name": names.get(i), "value": number(*v)}))
+        .collect()
+}
+
+/// The model as a part holds it.
+pub(crate) fn model_value(m: &Model) -> Value {
+    json!({
+        "mass_kg": number(m.mass),
+        "leg_length_m": number(m.leg_length),
+        "stiffness_n_per_m": number(m.stiffness),
+        "gravity_mps2": number(m.gravity),
+    })
 }
 
 /// A cell's fields but its index (which [`Part::to_json`] writes first).
@@ -1143,7 +1282,7 @@ fn check_cell(
 /// A failure kind read from a part, as the `&'static str` a [`CellFailure`] keeps: the
 /// kinds are a small fixed vocabulary (`GaitError::kind`), so each distinct one is leaked
 /// once and reused. `None` for text that cannot be a kind (it would reach `sweep.csv`).
-fn intern_kind(kind: &str) -> Option<&'static str> {
+pub(crate) fn intern_kind(kind: &str) -> Option<&'static str> {
     static KINDS: Mutex<Vec<&'static str>> = Mutex::new(Vec::new());
     let valid = !kind.is_empty()
         && kind.len() <= 64
