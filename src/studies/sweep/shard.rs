@@ -298,7 +298,6 @@ impl Part {
 
     /// [`Part::from_json`] of the parsed text.
     pub fn from_value(v: &Value, families: &Catalog) -> Result<Part, String> {
-        let v = v;
         let format = v.get("format").and_then(Value::as_str);
         if format != Some(PART_FORMAT) {
             return Err(format!(
@@ -312,13 +311,13 @@ impl Part {
                 v.get("version").map_or("(none)".into(), Value::to_string)
             ));
         }
-        let shard_v = field(&v, "shard")?;
+        let shard_v = field(v, "shard")?;
         let shard = Shard::new(
             uint(field(shard_v, "k")?, "shard.k")?,
             uint(field(shard_v, "n")?, "shard.n")?,
         )
         .map_err(|e| format!("shard: {e}"))?;
-        let spec = spec_of(field(&v, "spec")?, families).map_err(|e| format!("spec: {e}"))?;
+        let spec = spec_of(field(v, "spec")?, families).map_err(|e| format!("spec: {e}"))?;
         if spec.over.is_some() != (version == Some(PART_VERSION_OVER)) {
             return Err(format!(
                 "a version {PART_VERSION} part holds a two-angle sweep (no spec.over), a version {PART_VERSION_OVER} part a general one (spec.over)"
@@ -326,19 +325,19 @@ impl Part {
         }
         let plan = Plan::new(&spec);
         let total = plan.total();
-        let cells_total = uint(field(&v, "cells_total")?, "cells_total")?;
+        let cells_total = uint(field(v, "cells_total")?, "cells_total")?;
         if cells_total != total {
             return Err(format!(
                 "cells_total {cells_total}, but the spec's grid has {total} cells"
             ));
         }
-        let wall_time_s = float(field(&v, "wall_time_s")?, "wall_time_s")?;
+        let wall_time_s = float(field(v, "wall_time_s")?, "wall_time_s")?;
         if !(wall_time_s.is_finite() && wall_time_s >= 0.0) {
             return Err(format!(
                 "wall_time_s {wall_time_s} is not a duration (finite, at least 0 s)"
             ));
         }
-        let list = field(&v, "cells")?.as_array().ok_or("cells: not a list")?;
+        let list = field(v, "cells")?.as_array().ok_or("cells: not a list")?;
         let mut cells = Vec::with_capacity(list.len());
         let mut expected = shard.cells(total);
         for c in list {
