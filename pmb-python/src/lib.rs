@@ -12,9 +12,11 @@
 //! `PanicException` (a `BaseException`, which `except Exception` would not catch).
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
 
 use pmb::cli::embed::{
-    GaitRequest, LegRequest, ModelRequest, OptimizeParam, OptimizeRequest, ReportRequest,
+    self, GaitRequest, LegRequest, ModelRequest, OptimizeParam, OptimizeRequest, ReportRequest,
     ScanRequest, StabilityRequest, StepsRequest, SweepRequest, Table1Request, TolRequest,
     TouchDownRequest, TransitionRequest, ViabilityRequest,
 };
@@ -74,6 +76,72 @@ fn detached<T: Send>(
     f: impl FnOnce() -> Result<T, CliError> + Send,
 ) -> PyResult<T> {
     py.detach(f).map_err(|e| py_err(py, e))
+}
+
+/// How often, at most, a progress callback is called: 10 times a second.
+const PROGRESS_INTERVAL: Duration = Duration::from_millis(100);
+
+/// Runs `work` with the GIL released, as [`detached`], and, with a `progress` callable,
+/// calls it as `progress(done, total)` from this thread with the GIL taken: at most every
+/// [`PROGRESS_INTERVAL`] while cells finish, and `(total, total)` once at the end. The work
+/// runs on a scoped thread meanwhile (its cells on rayon's workers). An exception the callable
+/// raises stops the calls; it is raised once the work has ended (the cells run to the end).
+fn with_progress<T: Send>(
+    py: Python<'_>,
+    progress: Option<&Bound<'_, PyAny>>,
+    work: impl FnOnce(embed::OnCell<'_>) -> Result<T, CliError> + Send,
+) -> PyResult<T> {
+    let Some(callback) = progress else {
+        return detached(py, || work(&|_, _| {}));
+    };
+    let done = AtomicUsize::new(0);
+    let total = AtomicUsize::new(0);
+    let finished = AtomicBool::new(false);
+    let on_cell = |d: usize, t: usize| {
+        total.store(t, Ordering::Relaxed);
+        done.fetch_max(d, Ordering::Relaxed);
+    };
+    std::thread::scope(|scope| {
+        let worker = scope.spawn(|| {
+            let r = catch_unwind(AssertUnwindSafe(|| work(&on_cell)));
+            finished.store(true, Ordering::Release);
+            r
+        });
+        let mut shown = (0, 0);
+        let mut raised: Option<PyErr> = None;
+        let mut report = |now: (usize, usize), raised: &mut Option<PyErr>| {
+            if raised.is_none() && now != shown && now.1 > 0 {
+                shown = now;
+                if let Err(e) = callback.call1(now) {
+                    *raised = Some(e);
+                }
+            }
+        };
+        while !finished.load(Ordering::Acquire) {
+            py.detach(|| {
+                let start = Instant::now();
+                while start.elapsed() < PROGRESS_INTERVAL && !finished.load(Ordering::Acquire) {
+                    std::thread::sleep(Duration::from_millis(5));
+                }
+            });
+            let now = (done.load(Ordering::Relaxed), total.load(Ordering::Relaxed));
+            if !finished.load(Ordering::Acquire) {
+                report(now, &mut raised);
+            }
+        }
+        let result = match worker.join() {
+            Ok(Ok(r)) => r,
+            // A panic in the work: the caller's guard turns it into RuntimeError.
+            Ok(Err(panic)) | Err(panic) => std::panic::resume_unwind(panic),
+        };
+        let value = result.map_err(|e| py_err(py, e))?;
+        let t = total.load(Ordering::Relaxed);
+        report((t, t), &mut raised);
+        match raised {
+            Some(e) => Err(e),
+            None => Ok(value),
+        }
+    })
 }
 
 /// A JSON value as the Python object `json.loads` would give for it (floats stay floats).
@@ -319,11 +387,14 @@ fn table1(py: Python<'_>, tol: TolArg) -> PyResult<Bound<'_, PyAny>> {
 /// bytes of `f64`, NaN where the cell is infeasible) and `summary` (summary.json). With
 /// `over` (`pmb sweep --over NAME=SPEC`, in order), `axes` lists `(name, values)` of every
 /// axis, the first outermost; `theta0_deg`/`beta0_deg` are then one value each (or None).
+/// Every column of `sweep.csv` is there by its name (bools and strings as lists, `humps` as
+/// `f64`), with `columns` (the CSV's header) and `points` (each cell's axis values, cell
+/// after cell). `progress`: a callable `(done, total)`, see [`with_progress`].
 #[pyfunction]
 #[pyo3(signature = (
     family, *, theta0_deg=None, beta0_deg=None, speed=None, params=Vec::new(),
     model=ModelArg::default(), tol=TolArg::default(), verify=false, max_step_frequency=None,
-    leg=None, over=Vec::new(), vx=None, vy=None,
+    leg=None, over=Vec::new(), vx=None, vy=None, progress=None,
 ))]
 #[allow(clippy::too_many_arguments)]
 fn sweep<'py>(
@@ -341,6 +412,7 @@ fn sweep<'py>(
     over: Vec<(String, String)>,
     vx: Option<f64>,
     vy: Option<f64>,
+    progress: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     guarded(|| {
         let req = SweepRequest {
@@ -358,12 +430,20 @@ fn sweep<'py>(
             max_step_frequency,
             leg: leg.map(LegRequest::from).unwrap_or_default(),
         };
-        let (r, summary) = detached(py, || pmb::cli::embed::sweep(&req))?;
+        let (r, summary) = with_progress(py, progress.as_ref(), |on_cell| {
+            embed::sweep_with_progress(&req, on_cell)
+        })?;
         let field = |f: fn(&pmb::studies::StepMetrics) -> f64| {
             f64_bytes(
                 py,
                 r.cells.iter().map(move |c| c.as_ref().map_or(f64::NAN, f)),
             )
+        };
+        let flag = |f: &dyn Fn(&pmb::studies::StepMetrics) -> bool| {
+            r.cells
+                .iter()
+                .map(|c| c.as_ref().is_ok_and(f))
+                .collect::<Vec<bool>>()
         };
         let out = PyDict::new(py);
         out.set_item("theta0_deg", f64_bytes(py, r.theta0_deg.iter().copied()))?;
@@ -399,6 +479,45 @@ fn sweep<'py>(
                     .map(|c| c.as_ref().err().and_then(|f| f.t_s).unwrap_or(f64::NAN)),
             ),
         )?;
+        // The rest of sweep.csv's columns, and its header (the axes' columns first, whose
+        // per-cell values `points` holds, cell-major).
+        out.set_item("stance_time_s", field(|m| m.stance_time_s))?;
+        out.set_item("step_length_m", field(|m| m.step_length_m))?;
+        out.set_item("humps", field(|m| m.humps as f64))?;
+        out.set_item(
+            "profile",
+            r.cells
+                .iter()
+                .map(|c| c.as_ref().map_or("", |m| m.profile.as_str()))
+                .collect::<Vec<&str>>(),
+        )?;
+        out.set_item("start_force_n", field(|m| m.start_force_n))?;
+        out.set_item("mid_force_n", field(|m| m.mid_force_n))?;
+        out.set_item("work_j", field(|m| m.work_j))?;
+        out.set_item(
+            "ni",
+            field(|m| pmb::studies::sweep::ni(m.cot, m.max_force_n)),
+        )?;
+        out.set_item("periodic", flag(&|m| m.periodic))?;
+        out.set_item(
+            "verification_error_m",
+            field(|m| m.verification_error_m.unwrap_or(f64::NAN)),
+        )?;
+        out.set_item("step_frequency_hz", field(|m| m.step_frequency_hz()))?;
+        out.set_item(
+            "within_step_frequency_limit",
+            flag(&|m| r.within_step_frequency_limit(m)),
+        )?;
+        out.set_item(
+            "points",
+            f64_bytes(py, (0..r.cells.len()).flat_map(|k| r.point(k))),
+        )?;
+        let mut columns: Vec<String> = r.axes.iter().map(|(v, _)| v.column()).collect();
+        columns.extend(pmb::studies::sweep::METRIC_COLUMNS.map(String::from));
+        if r.spec.options.leg.is_some() {
+            columns.push("max_knee_torque_nm".into());
+        }
+        out.set_item("columns", columns)?;
         out.set_item("summary", to_py(py, &summary)?)?;
         Ok(out)
     })
@@ -407,10 +526,11 @@ fn sweep<'py>(
 /// `pmb viability`: a dict of the state axes (`bytes` of `f64`), the action axes (name and
 /// values), the per-cell fields (state-major, the actions inner; landing NaN where the step
 /// fails), the per-state `viable` and `measure`, and `summary` (the `--json` value).
+/// `progress`: a callable `(done, total)`, see [`with_progress`].
 #[pyfunction]
 #[pyo3(signature = (
     family=None, *, policy=None, height, speed, actions, params=Vec::new(), max_force=None,
-    model=ModelArg::default(), tol=TolArg::default(),
+    model=ModelArg::default(), tol=TolArg::default(), progress=None,
 ))]
 #[allow(clippy::too_many_arguments)]
 fn viability<'py>(
@@ -424,6 +544,7 @@ fn viability<'py>(
     max_force: Option<f64>,
     model: ModelArg,
     tol: TolArg,
+    progress: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     guarded(|| {
         let actions = actions
@@ -444,7 +565,9 @@ fn viability<'py>(
             model: model.into(),
             tol: tol.into(),
         };
-        let (q, v, summary) = detached(py, || pmb::cli::embed::viability(&req))?;
+        let (q, v, summary) = with_progress(py, progress.as_ref(), |on_cell| {
+            embed::viability_with_progress(&req, on_cell)
+        })?;
         let landing = |f: fn(&pmb::steps::Apex) -> f64| {
             f64_bytes(
                 py,

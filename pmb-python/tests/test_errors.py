@@ -4,6 +4,7 @@ panic (PanicException) on any input."""
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -40,12 +41,27 @@ from pmb import _pmb
     ],
 )
 def test_bad_arguments_raise_value_error_with_the_cli_message(cli, call, flags):
+    """The CLI's message, in Python's terms: each flag (with clap's `<VALUE>`) is the keyword
+    that sets it."""
     expected = cli.error(*flags)
     assert expected["kind"] == "usage"
     with pytest.raises(ValueError) as info:
         call()
-    assert str(info.value) == expected["message"]
+    keywords = dict(KEYWORDS, **({"--param": "param"} if flags[0] == "scan" else {}))
+    message = re.sub(r"--[a-z0-9-]+(?: <[A-Z0-9_]+>)?",
+                     lambda m: keywords[m.group(0).split(" ")[0]], expected["message"])
+    assert str(info.value) == message
+    assert "--" not in str(info.value)
     assert not isinstance(info.value, pmb.InfeasibleError)
+
+
+# The flags those messages name, as the keywords a Python caller gave.
+KEYWORDS = {
+    "--family": "family", "--rtol": "rtol", "--theta0-deg": "theta0_deg", "--beta0-deg": "beta0_deg",
+    "--vx": "vx", "--vy": "vy", "--method": "method", "--param": "params",
+    "--mass": 'model["mass_kg"]', "--minimize": "minimize", "--grid": "grid", "--range": "range",
+    "--speed": "speed", "--policy": "policy",
+}
 
 
 @pytest.mark.parametrize(
@@ -176,7 +192,7 @@ def test_wrong_types_raise_type_error(call):
 
 
 def test_a_grid_of_the_wrong_length_is_a_value_error():
-    with pytest.raises(ValueError, match=r"theta0_deg: give \(start, stop, step\)"):
+    with pytest.raises(ValueError, match=r"theta0_deg: a tuple is a grid \(start, stop, step\), got 2 item"):
         pmb.sweep("quartic", theta0_deg=(1, 2))
 
 

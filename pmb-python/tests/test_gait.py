@@ -87,7 +87,7 @@ def test_default_velocity_does_not_clash_with_speed_and_angle():
     g = pmb.gait("tuned-quartic", speed=3.0, beta0_deg=10.0)
     assert g.speed_mps == pytest.approx(3.0, rel=1e-15)
     # Given explicitly, vx with speed is the CLI's "not both" error.
-    with pytest.raises(ValueError, match="either as --vx/--vy or as --speed/--beta0-deg"):
+    with pytest.raises(ValueError, match="either as vx/vy or as speed/beta0_deg"):
         pmb.gait("tuned-quartic", vx=3.0, speed=3.0)
 
 
@@ -135,7 +135,7 @@ def test_the_leg_is_a_limit_when_given_and_reported_by_default():
     assert long.max_knee_torque_nm is None and tuple(long.series()) == pmb.SERIES_COLUMNS
     with pytest.raises(ValueError, match="unknown key 'knee'"):
         pmb.gait("tuned-quartic", leg={"knee": 1.0})
-    with pytest.raises(ValueError, match="--gear must be a positive number"):
+    with pytest.raises(ValueError, match=r'leg\["gear"\] must be a positive number'):
         pmb.gait("tuned-quartic", leg={"gear": 0.0})
 
 
@@ -152,7 +152,7 @@ def test_the_takeoff_quintic_matches_the_cli(cli):
     assert_close(
         landed.to_dict(), cli.ok("gait", "--family", "tuned-quartic", "--next-theta0-deg", "20")
     )
-    with pytest.raises(ValueError, match="--takeoff-vx: only for --family takeoff-quintic"):
+    with pytest.raises(ValueError, match="takeoff_vx: only for family takeoff-quintic"):
         pmb.gait("tuned-quartic", takeoff_vx=3.0)
 
 
@@ -188,7 +188,9 @@ def test_series_dt_out_of_range_is_the_clis_usage_error(cli, tmp_path, dt):
     assert expected["kind"] == "usage"
     with pytest.raises(ValueError) as info:
         pmb.gait("tuned-quartic", series_dt=dt)
-    assert str(info.value) == expected["message"]
+    # The CLI's message, its flag written as the keyword (README "Python": errors).
+    assert expected["message"].startswith("--series-dt must lie in [1e-6, 1] s, got ")
+    assert str(info.value) == expected["message"].replace("--series-dt", "series_dt", 1)
 
 
 def test_table1_matches_the_cli(cli):

@@ -67,8 +67,8 @@ def test_sweep_matches_the_cli(cli, swept, tmp_path):
             assert float(row["failure_t_s"]) == pytest.approx(swept.failure_t_s[i, j], rel=1e-12)
 
 
-def test_sweep_takes_the_grid_as_text_or_numbers(swept):
-    again = pmb.sweep("tuned-quartic", theta0_deg=THETA, beta0_deg=[4.0, 34.0, 10.0])
+def test_sweep_takes_the_grid_as_text_or_a_tuple(swept):
+    again = pmb.sweep("tuned-quartic", theta0_deg=THETA, beta0_deg=(4.0, 34.0, 10.0))
     np.testing.assert_array_equal(again.cot, swept.cot)
 
 
@@ -212,15 +212,19 @@ def test_report_refuses_what_the_cli_refuses(cli, tmp_path):
     # `pmb report` has no --json: its usage line is on stderr, exit 2.
     blocked = tmp_path / "file"
     blocked.write_text("not a folder")
-    for out, kwargs, flags in [
-        (tmp_path / "r", {"method": "euler"}, ["--method", "euler"]),
-        (blocked, {}, []),
+    # The CLI's message, its flags written as the keywords (README "Python": errors).
+    for out, kwargs, flags, as_keyword in [
+        (tmp_path / "r", {"method": "euler"}, ["--method", "euler"],
+         ("'--method <METHOD>'", "'method'")),
+        (blocked, {}, [], ("--out", "out")),
     ]:
         run = cli.run("report", "--out", str(out), *flags)
         assert run.returncode == 2, run.stderr
         with pytest.raises(ValueError) as info:
             pmb.report(out, **kwargs)
-        assert str(info.value) and str(info.value) in run.stderr
+        message = run.stderr.strip().removeprefix("error: ")
+        assert as_keyword[0] in message or not flags, message
+        assert str(info.value) == message.replace(*as_keyword)
 
 
 def test_transition_matches_the_cli(cli):
@@ -250,7 +254,8 @@ def test_transition_errors_are_the_clis(cli):
     assert expected["kind"] == "usage"
     with pytest.raises(ValueError) as info:
         pmb.transition(3.0, 3.5, max_steps=0)
-    assert str(info.value) == expected["message"]
+    assert expected["message"].startswith("--max-steps must lie in 1..1000")
+    assert str(info.value) == expected["message"].replace("--max-steps", "max_steps", 1)
 
 
 def test_a_general_sweep_matches_the_cli(cli, tmp_path):
@@ -336,7 +341,10 @@ def test_viability_refuses_what_the_cli_refuses(cli):
         with pytest.raises(ValueError) as e:
             pmb.viability("slip", height="0.9:1:0.05", speed="3:3.2:0.1", actions=actions)
         err = cli.error(*base, *flags)
-        assert err["kind"] == "usage" and str(e.value) == err["message"]
+        assert err["kind"] == "usage"
+        assert str(e.value) == (
+            err["message"].replace("--action <NAME=A:B:STEP>", "actions").replace("--action", "actions")
+        )
     with pytest.raises(TypeError, match="actions"):
         pmb.viability("slip", height="0.9:1:0.05", speed="3:3.2:0.1", actions=[("theta0-deg", "10:20:5")])
 
@@ -387,7 +395,7 @@ def test_steps_match_the_cli(cli, kwargs, flags):
 
 
 def test_steps_refusals_are_value_errors():
-    with pytest.raises(ValueError, match="--3d"):
+    with pytest.raises(ValueError, match="a lateral push needs three_d"):
         pmb.steps("tuned-quartic", steps=3, push=[(2, 0.0, 0.1)])
     with pytest.raises(ValueError, match="push"):
         pmb.steps("tuned-quartic", steps=3, push=[(2,)])

@@ -22,6 +22,7 @@
 //! ```
 
 use std::cell::RefCell;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{LazyLock, Mutex, PoisonError};
 
 use serde_json::Value;
@@ -598,8 +599,26 @@ pub fn table1(req: &Table1Request) -> Result<Value, CliError> {
     Ok(json(super::table1::output(&a)?))
 }
 
+/// Called as cells finish with `(done, total)`: the cells finished so far and the call's
+/// count, from any worker thread (a binding's progress bar).
+pub type OnCell<'a> = &'a (dyn Fn(usize, usize) + Sync);
+
+/// An [`OnCell`] that counts the finished cells of `total`.
+fn counted(total: usize, on_cell: OnCell<'_>) -> impl Fn() + Sync + '_ {
+    let done = AtomicUsize::new(0);
+    move || on_cell(done.fetch_add(1, Ordering::Relaxed) + 1, total)
+}
+
 /// `pmb sweep`: every cell, and `summary.json`'s value (what `--json` prints).
 pub fn sweep(req: &SweepRequest) -> Result<(SweepResult, Value), CliError> {
+    sweep_with_progress(req, &|_, _| {})
+}
+
+/// [`sweep`], telling `on_cell` of every finished cell.
+pub fn sweep_with_progress(
+    req: &SweepRequest,
+    on_cell: OnCell<'_>,
+) -> Result<(SweepResult, Value), CliError> {
     let mut argv = Argv::new("sweep");
     argv.text("family", &req.family);
     if let Some(t) = &req.theta0_deg {
@@ -627,23 +646,31 @@ pub fn sweep(req: &SweepRequest) -> Result<(SweepResult, Value), CliError> {
         unreachable!("the argument list names the sweep command")
     };
     let spec = super::sweep::spec(&a, &families())?;
-    let result = run_sweep(&spec, &|| {}).map_err(|e| UsageError(e.to_string()))?;
+    let total = spec.axes().iter().map(|a| a.len()).product();
+    let result =
+        run_sweep(&spec, &counted(total, on_cell)).map_err(|e| UsageError(e.to_string()))?;
     let summary = result.summary_value();
     Ok((result, summary))
 }
 
 /// `pmb viability --json`: the Q-map, its viable set and measure, and the summary's value
 /// (no files written).
-pub fn viability(
+pub fn viability(req: &ViabilityRequest) -> Result<ViabilityOutcome, CliError> {
+    viability_with_progress(req, &|_, _| {})
+}
+
+/// What [`viability`] returns: the Q-map, its viable set and the summary's value.
+pub type ViabilityOutcome = (
+    crate::studies::viability::QMap,
+    crate::studies::viability::Viability,
+    Value,
+);
+
+/// [`viability`], telling `on_cell` of every finished cell.
+pub fn viability_with_progress(
     req: &ViabilityRequest,
-) -> Result<
-    (
-        crate::studies::viability::QMap,
-        crate::studies::viability::Viability,
-        Value,
-    ),
-    CliError,
-> {
+    on_cell: OnCell<'_>,
+) -> Result<ViabilityOutcome, CliError> {
     let mut argv = Argv::new("viability");
     if let Some(f) = &req.family {
         argv.text("family", f);
@@ -664,7 +691,10 @@ pub fn viability(
         unreachable!("the argument list names the viability command")
     };
     let spec = super::viability::spec(&a, &families())?;
-    let q = crate::studies::viability::run_qmap(&spec, &|| {}).map_err(|e| UsageError(e.0))?;
+    let actions: usize = spec.actions.iter().map(|a| a.grid.len()).product();
+    let total = spec.height_m.len() * spec.speed_mps.len() * actions;
+    let q = crate::studies::viability::run_qmap(&spec, &counted(total, on_cell))
+        .map_err(|e| UsageError(e.0))?;
     let v = q.viability();
     let value = super::viability::summary_value(&q, &v, &[]);
     Ok((q, v, value))

@@ -971,6 +971,28 @@ pub fn run_sweep(spec: &SweepSpec, on_cell: &(dyn Fn() + Sync)) -> Result<SweepR
     ))
 }
 
+/// `sweep.csv`'s columns after the axes' (the knee torque, `max_knee_torque_nm`, closes a
+/// sweep with a leg).
+pub const METRIC_COLUMNS: [&str; 17] = [
+    "feasible",
+    "reason",
+    "cot",
+    "max_force_n",
+    "stance_time_s",
+    "step_length_m",
+    "humps",
+    "profile",
+    "start_force_n",
+    "mid_force_n",
+    "work_j",
+    "ni",
+    "periodic",
+    "verification_error_m",
+    "failure_t_s",
+    "step_frequency_hz",
+    "within_step_frequency_limit",
+];
+
 impl SweepResult {
     /// The result of `spec` from its cells (row-major over [`SweepSpec::axes`]): what
     /// [`run_sweep`] and a merge of shards ([`shard::merge`]) return.
@@ -1171,9 +1193,7 @@ impl SweepResult {
             .iter()
             .map(|(v, _)| format!("{},", v.column()))
             .collect();
-        s.push_str(
-            "feasible,reason,cot,max_force_n,stance_time_s,step_length_m,humps,profile,start_force_n,mid_force_n,work_j,ni,periodic,verification_error_m,failure_t_s,step_frequency_hz,within_step_frequency_limit",
-        );
+        s.push_str(&METRIC_COLUMNS.join(","));
         s.push_str(if knee { ",max_knee_torque_nm\n" } else { "\n" });
         for (k, c) in self.cells.iter().enumerate() {
             for v in self.point(k) {

@@ -21,9 +21,11 @@ from __future__ import annotations
 
 import numbers
 import os
+import re
+import sys
 import warnings
 from collections.abc import Mapping
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -85,8 +87,10 @@ KNEE_SERIES_COLUMNS: Tuple[str, ...] = (
     "motor_speed_radps",
 )
 
-Grid = Union[str, Sequence[float]]
-"""An `A:B:STEP` grid (both ends included): that text, or `(start, stop, step)`."""
+Grid = Union[str, Tuple[float, float, float]]
+"""An `A:B:STEP` grid (both ends included): that text, or the tuple `(start, stop, step)`.
+Where values are taken too (`sweep`'s angles and `over`), a list or a NumPy array is the
+values themselves."""
 
 
 class _Default(float):
@@ -162,7 +166,9 @@ def _leg_given(leg: Mapping) -> Dict[str, Any]:
 
 
 def _tol(rtol, method) -> Dict[str, Any]:
-    return {"rtol": rtol, "method": method}
+    if method is not None and not isinstance(method, str):
+        raise TypeError(f"method: expected a str such as 'spectral', got {type(method).__name__}")
+    return {"rtol": _real("rtol", rtol), "method": method}
 
 
 def _params(params: Optional[Mapping]) -> List[Tuple[Any, Any]]:
@@ -176,6 +182,186 @@ def _params(params: Optional[Mapping]) -> List[Tuple[Any, Any]]:
 def _floats(data: bytes) -> np.ndarray:
     # The native side sends native-endian f64; copy so the array is writable.
     return np.frombuffer(data, dtype=np.float64).copy()
+
+
+# --- Errors in Python's terms -------------------------------------------------------------
+# The native side raises the CLI's messages, which name its flags; a Python caller gave
+# keywords. Each flag is rewritten as the keyword that sets it (the model's and the leg's as
+# their dict keys), and PyO3's extraction errors lose Rust's type names.
+
+_FLAG_KEYWORDS: Dict[str, str] = {
+    "param": "params",
+    "mass": 'model["mass_kg"]',
+    "leg-length": 'model["leg_length_m"]',
+    "stiffness": 'model["stiffness_n_per_m"]',
+    "gravity": 'model["gravity_mps2"]',
+    "thigh": 'leg["thigh_m"]',
+    "shank": 'leg["shank_m"]',
+    "gear": 'leg["gear"]',
+    "action": "actions",
+    "3d": "three_d",
+}
+
+# Where a function's keyword differs from the table above (`scan(param=...)` is one name).
+_FUNCTION_KEYWORDS: Dict[str, Dict[str, str]] = {"scan": {"param": "param"}}
+
+# `--flag`, with clap's `<VALUE>` after it (`'--rtol <RTOL>'`), as clap or pmb writes it.
+_FLAG = re.compile(r"--(3d|[a-z][a-z0-9]*(?:-[a-z0-9]+)*)(?: <[^>]*>)?")
+
+
+def _python_terms(message: str, function: str) -> str:
+    """`message` with the CLI's flags as `function`'s keywords."""
+    table = {**_FLAG_KEYWORDS, **_FUNCTION_KEYWORDS.get(function, {})}
+    return _FLAG.sub(lambda m: table.get(m.group(1), m.group(1).replace("-", "_")), message)
+
+
+# A wrong type PyO3 refused in a dict argument: `failed to extract field TouchDownArg.vx`,
+# the reason (`must be real number, not str`) its cause. The Python layer checks the types
+# before, so this is the fallback.
+_EXTRACT = re.compile(r"failed to extract field (\w+)\.(\w+)")
+# The dict argument each native struct is, when its fields are keys of a keyword's dict.
+_STRUCT_KEYWORDS = {"ModelArg": "model", "LegArg": "leg"}
+
+
+def _type_terms(error: TypeError) -> str:
+    """PyO3's extraction message as `keyword: why`, without Rust's type names."""
+    message = str(error)
+    m = _EXTRACT.search(message)
+    if m is None:
+        return message
+    struct, field = m.groups()
+    name = f'{_STRUCT_KEYWORDS[struct]}["{field}"]' if struct in _STRUCT_KEYWORDS else field
+    why = str(error.__cause__) if error.__cause__ is not None else "a value of the wrong type"
+    return f"{name}: {why}"
+
+
+class _Native:
+    """`_pmb` with its errors in Python's terms (see `_python_terms`)."""
+
+    def __getattr__(self, function: str):
+        native = getattr(_pmb, function)
+
+        def call(*args, **kwargs):
+            try:
+                return native(*args, **kwargs)
+            except InfeasibleError as e:
+                again = InfeasibleError(_python_terms(str(e), function))
+                again.kind, again.t_s = e.kind, e.t_s
+                raise again from None
+            except ValueError as e:
+                raise ValueError(_python_terms(str(e), function)) from None
+            except TypeError as e:
+                raise TypeError(_type_terms(e)) from None
+
+        return call
+
+
+_native = _Native()
+
+
+# --- Grids and values ---------------------------------------------------------------------
+
+def _grid(name: str, value) -> str:
+    """A grid where only a grid is taken: the text "A:B:STEP" or the tuple (start, stop, step),
+    both ends included."""
+    if isinstance(value, str):
+        return value
+    if isinstance(value, tuple):
+        if len(value) != 3:
+            raise ValueError(
+                f"{name}: a tuple is a grid (start, stop, step), got {len(value)} item(s)"
+            )
+        a, b, step = (float(_real(f"{name}[{k}]", v)) for k, v in enumerate(value))
+        return f"{a!r}:{b!r}:{step!r}"
+    if isinstance(value, (list, np.ndarray)):
+        raise ValueError(
+            f"{name}: takes a grid, (start, stop, step) or \"A:B:STEP\", not a list of values"
+        )
+    raise TypeError(
+        f"{name}: expected a grid (start, stop, step) or \"A:B:STEP\", got {type(value).__name__}"
+    )
+
+
+def _is_values(value) -> bool:
+    """Whether `value` is a list of values (a list, a NumPy array, another sequence), not a
+    grid (a str or a tuple) nor one number."""
+    if isinstance(value, (str, tuple, bytes)) or np.ndim(value) == 0:
+        return False
+    return isinstance(value, (list, np.ndarray, Sequence))
+
+
+def _grid_or_values(name: str, value) -> str:
+    """A grid (a str "A:B:STEP" or a tuple (start, stop, step)), the values themselves (a list
+    or a NumPy array, in increasing order) or one number, as `pmb sweep --over` reads it."""
+    if not _is_values(value):
+        if isinstance(value, (str, tuple)):
+            return _grid(name, value)
+        return repr(float(_real(name, value.item() if isinstance(value, np.ndarray) else value)))
+    values = list(np.asarray(value, dtype=object).ravel())
+    if not values:
+        raise ValueError(f"{name}: no values")
+    return ",".join(repr(float(_real(f"{name}[{k}]", v))) for k, v in enumerate(values))
+
+
+# --- Progress ------------------------------------------------------------------------------
+
+class _Bar:
+    """`progress=True`: a tqdm bar when tqdm is installed (imported only then), else a line on
+    standard error rewritten in place."""
+
+    def __init__(self, what: str):
+        self.what = what
+        self.bar = None
+        self.plain = False
+        self.closed = False
+
+    def __call__(self, done: int, total: int) -> None:
+        if self.bar is None and not self.plain:
+            try:
+                from tqdm.auto import tqdm
+            except ImportError:
+                self.plain = True
+            else:
+                self.bar = tqdm(total=total, desc=self.what, unit="cell")
+        if self.bar is not None:
+            self.bar.update(done - self.bar.n)
+        else:
+            sys.stderr.write(f"\r{self.what}: {done}/{total} cells ({100.0 * done / max(total, 1):.0f}%)")
+            sys.stderr.flush()
+        if done == total:
+            self.close()
+
+    def close(self) -> None:
+        if self.closed:
+            return
+        self.closed = True
+        if self.bar is not None:
+            self.bar.close()
+        elif self.plain:
+            sys.stderr.write("\n")
+            sys.stderr.flush()
+
+
+def _progress(progress, what: str):
+    """`progress=`: None/False (none), True (a bar, `_Bar`) or a callable `(done, total)`."""
+    if progress is None or progress is False:
+        return None
+    if progress is True:
+        return _Bar(what)
+    if callable(progress):
+        return progress
+    raise TypeError(
+        f"progress: expected a callable (done, total), True or None, got {type(progress).__name__}"
+    )
+
+
+def _with_progress(call, progress):
+    """Runs `call(progress)`, closing a bar that an error left open."""
+    try:
+        return call(progress)
+    finally:
+        if isinstance(progress, _Bar):
+            progress.close()
 
 
 class _Record:
@@ -447,9 +633,17 @@ class SweepResult:
     "theta0-deg" and "beta0-deg"; a general sweep's `theta0_deg`/`beta0_deg` are empty
     unless swept).
 
-    `cot`, `max_force_n` (N) and `max_knee_torque_nm` (N m; NaN everywhere unless the sweep
-    was given a `leg`): NaN where the cell is infeasible; `feasible` (bool); `reason`
-    (str: the failure's kind, "" where feasible); `failure_t_s` (s, NaN where none).
+    Every column of the CLI's sweep.csv, by its name there, one value per cell: `cot`,
+    `max_force_n` (N), `stance_time_s` (s), `step_length_m` (m), `humps` (a count, as
+    float64), `start_force_n`, `mid_force_n` (N), `work_j` (J), `ni` (the combined index),
+    `verification_error_m` (m; NaN unless `verify`), `step_frequency_hz` (Hz) and
+    `max_knee_torque_nm` (N m; NaN everywhere unless the sweep was given a `leg`): NaN where
+    the cell is infeasible (the CSV's empty cell); `feasible`, `periodic` and
+    `within_step_frequency_limit` (bool; False where infeasible); `reason` (str: the failure's
+    kind, "" where feasible), `profile` (str, "" where infeasible); `failure_t_s` (s, NaN where
+    none). `columns` maps each CSV column, in the CSV's order, to its array, the axes'
+    columns (`theta0_deg`, `speed_mps`, `param_a`, ...) included as per-cell values;
+    `to_dict()` and `to_pandas()` give one row per cell, as the CSV.
     `summary` is the dict of the CLI's summary.json (the optima, counts by reason, NI).
     For Matplotlib's contourf(x, y, z) over (theta0, beta0), pass `z = cot.T`.
     """
@@ -463,20 +657,66 @@ class SweepResult:
     feasible: np.ndarray
     reason: np.ndarray
     failure_t_s: np.ndarray
+    stance_time_s: np.ndarray
+    step_length_m: np.ndarray
+    humps: np.ndarray
+    profile: np.ndarray
+    start_force_n: np.ndarray
+    mid_force_n: np.ndarray
+    work_j: np.ndarray
+    ni: np.ndarray
+    periodic: np.ndarray
+    verification_error_m: np.ndarray
+    step_frequency_hz: np.ndarray
+    within_step_frequency_limit: np.ndarray
+    columns: Dict[str, np.ndarray]
     summary: Dict[str, Any]
+
+    _FLOATS = (
+        "cot", "max_force_n", "max_knee_torque_nm", "failure_t_s", "stance_time_s",
+        "step_length_m", "humps", "start_force_n", "mid_force_n", "work_j", "ni",
+        "verification_error_m", "step_frequency_hz",
+    )
+    _BOOLS = ("feasible", "periodic", "within_step_frequency_limit")
+    _STRINGS = ("reason", "profile")
 
     def __init__(self, raw: Dict[str, Any]):
         self.theta0_deg = _floats(raw["theta0_deg"])
         self.beta0_deg = _floats(raw["beta0_deg"])
         self.axes = {name: _floats(values) for name, values in raw["axes"]}
         shape = tuple(len(v) for v in self.axes.values())
-        self.cot = _floats(raw["cot"]).reshape(shape)
-        self.max_force_n = _floats(raw["max_force_n"]).reshape(shape)
-        self.max_knee_torque_nm = _floats(raw["max_knee_torque_nm"]).reshape(shape)
-        self.failure_t_s = _floats(raw["failure_t_s"]).reshape(shape)
-        self.feasible = np.array(raw["feasible"], dtype=bool).reshape(shape)
-        self.reason = np.array(raw["reason"], dtype=str).reshape(shape)
+        for name in self._FLOATS:
+            setattr(self, name, _floats(raw[name]).reshape(shape))
+        for name in self._BOOLS:
+            setattr(self, name, np.array(raw[name], dtype=bool).reshape(shape))
+        for name in self._STRINGS:
+            setattr(self, name, np.array(raw[name], dtype=str).reshape(shape))
         self.summary = raw["summary"]
+        names = raw["columns"]
+        axes = len(self.axes)
+        points = _floats(raw["points"]).reshape(-1, axes) if axes else np.empty((0, 0))
+        self.columns = {
+            name: points[:, k].reshape(shape) for k, name in enumerate(names[:axes])
+        }
+        self.columns.update((name, getattr(self, name)) for name in names[axes:])
+
+    def to_dict(self) -> Dict[str, List[Any]]:
+        """sweep.csv as a dict: column name -> list, one entry per cell in the CSV's order (the
+        first axis outermost); NaN, "" and False where the CSV leaves an infeasible cell empty
+        (see the class)."""
+        return {name: a.ravel().tolist() for name, a in self.columns.items()}
+
+    def to_pandas(self):
+        """sweep.csv as a pandas DataFrame, one row per cell (`to_dict()`'s columns). Needs
+        pandas, imported only here."""
+        try:
+            import pandas
+        except ImportError as e:
+            raise ImportError(
+                "SweepResult.to_pandas() needs pandas, which is not installed "
+                "(pip install pandas); to_dict() gives the same columns without it"
+            ) from e
+        return pandas.DataFrame(self.to_dict())
 
     def __repr__(self) -> str:
         s = self.summary
@@ -551,7 +791,7 @@ class Family:
         self.text = text
         #: The name the functions take for it (the declared name in the CLI's style;
         #: `NAME-declared` when a built-in has that name, with a warning).
-        self.name, warning = _pmb.declare(text)
+        self.name, warning = _native.declare(text)
         if warning:
             warnings.warn(warning, stacklevel=2)
 
@@ -630,7 +870,7 @@ def gait(
     The result's series (`Gait.series()`) is recorded in the same run.
     Raises ValueError (bad argument), InfeasibleError (no gait), TypeError.
     """
-    fields, series = _pmb.gait(
+    fields, series = _native.gait(
         _family(family),
         touchdown=_touchdown(theta0_deg, vx, vy, speed, beta0_deg),
         params=_params(params),
@@ -653,7 +893,7 @@ def table1(*, rtol: float = 1e-10, method: Optional[str] = None) -> List[Gait]:
     """docs/model.md's Table 1: the seven families' gaits at vx0 3 m/s, vy0 -0.5 m/s and the
     SLIP periodic attack angle, in the paper's order (`pmb table1 --json`). `method` is the
     path families' planner (SLIP is planned in time)."""
-    return [Gait(row) for row in _pmb.table1(tol=_tol(rtol, method))]
+    return [Gait(row) for row in _native.table1(tol=_tol(rtol, method))]
 
 
 def report(out: Union[str, "os.PathLike[str]"], *, method: Optional[str] = None) -> Dict[str, Any]:
@@ -662,7 +902,7 @@ def report(out: Union[str, "os.PathLike[str]"], *, method: Optional[str] = None)
     `{"markdown": str, "html": str, "figures": [str, ...]}`. `method` is the path families'
     planner ("spectral", the default, or "time"). Takes seconds; releases the GIL.
     Raises ValueError (a bad folder or method) or InfeasibleError (a study failed)."""
-    return _pmb.report(os.fspath(out), method=method)
+    return _native.report(os.fspath(out), method=method)
 
 
 def transition(
@@ -683,7 +923,7 @@ def transition(
     Raises ValueError (bad argument) or InfeasibleError (kind `no-transition` when no number
     of steps up to `max_steps` works).
     """
-    fields = _pmb.transition(
+    fields = _native.transition(
         from_speed,
         to_speed,
         vy=vy,
@@ -699,7 +939,7 @@ def families() -> List[Dict[str, Any]]:
     """The families `pmb` knows (`pmb families --json`): the built-ins and those declared in
     this process with `pmb.Family`, each `{"family", "label", "params"}` with the parameters'
     defaults."""
-    return _pmb.families()
+    return _native.families()
 
 
 def steps(
@@ -738,7 +978,7 @@ def steps(
         if len(p) not in (2, 3):
             raise ValueError(f"push: give (K, DVX) or (K, DVX, DVZ), got {p!r}")
         pushes.append((int(p[0]), float(p[1]), float(p[2]) if len(p) == 3 else None))
-    fields = _pmb.steps(
+    fields = _native.steps(
         None if family is None else _family(family),
         steps=int(steps),
         policy=policy,
@@ -782,7 +1022,7 @@ def stability(
     (`pmb stability --3d`). The touch-down keywords are `pmb.gait`'s.
     Raises ValueError (bad argument) or InfeasibleError.
     """
-    fields = _pmb.stability(
+    fields = _native.stability(
         None if family is None else _family(family),
         policy=policy,
         three_d=bool(three_d),
@@ -811,50 +1051,75 @@ def sweep(
     verify: bool = False,
     max_step_frequency: Optional[float] = None,
     leg: Optional[Mapping[str, float]] = None,
+    progress: Union[bool, Callable[[int, int], Any], None] = None,
 ) -> SweepResult:
     """Sweeps a path family over attack angles x velocity angles at one touch-down speed, in
     parallel (`pmb sweep`; docs/model.md "Other studies the paper makes"). The defaults are
     the paper's grid: both angles 1..34 deg in 1 deg steps at 3 m/s.
 
-    theta0_deg, beta0_deg: (start, stop, step) in deg, or "A:B:STEP"; both ends included.
+    theta0_deg, beta0_deg: the grid (start, stop, step) in deg or its text "A:B:STEP" (both
+        ends included), or the values themselves as a list or a NumPy array (then the sweep is
+        the general one over both angles, `over`, at `speed` or 3 m/s).
     verify: replay every cell through the forward dynamics (doubles the cost).
     max_step_frequency: leave cells above this step frequency, Hz, out of the optima.
     leg: a two-segment leg as for `gait` ({} for the default one): each cell's largest knee
         torque (`max_knee_torque_nm`; a cell the leg cannot carry is infeasible).
-    over: the general sweep (`pmb sweep --over`): variable name -> its values, as the text
-        "A:B:STEP" (both ends included) or "v1,v2,..." or a sequence of values, in order (the
-        first outermost), e.g. {"speed": "2:4:1", "param:a": [-20, -12]}; names: theta0-deg,
+    over: the general sweep (`pmb sweep --over`): variable name -> its values, in order (the
+        first outermost): a grid (start, stop, step) or its text "A:B:STEP" (both ends
+        included), the values themselves as a list or a NumPy array (increasing), the text
+        "v1,v2,...", or one number; e.g. {"speed": (2, 4, 1), "param:a": [-20, -12]}; names: theta0-deg,
         beta0-deg, speed, vx, vy, mass, leg-length, stiffness, gravity, param:NAME. Variables
         not swept take `gait`'s defaults, or `theta0_deg`, `beta0_deg`, `speed`, `vx`, `vy`
         (one value each), `params` and `model`.
+    progress: a callable `progress(done, total)` (cells), called at most 10 times a second
+        and last with (total, total); or True for a bar (tqdm's when installed, else a line on
+        standard error). An exception it raises is raised when the sweep has ended.
     Other arguments as for `gait`. An infeasible cell is a result, not an error.
     """
-    axes = []
-    if over is None:
+    if over is not None and not isinstance(over, Mapping):
+        raise TypeError(f"over: expected a dict NAME -> grid or values, got {type(over).__name__}")
+    over = dict(over or {})
+    if over:
+        for name, value in (("theta0_deg", theta0_deg), ("beta0_deg", beta0_deg)):
+            if value is not None and (_is_values(value) or isinstance(value, (str, tuple))):
+                raise ValueError(
+                    f"{name}: with over, one value (sweep it with over={{{name.replace('_', '-')!r}: ...}})"
+                )
+        # One value each (`repr` reads back to the same float).
+        theta0_deg = None if theta0_deg is None else repr(float(_real("theta0_deg", theta0_deg)))
+        beta0_deg = None if beta0_deg is None else repr(float(_real("beta0_deg", beta0_deg)))
+    else:
         # The paper's grid: both angles 1..34 deg in 1 deg steps (at the CLI's 3 m/s).
         theta0_deg = (1.0, 34.0, 1.0) if theta0_deg is None else theta0_deg
         beta0_deg = (1.0, 34.0, 1.0) if beta0_deg is None else beta0_deg
-    else:
-        for name, values in over.items():
-            text = values if isinstance(values, str) else ",".join(repr(float(v)) for v in values)
-            axes.append((name, text))
-        # One value each (`repr` reads back to the same float).
-        theta0_deg = None if theta0_deg is None else repr(float(theta0_deg))
-        beta0_deg = None if beta0_deg is None else repr(float(beta0_deg))
-    raw = _pmb.sweep(
-        _family(family),
-        theta0_deg=theta0_deg,
-        beta0_deg=beta0_deg,
-        speed=speed,
-        over=axes,
-        vx=vx,
-        vy=vy,
-        params=_params(params),
-        model=_model(model),
-        tol=_tol(rtol, method),
-        verify=verify,
-        max_step_frequency=max_step_frequency,
-        leg=None if leg is None else _leg_given(leg),
+        if _is_values(theta0_deg) or _is_values(beta0_deg):
+            # Values given as such: the general sweep over both angles, at the two-angle
+            # sweep's speed (the same cells; its summary names the axes as `over`).
+            over = {"theta0-deg": theta0_deg, "beta0-deg": beta0_deg}
+            theta0_deg = beta0_deg = None
+            speed = 3.0 if speed is None else speed
+        else:
+            theta0_deg = _grid("theta0_deg", theta0_deg)
+            beta0_deg = _grid("beta0_deg", beta0_deg)
+    axes = [(name, _grid_or_values(f"over[{name!r}]", v)) for name, v in over.items()]
+    raw = _with_progress(
+        lambda bar: _native.sweep(
+            _family(family),
+            theta0_deg=theta0_deg,
+            beta0_deg=beta0_deg,
+            speed=_real("speed", speed, optional=True),
+            over=axes,
+            vx=_real("vx", vx, optional=True),
+            vy=_real("vy", vy, optional=True),
+            params=_params(params),
+            model=_model(model),
+            tol=_tol(rtol, method),
+            verify=verify,
+            max_step_frequency=_real("max_step_frequency", max_step_frequency, optional=True),
+            leg=None if leg is None else _leg_given(leg),
+            progress=bar,
+        ),
+        _progress(progress, "pmb.sweep"),
     )
     return SweepResult(raw)
 
@@ -904,7 +1169,7 @@ def optimize(
         raise TypeError(f"vary: expected a dict NAME -> (lo, hi), got {type(vary).__name__}")
     if isinstance(subject_to, str):
         raise TypeError("subject_to: expected a list of limits such as ['knee-torque<=300']")
-    fields = _pmb.optimize(
+    fields = _native.optimize(
         _family(family),
         params=list(params.items()),
         minimize=minimize,
@@ -941,10 +1206,10 @@ def scan(
     included) and locates where the leg-force profile turns from single- to double-hump
     (`pmb scan --json`). Other arguments as for `gait`; `verify` replays every gait.
     """
-    fields = _pmb.scan(
+    fields = _native.scan(
         _family(family),
         param=param,
-        range=range,
+        range=_grid("range", range),
         touchdown=_touchdown(theta0_deg, vx, vy, speed, beta0_deg),
         model=_model(model),
         tol=_tol(rtol, method),
@@ -965,6 +1230,7 @@ def viability(
     model: Optional[Mapping[str, float]] = None,
     rtol: float = 1e-10,
     method: Optional[str] = None,
+    progress: Union[bool, Callable[[int, int], Any], None] = None,
 ) -> ViabilityResult:
     """The Q-map of a policy over apex states x actions, its viable set and the viability
     measure (`pmb viability`; docs/model.md "Viability: the Q-map and its viable set"), in
@@ -977,19 +1243,25 @@ def viability(
     actions: NAME -> grid; "theta0-deg" (deg) is required; for deadbeat "target-height" (m)
         and "target-speed" (m/s); for symmetric a family parameter by its name.
     params: parameters held fixed; max_force: the largest leg force a successful step may
-        need, N. Other arguments as for `gait`.
+        need, N. progress: as for `sweep` (cells of the Q-map). Other arguments as for `gait`.
+    The grids are grids only (the map finds a landing's nearest state by the step): a list of
+    values is refused.
     """
     if not isinstance(actions, Mapping):
         raise TypeError(f"actions: expected a dict NAME -> grid, got {type(actions).__name__}")
-    raw = _pmb.viability(
-        None if family is None else _family(family),
-        policy=policy,
-        height=height,
-        speed=speed,
-        actions=list(actions.items()),
-        params=_params(params),
-        max_force=max_force,
-        model=_model(model),
-        tol=_tol(rtol, method),
+    raw = _with_progress(
+        lambda bar: _native.viability(
+            None if family is None else _family(family),
+            policy=policy,
+            height=_grid("height", height),
+            speed=_grid("speed", speed),
+            actions=[(name, _grid(f"actions[{name!r}]", g)) for name, g in actions.items()],
+            params=_params(params),
+            max_force=_real("max_force", max_force, optional=True),
+            model=_model(model),
+            tol=_tol(rtol, method),
+            progress=bar,
+        ),
+        _progress(progress, "pmb.viability"),
     )
     return ViabilityResult(raw)

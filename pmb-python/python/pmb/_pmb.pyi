@@ -1,7 +1,7 @@
 """Type stubs of the native module `pmb._pmb` (pmb-python/src/lib.rs). Use `pmb` itself: its
 functions wrap these and are documented there."""
 
-from typing import Any, Dict, List, Optional, Sequence, Tuple, TypedDict, Union
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, TypedDict, Union
 
 __version__: str
 
@@ -115,6 +115,7 @@ def sweep(
     over: Sequence[Tuple[str, str]] = ...,
     vx: Optional[float] = None,
     vy: Optional[float] = None,
+    progress: Optional[Callable[[int, int], Any]] = None,
 ) -> Dict[str, Any]: ...
 def viability(
     family: Optional[str] = None,
@@ -127,6 +128,7 @@ def viability(
     max_force: Optional[float] = None,
     model: _Model = ...,
     tol: _Tol = ...,
+    progress: Optional[Callable[[int, int], Any]] = None,
 ) -> Dict[str, Any]: ...
 def optimize(
     family: str,
