@@ -395,7 +395,7 @@ pub fn contour_map_svg(map: &ContourMap, width: u32, height: u32) -> Result<Stri
                 .max()
                 .unwrap_or(0);
         let done = widest == y_tick_width;
-        layout = Some((frame, x_ticks(x, pw), yt));
+        layout = Some((frame, x_ticks(x, pw, 0.0), yt));
         if done {
             break;
         }

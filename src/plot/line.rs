@@ -9,7 +9,7 @@ use super::style::{
     self, FONT, LEGEND_SIZE, LineStyle, Rgb, TICK_SIZE, TITLE_BAND, TickAxis, format_tick,
     nice_ticks, px, text_width,
 };
-use super::{Frame, PlotError, in_rect};
+use super::{Frame, PlotError, X_AREA, in_rect};
 
 /// One curve of a line chart.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -23,6 +23,9 @@ pub struct Series {
     /// Markers along the line (a few, spread evenly along its length and staggered between
     /// series), so that curves lying on top of each other stay distinguishable.
     pub marker: Option<Shape>,
+    /// Markers on every data point instead (the series' shape, a circle without one): for
+    /// series of discrete samples (one value per step), where the line only guides the eye.
+    pub at_points: bool,
 }
 
 impl Series {
@@ -34,7 +37,14 @@ impl Series {
             style: LineStyle::Solid,
             color: None,
             marker: None,
+            at_points: false,
         }
+    }
+
+    /// Markers on every data point ([`Series::at_points`]).
+    pub fn marked_at_points(mut self) -> Self {
+        self.at_points = true;
+        self
     }
 
     pub fn with_marker(mut self, shape: Shape) -> Self {
@@ -66,6 +76,8 @@ pub struct LineChart {
     pub aspect_equal: bool,
     /// Annotated points `(x, y, label)`, drawn as rings with their label beside them.
     pub markers: Vec<(f64, f64, String)>,
+    /// The x axis counts (steps, say): its ticks at whole numbers only.
+    pub integer_x: bool,
 }
 
 impl LineChart {
@@ -89,6 +101,12 @@ impl LineChart {
 
     pub fn with_marker(mut self, x: f64, y: f64, label: impl Into<String>) -> Self {
         self.markers.push((x, y, label.into()));
+        self
+    }
+
+    /// Ticks at whole numbers only on the x axis ([`LineChart::integer_x`]).
+    pub fn with_integer_x(mut self) -> Self {
+        self.integer_x = true;
         self
     }
 
@@ -159,6 +177,10 @@ enum Corner {
     UpperLeft,
     LowerRight,
     LowerLeft,
+    /// Outside the plotting area, beside it on the right (top aligned).
+    Right,
+    /// Outside the plotting area, under the x axis' description (centred).
+    Below,
 }
 
 /// Gap between the legend box and the plotting area's border, in pixels.
@@ -182,28 +204,38 @@ fn plan(chart: &LineChart, width: u32, height: u32) -> Result<Plan, PlotError> {
     let mut y_tick_width = 40;
     let mut attempt = 0;
     loop {
-        let frame = Frame::new(width, height, y_tick_width, 24);
-        let (pw, ph) = frame.check()?;
+        let mut frame = Frame::new(width, height, y_tick_width, 24);
+        let (mut pw, mut ph) = frame.check()?;
+        let mut legend = None;
+        if let Some((lw, lh)) = legend_size {
+            let (mut x, mut y) = (padded(x_data), padded(y_data));
+            if chart.aspect_equal {
+                equalize(&mut x, &mut y, pw, ph);
+            }
+            let (corner, hits) = best_corner(chart, x, y, (pw, ph), (lw, lh));
+            // Every corner covers data: the legend goes outside the plotting area (beside
+            // it, or under it when that would leave the plot too narrow), and the data keep
+            // their ranges.
+            let corner = if hits == 0 {
+                corner
+            } else if f64::from(width) - f64::from(frame.margin_right) - pw
+                + f64::from(lw)
+                + 2.0 * LEGEND_GAP
+                <= 0.45 * f64::from(width)
+            {
+                frame.margin_right += lw as u32 + 2 * LEGEND_GAP as u32;
+                Corner::Right
+            } else {
+                frame.margin_bottom += lh as u32 + LEGEND_GAP as u32;
+                Corner::Below
+            };
+            (pw, ph) = frame.check()?;
+            legend = Some((corner, lw, lh));
+        }
         let mut x = padded(x_data);
         let mut y = padded(y_data);
         if chart.aspect_equal {
             equalize(&mut x, &mut y, pw, ph);
-        }
-        let mut legend = None;
-        if let Some((lw, lh)) = legend_size {
-            let (corner, hits) = best_corner(chart, x, y, (pw, ph), (lw, lh));
-            let corner = if hits > 0 && f64::from(lh) + 2.0 * LEGEND_GAP < 0.4 * ph {
-                // Every corner covers data: make room with an empty band along the top.
-                let band = (f64::from(lh) + 2.0 * LEGEND_GAP) / ph;
-                y.1 = y.0 + (y.1 - y.0) / (1.0 - band);
-                if chart.aspect_equal {
-                    equalize(&mut x, &mut y, pw, ph);
-                }
-                Corner::UpperRight
-            } else {
-                corner
-            };
-            legend = Some((corner, lw, lh));
         }
         let y_ticks = nice_ticks(y.0, y.1, ((ph / 55.0) as usize).clamp(4, 10));
         let widest = y_ticks
@@ -214,7 +246,7 @@ fn plan(chart: &LineChart, width: u32, height: u32) -> Result<Plan, PlotError> {
             .unwrap_or(0);
         attempt += 1;
         if widest == y_tick_width || attempt == 3 {
-            let x_ticks = x_ticks(x, pw);
+            let x_ticks = x_ticks(x, pw, if chart.integer_x { 1.0 } else { 0.0 });
             return Ok(Plan {
                 frame,
                 x,
@@ -228,11 +260,12 @@ fn plan(chart: &LineChart, width: u32, height: u32) -> Result<Plan, PlotError> {
     }
 }
 
-/// As many x ticks as fit side by side with room between their labels.
-pub(crate) fn x_ticks(x: (f64, f64), pw: f64) -> (Vec<f64>, usize) {
+/// As many x ticks as fit side by side with room between their labels, at least `min_step`
+/// apart (1: whole numbers only; 0: any step).
+pub(crate) fn x_ticks(x: (f64, f64), pw: f64, min_step: f64) -> (Vec<f64>, usize) {
     let mut n = ((pw / 80.0) as usize).clamp(5, 10);
     loop {
-        let (ticks, d) = nice_ticks(x.0, x.1, n);
+        let (ticks, d) = style::nice_ticks_from(x.0, x.1, n, min_step);
         let widest = ticks
             .iter()
             .map(|&v| text_width(&format_tick(v, d), TICK_SIZE))
@@ -294,15 +327,19 @@ fn legend_size(chart: &LineChart) -> Option<(i32, i32)> {
     Some((w, h))
 }
 
-/// The legend's rectangle in plot pixels (origin top left) for a corner.
+/// The legend's rectangle in plot pixels (origin top left) for a corner ([`Corner::Below`]
+/// clears the x axis' label area).
 fn corner_rect(corner: Corner, (pw, ph): (f64, f64), (lw, lh): (i32, i32)) -> [f64; 4] {
     let (lw, lh) = (f64::from(lw), f64::from(lh));
     let x0 = match corner {
         Corner::UpperLeft | Corner::LowerLeft => LEGEND_GAP,
+        Corner::Right => pw + LEGEND_GAP,
+        Corner::Below => (0.5 * (pw - lw)).max(0.0),
         _ => pw - LEGEND_GAP - lw,
     };
     let y0 = match corner {
-        Corner::UpperLeft | Corner::UpperRight => LEGEND_GAP,
+        Corner::UpperLeft | Corner::UpperRight | Corner::Right => LEGEND_GAP,
+        Corner::Below => ph + f64::from(X_AREA),
         _ => ph - LEGEND_GAP - lh,
     };
     [x0, y0, x0 + lw, y0 + lh]
@@ -419,7 +456,12 @@ fn render(chart: &LineChart, plan: &Plan) -> Result<String, PlotError> {
             let color = s.color.unwrap_or_else(|| style::palette(k));
             let pts: Vec<(f64, f64)> = s.points.iter().map(|&p| map.pixel(p)).collect();
             polyline(&mut curves, &pts, color, 2.0, 1.0, s.style.dash_array());
-            if pts.len() == 1 {
+            if s.at_points {
+                for &p in &pts {
+                    let shape = s.marker.unwrap_or(Shape::Circle);
+                    marker(&mut marks, shape, p, MARKER_RADIUS, color);
+                }
+            } else if pts.len() == 1 {
                 marker(&mut marks, Shape::Circle, pts[0], 4.0, color);
             } else if let Some(shape) = s.marker {
                 let phase = (k as f64 + 0.5) / n_series;
@@ -708,6 +750,186 @@ mod tests {
             matches!(corner, Corner::UpperLeft | Corner::LowerRight),
             "{corner:?}"
         );
+    }
+
+    /// The `<text>` elements of an SVG: the start tag and the trimmed content.
+    pub(crate) fn texts(svg: &str) -> Vec<(&str, &str)> {
+        svg.split("<text")
+            .skip(1)
+            .map(|chunk| {
+                let close = chunk.find('>').unwrap();
+                let end = chunk.find("</text>").unwrap();
+                (&chunk[..close], chunk[close + 1..end].trim())
+            })
+            .collect()
+    }
+
+    /// The value of `name="..."` in a start tag.
+    pub(crate) fn attr<'a>(tag: &'a str, name: &str) -> Option<&'a str> {
+        let key = format!(" {name}=\"");
+        let start = tag.find(&key)? + key.len();
+        Some(&tag[start..start + tag[start..].find('"')?])
+    }
+
+    fn num(tag: &str, name: &str) -> f64 {
+        attr(tag, name).unwrap().parse().unwrap()
+    }
+
+    /// Tick labels in tick-sized text: the x axis' (centred) and the y axis' (right-aligned).
+    pub(crate) fn tick_labels(svg: &str) -> (Vec<String>, Vec<String>) {
+        let ticks = |anchor: &str| {
+            texts(svg)
+                .into_iter()
+                .filter(|(t, _)| {
+                    attr(t, "text-anchor") == Some(anchor)
+                        && attr(t, "font-size").is_some_and(|f| f.starts_with("13.7"))
+                })
+                .map(|(_, b)| b.to_string())
+                .collect::<Vec<_>>()
+        };
+        (ticks("middle"), ticks("end"))
+    }
+
+    /// The data curves (2 px polylines of more than two points, so not legend samples) as
+    /// pixel points, with their stroke colour.
+    fn curves(svg: &str) -> Vec<(String, Vec<(f64, f64)>)> {
+        svg.split("<polyline")
+            .skip(1)
+            .map(|c| &c[..c.find("/>").unwrap()])
+            .filter(|t| attr(t, "stroke-width") == Some("2"))
+            .map(|t| {
+                let pts: Vec<(f64, f64)> = attr(t, "points")
+                    .unwrap()
+                    .split_whitespace()
+                    .map(|p| {
+                        let (x, y) = p.split_once(',').unwrap();
+                        (x.parse().unwrap(), y.parse().unwrap())
+                    })
+                    .collect();
+                (attr(t, "stroke").unwrap().to_string(), pts)
+            })
+            .filter(|(_, p)| p.len() > 2)
+            .collect()
+    }
+
+    fn steps_chart(n: usize) -> LineChart {
+        let pts = |f: fn(f64) -> f64| (0..=n).map(|k| (k as f64, f(k as f64))).collect();
+        LineChart::new("Apex height", "step", "apex height (m)")
+            .with_series(Series::new("passive SLIP", pts(|k| 0.95 + 0.01 * k)).marked_at_points())
+            .with_series(Series::new("deadbeat", pts(|k| 0.95 - 0.003 * k)).marked_at_points())
+            .distinguish()
+    }
+
+    #[test]
+    fn markers_sit_on_every_data_point() {
+        let n = 8;
+        let svg = line_chart_svg(&steps_chart(n), 900, 520).unwrap();
+        let curves = curves(&svg);
+        assert_eq!(curves.len(), 2, "two curves");
+        // Series 0 is drawn with circles: one on each of its vertices, one in the legend.
+        let circles: Vec<(f64, f64)> = svg
+            .split("<circle")
+            .skip(1)
+            .map(|c| &c[..c.find("/>").unwrap()])
+            .filter(|t| attr(t, "r") == Some("4.5"))
+            .map(|t| (num(t, "cx"), num(t, "cy")))
+            .collect();
+        assert_eq!(circles.len(), n + 1 + 1, "{circles:?}");
+        for p in &curves[0].1 {
+            assert!(circles.contains(p), "no marker at data point {p:?}");
+        }
+        // Series 1's squares: as many filled paths in its colour, plus its legend sample.
+        let fill = format!("fill=\"{}\" stroke=\"#FFFFFF\"", curves[1].0);
+        assert_eq!(svg.matches(&fill).count(), n + 1 + 1);
+        // Without `at_points` the markers are the few spread along the line.
+        let mut spread = steps_chart(n);
+        spread.series.iter_mut().for_each(|s| s.at_points = false);
+        let svg = line_chart_svg(&spread, 900, 520).unwrap();
+        assert_eq!(svg.matches("r=\"4.5\"").count(), MARKERS_PER_SERIES + 1);
+    }
+
+    #[test]
+    fn step_axes_have_whole_number_ticks() {
+        // Steps 0..3 on 900 px: free ticks would fall every 0.5 step.
+        let free = line_chart_svg(&steps_chart(3), 900, 520).unwrap();
+        let (x, _) = tick_labels(&free);
+        assert!(x.iter().any(|l| l.contains('.')), "{x:?}");
+        let whole = line_chart_svg(&steps_chart(3).with_integer_x(), 900, 520).unwrap();
+        let (x, y) = tick_labels(&whole);
+        assert_eq!(x, ["0", "1", "2", "3"], "x ticks {x:?}");
+        assert!(
+            y.iter().any(|l| l.contains('.')),
+            "y keeps its decimals: {y:?}"
+        );
+        // A long run: still whole numbers, and fewer of them than steps.
+        let (x, _) =
+            tick_labels(&line_chart_svg(&steps_chart(40).with_integer_x(), 900, 520).unwrap());
+        assert!(x.len() >= 4 && x.len() < 41, "{x:?}");
+        assert!(x.iter().all(|l| l.parse::<u32>().is_ok()), "{x:?}");
+    }
+
+    /// Curves along the top and the bottom of the range: every corner covers data.
+    fn crowded(labels: [&str; 3]) -> LineChart {
+        let t: Vec<f64> = (0..=100).map(|k| k as f64 * 0.002).collect();
+        let line = |f: &dyn Fn(f64) -> f64| t.iter().map(|&t| (t, f(t))).collect::<Vec<_>>();
+        LineChart::new("Leg force", "time (s)", "leg force (N)")
+            .with_series(Series::new(labels[0], line(&|_| 2445.0)))
+            .with_series(Series::new(labels[1], line(&|_| 0.0)))
+            .with_series(Series::new(labels[2], line(&|t| 12_225.0 * t)))
+            .distinguish()
+    }
+
+    #[test]
+    fn a_legend_that_fits_no_corner_leaves_the_axes_alone() {
+        let chart = crowded(["top", "bottom", "ramp"]);
+        let p = plan(&chart, 960, 600).unwrap();
+        assert_eq!(p.legend.map(|l| l.0), Some(Corner::Right));
+        assert_eq!(p.y, padded((0.0, 2445.0)), "y range stretched");
+        let svg = line_chart_svg(&chart, 960, 600).unwrap();
+        let (_, y) = tick_labels(&svg);
+        let top: f64 = y
+            .iter()
+            .map(|l| l.parse::<f64>().unwrap())
+            .fold(0.0, f64::max);
+        assert!(
+            top <= 2445.0 * 1.04,
+            "y ticks up to {top} for data up to 2445: {y:?}"
+        );
+        // The legend's labels lie right of every curve's last point.
+        let right = curves(&svg)
+            .iter()
+            .flat_map(|(_, p)| p.iter().map(|q| q.0))
+            .fold(0.0, f64::max);
+        for (tag, body) in texts(&svg) {
+            if ["top", "bottom", "ramp"].contains(&body) {
+                assert!(num(tag, "x") > right, "legend label {body} inside the plot");
+            }
+        }
+        // Too wide to go beside the plot: under it, below the x axis' description.
+        let wide = "a label much too long to go beside the plotting area, really";
+        let chart = crowded([wide, "bottom", "ramp"]);
+        assert_eq!(
+            plan(&chart, 960, 600).unwrap().legend.map(|l| l.0),
+            Some(Corner::Below)
+        );
+        let svg = line_chart_svg(&chart, 960, 600).unwrap();
+        let desc_y = texts(&svg)
+            .iter()
+            .find(|(_, b)| *b == "time (s)")
+            .map(|(t, _)| num(t, "y"))
+            .unwrap();
+        let label_y = texts(&svg)
+            .iter()
+            .find(|(_, b)| *b == wide)
+            .map(|(t, _)| num(t, "y"))
+            .unwrap();
+        assert!(label_y > desc_y, "{label_y} {desc_y}");
+        let (_, y) = tick_labels(&svg);
+        let top: f64 = y
+            .iter()
+            .map(|l| l.parse::<f64>().unwrap())
+            .fold(0.0, f64::max);
+        assert!(top <= 2445.0 * 1.04, "{y:?}");
     }
 
     #[test]

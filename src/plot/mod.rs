@@ -133,6 +133,9 @@ pub(crate) struct Frame {
     pub x_area: u32,
 }
 
+/// The bottom label area's height: tick labels and the x description.
+pub(crate) const X_AREA: u32 = 8 + style::TICK_SIZE as u32 + 12 + style::DESC_SIZE as u32 + 8;
+
 impl Frame {
     /// A frame whose left label area fits tick labels as wide as `y_tick_width`.
     pub fn new(width: u32, height: u32, y_tick_width: i32, margin_right: u32) -> Self {
@@ -144,7 +147,7 @@ impl Frame {
             margin_bottom: 8,
             margin_left: 8,
             y_area: (y_tick_width.max(0) as u32) + 12 + style::DESC_SIZE as u32 + 14,
-            x_area: 8 + style::TICK_SIZE as u32 + 12 + style::DESC_SIZE as u32 + 8,
+            x_area: X_AREA,
         }
     }
 

@@ -131,12 +131,20 @@ pub(crate) fn title_size(title: &str, width: u32) -> f64 {
 /// Tick values at a 1-2-5 step inside `[lo, hi]`, at most `max_n` of them (at least 2 where
 /// the range allows), and the number of decimals that shows the step exactly.
 pub(crate) fn nice_ticks(lo: f64, hi: f64, max_n: usize) -> (Vec<f64>, usize) {
+    nice_ticks_from(lo, hi, max_n, 0.0)
+}
+
+/// [`nice_ticks`] with a step of at least `min_step` (a power of ten, or 0 for none): with 1,
+/// whole numbers only (the 1-2-5 steps from 1 on are whole).
+pub(crate) fn nice_ticks_from(lo: f64, hi: f64, max_n: usize, min_step: f64) -> (Vec<f64>, usize) {
     let span = hi - lo;
     if !span.is_finite() || span <= 0.0 {
         return (vec![lo], 2);
     }
     let max_n = max_n.max(2);
-    let mut step = 10f64.powf((span / max_n as f64).log10().floor());
+    let mut step = 10f64
+        .powf((span / max_n as f64).log10().floor())
+        .max(min_step);
     let count = |step: f64| ((hi / step).floor() - (lo / step).ceil()) as i64 + 1;
     let mut k = 0;
     while count(step) > max_n as i64 {

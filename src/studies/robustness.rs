@@ -258,7 +258,7 @@ pub fn robustness_svg(rows: &[SpeedRow], spec: &RobustnessSpec) -> Result<String
                         .map(|r| (row.vx_mps, pick(r).max_m))
                 })
                 .collect();
-            chart = chart.with_series(Series::new(p.as_str(), pts));
+            chart = chart.with_series(Series::new(p.as_str(), pts).marked_at_points());
         }
         line_chart_svg(
             &chart.distinguish(),

@@ -181,13 +181,13 @@ pub fn apex_svg(runs: &[(FamilyRef, StepsRun)], note: &str) -> Result<String, Pl
         Policy::Symmetric => format!("symmetric re-plan ({f})"),
     };
     let panel = |title: &str, y_label: &str, value: fn(&pmb_core::steps::Apex) -> f64| {
-        let mut chart = LineChart::new(title, "step", y_label);
+        let mut chart = LineChart::new(title, "step", y_label).with_integer_x();
         for (f, r) in runs {
             let pts = apex_points(r)
                 .iter()
                 .map(|(k, a)| (*k as f64, value(a)))
                 .collect();
-            chart = chart.with_series(Series::new(label(f, r), pts));
+            chart = chart.with_series(Series::new(label(f, r), pts).marked_at_points());
         }
         line_chart_svg(&chart.distinguish(), PANEL.0, PANEL.1)
     };

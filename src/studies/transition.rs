@@ -248,7 +248,8 @@ pub fn apex_svg(study: &TransitionStudy) -> Result<String, PlotError> {
         "step",
         "apex horizontal speed (m/s)",
     )
-    .with_series(Series::new("after the step's take-off", reached))
-    .with_series(Series::new("target", targets));
+    .with_integer_x()
+    .with_series(Series::new("after the step's take-off", reached).marked_at_points())
+    .with_series(Series::new("target", targets).marked_at_points());
     line_chart_svg(&chart.distinguish(), SIZE.0, SIZE.1)
 }

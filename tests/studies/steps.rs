@@ -396,5 +396,22 @@ fn steps_out_writes_a_csv_and_a_figure_that_renders() {
             && svg.contains("symmetric re-plan")
             && svg.contains("deadbeat")
     );
+    // The step axes count: whole-number ticks only (both panels), and the ticks reach the
+    // last step.
+    let x_ticks: Vec<&str> = svg
+        .split("<text")
+        .skip(1)
+        .filter(|c| {
+            let tag = &c[..c.find('>').unwrap()];
+            tag.contains("text-anchor=\"middle\"") && tag.contains("font-size=\"13.7")
+        })
+        .map(|c| c[c.find('>').unwrap() + 1..c.find("</text>").unwrap()].trim())
+        .collect();
+    assert!(x_ticks.len() >= 8, "{x_ticks:?}");
+    assert!(
+        x_ticks.iter().all(|t| t.parse::<u32>().is_ok()),
+        "{x_ticks:?}"
+    );
+    assert!(x_ticks.contains(&"6"), "{x_ticks:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }
