@@ -6,11 +6,13 @@ use std::collections::{HashMap, VecDeque};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::layer::{Layers, PxMap, along, halo_text, polyline};
-use super::line::{draw_marker, draw_title, x_ticks};
+use std::fmt::Write;
+
+use super::layer::{Layers, PxMap, along, halo_text, hex, n, polyline};
+use super::line::{PxRect, draw_marker, draw_title, x_ticks};
 use super::style::{
-    self, DESC_SIZE, FONT, INFEASIBLE, TICK_SIZE, TITLE_BAND, TickAxis, format_tick, nice_ticks,
-    px, text_width, viridis,
+    self, DESC_SIZE, FONT, INFEASIBLE, Rgb, TICK_SIZE, TITLE_BAND, TickAxis, format_tick,
+    nice_ticks, px, text_width, viridis,
 };
 use super::{Frame, PlotError};
 
@@ -100,8 +102,9 @@ pub struct ContourMap {
     pub levels: usize,
     /// How values map to colours.
     pub scale: ColorScale,
-    /// A marked point `(x, y, label)`, e.g. the optimum.
-    pub marker: Option<(f64, f64, String)>,
+    /// Marked points `(x, y, label)`, e.g. the optima, each a ring with its label beside it
+    /// (the labels placed off each other).
+    pub markers: Vec<(f64, f64, String)>,
 }
 
 impl ContourMap {
@@ -121,12 +124,12 @@ impl ContourMap {
             grid,
             levels: 8,
             scale: ColorScale::Auto,
-            marker: None,
+            markers: Vec::new(),
         }
     }
 
     pub fn with_marker(mut self, x: f64, y: f64, label: impl Into<String>) -> Self {
-        self.marker = Some((x, y, label.into()));
+        self.markers.push((x, y, label.into()));
         self
     }
 
@@ -311,6 +314,36 @@ fn cell_edges(v: &[f64]) -> Vec<f64> {
     e
 }
 
+/// The cells as SVG rectangles between the pixel edges `px_x`, `px_y` (`nx + 1`, `ny + 1`
+/// of them), in grid order: `(i, j)` is the `(j * nx + i)`-th.
+fn cells_svg(
+    nx: usize,
+    ny: usize,
+    px_x: &[f64],
+    px_y: &[f64],
+    color_at: &dyn Fn(usize, usize) -> Rgb,
+) -> String {
+    let mut out = String::with_capacity(nx * ny * 64);
+    out.push_str("<g class=\"pmb-cells\" stroke=\"none\">\n");
+    for j in 0..ny {
+        let (y0, y1) = (px_y[j].min(px_y[j + 1]), px_y[j].max(px_y[j + 1]));
+        for i in 0..nx {
+            let (x0, x1) = (px_x[i].min(px_x[i + 1]), px_x[i].max(px_x[i + 1]));
+            let _ = writeln!(
+                out,
+                "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"{}\"/>",
+                n(x0),
+                n(y0),
+                n(x1 - x0),
+                n(y1 - y0),
+                hex(color_at(i, j))
+            );
+        }
+    }
+    out.push_str("</g>\n");
+    out
+}
+
 /// The colour bar's share of the width: gap, bar, ticks, rotated description.
 const BAR: u32 = 22;
 
@@ -327,7 +360,7 @@ pub fn contour_map_svg(map: &ContourMap, width: u32, height: u32) -> Result<Stri
     let (nx, ny) = (grid.xs.len(), grid.ys.len());
     let x = (xe[0], xe[nx]);
     let y = (ye[0], ye[ny]);
-    if let Some((mx, my, label)) = &map.marker {
+    for (mx, my, label) in &map.markers {
         if !(mx.is_finite() && my.is_finite()) {
             return Err(PlotError::NonFiniteMarker {
                 label: label.clone(),
@@ -457,28 +490,29 @@ pub fn contour_map_svg(map: &ContourMap, width: u32, height: u32) -> Result<Stri
             .y_label_formatter(&|v| format_tick(*v, yd))
             .axis_style(BLACK.mix(0.75))
             .draw()?;
-        cc.draw_series((0..ny).flat_map(|j| {
-            let xe = &xe;
-            let ye = &ye;
-            (0..nx).map(move |i| {
-                let color = match grid.get(i, j) {
-                    Some(v) => viridis(t_of(v)),
-                    None => INFEASIBLE,
-                };
-                Rectangle::new(
-                    [(xe[i], ye[j]), (xe[i + 1], ye[j + 1])],
-                    color.to_plotters().filled(),
-                )
-            })
-        }))?;
-        // Iso-lines with sub-pixel coordinates (see `layer`), each labelled with its value
-        // at the middle of its longer pieces.
         let pxmap = PxMap::new(
             x,
             y,
             cc.backend_coord(&(x.0, y.0)),
             cc.backend_coord(&(x.1, y.1)),
         );
+        // The cells, one rectangle each in grid order (x fastest), edges at whole pixels so
+        // that neighbours tile without seams.
+        let color_at = |i: usize, j: usize| match grid.get(i, j) {
+            Some(v) => viridis(t_of(v)),
+            None => INFEASIBLE,
+        };
+        let px_x: Vec<f64> = xe
+            .iter()
+            .map(|&v| pxmap.pixel((v, y.0)).0.round())
+            .collect();
+        let px_y: Vec<f64> = ye
+            .iter()
+            .map(|&v| pxmap.pixel((x.0, v)).1.round())
+            .collect();
+        layers.add(&root, cells_svg(nx, ny, &px_x, &px_y, &color_at))?;
+        // Iso-lines with sub-pixel coordinates (see `layer`), each labelled with its value
+        // at the middle of its longer pieces.
         let mut lines_svg = String::new();
         let mut labels_svg = String::new();
         for &level in &levels {
@@ -510,11 +544,24 @@ pub fn contour_map_svg(map: &ContourMap, width: u32, height: u32) -> Result<Stri
             [(xr.start, yr.start), (xr.end, yr.end)],
             BLACK.mix(0.75).stroke_width(1),
         ))?;
-        if let Some((mx, my, label)) = &map.marker {
-            let at = cc.backend_coord(&(*mx, *my));
+        // The markers' labels keep off each other's boxes and rings.
+        let mut taken: Vec<PxRect> = Vec::new();
+        let rings: Vec<(i32, i32)> = map
+            .markers
+            .iter()
+            .map(|(mx, my, _)| cc.backend_coord(&(*mx, *my)))
+            .collect();
+        for ((_, _, label), &at) in map.markers.iter().zip(&rings) {
             let plot = (xr.start, yr.start, xr.end, yr.end);
             let fill = style::PALETTE[1].to_plotters();
-            draw_marker(&root, at, label, plot, (WHITE, fill), &|_| 0)?;
+            let score = |r: PxRect| {
+                let overlaps = |t: &PxRect| r.0 < t.2 && t.0 < r.2 && r.1 < t.3 && t.1 < r.3;
+                let ring = |c: &(i32, i32)| overlaps(&(c.0 - 7, c.1 - 7, c.0 + 7, c.1 + 7));
+                taken.iter().filter(|t| overlaps(t)).count()
+                    + rings.iter().filter(|c| ring(c)).count()
+            };
+            let placed = draw_marker(&root, at, label, plot, (WHITE, fill), &score)?;
+            taken.extend(placed);
         }
 
         // The colour bar, as tall as the plotting area.
@@ -674,7 +721,7 @@ mod tests {
         }
         // All feasible: no "infeasible" legend entry.
         map.grid = bowl(11);
-        map.marker = None;
+        map.markers.clear();
         let svg = contour_map_svg(&map, 800, 600).unwrap();
         assert!(!svg.contains("infeasible"));
     }

@@ -91,7 +91,8 @@ impl PxMap {
     }
 }
 
-fn hex(c: Rgb) -> String {
+/// A colour as SVG `#RRGGBB`.
+pub(crate) fn hex(c: Rgb) -> String {
     format!("#{:02X}{:02X}{:02X}", c.0, c.1, c.2)
 }
 

@@ -193,7 +193,15 @@ pub(super) fn section(
             &title,
             "maximum knee torque (N m)",
             |m| m.max_knee_torque_nm.unwrap_or(f64::NAN),
-            best.as_ref(),
+            &best
+                .as_ref()
+                .and_then(|o| {
+                    crate::studies::sweep::own_mark(&s.sweep, o, "knee torque", " N m", |m| {
+                        m.max_knee_torque_nm.unwrap_or(f64::NAN)
+                    })
+                })
+                .into_iter()
+                .collect::<Vec<_>>(),
         ),
     )?;
     Ok(())

@@ -539,24 +539,28 @@ fn sweep_section(
             on_edge.join(", ")
         ));
     }
-    let min_ni = summary.min_ni.as_ref();
+    use crate::studies::sweep::{figure_marks, fixed_note, ni};
+    let fixed = fixed_note(result);
+    let cot = |m: &crate::studies::StepMetrics| m.cot;
+    let force = |m: &crate::studies::StepMetrics| m.max_force_n;
+    let ni_of = |m: &crate::studies::StepMetrics| ni(m.cot, m.max_force_n);
     w.figure(
         doc,
         "cot_map.svg",
         "Cost of transport of the tuned quartic over attack and velocity angle (grey: infeasible), with the NI optimum marked.",
-        contour_svg(result, "Tuned quartic: cost of transport (V = 3 m/s)", "cost of transport (1)", |m| m.cot, min_ni),
+        contour_svg(result, &format!("Tuned quartic: cost of transport ({fixed})"), "cost of transport (1)", cot, &figure_marks(result, summary, summary.min_cot.as_ref().map(|o| (o, "COT", "")), &cot)),
     )?;
     w.figure(
         doc,
         "max_force_map.svg",
         "Maximum leg force of the tuned quartic over attack and velocity angle, with the NI optimum marked.",
-        contour_svg(result, "Tuned quartic: maximum leg force (V = 3 m/s)", "maximum leg force (N)", |m| m.max_force_n, min_ni),
+        contour_svg(result, &format!("Tuned quartic: maximum leg force ({fixed})"), "maximum leg force (N)", force, &figure_marks(result, summary, summary.min_max_force.as_ref().map(|o| (o, "max force", " N")), &force)),
     )?;
     w.figure(
         doc,
         "ni_map.svg",
         "Trade-off index NI = COT/0.2454 + Fmax/1295 of the tuned quartic over attack and velocity angle, with its minimum marked.",
-        contour_svg(result, "Tuned quartic: trade-off index NI (V = 3 m/s)", "NI = COT/0.2454 + Fmax/1295", |m| crate::studies::sweep::ni(m.cot, m.max_force_n), min_ni),
+        contour_svg(result, &format!("Tuned quartic: trade-off index NI ({fixed})"), "NI = COT/0.2454 + Fmax/1295", ni_of, &figure_marks(result, summary, None, &ni_of)),
     )?;
     doc.p("The colour scales of maps whose values span more than a decade (all three here) are logarithmic, as each colour bar says; the iso-lines sit at round values, written on them.");
     step_frequency_section(doc, sweep);

@@ -1404,15 +1404,105 @@ fn general_summary(over: &Over, o: &mut serde_json::Map<String, Value>) {
     }
 }
 
+/// A marked cell of a sweep's figure: the optimum and its label.
+pub type Mark<'a> = (&'a SweepOptimum, String);
+
+/// The label of the NI optimum's marker.
+pub fn ni_mark(o: &SweepOptimum) -> Mark<'_> {
+    (o, format!("min NI {:.3}", o.ni))
+}
+
+/// A value in a marker's label: three decimals under 100, whole numbers above.
+pub fn mark_value(v: f64) -> String {
+    if v.abs() >= 100.0 {
+        format!("{v:.0}")
+    } else {
+        format!("{v:.3}")
+    }
+}
+
+/// The marker of a figure's own minimum: `min NAME VALUE UNIT` at the optimum `o` of the
+/// quantity drawn (`value` of its cell).
+pub fn own_mark<'a>(
+    result: &SweepResult,
+    o: &'a SweepOptimum,
+    name: &str,
+    unit: &str,
+    value: impl Fn(&StepMetrics) -> f64,
+) -> Option<Mark<'a>> {
+    let m = result.cells.get(o.index)?.as_ref().ok()?;
+    Some((o, format!("min {name} {}{unit}", mark_value(value(m)))))
+}
+
+/// A figure's markers: the NI optimum and the figure's own minimum (`own`, the optimum of the
+/// quantity `value` drawn, labelled `min NAME VALUE UNIT`).
+pub fn figure_marks<'a>(
+    result: &SweepResult,
+    summary: &'a SweepSummary,
+    own: Option<(&'a SweepOptimum, &str, &str)>,
+    value: &dyn Fn(&StepMetrics) -> f64,
+) -> Vec<Mark<'a>> {
+    let mut marks: Vec<Mark<'a>> = summary.min_ni.as_ref().map(ni_mark).into_iter().collect();
+    if let Some((o, name, unit)) = own {
+        marks.extend(own_mark(result, o, name, unit, value));
+    }
+    marks
+}
+
+/// What a sweep's figures hold fixed, for their titles: the touch-down speed (`V = 3 m/s`)
+/// when not swept, a general sweep's fixed attack angle and velocity, every axis of a single
+/// point, and the family's parameters not swept; empty when nothing is.
+pub fn fixed_note(result: &SweepResult) -> String {
+    use pmb_core::numfmt::Num;
+    let spec = &result.spec;
+    let on_axis = |v: &Variable| result.axes.iter().any(|(w, _)| w == v);
+    let at = |v: Variable, x: f64| format!("{} = {}{}", v.short(), Num(x), v.unit());
+    let mut parts: Vec<String> = Vec::new();
+    if let Some(v) = spec.fixed_speed() {
+        parts.push(at(Variable::Speed, v));
+    }
+    if let Some(o) = &spec.over {
+        if let Some(t) = o.theta0_deg.filter(|_| !on_axis(&Variable::Theta0Deg)) {
+            parts.push(at(Variable::Theta0Deg, t));
+        }
+        match o.velocity {
+            Velocity::Polar { beta0_deg, .. } if !on_axis(&Variable::Beta0Deg) => {
+                parts.push(at(Variable::Beta0Deg, beta0_deg));
+            }
+            Velocity::Cartesian { vx_mps, vy_mps } => {
+                if !on_axis(&Variable::Vx) {
+                    parts.push(at(Variable::Vx, vx_mps));
+                }
+                if !on_axis(&Variable::Vy) {
+                    parts.push(at(Variable::Vy, vy_mps));
+                }
+            }
+            Velocity::Polar { .. } => {}
+        }
+    }
+    for (v, p) in &result.axes {
+        if p.len() == 1 && *v != Variable::Speed {
+            parts.push(at(v.clone(), p[0]));
+        }
+    }
+    let (names, _) = spec.family.params();
+    for (name, value) in names.iter().zip(&spec.params) {
+        if !on_axis(&Variable::Param((*name).to_string())) {
+            parts.push(format!("{name} = {}", Num(*value)));
+        }
+    }
+    parts.join(", ")
+}
+
 /// A contour map of one sweep quantity over the two axes that vary (the two-angle sweep's
-/// attack and velocity angles), as SVG.
+/// attack and velocity angles), as SVG, with `marks` on their cells.
 #[cfg(feature = "plot")]
 pub fn contour_svg(
     result: &SweepResult,
     title: &str,
     value_label: &str,
     value: impl Fn(&StepMetrics) -> f64,
-    marker: Option<&SweepOptimum>,
+    marks: &[Mark<'_>],
 ) -> Result<String, crate::plot::PlotError> {
     let varying = result.varying_axes();
     let (a, b) = match varying[..] {
@@ -1439,9 +1529,9 @@ pub fn contour_svg(
         value_label,
         grid,
     );
-    if let Some(m) = marker {
+    for (m, label) in marks {
         let p = result.point(m.index);
-        map = map.with_marker(p[a], p[b], format!("min NI {:.3}", m.ni));
+        map = map.with_marker(p[a], p[b], label.clone());
     }
     crate::plot::contour_map_svg(&map, 900, 640)
 }
@@ -1465,7 +1555,7 @@ pub fn line_svg(
     title: &str,
     value_label: &str,
     value: impl Fn(&StepMetrics) -> f64,
-    marker: Option<&SweepOptimum>,
+    marks: &[Mark<'_>],
 ) -> Result<String, crate::plot::PlotError> {
     use crate::plot::{LineChart, Series, palette};
     let field = result.field(value);
@@ -1516,10 +1606,10 @@ pub fn line_svg(
         }
     }
     flush(&mut run, &mut chart);
-    if let Some(m) = marker {
+    for (m, label) in marks {
         let n = result.indices(m.index)[d];
         if let Some(y) = field[n * stride] {
-            chart = chart.with_marker(xs[n], y, format!("min NI {:.3}", m.ni));
+            chart = chart.with_marker(xs[n], y, label.clone());
         }
     }
     crate::plot::line_chart_svg(&chart, 900, 640)
@@ -1539,24 +1629,29 @@ pub fn write_figures(result: &SweepResult, dir: &Path) -> io::Result<Vec<PathBuf
     }
     let one_axis = result.varying_axes().len() < 2;
     let name = result.spec.family.as_str();
-    let at = |more: &str| match result.spec.fixed_speed() {
-        Some(v) => format!(" (V = {} m/s{more})", pmb_core::numfmt::Num(v)),
-        None if more.is_empty() => String::new(),
-        None => format!(" ({})", more.trim_start_matches("; ")),
+    let fixed = fixed_note(result);
+    let at = |more: &str| match (fixed.is_empty(), more.is_empty()) {
+        (true, true) => String::new(),
+        (false, true) => format!(" ({fixed})"),
+        (true, false) => format!(" ({more})"),
+        (false, false) => format!(" ({fixed}; {more})"),
     };
     let knee = |m: &StepMetrics| m.max_knee_torque_nm.unwrap_or(f64::NAN);
+    // Each figure: its file, title, value label, value and own minimum (name, unit).
     let mut figures = vec![
         (
             FIGURES[0],
             format!("{name}: cost of transport{}", at("")),
             "cost of transport (1)".to_string(),
             &(|m: &StepMetrics| m.cot) as &dyn Fn(&StepMetrics) -> f64,
+            (summary.min_cot.as_ref(), "COT", ""),
         ),
         (
             FIGURES[1],
             format!("{name}: maximum leg force{}", at("")),
             "maximum leg force (N)".to_string(),
             &|m: &StepMetrics| m.max_force_n,
+            (summary.min_max_force.as_ref(), "max force", " N"),
         ),
     ];
     if let Some(leg) = result.spec.options.leg {
@@ -1565,21 +1660,23 @@ pub fn write_figures(result: &SweepResult, dir: &Path) -> io::Result<Vec<PathBuf
             format!(
                 "{name}: largest knee torque{}",
                 at(&format!(
-                    "; thigh {} m, shank {} m",
+                    "thigh {} m, shank {} m",
                     pmb_core::numfmt::Num(leg.thigh_m),
                     pmb_core::numfmt::Num(leg.shank_m)
                 ))
             ),
             "maximum knee torque (N m)".to_string(),
             &knee,
+            (summary.min_max_knee_torque.as_ref(), "knee torque", " N m"),
         ));
     }
     let mut written = Vec::new();
-    for (file, title, label, value) in figures {
+    for (file, title, label, value, (own, what, unit)) in figures {
+        let marks = figure_marks(result, &summary, own.map(|o| (o, what, unit)), value);
         let svg = if one_axis {
-            line_svg(result, &title, &label, value, summary.min_ni.as_ref())
+            line_svg(result, &title, &label, value, &marks)
         } else {
-            contour_svg(result, &title, &label, value, summary.min_ni.as_ref())
+            contour_svg(result, &title, &label, value, &marks)
         }
         .map_err(|e| io::Error::other(format!("figure {file}: {e}")))?;
         let path = dir.join(file);

@@ -185,3 +185,113 @@ fn report_markdown_tables_are_gfm_tables() {
     assert!(md.contains("At f <= 3 Hz the NI optimum is"));
     assert!(tables >= 4, "{tables} tables");
 }
+
+/// The `<text>` bodies of an SVG with their start tags.
+fn texts(svg: &str) -> Vec<(&str, &str)> {
+    svg.split("<text")
+        .skip(1)
+        .map(|c| {
+            let close = c.find('>').unwrap();
+            (&c[..close], c[close + 1..c.find("</text>").unwrap()].trim())
+        })
+        .collect()
+}
+
+/// Every `<tag .../>` element's start tag.
+fn elements<'a>(svg: &'a str, tag: &str) -> Vec<&'a str> {
+    // Each start tag from the space after its name, so that `attr` finds its first attribute.
+    svg.split(&format!("<{tag}"))
+        .skip(1)
+        .filter(|c| c.starts_with(' '))
+        .map(|c| &c[..c.find('>').unwrap()])
+        .collect()
+}
+
+/// The map's cells: the rectangles of its cell layer, in grid order (x fastest), as
+/// `(x0, y0, x1, y1, fill)`.
+fn cells(svg: &str) -> Vec<(f64, f64, f64, f64, String)> {
+    let start = svg.find("<g class=\"pmb-cells\"").expect("a cell layer");
+    let layer = &svg[start..start + svg[start..].find("</g>").unwrap()];
+    elements(layer, "rect")
+        .into_iter()
+        .map(|t| {
+            let (x, y) = (attr(t, "x").unwrap(), attr(t, "y").unwrap());
+            let (w, h) = (attr(t, "width").unwrap(), attr(t, "height").unwrap());
+            let fill = t.split("fill=\"").nth(1).unwrap();
+            (
+                x,
+                y,
+                x + w,
+                y + h,
+                fill[..fill.find('"').unwrap()].to_string(),
+            )
+        })
+        .collect()
+}
+
+/// A sweep's maps: the title names what the sweep held fixed, and each map marks its own
+/// minimum at the summary's argmin cell, labelled with the summary's value.
+#[test]
+fn sweep_maps_mark_their_own_minimum_and_name_what_is_fixed() {
+    let dir = crate::scratch_dir("cli-figures", "sweep-maps");
+    let out = pmb(&[
+        "sweep",
+        "--family",
+        "free-sextic",
+        "--param",
+        "a=-12",
+        "--theta0-deg",
+        "4:34:3",
+        "--beta0-deg",
+        "1:31:3",
+        "--speed",
+        "3.2",
+        "--max-step-frequency",
+        "3",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let (nx, ny) = (11, 11);
+    for (file, key, label) in [
+        ("cot.svg", "min_cot", "min COT"),
+        ("max_force.svg", "min_max_force", "min max force"),
+    ] {
+        let svg = std::fs::read_to_string(dir.join(file)).unwrap();
+        let title = texts(&svg)[0].1;
+        assert!(
+            title.contains("V = 3.2 m/s") && title.contains("a = -12"),
+            "{file}: title {title:?}"
+        );
+        let o = &summary[key];
+        let value = if key == "min_cot" {
+            format!("{:.3}", o["cot"].as_f64().unwrap())
+        } else {
+            format!("{:.0} N", o["max_force_n"].as_f64().unwrap())
+        };
+        let text = format!("{label} {value}");
+        assert!(
+            texts(&svg).iter().any(|(_, b)| *b == text),
+            "{file}: no label {text:?}"
+        );
+        let cells = cells(&svg);
+        assert_eq!(cells.len(), nx * ny, "{file}");
+        let i = ((o["theta0_deg"].as_f64().unwrap() - 4.0) / 3.0).round() as usize;
+        let j = ((o["beta0_deg"].as_f64().unwrap() - 1.0) / 3.0).round() as usize;
+        let c = &cells[j * nx + i];
+        let rings: Vec<(f64, f64)> = elements(&svg, "circle")
+            .into_iter()
+            .filter(|t| attr(t, "r") == Some(6.0))
+            .map(|t| (attr(t, "cx").unwrap(), attr(t, "cy").unwrap()))
+            .collect();
+        assert!(
+            rings
+                .iter()
+                .any(|p| p.0 >= c.0 && p.0 <= c.2 && p.1 >= c.1 && p.1 <= c.3),
+            "{file}: no ring in the argmin cell ({i}, {j}) {c:?}: {rings:?}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
