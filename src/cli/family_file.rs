@@ -46,6 +46,20 @@ pub fn resolve(
     }
 }
 
+/// The family of an optional `--family NAME` or `--family-file FILE` (the commands whose
+/// policy implies a family: steps, stability, viability, robustness); None when neither is
+/// given.
+pub fn resolve_optional(
+    name: Option<&str>,
+    file: Option<&Path>,
+    catalog: &Catalog,
+) -> Result<Option<FamilyRef>, CliError> {
+    if name.is_none() && file.is_none() {
+        return Ok(None);
+    }
+    resolve(name, file, catalog).map(Some)
+}
+
 /// The family `path` declares, as the commands run it: named by the one family-name rule
 /// ([`crate::catalog::check_family_name`]), renamed `NAME-declared` when `catalog` has a
 /// family of its name (the warning says so), and carrying its declaration's fingerprint.

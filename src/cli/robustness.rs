@@ -7,7 +7,8 @@ use serde_json::{Value, json};
 use std::path::PathBuf;
 
 use super::args::{ModelArgs, TolArgs, TouchDownArgs, finite};
-use super::gait::setup;
+use super::family_file::resolve_optional;
+use super::gait::{parse_family, setup};
 use super::output::{Fix, io_failure, num, prepare_folder, write_atomic};
 use super::steps::{family_for, parse_policy, steps_failure};
 use super::{CliError, Failure, UsageError};
@@ -29,6 +30,9 @@ pub struct RobustnessArgs {
     /// The path family the symmetric policy re-plans (default tuned-quartic).
     #[arg(long, value_name = "NAME")]
     pub family: Option<String>,
+    /// A family declared in FILE (the text of a `family!` declaration) instead of --family.
+    #[arg(long, value_name = "FILE", conflicts_with = "family")]
+    pub family_file: Option<std::path::PathBuf>,
     /// Stances every run must complete, counted from step 1 (the ground changes at step 2),
     /// 2..1000 (default 10).
     #[arg(
@@ -192,13 +196,14 @@ pub fn run(a: RobustnessArgs, catalog: &Catalog) -> Result<(), CliError> {
         max_force_n: a.max_force,
         stair_run_m,
     };
+    let named = resolve_optional(a.family.as_deref(), a.family_file.as_deref(), catalog)?;
     let mut families = Vec::new();
     for p in policies {
-        let name = match (p, a.family.as_deref()) {
-            (Policy::Symmetric, None) => Some("tuned-quartic"),
-            (_, given) => given,
+        let family = match (p, &named) {
+            (Policy::Symmetric, None) => Some(parse_family("tuned-quartic", catalog)?),
+            (_, given) => given.clone(),
         };
-        families.push((p, family_for(p, true, name, catalog)?));
+        families.push((p, family_for(p, true, family, catalog)?));
     }
     if let Some(grid) = &a.speeds {
         return over_speeds(&a, grid, &families, &spec);

@@ -4,6 +4,7 @@
 
 use serde_json::{Value, json};
 
+use super::family_file::resolve_optional;
 use super::gait::{parse_family, setup};
 use super::output::{Fix, io_failure, num, prepare_folder, write_atomic};
 use super::steps::{AnyPolicy, StepsArgs};
@@ -59,8 +60,11 @@ pub fn outputs(a: &StepsArgs, catalog: &Catalog) -> Result<(Value, String), CliE
             .into());
         }
     }
-    let name = a.family.as_deref().unwrap_or("tuned-quartic");
-    let family = parse_family(name, catalog)?;
+    let family = match resolve_optional(a.family.as_deref(), a.family_file.as_deref(), catalog)? {
+        Some(f) => f,
+        None => parse_family("tuned-quartic", catalog)?,
+    };
+    let name = family.as_str();
     if !family.plans_in_3d() {
         return Err(UsageError(format!(
             "--3d: family {name} does not plan in 3D (only path families whose stance ends at the mirror point do; there is no 3D SLIP)"

@@ -23,6 +23,9 @@ pub struct StabilityArgs {
     /// Family: a path family for the symmetric re-plan, or slip.
     #[arg(long, value_name = "NAME")]
     pub family: Option<String>,
+    /// A family declared in FILE (the text of a `family!` declaration) instead of --family.
+    #[arg(long, value_name = "FILE", conflicts_with = "family")]
+    pub family_file: Option<std::path::PathBuf>,
     /// symmetric (default for a path family), slip (default for --family slip), or deadbeat
     /// (default for --family takeoff-quintic; every stance a take-off quintic aimed back at
     /// the periodic gait's apex).
@@ -242,10 +245,15 @@ pub fn outputs(a: &StabilityArgs, catalog: &Catalog) -> Result<(Value, String), 
         Some(AnyPolicy::Planar(p)) => Some(p),
         None => None,
     };
-    let policy = match (given, a.family.as_deref()) {
+    let named = super::family_file::resolve_optional(
+        a.family.as_deref(),
+        a.family_file.as_deref(),
+        catalog,
+    )?;
+    let policy = match (given, &named) {
         (Some(p), _) => p,
-        (None, Some("slip")) => Policy::Slip,
-        (None, Some("takeoff-quintic")) => Policy::Deadbeat,
+        (None, Some(f)) if f.is_slip() => Policy::Slip,
+        (None, Some(f)) if *f == crate::catalog::takeoff_quintic() => Policy::Deadbeat,
         (None, _) => Policy::Symmetric,
     };
     if policy == Policy::DeadbeatSeen {
@@ -254,7 +262,7 @@ pub fn outputs(a: &StabilityArgs, catalog: &Catalog) -> Result<(Value, String), 
         )
         .into());
     }
-    let family = family_for(policy, given.is_some(), a.family.as_deref(), catalog)?;
+    let family = family_for(policy, given.is_some(), named, catalog)?;
     if policy == Policy::Deadbeat && !a.params.is_empty() {
         return Err(super::UsageError(
             "--param: the deadbeat policy's take-off quintic has its take-off velocity set by the periodic gait and its angle solved".into(),
@@ -301,8 +309,16 @@ fn outputs_3d(a: &StabilityArgs, catalog: &Catalog) -> Result<(Value, String), C
             ));
         }
     };
-    let name = a.family.as_deref().unwrap_or("tuned-quartic");
-    let family = super::gait::parse_family(name, catalog)?;
+    let named = super::family_file::resolve_optional(
+        a.family.as_deref(),
+        a.family_file.as_deref(),
+        catalog,
+    )?;
+    let family = match named {
+        Some(f) => f,
+        None => super::gait::parse_family("tuned-quartic", catalog)?,
+    };
+    let name = family.as_str();
     if !family.plans_in_3d() {
         return Err(usage(format!(
             "--3d: family {name} does not plan in 3D (only path families whose stance ends at the mirror point do; there is no 3D SLIP)"

@@ -9,6 +9,7 @@ use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 
 use super::args::{ModelArgs, TolArgs, TouchDownArgs, finite};
+use super::family_file::resolve_optional;
 use super::gait::{Setup, parse_family, setup};
 use super::output::{io_failure, num, prepare_folder, write_atomic};
 use super::{CliError, Failure, UsageError};
@@ -32,6 +33,9 @@ pub struct StepsArgs {
     /// `--policy deadbeat` and `deadbeat-seen` the take-off quintic.
     #[arg(long, value_name = "NAME")]
     pub family: Option<String>,
+    /// A family declared in FILE (the text of a `family!` declaration) instead of --family.
+    #[arg(long, value_name = "FILE", conflicts_with = "family")]
+    pub family_file: Option<std::path::PathBuf>,
     /// How each stance is planned: symmetric, deadbeat (blind to the ground), deadbeat-seen
     /// (each take-off planned for the next stance's ground) or slip; with --3d the foot
     /// placement: world (the default), heading or lateral-deadbeat.
@@ -163,35 +167,34 @@ fn parse_push(s: &str) -> Result<(usize, f64, Option<f64>), String> {
 pub fn family_for(
     policy: Policy,
     policy_given: bool,
-    family: Option<&str>,
+    family: Option<FamilyRef>,
     catalog: &Catalog,
 ) -> Result<FamilyRef, UsageError> {
     if policy.is_deadbeat() {
         // Every deadbeat stance is a take-off quintic (docs/model.md "Asymmetric stance").
         let f = crate::catalog::takeoff_quintic();
-        if let Some(name) = family {
-            study::check_policy(&parse_family(name, catalog)?, policy).map_err(UsageError)?;
+        if let Some(given) = &family {
+            study::check_policy(given, policy).map_err(UsageError)?;
         }
         return Ok(f);
     }
-    let family = match (policy, family) {
-        (Policy::Slip, None) => "slip",
-        (_, Some(name)) => name,
+    let f = match (policy, family) {
+        (Policy::Slip, None) => parse_family("slip", catalog)?,
+        (_, Some(f)) => f,
         (_, None) if policy_given => {
             return Err(UsageError(format!(
-                "--policy {} needs --family NAME (the path family it re-plans; known: {})",
+                "--policy {} needs --family NAME or --family-file FILE (the path family it re-plans; known: {})",
                 policy.as_str(),
                 catalog.names()
             )));
         }
         (_, None) => {
             return Err(UsageError(format!(
-                "no family given: --family NAME (the path family the symmetric policy re-plans; known: {}), or --policy slip or --policy deadbeat",
+                "no family given: --family NAME or --family-file FILE (the path family the symmetric policy re-plans; known: {}), or --policy slip or --policy deadbeat",
                 catalog.names()
             )));
         }
     };
-    let f = parse_family(family, catalog)?;
     super::gait::refuse_gait_only(&f, "steps/stability")?;
     study::check_policy(&f, policy).map_err(UsageError)?;
     Ok(f)
@@ -529,12 +532,13 @@ pub fn outputs(a: &StepsArgs, catalog: &Catalog) -> Result<(Value, String), CliE
             .into());
         }
     }
+    let named = resolve_optional(a.family.as_deref(), a.family_file.as_deref(), catalog)?;
     let mut families = Vec::new();
     for &p in &policies {
         let family = match (a.compare, p) {
             (true, Policy::Slip) => parse_family("slip", catalog)?,
             (true, Policy::Deadbeat) => crate::catalog::takeoff_quintic(),
-            _ => family_for(p, given.is_some(), a.family.as_deref(), catalog)?,
+            _ => family_for(p, given.is_some(), named.clone(), catalog)?,
         };
         if p.is_deadbeat() && !a.params.is_empty() {
             return Err(UsageError(

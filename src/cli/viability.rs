@@ -8,7 +8,6 @@ use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 
 use super::args::{ModelArgs, TolArgs, family_params, finite};
-use super::gait::parse_family;
 use super::output::{Fix, io_failure, num, prepare_folder, remove_old_set, write_atomic};
 use super::steps::{family_for, parse_policy};
 use super::{CliError, Failure, UsageError};
@@ -36,6 +35,9 @@ pub struct ViabilityArgs {
     /// takeoff-quintic (the deadbeat policy).
     #[arg(long, value_name = "NAME")]
     pub family: Option<String>,
+    /// A family declared in FILE (the text of a `family!` declaration) instead of --family.
+    #[arg(long, value_name = "FILE", conflicts_with = "family")]
+    pub family_file: Option<std::path::PathBuf>,
     /// How each stance is planned: symmetric, deadbeat or slip (default: slip for --family
     /// slip, deadbeat for takeoff-quintic, symmetric for a path family).
     #[arg(long, value_name = "POLICY", value_parser = parse_policy)]
@@ -146,11 +148,11 @@ fn actions(
 
 /// The map the arguments ask for, validated (every usage error but those of `--out`).
 pub fn spec(a: &ViabilityArgs, catalog: &Catalog) -> Result<ViabilitySpec, CliError> {
-    let named = a
-        .family
-        .as_deref()
-        .map(|n| parse_family(n, catalog))
-        .transpose()?;
+    let named = super::family_file::resolve_optional(
+        a.family.as_deref(),
+        a.family_file.as_deref(),
+        catalog,
+    )?;
     let policy = match (a.policy, &named) {
         (Some(p), _) => p,
         (None, Some(f)) if f.is_slip() => Policy::Slip,
@@ -158,7 +160,7 @@ pub fn spec(a: &ViabilityArgs, catalog: &Catalog) -> Result<ViabilitySpec, CliEr
         (None, Some(_)) => Policy::Symmetric,
         (None, None) => {
             return Err(UsageError(
-                "give --family NAME (slip, a path family, or takeoff-quintic) or --policy POLICY"
+                "give --family NAME or --family-file FILE (slip, a path family, or takeoff-quintic) or --policy POLICY"
                     .into(),
             )
             .into());
@@ -170,7 +172,7 @@ pub fn spec(a: &ViabilityArgs, catalog: &Catalog) -> Result<ViabilitySpec, CliEr
         )
         .into());
     }
-    let family = family_for(policy, a.policy.is_some(), a.family.as_deref(), catalog)?;
+    let family = family_for(policy, a.policy.is_some(), named, catalog)?;
     let (names, defaults) = family.params();
     if policy == Policy::Deadbeat && !a.params.is_empty() {
         return Err(UsageError(

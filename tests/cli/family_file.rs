@@ -1,5 +1,6 @@
 //! `--family-file FILE` (README "Declare a family at run time"): a family declared in a file
-//! on `gait`, `sweep`, `optimize` and `scan`, named in the output by its declared name in the
+//! on every command that takes `--family` (gait, sweep, optimize, scan, steps, stability,
+//! viability, robustness), named in the output by its declared name in the
 //! CLI's style; a bad file gets rustc-style diagnostics and exit code 2, never a panic.
 
 use super::{json, pmb, stderr};
@@ -617,5 +618,87 @@ fn a_declaration_with_thousands_of_errors_shows_the_first_fifty() {
     assert!(
         m.ends_with("more error(s) not shown: a declaration's first 50 errors are"),
         "{m}"
+    );
+}
+
+/// `value` with the declared twin's name as the built-in's and without wall times, which no
+/// two runs share.
+fn as_builtin(value: &serde_json::Value, name: &str) -> serde_json::Value {
+    fn strip(v: &mut serde_json::Value) {
+        match v {
+            serde_json::Value::Object(o) => {
+                o.retain(|k, _| !k.starts_with("wall_time"));
+                o.values_mut().for_each(strip);
+            }
+            serde_json::Value::Array(a) => a.iter_mut().for_each(strip),
+            _ => {}
+        }
+    }
+    let text = value.to_string().replace(&format!("{name}-declared"), name);
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    strip(&mut v);
+    v
+}
+
+#[test]
+fn the_policy_commands_take_a_family_file_and_give_the_built_ins_numbers() {
+    // steps, stability, viability and robustness, whose policy implies a family where none
+    // is given, take `--family-file` as the others do: the paper's declaration of free-sextic
+    // runs as `free-sextic-declared` with the compiled family's numbers.
+    let file = example("free-sextic");
+    let runs: [&[&str]; 5] = [
+        &["steps", "--steps", "3", "--json"],
+        &["steps", "--3d", "--vz", "0.1", "--steps", "3", "--json"],
+        &["stability", "--json"],
+        &[
+            "viability",
+            "--height",
+            "0.95:1.05:0.05",
+            "--speed",
+            "2.5:3.5:1",
+            "--action",
+            "theta0-deg=12:24:6",
+            "--json",
+        ],
+        &[
+            "robustness",
+            "--policy",
+            "symmetric",
+            "--steps",
+            "4",
+            "--json",
+        ],
+    ];
+    for args in runs {
+        let run = |family: &[&str]| {
+            let mut all = args.to_vec();
+            all.extend_from_slice(family);
+            let out = pmb(&all);
+            assert!(out.status.success(), "{all:?}: {}", stderr(&out));
+            (json(&out), stderr(&out))
+        };
+        let (declared, warning) = run(&["--family-file", &file]);
+        let (compiled, _) = run(&["--family", "free-sextic"]);
+        assert!(
+            warning.contains("runs as `free-sextic-declared`"),
+            "{args:?}: {warning}"
+        );
+        assert!(
+            declared.to_string().contains("free-sextic-declared"),
+            "{args:?}: {declared}"
+        );
+        assert_eq!(
+            as_builtin(&declared, "free-sextic"),
+            as_builtin(&compiled, "free-sextic"),
+            "{args:?}"
+        );
+    }
+    // Not both, as everywhere.
+    let out = pmb(&["steps", "--family", "free-sextic", "--family-file", &file]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("cannot be used with"),
+        "{}",
+        stderr(&out)
     );
 }
