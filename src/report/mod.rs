@@ -9,6 +9,7 @@ pub mod beyond;
 mod doc;
 mod figures;
 mod limits;
+mod rough_ground;
 mod running3d;
 
 use std::path::{Path, PathBuf};
@@ -49,7 +50,7 @@ impl std::fmt::Display for ReportError {
 impl std::error::Error for ReportError {}
 
 /// Every file [`write_report`] writes into its folder: the figures, then the documents.
-pub const FILES: [&str; 18] = [
+pub const FILES: [&str; 21] = [
     "com_paths.svg",
     "leg_force.svg",
     "horizontal_velocity.svg",
@@ -66,6 +67,9 @@ pub const FILES: [&str; 18] = [
     beyond::TRANSITION_FIGURES[1],
     limits::KNEE_MAP,
     running3d::TOP_VIEW,
+    rough_ground::MEASURE_MAPS[0],
+    rough_ground::MEASURE_MAPS[1],
+    rough_ground::MEASURE_MAPS[2],
     "report.md",
     "report.html",
 ];
@@ -253,6 +257,11 @@ pub fn write_report(
     let study = crate::studies::running3d::running_in_3d(&td, &model, &opts)
         .map_err(|e| ReportError::Gait("running in 3D", e))?;
     running3d::section(&mut doc, &mut w, &study, RTOL)?;
+
+    progress("stairs and viability (each policy's margins, three viability maps)");
+    let study = crate::studies::rough_ground::rough_ground(&td, &model, &opts)
+        .map_err(|e| ReportError::Study("stairs and viability", e.to_string()))?;
+    rough_ground::section(&mut doc, &mut w, &study, RTOL)?;
 
     model_section(&mut doc, &model, &td);
 

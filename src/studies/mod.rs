@@ -40,6 +40,7 @@ pub mod optimize;
 pub mod paper;
 pub mod range;
 pub mod robustness;
+pub mod rough_ground;
 pub mod running3d;
 pub mod scan;
 pub mod space_steps;

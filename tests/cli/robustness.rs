@@ -192,3 +192,63 @@ fn robustness_over_speeds_is_reproduced_by_steps_at_each_speed() {
         assert_eq!(out.status.code(), Some(2), "{bad:?}: {}", stderr(&out));
     }
 }
+
+/// The report's section "Stairs and viability" runs the same studies as the commands: its
+/// margins are `pmb robustness --json`'s and its maps' counts and measures `pmb viability
+/// --json`'s at the same grid, for every policy.
+#[test]
+fn the_reports_stairs_and_viability_study_is_what_the_commands_give() {
+    use pmb::studies::rough_ground::{HEIGHTS_M, SPEEDS_MPS, THETA0_DEG, rough_ground};
+    let model = pmb::Model::PAPER;
+    let opts = pmb::gait::GaitOptions::new(1e-10);
+    let td = pmb::studies::paper::reference_touchdown(&model, &opts.stance).unwrap();
+    let s = rough_ground(&td, &model, &opts).unwrap();
+    let cli = json(&pmb(&["robustness", "--json"]));
+    let rows = cli["policies"].as_array().unwrap();
+    assert_eq!(rows.len(), s.margins.len());
+    for ((policy, ours), theirs) in s.margins.iter().zip(rows) {
+        let ours = ours.as_ref().unwrap();
+        assert_eq!(theirs["policy"], policy.as_str());
+        assert_eq!(theirs["family"], ours.family.as_str());
+        for (key, m) in [
+            ("max_step_up_m", &ours.step_up),
+            ("max_step_down_m", &ours.step_down),
+            ("max_stair_rise_m", &ours.stairs),
+        ] {
+            assert_eq!(theirs[key].as_f64(), Some(m.max_m), "{policy:?} {key}");
+        }
+    }
+    let grid = |(a, b, s): (f64, f64, f64)| format!("{a}:{b}:{s}");
+    for (q, v) in &s.maps {
+        let out = pmb(&[
+            "viability",
+            "--policy",
+            q.spec.policy.as_str(),
+            "--family",
+            q.spec.family.as_str(),
+            "--height",
+            &grid(HEIGHTS_M),
+            "--speed",
+            &grid(SPEEDS_MPS),
+            "--action",
+            &format!("theta0-deg={}", grid(THETA0_DEG)),
+            "--json",
+        ]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        let theirs = json(&out);
+        let viable = v.viable.iter().filter(|&&x| x).count();
+        let mean = v.measure.iter().sum::<f64>() / v.measure.len() as f64;
+        assert_eq!(theirs["states"].as_u64(), Some(q.states() as u64));
+        assert_eq!(theirs["viable_states"].as_u64(), Some(viable as u64));
+        assert_eq!(
+            theirs["successful_cells"].as_u64(),
+            Some(q.counts().0 as u64)
+        );
+        let m = theirs["mean_measure"].as_f64().unwrap();
+        assert!(
+            (m - mean).abs() <= 1e-15,
+            "{}: {m} vs {mean}",
+            q.spec.policy.as_str()
+        );
+    }
+}

@@ -1,0 +1,144 @@
+//! The report's section "Stairs and viability" (docs/model.md "Terrain: how large an unseen
+//! step a policy survives", "Viability: the Q-map and its viable set"): renders
+//! [`crate::studies::rough_ground`]'s results, computes nothing.
+
+use super::doc::Doc;
+use super::{ReportError, Writer};
+use crate::studies::robustness::{DISTURBANCE_STEP, HEIGHT_TOL_M, Margin, SEARCH_M};
+use crate::studies::rough_ground::{HEIGHTS_M, RoughGround, SPEEDS_MPS, THETA0_DEG};
+use crate::studies::viability::policy_label;
+use pmb_core::numfmt::{Fix, Num};
+
+/// The measure maps' files: the symmetric re-plan's, the deadbeat policy's, the SLIP's.
+pub const MEASURE_MAPS: [&str; 3] = [
+    "viability_symmetric.svg",
+    "viability_deadbeat.svg",
+    "viability_slip.svg",
+];
+
+/// A margin in cm, `>= 50` where the whole search range is survived, with what breaks
+/// just beyond it.
+fn margin_cells(m: &Margin) -> [String; 2] {
+    let height = match m.beyond {
+        None => format!(">= {}", Num(m.max_m * 100.0)),
+        Some(_) => Fix(m.max_m * 100.0, 1).to_string(),
+    };
+    let beyond = m.beyond.as_ref().map_or("-".into(), |b| match b.step {
+        Some(s) => format!("{} at step {s}", b.kind),
+        None => b.kind.clone(),
+    });
+    [height, beyond]
+}
+
+pub(super) fn section(
+    doc: &mut Doc,
+    w: &mut Writer<'_>,
+    s: &RoughGround,
+    rtol: f64,
+) -> Result<(), ReportError> {
+    doc.h(1, "Stairs and viability");
+    doc.p(format!(
+        "Beyond the paper, the future work on rough ground. From the periodic gait of the 3 / -0.5 m/s touch-down, each policy runs {} stances over ground it does not see: a single step up or down under step {DISTURBANCE_STEP}'s foot, or stairs up from step 1's foot (a riser every {} m, without end). The largest height all stances survive is found by bisection to {} mm over 0 to {} m (docs/model.md \"Terrain: how large an unseen step a policy survives\"); rtol {rtol:e}, no force limit. Heights in cm; what breaks names the first failure just beyond the margin.",
+        s.spec.steps,
+        Num(s.spec.stair_run_m),
+        HEIGHT_TOL_M * 1e3,
+        Num(SEARCH_M),
+    ));
+    let rows = s
+        .margins
+        .iter()
+        .map(|(p, r)| match r {
+            Ok(r) => {
+                let [up, up_why] = margin_cells(&r.step_up);
+                let [down, down_why] = margin_cells(&r.step_down);
+                let [stairs, stairs_why] = margin_cells(&r.stairs);
+                vec![
+                    p.as_str().to_string(),
+                    r.family.clone(),
+                    up,
+                    up_why,
+                    down,
+                    down_why,
+                    stairs,
+                    stairs_why,
+                ]
+            }
+            Err(why) => {
+                let mut row = vec![p.as_str().to_string(), "-".into()];
+                row.push(format!("not measured: {why}"));
+                row.extend(std::iter::repeat_n("-".to_string(), 5));
+                row
+            }
+        })
+        .collect();
+    doc.table(
+        &[
+            "policy",
+            "family",
+            "step up (cm)",
+            "beyond it",
+            "step down (cm)",
+            "beyond it",
+            "stair rise (cm)",
+            "beyond it",
+        ],
+        rows,
+    );
+    doc.p(format!(
+        "Viability (docs/model.md \"Viability: the Q-map and its viable set\"): on a grid of apex states, heights {} to {} m in {} m and speeds {} to {} m/s in {} m/s, each state tries every attack angle {} to {} deg in {} deg for one step on level ground; a state is viable when some angle lands in a viable state, found by pruning to a fixed point. The measure is the fraction of a state's angles that stay viable (0 outside the viable set). Each policy at its family's default parameters.",
+        Num(HEIGHTS_M.0),
+        Num(HEIGHTS_M.1),
+        Num(HEIGHTS_M.2),
+        Num(SPEEDS_MPS.0),
+        Num(SPEEDS_MPS.1),
+        Num(SPEEDS_MPS.2),
+        Num(THETA0_DEG.0),
+        Num(THETA0_DEG.1),
+        Num(THETA0_DEG.2),
+    ));
+    let rows = s
+        .maps
+        .iter()
+        .map(|(q, v)| {
+            let (ok, _) = q.counts();
+            let viable = v.viable.iter().filter(|&&x| x).count();
+            let mean = v.measure.iter().sum::<f64>() / v.measure.len().max(1) as f64;
+            let best = v.measure.iter().copied().fold(0.0, f64::max);
+            vec![
+                policy_label(&q.spec),
+                format!("{viable} of {}", q.states()),
+                format!("{ok} of {}", q.cells.len()),
+                Fix(mean, 3).to_string(),
+                Fix(best, 3).to_string(),
+                v.passes.to_string(),
+            ]
+        })
+        .collect();
+    doc.table(
+        &[
+            "policy",
+            "viable states",
+            "successful steps",
+            "mean measure",
+            "largest measure",
+            "pruning passes",
+        ],
+        rows,
+    );
+    doc.p("On level ground the symmetric re-plan lands at the apex it started from, and the deadbeat policy, with no target among its actions, aims at that apex: every state with one feasible angle is viable, and their measures count the feasible angles. The passive SLIP chooses nothing but the angle, and keeps only the states from which some angle lands on the grid in a viable state: its measure is the one that says how much room a runner has.");
+    for ((q, v), file) in s.maps.iter().zip(MEASURE_MAPS) {
+        let Some(svg) = q.measure_svg(v) else {
+            continue;
+        };
+        w.figure(
+            doc,
+            file,
+            &format!(
+                "Viability measure of the {} over apex speed and height: the fraction of attack angles whose step lands in a viable state (0: not viable).",
+                policy_label(&q.spec)
+            ),
+            svg,
+        )?;
+    }
+    Ok(())
+}
