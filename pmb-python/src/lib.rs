@@ -17,8 +17,8 @@ use std::time::{Duration, Instant};
 
 use pmb::cli::embed::{
     self, GaitRequest, LegRequest, ModelRequest, OptimizeParam, OptimizeRequest, ReportRequest,
-    ScanRequest, StabilityRequest, StepsRequest, SweepRequest, Table1Request, TolRequest,
-    TouchDownRequest, TransitionRequest, ViabilityRequest,
+    RobustnessRequest, ScanRequest, StabilityRequest, StepsRequest, SweepRequest, Table1Request,
+    TolRequest, TouchDownRequest, TransitionRequest, ViabilityRequest,
 };
 use pmb::cli::{CliError, Failure};
 use pyo3::create_exception;
@@ -774,6 +774,42 @@ fn stability<'py>(
     })
 }
 
+/// `pmb robustness --json` (with `speeds`, over touch-down vx).
+#[pyfunction]
+#[pyo3(signature = (
+    family=None, *, policy=None, steps=None, max_force=None, stair_run=None, speeds=None,
+    touchdown=TouchDownArg::default(), model=ModelArg::default(), tol=TolArg::default(),
+))]
+#[allow(clippy::too_many_arguments)]
+fn robustness<'py>(
+    py: Python<'py>,
+    family: Option<String>,
+    policy: Option<String>,
+    steps: Option<usize>,
+    max_force: Option<f64>,
+    stair_run: Option<f64>,
+    speeds: Option<String>,
+    touchdown: TouchDownArg,
+    model: ModelArg,
+    tol: TolArg,
+) -> PyResult<Bound<'py, PyAny>> {
+    guarded(|| {
+        let req = RobustnessRequest {
+            policy,
+            family,
+            steps,
+            max_force,
+            stair_run,
+            speeds,
+            touchdown: touchdown.into(),
+            model: model.into(),
+            tol: tol.into(),
+        };
+        let value = detached(py, || pmb::cli::embed::robustness(&req))?;
+        to_py(py, &value)
+    })
+}
+
 /// `pmb scan --json`.
 #[pyfunction]
 #[pyo3(signature = (
@@ -905,7 +941,7 @@ mod _pmb {
     #[pymodule_export]
     use super::{
         _panic_for_tests, _rust_gait_us, InfeasibleError, declare, families, gait, optimize,
-        report, scan, stability, steps, sweep, table1, transition, viability,
+        report, robustness, scan, stability, steps, sweep, table1, transition, viability,
     };
 
     #[pymodule_init]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import os
+import pathlib
 import threading
 import time
 import typing
@@ -13,6 +14,9 @@ import pytest
 
 import pmb
 from conftest import assert_close
+
+# The repository's examples (the paper's declarations as `--family-file` files).
+EXAMPLES = pathlib.Path(__file__).resolve().parents[2] / "examples"
 
 # 5 x 4 cells, with infeasible ones (steep attack and velocity angles stop before mid-stance).
 THETA, BETA = "14:34:5", "4:34:10"
@@ -413,3 +417,38 @@ def test_families_match_the_cli(cli):
     names = [f["family"] for f in ours]
     assert "tuned-quartic" in names and "slip" in names
     assert next(f for f in ours if f["family"] == "free-sextic")["params"] == {"a": 0.0}
+
+
+def test_robustness_matches_the_cli(cli):
+    """`pmb.robustness` is `pmb robustness --json`: every policy's margins from the periodic
+    gait, and with `speeds` the table over touch-down vx (README "Python")."""
+    ours = pmb.robustness(steps=4)
+    theirs = cli.ok("robustness", "--steps", "4")
+    assert_close(ours.to_dict(), theirs)
+    assert [p["policy"] for p in ours.policies] == ["symmetric", "deadbeat", "deadbeat-seen", "slip"]
+    for p in ours.policies:
+        assert 0.0 <= p["max_step_up_m"] <= ours.search_m
+    over = pmb.robustness(policy="deadbeat-seen", steps=4, speeds=(2.5, 3.5, 0.5))
+    assert_close(
+        over.to_dict(),
+        cli.ok("robustness", "--policy", "deadbeat-seen", "--steps", "4", "--speeds", "2.5:3.5:0.5"),
+    )
+    assert [row["vx_mps"] for row in over.speeds] == [2.5, 3.0, 3.5]
+    with pytest.warns(UserWarning, match="runs as `free-sextic-declared`"):
+        declared = pmb.Family.from_file(EXAMPLES / "families" / "free-sextic.family")
+    mine = pmb.robustness(declared, policy="symmetric", steps=4)
+    assert mine.policies[0]["family"] == "free-sextic-declared"
+    built_in = pmb.robustness("free-sextic", policy="symmetric", steps=4)
+    assert mine.policies[0]["max_step_up_m"] == built_in.policies[0]["max_step_up_m"]
+
+
+def test_robustness_refuses_what_the_cli_refuses(cli):
+    err = cli.error("robustness", "--steps", "1")
+    assert err["kind"] == "usage" and err["message"].startswith("--steps must be")
+    with pytest.raises(ValueError) as e:
+        pmb.robustness(steps=1)
+    assert str(e.value) == err["message"].replace("--steps", "steps", 1)
+    with pytest.raises(TypeError, match="steps"):
+        pmb.robustness(steps=4.5)
+    with pytest.raises(ValueError, match="speeds"):
+        pmb.robustness(speeds=[2.5, 3.0])

@@ -242,6 +242,29 @@ pub struct StabilityRequest {
     pub tol: TolRequest,
 }
 
+/// `pmb robustness`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RobustnessRequest {
+    /// `--policy` (`None`: all four).
+    pub policy: Option<String>,
+    /// `--family` (`None`: tuned-quartic for the symmetric policy).
+    pub family: Option<String>,
+    /// `--steps` (`None`: 10).
+    pub steps: Option<usize>,
+    /// `--max-force`, N.
+    pub max_force: Option<f64>,
+    /// `--stair-run`, m.
+    pub stair_run: Option<f64>,
+    /// `--speeds A:B:STEP`: a table over touch-down vx.
+    pub speeds: Option<String>,
+    /// The touch-down.
+    pub touchdown: TouchDownRequest,
+    /// The model.
+    pub model: ModelRequest,
+    /// The tolerance and planner.
+    pub tol: TolRequest,
+}
+
 /// `pmb report`.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct ReportRequest {
@@ -566,6 +589,33 @@ pub fn stability(req: &StabilityRequest) -> Result<Value, CliError> {
         unreachable!("the argument list names the stability command")
     };
     Ok(super::stability::outputs(&a, &families())?.0)
+}
+
+/// `pmb robustness --json` (with `speeds`, `pmb robustness --speeds A:B:STEP --json`).
+pub fn robustness(req: &RobustnessRequest) -> Result<Value, CliError> {
+    let mut argv = Argv::new("robustness");
+    if let Some(p) = &req.policy {
+        argv.text("policy", p);
+    }
+    if let Some(f) = &req.family {
+        argv.text("family", f);
+    }
+    if let Some(n) = req.steps {
+        argv.text("steps", &n.to_string());
+    }
+    argv.num("max-force", req.max_force);
+    argv.num("stair-run", req.stair_run);
+    if let Some(g) = &req.speeds {
+        argv.text("speeds", g);
+    }
+    argv.touchdown(&req.touchdown);
+    argv.model(&req.model);
+    argv.tol(&req.tol);
+    argv.switch("json", true);
+    let Command::Robustness(a) = argv.parse()? else {
+        unreachable!("the argument list names the robustness command")
+    };
+    Ok(super::robustness::outputs(&a, &families())?.0)
 }
 
 /// `pmb report --out DIR`, without its progress lines: the paths it wrote, as

@@ -162,6 +162,17 @@ fn margin_text(m: &Margin) -> String {
 }
 
 pub fn run(a: RobustnessArgs, catalog: &Catalog) -> Result<(), CliError> {
+    let (value, table) = outputs(&a, catalog)?;
+    if a.json {
+        super::io::out_line(&value.to_string())
+    } else {
+        super::io::out(&table)
+    }
+}
+
+/// The command's JSON value and its readable table (and, with `--speeds --out`, its figure),
+/// shared with the embedded API.
+pub fn outputs(a: &RobustnessArgs, catalog: &Catalog) -> Result<(Value, String), CliError> {
     if !(2..=1000).contains(&a.steps) {
         return Err(UsageError(format!(
             "--steps must be a whole number in 2..1000 (the ground changes at step {DISTURBANCE_STEP}), got {}",
@@ -206,17 +217,16 @@ pub fn run(a: RobustnessArgs, catalog: &Catalog) -> Result<(), CliError> {
         families.push((p, family_for(p, true, family, catalog)?));
     }
     if let Some(grid) = &a.speeds {
-        return over_speeds(&a, grid, &families, &spec);
+        return over_speeds(a, grid, &families, &spec);
     }
     let mut results: Vec<PolicyRobustness> = Vec::new();
     let mut speed = f64::NAN;
     for (p, family) in &families {
-        let (v, r) = measure(&a, &a.touchdown, *p, family, &spec)?;
+        let (v, r) = measure(a, &a.touchdown, *p, family, &spec)?;
         speed = v;
         results.push(r);
     }
-    if a.json {
-        let v = json!({
+    let value = json!({
             "policies": results.iter().map(policy_value).collect::<Vec<_>>(),
             "steps": a.steps,
             "disturbance_step": DISTURBANCE_STEP,
@@ -225,9 +235,7 @@ pub fn run(a: RobustnessArgs, catalog: &Catalog) -> Result<(), CliError> {
             "height_tol_m": HEIGHT_TOL_M,
             "search_m": SEARCH_M,
             "stair_run_m": num(stair_run_m),
-        });
-        return super::io::out_line(&v.to_string());
-    }
+    });
     let mut out = format!(
         "robustness: the largest unseen step in the ground at step {DISTURBANCE_STEP} that {} stances survive{} (touch-down speed {} m/s; bisection to {} mm over 0 to {} m)\n",
         a.steps,
@@ -252,7 +260,7 @@ pub fn run(a: RobustnessArgs, catalog: &Catalog) -> Result<(), CliError> {
         Num(stair_run_m),
         Num(stair_run_m)
     ));
-    super::io::out(&out)
+    Ok((value, out))
 }
 
 /// `--speeds`: every policy at every touch-down vx of the grid; a policy that cannot be
@@ -263,7 +271,7 @@ fn over_speeds(
     grid: &str,
     families: &[(Policy, FamilyRef)],
     spec: &RobustnessSpec,
-) -> Result<(), CliError> {
+) -> Result<(Value, String), CliError> {
     let grid =
         crate::studies::range::parse_grid(grid).map_err(|e| UsageError(format!("--speeds {e}")))?;
     let vxs = grid.values();
@@ -324,8 +332,7 @@ fn over_speeds(
         let path = dir.join("robustness.svg");
         write_atomic(&path, svg.as_bytes()).map_err(|e| io_failure(&path, &e))?;
     }
-    if a.json {
-        let v = json!({
+    let value = json!({
             "speeds": rows.iter().map(|row| json!({
                 "vx_mps": num(row.vx_mps),
                 "speed_mps": num(row.speed_mps),
@@ -345,9 +352,7 @@ fn over_speeds(
             "height_tol_m": HEIGHT_TOL_M,
             "search_m": SEARCH_M,
             "stair_run_m": num(spec.stair_run_m),
-        });
-        return super::io::out_line(&v.to_string());
-    }
+    });
     let mut out = format!(
         "robustness over touch-down vx (vy = {} m/s): the largest unseen step at step {DISTURBANCE_STEP} up and down, and the largest rise of stairs up every {} m, that {} stances survive{} (bisection to {} mm over 0 to {} m; >=: the range's end survived)\n",
         Num(vy),
@@ -379,5 +384,5 @@ fn over_speeds(
             }
         }
     }
-    super::io::out(&out)
+    Ok((value, out))
 }

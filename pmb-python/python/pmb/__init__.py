@@ -39,6 +39,7 @@ __all__ = [
     "Gait",
     "InfeasibleError",
     "OptimizeResult",
+    "RobustnessResult",
     "KNEE_SERIES_COLUMNS",
     "SPACE_SERIES_COLUMNS",
     "SERIES_COLUMNS",
@@ -53,6 +54,7 @@ __all__ = [
     "gait",
     "optimize",
     "report",
+    "robustness",
     "scan",
     "stability",
     "steps",
@@ -604,6 +606,19 @@ class StepsResult(_Record):
     _shown = ("policy", "family", "completed")
 
 
+class RobustnessResult(_Record):
+    """The fields of `pmb robustness --json` (docs/model.md "Terrain: how large an unseen
+    step a policy survives"): `policies`, one dict per policy with its `family`,
+    `max_step_up_m`, `max_step_down_m`, `max_stair_rise_m` (m) and, for each of `step_up`,
+    `step_down`, `stairs`, the run just beyond the margin (`fails_beyond`); the settings
+    `steps`, `disturbance_step`, `height_tol_m` (the bisection's tolerance), `search_m`,
+    `stair_run_m`, `max_force_n` and the touch-down `speed_mps`. With `speeds`, `speeds` holds
+    one such list per touch-down vx (`vx_mps`, `speed_mps`, `policies`; a policy that could
+    not be measured there has `error` with its `kind` and `message`)."""
+
+    _shown = ("steps", "height_tol_m")
+
+
 class TransitionResult(_Record):
     """The fields of `pmb transition --json`: `steps` (one dict per step with the gait's
     fields, `takeoff_vx_mps`, `takeoff_vy_mps`, `theta1_deg`, its `target` and the apex after
@@ -1033,6 +1048,51 @@ def stability(
         tol=_tol(rtol, method),
     )
     return StabilityResult(fields)
+
+
+def robustness(
+    family: Optional[FamilyArg] = None,
+    *,
+    policy: Optional[str] = None,
+    steps: int = 10,
+    max_force: Optional[float] = None,
+    stair_run: Optional[float] = None,
+    speeds: Optional[Grid] = None,
+    theta0_deg: Optional[float] = None,
+    vx: float = _VX,
+    vy: float = _VY,
+    speed: Optional[float] = None,
+    beta0_deg: Optional[float] = None,
+    model: Optional[Mapping[str, float]] = None,
+    rtol: float = 1e-10,
+    method: Optional[str] = None,
+) -> RobustnessResult:
+    """The largest unseen step up and down at step 2, and the largest rise of stairs up, that
+    `steps` stances survive from the periodic gait (`pmb robustness --json`).
+
+    policy: symmetric, deadbeat, deadbeat-seen or slip (None: all four); family: the path
+    family the symmetric policy re-plans (default tuned-quartic). max_force: a leg-force limit
+    every stance must keep (N); stair_run: the stairs' tread depth (m, default 0.3). speeds:
+    a grid of touch-down vx, (start, stop, step) or "A:B:STEP" (m/s), for a table over speeds
+    (at `vy`). The touch-down keywords are `pmb.gait`'s. Heights are found by bisection to
+    1 mm over 0 to 0.5 m. Raises ValueError (bad argument) or InfeasibleError.
+    """
+    if isinstance(steps, bool) or not isinstance(steps, numbers.Integral):
+        raise TypeError(f"steps: expected a whole number, got {type(steps).__name__} {steps!r}")
+    if steps < 0:
+        raise ValueError(f"steps must be a whole number in 2..1000, got {steps}")
+    fields = _native.robustness(
+        None if family is None else _family(family),
+        policy=policy,
+        steps=int(steps),
+        max_force=_real("max_force", max_force, optional=True),
+        stair_run=_real("stair_run", stair_run, optional=True),
+        speeds=None if speeds is None else _grid("speeds", speeds),
+        touchdown=_touchdown(theta0_deg, vx, vy, speed, beta0_deg),
+        model=_model(model),
+        tol=_tol(rtol, method),
+    )
+    return RobustnessResult(fields)
 
 
 def sweep(

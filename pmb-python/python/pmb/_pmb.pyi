@@ -87,6 +87,18 @@ def stability(
     model: _Model = ...,
     tol: _Tol = ...,
 ) -> Dict[str, Any]: ...
+def robustness(
+    family: Optional[str] = None,
+    *,
+    policy: Optional[str] = None,
+    steps: Optional[int] = None,
+    max_force: Optional[float] = None,
+    stair_run: Optional[float] = None,
+    speeds: Optional[str] = None,
+    touchdown: _TouchDown = ...,
+    model: _Model = ...,
+    tol: _Tol = ...,
+) -> Dict[str, Any]: ...
 def declare(text: str) -> Tuple[str, Optional[str]]: ...
 def table1(*, tol: _Tol = ...) -> List[Dict[str, Any]]: ...
 def report(out: str, *, method: Optional[str] = None) -> Dict[str, Any]: ...
