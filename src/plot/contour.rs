@@ -105,6 +105,11 @@ pub struct ContourMap {
     /// Marked points `(x, y, label)`, e.g. the optima, each a ring with its label beside it
     /// (the labels placed off each other).
     pub markers: Vec<(f64, f64, String)>,
+    /// Cells drawn washed out, in grid order (`j * nx + i`; empty: none), e.g. those a
+    /// limit leaves out, with their legend entry.
+    pub shaded: Vec<bool>,
+    /// The legend entry of the shaded cells.
+    pub shaded_label: String,
 }
 
 impl ContourMap {
@@ -125,7 +130,16 @@ impl ContourMap {
             levels: 8,
             scale: ColorScale::Auto,
             markers: Vec::new(),
+            shaded: Vec::new(),
+            shaded_label: String::new(),
         }
+    }
+
+    /// Washes out the cells of `mask` (grid order, `j * nx + i`), `label` their legend entry.
+    pub fn with_shaded(mut self, mask: Vec<bool>, label: impl Into<String>) -> Self {
+        self.shaded = mask;
+        self.shaded_label = label.into();
+        self
     }
 
     pub fn with_marker(mut self, x: f64, y: f64, label: impl Into<String>) -> Self {
@@ -344,6 +358,38 @@ fn cells_svg(
     out
 }
 
+/// The shaded cells of `mask` (grid order) as white rectangles at [`SHADE_OPACITY`] over
+/// the cells, between the same pixel edges as [`cells_svg`].
+fn shade_svg(nx: usize, ny: usize, px_x: &[f64], px_y: &[f64], mask: &[bool]) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "<g class=\"pmb-shaded\" stroke=\"none\" fill=\"#FFFFFF\" fill-opacity=\"{SHADE_OPACITY}\">"
+    );
+    for j in 0..ny {
+        let (y0, y1) = (px_y[j].min(px_y[j + 1]), px_y[j].max(px_y[j + 1]));
+        for i in 0..nx {
+            if !mask.get(j * nx + i).copied().unwrap_or(false) {
+                continue;
+            }
+            let (x0, x1) = (px_x[i].min(px_x[i + 1]), px_x[i].max(px_x[i + 1]));
+            let _ = writeln!(
+                out,
+                "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\"/>",
+                n(x0),
+                n(y0),
+                n(x1 - x0),
+                n(y1 - y0)
+            );
+        }
+    }
+    out.push_str("</g>\n");
+    out
+}
+
+/// How far a shaded cell is washed out (the white overlay's opacity).
+const SHADE_OPACITY: f64 = 0.65;
+
 /// The colour bar's share of the width: gap, bar, ticks, rotated description.
 const BAR: u32 = 22;
 
@@ -373,6 +419,8 @@ pub fn contour_map_svg(map: &ContourMap, width: u32, height: u32) -> Result<Stri
         }
     }
     let any_infeasible = grid.values.iter().any(Option::is_none);
+    debug_assert!(map.shaded.is_empty() || map.shaded.len() == grid.values.len());
+    let any_shaded = map.shaded.iter().any(|&s| s);
 
     // The colour bar's range and ticks (a constant field gets a small range round it).
     let (c0, c1) = if vmax > vmin {
@@ -411,7 +459,13 @@ pub fn contour_map_svg(map: &ContourMap, width: u32, height: u32) -> Result<Stri
         .unwrap_or(0)
         .max(0) as u32;
     let bar_labels = c_tick_width + 12 + DESC_SIZE as u32 + 14;
-    let legend_width = 20 + text_width("infeasible", TICK_SIZE) as u32 + 8;
+    let legend_width = 20
+        + text_width("infeasible", TICK_SIZE).max(if any_shaded {
+            text_width(&map.shaded_label, TICK_SIZE)
+        } else {
+            0
+        }) as u32
+        + 8;
     let bar_area = 14 + (BAR + bar_labels).max(legend_width);
     let main_width = width.saturating_sub(bar_area);
 
@@ -511,6 +565,9 @@ pub fn contour_map_svg(map: &ContourMap, width: u32, height: u32) -> Result<Stri
             .map(|&v| pxmap.pixel((x.0, v)).1.round())
             .collect();
         layers.add(&root, cells_svg(nx, ny, &px_x, &px_y, &color_at))?;
+        if any_shaded {
+            layers.add(&root, shade_svg(nx, ny, &px_x, &px_y, &map.shaded))?;
+        }
         // Iso-lines with sub-pixel coordinates (see `layer`), each labelled with its value
         // at the middle of its longer pieces.
         let mut lines_svg = String::new();
@@ -624,6 +681,28 @@ pub fn contour_map_svg(map: &ContourMap, width: u32, height: u32) -> Result<Stri
                 .color(&BLACK)
                 .pos(Pos::new(HPos::Left, VPos::Center));
             root.draw_text("infeasible", &font, (x0 + 22, y0 + 8))?;
+        }
+        if any_shaded {
+            // Below the infeasible entry where there is one: a mid colour washed out as the
+            // cells are.
+            let (x0, y0) = (bx.start, by.end + if any_infeasible { 40 } else { 16 });
+            root.draw(&Rectangle::new(
+                [(x0, y0), (x0 + 16, y0 + 16)],
+                viridis(0.5).to_plotters().filled(),
+            ))?;
+            root.draw(&Rectangle::new(
+                [(x0, y0), (x0 + 16, y0 + 16)],
+                WHITE.mix(SHADE_OPACITY).filled(),
+            ))?;
+            root.draw(&Rectangle::new(
+                [(x0, y0), (x0 + 16, y0 + 16)],
+                BLACK.mix(0.5).stroke_width(1),
+            ))?;
+            let font = (FONT, px(TICK_SIZE))
+                .into_font()
+                .color(&BLACK)
+                .pos(Pos::new(HPos::Left, VPos::Center));
+            root.draw_text(&map.shaded_label, &font, (x0 + 22, y0 + 8))?;
         }
         root.present()?;
     }

@@ -1533,6 +1533,18 @@ pub fn contour_svg(
         let p = result.point(m.index);
         map = map.with_marker(p[a], p[b], label.clone());
     }
+    // The feasible cells a step-frequency limit leaves out of the optima, washed out.
+    if let Some(hz) = result.spec.max_step_frequency_hz {
+        let mask = (0..nb)
+            .flat_map(|j| (0..na).map(move |i| (i, j)))
+            .map(|(i, j)| {
+                result.cells[i * strides[a] + j * strides[b]]
+                    .as_ref()
+                    .is_ok_and(|m| !result.within_step_frequency_limit(m))
+            })
+            .collect();
+        map = map.with_shaded(mask, format!("above {} Hz", pmb_core::numfmt::Num(hz)));
+    }
     crate::plot::contour_map_svg(&map, 900, 640)
 }
 

@@ -295,3 +295,101 @@ fn sweep_maps_mark_their_own_minimum_and_name_what_is_fixed() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The rectangles of one `<g class="NAME"` layer, as `(x0, y0, x1, y1)`.
+fn layer_rects(svg: &str, name: &str) -> Vec<(f64, f64, f64, f64)> {
+    let Some(start) = svg.find(&format!("<g class=\"{name}\"")) else {
+        return Vec::new();
+    };
+    let layer = &svg[start..start + svg[start..].find("</g>").unwrap()];
+    elements(layer, "rect")
+        .into_iter()
+        .map(|t| {
+            let (x, y) = (attr(t, "x").unwrap(), attr(t, "y").unwrap());
+            (
+                x,
+                y,
+                x + attr(t, "width").unwrap(),
+                y + attr(t, "height").unwrap(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn cells_a_step_frequency_limit_leaves_out_are_washed_out() {
+    // sweep.csv says which feasible cells are above the limit; the maps wash out exactly
+    // those cells (a white layer over them, in the cells' own rectangles) and say so in
+    // the legend. Without a limit, nothing is.
+    let dir = crate::scratch_dir("cli-figures", "shaded");
+    let args = [
+        "sweep",
+        "--family",
+        "tuned-quartic",
+        "--theta0-deg",
+        "6:30:4",
+        "--beta0-deg",
+        "2:26:4",
+        "--max-step-frequency",
+        "3.2",
+        "--out",
+    ];
+    let mut all = args.to_vec();
+    all.push(dir.to_str().unwrap());
+    let out = pmb(&all);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let csv = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (t, b) = (col("theta0_deg"), col("beta0_deg"));
+    let (feasible, within) = (col("feasible"), col("within_step_frequency_limit"));
+    // (theta0 index, beta0 index) of every feasible cell above the limit.
+    let mut above = Vec::new();
+    for line in lines {
+        let f: Vec<&str> = line.split(',').collect();
+        if f[feasible] == "true" && f[within] == "false" {
+            let i = ((f[t].parse::<f64>().unwrap() - 6.0) / 4.0).round() as usize;
+            let j = ((f[b].parse::<f64>().unwrap() - 2.0) / 4.0).round() as usize;
+            above.push((i, j));
+        }
+    }
+    assert!(
+        !above.is_empty(),
+        "the limit leaves no cell out: choose a lower one"
+    );
+    let nx = 7;
+    for file in ["cot.svg", "max_force.svg"] {
+        let svg = std::fs::read_to_string(dir.join(file)).unwrap();
+        let cells = cells(&svg);
+        let shaded = layer_rects(&svg, "pmb-shaded");
+        assert_eq!(shaded.len(), above.len(), "{file}");
+        for &(i, j) in &above {
+            let c = &cells[j * nx + i];
+            assert!(
+                shaded.contains(&(c.0, c.1, c.2, c.3)),
+                "{file}: cell ({i}, {j}) not washed out"
+            );
+        }
+        assert!(
+            texts(&svg).iter().any(|(_, b)| *b == "above 3.2 Hz"),
+            "{file}"
+        );
+    }
+    let plain = dir.join("plain");
+    let out = pmb(&[
+        "sweep",
+        "--family",
+        "tuned-quartic",
+        "--theta0-deg",
+        "6:30:4",
+        "--beta0-deg",
+        "2:26:4",
+        "--out",
+        plain.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let svg = std::fs::read_to_string(plain.join("cot.svg")).unwrap();
+    assert!(layer_rects(&svg, "pmb-shaded").is_empty() && !svg.contains("Hz"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
