@@ -387,6 +387,76 @@ fn shade_svg(nx: usize, ny: usize, px_x: &[f64], px_y: &[f64], mask: &[bool]) ->
     out
 }
 
+/// Above this many cells a map's cells are one embedded PNG image instead of a rectangle
+/// each (a 661 x 661 map would be 437k rectangles, tens of MB of SVG); axes, iso-lines,
+/// labels and markers stay vector.
+pub const RASTER_CELLS: usize = 40_000;
+/// The raster's pixels per SVG pixel (sharp when zoomed in twice).
+const RASTER_SCALE: usize = 2;
+
+/// The cells as one `<image>` over the pixel edges `px_x` (increasing), `px_y` (decreasing:
+/// `j = 0` at the bottom): each raster pixel takes the colour of the cell under its centre,
+/// washed out where `shaded` says so, as [`shade_svg`] would draw it.
+fn cells_raster(
+    px_x: &[f64],
+    px_y: &[f64],
+    color_at: &dyn Fn(usize, usize) -> Rgb,
+    shaded: &dyn Fn(usize, usize) -> bool,
+) -> Result<String, PlotError> {
+    use base64::Engine as _;
+    let (nx, ny) = (px_x.len() - 1, px_y.len() - 1);
+    let (left, top) = (px_x[0].min(px_x[nx]), px_y[0].min(px_y[ny]));
+    let (w, h) = ((px_x[nx] - px_x[0]).abs(), (px_y[0] - px_y[ny]).abs());
+    let (pw, ph) = (w as usize * RASTER_SCALE, h as usize * RASTER_SCALE);
+    if pw == 0 || ph == 0 {
+        return Err(PlotError::Drawing(
+            "a map's plotting area has no pixels".into(),
+        ));
+    }
+    let k = RASTER_SCALE as f64;
+    let mut rgb = Vec::with_capacity(pw * ph * 3);
+    for v in 0..ph {
+        let y = top + (v as f64 + 0.5) / k;
+        // Edges below `y` (larger pixel y) come first: cell j spans px_y[j + 1]..px_y[j].
+        let j = px_y.partition_point(|&e| e > y).clamp(1, ny) - 1;
+        for u in 0..pw {
+            let x = left + (u as f64 + 0.5) / k;
+            let i = px_x.partition_point(|&e| e <= x).clamp(1, nx) - 1;
+            let Rgb(r, g, b) = color_at(i, j);
+            let c = [r, g, b].map(|c| {
+                if shaded(i, j) {
+                    let white = 255.0 * SHADE_OPACITY + f64::from(c) * (1.0 - SHADE_OPACITY);
+                    white.round() as u8
+                } else {
+                    c
+                }
+            });
+            rgb.extend_from_slice(&c);
+        }
+    }
+    let mut bytes = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut bytes, pw as u32, ph as u32);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_compression(png::Compression::Best);
+        let mut writer = enc
+            .write_header()
+            .map_err(|e| PlotError::Drawing(format!("raster cells: {e}")))?;
+        writer
+            .write_image_data(&rgb)
+            .map_err(|e| PlotError::Drawing(format!("raster cells: {e}")))?;
+    }
+    Ok(format!(
+        "<image class=\"pmb-cells-raster\" x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" preserveAspectRatio=\"none\" style=\"image-rendering:pixelated\" href=\"data:image/png;base64,{}\"/>\n",
+        n(left),
+        n(top),
+        n(w),
+        n(h),
+        base64::engine::general_purpose::STANDARD.encode(&bytes)
+    ))
+}
+
 /// How far a shaded cell is washed out (the white overlay's opacity).
 const SHADE_OPACITY: f64 = 0.65;
 
@@ -564,9 +634,14 @@ pub fn contour_map_svg(map: &ContourMap, width: u32, height: u32) -> Result<Stri
             .iter()
             .map(|&v| pxmap.pixel((x.0, v)).1.round())
             .collect();
-        layers.add(&root, cells_svg(nx, ny, &px_x, &px_y, &color_at))?;
-        if any_shaded {
-            layers.add(&root, shade_svg(nx, ny, &px_x, &px_y, &map.shaded))?;
+        if nx * ny > RASTER_CELLS {
+            let shaded = |i: usize, j: usize| map.shaded.get(j * nx + i).copied().unwrap_or(false);
+            layers.add(&root, cells_raster(&px_x, &px_y, &color_at, &shaded)?)?;
+        } else {
+            layers.add(&root, cells_svg(nx, ny, &px_x, &px_y, &color_at))?;
+            if any_shaded {
+                layers.add(&root, shade_svg(nx, ny, &px_x, &px_y, &map.shaded))?;
+            }
         }
         // Iso-lines with sub-pixel coordinates (see `layer`), each labelled with its value
         // at the middle of its longer pieces.
@@ -722,6 +797,93 @@ mod tests {
     fn bowl(n: usize) -> Grid {
         let v = linspace(-2.0, 2.0, n);
         Grid::from_fn(v.clone(), v, |x, y| Some(x * x + y * y))
+    }
+
+    /// A raster's placement in the SVG: x, y, width, height.
+    type Placement = (f64, f64, f64, f64);
+    /// Decoded RGB pixels: width, height, bytes.
+    type Pixels = (usize, usize, Vec<u8>);
+
+    /// The `<image>` tag of a raster map, its placement and the decoded RGB pixels.
+    fn raster_of(svg: &str) -> (Placement, Pixels) {
+        use base64::Engine as _;
+        let start = svg
+            .find("<image class=\"pmb-cells-raster\"")
+            .expect("a raster");
+        let tag = &svg[start..start + svg[start..].find("/>").unwrap()];
+        let attr = |k: &str| -> f64 {
+            let key = format!(" {k}=\"");
+            let a = tag.find(&key).unwrap() + key.len();
+            tag[a..a + tag[a..].find('"').unwrap()].parse().unwrap()
+        };
+        let data = tag.split("base64,").nth(1).unwrap().trim_end_matches('"');
+        let bytes = base64::engine::general_purpose::STANDARD
+            .decode(data)
+            .unwrap();
+        let mut reader = png::Decoder::new(std::io::Cursor::new(bytes))
+            .read_info()
+            .unwrap();
+        let mut buf = vec![0; reader.output_buffer_size()];
+        let info = reader.next_frame(&mut buf).unwrap();
+        assert_eq!(info.color_type, png::ColorType::Rgb);
+        buf.truncate(info.buffer_size());
+        (
+            (attr("x"), attr("y"), attr("width"), attr("height")),
+            (info.width as usize, info.height as usize, buf),
+        )
+    }
+
+    #[test]
+    fn a_large_map_is_one_raster_whose_pixels_are_its_cells_colours() {
+        // 260 x 250 cells (above RASTER_CELLS): a linear ramp in x, the left tenth infeasible
+        // and a band of rows washed out. Each cell's centre pixel has the cell's colour.
+        let (nx, ny) = (260, 250);
+        let grid = Grid::from_fn(linspace(0.0, 1.0, nx), linspace(0.0, 1.0, ny), |x, _| {
+            (x >= 0.1).then_some(1.0 + x)
+        });
+        let values: Vec<Option<f64>> = grid.values.clone();
+        let (vmin, vmax) = (1.0 + grid.xs[26], 2.0);
+        let shaded: Vec<bool> = (0..nx * ny)
+            .map(|k| (100..120).contains(&(k / nx)))
+            .collect();
+        let mut map = ContourMap::new("ramp", "x", "y", "v", grid).with_shaded(shaded, "left out");
+        map.scale = ColorScale::Linear;
+        map.levels = 0;
+        let svg = contour_map_svg(&map, 900, 640).unwrap();
+        assert!(!svg.contains("pmb-cells\""), "no rectangle per cell");
+        assert!(svg.len() < 400_000, "{} bytes", svg.len());
+        let ((x0, y0, w, h), (pw, ph, rgb)) = raster_of(&svg);
+        assert_eq!((pw, ph), ((w * 2.0) as usize, (h * 2.0) as usize));
+        for (i, j) in [
+            (0, 0),
+            (25, 3),
+            (26, 40),
+            (130, 110),
+            (259, 249),
+            (200, 100),
+            (77, 119),
+        ] {
+            // The cell's centre in SVG pixels (y grows downward, j = 0 at the bottom).
+            let cx = x0 + (i as f64 + 0.5) * w / nx as f64;
+            let cy = y0 + h - (j as f64 + 0.5) * h / ny as f64;
+            let (u, v) = (((cx - x0) * 2.0) as usize, ((cy - y0) * 2.0) as usize);
+            let px = &rgb[(v * pw + u) * 3..][..3];
+            let mut want = match values[j * nx + i] {
+                Some(v) => viridis((v - vmin) / (vmax - vmin)),
+                None => INFEASIBLE,
+            };
+            if (100..120).contains(&j) {
+                let wash = |c: u8| {
+                    (255.0 * SHADE_OPACITY + f64::from(c) * (1.0 - SHADE_OPACITY)).round() as u8
+                };
+                want = Rgb(wash(want.0), wash(want.1), wash(want.2));
+            }
+            assert_eq!(px, [want.0, want.1, want.2], "cell ({i}, {j})");
+        }
+        // A small map keeps its rectangles.
+        let small = ContourMap::new("bowl", "x", "y", "v", bowl(41));
+        let svg = contour_map_svg(&small, 900, 640).unwrap();
+        assert!(svg.contains("pmb-cells\"") && !svg.contains("<image"));
     }
 
     #[test]
