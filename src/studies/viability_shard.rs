@@ -35,9 +35,9 @@ use serde_json::{Value, json};
 
 use super::range::Grid;
 use super::sweep::shard::{
-    MAX_CELL_BYTES as SWEEP_CELL_BYTES, MergeError, Shard, VIABILITY_PREFIX, boolean,
+    MAX_CELL_BYTES as SWEEP_CELL_BYTES, MergeError, Shard, VIABILITY_PREFIX, body_of, boolean,
     check_file_name, check_set, family_of, field, float, grid_of, grid_value, intern_kind,
-    model_of, model_value, number, params_of, params_value, text, uint,
+    model_of, model_value, number, params_of, params_value, part_text, shard_of, text, uint,
 };
 use super::viability::{
     ActionAxis, ActionVar, MAX_CELLS, QCell, QMap, ViabilityError, ViabilitySpec, as_run, cells_of,
@@ -298,22 +298,7 @@ impl ViabilityPart {
             ("cells_total", json!(self.cells_total)),
             ("wall_time_s", number(self.wall_time_s)),
         ];
-        let mut s = String::from("{\n");
-        for (key, value) in header {
-            s.push_str(&format!("  \"{key}\": {value},\n"));
-        }
-        s.push_str("  \"cells\": [");
-        for (n, (index, cell)) in self.cells.iter().enumerate() {
-            s.push_str(if n == 0 { "\n    " } else { ",\n    " });
-            let body = cell_value(cell).to_string();
-            s.push_str(&format!("{{\"index\":{index},{}", &body[1..]));
-        }
-        s.push_str(if self.cells.is_empty() {
-            "]\n}\n"
-        } else {
-            "\n  ]\n}\n"
-        });
-        s
+        part_text(&header, &self.cells, cell_value)
     }
 
     /// Reads a part file's JSON, checking the format, the version, the spec and that the
@@ -331,48 +316,10 @@ impl ViabilityPart {
                 v.get("version").map_or("(none)".into(), Value::to_string)
             ));
         }
-        let shard_v = field(v, "shard")?;
-        let shard = Shard::new(
-            uint(field(shard_v, "k")?, "shard.k")?,
-            uint(field(shard_v, "n")?, "shard.n")?,
-        )
-        .map_err(|e| format!("shard: {e}"))?;
+        let shard = shard_of(v)?;
         let spec = spec_of(field(v, "spec")?, families).map_err(|e| format!("spec: {e}"))?;
         let total = cells_of(&spec);
-        let cells_total = uint(field(v, "cells_total")?, "cells_total")?;
-        if cells_total != total {
-            return Err(format!(
-                "cells_total {cells_total}, but the spec's map has {total} cells"
-            ));
-        }
-        let wall_time_s = float(field(v, "wall_time_s")?, "wall_time_s")?;
-        if !(wall_time_s.is_finite() && wall_time_s >= 0.0) {
-            return Err(format!(
-                "wall_time_s {wall_time_s} is not a duration (finite, at least 0 s)"
-            ));
-        }
-        let list = field(v, "cells")?.as_array().ok_or("cells: not a list")?;
-        let mut cells = Vec::with_capacity(list.len());
-        let mut expected = shard.cells(total);
-        for c in list {
-            let (index, cell) = cell_of(c)?;
-            match expected.next() {
-                Some(k) if k == index => cells.push((index, cell)),
-                _ => {
-                    return Err(format!(
-                        "cell {index} is not the next cell of shard {shard} (cells k with k mod {} = {}, in order)",
-                        shard.n, shard.k
-                    ));
-                }
-            }
-        }
-        if let Some(k) = expected.next() {
-            return Err(format!(
-                "{} of shard {shard}'s {} cells, the first missing one is cell {k} (a truncated file?)",
-                cells.len(),
-                shard.count(total)
-            ));
-        }
+        let (cells_total, wall_time_s, cells) = body_of(v, shard, total, "map", cell_of)?;
         Ok(ViabilityPart {
             shard,
             spec,

@@ -270,23 +270,7 @@ impl Part {
             ("cells_total", json!(self.cells_total)),
             ("wall_time_s", number(self.wall_time_s)),
         ];
-        let mut s = String::from("{\n");
-        for (key, value) in header {
-            s.push_str(&format!("  \"{key}\": {value},\n"));
-        }
-        s.push_str("  \"cells\": [");
-        for (n, (index, cell)) in self.cells.iter().enumerate() {
-            s.push_str(if n == 0 { "\n    " } else { ",\n    " });
-            // The index first, where a reader looks for it (the keys after it are sorted).
-            let body = cell_value(cell).to_string();
-            s.push_str(&format!("{{\"index\":{index},{}", &body[1..]));
-        }
-        s.push_str(if self.cells.is_empty() {
-            "]\n}\n"
-        } else {
-            "\n  ]\n}\n"
-        });
-        s
+        part_text(&header, &self.cells, cell_value)
     }
 
     /// Reads a part file's text, checking the format, the version, the spec and that the
@@ -311,12 +295,7 @@ impl Part {
                 v.get("version").map_or("(none)".into(), Value::to_string)
             ));
         }
-        let shard_v = field(v, "shard")?;
-        let shard = Shard::new(
-            uint(field(shard_v, "k")?, "shard.k")?,
-            uint(field(shard_v, "n")?, "shard.n")?,
-        )
-        .map_err(|e| format!("shard: {e}"))?;
+        let shard = shard_of(v)?;
         let spec = spec_of(field(v, "spec")?, families).map_err(|e| format!("spec: {e}"))?;
         if spec.over.is_some() != (version == Some(PART_VERSION_OVER)) {
             return Err(format!(
@@ -325,44 +304,14 @@ impl Part {
         }
         let plan = Plan::new(&spec);
         let total = plan.total();
-        let cells_total = uint(field(v, "cells_total")?, "cells_total")?;
-        if cells_total != total {
-            return Err(format!(
-                "cells_total {cells_total}, but the spec's grid has {total} cells"
-            ));
-        }
-        let wall_time_s = float(field(v, "wall_time_s")?, "wall_time_s")?;
-        if !(wall_time_s.is_finite() && wall_time_s >= 0.0) {
-            return Err(format!(
-                "wall_time_s {wall_time_s} is not a duration (finite, at least 0 s)"
-            ));
-        }
-        let list = field(v, "cells")?.as_array().ok_or("cells: not a list")?;
-        let mut cells = Vec::with_capacity(list.len());
-        let mut expected = shard.cells(total);
-        for c in list {
+        let (cells_total, wall_time_s, cells) = body_of(v, shard, total, "grid", |c| {
             let (index, cell) = cell_of(c)?;
             if index < total {
                 let (model, speed) = plan.model_and_speed(&spec, index);
                 check_cell(index, &cell, &spec, &model, speed)?;
             }
-            match expected.next() {
-                Some(k) if k == index => cells.push((index, cell)),
-                _ => {
-                    return Err(format!(
-                        "cell {index} is not the next cell of shard {shard} (cells k with k mod {} = {}, in order)",
-                        shard.n, shard.k
-                    ));
-                }
-            }
-        }
-        if let Some(k) = expected.next() {
-            return Err(format!(
-                "{} of shard {shard}'s {} cells, the first missing one is cell {k} (a truncated file?)",
-                cells.len(),
-                shard.count(total)
-            ));
-        }
+            Ok((index, cell))
+        })?;
         Ok(Part {
             shard,
             spec,
@@ -378,6 +327,92 @@ impl Part {
         crate::output::write_atomic(&path, self.to_json().as_bytes())?;
         Ok(path)
     }
+}
+
+/// A part file's `shard`: `{"k": K, "n": N}`.
+pub(crate) fn shard_of(v: &Value) -> Result<Shard, String> {
+    let shard_v = field(v, "shard")?;
+    Shard::new(
+        uint(field(shard_v, "k")?, "shard.k")?,
+        uint(field(shard_v, "n")?, "shard.n")?,
+    )
+    .map_err(|e| format!("shard: {e}"))
+}
+
+/// A part file's text: the `header` fields, one per line, then `cells`, one per line with
+/// its index first, where a reader looks for it (the keys after it are sorted). Sweep and
+/// viability parts alike.
+pub(crate) fn part_text<C>(
+    header: &[(&str, Value)],
+    cells: &[(usize, C)],
+    cell_value: impl Fn(&C) -> Value,
+) -> String {
+    let mut s = String::from("{\n");
+    for (key, value) in header {
+        s.push_str(&format!("  \"{key}\": {value},\n"));
+    }
+    s.push_str("  \"cells\": [");
+    for (n, (index, cell)) in cells.iter().enumerate() {
+        s.push_str(if n == 0 { "\n    " } else { ",\n    " });
+        let body = cell_value(cell).to_string();
+        s.push_str(&format!("{{\"index\":{index},{}", &body[1..]));
+    }
+    s.push_str(if cells.is_empty() {
+        "]\n}\n"
+    } else {
+        "\n  ]\n}\n"
+    });
+    s
+}
+
+/// What [`body_of`] reads: `cells_total`, `wall_time_s` and the cells with their indices.
+pub(crate) type PartBody<C> = (usize, f64, Vec<(usize, C)>);
+
+/// A part file's `cells_total` (the `total` cells of the spec's `what`, a grid or a map),
+/// `wall_time_s` and `cells`: exactly `shard`'s share in increasing index, each read by
+/// `cell_of`. Sweep and viability parts alike.
+pub(crate) fn body_of<C>(
+    v: &Value,
+    shard: Shard,
+    total: usize,
+    what: &str,
+    mut cell_of: impl FnMut(&Value) -> Result<(usize, C), String>,
+) -> Result<PartBody<C>, String> {
+    let cells_total = uint(field(v, "cells_total")?, "cells_total")?;
+    if cells_total != total {
+        return Err(format!(
+            "cells_total {cells_total}, but the spec's {what} has {total} cells"
+        ));
+    }
+    let wall_time_s = float(field(v, "wall_time_s")?, "wall_time_s")?;
+    if !(wall_time_s.is_finite() && wall_time_s >= 0.0) {
+        return Err(format!(
+            "wall_time_s {wall_time_s} is not a duration (finite, at least 0 s)"
+        ));
+    }
+    let list = field(v, "cells")?.as_array().ok_or("cells: not a list")?;
+    let mut cells = Vec::with_capacity(list.len());
+    let mut expected = shard.cells(total);
+    for c in list {
+        let (index, cell) = cell_of(c)?;
+        match expected.next() {
+            Some(k) if k == index => cells.push((index, cell)),
+            _ => {
+                return Err(format!(
+                    "cell {index} is not the next cell of shard {shard} (cells k with k mod {} = {}, in order)",
+                    shard.n, shard.k
+                ));
+            }
+        }
+    }
+    if let Some(k) = expected.next() {
+        return Err(format!(
+            "{} of shard {shard}'s {} cells, the first missing one is cell {k} (a truncated file?)",
+            cells.len(),
+            shard.count(total)
+        ));
+    }
+    Ok((cells_total, wall_time_s, cells))
 }
 
 /// Why a set of parts could not be read or merged. Every message names the file(s).
