@@ -424,8 +424,8 @@ fn slip_point(model: &Model, t: f64, s: &SlipState) -> StancePoint {
 /// [`ANGLE_XTOL`] and accepted only when the take-off mirrors the touch-down.
 ///
 /// The answer is kept per process for the last [`ANGLE_CACHE`] inputs (a notebook's loop or a
-/// sweep at one speed solves it once), and the scan runs at a loose tolerance
-/// ([`SCAN_RTOL`]) where the residual's sign is beyond doubt; see [`periodic_attack_angle_in`].
+/// sweep at one speed solves it once); a new input is solved by [`periodic_attack_angle_in`]
+/// (the fast solve, which gives the answer of [`periodic_attack_angle_scan_reference`]).
 pub fn periodic_attack_angle(
     vx0: f64,
     vy0: f64,
@@ -474,16 +474,46 @@ pub const SCAN_RTOL: f64 = 1e-6;
 /// See [`SCAN_RTOL`], m/s.
 pub const SCAN_SIGN_MARGIN: f64 = 1e-3;
 
-/// [`periodic_attack_angle`] in a given workspace, without the cache. The scan's cells and the
-/// refinement's bracket are those of a scan at the caller's tolerance: a loose stance decides a
-/// scan point's sign only where it takes off forward, its residual at least
-/// [`SCAN_SIGN_MARGIN`] from zero and the take-off at least that far from backward (a stance
-/// at the caller's tolerance decides otherwise), so the bracketing cell, and with it the root
-/// Brent finds from its ends at the caller's tolerance, are the same bit for bit (a test
-/// compares them with the scan at the caller's tolerance). Where the loose scan finds no root,
-/// the scan at the caller's tolerance gives the answer (no periodic gait, or a spent step
-/// budget).
+/// [`periodic_attack_angle`] in a given workspace, without the cache: the answer of
+/// [`periodic_attack_angle_scan_reference`] (to 1e-10 rad at the default tolerance, bit for
+/// bit above [`NEWTON_MAX_RTOL`]; the same errors) at a fraction of its cost.
+///
+/// The scan's cells are decided by a lean integration of the COM alone ([`LEAN_SCAN_RTOL`]),
+/// which decides a scan point's sign only where the residual, the take-off's `vx` and its `x`
+/// are all at least [`LEAN_MARGIN`] from zero (a hundred times that integration's error) and
+/// the COM stays well above the ground; every other scan point is decided as the reference
+/// decides it. The first bracketing cell is therefore the reference's. At the caller's
+/// tolerance up to [`NEWTON_MAX_RTOL`] the root in that cell is found by Newton steps on the
+/// lean integration at [`LEAN_FINE_RTOL`] (slopes from a second stance beside each iterate),
+/// then one Newton step on a stance at the caller's tolerance, accepted only when that step
+/// is below [`NEWTON_MAX_STEP`] rad (its error is that times the slope's relative error,
+/// below 1e-3) and the stance takes off forward mirroring the touch-down; at looser
+/// tolerances Brent runs on the cell at the caller's tolerance exactly as the reference does. Wherever this is in doubt (no cell,
+/// a spent step budget, a refinement leaving the cell, a non-periodic root) the reference
+/// gives the answer.
 pub fn periodic_attack_angle_in(
+    vx0: f64,
+    vy0: f64,
+    model: &Model,
+    opts: &StanceOptions,
+    ws: &mut Workspace,
+) -> Result<f64, SlipError> {
+    check_periodic_inputs(vx0, vy0, model, opts)?;
+    if let Some(answer) = periodic_attack_angle_fast(vx0, vy0, model, opts, ws) {
+        return answer;
+    }
+    periodic_attack_angle_scan_reference(vx0, vy0, model, opts, ws)
+}
+
+/// The reference periodic solve (what [`periodic_attack_angle_in`] reproduces): the upward
+/// scan from [`SCAN_START_DEG`] in [`SCAN_STEP_DEG`] steps, then Brent on the first bracketing
+/// cell at the caller's tolerance. Its scan runs at [`SCAN_RTOL`] where a stance's sign is
+/// beyond doubt ([`SCAN_SIGN_MARGIN`]) and at the caller's tolerance elsewhere, so the
+/// bracketing cell, and with it the root Brent finds from its ends at the caller's tolerance,
+/// are those of a scan at the caller's tolerance bit for bit (a test compares them). Where the
+/// loose scan finds no root, the scan at the caller's tolerance gives the answer (no periodic
+/// gait, or a spent step budget).
+pub fn periodic_attack_angle_scan_reference(
     vx0: f64,
     vy0: f64,
     model: &Model,
@@ -493,14 +523,13 @@ pub fn periodic_attack_angle_in(
     periodic_attack_angle_scanned(vx0, vy0, model, opts, SCAN_RTOL.max(opts.rtol), ws)
 }
 
-fn periodic_attack_angle_scanned(
+/// The periodic solve's input checks, in the reference's order.
+fn check_periodic_inputs(
     vx0: f64,
     vy0: f64,
     model: &Model,
     opts: &StanceOptions,
-    scan_rtol: f64,
-    ws: &mut Workspace,
-) -> Result<f64, SlipError> {
+) -> Result<(), SlipError> {
     for (what, value) in [("vx0", vx0), ("vy0", vy0)] {
         if !value.is_finite() {
             return Err(SlipError::InvalidInput { what, value });
@@ -525,47 +554,74 @@ fn periodic_attack_angle_scanned(
             value: e.value,
         });
     }
-    opts.check().map_err(from_stance_error)?;
+    opts.check().map_err(from_stance_error)
+}
+
+/// One scan point's stance: `vy(take-off) + vy0` and whether the take-off mirrors the
+/// touch-down, where the take-off is forward (`vx > 0`, `x > 0`); `Ok(None)` elsewhere or on
+/// a failed stance. With `margin > 0`, a failed stance or a value nearer than `margin` to a
+/// sign change (of the residual, or of the take-off's direction) is `Err(None)`: not to be
+/// trusted at that tolerance. A spent step budget is `Err(Some(_))` (the same budget would be
+/// spent at the next angles).
+fn scan_residual(
+    theta: f64,
+    vx0: f64,
+    vy0: f64,
+    model: &Model,
+    o: &StanceOptions,
+    margin: f64,
+    ws: &mut Workspace,
+) -> Result<Option<(f64, bool)>, Option<SlipError>> {
+    let Ok(td) = TouchDown::new(theta, vx0, vy0, model) else {
+        return Ok(None);
+    };
+    let st = match slip_stance(&td, model, o, ws) {
+        Ok(st) => st,
+        Err(_) if margin > 0.0 => return Err(None),
+        Err(e) if e.kind() == "step-budget-exhausted" => return Err(Some(e)),
+        Err(_) => return Ok(None),
+    };
+    let to = st.takeoff();
+    let h = to.vy + vy0;
+    if margin > 0.0 && (h.abs() < margin || to.vx.abs() < margin || to.x.abs() < margin * 1e-3) {
+        return Err(None);
+    }
+    Ok((to.vx > 0.0 && to.x > 0.0).then(|| (h, st.periodic())))
+}
+
+fn periodic_attack_angle_scanned(
+    vx0: f64,
+    vy0: f64,
+    model: &Model,
+    opts: &StanceOptions,
+    scan_rtol: f64,
+    ws: &mut Workspace,
+) -> Result<f64, SlipError> {
+    check_periodic_inputs(vx0, vy0, model, opts)?;
     let loose = StanceOptions {
         rtol: scan_rtol,
         ..*opts
     };
-    // vy(take-off) + vy0 where the take-off is forward; None elsewhere or on failure. A spent
-    // step budget ends the search (the same budget would be spent at the next angles). With
-    // `margin`, a value nearer than it to a sign change (of the residual, or of the take-off's
-    // direction) is `Err(())`: not to be trusted at that tolerance.
+    // See `scan_residual`; once the step budget is spent every angle is `None`.
     let mut spent = None;
     let mut residual =
         |theta: f64, o: &StanceOptions, margin: f64| -> Result<Option<(f64, bool)>, ()> {
             if spent.is_some() {
                 return Ok(None);
             }
-            let Ok(td) = TouchDown::new(theta, vx0, vy0, model) else {
-                return Ok(None);
-            };
-            let st = match slip_stance(&td, model, o, ws) {
-                Ok(st) => st,
-                Err(_) if margin > 0.0 => return Err(()),
-                Err(e) => {
-                    if e.kind() == "step-budget-exhausted" {
-                        spent = Some(e);
-                    }
-                    return Ok(None);
+            match scan_residual(theta, vx0, vy0, model, o, margin, ws) {
+                Ok(v) => Ok(v),
+                Err(None) => Err(()),
+                Err(Some(e)) => {
+                    spent = Some(e);
+                    Ok(None)
                 }
-            };
-            let to = st.takeoff();
-            let h = to.vy + vy0;
-            if margin > 0.0
-                && (h.abs() < margin || to.vx.abs() < margin || to.x.abs() < margin * 1e-3)
-            {
-                return Err(());
             }
-            Ok((to.vx > 0.0 && to.x > 0.0).then(|| (h, st.periodic())))
         };
-    let n = ((SCAN_END_DEG - SCAN_START_DEG) / SCAN_STEP_DEG).round() as usize;
+    let n = scan_points();
     let mut prev: Option<(f64, f64)> = None;
     for i in 0..=n {
-        let theta = (SCAN_START_DEG + i as f64 * SCAN_STEP_DEG).to_radians();
+        let theta = scan_angle(i);
         // The loose stance where its answer is beyond doubt, else the caller's.
         let sign = match (scan_rtol > opts.rtol).then(|| residual(theta, &loose, SCAN_SIGN_MARGIN))
         {
@@ -613,6 +669,468 @@ fn periodic_attack_angle_scanned(
     })
 }
 
+/// The index of the scan's last angle.
+fn scan_points() -> usize {
+    ((SCAN_END_DEG - SCAN_START_DEG) / SCAN_STEP_DEG).round() as usize
+}
+
+/// The scan's `i`-th angle, rad.
+fn scan_angle(i: usize) -> f64 {
+    (SCAN_START_DEG + i as f64 * SCAN_STEP_DEG).to_radians()
+}
+
+/// Tolerance of the coarse lean integration that decides the fast solve's scan signs away
+/// from a sign change.
+pub const LEAN_COARSE_RTOL: f64 = 1e-3;
+/// The coarse lean stances are trusted this far from zero (m/s, m): ten times their largest
+/// error on the tests' grid (9e-3; a test checks it).
+pub const LEAN_COARSE_MARGIN: f64 = 0.1;
+/// Tolerance of the lean integration that decides the fast solve's scan signs where the
+/// coarse one is in doubt.
+pub const LEAN_SCAN_RTOL: f64 = 3e-5;
+/// The lean scan trusts a residual, a take-off `vx` (m/s) and a take-off `x` (m) only at least
+/// this far from zero: 25 times the lean integration's largest error at [`LEAN_SCAN_RTOL`] on
+/// the tests' grid of touch-downs and models (4e-4, at 2.5 / -0.1 m/s; a test checks that it
+/// stays below 1e-3).
+pub const LEAN_MARGIN: f64 = 1e-2;
+/// Tolerance of the lean integration of the fast solve's Newton steps.
+pub const LEAN_FINE_RTOL: f64 = 1e-9;
+/// The loosest caller's tolerance at which the fast solve ends in a Newton step (looser ones
+/// end in the reference's Brent on the same cell).
+pub const NEWTON_MAX_RTOL: f64 = 1e-9;
+/// The largest final Newton step the fast solve accepts, rad.
+pub const NEWTON_MAX_STEP: f64 = 1e-8;
+/// The lean Newton steps' slope is a difference over this, rad.
+const FINE_DELTA: f64 = 1e-5;
+/// ... and they stop after a step this short, rad (the error left, quadratic in it, is of the
+/// order of 1e-9 rad; the Newton step at the caller's tolerance does the rest).
+const FINE_DONE: f64 = 1e-4;
+/// The lean integration is in doubt where the COM comes within this fraction of the leg
+/// length of the ground.
+const LEAN_GROUND: f64 = 0.1;
+/// ... or where it takes this many steps.
+const LEAN_MAX_STEPS: usize = 2000;
+
+/// The fast solve (see [`periodic_attack_angle_in`]); `None` where the reference must answer.
+fn periodic_attack_angle_fast(
+    vx0: f64,
+    vy0: f64,
+    model: &Model,
+    opts: &StanceOptions,
+    ws: &mut Workspace,
+) -> Option<Result<f64, SlipError>> {
+    let loose = StanceOptions {
+        rtol: SCAN_RTOL,
+        ..*opts
+    };
+    // A scan point the lean integration cannot decide, decided as the reference decides it.
+    let reference_point = |theta: f64, ws: &mut Workspace| -> Result<Option<f64>, ()> {
+        let trusted = (SCAN_RTOL > opts.rtol)
+            .then(|| scan_residual(theta, vx0, vy0, model, &loose, SCAN_SIGN_MARGIN, ws));
+        match trusted {
+            Some(Ok(Some((h, _)))) => Ok(Some(h)),
+            _ => match scan_residual(theta, vx0, vy0, model, opts, 0.0, ws) {
+                Ok(v) => Ok(v.map(|(h, _)| h)),
+                Err(_) => Err(()),
+            },
+        }
+    };
+    let n = scan_points();
+    let mut points = [LeanPoint::InDoubt; LEAN_LANES];
+    let mut prev: Option<(f64, f64)> = None;
+    for i in 0..=n {
+        let theta = scan_angle(i);
+        if i % LEAN_LANES == 0 {
+            let angles = core::array::from_fn(|l| scan_angle((i + l).min(n)));
+            points = lean_points(angles, vx0, vy0, model, opts.max_time_s);
+        }
+        let sign = match points[i % LEAN_LANES] {
+            LeanPoint::Forward(h) => Some(h),
+            LeanPoint::Other => None,
+            // A spent step budget returns to the reference, which reports it.
+            LeanPoint::InDoubt => reference_point(theta, ws).ok()?,
+        };
+        let Some(h) = sign else {
+            prev = None;
+            continue;
+        };
+        if let Some((ta, ha)) = prev
+            && (ha > 0.0) != (h > 0.0)
+        {
+            return refine_in_cell(vx0, vy0, model, opts, ws, (ta, ha), (theta, h));
+        }
+        prev = Some((theta, h));
+    }
+    None
+}
+
+/// The root in the reference's bracketing cell `[a, b]` (with the lean scan's residuals there),
+/// or `None` where the reference must answer.
+fn refine_in_cell(
+    vx0: f64,
+    vy0: f64,
+    model: &Model,
+    opts: &StanceOptions,
+    ws: &mut Workspace,
+    (a, ha): (f64, f64),
+    (b, hb): (f64, f64),
+) -> Option<Result<f64, SlipError>> {
+    let at_caller = |theta: f64, ws: &mut Workspace| {
+        scan_residual(theta, vx0, vy0, model, opts, 0.0, ws)
+            .ok()
+            .flatten()
+    };
+    if opts.rtol > NEWTON_MAX_RTOL {
+        // The reference's Brent on the reference's cell: the same root bit for bit.
+        let root = try_brent_root(
+            |t| at_caller(t, ws).map(|(h, _)| h).ok_or(()),
+            a,
+            b,
+            ANGLE_XTOL,
+        )
+        .ok()?;
+        let (_, periodic) = at_caller(root.x, ws)?;
+        return periodic.then_some(Ok(root.x));
+    }
+    let (lo, hi) = (a.min(b), a.max(b));
+    let inside = |t: f64| (lo..=hi).contains(&t);
+    // Newton steps on the lean residual at `LEAN_FINE_RTOL` from the cell's chord's root, each
+    // with its slope from a second lean stance `FINE_DELTA` away (side by side).
+    let mut t0 = a - ha * (b - a) / (hb - ha);
+    let mut slope = f64::NAN;
+    for _ in 0..4 {
+        let d = if inside(t0 + FINE_DELTA) {
+            FINE_DELTA
+        } else {
+            -FINE_DELTA
+        };
+        if !inside(t0) {
+            return None;
+        }
+        let pair = lean_takeoffs(
+            [t0, t0 + d],
+            vx0,
+            vy0,
+            model,
+            LEAN_FINE_RTOL,
+            opts.max_time_s,
+        );
+        let [f0, f1] = pair.map(|to| {
+            to.filter(|to| to[2] > 0.0 && to[0] > 0.0)
+                .map(|to| to[3] + vy0)
+        });
+        let (f0, f1) = (f0?, f1?);
+        slope = (f1 - f0) / d;
+        let step = -f0 / slope;
+        t0 += step;
+        if step.abs() <= FINE_DONE {
+            break;
+        }
+    }
+    if !(inside(t0) && slope.is_finite()) {
+        return None;
+    }
+    // One Newton step on the caller's residual, with the lean slope.
+    let td = TouchDown::new(t0, vx0, vy0, model).ok()?;
+    let st = slip_stance(&td, model, opts, ws).ok()?;
+    let to = st.takeoff();
+    if !(to.vx > 0.0 && to.x > 0.0) {
+        return None;
+    }
+    let theta = t0 - (to.vy + vy0) / slope;
+    if !(inside(theta) && (theta - t0).abs() <= NEWTON_MAX_STEP) {
+        return None;
+    }
+    // The take-off at `t0` mirrors the touch-down to half the tolerance, so at `theta`, within
+    // 1e-8 rad of it, to the tolerance; otherwise the stance at `theta` decides.
+    if !to.mirrors(&td, periodic_tolerance(opts.rtol) / 2.0) {
+        let (_, periodic) = at_caller(theta, ws)?;
+        if !periodic {
+            return None;
+        }
+    }
+    Some(Ok(theta))
+}
+
+/// A scan point by the lean integration at [`LEAN_SCAN_RTOL`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum LeanPoint {
+    /// A forward take-off with this residual, all at least [`LEAN_MARGIN`] from zero.
+    Forward(f64),
+    /// A take-off that is surely not forward.
+    Other,
+    /// Anything else: the reference decides.
+    InDoubt,
+}
+
+/// The scan point of a lean take-off (`None`: in doubt) trusted `margin` from zero.
+fn lean_point(takeoff: Option<[f64; 4]>, vy0: f64, margin: f64) -> LeanPoint {
+    let Some([x, _, vx, vy]) = takeoff else {
+        return LeanPoint::InDoubt;
+    };
+    let h = vy + vy0;
+    if vx <= -margin || x <= -margin {
+        LeanPoint::Other
+    } else if vx >= margin && x >= margin && h.abs() >= margin {
+        LeanPoint::Forward(h)
+    } else {
+        LeanPoint::InDoubt
+    }
+}
+
+/// The scan points at `angles`: by coarse lean stances ([`LEAN_COARSE_RTOL`],
+/// [`LEAN_COARSE_MARGIN`]), then those they leave in doubt (near a sign change) again at
+/// [`LEAN_SCAN_RTOL`] ([`LEAN_MARGIN`]), side by side.
+fn lean_points(
+    angles: [f64; LEAN_LANES],
+    vx0: f64,
+    vy0: f64,
+    model: &Model,
+    max_time_s: f64,
+) -> [LeanPoint; LEAN_LANES] {
+    let coarse = lean_takeoffs(angles, vx0, vy0, model, LEAN_COARSE_RTOL, max_time_s);
+    let mut points = coarse.map(|to| lean_point(to, vy0, LEAN_COARSE_MARGIN));
+    let mut doubt = [0; LEAN_LANES];
+    let mut count = 0;
+    for (l, p) in points.iter().enumerate() {
+        if *p == LeanPoint::InDoubt {
+            doubt[count] = l;
+            count += 1;
+        }
+    }
+    let doubt = &doubt[..count];
+    let again = |points: &mut [LeanPoint; LEAN_LANES], tos: &[Option<[f64; 4]>]| {
+        for (&l, &to) in doubt.iter().zip(tos) {
+            points[l] = lean_point(to, vy0, LEAN_MARGIN);
+        }
+    };
+    // The smallest batch that holds them (padded with the last).
+    let pick = |j: usize| angles[doubt[j.min(count.saturating_sub(1))]];
+    let tol = LEAN_SCAN_RTOL;
+    match count {
+        0 => {}
+        1..=2 => again(
+            &mut points,
+            &lean_takeoffs::<2>(core::array::from_fn(pick), vx0, vy0, model, tol, max_time_s),
+        ),
+        3..=4 => again(
+            &mut points,
+            &lean_takeoffs::<4>(core::array::from_fn(pick), vx0, vy0, model, tol, max_time_s),
+        ),
+        _ => again(
+            &mut points,
+            &lean_takeoffs::<LEAN_LANES>(
+                core::array::from_fn(pick),
+                vx0,
+                vy0,
+                model,
+                tol,
+                max_time_s,
+            ),
+        ),
+    }
+    points
+}
+
+/// Stances the lean scan integrates side by side (independent arithmetic that overlaps).
+const LEAN_LANES: usize = 8;
+
+/// States or slopes of `L` lean stances, `[x, y, vx, vy]` each.
+type Lanes<const L: usize> = [[f64; 4]; L];
+
+/// The take-offs `[x, y, vx, vy]` of the SLIP stances at attack angles `thetas` by a lean
+/// DOPRI5 of the COM alone (no quadratures, no stored dense output, no events but the
+/// take-off), error controlled at `rtol` (absolute and relative) with a step common to the
+/// stances (the largest error among those still in stance decides it). `None` where a stance
+/// is in doubt: the COM comes within [`LEAN_GROUND`] leg lengths of the ground, the leg does
+/// not compress in the first step, the stance lasts past half of `max_time_s` or
+/// [`LEAN_MAX_STEPS`] steps, or a value is not finite. Each take-off is the root of
+/// `r^2 - r0^2` on the step's continuous extension (as the crate's event location), by
+/// Newton's method.
+fn lean_takeoffs<const L: usize>(
+    thetas: [f64; L],
+    vx0: f64,
+    vy0: f64,
+    model: &Model,
+    rtol: f64,
+    max_time_s: f64,
+) -> [Option<[f64; 4]>; L] {
+    let (w, r0, g) = (
+        model.stiffness / model.mass,
+        model.leg_length,
+        model.gravity,
+    );
+    let f = |s: [f64; 4]| -> [f64; 4] {
+        let r = (s[0] * s[0] + s[1] * s[1]).sqrt();
+        let a = w * (r0 - r) / r;
+        [s[2], s[3], a * s[0], a * s[1] - g]
+    };
+    let gap = |s: &[f64; 4]| s[0] * s[0] + s[1] * s[1] - r0 * r0;
+    let mut y: Lanes<L> = thetas.map(|th| [-r0 * th.sin(), r0 * th.cos(), vx0, vy0]);
+    let mut k = [[[0.0; 4]; L]; 7];
+    k[0] = y.map(f);
+    let mut y_new = y;
+    let mut out = [None; L];
+    let mut active = [true; L];
+    let mut compressed = [false; L];
+    let mut t = 0.0;
+    // Half the spring's time scale `sqrt(m / K)` at 1e-3, scaled as DOPRI5's error.
+    let mut h = 0.5 * w.sqrt().recip() * fifth_root(rtol / 1e-3);
+    let mut accepted = 0;
+    while active.contains(&true) {
+        if accepted >= LEAN_MAX_STEPS || t > 0.5 * max_time_s || !(h.is_finite() && h > 0.0) {
+            break;
+        }
+        let errs = dopri5_step(f, &y, &mut k, &mut y_new, h, rtol);
+        let mut err = 0.0f64;
+        for l in 0..L {
+            if active[l] && !errs[l].is_finite() {
+                active[l] = false;
+            } else if active[l] {
+                err = err.max(errs[l]);
+            }
+        }
+        // DOPRI5's controller without its PI term: safety 0.9, ratio in [0.2, 5].
+        let ratio = (0.9 / fifth_root(err)).clamp(0.2, 5.0);
+        if err > 1.0 {
+            h *= ratio;
+            continue;
+        }
+        accepted += 1;
+        for l in 0..L {
+            if !active[l] {
+                continue;
+            }
+            let g_new = gap(&y_new[l]);
+            if y_new[l][1] < LEAN_GROUND * r0 || (g_new >= 0.0 && !compressed[l]) {
+                active[l] = false;
+            } else if g_new < 0.0 {
+                compressed[l] = true;
+            } else {
+                // Take-off in this step: Newton on the gap along the continuous extension,
+                // from the chord's root.
+                active[l] = false;
+                let g0 = gap(&y[l]);
+                let mut theta = g0 / (g0 - g_new);
+                for _ in 0..8 {
+                    let (s, ds) = dense(&y[l], &y_new[l], &k, l, h, theta);
+                    let dtheta = -gap(&s) / (2.0 * (s[0] * ds[0] + s[1] * ds[1]));
+                    theta += dtheta;
+                    if dtheta.abs() <= 1e-3 * rtol {
+                        let s = dense(&y[l], &y_new[l], &k, l, h, theta).0;
+                        out[l] = s.iter().all(|v| v.is_finite()).then_some(s);
+                        break;
+                    }
+                }
+            }
+        }
+        t += h;
+        y = y_new;
+        k[0] = k[6];
+        h *= ratio;
+    }
+    out
+}
+
+/// `x^(1/5)` to about 1e-4 for the step controller (`x >= 0` finite): the exponent divided by
+/// five in the bits, then two Newton steps (cheaper than `powf`, which the scan felt).
+fn fifth_root(x: f64) -> f64 {
+    const ONE: u64 = 1023 << 52;
+    let mut y = f64::from_bits(x.to_bits() / 5 + ONE / 5 * 4);
+    for _ in 0..2 {
+        let y2 = y * y;
+        y = 0.8 * y + 0.2 * x / (y2 * y2);
+    }
+    y
+}
+
+/// One Dormand-Prince 5(4) step of `h` from each lane of `y`, with `k[0] = f(y)`: the stages
+/// into `k` (`k[6] = f(y_new)`, FSAL), the new states into `y_new`, and each lane's RMS error
+/// norm at `rtol` (`atol = rtol`, as the crate's DOPRI5) returned.
+fn dopri5_step<const L: usize>(
+    f: impl Fn([f64; 4]) -> [f64; 4],
+    y: &Lanes<L>,
+    k: &mut [Lanes<L>; 7],
+    y_new: &mut Lanes<L>,
+    h: f64,
+    rtol: f64,
+) -> [f64; L] {
+    use crate::integrate::dopri5::*;
+    // Stage `j` from the weights of the earlier ones, lane by lane (the lanes' arithmetic is
+    // independent, so it overlaps).
+    macro_rules! stage {
+        ($j:expr; $($a:expr => $i:expr),*) => {
+            for l in 0..L {
+                let s = core::array::from_fn(|c| y[l][c] + h * (0.0 $(+ $a * k[$i][l][c])*));
+                k[$j][l] = f(s);
+            }
+        };
+    }
+    stage!(1; A21 => 0);
+    stage!(2; A31 => 0, A32 => 1);
+    stage!(3; A41 => 0, A42 => 1, A43 => 2);
+    stage!(4; A51 => 0, A52 => 1, A53 => 2, A54 => 3);
+    stage!(5; A61 => 0, A62 => 1, A63 => 2, A64 => 3, A65 => 4);
+    for l in 0..L {
+        y_new[l] = core::array::from_fn(|c| {
+            y[l][c]
+                + h * (A71 * k[0][l][c]
+                    + A73 * k[2][l][c]
+                    + A74 * k[3][l][c]
+                    + A75 * k[4][l][c]
+                    + A76 * k[5][l][c])
+        });
+        k[6][l] = f(y_new[l]);
+    }
+    core::array::from_fn(|l| {
+        let mut sum = 0.0;
+        for c in 0..4 {
+            let e = h
+                * (E1 * k[0][l][c]
+                    + E3 * k[2][l][c]
+                    + E4 * k[3][l][c]
+                    + E5 * k[4][l][c]
+                    + E6 * k[5][l][c]
+                    + E7 * k[6][l][c]);
+            let sc = rtol * (1.0 + y[l][c].abs().max(y_new[l][c].abs()));
+            sum += (e / sc) * (e / sc);
+        }
+        (sum / 4.0).sqrt()
+    })
+}
+
+/// Lane `l`'s state and its derivative in `theta` at `t0 + theta h` on the step from `y0` to
+/// `y1` with stages `k`: DOPRI5's continuous extension (`CONTD5`, as `integrate::dense`).
+fn dense<const L: usize>(
+    y0: &[f64; 4],
+    y1: &[f64; 4],
+    k: &[Lanes<L>; 7],
+    l: usize,
+    h: f64,
+    theta: f64,
+) -> ([f64; 4], [f64; 4]) {
+    use crate::integrate::dopri5::{D1, D3, D4, D5, D6, D7};
+    let theta1 = 1.0 - theta;
+    let (mut s, mut ds) = ([0.0; 4], [0.0; 4]);
+    for c in 0..4 {
+        let dy = y1[c] - y0[c];
+        let r3 = h * k[0][l][c] - dy;
+        let r4 = dy - h * k[6][l][c] - r3;
+        let r5 = h
+            * (D1 * k[0][l][c]
+                + D3 * k[2][l][c]
+                + D4 * k[3][l][c]
+                + D5 * k[4][l][c]
+                + D6 * k[5][l][c]
+                + D7 * k[6][l][c]);
+        let q = r3 + (r4 + r5 * theta1) * theta;
+        let dq = r4 + r5 * (1.0 - 2.0 * theta);
+        s[c] = y0[c] * theta1 + y1[c] * theta + q * (theta * theta1);
+        ds[c] = dy + q * (1.0 - 2.0 * theta) + dq * (theta * theta1);
+    }
+    (s, ds)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -621,10 +1139,13 @@ mod tests {
     #[test]
     fn the_loose_scan_finds_the_tight_scans_angle_bit_for_bit() {
         // Touch-down velocities across the paper's range and beyond, at two tolerances: the
-        // scan at the caller's tolerance everywhere (the reference) and the loose scan give
-        // the same bracket, so the same root; failures agree in kind.
+        // scan at the caller's tolerance everywhere and the reference's loose scan give the
+        // same bracket, so the same root; failures agree in kind. The public solve equals the
+        // reference bit for bit above `NEWTON_MAX_RTOL` (Brent on the same cell) and to
+        // 1e-10 rad below it (the grid test below covers more).
         let model = Model::PAPER;
         for rtol in [1e-10, 1e-8] {
+            assert_eq!(rtol > NEWTON_MAX_RTOL, rtol == 1e-8);
             let opts = StanceOptions {
                 rtol,
                 ..StanceOptions::default()
@@ -639,19 +1160,166 @@ mod tests {
             ] {
                 let mut ws = Workspace::new();
                 let tight = periodic_attack_angle_scanned(vx, vy, &model, &opts, rtol, &mut ws);
-                let fast = periodic_attack_angle_in(vx, vy, &model, &opts, &mut ws);
-                match (&tight, &fast) {
-                    (Ok(a), Ok(b)) => {
-                        assert_eq!(a.to_bits(), b.to_bits(), "{vx}, {vy}: {a} vs {b}")
+                let loose = periodic_attack_angle_scan_reference(vx, vy, &model, &opts, &mut ws);
+                let solved = periodic_attack_angle_in(vx, vy, &model, &opts, &mut ws);
+                match (&tight, &loose, &solved) {
+                    (Ok(a), Ok(b), Ok(c)) => {
+                        assert_eq!(a.to_bits(), b.to_bits(), "{vx}, {vy}: {a} vs {b}");
+                        if rtol > NEWTON_MAX_RTOL {
+                            assert_eq!(a.to_bits(), c.to_bits(), "{vx}, {vy}: {a} vs {c}");
+                        } else {
+                            assert!((a - c).abs() <= 1e-10, "{vx}, {vy}: {a} vs {c}");
+                        }
                     }
-                    (Err(a), Err(b)) => assert_eq!(a.kind(), b.kind(), "{vx}, {vy}"),
-                    _ => panic!("{vx}, {vy} at {rtol}: {tight:?} vs {fast:?}"),
+                    (Err(a), Err(b), Err(c)) => {
+                        assert_eq!(a.kind(), b.kind(), "{vx}, {vy}");
+                        assert_eq!(a.kind(), c.kind(), "{vx}, {vy}");
+                    }
+                    _ => panic!("{vx}, {vy} at {rtol}: {tight:?} vs {loose:?} vs {solved:?}"),
                 }
                 // And through the cache, twice.
                 for _ in 0..2 {
                     let cached = periodic_attack_angle(vx, vy, &model, &opts);
-                    assert_eq!(format!("{cached:?}"), format!("{fast:?}"));
+                    assert_eq!(format!("{cached:?}"), format!("{solved:?}"));
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn the_fast_solve_finds_the_reference_scans_root() {
+        // Over touch-down velocities and three models, the fast solve (without its fallback)
+        // answers (nearly) everywhere the reference does and equals it to 1e-10 rad (1.3e-12
+        // at worst when written); the public solve (with its fallback) equals it too, and its
+        // failures agree in kind. The lean scan's error stays well inside its sign margin.
+        let models = [
+            Model::PAPER,
+            Model {
+                stiffness: 10_000.0,
+                leg_length: 1.05,
+                ..Model::PAPER
+            },
+            Model {
+                mass: 80.0,
+                stiffness: 30_000.0,
+                leg_length: 0.85,
+                ..Model::PAPER
+            },
+        ];
+        let opts = StanceOptions::default();
+        let mut ws = Workspace::new();
+        let (mut fast_answers, mut references) = (0, 0);
+        let (mut lean_error, mut coarse_error) = (0.0f64, 0.0f64);
+        for model in &models {
+            for vx in [1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 5.0, 6.0] {
+                for vy in [-1.2, -0.9, -0.6, -0.5, -0.3, -0.1] {
+                    let reference =
+                        periodic_attack_angle_scan_reference(vx, vy, model, &opts, &mut ws);
+                    // The lean scan's error at every third scan point up to the root.
+                    let root = reference.clone().unwrap_or(0.0);
+                    for i in (0..=scan_points()).step_by(3) {
+                        let theta = scan_angle(i);
+                        if theta > root {
+                            break;
+                        }
+                        // (A lean stance in doubt leaves the point to the reference.)
+                        let lean = lean_takeoffs([theta], vx, vy, model, LEAN_SCAN_RTOL, 5.0)[0];
+                        let coarse =
+                            lean_takeoffs([theta], vx, vy, model, LEAN_COARSE_RTOL, 5.0)[0];
+                        let td = TouchDown::new(theta, vx, vy, model).unwrap();
+                        let Ok(st) = slip_stance(&td, model, &opts, &mut ws) else {
+                            continue;
+                        };
+                        let to = st.takeoff();
+                        for (lean, error) in [(lean, &mut lean_error), (coarse, &mut coarse_error)]
+                        {
+                            if let Some([x, _, vx1, vy1]) = lean {
+                                for e in [x - to.x, vx1 - to.vx, vy1 - to.vy] {
+                                    *error = error.max(e.abs());
+                                }
+                            }
+                        }
+                    }
+                    let fast = periodic_attack_angle_fast(vx, vy, model, &opts, &mut ws);
+                    let public = periodic_attack_angle_in(vx, vy, model, &opts, &mut ws);
+                    let case = format!("{vx}, {vy}, {model:?}: {reference:?} vs {fast:?}");
+                    match (&reference, &public) {
+                        (Ok(a), Ok(b)) => assert!((a - b).abs() <= 1e-10, "{case}"),
+                        (Err(a), Err(b)) => assert_eq!(a.kind(), b.kind(), "{case}"),
+                        _ => panic!("{case}"),
+                    }
+                    if let Ok(a) = reference {
+                        references += 1;
+                        if let Some(b) = fast {
+                            assert!((a - b.unwrap()).abs() <= 1e-10, "{case}");
+                            fast_answers += 1;
+                        }
+                    }
+                }
+            }
+        }
+        // The margins are ten times the lean scans' errors, at least.
+        assert!(lean_error < LEAN_MARGIN / 10.0, "{lean_error}");
+        assert!(coarse_error < LEAN_COARSE_MARGIN / 10.0, "{coarse_error}");
+        // The fast path answers (nearly) everywhere the reference finds a gait.
+        assert!(references > 100, "{references}");
+        assert!(
+            fast_answers * 10 >= references * 9,
+            "{fast_answers} of {references}"
+        );
+    }
+
+    #[test]
+    fn the_fast_solve_fails_as_the_reference_does() {
+        // Failures, the same to the message: no gait (a soft spring; a time limit shorter than
+        // any stance), invalid inputs, a spent step budget (a 1e-30 kg body); and a slow steep
+        // touch-down whose gait lies at 2 deg.
+        let d = StanceOptions::default();
+        let soft = Model {
+            stiffness: 300.0,
+            ..Model::PAPER
+        };
+        let light = Model {
+            mass: 1e-30,
+            ..Model::PAPER
+        };
+        let short = StanceOptions {
+            max_time_s: 0.05,
+            ..d
+        };
+        let bad_rtol = StanceOptions { rtol: 1.0, ..d };
+        let cases = [
+            (3.0, -0.5, soft, d),
+            (3.0, -0.5, Model::PAPER, short),
+            (0.3, -1.5, Model::PAPER, d),
+            (f64::NAN, -0.5, Model::PAPER, d),
+            (-1.0, -0.5, Model::PAPER, d),
+            (3.0, 0.5, Model::PAPER, d),
+            (3.0, -0.5, Model::PAPER, bad_rtol),
+            (3.0, -0.5, light, d),
+        ];
+        let mut ws = Workspace::new();
+        for (vx, vy, model, opts) in cases {
+            let reference = periodic_attack_angle_scan_reference(vx, vy, &model, &opts, &mut ws);
+            let public = periodic_attack_angle_in(vx, vy, &model, &opts, &mut ws);
+            match (&reference, &public) {
+                (Ok(a), Ok(b)) => assert!((a - b).abs() <= 1e-10, "{vx} {vy}"),
+                (Err(a), Err(b)) => {
+                    assert_eq!(a.kind(), b.kind(), "{vx} {vy}");
+                    assert_eq!(a.to_string(), b.to_string(), "{vx} {vy}");
+                }
+                _ => panic!("{vx} {vy}: {reference:?} vs {public:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn fifth_root_is_close_enough_for_the_controller() {
+        for e in -12..=4 {
+            for m in [1.0, 1.7, 3.3, 7.9] {
+                let x = m * 10f64.powi(e);
+                let r = fifth_root(x);
+                assert!(rel(r, x.powf(0.2)) < 1e-3, "{x}: {r}");
             }
         }
     }

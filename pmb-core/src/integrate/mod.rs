@@ -49,7 +49,8 @@
 mod controller;
 mod dense;
 mod dop853;
-mod dopri5;
+/// Its tableau is shared with the SLIP module's lean scan (`crate::slip`).
+pub(crate) mod dopri5;
 mod events;
 mod solve;
 mod stepper;
