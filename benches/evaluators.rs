@@ -30,7 +30,12 @@
 //!   verification, with the pruning and the measure (in process, no files);
 //! - `integrator`: the tuned-quartic stance ODE (6 states, no events) over the stance time at
 //!   rtol = atol = 1e-10, our DOPRI5 (`ours`) against ode_solvers' DOPRI5 (`ode_solvers`);
-//! - `expand`: `pmb_codegen::expand` on the six declarations of `generated/src`.
+//! - `expand`: `pmb_codegen::expand` on the six declarations of `generated/src`;
+//! - `periodic_angle`: the SLIP periodic attack angle at rtol 1e-10, cold (no cache, a reused
+//!   workspace): `fast` (`periodic_attack_angle_in`) against `reference`
+//!   (`periodic_attack_angle_scan_reference`, the upward scan and Brent), at the paper's
+//!   touch-down (`paper`: 3 / -0.5 m/s, `pmb gait`'s default) and over speeds 1.5..6 m/s in
+//!   0.5 m/s steps at its velocity angle, 9.46 deg (`speeds`: ten solves).
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use exmex::prelude::*;
@@ -38,7 +43,9 @@ use num_dual::{Dual2_64, DualNum, second_derivative};
 use pmb::catalog::FamilyName;
 use pmb::core::handwritten::{HandCircle, HandFreeSextic, HandTunedQuartic};
 use pmb::core::integrate::{EventSpec, RungeKutta, Tolerance};
-use pmb::core::slip::periodic_attack_angle;
+use pmb::core::slip::{
+    periodic_attack_angle, periodic_attack_angle_in, periodic_attack_angle_scan_reference,
+};
 use pmb::core::stance::{StanceOptions, Workspace, plan_stance};
 use pmb::families::{Circle, FreeSextic, TunedQuartic};
 use pmb::gait::{GaitOptions, Planner, measure};
@@ -664,6 +671,49 @@ fn expand(c: &mut Criterion) {
     group.finish();
 }
 
+/// The SLIP periodic attack angle, cold: the fast solve against the reference scan.
+fn periodic_angle(c: &mut Criterion) {
+    type Solve = fn(
+        f64,
+        f64,
+        &Model,
+        &StanceOptions,
+        &mut Workspace,
+    ) -> Result<f64, pmb::core::slip::SlipError>;
+    let mut group = c.benchmark_group("periodic_angle");
+    group.sample_size(15);
+    group.warm_up_time(Duration::from_millis(300));
+    group.measurement_time(Duration::from_secs(1));
+    let model = Model::PAPER;
+    let opts = StanceOptions::default();
+    let beta = 0.5f64.atan2(3.0);
+    let speeds: Vec<(f64, f64)> = (0..10)
+        .map(|i| {
+            let v = 1.5 + 0.5 * i as f64;
+            (v * beta.cos(), -v * beta.sin())
+        })
+        .collect();
+    let solves: [(&str, Solve); 2] = [
+        ("fast", periodic_attack_angle_in),
+        ("reference", periodic_attack_angle_scan_reference),
+    ];
+    for (kind, solve) in solves {
+        let mut ws = Workspace::new();
+        group.bench_function(BenchmarkId::new(kind, "paper"), |b| {
+            b.iter(|| solve(black_box(3.0), black_box(-0.5), &model, &opts, &mut ws).unwrap())
+        });
+        group.bench_function(BenchmarkId::new(kind, "speeds"), |b| {
+            b.iter(|| {
+                speeds
+                    .iter()
+                    .map(|&(vx, vy)| solve(black_box(vx), vy, &model, &opts, &mut ws).unwrap())
+                    .sum::<f64>()
+            })
+        });
+    }
+    group.finish();
+}
+
 fn config() -> Criterion {
     Criterion::default()
         .sample_size(30)
@@ -674,6 +724,7 @@ fn config() -> Criterion {
 criterion_group! {
     name = benches;
     config = config();
-    targets = leg_force, stance, stance3d, sweep, integrator, expand, optimize, viability
+    targets = leg_force, stance, stance3d, sweep, integrator, expand, optimize, viability,
+        periodic_angle
 }
 criterion_main!(benches);
