@@ -974,8 +974,10 @@ fn lean_takeoffs<const L: usize>(
     let mut active = [true; L];
     let mut compressed = [false; L];
     let mut t = 0.0;
-    // Half the spring's time scale `sqrt(m / K)` at 1e-3, scaled as DOPRI5's error.
-    let mut h = 0.5 * w.sqrt().recip() * fifth_root(rtol / 1e-3);
+    // 1.25 times the spring's time scale `sqrt(m / K)` at 1e-3, scaled as DOPRI5's error: about
+    // the step the controller settles on at the paper's touch-down (one step less than half
+    // of it at 1e-3, where a stance takes four or five).
+    let mut h = 1.25 * w.sqrt().recip() * fifth_root(rtol / 1e-3);
     let mut accepted = 0;
     while active.contains(&true) {
         if accepted >= LEAN_MAX_STEPS || t > 0.5 * max_time_s || !(h.is_finite() && h > 0.0) {
