@@ -975,8 +975,8 @@ fn lean_takeoffs<const L: usize>(
     let mut compressed = [false; L];
     let mut t = 0.0;
     // 1.25 times the spring's time scale `sqrt(m / K)` at 1e-3, scaled as DOPRI5's error: about
-    // the step the controller settles on at the paper's touch-down (one step less than half
-    // of it at 1e-3, where a stance takes four or five).
+    // the step the controller settles on at the paper's touch-down (starting at 0.4 of it cost
+    // a coarse stance one more of its four or five steps).
     let mut h = 1.25 * w.sqrt().recip() * fifth_root(rtol / 1e-3);
     let mut accepted = 0;
     while active.contains(&true) {
