@@ -50,7 +50,7 @@ impl std::fmt::Display for ReportError {
 impl std::error::Error for ReportError {}
 
 /// Every file [`write_report`] writes into its folder: the figures, then the documents.
-pub const FILES: [&str; 21] = [
+pub const FILES: [&str; 22] = [
     "com_paths.svg",
     "leg_force.svg",
     "horizontal_velocity.svg",
@@ -67,6 +67,7 @@ pub const FILES: [&str; 21] = [
     beyond::TRANSITION_FIGURES[1],
     limits::KNEE_MAP,
     running3d::TOP_VIEW,
+    rough_ground::STAIRCASE,
     rough_ground::MEASURE_MAPS[0],
     rough_ground::MEASURE_MAPS[1],
     rough_ground::MEASURE_MAPS[2],

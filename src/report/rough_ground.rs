@@ -4,10 +4,13 @@
 
 use super::doc::Doc;
 use super::{ReportError, Writer};
+use crate::plot::{LineChart, LineStyle, PlotError, Series, line_chart_svg, palette};
 use crate::studies::robustness::{DISTURBANCE_STEP, HEIGHT_TOL_M, Margin, SEARCH_M};
-use crate::studies::rough_ground::{HEIGHTS_M, RoughGround, SPEEDS_MPS, THETA0_DEG};
+use crate::studies::rough_ground::{HEIGHTS_M, RoughGround, SPEEDS_MPS, Staircase, THETA0_DEG};
 use crate::studies::viability::policy_label;
+use pmb_core::Model;
 use pmb_core::numfmt::{Fix, Num};
+use pmb_core::terrain::Ground;
 
 /// The measure maps' files: the symmetric re-plan's, the deadbeat policy's, the SLIP's.
 pub const MEASURE_MAPS: [&str; 3] = [
@@ -15,6 +18,94 @@ pub const MEASURE_MAPS: [&str; 3] = [
     "viability_deadbeat.svg",
     "viability_slip.svg",
 ];
+
+/// The staircase run's side view.
+pub const STAIRCASE: &str = "staircase.svg";
+
+/// The staircase run seen from the side: the treads, each leg at touch-down from its foot
+/// to the COM, the stance from touch-down to take-off as a chord (the path itself is the
+/// take-off quintic's, not drawn), and each flight's ballistic arc.
+fn staircase_svg(s: &Staircase, model: &Model) -> Result<String, PlotError> {
+    let ground = Ground::stairs(s.rise_m, s.run_m, None)
+        .map_err(|e| PlotError::Drawing(format!("stairs: {e}")))?;
+    let steps = &s.run.steps;
+    let g = model.gravity;
+    let mut legs = Vec::new();
+    let mut chords = Vec::new();
+    let mut arcs = Vec::new();
+    let mut x_end = 0.0f64;
+    for r in steps {
+        let (Some(td), Some(st)) = (&r.touchdown, &r.stance) else {
+            continue;
+        };
+        let com_td = (r.foot_x_m + td.x0, r.ground_m + td.y0);
+        legs.push(vec![(r.foot_x_m, r.ground_m), com_td]);
+        let to = &st.takeoff;
+        let com_to = (r.foot_x_m + to.x, r.ground_m + to.y);
+        chords.push(vec![com_td, com_to]);
+        x_end = x_end.max(com_to.0);
+        if let Some(f) = &r.flight_after {
+            let arc: Vec<(f64, f64)> = (0..=24)
+                .map(|k| {
+                    let t = f.time_s * f64::from(k) / 24.0;
+                    (com_to.0 + to.vx * t, com_to.1 + to.vy * t - 0.5 * g * t * t)
+                })
+                .collect();
+            x_end = x_end.max(arc[arc.len() - 1].0);
+            arcs.push(arc);
+        }
+    }
+    let x_start = legs.first().map_or(0.0, |l| l[1].0.min(0.0)) - 0.1;
+    x_end += 0.1;
+    // The treads: level pieces joined by vertical risers.
+    let mut profile = vec![(x_start, ground.height_at(x_start))];
+    let mut k = 1;
+    while (k as f64) * s.run_m < x_end {
+        let x = k as f64 * s.run_m;
+        profile.push((x, ground.height_at(x - 1e-9 * s.run_m)));
+        profile.push((x, ground.height_at(x)));
+        k += 1;
+    }
+    profile.push((x_end, ground.height_at(x_end)));
+    let mut chart = LineChart::new(
+        format!(
+            "Up stairs ({} cm risers every {} m), deadbeat planned for each tread: {} stances",
+            Num(s.rise_m * 100.0),
+            Num(s.run_m),
+            legs.len()
+        ),
+        "horizontal position (m)",
+        "height (m)",
+    )
+    .with_series(Series::new("ground (treads)", profile).with_color(crate::plot::Rgb(90, 90, 90)));
+    let named = |i: usize, label: &str| {
+        if i == 0 {
+            label.to_string()
+        } else {
+            String::new()
+        }
+    };
+    for (i, l) in legs.into_iter().enumerate() {
+        chart = chart.with_series(
+            Series::new(named(i, "leg at touch-down (foot, COM)"), l)
+                .with_color(palette(1))
+                .marked_at_points(),
+        );
+    }
+    for (i, c) in chords.into_iter().enumerate() {
+        chart = chart.with_series(
+            Series::new(named(i, "stance, touch-down to take-off (chord)"), c)
+                .with_color(palette(2))
+                .with_style(LineStyle::Dashed),
+        );
+    }
+    for (i, a) in arcs.into_iter().enumerate() {
+        chart = chart.with_series(
+            Series::new(named(i, "COM in flight (ballistic)"), a).with_color(palette(0)),
+        );
+    }
+    line_chart_svg(&chart, 1100, 520)
+}
 
 /// A margin in cm, `>= 50` where the whole search range is survived, with what breaks
 /// just beyond it.
@@ -126,6 +217,26 @@ pub(super) fn section(
         rows,
     );
     doc.p("On level ground the symmetric re-plan lands at the apex it started from, and the deadbeat policy, with no target among its actions, aims at that apex: every state with one feasible angle is viable, and their measures count the feasible angles. The passive SLIP chooses nothing but the angle, and keeps only the states from which some angle lands on the grid in a viable state: its measure is the one that says how much room a runner has.");
+    match &s.staircase {
+        Ok(st) => {
+            let done = st.run.steps.iter().filter(|r| r.feasible()).count();
+            let top = st.run.steps.iter().map(|r| r.ground_m).fold(0.0, f64::max);
+            doc.p(format!(
+                "A staircase run: the deadbeat policy that sees the ground plans each take-off for the tread the next foot lands on, up {} cm risers every {} m from the periodic gait; {done} of {} stances complete, the last foot {} cm above the first.",
+                Num(st.rise_m * 100.0),
+                Num(st.run_m),
+                st.run.steps.len(),
+                Fix(top * 100.0, 1),
+            ));
+            w.figure(
+                doc,
+                STAIRCASE,
+                "The staircase run from the side: the treads, each leg at touch-down, each stance as the chord from touch-down to take-off, and each flight's ballistic arc.",
+                staircase_svg(st, &s.model),
+            )?;
+        }
+        Err(why) => doc.p(format!("The staircase run could not be planned: {why}.")),
+    }
     for ((q, v), file) in s.maps.iter().zip(MEASURE_MAPS) {
         let Some(svg) = q.measure_svg(v) else {
             continue;

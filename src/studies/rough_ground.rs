@@ -6,13 +6,14 @@
 
 use super::family::FamilyRef;
 use super::range::Grid;
-use super::robustness::{PolicyRobustness, RobustnessSpec, STAIR_RUN_M, robustness};
+use super::robustness::{PolicyRobustness, RobustnessSpec, STAIR_RUN_M, plan, robustness};
+use super::steps::run_deadbeat;
 use super::viability::{
     ActionAxis, ActionVar, QMap, Viability, ViabilityError, ViabilitySpec, run_qmap,
 };
 use crate::catalog::FamilyName;
 use pmb_core::gait::GaitOptions;
-use pmb_core::steps::Policy;
+use pmb_core::steps::{Policy, StepsRun};
 use pmb_core::{Model, TouchDown};
 
 /// Stances every robustness run must complete.
@@ -23,6 +24,23 @@ pub const HEIGHTS_M: (f64, f64, f64) = (0.90, 1.10, 0.02);
 pub const SPEEDS_MPS: (f64, f64, f64) = (2.0, 4.5, 0.25);
 /// The maps' one action, the attack angle, deg.
 pub const THETA0_DEG: (f64, f64, f64) = (4.0, 40.0, 2.0);
+
+/// The staircase run's riser height, m (the seen deadbeat policy climbs it; a blind policy
+/// does not, see the margins).
+pub const STAIR_RISE_M: f64 = 0.02;
+/// The staircase run's stances.
+pub const STAIR_STEPS: usize = 8;
+
+/// A run up stairs: the seen deadbeat policy from the periodic gait, each foot on the tread
+/// under it.
+pub struct Staircase {
+    /// Riser height and tread depth, m.
+    pub rise_m: f64,
+    /// See `rise_m`.
+    pub run_m: f64,
+    /// The run (its steps' feet, ground heights, touch-downs, take-offs and flights).
+    pub run: StepsRun,
+}
 
 /// The family each policy plans with: the symmetric re-plan of the tuned quartic, the
 /// take-off quintic for both deadbeat policies, the SLIP for the passive SLIP.
@@ -42,6 +60,10 @@ pub struct RoughGround {
     pub margins: Vec<(Policy, Result<PolicyRobustness, String>)>,
     /// The symmetric, deadbeat and passive SLIP maps with their viable sets.
     pub maps: Vec<(QMap, Viability)>,
+    /// The staircase run, or why it could not be planned.
+    pub staircase: Result<Staircase, String>,
+    /// The model every run used.
+    pub model: Model,
 }
 
 /// The map of `policy` over the study's grid, the attack angle its one action.
@@ -97,6 +119,18 @@ pub fn rough_ground(
             (p, r)
         })
         .collect();
+    let stairs_spec = RobustnessSpec {
+        steps: STAIR_STEPS,
+        ..spec.clone()
+    };
+    let staircase = plan(&stairs_spec, true, STAIR_RISE_M)
+        .and_then(|p| run_deadbeat(Policy::DeadbeatSeen, td, td, &p, model, &quiet))
+        .map(|run| Staircase {
+            rise_m: STAIR_RISE_M,
+            run_m: STAIR_RUN_M,
+            run,
+        })
+        .map_err(|e| e.to_string());
     let mut maps = Vec::new();
     for p in [Policy::Symmetric, Policy::Deadbeat, Policy::Slip] {
         let q = run_qmap(&map_spec(p, model, opts), &|| {})?;
@@ -107,5 +141,7 @@ pub fn rough_ground(
         spec,
         margins,
         maps,
+        staircase,
+        model: *model,
     })
 }

@@ -194,8 +194,8 @@ fn robustness_over_speeds_is_reproduced_by_steps_at_each_speed() {
 }
 
 /// The report's section "Stairs and viability" runs the same studies as the commands: its
-/// margins are `pmb robustness --json`'s and its maps' counts and measures `pmb viability
-/// --json`'s at the same grid, for every policy.
+/// margins are `pmb robustness --json`'s, its staircase run `pmb steps --stairs`'s and its
+/// maps' counts and measures `pmb viability --json`'s at the same grid, for every policy.
 #[test]
 fn the_reports_stairs_and_viability_study_is_what_the_commands_give() {
     use pmb::studies::rough_ground::{HEIGHTS_M, SPEEDS_MPS, THETA0_DEG, rough_ground};
@@ -218,6 +218,27 @@ fn the_reports_stairs_and_viability_study_is_what_the_commands_give() {
             assert_eq!(theirs[key].as_f64(), Some(m.max_m), "{policy:?} {key}");
         }
     }
+    // The staircase run is `pmb steps --policy deadbeat-seen --stairs RISE:RUN`: the same
+    // feet on the same treads.
+    let st = s.staircase.as_ref().unwrap();
+    let cli = json(&pmb(&[
+        "steps",
+        "--policy",
+        "deadbeat-seen",
+        "--stairs",
+        &format!("{}:{}", st.rise_m, st.run_m),
+        "--steps",
+        &st.run.steps.len().to_string(),
+        "--json",
+    ]));
+    let theirs = cli["steps"].as_array().unwrap();
+    assert_eq!(theirs.len(), st.run.steps.len());
+    for (ours, theirs) in st.run.steps.iter().zip(theirs) {
+        assert_eq!(theirs["foot_x_m"].as_f64(), Some(ours.foot_x_m));
+        assert_eq!(theirs["ground_m"].as_f64(), Some(ours.ground_m));
+        assert_eq!(theirs["feasible"].as_bool(), Some(ours.feasible()));
+    }
+    assert!(st.run.steps.iter().all(|r| r.feasible()));
     let grid = |(a, b, s): (f64, f64, f64)| format!("{a}:{b}:{s}");
     for (q, v) in &s.maps {
         let out = pmb(&[
