@@ -741,43 +741,40 @@ pub fn contour_map_svg(map: &ContourMap, width: u32, height: u32) -> Result<Stri
             [(bx.start, by.start), (bx.end, by.end)],
             BLACK.mix(0.75).stroke_width(1),
         ))?;
-        if any_infeasible {
-            let (x0, y0) = (bx.start, by.end + 16);
-            root.draw(&Rectangle::new(
-                [(x0, y0), (x0 + 16, y0 + 16)],
-                INFEASIBLE.to_plotters().filled(),
-            ))?;
-            root.draw(&Rectangle::new(
-                [(x0, y0), (x0 + 16, y0 + 16)],
-                BLACK.mix(0.5).stroke_width(1),
-            ))?;
+        // A legend entry below the bar: a square of `fills` drawn in order, framed, and its
+        // label.
+        let entry = |y0: i32, fills: &[ShapeStyle], label: &str| -> Result<(), PlotError> {
+            let x0 = bx.start;
+            let square = [(x0, y0), (x0 + 16, y0 + 16)];
+            for fill in fills {
+                root.draw(&Rectangle::new(square, *fill))?;
+            }
+            root.draw(&Rectangle::new(square, BLACK.mix(0.5).stroke_width(1)))?;
             let font = (FONT, px(TICK_SIZE))
                 .into_font()
                 .color(&BLACK)
                 .pos(Pos::new(HPos::Left, VPos::Center));
-            root.draw_text("infeasible", &font, (x0 + 22, y0 + 8))?;
+            root.draw_text(label, &font, (x0 + 22, y0 + 8))?;
+            Ok(())
+        };
+        if any_infeasible {
+            entry(
+                by.end + 16,
+                &[INFEASIBLE.to_plotters().filled()],
+                "infeasible",
+            )?;
         }
         if any_shaded {
             // Below the infeasible entry where there is one: a mid colour washed out as the
             // cells are.
-            let (x0, y0) = (bx.start, by.end + if any_infeasible { 40 } else { 16 });
-            root.draw(&Rectangle::new(
-                [(x0, y0), (x0 + 16, y0 + 16)],
-                viridis(0.5).to_plotters().filled(),
-            ))?;
-            root.draw(&Rectangle::new(
-                [(x0, y0), (x0 + 16, y0 + 16)],
-                WHITE.mix(SHADE_OPACITY).filled(),
-            ))?;
-            root.draw(&Rectangle::new(
-                [(x0, y0), (x0 + 16, y0 + 16)],
-                BLACK.mix(0.5).stroke_width(1),
-            ))?;
-            let font = (FONT, px(TICK_SIZE))
-                .into_font()
-                .color(&BLACK)
-                .pos(Pos::new(HPos::Left, VPos::Center));
-            root.draw_text(&map.shaded_label, &font, (x0 + 22, y0 + 8))?;
+            entry(
+                by.end + if any_infeasible { 40 } else { 16 },
+                &[
+                    viridis(0.5).to_plotters().filled(),
+                    WHITE.mix(SHADE_OPACITY).filled(),
+                ],
+                &map.shaded_label,
+            )?;
         }
         root.present()?;
     }
