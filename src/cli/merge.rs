@@ -32,6 +32,9 @@ pub struct MergeArgs {
     /// Do not draw the COT and max-force maps.
     #[arg(long)]
     pub no_figures: bool,
+    /// A sweep's figures over these swept variables, as `pmb sweep --map` draws them.
+    #[arg(long, value_name = "A[,B]", conflicts_with = "no_figures")]
+    pub map: Option<String>,
     /// Print summary.json on stdout instead of the readable summary.
     #[arg(long)]
     pub json: bool,
@@ -98,6 +101,12 @@ pub fn run(a: MergeArgs, catalog: &Catalog) -> Result<(), CliError> {
             )
             .into());
         }
+        if a.map.is_some() {
+            return Err(UsageError(
+                "--map: a viability map's merge draws viability.svg over height and speed, as pmb viability does".into(),
+            )
+            .into());
+        }
         let q = viability_shard::merge(&maps).map_err(usage)?;
         // Only once the parts are known good: a refused merge writes nothing.
         prepare_folder(&a.out, &viability::FILES, viability::FILES[0])?;
@@ -106,7 +115,19 @@ pub fn run(a: MergeArgs, catalog: &Catalog) -> Result<(), CliError> {
     let result = shard::merge(&sweeps).map_err(usage)?;
     // Only once the parts are known good: a refused merge writes nothing.
     prepare_out(&a.out, !a.no_figures)?;
-    write_sweep(&result, &a.out, !a.no_figures, a.json, Some(WALL_TIME_NOTE))
+    let map = a
+        .map
+        .as_deref()
+        .map(|m| super::sweep::map_axes(m, &result.spec))
+        .transpose()?;
+    write_sweep(
+        &result,
+        &a.out,
+        !a.no_figures,
+        map.as_deref(),
+        a.json,
+        Some(WALL_TIME_NOTE),
+    )
 }
 
 fn usage(e: shard::MergeError) -> CliError {

@@ -73,6 +73,11 @@ pub struct SweepArgs {
     /// Do not draw the COT and max-force maps.
     #[arg(long)]
     pub no_figures: bool,
+    /// Draw the figures over these swept variables (one: line charts, two: maps, the first
+    /// along x), every other axis held at the NI optimum's value; a sweep of more than two
+    /// varying axes draws figures only with it.
+    #[arg(long, value_name = "A[,B]", conflicts_with_all = ["no_figures", "shard"])]
+    pub map: Option<String>,
     /// Replay every cell through the forward dynamics (doubles the cost; off by default).
     #[arg(long)]
     pub verify: bool,
@@ -407,6 +412,7 @@ fn over(a: &SweepArgs, family: &crate::studies::family::FamilyRef) -> Result<Ove
 
 pub fn run(a: SweepArgs, catalog: &Catalog) -> Result<(), CliError> {
     let spec = spec(&a, catalog)?;
+    let map = a.map.as_deref().map(|m| map_axes(m, &spec)).transpose()?;
     let family = spec.family.clone();
     match a.shard {
         Some(shard) => {
@@ -434,7 +440,40 @@ pub fn run(a: SweepArgs, catalog: &Catalog) -> Result<(), CliError> {
     }
     let result = run_sweep(&spec, &|| bar.inc()).map_err(|e| UsageError(e.to_string()))?;
     bar.finish();
-    write_sweep(&result, &a.out, !a.no_figures, a.json, None)
+    write_sweep(&result, &a.out, !a.no_figures, map.as_deref(), a.json, None)
+}
+
+/// `--map A[,B]`: the indices of the named axes of `spec`, one or two, each swept and none
+/// twice (their order kept: the first is a map's x axis).
+pub(super) fn map_axes(text: &str, spec: &SweepSpec) -> Result<Vec<usize>, UsageError> {
+    let axes = spec.axes();
+    let swept: Vec<String> = axes.iter().map(|a| a.variable.name()).collect();
+    let names: Vec<&str> = text.split(',').map(str::trim).collect();
+    if names.is_empty() || names.len() > 2 || names.iter().any(|n| n.is_empty()) {
+        return Err(UsageError(format!(
+            "--map {text}: give one or two swept variables, A or A,B (this sweep's: {})",
+            swept.join(", ")
+        )));
+    }
+    let mut keep = Vec::new();
+    for name in names {
+        let Some(d) = swept.iter().position(|s| s == name) else {
+            return Err(UsageError(format!(
+                "--map {text}: {name} is not an axis of this sweep (its axes: {})",
+                swept.join(", ")
+            )));
+        };
+        if keep.contains(&d) {
+            return Err(UsageError(format!("--map {text}: {name} is named twice")));
+        }
+        if axes[d].len() < 2 {
+            return Err(UsageError(format!(
+                "--map {text}: {name} has one point, nothing to draw along"
+            )));
+        }
+        keep.push(d);
+    }
+    Ok(keep)
 }
 
 /// The axes' point counts, `a x b x ...`.
@@ -565,6 +604,7 @@ pub(super) fn write_sweep(
     result: &SweepResult,
     out: &Path,
     figures: bool,
+    map: Option<&[usize]>,
     json: bool,
     wall_time_note: Option<&str>,
 ) -> Result<(), CliError> {
@@ -593,20 +633,51 @@ pub(super) fn write_sweep(
     )?);
     let mut no_figures_note = None;
     let varying = result.varying_axes().len();
-    if figures && varying > 2 {
+    if figures && varying > 2 && map.is_none() {
         super::io::err_line(&format!(
-            "note: no figures drawn: {varying} axes vary (maps are drawn over two, line charts along one)"
+            "note: no figures drawn: {varying} axes vary (maps are drawn over two, line charts along one; --map A,B draws two of them through the NI optimum)"
         ));
     }
+    // `--map`: the figures of the slice through the NI optimum (without one, through the
+    // first feasible cell; with none there is nothing to draw).
+    let slice = map.and_then(|keep| {
+        let through = result
+            .summary()
+            .min_ni
+            .map(|o| o.index)
+            .or_else(|| result.cells.iter().position(Result::is_ok))?;
+        Some((keep, through, result.slice(keep, through)))
+    });
+    let map_line = slice.as_ref().map(|(keep, through, _)| {
+        let point = result.point(*through);
+        let held: Vec<String> = (0..result.axes.len())
+            .filter(|d| !keep.contains(d) && result.axes[*d].1.len() > 1)
+            .map(|d| {
+                let v = &result.axes[d].0;
+                format!("{} {}{}", v.name(), Num(point[d]), v.unit())
+            })
+            .collect();
+        let names: Vec<String> = keep.iter().map(|&d| result.axes[d].0.name()).collect();
+        format!(
+            "  figures over {}{}\n",
+            names.join(" x "),
+            if held.is_empty() {
+                String::new()
+            } else {
+                format!(" through the NI optimum's {}", held.join(", "))
+            }
+        )
+    });
     if figures {
-        let figs = sweep::write_figures(result, out).map_err(|e| {
+        let drawn = slice.as_ref().map_or(result, |(_, _, s)| s);
+        let figs = sweep::write_figures(drawn, out).map_err(|e| {
             CliError::Failure(super::Failure {
                 kind: "io-error".into(),
                 message: format!("cannot write the figures in {}: {e}", out.display()),
                 t_s: None,
             })
         })?;
-        if figs.is_empty() && varying <= 2 {
+        if figs.is_empty() && (varying <= 2 || map.is_some()) {
             no_figures_note = Some("  figures: none drawn (no feasible cell to map)\n");
         }
         written.extend(figs);
@@ -657,6 +728,9 @@ pub(super) fn write_sweep(
         }
     }
     out.push_str(&format!("  NI = {}\n", sweep::NI_DEFINITION));
+    if figures && let Some(line) = &map_line {
+        out.push_str(line);
+    }
     for p in &written {
         out.push_str(&format!("  wrote {}\n", p.display()));
     }

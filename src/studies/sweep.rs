@@ -1054,6 +1054,61 @@ impl SweepResult {
             .collect()
     }
 
+    /// The sweep seen along `keep` (one or two axis indices, in the order given: the first
+    /// is a map's x axis) through cell `through`, every other axis held at that cell's value
+    /// as a one-point axis: what `pmb sweep --map` draws, a map (or line chart) whose title
+    /// names the held values. Its optima are the slice's own.
+    pub fn slice(&self, keep: &[usize], through: usize) -> SweepResult {
+        let at = self.indices(through);
+        let axes = self.spec.axes();
+        let order: Vec<usize> = keep
+            .iter()
+            .copied()
+            .chain((0..axes.len()).filter(|d| !keep.contains(d)))
+            .collect();
+        let sliced: Vec<Axis> = order
+            .iter()
+            .map(|&d| match keep.contains(&d) {
+                true => axes[d].clone(),
+                false => Axis {
+                    variable: axes[d].variable.clone(),
+                    values: AxisValues::List(vec![self.axes[d].1[at[d]]]),
+                },
+            })
+            .collect();
+        let (theta0_deg, velocity) = self.spec.base();
+        let spec = SweepSpec {
+            over: Some(Over {
+                axes: sliced,
+                theta0_deg,
+                velocity,
+            }),
+            ..self.spec.clone()
+        };
+        // Each cell of the slice (row-major over its axes) read at its place in this grid.
+        let strides = self.strides();
+        let lens: Vec<usize> = order.iter().map(|&d| self.axes[d].1.len()).collect();
+        let count: usize = keep.iter().map(|&d| self.axes[d].1.len()).product();
+        let cells = (0..count)
+            .map(|n| {
+                let mut rest = n;
+                let mut index = 0;
+                for (pos, &d) in order.iter().enumerate().rev() {
+                    let i = if keep.contains(&d) {
+                        let i = rest % lens[pos];
+                        rest /= lens[pos];
+                        i
+                    } else {
+                        at[d]
+                    };
+                    index += i * strides[d];
+                }
+                self.cells[index]
+            })
+            .collect();
+        SweepResult::new(spec, cells, self.wall_time_s)
+    }
+
     /// The axes with more than one point: the ones a figure can run along.
     pub fn varying_axes(&self) -> Vec<usize> {
         (0..self.axes.len())
@@ -1456,7 +1511,15 @@ pub fn fixed_note(result: &SweepResult) -> String {
     use pmb_core::numfmt::Num;
     let spec = &result.spec;
     let on_axis = |v: &Variable| result.axes.iter().any(|(w, _)| w == v);
-    let at = |v: Variable, x: f64| format!("{} = {}{}", v.short(), Num(x), v.unit());
+    // Four decimals at most (a derived beta0 is 9.4623 deg, not 9.462322208025617 deg).
+    let at = |v: Variable, x: f64| {
+        let shown = if x.abs() >= 1e-2 {
+            (x * 1e4).round() / 1e4
+        } else {
+            x
+        };
+        format!("{} = {}{}", v.short(), Num(shown), v.unit())
+    };
     let mut parts: Vec<String> = Vec::new();
     if let Some(v) = spec.fixed_speed() {
         parts.push(at(Variable::Speed, v));

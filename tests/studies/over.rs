@@ -371,6 +371,120 @@ fn the_two_angle_sweep_written_with_over_gives_the_old_forms_files() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// `pmb sweep --map A,B` on a sweep of three varying axes draws the figures of the slice
+/// through the NI optimum: byte for byte the figures of a separate sweep over A and B with
+/// the third axis a single point at the optimum's value (its own cells, computed again), and
+/// `--map A` the line charts of one over A alone; shards merged with `--map` draw the same.
+#[test]
+fn map_draws_the_slice_through_the_ni_optimum_as_a_sweep_of_that_slice_does() {
+    let dir = scratch("map");
+    let sweep = |axes: &[&str], extra: &[&str], out: &Path| {
+        let mut a = vec!["sweep", "--family", "free-sextic", "--theta0-deg", "20"];
+        for x in axes {
+            a.extend_from_slice(&["--over", x]);
+        }
+        a.extend_from_slice(extra);
+        a.extend_from_slice(&["--out", s(out)]);
+        let o = pmb(&a);
+        assert_eq!(o.status.code(), Some(0), "{a:?}: {}", stderr(&o));
+        String::from_utf8(o.stdout).unwrap()
+    };
+    let three = ["param:a=-20,-16,-12", "speed=2:3:0.5", "mass=60,70"];
+    let full = dir.join("three");
+    let text = sweep(&three, &["--map", "param:a,speed"], &full);
+    let at = &summary(&full)["min_ni"]["at"];
+    let (a, m) = (
+        at["param_a"].as_f64().unwrap(),
+        at["mass_kg"].as_f64().unwrap(),
+    );
+    assert!(
+        text.contains(&format!(
+            "figures over param:a x speed through the NI optimum's mass {m} kg"
+        )),
+        "{text}"
+    );
+    let held = format!("mass={m}");
+    let slice = dir.join("slice");
+    sweep(&[three[0], three[1], &held], &[], &slice);
+    for f in ["cot.svg", "max_force.svg"] {
+        assert!(
+            std::fs::read(full.join(f)).unwrap() == std::fs::read(slice.join(f)).unwrap(),
+            "--map param:a,speed: {f} is not the slice's own map"
+        );
+    }
+    // One axis: line charts along speed, the others at the optimum's values.
+    let line = dir.join("line");
+    sweep(&three, &["--map", "speed"], &line);
+    let (pa, pm) = (format!("param:a={a}"), format!("mass={m}"));
+    let alone = dir.join("alone");
+    sweep(&[three[1], &pa, &pm], &[], &alone);
+    for f in ["cot.svg", "max_force.svg"] {
+        assert!(
+            std::fs::read(line.join(f)).unwrap() == std::fs::read(alone.join(f)).unwrap(),
+            "--map speed: {f} differs"
+        );
+    }
+    // Shards, then merge --map: the same figures.
+    let parts: Vec<_> = (0..2).map(|k| dir.join(format!("parts/{k}"))).collect();
+    for (k, p) in parts.iter().enumerate() {
+        sweep(&three, &["--shard", &format!("{k}/2")], p);
+    }
+    let merged = dir.join("merged");
+    let mut args = vec!["merge", "--map", "param:a,speed", "--out", s(&merged)];
+    args.extend(parts.iter().map(|p| s(p)));
+    let o = pmb(&args);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    for f in ["cot.svg", "max_force.svg"] {
+        assert!(
+            std::fs::read(full.join(f)).unwrap() == std::fs::read(merged.join(f)).unwrap(),
+            "merge --map: {f} differs"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A `--map` that names no axis, one twice, three, a one-point axis, or comes with a shard
+/// or `--no-figures` is exit 2 before any cell runs, naming what is wrong.
+#[test]
+fn map_usage_errors_exit_2_naming_what_is_wrong() {
+    let dir = scratch("map-errors");
+    let cases: [(&[&str], &str); 6] = [
+        (
+            &["--map", "vx"],
+            "vx is not an axis of this sweep (its axes: speed, param:a, mass)",
+        ),
+        (&["--map", "speed,speed"], "speed is named twice"),
+        (
+            &["--map", "speed,mass,param:a"],
+            "give one or two swept variables",
+        ),
+        (&["--map", "mass"], "mass has one point"),
+        (&["--map", "speed", "--shard", "0/2"], "--shard"),
+        (&["--map", "speed", "--no-figures"], "--no-figures"),
+    ];
+    for (extra, want) in cases {
+        let mut a = vec![
+            "sweep",
+            "--family",
+            "free-sextic",
+            "--over",
+            "speed=2:3:0.5",
+            "--over",
+            "param:a=-20,-12",
+            "--over",
+            "mass=60",
+            "--out",
+            s(&dir),
+        ];
+        a.extend_from_slice(extra);
+        let o = pmb(&a);
+        assert_eq!(o.status.code(), Some(2), "{extra:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(want), "{extra:?}: {}", stderr(&o));
+        assert!(!dir.join("sweep.csv").exists(), "{extra:?} ran the sweep");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn shards_of_a_general_sweep_merge_to_the_unsharded_one() {
     let dir = scratch("shards");
