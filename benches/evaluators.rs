@@ -362,7 +362,7 @@ fn gait<F: Family>(td: &TouchDown, m: &Model, planner: Planner, ws: &mut Workspa
     let fam = F::fit(td, m, F::default_params()).unwrap();
     let s = measure(&fam, td, m, &opts, ws).unwrap();
     assert_eq!(s.planner, planner, "{:?}", s.fallback);
-    s.metrics.work_j + s.metrics.max_force_n
+    s.work_j + s.max_force_n
 }
 
 /// The declaration of `examples/families/LABEL.family`, read at run time.
@@ -389,7 +389,7 @@ fn runtime_gait(
     let fitted = fam.fit(td, m, fam.param_defaults()).unwrap();
     let s = measure(&fitted, td, m, &opts, ws).unwrap();
     assert_eq!(s.planner, planner, "{:?}", s.fallback);
-    s.metrics.work_j + s.metrics.max_force_n
+    s.work_j + s.max_force_n
 }
 
 fn stance(c: &mut Criterion) {

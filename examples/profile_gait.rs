@@ -61,7 +61,7 @@ fn twin_gait<P: pmb::core::model::FittedPath>(
         ..GaitOptions::default()
     };
     let s = pmb::gait::measure(fam, td, model, &opts, ws).unwrap();
-    s.metrics.work_j + s.metrics.max_force_n
+    s.work_j + s.max_force_n
 }
 
 fn twin(args: &[String], td: &TouchDown, model: &Model, ws: &mut Workspace) -> f64 {

@@ -332,28 +332,6 @@ fn named(names: &[&str], values: &[f64]) -> Vec<(String, f64)> {
         .collect()
 }
 
-/// One step's numbers without names: what [`run`] reports, and what a study keeps per grid
-/// point (no allocation once the workspace has grown, unless a series is asked for).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Measured {
-    pub metrics: StanceMetrics,
-    /// Largest distance between forward-simulated and planned COM, m, when verified.
-    pub verification_error_m: Option<f64>,
-    /// Whether take-off mirrors touch-down (a symmetric, periodic step).
-    pub periodic: bool,
-    pub flight: Flight,
-    /// `W / (m g L)`.
-    pub cot: f64,
-    pub planner: Planner,
-    pub spectral_degree: Option<usize>,
-    pub fallback: Option<Fallback>,
-    pub series: Option<Vec<SeriesRow>>,
-    /// Why the step does not land (only with [`GaitOptions::landing_required`] off).
-    pub no_landing: Option<FlightError>,
-    /// [`GaitOptions::leg`] over this stance, when asked for.
-    pub leg: Option<LegReport>,
-}
-
 /// The flight that completes a step: symmetric when periodic and landing at the same angle,
 /// else from the take-off to the next touch-down's angle (`next_theta0`, default `td`'s). A
 /// flight that does not come down is the step's failure, or with `landing_required` off the
@@ -498,14 +476,16 @@ pub fn verification_tolerance(rtol: f64, model: &Model) -> f64 {
 }
 
 /// Plans, measures, verifies (if asked) and flies one step of a fitted family: the pipeline,
-/// composed once for the CLI, the studies and the report.
+/// composed once for the CLI, the studies and the report. The gait comes without its names
+/// (`family` empty, no `coefficients` or `params`: [`run`] adds them), so that a study's grid
+/// point allocates nothing once `ws` has grown, unless a series is asked for.
 pub fn measure<F: FittedPath>(
     family: &F,
     td: &TouchDown,
     model: &Model,
     opts: &GaitOptions,
     ws: &mut Workspace,
-) -> Result<Measured, GaitError> {
+) -> Result<Gait, GaitError> {
     check_inputs(td, model)?;
     let mut fallback = None;
     if opts.planner == Planner::Spectral {
@@ -527,7 +507,7 @@ fn finish<S: PlannedStance>(
     opts: &GaitOptions,
     planner: Planner,
     fallback: Option<Fallback>,
-) -> Result<Measured, GaitError>
+) -> Result<Gait, GaitError>
 where
     GaitError: From<S::Error>,
 {
@@ -546,46 +526,20 @@ where
         None => None,
     };
     let series = opts.series.map(|sampling| stance.series(sampling));
-    let (flight, cot, no_landing) = complete(metrics, td, model, periodic, opts)?;
-    Ok(Measured {
-        metrics,
-        verification_error_m,
-        periodic,
-        flight,
-        cot,
-        planner,
-        spectral_degree: stance.spectral_degree(),
-        fallback,
-        series,
-        no_landing,
-        leg,
-    })
-}
-
-/// The named report of a measured step.
-fn report(
-    family: String,
-    td: &TouchDown,
-    model: &Model,
-    coefficients: Vec<(String, f64)>,
-    params: Vec<(String, f64)>,
-    rtol: f64,
-    s: Measured,
-) -> Gait {
-    let m = &s.metrics;
-    let fl = &s.flight;
-    Gait {
-        family,
+    let (fl, cot, no_landing) = complete(metrics, td, model, periodic, opts)?;
+    let m = &metrics;
+    Ok(Gait {
+        family: String::new(),
         touchdown: *td,
-        coefficients,
-        params,
+        coefficients: Vec::new(),
+        params: Vec::new(),
         start_force_n: m.start_force_n,
         mid_force_n: m.mid_force_n,
         max_force_n: m.max_force_n,
         max_force_time_s: m.max_force_time_s,
         end_force_n: m.end_force_n,
         stance_time_s: m.stance_time_s,
-        cot: s.cot,
+        cot,
         work_j: m.work_j,
         signed_work_j: m.signed_work_j,
         energy_change_j: m.energy_change_j(),
@@ -598,20 +552,20 @@ fn report(
         profile: m.profile,
         peak_power_w: m.peak_power_w,
         max_friction_ratio: m.max_friction_ratio,
-        verification_error_m: s.verification_error_m,
-        periodic: s.periodic,
+        verification_error_m,
+        periodic,
         rtol,
         takeoff: m.takeoff,
         vertical_impulse_ns: m.vertical_impulse_ns,
         horizontal_impulse_ns: m.horizontal_impulse_ns,
-        series: s.series,
-        planner: s.planner,
-        spectral_degree: s.spectral_degree,
-        fallback: s.fallback,
-        no_landing: s.no_landing,
-        leg: s.leg,
+        series,
+        planner,
+        spectral_degree: stance.spectral_degree(),
+        fallback,
+        no_landing,
+        leg,
         space: None,
-    }
+    })
 }
 
 /// One measured, verified step of a fitted family ([`measure`], with names).
@@ -622,16 +576,13 @@ pub fn run<F: FittedPath>(
     opts: &GaitOptions,
     ws: &mut Workspace,
 ) -> Result<Gait, GaitError> {
-    let s = measure(family, td, model, opts, ws)?;
-    Ok(report(
-        family.name().to_string(),
-        td,
-        model,
-        named(family.unknown_names(), family.coefficients()),
-        named(family.param_names(), family.params()),
-        opts.stance.rtol,
-        s,
-    ))
+    let g = measure(family, td, model, opts, ws)?;
+    Ok(Gait {
+        family: family.name().to_string(),
+        coefficients: named(family.unknown_names(), family.coefficients()),
+        params: named(family.param_names(), family.params()),
+        ..g
+    })
 }
 
 /// Fits `F` at the touch-down and [`run`]s it.
@@ -852,16 +803,12 @@ pub fn slip_gait_in(
         .into());
     }
     let mut stance = slip_stance(td, model, &opts.stance, ws)?;
-    let s = finish(&mut stance, td, model, opts, Planner::Time, None)?;
-    Ok(report(
-        "SLIP".to_string(),
-        td,
-        model,
-        vec![("K".to_string(), model.stiffness)],
-        Vec::new(),
-        opts.stance.rtol,
-        s,
-    ))
+    let g = finish(&mut stance, td, model, opts, Planner::Time, None)?;
+    Ok(Gait {
+        family: "SLIP".to_string(),
+        coefficients: vec![("K".to_string(), model.stiffness)],
+        ..g
+    })
 }
 
 #[cfg(test)]

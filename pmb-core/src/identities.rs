@@ -216,23 +216,26 @@ pub fn check(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::gait::{GaitOptions, measure};
     use crate::handwritten::HandTunedQuartic;
     use crate::model::Family;
-    use crate::stance::Workspace;
+    use crate::stance::spectral::plan_spectral;
+    use crate::stance::{PlannedStance, StanceOptions, Workspace, plan_stance};
     use crate::test_support::reference;
 
-    /// The reference tuned-quartic stance's metrics, measured by each planner.
+    /// The reference tuned-quartic stance's metrics, planned by each planner.
     fn measured(planner: crate::gait::Planner) -> (StanceMetrics, TouchDown, Model) {
         let (td, model) = reference();
         let fam = HandTunedQuartic::fit(&td, &model, &[]).unwrap();
-        let opts = GaitOptions {
-            planner,
-            verify: false,
-            ..GaitOptions::default()
+        let (opts, mut ws) = (StanceOptions::default(), Workspace::new());
+        let Ok(m) = match planner {
+            crate::gait::Planner::Spectral => PlannedStance::metrics(
+                &mut plan_spectral(&fam, &td, &model, &opts, &mut ws).unwrap(),
+            ),
+            crate::gait::Planner::Time => {
+                PlannedStance::metrics(&mut plan_stance(&fam, &td, &model, &opts, &mut ws).unwrap())
+            }
         };
-        let m = measure(&fam, &td, &model, &opts, &mut Workspace::new()).unwrap();
-        (m.metrics, td, model)
+        (m, td, model)
     }
 
     #[test]

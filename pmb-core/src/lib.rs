@@ -54,7 +54,7 @@ pub(crate) mod test_support;
 pub mod transition;
 pub mod verify;
 
-pub use gait::{Gait, GaitError, GaitOptions, Measured, Planner};
+pub use gait::{Gait, GaitError, GaitOptions, Planner};
 pub use model::{
     Dynamics, DynamicsPartials, Family, FitError, FitKind, Model, PathDerivs, StanceEnd, TouchDown,
     TouchDownError,

@@ -10,9 +10,10 @@ use pmb_core::model::FittedPath;
 use pmb_core::stance::{Workspace, plan_stance};
 use pmb_core::{Family, Model, TouchDown};
 
-/// What a grid point of a study keeps of one step: the numbers of [`Gait`] without its names,
-/// coefficients and series, so that a sweep cell allocates nothing once its workspace has
-/// grown. SI units.
+/// What a grid point of a study keeps of one step: the numbers of [`Gait`] a study reads,
+/// without its names, coefficients, series and reports, so that a sweep cell allocates
+/// nothing once its workspace has grown and a map of 437k cells stays ~50 MB (a `Gait` is
+/// several times larger). Made only by [`StepMetrics::of_gait`]. SI units.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepMetrics {
     /// Leg force at touch-down, N.
@@ -90,8 +91,8 @@ impl StepMetrics {
     }
 }
 
-/// [`pmb_core::gait::pmb_gait`]'s numbers without building the [`Gait`] report (no
-/// allocation once `ws` has grown): fit, then [`pmb_core::gait::measure`].
+/// [`pmb_core::gait::pmb_gait`]'s numbers without naming the [`Gait`] (no allocation once
+/// `ws` has grown): fit, then [`pmb_core::gait::measure`].
 pub fn step_metrics<F: Family>(
     td: &TouchDown,
     model: &Model,
@@ -112,23 +113,7 @@ pub fn step_metrics_of<P: FittedPath>(
     opts: &GaitOptions,
     ws: &mut Workspace,
 ) -> Result<StepMetrics, GaitError> {
-    let s = measure(family, td, model, opts, ws)?;
-    let m = &s.metrics;
-    Ok(StepMetrics {
-        start_force_n: m.start_force_n,
-        mid_force_n: m.mid_force_n,
-        max_force_n: m.max_force_n,
-        stance_time_s: m.stance_time_s,
-        cot: s.cot,
-        work_j: m.work_j,
-        step_length_m: s.flight.step_length_m,
-        flight_time_s: s.flight.time_s,
-        humps: m.humps,
-        profile: m.profile,
-        periodic: s.periodic,
-        verification_error_m: s.verification_error_m,
-        max_knee_torque_nm: knee_torque(s.leg.as_ref()),
-    })
+    measure(family, td, model, opts, ws).map(|g| StepMetrics::of_gait(&g))
 }
 
 /// The largest knee torque of a leg report that carries the stance.
