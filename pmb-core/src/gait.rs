@@ -177,6 +177,10 @@ pub struct Gait {
     /// [`GaitOptions::leg`] over this stance, when asked for: its knee's numbers, or (only
     /// with [`GaitOptions::leg_required`] off) why it cannot carry the stance.
     pub leg: Option<LegReport>,
+    /// The take-off leg angle `theta1` this stance was solved for, rad: set when a take-off
+    /// family's step was solved for its take-off velocity ([`crate::takeoff::takeoff_gait`],
+    /// the deadbeat policy); `None` for a symmetric family or one run at given parameters.
+    pub takeoff_angle_rad: Option<f64>,
     /// The 3D numbers (with [`GaitOptions::lateral`]): then the planar fields read the 3D
     /// stance (forces, work, `x`/`y` components), `step_length_m` is the COM's horizontal
     /// displacement between touch-downs, and the COT is over it.
@@ -564,6 +568,7 @@ where
         fallback,
         no_landing,
         leg,
+        takeoff_angle_rad: None,
         space: None,
     })
 }
@@ -721,6 +726,7 @@ fn space_gait<P: FittedPath>(
         fallback: None,
         no_landing,
         leg: None,
+        takeoff_angle_rad: None,
         space: Some(SpaceReport {
             vz0_mps: std.vz0,
             foot_azimuth_rad: std.phi0,

@@ -282,7 +282,8 @@ fn no_angle(
 }
 
 /// The measured, verified step of `F` that takes off at `target`: [`solve_theta1`], then
-/// [`gait::run`] at the solved angle (its `params` hold the solved `theta1`; its flight goes
+/// [`gait::run`] at the solved angle (its `params` hold the solved `theta1`, and so does
+/// [`Gait::takeoff_angle_rad`]; its flight goes
 /// from the take-off to the next touch-down at the same attack angle, which sets the step
 /// length of the cost of transport).
 pub fn takeoff_gait<F: Family>(
@@ -293,10 +294,16 @@ pub fn takeoff_gait<F: Family>(
     ws: &mut Workspace,
 ) -> Result<Gait, GaitError> {
     let s = solve_theta1::<F>(td, model, target, opts, ws)?;
-    gait::run(&s.family, td, model, opts, ws).map_err(|e| GaitError::TakeoffInfeasible {
-        vx1_mps: target.vx_mps,
-        theta1_deg: s.theta1_rad.to_degrees(),
-        solved: true,
-        source: Box::new(e),
-    })
+    match gait::run(&s.family, td, model, opts, ws) {
+        Ok(g) => Ok(Gait {
+            takeoff_angle_rad: Some(s.theta1_rad),
+            ..g
+        }),
+        Err(e) => Err(GaitError::TakeoffInfeasible {
+            vx1_mps: target.vx_mps,
+            theta1_deg: s.theta1_rad.to_degrees(),
+            solved: true,
+            source: Box::new(e),
+        }),
+    }
 }

@@ -190,6 +190,10 @@ pub fn deadbeat_gait<F: Family>(
                     source: Box::new(e),
                 }
             })?;
+            let gait = gait::Gait {
+                takeoff_angle_rad: Some(s.theta1_rad),
+                ..gait
+            };
             let apex = Apex::of_takeoff(&gait.takeoff, model);
             return Ok(DeadbeatStance {
                 apex_error_m: apex.height_m - h,

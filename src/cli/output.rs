@@ -148,11 +148,7 @@ fn add_leg_fields(v: &mut Value, g: &Gait) {
 /// The take-off quintic's fields (README "Command line"): the solved take-off leg angle, the
 /// take-off velocity reached, and the identities of an asymmetric stance.
 pub fn add_takeoff_fields(v: &mut Value, g: &Gait) {
-    let theta1 = g
-        .params
-        .iter()
-        .find(|(n, _)| n == "theta1")
-        .map_or(f64::NAN, |(_, t)| *t);
+    let theta1 = g.takeoff_angle_rad.unwrap_or(f64::NAN);
     if let Value::Object(o) = v {
         for (k, x) in [
             ("theta1_deg", theta1.to_degrees()),
@@ -169,11 +165,7 @@ pub fn add_takeoff_fields(v: &mut Value, g: &Gait) {
 
 /// The take-off quintic's readable lines, after [`gait_table`]'s.
 pub fn takeoff_table(g: &Gait) -> String {
-    let theta1 = g
-        .params
-        .iter()
-        .find(|(n, _)| n == "theta1")
-        .map_or(f64::NAN, |(_, t)| *t);
+    let theta1 = g.takeoff_angle_rad.unwrap_or(f64::NAN);
     let mut s = String::new();
     let mut row = |label: &str, value: String| s.push_str(&format!("  {label:<28} {value}\n"));
     row(

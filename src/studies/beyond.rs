@@ -271,9 +271,9 @@ pub fn asymmetric(
     out
 }
 
-/// The theta1 of a take-off quintic gait, rad.
+/// The theta1 a take-off quintic gait was solved for, rad.
 pub fn theta1(g: &Gait) -> Option<f64> {
-    g.params.iter().find(|(n, _)| n == "theta1").map(|p| p.1)
+    g.takeoff_angle_rad
 }
 
 /// The change of mechanical energy from the touch-down `td` to the gait's take-off state in

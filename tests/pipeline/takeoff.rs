@@ -44,6 +44,14 @@ fn asymmetric_stances_satisfy_the_identities_on_both_planners() {
             let g = takeoff_gait::<TakeoffQuintic>(&td, &model, target(vx, vy), &opts, &mut ws)
                 .unwrap_or_else(|e| panic!("{name} ({planner}): {e}"));
             let theta1 = g.params[0].1;
+            // The typed angle is the solved one, and the leg's angle at the planned take-off
+            // point (the leg at its length there: x1 = r0 sin theta1, y1 = r0 cos theta1).
+            assert_eq!(g.takeoff_angle_rad, Some(theta1), "{name}");
+            let leg_angle = g.takeoff.x.atan2(g.takeoff.y);
+            assert!(
+                (leg_angle - theta1).abs() < 1e-9,
+                "{name}: leg at take-off {leg_angle} rad, theta1 {theta1} rad"
+            );
             let (work, h) = identities(&g, &model);
             eprintln!(
                 "{name} {planner}: theta1 = {:.6} deg, vx1 = {:.3e}, vy1 = {:.3e}, work {work:.2e}, H {h:.2e}, dE = {:.4} J, dH = {:.5}, verify {:?}, fallback {:?}",
