@@ -81,9 +81,44 @@ impl fmt::Display for Fix {
     }
 }
 
+/// A number for a CSV cell, the one form every CSV of pmb uses: the shortest text that reads
+/// back to the same `f64`, `{}` (Rust's shortest round-trip digits) or `{:e}` whichever is
+/// shorter (`3`, `0.1`, `2.440930940203324e-13`, not `0.0000000000002440930940203324`), and
+/// an empty cell for a value that is not finite (never `NaN` in a file).
+pub fn csv_num(v: f64) -> String {
+    if !v.is_finite() {
+        return String::new();
+    }
+    let plain = format!("{v}");
+    let sci = format!("{v:e}");
+    if sci.len() < plain.len() { sci } else { plain }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn csv_numbers_read_back_exactly_and_stay_short() {
+        for v in [
+            3.0,
+            0.1,
+            -2.5e-13,
+            1e300,
+            123456.789,
+            1e-4,
+            f64::MIN_POSITIVE,
+            1.0 / 3.0,
+        ] {
+            let text = csv_num(v);
+            assert_eq!(text.parse::<f64>().unwrap(), v, "{text}");
+            assert!(text.len() <= format!("{v}").len(), "{text}");
+        }
+        assert_eq!(csv_num(3.0), "3");
+        assert_eq!(csv_num(2.440930940203324e-13), "2.440930940203324e-13");
+        assert_eq!(csv_num(f64::NAN), "");
+        assert_eq!(csv_num(f64::INFINITY), "");
+    }
 
     #[test]
     fn magnitudes_stay_short() {

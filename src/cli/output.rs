@@ -458,14 +458,8 @@ pub fn series_csv(g: &Gait) -> String {
     s
 }
 
-/// A CSV number in its shortest form that reads back to the same `f64`: `{}` (Rust's shortest
-/// round-trip digits) where that is short, else `{:e}` (also shortest round-trip), so
-/// `2.440930940203324e-13` rather than `0.0000000000002440930940203324`.
-pub fn csv_num(v: f64) -> String {
-    let plain = format!("{v}");
-    let sci = format!("{v:e}");
-    if sci.len() < plain.len() { sci } else { plain }
-}
+/// The one CSV number form ([`pmb_core::numfmt::csv_num`]).
+pub use pmb_core::numfmt::csv_num;
 
 /// The most bytes of one file name (Linux's `NAME_MAX`, and most file systems').
 const NAME_MAX: usize = 255;

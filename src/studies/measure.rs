@@ -1,7 +1,7 @@
 //! What the studies keep of one gait (moved here from `studies/mod.rs` and `studies/scan.rs`
 //! unchanged): [`StepMetrics`] and the mid-stance `d2F/dt2` of the single/double-hump scan
-//! (docs/model.md "Other studies the paper makes"), and the number forms of the studies' JSON
-//! and CSV. It names no other study, so the family handle (`family.rs`) and the studies that
+//! (docs/model.md "Other studies the paper makes"), and the JSON number form of the studies
+//! (their CSV number is [`pmb_core::numfmt::csv_num`], the one every CSV uses). It names no other study, so the family handle (`family.rs`) and the studies that
 //! take the handle all sit above it (docs/design.md "Layers").
 
 use pmb_core::gait::{Gait, GaitError, GaitOptions, measure};
@@ -128,16 +128,6 @@ pub(crate) fn num(v: f64) -> serde_json::Value {
         serde_json::json!(v)
     } else {
         serde_json::Value::Null
-    }
-}
-
-/// A number for a CSV cell: the shortest round-trip form (exponent notation for very small
-/// or large magnitudes), or empty when not finite.
-pub(crate) fn csv_num(v: f64) -> String {
-    if v.is_finite() {
-        format!("{v:?}")
-    } else {
-        String::new()
     }
 }
 

@@ -50,5 +50,6 @@ pub mod transition;
 pub mod viability;
 pub mod viability_shard;
 
+pub(crate) use measure::num;
 pub use measure::{StepMetrics, step_metrics, step_metrics_of};
-pub(crate) use measure::{csv_num, num};
+pub(crate) use pmb_core::numfmt::csv_num;
