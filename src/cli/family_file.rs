@@ -25,6 +25,50 @@ use pmb_core::{Model, TouchDown};
 /// What a declared family that shadows a built-in's name is called: `NAME-declared`.
 pub const SHADOW_SUFFIX: &str = "-declared";
 
+/// `--family NAME | --family-file FILE`, one of them required: the commands that run a family
+/// given by the user (gait, sweep, optimize, scan), flattened into each command's arguments.
+#[derive(clap::Args, Clone, Debug, Default, PartialEq)]
+pub struct FamilyArgs {
+    /// The family by name (`pmb families` lists them and their parameters).
+    #[arg(long, value_name = "NAME", required_unless_present = "family_file")]
+    pub family: Option<String>,
+    /// A family declared in FILE (the text of a `family!` declaration) instead of --family.
+    #[arg(long, value_name = "FILE", conflicts_with = "family")]
+    pub family_file: Option<std::path::PathBuf>,
+}
+
+impl FamilyArgs {
+    /// The family these flags name ([`resolve`]).
+    pub fn resolve(&self, catalog: &Catalog) -> Result<FamilyRef, CliError> {
+        resolve(self.family.as_deref(), self.family_file.as_deref(), catalog)
+    }
+}
+
+/// `[--family NAME | --family-file FILE]`: the commands whose policy implies a family when
+/// none is given (steps, stability, robustness, viability).
+#[derive(clap::Args, Clone, Debug, Default, PartialEq)]
+pub struct PolicyFamilyArgs {
+    /// The family (default: the one the policy implies: tuned-quartic for the symmetric
+    /// re-plan, the take-off quintic for deadbeat, slip for slip).
+    #[arg(long, value_name = "NAME")]
+    pub family: Option<String>,
+    /// A family declared in FILE (the text of a `family!` declaration) instead of --family.
+    #[arg(long, value_name = "FILE", conflicts_with = "family")]
+    pub family_file: Option<std::path::PathBuf>,
+}
+
+impl PolicyFamilyArgs {
+    /// The family these flags name, `None` when neither is given ([`resolve_optional`]).
+    pub fn resolve(&self, catalog: &Catalog) -> Result<Option<FamilyRef>, CliError> {
+        resolve_optional(self.family.as_deref(), self.family_file.as_deref(), catalog)
+    }
+
+    /// Whether either flag was given.
+    pub fn given(&self) -> bool {
+        self.family.is_some() || self.family_file.is_some()
+    }
+}
+
 /// The family of `--family` or `--family-file` (clap makes exactly one of them present).
 pub fn resolve(
     name: Option<&str>,

@@ -22,13 +22,8 @@ use pmb_core::{Model, TouchDown};
 
 #[derive(Args, Debug)]
 pub struct GaitArgs {
-    /// Family: circle, quadratic, quartic, sextic, tuned-quartic, free-sextic, slip,
-    /// takeoff-quintic.
-    #[arg(long, value_name = "NAME", required_unless_present = "family_file")]
-    pub family: Option<String>,
-    /// A family declared in FILE (the text of a `family!` declaration) instead of --family.
-    #[arg(long, value_name = "FILE", conflicts_with = "family")]
-    pub family_file: Option<std::path::PathBuf>,
+    #[command(flatten)]
+    pub family: super::family_file::FamilyArgs,
     #[command(flatten)]
     pub touchdown: TouchDownArgs,
     /// A free design parameter of the family, NAME=VALUE (repeatable).
@@ -173,8 +168,7 @@ pub fn series_sampling(dt: Option<f64>) -> Result<Sampling, CliError> {
 /// quintic's targets, the landing, the leg; the series sampling), and whether it is the
 /// take-off quintic (whose take-off fields the output adds). Shared with the embedded API.
 pub fn asked(a: &GaitArgs, catalog: &Catalog) -> Result<(Setup, bool), CliError> {
-    let family =
-        super::family_file::resolve(a.family.as_deref(), a.family_file.as_deref(), catalog)?;
+    let family = a.family.resolve(catalog)?;
     // The built-in handle (theta1 solved), not a declared family of the same name: a
     // `--family-file` take-off quintic takes theta1, vx1, vy1 as `--param`s.
     let takeoff = family == crate::catalog::takeoff_quintic() && family.gait_only();

@@ -20,12 +20,8 @@ use pmb_core::stance::Workspace;
 
 #[derive(Args, Debug)]
 pub struct OptimizeArgs {
-    /// Family with free design parameters (free-sextic among the built-in ones).
-    #[arg(long, value_name = "NAME", required_unless_present = "family_file")]
-    pub family: Option<String>,
-    /// A family declared in FILE (the text of a `family!` declaration) instead of --family.
-    #[arg(long, value_name = "FILE", conflicts_with = "family")]
-    pub family_file: Option<std::path::PathBuf>,
+    #[command(flatten)]
+    pub family: super::family_file::FamilyArgs,
     #[command(flatten)]
     pub touchdown: TouchDownArgs,
     /// A parameter to optimise over a bracket, NAME=LO:HI, or one held fixed, NAME=VALUE
@@ -100,8 +96,7 @@ pub fn run(a: OptimizeArgs, catalog: &Catalog) -> Result<(), CliError> {
 
 /// The command's output, printed by [`run`] and returned by [`super::embed::optimize`].
 pub fn output(a: &OptimizeArgs, catalog: &Catalog) -> Result<Output, CliError> {
-    let family =
-        super::family_file::resolve(a.family.as_deref(), a.family_file.as_deref(), catalog)?;
+    let family = a.family.resolve(catalog)?;
     let Some(metric) = Metric::parse(&a.minimize) else {
         return Err(UsageError(format!(
             "--minimize: `{}` is not a metric (known: {})",

@@ -7,7 +7,6 @@ use serde_json::{Value, json};
 use std::path::PathBuf;
 
 use super::args::{ModelArgs, TolArgs, TouchDownArgs, finite};
-use super::family_file::resolve_optional;
 use super::gait::{parse_family, setup};
 use super::output::{Fix, io_failure, num, prepare_folder, write_atomic};
 use super::steps::{family_for, parse_policy, steps_failure};
@@ -27,12 +26,8 @@ pub struct RobustnessArgs {
     /// passive SLIP).
     #[arg(long, value_name = "POLICY", value_parser = parse_policy)]
     pub policy: Option<Policy>,
-    /// The path family the symmetric policy re-plans (default tuned-quartic).
-    #[arg(long, value_name = "NAME")]
-    pub family: Option<String>,
-    /// A family declared in FILE (the text of a `family!` declaration) instead of --family.
-    #[arg(long, value_name = "FILE", conflicts_with = "family")]
-    pub family_file: Option<std::path::PathBuf>,
+    #[command(flatten)]
+    pub family: super::family_file::PolicyFamilyArgs,
     /// Stances every run must complete, counted from step 1 (the ground changes at step 2),
     /// 2..1000 (default 10).
     #[arg(
@@ -207,7 +202,7 @@ pub fn outputs(a: &RobustnessArgs, catalog: &Catalog) -> Result<(Value, String),
         max_force_n: a.max_force,
         stair_run_m,
     };
-    let named = resolve_optional(a.family.as_deref(), a.family_file.as_deref(), catalog)?;
+    let named = a.family.resolve(catalog)?;
     let mut families = Vec::new();
     for p in policies {
         let family = match (p, &named) {

@@ -17,12 +17,8 @@ use pmb_core::stance::Workspace;
 
 #[derive(Args, Debug)]
 pub struct ScanArgs {
-    /// Family with a free design parameter (free-sextic among the built-in ones).
-    #[arg(long, value_name = "NAME", required_unless_present = "family_file")]
-    pub family: Option<String>,
-    /// A family declared in FILE (the text of a `family!` declaration) instead of --family.
-    #[arg(long, value_name = "FILE", conflicts_with = "family")]
-    pub family_file: Option<std::path::PathBuf>,
+    #[command(flatten)]
+    pub family: super::family_file::FamilyArgs,
     #[command(flatten)]
     pub touchdown: TouchDownArgs,
     /// The parameter to scan and its values, NAME=LO:HI:STEP (both ends included), as the
@@ -170,8 +166,7 @@ fn scanned(a: &ScanArgs) -> Result<(&str, Grid), UsageError> {
 
 /// The command's output, printed by [`run`] and returned by [`super::embed::scan`].
 pub fn output(a: &ScanArgs, catalog: &Catalog) -> Result<Output, CliError> {
-    let family =
-        super::family_file::resolve(a.family.as_deref(), a.family_file.as_deref(), catalog)?;
+    let family = a.family.resolve(catalog)?;
     let (param, grid) = scanned(a)?;
     super::gait::refuse_gait_only(&family, "scan")?;
     let (names, _) = family.params();

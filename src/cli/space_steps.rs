@@ -4,7 +4,6 @@
 
 use serde_json::{Value, json};
 
-use super::family_file::resolve_optional;
 use super::gait::{parse_family, setup};
 use super::output::{Fix, io_failure, num, prepare_folder, write_atomic};
 use super::steps::{AnyPolicy, StepsArgs};
@@ -60,7 +59,7 @@ pub fn outputs(a: &StepsArgs, catalog: &Catalog) -> Result<(Value, String), CliE
             .into());
         }
     }
-    let family = match resolve_optional(a.family.as_deref(), a.family_file.as_deref(), catalog)? {
+    let family = match a.family.resolve(catalog)? {
         Some(f) => f,
         None => parse_family("tuned-quartic", catalog)?,
     };

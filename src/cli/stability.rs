@@ -20,12 +20,8 @@ use pmb_core::steps::{Policy, Stability};
 
 #[derive(Args, Debug)]
 pub struct StabilityArgs {
-    /// Family: a path family for the symmetric re-plan, or slip.
-    #[arg(long, value_name = "NAME")]
-    pub family: Option<String>,
-    /// A family declared in FILE (the text of a `family!` declaration) instead of --family.
-    #[arg(long, value_name = "FILE", conflicts_with = "family")]
-    pub family_file: Option<std::path::PathBuf>,
+    #[command(flatten)]
+    pub family: super::family_file::PolicyFamilyArgs,
     /// symmetric (default for a path family), slip (default for --family slip), or deadbeat
     /// (default for --family takeoff-quintic; every stance a take-off quintic aimed back at
     /// the periodic gait's apex).
@@ -245,11 +241,7 @@ pub fn outputs(a: &StabilityArgs, catalog: &Catalog) -> Result<(Value, String), 
         Some(AnyPolicy::Planar(p)) => Some(p),
         None => None,
     };
-    let named = super::family_file::resolve_optional(
-        a.family.as_deref(),
-        a.family_file.as_deref(),
-        catalog,
-    )?;
+    let named = a.family.resolve(catalog)?;
     let policy = match (given, &named) {
         (Some(p), _) => p,
         (None, Some(f)) if f.is_slip() => Policy::Slip,
@@ -309,11 +301,7 @@ fn outputs_3d(a: &StabilityArgs, catalog: &Catalog) -> Result<(Value, String), C
             ));
         }
     };
-    let named = super::family_file::resolve_optional(
-        a.family.as_deref(),
-        a.family_file.as_deref(),
-        catalog,
-    )?;
+    let named = a.family.resolve(catalog)?;
     let family = match named {
         Some(f) => f,
         None => super::gait::parse_family("tuned-quartic", catalog)?,

@@ -9,7 +9,6 @@ use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 
 use super::args::{ModelArgs, TolArgs, TouchDownArgs, finite};
-use super::family_file::resolve_optional;
 use super::gait::{Setup, parse_family, setup};
 use super::output::{io_failure, num, prepare_folder, write_atomic};
 use super::{CliError, Failure, UsageError};
@@ -29,13 +28,8 @@ pub const COMPARED: [Policy; 3] = [Policy::Symmetric, Policy::Deadbeat, Policy::
 
 #[derive(Args, Debug)]
 pub struct StepsArgs {
-    /// Family the symmetric policy re-plans (any path family); `--policy slip` implies slip,
-    /// `--policy deadbeat` and `deadbeat-seen` the take-off quintic.
-    #[arg(long, value_name = "NAME")]
-    pub family: Option<String>,
-    /// A family declared in FILE (the text of a `family!` declaration) instead of --family.
-    #[arg(long, value_name = "FILE", conflicts_with = "family")]
-    pub family_file: Option<std::path::PathBuf>,
+    #[command(flatten)]
+    pub family: super::family_file::PolicyFamilyArgs,
     /// How each stance is planned: symmetric, deadbeat (blind to the ground), deadbeat-seen
     /// (each take-off planned for the next stance's ground) or slip; with --3d the foot
     /// placement: world (the default), heading or lateral-deadbeat.
@@ -532,7 +526,7 @@ pub fn outputs(a: &StepsArgs, catalog: &Catalog) -> Result<(Value, String), CliE
             .into());
         }
     }
-    let named = resolve_optional(a.family.as_deref(), a.family_file.as_deref(), catalog)?;
+    let named = a.family.resolve(catalog)?;
     let mut families = Vec::new();
     for &p in &policies {
         let family = match (a.compare, p) {

@@ -20,12 +20,8 @@ use pmb_core::numfmt::Num;
 
 #[derive(Args, Debug)]
 pub struct SweepArgs {
-    /// Family: circle, quadratic, quartic, sextic, tuned-quartic, free-sextic (not slip).
-    #[arg(long, value_name = "NAME", required_unless_present = "family_file")]
-    pub family: Option<String>,
-    /// A family declared in FILE (the text of a `family!` declaration) instead of --family.
-    #[arg(long, value_name = "FILE", conflicts_with = "family")]
-    pub family_file: Option<std::path::PathBuf>,
+    #[command(flatten)]
+    pub family: super::family_file::FamilyArgs,
     /// Attack angles from the vertical, deg, as A:B:STEP (both ends included); with --over,
     /// one attack angle D (default: each cell's SLIP periodic angle, as `pmb gait`).
     #[arg(long, value_name = "A:B:STEP", allow_hyphen_values = true)]
@@ -151,8 +147,7 @@ fn optimum_line(label: &str, o: &Option<SweepOptimum>, result: &SweepResult) -> 
 /// The sweep the arguments ask for, validated (every usage error of the command but those of
 /// `--out`, which [`run`] checks next); [`super::embed::sweep`] runs it without writing files.
 pub fn spec(a: &SweepArgs, catalog: &Catalog) -> Result<SweepSpec, CliError> {
-    let family =
-        super::family_file::resolve(a.family.as_deref(), a.family_file.as_deref(), catalog)?;
+    let family = a.family.resolve(catalog)?;
     if family.is_slip() {
         return Err(UsageError(
             "--family slip: SLIP has no free attack angle (its gait is periodic at one angle only); sweep a PMB family".into(),

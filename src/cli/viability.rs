@@ -31,13 +31,8 @@ pub const VERIFICATION_NOTE: &str =
 
 #[derive(Args, Debug)]
 pub struct ViabilityArgs {
-    /// The family: slip (the passive SLIP), a path family (the symmetric re-plan) or
-    /// takeoff-quintic (the deadbeat policy).
-    #[arg(long, value_name = "NAME")]
-    pub family: Option<String>,
-    /// A family declared in FILE (the text of a `family!` declaration) instead of --family.
-    #[arg(long, value_name = "FILE", conflicts_with = "family")]
-    pub family_file: Option<std::path::PathBuf>,
+    #[command(flatten)]
+    pub family: super::family_file::PolicyFamilyArgs,
     /// How each stance is planned: symmetric, deadbeat or slip (default: slip for --family
     /// slip, deadbeat for takeoff-quintic, symmetric for a path family).
     #[arg(long, value_name = "POLICY", value_parser = parse_policy)]
@@ -148,11 +143,7 @@ fn actions(
 
 /// The map the arguments ask for, validated (every usage error but those of `--out`).
 pub fn spec(a: &ViabilityArgs, catalog: &Catalog) -> Result<ViabilitySpec, CliError> {
-    let named = super::family_file::resolve_optional(
-        a.family.as_deref(),
-        a.family_file.as_deref(),
-        catalog,
-    )?;
+    let named = a.family.resolve(catalog)?;
     let policy = match (a.policy, &named) {
         (Some(p), _) => p,
         (None, Some(f)) if f.is_slip() => Policy::Slip,
