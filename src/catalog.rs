@@ -294,13 +294,32 @@ mod tests {
                 .expect("every built-in name is listed");
             assert_eq!(e, f);
             assert_eq!(e.params(), f.params());
-            assert_eq!(e.is_slip(), f == FamilyName::Slip);
+            let slip = e.kind() == crate::studies::family::FamilyKind::Slip;
+            assert_eq!(slip, f == FamilyName::Slip);
         }
         assert_eq!(
             catalog.names(),
             format!("{}, takeoff-quintic", FamilyName::all_names())
         );
-        assert!(catalog.get("takeoff-quintic").unwrap().gait_only());
+        assert_eq!(
+            catalog.get("takeoff-quintic").unwrap().kind(),
+            crate::studies::family::FamilyKind::TakeoffSolved
+        );
+        // What each kind can do: SLIP plans in time only and runs the passive policy.
+        use crate::studies::family::FamilyKind;
+        use pmb_core::gait::Planner;
+        use pmb_core::steps::Policy;
+        let slip = FamilyKind::Slip;
+        assert!(slip.planner(Some(Planner::Spectral)).is_err());
+        assert_eq!(slip.planner(None), Ok(Planner::Time));
+        assert_eq!(slip.stance_planner(Planner::Spectral), Planner::Time);
+        assert_eq!(FamilyKind::Path.planner(None), Ok(Planner::Spectral));
+        let policies =
+            [FamilyKind::Path, slip, FamilyKind::TakeoffSolved].map(|k| k.default_policy());
+        assert_eq!(
+            policies,
+            [Policy::Symmetric, Policy::Slip, Policy::Deadbeat]
+        );
     }
 
     #[test]

@@ -255,13 +255,10 @@ pub fn parse_planner(s: &str) -> Result<Planner, String> {
 impl TolArgs {
     /// The planner asked for (default spectral), refused for SLIP when spectral is asked.
     pub fn planner_for(&self, family: &FamilyRef) -> Result<Planner, UsageError> {
-        match (self.method, family.is_slip()) {
-            (Some(Planner::Spectral), true) => Err(UsageError(
-                "--method spectral: SLIP has no declared path to solve in x; its stance is planned in time (give --method time or leave --method out)".into(),
-            )),
-            (Some(p), _) => Ok(p),
-            (None, _) => Ok(Planner::Spectral),
-        }
+        family
+            .kind()
+            .planner(self.method)
+            .map_err(|why| UsageError(why.into()))
     }
 
     pub fn rtol(&self) -> Result<f64, UsageError> {

@@ -195,11 +195,8 @@ impl FamilyOps for Declared {
     fn param_defaults(&self) -> &'static [f64] {
         self.inner.params().1
     }
-    fn is_slip(&self) -> bool {
-        self.inner.is_slip()
-    }
-    fn gait_only(&self) -> bool {
-        self.inner.gait_only()
+    fn kind(&self) -> crate::studies::family::FamilyKind {
+        self.inner.kind()
     }
     fn plans_in_3d(&self) -> bool {
         self.inner.plans_in_3d()

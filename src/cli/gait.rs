@@ -171,7 +171,7 @@ pub fn asked(a: &GaitArgs, catalog: &Catalog) -> Result<(Setup, bool), CliError>
     let family = a.family.resolve(catalog)?;
     // The built-in handle (theta1 solved), not a declared family of the same name: a
     // `--family-file` take-off quintic takes theta1, vx1, vy1 as `--param`s.
-    let takeoff = family == crate::catalog::takeoff_quintic() && family.gait_only();
+    let takeoff = family.kind() == crate::studies::family::FamilyKind::TakeoffSolved;
     takeoff_flags(a, &family, takeoff)?;
     let sampling = series_sampling(a.series_dt)?;
     let mut s = setup(family, &a.touchdown, &a.model, &a.tol, &a.params)?;
@@ -321,7 +321,7 @@ fn takeoff_flags(a: &GaitArgs, family: &FamilyRef, takeoff: bool) -> Result<(), 
 
 /// Refuses a family only `pmb gait` runs (the take-off quintic) for another command.
 pub fn refuse_gait_only(family: &FamilyRef, command: &str) -> Result<(), UsageError> {
-    if family.gait_only() {
+    if family.kind() == crate::studies::family::FamilyKind::TakeoffSolved {
         return Err(UsageError(format!(
             "--family {}: `pmb {command}` does not run it (its take-off angle is solved per step); use `pmb gait --family {}`",
             family.as_str(),

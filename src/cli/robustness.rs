@@ -77,7 +77,7 @@ fn measure(
     family: &FamilyRef,
     spec: &RobustnessSpec,
 ) -> Result<(f64, PolicyRobustness), CliError> {
-    let tol = if family.is_slip() {
+    let tol = if !family.kind().has_path() {
         TolArgs {
             method: None,
             ..a.tol.clone()

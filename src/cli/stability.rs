@@ -244,9 +244,8 @@ pub fn outputs(a: &StabilityArgs, catalog: &Catalog) -> Result<(Value, String), 
     let named = a.family.resolve(catalog)?;
     let policy = match (given, &named) {
         (Some(p), _) => p,
-        (None, Some(f)) if f.is_slip() => Policy::Slip,
-        (None, Some(f)) if *f == crate::catalog::takeoff_quintic() => Policy::Deadbeat,
-        (None, _) => Policy::Symmetric,
+        (None, Some(f)) => f.kind().default_policy(),
+        (None, None) => Policy::Symmetric,
     };
     if policy == Policy::DeadbeatSeen {
         return Err(super::UsageError(

@@ -279,7 +279,7 @@ pub fn run_value(
         "failure": failure.map(|(k, f)| json!({"step": k, "kind": f.kind, "message": f.message})),
         "steps": steps,
         "rtol": num(s.options.stance.rtol),
-        "method": if family.is_slip() { "time" } else { s.options.planner.as_str() },
+        "method": family.kind().stance_planner(s.options.planner).as_str(),
         "model": super::output::model_value(&s.model),
     });
     if let (Some(t), Value::Object(o)) = (target, &mut v) {
@@ -549,7 +549,7 @@ pub fn outputs(a: &StepsArgs, catalog: &Catalog) -> Result<(Value, String), CliE
     for (&p, family) in policies.iter().zip(&families) {
         p.check().map_err(steps_failure)?;
         // SLIP beside a path family under --compare: --method applies to the path family.
-        let tol = if family.is_slip() {
+        let tol = if !family.kind().has_path() {
             TolArgs {
                 method: None,
                 ..a.tol.clone()

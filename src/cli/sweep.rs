@@ -148,7 +148,7 @@ fn optimum_line(label: &str, o: &Option<SweepOptimum>, result: &SweepResult) -> 
 /// `--out`, which [`run`] checks next); [`super::embed::sweep`] runs it without writing files.
 pub fn spec(a: &SweepArgs, catalog: &Catalog) -> Result<SweepSpec, CliError> {
     let family = a.family.resolve(catalog)?;
-    if family.is_slip() {
+    if !family.kind().has_path() {
         return Err(UsageError(
             "--family slip: SLIP has no free attack angle (its gait is periodic at one angle only); sweep a PMB family".into(),
         )

@@ -146,9 +146,7 @@ pub fn spec(a: &ViabilityArgs, catalog: &Catalog) -> Result<ViabilitySpec, CliEr
     let named = a.family.resolve(catalog)?;
     let policy = match (a.policy, &named) {
         (Some(p), _) => p,
-        (None, Some(f)) if f.is_slip() => Policy::Slip,
-        (None, Some(f)) if *f == crate::catalog::takeoff_quintic() => Policy::Deadbeat,
-        (None, Some(_)) => Policy::Symmetric,
+        (None, Some(f)) => f.kind().default_policy(),
         (None, None) => {
             return Err(UsageError(
                 "give --family NAME or --family-file FILE (slip, a path family, or takeoff-quintic) or --policy POLICY"
@@ -250,7 +248,7 @@ pub fn summary_value(q: &QMap, v: &Viability, files: &[PathBuf]) -> Value {
         "mean_measure": num(v.measure.iter().sum::<f64>() / v.measure.len() as f64),
         "max_force_n": spec.max_force_n.map_or(Value::Null, num),
         "rtol": num(spec.options.stance.rtol),
-        "planner": if spec.family.is_slip() { "time" } else { spec.options.planner.as_str() },
+        "planner": spec.family.kind().stance_planner(spec.options.planner).as_str(),
         "verified": false,
         "verification_note": VERIFICATION_NOTE,
         "files": files.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),

@@ -9,9 +9,65 @@ use std::sync::Arc;
 
 use super::measure::StepMetrics;
 use super::optimize::{FreeParam, Objective, OptimizeSettings, OptimizeStudyError, Optimum};
-use pmb_core::gait::{Gait, GaitError, GaitOptions, pmb_gait, slip_gait_in};
+use pmb_core::gait::{Gait, GaitError, GaitOptions, Planner, pmb_gait, slip_gait_in};
 use pmb_core::stance::Workspace;
+use pmb_core::steps::Policy;
 use pmb_core::{Family, Model, TouchDown};
+
+/// What kind of family a handle runs, and so what it can do: the one place that says which
+/// planners, policies and studies apply to each kind (a new kind answers here, and every
+/// command and study asks here rather than testing for a family by name).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum FamilyKind {
+    /// A declared path `y = p(x)`: every planner and study.
+    Path,
+    /// The spring-loaded inverted pendulum: no path (planned in time only, no attack-angle
+    /// sweep, no re-plan), run under its own passive policy.
+    Slip,
+    /// A path whose take-off angle is solved per step for a take-off velocity (the take-off
+    /// quintic): `pmb gait` and the deadbeat policy's stances, not the grid studies.
+    TakeoffSolved,
+}
+
+impl FamilyKind {
+    /// Whether the family has a declared path (the spectral planner, the re-plan policies).
+    pub fn has_path(self) -> bool {
+        self != FamilyKind::Slip
+    }
+
+    /// The policy a many-step study runs this family under when none is given (steps,
+    /// stability, viability): the symmetric re-plan of a path, the deadbeat policy of the
+    /// take-off family, the passive SLIP.
+    pub fn default_policy(self) -> Policy {
+        match self {
+            FamilyKind::Path => Policy::Symmetric,
+            FamilyKind::Slip => Policy::Slip,
+            FamilyKind::TakeoffSolved => Policy::Deadbeat,
+        }
+    }
+
+    /// The planner of this kind's stances when `asked` is asked for (`None`: the spectral
+    /// default): SLIP's is the time planner, a spectral request refused.
+    pub fn planner(self, asked: Option<Planner>) -> Result<Planner, &'static str> {
+        match (self, asked) {
+            (FamilyKind::Slip, Some(Planner::Spectral)) => Err(
+                "--method spectral: SLIP has no declared path to solve in x; its stance is planned in time (give --method time or leave --method out)",
+            ),
+            (FamilyKind::Slip, _) => Ok(Planner::Time),
+            (_, Some(p)) => Ok(p),
+            (_, None) => Ok(Planner::Spectral),
+        }
+    }
+
+    /// The planner that runs this kind's stances under options asking for `planner` (SLIP's
+    /// always in time).
+    pub fn stance_planner(self, planner: Planner) -> Planner {
+        match self {
+            FamilyKind::Slip => Planner::Time,
+            FamilyKind::Path | FamilyKind::TakeoffSolved => planner,
+        }
+    }
+}
 
 /// What a family must do to be swept, optimised, scanned and run from the command line.
 /// Implemented for every `family!` type by [`FamilyRef::compiled`]; implement it yourself
@@ -25,14 +81,9 @@ pub trait FamilyOps: Send + Sync {
     fn param_names(&self) -> &'static [&'static str];
     /// The parameters' defaults, in the same order.
     fn param_defaults(&self) -> &'static [f64];
-    /// Whether this is the SLIP model (no path: no spectral planner, no attack-angle sweep).
-    fn is_slip(&self) -> bool {
-        false
-    }
-    /// Whether only `pmb gait` runs this family (the take-off quintic, whose take-off angle is
-    /// solved per step: the sweeps, scans, optimisations and many-step runs refuse it).
-    fn gait_only(&self) -> bool {
-        false
+    /// What kind of family this is ([`FamilyKind`]: a path, unless it says otherwise).
+    fn kind(&self) -> FamilyKind {
+        FamilyKind::Path
     }
     /// Whether this family plans in 3D (docs/model.md "The stance in 3D"): a path whose stance
     /// ends at the mirror point, read as `p(rho)`. SLIP and the take-off quintic do not.
@@ -149,14 +200,9 @@ impl FamilyRef {
         self.0.declaration()
     }
 
-    /// Whether this is the SLIP model.
-    pub fn is_slip(&self) -> bool {
-        self.0.is_slip()
-    }
-
-    /// Whether only `pmb gait` runs this family ([`FamilyOps::gait_only`]).
-    pub fn gait_only(&self) -> bool {
-        self.0.gait_only()
+    /// What kind of family this is, and so what it can do ([`FamilyKind`]).
+    pub fn kind(&self) -> FamilyKind {
+        self.0.kind()
     }
 
     /// [`FamilyOps::plans_in_3d`].
@@ -338,8 +384,8 @@ impl FamilyOps for Slip {
     fn param_defaults(&self) -> &'static [f64] {
         &[]
     }
-    fn is_slip(&self) -> bool {
-        true
+    fn kind(&self) -> FamilyKind {
+        FamilyKind::Slip
     }
     fn gait(
         &self,
@@ -425,8 +471,8 @@ impl FamilyOps for TakeoffQuinticOps {
     fn param_defaults(&self) -> &'static [f64] {
         &Self::DEFAULTS
     }
-    fn gait_only(&self) -> bool {
-        true
+    fn kind(&self) -> FamilyKind {
+        FamilyKind::TakeoffSolved
     }
     fn gait(
         &self,

@@ -16,8 +16,9 @@ use pmb_core::{Model, TouchDown};
 /// quintic only `deadbeat` (whose every stance it plans), another path family only
 /// `symmetric`.
 pub fn check_policy(family: &FamilyRef, policy: Policy) -> Result<(), String> {
-    let takeoff = *family == crate::catalog::takeoff_quintic();
-    match (policy, family.is_slip()) {
+    let kind = family.kind();
+    let takeoff = kind == super::family::FamilyKind::TakeoffSolved;
+    match (policy, !kind.has_path()) {
         (Policy::Slip, false) => Err(format!(
             "--policy slip runs the passive SLIP: leave --family out or give --family slip (not {family})"
         )),

@@ -753,7 +753,7 @@ pub fn check_cells(theta0: &Grid, beta0: &Grid) -> Result<(), SweepError> {
 
 /// Checks a spec before any cell runs.
 pub fn check_spec(spec: &SweepSpec) -> Result<(), SweepError> {
-    if spec.family.is_slip() {
+    if !spec.family.kind().has_path() {
         return Err(SweepError::Slip);
     }
     let expected = spec.family.params().0.len();
