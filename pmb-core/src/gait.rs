@@ -657,6 +657,12 @@ fn space_gait<P: FittedPath>(
         }
         .into());
     }
+    // The knee reads the 3D stance along its leg as it reads a planar one.
+    let leg = match opts.leg.map(|leg| (leg, leg_metrics(&stance, &leg))) {
+        Some((_, Err(why))) if opts.leg_required => return Err(why.into()),
+        Some((leg, knee)) => Some(LegReport { leg, knee }),
+        None => None,
+    };
     let series = opts.series.map(|sampling| stance.series(sampling));
     let to = m.takeoff;
     let theta_next = opts.next_theta0.unwrap_or(td.theta0);
@@ -725,7 +731,7 @@ fn space_gait<P: FittedPath>(
         spectral_degree: None,
         fallback: None,
         no_landing,
-        leg: None,
+        leg,
         takeoff_angle_rad: None,
         space: Some(SpaceReport {
             vz0_mps: std.vz0,

@@ -1,8 +1,10 @@
 //! A robot's leg under a planned stance: two massless segments (thigh, shank) with a knee
 //! between them and a point foot, optionally geared to a motor (docs/model.md "A robot's leg
-//! and its limits"). From any [`PlannedStance`] it reads the knee angle, torque, speed and
-//! power and the motor's torque and speed as functions of the stance (from its points, not a
-//! resampled series) and locates their maxima as the stance metrics locate the leg force's.
+//! and its limits"). From any [`LegStance`] (every [`PlannedStance`], and the 3D stance seen
+//! along its leg) it reads the knee angle, torque, speed and power and the motor's torque and
+//! speed as functions of the stance (from its points, not a resampled series) and locates their
+//! maxima as the stance metrics locate the leg force's. The knee sees only the leg's length,
+//! its rate and the force along it, so the same reading holds in the plane and in 3D.
 
 use crate::metrics::StancePoint;
 use crate::numfmt::{Fixed4, Num};
@@ -93,10 +95,18 @@ impl Leg {
 }
 
 impl Leg {
-    /// The knee at one row of a stance series.
+    /// The knee at one row of a stance series, planar or 3D: the row seen along its leg, at
+    /// the horizontal distance `rho = |(x, z)|` (`rho rhod = x xd + z zd`), so that the leg
+    /// length is `|(x, y, z)|` (the planar rows have `z = 0`).
     pub fn knee_at_row(&self, row: &SeriesRow) -> Knee {
+        let rho = row.x.hypot(row.z);
+        let rhod = if rho > 0.0 {
+            (row.x * row.xd + row.z * row.zd) / rho
+        } else {
+            0.0
+        };
         self.knee(&StancePoint::new(
-            row.t, row.x, row.y, row.xd, row.yd, row.force,
+            row.t, rho, row.y, rhod, row.yd, row.force,
         ))
     }
 }
@@ -215,10 +225,34 @@ impl LegError {
 /// then exact to `f'' (XTOL T)^2`, far below the plan's own accuracy.
 const XTOL: f64 = 1e-6;
 
+/// What the leg reads of a stance: the planner's points in time order, its coordinate along
+/// the stance and the point at any value of it (each point's leg length `r`, its rate `rd` and
+/// the force `F` along the leg are what the knee needs).
+pub trait LegStance {
+    /// Visits the planner's own points in time order ([`PlannedStance::for_each_node`]).
+    fn leg_nodes(&self, visit: &mut dyn FnMut(StancePoint));
+    /// The planner's coordinate at a point ([`PlannedStance::coordinate`]).
+    fn leg_coordinate(&self, p: &StancePoint) -> f64;
+    /// The point at a value of the coordinate ([`PlannedStance::point_at_coordinate`]).
+    fn leg_point_at(&self, c: f64) -> StancePoint;
+}
+
+impl<S: PlannedStance + ?Sized> LegStance for S {
+    fn leg_nodes(&self, visit: &mut dyn FnMut(StancePoint)) {
+        self.for_each_node(visit);
+    }
+    fn leg_coordinate(&self, p: &StancePoint) -> f64 {
+        self.coordinate(p)
+    }
+    fn leg_point_at(&self, c: f64) -> StancePoint {
+        self.point_at_coordinate(c)
+    }
+}
+
 /// The largest `f` over the stance and when: every node that is not below its neighbours
 /// (the ends included) is refined between them, in the planner's coordinate, on the stance's
 /// own points.
-fn max_over<S: PlannedStance + ?Sized>(
+fn max_over<S: LegStance + ?Sized>(
     stance: &S,
     nodes: &Nodes,
     f: impl Fn(&StancePoint) -> f64,
@@ -237,10 +271,10 @@ fn max_over<S: PlannedStance + ?Sized>(
         }
         let (a, b) = (coord[lo], coord[hi]);
         if b > a
-            && let Ok(m) = maximize_bounded(|c| f(&stance.point_at_coordinate(c)), a, b, nodes.xtol)
+            && let Ok(m) = maximize_bounded(|c| f(&stance.leg_point_at(c)), a, b, nodes.xtol)
             && m.f > best.1
         {
-            best = (stance.point_at_coordinate(m.x).t, m.f);
+            best = (stance.leg_point_at(m.x).t, m.f);
         }
     }
     best
@@ -255,11 +289,11 @@ struct Nodes {
 }
 
 impl Nodes {
-    fn of<S: PlannedStance + ?Sized>(stance: &S) -> Nodes {
+    fn of<S: LegStance + ?Sized>(stance: &S) -> Nodes {
         let mut points = Vec::new();
-        stance.for_each_node(&mut |p| points.push(p));
+        stance.leg_nodes(&mut |p| points.push(p));
         points.sort_by(|a, b| a.t.total_cmp(&b.t));
-        let coord: Vec<f64> = points.iter().map(|p| stance.coordinate(p)).collect();
+        let coord: Vec<f64> = points.iter().map(|p| stance.leg_coordinate(p)).collect();
         let xtol = XTOL * (coord[coord.len() - 1] - coord[0]).abs();
         Nodes {
             points,
@@ -271,10 +305,7 @@ impl Nodes {
 
 /// The leg's numbers over a planned stance, or why the leg cannot carry it (the leg longer than
 /// thigh + shank, or shorter than the knee folds).
-pub fn leg_metrics<S: PlannedStance + ?Sized>(
-    stance: &S,
-    leg: &Leg,
-) -> Result<LegMetrics, LegError> {
+pub fn leg_metrics<S: LegStance + ?Sized>(stance: &S, leg: &Leg) -> Result<LegMetrics, LegError> {
     let nodes = Nodes::of(stance);
     let (t_long, r_long) = max_over(stance, &nodes, |p| p.r);
     let (t_short, neg_r_short) = max_over(stance, &nodes, |p| -p.r);

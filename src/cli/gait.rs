@@ -187,12 +187,6 @@ pub fn asked(a: &GaitArgs, catalog: &Catalog) -> Result<(Setup, bool), CliError>
     s.options.next_theta0 = next_theta0(a.next_theta0_deg)?;
     s.as_asked(&a.leg)?;
     if let Some(space) = a.space.asked(&s.family)? {
-        if a.leg.any() {
-            return Err(UsageError(
-                "--thigh/--shank/--gear: the knee of a 3D stance is not built yet (plan the leg in the plane)".into(),
-            )
-            .into());
-        }
         s.in_3d(space)?;
     }
     Ok((s, takeoff))
@@ -204,13 +198,13 @@ impl Setup {
     /// asked).
     pub fn in_3d(&mut self, space: SpaceAsked) -> Result<(), CliError> {
         use pmb_core::space::{Lateral, periodic_azimuth_by};
-        self.options.leg = None;
         let foot_azimuth = match space.foot_azimuth {
             Some(phi) => phi,
             None => {
                 let mut trial = GaitOptions {
                     verify: false,
                     series: None,
+                    leg: None,
                     landing_required: false,
                     ..self.options
                 };

@@ -132,7 +132,9 @@ fn the_series_gains_the_lateral_columns() {
     let text = String::from_utf8(out.stdout).unwrap();
     let mut lines = text.lines();
     let header: Vec<_> = lines.next().unwrap().split(',').collect();
-    assert_eq!(&header[9..], ["z_m", "zd_mps", "fz_n"]);
+    assert_eq!(&header[9..12], ["z_m", "zd_mps", "fz_n"]);
+    // The knee's columns follow (the default leg, thigh and shank 0.5 m).
+    assert_eq!(header[12..14], ["knee_angle_deg", "knee_torque_nm"]);
     for line in lines {
         let v: Vec<f64> = line.split(',').map(|c| c.parse().unwrap()).collect();
         // The leg force is along the leg: (fx, fy, fz) parallel to (x, y, z), F its length.
@@ -140,6 +142,14 @@ fn the_series_gains_the_lateral_columns() {
         let r = (x * x + y * y + z * z).sqrt();
         assert!((fx.hypot(fy).hypot(fz) - v[5].abs()).abs() < 1e-9 * v[5].abs().max(1.0));
         assert!((fz * r - v[5] * z).abs() < 1e-9 * v[5].abs().max(1.0));
+        // The knee of the 3D leg length, by the law of cosines: F l1 l2 sin(gamma) / r.
+        let gamma = ((0.5f64 * 0.5 + 0.5 * 0.5 - r * r) / (2.0 * 0.5 * 0.5)).acos();
+        let torque = v[5] * 0.5 * 0.5 * gamma.sin() / r;
+        assert!((v[12] - gamma.to_degrees()).abs() < 1e-9, "{line}");
+        assert!(
+            (v[13] - torque).abs() < 1e-9 * torque.abs().max(1.0),
+            "{line}"
+        );
     }
 }
 
@@ -165,11 +175,6 @@ fn what_cannot_plan_in_3d_is_refused() {
             &["--family", "tuned-quartic", "--foot-azimuth-deg", "95"][..],
             2,
             "(-90, 90)",
-        ),
-        (
-            &["--family", "tuned-quartic", "--vz", "0.1", "--thigh", "0.5"][..],
-            2,
-            "knee",
         ),
         (
             &["--family", "tuned-quartic", "--vz", "0.5", "--periodic-3d"][..],

@@ -19,7 +19,7 @@
 use super::touchdown::SpaceTouchDown;
 use crate::flight::TakeOff;
 use crate::integrate::{Direction, EventSpec, Tolerance};
-use crate::metrics::{Extremum, HUMP_THRESHOLD, Profile, count_humps};
+use crate::metrics::{Extremum, HUMP_THRESHOLD, Profile, StancePoint, count_humps};
 use crate::model::{FittedPath, Model, StanceEnd};
 use crate::optimize::{maximize_bounded, minimize_bounded};
 use crate::stance::{
@@ -385,6 +385,18 @@ impl<F: FittedPath> SpaceStance<'_, F> {
         kin(&self.fam, &self.model, &self.state(t))
     }
 
+    /// The stance seen along the leg, as the knee sees it ([`crate::leg::LegStance`]): at time
+    /// `t` a planar point at the horizontal distance `rho` and height `y`, whose leg length
+    /// `r = |(x, y, z)|`, its rate `rd = (x xd + y yd + z zd) / r` and force `F` are the 3D
+    /// stance's own.
+    fn leg_point(&self, t: f64) -> StancePoint {
+        let t = t.clamp(0.0, self.t_end);
+        let k = self.kin_at(t);
+        // rho * rhod = x xd + z zd (0 at rho = 0, where rhod itself has no value).
+        let rhod = if k.rho > 0.0 { k.sdot / k.rho } else { 0.0 };
+        StancePoint::new(t, k.rho, k.y, rhod, k.yd, k.force)
+    }
+
     /// The state's kinematics at [`SAMPLES_PER_STEP`] points per integrator step, computed once
     /// for every maximum and extremum the metrics locate.
     fn samples(&self) -> Samples {
@@ -663,4 +675,21 @@ pub struct SpaceReport {
     /// The COM's horizontal displacement from this touch-down to the next, `(dx, dz)`, m
     /// (NaN where the flight does not land).
     pub step_displacement_m: (f64, f64),
+}
+
+/// The knee reads the 3D stance in time, at the integrator's step ends (docs/model.md "A
+/// robot's leg and its limits": the leg's length, rate and force are all it needs).
+impl<F: FittedPath> crate::leg::LegStance for SpaceStance<'_, F> {
+    fn leg_nodes(&self, visit: &mut dyn FnMut(StancePoint)) {
+        visit(self.leg_point(0.0));
+        for step in self.ws.space.dense().steps {
+            visit(self.leg_point(step.t1()));
+        }
+    }
+    fn leg_coordinate(&self, p: &StancePoint) -> f64 {
+        p.t
+    }
+    fn leg_point_at(&self, c: f64) -> StancePoint {
+        self.leg_point(c)
+    }
 }

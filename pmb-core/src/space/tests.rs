@@ -363,3 +363,70 @@ fn the_heading_policies_multipliers() {
         world.multiplier
     );
 }
+
+/// The knee in 3D (docs/model.md "A robot's leg and its limits"): at `vz0 = 0`, `phi0 = 0`
+/// the planar knee of the time planner to 1e-9; off the plane, every row of the 3D series
+/// read by an independent two-segment computation (`r = |(x, y, z)|`, the knee angle by the
+/// law of cosines, the torque `F l1 l2 sin(gamma) / r`) stays below the located maximum and
+/// comes within the rows' spacing of it.
+#[test]
+fn the_knee_reads_the_3d_stance_along_its_leg() {
+    use crate::leg::Leg;
+    let (td, model) = reference();
+    let leg = Leg::DEFAULT;
+    let with_leg = |o: GaitOptions| GaitOptions {
+        leg: Some(leg),
+        ..o
+    };
+    let mut ws = Workspace::new();
+    let knee = |g: &crate::gait::Gait| *g.leg.as_ref().unwrap().knee.as_ref().unwrap();
+    let space =
+        pmb_gait::<HandTunedQuartic>(&td, &model, &[], &with_leg(lateral(0.0, 0.0)), &mut ws)
+            .unwrap();
+    let plane_opts = with_leg(GaitOptions {
+        planner: Planner::Time,
+        ..GaitOptions::default()
+    });
+    let plane = pmb_gait::<HandTunedQuartic>(&td, &model, &[], &plane_opts, &mut ws).unwrap();
+    let (a, b) = (knee(&space), knee(&plane));
+    for (what, x, y) in [
+        (
+            "max knee torque",
+            a.max_knee_torque_nm,
+            b.max_knee_torque_nm,
+        ),
+        (
+            "max knee speed",
+            a.max_knee_speed_radps,
+            b.max_knee_speed_radps,
+        ),
+        ("knee angle min", a.knee_angle_min_rad, b.knee_angle_min_rad),
+        ("knee angle max", a.knee_angle_max_rad, b.knee_angle_max_rad),
+        ("peak knee power", a.peak_knee_power_w, b.peak_knee_power_w),
+    ] {
+        assert!(rel(x, y) < 1e-9, "{what}: 3D {x}, plane {y}");
+    }
+    // Off the plane, against the series.
+    let opts = GaitOptions {
+        series: Some(crate::stance::Sampling::Spacing(1e-4)),
+        ..with_leg(lateral(0.3, 4.0))
+    };
+    let g = pmb_gait::<HandTunedQuartic>(&td, &model, &[], &opts, &mut ws).unwrap();
+    let k = knee(&g);
+    let (l1, l2) = (leg.thigh_m, leg.shank_m);
+    let rows = g.series.as_ref().unwrap();
+    let torques: Vec<f64> = rows
+        .iter()
+        .map(|row| {
+            let r = (row.x * row.x + row.y * row.y + row.z * row.z).sqrt();
+            let gamma = ((l1 * l1 + l2 * l2 - r * r) / (2.0 * l1 * l2)).acos();
+            row.force * l1 * l2 * gamma.sin() / r
+        })
+        .collect();
+    let best = torques.iter().cloned().fold(f64::MIN, f64::max);
+    assert!(
+        best <= k.max_knee_torque_nm * (1.0 + 1e-9),
+        "{best} > {k:?}"
+    );
+    assert!(rel(best, k.max_knee_torque_nm) < 1e-4, "{best} vs {k:?}");
+}
