@@ -11,6 +11,10 @@
 //! - a folder is an error, and nothing is written;
 //! - a read-only regular file is an error, and it stays as it was.
 //!
+//! Figures go through [`write_figure`], which writes a figure's SVG text as it is or, with
+//! [`Format::Png`], rendered to PNG (`crate::plot::svg_to_png`; feature `png`) under the same
+//! name with `.png` for `.svg`.
+//!
 //! Temporary names are `.NAME.pmb-tmp-PID-N`, with `NAME` the target's file name cut to
 //! [`NAME_KEPT`] bytes, so they stay within the 255-byte file-name limit, and `N` an
 //! unpredictable 64-bit number ([`unpredictable`]). A temporary (and the write probe,
@@ -228,4 +232,68 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
         let _ = fs::remove_file(&tmp);
     }
     written
+}
+
+/// The file format of a figure (`--format svg|png`): a figure is drawn as SVG text, and
+/// written as it is or rendered to PNG.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Format {
+    /// `NAME.svg`, the SVG text (the default).
+    #[default]
+    Svg,
+    /// `NAME.png`, the SVG rendered at two pixels per SVG pixel (feature `png`).
+    Png,
+}
+
+impl Format {
+    /// Every format, in the order help texts list them.
+    pub const ALL: [Format; 2] = [Format::Svg, Format::Png];
+
+    /// `svg` or `png`, the name on the command line and the file extension.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Format::Svg => "svg",
+            Format::Png => "png",
+        }
+    }
+
+    /// The format named `s` (`svg`, `png`).
+    pub fn parse(s: &str) -> Option<Format> {
+        Format::ALL.into_iter().find(|f| f.as_str() == s)
+    }
+
+    /// The file a figure named `name` (`NAME.svg`, as the commands' file lists name their
+    /// figures) is written to in this format: `name` itself, or `NAME.png`.
+    pub fn file_name(self, name: &str) -> String {
+        let stem = name.strip_suffix(".svg").unwrap_or(name);
+        format!("{stem}.{}", self.as_str())
+    }
+}
+
+/// Writes the figure `svg` into `dir` as the file `name` (`NAME.svg`) names in `format`
+/// ([`Format::file_name`]): the SVG text itself, or that rendered to PNG in the system's fonts
+/// (`crate::plot::svg_to_png`, fonts loaded once per process); atomically, as
+/// [`write_atomic`]. Returns the path written. A PNG that cannot be drawn (no font, text the
+/// fonts lack, a build without the feature `png`) is an error and nothing is written.
+#[cfg(feature = "plot")]
+pub fn write_figure(dir: &Path, name: &str, svg: &str, format: Format) -> io::Result<PathBuf> {
+    let path = dir.join(format.file_name(name));
+    match format {
+        Format::Svg => write_atomic(&path, svg.as_bytes())?,
+        #[cfg(feature = "png")]
+        Format::Png => {
+            let png = crate::plot::Fonts::system()
+                .and_then(|fonts| crate::plot::svg_to_png(svg, fonts))
+                .map_err(|e| io::Error::other(format!("{}: {e}", path.display())))?;
+            write_atomic(&path, &png)?;
+        }
+        #[cfg(not(feature = "png"))]
+        Format::Png => {
+            return Err(io::Error::other(format!(
+                "{}: PNG figures need pmb built with the feature `png`",
+                path.display()
+            )));
+        }
+    }
+    Ok(path)
 }

@@ -2,7 +2,8 @@
 //!
 //! Data in, SVG out: this module knows nothing of the pipeline. Each function renders into a
 //! `String`, so the caller decides where (and how atomically) to write it. Text is drawn as
-//! SVG `<text>` in the generic `sans-serif` family: no font files are read.
+//! SVG `<text>` in the generic `sans-serif` family: no font files are read. With the feature
+//! `png`, [`svg_to_png`] renders such text to PNG (resvg), in a system font ([`Fonts`]).
 //!
 //! ```
 //! use pmb::plot::{LineChart, Series, line_chart_svg};
@@ -20,11 +21,15 @@
 mod contour;
 mod layer;
 mod line;
+#[cfg(feature = "png")]
+mod png;
 mod style;
 
 pub use contour::{ColorScale, ContourMap, Grid, contour_map_svg, iso_lines};
 pub use layer::Shape;
 pub use line::{LineChart, Series, line_chart_svg};
+#[cfg(feature = "png")]
+pub use self::png::{Fonts, PNG_SCALE, PREFERRED_FAMILIES, PngError, svg_to_png};
 pub use style::{INFEASIBLE, LineStyle, PALETTE, Rgb, palette, viridis};
 
 use std::fmt;
