@@ -8,6 +8,7 @@ use pmb_core::numfmt::Num;
 use pmb_core::{Model, TouchDown};
 
 use super::UsageError;
+use crate::output::Format;
 
 /// The paper's reference touch-down velocity (docs/model.md "Touch-down"), m/s.
 pub const DEFAULT_VX: f64 = 3.0;
@@ -273,6 +274,39 @@ impl TolArgs {
                 Num(self.rtol)
             )))
         }
+    }
+}
+
+/// `--format svg|png`: the file format of the figures a command writes into `--out DIR`
+/// (README "Command line"), flattened into every such command.
+#[derive(Args, Clone, Copy, Debug, Default)]
+pub struct FormatArgs {
+    /// The figures' file format: svg (the default) or png (the SVG rendered at 2 pixels per
+    /// SVG pixel, its text in a system font), NAME.png instead of NAME.svg.
+    #[arg(
+        long,
+        value_name = "FORMAT",
+        value_parser = parse_format,
+        default_value = "svg",
+        hide_default_value = true,
+        requires = "out"
+    )]
+    pub format: Format,
+}
+
+pub fn parse_format(s: &str) -> Result<Format, String> {
+    Format::parse(s).ok_or_else(|| format!("unknown figure format `{s}` (known: svg, png)"))
+}
+
+impl FormatArgs {
+    /// The format asked for, checked before any work: PNG figures need a system font that
+    /// draws their labels, found now (and kept for the writes), so that a long computation
+    /// never ends in figures that cannot be drawn.
+    pub fn checked(&self) -> Result<Format, UsageError> {
+        if self.format == Format::Png {
+            crate::plot::Fonts::system().map_err(|e| UsageError(format!("--format png: {e}")))?;
+        }
+        Ok(self.format)
     }
 }
 

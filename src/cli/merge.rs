@@ -5,7 +5,6 @@
 use clap::Args;
 use std::path::PathBuf;
 
-use super::output::prepare_folder;
 use super::sweep::{prepare_out, write_sweep};
 use super::viability;
 use super::{CliError, UsageError};
@@ -38,6 +37,8 @@ pub struct MergeArgs {
     /// Print summary.json on stdout instead of the readable summary.
     #[arg(long)]
     pub json: bool,
+    #[command(flatten)]
+    pub figures: super::args::FormatArgs,
 }
 
 /// What `wall_time_s` of a merged summary is.
@@ -109,11 +110,16 @@ pub fn run(a: MergeArgs, catalog: &Catalog) -> Result<(), CliError> {
         }
         let q = viability_shard::merge(&maps).map_err(usage)?;
         // Only once the parts are known good: a refused merge writes nothing.
-        prepare_folder(&a.out, &viability::FILES, viability::FILES[0])?;
-        return viability::finish(&q, Some(&a.out), a.json, Some(WALL_TIME_NOTE));
+        let format = a.figures.checked()?;
+        viability::prepare_out(&a.out, format)?;
+        return viability::finish(&q, Some(&a.out), format, a.json, Some(WALL_TIME_NOTE));
     }
     let result = shard::merge(&sweeps).map_err(usage)?;
     // Only once the parts are known good: a refused merge writes nothing.
+    let format = match a.no_figures {
+        false => a.figures.checked()?,
+        true => a.figures.format,
+    };
     prepare_out(&a.out, !a.no_figures)?;
     let map = a
         .map
@@ -125,6 +131,7 @@ pub fn run(a: MergeArgs, catalog: &Catalog) -> Result<(), CliError> {
         &a.out,
         !a.no_figures,
         map.as_deref(),
+        format,
         a.json,
         Some(WALL_TIME_NOTE),
     )

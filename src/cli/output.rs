@@ -549,6 +549,74 @@ pub fn prepare_folder(dir: &Path, names: &[&str], probe: &str) -> Result<(), Usa
     check_writable(&dir.join(probe), "--out")
 }
 
+/// `names` (a command's `--out` files, its figures named `NAME.svg`) as written with its
+/// figures in `format`: `NAME.png` for png, the other files as they are.
+pub fn in_format(names: &[&str], format: Format) -> Vec<String> {
+    names
+        .iter()
+        .map(|n| match n.ends_with(".svg") {
+            true => format.file_name(n),
+            false => n.to_string(),
+        })
+        .collect()
+}
+
+/// The figures among `names` in the formats other than `format`: what an earlier run in
+/// another format left, which a new run removes before it writes, so that no figure of the
+/// other format passes for this run's.
+pub fn other_formats(names: &[&str], format: Format) -> Vec<String> {
+    Format::ALL
+        .into_iter()
+        .filter(|f| *f != format)
+        .flat_map(|f| {
+            names
+                .iter()
+                .filter(|n| n.ends_with(".svg"))
+                .map(move |n| f.file_name(n))
+        })
+        .collect()
+}
+
+/// `names` in every format ([`in_format`] of each, once each): a set an earlier run of
+/// either format may have left.
+pub fn every_format(names: &[&str]) -> Vec<String> {
+    let mut all: Vec<String> = Vec::new();
+    for f in Format::ALL {
+        for n in in_format(names, f) {
+            if !all.contains(&n) {
+                all.push(n);
+            }
+        }
+    }
+    all
+}
+
+/// [`prepare_folder`] for a command writing `names` with its figures in `format` (checked:
+/// [`FormatArgs::checked`](super::args::FormatArgs::checked)); a read-only figure of the
+/// other format, which the run removes ([`remove_other_formats`]), is refused too.
+pub fn prepare_figures_folder(
+    dir: &Path,
+    names: &[&str],
+    probe: &str,
+    format: Format,
+) -> Result<(), UsageError> {
+    let other = other_formats(names, format);
+    check_none_read_only(dir, &other.iter().map(String::as_str).collect::<Vec<_>>())?;
+    let own = in_format(names, format);
+    prepare_folder(
+        dir,
+        &own.iter().map(String::as_str).collect::<Vec<_>>(),
+        probe,
+    )
+}
+
+/// Removes the figures of `names` in the formats other than `format` from `dir`
+/// ([`other_formats`]; [`remove_old_set`]'s rules), before a command writes its own.
+pub fn remove_other_formats(dir: &Path, names: &[&str], format: Format) -> Result<(), Failure> {
+    let other = other_formats(names, format);
+    remove_old_set(dir, &other.iter().map(String::as_str).collect::<Vec<_>>())
+}
+
 /// Removes the regular files `names` of an earlier run from `dir`, before a command writes
 /// its new set there: a run killed (or failing) part-way through the writes leaves some new
 /// files and none of the old set, never a mix of two runs (README "Files"). A symlink or a
@@ -577,4 +645,4 @@ pub fn io_failure(path: &Path, e: &std::io::Error) -> Failure {
     }
 }
 
-pub use crate::output::write_atomic;
+pub use crate::output::{Format, write_atomic, write_figure};

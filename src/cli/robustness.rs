@@ -8,7 +8,7 @@ use std::path::PathBuf;
 
 use super::args::{ModelArgs, TolArgs, TouchDownArgs, finite};
 use super::gait::{parse_family, setup};
-use super::output::{Fix, io_failure, num, prepare_folder, write_atomic};
+use super::output::{Fix, io_failure, num, prepare_figures_folder, write_figure};
 use super::steps::{family_for, parse_policy, steps_failure};
 use super::{CliError, Failure, UsageError};
 use crate::catalog::Catalog;
@@ -56,6 +56,8 @@ pub struct RobustnessArgs {
     #[arg(long, value_name = "DIR", requires = "speeds")]
     pub out: Option<PathBuf>,
     #[command(flatten)]
+    pub figures: super::args::FormatArgs,
+    #[command(flatten)]
     pub touchdown: TouchDownArgs,
     #[command(flatten)]
     pub model: ModelArgs,
@@ -66,7 +68,7 @@ pub struct RobustnessArgs {
     pub json: bool,
 }
 
-/// The files `--out` writes.
+/// The files `--out` writes (`robustness.png` with `--format png`).
 pub const FILES: [&str; 1] = ["robustness.svg"];
 
 /// One policy's margins at the touch-down `td`: the touch-down speed and the margins.
@@ -287,8 +289,12 @@ fn over_speeds(
     }
     .velocity()?
     .1;
+    let format = match a.out {
+        Some(_) => a.figures.checked()?,
+        None => a.figures.format,
+    };
     if let Some(dir) = &a.out {
-        prepare_folder(dir, &FILES, "robustness.svg")?;
+        prepare_figures_folder(dir, &FILES, FILES[0], format)?;
     }
     let mut rows = Vec::new();
     for &vx in &vxs {
@@ -324,8 +330,10 @@ fn over_speeds(
             message: format!("robustness.svg: {e:?}"),
             t_s: None,
         })?;
-        let path = dir.join("robustness.svg");
-        write_atomic(&path, svg.as_bytes()).map_err(|e| io_failure(&path, &e))?;
+        // An earlier run's figure in the other format would pass for this run's.
+        super::output::remove_other_formats(dir, &FILES, format)?;
+        write_figure(dir, FILES[0], &svg, format)
+            .map_err(|e| io_failure(&dir.join(format.file_name(FILES[0])), &e))?;
     }
     let value = json!({
             "speeds": rows.iter().map(|row| json!({

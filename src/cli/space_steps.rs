@@ -5,13 +5,16 @@
 use serde_json::{Value, json};
 
 use super::gait::{parse_family, setup};
-use super::output::{Fix, io_failure, num, prepare_folder, write_atomic};
+use super::output::{Fix, io_failure, num, prepare_figures_folder, write_atomic, write_figure};
 use super::steps::{AnyPolicy, StepsArgs};
 use super::{CliError, UsageError};
 use crate::catalog::Catalog;
 use crate::plot::{LineChart, Series, Shape, line_chart_svg};
 use crate::studies::space_steps::{Push, SpaceRun, run_space_steps};
 use pmb_core::space::HeadingPolicy;
+
+/// The files `--out` writes (`top_view.png` for `top_view.svg` with `--format png`).
+pub const FILES: [&str; 2] = ["steps.csv", "top_view.svg"];
 
 pub fn run(a: StepsArgs, catalog: &Catalog) -> Result<(), CliError> {
     let (value, table) = outputs(&a, catalog)?;
@@ -70,8 +73,12 @@ pub fn outputs(a: &StepsArgs, catalog: &Catalog) -> Result<(Value, String), CliE
         ))
         .into());
     }
+    let format = match a.out {
+        Some(_) => a.figures.checked()?,
+        None => a.figures.format,
+    };
     if let Some(dir) = &a.out {
-        prepare_folder(dir, &["steps.csv", "top_view.svg"], "steps.csv")?;
+        prepare_figures_folder(dir, &FILES, "steps.csv", format)?;
     }
     let pushes: Vec<Push> = a
         .push
@@ -102,7 +109,6 @@ pub fn outputs(a: &StepsArgs, catalog: &Catalog) -> Result<(Value, String), CliE
     if let Some(dir) = &a.out {
         let csv = dir.join("steps.csv");
         write_atomic(&csv, steps_csv(&run).as_bytes()).map_err(|e| io_failure(&csv, &e))?;
-        let svg = dir.join("top_view.svg");
         let text = top_view(&run, name).map_err(|e| {
             CliError::from(super::Failure {
                 kind: "plot-failed".into(),
@@ -110,7 +116,10 @@ pub fn outputs(a: &StepsArgs, catalog: &Catalog) -> Result<(Value, String), CliE
                 t_s: None,
             })
         })?;
-        write_atomic(&svg, text.as_bytes()).map_err(|e| io_failure(&svg, &e))?;
+        // An earlier run's top view in the other format would pass for this run's.
+        super::output::remove_other_formats(dir, &FILES, format)?;
+        write_figure(dir, FILES[1], &text, format)
+            .map_err(|e| io_failure(&dir.join(format.file_name(FILES[1])), &e))?;
     }
     Ok((run_value(&run, name, &s), run_table(&run, name)))
 }

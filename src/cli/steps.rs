@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 use super::args::{ModelArgs, TolArgs, TouchDownArgs, finite};
 use super::gait::{Setup, parse_family, setup};
-use super::output::{io_failure, num, prepare_folder, write_atomic};
+use super::output::{Format, io_failure, num, prepare_figures_folder, write_atomic, write_figure};
 use super::{CliError, Failure, UsageError};
 use crate::catalog::Catalog;
 use crate::studies::family::FamilyRef;
@@ -87,9 +87,12 @@ pub struct StepsArgs {
     pub model: ModelArgs,
     #[command(flatten)]
     pub tol: TolArgs,
-    /// Write steps.csv and apex.svg (apex height and speed against step) into DIR.
+    /// Write steps.csv and apex.svg (apex height and speed against step) into DIR; with --3d
+    /// steps.csv and top_view.svg.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub figures: super::args::FormatArgs,
     /// Print one JSON object instead of the readable table.
     #[arg(long)]
     pub json: bool,
@@ -406,11 +409,11 @@ Fix(Apex::of_touchdown(g, &s.model).height_m, 4),));
     t
 }
 
-/// The files `--out` writes.
+/// The files `--out` writes (`apex.png` for `apex.svg` with `--format png`).
 pub const FILES: [&str; 2] = ["steps.csv", "apex.svg"];
 
-fn prepare_out(dir: &Path) -> Result<(), UsageError> {
-    prepare_folder(dir, &FILES, "steps.csv")
+fn prepare_out(dir: &Path, format: Format) -> Result<(), UsageError> {
+    prepare_figures_folder(dir, &FILES, "steps.csv", format)
 }
 
 fn plan_of(a: &StepsArgs) -> Result<StepsPlan, UsageError> {
@@ -542,8 +545,12 @@ pub fn outputs(a: &StepsArgs, catalog: &Catalog) -> Result<(Value, String), CliE
         }
         families.push(family);
     }
+    let format = match a.out {
+        Some(_) => a.figures.checked()?,
+        None => a.figures.format,
+    };
     if let Some(dir) = &a.out {
-        prepare_out(dir)?;
+        prepare_out(dir, format)?;
     }
     let mut runs = Vec::new();
     for (&p, family) in policies.iter().zip(&families) {
@@ -592,8 +599,10 @@ pub fn outputs(a: &StepsArgs, catalog: &Catalog) -> Result<(Value, String), CliE
             message: format!("apex.svg: {e:?}"),
             t_s: None,
         })?;
-        let path = dir.join("apex.svg");
-        write_atomic(&path, svg.as_bytes()).map_err(|e| io_failure(&path, &e))?;
+        // An earlier run's apex figure in the other format would pass for this run's.
+        super::output::remove_other_formats(dir, &FILES, format)?;
+        write_figure(dir, FILES[1], &svg, format)
+            .map_err(|e| io_failure(&dir.join(format.file_name(FILES[1])), &e))?;
     }
     let values: Vec<Value> = runs
         .iter()

@@ -6,7 +6,7 @@ use clap::Args;
 use std::path::{Path, PathBuf};
 
 use super::args::{ModelArgs, TolArgs, family_params, finite, step_frequency};
-use super::output::{io_failure, prepare_folder, remove_old_set, write_atomic};
+use super::output::{Format, io_failure, prepare_folder, remove_old_set, write_atomic};
 use super::{CliError, UsageError};
 use crate::catalog::Catalog;
 use crate::studies::range::{Grid, parse_grid};
@@ -62,6 +62,8 @@ pub struct SweepArgs {
     /// --shard only the part file part-K-of-N.json.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    #[command(flatten)]
+    pub figures: super::args::FormatArgs,
     /// Compute only shard K of N (K from 0 to N-1: every N-th cell of the grid) and write
     /// its part file; `pmb merge` joins the N parts into the unsharded sweep's outputs.
     #[arg(long, value_name = "K/N", value_parser = Shard::parse, allow_hyphen_values = true)]
@@ -89,13 +91,14 @@ pub struct SweepArgs {
 }
 
 /// Creates `dir` if needed and proves it writable, before any work: no file the sweep will
-/// write may exist as a folder.
+/// write may exist as a folder (its figures in either format: [`sweep::ALL_FIGURES`]).
 pub(super) fn prepare_out(dir: &Path, figures: bool) -> Result<(), UsageError> {
     let mut names = sweep::TABLES.to_vec();
     if figures {
         names.extend(sweep::ALL_FIGURES);
     }
-    // The earlier run's maps are removed even with --no-figures ([`write_sweep`]).
+    // The earlier run's maps, of either format, are removed even with --no-figures
+    // ([`write_sweep`]).
     super::output::check_none_read_only(dir, &sweep::ALL_FIGURES)?;
     prepare_folder(dir, &names, "sweep.csv")
 }
@@ -409,6 +412,11 @@ pub fn run(a: SweepArgs, catalog: &Catalog) -> Result<(), CliError> {
     let spec = spec(&a, catalog)?;
     let map = a.map.as_deref().map(|m| map_axes(m, &spec)).transpose()?;
     let family = spec.family.clone();
+    // A shard or --no-figures draws nothing: no font is needed.
+    let format = match a.shard.is_none() && !a.no_figures {
+        true => a.figures.checked()?,
+        false => a.figures.format,
+    };
     match a.shard {
         Some(shard) => {
             let name = shard.file_name();
@@ -435,7 +443,15 @@ pub fn run(a: SweepArgs, catalog: &Catalog) -> Result<(), CliError> {
     }
     let result = run_sweep(&spec, &|| bar.inc()).map_err(|e| UsageError(e.to_string()))?;
     bar.finish();
-    write_sweep(&result, &a.out, !a.no_figures, map.as_deref(), a.json, None)
+    write_sweep(
+        &result,
+        &a.out,
+        !a.no_figures,
+        map.as_deref(),
+        format,
+        a.json,
+        None,
+    )
 }
 
 /// `--map A[,B]`: the indices of the named axes of `spec`, one or two, each swept and none
@@ -600,6 +616,7 @@ pub(super) fn write_sweep(
     out: &Path,
     figures: bool,
     map: Option<&[usize]>,
+    format: Format,
     json: bool,
     wall_time_note: Option<&str>,
 ) -> Result<(), CliError> {
@@ -665,7 +682,7 @@ pub(super) fn write_sweep(
     });
     if figures {
         let drawn = slice.as_ref().map_or(result, |(_, _, s)| s);
-        let figs = sweep::write_figures(drawn, out).map_err(|e| {
+        let figs = sweep::write_figures(drawn, out, format).map_err(|e| {
             CliError::Failure(super::Failure {
                 kind: "io-error".into(),
                 message: format!("cannot write the figures in {}: {e}", out.display()),

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use super::args::{ModelArgs, TolArgs, finite};
 use super::gait::Theta0Source;
 use super::output::{
-    add_takeoff_fields, gait_value, io_failure, num, prepare_folder, write_atomic,
+    Format, add_takeoff_fields, gait_value, io_failure, num, prepare_figures_folder, write_figure,
 };
 use super::{CliError, Failure, UsageError};
 use crate::studies::transition::{
@@ -50,6 +50,8 @@ pub struct TransitionArgs {
     /// step) into DIR.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub figures: super::args::FormatArgs,
     /// Print one JSON object instead of the readable table.
     #[arg(long)]
     pub json: bool,
@@ -57,7 +59,7 @@ pub struct TransitionArgs {
     pub progress: super::progress::ProgressArgs,
 }
 
-/// The files `--out` writes.
+/// The files `--out` writes (`NAME.png` for `NAME.svg` with `--format png`).
 pub const FILES: [&str; 2] = ["forces.svg", "apex.svg"];
 
 /// The cap on `--max-steps`.
@@ -245,8 +247,8 @@ pub fn transition_table(study: &TransitionStudy, opts: &GaitOptions) -> String {
     s
 }
 
-fn prepare_out(dir: &Path) -> Result<(), UsageError> {
-    prepare_folder(dir, &FILES, "forces.svg")
+fn prepare_out(dir: &Path, format: Format) -> Result<(), UsageError> {
+    prepare_figures_folder(dir, &FILES, FILES[0], format)
 }
 
 /// The arguments checked (and `--out` prepared), then the transition: the study, the options
@@ -258,7 +260,7 @@ pub fn plan(a: &TransitionArgs) -> Result<(TransitionStudy, GaitOptions, Model),
     let rtol = a.tol.rtol()?;
     let planner = a.tol.planner_for(&crate::catalog::takeoff_quintic())?;
     if let Some(dir) = &a.out {
-        prepare_out(dir)?;
+        prepare_out(dir, a.figures.checked()?)?;
     }
     let mut opts = GaitOptions {
         planner,
@@ -296,17 +298,20 @@ pub fn plan(a: &TransitionArgs) -> Result<(TransitionStudy, GaitOptions, Model),
 pub fn run(a: TransitionArgs) -> Result<(), CliError> {
     let (result, opts, model) = plan(&a)?;
     if let Some(dir) = &a.out {
+        let format = a.figures.format;
+        // An earlier run's figures in the other format would pass for this run's.
+        super::output::remove_other_formats(dir, &FILES, format)?;
         for (name, svg) in [
-            ("forces.svg", study::forces_svg(&result)),
-            ("apex.svg", study::apex_svg(&result)),
+            (FILES[0], study::forces_svg(&result)),
+            (FILES[1], study::apex_svg(&result)),
         ] {
             let svg = svg.map_err(|e| Failure {
                 kind: "plot-failed".into(),
                 message: format!("{name}: {e:?}"),
                 t_s: None,
             })?;
-            let path = dir.join(name);
-            write_atomic(&path, svg.as_bytes()).map_err(|e| io_failure(&path, &e))?;
+            write_figure(dir, name, &svg, format)
+                .map_err(|e| io_failure(&dir.join(format.file_name(name)), &e))?;
         }
     }
     if a.json {

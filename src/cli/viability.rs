@@ -8,7 +8,9 @@ use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 
 use super::args::{ModelArgs, TolArgs, family_params, finite};
-use super::output::{Fix, io_failure, num, prepare_folder, remove_old_set, write_atomic};
+use super::output::{
+    Fix, Format, io_failure, num, prepare_folder, remove_old_set, write_atomic, write_figure,
+};
 use super::steps::{family_for, parse_policy};
 use super::{CliError, Failure, UsageError};
 use crate::catalog::Catalog;
@@ -22,8 +24,14 @@ use pmb_core::gait::GaitOptions;
 use pmb_core::numfmt::Num;
 use pmb_core::steps::Policy;
 
-/// The files a map writes into `--out`.
+/// The files a map writes into `--out` (`viability.png` for `viability.svg` with `--format
+/// png`).
 pub const FILES: [&str; 3] = ["qmap.csv", "measure.csv", "viability.svg"];
+
+/// Creates `--out` if needed and proves it writable before any work, its figure in `format`.
+pub(super) fn prepare_out(dir: &Path, format: Format) -> Result<(), UsageError> {
+    super::output::prepare_figures_folder(dir, &FILES, FILES[0], format)
+}
 
 /// What the summary says of verification.
 pub const VERIFICATION_NOTE: &str =
@@ -72,6 +80,8 @@ pub struct ViabilityArgs {
     /// (the viable set and the measure need every cell, so they come from the merge).
     #[arg(long, value_name = "K/N", value_parser = Shard::parse, allow_hyphen_values = true)]
     pub shard: Option<Shard>,
+    #[command(flatten)]
+    pub figures: super::args::FormatArgs,
     /// Print the summary as one JSON object.
     #[arg(long)]
     pub json: bool,
@@ -258,9 +268,16 @@ pub fn summary_value(q: &QMap, v: &Viability, files: &[PathBuf]) -> Value {
     })
 }
 
-/// Writes the map's files into `dir`; the figure only when both state axes have two values.
-fn write_files(q: &QMap, v: &Viability, dir: &Path) -> Result<(Vec<PathBuf>, bool), CliError> {
-    remove_old_set(dir, &FILES)?;
+/// Writes the map's files into `dir`, the figure in `format`; the figure only when both
+/// state axes have two values. The earlier run's set goes first, its figure in either format.
+fn write_files(
+    q: &QMap,
+    v: &Viability,
+    dir: &Path,
+    format: Format,
+) -> Result<(Vec<PathBuf>, bool), CliError> {
+    let old = super::output::every_format(&FILES);
+    remove_old_set(dir, &old.iter().map(String::as_str).collect::<Vec<_>>())?;
     let write = |name: &str, bytes: &[u8]| -> Result<PathBuf, CliError> {
         let path = dir.join(name);
         write_atomic(&path, bytes).map_err(|e| CliError::Failure(io_failure(&path, &e)))?;
@@ -276,11 +293,17 @@ fn write_files(q: &QMap, v: &Viability, dir: &Path) -> Result<(Vec<PathBuf>, boo
             let svg = svg.map_err(|e| {
                 CliError::Failure(Failure {
                     kind: "io-error".into(),
-                    message: format!("cannot draw {}: {e}", dir.join(FILES[2]).display()),
+                    message: format!(
+                        "cannot draw {}: {e}",
+                        dir.join(format.file_name(FILES[2])).display()
+                    ),
                     t_s: None,
                 })
             })?;
-            written.push(write(FILES[2], svg.as_bytes())?);
+            let path = write_figure(dir, FILES[2], &svg, format).map_err(|e| {
+                CliError::Failure(io_failure(&dir.join(format.file_name(FILES[2])), &e))
+            })?;
+            written.push(path);
             true
         }
     };
@@ -310,8 +333,12 @@ pub fn run(a: ViabilityArgs, catalog: &Catalog) -> Result<(), CliError> {
         bar.finish();
         return write_part(&part, dir, a.json);
     }
+    let format = match a.out {
+        Some(_) => a.figures.checked()?,
+        None => a.figures.format,
+    };
     if let Some(dir) = &a.out {
-        prepare_folder(dir, &FILES, FILES[0])?;
+        prepare_out(dir, format)?;
     }
     let bar = super::progress::Progress::counter(
         a.progress.progress,
@@ -321,7 +348,7 @@ pub fn run(a: ViabilityArgs, catalog: &Catalog) -> Result<(), CliError> {
     );
     let q = run_qmap(&spec, &|| bar.inc()).map_err(|e| UsageError(e.0))?;
     bar.finish();
-    finish(&q, a.out.as_deref(), a.json, None)
+    finish(&q, a.out.as_deref(), format, a.json, None)
 }
 
 /// The viable set and measure of a finished map, its files written into `out` and its
@@ -330,12 +357,13 @@ pub fn run(a: ViabilityArgs, catalog: &Catalog) -> Result<(), CliError> {
 pub(super) fn finish(
     q: &QMap,
     out: Option<&Path>,
+    format: Format,
     json: bool,
     wall_time_note: Option<&str>,
 ) -> Result<(), CliError> {
     let v = q.viability();
     let (files, drawn) = match out {
-        Some(dir) => write_files(q, &v, dir)?,
+        Some(dir) => write_files(q, &v, dir, format)?,
         None => (Vec::new(), false),
     };
     if json {
@@ -345,7 +373,7 @@ pub(super) fn finish(
         }
         return super::io::out_line(&value.to_string());
     }
-    let mut text = summary_text(q, &v, &files, out.is_some() && !drawn);
+    let mut text = summary_text(q, &v, &files, (out.is_some() && !drawn).then_some(format));
     if wall_time_note.is_some() {
         text = format!("{} (the shards' wall times added up)\n", text.trim_end());
     }
@@ -389,8 +417,14 @@ fn write_part(
     super::io::out(&text)
 }
 
-/// The readable summary.
-pub fn summary_text(q: &QMap, v: &Viability, files: &[PathBuf], no_figure: bool) -> String {
+/// The readable summary; `no_figure`: the format of the figure not drawn (a state axis with
+/// one value).
+pub fn summary_text(
+    q: &QMap,
+    v: &Viability,
+    files: &[PathBuf],
+    no_figure: Option<Format>,
+) -> String {
     let spec = &q.spec;
     let axes: Vec<String> = spec
         .actions
@@ -435,10 +469,11 @@ pub fn summary_text(q: &QMap, v: &Viability, files: &[PathBuf], no_figure: bool)
     for p in files {
         out.push_str(&format!("  wrote {}\n", p.display()));
     }
-    if no_figure {
-        out.push_str(
-            "  viability.svg: not drawn (a state axis with one value has no area to map)\n",
-        );
+    if let Some(format) = no_figure {
+        out.push_str(&format!(
+            "  {}: not drawn (a state axis with one value has no area to map)\n",
+            format.file_name(FILES[2])
+        ));
     }
     out.push_str(&format!("  wall time {:.2} s\n", q.wall_time_s));
     out

@@ -1617,8 +1617,17 @@ pub const TABLES: [&str; 2] = ["sweep.csv", "summary.json"];
 pub const FIGURES: [&str; 2] = ["cot.svg", "max_force.svg"];
 /// The knee torque's map, drawn when the sweep has a leg.
 pub const KNEE_FIGURE: &str = "knee_torque.svg";
-/// Every figure a sweep may write (an earlier run's are removed before a new set).
-pub const ALL_FIGURES: [&str; 3] = [FIGURES[0], FIGURES[1], KNEE_FIGURE];
+/// Every figure a sweep may write, in either format (`--format svg|png`): an earlier run's
+/// are all removed before a new set, so that a run in one format leaves no figure of the
+/// other passing for its own.
+pub const ALL_FIGURES: [&str; 6] = [
+    FIGURES[0],
+    FIGURES[1],
+    KNEE_FIGURE,
+    "cot.png",
+    "max_force.png",
+    "knee_torque.png",
+];
 
 /// A sweep with one attack angle or one velocity angle (1 x N, N x 1) has no area to map:
 /// one sweep quantity against the angle that varies, as a line chart in SVG (a general
@@ -1690,14 +1699,18 @@ pub fn line_svg(
     crate::plot::line_chart_svg(&chart, 900, 640)
 }
 
-/// Writes the sweep's figures ([`FIGURES`]: `cot.svg`, `max_force.svg`) into `dir`,
-/// atomically: contour maps over both angles, or line charts against the varying angle for
+/// Writes the sweep's figures ([`FIGURES`]: `cot.svg`, `max_force.svg`; with `format` png
+/// `cot.png`, `max_force.png`) into `dir`, atomically: contour maps over both angles, or line charts against the varying angle for
 /// a 1 x N or N x 1 sweep (a general sweep: maps over its two axes of more than one point,
 /// line charts against its one). A sweep with no feasible cell has nothing to draw: no
 /// figure, and no error (a sweep never fails on its infeasible points); nor has one with
 /// more than two axes that vary ([`SweepResult::varying_axes`]).
 #[cfg(feature = "plot")]
-pub fn write_figures(result: &SweepResult, dir: &Path) -> io::Result<Vec<PathBuf>> {
+pub fn write_figures(
+    result: &SweepResult,
+    dir: &Path,
+    format: crate::output::Format,
+) -> io::Result<Vec<PathBuf>> {
     let summary = result.summary();
     if summary.feasible == 0 || result.varying_axes().len() > 2 {
         return Ok(Vec::new());
@@ -1754,9 +1767,7 @@ pub fn write_figures(result: &SweepResult, dir: &Path) -> io::Result<Vec<PathBuf
             contour_svg(result, &title, &label, value, &marks)
         }
         .map_err(|e| io::Error::other(format!("figure {file}: {e}")))?;
-        let path = dir.join(file);
-        crate::output::write_atomic(&path, svg.as_bytes())?;
-        written.push(path);
+        written.push(crate::output::write_figure(dir, file, &svg, format)?);
     }
     Ok(written)
 }
