@@ -25,11 +25,11 @@ mod line;
 mod png;
 mod style;
 
+#[cfg(feature = "png")]
+pub use self::png::{Fonts, PNG_SCALE, PREFERRED_FAMILIES, PngError, svg_to_png};
 pub use contour::{ColorScale, ContourMap, Grid, contour_map_svg, iso_lines};
 pub use layer::Shape;
 pub use line::{LineChart, Series, line_chart_svg};
-#[cfg(feature = "png")]
-pub use self::png::{Fonts, PNG_SCALE, PREFERRED_FAMILIES, PngError, svg_to_png};
 pub use style::{INFEASIBLE, LineStyle, PALETTE, Rgb, palette, viridis};
 
 use std::fmt;

@@ -86,17 +86,16 @@ pub struct Fonts {
     family: Option<String>,
 }
 
-/// Whether face `id` draws the characters of a figure's numbers and words.
+/// The characters a face must have to draw a figure's numbers and words.
+const PROBE: [char; 6] = ['a', 'Z', '0', '9', '.', '-'];
+
+/// Whether face `id` of `db` draws [`PROBE`] (a symbol or emoji font does not).
 fn usable(db: &fontdb::Database, id: fontdb::ID) -> bool {
     db.with_face_data(id, |data, index| {
-        ttf_face_has(data, index, &['a', 'Z', '0', '9', '.', '-'])
+        ttf_parser::Face::parse(data, index)
+            .is_ok_and(|face| PROBE.iter().all(|&c| face.glyph_index(c).is_some()))
     })
     .unwrap_or(false)
-}
-
-fn ttf_face_has(data: &[u8], index: u32, chars: &[char]) -> bool {
-    ttf_parser::Face::parse(data, index)
-        .is_ok_and(|face| chars.iter().all(|&c| face.glyph_index(c).is_some()))
 }
 
 impl Fonts {
@@ -121,22 +120,23 @@ impl Fonts {
     /// without a usable face (none draws Latin letters and digits) keeps `family()` `None`,
     /// and [`svg_to_png`] refuses text with [`PngError::NoFont`].
     pub fn from_database(mut db: fontdb::Database) -> Fonts {
+        // Only the faces of a family asked about are parsed (a desktop may have thousands).
         let has = |db: &fontdb::Database, name: &str| {
-            db.faces().any(|f| {
-                f.families.iter().any(|(n, _)| n.eq_ignore_ascii_case(name)) && usable(db, f.id)
-            })
+            db.faces()
+                .filter(|f| f.families.iter().any(|(n, _)| n == name))
+                .any(|f| usable(db, f.id))
         };
         let mut names: Vec<String> = db
             .faces()
-            .filter(|f| usable(&db, f.id))
             .filter_map(|f| f.families.first().map(|(n, _)| n.clone()))
             .collect();
         names.sort();
+        names.dedup();
         let family = PREFERRED_FAMILIES
             .iter()
-            .find(|n| has(&db, n))
             .map(|n| n.to_string())
-            .or_else(|| names.first().cloned());
+            .chain(names)
+            .find(|n| has(&db, n));
         if let Some(chosen) = &family {
             let generic = [
                 fontdb::Family::SansSerif,
@@ -176,11 +176,6 @@ impl Fonts {
             .as_ref()
             .map(|_| self.db.family_name(&fontdb::Family::SansSerif))
     }
-
-    /// How many faces were loaded.
-    pub fn faces(&self) -> usize {
-        self.db.len()
-    }
 }
 
 /// Renders the SVG text `svg` to PNG bytes at [`PNG_SCALE`] pixels per SVG pixel (its
@@ -218,10 +213,7 @@ pub fn svg_to_png(svg: &str, fonts: &Fonts) -> Result<Vec<u8>, PngError> {
         }),
     };
     let options = usvg::Options {
-        font_family: fonts
-            .family
-            .clone()
-            .unwrap_or_else(|| "sans-serif".into()),
+        font_family: fonts.family.clone().unwrap_or_else(|| "sans-serif".into()),
         fontdb: fonts.db.clone(),
         font_resolver: resolver,
         ..usvg::Options::default()
@@ -306,9 +298,32 @@ mod tests {
         let fonts = system();
         let sans = fonts.sans_serif().unwrap();
         assert!(
-            fonts.db.faces().any(|f| f.families.iter().any(|(n, _)| n == sans)),
+            fonts
+                .db
+                .faces()
+                .any(|f| f.families.iter().any(|(n, _)| n == sans)),
             "sans-serif is {sans}, which is not loaded"
         );
+        // fontdb's own default for sans-serif is Arial, rarely installed: a database of the
+        // same files without fontconfig's aliases maps it to DejaVu Sans where that exists.
+        let mut bare = fontdb::Database::new();
+        for f in fonts.db.faces() {
+            if let fontdb::Source::File(path) = &f.source {
+                let _ = bare.load_font_file(path);
+            }
+        }
+        assert_eq!(bare.family_name(&fontdb::Family::SansSerif), "Arial");
+        let has_arial = bare
+            .faces()
+            .any(|f| f.families.iter().any(|(n, _)| n == "Arial"));
+        let has_dejavu = bare
+            .faces()
+            .any(|f| f.families.iter().any(|(n, _)| n == "DejaVu Sans"));
+        let mapped = Fonts::from_database(bare);
+        match (has_arial, has_dejavu) {
+            (false, true) => assert_eq!(mapped.sans_serif(), Some("DejaVu Sans")),
+            _ => assert!(mapped.sans_serif().is_some()),
+        }
         let (w, h, _) = decode(&svg_to_png(&chart_svg("Leg force"), fonts).unwrap());
         assert_eq!((w, h), (1200, 800));
         // A character no font has (a private-use code point) is an error, not an empty box.
@@ -321,7 +336,10 @@ mod tests {
         // mapped to a loaded font too: drawn.
         let svg = "<svg width=\"60\" height=\"20\" xmlns=\"http://www.w3.org/2000/svg\"><text x=\"2\" y=\"15\" font-family=\"No Such Family Anywhere\">abc</text></svg>";
         let (w, _, px) = decode(&svg_to_png(svg, fonts).unwrap());
-        assert!(px.chunks(4).any(|p| p[3] > 0 && p[0] < 128), "no text drawn ({w} px wide)");
+        assert!(
+            px.chunks(4).any(|p| p[3] > 0 && p[0] < 128),
+            "no text drawn ({w} px wide)"
+        );
     }
 
     #[test]
@@ -329,7 +347,11 @@ mod tests {
         use base64::Engine as _;
         // 260 x 250 cells (above RASTER_CELLS): one embedded PNG; the left tenth infeasible.
         let (nx, ny) = (260, 250);
-        let lin = |n: usize| (0..n).map(|k| k as f64 / (n - 1) as f64).collect::<Vec<_>>();
+        let lin = |n: usize| {
+            (0..n)
+                .map(|k| k as f64 / (n - 1) as f64)
+                .collect::<Vec<_>>()
+        };
         let grid = Grid::from_fn(lin(nx), lin(ny), |x, y| (x >= 0.1).then_some(1.0 + x + y));
         let mut map = ContourMap::new("ramp", "x", "y", "v", grid);
         map.scale = ColorScale::Linear;

@@ -3,6 +3,7 @@
 mod errors;
 mod extremes;
 mod family_file;
+mod figure_format;
 pub(crate) mod figures;
 mod flag_names;
 mod identities;
