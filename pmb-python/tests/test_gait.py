@@ -67,9 +67,10 @@ def test_attributes_are_the_json_fields_and_the_declared_ones():
     assert sorted(planar) == sorted(fields), "Gait's annotations drifted"
     quintic = pmb.gait("takeoff-quintic", takeoff_vx=3.05, takeoff_vy=0.55).to_dict()
     assert sorted(planar | takeoff_only) == sorted(quintic), "the take-off quintic's fields drifted"
-    # A 3D gait: the lateral fields and the take-off velocity, no knee (not built in 3D).
+    # A 3D gait: the lateral fields and the take-off velocity, and the knee as in the plane.
     space = pmb.gait("tuned-quartic", vz=0.1, periodic_3d=True).to_dict()
-    expected = (planar - leg_fields) | space_only | {"takeoff_vx_mps", "takeoff_vy_mps"}
+    assert leg_fields <= set(space)
+    expected = planar | space_only | {"takeoff_vx_mps", "takeoff_vy_mps"}
     assert sorted(expected) == sorted(space), "a 3D gait's fields drifted"
     for name, value in fields.items():
         assert getattr(g, name) == value

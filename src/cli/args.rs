@@ -300,8 +300,15 @@ impl FormatArgs {
     /// draws their labels, found now (and kept for the writes), so that a long computation
     /// never ends in figures that cannot be drawn.
     pub fn checked(&self) -> Result<Format, UsageError> {
+        #[cfg(feature = "png")]
         if self.format == Format::Png {
             crate::plot::Fonts::system().map_err(|e| UsageError(format!("--format png: {e}")))?;
+        }
+        #[cfg(not(feature = "png"))]
+        if self.format == Format::Png {
+            return Err(UsageError(
+                "--format png: this pmb was built without PNG figures (the feature `png`: cargo install --features png, or cargo run --features png)".into(),
+            ));
         }
         Ok(self.format)
     }
