@@ -610,6 +610,18 @@ pub fn prepare_figures_folder(
     )
 }
 
+/// [`write_figure`] as a command reports a failed write: an `io-error` naming the file it was
+/// writing (`NAME.svg` or `NAME.png`).
+pub fn write_figure_file(
+    dir: &Path,
+    name: &str,
+    svg: &str,
+    format: Format,
+) -> Result<std::path::PathBuf, Failure> {
+    write_figure(dir, name, svg, format)
+        .map_err(|e| io_failure(&dir.join(format.file_name(name)), &e))
+}
+
 /// Removes the figures of `names` in the formats other than `format` from `dir`
 /// ([`other_formats`]; [`remove_old_set`]'s rules), before a command writes its own.
 pub fn remove_other_formats(dir: &Path, names: &[&str], format: Format) -> Result<(), Failure> {

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 
 use super::args::{ModelArgs, TolArgs, TouchDownArgs, finite};
 use super::gait::{parse_family, setup};
-use super::output::{Fix, io_failure, num, prepare_figures_folder, write_figure};
+use super::output::{Fix, num, prepare_figures_folder};
 use super::steps::{family_for, parse_policy, steps_failure};
 use super::{CliError, Failure, UsageError};
 use crate::catalog::Catalog;
@@ -332,8 +332,7 @@ fn over_speeds(
         })?;
         // An earlier run's figure in the other format would pass for this run's.
         super::output::remove_other_formats(dir, &FILES, format)?;
-        write_figure(dir, FILES[0], &svg, format)
-            .map_err(|e| io_failure(&dir.join(format.file_name(FILES[0])), &e))?;
+        super::output::write_figure_file(dir, FILES[0], &svg, format)?;
     }
     let value = json!({
             "speeds": rows.iter().map(|row| json!({

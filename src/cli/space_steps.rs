@@ -5,7 +5,7 @@
 use serde_json::{Value, json};
 
 use super::gait::{parse_family, setup};
-use super::output::{Fix, io_failure, num, prepare_figures_folder, write_atomic, write_figure};
+use super::output::{Fix, io_failure, num, prepare_figures_folder, write_atomic};
 use super::steps::{AnyPolicy, StepsArgs};
 use super::{CliError, UsageError};
 use crate::catalog::Catalog;
@@ -118,8 +118,7 @@ pub fn outputs(a: &StepsArgs, catalog: &Catalog) -> Result<(Value, String), CliE
         })?;
         // An earlier run's top view in the other format would pass for this run's.
         super::output::remove_other_formats(dir, &FILES, format)?;
-        write_figure(dir, FILES[1], &text, format)
-            .map_err(|e| io_failure(&dir.join(format.file_name(FILES[1])), &e))?;
+        super::output::write_figure_file(dir, FILES[1], &text, format)?;
     }
     Ok((run_value(&run, name, &s), run_table(&run, name)))
 }

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 use super::args::{ModelArgs, TolArgs, TouchDownArgs, finite};
 use super::gait::{Setup, parse_family, setup};
-use super::output::{Format, io_failure, num, prepare_figures_folder, write_atomic, write_figure};
+use super::output::{Format, io_failure, num, prepare_figures_folder, write_atomic};
 use super::{CliError, Failure, UsageError};
 use crate::catalog::Catalog;
 use crate::studies::family::FamilyRef;
@@ -601,8 +601,7 @@ pub fn outputs(a: &StepsArgs, catalog: &Catalog) -> Result<(Value, String), CliE
         })?;
         // An earlier run's apex figure in the other format would pass for this run's.
         super::output::remove_other_formats(dir, &FILES, format)?;
-        write_figure(dir, FILES[1], &svg, format)
-            .map_err(|e| io_failure(&dir.join(format.file_name(FILES[1])), &e))?;
+        super::output::write_figure_file(dir, FILES[1], &svg, format)?;
     }
     let values: Vec<Value> = runs
         .iter()

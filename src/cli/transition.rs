@@ -10,9 +10,7 @@ use std::path::{Path, PathBuf};
 
 use super::args::{ModelArgs, TolArgs, finite};
 use super::gait::Theta0Source;
-use super::output::{
-    Format, add_takeoff_fields, gait_value, io_failure, num, prepare_figures_folder, write_figure,
-};
+use super::output::{Format, add_takeoff_fields, gait_value, num, prepare_figures_folder};
 use super::{CliError, Failure, UsageError};
 use crate::studies::transition::{
     self as study, DEFAULT_FORCE_MARGIN, TransitionSpec, TransitionStudy,
@@ -310,8 +308,7 @@ pub fn run(a: TransitionArgs) -> Result<(), CliError> {
                 message: format!("{name}: {e:?}"),
                 t_s: None,
             })?;
-            write_figure(dir, name, &svg, format)
-                .map_err(|e| io_failure(&dir.join(format.file_name(name)), &e))?;
+            super::output::write_figure_file(dir, name, &svg, format)?;
         }
     }
     if a.json {

@@ -8,9 +8,7 @@ use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 
 use super::args::{ModelArgs, TolArgs, family_params, finite};
-use super::output::{
-    Fix, Format, io_failure, num, prepare_folder, remove_old_set, write_atomic, write_figure,
-};
+use super::output::{Fix, Format, io_failure, num, prepare_folder, remove_old_set, write_atomic};
 use super::steps::{family_for, parse_policy};
 use super::{CliError, Failure, UsageError};
 use crate::catalog::Catalog;
@@ -298,9 +296,7 @@ fn write_files(
                     t_s: None,
                 })
             })?;
-            let path = write_figure(dir, FILES[2], &svg, format).map_err(|e| {
-                CliError::Failure(io_failure(&dir.join(format.file_name(FILES[2])), &e))
-            })?;
+            let path = super::output::write_figure_file(dir, FILES[2], &svg, format)?;
             written.push(path);
             true
         }
