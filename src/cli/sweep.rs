@@ -650,17 +650,21 @@ pub(super) fn write_sweep(
             "note: no figures drawn: {varying} axes vary (maps are drawn over two, line charts along one; --map A,B draws two of them through the NI optimum)"
         ));
     }
+    let s = result.summary();
     // `--map`: the figures of the slice through the NI optimum (without one, through the
     // first feasible cell; with none there is nothing to draw).
-    let slice = map.and_then(|keep| {
-        let through = result
-            .summary()
-            .min_ni
-            .map(|o| o.index)
-            .or_else(|| result.cells.iter().position(Result::is_ok))?;
-        Some((keep, through, result.slice(keep, through)))
-    });
-    let map_line = slice.as_ref().map(|(keep, through, _)| {
+    let through = match s.min_ni.as_ref() {
+        Some(o) => Some((o.index, "the NI optimum's")),
+        None => result
+            .cells
+            .iter()
+            .position(Result::is_ok)
+            .map(|k| (k, "the first feasible cell's")),
+    };
+    let slice = map
+        .zip(through)
+        .map(|(keep, (k, at))| (keep, k, at, result.slice(keep, k)));
+    let map_line = slice.as_ref().map(|(keep, through, at, _)| {
         let point = result.point(*through);
         let held: Vec<String> = (0..result.axes.len())
             .filter(|d| !keep.contains(d) && result.axes[*d].1.len() > 1)
@@ -676,12 +680,12 @@ pub(super) fn write_sweep(
             if held.is_empty() {
                 String::new()
             } else {
-                format!(" through the NI optimum's {}", held.join(", "))
+                format!(" through {at} {}", held.join(", "))
             }
         )
     });
     if figures {
-        let drawn = slice.as_ref().map_or(result, |(_, _, s)| s);
+        let drawn = slice.as_ref().map_or(result, |(_, _, _, s)| s);
         let figs = sweep::write_figures(drawn, out, format).map_err(|e| {
             CliError::Failure(super::Failure {
                 kind: "io-error".into(),
@@ -699,7 +703,6 @@ pub(super) fn write_sweep(
         super::io::out_line(&summary.to_string())?;
         return Ok(());
     }
-    let s = result.summary();
     let mut out = heading(&result.spec, &format!(": {} cells", counts(&result.spec)));
     let reasons: Vec<String> = s
         .infeasible
