@@ -526,7 +526,7 @@ fn viability(c: &mut Criterion) {
 
 /// The constrained design of the README (two variables, two limits) beside its baseline, one
 /// unverified gait of the same family with the leg's knee: the ratio is the design's cost in
-/// gaits (issue target: under 50 ms).
+/// gaits (issue target: under 50 ms); and that gait with its exact gradient in two variables.
 fn optimize(c: &mut Criterion) {
     use pmb::studies::design::solve;
     use pmb::studies::limits::{DESIGN_LIMITS, free_sextic_design};
@@ -554,6 +554,30 @@ fn optimize(c: &mut Criterion) {
                 .cot
         })
     });
+    // The same gait with the exact derivatives of its metrics in `a` and the attack angle
+    // (issue target: a gradient within 3x a gait per variable).
+    let r0 = model.leg_length;
+    let dirs = [
+        pmb::gait::Direction {
+            params: vec![1.0],
+            touchdown: [0.0; 4],
+        },
+        pmb::gait::Direction {
+            params: vec![0.0],
+            touchdown: [-r0 * td.theta0.cos(), -r0 * td.theta0.sin(), 0.0, 0.0],
+        },
+    ];
+    group.bench_function(
+        BenchmarkId::new("gait-with-gradient-2", "free-sextic"),
+        |b| {
+            b.iter(|| {
+                let (g, d) = family
+                    .gait_gradient(black_box(&td), &model, &[-16.0], &opts, &mut ws, &dirs)
+                    .unwrap();
+                g.cot + d.unwrap()[1].cot
+            })
+        },
+    );
     group.finish();
 }
 

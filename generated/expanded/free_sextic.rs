@@ -303,4 +303,96 @@ impl ::pmb_core::Family for FreeSextic {
         >::from_row_slice(&[__pmb_dp0, __pmb_dp1, __pmb_dp2]);
         ::pmb_core::model::fit::sensitivity::<3, 1>(Self::NAME, __pmb_j, __pmb_dp, out)
     }
+    fn path_partials(&self, x: f64, out: &mut [::pmb_core::PathDerivs]) -> bool {
+        let __pmb_t0: f64 = x * x;
+        let __pmb_t1: f64 = __pmb_t0 * x;
+        let __pmb_t2: f64 = __pmb_t0 * __pmb_t0;
+        out[0] = ::pmb_core::PathDerivs {
+            y: __pmb_t2,
+            dy: 4.0 * __pmb_t1,
+            d2y: 12.0 * __pmb_t0,
+            d3y: 24.0 * x,
+            d4y: 24.0,
+        };
+        out[1] = ::pmb_core::PathDerivs {
+            y: __pmb_t0,
+            dy: 2.0 * x,
+            d2y: 2.0,
+            d3y: 0.0,
+            d4y: 0.0,
+        };
+        out[2] = ::pmb_core::PathDerivs {
+            y: 1.0,
+            dy: 0.0,
+            d2y: 0.0,
+            d3y: 0.0,
+            d4y: 0.0,
+        };
+        out[3] = ::pmb_core::PathDerivs {
+            y: __pmb_t1 * __pmb_t1,
+            dy: 6.0 * (__pmb_t2 * x),
+            d2y: 30.0 * __pmb_t2,
+            d3y: 120.0 * __pmb_t1,
+            d4y: 360.0 * __pmb_t0,
+        };
+        true
+    }
+    fn touchdown_sensitivity(
+        &self,
+        td: &::pmb_core::TouchDown,
+        model: &::pmb_core::Model,
+        out: &mut [f64],
+    ) -> ::core::option::Option<::core::result::Result<(), ::pmb_core::FitError>> {
+        let __pmb_t0: f64 = td.x0 * td.x0;
+        let __pmb_t1: f64 = 2.0 * self.coef[1];
+        let __pmb_t2: f64 = 1.0 / td.vx0;
+        let __pmb_t3: f64 = __pmb_t2 * __pmb_t2;
+        let __pmb_j0: f64 = __pmb_t0 * __pmb_t0;
+        let __pmb_j3: f64 = 4.0 * (__pmb_t0 * td.x0);
+        let __pmb_j4: f64 = 2.0 * td.x0;
+        let __pmb_j6: f64 = 12.0 * __pmb_t0;
+        let __pmb_dt0: f64 = ((6.0 * self.params[0] * __pmb_t0 + 4.0 * self.coef[0])
+            * __pmb_t0 + __pmb_t1) * td.x0;
+        let __pmb_dt1: f64 = -1.0;
+        let __pmb_dt4: f64 = (30.0 * self.params[0] * __pmb_t0 + 12.0 * self.coef[0])
+            * __pmb_t0 + __pmb_t1;
+        let __pmb_dt6: f64 = __pmb_t3 * td.vy0;
+        let __pmb_dt7: f64 = -__pmb_t2;
+        let __pmb_dt8: f64 = (120.0 * self.params[0] * __pmb_t0 + 24.0 * self.coef[0])
+            * td.x0;
+        let __pmb_dt10: f64 = -2.0 * model.gravity * (__pmb_t3 * __pmb_t2);
+        let __pmb_j = ::pmb_core::nalgebra::SMatrix::<
+            f64,
+            3,
+            3,
+        >::from_row_slice(
+            &[__pmb_j0, __pmb_t0, 1.0, __pmb_j3, __pmb_j4, 0.0, __pmb_j6, 2.0, 0.0],
+        );
+        let __pmb_dt = ::pmb_core::nalgebra::SMatrix::<
+            f64,
+            3,
+            4,
+        >::from_row_slice(
+            &[
+                __pmb_dt0,
+                __pmb_dt1,
+                0.0,
+                0.0,
+                __pmb_dt4,
+                0.0,
+                __pmb_dt6,
+                __pmb_dt7,
+                __pmb_dt8,
+                0.0,
+                __pmb_dt10,
+                0.0,
+            ],
+        );
+        ::core::option::Option::Some(
+            ::pmb_core::model::fit::sensitivity::<
+                3,
+                4,
+            >(Self::NAME, __pmb_j, __pmb_dt, out),
+        )
+    }
 }

@@ -571,4 +571,234 @@ impl ::pmb_core::Family for TakeoffQuintic {
         );
         ::pmb_core::model::fit::sensitivity::<6, 3>(Self::NAME, __pmb_j, __pmb_dp, out)
     }
+    fn path_partials(&self, x: f64, out: &mut [::pmb_core::PathDerivs]) -> bool {
+        let __pmb_t0: f64 = x * x;
+        let __pmb_t1: f64 = __pmb_t0 * __pmb_t0;
+        let __pmb_t2: f64 = __pmb_t0 * x;
+        out[0] = ::pmb_core::PathDerivs {
+            y: __pmb_t1 * x,
+            dy: 5.0 * __pmb_t1,
+            d2y: 20.0 * __pmb_t2,
+            d3y: 60.0 * __pmb_t0,
+            d4y: 120.0 * x,
+        };
+        out[1] = ::pmb_core::PathDerivs {
+            y: __pmb_t1,
+            dy: 4.0 * __pmb_t2,
+            d2y: 12.0 * __pmb_t0,
+            d3y: 24.0 * x,
+            d4y: 24.0,
+        };
+        out[2] = ::pmb_core::PathDerivs {
+            y: __pmb_t2,
+            dy: 3.0 * __pmb_t0,
+            d2y: 6.0 * x,
+            d3y: 6.0,
+            d4y: 0.0,
+        };
+        out[3] = ::pmb_core::PathDerivs {
+            y: __pmb_t0,
+            dy: 2.0 * x,
+            d2y: 2.0,
+            d3y: 0.0,
+            d4y: 0.0,
+        };
+        out[4] = ::pmb_core::PathDerivs {
+            y: x,
+            dy: 1.0,
+            d2y: 0.0,
+            d3y: 0.0,
+            d4y: 0.0,
+        };
+        out[5] = ::pmb_core::PathDerivs {
+            y: 1.0,
+            dy: 0.0,
+            d2y: 0.0,
+            d3y: 0.0,
+            d4y: 0.0,
+        };
+        out[6] = ::pmb_core::PathDerivs {
+            y: 0.0,
+            dy: 0.0,
+            d2y: 0.0,
+            d3y: 0.0,
+            d4y: 0.0,
+        };
+        out[7] = ::pmb_core::PathDerivs {
+            y: 0.0,
+            dy: 0.0,
+            d2y: 0.0,
+            d3y: 0.0,
+            d4y: 0.0,
+        };
+        out[8] = ::pmb_core::PathDerivs {
+            y: 0.0,
+            dy: 0.0,
+            d2y: 0.0,
+            d3y: 0.0,
+            d4y: 0.0,
+        };
+        true
+    }
+    fn touchdown_sensitivity(
+        &self,
+        td: &::pmb_core::TouchDown,
+        model: &::pmb_core::Model,
+        out: &mut [f64],
+    ) -> ::core::option::Option<::core::result::Result<(), ::pmb_core::FitError>> {
+        let __pmb_t0: f64 = td.x0 * td.x0;
+        let __pmb_t1: f64 = __pmb_t0 * __pmb_t0;
+        let __pmb_t2: f64 = __pmb_t0 * td.x0;
+        let __pmb_t3: f64 = 4.0 * self.coef[1];
+        let __pmb_t4: f64 = 2.0 * self.coef[3];
+        let __pmb_t5: f64 = ((5.0 * self.coef[0] * td.x0 + __pmb_t3) * td.x0
+            + 3.0 * self.coef[2]) * td.x0 + __pmb_t4;
+        let __pmb_t6: f64 = 20.0 * self.coef[0];
+        let __pmb_t7: f64 = 6.0 * self.coef[2];
+        let __pmb_t8: f64 = __pmb_t0 + td.y0 * td.y0;
+        let __pmb_t9: f64 = __pmb_t8.sqrt();
+        let __pmb_t10: f64 = self.params[0].sin();
+        let __pmb_t11: f64 = __pmb_t8 * __pmb_t8;
+        let __pmb_t12: f64 = __pmb_t10 * __pmb_t10;
+        let __pmb_t13: f64 = __pmb_t12 * __pmb_t12;
+        let __pmb_t14: f64 = __pmb_t13 * __pmb_t10;
+        let __pmb_t15: f64 = __pmb_t12 * __pmb_t10;
+        let __pmb_t16: f64 = 4.0 * __pmb_t8;
+        let __pmb_t17: f64 = __pmb_t16 * __pmb_t9;
+        let __pmb_t18: f64 = 2.0 * __pmb_t9;
+        let __pmb_t19: f64 = 20.0 * __pmb_t8;
+        let __pmb_t20: f64 = 1.0 / td.vx0;
+        let __pmb_t21: f64 = __pmb_t20 * __pmb_t20;
+        let __pmb_t22: f64 = 24.0 * self.coef[1];
+        let __pmb_t23: f64 = (__pmb_t11 * __pmb_t14 / __pmb_t9 + __pmb_t17 * __pmb_t14)
+            * self.coef[0]
+            + ((__pmb_t8 * __pmb_t15 / __pmb_t9 + __pmb_t18 * __pmb_t15) * self.coef[2]
+                + (__pmb_t3 * __pmb_t8 * __pmb_t13 + __pmb_t4 * __pmb_t12
+                    + self.coef[4] * __pmb_t10 / __pmb_t9
+                    - self.params[0].cos() / __pmb_t9));
+        let __pmb_t24: f64 = (__pmb_t16 * __pmb_t15 / __pmb_t9
+            + 8.0 * __pmb_t9 * __pmb_t15) * self.coef[1]
+            + (__pmb_t6 * __pmb_t8 * __pmb_t13 + __pmb_t7 * __pmb_t12
+                + __pmb_t4 * __pmb_t10 / __pmb_t9);
+        let __pmb_t25: f64 = (__pmb_t19 * __pmb_t15 / __pmb_t9
+            + 40.0 * __pmb_t9 * __pmb_t15) * self.coef[0]
+            + (__pmb_t22 * __pmb_t12 + __pmb_t7 * __pmb_t10 / __pmb_t9);
+        let __pmb_j0: f64 = __pmb_t1 * td.x0;
+        let __pmb_j6: f64 = 5.0 * __pmb_t1;
+        let __pmb_j7: f64 = 4.0 * __pmb_t2;
+        let __pmb_j8: f64 = 3.0 * __pmb_t0;
+        let __pmb_j9: f64 = 2.0 * td.x0;
+        let __pmb_j12: f64 = 20.0 * __pmb_t2;
+        let __pmb_j13: f64 = 12.0 * __pmb_t0;
+        let __pmb_j14: f64 = 6.0 * td.x0;
+        let __pmb_j18: f64 = __pmb_t11 * __pmb_t9 * __pmb_t14;
+        let __pmb_j19: f64 = __pmb_t11 * __pmb_t13;
+        let __pmb_j20: f64 = __pmb_t8 * __pmb_t9 * __pmb_t15;
+        let __pmb_j21: f64 = __pmb_t8 * __pmb_t12;
+        let __pmb_j22: f64 = __pmb_t9 * __pmb_t10;
+        let __pmb_j24: f64 = 5.0 * __pmb_t11 * __pmb_t13;
+        let __pmb_j25: f64 = __pmb_t17 * __pmb_t15;
+        let __pmb_j26: f64 = 3.0 * __pmb_t8 * __pmb_t12;
+        let __pmb_j27: f64 = __pmb_t18 * __pmb_t10;
+        let __pmb_j30: f64 = __pmb_t19 * __pmb_t9 * __pmb_t15;
+        let __pmb_j31: f64 = 12.0 * __pmb_t8 * __pmb_t12;
+        let __pmb_j32: f64 = 6.0 * __pmb_t9 * __pmb_t10;
+        let __pmb_dt0: f64 = __pmb_t5 * td.x0 + self.coef[4];
+        let __pmb_dt1: f64 = -1.0;
+        let __pmb_dt4: f64 = ((__pmb_t6 * td.x0 + 12.0 * self.coef[1]) * td.x0
+            + __pmb_t7) * td.x0 + __pmb_t4;
+        let __pmb_dt6: f64 = __pmb_t21 * td.vy0;
+        let __pmb_dt7: f64 = -__pmb_t20;
+        let __pmb_dt8: f64 = (60.0 * self.coef[0] * td.x0 + __pmb_t22) * td.x0
+            + __pmb_t7;
+        let __pmb_dt10: f64 = -2.0 * model.gravity * (__pmb_t21 * __pmb_t20);
+        let __pmb_dt12: f64 = __pmb_t23 * td.x0;
+        let __pmb_dt13: f64 = __pmb_t23 * td.y0;
+        let __pmb_dt16: f64 = __pmb_t24 * td.x0;
+        let __pmb_dt17: f64 = __pmb_t24 * td.y0;
+        let __pmb_dt20: f64 = __pmb_t25 * td.x0;
+        let __pmb_dt21: f64 = __pmb_t25 * td.y0;
+        let __pmb_j = ::pmb_core::nalgebra::SMatrix::<
+            f64,
+            6,
+            6,
+        >::from_row_slice(
+            &[
+                __pmb_j0,
+                __pmb_t1,
+                __pmb_t2,
+                __pmb_t0,
+                td.x0,
+                1.0,
+                __pmb_j6,
+                __pmb_j7,
+                __pmb_j8,
+                __pmb_j9,
+                1.0,
+                0.0,
+                __pmb_j12,
+                __pmb_j13,
+                __pmb_j14,
+                2.0,
+                0.0,
+                0.0,
+                __pmb_j18,
+                __pmb_j19,
+                __pmb_j20,
+                __pmb_j21,
+                __pmb_j22,
+                1.0,
+                __pmb_j24,
+                __pmb_j25,
+                __pmb_j26,
+                __pmb_j27,
+                1.0,
+                0.0,
+                __pmb_j30,
+                __pmb_j31,
+                __pmb_j32,
+                2.0,
+                0.0,
+                0.0,
+            ],
+        );
+        let __pmb_dt = ::pmb_core::nalgebra::SMatrix::<
+            f64,
+            6,
+            4,
+        >::from_row_slice(
+            &[
+                __pmb_dt0,
+                __pmb_dt1,
+                0.0,
+                0.0,
+                __pmb_dt4,
+                0.0,
+                __pmb_dt6,
+                __pmb_dt7,
+                __pmb_dt8,
+                0.0,
+                __pmb_dt10,
+                0.0,
+                __pmb_dt12,
+                __pmb_dt13,
+                0.0,
+                0.0,
+                __pmb_dt16,
+                __pmb_dt17,
+                0.0,
+                0.0,
+                __pmb_dt20,
+                __pmb_dt21,
+                0.0,
+                0.0,
+            ],
+        );
+        ::core::option::Option::Some(
+            ::pmb_core::model::fit::sensitivity::<
+                6,
+                4,
+            >(Self::NAME, __pmb_j, __pmb_dt, out),
+        )
+    }
 }

@@ -9,6 +9,7 @@ use crate::model::{Family, FitError, FittedPath, Model, StanceEnd, TouchDown};
 use crate::optimize::OptimizeError;
 use crate::slip::{SlipError, periodic_tolerance, slip_stance};
 use crate::space::{Lateral, SpaceError, SpaceReport, SpaceTouchDown};
+pub use crate::stance::spectral::gradient::{Direction, GaitDerivative, KneeAt, NoGradient};
 use crate::stance::spectral::{Fallback, plan_spectral};
 use crate::stance::{
     PlannedStance, Sampling, SeriesRow, StanceError, StanceOptions, Workspace, check_inputs,
@@ -502,6 +503,80 @@ pub fn measure<F: FittedPath>(
     finish(&mut stance, td, model, opts, Planner::Time, fallback)
 }
 
+/// [`measure`] with the exact derivatives of the gait's metrics along each of `directions`
+/// (docs/model.md "Exact gradients of a design"): available for a stance planned in x that
+/// ends at the mirror point, on the symmetric periodic step, of a family that provides its
+/// design partials; otherwise the gait with the reason there are none (the caller may
+/// difference instead). One gait and a linear solve per direction on the stance's points.
+pub fn measure_with_gradient<F: FittedPath>(
+    family: &F,
+    td: &TouchDown,
+    model: &Model,
+    opts: &GaitOptions,
+    ws: &mut Workspace,
+    directions: &[Direction],
+) -> Result<(Gait, Result<Vec<GaitDerivative>, NoGradient>), GaitError> {
+    check_inputs(td, model)?;
+    let symmetric = family.end() == StanceEnd::MirrorPoint
+        && opts.next_theta0.is_none_or(|t| t == td.theta0)
+        && opts.lateral.is_none();
+    if opts.planner != Planner::Spectral {
+        return Ok((
+            measure(family, td, model, opts, ws)?,
+            Err(NoGradient::TimePlanner),
+        ));
+    }
+    if !symmetric {
+        return Ok((
+            measure(family, td, model, opts, ws)?,
+            Err(NoGradient::NotSymmetric),
+        ));
+    }
+    let mut stance = match plan_spectral(family, td, model, &opts.stance, ws) {
+        Ok(stance) => stance,
+        Err(why) => {
+            let mut stance = plan_stance(family, td, model, &opts.stance, ws)?;
+            let gait = finish(&mut stance, td, model, opts, Planner::Time, Some(why))?;
+            return Ok((gait, Err(NoGradient::TimePlanner)));
+        }
+    };
+    let gait = finish(&mut stance, td, model, opts, Planner::Spectral, None)?;
+    if !gait.periodic {
+        return Ok((gait, Err(NoGradient::NotSymmetric)));
+    }
+    let leg = gait.leg.as_ref().and_then(|l| {
+        l.knee.as_ref().ok().map(|k| KneeAt {
+            reach_m: l.leg.reach_m(),
+            fold_m: l.leg.fold_m(),
+            gear: l.leg.gear,
+            torque_time_s: k.max_knee_torque_time_s,
+            speed_time_s: k.max_knee_speed_time_s,
+        })
+    });
+    let derivatives = stance
+        .design_derivatives(&stance.metrics(), leg, directions)
+        .map(|mut ds| {
+            for (d, dir) in ds.iter_mut().zip(directions) {
+                complete_derivative(d, dir, &gait, model);
+            }
+            ds
+        });
+    Ok((gait, derivatives))
+}
+
+/// The flight's part of a derivative on the symmetric step (`flight::symmetric`):
+/// `tf = -2 vy0 / g`, `L = -2 x0 + vx0 tf`, then `COT = W / (m g L)` and `1 / (T + tf)`.
+fn complete_derivative(d: &mut GaitDerivative, dir: &Direction, g: &Gait, model: &Model) {
+    let [dx0, _, dvx0, dvy0] = dir.touchdown;
+    let tf = g.flight_time_s;
+    d.flight_time_s = -2.0 * dvy0 / model.gravity;
+    d.step_length_m = -2.0 * dx0 + dvx0 * tf + g.touchdown.vx0 * d.flight_time_s;
+    let length = g.step_length_m;
+    d.cot = d.work_j / (model.weight() * length) - g.cot * d.step_length_m / length;
+    let period = g.stance_time_s + tf;
+    d.step_frequency_hz = -(d.stance_time_s + d.flight_time_s) / (period * period);
+}
+
 /// What follows every planner, once: the metrics, the series' size check (before the replay
 /// costs anything), the verification, the acceptance, the leg, the series and the flight.
 fn finish<S: PlannedStance>(
@@ -588,6 +663,26 @@ pub fn run<F: FittedPath>(
         params: named(family.param_names(), family.params()),
         ..g
     })
+}
+
+/// [`measure_with_gradient`] with names, like [`run`] (a planar step: a 3D one is
+/// [`gait_with`]'s, with no exact gradient).
+pub fn run_with_gradient<F: FittedPath>(
+    family: &F,
+    td: &TouchDown,
+    model: &Model,
+    opts: &GaitOptions,
+    ws: &mut Workspace,
+    directions: &[Direction],
+) -> Result<(Gait, Result<Vec<GaitDerivative>, NoGradient>), GaitError> {
+    let (g, d) = measure_with_gradient(family, td, model, opts, ws, directions)?;
+    let g = Gait {
+        family: family.name().to_string(),
+        coefficients: named(family.unknown_names(), family.coefficients()),
+        params: named(family.param_names(), family.params()),
+        ..g
+    };
+    Ok((g, d))
 }
 
 /// Fits `F` at the touch-down and [`run`]s it.

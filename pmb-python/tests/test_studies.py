@@ -162,6 +162,9 @@ def test_a_constrained_design_matches_the_cli(cli):
     assert_close(mine, other)
     assert ours.converged and ours.active == limits
     assert ours.gait.max_knee_torque_nm <= 250 * (1 + 1e-9)
+    # A compiled family planned in x: every gradient exact, none differenced.
+    assert ours.gradients == "exact" and ours.differenced_because is None
+    assert ours.exact_gradients == ours.gradient_evaluations > 0
     declared = {k for k in typing.get_type_hints(pmb.DesignResult) if not k.startswith("_")}
     assert declared == set(theirs)
 

@@ -217,6 +217,18 @@ impl FamilyOps for Declared {
     ) -> Result<Gait, GaitError> {
         self.inner.gait(td, model, params, opts, ws)
     }
+    fn gait_gradient(
+        &self,
+        td: &TouchDown,
+        model: &Model,
+        params: &[f64],
+        opts: &GaitOptions,
+        ws: &mut Workspace,
+        directions: &[pmb_core::gait::Direction],
+    ) -> Result<crate::studies::family::GaitWithGradient, GaitError> {
+        self.inner
+            .gait_gradient(td, model, params, opts, ws, directions)
+    }
     fn step_metrics(
         &self,
         td: &TouchDown,

@@ -12,7 +12,7 @@ use super::output::{gait_table, gait_value};
 use super::{CliError, Failure, UsageError};
 use crate::catalog::Catalog;
 use crate::studies::design::{
-    Decision, DesignError, DesignProblem, Limit, Metric, Variable, metric_names,
+    Decision, DesignError, DesignProblem, DesignResult, Limit, Metric, Variable, metric_names,
 };
 use crate::studies::optimize::{FreeParam, Objective, OptimizeSettings, OptimizeStudyError};
 use crate::studies::range::parse_bracket;
@@ -462,8 +462,10 @@ fn design(
             "converged": r.converged,
             "slsqp_statuses": r.statuses,
             "method": "slsqp",
-            "gradients": "central-differences",
+            "gradients": gradient_method(&r),
             "gradient_evaluations": r.gradient_evaluations,
+            "exact_gradients": r.exact_gradients,
+            "differenced_because": r.differenced_because,
             "gaits": r.gaits,
             "starts": r.starts,
             "grid": problem.grid,
@@ -473,7 +475,7 @@ fn design(
         return Ok(Output::Json(v));
     }
     let mut out = format!(
-        "optimize {}: minimise {} ({}) subject to {} (SLSQP from {} starts on a {}-point grid per variable; gradients by central differences; rtol {:e})\n",
+        "optimize {}: minimise {} ({}) subject to {} (SLSQP from {} starts on a {}-point grid per variable; {}; rtol {:e})\n",
         family.as_str(),
         objective.as_str(),
         unit,
@@ -484,6 +486,7 @@ fn design(
         },
         r.starts,
         problem.grid,
+        gradient_note(&r),
         s.options.stance.rtol,
     );
     for ((name, v), (_, b)) in r.optimum.iter().zip(&r.at_bound) {
@@ -528,4 +531,26 @@ fn design(
     ));
     out.push_str(&gait_table(g, s.theta0_source, &s.model));
     Ok(Output::Text(out))
+}
+
+/// How the gradients were obtained: `exact`, `central-differences`, or both.
+fn gradient_method(r: &DesignResult) -> &'static str {
+    match (r.exact_gradients, r.gradient_evaluations) {
+        (0, _) => "central-differences",
+        (e, n) if e == n => "exact",
+        _ => "exact+central-differences",
+    }
+}
+
+/// The text's account of the gradients.
+fn gradient_note(r: &DesignResult) -> String {
+    match gradient_method(r) {
+        "exact" => "exact gradients".to_string(),
+        method => format!(
+            "gradients {method} ({} of {} exact; differenced because {})",
+            r.exact_gradients,
+            r.gradient_evaluations,
+            r.differenced_because.unwrap_or("no gradient was asked for")
+        ),
+    }
 }

@@ -159,7 +159,7 @@ pub(super) fn section(
         )
     };
     doc.p(format!(
-        "The free sextic's `a` in [{}, {}] and the attack angle in [{}, {}] deg, chosen to minimise the COT subject to {}, by SLSQP from {} starts on a grid ({} gaits, gradients by central differences). Active at the answer: {}. KKT residual {:.1e}{}. {comparison}",
+        "The free sextic's `a` in [{}, {}] and the attack angle in [{}, {}] deg, chosen to minimise the COT subject to {}, by SLSQP from {} starts on a grid ({} gaits, {} of {} gradients exact{}). Active at the answer: {}. KKT residual {:.1e}{}. {comparison}",
         Num(A_BOX.0),
         Num(A_BOX.1),
         Num(THETA0_BOX_DEG.0),
@@ -167,6 +167,10 @@ pub(super) fn section(
         DESIGN_LIMITS.join(" and "),
         d.starts,
         d.gaits,
+        d.exact_gradients,
+        d.gradient_evaluations,
+        d.differenced_because
+            .map_or(String::new(), |why| format!(", the others by central differences because {why}")),
         if active.is_empty() { "none".to_string() } else { active.join("; ") },
         d.kkt_residual,
         if d.converged {

@@ -2,16 +2,18 @@
 //! parameters and the touch-down chosen to minimise one metric subject to limits on others,
 //! by Kraft's SLSQP (the `slsqp` crate) from the best points of a coarse grid.
 //!
-//! Gradients are central differences of the gait's metrics in the box-scaled variables (not
-//! yet the exact sensitivities of the stance: see docs/model.md); the multipliers and the KKT
-//! residual are computed afterwards at the returned point from the same differences, and the
-//! returned point is checked against every limit at `LIMIT_RTOL`.
+//! Gradients are exact where the gait has them (`FamilyRef::gait_gradient`: a stance planned
+//! in x, ending at the mirror point, of a compiled family; docs/model.md "Exact gradients of a
+//! design"), from the same gait as the values; elsewhere central differences of the metrics
+//! in the box-scaled variables. The multipliers and the KKT residual are computed afterwards
+//! at the returned point from the same gradients, and the returned point is checked against
+//! every limit at `LIMIT_RTOL`.
 
 use std::cell::RefCell;
 use std::time::Instant;
 
 use crate::studies::family::FamilyRef;
-use pmb_core::gait::{Gait, GaitError, GaitOptions};
+use pmb_core::gait::{Direction, Gait, GaitDerivative, GaitError, GaitOptions, NoGradient};
 use pmb_core::nalgebra::{DMatrix, DVector};
 use pmb_core::numfmt::Num;
 use pmb_core::stance::Workspace;
@@ -93,6 +95,21 @@ impl Metric {
             self,
             Metric::KneeTorque | Metric::MotorTorque | Metric::KneeSpeed
         )
+    }
+
+    /// Its derivative along one direction of a gait ([`GaitDerivative`]).
+    pub fn of_derivative(self, d: &GaitDerivative) -> f64 {
+        match self {
+            Metric::Cot => d.cot,
+            Metric::MaxForce => d.max_force_n,
+            Metric::KneeTorque => d.max_knee_torque_nm,
+            Metric::MotorTorque => d.max_motor_torque_nm,
+            Metric::KneeSpeed => d.max_knee_speed_radps,
+            Metric::Work => d.work_j,
+            Metric::PeakPower => d.peak_power_w,
+            Metric::StepFrequency => d.step_frequency_hz,
+            Metric::Friction => d.max_friction_ratio,
+        }
     }
 
     /// Its value on a gait (NaN where the gait has no knee for a knee metric).
@@ -273,8 +290,13 @@ pub struct DesignResult {
     pub at_bound: Vec<(String, bool)>,
     /// `|grad L|` over the free coordinates relative to `|grad f|` (box-scaled variables).
     pub kkt_residual: f64,
-    /// Gradient evaluations (each `2 n` gaits) and gaits run in all.
+    /// Gradient evaluations in all: exact ones (one gait each) and central differences
+    /// (`2 n + 1` gaits each).
     pub gradient_evaluations: usize,
+    /// How many of them were exact.
+    pub exact_gradients: usize,
+    /// Why a gradient was differenced instead, when one was (the first reason met).
+    pub differenced_because: Option<&'static str>,
     /// Gaits run in all.
     pub gaits: usize,
     /// Local solves started.
@@ -354,6 +376,8 @@ struct Evaluator<'a> {
     ws: Workspace,
     gaits: usize,
     gradients: usize,
+    exact: usize,
+    why_differenced: Option<NoGradient>,
     /// The last point evaluated with its gradients: `(u, values, d values / d u_i)`.
     cache: Option<(Vec<f64>, Option<Values>, Vec<Values>)>,
 }
@@ -393,14 +417,53 @@ impl<'a> Evaluator<'a> {
         let g = p
             .family
             .gait(&td, &p.model, &params, &p.options, &mut self.ws)?;
-        let v: Values = std::iter::once(p.objective)
-            .chain(p.limits.iter().map(|l| l.metric))
-            .map(|m| m.of(&g))
-            .collect();
-        Ok(v)
+        Ok(self.metric_values(&g))
     }
 
-    /// Values and their central differences at `u` (one-sided at a bound), cached.
+    /// The direction of each decision per unit of its box-scaled variable at `td`, in the
+    /// family's parameters and the touch-down `(x0, y0, vx0, vy0)`: `x0 = -r0 sin theta0`,
+    /// `y0 = r0 cos theta0`, `(vx0, vy0) = s (cos beta0, -sin beta0)`.
+    fn directions(&self, td: &TouchDown) -> Vec<Direction> {
+        let p = self.problem;
+        let r0 = p.model.leg_length;
+        let (speed, beta0) = (td.speed(), (-td.vy0).atan2(td.vx0));
+        p.decisions
+            .iter()
+            .map(|d| {
+                let w = d.hi - d.lo;
+                let mut params = vec![0.0; p.params.len()];
+                let touchdown = match d.variable {
+                    Variable::Param(i) => {
+                        params[i] = w;
+                        [0.0; 4]
+                    }
+                    Variable::Theta0Deg => {
+                        let k = w.to_radians();
+                        let t = td.theta0;
+                        [-r0 * t.cos() * k, -r0 * t.sin() * k, 0.0, 0.0]
+                    }
+                    Variable::Beta0Deg => {
+                        let k = w.to_radians();
+                        [0.0, 0.0, -speed * beta0.sin() * k, -speed * beta0.cos() * k]
+                    }
+                    Variable::Vy => [0.0, 0.0, 0.0, w],
+                };
+                Direction { params, touchdown }
+            })
+            .collect()
+    }
+
+    /// The metrics of a gait: objective first, then each limit's.
+    fn metric_values(&self, g: &Gait) -> Values {
+        let p = self.problem;
+        std::iter::once(p.objective)
+            .chain(p.limits.iter().map(|l| l.metric))
+            .map(|m| m.of(g))
+            .collect()
+    }
+
+    /// Values and their gradients at `u`, cached: exact from the one gait where it has them,
+    /// else central differences (one-sided at a bound).
     fn with_gradient(&mut self, u: &[f64]) -> (Option<Values>, Vec<Values>) {
         if let Some((cu, v, d)) = &self.cache
             && cu == u
@@ -408,7 +471,34 @@ impl<'a> Evaluator<'a> {
             return (v.clone(), d.clone());
         }
         self.gradients += 1;
-        let v = self.values(u).ok();
+        let (td, params) = self.decode(u);
+        let dirs = self.directions(&td);
+        self.gaits += 1;
+        let p = self.problem;
+        let v =
+            match p
+                .family
+                .gait_gradient(&td, &p.model, &params, &p.options, &mut self.ws, &dirs)
+            {
+                Ok((g, Ok(ds))) => {
+                    self.exact += 1;
+                    let v = self.metric_values(&g);
+                    let metrics: Vec<Metric> = std::iter::once(p.objective)
+                        .chain(p.limits.iter().map(|l| l.metric))
+                        .collect();
+                    let grads: Vec<Values> = ds
+                        .iter()
+                        .map(|d| metrics.iter().map(|m| m.of_derivative(d)).collect())
+                        .collect();
+                    self.cache = Some((u.to_vec(), Some(v.clone()), grads.clone()));
+                    return (Some(v), grads);
+                }
+                Ok((g, Err(why))) => {
+                    self.why_differenced.get_or_insert(why);
+                    Some(self.metric_values(&g))
+                }
+                Err(_) => None,
+            };
         let mut grads = Vec::with_capacity(u.len());
         for i in 0..u.len() {
             let (mut up, mut down) = (u.to_vec(), u.to_vec());
@@ -488,6 +578,8 @@ pub fn solve(
         ws: Workspace::new(),
         gaits: 0,
         gradients: 0,
+        exact: 0,
+        why_differenced: None,
         cache: None,
     });
 
@@ -730,6 +822,8 @@ pub fn solve(
         limits,
         kkt_residual,
         gradient_evaluations: e.gradients,
+        exact_gradients: e.exact,
+        differenced_because: e.why_differenced.map(NoGradient::as_str),
         gaits: e.gaits + 1,
         starts,
         converged: kkt_residual <= KKT_TOL,

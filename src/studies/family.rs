@@ -9,7 +9,10 @@ use std::sync::Arc;
 
 use super::measure::StepMetrics;
 use super::optimize::{FreeParam, Objective, OptimizeSettings, OptimizeStudyError, Optimum};
-use pmb_core::gait::{Gait, GaitError, GaitOptions, Planner, pmb_gait, slip_gait_in};
+use pmb_core::gait::{
+    Direction, Gait, GaitDerivative, GaitError, GaitOptions, NoGradient, Planner, pmb_gait,
+    run_with_gradient, slip_gait_in,
+};
 use pmb_core::stance::Workspace;
 use pmb_core::steps::Policy;
 use pmb_core::{Family, Model, TouchDown};
@@ -69,6 +72,9 @@ impl FamilyKind {
     }
 }
 
+/// A gait and its exact derivatives along the directions asked for, or why there are none.
+pub type GaitWithGradient = (Gait, Result<Vec<GaitDerivative>, NoGradient>);
+
 /// What a family must do to be swept, optimised, scanned and run from the command line.
 /// Implemented for every `family!` type by [`FamilyRef::compiled`]; implement it yourself
 /// only for a family that is not a path (SLIP is the one such family here).
@@ -108,6 +114,23 @@ pub trait FamilyOps: Send + Sync {
         opts: &GaitOptions,
         ws: &mut Workspace,
     ) -> Result<Gait, GaitError>;
+    /// [`Self::gait`] with the exact derivatives of its metrics along `directions`
+    /// (docs/model.md "Exact gradients of a design"), or why there are none; the default
+    /// has none (SLIP, the take-off quintic, families declared at run time).
+    fn gait_gradient(
+        &self,
+        td: &TouchDown,
+        model: &Model,
+        params: &[f64],
+        opts: &GaitOptions,
+        ws: &mut Workspace,
+        _directions: &[Direction],
+    ) -> Result<GaitWithGradient, GaitError> {
+        Ok((
+            self.gait(td, model, params, opts, ws)?,
+            Err(NoGradient::NotProvided),
+        ))
+    }
     /// The numbers a grid point keeps; a family that can skip building the [`Gait`] report
     /// overrides this (the default reads them off [`Self::gait`]).
     fn step_metrics(
@@ -230,6 +253,25 @@ impl FamilyRef {
         Ok(gait)
     }
 
+    /// [`Self::gait`] with the exact derivatives of its metrics along `directions`, or why
+    /// there are none (docs/model.md "Exact gradients of a design").
+    pub fn gait_gradient(
+        &self,
+        td: &TouchDown,
+        model: &Model,
+        params: &[f64],
+        opts: &GaitOptions,
+        ws: &mut Workspace,
+        directions: &[Direction],
+    ) -> Result<GaitWithGradient, GaitError> {
+        self.0.precheck(td)?;
+        let (mut gait, d) = self
+            .0
+            .gait_gradient(td, model, params, opts, ws, directions)?;
+        gait.family = self.as_str().to_string();
+        Ok((gait, d))
+    }
+
     /// A grid point's numbers (no report built, no allocation once `ws` has grown).
     pub fn step_metrics(
         &self,
@@ -332,6 +374,24 @@ impl<F: Family> FamilyOps for Compiled<F> {
         ws: &mut Workspace,
     ) -> Result<Gait, GaitError> {
         pmb_gait::<F>(td, model, params, opts, ws)
+    }
+    fn gait_gradient(
+        &self,
+        td: &TouchDown,
+        model: &Model,
+        params: &[f64],
+        opts: &GaitOptions,
+        ws: &mut Workspace,
+        directions: &[Direction],
+    ) -> Result<GaitWithGradient, GaitError> {
+        if opts.lateral.is_some() {
+            return Ok((
+                self.gait(td, model, params, opts, ws)?,
+                Err(NoGradient::NotSymmetric),
+            ));
+        }
+        let family = F::fit(td, model, params)?;
+        run_with_gradient(&family, td, model, opts, ws, directions)
     }
     fn step_metrics(
         &self,

@@ -458,3 +458,113 @@ fn the_fit_rule_is_written_once() {
         copies.join("\n")
     );
 }
+
+/// `touchdown_sensitivity` (d coef / d(x0, y0, vx0, vy0)) against central differences of
+/// the fit itself, each touch-down number moved alone (the fit reads them independently), on
+/// a linear fit, the circle's closed form and the coupled circle's Newton solve.
+#[test]
+fn touchdown_sensitivity_matches_differences_of_the_fit() {
+    fn check<F: Family>(params: &[f64]) {
+        let (td, model) = reference();
+        let fam = F::fit(&td, &model, params).unwrap();
+        let n = F::UNKNOWNS.len();
+        let mut s = vec![0.0; n * 4];
+        fam.touchdown_sensitivity(&td, &model, &mut s)
+            .expect("generated families provide it")
+            .unwrap();
+        let h = 1e-6;
+        for k in 0..4 {
+            let moved = |d: f64| {
+                let mut t = td;
+                match k {
+                    0 => t.x0 += d,
+                    1 => t.y0 += d,
+                    2 => t.vx0 += d,
+                    _ => t.vy0 += d,
+                }
+                F::fit(&t, &model, params).unwrap()
+            };
+            let (up, dn) = (moved(h), moved(-h));
+            for i in 0..n {
+                let fd = (up.coefficients()[i] - dn.coefficients()[i]) / (2.0 * h);
+                let v = s[i * 4 + k];
+                let scale = fd.abs().max(fam.coefficients()[i].abs()).max(1e-3);
+                assert!(
+                    (v - fd).abs() <= 1e-6 * scale,
+                    "{}: d {}/d td[{k}]: {v} vs {fd}",
+                    F::NAME,
+                    F::UNKNOWNS[i]
+                );
+            }
+        }
+    }
+    check::<FreeSextic>(&[-12.0]);
+    check::<TunedQuartic>(&[]);
+    check::<Quartic>(&[]);
+    check::<Circle>(&[]);
+    check::<CoupledPositiveCircle>(&[]);
+}
+
+/// `path_partials` (d/dz of p .. p'''' over the unknowns, then the parameters) against
+/// central differences of `path` with one coefficient or parameter moved (`from_parts`), on a
+/// path linear in them and on the circle, which is not.
+#[test]
+fn path_partials_match_differences_of_the_path() {
+    let (td, model) = reference();
+    let sextic = FreeSextic::fit(&td, &model, &[-12.0]).unwrap();
+    let circle = Circle::fit(&td, &model, &[]).unwrap();
+    let h = 1e-6;
+    for x in [-0.3, -0.1, 0.0, 0.17, 0.29] {
+        let mut out = [pmb_core::PathDerivs::default(); 4];
+        assert!(sextic.path_partials(x, &mut out));
+        let (c, a) = (
+            <[f64; 3]>::try_from(sextic.coefficients()).unwrap(),
+            [sextic.a()],
+        );
+        for (z, dz) in out.iter().enumerate() {
+            let moved = |d: f64| {
+                let (mut c, mut a) = (c, a);
+                if z < 3 {
+                    c[z] += d
+                } else {
+                    a[0] += d
+                }
+                FreeSextic::from_parts(c, a).path(x)
+            };
+            let (up, dn) = (moved(h), moved(-h));
+            let fd = [
+                up.y - dn.y,
+                up.dy - dn.dy,
+                up.d2y - dn.d2y,
+                up.d3y - dn.d3y,
+                up.d4y - dn.d4y,
+            ]
+            .map(|v| v / (2.0 * h));
+            let got = [dz.y, dz.dy, dz.d2y, dz.d3y, dz.d4y];
+            for (g, f) in got.iter().zip(fd) {
+                assert!(
+                    (g - f).abs() <= 1e-6 * f.abs().max(1.0),
+                    "sextic z{z} at {x}: {g} vs {f}"
+                );
+            }
+        }
+        let mut out = [pmb_core::PathDerivs::default(); 2];
+        assert!(circle.path_partials(x, &mut out));
+        let c = <[f64; 2]>::try_from(circle.coefficients()).unwrap();
+        for (z, dz) in out.iter().enumerate() {
+            let moved = |d: f64| {
+                let mut c = c;
+                c[z] += d;
+                Circle::from_parts(c, []).path(x)
+            };
+            let (up, dn) = (moved(h), moved(-h));
+            let fd = [up.y - dn.y, up.dy - dn.dy, up.d2y - dn.d2y].map(|v| v / (2.0 * h));
+            for (g, f) in [dz.y, dz.dy, dz.d2y].iter().zip(fd) {
+                assert!(
+                    (g - f).abs() <= 1e-6 * f.abs().max(1.0),
+                    "circle z{z} at {x}: {g} vs {f}"
+                );
+            }
+        }
+    }
+}

@@ -1,5 +1,6 @@
 //! The gait pipeline: Table 1, hand-written references, closed-form checks.
 
+mod gradients;
 mod references;
 mod runtime;
 mod spectral;

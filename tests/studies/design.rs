@@ -269,6 +269,37 @@ fn the_command_reports_the_design_and_refuses_bad_problems() {
     assert!(v["multipliers"]["knee-torque<=250"].as_f64().unwrap() > 0.0);
     assert_eq!(v["gait"]["theta0_source"], "optimized");
     assert!(v["gait"]["max_knee_torque_nm"].as_f64().unwrap() <= 250.0 * (1.0 + 1e-9));
+    assert_eq!(v["gradients"], "exact");
+    assert_eq!(v["exact_gradients"], v["gradient_evaluations"]);
+    // The same family declared at run time has no design partials: its gradients are
+    // differenced, it says why, and it lands on the same design.
+    let file = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/families/free-sextic.family"
+    );
+    let mut declared = args.clone();
+    declared.splice(1..3, ["--family-file", file]);
+    let out = pmb(&declared);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let w = json(&out);
+    assert_eq!(w["gradients"], "central-differences", "{w}");
+    assert_eq!(w["exact_gradients"], 0);
+    assert!(
+        w["differenced_because"]
+            .as_str()
+            .unwrap()
+            .contains("design partials")
+    );
+    for name in ["a", "theta0-deg"] {
+        let (x, y) = (
+            w["optimum"][name].as_f64().unwrap(),
+            v["optimum"][name].as_f64().unwrap(),
+        );
+        assert!(
+            (x - y).abs() <= 1e-4 * y.abs(),
+            "{name}: differenced {x}, exact {y}"
+        );
+    }
     // Infeasible limits: exit 1 with their kind.
     let out = pmb(&[&base[..], &["--subject-to", "knee-torque<=100", "--json"]].concat());
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));

@@ -142,6 +142,22 @@ pub trait FittedPath: Copy + core::fmt::Debug + Send + Sync + 'static {
     fn dynamics(&self, x: f64, xd: f64, model: &Model) -> Dynamics;
     /// [`FittedPath::dynamics`] with the first and second partials in `x` and `xd`.
     fn dynamics_partials(&self, x: f64, xd: f64, model: &Model) -> DynamicsPartials;
+    /// `d/dz` of `p .. p''''` at `x`, `z` the unknowns then the parameters (`out` holds one
+    /// entry per unknown and parameter). `false` when the family does not provide them: exact
+    /// design gradients (docs/model.md "Exact gradients of a design") are then not available.
+    fn path_partials(&self, _x: f64, _out: &mut [PathDerivs]) -> bool {
+        false
+    }
+    /// `d coef / d (params, x0, y0, vx0, vy0)` at the fit, row-major `unknowns x (params + 4)`;
+    /// `None` when the family does not provide it.
+    fn design_sensitivity(
+        &self,
+        _td: &TouchDown,
+        _model: &Model,
+        _out: &mut [f64],
+    ) -> Option<Result<(), FitError>> {
+        None
+    }
 }
 
 impl<F: Family> FittedPath for F {
@@ -176,6 +192,31 @@ impl<F: Family> FittedPath for F {
     #[inline(always)]
     fn dynamics_partials(&self, x: f64, xd: f64, model: &Model) -> DynamicsPartials {
         Family::dynamics_partials(self, x, xd, model)
+    }
+    fn path_partials(&self, x: f64, out: &mut [PathDerivs]) -> bool {
+        Family::path_partials(self, x, out)
+    }
+    fn design_sensitivity(
+        &self,
+        td: &TouchDown,
+        model: &Model,
+        out: &mut [f64],
+    ) -> Option<Result<(), FitError>> {
+        let (n, np) = (F::UNKNOWNS.len(), F::PARAMS.len());
+        let mut by_td = vec![0.0; n * 4];
+        if let Err(e) = Family::touchdown_sensitivity(self, td, model, &mut by_td)? {
+            return Some(Err(e));
+        }
+        let mut by_param = vec![0.0; n * np];
+        if let Err(e) = Family::coef_sensitivity(self, td, model, &mut by_param) {
+            return Some(Err(e));
+        }
+        let cols = np + 4;
+        for i in 0..n {
+            out[i * cols..i * cols + np].copy_from_slice(&by_param[i * np..(i + 1) * np]);
+            out[i * cols + np..(i + 1) * cols].copy_from_slice(&by_td[i * 4..(i + 1) * 4]);
+        }
+        Some(Ok(()))
     }
 }
 
@@ -225,6 +266,23 @@ pub trait Family: Copy + core::fmt::Debug + Send + Sync + 'static {
         model: &Model,
         out: &mut [f64],
     ) -> Result<(), FitError>;
+
+    /// `d/dz` of `p .. p''''` at `x`, `z` the unknowns then the parameters (`out` has
+    /// `UNKNOWNS.len() + PARAMS.len()` entries). `false`: not provided (the hand-written
+    /// references), so exact design gradients are not available for the family.
+    fn path_partials(&self, _x: f64, _out: &mut [PathDerivs]) -> bool {
+        false
+    }
+    /// `d coef / d (x0, y0, vx0, vy0) = -J^-1 dR/d(x0, y0, vx0, vy0)` at the fit, row-major
+    /// `UNKNOWNS.len() x 4`; `None`: not provided.
+    fn touchdown_sensitivity(
+        &self,
+        _td: &TouchDown,
+        _model: &Model,
+        _out: &mut [f64],
+    ) -> Option<Result<(), FitError>> {
+        None
+    }
 
     /// How this fitted instance's stance ends: [`Family::END`], except for a family whose end
     /// the fit computes ([`StanceEnd::AtFittedX`]), which overrides this to return the fitted

@@ -34,6 +34,8 @@ use crate::optimize::{brent_root_with, maximize_bounded, minimize_bounded};
 use crate::stance::Sampling;
 use crate::verify::{Planned, Verification, replay};
 
+pub mod gradient;
+
 /// Why the spectral planner handed the stance to the time-domain planner.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Fallback {

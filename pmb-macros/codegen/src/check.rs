@@ -41,6 +41,8 @@ pub const RESERVED: &[(&str, &str)] = &[
     ("coef_partials", "a method of the generated family"),
     ("residuals", "a method of the generated family"),
     ("coef_sensitivity", "a method of the generated family"),
+    ("path_partials", "a method of the generated family"),
+    ("touchdown_sensitivity", "a method of the generated family"),
     ("default_params", "a method of the generated family"),
     ("from_parts", "a method of the generated family"),
 ];

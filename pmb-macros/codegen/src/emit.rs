@@ -847,6 +847,49 @@ fn methods(plan: &Plan) -> TokenStream {
         }
     };
 
+    // path_partials: d/dz of p .. p'''' (z = the unknowns, then the parameters).
+    let roots: Vec<NodeId> = plan.d_path.iter().flatten().copied().collect();
+    let (lets, e) = own().with("x", quote!(x)).emit(plan, &roots, "__pmb_t");
+    let rows = e.chunks(5).enumerate().map(|(i, c)| {
+        let i = lit_usize(i);
+        let (y, dy, d2y, d3y, d4y) = (&c[0], &c[1], &c[2], &c[3], &c[4]);
+        quote! {
+            out[#i] = #krate::PathDerivs { y: #y, dy: #dy, d2y: #d2y, d3y: #d3y, d4y: #d4y };
+        }
+    });
+    let path_partials = quote! {
+        fn path_partials(&self, x: f64, out: &mut [#krate::PathDerivs]) -> bool {
+            #(#lets)*
+            #(#rows)*
+            true
+        }
+    };
+
+    // touchdown_sensitivity: d coef / d(x0, y0, vx0, vy0) = -J^-1 dR/dtd.
+    let mut roots = flat(&plan.jacobian);
+    roots.extend(plan.d_res_dtouchdown.iter().flatten());
+    let (lets, e) = own().touchdown().emit(plan, &roots, "__pmb_t");
+    let (j, dt) = e.split_at(nu * nu);
+    let (jlets, j) = bind(j, "__pmb_j");
+    let (dlets, dt) = bind(dt, "__pmb_dt");
+    let touchdown_sensitivity = quote! {
+        fn touchdown_sensitivity(
+            &self,
+            td: &#krate::TouchDown,
+            model: &#krate::Model,
+            out: &mut [f64],
+        ) -> ::core::option::Option<::core::result::Result<(), #krate::FitError>> {
+            #(#lets)*
+            #jlets
+            #dlets
+            let __pmb_j = #krate::nalgebra::SMatrix::<f64, #n, #n>::from_row_slice(&[#(#j),*]);
+            let __pmb_dt = #krate::nalgebra::SMatrix::<f64, #n, 4>::from_row_slice(&[#(#dt),*]);
+            ::core::option::Option::Some(
+                #krate::model::fit::sensitivity::<#n, 4>(Self::NAME, __pmb_j, __pmb_dt, out),
+            )
+        }
+    };
+
     let stance_end = if matches!(plan.end, End::AtExpr(_)) {
         quote! {
             #[inline]
@@ -877,5 +920,7 @@ fn methods(plan: &Plan) -> TokenStream {
         #coef_partials
         #residuals
         #sensitivity
+        #path_partials
+        #touchdown_sensitivity
     }
 }

@@ -93,6 +93,11 @@ pub struct Plan {
     pub jacobian: Vec<Vec<NodeId>>,
     /// `dR_k / dparam_j`, indexed `[k][j]`.
     pub d_res_dparam: Vec<Vec<NodeId>>,
+    /// `dR_k / d(x0, y0, vx0, vy0)`, indexed `[k][0..4]` (the fit's touch-down sensitivity).
+    pub d_res_dtouchdown: Vec<[NodeId; 4]>,
+    /// `d/dz` of `p .. p''''`, `z` the unknowns then the parameters (the design derivatives of
+    /// the path, docs/model.md "Exact gradients of a design").
+    pub d_path: Vec<[NodeId; 5]>,
     /// Every `dR/dcoef` is free of the unknowns: one linear solve `J z = lin_b`.
     pub linear: bool,
     /// `-R` at unknowns = 0 (the right-hand side of the linear fit).
@@ -329,6 +334,11 @@ impl Plan {
 
         let d_xdd_dcoef: Vec<NodeId> = unknowns.iter().map(|u| g.diff(xdd, u)).collect();
         let d_force_dcoef: Vec<NodeId> = unknowns.iter().map(|u| g.diff(force, u)).collect();
+        let d_path: Vec<[NodeId; 5]> = unknowns
+            .iter()
+            .chain(&params)
+            .map(|z| p.map(|pk| g.diff(pk, z)))
+            .collect();
         within_limit!("the partials in the unknowns");
 
         // Residuals of the conditions.
@@ -366,6 +376,10 @@ impl Plan {
         let d_res_dparam: Vec<Vec<NodeId>> = residuals
             .iter()
             .map(|&rk| params.iter().map(|q| g.diff(rk, q)).collect())
+            .collect();
+        let d_res_dtouchdown: Vec<[NodeId; 4]> = residuals
+            .iter()
+            .map(|&rk| ["x0", "y0", "vx0", "vy0"].map(|v| g.diff(rk, v)))
             .collect();
         within_limit!("the residuals, their Jacobian and sensitivities");
         let linear = jacobian
@@ -481,6 +495,8 @@ impl Plan {
             sides,
             jacobian,
             d_res_dparam,
+            d_res_dtouchdown,
+            d_path,
             linear,
             lin_b,
             even,

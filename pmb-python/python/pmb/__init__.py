@@ -544,6 +544,8 @@ class DesignResult(_Record):
     method: str
     gradients: str
     gradient_evaluations: int
+    exact_gradients: int
+    differenced_because: Optional[str]
     gaits: int
     starts: int
     grid: int
