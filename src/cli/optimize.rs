@@ -12,7 +12,8 @@ use super::output::{gait_table, gait_value};
 use super::{CliError, Failure, UsageError};
 use crate::catalog::Catalog;
 use crate::studies::design::{
-    Decision, DesignError, DesignProblem, DesignResult, Limit, Metric, Variable, metric_names,
+    Decision, DesignError, DesignProblem, DesignResult, Limit, Metric, Variable, check_decisions,
+    metric_names,
 };
 use crate::studies::optimize::{FreeParam, Objective, OptimizeSettings, OptimizeStudyError};
 use crate::studies::range::parse_bracket;
@@ -307,27 +308,23 @@ fn decisions(a: &OptimizeArgs, names: &[&str]) -> Result<(Vec<Decision>, Vec<Str
             return Err(UsageError(format!("{flag} takes NAME=LO:HI, got `{item}`")));
         };
         let name = name.trim();
-        if out.iter().any(|d| d.name == name) {
-            return Err(UsageError(format!("{flag} {name}: given twice")));
-        }
         if flag == "--param" && !value.contains(':') {
             fixed.push(item.clone());
             continue;
         }
-        let variable = match (flag, name) {
-            ("--vary", "theta0-deg") => Variable::Theta0Deg,
-            ("--vary", "beta0-deg") => Variable::Beta0Deg,
-            ("--vary", "vy") => Variable::Vy,
-            ("--vary", other) => {
+        let variable = match (flag, Variable::touchdown(name)) {
+            ("--vary", Some(v)) => v,
+            ("--vary", None) => {
+                let other = name;
                 return Err(UsageError(format!(
                     "--vary {other}: a touch-down variable is theta0-deg, beta0-deg or vy (a family parameter is --param)"
                 )));
             }
-            (_, other) => match names.iter().position(|n| *n == other) {
+            (_, _) => match names.iter().position(|n| *n == name) {
                 Some(i) => Variable::Param(i),
                 None => {
                     return Err(UsageError(format!(
-                        "--param {other}: no such parameter (the family has: {})",
+                        "--param {name}: no such parameter (the family has: {})",
                         if names.is_empty() {
                             "none".to_string()
                         } else {
@@ -345,29 +342,15 @@ fn decisions(a: &OptimizeArgs, names: &[&str]) -> Result<(Vec<Decision>, Vec<Str
             hi: b.hi,
         });
     }
-    let has = |v: Variable| out.iter().any(|d| d.variable == v);
-    if has(Variable::Beta0Deg) && has(Variable::Vy) {
-        return Err(UsageError(
-            "--vary: beta0-deg (at a fixed speed) and vy (at a fixed vx) set the same velocity: give one".into(),
-        ));
-    }
-    let bad_range = |lo: f64, hi: f64, ok: &dyn Fn(f64) -> bool| !(ok(lo) && ok(hi));
-    for d in &out {
-        let wrong = match d.variable {
-            Variable::Theta0Deg => bad_range(d.lo, d.hi, &|x| x > 0.0 && x < 90.0),
-            Variable::Beta0Deg => bad_range(d.lo, d.hi, &|x| (0.0..90.0).contains(&x)),
-            Variable::Vy => bad_range(d.lo, d.hi, &|x| x <= 0.0),
-            Variable::Param(_) => false,
+    check_decisions(&out).map_err(|e| {
+        // The flag of the decision named first in the message, as the user wrote it.
+        let flag = match out.iter().find(|d| e.starts_with(&format!("{}:", d.name))) {
+            Some(d) if matches!(d.variable, Variable::Param(_)) => "--param ",
+            Some(_) => "--vary ",
+            None => "--vary: ",
         };
-        if wrong {
-            return Err(UsageError(format!(
-                "--vary {}: [{}, {}] leaves the touch-down's range (theta0-deg in (0, 90), beta0-deg in [0, 90), vy <= 0)",
-                d.name,
-                pmb_core::numfmt::Num(d.lo),
-                pmb_core::numfmt::Num(d.hi)
-            )));
-        }
-    }
+        UsageError(format!("{flag}{e}"))
+    })?;
     Ok((out, fixed))
 }
 

@@ -124,6 +124,16 @@ struct ClosedTapes {
     newton: NewtonTapes,
 }
 
+/// The tapes of a design's exact gradients (docs/model.md "Exact gradients of a design").
+struct DesignTapes {
+    /// `x, coef, params -> d/dz (p .. p'''')` per unknown, then per parameter (as the emitted
+    /// `path_partials`).
+    path: Tape,
+    /// In the touch-down layout: `dR/dcoef` (row-major), `dR/dparam`, `dR/d(x0, y0, vx0, vy0)`
+    /// (as the emitted `coef_sensitivity` and `touchdown_sensitivity`).
+    fit: Tape,
+}
+
 /// The tapes of a Newton fit.
 struct NewtonTapes {
     guess: Tape,
@@ -149,6 +159,8 @@ struct RuntimeDecl {
     dyn_tape: Tape,
     /// `-> y, dy, denom, xdd, xdd_x, xdd_xd, F, F_x, F_xd, F_xx, F_xxd, F_xdxd`.
     partials_tape: Tape,
+    /// The design partials' tapes, when the plan has them.
+    design: Option<DesignTapes>,
     solve: Solve,
     /// `lhs, rhs` of each `require:` constraint, in the touch-down layout.
     constraints: Option<(Tape, &'static [(Cmp, &'static str)])>,
@@ -664,6 +676,85 @@ impl FittedPath for RuntimeFitted {
             force_xdxd: o[11],
         }
     }
+    fn path_partials(&self, x: f64, out: &mut [PathDerivs]) -> bool {
+        let Some(tapes) = &self.decl.design else {
+            return false;
+        };
+        let n = self.decl.unknowns.len() + self.decl.params.len();
+        let mut i = self.inputs;
+        i[0] = x;
+        let mut o = [0.0; 5 * (MAX_UNKNOWNS + MAX_PARAMS)];
+        run_tape(&tapes.path, &i, &mut o[..5 * n]);
+        for (d, v) in out.iter_mut().zip(o[..5 * n].chunks(5)) {
+            *d = PathDerivs {
+                y: v[0],
+                dy: v[1],
+                d2y: v[2],
+                d3y: v[3],
+                d4y: v[4],
+            };
+        }
+        true
+    }
+    fn design_sensitivity(
+        &self,
+        td: &TouchDown,
+        model: &Model,
+        out: &mut [f64],
+    ) -> Option<Result<(), FitError>> {
+        let d = self.decl;
+        let tapes = d.design.as_ref()?;
+        let (nu, np) = (d.unknowns.len(), d.params.len());
+        let mut td_in = [0.0; TD_INPUTS];
+        td_in[..TD_LEAD].copy_from_slice(&[td.x0, td.y0, td.vx0, td.vy0, model.gravity]);
+        td_in[TD_LEAD..TD_LEAD + nu + np]
+            .copy_from_slice(&self.inputs[DYN_LEAD..DYN_LEAD + nu + np]);
+        let cols = np + 4;
+        let mut o = [0.0; MAX_UNKNOWNS * (MAX_UNKNOWNS + MAX_PARAMS + 4)];
+        run_tape(&tapes.fit, &td_in, &mut o[..nu * (nu + cols)]);
+        // Rows k of `[dR/dparam | dR/dtd]`, the right-hand sides of `J dc = -dR`.
+        let (jac, rest) = o.split_at(nu * nu);
+        let (by_param, by_td) = rest.split_at(nu * np);
+        let rhs = |k: usize, c: usize| {
+            if c < np {
+                by_param[k * np + c]
+            } else {
+                by_td[k * 4 + c - np]
+            }
+        };
+        let solved = match nu {
+            1 => design_columns::<1>(d.name, jac, cols, rhs, out),
+            2 => design_columns::<2>(d.name, jac, cols, rhs, out),
+            3 => design_columns::<3>(d.name, jac, cols, rhs, out),
+            4 => design_columns::<4>(d.name, jac, cols, rhs, out),
+            5 => design_columns::<5>(d.name, jac, cols, rhs, out),
+            6 => design_columns::<6>(d.name, jac, cols, rhs, out),
+            7 => design_columns::<7>(d.name, jac, cols, rhs, out),
+            8 => design_columns::<8>(d.name, jac, cols, rhs, out),
+            n => unreachable!("{n} unknowns passed the run-time limit of {MAX_UNKNOWNS}"),
+        };
+        Some(solved)
+    }
+}
+
+/// `dc/dz = -J^-1 dR/dz`, one column per design variable, by the fit's own linear solve
+/// (`out` row-major `N x cols`).
+fn design_columns<const N: usize>(
+    family: &'static str,
+    jac: &[f64],
+    cols: usize,
+    rhs: impl Fn(usize, usize) -> f64,
+    out: &mut [f64],
+) -> Result<(), FitError> {
+    let a = SMatrix::<f64, N, N>::from_row_slice(&jac[..N * N]);
+    for c in 0..cols {
+        let b = SVector::<f64, N>::from_fn(|k, _| -rhs(k, c));
+        let col = linear_solve::<N>(family, a, b)?;
+        for i in 0..N {
+            out[i * cols + c] = col[i];
+        }
+    }
+    Ok(())
 }
 
 /// `TunedQuartic` -> `tuned-quartic`: lower-case words joined by `-` (a capital after a
@@ -742,6 +833,16 @@ impl RuntimeDecl {
             ],
             &dyn_order,
         );
+        let design = plan.design.as_ref().map(|dp| {
+            let path: Vec<_> = dp.d_path.iter().flatten().copied().collect();
+            let mut fit = flat(&plan.jacobian);
+            fit.extend(flat(&plan.d_res_dparam));
+            fit.extend(dp.d_res_dtouchdown.iter().flatten());
+            DesignTapes {
+                path: g.compile(&path, &dyn_order),
+                fit: g.compile(&fit, &td_order),
+            }
+        });
         let solve = if plan.linear {
             let mut roots = flat(&plan.jacobian);
             roots.extend(&plan.lin_b);
@@ -824,6 +925,7 @@ impl RuntimeDecl {
             path_tape,
             dyn_tape,
             partials_tape,
+            design,
             solve,
             constraints,
             end_expr,

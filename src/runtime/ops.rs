@@ -1,14 +1,14 @@
 //! A run-time family behind a [`FamilyRef`]: the same study helpers as a compiled family's
-//! (`step_metrics_of`, `mid_force_accel_of`, `optimize_fitted`, `gait_with`), with the
-//! run-time fit in place of `Family::fit`.
+//! (`step_metrics_of`, `mid_force_accel_of`, `optimize_fitted`, `gait_with`,
+//! `run_with_gradient`), with the run-time fit in place of `Family::fit`.
 
 use super::Family;
 use crate::studies::StepMetrics;
-use crate::studies::family::FamilyOps;
+use crate::studies::family::{FamilyOps, GaitWithGradient};
 use crate::studies::optimize::{
     FreeParam, Objective, OptimizeSettings, OptimizeStudyError, Optimum,
 };
-use pmb_core::gait::{Gait, GaitError, GaitOptions, gait_with};
+use pmb_core::gait::{Direction, Gait, GaitError, GaitOptions, gait_with};
 use pmb_core::stance::Workspace;
 use pmb_core::{Model, TouchDown};
 
@@ -46,6 +46,18 @@ impl FamilyOps for RuntimeOps {
             opts,
             ws,
         )
+    }
+    fn gait_gradient(
+        &self,
+        td: &TouchDown,
+        model: &Model,
+        params: &[f64],
+        opts: &GaitOptions,
+        ws: &mut Workspace,
+        directions: &[Direction],
+    ) -> Result<GaitWithGradient, GaitError> {
+        let fit = |td: &TouchDown, m: &Model| self.0.fit(td, m, params);
+        crate::studies::family::gradient_of(self, fit, td, model, params, opts, ws, directions)
     }
     fn step_metrics(
         &self,

@@ -246,6 +246,185 @@ pub struct DesignProblem {
     pub grid: usize,
 }
 
+impl Variable {
+    /// The touch-down variable of a name as the command line writes it (`theta0-deg`,
+    /// `beta0-deg`, `vy`).
+    pub fn touchdown(name: &str) -> Option<Variable> {
+        match name.trim() {
+            "theta0-deg" => Some(Variable::Theta0Deg),
+            "beta0-deg" => Some(Variable::Beta0Deg),
+            "vy" => Some(Variable::Vy),
+            _ => None,
+        }
+    }
+}
+
+/// Checks a set of decisions as one problem: no name twice, `beta0-deg` and `vy` not both
+/// (they set the same velocity), each box finite and ordered, the touch-down variables' boxes
+/// inside the touch-down's range. The message names the decision (the command line prefixes
+/// its flag).
+pub fn check_decisions(decisions: &[Decision]) -> Result<(), String> {
+    for (k, d) in decisions.iter().enumerate() {
+        if decisions[..k].iter().any(|e| e.name == d.name) {
+            return Err(format!("{}: given twice", d.name));
+        }
+        if !(d.lo.is_finite() && d.hi.is_finite() && d.lo < d.hi) {
+            return Err(format!(
+                "{}: the box [{}, {}] must be finite with LO < HI",
+                d.name,
+                Num(d.lo),
+                Num(d.hi)
+            ));
+        }
+    }
+    let has = |v: Variable| decisions.iter().any(|d| d.variable == v);
+    if has(Variable::Beta0Deg) && has(Variable::Vy) {
+        return Err(
+            "beta0-deg (at a fixed speed) and vy (at a fixed vx) set the same velocity: give one"
+                .into(),
+        );
+    }
+    let inside = |lo: f64, hi: f64, ok: &dyn Fn(f64) -> bool| ok(lo) && ok(hi);
+    for d in decisions {
+        let fits = match d.variable {
+            Variable::Theta0Deg => inside(d.lo, d.hi, &|x| x > 0.0 && x < 90.0),
+            Variable::Beta0Deg => inside(d.lo, d.hi, &|x| (0.0..90.0).contains(&x)),
+            Variable::Vy => inside(d.lo, d.hi, &|x| x <= 0.0),
+            Variable::Param(_) => true,
+        };
+        if !fits {
+            return Err(format!(
+                "{}: [{}, {}] leaves the touch-down's range (theta0-deg in (0, 90), beta0-deg in [0, 90), vy <= 0)",
+                d.name,
+                Num(d.lo),
+                Num(d.hi)
+            ));
+        }
+    }
+    Ok(())
+}
+
+impl DesignProblem {
+    /// A problem over `family` at `touchdown` (the touch-down variables not decided keep its
+    /// values), minimising `objective`: the family's default parameters, unverified gaits at
+    /// rtol 1e-10 (the answer's gait verified), 9 grid points per variable. Decisions come
+    /// from [`Self::param`] and [`Self::vary`], limits from [`Self::subject_to`]; then
+    /// [`Self::solve`].
+    ///
+    /// ```
+    /// use pmb::catalog::FamilyName;
+    /// use pmb::studies::design::{DesignProblem, Metric, Variable};
+    /// use pmb::{Model, TouchDown};
+    ///
+    /// let model = Model::PAPER;
+    /// let td = TouchDown::new(17.83f64.to_radians(), 3.0, -0.5, &model)?;
+    /// let r = DesignProblem::new(FamilyName::FreeSextic.into(), model, td, Metric::Cot)
+    ///     .param("a", -20.0, 5.0)?
+    ///     .vary(Variable::Theta0Deg, 10.0, 30.0)?
+    ///     .subject_to("step-frequency<=3.2")?
+    ///     .subject_to("knee-torque<=250")?
+    ///     .solve()?;
+    /// assert!(r.converged && r.limits.iter().all(|l| l.active));
+    /// assert_eq!(r.exact_gradients, r.gradient_evaluations);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn new(family: FamilyRef, model: Model, touchdown: TouchDown, objective: Metric) -> Self {
+        let params = family.params().1.to_vec();
+        DesignProblem {
+            family,
+            model,
+            params,
+            touchdown,
+            decisions: Vec::new(),
+            objective,
+            limits: Vec::new(),
+            options: GaitOptions::new(1e-10),
+            grid: 9,
+        }
+    }
+
+    fn decide(
+        mut self,
+        name: &str,
+        variable: Variable,
+        lo: f64,
+        hi: f64,
+    ) -> Result<Self, DesignError> {
+        self.decisions.push(Decision {
+            name: name.to_string(),
+            variable,
+            lo,
+            hi,
+        });
+        check_decisions(&self.decisions).map_err(DesignError::Setup)?;
+        Ok(self)
+    }
+
+    /// Decides the family's parameter `name` in `[lo, hi]`.
+    pub fn param(self, name: &str, lo: f64, hi: f64) -> Result<Self, DesignError> {
+        let names = self.family.params().0;
+        let i = names.iter().position(|n| *n == name).ok_or_else(|| {
+            DesignError::Setup(format!(
+                "{name}: no such parameter (the family has: {})",
+                if names.is_empty() {
+                    "none".to_string()
+                } else {
+                    names.join(", ")
+                }
+            ))
+        })?;
+        self.decide(name, Variable::Param(i), lo, hi)
+    }
+
+    /// Decides a touch-down variable in `[lo, hi]` (deg for the angles, m/s for `vy`).
+    pub fn vary(self, variable: Variable, lo: f64, hi: f64) -> Result<Self, DesignError> {
+        let name = match variable {
+            Variable::Theta0Deg => "theta0-deg",
+            Variable::Beta0Deg => "beta0-deg",
+            Variable::Vy => "vy",
+            Variable::Param(_) => {
+                return Err(DesignError::Setup(
+                    "a family parameter is decided by name with `param`".into(),
+                ));
+            }
+        };
+        self.decide(name, variable, lo, hi)
+    }
+
+    /// Adds a limit as the command line writes it (`knee-torque<=300`).
+    pub fn subject_to(mut self, limit: &str) -> Result<Self, DesignError> {
+        self.limits
+            .push(Limit::parse(limit).map_err(DesignError::Setup)?);
+        Ok(self)
+    }
+
+    /// Holds a parameter not decided at `value` (its default otherwise).
+    pub fn hold(mut self, name: &str, value: f64) -> Result<Self, DesignError> {
+        let names = self.family.params().0;
+        let i = names
+            .iter()
+            .position(|n| *n == name)
+            .ok_or_else(|| DesignError::Setup(format!("{name}: no such parameter")))?;
+        self.params[i] = value;
+        Ok(self)
+    }
+
+    /// The gait options (tolerance, planner, leg).
+    pub fn with_options(self, options: GaitOptions) -> Self {
+        DesignProblem { options, ..self }
+    }
+
+    /// Grid points per decision variable of the global phase.
+    pub fn with_grid(self, grid: usize) -> Self {
+        DesignProblem { grid, ..self }
+    }
+
+    /// [`solve`] without progress.
+    pub fn solve(&self) -> Result<DesignResult, DesignError> {
+        solve(self, &|_| {})
+    }
+}
+
 /// How well every limit must hold at the returned point, relative to the limit.
 pub const LIMIT_RTOL: f64 = 1e-9;
 /// The central-difference step in the box-scaled variables (each in [0, 1]).

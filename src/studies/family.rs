@@ -75,6 +75,27 @@ impl FamilyKind {
 /// A gait and its exact derivatives along the directions asked for, or why there are none.
 pub type GaitWithGradient = (Gait, Result<Vec<GaitDerivative>, NoGradient>);
 
+/// [`FamilyOps::gait_gradient`] of a path family fitted by `fit`: a 3D step has no exact
+/// gradient (its gait as [`FamilyOps::gait`] plans it), a planar one [`run_with_gradient`].
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn gradient_of<P: pmb_core::model::FittedPath>(
+    ops: &dyn FamilyOps,
+    fit: impl FnOnce(&TouchDown, &Model) -> Result<P, pmb_core::FitError>,
+    td: &TouchDown,
+    model: &Model,
+    params: &[f64],
+    opts: &GaitOptions,
+    ws: &mut Workspace,
+    directions: &[Direction],
+) -> Result<GaitWithGradient, GaitError> {
+    if opts.lateral.is_some() {
+        let gait = ops.gait(td, model, params, opts, ws)?;
+        return Ok((gait, Err(NoGradient::NotSymmetric)));
+    }
+    let family = fit(td, model)?;
+    run_with_gradient(&family, td, model, opts, ws, directions)
+}
+
 /// What a family must do to be swept, optimised, scanned and run from the command line.
 /// Implemented for every `family!` type by [`FamilyRef::compiled`]; implement it yourself
 /// only for a family that is not a path (SLIP is the one such family here).
@@ -116,7 +137,7 @@ pub trait FamilyOps: Send + Sync {
     ) -> Result<Gait, GaitError>;
     /// [`Self::gait`] with the exact derivatives of its metrics along `directions`
     /// (docs/model.md "Exact gradients of a design"), or why there are none; the default
-    /// has none (SLIP, the take-off quintic, families declared at run time).
+    /// has none (SLIP, the take-off quintic).
     fn gait_gradient(
         &self,
         td: &TouchDown,
@@ -384,14 +405,8 @@ impl<F: Family> FamilyOps for Compiled<F> {
         ws: &mut Workspace,
         directions: &[Direction],
     ) -> Result<GaitWithGradient, GaitError> {
-        if opts.lateral.is_some() {
-            return Ok((
-                self.gait(td, model, params, opts, ws)?,
-                Err(NoGradient::NotSymmetric),
-            ));
-        }
-        let family = F::fit(td, model, params)?;
-        run_with_gradient(&family, td, model, opts, ws, directions)
+        let fit = |td: &TouchDown, m: &Model| F::fit(td, m, params);
+        gradient_of(self, fit, td, model, params, opts, ws, directions)
     }
     fn step_metrics(
         &self,

@@ -4,9 +4,7 @@
 //! tuned quartic's knee torque over the paper's touch-down grid.
 
 use crate::catalog::FamilyName;
-use crate::studies::design::{
-    Decision, DesignError, DesignProblem, DesignResult, Limit, Metric, Variable, solve,
-};
+use crate::studies::design::{DesignError, DesignProblem, DesignResult, Metric, Variable, solve};
 use crate::studies::paper::table1;
 use crate::studies::sweep::{SweepError, SweepResult, SweepSpec, run_sweep};
 use pmb_core::gait::{Gait, GaitError, GaitOptions};
@@ -31,33 +29,14 @@ pub fn free_sextic_design(
     opts: &GaitOptions,
     limits: &[&str],
 ) -> Result<DesignProblem, String> {
-    Ok(DesignProblem {
-        family: FamilyName::FreeSextic.into(),
-        model: *model,
-        params: vec![0.0],
-        touchdown: *td,
-        decisions: vec![
-            Decision {
-                name: "a".into(),
-                variable: Variable::Param(0),
-                lo: A_BOX.0,
-                hi: A_BOX.1,
-            },
-            Decision {
-                name: "theta0-deg".into(),
-                variable: Variable::Theta0Deg,
-                lo: THETA0_BOX_DEG.0,
-                hi: THETA0_BOX_DEG.1,
-            },
-        ],
-        objective: Metric::Cot,
-        limits: limits
-            .iter()
-            .map(|l| Limit::parse(l))
-            .collect::<Result<Vec<_>, _>>()?,
-        options: *opts,
-        grid: 9,
-    })
+    let mut p = DesignProblem::new(FamilyName::FreeSextic.into(), *model, *td, Metric::Cot)
+        .param("a", A_BOX.0, A_BOX.1)
+        .and_then(|p| p.vary(Variable::Theta0Deg, THETA0_BOX_DEG.0, THETA0_BOX_DEG.1))
+        .map_err(|e| e.to_string())?;
+    for l in limits {
+        p = p.subject_to(l).map_err(|e| e.to_string())?;
+    }
+    Ok(p.with_options(*opts).with_grid(9))
 }
 
 /// What the section shows.

@@ -435,3 +435,41 @@ fn the_run_time_circle_fits_in_closed_form_as_compiled() {
         );
     }
 }
+
+/// The design partials a run-time family's tapes give (`path_partials`, `design_sensitivity`)
+/// are its compiled twin's: the same plan, lowered the same way, solved by the same linear
+/// solve (to 1e-13 relative), for a family with a parameter and for the circle's closed form.
+#[test]
+fn run_time_design_partials_are_the_compiled_ones() {
+    fn check<F: Family>(file: &str, params: &[f64]) {
+        let (td, model, _) = reference();
+        let compiled = F::fit(&td, &model, params).unwrap();
+        let declared = runtime(file).fit(&td, &model, params).unwrap();
+        let n = F::UNKNOWNS.len() + F::PARAMS.len();
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-13 * a.abs().max(b.abs()).max(1e-300);
+        for x in [td.x0, -0.1, 0.0, 0.2] {
+            let (mut a, mut b) = (vec![Default::default(); n], vec![Default::default(); n]);
+            assert!(FittedPath::path_partials(&compiled, x, &mut a));
+            assert!(declared.path_partials(x, &mut b));
+            assert_eq!(a, b, "{file}: path partials at x = {x}");
+        }
+        let cols = F::PARAMS.len() + 4;
+        let (mut a, mut b) = (
+            vec![0.0; F::UNKNOWNS.len() * cols],
+            vec![0.0; F::UNKNOWNS.len() * cols],
+        );
+        FittedPath::design_sensitivity(&compiled, &td, &model, &mut a)
+            .unwrap()
+            .unwrap();
+        declared
+            .design_sensitivity(&td, &model, &mut b)
+            .unwrap()
+            .unwrap();
+        for (k, (x, y)) in a.iter().zip(&b).enumerate() {
+            assert!(close(*x, *y), "{file}: sensitivity entry {k}: {x} vs {y}");
+        }
+    }
+    check::<pmb::families::FreeSextic>("free-sextic", &[-12.0]);
+    check::<pmb::families::Circle>("circle", &[]);
+    check::<pmb::families::TunedQuartic>("tuned-quartic", &[]);
+}

@@ -271,8 +271,8 @@ fn the_command_reports_the_design_and_refuses_bad_problems() {
     assert!(v["gait"]["max_knee_torque_nm"].as_f64().unwrap() <= 250.0 * (1.0 + 1e-9));
     assert_eq!(v["gradients"], "exact");
     assert_eq!(v["exact_gradients"], v["gradient_evaluations"]);
-    // The same family declared at run time has no design partials: its gradients are
-    // differenced, it says why, and it lands on the same design.
+    // The same family declared at run time: its tapes carry the same design partials, so
+    // its gradients are exact too and it lands on the same design.
     let file = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/examples/families/free-sextic.family"
@@ -282,13 +282,29 @@ fn the_command_reports_the_design_and_refuses_bad_problems() {
     let out = pmb(&declared);
     assert!(out.status.success(), "{}", stderr(&out));
     let w = json(&out);
+    assert_eq!(w["gradients"], "exact", "{w}");
+    for name in ["a", "theta0-deg"] {
+        let (x, y) = (
+            w["optimum"][name].as_f64().unwrap(),
+            v["optimum"][name].as_f64().unwrap(),
+        );
+        assert!(
+            (x - y).abs() <= 1e-9 * y.abs(),
+            "{name}: declared {x}, compiled {y}"
+        );
+    }
+    // Planned in time, the stance has no sensitivities: the gradients are differenced, the
+    // answer says why, and it lands on the same design.
+    let out = pmb(&[&args[..], &["--method", "time"]].concat());
+    assert!(out.status.success(), "{}", stderr(&out));
+    let w = json(&out);
     assert_eq!(w["gradients"], "central-differences", "{w}");
     assert_eq!(w["exact_gradients"], 0);
     assert!(
         w["differenced_because"]
             .as_str()
             .unwrap()
-            .contains("design partials")
+            .contains("planned in time")
     );
     for name in ["a", "theta0-deg"] {
         let (x, y) = (

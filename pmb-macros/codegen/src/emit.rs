@@ -7,7 +7,7 @@
 //! (`::pmb_core` unless `crate = <path>;` says otherwise, `$crate::core` through `pmb::family!`).
 
 use crate::parse::{Cmp, Header};
-use crate::plan::{ClosedForm, End, Plan};
+use crate::plan::{ClosedForm, DesignPartials, End, Plan};
 use crate::sym::NodeId;
 use proc_macro2::{Literal, Span, TokenStream};
 use quote::{format_ident, quote, quote_spanned};
@@ -184,7 +184,12 @@ pub fn emit(plan: &Plan) -> syn::Result<TokenStream> {
 
 /// [`emit`] with the limit as a parameter (tests).
 pub fn emit_within(plan: &Plan, limit: usize) -> syn::Result<TokenStream> {
-    let out = emit_unbounded(plan);
+    // Without the design partials when they alone would pass the limit: the family
+    // compiles, and a design differences its gradients.
+    let mut out = emit_unbounded(plan, true);
+    if token_count(&out) > limit && plan.design.is_some() {
+        out = emit_unbounded(plan, false);
+    }
     let n = token_count(&out);
     if n > limit {
         return Err(plan.decl.path.sp.error(format!(
@@ -194,7 +199,7 @@ pub fn emit_within(plan: &Plan, limit: usize) -> syn::Result<TokenStream> {
     Ok(out)
 }
 
-fn emit_unbounded(plan: &Plan) -> TokenStream {
+fn emit_unbounded(plan: &Plan, with_design: bool) -> TokenStream {
     let krate = &plan.decl.header.krate;
     let d = &plan.decl;
     let name = &d.header.name;
@@ -244,7 +249,7 @@ fn emit_unbounded(plan: &Plan) -> TokenStream {
 
     let consts = consts(plan);
     let fit = fit(plan);
-    let methods = methods(plan);
+    let methods = methods(plan, with_design);
 
     // A fitted end (`end: x = <expression>`) is a third field, set by the fit.
     let fitted_end = matches!(plan.end, End::AtExpr(_));
@@ -672,7 +677,60 @@ fn accept_root(plan: &Plan) -> TokenStream {
     }
 }
 
-fn methods(plan: &Plan) -> TokenStream {
+/// `path_partials` (d/dz of the path and its x-derivatives, z the unknowns then the
+/// parameters) and `touchdown_sensitivity` (d coef / d(x0, y0, vx0, vy0) = -J^-1 dR/dtd).
+fn design_methods(plan: &Plan, dp: &DesignPartials) -> (TokenStream, TokenStream) {
+    let krate = &plan.decl.header.krate;
+    let nu = plan.unknowns.len();
+    let n = lit_usize(nu);
+    let own = || Symbols::new(plan, |i| quote!(self.coef[#i]), |j| quote!(self.params[#j]));
+    // path_partials: d/dz of p .. p'''' (z = the unknowns, then the parameters).
+    let roots: Vec<NodeId> = dp.d_path.iter().flatten().copied().collect();
+    let (lets, e) = own().with("x", quote!(x)).emit(plan, &roots, "__pmb_t");
+    let rows = e.chunks(5).enumerate().map(|(i, c)| {
+        let i = lit_usize(i);
+        let (y, dy, d2y, d3y, d4y) = (&c[0], &c[1], &c[2], &c[3], &c[4]);
+        quote! {
+            out[#i] = #krate::PathDerivs { y: #y, dy: #dy, d2y: #d2y, d3y: #d3y, d4y: #d4y };
+        }
+    });
+    let path_partials = quote! {
+        fn path_partials(&self, x: f64, out: &mut [#krate::PathDerivs]) -> bool {
+            #(#lets)*
+            #(#rows)*
+            true
+        }
+    };
+
+    // touchdown_sensitivity: d coef / d(x0, y0, vx0, vy0) = -J^-1 dR/dtd.
+    let mut roots = flat(&plan.jacobian);
+    roots.extend(dp.d_res_dtouchdown.iter().flatten());
+    let (lets, e) = own().touchdown().emit(plan, &roots, "__pmb_t");
+    let (j, dt) = e.split_at(nu * nu);
+    let (jlets, j) = bind(j, "__pmb_j");
+    let (dlets, dt) = bind(dt, "__pmb_dt");
+    let touchdown_sensitivity = quote! {
+        fn touchdown_sensitivity(
+            &self,
+            td: &#krate::TouchDown,
+            model: &#krate::Model,
+            out: &mut [f64],
+        ) -> ::core::option::Option<::core::result::Result<(), #krate::FitError>> {
+            #(#lets)*
+            #jlets
+            #dlets
+            let __pmb_j = #krate::nalgebra::SMatrix::<f64, #n, #n>::from_row_slice(&[#(#j),*]);
+            let __pmb_dt = #krate::nalgebra::SMatrix::<f64, #n, 4>::from_row_slice(&[#(#dt),*]);
+            ::core::option::Option::Some(
+                #krate::model::fit::sensitivity::<#n, 4>(Self::NAME, __pmb_j, __pmb_dt, out),
+            )
+        }
+    };
+
+    (path_partials, touchdown_sensitivity)
+}
+
+fn methods(plan: &Plan, with_design: bool) -> TokenStream {
     let krate = &plan.decl.header.krate;
     let nu = plan.unknowns.len();
     let n = lit_usize(nu);
@@ -847,47 +905,11 @@ fn methods(plan: &Plan) -> TokenStream {
         }
     };
 
-    // path_partials: d/dz of p .. p'''' (z = the unknowns, then the parameters).
-    let roots: Vec<NodeId> = plan.d_path.iter().flatten().copied().collect();
-    let (lets, e) = own().with("x", quote!(x)).emit(plan, &roots, "__pmb_t");
-    let rows = e.chunks(5).enumerate().map(|(i, c)| {
-        let i = lit_usize(i);
-        let (y, dy, d2y, d3y, d4y) = (&c[0], &c[1], &c[2], &c[3], &c[4]);
-        quote! {
-            out[#i] = #krate::PathDerivs { y: #y, dy: #dy, d2y: #d2y, d3y: #d3y, d4y: #d4y };
-        }
-    });
-    let path_partials = quote! {
-        fn path_partials(&self, x: f64, out: &mut [#krate::PathDerivs]) -> bool {
-            #(#lets)*
-            #(#rows)*
-            true
-        }
-    };
-
-    // touchdown_sensitivity: d coef / d(x0, y0, vx0, vy0) = -J^-1 dR/dtd.
-    let mut roots = flat(&plan.jacobian);
-    roots.extend(plan.d_res_dtouchdown.iter().flatten());
-    let (lets, e) = own().touchdown().emit(plan, &roots, "__pmb_t");
-    let (j, dt) = e.split_at(nu * nu);
-    let (jlets, j) = bind(j, "__pmb_j");
-    let (dlets, dt) = bind(dt, "__pmb_dt");
-    let touchdown_sensitivity = quote! {
-        fn touchdown_sensitivity(
-            &self,
-            td: &#krate::TouchDown,
-            model: &#krate::Model,
-            out: &mut [f64],
-        ) -> ::core::option::Option<::core::result::Result<(), #krate::FitError>> {
-            #(#lets)*
-            #jlets
-            #dlets
-            let __pmb_j = #krate::nalgebra::SMatrix::<f64, #n, #n>::from_row_slice(&[#(#j),*]);
-            let __pmb_dt = #krate::nalgebra::SMatrix::<f64, #n, 4>::from_row_slice(&[#(#dt),*]);
-            ::core::option::Option::Some(
-                #krate::model::fit::sensitivity::<#n, 4>(Self::NAME, __pmb_j, __pmb_dt, out),
-            )
-        }
+    // The design partials, when the plan has them and `with_design` (else the trait's
+    // defaults say they are not provided).
+    let (path_partials, touchdown_sensitivity) = match (&plan.design, with_design) {
+        (Some(dp), true) => design_methods(plan, dp),
+        _ => (TokenStream::new(), TokenStream::new()),
     };
 
     let stance_end = if matches!(plan.end, End::AtExpr(_)) {

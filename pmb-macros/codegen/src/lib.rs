@@ -394,6 +394,15 @@ mod tests {
         );
         let p = Plan::from_tokens(src.parse().unwrap()).expect("within the limit");
         assert!(p.graph.size() <= plan::GRAPH_LIMIT);
+        // Its design partials would pass the budget: it compiles without them.
+        assert!(p.design.is_none());
+        let src = format!(
+            "pub F {{ path: y = a*{} + b, unknowns: a, b, params: {}, fit: position, velocity }}",
+            factors[..4].join("*"),
+            params[..4].join(", ")
+        );
+        let p = Plan::from_tokens(src.parse().unwrap()).expect("within the limit");
+        assert!(p.design.is_some() && p.graph.size() <= plan::GRAPH_LIMIT);
     }
 
     /// `0/0` and `0*ln(-1)` used to fold to 0 silently: a constant that is not finite, or a
@@ -739,12 +748,23 @@ mod tests {
         assert!(e.contains("singular (rank 11 of 12)"), "{e}");
     }
 
-    /// The emitted code has its own limit (a backstop behind the graph's).
+    /// The emitted code has its own limit (a backstop behind the graph's); just over it, the
+    /// family is emitted without its design partials (a design then differences its
+    /// gradients), and below that it is refused.
     #[test]
     fn emitted_code_over_its_limit_is_refused_at_the_path() {
         let p = Plan::from_tokens(circle()).unwrap();
-        let n = emit::token_count(&emit::emit(&p).unwrap());
-        assert!(n < emit::EMIT_LIMIT / 10, "{n}");
+        let full = emit::emit(&p).unwrap();
+        let m = emit::token_count(&full);
+        assert!(m < emit::EMIT_LIMIT / 10, "{m}");
+        assert!(full.to_string().contains("path_partials"));
+        let lean = emit::emit_within(&p, m - 1).unwrap();
+        let n = emit::token_count(&lean);
+        assert!(
+            n < m && !lean.to_string().contains("path_partials"),
+            "{n} of {m}"
+        );
+        assert!(!lean.to_string().contains("touchdown_sensitivity"));
         let e = emit::emit_within(&p, n - 1).unwrap_err().to_string();
         assert_eq!(
             e,

@@ -93,11 +93,9 @@ pub struct Plan {
     pub jacobian: Vec<Vec<NodeId>>,
     /// `dR_k / dparam_j`, indexed `[k][j]`.
     pub d_res_dparam: Vec<Vec<NodeId>>,
-    /// `dR_k / d(x0, y0, vx0, vy0)`, indexed `[k][0..4]` (the fit's touch-down sensitivity).
-    pub d_res_dtouchdown: Vec<[NodeId; 4]>,
-    /// `d/dz` of `p .. p''''`, `z` the unknowns then the parameters (the design derivatives of
-    /// the path, docs/model.md "Exact gradients of a design").
-    pub d_path: Vec<[NodeId; 5]>,
+    /// The design partials, unless building them would pass the graph's budget (then the
+    /// family compiles without them and a design differences its gradients).
+    pub design: Option<DesignPartials>,
     /// Every `dR/dcoef` is free of the unknowns: one linear solve `J z = lin_b`.
     pub linear: bool,
     /// `-R` at unknowns = 0 (the right-hand side of the linear fit).
@@ -112,6 +110,16 @@ pub struct Plan {
     /// triangular (see [`ClosedForm`]); `None` for a linear family and for conditions
     /// that are not (those are fitted by damped Newton only).
     pub closed_form: Option<ClosedForm>,
+}
+
+/// The derivatives a design's exact gradients read (docs/model.md "Exact gradients of a
+/// design").
+#[derive(Clone, Debug)]
+pub struct DesignPartials {
+    /// `d/dz` of the path and its x-derivatives, `z` the unknowns then the parameters.
+    pub d_path: Vec<[NodeId; 5]>,
+    /// `dR_k / d(x0, y0, vx0, vy0)`, indexed `[k][0..4]` (the fit's touch-down sensitivity).
+    pub d_res_dtouchdown: Vec<[NodeId; 4]>,
 }
 
 /// The most candidate roots a closed-form fit may have (the product of its `±` choices).
@@ -334,11 +342,6 @@ impl Plan {
 
         let d_xdd_dcoef: Vec<NodeId> = unknowns.iter().map(|u| g.diff(xdd, u)).collect();
         let d_force_dcoef: Vec<NodeId> = unknowns.iter().map(|u| g.diff(force, u)).collect();
-        let d_path: Vec<[NodeId; 5]> = unknowns
-            .iter()
-            .chain(&params)
-            .map(|z| p.map(|pk| g.diff(pk, z)))
-            .collect();
         within_limit!("the partials in the unknowns");
 
         // Residuals of the conditions.
@@ -376,10 +379,6 @@ impl Plan {
         let d_res_dparam: Vec<Vec<NodeId>> = residuals
             .iter()
             .map(|&rk| params.iter().map(|q| g.diff(rk, q)).collect())
-            .collect();
-        let d_res_dtouchdown: Vec<[NodeId; 4]> = residuals
-            .iter()
-            .map(|&rk| ["x0", "y0", "vx0", "vy0"].map(|v| g.diff(rk, v)))
             .collect();
         within_limit!("the residuals, their Jacobian and sensitivities");
         let linear = jacobian
@@ -467,6 +466,30 @@ impl Plan {
             }
         };
 
+        // The design partials last, on a copy of the graph: a family whose partials would
+        // pass the budget keeps its expansion without them rather than becoming an error.
+        let design = {
+            let mut trial = g.clone();
+            let d_path: Vec<[NodeId; 5]> = unknowns
+                .iter()
+                .chain(&params)
+                .map(|z| p.map(|pk| trial.diff(pk, z)))
+                .collect();
+            let d_res_dtouchdown: Vec<[NodeId; 4]> = residuals
+                .iter()
+                .map(|&rk| ["x0", "y0", "vx0", "vy0"].map(|v| trial.diff(rk, v)))
+                .collect();
+            if trial.exhausted() {
+                None
+            } else {
+                g = trial;
+                Some(DesignPartials {
+                    d_path,
+                    d_res_dtouchdown,
+                })
+            }
+        };
+
         Ok(Plan {
             graph: g,
             name: decl.header.name.to_string(),
@@ -495,8 +518,7 @@ impl Plan {
             sides,
             jacobian,
             d_res_dparam,
-            d_res_dtouchdown,
-            d_path,
+            design,
             linear,
             lin_b,
             even,

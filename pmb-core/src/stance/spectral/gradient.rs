@@ -78,8 +78,7 @@ pub struct KneeAt {
 /// Why a gait has no exact design derivatives (the caller falls back to differences).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum NoGradient {
-    /// The family provides no design partials of its path (a hand-written reference, a
-    /// family declared at run time).
+    /// The family provides no design partials of its path (a hand-written reference).
     NotProvided,
     /// The fit's sensitivity could not be formed (a singular Jacobian at the fit).
     SingularFit,
