@@ -5,10 +5,12 @@
 //! `touchdown.rs` holds the geometry ([`Lateral`], what a gait asks beyond the planar
 //! touch-down; [`SpaceTouchDown`], the touch-down in 3D and the planar frame its family is
 //! fitted in) and the errors; `stance.rs` the planner; `periodic.rs` the foot azimuth of
-//! straight running on alternating feet.
+//! straight running on alternating feet; `radial.rs` the same stance solved spectrally in the distance
+//! from the foot, the time planner's cross-check.
 
 mod heading;
 mod periodic;
+pub mod radial;
 mod stance;
 mod touchdown;
 

@@ -430,3 +430,150 @@ fn the_knee_reads_the_3d_stance_along_its_leg() {
     );
     assert!(rel(best, k.max_knee_torque_nm) < 1e-4, "{best} vs {k:?}");
 }
+
+/// The stance solved in `rho` (`radial::measure`) against the time planner at rtol 1e-12, on
+/// both sides and at several foot placements: every number of [`SpaceMeasured`] to 1e-9
+/// relative (the times of the force maxima are not compared: a symmetric pair's time is
+/// defined only up to the mirror, and the maximum is flat), the take-off state to 1e-9 of the
+/// touch-down speed, `h` conserved by construction.
+#[test]
+fn the_stance_solved_in_rho_agrees_with_the_time_planner() {
+    fn check<F: Family>(params: &[f64], vz0: f64, phi_deg: f64) {
+        let (td, model) = reference();
+        let lat = Lateral {
+            vz0,
+            foot_azimuth: phi_deg.to_radians(),
+        };
+        let std = SpaceTouchDown::new(&td, &lat, &model).unwrap();
+        let (ftd, fm) = std.fit_frame(&model);
+        let fam = F::fit(&ftd, &fm, params).unwrap();
+        let opts = StanceOptions {
+            rtol: 1e-12,
+            ..StanceOptions::default()
+        };
+        let time = measure(&fam, &std, &model, &opts, &mut Workspace::new()).unwrap();
+        let spectral = radial::measure(&fam, &std, &model, 1e-12)
+            .unwrap_or_else(|why| panic!("{} vz {vz0} phi {phi_deg}: {why:?}", F::NAME));
+        let name = format!("{} vz0 {vz0} phi0 {phi_deg} deg", F::NAME);
+        let mut worst = 0.0f64;
+        for (what, a, b, scale) in [
+            (
+                "stance time",
+                spectral.stance_time_s,
+                time.stance_time_s,
+                time.stance_time_s,
+            ),
+            (
+                "mid time",
+                spectral.mid_time_s,
+                time.mid_time_s,
+                time.stance_time_s,
+            ),
+            (
+                "max force",
+                spectral.max_force_n,
+                time.max_force_n,
+                time.max_force_n,
+            ),
+            (
+                "mid force",
+                spectral.mid_force_n,
+                time.mid_force_n,
+                time.max_force_n,
+            ),
+            (
+                "start force",
+                spectral.start_force_n,
+                time.start_force_n,
+                time.max_force_n,
+            ),
+            (
+                "end force",
+                spectral.end_force_n,
+                time.end_force_n,
+                time.max_force_n,
+            ),
+            ("work", spectral.work_j, time.work_j, time.work_j),
+            (
+                "peak power",
+                spectral.peak_power_w,
+                time.peak_power_w,
+                time.peak_power_w,
+            ),
+            (
+                "friction",
+                spectral.max_friction_ratio,
+                time.max_friction_ratio,
+                time.max_friction_ratio,
+            ),
+            ("rho min", spectral.rho_min_m, time.rho_min_m, std.rho0),
+            (
+                "sweep",
+                spectral.dpsi_rad.unwrap(),
+                time.dpsi_rad.unwrap(),
+                1.0,
+            ),
+            (
+                "vertical impulse",
+                spectral.vertical_impulse_ns,
+                time.vertical_impulse_ns,
+                time.vertical_impulse_ns,
+            ),
+            (
+                "horizontal impulse",
+                spectral.horizontal_impulse_ns,
+                time.horizontal_impulse_ns,
+                time.vertical_impulse_ns,
+            ),
+            (
+                "lateral impulse",
+                spectral.lateral_impulse_ns,
+                time.lateral_impulse_ns,
+                time.vertical_impulse_ns,
+            ),
+            (
+                "x time integral",
+                spectral.x_time_integral_m_s,
+                time.x_time_integral_m_s,
+                std.rho0 * time.stance_time_s,
+            ),
+            ("take-off x", spectral.takeoff.x, time.takeoff.x, std.rho0),
+            ("take-off z", spectral.takeoff.z, time.takeoff.z, std.rho0),
+            ("take-off y", spectral.takeoff.y, time.takeoff.y, std.rho0),
+            ("take-off vx", spectral.takeoff.vx, time.takeoff.vx, 3.0),
+            ("take-off vy", spectral.takeoff.vy, time.takeoff.vy, 3.0),
+            ("take-off vz", spectral.takeoff.vz, time.takeoff.vz, 3.0),
+        ] {
+            assert!(
+                (a - b).abs() <= 1e-9 * scale.abs(),
+                "{name}: {what} in rho {a:e}, in time {b:e} (off by {:.1e} of the scale)",
+                (a - b).abs() / scale.abs()
+            );
+            worst = worst.max((a - b).abs() / scale.abs());
+        }
+        assert_eq!(spectral.humps, time.humps, "{name}: humps");
+        eprintln!("{name}: worst {worst:.1e}");
+    }
+    for (vz0, phi) in [(0.1, 12.82), (0.2, 20.0), (-0.15, -10.0), (0.1, 5.0)] {
+        check::<HandTunedQuartic>(&[], vz0, phi);
+    }
+    check::<HandFreeSextic>(&[-12.0], 0.1, 12.82);
+    check::<HandFreeSextic>(&[-20.0], 0.2, 15.0);
+}
+
+/// Where the COM passes too near the foot the stance in `rho` steps aside for the time planner,
+/// as it does for a family that does not end at the mirror point.
+#[test]
+fn the_stance_in_rho_refuses_a_pass_near_the_foot() {
+    let (td, model) = reference();
+    let lat = Lateral {
+        vz0: 0.0,
+        foot_azimuth: 0.0,
+    };
+    let std = SpaceTouchDown::new(&td, &lat, &model).unwrap();
+    let fam = HandTunedQuartic::fit(&td, &model, &[]).unwrap();
+    assert_eq!(
+        radial::measure(&fam, &std, &model, 1e-10),
+        Err(radial::RadialFallback::NearFoot)
+    );
+}
