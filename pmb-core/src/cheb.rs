@@ -491,6 +491,14 @@ pub fn grid(level: usize) -> &'static Grid {
     GRIDS[level].get_or_init(|| Grid::build(DEGREES[level]))
 }
 
+/// The relative size below which the trailing Chebyshev coefficients of a solve at `rtol`
+/// count as resolved: a tenth of the requested tolerance, but no less than `1e-14`
+/// (rounding: coefficients plateau near `1e-16` times the largest, amplified by the degree).
+/// The planners in x and in rho both use it.
+pub fn chop_tolerance(rtol: f64) -> f64 {
+    (0.1 * rtol).max(1e-14)
+}
+
 /// Whether a Chebyshev series is resolved to `tol` relative to its largest coefficient: its
 /// last three coefficients (three, so that an even or odd function's zero coefficients cannot
 /// pass alone) all lie below `tol * max |c_k|` (a simplified form of chebfun's `standardChop`).

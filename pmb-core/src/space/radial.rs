@@ -18,11 +18,10 @@
 
 use super::stance::{SpaceMeasured, SpaceTakeOff};
 use super::touchdown::SpaceTouchDown;
-use crate::cheb::{self, DEGREES, Grid};
+use crate::cheb::{self, DEGREES, Grid, chop_tolerance};
 use crate::metrics::{Extremum, HUMP_THRESHOLD, Profile, count_humps};
 use crate::model::{FittedPath, Model, StanceEnd};
 use crate::optimize::{brent_root, maximize_bounded, minimize_bounded};
-use crate::stance::spectral::{chop_tolerance, first_degree};
 
 /// The smallest lower bound `|h| / |v_h0|` of the closest approach, relative to `rho0`, the
 /// planner takes: nearer the foot the `h^2 / rho^3` term varies too fast for a polynomial on
@@ -106,10 +105,8 @@ pub fn measure<F: FittedPath>(
         return Err(RadialFallback::NearFoot);
     }
     let tol = chop_tolerance(rtol);
-    let first = DEGREES
-        .iter()
-        .position(|&d| d == first_degree(rtol).max(32))
-        .unwrap_or(0);
+    // From degree 32: below it the h^2 / rho^3 term is not resolved on the paper's touch-downs.
+    let first = DEGREES.iter().position(|&d| d == 32).unwrap_or(0);
     let mut solved = None;
     for level in first..DEGREES.len() {
         match solve(fam, td, &m, lo, level, tol) {

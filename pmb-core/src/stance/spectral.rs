@@ -73,12 +73,7 @@ impl Fallback {
     }
 }
 
-/// The relative size below which the trailing Chebyshev coefficients count as resolved:
-/// a tenth of the requested tolerance, but no less than `1e-14` (rounding: coefficients
-/// plateau near `1e-16` times the largest, amplified by the degree).
-pub fn chop_tolerance(rtol: f64) -> f64 {
-    (0.1 * rtol).max(1e-14)
-}
+pub use crate::cheb::chop_tolerance;
 
 /// The degree the adaptive solve starts from: the lowest, 16, for tolerances down to 1e-9,
 /// 24 below. A function of the tolerance only, so that a gait's answer never depends on the
