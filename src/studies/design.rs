@@ -562,6 +562,18 @@ struct Evaluator<'a> {
 }
 
 impl<'a> Evaluator<'a> {
+    fn new(problem: &'a DesignProblem) -> Self {
+        Evaluator {
+            problem,
+            ws: Workspace::new(),
+            gaits: 0,
+            gradients: 0,
+            exact: 0,
+            why_differenced: None,
+            cache: None,
+        }
+    }
+
     fn decode(&self, u: &[f64]) -> (TouchDown, Vec<f64>) {
         let p = self.problem;
         let mut params = p.params.clone();
@@ -723,6 +735,39 @@ fn violation(c: &[f64]) -> f64 {
 /// What an infeasible trial point returns to the solver: far worse than any feasible one.
 const PENALTY: f64 = 1e3;
 
+impl DesignProblem {
+    /// The problem as every trial point is evaluated: unverified gaits without a series, with
+    /// the default leg where a metric needs a knee, and the leg a limit (a point it cannot
+    /// carry is infeasible).
+    fn as_evaluated(&self) -> DesignProblem {
+        let needs_leg = std::iter::once(self.objective)
+            .chain(self.limits.iter().map(|l| l.metric))
+            .any(Metric::needs_leg);
+        let mut options = self.options;
+        options.verify = false;
+        options.series = None;
+        if needs_leg && options.leg.is_none() {
+            options.leg = Some(pmb_core::leg::Leg::DEFAULT);
+        }
+        options.leg_required = true;
+        DesignProblem {
+            options,
+            ..self.clone()
+        }
+    }
+
+    /// What the solver sees at a point `u` of the box-scaled variables (each in `[0, 1]`):
+    /// the objective's and the limits' values (`None` where no gait is planned), their
+    /// derivatives in each `u_i` (`[i][k]`: variable `i`, value `k`), and whether those are
+    /// exact (else central differences).
+    pub fn gradient_at(&self, u: &[f64]) -> (Option<Vec<f64>>, Vec<Vec<f64>>, bool) {
+        let local = self.as_evaluated();
+        let mut ev = Evaluator::new(&local);
+        let (v, d) = ev.with_gradient(u);
+        (v, d, ev.exact == 1)
+    }
+}
+
 /// Solves the design problem: a grid of `grid^n` points (capped at 4096), the best
 /// [`STARTS`] of them (feasible by objective, then by least violation) refined by SLSQP, the
 /// best feasible answer verified and explained (multipliers, KKT residual).
@@ -737,30 +782,9 @@ pub fn solve(
             "nothing to decide: give at least one --param NAME=LO:HI or --vary NAME=LO:HI".into(),
         ));
     }
-    let needs_leg = std::iter::once(problem.objective)
-        .chain(problem.limits.iter().map(|l| l.metric))
-        .any(Metric::needs_leg);
-    let mut options = problem.options;
-    options.verify = false;
-    options.series = None;
-    if needs_leg && options.leg.is_none() {
-        options.leg = Some(pmb_core::leg::Leg::DEFAULT);
-    }
-    // A leg in the problem is a limit: a point it cannot carry is infeasible.
-    options.leg_required = true;
-    let local = DesignProblem {
-        options,
-        ..problem.clone()
-    };
-    let ev = RefCell::new(Evaluator {
-        problem: &local,
-        ws: Workspace::new(),
-        gaits: 0,
-        gradients: 0,
-        exact: 0,
-        why_differenced: None,
-        cache: None,
-    });
+    let local = problem.as_evaluated();
+    let options = local.options;
+    let ev = RefCell::new(Evaluator::new(&local));
 
     // The global phase: a full grid in the box-scaled variables.
     let per_axis = problem.grid.max(2);

@@ -439,3 +439,97 @@ fn touch_down_decisions_set_the_gait_and_friction_binds_at_its_closed_form() {
     assert_eq!(g["vx0_mps"], 3.5);
     assert!(g["max_friction_ratio"].as_f64().unwrap() <= 0.3 * (1.0 + 1e-9));
 }
+
+/// The gradient the solver sees (`DesignProblem::gradient_at`, exact: one gait) against central
+/// differences of gaits decoded here from the box-scaled point, for all nine metrics (the
+/// objective and eight limits) and every kind of decision: a path parameter, the attack angle,
+/// `beta0` at a fixed speed, `vy` at a fixed `vx`.
+#[test]
+fn the_solver_s_exact_gradient_matches_differences_of_decoded_gaits() {
+    let (td, model) = touchdown();
+    let limits = [
+        "max-force<=2000",
+        "knee-torque<=400",
+        "motor-torque<=400",
+        "knee-speed<=20",
+        "work<=300",
+        "peak-power<=3000",
+        "step-frequency<=3.5",
+        "friction<=0.5",
+    ];
+    let opts = GaitOptions::new(1e-12);
+    let base = |third: pmb::studies::design::Variable, lo: f64, hi: f64| {
+        let mut p = DesignProblem::new(free_sextic(), model, td, Metric::Cot)
+            .param("a", -20.0, 5.0)
+            .unwrap()
+            .vary(pmb::studies::design::Variable::Theta0Deg, 15.0, 20.0)
+            .unwrap()
+            .vary(third, lo, hi)
+            .unwrap()
+            .with_options(opts);
+        for l in limits {
+            p = p.subject_to(l).unwrap();
+        }
+        p
+    };
+    use pmb::studies::design::Variable;
+    let speed = td.speed();
+    for (third, lo, hi) in [(Variable::Beta0Deg, 5.0, 15.0), (Variable::Vy, -0.8, -0.2)] {
+        let problem = base(third, lo, hi);
+        // The point decoded as the docs say: each variable over its box.
+        let gait = |u: &[f64], ws: &mut Workspace| -> Vec<f64> {
+            let a = -20.0 + u[0] * 25.0;
+            let theta0 = (15.0 + u[1] * 5.0f64).to_radians();
+            let x = lo + u[2] * (hi - lo);
+            let (vx, vy) = match third {
+                Variable::Beta0Deg => (speed * x.to_radians().cos(), -speed * x.to_radians().sin()),
+                _ => (td.vx0, x),
+            };
+            let t = TouchDown::new(theta0, vx, vy, &model).unwrap();
+            let o = GaitOptions {
+                verify: false,
+                leg: Some(Leg::DEFAULT),
+                leg_required: true,
+                ..opts
+            };
+            let g = free_sextic().gait(&t, &model, &[a], &o, ws).unwrap();
+            std::iter::once(Metric::Cot)
+                .chain(
+                    limits
+                        .iter()
+                        .map(|l| pmb::studies::design::Limit::parse(l).unwrap().metric),
+                )
+                .map(|m| m.of(&g))
+                .collect()
+        };
+        let u = [0.37, 0.55, 0.48];
+        let (values, grads, exact) = problem.gradient_at(&u);
+        assert!(
+            exact,
+            "{third:?}: the free sextic planned in x has exact gradients"
+        );
+        let values = values.unwrap();
+        let mut ws = Workspace::new();
+        assert_eq!(
+            values,
+            gait(&u, &mut ws),
+            "{third:?}: the values are the decoded gait's"
+        );
+        let h = 1e-6;
+        for i in 0..3 {
+            let (mut up, mut dn) = (u, u);
+            up[i] += h;
+            dn[i] -= h;
+            let (fu, fd) = (gait(&up, &mut ws), gait(&dn, &mut ws));
+            for k in 0..values.len() {
+                let diff = (fu[k] - fd[k]) / (2.0 * h);
+                let scale = diff.abs().max(1e-2 * values[k].abs());
+                assert!(
+                    (grads[i][k] - diff).abs() <= 1e-6 * scale,
+                    "{third:?}: d value {k} / d u{i}: exact {:e}, difference {diff:e}",
+                    grads[i][k]
+                );
+            }
+        }
+    }
+}
