@@ -520,17 +520,15 @@ pub fn measure_with_gradient<F: FittedPath>(
     let symmetric = family.end() == StanceEnd::MirrorPoint
         && opts.next_theta0.is_none_or(|t| t == td.theta0)
         && opts.lateral.is_none();
-    if opts.planner != Planner::Spectral {
-        return Ok((
-            measure(family, td, model, opts, ws)?,
-            Err(NoGradient::TimePlanner),
-        ));
-    }
-    if !symmetric {
-        return Ok((
-            measure(family, td, model, opts, ws)?,
-            Err(NoGradient::NotSymmetric),
-        ));
+    let why_not = if opts.planner != Planner::Spectral {
+        Some(NoGradient::TimePlanner)
+    } else if !symmetric {
+        Some(NoGradient::NotSymmetric)
+    } else {
+        None
+    };
+    if let Some(why) = why_not {
+        return Ok((measure(family, td, model, opts, ws)?, Err(why)));
     }
     let mut stance = match plan_spectral(family, td, model, &opts.stance, ws) {
         Ok(stance) => stance,
@@ -553,14 +551,12 @@ pub fn measure_with_gradient<F: FittedPath>(
             speed_time_s: k.max_knee_speed_time_s,
         })
     });
-    let derivatives = stance
-        .design_derivatives(&stance.metrics(), leg, directions)
-        .map(|mut ds| {
-            for (d, dir) in ds.iter_mut().zip(directions) {
-                complete_derivative(d, dir, &gait, model);
-            }
-            ds
-        });
+    let derivatives = stance.design_derivatives(leg, directions).map(|mut ds| {
+        for (d, dir) in ds.iter_mut().zip(directions) {
+            complete_derivative(d, dir, &gait, model);
+        }
+        ds
+    });
     Ok((gait, derivatives))
 }
 

@@ -13,7 +13,7 @@ use super::{CliError, Failure, UsageError};
 use crate::catalog::Catalog;
 use crate::studies::design::{
     Decision, DesignError, DesignProblem, DesignResult, Limit, Metric, Variable, check_decisions,
-    metric_names,
+    metric_names, param_index,
 };
 use crate::studies::optimize::{FreeParam, Objective, OptimizeSettings, OptimizeStudyError};
 use crate::studies::range::parse_bracket;
@@ -320,19 +320,9 @@ fn decisions(a: &OptimizeArgs, names: &[&str]) -> Result<(Vec<Decision>, Vec<Str
                     "--vary {other}: a touch-down variable is theta0-deg, beta0-deg or vy (a family parameter is --param)"
                 )));
             }
-            (_, _) => match names.iter().position(|n| *n == name) {
-                Some(i) => Variable::Param(i),
-                None => {
-                    return Err(UsageError(format!(
-                        "--param {name}: no such parameter (the family has: {})",
-                        if names.is_empty() {
-                            "none".to_string()
-                        } else {
-                            names.join(", ")
-                        }
-                    )));
-                }
-            },
+            (_, _) => Variable::Param(
+                param_index(names, name).map_err(|e| UsageError(format!("--param {e}")))?,
+            ),
         };
         let b = parse_bracket(value).map_err(|e| UsageError(format!("{flag} {name} {e}")))?;
         out.push(Decision {
@@ -343,13 +333,13 @@ fn decisions(a: &OptimizeArgs, names: &[&str]) -> Result<(Vec<Decision>, Vec<Str
         });
     }
     check_decisions(&out).map_err(|e| {
-        // The flag of the decision named first in the message, as the user wrote it.
-        let flag = match out.iter().find(|d| e.starts_with(&format!("{}:", d.name))) {
-            Some(d) if matches!(d.variable, Variable::Param(_)) => "--param ",
+        // The flag of the decision the message names, as the user wrote it.
+        let flag = match e.decision.map(|k| out[k].variable) {
+            Some(Variable::Param(_)) => "--param ",
             Some(_) => "--vary ",
             None => "--vary: ",
         };
-        UsageError(format!("{flag}{e}"))
+        UsageError(format!("{flag}{}", e.message))
     })?;
     Ok((out, fixed))
 }

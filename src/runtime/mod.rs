@@ -633,13 +633,7 @@ impl FittedPath for RuntimeFitted {
         i[0] = x;
         let mut o = [0.0; 5];
         run_tape(&self.decl.path_tape, &i, &mut o);
-        PathDerivs {
-            y: o[0],
-            dy: o[1],
-            d2y: o[2],
-            d3y: o[3],
-            d4y: o[4],
-        }
+        path_derivs(&o)
     }
     #[inline]
     fn dynamics(&self, x: f64, xd: f64, model: &Model) -> Dynamics {
@@ -686,13 +680,7 @@ impl FittedPath for RuntimeFitted {
         let mut o = [0.0; 5 * (MAX_UNKNOWNS + MAX_PARAMS)];
         run_tape(&tapes.path, &i, &mut o[..5 * n]);
         for (d, v) in out.iter_mut().zip(o[..5 * n].chunks(5)) {
-            *d = PathDerivs {
-                y: v[0],
-                dy: v[1],
-                d2y: v[2],
-                d3y: v[3],
-                d4y: v[4],
-            };
+            *d = path_derivs(v);
         }
         true
     }
@@ -737,8 +725,18 @@ impl FittedPath for RuntimeFitted {
     }
 }
 
-/// `dc/dz = -J^-1 dR/dz`, one column per design variable, by the fit's own linear solve
-/// (`out` row-major `N x cols`).
+/// `p .. p''''` from a tape's five outputs.
+fn path_derivs(o: &[f64]) -> PathDerivs {
+    PathDerivs {
+        y: o[0],
+        dy: o[1],
+        d2y: o[2],
+        d3y: o[3],
+        d4y: o[4],
+    }
+}
+
+/// `dc/dz = -J^-1 dR/dz`, one column per design variable, by the fit's own solve.
 fn design_columns<const N: usize>(
     family: &'static str,
     jac: &[f64],
@@ -747,14 +745,7 @@ fn design_columns<const N: usize>(
     out: &mut [f64],
 ) -> Result<(), FitError> {
     let a = SMatrix::<f64, N, N>::from_row_slice(&jac[..N * N]);
-    for c in 0..cols {
-        let b = SVector::<f64, N>::from_fn(|k, _| -rhs(k, c));
-        let col = linear_solve::<N>(family, a, b)?;
-        for i in 0..N {
-            out[i * cols + c] = col[i];
-        }
-    }
-    Ok(())
+    pmb_core::model::fit::sensitivity_columns::<N>(family, a, cols, rhs, out)
 }
 
 /// `TunedQuartic` -> `tuned-quartic`: lower-case words joined by `-` (a capital after a

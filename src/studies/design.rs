@@ -247,45 +247,84 @@ pub struct DesignProblem {
 }
 
 impl Variable {
-    /// The touch-down variable of a name as the command line writes it (`theta0-deg`,
-    /// `beta0-deg`, `vy`).
-    pub fn touchdown(name: &str) -> Option<Variable> {
-        match name.trim() {
-            "theta0-deg" => Some(Variable::Theta0Deg),
-            "beta0-deg" => Some(Variable::Beta0Deg),
-            "vy" => Some(Variable::Vy),
-            _ => None,
+    /// A touch-down variable's name as the command line writes it (`None` for a parameter).
+    pub fn touchdown_name(self) -> Option<&'static str> {
+        match self {
+            Variable::Theta0Deg => Some("theta0-deg"),
+            Variable::Beta0Deg => Some("beta0-deg"),
+            Variable::Vy => Some("vy"),
+            Variable::Param(_) => None,
         }
     }
+
+    /// The touch-down variable of a name as the command line writes it.
+    pub fn touchdown(name: &str) -> Option<Variable> {
+        [Variable::Theta0Deg, Variable::Beta0Deg, Variable::Vy]
+            .into_iter()
+            .find(|v| v.touchdown_name() == Some(name.trim()))
+    }
+}
+
+/// The index of the parameter `name` among `names`, or a message naming the ones there are.
+pub fn param_index(names: &[&str], name: &str) -> Result<usize, String> {
+    names.iter().position(|n| *n == name).ok_or_else(|| {
+        format!(
+            "{name}: no such parameter (the family has: {})",
+            if names.is_empty() {
+                "none".to_string()
+            } else {
+                names.join(", ")
+            }
+        )
+    })
+}
+
+/// A set of decisions that is not one problem: the message, and the decision it names (its
+/// index), if one.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DecisionError {
+    /// The decision the message is about.
+    pub decision: Option<usize>,
+    /// What is wrong, naming the decision.
+    pub message: String,
 }
 
 /// Checks a set of decisions as one problem: no name twice, `beta0-deg` and `vy` not both
 /// (they set the same velocity), each box finite and ordered, the touch-down variables' boxes
 /// inside the touch-down's range. The message names the decision (the command line prefixes
 /// its flag).
-pub fn check_decisions(decisions: &[Decision]) -> Result<(), String> {
+pub fn check_decisions(decisions: &[Decision]) -> Result<(), DecisionError> {
+    let about = |k: usize, message: String| DecisionError {
+        decision: Some(k),
+        message,
+    };
     for (k, d) in decisions.iter().enumerate() {
         if decisions[..k].iter().any(|e| e.name == d.name) {
-            return Err(format!("{}: given twice", d.name));
+            return Err(about(k, format!("{}: given twice", d.name)));
         }
         if !(d.lo.is_finite() && d.hi.is_finite() && d.lo < d.hi) {
-            return Err(format!(
-                "{}: the box [{}, {}] must be finite with LO < HI",
-                d.name,
-                Num(d.lo),
-                Num(d.hi)
+            return Err(about(
+                k,
+                format!(
+                    "{}: the box [{}, {}] must be finite with LO < HI",
+                    d.name,
+                    Num(d.lo),
+                    Num(d.hi)
+                ),
             ));
         }
     }
     let has = |v: Variable| decisions.iter().any(|d| d.variable == v);
     if has(Variable::Beta0Deg) && has(Variable::Vy) {
-        return Err(
-            "beta0-deg (at a fixed speed) and vy (at a fixed vx) set the same velocity: give one"
-                .into(),
-        );
+        return Err(DecisionError {
+            decision: None,
+            message:
+                "beta0-deg (at a fixed speed) and vy (at a fixed vx) set the same velocity: give one"
+                    .into(),
+        });
     }
     let inside = |lo: f64, hi: f64, ok: &dyn Fn(f64) -> bool| ok(lo) && ok(hi);
-    for d in decisions {
+    for (k, d) in decisions.iter().enumerate() {
         let fits = match d.variable {
             Variable::Theta0Deg => inside(d.lo, d.hi, &|x| x > 0.0 && x < 90.0),
             Variable::Beta0Deg => inside(d.lo, d.hi, &|x| (0.0..90.0).contains(&x)),
@@ -293,11 +332,14 @@ pub fn check_decisions(decisions: &[Decision]) -> Result<(), String> {
             Variable::Param(_) => true,
         };
         if !fits {
-            return Err(format!(
-                "{}: [{}, {}] leaves the touch-down's range (theta0-deg in (0, 90), beta0-deg in [0, 90), vy <= 0)",
-                d.name,
-                Num(d.lo),
-                Num(d.hi)
+            return Err(about(
+                k,
+                format!(
+                    "{}: [{}, {}] leaves the touch-down's range (theta0-deg in (0, 90), beta0-deg in [0, 90), vy <= 0)",
+                    d.name,
+                    Num(d.lo),
+                    Num(d.hi)
+                ),
             ));
         }
     }
@@ -356,38 +398,21 @@ impl DesignProblem {
             lo,
             hi,
         });
-        check_decisions(&self.decisions).map_err(DesignError::Setup)?;
+        check_decisions(&self.decisions).map_err(|e| DesignError::Setup(e.message))?;
         Ok(self)
     }
 
     /// Decides the family's parameter `name` in `[lo, hi]`.
     pub fn param(self, name: &str, lo: f64, hi: f64) -> Result<Self, DesignError> {
-        let names = self.family.params().0;
-        let i = names.iter().position(|n| *n == name).ok_or_else(|| {
-            DesignError::Setup(format!(
-                "{name}: no such parameter (the family has: {})",
-                if names.is_empty() {
-                    "none".to_string()
-                } else {
-                    names.join(", ")
-                }
-            ))
-        })?;
+        let i = param_index(self.family.params().0, name).map_err(DesignError::Setup)?;
         self.decide(name, Variable::Param(i), lo, hi)
     }
 
     /// Decides a touch-down variable in `[lo, hi]` (deg for the angles, m/s for `vy`).
     pub fn vary(self, variable: Variable, lo: f64, hi: f64) -> Result<Self, DesignError> {
-        let name = match variable {
-            Variable::Theta0Deg => "theta0-deg",
-            Variable::Beta0Deg => "beta0-deg",
-            Variable::Vy => "vy",
-            Variable::Param(_) => {
-                return Err(DesignError::Setup(
-                    "a family parameter is decided by name with `param`".into(),
-                ));
-            }
-        };
+        let name = variable.touchdown_name().ok_or_else(|| {
+            DesignError::Setup("a family parameter is decided by name with `param`".into())
+        })?;
         self.decide(name, variable, lo, hi)
     }
 
@@ -400,11 +425,7 @@ impl DesignProblem {
 
     /// Holds a parameter not decided at `value` (its default otherwise).
     pub fn hold(mut self, name: &str, value: f64) -> Result<Self, DesignError> {
-        let names = self.family.params().0;
-        let i = names
-            .iter()
-            .position(|n| *n == name)
-            .ok_or_else(|| DesignError::Setup(format!("{name}: no such parameter")))?;
+        let i = param_index(self.family.params().0, name).map_err(DesignError::Setup)?;
         self.params[i] = value;
         Ok(self)
     }
@@ -646,11 +667,7 @@ impl<'a> Evaluator<'a> {
 
     /// The metrics of a gait: objective first, then each limit's.
     fn metric_values(&self, g: &Gait) -> Values {
-        let p = self.problem;
-        std::iter::once(p.objective)
-            .chain(p.limits.iter().map(|l| l.metric))
-            .map(|m| m.of(g))
-            .collect()
+        self.problem.metrics().map(|m| m.of(g)).collect()
     }
 
     /// Values and their gradients at `u`, cached: exact from the one gait where it has them,
@@ -674,12 +691,9 @@ impl<'a> Evaluator<'a> {
                 Ok((g, Ok(ds))) => {
                     self.exact += 1;
                     let v = self.metric_values(&g);
-                    let metrics: Vec<Metric> = std::iter::once(p.objective)
-                        .chain(p.limits.iter().map(|l| l.metric))
-                        .collect();
                     let grads: Vec<Values> = ds
                         .iter()
-                        .map(|d| metrics.iter().map(|m| m.of_derivative(d)).collect())
+                        .map(|d| p.metrics().map(|m| m.of_derivative(d)).collect())
                         .collect();
                     self.cache = Some((u.to_vec(), Some(v.clone()), grads.clone()));
                     return (Some(v), grads);
@@ -739,10 +753,13 @@ impl DesignProblem {
     /// The problem as every trial point is evaluated: unverified gaits without a series, with
     /// the default leg where a metric needs a knee, and the leg a limit (a point it cannot
     /// carry is infeasible).
+    /// The metrics a trial point is measured by: the objective, then each limit's.
+    fn metrics(&self) -> impl Iterator<Item = Metric> + '_ {
+        std::iter::once(self.objective).chain(self.limits.iter().map(|l| l.metric))
+    }
+
     fn as_evaluated(&self) -> DesignProblem {
-        let needs_leg = std::iter::once(self.objective)
-            .chain(self.limits.iter().map(|l| l.metric))
-            .any(Metric::needs_leg);
+        let needs_leg = self.metrics().any(Metric::needs_leg);
         let mut options = self.options;
         options.verify = false;
         options.series = None;

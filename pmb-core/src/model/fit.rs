@@ -348,10 +348,23 @@ pub fn sensitivity<const N: usize, const P: usize>(
     d_residual_d_param: SMatrix<f64, N, P>,
     out: &mut [f64],
 ) -> Result<(), FitError> {
-    for p in 0..P {
-        let col = linear_solve(family, jacobian, -d_residual_d_param.column(p).into_owned())?;
+    sensitivity_columns(family, jacobian, P, |k, p| d_residual_d_param[(k, p)], out)
+}
+
+/// [`sensitivity`] with the number of columns known at run time: `dR_k / dz_c` given by
+/// `d_residual(k, c)`, `out` row-major `N x cols` (the run-time families' tapes).
+pub fn sensitivity_columns<const N: usize>(
+    family: &'static str,
+    jacobian: SMatrix<f64, N, N>,
+    cols: usize,
+    d_residual: impl Fn(usize, usize) -> f64,
+    out: &mut [f64],
+) -> Result<(), FitError> {
+    for c in 0..cols {
+        let b = SVector::<f64, N>::from_fn(|k, _| -d_residual(k, c));
+        let col = linear_solve(family, jacobian, b)?;
         for i in 0..N {
-            out[i * P + p] = col[i];
+            out[i * cols + c] = col[i];
         }
     }
     Ok(())

@@ -16,7 +16,7 @@
 //! `W(0) = a(rho_min)`. The stance is symmetric about the closest approach, so the approach
 //! alone is solved and the departure is its mirror image.
 
-use super::stance::{SpaceMeasured, SpaceTakeOff};
+use super::stance::{SpaceMeasured, SpaceTakeOff, changes};
 use super::touchdown::SpaceTouchDown;
 use crate::cheb::{self, DEGREES, Grid, chop_tolerance};
 use crate::metrics::{Extremum, HUMP_THRESHOLD, Profile, count_humps};
@@ -247,11 +247,6 @@ fn chebyshev_divide(c: &[f64], r: f64) -> Vec<f64> {
     d
 }
 
-/// The azimuth `atan2(z, x)` of `(x, z)`, and the unit vectors.
-fn radial(psi: f64) -> (f64, f64) {
-    (psi.cos(), psi.sin())
-}
-
 fn metrics<F: FittedPath>(
     fam: &F,
     td: &SpaceTouchDown,
@@ -305,7 +300,7 @@ fn metrics<F: FittedPath>(
 
     // The take-off: the touch-down mirrored in the plane through the foot and the closest point.
     let rhod1 = -td.rhod0;
-    let (c1, s1) = radial(psi1);
+    let (s1, c1) = psi1.sin_cos();
     let vt = h / rho0;
     let p0 = fam.path(rho0);
     let takeoff = SpaceTakeOff {
@@ -446,16 +441,11 @@ fn metrics<F: FittedPath>(
 
     // Impulses and ∫x dt: the departure's integrand is the approach's reflected about the
     // closest direction psi_mid, so the horizontal ones point along it.
-    let (cm, sm) = radial(psi_mid);
+    let (sm, cm) = psi_mid.sin_cos();
     let vertical = 2.0 * quad(&|j| m.mass * pts[j].lambda * pts[j].p.y * s.dt[j]);
     let along = 2.0 * quad(&|j| m.mass * pts[j].lambda * pts[j].rho * psi[j].cos() * s.dt[j]);
     let x_time = 2.0 * cm * quad(&|j| pts[j].rho * psi[j].cos() * s.dt[j]);
-    let e = |y: f64, vx: f64, vy: f64, vz: f64| {
-        m.mass * (0.5 * (vx * vx + vy * vy + vz * vz) + m.gravity * y)
-    };
-    let energy_change =
-        e(takeoff.y, takeoff.vx, takeoff.vy, takeoff.vz) - e(td.y0, td.vx0, td.vy0, td.vz0);
-    let hp = |x: f64, y: f64, vx: f64, vy: f64| m.mass * (x * vy - y * vx);
+    let (energy_change, angular_momentum_change) = changes(td, &takeoff, m);
     Ok(SpaceMeasured {
         start_force_n: start_force,
         mid_force_n: forces[0],
@@ -467,8 +457,7 @@ fn metrics<F: FittedPath>(
         work_j: work,
         signed_work_j: energy_change,
         energy_change_j: energy_change,
-        angular_momentum_change: hp(takeoff.x, takeoff.y, takeoff.vx, takeoff.vy)
-            - hp(td.x0, td.y0, td.vx0, td.vy0),
+        angular_momentum_change,
         x_time_integral_m_s: x_time,
         humps,
         profile: Profile::from_humps(humps),

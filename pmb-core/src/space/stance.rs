@@ -138,6 +138,20 @@ impl SpaceTakeOff {
     }
 }
 
+/// From touch-down to take-off: the change of the mechanical energy `m (|v|^2 / 2 + g y)`, J,
+/// and of the planar angular momentum `m (x yd - y xd)` about the lateral axis through the
+/// foot, kg m^2/s.
+pub(super) fn changes(td: &SpaceTouchDown, to: &SpaceTakeOff, m: &Model) -> (f64, f64) {
+    let e = |y: f64, vx: f64, vy: f64, vz: f64| {
+        m.mass * (0.5 * (vx * vx + vy * vy + vz * vz) + m.gravity * y)
+    };
+    let h = |x: f64, y: f64, vx: f64, vy: f64| m.mass * (x * vy - y * vx);
+    (
+        e(to.y, to.vx, to.vy, to.vz) - e(td.y0, td.vx0, td.vy0, td.vz0),
+        h(to.x, to.y, to.vx, to.vy) - h(td.x0, td.y0, td.vx0, td.vy0),
+    )
+}
+
 /// A 3D stance's numbers, in the planar stance's vocabulary where it carries over. SI units.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SpaceMeasured {
@@ -511,12 +525,7 @@ impl<F: FittedPath> SpaceStance<'_, F> {
             HUMP_THRESHOLD * m.weight(),
         );
         let to = self.takeoff();
-        let e = |y: f64, vx: f64, vy: f64, vz: f64| {
-            m.mass * (0.5 * (vx * vx + vy * vy + vz * vz) + m.gravity * y)
-        };
-        let energy_change = e(to.y, to.vx, to.vy, to.vz) - e(td.y0, td.vx0, td.vy0, td.vz0);
-        let h_planar = |x: f64, y: f64, vx: f64, vy: f64| m.mass * (x * vy - y * vx);
-        let dh_planar = h_planar(to.x, to.y, to.vx, to.vy) - h_planar(td.x0, td.y0, td.vx0, td.vy0);
+        let (energy_change, dh_planar) = changes(td, &to, m);
         // The sweep is symmetric about the closest approach: twice the angle from the
         // touch-down's horizontal position to the closest one.
         let dpsi = (td.h != 0.0).then(|| {

@@ -122,6 +122,18 @@ struct Scan {
     friction: Vec<f64>,
     /// The quadratures' integrands in x ([`SpectralStance::analyse_with`]).
     integrands: [Vec<f64>; 4],
+    /// Where the analysis found what it reports (the design derivatives read them there).
+    located: Located,
+}
+
+/// The `x` of the located maxima and the power's sign changes, m.
+#[derive(Clone, Debug, Default)]
+struct Located {
+    force_x: f64,
+    power_x: f64,
+    friction_x: f64,
+    /// The roots of `x + p p'` inside the stance, ascending (the work's partition).
+    lever_roots: Vec<f64>,
 }
 
 /// [`PathDerivs`] at many points, one vector per derivative.
@@ -1172,6 +1184,11 @@ impl<F: FittedPath> SpectralStance<'_, F> {
         let mid = self.local(0.0);
 
         // Extrema of F: the roots of dF/dx (xd > 0, so the same as those of dF/dt).
+        let (mut max, mut max_t, mut max_x) = if end.force > start.force {
+            (end.force, self.stance_time_s(), end.x)
+        } else {
+            (start.force, 0.0, start.x)
+        };
         for_each_root(
             xs,
             &scan.dforce,
@@ -1182,6 +1199,10 @@ impl<F: FittedPath> SpectralStance<'_, F> {
             },
             |x, falling| {
                 let (l, t) = self.local_and_time(x);
+                // The first maximum above the ends' and the maxima before it.
+                if falling && l.force > max {
+                    (max, max_t, max_x) = (l.force, t, x);
+                }
                 extrema.push(Extremum {
                     t,
                     force: l.force,
@@ -1189,16 +1210,8 @@ impl<F: FittedPath> SpectralStance<'_, F> {
                 })
             },
         );
-        let (mut max, mut max_t) = if end.force > start.force {
-            (end.force, self.stance_time_s())
-        } else {
-            (start.force, 0.0)
-        };
         let mut min = start.force.min(end.force);
         for e in extrema.iter() {
-            if e.is_max && e.force > max {
-                (max, max_t) = (e.force, e.t);
-            }
             min = min.min(e.force);
         }
         if min < f_min || !max.is_finite() {
@@ -1215,7 +1228,7 @@ impl<F: FittedPath> SpectralStance<'_, F> {
             return Err(Fallback::LegOverLength);
         }
         // Friction ratio |x| / p: a property of the path.
-        let (_, friction) = max_on_grid(xs, &scan.friction, |x| x.abs() / fam.path(x).y);
+        let (friction_x, friction) = max_on_grid(xs, &scan.friction, |x| x.abs() / fam.path(x).y);
         // Peak |P|, P = F rd: the end values and the extrema of P (roots of dP/dx, a
         // continuous function, unlike the derivative of |P|) that are maxima of |P|: maxima of
         // P where P > 0, minima where P < 0.
@@ -1257,11 +1270,20 @@ impl<F: FittedPath> SpectralStance<'_, F> {
         };
         let mut work = 0.0;
         let mut last = start.energy(&m);
+        let mut roots = core::mem::take(&mut scan.located.lever_roots);
+        roots.clear();
         for_each_root(xs, &scan.lever, lever, |x, _| {
             let e = self.local(x).energy(&m);
             work += (e - last).abs();
             last = e;
+            roots.push(x);
         });
+        scan.located = Located {
+            force_x: max_x,
+            power_x: peak_x,
+            friction_x,
+            lever_roots: roots,
+        };
         let (e0, e1) = (start.energy(&m), end.energy(&m));
         work += (e1 - last).abs();
         let t_end = self.stance_time_s();

@@ -15,8 +15,7 @@
 //! derivative is the variation of the function at its location, the envelope theorem), plus
 //! the motion of the interval's ends (`dx1 = -dx0` at the mirror point).
 
-use super::{Local, SpectralStance, for_each_root, max_on_grid};
-use crate::metrics::StanceMetrics;
+use super::{Local, SpectralStance};
 use crate::model::{FittedPath, PathDerivs, StanceEnd};
 
 /// A direction in the design: how the family's parameters and the touch-down state move per
@@ -173,7 +172,6 @@ impl Local {
         let d_rd = ((v.du / self.xd) * w + self.xd * self.vary_lever(v)) / r - rd * dr / r;
         let xd_x = self.x * self.q / self.xd;
         KneeMoves {
-            torque: self.force * arm,
             d_torque: self.vary_force(v, m) * arm + self.force * arm_r * dr,
             torque_x: force_x * arm + self.force * arm_r * r_x,
             speed,
@@ -185,7 +183,6 @@ impl Local {
 }
 
 struct KneeMoves {
-    torque: f64,
     d_torque: f64,
     torque_x: f64,
     speed: f64,
@@ -199,7 +196,6 @@ impl<F: FittedPath> SpectralStance<'_, F> {
     /// knee's with `leg` (where its maxima were measured on this stance).
     pub fn design_derivatives(
         &self,
-        metrics: &StanceMetrics,
         leg: Option<KneeAt>,
         directions: &[Direction],
     ) -> Result<Vec<GaitDerivative>, NoGradient> {
@@ -288,30 +284,17 @@ impl<F: FittedPath> SpectralStance<'_, F> {
                 None
             }
         };
-        // The roots of x + p p' (where the power changes sign): the work's partition.
-        let mut roots = Vec::new();
-        for_each_root(
-            &self.ws.spectral.x[..=n],
-            &self.ws.spectral.scan.lever[..=n],
-            |x| {
-                let p = fam.path(x);
-                (x + p.y * p.dy, 1.0 + p.dy * p.dy + p.y * p.d2y)
-            },
-            |x, _| roots.push(x),
-        );
-        let (x_friction, _) = max_on_grid(
-            &self.ws.spectral.x[..=n],
-            &self.ws.spectral.scan.friction[..=n],
-            |x| x.abs() / fam.path(x).y,
-        );
-        let x_force = at(metrics.max_force_time_s);
-        let x_power = at(metrics.peak_power_time_s);
+        // Where the analysis read the metrics: the maxima and the work's partition.
+        let located = &self.ws.spectral.scan.located;
+        let (x_force, x_power, x_friction) = (located.force_x, located.power_x, located.friction_x);
+        let roots = &located.lever_roots;
         let x_knee = leg.map(|k| (at(k.torque_time_s), at(k.speed_time_s)));
 
         let mut out = Vec::with_capacity(directions.len());
         let mut du = vec![0.0; n + 1];
         let mut h = vec![0.0; n + 1];
         let mut dps = vec![PathDerivs::default(); n + 1];
+        let mut integral = vec![0.0; n + 1];
         for (d, z) in directions.iter().zip(&dz) {
             let [dx0, _, dvx0, _] = d.touchdown;
             let dx1 = -dx0;
@@ -321,7 +304,6 @@ impl<F: FittedPath> SpectralStance<'_, F> {
                 h[j] = l.x * (2.0 * l.u * dp.d2y - l.q * d_denom) * l.inv_denom / factor[j];
                 dps[j] = dp;
             }
-            let mut integral = vec![0.0; n + 1];
             grid.cumulative_into(&h, &mut integral);
             // du(x0) at fixed x: the start moves by dx0 along u' = x q.
             let du0 = self.td.vx0 * dvx0 - start.x * start.q * dx0;
@@ -370,7 +352,7 @@ impl<F: FittedPath> SpectralStance<'_, F> {
             let e_start = start.vary_energy(&v0, &m) + start.energy_dx(&m) * dx0;
             let e_end = end.vary_energy(&v1, &m) + end.energy_dx(&m) * dx1;
             let (mut last_e, mut last_de, mut d_work) = (start.energy(&m), e_start, 0.0);
-            for &x in &roots {
+            for &x in roots {
                 let (l, v) = moved(x)?;
                 let (e, de) = (l.energy(&m), l.vary_energy(&v, &m));
                 d_work += (e - last_e).signum() * (de - last_de);
@@ -390,7 +372,6 @@ impl<F: FittedPath> SpectralStance<'_, F> {
                 let (lt, vt) = moved(xt)?;
                 let k = lt.knee(leg, &m, &vt);
                 d_torque = k.d_torque + end_shift(end_of(xt), k.torque_x);
-                debug_assert!(k.torque.is_finite());
                 let (ls, vs) = moved(xs)?;
                 let k = ls.knee(leg, &m, &vs);
                 d_speed = k.speed.signum() * (k.d_speed + end_shift(end_of(xs), k.speed_x));
