@@ -472,11 +472,11 @@ fn stance3d(c: &mut Criterion) {
     };
     // The same stance solved in rho (`space::radial`, the metrics alone as the time planner's
     // `measure` gives them).
-    let radial = |td: &TouchDown| {
+    let radial = |td: &TouchDown, ws: &mut Workspace| {
         let std = SpaceTouchDown::new(td, &lateral, &m).unwrap();
         let (ftd, fm) = std.fit_frame(&m);
         let fam = TunedQuartic::fit(&ftd, &fm, &[]).unwrap();
-        let s = pmb::core::space::radial::measure(&fam, &std, &m, opts.rtol).unwrap();
+        let s = pmb::core::space::radial::measure(&fam, &std, &m, opts.rtol, ws).unwrap();
         s.work_j + s.max_force_n
     };
     let mut group = c.benchmark_group("stance3d");
@@ -484,7 +484,7 @@ fn stance3d(c: &mut Criterion) {
         b.iter(|| run(black_box(&td), &mut ws))
     });
     group.bench_function(BenchmarkId::new("spectral", "tuned-quartic"), |b| {
-        b.iter(|| radial(black_box(&td)))
+        b.iter(|| radial(black_box(&td), &mut ws))
     });
     group.finish();
 }

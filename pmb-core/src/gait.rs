@@ -8,7 +8,7 @@ use crate::metrics::{Profile, StanceMetrics, cost_of_transport};
 use crate::model::{Family, FitError, FittedPath, Model, StanceEnd, TouchDown};
 use crate::optimize::OptimizeError;
 use crate::slip::{SlipError, periodic_tolerance, slip_stance};
-use crate::space::{Lateral, SpaceError, SpaceReport, SpaceTouchDown};
+use crate::space::{Lateral, PlannedSpaceStance, SpaceError, SpaceReport, SpaceTouchDown};
 pub use crate::stance::spectral::gradient::{Direction, GaitDerivative, KneeAt, NoGradient};
 use crate::stance::spectral::{Fallback, plan_spectral};
 use crate::stance::{
@@ -80,7 +80,8 @@ pub struct GaitOptions {
     pub leg_required: bool,
     /// A 3D stance (docs/model.md "The stance in 3D"): the lateral touch-down velocity and
     /// the foot azimuth (`None`: the plane, the default). Only families whose stance ends at
-    /// the mirror point plan in 3D, on the time planner.
+    /// the mirror point plan in 3D: in `rho` ([`crate::space::radial`]) with
+    /// [`Planner::Spectral`], in time otherwise or where that hands over.
     pub lateral: Option<Lateral>,
 }
 
@@ -715,8 +716,9 @@ pub fn gait_with<P: FittedPath>(
 }
 
 /// One measured, verified 3D step (docs/model.md "The stance in 3D"): the stance planned in
-/// time, its identities (`h` conserved, the energy changed by the signed work), the replay,
-/// the series and the flight to the next touch-down at the same (or `next_theta0`) angle.
+/// `rho` ([`crate::space::radial`]) where [`Planner::Spectral`] is asked and it can vouch for
+/// it, else in time (the reason kept as the gait's `fallback`, as in the plane); then
+/// [`space_finish`].
 fn space_gait<P: FittedPath>(
     family: &P,
     td: &TouchDown,
@@ -731,8 +733,52 @@ fn space_gait<P: FittedPath>(
         }
         .into());
     }
-    let rtol = opts.stance.rtol;
+    let mut fallback = None;
+    if opts.planner == Planner::Spectral {
+        match crate::space::radial::plan(family, std, model, opts.stance.rtol, ws) {
+            Ok(mut stance) => {
+                return space_finish(
+                    &mut stance,
+                    family,
+                    td,
+                    std,
+                    model,
+                    opts,
+                    Planner::Spectral,
+                    None,
+                );
+            }
+            Err(why) => fallback = Some(why),
+        }
+    }
     let mut stance = crate::space::plan(family, std, model, &opts.stance, ws)?;
+    space_finish(
+        &mut stance,
+        family,
+        td,
+        std,
+        model,
+        opts,
+        Planner::Time,
+        fallback,
+    )
+}
+
+/// What follows either 3D planner, once: the metrics, the identities (`h` conserved, the
+/// energy changed by the signed work), the replay, the leg, the series and the flight to the
+/// next touch-down at the same (or `next_theta0`) angle.
+#[allow(clippy::too_many_arguments)]
+fn space_finish<S: PlannedSpaceStance, P: FittedPath>(
+    stance: &mut S,
+    family: &P,
+    td: &TouchDown,
+    std: &SpaceTouchDown,
+    model: &Model,
+    opts: &GaitOptions,
+    planner: Planner,
+    fallback: Option<Fallback>,
+) -> Result<Gait, GaitError> {
+    let rtol = opts.stance.rtol;
     let m = stance.metrics()?;
     check_series(opts.series, m.stance_time_s)?;
     let verification_error_m = match opts.verify {
@@ -749,7 +795,7 @@ fn space_gait<P: FittedPath>(
         .into());
     }
     // The knee reads the 3D stance along its leg as it reads a planar one.
-    let leg = match opts.leg.map(|leg| (leg, leg_metrics(&stance, &leg))) {
+    let leg = match opts.leg.map(|leg| (leg, leg_metrics(&*stance, &leg))) {
         Some((_, Err(why))) if opts.leg_required => return Err(why.into()),
         Some((leg, knee)) => Some(LegReport { leg, knee }),
         None => None,
@@ -818,9 +864,9 @@ fn space_gait<P: FittedPath>(
         vertical_impulse_ns: m.vertical_impulse_ns,
         horizontal_impulse_ns: m.horizontal_impulse_ns,
         series,
-        planner: Planner::Time,
-        spectral_degree: None,
-        fallback: None,
+        planner,
+        spectral_degree: stance.spectral_degree(),
+        fallback,
         no_landing,
         leg,
         takeoff_angle_rad: None,

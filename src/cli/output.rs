@@ -374,7 +374,12 @@ pub fn gait_table(g: &Gait, source: Theta0Source, model: &Model) -> String {
     row(
         "stance planner",
         match (g.spectral_degree, g.fallback) {
-            (Some(n), _) => format!("spectral in x (Chebyshev degree {n}), rtol {:e}", g.rtol),
+            // In 3D the stance is solved in rho (docs/model.md "Solving the 3D stance in rho").
+            (Some(n), _) => format!(
+                "spectral in {} (Chebyshev degree {n}), rtol {:e}",
+                if g.space.is_some() { "rho" } else { "x" },
+                g.rtol
+            ),
             (None, Some(why)) => format!(
                 "time (DOP853/DOPRI5 with events; the spectral planner handed over: {})",
                 why.as_str()

@@ -438,6 +438,63 @@ fn steps_in_3d_write_their_files_and_refuse_what_does_not_apply() {
     }
 }
 
+/// The two 3D planners from the command line (docs/model.md "Solving the 3D stance in rho"): the
+/// default solves the stance in rho and says so (`method`, `spectral_degree`), `--method time`
+/// plans it in time; their gaits agree to 1e-9 at rtol 1e-12, and both replays stay within
+/// 1e-6 m. The plane itself is handed to the time planner with the reason.
+#[test]
+fn the_3d_gait_is_solved_in_rho_unless_time_is_asked() {
+    let base = [
+        "--family",
+        "free-sextic",
+        "--vz",
+        "0.2",
+        "--foot-azimuth-deg",
+        "15",
+        "--rtol",
+        "1e-12",
+    ];
+    let spectral = gait(&base);
+    let time = gait(&[&base[..], &["--method", "time"]].concat());
+    assert_eq!(spectral["method"], "spectral", "{spectral}");
+    assert!(f(&spectral, "spectral_degree") >= 24.0, "{spectral}");
+    assert_eq!(time["method"], "time");
+    assert!(time["spectral_degree"].is_null(), "{time}");
+    for key in [
+        "stance_time_s",
+        "max_force_n",
+        "mid_force_n",
+        "work_j",
+        "cot",
+        "step_length_m",
+        "peak_power_w",
+        "rho_min_m",
+        "dpsi_deg",
+        "takeoff_vx_mps",
+        "takeoff_vz_mps",
+        "max_knee_torque_nm",
+    ] {
+        let (a, b) = (f(&spectral, key), f(&time, key));
+        assert!(
+            (a - b).abs() <= 1e-9 * b.abs().max(1.0),
+            "{key}: in rho {a}, in time {b}"
+        );
+    }
+    for v in [&spectral, &time] {
+        assert!(f(v, "verification_error_m") < 1e-6, "{v}");
+    }
+    let plane = gait(&[
+        "--family",
+        "free-sextic",
+        "--vz",
+        "0",
+        "--foot-azimuth-deg",
+        "0",
+    ]);
+    assert_eq!(plane["method"], "time");
+    assert_eq!(plane["spectral_fallback"], "near-foot", "{plane}");
+}
+
 #[test]
 fn table_1s_path_families_in_3d_at_the_plane_are_their_planar_gaits() {
     // docs/model.md "The stance in 3D": vz0 = 0, phi0 = 0 is the plane; every path family of

@@ -18,7 +18,9 @@ pub use heading::{HEADING_DELTA, HeadingPolicy, HeadingStability, heading_stabil
 pub use periodic::{
     PeriodicAzimuth, lateral_takeoff_azimuth, periodic_azimuth, periodic_azimuth_by,
 };
-pub use stance::{SpaceMeasured, SpaceReport, SpaceStance, SpaceTakeOff, measure, plan};
+pub use stance::{
+    PlannedSpaceStance, SpaceMeasured, SpaceReport, SpaceStance, SpaceTakeOff, measure, plan,
+};
 pub use touchdown::{Lateral, SpaceError, SpaceTouchDown};
 
 #[cfg(test)]

@@ -1,49 +1,47 @@
 //! The 3D stance solved in the distance from the foot (docs/model.md "The stance in 3D",
-//! "Solving the 3D stance in rho"): a second planner, spectral, held against the time planner.
+//! "Solving the 3D stance in rho"): the spectral 3D planner, held against the time planner.
 //!
-//! With `U = rho'^2 / 2` as a function of `rho`, the radial equation is linear in `U`,
+//! With `U = rho'^2 / 2` as a function of `l = ln rho`, the radial equation is linear in `U`,
 //!
 //! ```text
-//! dU/drho = a + b U,   a = (p h^2 / rho^3 + g rho) / D,   b = 2 rho p'' / D,   D = p - rho p',
+//! dU/dl = rho (a + b U),   a = (p h^2 / rho^3 + g rho) / D,   b = 2 rho p'' / D,   D = p - rho p',
 //! ```
 //!
 //! from `U(rho0) = rhod0^2 / 2` down to the closest approach `rho_min`, where `U = 0`. Since the
 //! leg only pushes, the horizontal speed falls on the way in, so `rho_min >= |h| / |v_h0|`: the
-//! equation is solved on `[|h| / |v_h0|, rho0]` (the integrating factor, as in the plane) and
-//! `rho_min` is the root of the interpolant of `U`. The time and the azimuth have a square-root
-//! turning point there (`dt = drho / sqrt(2 U)`), which the variable `sigma`,
-//! `rho = rho_min + sigma^2`, removes: `dt = 2 dsigma / sqrt(2 W)`, `W = U / sigma^2` smooth with
-//! `W(0) = a(rho_min)`. The stance is symmetric about the closest approach, so the approach
-//! alone is solved and the departure is its mirror image.
+//! equation is solved on `[ln(|h| / |v_h0|), ln rho0]` (the integrating factor, as in the plane)
+//! and `rho_min` is the root of the interpolant of `U`. In `l` the `h^2` term, `e^{-2 l}`, is
+//! entire (in `rho` its pole at the foot lies just beyond the interval). The time and the
+//! azimuth have a square-root turning point at `rho_min` (`dt = drho / sqrt(2 U)`), which the
+//! variable `zeta`, `l = ln rho_min + zeta^2`, removes: `dt = 2 rho dzeta / sqrt(2 W)`,
+//! `W = U / zeta^2` smooth with `W(0) = rho_min a(rho_min)`. The stance is symmetric
+//! about the closest approach, so the approach alone is solved and the departure is its mirror
+//! image.
 
-use super::stance::{SpaceMeasured, SpaceTakeOff, changes};
+use super::stance::{SpaceMeasured, SpaceTakeOff, changes, replay};
 use super::touchdown::SpaceTouchDown;
 use crate::cheb::{self, DEGREES, Grid, chop_tolerance};
-use crate::metrics::{Extremum, HUMP_THRESHOLD, Profile, count_humps};
+use crate::metrics::{Extremum, HUMP_THRESHOLD, Profile, StancePoint, count_humps};
 use crate::model::{FittedPath, Model, StanceEnd};
 use crate::optimize::{brent_root, maximize_bounded, minimize_bounded};
+use crate::stance::Fallback;
+use crate::stance::{Sampling, SeriesRow, StanceError, Workspace, spaced_times};
+use crate::verify::Verification;
 
 /// The smallest lower bound `|h| / |v_h0|` of the closest approach, relative to `rho0`, the
-/// planner takes: nearer the foot the `h^2 / rho^3` term varies too fast for a polynomial on
-/// the interval (the plane, `h = 0`, is the planar planner's), and the time planner runs.
-pub const MIN_CLOSEST_RATIO: f64 = 0.05;
+/// planner takes: the interval in `l` grows as `ln(rho0 / lo)` without bound towards the plane
+/// (`h = 0`, the planar planner's), and the time planner runs. Measured at rtol 1e-12: degree
+/// 64 at `lo = 0.0019 rho0`, 48 from `0.0095 rho0`, 32 from about `0.2 rho0`.
+pub const MIN_CLOSEST_RATIO: f64 = 0.001;
 
-/// Why the stance in `rho` was not solved: the time planner's answer stands.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum RadialFallback {
-    /// The family's stance does not end at the mirror point.
-    NotMirror,
-    /// The COM passes too near the foot ([`MIN_CLOSEST_RATIO`]).
-    NearFoot,
-    /// `p - rho p' <= 0` on the interval (a singular path).
-    Singular,
-    /// `U` has no root on the interval (no closest approach), or the leg pulls.
-    Infeasible,
-    /// The degree cap was reached with the series unresolved.
-    Unresolved,
-}
+/// The degrees the two stages start from, functions of nothing (a gait's answer never depends
+/// on the gaits before it): measured on the 3D touch-downs of the tests at rtol 1e-10 and
+/// 1e-12, `U` in `l` never resolved at 16 and the approach in `zeta` never at 24, so those
+/// solves would be wasted.
+const FIRST_DEGREE: usize = 24;
+const FIRST_APPROACH_DEGREE: usize = 32;
 
-/// The quantities at one `sigma` of the approach.
+/// The quantities at one `zeta` of the approach.
 #[derive(Clone, Copy, Debug)]
 struct Point {
     rho: f64,
@@ -71,57 +69,6 @@ impl Point {
     }
 }
 
-/// The solve at one degree: `U` on the `rho` interval, the closest approach, and the
-/// approach's values on the `sigma` points.
-struct Solve {
-    grid: &'static Grid,
-    lo: f64,
-    rho_min: f64,
-    /// `sqrt(rho0 - rho_min)`.
-    s_max: f64,
-    /// `dt/dsigma = 2 / sqrt(2 W)` at the `sigma` points.
-    dt: Vec<f64>,
-    /// The series of `U / (s - s_min)` in the `rho` interval's variable `s` (so
-    /// `W = quotient(s) / half-length`).
-    quotient: Vec<f64>,
-}
-
-/// The 3D stance of an even family at `td`, solved in `rho`, measured as the time planner
-/// measures it ([`SpaceMeasured`]; `max_force_time_s` is the approach's, the first of a
-/// symmetric pair), or why not. `rtol` sets the resolution as for the planar spectral planner.
-pub fn measure<F: FittedPath>(
-    fam: &F,
-    td: &SpaceTouchDown,
-    model: &Model,
-    rtol: f64,
-) -> Result<SpaceMeasured, RadialFallback> {
-    if fam.end() != StanceEnd::MirrorPoint {
-        return Err(RadialFallback::NotMirror);
-    }
-    let m = *model;
-    let h = td.h;
-    let lo = h.abs() / td.horizontal_speed();
-    if !(lo >= MIN_CLOSEST_RATIO * td.rho0 && lo < td.rho0) {
-        return Err(RadialFallback::NearFoot);
-    }
-    let tol = chop_tolerance(rtol);
-    // From degree 32: below it the h^2 / rho^3 term is not resolved on the paper's touch-downs.
-    let first = DEGREES.iter().position(|&d| d == 32).unwrap_or(0);
-    let mut solved = None;
-    for level in first..DEGREES.len() {
-        match solve(fam, td, &m, lo, level, tol) {
-            Ok(s) => {
-                solved = Some(s);
-                break;
-            }
-            Err(RadialFallback::Unresolved) => {}
-            Err(e) => return Err(e),
-        }
-    }
-    let s = solved.ok_or(RadialFallback::Unresolved)?;
-    metrics(fam, td, &m, &s, rtol)
-}
-
 fn point<F: FittedPath>(fam: &F, m: &Model, h: f64, rho: f64, u: f64) -> Point {
     let p = fam.path(rho);
     let q = p.dy / rho;
@@ -135,29 +82,47 @@ fn point<F: FittedPath>(fam: &F, m: &Model, h: f64, rho: f64, u: f64) -> Point {
     }
 }
 
-fn solve<F: FittedPath>(
+/// `U` on the `l` interval: its closest approach and its series divided by that root.
+struct Radial {
+    /// `ln(|h| / |v_h0|)`, and the interval's half-length in `l`.
+    l_lo: f64,
+    half: f64,
+    /// `ln rho_min`.
+    l_min: f64,
+    /// The series of `U / (s - s_min)` in the `l` interval's variable `s` (so
+    /// `W = quotient(s) / half`).
+    quotient: Vec<f64>,
+}
+
+impl Radial {
+    fn s_of(&self, l: f64) -> f64 {
+        ((l - self.l_lo) / self.half - 1.0).min(1.0)
+    }
+}
+
+fn solve_radial<F: FittedPath>(
     fam: &F,
     td: &SpaceTouchDown,
     m: &Model,
     lo: f64,
-    level: usize,
+    grid: &Grid,
     tol: f64,
-) -> Result<Solve, RadialFallback> {
-    let grid = cheb::grid(level);
+) -> Result<Radial, Fallback> {
     let n = grid.n;
     let (rho0, h) = (td.rho0, td.h);
-    let half = 0.5 * (rho0 - lo);
-    let rhos: Vec<f64> = grid.points.iter().map(|&s| lo + half * (s + 1.0)).collect();
+    let (l_lo, l_hi) = (lo.ln(), rho0.ln());
+    let half = 0.5 * (l_hi - l_lo);
     let mut a = vec![0.0; n + 1];
     let mut b = vec![0.0; n + 1];
-    for (j, &rho) in rhos.iter().enumerate() {
+    for (j, &s) in grid.points.iter().enumerate() {
+        let rho = (l_lo + half * (s + 1.0)).exp();
         let p = fam.path(rho);
         let d = p.y - rho * p.dy;
         if d.is_nan() || d <= 0.0 {
-            return Err(RadialFallback::Singular);
+            return Err(Fallback::SingularPath);
         }
-        a[j] = (p.y * h * h / rho.powi(3) + m.gravity * rho) / d;
-        b[j] = 2.0 * rho * p.d2y / d;
+        a[j] = (p.y * h * h / (rho * rho) + m.gravity * rho * rho) / d;
+        b[j] = 2.0 * rho * rho * p.d2y / d;
     }
     // U = e^B (C + ∫ a e^-B), B = ∫_lo b, C from U(rho0) = U0.
     let mut big_b = vec![0.0; n + 1];
@@ -172,52 +137,626 @@ fn solve<F: FittedPath>(
     let mut coef = vec![0.0; n + 1];
     grid.coefficients_into(&u, &mut coef);
     if !cheb::resolved(&coef, tol) {
-        return Err(RadialFallback::Unresolved);
+        return Err(Fallback::Unresolved);
     }
-    // The closest approach: the last sign change of U coming in from rho0.
+    // The closest approach: the last sign change of U coming in from rho0 (none: the stance
+    // has no closest approach above the bound).
     let k = (0..n)
         .rev()
         .find(|&j| u[j] <= 0.0)
-        .ok_or(RadialFallback::Infeasible)?;
-    let to_s = |rho: f64| ((rho - lo) / half - 1.0).clamp(-1.0, 1.0);
-    let rho_min = if u[k] == 0.0 {
-        rhos[k]
+        .ok_or(Fallback::EndsBeforeMidStance)?;
+    let s_min = if u[k] == 0.0 {
+        grid.points[k]
     } else {
         brent_root(
-            |rho| grid.eval(&u, to_s(rho)),
-            rhos[k],
-            rhos[k + 1],
-            1e-15 * rho0,
+            |s| grid.eval(&u, s),
+            grid.points[k],
+            grid.points[k + 1],
+            1e-15,
         )
-        .map_err(|_| RadialFallback::Infeasible)?
+        .map_err(|_| Fallback::EndsBeforeMidStance)?
         .x
     };
-    let s_max = (rho0 - rho_min).sqrt();
-    // dt/dsigma = 2 / sqrt(2 W), W = U / sigma^2 = U / (rho - rho_min): the interpolant's
-    // series divided by its root exactly (no cancellation near the turning point, where U is
-    // the difference of two numbers of U0's size).
-    let quotient = chebyshev_divide(&coef, to_s(rho_min));
-    let mut dt = vec![0.0; n + 1];
-    for (j, &s) in grid.points.iter().enumerate() {
-        let sigma = 0.5 * s_max * (s + 1.0);
-        let w = clenshaw(&quotient, to_s(rho_min + sigma * sigma)) / half;
-        if w.is_nan() || w <= 0.0 {
-            return Err(RadialFallback::Infeasible);
-        }
-        dt[j] = 2.0 / (2.0 * w).sqrt();
-    }
-    grid.coefficients_into(&dt, &mut coef);
-    if !cheb::resolved(&coef, tol) {
-        return Err(RadialFallback::Unresolved);
-    }
-    Ok(Solve {
-        grid,
-        lo,
-        rho_min,
-        s_max,
-        dt,
-        quotient,
+    Ok(Radial {
+        l_lo,
+        half,
+        l_min: l_lo + half * (s_min + 1.0),
+        // Divided exactly: no cancellation near the turning point, where U is the difference
+        // of two numbers of U0's size.
+        quotient: chebyshev_divide(&coef, s_min),
     })
+}
+
+/// The approach on the `zeta` points: `W` and `dt/dzeta`, or why not.
+fn solve_approach(
+    radial: &Radial,
+    l_hi: f64,
+    grid: &Grid,
+    tol: f64,
+) -> Result<(Vec<f64>, Vec<f64>), Fallback> {
+    let n = grid.n;
+    let s_max = (l_hi - radial.l_min).sqrt();
+    let zetas: Vec<f64> = grid
+        .points
+        .iter()
+        .map(|&s| 0.5 * s_max * (s + 1.0))
+        .collect();
+    let at: Vec<f64> = zetas
+        .iter()
+        .map(|&z| radial.s_of(radial.l_min + z * z))
+        .collect();
+    let mut w = vec![0.0; n + 1];
+    clenshaw_into(&radial.quotient, &at, &mut w);
+    let mut dt = vec![0.0; n + 1];
+    for j in 0..=n {
+        let wj = w[j] / radial.half;
+        if wj.is_nan() || wj <= 0.0 {
+            return Err(Fallback::BodyStops);
+        }
+        w[j] = wj;
+        let rho = (radial.l_min + zetas[j] * zetas[j]).exp();
+        dt[j] = 2.0 * rho / (2.0 * wj).sqrt();
+    }
+    // dt/dzeta > 0: four rows of the transform decide.
+    if !grid.positive_resolved(&dt, tol) {
+        return Err(Fallback::Unresolved);
+    }
+    Ok((w, dt))
+}
+
+/// A 3D stance planned in `rho`: the approach on Chebyshev points in `zeta` (index 0 the
+/// closest approach, the last the touch-down), the departure its mirror image.
+pub struct RadialStance<'a, F: FittedPath> {
+    fam: F,
+    model: Model,
+    td: SpaceTouchDown,
+    rtol: f64,
+    radial: Radial,
+    grid: &'static Grid,
+    /// `zeta_max = sqrt(ln rho0 - ln rho_min)`.
+    s_max: f64,
+    pts: Vec<Point>,
+    /// `W` and `dt/dzeta` at the points.
+    w: Vec<f64>,
+    dt: Vec<f64>,
+    /// The time from the closest approach and the azimuth swept from it, at the points.
+    tau: Vec<f64>,
+    psi: Vec<f64>,
+    t_half: f64,
+    /// The azimuth of the closest approach, rad.
+    psi_mid: f64,
+    /// The leg force's feasibility threshold (negative), N.
+    f_min: f64,
+    ws: &'a mut Workspace,
+}
+
+/// The COM, its velocity and the leg force at one instant of a 3D stance (foot at the origin,
+/// SI units).
+#[derive(Clone, Copy, Debug)]
+struct SpacePoint {
+    t: f64,
+    pos: [f64; 3],
+    vel: [f64; 3],
+    rho: f64,
+    rhod: f64,
+    force: f64,
+    power: f64,
+}
+
+/// Plans the 3D stance of an even family at `td` in `rho` (the family fitted at
+/// [`SpaceTouchDown::fit_frame`]), or says why the time planner should: `rtol` sets the
+/// resolution as for the planar spectral planner; the leg must push and stay within its
+/// length at every point, at the time planner's thresholds.
+pub fn plan<'a, F: FittedPath>(
+    fam: &F,
+    td: &SpaceTouchDown,
+    model: &Model,
+    rtol: f64,
+    ws: &'a mut Workspace,
+) -> Result<RadialStance<'a, F>, Fallback> {
+    if fam.end() != StanceEnd::MirrorPoint {
+        return Err(Fallback::EndNotFixed);
+    }
+    let m = *model;
+    let h = td.h;
+    let lo = h.abs() / td.horizontal_speed();
+    if !(lo >= MIN_CLOSEST_RATIO * td.rho0 && lo < td.rho0) {
+        return Err(Fallback::NearFoot);
+    }
+    let tol = chop_tolerance(rtol);
+    let level_of = |degree: usize| DEGREES.iter().position(|&d| d == degree).unwrap_or(0);
+    // U, then the approach, each at the lowest degree that resolves it.
+    let mut level = level_of(FIRST_DEGREE);
+    let radial = loop {
+        match solve_radial(fam, td, &m, lo, cheb::grid(level), tol) {
+            Err(Fallback::Unresolved) if level + 1 < DEGREES.len() => level += 1,
+            other => break other?,
+        }
+    };
+    let l_hi = td.rho0.ln();
+    level = level.max(level_of(FIRST_APPROACH_DEGREE));
+    let (grid, (w, dt)) = loop {
+        let grid = cheb::grid(level);
+        match solve_approach(&radial, l_hi, grid, tol) {
+            Err(Fallback::Unresolved) if level + 1 < DEGREES.len() => level += 1,
+            other => break (grid, other?),
+        }
+    };
+    let n = grid.n;
+    let s_max = (l_hi - radial.l_min).sqrt();
+    let half_s = 0.5 * s_max;
+    let mut pts: Vec<Point> = (0..=n)
+        .map(|j| {
+            let zeta = half_s * (grid.points[j] + 1.0);
+            let rho = (radial.l_min + zeta * zeta).exp();
+            point(fam, &m, h, rho, zeta * zeta * w[j])
+        })
+        .collect();
+    // The touch-down's own values at the last point (the solve reproduces them to rounding).
+    pts[n] = point(fam, &m, h, td.rho0, 0.5 * td.rhod0 * td.rhod0);
+    // The leg pushes and is no longer than its free length (the time planner's thresholds).
+    let (fit_td, _) = td.fit_frame(&m);
+    let f_min = -crate::stance::force_threshold_at(rtol, &m, &fit_td);
+    let r_max = m.leg_length * (1.0 + crate::stance::OVER_LENGTH_TOLERANCE);
+    // (NaN fails both tests.)
+    if pts
+        .iter()
+        .any(|p| p.force(&m) < f_min || p.force(&m).is_nan())
+    {
+        return Err(Fallback::LegForceNegative);
+    }
+    if pts.iter().any(|p| p.r > r_max || p.r.is_nan()) {
+        return Err(Fallback::LegOverLength);
+    }
+    // Time from the closest approach, and the azimuth swept from it, at every point.
+    let mut tau = vec![0.0; n + 1];
+    grid.cumulative_into(&dt, &mut tau);
+    tau.iter_mut().for_each(|v| *v *= half_s);
+    let dpsi: Vec<f64> = (0..=n)
+        .map(|j| h / (pts[j].rho * pts[j].rho) * dt[j])
+        .collect();
+    let mut psi = vec![0.0; n + 1];
+    grid.cumulative_into(&dpsi, &mut psi);
+    psi.iter_mut().for_each(|v| *v *= half_s);
+    let psi_mid = td.z0.atan2(td.x0) + psi[n];
+    Ok(RadialStance {
+        fam: *fam,
+        model: m,
+        td: *td,
+        rtol,
+        radial,
+        grid,
+        s_max,
+        pts,
+        w,
+        dt,
+        t_half: tau[n],
+        tau,
+        psi,
+        psi_mid,
+        f_min,
+        ws,
+    })
+}
+
+/// Plans and measures: [`plan`] then [`RadialStance::metrics`].
+pub fn measure<F: FittedPath>(
+    fam: &F,
+    td: &SpaceTouchDown,
+    model: &Model,
+    rtol: f64,
+    ws: &mut Workspace,
+) -> Result<SpaceMeasured, Fallback> {
+    plan(fam, td, model, rtol, ws)?
+        .metrics()
+        .map_err(|_| Fallback::LegForceNegative)
+}
+
+impl<F: FittedPath> RadialStance<'_, F> {
+    /// Stance time, s.
+    pub fn stance_time_s(&self) -> f64 {
+        2.0 * self.t_half
+    }
+
+    /// The degree of the approach's solve in `zeta` (that of `U` in `l` is at most it).
+    pub fn degree(&self) -> usize {
+        self.grid.n
+    }
+
+    fn zeta_of(&self, j: usize) -> f64 {
+        0.5 * self.s_max * (self.grid.points[j] + 1.0)
+    }
+
+    fn s_of_zeta(&self, zeta: f64) -> f64 {
+        (2.0 * zeta / self.s_max - 1.0).clamp(-1.0, 1.0)
+    }
+
+    fn rho_of(&self, zeta: f64) -> f64 {
+        (self.radial.l_min + zeta * zeta).exp()
+    }
+
+    /// The approach's quantities at `zeta` (`W` interpolated on the points: it is resolved
+    /// there with `dt/dzeta`).
+    fn at_zeta(&self, zeta: f64) -> Point {
+        let w = self.grid.eval(&self.w, self.s_of_zeta(zeta));
+        point(
+            &self.fam,
+            &self.model,
+            self.td.h,
+            self.rho_of(zeta),
+            zeta * zeta * w,
+        )
+    }
+
+    /// The instant at the signed coordinate `c`: `-zeta` on the approach, `+zeta` on the
+    /// departure (increasing from touch-down to take-off); from a point's own values when
+    /// `at` is its index.
+    fn instant(&self, c: f64, at: Option<usize>) -> SpacePoint {
+        let zeta = c.abs().min(self.s_max);
+        let (p, tau, psi) = match at {
+            Some(j) => (self.pts[j], self.tau[j], self.psi[j]),
+            None => {
+                let s = self.s_of_zeta(zeta);
+                let (tau, psi) = self.grid.eval2(&self.tau, &self.psi, s);
+                (self.at_zeta(zeta), tau, psi)
+            }
+        };
+        let side = if c < 0.0 { -1.0 } else { 1.0 };
+        let (t, azimuth) = (self.t_half + side * tau, self.psi_mid + side * psi);
+        let rhod = side * (2.0 * p.u).sqrt();
+        let psid = self.td.h / (p.rho * p.rho);
+        let (sa, ca) = azimuth.sin_cos();
+        let pos = [p.rho * ca, p.p.y, p.rho * sa];
+        let vel = [
+            rhod * ca - p.rho * psid * sa,
+            p.p.dy * rhod,
+            rhod * sa + p.rho * psid * ca,
+        ];
+        let force = p.force(&self.model);
+        let rd = (p.rho * rhod + p.p.y * vel[1]) / p.r;
+        SpacePoint {
+            t,
+            pos,
+            vel,
+            rho: p.rho,
+            rhod,
+            force,
+            power: force * rd,
+        }
+    }
+
+    /// The signed coordinate at stance time `t` (clamped to the stance): `tau(zeta)` is
+    /// increasing, inverted by Newton's method (`dtau/dzeta = dt/dzeta`) safeguarded by
+    /// bisection.
+    fn coordinate_at_time(&self, t: f64) -> f64 {
+        let d = t.clamp(0.0, self.stance_time_s()) - self.t_half;
+        let target = d.abs();
+        let ts = &self.tau;
+        let j = ts.partition_point(|&v| v <= target).clamp(1, ts.len() - 1);
+        let (mut lo, mut hi) = (self.zeta_of(j - 1), self.zeta_of(j));
+        let w = if ts[j] > ts[j - 1] {
+            (target - ts[j - 1]) / (ts[j] - ts[j - 1])
+        } else {
+            0.0
+        };
+        let mut zeta = lo + w * (hi - lo);
+        for _ in 0..100 {
+            let (tau, rate) = self.grid.eval2(&self.tau, &self.dt, self.s_of_zeta(zeta));
+            let e = tau - target;
+            if e == 0.0 {
+                break;
+            }
+            if e > 0.0 {
+                hi = zeta;
+            } else {
+                lo = zeta;
+            }
+            let newton = zeta - e / rate;
+            let next = if newton > lo && newton < hi {
+                newton
+            } else {
+                0.5 * (lo + hi)
+            };
+            let done = (next - zeta).abs() <= 4.0 * f64::EPSILON * self.s_max || hi - lo <= 0.0;
+            zeta = next;
+            if done {
+                break;
+            }
+        }
+        if d < 0.0 { -zeta } else { zeta }
+    }
+
+    /// The points in time order: the approach's (`zeta` falling), then the departure's.
+    fn nodes(&self) -> impl Iterator<Item = SpacePoint> + '_ {
+        let n = self.grid.n;
+        let approach = (1..=n)
+            .rev()
+            .map(move |j| self.instant(-self.zeta_of(j), Some(j)));
+        let departure = (0..=n).map(move |j| self.instant(self.zeta_of(j), Some(j)));
+        approach.chain(departure)
+    }
+
+    fn row(p: &SpacePoint) -> SeriesRow {
+        let r = (p.rho * p.rho + p.pos[1] * p.pos[1]).sqrt();
+        let fr = p.force / r;
+        SeriesRow {
+            t: p.t,
+            x: p.pos[0],
+            y: p.pos[1],
+            xd: p.vel[0],
+            yd: p.vel[1],
+            force: p.force,
+            fx: fr * p.pos[0],
+            fy: fr * p.pos[1],
+            power: p.power,
+            z: p.pos[2],
+            zd: p.vel[2],
+            fz: fr * p.pos[2],
+        }
+    }
+
+    /// The stance series (the planar columns and `z`, `zd`, `F z / r`), at the solve's points
+    /// mirrored ([`Sampling::Steps`]) or every `dt` seconds plus the end.
+    pub fn series(&self, sampling: Sampling) -> Vec<SeriesRow> {
+        match sampling {
+            Sampling::Steps => self.nodes().map(|p| Self::row(&p)).collect(),
+            Sampling::Spacing(dt) => {
+                let t1 = self.stance_time_s();
+                let mut rows = Vec::new();
+                spaced_times(0.0, t1, dt, |t| {
+                    rows.push(match t < t1 {
+                        true => SeriesRow {
+                            t,
+                            ..Self::row(&self.instant(self.coordinate_at_time(t), None))
+                        },
+                        // The take-off from the last point's own values.
+                        false => Self::row(&self.instant(self.s_max, Some(self.grid.n))),
+                    })
+                });
+                rows
+            }
+        }
+    }
+
+    /// The planned force `F(t)` replayed through the 3D forward dynamics from the touch-down,
+    /// at the stance's tolerance (`super::stance::replay`).
+    pub fn verify(&mut self) -> Result<Verification, StanceError> {
+        let mut forward = core::mem::take(&mut self.ws.space_forward);
+        let this = &*self;
+        let planned = |t: f64| {
+            let p = this.instant(this.coordinate_at_time(t), None);
+            (p.pos, p.force)
+        };
+        let out = replay(
+            &mut forward,
+            &this.td,
+            &this.model,
+            this.rtol,
+            this.stance_time_s(),
+            planned,
+        );
+        self.ws.space_forward = forward;
+        out
+    }
+
+    fn leg_point(p: &SpacePoint) -> StancePoint {
+        StancePoint::new(p.t, p.rho, p.pos[1], p.rhod, p.vel[1], p.force)
+    }
+
+    /// The stance's numbers, as the time planner measures them ([`SpaceMeasured`];
+    /// `max_force_time_s` is the approach's, the first of a symmetric pair); an interior
+    /// minimum of the force below the threshold between the points is the time planner's
+    /// error.
+    pub fn metrics(&self) -> Result<SpaceMeasured, StanceError> {
+        let (grid, td, m, fam) = (self.grid, &self.td, &self.model, &self.fam);
+        let n = grid.n;
+        let (rho0, h) = (td.rho0, td.h);
+        let half_s = 0.5 * self.s_max;
+        let sigma_of = |j: usize| self.zeta_of(j);
+        let rho_of = |zeta: f64| self.rho_of(zeta);
+        let at_sigma = |zeta: f64| self.at_zeta(zeta);
+        let (pts, dt, psi) = (&self.pts, &self.dt, &self.psi);
+        let cc = grid.clenshaw_curtis();
+        let quad = |f: &dyn Fn(usize) -> f64| half_s * (0..=n).map(|j| cc[j] * f(j)).sum::<f64>();
+        let t_half = self.t_half;
+        let psi_mid = self.psi_mid;
+        let sweep_half = psi[n];
+        let psi1 = psi_mid + sweep_half;
+
+        // The take-off: the touch-down mirrored in the plane through the foot and the closest point.
+        let rhod1 = -td.rhod0;
+        let (s1, c1) = psi1.sin_cos();
+        let vt = h / rho0;
+        let p0 = fam.path(rho0);
+        let takeoff = SpaceTakeOff {
+            t: 2.0 * t_half,
+            x: rho0 * c1,
+            y: p0.y,
+            z: rho0 * s1,
+            vx: rhod1 * c1 - vt * s1,
+            vy: p0.dy * rhod1,
+            vz: rhod1 * s1 + vt * c1,
+        };
+
+        // Maxima over the approach (the departure mirrors it), refined between the points to
+        // 1e-10 of the interval: a maximum's value is off by the square of that (its time by
+        // 1e-10 of the stance, well inside what a flat maximum's position can mean).
+        let x_tol = 1e-10 * self.s_max;
+        let refine = |vals: &[f64], f: &dyn Fn(f64) -> f64| -> (f64, f64) {
+            let mut best = (0.0, vals[0]);
+            for j in 0..=n {
+                if vals[j] > best.1 {
+                    best = (sigma_of(j), vals[j]);
+                }
+                if j > 0
+                    && j < n
+                    && vals[j] >= vals[j - 1]
+                    && vals[j] >= vals[j + 1]
+                    && let Ok(mx) = maximize_bounded(f, sigma_of(j - 1), sigma_of(j + 1), x_tol)
+                    && mx.f > best.1
+                {
+                    best = (mx.x, mx.f);
+                }
+            }
+            best
+        };
+        let forces: Vec<f64> = pts.iter().map(|p| p.force(m)).collect();
+        let force_at = |sigma: f64| {
+            if sigma <= 0.0 {
+                forces[0]
+            } else {
+                at_sigma(sigma).force(m)
+            }
+        };
+        let time_at = |sigma: f64| t_half - grid.eval(&self.tau, sigma / half_s - 1.0);
+        let powers: Vec<f64> = pts.iter().map(|p| p.power(m)).collect();
+        let (_, peak_power) = refine(&powers, &|sigma| {
+            if sigma <= 0.0 {
+                0.0
+            } else {
+                at_sigma(sigma).power(m)
+            }
+        });
+        let friction: Vec<f64> = pts.iter().map(|p| p.rho / p.p.y).collect();
+        let (_, max_friction) = refine(&friction, &|zeta| {
+            let rho = rho_of(zeta);
+            rho / fam.path(rho).y
+        });
+
+        // Interior extrema of F in time order: the approach's (sigma falling), the closest
+        // approach itself (an extremum by symmetry), the departure's mirrored. The largest force
+        // is the largest of the points and the refined maxima.
+        let mut approach: Vec<Extremum> = Vec::new();
+        let (mut sigma_f, mut max_force) = (0.0, forces[0]);
+        for (j, &f) in forces.iter().enumerate() {
+            if f > max_force {
+                (sigma_f, max_force) = (sigma_of(j), f);
+            }
+        }
+        for j in (1..n).rev() {
+            let (l, c, r) = (forces[j + 1], forces[j], forces[j - 1]);
+            let is_max = c >= l && c >= r;
+            let is_min = c <= l && c <= r;
+            if !(is_max || is_min) {
+                continue;
+            }
+            let (a, b) = (sigma_of(j - 1), sigma_of(j + 1));
+            let found = if is_max {
+                maximize_bounded(&force_at, a, b, x_tol).map(|e| (e.x, e.f))
+            } else {
+                minimize_bounded(&force_at, a, b, x_tol).map(|e| (e.x, e.f))
+            };
+            if let Ok((x, f)) = found
+                && x > 0.0
+            {
+                if is_max && f > max_force {
+                    (sigma_f, max_force) = (x, f);
+                }
+                if !is_max && f < self.f_min {
+                    return Err(StanceError::LegForceNegative {
+                        t_s: time_at(x),
+                        force_n: f,
+                    });
+                }
+                approach.push(Extremum {
+                    t: time_at(x),
+                    force: f,
+                    is_max,
+                });
+            }
+        }
+        let mid_is_max = forces[0] >= forces[1];
+        let mut extrema = approach.clone();
+        extrema.push(Extremum {
+            t: t_half,
+            force: forces[0],
+            is_max: mid_is_max,
+        });
+        extrema.extend(approach.iter().rev().map(|e| Extremum {
+            t: 2.0 * t_half - e.t,
+            ..*e
+        }));
+        let start_force = forces[n];
+        let humps = count_humps(
+            start_force,
+            &mut extrema,
+            start_force,
+            HUMP_THRESHOLD * m.weight(),
+        );
+
+        // Positive work: twice the approach's, split where rho + p p' changes sign (the power's
+        // sign, rho' < 0 throughout the approach).
+        let lever: Vec<f64> = pts.iter().map(|p| p.rho + p.p.y * p.p.dy).collect();
+        let mut cuts: Vec<f64> = vec![self.s_max];
+        for j in (0..n).rev() {
+            if lever[j] == 0.0 && j > 0 {
+                cuts.push(sigma_of(j));
+            } else if lever[j] * lever[j + 1] < 0.0
+                && let Ok(root) = brent_root(
+                    |zeta| {
+                        let rho = rho_of(zeta);
+                        let p = fam.path(rho);
+                        rho + p.y * p.dy
+                    },
+                    sigma_of(j),
+                    sigma_of(j + 1),
+                    1e-14 * self.s_max,
+                )
+            {
+                cuts.push(root.x);
+            }
+        }
+        cuts.push(0.0);
+        let energy = |sigma: f64| {
+            if sigma <= 0.0 {
+                pts[0].energy(m, h)
+            } else if sigma >= self.s_max {
+                pts[n].energy(m, h)
+            } else {
+                at_sigma(sigma).energy(m, h)
+            }
+        };
+        let work: f64 = 2.0
+            * cuts
+                .windows(2)
+                .map(|w| (energy(w[1]) - energy(w[0])).abs())
+                .sum::<f64>();
+
+        // Impulses and ∫x dt: the departure's integrand is the approach's reflected about the
+        // closest direction psi_mid, so the horizontal ones point along it.
+        let (sm, cm) = psi_mid.sin_cos();
+        let vertical = 2.0 * quad(&|j| m.mass * pts[j].lambda * pts[j].p.y * dt[j]);
+        let along_x: Vec<f64> = (0..=n).map(|j| pts[j].rho * psi[j].cos() * dt[j]).collect();
+        let along = 2.0 * quad(&|j| m.mass * pts[j].lambda * along_x[j]);
+        let x_time = 2.0 * cm * quad(&|j| along_x[j]);
+        let (energy_change, angular_momentum_change) = changes(td, &takeoff, m);
+        Ok(SpaceMeasured {
+            start_force_n: start_force,
+            mid_force_n: forces[0],
+            max_force_n: max_force,
+            max_force_time_s: time_at(sigma_f),
+            end_force_n: start_force,
+            stance_time_s: 2.0 * t_half,
+            mid_time_s: t_half,
+            work_j: work,
+            signed_work_j: energy_change,
+            energy_change_j: energy_change,
+            angular_momentum_change,
+            x_time_integral_m_s: x_time,
+            humps,
+            profile: Profile::from_humps(humps),
+            peak_power_w: peak_power,
+            max_friction_ratio: max_friction,
+            vertical_impulse_ns: vertical,
+            horizontal_impulse_ns: along * cm,
+            lateral_impulse_ns: along * sm,
+            takeoff,
+            rho_min_m: self.radial.l_min.exp(),
+            dpsi_rad: Some(2.0 * sweep_half),
+            h_m2ps: h,
+            h_change_m2ps: takeoff.h() - h,
+        })
+    }
 }
 
 /// `sum c_k T_k(s)` by Clenshaw's recurrence.
@@ -228,6 +767,32 @@ fn clenshaw(c: &[f64], s: f64) -> f64 {
         (b2, b1) = (b1, b0);
     }
     s * b1 - b2 + c[0]
+}
+
+/// [`clenshaw`] at every `s` of `at`, eight at a time: the recurrence is a chain of
+/// dependent multiply-adds, so independent chains side by side keep the processor busy.
+fn clenshaw_into(c: &[f64], at: &[f64], out: &mut [f64]) {
+    const LANES: usize = 8;
+    let mut chunks = at.chunks_exact(LANES);
+    let mut k = 0;
+    for s in &mut chunks {
+        let (mut b1, mut b2) = ([0.0; LANES], [0.0; LANES]);
+        let two_s: [f64; LANES] = core::array::from_fn(|i| 2.0 * s[i]);
+        for &ck in c[1..].iter().rev() {
+            for i in 0..LANES {
+                let b0 = two_s[i] * b1[i] - b2[i] + ck;
+                (b2[i], b1[i]) = (b1[i], b0);
+            }
+        }
+        for i in 0..LANES {
+            out[k + i] = s[i] * b1[i] - b2[i] + c[0];
+        }
+        k += LANES;
+    }
+    for &s in chunks.remainder() {
+        out[k] = clenshaw(c, s);
+        k += 1;
+    }
 }
 
 /// The series of `p(s) / (s - r)` for a series `p = sum c_k T_k` with a root at `r` in
@@ -247,231 +812,39 @@ fn chebyshev_divide(c: &[f64], r: f64) -> Vec<f64> {
     d
 }
 
-fn metrics<F: FittedPath>(
-    fam: &F,
-    td: &SpaceTouchDown,
-    m: &Model,
-    s: &Solve,
-    rtol: f64,
-) -> Result<SpaceMeasured, RadialFallback> {
-    let grid = s.grid;
-    let n = grid.n;
-    let (rho0, h) = (td.rho0, td.h);
-    let half_s = 0.5 * s.s_max;
-    let sigma_of = |j: usize| half_s * (grid.points[j] + 1.0);
-    // U = sigma^2 W, W from the quotient series (at the points, from dt = 2 / sqrt(2 W)).
-    let half_rho = 0.5 * (rho0 - s.lo);
-    let at_sigma = |sigma: f64| {
-        let rho = s.rho_min + sigma * sigma;
-        let w = clenshaw(&s.quotient, (rho - s.lo) / half_rho - 1.0) / half_rho;
-        point(fam, m, h, rho, sigma * sigma * w)
-    };
-    let pts: Vec<Point> = (0..=n)
-        .map(|j| {
-            let sigma = sigma_of(j);
-            let w = 2.0 / (s.dt[j] * s.dt[j]);
-            point(fam, m, h, s.rho_min + sigma * sigma, sigma * sigma * w)
-        })
-        .collect();
-    // The leg pushes and is no longer than its free length (the time planner's thresholds).
-    let (fit_td, _) = td.fit_frame(m);
-    let f_min = -crate::stance::force_threshold_at(rtol, m, &fit_td);
-    let r_max = m.leg_length * (1.0 + crate::stance::OVER_LENGTH_TOLERANCE);
-    if pts.iter().any(|p| !(p.force(m) >= f_min && p.r <= r_max)) {
-        return Err(RadialFallback::Infeasible);
+impl<F: FittedPath> super::stance::PlannedSpaceStance for RadialStance<'_, F> {
+    fn stance_time_s(&self) -> f64 {
+        RadialStance::stance_time_s(self)
     }
-    let cc = grid.clenshaw_curtis();
-    let quad = |f: &dyn Fn(usize) -> f64| half_s * (0..=n).map(|j| cc[j] * f(j)).sum::<f64>();
-    // Time from the closest approach, and the azimuth swept from it, at every point.
-    let mut tau = vec![0.0; n + 1];
-    grid.cumulative_into(&s.dt, &mut tau);
-    tau.iter_mut().for_each(|v| *v *= half_s);
-    let dpsi: Vec<f64> = (0..=n)
-        .map(|j| h / (pts[j].rho * pts[j].rho) * s.dt[j])
-        .collect();
-    let mut psi = vec![0.0; n + 1];
-    grid.cumulative_into(&dpsi, &mut psi);
-    psi.iter_mut().for_each(|v| *v *= half_s);
-    let t_half = quad(&|j| s.dt[j]);
-    let sweep_half = quad(&|j| dpsi[j]);
-    let psi0 = td.z0.atan2(td.x0);
-    let psi_mid = psi0 + sweep_half;
-    let psi1 = psi_mid + sweep_half;
+    fn metrics(&self) -> Result<SpaceMeasured, StanceError> {
+        RadialStance::metrics(self)
+    }
+    fn series(&self, sampling: Sampling) -> Vec<SeriesRow> {
+        RadialStance::series(self, sampling)
+    }
+    fn verify(&mut self) -> Result<Verification, StanceError> {
+        RadialStance::verify(self)
+    }
+    fn spectral_degree(&self) -> Option<usize> {
+        Some(self.degree())
+    }
+}
 
-    // The take-off: the touch-down mirrored in the plane through the foot and the closest point.
-    let rhod1 = -td.rhod0;
-    let (s1, c1) = psi1.sin_cos();
-    let vt = h / rho0;
-    let p0 = fam.path(rho0);
-    let takeoff = SpaceTakeOff {
-        t: 2.0 * t_half,
-        x: rho0 * c1,
-        y: p0.y,
-        z: rho0 * s1,
-        vx: rhod1 * c1 - vt * s1,
-        vy: p0.dy * rhod1,
-        vz: rhod1 * s1 + vt * c1,
-    };
-
-    // Maxima over the approach (the departure mirrors it), refined between the points.
-    let refine = |vals: &[f64], f: &dyn Fn(f64) -> f64| -> (f64, f64) {
-        let mut best = (0.0, vals[0]);
-        for j in 0..=n {
-            if vals[j] > best.1 {
-                best = (sigma_of(j), vals[j]);
-            }
-            if j > 0
-                && j < n
-                && vals[j] >= vals[j - 1]
-                && vals[j] >= vals[j + 1]
-                && let Ok(mx) = maximize_bounded(f, sigma_of(j - 1), sigma_of(j + 1), 1e-13)
-                && mx.f > best.1
-            {
-                best = (mx.x, mx.f);
-            }
-        }
-        best
-    };
-    let forces: Vec<f64> = pts.iter().map(|p| p.force(m)).collect();
-    let force_at = |sigma: f64| {
-        if sigma <= 0.0 {
-            forces[0]
-        } else {
-            at_sigma(sigma).force(m)
-        }
-    };
-    let (sigma_f, max_force) = refine(&forces, &force_at);
-    let time_at = |sigma: f64| t_half - grid.eval(&tau, sigma / half_s - 1.0);
-    let powers: Vec<f64> = pts.iter().map(|p| p.power(m)).collect();
-    let (_, peak_power) = refine(&powers, &|sigma| {
-        if sigma <= 0.0 {
-            0.0
-        } else {
-            at_sigma(sigma).power(m)
-        }
-    });
-    let friction: Vec<f64> = pts.iter().map(|p| p.rho / p.p.y).collect();
-    let (_, max_friction) = refine(&friction, &|sigma| {
-        let rho = s.rho_min + sigma * sigma;
-        rho / fam.path(rho).y
-    });
-
-    // Interior extrema of F in time order: the approach's (sigma falling), the closest
-    // approach itself (an extremum by symmetry), the departure's mirrored.
-    let mut approach: Vec<Extremum> = Vec::new();
-    for j in (1..n).rev() {
-        let (l, c, r) = (forces[j + 1], forces[j], forces[j - 1]);
-        let is_max = c >= l && c >= r;
-        let is_min = c <= l && c <= r;
-        if !(is_max || is_min) {
-            continue;
-        }
-        let (a, b) = (sigma_of(j - 1), sigma_of(j + 1));
-        let found = if is_max {
-            maximize_bounded(&force_at, a, b, 1e-13).map(|e| (e.x, e.f))
-        } else {
-            minimize_bounded(&force_at, a, b, 1e-13).map(|e| (e.x, e.f))
-        };
-        if let Ok((x, f)) = found
-            && x > 0.0
-        {
-            approach.push(Extremum {
-                t: time_at(x),
-                force: f,
-                is_max,
-            });
+/// The knee reads the 3D stance along its leg as it reads a planar one, at the solve's points
+/// mirrored, refined in the signed coordinate (`-zeta` approaching, `+zeta` departing).
+impl<F: FittedPath> crate::leg::LegStance for RadialStance<'_, F> {
+    fn leg_nodes(&self, visit: &mut dyn FnMut(StancePoint)) {
+        for p in self.nodes() {
+            visit(Self::leg_point(&p));
         }
     }
-    let mid_is_max = forces[0] >= forces[1];
-    let mut extrema = approach.clone();
-    extrema.push(Extremum {
-        t: t_half,
-        force: forces[0],
-        is_max: mid_is_max,
-    });
-    extrema.extend(approach.iter().rev().map(|e| Extremum {
-        t: 2.0 * t_half - e.t,
-        ..*e
-    }));
-    let start_force = forces[n];
-    let humps = count_humps(
-        start_force,
-        &mut extrema,
-        start_force,
-        HUMP_THRESHOLD * m.weight(),
-    );
-
-    // Positive work: twice the approach's, split where rho + p p' changes sign (the power's
-    // sign, rho' < 0 throughout the approach).
-    let lever: Vec<f64> = pts.iter().map(|p| p.rho + p.p.y * p.p.dy).collect();
-    let mut cuts: Vec<f64> = vec![s.s_max];
-    for j in (0..n).rev() {
-        if lever[j] == 0.0 && j > 0 {
-            cuts.push(sigma_of(j));
-        } else if lever[j] * lever[j + 1] < 0.0
-            && let Ok(root) = brent_root(
-                |sigma| {
-                    let rho = s.rho_min + sigma * sigma;
-                    let p = fam.path(rho);
-                    rho + p.y * p.dy
-                },
-                sigma_of(j),
-                sigma_of(j + 1),
-                1e-14 * s.s_max,
-            )
-        {
-            cuts.push(root.x);
-        }
+    fn leg_coordinate(&self, p: &StancePoint) -> f64 {
+        let zeta = (p.x.ln() - self.radial.l_min).max(0.0).sqrt();
+        if p.xd < 0.0 { -zeta } else { zeta }
     }
-    cuts.push(0.0);
-    let energy = |sigma: f64| {
-        if sigma <= 0.0 {
-            pts[0].energy(m, h)
-        } else if sigma >= s.s_max {
-            pts[n].energy(m, h)
-        } else {
-            at_sigma(sigma).energy(m, h)
-        }
-    };
-    let work: f64 = 2.0
-        * cuts
-            .windows(2)
-            .map(|w| (energy(w[1]) - energy(w[0])).abs())
-            .sum::<f64>();
-
-    // Impulses and ∫x dt: the departure's integrand is the approach's reflected about the
-    // closest direction psi_mid, so the horizontal ones point along it.
-    let (sm, cm) = psi_mid.sin_cos();
-    let vertical = 2.0 * quad(&|j| m.mass * pts[j].lambda * pts[j].p.y * s.dt[j]);
-    let along = 2.0 * quad(&|j| m.mass * pts[j].lambda * pts[j].rho * psi[j].cos() * s.dt[j]);
-    let x_time = 2.0 * cm * quad(&|j| pts[j].rho * psi[j].cos() * s.dt[j]);
-    let (energy_change, angular_momentum_change) = changes(td, &takeoff, m);
-    Ok(SpaceMeasured {
-        start_force_n: start_force,
-        mid_force_n: forces[0],
-        max_force_n: max_force,
-        max_force_time_s: time_at(sigma_f),
-        end_force_n: start_force,
-        stance_time_s: 2.0 * t_half,
-        mid_time_s: t_half,
-        work_j: work,
-        signed_work_j: energy_change,
-        energy_change_j: energy_change,
-        angular_momentum_change,
-        x_time_integral_m_s: x_time,
-        humps,
-        profile: Profile::from_humps(humps),
-        peak_power_w: peak_power,
-        max_friction_ratio: max_friction,
-        vertical_impulse_ns: vertical,
-        horizontal_impulse_ns: along * cm,
-        lateral_impulse_ns: along * sm,
-        takeoff,
-        rho_min_m: s.rho_min,
-        dpsi_rad: Some(2.0 * sweep_half),
-        h_m2ps: h,
-        h_change_m2ps: takeoff.h() - h,
-    })
+    fn leg_point_at(&self, c: f64) -> StancePoint {
+        Self::leg_point(&self.instant(c, None))
+    }
 }
 
 #[cfg(test)]

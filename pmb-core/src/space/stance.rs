@@ -18,13 +18,13 @@
 
 use super::touchdown::SpaceTouchDown;
 use crate::flight::TakeOff;
-use crate::integrate::{Direction, EventSpec, Tolerance};
+use crate::integrate::{Direction, EventSpec, RungeKutta, Tolerance};
 use crate::metrics::{Extremum, HUMP_THRESHOLD, Profile, StancePoint, count_humps};
 use crate::model::{FittedPath, Model, StanceEnd};
 use crate::optimize::{maximize_bounded, minimize_bounded};
 use crate::stance::{
     OVER_LENGTH_TOLERANCE, Sampling, SeriesRow, StanceError, StanceOptions, Workspace,
-    force_threshold_at, integration_failed, stance_method,
+    force_threshold_at, integration_failed, spaced_times, stance_method,
 };
 use crate::verify::{CHECKS_PER_STEP, Verification};
 use nalgebra::SVector;
@@ -205,6 +205,40 @@ pub struct SpaceMeasured {
     pub h_m2ps: f64,
     /// `h` at take-off minus `h` at touch-down, m^2/s (0 in exact arithmetic).
     pub h_change_m2ps: f64,
+}
+
+/// What the 3D gait reads off a planned 3D stance, whichever planner made it: the time
+/// planner's [`SpaceStance`] and the planner in `rho`'s [`super::radial::RadialStance`]
+/// (`crate::gait` is written once over it, as over [`crate::stance::PlannedStance`] in the
+/// plane; the knee reads either through [`crate::leg::LegStance`]).
+pub trait PlannedSpaceStance: crate::leg::LegStance {
+    /// Stance time, s.
+    fn stance_time_s(&self) -> f64;
+    /// The stance's numbers.
+    fn metrics(&self) -> Result<SpaceMeasured, StanceError>;
+    /// The series' rows (the planar columns and `z`, `zd`, `F z / r`).
+    fn series(&self, sampling: Sampling) -> Vec<SeriesRow>;
+    /// The planned force replayed through the 3D forward dynamics ([`replay`]).
+    fn verify(&mut self) -> Result<Verification, StanceError>;
+    /// The spectral solve's degree (`None` for the time planner).
+    fn spectral_degree(&self) -> Option<usize> {
+        None
+    }
+}
+
+impl<F: FittedPath> PlannedSpaceStance for SpaceStance<'_, F> {
+    fn stance_time_s(&self) -> f64 {
+        SpaceStance::stance_time_s(self)
+    }
+    fn metrics(&self) -> Result<SpaceMeasured, StanceError> {
+        SpaceStance::metrics(self)
+    }
+    fn series(&self, sampling: Sampling) -> Vec<SeriesRow> {
+        SpaceStance::series(self, sampling)
+    }
+    fn verify(&mut self) -> Result<Verification, StanceError> {
+        SpaceStance::verify(self)
+    }
 }
 
 /// A planned 3D stance: the family, the touch-down and the dense output in the workspace.
@@ -570,13 +604,7 @@ impl<F: FittedPath> SpaceStance<'_, F> {
                 times.push(0.0);
                 times.extend(self.ws.space.dense().steps.iter().map(|s| s.t1()));
             }
-            Sampling::Spacing(dt) => {
-                let n = (self.t_end / dt).floor() as usize;
-                times.extend((0..=n).map(|k| k as f64 * dt));
-                if times.last().is_some_and(|&t| t < self.t_end - 1e-12) {
-                    times.push(self.t_end);
-                }
-            }
+            Sampling::Spacing(dt) => spaced_times(0.0, self.t_end, dt, |t| times.push(t)),
         }
         times
             .into_iter()
@@ -602,61 +630,81 @@ impl<F: FittedPath> SpaceStance<'_, F> {
             .collect()
     }
 
-    /// The planned force replayed through the 3D forward dynamics `m r'' = F r / |r| - m g
-    /// e_y` from the touch-down (docs/model.md "Verification"): the largest distance from the
-    /// planned COM at every forward step end and [`CHECKS_PER_STEP`]` - 1` points inside.
+    /// The planned force replayed through the 3D forward dynamics from the touch-down
+    /// ([`replay`]).
     pub fn verify(&mut self) -> Result<Verification, StanceError> {
-        let (g, mass) = (self.model.gravity, self.model.mass);
-        let td = self.td;
-        let fam = self.fam;
-        let model = self.model;
+        let (fam, model) = (self.fam, self.model);
         let plan = self.ws.space.dense();
-        let planned = |t: f64| -> State { plan.eval(t) };
-        let force_at = |t: f64| kin(&fam, &model, &planned(t)).force;
-        let rhs = |t: f64, s: &SVector<f64, 6>| {
-            let r = (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]).sqrt();
-            let a = force_at(t) / (mass * r);
-            SVector::<f64, 6>::new(s[3], s[4], s[5], a * s[0], a * s[1] - g, a * s[2])
+        let planned = |t: f64| {
+            let s = plan.eval(t);
+            let k = kin(&fam, &model, &s);
+            ([s[0], k.y, s[1]], k.force)
         };
-        let no_events = |_: f64, _: &SVector<f64, 6>| -> [f64; 0] { [] };
-        let specs: [EventSpec; 0] = [];
-        let start = SVector::<f64, 6>::new(td.x0, td.y0, td.z0, td.vx0, td.vy0, td.vz0);
-        self.ws
-            .space_forward
-            .solve(
-                Tolerance::new(self.rtol),
-                rhs,
-                0.0,
-                start,
-                self.t_end,
-                no_events,
-                &specs,
-            )
-            .map_err(integration_failed)?;
-        let mut worst = (0.0f64, 0.0f64);
-        let mut checks = 0usize;
-        for step in self.ws.space_forward.dense().steps {
-            let span = step.t1() - step.t0;
-            for k in 1..=CHECKS_PER_STEP {
-                let t = step.t0 + span * (k as f64 / CHECKS_PER_STEP as f64);
-                let sim = step.eval(t);
-                let p = planned(t);
-                let y = kin(&fam, &model, &p).y;
-                let e = ((sim[0] - p[0]).powi(2) + (sim[1] - y).powi(2) + (sim[2] - p[1]).powi(2))
-                    .sqrt();
-                checks += 1;
-                if e.is_nan() || e > worst.0 {
-                    worst = (if e.is_nan() { f64::INFINITY } else { e }, t);
-                }
+        replay(
+            &mut self.ws.space_forward,
+            &self.td,
+            &model,
+            self.rtol,
+            self.t_end,
+            planned,
+        )
+    }
+}
+
+/// The planned force replayed through the 3D forward dynamics `m r'' = F r / |r| - m g e_y`
+/// from the touch-down (docs/model.md "Verification"), whichever planner made the plan:
+/// `planned(t)` is the planned COM `(x, y, z)` and leg force at `t`. The largest distance from
+/// the planned COM at every forward step end and [`CHECKS_PER_STEP`]` - 1` points inside.
+pub(super) fn replay(
+    forward: &mut RungeKutta<6>,
+    td: &SpaceTouchDown,
+    model: &Model,
+    rtol: f64,
+    t_end: f64,
+    planned: impl Fn(f64) -> ([f64; 3], f64),
+) -> Result<Verification, StanceError> {
+    let (g, mass) = (model.gravity, model.mass);
+    let rhs = |t: f64, s: &SVector<f64, 6>| {
+        let r = (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]).sqrt();
+        let a = planned(t).1 / (mass * r);
+        SVector::<f64, 6>::new(s[3], s[4], s[5], a * s[0], a * s[1] - g, a * s[2])
+    };
+    let no_events = |_: f64, _: &SVector<f64, 6>| -> [f64; 0] { [] };
+    let specs: [EventSpec; 0] = [];
+    let start = SVector::<f64, 6>::new(td.x0, td.y0, td.z0, td.vx0, td.vy0, td.vz0);
+    forward
+        .solve(
+            Tolerance::new(rtol),
+            rhs,
+            0.0,
+            start,
+            t_end,
+            no_events,
+            &specs,
+        )
+        .map_err(integration_failed)?;
+    let mut worst = (0.0f64, 0.0f64);
+    let mut checks = 0usize;
+    for step in forward.dense().steps {
+        let span = step.t1() - step.t0;
+        for k in 1..=CHECKS_PER_STEP {
+            let t = step.t0 + span * (k as f64 / CHECKS_PER_STEP as f64);
+            let sim = step.eval(t);
+            let (p, _) = planned(t);
+            let e = ((sim[0] - p[0]).powi(2) + (sim[1] - p[1]).powi(2) + (sim[2] - p[2]).powi(2))
+                .sqrt();
+            checks += 1;
+            if e.is_nan() || e > worst.0 {
+                worst = (if e.is_nan() { f64::INFINITY } else { e }, t);
             }
         }
-        Ok(Verification {
-            max_error_m: worst.0,
-            at_t_s: worst.1,
-            checks,
-            stats: self.ws.space_forward.stats(),
-        })
     }
+    Ok(Verification {
+        max_error_m: worst.0,
+        at_t_s: worst.1,
+        checks,
+        stats: forward.stats(),
+    })
 }
 
 /// What a 3D gait reports beyond the planar report's fields (`crate::gait::Gait::space`).

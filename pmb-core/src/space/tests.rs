@@ -23,16 +23,13 @@ fn lateral(vz0: f64, phi_deg: f64) -> GaitOptions {
     }
 }
 
-fn gait3d<F: Family>(vz0: f64, phi_deg: f64) -> crate::gait::Gait {
+fn gait3d<F: Family>(vz0: f64, phi_deg: f64, planner: Planner) -> crate::gait::Gait {
     let (td, model) = reference();
-    pmb_gait::<F>(
-        &td,
-        &model,
-        &[],
-        &lateral(vz0, phi_deg),
-        &mut Workspace::new(),
-    )
-    .unwrap()
+    let opts = GaitOptions {
+        planner,
+        ..lateral(vz0, phi_deg)
+    };
+    pmb_gait::<F>(&td, &model, &[], &opts, &mut Workspace::new()).unwrap()
 }
 
 #[test]
@@ -178,10 +175,18 @@ fn s_td_z(s: &SpaceReport) -> f64 {
     -model.leg_length * td.theta0.sin() * s.foot_azimuth_rad.sin()
 }
 
+/// On both planners: for the time planner an independent check of the physics (it integrates
+/// `(x, z)` with no symmetry built in); the planner in `rho` builds the take-off as the
+/// mirror image, and its replay is the check.
 #[test]
 fn h_is_conserved_and_the_stance_is_a_reflection() {
-    for (vz0, phi) in [(0.3, 20.0), (-0.5, -10.0), (0.4, -5.0)] {
-        let g = gait3d::<HandTunedQuartic>(vz0, phi);
+    let cases = [(0.3, 20.0), (-0.5, -10.0), (0.4, -5.0)];
+    for ((vz0, phi), planner) in cases
+        .into_iter()
+        .flat_map(|c| [(c, Planner::Time), (c, Planner::Spectral)])
+    {
+        let g = gait3d::<HandTunedQuartic>(vz0, phi, planner);
+        assert_eq!(g.planner, planner, "{:?}", g.fallback);
         let s = g.space.unwrap();
         assert!(s.h_change_m2ps.abs() <= 1e-10 * s.h_m2ps.abs(), "{s:?}");
         let (td, _) = reference();
@@ -431,6 +436,28 @@ fn the_knee_reads_the_3d_stance_along_its_leg() {
     assert!(rel(best, k.max_knee_torque_nm) < 1e-4, "{best} vs {k:?}");
 }
 
+/// The 3D touch-down of the reference gait at `vz0` and `phi_deg`, the family fitted in its
+/// planar frame, the model and stance options at rtol 1e-12.
+fn fitted_3d<F: Family>(
+    params: &[f64],
+    vz0: f64,
+    phi_deg: f64,
+) -> (SpaceTouchDown, F, crate::Model, StanceOptions) {
+    let (td, model) = reference();
+    let lat = Lateral {
+        vz0,
+        foot_azimuth: phi_deg.to_radians(),
+    };
+    let std = SpaceTouchDown::new(&td, &lat, &model).unwrap();
+    let (ftd, fm) = std.fit_frame(&model);
+    let fam = F::fit(&ftd, &fm, params).unwrap();
+    let opts = StanceOptions {
+        rtol: 1e-12,
+        ..StanceOptions::default()
+    };
+    (std, fam, model, opts)
+}
+
 /// The stance solved in `rho` (`radial::measure`) against the time planner at rtol 1e-12, on
 /// both sides and at several foot placements: every number of [`SpaceMeasured`] to 1e-9
 /// relative (the times of the force maxima are not compared: a symmetric pair's time is
@@ -439,20 +466,9 @@ fn the_knee_reads_the_3d_stance_along_its_leg() {
 #[test]
 fn the_stance_solved_in_rho_agrees_with_the_time_planner() {
     fn check<F: Family>(params: &[f64], vz0: f64, phi_deg: f64) {
-        let (td, model) = reference();
-        let lat = Lateral {
-            vz0,
-            foot_azimuth: phi_deg.to_radians(),
-        };
-        let std = SpaceTouchDown::new(&td, &lat, &model).unwrap();
-        let (ftd, fm) = std.fit_frame(&model);
-        let fam = F::fit(&ftd, &fm, params).unwrap();
-        let opts = StanceOptions {
-            rtol: 1e-12,
-            ..StanceOptions::default()
-        };
+        let (std, fam, model, opts) = fitted_3d::<F>(params, vz0, phi_deg);
         let time = measure(&fam, &std, &model, &opts, &mut Workspace::new()).unwrap();
-        let spectral = radial::measure(&fam, &std, &model, 1e-12)
+        let spectral = radial::measure(&fam, &std, &model, 1e-12, &mut Workspace::new())
             .unwrap_or_else(|why| panic!("{} vz {vz0} phi {phi_deg}: {why:?}", F::NAME));
         let name = format!("{} vz0 {vz0} phi0 {phi_deg} deg", F::NAME);
         let mut worst = 0.0f64;
@@ -552,13 +568,151 @@ fn the_stance_solved_in_rho_agrees_with_the_time_planner() {
             worst = worst.max((a - b).abs() / scale.abs());
         }
         assert_eq!(spectral.humps, time.humps, "{name}: humps");
-        eprintln!("{name}: worst {worst:.1e}");
+        eprintln!(
+            "{name}: worst {worst:.1e} lo/rho0 {:.4} degree {}",
+            std.h.abs() / std.horizontal_speed() / std.rho0,
+            radial::plan(&fam, &std, &model, 1e-12, &mut Workspace::new())
+                .map(|s| s.degree())
+                .unwrap_or(0)
+        );
     }
-    for (vz0, phi) in [(0.1, 12.82), (0.2, 20.0), (-0.15, -10.0), (0.1, 5.0)] {
+    for (vz0, phi) in [
+        (0.1, 12.82),
+        (0.2, 20.0),
+        (-0.15, -10.0),
+        (0.1, 5.0),
+        (0.4, -5.0),
+        (0.1, 3.0),
+        (0.05, 1.5),
+        (0.02, 0.6),
+        (0.01, 0.3),
+        (0.3, 5.6),
+        (-0.5, -10.0),
+        (0.3, 20.0),
+    ] {
         check::<HandTunedQuartic>(&[], vz0, phi);
     }
     check::<HandFreeSextic>(&[-12.0], 0.1, 12.82);
     check::<HandFreeSextic>(&[-20.0], 0.2, 15.0);
+}
+
+/// The stance in `rho` read as the time planner's is read, at rtol 1e-12 (the periodic gait
+/// of the tuned quartic at `vz0 = 0.1` m/s and a wider foot placement of the free sextic): its
+/// series at 5 ms spacing against the time planner's dense output at the same times (the
+/// position to 1e-9 m, the velocity to 1e-8 m/s, the force to 1e-8 of the weight), its own
+/// points from the touch-down state to the take-off, its replay in `(x, y, z)` within 1e-6 m,
+/// and the knee read off it against the knee read off the time planner's stance.
+#[test]
+fn the_stance_in_rho_reads_as_the_time_planner() {
+    use crate::leg::{Leg, leg_metrics};
+    use crate::stance::Sampling;
+    fn check<F: Family>(params: &[f64], vz0: f64, phi_deg: f64) {
+        let (std, fam, model, opts) = fitted_3d::<F>(params, vz0, phi_deg);
+        let name = format!("{} vz0 {vz0} phi0 {phi_deg} deg", F::NAME);
+        let (mut ws_t, mut ws_r) = (Workspace::new(), Workspace::new());
+        let mut time = plan(&fam, &std, &model, &opts, &mut ws_t).unwrap();
+        let mut rho = radial::plan(&fam, &std, &model, 1e-12, &mut ws_r).unwrap();
+        let spacing = Sampling::Spacing(5e-3);
+        let (a, b) = (rho.series(spacing), time.series(spacing));
+        assert_eq!(a.len(), b.len(), "{name}: rows");
+        let weight = model.weight();
+        for (r, t) in a.iter().zip(&b).take(b.len() - 1) {
+            assert_eq!(r.t, t.t, "{name}: row times");
+            let pos = (r.x - t.x).hypot(r.y - t.y).hypot(r.z - t.z);
+            let vel = (r.xd - t.xd).hypot(r.yd - t.yd).hypot(r.zd - t.zd);
+            assert!(
+                pos < 1e-9,
+                "{name} at t = {}: position off by {pos:e} m",
+                r.t
+            );
+            assert!(
+                vel < 1e-8,
+                "{name} at t = {}: velocity off by {vel:e} m/s",
+                r.t
+            );
+            assert!(
+                (r.force - t.force).abs() < 1e-8 * weight,
+                "{name} at t = {}: force {} vs {}",
+                r.t,
+                r.force,
+                t.force
+            );
+            let lateral = (r.fz - t.fz).abs();
+            assert!(
+                lateral < 1e-8 * weight,
+                "{name}: F z / r off by {lateral:e} N"
+            );
+        }
+        // The points: the first is the touch-down, the last the take-off the metrics report.
+        let nodes = rho.series(Sampling::Steps);
+        let (first, last) = (nodes[0], *nodes.last().unwrap());
+        for (what, x, y) in [
+            ("x0", first.x, std.x0),
+            ("y0", first.y, std.y0),
+            ("z0", first.z, std.z0),
+            ("vx0", first.xd, std.vx0),
+            ("vy0", first.yd, std.vy0),
+            ("vz0", first.zd, std.vz0),
+        ] {
+            assert!(
+                (x - y).abs() < 1e-12,
+                "{name}: first point {what} {x} vs {y}"
+            );
+        }
+        assert!(
+            nodes.windows(2).all(|w| w[1].t > w[0].t),
+            "{name}: time order"
+        );
+        let to = rho.metrics().unwrap().takeoff;
+        for (what, x, y) in [
+            ("t", last.t, to.t),
+            ("x", last.x, to.x),
+            ("z", last.z, to.z),
+            ("vx", last.xd, to.vx),
+            ("vz", last.zd, to.vz),
+        ] {
+            assert!(
+                (x - y).abs() < 1e-12,
+                "{name}: last point {what} {x} vs {y}"
+            );
+        }
+        let v = rho.verify().unwrap();
+        assert!(v.max_error_m < 1e-6, "{name}: replay {v:?}");
+        assert!(v.checks > 10, "{name}: {v:?}");
+        let leg = Leg::DEFAULT;
+        let (kr, kt) = (
+            leg_metrics(&rho, &leg).unwrap(),
+            leg_metrics(&time, &leg).unwrap(),
+        );
+        for (what, x, y) in [
+            (
+                "max knee torque",
+                kr.max_knee_torque_nm,
+                kt.max_knee_torque_nm,
+            ),
+            (
+                "max knee speed",
+                kr.max_knee_speed_radps,
+                kt.max_knee_speed_radps,
+            ),
+            (
+                "knee angle min",
+                kr.knee_angle_min_rad,
+                kt.knee_angle_min_rad,
+            ),
+            (
+                "peak knee power",
+                kr.peak_knee_power_w,
+                kt.peak_knee_power_w,
+            ),
+        ] {
+            assert!(rel(x, y) < 1e-8, "{name}: {what} in rho {x}, in time {y}");
+        }
+        // The time planner's own replay, for scale.
+        assert!(time.verify().unwrap().max_error_m < 1e-6);
+    }
+    check::<HandTunedQuartic>(&[], 0.1, 12.82);
+    check::<HandFreeSextic>(&[-12.0], 0.2, 15.0);
 }
 
 /// Where the COM passes too near the foot the stance in `rho` steps aside for the time planner,
@@ -573,7 +727,7 @@ fn the_stance_in_rho_refuses_a_pass_near_the_foot() {
     let std = SpaceTouchDown::new(&td, &lat, &model).unwrap();
     let fam = HandTunedQuartic::fit(&td, &model, &[]).unwrap();
     assert_eq!(
-        radial::measure(&fam, &std, &model, 1e-10),
-        Err(radial::RadialFallback::NearFoot)
+        radial::measure(&fam, &std, &model, 1e-10, &mut Workspace::new()).map(|_| ()),
+        Err(crate::Fallback::NearFoot)
     );
 }

@@ -25,7 +25,7 @@ mod analysis;
 mod planned;
 pub mod spectral;
 
-pub use planned::PlannedStance;
+pub use planned::{Fallback, PlannedStance};
 
 use crate::flight::TakeOff;
 use crate::integrate::{
@@ -388,22 +388,27 @@ pub(crate) fn series_times<const N: usize>(
                 }
             }
         }
-        Sampling::Spacing(dt) => {
-            let dt = if dt.is_finite() && dt > 0.0 {
-                dt
-            } else {
-                t1 - t0
-            };
-            let n = ((t1 - t0) / dt).floor() as usize;
-            for k in 0..=n {
-                let t = t0 + k as f64 * dt;
-                if t < t1 - 1e-12 * (1.0 + t1.abs()) {
-                    visit(t);
-                }
-            }
-            visit(t1);
+        Sampling::Spacing(dt) => spaced_times(t0, t1, dt, visit),
+    }
+}
+
+/// Every `dt` seconds from `t0` strictly before `t1` (by more than `1e-12 (1 + |t1|)`), then
+/// `t1`: the [`Sampling::Spacing`] rows of every planner (a `dt` that is not a positive
+/// number gives the two ends).
+pub(crate) fn spaced_times(t0: f64, t1: f64, dt: f64, mut visit: impl FnMut(f64)) {
+    let dt = if dt.is_finite() && dt > 0.0 {
+        dt
+    } else {
+        t1 - t0
+    };
+    let n = ((t1 - t0) / dt).floor() as usize;
+    for k in 0..=n {
+        let t = t0 + k as f64 * dt;
+        if t < t1 - 1e-12 * (1.0 + t1.abs()) {
+            visit(t);
         }
     }
+    visit(t1);
 }
 
 /// A planned stance: the family, the touch-down and the dense output in the workspace.

@@ -56,3 +56,45 @@ pub trait PlannedStance {
         None
     }
 }
+
+/// Why a spectral planner (in x in the plane, in rho in 3D) handed the stance to the time
+/// planner.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Fallback {
+    /// The family's stance does not end at a fixed `x` (for example when the force returns
+    /// to zero).
+    EndNotFixed,
+    /// The inputs or the fitted coefficients are not usable (the time planner says why).
+    InvalidInput,
+    /// The stance ends before mid-stance (`x = 0` not inside the interval).
+    EndsBeforeMidStance,
+    /// `p - x p'` is not positive somewhere on the interval.
+    SingularPath,
+    /// The leg is longer than `r0 (1 + 1e-9)` somewhere.
+    LegOverLength,
+    /// `u = xd^2 / 2` reaches 0 (the body stops) or the solution is not finite.
+    BodyStops,
+    /// The leg force falls below the threshold somewhere.
+    LegForceNegative,
+    /// The coefficients had not decayed at the largest degree.
+    Unresolved,
+    /// A 3D stance passes too near the foot for the planner in `rho`
+    /// (`crate::space::radial::MIN_CLOSEST_RATIO`).
+    NearFoot,
+}
+
+impl Fallback {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Fallback::EndNotFixed => "end-not-fixed",
+            Fallback::InvalidInput => "invalid-input",
+            Fallback::EndsBeforeMidStance => "ends-before-mid-stance",
+            Fallback::SingularPath => "singular-path",
+            Fallback::LegOverLength => "leg-over-length",
+            Fallback::BodyStops => "body-stops",
+            Fallback::LegForceNegative => "leg-force-negative",
+            Fallback::Unresolved => "unresolved",
+            Fallback::NearFoot => "near-foot",
+        }
+    }
+}

@@ -36,42 +36,7 @@ use crate::verify::{Planned, Verification, replay};
 
 pub mod gradient;
 
-/// Why the spectral planner handed the stance to the time-domain planner.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Fallback {
-    /// The family's stance does not end at a fixed `x` (for example when the force returns
-    /// to zero).
-    EndNotFixed,
-    /// The inputs or the fitted coefficients are not usable (the time planner says why).
-    InvalidInput,
-    /// The stance ends before mid-stance (`x = 0` not inside the interval).
-    EndsBeforeMidStance,
-    /// `p - x p'` is not positive somewhere on the interval.
-    SingularPath,
-    /// The leg is longer than `r0 (1 + 1e-9)` somewhere.
-    LegOverLength,
-    /// `u = xd^2 / 2` reaches 0 (the body stops) or the solution is not finite.
-    BodyStops,
-    /// The leg force falls below the threshold somewhere.
-    LegForceNegative,
-    /// The coefficients had not decayed at the largest degree.
-    Unresolved,
-}
-
-impl Fallback {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Fallback::EndNotFixed => "end-not-fixed",
-            Fallback::InvalidInput => "invalid-input",
-            Fallback::EndsBeforeMidStance => "ends-before-mid-stance",
-            Fallback::SingularPath => "singular-path",
-            Fallback::LegOverLength => "leg-over-length",
-            Fallback::BodyStops => "body-stops",
-            Fallback::LegForceNegative => "leg-force-negative",
-            Fallback::Unresolved => "unresolved",
-        }
-    }
-}
+pub use super::Fallback;
 
 pub use crate::cheb::chop_tolerance;
 
@@ -1346,15 +1311,10 @@ impl<F: FittedPath> SpectralStance<'_, F> {
                 (0..=n).map(|j| self.node(j).point(b.t[j]).into()).collect()
             }
             Sampling::Spacing(dt) => {
-                let t1 = self.stance_time_s();
-                let dt = if dt.is_finite() && dt > 0.0 { dt } else { t1 };
-                let count = (t1 / dt).floor() as usize;
-                let mut rows: Vec<SeriesRow> = (0..=count)
-                    .map(|k| k as f64 * dt)
-                    .filter(|&t| t < t1 - 1e-12 * (1.0 + t1))
-                    .map(|t| self.point(t).into())
-                    .collect();
-                rows.push(self.point(t1).into());
+                let mut rows = Vec::new();
+                super::spaced_times(0.0, self.stance_time_s(), dt, |t| {
+                    rows.push(self.point(t).into())
+                });
                 rows
             }
         }
