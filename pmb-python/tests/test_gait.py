@@ -78,6 +78,22 @@ def test_attributes_are_the_json_fields_and_the_declared_ones():
     assert "max_force_n=" in repr(g)
 
 
+def test_a_3d_series_is_the_same_from_both_planners():
+    # The stance in rho (the default, docs/model.md "Solving the 3D stance in rho") and in
+    # time, sampled at the same times: the z columns as NumPy arrays, equal to 1e-8.
+    kw = dict(vz=0.2, foot_azimuth_deg=15.0, rtol=1e-12, series_dt=0.01)
+    rho = pmb.gait("free-sextic", **kw)
+    time = pmb.gait("free-sextic", method="time", **kw)
+    assert (rho.method, time.method) == ("spectral", "time")
+    assert rho.spectral_degree >= 24 and time.spectral_degree is None
+    a, b = rho.series(), time.series()
+    assert isinstance(a["z_m"], np.ndarray) and a["z_m"].shape == b["z_m"].shape
+    np.testing.assert_allclose(a["t_s"], b["t_s"], rtol=0, atol=1e-9)  # the take-off row
+    for column in ("x_m", "y_m", "z_m", "xd_mps", "zd_mps"):
+        np.testing.assert_allclose(a[column], b[column], rtol=0, atol=1e-8, err_msg=column)
+    np.testing.assert_allclose(a["fz_n"], b["fz_n"], rtol=0, atol=1e-5)
+
+
 def test_the_model_of_a_gait_can_be_passed_back():
     g = pmb.gait("tuned-quartic", model={"gravity_mps2": 9.81})
     again = pmb.gait("tuned-quartic", model=g.model)
