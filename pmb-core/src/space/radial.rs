@@ -125,16 +125,22 @@ fn solve_radial<F: FittedPath>(
         b[j] = 2.0 * rho * rho * p.d2y / d;
     }
     // U = e^B (C + ∫ a e^-B), B = ∫_lo b, C from U(rho0) = U0.
-    let mut big_b = vec![0.0; n + 1];
-    grid.cumulative_into(&b, &mut big_b);
-    let e: Vec<f64> = big_b.iter().map(|&v| (half * v).exp()).collect();
-    let g: Vec<f64> = a.iter().zip(&e).map(|(a, e)| a / e).collect();
-    let mut ig = vec![0.0; n + 1];
-    grid.cumulative_into(&g, &mut ig);
+    // In place (four vectors a solve): `e = e^B` over `B`, `a e^-B` over `a`, `U` over its
+    // integral.
+    let mut e = vec![0.0; n + 1];
+    grid.cumulative_into(&b, &mut e);
+    for (ej, aj) in e.iter_mut().zip(a.iter_mut()) {
+        *ej = (half * *ej).exp();
+        *aj /= *ej;
+    }
+    let mut u = b;
+    grid.cumulative_into(&a, &mut u);
     let u0 = 0.5 * td.rhod0 * td.rhod0;
-    let c = u0 / e[n] - half * ig[n];
-    let u: Vec<f64> = (0..=n).map(|j| e[j] * (c + half * ig[j])).collect();
-    let mut coef = vec![0.0; n + 1];
+    let c = u0 / e[n] - half * u[n];
+    for (uj, ej) in u.iter_mut().zip(&e) {
+        *uj = ej * (c + half * *uj);
+    }
+    let mut coef = a;
     grid.coefficients_into(&u, &mut coef);
     if !cheb::resolved(&coef, tol) {
         return Err(Fallback::Unresolved);
@@ -167,41 +173,37 @@ fn solve_radial<F: FittedPath>(
     })
 }
 
-/// The approach on the `zeta` points: `W` and `dt/dzeta`, or why not.
+/// The approach on the `zeta` points: `W`, `dt/dzeta` and `rho`, or why not.
 fn solve_approach(
     radial: &Radial,
     l_hi: f64,
     grid: &Grid,
     tol: f64,
-) -> Result<(Vec<f64>, Vec<f64>), Fallback> {
+) -> Result<[Vec<f64>; 3], Fallback> {
     let n = grid.n;
     let s_max = (l_hi - radial.l_min).sqrt();
-    let zetas: Vec<f64> = grid
-        .points
-        .iter()
-        .map(|&s| 0.5 * s_max * (s + 1.0))
-        .collect();
-    let at: Vec<f64> = zetas
-        .iter()
-        .map(|&z| radial.s_of(radial.l_min + z * z))
+    let zeta = |j: usize| 0.5 * s_max * (grid.points[j] + 1.0);
+    // `dt` holds the points' `s` in the `l` interval first, then `dt/dzeta`.
+    let mut dt: Vec<f64> = (0..=n)
+        .map(|j| radial.s_of(radial.l_min + zeta(j) * zeta(j)))
         .collect();
     let mut w = vec![0.0; n + 1];
-    clenshaw_into(&radial.quotient, &at, &mut w);
-    let mut dt = vec![0.0; n + 1];
+    clenshaw_into(&radial.quotient, &dt, &mut w);
+    let mut rho = vec![0.0; n + 1];
     for j in 0..=n {
         let wj = w[j] / radial.half;
         if wj.is_nan() || wj <= 0.0 {
             return Err(Fallback::BodyStops);
         }
         w[j] = wj;
-        let rho = (radial.l_min + zetas[j] * zetas[j]).exp();
-        dt[j] = 2.0 * rho / (2.0 * wj).sqrt();
+        rho[j] = (radial.l_min + zeta(j) * zeta(j)).exp();
+        dt[j] = 2.0 * rho[j] / (2.0 * wj).sqrt();
     }
     // dt/dzeta > 0: four rows of the transform decide.
     if !grid.positive_resolved(&dt, tol) {
         return Err(Fallback::Unresolved);
     }
-    Ok((w, dt))
+    Ok([w, dt, rho])
 }
 
 /// A 3D stance planned in `rho`: the approach on Chebyshev points in `zeta` (index 0 the
@@ -275,7 +277,7 @@ pub fn plan<'a, F: FittedPath>(
     };
     let l_hi = td.rho0.ln();
     level = level.max(level_of(FIRST_APPROACH_DEGREE));
-    let (grid, (w, dt)) = loop {
+    let (grid, [w, dt, rho]) = loop {
         let grid = cheb::grid(level);
         match solve_approach(&radial, l_hi, grid, tol) {
             Err(Fallback::Unresolved) if level + 1 < DEGREES.len() => level += 1,
@@ -288,8 +290,7 @@ pub fn plan<'a, F: FittedPath>(
     let mut pts: Vec<Point> = (0..=n)
         .map(|j| {
             let zeta = half_s * (grid.points[j] + 1.0);
-            let rho = (radial.l_min + zeta * zeta).exp();
-            point(fam, &m, h, rho, zeta * zeta * w[j])
+            point(fam, &m, h, rho[j], zeta * zeta * w[j])
         })
         .collect();
     // The touch-down's own values at the last point (the solve reproduces them to rounding).
@@ -582,16 +583,17 @@ impl<F: FittedPath> RadialStance<'_, F> {
         // 1e-10 of the interval: a maximum's value is off by the square of that (its time by
         // 1e-10 of the stance, well inside what a flat maximum's position can mean).
         let x_tol = 1e-10 * self.s_max;
-        let refine = |vals: &[f64], f: &dyn Fn(f64) -> f64| -> (f64, f64) {
-            let mut best = (0.0, vals[0]);
+        let refine = |val: &dyn Fn(usize) -> f64, f: &dyn Fn(f64) -> f64| -> (f64, f64) {
+            let mut best = (0.0, val(0));
             for j in 0..=n {
-                if vals[j] > best.1 {
-                    best = (sigma_of(j), vals[j]);
+                let v = val(j);
+                if v > best.1 {
+                    best = (sigma_of(j), v);
                 }
                 if j > 0
                     && j < n
-                    && vals[j] >= vals[j - 1]
-                    && vals[j] >= vals[j + 1]
+                    && v >= val(j - 1)
+                    && v >= val(j + 1)
                     && let Ok(mx) = maximize_bounded(f, sigma_of(j - 1), sigma_of(j + 1), x_tol)
                     && mx.f > best.1
                 {
@@ -609,16 +611,14 @@ impl<F: FittedPath> RadialStance<'_, F> {
             }
         };
         let time_at = |sigma: f64| t_half - grid.eval(&self.tau, sigma / half_s - 1.0);
-        let powers: Vec<f64> = pts.iter().map(|p| p.power(m)).collect();
-        let (_, peak_power) = refine(&powers, &|sigma| {
+        let (_, peak_power) = refine(&|j| pts[j].power(m), &|sigma| {
             if sigma <= 0.0 {
                 0.0
             } else {
                 at_sigma(sigma).power(m)
             }
         });
-        let friction: Vec<f64> = pts.iter().map(|p| p.rho / p.p.y).collect();
-        let (_, max_friction) = refine(&friction, &|zeta| {
+        let (_, max_friction) = refine(&|j| pts[j].rho / pts[j].p.y, &|zeta| {
             let rho = rho_of(zeta);
             rho / fam.path(rho).y
         });
@@ -666,16 +666,20 @@ impl<F: FittedPath> RadialStance<'_, F> {
             }
         }
         let mid_is_max = forces[0] >= forces[1];
-        let mut extrema = approach.clone();
+        let mut extrema = approach;
+        let k = extrema.len();
         extrema.push(Extremum {
             t: t_half,
             force: forces[0],
             is_max: mid_is_max,
         });
-        extrema.extend(approach.iter().rev().map(|e| Extremum {
-            t: 2.0 * t_half - e.t,
-            ..*e
-        }));
+        for i in (0..k).rev() {
+            let e = extrema[i];
+            extrema.push(Extremum {
+                t: 2.0 * t_half - e.t,
+                ..e
+            });
+        }
         let start_force = forces[n];
         let humps = count_humps(
             start_force,
@@ -686,12 +690,12 @@ impl<F: FittedPath> RadialStance<'_, F> {
 
         // Positive work: twice the approach's, split where rho + p p' changes sign (the power's
         // sign, rho' < 0 throughout the approach).
-        let lever: Vec<f64> = pts.iter().map(|p| p.rho + p.p.y * p.p.dy).collect();
+        let lever = |j: usize| pts[j].rho + pts[j].p.y * pts[j].p.dy;
         let mut cuts: Vec<f64> = vec![self.s_max];
         for j in (0..n).rev() {
-            if lever[j] == 0.0 && j > 0 {
+            if lever(j) == 0.0 && j > 0 {
                 cuts.push(sigma_of(j));
-            } else if lever[j] * lever[j + 1] < 0.0
+            } else if lever(j) * lever(j + 1) < 0.0
                 && let Ok(root) = brent_root(
                     |zeta| {
                         let rho = rho_of(zeta);
@@ -726,9 +730,13 @@ impl<F: FittedPath> RadialStance<'_, F> {
         // closest direction psi_mid, so the horizontal ones point along it.
         let (sm, cm) = psi_mid.sin_cos();
         let vertical = 2.0 * quad(&|j| m.mass * pts[j].lambda * pts[j].p.y * dt[j]);
-        let along_x: Vec<f64> = (0..=n).map(|j| pts[j].rho * psi[j].cos() * dt[j]).collect();
-        let along = 2.0 * quad(&|j| m.mass * pts[j].lambda * along_x[j]);
-        let x_time = 2.0 * cm * quad(&|j| along_x[j]);
+        let (mut along, mut x_time) = (0.0, 0.0);
+        for j in 0..=n {
+            let x = cc[j] * pts[j].rho * psi[j].cos() * dt[j];
+            along += m.mass * pts[j].lambda * x;
+            x_time += x;
+        }
+        let (along, x_time) = (2.0 * half_s * along, 2.0 * cm * half_s * x_time);
         let (energy_change, angular_momentum_change) = changes(td, &takeoff, m);
         Ok(SpaceMeasured {
             start_force_n: start_force,
