@@ -322,6 +322,43 @@ mod tests {
         );
     }
 
+    /// The path studies are a capability of the handle: every path family has them, SLIP and
+    /// the take-off quintic do not, and asking them for one is a refusal that names the kind's
+    /// reason (not a stub's error).
+    #[test]
+    fn path_studies_are_what_a_path_family_can_do() {
+        use crate::studies::family::FamilyKind;
+        let catalog = Catalog::builtin();
+        for f in FamilyName::ALL {
+            let e = catalog.get(f.as_str()).unwrap();
+            assert_eq!(
+                e.path_studies().is_some(),
+                e.kind() == FamilyKind::Path,
+                "{f:?}"
+            );
+        }
+        let model = pmb_core::Model::PAPER;
+        let td = pmb_core::TouchDown::new(17.8f64.to_radians(), 3.0, -0.5, &model).unwrap();
+        let opts = pmb_core::gait::GaitOptions::default();
+        let mut ws = pmb_core::stance::Workspace::new();
+        for (name, kind) in [
+            ("slip", FamilyKind::Slip),
+            ("takeoff-quintic", FamilyKind::TakeoffSolved),
+        ] {
+            let e = catalog.get(name).unwrap();
+            let why = e
+                .mid_force_accel(&td, &model, e.params().1, &opts, &mut ws)
+                .unwrap_err()
+                .to_string();
+            assert!(why.contains(kind.without_path_studies()), "{name}: {why}");
+        }
+        let quartic = catalog.get("tuned-quartic").unwrap();
+        let accel = quartic
+            .mid_force_accel(&td, &model, &[], &opts, &mut ws)
+            .unwrap();
+        assert!(accel.is_finite(), "{accel}");
+    }
+
     #[test]
     fn bad_lists_are_reported_not_panicked() {
         let dup = Catalog::builtin().with::<TunedQuartic>("tuned-quartic", "again");

@@ -15,9 +15,6 @@ use super::{CliError, UsageError};
 use crate::catalog::Catalog;
 use crate::studies::StepMetrics;
 use crate::studies::family::{FamilyOps, FamilyRef};
-use crate::studies::optimize::{
-    FreeParam, Objective, OptimizeSettings, OptimizeStudyError, Optimum,
-};
 use pmb_core::gait::{Gait, GaitError, GaitOptions};
 use pmb_core::stance::Workspace;
 use pmb_core::{Model, TouchDown};
@@ -239,29 +236,8 @@ impl FamilyOps for Declared {
     ) -> Result<StepMetrics, GaitError> {
         self.inner.step_metrics(td, model, params, opts, ws)
     }
-    fn mid_force_accel(
-        &self,
-        td: &TouchDown,
-        model: &Model,
-        params: &[f64],
-        opts: &GaitOptions,
-        ws: &mut Workspace,
-    ) -> Result<f64, GaitError> {
-        self.inner.mid_force_accel(td, model, params, opts, ws)
-    }
-    fn optimize(
-        &self,
-        td: &TouchDown,
-        model: &Model,
-        opts: &GaitOptions,
-        base: &[f64],
-        free: &[FreeParam],
-        objective: Objective,
-        settings: &OptimizeSettings,
-        ws: &mut Workspace,
-    ) -> Result<Optimum, OptimizeStudyError> {
-        self.inner
-            .optimize(td, model, opts, base, free, objective, settings, ws)
+    fn path_studies(&self) -> Option<&dyn crate::studies::family::PathStudies> {
+        self.inner.path_studies()
     }
 }
 

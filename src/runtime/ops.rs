@@ -4,7 +4,7 @@
 
 use super::Family;
 use crate::studies::StepMetrics;
-use crate::studies::family::{FamilyOps, GaitWithGradient};
+use crate::studies::family::{FamilyOps, GaitWithGradient, PathStudies};
 use crate::studies::optimize::{
     FreeParam, Objective, OptimizeSettings, OptimizeStudyError, Optimum,
 };
@@ -70,6 +70,12 @@ impl FamilyOps for RuntimeOps {
         let fitted = self.0.fit(td, model, params)?;
         crate::studies::step_metrics_of(&fitted, td, model, opts, ws)
     }
+    fn path_studies(&self) -> Option<&dyn PathStudies> {
+        Some(self)
+    }
+}
+
+impl PathStudies for RuntimeOps {
     fn mid_force_accel(
         &self,
         td: &TouchDown,

@@ -62,6 +62,26 @@ impl FamilyKind {
         }
     }
 
+    /// Why a family of this kind has no [`PathStudies`] (a path family has them).
+    pub fn without_path_studies(self) -> &'static str {
+        match self {
+            FamilyKind::Path => "family (its path studies are not provided)",
+            FamilyKind::Slip => "family (slip has no path to differentiate)",
+            FamilyKind::TakeoffSolved => "family (takeoff-quintic is run by `pmb gait` only)",
+        }
+    }
+
+    /// Why a family of this kind is not optimised, after `family NAME `.
+    pub fn not_optimised(self) -> &'static str {
+        match self {
+            FamilyKind::Path => "does not provide its optimisation",
+            FamilyKind::Slip => "has no free parameters to optimise",
+            FamilyKind::TakeoffSolved => {
+                "has its take-off angle solved, not optimised; run it with `pmb gait`"
+            }
+        }
+    }
+
     /// The planner that runs this kind's stances under options asking for `planner` (SLIP's
     /// always in time).
     pub fn stance_planner(self, planner: Planner) -> Planner {
@@ -165,6 +185,17 @@ pub trait FamilyOps: Send + Sync {
         self.gait(td, model, params, opts, ws)
             .map(|g| StepMetrics::of_gait(&g))
     }
+    /// What this family's declared path can do beyond its gaits ([`PathStudies`]); `None`
+    /// where there is no path to differentiate or optimise (SLIP, the take-off quintic), and
+    /// the commands say so from its [`FamilyKind`].
+    fn path_studies(&self) -> Option<&dyn PathStudies> {
+        None
+    }
+}
+
+/// The studies of a family with a declared path, beyond its gaits: the curvature of the
+/// mid-stance force (`pmb scan`) and the optimum of its free parameters (`pmb optimize`).
+pub trait PathStudies {
     /// `d2F/dt2` at mid-stance, N/s^2 (the single/double-hump indicator of `scan`).
     fn mid_force_accel(
         &self,
@@ -254,6 +285,11 @@ impl FamilyRef {
         self.0.plans_in_3d()
     }
 
+    /// [`FamilyOps::path_studies`].
+    pub fn path_studies(&self) -> Option<&dyn PathStudies> {
+        self.0.path_studies()
+    }
+
     /// Refuses a touch-down at which the path cannot exist.
     pub fn precheck(&self, td: &TouchDown) -> Result<(), GaitError> {
         self.0.precheck(td)
@@ -316,7 +352,15 @@ impl FamilyRef {
         ws: &mut Workspace,
     ) -> Result<f64, GaitError> {
         self.0.precheck(td)?;
-        self.0.mid_force_accel(td, model, params, opts, ws)
+        match self.0.path_studies() {
+            Some(path) => path.mid_force_accel(td, model, params, opts, ws),
+            None => Err(GaitError::Stance(
+                pmb_core::stance::StanceError::InvalidInput {
+                    what: self.kind().without_path_studies(),
+                    value: 0.0,
+                },
+            )),
+        }
     }
 
     /// The optimum of `objective` over the `free` parameters; its gait named after this handle.
@@ -333,9 +377,13 @@ impl FamilyRef {
         ws: &mut Workspace,
     ) -> Result<Optimum, OptimizeStudyError> {
         self.0.precheck(td).map_err(OptimizeStudyError::Gait)?;
-        let mut optimum = self
-            .0
-            .optimize(td, model, opts, base, free, objective, settings, ws)?;
+        let Some(path) = self.0.path_studies() else {
+            return Err(OptimizeStudyError::Setup(format!(
+                "family {self} {}",
+                self.kind().not_optimised()
+            )));
+        };
+        let mut optimum = path.optimize(td, model, opts, base, free, objective, settings, ws)?;
         optimum.gait.family = self.as_str().to_string();
         Ok(optimum)
     }
@@ -418,6 +466,12 @@ impl<F: Family> FamilyOps for Compiled<F> {
     ) -> Result<StepMetrics, GaitError> {
         super::measure::step_metrics::<F>(td, model, params, opts, ws)
     }
+    fn path_studies(&self) -> Option<&dyn PathStudies> {
+        Some(self)
+    }
+}
+
+impl<F: Family> PathStudies for Compiled<F> {
     fn mid_force_accel(
         &self,
         td: &TouchDown,
@@ -471,36 +525,6 @@ impl FamilyOps for Slip {
         ws: &mut Workspace,
     ) -> Result<Gait, GaitError> {
         slip_gait_in(td, model, opts, ws)
-    }
-    fn mid_force_accel(
-        &self,
-        _td: &TouchDown,
-        _model: &Model,
-        _params: &[f64],
-        _opts: &GaitOptions,
-        _ws: &mut Workspace,
-    ) -> Result<f64, GaitError> {
-        Err(GaitError::Stance(
-            pmb_core::stance::StanceError::InvalidInput {
-                what: "family (slip has no path to differentiate)",
-                value: 0.0,
-            },
-        ))
-    }
-    fn optimize(
-        &self,
-        _td: &TouchDown,
-        _model: &Model,
-        _opts: &GaitOptions,
-        _base: &[f64],
-        _free: &[FreeParam],
-        _objective: Objective,
-        _settings: &OptimizeSettings,
-        _ws: &mut Workspace,
-    ) -> Result<Optimum, OptimizeStudyError> {
-        Err(OptimizeStudyError::Setup(
-            "family slip has no free parameters to optimise".into(),
-        ))
     }
 }
 
@@ -558,35 +582,5 @@ impl FamilyOps for TakeoffQuinticOps {
         ws: &mut Workspace,
     ) -> Result<Gait, GaitError> {
         Self::solve(td, model, params, opts, ws)
-    }
-    fn mid_force_accel(
-        &self,
-        _td: &TouchDown,
-        _model: &Model,
-        _params: &[f64],
-        _opts: &GaitOptions,
-        _ws: &mut Workspace,
-    ) -> Result<f64, GaitError> {
-        Err(GaitError::Stance(
-            pmb_core::stance::StanceError::InvalidInput {
-                what: "family (takeoff-quintic is run by `pmb gait` only)",
-                value: 0.0,
-            },
-        ))
-    }
-    fn optimize(
-        &self,
-        _td: &TouchDown,
-        _model: &Model,
-        _opts: &GaitOptions,
-        _base: &[f64],
-        _free: &[FreeParam],
-        _objective: Objective,
-        _settings: &OptimizeSettings,
-        _ws: &mut Workspace,
-    ) -> Result<Optimum, OptimizeStudyError> {
-        Err(OptimizeStudyError::Setup(
-            "family takeoff-quintic has its take-off angle solved, not optimised; run it with `pmb gait`".into(),
-        ))
     }
 }

@@ -35,9 +35,10 @@ use serde_json::{Value, json};
 
 use super::range::Grid;
 use super::sweep::shard::{
-    MAX_CELL_BYTES as SWEEP_CELL_BYTES, MergeError, Shard, VIABILITY_PREFIX, body_of, boolean,
-    check_file_name, check_set, family_of, field, float, grid_of, grid_value, intern_kind,
-    model_of, model_value, number, params_of, params_value, part_text, shard_of, text, uint,
+    MAX_CELL_BYTES as SWEEP_CELL_BYTES, MergeError, PartView, Shard, VIABILITY_PREFIX, body_of,
+    boolean, check_file_name, family_of, field, float, grid_of, grid_value, intern_kind,
+    merge_cells, model_of, model_value, number, params_of, params_value, part_text, shard_of, text,
+    uint,
 };
 use super::viability::{
     ActionAxis, ActionVar, MAX_CELLS, QCell, QMap, ViabilityError, ViabilitySpec, as_run, cells_of,
@@ -370,53 +371,24 @@ pub fn part_of_value(
 /// order). Refuses parts of different maps or splits, a shard given twice and missing shards.
 pub fn merge(parts: &[ViabilityPartFile]) -> Result<QMap, MergeError> {
     let first = parts.first().ok_or(MergeError::Empty)?;
-    let first_spec = spec_value(&first.part.spec);
-    for p in parts {
-        if p.part.shard.n != first.part.shard.n {
-            return Err(MergeError::DifferentN {
-                first: first.path.clone(),
-                first_shard: first.part.shard,
-                path: p.path.clone(),
-                shard: p.part.shard,
-            });
-        }
-        let spec = spec_value(&p.part.spec);
-        if let Some(key) = SPEC_KEYS.iter().find(|k| spec[**k] != first_spec[**k]) {
-            return Err(MergeError::DifferentMap {
-                first: first.path.clone(),
-                path: p.path.clone(),
-                key: key.to_string(),
-                here: spec[*key].to_string(),
-                there: first_spec[*key].to_string(),
-            });
-        }
-    }
-    let shards: Vec<(&Path, Shard)> = parts
+    let views: Vec<PartView<'_, QCell>> = parts
         .iter()
-        .map(|p| (p.path.as_path(), p.part.shard))
-        .collect();
-    check_set(&shards)?;
-    let mut ordered: Vec<&ViabilityPartFile> = parts.iter().collect();
-    ordered.sort_by_key(|p| p.part.shard.k);
-    let total = first.part.cells_total;
-    // Every part holds exactly its share (checked on reading), so every slot is filled once.
-    let mut cells: Vec<Option<QCell>> = vec![None; total];
-    let mut wall_time_s = 0.0;
-    for p in ordered {
-        for (index, cell) in &p.part.cells {
-            cells[*index] = Some(*cell);
-        }
-        wall_time_s += p.part.wall_time_s;
-    }
-    let cells = cells
-        .into_iter()
-        .enumerate()
-        .map(|(k, c)| {
-            c.ok_or_else(|| MergeError::Corrupt {
-                path: first.path.clone(),
-                why: format!("no part holds cell {k}"),
-            })
+        .map(|p| PartView {
+            path: &p.path,
+            shard: p.part.shard,
+            spec: spec_value(&p.part.spec),
+            cells_total: p.part.cells_total,
+            cells: &p.part.cells,
+            wall_time_s: p.part.wall_time_s,
         })
-        .collect::<Result<Vec<QCell>, MergeError>>()?;
+        .collect();
+    let differ = |first, path, key, here, there| MergeError::DifferentMap {
+        first,
+        path,
+        key,
+        here,
+        there,
+    };
+    let (cells, wall_time_s) = merge_cells(&views, &SPEC_KEYS, differ)?;
     Ok(QMap::new(first.part.spec.clone(), cells, wall_time_s))
 }

@@ -717,58 +717,97 @@ pub fn read_parts(path: &Path, families: &Catalog) -> Result<Vec<PartFile>, Merg
 /// a shard given twice and missing shards.
 pub fn merge(parts: &[PartFile]) -> Result<SweepResult, MergeError> {
     let first = parts.first().ok_or(MergeError::Empty)?;
-    let n = first.part.shard.n;
-    let first_spec = spec_value(&first.part.spec);
+    let views: Vec<PartView<'_, Cell>> = parts
+        .iter()
+        .map(|p| PartView {
+            path: &p.path,
+            shard: p.part.shard,
+            spec: spec_value(&p.part.spec),
+            cells_total: p.part.cells_total,
+            cells: &p.part.cells,
+            wall_time_s: p.part.wall_time_s,
+        })
+        .collect();
+    let differ = |first, path, key, here, there| MergeError::DifferentSweep {
+        first,
+        path,
+        key,
+        here,
+        there,
+    };
+    let (cells, wall_time_s) = merge_cells(&views, &SPEC_KEYS, differ)?;
+    Ok(SweepResult::new(
+        first.part.spec.clone(),
+        cells,
+        wall_time_s,
+    ))
+}
+
+/// What [`merge_cells`] reads of one part file, a sweep's or a viability map's
+/// (`crate::studies::viability_shard`): its file, shard, spec as the file names it, and cells.
+pub(crate) struct PartView<'a, C> {
+    pub path: &'a Path,
+    pub shard: Shard,
+    pub spec: Value,
+    pub cells_total: usize,
+    pub cells: &'a [(usize, C)],
+    pub wall_time_s: f64,
+}
+
+/// The merge both kinds of part share: one shard count, the same spec under `keys` (`differ`
+/// builds the error naming the first key that differs: the first file, this file, the key,
+/// this value, the first's), a complete set of shards ([`check_set`]), every cell once; the
+/// cells in grid order and the wall times summed in shard order.
+pub(crate) fn merge_cells<C: Copy>(
+    parts: &[PartView<'_, C>],
+    keys: &[&str],
+    differ: impl Fn(PathBuf, PathBuf, String, String, String) -> MergeError,
+) -> Result<(Vec<C>, f64), MergeError> {
+    let first = parts.first().ok_or(MergeError::Empty)?;
     for p in parts {
-        if p.part.shard.n != n {
+        if p.shard.n != first.shard.n {
             return Err(MergeError::DifferentN {
-                first: first.path.clone(),
-                first_shard: first.part.shard,
-                path: p.path.clone(),
-                shard: p.part.shard,
+                first: first.path.to_path_buf(),
+                first_shard: first.shard,
+                path: p.path.to_path_buf(),
+                shard: p.shard,
             });
         }
-        let spec = spec_value(&p.part.spec);
-        if let Some(key) = SPEC_KEYS.iter().find(|k| spec[**k] != first_spec[**k]) {
-            return Err(MergeError::DifferentSweep {
-                first: first.path.clone(),
-                path: p.path.clone(),
-                key: key.to_string(),
-                here: spec[*key].to_string(),
-                there: first_spec[*key].to_string(),
-            });
+        if let Some(key) = keys.iter().find(|k| p.spec[**k] != first.spec[**k]) {
+            return Err(differ(
+                first.path.to_path_buf(),
+                p.path.to_path_buf(),
+                key.to_string(),
+                p.spec[*key].to_string(),
+                first.spec[*key].to_string(),
+            ));
         }
     }
-    let shards: Vec<(&Path, Shard)> = parts
-        .iter()
-        .map(|p| (p.path.as_path(), p.part.shard))
-        .collect();
+    let shards: Vec<(&Path, Shard)> = parts.iter().map(|p| (p.path, p.shard)).collect();
     check_set(&shards)?;
     // In shard order (the wall times add up in that order).
-    let mut seen: Vec<&PartFile> = parts.iter().collect();
-    seen.sort_by_key(|p| p.part.shard.k);
-    let spec = first.part.spec.clone();
-    let total = first.part.cells_total;
+    let mut seen: Vec<&PartView<'_, C>> = parts.iter().collect();
+    seen.sort_by_key(|p| p.shard.k);
     // Every part holds exactly its share (checked on reading), so every slot is filled once.
-    let mut cells: Vec<Option<Cell>> = vec![None; total];
+    let mut cells: Vec<Option<C>> = vec![None; first.cells_total];
     let mut wall_time_s = 0.0;
     for p in &seen {
-        for (index, cell) in &p.part.cells {
+        for (index, cell) in p.cells {
             cells[*index] = Some(*cell);
         }
-        wall_time_s += p.part.wall_time_s;
+        wall_time_s += p.wall_time_s;
     }
     let cells = cells
         .into_iter()
         .enumerate()
         .map(|(k, c)| {
             c.ok_or_else(|| MergeError::Corrupt {
-                path: first.path.clone(),
+                path: first.path.to_path_buf(),
                 why: format!("no part holds cell {k}"),
             })
         })
-        .collect::<Result<Vec<Cell>, MergeError>>()?;
-    Ok(SweepResult::new(spec, cells, wall_time_s))
+        .collect::<Result<Vec<C>, MergeError>>()?;
+    Ok((cells, wall_time_s))
 }
 
 /// The spec's fields as the part file names them (and as [`merge`] compares them).
