@@ -18,7 +18,7 @@ pub(super) fn section(
 ) -> Result<(), ReportError> {
     doc.h(1, "Running in 3D");
     doc.p(format!(
-        "Beyond the paper, its last future-work item. The {} path is read as a height over the horizontal distance from the foot, fitted at touch-down with the centrifugal term, and planned in time in (x, z) (docs/model.md \"The stance in 3D\"); the foot is placed at an azimuth from straight ahead. Straight running on alternating feet takes off with (vx, -vy, -vz), so that the next stance, on the other foot, is its mirror image; its foot azimuth is solved. Touch-down vx0 = 3 m/s, vy0 = -0.5 m/s at the SLIP periodic attack angle, rtol {rtol:e}; each gait replayed through the 3D forward dynamics.",
+        "Beyond the paper, its last future-work item. The {} path is read as a height over the horizontal distance from the foot, fitted at touch-down with the centrifugal term, and planned spectrally in the distance from the foot, in ln rho, or in time in (x, z) where that planner hands over (the table says which; docs/model.md \"The stance in 3D\", \"Solving the 3D stance in rho\"); the foot is placed at an azimuth from straight ahead. Straight running on alternating feet takes off with (vx, -vy, -vz), so that the next stance, on the other foot, is its mirror image; its foot azimuth is solved. Touch-down vx0 = 3 m/s, vy0 = -0.5 m/s at the SLIP periodic attack angle, rtol {rtol:e}; each gait replayed through the 3D forward dynamics.",
         s.family
     ));
     doc.h(2, "The periodic alternating gait");
@@ -38,6 +38,11 @@ pub(super) fn section(
                 Fix(g.cot, 4).to_string(),
                 g.verification_error_m
                     .map_or("-".into(), |e| format!("{e:.1e}")),
+                match (g.spectral_degree, g.fallback) {
+                    (Some(n), _) => format!("in rho, degree {n}"),
+                    (None, Some(why)) => format!("in time ({})", why.as_str()),
+                    (None, None) => "in time".into(),
+                },
             ]
         })
         .collect();
@@ -51,6 +56,7 @@ pub(super) fn section(
             "stance time (s)",
             "COT",
             "replay error (m)",
+            "planner",
         ],
         rows,
     );
