@@ -75,8 +75,7 @@ impl Leg {
     /// `sqrt((reach^2 - r^2)(r^2 - fold^2)) / (2 r)` so that it stays accurate with the knee
     /// nearly straight.
     pub fn torque_arm_m(&self, r: f64) -> f64 {
-        let (reach, fold) = (self.reach_m(), self.fold_m());
-        ((reach * reach - r * r) * (r * r - fold * fold)).sqrt() / (2.0 * r)
+        crate::metrics::knee_arm(self.reach_m(), self.fold_m(), r).0
     }
 
     /// The knee at one point of the stance: torque `F dr/dgamma`, speed `rd / (dr/dgamma)`,

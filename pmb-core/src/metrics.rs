@@ -299,6 +299,19 @@ impl StancePoint {
     }
 }
 
+/// The two-segment knee's torque arm `a = dr/dgamma = l1 l2 sin(gamma) / r` at leg length `r`,
+/// m, and its derivative `da/dr` (docs/model.md "A robot's leg and its limits"), for a leg of
+/// reach `R = l1 + l2` and fold `f = |l1 - l2|`: `a = sqrt(A) / (2 r)`, `A = (R^2 - r^2)(r^2 - f^2)`,
+/// accurate with the knee nearly straight; `da/dr = (R^2 + f^2 - 2 r^2) / (2 sqrt(A)) - a / r`.
+/// The leg's knee ([`crate::leg`]) and the design derivatives (`stance::spectral::gradient`)
+/// both read it.
+pub fn knee_arm(reach: f64, fold: f64, r: f64) -> (f64, f64) {
+    let big_a = (reach * reach - r * r) * (r * r - fold * fold);
+    let arm = big_a.sqrt() / (2.0 * r);
+    let arm_r = (reach * reach + fold * fold - 2.0 * r * r) / (2.0 * big_a.sqrt()) - arm / r;
+    (arm, arm_r)
+}
+
 /// Mechanical energy of the point mass `m (vx^2 + vy^2) / 2 + m g y`, J.
 pub fn energy(model: &Model, y: f64, vx: f64, vy: f64) -> f64 {
     model.mass * (0.5 * (vx * vx + vy * vy) + model.gravity * y)
@@ -464,6 +477,29 @@ pub(crate) fn assemble(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The knee's arm against the law of cosines (`gamma` from `r`, `a = l1 l2 sin(gamma) / r`)
+    /// and its derivative against a central difference, unequal segments, from nearly folded
+    /// to nearly straight.
+    #[test]
+    fn the_knee_arm_is_the_law_of_cosines_and_its_derivative() {
+        let (l1, l2) = (0.45, 0.55);
+        let (reach, fold): (f64, f64) = (l1 + l2, (l1 - l2).abs());
+        let arm = |r: f64| {
+            let gamma = ((l1 * l1 + l2 * l2 - r * r) / (2.0 * l1 * l2)).acos();
+            l1 * l2 * gamma.sin() / r
+        };
+        for r in [0.15, 0.4, 0.7, 0.95, 0.99] {
+            let (a, a_r) = knee_arm(reach, fold, r);
+            assert!((a - arm(r)).abs() < 1e-13, "arm at {r}: {a} vs {}", arm(r));
+            let h = 1e-6;
+            let fd = (arm(r + h) - arm(r - h)) / (2.0 * h);
+            assert!(
+                (a_r - fd).abs() < 1e-7 * (1.0 + fd.abs()),
+                "da/dr at {r}: {a_r} vs {fd}"
+            );
+        }
+    }
     use crate::flight;
     use crate::handwritten::HandTunedQuartic;
     use crate::integrate::{EventSpec, RungeKutta, Tolerance};

@@ -156,11 +156,8 @@ impl Local {
     /// its limits"), with `a_r = (R^2 + f^2 - 2 r^2) / (2 sqrt(A)) - a / r`,
     /// `A = (R^2 - r^2)(r^2 - f^2)`.
     fn knee(&self, leg: &KneeAt, m: &crate::Model, v: &Moved) -> KneeMoves {
-        let (reach, fold) = (leg.reach_m, leg.fold_m);
         let r = self.r;
-        let big_a = (reach * reach - r * r) * (r * r - fold * fold);
-        let arm = big_a.sqrt() / (2.0 * r);
-        let arm_r = (reach * reach + fold * fold - 2.0 * r * r) / (2.0 * big_a.sqrt()) - arm / r;
+        let (arm, arm_r) = crate::metrics::knee_arm(leg.reach_m, leg.fold_m, r);
         let (w, p) = (self.lever(), &self.p);
         let dw_dx = 1.0 + p.dy * p.dy + p.y * p.d2y;
         let r_x = w / r;
