@@ -10,7 +10,7 @@ use crate::optimize::OptimizeError;
 use crate::slip::{SlipError, periodic_tolerance, slip_stance};
 use crate::space::{Lateral, PlannedSpaceStance, SpaceError, SpaceReport, SpaceTouchDown};
 pub use crate::stance::spectral::gradient::{Direction, GaitDerivative, KneeAt, NoGradient};
-use crate::stance::spectral::{Fallback, plan_spectral};
+use crate::stance::spectral::{Fallback, SpectralStance, plan_spectral};
 use crate::stance::{
     PlannedStance, Sampling, SeriesRow, StanceError, StanceOptions, Workspace, check_inputs,
     plan_stance,
@@ -492,16 +492,36 @@ pub fn measure<F: FittedPath>(
     opts: &GaitOptions,
     ws: &mut Workspace,
 ) -> Result<Gait, GaitError> {
+    measure_then(family, td, model, opts, ws, |_, _| ()).map(|(gait, _)| gait)
+}
+
+/// [`measure`], then `then` on the spectral stance and its gait where the spectral planner
+/// ran (`None` where the time planner did: asked for, or taking over).
+fn measure_then<F: FittedPath, R>(
+    family: &F,
+    td: &TouchDown,
+    model: &Model,
+    opts: &GaitOptions,
+    ws: &mut Workspace,
+    then: impl FnOnce(&SpectralStance<'_, F>, &Gait) -> R,
+) -> Result<(Gait, Option<R>), GaitError> {
     check_inputs(td, model)?;
     let mut fallback = None;
     if opts.planner == Planner::Spectral {
         match plan_spectral(family, td, model, &opts.stance, ws) {
-            Ok(mut stance) => return finish(&mut stance, td, model, opts, Planner::Spectral, None),
+            Ok(mut stance) => {
+                let gait = finish(&mut stance, td, model, opts, Planner::Spectral, None)?;
+                let after = then(&stance, &gait);
+                return Ok((gait, Some(after)));
+            }
             Err(why) => fallback = Some(why),
         }
     }
     let mut stance = plan_stance(family, td, model, &opts.stance, ws)?;
-    finish(&mut stance, td, model, opts, Planner::Time, fallback)
+    Ok((
+        finish(&mut stance, td, model, opts, Planner::Time, fallback)?,
+        None,
+    ))
 }
 
 /// [`measure`] with the exact derivatives of the gait's metrics along each of `directions`
@@ -531,17 +551,22 @@ pub fn measure_with_gradient<F: FittedPath>(
     if let Some(why) = why_not {
         return Ok((measure(family, td, model, opts, ws)?, Err(why)));
     }
-    let mut stance = match plan_spectral(family, td, model, &opts.stance, ws) {
-        Ok(stance) => stance,
-        Err(why) => {
-            let mut stance = plan_stance(family, td, model, &opts.stance, ws)?;
-            let gait = finish(&mut stance, td, model, opts, Planner::Time, Some(why))?;
-            return Ok((gait, Err(NoGradient::TimePlanner)));
-        }
-    };
-    let gait = finish(&mut stance, td, model, opts, Planner::Spectral, None)?;
+    let (gait, derivatives) = measure_then(family, td, model, opts, ws, |stance, gait| {
+        derivatives_of(stance, gait, model, directions)
+    })?;
+    Ok((gait, derivatives.unwrap_or(Err(NoGradient::TimePlanner))))
+}
+
+/// The derivatives of a spectral stance's gait along `directions`, the flight's part included
+/// ([`measure_with_gradient`]).
+fn derivatives_of<F: FittedPath>(
+    stance: &SpectralStance<'_, F>,
+    gait: &Gait,
+    model: &Model,
+    directions: &[Direction],
+) -> Result<Vec<GaitDerivative>, NoGradient> {
     if !gait.periodic {
-        return Ok((gait, Err(NoGradient::NotSymmetric)));
+        return Err(NoGradient::NotSymmetric);
     }
     let leg = gait.leg.as_ref().and_then(|l| {
         l.knee.as_ref().ok().map(|k| KneeAt {
@@ -552,13 +577,12 @@ pub fn measure_with_gradient<F: FittedPath>(
             speed_time_s: k.max_knee_speed_time_s,
         })
     });
-    let derivatives = stance.design_derivatives(leg, directions).map(|mut ds| {
+    stance.design_derivatives(leg, directions).map(|mut ds| {
         for (d, dir) in ds.iter_mut().zip(directions) {
-            complete_derivative(d, dir, &gait, model);
+            complete_derivative(d, dir, gait, model);
         }
         ds
-    });
-    Ok((gait, derivatives))
+    })
 }
 
 /// The flight's part of a derivative on the symmetric step (`flight::symmetric`):
