@@ -594,6 +594,8 @@ fn the_stance_solved_in_rho_agrees_with_the_time_planner() {
     }
     check::<HandFreeSextic>(&[-12.0], 0.1, 12.82);
     check::<HandFreeSextic>(&[-20.0], 0.2, 15.0);
+    check::<HandCircle>(&[], 0.2, 10.0);
+    check::<HandCircle>(&[], -0.3, 25.0);
 }
 
 /// The stance in `rho` read as the time planner's is read, at rtol 1e-12 (the periodic gait
