@@ -8,13 +8,13 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use std::fmt::Write;
 
+use super::frame::{Frame, PlotError};
 use super::layer::{Layers, PxMap, along, halo_text, hex, n, polyline};
 use super::line::{PxRect, draw_marker, draw_title, x_ticks};
 use super::style::{
     self, DESC_SIZE, FONT, INFEASIBLE, Rgb, TICK_SIZE, TITLE_BAND, TickAxis, format_tick,
     nice_ticks, px, text_width, viridis,
 };
-use super::{Frame, PlotError};
 
 /// Values on a rectangular grid: `values[j * xs.len() + i]` is at `(xs[i], ys[j])`;
 /// `None` marks an infeasible point.

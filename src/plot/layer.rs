@@ -13,7 +13,7 @@ use std::fmt::Write;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::PlotError;
+use super::frame::PlotError;
 use super::style::{FONT, Rgb};
 
 type Area<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;

@@ -4,12 +4,12 @@
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
+use super::frame::{Frame, PlotError, X_AREA, in_rect};
 use super::layer::{Layers, PxMap, Shape, along, marker, polyline};
 use super::style::{
     self, FONT, LEGEND_SIZE, LineStyle, Rgb, TICK_SIZE, TITLE_BAND, TickAxis, format_tick,
     nice_ticks, px, text_width,
 };
-use super::{Frame, PlotError, X_AREA, in_rect};
 
 /// One curve of a line chart.
 #[derive(Debug, Clone, PartialEq, Default)]

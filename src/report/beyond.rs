@@ -6,7 +6,7 @@
 //! tables, the sentences that read them, and the figures' layout.
 
 use super::doc::Doc;
-use super::{ReportError, Writer};
+use super::writer::{ReportError, Writer};
 use crate::studies::beyond::{
     MultiplierRow, Outcome, RECOVERY_TOL_M, RECOVERY_TOL_MPS, STEP_DOWN, StepDownRun, TakeoffRow,
     multiplier_cases, multipliers, speed_transition, step_down, step_down_plan, step_down_policies,
@@ -469,7 +469,7 @@ fn transition_section(
     );
     doc.p(format!(
         "Every stance at rtol = {:e}; theta1 by Brent's method to {THETA1_XTOL:e} rad; the apex error is the planned take-off's apex minus its target; the verification replays each stance through the forward dynamics.",
-        crate::report::RTOL
+        super::writer::RTOL
     ));
     w.figure(
         doc,

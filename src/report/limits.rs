@@ -2,7 +2,7 @@
 //! limits"): renders [`crate::studies::limits`]'s results, computes nothing.
 
 use super::doc::Doc;
-use super::{ReportError, Writer};
+use super::writer::{ReportError, Writer};
 use crate::paper::TABLE1;
 use crate::studies::limits::{A_BOX, DESIGN_LIMITS, LimitsStudy, THETA0_BOX_DEG};
 use pmb_core::gait::Gait;

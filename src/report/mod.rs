@@ -11,6 +11,7 @@ mod figures;
 mod limits;
 mod rough_ground;
 mod running3d;
+mod writer;
 
 use std::path::{Path, PathBuf};
 
@@ -20,34 +21,10 @@ use crate::studies::paper;
 use doc::Doc;
 use pmb_core::Model;
 use pmb_core::TouchDown;
-use pmb_core::gait::{Gait, GaitError, GaitOptions, Planner};
+use pmb_core::gait::{Gait, GaitOptions, Planner};
 use pmb_core::stance::{Sampling, Workspace};
-
-/// Why the report could not be written.
-#[derive(Debug)]
-pub enum ReportError {
-    /// A gait of the study failed (which one, and why).
-    Gait(&'static str, GaitError),
-    /// A figure could not be drawn (its file name, and why).
-    Plot(String, crate::plot::PlotError),
-    /// A file could not be written.
-    Io(PathBuf, std::io::Error),
-    /// A study failed (which one, and why).
-    Study(&'static str, String),
-}
-
-impl std::fmt::Display for ReportError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            ReportError::Gait(what, e) => write!(f, "report: {what}: {e}"),
-            ReportError::Plot(file, e) => write!(f, "report: figure {file}: {e}"),
-            ReportError::Io(p, e) => write!(f, "report: cannot write {}: {e}", p.display()),
-            ReportError::Study(what, e) => write!(f, "report: {what}: {e}"),
-        }
-    }
-}
-
-impl std::error::Error for ReportError {}
+use writer::Writer;
+pub use writer::{RTOL, ReportError};
 
 /// Every file [`write_report`] writes into its folder: the figures, then the documents.
 pub const FILES: [&str; 22] = [
@@ -85,39 +62,11 @@ pub struct ReportFiles {
     pub figures: Vec<PathBuf>,
 }
 
-/// The paper's integration tolerance for every study of the report.
-pub const RTOL: f64 = 1e-10;
 /// Spacing of the time series behind the figures, s.
 const SERIES_DT: f64 = 5e-4;
 
 /// Writes a file atomically (temporary file, then rename); see [`crate::output`].
 pub use crate::output::write_atomic;
-
-struct Writer<'a> {
-    dir: &'a Path,
-    figures: Vec<PathBuf>,
-}
-
-impl Writer<'_> {
-    fn figure(
-        &mut self,
-        doc: &mut Doc,
-        file: &str,
-        caption: &str,
-        svg: Result<String, crate::plot::PlotError>,
-    ) -> Result<(), ReportError> {
-        debug_assert!(
-            FILES.contains(&file),
-            "{file} is missing from report::FILES"
-        );
-        let svg = svg.map_err(|e| ReportError::Plot(file.to_string(), e))?;
-        let path = self.dir.join(file);
-        write_atomic(&path, svg.as_bytes()).map_err(|e| ReportError::Io(path.clone(), e))?;
-        self.figures.push(path);
-        doc.figure(file, caption);
-        Ok(())
-    }
-}
 
 fn commit() -> String {
     std::process::Command::new("git")
@@ -154,6 +103,7 @@ pub fn write_report(
     let mut w = Writer {
         dir,
         figures: Vec::new(),
+        files: &FILES,
     };
     let mut doc = Doc {
         title:

@@ -3,7 +3,7 @@
 //! [`crate::studies::rough_ground`]'s results, computes nothing.
 
 use super::doc::Doc;
-use super::{ReportError, Writer};
+use super::writer::{ReportError, Writer};
 use crate::plot::{LineChart, LineStyle, PlotError, Series, line_chart_svg, palette};
 use crate::studies::robustness::{DISTURBANCE_STEP, HEIGHT_TOL_M, Margin, SEARCH_M};
 use crate::studies::rough_ground::{HEIGHTS_M, RoughGround, SPEEDS_MPS, Staircase, THETA0_DEG};

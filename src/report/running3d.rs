@@ -2,7 +2,7 @@
 //! [`crate::studies::running3d`]'s results, computes nothing.
 
 use super::doc::Doc;
-use super::{ReportError, Writer};
+use super::writer::{ReportError, Writer};
 use crate::plot::{LineChart, Series, Shape, line_chart_svg, palette};
 use crate::studies::running3d::{PUSH, RUN_STEPS, Running3d};
 use pmb_core::numfmt::{Fix, Num};
