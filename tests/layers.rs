@@ -685,10 +685,8 @@ fn read_tree(dir: &Path, prefix: &str, out: &mut BTreeMap<String, String>) {
 /// while it names theirs (shared types kept in `mod.rs`): circles through that one file only,
 /// still to be broken by moving the shared items into a leaf file of their own (issue 21).
 /// The list only shrinks: a new folder circle fails the test, and so does one that is gone.
-const FOLDER_CIRCLES: [&str; 8] = [
-    "pmb-core/src: handwritten",
+const FOLDER_CIRCLES: [&str; 6] = [
     "pmb-core/src: integrate",
-    "pmb-core/src: model",
     "pmb-core/src: stance",
     "pmb-macros/codegen/src: lib",
     "pmb-macros/codegen/src: sym",

@@ -11,7 +11,7 @@
 //! Both fit `c` and `R` by the closed form `c = y0 + x0 vx0 / vy0`, `R = (x0 / vy0) V` (the
 //! circle tangent to the touch-down velocity with its centre above the foot; `R > 0`).
 
-use super::partials_from_path;
+use super::chain_rule::partials_from_path;
 use crate::integrate::{Direction, EventSpec, IntegrateError, RungeKutta, Stats, Tolerance};
 use crate::metrics::{Extremum, analyze_force};
 use crate::model::fit::check_params;
@@ -286,7 +286,7 @@ impl Family for HandCircle {
 
     #[inline]
     fn dynamics(&self, x: f64, xd: f64, model: &Model) -> Dynamics {
-        super::dynamics_from_path(x, xd, &self.path(x), model)
+        super::chain_rule::dynamics_from_path(x, xd, &self.path(x), model)
     }
 
     fn dynamics_partials(&self, x: f64, xd: f64, model: &Model) -> DynamicsPartials {
@@ -313,7 +313,15 @@ impl Family for HandCircle {
                 -rr / s + x * x * rr / s3,
             ),
         ];
-        super::coef_partials_from_parts(x, xd, &self.path(x), model, &parts, d_xdd, d_force);
+        super::chain_rule::coef_partials_from_parts(
+            x,
+            xd,
+            &self.path(x),
+            model,
+            &parts,
+            d_xdd,
+            d_force,
+        );
     }
 
     fn residuals(&self, td: &TouchDown, _model: &Model, out: &mut [f64]) {

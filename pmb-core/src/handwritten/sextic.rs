@@ -9,7 +9,7 @@
 //! elimination: `d(b, c, d)/da = (-3 x0^2, 3 x0^4, -x0^6)`, i.e. a unit change of `a` adds
 //! `(x^2 - x0^2)^3` to the path (zero with its first two derivatives at `x0`).
 
-use super::partials_from_path;
+use super::chain_rule::partials_from_path;
 use crate::model::fit::check_params;
 use crate::model::{
     Dynamics, DynamicsPartials, Family, FitError, FitKind, Model, PathDerivs, StanceEnd, TouchDown,
@@ -113,8 +113,16 @@ impl Family for HandFreeSextic {
         d_force: &mut [f64],
     ) {
         // The fitted b, c, d multiply x^4, x^2 and 1, as the tuned quartic's a, b, c do.
-        let parts = super::even_quartic_parts(x);
-        super::coef_partials_from_parts(x, xd, &self.path(x), model, &parts, d_xdd, d_force);
+        let parts = super::chain_rule::even_quartic_parts(x);
+        super::chain_rule::coef_partials_from_parts(
+            x,
+            xd,
+            &self.path(x),
+            model,
+            &parts,
+            d_xdd,
+            d_force,
+        );
     }
 
     fn residuals(&self, td: &TouchDown, model: &Model, out: &mut [f64]) {

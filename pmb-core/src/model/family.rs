@@ -1,7 +1,9 @@
 //! The trait every stance-path family implements: the macro's output (docs/design.md "The data's
 //! way through") and the hand-written references in `crate::handwritten` alike.
 
-use super::{FitError, Model, TouchDown};
+use super::body::Model;
+use super::fit::FitError;
+use super::touchdown::TouchDown;
 
 /// How a stance along the family's path ends.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -1,6 +1,6 @@
 //! The stance initial condition (docs/model.md "Touch-down").
 
-use super::Model;
+use super::body::Model;
 
 /// The touch-down state in the stance frame: foot at the origin, COM at `(x0, y0)`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -52,7 +52,7 @@ pub enum TouchDownError {
     },
     /// The model is invalid.
     #[error(transparent)]
-    Model(#[from] super::ModelError),
+    Model(#[from] super::body::ModelError),
 }
 
 impl TouchDown {
