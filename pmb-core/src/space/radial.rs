@@ -89,6 +89,8 @@ struct Radial {
     half: f64,
     /// `ln rho_min`.
     l_min: f64,
+    /// `zeta_max = sqrt(ln rho0 - ln rho_min)`, the approach's interval in `zeta`.
+    zeta_max: f64,
     /// The series of `U / (s - s_min)` in the `l` interval's variable `s` (so
     /// `W = quotient(s) / half`).
     quotient: Vec<f64>,
@@ -163,10 +165,12 @@ fn solve_radial<F: FittedPath>(
         .map_err(|_| Fallback::EndsBeforeMidStance)?
         .x
     };
+    let l_min = l_lo + half * (s_min + 1.0);
     Ok(Radial {
         l_lo,
         half,
-        l_min: l_lo + half * (s_min + 1.0),
+        l_min,
+        zeta_max: (l_hi - l_min).sqrt(),
         // Divided exactly: no cancellation near the turning point, where U is the difference
         // of two numbers of U0's size.
         quotient: chebyshev_divide(&coef, s_min),
@@ -174,14 +178,9 @@ fn solve_radial<F: FittedPath>(
 }
 
 /// The approach on the `zeta` points: `W`, `dt/dzeta` and `rho`, or why not.
-fn solve_approach(
-    radial: &Radial,
-    l_hi: f64,
-    grid: &Grid,
-    tol: f64,
-) -> Result<[Vec<f64>; 3], Fallback> {
+fn solve_approach(radial: &Radial, grid: &Grid, tol: f64) -> Result<[Vec<f64>; 3], Fallback> {
     let n = grid.n;
-    let s_max = (l_hi - radial.l_min).sqrt();
+    let s_max = radial.zeta_max;
     let zeta = |j: usize| 0.5 * s_max * (grid.points[j] + 1.0);
     // `dt` holds the points' `s` in the `l` interval first, then `dt/dzeta`.
     let mut dt: Vec<f64> = (0..=n)
@@ -215,8 +214,6 @@ pub struct RadialStance<'a, F: FittedPath> {
     rtol: f64,
     radial: Radial,
     grid: &'static Grid,
-    /// `zeta_max = sqrt(ln rho0 - ln rho_min)`.
-    s_max: f64,
     pts: Vec<Point>,
     /// `W` and `dt/dzeta` at the points.
     w: Vec<f64>,
@@ -275,17 +272,16 @@ pub fn plan<'a, F: FittedPath>(
             other => break other?,
         }
     };
-    let l_hi = td.rho0.ln();
     level = level.max(level_of(FIRST_APPROACH_DEGREE));
     let (grid, [w, dt, rho]) = loop {
         let grid = cheb::grid(level);
-        match solve_approach(&radial, l_hi, grid, tol) {
+        match solve_approach(&radial, grid, tol) {
             Err(Fallback::Unresolved) if level + 1 < DEGREES.len() => level += 1,
             other => break (grid, other?),
         }
     };
     let n = grid.n;
-    let s_max = (l_hi - radial.l_min).sqrt();
+    let s_max = radial.zeta_max;
     let half_s = 0.5 * s_max;
     let mut pts: Vec<Point> = (0..=n)
         .map(|j| {
@@ -327,7 +323,6 @@ pub fn plan<'a, F: FittedPath>(
         rtol,
         radial,
         grid,
-        s_max,
         pts,
         w,
         dt,
@@ -365,11 +360,11 @@ impl<F: FittedPath> RadialStance<'_, F> {
     }
 
     fn zeta_of(&self, j: usize) -> f64 {
-        0.5 * self.s_max * (self.grid.points[j] + 1.0)
+        0.5 * self.radial.zeta_max * (self.grid.points[j] + 1.0)
     }
 
     fn s_of_zeta(&self, zeta: f64) -> f64 {
-        (2.0 * zeta / self.s_max - 1.0).clamp(-1.0, 1.0)
+        (2.0 * zeta / self.radial.zeta_max - 1.0).clamp(-1.0, 1.0)
     }
 
     fn rho_of(&self, zeta: f64) -> f64 {
@@ -393,7 +388,7 @@ impl<F: FittedPath> RadialStance<'_, F> {
     /// departure (increasing from touch-down to take-off); from a point's own values when
     /// `at` is its index.
     fn instant(&self, c: f64, at: Option<usize>) -> SpacePoint {
-        let zeta = c.abs().min(self.s_max);
+        let zeta = c.abs().min(self.radial.zeta_max);
         let (p, tau, psi) = match at {
             Some(j) => (self.pts[j], self.tau[j], self.psi[j]),
             None => {
@@ -458,7 +453,8 @@ impl<F: FittedPath> RadialStance<'_, F> {
             } else {
                 0.5 * (lo + hi)
             };
-            let done = (next - zeta).abs() <= 4.0 * f64::EPSILON * self.s_max || hi - lo <= 0.0;
+            let done =
+                (next - zeta).abs() <= 4.0 * f64::EPSILON * self.radial.zeta_max || hi - lo <= 0.0;
             zeta = next;
             if done {
                 break;
@@ -511,7 +507,7 @@ impl<F: FittedPath> RadialStance<'_, F> {
                             ..Self::row(&self.instant(self.coordinate_at_time(t), None))
                         },
                         // The take-off from the last point's own values.
-                        false => Self::row(&self.instant(self.s_max, Some(self.grid.n))),
+                        false => Self::row(&self.instant(self.radial.zeta_max, Some(self.grid.n))),
                     })
                 });
                 rows
@@ -552,10 +548,8 @@ impl<F: FittedPath> RadialStance<'_, F> {
         let (grid, td, m, fam) = (self.grid, &self.td, &self.model, &self.fam);
         let n = grid.n;
         let (rho0, h) = (td.rho0, td.h);
-        let half_s = 0.5 * self.s_max;
-        let sigma_of = |j: usize| self.zeta_of(j);
+        let half_s = 0.5 * self.radial.zeta_max;
         let rho_of = |zeta: f64| self.rho_of(zeta);
-        let at_sigma = |zeta: f64| self.at_zeta(zeta);
         let (pts, dt, psi) = (&self.pts, &self.dt, &self.psi);
         let cc = grid.clenshaw_curtis();
         let quad = |f: &dyn Fn(usize) -> f64| half_s * (0..=n).map(|j| cc[j] * f(j)).sum::<f64>();
@@ -582,19 +576,20 @@ impl<F: FittedPath> RadialStance<'_, F> {
         // Maxima over the approach (the departure mirrors it), refined between the points to
         // 1e-10 of the interval: a maximum's value is off by the square of that (its time by
         // 1e-10 of the stance, well inside what a flat maximum's position can mean).
-        let x_tol = 1e-10 * self.s_max;
+        let x_tol = 1e-10 * self.radial.zeta_max;
         let refine = |val: &dyn Fn(usize) -> f64, f: &dyn Fn(f64) -> f64| -> (f64, f64) {
             let mut best = (0.0, val(0));
             for j in 0..=n {
                 let v = val(j);
                 if v > best.1 {
-                    best = (sigma_of(j), v);
+                    best = (self.zeta_of(j), v);
                 }
                 if j > 0
                     && j < n
                     && v >= val(j - 1)
                     && v >= val(j + 1)
-                    && let Ok(mx) = maximize_bounded(f, sigma_of(j - 1), sigma_of(j + 1), x_tol)
+                    && let Ok(mx) =
+                        maximize_bounded(f, self.zeta_of(j - 1), self.zeta_of(j + 1), x_tol)
                     && mx.f > best.1
                 {
                     best = (mx.x, mx.f);
@@ -603,19 +598,19 @@ impl<F: FittedPath> RadialStance<'_, F> {
             best
         };
         let forces: Vec<f64> = pts.iter().map(|p| p.force(m)).collect();
-        let force_at = |sigma: f64| {
-            if sigma <= 0.0 {
+        let force_at = |zeta: f64| {
+            if zeta <= 0.0 {
                 forces[0]
             } else {
-                at_sigma(sigma).force(m)
+                self.at_zeta(zeta).force(m)
             }
         };
-        let time_at = |sigma: f64| t_half - grid.eval(&self.tau, sigma / half_s - 1.0);
-        let (_, peak_power) = refine(&|j| pts[j].power(m), &|sigma| {
-            if sigma <= 0.0 {
+        let time_at = |zeta: f64| t_half - grid.eval(&self.tau, zeta / half_s - 1.0);
+        let (_, peak_power) = refine(&|j| pts[j].power(m), &|zeta| {
+            if zeta <= 0.0 {
                 0.0
             } else {
-                at_sigma(sigma).power(m)
+                self.at_zeta(zeta).power(m)
             }
         });
         let (_, max_friction) = refine(&|j| pts[j].rho / pts[j].p.y, &|zeta| {
@@ -623,14 +618,14 @@ impl<F: FittedPath> RadialStance<'_, F> {
             rho / fam.path(rho).y
         });
 
-        // Interior extrema of F in time order: the approach's (sigma falling), the closest
+        // Interior extrema of F in time order: the approach's (zeta falling), the closest
         // approach itself (an extremum by symmetry), the departure's mirrored. The largest force
         // is the largest of the points and the refined maxima.
         let mut approach: Vec<Extremum> = Vec::new();
-        let (mut sigma_f, mut max_force) = (0.0, forces[0]);
+        let (mut zeta_f, mut max_force) = (0.0, forces[0]);
         for (j, &f) in forces.iter().enumerate() {
             if f > max_force {
-                (sigma_f, max_force) = (sigma_of(j), f);
+                (zeta_f, max_force) = (self.zeta_of(j), f);
             }
         }
         for j in (1..n).rev() {
@@ -640,7 +635,7 @@ impl<F: FittedPath> RadialStance<'_, F> {
             if !(is_max || is_min) {
                 continue;
             }
-            let (a, b) = (sigma_of(j - 1), sigma_of(j + 1));
+            let (a, b) = (self.zeta_of(j - 1), self.zeta_of(j + 1));
             let found = if is_max {
                 maximize_bounded(&force_at, a, b, x_tol).map(|e| (e.x, e.f))
             } else {
@@ -650,7 +645,7 @@ impl<F: FittedPath> RadialStance<'_, F> {
                 && x > 0.0
             {
                 if is_max && f > max_force {
-                    (sigma_f, max_force) = (x, f);
+                    (zeta_f, max_force) = (x, f);
                 }
                 if !is_max && f < self.f_min {
                     return Err(StanceError::LegForceNegative {
@@ -691,10 +686,10 @@ impl<F: FittedPath> RadialStance<'_, F> {
         // Positive work: twice the approach's, split where rho + p p' changes sign (the power's
         // sign, rho' < 0 throughout the approach).
         let lever = |j: usize| pts[j].rho + pts[j].p.y * pts[j].p.dy;
-        let mut cuts: Vec<f64> = vec![self.s_max];
+        let mut cuts: Vec<f64> = vec![self.radial.zeta_max];
         for j in (0..n).rev() {
             if lever(j) == 0.0 && j > 0 {
-                cuts.push(sigma_of(j));
+                cuts.push(self.zeta_of(j));
             } else if lever(j) * lever(j + 1) < 0.0
                 && let Ok(root) = brent_root(
                     |zeta| {
@@ -702,22 +697,22 @@ impl<F: FittedPath> RadialStance<'_, F> {
                         let p = fam.path(rho);
                         rho + p.y * p.dy
                     },
-                    sigma_of(j),
-                    sigma_of(j + 1),
-                    1e-14 * self.s_max,
+                    self.zeta_of(j),
+                    self.zeta_of(j + 1),
+                    1e-14 * self.radial.zeta_max,
                 )
             {
                 cuts.push(root.x);
             }
         }
         cuts.push(0.0);
-        let energy = |sigma: f64| {
-            if sigma <= 0.0 {
+        let energy = |zeta: f64| {
+            if zeta <= 0.0 {
                 pts[0].energy(m, h)
-            } else if sigma >= self.s_max {
+            } else if zeta >= self.radial.zeta_max {
                 pts[n].energy(m, h)
             } else {
-                at_sigma(sigma).energy(m, h)
+                self.at_zeta(zeta).energy(m, h)
             }
         };
         let work: f64 = 2.0
@@ -742,7 +737,7 @@ impl<F: FittedPath> RadialStance<'_, F> {
             start_force_n: start_force,
             mid_force_n: forces[0],
             max_force_n: max_force,
-            max_force_time_s: time_at(sigma_f),
+            max_force_time_s: time_at(zeta_f),
             end_force_n: start_force,
             stance_time_s: 2.0 * t_half,
             mid_time_s: t_half,
