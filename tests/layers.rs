@@ -21,9 +21,8 @@
 //! file. Comments, strings, character literals and the item after each `#[cfg(test)]` (a
 //! whole `mod tests`, say) are not read. An inline `mod x { .. }` is read as part of its file.
 //!
-//! Every circle fails the test but one kind, listed by name in [`FOLDER_CIRCLES`]: a folder's
-//! `mod.rs` and its own children that stop being a circle once that `mod.rs` is taken out
-//! (the children name the shared items it defines and it names theirs).
+//! Every circle fails the test, a folder's `mod.rs` and its own children naming each other
+//! included: what the children share lives in a leaf file of the folder, not in its `mod.rs`.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
@@ -614,56 +613,15 @@ fn describe(comp: &[String], edges: &Edges) -> String {
     text
 }
 
-/// Every circle of a crate, described, split into the folder circles (a module folder's
-/// `mod.rs` and its own descendants, which stop being a circle once that `mod.rs` is taken
-/// out: the children name the shared items their parent defines and the parent names theirs)
-/// and the others. A folder circle is named by its folder (`lib` for the crate root).
-struct Circles {
-    folders: Vec<String>,
-    others: Vec<String>,
-}
-
-fn judge(edges: &Edges) -> Circles {
-    let mut c = Circles {
-        folders: Vec::new(),
-        others: Vec::new(),
-    };
-    for comp in components(edges) {
-        let folder = comp.iter().find(|r| {
-            comp.iter()
-                .all(|m| m == *r || r.as_str() == "lib" || m.starts_with(&format!("{r}/")))
-        });
-        let Some(folder) = folder else {
-            c.others.push(describe(&comp, edges));
-            continue;
-        };
-        // Without the folder's root: is anything still circular?
-        let rest: Edges = comp
-            .iter()
-            .filter(|m| *m != folder)
-            .map(|m| {
-                let to = edges[m]
-                    .iter()
-                    .filter(|(b, _)| comp.contains(b) && *b != folder)
-                    .map(|(b, at)| (b.clone(), at.clone()))
-                    .collect();
-                (m.clone(), to)
-            })
-            .collect();
-        let inner = components(&rest);
-        if inner.is_empty() {
-            c.folders.push(folder.clone());
-        } else {
-            c.others.extend(inner.iter().map(|i| describe(i, edges)));
-        }
-    }
-    c
-}
-
 /// The circles of one crate given as file texts under its source folder, and its file count.
-fn crate_circles(files: &BTreeMap<String, String>, root: &str) -> (usize, Circles) {
+fn crate_circles(files: &BTreeMap<String, String>, root: &str) -> (usize, Vec<String>) {
     let g = Graph::new(files, root);
-    (g.modules.len(), judge(&g.edges()))
+    let edges = g.edges();
+    let circles = components(&edges)
+        .iter()
+        .map(|c| describe(c, &edges))
+        .collect();
+    (g.modules.len(), circles)
 }
 
 fn read_tree(dir: &Path, prefix: &str, out: &mut BTreeMap<String, String>) {
@@ -681,19 +639,6 @@ fn read_tree(dir: &Path, prefix: &str, out: &mut BTreeMap<String, String>) {
     }
 }
 
-/// The module folders (crate folder: module) whose `mod.rs` defines items its children name
-/// while it names theirs (shared types kept in `mod.rs`): circles through that one file only,
-/// still to be broken by moving the shared items into a leaf file of their own (issue 21).
-/// The list only shrinks: a new folder circle fails the test, and so does one that is gone.
-const FOLDER_CIRCLES: [&str; 6] = [
-    "pmb-core/src: integrate",
-    "pmb-core/src: stance",
-    "pmb-macros/codegen/src: lib",
-    "pmb-macros/codegen/src: sym",
-    "src: cli",
-    "src: runtime",
-];
-
 #[test]
 fn no_crate_has_an_import_circle() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -707,7 +652,7 @@ fn no_crate_has_an_import_circle() {
         ("benches", "lib.rs", 1),
         ("pmb-python/src", "lib.rs", 1),
     ];
-    let (mut folders, mut others) = (Vec::new(), Vec::new());
+    let mut circles = Vec::new();
     for (dir, lib, fewest) in crates {
         let mut files = BTreeMap::new();
         read_tree(&root.join(dir), "", &mut files);
@@ -716,14 +661,12 @@ fn no_crate_has_an_import_circle() {
             count >= fewest,
             "{dir}: found only {count} source files from {lib}"
         );
-        folders.extend(cs.folders.into_iter().map(|c| format!("{dir}: {c}")));
-        others.extend(cs.others.into_iter().map(|c| format!("{dir}: {c}")));
+        circles.extend(cs.into_iter().map(|c| format!("{dir}: {c}")));
     }
-    assert!(others.is_empty(), "import circles:\n{}", others.join("\n"));
-    assert_eq!(
-        folders, FOLDER_CIRCLES,
-        "the module folders whose mod.rs and children name each other changed: a new one is a \
-         circle to break; one gone comes off FOLDER_CIRCLES"
+    assert!(
+        circles.is_empty(),
+        "import circles:\n{}",
+        circles.join("\n")
     );
 }
 
@@ -739,7 +682,7 @@ mod checker {
             .collect()
     }
 
-    /// Every circle, folder circles included.
+    /// Every circle, described.
     fn found(files: &[(&str, &str)]) -> Vec<String> {
         let edges = Graph::new(&tree(files), "lib.rs").edges();
         components(&edges)
@@ -924,62 +867,31 @@ pub fn kept() {}
     }
 
     #[test]
-    fn only_a_circle_through_a_folders_mod_rs_is_a_folder_circle() {
-        // Parent and children name each other: a folder circle, named by its folder.
-        let c = judge(
-            &Graph::new(
-                &tree(&[
-                    ("lib.rs", "mod m;\n"),
-                    (
-                        "m/mod.rs",
-                        "mod a;\nmod b;\npub struct S;\nfn f() { a::g(); b::h(); }\n",
-                    ),
-                    ("m/a.rs", "use super::S;\n"),
-                    ("m/b.rs", "use super::S;\nuse super::a::g;\n"),
-                ]),
-                "lib.rs",
-            )
-            .edges(),
-        );
-        assert_eq!((c.folders, c.others.len()), (vec!["m".to_string()], 0));
-        // Two siblings naming each other are a circle even when the parent is in it too.
-        let c = judge(
-            &Graph::new(
-                &tree(&[
-                    ("lib.rs", "mod m;\n"),
-                    (
-                        "m/mod.rs",
-                        "mod a;\nmod b;\npub struct S;\nfn f() { a::g(); }\n",
-                    ),
-                    ("m/a.rs", "use super::S;\nuse super::b::h;\n"),
-                    ("m/b.rs", "use super::a::g;\n"),
-                ]),
-                "lib.rs",
-            )
-            .edges(),
-        );
-        assert!(c.folders.is_empty(), "{:?}", c.folders);
-        assert_eq!(c.others.len(), 1);
-        assert!(
-            c.others[0].starts_with("circle between m/a, m/b:"),
-            "{}",
-            c.others[0]
-        );
-        // A circle leaving the folder is never a folder circle.
-        let c = judge(
-            &Graph::new(
-                &tree(&[
-                    ("lib.rs", "mod m;\nmod v;\n"),
-                    ("m/mod.rs", "mod a;\npub struct S;\nfn f() { a::g() }\n"),
-                    ("m/a.rs", "use crate::v::replay;\n"),
-                    ("v.rs", "use crate::m::S;\n"),
-                ]),
-                "lib.rs",
-            )
-            .edges(),
-        );
-        assert!(c.folders.is_empty(), "{:?}", c.folders);
-        assert_eq!(c.others.len(), 1);
+    fn a_parent_and_its_children_naming_each_other_are_a_circle() {
+        // The children name the parent's shared item and the parent names theirs.
+        let c = found(&[
+            ("lib.rs", "mod m;\n"),
+            (
+                "m/mod.rs",
+                "mod a;\nmod b;\npub struct S;\nfn f() { a::g(); b::h(); }\n",
+            ),
+            ("m/a.rs", "use super::S;\n"),
+            ("m/b.rs", "use super::S;\nuse super::a::g;\n"),
+        ]);
+        assert_eq!(c.len(), 1, "{c:?}");
+        assert!(c[0].starts_with("circle between m, m/a, m/b:"), "{}", c[0]);
+        // The same folder with the shared item in a leaf of its own: no circle.
+        let c = found(&[
+            ("lib.rs", "mod m;\n"),
+            (
+                "m/mod.rs",
+                "mod a;\nmod b;\nmod s;\npub use s::S;\nfn f() { a::g(); b::h(); }\n",
+            ),
+            ("m/s.rs", "pub struct S;\n"),
+            ("m/a.rs", "use super::s::S;\n"),
+            ("m/b.rs", "use super::S;\nuse super::a::g;\n"),
+        ]);
+        assert!(c.is_empty(), "{c:?}");
     }
 
     #[test]
@@ -1000,8 +912,11 @@ pub fn kept() {}
             (vec!["a/c".into(), "a/d".into()], vec!["a/c".into()])
         );
         assert!(components(&named).is_empty());
-        // A glob re-export is not followed: `X` counts as the parent's, a folder circle.
+        // A glob re-export is not followed: `X` counts as the parent's, a circle.
         let glob = Graph::new(&files("pub use c::*;"), "lib.rs").edges();
-        assert_eq!(judge(&glob).folders, ["a"]);
+        assert_eq!(
+            components(&glob),
+            [vec!["a".to_string(), "a/d".to_string()]]
+        );
     }
 }

@@ -7,7 +7,7 @@ use pmb_core::leg::{Leg, LegError};
 use pmb_core::numfmt::Num;
 use pmb_core::{Model, TouchDown};
 
-use super::UsageError;
+use super::error::UsageError;
 use crate::output::Format;
 
 /// The paper's reference touch-down velocity (docs/model.md "Touch-down"), m/s.

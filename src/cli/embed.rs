@@ -27,10 +27,11 @@ use std::sync::{LazyLock, Mutex, PoisonError};
 
 use serde_json::Value;
 
+use super::error::{CliError, UsageError};
 use super::io::Output;
 /// The knee's series columns (`pmb gait --series`), for bindings that hand the rows on.
 pub use super::output::{KNEE_COLUMNS, knee_row};
-use super::{Cli, CliError, Command, UsageError};
+use super::{Cli, Command};
 use crate::studies::sweep::{SweepResult, run_sweep};
 use clap::{CommandFactory, FromArgMatches};
 use pmb_core::gait::Gait;

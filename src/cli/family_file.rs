@@ -11,7 +11,7 @@
 
 use std::path::Path;
 
-use super::{CliError, UsageError};
+use super::error::{CliError, UsageError};
 use crate::catalog::Catalog;
 use crate::studies::StepMetrics;
 use crate::studies::family::{FamilyOps, FamilyRef};

@@ -6,10 +6,10 @@ use std::path::PathBuf;
 use super::args::{
     LegArgs, ModelArgs, SpaceArgs, SpaceAsked, TolArgs, TouchDownArgs, family_params, touchdown,
 };
+use super::error::{CliError, UsageError};
 use super::output::{
     add_takeoff_fields, gait_table, gait_value, series_csv, takeoff_table, write_atomic,
 };
-use super::{CliError, UsageError};
 use crate::catalog::Catalog;
 // Kept at their old paths (`gait::Theta0Source`, `gait::parse_family`): moved down to the
 // files that need them, so output.rs and family_file.rs need nothing of this one.
@@ -101,7 +101,7 @@ pub fn setup(
         None => (
             pmb_core::slip::periodic_attack_angle(vx, vy, &model, &options.stance).map_err(
                 |e| {
-                    let mut f = super::Failure::from(pmb_core::gait::GaitError::from(e));
+                    let mut f = super::error::Failure::from(pmb_core::gait::GaitError::from(e));
                     if f.kind == "step-budget-exhausted" {
                         f.message.push_str(
                             " while finding the SLIP's periodic attack angle (the default): give --theta0-deg",
@@ -219,7 +219,7 @@ impl Setup {
                         .map(|g| g.space.map_or(f64::NAN, |s| s.takeoff.vz))
                 })
                 .map_err(pmb_core::gait::GaitError::from)
-                .map_err(super::Failure::from)?;
+                .map_err(super::error::Failure::from)?;
                 found.foot_azimuth
             }
         };

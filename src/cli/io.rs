@@ -17,7 +17,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use serde_json::Value;
 
-use super::CliError;
+use super::error::CliError;
 
 /// What a command prints, computed before anything is printed: its JSON value (`--json`)
 /// or its readable text. [`crate::cli::embed`] takes the value instead of printing it.

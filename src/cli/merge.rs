@@ -5,9 +5,9 @@
 use clap::Args;
 use std::path::PathBuf;
 
+use super::error::{CliError, UsageError};
 use super::sweep::{prepare_out, write_sweep};
 use super::viability;
-use super::{CliError, UsageError};
 use crate::catalog::Catalog;
 use crate::studies::sweep::shard;
 use crate::studies::viability_shard;

@@ -6,10 +6,10 @@ use clap::Args;
 use serde_json::{Value, json};
 
 use super::args::{ModelArgs, TolArgs, TouchDownArgs, step_frequency};
+use super::error::{CliError, Failure, UsageError};
 use super::gait::setup;
 use super::io::Output;
 use super::output::{gait_table, gait_value};
-use super::{CliError, Failure, UsageError};
 use crate::catalog::Catalog;
 use crate::studies::design::{
     Decision, DesignError, DesignProblem, DesignResult, Limit, Metric, Variable, check_decisions,

@@ -5,7 +5,7 @@ use serde_json::{Value, json};
 use std::path::Path;
 
 use super::args::Theta0Source;
-use super::{Failure, UsageError};
+use super::error::{Failure, UsageError};
 use pmb_core::Model;
 use pmb_core::gait::Gait;
 use pmb_core::numfmt::{Dec, Num};

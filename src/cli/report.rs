@@ -4,7 +4,7 @@ use clap::Args;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use super::{CliError, Failure, UsageError};
+use super::error::{CliError, Failure, UsageError};
 
 #[derive(Args, Debug)]
 pub struct ReportArgs {

@@ -7,10 +7,10 @@ use serde_json::{Value, json};
 use std::path::PathBuf;
 
 use super::args::{ModelArgs, TolArgs, TouchDownArgs, finite};
+use super::error::{CliError, Failure, UsageError};
 use super::gait::{parse_family, setup};
 use super::output::{Fix, num, prepare_figures_folder};
 use super::steps::{family_for, parse_policy, steps_failure};
-use super::{CliError, Failure, UsageError};
 use crate::catalog::Catalog;
 use crate::studies::family::FamilyRef;
 use crate::studies::robustness::{

@@ -6,10 +6,10 @@ use clap::Args;
 use serde_json::{Value, json};
 
 use super::args::{ModelArgs, TolArgs, TouchDownArgs};
+use super::error::{CliError, UsageError};
 use super::gait::setup;
 use super::io::Output;
 use super::output::num;
-use super::{CliError, UsageError};
 use crate::catalog::Catalog;
 use crate::studies::range::{Grid, parse_grid};
 use crate::studies::scan::{HumpThreshold, ScanError, ScanResult, THRESHOLD_METHOD, scan_param};
@@ -202,7 +202,7 @@ pub fn output(a: &ScanArgs, catalog: &Catalog) -> Result<Output, CliError> {
         &mut ws,
     )
     .map_err(|e| match e {
-        ScanError::Root(m) => CliError::Failure(super::Failure {
+        ScanError::Root(m) => CliError::Failure(super::error::Failure {
             kind: "optimize-failed".into(),
             message: m,
             t_s: None,

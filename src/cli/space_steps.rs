@@ -4,10 +4,10 @@
 
 use serde_json::{Value, json};
 
+use super::error::{CliError, UsageError};
 use super::gait::{parse_family, setup};
 use super::output::{Fix, io_failure, num, prepare_figures_folder, write_atomic};
 use super::steps::{AnyPolicy, StepsArgs};
-use super::{CliError, UsageError};
 use crate::catalog::Catalog;
 use crate::plot::{LineChart, Series, Shape, line_chart_svg};
 use crate::studies::space_steps::{Push, SpaceRun, run_space_steps};
@@ -105,12 +105,12 @@ pub fn outputs(a: &StepsArgs, catalog: &Catalog) -> Result<(Value, String), CliE
         a.steps,
         &pushes,
     )
-    .map_err(super::Failure::from)?;
+    .map_err(super::error::Failure::from)?;
     if let Some(dir) = &a.out {
         let csv = dir.join("steps.csv");
         write_atomic(&csv, steps_csv(&run).as_bytes()).map_err(|e| io_failure(&csv, &e))?;
         let text = top_view(&run, name).map_err(|e| {
-            CliError::from(super::Failure {
+            CliError::from(super::error::Failure {
                 kind: "plot-failed".into(),
                 message: e.to_string(),
                 t_s: None,

@@ -5,8 +5,8 @@ use super::output::Fix;
 use clap::Args;
 use serde_json::{Value, json};
 
-use super::CliError;
 use super::args::{ModelArgs, TolArgs, TouchDownArgs};
+use super::error::CliError;
 use super::gait::{Setup, setup};
 use super::output::num;
 use super::steps::{AnyPolicy, family_for, parse_any_policy, steps_failure};
@@ -232,7 +232,7 @@ pub fn outputs(a: &StabilityArgs, catalog: &Catalog) -> Result<(Value, String), 
     }
     let given = match a.policy {
         Some(AnyPolicy::Heading(p)) => {
-            return Err(super::UsageError(format!(
+            return Err(super::error::UsageError(format!(
                 "--policy {}: a 3D foot placement policy, for `pmb stability --3d --vz V`",
                 p.as_str()
             ))
@@ -248,14 +248,14 @@ pub fn outputs(a: &StabilityArgs, catalog: &Catalog) -> Result<(Value, String), 
         (None, None) => Policy::Symmetric,
     };
     if policy == Policy::DeadbeatSeen {
-        return Err(super::UsageError(
+        return Err(super::error::UsageError(
             "--policy deadbeat-seen: the apex map is taken on level ground, where the policy that sees the ground is the deadbeat policy; give --policy deadbeat".into(),
         )
         .into());
     }
     let family = family_for(policy, given.is_some(), named, catalog)?;
     if policy == Policy::Deadbeat && !a.params.is_empty() {
-        return Err(super::UsageError(
+        return Err(super::error::UsageError(
             "--param: the deadbeat policy's take-off quintic has its take-off velocity set by the periodic gait and its angle solved".into(),
         )
         .into());
@@ -281,7 +281,7 @@ pub fn outputs(a: &StabilityArgs, catalog: &Catalog) -> Result<(Value, String), 
 /// alternating gait (docs/model.md "The stance in 3D"), with the two multipliers held at 1 by
 /// the kept apex height and horizontal speed.
 fn outputs_3d(a: &StabilityArgs, catalog: &Catalog) -> Result<(Value, String), CliError> {
-    let usage = |m: String| CliError::from(super::UsageError(m));
+    let usage = |m: String| CliError::from(super::error::UsageError(m));
     let policy = match a.policy {
         None => HeadingPolicy::World,
         Some(AnyPolicy::Heading(p)) => p,
@@ -333,7 +333,7 @@ fn outputs_3d(a: &StabilityArgs, catalog: &Catalog) -> Result<(Value, String), C
         Ok::<_, pmb_core::GaitError>(takeoff_horizontal(&g))
     })
     .map_err(pmb_core::GaitError::from)
-    .map_err(super::Failure::from)?;
+    .map_err(super::error::Failure::from)?;
     let view = Heading3d::of(&result);
     Ok((
         heading_value(&family, &s, vz, &result, &view),

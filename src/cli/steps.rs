@@ -9,9 +9,9 @@ use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 
 use super::args::{ModelArgs, TolArgs, TouchDownArgs, finite};
+use super::error::{CliError, Failure, UsageError};
 use super::gait::{Setup, parse_family, setup};
 use super::output::{Format, io_failure, num, prepare_figures_folder, write_atomic};
-use super::{CliError, Failure, UsageError};
 use crate::catalog::Catalog;
 use crate::studies::family::FamilyRef;
 use crate::studies::steps as study;

@@ -6,8 +6,8 @@ use clap::Args;
 use std::path::{Path, PathBuf};
 
 use super::args::{ModelArgs, TolArgs, family_params, finite, step_frequency};
+use super::error::{CliError, UsageError};
 use super::output::{Format, io_failure, prepare_folder, remove_old_set, write_atomic};
-use super::{CliError, UsageError};
 use crate::catalog::Catalog;
 use crate::studies::range::{Grid, parse_grid};
 use crate::studies::sweep::shard::{self, Shard};
@@ -687,7 +687,7 @@ pub(super) fn write_sweep(
     if figures {
         let drawn = slice.as_ref().map_or(result, |(_, _, _, s)| s);
         let figs = sweep::write_figures(drawn, out, format).map_err(|e| {
-            CliError::Failure(super::Failure {
+            CliError::Failure(super::error::Failure {
                 kind: "io-error".into(),
                 message: format!("cannot write the figures in {}: {e}", out.display()),
                 t_s: None,

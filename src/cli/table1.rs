@@ -2,8 +2,8 @@
 
 use clap::Args;
 
-use super::CliError;
 use super::args::{DEFAULT_VX, DEFAULT_VY, ModelArgs, TolArgs, TouchDownArgs};
+use super::error::CliError;
 use super::gait::{Theta0Source, setup};
 use super::io::Output;
 use super::output::gait_value;

@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use super::UsageError;
+use super::error::UsageError;
 use pmb_core::terrain::{Ground, TerrainError};
 
 /// The header a terrain file starts with.

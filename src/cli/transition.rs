@@ -9,9 +9,9 @@ use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 
 use super::args::{ModelArgs, TolArgs, finite};
+use super::error::{CliError, Failure, UsageError};
 use super::gait::Theta0Source;
 use super::output::{Format, add_takeoff_fields, gait_value, num, prepare_figures_folder};
-use super::{CliError, Failure, UsageError};
 use crate::studies::transition::{
     self as study, DEFAULT_FORCE_MARGIN, TransitionSpec, TransitionStudy,
 };

@@ -8,9 +8,9 @@ use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 
 use super::args::{ModelArgs, TolArgs, family_params, finite};
+use super::error::{CliError, Failure, UsageError};
 use super::output::{Fix, Format, io_failure, num, prepare_folder, remove_old_set, write_atomic};
 use super::steps::{family_for, parse_policy};
-use super::{CliError, Failure, UsageError};
 use crate::catalog::Catalog;
 use crate::studies::range::parse_grid;
 use crate::studies::sweep::shard::Shard;

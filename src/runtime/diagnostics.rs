@@ -14,7 +14,10 @@ use annotate_snippets::{AnnotationKind, Level, Renderer, Snippet};
 use pmb_codegen::Plan;
 use proc_macro2::{Span, TokenStream};
 
-use super::{MAX_PARAMS, MAX_UNKNOWNS};
+/// The most unknowns a run-time family may have.
+pub const MAX_UNKNOWNS: usize = 8;
+/// The most design parameters a run-time family may have.
+pub const MAX_PARAMS: usize = 8;
 
 /// The largest declaration file read, bytes: a declaration is a few hundred bytes, and the
 /// front end's own limits (nesting, graph size) bound the work on anything it accepts.

@@ -41,7 +41,7 @@
 //! verification and `gait::{measure, run}` take; only the fit needs `Family`. So a run-time
 //! family is a [`Family`] value here (its [`Family::fit`] plays the static `fit`) whose fit
 //! returns a [`RuntimeFitted`], a `Copy` type implementing `FittedPath`, and its
-//! [`Family::handle`] is a [`FamilyRef`] like the compiled families' (the studies' helpers
+//! [`Family::handle`] is a [`FamilyRef`](crate::studies::family::FamilyRef) like the compiled families' (the studies' helpers
 //! are written over `FittedPath`, so both run the same code).
 //!
 //! # Sizes and memory
@@ -61,13 +61,12 @@
 mod diagnostics;
 mod ops;
 
-pub use diagnostics::{Diagnostic, Diagnostics};
+pub use diagnostics::{Diagnostic, Diagnostics, MAX_PARAMS, MAX_UNKNOWNS};
 
 use std::collections::HashMap;
 use std::path::Path;
 use std::sync::{Mutex, OnceLock};
 
-use crate::studies::family::FamilyRef;
 use pmb_codegen::Plan;
 use pmb_codegen::parse::Cmp;
 use pmb_codegen::plan::End;
@@ -81,11 +80,6 @@ use pmb_core::nalgebra::{SMatrix, SVector};
 use pmb_core::{
     Dynamics, DynamicsPartials, FitError, FitKind, Model, PathDerivs, StanceEnd, TouchDown,
 };
-
-/// The most unknowns a run-time family may have.
-pub const MAX_UNKNOWNS: usize = 8;
-/// The most design parameters a run-time family may have.
-pub const MAX_PARAMS: usize = 8;
 
 /// The most distinct declarations one process keeps (each stays in memory until the process
 /// ends: [`Family`] and its fitted values are `Copy` references to it).
@@ -399,17 +393,6 @@ impl Family {
             inputs,
             end,
         })
-    }
-
-    /// This family as a handle for the studies and the commands (named [`Family::cli_name`]).
-    pub fn handle(&self) -> FamilyRef {
-        FamilyRef::new(ops::RuntimeOps(*self))
-    }
-}
-
-impl From<Family> for FamilyRef {
-    fn from(f: Family) -> FamilyRef {
-        f.handle()
     }
 }
 

@@ -1,10 +1,10 @@
-//! A run-time family behind a [`FamilyRef`]: the same study helpers as a compiled family's
+//! A run-time family behind a [`FamilyRef`] (its `handle`): the same study helpers as a compiled family's
 //! (`step_metrics_of`, `mid_force_accel_of`, `optimize_fitted`, `gait_with`,
 //! `run_with_gradient`), with the run-time fit in place of `Family::fit`.
 
 use super::Family;
 use crate::studies::StepMetrics;
-use crate::studies::family::{FamilyOps, GaitWithGradient, PathStudies};
+use crate::studies::family::{FamilyOps, FamilyRef, GaitWithGradient, PathStudies};
 use crate::studies::optimize::{
     FreeParam, Objective, OptimizeSettings, OptimizeStudyError, Optimum,
 };
@@ -12,8 +12,21 @@ use pmb_core::gait::{Direction, Gait, GaitError, GaitOptions, gait_with};
 use pmb_core::stance::Workspace;
 use pmb_core::{Model, TouchDown};
 
+impl Family {
+    /// This family as a handle for the studies and the commands (named [`Family::cli_name`]).
+    pub fn handle(&self) -> FamilyRef {
+        FamilyRef::new(RuntimeOps(*self))
+    }
+}
+
+impl From<Family> for FamilyRef {
+    fn from(f: Family) -> FamilyRef {
+        f.handle()
+    }
+}
+
 /// The [`FamilyOps`] of a run-time family.
-pub(super) struct RuntimeOps(pub(super) Family);
+struct RuntimeOps(Family);
 
 impl FamilyOps for RuntimeOps {
     fn name(&self) -> &'static str {

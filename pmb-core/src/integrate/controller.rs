@@ -1,10 +1,27 @@
-//! The method-neutral parts of the step loop: the PI step-size controller, the initial step
-//! (Hairer's HINIT) and the finiteness check of a stage. Each method (`dopri5.rs`,
-//! `dop853.rs`) gives its own constants; the driver (`solve.rs`) owns one controller per solve.
+//! The method-neutral parts of the step loop: the error tolerance, the PI step-size
+//! controller, the initial step (Hairer's HINIT) and the finiteness check of a stage. Each
+//! method (`dopri5.rs`, `dop853.rs`) gives its own constants; the driver (`solve.rs`) owns one
+//! controller per solve.
 
 use nalgebra::SVector;
 
-use super::Tolerance;
+/// Error control: `err_i <= atol + rtol * max(|y_i|, |y_new_i|)` per component (RMS norm over
+/// the components of [`RungeKutta::set_error_mask`](super::RungeKutta::set_error_mask), by
+/// default all).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tolerance {
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance (in the state's units).
+    pub atol: f64,
+}
+
+impl Tolerance {
+    /// `rtol` with `atol = rtol` (states here are O(1) in SI units).
+    pub fn new(rtol: f64) -> Self {
+        Tolerance { rtol, atol: rtol }
+    }
+}
 
 /// Safety factor of the step-size prediction.
 const SAFETY: f64 = 0.9;

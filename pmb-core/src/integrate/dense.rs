@@ -20,7 +20,31 @@
 
 use nalgebra::SVector;
 
-use super::{DenseOutput, DenseStep};
+/// One accepted step's continuous extension.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DenseStep<const N: usize> {
+    /// Start of the step.
+    pub t0: f64,
+    /// Step size (`t0 + h` is its nominal end).
+    pub h: f64,
+    // implementation private: interpolation coefficients
+    /// End of the valid range (`t0 + h`, or the terminal event time).
+    pub(super) end: f64,
+    /// State at `t0`.
+    pub(super) y0: SVector<f64, N>,
+    /// State at `t0 + h`.
+    pub(super) y1: SVector<f64, N>,
+    /// Hairer's `rcont3..rcont8` (DOP853 `CONTD8`); DOPRI5's `CONTD5` is the same polynomial
+    /// with `rcont6..rcont8 = 0`.
+    pub(super) q: [SVector<f64, N>; 6],
+}
+
+/// The dense output of the last solve: continuous over `[t_start, t_end]`.
+#[derive(Clone, Copy, Debug)]
+pub struct DenseOutput<'a, const N: usize> {
+    /// The accepted steps in time order.
+    pub steps: &'a [DenseStep<N>],
+}
 
 impl<const N: usize> DenseStep<N> {
     /// A step from its `CONTD8` coefficients `r3..r8` (DOPRI5: `r6..r8 = 0`, i.e. `CONTD5`).

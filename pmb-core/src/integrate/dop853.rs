@@ -15,9 +15,10 @@
 
 use nalgebra::SVector;
 
+use super::controller::Tolerance;
 use super::controller::{Controller, all_finite};
+use super::dense::DenseStep;
 use super::stepper::Stepper;
-use super::{DenseStep, Tolerance};
 
 // Nodes c2..c16 (c12 = c13 = 1: the 12th stage and the FSAL stage are at `t + h`).
 const C2: f64 = 0.526001519587677318785587544488E-01;

@@ -10,9 +10,10 @@
 
 use nalgebra::SVector;
 
+use super::controller::Tolerance;
 use super::controller::{Controller, all_finite};
+use super::dense::DenseStep;
 use super::stepper::Stepper;
-use super::{DenseStep, Tolerance};
 
 // Nodes.
 const C2: f64 = 1.0 / 5.0;

@@ -16,8 +16,8 @@
 //!
 //! Files: `dopri5.rs` (tableau, step attempt, error norm, controller, initial step),
 //! `dop853.rs` (the DOP853 tableau, step attempt, error norm and dense coefficients),
-//! `dense.rs` (continuous extension and its lookup: the methods of `DenseStep` and
-//! `DenseOutput`; one polynomial form holds both methods' interpolants), `events.rs`
+//! `dense.rs` (continuous extension and its lookup, `DenseStep` and `DenseOutput`; one
+//! polynomial form holds both methods' interpolants), `events.rs`
 //! (crossings and Brent root location), `solve.rs` (the step loop, generic over the method),
 //! `tests.rs`.
 //!
@@ -42,10 +42,10 @@
 //!   the step with [`RungeKutta::with_max_step_size`] if that matters.
 //! - After an error the dense output and events hold what was accepted before it.
 
-// Layers, each using only those above it: `controller` (PI step control, HINIT) and
-// `stepper` (what a method gives the loop); the methods `dopri5`, `dop853`; `dense` (the
-// continuous extension's evaluation) and `events` (crossings located on it); `solve` (the
-// driver loop over any method).
+// Layers, each using only those above it: `controller` (tolerance, PI step control, HINIT)
+// and `dense` (a step's continuous extension and its evaluation); `stepper` (what a method
+// gives the loop); the methods `dopri5`, `dop853`; `events` (crossings located on the dense
+// output); `solve` (the driver loop over any method).
 mod controller;
 mod dense;
 mod dop853;
@@ -63,28 +63,14 @@ mod tests_dop853;
 
 use nalgebra::SVector;
 
+pub use controller::Tolerance;
+pub use dense::{DenseOutput, DenseStep};
+
 /// Default cap on step attempts per solve.
 pub const DEFAULT_MAX_STEPS: usize = 1_000_000;
 
 /// Terminal events closer than this (s, relative to `1 + |t|`) count as simultaneous.
 pub const TIE_WINDOW: f64 = 1e-9;
-
-/// Error control: `err_i <= atol + rtol * max(|y_i|, |y_new_i|)` per component (RMS norm over
-/// the components of [`RungeKutta::set_error_mask`], by default all).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Tolerance {
-    /// Relative tolerance.
-    pub rtol: f64,
-    /// Absolute tolerance (in the state's units).
-    pub atol: f64,
-}
-
-impl Tolerance {
-    /// `rtol` with `atol = rtol` (states here are O(1) in SI units).
-    pub fn new(rtol: f64) -> Self {
-        Tolerance { rtol, atol: rtol }
-    }
-}
 
 /// The Runge-Kutta pair of a [`RungeKutta`] workspace. Everything else (events, dense output
 /// lookup, error mask, workspace reuse, stats) is shared; the dense output and the event
@@ -194,33 +180,6 @@ pub enum IntegrateError {
         /// Time of the failure, s.
         t: f64,
     },
-}
-
-/// One accepted step's continuous extension (methods in `dense.rs`).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct DenseStep<const N: usize> {
-    /// Start of the step.
-    pub t0: f64,
-    /// Step size (`t0 + h` is its nominal end).
-    pub h: f64,
-    // implementation private: interpolation coefficients
-    /// End of the valid range (`t0 + h`, or the terminal event time).
-    end: f64,
-    /// State at `t0`.
-    y0: SVector<f64, N>,
-    /// State at `t0 + h`.
-    y1: SVector<f64, N>,
-    /// Hairer's `rcont3..rcont8` (DOP853 `CONTD8`); DOPRI5's `CONTD5` is the same polynomial
-    /// with `rcont6..rcont8 = 0`.
-    q: [SVector<f64, N>; 6],
-}
-
-/// The dense output of the last solve: continuous over `[t_start, t_end]` (methods in
-/// `dense.rs`: `t_start`, `t_end`, `eval`, `eval_derivative`).
-#[derive(Clone, Copy, Debug)]
-pub struct DenseOutput<'a, const N: usize> {
-    /// The accepted steps in time order.
-    pub steps: &'a [DenseStep<N>],
 }
 
 /// An explicit Runge-Kutta solver ([`Method::Dopri5`] by default, or [`Method::Dop853`])

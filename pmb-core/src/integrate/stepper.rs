@@ -4,7 +4,8 @@
 use nalgebra::SVector;
 
 use super::controller::Controller;
-use super::{DenseStep, Tolerance};
+use super::controller::Tolerance;
+use super::dense::DenseStep;
 
 /// One Runge-Kutta pair with its continuous extension, as the step loop uses it.
 pub(super) trait Stepper<const N: usize> {

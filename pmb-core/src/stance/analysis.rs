@@ -2,30 +2,14 @@
 //! work) read off this stance's dense output, with the step-end samples the root searches
 //! start from (docs/model.md "Events and metrics: the traps").
 
-use super::{IJX, IJY, IW, IWS, IXD, IXT, Stance, StancePoint, State, Workspace};
+use super::state::{EndSample, IJX, IJY, IW, IWS, IXD, IXT, State};
+use super::time::Stance;
+use super::workspace::Workspace;
 use crate::integrate::{DenseOutput, DenseStep};
 use crate::metrics::*;
 use crate::model::{DynamicsPartials, FittedPath, Model};
 use crate::optimize::{brent_root_with, maximize_bounded};
 use nalgebra::SVector;
-
-/// What the PMB metrics read at one step end, all from the state there (one
-/// `dynamics_partials`): the force and its first two time derivatives, the leg power and its
-/// time derivative, and the friction ratio `|x| / y`.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub(crate) struct EndSample {
-    t: f64,
-    force: f64,
-    /// `dF/dt`, N/s.
-    rate: f64,
-    /// `d2F/dt2`, N/s^2.
-    accel: f64,
-    /// `F rd`, W.
-    power: f64,
-    /// `d(F rd)/dt`, W/s (with `rdd = r thetad^2 + F/m - g cos(theta)`).
-    power_rate: f64,
-    friction: f64,
-}
 
 fn end_sample<F: FittedPath>(fam: &F, m: &Model, t: f64, s: &State) -> EndSample {
     let (x, xd) = (s[0], s[IXD]);

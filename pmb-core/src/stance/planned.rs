@@ -3,7 +3,8 @@
 //! SLIP's ([`crate::slip::SlipStance`]). `gait::measure` is written once over this trait, and
 //! so is everything read off a stance after it is planned (the leg's knee, [`crate::leg`]).
 
-use super::{Sampling, SeriesRow, StanceError};
+use super::error::StanceError;
+use super::series::{Sampling, SeriesRow};
 use crate::metrics::{StanceMetrics, StancePoint};
 use crate::verify::Verification;
 

@@ -22,21 +22,24 @@
 //! leg pulls), the end is not a fixed `x`, or the degree cap is reached unresolved, it returns
 //! a [`Fallback`] and the time-domain planner decides (its error, kind and time stand).
 
-use super::{
-    OVER_LENGTH_TOLERANCE, SeriesRow, StanceOptions, StancePoint, Workspace, check_inputs, energy,
-    force_threshold_at, integration_failed,
-};
+use super::error::{StanceError, integration_failed};
+use super::options::{OVER_LENGTH_TOLERANCE, StanceOptions, check_inputs, force_threshold_at};
+use super::series::{Sampling, SeriesRow, spaced_times};
+use super::workspace::Workspace;
 use crate::cheb::{self, DEGREES, Grid};
 use crate::flight::TakeOff;
 use crate::metrics::{Extremum, HUMP_THRESHOLD, Profile, StanceMetrics, count_humps};
+use crate::metrics::{StancePoint, energy};
 use crate::model::{FittedPath, Model, PathDerivs, StanceEnd, TouchDown};
 use crate::optimize::{brent_root_with, maximize_bounded, minimize_bounded};
-use crate::stance::Sampling;
 use crate::verify::{Planned, Verification, replay};
 
+pub(crate) mod buffers;
 pub mod gradient;
 
-pub use super::Fallback;
+use buffers::{Located, PathColumns, Scan, SpectralBuffers};
+
+pub use super::planned::Fallback;
 
 pub use crate::cheb::chop_tolerance;
 
@@ -47,120 +50,6 @@ pub use crate::cheb::chop_tolerance;
 /// starting there costs the other 90% a solve that is thrown away; at 1e-8 it resolves 301.
 pub fn first_degree(rtol: f64) -> usize {
     if rtol < 1e-9 { DEGREES[1] } else { DEGREES[0] }
-}
-
-/// Buffers of the spectral planner (grown once, reused).
-#[derive(Clone, Debug, Default)]
-pub(crate) struct SpectralBuffers {
-    /// The points' `x`, m (the last is the interval's end exactly).
-    x: Vec<f64>,
-    /// The path and its derivatives at the points, by columns (the point loops vectorise).
-    path: PathColumns,
-    /// `b`, then `a e^{-B}` at the points.
-    work: Vec<f64>,
-    /// `B`, then `∫ a e^{-B}`.
-    integral: Vec<f64>,
-    u: Vec<f64>,
-    /// `1 / (p - x p')` and `xd = sqrt(2 u)` at the points (the analysis reads them again).
-    inv_denom: Vec<f64>,
-    xd: Vec<f64>,
-    /// `1 / xd` (the time integrand; the analysis reads it again).
-    inv_xd: Vec<f64>,
-    t: Vec<f64>,
-    scan: Scan,
-    extrema: Vec<Extremum>,
-}
-
-/// What the analysis reads at the solve's points, filled in one pass (one local state per
-/// point): the functions whose roots or maxima it locates.
-#[derive(Clone, Debug, Default)]
-struct Scan {
-    /// `dF/dx`, N/m.
-    dforce: Vec<f64>,
-    /// `dP/dx`, W/m.
-    dpower: Vec<f64>,
-    /// `x + p p'` (the sign of the leg's power), m.
-    lever: Vec<f64>,
-    /// The leg length `r`, m.
-    leg: Vec<f64>,
-    /// `|x| / p`.
-    friction: Vec<f64>,
-    /// The quadratures' integrands in x ([`SpectralStance::analyse_with`]).
-    integrands: [Vec<f64>; 4],
-    /// Where the analysis found what it reports (the design derivatives read them there).
-    located: Located,
-}
-
-/// The `x` of the located maxima and the power's sign changes, m.
-#[derive(Clone, Debug, Default)]
-struct Located {
-    force_x: f64,
-    power_x: f64,
-    friction_x: f64,
-    /// The roots of `x + p p'` inside the stance, ascending (the work's partition).
-    lever_roots: Vec<f64>,
-}
-
-/// [`PathDerivs`] at many points, one vector per derivative.
-#[derive(Clone, Debug, Default)]
-struct PathColumns {
-    y: Vec<f64>,
-    dy: Vec<f64>,
-    d2y: Vec<f64>,
-    d3y: Vec<f64>,
-    d4y: Vec<f64>,
-}
-
-impl PathColumns {
-    #[inline(always)]
-    fn get(&self, j: usize) -> PathDerivs {
-        PathDerivs {
-            y: self.y[j],
-            dy: self.dy[j],
-            d2y: self.d2y[j],
-            d3y: self.d3y[j],
-            d4y: self.d4y[j],
-        }
-    }
-}
-
-impl SpectralBuffers {
-    fn resize(&mut self, n: usize) {
-        for v in [
-            &mut self.work,
-            &mut self.integral,
-            &mut self.u,
-            &mut self.inv_denom,
-            &mut self.xd,
-            &mut self.inv_xd,
-            &mut self.t,
-            &mut self.x,
-            &mut self.scan.dforce,
-            &mut self.scan.dpower,
-            &mut self.scan.lever,
-            &mut self.scan.leg,
-            &mut self.scan.friction,
-        ] {
-            v.resize(n, 0.0);
-        }
-        for v in &mut self.scan.integrands {
-            v.resize(n, 0.0);
-        }
-        let PathColumns {
-            y,
-            dy,
-            d2y,
-            d3y,
-            d4y,
-        } = &mut self.path;
-        for v in [y, dy, d2y, d3y, d4y] {
-            v.resize(n, 0.0);
-        }
-    }
-
-    pub(crate) fn capacity(&self) -> usize {
-        self.u.capacity() + self.x.capacity() + self.extrema.capacity()
-    }
 }
 
 /// A stance planned in x: the interpolants of `u(x)` and `t(x)` on the chosen grid.
@@ -1312,7 +1201,7 @@ impl<F: FittedPath> SpectralStance<'_, F> {
             }
             Sampling::Spacing(dt) => {
                 let mut rows = Vec::new();
-                super::spaced_times(0.0, self.stance_time_s(), dt, |t| {
+                spaced_times(0.0, self.stance_time_s(), dt, |t| {
                     rows.push(self.point(t).into())
                 });
                 rows
@@ -1322,7 +1211,7 @@ impl<F: FittedPath> SpectralStance<'_, F> {
 
     /// Replays the planned force `F(t) = F(x(t))` through the polar forward dynamics
     /// (`crate::verify`), at the stance's tolerance.
-    pub fn verify(&mut self) -> Result<Verification, super::StanceError> {
+    pub fn verify(&mut self) -> Result<Verification, StanceError> {
         let t_end = self.stance_time_s();
         let (td, m, rtol) = (self.td, self.model, self.rtol);
         let mut forward = core::mem::take(&mut self.ws.forward);
@@ -1341,7 +1230,7 @@ impl<F: FittedPath> SpectralStance<'_, F> {
     }
 }
 
-impl<F: FittedPath> super::PlannedStance for SpectralStance<'_, F> {
+impl<F: FittedPath> super::planned::PlannedStance for SpectralStance<'_, F> {
     type Error = core::convert::Infallible;
 
     fn stance_time_s(&self) -> f64 {
@@ -1367,7 +1256,7 @@ impl<F: FittedPath> super::PlannedStance for SpectralStance<'_, F> {
         SpectralStance::series(self, sampling)
     }
 
-    fn verify(&mut self) -> Option<Result<Verification, super::StanceError>> {
+    fn verify(&mut self) -> Option<Result<Verification, StanceError>> {
         Some(SpectralStance::verify(self))
     }
 

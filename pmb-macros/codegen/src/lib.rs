@@ -36,6 +36,7 @@
 //! parentheses, numbers, names and `sqrt, sin, cos, exp, ln`.
 
 pub mod check;
+mod driver;
 pub mod emit;
 pub mod errors;
 pub mod functions;
@@ -45,61 +46,13 @@ pub mod runtime;
 pub mod sym;
 pub mod validate;
 
-use errors::Accumulator;
 use proc_macro2::TokenStream;
 
+pub use driver::{Rejected, front_end};
 pub use plan::Plan;
 /// Re-exported so tests and tools can build declarations without their own dependency.
 pub use proc_macro2;
 pub use runtime::RuntimeFamily;
-
-/// A declaration the front end refused: its header when that much parsed (the fallback
-/// expansion still declares the type), and every error, combined in the order found.
-#[derive(Debug)]
-pub struct Rejected {
-    pub header: Option<Box<parse::Header>>,
-    pub errors: syn::Error,
-}
-
-/// The front end, driven from here and nowhere else: parse -> check -> plan -> validate,
-/// each stage reading only the output of the one before, parse and check (and validate)
-/// reporting into one [`Accumulator`]. A stage runs only on a clean result of the one
-/// before, so every error the user sees is about their own tokens.
-pub fn front_end(input: TokenStream) -> Result<Plan, Rejected> {
-    let mut acc = Accumulator::new();
-    let Some(decl) = parse::parse(input, &mut acc) else {
-        return Err(rejected(None, acc));
-    };
-    let checked = check::check(&decl, &mut acc);
-    let checked = match checked {
-        Some(c) if acc.is_empty() => c,
-        _ => return Err(rejected(Some(decl.header), acc)),
-    };
-    let header = checked.header.clone();
-    let Some(plan) = plan::plan(checked, &mut acc) else {
-        return Err(rejected(Some(header), acc));
-    };
-    validate::validate(&plan, &mut acc);
-    if !acc.is_empty() {
-        return Err(rejected(Some(plan.decl.header.clone()), acc));
-    }
-    Ok(plan)
-}
-
-fn rejected(header: Option<parse::Header>, acc: Accumulator) -> Rejected {
-    let errors = match acc.finish() {
-        Err(e) => e,
-        // A stage stopped without saying why: a bug here, reported rather than panicking.
-        Ok(()) => syn::Error::new(
-            proc_macro2::Span::call_site(),
-            "internal error in family!: a declaration was refused without an error",
-        ),
-    };
-    Rejected {
-        header: header.map(Box::new),
-        errors,
-    }
-}
 
 /// Expands one `family!` declaration: the front end, then the back end `emit` (the
 /// family's struct and its `Family` impl); on errors, [`emit::fallback`] (the struct and
@@ -125,14 +78,6 @@ pub fn expand(input: TokenStream) -> TokenStream {
         .unwrap_or_default();
     out.extend(errors.into_compile_error());
     out
-}
-
-impl Plan {
-    /// Parse, check, plan and validate one declaration: the IR of `family! { <tokens> }`
-    /// ([`front_end`] without the header of a refused declaration).
-    pub fn from_tokens(tokens: TokenStream) -> syn::Result<Plan> {
-        front_end(tokens).map_err(|r| r.errors)
-    }
 }
 
 #[cfg(test)]

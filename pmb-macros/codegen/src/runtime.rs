@@ -44,7 +44,7 @@ impl RuntimeFamily {
     /// From the tokens of a `family!` declaration (its body as inside the macro).
     pub fn from_tokens(tokens: TokenStream) -> syn::Result<Self> {
         Ok(RuntimeFamily {
-            plan: crate::front_end(tokens).map_err(|r| r.errors)?,
+            plan: crate::driver::front_end(tokens).map_err(|r| r.errors)?,
         })
     }
 

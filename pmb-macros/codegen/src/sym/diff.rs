@@ -2,7 +2,8 @@
 //! ascending id order (children first), memoised per node, so shared subtrees are
 //! handled once and nothing recurses.
 
-use super::{Func, Graph, Node, NodeId};
+use super::graph::{Graph, Node, NodeId};
+use crate::functions::Func;
 use std::collections::HashMap;
 
 impl Graph {

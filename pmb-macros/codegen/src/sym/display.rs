@@ -1,7 +1,7 @@
 //! Infix text for compile-error messages and tests: `4*a*x^3 + 2*b*x`, `c - sqrt(R^2 - x^2)`,
 //! `-x/(y*z^2)`. Built bottom-up in id order (no recursion); parentheses by precedence.
 
-use super::{Graph, Node, NodeId, Real};
+use super::graph::{Graph, Node, NodeId, Real};
 
 const D_SUM: u8 = 1;
 const D_PROD: u8 = 2;

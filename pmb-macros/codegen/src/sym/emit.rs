@@ -3,7 +3,7 @@
 //! inlined into its single reader. Parentheses only where precedence needs them, so the
 //! output is clean under `unused_parens` and clippy's defaults in the expanding crate.
 
-use super::Graph;
+use super::graph::Graph;
 use super::lower::{Ins, lower};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
@@ -132,7 +132,7 @@ fn symbol_prec(ts: &TokenStream) -> u8 {
 impl Graph {
     pub(crate) fn emit_impl(
         &self,
-        roots: &[super::NodeId],
+        roots: &[super::graph::NodeId],
         symbols: &HashMap<String, TokenStream>,
         prefix: &str,
     ) -> (Vec<TokenStream>, Vec<TokenStream>) {

@@ -2,8 +2,9 @@
 //! once) and [`Tape`], the same lowering `emit` uses run as a flat instruction list; the
 //! run-time baseline the benchmarks compare generated code against.
 
+use super::graph::{Graph, Node, NodeId};
 use super::lower::{Ins, lower};
-use super::{Func, Graph, Node, NodeId};
+use crate::functions::Func;
 use std::collections::HashMap;
 
 impl Graph {
@@ -497,5 +498,13 @@ impl Tape {
         for (o, &r) in out.iter_mut().zip(&self.outputs) {
             *o = regs[r as usize];
         }
+    }
+}
+
+impl Graph {
+    /// Compiles `roots` to a flat instruction list reading the symbols in `symbol_order`
+    /// (the input slice of [`Tape::eval`]); a symbol not in the list reads as NaN.
+    pub fn compile(&self, roots: &[NodeId], symbol_order: &[&str]) -> Tape {
+        Tape::new(self, roots, symbol_order)
     }
 }

@@ -13,7 +13,8 @@
 //! - `exp(a) = w`: `a = ln(w)`; `ln(a) = w`: `a = exp(w)` (a non-finite `ln` rejects it);
 //! - `sin`, `cos`: no closed form (their inverses are many-valued).
 
-use super::{Func, Graph, Node, NodeId};
+use super::graph::{Graph, Node, NodeId};
+use crate::functions::Func;
 
 /// One solution of an isolated equation: the symbol's value, valid where every `nonneg`
 /// node is `>= 0` (the square roots that were undone).

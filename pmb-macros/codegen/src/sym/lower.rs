@@ -9,7 +9,8 @@
 //!
 //! [`Tape`]: super::Tape
 
-use super::{Func, Graph, Node, NodeId, Real};
+use super::graph::{Graph, Node, NodeId, Real};
+use crate::functions::Func;
 use std::collections::{HashMap, HashSet};
 
 /// One instruction; operands are indices of earlier instructions.

@@ -12,7 +12,8 @@
 //! refused at its span before it reaches the graph (`plan::lower`); symbolic `u` such as
 //! `0*ln(x)` folds, and what `ln(x)` does at `x <= 0` is no part of the family.
 
-use super::{EXPONENT_CAP, Func, Graph, Node, NodeId, Real};
+use super::graph::{EXPONENT_CAP, Graph, Node, NodeId, Real};
+use crate::functions::Func;
 
 /// `k * v` when both and the result are finite.
 fn fold_mul(k: f64, v: f64) -> Option<f64> {

@@ -3,8 +3,10 @@
 //! emitted Rust parsed back with syn.
 
 use super::*;
+use proc_macro2::TokenStream;
 use proptest::prelude::*;
 use quote::quote;
+use std::collections::HashMap;
 
 fn env(pairs: &[(&str, f64)]) -> HashMap<String, f64> {
     pairs.iter().map(|&(k, v)| (k.to_string(), v)).collect()
