@@ -81,63 +81,48 @@ pub enum Command {
     Viability(viability::ViabilityArgs),
 }
 
-/// Runs the parsed command; `json` tells how a failure is reported on stdout.
-pub fn run(cli: Cli, catalog: &Catalog) -> Result<(), (CliError, bool)> {
-    match cli.command {
-        Command::Gait(a) => {
-            let json = a.json;
-            gait::run(a, catalog).map_err(|e| (e, json))
-        }
-        Command::Table1(a) => {
-            let json = a.json;
-            table1::run(a).map_err(|e| (e, json))
-        }
-        Command::Report(a) => report::run(a).map_err(|e| (e, false)),
-        Command::Sweep(a) => {
-            let json = a.json;
-            sweep::run(a, catalog).map_err(|e| (e, json))
-        }
-        Command::Merge(a) => {
-            let json = a.json;
-            merge::run(a, catalog).map_err(|e| (e, json))
-        }
-        Command::Optimize(a) => {
-            let json = a.json;
-            optimize::run(a, catalog).map_err(|e| (e, json))
-        }
-        Command::Scan(a) => {
-            let json = a.json;
-            scan::run(a, catalog).map_err(|e| (e, json))
-        }
-        Command::Families(a) => {
-            let json = a.json;
-            families::run(a, catalog).map_err(|e| (e, json))
-        }
-        Command::Steps(a) if a.three_d => {
-            let json = a.json;
-            space_steps::run(a, catalog).map_err(|e| (e, json))
-        }
-        Command::Steps(a) => {
-            let json = a.json;
-            steps::run(a, catalog).map_err(|e| (e, json))
-        }
-        Command::Stability(a) => {
-            let json = a.json;
-            stability::run(a, catalog).map_err(|e| (e, json))
-        }
-        Command::Transition(a) => {
-            let json = a.json;
-            transition::run(a).map_err(|e| (e, json))
-        }
-        Command::Robustness(a) => {
-            let json = a.json;
-            robustness::run(a, catalog).map_err(|e| (e, json))
-        }
-        Command::Viability(a) => {
-            let json = a.json;
-            viability::run(a, catalog).map_err(|e| (e, json))
+impl Command {
+    /// Whether the command was asked for JSON (`--json`), which is how a failure is reported
+    /// on stdout too; `report` writes files and has no such flag.
+    fn json(&self) -> bool {
+        match self {
+            Command::Gait(a) => a.json,
+            Command::Table1(a) => a.json,
+            Command::Report(_) => false,
+            Command::Sweep(a) => a.json,
+            Command::Merge(a) => a.json,
+            Command::Optimize(a) => a.json,
+            Command::Scan(a) => a.json,
+            Command::Families(a) => a.json,
+            Command::Steps(a) => a.json,
+            Command::Stability(a) => a.json,
+            Command::Transition(a) => a.json,
+            Command::Robustness(a) => a.json,
+            Command::Viability(a) => a.json,
         }
     }
+}
+
+/// Runs the parsed command; `json` tells how a failure is reported on stdout.
+pub fn run(cli: Cli, catalog: &Catalog) -> Result<(), (CliError, bool)> {
+    let json = cli.command.json();
+    match cli.command {
+        Command::Gait(a) => gait::run(a, catalog),
+        Command::Table1(a) => table1::run(a),
+        Command::Report(a) => report::run(a),
+        Command::Sweep(a) => sweep::run(a, catalog),
+        Command::Merge(a) => merge::run(a, catalog),
+        Command::Optimize(a) => optimize::run(a, catalog),
+        Command::Scan(a) => scan::run(a, catalog),
+        Command::Families(a) => families::run(a, catalog),
+        Command::Steps(a) if a.three_d => space_steps::run(a, catalog),
+        Command::Steps(a) => steps::run(a, catalog),
+        Command::Stability(a) => stability::run(a, catalog),
+        Command::Transition(a) => transition::run(a),
+        Command::Robustness(a) => robustness::run(a, catalog),
+        Command::Viability(a) => viability::run(a, catalog),
+    }
+    .map_err(|e| (e, json))
 }
 
 /// Clap's error as one line: its message and tips, without the usage block and the
