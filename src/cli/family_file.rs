@@ -13,11 +13,7 @@ use std::path::Path;
 
 use super::error::{CliError, UsageError};
 use crate::catalog::Catalog;
-use crate::studies::StepMetrics;
-use crate::studies::family::{FamilyOps, FamilyRef};
-use pmb_core::gait::{Gait, GaitError, GaitOptions};
-use pmb_core::stance::Workspace;
-use pmb_core::{Model, TouchDown};
+use crate::studies::family::FamilyRef;
 
 /// What a declared family that shadows a built-in's name is called: `NAME-declared`.
 pub const SHADOW_SUFFIX: &str = "-declared";
@@ -132,8 +128,7 @@ pub fn declared(
     catalog: &Catalog,
     origin: &str,
 ) -> Result<(FamilyRef, Option<String>), UsageError> {
-    let inner = family.handle();
-    let declared = inner.as_str();
+    let declared = family.cli_name();
     crate::catalog::check_family_name(declared).map_err(|e| {
         UsageError(format!(
             "{origin}: `{}` declares the family {e}",
@@ -151,14 +146,7 @@ pub fn declared(
         (declared, None)
     };
     let declaration: &'static str = Box::leak(fingerprint(text).into_boxed_str());
-    Ok((
-        FamilyRef::new(Declared {
-            inner,
-            name,
-            declaration,
-        }),
-        warning,
-    ))
+    Ok((family.handle_declared(name, declaration), warning))
 }
 
 /// A declaration's fingerprint: `fnv1a64:` and the 64-bit FNV-1a hash of its bytes in hex
@@ -170,75 +158,6 @@ pub fn fingerprint(text: &[u8]) -> String {
         h = h.wrapping_mul(0x0000_0100_0000_01b3);
     }
     format!("fnv1a64:{h:016x}")
-}
-
-/// A run-time family under the name the commands give it, with its declaration's fingerprint.
-struct Declared {
-    inner: FamilyRef,
-    name: &'static str,
-    declaration: &'static str,
-}
-
-impl FamilyOps for Declared {
-    fn name(&self) -> &'static str {
-        self.name
-    }
-    fn label(&self) -> &'static str {
-        self.inner.label()
-    }
-    fn param_names(&self) -> &'static [&'static str] {
-        self.inner.params().0
-    }
-    fn param_defaults(&self) -> &'static [f64] {
-        self.inner.params().1
-    }
-    fn kind(&self) -> crate::studies::family::FamilyKind {
-        self.inner.kind()
-    }
-    fn plans_in_3d(&self) -> bool {
-        self.inner.plans_in_3d()
-    }
-    fn precheck(&self, td: &TouchDown) -> Result<(), GaitError> {
-        self.inner.precheck(td)
-    }
-    fn declaration(&self) -> Option<&'static str> {
-        Some(self.declaration)
-    }
-    fn gait(
-        &self,
-        td: &TouchDown,
-        model: &Model,
-        params: &[f64],
-        opts: &GaitOptions,
-        ws: &mut Workspace,
-    ) -> Result<Gait, GaitError> {
-        self.inner.gait(td, model, params, opts, ws)
-    }
-    fn gait_gradient(
-        &self,
-        td: &TouchDown,
-        model: &Model,
-        params: &[f64],
-        opts: &GaitOptions,
-        ws: &mut Workspace,
-        directions: &[pmb_core::gait::Direction],
-    ) -> Result<crate::studies::family::GaitWithGradient, GaitError> {
-        self.inner
-            .gait_gradient(td, model, params, opts, ws, directions)
-    }
-    fn step_metrics(
-        &self,
-        td: &TouchDown,
-        model: &Model,
-        params: &[f64],
-        opts: &GaitOptions,
-        ws: &mut Workspace,
-    ) -> Result<StepMetrics, GaitError> {
-        self.inner.step_metrics(td, model, params, opts, ws)
-    }
-    fn path_studies(&self) -> Option<&dyn crate::studies::family::PathStudies> {
-        self.inner.path_studies()
-    }
 }
 
 /// The catalog's family of `--family NAME`, or a usage error listing the known names.

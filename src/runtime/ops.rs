@@ -1,21 +1,29 @@
-//! A run-time family behind a [`FamilyRef`] (its `handle`): the same study helpers as a compiled family's
-//! (`step_metrics_of`, `mid_force_accel_of`, `optimize_fitted`, `gait_with`,
-//! `run_with_gradient`), with the run-time fit in place of `Family::fit`.
+//! A run-time family behind a [`FamilyRef`]: a [`PathFamily`] whose fit is the run-time
+//! fit, so that it runs through the very implementation of the studies a compiled family
+//! runs through (`crate::studies::family`'s path ops).
 
-use super::Family;
-use crate::studies::StepMetrics;
-use crate::studies::family::{FamilyOps, FamilyRef, GaitWithGradient, PathStudies};
-use crate::studies::optimize::{
-    FreeParam, Objective, OptimizeSettings, OptimizeStudyError, Optimum,
-};
-use pmb_core::gait::{Direction, Gait, GaitError, GaitOptions, gait_with};
-use pmb_core::stance::Workspace;
-use pmb_core::{Model, TouchDown};
+use super::{Family, RuntimeFitted};
+use crate::studies::family::{FamilyRef, PathFamily};
+use pmb_core::{FitError, Model, StanceEnd, TouchDown};
 
 impl Family {
     /// This family as a handle for the studies and the commands (named [`Family::cli_name`]).
     pub fn handle(&self) -> FamilyRef {
-        FamilyRef::new(RuntimeOps(*self))
+        FamilyRef::path(Declared {
+            family: *self,
+            name: self.cli_name(),
+            declaration: None,
+        })
+    }
+
+    /// [`Family::handle`] under the name `name`, carrying the fingerprint of its declaration's
+    /// text (a sweep part records it and `pmb merge` checks it).
+    pub fn handle_declared(&self, name: &'static str, declaration: &'static str) -> FamilyRef {
+        FamilyRef::path(Declared {
+            family: *self,
+            name,
+            declaration: Some(declaration),
+        })
     }
 }
 
@@ -25,104 +33,42 @@ impl From<Family> for FamilyRef {
     }
 }
 
-/// The [`FamilyOps`] of a run-time family.
-struct RuntimeOps(Family);
-
-impl FamilyOps for RuntimeOps {
-    fn name(&self) -> &'static str {
-        self.0.cli_name()
-    }
-    fn label(&self) -> &'static str {
-        self.0.decl.label
-    }
-    fn param_names(&self) -> &'static [&'static str] {
-        self.0.param_names()
-    }
-    fn param_defaults(&self) -> &'static [f64] {
-        self.0.param_defaults()
-    }
-    fn plans_in_3d(&self) -> bool {
-        self.0.end() == pmb_core::StanceEnd::MirrorPoint
-    }
-    fn gait(
-        &self,
-        td: &TouchDown,
-        model: &Model,
-        params: &[f64],
-        opts: &GaitOptions,
-        ws: &mut Workspace,
-    ) -> Result<Gait, GaitError> {
-        gait_with(
-            td,
-            model,
-            |td, model| self.0.fit(td, model, params),
-            opts,
-            ws,
-        )
-    }
-    fn gait_gradient(
-        &self,
-        td: &TouchDown,
-        model: &Model,
-        params: &[f64],
-        opts: &GaitOptions,
-        ws: &mut Workspace,
-        directions: &[Direction],
-    ) -> Result<GaitWithGradient, GaitError> {
-        let fit = |td: &TouchDown, m: &Model| self.0.fit(td, m, params);
-        crate::studies::family::gradient_of(self, fit, td, model, params, opts, ws, directions)
-    }
-    fn step_metrics(
-        &self,
-        td: &TouchDown,
-        model: &Model,
-        params: &[f64],
-        opts: &GaitOptions,
-        ws: &mut Workspace,
-    ) -> Result<StepMetrics, GaitError> {
-        let fitted = self.0.fit(td, model, params)?;
-        crate::studies::step_metrics_of(&fitted, td, model, opts, ws)
-    }
-    fn path_studies(&self) -> Option<&dyn PathStudies> {
-        Some(self)
-    }
+/// A run-time family under the name the commands give it.
+struct Declared {
+    family: Family,
+    name: &'static str,
+    declaration: Option<&'static str>,
 }
 
-impl PathStudies for RuntimeOps {
-    fn mid_force_accel(
+impl PathFamily for Declared {
+    type Fitted = RuntimeFitted;
+    fn name(&self) -> &'static str {
+        self.name
+    }
+    fn family_name(&self) -> &'static str {
+        self.family.name()
+    }
+    fn label(&self) -> &'static str {
+        self.family.decl.label
+    }
+    fn param_names(&self) -> &'static [&'static str] {
+        self.family.param_names()
+    }
+    fn param_defaults(&self) -> &'static [f64] {
+        self.family.param_defaults()
+    }
+    fn end(&self) -> StanceEnd {
+        self.family.end()
+    }
+    fn fit(
         &self,
         td: &TouchDown,
         model: &Model,
         params: &[f64],
-        opts: &GaitOptions,
-        ws: &mut Workspace,
-    ) -> Result<f64, GaitError> {
-        let fitted = self.0.fit(td, model, params)?;
-        crate::studies::scan::mid_force_accel_of(&fitted, td, model, opts, ws)
+    ) -> Result<RuntimeFitted, FitError> {
+        self.family.fit(td, model, params)
     }
-    fn optimize(
-        &self,
-        td: &TouchDown,
-        model: &Model,
-        opts: &GaitOptions,
-        base: &[f64],
-        free: &[FreeParam],
-        objective: Objective,
-        settings: &OptimizeSettings,
-        ws: &mut Workspace,
-    ) -> Result<Optimum, OptimizeStudyError> {
-        crate::studies::optimize::optimize_fitted(
-            self.0.name(),
-            self.0.param_names().len(),
-            |p| self.0.fit(td, model, p),
-            td,
-            model,
-            opts,
-            base,
-            free,
-            objective,
-            settings,
-            ws,
-        )
+    fn declaration(&self) -> Option<&'static str> {
+        self.declaration
     }
 }

@@ -10,12 +10,13 @@ use std::sync::Arc;
 use super::measure::StepMetrics;
 use super::optimize::{FreeParam, Objective, OptimizeSettings, OptimizeStudyError, Optimum};
 use pmb_core::gait::{
-    Direction, Gait, GaitDerivative, GaitError, GaitOptions, NoGradient, Planner, pmb_gait,
+    Direction, Gait, GaitDerivative, GaitError, GaitOptions, NoGradient, Planner, gait_with,
     run_with_gradient, slip_gait_in,
 };
+use pmb_core::model::FittedPath;
 use pmb_core::stance::Workspace;
 use pmb_core::steps::Policy;
-use pmb_core::{Family, Model, TouchDown};
+use pmb_core::{Family, FitError, Model, StanceEnd, TouchDown};
 
 /// What kind of family a handle runs, and so what it can do: the one place that says which
 /// planners, policies and studies apply to each kind (a new kind answers here, and every
@@ -230,9 +231,14 @@ impl FamilyRef {
         FamilyRef(Arc::new(ops))
     }
 
+    /// A family with a declared path ([`PathFamily`]: a compiled or a run-time one).
+    pub fn path(family: impl PathFamily) -> FamilyRef {
+        FamilyRef::new(PathOps(family))
+    }
+
     /// A `family!` type under the name `name` (typed after `--family`) with a short label.
-    pub fn compiled<F: Family>(name: &'static str, label: &'static str) -> FamilyRef {
-        FamilyRef::new(Compiled::<F> {
+    pub fn compiled<F: Family + 'static>(name: &'static str, label: &'static str) -> FamilyRef {
+        FamilyRef::path(Compiled::<F> {
             name,
             label,
             precheck: |_| Ok(()),
@@ -242,12 +248,12 @@ impl FamilyRef {
 
     /// [`FamilyRef::compiled`] with a check run before every fit (a touch-down at which
     /// the path cannot exist gets a clear error instead of a failed fit).
-    pub fn compiled_with_precheck<F: Family>(
+    pub fn compiled_with_precheck<F: Family + 'static>(
         name: &'static str,
         label: &'static str,
         precheck: fn(&TouchDown) -> Result<(), GaitError>,
     ) -> FamilyRef {
-        FamilyRef::new(Compiled::<F> {
+        FamilyRef::path(Compiled::<F> {
             name,
             label,
             precheck,
@@ -407,32 +413,62 @@ impl fmt::Display for FamilyRef {
     }
 }
 
-/// A `family!` type behind a handle.
-struct Compiled<F> {
-    name: &'static str,
-    label: &'static str,
-    precheck: fn(&TouchDown) -> Result<(), GaitError>,
-    family: std::marker::PhantomData<fn() -> F>,
+/// What a family with a declared path gives its handle: its names and its fit (a `family!`
+/// type's `Family::fit`, or a run-time family's). [`FamilyRef::path`] wraps one, and one
+/// implementation of [`FamilyOps`] and [`PathStudies`] serves every path family, compiled
+/// or declared at run time.
+pub trait PathFamily: Send + Sync + 'static {
+    /// The fitted path every planner takes.
+    type Fitted: FittedPath;
+    /// The name as typed after `--family`.
+    fn name(&self) -> &'static str;
+    /// The family's own name (`Family::NAME`, or the declared one), which the optimiser's
+    /// messages give.
+    fn family_name(&self) -> &'static str;
+    /// A short description of the path.
+    fn label(&self) -> &'static str;
+    /// The free design parameters' names, in the order of a parameter vector.
+    fn param_names(&self) -> &'static [&'static str];
+    /// The parameters' defaults, in the same order.
+    fn param_defaults(&self) -> &'static [f64];
+    /// How its stance ends (a stance that ends at the mirror point plans in 3D too).
+    fn end(&self) -> StanceEnd;
+    /// The path fitted at a touch-down with these parameters.
+    fn fit(&self, td: &TouchDown, model: &Model, params: &[f64]) -> Result<Self::Fitted, FitError>;
+    /// Refuses, before any fit, a touch-down at which the path cannot exist.
+    fn precheck(&self, _td: &TouchDown) -> Result<(), GaitError> {
+        Ok(())
+    }
+    /// [`FamilyOps::declaration`].
+    fn declaration(&self) -> Option<&'static str> {
+        None
+    }
 }
 
-impl<F: Family> FamilyOps for Compiled<F> {
+/// A path family behind a handle ([`FamilyRef::path`]).
+struct PathOps<P>(P);
+
+impl<P: PathFamily> FamilyOps for PathOps<P> {
     fn name(&self) -> &'static str {
-        self.name
+        self.0.name()
     }
     fn label(&self) -> &'static str {
-        self.label
+        self.0.label()
     }
     fn param_names(&self) -> &'static [&'static str] {
-        F::PARAMS
+        self.0.param_names()
     }
     fn param_defaults(&self) -> &'static [f64] {
-        F::PARAM_DEFAULTS
+        self.0.param_defaults()
     }
     fn precheck(&self, td: &TouchDown) -> Result<(), GaitError> {
-        (self.precheck)(td)
+        self.0.precheck(td)
+    }
+    fn declaration(&self) -> Option<&'static str> {
+        self.0.declaration()
     }
     fn plans_in_3d(&self) -> bool {
-        F::END == pmb_core::StanceEnd::MirrorPoint
+        self.0.end() == StanceEnd::MirrorPoint
     }
     fn gait(
         &self,
@@ -442,7 +478,7 @@ impl<F: Family> FamilyOps for Compiled<F> {
         opts: &GaitOptions,
         ws: &mut Workspace,
     ) -> Result<Gait, GaitError> {
-        pmb_gait::<F>(td, model, params, opts, ws)
+        gait_with(td, model, |td, m| self.0.fit(td, m, params), opts, ws)
     }
     fn gait_gradient(
         &self,
@@ -453,7 +489,7 @@ impl<F: Family> FamilyOps for Compiled<F> {
         ws: &mut Workspace,
         directions: &[Direction],
     ) -> Result<GaitWithGradient, GaitError> {
-        let fit = |td: &TouchDown, m: &Model| F::fit(td, m, params);
+        let fit = |td: &TouchDown, m: &Model| self.0.fit(td, m, params);
         gradient_of(self, fit, td, model, params, opts, ws, directions)
     }
     fn step_metrics(
@@ -464,14 +500,15 @@ impl<F: Family> FamilyOps for Compiled<F> {
         opts: &GaitOptions,
         ws: &mut Workspace,
     ) -> Result<StepMetrics, GaitError> {
-        super::measure::step_metrics::<F>(td, model, params, opts, ws)
+        let fitted = self.0.fit(td, model, params)?;
+        super::measure::step_metrics_of(&fitted, td, model, opts, ws)
     }
     fn path_studies(&self) -> Option<&dyn PathStudies> {
         Some(self)
     }
 }
 
-impl<F: Family> PathStudies for Compiled<F> {
+impl<P: PathFamily> PathStudies for PathOps<P> {
     fn mid_force_accel(
         &self,
         td: &TouchDown,
@@ -480,7 +517,8 @@ impl<F: Family> PathStudies for Compiled<F> {
         opts: &GaitOptions,
         ws: &mut Workspace,
     ) -> Result<f64, GaitError> {
-        super::measure::mid_force_accel::<F>(td, model, params, opts, ws)
+        let fitted = self.0.fit(td, model, params)?;
+        super::measure::mid_force_accel_of(&fitted, td, model, opts, ws)
     }
     fn optimize(
         &self,
@@ -493,7 +531,55 @@ impl<F: Family> PathStudies for Compiled<F> {
         settings: &OptimizeSettings,
         ws: &mut Workspace,
     ) -> Result<Optimum, OptimizeStudyError> {
-        super::optimize::optimize_family::<F>(td, model, opts, base, free, objective, settings, ws)
+        super::optimize::optimize_fitted(
+            self.0.family_name(),
+            self.0.param_names().len(),
+            |p| self.0.fit(td, model, p),
+            td,
+            model,
+            opts,
+            base,
+            free,
+            objective,
+            settings,
+            ws,
+        )
+    }
+}
+
+/// A `family!` type as a [`PathFamily`].
+struct Compiled<F> {
+    name: &'static str,
+    label: &'static str,
+    precheck: fn(&TouchDown) -> Result<(), GaitError>,
+    family: std::marker::PhantomData<fn() -> F>,
+}
+
+impl<F: Family + 'static> PathFamily for Compiled<F> {
+    type Fitted = F;
+    fn name(&self) -> &'static str {
+        self.name
+    }
+    fn family_name(&self) -> &'static str {
+        F::NAME
+    }
+    fn label(&self) -> &'static str {
+        self.label
+    }
+    fn param_names(&self) -> &'static [&'static str] {
+        F::PARAMS
+    }
+    fn param_defaults(&self) -> &'static [f64] {
+        F::PARAM_DEFAULTS
+    }
+    fn end(&self) -> StanceEnd {
+        F::END
+    }
+    fn fit(&self, td: &TouchDown, model: &Model, params: &[f64]) -> Result<F, FitError> {
+        F::fit(td, model, params)
+    }
+    fn precheck(&self, td: &TouchDown) -> Result<(), GaitError> {
+        (self.precheck)(td)
     }
 }
 

@@ -1,8 +1,9 @@
 //! What the studies keep of one gait (moved here from `studies/mod.rs` and `studies/scan.rs`
 //! unchanged): [`StepMetrics`] and the mid-stance `d2F/dt2` of the single/double-hump scan
 //! (docs/model.md "Other studies the paper makes"), and the JSON number form of the studies
-//! (their CSV number is [`pmb_core::numfmt::csv_num`], the one every CSV uses). It names no other study, so the family handle (`family.rs`) and the studies that
-//! take the handle all sit above it (docs/design.md "Layers").
+//! (their CSV number is [`pmb_core::numfmt::csv_num`], the one every CSV uses). It names no
+//! other study, so the family handle (`family.rs`) and the studies that take the handle all
+//! sit above it (docs/design.md "Layers").
 
 use pmb_core::gait::{Gait, GaitError, GaitOptions, measure};
 use pmb_core::metrics::Profile;
@@ -26,9 +27,7 @@ pub struct StepMetrics {
     pub stance_time_s: f64,
     /// `W / (m g L)` by its definition (docs/model.md).
     pub cot: f64,
-    /// Positive leg work `∫
-    /// F rd
-    ///  dt`, J.
+    /// Positive leg work `∫|F rd| dt`, J.
     pub work_j: f64,
     /// Step length, foot to next foot, m.
     pub step_length_m: f64,
