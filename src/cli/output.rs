@@ -12,10 +12,8 @@ use pmb_core::numfmt::{Dec, Num};
 
 pub use pmb_core::numfmt::Fix;
 
-/// A JSON number, or `null` for a value that is not finite (never NaN in output).
-pub fn num(v: f64) -> Value {
-    if v.is_finite() { json!(v) } else { Value::Null }
-}
+/// A JSON number, or `null` for a value that is not finite: the studies' one JSON number.
+pub(crate) use crate::studies::num;
 
 fn named(pairs: &[(String, f64)]) -> Value {
     Value::Object(pairs.iter().map(|(k, v)| (k.clone(), num(*v))).collect())

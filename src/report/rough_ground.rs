@@ -29,7 +29,6 @@ fn staircase_svg(s: &Staircase, model: &Model) -> Result<String, PlotError> {
     let ground = Ground::stairs(s.rise_m, s.run_m, None)
         .map_err(|e| PlotError::Drawing(format!("stairs: {e}")))?;
     let steps = &s.run.steps;
-    let g = model.gravity;
     let mut legs = Vec::new();
     let mut chords = Vec::new();
     let mut arcs = Vec::new();
@@ -48,7 +47,8 @@ fn staircase_svg(s: &Staircase, model: &Model) -> Result<String, PlotError> {
             let arc: Vec<(f64, f64)> = (0..=24)
                 .map(|k| {
                     let t = f.time_s * f64::from(k) / 24.0;
-                    (com_to.0 + to.vx * t, com_to.1 + to.vy * t - 0.5 * g * t * t)
+                    let (x, y) = to.position_at(t, model);
+                    (r.foot_x_m + x, r.ground_m + y)
                 })
                 .collect();
             x_end = x_end.max(arc[arc.len() - 1].0);

@@ -69,12 +69,12 @@ use std::sync::{Mutex, OnceLock};
 
 use pmb_codegen::Plan;
 use pmb_codegen::parse::Cmp;
-use pmb_codegen::plan::End;
+use pmb_codegen::plan::{End, MAX_CANDIDATES};
 use pmb_codegen::sym::Tape;
 use pmb_core::model::FittedPath;
 use pmb_core::model::fit::{
-    MAX_CANDIDATES, accept_root, check_end_ahead, check_params, closed_form_root, damped_newton,
-    linear_solve, sides_agree,
+    accept_root, check_end_ahead, check_params, closed_form_root, damped_newton, linear_solve,
+    sides_agree,
 };
 use pmb_core::nalgebra::{SMatrix, SVector};
 use pmb_core::{

@@ -305,40 +305,38 @@ pub fn damped_newton<const N: usize>(
     })
 }
 
-/// The most candidate roots [`closed_form_root`] takes.
-pub const MAX_CANDIDATES: usize = 4;
-
 /// The closed-form fit's choice (docs/model.md "Boundary conditions that fit a path's
 /// coefficients at touch-down"): the first of `candidates`, nearest to `guess` first
 /// (Euclidean distance, ties in the given order), that is finite and that `accept` takes
 /// (every condition holds, every `require:` constraint); `None` when none is, and the
-/// caller falls back to damped Newton from the guess. At most [`MAX_CANDIDATES`].
+/// caller falls back to damped Newton from the guess. The planner bounds how many candidates
+/// a declaration has (`pmb_codegen::plan::MAX_CANDIDATES`, a few), so they are taken in
+/// order by selection, with no buffer.
 #[inline]
 pub fn closed_form_root<const N: usize>(
     candidates: &[[f64; N]],
     guess: &[f64; N],
     mut accept: impl FnMut(&[f64; N]) -> bool,
 ) -> Option<[f64; N]> {
-    assert!(candidates.len() <= MAX_CANDIDATES, "too many candidates");
     let dist = |c: &[f64; N]| {
         let d: f64 = c.iter().zip(guess).map(|(a, b)| (a - b) * (a - b)).sum();
         if d.is_nan() { f64::INFINITY } else { d }
     };
-    let mut order = [0usize, 1, 2, 3];
-    let order = &mut order[..candidates.len()];
-    // Insertion sort, stable: at most four entries.
-    for i in 1..order.len() {
-        let mut j = i;
-        while j > 0 && dist(&candidates[order[j]]) < dist(&candidates[order[j - 1]]) {
-            order.swap(j, j - 1);
-            j -= 1;
+    // The candidates in ascending (distance, index) order, the next one each pass: the
+    // order of a stable sort by distance.
+    let mut last: Option<(f64, usize)> = None;
+    loop {
+        let after = |p: (f64, usize)| last.is_none_or(|l| p.0 > l.0 || (p.0 == l.0 && p.1 > l.1));
+        let next = (0..candidates.len())
+            .map(|k| (dist(&candidates[k]), k))
+            .filter(|&p| after(p))
+            .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))?;
+        let c = &candidates[next.1];
+        if c.iter().all(|v| v.is_finite()) && accept(c) {
+            return Some(*c);
         }
+        last = Some(next);
     }
-    order
-        .iter()
-        .map(|&k| &candidates[k])
-        .find(|c| c.iter().all(|v| v.is_finite()) && accept(c))
-        .copied()
 }
 
 /// `d z / d param = -J^-1 dR/dparam`, written row-major into `out` (`N x P`).
@@ -494,6 +492,31 @@ mod tests {
         );
         assert_eq!(closed_form_root(&cands[2..3], &[0.0, 0.0], |_| true), None);
         assert_eq!(closed_form_root(&cands, &[0.0, 0.0], |_| false), None);
+        // Any number of them (the planner bounds how many, not this function): each offered
+        // once, nearest first, ties in the given order.
+        let many = [
+            [3.0, 0.0],
+            [-1.0, 0.0],
+            [2.0, 0.0],
+            [1.0, 0.0],
+            [-2.0, 0.0],
+            [0.0, 1.0],
+        ];
+        let mut seen = Vec::new();
+        let none = closed_form_root(&many, &[0.0, 0.0], |c| {
+            seen.push(*c);
+            false
+        });
+        assert_eq!(none, None);
+        let by_distance = [
+            [-1.0, 0.0],
+            [1.0, 0.0],
+            [0.0, 1.0],
+            [2.0, 0.0],
+            [-2.0, 0.0],
+            [3.0, 0.0],
+        ];
+        assert_eq!(seen, by_distance);
         // Ties keep the given order.
         assert_eq!(
             closed_form_root(&cands[..2], &[1.0, 0.0], |_| true),

@@ -122,7 +122,9 @@ pub struct DesignPartials {
     pub d_res_dtouchdown: Vec<[NodeId; 4]>,
 }
 
-/// The most candidate roots a closed-form fit may have (the product of its `±` choices).
+/// The most candidate roots a closed-form fit may have (the product of its `±` choices): the
+/// one bound of the fit's candidates (the generated code's arrays and the run-time family's
+/// are this long at most; `pmb_core::model::fit::closed_form_root` takes any number).
 pub const MAX_CANDIDATES: usize = 4;
 
 /// A closed-form fit (docs/model.md "Boundary conditions that fit a path's coefficients at
