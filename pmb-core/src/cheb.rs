@@ -11,6 +11,8 @@
 //!   integrated term by term to degree `n + 1`, evaluated back at the points);
 //! - Clenshaw-Curtis weights (its last row) and barycentric weights for evaluation anywhere.
 
+pub(crate) mod roots;
+
 use std::sync::OnceLock;
 
 /// The degrees tried, smallest first; the last is the cap. Steps of 1.5 and 4/3 rather than

@@ -5,10 +5,11 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 /// The layer of each top-level module (crate docs, "Layers").
-const LAYERS: [(&str, usize); 21] = [
+const LAYERS: [(&str, usize); 22] = [
     ("numfmt", 1),
     ("cheb", 1),
     ("optimize", 1),
+    ("cheb::roots", 2),
     ("model", 2),
     ("integrate", 3),
     ("flight", 3),

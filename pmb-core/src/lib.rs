@@ -6,6 +6,7 @@
 //! any crate is in an import circle):
 //!
 //! 1. `numfmt`, `cheb`, `optimize` (roots and minima of scalar functions): no other module;
+//!    `cheb::roots` (roots and maxima of a function on a grid's points) over `optimize`;
 //! 2. `model` (touch-down, families, fits);
 //! 3. `integrate` (its own layers inside: controller and stepper, the methods, dense output
 //!    and events, the driver), `flight`;
