@@ -7,8 +7,8 @@ use crate::leg::{Leg, LegReport, leg_metrics};
 use crate::metrics::{Profile, StanceMetrics, cost_of_transport};
 use crate::model::{Family, FitError, FittedPath, Model, StanceEnd, TouchDown};
 use crate::optimize::OptimizeError;
-use crate::slip::{SlipError, periodic_tolerance, slip_stance};
 use crate::space::{Lateral, PlannedSpaceStance, SpaceError, SpaceReport, SpaceTouchDown};
+use crate::stance::slip::{SlipError, periodic_tolerance, slip_stance};
 pub use crate::stance::spectral::gradient::{Direction, GaitDerivative, KneeAt, NoGradient};
 use crate::stance::spectral::{Fallback, SpectralStance, plan_spectral};
 use crate::stance::{

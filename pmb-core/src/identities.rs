@@ -206,7 +206,7 @@ pub fn check(
             unit: "m/s",
             value,
             expected,
-            tol: crate::slip::periodic_tolerance(rtol) * (1.0 + expected.abs()),
+            tol: crate::stance::slip::periodic_tolerance(rtol) * (1.0 + expected.abs()),
             rtol,
         });
     }

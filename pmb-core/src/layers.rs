@@ -17,7 +17,7 @@ const LAYERS: [(&str, usize); 22] = [
     ("metrics", 4),
     ("verify", 4),
     ("stance", 5),
-    ("slip", 6),
+    ("stance::slip", 6),
     ("leg", 6),
     ("stance::spectral", 7),
     ("identities", 7),

@@ -16,7 +16,7 @@
 //!    `flight`);
 //! 5. the time planner `stance` (with its `analysis`, and `PlannedStance`: what the gait needs
 //!    from any planned stance);
-//! 6. `slip`, and `leg` (a two-segment leg's knee read off any planned stance);
+//! 6. `stance::slip` (the SLIP planner), and `leg` (a two-segment leg's knee read off any planned stance);
 //! 7. the spectral planner `stance::spectral` (it hands over to the time planner; both are
 //!    replayed by `verify`);
 //! 7. `space`: the stance in 3D (an even family's path read as `p(rho)`, its planner, its
@@ -43,7 +43,8 @@ pub mod metrics;
 pub mod model;
 pub mod numfmt;
 pub mod optimize;
-pub mod slip;
+/// The SLIP planner, at the crate root as well as in `stance` (its public path since the start).
+pub use stance::slip;
 pub mod space;
 #[allow(missing_docs)]
 pub mod stance;

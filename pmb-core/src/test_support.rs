@@ -2,8 +2,8 @@
 //! binary's one allocation counter (a counting `#[global_allocator]`, per thread).
 
 use crate::model::{Model, TouchDown};
-use crate::slip::periodic_attack_angle;
 use crate::stance::StanceOptions;
+use crate::stance::slip::periodic_attack_angle;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::OnceLock;

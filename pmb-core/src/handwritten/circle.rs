@@ -338,7 +338,7 @@ impl Family for HandCircle {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::slip::periodic_attack_angle;
+    use crate::stance::slip::periodic_attack_angle;
     use crate::stance::{StanceOptions, Workspace, plan_stance};
 
     fn reference() -> (TouchDown, Model) {

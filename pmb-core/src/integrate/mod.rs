@@ -49,7 +49,7 @@
 mod controller;
 mod dense;
 mod dop853;
-/// Its tableau is shared with the SLIP module's lean scan (`crate::slip`).
+/// Its tableau is shared with the SLIP module's lean scan (`crate::stance::slip`).
 pub(crate) mod dopri5;
 mod events;
 mod solve;

@@ -1,15 +1,17 @@
 //! The stance planners and what they share (docs/design.md "stance/"): the time planner
 //! (`time.rs`, the horizontal dynamics integrated in t with the stance events, docs/model.md
-//! "Planning a PMB stance along a path"), the spectral planner in x (`spectral.rs`), what a
-//! gait reads off any planner (`planned.rs`), and the leaves they read: the time planner's
-//! state (`state.rs`), the error vocabulary (`error.rs`), the options, thresholds and input
-//! checks (`options.rs`), the series (`series.rs`) and the buffers (`workspace.rs`).
+//! "Planning a PMB stance along a path"), the spectral planner in x (`spectral.rs`), the SLIP
+//! planner (`slip.rs`, with its periodic attack angle), what a gait reads off any planner
+//! (`planned.rs`), and the leaves they read: the time planner's state (`state.rs`), the error
+//! vocabulary (`error.rs`), the options, thresholds and input checks (`options.rs`), the
+//! series (`series.rs`) and the buffers (`workspace.rs`).
 
 mod analysis;
 mod error;
 mod options;
 mod planned;
 mod series;
+pub mod slip;
 pub mod spectral;
 mod state;
 mod time;

@@ -1,6 +1,6 @@
 //! What the gait pipeline needs from a planned stance, whichever planner made it: the time
 //! planner ([`super::Stance`]), the spectral one ([`super::spectral::SpectralStance`]) and the
-//! SLIP's ([`crate::slip::SlipStance`]). `gait::measure` is written once over this trait, and
+//! SLIP's ([`crate::stance::slip::SlipStance`]). `gait::measure` is written once over this trait, and
 //! so is everything read off a stance after it is planned (the leg's knee, [`crate::leg`]).
 
 use super::error::StanceError;

@@ -73,5 +73,5 @@ impl Workspace {
     }
 }
 
-/// Width of the SLIP state `[x, y, vx, vy, W, Ws, Jy, Jx, Ix]` (see `crate::slip`).
+/// Width of the SLIP state `[x, y, vx, vy, W, Ws, Jy, Jx, Ix]` (see `crate::stance::slip`).
 pub(crate) const SLIP_STATE: usize = 9;
