@@ -74,9 +74,9 @@ pub struct GaitOptions {
     /// since sweeps of path families need not pay for it).
     pub leg: Option<Leg>,
     /// Whether a stance this leg cannot carry (longer than its reach, shorter than its fold) is
-    /// a failure (`true`, the default: a leg given is a limit) or is reported with
-    /// [`Gait::leg`] `None` and [`Gait::leg_infeasible`] saying why (`pmb gait` with the
-    /// default leg: the stance is what was asked).
+    /// a failure (`true`, the default: a leg given is a limit) or is reported with the
+    /// knee of [`Gait::leg`] the error saying why (`pmb gait` with the default leg: the
+    /// stance is what was asked).
     pub leg_required: bool,
     /// A 3D stance (docs/model.md "The stance in 3D"): the lateral touch-down velocity and
     /// the foot azimuth (`None`: the plane, the default). Only families whose stance ends at

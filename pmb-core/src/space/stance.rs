@@ -218,7 +218,7 @@ pub trait PlannedSpaceStance: crate::leg::LegStance {
     fn metrics(&self) -> Result<SpaceMeasured, StanceError>;
     /// The series' rows (the planar columns and `z`, `zd`, `F z / r`).
     fn series(&self, sampling: Sampling) -> Vec<SeriesRow>;
-    /// The planned force replayed through the 3D forward dynamics ([`replay`]).
+    /// The planned force replayed through the 3D forward dynamics (`replay`).
     fn verify(&mut self) -> Result<Verification, StanceError>;
     /// The spectral solve's degree (`None` for the time planner).
     fn spectral_degree(&self) -> Option<usize> {
@@ -631,7 +631,7 @@ impl<F: FittedPath> SpaceStance<'_, F> {
     }
 
     /// The planned force replayed through the 3D forward dynamics from the touch-down
-    /// ([`replay`]).
+    /// (`replay`).
     pub fn verify(&mut self) -> Result<Verification, StanceError> {
         let (fam, model) = (self.fam, self.model);
         let plan = self.ws.space.dense();
