@@ -237,7 +237,7 @@ impl FamilyRef {
     }
 
     /// A `family!` type under the name `name` (typed after `--family`) with a short label.
-    pub fn compiled<F: Family + 'static>(name: &'static str, label: &'static str) -> FamilyRef {
+    pub fn compiled<F: Family>(name: &'static str, label: &'static str) -> FamilyRef {
         FamilyRef::path(Compiled::<F> {
             name,
             label,
@@ -248,7 +248,7 @@ impl FamilyRef {
 
     /// [`FamilyRef::compiled`] with a check run before every fit (a touch-down at which
     /// the path cannot exist gets a clear error instead of a failed fit).
-    pub fn compiled_with_precheck<F: Family + 'static>(
+    pub fn compiled_with_precheck<F: Family>(
         name: &'static str,
         label: &'static str,
         precheck: fn(&TouchDown) -> Result<(), GaitError>,
@@ -555,7 +555,7 @@ struct Compiled<F> {
     family: std::marker::PhantomData<fn() -> F>,
 }
 
-impl<F: Family + 'static> PathFamily for Compiled<F> {
+impl<F: Family> PathFamily for Compiled<F> {
     type Fitted = F;
     fn name(&self) -> &'static str {
         self.name
