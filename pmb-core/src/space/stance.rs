@@ -24,7 +24,7 @@ use crate::model::{FittedPath, Model, StanceEnd};
 use crate::optimize::{maximize_bounded, minimize_bounded};
 use crate::stance::{
     OVER_LENGTH_TOLERANCE, Sampling, SeriesRow, StanceError, StanceOptions, Workspace,
-    force_threshold_at, integration_failed, spaced_times, stance_method,
+    force_threshold_at, integration_failed, solve_to_end, spaced_times,
 };
 use crate::verify::{CHECKS_PER_STEP, Verification};
 use nalgebra::SVector;
@@ -333,23 +333,7 @@ pub fn plan<'a, F: FittedPath>(
     for m in mask.iter_mut().skip(4) {
         *m = false;
     }
-    ws.space.set_error_mask(mask);
-    ws.space.set_method(stance_method(opts.rtol));
-    let out = ws
-        .space
-        .solve(
-            Tolerance::new(opts.rtol),
-            rhs,
-            0.0,
-            y0,
-            opts.max_time_s,
-            events,
-            &specs,
-        )
-        .map_err(integration_failed)?;
-    let Some(hit) = out.terminal else {
-        return Err(StanceError::NoStanceEnd { t_s: out.t });
-    };
+    let hit = solve_to_end(&mut ws.space, opts, mask, rhs, y0, events, &specs)?;
     let k = kin(&fam, &m, &hit.y);
     match hit.index {
         EV_END => {}

@@ -20,11 +20,11 @@ mod workspace;
 pub use crate::metrics::{StancePoint, energy};
 pub use error::StanceError;
 pub(crate) use error::{integrate_error_time, integrate_kind, integration_failed};
-pub(crate) use options::check_inputs;
 pub use options::{
     DOP853_MAX_RTOL, FORCE_NEGATIVE_PER_RTOL, FORCE_NEGATIVE_THRESHOLD, OVER_LENGTH_TOLERANCE,
     STANCE_MAX_STEPS, StanceOptions, force_negative_threshold, force_threshold_at, stance_method,
 };
+pub(crate) use options::{check_inputs, solve_to_end};
 pub use planned::{Fallback, PlannedStance};
 pub use series::{Sampling, SeriesRow};
 pub(crate) use series::{series_times, spaced_times};

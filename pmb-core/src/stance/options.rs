@@ -1,9 +1,10 @@
 //! What every stance planner is held to: the solve's options, the feasibility thresholds, the
 //! step budget, the integration method by tolerance, and the checks of its inputs.
 
-use super::error::StanceError;
-use crate::integrate::Method;
+use super::error::{StanceError, integration_failed};
+use crate::integrate::{EventHit, EventSpec, Method, RungeKutta, Tolerance};
 use crate::model::{Model, StanceEnd, TouchDown};
+use nalgebra::SVector;
 
 /// Accuracy and limits of a stance solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -65,6 +66,34 @@ pub fn stance_method(rtol: f64) -> Method {
     } else {
         Method::Dopri5
     }
+}
+
+/// A stance's time-domain solve as every planner in time runs it: the method for the
+/// tolerance, the error `mask` (quadratures ride on the motion's steps), from `t = 0` until a
+/// terminal event, which it returns; none before `max_time_s` is `NoStanceEnd`.
+pub(crate) fn solve_to_end<const N: usize, const M: usize>(
+    rk: &mut RungeKutta<N>,
+    opts: &StanceOptions,
+    mask: [bool; N],
+    rhs: impl FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
+    y0: SVector<f64, N>,
+    events: impl FnMut(f64, &SVector<f64, N>) -> [f64; M],
+    specs: &[EventSpec; M],
+) -> Result<EventHit<N>, StanceError> {
+    rk.set_error_mask(mask);
+    rk.set_method(stance_method(opts.rtol));
+    let out = rk
+        .solve(
+            Tolerance::new(opts.rtol),
+            rhs,
+            0.0,
+            y0,
+            opts.max_time_s,
+            events,
+            specs,
+        )
+        .map_err(integration_failed)?;
+    out.terminal.ok_or(StanceError::NoStanceEnd { t_s: out.t })
 }
 
 /// The leg-force threshold below which the foot would lift, N (positive):

@@ -24,14 +24,14 @@
 use super::error::{StanceError, integration_failed};
 use super::options::{
     OVER_LENGTH_TOLERANCE, StanceOptions, check_finite, check_inputs, check_path_defined,
-    force_threshold_at, stance_method,
+    force_threshold_at, solve_to_end,
 };
 use super::planned::PlannedStance;
 use super::series::{Sampling, SeriesRow, series_times};
 use super::state::*;
 use super::workspace::Workspace;
 use crate::flight::TakeOff;
-use crate::integrate::{DenseOutput, Direction, EventSpec, IntegrateError, Stats, Tolerance};
+use crate::integrate::{DenseOutput, Direction, EventSpec, IntegrateError, Stats};
 use crate::metrics::StancePoint;
 use crate::model::{Model, StanceEnd, TouchDown};
 use crate::verify::{Planned, Verification, replay};
@@ -180,23 +180,7 @@ pub fn plan_stance<'a, F: crate::model::FittedPath>(
     // `∫x dt` is a smooth quadrature riding on the steps of the others; left out of the error
     // norm, it leaves every step (and so every other number) as it was without it.
     mask[IXT] = false;
-    ws.stance.set_error_mask(mask);
-    ws.stance.set_method(stance_method(opts.rtol));
-    let out = ws
-        .stance
-        .solve(
-            Tolerance::new(opts.rtol),
-            rhs,
-            0.0,
-            y0,
-            opts.max_time_s,
-            events,
-            &specs,
-        )
-        .map_err(integration_failed)?;
-    let Some(hit) = out.terminal else {
-        return Err(StanceError::NoStanceEnd { t_s: out.t });
-    };
+    let hit = solve_to_end(&mut ws.stance, opts, mask, rhs, y0, events, &specs)?;
     let (t, x) = (hit.t, hit.y[IX]);
     match hit.index {
         EV_END => {}
